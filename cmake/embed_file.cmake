@@ -1,0 +1,9 @@
+# Writes a C++ header that holds the bytes of INPUT as a string literal named NAME.
+# Usage: cmake -DINPUT=... -DOUTPUT=... -DNAME=... -P embed_file.cmake
+file(READ "${INPUT}" content HEX)
+string(REGEX REPLACE "([0-9a-f][0-9a-f])" "\\\\x\\1" escaped "${content}")
+file(WRITE "${OUTPUT}.tmp"
+  "// Generated from ${INPUT} by cmake/embed_file.cmake. Do not edit.\n"
+  "#pragma once\n#include <string_view>\n"
+  "inline constexpr std::string_view ${NAME}{\"${escaped}\", sizeof(\"${escaped}\") - 1};\n")
+file(RENAME "${OUTPUT}.tmp" "${OUTPUT}")

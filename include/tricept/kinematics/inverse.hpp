@@ -1,0 +1,75 @@
+#pragma once
+/// \file
+/// Closed-form inverse kinematics Q -> (alpha, beta, z) -> rod lengths (section 2, with the
+/// corrected formulas of the reading notes, branch constants K = S = 1).
+
+#include <array>
+
+#include <Eigen/Core>
+
+#include "tricept/kinematics/rods.hpp"
+#include "tricept/kinematics/status.hpp"
+#include "tricept/model/geometry.hpp"
+#include "tricept/model/pose.hpp"
+#include "tricept/model/scalar.hpp"
+
+namespace tricept {
+
+/// Result of the inverse kinematics. `pose`, `trig`, `rods` and `in_stroke` are valid (finite)
+/// when `status` is `ok` or `out_of_stroke`, and zero otherwise.
+template <class Scalar>
+struct InverseResult {
+  Status status = Status::invalid_input;
+  Pose<Scalar> pose;
+  PoseTrig<Scalar> trig{Scalar(0), Scalar(1), Scalar(0), Scalar(1)};
+  /// A_0, A_1, A_-1 [mm].
+  Eigen::Matrix<Scalar, 3, 1> rods = Eigen::Matrix<Scalar, 3, 1>::Zero();
+  std::array<bool, kRodCount> in_stroke{false, false, false};
+};
+
+/// Inverse kinematics of the end point Q (fixed frame, [mm]) for the geometry's tool q:
+///   w = q_z + z = sqrt(|Q|^2 - q_x^2 - q_y^2),  v = sqrt(Q_x^2 + Q_z^2 - q_x^2),
+///   sin b = (Q_x v - q_x Q_z)/(Q_x^2 + Q_z^2),  cos b = (q_x Q_x + v Q_z)/(Q_x^2 + Q_z^2),
+///   sin a = (Q_y w - q_y v)/(q_y^2 + w^2),      cos a = (q_y Q_y + w v)/(q_y^2 + w^2),
+/// then the rod lengths of eqs. (2)-(4). Allocation-free; never throws.
+template <class Scalar>
+InverseResult<Scalar> inverse_kinematics(const Geometry<Scalar>& geometry,
+                                         const Eigen::Matrix<Scalar, 3, 1>& Q) noexcept {
+  using std::atan2;
+  using std::sqrt;
+  InverseResult<Scalar> out;
+  const Eigen::Matrix<Scalar, 3, 1>& q = geometry.tool;
+  if (!is_finite(Q[0]) || !is_finite(Q[1]) || !is_finite(Q[2])) return out;
+
+  const Scalar norm2 = Q.squaredNorm();
+  const Scalar w2 = norm2 - q[0] * q[0] - q[1] * q[1];
+  const Scalar h2 = Q[0] * Q[0] + Q[2] * Q[2];
+  const Scalar v2 = h2 - q[0] * q[0];
+  if (w2 < Scalar(0) || v2 < Scalar(0)) {
+    out.status = Status::unreachable;
+    return out;
+  }
+  const Scalar w = sqrt(w2);
+  const Scalar v = sqrt(v2);
+  const Scalar d2 = q[1] * q[1] + w2;
+  // beta is undetermined on the y axis (Q_x = Q_z = 0), alpha when q_y = w = 0.
+  const double tiny = 1e-24 * value_of(norm2);
+  if (!(value_of(norm2) > 0.0) || !(value_of(h2) > tiny) || !(value_of(d2) > tiny)) {
+    out.status = Status::singular;
+    return out;
+  }
+  out.trig.sin_beta = (Q[0] * v - q[0] * Q[2]) / h2;
+  out.trig.cos_beta = (q[0] * Q[0] + v * Q[2]) / h2;
+  out.trig.sin_alpha = (Q[1] * w - q[1] * v) / d2;
+  out.trig.cos_alpha = (q[1] * Q[1] + w * v) / d2;
+  out.pose.alpha = atan2(out.trig.sin_alpha, out.trig.cos_alpha);
+  out.pose.beta = atan2(out.trig.sin_beta, out.trig.cos_beta);
+  out.pose.z = w - q[2];
+  out.rods = rod_lengths(geometry, out.trig, out.pose.z);
+  out.in_stroke = rods_in_stroke(geometry, out.rods);
+  const bool all_in = out.in_stroke[0] && out.in_stroke[1] && out.in_stroke[2];
+  out.status = all_in ? Status::ok : Status::out_of_stroke;
+  return out;
+}
+
+}  // namespace tricept

@@ -1,0 +1,90 @@
+#pragma once
+/// \file
+/// Machine parameters of a Tricept: joint positions, tool vector and rod strokes.
+/// The frames follow the paper (Kurekova et al., Acta IMEKO 4(4) 2015, section 2):
+/// the fixed frame has its origin at P, the centre of the fixed platform, where the passive
+/// central rod passes; z points along the central rod towards the moving platform at zero tilt.
+/// The platform frame has its origin at P' on the central rod, at distance z from P.
+
+#include <array>
+#include <cmath>
+#include <numbers>
+
+#include <Eigen/Core>
+
+namespace tricept {
+
+/// Index of each driven rod: rod 0 is AA' (length A_0, joint angle 0), rod 1 is BB'
+/// (A_1, +120 deg), rod 2 is CC' (A_-1, -120 deg), as in eqs. (2)-(4).
+inline constexpr int kRodCount = 3;
+
+/// A Tricept as the kinematics sees it (general joint positions, so later models can move
+/// each joint on its own).
+template <class Scalar>
+struct Geometry {
+  using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
+  /// b_i: fixed-platform joints A, B, C in the fixed frame [mm].
+  std::array<Vec3, kRodCount> base_joints;
+  /// p_i: moving-platform joints A', B', C' in the platform frame (origin P') [mm].
+  std::array<Vec3, kRodCount> platform_joints;
+  /// q: the reference point Q_q (tool end point) in the platform frame [mm].
+  Vec3 tool = Vec3::Zero();
+  /// Stroke of every driven rod, joint to joint, [stroke_min, stroke_max] [mm].
+  Scalar stroke_min = Scalar(0);
+  Scalar stroke_max = Scalar(0);
+};
+
+/// The paper's parameterisation: joints on two circles in the planes z = 0 of each frame
+/// (section 3 items a, c), at the same angles on both platforms. A plain record of doubles:
+/// the scalar type enters in `make_geometry`, where R and r may be seeded as Jets.
+struct CircularDesign {
+  /// R: radius of the circle of fixed joints [mm].
+  double base_radius = 330.0;
+  /// r: radius of the circle of platform joints [mm].
+  double platform_radius = 140.0;
+  /// Angles t_i of rods 0, 1, 2 about z [rad]; the paper's are 0, +120 deg, -120 deg.
+  std::array<double, kRodCount> joint_angles = {0.0, 2.0 * std::numbers::pi / 3.0,
+                                                -2.0 * std::numbers::pi / 3.0};
+  /// Stroke limits of the driven rods [mm] (Table 1: 568 to 858 mm).
+  double stroke_min = 568.0;
+  double stroke_max = 858.0;
+  /// q in the platform frame [mm].
+  Eigen::Vector3d tool = Eigen::Vector3d::Zero();
+};
+
+/// True when the joint angles are the paper's 0, +120, -120 deg (to 1e-12 rad); the
+/// closed-form matrices of eqs. (7)-(20) hold only then.
+inline bool has_paper_joint_angles(const CircularDesign& design) noexcept {
+  const double t = 2.0 * std::numbers::pi / 3.0;
+  const double want[kRodCount] = {0.0, t, -t};
+  for (int i = 0; i < kRodCount; ++i) {
+    if (std::abs(design.joint_angles[i] - want[i]) > 1e-12) return false;
+  }
+  return true;
+}
+
+/// Joint positions of a circular design with the radii given as `Scalar`:
+/// b_i = R (cos t_i, sin t_i, 0), p_i = r (cos t_i, sin t_i, 0).
+template <class Scalar>
+Geometry<Scalar> make_geometry(const CircularDesign& design, const Scalar& base_radius,
+                               const Scalar& platform_radius) {
+  Geometry<Scalar> g;
+  for (int i = 0; i < kRodCount; ++i) {
+    const Scalar c(std::cos(design.joint_angles[i]));
+    const Scalar s(std::sin(design.joint_angles[i]));
+    g.base_joints[i] << base_radius * c, base_radius * s, Scalar(0);
+    g.platform_joints[i] << platform_radius * c, platform_radius * s, Scalar(0);
+  }
+  for (int k = 0; k < 3; ++k) g.tool[k] = Scalar(design.tool[k]);
+  g.stroke_min = Scalar(design.stroke_min);
+  g.stroke_max = Scalar(design.stroke_max);
+  return g;
+}
+
+/// Joint positions of a circular design at its nominal radii.
+template <class Scalar = double>
+Geometry<Scalar> make_geometry(const CircularDesign& design) {
+  return make_geometry<Scalar>(design, Scalar(design.base_radius), Scalar(design.platform_radius));
+}
+
+}  // namespace tricept

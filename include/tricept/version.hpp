@@ -1,0 +1,7 @@
+#pragma once
+/// \file
+/// Library version.
+
+namespace tricept {
+inline constexpr const char* kVersion = "0.1.0";
+}

@@ -1,0 +1,29 @@
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+
+# The paper's config, built into the binary so the installed tool works from any folder.
+set(TRICEPT_PAPER_CONFIG ${PROJECT_SOURCE_DIR}/data/tricept-paper.yaml)
+set(TRICEPT_EMBED_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_custom_command(
+  OUTPUT ${TRICEPT_EMBED_DIR}/paper_config_text.hpp
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${TRICEPT_EMBED_DIR}
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${TRICEPT_PAPER_CONFIG} -DOUTPUT=${TRICEPT_EMBED_DIR}/paper_config_text.hpp
+          -DNAME=kPaperConfigText -P ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake
+  DEPENDS ${TRICEPT_PAPER_CONFIG} ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake
+  COMMENT "Embedding data/tricept-paper.yaml")
+
+# Everything of the CLI but main(), shared with the tests.
+add_library(tricept_cli_core STATIC
+  config.cpp common.cpp cmd_ik.cpp cmd_fk.cpp cmd_point.cpp
+  ${TRICEPT_EMBED_DIR}/paper_config_text.hpp)
+target_include_directories(tricept_cli_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${TRICEPT_EMBED_DIR})
+target_link_libraries(tricept_cli_core PUBLIC tricept::tricept yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_options(tricept_cli_core PRIVATE -Wall -Wextra)
+
+if(TRICEPT_BUILD_CLI)
+  add_executable(tricept-unc main.cpp)
+  target_link_libraries(tricept-unc PRIVATE tricept_cli_core)
+  target_compile_options(tricept-unc PRIVATE -Wall -Wextra)
+  install(TARGETS tricept-unc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()

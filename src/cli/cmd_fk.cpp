@@ -1,0 +1,67 @@
+// tricept-unc fk A0 A1 A-1: forward kinematics of rod lengths.
+#include <numbers>
+
+#include "common.hpp"
+#include "tricept/kinematics/forward.hpp"
+
+namespace tricept::cli {
+namespace {
+
+struct FkOptions {
+  CommonOptions common;
+  std::vector<std::string> rods;
+};
+
+int run_fk(const FkOptions& o) {
+  const Config config = load_config(o.common);
+  const auto a = parse_numbers<3>(o.rods, {"A0", "A1", "A-1"}, "fk");
+  for (int i = 0; i < 3; ++i)
+    if (!(a[i] > 0.0)) throw UsageError(format("fk: rod length %s = %g mm must be positive", i == 0 ? "A0" : i == 1 ? "A1" : "A-1", a[i]));
+  const Eigen::Vector3d rods(a[0], a[1], a[2]);
+  const ForwardResult<double> fk = forward_kinematics(make_geometry(config.design), rods);
+  const std::string where = format("fk: rods (%g, %g, %g) mm", rods[0], rods[1], rods[2]);
+  if (fk.status == Status::out_of_stroke) {
+    std::string which;
+    const char* names[3] = {"A0", "A1", "A-1"};
+    for (int i = 0; i < 3; ++i)
+      if (!fk.in_stroke[i]) which += (which.empty() ? "" : ", ") + format("%s = %g mm", names[i], rods[i]);
+    throw KinematicsError(where + format(": rod out of stroke [%g, %g] mm: ", config.design.stroke_min,
+                                         config.design.stroke_max) + which);
+  }
+  require_status(fk.status, where);
+  require_finite(fk.point, "end point");
+
+  if (o.common.json) {
+    nlohmann::ordered_json j;
+    j["command"] = "fk";
+    j["config"] = config.source;
+    j["status"] = std::string(to_string(fk.status));
+    j["rods"] = to_json_vector(rods);
+    j["pose"] = pose_json(fk.pose);
+    j["point"] = to_json_vector(fk.point);
+    j["iterations"] = fk.iterations;
+    write_stdout(j.dump(2) + "\n");
+  } else {
+    const double deg = 180.0 / std::numbers::pi;
+    std::string s = format("Forward kinematics, A0 = %g, A1 = %g, A-1 = %g mm, config %s\n", rods[0], rods[1],
+                           rods[2], config.source.c_str());
+    s += format("pose: alpha = %.9f deg (%.12f rad), beta = %.9f deg (%.12f rad), z = %.9f mm\n",
+                fk.pose.alpha * deg, fk.pose.alpha, fk.pose.beta * deg, fk.pose.beta, fk.pose.z);
+    s += format("end point Q = (%.9f, %.9f, %.9f) mm  (Newton: %d iterations)\n", fk.point[0], fk.point[1],
+                fk.point[2], fk.iterations);
+    write_stdout(s);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void setup_fk(CLI::App& app, Action& action) {
+  auto o = std::make_shared<FkOptions>();
+  CLI::App* sub = app.add_subcommand("fk", "Forward kinematics: rod lengths A0 A1 A-1 -> pose and end point Q");
+  add_common_options(*sub, o->common);
+  sub->add_option("rods", o->rods, "A0 A1 A-1, joint-to-joint rod lengths [mm]")->expected(3)->required();
+  sub->callback([o, &action] { action = [o] { return run_fk(*o); }; });
+}
+
+}  // namespace tricept::cli

@@ -1,0 +1,72 @@
+// tricept-unc ik X Y Z: inverse kinematics of an end point.
+#include <numbers>
+
+#include "common.hpp"
+#include "tricept/kinematics/inverse.hpp"
+
+namespace tricept::cli {
+namespace {
+
+struct IkOptions {
+  CommonOptions common;
+  std::vector<std::string> coordinates;
+};
+
+int run_ik(const IkOptions& o) {
+  const Config config = load_config(o.common);
+  const auto xyz = parse_numbers<3>(o.coordinates, {"X", "Y", "Z"}, "ik");
+  const Eigen::Vector3d Q(xyz[0], xyz[1], xyz[2]);
+  const InverseResult<double> ik = inverse_kinematics(make_geometry(config.design), Q);
+  const std::string where = format("ik: point (%g, %g, %g) mm", Q[0], Q[1], Q[2]);
+  require_status(ik.status, where, /*allow_out_of_stroke=*/true);
+  require_finite(ik.rods, "rod lengths");
+
+  if (o.common.json) {
+    nlohmann::ordered_json j;
+    j["command"] = "ik";
+    j["config"] = config.source;
+    j["status"] = std::string(to_string(ik.status));
+    j["point"] = to_json_vector(Q);
+    j["pose"] = pose_json(ik.pose);
+    j["rods"] = to_json_vector(ik.rods);
+    j["in_stroke"] = {ik.in_stroke[0], ik.in_stroke[1], ik.in_stroke[2]};
+    j["stroke"] = {config.design.stroke_min, config.design.stroke_max};
+    write_stdout(j.dump(2) + "\n");
+  } else {
+    const double deg = 180.0 / std::numbers::pi;
+    std::string s = format("Inverse kinematics, Q = (%g, %g, %g) mm, config %s\n", Q[0], Q[1], Q[2],
+                           config.source.c_str());
+    s += format("pose: alpha = %.9f deg (%.12f rad), beta = %.9f deg (%.12f rad), z = %.9f mm\n",
+                ik.pose.alpha * deg, ik.pose.alpha, ik.pose.beta * deg, ik.pose.beta, ik.pose.z);
+    s += format("%-5s %16s  stroke [%g, %g] mm\n", "rod", "length [mm]", config.design.stroke_min,
+                config.design.stroke_max);
+    const char* names[3] = {"A0", "A1", "A-1"};
+    for (int i = 0; i < 3; ++i)
+      s += format("%-5s %16.9f  %s\n", names[i], ik.rods[i], ik.in_stroke[i] ? "in stroke" : "OUT OF STROKE");
+    write_stdout(s);
+  }
+  if (ik.status == Status::out_of_stroke) {
+    std::string which;
+    const char* names[3] = {"A0", "A1", "A-1"};
+    for (int i = 0; i < 3; ++i)
+      if (!ik.in_stroke[i]) which += (which.empty() ? "" : ", ") + format("%s = %.6f mm", names[i], ik.rods[i]);
+    std::fprintf(stderr, "tricept-unc: %s: rod out of stroke [%g, %g] mm: %s\n", where.c_str(),
+                 config.design.stroke_min, config.design.stroke_max, which.c_str());
+    return kExitKinematics;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void setup_ik(CLI::App& app, Action& action) {
+  auto o = std::make_shared<IkOptions>();
+  CLI::App* sub = app.add_subcommand("ik", "Inverse kinematics: end point Q -> pose (alpha, beta, z) and rod lengths");
+  add_common_options(*sub, o->common);
+  sub->add_option("coordinates", o->coordinates, "X Y Z of the end point in the fixed frame [mm]")
+      ->expected(3)
+      ->required();
+  sub->callback([o, &action] { action = [o] { return run_ik(*o); }; });
+}
+
+}  // namespace tricept::cli

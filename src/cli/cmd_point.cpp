@@ -1,0 +1,94 @@
+// tricept-unc point X Y Z: sensitivity matrix and covariance of the end point (eqs. 20-21).
+#include <numbers>
+
+#include "common.hpp"
+#include "tricept/autodiff/sensitivity.hpp"
+#include "tricept/uncertainty/propagation.hpp"
+
+namespace tricept::cli {
+namespace {
+
+struct PointOptions {
+  CommonOptions common;
+  std::vector<std::string> coordinates;
+  double coverage_factor = 2.0;
+};
+
+int run_point(const PointOptions& o) {
+  const Config config = load_config(o.common);
+  const auto xyz = parse_numbers<3>(o.coordinates, {"X", "Y", "Z"}, "point");
+  const Eigen::Vector3d Q(xyz[0], xyz[1], xyz[2]);
+  const std::string where = format("point: (%g, %g, %g) mm", Q[0], Q[1], Q[2]);
+  const InverseResult<double> ik = inverse_kinematics(make_geometry(config.design), Q);
+  if (ik.status == Status::out_of_stroke) {
+    std::string which;
+    const char* names[3] = {"A0", "A1", "A-1"};
+    for (int i = 0; i < 3; ++i)
+      if (!ik.in_stroke[i]) which += (which.empty() ? "" : ", ") + format("%s = %.6f mm", names[i], ik.rods[i]);
+    throw KinematicsError(where + format(": rod out of stroke [%g, %g] mm: ", config.design.stroke_min,
+                                         config.design.stroke_max) + which);
+  }
+  require_status(ik.status, where);
+  const Sensitivity A = sensitivity_autodiff(config.design, ik.pose, ik.rods);
+  require_status(A.status, where);
+  const Eigen::Matrix3d U_y = propagate(A.J_Q_x, config.U_x);
+  const Eigen::Vector3d u = standard_uncertainties(U_y);
+  const double k = o.coverage_factor;
+  require_finite(A.J_Q_x, "sensitivity");
+  require_finite(U_y, "covariance");
+
+  if (o.common.json) {
+    nlohmann::ordered_json j;
+    j["command"] = "point";
+    j["config"] = config.source;
+    j["status"] = "ok";
+    j["point"] = to_json_vector(Q);
+    j["pose"] = pose_json(ik.pose);
+    j["rods"] = to_json_vector(ik.rods);
+    j["in_stroke"] = {true, true, true};
+    j["inputs"] = {"A0", "A1", "A-1", "r", "R"};
+    j["input_covariance"] = to_json(config.U_x);
+    j["sensitivity"] = to_json(A.J_Q_x);
+    j["covariance"] = to_json(U_y);
+    j["standard_uncertainty"] = to_json_vector(u);
+    j["coverage_factor"] = k;
+    j["expanded_uncertainty"] = to_json_vector(k * u);
+    j["units"] = {{"length", "mm"}, {"angle", "rad"}, {"sensitivity", "mm/mm"}, {"covariance", "mm^2"}};
+    write_stdout(j.dump(2) + "\n");
+    return kExitOk;
+  }
+  const double deg = 180.0 / std::numbers::pi;
+  std::string s = format("Positioning uncertainty at Q = (%g, %g, %g) mm, config %s\n", Q[0], Q[1], Q[2],
+                         config.source.c_str());
+  s += format("pose: alpha = %.6f deg, beta = %.6f deg, z = %.6f mm; rods A0 = %.6f, A1 = %.6f, A-1 = %.6f mm\n",
+              ik.pose.alpha * deg, ik.pose.beta * deg, ik.pose.z, ik.rods[0], ik.rods[1], ik.rods[2]);
+  s += "\nSensitivity A = dQ/dx [mm/mm] (eq. 20):\n";
+  s += matrix_table(A.J_Q_x, {"Qx", "Qy", "Qz"}, {"A0", "A1", "A-1", "r", "R"}, "%13.6e");
+  s += "\nInput covariance U_x [mm^2] (eq. 22):\n";
+  s += matrix_table(config.U_x, {"A0", "A1", "A-1", "r", "R"}, {"A0", "A1", "A-1", "r", "R"}, "%13.6e");
+  s += "\nCovariance of Q, U_y = A U_x A^T [mm^2] (eq. 21):\n";
+  s += matrix_table(U_y, {"Qx", "Qy", "Qz"}, {"Qx", "Qy", "Qz"}, "%13.6e");
+  s += format("\n%-6s %22s %30s\n", "", "standard u [um]", format("expanded U = %g u [um]", k).c_str());
+  const char* names[3] = {"Qx", "Qy", "Qz"};
+  for (int i = 0; i < 3; ++i) s += format("%-6s %22.4f %30.4f\n", names[i], 1e3 * u[i], 1e3 * k * u[i]);
+  write_stdout(s);
+  return kExitOk;
+}
+
+}  // namespace
+
+void setup_point(CLI::App& app, Action& action) {
+  auto o = std::make_shared<PointOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "point", "Uncertainty at an end point: sensitivity A, U_y = A U_x A^T, standard and expanded uncertainties");
+  add_common_options(*sub, o->common);
+  sub->add_option("coordinates", o->coordinates, "X Y Z of the end point in the fixed frame [mm]")
+      ->expected(3)
+      ->required();
+  sub->add_option("--coverage-factor,-k", o->coverage_factor, "coverage factor k of the expanded uncertainty")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->callback([o, &action] { action = [o] { return run_point(*o); }; });
+}
+
+}  // namespace tricept::cli

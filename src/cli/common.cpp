@@ -1,0 +1,119 @@
+#include "common.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <iostream>
+#include <numbers>
+
+namespace tricept::cli {
+
+void add_common_options(CLI::App& sub, CommonOptions& options) {
+  sub.add_option("--config,-c", options.config_path,
+                 "YAML config of the machine and its inputs (default: the paper's machine, built in)");
+  sub.add_flag("--json", options.json, "print one JSON object instead of a table");
+}
+
+Config load_config(const CommonOptions& options) {
+  return options.config_path.empty() ? paper_config() : load_config_file(options.config_path);
+}
+
+template <std::size_t N>
+std::array<double, N> parse_numbers(const std::vector<std::string>& args, const std::array<const char*, N>& names,
+                                    const std::string& command) {
+  if (args.size() != N) throw UsageError(command + ": expected " + std::to_string(N) + " numbers");
+  std::array<double, N> out{};
+  for (std::size_t i = 0; i < N; ++i) {
+    const std::string& s = args[i];
+    const char* first = s.data();
+    const char* last = s.data() + s.size();
+    if (first != last && *first == '+') ++first;
+    double v = 0.0;
+    const auto [ptr, ec] = std::from_chars(first, last, v);
+    if (ec == std::errc() && ptr == last && !std::isfinite(v))
+      throw UsageError(command + ": " + names[i] + " '" + s + "' is not a finite number");
+    if (ec == std::errc::result_out_of_range)
+      throw UsageError(command + ": " + names[i] + " '" + s + "' is out of the range of a double");
+    if (ec != std::errc() || ptr != last || s.empty())
+      throw UsageError(command + ": " + names[i] + " '" + s + "' is not a number");
+    out[i] = v;
+  }
+  return out;
+}
+template std::array<double, 3> parse_numbers<3>(const std::vector<std::string>&, const std::array<const char*, 3>&,
+                                                const std::string&);
+
+void write_stdout(const std::string& text) {
+  std::fwrite(text.data(), 1, text.size(), stdout);
+  if (std::fflush(stdout) != 0 || std::ferror(stdout)) throw std::runtime_error("cannot write to standard output");
+}
+
+std::string format(const char* fmt, ...) {
+  va_list args;
+  va_start(args, fmt);
+  va_list copy;
+  va_copy(copy, args);
+  const int n = std::vsnprintf(nullptr, 0, fmt, copy);
+  va_end(copy);
+  std::string s(n > 0 ? static_cast<std::size_t>(n) : 0, '\0');
+  if (n > 0) std::vsnprintf(s.data(), s.size() + 1, fmt, args);
+  va_end(args);
+  return s;
+}
+
+nlohmann::ordered_json to_json(const Eigen::MatrixXd& m) {
+  nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    nlohmann::ordered_json row = nlohmann::ordered_json::array();
+    for (Eigen::Index j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+nlohmann::ordered_json to_json_vector(const Eigen::VectorXd& v) {
+  nlohmann::ordered_json a = nlohmann::ordered_json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);
+  return a;
+}
+
+nlohmann::ordered_json pose_json(const Pose<double>& pose) {
+  return {{"alpha", pose.alpha}, {"beta", pose.beta}, {"z", pose.z}};
+}
+
+std::string matrix_table(const Eigen::MatrixXd& m, const std::vector<std::string>& rows,
+                         const std::vector<std::string>& cols, const char* cell_format) {
+  std::string s = format("%-6s", "");
+  for (const auto& c : cols) s += format(" %13s", c.c_str());
+  s += '\n';
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    s += format("%-6s", rows[static_cast<std::size_t>(i)].c_str());
+    for (Eigen::Index j = 0; j < m.cols(); ++j) {
+      s += ' ';
+      s += format(cell_format, m(i, j) + 0.0);  // + 0.0 prints -0 as 0
+    }
+    s += '\n';
+  }
+  return s;
+}
+
+void require_status(Status status, const std::string& what, bool allow_out_of_stroke) {
+  if (status == Status::ok || (allow_out_of_stroke && status == Status::out_of_stroke)) return;
+  std::string why;
+  switch (status) {
+    case Status::out_of_stroke: why = "a rod is out of its stroke"; break;
+    case Status::unreachable: why = "unreachable (no pose of the platform reaches it)"; break;
+    case Status::singular: why = "singular pose (the rod equations do not determine the pose)"; break;
+    case Status::not_converged: why = "no forward solution (Newton's iteration did not converge on the working branch)"; break;
+    case Status::invalid_input: why = "invalid input"; break;
+    case Status::ok: break;
+  }
+  throw KinematicsError(what + ": " + why);
+}
+
+void require_finite(const Eigen::MatrixXd& m, const char* what) {
+  if (!m.allFinite()) throw std::runtime_error(std::string("internal error: non-finite ") + what);
+}
+
+}  // namespace tricept::cli

@@ -1,0 +1,88 @@
+#pragma once
+/// \file
+/// What every subcommand of tricept-unc shares: options, exit codes, errors, number parsing and
+/// output helpers.
+
+#include <array>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "config.hpp"
+#include "tricept/kinematics/status.hpp"
+#include "tricept/model/pose.hpp"
+
+namespace tricept::cli {
+
+/// Exit codes of tricept-unc (README, "Exit codes").
+enum ExitCode : int {
+  kExitOk = 0,           ///< success
+  kExitInternal = 1,     ///< an unexpected internal error, or stdout could not be written
+  kExitUsage = 2,        ///< bad command line or config
+  kExitKinematics = 3,   ///< point unreachable, out of stroke, singular, or no forward solution
+};
+
+/// A bad command line: exit 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// The machine cannot do what was asked: exit 3.
+struct KinematicsError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Options that every subcommand takes.
+struct CommonOptions {
+  std::string config_path;  ///< empty: the built-in paper machine
+  bool json = false;
+};
+
+/// The action chosen on the command line, run after parsing.
+using Action = std::function<int()>;
+
+/// Adds --config and --json to a subcommand.
+void add_common_options(CLI::App& sub, CommonOptions& options);
+
+/// The config named by --config, or the built-in paper machine. Throws ConfigError.
+Config load_config(const CommonOptions& options);
+
+/// Parses N positional numbers strictly (whole string, finite). Throws UsageError naming the
+/// command, the argument and why.
+template <std::size_t N>
+std::array<double, N> parse_numbers(const std::vector<std::string>& args, const std::array<const char*, N>& names,
+                                    const std::string& command);
+
+/// Writes the whole text to stdout and flushes; throws std::runtime_error when that fails.
+void write_stdout(const std::string& text);
+
+/// printf into a std::string.
+std::string format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
+
+/// JSON of a matrix as nested arrays, row-major; of a vector as a flat array.
+nlohmann::ordered_json to_json(const Eigen::MatrixXd& m);
+nlohmann::ordered_json to_json_vector(const Eigen::VectorXd& v);
+nlohmann::ordered_json pose_json(const Pose<double>& pose);
+
+/// A readable matrix block with row and column labels.
+std::string matrix_table(const Eigen::MatrixXd& m, const std::vector<std::string>& rows,
+                         const std::vector<std::string>& cols, const char* cell_format);
+
+/// Throws KinematicsError naming the point and the status, unless `status` is ok (or
+/// out_of_stroke when `allow_out_of_stroke`).
+void require_status(Status status, const std::string& what, bool allow_out_of_stroke = false);
+
+/// Throws std::runtime_error when any value is not finite (a guard: the library reports
+/// failures as statuses, so this means a bug, never a silent NaN on the output).
+void require_finite(const Eigen::MatrixXd& m, const char* what);
+
+/// Registers each subcommand (one file each).
+void setup_ik(CLI::App& app, Action& action);
+void setup_fk(CLI::App& app, Action& action);
+void setup_point(CLI::App& app, Action& action);
+
+}  // namespace tricept::cli

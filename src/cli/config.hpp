@@ -1,0 +1,61 @@
+#pragma once
+/// \file
+/// The YAML configuration of a machine and its input uncertainties (README, "Configuration").
+
+#include <array>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include <Eigen/Core>
+
+#include "tricept/model/geometry.hpp"
+#include "tricept/uncertainty/type_b.hpp"
+
+namespace tricept::cli {
+
+/// A config that cannot be used. `what()` is one line: "FILE:LINE: KEY: REASON".
+struct ConfigError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// One input's type-B description (GUM 4.3).
+struct InputTolerance {
+  double tolerance = 0.0;  ///< half-width a [mm]; 0 when given as a standard uncertainty
+  Distribution distribution = Distribution::rectangular;
+  double coverage_factor = 2.0;        ///< k, normal distribution only
+  double standard_uncertainty = 0.0;   ///< u [mm]
+};
+
+/// An axis-aligned cube in the fixed frame.
+struct Cube {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  ///< [mm]
+  double side = 0.0;                                 ///< edge length [mm]
+};
+
+/// A loaded configuration.
+struct Config {
+  std::string source;  ///< file name, or "<built-in: data/tricept-paper.yaml>"
+  CircularDesign design;
+  /// Type-B inputs of rods, platform_radius, base_radius; empty when a covariance is given alone.
+  std::optional<std::array<InputTolerance, 3>> tolerances;
+  bool covariance_given = false;
+  /// U_x [mm^2], order (A_0, A_1, A_-1, r, R) (eq. 22).
+  Eigen::Matrix<double, 5, 5> U_x = Eigen::Matrix<double, 5, 5>::Zero();
+  std::optional<Cube> cube;
+};
+
+/// Parses YAML text; `source` names it in error messages. Throws ConfigError.
+Config parse_config(std::string_view text, const std::string& source);
+
+/// Reads and parses a file. Throws ConfigError (also for a file that cannot be read).
+Config load_config_file(const std::string& path);
+
+/// The paper's machine, built into the binary from data/tricept-paper.yaml.
+Config paper_config();
+
+/// The text of data/tricept-paper.yaml as built into the binary.
+std::string_view paper_config_text();
+
+}  // namespace tricept::cli
