@@ -1,0 +1,186 @@
+// tricept-unc as a user runs it: exit codes, stdout/stderr contract, JSON, negative numbers.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include "support/eigen_matchers.hpp"
+#include "tricept/autodiff/sensitivity.hpp"
+#include "tricept/uncertainty/propagation.hpp"
+
+using Catch::Matchers::Contains;
+using tricept::test::IsNear;
+
+namespace {
+
+struct Run {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+/// Runs tricept-unc with `args` (shell words) and captures exit code, stdout and stderr.
+Run run(const std::string& args) {
+  static int counter = 0;
+  const std::string base = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+  const std::string cmd = std::string(TRICEPT_CLI) + " " + args + " >" + base + ".out 2>" + base + ".err </dev/null";
+  const int status = std::system(cmd.c_str());
+  Run r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(base + ".out");
+  r.err = slurp(base + ".err");
+  std::remove((base + ".out").c_str());
+  std::remove((base + ".err").c_str());
+  return r;
+}
+
+Eigen::MatrixXd matrix(const nlohmann::json& j) {
+  Eigen::MatrixXd m(j.size(), j[0].size());
+  for (std::size_t i = 0; i < j.size(); ++i)
+    for (std::size_t k = 0; k < j[i].size(); ++k) m(i, k) = j[i][k].get<double>();
+  return m;
+}
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+}  // namespace
+
+TEST_CASE("--help and --version", "[cli]") {
+  const Run h = run("--help");
+  CHECK(h.code == 0);
+  CHECK_THAT(h.out, Contains("ik") && Contains("fk") && Contains("point"));
+  const Run v = run("--version");
+  CHECK(v.code == 0);
+  CHECK_THAT(v.out, Contains("tricept-unc 0.1.0"));
+  CHECK(run("point --help").code == 0);
+}
+
+TEST_CASE("point --json: the documented object, equal to the library's result", "[cli][json]") {
+  const Run r = run("point 30 -20 700 --json");
+  REQUIRE(r.code == 0);
+  CHECK(r.err.empty());
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"pose", "rods", "point", "sensitivity", "covariance", "standard_uncertainty",
+                          "expanded_uncertainty", "coverage_factor", "input_covariance", "units"})
+    CHECK(j.contains(key));
+  CHECK(j["pose"].contains("alpha"));
+  const tricept::CircularDesign d;
+  const tricept::Sensitivity A = tricept::sensitivity_at_point(d, Eigen::Vector3d(30, -20, 700));
+  REQUIRE(A.status == tricept::Status::ok);
+  Eigen::Matrix<double, 5, 5> U_x = Eigen::Matrix<double, 5, 5>::Zero();
+  U_x.diagonal() << 0.005 * 0.005 / 3, 0.005 * 0.005 / 3, 0.005 * 0.005 / 3, 0.01 * 0.01 / 3, 0.01 * 0.01 / 3;
+  // JSON keeps 17 significant digits: the round trip is exact up to the last bit of the sum.
+  CHECK_THAT(matrix(j["sensitivity"]), IsNear(A.J_Q_x, 1e-15));
+  CHECK_THAT(matrix(j["covariance"]), IsNear(tricept::propagate(A.J_Q_x, U_x), 1e-14));
+  CHECK(j["coverage_factor"].get<double>() == 2.0);
+  CHECK(j["expanded_uncertainty"][2].get<double>() == Approx(2 * j["standard_uncertainty"][2].get<double>()));
+}
+
+TEST_CASE("Negative coordinates, with and without --", "[cli]") {
+  const Run a = run("point -16 0 700 --json");
+  const Run b = run("point --json -- -16 0 700");
+  REQUIRE(a.code == 0);
+  REQUIRE(b.code == 0);
+  CHECK(a.out == b.out);
+  CHECK(nlohmann::json::parse(a.out)["point"][0].get<double>() == -16.0);
+}
+
+TEST_CASE("ik and fk round trip through the CLI", "[cli]") {
+  const Run ik = run("ik 40 -30 700 --json");
+  REQUIRE(ik.code == 0);
+  const auto j = nlohmann::json::parse(ik.out);
+  CHECK(j["in_stroke"] == nlohmann::json::array({true, true, true}));
+  std::ostringstream args;
+  args.precision(17);
+  args << "fk " << j["rods"][0].get<double>() << ' ' << j["rods"][1].get<double>() << ' ' << j["rods"][2].get<double>()
+       << " --json";
+  const Run fk = run(args.str());
+  REQUIRE(fk.code == 0);
+  const auto f = nlohmann::json::parse(fk.out);
+  CHECK(std::abs(f["point"][0].get<double>() - 40) < 1e-9);
+  CHECK(std::abs(f["point"][1].get<double>() + 30) < 1e-9);
+  CHECK(std::abs(f["point"][2].get<double>() - 700) < 1e-9);
+  const Run table = run("ik 40 -30 700");
+  CHECK(table.code == 0);
+  CHECK_THAT(table.out, Contains("alpha") && Contains("deg") && Contains("mm") && Contains("in stroke"));
+}
+
+TEST_CASE("Exit 3: out of stroke, singular, no forward solution", "[cli][errors]") {
+  SECTION("ik prints its whole result, then exits 3 for a rod out of stroke") {
+    const Run r = run("ik 0 0 100 --json");
+    CHECK(r.code == 3);
+    const auto j = nlohmann::json::parse(r.out);
+    CHECK(j["status"] == "out_of_stroke");
+    CHECK(j["in_stroke"] == nlohmann::json::array({false, false, false}));
+    CHECK_THAT(r.err, Contains("out of stroke") && Contains("A0 = 214.709"));
+  }
+  SECTION("point and fk print nothing on stdout") {
+    for (const char* args : {"point 0 0 100", "point 0 50 0", "fk 500 500 500", "fk 5000 600 600", "ik 0 50 0"}) {
+      INFO(args);
+      const Run r = run(args);
+      CHECK(r.code == 3);
+      CHECK(r.out.empty());
+      CHECK_FALSE(r.err.empty());
+      CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    }
+  }
+  SECTION("unreachable with a tool offset") {
+    const std::string cfg = write_temp("tool.yaml", R"(machine: {base_radius: 330, platform_radius: 140, rod_length: [568, 858], tool: [50, 0, 0]}
+inputs:
+  rods: {tolerance: 0.005, distribution: rectangular}
+  platform_radius: {tolerance: 0.01, distribution: rectangular}
+  base_radius: {tolerance: 0.01, distribution: rectangular}
+)");
+    const Run r = run("point 10 0 20 --config " + cfg);
+    CHECK(r.code == 3);
+    CHECK(r.out.empty());
+    CHECK_THAT(r.err, Contains("unreachable"));
+    std::remove(cfg.c_str());
+  }
+}
+
+TEST_CASE("Exit 2: usage and config errors, one line on stderr, nothing on stdout", "[cli][errors]") {
+  for (const char* args : {"", "point", "point 1 2", "point 1 2 3 4", "point 1 2 abc", "point 1 2 nan", "point inf 0 700",
+                           "point 1 2 3x", "point 1e999 0 700", "fk 0 700 700", "fk -700 700 700", "bogus 1 2 3",
+                           "point 1 2 3 --config /nonexistent.yaml", "point 1 2 3 --coverage-factor -1"}) {
+    INFO(args);
+    const Run r = run(args);
+    CHECK(r.code == 2);
+    CHECK(r.out.empty());
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  }
+  const std::string cfg = write_temp("bad.yaml", "machine:\n  base_radius: -1\n");
+  const Run r = run("point 2 0 685 --config " + cfg);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Contains(cfg + ":2: machine.base_radius: must be positive"));
+  std::remove(cfg.c_str());
+}
+
+TEST_CASE("The paper's file given by --config gives the built-in machine's result", "[cli][config]") {
+  const Run a = run("point 2 0 685 --json");
+  const Run b = run(std::string("point 2 0 685 --json --config ") + TRICEPT_DATA_DIR "/tricept-paper.yaml");
+  REQUIRE(a.code == 0);
+  REQUIRE(b.code == 0);
+  auto ja = nlohmann::json::parse(a.out);
+  auto jb = nlohmann::json::parse(b.out);
+  ja.erase("config");
+  jb.erase("config");
+  CHECK(ja == jb);
+}

@@ -1,0 +1,199 @@
+// The YAML config: the paper's machine, the built-in copy, and one test per kind of error.
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <catch2/catch.hpp>
+
+#include "config.hpp"
+
+using namespace tricept;
+using namespace tricept::cli;
+using Catch::Matchers::Contains;
+
+namespace {
+
+std::string read_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+const char* const kValid = R"(machine:
+  base_radius: 330.0
+  platform_radius: 140.0
+  rod_length: [568.0, 858.0]
+  tool: [0.0, 0.0, 0.0]
+inputs:
+  rods:            {tolerance: 0.005, distribution: rectangular}
+  platform_radius: {tolerance: 0.010, distribution: rectangular}
+  base_radius:     {tolerance: 0.010, distribution: rectangular}
+workspace:
+  cube: {center: [2.0, 0.0, 685.0], side: 158.6}
+)";
+
+/// kValid with the first occurrence of `from` replaced by `to`.
+std::string with(const std::string& from, const std::string& to) {
+  std::string s = kValid;
+  const auto pos = s.find(from);
+  REQUIRE(pos != std::string::npos);
+  s.replace(pos, from.size(), to);
+  return s;
+}
+
+/// The message of the ConfigError thrown by parsing `text`, or "" if none.
+std::string error_of(const std::string& text) {
+  try {
+    parse_config(text, "test.yaml");
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    CHECK(m.find('\n') == std::string::npos);  // one line
+    return m;
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("The paper's config is Table 1 and eq. (23)", "[config]") {
+  const Config c = load_config_file(TRICEPT_DATA_DIR "/tricept-paper.yaml");
+  CHECK(c.design.base_radius == 330.0);
+  CHECK(c.design.platform_radius == 140.0);
+  CHECK(c.design.stroke_min == 568.0);
+  CHECK(c.design.stroke_max == 858.0);
+  CHECK(c.design.tool.isZero());
+  CHECK(has_paper_joint_angles(c.design));
+  Eigen::Matrix<double, 5, 5> eq23 = Eigen::Matrix<double, 5, 5>::Zero();
+  eq23.diagonal() << 0.005 * 0.005 / 3, 0.005 * 0.005 / 3, 0.005 * 0.005 / 3, 0.01 * 0.01 / 3, 0.01 * 0.01 / 3;
+  CHECK((c.U_x - eq23).cwiseAbs().maxCoeff() <= 1e-20);
+  REQUIRE(c.cube.has_value());
+  CHECK(c.cube->center == Eigen::Vector3d(2, 0, 685));
+  CHECK(c.cube->side == 158.6);
+}
+
+TEST_CASE("The built-in config is data/tricept-paper.yaml byte for byte", "[config]") {
+  CHECK(std::string(paper_config_text()) == read_file(TRICEPT_DATA_DIR "/tricept-paper.yaml"));
+  const Config a = paper_config();
+  const Config b = load_config_file(TRICEPT_DATA_DIR "/tricept-paper.yaml");
+  CHECK(a.U_x == b.U_x);
+  CHECK(a.design.base_radius == b.design.base_radius);
+}
+
+TEST_CASE("Config variants that are valid", "[config]") {
+  SECTION("a covariance replaces the tolerances") {
+    const std::string cov =
+        "  covariance: [[1e-5,5e-6,0,0,0],[5e-6,1e-5,0,0,0],[0,0,1e-5,0,0],[0,0,0,3e-5,0],[0,0,0,0,3e-5]]\n";
+    const Config c = parse_config(with("workspace:", cov + "workspace:"), "t");
+    CHECK(c.covariance_given);
+    CHECK(c.U_x(0, 1) == 5e-6);
+    CHECK(c.U_x(3, 3) == 3e-5);
+  }
+  SECTION("a covariance alone, without tolerances") {
+    const std::string text = R"(machine: {base_radius: 330, platform_radius: 140, rod_length: [568, 858]}
+inputs:
+  covariance: [[1e-5,0,0,0,0],[0,1e-5,0,0,0],[0,0,1e-5,0,0],[0,0,0,3e-5,0],[0,0,0,0,3e-5]]
+)";
+    const Config c = parse_config(text, "t");
+    CHECK_FALSE(c.tolerances.has_value());
+    CHECK_FALSE(c.cube.has_value());
+    CHECK(c.U_x(4, 4) == 3e-5);
+  }
+  SECTION("other distributions and a standard uncertainty") {
+    const Config c = parse_config(with("{tolerance: 0.005, distribution: rectangular}",
+                                       "{tolerance: 0.006, distribution: normal, coverage_factor: 3}")
+                                      .replace(0, 0, ""),
+                                  "t");
+    CHECK(c.U_x(0, 0) == Approx(0.002 * 0.002).epsilon(1e-14));
+    const Config u = parse_config(with("{tolerance: 0.010, distribution: rectangular}", "{standard_uncertainty: 0.004}"), "t");
+    CHECK(u.U_x(3, 3) == Approx(0.004 * 0.004).epsilon(1e-14));
+    const Config t = parse_config(with("{tolerance: 0.005, distribution: rectangular}", "{tolerance: 0.006, distribution: triangular}"), "t");
+    CHECK(t.U_x(1, 1) == Approx(0.006 * 0.006 / 6).epsilon(1e-14));
+  }
+  SECTION("joint angles") {
+    const Config c = parse_config(with("  tool:", "  joint_angles: [0, 110, -125]\n  tool:"), "t");
+    CHECK_FALSE(has_paper_joint_angles(c.design));
+    CHECK(c.design.joint_angles[1] == Approx(110.0 * std::acos(-1.0) / 180.0));
+  }
+}
+
+TEST_CASE("Every config error names the file, the key and the reason", "[config][errors]") {
+  SECTION("missing key") {
+    const std::string m = error_of(with("  base_radius: 330.0\n", ""));
+    CHECK_THAT(m, Contains("test.yaml:") && Contains("machine.base_radius") && Contains("missing key"));
+  }
+  SECTION("missing section") {
+    CHECK_THAT(error_of("machine: {base_radius: 330, platform_radius: 140, rod_length: [568, 858]}\n"),
+               Contains("inputs") && Contains("missing key"));
+  }
+  SECTION("wrong type") {
+    CHECK_THAT(error_of(with("base_radius: 330.0", "base_radius: big")),
+               Contains("test.yaml:2:") && Contains("machine.base_radius") && Contains("expected a number"));
+    CHECK_THAT(error_of(with("base_radius: 330.0", "base_radius: [330]")), Contains("expected a number"));
+    CHECK_THAT(error_of(with("base_radius: 330.0", "base_radius: \"330\"")), Contains("quoted string"));
+    CHECK_THAT(error_of(with("tool: [0.0, 0.0, 0.0]", "tool: [0.0, 0.0]")),
+               Contains("machine.tool") && Contains("list of 3 numbers"));
+    CHECK_THAT(error_of(with("rods:            {tolerance: 0.005, distribution: rectangular}", "rods: 0.005")),
+               Contains("inputs.rods") && Contains("expected a map"));
+  }
+  SECTION("non-finite number") {
+    CHECK_THAT(error_of(with("platform_radius: 140.0", "platform_radius: .nan")),
+               Contains("machine.platform_radius") && Contains("not a finite number"));
+    CHECK_THAT(error_of(with("side: 158.6", "side: .inf")), Contains("workspace.cube.side") && Contains("not a finite"));
+    CHECK_THAT(error_of(with("side: 158.6", "side: 1e999")), Contains("not a finite"));
+  }
+  SECTION("non-positive radius") {
+    CHECK_THAT(error_of(with("base_radius: 330.0", "base_radius: -330")),
+               Contains("machine.base_radius") && Contains("must be positive"));
+    CHECK_THAT(error_of(with("platform_radius: 140.0", "platform_radius: 0")), Contains("must be positive"));
+  }
+  SECTION("stroke min >= max") {
+    CHECK_THAT(error_of(with("[568.0, 858.0]", "[858.0, 568.0]")),
+               Contains("machine.rod_length") && Contains("less than maximum"));
+    CHECK_THAT(error_of(with("[568.0, 858.0]", "[700, 700]")), Contains("less than maximum"));
+    CHECK_THAT(error_of(with("[568.0, 858.0]", "[-5, 700]")), Contains("must be positive"));
+  }
+  SECTION("unknown distribution") {
+    CHECK_THAT(error_of(with("distribution: rectangular", "distribution: poisson")),
+               Contains("inputs.rods.distribution") && Contains("unknown distribution \"poisson\""));
+  }
+  SECTION("tolerance errors") {
+    CHECK_THAT(error_of(with("tolerance: 0.005", "tolerance: -0.005")), Contains("must not be negative"));
+    CHECK_THAT(error_of(with("{tolerance: 0.005, distribution: rectangular}", "{tolerance: 0.005}")),
+               Contains("inputs.rods.distribution") && Contains("missing key"));
+    CHECK_THAT(error_of(with("distribution: rectangular}", "distribution: rectangular, coverage_factor: 2}")),
+               Contains("only the normal distribution"));
+    CHECK_THAT(error_of(with("{tolerance: 0.005, distribution: rectangular}",
+                             "{tolerance: 0.005, distribution: rectangular, standard_uncertainty: 0.002}")),
+               Contains("exactly one of"));
+  }
+  SECTION("covariance of the wrong size") {
+    CHECK_THAT(error_of(with("workspace:", "  covariance: [[1,0],[0,1]]\nworkspace:")),
+               Contains("inputs.covariance") && Contains("5x5"));
+    CHECK_THAT(error_of(with("workspace:", "  covariance: [[1,0,0,0,0],[0,1,0,0,0],[0,0,1,0,0],[0,0,0,1,0],[0,0,0,1]]\nworkspace:")),
+               Contains("inputs.covariance[4]") && Contains("row of 5"));
+  }
+  SECTION("covariance not symmetric or not PSD") {
+    CHECK_THAT(error_of(with("workspace:", "  covariance: [[1,0.5,0,0,0],[0,1,0,0,0],[0,0,1,0,0],[0,0,0,1,0],[0,0,0,0,1]]\nworkspace:")),
+               Contains("inputs.covariance") && Contains("not symmetric"));
+    CHECK_THAT(error_of(with("workspace:", "  covariance: [[1,2,0,0,0],[2,1,0,0,0],[0,0,1,0,0],[0,0,0,1,0],[0,0,0,0,1]]\nworkspace:")),
+               Contains("inputs.covariance") && Contains("not positive semi-definite"));
+  }
+  SECTION("unknown key (a likely typo)") {
+    CHECK_THAT(error_of(with("base_radius:", "base_radus:")),
+               Contains("test.yaml:2:") && Contains("machine.base_radus") && Contains("unknown key"));
+    CHECK_THAT(error_of(with("workspace:", "extras: 1\nworkspace:")), Contains("extras") && Contains("unknown key"));
+  }
+  SECTION("YAML syntax") {
+    CHECK_THAT(error_of("machine: [1, 2\n"), Contains("test.yaml:") && Contains("YAML syntax error"));
+    CHECK_THAT(error_of("just a string\n"), Contains("must be a YAML map"));
+  }
+  SECTION("unreadable file") {
+    try {
+      load_config_file("/nonexistent/dir/cfg.yaml");
+      FAIL("no error");
+    } catch (const ConfigError& e) {
+      CHECK_THAT(std::string(e.what()), Contains("/nonexistent/dir/cfg.yaml") && Contains("cannot open"));
+    }
+  }
+}
