@@ -1,6 +1,7 @@
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Threads REQUIRED)
 
 # The paper's config, built into the binary so the installed tool works from any folder.
 set(TRICEPT_PAPER_CONFIG ${PROJECT_SOURCE_DIR}/data/tricept-paper.yaml)
@@ -15,10 +16,10 @@ add_custom_command(
 
 # Everything of the CLI but main(), shared with the tests.
 add_library(tricept_cli_core STATIC
-  config.cpp common.cpp cmd_ik.cpp cmd_fk.cpp cmd_point.cpp
+  config.cpp common.cpp cmd_ik.cpp cmd_fk.cpp cmd_point.cpp cmd_sweep.cpp
   ${TRICEPT_EMBED_DIR}/paper_config_text.hpp)
 target_include_directories(tricept_cli_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${TRICEPT_EMBED_DIR})
-target_link_libraries(tricept_cli_core PUBLIC tricept::tricept yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(tricept_cli_core PUBLIC tricept::tricept yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_options(tricept_cli_core PRIVATE -Wall -Wextra)
 
 if(TRICEPT_BUILD_CLI)

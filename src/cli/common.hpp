@@ -84,5 +84,6 @@ void require_finite(const Eigen::MatrixXd& m, const char* what);
 void setup_ik(CLI::App& app, Action& action);
 void setup_fk(CLI::App& app, Action& action);
 void setup_point(CLI::App& app, Action& action);
+void setup_sweep(CLI::App& app, Action& action);
 
 }  // namespace tricept::cli

@@ -12,6 +12,7 @@
 
 #include "tricept/model/geometry.hpp"
 #include "tricept/uncertainty/type_b.hpp"
+#include "tricept/workspace/cube.hpp"
 
 namespace tricept::cli {
 
@@ -26,12 +27,6 @@ struct InputTolerance {
   Distribution distribution = Distribution::rectangular;
   double coverage_factor = 2.0;        ///< k, normal distribution only
   double standard_uncertainty = 0.0;   ///< u [mm]
-};
-
-/// An axis-aligned cube in the fixed frame.
-struct Cube {
-  Eigen::Vector3d center = Eigen::Vector3d::Zero();  ///< [mm]
-  double side = 0.0;                                 ///< edge length [mm]
 };
 
 /// A loaded configuration.

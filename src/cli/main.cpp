@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   setup_ik(app, action);
   setup_fk(app, action);
   setup_point(app, action);
+  setup_sweep(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

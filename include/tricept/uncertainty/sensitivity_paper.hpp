@@ -17,47 +17,67 @@
 namespace tricept {
 
 /// W_3x3 = dL/d(alpha, beta, z) of the left sides L_1..L_3 of eqs. (7)-(9), as printed.
-inline Eigen::Matrix3d paper_W3x3(double R, double r, const PoseTrig<double>& t, double z) noexcept {
-  const double sa = t.sin_alpha, ca = t.cos_alpha, sb = t.sin_beta, cb = t.cos_beta;
-  Eigen::Matrix3d W;
-  W << r * R * sa, r * R * sb, 2.0 * z,                                   //
-      R * ca * (2.0 * z + r * sb), r * R * sa * cb, 2.0 * R * sa,          //
-      R * sa * (r - 2.0 * z * sb), R * (2.0 * z * ca * cb - r * sb), 2.0 * R * ca * sb;
+template <class Scalar>
+Eigen::Matrix<Scalar, 3, 3> paper_W3x3(double R, double r, const PoseTrig<Scalar>& t, const Scalar& z) noexcept {
+  const Scalar &sa = t.sin_alpha, &ca = t.cos_alpha, &sb = t.sin_beta, &cb = t.cos_beta;
+  const Scalar two(2);
+  Eigen::Matrix<Scalar, 3, 3> W;
+  W << r * R * sa, r * R * sb, two * z,                              //
+      R * ca * (two * z + r * sb), r * R * sa * cb, two * R * sa,     //
+      R * sa * (r - two * z * sb), R * (two * z * ca * cb - r * sb), two * R * ca * sb;
   return W;
 }
 
 /// W_3x5 = dL/d(A_0, A_1, A_-1, r, R) of eqs. (7)-(9), as printed (third column d/dA_-1).
-inline Eigen::Matrix<double, 3, 5> paper_W3x5(double R, double r, const PoseTrig<double>& t, double z,
-                                              const Eigen::Vector3d& rods) noexcept {
-  const double sa = t.sin_alpha, ca = t.cos_alpha, sb = t.sin_beta, cb = t.cos_beta;
+template <class Scalar>
+Eigen::Matrix<Scalar, 3, 5> paper_W3x5(double R, double r, const PoseTrig<Scalar>& t, const Scalar& z,
+                                       const Eigen::Matrix<Scalar, 3, 1>& rods) noexcept {
+  const Scalar &sa = t.sin_alpha, &ca = t.cos_alpha, &sb = t.sin_beta, &cb = t.cos_beta;
   const double s3 = std::sqrt(3.0);
-  const double A0 = rods[0], A1 = rods[1], Am1 = rods[2];
-  Eigen::Matrix<double, 3, 5> W;
+  const Scalar &A0 = rods[0], &A1 = rods[1], &Am1 = rods[2];
+  const Scalar two(2);
+  Eigen::Matrix<Scalar, 3, 5> W;
   W << -2.0 * A0 / 3.0, -2.0 * A1 / 3.0, -2.0 * Am1 / 3.0, 2.0 * r - R * (ca + cb), 2.0 * R - r * (ca + cb),  //
-      0.0, 2.0 * A1 / s3, -2.0 * Am1 / s3, R * sa * sb, sa * (2.0 * z + r * sb),                           //
-      4.0 * A0 / 3.0, -2.0 * A1 / 3.0, -2.0 * Am1 / 3.0, R * (-ca + cb), r * cb + ca * (-r + 2.0 * z * sb);
+      Scalar(0), 2.0 * A1 / s3, -2.0 * Am1 / s3, R * sa * sb, sa * (two * z + r * sb),                      //
+      4.0 * A0 / 3.0, -2.0 * A1 / 3.0, -2.0 * Am1 / 3.0, R * (cb - ca), r * cb + ca * (two * z * sb - r);
   return W;
 }
 
 /// F_3x3 = dH/dQ of eqs. (15)-(17) (eq. 18).
-inline Eigen::Matrix3d paper_F(const PoseTrig<double>& t) noexcept {
-  Eigen::Matrix3d F;
-  F << t.cos_beta, 0.0, -t.sin_beta,  //
-      0.0, -1.0, 0.0,                 //
-      t.sin_beta, 0.0, t.cos_beta;
+template <class Scalar>
+Eigen::Matrix<Scalar, 3, 3> paper_F(const PoseTrig<Scalar>& t) noexcept {
+  Eigen::Matrix<Scalar, 3, 3> F;
+  F << t.cos_beta, Scalar(0), -t.sin_beta,  //
+      Scalar(0), Scalar(-1), Scalar(0),     //
+      t.sin_beta, Scalar(0), t.cos_beta;
   return F;
 }
 
 /// G_3x3 = dH/d(alpha, beta, z) of eqs. (15)-(17) (eq. 19), at the end point Q [mm].
-inline Eigen::Matrix3d paper_G(const PoseTrig<double>& t, double z, const Eigen::Vector3d& tool,
-                               const Eigen::Vector3d& Q) noexcept {
-  const double sa = t.sin_alpha, ca = t.cos_alpha, sb = t.sin_beta, cb = t.cos_beta;
-  const double w = tool[2] + z;
-  Eigen::Matrix3d G;
-  G << 0.0, -Q[0] * sb - Q[2] * cb, 0.0,                     //
-      w * ca - tool[1] * sa, 0.0, sa,                        //
+template <class Scalar>
+Eigen::Matrix<Scalar, 3, 3> paper_G(const PoseTrig<Scalar>& t, const Scalar& z, const Eigen::Vector3d& tool,
+                                    const Eigen::Matrix<Scalar, 3, 1>& Q) noexcept {
+  const Scalar &sa = t.sin_alpha, &ca = t.cos_alpha, &sb = t.sin_beta, &cb = t.cos_beta;
+  const Scalar w = z + tool[2];
+  Eigen::Matrix<Scalar, 3, 3> G;
+  G << Scalar(0), -Q[0] * sb - Q[2] * cb, Scalar(0),   //
+      w * ca - tool[1] * sa, Scalar(0), sa,            //
       tool[1] * ca + w * sa, Q[0] * cb - Q[2] * sb, -ca;
   return G;
+}
+
+/// Eq. (20) without checks, for any scalar (a `Jet` seeded on z gives dA/dz along a ray):
+/// A = (-F^-1 G)(-W_3x3^-1 W_3x5) at pose (trig, z) with rod lengths `rods` [mm].
+template <class Scalar>
+Eigen::Matrix<Scalar, 3, 5> paper_sensitivity_matrix(const CircularDesign& design, const PoseTrig<Scalar>& t,
+                                                     const Scalar& z, const Eigen::Matrix<Scalar, 3, 1>& rods) noexcept {
+  const double R = design.base_radius, r = design.platform_radius;
+  const Eigen::Matrix<Scalar, 3, 5> J_pose_x = -(paper_W3x3(R, r, t, z).inverse() * paper_W3x5(R, r, t, z, rods));
+  Eigen::Matrix<Scalar, 3, 1> v = design.tool.template cast<Scalar>();
+  v[2] += z;
+  const Eigen::Matrix<Scalar, 3, 1> Q = rotation_fixed_platform(t) * v;
+  const Eigen::Matrix<Scalar, 3, 3> J_Q_pose = -(paper_F(t).inverse() * paper_G(t, z, design.tool, Q));
+  return J_Q_pose * J_pose_x;
 }
 
 /// Eq. (20): A = M_3x3 M_3x5 with M_3x3 = -F^-1 G and M_3x5 = -W_3x3^-1 W_3x5, at the pose of a
@@ -69,17 +89,13 @@ inline Sensitivity sensitivity_paper(const CircularDesign& design, const Pose<do
   Sensitivity out;
   if (!has_paper_joint_angles(design)) return out;
   const PoseTrig<double> t = trig_of(pose);
-  const double R = design.base_radius, r = design.platform_radius;
-  const Eigen::Matrix3d W33 = paper_W3x3(R, r, t, pose.z);
-  const double lever = std::abs(pose.z) + r;
+  const Eigen::Matrix3d W33 = paper_W3x3(design.base_radius, design.platform_radius, t, pose.z);
+  const double lever = std::abs(pose.z) + design.platform_radius;
   if (!(jacobian_hadamard_ratio(W33, lever) > singular_ratio)) {
     out.status = Status::singular;
     return out;
   }
-  const Eigen::Matrix<double, 3, 5> J_pose_x = -(W33.inverse() * paper_W3x5(R, r, t, pose.z, rods));
-  const Eigen::Vector3d Q = end_point(pose, design.tool);
-  const Eigen::Matrix3d J_Q_pose = -(paper_F(t).inverse() * paper_G(t, pose.z, design.tool, Q));
-  out.J_Q_x = J_Q_pose * J_pose_x;
+  out.J_Q_x = paper_sensitivity_matrix(design, t, pose.z, rods);
   out.status = Status::ok;
   return out;
 }

@@ -1,0 +1,39 @@
+#pragma once
+/// \file
+/// A parallel loop whose results do not depend on the number of threads: every index writes
+/// only its own slot, and reductions run afterwards in index order.
+
+#include <algorithm>
+#include <atomic>
+#include <thread>
+#include <vector>
+
+namespace tricept {
+
+/// The number of threads to use for a request of `threads` (0: all cores).
+inline int resolve_threads(int threads) noexcept {
+  if (threads > 0) return threads;
+  const unsigned hw = std::thread::hardware_concurrency();
+  return hw == 0 ? 1 : static_cast<int>(hw);
+}
+
+/// Calls fn(i) for i in [0, n) on `threads` threads (dynamic scheduling).
+template <class Fn>
+void parallel_for(int n, int threads, Fn&& fn) {
+  const int t = std::min(resolve_threads(threads), std::max(n, 1));
+  if (t <= 1) {
+    for (int i = 0; i < n; ++i) fn(i);
+    return;
+  }
+  std::atomic<int> next{0};
+  std::vector<std::thread> pool;
+  pool.reserve(static_cast<std::size_t>(t));
+  for (int k = 0; k < t; ++k) {
+    pool.emplace_back([&] {
+      for (int i = next++; i < n; i = next++) fn(i);
+    });
+  }
+  for (auto& th : pool) th.join();
+}
+
+}  // namespace tricept

@@ -1,0 +1,395 @@
+#pragma once
+/// \file
+/// The paper's workspace sweep (section 4), done numerically and converged: rays of fixed
+/// (alpha, beta) through the cube; along each ray the stationary points in z of every function
+/// (sign changes of d/dz from a Jet, polished by Brent's method) and the ray's end points; then a
+/// compass search in (alpha, beta) from the best grid rays, so the extrema do not depend on the grid.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "tricept/kinematics/status.hpp"
+#include "tricept/sweep/functions.hpp"
+#include "tricept/sweep/parallel.hpp"
+#include "tricept/workspace/cube.hpp"
+
+namespace tricept {
+
+/// Settings of the sweep.
+struct SweepOptions {
+  int grid = 48;                   ///< rays per side of the (alpha, beta) grid
+  int samples = 16;                ///< samples per ray that bracket the stationary points
+  int threads = 0;                 ///< 0: all cores; results are identical for any count
+  int starts = 2;                  ///< best grid rays refined per function and sense
+  double angle_tolerance = 1e-8;   ///< compass search in (alpha, beta) stops below this step [rad]
+  double point_tolerance = 1e-9;   ///< final compass search in Q stops below this step [mm]
+  double z_tolerance = 1e-9;       ///< Brent's method on d/dz stops below this bracket [mm]
+};
+
+/// Where a function takes an extreme value over the cube.
+struct Extremum {
+  double value = std::numeric_limits<double>::quiet_NaN();
+  Pose<double> pose;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< Q [mm]
+};
+
+/// Extrema of every sweep function (layout of `tricept/sweep/functions.hpp`) over the cube.
+struct SweepResult {
+  /// `ok`; `invalid_input` for joint angles other than the paper's or a cube of side <= 0;
+  /// `unreachable` or `singular` when a corner of the cube has no inverse kinematics.
+  Status status = Status::invalid_input;
+  std::array<Extremum, kSweepFunctionCount> min, max;
+  AngleBox domain{};
+  long grid_rays = 0;      ///< rays of the grid that cross the cube
+  long rays = 0;           ///< ray analyses in all (grid and refinement)
+  long evaluations = 0;    ///< evaluations of the function vector (each: A, dA/dz, 99 functions)
+};
+
+namespace detail {
+
+/// Brent's root finder (zeroin) for the slope of function `f` on [a, b] with a sign change.
+template <class Eval>
+double brent_root(Eval&& slope_at, double a, double b, double fa, double fb, double tol) {
+  double c = a, fc = fa, d = b - a, e = d;
+  for (int it = 0; it < 100; ++it) {
+    if ((fb > 0) == (fc > 0)) {
+      c = a;
+      fc = fa;
+      d = e = b - a;
+    }
+    if (std::abs(fc) < std::abs(fb)) {
+      a = b; b = c; c = a;
+      fa = fb; fb = fc; fc = fa;
+    }
+    const double tol1 = 2.0 * std::numeric_limits<double>::epsilon() * std::abs(b) + 0.5 * tol;
+    const double xm = 0.5 * (c - b);
+    if (std::abs(xm) <= tol1 || fb == 0.0) return b;
+    if (std::abs(e) >= tol1 && std::abs(fa) > std::abs(fb)) {
+      const double s = fb / fa;
+      double p, q;
+      if (a == c) {
+        p = 2.0 * xm * s;
+        q = 1.0 - s;
+      } else {
+        const double qq = fa / fc, r = fb / fc;
+        p = s * (2.0 * xm * qq * (qq - r) - (b - a) * (r - 1.0));
+        q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
+      }
+      if (p > 0) q = -q;
+      p = std::abs(p);
+      if (2.0 * p < std::min(3.0 * xm * q - std::abs(tol1 * q), std::abs(e * q))) {
+        e = d;
+        d = p / q;
+      } else {
+        d = xm;
+        e = d;
+      }
+    } else {
+      d = xm;
+      e = d;
+    }
+    a = b;
+    fa = fb;
+    b += std::abs(d) > tol1 ? d : (xm > 0 ? tol1 : -tol1);
+    fb = slope_at(b);
+  }
+  return b;
+}
+
+/// The per-ray work: samples, brackets, polishing. One per thread task (owns scratch space).
+class RayAnalyser {
+ public:
+  RayAnalyser(const CircularDesign& design, const Geometry<ceres::Jet<double, 1>>& geometry_jet,
+              const Eigen::Matrix<double, 5, 5>& U_x, const Cube& cube, const SweepOptions& options)
+      : design_(design), geometry_jet_(geometry_jet), U_x_(U_x), cube_(cube), options_(options),
+        samples_(static_cast<std::size_t>(std::max(options.samples, 2))), z_(samples_.size()) {}
+
+  long evaluations = 0;
+  long rays = 0;
+
+  /// Extremes of the functions `ids` along the ray (alpha, beta); false when it misses the cube.
+  /// `polish`: refine the stationary points (else the samples and end points only).
+  bool analyse(double alpha, double beta, const int* ids, int count, bool polish, double* min_value,
+               double* min_z, double* max_value, double* max_z) {
+    ++rays;
+    const PoseTrig<double> t = trig_of(Pose<double>{alpha, beta, 0.0});
+    const auto interval = ray_cube_interval(cube_, t, design_.tool);
+    if (!interval) return false;
+    const auto [z0, z1] = *interval;
+    const std::size_t n = z1 > z0 ? samples_.size() : 1;
+    for (std::size_t j = 0; j < n; ++j) {
+      z_[j] = n == 1 ? z0 : z0 + (z1 - z0) * static_cast<double>(j) / static_cast<double>(n - 1);
+      if (j == n - 1 && n > 1) z_[j] = z1;
+      evaluate(t, z_[j], samples_[j]);
+    }
+    for (int c = 0; c < count; ++c) {
+      const int f = ids[c];
+      double lo = samples_[0].value[f], hi = lo, zlo = z_[0], zhi = z_[0];
+      for (std::size_t j = 1; j < n; ++j) {
+        const double v = samples_[j].value[f];
+        if (v < lo) { lo = v; zlo = z_[j]; }
+        if (v > hi) { hi = v; zhi = z_[j]; }
+      }
+      if (polish) {
+        for (std::size_t j = 0; j + 1 < n; ++j) {
+          const double s0 = samples_[j].slope[f], s1 = samples_[j + 1].slope[f];
+          if (!((s0 < 0.0 && s1 > 0.0) || (s0 > 0.0 && s1 < 0.0))) continue;
+          const double zr = brent_root(
+              [&](double z) {
+                evaluate(t, z, scratch_);
+                return scratch_.slope[f];
+              },
+              z_[j], z_[j + 1], s0, s1, options_.z_tolerance);
+          evaluate(t, zr, scratch_);
+          const double v = scratch_.value[f];
+          if (v < lo) { lo = v; zlo = zr; }
+          if (v > hi) { hi = v; zhi = zr; }
+        }
+      }
+      min_value[c] = lo;
+      min_z[c] = zlo;
+      max_value[c] = hi;
+      max_z[c] = zhi;
+    }
+    return true;
+  }
+
+ private:
+  void evaluate(const PoseTrig<double>& t, double z, FunctionValues& out) {
+    ++evaluations;
+    evaluate_sweep_functions(design_, geometry_jet_, U_x_, t, z, out);
+  }
+
+  const CircularDesign& design_;
+  const Geometry<ceres::Jet<double, 1>>& geometry_jet_;
+  const Eigen::Matrix<double, 5, 5>& U_x_;
+  const Cube& cube_;
+  const SweepOptions& options_;
+  std::vector<FunctionValues> samples_;
+  std::vector<double> z_;
+  FunctionValues scratch_{};
+};
+
+}  // namespace detail
+
+/// The workspace sweep of every function over the cube for the input covariance U_x [mm^2].
+inline SweepResult sweep_cube(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x, const Cube& cube,
+                              const SweepOptions& options = {}) {
+  using J = ceres::Jet<double, 1>;
+  SweepResult result;
+  if (!has_paper_joint_angles(design) || !(cube.side > 0.0) || options.grid < 2 || options.samples < 2) return result;
+  const Geometry<double> geometry = make_geometry(design);
+  for (int k = 0; k < 8; ++k) {
+    const Status s = inverse_kinematics(geometry, cube.corner(k)).status;
+    if (s != Status::ok && s != Status::out_of_stroke) {
+      result.status = s;
+      return result;
+    }
+  }
+  const auto domain = ray_domain(geometry, cube);
+  if (!domain) {
+    result.status = Status::unreachable;
+    return result;
+  }
+  result.domain = *domain;
+  const Geometry<J> geometry_jet = make_geometry<J>(design, J(design.base_radius), J(design.platform_radius));
+  const int n = options.grid;
+  const double da = (domain->alpha_max - domain->alpha_min) / n;
+  const double db = (domain->beta_max - domain->beta_min) / n;
+  const auto alpha_of = [&](int i) { return domain->alpha_min + (i + 0.5) * da; };
+  const auto beta_of = [&](int j) { return domain->beta_min + (j + 0.5) * db; };
+  constexpr int F = kSweepFunctionCount;
+  std::array<int, F> all;
+  std::iota(all.begin(), all.end(), 0);
+
+  // Stage 1: the grid of rays, samples only; it chooses where to start the refinement.
+  struct GridRay {
+    bool hit = false;
+    std::array<double, F> lo, zlo, hi, zhi;
+    long evaluations = 0;
+  };
+  std::vector<GridRay> grid(static_cast<std::size_t>(n * n));
+  parallel_for(n, options.threads, [&](int i) {
+    detail::RayAnalyser ray(design, geometry_jet, U_x, cube, options);
+    for (int j = 0; j < n; ++j) {
+      GridRay& g = grid[static_cast<std::size_t>(i * n + j)];
+      const long before = ray.evaluations;
+      g.hit = ray.analyse(alpha_of(i), beta_of(j), all.data(), F, false, g.lo.data(), g.zlo.data(), g.hi.data(),
+                          g.zhi.data());
+      g.evaluations = ray.evaluations - before;
+    }
+  });
+  for (const GridRay& g : grid) {
+    result.grid_rays += g.hit ? 1 : 0;
+    result.evaluations += g.evaluations;
+  }
+  result.rays = static_cast<long>(grid.size());
+  if (result.grid_rays == 0) {
+    result.status = Status::unreachable;
+    return result;
+  }
+
+  // Stage 2: for each function and sense, a compass search in (alpha, beta) of the polished
+  // per-ray extremum, from the best `starts` grid rays.
+  struct Task {
+    Extremum best;
+    long rays = 0, evaluations = 0;
+  };
+  std::vector<Task> tasks(2 * F);
+  parallel_for(2 * F, options.threads, [&](int task) {
+    const int f = task / 2;
+    const bool want_max = task % 2 == 1;
+    detail::RayAnalyser ray(design, geometry_jet, U_x, cube, options);
+    // Objective to minimise: the polished extremum along the ray, sign-flipped for a maximum.
+    const auto objective = [&](double a, double b, double& z) {
+      double lo, zlo, hi, zhi;
+      if (!ray.analyse(a, b, &f, 1, true, &lo, &zlo, &hi, &zhi)) return std::numeric_limits<double>::infinity();
+      z = want_max ? zhi : zlo;
+      return want_max ? -hi : lo;
+    };
+    std::vector<int> order;
+    for (int k = 0; k < n * n; ++k)
+      if (grid[static_cast<std::size_t>(k)].hit) order.push_back(k);
+    const auto key = [&](int k) {
+      const GridRay& g = grid[static_cast<std::size_t>(k)];
+      return want_max ? -g.hi[static_cast<std::size_t>(f)] : g.lo[static_cast<std::size_t>(f)];
+    };
+    const std::size_t starts = std::min<std::size_t>(static_cast<std::size_t>(std::max(options.starts, 1)), order.size());
+    std::partial_sort(order.begin(), order.begin() + static_cast<long>(starts), order.end(), [&](int x, int y) {
+      const double kx = key(x), ky = key(y);
+      return kx < ky || (kx == ky && x < y);
+    });
+    double best = std::numeric_limits<double>::infinity();
+    double best_a = 0, best_b = 0, best_z = 0;
+    for (std::size_t s = 0; s < starts; ++s) {
+      double a = alpha_of(order[s] / n), b = beta_of(order[s] % n), z = 0;
+      double h = objective(a, b, z);
+      double step_a = da, step_b = db;
+      for (int it = 0; it < 4000 && (step_a > options.angle_tolerance || step_b > options.angle_tolerance); ++it) {
+        double h_new = h, a_new = a, b_new = b, z_new = z;
+        const double cand[4][2] = {{a + step_a, b}, {a - step_a, b}, {a, b + step_b}, {a, b - step_b}};
+        for (const auto& c : cand) {
+          double zc = 0;
+          const double hc = objective(c[0], c[1], zc);
+          if (hc < h_new) {
+            h_new = hc;
+            a_new = c[0];
+            b_new = c[1];
+            z_new = zc;
+          }
+        }
+        if (h_new < h) {
+          h = h_new;
+          a = a_new;
+          b = b_new;
+          z = z_new;
+        } else {
+          step_a *= 0.5;
+          step_b *= 0.5;
+        }
+      }
+      if (h < best) {
+        best = h;
+        best_a = a;
+        best_b = b;
+        best_z = z;
+      }
+    }
+    // Stage 3: the cube's faces are not aligned with (alpha, beta), so an extremum on an edge or
+    // a corner can stall the search above on a kink. In Q they are: a compass search along the
+    // axes, clamped to the cube, converges there too.
+    Eigen::Vector3d Q = end_point(Pose<double>{best_a, best_b, best_z}, design.tool);
+    const Eigen::Vector3d lo = cube.lower(), hi = cube.upper();
+    Q = Q.cwiseMax(lo).cwiseMin(hi);
+    FunctionValues fv{};
+    const auto at_point = [&](const Eigen::Vector3d& P, Pose<double>& pose) {
+      const InverseResult<double> ik = inverse_kinematics(geometry, P);
+      if (ik.status != Status::ok && ik.status != Status::out_of_stroke) return std::numeric_limits<double>::infinity();
+      pose = ik.pose;
+      ++ray.evaluations;
+      evaluate_sweep_functions(design, geometry_jet, U_x, ik.trig, ik.pose.z, fv);
+      return want_max ? -fv.value[static_cast<std::size_t>(f)] : fv.value[static_cast<std::size_t>(f)];
+    };
+    Pose<double> pose;
+    double h = at_point(Q, pose);
+    for (double step = std::max(da, db) * Q.norm(); step > options.point_tolerance;) {
+      double h_new = h;
+      Eigen::Vector3d Q_new = Q;
+      Pose<double> pose_new = pose;
+      for (int k = 0; k < 6; ++k) {
+        Eigen::Vector3d P = Q;
+        P[k / 2] += (k % 2 == 0 ? step : -step);
+        P = P.cwiseMax(lo).cwiseMin(hi);
+        Pose<double> pp;
+        const double hp = at_point(P, pp);
+        if (hp < h_new) {
+          h_new = hp;
+          Q_new = P;
+          pose_new = pp;
+        }
+      }
+      if (h_new < h) {
+        h = h_new;
+        Q = Q_new;
+        pose = pose_new;
+      } else {
+        step *= 0.5;
+      }
+    }
+    Task& out = tasks[static_cast<std::size_t>(task)];
+    out.best.value = want_max ? -h : h;
+    out.best.pose = pose;
+    out.best.point = Q;
+    out.rays = ray.rays;
+    out.evaluations = ray.evaluations;
+  });
+  for (int task = 0; task < 2 * F; ++task) {
+    const Task& t = tasks[static_cast<std::size_t>(task)];
+    (task % 2 == 1 ? result.max : result.min)[static_cast<std::size_t>(task / 2)] = t.best;
+    result.rays += t.rays;
+    result.evaluations += t.evaluations;
+  }
+  result.status = Status::ok;
+  return result;
+}
+
+/// The paper's base-matrix enclosure of U_y (eq. 24): for element (k, l), the sum over the 15
+/// base matrices of weight times the base extremum, where the weight of E_ii is U_x(i, i) and of
+/// E_ij (i < j) is U_x(i, j); a negative weight takes the base maximum into the lower bound.
+/// Conservative: it contains the true range of U_y over the cube, and is wider.
+inline void base_method_bounds(const SweepResult& sweep, const Eigen::Matrix<double, 5, 5>& U_x, Eigen::Matrix3d& lower,
+                               Eigen::Matrix3d& upper) noexcept {
+  lower.setZero();
+  upper.setZero();
+  for (int e = 0; e < 6; ++e) {
+    const auto [k, l] = kUyElements[e];
+    double lo = 0.0, hi = 0.0;
+    for (int b = 0; b < 15; ++b) {
+      const double w = U_x(kBaseMatrices[b].first, kBaseMatrices[b].second);
+      const double mn = sweep.min[kBaseOffset + 6 * b + e].value;
+      const double mx = sweep.max[kBaseOffset + 6 * b + e].value;
+      lo += w >= 0.0 ? w * mn : w * mx;
+      hi += w >= 0.0 ? w * mx : w * mn;
+    }
+    lower(k, l) = lower(l, k) = lo;
+    upper(k, l) = upper(l, k) = hi;
+  }
+}
+
+/// The true range of U_y over the cube (the direct method).
+inline void direct_method_bounds(const SweepResult& sweep, Eigen::Matrix3d& lower, Eigen::Matrix3d& upper) noexcept {
+  for (int e = 0; e < 6; ++e) {
+    const auto [k, l] = kUyElements[e];
+    lower(k, l) = lower(l, k) = sweep.min[kDirectOffset + e].value;
+    upper(k, l) = upper(l, k) = sweep.max[kDirectOffset + e].value;
+  }
+}
+
+}  // namespace tricept

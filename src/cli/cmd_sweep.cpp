@@ -1,0 +1,198 @@
+// tricept-unc sweep: extrema of U_y over the config's cube, by the paper's base-matrix method
+// (eq. 24) and directly, with the rod-stroke check of the cube.
+#include <cmath>
+#include <numbers>
+
+#include "common.hpp"
+#include "tricept/sweep/sweep.hpp"
+
+namespace tricept::cli {
+namespace {
+
+struct SweepCliOptions {
+  CommonOptions common;
+  std::string method = "both";
+  int grid = 48;
+  int samples = 16;
+  int threads = 0;
+};
+
+const char* const kElementNames[6] = {"Qx,Qx", "Qx,Qy", "Qx,Qz", "Qy,Qy", "Qy,Qz", "Qz,Qz"};
+const char* const kInputNames[5] = {"A0", "A1", "A-1", "r", "R"};
+
+nlohmann::ordered_json extremum_json(const Extremum& e) {
+  return {{"value", e.value}, {"point", to_json_vector(e.point)}, {"pose", pose_json(e.pose)}};
+}
+
+std::string bounds_table(const Eigen::Matrix3d& lo, const Eigen::Matrix3d& hi) {
+  std::string s = format("%-6s %13s %13s %13s   %13s %13s %13s\n", "", "min Qx", "min Qy", "min Qz", "max Qx", "max Qy",
+                         "max Qz");
+  const char* rows[3] = {"Qx", "Qy", "Qz"};
+  for (int k = 0; k < 3; ++k) {
+    s += format("%-6s", rows[k]);
+    for (int l = 0; l < 3; ++l) s += format(" %13.5e", lo(k, l) + 0.0);
+    s += "  ";
+    for (int l = 0; l < 3; ++l) s += format(" %13.5e", hi(k, l) + 0.0);
+    s += '\n';
+  }
+  s += "standard uncertainty over the cube [um]:";
+  for (int k = 0; k < 3; ++k)
+    s += format("  u(%s) in [%.4f, %.4f]", rows[k], 1e3 * std::sqrt(std::max(lo(k, k), 0.0)),
+                1e3 * std::sqrt(std::max(hi(k, k), 0.0)));
+  return s + "\n";
+}
+
+int run_sweep(const SweepCliOptions& o) {
+  const Config config = load_config(o.common);
+  if (!config.cube) throw ConfigError(config.source + ": workspace.cube: missing key (the sweep needs a cube)");
+  if (!has_paper_joint_angles(config.design))
+    throw UsageError("sweep: needs the paper's joint angles 0, +120, -120 deg (its closed-form dA/dz)");
+  const bool want_direct = o.method != "base", want_base = o.method != "direct";
+  SweepOptions options;
+  options.grid = o.grid;
+  options.samples = o.samples;
+  options.threads = o.threads;
+  const Cube& cube = *config.cube;
+  const SweepResult r = sweep_cube(config.design, config.U_x, cube, options);
+  const std::string where = format("sweep: cube centre (%g, %g, %g) mm, side %g mm", cube.center[0], cube.center[1],
+                                   cube.center[2], cube.side);
+  require_status(r.status, where + ": a corner");
+
+  // The stroke check of the whole cube: the extreme rod lengths over it.
+  double margin = std::numeric_limits<double>::infinity();
+  int worst_rod = 0;
+  bool worst_is_max = false;
+  for (int i = 0; i < 3; ++i) {
+    const double low = r.min[kRodOffset + i].value - config.design.stroke_min;
+    const double high = config.design.stroke_max - r.max[kRodOffset + i].value;
+    if (low < margin) { margin = low; worst_rod = i; worst_is_max = false; }
+    if (high < margin) { margin = high; worst_rod = i; worst_is_max = true; }
+  }
+  const Extremum& worst = (worst_is_max ? r.max : r.min)[kRodOffset + worst_rod];
+  if (margin < 0.0) {
+    throw KinematicsError(where + format(": the cube leaves the workspace: rod %s reaches %.6f mm at Q = (%.3f, %.3f, %.3f) mm, "
+                                         "outside the stroke [%g, %g] mm",
+                                         kInputNames[worst_rod], worst.value, worst.point[0], worst.point[1],
+                                         worst.point[2], config.design.stroke_min, config.design.stroke_max));
+  }
+  Eigen::Matrix3d base_lo, base_hi, direct_lo, direct_hi;
+  base_method_bounds(r, config.U_x, base_lo, base_hi);
+  direct_method_bounds(r, direct_lo, direct_hi);
+  for (const Extremum& e : r.min) require_finite(Eigen::Vector3d(e.value, e.point[0], e.pose.z), "sweep extremum");
+  for (const Extremum& e : r.max) require_finite(Eigen::Vector3d(e.value, e.point[0], e.pose.z), "sweep extremum");
+
+  if (o.common.json) {
+    nlohmann::ordered_json j;
+    j["command"] = "sweep";
+    j["config"] = config.source;
+    j["status"] = "ok";
+    j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}};
+    j["grid"] = o.grid;
+    j["samples_per_ray"] = o.samples;
+    j["domain"] = {{"alpha", {r.domain.alpha_min, r.domain.alpha_max}}, {"beta", {r.domain.beta_min, r.domain.beta_max}}};
+    j["grid_rays_crossing"] = r.grid_rays;
+    j["ray_analyses"] = r.rays;
+    j["evaluations"] = r.evaluations;
+    nlohmann::ordered_json rods = nlohmann::ordered_json::array();
+    for (int i = 0; i < 3; ++i)
+      rods.push_back({{"rod", kInputNames[i]}, {"min", extremum_json(r.min[kRodOffset + i])},
+                      {"max", extremum_json(r.max[kRodOffset + i])}});
+    j["rods"] = rods;
+    j["stroke"] = {config.design.stroke_min, config.design.stroke_max};
+    j["worst_rod_margin"] = {{"margin", margin}, {"rod", kInputNames[worst_rod]}, {"at", extremum_json(worst)}};
+    nlohmann::ordered_json methods;
+    const auto u_range = [](const Eigen::Matrix3d& lo, const Eigen::Matrix3d& hi) {
+      nlohmann::ordered_json u;
+      u["min"] = {std::sqrt(std::max(lo(0, 0), 0.0)), std::sqrt(std::max(lo(1, 1), 0.0)), std::sqrt(std::max(lo(2, 2), 0.0))};
+      u["max"] = {std::sqrt(hi(0, 0)), std::sqrt(hi(1, 1)), std::sqrt(hi(2, 2))};
+      return u;
+    };
+    if (want_direct) {
+      nlohmann::ordered_json d;
+      d["min"] = to_json(direct_lo);
+      d["max"] = to_json(direct_hi);
+      d["standard_uncertainty"] = u_range(direct_lo, direct_hi);
+      nlohmann::ordered_json loc = nlohmann::ordered_json::array();
+      for (int e = 0; e < 6; ++e)
+        loc.push_back({{"element", kElementNames[e]}, {"min", extremum_json(r.min[kDirectOffset + e])},
+                       {"max", extremum_json(r.max[kDirectOffset + e])}});
+      d["extrema"] = loc;
+      methods["direct"] = d;
+    }
+    if (want_base) {
+      nlohmann::ordered_json b;
+      b["min"] = to_json(base_lo);
+      b["max"] = to_json(base_hi);
+      b["standard_uncertainty"] = u_range(base_lo, base_hi);
+      nlohmann::ordered_json bases = nlohmann::ordered_json::array();
+      for (int k = 0; k < 15; ++k) {
+        const auto [p, q] = kBaseMatrices[k];
+        nlohmann::ordered_json elems = nlohmann::ordered_json::array();
+        for (int e = 0; e < 6; ++e)
+          elems.push_back({{"element", kElementNames[e]}, {"min", extremum_json(r.min[kBaseOffset + 6 * k + e])},
+                           {"max", extremum_json(r.max[kBaseOffset + 6 * k + e])}});
+        bases.push_back({{"base", std::string(kInputNames[p]) + "," + kInputNames[q]},
+                         {"weight", config.U_x(p, q)}, {"extrema", elems}});
+      }
+      b["base_matrices"] = bases;
+      methods["base"] = b;
+    }
+    j["methods"] = methods;
+    j["units"] = {{"length", "mm"}, {"angle", "rad"}, {"covariance", "mm^2"}, {"standard_uncertainty", "mm"}};
+    write_stdout(j.dump(2) + "\n");
+    return kExitOk;
+  }
+
+  std::string s = format("Workspace sweep of U_y over the cube centre (%g, %g, %g) mm, side %g mm, config %s\n",
+                         cube.center[0], cube.center[1], cube.center[2], cube.side, config.source.c_str());
+  const double deg = 180.0 / std::numbers::pi;
+  s += format("rays: %dx%d grid over alpha [%.3f, %.3f] deg, beta [%.3f, %.3f] deg (%ld cross the cube), "
+              "%ld ray analyses, %ld evaluations of A and dA/dz\n",
+              o.grid, o.grid, r.domain.alpha_min * deg, r.domain.alpha_max * deg, r.domain.beta_min * deg,
+              r.domain.beta_max * deg, r.grid_rays, r.rays, r.evaluations);
+  s += "rod lengths over the cube [mm]:";
+  for (int i = 0; i < 3; ++i)
+    s += format("  %s [%.3f, %.3f]", kInputNames[i], r.min[kRodOffset + i].value, r.max[kRodOffset + i].value);
+  s += format("\nthe whole cube is within the stroke [%g, %g] mm; worst margin %.3f mm (rod %s at Q = (%.3f, %.3f, %.3f) mm)\n",
+              config.design.stroke_min, config.design.stroke_max, margin, kInputNames[worst_rod], worst.point[0],
+              worst.point[1], worst.point[2]);
+  if (want_base) {
+    s += "\nMethod base (the paper's eq. 24): per base matrix E, the extrema over the cube of A E A^T,\n"
+         "combined with the weights of U_x; a conservative enclosure of U_y [mm^2]\n";
+    s += bounds_table(base_lo, base_hi);
+  }
+  if (want_direct) {
+    s += "\nMethod direct: the true range of U_y = A U_x A^T over the cube [mm^2]\n";
+    s += bounds_table(direct_lo, direct_hi);
+    s += "where:\n";
+    for (int e = 0; e < 6; ++e) {
+      const Extremum &a = r.min[kDirectOffset + e], &b = r.max[kDirectOffset + e];
+      s += format("  %-6s min at Q = (%8.3f, %8.3f, %8.3f) mm   max at Q = (%8.3f, %8.3f, %8.3f) mm\n", kElementNames[e],
+                  a.point[0], a.point[1], a.point[2], b.point[0], b.point[1], b.point[2]);
+    }
+  }
+  write_stdout(s);
+  return kExitOk;
+}
+
+}  // namespace
+
+void setup_sweep(CLI::App& app, Action& action) {
+  auto o = std::make_shared<SweepCliOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "sweep", "Extrema of U_y over the config's cube (rays of fixed alpha, beta; the paper's eq. 24 and the true range)");
+  add_common_options(*sub, o->common);
+  sub->add_option("--method", o->method, "direct, base (the paper's) or both")
+      ->check(CLI::IsMember({"direct", "base", "both"}))
+      ->capture_default_str();
+  sub->add_option("--grid", o->grid, "rays per side of the (alpha, beta) grid")->check(CLI::Range(2, 4096))->capture_default_str();
+  sub->add_option("--samples", o->samples, "samples per ray that bracket the stationary points")
+      ->check(CLI::Range(2, 1024))
+      ->capture_default_str();
+  sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
+  sub->callback([o, &action] { action = [o] { return run_sweep(*o); }; });
+}
+
+}  // namespace tricept::cli
