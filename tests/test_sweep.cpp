@@ -1,0 +1,232 @@
+// The workspace sweep: ray-cube geometry, the paper's eq. (24), convergence against an
+// independent reference, and determinism over thread counts.
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include <catch2/catch.hpp>
+
+#include "support/eigen_matchers.hpp"
+#include "tricept/autodiff/sensitivity.hpp"
+#include "tricept/sweep/sweep.hpp"
+
+using namespace tricept;
+
+namespace {
+
+Eigen::Matrix<double, 5, 5> paper_U_x() {
+  Eigen::Matrix<double, 5, 5> U = Eigen::Matrix<double, 5, 5>::Zero();
+  U.diagonal() << 0.005 * 0.005 / 3, 0.005 * 0.005 / 3, 0.005 * 0.005 / 3, 0.01 * 0.01 / 3, 0.01 * 0.01 / 3;
+  return U;
+}
+
+/// Every sweep function at a point Q, by an independent route: closed-form IK, then the Ceres
+/// autodiff IFT sensitivity (not the paper's matrices the sweep uses), then the products.
+std::array<double, kSweepFunctionCount> functions_at(const CircularDesign& d, const Eigen::Matrix<double, 5, 5>& U_x,
+                                                     const Eigen::Vector3d& Q) {
+  const InverseResult<double> ik = inverse_kinematics(make_geometry(d), Q);
+  REQUIRE((ik.status == Status::ok || ik.status == Status::out_of_stroke));
+  const Sensitivity s = sensitivity_autodiff(d, ik.pose, ik.rods);
+  REQUIRE(s.status == Status::ok);
+  const auto& A = s.J_Q_x;
+  std::array<double, kSweepFunctionCount> f{};
+  const Eigen::Matrix3d U = A * U_x * A.transpose();
+  for (int e = 0; e < 6; ++e) f[kDirectOffset + e] = U(kUyElements[e].first, kUyElements[e].second);
+  for (int b = 0; b < 15; ++b) {
+    Eigen::Matrix<double, 5, 5> E = Eigen::Matrix<double, 5, 5>::Zero();
+    E(kBaseMatrices[b].first, kBaseMatrices[b].second) = 1.0;
+    E(kBaseMatrices[b].second, kBaseMatrices[b].first) = 1.0;
+    const Eigen::Matrix3d UE = A * E * A.transpose();
+    for (int e = 0; e < 6; ++e) f[kBaseOffset + 6 * b + e] = UE(kUyElements[e].first, kUyElements[e].second);
+  }
+  for (int i = 0; i < 3; ++i) f[kRodOffset + i] = ik.rods[i];
+  return f;
+}
+
+/// The reference extrema: a dense 3D grid over the cube, then from its best 3 points per function
+/// and sense a cyclic coordinate descent with golden-section line searches clamped to the cube
+/// (a different optimiser, different start points and a different sensitivity route from the sweep).
+struct Reference {
+  std::array<double, kSweepFunctionCount> min, max;
+};
+
+Reference reference_extrema(const CircularDesign& d, const Eigen::Matrix<double, 5, 5>& U_x, const Cube& cube, int n) {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<std::array<double, kSweepFunctionCount>> values;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) {
+        points.push_back(cube.lower() + cube.side * Eigen::Vector3d(i, j, k) / (n - 1));
+        values.push_back(functions_at(d, U_x, points.back()));
+      }
+  Reference ref;
+  const Eigen::Vector3d lo = cube.lower(), hi = cube.upper();
+  for (int f = 0; f < kSweepFunctionCount; ++f) {
+    for (int sense = 0; sense < 2; ++sense) {
+      const double sign = sense == 0 ? 1.0 : -1.0;
+      const auto obj = [&](const Eigen::Vector3d& Q) { return sign * functions_at(d, U_x, Q)[f]; };
+      std::vector<std::size_t> idx(points.size());
+      std::iota(idx.begin(), idx.end(), 0);
+      std::partial_sort(idx.begin(), idx.begin() + 3, idx.end(),
+                        [&](std::size_t a, std::size_t b) { return sign * values[a][f] < sign * values[b][f]; });
+      double best = std::numeric_limits<double>::infinity();
+      for (int s = 0; s < 3; ++s) {
+        Eigen::Vector3d Q = points[idx[s]];
+        double h = obj(Q);
+        const double span = cube.side / (n - 1);
+        for (int sweep = 0; sweep < 60; ++sweep) {
+          const double before = h;
+          for (int axis = 0; axis < 3; ++axis) {
+            // Golden-section search on [Q - span, Q + span] along the axis, clamped to the cube.
+            double a = std::max(lo[axis], Q[axis] - span), b = std::min(hi[axis], Q[axis] + span);
+            const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+            Eigen::Vector3d P = Q;
+            double x1 = b - g * (b - a), x2 = a + g * (b - a);
+            P[axis] = x1;
+            double f1 = obj(P);
+            P[axis] = x2;
+            double f2 = obj(P);
+            while (b - a > 1e-10) {
+              if (f1 < f2) {
+                b = x2; x2 = x1; f2 = f1; x1 = b - g * (b - a); P[axis] = x1; f1 = obj(P);
+              } else {
+                a = x1; x1 = x2; f1 = f2; x2 = a + g * (b - a); P[axis] = x2; f2 = obj(P);
+              }
+            }
+            for (double x : {a, b, Q[axis]}) {
+              P[axis] = x;
+              const double v = obj(P);
+              if (v < h) { h = v; Q = P; }
+            }
+          }
+          if (!(h < before - 1e-16 * std::abs(before))) break;
+        }
+        best = std::min(best, h);
+      }
+      (sense == 0 ? ref.min : ref.max)[f] = sign * best;
+    }
+  }
+  return ref;
+}
+
+}  // namespace
+
+TEST_CASE("Ray-cube intervals", "[sweep][geometry]") {
+  const Cube cube{Eigen::Vector3d(0, 0, 700), 100.0};
+  const Eigen::Vector3d q = Eigen::Vector3d::Zero();
+  const auto vertical = ray_cube_interval(cube, trig_of(Pose<double>{0, 0, 0}), q);
+  REQUIRE(vertical);
+  CHECK((*vertical)[0] == Approx(650.0));
+  CHECK((*vertical)[1] == Approx(750.0));
+  // A ray that misses.
+  CHECK_FALSE(ray_cube_interval(cube, trig_of(Pose<double>{0.5, 0, 0}), q));
+  // A ray through a silhouette corner only touches the cube: aimed a hair inside the corner it
+  // crosses a tiny chord (exactly at the corner, rounding decides between a point and a miss).
+  const Eigen::Vector3d corner = cube.corner(3);  // (+x, +y, -z)
+  const Eigen::Vector3d inside = corner + 1e-7 * (cube.center - corner);
+  const auto ik = inverse_kinematics(make_geometry(CircularDesign{}), inside);
+  const auto touch = ray_cube_interval(cube, ik.trig, q);
+  REQUIRE(touch);
+  CHECK((*touch)[1] - (*touch)[0] < 1e-3);
+  CHECK(std::abs((*touch)[0] - inside.norm()) < 1e-3);  // the chord contains the aimed point
+  // Every interval's end points lie on the cube's surface.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-0.07, 0.07);
+  for (int i = 0; i < 200; ++i) {
+    const PoseTrig<double> t = trig_of(Pose<double>{u(rng), u(rng), 0});
+    const auto iv = ray_cube_interval(cube, t, q);
+    if (!iv) continue;
+    for (double z : *iv) {
+      const Eigen::Vector3d Q = end_point(Pose<double>{std::atan2(t.sin_alpha, t.cos_alpha), std::atan2(t.sin_beta, t.cos_beta), z}, q);
+      const double dist = ((Q - cube.center).cwiseAbs().array() - 0.5 * cube.side).maxCoeff();
+      CHECK(std::abs(dist) < 1e-9);
+    }
+  }
+}
+
+TEST_CASE("The base method reproduces all 12 values of the paper's eq. (24) within 1 %", "[sweep][paper]") {
+  const CircularDesign d;
+  const Cube cube{Eigen::Vector3d(2, 0, 685), 158.6};
+  const SweepResult r = sweep_cube(d, paper_U_x(), cube);
+  REQUIRE(r.status == Status::ok);
+  Eigen::Matrix3d lo, hi;
+  base_method_bounds(r, paper_U_x(), lo, hi);
+  Eigen::Matrix3d paper_lo, paper_hi;
+  paper_lo << 0.0000185, -7.0896e-6, -7.3262e-6, -7.0896e-6, 0.0000185, -7.3394e-6, -7.3262e-6, -7.3394e-6, 0.0000038;
+  paper_hi << 0.0000368, 7.0896e-6, 7.2188e-6, 7.0896e-6, 0.0000370, 7.3394e-6, 7.2188e-6, 7.3394e-6, 0.0000138;
+  for (int k = 0; k < 3; ++k)
+    for (int l = k; l < 3; ++l) {
+      INFO("element (" << k << "," << l << ") min " << lo(k, l) << " paper " << paper_lo(k, l) << "; max " << hi(k, l)
+                       << " paper " << paper_hi(k, l));
+      // The paper prints the diagonal with 3 significant digits: allow their rounding (half a
+      // unit of the last digit, < 1.4 %) on top of the 1 % there.
+      const double print_lo = k == l ? 0.5e-7 : 0.5e-10, print_hi = k == l ? 0.5e-7 : 0.5e-10;
+      CHECK(std::abs(lo(k, l) - paper_lo(k, l)) <= 0.01 * std::abs(paper_lo(k, l)) + print_lo);
+      CHECK(std::abs(hi(k, l) - paper_hi(k, l)) <= 0.01 * std::abs(paper_hi(k, l)) + print_hi);
+    }
+  // The direct method's true range lies inside the base method's enclosure.
+  Eigen::Matrix3d dlo, dhi;
+  direct_method_bounds(r, dlo, dhi);
+  CHECK((dlo.array() >= lo.array() - 1e-18).all());
+  CHECK((dhi.array() <= hi.array() + 1e-18).all());
+  // The cube is inside the stroke (NOTES: rods within 588-841 mm).
+  CHECK(r.min[kRodOffset + 1].value == Approx(588.06).margin(0.01));
+  CHECK(r.max[kRodOffset + 1].value == Approx(840.38).margin(0.01));
+}
+
+TEST_CASE("Sweep extrema agree within 1e-6 with an independent dense-grid-plus-local-search reference",
+          "[sweep][convergence]") {
+  const auto which = GENERATE(0, 1);
+  CircularDesign d;
+  Cube cube{Eigen::Vector3d(2, 0, 685), 158.6};
+  Eigen::Matrix<double, 5, 5> U_x = paper_U_x();
+  if (which == 1) {  // a second design: other radii, a tool vector, correlated inputs
+    d.base_radius = 420.0;
+    d.platform_radius = 120.0;
+    d.tool = Eigen::Vector3d(10.0, -5.0, 80.0);
+    cube = Cube{Eigen::Vector3d(-20, 15, 760), 120.0};
+    U_x(0, 1) = U_x(1, 0) = 0.3 * U_x(0, 0);
+    U_x(3, 4) = U_x(4, 3) = -0.5 * U_x(3, 3);
+  }
+  const SweepResult r = sweep_cube(d, U_x, cube);
+  REQUIRE(r.status == Status::ok);
+  const Reference ref = reference_extrema(d, U_x, cube, 13);
+  for (int f = 0; f < kSweepFunctionCount; ++f) {
+    // Relative to the function's range over the cube (an off-diagonal element can cross zero).
+    const double scale = std::max({std::abs(ref.min[f]), std::abs(ref.max[f]), ref.max[f] - ref.min[f]});
+    INFO("design " << which << " function " << f << " sweep [" << r.min[f].value << ", " << r.max[f].value
+                   << "] reference [" << ref.min[f] << ", " << ref.max[f] << "]");
+    CHECK(std::abs(r.min[f].value - ref.min[f]) <= 1e-6 * scale);
+    CHECK(std::abs(r.max[f].value - ref.max[f]) <= 1e-6 * scale);
+    // The reported location gives the reported value.
+    CHECK(std::abs(functions_at(d, U_x, r.min[f].point)[f] - r.min[f].value) <= 1e-9 * scale);
+  }
+}
+
+TEST_CASE("The sweep is bit-identical for any thread count", "[sweep][determinism]") {
+  const CircularDesign d;
+  const Cube cube{Eigen::Vector3d(2, 0, 685), 158.6};
+  SweepOptions one, three;
+  one.threads = 1;
+  three.threads = 3;
+  one.grid = three.grid = 20;
+  const SweepResult a = sweep_cube(d, paper_U_x(), cube, one);
+  const SweepResult b = sweep_cube(d, paper_U_x(), cube, three);
+  REQUIRE(a.status == Status::ok);
+  for (int f = 0; f < kSweepFunctionCount; ++f) {
+    CHECK(a.min[f].value == b.min[f].value);
+    CHECK(a.max[f].value == b.max[f].value);
+    CHECK(a.min[f].point == b.min[f].point);
+  }
+  CHECK(a.evaluations == b.evaluations);
+}
+
+TEST_CASE("Sweep statuses", "[sweep][status]") {
+  const CircularDesign d;
+  CHECK(sweep_cube(d, paper_U_x(), Cube{Eigen::Vector3d(2, 0, 685), 0.0}).status == Status::invalid_input);
+  CircularDesign other = d;
+  other.joint_angles[2] = -2.0;
+  CHECK(sweep_cube(other, paper_U_x(), Cube{Eigen::Vector3d(2, 0, 685), 100.0}).status == Status::invalid_input);
+  // A corner (0, 40, 0) on the y axis, where beta is undetermined.
+  CHECK(sweep_cube(d, paper_U_x(), Cube{Eigen::Vector3d(10, 50, 10), 20.0}).status == Status::singular);
+}
