@@ -15,6 +15,7 @@ include(CMakePackageConfigHelpers)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
+find_package(Threads REQUIRED)
 
 # The header-only library. Ceres is used only by tricept/autodiff/ (ceres::Jet, header-only use).
 add_library(tricept INTERFACE)
@@ -23,7 +24,7 @@ target_compile_features(tricept INTERFACE cxx_std_20)
 target_include_directories(tricept INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(tricept INTERFACE Eigen3::Eigen Ceres::ceres)
+target_link_libraries(tricept INTERFACE Eigen3::Eigen Ceres::ceres Threads::Threads)
 
 install(TARGETS tricept EXPORT triceptTargets)
 install(DIRECTORY include/tricept DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

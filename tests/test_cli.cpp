@@ -184,3 +184,45 @@ TEST_CASE("The paper's file given by --config gives the built-in machine's resul
   jb.erase("config");
   CHECK(ja == jb);
 }
+
+TEST_CASE("sweep: the paper's cube, JSON, thread-independent output, errors", "[cli][sweep]") {
+  const Run a = run("sweep --json --threads 1 --grid 24");
+  const Run b = run("sweep --json --threads 2 --grid 24");
+  REQUIRE(a.code == 0);
+  CHECK(a.out == b.out);  // byte-identical for any thread count
+  const auto j = nlohmann::json::parse(a.out);
+  for (const char* m : {"direct", "base"}) {
+    INFO(m);
+    REQUIRE(j["methods"].contains(m));
+    const Eigen::MatrixXd lo = matrix(j["methods"][m]["min"]), hi = matrix(j["methods"][m]["max"]);
+    CHECK(lo.rows() == 3);
+    CHECK((lo.array() <= hi.array()).all());
+    CHECK_THAT(lo, IsNear(lo.transpose(), 0.0, 0.0));
+  }
+  CHECK(j["methods"]["direct"]["extrema"].size() == 6);
+  CHECK(j["methods"]["base"]["base_matrices"].size() == 15);
+  CHECK(j["worst_rod_margin"]["margin"].get<double>() > 0.0);
+  const Run only = run("sweep --json --method direct --grid 24");
+  REQUIRE(only.code == 0);
+  CHECK_FALSE(nlohmann::json::parse(only.out)["methods"].contains("base"));
+  CHECK(run("sweep --method nonsense").code == 2);
+  CHECK(run("sweep --grid 1").code == 2);
+
+  const std::string inputs = R"(inputs:
+  rods: {tolerance: 0.005, distribution: rectangular}
+  platform_radius: {tolerance: 0.01, distribution: rectangular}
+  base_radius: {tolerance: 0.01, distribution: rectangular}
+)";
+  const std::string no_cube = write_temp("nocube.yaml", "machine: {base_radius: 330, platform_radius: 140, rod_length: [568, 858]}\n" + inputs);
+  const Run n = run("sweep --config " + no_cube);
+  CHECK(n.code == 2);
+  CHECK_THAT(n.err, Contains("workspace.cube: missing key"));
+  const std::string big = write_temp("bigcube.yaml", "machine: {base_radius: 330, platform_radius: 140, rod_length: [568, 858]}\n" + inputs +
+                                                         "workspace:\n  cube: {center: [0, 0, 700], side: 400}\n");
+  const Run o = run("sweep --config " + big);
+  CHECK(o.code == 3);
+  CHECK(o.out.empty());
+  CHECK_THAT(o.err, Contains("the cube leaves the workspace") && Contains("outside the stroke"));
+  std::remove(no_cube.c_str());
+  std::remove(big.c_str());
+}

@@ -1,0 +1,61 @@
+// The paper's sweep (both methods come from one sweep) against brute force on a dense 3D grid.
+// Run: build/bench/tricept_bench_sweep --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include "tricept/sweep/sweep.hpp"
+
+using namespace tricept;
+
+namespace {
+
+Eigen::Matrix<double, 5, 5> paper_U_x() {
+  Eigen::Matrix<double, 5, 5> U = Eigen::Matrix<double, 5, 5>::Zero();
+  U.diagonal() << 0.005 * 0.005 / 3, 0.005 * 0.005 / 3, 0.005 * 0.005 / 3, 0.01 * 0.01 / 3, 0.01 * 0.01 / 3;
+  return U;
+}
+
+void BM_SweepPaperCube(benchmark::State& state) {
+  const CircularDesign d;
+  const Cube cube{Eigen::Vector3d(2, 0, 685), 158.6};
+  SweepOptions o;
+  o.threads = static_cast<int>(state.range(0));
+  SweepResult r;
+  for (auto _ : state) {
+    r = sweep_cube(d, paper_U_x(), cube, o);
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["rays/s"] = benchmark::Counter(static_cast<double>(r.rays), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["evals/s"] =
+      benchmark::Counter(static_cast<double>(r.evaluations), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_SweepPaperCube)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+void BM_BruteForceGrid(benchmark::State& state) {
+  // Every sweep function at n^3 grid points over the cube, one thread (evaluations only).
+  const CircularDesign d;
+  const Cube cube{Eigen::Vector3d(2, 0, 685), 158.6};
+  const Geometry<double> g = make_geometry(d);
+  using J = ceres::Jet<double, 1>;
+  const Geometry<J> gj = make_geometry<J>(d, J(d.base_radius), J(d.platform_radius));
+  const int n = static_cast<int>(state.range(0));
+  const auto U_x = paper_U_x();
+  FunctionValues fv{};
+  for (auto _ : state) {
+    double best = -1e300;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        for (int k = 0; k < n; ++k) {
+          const Eigen::Vector3d Q = cube.lower() + cube.side * Eigen::Vector3d(i, j, k) / (n - 1);
+          const auto ik = inverse_kinematics(g, Q);
+          evaluate_sweep_functions(d, gj, U_x, ik.trig, ik.pose.z, fv);
+          best = std::max(best, fv.value[0]);
+        }
+    benchmark::DoNotOptimize(best);
+  }
+  state.counters["points"] = static_cast<double>(n) * n * n;
+}
+BENCHMARK(BM_BruteForceGrid)->Arg(41)->Arg(161)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
