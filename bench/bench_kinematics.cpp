@@ -8,6 +8,7 @@
 #include "tricept/autodiff/sensitivity.hpp"
 #include "tricept/kinematics/forward.hpp"
 #include "tricept/kinematics/inverse.hpp"
+#include "tricept/model/paper.hpp"
 #include "tricept/uncertainty/propagation.hpp"
 #include "tricept/uncertainty/sensitivity_paper.hpp"
 
@@ -20,7 +21,7 @@ struct Fixture {
   Geometry<double> geometry = make_geometry(design);
   std::vector<Eigen::Vector3d> points;
   std::vector<InverseResult<double>> ik;
-  Eigen::Matrix<double, 5, 5> U_x = Eigen::Matrix<double, 5, 5>::Zero();
+  Eigen::Matrix<double, 5, 5> U_x = paper_input_covariance();
 
   Fixture() {
     std::mt19937_64 rng(42);
@@ -30,7 +31,6 @@ struct Fixture {
       points.push_back(centre + 158.6 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
       ik.push_back(inverse_kinematics(geometry, points.back()));
     }
-    U_x.diagonal() << 0.005 * 0.005 / 3, 0.005 * 0.005 / 3, 0.005 * 0.005 / 3, 0.01 * 0.01 / 3, 0.01 * 0.01 / 3;
   }
 };
 

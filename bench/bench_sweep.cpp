@@ -2,17 +2,12 @@
 // Run: build/bench/tricept_bench_sweep --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include "tricept/model/paper.hpp"
 #include "tricept/sweep/sweep.hpp"
 
 using namespace tricept;
 
 namespace {
-
-Eigen::Matrix<double, 5, 5> paper_U_x() {
-  Eigen::Matrix<double, 5, 5> U = Eigen::Matrix<double, 5, 5>::Zero();
-  U.diagonal() << 0.005 * 0.005 / 3, 0.005 * 0.005 / 3, 0.005 * 0.005 / 3, 0.01 * 0.01 / 3, 0.01 * 0.01 / 3;
-  return U;
-}
 
 void BM_SweepPaperCube(benchmark::State& state) {
   const CircularDesign d;
@@ -21,7 +16,7 @@ void BM_SweepPaperCube(benchmark::State& state) {
   o.threads = static_cast<int>(state.range(0));
   SweepResult r;
   for (auto _ : state) {
-    r = sweep_cube(d, paper_U_x(), cube, o);
+    r = sweep_cube(d, paper_input_covariance(), cube, o);
     benchmark::DoNotOptimize(r);
   }
   state.counters["rays/s"] = benchmark::Counter(static_cast<double>(r.rays), benchmark::Counter::kIsIterationInvariantRate);
@@ -38,7 +33,7 @@ void BM_BruteForceGrid(benchmark::State& state) {
   using J = ceres::Jet<double, 1>;
   const Geometry<J> gj = make_geometry<J>(d, J(d.base_radius), J(d.platform_radius));
   const int n = static_cast<int>(state.range(0));
-  const auto U_x = paper_U_x();
+  const auto U_x = paper_input_covariance();
   FunctionValues fv{};
   for (auto _ : state) {
     double best = -1e300;

@@ -13,6 +13,7 @@
 
 #include "support/eigen_matchers.hpp"
 #include "tricept/autodiff/sensitivity.hpp"
+#include "tricept/model/paper.hpp"
 #include "tricept/uncertainty/propagation.hpp"
 
 using Catch::Matchers::Contains;
@@ -84,8 +85,7 @@ TEST_CASE("point --json: the documented object, equal to the library's result", 
   const tricept::CircularDesign d;
   const tricept::Sensitivity A = tricept::sensitivity_at_point(d, Eigen::Vector3d(30, -20, 700));
   REQUIRE(A.status == tricept::Status::ok);
-  Eigen::Matrix<double, 5, 5> U_x = Eigen::Matrix<double, 5, 5>::Zero();
-  U_x.diagonal() << 0.005 * 0.005 / 3, 0.005 * 0.005 / 3, 0.005 * 0.005 / 3, 0.01 * 0.01 / 3, 0.01 * 0.01 / 3;
+  const Eigen::Matrix<double, 5, 5> U_x = tricept::paper_input_covariance();
   // JSON keeps 17 significant digits: the round trip is exact up to the last bit of the sum.
   CHECK_THAT(matrix(j["sensitivity"]), IsNear(A.J_Q_x, 1e-15));
   CHECK_THAT(matrix(j["covariance"]), IsNear(tricept::propagate(A.J_Q_x, U_x), 1e-14));

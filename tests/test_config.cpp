@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include "config.hpp"
+#include "tricept/model/paper.hpp"
 
 using namespace tricept;
 using namespace tricept::cli;
@@ -64,8 +65,9 @@ TEST_CASE("The paper's config is Table 1 and eq. (23)", "[config]") {
   CHECK(c.design.stroke_max == 858.0);
   CHECK(c.design.tool.isZero());
   CHECK(has_paper_joint_angles(c.design));
-  Eigen::Matrix<double, 5, 5> eq23 = Eigen::Matrix<double, 5, 5>::Zero();
+  Eigen::Matrix<double, 5, 5> eq23 = Eigen::Matrix<double, 5, 5>::Zero();  // written out, not paper_input_covariance()
   eq23.diagonal() << 0.005 * 0.005 / 3, 0.005 * 0.005 / 3, 0.005 * 0.005 / 3, 0.01 * 0.01 / 3, 0.01 * 0.01 / 3;
+  CHECK((tricept::paper_input_covariance() - eq23).cwiseAbs().maxCoeff() <= 1e-20);
   CHECK((c.U_x - eq23).cwiseAbs().maxCoeff() <= 1e-20);
   REQUIRE(c.cube.has_value());
   CHECK(c.cube->center == Eigen::Vector3d(2, 0, 685));

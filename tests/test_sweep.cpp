@@ -8,17 +8,12 @@
 
 #include "support/eigen_matchers.hpp"
 #include "tricept/autodiff/sensitivity.hpp"
+#include "tricept/model/paper.hpp"
 #include "tricept/sweep/sweep.hpp"
 
 using namespace tricept;
 
 namespace {
-
-Eigen::Matrix<double, 5, 5> paper_U_x() {
-  Eigen::Matrix<double, 5, 5> U = Eigen::Matrix<double, 5, 5>::Zero();
-  U.diagonal() << 0.005 * 0.005 / 3, 0.005 * 0.005 / 3, 0.005 * 0.005 / 3, 0.01 * 0.01 / 3, 0.01 * 0.01 / 3;
-  return U;
-}
 
 /// Every sweep function at a point Q, by an independent route: closed-form IK, then the Ceres
 /// autodiff IFT sensitivity (not the paper's matrices the sweep uses), then the products.
@@ -147,10 +142,10 @@ TEST_CASE("Ray-cube intervals", "[sweep][geometry]") {
 TEST_CASE("The base method reproduces all 12 values of the paper's eq. (24) within 1 %", "[sweep][paper]") {
   const CircularDesign d;
   const Cube cube{Eigen::Vector3d(2, 0, 685), 158.6};
-  const SweepResult r = sweep_cube(d, paper_U_x(), cube);
+  const SweepResult r = sweep_cube(d, paper_input_covariance(), cube);
   REQUIRE(r.status == Status::ok);
   Eigen::Matrix3d lo, hi;
-  base_method_bounds(r, paper_U_x(), lo, hi);
+  base_method_bounds(r, paper_input_covariance(), lo, hi);
   Eigen::Matrix3d paper_lo, paper_hi;
   paper_lo << 0.0000185, -7.0896e-6, -7.3262e-6, -7.0896e-6, 0.0000185, -7.3394e-6, -7.3262e-6, -7.3394e-6, 0.0000038;
   paper_hi << 0.0000368, 7.0896e-6, 7.2188e-6, 7.0896e-6, 0.0000370, 7.3394e-6, 7.2188e-6, 7.3394e-6, 0.0000138;
@@ -179,7 +174,7 @@ TEST_CASE("Sweep extrema agree within 1e-6 with an independent dense-grid-plus-l
   const auto which = GENERATE(0, 1);
   CircularDesign d;
   Cube cube{Eigen::Vector3d(2, 0, 685), 158.6};
-  Eigen::Matrix<double, 5, 5> U_x = paper_U_x();
+  Eigen::Matrix<double, 5, 5> U_x = paper_input_covariance();
   if (which == 1) {  // a second design: other radii, a tool vector, correlated inputs
     d.base_radius = 420.0;
     d.platform_radius = 120.0;
@@ -210,8 +205,8 @@ TEST_CASE("The sweep is bit-identical for any thread count", "[sweep][determinis
   one.threads = 1;
   three.threads = 3;
   one.grid = three.grid = 20;
-  const SweepResult a = sweep_cube(d, paper_U_x(), cube, one);
-  const SweepResult b = sweep_cube(d, paper_U_x(), cube, three);
+  const SweepResult a = sweep_cube(d, paper_input_covariance(), cube, one);
+  const SweepResult b = sweep_cube(d, paper_input_covariance(), cube, three);
   REQUIRE(a.status == Status::ok);
   for (int f = 0; f < kSweepFunctionCount; ++f) {
     CHECK(a.min[f].value == b.min[f].value);
@@ -223,10 +218,10 @@ TEST_CASE("The sweep is bit-identical for any thread count", "[sweep][determinis
 
 TEST_CASE("Sweep statuses", "[sweep][status]") {
   const CircularDesign d;
-  CHECK(sweep_cube(d, paper_U_x(), Cube{Eigen::Vector3d(2, 0, 685), 0.0}).status == Status::invalid_input);
+  CHECK(sweep_cube(d, paper_input_covariance(), Cube{Eigen::Vector3d(2, 0, 685), 0.0}).status == Status::invalid_input);
   CircularDesign other = d;
   other.joint_angles[2] = -2.0;
-  CHECK(sweep_cube(other, paper_U_x(), Cube{Eigen::Vector3d(2, 0, 685), 100.0}).status == Status::invalid_input);
+  CHECK(sweep_cube(other, paper_input_covariance(), Cube{Eigen::Vector3d(2, 0, 685), 100.0}).status == Status::invalid_input);
   // A corner (0, 40, 0) on the y axis, where beta is undetermined.
-  CHECK(sweep_cube(d, paper_U_x(), Cube{Eigen::Vector3d(10, 50, 10), 20.0}).status == Status::singular);
+  CHECK(sweep_cube(d, paper_input_covariance(), Cube{Eigen::Vector3d(10, 50, 10), 20.0}).status == Status::singular);
 }

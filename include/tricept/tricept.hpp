@@ -8,6 +8,7 @@
 #include "tricept/kinematics/rods.hpp"
 #include "tricept/kinematics/status.hpp"
 #include "tricept/model/geometry.hpp"
+#include "tricept/model/paper.hpp"
 #include "tricept/model/pose.hpp"
 #include "tricept/model/scalar.hpp"
 #include "tricept/uncertainty/propagation.hpp"
@@ -16,3 +17,5 @@
 #include "tricept/uncertainty/type_b.hpp"
 #include "tricept/autodiff/sensitivity.hpp"
 #include "tricept/version.hpp"
+#include "tricept/sweep/sweep.hpp"
+#include "tricept/workspace/cube.hpp"

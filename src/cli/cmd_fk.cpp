@@ -21,10 +21,7 @@ int run_fk(const FkOptions& o) {
   const ForwardResult<double> fk = forward_kinematics(make_geometry(config.design), rods);
   const std::string where = format("fk: rods (%g, %g, %g) mm", rods[0], rods[1], rods[2]);
   if (fk.status == Status::out_of_stroke) {
-    std::string which;
-    const char* names[3] = {"A0", "A1", "A-1"};
-    for (int i = 0; i < 3; ++i)
-      if (!fk.in_stroke[i]) which += (which.empty() ? "" : ", ") + format("%s = %g mm", names[i], rods[i]);
+    const std::string which = out_of_stroke_rods(rods, fk.in_stroke);
     throw KinematicsError(where + format(": rod out of stroke [%g, %g] mm: ", config.design.stroke_min,
                                          config.design.stroke_max) + which);
   }

@@ -46,10 +46,7 @@ int run_ik(const IkOptions& o) {
     write_stdout(s);
   }
   if (ik.status == Status::out_of_stroke) {
-    std::string which;
-    const char* names[3] = {"A0", "A1", "A-1"};
-    for (int i = 0; i < 3; ++i)
-      if (!ik.in_stroke[i]) which += (which.empty() ? "" : ", ") + format("%s = %.6f mm", names[i], ik.rods[i]);
+    const std::string which = out_of_stroke_rods(ik.rods, ik.in_stroke);
     std::fprintf(stderr, "tricept-unc: %s: rod out of stroke [%g, %g] mm: %s\n", where.c_str(),
                  config.design.stroke_min, config.design.stroke_max, which.c_str());
     return kExitKinematics;

@@ -21,10 +21,7 @@ int run_point(const PointOptions& o) {
   const std::string where = format("point: (%g, %g, %g) mm", Q[0], Q[1], Q[2]);
   const InverseResult<double> ik = inverse_kinematics(make_geometry(config.design), Q);
   if (ik.status == Status::out_of_stroke) {
-    std::string which;
-    const char* names[3] = {"A0", "A1", "A-1"};
-    for (int i = 0; i < 3; ++i)
-      if (!ik.in_stroke[i]) which += (which.empty() ? "" : ", ") + format("%s = %.6f mm", names[i], ik.rods[i]);
+    const std::string which = out_of_stroke_rods(ik.rods, ik.in_stroke);
     throw KinematicsError(where + format(": rod out of stroke [%g, %g] mm: ", config.design.stroke_min,
                                          config.design.stroke_max) + which);
   }

@@ -112,6 +112,14 @@ void require_status(Status status, const std::string& what, bool allow_out_of_st
   throw KinematicsError(what + ": " + why);
 }
 
+std::string out_of_stroke_rods(const Eigen::Vector3d& rods, const std::array<bool, 3>& in_stroke) {
+  const char* names[3] = {"A0", "A1", "A-1"};
+  std::string which;
+  for (int i = 0; i < 3; ++i)
+    if (!in_stroke[static_cast<std::size_t>(i)]) which += (which.empty() ? "" : ", ") + format("%s = %.6f mm", names[i], rods[i]);
+  return which;
+}
+
 void require_finite(const Eigen::MatrixXd& m, const char* what) {
   if (!m.allFinite()) throw std::runtime_error(std::string("internal error: non-finite ") + what);
 }

@@ -76,6 +76,9 @@ std::string matrix_table(const Eigen::MatrixXd& m, const std::vector<std::string
 /// out_of_stroke when `allow_out_of_stroke`).
 void require_status(Status status, const std::string& what, bool allow_out_of_stroke = false);
 
+/// "A0 = 214.709106 mm, A1 = ..." for the rods whose flag is false.
+std::string out_of_stroke_rods(const Eigen::Vector3d& rods, const std::array<bool, 3>& in_stroke);
+
 /// Throws std::runtime_error when any value is not finite (a guard: the library reports
 /// failures as statuses, so this means a bug, never a silent NaN on the output).
 void require_finite(const Eigen::MatrixXd& m, const char* what);
