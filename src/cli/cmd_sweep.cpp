@@ -101,17 +101,20 @@ int run_sweep(const SweepCliOptions& o) {
     j["stroke"] = {config.design.stroke_min, config.design.stroke_max};
     j["worst_rod_margin"] = {{"margin", margin}, {"rod", kInputNames[worst_rod]}, {"at", extremum_json(worst)}};
     nlohmann::ordered_json methods;
-    const auto u_range = [](const Eigen::Matrix3d& lo, const Eigen::Matrix3d& hi) {
-      nlohmann::ordered_json u;
-      u["min"] = {std::sqrt(std::max(lo(0, 0), 0.0)), std::sqrt(std::max(lo(1, 1), 0.0)), std::sqrt(std::max(lo(2, 2), 0.0))};
-      u["max"] = {std::sqrt(hi(0, 0)), std::sqrt(hi(1, 1)), std::sqrt(hi(2, 2))};
-      return u;
+    // min and max of U_y [mm^2] and the range of each standard uncertainty [mm].
+    const auto bounds_json = [](const Eigen::Matrix3d& lo, const Eigen::Matrix3d& hi) {
+      nlohmann::ordered_json m, u;
+      m["min"] = to_json(lo);
+      m["max"] = to_json(hi);
+      for (int k = 0; k < 3; ++k) {
+        u["min"].push_back(std::sqrt(std::max(lo(k, k), 0.0)));
+        u["max"].push_back(std::sqrt(std::max(hi(k, k), 0.0)));
+      }
+      m["standard_uncertainty"] = u;
+      return m;
     };
     if (want_direct) {
-      nlohmann::ordered_json d;
-      d["min"] = to_json(direct_lo);
-      d["max"] = to_json(direct_hi);
-      d["standard_uncertainty"] = u_range(direct_lo, direct_hi);
+      nlohmann::ordered_json d = bounds_json(direct_lo, direct_hi);
       nlohmann::ordered_json loc = nlohmann::ordered_json::array();
       for (int e = 0; e < 6; ++e)
         loc.push_back({{"element", kElementNames[e]}, {"min", extremum_json(r.min[kDirectOffset + e])},
@@ -120,10 +123,7 @@ int run_sweep(const SweepCliOptions& o) {
       methods["direct"] = d;
     }
     if (want_base) {
-      nlohmann::ordered_json b;
-      b["min"] = to_json(base_lo);
-      b["max"] = to_json(base_hi);
-      b["standard_uncertainty"] = u_range(base_lo, base_hi);
+      nlohmann::ordered_json b = bounds_json(base_lo, base_hi);
       nlohmann::ordered_json bases = nlohmann::ordered_json::array();
       for (int k = 0; k < 15; ++k) {
         const auto [p, q] = kBaseMatrices[k];

@@ -317,38 +317,37 @@ inline SweepResult sweep_cube(const CircularDesign& design, const Eigen::Matrix<
       evaluate_sweep_functions(design, geometry_jet, U_x, ik.trig, ik.pose.z, fv);
       return want_max ? -fv.value[static_cast<std::size_t>(f)] : fv.value[static_cast<std::size_t>(f)];
     };
-    const auto polish = [&](Eigen::Vector3d P0, Pose<double>& pose) {
-      double h = at_point(P0, pose);
-      for (double step = std::max(da, db) * P0.norm(); step > options.point_tolerance;) {
+    // Compass search along the axes from P, clamped to the cube; P and pose end at the optimum.
+    const auto polish = [&](Eigen::Vector3d& P, Pose<double>& pose) {
+      double h = at_point(P, pose);
+      for (double step = std::max(da, db) * P.norm(); step > options.point_tolerance;) {
         double h_new = h;
-        Eigen::Vector3d P_new = P0;
+        Eigen::Vector3d P_new = P;
         Pose<double> pose_new = pose;
         for (int k = 0; k < 6; ++k) {
-          Eigen::Vector3d P = P0;
-          P[k / 2] += (k % 2 == 0 ? step : -step);
-          P = P.cwiseMax(lo).cwiseMin(hi);
-          Pose<double> pp;
-          const double hp = at_point(P, pp);
-          if (hp < h_new) {
-            h_new = hp;
-            P_new = P;
-            pose_new = pp;
+          Eigen::Vector3d C = P;
+          C[k / 2] += (k % 2 == 0 ? step : -step);
+          C = C.cwiseMax(lo).cwiseMin(hi);
+          Pose<double> pc;
+          const double hc = at_point(C, pc);
+          if (hc < h_new) {
+            h_new = hc;
+            P_new = C;
+            pose_new = pc;
           }
         }
         if (h_new < h) {
           h = h_new;
-          P0 = P_new;
+          P = P_new;
           pose = pose_new;
         } else {
           step *= 0.5;
         }
       }
-      Q = P0;
       return h;
     };
     Pose<double> pose;
     double h = polish(Q, pose);
-    const Eigen::Vector3d Q_rays = Q;
     // The rays that only touch the cube end at its corners, where the grid of ray centres is
     // coarsest: polish from the best corner too, and keep the better.
     int best_corner = 0;
@@ -361,13 +360,13 @@ inline SweepResult sweep_cube(const CircularDesign& design, const Eigen::Matrix<
         best_corner = k;
       }
     }
+    Eigen::Vector3d Q_corner = cube.corner(best_corner);
     Pose<double> pose_corner;
-    const double h2 = polish(cube.corner(best_corner), pose_corner);
+    const double h2 = polish(Q_corner, pose_corner);
     if (h2 < h) {
       h = h2;
+      Q = Q_corner;
       pose = pose_corner;
-    } else {
-      Q = Q_rays;
     }
     Task& out = tasks[static_cast<std::size_t>(task)];
     out.best.value = want_max ? -h : h;

@@ -68,16 +68,25 @@ Eigen::Matrix<Scalar, 3, 3> paper_G(const PoseTrig<Scalar>& t, const Scalar& z, 
 
 /// Eq. (20) without checks, for any scalar (a `Jet` seeded on z gives dA/dz along a ray):
 /// A = (-F^-1 G)(-W_3x3^-1 W_3x5) at pose (trig, z) with rod lengths `rods` [mm].
+/// `W33` is paper_W3x3 at that pose, when the caller already has it.
 template <class Scalar>
 Eigen::Matrix<Scalar, 3, 5> paper_sensitivity_matrix(const CircularDesign& design, const PoseTrig<Scalar>& t,
-                                                     const Scalar& z, const Eigen::Matrix<Scalar, 3, 1>& rods) noexcept {
+                                                     const Scalar& z, const Eigen::Matrix<Scalar, 3, 1>& rods,
+                                                     const Eigen::Matrix<Scalar, 3, 3>& W33) noexcept {
   const double R = design.base_radius, r = design.platform_radius;
-  const Eigen::Matrix<Scalar, 3, 5> J_pose_x = -(paper_W3x3(R, r, t, z).inverse() * paper_W3x5(R, r, t, z, rods));
+  const Eigen::Matrix<Scalar, 3, 5> J_pose_x = -(W33.inverse() * paper_W3x5(R, r, t, z, rods));
   Eigen::Matrix<Scalar, 3, 1> v = design.tool.template cast<Scalar>();
   v[2] += z;
   const Eigen::Matrix<Scalar, 3, 1> Q = rotation_fixed_platform(t) * v;
   const Eigen::Matrix<Scalar, 3, 3> J_Q_pose = -(paper_F(t).inverse() * paper_G(t, z, design.tool, Q));
   return J_Q_pose * J_pose_x;
+}
+
+/// Eq. (20) without checks, computing W_3x3 itself.
+template <class Scalar>
+Eigen::Matrix<Scalar, 3, 5> paper_sensitivity_matrix(const CircularDesign& design, const PoseTrig<Scalar>& t,
+                                                     const Scalar& z, const Eigen::Matrix<Scalar, 3, 1>& rods) noexcept {
+  return paper_sensitivity_matrix(design, t, z, rods, paper_W3x3(design.base_radius, design.platform_radius, t, z));
 }
 
 /// Eq. (20): A = M_3x3 M_3x5 with M_3x3 = -F^-1 G and M_3x5 = -W_3x3^-1 W_3x5, at the pose of a
@@ -95,7 +104,7 @@ inline Sensitivity sensitivity_paper(const CircularDesign& design, const Pose<do
     out.status = Status::singular;
     return out;
   }
-  out.J_Q_x = paper_sensitivity_matrix(design, t, pose.z, rods);
+  out.J_Q_x = paper_sensitivity_matrix(design, t, pose.z, rods, W33);
   out.status = Status::ok;
   return out;
 }
