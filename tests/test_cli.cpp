@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -224,5 +225,79 @@ TEST_CASE("sweep: the paper's cube, JSON, thread-independent output, errors", "[
   CHECK(o.out.empty());
   CHECK_THAT(o.err, Contains("the cube leaves the workspace") && Contains("outside the stroke"));
   std::remove(no_cube.c_str());
+  std::remove(big.c_str());
+}
+
+TEST_CASE("maps: CSV and PNG files, complete or not at all", "[cli][maps]") {
+  namespace fs = std::filesystem;
+  const std::string dir = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-maps";
+  fs::remove_all(dir);
+  SECTION("CSV only") {
+    const Run r = run("maps --no-plots --grid 8 --face-grid 5 --json --out " + dir);
+    REQUIRE(r.code == 0);
+    const auto j = nlohmann::json::parse(r.out);
+    CHECK(j["files"].size() == 193);  // 12 direct + 180 base maps + the faces
+    std::ifstream f(dir + "/base_A0-A1_QxQx_min.csv");
+    std::string l1, l2, l3, l4;
+    std::getline(f, l1);
+    std::getline(f, l2);
+    std::getline(f, l3);
+    std::getline(f, l4);
+    CHECK_THAT(l1, Contains("U_x[1,2]") && Contains("minimum of U_y[1,1]"));
+    CHECK_THAT(l3, Contains("alpha [deg]") && Contains("value ["));
+    CHECK(std::count(l4.begin(), l4.end(), ',') == 3);
+    for (const auto& e : fs::directory_iterator(dir)) CHECK(e.path().filename().string()[0] != '.');  // no staging left
+  }
+  SECTION("with plots, when gnuplot is there") {
+    if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {
+      WARN("gnuplot not installed: plot rendering not tested");
+      return;
+    }
+    const Run r = run("maps --grid 6 --face-grid 4 --out " + dir);
+    REQUIRE(r.code == 0);
+    CHECK(fs::file_size(dir + "/largest_uncertainty_faces.png") > 1000);
+    CHECK(fs::file_size(dir + "/direct_QzQz_max.png") > 1000);
+    std::ifstream png(dir + "/direct_QzQz_max.png", std::ios::binary);
+    char magic[4] = {};
+    png.read(magic, 4);
+    CHECK(std::string(magic + 1, 3) == "PNG");
+  }
+  SECTION("without gnuplot: exit 2 before anything is written") {
+    const std::string cmd = std::string("env PATH=/nonexistent ") + TRICEPT_CLI + " maps --grid 6 --out " + dir +
+                            "/sub >/dev/null 2>&1";
+    const int status = std::system(cmd.c_str());
+    CHECK(WEXITSTATUS(status) == 2);
+    CHECK_FALSE(fs::exists(dir + "/sub"));
+  }
+  SECTION("an output folder that cannot be made") {
+    const Run r = run("maps --no-plots --grid 6 --out /proc/forbidden");
+    CHECK(r.code == 2);
+    CHECK_THAT(r.err, Contains("cannot create the output folder"));
+  }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("cube: the largest cube, and --check of the config's cube", "[cli][cube]") {
+  const Run r = run("cube --json");
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["inside_workspace"] == true);
+  CHECK(j["cube"]["side"].get<double>() > 158.6);
+  CHECK(j["rods"].size() == 3);
+  const Run c = run("cube --check --json");
+  REQUIRE(c.code == 0);
+  CHECK(nlohmann::json::parse(c.out)["margin"].get<double>() == Approx(17.620592).margin(1e-5));
+  const std::string big = write_temp("cube-big.yaml", R"(machine: {base_radius: 330, platform_radius: 140, rod_length: [568, 858]}
+inputs:
+  rods: {tolerance: 0.005, distribution: rectangular}
+  platform_radius: {tolerance: 0.01, distribution: rectangular}
+  base_radius: {tolerance: 0.01, distribution: rectangular}
+workspace:
+  cube: {center: [0, 0, 700], side: 400}
+)");
+  const Run o = run("cube --check --config " + big);
+  CHECK(o.code == 3);
+  CHECK_THAT(o.out, Contains("OUTSIDE the workspace"));
+  CHECK_THAT(o.err, Contains("leaves the workspace"));
   std::remove(big.c_str());
 }

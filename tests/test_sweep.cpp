@@ -9,7 +9,9 @@
 #include "support/eigen_matchers.hpp"
 #include "tricept/autodiff/sensitivity.hpp"
 #include "tricept/model/paper.hpp"
+#include "tricept/sweep/face_map.hpp"
 #include "tricept/sweep/sweep.hpp"
+#include "tricept/workspace/inscribed_cube.hpp"
 
 using namespace tricept;
 
@@ -224,4 +226,92 @@ TEST_CASE("Sweep statuses", "[sweep][status]") {
   CHECK(sweep_cube(other, paper_input_covariance(), Cube{Eigen::Vector3d(2, 0, 685), 100.0}).status == Status::invalid_input);
   // A corner (0, 40, 0) on the y axis, where beta is undetermined.
   CHECK(sweep_cube(d, paper_input_covariance(), Cube{Eigen::Vector3d(10, 50, 10), 20.0}).status == Status::singular);
+}
+
+TEST_CASE("Per-ray maps lie within the sweep's extrema; face values bound the diagonal", "[sweep][maps]") {
+  const CircularDesign d;
+  const Cube cube{Eigen::Vector3d(2, 0, 685), 158.6};
+  const auto U_x = paper_input_covariance();
+  SweepOptions o;
+  o.grid = 16;
+  const SweepResult r = sweep_cube(d, U_x, cube);
+  const SweepSetup setup = prepare_sweep(d, cube, o);
+  REQUIRE(setup.status == Status::ok);
+  const RayGrid grid = ray_grid(setup, d, U_x, cube, o, true);
+  CHECK(grid.hits > 100);
+  for (const RayGrid::Ray& ray : grid.rays) {
+    if (!ray.hit) continue;
+    for (int f = 0; f < kSweepFunctionCount; ++f) {
+      const double scale = std::max(std::abs(r.min[f].value), std::abs(r.max[f].value));
+      // The global extrema bound every ray's; rounding of the polished values aside.
+      CHECK(ray.lo[f] >= r.min[f].value - 1e-12 * scale);
+      CHECK(ray.hi[f] <= r.max[f].value + 1e-12 * scale);
+      CHECK(ray.lo[f] <= ray.hi[f]);
+    }
+  }
+  const FaceGrid faces = largest_uncertainty_on_faces(d, U_x, cube, 9, 2);
+  for (int f = 0; f < 6; ++f)
+    for (std::size_t k = 0; k < faces.point[f].size(); ++k) {
+      REQUIRE(faces.valid[f][k]);
+      const Eigen::Vector3d& Q = faces.point[f][k];
+      CHECK(std::abs(((Q - cube.center).cwiseAbs().array() - 0.5 * cube.side).maxCoeff()) < 1e-9);  // on a face
+      const Sensitivity A = sensitivity_at_point(d, Q);
+      const Eigen::Matrix3d U_y = propagate(A.J_Q_x, U_x);
+      const double u2 = faces.value[f][k] * faces.value[f][k];
+      CHECK(u2 >= U_y.diagonal().maxCoeff() * (1 - 1e-12));  // lambda_max >= every variance
+      CHECK(u2 <= U_y.trace() * (1 + 1e-12));                 // and <= their sum
+    }
+  // A diagonal covariance: lambda_max is its largest diagonal element.
+  Eigen::Matrix3d D = Eigen::Vector3d(4e-6, 9e-6, 1e-6).asDiagonal();
+  CHECK(largest_standard_uncertainty(D) == Approx(3e-3).epsilon(1e-12));
+}
+
+TEST_CASE("Rod ranges over a cube: the Cartesian search agrees with the ray sweep", "[workspace][cube]") {
+  const CircularDesign d;
+  const Geometry<double> g = make_geometry(d);
+  const Cube cube{Eigen::Vector3d(2, 0, 685), 158.6};
+  const RodRanges rods = rod_ranges_over_cube(g, cube);
+  REQUIRE(rods.status == Status::ok);
+  const SweepResult r = sweep_cube(d, paper_input_covariance(), cube);
+  for (int i = 0; i < 3; ++i) {
+    // Two independent searches (closed-form IK in Q, and rays with Jet slopes): 1e-6 mm.
+    CHECK(std::abs(rods.min[i] - r.min[kRodOffset + i].value) < 1e-6);
+    CHECK(std::abs(rods.max[i] - r.max[kRodOffset + i].value) < 1e-6);
+    CHECK((rod_lengths(g, inverse_kinematics(g, rods.argmax[i]).pose)[i] - rods.max[i]) == Approx(0.0).margin(1e-9));
+  }
+  int rod = -1;
+  bool at_max = false;
+  CHECK(stroke_margin(g, rods, &rod, &at_max) == Approx(858.0 - 840.379408).margin(1e-5));
+  CHECK(rod == 1);
+  CHECK(at_max);
+}
+
+TEST_CASE("The largest inscribed cube is inside the workspace and cannot grow", "[workspace][cube]") {
+  const auto which = GENERATE(0, 1);
+  CircularDesign d;
+  if (which == 1) {  // another design, with other joint angles and a tool vector
+    d.base_radius = 400.0;
+    d.platform_radius = 150.0;
+    d.joint_angles = {0.1, 2.0, -2.2};
+    d.tool = Eigen::Vector3d(5, -10, 60);
+    d.stroke_min = 600;
+    d.stroke_max = 950;
+  }
+  const Geometry<double> g = make_geometry(d);
+  const InscribedCube best = largest_inscribed_cube(g);
+  REQUIRE(best.status == Status::ok);
+  INFO("design " << which << " centre " << best.cube.center.transpose() << " side " << best.cube.side);
+  CHECK(best.margin >= 0.0);
+  CHECK(best.cube.side > 100.0);
+  // 1e-3 mm larger at the same centre leaves the stroke (the side is maximal to its 1e-6 mm bisection).
+  const RodRanges bigger = rod_ranges_over_cube(g, Cube{best.cube.center, best.cube.side + 1e-3});
+  CHECK(stroke_margin(g, bigger) < 0.0);
+  // A dense sample of the cube stays within the stroke.
+  for (int i = 0; i <= 10; ++i)
+    for (int j = 0; j <= 10; ++j)
+      for (int k = 0; k <= 10; ++k) {
+        const Eigen::Vector3d Q = best.cube.lower() + best.cube.side * Eigen::Vector3d(i, j, k) / 10.0;
+        CHECK(inverse_kinematics(g, Q).status == Status::ok);
+      }
+  if (which == 0) CHECK(best.cube.side > 158.6);  // larger than the paper's (inferred) cube
 }

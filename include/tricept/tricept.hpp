@@ -19,3 +19,5 @@
 #include "tricept/version.hpp"
 #include "tricept/sweep/sweep.hpp"
 #include "tricept/workspace/cube.hpp"
+#include "tricept/sweep/face_map.hpp"
+#include "tricept/workspace/inscribed_cube.hpp"

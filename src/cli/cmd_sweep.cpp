@@ -52,8 +52,11 @@ int run_sweep(const SweepCliOptions& o) {
   options.grid = o.grid;
   options.samples = o.samples;
   options.threads = o.threads;
+  ProgressBar bar("sweep");
+  options.progress = bar.callback();
   const Cube& cube = *config.cube;
   const SweepResult r = sweep_cube(config.design, config.U_x, cube, options);
+  bar.finish();
   const std::string where = format("sweep: cube centre (%g, %g, %g) mm, side %g mm", cube.center[0], cube.center[1],
                                    cube.center[2], cube.side);
   require_status(r.status, where + ": a corner");

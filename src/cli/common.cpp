@@ -7,6 +7,8 @@
 #include <iostream>
 #include <numbers>
 
+#include <unistd.h>
+
 namespace tricept::cli {
 
 void add_common_options(CLI::App& sub, CommonOptions& options) {
@@ -118,6 +120,29 @@ std::string out_of_stroke_rods(const Eigen::Vector3d& rods, const std::array<boo
   for (int i = 0; i < 3; ++i)
     if (!in_stroke[static_cast<std::size_t>(i)]) which += (which.empty() ? "" : ", ") + format("%s = %.6f mm", names[i], rods[i]);
   return which;
+}
+
+ProgressBar::ProgressBar(std::string label) : label_(std::move(label)), active_(::isatty(2) == 1) {}
+
+ProgressBar::~ProgressBar() { finish(); }
+
+std::function<void(long, long)> ProgressBar::callback() {
+  if (!active_) return {};
+  return [this](long done, long total) {
+    const int percent = total > 0 ? static_cast<int>(100 * done / total) : 100;
+    if (percent == last_percent_) return;
+    last_percent_ = percent;
+    const int width = 40, filled = width * percent / 100;
+    std::fprintf(stderr, "\r%s [%s%s] %3d%%", label_.c_str(), std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                 std::string(static_cast<std::size_t>(width - filled), ' ').c_str(), percent);
+    std::fflush(stderr);
+    drawn_ = true;
+  };
+}
+
+void ProgressBar::finish() {
+  if (drawn_) std::fprintf(stderr, "\r%*s\r", static_cast<int>(label_.size()) + 48, "");
+  drawn_ = false;
 }
 
 void require_finite(const Eigen::MatrixXd& m, const char* what) {

@@ -83,10 +83,28 @@ std::string out_of_stroke_rods(const Eigen::Vector3d& rods, const std::array<boo
 /// failures as statuses, so this means a bug, never a silent NaN on the output).
 void require_finite(const Eigen::MatrixXd& m, const char* what);
 
+/// A progress bar on stderr, drawn only when stderr is a terminal (never in pipes, files or CI).
+class ProgressBar {
+ public:
+  explicit ProgressBar(std::string label);
+  ~ProgressBar();
+  /// A callback for SweepOptions::progress, or an empty function when stderr is no terminal.
+  std::function<void(long, long)> callback();
+  /// Clears the bar's line.
+  void finish();
+
+ private:
+  std::string label_;
+  bool active_ = false, drawn_ = false;
+  int last_percent_ = -1;
+};
+
 /// Registers each subcommand (one file each).
 void setup_ik(CLI::App& app, Action& action);
 void setup_fk(CLI::App& app, Action& action);
 void setup_point(CLI::App& app, Action& action);
 void setup_sweep(CLI::App& app, Action& action);
+void setup_maps(CLI::App& app, Action& action);
+void setup_cube(CLI::App& app, Action& action);
 
 }  // namespace tricept::cli

@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
   setup_fk(app, action);
   setup_point(app, action);
   setup_sweep(app, action);
+  setup_maps(app, action);
+  setup_cube(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
+#include <mutex>
 #include <limits>
 #include <numeric>
 #include <optional>
@@ -31,6 +33,9 @@ struct SweepOptions {
   double angle_tolerance = 1e-8;   ///< compass search in (alpha, beta) stops below this step [rad]
   double point_tolerance = 1e-9;   ///< final compass search in Q stops below this step [mm]
   double z_tolerance = 1e-9;       ///< Brent's method on d/dz stops below this bracket [mm]
+  /// Called after each unit of work with (done, total), from worker threads but never two at
+  /// once; for a progress bar. Does not change the results.
+  std::function<void(long, long)> progress;
 };
 
 /// Where a function takes an extreme value over the cube.
@@ -179,57 +184,130 @@ class RayAnalyser {
 
 }  // namespace detail
 
-/// The workspace sweep of every function over the cube for the input covariance U_x [mm^2].
-inline SweepResult sweep_cube(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x, const Cube& cube,
-                              const SweepOptions& options = {}) {
+/// What the sweep and the maps share: checks, the geometry with Jet scalars, the ray domain.
+struct SweepSetup {
+  /// `ok`; `invalid_input` for joint angles other than the paper's, a cube of side <= 0, or a
+  /// grid or sample count below 2; `unreachable` or `singular` when a corner of the cube has no
+  /// inverse kinematics.
+  Status status = Status::invalid_input;
+  Geometry<double> geometry;
+  Geometry<ceres::Jet<double, 1>> geometry_jet;
+  AngleBox domain{};
+  int n = 0;                         ///< grid rays per side
+  double d_alpha = 0, d_beta = 0;    ///< grid spacing [rad]
+  double alpha(int i) const noexcept { return domain.alpha_min + (i + 0.5) * d_alpha; }
+  double beta(int j) const noexcept { return domain.beta_min + (j + 0.5) * d_beta; }
+};
+
+inline SweepSetup prepare_sweep(const CircularDesign& design, const Cube& cube, const SweepOptions& options) {
   using J = ceres::Jet<double, 1>;
-  SweepResult result;
-  if (!has_paper_joint_angles(design) || !(cube.side > 0.0) || options.grid < 2 || options.samples < 2) return result;
-  const Geometry<double> geometry = make_geometry(design);
+  SweepSetup setup;
+  if (!has_paper_joint_angles(design) || !(cube.side > 0.0) || options.grid < 2 || options.samples < 2) return setup;
+  setup.geometry = make_geometry(design);
   for (int k = 0; k < 8; ++k) {
-    const Status s = inverse_kinematics(geometry, cube.corner(k)).status;
+    const Status s = inverse_kinematics(setup.geometry, cube.corner(k)).status;
     if (s != Status::ok && s != Status::out_of_stroke) {
-      result.status = s;
-      return result;
+      setup.status = s;
+      return setup;
     }
   }
-  const auto domain = ray_domain(geometry, cube);
+  const auto domain = ray_domain(setup.geometry, cube);
   if (!domain) {
-    result.status = Status::unreachable;
-    return result;
+    setup.status = Status::unreachable;
+    return setup;
   }
-  result.domain = *domain;
-  const Geometry<J> geometry_jet = make_geometry<J>(design, J(design.base_radius), J(design.platform_radius));
-  const int n = options.grid;
-  const double da = (domain->alpha_max - domain->alpha_min) / n;
-  const double db = (domain->beta_max - domain->beta_min) / n;
-  const auto alpha_of = [&](int i) { return domain->alpha_min + (i + 0.5) * da; };
-  const auto beta_of = [&](int j) { return domain->beta_min + (j + 0.5) * db; };
+  setup.domain = *domain;
+  setup.geometry_jet = make_geometry<J>(design, J(design.base_radius), J(design.platform_radius));
+  setup.n = options.grid;
+  setup.d_alpha = (domain->alpha_max - domain->alpha_min) / setup.n;
+  setup.d_beta = (domain->beta_max - domain->beta_min) / setup.n;
+  setup.status = Status::ok;
+  return setup;
+}
+
+/// The extremes of every sweep function along each ray of the grid (the paper's per-ray
+/// intervals, its Figures 3-10). Ray (i, j) is at index i n + j.
+struct RayGrid {
+  struct Ray {
+    bool hit = false;  ///< the ray crosses the cube
+    std::array<double, kSweepFunctionCount> lo{}, zlo{}, hi{}, zhi{};  ///< min, its z, max, its z
+    long evaluations = 0;
+  };
+  std::vector<Ray> rays;
+  long hits = 0;
+  long evaluations = 0;
+};
+
+namespace detail {
+
+/// Serialises calls of the progress callback and counts the work done.
+class Progress {
+ public:
+  Progress(const SweepOptions& options, long total) : callback_(options.progress), total_(total) {}
+  void tick() {
+    if (!callback_) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    callback_(++done_, total_);
+  }
+
+ private:
+  const std::function<void(long, long)>& callback_;
+  long total_, done_ = 0;
+  std::mutex mutex_;
+};
+
+}  // namespace detail
+
+/// Analyses every ray of the grid: samples only (`polish` false, to choose where the sweep
+/// refines), or with every stationary point polished (`polish` true, for the maps).
+inline RayGrid ray_grid(const SweepSetup& setup, const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x,
+                        const Cube& cube, const SweepOptions& options, bool polish, detail::Progress* progress = nullptr) {
   constexpr int F = kSweepFunctionCount;
   std::array<int, F> all;
   std::iota(all.begin(), all.end(), 0);
-
-  // Stage 1: the grid of rays, samples only; it chooses where to start the refinement.
-  struct GridRay {
-    bool hit = false;
-    std::array<double, F> lo, zlo, hi, zhi;
-    long evaluations = 0;
-  };
-  std::vector<GridRay> grid(static_cast<std::size_t>(n * n));
+  const int n = setup.n;
+  RayGrid grid;
+  grid.rays.resize(static_cast<std::size_t>(n * n));
   parallel_for(n, options.threads, [&](int i) {
-    detail::RayAnalyser ray(design, geometry_jet, U_x, cube, options);
+    detail::RayAnalyser ray(design, setup.geometry_jet, U_x, cube, options);
     for (int j = 0; j < n; ++j) {
-      GridRay& g = grid[static_cast<std::size_t>(i * n + j)];
+      RayGrid::Ray& g = grid.rays[static_cast<std::size_t>(i * n + j)];
       const long before = ray.evaluations;
-      g.hit = ray.analyse(alpha_of(i), beta_of(j), all.data(), F, false, g.lo.data(), g.zlo.data(), g.hi.data(),
+      g.hit = ray.analyse(setup.alpha(i), setup.beta(j), all.data(), F, polish, g.lo.data(), g.zlo.data(), g.hi.data(),
                           g.zhi.data());
       g.evaluations = ray.evaluations - before;
     }
+    if (progress) progress->tick();
   });
-  for (const GridRay& g : grid) {
-    result.grid_rays += g.hit ? 1 : 0;
-    result.evaluations += g.evaluations;
+  for (const RayGrid::Ray& g : grid.rays) {
+    grid.hits += g.hit ? 1 : 0;
+    grid.evaluations += g.evaluations;
   }
+  return grid;
+}
+
+/// The workspace sweep of every function over the cube for the input covariance U_x [mm^2].
+inline SweepResult sweep_cube(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x, const Cube& cube,
+                              const SweepOptions& options = {}) {
+  SweepResult result;
+  const SweepSetup setup = prepare_sweep(design, cube, options);
+  result.status = setup.status;
+  if (setup.status != Status::ok) return result;
+  result.domain = setup.domain;
+  const Geometry<double>& geometry = setup.geometry;
+  const Geometry<ceres::Jet<double, 1>>& geometry_jet = setup.geometry_jet;
+  const int n = setup.n;
+  const double da = setup.d_alpha, db = setup.d_beta;
+  const auto alpha_of = [&](int i) { return setup.alpha(i); };
+  const auto beta_of = [&](int j) { return setup.beta(j); };
+  constexpr int F = kSweepFunctionCount;
+  detail::Progress progress(options, n + 2 * F);
+
+  // Stage 1: the grid of rays, samples only; it chooses where to start the refinement.
+  const RayGrid grid_result = ray_grid(setup, design, U_x, cube, options, false, &progress);
+  const std::vector<RayGrid::Ray>& grid = grid_result.rays;
+  result.grid_rays = grid_result.hits;
+  result.evaluations = grid_result.evaluations;
   result.rays = static_cast<long>(grid.size());
   if (result.grid_rays == 0) {
     result.status = Status::unreachable;
@@ -258,7 +336,7 @@ inline SweepResult sweep_cube(const CircularDesign& design, const Eigen::Matrix<
     for (int k = 0; k < n * n; ++k)
       if (grid[static_cast<std::size_t>(k)].hit) order.push_back(k);
     const auto key = [&](int k) {
-      const GridRay& g = grid[static_cast<std::size_t>(k)];
+      const RayGrid::Ray& g = grid[static_cast<std::size_t>(k)];
       return want_max ? -g.hi[static_cast<std::size_t>(f)] : g.lo[static_cast<std::size_t>(f)];
     };
     const std::size_t starts = std::min<std::size_t>(static_cast<std::size_t>(std::max(options.starts, 1)), order.size());
@@ -374,6 +452,7 @@ inline SweepResult sweep_cube(const CircularDesign& design, const Eigen::Matrix<
     out.best.point = Q;
     out.rays = ray.rays;
     out.evaluations = ray.evaluations;
+    progress.tick();
   });
   for (int task = 0; task < 2 * F; ++task) {
     const Task& t = tasks[static_cast<std::size_t>(task)];

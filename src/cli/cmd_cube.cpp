@@ -1,0 +1,101 @@
+// tricept-unc cube: the largest axis-aligned cube inside the stroke-limited workspace, or with
+// --check, whether the config's cube lies inside it.
+#include "common.hpp"
+#include "tricept/workspace/inscribed_cube.hpp"
+
+namespace tricept::cli {
+namespace {
+
+struct CubeOptions {
+  CommonOptions common;
+  bool check = false;
+};
+
+const char* const kRod[3] = {"A0", "A1", "A-1"};
+
+nlohmann::ordered_json rods_json(const Geometry<double>& g, const RodRanges& r) {
+  nlohmann::ordered_json a = nlohmann::ordered_json::array();
+  for (int i = 0; i < 3; ++i)
+    a.push_back({{"rod", kRod[i]},
+                 {"min", r.min[i]},
+                 {"min_at", to_json_vector(r.argmin[i])},
+                 {"max", r.max[i]},
+                 {"max_at", to_json_vector(r.argmax[i])},
+                 {"margin", std::min(r.min[i] - g.stroke_min, g.stroke_max - r.max[i])}});
+  return a;
+}
+
+std::string rods_table(const Geometry<double>& g, const RodRanges& r) {
+  std::string s = format("%-4s %14s %14s %12s   %s\n", "rod", "min [mm]", "max [mm]", "margin [mm]", "where (min; max) [mm]");
+  for (int i = 0; i < 3; ++i)
+    s += format("%-4s %14.6f %14.6f %12.6f   (%.3f, %.3f, %.3f); (%.3f, %.3f, %.3f)\n", kRod[i], r.min[i], r.max[i],
+                std::min(r.min[i] - g.stroke_min, g.stroke_max - r.max[i]), r.argmin[i][0], r.argmin[i][1],
+                r.argmin[i][2], r.argmax[i][0], r.argmax[i][1], r.argmax[i][2]);
+  return s;
+}
+
+int run_cube(const CubeOptions& o) {
+  const Config config = load_config(o.common);
+  const Geometry<double> g = make_geometry(config.design);
+  Cube cube;
+  RodRanges rods;
+  double margin = 0.0;
+  if (o.check) {
+    if (!config.cube) throw ConfigError(config.source + ": workspace.cube: missing key (--check needs a cube)");
+    cube = *config.cube;
+    rods = rod_ranges_over_cube(g, cube);
+    require_status(rods.status, format("cube --check: a point of the cube centre (%g, %g, %g) mm, side %g mm",
+                                       cube.center[0], cube.center[1], cube.center[2], cube.side));
+    margin = stroke_margin(g, rods);
+  } else {
+    const InscribedCube r = largest_inscribed_cube(g);
+    require_status(r.status, "cube: the rods at mid-stroke");
+    cube = r.cube;
+    rods = r.rods;
+    margin = r.margin;
+  }
+  const bool inside = margin >= 0.0;
+  if (o.common.json) {
+    nlohmann::ordered_json j;
+    j["command"] = "cube";
+    j["config"] = config.source;
+    j["status"] = inside ? "ok" : "out_of_stroke";
+    j["mode"] = o.check ? "check" : "largest";
+    j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}};
+    j["inside_workspace"] = inside;
+    j["margin"] = margin;
+    j["stroke"] = {config.design.stroke_min, config.design.stroke_max};
+    j["rods"] = rods_json(g, rods);
+    write_stdout(j.dump(2) + "\n");
+  } else {
+    std::string s = o.check ? format("The config's cube, centre (%g, %g, %g) mm, side %g mm, config %s\n", cube.center[0],
+                                     cube.center[1], cube.center[2], cube.side, config.source.c_str())
+                            : format("The largest axis-aligned cube found inside the stroke-limited workspace "
+                                     "(stroke [%g, %g] mm), config %s\ncentre (%.6f, %.6f, %.6f) mm, side %.6f mm\n",
+                                     config.design.stroke_min, config.design.stroke_max, config.source.c_str(),
+                                     cube.center[0], cube.center[1], cube.center[2], cube.side);
+    s += "rod lengths over the cube:\n" + rods_table(g, rods);
+    s += inside ? format("inside the workspace: worst margin %.6f mm\n", margin)
+                : format("OUTSIDE the workspace: a rod leaves its stroke by %.6f mm\n", -margin);
+    write_stdout(s);
+  }
+  if (!inside) {
+    std::fprintf(stderr, "tricept-unc: cube --check: the cube leaves the workspace by %.6f mm\n", -margin);
+    return kExitKinematics;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void setup_cube(CLI::App& app, Action& action) {
+  auto o = std::make_shared<CubeOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "cube", "The largest axis-aligned cube inside the stroke-limited workspace, with the rod lengths over it");
+  add_common_options(*sub, o->common);
+  sub->add_flag("--check", o->check,
+                "instead, check the config's workspace.cube: rod lengths over it and the worst margin (exit 3 if outside)");
+  sub->callback([o, &action] { action = [o] { return run_cube(*o); }; });
+}
+
+}  // namespace tricept::cli
