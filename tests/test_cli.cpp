@@ -301,3 +301,60 @@ workspace:
   CHECK_THAT(o.err, Contains("leaves the workspace"));
   std::remove(big.c_str());
 }
+
+TEST_CASE("mc, budget and the coverage ellipsoid through the CLI", "[cli][mc]") {
+  SECTION("mc at a point: JSON, and byte-identical for any thread count") {
+    const Run a = run("mc 2 0 685 --trials 20000 --threads 1 --json");
+    const Run b = run("mc 2 0 685 --trials 20000 --threads 2 --json");
+    REQUIRE(a.code == 0);
+    CHECK(a.out == b.out);
+    const auto j = nlohmann::json::parse(a.out);
+    CHECK(j["trials"] == 20000);
+    for (const char* key : {"mean", "covariance", "coverage_interval", "validation", "gum_covariance"}) CHECK(j.contains(key));
+    CHECK(j["validation"].size() == 3);
+    CHECK(j["validation"][0].contains("passed"));
+    CHECK(matrix(j["covariance"]).rows() == 3);
+    CHECK(run("mc 2 0 685 --trials 20000 --seed 5 --json").out != a.out);
+  }
+  SECTION("mc --cube: 15 points") {
+    const Run r = run("mc --cube --trials 2000 --json");
+    REQUIRE(r.code == 0);
+    CHECK(nlohmann::json::parse(r.out)["points"].size() == 15);
+  }
+  SECTION("mc errors") {
+    CHECK(run("mc 0 0 100 --trials 1000").code == 3);
+    CHECK(run("mc --cube 1 2 3").code == 2);
+    CHECK(run("mc 1 2").code == 2);
+    CHECK(run("mc 2 0 685 --trials 1").code == 2);
+  }
+  SECTION("budget at a point sums to the variance; over the cube") {
+    const Run r = run("budget 2 0 685 --json");
+    REQUIRE(r.code == 0);
+    const auto j = nlohmann::json::parse(r.out);
+    for (const auto& c : j["budget"]) {
+      double sum = c["covariance_share"].get<double>();
+      double last = 1e300;
+      for (const auto& i : c["inputs"]) {
+        sum += i["share"].get<double>();
+        CHECK(i["contribution"].get<double>() <= last);  // sorted
+        last = i["contribution"].get<double>();
+      }
+      CHECK(sum == Approx(1.0).epsilon(1e-12));
+    }
+    const Run cube = run("budget --cube --grid 5 --json");
+    REQUIRE(cube.code == 0);
+    double dominant = 0.0;
+    const auto jc = nlohmann::json::parse(cube.out);
+    for (const auto& i : jc["budget"][0]["inputs"]) dominant += i["dominant_fraction"].get<double>();
+    CHECK(dominant == Approx(1.0));
+  }
+  SECTION("point: the coverage ellipsoid and a coverage probability") {
+    const Run r = run("point 2 0 685 -p 0.95 --json");
+    REQUIRE(r.code == 0);
+    const auto j = nlohmann::json::parse(r.out);
+    CHECK(j["coverage_factor"].get<double>() == Approx(1.959963984540054));
+    CHECK(j["coverage_ellipsoid"]["axes"].size() == 3);
+    CHECK(j["largest_standard_uncertainty"].get<double>() >= j["standard_uncertainty"][1].get<double>());
+    CHECK(run("point 2 0 685 -p 0.95 -k 2").code == 2);
+  }
+}

@@ -21,3 +21,7 @@
 #include "tricept/workspace/cube.hpp"
 #include "tricept/sweep/face_map.hpp"
 #include "tricept/workspace/inscribed_cube.hpp"
+#include "tricept/uncertainty/budget.hpp"
+#include "tricept/uncertainty/coverage.hpp"
+#include "tricept/uncertainty/monte_carlo.hpp"
+#include "tricept/uncertainty/random.hpp"

@@ -3,6 +3,7 @@
 
 #include "common.hpp"
 #include "tricept/autodiff/sensitivity.hpp"
+#include "tricept/uncertainty/coverage.hpp"
 #include "tricept/uncertainty/propagation.hpp"
 
 namespace tricept::cli {
@@ -12,6 +13,8 @@ struct PointOptions {
   CommonOptions common;
   std::vector<std::string> coordinates;
   double coverage_factor = 2.0;
+  double coverage_probability = 0.0;  ///< 0: use coverage_factor; else k = k_p of the normal
+  double ellipsoid_probability = 0.95;
 };
 
 int run_point(const PointOptions& o) {
@@ -30,7 +33,8 @@ int run_point(const PointOptions& o) {
   require_status(A.status, where);
   const Eigen::Matrix3d U_y = propagate(A.J_Q_x, config.U_x);
   const Eigen::Vector3d u = standard_uncertainties(U_y);
-  const double k = o.coverage_factor;
+  const double k = o.coverage_probability > 0.0 ? normal_coverage_factor(o.coverage_probability) : o.coverage_factor;
+  const CoverageEllipsoid ellipsoid = coverage_ellipsoid(U_y, o.ellipsoid_probability);
   require_finite(A.J_Q_x, "sensitivity");
   require_finite(U_y, "covariance");
 
@@ -49,7 +53,13 @@ int run_point(const PointOptions& o) {
     j["covariance"] = to_json(U_y);
     j["standard_uncertainty"] = to_json_vector(u);
     j["coverage_factor"] = k;
+    if (o.coverage_probability > 0.0) j["coverage_probability"] = o.coverage_probability;
     j["expanded_uncertainty"] = to_json_vector(k * u);
+    j["largest_standard_uncertainty"] = ellipsoid.largest_standard_uncertainty;
+    nlohmann::ordered_json axes = nlohmann::ordered_json::array();
+    for (int i = 0; i < 3; ++i)
+      axes.push_back({{"semi_axis", ellipsoid.semi_axes[i]}, {"direction", to_json_vector(ellipsoid.directions.col(i))}});
+    j["coverage_ellipsoid"] = {{"probability", ellipsoid.probability}, {"chi_square_3", ellipsoid.chi_square}, {"axes", axes}};
     j["units"] = {{"length", "mm"}, {"angle", "rad"}, {"sensitivity", "mm/mm"}, {"covariance", "mm^2"}};
     write_stdout(j.dump(2) + "\n");
     return kExitOk;
@@ -68,6 +78,12 @@ int run_point(const PointOptions& o) {
   s += format("\n%-6s %22s %30s\n", "", "standard u [um]", format("expanded U = %g u [um]", k).c_str());
   const char* names[3] = {"Qx", "Qy", "Qz"};
   for (int i = 0; i < 3; ++i) s += format("%-6s %22.4f %30.4f\n", names[i], 1e3 * u[i], 1e3 * k * u[i]);
+  s += format("\nlargest standard uncertainty sqrt(lambda_max(U_y)) = %.4f um\n", 1e3 * ellipsoid.largest_standard_uncertainty);
+  s += format("%g%% coverage ellipsoid (chi-square, 3 degrees of freedom, %.6f): semi-axes [um] and directions\n",
+              100 * ellipsoid.probability, ellipsoid.chi_square);
+  for (int i = 0; i < 3; ++i)
+    s += format("  %10.4f  along (%9.6f, %9.6f, %9.6f)\n", 1e3 * ellipsoid.semi_axes[i], ellipsoid.directions(0, i) + 0.0,
+                ellipsoid.directions(1, i) + 0.0, ellipsoid.directions(2, i) + 0.0);
   write_stdout(s);
   return kExitOk;
 }
@@ -82,8 +98,15 @@ void setup_point(CLI::App& app, Action& action) {
   sub->add_option("coordinates", o->coordinates, "X Y Z of the end point in the fixed frame [mm]")
       ->expected(3)
       ->required();
-  sub->add_option("--coverage-factor,-k", o->coverage_factor, "coverage factor k of the expanded uncertainty")
-      ->check(CLI::PositiveNumber)
+  CLI::Option* k = sub->add_option("--coverage-factor,-k", o->coverage_factor, "coverage factor k of the expanded uncertainty")
+                       ->check(CLI::PositiveNumber)
+                       ->capture_default_str();
+  sub->add_option("--coverage-probability,-p", o->coverage_probability,
+                  "coverage probability p of the expanded uncertainty: k = k_p of the normal distribution")
+      ->check(CLI::Range(0.5, 0.9999))
+      ->excludes(k);
+  sub->add_option("--ellipsoid-probability", o->ellipsoid_probability, "coverage probability of the ellipsoid")
+      ->check(CLI::Range(0.5, 0.9999))
       ->capture_default_str();
   sub->callback([o, &action] { action = [o] { return run_point(*o); }; });
 }

@@ -150,3 +150,21 @@ void require_finite(const Eigen::MatrixXd& m, const char* what) {
 }
 
 }  // namespace tricept::cli
+
+namespace tricept::cli {
+
+std::vector<std::pair<std::string, Eigen::Vector3d>> cube_points(const Cube& cube) {
+  std::vector<std::pair<std::string, Eigen::Vector3d>> points;
+  for (int k = 0; k < 8; ++k)
+    points.emplace_back(format("corner %c%c%c", k & 1 ? '+' : '-', k & 2 ? '+' : '-', k & 4 ? '+' : '-'), cube.corner(k));
+  const char* axis = "xyz";
+  for (int f = 0; f < 6; ++f) {
+    Eigen::Vector3d c = cube.center;
+    c[f / 2] += (f % 2 == 0 ? -0.5 : 0.5) * cube.side;
+    points.emplace_back(format("face %c%c", axis[f / 2], f % 2 == 0 ? '-' : '+'), c);
+  }
+  points.emplace_back("centre", cube.center);
+  return points;
+}
+
+}  // namespace tricept::cli

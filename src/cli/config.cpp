@@ -243,6 +243,23 @@ Config load_config_file(const std::string& path) {
   return parse_config(buf.str(), path);
 }
 
+InputModel input_model(const Config& config) {
+  InputModel m;
+  m.U_x = config.U_x;
+  if (config.covariance_given || !config.tolerances) {
+    m.joint_normal = true;
+    return m;
+  }
+  const auto& t = *config.tolerances;
+  const int which[5] = {0, 0, 0, 1, 2};  // A0, A1, A-1 from "rods", then r, R
+  for (int i = 0; i < 5; ++i) {
+    const InputTolerance& in = t[which[i]];
+    m.distribution[i] = in.distribution;
+    m.scale[i] = in.distribution == Distribution::normal ? in.standard_uncertainty : in.tolerance;
+  }
+  return m;
+}
+
 std::string_view paper_config_text() { return kPaperConfigText; }
 
 Config paper_config() { return parse_config(kPaperConfigText, "<built-in: data/tricept-paper.yaml>"); }

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "tricept/model/geometry.hpp"
+#include "tricept/uncertainty/monte_carlo.hpp"
 #include "tricept/uncertainty/type_b.hpp"
 #include "tricept/workspace/cube.hpp"
 
@@ -40,6 +41,10 @@ struct Config {
   Eigen::Matrix<double, 5, 5> U_x = Eigen::Matrix<double, 5, 5>::Zero();
   std::optional<Cube> cube;
 };
+
+/// The Monte Carlo input model of a config: jointly normal N(0, U_x) when a covariance is given,
+/// else each input from its own distribution (rods independent of each other).
+InputModel input_model(const Config& config);
 
 /// Parses YAML text; `source` names it in error messages. Throws ConfigError.
 Config parse_config(std::string_view text, const std::string& source);

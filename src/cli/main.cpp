@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   setup_sweep(app, action);
   setup_maps(app, action);
   setup_cube(app, action);
+  setup_mc(app, action);
+  setup_budget(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

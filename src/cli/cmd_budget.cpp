@@ -1,0 +1,160 @@
+// tricept-unc budget X Y Z | budget --cube: the uncertainty budget ("uncertainty balance") at a
+// point, or which input dominates where over the cube.
+#include <algorithm>
+#include <numeric>
+
+#include "common.hpp"
+#include "tricept/autodiff/sensitivity.hpp"
+#include "tricept/uncertainty/budget.hpp"
+
+namespace tricept::cli {
+namespace {
+
+struct BudgetOptions {
+  CommonOptions common;
+  std::vector<std::string> coordinates;
+  bool cube = false;
+  int grid = 11;
+};
+
+const char* const kAxis[3] = {"Qx", "Qy", "Qz"};
+const char* const kInput[5] = {"A0", "A1", "A-1", "r", "R"};
+
+UncertaintyBudget budget_at(const Config& config, const Eigen::Vector3d& Q, const std::string& where) {
+  const InverseResult<double> ik = inverse_kinematics(make_geometry(config.design), Q);
+  if (ik.status == Status::out_of_stroke)
+    throw KinematicsError(where + ": rod out of stroke: " + out_of_stroke_rods(ik.rods, ik.in_stroke));
+  require_status(ik.status, where);
+  const Sensitivity A = sensitivity_autodiff(config.design, ik.pose, ik.rods);
+  require_status(A.status, where);
+  const UncertaintyBudget b = uncertainty_budget(A.J_Q_x, config.U_x);
+  require_finite(b.share, "budget share");
+  return b;
+}
+
+/// Inputs of coordinate k in decreasing order of contribution (ties by input order).
+std::array<int, 5> sorted_inputs(const UncertaintyBudget& b, int k) {
+  std::array<int, 5> order;
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int x, int y) { return b.contribution(k, x) > b.contribution(k, y); });
+  return order;
+}
+
+int run_point_budget(const Config& config, const BudgetOptions& o) {
+  const auto xyz = parse_numbers<3>(o.coordinates, {"X", "Y", "Z"}, "budget");
+  const Eigen::Vector3d Q(xyz[0], xyz[1], xyz[2]);
+  const UncertaintyBudget b = budget_at(config, Q, format("budget: point (%g, %g, %g) mm", Q[0], Q[1], Q[2]));
+  if (o.common.json) {
+    nlohmann::ordered_json j;
+    j["command"] = "budget";
+    j["config"] = config.source;
+    j["status"] = "ok";
+    j["point"] = to_json_vector(Q);
+    nlohmann::ordered_json coords = nlohmann::ordered_json::array();
+    for (int k = 0; k < 3; ++k) {
+      nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+      for (int i : sorted_inputs(b, k))
+        rows.push_back({{"input", kInput[i]}, {"sensitivity", b.sensitivity(k, i)}, {"u_input", b.input_uncertainty[i]},
+                        {"contribution", b.contribution(k, i)}, {"share", b.share(k, i)}});
+      coords.push_back({{"coordinate", kAxis[k]}, {"variance", b.variance[k]}, {"standard_uncertainty", std::sqrt(b.variance[k])},
+                        {"inputs", rows}, {"covariance_share", b.covariance_share[k]}});
+    }
+    j["budget"] = coords;
+    j["units"] = {{"sensitivity", "mm/mm"}, {"u_input", "mm"}, {"contribution", "mm"}, {"variance", "mm^2"}};
+    write_stdout(j.dump(2) + "\n");
+    return kExitOk;
+  }
+  std::string s = format("Uncertainty budget at Q = (%g, %g, %g) mm, config %s\n", Q[0], Q[1], Q[2], config.source.c_str());
+  for (int k = 0; k < 3; ++k) {
+    s += format("\n%s: u = %.4f um\n%-6s %14s %12s %18s %10s\n", kAxis[k], 1e3 * std::sqrt(b.variance[k]), "input",
+                "c [mm/mm]", "u(x) [um]", "|c| u(x) [um]", "share");
+    for (int i : sorted_inputs(b, k))
+      s += format("%-6s %14.6e %12.4f %18.4f %9.2f%%\n", kInput[i], b.sensitivity(k, i) + 0.0, 1e3 * b.input_uncertainty[i],
+                  1e3 * b.contribution(k, i), 100 * b.share(k, i));
+    s += format("%-6s %14s %12s %18s %9.2f%%\n", "covar.", "", "", "", 100 * b.covariance_share[k]);
+  }
+  write_stdout(s);
+  return kExitOk;
+}
+
+int run_cube_budget(const Config& config, const BudgetOptions& o) {
+  if (!o.coordinates.empty()) throw UsageError("budget: give either X Y Z or --cube, not both");
+  if (!config.cube) throw ConfigError(config.source + ": workspace.cube: missing key (budget --cube needs a cube)");
+  const Cube& cube = *config.cube;
+  const int n = o.grid;
+  std::array<std::array<double, 5>, 3> lo, hi;
+  std::array<std::array<long, 5>, 3> dominant{};
+  for (auto& r : lo) r.fill(std::numeric_limits<double>::infinity());
+  for (auto& r : hi) r.fill(-std::numeric_limits<double>::infinity());
+  std::array<double, 3> cov_lo, cov_hi;
+  cov_lo.fill(std::numeric_limits<double>::infinity());
+  cov_hi.fill(-std::numeric_limits<double>::infinity());
+  for (int a = 0; a < n; ++a)
+    for (int b2 = 0; b2 < n; ++b2)
+      for (int c = 0; c < n; ++c) {
+        const Eigen::Vector3d Q = cube.lower() + cube.side * Eigen::Vector3d(a, b2, c) / (n - 1);
+        const UncertaintyBudget b = budget_at(config, Q, format("budget --cube: point (%g, %g, %g) mm", Q[0], Q[1], Q[2]));
+        for (int k = 0; k < 3; ++k) {
+          int best = 0;
+          for (int i = 0; i < 5; ++i) {
+            lo[k][i] = std::min(lo[k][i], b.share(k, i));
+            hi[k][i] = std::max(hi[k][i], b.share(k, i));
+            if (b.share(k, i) > b.share(k, best)) best = i;
+          }
+          ++dominant[k][best];
+          cov_lo[k] = std::min(cov_lo[k], b.covariance_share[k]);
+          cov_hi[k] = std::max(cov_hi[k], b.covariance_share[k]);
+        }
+      }
+  const double points = static_cast<double>(n) * n * n;
+  if (o.common.json) {
+    nlohmann::ordered_json j;
+    j["command"] = "budget";
+    j["config"] = config.source;
+    j["status"] = "ok";
+    j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}};
+    j["grid"] = n;
+    nlohmann::ordered_json coords = nlohmann::ordered_json::array();
+    for (int k = 0; k < 3; ++k) {
+      nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+      for (int i = 0; i < 5; ++i)
+        rows.push_back({{"input", kInput[i]}, {"share_min", lo[k][i]}, {"share_max", hi[k][i]},
+                        {"dominant_fraction", dominant[k][i] / points}});
+      coords.push_back({{"coordinate", kAxis[k]}, {"inputs", rows}, {"covariance_share", {cov_lo[k], cov_hi[k]}}});
+    }
+    j["budget"] = coords;
+    write_stdout(j.dump(2) + "\n");
+    return kExitOk;
+  }
+  std::string s = format("Uncertainty balance over the cube centre (%g, %g, %g) mm, side %g mm (a %d^3 grid), config %s\n",
+                         cube.center[0], cube.center[1], cube.center[2], cube.side, n, config.source.c_str());
+  for (int k = 0; k < 3; ++k) {
+    s += format("\n%s: share of each input in u^2(%s) over the cube, and where it dominates\n%-6s %22s %20s\n", kAxis[k],
+                kAxis[k], "input", "share min .. max", "dominant at");
+    for (int i = 0; i < 5; ++i)
+      s += format("%-6s %9.2f%% .. %7.2f%% %19.1f%%\n", kInput[i], 100 * lo[k][i], 100 * hi[k][i], 100 * dominant[k][i] / points);
+    s += format("%-6s %9.2f%% .. %7.2f%%\n", "covar.", 100 * cov_lo[k], 100 * cov_hi[k]);
+  }
+  write_stdout(s);
+  return kExitOk;
+}
+
+int run_budget(const BudgetOptions& o) {
+  const Config config = load_config(o.common);
+  return o.cube ? run_cube_budget(config, o) : run_point_budget(config, o);
+}
+
+}  // namespace
+
+void setup_budget(CLI::App& app, Action& action) {
+  auto o = std::make_shared<BudgetOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "budget", "Uncertainty budget at a point (contributions and shares of each input), or over the cube");
+  add_common_options(*sub, o->common);
+  sub->add_option("coordinates", o->coordinates, "X Y Z of the end point [mm] (or --cube)")->expected(3);
+  sub->add_flag("--cube", o->cube, "the range of each input's share over the cube and where it dominates");
+  sub->add_option("--grid", o->grid, "points per side of the grid over the cube")->check(CLI::Range(2, 101))->capture_default_str();
+  sub->callback([o, &action] { action = [o] { return run_budget(*o); }; });
+}
+
+}  // namespace tricept::cli

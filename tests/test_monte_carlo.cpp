@@ -1,0 +1,186 @@
+// Monte Carlo (JCGM 101): samplers, reproducibility, agreement with the linear propagation,
+// the GUM validation, coverage factors and regions, and the uncertainty budget.
+#include <cmath>
+
+#include <catch2/catch.hpp>
+
+#include "support/eigen_matchers.hpp"
+#include "tricept/autodiff/sensitivity.hpp"
+#include "tricept/model/paper.hpp"
+#include "tricept/uncertainty/budget.hpp"
+#include "tricept/uncertainty/coverage.hpp"
+#include "tricept/uncertainty/monte_carlo.hpp"
+#include "tricept/workspace/cube.hpp"
+#include "tricept/uncertainty/propagation.hpp"
+
+using namespace tricept;
+using tricept::test::IsNear;
+
+namespace {
+
+InputModel table1_inputs(Distribution d = Distribution::rectangular) {
+  InputModel m;
+  for (int i = 0; i < 5; ++i) {
+    m.distribution[i] = d;
+    const double a = i < 3 ? 0.005 : 0.010;
+    m.scale[i] = d == Distribution::normal ? a / std::sqrt(3.0) : a;  // normal: the same u as Table 1
+  }
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("Samplers: mean and variance match their closed forms", "[mc][samplers]") {
+  struct Case {
+    Distribution d;
+    double variance, fourth;  // of a unit half-width (or unit sigma)
+  };
+  const auto c = GENERATE(Case{Distribution::rectangular, 1.0 / 3, 1.0 / 5}, Case{Distribution::triangular, 1.0 / 6, 1.0 / 15},
+                          Case{Distribution::u_shaped, 1.0 / 2, 3.0 / 8}, Case{Distribution::normal, 1.0, 3.0});
+  const long n = 1'000'000;
+  double sum = 0.0, sum2 = 0.0, lo = 1e9, hi = -1e9;
+  for (long t = 0; t < n; ++t) {
+    TrialRng rng(12345, static_cast<std::uint64_t>(t));
+    const double x = draw(rng, c.d, 2.0);
+    sum += x;
+    sum2 += x * x;
+    lo = std::min(lo, x);
+    hi = std::max(hi, x);
+  }
+  const double mean = sum / n, var = sum2 / n - mean * mean;
+  const double sigma2 = 4.0 * c.variance, mu4 = 16.0 * c.fourth;
+  INFO("distribution " << to_string(c.d) << " mean " << mean << " variance " << var << " expected " << sigma2);
+  // Five standard errors of each estimator: sqrt(sigma^2 / n) and sqrt((mu4 - sigma^4) / n).
+  CHECK(std::abs(mean) <= 5.0 * std::sqrt(sigma2 / n));
+  CHECK(std::abs(var - sigma2) <= 5.0 * std::sqrt((mu4 - sigma2 * sigma2) / n));
+  if (c.d != Distribution::normal) {
+    CHECK(lo >= -2.0);
+    CHECK(hi <= 2.0);
+  }
+  // Draws are a function of (seed, trial) alone.
+  TrialRng a(7, 99), b(7, 99), other(7, 100);
+  const double xa = a.uniform();
+  CHECK(xa == b.uniform());
+  CHECK(xa != other.uniform());
+}
+
+TEST_CASE("Coverage factors, chi-square quantile, ellipsoid, numerical tolerance", "[mc][coverage]") {
+  CHECK(normal_coverage_factor(0.95) == Approx(1.959963984540054).epsilon(1e-13));
+  CHECK(normal_coverage_factor(0.99) == Approx(2.5758293035489).epsilon(1e-12));
+  CHECK(chi_square_3_quantile(0.95) == Approx(7.814727903251178).epsilon(1e-12));
+  CHECK(chi_square_3_cdf(chi_square_3_quantile(0.5)) == Approx(0.5).epsilon(1e-13));
+  const Eigen::Matrix3d U = Eigen::Vector3d(4e-6, 9e-6, 1e-6).asDiagonal();
+  const CoverageEllipsoid e = coverage_ellipsoid(U);
+  CHECK(e.semi_axes[0] == Approx(std::sqrt(7.814727903251178 * 9e-6)).epsilon(1e-12));
+  CHECK(e.semi_axes[2] == Approx(std::sqrt(7.814727903251178 * 1e-6)).epsilon(1e-12));
+  CHECK(std::abs(e.directions(1, 0)) == Approx(1.0));
+  CHECK(e.largest_standard_uncertainty == Approx(3e-3));
+  // JCGM 101 7.9.2: u = 5.0757e-3 with 2 significant digits is 51e-4: delta = 0.5e-4.
+  CHECK(numerical_tolerance(5.0757e-3, 2) == Approx(0.5e-4));
+  CHECK(numerical_tolerance(0.0000321, 2) == Approx(0.5e-6));
+  CHECK(numerical_tolerance(2.85e-3, 1) == Approx(0.5e-3));
+}
+
+TEST_CASE("Monte Carlo agrees with the linear propagation across the cube", "[mc][property]") {
+  const CircularDesign d;
+  const Cube cube{Eigen::Vector3d(2, 0, 685), 158.6};
+  const auto which = GENERATE(0, 1, 2, 3, 4, 7, 8);  // corners 0-7 and the centre (8)
+  const Eigen::Vector3d Q = which == 8 ? cube.center : cube.corner(which);
+  const bool correlated = which % 2 == 1;
+  InputModel inputs = table1_inputs();
+  if (correlated) {  // jointly normal inputs with correlations
+    inputs.joint_normal = true;
+    inputs.U_x = paper_input_covariance();
+    inputs.U_x(0, 1) = inputs.U_x(1, 0) = 0.6 * inputs.U_x(0, 0);
+    inputs.U_x(3, 4) = inputs.U_x(4, 3) = 0.8 * inputs.U_x(3, 3);
+  }
+  MonteCarloOptions o;
+  o.trials = 100'000;
+  o.seed = 2026;
+  const MonteCarloResult mc = monte_carlo_point(d, Q, inputs, o);
+  REQUIRE(mc.status == Status::ok);
+  const Sensitivity A = sensitivity_at_point(d, Q);
+  const Eigen::Matrix3d U = propagate(A.J_Q_x, inputs.covariance());
+  INFO("point " << Q.transpose() << (correlated ? " correlated" : " independent") << "\nMC\n" << mc.covariance << "\nGUM\n" << U);
+  // The model is linear to ~1e-5 relative over +-10 um, so the statistics set the tolerance:
+  // a variance to 5 standard errors sqrt(2/N) (kurtosis <= 3), a correlation to 5/sqrt(N),
+  // the mean to 5 sqrt(U_kk/N).
+  const double n = static_cast<double>(mc.trials);
+  for (int k = 0; k < 3; ++k) {
+    CHECK(std::abs(mc.covariance(k, k) / U(k, k) - 1.0) <= 5.0 * std::sqrt(2.0 / n));
+    CHECK(std::abs(mc.mean[k] - Q[k]) <= 5.0 * std::sqrt(U(k, k) / n));
+    for (int l = k + 1; l < 3; ++l) {
+      const double r_mc = mc.covariance(k, l) / std::sqrt(mc.covariance(k, k) * mc.covariance(l, l));
+      const double r_gum = U(k, l) / std::sqrt(U(k, k) * U(l, l));
+      CHECK(std::abs(r_mc - r_gum) <= 5.0 / std::sqrt(n));
+    }
+  }
+}
+
+TEST_CASE("Monte Carlo is identical for any thread count and reproducible by seed", "[mc][determinism]") {
+  const CircularDesign d;
+  MonteCarloOptions one, two;
+  one.trials = two.trials = 30'000;
+  one.threads = 1;
+  two.threads = 2;
+  const MonteCarloResult a = monte_carlo_point(d, Eigen::Vector3d(30, -20, 700), table1_inputs(), one);
+  const MonteCarloResult b = monte_carlo_point(d, Eigen::Vector3d(30, -20, 700), table1_inputs(), two);
+  CHECK(a.covariance == b.covariance);
+  CHECK(a.mean == b.mean);
+  CHECK(a.low == b.low);
+  two.seed = 2;
+  const MonteCarloResult c = monte_carlo_point(d, Eigen::Vector3d(30, -20, 700), table1_inputs(), two);
+  CHECK(c.mean != a.mean);
+}
+
+TEST_CASE("GUM validation (JCGM 101 section 8): normal inputs pass, Table 1's rectangular ones do not", "[mc][validation]") {
+  const CircularDesign d;
+  const Eigen::Vector3d Q(2, 0, 685);
+  const Sensitivity A = sensitivity_at_point(d, Q);
+  SECTION("normal inputs: the output is normal and the GUM interval is validated") {
+    const InputModel inputs = table1_inputs(Distribution::normal);
+    MonteCarloOptions o;  // adaptive
+    const MonteCarloResult mc = monte_carlo_point(d, Q, inputs, o);
+    REQUIRE(mc.status == Status::ok);
+    CHECK(mc.stabilised);
+    CHECK(mc.trials >= 20'000);
+    const auto v = validate_gum(mc, propagate(A.J_Q_x, inputs.covariance()), o);
+    for (int k = 0; k < 3; ++k) {
+      INFO("coordinate " << k << " d_low " << v[k].d_low << " d_high " << v[k].d_high << " delta " << v[k].delta);
+      CHECK(v[k].passed);
+    }
+  }
+  SECTION("rectangular inputs: Q_x is a sum of three rectangulars, flatter than a normal") {
+    const InputModel inputs = table1_inputs();
+    MonteCarloOptions o;
+    o.trials = 200'000;
+    const MonteCarloResult mc = monte_carlo_point(d, Q, inputs, o);
+    const auto v = validate_gum(mc, propagate(A.J_Q_x, inputs.covariance()), o);
+    // The true 95 % half-width is about 3.8 % below 1.96 u: d ~ 3.8e-4 mm against delta = 5e-5 mm,
+    // far beyond the quantiles' statistical error (~2e-5 mm at 2e5 trials).
+    CHECK_FALSE(v[0].passed);
+    CHECK(v[0].d_high > 4 * v[0].delta);
+    CHECK(mc.high[0] - mc.low[0] < v[0].gum_high - v[0].gum_low);  // the GUM interval is the wider
+  }
+}
+
+TEST_CASE("Budget: contributions, and shares that sum to the whole variance", "[budget]") {
+  const CircularDesign d;
+  const Sensitivity A = sensitivity_at_point(d, Eigen::Vector3d(-40, 60, 720));
+  REQUIRE(A.status == Status::ok);
+  Eigen::Matrix<double, 5, 5> U_x = paper_input_covariance();
+  const auto correlated = GENERATE(false, true);
+  if (correlated) {
+    U_x(0, 2) = U_x(2, 0) = -0.4 * U_x(0, 0);
+    U_x(1, 4) = U_x(4, 1) = 0.5 * std::sqrt(U_x(1, 1) * U_x(4, 4));
+  }
+  const UncertaintyBudget b = uncertainty_budget(A.J_Q_x, U_x);
+  const Eigen::Matrix3d U_y = propagate(A.J_Q_x, U_x);
+  for (int k = 0; k < 3; ++k) {
+    CHECK(b.variance[k] == Approx(U_y(k, k)).epsilon(1e-13));
+    CHECK(b.share.row(k).sum() + b.covariance_share[k] == Approx(1.0).epsilon(1e-13));
+    for (int i = 0; i < 5; ++i) CHECK(b.contribution(k, i) == Approx(std::abs(A.J_Q_x(k, i)) * std::sqrt(U_x(i, i))));
+  }
+  if (!correlated) CHECK(b.covariance_share.isZero());
+  if (correlated) CHECK_FALSE(b.covariance_share.isZero());
+}
