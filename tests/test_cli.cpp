@@ -2,6 +2,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -357,4 +358,74 @@ TEST_CASE("mc, budget and the coverage ellipsoid through the CLI", "[cli][mc]") 
     CHECK(j["largest_standard_uncertainty"].get<double>() >= j["standard_uncertainty"][1].get<double>());
     CHECK(run("point 2 0 685 -p 0.95 -k 2").code == 2);
   }
+}
+
+namespace {
+
+/// Starts tricept-unc with `args` in the background, sends `signal` after `delay_s`, and returns
+/// the exit code and the seconds from the signal to the exit (whole run less the delay).
+std::pair<int, double> run_and_signal(const std::string& args, const char* signal, double delay_s) {
+  const std::string base = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-signal";
+  const std::string script = "( " + std::string(TRICEPT_CLI) + " " + args + " >/dev/null 2>/dev/null & pid=$!; sleep " +
+                             std::to_string(delay_s) + "; kill -" + signal + " $pid; wait $pid; echo $? >" + base + ".rc )";
+  const auto t0 = std::chrono::steady_clock::now();
+  std::system(("bash -c '" + script + "'").c_str());
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::ifstream f(base + ".rc");
+  int rc = -1;
+  f >> rc;
+  std::remove((base + ".rc").c_str());
+  return {rc, total - delay_s};
+}
+
+}  // namespace
+
+TEST_CASE("SIGINT and SIGTERM stop long commands promptly, leaving no partial output", "[cli][interrupt]") {
+  namespace fs = std::filesystem;
+  SECTION("sweep, SIGINT: exit 130") {
+    const auto [rc, seconds] = run_and_signal("sweep --grid 400", "INT", 1.0);
+    CHECK(rc == 130);
+    CHECK(seconds < 2.0);
+  }
+  SECTION("mc, SIGTERM: exit 143") {
+    const auto [rc, seconds] = run_and_signal("mc --cube --trials 5000000", "TERM", 1.0);
+    CHECK(rc == 143);
+    CHECK(seconds < 2.0);
+  }
+  SECTION("maps: earlier files stay intact, no staging folder, no new file") {
+    const std::string dir = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-maps-int";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    std::ofstream(dir + "/direct_QxQx_min.csv") << "an earlier result\n";
+    const auto [rc, seconds] = run_and_signal("maps --no-plots --grid 400 --out " + dir, "INT", 1.0);
+    CHECK(rc == 130);
+    CHECK(seconds < 2.0);
+    int files = 0;
+    for (const auto& e : fs::directory_iterator(dir)) {
+      ++files;
+      CHECK(e.path().filename() == "direct_QxQx_min.csv");
+    }
+    CHECK(files == 1);
+    std::ifstream f(dir + "/direct_QxQx_min.csv");
+    std::string line;
+    std::getline(f, line);
+    CHECK(line == "an earlier result");
+    fs::remove_all(dir);
+  }
+}
+
+TEST_CASE("maps output is byte-identical for any thread count", "[cli][determinism]") {
+  namespace fs = std::filesystem;
+  const std::string a = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-det-a";
+  const std::string b = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-det-b";
+  REQUIRE(run("maps --no-plots --grid 10 --face-grid 6 --threads 1 --out " + a).code == 0);
+  REQUIRE(run("maps --no-plots --grid 10 --face-grid 6 --threads 2 --out " + b).code == 0);
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(a)) {
+    ++n;
+    CHECK(slurp(e.path().string()) == slurp(b + "/" + e.path().filename().string()));
+  }
+  CHECK(n == 193);
+  fs::remove_all(a);
+  fs::remove_all(b);
 }

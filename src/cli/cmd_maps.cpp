@@ -6,12 +6,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
 
 #include "common.hpp"
+#include "interrupt.hpp"
 #include "staging.hpp"
 #include "tricept/sweep/face_map.hpp"
 #include "tricept/sweep/sweep.hpp"
@@ -107,8 +109,16 @@ void run_gnuplot(const std::string& gnuplot, const std::string& folder, const st
   const int rc = posix_spawn(&pid, gnuplot.c_str(), &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) throw std::runtime_error("maps: cannot start gnuplot");
+  // Poll, so that a signal to tricept-unc stops gnuplot too and the staging folder goes away.
   int status = 0;
-  ::waitpid(pid, &status, 0);
+  while (::waitpid(pid, &status, WNOHANG) == 0) {
+    if (interrupt_flag()->load()) {
+      ::kill(pid, SIGTERM);
+      ::waitpid(pid, &status, 0);
+      throw_if_interrupted();
+    }
+    ::usleep(20000);
+  }
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     std::ifstream log(folder + "/gnuplot.log");
     std::string line, first;
@@ -136,13 +146,17 @@ int run_maps(const MapsOptions& o) {
   options.threads = o.threads;
   ProgressBar bar("maps");
   options.progress = bar.callback();
+  options.cancel = interrupt_flag();
   const SweepSetup setup = prepare_sweep(config.design, cube, options);
   require_status(setup.status, format("maps: cube centre (%g, %g, %g) mm, side %g mm: a corner", cube.center[0],
                                       cube.center[1], cube.center[2], cube.side));
   detail::Progress progress(options, setup.n);
   const RayGrid grid = ray_grid(setup, config.design, config.U_x, cube, options, true, &progress);
   bar.finish();
-  const FaceGrid faces = largest_uncertainty_on_faces(config.design, config.U_x, cube, o.face_grid, o.threads);
+  throw_if_interrupted();
+  const FaceGrid faces =
+      largest_uncertainty_on_faces(config.design, config.U_x, cube, o.face_grid, o.threads, interrupt_flag());
+  throw_if_interrupted();
 
   StagingDir out(o.out);
   const double deg = 180.0 / std::numbers::pi;
@@ -254,7 +268,7 @@ void setup_maps(CLI::App& app, Action& action) {
   add_common_options(*sub, o->common);
   sub->add_option("--out,-o", o->out, "output folder (created if needed); files appear complete or not at all")
       ->required();
-  sub->add_option("--grid", o->grid, "rays per side of the (alpha, beta) grid")->check(CLI::Range(2, 1024))->capture_default_str();
+  sub->add_option("--grid", o->grid, "rays per side of the (alpha, beta) grid (memory: about 3 KB a ray)")->check(CLI::Range(2, 400))->capture_default_str();
   sub->add_option("--samples", o->samples, "samples per ray that bracket the stationary points")
       ->check(CLI::Range(2, 1024))
       ->capture_default_str();

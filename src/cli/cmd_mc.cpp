@@ -1,6 +1,7 @@
 // tricept-unc mc X Y Z | mc --cube: Monte Carlo (JCGM 101) through the exact forward kinematics,
 // and the validation of the GUM result against it.
 #include "common.hpp"
+#include "interrupt.hpp"
 #include "tricept/autodiff/sensitivity.hpp"
 #include "tricept/uncertainty/monte_carlo.hpp"
 #include "tricept/uncertainty/propagation.hpp"
@@ -41,6 +42,7 @@ PointRun run_point(const Config& config, const std::string& name, const Eigen::V
   const InputModel inputs = input_model(config);
   p.U_y = propagate(A.J_Q_x, inputs.covariance());
   p.mc = monte_carlo_point(config.design, Q, inputs, options);
+  throw_if_interrupted();
   if (p.mc.status == Status::not_converged)
     throw KinematicsError(where + format(": the forward kinematics failed in %ld trials", p.mc.failed_trials));
   require_status(p.mc.status, where);
@@ -99,6 +101,7 @@ int run_mc(const McOptions& o) {
   options.probability = o.probability;
   options.significant_digits = o.digits;
   options.threads = o.threads;
+  options.cancel = interrupt_flag();
   std::vector<PointRun> runs;
   if (o.cube) {
     if (!o.coordinates.empty()) throw UsageError("mc: give either X Y Z or --cube, not both");

@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "common.hpp"
+#include "interrupt.hpp"
 #include "tricept/sweep/sweep.hpp"
 
 namespace tricept::cli {
@@ -54,9 +55,11 @@ int run_sweep(const SweepCliOptions& o) {
   options.threads = o.threads;
   ProgressBar bar("sweep");
   options.progress = bar.callback();
+  options.cancel = interrupt_flag();
   const Cube& cube = *config.cube;
   const SweepResult r = sweep_cube(config.design, config.U_x, cube, options);
   bar.finish();
+  throw_if_interrupted();
   const std::string where = format("sweep: cube centre (%g, %g, %g) mm, side %g mm", cube.center[0], cube.center[1],
                                    cube.center[2], cube.side);
   require_status(r.status, where + ": a corner");
@@ -188,7 +191,7 @@ void setup_sweep(CLI::App& app, Action& action) {
   sub->add_option("--method", o->method, "direct, base (the paper's) or both")
       ->check(CLI::IsMember({"direct", "base", "both"}))
       ->capture_default_str();
-  sub->add_option("--grid", o->grid, "rays per side of the (alpha, beta) grid")->check(CLI::Range(2, 4096))->capture_default_str();
+  sub->add_option("--grid", o->grid, "rays per side of the (alpha, beta) grid")->check(CLI::Range(2, 400))->capture_default_str();
   sub->add_option("--samples", o->samples, "samples per ray that bracket the stationary points")
       ->check(CLI::Range(2, 1024))
       ->capture_default_str();

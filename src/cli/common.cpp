@@ -109,6 +109,7 @@ void require_status(Status status, const std::string& what, bool allow_out_of_st
     case Status::singular: why = "singular pose (the rod equations do not determine the pose)"; break;
     case Status::not_converged: why = "no forward solution (Newton's iteration did not converge on the working branch)"; break;
     case Status::invalid_input: why = "invalid input"; break;
+    case Status::cancelled: why = "cancelled"; break;
     case Status::ok: break;
   }
   throw KinematicsError(what + ": " + why);

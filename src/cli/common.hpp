@@ -99,6 +99,10 @@ class ProgressBar {
   int last_percent_ = -1;
 };
 
+/// The command line: parses argv and, when `run_actions`, runs the chosen subcommand. Returns the
+/// exit code (README, "Exit codes"); never throws.
+int run_cli(int argc, const char* const* argv, bool run_actions = true);
+
 /// Registers each subcommand (one file each).
 void setup_ik(CLI::App& app, Action& action);
 void setup_fk(CLI::App& app, Action& action);

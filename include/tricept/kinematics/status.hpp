@@ -27,6 +27,9 @@ enum class Status {
   not_converged,
   /// An input is not a finite number, or a length that must be positive is not.
   invalid_input,
+  /// A long computation (sweep, maps, Monte Carlo) saw its caller's cancel flag set and stopped;
+  /// its results are incomplete and must not be used.
+  cancelled,
 };
 
 /// A stable lower-case name for messages and JSON.
@@ -38,6 +41,7 @@ constexpr std::string_view to_string(Status s) noexcept {
     case Status::singular: return "singular";
     case Status::not_converged: return "not_converged";
     case Status::invalid_input: return "invalid_input";
+    case Status::cancelled: return "cancelled";
   }
   return "unknown";
 }

@@ -39,8 +39,10 @@ struct FaceGrid {
 };
 
 /// sqrt(lambda_max(U_y)) on an n x n grid over each face (Ceres autodiff route, any joint angles).
+/// With `cancel` set, it stops early and the grid is incomplete (the caller checks the flag).
 inline FaceGrid largest_uncertainty_on_faces(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x,
-                                             const Cube& cube, int n, int threads) {
+                                             const Cube& cube, int n, int threads,
+                                             const std::atomic<bool>* cancel = nullptr) {
   FaceGrid grid;
   grid.n = n;
   for (int f = 0; f < 6; ++f) {
@@ -67,7 +69,7 @@ inline FaceGrid largest_uncertainty_on_faces(const CircularDesign& design, const
       grid.value[f][k] = largest_standard_uncertainty(propagate(A.J_Q_x, U_x));
       grid.valid[f][k] = 1;
     }
-  });
+  }, cancel);
   return grid;
 }
 

@@ -17,12 +17,18 @@ inline int resolve_threads(int threads) noexcept {
   return hw == 0 ? 1 : static_cast<int>(hw);
 }
 
-/// Calls fn(i) for i in [0, n) on `threads` threads (dynamic scheduling).
+/// True when a cancel flag is given and set.
+inline bool cancelled(const std::atomic<bool>* cancel) noexcept {
+  return cancel != nullptr && cancel->load(std::memory_order_relaxed);
+}
+
+/// Calls fn(i) for i in [0, n) on `threads` threads (dynamic scheduling). When `cancel` is set,
+/// no further index is started (those under way finish).
 template <class Fn>
-void parallel_for(int n, int threads, Fn&& fn) {
+void parallel_for(int n, int threads, Fn&& fn, const std::atomic<bool>* cancel = nullptr) {
   const int t = std::min(resolve_threads(threads), std::max(n, 1));
   if (t <= 1) {
-    for (int i = 0; i < n; ++i) fn(i);
+    for (int i = 0; i < n && !cancelled(cancel); ++i) fn(i);
     return;
   }
   std::atomic<int> next{0};
@@ -30,7 +36,7 @@ void parallel_for(int n, int threads, Fn&& fn) {
   pool.reserve(static_cast<std::size_t>(t));
   for (int k = 0; k < t; ++k) {
     pool.emplace_back([&] {
-      for (int i = next++; i < n; i = next++) fn(i);
+      for (int i = next++; i < n && !cancelled(cancel); i = next++) fn(i);
     });
   }
   for (auto& th : pool) th.join();

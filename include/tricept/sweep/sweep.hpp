@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <atomic>
 #include <functional>
 #include <mutex>
 #include <limits>
@@ -36,6 +37,8 @@ struct SweepOptions {
   /// Called after each unit of work with (done, total), from worker threads but never two at
   /// once; for a progress bar. Does not change the results.
   std::function<void(long, long)> progress;
+  /// When set (e.g. by a signal handler), the sweep stops soon with `Status::cancelled`.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 /// Where a function takes an extreme value over the cube.
@@ -278,7 +281,7 @@ inline RayGrid ray_grid(const SweepSetup& setup, const CircularDesign& design, c
       g.evaluations = ray.evaluations - before;
     }
     if (progress) progress->tick();
-  });
+  }, options.cancel);
   for (const RayGrid::Ray& g : grid.rays) {
     grid.hits += g.hit ? 1 : 0;
     grid.evaluations += g.evaluations;
@@ -309,6 +312,10 @@ inline SweepResult sweep_cube(const CircularDesign& design, const Eigen::Matrix<
   result.grid_rays = grid_result.hits;
   result.evaluations = grid_result.evaluations;
   result.rays = static_cast<long>(grid.size());
+  if (cancelled(options.cancel)) {
+    result.status = Status::cancelled;
+    return result;
+  }
   if (result.grid_rays == 0) {
     result.status = Status::unreachable;
     return result;
@@ -350,7 +357,9 @@ inline SweepResult sweep_cube(const CircularDesign& design, const Eigen::Matrix<
       double a = alpha_of(order[s] / n), b = beta_of(order[s] % n), z = 0;
       double h = objective(a, b, z);
       double step_a = da, step_b = db;
-      for (int it = 0; it < 4000 && (step_a > options.angle_tolerance || step_b > options.angle_tolerance); ++it) {
+      for (int it = 0; it < 4000 && (step_a > options.angle_tolerance || step_b > options.angle_tolerance) &&
+                       !cancelled(options.cancel);
+           ++it) {
         double h_new = h, a_new = a, b_new = b, z_new = z;
         const double cand[4][2] = {{a + step_a, b}, {a - step_a, b}, {a, b + step_b}, {a, b - step_b}};
         for (const auto& c : cand) {
@@ -398,7 +407,7 @@ inline SweepResult sweep_cube(const CircularDesign& design, const Eigen::Matrix<
     // Compass search along the axes from P, clamped to the cube; P and pose end at the optimum.
     const auto polish = [&](Eigen::Vector3d& P, Pose<double>& pose) {
       double h = at_point(P, pose);
-      for (double step = std::max(da, db) * P.norm(); step > options.point_tolerance;) {
+      for (double step = std::max(da, db) * P.norm(); step > options.point_tolerance && !cancelled(options.cancel);) {
         double h_new = h;
         Eigen::Vector3d P_new = P;
         Pose<double> pose_new = pose;
@@ -453,7 +462,11 @@ inline SweepResult sweep_cube(const CircularDesign& design, const Eigen::Matrix<
     out.rays = ray.rays;
     out.evaluations = ray.evaluations;
     progress.tick();
-  });
+  }, options.cancel);
+  if (cancelled(options.cancel)) {
+    result.status = Status::cancelled;
+    return result;
+  }
   for (int task = 0; task < 2 * F; ++task) {
     const Task& t = tasks[static_cast<std::size_t>(task)];
     (task % 2 == 1 ? result.max : result.min)[static_cast<std::size_t>(task / 2)] = t.best;

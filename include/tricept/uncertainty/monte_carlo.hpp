@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -52,6 +53,7 @@ struct MonteCarloOptions {
   int significant_digits = 2;   ///< n_dig of the numerical tolerance (JCGM 101 7.9.2, 8.2)
   long max_trials = 20'000'000; ///< the adaptive procedure stops here at the latest
   int threads = 0;              ///< 0: all cores
+  const std::atomic<bool>* cancel = nullptr;  ///< when set, stop soon with Status::cancelled
 };
 
 /// The numerical tolerance of a standard uncertainty u expressed with n_dig significant digits:
@@ -167,7 +169,11 @@ inline MonteCarloResult monte_carlo_point(const CircularDesign& design, const Ei
         ok[static_cast<std::size_t>(t)] = good ? 1 : 0;
         for (int k = 0; k < 3; ++k) values[k][static_cast<std::size_t>(t)] = good ? Q_t[k] : 0.0;
       }
-    });
+    }, options.cancel);
+    if (cancelled(options.cancel)) {
+      out.status = Status::cancelled;
+      return out;
+    }
     out.batches = h;
     for (long t = begin; t < end; ++t) out.failed_trials += ok[static_cast<std::size_t>(t)] ? 0 : 1;
     if (out.failed_trials > 0) {

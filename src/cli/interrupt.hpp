@@ -1,0 +1,27 @@
+#pragma once
+/// \file
+/// SIGINT and SIGTERM: the first one sets a flag that long computations poll (they stop soon,
+/// temporary files are removed as the stack unwinds, and tricept-unc exits 128 + signal:
+/// 130 or 143); a second one ends the process at once.
+
+#include <atomic>
+#include <stdexcept>
+
+namespace tricept::cli {
+
+/// Thrown when a computation stopped because of a signal.
+struct Interrupted : std::runtime_error {
+  explicit Interrupted(int signal);
+  int signal;
+};
+
+/// Installs the handlers (idempotent).
+void install_interrupt_handlers();
+
+/// The flag the handlers set, for SweepOptions::cancel and MonteCarloOptions::cancel.
+const std::atomic<bool>* interrupt_flag();
+
+/// Throws Interrupted when a signal has arrived.
+void throw_if_interrupted();
+
+}  // namespace tricept::cli
