@@ -9,6 +9,7 @@ endif()
 option(TRICEPT_BUILD_CLI "Build the tricept-unc command-line tool" ON)
 option(TRICEPT_BUILD_TESTS "Build the tests" ON)
 option(TRICEPT_BUILD_BENCH "Build the benchmarks (Google Benchmark)" ON)
+option(TRICEPT_BUILD_FUZZERS "Build the libFuzzer targets (clang)" OFF)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -38,13 +39,17 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/triceptConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/triceptConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tricept)
 
-if(TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS)
+if(TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT_BUILD_FUZZERS)
   add_subdirectory(src/cli)
 endif()
 
 if(TRICEPT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(TRICEPT_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 if(TRICEPT_BUILD_BENCH)

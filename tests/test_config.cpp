@@ -190,6 +190,19 @@ TEST_CASE("Every config error names the file, the key and the reason", "[config]
     CHECK_THAT(error_of("machine: [1, 2\n"), Contains("test.yaml:") && Contains("YAML syntax error"));
     CHECK_THAT(error_of("just a string\n"), Contains("must be a YAML map"));
   }
+  SECTION("limits: magnitude, nesting, size, not a regular file") {
+    CHECK_THAT(error_of(with("base_radius: 330.0", "base_radius: 1e12")), Contains("out of range"));
+    CHECK_THAT(error_of("machine: " + std::string(100, '[') + std::string(100, ']') + "\n"), Contains("nesting deeper than 64"));
+    CHECK_THAT(error_of(std::string(kValid) + "#" + std::string(kMaxConfigBytes, 'x') + "\n"), Contains("larger than"));
+    for (const char* path : {"/dev/zero", "/tmp"}) {
+      try {
+        load_config_file(path);
+        FAIL("no error for " << path);
+      } catch (const ConfigError& e) {
+        CHECK_THAT(std::string(e.what()), Contains("must be a regular file"));
+      }
+    }
+  }
   SECTION("unreadable file") {
     try {
       load_config_file("/nonexistent/dir/cfg.yaml");

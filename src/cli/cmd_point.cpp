@@ -30,6 +30,9 @@ int run_point(const PointOptions& o) {
   }
   require_status(ik.status, where);
   const Sensitivity A = sensitivity_autodiff(config.design, ik.pose, ik.rods);
+  if (A.status == Status::singular && A.condition > kMaxCondition)
+    throw KinematicsError(where + format(": near-singular pose: condition number %.3g of dQ/d(rods) exceeds %.0e",
+                                         A.condition, kMaxCondition));
   require_status(A.status, where);
   const Eigen::Matrix3d U_y = propagate(A.J_Q_x, config.U_x);
   const Eigen::Vector3d u = standard_uncertainties(U_y);
@@ -50,6 +53,7 @@ int run_point(const PointOptions& o) {
     j["inputs"] = {"A0", "A1", "A-1", "r", "R"};
     j["input_covariance"] = to_json(config.U_x);
     j["sensitivity"] = to_json(A.J_Q_x);
+    j["condition_number"] = A.condition;
     j["covariance"] = to_json(U_y);
     j["standard_uncertainty"] = to_json_vector(u);
     j["coverage_factor"] = k;
@@ -69,7 +73,8 @@ int run_point(const PointOptions& o) {
                          config.source.c_str());
   s += format("pose: alpha = %.6f deg, beta = %.6f deg, z = %.6f mm; rods A0 = %.6f, A1 = %.6f, A-1 = %.6f mm\n",
               ik.pose.alpha * deg, ik.pose.beta * deg, ik.pose.z, ik.rods[0], ik.rods[1], ik.rods[2]);
-  s += "\nSensitivity A = dQ/dx [mm/mm] (eq. 20):\n";
+  s += format("\nSensitivity A = dQ/dx [mm/mm] (eq. 20); condition number of dQ/d(rods) %.4g (refused above %.0e):\n",
+              A.condition, kMaxCondition);
   s += matrix_table(A.J_Q_x, {"Qx", "Qy", "Qz"}, {"A0", "A1", "A-1", "r", "R"}, "%13.6e");
   s += "\nInput covariance U_x [mm^2] (eq. 22):\n";
   s += matrix_table(config.U_x, {"A0", "A1", "A-1", "r", "R"}, {"A0", "A1", "A-1", "r", "R"}, "%13.6e");

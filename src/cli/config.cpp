@@ -1,6 +1,7 @@
 #include "config.hpp"
 
 #include <charconv>
+#include <filesystem>
 #include <cmath>
 #include <fstream>
 #include <initializer_list>
@@ -71,6 +72,7 @@ class Reader {
     if (ec == std::errc::result_out_of_range) fail(node, key, "not a finite number: " + s);
     if (ec != std::errc() || ptr != last) fail(node, key, "wrong type: expected a number, got \"" + s + "\"");
     if (!std::isfinite(v)) fail(node, key, "not a finite number: " + s);
+    if (std::abs(v) > kMaxConfigMagnitude) fail(node, key, "out of range: |value| must be at most 1e9, got " + s);
     return v;
   }
 
@@ -135,6 +137,18 @@ InputTolerance read_input(const Reader& in, const YAML::Node& node, const std::s
 
 Config parse_config(std::string_view text, const std::string& source) {
   const Reader in(source);
+  if (text.size() > kMaxConfigBytes)
+    throw ConfigError(source + ": the config is larger than " + std::to_string(kMaxConfigBytes) + " bytes");
+  // yaml-cpp recurses once per nested flow collection: bound the depth before it parses.
+  int depth = 0, line = 1;
+  for (char ch : text) {
+    if (ch == '\n') ++line;
+    if (ch == '[' || ch == '{') ++depth;
+    if (ch == ']' || ch == '}') --depth;
+    if (depth > kMaxConfigNesting)
+      throw ConfigError(source + ":" + std::to_string(line) + ": YAML nesting deeper than " +
+                        std::to_string(kMaxConfigNesting) + " levels");
+  }
   YAML::Node root;
   try {
     root = YAML::Load(std::string(text));
@@ -235,6 +249,13 @@ Config parse_config(std::string_view text, const std::string& source) {
 }
 
 Config load_config_file(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    if (!std::filesystem::exists(path, ec)) throw ConfigError(path + ": cannot open the config file (no such file)");
+    throw ConfigError(path + ": the config must be a regular file");
+  }
+  if (std::filesystem::file_size(path, ec) > kMaxConfigBytes)
+    throw ConfigError(path + ": the config is larger than " + std::to_string(kMaxConfigBytes) + " bytes");
   std::ifstream f(path, std::ios::binary);
   if (!f) throw ConfigError(path + ": cannot open the config file");
   std::ostringstream buf;

@@ -17,6 +17,12 @@
 
 namespace tricept::cli {
 
+/// Limits of a config: size, nesting of flow collections, and the magnitude of every number
+/// (1e9 mm is a million metres; 1e9 mm^2 a covariance of 30 m: beyond any machine).
+inline constexpr std::size_t kMaxConfigBytes = 1 << 20;
+inline constexpr int kMaxConfigNesting = 64;
+inline constexpr double kMaxConfigMagnitude = 1e9;
+
 /// A config that cannot be used. `what()` is one line: "FILE:LINE: KEY: REASON".
 struct ConfigError : std::runtime_error {
   using std::runtime_error::runtime_error;

@@ -50,7 +50,13 @@ inline Sensitivity sensitivity_autodiff(const CircularDesign& design, const Pose
   Eigen::Matrix3d J_Q_pose;
   for (int i = 0; i < 3; ++i) J_Q_pose.row(i) = Q[i].v.transpose();
   out.J_Q_x = J_Q_pose * J_pose_x;
+  if (!out.J_Q_x.allFinite()) {  // overflow of absurd magnitudes: a status, never a NaN
+    out.J_Q_x.setZero();
+    out.status = Status::invalid_input;
+    return out;
+  }
   out.status = Status::ok;
+  finish_sensitivity(out);
   return out;
 }
 

@@ -152,6 +152,7 @@ ForwardResult<Scalar> forward_kinematics(const Geometry<Scalar>& geometry,
   }
   out.pose = pose;
   out.point = end_point(pose, geometry.tool);
+  if (!is_finite(out.point[0]) || !is_finite(out.point[1]) || !is_finite(out.point[2])) return ForwardResult<Scalar>{};
   out.in_stroke = rods_in_stroke(geometry, lengths);
   const bool all_in = out.in_stroke[0] && out.in_stroke[1] && out.in_stroke[2];
   out.status = all_in ? Status::ok : Status::out_of_stroke;

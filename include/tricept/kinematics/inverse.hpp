@@ -40,6 +40,8 @@ InverseResult<Scalar> inverse_kinematics(const Geometry<Scalar>& geometry,
   InverseResult<Scalar> out;
   const Eigen::Matrix<Scalar, 3, 1>& q = geometry.tool;
   if (!is_finite(Q[0]) || !is_finite(Q[1]) || !is_finite(Q[2])) return out;
+  for (int k = 0; k < 3; ++k)
+    if (!is_finite(q[k])) return out;
 
   const Scalar norm2 = Q.squaredNorm();
   const Scalar w2 = norm2 - q[0] * q[0] - q[1] * q[1];
@@ -66,6 +68,10 @@ InverseResult<Scalar> inverse_kinematics(const Geometry<Scalar>& geometry,
   out.pose.beta = atan2(out.trig.sin_beta, out.trig.cos_beta);
   out.pose.z = w - q[2];
   out.rods = rod_lengths(geometry, out.trig, out.pose.z);
+  // Overflow of huge inputs (|Q|^2 beyond the double range) ends here, never in a NaN result.
+  if (!is_finite(out.rods[0]) || !is_finite(out.rods[1]) || !is_finite(out.rods[2]) || !is_finite(out.pose.z)) {
+    return InverseResult<Scalar>{};
+  }
   out.in_stroke = rods_in_stroke(geometry, out.rods);
   const bool all_in = out.in_stroke[0] && out.in_stroke[1] && out.in_stroke[2];
   out.status = all_in ? Status::ok : Status::out_of_stroke;

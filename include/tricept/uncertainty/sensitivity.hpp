@@ -6,7 +6,10 @@
 #include <array>
 #include <string_view>
 
+#include <limits>
+
 #include <Eigen/Core>
+#include <Eigen/SVD>
 
 #include "tricept/kinematics/status.hpp"
 
@@ -22,8 +25,30 @@ inline constexpr std::array<std::string_view, kPaperInputCount> kPaperInputNames
 /// The sensitivity matrix A = J_Q_x = dQ/dx (eq. 20): rows (Q_x, Q_y, Q_z), columns
 /// (A_0, A_1, A_-1, r, R), dimensionless [mm/mm]. Valid when `status` is `ok` or `out_of_stroke`.
 struct Sensitivity {
+  /// `ok`; `singular` when the rod equations' Jacobian is singular or `condition` exceeds
+  /// kMaxCondition; `invalid_input` for non-finite results (overflow) or unsupported geometry.
   Status status = Status::invalid_input;
+  /// kappa = sigma_max / sigma_min of dQ/d(A_0, A_1, A_-1), the dimensionless Jacobian of the
+  /// forward kinematics (the inverse of Merlet's dexterity index): 2.6 to 3.4 over the paper's
+  /// cube, growing like 233 mm / z towards the base plane z = 0.
+  double condition = 0.0;
   Eigen::Matrix<double, 3, kPaperInputCount> J_Q_x = Eigen::Matrix<double, 3, kPaperInputCount>::Zero();
 };
+
+/// Beyond this condition number a pose is refused as (near-)singular: a rod error is then
+/// amplified a million times more along one direction than along another, the forward kinematics
+/// loses six digits, and the first-order (GUM) propagation stops being a safe model.
+inline constexpr double kMaxCondition = 1e6;
+
+/// Fills `condition` from J_Q_x and sets `singular` beyond kMaxCondition; zeroes a refused matrix.
+inline void finish_sensitivity(Sensitivity& s) noexcept {
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(s.J_Q_x.leftCols<3>().eval());
+  const double lo = svd.singularValues()[2], hi = svd.singularValues()[0];
+  s.condition = lo > 0.0 ? hi / lo : std::numeric_limits<double>::infinity();
+  if (!(s.condition <= kMaxCondition)) {
+    s.status = Status::singular;
+    s.J_Q_x.setZero();
+  }
+}
 
 }  // namespace tricept

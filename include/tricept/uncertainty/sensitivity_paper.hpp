@@ -105,7 +105,12 @@ inline Sensitivity sensitivity_paper(const CircularDesign& design, const Pose<do
     return out;
   }
   out.J_Q_x = paper_sensitivity_matrix(design, t, pose.z, rods, W33);
+  if (!out.J_Q_x.allFinite()) {  // overflow of absurd magnitudes: a status, never a NaN
+    out.J_Q_x.setZero();
+    return out;
+  }
   out.status = Status::ok;
+  finish_sensitivity(out);
   return out;
 }
 

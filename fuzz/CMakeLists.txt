@@ -1,0 +1,8 @@
+# libFuzzer targets; configure with clang and the sanitizers for the whole build, e.g.
+#   CXX=clang++ cmake -S . -B build-fuzz -DTRICEPT_BUILD_FUZZERS=ON -DTRICEPT_BUILD_TESTS=OFF \
+#     -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=all -g -O1"
+foreach(target fuzz_config fuzz_cli)
+  add_executable(${target} ${target}.cpp)
+  target_link_libraries(${target} PRIVATE tricept_cli_core)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+endforeach()

@@ -1,0 +1,39 @@
+// libFuzzer target: the config loader, then the numerical paths on whatever config it accepts.
+// Any crash, hang, leak, sanitizer report, exception other than ConfigError, or a non-finite
+// result with an ok status is a finding.
+#include <cstdint>
+#include <cstdlib>
+#include <string_view>
+
+#include "config.hpp"
+#include "tricept/autodiff/sensitivity.hpp"
+#include "tricept/kinematics/forward.hpp"
+#include "tricept/uncertainty/propagation.hpp"
+
+using namespace tricept;
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string_view text(reinterpret_cast<const char*>(data), size);
+  cli::Config c;
+  try {
+    c = cli::parse_config(text, "fuzz.yaml");
+  } catch (const cli::ConfigError&) {
+    return 0;
+  }
+  const Geometry<double> g = make_geometry(c.design);
+  const double mid = 0.5 * (c.design.stroke_min + c.design.stroke_max);
+  const Eigen::Vector3d Q = c.cube ? c.cube->center : Eigen::Vector3d(0, 0, mid);
+  const InverseResult<double> ik = inverse_kinematics(g, Q);
+  if (ik.status == Status::ok || ik.status == Status::out_of_stroke) {
+    if (!ik.rods.allFinite()) std::abort();
+    const ForwardResult<double> fk = forward_kinematics(g, ik.rods, ik.pose);
+    if ((fk.status == Status::ok || fk.status == Status::out_of_stroke) && !fk.point.allFinite()) std::abort();
+    const Sensitivity A = sensitivity_autodiff(c.design, ik.pose, ik.rods);
+    if (A.status == Status::ok) {
+      if (!A.J_Q_x.allFinite()) std::abort();
+      if (check_covariance(c.U_x) != CovarianceCheck::ok) std::abort();  // the loader checked it
+      if (!propagate(A.J_Q_x, c.U_x).allFinite()) std::abort();
+    }
+  }
+  return 0;
+}
