@@ -79,7 +79,7 @@ int run_point_budget(const Config& config, const BudgetOptions& o) {
 
 int run_cube_budget(const Config& config, const BudgetOptions& o) {
   if (!o.coordinates.empty()) throw UsageError("budget: give either X Y Z or --cube, not both");
-  if (!config.cube) throw ConfigError(config.source + ": workspace.cube: missing key (budget --cube needs a cube)");
+  require_cube(config, "budget --cube");
   const Cube& cube = *config.cube;
   const int n = o.grid;
   std::array<std::array<double, 5>, 3> lo, hi;

@@ -41,7 +41,7 @@ int run_cube(const CubeOptions& o) {
   RodRanges rods;
   double margin = 0.0;
   if (o.check) {
-    if (!config.cube) throw ConfigError(config.source + ": workspace.cube: missing key (--check needs a cube)");
+    require_cube(config, "cube --check");
     cube = *config.cube;
     rods = rod_ranges_over_cube(g, cube);
     require_status(rods.status, format("cube --check: a point of the cube centre (%g, %g, %g) mm, side %g mm",

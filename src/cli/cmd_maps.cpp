@@ -130,7 +130,7 @@ void run_gnuplot(const std::string& gnuplot, const std::string& folder, const st
 
 int run_maps(const MapsOptions& o) {
   const Config config = load_config(o.common);
-  if (!config.cube) throw ConfigError(config.source + ": workspace.cube: missing key (the maps need a cube)");
+  require_cube(config, "maps");
   if (!has_paper_joint_angles(config.design))
     throw UsageError("maps: needs the paper's joint angles 0, +120, -120 deg (its closed-form dA/dz)");
   std::string gnuplot;

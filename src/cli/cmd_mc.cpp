@@ -105,7 +105,7 @@ int run_mc(const McOptions& o) {
   std::vector<PointRun> runs;
   if (o.cube) {
     if (!o.coordinates.empty()) throw UsageError("mc: give either X Y Z or --cube, not both");
-    if (!config.cube) throw ConfigError(config.source + ": workspace.cube: missing key (mc --cube needs a cube)");
+    require_cube(config, "mc --cube");
     for (const auto& [name, Q] : cube_points(*config.cube)) runs.push_back(run_point(config, name, Q, options));
   } else {
     const auto xyz = parse_numbers<3>(o.coordinates, {"X", "Y", "Z"}, "mc");

@@ -45,7 +45,7 @@ std::string bounds_table(const Eigen::Matrix3d& lo, const Eigen::Matrix3d& hi) {
 
 int run_sweep(const SweepCliOptions& o) {
   const Config config = load_config(o.common);
-  if (!config.cube) throw ConfigError(config.source + ": workspace.cube: missing key (the sweep needs a cube)");
+  require_cube(config, "sweep");
   if (!has_paper_joint_angles(config.design))
     throw UsageError("sweep: needs the paper's joint angles 0, +120, -120 deg (its closed-form dA/dz)");
   const bool want_direct = o.method != "base", want_base = o.method != "direct";

@@ -21,6 +21,11 @@ Config load_config(const CommonOptions& options) {
   return options.config_path.empty() ? paper_config() : load_config_file(options.config_path);
 }
 
+const Cube& require_cube(const Config& config, const std::string& command) {
+  if (!config.cube) throw ConfigError(config.source + ": workspace.cube: missing key (" + command + " needs a cube)");
+  return *config.cube;
+}
+
 template <std::size_t N>
 std::array<double, N> parse_numbers(const std::vector<std::string>& args, const std::array<const char*, N>& names,
                                     const std::string& command) {

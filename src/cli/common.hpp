@@ -51,6 +51,9 @@ void add_common_options(CLI::App& sub, CommonOptions& options);
 /// The config named by --config, or the built-in paper machine. Throws ConfigError.
 Config load_config(const CommonOptions& options);
 
+/// The config's workspace.cube; throws ConfigError naming `command` when the config has none.
+const Cube& require_cube(const Config& config, const std::string& command);
+
 /// Parses N positional numbers strictly (whole string, finite). Throws UsageError naming the
 /// command, the argument and why.
 template <std::size_t N>
