@@ -13,6 +13,7 @@ namespace tricept {
 template <class T, int N>
 struct ScalarTraits<ceres::Jet<T, N>> {
   static double value(const ceres::Jet<T, N>& x) noexcept { return value_of(x.a); }
+  static ceres::Jet<T, N> constant(double x) noexcept { return ceres::Jet<T, N>(tricept::constant<T>(x)); }
 };
 
 }  // namespace tricept

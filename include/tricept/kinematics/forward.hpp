@@ -56,7 +56,7 @@ Pose<Scalar> forward_initial_guess(const Geometry<Scalar>& geometry,
   using std::sqrt;
   Scalar m(0), c(0), l2(0);
   for (int i = 0; i < kRodCount; ++i) {
-    const Eigen::Matrix<Scalar, 3, 1> d = geometry.platform_joints[i] - geometry.base_joints[i];
+    const Eigen::Matrix<Scalar, 3, 1> d = geometry.platform_joints[i] + geometry.central_joint - geometry.base_joints[i];
     m += d[2];
     c += d.squaredNorm();
     l2 += lengths[i] * lengths[i];
@@ -86,7 +86,9 @@ ForwardResult<Scalar> forward_kinematics(const Geometry<Scalar>& geometry,
     if (!is_finite(lengths[i]) || !(value_of(lengths[i]) > 0.0)) return out;
     scale = max(scale, value_of(lengths[i]));
     for (int k = 0; k < 3; ++k) {
-      if (!is_finite(geometry.base_joints[i][k]) || !is_finite(geometry.platform_joints[i][k])) return out;
+      if (!is_finite(geometry.base_joints[i][k]) || !is_finite(geometry.platform_joints[i][k]) ||
+          !is_finite(geometry.central_joint[k]))
+        return out;
     }
     scale = max({scale, value_of(geometry.base_joints[i].norm()), value_of(geometry.platform_joints[i].norm())});
   }
@@ -151,7 +153,7 @@ ForwardResult<Scalar> forward_kinematics(const Geometry<Scalar>& geometry,
     return out;
   }
   out.pose = pose;
-  out.point = end_point(pose, geometry.tool);
+  out.point = end_point(pose, geometry.tool) + geometry.central_joint;
   if (!is_finite(out.point[0]) || !is_finite(out.point[1]) || !is_finite(out.point[2])) return ForwardResult<Scalar>{};
   out.in_stroke = rods_in_stroke(geometry, lengths);
   const bool all_in = out.in_stroke[0] && out.in_stroke[1] && out.in_stroke[2];

@@ -27,21 +27,23 @@ struct InverseResult {
   std::array<bool, kRodCount> in_stroke{false, false, false};
 };
 
-/// Inverse kinematics of the end point Q (fixed frame, [mm]) for the geometry's tool q:
+/// Inverse kinematics of the end point Q (fixed frame, [mm]) for the geometry's tool q, with Q
+/// measured from the central joint c (zero for a nominal machine):
 ///   w = q_z + z = sqrt(|Q|^2 - q_x^2 - q_y^2),  v = sqrt(Q_x^2 + Q_z^2 - q_x^2),
 ///   sin b = (Q_x v - q_x Q_z)/(Q_x^2 + Q_z^2),  cos b = (q_x Q_x + v Q_z)/(Q_x^2 + Q_z^2),
 ///   sin a = (Q_y w - q_y v)/(q_y^2 + w^2),      cos a = (q_y Q_y + w v)/(q_y^2 + w^2),
 /// then the rod lengths of eqs. (2)-(4). Allocation-free; never throws.
 template <class Scalar>
 InverseResult<Scalar> inverse_kinematics(const Geometry<Scalar>& geometry,
-                                         const Eigen::Matrix<Scalar, 3, 1>& Q) noexcept {
+                                         const Eigen::Matrix<Scalar, 3, 1>& Q_fixed) noexcept {
   using std::atan2;
   using std::sqrt;
   InverseResult<Scalar> out;
   const Eigen::Matrix<Scalar, 3, 1>& q = geometry.tool;
-  if (!is_finite(Q[0]) || !is_finite(Q[1]) || !is_finite(Q[2])) return out;
   for (int k = 0; k < 3; ++k)
-    if (!is_finite(q[k])) return out;
+    if (!is_finite(Q_fixed[k]) || !is_finite(q[k]) || !is_finite(geometry.central_joint[k])) return out;
+  // Eq. (1) about the central joint c: Q - c = R (q + z e3).
+  const Eigen::Matrix<Scalar, 3, 1> Q = Q_fixed - geometry.central_joint;
 
   const Scalar norm2 = Q.squaredNorm();
   const Scalar w2 = norm2 - q[0] * q[0] - q[1] * q[1];

@@ -14,7 +14,7 @@
 
 namespace tricept {
 
-/// Eqs. (2)-(4): joint-to-joint lengths A_i = | R_fixed_platform (p_i + z e3) - b_i | [mm] of
+/// Eqs. (2)-(4): joint-to-joint lengths A_i = | c + R_fixed_platform (p_i + z e3) - b_i | [mm] of
 /// rods 0, 1, 2 (A_0, A_1, A_-1). For the circular design this is exactly the paper's formulas.
 template <class Scalar>
 Eigen::Matrix<Scalar, 3, 1> rod_lengths(const Geometry<Scalar>& geometry, const PoseTrig<Scalar>& trig,
@@ -25,7 +25,7 @@ Eigen::Matrix<Scalar, 3, 1> rod_lengths(const Geometry<Scalar>& geometry, const 
   for (int i = 0; i < kRodCount; ++i) {
     Eigen::Matrix<Scalar, 3, 1> v = geometry.platform_joints[i];
     v[2] += z;
-    lengths[i] = sqrt((R_fixed_platform * v - geometry.base_joints[i]).squaredNorm());
+    lengths[i] = sqrt((R_fixed_platform * v + geometry.central_joint - geometry.base_joints[i]).squaredNorm());
   }
   return lengths;
 }
@@ -47,7 +47,7 @@ std::array<bool, kRodCount> rods_in_stroke(const Geometry<Scalar>& geometry,
   return in;
 }
 
-/// The rod equations f_i(alpha, beta, z) = |R (p_i + z e3) - b_i|^2 - A_i^2 [mm^2] (the squared
+/// The rod equations f_i(alpha, beta, z) = |c + R (p_i + z e3) - b_i|^2 - A_i^2 [mm^2] (the squared
 /// form of eqs. 2-4, of which eqs. 7-9 are linear combinations) and their exact Jacobian
 /// J_f_pose = d f / d(alpha, beta, z) [mm^2/rad, mm^2/rad, mm].
 template <class Scalar>
@@ -68,7 +68,7 @@ void rod_equations(const Geometry<Scalar>& geometry, const Pose<Scalar>& pose,
   for (int i = 0; i < kRodCount; ++i) {
     Eigen::Matrix<Scalar, 3, 1> v = geometry.platform_joints[i];
     v[2] += pose.z;
-    const Eigen::Matrix<Scalar, 3, 1> u = R * v - geometry.base_joints[i];
+    const Eigen::Matrix<Scalar, 3, 1> u = R * v + geometry.central_joint - geometry.base_joints[i];
     f[i] = u.squaredNorm() - lengths[i] * lengths[i];
     J_f_pose(i, 0) = Scalar(2) * u.dot(dR_dalpha * v);
     J_f_pose(i, 1) = Scalar(2) * u.dot(dR_dbeta * v);
@@ -76,7 +76,7 @@ void rod_equations(const Geometry<Scalar>& geometry, const Pose<Scalar>& pose,
   }
 }
 
-/// The rod equations alone, f_i = |R (p_i + z e3) - b_i|^2 - A_i^2 [mm^2], for autodiff.
+/// The rod equations alone, f_i = |c + R (p_i + z e3) - b_i|^2 - A_i^2 [mm^2], for autodiff.
 template <class Scalar>
 Eigen::Matrix<Scalar, 3, 1> rod_residuals(const Geometry<Scalar>& geometry, const Pose<Scalar>& pose,
                                           const Eigen::Matrix<Scalar, 3, 1>& lengths) noexcept {
@@ -85,7 +85,7 @@ Eigen::Matrix<Scalar, 3, 1> rod_residuals(const Geometry<Scalar>& geometry, cons
   for (int i = 0; i < kRodCount; ++i) {
     Eigen::Matrix<Scalar, 3, 1> v = geometry.platform_joints[i];
     v[2] += pose.z;
-    f[i] = (R * v - geometry.base_joints[i]).squaredNorm() - lengths[i] * lengths[i];
+    f[i] = (R * v + geometry.central_joint - geometry.base_joints[i]).squaredNorm() - lengths[i] * lengths[i];
   }
   return f;
 }

@@ -29,6 +29,11 @@ struct Geometry {
   std::array<Vec3, kRodCount> platform_joints;
   /// q: the reference point Q_q (tool end point) in the platform frame [mm].
   Vec3 tool = Vec3::Zero();
+  /// c: the centre of the central rod's passive joint in the fixed frame [mm] (section 3 item e).
+  /// The fixed frame is defined with its origin there, so it is zero for a nominal machine; a
+  /// perturbed machine (`tricept/model/parameters.hpp`) moves it. The platform frame's origin
+  /// is P' = c + R z e3.
+  Vec3 central_joint = Vec3::Zero();
   /// Stroke of every driven rod, joint to joint, [stroke_min, stroke_max] [mm].
   Scalar stroke_min = Scalar(0);
   Scalar stroke_max = Scalar(0);

@@ -4,6 +4,8 @@
 
 #include <Eigen/Core>
 
+#include "tricept/model/scalar.hpp"
+
 namespace tricept {
 
 /// Pose of the moving platform: rotation alpha about x, then beta about y, after a shift z
@@ -36,7 +38,7 @@ template <class Scalar>
 Eigen::Matrix<Scalar, 3, 3> rotation_fixed_platform(const PoseTrig<Scalar>& t) noexcept {
   Eigen::Matrix<Scalar, 3, 3> R;
   R << t.cos_beta, -t.sin_beta * t.sin_alpha, t.sin_beta * t.cos_alpha,  //
-      Scalar(0), t.cos_alpha, t.sin_alpha,                               //
+      constant<Scalar>(0.0), t.cos_alpha, t.sin_alpha,                               //
       -t.sin_beta, -t.cos_beta * t.sin_alpha, t.cos_beta * t.cos_alpha;
   return R;
 }

@@ -9,12 +9,20 @@ namespace tricept {
 template <class Scalar>
 struct ScalarTraits {
   static double value(const Scalar& x) noexcept { return static_cast<double>(x); }
+  static Scalar constant(double x) noexcept { return Scalar(x); }
 };
 
 /// The value part of `x` as a double.
 template <class Scalar>
 inline double value_of(const Scalar& x) noexcept {
   return ScalarTraits<Scalar>::value(x);
+}
+
+/// The constant x as a `Scalar` (zero derivative parts); unlike `Scalar(x)` it also builds
+/// nested Jets, whose constructor takes the inner scalar only.
+template <class Scalar>
+inline Scalar constant(double x) noexcept {
+  return ScalarTraits<Scalar>::constant(x);
 }
 
 /// True when the value part of `x` is a finite number.
