@@ -5,6 +5,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "tricept/autodiff/full_sensitivity.hpp"
 #include "tricept/autodiff/sensitivity.hpp"
 #include "tricept/kinematics/forward.hpp"
 #include "tricept/kinematics/inverse.hpp"
@@ -89,6 +90,30 @@ void BM_SensitivityAutodiff(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_SensitivityAutodiff);
+
+void BM_SensitivityFullModel(benchmark::State& state) {
+  // dQ/dtheta for all 31 deviations of the full error model (items a-g), with the condition check.
+  const Fixture& f = fixture();
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& r = f.ik[i++ & 1023];
+    benchmark::DoNotOptimize(full_sensitivity(f.geometry, r.trig, r.pose.z, r.rods));
+  }
+}
+BENCHMARK(BM_SensitivityFullModel);
+
+void BM_SensitivityFullModelAtPose(benchmark::State& state) {
+  // The IFT alone: both autodiff passes and the 3x3 solve, without the condition number.
+  const Fixture& f = fixture();
+  std::size_t i = 0;
+  Eigen::Matrix<double, 3, kParameterCount> J;
+  for (auto _ : state) {
+    const auto& r = f.ik[i++ & 1023];
+    benchmark::DoNotOptimize(full_sensitivity_at_pose(f.geometry, r.trig, r.pose.z, r.rods, J));
+    benchmark::DoNotOptimize(J);
+  }
+}
+BENCHMARK(BM_SensitivityFullModelAtPose);
 
 void BM_CovariancePerPoint(benchmark::State& state) {
   // The whole per-point job: IK, autodiff sensitivity, U_y = A U_x A^T.

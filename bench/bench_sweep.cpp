@@ -25,6 +25,42 @@ void BM_SweepPaperCube(benchmark::State& state) {
 }
 BENCHMARK(BM_SweepPaperCube)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
+/// The paper's machine with every deviation of theta an input (u = 5 um, 5e-6 for the scales)
+/// and a thermal term (u = 0.58 K, steel): 32 inputs, the full model's autodiff route.
+ErrorModel all_parameters_model() {
+  ErrorModel m;
+  m.geometry = make_geometry(CircularDesign{});
+  for (int k = 0; k < kParameterCount; ++k) {
+    Input x;
+    x.name = parameter_name(k);
+    x.direction[k] = 1.0;
+    m.inputs.push_back(x);
+  }
+  Input t;
+  t.name = "thermal.shop";
+  t.direction = thermal_direction(m.geometry, {11.5e-6, 11.5e-6, 11.5e-6, 11.5e-6});
+  m.inputs.push_back(t);
+  m.U_x = Eigen::MatrixXd::Identity(kParameterCount + 1, kParameterCount + 1) * 25e-6;
+  for (int i = 0; i < 3; ++i) m.U_x(parameter::rod_scale(i), parameter::rod_scale(i)) = 25e-12;
+  m.U_x(kParameterCount, kParameterCount) = 1.0 / 3.0;
+  return m;
+}
+
+void BM_SweepFullModel(benchmark::State& state) {
+  const SweepModel model = general_sweep_model(all_parameters_model(), false);
+  const Cube cube{Eigen::Vector3d(2, 0, 685), 158.6};
+  SweepOptions o;
+  o.threads = static_cast<int>(state.range(0));
+  SweepResult r;
+  for (auto _ : state) {
+    r = sweep_cube(model, cube, o);
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["evals/s"] =
+      benchmark::Counter(static_cast<double>(r.evaluations), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_SweepFullModel)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
 void BM_BruteForceGrid(benchmark::State& state) {
   // Every sweep function at n^3 grid points over the cube, one thread (evaluations only).
   const CircularDesign d;
@@ -34,6 +70,7 @@ void BM_BruteForceGrid(benchmark::State& state) {
   const Geometry<J> gj = make_geometry<J>(d, J(d.base_radius), J(d.platform_radius));
   const int n = static_cast<int>(state.range(0));
   const auto U_x = paper_input_covariance();
+  const SweepModel model = paper_sweep_model(d, U_x);
   FunctionValues fv{};
   for (auto _ : state) {
     double best = -1e300;
@@ -42,7 +79,7 @@ void BM_BruteForceGrid(benchmark::State& state) {
         for (int k = 0; k < n; ++k) {
           const Eigen::Vector3d Q = cube.lower() + cube.side * Eigen::Vector3d(i, j, k) / (n - 1);
           const auto ik = inverse_kinematics(g, Q);
-          evaluate_sweep_functions(d, gj, U_x, ik.trig, ik.pose.z, fv);
+          evaluate_sweep_functions(model, gj, ik.trig, ik.pose.z, fv);
           best = std::max(best, fv.value[0]);
         }
     benchmark::DoNotOptimize(best);

@@ -9,7 +9,8 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
-#include "tricept/autodiff/sensitivity.hpp"
+#include "tricept/autodiff/full_sensitivity.hpp"
+#include "tricept/model/error_model.hpp"
 #include "tricept/sweep/parallel.hpp"
 #include "tricept/uncertainty/propagation.hpp"
 #include "tricept/workspace/cube.hpp"
@@ -38,10 +39,9 @@ struct FaceGrid {
   }
 };
 
-/// sqrt(lambda_max(U_y)) on an n x n grid over each face (Ceres autodiff route, any joint angles).
-/// With `cancel` set, it stops early and the grid is incomplete (the caller checks the flag).
-inline FaceGrid largest_uncertainty_on_faces(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x,
-                                             const Cube& cube, int n, int threads,
+/// sqrt(lambda_max(U_y)) on an n x n grid over each face (the full model's autodiff route, any
+/// geometry). With `cancel` set, it stops early and the grid is incomplete (the caller checks).
+inline FaceGrid largest_uncertainty_on_faces(const ErrorModel& model, const Cube& cube, int n, int threads,
                                              const std::atomic<bool>* cancel = nullptr) {
   FaceGrid grid;
   grid.n = n;
@@ -50,7 +50,9 @@ inline FaceGrid largest_uncertainty_on_faces(const CircularDesign& design, const
     grid.value[f].assign(static_cast<std::size_t>(n * n), 0.0);
     grid.valid[f].assign(static_cast<std::size_t>(n * n), 0);
   }
-  const Geometry<double> geometry = make_geometry(design);
+  const Geometry<double>& geometry = model.geometry;
+  const Eigen::Matrix<double, kParameterCount, Eigen::Dynamic> D = model.directions();
+  const Eigen::Matrix<double, kParameterCount, kParameterCount> U_theta = D * model.U_x * D.transpose();
   const Eigen::Vector3d lo = cube.lower(), hi = cube.upper();
   parallel_for(6 * n, threads, [&](int row) {
     const int f = row / n, iu = row % n;
@@ -62,15 +64,20 @@ inline FaceGrid largest_uncertainty_on_faces(const CircularDesign& design, const
       Q[v] = lo[v] + (hi[v] - lo[v]) * iv / (n - 1);
       const std::size_t k = static_cast<std::size_t>(iu * n + iv);
       grid.point[f][k] = Q;
-      const InverseResult<double> ik = inverse_kinematics(geometry, Q);
-      if (ik.status != Status::ok && ik.status != Status::out_of_stroke) continue;
-      const Sensitivity A = sensitivity_autodiff(design, ik.pose, ik.rods);
-      if (A.status != Status::ok) continue;
-      grid.value[f][k] = largest_standard_uncertainty(propagate(A.J_Q_x, U_x));
+      const FullSensitivity s = full_sensitivity_at_point(geometry, Q);
+      if (s.status != Status::ok && s.status != Status::out_of_stroke) continue;
+      grid.value[f][k] = largest_standard_uncertainty(propagate(s.J_Q_theta, U_theta));
       grid.valid[f][k] = 1;
     }
   }, cancel);
   return grid;
+}
+
+/// `largest_uncertainty_on_faces` for the paper's model.
+inline FaceGrid largest_uncertainty_on_faces(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x,
+                                             const Cube& cube, int n, int threads,
+                                             const std::atomic<bool>* cancel = nullptr) {
+  return largest_uncertainty_on_faces(paper_error_model(design, U_x), cube, n, threads, cancel);
 }
 
 }  // namespace tricept

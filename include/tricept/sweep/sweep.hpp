@@ -50,14 +50,15 @@ struct Extremum {
 
 /// Extrema of every sweep function (layout of `tricept/sweep/functions.hpp`) over the cube.
 struct SweepResult {
-  /// `ok`; `invalid_input` for joint angles other than the paper's or a cube of side <= 0;
+  /// `ok`; `invalid_input` for a cube of side <= 0 (or the closed form without the paper's
+  /// joint angles);
   /// `unreachable` or `singular` when a corner of the cube has no inverse kinematics.
   Status status = Status::invalid_input;
-  std::array<Extremum, kSweepFunctionCount> min, max;
+  std::vector<Extremum> min, max;  ///< per function of the model's layout (`SweepModel`)
   AngleBox domain{};
   long grid_rays = 0;      ///< rays of the grid that cross the cube
   long rays = 0;           ///< ray analyses in all (grid and refinement)
-  long evaluations = 0;    ///< evaluations of the function vector (each: A, dA/dz, 99 functions)
+  long evaluations = 0;    ///< evaluations of the function vector (each: A, dA/dz, all functions)
 };
 
 namespace detail {
@@ -114,9 +115,9 @@ double brent_root(Eval&& slope_at, double a, double b, double fa, double fb, dou
 /// The per-ray work: samples, brackets, polishing. One per thread task (owns scratch space).
 class RayAnalyser {
  public:
-  RayAnalyser(const CircularDesign& design, const Geometry<ceres::Jet<double, 1>>& geometry_jet,
-              const Eigen::Matrix<double, 5, 5>& U_x, const Cube& cube, const SweepOptions& options)
-      : design_(design), geometry_jet_(geometry_jet), U_x_(U_x), cube_(cube), options_(options),
+  RayAnalyser(const SweepModel& model, const Geometry<ceres::Jet<double, 1>>& geometry_jet, const Cube& cube,
+              const SweepOptions& options)
+      : model_(model), geometry_jet_(geometry_jet), cube_(cube), options_(options),
         samples_(static_cast<std::size_t>(std::max(options.samples, 2))), z_(samples_.size()) {}
 
   long evaluations = 0;
@@ -128,7 +129,7 @@ class RayAnalyser {
                double* min_z, double* max_value, double* max_z) {
     ++rays;
     const PoseTrig<double> t = trig_of(Pose<double>{alpha, beta, 0.0});
-    const auto interval = ray_cube_interval(cube_, t, design_.tool);
+    const auto interval = ray_cube_interval(cube_, t, model_.model.geometry.tool);
     if (!interval) return false;
     const auto [z0, z1] = *interval;
     const std::size_t n = z1 > z0 ? samples_.size() : 1;
@@ -172,12 +173,11 @@ class RayAnalyser {
  private:
   void evaluate(const PoseTrig<double>& t, double z, FunctionValues& out) {
     ++evaluations;
-    evaluate_sweep_functions(design_, geometry_jet_, U_x_, t, z, out);
+    evaluate_sweep_functions(model_, geometry_jet_, t, z, out);
   }
 
-  const CircularDesign& design_;
+  const SweepModel& model_;
   const Geometry<ceres::Jet<double, 1>>& geometry_jet_;
-  const Eigen::Matrix<double, 5, 5>& U_x_;
   const Cube& cube_;
   const SweepOptions& options_;
   std::vector<FunctionValues> samples_;
@@ -189,8 +189,7 @@ class RayAnalyser {
 
 /// What the sweep and the maps share: checks, the geometry with Jet scalars, the ray domain.
 struct SweepSetup {
-  /// `ok`; `invalid_input` for joint angles other than the paper's, a cube of side <= 0, or a
-  /// grid or sample count below 2; `unreachable` or `singular` when a corner of the cube has no
+  /// `ok`; `invalid_input` for a cube of side <= 0, or a grid or sample count below 2; `unreachable` or `singular` when a corner of the cube has no
   /// inverse kinematics.
   Status status = Status::invalid_input;
   Geometry<double> geometry;
@@ -202,11 +201,11 @@ struct SweepSetup {
   double beta(int j) const noexcept { return domain.beta_min + (j + 0.5) * d_beta; }
 };
 
-inline SweepSetup prepare_sweep(const CircularDesign& design, const Cube& cube, const SweepOptions& options) {
-  using J = ceres::Jet<double, 1>;
+inline SweepSetup prepare_sweep(const SweepModel& model, const Cube& cube, const SweepOptions& options) {
   SweepSetup setup;
-  if (!has_paper_joint_angles(design) || !(cube.side > 0.0) || options.grid < 2 || options.samples < 2) return setup;
-  setup.geometry = make_geometry(design);
+  if (!(cube.side > 0.0) || options.grid < 2 || options.samples < 2) return setup;
+  if (model.closed_form && !has_paper_joint_angles(model.design)) return setup;
+  setup.geometry = model.model.geometry;
   for (int k = 0; k < 8; ++k) {
     const Status s = inverse_kinematics(setup.geometry, cube.corner(k)).status;
     if (s != Status::ok && s != Status::out_of_stroke) {
@@ -220,7 +219,7 @@ inline SweepSetup prepare_sweep(const CircularDesign& design, const Cube& cube, 
     return setup;
   }
   setup.domain = *domain;
-  setup.geometry_jet = make_geometry<J>(design, J(design.base_radius), J(design.platform_radius));
+  setup.geometry_jet = sweep_geometry_jet(model);
   setup.n = options.grid;
   setup.d_alpha = (domain->alpha_max - domain->alpha_min) / setup.n;
   setup.d_beta = (domain->beta_max - domain->beta_min) / setup.n;
@@ -233,7 +232,7 @@ inline SweepSetup prepare_sweep(const CircularDesign& design, const Cube& cube, 
 struct RayGrid {
   struct Ray {
     bool hit = false;  ///< the ray crosses the cube
-    std::array<double, kSweepFunctionCount> lo{}, zlo{}, hi{}, zhi{};  ///< min, its z, max, its z
+    std::vector<double> lo, zlo, hi, zhi;  ///< per function: min, its z, max, its z
     long evaluations = 0;
   };
   std::vector<Ray> rays;
@@ -263,18 +262,19 @@ class Progress {
 
 /// Analyses every ray of the grid: samples only (`polish` false, to choose where the sweep
 /// refines), or with every stationary point polished (`polish` true, for the maps).
-inline RayGrid ray_grid(const SweepSetup& setup, const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x,
-                        const Cube& cube, const SweepOptions& options, bool polish, detail::Progress* progress = nullptr) {
-  constexpr int F = kSweepFunctionCount;
-  std::array<int, F> all;
+inline RayGrid ray_grid(const SweepSetup& setup, const SweepModel& model, const Cube& cube, const SweepOptions& options,
+                        bool polish, detail::Progress* progress = nullptr) {
+  const int F = model.count();
+  std::vector<int> all(static_cast<std::size_t>(F));
   std::iota(all.begin(), all.end(), 0);
   const int n = setup.n;
   RayGrid grid;
   grid.rays.resize(static_cast<std::size_t>(n * n));
   parallel_for(n, options.threads, [&](int i) {
-    detail::RayAnalyser ray(design, setup.geometry_jet, U_x, cube, options);
+    detail::RayAnalyser ray(model, setup.geometry_jet, cube, options);
     for (int j = 0; j < n; ++j) {
       RayGrid::Ray& g = grid.rays[static_cast<std::size_t>(i * n + j)];
+      for (auto* v : {&g.lo, &g.zlo, &g.hi, &g.zhi}) v->assign(static_cast<std::size_t>(F), 0.0);
       const long before = ray.evaluations;
       g.hit = ray.analyse(setup.alpha(i), setup.beta(j), all.data(), F, polish, g.lo.data(), g.zlo.data(), g.hi.data(),
                           g.zhi.data());
@@ -289,11 +289,10 @@ inline RayGrid ray_grid(const SweepSetup& setup, const CircularDesign& design, c
   return grid;
 }
 
-/// The workspace sweep of every function over the cube for the input covariance U_x [mm^2].
-inline SweepResult sweep_cube(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x, const Cube& cube,
-                              const SweepOptions& options = {}) {
+/// The workspace sweep of every function of `model` over the cube.
+inline SweepResult sweep_cube(const SweepModel& model, const Cube& cube, const SweepOptions& options = {}) {
   SweepResult result;
-  const SweepSetup setup = prepare_sweep(design, cube, options);
+  const SweepSetup setup = prepare_sweep(model, cube, options);
   result.status = setup.status;
   if (setup.status != Status::ok) return result;
   result.domain = setup.domain;
@@ -303,11 +302,13 @@ inline SweepResult sweep_cube(const CircularDesign& design, const Eigen::Matrix<
   const double da = setup.d_alpha, db = setup.d_beta;
   const auto alpha_of = [&](int i) { return setup.alpha(i); };
   const auto beta_of = [&](int j) { return setup.beta(j); };
-  constexpr int F = kSweepFunctionCount;
+  const int F = model.count();
+  result.min.resize(static_cast<std::size_t>(F));
+  result.max.resize(static_cast<std::size_t>(F));
   detail::Progress progress(options, n + 2 * F);
 
   // Stage 1: the grid of rays, samples only; it chooses where to start the refinement.
-  const RayGrid grid_result = ray_grid(setup, design, U_x, cube, options, false, &progress);
+  const RayGrid grid_result = ray_grid(setup, model, cube, options, false, &progress);
   const std::vector<RayGrid::Ray>& grid = grid_result.rays;
   result.grid_rays = grid_result.hits;
   result.evaluations = grid_result.evaluations;
@@ -331,7 +332,7 @@ inline SweepResult sweep_cube(const CircularDesign& design, const Eigen::Matrix<
   parallel_for(2 * F, options.threads, [&](int task) {
     const int f = task / 2;
     const bool want_max = task % 2 == 1;
-    detail::RayAnalyser ray(design, geometry_jet, U_x, cube, options);
+    detail::RayAnalyser ray(model, geometry_jet, cube, options);
     // Objective to minimise: the polished extremum along the ray, sign-flipped for a maximum.
     const auto objective = [&](double a, double b, double& z) {
       double lo, zlo, hi, zhi;
@@ -392,7 +393,7 @@ inline SweepResult sweep_cube(const CircularDesign& design, const Eigen::Matrix<
     // Stage 3: the cube's faces are not aligned with (alpha, beta), so an extremum on an edge or
     // a corner can stall the search above on a kink. In Q they are: a compass search along the
     // axes, clamped to the cube, converges there too.
-    Eigen::Vector3d Q = end_point(Pose<double>{best_a, best_b, best_z}, design.tool);
+    Eigen::Vector3d Q = end_point(Pose<double>{best_a, best_b, best_z}, geometry.tool);
     const Eigen::Vector3d lo = cube.lower(), hi = cube.upper();
     Q = Q.cwiseMax(lo).cwiseMin(hi);
     FunctionValues fv{};
@@ -401,7 +402,7 @@ inline SweepResult sweep_cube(const CircularDesign& design, const Eigen::Matrix<
       if (ik.status != Status::ok && ik.status != Status::out_of_stroke) return std::numeric_limits<double>::infinity();
       pose = ik.pose;
       ++ray.evaluations;
-      evaluate_sweep_functions(design, geometry_jet, U_x, ik.trig, ik.pose.z, fv);
+      evaluate_sweep_functions(model, geometry_jet, ik.trig, ik.pose.z, fv);
       return want_max ? -fv.value[static_cast<std::size_t>(f)] : fv.value[static_cast<std::size_t>(f)];
     };
     // Compass search along the axes from P, clamped to the cube; P and pose end at the optimum.
@@ -477,27 +478,43 @@ inline SweepResult sweep_cube(const CircularDesign& design, const Eigen::Matrix<
   return result;
 }
 
-/// The paper's base-matrix enclosure of U_y (eq. 24): for element (k, l), the sum over the 15
-/// base matrices of weight times the base extremum, where the weight of E_ii is U_x(i, i) and of
+/// The paper's base-matrix enclosure of U_y (eq. 24): for element (k, l), the sum over the base
+/// matrices of weight times the base extremum, where the weight of E_ii is U_x(i, i) and of
 /// E_ij (i < j) is U_x(i, j); a negative weight takes the base maximum into the lower bound.
-/// Conservative: it contains the true range of U_y over the cube, and is wider.
-inline void base_method_bounds(const SweepResult& sweep, const Eigen::Matrix<double, 5, 5>& U_x, Eigen::Matrix3d& lower,
+/// Conservative: it contains the true range of U_y over the cube, and is wider. The model must
+/// have a base matrix for every nonzero of U_x (`general_sweep_model` with base matrices).
+inline void base_method_bounds(const SweepResult& sweep, const SweepModel& model, Eigen::Matrix3d& lower,
                                Eigen::Matrix3d& upper) noexcept {
   lower.setZero();
   upper.setZero();
   for (int e = 0; e < 6; ++e) {
     const auto [k, l] = kUyElements[e];
     double lo = 0.0, hi = 0.0;
-    for (int b = 0; b < 15; ++b) {
-      const double w = U_x(kBaseMatrices[b].first, kBaseMatrices[b].second);
-      const double mn = sweep.min[kBaseOffset + 6 * b + e].value;
-      const double mx = sweep.max[kBaseOffset + 6 * b + e].value;
+    for (std::size_t b = 0; b < model.base.size(); ++b) {
+      const double w = model.model.U_x(model.base[b].first, model.base[b].second);
+      const double mn = sweep.min[kBaseOffset + 6 * b + static_cast<std::size_t>(e)].value;
+      const double mx = sweep.max[kBaseOffset + 6 * b + static_cast<std::size_t>(e)].value;
       lo += w >= 0.0 ? w * mn : w * mx;
       hi += w >= 0.0 ? w * mx : w * mn;
     }
     lower(k, l) = lower(l, k) = lo;
     upper(k, l) = upper(l, k) = hi;
   }
+}
+
+/// The paper's model (its five inputs, closed form): `sweep_cube` of `paper_sweep_model`.
+inline SweepResult sweep_cube(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x, const Cube& cube,
+                              const SweepOptions& options = {}) {
+  return sweep_cube(paper_sweep_model(design, U_x), cube, options);
+}
+
+/// `base_method_bounds` for the paper's model.
+inline void base_method_bounds(const SweepResult& sweep, const Eigen::Matrix<double, 5, 5>& U_x, Eigen::Matrix3d& lower,
+                               Eigen::Matrix3d& upper) {
+  SweepModel m;
+  m.model.U_x = U_x;
+  m.base.assign(kBaseMatrices.begin(), kBaseMatrices.end());
+  base_method_bounds(sweep, m, lower, upper);
 }
 
 /// The true range of U_y over the cube (the direct method).

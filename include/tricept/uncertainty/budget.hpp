@@ -11,33 +11,37 @@
 
 namespace tricept {
 
-/// The budget of the end point for the paper's five inputs.
+/// The budget of the end point for n inputs (columns in the order of the model's inputs).
 struct UncertaintyBudget {
-  Eigen::Matrix<double, 3, 5> sensitivity = Eigen::Matrix<double, 3, 5>::Zero();  ///< c_ki [mm/mm]
-  Eigen::Matrix<double, 5, 1> input_uncertainty = Eigen::Matrix<double, 5, 1>::Zero();  ///< u(x_i) [mm]
-  Eigen::Matrix<double, 3, 5> contribution = Eigen::Matrix<double, 3, 5>::Zero();  ///< |c_ki| u(x_i) [mm]
+  Eigen::Matrix<double, 3, Eigen::Dynamic> sensitivity;   ///< c_ki [mm per unit of x_i]
+  Eigen::VectorXd input_uncertainty;                      ///< u(x_i) [unit of x_i]
+  Eigen::Matrix<double, 3, Eigen::Dynamic> contribution;  ///< |c_ki| u(x_i) [mm]
   /// c_ki^2 u(x_i)^2 / u^2(Q_k): the share of input i in the variance of Q_k.
-  Eigen::Matrix<double, 3, 5> share = Eigen::Matrix<double, 3, 5>::Zero();
+  Eigen::Matrix<double, 3, Eigen::Dynamic> share;
   /// sum over i != j of c_ki c_kj U_x(i, j) / u^2(Q_k): the share of the covariance terms
   /// (0 for uncorrelated inputs; may be negative). The shares of a row and this sum to 1.
   Eigen::Vector3d covariance_share = Eigen::Vector3d::Zero();
   Eigen::Vector3d variance = Eigen::Vector3d::Zero();  ///< u^2(Q_k) = (A U_x A^T)_kk [mm^2]
 };
 
-inline UncertaintyBudget uncertainty_budget(const Eigen::Matrix<double, 3, 5>& A, const Eigen::Matrix<double, 5, 5>& U_x) noexcept {
+/// The budget for the sensitivity A (3 x n) and the input covariance U_x (n x n).
+inline UncertaintyBudget uncertainty_budget(const Eigen::Matrix<double, 3, Eigen::Dynamic>& A, const Eigen::MatrixXd& U_x) {
+  const Eigen::Index n = A.cols();
   UncertaintyBudget b;
   b.sensitivity = A;
-  for (int i = 0; i < 5; ++i) b.input_uncertainty[i] = std::sqrt(std::max(U_x(i, i), 0.0));
+  b.input_uncertainty = U_x.diagonal().cwiseMax(0.0).cwiseSqrt();
+  b.contribution.setZero(3, n);
+  b.share.setZero(3, n);
   for (int k = 0; k < 3; ++k) {
     double diagonal = 0.0, off = 0.0;
-    for (int i = 0; i < 5; ++i) {
+    for (Eigen::Index i = 0; i < n; ++i) {
       b.contribution(k, i) = std::abs(A(k, i)) * b.input_uncertainty[i];
       diagonal += A(k, i) * A(k, i) * U_x(i, i);
-      for (int j = 0; j < 5; ++j)
+      for (Eigen::Index j = 0; j < n; ++j)
         if (j != i) off += A(k, i) * A(k, j) * U_x(i, j);
     }
     b.variance[k] = diagonal + off;
-    for (int i = 0; i < 5; ++i) b.share(k, i) = b.variance[k] > 0.0 ? A(k, i) * A(k, i) * U_x(i, i) / b.variance[k] : 0.0;
+    for (Eigen::Index i = 0; i < n; ++i) b.share(k, i) = b.variance[k] > 0.0 ? A(k, i) * A(k, i) * U_x(i, i) / b.variance[k] : 0.0;
     b.covariance_share[k] = b.variance[k] > 0.0 ? off / b.variance[k] : 0.0;
   }
   return b;

@@ -14,6 +14,8 @@
 #include <Eigen/Eigenvalues>
 
 #include "tricept/kinematics/forward.hpp"
+#include "tricept/model/error_model.hpp"
+#include "tricept/model/parameters.hpp"
 #include "tricept/kinematics/inverse.hpp"
 #include "tricept/sweep/parallel.hpp"
 #include "tricept/uncertainty/coverage.hpp"
@@ -21,29 +23,6 @@
 #include "tricept/uncertainty/type_b.hpp"
 
 namespace tricept {
-
-/// How the errors of the paper's five inputs (A_0, A_1, A_-1, r, R) are drawn.
-struct InputModel {
-  /// True: the errors are jointly normal, N(0, U_x) (JCGM 101 6.4.8), drawn as V sqrt(Lambda) z
-  /// from the eigendecomposition U_x = V Lambda V^T (positive semi-definite U_x allowed).
-  /// False: independent, each from its own distribution.
-  bool joint_normal = false;
-  Eigen::Matrix<double, 5, 5> U_x = Eigen::Matrix<double, 5, 5>::Zero();  ///< [mm^2]
-  std::array<Distribution, 5> distribution{};
-  /// Half-width a [mm] (rectangular, triangular, U-shaped) or standard deviation [mm] (normal).
-  std::array<double, 5> scale{};
-
-  /// The covariance of the errors [mm^2]: U_x, or the diagonal of the distributions' variances.
-  Eigen::Matrix<double, 5, 5> covariance() const noexcept {
-    if (joint_normal) return U_x;
-    Eigen::Matrix<double, 5, 5> U = Eigen::Matrix<double, 5, 5>::Zero();
-    for (int i = 0; i < 5; ++i) {
-      const double u = distribution[i] == Distribution::normal ? scale[i] : standard_uncertainty(scale[i], distribution[i]);
-      U(i, i) = u * u;
-    }
-    return U;
-  }
-};
 
 /// Settings of a Monte Carlo run.
 struct MonteCarloOptions {
@@ -108,44 +87,54 @@ inline Summary summarise(const std::vector<double>& values, std::size_t begin, s
 
 }  // namespace detail
 
-/// Monte Carlo at the end point Q [mm]: the nominal rods come from the inverse kinematics; each
-/// trial draws the input errors, builds the perturbed machine (rods A_i + e_i, radii r + e_r,
-/// R + e_R) and takes its exact forward kinematics from the nominal pose. The results are the
-/// same for any thread count (each trial has its own random stream, reductions are in order).
-inline MonteCarloResult monte_carlo_point(const CircularDesign& design, const Eigen::Vector3d& Q,
-                                          const InputModel& inputs, const MonteCarloOptions& options = {}) {
+/// Monte Carlo at the end point Q [mm] for a model (JCGM 101): the nominal rod lengths come from
+/// the inverse kinematics of the nominal machine. Each trial draws the input errors x, builds the
+/// perturbed machine theta = D x (`perturbed_geometry`, `actual_rod_lengths`: exact, since every
+/// input acts linearly on theta) and takes its exact forward kinematics from the nominal pose.
+/// Inputs correlated with another input (a nonzero off-diagonal of U_x) are drawn jointly normal,
+/// N(0, U_x) restricted to them (JCGM 101 6.4.8), from the eigendecomposition V Lambda V^T (a
+/// positive semi-definite block allowed); every other input independently from its own
+/// distribution (`Input::distribution`, `Input::scale`). The results are the same for any thread
+/// count (each trial has its own random stream, reductions are in order).
+inline MonteCarloResult monte_carlo_point(const ErrorModel& model, const Eigen::Vector3d& Q,
+                                          const MonteCarloOptions& options = {}) {
   MonteCarloResult out;
-  const Geometry<double> nominal = make_geometry(design);
+  const Geometry<double>& nominal = model.geometry;
   const InverseResult<double> ik = inverse_kinematics(nominal, Q);
   if (ik.status != Status::ok && ik.status != Status::out_of_stroke) {
     out.status = ik.status;
     return out;
   }
   out.estimate = Q;
-  // Unit joint directions, so a trial scales them instead of evaluating trig.
-  std::array<Eigen::Vector3d, 3> unit;
-  for (int i = 0; i < 3; ++i) unit[i] = nominal.base_joints[i] / design.base_radius;
-  Eigen::Matrix<double, 5, 5> L = Eigen::Matrix<double, 5, 5>::Zero();
-  if (inputs.joint_normal) {
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 5, 5>> eig(inputs.U_x);
+  const int n = model.size();
+  const Eigen::Matrix<double, kParameterCount, Eigen::Dynamic> D = model.directions();
+  std::vector<int> joint, single;
+  for (int j = 0; j < n; ++j) (model.correlated(j) ? joint : single).push_back(j);
+  const int nj = static_cast<int>(joint.size());
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(nj, nj);
+  if (nj > 0) {
+    Eigen::MatrixXd U(nj, nj);
+    for (int a = 0; a < nj; ++a)
+      for (int b = 0; b < nj; ++b) U(a, b) = model.U_x(joint[static_cast<std::size_t>(a)], joint[static_cast<std::size_t>(b)]);
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(U);
     L = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
   }
   const auto trial = [&](long t, Eigen::Vector3d& Q_t) {
     TrialRng rng(options.seed, static_cast<std::uint64_t>(t));
-    Eigen::Matrix<double, 5, 1> e;
-    if (inputs.joint_normal) {
-      Eigen::Matrix<double, 5, 1> z;
-      for (int i = 0; i < 5; ++i) z[i] = rng.normal();
-      e = L * z;
-    } else {
-      for (int i = 0; i < 5; ++i) e[i] = draw(rng, inputs.distribution[i], inputs.scale[i]);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+    for (int j : single) {
+      const Input& in = model.inputs[static_cast<std::size_t>(j)];
+      x[j] = draw(rng, in.distribution, in.scale);
     }
-    Geometry<double> g = nominal;
-    for (int i = 0; i < 3; ++i) {
-      g.base_joints[i] = (design.base_radius + e[4]) * unit[i];
-      g.platform_joints[i] = (design.platform_radius + e[3]) * unit[i];
+    if (nj > 0) {
+      Eigen::VectorXd z(nj);
+      for (int a = 0; a < nj; ++a) z[a] = rng.normal();
+      const Eigen::VectorXd e = L * z;
+      for (int a = 0; a < nj; ++a) x[joint[static_cast<std::size_t>(a)]] = e[a];
     }
-    const ForwardResult<double> fk = forward_kinematics(g, Eigen::Vector3d(ik.rods + e.head<3>()), ik.pose);
+    const ParameterVector<double> theta = D * x;
+    const Geometry<double> g = perturbed_geometry(nominal, theta);
+    const ForwardResult<double> fk = forward_kinematics(g, actual_rod_lengths<double>(ik.rods, theta), ik.pose);
     if (fk.status != Status::ok && fk.status != Status::out_of_stroke) return false;
     Q_t = fk.point;
     return true;
