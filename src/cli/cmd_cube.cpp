@@ -36,7 +36,7 @@ std::string rods_table(const Geometry<double>& g, const RodRanges& r) {
 
 int run_cube(const CubeOptions& o) {
   const Config config = load_config(o.common);
-  const Geometry<double> g = make_geometry(config.design);
+  const Geometry<double> g = config.model.geometry;
   Cube cube;
   RodRanges rods;
   double margin = 0.0;
@@ -64,7 +64,7 @@ int run_cube(const CubeOptions& o) {
     j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}};
     j["inside_workspace"] = inside;
     j["margin"] = margin;
-    j["stroke"] = {config.design.stroke_min, config.design.stroke_max};
+    j["stroke"] = {config.model.geometry.stroke_min, config.model.geometry.stroke_max};
     j["rods"] = rods_json(g, rods);
     write_stdout(j.dump(2) + "\n");
   } else {
@@ -72,7 +72,7 @@ int run_cube(const CubeOptions& o) {
                                      cube.center[1], cube.center[2], cube.side, config.source.c_str())
                             : format("The largest axis-aligned cube found inside the stroke-limited workspace "
                                      "(stroke [%g, %g] mm), config %s\ncentre (%.6f, %.6f, %.6f) mm, side %.6f mm\n",
-                                     config.design.stroke_min, config.design.stroke_max, config.source.c_str(),
+                                     config.model.geometry.stroke_min, config.model.geometry.stroke_max, config.source.c_str(),
                                      cube.center[0], cube.center[1], cube.center[2], cube.side);
     s += "rod lengths over the cube:\n" + rods_table(g, rods);
     s += inside ? format("inside the workspace: worst margin %.6f mm\n", margin)

@@ -18,12 +18,12 @@ int run_fk(const FkOptions& o) {
   for (int i = 0; i < 3; ++i)
     if (!(a[i] > 0.0)) throw UsageError(format("fk: rod length %s = %g mm must be positive", i == 0 ? "A0" : i == 1 ? "A1" : "A-1", a[i]));
   const Eigen::Vector3d rods(a[0], a[1], a[2]);
-  const ForwardResult<double> fk = forward_kinematics(make_geometry(config.design), rods);
+  const ForwardResult<double> fk = forward_kinematics(config.model.geometry, rods);
   const std::string where = format("fk: rods (%g, %g, %g) mm", rods[0], rods[1], rods[2]);
   if (fk.status == Status::out_of_stroke) {
     const std::string which = out_of_stroke_rods(rods, fk.in_stroke);
-    throw KinematicsError(where + format(": rod out of stroke [%g, %g] mm: ", config.design.stroke_min,
-                                         config.design.stroke_max) + which);
+    throw KinematicsError(where + format(": rod out of stroke [%g, %g] mm: ", config.model.geometry.stroke_min,
+                                         config.model.geometry.stroke_max) + which);
   }
   require_status(fk.status, where);
   require_finite(fk.point, "end point");

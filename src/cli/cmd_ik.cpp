@@ -16,7 +16,7 @@ int run_ik(const IkOptions& o) {
   const Config config = load_config(o.common);
   const auto xyz = parse_numbers<3>(o.coordinates, {"X", "Y", "Z"}, "ik");
   const Eigen::Vector3d Q(xyz[0], xyz[1], xyz[2]);
-  const InverseResult<double> ik = inverse_kinematics(make_geometry(config.design), Q);
+  const InverseResult<double> ik = inverse_kinematics(config.model.geometry, Q);
   const std::string where = format("ik: point (%g, %g, %g) mm", Q[0], Q[1], Q[2]);
   require_status(ik.status, where, /*allow_out_of_stroke=*/true);
   require_finite(ik.rods, "rod lengths");
@@ -30,7 +30,7 @@ int run_ik(const IkOptions& o) {
     j["pose"] = pose_json(ik.pose);
     j["rods"] = to_json_vector(ik.rods);
     j["in_stroke"] = {ik.in_stroke[0], ik.in_stroke[1], ik.in_stroke[2]};
-    j["stroke"] = {config.design.stroke_min, config.design.stroke_max};
+    j["stroke"] = {config.model.geometry.stroke_min, config.model.geometry.stroke_max};
     write_stdout(j.dump(2) + "\n");
   } else {
     const double deg = 180.0 / std::numbers::pi;
@@ -38,8 +38,8 @@ int run_ik(const IkOptions& o) {
                            config.source.c_str());
     s += format("pose: alpha = %.9f deg (%.12f rad), beta = %.9f deg (%.12f rad), z = %.9f mm\n",
                 ik.pose.alpha * deg, ik.pose.alpha, ik.pose.beta * deg, ik.pose.beta, ik.pose.z);
-    s += format("%-5s %16s  stroke [%g, %g] mm\n", "rod", "length [mm]", config.design.stroke_min,
-                config.design.stroke_max);
+    s += format("%-5s %16s  stroke [%g, %g] mm\n", "rod", "length [mm]", config.model.geometry.stroke_min,
+                config.model.geometry.stroke_max);
     const char* names[3] = {"A0", "A1", "A-1"};
     for (int i = 0; i < 3; ++i)
       s += format("%-5s %16.9f  %s\n", names[i], ik.rods[i], ik.in_stroke[i] ? "in stroke" : "OUT OF STROKE");
@@ -48,7 +48,7 @@ int run_ik(const IkOptions& o) {
   if (ik.status == Status::out_of_stroke) {
     const std::string which = out_of_stroke_rods(ik.rods, ik.in_stroke);
     std::fprintf(stderr, "tricept-unc: %s: rod out of stroke [%g, %g] mm: %s\n", where.c_str(),
-                 config.design.stroke_min, config.design.stroke_max, which.c_str());
+                 config.model.geometry.stroke_min, config.model.geometry.stroke_max, which.c_str());
     return kExitKinematics;
   }
   return kExitOk;

@@ -46,7 +46,7 @@ struct MapSpec {
   std::string stem, title, unit;
 };
 
-std::vector<MapSpec> map_specs() {
+std::vector<MapSpec> map_specs(const SweepModel& model) {
   std::vector<MapSpec> specs;
   for (int e = 0; e < 6; ++e)
     for (int m = 0; m < 2; ++m) {
@@ -56,7 +56,7 @@ std::vector<MapSpec> map_specs() {
                               l + 1, kElementName[e]),
                        "mm^2"});
     }
-  for (int b = 0; b < 15; ++b) {
+  for (int b = 0; model.closed_form && b < 15; ++b) {
     const auto [i, j] = kBaseMatrices[b];
     for (int e = 0; e < 6; ++e)
       for (int m = 0; m < 2; ++m) {
@@ -131,8 +131,9 @@ void run_gnuplot(const std::string& gnuplot, const std::string& folder, const st
 int run_maps(const MapsOptions& o) {
   const Config config = load_config(o.common);
   require_cube(config, "maps");
-  if (!has_paper_joint_angles(config.design))
-    throw UsageError("maps: needs the paper's joint angles 0, +120, -120 deg (its closed-form dA/dz)");
+  // The paper's model: the direct maps and all 15 base matrices' (its Figures 3-10); a full
+  // model: the direct maps (its base matrices would be one per nonzero of U_x).
+  const SweepModel model = sweep_model(config, false);
   std::string gnuplot;
   if (!o.no_plots) {
     gnuplot = find_on_path("gnuplot");
@@ -147,15 +148,15 @@ int run_maps(const MapsOptions& o) {
   ProgressBar bar("maps");
   options.progress = bar.callback();
   options.cancel = interrupt_flag();
-  const SweepSetup setup = prepare_sweep(config.design, cube, options);
+  const SweepSetup setup = prepare_sweep(model, cube, options);
   require_status(setup.status, format("maps: cube centre (%g, %g, %g) mm, side %g mm: a corner", cube.center[0],
                                       cube.center[1], cube.center[2], cube.side));
   detail::Progress progress(options, setup.n);
-  const RayGrid grid = ray_grid(setup, config.design, config.U_x, cube, options, true, &progress);
+  const RayGrid grid = ray_grid(setup, model, cube, options, true, &progress);
   bar.finish();
   throw_if_interrupted();
   const FaceGrid faces =
-      largest_uncertainty_on_faces(config.design, config.U_x, cube, o.face_grid, o.threads, interrupt_flag());
+      largest_uncertainty_on_faces(config.model, cube, o.face_grid, o.threads, interrupt_flag());
   throw_if_interrupted();
 
   StagingDir out(o.out);
@@ -163,7 +164,7 @@ int run_maps(const MapsOptions& o) {
   const std::string where = format("cube centre (%g, %g, %g) mm, side %g mm; %dx%d rays over (alpha, beta); config %s",
                                    cube.center[0], cube.center[1], cube.center[2], cube.side, setup.n, setup.n,
                                    config.source.c_str());
-  const std::vector<MapSpec> specs = map_specs();
+  const std::vector<MapSpec> specs = map_specs(model);
   std::string script =
       "set terminal pngcairo size 900,700 noenhanced font ',10'\n"
       "set datafile separator ','\nset palette rgbformulae 33,13,10\nset xlabel 'alpha [deg]'\n"

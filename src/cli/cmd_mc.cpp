@@ -2,7 +2,6 @@
 // and the validation of the GUM result against it.
 #include "common.hpp"
 #include "interrupt.hpp"
-#include "tricept/autodiff/sensitivity.hpp"
 #include "tricept/uncertainty/monte_carlo.hpp"
 #include "tricept/uncertainty/propagation.hpp"
 
@@ -33,15 +32,12 @@ struct PointRun {
 PointRun run_point(const Config& config, const std::string& name, const Eigen::Vector3d& Q, const MonteCarloOptions& options) {
   PointRun p{name, Q, {}, Eigen::Matrix3d::Zero(), {}};
   const std::string where = format("mc: point (%g, %g, %g) mm", Q[0], Q[1], Q[2]);
-  const InverseResult<double> ik = inverse_kinematics(make_geometry(config.design), Q);
+  const InverseResult<double> ik = inverse_kinematics(config.model.geometry, Q);
   if (ik.status == Status::out_of_stroke)
     throw KinematicsError(where + ": rod out of stroke: " + out_of_stroke_rods(ik.rods, ik.in_stroke));
   require_status(ik.status, where);
-  const Sensitivity A = sensitivity_autodiff(config.design, ik.pose, ik.rods);
-  require_status(A.status, where);
-  const InputModel inputs = input_model(config);
-  p.U_y = propagate(A.J_Q_x, inputs.covariance());
-  p.mc = monte_carlo_point(config.design, Q, inputs, options);
+  p.U_y = model_sensitivity(config, ik.trig, ik.pose.z, ik.rods, where).U_y;
+  p.mc = monte_carlo_point(config.model, Q, options);
   throw_if_interrupted();
   if (p.mc.status == Status::not_converged)
     throw KinematicsError(where + format(": the forward kinematics failed in %ld trials", p.mc.failed_trials));
@@ -118,7 +114,7 @@ int run_mc(const McOptions& o) {
     j["status"] = "ok";
     j["method"] = "JCGM 101 Monte Carlo through the exact forward kinematics; GUM validation per JCGM 101 section 8";
     j["seed"] = o.seed;
-    j["input_model"] = config.covariance_given ? "joint normal N(0, U_x)" : "independent type-B distributions";
+    j["input_model"] = input_model_description(config);
     if (o.cube) {
       nlohmann::ordered_json a = nlohmann::ordered_json::array();
       for (const PointRun& p : runs) a.push_back(point_json(p, options));
@@ -134,7 +130,7 @@ int run_mc(const McOptions& o) {
   std::string s = format("Monte Carlo (JCGM 101) through the exact forward kinematics, seed %llu, inputs: %s, config %s\n"
                          "validation of the GUM interval per JCGM 101 section 8 with %d significant digits of u\n\n",
                          static_cast<unsigned long long>(o.seed),
-                         config.covariance_given ? "joint normal N(0, U_x)" : "independent type-B distributions",
+                         input_model_description(config),
                          config.source.c_str(), o.digits);
   for (const PointRun& p : runs) s += point_table(p, options) + "\n";
   write_stdout(s);

@@ -12,7 +12,7 @@ namespace {
 
 struct SweepCliOptions {
   CommonOptions common;
-  std::string method = "both";
+  std::string method = "auto";
   int grid = 48;
   int samples = 16;
   int threads = 0;
@@ -46,9 +46,13 @@ std::string bounds_table(const Eigen::Matrix3d& lo, const Eigen::Matrix3d& hi) {
 int run_sweep(const SweepCliOptions& o) {
   const Config config = load_config(o.common);
   require_cube(config, "sweep");
-  if (!has_paper_joint_angles(config.design))
-    throw UsageError("sweep: needs the paper's joint angles 0, +120, -120 deg (its closed-form dA/dz)");
-  const bool want_direct = o.method != "base", want_base = o.method != "direct";
+  // auto: both methods for the paper's five inputs; the direct one alone for a full model, whose
+  // base matrices (one per nonzero of U_x) multiply the work.
+  const std::string method = o.method != "auto" ? o.method : config.paper_form ? "both" : "direct";
+  const bool want_direct = method != "base", want_base = method != "direct";
+  const SweepModel model = sweep_model(config, want_base);
+  const int rod = model.rod_offset();
+  const std::vector<std::string> names = input_names(config);
   SweepOptions options;
   options.grid = o.grid;
   options.samples = o.samples;
@@ -57,7 +61,7 @@ int run_sweep(const SweepCliOptions& o) {
   options.progress = bar.callback();
   options.cancel = interrupt_flag();
   const Cube& cube = *config.cube;
-  const SweepResult r = sweep_cube(config.design, config.U_x, cube, options);
+  const SweepResult r = sweep_cube(model, cube, options);
   bar.finish();
   throw_if_interrupted();
   const std::string where = format("sweep: cube centre (%g, %g, %g) mm, side %g mm", cube.center[0], cube.center[1],
@@ -69,20 +73,20 @@ int run_sweep(const SweepCliOptions& o) {
   int worst_rod = 0;
   bool worst_is_max = false;
   for (int i = 0; i < 3; ++i) {
-    const double low = r.min[kRodOffset + i].value - config.design.stroke_min;
-    const double high = config.design.stroke_max - r.max[kRodOffset + i].value;
+    const double low = r.min[rod + i].value - config.model.geometry.stroke_min;
+    const double high = config.model.geometry.stroke_max - r.max[rod + i].value;
     if (low < margin) { margin = low; worst_rod = i; worst_is_max = false; }
     if (high < margin) { margin = high; worst_rod = i; worst_is_max = true; }
   }
-  const Extremum& worst = (worst_is_max ? r.max : r.min)[kRodOffset + worst_rod];
+  const Extremum& worst = (worst_is_max ? r.max : r.min)[rod + worst_rod];
   if (margin < 0.0) {
     throw KinematicsError(where + format(": the cube leaves the workspace: rod %s reaches %.6f mm at Q = (%.3f, %.3f, %.3f) mm, "
                                          "outside the stroke [%g, %g] mm",
                                          kInputNames[worst_rod], worst.value, worst.point[0], worst.point[1],
-                                         worst.point[2], config.design.stroke_min, config.design.stroke_max));
+                                         worst.point[2], config.model.geometry.stroke_min, config.model.geometry.stroke_max));
   }
   Eigen::Matrix3d base_lo, base_hi, direct_lo, direct_hi;
-  base_method_bounds(r, config.U_x, base_lo, base_hi);
+  if (want_base) base_method_bounds(r, model, base_lo, base_hi);
   direct_method_bounds(r, direct_lo, direct_hi);
   for (const Extremum& e : r.min) require_finite(Eigen::Vector3d(e.value, e.point[0], e.pose.z), "sweep extremum");
   for (const Extremum& e : r.max) require_finite(Eigen::Vector3d(e.value, e.point[0], e.pose.z), "sweep extremum");
@@ -94,6 +98,8 @@ int run_sweep(const SweepCliOptions& o) {
     j["status"] = "ok";
     j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}};
     j["grid"] = o.grid;
+    j["route"] = model.closed_form ? "closed form (eq. 20)" : "autodiff of the full model";
+    j["inputs"] = names;
     j["samples_per_ray"] = o.samples;
     j["domain"] = {{"alpha", {r.domain.alpha_min, r.domain.alpha_max}}, {"beta", {r.domain.beta_min, r.domain.beta_max}}};
     j["grid_rays_crossing"] = r.grid_rays;
@@ -101,10 +107,10 @@ int run_sweep(const SweepCliOptions& o) {
     j["evaluations"] = r.evaluations;
     nlohmann::ordered_json rods = nlohmann::ordered_json::array();
     for (int i = 0; i < 3; ++i)
-      rods.push_back({{"rod", kInputNames[i]}, {"min", extremum_json(r.min[kRodOffset + i])},
-                      {"max", extremum_json(r.max[kRodOffset + i])}});
+      rods.push_back({{"rod", kInputNames[i]}, {"min", extremum_json(r.min[rod + i])},
+                      {"max", extremum_json(r.max[rod + i])}});
     j["rods"] = rods;
-    j["stroke"] = {config.design.stroke_min, config.design.stroke_max};
+    j["stroke"] = {config.model.geometry.stroke_min, config.model.geometry.stroke_max};
     j["worst_rod_margin"] = {{"margin", margin}, {"rod", kInputNames[worst_rod]}, {"at", extremum_json(worst)}};
     nlohmann::ordered_json methods;
     // min and max of U_y [mm^2] and the range of each standard uncertainty [mm].
@@ -131,14 +137,14 @@ int run_sweep(const SweepCliOptions& o) {
     if (want_base) {
       nlohmann::ordered_json b = bounds_json(base_lo, base_hi);
       nlohmann::ordered_json bases = nlohmann::ordered_json::array();
-      for (int k = 0; k < 15; ++k) {
-        const auto [p, q] = kBaseMatrices[k];
+      for (int k = 0; k < static_cast<int>(model.base.size()); ++k) {
+        const auto [p, q] = model.base[static_cast<std::size_t>(k)];
         nlohmann::ordered_json elems = nlohmann::ordered_json::array();
         for (int e = 0; e < 6; ++e)
           elems.push_back({{"element", kElementNames[e]}, {"min", extremum_json(r.min[kBaseOffset + 6 * k + e])},
                            {"max", extremum_json(r.max[kBaseOffset + 6 * k + e])}});
-        bases.push_back({{"base", std::string(kInputNames[p]) + "," + kInputNames[q]},
-                         {"weight", config.U_x(p, q)}, {"extrema", elems}});
+        bases.push_back({{"base", names[static_cast<std::size_t>(p)] + "," + names[static_cast<std::size_t>(q)]},
+                         {"weight", config.model.U_x(p, q)}, {"extrema", elems}});
       }
       b["base_matrices"] = bases;
       methods["base"] = b;
@@ -158,9 +164,9 @@ int run_sweep(const SweepCliOptions& o) {
               r.domain.beta_max * deg, r.grid_rays, r.rays, r.evaluations);
   s += "rod lengths over the cube [mm]:";
   for (int i = 0; i < 3; ++i)
-    s += format("  %s [%.3f, %.3f]", kInputNames[i], r.min[kRodOffset + i].value, r.max[kRodOffset + i].value);
+    s += format("  %s [%.3f, %.3f]", kInputNames[i], r.min[rod + i].value, r.max[rod + i].value);
   s += format("\nthe whole cube is within the stroke [%g, %g] mm; worst margin %.3f mm (rod %s at Q = (%.3f, %.3f, %.3f) mm)\n",
-              config.design.stroke_min, config.design.stroke_max, margin, kInputNames[worst_rod], worst.point[0],
+              config.model.geometry.stroke_min, config.model.geometry.stroke_max, margin, kInputNames[worst_rod], worst.point[0],
               worst.point[1], worst.point[2]);
   if (want_base) {
     s += "\nMethod base (the paper's eq. 24): per base matrix E, the extrema over the cube of A E A^T,\n"
@@ -188,8 +194,9 @@ void setup_sweep(CLI::App& app, Action& action) {
   CLI::App* sub = app.add_subcommand(
       "sweep", "Extrema of U_y over the config's cube (rays of fixed alpha, beta; the paper's eq. 24 and the true range)");
   add_common_options(*sub, o->common);
-  sub->add_option("--method", o->method, "direct, base (the paper's) or both")
-      ->check(CLI::IsMember({"direct", "base", "both"}))
+  sub->add_option("--method", o->method,
+                  "direct, base (the paper's), both, or auto (both for the paper's five inputs, else direct)")
+      ->check(CLI::IsMember({"direct", "base", "both", "auto"}))
       ->capture_default_str();
   sub->add_option("--grid", o->grid, "rays per side of the (alpha, beta) grid")->check(CLI::Range(2, 400))->capture_default_str();
   sub->add_option("--samples", o->samples, "samples per ray that bracket the stationary points")

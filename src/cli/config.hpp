@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include "tricept/model/error_model.hpp"
 #include "tricept/model/geometry.hpp"
 #include "tricept/uncertainty/monte_carlo.hpp"
 #include "tricept/uncertainty/type_b.hpp"
@@ -39,18 +40,25 @@ struct InputTolerance {
 /// A loaded configuration.
 struct Config {
   std::string source;  ///< file name, or "<built-in: data/tricept-paper.yaml>"
+  /// The machine and every uncertain input: what all commands use.
+  ErrorModel model;
+  /// True for the paper's form: a circular machine (base_radius, platform_radius, joint_angles)
+  /// with the paper's five inputs (`inputs` a map); `design`, `tolerances` and `U_x` describe it.
+  bool paper_form = false;
+  /// True when the machine is given by radii and joint angles (`design` valid).
+  bool circular = false;
   CircularDesign design;
-  /// Type-B inputs of rods, platform_radius, base_radius; empty when a covariance is given alone.
+  /// Paper form: type-B inputs of rods, platform_radius, base_radius; empty when a covariance is
+  /// given alone.
   std::optional<std::array<InputTolerance, 3>> tolerances;
   bool covariance_given = false;
-  /// U_x [mm^2], order (A_0, A_1, A_-1, r, R) (eq. 22).
+  /// Paper form: U_x [mm^2], order (A_0, A_1, A_-1, r, R) (eq. 22); model.U_x holds the same.
   Eigen::Matrix<double, 5, 5> U_x = Eigen::Matrix<double, 5, 5>::Zero();
   std::optional<Cube> cube;
 };
 
-/// The Monte Carlo input model of a config: jointly normal N(0, U_x) when a covariance is given,
-/// else each input from its own distribution (rods independent of each other).
-InputModel input_model(const Config& config);
+/// How Monte Carlo draws a config's inputs, in words.
+std::string input_model_description(const Config& config);
 
 /// Parses YAML text; `source` names it in error messages. Throws ConfigError.
 Config parse_config(std::string_view text, const std::string& source);
