@@ -429,3 +429,42 @@ TEST_CASE("maps output is byte-identical for any thread count", "[cli][determini
   fs::remove_all(a);
   fs::remove_all(b);
 }
+
+TEST_CASE("The full error model through point, sweep, mc and budget", "[cli][full]") {
+  const std::string cfg = std::string(" --config ") + TRICEPT_DATA_DIR "/tricept-full.yaml";
+  const Run p = run("point 2 0 785 --json" + cfg);
+  REQUIRE(p.code == 0);
+  const auto jp = nlohmann::json::parse(p.out);
+  REQUIRE(jp["inputs"].size() == 32);
+  CHECK(jp["sensitivity_units"][31] == "mm/K");
+  CHECK(jp["sensitivity_units"][28] == "mm/1");
+  const Eigen::MatrixXd A = matrix(jp["sensitivity"]), U_x = matrix(jp["input_covariance"]);
+  CHECK_THAT(matrix(jp["covariance"]), IsNear(A * U_x * A.transpose(), 1e-13));
+  // Item e has no effect; the lead errors are correlated in U_x (coefficient 0.5).
+  CHECK(std::abs(A(0, 21)) + std::abs(A(2, 21)) < 1e-12);
+  CHECK(U_x(28, 29) == Approx(0.5 * 1e-10).epsilon(1e-12));
+
+  const Run s = run("sweep --json --grid 16" + cfg);
+  REQUIRE(s.code == 0);
+  const auto js = nlohmann::json::parse(s.out);
+  CHECK(js["route"] == "autodiff of the full model");
+  CHECK_FALSE(js["methods"].contains("base"));
+  // The point's U_y lies within the sweep's range over the cube (the point is inside it).
+  const Eigen::MatrixXd lo = matrix(js["methods"]["direct"]["min"]), hi = matrix(js["methods"]["direct"]["max"]);
+  const Eigen::MatrixXd U = matrix(jp["covariance"]);
+  for (int k = 0; k < 3; ++k)
+    for (int l = 0; l < 3; ++l) {
+      CHECK(U(k, l) >= lo(k, l) - 1e-18);
+      CHECK(U(k, l) <= hi(k, l) + 1e-18);
+    }
+  const Run b = run("budget 2 0 785 --json" + cfg);
+  REQUIRE(b.code == 0);
+  const auto jb = nlohmann::json::parse(b.out);
+  REQUIRE(jb["budget"][0]["inputs"].size() == 32);
+  double share = jb["budget"][0]["covariance_share"].get<double>();
+  for (const auto& row : jb["budget"][0]["inputs"]) share += row["share"].get<double>();
+  CHECK(share == Approx(1.0).epsilon(1e-12));
+  const Run m = run("mc 2 0 785 --json --trials 20000" + cfg);
+  REQUIRE(m.code == 0);
+  CHECK_THAT(nlohmann::json::parse(m.out).dump(), Contains("correlated inputs joint normal"));
+}

@@ -212,3 +212,97 @@ TEST_CASE("Every config error names the file, the key and the reason", "[config]
     }
   }
 }
+
+namespace {
+
+const char* const kFull = R"(machine:
+  base_joints: [[330, 0, 0], [-165, 285.788383248865, 0], [-165, -285.788383248865, 0]]
+  platform_joints: [[140, 0, 0], [-70, 121.243556529821, 0], [-70, -121.243556529821, 0]]
+  rod_length: [568.0, 858.0]
+inputs:
+  - {name: rod.A.offset, tolerance: 0.005, distribution: rectangular}
+  - {name: rod.B.offset, tolerance: 0.005, distribution: rectangular}
+  - {name: rod.C.offset, tolerance: 0.005, distribution: rectangular}
+  - {name: base.A.radial, standard_uncertainty: 0.003}
+  - {name: tool.x, standard_uncertainty: 0.002}
+  - {name: tool.y, standard_uncertainty: 0.002}
+  - name: thermal.shop
+    tolerance: 1.0
+    distribution: rectangular
+    expansion: {rods: 11.5e-6, base: 11.5e-6}
+correlations:
+  - {inputs: [rod.A.offset, rod.B.offset], coefficient: 0.5}
+  - inputs: [tool.x, tool.y]
+    covariance: [[4.0e-6, 1.0e-6], [1.0e-6, 4.0e-6]]
+)";
+
+std::string full_with(const std::string& from, const std::string& to) {
+  std::string s = kFull;
+  const auto pos = s.find(from);
+  REQUIRE(pos != std::string::npos);
+  s.replace(pos, from.size(), to);
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("The full error model's config: inputs, units, correlations, blocks", "[config][full]") {
+  const Config c = parse_config(kFull, "full.yaml");
+  CHECK_FALSE(c.paper_form);
+  CHECK_FALSE(c.circular);
+  REQUIRE(c.model.size() == 7);
+  CHECK(c.model.inputs[6].unit == "K");
+  CHECK(c.model.inputs[3].unit == "mm");
+  const double u_rod = 0.005 / std::sqrt(3.0);
+  CHECK(c.model.U_x(0, 0) == Approx(u_rod * u_rod).epsilon(1e-15));
+  CHECK(c.model.U_x(0, 1) == Approx(0.5 * u_rod * u_rod).epsilon(1e-15));
+  CHECK(c.model.U_x(1, 2) == 0.0);
+  CHECK(c.model.U_x(4, 5) == 1e-6);
+  CHECK(c.model.U_x(6, 6) == Approx(1.0 / 3.0).epsilon(1e-15));
+  // The thermal direction: alpha b_i on the base, alpha on each rod's scale, nothing else.
+  CHECK(c.model.inputs[6].direction[parameter::base_joint(0, 0)] == Approx(11.5e-6 * 330.0));
+  CHECK(c.model.inputs[6].direction[parameter::rod_scale(2)] == 11.5e-6);
+  CHECK(c.model.inputs[6].direction[parameter::platform_joint(0, 0)] == 0.0);
+  // The data/ example loads, with every item a-g and a thermal term.
+  const Config f = load_config_file(TRICEPT_DATA_DIR "/tricept-full.yaml");
+  CHECK(f.model.size() == 32);
+  REQUIRE(f.cube);
+}
+
+TEST_CASE("Every error of the full model's config is one clear line", "[config][full][errors]") {
+  CHECK_THAT(error_of(full_with("name: base.A.radial", "name: base.D.radial")),
+             Contains("test.yaml:9: inputs[3].name: unknown input \"base.D.radial\""));
+  CHECK_THAT(error_of(full_with("name: tool.y", "name: tool.x")),
+             Contains("test.yaml:11: inputs[5].name: duplicate input \"tool.x\" (first given on line 10)"));
+  CHECK_THAT(error_of(full_with("[[4.0e-6, 1.0e-6], [1.0e-6, 4.0e-6]]", "[[4.0e-6, 1.0e-6]]")),
+             Contains("correlations[1].covariance: wrong size: expected a 2x2 matrix"));
+  CHECK_THAT(error_of(full_with("[[4.0e-6, 1.0e-6], [1.0e-6, 4.0e-6]]", "[[4.0e-6, 5.0e-6], [5.0e-6, 4.0e-6]]")),
+             Contains("correlations[1].covariance: not positive semi-definite"));
+  CHECK_THAT(error_of(full_with("[[4.0e-6, 1.0e-6], [1.0e-6, 4.0e-6]]", "[[4.0e-6, 1.0e-6], [2.0e-6, 4.0e-6]]")),
+             Contains("correlations[1].covariance: not symmetric"));
+  CHECK_THAT(error_of(full_with("coefficient: 0.5", "coefficient: 1.5")),
+             Contains("correlations[0].coefficient: a correlation coefficient must be within [-1, 1]"));
+  CHECK_THAT(error_of(full_with("inputs: [tool.x, tool.y]", "inputs: [tool.x, rod.A.offset]")),
+             Contains("correlations[1].inputs[1]: \"rod.A.offset\" is already in correlations[0]"));
+  CHECK_THAT(error_of(full_with("inputs: [tool.x, tool.y]", "inputs: [tool.x, tool.z]")),
+             Contains("correlations[1].inputs[1]: no input named \"tool.z\" in inputs"));
+  CHECK_THAT(error_of(full_with("expansion: {rods: 11.5e-6, base: 11.5e-6}", "expansion: {rods: 11.5, base: 11.5e-6}")),
+             Contains("inputs[6].expansion.rods: an expansion coefficient is in 1/K"));
+  CHECK_THAT(error_of(full_with("expansion: {rods: 11.5e-6, base: 11.5e-6}", "expansion: {steel: 11.5e-6}")),
+             Contains("inputs[6].expansion.steel: unknown key"));
+  CHECK_THAT(error_of(full_with("{name: tool.x, standard_uncertainty: 0.002}", "{name: tool.x, tolerance: 0.002}")),
+             Contains("inputs[4].distribution: missing key"));
+  CHECK_THAT(error_of(full_with("{name: tool.x, standard_uncertainty: 0.002}", "{name: tool.x, sigma: 0.002}")),
+             Contains("inputs[4].sigma: unknown key"));
+  CHECK_THAT(error_of(full_with("  rod_length: [568.0, 858.0]\n", "  rod_length: [568.0, 858.0]\n  base_radius: 330\n")),
+             Contains("machine.base_radius: give either base_joints and platform_joints, or the radii"));
+  CHECK_THAT(error_of(full_with("[[140, 0, 0], [-70, 121.243556529821, 0], [-70, -121.243556529821, 0]]", "[[140, 0, 0]]")),
+             Contains("machine.platform_joints: wrong size: expected 3 joints"));
+  CHECK_THAT(error_of(full_with("name: thermal.shop", "name: thermal.")), Contains("a thermal input needs a name"));
+}
+
+TEST_CASE("A radial input of a joint on the z axis is refused", "[config][full][errors]") {
+  std::string s = kFull;
+  s.replace(s.find("[[330, 0, 0]"), 12, "[[0, 0, 10]");
+  CHECK_THAT(error_of(s), Contains("inputs[3].name: \"base.A.radial\" needs a joint off the z axis"));
+}

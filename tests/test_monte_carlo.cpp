@@ -18,12 +18,14 @@ using tricept::test::IsNear;
 
 namespace {
 
-InputModel table1_inputs(Distribution d = Distribution::rectangular) {
-  InputModel m;
+/// Table 1's inputs on the paper's machine, each from distribution d (normal: the same u).
+ErrorModel table1_inputs(Distribution d = Distribution::rectangular) {
+  ErrorModel m = paper_error_model(CircularDesign{}, paper_input_covariance());
   for (int i = 0; i < 5; ++i) {
-    m.distribution[i] = d;
+    Input& x = m.inputs[static_cast<std::size_t>(i)];
+    x.distribution = d;
     const double a = i < 3 ? 0.005 : 0.010;
-    m.scale[i] = d == Distribution::normal ? a / std::sqrt(3.0) : a;  // normal: the same u as Table 1
+    x.scale = d == Distribution::normal ? a / std::sqrt(3.0) : a;
   }
   return m;
 }
@@ -87,20 +89,18 @@ TEST_CASE("Monte Carlo agrees with the linear propagation across the cube", "[mc
   const auto which = GENERATE(0, 1, 2, 3, 4, 7, 8);  // corners 0-7 and the centre (8)
   const Eigen::Vector3d Q = which == 8 ? cube.center : cube.corner(which);
   const bool correlated = which % 2 == 1;
-  InputModel inputs = table1_inputs();
-  if (correlated) {  // jointly normal inputs with correlations
-    inputs.joint_normal = true;
-    inputs.U_x = paper_input_covariance();
+  ErrorModel inputs = table1_inputs();
+  if (correlated) {  // (A0, A1) and (r, R) jointly normal with correlations, A-1 rectangular
     inputs.U_x(0, 1) = inputs.U_x(1, 0) = 0.6 * inputs.U_x(0, 0);
     inputs.U_x(3, 4) = inputs.U_x(4, 3) = 0.8 * inputs.U_x(3, 3);
   }
   MonteCarloOptions o;
   o.trials = 100'000;
   o.seed = 2026;
-  const MonteCarloResult mc = monte_carlo_point(d, Q, inputs, o);
+  const MonteCarloResult mc = monte_carlo_point(inputs, Q, o);
   REQUIRE(mc.status == Status::ok);
   const Sensitivity A = sensitivity_at_point(d, Q);
-  const Eigen::Matrix3d U = propagate(A.J_Q_x, inputs.covariance());
+  const Eigen::Matrix3d U = propagate(A.J_Q_x, Eigen::Matrix<double, 5, 5>(inputs.U_x));
   INFO("point " << Q.transpose() << (correlated ? " correlated" : " independent") << "\nMC\n" << mc.covariance << "\nGUM\n" << U);
   // The model is linear to ~1e-5 relative over +-10 um, so the statistics set the tolerance:
   // a variance to 5 standard errors sqrt(2/N) (kurtosis <= 3), a correlation to 5/sqrt(N),
@@ -123,13 +123,13 @@ TEST_CASE("Monte Carlo is identical for any thread count and reproducible by see
   one.trials = two.trials = 30'000;
   one.threads = 1;
   two.threads = 2;
-  const MonteCarloResult a = monte_carlo_point(d, Eigen::Vector3d(30, -20, 700), table1_inputs(), one);
-  const MonteCarloResult b = monte_carlo_point(d, Eigen::Vector3d(30, -20, 700), table1_inputs(), two);
+  const MonteCarloResult a = monte_carlo_point(table1_inputs(), Eigen::Vector3d(30, -20, 700), one);
+  const MonteCarloResult b = monte_carlo_point(table1_inputs(), Eigen::Vector3d(30, -20, 700), two);
   CHECK(a.covariance == b.covariance);
   CHECK(a.mean == b.mean);
   CHECK(a.low == b.low);
   two.seed = 2;
-  const MonteCarloResult c = monte_carlo_point(d, Eigen::Vector3d(30, -20, 700), table1_inputs(), two);
+  const MonteCarloResult c = monte_carlo_point(table1_inputs(), Eigen::Vector3d(30, -20, 700), two);
   CHECK(c.mean != a.mean);
 }
 
@@ -138,24 +138,24 @@ TEST_CASE("GUM validation (JCGM 101 section 8): normal inputs pass, Table 1's re
   const Eigen::Vector3d Q(2, 0, 685);
   const Sensitivity A = sensitivity_at_point(d, Q);
   SECTION("normal inputs: the output is normal and the GUM interval is validated") {
-    const InputModel inputs = table1_inputs(Distribution::normal);
+    const ErrorModel inputs = table1_inputs(Distribution::normal);
     MonteCarloOptions o;  // adaptive
-    const MonteCarloResult mc = monte_carlo_point(d, Q, inputs, o);
+    const MonteCarloResult mc = monte_carlo_point(inputs, Q, o);
     REQUIRE(mc.status == Status::ok);
     CHECK(mc.stabilised);
     CHECK(mc.trials >= 20'000);
-    const auto v = validate_gum(mc, propagate(A.J_Q_x, inputs.covariance()), o);
+    const auto v = validate_gum(mc, propagate(A.J_Q_x, Eigen::Matrix<double, 5, 5>(inputs.U_x)), o);
     for (int k = 0; k < 3; ++k) {
       INFO("coordinate " << k << " d_low " << v[k].d_low << " d_high " << v[k].d_high << " delta " << v[k].delta);
       CHECK(v[k].passed);
     }
   }
   SECTION("rectangular inputs: Q_x is a sum of three rectangulars, flatter than a normal") {
-    const InputModel inputs = table1_inputs();
+    const ErrorModel inputs = table1_inputs();
     MonteCarloOptions o;
     o.trials = 200'000;
-    const MonteCarloResult mc = monte_carlo_point(d, Q, inputs, o);
-    const auto v = validate_gum(mc, propagate(A.J_Q_x, inputs.covariance()), o);
+    const MonteCarloResult mc = monte_carlo_point(inputs, Q, o);
+    const auto v = validate_gum(mc, propagate(A.J_Q_x, Eigen::Matrix<double, 5, 5>(inputs.U_x)), o);
     // The true 95 % half-width is about 3.8 % below 1.96 u: d ~ 3.8e-4 mm against delta = 5e-5 mm,
     // far beyond the quantiles' statistical error (~2e-5 mm at 2e5 trials).
     CHECK_FALSE(v[0].passed);

@@ -4,6 +4,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "tricept/autodiff/full_sensitivity.hpp"
 #include "tricept/autodiff/sensitivity.hpp"
 #include "tricept/kinematics/forward.hpp"
 #include "tricept/kinematics/inverse.hpp"
@@ -20,6 +21,8 @@ static_assert(noexcept(inverse_kinematics(std::declval<const Geometry<double>&>(
 static_assert(noexcept(forward_kinematics(std::declval<const Geometry<double>&>(), std::declval<const Eigen::Vector3d&>())));
 static_assert(noexcept(sensitivity_paper(std::declval<const CircularDesign&>(), std::declval<const Pose<double>&>(),
                                          std::declval<const Eigen::Vector3d&>())));
+static_assert(noexcept(full_sensitivity(std::declval<const Geometry<double>&>(), std::declval<const PoseTrig<double>&>(), 1.0,
+                                        std::declval<const Eigen::Vector3d&>())));
 static_assert(noexcept(sensitivity_autodiff(std::declval<const CircularDesign&>(), std::declval<const Pose<double>&>(),
                                             std::declval<const Eigen::Vector3d&>())));
 
@@ -36,6 +39,10 @@ TEST_CASE("IK, FK, sensitivities and propagation do not allocate", "[no-malloc]"
     const ForwardResult<double> warm = forward_kinematics(g, ik.rods, ik.pose);
     const Sensitivity a = sensitivity_paper(design, ik.pose, ik.rods);
     const Sensitivity b = sensitivity_autodiff(design, ik.pose, ik.rods);
+    const FullSensitivity c = full_sensitivity(g, ik.trig, ik.pose.z, ik.rods);
+    const ForwardResult<double> perturbed =
+        forward_kinematics(perturbed_geometry(g, ParameterVector<double>(ParameterVector<double>::Constant(1e-3))), ik.rods, ik.pose);
+    sink += c.J_Q_theta.sum() + perturbed.point.sum();
     const Eigen::Matrix3d U_y = propagate(b.J_Q_x, U_x);
     const CovarianceCheck check = check_covariance(U_x);
     sink += fk.point.sum() + warm.point.sum() + a.J_Q_x.sum() + U_y.sum() + static_cast<int>(check);

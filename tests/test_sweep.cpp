@@ -221,9 +221,17 @@ TEST_CASE("The sweep is bit-identical for any thread count", "[sweep][determinis
 TEST_CASE("Sweep statuses", "[sweep][status]") {
   const CircularDesign d;
   CHECK(sweep_cube(d, paper_input_covariance(), Cube{Eigen::Vector3d(2, 0, 685), 0.0}).status == Status::invalid_input);
+  // Other joint angles take the autodiff route; a closed-form model on them is refused.
   CircularDesign other = d;
   other.joint_angles[2] = -2.0;
-  CHECK(sweep_cube(other, paper_input_covariance(), Cube{Eigen::Vector3d(2, 0, 685), 100.0}).status == Status::invalid_input);
+  const SweepModel model = paper_sweep_model(other, paper_input_covariance());
+  CHECK_FALSE(model.closed_form);
+  SweepOptions coarse;
+  coarse.grid = 8;
+  CHECK(sweep_cube(model, Cube{Eigen::Vector3d(2, 0, 685), 100.0}, coarse).status == Status::ok);
+  SweepModel forced = model;
+  forced.closed_form = true;
+  CHECK(sweep_cube(forced, Cube{Eigen::Vector3d(2, 0, 685), 100.0}, coarse).status == Status::invalid_input);
   // A corner (0, 40, 0) on the y axis, where beta is undetermined.
   CHECK(sweep_cube(d, paper_input_covariance(), Cube{Eigen::Vector3d(10, 50, 10), 20.0}).status == Status::singular);
 }
@@ -235,9 +243,10 @@ TEST_CASE("Per-ray maps lie within the sweep's extrema; face values bound the di
   SweepOptions o;
   o.grid = 16;
   const SweepResult r = sweep_cube(d, U_x, cube);
-  const SweepSetup setup = prepare_sweep(d, cube, o);
+  const SweepModel model = paper_sweep_model(d, U_x);
+  const SweepSetup setup = prepare_sweep(model, cube, o);
   REQUIRE(setup.status == Status::ok);
-  const RayGrid grid = ray_grid(setup, d, U_x, cube, o, true);
+  const RayGrid grid = ray_grid(setup, model, cube, o, true);
   CHECK(grid.hits > 100);
   for (const RayGrid::Ray& ray : grid.rays) {
     if (!ray.hit) continue;
