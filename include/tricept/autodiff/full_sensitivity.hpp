@@ -155,19 +155,6 @@ Status full_sensitivity_at_pose(const Geometry<double>& nominal, const PoseTrig<
   return Status::ok;
 }
 
-/// kappa = sigma_max / sigma_min of a 3x3 matrix M, as sqrt(lambda_max(M^T M) lambda_max(M^-T M^-1)):
-/// both largest eigenvalues by the closed form, accurate where the smallest would not be.
-/// Infinite for a singular M. About 10x faster than a Jacobi SVD.
-inline double condition_number(const Eigen::Matrix3d& M) noexcept {
-  const double det = M.determinant();
-  if (!(std::abs(det) > 0.0) || !M.allFinite()) return std::numeric_limits<double>::infinity();
-  const Eigen::Matrix3d Minv = M.inverse();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> a, b;
-  a.computeDirect(M.transpose() * M, Eigen::EigenvaluesOnly);
-  b.computeDirect(Minv.transpose() * Minv, Eigen::EigenvaluesOnly);
-  return std::sqrt(a.eigenvalues()[2] * b.eigenvalues()[2]);
-}
-
 /// The full model's sensitivity at one pose.
 struct FullSensitivity {
   /// `ok`; `singular` as `full_sensitivity_at_pose`, or when `condition` exceeds kMaxCondition;
