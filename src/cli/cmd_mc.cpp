@@ -130,7 +130,7 @@ int run_mc(const McOptions& o) {
   std::string s = format("Monte Carlo (JCGM 101) through the exact forward kinematics, seed %llu, inputs: %s, config %s\n"
                          "validation of the GUM interval per JCGM 101 section 8 with %d significant digits of u\n\n",
                          static_cast<unsigned long long>(o.seed),
-                         input_model_description(config),
+                         input_model_description(config).c_str(),
                          config.source.c_str(), o.digits);
   for (const PointRun& p : runs) s += point_table(p, options) + "\n";
   write_stdout(s);
