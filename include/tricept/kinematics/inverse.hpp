@@ -27,6 +27,42 @@ struct InverseResult {
   std::array<bool, kRodCount> in_stroke{false, false, false};
 };
 
+/// The squares of the closed-form inverse kinematics, for Q measured from the central joint:
+/// norm2 = |Q|^2, w2 = |Q|^2 - q_x^2 - q_y^2, h2 = Q_x^2 + Q_z^2, v2 = h2 - q_x^2, d2 = q_y^2 + w2.
+/// A pose exists for w2 >= 0 and v2 >= 0 and is determined for h2 > 0 and d2 > 0.
+template <class Scalar>
+struct InverseSquares {
+  Scalar norm2, w2, h2, v2, d2;
+};
+
+template <class Scalar>
+InverseSquares<Scalar> inverse_squares(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 3, 1>& Q) noexcept {
+  InverseSquares<Scalar> s;
+  s.norm2 = Q[0] * Q[0] + Q[1] * Q[1] + Q[2] * Q[2];
+  s.w2 = s.norm2 - q[0] * q[0] - q[1] * q[1];
+  s.h2 = Q[0] * Q[0] + Q[2] * Q[2];
+  s.v2 = s.h2 - q[0] * q[0];
+  s.d2 = q[1] * q[1] + s.w2;
+  return s;
+}
+
+/// The sines, cosines and z of the pose from the squares (no branches: the caller checks them):
+///   w = sqrt(w2), v = sqrt(v2),
+///   sin b = (Q_x v - q_x Q_z)/h2,  cos b = (q_x Q_x + v Q_z)/h2,
+///   sin a = (Q_y w - q_y v)/d2,    cos a = (q_y Q_y + w v)/d2,   z = w - q_z.
+template <class Scalar>
+void inverse_trig(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 3, 1>& Q, const InverseSquares<Scalar>& s,
+                  PoseTrig<Scalar>& trig, Scalar& z) noexcept {
+  using std::sqrt;
+  const Scalar w = sqrt(s.w2);
+  const Scalar v = sqrt(s.v2);
+  trig.sin_beta = (Q[0] * v - q[0] * Q[2]) / s.h2;
+  trig.cos_beta = (q[0] * Q[0] + v * Q[2]) / s.h2;
+  trig.sin_alpha = (Q[1] * w - q[1] * v) / s.d2;
+  trig.cos_alpha = (q[1] * Q[1] + w * v) / s.d2;
+  z = w - q[2];
+}
+
 /// Inverse kinematics of the end point Q (fixed frame, [mm]) for the geometry's tool q, with Q
 /// measured from the central joint c (zero for a nominal machine):
 ///   w = q_z + z = sqrt(|Q|^2 - q_x^2 - q_y^2),  v = sqrt(Q_x^2 + Q_z^2 - q_x^2),
@@ -45,30 +81,20 @@ InverseResult<Scalar> inverse_kinematics(const Geometry<Scalar>& geometry,
   // Eq. (1) about the central joint c: Q - c = R (q + z e3).
   const Eigen::Matrix<Scalar, 3, 1> Q = Q_fixed - geometry.central_joint;
 
-  const Scalar norm2 = Q.squaredNorm();
-  const Scalar w2 = norm2 - q[0] * q[0] - q[1] * q[1];
-  const Scalar h2 = Q[0] * Q[0] + Q[2] * Q[2];
-  const Scalar v2 = h2 - q[0] * q[0];
-  if (w2 < Scalar(0) || v2 < Scalar(0)) {
+  const InverseSquares<Scalar> sq = inverse_squares(q, Q);
+  if (sq.w2 < Scalar(0) || sq.v2 < Scalar(0)) {
     out.status = Status::unreachable;
     return out;
   }
-  const Scalar w = sqrt(w2);
-  const Scalar v = sqrt(v2);
-  const Scalar d2 = q[1] * q[1] + w2;
   // beta is undetermined on the y axis (Q_x = Q_z = 0), alpha when q_y = w = 0.
-  const double tiny = 1e-24 * value_of(norm2);
-  if (!(value_of(norm2) > 0.0) || !(value_of(h2) > tiny) || !(value_of(d2) > tiny)) {
+  const double tiny = 1e-24 * value_of(sq.norm2);
+  if (!(value_of(sq.norm2) > 0.0) || !(value_of(sq.h2) > tiny) || !(value_of(sq.d2) > tiny)) {
     out.status = Status::singular;
     return out;
   }
-  out.trig.sin_beta = (Q[0] * v - q[0] * Q[2]) / h2;
-  out.trig.cos_beta = (q[0] * Q[0] + v * Q[2]) / h2;
-  out.trig.sin_alpha = (Q[1] * w - q[1] * v) / d2;
-  out.trig.cos_alpha = (q[1] * Q[1] + w * v) / d2;
+  inverse_trig(q, Q, sq, out.trig, out.pose.z);
   out.pose.alpha = atan2(out.trig.sin_alpha, out.trig.cos_alpha);
   out.pose.beta = atan2(out.trig.sin_beta, out.trig.cos_beta);
-  out.pose.z = w - q[2];
   out.rods = rod_lengths(geometry, out.trig, out.pose.z);
   // Overflow of huge inputs (|Q|^2 beyond the double range) ends here, never in a NaN result.
   if (!is_finite(out.rods[0]) || !is_finite(out.rods[1]) || !is_finite(out.rods[2]) || !is_finite(out.pose.z)) {
