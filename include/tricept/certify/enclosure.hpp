@@ -1,0 +1,158 @@
+#pragma once
+/// \file
+/// Enclosures over a box of end points Q of everything the certification bounds: the premises of
+/// the inverse kinematics, the rod lengths, det W_3x3 and det F, and U_y = A U_x A^T for the
+/// paper's model (eq. 20). One templated evaluation serves three scalars: double (values at a
+/// point), `Interval` (a point with its rounding enclosed) and `ceres::Jet<Interval, 3>` (the
+/// natural interval extension and the gradient enclosure over the box), which together give the
+/// mean-value form f(B) in f(m) + sum_k f_k'(B) (B_k - m_k), whose overestimate shrinks
+/// quadratically with the box.
+///
+/// The enclosed function is the one the double code computes with its constants (2/3, sqrt 3 and
+/// the joints' cos/sin of 120 deg rounded to doubles): a relative difference of about 1e-16 from
+/// the exact formulas, far below any gap the certification reaches.
+
+#include <array>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+#include "tricept/autodiff/jet.hpp"
+#include "tricept/certify/interval.hpp"
+#include "tricept/kinematics/inverse.hpp"
+#include "tricept/kinematics/rods.hpp"
+#include "tricept/model/geometry.hpp"
+#include "tricept/uncertainty/sensitivity_paper.hpp"
+
+namespace tricept {
+
+// Mixed double / Jet<Interval, N> arithmetic, which the templated formulas use for their
+// constants (Ceres defines it for Jet<T, N> with T only). Found by ADL through Interval.
+template <int N>
+ceres::Jet<Interval, N> operator*(double s, const ceres::Jet<Interval, N>& f) { return Interval(s) * f; }
+template <int N>
+ceres::Jet<Interval, N> operator*(const ceres::Jet<Interval, N>& f, double s) { return f * Interval(s); }
+template <int N>
+ceres::Jet<Interval, N> operator/(const ceres::Jet<Interval, N>& f, double s) { return f / Interval(s); }
+template <int N>
+ceres::Jet<Interval, N> operator/(double s, const ceres::Jet<Interval, N>& f) { return Interval(s) / f; }
+template <int N>
+ceres::Jet<Interval, N> operator+(double s, const ceres::Jet<Interval, N>& f) { return Interval(s) + f; }
+template <int N>
+ceres::Jet<Interval, N> operator+(const ceres::Jet<Interval, N>& f, double s) { return f + Interval(s); }
+template <int N>
+ceres::Jet<Interval, N> operator-(double s, const ceres::Jet<Interval, N>& f) { return Interval(s) - f; }
+template <int N>
+ceres::Jet<Interval, N> operator-(const ceres::Jet<Interval, N>& f, double s) { return f - Interval(s); }
+
+/// Layout of the quantity vector: [0, 6) the elements of U_y in `kUyElements` order [mm^2];
+/// [6, 9) the rod lengths A_0, A_1, A_-1 [mm]; 9, 10: det W_3x3, det F; [11, 15) the squares
+/// w^2, v^2, h^2, d^2 of the inverse kinematics [mm^2] (a pose exists and is determined where
+/// all four are positive).
+inline constexpr int kCertifyUyOffset = 0;
+inline constexpr int kCertifyRodOffset = 6;
+inline constexpr int kCertifyDetW = 9;
+inline constexpr int kCertifyDetF = 10;
+inline constexpr int kCertifySquaresOffset = 11;
+inline constexpr int kCertifyQuantityCount = 15;
+
+template <class S>
+using CertifyQuantities = std::array<S, kCertifyQuantityCount>;
+
+/// The quantities at the end point Q [mm] of the paper's model (`design` with its joint angles
+/// 0, +-120 deg) and input covariance U_x [mm^2]. No branches: valid where the premises hold.
+template <class S>
+CertifyQuantities<S> certify_quantities(const CircularDesign& design, const Geometry<S>& geometry,
+                                        const Eigen::Matrix<double, 5, 5>& U_x, const Eigen::Matrix<S, 3, 1>& Q) noexcept {
+  CertifyQuantities<S> out;
+  const Eigen::Matrix<S, 3, 1> q = geometry.tool;
+  const InverseSquares<S> sq = inverse_squares(q, Q);
+  PoseTrig<S> t;
+  S z;
+  inverse_trig(q, Q, sq, t, z);
+  const Eigen::Matrix<S, 3, 1> rods = rod_lengths(geometry, t, z);
+  const Eigen::Matrix<S, 3, 3> W33 = paper_W3x3(design.base_radius, design.platform_radius, t, z);
+  const Eigen::Matrix<S, 3, 5> A = paper_sensitivity_matrix(design, t, z, rods, W33);
+  for (int e = 0; e < 6; ++e) {
+    const int k = e < 3 ? 0 : e < 5 ? 1 : 2;
+    const int l = e < 3 ? e : e < 5 ? e - 2 : 2;
+    S u = S(0.0);
+    for (int i = 0; i < 5; ++i)
+      for (int j = 0; j < 5; ++j)
+        if (U_x(i, j) != 0.0) u += S(U_x(i, j)) * A(k, i) * A(l, j);
+    out[static_cast<std::size_t>(kCertifyUyOffset + e)] = u;
+  }
+  for (int i = 0; i < 3; ++i) out[static_cast<std::size_t>(kCertifyRodOffset + i)] = rods[i];
+  out[kCertifyDetW] = W33.determinant();
+  out[kCertifyDetF] = paper_F(t).determinant();
+  out[kCertifySquaresOffset + 0] = sq.w2;
+  out[kCertifySquaresOffset + 1] = sq.v2;
+  out[kCertifySquaresOffset + 2] = sq.h2;
+  out[kCertifySquaresOffset + 3] = sq.d2;
+  return out;
+}
+
+/// An axis-aligned box of end points [mm].
+struct Box {
+  Eigen::Vector3d lo, hi;
+  Eigen::Vector3d mid() const noexcept { return 0.5 * lo + 0.5 * hi; }
+  Eigen::Vector3d corner(const std::array<bool, 3>& upper) const noexcept {
+    return Eigen::Vector3d(upper[0] ? hi[0] : lo[0], upper[1] ? hi[1] : lo[1], upper[2] ? hi[2] : lo[2]);
+  }
+};
+
+/// The enclosure of every quantity over a box, and the midpoint signs of the gradients (which
+/// corner of the box a quantity grows towards).
+struct BoxEnclosure {
+  CertifyQuantities<Interval> value;
+  std::array<std::array<bool, 3>, kCertifyQuantityCount> grows_towards_upper{};
+};
+
+/// The machine's geometry with a scalar type the double constructors cannot build by `cast`.
+template <class S>
+Geometry<S> certify_geometry(const CircularDesign& design) {
+  const Geometry<double> g = make_geometry(design);
+  Geometry<S> out;
+  for (int i = 0; i < kRodCount; ++i)
+    for (int k = 0; k < 3; ++k) {
+      out.base_joints[i][k] = S(g.base_joints[i][k]);
+      out.platform_joints[i][k] = S(g.platform_joints[i][k]);
+    }
+  for (int k = 0; k < 3; ++k) out.tool[k] = S(g.tool[k]);
+  out.stroke_min = S(g.stroke_min);
+  out.stroke_max = S(g.stroke_max);
+  return out;
+}
+
+/// Enclosures over `box`: the intersection of the natural interval extension (the Jet's value)
+/// and the mean-value form around the box's midpoint.
+inline BoxEnclosure enclose(const CircularDesign& design, const Geometry<Interval>& geometry_i,
+                            const Geometry<ceres::Jet<Interval, 3>>& geometry_j, const Eigen::Matrix<double, 5, 5>& U_x,
+                            const Box& box) noexcept {
+  using J = ceres::Jet<Interval, 3>;
+  const Eigen::Vector3d m = box.mid();
+  Eigen::Matrix<J, 3, 1> Qj;
+  Eigen::Matrix<Interval, 3, 1> Qm;
+  for (int k = 0; k < 3; ++k) {
+    Qj[k] = J(Interval(box.lo[k], box.hi[k]), k);
+    Qm[k] = Interval(m[k]);
+  }
+  const CertifyQuantities<J> over = certify_quantities(design, geometry_j, U_x, Qj);
+  const CertifyQuantities<Interval> at_mid = certify_quantities(design, geometry_i, U_x, Qm);
+  BoxEnclosure out;
+  for (int f = 0; f < kCertifyQuantityCount; ++f) {
+    const J& g = over[static_cast<std::size_t>(f)];
+    Interval mv = at_mid[static_cast<std::size_t>(f)];
+    for (int k = 0; k < 3; ++k) {
+      mv += g.v[k] * (Interval(box.lo[k], box.hi[k]) - Interval(m[k]));
+      out.grows_towards_upper[static_cast<std::size_t>(f)][static_cast<std::size_t>(k)] = g.v[k].mid() > 0.0;
+    }
+    // Both contain the quantity's range; an unbounded or NaN one (a division by an interval
+    // around zero) gives way to the other.
+    const bool a_ok = g.a.valid(), mv_ok = mv.valid();
+    out.value[static_cast<std::size_t>(f)] = a_ok && mv_ok ? intersect(g.a, mv) : a_ok ? g.a : mv_ok ? mv : Interval::entire();
+  }
+  return out;
+}
+
+}  // namespace tricept
