@@ -21,6 +21,7 @@ int run_cli(int argc, const char* const* argv, bool run_actions) {
   setup_cube(app, action);
   setup_mc(app, action);
   setup_budget(app, action);
+  setup_certify(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -116,6 +116,7 @@ void setup_maps(CLI::App& app, Action& action);
 void setup_cube(CLI::App& app, Action& action);
 void setup_mc(CLI::App& app, Action& action);
 void setup_budget(CLI::App& app, Action& action);
+void setup_certify(CLI::App& app, Action& action);
 
 /// The points of a cube that `mc --cube` uses: its 8 corners, 6 face centres and centre, named.
 std::vector<std::pair<std::string, Eigen::Vector3d>> cube_points(const Cube& cube);

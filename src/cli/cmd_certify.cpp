@@ -1,0 +1,154 @@
+// tricept-unc certify: certified bounds of U_y over the config's cube by interval branch and
+// bound, with the premises (reach, no singular pose, rods in stroke) proved on the whole cube.
+#include <chrono>
+
+#include "common.hpp"
+#include "interrupt.hpp"
+#include "tricept/certify/certify.hpp"
+
+namespace tricept::cli {
+namespace {
+
+struct CertifyCliOptions {
+  CommonOptions common;
+  double tolerance = 1e-3;
+  int threads = 0;
+};
+
+const char* const kElement[6] = {"Qx,Qx", "Qx,Qy", "Qx,Qz", "Qy,Qy", "Qy,Qz", "Qz,Qz"};
+const char* const kRod[3] = {"A0", "A1", "A-1"};
+
+nlohmann::ordered_json bound_json(const CertifiedBound& b) {
+  return {{"bound", b.bound}, {"attained", b.attained}, {"at", to_json_vector(b.where)}, {"gap", b.gap},
+          {"boxes", b.boxes}, {"converged", b.converged}};
+}
+
+int run_certify(const CertifyCliOptions& o) {
+  const Config config = load_config(o.common);
+  require_cube(config, "certify");
+  if (!config.paper_form || !has_paper_joint_angles(config.design))
+    throw UsageError("certify: needs the paper's five-input model on its joint angles 0, +-120 deg "
+                     "(the enclosures use its closed-form eq. 20)");
+  const Cube& cube = *config.cube;
+  CertifyOptions options;
+  options.tolerance = o.tolerance;
+  options.threads = o.threads;
+  options.cancel = interrupt_flag();
+  const CertifyResult r = certify_cube(config.design, config.U_x, cube, options);
+  throw_if_interrupted();
+  const std::string where = format("certify: cube centre (%g, %g, %g) mm, side %g mm", cube.center[0], cube.center[1],
+                                   cube.center[2], cube.side);
+  if (r.status == Status::singular) {
+    const PremiseCertificate& p = r.premises;
+    throw KinematicsError(where + format(": %s %s at Q = (%.3f, %.3f, %.3f) mm", p.what.c_str(),
+                                         p.violated ? "fails" : "could not be certified", p.where[0], p.where[1], p.where[2]));
+  }
+  require_status(r.status, where);
+  if (!r.in_stroke) {
+    int rod = 0;
+    double margin = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < 3; ++i) {
+      margin = std::min(margin, r.rod_min[static_cast<std::size_t>(i)].bound - config.model.geometry.stroke_min);
+      margin = std::min(margin, config.model.geometry.stroke_max - r.rod_max[static_cast<std::size_t>(i)].bound);
+      if (margin == r.rod_min[static_cast<std::size_t>(i)].bound - config.model.geometry.stroke_min ||
+          margin == config.model.geometry.stroke_max - r.rod_max[static_cast<std::size_t>(i)].bound)
+        rod = i;
+    }
+    throw KinematicsError(where + format(": the stroke [%g, %g] mm is not certified on the cube: rod %s's certified range "
+                                         "[%.6f, %.6f] mm leaves it", config.model.geometry.stroke_min,
+                                         config.model.geometry.stroke_max, kRod[rod], r.rod_min[static_cast<std::size_t>(rod)].bound,
+                                         r.rod_max[static_cast<std::size_t>(rod)].bound));
+  }
+  Eigen::Matrix3d lower, upper, attained_min, attained_max;
+  for (int e = 0; e < 6; ++e) {
+    const auto [k, l] = kUyElements[e];
+    lower(k, l) = lower(l, k) = r.min[static_cast<std::size_t>(e)].bound;
+    upper(k, l) = upper(l, k) = r.max[static_cast<std::size_t>(e)].bound;
+    attained_min(k, l) = attained_min(l, k) = r.min[static_cast<std::size_t>(e)].attained;
+    attained_max(k, l) = attained_max(l, k) = r.max[static_cast<std::size_t>(e)].attained;
+  }
+  bool converged = r.largest_uncertainty.converged;
+  for (int e = 0; e < 6; ++e) converged = converged && r.min[static_cast<std::size_t>(e)].converged && r.max[static_cast<std::size_t>(e)].converged;
+
+  if (o.common.json) {
+    nlohmann::ordered_json j;
+    j["command"] = "certify";
+    j["config"] = config.source;
+    j["status"] = converged ? "ok" : "not converged";
+    j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}};
+    j["tolerance"] = o.tolerance;
+    j["lower"] = to_json(lower);
+    j["upper"] = to_json(upper);
+    j["min"] = to_json(attained_min);
+    j["max"] = to_json(attained_max);
+    nlohmann::ordered_json elems = nlohmann::ordered_json::array();
+    for (int e = 0; e < 6; ++e)
+      elems.push_back({{"element", kElement[e]}, {"min", bound_json(r.min[static_cast<std::size_t>(e)])},
+                       {"max", bound_json(r.max[static_cast<std::size_t>(e)])}});
+    j["elements"] = elems;
+    j["largest_standard_uncertainty"] = bound_json(r.largest_uncertainty);
+    nlohmann::ordered_json rods = nlohmann::ordered_json::array();
+    for (int i = 0; i < 3; ++i)
+      rods.push_back({{"rod", kRod[i]}, {"min", bound_json(r.rod_min[static_cast<std::size_t>(i)])},
+                      {"max", bound_json(r.rod_max[static_cast<std::size_t>(i)])}});
+    j["premises"] = {{"inverse_kinematics_defined", true}, {"no_singular_pose", true}, {"rods_in_stroke", r.in_stroke},
+                     {"stroke", {config.model.geometry.stroke_min, config.model.geometry.stroke_max}},
+                     {"rods", rods}, {"boxes", r.premises.boxes}};
+    j["boxes"] = r.boxes;
+    j["seconds"] = r.seconds;
+    j["boxes_per_second"] = r.seconds > 0 ? static_cast<double>(r.boxes) / r.seconds : 0.0;
+    j["units"] = {{"covariance", "mm^2"}, {"length", "mm"}, {"largest_standard_uncertainty", "mm"}};
+    write_stdout(j.dump(2) + "\n");
+    return converged ? kExitOk : kExitKinematics;
+  }
+  std::string s = format("Certified bounds of U_y over the cube centre (%g, %g, %g) mm, side %g mm, config %s\n",
+                         cube.center[0], cube.center[1], cube.center[2], cube.side, config.source.c_str());
+  s += "Interval branch and bound (outward-rounded intervals, mean-value form with autodiff over intervals);\n"
+       "no point of the cube lies beyond a certified bound, and the attained value is reached at the point given.\n";
+  s += format("premises certified on the whole cube: inverse kinematics defined, det W_3x3 and det F nonzero "
+              "(%ld boxes); rods in the stroke [%g, %g] mm:",
+              r.premises.boxes, config.model.geometry.stroke_min, config.model.geometry.stroke_max);
+  for (int i = 0; i < 3; ++i)
+    s += format("  %s [%.3f, %.3f]", kRod[i], r.rod_min[static_cast<std::size_t>(i)].bound, r.rod_max[static_cast<std::size_t>(i)].bound);
+  s += "\n\n";
+  s += format("%-6s %-4s %14s %14s %11s %9s   %s\n", "U_y", "", "certified", "attained", "gap/range", "boxes", "attained at Q [mm]");
+  for (int e = 0; e < 6; ++e) {
+    const double range = r.max[static_cast<std::size_t>(e)].attained - r.min[static_cast<std::size_t>(e)].attained;
+    for (int m = 0; m < 2; ++m) {
+      const CertifiedBound& b = (m == 0 ? r.min : r.max)[static_cast<std::size_t>(e)];
+      s += format("%-6s %-4s %14.6e %14.6e %11.2e %9ld   (%.3f, %.3f, %.3f)%s\n", m == 0 ? kElement[e] : "", m == 0 ? "min" : "max",
+                  b.bound, b.attained, range > 0 ? b.gap / range : 0.0, b.boxes, b.where[0], b.where[1], b.where[2],
+                  b.converged ? "" : "  NOT CONVERGED");
+    }
+  }
+  const CertifiedBound& lam = r.largest_uncertainty;
+  s += format("\nlargest standard uncertainty sqrt(lambda_max(U_y)) over the cube: at most %.6f um (certified), "
+              "%.6f um attained at (%.3f, %.3f, %.3f) mm\n",
+              1e3 * lam.bound, 1e3 * lam.attained, lam.where[0], lam.where[1], lam.where[2]);
+  s += format("%ld boxes in %.2f s (%.0f boxes/s), tolerance %g of each range\n", r.boxes, r.seconds,
+              r.seconds > 0 ? static_cast<double>(r.boxes) / r.seconds : 0.0, o.tolerance);
+  write_stdout(s);
+  if (!converged) {
+    std::fprintf(stderr, "tricept-unc: certify: the box limit was reached before every gap met the tolerance\n");
+    return kExitKinematics;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void setup_certify(CLI::App& app, Action& action) {
+  auto o = std::make_shared<CertifyCliOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "certify", "Certified bounds of every element of U_y and of sqrt(lambda_max) over the config's cube (interval branch and bound)");
+  add_common_options(*sub, o->common);
+  sub->add_option("--tol", o->tolerance, "stop when each gap is at most this fraction of the element's range")
+      ->check(CLI::Range(1e-9, 0.5))
+      ->capture_default_str();
+  sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
+  sub->callback([o, &action] { action = [o] { return run_certify(*o); }; });
+}
+
+}  // namespace tricept::cli
