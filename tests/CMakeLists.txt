@@ -3,7 +3,7 @@ include(Catch)
 
 # One test binary (the build stays lean); the Catch2 main in its own translation unit.
 add_executable(tricept_tests
-  main.cpp test_kinematics.cpp test_uncertainty.cpp test_no_malloc.cpp test_config.cpp test_cli.cpp test_sweep.cpp test_monte_carlo.cpp test_edge_cases.cpp test_full_model.cpp)
+  main.cpp test_kinematics.cpp test_uncertainty.cpp test_no_malloc.cpp test_config.cpp test_cli.cpp test_sweep.cpp test_monte_carlo.cpp test_edge_cases.cpp test_full_model.cpp test_certify.cpp)
 target_include_directories(tricept_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tricept_tests PRIVATE tricept::tricept tricept_cli_core Catch2::Catch2)
 # Every Eigen allocation asserts while forbidden (test_no_malloc.cpp); asserts stay on.

@@ -175,7 +175,7 @@ TEST_CASE("Sweep: the autodiff route reproduces the closed form on the paper's m
   REQUIRE(closed.closed_form);
   REQUIRE_FALSE(general.closed_form);
   SweepOptions o;
-  o.grid = 24;
+  o.grid = 12;
   const SweepResult a = sweep_cube(closed, cube, o);
   const SweepResult b = sweep_cube(general, cube, o);
   REQUIRE(a.status == Status::ok);

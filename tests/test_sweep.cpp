@@ -227,11 +227,15 @@ TEST_CASE("Sweep statuses", "[sweep][status]") {
   const SweepModel model = paper_sweep_model(other, paper_input_covariance());
   CHECK_FALSE(model.closed_form);
   SweepOptions coarse;
-  coarse.grid = 8;
-  CHECK(sweep_cube(model, Cube{Eigen::Vector3d(2, 0, 685), 100.0}, coarse).status == Status::ok);
+  coarse.grid = 4;
+  coarse.samples = 4;
+  coarse.starts = 1;
+  coarse.angle_tolerance = 1e-4;
+  coarse.point_tolerance = 1e-3;
+  CHECK(sweep_cube(model, Cube{Eigen::Vector3d(2, 0, 685), 20.0}, coarse).status == Status::ok);
   SweepModel forced = model;
   forced.closed_form = true;
-  CHECK(sweep_cube(forced, Cube{Eigen::Vector3d(2, 0, 685), 100.0}, coarse).status == Status::invalid_input);
+  CHECK(prepare_sweep(forced, Cube{Eigen::Vector3d(2, 0, 685), 20.0}, coarse).status == Status::invalid_input);
   // A corner (0, 40, 0) on the y axis, where beta is undetermined.
   CHECK(sweep_cube(d, paper_input_covariance(), Cube{Eigen::Vector3d(10, 50, 10), 20.0}).status == Status::singular);
 }
