@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include "tricept/model/paper.hpp"
+#include "tricept/certify/certify.hpp"
 #include "tricept/sweep/sweep.hpp"
 
 using namespace tricept;
@@ -60,6 +61,28 @@ void BM_SweepFullModel(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(r.evaluations), benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_SweepFullModel)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+void BM_CertifyPaperCube(benchmark::State& state) {
+  // Certified bounds of all six elements of U_y (min and max), the rods and sqrt(lambda_max),
+  // gap 1e-3 of each range, on the paper's cube.
+  const CircularDesign d;
+  const Cube cube{Eigen::Vector3d(2, 0, 685), 158.6};
+  CertifyOptions o;
+  o.threads = static_cast<int>(state.range(0));
+  CertifyResult r;
+  for (auto _ : state) {
+    r = certify_cube(d, paper_input_covariance(), cube, o);
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["boxes/s"] = benchmark::Counter(static_cast<double>(r.boxes), benchmark::Counter::kIsIterationInvariantRate);
+  double worst = 0.0;
+  for (int e = 0; e < 6; ++e) {
+    const double range = r.max[static_cast<std::size_t>(e)].attained - r.min[static_cast<std::size_t>(e)].attained;
+    worst = std::max({worst, r.min[static_cast<std::size_t>(e)].gap / range, r.max[static_cast<std::size_t>(e)].gap / range});
+  }
+  state.counters["worst_gap/range"] = worst;
+}
+BENCHMARK(BM_CertifyPaperCube)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->Iterations(1);
 
 void BM_BruteForceGrid(benchmark::State& state) {
   // Every sweep function at n^3 grid points over the cube, one thread (evaluations only).

@@ -468,3 +468,26 @@ TEST_CASE("The full error model through point, sweep, mc and budget", "[cli][ful
   REQUIRE(m.code == 0);
   CHECK_THAT(nlohmann::json::parse(m.out).dump(), Contains("correlated inputs joint normal"));
 }
+
+TEST_CASE("certify: certified enclosures as JSON, and its errors", "[cli][certify]") {
+  const Run r = run("certify --json --tol 0.05");
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  const Eigen::MatrixXd lower = matrix(j["lower"]), upper = matrix(j["upper"]), lo = matrix(j["min"]), hi = matrix(j["max"]);
+  REQUIRE(lower.rows() == 3);
+  REQUIRE(lower.cols() == 3);
+  CHECK((lower.array() <= lo.array()).all());
+  CHECK((lo.array() <= hi.array()).all());
+  CHECK((hi.array() <= upper.array()).all());
+  CHECK(j["premises"]["rods_in_stroke"] == true);
+  CHECK(j["largest_standard_uncertainty"]["bound"].get<double>() >= j["largest_standard_uncertainty"]["attained"].get<double>());
+  // The sweep's direct extrema lie within the certified enclosure.
+  const auto s = nlohmann::json::parse(run("sweep --json --method direct --grid 16").out);
+  CHECK((lower.array() <= matrix(s["methods"]["direct"]["min"]).array()).all());
+  CHECK((matrix(s["methods"]["direct"]["max"]).array() <= upper.array()).all());
+  const Run full = run(std::string("certify --config ") + TRICEPT_DATA_DIR "/tricept-full.yaml");
+  CHECK(full.code == 2);
+  CHECK_THAT(full.err, Contains("certify: needs the paper's five-input model"));
+  CHECK(run("certify --tol 0").code == 2);
+  CHECK(run("certify --tol abc").code == 2);
+}
