@@ -3,7 +3,8 @@
 /// Sensitivity of the end point to every deviation of the full geometric error model
 /// (`tricept/model/parameters.hpp`), by Ceres autodiff of the general rod equations and of
 /// eq. (1) with the implicit function theorem. No hand-derived matrix: one `Jet<T, 3>` pass over
-/// the pose and one `Jet<T, 31>` pass over theta. T is double, or a Jet itself (the sweep takes
+/// the pose, and passes over theta of the width each equation depends on (`Jet<T, 12>` per rod,
+/// `Jet<T, 7>` for Q). T is double, or a Jet itself (the sweep takes
 /// d/dz of the whole matrix with T = Jet<double, 1>).
 
 #include <array>
@@ -72,7 +73,6 @@ Status full_sensitivity_at_pose(const Geometry<double>& nominal, const PoseTrig<
                                 const Eigen::Matrix<T, 3, 1>& rods, Eigen::Matrix<T, 3, kParameterCount>& J_Q_theta,
                                 double singular_ratio = 1e-12) noexcept {
   using J3 = ceres::Jet<T, 3>;
-  using JN = ceres::Jet<T, kParameterCount>;
   const double alpha = std::atan2(trig.sin_alpha, trig.cos_alpha);
   const double beta = std::atan2(trig.sin_beta, trig.cos_beta);
   // Pass 1: d/d(alpha, beta, z) of f and Q at the nominal machine.
