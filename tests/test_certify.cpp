@@ -6,7 +6,9 @@
 #include <catch2/catch.hpp>
 
 #include "support/random_machines.hpp"
+#include "tricept/autodiff/full_sensitivity.hpp"
 #include "tricept/certify/certify.hpp"
+#include "tricept/uncertainty/propagation.hpp"
 #include "tricept/model/paper.hpp"
 #include "tricept/sweep/sweep.hpp"
 
@@ -207,4 +209,61 @@ TEST_CASE("Premises: a cube reaching the y axis is not certified, and says where
   CHECK_FALSE(s.in_stroke);
   // Wrong input.
   CHECK(certify_cube(d, paper_input_covariance(), Cube{Eigen::Vector3d(2, 0, 685), 0.0}, o).status == Status::invalid_input);
+}
+
+TEST_CASE("The full model's certification contains its values and agrees with the closed form", "[certify][full]") {
+  // The paper's model through the autodiff route, on a small cube: the same function as the
+  // closed form, so its certified bounds must also contain the closed form's attained values.
+  const CircularDesign d;
+  const Cube cube{Eigen::Vector3d(30, -20, 700), 6.0};
+  CertifyOptions o;
+  o.tolerance = 0.2;
+  const ErrorModel m = paper_error_model(d, paper_input_covariance());
+  const CertifyResult full = certify_cube(m, cube, o);
+  const CertifyResult closed = certify_cube(d, paper_input_covariance(), cube, o);
+  REQUIRE(full.status == Status::ok);
+  REQUIRE(closed.status == Status::ok);
+  for (int e = 0; e < 6; ++e) {
+    const std::size_t u = static_cast<std::size_t>(e);
+    CHECK(full.min[u].bound <= closed.min[u].attained);
+    CHECK(full.max[u].bound >= closed.max[u].attained);
+    CHECK(closed.min[u].bound <= full.min[u].attained);
+    CHECK(closed.max[u].bound >= full.max[u].attained);
+  }
+  // A general machine with a thermal term: a 5^3 sample of U_y by the double route lies inside.
+  std::mt19937_64 rng(61);
+  ErrorModel g;
+  g.geometry = make_geometry(d);
+  std::uniform_real_distribution<double> w(-1.0, 1.0);
+  for (int i = 0; i < kRodCount; ++i)
+    for (int k = 0; k < 3; ++k) {
+      g.geometry.base_joints[i][k] += 20.0 * w(rng);
+      g.geometry.platform_joints[i][k] += 20.0 * w(rng);
+    }
+  for (int k = 0; k < kParameterCount; ++k) {
+    Input x;
+    x.direction[k] = 1.0;
+    g.inputs.push_back(x);
+  }
+  Input t;
+  t.direction = thermal_direction(g.geometry, {11.5e-6, 11.5e-6, 23e-6, 0.0});
+  g.inputs.push_back(t);
+  g.U_x = Eigen::MatrixXd::Identity(g.size(), g.size()) * 1e-5;
+  g.U_x(kParameterCount, kParameterCount) = 1.0;
+  const CertifyResult r = certify_cube(g, cube, o);
+  REQUIRE(r.status == Status::ok);
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j)
+      for (int k = 0; k < 5; ++k) {
+        const Eigen::Vector3d Q = cube.lower() + cube.side * Eigen::Vector3d(i, j, k) / 4.0;
+        const FullSensitivity s = full_sensitivity_at_point(g.geometry, Q);
+        REQUIRE(s.status == Status::ok);
+        const Eigen::Matrix3d U = propagate(input_sensitivity(s, g), g.U_x);
+        for (int e = 0; e < 6; ++e) {
+          const auto [a, b] = kUyElements[e];
+          const double slack = 1e-12 * std::abs(U(a, b));  // the double route's own rounding
+          CHECK(U(a, b) >= r.min[static_cast<std::size_t>(e)].bound - slack);
+          CHECK(U(a, b) <= r.max[static_cast<std::size_t>(e)].bound + slack);
+        }
+      }
 }

@@ -26,15 +26,17 @@ nlohmann::ordered_json bound_json(const CertifiedBound& b) {
 int run_certify(const CertifyCliOptions& o) {
   const Config config = load_config(o.common);
   require_cube(config, "certify");
-  if (!config.paper_form || !has_paper_joint_angles(config.design))
-    throw UsageError("certify: needs the paper's five-input model on its joint angles 0, +-120 deg "
-                     "(the enclosures use its closed-form eq. 20)");
+  // The paper's five inputs on its joint angles: the closed-form eq. (20), fast. Any other
+  // model: the autodiff IFT over intervals (nested Jets), about 70 times slower per box and with
+  // looser enclosures (README, "Certified bounds").
+  const bool closed_form = config.paper_form && has_paper_joint_angles(config.design);
   const Cube& cube = *config.cube;
   CertifyOptions options;
   options.tolerance = o.tolerance;
   options.threads = o.threads;
   options.cancel = interrupt_flag();
-  const CertifyResult r = certify_cube(config.design, config.U_x, cube, options);
+  const CertifyResult r =
+      closed_form ? certify_cube(config.design, config.U_x, cube, options) : certify_cube(config.model, cube, options);
   throw_if_interrupted();
   const std::string where = format("certify: cube centre (%g, %g, %g) mm, side %g mm", cube.center[0], cube.center[1],
                                    cube.center[2], cube.side);
@@ -77,6 +79,7 @@ int run_certify(const CertifyCliOptions& o) {
     j["status"] = converged ? "ok" : "not converged";
     j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}};
     j["tolerance"] = o.tolerance;
+    j["route"] = closed_form ? "closed form (eq. 20)" : "autodiff of the full model";
     j["lower"] = to_json(lower);
     j["upper"] = to_json(upper);
     j["min"] = to_json(attained_min);
@@ -103,9 +106,11 @@ int run_certify(const CertifyCliOptions& o) {
   }
   std::string s = format("Certified bounds of U_y over the cube centre (%g, %g, %g) mm, side %g mm, config %s\n",
                          cube.center[0], cube.center[1], cube.center[2], cube.side, config.source.c_str());
+  s += closed_form ? "Route: the paper's closed form (eq. 20).\n" : "Route: the autodiff IFT of the full model.\n";
   s += "Interval branch and bound (outward-rounded intervals, mean-value form with autodiff over intervals);\n"
        "no point of the cube lies beyond a certified bound, and the attained value is reached at the point given.\n";
-  s += format("premises certified on the whole cube: inverse kinematics defined, det W_3x3 and det F nonzero "
+  s += format(closed_form ? "premises certified on the whole cube: inverse kinematics defined, det W_3x3 and det F nonzero "
+                          : "premises certified on the whole cube: inverse kinematics defined, det J_f_pose nonzero "
               "(%ld boxes); rods in the stroke [%g, %g] mm:",
               r.premises.boxes, config.model.geometry.stroke_min, config.model.geometry.stroke_max);
   for (int i = 0; i < 3; ++i)

@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cmath>
+#include <type_traits>
 
 #include <Eigen/Core>
 #include <Eigen/LU>
@@ -67,21 +68,31 @@ void residuals_and_end_point(const MachineVectors<S>& m, const Rot& R, const S& 
 /// cosines `trig`, shift z) with the nominal rod lengths `rods` the controller commands there:
 ///   J_pose_theta = -J_f_pose^-1 J_f_theta,  J_Q_theta = dQ/dtheta|_pose + J_Q_pose J_pose_theta.
 /// Returns `ok`, or `singular` when the Hadamard ratio of J_f_pose (columns scaled by the lever
-/// arm) is at most `singular_ratio` (as in the forward kinematics). Allocation-free.
-template <class T>
-Status full_sensitivity_at_pose(const Geometry<double>& nominal, const PoseTrig<double>& trig, const T& z,
+/// arm) is at most `singular_ratio` (as in the forward kinematics). `J_f_pose_out`, when given,
+/// receives J_f_pose = df/d(alpha, beta, z). Allocation-free.
+template <class T, class Tr = double>
+Status full_sensitivity_at_pose(const Geometry<double>& nominal, const PoseTrig<Tr>& trig, const T& z,
                                 const Eigen::Matrix<T, 3, 1>& rods, Eigen::Matrix<T, 3, kParameterCount>& J_Q_theta,
-                                double singular_ratio = 1e-12) noexcept {
+                                double singular_ratio = 1e-12, Eigen::Matrix<T, 3, 3>* J_f_pose_out = nullptr) noexcept {
   using J3 = ceres::Jet<T, 3>;
-  const double alpha = std::atan2(trig.sin_alpha, trig.cos_alpha);
-  const double beta = std::atan2(trig.sin_beta, trig.cos_beta);
-  // Pass 1: d/d(alpha, beta, z) of f and Q at the nominal machine.
+  // The trig may be doubles (a fixed ray) or of the scalar T itself (intervals over a box).
+  const auto lift = [](const Tr& x) -> T {
+    if constexpr (std::is_same_v<Tr, double>) {
+      return constant<T>(x);
+    } else {
+      return x;
+    }
+  };
+  // Pass 1: d/d(alpha, beta, z) of f and Q at the nominal machine, with d sin a / d a = cos a etc.
   Eigen::Matrix<T, 3, 3> J_f_pose, J_Q_pose;
   {
-    using std::cos;
-    using std::sin;
-    const J3 a(constant<T>(alpha), 0), b(constant<T>(beta), 1), zj(z, 2);
-    const PoseTrig<J3> t{sin(a), cos(a), sin(b), cos(b)};
+    J3 sa(lift(trig.sin_alpha)), ca(lift(trig.cos_alpha)), sb(lift(trig.sin_beta)), cb(lift(trig.cos_beta));
+    sa.v[0] = lift(trig.cos_alpha);
+    ca.v[0] = -lift(trig.sin_alpha);
+    sb.v[1] = lift(trig.cos_beta);
+    cb.v[1] = -lift(trig.sin_beta);
+    const J3 zj(z, 2);
+    const PoseTrig<J3> t{sa, ca, sb, cb};
     const Eigen::Matrix<J3, 3, 3> R = rotation_fixed_platform(t);
     detail::MachineVectors<J3> g;
     for (int i = 0; i < kRodCount; ++i) {
@@ -99,6 +110,7 @@ Status full_sensitivity_at_pose(const Geometry<double>& nominal, const PoseTrig<
         J_Q_pose(r, c) = Q[r].v[c];
       }
   }
+  if (J_f_pose_out) *J_f_pose_out = J_f_pose;
   double lever = (nominal.tool + Eigen::Vector3d(0, 0, value_of(z))).norm();
   for (int i = 0; i < kRodCount; ++i) {
     lever = std::max(lever, (nominal.platform_joints[i] + Eigen::Vector3d(0, 0, value_of(z))).norm());
@@ -112,7 +124,12 @@ Status full_sensitivity_at_pose(const Geometry<double>& nominal, const PoseTrig<
   Eigen::Matrix<T, 3, kParameterCount> J_f_theta, J_Q_theta_direct;
   J_f_theta.setZero();
   J_Q_theta_direct.setZero();
-  const Eigen::Matrix<T, 3, 3> R = detail::constants<T>(rotation_fixed_platform(trig));
+  Eigen::Matrix<T, 3, 3> R;
+  if constexpr (std::is_same_v<Tr, double>) {
+    R = detail::constants<T>(rotation_fixed_platform(trig));
+  } else {
+    R = rotation_fixed_platform(trig);
+  }
   const auto rotate = [&](const auto& v, int r) { return R(r, 0) * v[0] + R(r, 1) * v[1] + R(r, 2) * v[2]; };
   for (int i = 0; i < kRodCount; ++i) {
     using JR = ceres::Jet<T, 12>;

@@ -7,7 +7,8 @@
 /// most `tolerance` times the element's range. The same for the rod lengths (the stroke premise),
 /// for sqrt(lambda_max(U_y)), and a subdivision that certifies the other premises on the whole
 /// cube: the inverse kinematics is defined (w^2, v^2, h^2, d^2 > 0) and det W_3x3, det F exclude
-/// zero (no singular pose). The paper's model (its five inputs, closed-form eq. 20).
+/// zero (no singular pose). For the paper's model (its five inputs, closed-form eq. 20) or a full
+/// error model (the autodiff IFT).
 
 #include <algorithm>
 #include <array>
@@ -138,18 +139,33 @@ inline double largest_uncertainty_at(const CertifyQuantities<double>& v) noexcep
   return std::sqrt(std::max(eig.eigenvalues()[2], 0.0));
 }
 
-/// Everything a bound needs about the machine, shared read-only by the tasks.
+/// Everything a bound needs about the machine, shared read-only by the tasks: the paper's model
+/// (closed form) or a full error model (autodiff IFT).
 struct CertifyContext {
+  bool full = false;
   CircularDesign design;
-  Eigen::Matrix<double, 5, 5> U_x;
+  Eigen::Matrix<double, 5, 5> U_x = Eigen::Matrix<double, 5, 5>::Zero();
+  CertifyModel model;
   Geometry<double> geometry_d;
   Geometry<Interval> geometry_i;
   Geometry<ceres::Jet<Interval, 3>> geometry_j;
 
-  CertifyQuantities<double> at(const Eigen::Vector3d& Q) const noexcept {
-    return certify_quantities(design, geometry_d, U_x, Q);
+  CertifyQuantities<double> at(const Eigen::Vector3d& Q) const {
+    return full ? certify_quantities(model, geometry_d, Q) : certify_quantities(design, geometry_d, U_x, Q);
   }
-  BoxEnclosure over(const Box& box) const noexcept { return enclose(design, geometry_i, geometry_j, U_x, box); }
+  BoxEnclosure over(const Box& box) const {
+    if (!full) return enclose(design, geometry_i, geometry_j, U_x, box);
+    return enclose_with(
+        [&](const auto& Q) {
+          using S = typename std::decay_t<decltype(Q)>::Scalar;
+          if constexpr (std::is_same_v<S, Interval>) {
+            return certify_quantities(model, geometry_i, Q);
+          } else {
+            return certify_quantities(model, geometry_j, Q);
+          }
+        },
+        box);
+  }
 };
 
 /// One bound being certified: its target, tolerance and progress.
@@ -293,7 +309,7 @@ inline long bound_targets(const CertifyContext& ctx, const Box& cube, std::vecto
 inline PremiseCertificate certify_premises(const CertifyContext& ctx, const Box& cube, const CertifyOptions& options) {
   PremiseCertificate out;
   const CertifyQuantities<double> centre = ctx.at(cube.mid());
-  const double sign_w = centre[kCertifyDetW] >= 0.0 ? 1.0 : -1.0;
+  const double sign_w = centre[kCertifyDetW] >= 0.0 ? 1.0 : -1.0;  // det W_3x3, or det J_f_pose
   const double sign_f = centre[kCertifyDetF] >= 0.0 ? 1.0 : -1.0;
   static const char* const names[6] = {"w^2 (reach)", "v^2 (reach)", "h^2 (beta determined)", "d^2 (alpha determined)",
                                        "det W_3x3 (singular rod equations)", "det F (singular eq. 1)"};
@@ -350,23 +366,11 @@ inline PremiseCertificate certify_premises(const CertifyContext& ctx, const Box&
   return out;
 }
 
-}  // namespace detail
-
-/// Certifies the premises, then bounds every element of U_y (min and max), the rod lengths and
-/// sqrt(lambda_max(U_y)) over `cube` for the paper's model (`design` with its joint angles,
-/// input covariance U_x [mm^2]). The bounds are computed in parallel, one task each, and are the
-/// same for any thread count.
-inline CertifyResult certify_cube(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x, const Cube& cube,
-                                  const CertifyOptions& options = {}) {
+/// The premises, then every bound, for a prepared context.
+inline CertifyResult certify_with(const CertifyContext& ctx, const Cube& cube, const CertifyOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   CertifyResult result;
-  if (!has_paper_joint_angles(design) || !(cube.side > 0.0) || !(options.tolerance > 0.0)) return result;
-  detail::CertifyContext ctx;
-  ctx.design = design;
-  ctx.U_x = U_x;
-  ctx.geometry_d = make_geometry(design);
-  ctx.geometry_i = certify_geometry<Interval>(design);
-  ctx.geometry_j = certify_geometry<ceres::Jet<Interval, 3>>(design);
+  if (!(cube.side > 0.0) || !(options.tolerance > 0.0)) return result;
   const Box box{cube.lower(), cube.upper()};
   result.premises = detail::certify_premises(ctx, box, options);
   result.boxes += result.premises.boxes;
@@ -416,7 +420,7 @@ inline CertifyResult certify_cube(const CircularDesign& design, const Eigen::Mat
     st.target = target;
     st.tolerance = options.tolerance * (range > 0.0 ? range : 1.0);
     if (target.quantity >= kCertifyRodOffset && target.quantity < kCertifyRodOffset + 3)
-      st.limit = target.maximum ? design.stroke_max : -design.stroke_min;
+      st.limit = target.maximum ? ctx.geometry_d.stroke_max : -ctx.geometry_d.stroke_min;
     states.push_back(st);
   }
   bool complete = false;
@@ -454,12 +458,43 @@ inline CertifyResult certify_cube(const CircularDesign& design, const Eigen::Mat
   result.largest_uncertainty = bounds.back();
   result.in_stroke = true;
   for (int i = 0; i < 3; ++i) {
-    result.in_stroke = result.in_stroke && result.rod_min[static_cast<std::size_t>(i)].bound >= design.stroke_min &&
-                       result.rod_max[static_cast<std::size_t>(i)].bound <= design.stroke_max;
+    result.in_stroke = result.in_stroke && result.rod_min[static_cast<std::size_t>(i)].bound >= ctx.geometry_d.stroke_min &&
+                       result.rod_max[static_cast<std::size_t>(i)].bound <= ctx.geometry_d.stroke_max;
   }
   result.status = Status::ok;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
+}
+
+}  // namespace detail
+
+/// Certifies the premises, then bounds every element of U_y (min and max), the rod lengths and
+/// sqrt(lambda_max(U_y)) over `cube` for the paper's model (`design` with its joint angles,
+/// input covariance U_x [mm^2], the closed-form eq. 20). The boxes of each level are enclosed in
+/// parallel; the result is the same for any thread count.
+inline CertifyResult certify_cube(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x, const Cube& cube,
+                                  const CertifyOptions& options = {}) {
+  if (!has_paper_joint_angles(design)) return CertifyResult{};
+  detail::CertifyContext ctx;
+  ctx.design = design;
+  ctx.U_x = U_x;
+  ctx.geometry_d = make_geometry(design);
+  ctx.geometry_i = certify_geometry<Interval>(design);
+  ctx.geometry_j = certify_geometry<ceres::Jet<Interval, 3>>(design);
+  return detail::certify_with(ctx, cube, options);
+}
+
+/// The same for a full error model (any geometry, any inputs): U_y by the autodiff IFT of the
+/// general rod equations, over boxes with `ceres::Jet<ceres::Jet<Interval, 3>, N>`; the premise
+/// det W_3x3 is det J_f_pose there.
+inline CertifyResult certify_cube(const ErrorModel& model, const Cube& cube, const CertifyOptions& options = {}) {
+  detail::CertifyContext ctx;
+  ctx.full = true;
+  ctx.model = certify_model(model);
+  ctx.geometry_d = model.geometry;
+  ctx.geometry_i = certify_geometry<Interval>(model.geometry);
+  ctx.geometry_j = certify_geometry<ceres::Jet<Interval, 3>>(model.geometry);
+  return detail::certify_with(ctx, cube, options);
 }
 
 }  // namespace tricept

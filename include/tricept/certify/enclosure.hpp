@@ -2,7 +2,7 @@
 /// \file
 /// Enclosures over a box of end points Q of everything the certification bounds: the premises of
 /// the inverse kinematics, the rod lengths, det W_3x3 and det F, and U_y = A U_x A^T for the
-/// paper's model (eq. 20). One templated evaluation serves three scalars: double (values at a
+/// paper's model (eq. 20) or for a full error model (the autodiff IFT, with nested Jets). One templated evaluation serves three scalars: double (values at a
 /// point), `Interval` (a point with its rounding enclosed) and `ceres::Jet<Interval, 3>` (the
 /// natural interval extension and the gradient enclosure over the box), which together give the
 /// mean-value form f(B) in f(m) + sum_k f_k'(B) (B_k - m_k), whose overestimate shrinks
@@ -13,14 +13,19 @@
 /// the exact formulas, far below any gap the certification reaches.
 
 #include <array>
+#include <tuple>
+#include <type_traits>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/LU>
 
+#include "tricept/autodiff/full_sensitivity.hpp"
 #include "tricept/autodiff/jet.hpp"
 #include "tricept/certify/interval.hpp"
 #include "tricept/kinematics/inverse.hpp"
 #include "tricept/kinematics/rods.hpp"
+#include "tricept/model/error_model.hpp"
 #include "tricept/model/geometry.hpp"
 #include "tricept/uncertainty/sensitivity_paper.hpp"
 
@@ -92,6 +97,78 @@ CertifyQuantities<S> certify_quantities(const CircularDesign& design, const Geom
   return out;
 }
 
+/// A full error model prepared for the certification: its nominal geometry and the nonzeros of
+/// D = dtheta/dx and of the upper triangle of U_x.
+struct CertifyModel {
+  Geometry<double> geometry;
+  int inputs = 0;
+  std::vector<std::tuple<int, int, double>> direction_nonzeros, covariance_nonzeros;
+};
+
+inline CertifyModel certify_model(const ErrorModel& m) {
+  CertifyModel out;
+  out.geometry = m.geometry;
+  out.inputs = m.size();
+  for (int j = 0; j < m.size(); ++j) {
+    for (int k = 0; k < kParameterCount; ++k) {
+      const double d = m.inputs[static_cast<std::size_t>(j)].direction[k];
+      if (d != 0.0) out.direction_nonzeros.emplace_back(k, j, d);
+    }
+    for (int i = 0; i <= j; ++i)
+      if (m.U_x(i, j) != 0.0) out.covariance_nonzeros.emplace_back(i, j, m.U_x(i, j));
+  }
+  return out;
+}
+
+/// The quantities of a full error model at Q [mm]: U_y = J_Q_theta D U_x D^T J_Q_theta^T by the
+/// autodiff IFT (`full_sensitivity_at_pose` with the pose's trig of scalar S), the rods, det
+/// J_f_pose in the place of det W_3x3 (the IFT's only inverse), 1 in the place of det F, and the
+/// squares. Where the IFT refuses the pose, U_y is unbounded (never a false enclosure).
+template <class S>
+CertifyQuantities<S> certify_quantities(const CertifyModel& model, const Geometry<S>& geometry,
+                                        const Eigen::Matrix<S, 3, 1>& Q_fixed) {
+  CertifyQuantities<S> out;
+  const Eigen::Matrix<S, 3, 1> q = geometry.tool;
+  const Eigen::Matrix<S, 3, 1> Q = Q_fixed - geometry.central_joint;
+  const InverseSquares<S> sq = inverse_squares(q, Q);
+  PoseTrig<S> t;
+  S z;
+  inverse_trig(q, Q, sq, t, z);
+  const Eigen::Matrix<S, 3, 1> rods = rod_lengths(geometry, t, z);
+  Eigen::Matrix<S, 3, kParameterCount> J;
+  Eigen::Matrix<S, 3, 3> J_f_pose;
+  const Status status = full_sensitivity_at_pose<S, S>(model.geometry, t, z, rods, J, 0.0, &J_f_pose);
+  std::vector<S> A(static_cast<std::size_t>(3 * model.inputs), S(0.0));
+  for (const auto& [p, j, d] : model.direction_nonzeros)
+    for (int k = 0; k < 3; ++k) A[static_cast<std::size_t>(3 * j + k)] += J(k, p) * S(d);
+  for (int e = 0; e < 6; ++e) {
+    const int k = e < 3 ? 0 : e < 5 ? 1 : 2;
+    const int l = e < 3 ? e : e < 5 ? e - 2 : 2;
+    S u = S(0.0);
+    for (const auto& [i, j, w] : model.covariance_nonzeros) {
+      const S& ki = A[static_cast<std::size_t>(3 * i + k)];
+      const S& li = A[static_cast<std::size_t>(3 * i + l)];
+      const S& kj = A[static_cast<std::size_t>(3 * j + k)];
+      const S& lj = A[static_cast<std::size_t>(3 * j + l)];
+      u += i == j ? S(w) * ki * li : S(w) * (ki * lj + kj * li);
+    }
+    out[static_cast<std::size_t>(kCertifyUyOffset + e)] = u;
+  }
+  if (status != Status::ok) {
+    if constexpr (!std::is_same_v<S, double>) {
+      for (int e = 0; e < 6; ++e) out[static_cast<std::size_t>(kCertifyUyOffset + e)] = S(Interval::entire());
+    }
+  }
+  for (int i = 0; i < 3; ++i) out[static_cast<std::size_t>(kCertifyRodOffset + i)] = rods[i];
+  out[kCertifyDetW] = J_f_pose.determinant();
+  out[kCertifyDetF] = S(1.0);
+  out[kCertifySquaresOffset + 0] = sq.w2;
+  out[kCertifySquaresOffset + 1] = sq.v2;
+  out[kCertifySquaresOffset + 2] = sq.h2;
+  out[kCertifySquaresOffset + 3] = sq.d2;
+  return out;
+}
+
 /// An axis-aligned box of end points [mm].
 struct Box {
   Eigen::Vector3d lo, hi;
@@ -110,25 +187,32 @@ struct BoxEnclosure {
 
 /// The machine's geometry with a scalar type the double constructors cannot build by `cast`.
 template <class S>
-Geometry<S> certify_geometry(const CircularDesign& design) {
-  const Geometry<double> g = make_geometry(design);
+Geometry<S> certify_geometry(const Geometry<double>& g) {
   Geometry<S> out;
   for (int i = 0; i < kRodCount; ++i)
     for (int k = 0; k < 3; ++k) {
       out.base_joints[i][k] = S(g.base_joints[i][k]);
       out.platform_joints[i][k] = S(g.platform_joints[i][k]);
     }
-  for (int k = 0; k < 3; ++k) out.tool[k] = S(g.tool[k]);
+  for (int k = 0; k < 3; ++k) {
+    out.tool[k] = S(g.tool[k]);
+    out.central_joint[k] = S(g.central_joint[k]);
+  }
   out.stroke_min = S(g.stroke_min);
   out.stroke_max = S(g.stroke_max);
   return out;
 }
 
-/// Enclosures over `box`: the intersection of the natural interval extension (the Jet's value)
-/// and the mean-value form around the box's midpoint.
-inline BoxEnclosure enclose(const CircularDesign& design, const Geometry<Interval>& geometry_i,
-                            const Geometry<ceres::Jet<Interval, 3>>& geometry_j, const Eigen::Matrix<double, 5, 5>& U_x,
-                            const Box& box) noexcept {
+template <class S>
+Geometry<S> certify_geometry(const CircularDesign& design) {
+  return certify_geometry<S>(make_geometry(design));
+}
+
+/// Enclosures over `box` of the quantities `f` computes (a generic callable of a 3-vector of
+/// `Interval` or of `ceres::Jet<Interval, 3>`): the intersection of the natural interval
+/// extension (the Jet's value) and the mean-value form around the box's midpoint.
+template <class Quantities>
+BoxEnclosure enclose_with(const Quantities& f, const Box& box) {
   using J = ceres::Jet<Interval, 3>;
   const Eigen::Vector3d m = box.mid();
   Eigen::Matrix<J, 3, 1> Qj;
@@ -137,22 +221,38 @@ inline BoxEnclosure enclose(const CircularDesign& design, const Geometry<Interva
     Qj[k] = J(Interval(box.lo[k], box.hi[k]), k);
     Qm[k] = Interval(m[k]);
   }
-  const CertifyQuantities<J> over = certify_quantities(design, geometry_j, U_x, Qj);
-  const CertifyQuantities<Interval> at_mid = certify_quantities(design, geometry_i, U_x, Qm);
+  const CertifyQuantities<J> over = f(Qj);
+  const CertifyQuantities<Interval> at_mid = f(Qm);
   BoxEnclosure out;
-  for (int f = 0; f < kCertifyQuantityCount; ++f) {
-    const J& g = over[static_cast<std::size_t>(f)];
-    Interval mv = at_mid[static_cast<std::size_t>(f)];
+  for (int q = 0; q < kCertifyQuantityCount; ++q) {
+    const J& g = over[static_cast<std::size_t>(q)];
+    Interval mv = at_mid[static_cast<std::size_t>(q)];
     for (int k = 0; k < 3; ++k) {
       mv += g.v[k] * (Interval(box.lo[k], box.hi[k]) - Interval(m[k]));
-      out.grows_towards_upper[static_cast<std::size_t>(f)][static_cast<std::size_t>(k)] = g.v[k].mid() > 0.0;
+      out.grows_towards_upper[static_cast<std::size_t>(q)][static_cast<std::size_t>(k)] = g.v[k].mid() > 0.0;
     }
     // Both contain the quantity's range; an unbounded or NaN one (a division by an interval
     // around zero) gives way to the other.
     const bool a_ok = g.a.valid(), mv_ok = mv.valid();
-    out.value[static_cast<std::size_t>(f)] = a_ok && mv_ok ? intersect(g.a, mv) : a_ok ? g.a : mv_ok ? mv : Interval::entire();
+    out.value[static_cast<std::size_t>(q)] = a_ok && mv_ok ? intersect(g.a, mv) : a_ok ? g.a : mv_ok ? mv : Interval::entire();
   }
   return out;
+}
+
+/// `enclose_with` for the paper's model.
+inline BoxEnclosure enclose(const CircularDesign& design, const Geometry<Interval>& geometry_i,
+                            const Geometry<ceres::Jet<Interval, 3>>& geometry_j, const Eigen::Matrix<double, 5, 5>& U_x,
+                            const Box& box) {
+  return enclose_with(
+      [&](const auto& Q) {
+        using S = typename std::decay_t<decltype(Q)>::Scalar;
+        if constexpr (std::is_same_v<S, Interval>) {
+          return certify_quantities(design, geometry_i, U_x, Q);
+        } else {
+          return certify_quantities(design, geometry_j, U_x, Q);
+        }
+      },
+      box);
 }
 
 }  // namespace tricept
