@@ -10,6 +10,17 @@ option(TRICEPT_BUILD_CLI "Build the tricept-unc command-line tool" ON)
 option(TRICEPT_BUILD_TESTS "Build the tests" ON)
 option(TRICEPT_BUILD_BENCH "Build the benchmarks (Google Benchmark)" ON)
 option(TRICEPT_BUILD_FUZZERS "Build the libFuzzer targets (clang)" OFF)
+option(TRICEPT_BUILD_COMPILED "Build tricept::compiled, the heavy analyses compiled once (docs/library.md)" ON)
+option(TRICEPT_USE_CCACHE "Use ccache as the compiler launcher when it is installed" ON)
+
+# ccache when it is there (never required); an explicit launcher wins.
+if(TRICEPT_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(TRICEPT_CCACHE ccache)
+  if(TRICEPT_CCACHE)
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${TRICEPT_CCACHE})
+    message(STATUS "ccache: ${TRICEPT_CCACHE}")
+  endif()
+endif()
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -18,16 +29,39 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
 find_package(Threads REQUIRED)
 
-# The header-only library. Ceres is used only by tricept/autodiff/ (ceres::Jet, header-only use).
-add_library(tricept INTERFACE)
-add_library(tricept::tricept ALIAS tricept)
-target_compile_features(tricept INTERFACE cxx_std_20)
-target_include_directories(tricept INTERFACE
+# tricept::kinematics: layers 0-2 (tricept/kinematics.hpp), Eigen only, for controllers.
+add_library(tricept_kinematics INTERFACE)
+add_library(tricept::kinematics ALIAS tricept_kinematics)
+set_target_properties(tricept_kinematics PROPERTIES EXPORT_NAME kinematics)
+target_compile_features(tricept_kinematics INTERFACE cxx_std_20)
+target_include_directories(tricept_kinematics INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(tricept INTERFACE Eigen3::Eigen Ceres::ceres Threads::Threads)
+target_link_libraries(tricept_kinematics INTERFACE Eigen3::Eigen)
 
-install(TARGETS tricept EXPORT triceptTargets)
+# tricept::tricept: the whole library, header-only. Ceres is used only by tricept/autodiff/ and
+# the analyses (ceres::Jet, header-only use).
+add_library(tricept INTERFACE)
+add_library(tricept::tricept ALIAS tricept)
+target_link_libraries(tricept INTERFACE tricept_kinematics Ceres::ceres Threads::Threads)
+
+# tricept::compiled: the same headers in compiled mode (TRICEPT_COMPILED): the analyses and the
+# autodiff sensitivities are compiled once here, and a file that includes their headers parses
+# declarations only. Used by the CLI, the tests, the benchmarks and the fuzzers.
+set(TRICEPT_TARGETS tricept_kinematics tricept)
+if(TRICEPT_BUILD_COMPILED OR TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT_BUILD_FUZZERS OR TRICEPT_BUILD_BENCH)
+  add_library(tricept_compiled STATIC
+    src/lib/sensitivity.cpp src/lib/sweep.cpp src/lib/certify.cpp src/lib/monte_carlo.cpp src/lib/workspace.cpp)
+  add_library(tricept::compiled ALIAS tricept_compiled)
+  set_target_properties(tricept_compiled PROPERTIES EXPORT_NAME compiled POSITION_INDEPENDENT_CODE ON
+                                                    OUTPUT_NAME tricept)
+  target_compile_definitions(tricept_compiled PUBLIC TRICEPT_COMPILED)
+  target_link_libraries(tricept_compiled PUBLIC tricept)
+  target_compile_options(tricept_compiled PRIVATE -Wall -Wextra)
+  list(APPEND TRICEPT_TARGETS tricept_compiled)
+endif()
+
+install(TARGETS ${TRICEPT_TARGETS} EXPORT triceptTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/tricept DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT triceptTargets NAMESPACE tricept:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tricept)
 configure_package_config_file(cmake/triceptConfig.cmake.in
@@ -50,6 +84,15 @@ endif()
 
 if(TRICEPT_BUILD_FUZZERS)
   add_subdirectory(fuzz)
+endif()
+
+# The API reference (Doxygen), when doxygen is installed: cmake --build build --target docs
+find_program(TRICEPT_DOXYGEN doxygen)
+if(TRICEPT_DOXYGEN)
+  configure_file(docs/Doxyfile.in ${CMAKE_CURRENT_BINARY_DIR}/Doxyfile @ONLY)
+  add_custom_target(docs COMMAND ${TRICEPT_DOXYGEN} ${CMAKE_CURRENT_BINARY_DIR}/Doxyfile
+                    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                    COMMENT "API reference (Doxygen) into ${CMAKE_CURRENT_BINARY_DIR}/docs/html" VERBATIM)
 endif()
 
 if(TRICEPT_BUILD_BENCH)

@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include "tricept/autodiff/full_sensitivity.hpp"
+#include "tricept/autodiff/full_sensitivity_at_pose.hpp"
 #include "tricept/autodiff/sensitivity.hpp"
 #include "tricept/kinematics/forward.hpp"
 #include "tricept/kinematics/inverse.hpp"

@@ -89,8 +89,6 @@ void BM_BruteForceGrid(benchmark::State& state) {
   const CircularDesign d;
   const Cube cube{Eigen::Vector3d(2, 0, 685), 158.6};
   const Geometry<double> g = make_geometry(d);
-  using J = ceres::Jet<double, 1>;
-  const Geometry<J> gj = make_geometry<J>(d, J(d.base_radius), J(d.platform_radius));
   const int n = static_cast<int>(state.range(0));
   const auto U_x = paper_input_covariance();
   const SweepModel model = paper_sweep_model(d, U_x);
@@ -102,7 +100,7 @@ void BM_BruteForceGrid(benchmark::State& state) {
         for (int k = 0; k < n; ++k) {
           const Eigen::Vector3d Q = cube.lower() + cube.side * Eigen::Vector3d(i, j, k) / (n - 1);
           const auto ik = inverse_kinematics(g, Q);
-          evaluate_sweep_functions(model, gj, ik.trig, ik.pose.z, fv);
+          evaluate_sweep_functions(model, ik.trig, ik.pose.z, fv);
           best = std::max(best, fv.value[0]);
         }
     benchmark::DoNotOptimize(best);

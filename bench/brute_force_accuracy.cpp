@@ -9,12 +9,12 @@ using namespace tricept;
 int main(){
   CircularDesign d; auto U=paper_input_covariance(); Cube c{Eigen::Vector3d(2,0,685),158.6};
   auto r=sweep_cube(d,U,c);
-  auto g=make_geometry(d); using J=ceres::Jet<double,1>; auto gj=make_geometry<J>(d,J(330.),J(140.)); FunctionValues fv; const SweepModel model=paper_sweep_model(d,U);
+  auto g=make_geometry(d); FunctionValues fv; const SweepModel model=paper_sweep_model(d,U);
   for(int n: {41, 81, 161, 321}) {
     std::array<double,99> lo, hi; lo.fill(1e300); hi.fill(-1e300);
     auto t0=std::chrono::steady_clock::now();
     for(int i=0;i<n;i++)for(int j=0;j<n;j++)for(int k=0;k<n;k++){ Eigen::Vector3d Q=c.lower()+c.side*Eigen::Vector3d(i,j,k)/(n-1);
-      auto ik=inverse_kinematics(g,Q); evaluate_sweep_functions(model,gj,ik.trig,ik.pose.z,fv);
+      auto ik=inverse_kinematics(g,Q); evaluate_sweep_functions(model,ik.trig,ik.pose.z,fv);
       for(int f=0;f<99;f++){lo[f]=std::min(lo[f],fv.value[f]);hi[f]=std::max(hi[f],fv.value[f]);}}
     double dt=std::chrono::duration<double>(std::chrono::steady_clock::now()-t0).count();
     double worst=0; int wf=0;

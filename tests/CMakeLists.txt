@@ -1,17 +1,32 @@
 find_package(Catch2 2.13 REQUIRED)
 include(Catch)
 
-# One test binary (the build stays lean); the Catch2 main in its own translation unit.
+# The Catch2 main, compiled once for both test binaries.
+add_library(tricept_catch_main OBJECT main.cpp)
+target_link_libraries(tricept_catch_main PUBLIC Catch2::Catch2)
+
+# The suite: the library in compiled mode (through the CLI core), with the same compile settings
+# as the library itself (Release, NDEBUG), so every inline function has one definition.
 add_executable(tricept_tests
-  main.cpp test_kinematics.cpp test_uncertainty.cpp test_no_malloc.cpp test_config.cpp test_cli.cpp test_sweep.cpp test_monte_carlo.cpp test_edge_cases.cpp test_full_model.cpp test_certify.cpp)
+  test_kinematics.cpp test_uncertainty.cpp test_config.cpp test_cli.cpp test_sweep.cpp test_monte_carlo.cpp
+  test_edge_cases.cpp test_full_model.cpp test_certify.cpp)
 target_include_directories(tricept_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(tricept_tests PRIVATE tricept::tricept tricept_cli_core Catch2::Catch2)
-# Every Eigen allocation asserts while forbidden (test_no_malloc.cpp); asserts stay on.
-target_compile_definitions(tricept_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC
+target_link_libraries(tricept_tests PRIVATE tricept_cli_core tricept_catch_main Catch2::Catch2)
+target_compile_definitions(tricept_tests PRIVATE
   TRICEPT_DATA_DIR="${PROJECT_SOURCE_DIR}/data" TRICEPT_CLI="$<TARGET_FILE:tricept-unc>")
-target_compile_options(tricept_tests PRIVATE -Wall -Wextra -UNDEBUG)
+target_compile_options(tricept_tests PRIVATE -Wall -Wextra)
 add_dependencies(tricept_tests tricept-unc)
 catch_discover_tests(tricept_tests)
+
+# The controller paths in header-only mode, on their own: every Eigen allocation asserts while
+# forbidden (EIGEN_RUNTIME_NO_MALLOC, asserts on). Nothing else is linked into this binary, so
+# its Eigen settings meet no other definition.
+add_executable(tricept_header_only_tests test_no_malloc.cpp)
+target_include_directories(tricept_header_only_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tricept_header_only_tests PRIVATE tricept::tricept tricept_catch_main Catch2::Catch2)
+target_compile_definitions(tricept_header_only_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+target_compile_options(tricept_header_only_tests PRIVATE -Wall -Wextra -UNDEBUG)
+catch_discover_tests(tricept_header_only_tests)
 
 # An outside project that finds the installed package: install into a scratch prefix, then
 # configure, build and run tests/consumer against it.
@@ -19,4 +34,5 @@ add_test(NAME consumer_find_package
   COMMAND ${CMAKE_COMMAND}
     -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work -DGENERATOR=${CMAKE_GENERATOR}
+    -DCXX=${CMAKE_CXX_COMPILER}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)

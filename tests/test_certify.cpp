@@ -6,11 +6,8 @@
 #include <catch2/catch.hpp>
 
 #include "support/random_machines.hpp"
-#include "tricept/autodiff/full_sensitivity.hpp"
-#include "tricept/certify/certify.hpp"
-#include "tricept/uncertainty/propagation.hpp"
-#include "tricept/model/paper.hpp"
-#include "tricept/sweep/sweep.hpp"
+#include "tricept/analysis.hpp"
+#include "tricept/certify/context.hpp"
 
 using namespace tricept;
 
@@ -62,8 +59,8 @@ TEST_CASE("Enclosures over a box contain the values at its points", "[certify][i
   ctx.design = d;
   ctx.U_x = U_x;
   ctx.geometry_d = make_geometry(d);
-  ctx.geometry_i = certify_geometry<Interval>(d);
-  ctx.geometry_j = certify_geometry<ceres::Jet<Interval, 3>>(d);
+  ctx.geometry_i = geometry_cast<Interval>(ctx.geometry_d);
+  ctx.geometry_j = geometry_cast<ceres::Jet<Interval, 3>>(ctx.geometry_d);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int n = 0; n < 20; ++n) {
     const Pose<double> pose = test::random_pose(rng, d);
@@ -95,8 +92,8 @@ TEST_CASE("The mean-value form shrinks quadratically with the box", "[certify][i
   ctx.design = d;
   ctx.U_x = paper_input_covariance();
   ctx.geometry_d = make_geometry(d);
-  ctx.geometry_i = certify_geometry<Interval>(d);
-  ctx.geometry_j = certify_geometry<ceres::Jet<Interval, 3>>(d);
+  ctx.geometry_i = geometry_cast<Interval>(ctx.geometry_d);
+  ctx.geometry_j = geometry_cast<ceres::Jet<Interval, 3>>(ctx.geometry_d);
   const Eigen::Vector3d c(30, -20, 700);
   // The overestimate (width minus the range of the linear part) falls by ~4 per halving.
   const auto excess = [&](double h) {

@@ -14,9 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/eigen_matchers.hpp"
-#include "tricept/autodiff/sensitivity.hpp"
-#include "tricept/model/paper.hpp"
-#include "tricept/uncertainty/propagation.hpp"
+#include "tricept/analysis.hpp"
 
 using Catch::Matchers::Contains;
 using tricept::test::IsNear;

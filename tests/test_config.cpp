@@ -6,7 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include "config.hpp"
-#include "tricept/model/paper.hpp"
+#include "tricept/analysis.hpp"
 
 using namespace tricept;
 using namespace tricept::cli;

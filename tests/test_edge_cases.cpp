@@ -7,9 +7,7 @@
 #include <catch2/catch.hpp>
 
 #include "support/eigen_matchers.hpp"
-#include "tricept/autodiff/sensitivity.hpp"
-#include "tricept/kinematics/forward.hpp"
-#include "tricept/uncertainty/sensitivity_paper.hpp"
+#include "tricept/analysis.hpp"
 
 using namespace tricept;
 using tricept::test::IsNear;
@@ -48,10 +46,11 @@ TEST_CASE("Near the base plane the pose is refused by its condition number", "[e
   CHECK(a.status == Status::ok);
   CHECK(a.condition == Approx(2.333e5).epsilon(1e-3));
   const Sensitivity b = sensitivity_autodiff(d, nearer, rod_lengths(g, nearer));
-  CHECK(b.status == Status::singular);
+  CHECK(b.status == Status::ill_conditioned);  // determined, but refused: not `singular`
   CHECK(b.condition > kMaxCondition);
   check_contract(b);
-  CHECK(sensitivity_paper(d, nearer, rod_lengths(g, nearer)).status == Status::singular);
+  CHECK(sensitivity_paper(d, nearer, rod_lengths(g, nearer)).status == Status::ill_conditioned);
+  CHECK(full_sensitivity(g, trig_of(nearer), nearer.z, rod_lengths(g, nearer)).status == Status::ill_conditioned);
   const Sensitivity c = sensitivity_autodiff(d, at, rod_lengths(g, at));
   CHECK(c.status == Status::singular);
   check_contract(c);

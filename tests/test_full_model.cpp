@@ -8,14 +8,8 @@
 
 #include "support/eigen_matchers.hpp"
 #include "support/random_machines.hpp"
-#include "tricept/autodiff/full_sensitivity.hpp"
-#include "tricept/kinematics/forward.hpp"
-#include "tricept/model/error_model.hpp"
-#include "tricept/model/paper.hpp"
-#include "tricept/sweep/sweep.hpp"
-#include "tricept/uncertainty/monte_carlo.hpp"
-#include "tricept/uncertainty/propagation.hpp"
-#include "tricept/uncertainty/sensitivity_paper.hpp"
+#include "tricept/analysis.hpp"
+#include "tricept/autodiff/full_sensitivity_at_pose.hpp"
 
 using namespace tricept;
 
@@ -143,13 +137,7 @@ TEST_CASE("The sweep's d/dz of the full model matches central differences in z",
       REQUIRE(full_sensitivity_at_pose(g, t, z, rod_lengths(g, t, z), out) == Status::ok);
       return out;
     };
-    Geometry<J> gj;
-    for (int i = 0; i < kRodCount; ++i) {
-      gj.base_joints[i] = g.base_joints[i].cast<J>();
-      gj.platform_joints[i] = g.platform_joints[i].cast<J>();
-    }
-    gj.central_joint = g.central_joint.cast<J>();
-    gj.tool = g.tool.cast<J>();
+    const Geometry<J> gj = geometry_cast<J>(g);
     const J z(pose.z, 0);
     Eigen::Matrix<J, 3, kParameterCount> Jz;
     REQUIRE(full_sensitivity_at_pose<J>(g, t, z, rod_lengths(gj, PoseTrig<J>{J(t.sin_alpha), J(t.cos_alpha), J(t.sin_beta), J(t.cos_beta)}, z), Jz) ==

@@ -9,9 +9,8 @@
 
 #include "support/eigen_matchers.hpp"
 #include "support/random_machines.hpp"
+#include "tricept/analysis.hpp"
 #include "tricept/autodiff/jet.hpp"
-#include "tricept/kinematics/forward.hpp"
-#include "tricept/kinematics/inverse.hpp"
 
 using namespace tricept;
 using tricept::test::IsNear;

@@ -5,13 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include "support/eigen_matchers.hpp"
-#include "tricept/autodiff/sensitivity.hpp"
-#include "tricept/model/paper.hpp"
-#include "tricept/uncertainty/budget.hpp"
-#include "tricept/uncertainty/coverage.hpp"
-#include "tricept/uncertainty/monte_carlo.hpp"
-#include "tricept/workspace/cube.hpp"
-#include "tricept/uncertainty/propagation.hpp"
+#include "tricept/analysis.hpp"
 
 using namespace tricept;
 using tricept::test::IsNear;

@@ -7,11 +7,7 @@
 #include <catch2/catch.hpp>
 
 #include "support/eigen_matchers.hpp"
-#include "tricept/autodiff/sensitivity.hpp"
-#include "tricept/model/paper.hpp"
-#include "tricept/sweep/face_map.hpp"
-#include "tricept/sweep/sweep.hpp"
-#include "tricept/workspace/inscribed_cube.hpp"
+#include "tricept/analysis.hpp"
 
 using namespace tricept;
 

@@ -7,11 +7,7 @@
 
 #include "support/eigen_matchers.hpp"
 #include "support/random_machines.hpp"
-#include "tricept/autodiff/sensitivity.hpp"
-#include "tricept/kinematics/forward.hpp"
-#include "tricept/uncertainty/propagation.hpp"
-#include "tricept/uncertainty/sensitivity_paper.hpp"
-#include "tricept/uncertainty/type_b.hpp"
+#include "tricept/analysis.hpp"
 
 using namespace tricept;
 using tricept::test::IsNear;

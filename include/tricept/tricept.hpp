@@ -1,33 +1,11 @@
 #pragma once
 /// \file
 /// Umbrella header of tricept: kinematics and positioning uncertainty of Tricept-type parallel
-/// kinematic machines. Ceres (`ceres::Jet`) enters only through `tricept/autodiff/`.
+/// kinematic machines. The layers, each complete on its own:
+///  - `tricept/kinematics.hpp`: machine, IK, FK, rods, status (Eigen only; for controllers);
+///  - `tricept/uncertainty.hpp`: sensitivities, propagation, type-B (Ceres Jets only in autodiff/);
+///  - `tricept/analysis.hpp`: sweep, workspace, Monte Carlo, budget, certification.
 
-#include "tricept/kinematics/forward.hpp"
-#include "tricept/kinematics/inverse.hpp"
-#include "tricept/kinematics/rods.hpp"
-#include "tricept/kinematics/status.hpp"
-#include "tricept/model/geometry.hpp"
-#include "tricept/model/paper.hpp"
-#include "tricept/model/pose.hpp"
-#include "tricept/model/scalar.hpp"
-#include "tricept/uncertainty/propagation.hpp"
-#include "tricept/uncertainty/sensitivity.hpp"
-#include "tricept/uncertainty/sensitivity_paper.hpp"
-#include "tricept/uncertainty/type_b.hpp"
-#include "tricept/autodiff/sensitivity.hpp"
-#include "tricept/autodiff/full_sensitivity.hpp"
-#include "tricept/model/parameters.hpp"
-#include "tricept/model/error_model.hpp"
-#include "tricept/certify/interval.hpp"
-#include "tricept/certify/enclosure.hpp"
-#include "tricept/certify/certify.hpp"
-#include "tricept/version.hpp"
-#include "tricept/sweep/sweep.hpp"
-#include "tricept/workspace/cube.hpp"
-#include "tricept/sweep/face_map.hpp"
-#include "tricept/workspace/inscribed_cube.hpp"
-#include "tricept/uncertainty/budget.hpp"
-#include "tricept/uncertainty/coverage.hpp"
-#include "tricept/uncertainty/monte_carlo.hpp"
-#include "tricept/uncertainty/random.hpp"
+#include "tricept/kinematics.hpp"
+#include "tricept/uncertainty.hpp"
+#include "tricept/analysis.hpp"

@@ -2,7 +2,9 @@
 #include <cstdio>
 #include <exception>
 
-#include "common.hpp"
+#include "commands.hpp"
+#include "errors.hpp"
+#include "output.hpp"
 #include "interrupt.hpp"
 #include "tricept/version.hpp"
 

@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <numeric>
 
-#include "common.hpp"
+#include "commands.hpp"
+#include "errors.hpp"
+#include "model_glue.hpp"
+#include "output.hpp"
 #include "tricept/uncertainty/budget.hpp"
 
 namespace tricept::cli {

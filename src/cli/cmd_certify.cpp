@@ -2,9 +2,12 @@
 // bound, with the premises (reach, no singular pose, rods in stroke) proved on the whole cube.
 #include <chrono>
 
-#include "common.hpp"
+#include "commands.hpp"
+#include "errors.hpp"
+#include "output.hpp"
 #include "interrupt.hpp"
 #include "tricept/certify/certify.hpp"
+#include "tricept/uncertainty/propagation.hpp"
 
 namespace tricept::cli {
 namespace {

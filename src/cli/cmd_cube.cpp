@@ -1,6 +1,8 @@
 // tricept-unc cube: the largest axis-aligned cube inside the stroke-limited workspace, or with
 // --check, whether the config's cube lies inside it.
-#include "common.hpp"
+#include "commands.hpp"
+#include "errors.hpp"
+#include "output.hpp"
 #include "tricept/workspace/inscribed_cube.hpp"
 
 namespace tricept::cli {

@@ -1,7 +1,9 @@
 // tricept-unc fk A0 A1 A-1: forward kinematics of rod lengths.
 #include <numbers>
 
-#include "common.hpp"
+#include "commands.hpp"
+#include "errors.hpp"
+#include "output.hpp"
 #include "tricept/kinematics/forward.hpp"
 
 namespace tricept::cli {

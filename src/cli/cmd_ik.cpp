@@ -1,7 +1,9 @@
 // tricept-unc ik X Y Z: inverse kinematics of an end point.
 #include <numbers>
 
-#include "common.hpp"
+#include "commands.hpp"
+#include "errors.hpp"
+#include "output.hpp"
 #include "tricept/kinematics/inverse.hpp"
 
 namespace tricept::cli {

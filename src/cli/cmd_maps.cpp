@@ -12,7 +12,10 @@
 #include <fstream>
 #include <numbers>
 
-#include "common.hpp"
+#include "commands.hpp"
+#include "errors.hpp"
+#include "model_glue.hpp"
+#include "output.hpp"
 #include "interrupt.hpp"
 #include "staging.hpp"
 #include "tricept/sweep/face_map.hpp"
@@ -151,8 +154,7 @@ int run_maps(const MapsOptions& o) {
   const SweepSetup setup = prepare_sweep(model, cube, options);
   require_status(setup.status, format("maps: cube centre (%g, %g, %g) mm, side %g mm: a corner", cube.center[0],
                                       cube.center[1], cube.center[2], cube.side));
-  detail::Progress progress(options, setup.n);
-  const RayGrid grid = ray_grid(setup, model, cube, options, true, &progress);
+  const RayGrid grid = ray_grid(setup, model, cube, options, true);
   bar.finish();
   throw_if_interrupted();
   const FaceGrid faces =

@@ -1,6 +1,9 @@
 // tricept-unc mc X Y Z | mc --cube: Monte Carlo (JCGM 101) through the exact forward kinematics,
 // and the validation of the GUM result against it.
-#include "common.hpp"
+#include "commands.hpp"
+#include "errors.hpp"
+#include "model_glue.hpp"
+#include "output.hpp"
 #include "interrupt.hpp"
 #include "tricept/uncertainty/monte_carlo.hpp"
 #include "tricept/uncertainty/propagation.hpp"

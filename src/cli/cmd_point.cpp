@@ -1,7 +1,11 @@
 // tricept-unc point X Y Z: sensitivity matrix and covariance of the end point (eqs. 20-21).
 #include <numbers>
 
-#include "common.hpp"
+#include "commands.hpp"
+#include "errors.hpp"
+#include "model_glue.hpp"
+#include "output.hpp"
+#include "tricept/uncertainty/sensitivity.hpp"
 #include "tricept/uncertainty/coverage.hpp"
 #include "tricept/uncertainty/propagation.hpp"
 

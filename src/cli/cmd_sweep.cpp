@@ -3,7 +3,10 @@
 #include <cmath>
 #include <numbers>
 
-#include "common.hpp"
+#include "commands.hpp"
+#include "errors.hpp"
+#include "model_glue.hpp"
+#include "output.hpp"
 #include "interrupt.hpp"
 #include "tricept/sweep/sweep.hpp"
 

@@ -12,7 +12,6 @@
 
 #include "tricept/model/error_model.hpp"
 #include "tricept/model/geometry.hpp"
-#include "tricept/uncertainty/monte_carlo.hpp"
 #include "tricept/uncertainty/type_b.hpp"
 #include "tricept/workspace/cube.hpp"
 

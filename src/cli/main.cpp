@@ -1,5 +1,5 @@
 // tricept-unc: kinematics and positioning uncertainty of Tricept-type machines.
-#include "common.hpp"
+#include "commands.hpp"
 #include "interrupt.hpp"
 
 int main(int argc, char** argv) {

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <system_error>
 
-#include "common.hpp"
+#include "errors.hpp"
 
 namespace tricept::cli {
 

@@ -5,7 +5,7 @@
 
 #include <ceres/jet.h>
 
-#include "tricept/model/scalar.hpp"
+#include "tricept/support/scalar.hpp"
 
 namespace tricept {
 

@@ -20,9 +20,11 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
-#include "tricept/autodiff/full_sensitivity.hpp"
+#include "tricept/autodiff/full_sensitivity_at_pose.hpp"
 #include "tricept/autodiff/jet.hpp"
+#include "tricept/autodiff/seed.hpp"
 #include "tricept/certify/interval.hpp"
+#include "tricept/uncertainty/propagation.hpp"
 #include "tricept/kinematics/inverse.hpp"
 #include "tricept/kinematics/rods.hpp"
 #include "tricept/model/error_model.hpp"
@@ -79,8 +81,7 @@ CertifyQuantities<S> certify_quantities(const CircularDesign& design, const Geom
   const Eigen::Matrix<S, 3, 3> W33 = paper_W3x3(design.base_radius, design.platform_radius, t, z);
   const Eigen::Matrix<S, 3, 5> A = paper_sensitivity_matrix(design, t, z, rods, W33);
   for (int e = 0; e < 6; ++e) {
-    const int k = e < 3 ? 0 : e < 5 ? 1 : 2;
-    const int l = e < 3 ? e : e < 5 ? e - 2 : 2;
+    const auto [k, l] = kUyElements[static_cast<std::size_t>(e)];
     S u = S(0.0);
     for (int i = 0; i < 5; ++i)
       for (int j = 0; j < 5; ++j)
@@ -142,8 +143,7 @@ CertifyQuantities<S> certify_quantities(const CertifyModel& model, const Geometr
   for (const auto& [p, j, d] : model.direction_nonzeros)
     for (int k = 0; k < 3; ++k) A[static_cast<std::size_t>(3 * j + k)] += J(k, p) * S(d);
   for (int e = 0; e < 6; ++e) {
-    const int k = e < 3 ? 0 : e < 5 ? 1 : 2;
-    const int l = e < 3 ? e : e < 5 ? e - 2 : 2;
+    const auto [k, l] = kUyElements[static_cast<std::size_t>(e)];
     S u = S(0.0);
     for (const auto& [i, j, w] : model.covariance_nonzeros) {
       const S& ki = A[static_cast<std::size_t>(3 * i + k)];
@@ -185,29 +185,6 @@ struct BoxEnclosure {
   std::array<std::array<bool, 3>, kCertifyQuantityCount> grows_towards_upper{};
 };
 
-/// The machine's geometry with a scalar type the double constructors cannot build by `cast`.
-template <class S>
-Geometry<S> certify_geometry(const Geometry<double>& g) {
-  Geometry<S> out;
-  for (int i = 0; i < kRodCount; ++i)
-    for (int k = 0; k < 3; ++k) {
-      out.base_joints[i][k] = S(g.base_joints[i][k]);
-      out.platform_joints[i][k] = S(g.platform_joints[i][k]);
-    }
-  for (int k = 0; k < 3; ++k) {
-    out.tool[k] = S(g.tool[k]);
-    out.central_joint[k] = S(g.central_joint[k]);
-  }
-  out.stroke_min = S(g.stroke_min);
-  out.stroke_max = S(g.stroke_max);
-  return out;
-}
-
-template <class S>
-Geometry<S> certify_geometry(const CircularDesign& design) {
-  return certify_geometry<S>(make_geometry(design));
-}
-
 /// Enclosures over `box` of the quantities `f` computes (a generic callable of a 3-vector of
 /// `Interval` or of `ceres::Jet<Interval, 3>`): the intersection of the natural interval
 /// extension (the Jet's value) and the mean-value form around the box's midpoint.
@@ -218,7 +195,7 @@ BoxEnclosure enclose_with(const Quantities& f, const Box& box) {
   Eigen::Matrix<J, 3, 1> Qj;
   Eigen::Matrix<Interval, 3, 1> Qm;
   for (int k = 0; k < 3; ++k) {
-    Qj[k] = J(Interval(box.lo[k], box.hi[k]), k);
+    Qj[k] = seed<J>(Interval(box.lo[k], box.hi[k]), k);
     Qm[k] = Interval(m[k]);
   }
   const CertifyQuantities<J> over = f(Qj);

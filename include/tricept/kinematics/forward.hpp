@@ -17,7 +17,7 @@
 #include "tricept/kinematics/status.hpp"
 #include "tricept/model/geometry.hpp"
 #include "tricept/model/pose.hpp"
-#include "tricept/model/scalar.hpp"
+#include "tricept/support/scalar.hpp"
 
 namespace tricept {
 

@@ -10,7 +10,7 @@
 
 #include "tricept/model/geometry.hpp"
 #include "tricept/model/pose.hpp"
-#include "tricept/model/scalar.hpp"
+#include "tricept/support/scalar.hpp"
 
 namespace tricept {
 

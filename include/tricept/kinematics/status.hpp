@@ -21,6 +21,11 @@ enum class Status {
   /// below 1e-24) in the inverse kinematics, or the rod equations' Jacobian with respect to
   /// (alpha, beta, z) has a Hadamard ratio |det J| / prod |row_i| below 1e-12.
   singular,
+  /// The pose is determined, but so badly that the result is refused: the condition number of
+  /// dQ/d(rod lengths) exceeds `kMaxCondition` (1e6, `tricept/uncertainty/sensitivity.hpp`), so a
+  /// rod error is amplified a million times more along one direction than another and the
+  /// first-order (GUM) propagation is no longer a safe model. Sensitivities only.
+  ill_conditioned,
   /// Forward kinematics: Newton's iteration did not reach a step below the tolerance within
   /// its iteration limit, or it ended on another assembly mode than the inverse kinematics'
   /// branch (K = S = 1: |alpha|, |beta| < 90 deg and q_z + z > 0).
@@ -39,6 +44,7 @@ constexpr std::string_view to_string(Status s) noexcept {
     case Status::out_of_stroke: return "out_of_stroke";
     case Status::unreachable: return "unreachable";
     case Status::singular: return "singular";
+    case Status::ill_conditioned: return "ill_conditioned";
     case Status::not_converged: return "not_converged";
     case Status::invalid_input: return "invalid_input";
     case Status::cancelled: return "cancelled";

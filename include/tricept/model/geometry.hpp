@@ -12,6 +12,8 @@
 
 #include <Eigen/Core>
 
+#include "tricept/support/scalar.hpp"
+
 namespace tricept {
 
 /// Index of each driven rod: rod 0 is AA' (length A_0, joint angle 0), rod 1 is BB'
@@ -20,6 +22,12 @@ inline constexpr int kRodCount = 3;
 
 /// A Tricept as the kinematics sees it (general joint positions, so later models can move
 /// each joint on its own).
+/// A 3-vector of zeros of any scalar (also nested Jets, which `Vec3::Zero()` cannot build).
+template <class Scalar>
+Eigen::Matrix<Scalar, 3, 1> zero_vector() {
+  return Eigen::Matrix<Scalar, 3, 1>::Constant(constant<Scalar>(0.0));
+}
+
 template <class Scalar>
 struct Geometry {
   using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
@@ -28,16 +36,36 @@ struct Geometry {
   /// p_i: moving-platform joints A', B', C' in the platform frame (origin P') [mm].
   std::array<Vec3, kRodCount> platform_joints;
   /// q: the reference point Q_q (tool end point) in the platform frame [mm].
-  Vec3 tool = Vec3::Zero();
+  Vec3 tool = zero_vector<Scalar>();
   /// c: the centre of the central rod's passive joint in the fixed frame [mm] (section 3 item e).
   /// The fixed frame is defined with its origin there, so it is zero for a nominal machine; a
   /// perturbed machine (`tricept/model/parameters.hpp`) moves it. The platform frame's origin
   /// is P' = c + R z e3.
-  Vec3 central_joint = Vec3::Zero();
+  Vec3 central_joint = zero_vector<Scalar>();
   /// Stroke of every driven rod, joint to joint, [stroke_min, stroke_max] [mm].
-  Scalar stroke_min = Scalar(0);
-  Scalar stroke_max = Scalar(0);
+  Scalar stroke_min = constant<Scalar>(0.0);
+  Scalar stroke_max = constant<Scalar>(0.0);
 };
+
+/// The same machine with another scalar type, every coordinate a constant of `NewScalar`
+/// (zero derivative parts; nested Jets and intervals too): the one scalar conversion of
+/// tricept, as Sophus' and Pinocchio's `cast`.
+template <class NewScalar>
+Geometry<NewScalar> geometry_cast(const Geometry<double>& g) {
+  Geometry<NewScalar> out;
+  const auto lift = [](const Eigen::Vector3d& v) {
+    return Eigen::Matrix<NewScalar, 3, 1>(constant<NewScalar>(v[0]), constant<NewScalar>(v[1]), constant<NewScalar>(v[2]));
+  };
+  for (int i = 0; i < kRodCount; ++i) {
+    out.base_joints[i] = lift(g.base_joints[i]);
+    out.platform_joints[i] = lift(g.platform_joints[i]);
+  }
+  out.tool = lift(g.tool);
+  out.central_joint = lift(g.central_joint);
+  out.stroke_min = constant<NewScalar>(g.stroke_min);
+  out.stroke_max = constant<NewScalar>(g.stroke_max);
+  return out;
+}
 
 /// The paper's parameterisation: joints on two circles in the planes z = 0 of each frame
 /// (section 3 items a, c), at the same angles on both platforms. A plain record of doubles:

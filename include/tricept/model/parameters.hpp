@@ -10,7 +10,7 @@
 #include <Eigen/Core>
 
 #include "tricept/model/geometry.hpp"
-#include "tricept/model/scalar.hpp"
+#include "tricept/support/scalar.hpp"
 
 namespace tricept {
 

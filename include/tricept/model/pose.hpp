@@ -4,7 +4,7 @@
 
 #include <Eigen/Core>
 
-#include "tricept/model/scalar.hpp"
+#include "tricept/support/scalar.hpp"
 
 namespace tricept {
 

@@ -2,7 +2,8 @@
 /// \file
 /// The functions of the pose that the workspace sweep extremises, with their derivative along
 /// the ray (d/dz at fixed alpha, beta) from a `ceres::Jet<double, 1>` pass of the paper's
-/// closed-form sensitivity (eq. 20) or of the full model's autodiff sensitivity.
+/// closed-form sensitivity (eq. 20) or of the full model's autodiff sensitivity. The Jet code
+/// is in `functions.txx` (header-only mode includes it; compiled mode links it).
 
 #include <array>
 #include <tuple>
@@ -11,19 +12,13 @@
 
 #include <Eigen/Core>
 
-#include "tricept/autodiff/full_sensitivity.hpp"
-#include "tricept/autodiff/jet.hpp"
-#include "tricept/kinematics/rods.hpp"
 #include "tricept/model/error_model.hpp"
 #include "tricept/model/geometry.hpp"
 #include "tricept/model/pose.hpp"
-#include "tricept/uncertainty/sensitivity_paper.hpp"
+#include "tricept/support/compiled.hpp"
+#include "tricept/uncertainty/propagation.hpp"
 
 namespace tricept {
-
-/// The 6 distinct elements (k, l), k <= l, of a symmetric 3x3 U_y, in this order.
-inline constexpr std::array<std::pair<int, int>, 6> kUyElements = {
-    {{0, 0}, {0, 1}, {0, 2}, {1, 1}, {1, 2}, {2, 2}}};
 
 /// The 15 symmetric base matrices E of the paper's section 4: 5 diagonal (ones at (i, i)), then
 /// 10 off-diagonal pairs (ones at (i, j) and (j, i)), i < j, over inputs (A_0, A_1, A_-1, r, R).
@@ -94,73 +89,20 @@ inline SweepModel general_sweep_model(const ErrorModel& model, bool base_matrice
   return m;
 }
 
-/// Values f and slopes df/dz [per mm] of all sweep functions at one pose, with scratch space.
+/// Values f and slopes df/dz [per mm] of all sweep functions at one pose, with scratch space
+/// (reused across calls: one per thread).
 struct FunctionValues {
   std::vector<double> value, slope;
-  std::vector<ceres::Jet<double, 1>> A;  ///< scratch: A = dQ/dx, 3 x n, column-major
+  /// Scratch: A = dQ/dx (3 x n, column-major) and its slope dA/dz.
+  std::vector<double> A_value, A_slope;
 };
 
-/// Evaluates every sweep function and its z-derivative at pose (t, z). `geometry_jet` is the
-/// nominal geometry with Jet scalars (constant parts only).
-inline void evaluate_sweep_functions(const SweepModel& m, const Geometry<ceres::Jet<double, 1>>& geometry_jet,
-                                     const PoseTrig<double>& t, double z, FunctionValues& out) {
-  using J = ceres::Jet<double, 1>;
-  const int F = m.count(), n = m.inputs();
-  out.value.resize(static_cast<std::size_t>(F));
-  out.slope.resize(static_cast<std::size_t>(F));
-  out.A.assign(static_cast<std::size_t>(3 * n), J(0.0));
-  const PoseTrig<J> tj{J(t.sin_alpha), J(t.cos_alpha), J(t.sin_beta), J(t.cos_beta)};
-  const J zj(z, 0);
-  const Eigen::Matrix<J, 3, 1> rods = rod_lengths(geometry_jet, tj, zj);
-  const auto A = [&](int k, int j) -> J& { return out.A[static_cast<std::size_t>(3 * j + k)]; };
-  if (m.closed_form) {
-    const Eigen::Matrix<J, 3, 5> A5 = paper_sensitivity_matrix(m.design, tj, zj, rods);
-    for (int j = 0; j < 5; ++j)
-      for (int k = 0; k < 3; ++k) A(k, j) = A5(k, j);
-  } else {
-    Eigen::Matrix<J, 3, kParameterCount> J_Q_theta;
-    full_sensitivity_at_pose<J>(m.model.geometry, t, zj, rods, J_Q_theta);
-    for (const auto& [p, j, d] : m.direction_nonzeros)
-      for (int k = 0; k < 3; ++k) A(k, j) += J_Q_theta(k, p) * d;
-  }
-  for (int e = 0; e < 6; ++e) {
-    const auto [k, l] = kUyElements[e];
-    J u(0.0);
-    for (const auto& [i, j, w] : m.covariance_nonzeros) {
-      u += i == j ? w * A(k, i) * A(l, i) : w * (A(k, i) * A(l, j) + A(k, j) * A(l, i));
-    }
-    out.value[static_cast<std::size_t>(kDirectOffset + e)] = u.a;
-    out.slope[static_cast<std::size_t>(kDirectOffset + e)] = u.v[0];
-  }
-  for (std::size_t b = 0; b < m.base.size(); ++b) {
-    const auto [i, j] = m.base[b];
-    for (int e = 0; e < 6; ++e) {
-      const auto [k, l] = kUyElements[e];
-      const J u = i == j ? A(k, i) * A(l, i) : A(k, i) * A(l, j) + A(k, j) * A(l, i);
-      out.value[kBaseOffset + 6 * b + static_cast<std::size_t>(e)] = u.a;
-      out.slope[kBaseOffset + 6 * b + static_cast<std::size_t>(e)] = u.v[0];
-    }
-  }
-  for (int i = 0; i < 3; ++i) {
-    out.value[static_cast<std::size_t>(m.rod_offset() + i)] = rods[i].a;
-    out.slope[static_cast<std::size_t>(m.rod_offset() + i)] = rods[i].v[0];
-  }
-}
-
-/// The geometry of a sweep model with Jet scalars (constant parts only).
-inline Geometry<ceres::Jet<double, 1>> sweep_geometry_jet(const SweepModel& m) {
-  using J = ceres::Jet<double, 1>;
-  if (m.closed_form) return make_geometry<J>(m.design, J(m.design.base_radius), J(m.design.platform_radius));
-  Geometry<J> g;
-  for (int i = 0; i < kRodCount; ++i) {
-    g.base_joints[i] = m.model.geometry.base_joints[i].cast<J>();
-    g.platform_joints[i] = m.model.geometry.platform_joints[i].cast<J>();
-  }
-  g.central_joint = m.model.geometry.central_joint.cast<J>();
-  g.tool = m.model.geometry.tool.cast<J>();
-  g.stroke_min = J(m.model.geometry.stroke_min);
-  g.stroke_max = J(m.model.geometry.stroke_max);
-  return g;
-}
+/// Evaluates every sweep function of `m` and its z-derivative at the pose (t, z) [rad by its
+/// sines and cosines, mm] into `out` (layout of `SweepModel`).
+TRICEPT_INLINE void evaluate_sweep_functions(const SweepModel& m, const PoseTrig<double>& t, double z, FunctionValues& out);
 
 }  // namespace tricept
+
+#if !defined(TRICEPT_COMPILED)
+#include "tricept/sweep/functions.txx"
+#endif

@@ -2,25 +2,21 @@
 /// \file
 /// The paper's workspace sweep (section 4), done numerically and converged: rays of fixed
 /// (alpha, beta) through the cube; along each ray the stationary points in z of every function
-/// (sign changes of d/dz from a Jet, polished by Brent's method) and the ray's end points; then a
-/// compass search in (alpha, beta) from the best grid rays, so the extrema do not depend on the grid.
+/// (sign changes of d/dz from a Jet, polished by a bracketing root finder) and the ray's end
+/// points; then a compass search in (alpha, beta) from the best grid rays, so the extrema do not
+/// depend on the grid. The definitions are in `sweep.txx` (header-only mode includes it,
+/// compiled mode links it: `tricept/support/compiled.hpp`).
 
-#include <algorithm>
-#include <array>
-#include <cmath>
 #include <atomic>
 #include <functional>
-#include <mutex>
 #include <limits>
-#include <numeric>
-#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "tricept/kinematics/status.hpp"
+#include "tricept/support/compiled.hpp"
 #include "tricept/sweep/functions.hpp"
-#include "tricept/sweep/parallel.hpp"
 #include "tricept/workspace/cube.hpp"
 
 namespace tricept {
@@ -61,139 +57,12 @@ struct SweepResult {
   long evaluations = 0;    ///< evaluations of the function vector (each: A, dA/dz, all functions)
 };
 
-namespace detail {
-
-/// Brent's root finder (zeroin) for the slope of function `f` on [a, b] with a sign change.
-template <class Eval>
-double brent_root(Eval&& slope_at, double a, double b, double fa, double fb, double tol) {
-  double c = a, fc = fa, d = b - a, e = d;
-  for (int it = 0; it < 100; ++it) {
-    if ((fb > 0) == (fc > 0)) {
-      c = a;
-      fc = fa;
-      d = e = b - a;
-    }
-    if (std::abs(fc) < std::abs(fb)) {
-      a = b; b = c; c = a;
-      fa = fb; fb = fc; fc = fa;
-    }
-    const double tol1 = 2.0 * std::numeric_limits<double>::epsilon() * std::abs(b) + 0.5 * tol;
-    const double xm = 0.5 * (c - b);
-    if (std::abs(xm) <= tol1 || fb == 0.0) return b;
-    if (std::abs(e) >= tol1 && std::abs(fa) > std::abs(fb)) {
-      const double s = fb / fa;
-      double p, q;
-      if (a == c) {
-        p = 2.0 * xm * s;
-        q = 1.0 - s;
-      } else {
-        const double qq = fa / fc, r = fb / fc;
-        p = s * (2.0 * xm * qq * (qq - r) - (b - a) * (r - 1.0));
-        q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
-      }
-      if (p > 0) q = -q;
-      p = std::abs(p);
-      if (2.0 * p < std::min(3.0 * xm * q - std::abs(tol1 * q), std::abs(e * q))) {
-        e = d;
-        d = p / q;
-      } else {
-        d = xm;
-        e = d;
-      }
-    } else {
-      d = xm;
-      e = d;
-    }
-    a = b;
-    fa = fb;
-    b += std::abs(d) > tol1 ? d : (xm > 0 ? tol1 : -tol1);
-    fb = slope_at(b);
-  }
-  return b;
-}
-
-/// The per-ray work: samples, brackets, polishing. One per thread task (owns scratch space).
-class RayAnalyser {
- public:
-  RayAnalyser(const SweepModel& model, const Geometry<ceres::Jet<double, 1>>& geometry_jet, const Cube& cube,
-              const SweepOptions& options)
-      : model_(model), geometry_jet_(geometry_jet), cube_(cube), options_(options),
-        samples_(static_cast<std::size_t>(std::max(options.samples, 2))), z_(samples_.size()) {}
-
-  long evaluations = 0;
-  long rays = 0;
-
-  /// Extremes of the functions `ids` along the ray (alpha, beta); false when it misses the cube.
-  /// `polish`: refine the stationary points (else the samples and end points only).
-  bool analyse(double alpha, double beta, const int* ids, int count, bool polish, double* min_value,
-               double* min_z, double* max_value, double* max_z) {
-    ++rays;
-    const PoseTrig<double> t = trig_of(Pose<double>{alpha, beta, 0.0});
-    const auto interval = ray_cube_interval(cube_, t, model_.model.geometry.tool);
-    if (!interval) return false;
-    const auto [z0, z1] = *interval;
-    const std::size_t n = z1 > z0 ? samples_.size() : 1;
-    for (std::size_t j = 0; j < n; ++j) {
-      z_[j] = n == 1 ? z0 : z0 + (z1 - z0) * static_cast<double>(j) / static_cast<double>(n - 1);
-      if (j == n - 1 && n > 1) z_[j] = z1;
-      evaluate(t, z_[j], samples_[j]);
-    }
-    for (int c = 0; c < count; ++c) {
-      const int f = ids[c];
-      double lo = samples_[0].value[f], hi = lo, zlo = z_[0], zhi = z_[0];
-      for (std::size_t j = 1; j < n; ++j) {
-        const double v = samples_[j].value[f];
-        if (v < lo) { lo = v; zlo = z_[j]; }
-        if (v > hi) { hi = v; zhi = z_[j]; }
-      }
-      if (polish) {
-        for (std::size_t j = 0; j + 1 < n; ++j) {
-          const double s0 = samples_[j].slope[f], s1 = samples_[j + 1].slope[f];
-          if (!((s0 < 0.0 && s1 > 0.0) || (s0 > 0.0 && s1 < 0.0))) continue;
-          const double zr = brent_root(
-              [&](double z) {
-                evaluate(t, z, scratch_);
-                return scratch_.slope[f];
-              },
-              z_[j], z_[j + 1], s0, s1, options_.z_tolerance);
-          evaluate(t, zr, scratch_);
-          const double v = scratch_.value[f];
-          if (v < lo) { lo = v; zlo = zr; }
-          if (v > hi) { hi = v; zhi = zr; }
-        }
-      }
-      min_value[c] = lo;
-      min_z[c] = zlo;
-      max_value[c] = hi;
-      max_z[c] = zhi;
-    }
-    return true;
-  }
-
- private:
-  void evaluate(const PoseTrig<double>& t, double z, FunctionValues& out) {
-    ++evaluations;
-    evaluate_sweep_functions(model_, geometry_jet_, t, z, out);
-  }
-
-  const SweepModel& model_;
-  const Geometry<ceres::Jet<double, 1>>& geometry_jet_;
-  const Cube& cube_;
-  const SweepOptions& options_;
-  std::vector<FunctionValues> samples_;
-  std::vector<double> z_;
-  FunctionValues scratch_{};
-};
-
-}  // namespace detail
-
 /// What the sweep and the maps share: checks, the geometry with Jet scalars, the ray domain.
 struct SweepSetup {
-  /// `ok`; `invalid_input` for a cube of side <= 0, or a grid or sample count below 2; `unreachable` or `singular` when a corner of the cube has no
-  /// inverse kinematics.
+  /// `ok`; `invalid_input` for a cube of side <= 0, or a grid or sample count below 2;
+  /// `unreachable` or `singular` when a corner of the cube has no inverse kinematics.
   Status status = Status::invalid_input;
   Geometry<double> geometry;
-  Geometry<ceres::Jet<double, 1>> geometry_jet;
   AngleBox domain{};
   int n = 0;                         ///< grid rays per side
   double d_alpha = 0, d_beta = 0;    ///< grid spacing [rad]
@@ -201,31 +70,8 @@ struct SweepSetup {
   double beta(int j) const noexcept { return domain.beta_min + (j + 0.5) * d_beta; }
 };
 
-inline SweepSetup prepare_sweep(const SweepModel& model, const Cube& cube, const SweepOptions& options) {
-  SweepSetup setup;
-  if (!(cube.side > 0.0) || options.grid < 2 || options.samples < 2) return setup;
-  if (model.closed_form && !has_paper_joint_angles(model.design)) return setup;
-  setup.geometry = model.model.geometry;
-  for (int k = 0; k < 8; ++k) {
-    const Status s = inverse_kinematics(setup.geometry, cube.corner(k)).status;
-    if (s != Status::ok && s != Status::out_of_stroke) {
-      setup.status = s;
-      return setup;
-    }
-  }
-  const auto domain = ray_domain(setup.geometry, cube);
-  if (!domain) {
-    setup.status = Status::unreachable;
-    return setup;
-  }
-  setup.domain = *domain;
-  setup.geometry_jet = sweep_geometry_jet(model);
-  setup.n = options.grid;
-  setup.d_alpha = (domain->alpha_max - domain->alpha_min) / setup.n;
-  setup.d_beta = (domain->beta_max - domain->beta_min) / setup.n;
-  setup.status = Status::ok;
-  return setup;
-}
+/// Checks the model, the cube (every corner reachable) and the options, and lays out the grid of rays.
+TRICEPT_INLINE SweepSetup prepare_sweep(const SweepModel& model, const Cube& cube, const SweepOptions& options);
 
 /// The extremes of every sweep function along each ray of the grid (the paper's per-ray
 /// intervals, its Figures 3-10). Ray (i, j) is at index i n + j.
@@ -240,290 +86,36 @@ struct RayGrid {
   long evaluations = 0;
 };
 
-namespace detail {
-
-/// Serialises calls of the progress callback and counts the work done.
-class Progress {
- public:
-  Progress(const SweepOptions& options, long total) : callback_(options.progress), total_(total) {}
-  void tick() {
-    if (!callback_) return;
-    std::lock_guard<std::mutex> lock(mutex_);
-    callback_(++done_, total_);
-  }
-
- private:
-  const std::function<void(long, long)>& callback_;
-  long total_, done_ = 0;
-  std::mutex mutex_;
-};
-
-}  // namespace detail
-
 /// Analyses every ray of the grid: samples only (`polish` false, to choose where the sweep
-/// refines), or with every stationary point polished (`polish` true, for the maps).
-inline RayGrid ray_grid(const SweepSetup& setup, const SweepModel& model, const Cube& cube, const SweepOptions& options,
-                        bool polish, detail::Progress* progress = nullptr) {
-  const int F = model.count();
-  std::vector<int> all(static_cast<std::size_t>(F));
-  std::iota(all.begin(), all.end(), 0);
-  const int n = setup.n;
-  RayGrid grid;
-  grid.rays.resize(static_cast<std::size_t>(n * n));
-  parallel_for(n, options.threads, [&](int i) {
-    detail::RayAnalyser ray(model, setup.geometry_jet, cube, options);
-    for (int j = 0; j < n; ++j) {
-      RayGrid::Ray& g = grid.rays[static_cast<std::size_t>(i * n + j)];
-      for (auto* v : {&g.lo, &g.zlo, &g.hi, &g.zhi}) v->assign(static_cast<std::size_t>(F), 0.0);
-      const long before = ray.evaluations;
-      g.hit = ray.analyse(setup.alpha(i), setup.beta(j), all.data(), F, polish, g.lo.data(), g.zlo.data(), g.hi.data(),
-                          g.zhi.data());
-      g.evaluations = ray.evaluations - before;
-    }
-    if (progress) progress->tick();
-  }, options.cancel);
-  for (const RayGrid::Ray& g : grid.rays) {
-    grid.hits += g.hit ? 1 : 0;
-    grid.evaluations += g.evaluations;
-  }
-  return grid;
-}
+/// refines), or with every stationary point polished (`polish` true, for the maps). Reports
+/// progress through `options.progress` (one unit per grid row).
+TRICEPT_INLINE RayGrid ray_grid(const SweepSetup& setup, const SweepModel& model, const Cube& cube,
+                                const SweepOptions& options, bool polish);
 
 /// The workspace sweep of every function of `model` over the cube.
-inline SweepResult sweep_cube(const SweepModel& model, const Cube& cube, const SweepOptions& options = {}) {
-  SweepResult result;
-  const SweepSetup setup = prepare_sweep(model, cube, options);
-  result.status = setup.status;
-  if (setup.status != Status::ok) return result;
-  result.domain = setup.domain;
-  const Geometry<double>& geometry = setup.geometry;
-  const Geometry<ceres::Jet<double, 1>>& geometry_jet = setup.geometry_jet;
-  const int n = setup.n;
-  const double da = setup.d_alpha, db = setup.d_beta;
-  const auto alpha_of = [&](int i) { return setup.alpha(i); };
-  const auto beta_of = [&](int j) { return setup.beta(j); };
-  const int F = model.count();
-  result.min.resize(static_cast<std::size_t>(F));
-  result.max.resize(static_cast<std::size_t>(F));
-  detail::Progress progress(options, n + 2 * F);
+TRICEPT_INLINE SweepResult sweep_cube(const SweepModel& model, const Cube& cube, const SweepOptions& options = {});
 
-  // Stage 1: the grid of rays, samples only; it chooses where to start the refinement.
-  const RayGrid grid_result = ray_grid(setup, model, cube, options, false, &progress);
-  const std::vector<RayGrid::Ray>& grid = grid_result.rays;
-  result.grid_rays = grid_result.hits;
-  result.evaluations = grid_result.evaluations;
-  result.rays = static_cast<long>(grid.size());
-  if (cancelled(options.cancel)) {
-    result.status = Status::cancelled;
-    return result;
-  }
-  if (result.grid_rays == 0) {
-    result.status = Status::unreachable;
-    return result;
-  }
-
-  // Stage 2: for each function and sense, a compass search in (alpha, beta) of the polished
-  // per-ray extremum, from the best `starts` grid rays.
-  struct Task {
-    Extremum best;
-    long rays = 0, evaluations = 0;
-  };
-  std::vector<Task> tasks(2 * F);
-  parallel_for(2 * F, options.threads, [&](int task) {
-    const int f = task / 2;
-    const bool want_max = task % 2 == 1;
-    detail::RayAnalyser ray(model, geometry_jet, cube, options);
-    // Objective to minimise: the polished extremum along the ray, sign-flipped for a maximum.
-    const auto objective = [&](double a, double b, double& z) {
-      double lo, zlo, hi, zhi;
-      if (!ray.analyse(a, b, &f, 1, true, &lo, &zlo, &hi, &zhi)) return std::numeric_limits<double>::infinity();
-      z = want_max ? zhi : zlo;
-      return want_max ? -hi : lo;
-    };
-    std::vector<int> order;
-    for (int k = 0; k < n * n; ++k)
-      if (grid[static_cast<std::size_t>(k)].hit) order.push_back(k);
-    const auto key = [&](int k) {
-      const RayGrid::Ray& g = grid[static_cast<std::size_t>(k)];
-      return want_max ? -g.hi[static_cast<std::size_t>(f)] : g.lo[static_cast<std::size_t>(f)];
-    };
-    const std::size_t starts = std::min<std::size_t>(static_cast<std::size_t>(std::max(options.starts, 1)), order.size());
-    std::partial_sort(order.begin(), order.begin() + static_cast<long>(starts), order.end(), [&](int x, int y) {
-      const double kx = key(x), ky = key(y);
-      return kx < ky || (kx == ky && x < y);
-    });
-    double best = std::numeric_limits<double>::infinity();
-    double best_a = 0, best_b = 0, best_z = 0;
-    for (std::size_t s = 0; s < starts; ++s) {
-      double a = alpha_of(order[s] / n), b = beta_of(order[s] % n), z = 0;
-      double h = objective(a, b, z);
-      double step_a = da, step_b = db;
-      for (int it = 0; it < 4000 && (step_a > options.angle_tolerance || step_b > options.angle_tolerance) &&
-                       !cancelled(options.cancel);
-           ++it) {
-        double h_new = h, a_new = a, b_new = b, z_new = z;
-        const double cand[4][2] = {{a + step_a, b}, {a - step_a, b}, {a, b + step_b}, {a, b - step_b}};
-        for (const auto& c : cand) {
-          double zc = 0;
-          const double hc = objective(c[0], c[1], zc);
-          if (hc < h_new) {
-            h_new = hc;
-            a_new = c[0];
-            b_new = c[1];
-            z_new = zc;
-          }
-        }
-        if (h_new < h) {
-          h = h_new;
-          a = a_new;
-          b = b_new;
-          z = z_new;
-        } else {
-          step_a *= 0.5;
-          step_b *= 0.5;
-        }
-      }
-      if (h < best) {
-        best = h;
-        best_a = a;
-        best_b = b;
-        best_z = z;
-      }
-    }
-    // Stage 3: the cube's faces are not aligned with (alpha, beta), so an extremum on an edge or
-    // a corner can stall the search above on a kink. In Q they are: a compass search along the
-    // axes, clamped to the cube, converges there too.
-    Eigen::Vector3d Q = end_point(Pose<double>{best_a, best_b, best_z}, geometry.tool);
-    const Eigen::Vector3d lo = cube.lower(), hi = cube.upper();
-    Q = Q.cwiseMax(lo).cwiseMin(hi);
-    FunctionValues fv{};
-    const auto at_point = [&](const Eigen::Vector3d& P, Pose<double>& pose) {
-      const InverseResult<double> ik = inverse_kinematics(geometry, P);
-      if (ik.status != Status::ok && ik.status != Status::out_of_stroke) return std::numeric_limits<double>::infinity();
-      pose = ik.pose;
-      ++ray.evaluations;
-      evaluate_sweep_functions(model, geometry_jet, ik.trig, ik.pose.z, fv);
-      return want_max ? -fv.value[static_cast<std::size_t>(f)] : fv.value[static_cast<std::size_t>(f)];
-    };
-    // Compass search along the axes from P, clamped to the cube; P and pose end at the optimum.
-    const auto polish = [&](Eigen::Vector3d& P, Pose<double>& pose) {
-      double h = at_point(P, pose);
-      for (double step = std::max(da, db) * P.norm(); step > options.point_tolerance && !cancelled(options.cancel);) {
-        double h_new = h;
-        Eigen::Vector3d P_new = P;
-        Pose<double> pose_new = pose;
-        for (int k = 0; k < 6; ++k) {
-          Eigen::Vector3d C = P;
-          C[k / 2] += (k % 2 == 0 ? step : -step);
-          C = C.cwiseMax(lo).cwiseMin(hi);
-          Pose<double> pc;
-          const double hc = at_point(C, pc);
-          if (hc < h_new) {
-            h_new = hc;
-            P_new = C;
-            pose_new = pc;
-          }
-        }
-        if (h_new < h) {
-          h = h_new;
-          P = P_new;
-          pose = pose_new;
-        } else {
-          step *= 0.5;
-        }
-      }
-      return h;
-    };
-    Pose<double> pose;
-    double h = polish(Q, pose);
-    // The rays that only touch the cube end at its corners, where the grid of ray centres is
-    // coarsest: polish from the best corner too, and keep the better.
-    int best_corner = 0;
-    double h_corner = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < 8; ++k) {
-      Pose<double> pk;
-      const double hk = at_point(cube.corner(k), pk);
-      if (hk < h_corner) {
-        h_corner = hk;
-        best_corner = k;
-      }
-    }
-    Eigen::Vector3d Q_corner = cube.corner(best_corner);
-    Pose<double> pose_corner;
-    const double h2 = polish(Q_corner, pose_corner);
-    if (h2 < h) {
-      h = h2;
-      Q = Q_corner;
-      pose = pose_corner;
-    }
-    Task& out = tasks[static_cast<std::size_t>(task)];
-    out.best.value = want_max ? -h : h;
-    out.best.pose = pose;
-    out.best.point = Q;
-    out.rays = ray.rays;
-    out.evaluations = ray.evaluations;
-    progress.tick();
-  }, options.cancel);
-  if (cancelled(options.cancel)) {
-    result.status = Status::cancelled;
-    return result;
-  }
-  for (int task = 0; task < 2 * F; ++task) {
-    const Task& t = tasks[static_cast<std::size_t>(task)];
-    (task % 2 == 1 ? result.max : result.min)[static_cast<std::size_t>(task / 2)] = t.best;
-    result.rays += t.rays;
-    result.evaluations += t.evaluations;
-  }
-  result.status = Status::ok;
-  return result;
-}
+/// The paper's model (its five inputs, closed form): `sweep_cube` of `paper_sweep_model`.
+TRICEPT_INLINE SweepResult sweep_cube(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x,
+                                      const Cube& cube, const SweepOptions& options = {});
 
 /// The paper's base-matrix enclosure of U_y (eq. 24): for element (k, l), the sum over the base
 /// matrices of weight times the base extremum, where the weight of E_ii is U_x(i, i) and of
 /// E_ij (i < j) is U_x(i, j); a negative weight takes the base maximum into the lower bound.
 /// Conservative: it contains the true range of U_y over the cube, and is wider. The model must
 /// have a base matrix for every nonzero of U_x (`general_sweep_model` with base matrices).
-inline void base_method_bounds(const SweepResult& sweep, const SweepModel& model, Eigen::Matrix3d& lower,
-                               Eigen::Matrix3d& upper) noexcept {
-  lower.setZero();
-  upper.setZero();
-  for (int e = 0; e < 6; ++e) {
-    const auto [k, l] = kUyElements[e];
-    double lo = 0.0, hi = 0.0;
-    for (std::size_t b = 0; b < model.base.size(); ++b) {
-      const double w = model.model.U_x(model.base[b].first, model.base[b].second);
-      const double mn = sweep.min[kBaseOffset + 6 * b + static_cast<std::size_t>(e)].value;
-      const double mx = sweep.max[kBaseOffset + 6 * b + static_cast<std::size_t>(e)].value;
-      lo += w >= 0.0 ? w * mn : w * mx;
-      hi += w >= 0.0 ? w * mx : w * mn;
-    }
-    lower(k, l) = lower(l, k) = lo;
-    upper(k, l) = upper(l, k) = hi;
-  }
-}
-
-/// The paper's model (its five inputs, closed form): `sweep_cube` of `paper_sweep_model`.
-inline SweepResult sweep_cube(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x, const Cube& cube,
-                              const SweepOptions& options = {}) {
-  return sweep_cube(paper_sweep_model(design, U_x), cube, options);
-}
+TRICEPT_INLINE void base_method_bounds(const SweepResult& sweep, const SweepModel& model, Eigen::Matrix3d& lower,
+                                       Eigen::Matrix3d& upper) noexcept;
 
 /// `base_method_bounds` for the paper's model.
-inline void base_method_bounds(const SweepResult& sweep, const Eigen::Matrix<double, 5, 5>& U_x, Eigen::Matrix3d& lower,
-                               Eigen::Matrix3d& upper) {
-  SweepModel m;
-  m.model.U_x = U_x;
-  m.base.assign(kBaseMatrices.begin(), kBaseMatrices.end());
-  base_method_bounds(sweep, m, lower, upper);
-}
+TRICEPT_INLINE void base_method_bounds(const SweepResult& sweep, const Eigen::Matrix<double, 5, 5>& U_x,
+                                       Eigen::Matrix3d& lower, Eigen::Matrix3d& upper);
 
 /// The true range of U_y over the cube (the direct method).
-inline void direct_method_bounds(const SweepResult& sweep, Eigen::Matrix3d& lower, Eigen::Matrix3d& upper) noexcept {
-  for (int e = 0; e < 6; ++e) {
-    const auto [k, l] = kUyElements[e];
-    lower(k, l) = lower(l, k) = sweep.min[kDirectOffset + e].value;
-    upper(k, l) = upper(l, k) = sweep.max[kDirectOffset + e].value;
-  }
-}
+TRICEPT_INLINE void direct_method_bounds(const SweepResult& sweep, Eigen::Matrix3d& lower, Eigen::Matrix3d& upper) noexcept;
 
 }  // namespace tricept
+
+#if !defined(TRICEPT_COMPILED)
+#include "tricept/sweep/sweep.txx"
+#endif

@@ -3,12 +3,19 @@
 /// The GUM law of propagation of uncertainty, U_y = A U_x A^T (eq. 21), and the checks that a
 /// covariance matrix U_x must pass (eq. 22: symmetric, positive semi-definite).
 
+#include <array>
 #include <cmath>
+#include <utility>
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
 namespace tricept {
+
+/// The 6 distinct elements (k, l), k <= l, of a symmetric 3x3 U_y, in this order (the layout of
+/// every per-element result: the sweep's functions, the certified bounds, the JSON).
+inline constexpr std::array<std::pair<int, int>, 6> kUyElements = {
+    {{0, 0}, {0, 1}, {0, 2}, {1, 1}, {1, 2}, {2, 2}}};
 
 /// Why a matrix is not a covariance matrix.
 enum class CovarianceCheck {

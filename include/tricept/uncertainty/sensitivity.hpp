@@ -27,8 +27,10 @@ inline constexpr std::array<std::string_view, kPaperInputCount> kPaperInputNames
 /// The sensitivity matrix A = J_Q_x = dQ/dx (eq. 20): rows (Q_x, Q_y, Q_z), columns
 /// (A_0, A_1, A_-1, r, R), dimensionless [mm/mm]. Valid when `status` is `ok` or `out_of_stroke`.
 struct Sensitivity {
-  /// `ok`; `singular` when the rod equations' Jacobian is singular or `condition` exceeds
-  /// kMaxCondition; `invalid_input` for non-finite results (overflow) or unsupported geometry.
+  /// `ok`; `singular` when the rod equations' Jacobian is singular (Hadamard ratio, the one
+  /// singularity test of every route: `jacobian_hadamard_ratio`); `ill_conditioned` when
+  /// `condition` exceeds kMaxCondition; `invalid_input` for non-finite results (overflow) or
+  /// unsupported geometry.
   Status status = Status::invalid_input;
   /// kappa = sigma_max / sigma_min of dQ/d(A_0, A_1, A_-1), the dimensionless Jacobian of the
   /// forward kinematics (the inverse of Merlet's dexterity index): 2.6 to 3.4 over the paper's
@@ -55,13 +57,17 @@ inline double condition_number(const Eigen::Matrix3d& M) noexcept {
   return std::sqrt(a.eigenvalues()[2] * b.eigenvalues()[2]);
 }
 
-/// Fills `condition` from J_Q_x and sets `singular` beyond kMaxCondition; zeroes a refused matrix.
+/// The status of a sensitivity whose matrix is finite, from the condition number kappa of
+/// dQ/d(rod lengths): `ok`, or `ill_conditioned` beyond kMaxCondition (NaN included).
+inline Status condition_status(double condition) noexcept {
+  return condition <= kMaxCondition ? Status::ok : Status::ill_conditioned;
+}
+
+/// Fills `condition` from J_Q_x and sets `ill_conditioned` beyond kMaxCondition; zeroes a refused matrix.
 inline void finish_sensitivity(Sensitivity& s) noexcept {
   s.condition = condition_number(s.J_Q_x.leftCols<3>().eval());
-  if (!(s.condition <= kMaxCondition)) {
-    s.status = Status::singular;
-    s.J_Q_x.setZero();
-  }
+  s.status = condition_status(s.condition);
+  if (s.status != Status::ok) s.J_Q_x.setZero();
 }
 
 }  // namespace tricept

@@ -10,8 +10,9 @@
 
 #include <Eigen/Core>
 
-#include "tricept/kinematics/forward.hpp"
-#include "tricept/kinematics/inverse.hpp"
+#include "tricept/kinematics/status.hpp"
+#include "tricept/model/geometry.hpp"
+#include "tricept/support/compiled.hpp"
 #include "tricept/workspace/cube.hpp"
 
 namespace tricept {
@@ -35,87 +36,13 @@ struct RodRangeOptions {
 /// For each rod, its min and max length over the cube: a grid, then from its best point and from
 /// the best corner a compass search along the axes clamped to the cube (faces, edges and corners
 /// are axis-aligned, so extremes there are reached exactly).
-inline RodRanges rod_ranges_over_cube(const Geometry<double>& geometry, const Cube& cube,
-                                      const RodRangeOptions& options = {}) noexcept {
-  RodRanges out;
-  if (!(cube.side >= 0.0) || !cube.center.allFinite() || options.grid < 2) return out;
-  const Eigen::Vector3d lo = cube.lower(), hi = cube.upper();
-  Status failure = Status::ok;
-  const auto rods_at = [&](const Eigen::Vector3d& Q, Eigen::Vector3d& rods) {
-    ++out.evaluations;
-    const InverseResult<double> ik = inverse_kinematics(geometry, Q);
-    if (ik.status != Status::ok && ik.status != Status::out_of_stroke) {
-      failure = ik.status;
-      return false;
-    }
-    rods = ik.rods;
-    return true;
-  };
-  // Objective of task t: rod t / 2, minimised (t even) or maximised (t odd).
-  std::array<double, 2 * kRodCount> best;
-  std::array<Eigen::Vector3d, 2 * kRodCount> best_at, best_corner_at;
-  best.fill(std::numeric_limits<double>::infinity());
-  std::array<double, 2 * kRodCount> corner_best;
-  corner_best.fill(std::numeric_limits<double>::infinity());
-  const int n = options.grid;
-  Eigen::Vector3d rods;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      for (int k = 0; k < n; ++k) {
-        const Eigen::Vector3d Q = lo + (hi - lo).cwiseProduct(Eigen::Vector3d(i, j, k) / (n - 1));
-        if (!rods_at(Q, rods)) {
-          out.status = failure;
-          return out;
-        }
-        const bool corner = (i == 0 || i == n - 1) && (j == 0 || j == n - 1) && (k == 0 || k == n - 1);
-        for (int t = 0; t < 2 * kRodCount; ++t) {
-          const double h = t % 2 == 0 ? rods[t / 2] : -rods[t / 2];
-          if (h < best[t]) { best[t] = h; best_at[t] = Q; }
-          if (corner && h < corner_best[t]) { corner_best[t] = h; best_corner_at[t] = Q; }
-        }
-      }
-  for (int t = 0; t < 2 * kRodCount; ++t) {
-    double task_best = std::numeric_limits<double>::infinity();
-    Eigen::Vector3d task_at = best_at[t];
-    for (const Eigen::Vector3d& start : {best_at[t], best_corner_at[t]}) {
-      Eigen::Vector3d Q = start;
-      double h = t % 2 == 0 ? best[t] : best[t];
-      if (!rods_at(Q, rods)) { out.status = failure; return out; }
-      h = t % 2 == 0 ? rods[t / 2] : -rods[t / 2];
-      for (double step = cube.side / (n - 1); step > options.tolerance_mm;) {
-        double h_new = h;
-        Eigen::Vector3d Q_new = Q;
-        for (int m = 0; m < 6; ++m) {
-          Eigen::Vector3d P = Q;
-          P[m / 2] += m % 2 == 0 ? step : -step;
-          P = P.cwiseMax(lo).cwiseMin(hi);
-          if (!rods_at(P, rods)) { out.status = failure; return out; }
-          const double hp = t % 2 == 0 ? rods[t / 2] : -rods[t / 2];
-          if (hp < h_new) { h_new = hp; Q_new = P; }
-        }
-        if (h_new < h) { h = h_new; Q = Q_new; } else { step *= 0.5; }
-      }
-      if (h < task_best) { task_best = h; task_at = Q; }
-    }
-    if (t % 2 == 0) { out.min[t / 2] = task_best; out.argmin[t / 2] = task_at; }
-    else { out.max[t / 2] = -task_best; out.argmax[t / 2] = task_at; }
-  }
-  out.status = Status::ok;
-  return out;
-}
+TRICEPT_INLINE RodRanges rod_ranges_over_cube(const Geometry<double>& geometry, const Cube& cube,
+                                              const RodRangeOptions& options = {}) noexcept;
 
 /// The smallest distance of the rod lengths over the cube to the stroke ends [mm]: negative when
 /// the cube leaves the stroke-limited workspace. `rod` and `at_max` say which rod and which end.
-inline double stroke_margin(const Geometry<double>& geometry, const RodRanges& rods, int* rod = nullptr,
-                            bool* at_max = nullptr) noexcept {
-  double margin = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < kRodCount; ++i) {
-    const double low = rods.min[i] - geometry.stroke_min, high = geometry.stroke_max - rods.max[i];
-    if (low < margin) { margin = low; if (rod) *rod = i; if (at_max) *at_max = false; }
-    if (high < margin) { margin = high; if (rod) *rod = i; if (at_max) *at_max = true; }
-  }
-  return margin;
-}
+TRICEPT_INLINE double stroke_margin(const Geometry<double>& geometry, const RodRanges& rods, int* rod = nullptr,
+                                    bool* at_max = nullptr) noexcept;
 
 /// Settings of the largest-cube search.
 struct InscribedCubeOptions {
@@ -139,56 +66,11 @@ struct InscribedCube {
 /// and 8 diagonal directions, starting at the end point of the rods at mid-stroke. A local
 /// optimum of a max-min problem: the result is a valid cube inside the workspace, the largest
 /// that search finds, not a certified maximum.
-inline InscribedCube largest_inscribed_cube(const Geometry<double>& geometry, const InscribedCubeOptions& options = {}) noexcept {
-  InscribedCube out;
-  const double mid = 0.5 * (geometry.stroke_min + geometry.stroke_max);
-  const ForwardResult<double> fk = forward_kinematics(geometry, Eigen::Vector3d(mid, mid, mid));
-  if (fk.status != Status::ok) {
-    out.status = Status::unreachable;
-    return out;
-  }
-  const auto feasible = [&](const Eigen::Vector3d& c, double s) {
-    const RodRanges r = rod_ranges_over_cube(geometry, Cube{c, s}, options.rods);
-    out.evaluations += r.evaluations;
-    return r.status == Status::ok && stroke_margin(geometry, r) >= 0.0;
-  };
-  // The largest side at centre c, or -1 when it is not above `at_least` (one check decides that,
-  // so most candidates of the pattern search cost a single feasibility test).
-  const auto largest_side = [&](const Eigen::Vector3d& c, double at_least) {
-    if (!feasible(c, at_least)) return -1.0;
-    double a = at_least, b = std::max(2.0 * at_least, 0.1 * (geometry.stroke_max - geometry.stroke_min));
-    while (feasible(c, b) && b < 1e9) { a = b; b *= 2.0; }
-    while (b - a > options.side_tolerance_mm) {
-      const double m = 0.5 * (a + b);
-      (feasible(c, m) ? a : b) = m;
-    }
-    return a;
-  };
-  Eigen::Vector3d c = fk.point;
-  double s = std::max(largest_side(c, 0.0), 0.0);
-  std::array<Eigen::Vector3d, 14> dirs;
-  for (int k = 0; k < 6; ++k) {
-    dirs[k] = Eigen::Vector3d::Zero();
-    dirs[k][k / 2] = k % 2 == 0 ? 1.0 : -1.0;
-  }
-  for (int k = 0; k < 8; ++k)
-    dirs[6 + k] = Eigen::Vector3d(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1) / std::sqrt(3.0);
-  for (double step = std::max(0.25 * s, 1.0); step > options.center_tolerance_mm;) {
-    double s_new = s;
-    Eigen::Vector3d c_new = c;
-    for (const Eigen::Vector3d& d : dirs) {
-      const Eigen::Vector3d cand = c + step * d;
-      const double sc = largest_side(cand, s_new + options.side_tolerance_mm);
-      if (sc > s_new) { s_new = sc; c_new = cand; }
-    }
-    if (s_new > s) { s = s_new; c = c_new; } else { step *= 0.5; }
-  }
-  out.cube = Cube{c, s};
-  out.rods = rod_ranges_over_cube(geometry, out.cube, options.rods);
-  out.evaluations += out.rods.evaluations;
-  out.margin = stroke_margin(geometry, out.rods);
-  out.status = out.rods.status;
-  return out;
-}
+TRICEPT_INLINE InscribedCube largest_inscribed_cube(const Geometry<double>& geometry,
+                                                    const InscribedCubeOptions& options = {}) noexcept;
 
 }  // namespace tricept
+
+#if !defined(TRICEPT_COMPILED)
+#include "tricept/workspace/inscribed_cube.txx"
+#endif

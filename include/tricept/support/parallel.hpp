@@ -1,10 +1,13 @@
 #pragma once
 /// \file
 /// A parallel loop whose results do not depend on the number of threads: every index writes
-/// only its own slot, and reductions run afterwards in index order.
+/// only its own slot, and reductions run afterwards in index order. An exception thrown by the
+/// body in a worker stops the loop (no new index starts) and is rethrown in the caller.
 
 #include <algorithm>
 #include <atomic>
+#include <exception>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -23,7 +26,8 @@ inline bool cancelled(const std::atomic<bool>* cancel) noexcept {
 }
 
 /// Calls fn(i) for i in [0, n) on `threads` threads (dynamic scheduling). When `cancel` is set,
-/// no further index is started (those under way finish).
+/// no further index is started (those under way finish). The first exception thrown by `fn`
+/// stops the loop the same way and is rethrown here once every worker has joined.
 template <class Fn>
 void parallel_for(int n, int threads, Fn&& fn, const std::atomic<bool>* cancel = nullptr) {
   const int t = std::min(resolve_threads(threads), std::max(n, 1));
@@ -32,14 +36,24 @@ void parallel_for(int n, int threads, Fn&& fn, const std::atomic<bool>* cancel =
     return;
   }
   std::atomic<int> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex error_mutex;
   std::vector<std::thread> pool;
   pool.reserve(static_cast<std::size_t>(t));
   for (int k = 0; k < t; ++k) {
     pool.emplace_back([&] {
-      for (int i = next++; i < n && !cancelled(cancel); i = next++) fn(i);
+      try {
+        for (int i = next++; i < n && !cancelled(cancel) && !failed.load(std::memory_order_relaxed); i = next++) fn(i);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        failed.store(true, std::memory_order_relaxed);
+      }
     });
   }
   for (auto& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
 }
 
 }  // namespace tricept

@@ -1,0 +1,175 @@
+#pragma once
+/// \file
+/// Definitions of `tricept/uncertainty/monte_carlo.hpp`: included by that header in header-only
+/// mode, compiled once into `tricept::compiled` otherwise (`tricept/support/compiled.hpp`).
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "tricept/kinematics/forward.hpp"
+#include "tricept/kinematics/inverse.hpp"
+#include "tricept/model/parameters.hpp"
+#include "tricept/support/parallel.hpp"
+#include "tricept/uncertainty/monte_carlo.hpp"
+#include "tricept/uncertainty/random.hpp"
+
+namespace tricept {
+
+namespace detail {
+
+/// The q-quantile of sorted values (JCGM 101 7.7.2: the value at index round(q M), 1-based).
+inline double sorted_quantile(const std::vector<double>& sorted, double q) noexcept {
+  const long m = static_cast<long>(sorted.size());
+  long k = std::lround(q * static_cast<double>(m));
+  k = std::clamp(k, 1L, m);
+  return sorted[static_cast<std::size_t>(k - 1)];
+}
+
+/// Mean, standard deviation and coverage interval of one coordinate over trials [begin, end).
+struct Summary {
+  double mean, u, low, high;
+};
+inline std::array<double, 2> mean_and_deviation(const std::vector<double>& values, std::size_t begin, std::size_t end) {
+  const double n = static_cast<double>(end - begin);
+  double mean = 0.0;
+  for (std::size_t t = begin; t < end; ++t) mean += values[t];
+  mean /= n;
+  double ss = 0.0;
+  for (std::size_t t = begin; t < end; ++t) ss += (values[t] - mean) * (values[t] - mean);
+  return {mean, std::sqrt(ss / (n - 1.0))};
+}
+
+inline Summary summarise(const std::vector<double>& values, std::size_t begin, std::size_t end, double p) {
+  const auto [mean, u] = mean_and_deviation(values, begin, end);
+  std::vector<double> v(values.begin() + static_cast<long>(begin), values.begin() + static_cast<long>(end));
+  std::sort(v.begin(), v.end());
+  return {mean, u, sorted_quantile(v, 0.5 * (1.0 - p)), sorted_quantile(v, 0.5 * (1.0 + p))};
+}
+
+}  // namespace detail
+
+TRICEPT_INLINE MonteCarloResult monte_carlo_point(const ErrorModel& model, const Eigen::Vector3d& Q,
+                                                  const MonteCarloOptions& options) {
+  MonteCarloResult out;
+  const Geometry<double>& nominal = model.geometry;
+  const InverseResult<double> ik = inverse_kinematics(nominal, Q);
+  if (ik.status != Status::ok && ik.status != Status::out_of_stroke) {
+    out.status = ik.status;
+    return out;
+  }
+  out.estimate = Q;
+  const int n = model.size();
+  const Eigen::Matrix<double, kParameterCount, Eigen::Dynamic> D = model.directions();
+  std::vector<int> joint, single;
+  for (int j = 0; j < n; ++j) (model.correlated(j) ? joint : single).push_back(j);
+  const int nj = static_cast<int>(joint.size());
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(nj, nj);
+  if (nj > 0) {
+    Eigen::MatrixXd U(nj, nj);
+    for (int a = 0; a < nj; ++a)
+      for (int b = 0; b < nj; ++b) U(a, b) = model.U_x(joint[static_cast<std::size_t>(a)], joint[static_cast<std::size_t>(b)]);
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(U);
+    L = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  }
+  const auto trial = [&](long t, Eigen::Vector3d& Q_t) {
+    TrialRng rng(options.seed, static_cast<std::uint64_t>(t));
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+    for (int j : single) {
+      const Input& in = model.inputs[static_cast<std::size_t>(j)];
+      x[j] = draw(rng, in.distribution, in.scale);
+    }
+    if (nj > 0) {
+      Eigen::VectorXd z(nj);
+      for (int a = 0; a < nj; ++a) z[a] = rng.normal();
+      const Eigen::VectorXd e = L * z;
+      for (int a = 0; a < nj; ++a) x[joint[static_cast<std::size_t>(a)]] = e[a];
+    }
+    const ParameterVector<double> theta = D * x;
+    const Geometry<double> g = perturbed_geometry(nominal, theta);
+    const ForwardResult<double> fk = forward_kinematics(g, actual_rod_lengths<double>(ik.rods, theta), ik.pose);
+    if (fk.status != Status::ok && fk.status != Status::out_of_stroke) return false;
+    Q_t = fk.point;
+    return true;
+  };
+  const long batch = options.trials > 0 ? options.trials
+                                        : std::max<long>(static_cast<long>(std::ceil(100.0 / (1.0 - options.probability))), 10000);
+  out.batch_size = batch;
+  std::array<std::vector<double>, 3> values;
+  std::array<std::vector<std::array<double, 4>>, 3> batch_summaries;  // adaptive: mean, u, low, high per batch
+  std::vector<char> ok;
+  const double p = options.probability;
+  for (int h = 1;; ++h) {
+    const long begin = static_cast<long>(ok.size()), end = begin + batch;
+    for (auto& v : values) v.resize(static_cast<std::size_t>(end));
+    ok.resize(static_cast<std::size_t>(end));
+    constexpr long kChunk = 4096;
+    const int chunks = static_cast<int>((batch + kChunk - 1) / kChunk);
+    parallel_for(chunks, options.threads, [&](int c) {
+      for (long t = begin + c * kChunk; t < std::min(end, begin + (c + 1) * kChunk); ++t) {
+        Eigen::Vector3d Q_t;
+        const bool good = trial(t, Q_t);
+        ok[static_cast<std::size_t>(t)] = good ? 1 : 0;
+        for (int k = 0; k < 3; ++k) values[k][static_cast<std::size_t>(t)] = good ? Q_t[k] : 0.0;
+      }
+    }, options.cancel);
+    if (cancelled(options.cancel)) {
+      out.status = Status::cancelled;
+      return out;
+    }
+    out.batches = h;
+    for (long t = begin; t < end; ++t) out.failed_trials += ok[static_cast<std::size_t>(t)] ? 0 : 1;
+    if (out.failed_trials > 0) {
+      out.status = Status::not_converged;
+      out.trials = end;
+      return out;
+    }
+    if (options.trials > 0) break;
+    // Each batch is summarised once, when it is complete (one sort of its own trials): the whole
+    // adaptive run sorts each trial once, then once more at the end.
+    for (int k = 0; k < 3; ++k) {
+      const auto b = detail::summarise(values[k], static_cast<std::size_t>(begin), static_cast<std::size_t>(end), p);
+      batch_summaries[k].push_back({b.mean, b.u, b.low, b.high});
+    }
+    if (h < 2) continue;
+    // JCGM 101 7.9.4: the standard deviations of the batch averages of mean, u, low and high,
+    // each over sqrt(h), must all be at most delta/2 (delta from the u of all trials so far).
+    bool stable = true;
+    for (int k = 0; k < 3 && stable; ++k) {
+      const std::vector<std::array<double, 4>>& per_batch = batch_summaries[k];
+      const double delta = numerical_tolerance(detail::mean_and_deviation(values[k], 0, static_cast<std::size_t>(end))[1],
+                                               options.significant_digits);
+      for (int q = 0; q < 4 && stable; ++q) {
+        double m = 0.0, ss = 0.0;
+        for (const auto& b : per_batch) m += b[q];
+        m /= h;
+        for (const auto& b : per_batch) ss += (b[q] - m) * (b[q] - m);
+        const double s_avg = std::sqrt(ss / (h - 1.0)) / std::sqrt(static_cast<double>(h));
+        stable = 2.0 * s_avg <= delta;
+      }
+    }
+    if (stable) break;
+    if (end + batch > options.max_trials) {
+      out.stabilised = false;
+      break;
+    }
+  }
+  const std::size_t m = values[0].size();
+  out.trials = static_cast<long>(m);
+  for (int k = 0; k < 3; ++k) {
+    const auto s = detail::summarise(values[k], 0, m, p);
+    out.mean[k] = s.mean;
+    out.low[k] = s.low;
+    out.high[k] = s.high;
+  }
+  for (int k = 0; k < 3; ++k)
+    for (int l = k; l < 3; ++l) {
+      double c = 0.0;
+      for (std::size_t t = 0; t < m; ++t) c += (values[k][t] - out.mean[k]) * (values[l][t] - out.mean[l]);
+      out.covariance(k, l) = out.covariance(l, k) = c / static_cast<double>(m - 1);
+    }
+  out.status = Status::ok;
+  return out;
+}
+
+}  // namespace tricept

@@ -1,0 +1,43 @@
+#pragma once
+/// \file
+/// Exit codes, the error types behind them, and the one place that turns a status into words.
+
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "tricept/kinematics/status.hpp"
+
+namespace tricept::cli {
+
+/// Exit codes of tricept-unc (docs/cli.md, "Exit codes").
+enum ExitCode : int {
+  kExitOk = 0,           ///< success
+  kExitInternal = 1,     ///< an unexpected internal error, or stdout could not be written
+  kExitUsage = 2,        ///< bad command line or config
+  kExitKinematics = 3,   ///< point unreachable, out of stroke, singular, or no forward solution
+};
+
+/// A bad command line: exit 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// The machine cannot do what was asked: exit 3.
+struct KinematicsError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// What a failed status means, in words ("unreachable (no pose of the platform reaches it)").
+std::string status_message(Status status);
+
+/// Throws KinematicsError "what: <status_message>", unless `status` is ok (or out_of_stroke
+/// when `allow_out_of_stroke`).
+void require_status(Status status, const std::string& what, bool allow_out_of_stroke = false);
+
+/// Throws std::runtime_error when any value is not finite (a guard: the library reports
+/// failures as statuses, so this means a bug, never a silent NaN on the output).
+void require_finite(const Eigen::MatrixXd& m, const char* what);
+
+}  // namespace tricept::cli

@@ -1,0 +1,43 @@
+#pragma once
+/// \file
+/// From a config to the library's analyses: the sensitivity at a pose, the model the sweep and
+/// the maps extremise, the names and units of the inputs, the points `mc --cube` uses.
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "config.hpp"
+#include "tricept/model/pose.hpp"
+#include "tricept/sweep/functions.hpp"
+
+namespace tricept::cli {
+
+/// The points of a cube that `mc --cube` uses: its 8 corners, 6 face centres and centre, named.
+std::vector<std::pair<std::string, Eigen::Vector3d>> cube_points(const Cube& cube);
+
+/// The sensitivity of a config's model at a pose of the inverse kinematics: A = dQ/dx (3 x n,
+/// full model's autodiff route) and U_y = A U_x A^T. Throws KinematicsError (with `where`) for a
+/// singular or ill-conditioned pose.
+struct ModelSensitivity {
+  double condition = 0.0;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> A;
+  Eigen::Matrix3d U_y = Eigen::Matrix3d::Zero();
+};
+ModelSensitivity model_sensitivity(const Config& config, const PoseTrig<double>& trig, double z,
+                                   const Eigen::Vector3d& rods, const std::string& where);
+
+/// What the sweep and the maps extremise for a config: the paper's closed form for its five
+/// inputs on the paper's joint angles (all 15 base matrices), else the full model's autodiff
+/// route with the base matrices of U_x's nonzeros when `base_matrices`.
+SweepModel sweep_model(const Config& config, bool base_matrices);
+
+/// The names of a config's inputs, in the order of U_x.
+std::vector<std::string> input_names(const Config& config);
+
+/// The unit of input j's sensitivity coefficient: "mm/mm", "mm/1" or "mm/K".
+std::string sensitivity_unit(const Config& config, int j);
+
+}  // namespace tricept::cli

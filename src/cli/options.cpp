@@ -1,0 +1,50 @@
+#include "options.hpp"
+
+#include <charconv>
+#include <cmath>
+
+#include "errors.hpp"
+
+namespace tricept::cli {
+
+void add_common_options(CLI::App& sub, CommonOptions& options) {
+  sub.add_option("--config,-c", options.config_path,
+                 "YAML config of the machine and its inputs (default: the paper's machine, built in)");
+  sub.add_flag("--json", options.json, "print one JSON object instead of a table");
+}
+
+Config load_config(const CommonOptions& options) {
+  return options.config_path.empty() ? paper_config() : load_config_file(options.config_path);
+}
+
+const Cube& require_cube(const Config& config, const std::string& command) {
+  if (!config.cube) throw ConfigError(config.source + ": workspace.cube: missing key (" + command + " needs a cube)");
+  return *config.cube;
+}
+
+template <std::size_t N>
+std::array<double, N> parse_numbers(const std::vector<std::string>& args, const std::array<const char*, N>& names,
+                                    const std::string& command) {
+  if (args.size() != N) throw UsageError(command + ": expected " + std::to_string(N) + " numbers");
+  std::array<double, N> out{};
+  for (std::size_t i = 0; i < N; ++i) {
+    const std::string& s = args[i];
+    const char* first = s.data();
+    const char* last = s.data() + s.size();
+    if (first != last && *first == '+') ++first;
+    double v = 0.0;
+    const auto [ptr, ec] = std::from_chars(first, last, v);
+    if (ec == std::errc() && ptr == last && !std::isfinite(v))
+      throw UsageError(command + ": " + names[i] + " '" + s + "' is not a finite number");
+    if (ec == std::errc::result_out_of_range)
+      throw UsageError(command + ": " + names[i] + " '" + s + "' is out of the range of a double");
+    if (ec != std::errc() || ptr != last || s.empty())
+      throw UsageError(command + ": " + names[i] + " '" + s + "' is not a number");
+    out[i] = v;
+  }
+  return out;
+}
+template std::array<double, 3> parse_numbers<3>(const std::vector<std::string>&, const std::array<const char*, 3>&,
+                                                const std::string&);
+
+}  // namespace tricept::cli

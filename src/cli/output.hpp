@@ -1,0 +1,52 @@
+#pragma once
+/// \file
+/// Output of the commands: stdout, printf-style formatting, JSON of matrices and poses, tables,
+/// and the progress bar on stderr.
+
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "tricept/model/pose.hpp"
+
+namespace tricept::cli {
+
+/// Writes the whole text to stdout and flushes; throws std::runtime_error when that fails.
+void write_stdout(const std::string& text);
+
+/// printf into a std::string.
+std::string format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
+
+/// JSON of a matrix as nested arrays, row-major; of a vector as a flat array.
+nlohmann::ordered_json to_json(const Eigen::MatrixXd& m);
+nlohmann::ordered_json to_json_vector(const Eigen::VectorXd& v);
+nlohmann::ordered_json pose_json(const Pose<double>& pose);
+
+/// A readable matrix block with row and column labels.
+std::string matrix_table(const Eigen::MatrixXd& m, const std::vector<std::string>& rows,
+                         const std::vector<std::string>& cols, const char* cell_format);
+
+/// "A0 = 214.709106 mm, A1 = ..." for the rods whose flag is false.
+std::string out_of_stroke_rods(const Eigen::Vector3d& rods, const std::array<bool, 3>& in_stroke);
+
+/// A progress bar on stderr, drawn only when stderr is a terminal (never in pipes, files or CI).
+class ProgressBar {
+ public:
+  explicit ProgressBar(std::string label);
+  ~ProgressBar();
+  /// A callback for SweepOptions::progress, or an empty function when stderr is no terminal.
+  std::function<void(long, long)> callback();
+  /// Clears the bar's line.
+  void finish();
+
+ private:
+  std::string label_;
+  bool active_ = false, drawn_ = false;
+  int last_percent_ = -1;
+};
+
+}  // namespace tricept::cli

@@ -1,0 +1,4 @@
+// Compiled mode (tricept::compiled): the definitions of the heavy headers, compiled once.
+// Built with TRICEPT_COMPILED, so the headers only declare and TRICEPT_INLINE is empty.
+#include "tricept/autodiff/sensitivity.txx"
+#include "tricept/autodiff/full_sensitivity.txx"

@@ -1,0 +1,4 @@
+// Compiled mode (tricept::compiled): the definitions of the heavy headers, compiled once.
+// Built with TRICEPT_COMPILED, so the headers only declare and TRICEPT_INLINE is empty.
+#include "tricept/sweep/sweep.txx"
+#include "tricept/sweep/face_map.txx"

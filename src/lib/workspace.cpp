@@ -1,0 +1,3 @@
+// Compiled mode (tricept::compiled): the definitions of the heavy headers, compiled once.
+// Built with TRICEPT_COMPILED, so the headers only declare and TRICEPT_INLINE is empty.
+#include "tricept/workspace/inscribed_cube.txx"

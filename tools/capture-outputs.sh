@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Runs every command of tricept-unc on the paper's and the full config and stores what each prints
+# (stdout, and the files `maps` writes) in OUT, one file per command; tools/compare-outputs.py
+# then compares two such folders (byte-identical, or numbers within 1e-12 relative).
+#   tools/capture-outputs.sh BINARY OUT
+set -euo pipefail
+bin=$(realpath "$1"); mkdir -p "$2"; out=$(realpath "$2")
+cd "$(dirname "$0")/.."  # the configs by their paths in the repository: outputs name them
+paper=data/tricept-paper.yaml
+full=data/tricept-full.yaml
+run() {  # name, args...
+  local name=$1; shift
+  local rc=0
+  "$bin" "$@" > "$out/$name.out" 2> "$out/$name.err" || rc=$?
+  echo "$rc" > "$out/$name.rc"
+}
+for cfg in paper full; do
+  c=${!cfg}
+  run "$cfg-ik" ik 2 0 685 -c "$c"
+  run "$cfg-ik-json" ik 30 -20 700 -c "$c" --json
+  run "$cfg-fk" fk 700 700 700 -c "$c"
+  run "$cfg-fk-json" fk 650 720 690 -c "$c" --json
+  run "$cfg-point" point 2 0 685 -c "$c"
+  run "$cfg-point-json" point 30 -20 700 -c "$c" --json
+  run "$cfg-point-bad" point 0 300 0 -c "$c"
+  run "$cfg-sweep" sweep -c "$c" --threads 2
+  run "$cfg-sweep-json" sweep -c "$c" --json --grid 24 --threads 2
+  run "$cfg-sweep-base" sweep -c "$c" --method base --json --grid 16 --threads 2
+  run "$cfg-cube" cube -c "$c"
+  run "$cfg-cube-json" cube -c "$c" --json
+  run "$cfg-cube-check" cube -c "$c" --check --json
+  run "$cfg-mc" mc 2 0 685 -c "$c" --trials 20000 --json
+  run "$cfg-mc-adaptive" mc 30 -20 700 -c "$c" --json
+  run "$cfg-mc-cube" mc -c "$c" --cube --trials 5000 --json
+  run "$cfg-budget" budget 2 0 685 -c "$c" --json
+  run "$cfg-budget-cube" budget -c "$c" --cube --json --grid 5
+  maps="$out/$cfg-maps.d"; rm -rf "$maps"
+  run "$cfg-maps" maps -c "$c" --out "$maps" --grid 12 --face-grid 9 --no-plots --json --threads 2
+  sed -i "s#$maps#MAPS#g" "$out/$cfg-maps.out"
+done
+run paper-certify certify -c "$paper" --tol 1e-2 --json --threads 2
+run paper-certify-table certify -c "$paper" --tol 1e-2 --threads 2
+# certify's timing fields change from run to run
+for f in "$out"/paper-certify*.out; do sed -i -E 's/("seconds": )[0-9.e+-]+/\1T/; s/("boxes_per_second": )[0-9.e+-]+/\1T/; s/[0-9.]+ s, [0-9.]+ boxes\/s/T/; s/[0-9.]+ k?boxes\/s/T/; s/ in [0-9.]+ s / in T s /' "$f"; done
