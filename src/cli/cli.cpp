@@ -2,13 +2,165 @@
 #include <cstdio>
 #include <exception>
 
+#include <CLI/CLI.hpp>
+
 #include "commands.hpp"
+#include "config.hpp"
 #include "errors.hpp"
-#include "output.hpp"
 #include "interrupt.hpp"
 #include "tricept/version.hpp"
 
 namespace tricept::cli {
+namespace {
+
+/// The action chosen on the command line, run after parsing.
+using Action = std::function<int()>;
+
+/// Adds --config and --json to a subcommand.
+void add_common_options(CLI::App& sub, CommonOptions& options) {
+  sub.add_option("--config,-c", options.config_path,
+                 "YAML config of the machine and its inputs (default: the paper's machine, built in)");
+  sub.add_flag("--json", options.json, "print one JSON object instead of a table");
+}
+
+// One function per subcommand: its options bound to its struct (commands.hpp), its run function
+// chosen as the action.
+
+void setup_budget(CLI::App& app, Action& action) {
+  auto o = std::make_shared<BudgetOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "budget", "Uncertainty budget at a point (contributions and shares of each input), or over the cube");
+  add_common_options(*sub, o->common);
+  sub->add_option("coordinates", o->coordinates, "X Y Z of the end point [mm] (or --cube)")->expected(3);
+  sub->add_flag("--cube", o->cube, "the range of each input's share over the cube and where it dominates");
+  sub->add_option("--grid", o->grid, "points per side of the grid over the cube")->check(CLI::Range(2, 101))->capture_default_str();
+  sub->callback([o, &action] { action = [o] { return run_budget(*o); }; });
+}
+
+void setup_certify(CLI::App& app, Action& action) {
+  auto o = std::make_shared<CertifyCliOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "certify", "Certified bounds of every element of U_y and of sqrt(lambda_max) over the config's cube (interval branch and bound)");
+  add_common_options(*sub, o->common);
+  sub->add_option("--tol", o->tolerance, "stop when each gap is at most this fraction of the element's range")
+      ->check(CLI::Range(1e-9, 0.5))
+      ->capture_default_str();
+  sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
+  sub->callback([o, &action] { action = [o] { return run_certify(*o); }; });
+}
+
+void setup_cube(CLI::App& app, Action& action) {
+  auto o = std::make_shared<CubeOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "cube", "The largest axis-aligned cube inside the stroke-limited workspace, with the rod lengths over it");
+  add_common_options(*sub, o->common);
+  sub->add_flag("--check", o->check,
+                "instead, check the config's workspace.cube: rod lengths over it and the worst margin (exit 3 if outside)");
+  sub->callback([o, &action] { action = [o] { return run_cube(*o); }; });
+}
+
+void setup_fk(CLI::App& app, Action& action) {
+  auto o = std::make_shared<FkOptions>();
+  CLI::App* sub = app.add_subcommand("fk", "Forward kinematics: rod lengths A0 A1 A-1 -> pose and end point Q");
+  add_common_options(*sub, o->common);
+  sub->add_option("rods", o->rods, "A0 A1 A-1, joint-to-joint rod lengths [mm]")->expected(3)->required();
+  sub->callback([o, &action] { action = [o] { return run_fk(*o); }; });
+}
+
+void setup_ik(CLI::App& app, Action& action) {
+  auto o = std::make_shared<IkOptions>();
+  CLI::App* sub = app.add_subcommand("ik", "Inverse kinematics: end point Q -> pose (alpha, beta, z) and rod lengths");
+  add_common_options(*sub, o->common);
+  sub->add_option("coordinates", o->coordinates, "X Y Z of the end point in the fixed frame [mm]")
+      ->expected(3)
+      ->required();
+  sub->callback([o, &action] { action = [o] { return run_ik(*o); }; });
+}
+
+void setup_maps(CLI::App& app, Action& action) {
+  auto o = std::make_shared<MapsOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "maps", "Influence maps over (alpha, beta) (the paper's Figures 3-10) as CSV and PNG, and the largest "
+              "standard uncertainty on the cube's faces");
+  add_common_options(*sub, o->common);
+  sub->add_option("--out,-o", o->out, "output folder (created if needed); files appear complete or not at all")
+      ->required();
+  sub->add_option("--grid", o->grid, "rays per side of the (alpha, beta) grid (memory: about 3 KB a ray)")->check(CLI::Range(2, 400))->capture_default_str();
+  sub->add_option("--samples", o->samples, "samples per ray that bracket the stationary points")
+      ->check(CLI::Range(2, 1024))
+      ->capture_default_str();
+  sub->add_option("--face-grid", o->face_grid, "points per side of each face for the largest uncertainty")
+      ->check(CLI::Range(2, 1024))
+      ->capture_default_str();
+  sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(CLI::Range(0, 1024))->capture_default_str();
+  sub->add_flag("--no-plots", o->no_plots, "write the CSV files only (no gnuplot needed)");
+  sub->callback([o, &action] { action = [o] { return run_maps(*o); }; });
+}
+
+void setup_mc(CLI::App& app, Action& action) {
+  auto o = std::make_shared<McOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "mc", "Monte Carlo (JCGM 101) at a point or over the cube, and the validation of the GUM result");
+  add_common_options(*sub, o->common);
+  sub->add_option("coordinates", o->coordinates, "X Y Z of the end point [mm] (or --cube)")->expected(3);
+  sub->add_flag("--cube", o->cube, "the cube's 8 corners, 6 face centres and centre instead of one point");
+  sub->add_option("--trials", o->trials, "fixed number of trials (default: adaptive, JCGM 101 7.9)")
+      ->check(CLI::Range(2L, 100'000'000L));
+  sub->add_option("--seed", o->seed, "random seed; the same seed gives the same output for any --threads")
+      ->capture_default_str();
+  sub->add_option("--probability,-p", o->probability, "coverage probability")
+      ->check(CLI::Range(0.5, 0.9999))
+      ->capture_default_str();
+  sub->add_option("--digits", o->digits, "significant digits of u for the numerical tolerance")
+      ->check(CLI::Range(1, 4))
+      ->capture_default_str();
+  sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(CLI::Range(0, 1024))->capture_default_str();
+  sub->callback([o, &action] { action = [o] { return run_mc(*o); }; });
+}
+
+void setup_point(CLI::App& app, Action& action) {
+  auto o = std::make_shared<PointOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "point", "Uncertainty at an end point: sensitivity A, U_y = A U_x A^T, standard and expanded uncertainties");
+  add_common_options(*sub, o->common);
+  sub->add_option("coordinates", o->coordinates, "X Y Z of the end point in the fixed frame [mm]")
+      ->expected(3)
+      ->required();
+  CLI::Option* k = sub->add_option("--coverage-factor,-k", o->coverage_factor, "coverage factor k of the expanded uncertainty")
+                       ->check(CLI::PositiveNumber)
+                       ->capture_default_str();
+  sub->add_option("--coverage-probability,-p", o->coverage_probability,
+                  "coverage probability p of the expanded uncertainty: k = k_p of the normal distribution")
+      ->check(CLI::Range(0.5, 0.9999))
+      ->excludes(k);
+  sub->add_option("--ellipsoid-probability", o->ellipsoid_probability, "coverage probability of the ellipsoid")
+      ->check(CLI::Range(0.5, 0.9999))
+      ->capture_default_str();
+  sub->callback([o, &action] { action = [o] { return run_point(*o); }; });
+}
+
+void setup_sweep(CLI::App& app, Action& action) {
+  auto o = std::make_shared<SweepCliOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "sweep", "Extrema of U_y over the config's cube (rays of fixed alpha, beta; the paper's eq. 24 and the true range)");
+  add_common_options(*sub, o->common);
+  sub->add_option("--method", o->method,
+                  "direct, base (the paper's), both, or auto (both for the paper's five inputs, else direct)")
+      ->check(CLI::IsMember({"direct", "base", "both", "auto"}))
+      ->capture_default_str();
+  sub->add_option("--grid", o->grid, "rays per side of the (alpha, beta) grid")->check(CLI::Range(2, 400))->capture_default_str();
+  sub->add_option("--samples", o->samples, "samples per ray that bracket the stationary points")
+      ->check(CLI::Range(2, 1024))
+      ->capture_default_str();
+  sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
+  sub->callback([o, &action] { action = [o] { return run_sweep(*o); }; });
+}
+
+}  // namespace
 
 int run_cli(int argc, const char* const* argv, bool run_actions) {
   CLI::App app{"tricept-unc: kinematics and positioning uncertainty (GUM) of Tricept-type parallel kinematic machines"};

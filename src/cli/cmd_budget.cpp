@@ -5,19 +5,13 @@
 
 #include "commands.hpp"
 #include "errors.hpp"
+#include "options.hpp"
 #include "model_glue.hpp"
 #include "output.hpp"
 #include "tricept/uncertainty/budget.hpp"
 
 namespace tricept::cli {
 namespace {
-
-struct BudgetOptions {
-  CommonOptions common;
-  std::vector<std::string> coordinates;
-  bool cube = false;
-  int grid = 11;
-};
 
 const char* const kAxis[3] = {"Qx", "Qy", "Qz"};
 
@@ -165,22 +159,11 @@ int run_cube_budget(const Config& config, const BudgetOptions& o) {
   return kExitOk;
 }
 
+}  // namespace
+
 int run_budget(const BudgetOptions& o) {
   const Config config = load_config(o.common);
   return o.cube ? run_cube_budget(config, o) : run_point_budget(config, o);
-}
-
-}  // namespace
-
-void setup_budget(CLI::App& app, Action& action) {
-  auto o = std::make_shared<BudgetOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "budget", "Uncertainty budget at a point (contributions and shares of each input), or over the cube");
-  add_common_options(*sub, o->common);
-  sub->add_option("coordinates", o->coordinates, "X Y Z of the end point [mm] (or --cube)")->expected(3);
-  sub->add_flag("--cube", o->cube, "the range of each input's share over the cube and where it dominates");
-  sub->add_option("--grid", o->grid, "points per side of the grid over the cube")->check(CLI::Range(2, 101))->capture_default_str();
-  sub->callback([o, &action] { action = [o] { return run_budget(*o); }; });
 }
 
 }  // namespace tricept::cli

@@ -4,6 +4,7 @@
 
 #include "commands.hpp"
 #include "errors.hpp"
+#include "options.hpp"
 #include "output.hpp"
 #include "interrupt.hpp"
 #include "tricept/certify/certify.hpp"
@@ -12,12 +13,6 @@
 namespace tricept::cli {
 namespace {
 
-struct CertifyCliOptions {
-  CommonOptions common;
-  double tolerance = 1e-3;
-  int threads = 0;
-};
-
 const char* const kElement[6] = {"Qx,Qx", "Qx,Qy", "Qx,Qz", "Qy,Qy", "Qy,Qz", "Qz,Qz"};
 const char* const kRod[3] = {"A0", "A1", "A-1"};
 
@@ -25,6 +20,8 @@ nlohmann::ordered_json bound_json(const CertifiedBound& b) {
   return {{"bound", b.bound}, {"attained", b.attained}, {"at", to_json_vector(b.where)}, {"gap", b.gap},
           {"boxes", b.boxes}, {"converged", b.converged}};
 }
+
+}  // namespace
 
 int run_certify(const CertifyCliOptions& o) {
   const Config config = load_config(o.common);
@@ -141,22 +138,6 @@ int run_certify(const CertifyCliOptions& o) {
     return kExitKinematics;
   }
   return kExitOk;
-}
-
-}  // namespace
-
-void setup_certify(CLI::App& app, Action& action) {
-  auto o = std::make_shared<CertifyCliOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "certify", "Certified bounds of every element of U_y and of sqrt(lambda_max) over the config's cube (interval branch and bound)");
-  add_common_options(*sub, o->common);
-  sub->add_option("--tol", o->tolerance, "stop when each gap is at most this fraction of the element's range")
-      ->check(CLI::Range(1e-9, 0.5))
-      ->capture_default_str();
-  sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
-      ->check(CLI::Range(0, 1024))
-      ->capture_default_str();
-  sub->callback([o, &action] { action = [o] { return run_certify(*o); }; });
 }
 
 }  // namespace tricept::cli

@@ -2,16 +2,12 @@
 // --check, whether the config's cube lies inside it.
 #include "commands.hpp"
 #include "errors.hpp"
+#include "options.hpp"
 #include "output.hpp"
 #include "tricept/workspace/inscribed_cube.hpp"
 
 namespace tricept::cli {
 namespace {
-
-struct CubeOptions {
-  CommonOptions common;
-  bool check = false;
-};
 
 const char* const kRod[3] = {"A0", "A1", "A-1"};
 
@@ -35,6 +31,8 @@ std::string rods_table(const Geometry<double>& g, const RodRanges& r) {
                 r.argmin[i][2], r.argmax[i][0], r.argmax[i][1], r.argmax[i][2]);
   return s;
 }
+
+}  // namespace
 
 int run_cube(const CubeOptions& o) {
   const Config config = load_config(o.common);
@@ -86,18 +84,6 @@ int run_cube(const CubeOptions& o) {
     return kExitKinematics;
   }
   return kExitOk;
-}
-
-}  // namespace
-
-void setup_cube(CLI::App& app, Action& action) {
-  auto o = std::make_shared<CubeOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "cube", "The largest axis-aligned cube inside the stroke-limited workspace, with the rod lengths over it");
-  add_common_options(*sub, o->common);
-  sub->add_flag("--check", o->check,
-                "instead, check the config's workspace.cube: rod lengths over it and the worst margin (exit 3 if outside)");
-  sub->callback([o, &action] { action = [o] { return run_cube(*o); }; });
 }
 
 }  // namespace tricept::cli

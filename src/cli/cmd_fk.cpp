@@ -3,16 +3,14 @@
 
 #include "commands.hpp"
 #include "errors.hpp"
+#include "options.hpp"
 #include "output.hpp"
 #include "tricept/kinematics/forward.hpp"
 
 namespace tricept::cli {
 namespace {
 
-struct FkOptions {
-  CommonOptions common;
-  std::vector<std::string> rods;
-};
+}  // namespace
 
 int run_fk(const FkOptions& o) {
   const Config config = load_config(o.common);
@@ -51,16 +49,6 @@ int run_fk(const FkOptions& o) {
     write_stdout(s);
   }
   return kExitOk;
-}
-
-}  // namespace
-
-void setup_fk(CLI::App& app, Action& action) {
-  auto o = std::make_shared<FkOptions>();
-  CLI::App* sub = app.add_subcommand("fk", "Forward kinematics: rod lengths A0 A1 A-1 -> pose and end point Q");
-  add_common_options(*sub, o->common);
-  sub->add_option("rods", o->rods, "A0 A1 A-1, joint-to-joint rod lengths [mm]")->expected(3)->required();
-  sub->callback([o, &action] { action = [o] { return run_fk(*o); }; });
 }
 
 }  // namespace tricept::cli

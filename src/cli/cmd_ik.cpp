@@ -3,16 +3,14 @@
 
 #include "commands.hpp"
 #include "errors.hpp"
+#include "options.hpp"
 #include "output.hpp"
 #include "tricept/kinematics/inverse.hpp"
 
 namespace tricept::cli {
 namespace {
 
-struct IkOptions {
-  CommonOptions common;
-  std::vector<std::string> coordinates;
-};
+}  // namespace
 
 int run_ik(const IkOptions& o) {
   const Config config = load_config(o.common);
@@ -54,18 +52,6 @@ int run_ik(const IkOptions& o) {
     return kExitKinematics;
   }
   return kExitOk;
-}
-
-}  // namespace
-
-void setup_ik(CLI::App& app, Action& action) {
-  auto o = std::make_shared<IkOptions>();
-  CLI::App* sub = app.add_subcommand("ik", "Inverse kinematics: end point Q -> pose (alpha, beta, z) and rod lengths");
-  add_common_options(*sub, o->common);
-  sub->add_option("coordinates", o->coordinates, "X Y Z of the end point in the fixed frame [mm]")
-      ->expected(3)
-      ->required();
-  sub->callback([o, &action] { action = [o] { return run_ik(*o); }; });
 }
 
 }  // namespace tricept::cli

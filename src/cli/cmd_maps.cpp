@@ -14,6 +14,7 @@
 
 #include "commands.hpp"
 #include "errors.hpp"
+#include "options.hpp"
 #include "model_glue.hpp"
 #include "output.hpp"
 #include "interrupt.hpp"
@@ -25,16 +26,6 @@ extern char** environ;
 
 namespace tricept::cli {
 namespace {
-
-struct MapsOptions {
-  CommonOptions common;
-  std::string out;
-  int grid = 40;
-  int samples = 16;
-  int face_grid = 41;
-  int threads = 0;
-  bool no_plots = false;
-};
 
 const char* const kElementFile[6] = {"QxQx", "QxQy", "QxQz", "QyQy", "QyQz", "QzQz"};
 const char* const kElementName[6] = {"Qx,Qx", "Qx,Qy", "Qx,Qz", "Qy,Qy", "Qy,Qz", "Qz,Qz"};
@@ -130,6 +121,8 @@ void run_gnuplot(const std::string& gnuplot, const std::string& folder, const st
     throw std::runtime_error("maps: gnuplot failed: " + first);
   }
 }
+
+}  // namespace
 
 int run_maps(const MapsOptions& o) {
   const Config config = load_config(o.common);
@@ -259,28 +252,6 @@ int run_maps(const MapsOptions& o) {
                         setup.n, lo, hi, at_max[0], at_max[1], at_max[2], o.no_plots ? "" : ", .png"));
   }
   return kExitOk;
-}
-
-}  // namespace
-
-void setup_maps(CLI::App& app, Action& action) {
-  auto o = std::make_shared<MapsOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "maps", "Influence maps over (alpha, beta) (the paper's Figures 3-10) as CSV and PNG, and the largest "
-              "standard uncertainty on the cube's faces");
-  add_common_options(*sub, o->common);
-  sub->add_option("--out,-o", o->out, "output folder (created if needed); files appear complete or not at all")
-      ->required();
-  sub->add_option("--grid", o->grid, "rays per side of the (alpha, beta) grid (memory: about 3 KB a ray)")->check(CLI::Range(2, 400))->capture_default_str();
-  sub->add_option("--samples", o->samples, "samples per ray that bracket the stationary points")
-      ->check(CLI::Range(2, 1024))
-      ->capture_default_str();
-  sub->add_option("--face-grid", o->face_grid, "points per side of each face for the largest uncertainty")
-      ->check(CLI::Range(2, 1024))
-      ->capture_default_str();
-  sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(CLI::Range(0, 1024))->capture_default_str();
-  sub->add_flag("--no-plots", o->no_plots, "write the CSV files only (no gnuplot needed)");
-  sub->callback([o, &action] { action = [o] { return run_maps(*o); }; });
 }
 
 }  // namespace tricept::cli

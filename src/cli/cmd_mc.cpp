@@ -2,6 +2,7 @@
 // and the validation of the GUM result against it.
 #include "commands.hpp"
 #include "errors.hpp"
+#include "options.hpp"
 #include "model_glue.hpp"
 #include "output.hpp"
 #include "interrupt.hpp"
@@ -10,17 +11,6 @@
 
 namespace tricept::cli {
 namespace {
-
-struct McOptions {
-  CommonOptions common;
-  std::vector<std::string> coordinates;
-  bool cube = false;
-  long trials = 0;
-  std::uint64_t seed = 1;
-  double probability = 0.95;
-  int digits = 2;
-  int threads = 0;
-};
 
 const char* const kAxis[3] = {"Qx", "Qy", "Qz"};
 
@@ -92,6 +82,8 @@ std::string point_table(const PointRun& p, const MonteCarloOptions& o) {
   return s;
 }
 
+}  // namespace
+
 int run_mc(const McOptions& o) {
   const Config config = load_config(o.common);
   MonteCarloOptions options;
@@ -138,29 +130,6 @@ int run_mc(const McOptions& o) {
   for (const PointRun& p : runs) s += point_table(p, options) + "\n";
   write_stdout(s);
   return kExitOk;
-}
-
-}  // namespace
-
-void setup_mc(CLI::App& app, Action& action) {
-  auto o = std::make_shared<McOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "mc", "Monte Carlo (JCGM 101) at a point or over the cube, and the validation of the GUM result");
-  add_common_options(*sub, o->common);
-  sub->add_option("coordinates", o->coordinates, "X Y Z of the end point [mm] (or --cube)")->expected(3);
-  sub->add_flag("--cube", o->cube, "the cube's 8 corners, 6 face centres and centre instead of one point");
-  sub->add_option("--trials", o->trials, "fixed number of trials (default: adaptive, JCGM 101 7.9)")
-      ->check(CLI::Range(2L, 100'000'000L));
-  sub->add_option("--seed", o->seed, "random seed; the same seed gives the same output for any --threads")
-      ->capture_default_str();
-  sub->add_option("--probability,-p", o->probability, "coverage probability")
-      ->check(CLI::Range(0.5, 0.9999))
-      ->capture_default_str();
-  sub->add_option("--digits", o->digits, "significant digits of u for the numerical tolerance")
-      ->check(CLI::Range(1, 4))
-      ->capture_default_str();
-  sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(CLI::Range(0, 1024))->capture_default_str();
-  sub->callback([o, &action] { action = [o] { return run_mc(*o); }; });
 }
 
 }  // namespace tricept::cli

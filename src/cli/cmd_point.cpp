@@ -3,6 +3,7 @@
 
 #include "commands.hpp"
 #include "errors.hpp"
+#include "options.hpp"
 #include "model_glue.hpp"
 #include "output.hpp"
 #include "tricept/uncertainty/sensitivity.hpp"
@@ -12,13 +13,7 @@
 namespace tricept::cli {
 namespace {
 
-struct PointOptions {
-  CommonOptions common;
-  std::vector<std::string> coordinates;
-  double coverage_factor = 2.0;
-  double coverage_probability = 0.0;  ///< 0: use coverage_factor; else k = k_p of the normal
-  double ellipsoid_probability = 0.95;
-};
+}  // namespace
 
 int run_point(const PointOptions& o) {
   const Config config = load_config(o.common);
@@ -110,29 +105,6 @@ int run_point(const PointOptions& o) {
                 ellipsoid.directions(1, i) + 0.0, ellipsoid.directions(2, i) + 0.0);
   write_stdout(s);
   return kExitOk;
-}
-
-}  // namespace
-
-void setup_point(CLI::App& app, Action& action) {
-  auto o = std::make_shared<PointOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "point", "Uncertainty at an end point: sensitivity A, U_y = A U_x A^T, standard and expanded uncertainties");
-  add_common_options(*sub, o->common);
-  sub->add_option("coordinates", o->coordinates, "X Y Z of the end point in the fixed frame [mm]")
-      ->expected(3)
-      ->required();
-  CLI::Option* k = sub->add_option("--coverage-factor,-k", o->coverage_factor, "coverage factor k of the expanded uncertainty")
-                       ->check(CLI::PositiveNumber)
-                       ->capture_default_str();
-  sub->add_option("--coverage-probability,-p", o->coverage_probability,
-                  "coverage probability p of the expanded uncertainty: k = k_p of the normal distribution")
-      ->check(CLI::Range(0.5, 0.9999))
-      ->excludes(k);
-  sub->add_option("--ellipsoid-probability", o->ellipsoid_probability, "coverage probability of the ellipsoid")
-      ->check(CLI::Range(0.5, 0.9999))
-      ->capture_default_str();
-  sub->callback([o, &action] { action = [o] { return run_point(*o); }; });
 }
 
 }  // namespace tricept::cli

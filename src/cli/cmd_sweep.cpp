@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "errors.hpp"
+#include "options.hpp"
 #include "model_glue.hpp"
 #include "output.hpp"
 #include "interrupt.hpp"
@@ -12,14 +13,6 @@
 
 namespace tricept::cli {
 namespace {
-
-struct SweepCliOptions {
-  CommonOptions common;
-  std::string method = "auto";
-  int grid = 48;
-  int samples = 16;
-  int threads = 0;
-};
 
 const char* const kElementNames[6] = {"Qx,Qx", "Qx,Qy", "Qx,Qz", "Qy,Qy", "Qy,Qz", "Qz,Qz"};
 const char* const kInputNames[5] = {"A0", "A1", "A-1", "r", "R"};
@@ -45,6 +38,8 @@ std::string bounds_table(const Eigen::Matrix3d& lo, const Eigen::Matrix3d& hi) {
                 1e3 * std::sqrt(std::max(hi(k, k), 0.0)));
   return s + "\n";
 }
+
+}  // namespace
 
 int run_sweep(const SweepCliOptions& o) {
   const Config config = load_config(o.common);
@@ -188,27 +183,6 @@ int run_sweep(const SweepCliOptions& o) {
   }
   write_stdout(s);
   return kExitOk;
-}
-
-}  // namespace
-
-void setup_sweep(CLI::App& app, Action& action) {
-  auto o = std::make_shared<SweepCliOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "sweep", "Extrema of U_y over the config's cube (rays of fixed alpha, beta; the paper's eq. 24 and the true range)");
-  add_common_options(*sub, o->common);
-  sub->add_option("--method", o->method,
-                  "direct, base (the paper's), both, or auto (both for the paper's five inputs, else direct)")
-      ->check(CLI::IsMember({"direct", "base", "both", "auto"}))
-      ->capture_default_str();
-  sub->add_option("--grid", o->grid, "rays per side of the (alpha, beta) grid")->check(CLI::Range(2, 400))->capture_default_str();
-  sub->add_option("--samples", o->samples, "samples per ray that bracket the stationary points")
-      ->check(CLI::Range(2, 1024))
-      ->capture_default_str();
-  sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
-      ->check(CLI::Range(0, 1024))
-      ->capture_default_str();
-  sub->callback([o, &action] { action = [o] { return run_sweep(*o); }; });
 }
 
 }  // namespace tricept::cli

@@ -1,26 +1,106 @@
 #pragma once
 /// \file
-/// The command line (one file per subcommand, like CLI11's subcom_in_files example): each
-/// `setup_NAME` registers its subcommand with its options bound to a struct.
+/// The commands of tricept-unc, one file each (src/cli/cmd_NAME.cpp): each command's options as
+/// a struct and its entry point. The command line itself (CLI11, bound to these structs) is in
+/// cli.cpp alone, so that a command's file compiles without CLI11.
 
-#include <CLI/CLI.hpp>
-
-#include "options.hpp"
+#include <cstdint>
+#include <string>
+#include <vector>
 
 namespace tricept::cli {
+
+/// Options that every subcommand takes.
+struct CommonOptions {
+  std::string config_path;  ///< empty: the built-in paper machine
+  bool json = false;
+};
+
+/// `tricept-unc budget` (cmd_budget.cpp): its options, and the command run on them.
+struct BudgetOptions {
+  CommonOptions common;
+  std::vector<std::string> coordinates;
+  bool cube = false;
+  int grid = 11;
+};
+int run_budget(const BudgetOptions& o);
+
+/// `tricept-unc certify` (cmd_certify.cpp): its options, and the command run on them.
+struct CertifyCliOptions {
+  CommonOptions common;
+  double tolerance = 1e-3;
+  int threads = 0;
+};
+int run_certify(const CertifyCliOptions& o);
+
+/// `tricept-unc cube` (cmd_cube.cpp): its options, and the command run on them.
+struct CubeOptions {
+  CommonOptions common;
+  bool check = false;
+};
+int run_cube(const CubeOptions& o);
+
+/// `tricept-unc fk` (cmd_fk.cpp): its options, and the command run on them.
+struct FkOptions {
+  CommonOptions common;
+  std::vector<std::string> rods;
+};
+int run_fk(const FkOptions& o);
+
+/// `tricept-unc ik` (cmd_ik.cpp): its options, and the command run on them.
+struct IkOptions {
+  CommonOptions common;
+  std::vector<std::string> coordinates;
+};
+int run_ik(const IkOptions& o);
+
+/// `tricept-unc maps` (cmd_maps.cpp): its options, and the command run on them.
+struct MapsOptions {
+  CommonOptions common;
+  std::string out;
+  int grid = 40;
+  int samples = 16;
+  int face_grid = 41;
+  int threads = 0;
+  bool no_plots = false;
+};
+int run_maps(const MapsOptions& o);
+
+/// `tricept-unc mc` (cmd_mc.cpp): its options, and the command run on them.
+struct McOptions {
+  CommonOptions common;
+  std::vector<std::string> coordinates;
+  bool cube = false;
+  long trials = 0;
+  std::uint64_t seed = 1;
+  double probability = 0.95;
+  int digits = 2;
+  int threads = 0;
+};
+int run_mc(const McOptions& o);
+
+/// `tricept-unc point` (cmd_point.cpp): its options, and the command run on them.
+struct PointOptions {
+  CommonOptions common;
+  std::vector<std::string> coordinates;
+  double coverage_factor = 2.0;
+  double coverage_probability = 0.0;  ///< 0: use coverage_factor; else k = k_p of the normal
+  double ellipsoid_probability = 0.95;
+};
+int run_point(const PointOptions& o);
+
+/// `tricept-unc sweep` (cmd_sweep.cpp): its options, and the command run on them.
+struct SweepCliOptions {
+  CommonOptions common;
+  std::string method = "auto";
+  int grid = 48;
+  int samples = 16;
+  int threads = 0;
+};
+int run_sweep(const SweepCliOptions& o);
 
 /// The command line: parses argv and, when `run_actions`, runs the chosen subcommand. Returns the
 /// exit code (docs/cli.md, "Exit codes"); never throws.
 int run_cli(int argc, const char* const* argv, bool run_actions = true);
-
-void setup_ik(CLI::App& app, Action& action);
-void setup_fk(CLI::App& app, Action& action);
-void setup_point(CLI::App& app, Action& action);
-void setup_sweep(CLI::App& app, Action& action);
-void setup_maps(CLI::App& app, Action& action);
-void setup_cube(CLI::App& app, Action& action);
-void setup_mc(CLI::App& app, Action& action);
-void setup_budget(CLI::App& app, Action& action);
-void setup_certify(CLI::App& app, Action& action);
 
 }  // namespace tricept::cli

@@ -7,12 +7,6 @@
 
 namespace tricept::cli {
 
-void add_common_options(CLI::App& sub, CommonOptions& options) {
-  sub.add_option("--config,-c", options.config_path,
-                 "YAML config of the machine and its inputs (default: the paper's machine, built in)");
-  sub.add_flag("--json", options.json, "print one JSON object instead of a table");
-}
-
 Config load_config(const CommonOptions& options) {
   return options.config_path.empty() ? paper_config() : load_config_file(options.config_path);
 }

@@ -1,30 +1,16 @@
 #pragma once
 /// \file
-/// What every subcommand's options share: --config and --json, strict number parsing, and the
-/// config they name.
+/// What the commands share about their inputs: the config that --config names, its cube, and
+/// strict parsing of positional numbers.
 
 #include <array>
-#include <functional>
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
+#include "commands.hpp"
 #include "config.hpp"
 
 namespace tricept::cli {
-
-/// Options that every subcommand takes.
-struct CommonOptions {
-  std::string config_path;  ///< empty: the built-in paper machine
-  bool json = false;
-};
-
-/// The action chosen on the command line, run after parsing.
-using Action = std::function<int()>;
-
-/// Adds --config and --json to a subcommand.
-void add_common_options(CLI::App& sub, CommonOptions& options);
 
 /// The config named by --config, or the built-in paper machine. Throws ConfigError.
 Config load_config(const CommonOptions& options);
