@@ -7,6 +7,7 @@ if(NOT rc EQUAL 0)
 endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/consumer -B ${WORK_DIR}/build -G ${GENERATOR}
                         -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release
+                        -DCMAKE_CXX_COMPILER=${CXX} "-DCMAKE_CXX_FLAGS=${CXX_FLAGS}"
                 RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "configuring the consumer failed: ${rc}")
@@ -15,10 +16,30 @@ execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/build RESULT_VARIAB
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "building the consumer failed: ${rc}")
 endif()
-execute_process(COMMAND ${WORK_DIR}/build/consumer RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "the consumer failed: ${rc}")
+foreach(program controller analysis)
+  execute_process(COMMAND ${WORK_DIR}/build/${program} RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "the consumer's ${program} failed: ${rc}")
+  endif()
+endforeach()
+# The controller's translation unit, by the compiler's own dependency list (the depfile CMake has
+# it write with -MD): tricept/kinematics.hpp reaches Eigen and no Ceres header.
+file(GLOB_RECURSE depfiles ${WORK_DIR}/build/CMakeFiles/controller.dir/*.o.d)
+if(NOT depfiles)
+  message(FATAL_ERROR "no dependency file of controller.cpp was written")
 endif()
+list(GET depfiles 0 depfile)
+file(READ ${depfile} deps)
+if(NOT deps MATCHES "tricept/kinematics\\.hpp" OR NOT deps MATCHES "Eigen/Core")
+  message(FATAL_ERROR "${depfile} does not list tricept/kinematics.hpp and Eigen/Core: not a dependency list")
+endif()
+foreach(forbidden "ceres/" "tricept/autodiff/" "tricept/certify/")
+  string(FIND "${deps}" "${forbidden}" at)
+  if(NOT at EQUAL -1)
+    message(FATAL_ERROR "controller.cpp reaches ${forbidden} through tricept/kinematics.hpp (see ${depfile})")
+  endif()
+endforeach()
+message(STATUS "controller.cpp: tricept/kinematics.hpp reaches no Ceres header (${depfile})")
 # The installed tool works from any folder with its built-in config.
 execute_process(COMMAND ${WORK_DIR}/prefix/bin/tricept-unc point 2 0 685 --json
                 WORKING_DIRECTORY ${WORK_DIR} RESULT_VARIABLE rc OUTPUT_QUIET)
