@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/eigen_matchers.hpp"
+#include "output.hpp"
 #include "tricept/analysis.hpp"
 
 using Catch::Matchers::Contains;
@@ -281,7 +282,11 @@ TEST_CASE("cube: the largest cube, and --check of the config's cube", "[cli][cub
   REQUIRE(r.code == 0);
   const auto j = nlohmann::json::parse(r.out);
   CHECK(j["inside_workspace"] == true);
-  CHECK(j["cube"]["side"].get<double>() > 158.6);
+  // The largest cube the search finds for the paper's machine (docs/methods.md): its side to the
+  // printed 3 decimals, touching the stroke (margin 0 within the side tolerance of 1e-6 mm).
+  CHECK(j["cube"]["side"].get<double>() == Approx(185.047).margin(5e-4));
+  CHECK(j["margin"].get<double>() >= 0.0);
+  CHECK(j["margin"].get<double>() <= 1e-5);
   CHECK(j["rods"].size() == 3);
   const Run c = run("cube --check --json");
   REQUIRE(c.code == 0);
@@ -315,10 +320,32 @@ TEST_CASE("mc, budget and the coverage ellipsoid through the CLI", "[cli][mc]") 
     CHECK(matrix(j["covariance"]).rows() == 3);
     CHECK(run("mc 2 0 685 --trials 20000 --seed 5 --json").out != a.out);
   }
-  SECTION("mc --cube: 15 points") {
-    const Run r = run("mc --cube --trials 2000 --json");
+  SECTION("mc --cube: the 15 points, each with the GUM result of `point` and an MC result near it") {
+    const Run r = run("mc --cube --trials 4000 --json");
     REQUIRE(r.code == 0);
-    CHECK(nlohmann::json::parse(r.out)["points"].size() == 15);
+    const auto points = nlohmann::json::parse(r.out)["points"];
+    REQUIRE(points.size() == 15);
+    CHECK(points[0]["name"] == "corner ---");
+    CHECK(points[14]["name"] == "centre");
+    for (const auto& p : points) {
+      INFO(p["name"]);
+      CHECK(p["trials"] == 4000);
+      const Eigen::Vector3d Q(p["point"][0].get<double>(), p["point"][1].get<double>(), p["point"][2].get<double>());
+      CHECK(((Q - Eigen::Vector3d(2, 0, 685)).cwiseAbs().array() <= 79.3 + 1e-9).all());  // on the cube
+      // The GUM covariance is exactly what `point` gives there.
+      const Run g = run(tricept::cli::format("point --json -- %.17g %.17g %.17g", Q[0], Q[1], Q[2]));
+      REQUIRE(g.code == 0);
+      const Eigen::MatrixXd U_gum = matrix(p["gum_covariance"]);
+      CHECK((U_gum - matrix(nlohmann::json::parse(g.out)["covariance"])).cwiseAbs().maxCoeff() <= 1e-15 * U_gum.norm());
+      // Monte Carlo's standard deviations agree with the GUM's within 5 standard errors: the
+      // standard error of a standard deviation from n trials is about u / sqrt(2 (n - 1)) for
+      // near-normal output (1.1 % at n = 4000).
+      for (int k = 0; k < 3; ++k) {
+        const double u_mc = p["standard_uncertainty"][static_cast<std::size_t>(k)].get<double>();
+        const double u_gum = std::sqrt(U_gum(k, k));
+        CHECK(std::abs(u_mc - u_gum) <= 5.0 * u_gum / std::sqrt(2.0 * 3999.0));
+      }
+    }
   }
   SECTION("mc errors") {
     CHECK(run("mc 0 0 100 --trials 1000").code == 3);

@@ -137,7 +137,7 @@ TEST_CASE("Ray-cube intervals", "[sweep][geometry]") {
   }
 }
 
-TEST_CASE("The base method reproduces all 12 values of the paper's eq. (24) within 1 %", "[sweep][paper]") {
+TEST_CASE("The base method reproduces all 12 values of the paper's eq. (24) within 0.4 %", "[sweep][paper]") {
   const CircularDesign d;
   const Cube cube{Eigen::Vector3d(2, 0, 685), 158.6};
   const SweepResult r = sweep_cube(d, paper_input_covariance(), cube);
@@ -151,11 +151,16 @@ TEST_CASE("The base method reproduces all 12 values of the paper's eq. (24) with
     for (int l = k; l < 3; ++l) {
       INFO("element (" << k << "," << l << ") min " << lo(k, l) << " paper " << paper_lo(k, l) << "; max " << hi(k, l)
                        << " paper " << paper_hi(k, l));
-      // The paper prints the diagonal with 3 significant digits: allow their rounding (half a
-      // unit of the last digit, < 1.4 %) on top of the 1 % there.
-      const double print_lo = k == l ? 0.5e-7 : 0.5e-10, print_hi = k == l ? 0.5e-7 : 0.5e-10;
-      CHECK(std::abs(lo(k, l) - paper_lo(k, l)) <= 0.01 * std::abs(paper_lo(k, l)) + print_lo);
-      CHECK(std::abs(hi(k, l) - paper_hi(k, l)) <= 0.01 * std::abs(paper_hi(k, l)) + print_hi);
+      if (k == l) {
+        // The paper prints the diagonal to 1e-7 mm^2 (two or three significant digits): ours,
+        // rounded the same way, is the printed number (3.82e-6 prints as 0.0000038).
+        CHECK(std::round(lo(k, l) * 1e7) == std::round(paper_lo(k, l) * 1e7));
+        CHECK(std::round(hi(k, l) * 1e7) == std::round(paper_hi(k, l) * 1e7));
+      } else {
+        // Five significant digits printed (rounding below 1e-5 relative): within 0.4 %.
+        CHECK(std::abs(lo(k, l) - paper_lo(k, l)) <= 0.004 * std::abs(paper_lo(k, l)));
+        CHECK(std::abs(hi(k, l) - paper_hi(k, l)) <= 0.004 * std::abs(paper_hi(k, l)));
+      }
     }
   // The direct method's true range lies inside the base method's enclosure.
   Eigen::Matrix3d dlo, dhi;
