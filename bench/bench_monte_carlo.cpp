@@ -9,12 +9,9 @@ using namespace tricept;
 
 static void BM_MonteCarloMillionTrials(benchmark::State& state) {
   const CircularDesign d;
-  ErrorModel inputs = paper_error_model(d, paper_input_covariance());
-  for (int i = 0; i < 5; ++i) {
-    inputs.inputs[static_cast<std::size_t>(i)].distribution = Distribution::rectangular;
-    inputs.inputs[static_cast<std::size_t>(i)].scale = i < 3 ? 0.005 : 0.010;
-  }
+  const ErrorModel inputs = paper_error_model(d, paper_input_covariance());
   MonteCarloOptions o;
+  for (int i = 0; i < 5; ++i) o.distributions.push_back({Distribution::rectangular, i < 3 ? 0.005 : 0.010});
   o.trials = 1'000'000;
   o.threads = static_cast<int>(state.range(0));
   for (auto _ : state) benchmark::DoNotOptimize(monte_carlo_point(inputs, Eigen::Vector3d(2, 0, 685), o));

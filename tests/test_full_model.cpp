@@ -188,24 +188,23 @@ TEST_CASE("Monte Carlo of the full model with correlations and a thermal term ma
   m.geometry = random_general_geometry(rng, d);
   m.geometry.stroke_min = 1.0;
   m.geometry.stroke_max = 1e5;
+  std::vector<double> sigma;  // every input normal (the default draw: sqrt(U_x(j, j)))
   for (int k = 0; k < kParameterCount; ++k) {
     Input x;
     x.name = parameter_name(k);
     x.direction[k] = 1.0;
-    x.distribution = Distribution::normal;
-    x.scale = k >= parameter::rod_scale(0) ? 1e-5 : 0.005;
     m.inputs.push_back(x);
+    sigma.push_back(k >= parameter::rod_scale(0) ? 1e-5 : 0.005);
   }
   Input t;
   t.name = "thermal.shop";
   t.unit = "K";
   t.direction = thermal_direction(m.geometry, {11.5e-6, 11.5e-6, 23e-6, 11.5e-6});
-  t.distribution = Distribution::normal;
-  t.scale = 1.0;
   m.inputs.push_back(t);
+  sigma.push_back(1.0);
   const int n = m.size();
   m.U_x = Eigen::MatrixXd::Zero(n, n);
-  for (int j = 0; j < n; ++j) m.U_x(j, j) = m.inputs[static_cast<std::size_t>(j)].scale * m.inputs[static_cast<std::size_t>(j)].scale;
+  for (int j = 0; j < n; ++j) m.U_x(j, j) = sigma[static_cast<std::size_t>(j)] * sigma[static_cast<std::size_t>(j)];
   for (int a = 0; a < 3; ++a)  // correlated lead errors
     for (int b = 0; b < 3; ++b)
       if (a != b) m.U_x(parameter::rod_scale(a), parameter::rod_scale(b)) = 0.5 * 1e-10;

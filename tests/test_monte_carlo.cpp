@@ -12,16 +12,17 @@ using tricept::test::IsNear;
 
 namespace {
 
-/// Table 1's inputs on the paper's machine, each from distribution d (normal: the same u).
-ErrorModel table1_inputs(Distribution d = Distribution::rectangular) {
-  ErrorModel m = paper_error_model(CircularDesign{}, paper_input_covariance());
+/// Table 1's inputs on the paper's machine.
+ErrorModel table1_inputs() { return paper_error_model(CircularDesign{}, paper_input_covariance()); }
+
+/// Monte Carlo options that draw Table 1's inputs from distribution d (normal: the same u).
+MonteCarloOptions table1_options(Distribution d = Distribution::rectangular) {
+  MonteCarloOptions o;
   for (int i = 0; i < 5; ++i) {
-    Input& x = m.inputs[static_cast<std::size_t>(i)];
-    x.distribution = d;
     const double a = i < 3 ? 0.005 : 0.010;
-    x.scale = d == Distribution::normal ? a / std::sqrt(3.0) : a;
+    o.distributions.push_back({d, d == Distribution::normal ? a / std::sqrt(3.0) : a});
   }
-  return m;
+  return o;
 }
 
 }  // namespace
@@ -88,7 +89,7 @@ TEST_CASE("Monte Carlo agrees with the linear propagation across the cube", "[mc
     inputs.U_x(0, 1) = inputs.U_x(1, 0) = 0.6 * inputs.U_x(0, 0);
     inputs.U_x(3, 4) = inputs.U_x(4, 3) = 0.8 * inputs.U_x(3, 3);
   }
-  MonteCarloOptions o;
+  MonteCarloOptions o = table1_options();
   o.trials = 100'000;
   o.seed = 2026;
   const MonteCarloResult mc = monte_carlo_point(inputs, Q, o);
@@ -113,7 +114,7 @@ TEST_CASE("Monte Carlo agrees with the linear propagation across the cube", "[mc
 
 TEST_CASE("Monte Carlo is identical for any thread count and reproducible by seed", "[mc][determinism]") {
   const CircularDesign d;
-  MonteCarloOptions one, two;
+  MonteCarloOptions one = table1_options(), two = table1_options();
   one.trials = two.trials = 30'000;
   one.threads = 1;
   two.threads = 2;
@@ -132,8 +133,8 @@ TEST_CASE("GUM validation (JCGM 101 section 8): normal inputs pass, Table 1's re
   const Eigen::Vector3d Q(2, 0, 685);
   const Sensitivity A = sensitivity_at_point(d, Q);
   SECTION("normal inputs: the output is normal and the GUM interval is validated") {
-    const ErrorModel inputs = table1_inputs(Distribution::normal);
-    MonteCarloOptions o;  // adaptive
+    const ErrorModel inputs = table1_inputs();
+    const MonteCarloOptions o = table1_options(Distribution::normal);  // adaptive
     const MonteCarloResult mc = monte_carlo_point(inputs, Q, o);
     REQUIRE(mc.status == Status::ok);
     CHECK(mc.stabilised);
@@ -146,7 +147,7 @@ TEST_CASE("GUM validation (JCGM 101 section 8): normal inputs pass, Table 1's re
   }
   SECTION("rectangular inputs: Q_x is a sum of three rectangulars, flatter than a normal") {
     const ErrorModel inputs = table1_inputs();
-    MonteCarloOptions o;
+    MonteCarloOptions o = table1_options();
     o.trials = 200'000;
     const MonteCarloResult mc = monte_carlo_point(inputs, Q, o);
     const auto v = validate_gum(mc, propagate(A.J_Q_x, Eigen::Matrix<double, 5, 5>(inputs.U_x)), o);

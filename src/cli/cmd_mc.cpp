@@ -30,7 +30,9 @@ PointRun run_point(const Config& config, const std::string& name, const Eigen::V
     throw KinematicsError(where + ": rod out of stroke: " + out_of_stroke_rods(ik.rods, ik.in_stroke));
   require_status(ik.status, where);
   p.U_y = model_sensitivity(config, ik.trig, ik.pose.z, ik.rods, where).U_y;
-  p.mc = monte_carlo_point(config.model, Q, options);
+  MonteCarloOptions drawn = options;
+  drawn.distributions = config.distributions;
+  p.mc = monte_carlo_point(config.model, Q, drawn);
   throw_if_interrupted();
   if (p.mc.status == Status::not_converged)
     throw KinematicsError(where + format(": the forward kinematics failed in %ld trials", p.mc.failed_trials));

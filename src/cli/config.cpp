@@ -113,6 +113,12 @@ void check_psd(const Reader& in, const YAML::Node& node, const std::string& key,
   }
 }
 
+/// How Monte Carlo draws an input of this type-B description: its distribution, scaled by the
+/// half-width (the standard uncertainty for a normal one).
+InputDistribution sampling_of(const InputTolerance& t) {
+  return {t.distribution, t.distribution == Distribution::normal ? t.standard_uncertainty : t.tolerance};
+}
+
 InputTolerance read_input(const Reader& in, const YAML::Node& node, const std::string& key) {
   in.require_map(node, key);
   in.only_keys(node, key + ".", {"tolerance", "distribution", "coverage_factor", "standard_uncertainty"});
@@ -192,21 +198,21 @@ void read_paper_inputs(const Reader& in, const YAML::Node& inputs, Config& c) {
     }
   }
   // Monte Carlo: each input from its own distribution, or jointly normal with a covariance.
+  c.distributions.assign(5, InputDistribution{});
   for (int j = 0; j < 5; ++j) {
-    Input& x = c.model.inputs[static_cast<std::size_t>(j)];
+    InputDistribution& x = c.distributions[static_cast<std::size_t>(j)];
     if (c.covariance_given || !c.tolerances) {
       x.distribution = Distribution::normal;
       x.scale = std::sqrt(std::max(c.U_x(j, j), 0.0));
     } else {
-      const InputTolerance& t = (*c.tolerances)[static_cast<std::size_t>(j < 3 ? 0 : j - 2)];
-      x.distribution = t.distribution;
-      x.scale = t.distribution == Distribution::normal ? t.standard_uncertainty : t.tolerance;
+      x = sampling_of((*c.tolerances)[static_cast<std::size_t>(j < 3 ? 0 : j - 2)]);
     }
   }
 }
 
 /// The list form of `inputs` (README, "The full error model"), then `correlations`.
-void read_inputs(const Reader& in, const YAML::Node& list, const YAML::Node& root, ErrorModel& model) {
+void read_inputs(const Reader& in, const YAML::Node& list, const YAML::Node& root, ErrorModel& model,
+                 std::vector<InputDistribution>& distributions) {
   const int n = static_cast<int>(list.size());
   if (n == 0) in.fail(list, "inputs", "the list of inputs is empty");
   std::vector<double> u(static_cast<std::size_t>(n));
@@ -264,8 +270,7 @@ void read_inputs(const Reader& in, const YAML::Node& list, const YAML::Node& roo
     tol_node.remove("name");
     tol_node.remove("expansion");
     const InputTolerance t = read_input(in, tol_node, key);
-    x.distribution = t.distribution;
-    x.scale = t.distribution == Distribution::normal ? t.standard_uncertainty : t.tolerance;
+    distributions.push_back(sampling_of(t));
     u[static_cast<std::size_t>(j)] = t.standard_uncertainty;
     model.inputs.push_back(x);
   }
@@ -416,7 +421,7 @@ Config parse_config(std::string_view text, const std::string& source) {
 
     const YAML::Node inputs = in.child(root, "", "inputs", true);
     if (inputs.IsSequence()) {
-      read_inputs(in, inputs, root, c.model);
+      read_inputs(in, inputs, root, c.model, c.distributions);
     } else {
       in.require_map(inputs, "inputs");
       if (const YAML::Node r = root["correlations"]; r.IsDefined())

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -41,6 +42,8 @@ struct Config {
   std::string source;  ///< file name, or "<built-in: data/tricept-paper.yaml>"
   /// The machine and every uncertain input: what all commands use.
   ErrorModel model;
+  /// How Monte Carlo draws each input, in the order of `model.inputs` (its type-B description).
+  std::vector<InputDistribution> distributions;
   /// True for the paper's form: a circular machine (base_radius, platform_radius, joint_angles)
   /// with the paper's five inputs (`inputs` a map); `design`, `tolerances` and `U_x` describe it.
   bool paper_form = false;

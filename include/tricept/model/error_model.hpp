@@ -14,7 +14,6 @@
 
 #include "tricept/model/geometry.hpp"
 #include "tricept/model/parameters.hpp"
-#include "tricept/uncertainty/type_b.hpp"
 
 namespace tricept {
 
@@ -31,14 +30,11 @@ struct ThermalExpansion {
 
 /// One input x_j of the model: dtheta/dx_j is `direction`; its error has expectation zero
 /// (a known deviation belongs in the nominal geometry, i.e. is corrected by the controller).
+/// How Monte Carlo draws it is not part of the model (`MonteCarloOptions::distributions`).
 struct Input {
   std::string name;            ///< e.g. "rod.A.offset", "base.B.radial", "thermal.shop", "A0"
   std::string unit;            ///< "mm", "1" (dimensionless) or "K"
   ParameterVector<double> direction = ParameterVector<double>::Zero();
-  /// Distribution of the error, for Monte Carlo; `scale` is the half-width a (rectangular,
-  /// triangular, U-shaped) or the standard deviation (normal) [unit].
-  Distribution distribution = Distribution::normal;
-  double scale = 0.0;
 };
 
 /// A machine and its uncertain inputs.
@@ -133,8 +129,7 @@ inline ParameterVector<double> thermal_direction(const Geometry<double>& geometr
 }
 
 /// The paper's model (eqs. 6, 22): inputs A0, A1, A-1 (the rods' zero offsets), r and R (the
-/// platform and base radii) with covariance U_x [mm^2]; normal distributions of standard
-/// deviation sqrt(U_x(j, j)) unless the caller sets others.
+/// platform and base radii) with covariance U_x [mm^2].
 inline ErrorModel paper_error_model(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x) {
   ErrorModel m;
   m.geometry = make_geometry(design);
@@ -151,7 +146,6 @@ inline ErrorModel paper_error_model(const CircularDesign& design, const Eigen::M
       in.direction[x] = c;
       in.direction[x + 1] = s;
     }
-    in.scale = std::sqrt(std::max(U_x(j, j), 0.0));
     m.inputs.push_back(in);
   }
   m.U_x = U_x;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <vector>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
@@ -17,6 +18,7 @@
 #include "tricept/model/error_model.hpp"
 #include "tricept/support/compiled.hpp"
 #include "tricept/uncertainty/coverage.hpp"
+#include "tricept/uncertainty/type_b.hpp"
 
 namespace tricept {
 
@@ -28,6 +30,10 @@ struct MonteCarloOptions {
   int significant_digits = 2;   ///< n_dig of the numerical tolerance (JCGM 101 7.9.2, 8.2)
   long max_trials = 20'000'000; ///< the adaptive procedure stops here at the latest
   int threads = 0;              ///< 0: all cores
+  /// How each input is drawn, in the order of the model's inputs (an input correlated with
+  /// another is drawn jointly normal from U_x whatever its entry). Empty: every input normal
+  /// with the standard deviation sqrt(U_x(j, j)). Any other size: `Status::invalid_input`.
+  std::vector<InputDistribution> distributions;
   const std::atomic<bool>* cancel = nullptr;  ///< when set, stop soon with Status::cancelled
 };
 

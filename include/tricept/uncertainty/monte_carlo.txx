@@ -60,6 +60,15 @@ TRICEPT_INLINE MonteCarloResult monte_carlo_point(const ErrorModel& model, const
   }
   out.estimate = Q;
   const int n = model.size();
+  if (!options.distributions.empty() && static_cast<int>(options.distributions.size()) != n) {
+    out.status = Status::invalid_input;
+    return out;
+  }
+  std::vector<InputDistribution> distributions = options.distributions;
+  if (distributions.empty()) {  // normal, of the standard deviations of U_x
+    distributions.resize(static_cast<std::size_t>(n));
+    for (int j = 0; j < n; ++j) distributions[static_cast<std::size_t>(j)].scale = std::sqrt(std::max(model.U_x(j, j), 0.0));
+  }
   const Eigen::Matrix<double, kParameterCount, Eigen::Dynamic> D = model.directions();
   std::vector<int> joint, single;
   for (int j = 0; j < n; ++j) (model.correlated(j) ? joint : single).push_back(j);
@@ -76,7 +85,7 @@ TRICEPT_INLINE MonteCarloResult monte_carlo_point(const ErrorModel& model, const
     TrialRng rng(options.seed, static_cast<std::uint64_t>(t));
     Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
     for (int j : single) {
-      const Input& in = model.inputs[static_cast<std::size_t>(j)];
+      const InputDistribution& in = distributions[static_cast<std::size_t>(j)];
       x[j] = draw(rng, in.distribution, in.scale);
     }
     if (nj > 0) {

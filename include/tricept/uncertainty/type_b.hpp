@@ -17,6 +17,14 @@ enum class Distribution {
   normal,       ///< a is an expanded uncertainty with coverage factor k: u = a / k (GUM 4.3.4)
 };
 
+/// How an input's error is drawn for Monte Carlo (JCGM 101 6.4): its distribution and `scale`,
+/// the half-width a (rectangular, triangular, U-shaped) or the standard deviation (normal)
+/// [the input's unit].
+struct InputDistribution {
+  Distribution distribution = Distribution::normal;
+  double scale = 0.0;
+};
+
 /// Parses "rectangular", "triangular", "u_shaped" (also "u-shaped", "arcsine") or "normal".
 inline std::optional<Distribution> parse_distribution(std::string_view name) noexcept {
   if (name == "rectangular" || name == "uniform") return Distribution::rectangular;
