@@ -76,7 +76,7 @@ int run_certify(const CertifyCliOptions& o) {
     nlohmann::ordered_json j;
     j["command"] = "certify";
     j["config"] = config.source;
-    j["status"] = converged ? "ok" : "not converged";
+    j["status"] = converged ? "ok" : "not_converged";
     j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}};
     j["tolerance"] = o.tolerance;
     j["route"] = closed_form ? "closed form (eq. 20)" : "autodiff of the full model";
