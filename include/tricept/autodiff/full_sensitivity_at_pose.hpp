@@ -112,10 +112,7 @@ Status full_sensitivity_at_pose(const Geometry<double>& nominal, const PoseTrig<
       }
   }
   if (J_f_pose_out) *J_f_pose_out = J_f_pose;
-  double lever = (nominal.tool + Eigen::Vector3d(0, 0, value_of(z))).norm();
-  for (int i = 0; i < kRodCount; ++i) {
-    lever = std::max(lever, (nominal.platform_joints[i] + Eigen::Vector3d(0, 0, value_of(z))).norm());
-  }
+  const double lever = singularity_lever(nominal, value_of(z));
   if (!(jacobian_hadamard_ratio(J_f_pose, lever) > singular_ratio)) {
     J_Q_theta.setZero();
     return Status::singular;

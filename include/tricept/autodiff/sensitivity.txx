@@ -26,7 +26,7 @@ TRICEPT_INLINE Sensitivity sensitivity_autodiff(const CircularDesign& design, co
   const Eigen::Matrix<Jet8, 3, 1> f = rod_residuals(geometry_j, pose_j, rods_j);
   const Eigen::Matrix3d J_f_pose = jacobian_of<3>(f, 0);
   const Eigen::Matrix<double, 3, 5> J_f_x = jacobian_of<5>(f, 3);
-  const double lever = (design.tool + Eigen::Vector3d(0, 0, pose.z)).norm() + design.platform_radius;
+  const double lever = singularity_lever(design, pose.z);
   if (!(jacobian_hadamard_ratio(J_f_pose, lever) > singular_ratio)) {
     out.status = Status::singular;
     return out;

@@ -104,20 +104,7 @@ ForwardResult<Scalar> forward_kinematics(const Geometry<Scalar>& geometry,
   for (int it = 1; it <= options.max_iterations; ++it) {
     out.iterations = it;
     rod_equations(geometry, pose, lengths, f, J_f_pose);
-    // Lever arm of the angles: the farthest of the tool point and the joints from P.
-    double lever = 0.0;
-    for (int i = 0; i < kRodCount; ++i) {
-      Eigen::Matrix<double, 3, 1> v;
-      for (int k = 0; k < 3; ++k) v[k] = value_of(geometry.platform_joints[i][k]);
-      v[2] += value_of(pose.z);
-      lever = max(lever, v.norm());
-    }
-    {
-      Eigen::Matrix<double, 3, 1> v;
-      for (int k = 0; k < 3; ++k) v[k] = value_of(geometry.tool[k]);
-      v[2] += value_of(pose.z);
-      lever = max(lever, v.norm());
-    }
+    const double lever = singularity_lever(geometry, value_of(pose.z));
     if (!(jacobian_hadamard_ratio(J_f_pose, lever) > options.singular_ratio)) {
       out.status = Status::singular;
       return out;

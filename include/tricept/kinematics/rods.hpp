@@ -3,7 +3,9 @@
 /// Rod lengths of a pose (eqs. 2-4, in their general vector form) and the rod equations with
 /// their exact Jacobian, shared by the forward kinematics.
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 
 #include <Eigen/Core>
 #include <Eigen/LU>
@@ -88,6 +90,29 @@ Eigen::Matrix<Scalar, 3, 1> rod_residuals(const Geometry<Scalar>& geometry, cons
     f[i] = (R * v + geometry.central_joint - geometry.base_joints[i]).squaredNorm() - lengths[i] * lengths[i];
   }
   return f;
+}
+
+/// The lever arm [mm] that turns the angle columns of J_f_pose into mm of motion, at shift z
+/// [mm]: the farthest of the tool point q + z e3 and the platform joints p_i + z e3 from the
+/// rotation centre (platform frame). The one lever of every singularity test (forward
+/// kinematics, and each sensitivity route).
+template <class Scalar>
+double singularity_lever(const Geometry<Scalar>& geometry, double z) noexcept {
+  const auto distance = [z](const Eigen::Matrix<Scalar, 3, 1>& v) {
+    const double x = value_of(v[0]), y = value_of(v[1]), w = value_of(v[2]) + z;
+    return std::sqrt(x * x + y * y + w * w);
+  };
+  double lever = distance(geometry.tool);
+  for (int i = 0; i < kRodCount; ++i) lever = std::max(lever, distance(geometry.platform_joints[i]));
+  return lever;
+}
+
+/// `singularity_lever` of a circular design: its platform joints lie at radius r in the plane
+/// z = 0 of the platform frame, so |p_i + z e3| = sqrt(r^2 + z^2).
+inline double singularity_lever(const CircularDesign& design, double z) noexcept {
+  const double r = design.platform_radius;
+  const double x = design.tool[0], y = design.tool[1], w = design.tool[2] + z;
+  return std::max(std::sqrt(x * x + y * y + w * w), std::sqrt(r * r + z * z));
 }
 
 /// Conditioning of J_f_pose = d f / d(alpha, beta, z): the Hadamard ratio

@@ -99,7 +99,7 @@ inline Sensitivity sensitivity_paper(const CircularDesign& design, const Pose<do
   if (!has_paper_joint_angles(design)) return out;
   const PoseTrig<double> t = trig_of(pose);
   const Eigen::Matrix3d W33 = paper_W3x3(design.base_radius, design.platform_radius, t, pose.z);
-  const double lever = std::abs(pose.z) + design.platform_radius;
+  const double lever = singularity_lever(design, pose.z);
   if (!(jacobian_hadamard_ratio(W33, lever) > singular_ratio)) {
     out.status = Status::singular;
     return out;
