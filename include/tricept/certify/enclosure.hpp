@@ -98,28 +98,15 @@ CertifyQuantities<S> certify_quantities(const CircularDesign& design, const Geom
   return out;
 }
 
-/// A full error model prepared for the certification: its nominal geometry and the nonzeros of
-/// D = dtheta/dx and of the upper triangle of U_x.
+/// A full error model prepared for the certification: its nominal geometry, its number of
+/// inputs and its nonzeros (`nonzeros_of`, the sweep's indexing).
 struct CertifyModel {
   Geometry<double> geometry;
   int inputs = 0;
-  std::vector<std::tuple<int, int, double>> direction_nonzeros, covariance_nonzeros;
+  ModelNonzeros nonzeros;
 };
 
-inline CertifyModel certify_model(const ErrorModel& m) {
-  CertifyModel out;
-  out.geometry = m.geometry;
-  out.inputs = m.size();
-  for (int j = 0; j < m.size(); ++j) {
-    for (int k = 0; k < kParameterCount; ++k) {
-      const double d = m.inputs[static_cast<std::size_t>(j)].direction[k];
-      if (d != 0.0) out.direction_nonzeros.emplace_back(k, j, d);
-    }
-    for (int i = 0; i <= j; ++i)
-      if (m.U_x(i, j) != 0.0) out.covariance_nonzeros.emplace_back(i, j, m.U_x(i, j));
-  }
-  return out;
-}
+inline CertifyModel certify_model(const ErrorModel& m) { return {m.geometry, m.size(), nonzeros_of(m)}; }
 
 /// The quantities of a full error model at Q [mm]: U_y = J_Q_theta D U_x D^T J_Q_theta^T by the
 /// autodiff IFT (`full_sensitivity_at_pose` with the pose's trig of scalar S), the rods, det
@@ -140,12 +127,12 @@ CertifyQuantities<S> certify_quantities(const CertifyModel& model, const Geometr
   Eigen::Matrix<S, 3, 3> J_f_pose;
   const Status status = full_sensitivity_at_pose<S, S>(model.geometry, t, z, rods, J, 0.0, &J_f_pose);
   std::vector<S> A(static_cast<std::size_t>(3 * model.inputs), S(0.0));
-  for (const auto& [p, j, d] : model.direction_nonzeros)
+  for (const auto& [p, j, d] : model.nonzeros.direction)
     for (int k = 0; k < 3; ++k) A[static_cast<std::size_t>(3 * j + k)] += J(k, p) * S(d);
   for (int e = 0; e < 6; ++e) {
     const auto [k, l] = kUyElements[static_cast<std::size_t>(e)];
     S u = S(0.0);
-    for (const auto& [i, j, w] : model.covariance_nonzeros) {
+    for (const auto& [i, j, w] : model.nonzeros.covariance) {
       const S& ki = A[static_cast<std::size_t>(3 * i + k)];
       const S& li = A[static_cast<std::size_t>(3 * i + l)];
       const S& kj = A[static_cast<std::size_t>(3 * j + k)];

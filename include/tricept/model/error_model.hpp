@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <tuple>
 #include <vector>
 
 #include <Eigen/Core>
@@ -58,6 +59,25 @@ struct ErrorModel {
     return false;
   }
 };
+
+/// The nonzeros of a model that the analyses loop over: D = dtheta/dx as (parameter k, input j,
+/// value), and the upper triangle (i <= j) of U_x as (i, j, value), each in the order of j.
+struct ModelNonzeros {
+  std::vector<std::tuple<int, int, double>> direction, covariance;
+};
+
+/// The nonzeros of `model`'s directions and covariance.
+inline ModelNonzeros nonzeros_of(const ErrorModel& model) {
+  ModelNonzeros out;
+  for (int j = 0; j < model.size(); ++j) {
+    const ParameterVector<double>& d = model.inputs[static_cast<std::size_t>(j)].direction;
+    for (int k = 0; k < kParameterCount; ++k)
+      if (d[k] != 0.0) out.direction.emplace_back(k, j, d[k]);
+    for (int i = 0; i <= j; ++i)
+      if (model.U_x(i, j) != 0.0) out.covariance.emplace_back(i, j, model.U_x(i, j));
+  }
+  return out;
+}
 
 /// Unit vector from the z axis towards a joint, in the joint's xy plane; nothing for a joint on
 /// the z axis, where "radial" has no meaning.

@@ -44,8 +44,8 @@ struct SweepModel {
   CircularDesign design;
   /// Base matrices (i, j), i <= j, over the inputs: ones at (i, j) and (j, i).
   std::vector<std::pair<int, int>> base;
-  /// Nonzeros of D = dtheta/dx (parameter k, input j, value) and of the upper triangle of U_x.
-  std::vector<std::tuple<int, int, double>> direction_nonzeros, covariance_nonzeros;
+  /// Nonzeros of D = dtheta/dx and of the upper triangle of U_x (`index_sweep_model`).
+  ModelNonzeros nonzeros;
 
   int count() const noexcept { return kBaseOffset + 6 * static_cast<int>(base.size()) + 3; }
   int rod_offset() const noexcept { return kBaseOffset + 6 * static_cast<int>(base.size()); }
@@ -53,17 +53,7 @@ struct SweepModel {
 };
 
 /// Fills the nonzero lists of a model whose `model` and `base` are set.
-inline void index_sweep_model(SweepModel& m) {
-  m.direction_nonzeros.clear();
-  m.covariance_nonzeros.clear();
-  for (int j = 0; j < m.model.size(); ++j) {
-    const ParameterVector<double>& d = m.model.inputs[static_cast<std::size_t>(j)].direction;
-    for (int k = 0; k < kParameterCount; ++k)
-      if (d[k] != 0.0) m.direction_nonzeros.emplace_back(k, j, d[k]);
-    for (int i = 0; i <= j; ++i)
-      if (m.model.U_x(i, j) != 0.0) m.covariance_nonzeros.emplace_back(i, j, m.model.U_x(i, j));
-  }
-}
+inline void index_sweep_model(SweepModel& m) { m.nonzeros = nonzeros_of(m.model); }
 
 /// The paper's model: closed-form route, all 15 base matrices (Figures 3-10 need them all).
 inline SweepModel paper_sweep_model(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x) {

@@ -46,13 +46,13 @@ inline void evaluate_sweep_functions(const SweepModel& m, const Geometry<ceres::
   } else {
     Eigen::Matrix<J, 3, kParameterCount> J_Q_theta;
     full_sensitivity_at_pose<J>(m.model.geometry, t, zj, rods, J_Q_theta);
-    for (const auto& [p, j, d] : m.direction_nonzeros)
+    for (const auto& [p, j, d] : m.nonzeros.direction)
       for (int k = 0; k < 3; ++k) store(k, j, A(k, j) + J_Q_theta(k, p) * d);
   }
   for (int e = 0; e < 6; ++e) {
     const auto [k, l] = kUyElements[e];
     J u(0.0);
-    for (const auto& [i, j, w] : m.covariance_nonzeros) {
+    for (const auto& [i, j, w] : m.nonzeros.covariance) {
       u += i == j ? w * A(k, i) * A(l, i) : w * (A(k, i) * A(l, j) + A(k, j) * A(l, i));
     }
     out.value[static_cast<std::size_t>(kDirectOffset + e)] = u.a;
