@@ -13,6 +13,7 @@
 
 #include "tricept/autodiff/jet.hpp"
 #include "tricept/kinematics/inverse.hpp"
+#include "tricept/support/compass.hpp"
 #include "tricept/support/parallel.hpp"
 #include "tricept/sweep/functions.txx"
 #include "tricept/sweep/sweep.hpp"
@@ -228,29 +229,150 @@ TRICEPT_INLINE RayGrid ray_grid(const SweepSetup& setup, const SweepModel& model
   return detail::ray_grid(setup, model, detail::sweep_geometry_jet(model), cube, options, polish, &progress);
 }
 
+namespace detail {
+
+/// The refinement of one function f in one sense: stages 2 and 3 of the sweep, with its own ray
+/// analyser (scratch space) over the shared, read-only grid of stage 1.
+class ExtremumSearch {
+ public:
+  ExtremumSearch(const SweepSetup& setup, const SweepModel& model, const Geometry<ceres::Jet<double, 1>>& geometry_jet,
+                 const Cube& cube, const SweepOptions& options, int f, bool want_max)
+      : setup_(setup), model_(model), geometry_jet_(geometry_jet), cube_(cube), options_(options), f_(f),
+        want_max_(want_max), ray_(model, geometry_jet, cube, options) {}
+
+  /// Stage 2, then stage 3: the extremum, and the work it took.
+  Extremum run(const RayGrid& grid, long& rays, long& evaluations) {
+    const Pose<double> start = best_ray_pose(grid);
+    // Stage 3: the cube's faces are not aligned with (alpha, beta), so an extremum on an edge or
+    // a corner can stall the search above on a kink. In Q they are: a compass search along the
+    // axes, clamped to the cube, converges there too; from the ray's end point, and from the
+    // best corner (the rays that only touch the cube end at its corners, where the grid of ray
+    // centres is coarsest), keeping the better.
+    Eigen::Vector3d Q = end_point(start, setup_.geometry.tool).cwiseMax(cube_.lower()).cwiseMin(cube_.upper());
+    Pose<double> pose;
+    double h = polish(Q, pose);
+    Eigen::Vector3d Q_corner = cube_.corner(best_corner());
+    Pose<double> pose_corner;
+    const double h_corner = polish(Q_corner, pose_corner);
+    if (h_corner < h) {
+      h = h_corner;
+      Q = Q_corner;
+      pose = pose_corner;
+    }
+    rays = ray_.rays;
+    evaluations = ray_.evaluations;
+    return Extremum{want_max_ ? -h : h, pose, Q};
+  }
+
+ private:
+  /// Stage 2: from the best `starts` grid rays, a compass search in (alpha, beta) of the
+  /// polished per-ray extremum; the pose (alpha, beta, z) of the best.
+  Pose<double> best_ray_pose(const RayGrid& grid) {
+    const int n = setup_.n;
+    std::vector<int> order;
+    for (int k = 0; k < n * n; ++k)
+      if (grid.rays[static_cast<std::size_t>(k)].hit) order.push_back(k);
+    const auto key = [&](int k) {
+      const RayGrid::Ray& g = grid.rays[static_cast<std::size_t>(k)];
+      return want_max_ ? -g.hi[static_cast<std::size_t>(f_)] : g.lo[static_cast<std::size_t>(f_)];
+    };
+    const std::size_t starts = std::min<std::size_t>(static_cast<std::size_t>(std::max(options_.starts, 1)), order.size());
+    std::partial_sort(order.begin(), order.begin() + static_cast<long>(starts), order.end(), [&](int x, int y) {
+      const double kx = key(x), ky = key(y);
+      return kx < ky || (kx == ky && x < y);
+    });
+    double best = std::numeric_limits<double>::infinity();
+    Pose<double> best_pose;
+    const auto objective = [&](const Eigen::Vector2d& ab, double& z) { return along_ray(ab[0], ab[1], z); };
+    for (std::size_t s = 0; s < starts; ++s) {
+      Eigen::Vector2d ab(setup_.alpha(order[s] / n), setup_.beta(order[s] % n));
+      double z = 0;
+      double h = objective(ab, z);
+      compass_search(ab, h, z, Eigen::Vector2d(setup_.d_alpha, setup_.d_beta), options_.angle_tolerance, 4000, objective,
+                     Unbounded{}, [&] { return !cancelled(options_.cancel); });
+      if (h < best) {
+        best = h;
+        best_pose = Pose<double>{ab[0], ab[1], z};
+      }
+    }
+    return best_pose;
+  }
+
+  /// The objective of stage 2: the polished extremum along the ray (alpha, beta), sign-flipped
+  /// for a maximum, and its z; infinite for a ray that misses the cube.
+  double along_ray(double alpha, double beta, double& z) {
+    double lo, zlo, hi, zhi;
+    if (!ray_.analyse(alpha, beta, &f_, 1, true, &lo, &zlo, &hi, &zhi)) return std::numeric_limits<double>::infinity();
+    z = want_max_ ? zhi : zlo;
+    return want_max_ ? -hi : lo;
+  }
+
+  /// The objective of stage 3: the function at the end point P (sign-flipped for a maximum) and
+  /// its pose; infinite where P has no pose.
+  double at_point(const Eigen::Vector3d& P, Pose<double>& pose) {
+    const InverseResult<double> ik = inverse_kinematics(setup_.geometry, P);
+    if (ik.status != Status::ok && ik.status != Status::out_of_stroke) return std::numeric_limits<double>::infinity();
+    pose = ik.pose;
+    ++ray_.evaluations;
+    evaluate_sweep_functions(model_, geometry_jet_, ik.trig, ik.pose.z, values_);
+    return want_max_ ? -values_.value[static_cast<std::size_t>(f_)] : values_.value[static_cast<std::size_t>(f_)];
+  }
+
+  /// The corner of the cube with the best value.
+  int best_corner() {
+    int best = 0;
+    double h_best = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 8; ++k) {
+      Pose<double> pose;
+      const double h = at_point(cube_.corner(k), pose);
+      if (h < h_best) {
+        h_best = h;
+        best = k;
+      }
+    }
+    return best;
+  }
+
+  /// Compass search along the axes from P, clamped to the cube; P and pose end at the optimum.
+  double polish(Eigen::Vector3d& P, Pose<double>& pose) {
+    double h = at_point(P, pose);
+    const double step = std::max(setup_.d_alpha, setup_.d_beta) * P.norm();
+    compass_search(P, h, pose, Eigen::Vector3d::Constant(step).eval(), options_.point_tolerance,
+                   std::numeric_limits<int>::max(), [&](const Eigen::Vector3d& C, Pose<double>& pc) { return at_point(C, pc); },
+                   ClampToBox{cube_.lower(), cube_.upper()}, [&] { return !cancelled(options_.cancel); });
+    return h;
+  }
+
+  const SweepSetup& setup_;
+  const SweepModel& model_;
+  const Geometry<ceres::Jet<double, 1>>& geometry_jet_;
+  const Cube& cube_;
+  const SweepOptions& options_;
+  const int f_;
+  const bool want_max_;
+  RayAnalyser ray_;
+  FunctionValues values_{};
+};
+
+}  // namespace detail
+
 TRICEPT_INLINE SweepResult sweep_cube(const SweepModel& model, const Cube& cube, const SweepOptions& options) {
   SweepResult result;
   const SweepSetup setup = prepare_sweep(model, cube, options);
   result.status = setup.status;
   if (setup.status != Status::ok) return result;
   result.domain = setup.domain;
-  const Geometry<double>& geometry = setup.geometry;
   const Geometry<ceres::Jet<double, 1>> geometry_jet = detail::sweep_geometry_jet(model);
-  const int n = setup.n;
-  const double da = setup.d_alpha, db = setup.d_beta;
-  const auto alpha_of = [&](int i) { return setup.alpha(i); };
-  const auto beta_of = [&](int j) { return setup.beta(j); };
   const int F = model.count();
   result.min.resize(static_cast<std::size_t>(F));
   result.max.resize(static_cast<std::size_t>(F));
-  detail::Progress progress(options, n + 2 * F);
+  detail::Progress progress(options, setup.n + 2 * F);
 
   // Stage 1: the grid of rays, samples only; it chooses where to start the refinement.
-  const RayGrid grid_result = detail::ray_grid(setup, model, geometry_jet, cube, options, false, &progress);
-  const std::vector<RayGrid::Ray>& grid = grid_result.rays;
-  result.grid_rays = grid_result.hits;
-  result.evaluations = grid_result.evaluations;
-  result.rays = static_cast<long>(grid.size());
+  const RayGrid grid = detail::ray_grid(setup, model, geometry_jet, cube, options, false, &progress);
+  result.grid_rays = grid.hits;
+  result.evaluations = grid.evaluations;
+  result.rays = static_cast<long>(grid.rays.size());
   if (cancelled(options.cancel)) {
     result.status = Status::cancelled;
     return result;
@@ -259,147 +381,16 @@ TRICEPT_INLINE SweepResult sweep_cube(const SweepModel& model, const Cube& cube,
     result.status = Status::unreachable;
     return result;
   }
-
-  // Stage 2: for each function and sense, a compass search in (alpha, beta) of the polished
-  // per-ray extremum, from the best `starts` grid rays.
+  // Stages 2 and 3, for each function and sense (task 2 f: minimum, 2 f + 1: maximum).
   struct Task {
     Extremum best;
     long rays = 0, evaluations = 0;
   };
   std::vector<Task> tasks(2 * F);
   parallel_for(2 * F, options.threads, [&](int task) {
-    const int f = task / 2;
-    const bool want_max = task % 2 == 1;
-    detail::RayAnalyser ray(model, geometry_jet, cube, options);
-    // Objective to minimise: the polished extremum along the ray, sign-flipped for a maximum.
-    const auto objective = [&](double a, double b, double& z) {
-      double lo, zlo, hi, zhi;
-      if (!ray.analyse(a, b, &f, 1, true, &lo, &zlo, &hi, &zhi)) return std::numeric_limits<double>::infinity();
-      z = want_max ? zhi : zlo;
-      return want_max ? -hi : lo;
-    };
-    std::vector<int> order;
-    for (int k = 0; k < n * n; ++k)
-      if (grid[static_cast<std::size_t>(k)].hit) order.push_back(k);
-    const auto key = [&](int k) {
-      const RayGrid::Ray& g = grid[static_cast<std::size_t>(k)];
-      return want_max ? -g.hi[static_cast<std::size_t>(f)] : g.lo[static_cast<std::size_t>(f)];
-    };
-    const std::size_t starts = std::min<std::size_t>(static_cast<std::size_t>(std::max(options.starts, 1)), order.size());
-    std::partial_sort(order.begin(), order.begin() + static_cast<long>(starts), order.end(), [&](int x, int y) {
-      const double kx = key(x), ky = key(y);
-      return kx < ky || (kx == ky && x < y);
-    });
-    double best = std::numeric_limits<double>::infinity();
-    double best_a = 0, best_b = 0, best_z = 0;
-    for (std::size_t s = 0; s < starts; ++s) {
-      double a = alpha_of(order[s] / n), b = beta_of(order[s] % n), z = 0;
-      double h = objective(a, b, z);
-      double step_a = da, step_b = db;
-      for (int it = 0; it < 4000 && (step_a > options.angle_tolerance || step_b > options.angle_tolerance) &&
-                       !cancelled(options.cancel);
-           ++it) {
-        double h_new = h, a_new = a, b_new = b, z_new = z;
-        const double cand[4][2] = {{a + step_a, b}, {a - step_a, b}, {a, b + step_b}, {a, b - step_b}};
-        for (const auto& c : cand) {
-          double zc = 0;
-          const double hc = objective(c[0], c[1], zc);
-          if (hc < h_new) {
-            h_new = hc;
-            a_new = c[0];
-            b_new = c[1];
-            z_new = zc;
-          }
-        }
-        if (h_new < h) {
-          h = h_new;
-          a = a_new;
-          b = b_new;
-          z = z_new;
-        } else {
-          step_a *= 0.5;
-          step_b *= 0.5;
-        }
-      }
-      if (h < best) {
-        best = h;
-        best_a = a;
-        best_b = b;
-        best_z = z;
-      }
-    }
-    // Stage 3: the cube's faces are not aligned with (alpha, beta), so an extremum on an edge or
-    // a corner can stall the search above on a kink. In Q they are: a compass search along the
-    // axes, clamped to the cube, converges there too.
-    Eigen::Vector3d Q = end_point(Pose<double>{best_a, best_b, best_z}, geometry.tool);
-    const Eigen::Vector3d lo = cube.lower(), hi = cube.upper();
-    Q = Q.cwiseMax(lo).cwiseMin(hi);
-    FunctionValues fv{};
-    const auto at_point = [&](const Eigen::Vector3d& P, Pose<double>& pose) {
-      const InverseResult<double> ik = inverse_kinematics(geometry, P);
-      if (ik.status != Status::ok && ik.status != Status::out_of_stroke) return std::numeric_limits<double>::infinity();
-      pose = ik.pose;
-      ++ray.evaluations;
-      detail::evaluate_sweep_functions(model, geometry_jet, ik.trig, ik.pose.z, fv);
-      return want_max ? -fv.value[static_cast<std::size_t>(f)] : fv.value[static_cast<std::size_t>(f)];
-    };
-    // Compass search along the axes from P, clamped to the cube; P and pose end at the optimum.
-    const auto polish = [&](Eigen::Vector3d& P, Pose<double>& pose) {
-      double h = at_point(P, pose);
-      for (double step = std::max(da, db) * P.norm(); step > options.point_tolerance && !cancelled(options.cancel);) {
-        double h_new = h;
-        Eigen::Vector3d P_new = P;
-        Pose<double> pose_new = pose;
-        for (int k = 0; k < 6; ++k) {
-          Eigen::Vector3d C = P;
-          C[k / 2] += (k % 2 == 0 ? step : -step);
-          C = C.cwiseMax(lo).cwiseMin(hi);
-          Pose<double> pc;
-          const double hc = at_point(C, pc);
-          if (hc < h_new) {
-            h_new = hc;
-            P_new = C;
-            pose_new = pc;
-          }
-        }
-        if (h_new < h) {
-          h = h_new;
-          P = P_new;
-          pose = pose_new;
-        } else {
-          step *= 0.5;
-        }
-      }
-      return h;
-    };
-    Pose<double> pose;
-    double h = polish(Q, pose);
-    // The rays that only touch the cube end at its corners, where the grid of ray centres is
-    // coarsest: polish from the best corner too, and keep the better.
-    int best_corner = 0;
-    double h_corner = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < 8; ++k) {
-      Pose<double> pk;
-      const double hk = at_point(cube.corner(k), pk);
-      if (hk < h_corner) {
-        h_corner = hk;
-        best_corner = k;
-      }
-    }
-    Eigen::Vector3d Q_corner = cube.corner(best_corner);
-    Pose<double> pose_corner;
-    const double h2 = polish(Q_corner, pose_corner);
-    if (h2 < h) {
-      h = h2;
-      Q = Q_corner;
-      pose = pose_corner;
-    }
     Task& out = tasks[static_cast<std::size_t>(task)];
-    out.best.value = want_max ? -h : h;
-    out.best.pose = pose;
-    out.best.point = Q;
-    out.rays = ray.rays;
-    out.evaluations = ray.evaluations;
+    detail::ExtremumSearch search(setup, model, geometry_jet, cube, options, task / 2, task % 2 == 1);
+    out.best = search.run(grid, out.rays, out.evaluations);
     progress.tick();
   }, options.cancel);
   if (cancelled(options.cancel)) {

@@ -10,6 +10,7 @@
 
 #include "tricept/kinematics/forward.hpp"
 #include "tricept/kinematics/inverse.hpp"
+#include "tricept/support/compass.hpp"
 #include "tricept/workspace/inscribed_cube.hpp"
 
 namespace tricept {
@@ -53,26 +54,26 @@ TRICEPT_INLINE RodRanges rod_ranges_over_cube(const Geometry<double>& geometry, 
           if (corner && h < corner_best[t]) { corner_best[t] = h; best_corner_at[t] = Q; }
         }
       }
+  // From the grid's best point and from the best corner, a compass search along the axes
+  // clamped to the cube; a point without a pose ends the search with that status.
+  const auto objective = [&](int t) {
+    return [&, t](const Eigen::Vector3d& Q, char&) {
+      if (failure != Status::ok || !rods_at(Q, rods)) return std::numeric_limits<double>::infinity();
+      return t % 2 == 0 ? rods[t / 2] : -rods[t / 2];
+    };
+  };
   for (int t = 0; t < 2 * kRodCount; ++t) {
     double task_best = std::numeric_limits<double>::infinity();
     Eigen::Vector3d task_at = best_at[t];
     for (const Eigen::Vector3d& start : {best_at[t], best_corner_at[t]}) {
       Eigen::Vector3d Q = start;
-      double h = t % 2 == 0 ? best[t] : best[t];
-      if (!rods_at(Q, rods)) { out.status = failure; return out; }
-      h = t % 2 == 0 ? rods[t / 2] : -rods[t / 2];
-      for (double step = cube.side / (n - 1); step > options.tolerance_mm;) {
-        double h_new = h;
-        Eigen::Vector3d Q_new = Q;
-        for (int m = 0; m < 6; ++m) {
-          Eigen::Vector3d P = Q;
-          P[m / 2] += m % 2 == 0 ? step : -step;
-          P = P.cwiseMax(lo).cwiseMin(hi);
-          if (!rods_at(P, rods)) { out.status = failure; return out; }
-          const double hp = t % 2 == 0 ? rods[t / 2] : -rods[t / 2];
-          if (hp < h_new) { h_new = hp; Q_new = P; }
-        }
-        if (h_new < h) { h = h_new; Q = Q_new; } else { step *= 0.5; }
+      char unused = 0;
+      double h = objective(t)(Q, unused);
+      compass_search(Q, h, unused, Eigen::Vector3d::Constant(cube.side / (n - 1)).eval(), options.tolerance_mm,
+                     std::numeric_limits<int>::max(), objective(t), ClampToBox{lo, hi}, [&] { return failure == Status::ok; });
+      if (failure != Status::ok) {
+        out.status = failure;
+        return out;
       }
       if (h < task_best) { task_best = h; task_at = Q; }
     }
