@@ -28,6 +28,7 @@ include(CMakePackageConfigHelpers)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Boost 1.74 REQUIRED)  # header-only: Boost.Math's TOMS 748 root finder (the sweep)
 
 # tricept::kinematics: layers 0-2 (tricept/kinematics.hpp), Eigen only, for controllers.
 add_library(tricept_kinematics INTERFACE)
@@ -43,7 +44,7 @@ target_link_libraries(tricept_kinematics INTERFACE Eigen3::Eigen)
 # the analyses (ceres::Jet, header-only use).
 add_library(tricept INTERFACE)
 add_library(tricept::tricept ALIAS tricept)
-target_link_libraries(tricept INTERFACE tricept_kinematics Ceres::ceres Threads::Threads)
+target_link_libraries(tricept INTERFACE tricept_kinematics Ceres::ceres Boost::headers Threads::Threads)
 
 # tricept::compiled: the same headers in compiled mode (TRICEPT_COMPILED): the analyses and the
 # autodiff sensitivities are compiled once here, and a file that includes their headers parses

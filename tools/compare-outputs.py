@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """Compares two folders written by tools/capture-outputs.sh: every file must be byte-identical, or
-differ only in numbers that agree within a relative tolerance (default 1e-12; an absolute floor of
-1e-300 for zeros). Prints one line per file that differs and exits 1 if any does.
-  tools/compare-outputs.py BEFORE AFTER [--rel 1e-12]"""
+differ only in numbers that agree within a relative tolerance (default 1e-12), or whose difference is
+below an absolute floor (default 1e-300; e.g. --abs 1e-20 treats as equal the round-off of a
+U_y element that is zero, in mm^2). Prints one line per file that differs and exits 1 if any does.
+  tools/compare-outputs.py BEFORE AFTER [--rel 1e-12] [--abs 1e-300] [--list]
+--list prints every number that differs beyond the tolerances, with its line."""
 import os
 import re
 import sys
@@ -18,7 +20,7 @@ def files(root):
     return sorted(out)
 
 
-def compare(a, b, rel):
+def compare(a, b, rel, absolute, listing):
     if a == b:
         return None, 'identical'
     ta, tb = a.decode(errors='replace'), b.decode(errors='replace')
@@ -29,24 +31,35 @@ def compare(a, b, rel):
                 return f'text differs at line {i + 1}: {x!r} vs {y!r}', None
         return f'text differs (lines {len(la)} vs {len(lb)})', None
     worst = 0.0
-    for x, y in zip(NUMBER.findall(ta), NUMBER.findall(tb)):
-        fx, fy = float(x), float(y)
-        if fx == fy:
-            continue
-        d = abs(fx - fy) / max(abs(fx), abs(fy), 1e-300)
-        worst = max(worst, d)
+    bad = []
+    for line_a, line_b in zip(ta.splitlines(), tb.splitlines()):
+        for x, y in zip(NUMBER.findall(line_a), NUMBER.findall(line_b)):
+            fx, fy = float(x), float(y)
+            if fx == fy or abs(fx - fy) <= absolute:
+                continue
+            d = abs(fx - fy) / max(abs(fx), abs(fy), 1e-300)
+            worst = max(worst, d)
+            if d > rel:
+                bad.append(f'    {x} -> {y} in: {line_b.strip()[:110]}')
     if worst > rel:
-        return f'numbers differ by {worst:.3g} relative (> {rel:g})', None
+        return f'numbers differ by {worst:.3g} relative (> {rel:g})' + ('\n' + '\n'.join(bad) if listing else ''), None
     return None, f'numbers within {worst:.3g} relative'
 
 
 def main():
     args = sys.argv[1:]
-    rel = 1e-12
-    if '--rel' in args:
-        i = args.index('--rel')
-        rel = float(args[i + 1])
-        del args[i:i + 2]
+    def option(name, default):
+        if name in args:
+            i = args.index(name)
+            value = float(args[i + 1])
+            del args[i:i + 2]
+            return value
+        return default
+    rel = option('--rel', 1e-12)
+    absolute = option('--abs', 1e-300)
+    listing = '--list' in args
+    if listing:
+        args.remove('--list')
     before, after = args
     fa, fb = files(before), files(after)
     bad = 0
@@ -56,7 +69,7 @@ def main():
     kinds = {}
     for f in sorted(set(fa) & set(fb)):
         with open(os.path.join(before, f), 'rb') as x, open(os.path.join(after, f), 'rb') as y:
-            err, kind = compare(x.read(), y.read(), rel)
+            err, kind = compare(x.read(), y.read(), rel, absolute, listing)
         if err:
             print(f'{f}: {err}')
             bad += 1

@@ -29,7 +29,7 @@ struct SweepOptions {
   int starts = 2;                  ///< best grid rays refined per function and sense
   double angle_tolerance = 1e-8;   ///< compass search in (alpha, beta) stops below this step [rad]
   double point_tolerance = 1e-9;   ///< final compass search in Q stops below this step [mm]
-  double z_tolerance = 1e-9;       ///< Brent's method on d/dz stops below this bracket [mm]
+  double z_tolerance = 1e-9;       ///< the root finder on d/dz (TOMS 748) stops below this bracket [mm]
   /// Called after each unit of work with (done, total), from worker threads but never two at
   /// once; for a progress bar. Does not change the results.
   std::function<void(long, long)> progress;

@@ -14,6 +14,7 @@
 #include "tricept/autodiff/jet.hpp"
 #include "tricept/kinematics/inverse.hpp"
 #include "tricept/support/compass.hpp"
+#include "tricept/support/roots.hpp"
 #include "tricept/support/parallel.hpp"
 #include "tricept/sweep/functions.txx"
 #include "tricept/sweep/sweep.hpp"
@@ -21,55 +22,6 @@
 namespace tricept {
 
 namespace detail {
-
-/// Brent's root finder (zeroin) for the slope of function `f` on [a, b] with a sign change.
-template <class Eval>
-double brent_root(Eval&& slope_at, double a, double b, double fa, double fb, double tol) {
-  double c = a, fc = fa, d = b - a, e = d;
-  for (int it = 0; it < 100; ++it) {
-    if ((fb > 0) == (fc > 0)) {
-      c = a;
-      fc = fa;
-      d = e = b - a;
-    }
-    if (std::abs(fc) < std::abs(fb)) {
-      a = b; b = c; c = a;
-      fa = fb; fb = fc; fc = fa;
-    }
-    const double tol1 = 2.0 * std::numeric_limits<double>::epsilon() * std::abs(b) + 0.5 * tol;
-    const double xm = 0.5 * (c - b);
-    if (std::abs(xm) <= tol1 || fb == 0.0) return b;
-    if (std::abs(e) >= tol1 && std::abs(fa) > std::abs(fb)) {
-      const double s = fb / fa;
-      double p, q;
-      if (a == c) {
-        p = 2.0 * xm * s;
-        q = 1.0 - s;
-      } else {
-        const double qq = fa / fc, r = fb / fc;
-        p = s * (2.0 * xm * qq * (qq - r) - (b - a) * (r - 1.0));
-        q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
-      }
-      if (p > 0) q = -q;
-      p = std::abs(p);
-      if (2.0 * p < std::min(3.0 * xm * q - std::abs(tol1 * q), std::abs(e * q))) {
-        e = d;
-        d = p / q;
-      } else {
-        d = xm;
-        e = d;
-      }
-    } else {
-      d = xm;
-      e = d;
-    }
-    a = b;
-    fa = fb;
-    b += std::abs(d) > tol1 ? d : (xm > 0 ? tol1 : -tol1);
-    fb = slope_at(b);
-  }
-  return b;
-}
 
 /// The per-ray work: samples, brackets, polishing. One per thread task (owns scratch space).
 class RayAnalyser {
@@ -109,7 +61,7 @@ class RayAnalyser {
         for (std::size_t j = 0; j + 1 < n; ++j) {
           const double s0 = samples_[j].slope[f], s1 = samples_[j + 1].slope[f];
           if (!((s0 < 0.0 && s1 > 0.0) || (s0 > 0.0 && s1 < 0.0))) continue;
-          const double zr = brent_root(
+          const double zr = bracketed_root(
               [&](double z) {
                 evaluate(t, z, scratch_);
                 return scratch_.slope[f];
