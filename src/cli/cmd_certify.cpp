@@ -28,7 +28,7 @@ int run_certify(const CertifyCliOptions& o) {
   require_cube(config, "certify");
   // The paper's five inputs on its joint angles: the closed-form eq. (20), fast. Any other
   // model: the autodiff IFT over intervals (nested Jets), about 70 times slower per box and with
-  // looser enclosures (README, "Certified bounds").
+  // looser enclosures (docs/methods.md, "Certified bounds").
   const bool closed_form = config.paper_form && has_paper_joint_angles(config.design);
   const Cube& cube = *config.cube;
   CertifyOptions options;

@@ -210,7 +210,7 @@ void read_paper_inputs(const Reader& in, const YAML::Node& inputs, Config& c) {
   }
 }
 
-/// The list form of `inputs` (README, "The full error model"), then `correlations`.
+/// The list form of `inputs` (docs/config.md, "The full error model"), then `correlations`.
 void read_inputs(const Reader& in, const YAML::Node& list, const YAML::Node& root, ErrorModel& model,
                  std::vector<InputDistribution>& distributions) {
   const int n = static_cast<int>(list.size());
@@ -262,7 +262,7 @@ void read_inputs(const Reader& in, const YAML::Node& list, const YAML::Node& roo
         }
         in.fail(name_node, key + ".name",
                 joint ? "\"" + name + "\" needs a joint off the z axis"
-                    : "unknown input \"" + name + "\" (see README, \"The full error model\", for the names)");
+                    : "unknown input \"" + name + "\" (see docs/config.md, \"The full error model\", for the names)");
       }
       x.direction = *d;
     }

@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// The YAML configuration of a machine and its input uncertainties (README, "Configuration").
+/// The YAML configuration of a machine and its input uncertainties (docs/config.md).
 
 #include <array>
 #include <optional>
