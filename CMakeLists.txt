@@ -91,7 +91,8 @@ endif()
 find_program(TRICEPT_DOXYGEN doxygen)
 if(TRICEPT_DOXYGEN)
   configure_file(docs/Doxyfile.in ${CMAKE_CURRENT_BINARY_DIR}/Doxyfile @ONLY)
-  add_custom_target(docs COMMAND ${TRICEPT_DOXYGEN} ${CMAKE_CURRENT_BINARY_DIR}/Doxyfile
+  add_custom_target(docs COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/docs
+                    COMMAND ${TRICEPT_DOXYGEN} ${CMAKE_CURRENT_BINARY_DIR}/Doxyfile
                     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
                     COMMENT "API reference (Doxygen) into ${CMAKE_CURRENT_BINARY_DIR}/docs/html" VERBATIM)
 endif()
