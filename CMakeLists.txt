@@ -59,6 +59,13 @@ if(TRICEPT_BUILD_COMPILED OR TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT
   target_compile_definitions(tricept_compiled PUBLIC TRICEPT_COMPILED)
   target_link_libraries(tricept_compiled PUBLIC tricept)
   target_compile_options(tricept_compiled PRIVATE -Wall -Wextra)
+  # Extra flags for the two files where the sweep's and the certification's Jet and interval
+  # arithmetic runs (the sanitizer stage of .ci/run lightens the instrumentation there only:
+  # docs/reliability.md, "Sanitizers").
+  set(TRICEPT_HOT_FLAGS "" CACHE STRING "Extra compile flags for src/lib/sweep.cpp and src/lib/certify.cpp")
+  if(TRICEPT_HOT_FLAGS)
+    set_source_files_properties(src/lib/sweep.cpp src/lib/certify.cpp PROPERTIES COMPILE_OPTIONS "${TRICEPT_HOT_FLAGS}")
+  endif()
   list(APPEND TRICEPT_TARGETS tricept_compiled)
 endif()
 
