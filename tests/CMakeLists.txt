@@ -36,3 +36,6 @@ add_test(NAME consumer_find_package
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work -DGENERATOR=${CMAKE_GENERATOR}
     -DCXX=${CMAKE_CXX_COMPILER} "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+# The longest test (it configures and builds a project): started first, so that it overlaps the
+# others instead of ending the run alone.
+set_tests_properties(consumer_find_package PROPERTIES COST 10000)
