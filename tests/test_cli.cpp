@@ -506,6 +506,19 @@ TEST_CASE("certify: certified enclosures as JSON, and its errors", "[cli][certif
   CHECK((hi.array() <= upper.array()).all());
   CHECK(j["premises"]["rods_in_stroke"] == true);
   CHECK(j["largest_standard_uncertainty"]["bound"].get<double>() >= j["largest_standard_uncertainty"]["attained"].get<double>());
+  // A cube the rods cannot cover: exit 3, naming a rod whose certified range leaves the stroke
+  // (the library's stroke margin over the certified ranges).
+  const std::string wide = write_temp("certify-wide.yaml", R"(machine: {base_radius: 330, platform_radius: 140, rod_length: [568, 858]}
+inputs:
+  rods: {tolerance: 0.005, distribution: rectangular}
+  platform_radius: {tolerance: 0.01, distribution: rectangular}
+  base_radius: {tolerance: 0.01, distribution: rectangular}
+workspace:
+  cube: {center: [0, 0, 700], side: 240}
+)");
+  const Run w = run("certify --tol 0.1 --config " + wide);
+  CHECK(w.code == 3);
+  CHECK_THAT(w.err, Contains("is not certified on the cube: rod A") && Contains("certified range") && Contains("leaves it"));
   // The sweep's direct extrema lie within the certified enclosure.
   const auto s = nlohmann::json::parse(run("sweep --json --method direct --grid 16").out);
   CHECK((lower.array() <= matrix(s["methods"]["direct"]["min"]).array()).all());

@@ -8,6 +8,7 @@
 #include "output.hpp"
 #include "interrupt.hpp"
 #include "tricept/certify/certify.hpp"
+#include "tricept/workspace/inscribed_cube.hpp"
 #include "tricept/uncertainty/propagation.hpp"
 
 namespace tricept::cli {
@@ -47,15 +48,14 @@ int run_certify(const CertifyCliOptions& o) {
   }
   require_status(r.status, where);
   if (!r.in_stroke) {
-    int rod = 0;
-    double margin = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < 3; ++i) {
-      margin = std::min(margin, r.rod_min[static_cast<std::size_t>(i)].bound - config.model.geometry.stroke_min);
-      margin = std::min(margin, config.model.geometry.stroke_max - r.rod_max[static_cast<std::size_t>(i)].bound);
-      if (margin == r.rod_min[static_cast<std::size_t>(i)].bound - config.model.geometry.stroke_min ||
-          margin == config.model.geometry.stroke_max - r.rod_max[static_cast<std::size_t>(i)].bound)
-        rod = i;
+    // The library's stroke margin, over the certified rod ranges: which rod leaves the stroke.
+    RodRanges certified;
+    for (std::size_t i = 0; i < 3; ++i) {
+      certified.min[i] = r.rod_min[i].bound;
+      certified.max[i] = r.rod_max[i].bound;
     }
+    int rod = 0;
+    stroke_margin(config.model.geometry, certified, &rod);
     throw KinematicsError(where + format(": the stroke [%g, %g] mm is not certified on the cube: rod %s's certified range "
                                          "[%.6f, %.6f] mm leaves it", config.model.geometry.stroke_min,
                                          config.model.geometry.stroke_max, kRod[rod], r.rod_min[static_cast<std::size_t>(rod)].bound,

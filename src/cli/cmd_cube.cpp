@@ -19,7 +19,7 @@ nlohmann::ordered_json rods_json(const Geometry<double>& g, const RodRanges& r) 
                  {"min_at", to_json_vector(r.argmin[i])},
                  {"max", r.max[i]},
                  {"max_at", to_json_vector(r.argmax[i])},
-                 {"margin", std::min(r.min[i] - g.stroke_min, g.stroke_max - r.max[i])}});
+                 {"margin", rod_stroke_margin(g, r, i)}});
   return a;
 }
 
@@ -27,7 +27,7 @@ std::string rods_table(const Geometry<double>& g, const RodRanges& r) {
   std::string s = format("%-4s %14s %14s %12s   %s\n", "rod", "min [mm]", "max [mm]", "margin [mm]", "where (min; max) [mm]");
   for (int i = 0; i < 3; ++i)
     s += format("%-4s %14.6f %14.6f %12.6f   (%.3f, %.3f, %.3f); (%.3f, %.3f, %.3f)\n", kRod[i], r.min[i], r.max[i],
-                std::min(r.min[i] - g.stroke_min, g.stroke_max - r.max[i]), r.argmin[i][0], r.argmin[i][1],
+                rod_stroke_margin(g, r, i), r.argmin[i][0], r.argmin[i][1],
                 r.argmin[i][2], r.argmax[i][0], r.argmax[i][1], r.argmax[i][2]);
   return s;
 }

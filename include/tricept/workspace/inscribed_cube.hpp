@@ -4,6 +4,7 @@
 /// axis-aligned cube inside that workspace. Works for any joint positions (inverse kinematics).
 
 #include <algorithm>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -39,8 +40,16 @@ struct RodRangeOptions {
 TRICEPT_INLINE RodRanges rod_ranges_over_cube(const Geometry<double>& geometry, const Cube& cube,
                                               const RodRangeOptions& options = {}) noexcept;
 
+/// Rod i's distance to the nearer stroke end over the cube [mm]: min(min_i - stroke_min,
+/// stroke_max - max_i), negative when it leaves the stroke.
+inline double rod_stroke_margin(const Geometry<double>& geometry, const RodRanges& rods, int i) noexcept {
+  const std::size_t k = static_cast<std::size_t>(i);
+  return std::min(rods.min[k] - geometry.stroke_min, geometry.stroke_max - rods.max[k]);
+}
+
 /// The smallest distance of the rod lengths over the cube to the stroke ends [mm]: negative when
-/// the cube leaves the stroke-limited workspace. `rod` and `at_max` say which rod and which end.
+/// the cube leaves the stroke-limited workspace. `rod` and `at_max` say which rod (the first of
+/// equal margins) and which end.
 TRICEPT_INLINE double stroke_margin(const Geometry<double>& geometry, const RodRanges& rods, int* rod = nullptr,
                                     bool* at_max = nullptr) noexcept;
 
