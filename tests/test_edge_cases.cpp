@@ -7,7 +7,7 @@
 #include <catch2/catch.hpp>
 
 #include "support/eigen_matchers.hpp"
-#include "tricept/analysis.hpp"
+#include "tricept/uncertainty.hpp"
 
 using namespace tricept;
 using tricept::test::IsNear;

@@ -9,7 +9,7 @@
 
 #include "support/eigen_matchers.hpp"
 #include "support/random_machines.hpp"
-#include "tricept/analysis.hpp"
+#include "tricept/kinematics.hpp"
 #include "tricept/autodiff/jet.hpp"
 
 using namespace tricept;

@@ -7,7 +7,7 @@
 
 #include "support/eigen_matchers.hpp"
 #include "support/random_machines.hpp"
-#include "tricept/analysis.hpp"
+#include "tricept/uncertainty.hpp"
 
 using namespace tricept;
 using tricept::test::IsNear;
