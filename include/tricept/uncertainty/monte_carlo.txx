@@ -4,7 +4,9 @@
 /// mode, compiled once into `tricept::compiled` otherwise (`tricept/support/compiled.hpp`).
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "tricept/kinematics/forward.hpp"
@@ -47,6 +49,88 @@ inline Summary summarise(const std::vector<double>& values, std::size_t begin, s
   return {mean, u, sorted_quantile(v, 0.5 * (1.0 - p)), sorted_quantile(v, 0.5 * (1.0 + p))};
 }
 
+/// Draws the input errors x of one trial (JCGM 101 6.4): inputs correlated with another
+/// jointly normal, N(0, U_x) restricted to them, from the eigendecomposition V Lambda V^T (a
+/// positive semi-definite block allowed); every other input from its own distribution.
+class InputSampler {
+ public:
+  InputSampler(const ErrorModel& model, std::vector<InputDistribution> distributions)
+      : n_(model.size()), distributions_(std::move(distributions)) {
+    for (int j = 0; j < n_; ++j) (model.correlated(j) ? joint_ : single_).push_back(j);
+    const int nj = static_cast<int>(joint_.size());
+    L_ = Eigen::MatrixXd::Zero(nj, nj);
+    if (nj > 0) {
+      Eigen::MatrixXd U(nj, nj);
+      for (int a = 0; a < nj; ++a)
+        for (int b = 0; b < nj; ++b) U(a, b) = model.U_x(joint_[static_cast<std::size_t>(a)], joint_[static_cast<std::size_t>(b)]);
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(U);
+      L_ = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+    }
+  }
+
+  /// The errors of the trial whose random stream is `rng`.
+  Eigen::VectorXd draw_inputs(TrialRng& rng) const {
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(n_);
+    for (int j : single_) {
+      const InputDistribution& in = distributions_[static_cast<std::size_t>(j)];
+      x[j] = draw(rng, in.distribution, in.scale);
+    }
+    const int nj = static_cast<int>(joint_.size());
+    if (nj > 0) {
+      Eigen::VectorXd z(nj);
+      for (int a = 0; a < nj; ++a) z[a] = rng.normal();
+      const Eigen::VectorXd e = L_ * z;
+      for (int a = 0; a < nj; ++a) x[joint_[static_cast<std::size_t>(a)]] = e[a];
+    }
+    return x;
+  }
+
+ private:
+  int n_;
+  std::vector<InputDistribution> distributions_;
+  std::vector<int> joint_, single_;
+  Eigen::MatrixXd L_;
+};
+
+/// JCGM 101 7.9.4: the adaptive procedure has stabilised when, for every coordinate, the
+/// standard deviations of the batch averages of mean, u, low and high (`per_batch`, h batches),
+/// each over sqrt(h), are at most delta/2, delta the numerical tolerance of the u of all
+/// `trials` trials so far (`values`).
+inline bool adaptive_stable(const std::array<std::vector<std::array<double, 4>>, 3>& per_batch,
+                            const std::array<std::vector<double>, 3>& values, std::size_t trials, int significant_digits) {
+  for (int k = 0; k < 3; ++k) {
+    const double h = static_cast<double>(per_batch[k].size());
+    const double delta = numerical_tolerance(mean_and_deviation(values[k], 0, trials)[1], significant_digits);
+    for (int q = 0; q < 4; ++q) {
+      double m = 0.0, ss = 0.0;
+      for (const auto& b : per_batch[k]) m += b[q];
+      m /= h;
+      for (const auto& b : per_batch[k]) ss += (b[q] - m) * (b[q] - m);
+      const double s_avg = std::sqrt(ss / (h - 1.0)) / std::sqrt(h);
+      if (!(2.0 * s_avg <= delta)) return false;
+    }
+  }
+  return true;
+}
+
+/// The mean, coverage interval and covariance of the end points of all trials.
+inline void summarise_trials(const std::array<std::vector<double>, 3>& values, double p, MonteCarloResult& out) {
+  const std::size_t m = values[0].size();
+  out.trials = static_cast<long>(m);
+  for (int k = 0; k < 3; ++k) {
+    const auto s = summarise(values[k], 0, m, p);
+    out.mean[k] = s.mean;
+    out.low[k] = s.low;
+    out.high[k] = s.high;
+  }
+  for (int k = 0; k < 3; ++k)
+    for (int l = k; l < 3; ++l) {
+      double c = 0.0;
+      for (std::size_t t = 0; t < m; ++t) c += (values[k][t] - out.mean[k]) * (values[l][t] - out.mean[l]);
+      out.covariance(k, l) = out.covariance(l, k) = c / static_cast<double>(m - 1);
+    }
+}
+
 }  // namespace detail
 
 TRICEPT_INLINE MonteCarloResult monte_carlo_point(const ErrorModel& model, const Eigen::Vector3d& Q,
@@ -69,32 +153,13 @@ TRICEPT_INLINE MonteCarloResult monte_carlo_point(const ErrorModel& model, const
     distributions.resize(static_cast<std::size_t>(n));
     for (int j = 0; j < n; ++j) distributions[static_cast<std::size_t>(j)].scale = std::sqrt(std::max(model.U_x(j, j), 0.0));
   }
+  const detail::InputSampler sampler(model, std::move(distributions));
   const Eigen::Matrix<double, kParameterCount, Eigen::Dynamic> D = model.directions();
-  std::vector<int> joint, single;
-  for (int j = 0; j < n; ++j) (model.correlated(j) ? joint : single).push_back(j);
-  const int nj = static_cast<int>(joint.size());
-  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(nj, nj);
-  if (nj > 0) {
-    Eigen::MatrixXd U(nj, nj);
-    for (int a = 0; a < nj; ++a)
-      for (int b = 0; b < nj; ++b) U(a, b) = model.U_x(joint[static_cast<std::size_t>(a)], joint[static_cast<std::size_t>(b)]);
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(U);
-    L = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
-  }
+  // One trial: its own random stream, theta = D x (exact: every input acts linearly on theta),
+  // the perturbed machine's exact forward kinematics from the nominal pose.
   const auto trial = [&](long t, Eigen::Vector3d& Q_t) {
     TrialRng rng(options.seed, static_cast<std::uint64_t>(t));
-    Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
-    for (int j : single) {
-      const InputDistribution& in = distributions[static_cast<std::size_t>(j)];
-      x[j] = draw(rng, in.distribution, in.scale);
-    }
-    if (nj > 0) {
-      Eigen::VectorXd z(nj);
-      for (int a = 0; a < nj; ++a) z[a] = rng.normal();
-      const Eigen::VectorXd e = L * z;
-      for (int a = 0; a < nj; ++a) x[joint[static_cast<std::size_t>(a)]] = e[a];
-    }
-    const ParameterVector<double> theta = D * x;
+    const ParameterVector<double> theta = D * sampler.draw_inputs(rng);
     const Geometry<double> g = perturbed_geometry(nominal, theta);
     const ForwardResult<double> fk = forward_kinematics(g, actual_rod_lengths<double>(ik.rods, theta), ik.pose);
     if (fk.status != Status::ok && fk.status != Status::out_of_stroke) return false;
@@ -140,43 +205,14 @@ TRICEPT_INLINE MonteCarloResult monte_carlo_point(const ErrorModel& model, const
       const auto b = detail::summarise(values[k], static_cast<std::size_t>(begin), static_cast<std::size_t>(end), p);
       batch_summaries[k].push_back({b.mean, b.u, b.low, b.high});
     }
-    if (h < 2) continue;
-    // JCGM 101 7.9.4: the standard deviations of the batch averages of mean, u, low and high,
-    // each over sqrt(h), must all be at most delta/2 (delta from the u of all trials so far).
-    bool stable = true;
-    for (int k = 0; k < 3 && stable; ++k) {
-      const std::vector<std::array<double, 4>>& per_batch = batch_summaries[k];
-      const double delta = numerical_tolerance(detail::mean_and_deviation(values[k], 0, static_cast<std::size_t>(end))[1],
-                                               options.significant_digits);
-      for (int q = 0; q < 4 && stable; ++q) {
-        double m = 0.0, ss = 0.0;
-        for (const auto& b : per_batch) m += b[q];
-        m /= h;
-        for (const auto& b : per_batch) ss += (b[q] - m) * (b[q] - m);
-        const double s_avg = std::sqrt(ss / (h - 1.0)) / std::sqrt(static_cast<double>(h));
-        stable = 2.0 * s_avg <= delta;
-      }
-    }
-    if (stable) break;
-    if (end + batch > options.max_trials) {
+    if (h >= 2 && detail::adaptive_stable(batch_summaries, values, static_cast<std::size_t>(end), options.significant_digits))
+      break;
+    if (h >= 2 && end + batch > options.max_trials) {
       out.stabilised = false;
       break;
     }
   }
-  const std::size_t m = values[0].size();
-  out.trials = static_cast<long>(m);
-  for (int k = 0; k < 3; ++k) {
-    const auto s = detail::summarise(values[k], 0, m, p);
-    out.mean[k] = s.mean;
-    out.low[k] = s.low;
-    out.high[k] = s.high;
-  }
-  for (int k = 0; k < 3; ++k)
-    for (int l = k; l < 3; ++l) {
-      double c = 0.0;
-      for (std::size_t t = 0; t < m; ++t) c += (values[k][t] - out.mean[k]) * (values[l][t] - out.mean[l]);
-      out.covariance(k, l) = out.covariance(l, k) = c / static_cast<double>(m - 1);
-    }
+  detail::summarise_trials(values, p, out);
   out.status = Status::ok;
   return out;
 }
