@@ -122,6 +122,91 @@ void run_gnuplot(const std::string& gnuplot, const std::string& folder, const st
   }
 }
 
+/// The per-ray maps: one CSV file each, and (with `plots`) their gnuplot commands appended to
+/// `script`.
+void write_ray_maps(StagingDir& out, const std::vector<MapSpec>& specs, const SweepSetup& setup, const RayGrid& grid,
+                    const std::string& where, bool plots, std::string& script) {
+  const double deg = 180.0 / std::numbers::pi;
+  const double hx = 0.5 * setup.d_alpha * deg, hy = 0.5 * setup.d_beta * deg;
+  for (const MapSpec& m : specs) {
+    std::string csv = "# " + m.title + "\n# " + where + "; rays that miss the cube are left out\n";
+    csv += "alpha [deg],beta [deg],value [" + m.unit + "],z of the extremum [mm]\n";
+    for (int i = 0; i < setup.n; ++i)
+      for (int j = 0; j < setup.n; ++j) {
+        const RayGrid::Ray& r = grid.rays[static_cast<std::size_t>(i * setup.n + j)];
+        if (!r.hit) continue;
+        const std::size_t f = static_cast<std::size_t>(m.function);
+        const double v = m.max ? r.hi[f] : r.lo[f];
+        const double z = m.max ? r.zhi[f] : r.zlo[f];
+        require_finite(Eigen::Vector2d(v, z), "map value");
+        csv += format("%.10g,%.10g,%.17g,%.10g\n", setup.alpha(i) * deg, setup.beta(j) * deg, v, z);
+      }
+    out.write(m.stem + ".csv", csv);
+    if (plots) {
+      out.path(m.stem + ".png");
+      script += format("set output '%s.png'\nset title '%s'\nset cblabel '%s'\n", m.stem.c_str(), gp(m.title).c_str(),
+                       gp(m.unit).c_str());
+      script += format("plot '%s.csv' every ::1 using 1:2:(%.12g):(%.12g):3 with boxxyerror fs solid noborder lc palette notitle\n",
+                       m.stem.c_str(), hx, hy);
+    }
+  }
+
+}
+
+/// The extremes of the largest standard uncertainty on the faces [um], and where the largest is.
+struct FaceSummary {
+  double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
+  Eigen::Vector3d at_max = Eigen::Vector3d::Zero();
+};
+
+/// The largest standard uncertainty on the faces: its CSV file and (with `plots`) its gnuplot
+/// commands appended to `script`.
+FaceSummary write_face_map(StagingDir& out, const FaceGrid& faces, const Cube& cube, int face_grid, const std::string& where,
+                           bool plots, std::string& script) {
+  FaceSummary summary;
+  double& lo = summary.lo;
+  double& hi = summary.hi;
+  Eigen::Vector3d& at_max = summary.at_max;
+  std::string csv = "# Largest standard uncertainty sqrt(lambda_max(U_y)) of Q on the cube's faces\n# " + where +
+                    "; face x- is x = min, u and v are the face's other two axes in the order x, y, z\n"
+                    "face,u [mm],v [mm],x [mm],y [mm],z [mm],u_max [um]\n";
+  for (int f = 0; f < 6; ++f) {
+    const auto [u, v] = FaceGrid::face_axes(f);
+    for (std::size_t k = 0; k < faces.point[f].size(); ++k) {
+      if (!faces.valid[f][k]) continue;
+      const Eigen::Vector3d& Q = faces.point[f][k];
+      const double um = 1e3 * faces.value[f][k];
+      require_finite(Eigen::Vector2d(um, Q.sum()), "face value");
+      if (um > hi) {
+        hi = um;
+        at_max = Q;
+      }
+      lo = std::min(lo, um);
+      csv += format("%s,%.10g,%.10g,%.10g,%.10g,%.10g,%.17g\n", kFaceName[f], Q[u], Q[v], Q[0], Q[1], Q[2], um);
+    }
+  }
+  out.write("largest_uncertainty_faces.csv", csv);
+  if (plots) {
+    out.path("largest_uncertainty_faces.png");
+    const double h = 0.5 * cube.side / (face_grid - 1);
+    script += format("set output 'largest_uncertainty_faces.png'\nset terminal pngcairo size 1500,1000 noenhanced font ',10'\n"
+                     "unset title\nset cbrange [%.12g:%.12g]\nset cblabel 'sqrt(lambda_max(U_y)) [um]'\n"
+                     "set multiplot layout 2,3 title 'Largest standard uncertainty of Q on the faces of the cube (%s)'\n",
+                     lo, hi, gp(where).c_str());
+    const char* axis[3] = {"x", "y", "z"};
+    for (int f = 0; f < 6; ++f) {
+      const auto [u, v] = FaceGrid::face_axes(f);
+      script += format("set title 'face %s (%s = %g mm)'\nset xlabel '%s [mm]'\nset ylabel '%s [mm]'\n", kFaceName[f],
+                       axis[f / 2], f % 2 ? cube.upper()[f / 2] : cube.lower()[f / 2], axis[u], axis[v]);
+      script += format("plot 'largest_uncertainty_faces.csv' every ::1 using (strcol(1) eq '%s' ? $2 : NaN):3:(%.12g):(%.12g):7 "
+                       "with boxxyerror fs solid noborder lc palette notitle\n",
+                       kFaceName[f], h, h);
+    }
+    script += "unset multiplot\n";
+  }
+  return summary;
+}
+
 }  // namespace
 
 int run_maps(const MapsOptions& o) {
@@ -155,7 +240,6 @@ int run_maps(const MapsOptions& o) {
   throw_if_interrupted();
 
   StagingDir out(o.out);
-  const double deg = 180.0 / std::numbers::pi;
   const std::string where = format("cube centre (%g, %g, %g) mm, side %g mm; %dx%d rays over (alpha, beta); config %s",
                                    cube.center[0], cube.center[1], cube.center[2], cube.side, setup.n, setup.n,
                                    config.source.c_str());
@@ -164,69 +248,11 @@ int run_maps(const MapsOptions& o) {
       "set terminal pngcairo size 900,700 noenhanced font ',10'\n"
       "set datafile separator ','\nset palette rgbformulae 33,13,10\nset xlabel 'alpha [deg]'\n"
       "set ylabel 'beta [deg]'\nset size ratio -1\nset grid front\nset autoscale fix\n";
-  const double hx = 0.5 * setup.d_alpha * deg, hy = 0.5 * setup.d_beta * deg;
-  for (const MapSpec& m : specs) {
-    std::string csv = "# " + m.title + "\n# " + where + "; rays that miss the cube are left out\n";
-    csv += "alpha [deg],beta [deg],value [" + m.unit + "],z of the extremum [mm]\n";
-    for (int i = 0; i < setup.n; ++i)
-      for (int j = 0; j < setup.n; ++j) {
-        const RayGrid::Ray& r = grid.rays[static_cast<std::size_t>(i * setup.n + j)];
-        if (!r.hit) continue;
-        const std::size_t f = static_cast<std::size_t>(m.function);
-        const double v = m.max ? r.hi[f] : r.lo[f];
-        const double z = m.max ? r.zhi[f] : r.zlo[f];
-        require_finite(Eigen::Vector2d(v, z), "map value");
-        csv += format("%.10g,%.10g,%.17g,%.10g\n", setup.alpha(i) * deg, setup.beta(j) * deg, v, z);
-      }
-    out.write(m.stem + ".csv", csv);
-    if (!o.no_plots) {
-      out.path(m.stem + ".png");
-      script += format("set output '%s.png'\nset title '%s'\nset cblabel '%s'\n", m.stem.c_str(), gp(m.title).c_str(),
-                       gp(m.unit).c_str());
-      script += format("plot '%s.csv' every ::1 using 1:2:(%.12g):(%.12g):3 with boxxyerror fs solid noborder lc palette notitle\n",
-                       m.stem.c_str(), hx, hy);
-    }
-  }
-
-  // The largest standard uncertainty on the faces [um].
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  Eigen::Vector3d at_max = Eigen::Vector3d::Zero();
-  std::string csv = "# Largest standard uncertainty sqrt(lambda_max(U_y)) of Q on the cube's faces\n# " + where +
-                    "; face x- is x = min, u and v are the face's other two axes in the order x, y, z\n"
-                    "face,u [mm],v [mm],x [mm],y [mm],z [mm],u_max [um]\n";
-  for (int f = 0; f < 6; ++f) {
-    const auto [u, v] = FaceGrid::face_axes(f);
-    for (std::size_t k = 0; k < faces.point[f].size(); ++k) {
-      if (!faces.valid[f][k]) continue;
-      const Eigen::Vector3d& Q = faces.point[f][k];
-      const double um = 1e3 * faces.value[f][k];
-      require_finite(Eigen::Vector2d(um, Q.sum()), "face value");
-      if (um > hi) {
-        hi = um;
-        at_max = Q;
-      }
-      lo = std::min(lo, um);
-      csv += format("%s,%.10g,%.10g,%.10g,%.10g,%.10g,%.17g\n", kFaceName[f], Q[u], Q[v], Q[0], Q[1], Q[2], um);
-    }
-  }
-  out.write("largest_uncertainty_faces.csv", csv);
+  write_ray_maps(out, specs, setup, grid, where, !o.no_plots, script);
+  const FaceSummary face = write_face_map(out, faces, cube, o.face_grid, where, !o.no_plots, script);
+  const double lo = face.lo, hi = face.hi;
+  const Eigen::Vector3d& at_max = face.at_max;
   if (!o.no_plots) {
-    out.path("largest_uncertainty_faces.png");
-    const double h = 0.5 * cube.side / (o.face_grid - 1);
-    script += format("set output 'largest_uncertainty_faces.png'\nset terminal pngcairo size 1500,1000 noenhanced font ',10'\n"
-                     "unset title\nset cbrange [%.12g:%.12g]\nset cblabel 'sqrt(lambda_max(U_y)) [um]'\n"
-                     "set multiplot layout 2,3 title 'Largest standard uncertainty of Q on the faces of the cube (%s)'\n",
-                     lo, hi, gp(where).c_str());
-    const char* axis[3] = {"x", "y", "z"};
-    for (int f = 0; f < 6; ++f) {
-      const auto [u, v] = FaceGrid::face_axes(f);
-      script += format("set title 'face %s (%s = %g mm)'\nset xlabel '%s [mm]'\nset ylabel '%s [mm]'\n", kFaceName[f],
-                       axis[f / 2], f % 2 ? cube.upper()[f / 2] : cube.lower()[f / 2], axis[u], axis[v]);
-      script += format("plot 'largest_uncertainty_faces.csv' every ::1 using (strcol(1) eq '%s' ? $2 : NaN):3:(%.12g):(%.12g):7 "
-                       "with boxxyerror fs solid noborder lc palette notitle\n",
-                       kFaceName[f], h, h);
-    }
-    script += "unset multiplot\n";
     std::ofstream(out.folder() + "/maps.gp") << script;
     run_gnuplot(gnuplot, out.folder(), "maps.gp");
   }
