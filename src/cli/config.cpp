@@ -211,71 +211,52 @@ void read_paper_inputs(const Reader& in, const YAML::Node& inputs, Config& c) {
 }
 
 /// The list form of `inputs` (docs/config.md, "The full error model"), then `correlations`.
-void read_inputs(const Reader& in, const YAML::Node& list, const YAML::Node& root, ErrorModel& model,
-                 std::vector<InputDistribution>& distributions) {
-  const int n = static_cast<int>(list.size());
-  if (n == 0) in.fail(list, "inputs", "the list of inputs is empty");
-  std::vector<double> u(static_cast<std::size_t>(n));
-  std::vector<int> line(static_cast<std::size_t>(n));
-  for (int j = 0; j < n; ++j) {
-    const YAML::Node item = list[static_cast<std::size_t>(j)];
-    const std::string key = "inputs[" + std::to_string(j) + "]";
-    in.require_map(item, key);
-    const YAML::Node name_node = in.child(item, key + ".", "name", true);
-    if (!name_node.IsScalar()) in.fail(name_node, key + ".name", "wrong type: expected a name");
-    const std::string name = name_node.Scalar();
-    for (int i = 0; i < j; ++i)
-      if (model.inputs[static_cast<std::size_t>(i)].name == name)
-        in.fail(name_node, key + ".name", "duplicate input \"" + name + "\" (first given on line " +
-                                               std::to_string(line[static_cast<std::size_t>(i)]) + ")");
-    line[static_cast<std::size_t>(j)] = name_node.Mark().line + 1;
-    Input x;
-    x.name = name;
-    const bool thermal = name.rfind("thermal.", 0) == 0;
-    if (thermal) {
-      if (name.size() == 8) in.fail(name_node, key + ".name", "a thermal input needs a name after \"thermal.\"");
-      in.only_keys(item, key + ".", {"name", "tolerance", "distribution", "coverage_factor", "standard_uncertainty", "expansion"});
-      const YAML::Node e = in.child(item, key + ".", "expansion", true);
-      in.require_map(e, key + ".expansion");
-      in.only_keys(e, key + ".expansion.", {"rods", "base", "platform", "tool"});
-      ThermalExpansion a;
-      double* slots[4] = {&a.rods, &a.base, &a.platform, &a.tool};
-      const char* parts[4] = {"rods", "base", "platform", "tool"};
-      for (int k = 0; k < 4; ++k)
-        if (const YAML::Node v = e[parts[k]]; v.IsDefined()) {
-          *slots[k] = in.number(v, key + ".expansion." + parts[k]);
-          if (std::abs(*slots[k]) > 1e-3)
-            in.fail(v, key + ".expansion." + parts[k], "an expansion coefficient is in 1/K: |alpha| must be below 1e-3");
-        }
-      x.direction = thermal_direction(model.geometry, a);
-      x.unit = "K";
-    } else {
-      in.only_keys(item, key + ".", {"name", "tolerance", "distribution", "coverage_factor", "standard_uncertainty"});
-      const auto d = input_direction(model.geometry, name, &x.unit);
-      if (!d) {
-        // A valid radial name fails only for a joint on the z axis.
-        bool joint = false;
-        for (const char* part : {"base.", "platform."}) {
-          joint = joint || name == std::string(part) + "radius";
-          for (const char* letter : {"A.", "B.", "C."})
-            for (const char* dir : {"radial", "tangential"}) joint = joint || name == std::string(part) + letter + dir;
-        }
-        in.fail(name_node, key + ".name",
-                joint ? "\"" + name + "\" needs a joint off the z axis"
-                    : "unknown input \"" + name + "\" (see docs/config.md, \"The full error model\", for the names)");
+/// The direction dtheta/dx of input `name` (list form): a thermal input from its expansion
+/// coefficients (unit K), any other from its name (`input_direction`).
+void read_direction(const Reader& in, const YAML::Node& item, const std::string& key, const YAML::Node& name_node,
+                    const Geometry<double>& geometry, Input& x) {
+  const std::string& name = x.name;
+  const bool thermal = name.rfind("thermal.", 0) == 0;
+  if (thermal) {
+    if (name.size() == 8) in.fail(name_node, key + ".name", "a thermal input needs a name after \"thermal.\"");
+    in.only_keys(item, key + ".", {"name", "tolerance", "distribution", "coverage_factor", "standard_uncertainty", "expansion"});
+    const YAML::Node e = in.child(item, key + ".", "expansion", true);
+    in.require_map(e, key + ".expansion");
+    in.only_keys(e, key + ".expansion.", {"rods", "base", "platform", "tool"});
+    ThermalExpansion a;
+    double* slots[4] = {&a.rods, &a.base, &a.platform, &a.tool};
+    const char* parts[4] = {"rods", "base", "platform", "tool"};
+    for (int k = 0; k < 4; ++k)
+      if (const YAML::Node v = e[parts[k]]; v.IsDefined()) {
+        *slots[k] = in.number(v, key + ".expansion." + parts[k]);
+        if (std::abs(*slots[k]) > 1e-3)
+          in.fail(v, key + ".expansion." + parts[k], "an expansion coefficient is in 1/K: |alpha| must be below 1e-3");
       }
-      x.direction = *d;
+    x.direction = thermal_direction(geometry, a);
+    x.unit = "K";
+  } else {
+    in.only_keys(item, key + ".", {"name", "tolerance", "distribution", "coverage_factor", "standard_uncertainty"});
+    const auto d = input_direction(geometry, name, &x.unit);
+    if (!d) {
+      // A valid radial name fails only for a joint on the z axis.
+      bool joint = false;
+      for (const char* part : {"base.", "platform."}) {
+        joint = joint || name == std::string(part) + "radius";
+        for (const char* letter : {"A.", "B.", "C."})
+          for (const char* dir : {"radial", "tangential"}) joint = joint || name == std::string(part) + letter + dir;
+      }
+      in.fail(name_node, key + ".name",
+              joint ? "\"" + name + "\" needs a joint off the z axis"
+                  : "unknown input \"" + name + "\" (see docs/config.md, \"The full error model\", for the names)");
     }
-    YAML::Node tol_node = item;
-    tol_node.remove("name");
-    tol_node.remove("expansion");
-    const InputTolerance t = read_input(in, tol_node, key);
-    distributions.push_back(sampling_of(t));
-    u[static_cast<std::size_t>(j)] = t.standard_uncertainty;
-    model.inputs.push_back(x);
+    x.direction = *d;
   }
-  model.U_x = Eigen::MatrixXd::Zero(n, n);
-  for (int j = 0; j < n; ++j) model.U_x(j, j) = u[static_cast<std::size_t>(j)] * u[static_cast<std::size_t>(j)];
+}
+
+/// `correlations`: coefficients or covariance blocks between named inputs, into U_x (whose
+/// diagonal holds the inputs' variances u^2 already).
+void read_correlations(const Reader& in, const YAML::Node& root, const std::vector<double>& u, ErrorModel& model) {
+  const int n = model.size();
   const YAML::Node cor = root["correlations"];
   if (!cor.IsDefined() || cor.IsNull()) return;
   if (!cor.IsSequence()) in.fail(cor, "correlations", "wrong type: expected a list");
@@ -330,6 +311,40 @@ void read_inputs(const Reader& in, const YAML::Node& list, const YAML::Node& roo
         for (int b = 0; b < m; ++b) model.U_x(idx[a], idx[b]) = block(a, b);
     }
   }
+}
+
+void read_inputs(const Reader& in, const YAML::Node& list, const YAML::Node& root, ErrorModel& model,
+                 std::vector<InputDistribution>& distributions) {
+  const int n = static_cast<int>(list.size());
+  if (n == 0) in.fail(list, "inputs", "the list of inputs is empty");
+  std::vector<double> u(static_cast<std::size_t>(n));
+  std::vector<int> line(static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j) {
+    const YAML::Node item = list[static_cast<std::size_t>(j)];
+    const std::string key = "inputs[" + std::to_string(j) + "]";
+    in.require_map(item, key);
+    const YAML::Node name_node = in.child(item, key + ".", "name", true);
+    if (!name_node.IsScalar()) in.fail(name_node, key + ".name", "wrong type: expected a name");
+    const std::string name = name_node.Scalar();
+    for (int i = 0; i < j; ++i)
+      if (model.inputs[static_cast<std::size_t>(i)].name == name)
+        in.fail(name_node, key + ".name", "duplicate input \"" + name + "\" (first given on line " +
+                                               std::to_string(line[static_cast<std::size_t>(i)]) + ")");
+    line[static_cast<std::size_t>(j)] = name_node.Mark().line + 1;
+    Input x;
+    x.name = name;
+    read_direction(in, item, key, name_node, model.geometry, x);
+    YAML::Node tol_node = item;
+    tol_node.remove("name");
+    tol_node.remove("expansion");
+    const InputTolerance t = read_input(in, tol_node, key);
+    distributions.push_back(sampling_of(t));
+    u[static_cast<std::size_t>(j)] = t.standard_uncertainty;
+    model.inputs.push_back(x);
+  }
+  model.U_x = Eigen::MatrixXd::Zero(n, n);
+  for (int j = 0; j < n; ++j) model.U_x(j, j) = u[static_cast<std::size_t>(j)] * u[static_cast<std::size_t>(j)];
+  read_correlations(in, root, u, model);
 }
 
 }  // namespace
