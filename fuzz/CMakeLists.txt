@@ -1,4 +1,5 @@
-# libFuzzer targets; configure with clang and the sanitizers for the whole build, e.g.
+# libFuzzer targets; configure with clang and the sanitizers for the whole build (.ci/run builds
+# them with the sanitizer suite), e.g.
 #   CXX=clang++ cmake -S . -B build-fuzz -DTRICEPT_BUILD_FUZZERS=ON -DTRICEPT_BUILD_TESTS=OFF \
 #     -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=all -g -O1"
 foreach(target fuzz_config fuzz_cli)
