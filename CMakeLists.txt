@@ -63,6 +63,10 @@ if(TRICEPT_BUILD_COMPILED OR TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT
   # arithmetic runs (the sanitizer stage of .ci/run lightens the instrumentation there only:
   # docs/reliability.md, "Sanitizers").
   set(TRICEPT_HOT_FLAGS "" CACHE STRING "Extra compile flags for src/lib/sweep.cpp and src/lib/certify.cpp")
+  # Coverage instrumentation for the fuzzers (e.g. -fsanitize=fuzzer-no-link): only the code the
+  # fuzz targets run (this library, the CLI core, fuzz/) gets it; the test binaries do not.
+  set(TRICEPT_COVERAGE_FLAGS "" CACHE STRING "Compile flags for the code the fuzz targets exercise")
+  target_compile_options(tricept_compiled PRIVATE ${TRICEPT_COVERAGE_FLAGS})
   if(TRICEPT_HOT_FLAGS)
     set_source_files_properties(src/lib/sweep.cpp src/lib/certify.cpp PROPERTIES COMPILE_OPTIONS "${TRICEPT_HOT_FLAGS}")
   endif()

@@ -5,5 +5,6 @@
 foreach(target fuzz_config fuzz_cli)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE tricept_cli_core)
+  target_compile_options(${target} PRIVATE ${TRICEPT_COVERAGE_FLAGS})
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()

@@ -20,7 +20,7 @@ add_library(tricept_cli_core STATIC
   ${TRICEPT_EMBED_DIR}/paper_config_text.hpp)
 target_include_directories(tricept_cli_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${TRICEPT_EMBED_DIR})
 target_link_libraries(tricept_cli_core PUBLIC tricept::compiled yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
-target_compile_options(tricept_cli_core PRIVATE -Wall -Wextra)
+target_compile_options(tricept_cli_core PRIVATE -Wall -Wextra ${TRICEPT_COVERAGE_FLAGS})
 
 if(TRICEPT_BUILD_CLI)
   add_executable(tricept-unc main.cpp)
