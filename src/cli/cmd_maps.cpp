@@ -222,13 +222,8 @@ int run_maps(const MapsOptions& o) {
       throw UsageError("maps: gnuplot not found on PATH (Debian: apt-get install gnuplot-nox), or pass --no-plots");
   }
   const Cube& cube = *config.cube;
-  SweepOptions options;
-  options.grid = o.grid;
-  options.samples = o.samples;
-  options.threads = o.threads;
   ProgressBar bar("maps");
-  options.progress = bar.callback();
-  options.cancel = interrupt_flag();
+  const SweepOptions options = sweep_options(o.grid, o.samples, o.threads, bar);
   const SweepSetup setup = prepare_sweep(model, cube, options);
   require_status(setup.status, format("maps: cube centre (%g, %g, %g) mm, side %g mm: a corner", cube.center[0],
                                       cube.center[1], cube.center[2], cube.side));

@@ -63,13 +63,8 @@ SweepRun compute_sweep(const SweepCliOptions& o, const Config& config) {
   run.want_direct = method != "base";
   run.want_base = method != "direct";
   run.model = sweep_model(config, run.want_base);
-  SweepOptions options;
-  options.grid = o.grid;
-  options.samples = o.samples;
-  options.threads = o.threads;
   ProgressBar bar("sweep");
-  options.progress = bar.callback();
-  options.cancel = interrupt_flag();
+  const SweepOptions options = sweep_options(o.grid, o.samples, o.threads, bar);
   const Cube& cube = *config.cube;
   run.result = sweep_cube(run.model, cube, options);
   bar.finish();

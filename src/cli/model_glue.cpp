@@ -1,6 +1,7 @@
 #include "model_glue.hpp"
 
 #include "errors.hpp"
+#include "interrupt.hpp"
 #include "output.hpp"
 #include "tricept/autodiff/full_sensitivity.hpp"
 #include "tricept/uncertainty/propagation.hpp"
@@ -40,6 +41,16 @@ ModelSensitivity model_sensitivity(const Config& config, const PoseTrig<double>&
 SweepModel sweep_model(const Config& config, bool base_matrices) {
   if (config.paper_form && has_paper_joint_angles(config.design)) return paper_sweep_model(config.design, config.U_x);
   return general_sweep_model(config.model, base_matrices);
+}
+
+SweepOptions sweep_options(int grid, int samples, int threads, ProgressBar& bar) {
+  SweepOptions options;
+  options.grid = grid;
+  options.samples = samples;
+  options.threads = threads;
+  options.progress = bar.callback();
+  options.cancel = interrupt_flag();
+  return options;
 }
 
 std::vector<std::string> input_names(const Config& config) {

@@ -12,6 +12,7 @@
 #include "config.hpp"
 #include "tricept/model/pose.hpp"
 #include "tricept/sweep/functions.hpp"
+#include "tricept/sweep/sweep.hpp"
 
 namespace tricept::cli {
 
@@ -33,6 +34,12 @@ ModelSensitivity model_sensitivity(const Config& config, const PoseTrig<double>&
 /// inputs on the paper's joint angles (all 15 base matrices), else the full model's autodiff
 /// route with the base matrices of U_x's nonzeros when `base_matrices`.
 SweepModel sweep_model(const Config& config, bool base_matrices);
+
+class ProgressBar;
+
+/// The options of a sweep over the config's cube from the command line's, reporting to `bar`
+/// and stopping on SIGINT or SIGTERM.
+SweepOptions sweep_options(int grid, int samples, int threads, ProgressBar& bar);
 
 /// The names of a config's inputs, in the order of U_x.
 std::vector<std::string> input_names(const Config& config);
