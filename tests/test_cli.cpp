@@ -13,6 +13,7 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include "support/cli_runner.hpp"
 #include "support/eigen_matchers.hpp"
 #include "output.hpp"
 #include "tricept/analysis.hpp"
@@ -20,49 +21,7 @@
 using Catch::Matchers::Contains;
 using tricept::test::IsNear;
 
-namespace {
-
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-/// Runs tricept-unc with `args` (shell words) and captures exit code, stdout and stderr.
-Run run(const std::string& args) {
-  static int counter = 0;
-  const std::string base = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
-  const std::string cmd = std::string(TRICEPT_CLI) + " " + args + " >" + base + ".out 2>" + base + ".err </dev/null";
-  const int status = std::system(cmd.c_str());
-  Run r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(base + ".out");
-  r.err = slurp(base + ".err");
-  std::remove((base + ".out").c_str());
-  std::remove((base + ".err").c_str());
-  return r;
-}
-
-Eigen::MatrixXd matrix(const nlohmann::json& j) {
-  Eigen::MatrixXd m(j.size(), j[0].size());
-  for (std::size_t i = 0; i < j.size(); ++i)
-    for (std::size_t k = 0; k < j[i].size(); ++k) m(i, k) = j[i][k].get<double>();
-  return m;
-}
-
-std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string path = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-" + name;
-  std::ofstream(path) << text;
-  return path;
-}
-
-}  // namespace
+using namespace tricept::test;
 
 TEST_CASE("--help and --version", "[cli]") {
   const Run h = run("--help");

@@ -4,8 +4,10 @@
 /// kinematic machines. The layers, each complete on its own:
 ///  - `tricept/kinematics.hpp`: machine, IK, FK, rods, status (Eigen only; for controllers);
 ///  - `tricept/uncertainty.hpp`: sensitivities, propagation, type-B (Ceres Jets only in autodiff/);
-///  - `tricept/analysis.hpp`: sweep, workspace, Monte Carlo, budget, certification.
+///  - `tricept/analysis.hpp`: sweep, workspace, Monte Carlo, budget, certification;
+///  - `tricept/calibration.hpp`: identification of a machine from measurements, planning.
 
 #include "tricept/kinematics.hpp"
 #include "tricept/uncertainty.hpp"
 #include "tricept/analysis.hpp"
+#include "tricept/calibration.hpp"

@@ -37,6 +37,69 @@ void setup_budget(CLI::App& app, Action& action) {
   sub->callback([o, &action] { action = [o] { return run_budget(*o); }; });
 }
 
+void setup_calibrate(CLI::App& app, Action& action) {
+  auto o = std::make_shared<CalibrateOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "calibrate", "Identify the machine's deviations from tool-point measurements (CSV); their covariance becomes U_x");
+  add_common_options(*sub, o->common);
+  sub->add_option("measurements", o->measurements, "CSV: A0,A1,A-1 (commanded, mm), x,y,z (measured, mm), sx,sy,sz or sigma (mm), id; - for stdin")
+      ->required();
+  sub->add_option("--params", o->params, "auto (the identifiable subset) or deviations, comma separated (base.A.x,...,rod.C.scale)")
+      ->capture_default_str();
+  sub->add_flag("--prior", o->prior, "add the config's inputs as Gaussian priors (maximum a posteriori)");
+  sub->add_option("--loss", o->loss, "none, huber:K or cauchy:K (K in units of the normalised residual)")->capture_default_str();
+  sub->add_option("--frame", o->frame, "machine (points in the fixed frame) or instrument (registration identified)")
+      ->check(CLI::IsMember({"machine", "instrument"}))
+      ->capture_default_str();
+  sub->add_option("--instrument", o->instrument, "A,B: standard uncertainty A + B * distance [um, um/m] where the CSV gives none");
+  sub->add_option("--rank-tol", o->rank_tolerance, "relative singular value below which a direction is not identifiable")
+      ->check(CLI::Range(1e-15, 0.1))
+      ->capture_default_str();
+  sub->add_option("--min-sv", o->min_singular_value,
+                  "auto: keep the combinations the measurements know to better than 1/S of their prior (scaled singular value > S)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  sub->add_option("--out,-o", o->out, "write the calibrated machine as a config (atomically; not for a rank-deficient fit)");
+  sub->callback([o, &action] { action = [o] { return run_calibrate(*o); }; });
+}
+
+void setup_simulate(CLI::App& app, Action& action) {
+  auto o = std::make_shared<SimulateOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "simulate", "Synthetic measurements (CSV) of a true machine at commanded lengths from the nominal config's cube or a plan");
+  add_common_options(*sub, o->common);
+  sub->add_option("--truth", o->truth, "config of the true machine (e.g. a calibrated config)")->required();
+  sub->add_option("--poses", o->poses, "random poses in the nominal config's cube")->check(CLI::Range(1, 10'000'000));
+  sub->add_option("--plan", o->plan, "CSV with columns A0,A1,A-1 (e.g. from tricept-unc plan)");
+  sub->add_option("--noise", o->noise, "standard uncertainty of each measured coordinate [mm]")
+      ->check(CLI::Range(1e-9, 100.0))
+      ->capture_default_str();
+  sub->add_option("--outliers", o->outliers, "fraction of measurements with a gross error of 50 noise")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  sub->add_option("--seed", o->seed, "random seed")->capture_default_str();
+  sub->add_option("--frame", o->frame, "machine or instrument")->check(CLI::IsMember({"machine", "instrument"}))->capture_default_str();
+  sub->add_option("--registration", o->registration, "wx,wy,wz,tx,ty,tz: the instrument's pose [rad, mm]: y = R(w) Q + t");
+  sub->add_option("--out,-o", o->out, "output CSV (default: stdout)");
+  sub->callback([o, &action] { action = [o] { return run_simulate(*o); }; });
+}
+
+void setup_plan(CLI::App& app, Action& action) {
+  auto o = std::make_shared<PlanCliOptions>();
+  CLI::App* sub = app.add_subcommand("plan", "Choose the poses to measure for a calibration (greedy, then DETMAX exchanges)");
+  add_common_options(*sub, o->common);
+  sub->add_option("--poses", o->poses, "poses to choose")->check(CLI::Range(1, 100000))->required();
+  sub->add_option("--candidates", o->candidates, "random candidate poses in the cube")->check(CLI::Range(1, 1000000))->capture_default_str();
+  sub->add_option("--criterion", o->criterion, "D, A, E, O1, O2, O3, O4 or G")
+      ->check(CLI::IsMember({"D", "A", "E", "O1", "O2", "O3", "O4", "G"}))
+      ->capture_default_str();
+  sub->add_option("--sigma", o->sigma, "standard uncertainty of a measured coordinate [mm]")->check(CLI::Range(1e-9, 100.0))->capture_default_str();
+  sub->add_option("--seed", o->seed, "random seed of the candidates and the random plans")->capture_default_str();
+  sub->add_option("--random-plans", o->random_plans, "random plans of the same size to compare with")->check(CLI::Range(0, 100000))->capture_default_str();
+  sub->add_option("--out,-o", o->out, "write the chosen poses as CSV (id,x,y,z,A0,A1,A-1), atomically");
+  sub->callback([o, &action] { action = [o] { return run_plan(*o); }; });
+}
+
 void setup_certify(CLI::App& app, Action& action) {
   auto o = std::make_shared<CertifyCliOptions>();
   CLI::App* sub = app.add_subcommand(
@@ -65,7 +128,7 @@ void setup_fk(CLI::App& app, Action& action) {
   auto o = std::make_shared<FkOptions>();
   CLI::App* sub = app.add_subcommand("fk", "Forward kinematics: rod lengths A0 A1 A-1 -> pose and end point Q");
   add_common_options(*sub, o->common);
-  sub->add_option("rods", o->rods, "A0 A1 A-1, joint-to-joint rod lengths [mm]")->expected(3)->required();
+  sub->add_option("rods", o->rods, "A0 A1 A-1, the commanded rod lengths [mm] (joint to joint unless the config has a rod calibration)")->expected(3)->required();
   sub->callback([o, &action] { action = [o] { return run_fk(*o); }; });
 }
 
@@ -176,6 +239,9 @@ int run_cli(int argc, const char* const* argv, bool run_actions) {
   setup_mc(app, action);
   setup_budget(app, action);
   setup_certify(app, action);
+  setup_calibrate(app, action);
+  setup_simulate(app, action);
+  setup_plan(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -8,20 +8,19 @@
 #include "tricept/kinematics/forward.hpp"
 
 namespace tricept::cli {
-namespace {
-
-}  // namespace
 
 int run_fk(const FkOptions& o) {
   const Config config = load_config(o.common);
   const auto a = parse_numbers<3>(o.rods, {"A0", "A1", "A-1"}, "fk");
   for (int i = 0; i < 3; ++i)
     if (!(a[i] > 0.0)) throw UsageError(format("fk: rod length %s = %g mm must be positive", i == 0 ? "A0" : i == 1 ? "A1" : "A-1", a[i]));
+  // The lengths the controller commands: joint-to-joint unless the machine has a rod calibration.
   const Eigen::Vector3d rods(a[0], a[1], a[2]);
-  const ForwardResult<double> fk = forward_kinematics(config.model.geometry, rods);
+  const Eigen::Vector3d joint_lengths = joint_lengths_of_commanded(config.model.geometry, rods);
+  const ForwardResult<double> fk = forward_kinematics(config.model.geometry, joint_lengths);
   const std::string where = format("fk: rods (%g, %g, %g) mm", rods[0], rods[1], rods[2]);
   if (fk.status == Status::out_of_stroke) {
-    const std::string which = out_of_stroke_rods(rods, fk.in_stroke);
+    const std::string which = out_of_stroke_rods(joint_lengths, fk.in_stroke);
     throw KinematicsError(where + format(": rod out of stroke [%g, %g] mm: ", config.model.geometry.stroke_min,
                                          config.model.geometry.stroke_max) + which);
   }

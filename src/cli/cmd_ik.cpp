@@ -8,9 +8,6 @@
 #include "tricept/kinematics/inverse.hpp"
 
 namespace tricept::cli {
-namespace {
-
-}  // namespace
 
 int run_ik(const IkOptions& o) {
   const Config config = load_config(o.common);
@@ -20,6 +17,9 @@ int run_ik(const IkOptions& o) {
   const std::string where = format("ik: point (%g, %g, %g) mm", Q[0], Q[1], Q[2]);
   require_status(ik.status, where, /*allow_out_of_stroke=*/true);
   require_finite(ik.rods, "rod lengths");
+  // A calibrated machine's controller commands other lengths than the joint-to-joint ones.
+  const Geometry<double>& g = config.model.geometry;
+  const bool calibrated = !g.rod_offset.isZero(0.0) || !g.rod_scale.isZero(0.0);
 
   if (o.common.json) {
     nlohmann::ordered_json j;
@@ -29,6 +29,7 @@ int run_ik(const IkOptions& o) {
     j["point"] = to_json_vector(Q);
     j["pose"] = pose_json(ik.pose);
     j["rods"] = to_json_vector(ik.rods);
+    if (calibrated) j["commanded"] = to_json_vector(ik.commanded);
     j["in_stroke"] = {ik.in_stroke[0], ik.in_stroke[1], ik.in_stroke[2]};
     j["stroke"] = {config.model.geometry.stroke_min, config.model.geometry.stroke_max};
     write_stdout(j.dump(2) + "\n");
@@ -38,11 +39,12 @@ int run_ik(const IkOptions& o) {
                            config.source.c_str());
     s += format("pose: alpha = %.9f deg (%.12f rad), beta = %.9f deg (%.12f rad), z = %.9f mm\n",
                 ik.pose.alpha * deg, ik.pose.alpha, ik.pose.beta * deg, ik.pose.beta, ik.pose.z);
-    s += format("%-5s %16s  stroke [%g, %g] mm\n", "rod", "length [mm]", config.model.geometry.stroke_min,
-                config.model.geometry.stroke_max);
+    s += format("%-5s %16s%s  stroke [%g, %g] mm\n", "rod", "length [mm]", calibrated ? "   commanded [mm]" : "",
+                config.model.geometry.stroke_min, config.model.geometry.stroke_max);
     const char* names[3] = {"A0", "A1", "A-1"};
     for (int i = 0; i < 3; ++i)
-      s += format("%-5s %16.9f  %s\n", names[i], ik.rods[i], ik.in_stroke[i] ? "in stroke" : "OUT OF STROKE");
+      s += format("%-5s %16.9f%s  %s\n", names[i], ik.rods[i], calibrated ? format(" %16.9f", ik.commanded[i]).c_str() : "",
+                  ik.in_stroke[i] ? "in stroke" : "OUT OF STROKE");
     write_stdout(s);
   }
   if (ik.status == Status::out_of_stroke) {

@@ -25,6 +25,21 @@ struct BudgetOptions {
 };
 int run_budget(const BudgetOptions& o);
 
+/// `tricept-unc calibrate` (cmd_calibrate.cpp): its options, and the command run on them.
+struct CalibrateOptions {
+  CommonOptions common;
+  std::string measurements;
+  std::string params = "auto";
+  bool prior = false;
+  std::string loss = "none";
+  std::string out;
+  std::string frame = "machine";
+  std::string instrument;  ///< "A,B": a + b * distance [um, um/m]
+  double rank_tolerance = 1e-6;
+  double min_singular_value = 1.0;
+};
+int run_calibrate(const CalibrateOptions& o);
+
 /// `tricept-unc certify` (cmd_certify.cpp): its options, and the command run on them.
 struct CertifyCliOptions {
   CommonOptions common;
@@ -79,6 +94,19 @@ struct McOptions {
 };
 int run_mc(const McOptions& o);
 
+/// `tricept-unc plan` (cmd_plan.cpp): its options, and the command run on them.
+struct PlanCliOptions {
+  CommonOptions common;
+  int poses = 0;
+  int candidates = 2000;
+  std::string criterion = "D";
+  double sigma = 0.01;
+  std::uint64_t seed = 1;
+  int random_plans = 20;
+  std::string out;
+};
+int run_plan(const PlanCliOptions& o);
+
 /// `tricept-unc point` (cmd_point.cpp): its options, and the command run on them.
 struct PointOptions {
   CommonOptions common;
@@ -88,6 +116,21 @@ struct PointOptions {
   double ellipsoid_probability = 0.95;
 };
 int run_point(const PointOptions& o);
+
+/// `tricept-unc simulate` (cmd_simulate.cpp): its options, and the command run on them.
+struct SimulateOptions {
+  CommonOptions common;
+  std::string truth;
+  int poses = 0;
+  std::string plan;
+  double noise = 0.001;
+  double outliers = 0.0;
+  std::uint64_t seed = 1;
+  std::string frame = "machine";
+  std::string registration;  ///< "wx,wy,wz,tx,ty,tz" [rad, mm]
+  std::string out;
+};
+int run_simulate(const SimulateOptions& o);
 
 /// `tricept-unc sweep` (cmd_sweep.cpp): its options, and the command run on them.
 struct SweepCliOptions {

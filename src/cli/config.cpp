@@ -214,7 +214,7 @@ void read_paper_inputs(const Reader& in, const YAML::Node& inputs, Config& c) {
 /// The direction dtheta/dx of input `name` (list form): a thermal input from its expansion
 /// coefficients (unit K), any other from its name (`input_direction`).
 void read_direction(const Reader& in, const YAML::Node& item, const std::string& key, const YAML::Node& name_node,
-                    const Geometry<double>& geometry, Input& x) {
+                    const Geometry<double>& geometry, Input& x, Config& c) {
   const std::string& name = x.name;
   const bool thermal = name.rfind("thermal.", 0) == 0;
   if (thermal) {
@@ -234,6 +234,7 @@ void read_direction(const Reader& in, const YAML::Node& item, const std::string&
       }
     x.direction = thermal_direction(geometry, a);
     x.unit = "K";
+    c.expansions.emplace_back(name, a);
   } else {
     in.only_keys(item, key + ".", {"name", "tolerance", "distribution", "coverage_factor", "standard_uncertainty"});
     const auto d = input_direction(geometry, name, &x.unit);
@@ -313,8 +314,9 @@ void read_correlations(const Reader& in, const YAML::Node& root, const std::vect
   }
 }
 
-void read_inputs(const Reader& in, const YAML::Node& list, const YAML::Node& root, ErrorModel& model,
-                 std::vector<InputDistribution>& distributions) {
+void read_inputs(const Reader& in, const YAML::Node& list, const YAML::Node& root, Config& c) {
+  ErrorModel& model = c.model;
+  std::vector<InputDistribution>& distributions = c.distributions;
   const int n = static_cast<int>(list.size());
   if (n == 0) in.fail(list, "inputs", "the list of inputs is empty");
   std::vector<double> u(static_cast<std::size_t>(n));
@@ -333,7 +335,7 @@ void read_inputs(const Reader& in, const YAML::Node& list, const YAML::Node& roo
     line[static_cast<std::size_t>(j)] = name_node.Mark().line + 1;
     Input x;
     x.name = name;
-    read_direction(in, item, key, name_node, model.geometry, x);
+    read_direction(in, item, key, name_node, model.geometry, x, c);
     YAML::Node tol_node = item;
     tol_node.remove("name");
     tol_node.remove("expansion");
@@ -380,13 +382,17 @@ Config parse_config(std::string_view text, const std::string& source) {
     const YAML::Node m = in.child(root, "", "machine", true);
     in.require_map(m, "machine");
     in.only_keys(m, "machine.", {"base_radius", "platform_radius", "rod_length", "tool", "joint_angles", "base_joints",
-                                 "platform_joints"});
+                                 "platform_joints", "central_joint", "rod_offset", "rod_scale"});
     const bool joints_given = m["base_joints"].IsDefined() || m["platform_joints"].IsDefined();
     c.circular = !joints_given;
     if (joints_given) {
       for (const char* k : {"base_radius", "platform_radius", "joint_angles"})
         if (m[k].IsDefined())
           in.fail(m[k], std::string("machine.") + k, "give either base_joints and platform_joints, or the radii and joint_angles");
+    } else {
+      for (const char* k : {"central_joint", "rod_offset", "rod_scale"})
+        if (m[k].IsDefined())
+          in.fail(m[k], std::string("machine.") + k, "only with the joints given as base_joints and platform_joints");
     }
     if (c.circular) {
       c.design.base_radius = in.positive(in.child(m, "machine.", "base_radius", true), "machine.base_radius");
@@ -429,6 +435,16 @@ Config parse_config(std::string_view text, const std::string& source) {
         }
       }
       geometry.tool = c.design.tool;
+      // A calibrated machine (tricept-unc calibrate): its central joint and rod calibration.
+      if (const YAML::Node v = in.child(m, "machine.", "central_joint", false); v.IsDefined())
+        geometry.central_joint = in.vector<3>(v, "machine.central_joint");
+      if (const YAML::Node v = in.child(m, "machine.", "rod_offset", false); v.IsDefined())
+        geometry.rod_offset = in.vector<3>(v, "machine.rod_offset");
+      if (const YAML::Node v = in.child(m, "machine.", "rod_scale", false); v.IsDefined()) {
+        geometry.rod_scale = in.vector<3>(v, "machine.rod_scale");
+        if (!(geometry.rod_scale.cwiseAbs().maxCoeff() < 0.01))
+          in.fail(v, "machine.rod_scale", "a scale error is dimensionless [mm/mm]: |s| must be below 0.01");
+      }
       geometry.stroke_min = s[0];
       geometry.stroke_max = s[1];
     }
@@ -436,7 +452,7 @@ Config parse_config(std::string_view text, const std::string& source) {
 
     const YAML::Node inputs = in.child(root, "", "inputs", true);
     if (inputs.IsSequence()) {
-      read_inputs(in, inputs, root, c.model, c.distributions);
+      read_inputs(in, inputs, root, c);
     } else {
       in.require_map(inputs, "inputs");
       if (const YAML::Node r = root["correlations"]; r.IsDefined())

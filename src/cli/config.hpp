@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -57,6 +58,8 @@ struct Config {
   /// Paper form: U_x [mm^2], order (A_0, A_1, A_-1, r, R) (eq. 22); model.U_x holds the same.
   Eigen::Matrix<double, 5, 5> U_x = Eigen::Matrix<double, 5, 5>::Zero();
   std::optional<Cube> cube;
+  /// The expansion coefficients of each thermal input (list form), by input name.
+  std::vector<std::pair<std::string, ThermalExpansion>> expansions;
 };
 
 /// How Monte Carlo draws a config's inputs, in words.

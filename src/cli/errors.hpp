@@ -17,6 +17,7 @@ enum ExitCode : int {
   kExitInternal = 1,     ///< an unexpected internal error, or stdout could not be written
   kExitUsage = 2,        ///< bad command line or config
   kExitKinematics = 3,   ///< point unreachable, out of stroke, singular, or no forward solution
+  kExitCalibration = 4,  ///< calibrate: the measurements cannot identify the parameters asked for
 };
 
 /// A bad command line: exit 2.

@@ -5,6 +5,9 @@
 #include "output.hpp"
 #include "tricept/autodiff/full_sensitivity.hpp"
 #include "tricept/uncertainty/propagation.hpp"
+#include "tricept/calibration/simulate.hpp"
+#include "tricept/kinematics/inverse.hpp"
+#include "options.hpp"
 
 namespace tricept::cli {
 
@@ -62,6 +65,21 @@ std::vector<std::string> input_names(const Config& config) {
 std::string sensitivity_unit(const Config& config, int j) {
   const std::string& u = config.model.inputs[static_cast<std::size_t>(j)].unit;
   return u == "mm" ? "mm/mm" : "mm/" + u;
+}
+
+// The commanded lengths of `poses` random points of the cube (nominal inverse kinematics; every
+// point must be reachable and in stroke).
+std::vector<Eigen::Vector3d> commanded_in_cube(const Config& config, int poses, std::uint64_t seed, const std::string& command) {
+  const Cube& cube = require_cube(config, command);
+  std::vector<Eigen::Vector3d> out;
+  for (const Eigen::Vector3d& Q : random_points_in_cube(cube, poses, seed)) {
+    const InverseResult<double> ik = inverse_kinematics(config.model.geometry, Q);
+    if (ik.status != Status::ok)
+      throw KinematicsError(format("%s: point (%g, %g, %g) mm of the cube: %s", command.c_str(), Q[0], Q[1], Q[2],
+                                   status_message(ik.status).c_str()));
+    out.push_back(ik.commanded);
+  }
+  return out;
 }
 
 }  // namespace tricept::cli

@@ -3,6 +3,7 @@
 /// From a config to the library's analyses: the sensitivity at a pose, the model the sweep and
 /// the maps extremise, the names and units of the inputs, the points `mc --cube` uses.
 
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -46,5 +47,10 @@ std::vector<std::string> input_names(const Config& config);
 
 /// The unit of input j's sensitivity coefficient: "mm/mm", "mm/1" or "mm/K".
 std::string sensitivity_unit(const Config& config, int j);
+
+/// The commanded lengths [mm] of `poses` random points of the config's cube (nominal inverse
+/// kinematics, point k from stream (seed, k)); throws KinematicsError for a point that is not
+/// reachable in stroke, ConfigError when the config has no cube.
+std::vector<Eigen::Vector3d> commanded_in_cube(const Config& config, int poses, std::uint64_t seed, const std::string& command);
 
 }  // namespace tricept::cli

@@ -38,7 +38,13 @@ std::array<double, N> parse_numbers(const std::vector<std::string>& args, const 
   }
   return out;
 }
+template std::array<double, 1> parse_numbers<1>(const std::vector<std::string>&, const std::array<const char*, 1>&,
+                                                const std::string&);
+template std::array<double, 2> parse_numbers<2>(const std::vector<std::string>&, const std::array<const char*, 2>&,
+                                                const std::string&);
 template std::array<double, 3> parse_numbers<3>(const std::vector<std::string>&, const std::array<const char*, 3>&,
+                                                const std::string&);
+template std::array<double, 6> parse_numbers<6>(const std::vector<std::string>&, const std::array<const char*, 6>&,
                                                 const std::string&);
 
 }  // namespace tricept::cli

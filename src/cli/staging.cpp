@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <system_error>
 
+#include <unistd.h>
+
 #include "errors.hpp"
 
 namespace tricept::cli {
@@ -55,6 +57,38 @@ std::vector<std::string> StagingDir::commit() {
   }
   names_.clear();
   return out;
+}
+
+void write_file_atomic(const std::string& path, const std::string& text) {
+  const fs::path target(path);
+  fs::path dir = target.parent_path();
+  if (dir.empty()) dir = ".";
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw UsageError("cannot write '" + path + "': no such folder '" + dir.string() + "'");
+  std::string tmp = (dir / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
+  const int fd = ::mkstemp(tmp.data());
+  if (fd < 0) throw UsageError("cannot write '" + path + "': the folder is not writable");
+  const char* p = text.data();
+  std::size_t left = text.size();
+  bool ok = true;
+  while (left > 0 && ok) {
+    const ssize_t w = ::write(fd, p, left);
+    if (w <= 0) ok = false;
+    else {
+      p += w;
+      left -= static_cast<std::size_t>(w);
+    }
+  }
+  ok = ::fsync(fd) == 0 && ok;
+  ok = ::close(fd) == 0 && ok;
+  if (ok) {
+    fs::rename(tmp, target, ec);
+    ok = !ec;
+  }
+  if (!ok) {
+    fs::remove(tmp, ec);
+    throw UsageError("cannot write '" + path + "' (disk full or not writable)");
+  }
 }
 
 }  // namespace tricept::cli

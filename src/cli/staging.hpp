@@ -33,4 +33,8 @@ class StagingDir {
   std::vector<std::string> names_;
 };
 
+/// Writes one file atomically: into a hidden temporary file beside it, then renamed over `path`.
+/// On any failure no file (and no temporary) is left and UsageError says why.
+void write_file_atomic(const std::string& path, const std::string& text);
+
 }  // namespace tricept::cli

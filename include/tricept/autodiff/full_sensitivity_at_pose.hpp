@@ -146,7 +146,12 @@ Status full_sensitivity_at_pose(const Geometry<double>& nominal, const PoseTrig<
     for (int r = 0; r < 3; ++r) {
       u[r] = rotate(v, r) + seed<JR>(constant<T>(nominal.central_joint[r]), 6 + r) - seed<JR>(constant<T>(nominal.base_joints[i][r]), r);
     }
-    const JR L = (JR(constant<T>(1.0)) + seed<JR>(constant<T>(0.0), 11)) * rods[i] + seed<JR>(constant<T>(0.0), 10);
+    // L = (1 + s_i + ds_i) c_i + o_i + do_i with c_i the commanded length, (rods_i - o_i)/(1 + s_i);
+    // c_i = rods_i without a rod calibration, so no rounding enters then.
+    T commanded = rods[i];
+    if (nominal.rod_offset[i] != 0.0 || nominal.rod_scale[i] != 0.0)
+      commanded = (rods[i] - constant<T>(nominal.rod_offset[i])) / constant<T>(1.0 + nominal.rod_scale[i]);
+    const JR L = JR(rods[i]) + seed<JR>(constant<T>(0.0), 11) * commanded + seed<JR>(constant<T>(0.0), 10);
     const JR f = u[0] * u[0] + u[1] * u[1] + u[2] * u[2] - L * L;
     for (int k = 0; k < 12; ++k) J_f_theta(i, slot[k]) = f.v[k];
   }

@@ -157,3 +157,18 @@ ForwardResult<Scalar> forward_kinematics(const Geometry<Scalar>& geometry,
 }
 
 }  // namespace tricept
+
+namespace tricept {
+
+/// Forward kinematics of the lengths the controller commands [mm] (what its measuring system
+/// reads): the joint-to-joint lengths `joint_lengths_of_commanded` of the geometry's rod
+/// calibration, then `forward_kinematics`. The same as `forward_kinematics` for a machine
+/// without rod calibration.
+template <class Scalar>
+ForwardResult<Scalar> forward_kinematics_commanded(const Geometry<Scalar>& geometry,
+                                                   const Eigen::Matrix<Scalar, 3, 1>& commanded,
+                                                   const ForwardOptions& options = {}) noexcept {
+  return forward_kinematics(geometry, joint_lengths_of_commanded(geometry, commanded), options);
+}
+
+}  // namespace tricept

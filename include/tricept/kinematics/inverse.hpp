@@ -22,8 +22,11 @@ struct InverseResult {
   Status status = Status::invalid_input;
   Pose<Scalar> pose;
   PoseTrig<Scalar> trig{Scalar(0), Scalar(1), Scalar(0), Scalar(1)};
-  /// A_0, A_1, A_-1 [mm].
+  /// A_0, A_1, A_-1: joint-to-joint lengths [mm] (eqs. 2-4).
   Eigen::Matrix<Scalar, 3, 1> rods = Eigen::Matrix<Scalar, 3, 1>::Zero();
+  /// The lengths the controller commands for them [mm] (`commanded_of_joint_lengths`: equal to
+  /// `rods` unless the geometry has a rod calibration).
+  Eigen::Matrix<Scalar, 3, 1> commanded = Eigen::Matrix<Scalar, 3, 1>::Zero();
   std::array<bool, kRodCount> in_stroke{false, false, false};
 };
 
@@ -100,6 +103,7 @@ InverseResult<Scalar> inverse_kinematics(const Geometry<Scalar>& geometry,
   if (!is_finite(out.rods[0]) || !is_finite(out.rods[1]) || !is_finite(out.rods[2]) || !is_finite(out.pose.z)) {
     return InverseResult<Scalar>{};
   }
+  out.commanded = commanded_of_joint_lengths(geometry, out.rods);
   out.in_stroke = rods_in_stroke(geometry, out.rods);
   const bool all_in = out.in_stroke[0] && out.in_stroke[1] && out.in_stroke[2];
   out.status = all_in ? Status::ok : Status::out_of_stroke;

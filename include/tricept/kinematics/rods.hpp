@@ -38,6 +38,29 @@ Eigen::Matrix<Scalar, 3, 1> rod_lengths(const Geometry<Scalar>& geometry, const 
   return rod_lengths(geometry, trig_of(pose), pose.z);
 }
 
+/// The joint-to-joint lengths [mm] of the rods when the controller commands `commanded` [mm]:
+/// (1 + rod_scale_i) commanded_i + rod_offset_i (the geometry's rod calibration; the identity for
+/// an uncalibrated machine).
+template <class Scalar>
+Eigen::Matrix<Scalar, 3, 1> joint_lengths_of_commanded(const Geometry<Scalar>& geometry,
+                                                       const Eigen::Matrix<Scalar, 3, 1>& commanded) noexcept {
+  Eigen::Matrix<Scalar, 3, 1> L;
+  for (int i = 0; i < kRodCount; ++i)
+    L[i] = (constant<Scalar>(1.0) + geometry.rod_scale[i]) * commanded[i] + geometry.rod_offset[i];
+  return L;
+}
+
+/// The commanded lengths [mm] that give the joint-to-joint lengths `lengths` [mm]: the inverse
+/// of `joint_lengths_of_commanded`, (lengths_i - rod_offset_i) / (1 + rod_scale_i).
+template <class Scalar>
+Eigen::Matrix<Scalar, 3, 1> commanded_of_joint_lengths(const Geometry<Scalar>& geometry,
+                                                       const Eigen::Matrix<Scalar, 3, 1>& lengths) noexcept {
+  Eigen::Matrix<Scalar, 3, 1> c;
+  for (int i = 0; i < kRodCount; ++i)
+    c[i] = (lengths[i] - geometry.rod_offset[i]) / (constant<Scalar>(1.0) + geometry.rod_scale[i]);
+  return c;
+}
+
 /// Per-rod stroke check: stroke_min <= A_i <= stroke_max.
 template <class Scalar>
 std::array<bool, kRodCount> rods_in_stroke(const Geometry<Scalar>& geometry,

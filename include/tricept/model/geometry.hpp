@@ -42,7 +42,13 @@ struct Geometry {
   /// perturbed machine (`tricept/model/parameters.hpp`) moves it. The platform frame's origin
   /// is P' = c + R z e3.
   Vec3 central_joint = zero_vector<Scalar>();
-  /// Stroke of every driven rod, joint to joint, [stroke_min, stroke_max] [mm].
+  /// The rods' length calibration (item g as the machine's own, e.g. identified by
+  /// `tricept/calibration/`): when the controller commands c_i (what its measuring system reads),
+  /// rod i's joint-to-joint length is (1 + rod_scale_i) c_i + rod_offset_i [mm]. Zero for a
+  /// machine whose commanded lengths are its joint-to-joint lengths.
+  Vec3 rod_offset = zero_vector<Scalar>();
+  Vec3 rod_scale = zero_vector<Scalar>();  ///< [mm/mm]
+  /// Stroke of every driven rod, joint to joint (not commanded), [stroke_min, stroke_max] [mm].
   Scalar stroke_min = constant<Scalar>(0.0);
   Scalar stroke_max = constant<Scalar>(0.0);
 };
@@ -62,6 +68,8 @@ Geometry<NewScalar> geometry_cast(const Geometry<double>& g) {
   }
   out.tool = lift(g.tool);
   out.central_joint = lift(g.central_joint);
+  out.rod_offset = lift(g.rod_offset);
+  out.rod_scale = lift(g.rod_scale);
   out.stroke_min = constant<NewScalar>(g.stroke_min);
   out.stroke_max = constant<NewScalar>(g.stroke_max);
   return out;

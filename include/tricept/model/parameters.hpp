@@ -56,7 +56,9 @@ inline std::string parameter_name(int k) {
 }
 
 /// The machine with deviations theta applied (Scalar is double, or a Jet seeded on theta):
-///   b_i + db_i,  p_i + dp_i + e e3,  c + dc,  q + dq + e e3.
+///   b_i + db_i,  p_i + dp_i + e e3,  c + dc,  q + dq + e e3, and the rods' calibration
+///   o_i + do_i, s_i + ds_i (so `joint_lengths_of_commanded` of the result gives item g's true
+///   lengths, also on a calibrated nominal machine).
 /// The offset e moves the whole platform frame (joints and tool) along the rod. Since z is not
 /// measured (the central rod is passive), the forward kinematics absorbs e into z: Q does not
 /// depend on it, and its sensitivity is zero (a test checks this).
@@ -76,13 +78,18 @@ Geometry<Scalar> perturbed_geometry(const Geometry<double>& nominal, const Param
     g.tool[k] = constant<Scalar>(nominal.tool[k]) + theta[parameter::tool(k)];
   }
   g.tool[2] += e;
+  for (int i = 0; i < kRodCount; ++i) {
+    g.rod_offset[i] = constant<Scalar>(nominal.rod_offset[i]) + theta[parameter::rod_offset(i)];
+    g.rod_scale[i] = constant<Scalar>(nominal.rod_scale[i]) + theta[parameter::rod_scale(i)];
+  }
   g.stroke_min = constant<Scalar>(nominal.stroke_min);
   g.stroke_max = constant<Scalar>(nominal.stroke_max);
   return g;
 }
 
 /// Item g: the true joint-to-joint length of rod i when the controller commands (and its
-/// measuring system reads) `commanded`: (1 + s_i) commanded_i + o_i [mm].
+/// measuring system reads) `commanded`: (1 + s_i) commanded_i + o_i [mm], for a nominal machine
+/// without rod calibration (else `joint_lengths_of_commanded(perturbed_geometry(...), ...)`).
 template <class Scalar, class Lengths>
 Eigen::Matrix<Scalar, 3, 1> actual_rod_lengths(const Lengths& commanded, const ParameterVector<Scalar>& theta) noexcept {
   Eigen::Matrix<Scalar, 3, 1> L;

@@ -63,7 +63,7 @@ struct MonteCarloResult {
 
 /// Monte Carlo at the end point Q [mm] for a model (JCGM 101): the nominal rod lengths come from
 /// the inverse kinematics of the nominal machine. Each trial draws the input errors x, builds the
-/// perturbed machine theta = D x (`perturbed_geometry`, `actual_rod_lengths`: exact, since every
+/// perturbed machine theta = D x (`perturbed_geometry`, `joint_lengths_of_commanded`: exact, since every
 /// input acts linearly on theta) and takes its exact forward kinematics from the nominal pose.
 /// Inputs correlated with another input (a nonzero off-diagonal of U_x) are drawn jointly normal,
 /// N(0, U_x) restricted to them (JCGM 101 6.4.8), from the eigendecomposition V Lambda V^T (a

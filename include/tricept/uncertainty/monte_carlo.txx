@@ -161,7 +161,7 @@ TRICEPT_INLINE MonteCarloResult monte_carlo_point(const ErrorModel& model, const
     TrialRng rng(options.seed, static_cast<std::uint64_t>(t));
     const ParameterVector<double> theta = D * sampler.draw_inputs(rng);
     const Geometry<double> g = perturbed_geometry(nominal, theta);
-    const ForwardResult<double> fk = forward_kinematics(g, actual_rod_lengths<double>(ik.rods, theta), ik.pose);
+    const ForwardResult<double> fk = forward_kinematics(g, joint_lengths_of_commanded(g, ik.commanded), ik.pose);
     if (fk.status != Status::ok && fk.status != Status::out_of_stroke) return false;
     Q_t = fk.point;
     return true;

@@ -1,0 +1,493 @@
+#pragma once
+/// \file
+/// Definitions of `tricept/calibration/calibrate.hpp`: included by that header in header-only
+/// mode, compiled once into `tricept::compiled` otherwise (`tricept/support/compiled.hpp`).
+/// The Ceres glue of the calibration is here and nowhere else.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <numeric>
+#include <set>
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+
+#include <boost/math/distributions/chi_squared.hpp>
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+
+#include "tricept/autodiff/full_sensitivity_at_pose.hpp"
+#include "tricept/calibration/calibrate.hpp"
+#include "tricept/kinematics/forward.hpp"
+
+namespace tricept {
+
+TRICEPT_INLINE PredictedPoint predict_tool_point(const Geometry<double>& nominal, const ParameterVector<double>& theta,
+                                                 const Eigen::Vector3d& commanded, const Pose<double>& start) noexcept {
+  PredictedPoint out;
+  const Geometry<double> g = perturbed_geometry(nominal, theta);
+  const Eigen::Vector3d L = joint_lengths_of_commanded(g, commanded);
+  const ForwardResult<double> fk = forward_kinematics(g, L, start);
+  if (fk.status != Status::ok && fk.status != Status::out_of_stroke) {
+    out.status = fk.status;
+    return out;
+  }
+  const Status s = full_sensitivity_at_pose(g, trig_of(fk.pose), fk.pose.z, L, out.J_Q_theta);
+  if (s != Status::ok) {
+    out.status = s;
+    return out;
+  }
+  out.status = Status::ok;
+  out.point = fk.point;
+  out.pose = fk.pose;
+  return out;
+}
+
+namespace detail {
+
+/// y = R(w) Q + t, its derivative R(w) by Q and d y / d(w, t) (Ceres' angle-axis rotation, Jets).
+inline void register_point(const double* registration, const Eigen::Vector3d& Q, Eigen::Vector3d& y,
+                           Eigen::Matrix3d& R, Eigen::Matrix<double, 3, 6>& J_y_registration) noexcept {
+  using J6 = ceres::Jet<double, 6>;
+  J6 w[3], q[3], out[3];
+  for (int k = 0; k < 3; ++k) {
+    w[k] = J6(registration[k], k);
+    q[k] = J6(Q[k]);
+  }
+  ceres::AngleAxisRotatePoint(w, q, out);
+  J_y_registration.setZero();
+  for (int k = 0; k < 3; ++k) {
+    y[k] = out[k].a + registration[3 + k];
+    for (int c = 0; c < 3; ++c) J_y_registration(k, c) = out[k].v[c];
+    J_y_registration(k, 3 + k) = 1.0;
+  }
+  double R_colmajor[9];
+  ceres::AngleAxisToRotationMatrix(registration, R_colmajor);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) R(r, c) = R_colmajor[r + 3 * c];
+}
+
+/// One measurement's weighted residual and its Jacobians: the model of the file comment.
+struct WeightedResidual {
+  Status status = Status::invalid_input;
+  Eigen::Vector3d residual = Eigen::Vector3d::Zero();  ///< (P(Q) - y) / sigma
+  Eigen::Vector3d residual_mm = Eigen::Vector3d::Zero();
+  Eigen::Matrix<double, 3, kParameterCount> J_theta = Eigen::Matrix<double, 3, kParameterCount>::Zero();
+  Eigen::Matrix<double, 3, 6> J_registration = Eigen::Matrix<double, 3, 6>::Zero();
+};
+
+inline WeightedResidual weighted_residual(const Geometry<double>& nominal, const ParameterVector<double>& theta,
+                                          const double* registration, bool instrument, const ToolPointMeasurement& m,
+                                          const Pose<double>& start) noexcept {
+  WeightedResidual out;
+  const PredictedPoint p = predict_tool_point(nominal, theta, m.commanded, start);
+  out.status = p.status;
+  if (p.status != Status::ok) return out;
+  Eigen::Vector3d y = p.point;
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  if (instrument) register_point(registration, p.point, y, R, out.J_registration);
+  out.residual_mm = y - m.point;
+  out.J_theta = R * p.J_Q_theta;
+  for (int k = 0; k < 3; ++k) {
+    out.residual[k] = out.residual_mm[k] / m.sigma[k];
+    out.J_theta.row(k) /= m.sigma[k];
+    out.J_registration.row(k) /= m.sigma[k];
+  }
+  return out;
+}
+
+/// Ceres' view of one measurement: 3 residuals over theta (31) and the registration (6).
+class ToolPointCost final : public ceres::SizedCostFunction<3, kParameterCount, 6> {
+ public:
+  ToolPointCost(const Geometry<double>* nominal, const ToolPointMeasurement* m, Pose<double> start, bool instrument)
+      : nominal_(nominal), m_(m), start_(start), instrument_(instrument) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const Eigen::Map<const ParameterVector<double>> theta(parameters[0]);
+    const WeightedResidual w = weighted_residual(*nominal_, theta, parameters[1], instrument_, *m_, start_);
+    if (w.status != Status::ok) return false;  // Ceres shrinks the step
+    for (int k = 0; k < 3; ++k) residuals[k] = w.residual[k];
+    if (jacobians && jacobians[0]) {
+      Eigen::Map<Eigen::Matrix<double, 3, kParameterCount, Eigen::RowMajor>> J_theta(jacobians[0]);
+      J_theta = w.J_theta;
+    }
+    if (jacobians && jacobians[1]) {
+      Eigen::Map<Eigen::Matrix<double, 3, 6, Eigen::RowMajor>> J_registration(jacobians[1]);
+      J_registration = w.J_registration;
+    }
+    return true;
+  }
+
+ private:
+  const Geometry<double>* nominal_;
+  const ToolPointMeasurement* m_;
+  Pose<double> start_;
+  bool instrument_;
+};
+
+/// The Gaussian prior of the identified deviations: r = W theta_sel with W^T W = Sigma_sel^-1.
+class PriorCost final : public ceres::CostFunction {
+ public:
+  PriorCost(Eigen::MatrixXd W, std::vector<int> selected) : W_(std::move(W)), selected_(std::move(selected)) {
+    set_num_residuals(static_cast<int>(selected_.size()));
+    mutable_parameter_block_sizes()->push_back(kParameterCount);
+  }
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const int p = static_cast<int>(selected_.size());
+    Eigen::VectorXd x(p);
+    for (int j = 0; j < p; ++j) x[j] = parameters[0][selected_[static_cast<std::size_t>(j)]];
+    Eigen::Map<Eigen::VectorXd>(residuals, p) = W_ * x;
+    if (jacobians && jacobians[0]) {
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, kParameterCount, Eigen::RowMajor>> J(jacobians[0], p, kParameterCount);
+      J.setZero();
+      for (int j = 0; j < p; ++j) J.col(selected_[static_cast<std::size_t>(j)]) = W_.col(j);
+    }
+    return true;
+  }
+
+ private:
+  Eigen::MatrixXd W_;
+  std::vector<int> selected_;
+};
+
+/// Stops the solver when the caller's cancel flag is set.
+class CancelCallback final : public ceres::IterationCallback {
+ public:
+  explicit CancelCallback(const std::atomic<bool>* flag) : flag_(flag) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return flag_ && flag_->load(std::memory_order_relaxed) ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const std::atomic<bool>* flag_;
+};
+
+inline std::string measurement_label(const ToolPointMeasurement& m, std::size_t k) {
+  std::string s = "measurement " + (m.id.empty() ? std::to_string(k + 1) : m.id);
+  if (m.line > 0) s += " (line " + std::to_string(m.line) + ")";
+  return s;
+}
+
+}  // namespace detail
+
+TRICEPT_INLINE Identifiability analyse_identifiability(const Eigen::MatrixXd& J_theta, const Eigen::MatrixXd& J_registration,
+                                                       const std::vector<int>& candidates,
+                                                       const std::vector<double>& scales, double rank_tolerance,
+                                                       double min_singular_value) {
+  Identifiability out;
+  out.candidates = candidates;
+  const Eigen::Index m = J_theta.rows();
+  const int p = static_cast<int>(candidates.size());
+  if (p == 0 || m == 0) return out;
+  Eigen::MatrixXd A(m, p);
+  for (int j = 0; j < p; ++j) A.col(j) = J_theta.col(candidates[static_cast<std::size_t>(j)]) * scales[static_cast<std::size_t>(j)];
+  if (J_registration.cols() > 0) {  // what the registration cannot explain
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(J_registration);
+    const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(m, J_registration.cols());
+    A -= Q * (Q.transpose() * A);
+  }
+  // A P = Q R: the pivots order the columns by what each adds; the singular values of R are A's.
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(A);
+  const Eigen::Index k = std::min<Eigen::Index>(m, p);
+  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(p, p);
+  R.topRows(k) = qr.matrixR().topRows(k).template triangularView<Eigen::Upper>();
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(R, Eigen::ComputeFullV);
+  out.singular_values = svd.singularValues();
+  const double smax = out.singular_values.size() > 0 ? out.singular_values[0] : 0.0;
+  out.rank = 0;
+  for (Eigen::Index i = 0; i < out.singular_values.size(); ++i)
+    if (smax > 0.0 && out.singular_values[i] > rank_tolerance * smax && out.singular_values[i] > min_singular_value) ++out.rank;
+  const auto& perm = qr.colsPermutation().indices();
+  for (int j = 0; j < p; ++j) {
+    const int c = candidates[static_cast<std::size_t>(perm[j])];
+    (j < out.rank ? out.identifiable : out.not_identifiable).push_back(c);
+  }
+  std::sort(out.identifiable.begin(), out.identifiable.end());
+  std::sort(out.not_identifiable.begin(), out.not_identifiable.end());
+  // Null space of A: V of R, back in the candidates' order (A = Q R P^T).
+  const Eigen::MatrixXd V = qr.colsPermutation() * svd.matrixV();
+  for (int i = out.rank; i < p; ++i) {
+    NullDirection d;
+    d.singular_value = smax > 0.0 ? out.singular_values[i] / smax : 0.0;
+    d.scaled_singular_value = out.singular_values[i];
+    Eigen::VectorXd v = V.col(i);
+    Eigen::Index big = 0;
+    v.cwiseAbs().maxCoeff(&big);
+    if (v[big] < 0.0) v = -v;
+    for (int j = 0; j < p; ++j)
+      if (std::abs(v[j]) >= 0.05) d.components.emplace_back(candidates[static_cast<std::size_t>(j)], v[j]);
+    std::sort(d.components.begin(), d.components.end(),
+              [](const auto& a, const auto& b) { return std::abs(a.second) > std::abs(b.second); });
+    out.null_space.push_back(std::move(d));
+  }
+  return out;
+}
+
+TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
+                                           const std::vector<ToolPointMeasurement>& measurements,
+                                           const CalibrationOptions& options) {
+  using Clock = std::chrono::steady_clock;
+  CalibrationResult out;
+  out.calibrated = nominal;
+  const int n = static_cast<int>(measurements.size());
+  out.measurements = n;
+  const auto fail = [&](CalibrationStatus s, std::string message) {
+    out.status = s;
+    out.message = std::move(message);
+    return out;
+  };
+  if (n == 0) return fail(CalibrationStatus::invalid_input, "no measurements");
+  for (std::size_t k = 0; k < measurements.size(); ++k) {
+    const ToolPointMeasurement& m = measurements[k];
+    if (!m.commanded.allFinite() || !m.point.allFinite() || !m.sigma.allFinite())
+      return fail(CalibrationStatus::invalid_input, detail::measurement_label(m, k) + ": a value is not a finite number");
+    if (!(m.commanded.minCoeff() > 0.0))
+      return fail(CalibrationStatus::invalid_input, detail::measurement_label(m, k) + ": a commanded rod length is not positive");
+    if (!(m.sigma.minCoeff() > 0.0))
+      return fail(CalibrationStatus::invalid_input, detail::measurement_label(m, k) + ": a standard uncertainty is not positive");
+  }
+  const bool explicit_list = !options.parameters.empty();
+  {
+    std::set<int> seen;
+    for (int k : options.parameters) {
+      if (k < 0 || k >= kParameterCount) return fail(CalibrationStatus::invalid_input, "parameter index out of range");
+      if (!seen.insert(k).second)
+        return fail(CalibrationStatus::invalid_input, "parameter " + parameter_name(k) + " given twice");
+    }
+  }
+  if (!options.prior_covariance.allFinite())
+    return fail(CalibrationStatus::invalid_input, "the prior covariance is not finite");
+  if (!(options.rank_tolerance > 0.0 && options.rank_tolerance < 1.0))
+    return fail(CalibrationStatus::invalid_input, "the rank tolerance must be within (0, 1)");
+  if (!(options.loss_scale > 0.0) || !std::isfinite(options.loss_scale))
+    return fail(CalibrationStatus::invalid_input, "the loss scale must be positive");
+  const bool instrument = options.frame == MeasurementFrame::instrument;
+
+  // The nominal machine's poses: Newton's start for every later evaluation, so a residual does
+  // not depend on the order Ceres evaluates in.
+  std::vector<Pose<double>> start(static_cast<std::size_t>(n));
+  std::vector<Eigen::Vector3d> Q_nominal(static_cast<std::size_t>(n));
+  for (std::size_t k = 0; k < measurements.size(); ++k) {
+    const ToolPointMeasurement& m = measurements[k];
+    const ForwardResult<double> fk = forward_kinematics(nominal, joint_lengths_of_commanded(nominal, m.commanded));
+    if (fk.status != Status::ok && fk.status != Status::out_of_stroke)
+      return fail(CalibrationStatus::no_forward_solution,
+                  detail::measurement_label(m, k) + ": the commanded lengths have no forward solution on the nominal machine (" +
+                      std::string(to_string(fk.status)) + ")");
+    start[k] = fk.pose;
+    Q_nominal[k] = fk.point;
+  }
+  // The instrument's registration from the nominal points (Umeyama's closed form).
+  Registration registration = Registration::Zero();
+  if (instrument) {
+    if (n < 3) return fail(CalibrationStatus::invalid_input, "the instrument frame needs at least 3 measurements");
+    Eigen::Matrix3Xd src(3, n), dst(3, n);
+    for (int k = 0; k < n; ++k) {
+      src.col(k) = Q_nominal[static_cast<std::size_t>(k)];
+      dst.col(k) = measurements[static_cast<std::size_t>(k)].point;
+    }
+    const Eigen::Matrix4d T = Eigen::umeyama(src, dst, false);
+    const Eigen::AngleAxisd aa(Eigen::Matrix3d(T.topLeftCorner<3, 3>()));
+    registration.head<3>() = aa.angle() * aa.axis();
+    registration.tail<3>() = T.topRightCorner<3, 1>();
+  }
+  // The weighted Jacobians of all measurements at theta.
+  const auto jacobians = [&](const ParameterVector<double>& theta, Eigen::MatrixXd& J, Eigen::MatrixXd& Jr) -> bool {
+    J.resize(3 * n, kParameterCount);
+    Jr.resize(3 * n, instrument ? 6 : 0);
+    for (int k = 0; k < n; ++k) {
+      const detail::WeightedResidual w = detail::weighted_residual(nominal, theta, registration.data(), instrument,
+                                                                   measurements[static_cast<std::size_t>(k)], start[static_cast<std::size_t>(k)]);
+      if (w.status != Status::ok) return false;
+      J.middleRows(3 * k, 3) = w.J_theta;
+      if (instrument) Jr.middleRows(3 * k, 3) = w.J_registration;
+    }
+    return true;
+  };
+  std::vector<double> scale(kParameterCount);
+  for (int k = 0; k < kParameterCount; ++k) {
+    const double v = options.prior_covariance(k, k);
+    scale[static_cast<std::size_t>(k)] = v > 0.0 ? std::sqrt(v) : default_parameter_scale(k);
+  }
+  Eigen::MatrixXd J, Jr;
+  if (!jacobians(ParameterVector<double>::Zero(), J, Jr))
+    return fail(CalibrationStatus::no_forward_solution, "a measurement's pose is singular on the nominal machine");
+  std::vector<int> candidates, no_prior;
+  if (explicit_list) {
+    candidates = options.parameters;
+    std::sort(candidates.begin(), candidates.end());
+  } else {
+    for (int k = 0; k < kParameterCount; ++k) (options.prior_covariance(k, k) > 0.0 ? candidates : no_prior).push_back(k);
+    if (candidates.empty())
+      return fail(CalibrationStatus::invalid_input,
+                  "no deviation has prior uncertainty to choose the identifiable ones from (give --params, or inputs in the config)");
+  }
+  std::vector<double> candidate_scale;
+  for (int k : candidates) candidate_scale.push_back(scale[static_cast<std::size_t>(k)]);
+  out.identifiability = analyse_identifiability(J, Jr, candidates, candidate_scale, options.rank_tolerance,
+                                                explicit_list ? 0.0 : options.min_singular_value);
+  out.identifiability.no_prior = no_prior;
+  const std::vector<int> params = explicit_list ? candidates : out.identifiability.identifiable;
+  const bool rank_deficient = explicit_list && out.identifiability.rank < static_cast<int>(params.size());
+  const int p = static_cast<int>(params.size());
+  if (p == 0) return fail(CalibrationStatus::invalid_input, "the measurements identify no deviation");
+  out.parameters = params;
+  out.unknowns = p + (instrument ? 6 : 0);
+  if (3 * n + (options.use_prior ? p : 0) <= out.unknowns)
+    return fail(CalibrationStatus::invalid_input,
+                "too few measurements: " + std::to_string(n) + " give " + std::to_string(3 * n) + " residuals for " +
+                    std::to_string(out.unknowns) + " unknowns (at least one more residual than unknowns is needed)");
+
+  // The prior, whitened: W = L^-1 with L L^T = Sigma_sel.
+  Eigen::MatrixXd W;
+  if (options.use_prior) {
+    Eigen::MatrixXd S(p, p);
+    for (int a = 0; a < p; ++a) {
+      if (!(options.prior_covariance(params[static_cast<std::size_t>(a)], params[static_cast<std::size_t>(a)]) > 0.0))
+        return fail(CalibrationStatus::invalid_input,
+                    "parameter " + parameter_name(params[static_cast<std::size_t>(a)]) + " has no prior uncertainty for --prior");
+      for (int b = 0; b < p; ++b)
+        S(a, b) = options.prior_covariance(params[static_cast<std::size_t>(a)], params[static_cast<std::size_t>(b)]);
+    }
+    const Eigen::LLT<Eigen::MatrixXd> llt(S);
+    if (llt.info() != Eigen::Success)
+      return fail(CalibrationStatus::invalid_input, "the prior covariance of the identified deviations is not positive definite");
+    W = llt.matrixL().solve(Eigen::MatrixXd::Identity(p, p));
+  }
+
+  // The problem. Ceres owns the cost functions and the (shared) loss.
+  ParameterVector<double> theta = ParameterVector<double>::Zero();
+  ceres::Problem problem;
+  ceres::LossFunction* loss = nullptr;
+  if (options.loss == CalibrationLoss::huber) loss = new ceres::HuberLoss(options.loss_scale);
+  if (options.loss == CalibrationLoss::cauchy) loss = new ceres::CauchyLoss(options.loss_scale);
+  for (int k = 0; k < n; ++k)
+    problem.AddResidualBlock(new detail::ToolPointCost(&nominal, &measurements[static_cast<std::size_t>(k)],
+                                                       start[static_cast<std::size_t>(k)], instrument),
+                             loss, theta.data(), registration.data());
+  if (options.use_prior) problem.AddResidualBlock(new detail::PriorCost(W, params), nullptr, theta.data());
+  std::vector<int> fixed;
+  for (int k = 0; k < kParameterCount; ++k)
+    if (!std::binary_search(params.begin(), params.end(), k)) fixed.push_back(k);
+  if (!fixed.empty()) problem.SetManifold(theta.data(), new ceres::SubsetManifold(kParameterCount, fixed));
+  if (!instrument) problem.SetParameterBlockConstant(registration.data());
+
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = options.max_iterations;
+  so.function_tolerance = 1e-15;
+  so.parameter_tolerance = 1e-14;
+  so.gradient_tolerance = 1e-16;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  detail::CancelCallback cancel(options.cancel);
+  so.callbacks.push_back(&cancel);
+  ceres::Solver::Summary summary;
+  const auto t0 = Clock::now();
+  ceres::Solve(so, &problem, &summary);
+  out.solve_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  out.iterations = static_cast<int>(summary.iterations.size());
+  if (options.cancel && options.cancel->load()) return fail(CalibrationStatus::cancelled, "cancelled");
+  if (summary.termination_type == ceres::FAILURE || summary.termination_type == ceres::NO_CONVERGENCE ||
+      summary.termination_type == ceres::USER_FAILURE || !theta.allFinite())
+    return fail(CalibrationStatus::not_converged, "Levenberg-Marquardt: " + summary.message);
+  out.theta = theta;
+  out.registration = instrument ? registration : Registration::Zero();
+  out.calibrated = perturbed_geometry(nominal, theta);
+
+  // The fit: residuals, chi-square, variance factor.
+  const double K = options.loss_scale;
+  double chi2 = 0.0, sum_mm2 = 0.0;
+  int kept = 0;
+  for (int k = 0; k < n; ++k) {
+    const detail::WeightedResidual w = detail::weighted_residual(nominal, theta, registration.data(), instrument,
+                                                                 measurements[static_cast<std::size_t>(k)], start[static_cast<std::size_t>(k)]);
+    if (w.status != Status::ok)
+      return fail(CalibrationStatus::no_forward_solution,
+                  detail::measurement_label(measurements[static_cast<std::size_t>(k)], static_cast<std::size_t>(k)) +
+                      ": no forward solution on the calibrated machine");
+    MeasurementResidual r;
+    r.residual_mm = w.residual_mm;
+    r.normalised = w.residual.norm();
+    const double s = r.normalised * r.normalised;
+    if (options.loss == CalibrationLoss::huber) r.weight = s <= K * K ? 1.0 : K / std::sqrt(s);
+    if (options.loss == CalibrationLoss::cauchy) r.weight = 1.0 / (1.0 + s / (K * K));
+    r.down_weighted = options.loss != CalibrationLoss::none && r.normalised > K;
+    if (!r.down_weighted) {
+      chi2 += s;
+      sum_mm2 += w.residual_mm.squaredNorm();
+      ++kept;
+    }
+    out.residuals.push_back(r);
+  }
+  if (options.use_prior) {
+    Eigen::VectorXd x(p);
+    for (int j = 0; j < p; ++j) x[j] = theta[params[static_cast<std::size_t>(j)]];
+    chi2 += (W * x).squaredNorm();
+  }
+  out.residual_count = 3 * kept + (options.use_prior ? p : 0);
+  out.dof = out.residual_count - out.unknowns;
+  out.chi2 = chi2;
+  out.rms_residual_mm = kept > 0 ? std::sqrt(sum_mm2 / (3.0 * kept)) : 0.0;
+  if (out.dof >= 1) {
+    out.s0_squared = chi2 / out.dof;
+    const boost::math::chi_squared_distribution<double> dist(out.dof);
+    out.chi2_low = boost::math::quantile(dist, 0.025);
+    out.chi2_high = boost::math::quantile(dist, 0.975);
+    out.chi2_passed = chi2 >= out.chi2_low && chi2 <= out.chi2_high;
+  }
+
+  // The covariance of the identified deviations (and the registration).
+  const auto t1 = Clock::now();
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::DENSE_SVD;
+  co.null_space_rank = -1;  // a pseudo-inverse where the Jacobian is rank-deficient
+  co.num_threads = 1;
+  ceres::Covariance covariance(co);
+  std::vector<std::pair<const double*, const double*>> blocks = {{theta.data(), theta.data()}};
+  if (instrument) blocks.emplace_back(registration.data(), registration.data());
+  if (!covariance.Compute(blocks, &problem))
+    return fail(CalibrationStatus::not_converged, "the covariance of the identified deviations could not be computed");
+  Eigen::Matrix<double, kParameterCount, kParameterCount, Eigen::RowMajor> C;
+  covariance.GetCovarianceBlock(theta.data(), theta.data(), C.data());
+  out.covariance.resize(p, p);
+  for (int a = 0; a < p; ++a)
+    for (int b = 0; b < p; ++b) out.covariance(a, b) = C(params[static_cast<std::size_t>(a)], params[static_cast<std::size_t>(b)]);
+  out.covariance = 0.5 * (out.covariance + out.covariance.transpose()).eval();
+  if (instrument) {
+    Eigen::Matrix<double, 6, 6, Eigen::RowMajor> Cr;
+    covariance.GetCovarianceBlock(registration.data(), registration.data(), Cr.data());
+    out.registration_covariance = Cr;
+  }
+  out.covariance_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
+
+  // Conditioning of the identified deviations at the solution.
+  if (jacobians(theta, J, Jr)) {
+    std::vector<double> s;
+    for (int k : params) s.push_back(scale[static_cast<std::size_t>(k)]);
+    const Identifiability id = analyse_identifiability(J, Jr, params, s, options.rank_tolerance);
+    const Eigen::VectorXd& sv = id.singular_values;
+    if (sv.size() > 0 && sv[sv.size() - 1] > 0.0) {
+      const double smax = sv[0], smin = sv[sv.size() - 1];
+      out.condition = smax / smin;
+      out.observability[0] = std::exp(sv.array().log().mean()) / std::sqrt(static_cast<double>(n));
+      out.observability[1] = smin / smax;
+      out.observability[2] = smin;
+      out.observability[3] = smin * smin / smax;
+    } else {
+      out.condition = std::numeric_limits<double>::infinity();
+    }
+  }
+  if (rank_deficient) {
+    out.status = CalibrationStatus::rank_deficient;
+    out.message = "the measurements cannot tell the parameters apart: rank " + std::to_string(out.identifiability.rank) +
+                  " of " + std::to_string(p);
+    return out;
+  }
+  out.status = CalibrationStatus::ok;
+  return out;
+}
+
+}  // namespace tricept

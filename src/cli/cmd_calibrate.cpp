@@ -1,0 +1,245 @@
+// tricept-unc calibrate MEAS.csv: identify the machine's deviations from tool-point measurements.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "calibrated_config.hpp"
+#include "commands.hpp"
+#include "errors.hpp"
+#include "interrupt.hpp"
+#include "measurements.hpp"
+#include "options.hpp"
+#include "output.hpp"
+#include "staging.hpp"
+#include "tricept/calibration/calibrate.hpp"
+
+namespace tricept::cli {
+namespace {
+
+/// --params: "auto" (empty list) or names of deviations, comma separated.
+std::vector<int> parse_params(const std::string& text) {
+  std::vector<int> out;
+  if (text == "auto") return out;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    std::size_t end = text.find(',', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string name = text.substr(start, end - start);
+    int found = -1;
+    for (int k = 0; k < kParameterCount; ++k)
+      if (parameter_name(k) == name) found = k;
+    if (found < 0) {
+      if (name.rfind("thermal.", 0) == 0)
+        throw UsageError("calibrate: --params: '" + name + "': thermal parameters are not identified (no per-line temperature)");
+      throw UsageError("calibrate: --params: unknown parameter '" + name +
+                       "' (expected auto, or deviations such as base.A.x, platform.C.z, central_joint.y, tool.z, rod.B.offset, rod.C.scale)");
+    }
+    if (std::find(out.begin(), out.end(), found) != out.end())
+      throw UsageError("calibrate: --params: '" + name + "' given twice");
+    out.push_back(found);
+    start = end + 1;
+  }
+  return out;
+}
+
+/// --loss none | huber:K | cauchy:K.
+void parse_loss(const std::string& text, CalibrationOptions& o) {
+  if (text == "none") return;
+  const std::size_t colon = text.find(':');
+  const std::string kind = text.substr(0, colon);
+  if ((kind != "huber" && kind != "cauchy") || colon == std::string::npos)
+    throw UsageError("calibrate: --loss: expected none, huber:K or cauchy:K, got '" + text + "'");
+  const auto k = parse_numbers<1>({text.substr(colon + 1)}, {"K"}, "calibrate --loss");
+  if (!(k[0] > 0.0)) throw UsageError("calibrate: --loss: the scale K must be positive, got " + text.substr(colon + 1));
+  o.loss = kind == "huber" ? CalibrationLoss::huber : CalibrationLoss::cauchy;
+  o.loss_scale = k[0];
+}
+
+std::string unit_of(int k) { return k >= parameter::rod_scale(0) ? "1" : "mm"; }
+
+nlohmann::ordered_json names_json(const std::vector<int>& ks) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::array();
+  for (int k : ks) j.push_back(calibration_parameter_name(k));
+  return j;
+}
+
+}  // namespace
+
+int run_calibrate(const CalibrateOptions& o) {
+  const Config config = load_config(o.common);
+  CalibrationOptions options;
+  options.parameters = parse_params(o.params);
+  parse_loss(o.loss, options);
+  if (o.frame != "machine" && o.frame != "instrument")
+    throw UsageError("calibrate: --frame: expected machine or instrument, got '" + o.frame + "'");
+  options.frame = o.frame == "instrument" ? MeasurementFrame::instrument : MeasurementFrame::machine;
+  std::optional<InstrumentModel> instrument;
+  if (!o.instrument.empty()) {
+    const std::size_t comma = o.instrument.find(',');
+    if (comma == std::string::npos) throw UsageError("calibrate: --instrument: expected A,B (um and um/m), got '" + o.instrument + "'");
+    const auto ab = parse_numbers<2>({o.instrument.substr(0, comma), o.instrument.substr(comma + 1)}, {"A", "B"}, "calibrate --instrument");
+    if (!(ab[0] > 0.0) || ab[1] < 0.0) throw UsageError("calibrate: --instrument: A must be positive and B not negative");
+    instrument = InstrumentModel{ab[0], ab[1]};
+  }
+  options.prior_covariance = prior_of_config(config);
+  options.use_prior = o.prior;
+  options.rank_tolerance = o.rank_tolerance;
+  options.min_singular_value = o.min_singular_value;
+  options.cancel = interrupt_flag();
+  const std::vector<ToolPointMeasurement> measurements = measurements_from_csv(read_csv_file(o.measurements), instrument);
+
+  const CalibrationResult r = calibrate(config.model.geometry, measurements, options);
+  throw_if_interrupted();
+  switch (r.status) {
+    case CalibrationStatus::invalid_input: throw UsageError("calibrate: " + r.message);
+    case CalibrationStatus::no_forward_solution: throw KinematicsError("calibrate: " + r.message);
+    case CalibrationStatus::not_converged: throw KinematicsError("calibrate: " + r.message);
+    case CalibrationStatus::cancelled: throw_if_interrupted(); throw KinematicsError("calibrate: cancelled");
+    default: break;
+  }
+  const bool instrument_frame = options.frame == MeasurementFrame::instrument;
+  const int p = static_cast<int>(r.parameters.size());
+  // Correlations of the identified deviations above 0.9 in magnitude.
+  struct Pair { int a, b; double rho; };
+  std::vector<Pair> strong;
+  for (int a = 0; a < p; ++a)
+    for (int b = a + 1; b < p; ++b) {
+      const double d = std::sqrt(r.covariance(a, a) * r.covariance(b, b));
+      const double rho = d > 0.0 ? r.covariance(a, b) / d : 0.0;
+      if (std::abs(rho) > 0.9) strong.push_back({r.parameters[static_cast<std::size_t>(a)], r.parameters[static_cast<std::size_t>(b)], rho});
+    }
+  // The largest normalised residuals.
+  std::vector<int> order(r.residuals.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return r.residuals[static_cast<std::size_t>(a)].normalised > r.residuals[static_cast<std::size_t>(b)].normalised; });
+  const std::size_t shown = std::min<std::size_t>(5, order.size());
+
+  // The calibrated config, written atomically, only from a full-rank fit.
+  if (!o.out.empty() && r.status == CalibrationStatus::ok) {
+    const std::string header = format(
+        "Calibrated machine, written by tricept-unc calibrate from %s (%d measurements, %s frame)\n"
+        "nominal config: %s\n"
+        "fit: chi2 = %.6g for %d degrees of freedom (95 %% bounds [%.6g, %.6g]: %s), s0^2 = %.6g, RMS residual %.6g mm\n"
+        "Every command takes this file; ik returns, and fk takes, the commanded lengths.",
+        o.measurements.c_str(), r.measurements, o.frame.c_str(), config.source.c_str(), r.chi2, r.dof, r.chi2_low, r.chi2_high,
+        r.chi2_passed ? "passed" : "FAILED", r.s0_squared, r.rms_residual_mm);
+    write_file_atomic(o.out, calibrated_config_yaml(config, r, header));
+  }
+
+  if (o.common.json) {
+    nlohmann::ordered_json j;
+    j["command"] = "calibrate";
+    j["config"] = config.source;
+    j["measurements_file"] = o.measurements;
+    j["status"] = to_string(r.status);
+    if (r.status != CalibrationStatus::ok) j["message"] = r.message;
+    j["frame"] = o.frame;
+    j["prior"] = o.prior;
+    j["loss"] = o.loss;
+    nlohmann::ordered_json params = nlohmann::ordered_json::array();
+    for (int a = 0; a < p; ++a) {
+      const int k = r.parameters[static_cast<std::size_t>(a)];
+      params.push_back({{"name", parameter_name(k)}, {"unit", unit_of(k)}, {"value", r.theta[k]},
+                        {"standard_uncertainty", std::sqrt(std::max(r.covariance(a, a), 0.0))}});
+    }
+    j["parameters"] = params;
+    j["covariance"] = to_json(r.covariance);
+    nlohmann::ordered_json cor = nlohmann::ordered_json::array();
+    for (const Pair& s : strong) cor.push_back({{"a", parameter_name(s.a)}, {"b", parameter_name(s.b)}, {"correlation", s.rho}});
+    j["correlations_above_0_9"] = cor;
+    if (instrument_frame) {
+      j["registration"] = {{"rotation_vector_rad", to_json_vector(r.registration.head<3>())},
+                           {"translation_mm", to_json_vector(r.registration.tail<3>())},
+                           {"covariance", to_json(r.registration_covariance)}};
+    }
+    j["fit"] = {{"measurements", r.measurements}, {"residuals", r.residual_count}, {"unknowns", r.unknowns}, {"dof", r.dof},
+                {"chi2", r.chi2}, {"chi2_low", r.chi2_low}, {"chi2_high", r.chi2_high}, {"chi2_passed", r.chi2_passed},
+                {"s0_squared", r.s0_squared}, {"rms_residual_mm", r.rms_residual_mm}, {"iterations", r.iterations}};
+    nlohmann::ordered_json largest = nlohmann::ordered_json::array(), down = nlohmann::ordered_json::array();
+    for (std::size_t i = 0; i < shown; ++i) {
+      const auto& m = measurements[static_cast<std::size_t>(order[i])];
+      largest.push_back({{"id", m.id}, {"line", m.line}, {"normalised", r.residuals[static_cast<std::size_t>(order[i])].normalised},
+                         {"residual_mm", to_json_vector(r.residuals[static_cast<std::size_t>(order[i])].residual_mm)}});
+    }
+    for (std::size_t k = 0; k < r.residuals.size(); ++k)
+      if (r.residuals[k].down_weighted)
+        down.push_back({{"id", measurements[k].id}, {"line", measurements[k].line}, {"normalised", r.residuals[k].normalised},
+                        {"weight", r.residuals[k].weight}});
+    j["largest_residuals"] = largest;
+    j["down_weighted"] = down;
+    const Identifiability& id = r.identifiability;
+    nlohmann::ordered_json nulls = nlohmann::ordered_json::array();
+    for (const NullDirection& d : id.null_space) {
+      nlohmann::ordered_json comps = nlohmann::ordered_json::array();
+      for (const auto& [k, c] : d.components) comps.push_back({{"name", calibration_parameter_name(k)}, {"coefficient", c}});
+      nulls.push_back({{"singular_value", d.singular_value}, {"scaled_singular_value", d.scaled_singular_value}, {"components", comps}});
+    }
+    j["identifiability"] = {{"rank", id.rank}, {"candidates", names_json(id.candidates)}, {"identifiable", names_json(id.identifiable)},
+                            {"not_identifiable", names_json(id.not_identifiable)}, {"no_prior", names_json(id.no_prior)},
+                            {"null_space", nulls}, {"condition", r.condition},
+                            {"observability", {{"O1", r.observability[0]}, {"O2", r.observability[1]}, {"O3", r.observability[2]}, {"O4", r.observability[3]}}}};
+    j["seconds"] = {{"solve", r.solve_seconds}, {"covariance", r.covariance_seconds}};
+    if (!o.out.empty() && r.status == CalibrationStatus::ok) j["out"] = o.out;
+    write_stdout(j.dump(2) + "\n");
+  } else {
+    std::string s = format("Calibration from %s: %d measurements, %s frame, config %s\n", o.measurements.c_str(), r.measurements,
+                           o.frame.c_str(), config.source.c_str());
+    s += format("status: %s%s%s\n", to_string(r.status), r.message.empty() ? "" : ": ", r.message.c_str());
+    s += format("fit: chi2 = %.6g for %d degrees of freedom (95 %% bounds [%.6g, %.6g]): %s;  s0^2 = %.6g;  RMS residual %.3g um\n",
+                r.chi2, r.dof, r.chi2_low, r.chi2_high, r.chi2_passed ? "passed" : "FAILED", r.s0_squared, 1e3 * r.rms_residual_mm);
+    s += format("identified %d deviations (rank %d of %zu candidates), condition number %.3g, O1 %.3g\n", p,
+                r.identifiability.rank, r.identifiability.candidates.size(), r.condition, r.observability[0]);
+    s += format("%-22s %16s %14s %5s\n", "parameter", "value", "u", "unit");
+    for (int a = 0; a < p; ++a) {
+      const int k = r.parameters[static_cast<std::size_t>(a)];
+      s += format("%-22s %16.6e %14.3e %5s\n", parameter_name(k).c_str(), r.theta[k], std::sqrt(std::max(r.covariance(a, a), 0.0)),
+                  unit_of(k).c_str());
+    }
+    if (instrument_frame)
+      s += format("registration: rotation vector (%.6g, %.6g, %.6g) rad, translation (%.6f, %.6f, %.6f) mm\n", r.registration[0],
+                  r.registration[1], r.registration[2], r.registration[3], r.registration[4], r.registration[5]);
+    if (!r.identifiability.not_identifiable.empty() || !r.identifiability.no_prior.empty()) {
+      s += "left out:";
+      for (int k : r.identifiability.not_identifiable) s += " " + parameter_name(k);
+      s += r.identifiability.not_identifiable.empty() ? "" : " (not identifiable, or known less well than their prior)";
+      for (int k : r.identifiability.no_prior) s += " " + parameter_name(k);
+      s += r.identifiability.no_prior.empty() ? "" : " (no prior uncertainty in the config)";
+      s += "\n";
+    }
+    const std::size_t null_count = r.identifiability.null_space.size();
+    for (std::size_t i = 0; i < null_count; ++i) {
+      // The weakest few and the strongest few; all of them in --json.
+      if (null_count > 6 && i == 3) s += format("  ... %zu more (all of them in --json)\n", null_count - 6);
+      if (null_count > 6 && i >= 3 && i < null_count - 3) continue;
+      const NullDirection& d = r.identifiability.null_space[i];
+      s += format("  %s (s = %.2g, %.2g of the largest):", d.scaled_singular_value > 0.0 && d.singular_value > o.rank_tolerance ? "weak" : "not determined",
+                  d.scaled_singular_value, d.singular_value);
+      for (std::size_t c = 0; c < std::min<std::size_t>(d.components.size(), 6); ++c)
+        s += format(" %+.3f %s", d.components[c].second, calibration_parameter_name(d.components[c].first).c_str());
+      s += "\n";
+    }
+    for (const Pair& q : strong) s += format("correlation %+.4f: %s, %s\n", q.rho, parameter_name(q.a).c_str(), parameter_name(q.b).c_str());
+    s += "largest residuals:";
+    for (std::size_t i = 0; i < shown; ++i)
+      s += format(" %s %.2f", measurements[static_cast<std::size_t>(order[i])].id.c_str(), r.residuals[static_cast<std::size_t>(order[i])].normalised);
+    s += " (normalised)\n";
+    for (std::size_t k = 0; k < r.residuals.size(); ++k)
+      if (r.residuals[k].down_weighted)
+        s += format("down-weighted: %s (line %d), normalised residual %.2f, weight %.3f\n", measurements[k].id.c_str(),
+                    measurements[k].line, r.residuals[k].normalised, r.residuals[k].weight);
+    s += format("solve %.3f s, covariance %.3f s\n", r.solve_seconds, r.covariance_seconds);
+    if (!o.out.empty() && r.status == CalibrationStatus::ok) s += "calibrated config written to " + o.out + "\n";
+    write_stdout(s);
+  }
+  if (!r.chi2_passed && r.status == CalibrationStatus::ok)
+    std::fprintf(stderr, "tricept-unc: calibrate: the chi-square test failed (chi2 = %.6g, 95 %% bounds [%.6g, %.6g]): the model or the stated uncertainties do not fit the data\n",
+                 r.chi2, r.chi2_low, r.chi2_high);
+  if (r.status == CalibrationStatus::rank_deficient) {
+    std::fprintf(stderr, "tricept-unc: calibrate: %s%s\n", r.message.c_str(),
+                 o.out.empty() ? "" : "; no calibrated config written");
+    return kExitCalibration;
+  }
+  return kExitOk;
+}
+
+}  // namespace tricept::cli

@@ -1,0 +1,173 @@
+#include "measurements.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <sstream>
+
+#include "errors.hpp"
+#include "output.hpp"
+
+namespace tricept::cli {
+namespace {
+
+std::string trim(std::string_view s) {
+  std::size_t a = 0, b = s.size();
+  while (a < b && (s[a] == ' ' || s[a] == '\t')) ++a;
+  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t')) --b;
+  return std::string(s.substr(a, b - a));
+}
+
+std::vector<std::string> split(std::string_view line) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  for (std::size_t i = 0; i <= line.size(); ++i) {
+    if (i == line.size() || line[i] == ',') {
+      out.push_back(trim(line.substr(start, i - start)));
+      start = i + 1;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+int CsvTable::column(std::string_view name) const {
+  for (std::size_t c = 0; c < header.size(); ++c)
+    if (header[c] == name) return static_cast<int>(c);
+  return -1;
+}
+
+int CsvTable::require(std::string_view name) const {
+  const int c = column(name);
+  if (c < 0) throw UsageError(source + ": missing column '" + std::string(name) + "' in the header row");
+  return c;
+}
+
+double CsvTable::number(std::size_t r, int c) const {
+  const std::string& s = rows[r][static_cast<std::size_t>(c)];
+  const std::string where = source + ":" + std::to_string(lines[r]) + ": column " + header[static_cast<std::size_t>(c)];
+  if (s.empty()) throw UsageError(where + ": empty, expected a number");
+  double v = 0.0;
+  const char* first = s.data();
+  const char* last = s.data() + s.size();
+  if (*first == '+') ++first;
+  const auto [ptr, ec] = std::from_chars(first, last, v);
+  if (ec == std::errc::result_out_of_range) throw UsageError(where + ": out of range: " + s);
+  if (ec != std::errc() || ptr != last) throw UsageError(where + ": not a number: \"" + s + "\"");
+  if (!std::isfinite(v)) throw UsageError(where + ": not a finite number: " + s);
+  if (std::abs(v) > 1e9) throw UsageError(where + ": out of range: |value| must be at most 1e9, got " + s);
+  return v;
+}
+
+CsvTable parse_csv(std::string_view text, const std::string& source) {
+  CsvTable t;
+  t.source = source;
+  if (text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF && static_cast<unsigned char>(text[1]) == 0xBB &&
+      static_cast<unsigned char>(text[2]) == 0xBF)
+    text.remove_prefix(3);  // a UTF-8 byte order mark
+  std::size_t pos = 0;
+  int line = 0;
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view l = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line;
+    if (l.size() > kMaxCsvLine)
+      throw UsageError(source + ":" + std::to_string(line) + ": line longer than " + std::to_string(kMaxCsvLine) + " bytes");
+    if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
+    for (char ch : l)
+      if (ch == '\0') throw UsageError(source + ":" + std::to_string(line) + ": a NUL byte: not a text file");
+    const std::string trimmed = trim(l);
+    if (trimmed.empty() || trimmed[0] == '#') continue;
+    std::vector<std::string> fields = split(l);
+    if (t.header.empty()) {
+      for (std::size_t c = 0; c < fields.size(); ++c) {
+        if (fields[c].empty()) throw UsageError(source + ":" + std::to_string(line) + ": header: column " + std::to_string(c + 1) + " has no name");
+        for (std::size_t d = 0; d < c; ++d)
+          if (fields[d] == fields[c])
+            throw UsageError(source + ":" + std::to_string(line) + ": header: column '" + fields[c] + "' given twice");
+      }
+      t.header = std::move(fields);
+      continue;
+    }
+    if (fields.size() != t.header.size())
+      throw UsageError(source + ":" + std::to_string(line) + ": " + std::to_string(fields.size()) + " fields, the header has " +
+                       std::to_string(t.header.size()));
+    t.rows.push_back(std::move(fields));
+    t.lines.push_back(line);
+  }
+  if (t.header.empty()) throw UsageError(source + ": empty: no header row");
+  if (t.rows.empty()) throw UsageError(source + ": no records after the header row");
+  return t;
+}
+
+CsvTable read_csv_file(const std::string& path) {
+  std::string text;
+  if (path == "-") {
+    text.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
+  } else {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) throw UsageError(path + ": cannot open the file");
+    std::ostringstream buf;
+    buf << f.rdbuf();
+    if (f.bad()) throw UsageError(path + ": cannot read the file");
+    text = buf.str();
+  }
+  if (text.size() > kMaxCsvBytes) throw UsageError(path + ": larger than 1 GiB");
+  return parse_csv(text, path == "-" ? "<stdin>" : path);
+}
+
+std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const std::optional<InstrumentModel>& instrument) {
+  const int a0 = t.require("A0"), a1 = t.require("A1"), am1 = t.require("A-1");
+  const int x = t.require("x"), y = t.require("y"), z = t.require("z");
+  const int sx = t.column("sx"), sy = t.column("sy"), sz = t.column("sz"), sigma = t.column("sigma"), id = t.column("id");
+  const bool per_axis = sx >= 0 || sy >= 0 || sz >= 0;
+  if (per_axis && (sx < 0 || sy < 0 || sz < 0)) throw UsageError(t.source + ": give all of the columns sx, sy, sz, or none");
+  if (per_axis && sigma >= 0) throw UsageError(t.source + ": give the columns sx, sy, sz or the column sigma, not both");
+  if (!per_axis && sigma < 0 && !instrument)
+    throw UsageError(t.source + ": no standard uncertainty: give the columns sx, sy, sz or sigma [mm], or --instrument A,B");
+  std::vector<ToolPointMeasurement> out;
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    ToolPointMeasurement m;
+    m.commanded = Eigen::Vector3d(t.number(r, a0), t.number(r, a1), t.number(r, am1));
+    m.point = Eigen::Vector3d(t.number(r, x), t.number(r, y), t.number(r, z));
+    const std::string where = t.source + ":" + std::to_string(t.lines[r]);
+    for (int k = 0; k < 3; ++k)
+      if (!(m.commanded[k] > 0.0))
+        throw UsageError(where + ": column " + t.header[static_cast<std::size_t>(k == 0 ? a0 : k == 1 ? a1 : am1)] +
+                         ": a commanded rod length must be positive");
+    if (per_axis) {
+      m.sigma = Eigen::Vector3d(t.number(r, sx), t.number(r, sy), t.number(r, sz));
+    } else if (sigma >= 0) {
+      m.sigma = Eigen::Vector3d::Constant(t.number(r, sigma));
+    } else {
+      m.sigma = Eigen::Vector3d::Constant(1e-3 * (instrument->a_um + instrument->b_um_per_m * 1e-3 * m.point.norm()));
+    }
+    for (int k = 0; k < 3; ++k)
+      if (!(m.sigma[k] > 0.0))
+        throw UsageError(where + ": column " + (per_axis ? t.header[static_cast<std::size_t>(k == 0 ? sx : k == 1 ? sy : sz)] : std::string(sigma >= 0 ? "sigma" : "(instrument model)")) +
+                         ": a standard uncertainty must be positive");
+    m.id = id >= 0 ? t.rows[r][static_cast<std::size_t>(id)] : std::to_string(t.lines[r]);
+    m.line = t.lines[r];
+    out.push_back(m);
+  }
+  return out;
+}
+
+std::vector<Eigen::Vector3d> commanded_from_csv(const CsvTable& t) {
+  const int a0 = t.require("A0"), a1 = t.require("A1"), am1 = t.require("A-1");
+  std::vector<Eigen::Vector3d> out;
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    const Eigen::Vector3d c(t.number(r, a0), t.number(r, a1), t.number(r, am1));
+    if (!(c.minCoeff() > 0.0))
+      throw UsageError(t.source + ":" + std::to_string(t.lines[r]) + ": a commanded rod length must be positive");
+    out.push_back(c);
+  }
+  return out;
+}
+
+}  // namespace tricept::cli

@@ -1,0 +1,55 @@
+#pragma once
+/// \file
+/// CSV files of the calibration (docs/calibration.md, "Measurement file"): a header row naming
+/// the columns (any order), one record a line, `#` lines comments, CRLF accepted. Every error is
+/// one line naming the file, the line and the column (UsageError: exit 2).
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "tricept/calibration/measurement.hpp"
+
+namespace tricept::cli {
+
+/// Longest line and largest file a CSV may have.
+inline constexpr std::size_t kMaxCsvLine = 1 << 16;
+inline constexpr std::size_t kMaxCsvBytes = std::size_t(1) << 30;
+
+/// A CSV read whole: its header and the records with their line numbers.
+struct CsvTable {
+  std::string source;
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::vector<int> lines;
+  /// The index of a column, or -1.
+  int column(std::string_view name) const;
+  /// A required column's index; throws UsageError naming the file when it is missing.
+  int require(std::string_view name) const;
+  /// The number in row r, column c; throws UsageError "FILE:LINE: column NAME: ..." when it is not one.
+  double number(std::size_t r, int c) const;
+};
+
+/// Parses CSV text (`source` names it in messages).
+CsvTable parse_csv(std::string_view text, const std::string& source);
+
+/// Reads a CSV file (or standard input for "-").
+CsvTable read_csv_file(const std::string& path);
+
+/// The instrument's standard uncertainty a + b * distance: a [um], b [um/m] (`--instrument a,b`).
+struct InstrumentModel {
+  double a_um = 0.0, b_um_per_m = 0.0;
+};
+
+/// Measurements from a table with columns A0,A1,A-1 (commanded lengths [mm]) and x,y,z (measured
+/// point [mm]), and sx,sy,sz or sigma [mm], or else the instrument model (distance of the point
+/// from its frame's origin); optional id.
+std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const std::optional<InstrumentModel>& instrument);
+
+/// Commanded lengths A0,A1,A-1 [mm] of every row (a plan file).
+std::vector<Eigen::Vector3d> commanded_from_csv(const CsvTable& t);
+
+}  // namespace tricept::cli

@@ -1,0 +1,375 @@
+// Calibration (issue 12): the identification Jacobian against central differences of the exact
+// forward kinematics, the rod calibration in IK/FK, the synthetic protocol (normalised errors,
+// covariance, chi-square), held-out predictions through the calibrated config, negative
+// controls, the instrument registration and the measurement plan.
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <boost/math/distributions/chi_squared.hpp>
+#include <catch2/catch.hpp>
+
+#include "calibrated_config.hpp"
+#include "config.hpp"
+#include "model_glue.hpp"
+#include "support/eigen_matchers.hpp"
+#include "support/random_machines.hpp"
+#include "tricept/calibration.hpp"
+
+using namespace tricept;
+using tricept::test::IsNear;
+
+namespace {
+
+cli::Config full_config() { return cli::load_config_file(std::string(TRICEPT_DATA_DIR) + "/tricept-full.yaml"); }
+
+/// Commanded lengths of `n` random points of the full config's cube.
+std::vector<Eigen::Vector3d> poses(const cli::Config& c, int n, std::uint64_t seed) { return cli::commanded_in_cube(c, n, seed, "test"); }
+
+/// A machine with every deviation of theta nonzero, a calibrated rod system and a moved central
+/// joint: what the calibration must handle as a nominal machine too.
+Geometry<double> calibrated_general_machine(std::mt19937_64& rng) {
+  CircularDesign d = test::random_design(rng, false);
+  d.stroke_min = 1.0;
+  Geometry<double> g = make_geometry(d);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < kRodCount; ++i)
+    for (int k = 0; k < 3; ++k) {
+      g.base_joints[i][k] += 20.0 * u(rng);
+      g.platform_joints[i][k] += 20.0 * u(rng);
+    }
+  for (int k = 0; k < 3; ++k) {
+    g.central_joint[k] = 3.0 * u(rng);
+    g.rod_offset[k] = 2.0 * u(rng);
+    g.rod_scale[k] = 1e-3 * u(rng);
+  }
+  return g;
+}
+
+}  // namespace
+
+TEST_CASE("IK returns, and FK takes, the commanded lengths of a rod calibration", "[calibration]") {
+  std::mt19937_64 rng(GENERATE(1, 2, 3));
+  const Geometry<double> g = calibrated_general_machine(rng);
+  const ForwardResult<double> mid = forward_kinematics(g, Eigen::Vector3d(Eigen::Vector3d::Constant(1.6 * g.base_joints[0].norm())));
+  REQUIRE(mid.status == Status::ok);
+  const InverseResult<double> ik = inverse_kinematics(g, mid.point);
+  REQUIRE(ik.status == Status::ok);
+  // The joint-to-joint lengths are (1 + s) c + o of the commanded ones, and FK of them returns the point.
+  const Eigen::Vector3d back = joint_lengths_of_commanded(g, ik.commanded);
+  CHECK_THAT(Eigen::MatrixXd(back), IsNear(Eigen::MatrixXd(ik.rods), 1e-15, 1e-12));
+  CHECK(!ik.commanded.isApprox(ik.rods, 1e-9));  // the calibration is not the identity here
+  const ForwardResult<double> fk = forward_kinematics_commanded(g, ik.commanded);
+  REQUIRE(fk.status == Status::ok);
+  CHECK((fk.point - mid.point).norm() < 1e-9);
+}
+
+TEST_CASE("The identification Jacobian is the central difference of the exact FK", "[calibration]") {
+  std::mt19937_64 rng(GENERATE(4, 5, 6, 7));
+  const Geometry<double> g = calibrated_general_machine(rng);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  ParameterVector<double> theta;
+  for (int k = 0; k < kParameterCount; ++k) theta[k] = (k >= parameter::rod_scale(0) ? 1e-4 : 0.5) * u(rng);
+  const ForwardResult<double> mid = forward_kinematics(g, Eigen::Vector3d(Eigen::Vector3d::Constant(1.6 * g.base_joints[0].norm())));
+  REQUIRE(mid.status == Status::ok);
+  const double L0 = 1.6 * g.base_joints[0].norm();
+  const Eigen::Vector3d c =
+      commanded_of_joint_lengths(g, Eigen::Vector3d(L0 * (1 + 0.02 * u(rng)), L0 * (1 + 0.02 * u(rng)), L0 * (1 + 0.02 * u(rng))));
+  const PredictedPoint p = predict_tool_point(g, theta, c, mid.pose);
+  REQUIRE(p.status == Status::ok);
+  // Central differences with h = 1e-4 mm (1e-8 for a scale): truncation O(h^2 |Q'''|) ~ 1e-9 mm,
+  // rounding ~ 1e-12 mm / h ~ 1e-8: relative 1e-6 of the column is far above both.
+  for (int k = 0; k < kParameterCount; ++k) {
+    const double h = k >= parameter::rod_scale(0) ? 1e-8 : 1e-4;
+    ParameterVector<double> tp = theta, tm = theta;
+    tp[k] += h;
+    tm[k] -= h;
+    const PredictedPoint a = predict_tool_point(g, tp, c, mid.pose), b = predict_tool_point(g, tm, c, mid.pose);
+    REQUIRE(a.status == Status::ok);
+    REQUIRE(b.status == Status::ok);
+    const Eigen::Vector3d fd = (a.point - b.point) / (2.0 * h);
+    INFO("deviation " << parameter_name(k));
+    CHECK((p.J_Q_theta.col(k) - fd).norm() <= 1e-6 * std::max(1.0, fd.norm()));
+  }
+}
+
+TEST_CASE("Synthetic protocol: errors, covariance and chi-square are as the calibration states", "[calibration][statistics]") {
+  const cli::Config config = full_config();
+  const Geometry<double>& nominal = config.model.geometry;
+  const auto prior = cli::prior_of_config(config);
+  const std::vector<Eigen::Vector3d> commanded = poses(config, 60, 11);
+  const std::vector<Eigen::Vector3d> held_out = poses(config, 1000, 12);
+  const double noise = 0.002;  // mm
+  // The deviations `auto` finds identifiable from these poses (noise-free measurements of the nominal machine).
+  SimulationOptions so;
+  so.noise_mm = noise;
+  CalibrationOptions co;
+  co.prior_covariance = prior;
+  std::vector<int> params;
+  {
+    SimulationOptions exact = so;
+    exact.noise_mm = 1e-12;
+    SimulationResult sim = simulate_measurements(nominal, nominal, commanded, exact);
+    for (auto& m : sim.measurements) m.sigma.setConstant(noise);
+    const CalibrationResult r = calibrate(nominal, sim.measurements, co);
+    REQUIRE(r.status == CalibrationStatus::ok);
+    params = r.parameters;
+  }
+  const int p = static_cast<int>(params.size());
+  REQUIRE(p >= 9);
+  co.parameters = params;
+  // Trials: a true machine drawn from the prior on the identifiable deviations, measured with noise.
+  const int T = 1000;
+  double nees_sum = 0.0, chi2_sum = 0.0, held_sum = 0.0;
+  int chi2_pass = 0, held_covered = 0, dof = 0;
+  Eigen::VectorXd err2 = Eigen::VectorXd::Zero(p), var_sum = Eigen::VectorXd::Zero(p);
+  for (int t = 0; t < T; ++t) {
+    TrialRng rng(77, static_cast<std::uint64_t>(t));
+    ParameterVector<double> truth = ParameterVector<double>::Zero();
+    for (int k : params) truth[k] = std::sqrt(prior(k, k)) * rng.normal();
+    const Geometry<double> true_machine = perturbed_geometry(nominal, truth);
+    so.seed = 1000 + static_cast<std::uint64_t>(t);
+    const SimulationResult sim = simulate_measurements(nominal, true_machine, commanded, so);
+    REQUIRE(sim.status == Status::ok);
+    const CalibrationResult r = calibrate(nominal, sim.measurements, co);
+    REQUIRE(r.status == CalibrationStatus::ok);
+    Eigen::VectorXd e(p);
+    for (int a = 0; a < p; ++a) e[a] = r.theta[params[static_cast<std::size_t>(a)]] - truth[params[static_cast<std::size_t>(a)]];
+    nees_sum += e.dot(r.covariance.ldlt().solve(e));
+    err2 += e.cwiseProduct(e);
+    var_sum += r.covariance.diagonal();
+    chi2_sum += r.chi2;
+    chi2_pass += r.chi2_passed ? 1 : 0;
+    dof = r.dof;
+    // Held out: the calibrated config (as written and read back) predicts the true machine's
+    // point at new commanded lengths within the U_y of `point`, which here holds the calibration's
+    // covariance (the nominal inputs are all replaced: truth is only in the identified deviations).
+    if (t % 5 == 0) {
+      cli::Config only = config;
+      only.model.inputs.clear();
+      only.distributions.clear();
+      only.model.U_x = Eigen::MatrixXd::Zero(0, 0);
+      for (int k : params) {
+        Input x;
+        x.name = parameter_name(k);
+        x.unit = k >= parameter::rod_scale(0) ? "1" : "mm";
+        x.direction[k] = 1.0;
+        only.model.inputs.push_back(x);
+        only.distributions.push_back({Distribution::normal, std::sqrt(prior(k, k))});
+      }
+      only.model.U_x = Eigen::MatrixXd::Zero(p, p);
+      const cli::Config cal = cli::parse_config(cli::calibrated_config_yaml(only, r, "test"), "calibrated");
+      REQUIRE(cal.model.size() == p);
+      const Eigen::Vector3d& c = held_out[static_cast<std::size_t>(t)];
+      const ForwardResult<double> predicted = forward_kinematics_commanded(cal.model.geometry, c);
+      const ForwardResult<double> actual = forward_kinematics_commanded(true_machine, c);
+      REQUIRE(predicted.status == Status::ok);
+      REQUIRE(actual.status == Status::ok);
+      const InverseResult<double> ik = inverse_kinematics(cal.model.geometry, predicted.point);
+      const cli::ModelSensitivity s = cli::model_sensitivity(cal, ik.trig, ik.pose.z, ik.rods, "held out");
+      const Eigen::Vector3d d = actual.point - predicted.point;
+      const double m2 = d.dot(s.U_y.ldlt().solve(d));
+      held_sum += m2;
+      held_covered += m2 <= 7.814727903251178 ? 1 : 0;  // chi-square 95 %, 3 degrees of freedom
+    }
+  }
+  // Mean of T chi-square(p) draws: p +- 1.96 sqrt(2 p / T) at 95 %.
+  const double nees = nees_sum / T;
+  INFO("mean NEES " << nees << " for " << p << " parameters");
+  CHECK(std::abs(nees - p) <= 1.96 * std::sqrt(2.0 * p / T));
+  // The sample variance of each error against the mean reported variance: within 15 %
+  // (its standard error is sqrt(2 / T) = 4.5 %).
+  for (int a = 0; a < p; ++a) {
+    INFO(parameter_name(params[static_cast<std::size_t>(a)]));
+    CHECK(std::abs(err2[a] / var_sum[a] - 1.0) <= 0.15);
+  }
+  // 2 cost = chi^2 follows chi-square(m - rank): its mean, and the test passes 95 % of the time.
+  INFO("dof " << dof << ", mean chi2 " << chi2_sum / T << ", passed " << chi2_pass);
+  CHECK(std::abs(chi2_sum / T - dof) <= 1.96 * std::sqrt(2.0 * dof / T));
+  CHECK(std::abs(chi2_pass / double(T) - 0.95) <= 3.0 * std::sqrt(0.95 * 0.05 / T));
+  // Held-out points: Mahalanobis distance^2 ~ chi-square(3): mean 3 +- 1.96 sqrt(6 / 200); 95 % covered.
+  const int H = T / 5;
+  INFO("held out: mean " << held_sum / H << ", covered " << held_covered << " of " << H);
+  CHECK(std::abs(held_sum / H - 3.0) <= 1.96 * std::sqrt(6.0 / H));
+  CHECK(std::abs(held_covered / double(H) - 0.95) <= 3.0 * std::sqrt(0.95 * 0.05 / H));
+}
+
+TEST_CASE("Negative controls: rank deficiency, an unmodelled error, mis-scaled sigma, outliers", "[calibration]") {
+  const cli::Config config = full_config();
+  const Geometry<double>& nominal = config.model.geometry;
+  const auto prior = cli::prior_of_config(config);
+  CalibrationOptions co;
+  co.prior_covariance = prior;
+  const std::vector<Eigen::Vector3d> commanded = poses(config, 80, 21);
+  ParameterVector<double> truth = ParameterVector<double>::Zero();
+  for (int i = 0; i < 3; ++i) {
+    truth[parameter::base_joint(i, 2)] = 0.01 * (i + 1);
+    truth[parameter::rod_scale(i)] = 1e-5 * (i - 1);
+  }
+  const Geometry<double> true_machine = perturbed_geometry(nominal, truth);
+  SimulationOptions so;
+  so.noise_mm = 0.002;
+  so.seed = 5;
+
+  SECTION("a parameter the measurements cannot see is flagged, not solved silently") {
+    const SimulationResult sim = simulate_measurements(nominal, true_machine, commanded, so);
+    co.parameters = {parameter::base_joint(0, 2), parameter::platform_offset};
+    const CalibrationResult r = calibrate(nominal, sim.measurements, co);
+    CHECK(r.status == CalibrationStatus::rank_deficient);
+    REQUIRE(!r.identifiability.null_space.empty());
+    CHECK(r.identifiability.null_space[0].components[0].first == parameter::platform_offset);
+    CHECK(r.covariance.allFinite());
+  }
+  SECTION("one pose measured over and over identifies no more than 3 combinations") {
+    // At one pose every one of these acts through one rod's length only: 3 combinations.
+    const std::vector<Eigen::Vector3d> same(40, commanded[0]);
+    const SimulationResult sim = simulate_measurements(nominal, true_machine, same, so);
+    co.parameters = {parameter::base_joint(0, 2), parameter::base_joint(1, 2), parameter::base_joint(2, 2), parameter::rod_scale(0)};
+    const CalibrationResult r = calibrate(nominal, sim.measurements, co);
+    CHECK(r.status == CalibrationStatus::rank_deficient);
+    CHECK(r.identifiability.rank == 3);
+  }
+  SECTION("the true model passes the chi-square test; a backlash of one rod fails it") {
+    SimulationResult sim = simulate_measurements(nominal, true_machine, commanded, so);
+    const CalibrationResult good = calibrate(nominal, sim.measurements, co);
+    REQUIRE(good.status == CalibrationStatus::ok);
+    CHECK(good.chi2_passed);
+    // Backlash: rod A is 20 um longer than commanded when it arrived from below (every other pose).
+    std::vector<Eigen::Vector3d> shifted = commanded;
+    for (std::size_t k = 0; k < shifted.size(); k += 2) shifted[k][0] += 0.020;
+    SimulationResult bl = simulate_measurements(nominal, true_machine, shifted, so);
+    for (std::size_t k = 0; k < bl.measurements.size(); ++k) bl.measurements[k].commanded = commanded[k];
+    const CalibrationResult bad = calibrate(nominal, bl.measurements, co);
+    REQUIRE(bad.status == CalibrationStatus::ok);
+    CHECK(!bad.chi2_passed);
+    CHECK(bad.chi2 > bad.chi2_high);
+  }
+  SECTION("sigma stated at half the real noise shows as s0^2 near 4") {
+    SimulationResult sim = simulate_measurements(nominal, true_machine, commanded, so);
+    for (auto& m : sim.measurements) m.sigma /= 2.0;
+    const CalibrationResult r = calibrate(nominal, sim.measurements, co);
+    REQUIRE(r.status == CalibrationStatus::ok);
+    CHECK(!r.chi2_passed);
+    // s0^2 ~ 4 chi2(dof)/dof: within 4 (1 +- 3 sqrt(2 / dof)).
+    CHECK(std::abs(r.s0_squared / 4.0 - 1.0) <= 3.0 * std::sqrt(2.0 / r.dof));
+  }
+  SECTION("2 % gross outliers: a robust loss lists them and the fit stays within 3 sigma") {
+    const std::vector<Eigen::Vector3d> many = poses(config, 200, 22);
+    SimulationOptions o2 = so;
+    o2.outlier_fraction = 0.02;
+    o2.seed = 9;
+    const SimulationResult sim = simulate_measurements(nominal, true_machine, many, o2);
+    const int outliers = static_cast<int>(std::count(sim.outlier.begin(), sim.outlier.end(), 1));
+    REQUIRE(outliers >= 2);
+    // K applies to the norm of the 3 normalised coordinates (chi, 3 degrees of freedom): a good
+    // point exceeds 4 with probability 0.1 %, a 50-sigma outlier always.
+    co.loss = CalibrationLoss::huber;
+    co.loss_scale = 4.0;
+    const CalibrationResult r = calibrate(nominal, sim.measurements, co);
+    REQUIRE(r.status == CalibrationStatus::ok);
+    int good_listed = 0;
+    for (std::size_t k = 0; k < sim.outlier.size(); ++k) {
+      INFO("measurement " << k);
+      if (sim.outlier[k]) CHECK(r.residuals[k].down_weighted);
+      good_listed += !sim.outlier[k] && r.residuals[k].down_weighted ? 1 : 0;
+    }
+    CHECK(good_listed <= 2);
+    for (std::size_t a = 0; a < r.parameters.size(); ++a) {
+      const int k = r.parameters[a];
+      INFO(parameter_name(k));
+      CHECK(std::abs(r.theta[k] - truth[k]) <= 3.0 * std::sqrt(r.covariance(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a))));
+    }
+    // Without the loss the outliers drag the fit: the chi-square test fails.
+    co.loss = CalibrationLoss::none;
+    CHECK(!calibrate(nominal, sim.measurements, co).chi2_passed);
+  }
+  SECTION("bad input is a status with a message") {
+    SimulationResult sim = simulate_measurements(nominal, true_machine, commanded, so);
+    std::vector<ToolPointMeasurement> few(sim.measurements.begin(), sim.measurements.begin() + 3);
+    for (int k = 0; k < 9; ++k) co.parameters.push_back(k);  // 9 unknowns, 9 residuals
+    const CalibrationResult r = calibrate(nominal, few, co);
+    CHECK(r.status == CalibrationStatus::invalid_input);
+    CHECK(r.message.find("too few measurements") != std::string::npos);
+    sim.measurements[4].point[1] = std::nan("");
+    const CalibrationResult n = calibrate(nominal, sim.measurements, co);
+    CHECK(n.status == CalibrationStatus::invalid_input);
+    CHECK(n.message.find("measurement p5") != std::string::npos);
+    sim.measurements[4].point[1] = 0.0;
+    sim.measurements[6].commanded = Eigen::Vector3d(100.0, 2000.0, 100.0);  // no assembly
+    CHECK(calibrate(nominal, sim.measurements, co).status == CalibrationStatus::no_forward_solution);
+  }
+}
+
+TEST_CASE("The instrument's registration is identified with the machine", "[calibration]") {
+  const cli::Config config = full_config();
+  const Geometry<double>& nominal = config.model.geometry;
+  CalibrationOptions co;
+  co.prior_covariance = cli::prior_of_config(config);
+  co.frame = MeasurementFrame::instrument;
+  ParameterVector<double> truth = ParameterVector<double>::Zero();
+  for (int i = 0; i < 3; ++i) truth[parameter::rod_scale(i)] = 1e-5 * (i - 1);
+  SimulationOptions so;
+  so.noise_mm = 0.002;
+  so.seed = 31;
+  so.frame = MeasurementFrame::instrument;
+  so.registration << 0.3, -0.2, 1.1, 2500.0, -1200.0, 300.0;  // a tracker 2.8 m away, turned
+  const SimulationResult sim = simulate_measurements(nominal, perturbed_geometry(nominal, truth), poses(config, 120, 32), so);
+  REQUIRE(sim.status == Status::ok);
+  const CalibrationResult r = calibrate(nominal, sim.measurements, co);
+  REQUIRE(r.status == CalibrationStatus::ok);
+  CHECK(r.chi2_passed);
+  for (int k = 0; k < 6; ++k) {
+    INFO("registration " << k << ": " << r.registration[k] << " vs " << so.registration[k]);
+    CHECK(std::abs(r.registration[k] - so.registration[k]) <= 4.0 * std::sqrt(r.registration_covariance(k, k)));
+  }
+  // The registration absorbs a rigid motion of the machine: the base joints' common shift is not
+  // identifiable, and rank analysis says so by name.
+  bool base_left_out = false;
+  for (int k : r.identifiability.not_identifiable) base_left_out = base_left_out || k < 9;
+  CHECK(base_left_out);
+}
+
+TEST_CASE("A D-optimal plan beats random plans of the same size", "[calibration][plan]") {
+  const cli::Config config = full_config();
+  const auto prior = cli::prior_of_config(config);
+  const std::vector<Eigen::Vector3d> candidates = poses(config, 400, 41);
+  PlanOptions po;
+  po.poses = 20;
+  for (int k = 0; k < 9; ++k) po.parameters.push_back(k);
+  for (int i = 0; i < 3; ++i) po.parameters.push_back(parameter::rod_scale(i));
+  for (int k : po.parameters) po.scales.push_back(std::sqrt(prior(k, k)));
+  po.sigma_mm = 0.002;
+  const PlanResult r = plan_measurements(config.model.geometry, candidates, po);
+  REQUIRE(r.ok);
+  REQUIRE(r.chosen.size() == 20);
+  REQUIRE(r.random_criteria.size() == 20);
+  CHECK(r.criterion > *std::max_element(r.random_criteria.begin(), r.random_criteria.end()));
+  // And it is what it says: the calibration from the plan's poses has a smaller covariance
+  // determinant than from a random plan's (same poses count, same noise).
+  std::vector<Eigen::Vector3d> planned, random_set(candidates.begin(), candidates.begin() + 20);
+  for (int c : r.chosen) planned.push_back(candidates[static_cast<std::size_t>(c)]);
+  CalibrationOptions co;
+  co.prior_covariance = prior;
+  co.parameters = po.parameters;
+  SimulationOptions so;
+  so.noise_mm = 0.002;
+  const auto logdet = [&](const std::vector<Eigen::Vector3d>& set) {
+    const SimulationResult sim = simulate_measurements(config.model.geometry, config.model.geometry, set, so);
+    const CalibrationResult cr = calibrate(config.model.geometry, sim.measurements, co);
+    REQUIRE(cr.status == CalibrationStatus::ok);
+    return std::log(cr.covariance.determinant());
+  };
+  CHECK(logdet(planned) < logdet(random_set));
+  // The other criteria run and improve on the greedy start's random comparison too.
+  for (PlanCriterion c : {PlanCriterion::A, PlanCriterion::E, PlanCriterion::O1, PlanCriterion::O4}) {
+    po.criterion = c;
+    po.max_exchanges = 20;
+    const PlanResult rc = plan_measurements(config.model.geometry, candidates, po);
+    REQUIRE(rc.ok);
+    INFO(to_string(c));
+    if (c == PlanCriterion::A)
+      CHECK(rc.criterion < *std::min_element(rc.random_criteria.begin(), rc.random_criteria.end()));
+    else
+      CHECK(rc.criterion > *std::max_element(rc.random_criteria.begin(), rc.random_criteria.end()));
+  }
+}
