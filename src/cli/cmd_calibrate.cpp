@@ -185,8 +185,9 @@ int run_calibrate(const CalibrateOptions& o) {
     std::string s = format("Calibration from %s: %d measurements, %s frame, config %s\n", o.measurements.c_str(), r.measurements,
                            o.frame.c_str(), config.source.c_str());
     s += format("status: %s%s%s\n", to_string(r.status), r.message.empty() ? "" : ": ", r.message.c_str());
-    s += format("fit: chi2 = %.6g for %d degrees of freedom (95 %% bounds [%.6g, %.6g]): %s;  s0^2 = %.6g;  RMS residual %.3g um\n",
-                r.chi2, r.dof, r.chi2_low, r.chi2_high, r.chi2_passed ? "passed" : "FAILED", r.s0_squared, 1e3 * r.rms_residual_mm);
+    if (p > 0)
+      s += format("fit: chi2 = %.6g for %d degrees of freedom (95 %% bounds [%.6g, %.6g]): %s;  s0^2 = %.6g;  RMS residual %.3g um\n",
+                  r.chi2, r.dof, r.chi2_low, r.chi2_high, r.chi2_passed ? "passed" : "FAILED", r.s0_squared, 1e3 * r.rms_residual_mm);
     s += format("identified %d deviations (rank %d of %zu candidates), condition number %.3g, O1 %.3g\n", p,
                 r.identifiability.rank, r.identifiability.candidates.size(), r.condition, r.observability[0]);
     s += format("%-22s %16s %14s %5s\n", "parameter", "value", "u", "unit");
@@ -219,10 +220,10 @@ int run_calibrate(const CalibrateOptions& o) {
       s += "\n";
     }
     for (const Pair& q : strong) s += format("correlation %+.4f: %s, %s\n", q.rho, parameter_name(q.a).c_str(), parameter_name(q.b).c_str());
-    s += "largest residuals:";
+    if (!r.residuals.empty()) s += "largest residuals:";
     for (std::size_t i = 0; i < shown; ++i)
       s += format(" %s %.2f", measurements[static_cast<std::size_t>(order[i])].id.c_str(), r.residuals[static_cast<std::size_t>(order[i])].normalised);
-    s += " (normalised)\n";
+    if (!r.residuals.empty()) s += " (normalised)\n";
     for (std::size_t k = 0; k < r.residuals.size(); ++k)
       if (r.residuals[k].down_weighted)
         s += format("down-weighted: %s (line %d), normalised residual %.2f, weight %.3f\n", measurements[k].id.c_str(),

@@ -35,9 +35,11 @@ namespace tricept {
 enum class CalibrationStatus {
   ok = 0,
   /// The parameters asked for cannot all be told apart by these measurements: the scaled
-  /// identification Jacobian has a rank below their number. The fit and the covariance (a
-  /// pseudo-inverse) are reported with the null-space directions; they must not be used as a
-  /// calibration.
+  /// identification Jacobian has a rank below their number. The fit holds the parameters that
+  /// the pivoted QR leaves out at nominal (`identifiability.not_identifiable`: minimal
+  /// constraints), and is reported with the null-space directions; it must not be used as a
+  /// calibration. Also for `auto` when no combination is known better than its prior (nothing
+  /// identified; `identifiability` says what the measurements do see).
   rank_deficient,
   /// Levenberg-Marquardt did not converge within its iterations.
   not_converged,
@@ -103,7 +105,7 @@ struct CalibrationOptions {
   /// default 1 keeps exactly the combinations the measurements know better than the prior does
   /// (estimating the others would amplify the noise beyond the deviations themselves).
   double min_singular_value = 1.0;
-  int max_iterations = 100;
+  int max_iterations = 500;
   /// Set by another thread to stop (the result is then `cancelled`).
   const std::atomic<bool>* cancel = nullptr;
 };

@@ -78,16 +78,18 @@ struct WeightedResidual {
   Eigen::Matrix<double, 3, 6> J_registration = Eigen::Matrix<double, 3, 6>::Zero();
 };
 
+/// `registration` is (w, t') about `centroid`: y = R(w) (Q - centroid) + t' (the rotation about
+/// the middle of the measured points, so that w and t' are nearly uncorrelated; t = t' - R(w) centroid).
 inline WeightedResidual weighted_residual(const Geometry<double>& nominal, const ParameterVector<double>& theta,
                                           const double* registration, bool instrument, const ToolPointMeasurement& m,
-                                          const Pose<double>& start) noexcept {
+                                          const Pose<double>& start, const Eigen::Vector3d& centroid) noexcept {
   WeightedResidual out;
   const PredictedPoint p = predict_tool_point(nominal, theta, m.commanded, start);
   out.status = p.status;
   if (p.status != Status::ok) return out;
   Eigen::Vector3d y = p.point;
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-  if (instrument) register_point(registration, p.point, y, R, out.J_registration);
+  if (instrument) register_point(registration, p.point - centroid, y, R, out.J_registration);
   out.residual_mm = y - m.point;
   out.J_theta = R * p.J_Q_theta;
   for (int k = 0; k < 3; ++k) {
@@ -101,12 +103,13 @@ inline WeightedResidual weighted_residual(const Geometry<double>& nominal, const
 /// Ceres' view of one measurement: 3 residuals over theta (31) and the registration (6).
 class ToolPointCost final : public ceres::SizedCostFunction<3, kParameterCount, 6> {
  public:
-  ToolPointCost(const Geometry<double>* nominal, const ToolPointMeasurement* m, Pose<double> start, bool instrument)
-      : nominal_(nominal), m_(m), start_(start), instrument_(instrument) {}
+  ToolPointCost(const Geometry<double>* nominal, const ToolPointMeasurement* m, Pose<double> start, bool instrument,
+                Eigen::Vector3d centroid)
+      : nominal_(nominal), m_(m), start_(start), instrument_(instrument), centroid_(centroid) {}
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const Eigen::Map<const ParameterVector<double>> theta(parameters[0]);
-    const WeightedResidual w = weighted_residual(*nominal_, theta, parameters[1], instrument_, *m_, start_);
+    const WeightedResidual w = weighted_residual(*nominal_, theta, parameters[1], instrument_, *m_, start_, centroid_);
     if (w.status != Status::ok) return false;  // Ceres shrinks the step
     for (int k = 0; k < 3; ++k) residuals[k] = w.residual[k];
     if (jacobians && jacobians[0]) {
@@ -125,6 +128,7 @@ class ToolPointCost final : public ceres::SizedCostFunction<3, kParameterCount, 
   const ToolPointMeasurement* m_;
   Pose<double> start_;
   bool instrument_;
+  Eigen::Vector3d centroid_;
 };
 
 /// The Gaussian prior of the identified deviations: r = W theta_sel with W^T W = Sigma_sel^-1.
@@ -279,8 +283,10 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
     start[k] = fk.pose;
     Q_nominal[k] = fk.point;
   }
-  // The instrument's registration from the nominal points (Umeyama's closed form).
+  // The instrument's registration from the nominal points (Umeyama's closed form), solved for
+  // as (w, t') about the points' centroid.
   Registration registration = Registration::Zero();
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   if (instrument) {
     if (n < 3) return fail(CalibrationStatus::invalid_input, "the instrument frame needs at least 3 measurements");
     Eigen::Matrix3Xd src(3, n), dst(3, n);
@@ -290,8 +296,9 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
     }
     const Eigen::Matrix4d T = Eigen::umeyama(src, dst, false);
     const Eigen::AngleAxisd aa(Eigen::Matrix3d(T.topLeftCorner<3, 3>()));
+    centroid = src.rowwise().mean();
     registration.head<3>() = aa.angle() * aa.axis();
-    registration.tail<3>() = T.topRightCorner<3, 1>();
+    registration.tail<3>() = T.topLeftCorner<3, 3>() * centroid + T.topRightCorner<3, 1>();
   }
   // The weighted Jacobians of all measurements at theta.
   const auto jacobians = [&](const ParameterVector<double>& theta, Eigen::MatrixXd& J, Eigen::MatrixXd& Jr) -> bool {
@@ -299,7 +306,7 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
     Jr.resize(3 * n, instrument ? 6 : 0);
     for (int k = 0; k < n; ++k) {
       const detail::WeightedResidual w = detail::weighted_residual(nominal, theta, registration.data(), instrument,
-                                                                   measurements[static_cast<std::size_t>(k)], start[static_cast<std::size_t>(k)]);
+                                                                   measurements[static_cast<std::size_t>(k)], start[static_cast<std::size_t>(k)], centroid);
       if (w.status != Status::ok) return false;
       J.middleRows(3 * k, 3) = w.J_theta;
       if (instrument) Jr.middleRows(3 * k, 3) = w.J_registration;
@@ -330,15 +337,22 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
                                                 explicit_list ? 0.0 : options.min_singular_value);
   out.identifiability.no_prior = no_prior;
   const std::vector<int> params = explicit_list ? candidates : out.identifiability.identifiable;
-  const bool rank_deficient = explicit_list && out.identifiability.rank < static_cast<int>(params.size());
+  // With the prior every combination is determined (the prior's where the data say nothing).
+  const bool rank_deficient = explicit_list && !options.use_prior && out.identifiability.rank < static_cast<int>(params.size());
   const int p = static_cast<int>(params.size());
-  if (p == 0) return fail(CalibrationStatus::invalid_input, "the measurements identify no deviation");
+  if (p == 0) {
+    const double s = out.identifiability.singular_values.size() > 0 ? out.identifiability.singular_values[0] : 0.0;
+    return fail(CalibrationStatus::rank_deficient,
+                "the measurements determine no deviation better than its prior uncertainty (largest scaled singular value " +
+                    std::to_string(s) + ", at most " + std::to_string(options.min_singular_value) + ")");
+  }
   out.parameters = params;
-  out.unknowns = p + (instrument ? 6 : 0);
-  if (3 * n + (options.use_prior ? p : 0) <= out.unknowns)
+  // A rank-deficient fit determines `rank` combinations (the chi-square's degrees of freedom).
+  out.unknowns = (rank_deficient ? out.identifiability.rank : p) + (instrument ? 6 : 0);
+  if (3 * n + (options.use_prior ? p : 0) <= p + (instrument ? 6 : 0))
     return fail(CalibrationStatus::invalid_input,
                 "too few measurements: " + std::to_string(n) + " give " + std::to_string(3 * n) + " residuals for " +
-                    std::to_string(out.unknowns) + " unknowns (at least one more residual than unknowns is needed)");
+                    std::to_string(p + (instrument ? 6 : 0)) + " unknowns (at least one more residual than unknowns is needed)");
 
   // The prior, whitened: W = L^-1 with L L^T = Sigma_sel.
   Eigen::MatrixXd W;
@@ -365,21 +379,28 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
   if (options.loss == CalibrationLoss::cauchy) loss = new ceres::CauchyLoss(options.loss_scale);
   for (int k = 0; k < n; ++k)
     problem.AddResidualBlock(new detail::ToolPointCost(&nominal, &measurements[static_cast<std::size_t>(k)],
-                                                       start[static_cast<std::size_t>(k)], instrument),
+                                                       start[static_cast<std::size_t>(k)], instrument, centroid),
                              loss, theta.data(), registration.data());
   if (options.use_prior) problem.AddResidualBlock(new detail::PriorCost(W, params), nullptr, theta.data());
+  // Held at nominal: the deviations not asked for and, in a rank-deficient fit, those the pivoted
+  // QR leaves out (minimal constraints: a gauge that fixes the null-space combinations, so that
+  // Levenberg-Marquardt does not wander along them).
   std::vector<int> fixed;
-  for (int k = 0; k < kParameterCount; ++k)
-    if (!std::binary_search(params.begin(), params.end(), k)) fixed.push_back(k);
+  for (int k = 0; k < kParameterCount; ++k) {
+    const bool asked = std::binary_search(params.begin(), params.end(), k);
+    const bool left_out = rank_deficient && std::find(out.identifiability.not_identifiable.begin(),
+                                                      out.identifiability.not_identifiable.end(), k) != out.identifiability.not_identifiable.end();
+    if (!asked || left_out) fixed.push_back(k);
+  }
   if (!fixed.empty()) problem.SetManifold(theta.data(), new ceres::SubsetManifold(kParameterCount, fixed));
   if (!instrument) problem.SetParameterBlockConstant(registration.data());
 
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_QR;
   so.max_num_iterations = options.max_iterations;
-  so.function_tolerance = 1e-15;
-  so.parameter_tolerance = 1e-14;
-  so.gradient_tolerance = 1e-16;
+  so.function_tolerance = 1e-10;
+  so.parameter_tolerance = 1e-10;
+  so.gradient_tolerance = 1e-14;
   so.num_threads = 1;
   so.logging_type = ceres::SILENT;
   detail::CancelCallback cancel(options.cancel);
@@ -394,7 +415,14 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
       summary.termination_type == ceres::USER_FAILURE || !theta.allFinite())
     return fail(CalibrationStatus::not_converged, "Levenberg-Marquardt: " + summary.message);
   out.theta = theta;
-  out.registration = instrument ? registration : Registration::Zero();
+  if (instrument) {  // t = t' - R(w) centroid
+    Eigen::Vector3d y;
+    Eigen::Matrix3d R;
+    Eigen::Matrix<double, 3, 6> J;
+    detail::register_point(registration.data(), -centroid, y, R, J);
+    out.registration.head<3>() = registration.head<3>();
+    out.registration.tail<3>() = y;
+  }
   out.calibrated = perturbed_geometry(nominal, theta);
 
   // The fit: residuals, chi-square, variance factor.
@@ -403,7 +431,7 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
   int kept = 0;
   for (int k = 0; k < n; ++k) {
     const detail::WeightedResidual w = detail::weighted_residual(nominal, theta, registration.data(), instrument,
-                                                                 measurements[static_cast<std::size_t>(k)], start[static_cast<std::size_t>(k)]);
+                                                                 measurements[static_cast<std::size_t>(k)], start[static_cast<std::size_t>(k)], centroid);
     if (w.status != Status::ok)
       return fail(CalibrationStatus::no_forward_solution,
                   detail::measurement_label(measurements[static_cast<std::size_t>(k)], static_cast<std::size_t>(k)) +
@@ -439,7 +467,8 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
     out.chi2_passed = chi2 >= out.chi2_low && chi2 <= out.chi2_high;
   }
 
-  // The covariance of the identified deviations (and the registration).
+  // The covariance of the identified deviations (and the registration); zero rows and columns
+  // for those a rank-deficient fit held at nominal.
   const auto t1 = Clock::now();
   ceres::Covariance::Options co;
   co.algorithm_type = ceres::DENSE_SVD;
@@ -459,7 +488,14 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
   if (instrument) {
     Eigen::Matrix<double, 6, 6, Eigen::RowMajor> Cr;
     covariance.GetCovarianceBlock(registration.data(), registration.data(), Cr.data());
-    out.registration_covariance = Cr;
+    // (w, t) = (w, t' - R(w) c): d(w, t)/d(w, t') = [I 0; -d(R c)/dw I].
+    Eigen::Vector3d y;
+    Eigen::Matrix3d R;
+    Eigen::Matrix<double, 3, 6> Jc;
+    detail::register_point(registration.data(), centroid, y, R, Jc);
+    Eigen::Matrix<double, 6, 6> T = Eigen::Matrix<double, 6, 6>::Identity();
+    T.block<3, 3>(3, 0) = -Jc.leftCols<3>();
+    out.registration_covariance = T * Eigen::Matrix<double, 6, 6>(Cr) * T.transpose();
   }
   out.covariance_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
 

@@ -1,0 +1,198 @@
+// tricept-unc simulate, calibrate and plan as a user runs them: the calibrated config in every
+// command, the JSON, and bad input (one line, the documented exit code, no output file).
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include "support/cli_runner.hpp"
+
+using Catch::Matchers::Contains;
+using namespace tricept::test;
+
+namespace {
+
+const std::string kFull = std::string(TRICEPT_DATA_DIR) + "/tricept-full.yaml";
+
+/// The full config's machine with known deviations, a moved central joint and a rod calibration.
+std::string truth_config() {
+  std::string s = slurp(kFull);
+  const auto replace = [&](const std::string& a, const std::string& b) {
+    const std::size_t at = s.find(a);
+    REQUIRE(at != std::string::npos);
+    s.replace(at, a.size(), b);
+  };
+  replace("- [330.0, 0.0, 0.0]", "- [330.012, -0.008, 0.015]");
+  replace("- [-165.0, 285.788383248865, 0.0]", "- [-165.006, 285.797383248865, -0.011]");
+  replace("tool: [0.0, 0.0, 100.0]", "tool: [0.003, -0.002, 100.004]\n  central_joint: [0.006, -0.004, 0.009]\n"
+                                     "  rod_offset: [0.004, -0.003, 0.005]\n  rod_scale: [1.2e-5, -0.8e-5, 0.5e-5]");
+  return write_temp("truth.yaml", s);
+}
+
+bool exists(const std::string& p) { return std::filesystem::exists(p); }
+
+}  // namespace
+
+TEST_CASE("simulate, calibrate --out, then every command takes the calibrated config", "[cli][calibration]") {
+  const std::string truth = truth_config();
+  const std::string meas = write_temp("meas.csv", "");
+  std::filesystem::remove(meas);
+  const Run sim = run("simulate --config " + kFull + " --truth " + truth + " --poses 150 --noise 0.002 --seed 4 --out " + meas);
+  REQUIRE(sim.code == 0);
+  CHECK_THAT(slurp(meas), Contains("id,A0,A1,A-1,x,y,z,sigma"));
+  const std::string cal = write_temp("cal.yaml", "");
+  std::filesystem::remove(cal);
+  const Run c = run("calibrate " + meas + " --config " + kFull + " --json --out " + cal);
+  REQUIRE(c.code == 0);
+  const auto j = nlohmann::json::parse(c.out);
+  CHECK(j["status"] == "ok");
+  CHECK(j["fit"]["chi2_passed"] == true);
+  CHECK(j["parameters"].size() >= 9);
+  CHECK(j["identifiability"]["not_identifiable"].size() >= 2);
+  CHECK(j["fit"]["dof"] == 3 * 150 - static_cast<int>(j["parameters"].size()));
+  REQUIRE(exists(cal));
+  // ik gives the commanded lengths beside the joint-to-joint ones, and fk of them returns the point.
+  const Run ik = run("ik 2 0 785 --json --config " + cal);
+  REQUIRE(ik.code == 0);
+  const auto ji = nlohmann::json::parse(ik.out);
+  REQUIRE(ji.contains("commanded"));
+  const Run fk = run("fk " + ji["commanded"][0].dump() + " " + ji["commanded"][1].dump() + " " + ji["commanded"][2].dump() +
+                     " --json --config " + cal);
+  REQUIRE(fk.code == 0);
+  const auto jf = nlohmann::json::parse(fk.out);
+  for (int k = 0; k < 3; ++k) CHECK(std::abs(jf["point"][k].get<double>() - ji["point"][k].get<double>()) < 1e-9);
+  for (const char* cmd : {"point 2 0 785", "sweep --grid 8 --samples 8", "budget 2 0 785", "mc 2 0 785 --trials 2000",
+                          "cube --check"}) {  // certify of a full model: issue 18
+    INFO(cmd);
+    const Run r = run(std::string(cmd) + " --config " + cal);
+    CHECK(r.code == 0);
+    CHECK(r.err.empty());
+  }
+  // The calibrated machine's uncertainty is below the nominal one's where the calibration replaced inputs.
+  const auto before = nlohmann::json::parse(run("point 2 0 785 --json --config " + kFull).out);
+  const auto after = nlohmann::json::parse(run("point 2 0 785 --json --config " + cal).out);
+  CHECK(after["largest_standard_uncertainty"].get<double>() < before["largest_standard_uncertainty"].get<double>());
+}
+
+TEST_CASE("calibrate in the instrument frame with an instrument model, a robust loss and the prior", "[cli][calibration]") {
+  const std::string truth = truth_config();
+  const Run sim = run("simulate --config " + kFull + " --truth " + truth +
+                      " --poses 120 --noise 0.002 --outliers 0.03 --seed 8 --frame instrument --registration 0.1,0.2,-0.3,1500,200,-100");
+  REQUIRE(sim.code == 0);
+  // Drop the sigma column: the instrument model gives it (2 um + 0 um/m).
+  std::string csv;
+  std::istringstream in(sim.out);
+  for (std::string line; std::getline(in, line);) csv += line.substr(0, line.rfind(',')) + "\n";
+  const std::string meas = write_temp("meas-instrument.csv", csv);
+  const Run c = run("calibrate " + meas + " --config " + kFull + " --frame instrument --instrument 2,0 --loss huber:4 --prior --json");
+  REQUIRE(c.code == 0);
+  const auto j = nlohmann::json::parse(c.out);
+  CHECK(j["fit"]["chi2_passed"] == true);
+  CHECK(j["down_weighted"].size() >= 2);
+  // A tracker's 15 um against deviations of a few um: nothing is known better than the prior,
+  // which calibrate says (exit 4) instead of fitting noise.
+  const Run sim15 = run("simulate --config " + kFull + " --truth " + truth + " --poses 120 --noise 0.015 --seed 8");
+  const Run c15 = run("calibrate " + write_temp("meas15.csv", sim15.out) + " --config " + kFull + " --frame instrument");
+  CHECK(c15.code == 4);
+  CHECK_THAT(c15.err, Contains("no deviation better than its prior"));
+  // The truth's rigid-motion-like deviations (central joint, base joints: up to 15 um) go into
+  // the registration, so it is recovered to that size here (to 4 sigma where the truth has no
+  // such deviation: test_calibration.cpp).
+  for (int k = 0; k < 3; ++k) {
+    const double want_t[3] = {1500, 200, -100}, want_w[3] = {0.1, 0.2, -0.3};
+    CHECK(std::abs(j["registration"]["translation_mm"][k].get<double>() - want_t[k]) <= 0.05);
+    CHECK(std::abs(j["registration"]["rotation_vector_rad"][k].get<double>() - want_w[k]) <= 1e-4);
+  }
+}
+
+TEST_CASE("plan: chosen poses better than random, and simulate --plan uses them", "[cli][calibration][plan]") {
+  const std::string plan = write_temp("plan.csv", "");
+  std::filesystem::remove(plan);
+  const Run p = run("plan --config " + kFull + " --poses 30 --candidates 300 --json --out " + plan);
+  REQUIRE(p.code == 0);
+  const auto j = nlohmann::json::parse(p.out);
+  CHECK(j["value"].get<double>() > j["random"]["best"].get<double>());
+  REQUIRE(exists(plan));
+  const Run s = run("simulate --config " + kFull + " --truth " + kFull + " --plan " + plan);
+  REQUIRE(s.code == 0);
+  CHECK(std::count(s.out.begin(), s.out.end(), '\n') == 32);  // comment, header, 30 poses
+  const Run g = run("plan --config " + kFull + " --poses 20 --candidates 100 --criterion G --random-plans 5");
+  CHECK(g.code == 0);
+  CHECK_THAT(g.out, Contains("smaller is better"));
+}
+
+TEST_CASE("calibrate: bad input is one line, the documented exit code, no output file", "[cli][calibration][errors]") {
+  const std::string out = write_temp("never.yaml", "");
+  std::filesystem::remove(out);
+  const std::string header = "id,A0,A1,A-1,x,y,z,sigma\n";
+  const std::string good = "p1,710.0,711.3,711.3,2.0,0.0,785.0,0.002\n";
+  struct Case {
+    const char* what;
+    std::string csv, extra;
+    int code;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"a bad number", header + "p1,710.0,71x,711.3,2.0,0.0,785.0,0.002\n", "", 2, ":2: column A1: not a number: \"71x\""},
+      {"NaN", header + "p1,710.0,711.3,711.3,nan,0.0,785.0,0.002\n", "", 2, ":2: column x: not a finite number"},
+      {"a missing column", "id,A0,A1,x,y,z,sigma\np1,1,2,3,4,5,6\n", "", 2, "missing column 'A-1'"},
+      {"an empty file", "", "", 2, "empty: no header row"},
+      {"a short row", header + "p1,710.0,711.3\n", "", 2, ":2: 3 fields, the header has 8"},
+      {"no sigma", "A0,A1,A-1,x,y,z\n710,711,711,2,0,785\n", "", 2, "no standard uncertainty"},
+      {"a zero sigma", header + "p1,710.0,711.3,711.3,2.0,0.0,785.0,0\n", "", 2, "column sigma: a standard uncertainty must be positive"},
+      {"fewer measurements than parameters", header + good + good, "--params base.A.x,base.A.y,base.A.z,base.B.x,base.B.y,base.B.z", 2,
+       "too few measurements: 2 give 6 residuals for 6 unknowns"},
+      {"an unknown parameter", header + good, "--params base.D.x", 2, "unknown parameter 'base.D.x'"},
+      {"lengths without an assembly", header + "p1,100,2000,100,0,0,785,0.002\n" + good, "", 3, "no forward solution on the nominal machine"},
+      {"a bad loss", header + good, "--loss huber:-1", 2, "the scale K must be positive"},
+  };
+  for (const Case& c : cases) {
+    INFO(c.what);
+    const std::string path = write_temp("bad.csv", c.csv);
+    const Run r = run("calibrate " + path + " --config " + kFull + " " + c.extra + " --out " + out);
+    CHECK(r.code == c.code);
+    CHECK_THAT(r.err, Contains(c.message));
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    CHECK(r.out.empty());
+    CHECK(!exists(out));
+  }
+  // A UTF-8 byte order mark, CRLF line ends and comments are accepted.
+  const Run sim = run("simulate --config " + kFull + " --truth " + kFull + " --poses 40 --seed 2");
+  REQUIRE(sim.code == 0);
+  std::string crlf = "\xEF\xBB\xBF# a comment\r\n";
+  for (char ch : sim.out) crlf += ch == '\n' ? std::string("\r\n") : std::string(1, ch);
+  CHECK(run("calibrate " + write_temp("crlf.csv", crlf) + " --config " + kFull).code == 0);
+  // A rank-deficient parameter list: exit 4, the null direction by name, no config written.
+  const Run rd = run("calibrate " + write_temp("ok.csv", sim.out) + " --config " + kFull + " --params base.A.z,central_rod.offset --out " + out);
+  CHECK(rd.code == 4);
+  CHECK_THAT(rd.out, Contains("not determined") && Contains("central_rod.offset"));
+  CHECK_THAT(rd.err, Contains("no calibrated config written"));
+  CHECK(!exists(out));
+  // An output folder that does not exist: exit 2, nothing written.
+  const Run nf = run("calibrate " + write_temp("ok.csv", sim.out) + " --config " + kFull + " --out /nonexistent/dir/cal.yaml");
+  CHECK(nf.code == 2);
+  CHECK_THAT(nf.err, Contains("no such folder"));
+}
+
+TEST_CASE("config: the calibration keys are checked", "[config][calibration]") {
+  const Run a = run("point 0 0 700 --config " +
+                    write_temp("circ.yaml", slurp(std::string(TRICEPT_DATA_DIR) + "/tricept-paper.yaml") + "") + "");
+  REQUIRE(a.code == 0);
+  std::string full = slurp(kFull);
+  const std::size_t at = full.find("  tool: [0.0, 0.0, 100.0]");
+  REQUIRE(at != std::string::npos);
+  std::string big = full;
+  big.insert(at, "  rod_scale: [0.02, 0, 0]\n");
+  const Run b = run("point 0 0 785 --config " + write_temp("big.yaml", big));
+  CHECK(b.code == 2);
+  CHECK_THAT(b.err, Contains("machine.rod_scale: a scale error is dimensionless"));
+  std::string paper = slurp(std::string(TRICEPT_DATA_DIR) + "/tricept-paper.yaml");
+  const std::size_t m = paper.find("machine:\n");
+  REQUIRE(m != std::string::npos);
+  paper.insert(m + 9, "  rod_offset: [0.01, 0, 0]\n");
+  const Run c = run("point 0 0 700 --config " + write_temp("paper-off.yaml", paper));
+  CHECK(c.code == 2);
+  CHECK_THAT(c.err, Contains("machine.rod_offset: only with the joints given as base_joints and platform_joints"));
+}
