@@ -17,19 +17,7 @@ namespace {
 const std::string kFull = std::string(TRICEPT_DATA_DIR) + "/tricept-full.yaml";
 
 /// The full config's machine with known deviations, a moved central joint and a rod calibration.
-std::string truth_config() {
-  std::string s = slurp(kFull);
-  const auto replace = [&](const std::string& a, const std::string& b) {
-    const std::size_t at = s.find(a);
-    REQUIRE(at != std::string::npos);
-    s.replace(at, a.size(), b);
-  };
-  replace("- [330.0, 0.0, 0.0]", "- [330.012, -0.008, 0.015]");
-  replace("- [-165.0, 285.788383248865, 0.0]", "- [-165.006, 285.797383248865, -0.011]");
-  replace("tool: [0.0, 0.0, 100.0]", "tool: [0.003, -0.002, 100.004]\n  central_joint: [0.006, -0.004, 0.009]\n"
-                                     "  rod_offset: [0.004, -0.003, 0.005]\n  rod_scale: [1.2e-5, -0.8e-5, 0.5e-5]");
-  return write_temp("truth.yaml", s);
-}
+std::string truth_config() { return std::string(TRICEPT_DATA_DIR) + "/tricept-full-deviated.yaml"; }
 
 bool exists(const std::string& p) { return std::filesystem::exists(p); }
 

@@ -103,7 +103,11 @@ InverseResult<Scalar> inverse_kinematics(const Geometry<Scalar>& geometry,
   if (!is_finite(out.rods[0]) || !is_finite(out.rods[1]) || !is_finite(out.rods[2]) || !is_finite(out.pose.z)) {
     return InverseResult<Scalar>{};
   }
-  out.commanded = commanded_of_joint_lengths(geometry, out.rods);
+  // Without a rod calibration the commanded lengths are the joint-to-joint ones (no divisions).
+  bool calibrated = false;
+  for (int i = 0; i < kRodCount; ++i)
+    calibrated = calibrated || value_of(geometry.rod_offset[i]) != 0.0 || value_of(geometry.rod_scale[i]) != 0.0;
+  out.commanded = calibrated ? commanded_of_joint_lengths(geometry, out.rods) : out.rods;
   out.in_stroke = rods_in_stroke(geometry, out.rods);
   const bool all_in = out.in_stroke[0] && out.in_stroke[1] && out.in_stroke[2];
   out.status = all_in ? Status::ok : Status::out_of_stroke;
