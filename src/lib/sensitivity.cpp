@@ -2,3 +2,11 @@
 // Built with TRICEPT_COMPILED, so the headers only declare and TRICEPT_INLINE is empty.
 #include "tricept/autodiff/sensitivity.txx"
 #include "tricept/autodiff/full_sensitivity.txx"
+
+namespace tricept {
+// The one instantiation of the double full-model sensitivity (`extern template` in its header).
+template Status full_sensitivity_at_pose<double, double>(const Geometry<double>&, const PoseTrig<double>&, const double&,
+                                                         const Eigen::Matrix<double, 3, 1>&,
+                                                         Eigen::Matrix<double, 3, kParameterCount>&, double,
+                                                         Eigen::Matrix<double, 3, 3>*) noexcept;
+}  // namespace tricept

@@ -176,3 +176,14 @@ Status full_sensitivity_at_pose(const Geometry<double>& nominal, const PoseTrig<
 }
 
 }  // namespace tricept
+
+#if defined(TRICEPT_COMPILED)
+namespace tricept {
+// The double instantiation (the calibration's, the plan's and the full sensitivity's) is compiled
+// once, in src/lib/sensitivity.cpp: a file that calls it does not instantiate its Jets again.
+extern template Status full_sensitivity_at_pose<double, double>(const Geometry<double>&, const PoseTrig<double>&, const double&,
+                                                                const Eigen::Matrix<double, 3, 1>&,
+                                                                Eigen::Matrix<double, 3, kParameterCount>&, double,
+                                                                Eigen::Matrix<double, 3, 3>*) noexcept;
+}  // namespace tricept
+#endif
