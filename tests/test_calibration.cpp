@@ -295,8 +295,14 @@ TEST_CASE("Negative controls: rank deficiency, an unmodelled error, mis-scaled s
     CHECK(n.status == CalibrationStatus::invalid_input);
     CHECK(n.message.find("measurement p5") != std::string::npos);
     sim.measurements[4].point[1] = 0.0;
-    sim.measurements[6].commanded = Eigen::Vector3d(100.0, 2000.0, 100.0);  // no assembly
-    CHECK(calibrate(nominal, sim.measurements, co).status == CalibrationStatus::no_forward_solution);
+    sim.measurements[6].commanded = Eigen::Vector3d(100.0, 2000.0, 100.0);
+    const CalibrationResult s = calibrate(nominal, sim.measurements, co);
+    CHECK(s.status == CalibrationStatus::invalid_input);  // beyond the stroke [568, 858]
+    CHECK(s.message.find("rod A0 commanded to 100") != std::string::npos);
+    Geometry<double> wide = nominal;  // strokes that never bind: no assembly reaches those lengths
+    wide.stroke_min = 1.0;
+    wide.stroke_max = 1e5;
+    CHECK(calibrate(wide, sim.measurements, co).status == CalibrationStatus::no_forward_solution);
   }
 }
 

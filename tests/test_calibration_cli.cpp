@@ -133,7 +133,7 @@ TEST_CASE("calibrate: bad input is one line, the documented exit code, no output
       {"fewer measurements than parameters", header + good + good, "--params base.A.x,base.A.y,base.A.z,base.B.x,base.B.y,base.B.z", 2,
        "too few measurements: 2 give 6 residuals for 6 unknowns"},
       {"an unknown parameter", header + good, "--params base.D.x", 2, "unknown parameter 'base.D.x'"},
-      {"lengths without an assembly", header + "p1,100,2000,100,0,0,785,0.002\n" + good, "", 3, "no forward solution on the nominal machine"},
+      {"lengths beyond the stroke", header + "p1,100,2000,100,0,0,785,0.002\n" + good, "", 2, "rod A0 commanded to 100 mm, outside the stroke [568, 858] mm"},
       {"a bad loss", header + good, "--loss huber:-1", 2, "the scale K must be positive"},
   };
   for (const Case& c : cases) {

@@ -21,6 +21,8 @@ add_library(tricept_cli_core STATIC
 target_include_directories(tricept_cli_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${TRICEPT_EMBED_DIR})
 target_link_libraries(tricept_cli_core PUBLIC tricept::compiled yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_options(tricept_cli_core PRIVATE -Wall -Wextra ${TRICEPT_COVERAGE_FLAGS})
+# The big headers that nearly every file of the CLI parses, precompiled once.
+target_precompile_headers(tricept_cli_core PRIVATE <nlohmann/json.hpp> <Eigen/Core> <string> <vector>)
 
 if(TRICEPT_BUILD_CLI)
   add_executable(tricept-unc main.cpp)

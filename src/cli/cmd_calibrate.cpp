@@ -201,9 +201,9 @@ int run_calibrate(const CalibrateOptions& o) {
                   r.registration[1], r.registration[2], r.registration[3], r.registration[4], r.registration[5]);
     if (!r.identifiability.not_identifiable.empty() || !r.identifiability.no_prior.empty()) {
       s += "left out:";
-      for (int k : r.identifiability.not_identifiable) s += " " + parameter_name(k);
+      for (int k : r.identifiability.not_identifiable) s.append(" ").append(parameter_name(k));
       s += r.identifiability.not_identifiable.empty() ? "" : " (not identifiable, or known less well than their prior)";
-      for (int k : r.identifiability.no_prior) s += " " + parameter_name(k);
+      for (int k : r.identifiability.no_prior) s.append(" ").append(parameter_name(k));
       s += r.identifiability.no_prior.empty() ? "" : " (no prior uncertainty in the config)";
       s += "\n";
     }

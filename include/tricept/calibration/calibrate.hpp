@@ -43,8 +43,9 @@ enum class CalibrationStatus {
   rank_deficient,
   /// Levenberg-Marquardt did not converge within its iterations.
   not_converged,
-  /// Bad input: no measurements, a non-finite value, a sigma that is not positive, an unknown
-  /// parameter, fewer residuals than unknowns, a prior without uncertainty (`message` says which).
+  /// Bad input: no measurements, a non-finite value, a sigma that is not positive, a commanded
+  /// length outside the stroke, an unknown parameter, fewer residuals than unknowns, a prior
+  /// without uncertainty (`message` says which).
   invalid_input,
   /// A measurement's commanded lengths have no forward solution on the nominal machine
   /// (`message` names it).

@@ -5,7 +5,9 @@
 /// The Ceres glue of the calibration is here and nowhere else.
 
 #include <algorithm>
+#include <array>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <memory>
 #include <numeric>
@@ -168,6 +170,13 @@ class CancelCallback final : public ceres::IterationCallback {
   const std::atomic<bool>* flag_;
 };
 
+/// A number as printf's %g.
+inline std::string g_format(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
 inline std::string measurement_label(const ToolPointMeasurement& m, std::size_t k) {
   std::string s = "measurement " + (m.id.empty() ? std::to_string(k + 1) : m.id);
   if (m.line > 0) s += " (line " + std::to_string(m.line) + ")";
@@ -251,6 +260,17 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
       return fail(CalibrationStatus::invalid_input, detail::measurement_label(m, k) + ": a commanded rod length is not positive");
     if (!(m.sigma.minCoeff() > 0.0))
       return fail(CalibrationStatus::invalid_input, detail::measurement_label(m, k) + ": a standard uncertainty is not positive");
+    // A machine cannot have been measured with a rod beyond its stroke: a wrong file or column.
+    const Eigen::Vector3d L = joint_lengths_of_commanded(nominal, m.commanded);
+    const std::array<bool, kRodCount> in = rods_in_stroke(nominal, L);
+    for (int i = 0; i < kRodCount; ++i)
+      if (!in[static_cast<std::size_t>(i)]) {
+        static const char* const rods[kRodCount] = {"A0", "A1", "A-1"};
+        return fail(CalibrationStatus::invalid_input,
+                    detail::measurement_label(m, k) + ": rod " + rods[i] + " commanded to " + detail::g_format(m.commanded[i]) +
+                        " mm, outside the stroke [" + detail::g_format(nominal.stroke_min) + ", " + detail::g_format(nominal.stroke_max) +
+                        "] mm (joint to joint)");
+      }
   }
   const bool explicit_list = !options.parameters.empty();
   {
