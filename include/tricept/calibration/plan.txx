@@ -14,6 +14,7 @@
 #include "tricept/autodiff/full_sensitivity_at_pose.hpp"
 #include "tricept/calibration/calibrate.hpp"
 #include "tricept/calibration/plan.hpp"
+#include "tricept/kinematics/forward.hpp"
 #include "tricept/kinematics/inverse.hpp"
 #include "tricept/uncertainty/random.hpp"
 

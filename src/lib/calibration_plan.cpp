@@ -1,0 +1,2 @@
+// Compiled mode (tricept::compiled): the measurement planning's definitions, compiled once.
+#include "tricept/calibration/plan.txx"
