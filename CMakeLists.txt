@@ -29,6 +29,9 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only: Boost.Math's TOMS 748 root finder (the sweep)
+# Header-only: the SIMD batches of tricept/batch.hpp. Only its headers are used (Debian's CMake
+# target names an xtl library that is neither needed nor installed).
+find_path(TRICEPT_XSIMD_INCLUDE_DIR xsimd/xsimd.hpp REQUIRED)
 
 # tricept::kinematics: layers 0-2 (tricept/kinematics.hpp), Eigen only, for controllers.
 add_library(tricept_kinematics INTERFACE)
@@ -45,6 +48,7 @@ target_link_libraries(tricept_kinematics INTERFACE Eigen3::Eigen)
 add_library(tricept INTERFACE)
 add_library(tricept::tricept ALIAS tricept)
 target_link_libraries(tricept INTERFACE tricept_kinematics Ceres::ceres Boost::headers Threads::Threads)
+target_include_directories(tricept SYSTEM INTERFACE $<BUILD_INTERFACE:${TRICEPT_XSIMD_INCLUDE_DIR}>)
 
 # tricept::compiled: the same headers in compiled mode (TRICEPT_COMPILED): the analyses and the
 # autodiff sensitivities are compiled once here, and a file that includes their headers parses
@@ -53,7 +57,7 @@ set(TRICEPT_TARGETS tricept_kinematics tricept)
 if(TRICEPT_BUILD_COMPILED OR TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT_BUILD_FUZZERS OR TRICEPT_BUILD_BENCH)
   add_library(tricept_compiled STATIC
     src/lib/sensitivity.cpp src/lib/sweep.cpp src/lib/certify.cpp src/lib/monte_carlo.cpp src/lib/workspace.cpp
-    src/lib/calibration.cpp src/lib/calibration_plan.cpp)
+    src/lib/calibration.cpp src/lib/calibration_plan.cpp src/lib/batch.cpp)
   add_library(tricept::compiled ALIAS tricept_compiled)
   set_target_properties(tricept_compiled PROPERTIES EXPORT_NAME compiled POSITION_INDEPENDENT_CODE ON
                                                     OUTPUT_NAME tricept)
@@ -70,6 +74,15 @@ if(TRICEPT_BUILD_COMPILED OR TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT
   target_compile_options(tricept_compiled PRIVATE ${TRICEPT_COVERAGE_FLAGS})
   if(TRICEPT_HOT_FLAGS)
     set_source_files_properties(src/lib/sweep.cpp src/lib/certify.cpp PROPERTIES COMPILE_OPTIONS "${TRICEPT_HOT_FLAGS}")
+  endif()
+  # The batch kernels for AVX2 + FMA in their own file, chosen at run time when the CPU has them.
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag("-mavx2 -mfma" TRICEPT_COMPILER_HAS_AVX2)
+  option(TRICEPT_SIMD_DISPATCH "Batch kernels for AVX2 + FMA, chosen at run time (x86-64)" ${TRICEPT_COMPILER_HAS_AVX2})
+  if(TRICEPT_SIMD_DISPATCH)
+    target_sources(tricept_compiled PRIVATE src/lib/batch_avx2.cpp)
+    set_source_files_properties(src/lib/batch_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+    set_source_files_properties(src/lib/batch.cpp src/lib/batch_avx2.cpp PROPERTIES COMPILE_DEFINITIONS TRICEPT_SIMD_DISPATCH)
   endif()
   list(APPEND TRICEPT_TARGETS tricept_compiled)
 endif()

@@ -3,7 +3,7 @@
 # does nothing when all are present. Needs root (or sudo) only when something is missing.
 set -euo pipefail
 packages=(g++ make cmake libeigen3-dev libceres-dev catch2 libcli11-dev libyaml-cpp-dev
-          nlohmann-json3-dev libboost-dev libbenchmark-dev doxygen gnuplot-nox clang libclang-rt-14-dev)
+          nlohmann-json3-dev libboost-dev libxsimd-dev libbenchmark-dev doxygen gnuplot-nox clang libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

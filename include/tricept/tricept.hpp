@@ -11,3 +11,4 @@
 #include "tricept/uncertainty.hpp"
 #include "tricept/analysis.hpp"
 #include "tricept/calibration.hpp"
+#include "tricept/batch.hpp"

@@ -33,3 +33,11 @@ inline bool is_finite(const Scalar& x) noexcept {
 }
 
 }  // namespace tricept
+
+namespace tricept {
+
+/// `condition ? a : b`, the one way a kernel that also runs on SIMD batches picks per lane
+/// (overloaded for batches and their masks in `tricept/support/simd.hpp`).
+inline double where(bool condition, double a, double b) noexcept { return condition ? a : b; }
+
+}  // namespace tricept

@@ -1,0 +1,148 @@
+#pragma once
+/// \file
+/// Declarations (and in header-only mode definitions) of the batch entry points; compiled mode
+/// defines them once in src/lib/batch.cpp, the AVX2 kernels in src/lib/batch_avx2.cpp.
+
+#include <cstddef>
+
+#include <Eigen/Core>
+
+#include "tricept/autodiff/full_sensitivity.hpp"
+#include "tricept/kinematics/batch.hpp"
+#include "tricept/kinematics/inverse.hpp"
+#include "tricept/model/error_model.hpp"
+#include "tricept/support/compiled.hpp"
+#include "tricept/uncertainty/batch.hpp"
+#include "tricept/uncertainty/propagation.hpp"
+
+namespace tricept {
+
+/// The instruction set the batch kernels run with here: "fma3+avx2", "sse2", ...
+TRICEPT_INLINE const char* batch_architecture() noexcept;
+
+/// The inverse kinematics of every point of P (as `inverse_kinematics`, point by point) into
+/// `out`. `invalid_input` (nothing written) when P's arrays differ in length or `out` is too
+/// small; else `ok`, the points' own statuses in `out.status`.
+TRICEPT_INLINE Status inverse_kinematics_batch(const Geometry<double>& geometry, const PointsSoA& P,
+                                               const InverseBatchView& out) noexcept;
+
+/// The paper's model at every point of P (eq. 20, 21): as the inverse kinematics, then
+/// `sensitivity_paper` and `propagate` point by point. `design` must have the paper's joint
+/// angles; U_x is the covariance of (A_0, A_1, A_-1, r, R) [mm^2]. `invalid_input` (nothing
+/// written) for other joint angles, inconsistent arrays or a too small `out`; else `ok`.
+TRICEPT_INLINE Status paper_uncertainty_batch(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x,
+                                              const PointsSoA& P, const UncertaintyBatchView& out,
+                                              const UncertaintyBatchOptions& options = {}) noexcept;
+
+/// Any model (the full error model's 31 deviations through its inputs, thermal and correlated
+/// ones included) at every point of P: the inverse kinematics, `full_sensitivity` (autodiff and
+/// the implicit function theorem), A = J_Q_theta D and `propagate`, point by point without SIMD
+/// (the Jets are the cost). The sensitivity is 3 x model.size() per point; `condition` is always
+/// computed (the full route's status needs it). Allocates (the model's size is dynamic).
+TRICEPT_INLINE Status model_uncertainty_batch(const ErrorModel& model, const PointsSoA& P,
+                                              const UncertaintyBatchView& out) noexcept;
+
+#if !defined(TRICEPT_COMPILED) || defined(TRICEPT_BATCH_DEFINITIONS)
+
+#if defined(TRICEPT_SIMD_DISPATCH)
+namespace detail {
+// The AVX2 + FMA kernels (src/lib/batch_avx2.cpp, compiled with -mavx2 -mfma).
+void inverse_kinematics_avx2(const Geometry<double>& geometry, bool finite, bool calibrated, const PointsSoA& P,
+                             const InverseBatchView& out, std::size_t begin, std::size_t end) noexcept;
+void paper_uncertainty_avx2(const CircularDesign& design, const Geometry<double>& nominal, bool finite, bool calibrated,
+                            const Eigen::Matrix<double, 5, 5>& U_x, const PointsSoA& P, const UncertaintyBatchView& out,
+                            const UncertaintyBatchOptions& options, std::size_t begin, std::size_t end) noexcept;
+inline bool cpu_has_avx2() noexcept {
+  static const bool has = xsimd::available_architectures().fma3_avx2 != 0;
+  return has;
+}
+}  // namespace detail
+#endif
+
+TRICEPT_INLINE const char* batch_architecture() noexcept {
+#if defined(TRICEPT_SIMD_DISPATCH)
+  if (detail::cpu_has_avx2()) return xsimd::fma3<xsimd::avx2>::name();
+#endif
+  return xsimd::default_arch::name();
+}
+
+TRICEPT_INLINE Status inverse_kinematics_batch(const Geometry<double>& geometry, const PointsSoA& P,
+                                               const InverseBatchView& out) noexcept {
+  const std::size_t n = P.size();
+  if (!P.consistent() || !detail::view_fits(out, n)) return Status::invalid_input;
+  const bool finite = detail::inverse_geometry_finite(geometry), calibrated = detail::has_rod_calibration(geometry);
+#if defined(TRICEPT_SIMD_DISPATCH)
+  if (detail::cpu_has_avx2()) {
+    detail::inverse_kinematics_avx2(geometry, finite, calibrated, P, out, 0, n);
+    return Status::ok;
+  }
+#endif
+  detail::inverse_kinematics_lanes<xsimd::default_arch>(geometry, finite, calibrated, P, out, 0, n);
+  return Status::ok;
+}
+
+TRICEPT_INLINE Status paper_uncertainty_batch(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x,
+                                              const PointsSoA& P, const UncertaintyBatchView& out,
+                                              const UncertaintyBatchOptions& options) noexcept {
+  const std::size_t n = P.size();
+  if (!has_paper_joint_angles(design) || !P.consistent() || !detail::view_fits(out, n, kPaperInputCount))
+    return Status::invalid_input;
+  const Geometry<double> nominal = make_geometry(design);
+  const bool finite = detail::inverse_geometry_finite(nominal), calibrated = detail::has_rod_calibration(nominal);
+#if defined(TRICEPT_SIMD_DISPATCH)
+  if (detail::cpu_has_avx2()) {
+    detail::paper_uncertainty_avx2(design, nominal, finite, calibrated, U_x, P, out, options, 0, n);
+    return Status::ok;
+  }
+#endif
+  detail::paper_uncertainty_lanes<xsimd::default_arch>(design, nominal, finite, calibrated, U_x, P, out, options, 0, n);
+  return Status::ok;
+}
+
+TRICEPT_INLINE Status model_uncertainty_batch(const ErrorModel& model, const PointsSoA& P,
+                                              const UncertaintyBatchView& out) noexcept {
+  const std::size_t n = P.size();
+  const int m = model.size();
+  if (!P.consistent() || !detail::view_fits(out, n, m) || model.U_x.rows() != m || model.U_x.cols() != m)
+    return Status::invalid_input;
+  const Eigen::Matrix<double, kParameterCount, Eigen::Dynamic> D = model.directions();
+  Eigen::Matrix<double, 3, Eigen::Dynamic> A(3, m);
+  for (std::size_t k = 0; k < n; ++k) {
+    const InverseResult<double> ik = inverse_kinematics(model.geometry, Eigen::Vector3d(P.x[k], P.y[k], P.z[k]));
+    Status status = ik.status;
+    FullSensitivity s;
+    const bool posed = status == Status::ok || status == Status::out_of_stroke;
+    if (posed) {
+      s = full_sensitivity(model.geometry, ik.trig, ik.pose.z, ik.rods);
+      if (s.status != Status::ok) status = s.status;
+    }
+    const bool good = posed && s.status == Status::ok;
+    Eigen::Matrix3d U_y = Eigen::Matrix3d::Zero();
+    if (good) {
+      A.noalias() = s.J_Q_theta * D;
+      U_y = A * model.U_x * A.transpose();
+      U_y = (0.5 * (U_y + U_y.transpose())).eval();
+    } else {
+      A.setZero();
+    }
+    out.status[k] = status;
+    for (int i = 0; i < kRodCount; ++i)
+      if (!out.rods[i].empty()) out.rods[i][k] = ik.rods[i];
+    if (!out.in_stroke.empty())
+      out.in_stroke[k] = static_cast<std::uint8_t>((ik.in_stroke[0] ? 1 : 0) | (ik.in_stroke[1] ? 2 : 0) | (ik.in_stroke[2] ? 4 : 0));
+    for (int e = 0; e < 6; ++e)
+      if (!out.covariance[e].empty()) out.covariance[e][k] = U_y(kUyElements[e].first, kUyElements[e].second);
+    for (int i = 0; i < 3; ++i)
+      if (!out.u[i].empty()) out.u[i][k] = std::sqrt(std::max(U_y(i, i), 0.0));
+    if (!out.largest.empty()) out.largest[k] = good ? std::sqrt(std::max(largest_eigenvalue_symmetric3(U_y), 0.0)) : 0.0;
+    if (!out.condition.empty()) out.condition[k] = good ? s.condition : 0.0;
+    if (!out.sensitivity.empty())
+      for (int row = 0; row < 3; ++row)
+        for (int col = 0; col < m; ++col) out.sensitivity[k * 3 * m + static_cast<std::size_t>(row * m + col)] = A(row, col);
+  }
+  return Status::ok;
+}
+
+#endif
+
+}  // namespace tricept

@@ -1,0 +1,238 @@
+#pragma once
+/// \file
+/// The inverse kinematics over many points at once (layer 2): the same branch-free building
+/// blocks as `inverse_kinematics` (`inverse_squares`, `inverse_trig`, `rod_lengths`,
+/// `commanded_of_joint_lengths`, `rods_in_stroke`'s comparisons) with a SIMD batch of points as
+/// the scalar, and the per-point statuses as lane masks. Structure-of-arrays in and out, into the
+/// caller's arrays: no allocation, never a NaN out (a failed point's results are zero, as the
+/// scalar path's). Results equal the scalar path's to a few ulps (tests/test_batch.cpp).
+///
+/// Entry points: `inverse_kinematics_batch` (tricept/batch.hpp), which picks the widest
+/// instruction set the CPU has in compiled mode (AVX2 + FMA, else SSE2) and the compiler's in
+/// header-only mode; `detail::inverse_kinematics_lanes<Arch>` is the kernel for one architecture.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "tricept/kinematics/inverse.hpp"
+#include "tricept/kinematics/rods.hpp"
+#include "tricept/kinematics/status.hpp"
+#include "tricept/model/geometry.hpp"
+#include "tricept/model/pose.hpp"
+#include "tricept/support/simd.hpp"
+
+namespace tricept {
+
+/// End points Q [mm] in the fixed frame, structure of arrays: point k is (x[k], y[k], z[k]).
+struct PointsSoA {
+  std::span<const double> x, y, z;
+  std::size_t size() const noexcept { return x.size(); }
+  /// True when the three arrays have the same length.
+  bool consistent() const noexcept { return y.size() == x.size() && z.size() == x.size(); }
+};
+
+/// Where `inverse_kinematics_batch` writes point k's results: element k of each array. `status`
+/// is required; an empty array is not written (results not wanted); any other must hold at
+/// least as many elements as there are points.
+struct InverseBatchView {
+  std::span<Status> status;
+  std::span<double> alpha, beta, z;             ///< the pose [rad, rad, mm]
+  std::array<std::span<double>, kRodCount> rods;       ///< joint-to-joint lengths A_0, A_1, A_-1 [mm]
+  std::array<std::span<double>, kRodCount> commanded;  ///< the lengths to command [mm]
+  std::span<std::uint8_t> in_stroke;            ///< bit i set: rod i within its stroke
+};
+
+/// Owning storage for `InverseBatchView` (one allocation per array, at `resize`).
+struct InverseBatch {
+  std::vector<Status> status;
+  std::vector<double> alpha, beta, z;
+  std::array<std::vector<double>, kRodCount> rods, commanded;
+  std::vector<std::uint8_t> in_stroke;
+  void resize(std::size_t n) {
+    status.resize(n);
+    alpha.resize(n);
+    beta.resize(n);
+    z.resize(n);
+    for (int i = 0; i < kRodCount; ++i) {
+      rods[i].resize(n);
+      commanded[i].resize(n);
+    }
+    in_stroke.resize(n);
+  }
+  InverseBatchView view() noexcept {
+    InverseBatchView v{status, alpha, beta, z, {}, {}, in_stroke};
+    for (int i = 0; i < kRodCount; ++i) {
+      v.rods[i] = rods[i];
+      v.commanded[i] = commanded[i];
+    }
+    return v;
+  }
+};
+
+namespace detail {
+
+/// True when `a` is empty (not wanted) or holds at least n elements.
+template <class T>
+bool fits(std::span<T> a, std::size_t n) noexcept {
+  return a.empty() || a.size() >= n;
+}
+
+/// Validates a view for n points.
+inline bool view_fits(const InverseBatchView& v, std::size_t n) noexcept {
+  bool ok = v.status.size() >= n && fits(v.alpha, n) && fits(v.beta, n) && fits(v.z, n) && fits(v.in_stroke, n);
+  for (int i = 0; i < kRodCount; ++i) ok = ok && fits(v.rods[i], n) && fits(v.commanded[i], n);
+  return ok;
+}
+
+/// Writes lanes [0, n) of x into a (when wanted) from element `at`.
+template <class Arch>
+void put(std::span<double> a, std::size_t at, std::size_t n, const simd::Batch<Arch>& x) noexcept {
+  if (a.empty()) return;
+  if (n == simd::Batch<Arch>::size)
+    x.store_unaligned(a.data() + at);
+  else
+    simd::store_partial(x, a.data() + at, n);
+}
+
+/// The per-lane state of the inverse kinematics of one batch of points, for the kernels above
+/// it (the sensitivity's batch kernel continues from here).
+template <class Arch>
+struct InverseLanes {
+  using B = simd::Batch<Arch>;
+  using M = simd::Mask<Arch>;
+  PoseTrig<B> trig{B(0.0), B(1.0), B(0.0), B(1.0)};
+  B z = B(0.0), alpha = B(0.0), beta = B(0.0);
+  Eigen::Matrix<B, 3, 1> rods, commanded;
+  M invalid = M(false), unreachable = M(false), singular = M(false);  ///< the failures, by the scalar path's order
+  std::array<M, kRodCount> in_stroke{M(false), M(false), M(false)};
+  /// Lanes with a pose (`ok` or `out_of_stroke`).
+  M posed() const noexcept { return !(invalid || unreachable || singular); }
+};
+
+/// The inverse kinematics of up to Batch::size points (lanes beyond `n` are padding): exactly the
+/// operations of `inverse_kinematics`, each lane's branch a mask. `geometry` is the nominal
+/// machine cast to the batch (`geometry_cast`), `calibrated` whether it has a rod calibration.
+template <class Arch>
+InverseLanes<Arch> inverse_lanes(const Geometry<simd::Batch<Arch>>& geometry, bool geometry_finite, bool calibrated,
+                                 const Eigen::Matrix<simd::Batch<Arch>, 3, 1>& Q_fixed) noexcept {
+  using B = simd::Batch<Arch>;
+  using M = simd::Mask<Arch>;
+  InverseLanes<Arch> out;
+  const Eigen::Matrix<B, 3, 1>& q = geometry.tool;
+  const M finite_in = simd::finite(Q_fixed[0]) && simd::finite(Q_fixed[1]) && simd::finite(Q_fixed[2]);
+  out.invalid = !finite_in || M(!geometry_finite);
+  const Eigen::Matrix<B, 3, 1> Q = Q_fixed - geometry.central_joint;
+  const InverseSquares<B> sq = inverse_squares(q, Q);
+  out.unreachable = !out.invalid && (sq.w2 < B(0.0) || sq.v2 < B(0.0));
+  const B tiny = B(1e-24) * sq.norm2;
+  out.singular = !out.invalid && !out.unreachable && (!(sq.norm2 > B(0.0)) || !(sq.h2 > tiny) || !(sq.d2 > tiny));
+  inverse_trig(q, Q, sq, out.trig, out.z);
+  out.alpha = xsimd::atan2(out.trig.sin_alpha, out.trig.cos_alpha);
+  out.beta = xsimd::atan2(out.trig.sin_beta, out.trig.cos_beta);
+  out.rods = rod_lengths(geometry, out.trig, out.z);
+  // Overflow of huge inputs ends as invalid_input with zero results, as in the scalar path.
+  const M overflow = !(simd::finite(out.rods[0]) && simd::finite(out.rods[1]) && simd::finite(out.rods[2]) && simd::finite(out.z));
+  out.invalid = out.invalid || (overflow && out.posed());
+  out.commanded = calibrated ? commanded_of_joint_lengths(geometry, out.rods) : out.rods;
+  for (int i = 0; i < kRodCount; ++i)
+    out.in_stroke[i] = !(out.rods[i] < geometry.stroke_min) && !(out.rods[i] > geometry.stroke_max);
+  // A failed lane's results are zero (its trig the identity's), never the garbage it computed.
+  const M posed = out.posed();
+  const B zero(0.0), one(1.0);
+  out.trig.sin_alpha = xsimd::select(posed, out.trig.sin_alpha, zero);
+  out.trig.cos_alpha = xsimd::select(posed, out.trig.cos_alpha, one);
+  out.trig.sin_beta = xsimd::select(posed, out.trig.sin_beta, zero);
+  out.trig.cos_beta = xsimd::select(posed, out.trig.cos_beta, one);
+  out.z = xsimd::select(posed, out.z, zero);
+  out.alpha = xsimd::select(posed, out.alpha, zero);
+  out.beta = xsimd::select(posed, out.beta, zero);
+  for (int i = 0; i < kRodCount; ++i) {
+    out.rods[i] = xsimd::select(posed, out.rods[i], zero);
+    out.commanded[i] = xsimd::select(posed, out.commanded[i], zero);
+    out.in_stroke[i] = out.in_stroke[i] && posed;
+  }
+  return out;
+}
+
+/// The status of each lane, as the scalar path gives it.
+template <class Arch>
+void lane_statuses(const InverseLanes<Arch>& lanes, Status* status, std::size_t n) noexcept {
+  constexpr std::size_t W = simd::Batch<Arch>::size;
+  bool invalid[W], unreachable[W], singular[W], in[kRodCount][W];
+  simd::store_mask(lanes.invalid, invalid);
+  simd::store_mask(lanes.unreachable, unreachable);
+  simd::store_mask(lanes.singular, singular);
+  for (int i = 0; i < kRodCount; ++i) simd::store_mask(lanes.in_stroke[i], in[i]);
+  for (std::size_t k = 0; k < n; ++k)
+    status[k] = invalid[k]       ? Status::invalid_input
+                : unreachable[k] ? Status::unreachable
+                : singular[k]    ? Status::singular
+                : (in[0][k] && in[1][k] && in[2][k]) ? Status::ok
+                                                     : Status::out_of_stroke;
+}
+
+/// The in-stroke bits of each lane.
+template <class Arch>
+void lane_in_stroke(const InverseLanes<Arch>& lanes, std::uint8_t* bits, std::size_t n) noexcept {
+  constexpr std::size_t W = simd::Batch<Arch>::size;
+  bool in[kRodCount][W];
+  for (int i = 0; i < kRodCount; ++i) simd::store_mask(lanes.in_stroke[i], in[i]);
+  for (std::size_t k = 0; k < n; ++k)
+    bits[k] = static_cast<std::uint8_t>((in[0][k] ? 1 : 0) | (in[1][k] ? 2 : 0) | (in[2][k] ? 4 : 0));
+}
+
+/// Loads points [at, at + n) of P as batches (padding lanes at a reachable dummy point, so that
+/// they compute quietly).
+template <class Arch>
+Eigen::Matrix<simd::Batch<Arch>, 3, 1> load_points(const PointsSoA& P, std::size_t at, std::size_t n) noexcept {
+  using B = simd::Batch<Arch>;
+  if (n == B::size) return {B::load_unaligned(P.x.data() + at), B::load_unaligned(P.y.data() + at), B::load_unaligned(P.z.data() + at)};
+  return {simd::load_partial<Arch>(P.x.data() + at, n, 0.0), simd::load_partial<Arch>(P.y.data() + at, n, 0.0),
+          simd::load_partial<Arch>(P.z.data() + at, n, 1.0)};
+}
+
+/// True when every coordinate of the geometry that the inverse kinematics reads is finite.
+inline bool inverse_geometry_finite(const Geometry<double>& g) noexcept {
+  for (int k = 0; k < 3; ++k)
+    if (!is_finite(g.tool[k]) || !is_finite(g.central_joint[k])) return false;
+  return true;
+}
+
+/// True when the geometry has a rod calibration (commanded lengths differ from joint-to-joint).
+inline bool has_rod_calibration(const Geometry<double>& g) noexcept {
+  for (int i = 0; i < kRodCount; ++i)
+    if (g.rod_offset[i] != 0.0 || g.rod_scale[i] != 0.0) return true;
+  return false;
+}
+
+/// The batch inverse kinematics for one architecture, points [begin, end). `finite` and
+/// `calibrated` are `inverse_geometry_finite` and `has_rod_calibration` of the geometry: the
+/// kernels call nothing on plain doubles that another file might also instantiate, since the
+/// AVX2 kernels are compiled with other instruction-set flags (src/lib/batch_avx2.cpp).
+template <class Arch>
+void inverse_kinematics_lanes(const Geometry<double>& geometry, bool finite, bool calibrated, const PointsSoA& P,
+                              const InverseBatchView& out, std::size_t begin, std::size_t end) noexcept {
+  using B = simd::Batch<Arch>;
+  const Geometry<B> g = geometry_cast<B>(geometry);
+  for (std::size_t at = begin; at < end; at += B::size) {
+    const std::size_t n = end - at < B::size ? end - at : B::size;
+    const InverseLanes<Arch> lanes = inverse_lanes<Arch>(g, finite, calibrated, load_points<Arch>(P, at, n));
+    lane_statuses(lanes, out.status.data() + at, n);
+    put<Arch>(out.alpha, at, n, lanes.alpha);
+    put<Arch>(out.beta, at, n, lanes.beta);
+    put<Arch>(out.z, at, n, lanes.z);
+    for (int i = 0; i < kRodCount; ++i) {
+      put<Arch>(out.rods[i], at, n, lanes.rods[i]);
+      put<Arch>(out.commanded[i], at, n, lanes.commanded[i]);
+    }
+    if (!out.in_stroke.empty()) lane_in_stroke(lanes, out.in_stroke.data() + at, n);
+  }
+}
+
+}  // namespace detail
+}  // namespace tricept

@@ -1,0 +1,200 @@
+#pragma once
+/// \file
+/// The uncertainty of many end points at once (layer 3): inverse kinematics, the paper's
+/// closed-form sensitivity A (eq. 20), U_y = A U_x A^T (eq. 21), the standard uncertainties
+/// sqrt(U_ii), sqrt(lambda_max(U_y)) and the condition number, with a SIMD batch of points as
+/// the scalar of the same templated functions as the scalar path (`paper_W3x3`,
+/// `paper_sensitivity_matrix`, `largest_eigenvalue_symmetric3`). Structure of arrays into the
+/// caller's arrays; no allocation; a point without a result has status != ok / out_of_stroke and
+/// zeros, never a NaN.
+///
+/// Entry points in tricept/batch.hpp; `detail::paper_uncertainty_lanes<Arch>` is the kernel for
+/// one architecture.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+#include "tricept/kinematics/batch.hpp"
+#include "tricept/model/geometry.hpp"
+#include "tricept/support/symmetric3.hpp"
+#include "tricept/uncertainty/propagation.hpp"
+#include "tricept/uncertainty/sensitivity.hpp"
+#include "tricept/uncertainty/sensitivity_paper.hpp"
+
+namespace tricept {
+
+/// Where the batch uncertainty kernels write point k's results (element k of each array; the
+/// sensitivity row-major at [k * 3 * n_inputs, (k + 1) * 3 * n_inputs)). `status` is required;
+/// an empty array is not written; any other must be large enough for every point.
+/// `status` is the scalar path's: `ok` or `out_of_stroke` with results, else the inverse
+/// kinematics' failure, `singular`, `ill_conditioned` (with `check_condition`) or `invalid_input`.
+struct UncertaintyBatchView {
+  std::span<Status> status;
+  std::array<std::span<double>, kRodCount> rods;  ///< joint-to-joint lengths [mm]
+  std::span<std::uint8_t> in_stroke;              ///< bit i set: rod i within its stroke
+  std::array<std::span<double>, 6> covariance;    ///< U_y in the order of kUyElements [mm^2]
+  std::array<std::span<double>, 3> u;             ///< u(Q_x), u(Q_y), u(Q_z) = sqrt(U_ii) [mm]
+  std::span<double> largest;                      ///< sqrt(lambda_max(U_y)) [mm]
+  std::span<double> condition;                    ///< kappa of dQ/d(rods) (with `check_condition`)
+  std::span<double> sensitivity;                  ///< A = dQ/dx, 3 x n_inputs per point [mm/unit]
+};
+
+/// Options of the batch uncertainty kernels.
+struct UncertaintyBatchOptions {
+  /// Compute the condition number of dQ/d(rods) and refuse a pose beyond kMaxCondition
+  /// (`ill_conditioned`), as the scalar path does. Off: about a third less work per point, and
+  /// no pose is refused for its conditioning.
+  bool check_condition = true;
+  /// The Hadamard ratio below which W_3x3 is singular (as `sensitivity_paper`).
+  double singular_ratio = 1e-12;
+};
+
+/// Owning storage for `UncertaintyBatchView` (every array, the sensitivity for `inputs` inputs).
+struct UncertaintyBatch {
+  std::vector<Status> status;
+  std::array<std::vector<double>, kRodCount> rods;
+  std::vector<std::uint8_t> in_stroke;
+  std::array<std::vector<double>, 6> covariance;
+  std::array<std::vector<double>, 3> u;
+  std::vector<double> largest, condition, sensitivity;
+  void resize(std::size_t n, int inputs) {
+    status.resize(n);
+    for (auto& a : rods) a.resize(n);
+    in_stroke.resize(n);
+    for (auto& a : covariance) a.resize(n);
+    for (auto& a : u) a.resize(n);
+    largest.resize(n);
+    condition.resize(n);
+    sensitivity.resize(n * 3 * static_cast<std::size_t>(inputs));
+  }
+  UncertaintyBatchView view() noexcept {
+    UncertaintyBatchView v;
+    v.status = status;
+    for (int i = 0; i < kRodCount; ++i) v.rods[i] = rods[i];
+    v.in_stroke = in_stroke;
+    for (int e = 0; e < 6; ++e) v.covariance[e] = covariance[e];
+    for (int i = 0; i < 3; ++i) v.u[i] = u[i];
+    v.largest = largest;
+    v.condition = condition;
+    v.sensitivity = sensitivity;
+    return v;
+  }
+};
+
+namespace detail {
+
+/// Validates a view for n points and `inputs` inputs.
+inline bool view_fits(const UncertaintyBatchView& v, std::size_t n, int inputs) noexcept {
+  bool ok = v.status.size() >= n && fits(v.in_stroke, n) && fits(v.largest, n) && fits(v.condition, n) &&
+            fits(v.sensitivity, n * 3 * static_cast<std::size_t>(inputs));
+  for (const auto& a : v.rods) ok = ok && fits(a, n);
+  for (const auto& a : v.covariance) ok = ok && fits(a, n);
+  for (const auto& a : v.u) ok = ok && fits(a, n);
+  return ok;
+}
+
+/// The Hadamard ratio of `jacobian_hadamard_ratio` per lane (0 where it is not finite).
+template <class Arch>
+simd::Batch<Arch> hadamard_ratio_lanes(Eigen::Matrix<simd::Batch<Arch>, 3, 3> J, const simd::Batch<Arch>& lever) noexcept {
+  using B = simd::Batch<Arch>;
+  const B s = xsimd::select(lever > B(1.0), lever, B(1.0));
+  for (int r = 0; r < 3; ++r) J(r, 2) *= s;
+  const B rows = J.row(0).norm() * J.row(1).norm() * J.row(2).norm();
+  const B ratio = J.determinant() / rows;
+  return xsimd::select(simd::finite(ratio) && rows > B(0.0), xsimd::abs(ratio), B(0.0));
+}
+
+/// `condition_number` per lane: sqrt(lambda_max(M^T M) lambda_max(M^-T M^-1)), infinite where M
+/// is singular or not finite.
+template <class Arch>
+simd::Batch<Arch> condition_lanes(const Eigen::Matrix<simd::Batch<Arch>, 3, 3>& M) noexcept {
+  using B = simd::Batch<Arch>;
+  const B det = M.determinant();
+  simd::Mask<Arch> finite = simd::finite(det);
+  for (int k = 0; k < 9; ++k) finite = finite && simd::finite(M.data()[k]);
+  const Eigen::Matrix<B, 3, 3> Minv = M.inverse();
+  const Eigen::Matrix<B, 3, 3> MtM = M.transpose() * M, NtN = Minv.transpose() * Minv;
+  const B kappa = xsimd::sqrt(largest_eigenvalue_symmetric3(MtM) * largest_eigenvalue_symmetric3(NtN));
+  return xsimd::select(finite && xsimd::abs(det) > B(0.0), kappa, B(std::numeric_limits<double>::infinity()));
+}
+
+/// The paper's model for points [begin, end): `paper_uncertainty_batch` for one architecture.
+/// `nominal` is `make_geometry(design)`, `finite` and `calibrated` as in `inverse_kinematics_lanes`.
+template <class Arch>
+void paper_uncertainty_lanes(const CircularDesign& design, const Geometry<double>& nominal, bool finite, bool calibrated,
+                             const Eigen::Matrix<double, 5, 5>& U_x, const PointsSoA& P, const UncertaintyBatchView& out,
+                             const UncertaintyBatchOptions& options, std::size_t begin, std::size_t end) noexcept {
+  using B = simd::Batch<Arch>;
+  using M = simd::Mask<Arch>;
+  constexpr std::size_t W = B::size;
+  const Geometry<B> g = geometry_cast<B>(nominal);
+  Eigen::Matrix<B, 5, 5> U_x_b;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j) U_x_b(i, j) = B(U_x(i, j));
+  const double R = design.base_radius, r = design.platform_radius;
+  const double tx = design.tool[0], ty = design.tool[1], tz = design.tool[2];
+  const B zero(0.0);
+  for (std::size_t at = begin; at < end; at += W) {
+    const std::size_t n = end - at < W ? end - at : W;
+    const InverseLanes<Arch> ik = inverse_lanes<Arch>(g, finite, calibrated, load_points<Arch>(P, at, n));
+    const M posed = ik.posed();
+    // sensitivity_paper: W_3x3, the singularity test on its Hadamard ratio, eq. (20).
+    const Eigen::Matrix<B, 3, 3> W33 = paper_W3x3(R, r, ik.trig, ik.z);
+    const B w = B(tz) + ik.z;
+    const B lever = xsimd::max(xsimd::sqrt(B(tx * tx + ty * ty) + w * w), xsimd::sqrt(B(r * r) + ik.z * ik.z));
+    const M singular = posed && !(hadamard_ratio_lanes<Arch>(W33, lever) > B(options.singular_ratio));
+    const Eigen::Matrix<B, 3, 5> A = paper_sensitivity_matrix(design, ik.trig, ik.z, ik.rods, W33);
+    M a_finite(true);
+    for (int k = 0; k < 15; ++k) a_finite = a_finite && simd::finite(A.data()[k]);
+    const M overflow = posed && !singular && !a_finite;
+    B kappa = zero;
+    M ill(false);
+    if (options.check_condition) {
+      kappa = condition_lanes<Arch>(A.template leftCols<3>().eval());
+      ill = posed && !singular && !overflow && !(kappa <= B(kMaxCondition));
+    }
+    const M good = posed && !singular && !overflow && !ill;
+    // propagate(): U_y = A U_x A^T, symmetrised.
+    const Eigen::Matrix<B, 3, 5> AU = A * U_x_b;
+    Eigen::Matrix<B, 3, 3> U_y = AU * A.transpose();
+    U_y = (B(0.5) * (U_y + U_y.transpose())).eval();
+
+    // Statuses: the inverse kinematics' (with its in-stroke verdict), then the sensitivity's.
+    Status* status = out.status.data() + at;
+    lane_statuses(ik, status, n);
+    bool sing[W], over[W], illc[W];
+    simd::store_mask(singular, sing);
+    simd::store_mask(overflow, over);
+    simd::store_mask(ill, illc);
+    for (std::size_t k = 0; k < n; ++k)
+      if (sing[k]) status[k] = Status::singular;
+      else if (over[k]) status[k] = Status::invalid_input;
+      else if (illc[k]) status[k] = Status::ill_conditioned;
+    for (int i = 0; i < kRodCount; ++i) put<Arch>(out.rods[i], at, n, ik.rods[i]);
+    if (!out.in_stroke.empty()) lane_in_stroke(ik, out.in_stroke.data() + at, n);
+    for (int e = 0; e < 6; ++e)
+      put<Arch>(out.covariance[e], at, n, xsimd::select(good, U_y(kUyElements[e].first, kUyElements[e].second), zero));
+    for (int i = 0; i < 3; ++i) put<Arch>(out.u[i], at, n, xsimd::select(good, xsimd::sqrt(xsimd::max(U_y(i, i), zero)), zero));
+    if (!out.largest.empty())
+      put<Arch>(out.largest, at, n, xsimd::select(good, xsimd::sqrt(xsimd::max(largest_eigenvalue_symmetric3(U_y), zero)), zero));
+    if (!out.condition.empty()) put<Arch>(out.condition, at, n, xsimd::select(good, kappa, zero));
+    if (!out.sensitivity.empty()) {
+      alignas(64) double lanes[W];
+      for (int row = 0; row < 3; ++row)
+        for (int col = 0; col < 5; ++col) {
+          xsimd::select(good, A(row, col), zero).store_unaligned(lanes);
+          for (std::size_t k = 0; k < n; ++k) out.sensitivity[(at + k) * 15 + static_cast<std::size_t>(row * 5 + col)] = lanes[k];
+        }
+    }
+  }
+}
+
+}  // namespace detail
+}  // namespace tricept

@@ -1,0 +1,283 @@
+// The batch kernels (tricept/batch.hpp) against the scalar path, point by point: the same
+// statuses, zeros for every failed point, and values equal to a few ulps, for the dispatched
+// kernels (AVX2 + FMA where the CPU has them) and the baseline ones, over random designs and
+// points that include every failure.
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "support/random_machines.hpp"
+#include "tricept/analysis.hpp"
+#include "tricept/batch.hpp"
+
+using namespace tricept;
+
+namespace {
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+/// Points for design d: reachable ones from random poses, and among them points far out of
+/// reach, on the y axis (beta undetermined), at the origin, NaN, infinite and huge.
+std::vector<Eigen::Vector3d> mixed_points(std::mt19937_64& rng, const CircularDesign& d, int n) {
+  std::vector<Eigen::Vector3d> points;
+  std::uniform_int_distribution<int> kind(0, 19);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < n; ++k) {
+    switch (kind(rng)) {
+      case 0: points.emplace_back(0.0, d.base_radius * u(rng), 0.0); break;         // singular
+      case 1: points.emplace_back(1e-3 * u(rng), 1e-3 * u(rng), 1e-3 * u(rng)); break;  // unreachable
+      case 2: points.emplace_back(nan, 1.0, 700.0); break;
+      case 3: points.emplace_back(1.0, -inf, 700.0); break;
+      case 4: points.emplace_back(1e200, 1e200, 1e200); break;
+      case 5: points.emplace_back(0.0, 0.0, 0.0); break;
+      default: points.push_back(end_point(test::random_pose(rng, d), d.tool)); break;
+    }
+  }
+  return points;
+}
+
+struct Soa {
+  std::vector<double> x, y, z;
+  explicit Soa(const std::vector<Eigen::Vector3d>& p) {
+    for (const auto& q : p) {
+      x.push_back(q[0]);
+      y.push_back(q[1]);
+      z.push_back(q[2]);
+    }
+  }
+  PointsSoA view() const { return {x, y, z}; }
+};
+
+/// |a - b| within `ulps` units in the last place of `scale`.
+bool near(double a, double b, double scale, double ulps) {
+  return std::abs(a - b) <= ulps * kEps * scale;
+}
+
+/// A design whose strokes bind for some of its points (so that out_of_stroke occurs).
+CircularDesign binding_strokes(CircularDesign d) {
+  d.stroke_min = 1.5 * d.base_radius;
+  d.stroke_max = 2.0 * d.base_radius;
+  return d;
+}
+
+}  // namespace
+
+TEST_CASE("Batch inverse kinematics equals the scalar path, every status included", "[batch][kinematics]") {
+  std::mt19937_64 rng(1301);
+  const int arch = GENERATE(0, 1);  // 0: the dispatched kernels, 1: the baseline ones
+  int counts[16] = {};
+  double worst = 0.0;
+  for (int trial = 0; trial < 40; ++trial) {
+    CircularDesign d = test::random_design(rng, trial % 2 == 0);
+    if (trial % 3 == 0) d = binding_strokes(d);
+    Geometry<double> g = make_geometry(d);
+    if (trial % 5 == 0) {  // a rod calibration and a displaced central joint
+      g.rod_offset = Eigen::Vector3d(0.1, -0.2, 0.05);
+      g.rod_scale = Eigen::Vector3d(1e-4, -2e-4, 5e-5);
+      g.central_joint = Eigen::Vector3d(0.3, -0.1, 0.2);
+    }
+    const std::vector<Eigen::Vector3d> points = mixed_points(rng, d, 103);  // not a multiple of 2 or 4
+    const Soa soa(points);
+    InverseBatch out;
+    out.resize(points.size());
+    if (arch == 0)
+      REQUIRE(inverse_kinematics_batch(g, soa.view(), out.view()) == Status::ok);
+    else
+      detail::inverse_kinematics_lanes<xsimd::default_arch>(g, detail::inverse_geometry_finite(g), detail::has_rod_calibration(g),
+                                                            soa.view(), out.view(), 0, points.size());
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      const InverseResult<double> s = inverse_kinematics(g, points[k]);
+      INFO("trial " << trial << " point " << k << ": " << points[k].transpose());
+      REQUIRE(out.status[k] == s.status);
+      ++counts[static_cast<int>(s.status)];
+      const double scale = d.base_radius * 4.0;
+      CHECK(near(out.z[k], s.pose.z, scale, 8));
+      CHECK(near(out.alpha[k], s.pose.alpha, 1.0, 8));
+      CHECK(near(out.beta[k], s.pose.beta, 1.0, 8));
+      for (int i = 0; i < kRodCount; ++i) {
+        CHECK(near(out.rods[i][k], s.rods[i], scale, 8));
+        CHECK(near(out.commanded[i][k], s.commanded[i], scale, 8));
+        worst = std::max(worst, std::abs(out.rods[i][k] - s.rods[i]) / (kEps * scale));
+        CHECK(((out.in_stroke[k] >> i) & 1) == (s.in_stroke[i] ? 1 : 0));
+      }
+      if (s.status != Status::ok && s.status != Status::out_of_stroke) {
+        CHECK(out.z[k] == 0.0);
+        CHECK(out.rods[0][k] == 0.0);
+        CHECK(out.in_stroke[k] == 0);
+      }
+    }
+  }
+  // Every status the inverse kinematics has occurred.
+  for (Status s : {Status::ok, Status::out_of_stroke, Status::unreachable, Status::singular, Status::invalid_input})
+    CHECK(counts[static_cast<int>(s)] > 10);
+  INFO("largest rod difference " << worst << " ulps of 4 R");
+  CHECK(worst <= 8.0);
+}
+
+TEST_CASE("Batch paper-model uncertainty equals IK, sensitivity_paper and propagate point by point", "[batch][uncertainty]") {
+  std::mt19937_64 rng(1302);
+  const int arch = GENERATE(0, 1);
+  const bool check_condition = GENERATE(true, false);
+  int counts[16] = {};
+  double worst_u = 0.0, worst_A = 0.0;
+  for (int trial = 0; trial < 30; ++trial) {
+    CircularDesign d = test::random_design(rng, true);
+    if (trial % 3 == 0) d = binding_strokes(d);
+    Eigen::Matrix<double, 5, 5> U_x = paper_input_covariance();
+    if (trial % 2 == 1) {  // correlated inputs
+      U_x(0, 1) = U_x(1, 0) = 0.5 * std::sqrt(U_x(0, 0) * U_x(1, 1));
+      U_x(3, 4) = U_x(4, 3) = -0.3 * std::sqrt(U_x(3, 3) * U_x(4, 4));
+    }
+    std::vector<Eigen::Vector3d> points = mixed_points(rng, d, 101);
+    // Towards the base plane the condition number grows (like 233 mm / z on the paper's machine).
+    for (int k = 0; k < 12; ++k) {
+      Pose<double> p = test::random_pose(rng, d);
+      p.z = d.base_radius * std::pow(10.0, -1.0 - 0.1 * k);
+      points.push_back(end_point(p, d.tool));
+    }
+    const Soa soa(points);
+    UncertaintyBatch out;
+    out.resize(points.size(), kPaperInputCount);
+    UncertaintyBatchOptions options;
+    options.check_condition = check_condition;
+    const Geometry<double> g = make_geometry(d);
+    if (arch == 0)
+      REQUIRE(paper_uncertainty_batch(d, U_x, soa.view(), out.view(), options) == Status::ok);
+    else
+      detail::paper_uncertainty_lanes<xsimd::default_arch>(d, g, true, false, U_x, soa.view(), out.view(), options, 0, points.size());
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      INFO("trial " << trial << " point " << k << ": " << points[k].transpose());
+      const InverseResult<double> ik = inverse_kinematics(g, points[k]);
+      Status expected = ik.status;
+      Sensitivity s;
+      if (ik.status == Status::ok || ik.status == Status::out_of_stroke) {
+        s = sensitivity_paper(d, ik.pose, ik.rods);
+        if (!check_condition && s.status == Status::ill_conditioned) {  // the matrix without the verdict
+          s.J_Q_x = paper_sensitivity_matrix(d, trig_of(ik.pose), ik.pose.z, ik.rods);
+          s.status = Status::ok;
+        }
+        if (s.status != Status::ok) expected = s.status;
+      }
+      REQUIRE(out.status[k] == expected);
+      ++counts[static_cast<int>(expected)];
+      if (expected != Status::ok && expected != Status::out_of_stroke) {
+        CHECK(out.u[2][k] == 0.0);
+        CHECK(out.largest[k] == 0.0);
+        CHECK(out.covariance[0][k] == 0.0);
+        CHECK(out.sensitivity[k * 15] == 0.0);
+        continue;
+      }
+      const Eigen::Matrix3d U_y = propagate(s.J_Q_x, U_x);
+      const Eigen::Vector3d u = standard_uncertainties(U_y);
+      const double largest = largest_standard_uncertainty(U_y);
+      const double scale = largest;
+      // Both paths round differently (FMA, the pose's sines taken directly or through its
+      // angles): the difference is a few ulps of the result times the amplification of a
+      // rounding: the condition number of dQ/d(rods) (eq. 20 inverts W_3x3) and the inverse
+      // kinematics' cancellation in z = w - q_z (relative error w / z of one in w).
+      const double w = ik.pose.z + d.tool[2];
+      const double kappa = std::max(1.0, condition_number(s.J_Q_x.leftCols<3>().eval())) *
+                           std::max(1.0, std::abs(w / ik.pose.z));
+      if (kappa > kMaxCondition) {  // refused by the scalar path: no digits to compare
+        CHECK(std::isfinite(out.largest[k]));
+        continue;
+      }
+      for (int i = 0; i < 3; ++i) {
+        CHECK(near(out.u[i][k], u[i], scale, 8 * kappa));
+        worst_u = std::max(worst_u, std::abs(out.u[i][k] - u[i]) / (kEps * scale * kappa));
+      }
+      CHECK(near(out.largest[k], largest, scale, 8 * kappa));
+      for (int e = 0; e < 6; ++e)
+        CHECK(near(out.covariance[e][k], U_y(kUyElements[e].first, kUyElements[e].second), scale * scale, 16 * kappa));
+      const double a_scale = s.J_Q_x.cwiseAbs().maxCoeff();
+      for (int row = 0; row < 3; ++row)
+        for (int col = 0; col < 5; ++col) {
+          const double a = out.sensitivity[k * 15 + static_cast<std::size_t>(row * 5 + col)];
+          CHECK(near(a, s.J_Q_x(row, col), a_scale, 8 * kappa));
+          worst_A = std::max(worst_A, std::abs(a - s.J_Q_x(row, col)) / (kEps * a_scale * kappa));
+        }
+      if (check_condition) CHECK(std::abs(out.condition[k] - s.condition) <= 1e-10 * s.condition);
+    }
+  }
+  for (Status s : {Status::ok, Status::out_of_stroke, Status::unreachable, Status::singular, Status::invalid_input})
+    CHECK(counts[static_cast<int>(s)] > 10);
+
+  INFO("largest differences: u " << worst_u << " kappa ulps of sqrt(lambda_max), A " << worst_A << " kappa ulps of max|A|");
+  CHECK(worst_u <= 8.0);
+  CHECK(worst_A <= 8.0);
+
+}
+
+TEST_CASE("Batch full-model uncertainty equals the full route point by point", "[batch][full]") {
+  std::mt19937_64 rng(1303);
+  CircularDesign d = test::random_design(rng, false);  // other joint angles: only the full route
+  ErrorModel m = paper_error_model(d, paper_input_covariance());
+  Input t;
+  t.name = "thermal.shop";
+  t.unit = "K";
+  t.direction = thermal_direction(m.geometry, {11.5e-6, 11.5e-6, 23e-6, 11.5e-6});
+  // The paper's five inputs on this design, a thermal one, correlated rods.
+  m.inputs.push_back(t);
+  Eigen::MatrixXd U = Eigen::MatrixXd::Zero(6, 6);
+  U.topLeftCorner<5, 5>() = paper_input_covariance();
+  U(0, 1) = U(1, 0) = 0.4 * U(0, 0);
+  U(5, 5) = 1.0;
+  m.U_x = U;
+  const std::vector<Eigen::Vector3d> points = mixed_points(rng, d, 61);
+  const Soa soa(points);
+  UncertaintyBatch out;
+  out.resize(points.size(), m.size());
+  REQUIRE(model_uncertainty_batch(m, soa.view(), out.view()) == Status::ok);
+  int good = 0;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    INFO("point " << k << ": " << points[k].transpose());
+    const InverseResult<double> ik = inverse_kinematics(m.geometry, points[k]);
+    Status expected = ik.status;
+    FullSensitivity s;
+    if (ik.status == Status::ok || ik.status == Status::out_of_stroke) {
+      s = full_sensitivity(m.geometry, ik.trig, ik.pose.z, ik.rods);
+      if (s.status != Status::ok) expected = s.status;
+    }
+    REQUIRE(out.status[k] == expected);
+    if (expected != Status::ok && expected != Status::out_of_stroke) {
+      CHECK(out.largest[k] == 0.0);
+      continue;
+    }
+    ++good;
+    const Eigen::Matrix3d U_y = propagate(input_sensitivity(s, m), m.U_x);
+    const double largest = largest_standard_uncertainty(U_y);
+    for (int i = 0; i < 3; ++i) CHECK(near(out.u[i][k], std::sqrt(U_y(i, i)), largest, 16));
+    CHECK(near(out.largest[k], largest, largest, 16));
+  }
+  CHECK(good > 30);
+}
+
+TEST_CASE("Batch entry points refuse inconsistent arrays and other joint angles", "[batch][errors]") {
+  const CircularDesign d;
+  std::vector<double> x(5, 0.0), y(5, 0.0), z(4, 700.0);
+  InverseBatch ik;
+  ik.resize(5);
+  CHECK(inverse_kinematics_batch(make_geometry(d), PointsSoA{x, y, z}, ik.view()) == Status::invalid_input);
+  z.push_back(700.0);
+  ik.resize(4);
+  CHECK(inverse_kinematics_batch(make_geometry(d), PointsSoA{x, y, z}, ik.view()) == Status::invalid_input);
+  ik.resize(5);
+  CHECK(inverse_kinematics_batch(make_geometry(d), PointsSoA{x, y, z}, ik.view()) == Status::ok);
+  // Only the status array is required: nothing else written.
+  std::vector<Status> status(5);
+  InverseBatchView only;
+  only.status = status;
+  CHECK(inverse_kinematics_batch(make_geometry(d), PointsSoA{x, y, z}, only) == Status::ok);
+  CHECK(status[0] == Status::ok);
+  UncertaintyBatch u;
+  u.resize(5, 5);
+  CircularDesign other = d;
+  other.joint_angles[2] = -2.0;
+  CHECK(paper_uncertainty_batch(other, paper_input_covariance(), PointsSoA{x, y, z}, u.view()) == Status::invalid_input);
+  CHECK(paper_uncertainty_batch(d, paper_input_covariance(), PointsSoA{x, y, z}, u.view()) == Status::ok);
+  CHECK(std::string(batch_architecture()).size() > 0);
+}
