@@ -9,7 +9,7 @@ target_link_libraries(tricept_catch_main PUBLIC Catch2::Catch2)
 # as the library itself (Release, NDEBUG), so every inline function has one definition.
 add_executable(tricept_tests
   test_kinematics.cpp test_uncertainty.cpp test_config.cpp test_cli.cpp test_sweep.cpp test_monte_carlo.cpp
-  test_edge_cases.cpp test_full_model.cpp test_certify.cpp test_calibration.cpp test_calibration_cli.cpp test_batch.cpp)
+  test_edge_cases.cpp test_full_model.cpp test_certify.cpp test_calibration.cpp test_calibration_cli.cpp test_batch.cpp test_path.cpp)
 target_include_directories(tricept_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tricept_tests PRIVATE tricept_cli_core tricept_catch_main Catch2::Catch2)
 target_compile_definitions(tricept_tests PRIVATE

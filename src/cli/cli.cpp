@@ -84,6 +84,27 @@ void setup_simulate(CLI::App& app, Action& action) {
   sub->callback([o, &action] { action = [o] { return run_simulate(*o); }; });
 }
 
+void setup_path(CLI::App& app, Action& action) {
+  auto o = std::make_shared<PathOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "path", "The uncertainty at every point of a toolpath (CSV x,y,z or G-code), streamed: one CSV row a point");
+  add_common_options(*sub, o->common);
+  sub->add_option("input", o->input, "the path: a CSV with a header naming x, y, z [mm], or G-code; - for stdin")->required();
+  sub->add_option("--format", o->format, "csv, gcode, or auto (by the extension: .csv; .nc .gcode .ngc .tap .cnc)")
+      ->check(CLI::IsMember({"auto", "csv", "gcode"}))
+      ->capture_default_str();
+  sub->add_option("--tolerance", o->tolerance_um, "flag points whose expanded U = k sqrt(lambda_max) exceeds it [um]")
+      ->check(CLI::Range(0.0, 1e9));
+  sub->add_option("--densify", o->densify, "sample every segment at most this far apart [mm]")->check(CLI::Range(0.0, 1e9));
+  sub->add_option("--chord", o->chord, "arcs (G2, G3) as chords within this distance of the arc [mm]")
+      ->check(CLI::Range(1e-6, 100.0))
+      ->capture_default_str();
+  sub->add_option("--k", o->coverage_factor, "coverage factor k of U")->check(CLI::Range(0.0, 100.0))->capture_default_str();
+  sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(CLI::Range(0, 1024));
+  sub->add_option("--out,-o", o->out, "output CSV, written atomically (default: stdout)");
+  sub->callback([o, &action] { action = [o] { return run_path(*o); }; });
+}
+
 void setup_plan(CLI::App& app, Action& action) {
   auto o = std::make_shared<PlanCliOptions>();
   CLI::App* sub = app.add_subcommand("plan", "Choose the poses to measure for a calibration (greedy, then DETMAX exchanges)");
@@ -241,6 +262,7 @@ int run_cli(int argc, const char* const* argv, bool run_actions) {
   setup_certify(app, action);
   setup_calibrate(app, action);
   setup_simulate(app, action);
+  setup_path(app, action);
   setup_plan(app, action);
   try {
     app.parse(argc, argv);

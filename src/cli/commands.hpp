@@ -117,6 +117,20 @@ struct PointOptions {
 };
 int run_point(const PointOptions& o);
 
+/// `tricept-unc path` (cmd_path.cpp): its options, and the command run on them.
+struct PathOptions {
+  CommonOptions common;
+  std::string input;            ///< a file, or "-" for stdin
+  std::string format = "auto";  ///< csv, gcode, or auto (by the file's extension)
+  double tolerance_um = 0.0;    ///< > 0: flag points whose expanded U exceeds it [um]
+  double densify = 0.0;         ///< > 0: points at most this far apart along each segment [mm]
+  double chord = 0.01;          ///< arcs' chord tolerance [mm]
+  double coverage_factor = 2.0; ///< k of U = k sqrt(lambda_max)
+  std::string out;              ///< the CSV; empty or "-": stdout
+  int threads = 0;
+};
+int run_path(const PathOptions& o);
+
 /// `tricept-unc simulate` (cmd_simulate.cpp): its options, and the command run on them.
 struct SimulateOptions {
   CommonOptions common;

@@ -91,4 +91,47 @@ void write_file_atomic(const std::string& path, const std::string& text) {
   }
 }
 
+AtomicFile::AtomicFile(const std::string& path) : path_(path) {
+  const fs::path target(path);
+  fs::path dir = target.parent_path();
+  if (dir.empty()) dir = ".";
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw UsageError("cannot write '" + path + "': no such folder '" + dir.string() + "'");
+  tmp_ = (dir / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
+  fd_ = ::mkstemp(tmp_.data());
+  if (fd_ < 0) throw UsageError("cannot write '" + path + "': the folder is not writable");
+}
+
+AtomicFile::~AtomicFile() {
+  if (fd_ >= 0) ::close(fd_);
+  if (!tmp_.empty()) {
+    std::error_code ec;
+    fs::remove(tmp_, ec);
+  }
+}
+
+void AtomicFile::write(const std::string& text) {
+  const char* p = text.data();
+  std::size_t left = text.size();
+  while (left > 0) {
+    const ssize_t w = ::write(fd_, p, left);
+    if (w <= 0) throw UsageError("cannot write '" + path_ + "' (disk full or not writable)");
+    p += w;
+    left -= static_cast<std::size_t>(w);
+  }
+}
+
+void AtomicFile::commit() {
+  bool ok = ::fsync(fd_) == 0;
+  ok = ::close(fd_) == 0 && ok;
+  fd_ = -1;
+  std::error_code ec;
+  if (ok) {
+    fs::rename(tmp_, path_, ec);
+    ok = !ec;
+  }
+  if (!ok) throw UsageError("cannot write '" + path_ + "' (disk full or not writable)");
+  tmp_.clear();
+}
+
 }  // namespace tricept::cli

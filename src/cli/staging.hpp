@@ -37,4 +37,24 @@ class StagingDir {
 /// On any failure no file (and no temporary) is left and UsageError says why.
 void write_file_atomic(const std::string& path, const std::string& text);
 
+/// A file written as a stream and put in place atomically: the text goes into a hidden
+/// temporary file beside `path`, renamed over it by `commit`; until then (and on any failure,
+/// exception or signal) `path` is untouched and the temporary is removed by the destructor.
+class AtomicFile {
+ public:
+  /// Throws UsageError when the folder does not exist or is not writable.
+  explicit AtomicFile(const std::string& path);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  /// Appends `text`; throws UsageError on a write error (disk full).
+  void write(const std::string& text);
+  /// Flushes, syncs and renames into place; throws UsageError on failure.
+  void commit();
+
+ private:
+  std::string path_, tmp_;
+  int fd_ = -1;
+};
+
 }  // namespace tricept::cli

@@ -116,10 +116,11 @@ struct InverseLanes {
 
 /// The inverse kinematics of up to Batch::size points (lanes beyond `n` are padding): exactly the
 /// operations of `inverse_kinematics`, each lane's branch a mask. `geometry` is the nominal
-/// machine cast to the batch (`geometry_cast`), `calibrated` whether it has a rod calibration.
+/// machine cast to the batch (`geometry_cast`), `calibrated` whether it has a rod calibration;
+/// the angles alpha, beta (two atan2, a third of the work) only with `angles` (else zero).
 template <class Arch>
 InverseLanes<Arch> inverse_lanes(const Geometry<simd::Batch<Arch>>& geometry, bool geometry_finite, bool calibrated,
-                                 const Eigen::Matrix<simd::Batch<Arch>, 3, 1>& Q_fixed) noexcept {
+                                 const Eigen::Matrix<simd::Batch<Arch>, 3, 1>& Q_fixed, bool angles = true) noexcept {
   using B = simd::Batch<Arch>;
   using M = simd::Mask<Arch>;
   InverseLanes<Arch> out;
@@ -132,8 +133,10 @@ InverseLanes<Arch> inverse_lanes(const Geometry<simd::Batch<Arch>>& geometry, bo
   const B tiny = B(1e-24) * sq.norm2;
   out.singular = !out.invalid && !out.unreachable && (!(sq.norm2 > B(0.0)) || !(sq.h2 > tiny) || !(sq.d2 > tiny));
   inverse_trig(q, Q, sq, out.trig, out.z);
-  out.alpha = xsimd::atan2(out.trig.sin_alpha, out.trig.cos_alpha);
-  out.beta = xsimd::atan2(out.trig.sin_beta, out.trig.cos_beta);
+  if (angles) {
+    out.alpha = xsimd::atan2(out.trig.sin_alpha, out.trig.cos_alpha);
+    out.beta = xsimd::atan2(out.trig.sin_beta, out.trig.cos_beta);
+  }
   out.rods = rod_lengths(geometry, out.trig, out.z);
   // Overflow of huge inputs ends as invalid_input with zero results, as in the scalar path.
   const M overflow = !(simd::finite(out.rods[0]) && simd::finite(out.rods[1]) && simd::finite(out.rods[2]) && simd::finite(out.z));
@@ -221,7 +224,8 @@ void inverse_kinematics_lanes(const Geometry<double>& geometry, bool finite, boo
   const Geometry<B> g = geometry_cast<B>(geometry);
   for (std::size_t at = begin; at < end; at += B::size) {
     const std::size_t n = end - at < B::size ? end - at : B::size;
-    const InverseLanes<Arch> lanes = inverse_lanes<Arch>(g, finite, calibrated, load_points<Arch>(P, at, n));
+    const InverseLanes<Arch> lanes =
+        inverse_lanes<Arch>(g, finite, calibrated, load_points<Arch>(P, at, n), !out.alpha.empty() || !out.beta.empty());
     lane_statuses(lanes, out.status.data() + at, n);
     put<Arch>(out.alpha, at, n, lanes.alpha);
     put<Arch>(out.beta, at, n, lanes.beta);

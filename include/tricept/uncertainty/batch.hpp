@@ -143,7 +143,7 @@ void paper_uncertainty_lanes(const CircularDesign& design, const Geometry<double
   const B zero(0.0);
   for (std::size_t at = begin; at < end; at += W) {
     const std::size_t n = end - at < W ? end - at : W;
-    const InverseLanes<Arch> ik = inverse_lanes<Arch>(g, finite, calibrated, load_points<Arch>(P, at, n));
+    const InverseLanes<Arch> ik = inverse_lanes<Arch>(g, finite, calibrated, load_points<Arch>(P, at, n), false);
     const M posed = ik.posed();
     // sensitivity_paper: W_3x3, the singularity test on its Hadamard ratio, eq. (20).
     const Eigen::Matrix<B, 3, 3> W33 = paper_W3x3(R, r, ik.trig, ik.z);

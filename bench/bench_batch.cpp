@@ -1,0 +1,137 @@
+// The batch kernels against the scalar path, per point, one core (docs/benchmarks.md): points of
+// the paper's cube, 4096 per iteration (in cache), items/s = points/s.
+#include <random>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "tricept/analysis.hpp"
+#include "tricept/batch.hpp"
+
+using namespace tricept;
+
+namespace {
+
+constexpr std::size_t kPoints = 4096;
+
+struct Points {
+  std::vector<double> x, y, z;
+  std::vector<Eigen::Vector3d> q;
+  Points() {
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-79.3, 79.3);
+    for (std::size_t k = 0; k < kPoints; ++k) {
+      q.emplace_back(2.0 + u(rng), u(rng), 685.0 + u(rng));
+      x.push_back(q.back()[0]);
+      y.push_back(q.back()[1]);
+      z.push_back(q.back()[2]);
+    }
+  }
+  PointsSoA soa() const { return {x, y, z}; }
+};
+
+const Points& points() {
+  static const Points p;
+  return p;
+}
+
+void BM_ScalarIk(benchmark::State& state) {
+  const Geometry<double> g = make_geometry(CircularDesign{});
+  for (auto _ : state)
+    for (const Eigen::Vector3d& q : points().q) benchmark::DoNotOptimize(inverse_kinematics(g, q));
+  state.SetItemsProcessed(state.iterations() * kPoints);
+}
+BENCHMARK(BM_ScalarIk);
+
+void BM_BatchIk(benchmark::State& state) {
+  const Geometry<double> g = make_geometry(CircularDesign{});
+  InverseBatch out;
+  out.resize(kPoints);
+  for (auto _ : state) {
+    inverse_kinematics_batch(g, points().soa(), out.view());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * kPoints);
+  state.SetLabel(batch_architecture());
+}
+BENCHMARK(BM_BatchIk);
+
+void BM_ScalarPaperUy(benchmark::State& state) {
+  const CircularDesign d;
+  const Geometry<double> g = make_geometry(d);
+  const Eigen::Matrix<double, 5, 5> U_x = paper_input_covariance();
+  for (auto _ : state)
+    for (const Eigen::Vector3d& q : points().q) {
+      const InverseResult<double> ik = inverse_kinematics(g, q);
+      const Sensitivity s = sensitivity_paper(d, ik.pose, ik.rods);
+      const Eigen::Matrix3d U = propagate(s.J_Q_x, U_x);
+      benchmark::DoNotOptimize(standard_uncertainties(U));
+      benchmark::DoNotOptimize(largest_standard_uncertainty(U));
+    }
+  state.SetItemsProcessed(state.iterations() * kPoints);
+}
+BENCHMARK(BM_ScalarPaperUy);
+
+/// Arg 1: with the condition number (the scalar path's statuses); 0: without.
+void BM_BatchPaperUy(benchmark::State& state) {
+  const CircularDesign d;
+  const Eigen::Matrix<double, 5, 5> U_x = paper_input_covariance();
+  UncertaintyBatch out;
+  out.resize(kPoints, kPaperInputCount);
+  UncertaintyBatchView view = out.view();
+  view.sensitivity = {};
+  view.condition = {};
+  UncertaintyBatchOptions options;
+  options.check_condition = state.range(0) != 0;
+  for (auto _ : state) {
+    paper_uncertainty_batch(d, U_x, points().soa(), view, options);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * kPoints);
+  state.SetLabel(batch_architecture());
+}
+BENCHMARK(BM_BatchPaperUy)->Arg(1)->Arg(0);
+
+/// The baseline (SSE2) kernel, for the ratio to the dispatched one.
+void BM_BatchPaperUyBaseline(benchmark::State& state) {
+  const CircularDesign d;
+  const Geometry<double> g = make_geometry(d);
+  const Eigen::Matrix<double, 5, 5> U_x = paper_input_covariance();
+  UncertaintyBatch out;
+  out.resize(kPoints, kPaperInputCount);
+  UncertaintyBatchView view = out.view();
+  view.sensitivity = {};
+  for (auto _ : state) {
+    detail::paper_uncertainty_lanes<xsimd::default_arch>(d, g, true, false, U_x, points().soa(), view, {}, 0, kPoints);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * kPoints);
+  state.SetLabel(xsimd::default_arch::name());
+}
+BENCHMARK(BM_BatchPaperUyBaseline);
+
+void BM_BatchFullModelUy(benchmark::State& state) {
+  const CircularDesign d;
+  ErrorModel m = paper_error_model(d, paper_input_covariance());
+  // The 31 deviations, each an input of 5 um or 1e-5.
+  m.inputs.clear();
+  for (int k = 0; k < kParameterCount; ++k) {
+    Input x;
+    x.name = parameter_name(k);
+    x.direction[k] = 1.0;
+    m.inputs.push_back(x);
+  }
+  m.U_x = Eigen::MatrixXd::Identity(kParameterCount, kParameterCount) * 25e-6;
+  UncertaintyBatch out;
+  out.resize(kPoints, m.size());
+  for (auto _ : state) {
+    model_uncertainty_batch(m, points().soa(), out.view());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * kPoints);
+}
+BENCHMARK(BM_BatchFullModelUy)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,271 @@
+// tricept-unc path: the uncertainty at every point of a toolpath (CSV of points or G-code),
+// streamed in chunks through the batch kernels, several threads a chunk, rows in input order.
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "config.hpp"
+#include "errors.hpp"
+#include "interrupt.hpp"
+#include "options.hpp"
+#include "output.hpp"
+#include "path_input.hpp"
+#include "staging.hpp"
+#include "tricept/batch.hpp"
+#include "tricept/support/parallel.hpp"
+
+namespace tricept::cli {
+
+namespace {
+
+constexpr std::size_t kChunk = 1 << 16;  // points per chunk: ~10 MB of state whatever the file
+
+/// Appends x with `digits` decimals (fixed, shortest rounding-correct: std::to_chars).
+void put_fixed(std::string& s, double x, int digits) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::fixed, digits);
+  s.append(buf, r.ptr);
+}
+
+void put_int(std::string& s, long x) {
+  char buf[24];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  s.append(buf, r.ptr);
+}
+
+PathFormat format_of(const PathOptions& o) {
+  if (o.format == "csv") return PathFormat::csv;
+  if (o.format == "gcode") return PathFormat::gcode;
+  if (o.format != "auto") throw UsageError("path: --format: expected csv, gcode or auto, got '" + o.format + "'");
+  const std::string ext = o.input.substr(o.input.find_last_of('.') == std::string::npos ? o.input.size() : o.input.find_last_of('.'));
+  if (ext == ".csv" || ext == ".CSV") return PathFormat::csv;
+  if (ext == ".nc" || ext == ".NC" || ext == ".gcode" || ext == ".ngc" || ext == ".tap" || ext == ".cnc") return PathFormat::gcode;
+  throw UsageError("path: cannot tell the format of '" + o.input + "' from its name: give --format csv or --format gcode");
+}
+
+/// What the run found, for the summary.
+struct Summary {
+  long points = 0, with_result = 0, over = 0, out_of_stroke = 0, unreachable = 0, singular = 0, ill_conditioned = 0,
+       invalid = 0;
+  double worst = -1.0;  ///< the largest sqrt(lambda_max) [mm]
+  long worst_line = 0;
+  double worst_point[3] = {0, 0, 0};
+  // The longest run of consecutive points over the tolerance.
+  long run_length = 0, run_first = 0;
+  double run_mm = 0.0;
+  long best_length = 0, best_first = 0, best_last = 0;
+  double best_mm = 0.0;
+  bool have_previous = false;
+  double previous[3] = {0, 0, 0};
+};
+
+}  // namespace
+
+int run_path(const PathOptions& o) {
+  const Config config = load_config(o.common);
+  if (o.input.empty()) throw UsageError("path: give a path file, or - for stdin");
+  PathReaderOptions ro;
+  ro.format = o.input == "-" && o.format == "auto" ? PathFormat::csv : format_of(o);
+  ro.densify = o.densify;
+  ro.chord_tolerance = o.chord;
+  if (o.common.json && (o.out.empty() || o.out == "-"))
+    throw UsageError("path: --json prints the summary on stdout: give the rows a file with --out");
+  std::FILE* in = o.input == "-" ? stdin : std::fopen(o.input.c_str(), "rb");
+  if (in == nullptr) throw UsageError("path: cannot read '" + o.input + "': " + std::strerror(errno));
+  const std::unique_ptr<std::FILE, int (*)(std::FILE*)> closer(in == stdin ? nullptr : in, std::fclose);
+  std::setvbuf(in, nullptr, _IOFBF, 1 << 20);
+  PathReader reader(in, o.input == "-" ? "<stdin>" : o.input, ro);
+
+  std::unique_ptr<AtomicFile> file;
+  if (!o.out.empty() && o.out != "-") file = std::make_unique<AtomicFile>(o.out);
+  const auto emit = [&](const std::string& text) {
+    if (file)
+      file->write(text);
+    else
+      write_stdout(text);
+  };
+
+  const bool paper = config.paper_form && has_paper_joint_angles(config.design);
+  const int inputs = paper ? kPaperInputCount : config.model.size();
+  const double k = o.coverage_factor, tol_mm = o.tolerance_um * 1e-3;
+  const int threads = resolve_threads(o.threads);
+  std::vector<PathPoint> chunk;
+  std::vector<double> x, y, z;
+  UncertaintyBatch result;
+  Summary sum;
+  bool header = false;
+  while (reader.next(chunk, kChunk)) {
+    throw_if_interrupted();
+    const std::size_t n = chunk.size();
+    x.resize(n);
+    y.resize(n);
+    z.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      x[i] = chunk[i].x;
+      y[i] = chunk[i].y;
+      z[i] = chunk[i].z;
+    }
+    result.resize(n, inputs);
+    // The chunk in `parts` pieces, one task each; every piece formats its own rows.
+    const int parts = std::max(1, std::min<int>(threads * 4, static_cast<int>((n + 1023) / 1024)));
+    std::vector<std::string> text(static_cast<std::size_t>(parts));
+    parallel_for(parts, threads, [&](int part) {
+      const std::size_t a = n * static_cast<std::size_t>(part) / static_cast<std::size_t>(parts);
+      const std::size_t b = n * static_cast<std::size_t>(part + 1) / static_cast<std::size_t>(parts);
+      const std::size_t m = b - a;
+      const PointsSoA P{std::span<const double>(x).subspan(a, m), std::span<const double>(y).subspan(a, m),
+                        std::span<const double>(z).subspan(a, m)};
+      UncertaintyBatchView v;
+      v.status = std::span<Status>(result.status).subspan(a, m);
+      for (int i = 0; i < kRodCount; ++i) v.rods[i] = std::span<double>(result.rods[i]).subspan(a, m);
+      v.in_stroke = std::span<std::uint8_t>(result.in_stroke).subspan(a, m);
+      for (int i = 0; i < 3; ++i) v.u[i] = std::span<double>(result.u[i]).subspan(a, m);
+      v.largest = std::span<double>(result.largest).subspan(a, m);
+      if (paper)
+        paper_uncertainty_batch(config.design, config.U_x, P, v);
+      else
+        model_uncertainty_batch(config.model, P, v);
+      std::string& s = text[static_cast<std::size_t>(part)];
+      s.reserve(m * 140);
+      for (std::size_t i = a; i < b; ++i) {
+        const PathPoint& p = chunk[i];
+        const Status st = result.status[i];
+        const bool has = st == Status::ok || st == Status::out_of_stroke;
+        put_int(s, p.line);
+        s += ',';
+        put_fixed(s, p.x, 4);
+        s += ',';
+        put_fixed(s, p.y, 4);
+        s += ',';
+        put_fixed(s, p.z, 4);
+        for (int r = 0; r < kRodCount; ++r) {
+          s += ',';
+          put_fixed(s, result.rods[r][i], 4);
+        }
+        s += result.in_stroke[i] == 7 ? ",1," : ",0,";
+        s += to_string(st);
+        for (int c = 0; c < 3; ++c) {
+          s += ',';
+          put_fixed(s, result.u[c][i] * 1e3, 4);
+        }
+        s += ',';
+        put_fixed(s, result.largest[i] * 1e3, 4);
+        s += ',';
+        put_fixed(s, k * result.largest[i] * 1e3, 4);
+        s += (has && tol_mm > 0.0 && k * result.largest[i] > tol_mm) ? ",1," : ",0,";
+        s += p.interpolated ? '1' : '0';
+        if (!reader.extra_header().empty()) {
+          s += ',';
+          s += p.extra;
+        }
+        s += '\n';
+      }
+    });
+    throw_if_interrupted();
+    if (!header) {
+      std::string h = "line,x,y,z,A0,A1,A-1,in_stroke,status,u_x_um,u_y_um,u_z_um,u_max_um,U_um,over,interpolated";
+      if (!reader.extra_header().empty()) h += "," + reader.extra_header();
+      emit(h + "\n");
+      header = true;
+    }
+    for (const std::string& s : text) emit(s);
+    // The summary, in input order.
+    for (std::size_t i = 0; i < n; ++i) {
+      const Status st = result.status[i];
+      const PathPoint& p = chunk[i];
+      ++sum.points;
+      const bool has = st == Status::ok || st == Status::out_of_stroke;
+      if (st == Status::out_of_stroke) ++sum.out_of_stroke;
+      if (st == Status::unreachable) ++sum.unreachable;
+      if (st == Status::singular) ++sum.singular;
+      if (st == Status::ill_conditioned) ++sum.ill_conditioned;
+      if (st == Status::invalid_input) ++sum.invalid;
+      double step = 0.0;
+      if (sum.have_previous)
+        step = std::sqrt((p.x - sum.previous[0]) * (p.x - sum.previous[0]) + (p.y - sum.previous[1]) * (p.y - sum.previous[1]) +
+                         (p.z - sum.previous[2]) * (p.z - sum.previous[2]));
+      sum.previous[0] = p.x, sum.previous[1] = p.y, sum.previous[2] = p.z;
+      sum.have_previous = true;
+      if (has) {
+        ++sum.with_result;
+        if (result.largest[i] > sum.worst) {
+          sum.worst = result.largest[i];
+          sum.worst_line = p.line;
+          sum.worst_point[0] = p.x, sum.worst_point[1] = p.y, sum.worst_point[2] = p.z;
+        }
+      }
+      const bool over = has && tol_mm > 0.0 && k * result.largest[i] > tol_mm;
+      if (over) {
+        ++sum.over;
+        if (sum.run_length == 0) {
+          sum.run_first = p.line;
+          sum.run_mm = 0.0;
+        } else {
+          sum.run_mm += step;
+        }
+        ++sum.run_length;
+        if (sum.run_length > sum.best_length) {
+          sum.best_length = sum.run_length;
+          sum.best_first = sum.run_first;
+          sum.best_last = p.line;
+          sum.best_mm = sum.run_mm;
+        }
+      } else {
+        sum.run_length = 0;
+      }
+    }
+  }
+  if (!header) throw UsageError("path: " + (o.input == "-" ? std::string("<stdin>") : o.input) + ": no points (an empty file, or a header only)");
+  if (file) file->commit();
+
+  const char* model_name = paper ? "the paper's closed form (eq. 20)" : "the full model (autodiff)";
+  if (o.common.json) {
+    nlohmann::ordered_json j;
+    j["command"] = "path";
+    j["config"] = config.source;
+    j["input"] = o.input;
+    j["model"] = model_name;
+    j["batch_architecture"] = batch_architecture();
+    j["coverage_factor"] = k;
+    j["tolerance_um"] = o.tolerance_um;
+    j["points"] = sum.points;
+    j["with_result"] = sum.with_result;
+    j["over_tolerance"] = sum.over;
+    j["out_of_stroke"] = sum.out_of_stroke;
+    j["unreachable"] = sum.unreachable;
+    j["singular"] = sum.singular;
+    j["ill_conditioned"] = sum.ill_conditioned;
+    j["invalid"] = sum.invalid;
+    if (sum.worst >= 0.0) {
+      j["worst"] = {{"line", sum.worst_line},
+                    {"point", {sum.worst_point[0], sum.worst_point[1], sum.worst_point[2]}},
+                    {"u_max_um", sum.worst * 1e3},
+                    {"U_um", k * sum.worst * 1e3}};
+    }
+    if (sum.best_length > 0)
+      j["worst_stretch"] = {{"first_line", sum.best_first}, {"last_line", sum.best_last}, {"points", sum.best_length}, {"length_mm", sum.best_mm}};
+    write_stdout(j.dump(2) + "\n");
+  } else {
+    std::string s = format("path: %ld points (%s, %s): %ld with a result, %ld out of stroke, %ld unreachable, %ld singular, %ld ill-conditioned, %ld invalid\n",
+                           sum.points, model_name, batch_architecture(), sum.with_result, sum.out_of_stroke, sum.unreachable,
+                           sum.singular, sum.ill_conditioned, sum.invalid);
+    if (sum.worst >= 0.0)
+      s += format("path: worst sqrt(lambda_max) %.4f um (U = %.4f um, k = %g) at line %ld (%.4f, %.4f, %.4f) mm\n", sum.worst * 1e3,
+                  k * sum.worst * 1e3, k, sum.worst_line, sum.worst_point[0], sum.worst_point[1], sum.worst_point[2]);
+    if (tol_mm > 0.0) {
+      s += format("path: %ld points over the tolerance U > %g um\n", sum.over, o.tolerance_um);
+      if (sum.best_length > 0)
+        s += format("path: worst stretch: lines %ld to %ld, %ld points over %.3f mm\n", sum.best_first, sum.best_last, sum.best_length,
+                    sum.best_mm);
+    }
+    std::fputs(s.c_str(), stderr);
+  }
+  return kExitOk;
+}
+
+}  // namespace tricept::cli

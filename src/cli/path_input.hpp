@@ -1,0 +1,93 @@
+#pragma once
+/// \file
+/// The toolpath readers of `tricept-unc path`: a CSV of points or a G-code program, read as a
+/// stream (constant memory whatever the file's size) into points with their source line, the
+/// arcs linearised within a chord tolerance and every segment densified on request. Bad input
+/// throws UsageError with the line (and column), as `path: FILE:LINE: why`.
+
+#include <cstdint>
+#include <cstdio>
+#include <deque>
+#include <string>
+#include <vector>
+
+namespace tricept::cli {
+
+/// One point of the path [mm], fixed frame.
+struct PathPoint {
+  long line = 0;              ///< the source line that programmed it (the segment's end)
+  double x = 0.0, y = 0.0, z = 0.0;
+  bool interpolated = false;  ///< added by --densify or an arc's linearisation
+  std::string extra;          ///< CSV: the row's other fields, comma-separated, as written
+};
+
+enum class PathFormat { csv, gcode };
+
+struct PathReaderOptions {
+  PathFormat format = PathFormat::csv;
+  double densify = 0.0;          ///< > 0: at most this far apart along each segment [mm]
+  double chord_tolerance = 0.01; ///< an arc's chords deviate at most this much from it [mm]
+  std::size_t max_line = 1 << 20;  ///< longer lines are refused [bytes]
+};
+
+/// Reads a path from a FILE (not owned) in chunks.
+class PathReader {
+ public:
+  PathReader(std::FILE* file, std::string name, PathReaderOptions options);
+  /// Appends up to `max_points` points to `out` (cleared first); false at the end of the input.
+  bool next(std::vector<PathPoint>& out, std::size_t max_points);
+  /// CSV: the header's extra columns, comma-separated ("" when none).
+  const std::string& extra_header() const { return extra_header_; }
+  long lines_read() const { return line_; }
+
+ private:
+  bool read_line(std::string& line);
+  void csv_line(const std::string& line);
+  void gcode_line(const std::string& line);
+  /// Queues a move to `to` (programmed by the current line; `interpolated` for an arc's chords).
+  void move_to(const double to[3], bool interpolated, std::string extra);
+  void arc(bool clockwise, const double end[3], const double offset[3], bool has_offset, double radius, bool has_radius);
+  [[noreturn]] void fail(const std::string& why, long column = 0) const;
+
+  std::FILE* file_;
+  std::string name_;
+  PathReaderOptions options_;
+  long line_ = 0;
+  std::vector<PathPoint>* out_ = nullptr;
+  // CSV
+  bool header_done_ = false;
+  std::size_t fields_ = 0;
+  int column_[3] = {-1, -1, -1};
+  std::string extra_header_;
+  // G-code modal state
+  int motion_ = -1;  ///< 0, 1, 2, 3; -1 before any
+  bool absolute_ = true;
+  double unit_ = 1.0;  ///< mm per program unit (25.4 after G20)
+  int plane_ = 17;
+  // The programmed position (G-code) and the last point given out (densifying).
+  bool have_position_ = false;
+  double position_[3] = {0.0, 0.0, 0.0};
+  bool have_last_ = false;
+  double last_[3] = {0.0, 0.0, 0.0};
+  // Moves waiting to be given out, and the segment being densified.
+  struct Target {
+    double to[3];
+    long line;
+    bool interpolated;
+    std::string extra;
+  };
+  std::deque<Target> queue_;
+  Target segment_{};
+  long steps_ = 0, step_ = 0;
+  double from_[3] = {0.0, 0.0, 0.0};
+  std::string buffer_;
+  char* raw_ = nullptr;
+  std::size_t raw_size_ = 0;
+
+ public:
+  ~PathReader();
+  PathReader(const PathReader&) = delete;
+  PathReader& operator=(const PathReader&) = delete;
+};
+
+}  // namespace tricept::cli

@@ -1,0 +1,180 @@
+// tricept-unc path: rows equal to `point` at the same points, G-code geometry (arcs within the
+// chord tolerance, incremental and inch modes), densifying, thread-count independence over
+// several chunks, and bad input refused in one line.
+#include <cmath>
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include "support/cli_runner.hpp"
+
+using namespace tricept::test;
+using Catch::Matchers::Contains;
+
+namespace {
+
+/// The rows of a path CSV (header dropped), split at commas.
+std::vector<std::vector<std::string>> rows_of(const std::string& csv) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::size_t s = 0;
+    while (true) {
+      const std::size_t c = line.find(',', s);
+      f.push_back(line.substr(s, c == std::string::npos ? std::string::npos : c - s));
+      if (c == std::string::npos) break;
+      s = c + 1;
+    }
+    rows.push_back(f);
+  }
+  return rows;
+}
+
+double num(const std::string& s) { return std::stod(s); }
+
+}  // namespace
+
+TEST_CASE("path: each row equals point at that point, for the paper's and the full model", "[cli][path]") {
+  const std::string config = GENERATE(std::string(""), std::string(" --config " TRICEPT_DATA_DIR "/tricept-full.yaml"));
+  const std::string csv = write_temp("path-points.csv", "x,y,z,id\n2,0,785,a\n40,-30,700,b\n-60,70,750,c\n0,500,0,d\n");
+  const Run r = run("path " + csv + config);
+  REQUIRE(r.code == 0);
+  CHECK(r.out.rfind("line,x,y,z,A0,A1,A-1,in_stroke,status,u_x_um,u_y_um,u_z_um,u_max_um,U_um,over,interpolated,id\n", 0) == 0);
+  const auto rows = rows_of(r.out);
+  REQUIRE(rows.size() == 4);
+  for (int k = 0; k < 3; ++k) {
+    const auto& f = rows[static_cast<std::size_t>(k)];
+    const Run p = run("point --json " + f[1] + " " + f[2] + " " + f[3] + config);
+    REQUIRE(p.code == 0);
+    const auto j = nlohmann::json::parse(p.out);
+    CHECK(f[8] == "ok");
+    for (int i = 0; i < 3; ++i) {
+      CHECK(std::abs(num(f[4 + i]) - j["rods"][i].get<double>()) <= 5e-5);                            // 4 decimals [mm]
+      CHECK(std::abs(num(f[9 + i]) - 1e3 * j["standard_uncertainty"][i].get<double>()) <= 5e-5);     // [um]
+    }
+    CHECK(std::abs(num(f[12]) - 1e3 * j["largest_standard_uncertainty"].get<double>()) <= 5e-5);
+    CHECK(std::abs(num(f[13]) - 2e3 * j["largest_standard_uncertainty"].get<double>()) <= 1e-4);
+    CHECK(f[16] == std::string(1, static_cast<char>('a' + k)));  // the extra column passed through
+  }
+  // A point without a pose is a row with its status, not a failure of the run.
+  CHECK(rows[3][8] == "singular");
+  CHECK(rows[3][12] == "0.0000");
+}
+
+TEST_CASE("path: G-code arcs within the chord tolerance, G91 and G20 as documented", "[cli][path]") {
+  // A full circle of radius 30 about (2, 0) at z = 685 (G2 with I, J), then G91 moves.
+  const std::string mm = write_temp("path-arc.nc",
+                                    "%\n(a circle)\nN1 G21 G90 G17\nN2 G0 X32 Y0 Z685\nN3 G2 X32 Y0 I-30 J0 F800 ; full circle\n"
+                                    "N4 G91 G1 X-10 Z5\nN5 G3 X-20 Y0 R10\nM30\n");
+  const Run r = run("path " + mm + " --chord 0.001");
+  REQUIRE(r.code == 0);
+  const auto rows = rows_of(r.out);
+  REQUIRE(rows.size() > 100);
+  double worst_sagitta = 0.0;
+  std::size_t circle_end = 0;
+  for (std::size_t k = 1; k < rows.size() && rows[k][0] == "5"; ++k) {
+    circle_end = k;
+    const double x = num(rows[k][1]) - 2.0, y = num(rows[k][2]);
+    CHECK(std::abs(std::hypot(x, y) - 30.0) <= 1e-4);  // on the circle (4 printed decimals)
+    CHECK(rows[k][3] == "685.0000");
+    // The chord's midpoint lies within the tolerance of the circle.
+    const double px = num(rows[k - 1][1]) - 2.0, py = num(rows[k - 1][2]);
+    worst_sagitta = std::max(worst_sagitta, 30.0 - std::hypot(0.5 * (x + px), 0.5 * (y + py)));
+  }
+  CHECK(worst_sagitta <= 0.001 + 1e-4);
+  CHECK(worst_sagitta > 0.0005);  // not needlessly fine either
+  REQUIRE(circle_end > 0);
+  CHECK(rows[circle_end][1] == "32.0000");
+  CHECK(rows[circle_end][2] == "0.0000");
+  // G91: 10 mm back in x, 5 up in z, then a half circle of radius 10 to x - 20.
+  CHECK(rows[circle_end + 1][1] == "22.0000");
+  CHECK(rows[circle_end + 1][3] == "690.0000");
+  CHECK(rows.back()[1] == "2.0000");
+  CHECK(rows.back()[0] == "7");
+  // The same program in inches (G20) gives the same points.
+  const std::string inch = write_temp("path-arc-inch.nc", "G20 G90\nG0 X" + std::to_string(32 / 25.4) + " Y0 Z" + std::to_string(685 / 25.4) +
+                                                              "\nG1 X" + std::to_string(2 / 25.4) + "\n");
+  const auto ri = rows_of(run("path " + inch).out);
+  REQUIRE(ri.size() == 2);
+  CHECK(std::abs(num(ri[1][1]) - 2.0) <= 1e-4);
+  CHECK(std::abs(num(ri[0][3]) - 685.0) <= 1e-4);
+}
+
+TEST_CASE("path: --densify, and the same bytes for any thread count over several chunks", "[cli][path]") {
+  const Run d = run("path " + write_temp("path-seg.csv", "x,y,z\n-40,0,685\n40,30,700\n") + " --densify 0.7");
+  REQUIRE(d.code == 0);
+  const auto rows = rows_of(d.out);
+  const double length = std::sqrt(80.0 * 80.0 + 30.0 * 30.0 + 15.0 * 15.0);
+  CHECK(rows.size() == 1 + static_cast<std::size_t>(std::ceil(length / 0.7)));
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    const double dx = num(rows[k][1]) - num(rows[k - 1][1]), dy = num(rows[k][2]) - num(rows[k - 1][2]),
+                 dz = num(rows[k][3]) - num(rows[k - 1][3]);
+    CHECK(std::sqrt(dx * dx + dy * dy + dz * dz) <= 0.7 + 1e-3);
+    CHECK(rows[k][15] == (k + 1 == rows.size() ? "0" : "1"));
+  }
+  // 200 000 points: four chunks of the stream.
+  std::string big = "x,y,z\n";
+  for (int k = 0; k < 200000; ++k) big += std::to_string(-70 + (k % 1400) * 0.1) + "," + std::to_string(-60 + (k / 1400) * 0.8) + ",700\n";
+  const std::string file = write_temp("path-big.csv", big);
+  const std::string a = write_temp("path-big-1.out", ""), b = write_temp("path-big-2.out", "");
+  const Run r1 = run("path " + file + " --threads 1 --tolerance 10.6 --json -o " + a);
+  const Run r2 = run("path " + file + " --threads 2 --tolerance 10.6 --json -o " + b);
+  REQUIRE(r1.code == 0);
+  REQUIRE(r2.code == 0);
+  CHECK(slurp(a) == slurp(b));
+  CHECK(r1.out == r2.out);
+  const auto j = nlohmann::json::parse(r1.out);
+  CHECK(j["points"] == 200000);
+  CHECK(j["over_tolerance"].get<long>() > 0);
+  CHECK(j["over_tolerance"].get<long>() < 200000);
+  CHECK(j["worst"]["U_um"].get<double>() > 10.6);
+  CHECK(j["worst_stretch"]["points"].get<long>() > 0);
+  std::remove(a.c_str());
+  std::remove(b.c_str());
+  std::remove(file.c_str());
+}
+
+TEST_CASE("path: bad input is one line with where and why, exit 2, no output file", "[cli][path][errors]") {
+  struct Case {
+    const char* name;
+    const char* text;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"bad-number.csv", "x,y,z\n1,2,3\n1,abc,3\n", "bad-number.csv:3:3: 'abc' is not a finite number (column y)"},
+      {"no-column.csv", "x,y,q\n1,2,3\n", "the header has no column 'z'"},
+      {"fields.csv", "x,y,z\n1,2\n", ":2: expected 3 fields as in the header, got 2"},
+      {"empty.csv", "", "no points"},
+      {"word.nc", "G0 X0 Y0 Z700\nG1 X1 Q5\n", "word.nc:2:7: unsupported word Q5"},
+      {"gword.nc", "G0 X0 Y0 Z700\nG4 P1\n", "unsupported G-code G4"},
+      {"arc.nc", "G0 X0 Y0 Z700\nG2 X100 Y0 R10\n", "arc radius R 10.000000 mm does not fit its end points"},
+      {"start.nc", "G1 X5\n", "the first move must give X, Y and Z"},
+      {"comment.nc", "G0 X0 Y0 Z700 (open\n", "comment not closed"},
+  };
+  for (const Case& c : cases) {
+    INFO(c.name);
+    const std::string out = "/tmp/tricept-cli-test-path-never.csv";
+    std::remove(out.c_str());
+    const Run r = run("path " + write_temp(c.name, c.text) + " -o " + out);
+    CHECK(r.code == 2);
+    CHECK_THAT(r.err, Contains(c.message));
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    CHECK(r.out.empty());
+    CHECK(!std::ifstream(out).good());
+  }
+  // CRLF line ends and a UTF-8 byte-order mark are accepted.
+  const Run crlf = run("path " + write_temp("crlf.csv", "\xEF\xBB\xBFx,y,z\r\n2,0,685\r\n"));
+  CHECK(crlf.code == 0);
+  CHECK(rows_of(crlf.out).size() == 1);
+  CHECK(run("path /nonexistent/p.csv").code == 2);
+  CHECK(run("path " + write_temp("p.txt", "x,y,z\n")).code == 2);  // format not told by the name
+}
