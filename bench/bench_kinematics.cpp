@@ -82,6 +82,16 @@ void BM_SensitivityPaper(benchmark::State& state) {
 }
 BENCHMARK(BM_SensitivityPaper);
 
+void BM_SensitivityPaperNoCondition(benchmark::State& state) {
+  const Fixture& f = fixture();
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& r = f.ik[i++ & 1023];
+    benchmark::DoNotOptimize(sensitivity_paper(f.design, r.pose, r.rods, 1e-12, false));
+  }
+}
+BENCHMARK(BM_SensitivityPaperNoCondition);
+
 void BM_SensitivityAutodiff(benchmark::State& state) {
   const Fixture& f = fixture();
   std::size_t i = 0;

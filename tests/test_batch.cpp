@@ -281,3 +281,19 @@ TEST_CASE("Batch entry points refuse inconsistent arrays and other joint angles"
   CHECK(paper_uncertainty_batch(d, paper_input_covariance(), PointsSoA{x, y, z}, u.view()) == Status::ok);
   CHECK(std::string(batch_architecture()).size() > 0);
 }
+
+TEST_CASE("sensitivity_paper without the condition number: the same matrix, no verdict", "[batch][uncertainty]") {
+  std::mt19937_64 rng(1304);
+  for (int trial = 0; trial < 50; ++trial) {
+    const CircularDesign d = test::random_design(rng, true);
+    const Pose<double> pose = test::random_pose(rng, d);
+    const Eigen::Vector3d rods = rod_lengths(make_geometry(d), pose);
+    const Sensitivity a = sensitivity_paper(d, pose, rods);
+    const Sensitivity b = sensitivity_paper(d, pose, rods, 1e-12, false);
+    REQUIRE(a.status == Status::ok);
+    CHECK(b.status == Status::ok);
+    CHECK(b.J_Q_x == a.J_Q_x);
+    CHECK(b.condition == 0.0);
+    CHECK(a.condition > 1.0);
+  }
+}

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <future>
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -25,11 +26,31 @@ namespace {
 
 constexpr std::size_t kChunk = 1 << 16;  // points per chunk: ~10 MB of state whatever the file
 
-/// Appends x with `digits` decimals (fixed, shortest rounding-correct: std::to_chars).
-void put_fixed(std::string& s, double x, int digits) {
+/// Appends x with 4 decimals: the integer nearest to x 10^4 (half away from zero) in digits, the
+/// shortest exact form otherwise (std::to_chars) for |x| >= 9e11. About 10x faster than
+/// std::to_chars' fixed format, which was the largest cost of a path's rows.
+void put_fixed4(std::string& s, double x) {
+  const double scaled = x * 1e4;
   char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::fixed, digits);
-  s.append(buf, r.ptr);
+  if (!(std::abs(scaled) < 9e15)) {
+    const auto r = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::fixed, 4);
+    s.append(buf, r.ptr);
+    return;
+  }
+  const long long i = std::llround(scaled);
+  unsigned long long u = static_cast<unsigned long long>(i < 0 ? -i : i);
+  char* p = buf + sizeof buf;
+  for (int d = 0; d < 4; ++d) {
+    *--p = static_cast<char>('0' + u % 10);
+    u /= 10;
+  }
+  *--p = '.';
+  do {
+    *--p = static_cast<char>('0' + u % 10);
+    u /= 10;
+  } while (u != 0);
+  if (i < 0) *--p = '-';
+  s.append(p, buf + sizeof buf);
 }
 
 void put_int(std::string& s, long x) {
@@ -94,13 +115,17 @@ int run_path(const PathOptions& o) {
   const int inputs = paper ? kPaperInputCount : config.model.size();
   const double k = o.coverage_factor, tol_mm = o.tolerance_um * 1e-3;
   const int threads = resolve_threads(o.threads);
-  std::vector<PathPoint> chunk;
+  std::vector<PathPoint> chunk, next_chunk;
   std::vector<double> x, y, z;
   UncertaintyBatch result;
   Summary sum;
   bool header = false;
-  while (reader.next(chunk, kChunk)) {
+  // A pipeline of two stages: the next chunk is read and parsed (one thread) while this one is
+  // computed, formatted and written.
+  bool more = reader.next(chunk, kChunk);
+  while (more) {
     throw_if_interrupted();
+    std::future<bool> reading = std::async(std::launch::async, [&] { return reader.next(next_chunk, kChunk); });
     const std::size_t n = chunk.size();
     x.resize(n);
     y.resize(n);
@@ -138,25 +163,25 @@ int run_path(const PathOptions& o) {
         const bool has = st == Status::ok || st == Status::out_of_stroke;
         put_int(s, p.line);
         s += ',';
-        put_fixed(s, p.x, 4);
+        put_fixed4(s, p.x);
         s += ',';
-        put_fixed(s, p.y, 4);
+        put_fixed4(s, p.y);
         s += ',';
-        put_fixed(s, p.z, 4);
+        put_fixed4(s, p.z);
         for (int r = 0; r < kRodCount; ++r) {
           s += ',';
-          put_fixed(s, result.rods[r][i], 4);
+          put_fixed4(s, result.rods[r][i]);
         }
         s += result.in_stroke[i] == 7 ? ",1," : ",0,";
         s += to_string(st);
         for (int c = 0; c < 3; ++c) {
           s += ',';
-          put_fixed(s, result.u[c][i] * 1e3, 4);
+          put_fixed4(s, result.u[c][i] * 1e3);
         }
         s += ',';
-        put_fixed(s, result.largest[i] * 1e3, 4);
+        put_fixed4(s, result.largest[i] * 1e3);
         s += ',';
-        put_fixed(s, k * result.largest[i] * 1e3, 4);
+        put_fixed4(s, k * result.largest[i] * 1e3);
         s += (has && tol_mm > 0.0 && k * result.largest[i] > tol_mm) ? ",1," : ",0,";
         s += p.interpolated ? '1' : '0';
         if (!reader.extra_header().empty()) {
@@ -173,7 +198,7 @@ int run_path(const PathOptions& o) {
       emit(h + "\n");
       header = true;
     }
-    for (const std::string& s : text) emit(s);
+    for (const std::string& row : text) emit(row);
     // The summary, in input order.
     for (std::size_t i = 0; i < n; ++i) {
       const Status st = result.status[i];
@@ -219,6 +244,8 @@ int run_path(const PathOptions& o) {
         sum.run_length = 0;
       }
     }
+    more = reading.get();
+    std::swap(chunk, next_chunk);
   }
   if (!header) throw UsageError("path: " + (o.input == "-" ? std::string("<stdin>") : o.input) + ": no points (an empty file, or a header only)");
   if (file) file->commit();

@@ -26,27 +26,35 @@ std::string trim(const std::string& s) {
   return s.substr(a, b - a);
 }
 
-/// Parses all of `text` as a finite number.
-bool parse_number(const std::string& text, double& value) {
-  const char* first = text.data();
-  const char* last = text.data() + text.size();
-  if (first != last && *first == '+') ++first;
-  const auto [end, ec] = std::from_chars(first, last, value);
-  return ec == std::errc() && end == last && first != last && std::isfinite(value);
-}
 
-/// Splits a CSV line at commas (no quoting), keeping each field's start column (1-based).
-void split(const std::string& line, std::vector<std::string>& fields, std::vector<long>& columns) {
+/// Splits a CSV line at commas (no quoting) into views of it, keeping each field's start column
+/// (1-based).
+void split(std::string_view line, std::vector<std::string_view>& fields, std::vector<long>& columns) {
   fields.clear();
   columns.clear();
   std::size_t start = 0;
   while (true) {
     const std::size_t c = line.find(',', start);
-    fields.push_back(line.substr(start, c == std::string::npos ? std::string::npos : c - start));
+    fields.push_back(line.substr(start, c == std::string_view::npos ? std::string_view::npos : c - start));
     columns.push_back(static_cast<long>(start) + 1);
-    if (c == std::string::npos) break;
+    if (c == std::string_view::npos) break;
     start = c + 1;
   }
+}
+
+std::string_view trim_view(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return s;
+}
+
+/// Parses all of `text` as a finite number.
+bool parse_number(std::string_view text, double& value) {
+  const char* first = text.data();
+  const char* last = text.data() + text.size();
+  if (first != last && *first == '+') ++first;
+  const auto [end, ec] = std::from_chars(first, last, value);
+  return ec == std::errc() && end == last && first != last && std::isfinite(value);
 }
 
 }  // namespace
@@ -105,6 +113,19 @@ bool PathReader::next(std::vector<PathPoint>& out, std::size_t max_points) {
       continue;
     }
     if (!queue_.empty()) {  // the next move: straight to it, or densified
+      if (options_.densify <= 0.0) {  // no densifying: the point itself
+        Target& t = queue_.front();
+        PathPoint p;
+        p.x = t.to[0], p.y = t.to[1], p.z = t.to[2];
+        p.line = t.line;
+        p.interpolated = t.interpolated;
+        p.extra = std::move(t.extra);
+        for (int k = 0; k < 3; ++k) last_[k] = t.to[k];
+        have_last_ = true;
+        out.push_back(std::move(p));
+        queue_.pop_front();
+        continue;
+      }
       segment_ = std::move(queue_.front());
       queue_.pop_front();
       steps_ = 1;
@@ -134,20 +155,20 @@ bool PathReader::next(std::vector<PathPoint>& out, std::size_t max_points) {
 
 void PathReader::csv_line(const std::string& line) {
   if (trim(line).empty()) return;
-  std::vector<std::string> fields;
-  std::vector<long> columns;
+  std::vector<std::string_view>& fields = fields_buffer_;
+  std::vector<long>& columns = columns_buffer_;
   split(line, fields, columns);
   if (!header_done_) {
     fields_ = fields.size();
     for (std::size_t k = 0; k < fields.size(); ++k) {
-      const std::string name = lower(trim(fields[k]));
+      const std::string name = lower(std::string(trim_view(fields[k])));
       const int axis = name == "x" ? 0 : name == "y" ? 1 : name == "z" ? 2 : -1;
       if (axis >= 0) {
         if (column_[axis] >= 0) fail("column '" + name + "' appears twice in the header", columns[k]);
         column_[axis] = static_cast<int>(k);
       } else {
         if (!extra_header_.empty()) extra_header_ += ',';
-        extra_header_ += trim(fields[k]);
+        extra_header_ += trim_view(fields[k]);
       }
     }
     for (int axis = 0; axis < 3; ++axis)
@@ -161,16 +182,18 @@ void PathReader::csv_line(const std::string& line) {
   double to[3];
   for (int axis = 0; axis < 3; ++axis) {
     const std::size_t k = static_cast<std::size_t>(column_[axis]);
-    if (!parse_number(trim(fields[k]), to[axis]))
-      fail(std::string("'") + trim(fields[k]) + "' is not a finite number (column " + "xyz"[axis] + ")", columns[k]);
+    if (!parse_number(trim_view(fields[k]), to[axis]))
+      fail(std::string("'") + std::string(trim_view(fields[k])) + "' is not a finite number (column " + "xyz"[axis] + ")", columns[k]);
   }
   std::string extra;
-  bool first = true;
-  for (std::size_t k = 0; k < fields.size(); ++k) {
-    if (static_cast<int>(k) == column_[0] || static_cast<int>(k) == column_[1] || static_cast<int>(k) == column_[2]) continue;
-    if (!first) extra += ',';
-    extra += fields[k];
-    first = false;
+  if (fields.size() > 3) {
+    bool first = true;
+    for (std::size_t k = 0; k < fields.size(); ++k) {
+      if (static_cast<int>(k) == column_[0] || static_cast<int>(k) == column_[1] || static_cast<int>(k) == column_[2]) continue;
+      if (!first) extra += ',';
+      extra += fields[k];
+      first = false;
+    }
   }
   move_to(to, false, std::move(extra));
 }

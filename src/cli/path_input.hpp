@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <deque>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace tricept::cli {
@@ -80,7 +81,8 @@ class PathReader {
   Target segment_{};
   long steps_ = 0, step_ = 0;
   double from_[3] = {0.0, 0.0, 0.0};
-  std::string buffer_;
+  std::vector<std::string_view> fields_buffer_;
+  std::vector<long> columns_buffer_;
   char* raw_ = nullptr;
   std::size_t raw_size_ = 0;
 

@@ -92,9 +92,13 @@ Eigen::Matrix<Scalar, 3, 5> paper_sensitivity_matrix(const CircularDesign& desig
 /// Eq. (20): A = M_3x3 M_3x5 with M_3x3 = -F^-1 G and M_3x5 = -W_3x3^-1 W_3x5, at the pose of a
 /// circular design with the paper's joint angles (else `Status::invalid_input`). `rods` are the
 /// pose's lengths A_0, A_1, A_-1 [mm]. `Status::singular` when W_3x3 is singular (Hadamard
-/// ratio below `singular_ratio`, as in the forward kinematics).
+/// ratio below `singular_ratio`, as in the forward kinematics). With `check_condition` (the
+/// default) the condition number kappa is computed and a pose beyond kMaxCondition refused as
+/// `ill_conditioned`; without, `condition` is 0 (not computed), and the call costs about half
+/// (docs/benchmarks.md): for a controller that has checked the workspace already.
 inline Sensitivity sensitivity_paper(const CircularDesign& design, const Pose<double>& pose,
-                                     const Eigen::Vector3d& rods, double singular_ratio = 1e-12) noexcept {
+                                     const Eigen::Vector3d& rods, double singular_ratio = 1e-12,
+                                     bool check_condition = true) noexcept {
   Sensitivity out;
   if (!has_paper_joint_angles(design)) return out;
   const PoseTrig<double> t = trig_of(pose);
@@ -110,7 +114,7 @@ inline Sensitivity sensitivity_paper(const CircularDesign& design, const Pose<do
     return out;
   }
   out.status = Status::ok;
-  finish_sensitivity(out);
+  if (check_condition) finish_sensitivity(out);
   return out;
 }
 
