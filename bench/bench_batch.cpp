@@ -132,6 +132,59 @@ void BM_BatchFullModelUy(benchmark::State& state) {
 }
 BENCHMARK(BM_BatchFullModelUy)->Unit(benchmark::kMillisecond);
 
+/// The Monte Carlo inner loop: the forward kinematics of 4096 different (perturbed) machines from
+/// the nominal pose, scalar against batch.
+struct Machines {
+  std::vector<Geometry<double>> g;
+  std::vector<Eigen::Vector3d> L;
+  Pose<double> start;
+  Machines() {
+    std::mt19937_64 rng(8);
+    std::normal_distribution<double> e(0.0, 0.005);
+    const Geometry<double> nominal = make_geometry(CircularDesign{});
+    const InverseResult<double> ik = inverse_kinematics(nominal, Eigen::Vector3d(2.0, 0.0, 685.0));
+    start = ik.pose;
+    for (std::size_t k = 0; k < kPoints; ++k) {
+      Geometry<double> m = nominal;
+      for (int i = 0; i < kRodCount; ++i)
+        for (int c = 0; c < 3; ++c) {
+          m.base_joints[i][c] += e(rng);
+          m.platform_joints[i][c] += e(rng);
+        }
+      g.push_back(m);
+      L.push_back(ik.rods + Eigen::Vector3d(e(rng), e(rng), e(rng)));
+    }
+  }
+};
+
+const Machines& machines() {
+  static const Machines m;
+  return m;
+}
+
+void BM_ScalarFkMachines(benchmark::State& state) {
+  const Machines& m = machines();
+  for (auto _ : state)
+    for (std::size_t k = 0; k < kPoints; ++k) benchmark::DoNotOptimize(forward_kinematics(m.g[k], m.L[k], m.start));
+  state.SetItemsProcessed(state.iterations() * kPoints);
+}
+BENCHMARK(BM_ScalarFkMachines);
+
+void BM_BatchFkMachines(benchmark::State& state) {
+  const Machines& m = machines();
+  std::vector<Status> status(kPoints);
+  std::array<std::vector<double>, 3> Q;
+  for (auto& q : Q) q.resize(kPoints);
+  const ForwardBatchView view{status, {Q[0], Q[1], Q[2]}, {}, {}, {}};
+  for (auto _ : state) {
+    forward_kinematics_batch(m.g, m.L, m.start, view);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * kPoints);
+  state.SetLabel(batch_architecture());
+}
+BENCHMARK(BM_BatchFkMachines);
+
 }  // namespace
 
 BENCHMARK_MAIN();

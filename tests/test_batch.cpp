@@ -297,3 +297,60 @@ TEST_CASE("sensitivity_paper without the condition number: the same matrix, no v
     CHECK(a.condition > 1.0);
   }
 }
+
+TEST_CASE("Batch forward kinematics equals the scalar path machine by machine", "[batch][kinematics][forward]") {
+  std::mt19937_64 rng(1305);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int counts[16] = {};
+  for (int trial = 0; trial < 20; ++trial) {
+    const CircularDesign d = test::random_design(rng, trial % 2 == 0);
+    const Geometry<double> nominal = make_geometry(d);
+    const Pose<double> start = test::random_pose(rng, d);
+    std::vector<Geometry<double>> machines;
+    std::vector<Eigen::Vector3d> lengths;
+    for (int k = 0; k < 67; ++k) {
+      Geometry<double> g = nominal;  // a perturbed machine: every joint moved by up to 1 mm
+      for (int i = 0; i < kRodCount; ++i)
+        for (int c = 0; c < 3; ++c) {
+          g.base_joints[i][c] += u(rng);
+          g.platform_joints[i][c] += u(rng);
+        }
+      if (k % 9 == 3) g.stroke_max = 1.2 * d.base_radius;  // out of stroke for some
+      Eigen::Vector3d L = rod_lengths(nominal, test::random_pose(rng, d));
+      if (k % 11 == 5) L[1] = std::numeric_limits<double>::quiet_NaN();      // invalid
+      if (k % 13 == 7) L *= 1e-3;                                              // no pose reaches them
+      if (k % 17 == 2) g.base_joints[0][0] = std::numeric_limits<double>::infinity();
+      machines.push_back(g);
+      lengths.push_back(L);
+    }
+    std::vector<Status> status(lengths.size());
+    std::array<std::vector<double>, 3> point;
+    for (auto& p : point) p.resize(lengths.size());
+    std::vector<double> z(lengths.size());
+    const ForwardBatchView view{status, {point[0], point[1], point[2]}, {}, {}, z};
+    REQUIRE(forward_kinematics_batch(machines, lengths, start, view) == Status::ok);
+    for (std::size_t k = 0; k < lengths.size(); ++k) {
+      INFO("trial " << trial << " machine " << k);
+      const ForwardResult<double> s = forward_kinematics(machines[k], lengths[k], start);
+      REQUIRE(status[k] == s.status);
+      ++counts[static_cast<int>(s.status)];
+      // Both runs stop when a Newton step moves the point by at most 1e-12 mm; their iterates
+      // differ by rounding (FMA) only, so the points agree far below that.
+      for (int c = 0; c < 3; ++c) CHECK(std::abs(point[c][k] - s.point[c]) <= 1e-10);
+      CHECK(std::abs(z[k] - s.pose.z) <= 1e-10);
+      if (s.status != Status::ok && s.status != Status::out_of_stroke) CHECK(point[0][k] == 0.0);
+    }
+  }
+  for (Status s : {Status::ok, Status::out_of_stroke, Status::invalid_input, Status::not_converged})
+    CHECK(counts[static_cast<int>(s)] > 5);
+  // One geometry for every length triple.
+  const Geometry<double> g = make_geometry(CircularDesign{});
+  const std::vector<Eigen::Vector3d> L(5, Eigen::Vector3d(709.9362, 711.3291, 711.3291));
+  std::vector<Status> st(5);
+  ForwardBatchView only;
+  only.status = st;
+  CHECK(forward_kinematics_batch(std::span<const Geometry<double>>(&g, 1), L, Pose<double>{0, 0, 685}, only) == Status::ok);
+  CHECK(st[4] == Status::ok);
+  std::vector<Geometry<double>> two(2, g);
+  CHECK(forward_kinematics_batch(two, L, Pose<double>{0, 0, 685}, only) == Status::invalid_input);
+}

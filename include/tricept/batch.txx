@@ -4,6 +4,8 @@
 /// defines them once in src/lib/batch.cpp, the AVX2 kernels in src/lib/batch_avx2.cpp.
 
 #include <cstddef>
+#include <span>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -42,6 +44,16 @@ TRICEPT_INLINE Status paper_uncertainty_batch(const CircularDesign& design, cons
 TRICEPT_INLINE Status model_uncertainty_batch(const ErrorModel& model, const PointsSoA& P,
                                               const UncertaintyBatchView& out) noexcept;
 
+/// The forward kinematics of many machines at once (as `forward_kinematics`, machine by
+/// machine, from the same start pose): `machines` holds one geometry for all, or one per length
+/// triple; `lengths` are joint-to-joint [mm]. Each lane's Newton iterates are its scalar run's
+/// (a lane that has stopped is frozen), so a result does not depend on its neighbours. The
+/// Monte Carlo inner loop. `invalid_input` (nothing written) for inconsistent sizes; else `ok`.
+/// Keeps a per-thread scratch of 31 doubles a machine (allocated when it grows).
+TRICEPT_INLINE Status forward_kinematics_batch(std::span<const Geometry<double>> machines,
+                                               std::span<const Eigen::Vector3d> lengths, const Pose<double>& start,
+                                               const ForwardBatchView& out, const ForwardOptions& options = {});
+
 #if !defined(TRICEPT_COMPILED) || defined(TRICEPT_BATCH_DEFINITIONS)
 
 #if defined(TRICEPT_SIMD_DISPATCH)
@@ -52,6 +64,8 @@ void inverse_kinematics_avx2(const Geometry<double>& geometry, bool finite, bool
 void paper_uncertainty_avx2(const CircularDesign& design, const Geometry<double>& nominal, bool finite, bool calibrated,
                             const Eigen::Matrix<double, 5, 5>& U_x, const PointsSoA& P, const UncertaintyBatchView& out,
                             const UncertaintyBatchOptions& options, std::size_t begin, std::size_t end) noexcept;
+void forward_machines_avx2(const double* soa, std::size_t n, const Pose<double>& start, const ForwardBatchView& out,
+                           const ForwardOptions& options, std::size_t begin, std::size_t end) noexcept;
 inline bool cpu_has_avx2() noexcept {
   static const bool has = xsimd::available_architectures().fma3_avx2 != 0;
   return has;
@@ -96,6 +110,38 @@ TRICEPT_INLINE Status paper_uncertainty_batch(const CircularDesign& design, cons
   }
 #endif
   detail::paper_uncertainty_lanes<xsimd::default_arch>(design, nominal, finite, calibrated, U_x, P, out, options, 0, n);
+  return Status::ok;
+}
+
+TRICEPT_INLINE Status forward_kinematics_batch(std::span<const Geometry<double>> machines,
+                                               std::span<const Eigen::Vector3d> lengths, const Pose<double>& start,
+                                               const ForwardBatchView& out, const ForwardOptions& options) {
+  const std::size_t n = lengths.size();
+  const auto fits = [n](auto a) { return a.empty() || a.size() >= n; };
+  if ((machines.size() != 1 && machines.size() != n) || out.status.size() < n || !fits(out.point[0]) || !fits(out.point[1]) ||
+      !fits(out.point[2]) || !fits(out.alpha) || !fits(out.beta) || !fits(out.z))
+    return Status::invalid_input;
+  // Blocks of 256 machines, packed then solved while the packed block (62 KB) is in cache.
+  constexpr std::size_t kBlock = 256;
+  thread_local std::vector<double> soa;
+  for (std::size_t b = 0; b < n; b += kBlock) {
+    const std::size_t m = std::min(kBlock, n - b);
+    detail::pack_machines(machines.size() == 1 ? machines : machines.subspan(b, m), lengths.subspan(b, m), start, soa);
+    const ForwardBatchView block{out.status.subspan(b, m),
+                                 {out.point[0].empty() ? out.point[0] : out.point[0].subspan(b, m),
+                                  out.point[1].empty() ? out.point[1] : out.point[1].subspan(b, m),
+                                  out.point[2].empty() ? out.point[2] : out.point[2].subspan(b, m)},
+                                 out.alpha.empty() ? out.alpha : out.alpha.subspan(b, m),
+                                 out.beta.empty() ? out.beta : out.beta.subspan(b, m),
+                                 out.z.empty() ? out.z : out.z.subspan(b, m)};
+#if defined(TRICEPT_SIMD_DISPATCH)
+    if (detail::cpu_has_avx2()) {
+      detail::forward_machines_avx2(soa.data(), m, start, block, options, 0, m);
+      continue;
+    }
+#endif
+    detail::forward_machines_lanes<xsimd::default_arch>(soa.data(), m, start, block, options, 0, m);
+  }
   return Status::ok;
 }
 

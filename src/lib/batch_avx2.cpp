@@ -21,4 +21,9 @@ void paper_uncertainty_avx2(const CircularDesign& design, const Geometry<double>
   paper_uncertainty_lanes<Avx2>(design, nominal, finite, calibrated, U_x, P, out, options, begin, end);
 }
 
+void forward_machines_avx2(const double* soa, std::size_t n, const Pose<double>& start, const ForwardBatchView& out,
+                           const ForwardOptions& options, std::size_t begin, std::size_t end) noexcept {
+  forward_machines_lanes<Avx2>(soa, n, start, out, options, begin, end);
+}
+
 }  // namespace tricept::detail

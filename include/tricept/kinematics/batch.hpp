@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 
+#include "tricept/kinematics/forward.hpp"
 #include "tricept/kinematics/inverse.hpp"
 #include "tricept/kinematics/rods.hpp"
 #include "tricept/kinematics/status.hpp"
@@ -235,6 +236,204 @@ void inverse_kinematics_lanes(const Geometry<double>& geometry, bool finite, boo
       put<Arch>(out.commanded[i], at, n, lanes.commanded[i]);
     }
     if (!out.in_stroke.empty()) lane_in_stroke(lanes, out.in_stroke.data() + at, n);
+  }
+}
+
+/// The forward kinematics of Batch::size machines at once (lane k: machine k, its lengths, its
+/// start pose): exactly the operations of `forward_kinematics`, its Newton iteration run until
+/// every lane has converged or failed, a lane that has stopped frozen (so each lane's iterates and
+/// result are its scalar run's, whatever its neighbours). `geometry_finite` per lane as in
+/// `forward_kinematics`' checks; `scale` per lane its largest length (rods, |b_i|, |p_i|) [mm].
+template <class Arch>
+struct ForwardLanes {
+  using B = simd::Batch<Arch>;
+  using M = simd::Mask<Arch>;
+  Pose<B> pose{B(0.0), B(0.0), B(0.0)};
+  Eigen::Matrix<B, 3, 1> point;
+  M ok = M(false);                      ///< ok or out_of_stroke (see in_stroke)
+  M singular = M(false), not_converged = M(false);  ///< else invalid_input
+  std::array<M, kRodCount> in_stroke{M(false), M(false), M(false)};
+};
+
+template <class Arch>
+ForwardLanes<Arch> forward_lanes(const Geometry<simd::Batch<Arch>>& geometry, const Eigen::Matrix<simd::Batch<Arch>, 3, 1>& lengths,
+                                 const Pose<simd::Batch<Arch>>& start, const simd::Mask<Arch>& valid,
+                                 const simd::Batch<Arch>& scale, const ForwardOptions& options = {}) noexcept {
+  using B = simd::Batch<Arch>;
+  using M = simd::Mask<Arch>;
+  ForwardLanes<Arch> out;
+  const B zero(0.0), one(1.0);
+  const B tolerance = xsimd::max(B(options.tolerance_mm), B(4.0 * std::numeric_limits<double>::epsilon()) * scale);
+  Pose<B> pose = start;
+  M active = valid, converged(false), failed(false);
+  Eigen::Matrix<B, 3, 1> f;
+  Eigen::Matrix<B, 3, 3> J;
+  for (int it = 1; it <= options.max_iterations && xsimd::any(active); ++it) {
+    rod_equations(geometry, pose, lengths, f, J);
+    // singularity_lever: the farthest of the tool point and the platform joints, shifted by z.
+    const auto distance = [&](const Eigen::Matrix<B, 3, 1>& v) {
+      const B w = v[2] + pose.z;
+      return xsimd::sqrt(v[0] * v[0] + v[1] * v[1] + w * w);
+    };
+    B lever = distance(geometry.tool);
+    for (int i = 0; i < kRodCount; ++i) lever = xsimd::max(lever, distance(geometry.platform_joints[i]));
+    // jacobian_hadamard_ratio
+    Eigen::Matrix<B, 3, 3> Js = J;
+    const B s = xsimd::select(lever > one, lever, one);
+    for (int r = 0; r < 3; ++r) Js(r, 2) *= s;
+    const B rows = Js.row(0).norm() * Js.row(1).norm() * Js.row(2).norm();
+    const B ratio_raw = Js.determinant() / rows;
+    const B ratio = xsimd::select(simd::finite(ratio_raw) && rows > zero, xsimd::abs(ratio_raw), zero);
+    const M sing = active && !(ratio > B(options.singular_ratio));
+    out.singular = out.singular || sing;
+    active = active && !sing;
+    Eigen::Matrix<B, 3, 1> step = -(J.inverse() * f);
+    const B shrink = xsimd::max(xsimd::max(one, xsimd::abs(step[0]) / B(0.5)),
+                                xsimd::max(xsimd::abs(step[1]) / B(0.5), xsimd::abs(step[2]) / (B(0.5) * scale)));
+    const M shrunk = shrink > one;
+    for (int k = 0; k < 3; ++k) step[k] = xsimd::select(shrunk, step[k] / shrink, step[k]);
+    pose.alpha = xsimd::select(active, pose.alpha + step[0], pose.alpha);
+    pose.beta = xsimd::select(active, pose.beta + step[1], pose.beta);
+    pose.z = xsimd::select(active, pose.z + step[2], pose.z);
+    const B last = xsimd::abs(step[2]) + lever * (xsimd::abs(step[0]) + xsimd::abs(step[1]));
+    const M bad = active && !simd::finite(last);
+    failed = failed || bad;
+    active = active && !bad;
+    const M done = active && !shrunk && last <= tolerance;
+    converged = converged || done;
+    active = active && !done;
+  }
+  out.not_converged = valid && !converged && !out.singular && !failed;
+  // Wrap the angles into (-pi, pi] and check the branch of the inverse kinematics (K = S = 1).
+  const B two_pi(2.0 * std::numbers::pi);
+  const B a = pose.alpha - two_pi * xsimd::nearbyint(pose.alpha / two_pi);
+  const B b = pose.beta - two_pi * xsimd::nearbyint(pose.beta / two_pi);
+  pose.alpha = pose.alpha + (a - pose.alpha);
+  pose.beta = pose.beta + (b - pose.beta);
+  const B half_pi(0.5 * std::numbers::pi);
+  const M branch = xsimd::abs(a) < half_pi && xsimd::abs(b) < half_pi && pose.z + geometry.tool[2] > zero;
+  out.not_converged = out.not_converged || (converged && !branch);
+  M good = converged && branch;
+  Eigen::Matrix<B, 3, 1> v = geometry.tool;
+  v[2] += pose.z;
+  out.point = rotation_fixed_platform(trig_of(pose)) * v + geometry.central_joint;
+  good = good && simd::finite(out.point[0]) && simd::finite(out.point[1]) && simd::finite(out.point[2]);
+  out.ok = good;
+  out.pose = pose;
+  for (int i = 0; i < kRodCount; ++i)
+    out.in_stroke[i] = good && !(lengths[i] < geometry.stroke_min) && !(lengths[i] > geometry.stroke_max);
+  for (int k = 0; k < 3; ++k) out.point[k] = xsimd::select(good, out.point[k], zero);
+  return out;
+}
+
+}  // namespace detail
+
+/// Where `forward_kinematics_batch` writes machine k's results (element k; empty: not wanted;
+/// `status` required).
+struct ForwardBatchView {
+  std::span<Status> status;
+  std::array<std::span<double>, 3> point;  ///< end point Q [mm], fixed frame
+  std::span<double> alpha, beta, z;        ///< the pose [rad, rad, mm]
+};
+
+namespace detail {
+
+/// The machines of a forward batch as structure of arrays: field f of machine k at
+/// soa[f * n + k] (the kernels load lanes of one field at a time).
+enum MachineField : int {
+  kBase = 0,        // 9: b_i, i * 3 + coordinate
+  kPlatform = 9,    // 9: p_i
+  kTool = 18,       // 3
+  kCentral = 21,    // 3
+  kStrokeMin = 24,
+  kStrokeMax = 25,
+  kLengths = 26,    // 3: joint-to-joint lengths [mm]
+  kValid = 29,      // 1.0 when forward_kinematics' input checks pass
+  kScale = 30,      // the largest length (rods, |b_i|, |p_i|) [mm]
+  kMachineFields = 31
+};
+
+/// Packs n machines (one, or one per length triple) and their lengths (`forward_kinematics`'
+/// input checks and tolerance scale included).
+inline void pack_machines(std::span<const Geometry<double>> machines, std::span<const Eigen::Vector3d> lengths,
+                          const Pose<double>& start, std::vector<double>& soa) {
+  const std::size_t n = lengths.size();
+  soa.resize(static_cast<std::size_t>(kMachineFields) * n);
+  const bool start_finite = is_finite(start.alpha) && is_finite(start.beta) && is_finite(start.z);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Geometry<double>& g = machines.size() == 1 ? machines[0] : machines[k];
+    const auto at = [&](int f) -> double& { return soa[static_cast<std::size_t>(f) * n + k]; };
+    bool valid = start_finite;
+    double scale = 0.0;
+    for (int i = 0; i < kRodCount; ++i) {
+      const double L = lengths[k][i];
+      valid = valid && is_finite(L) && L > 0.0;
+      scale = std::max(scale, L);
+      for (int c = 0; c < 3; ++c) {
+        at(kBase + i * 3 + c) = g.base_joints[i][c];
+        at(kPlatform + i * 3 + c) = g.platform_joints[i][c];
+        valid = valid && is_finite(g.base_joints[i][c]) && is_finite(g.platform_joints[i][c]) && is_finite(g.central_joint[c]);
+      }
+      scale = std::max({scale, g.base_joints[i].norm(), g.platform_joints[i].norm()});
+      at(kLengths + i) = L;
+    }
+    for (int c = 0; c < 3; ++c) {
+      at(kTool + c) = g.tool[c];
+      at(kCentral + c) = g.central_joint[c];
+    }
+    at(kStrokeMin) = g.stroke_min;
+    at(kStrokeMax) = g.stroke_max;
+    at(kValid) = valid ? 1.0 : 0.0;
+    at(kScale) = valid ? scale : 1.0;
+    if (!valid)  // an invalid lane computes quietly on a harmless machine: the first valid one's or zeros
+      for (int i = 0; i < kRodCount; ++i) at(kLengths + i) = 1.0;
+  }
+}
+
+/// The batch forward kinematics for one architecture, machines [begin, end) of a packed set of n.
+template <class Arch>
+void forward_machines_lanes(const double* soa, std::size_t n, const Pose<double>& start, const ForwardBatchView& out,
+                            const ForwardOptions& options, std::size_t begin, std::size_t end) noexcept {
+  using B = simd::Batch<Arch>;
+  using M = simd::Mask<Arch>;
+  constexpr std::size_t W = B::size;
+  for (std::size_t at = begin; at < end; at += W) {
+    const std::size_t m = end - at < W ? end - at : W;
+    const auto field = [&](int f) {
+      const double* p = soa + static_cast<std::size_t>(f) * n + at;
+      return m == W ? B::load_unaligned(p) : simd::load_partial<Arch>(p, m, f >= kLengths && f < kValid ? 1.0 : 0.0);
+    };
+    Geometry<B> g;
+    for (int i = 0; i < kRodCount; ++i)
+      for (int c = 0; c < 3; ++c) {
+        g.base_joints[i][c] = field(kBase + i * 3 + c);
+        g.platform_joints[i][c] = field(kPlatform + i * 3 + c);
+      }
+    for (int c = 0; c < 3; ++c) {
+      g.tool[c] = field(kTool + c);
+      g.central_joint[c] = field(kCentral + c);
+    }
+    g.stroke_min = field(kStrokeMin);
+    g.stroke_max = field(kStrokeMax);
+    const Eigen::Matrix<B, 3, 1> lengths(field(kLengths), field(kLengths + 1), field(kLengths + 2));
+    const M valid = field(kValid) > B(0.5);
+    const Pose<B> start_b{B(start.alpha), B(start.beta), B(start.z)};
+    const ForwardLanes<Arch> r = forward_lanes<Arch>(g, lengths, start_b, valid, field(kScale), options);
+    bool ok[W], sing[W], nc[W], in[kRodCount][W];
+    simd::store_mask(r.ok, ok);
+    simd::store_mask(r.singular, sing);
+    simd::store_mask(r.not_converged, nc);
+    for (int i = 0; i < kRodCount; ++i) simd::store_mask(r.in_stroke[i], in[i]);
+    for (std::size_t k = 0; k < m; ++k)
+      out.status[at + k] = ok[k]     ? ((in[0][k] && in[1][k] && in[2][k]) ? Status::ok : Status::out_of_stroke)
+                           : sing[k] ? Status::singular
+                           : nc[k]   ? Status::not_converged
+                                     : Status::invalid_input;
+    const B zero(0.0);
+    for (int c = 0; c < 3; ++c) put<Arch>(out.point[c], at, m, r.point[c]);
+    put<Arch>(out.alpha, at, m, xsimd::select(r.ok, r.pose.alpha, zero));
+    put<Arch>(out.beta, at, m, xsimd::select(r.ok, r.pose.beta, zero));
+    put<Arch>(out.z, at, m, xsimd::select(r.ok, r.pose.z, zero));
   }
 }
 

@@ -12,6 +12,7 @@
 #include "tricept/kinematics/forward.hpp"
 #include "tricept/kinematics/inverse.hpp"
 #include "tricept/model/parameters.hpp"
+#include "tricept/batch.hpp"
 #include "tricept/support/parallel.hpp"
 #include "tricept/uncertainty/monte_carlo.hpp"
 #include "tricept/uncertainty/random.hpp"
@@ -19,14 +20,6 @@
 namespace tricept {
 
 namespace detail {
-
-/// The q-quantile of sorted values (JCGM 101 7.7.2: the value at index round(q M), 1-based).
-inline double sorted_quantile(const std::vector<double>& sorted, double q) noexcept {
-  const long m = static_cast<long>(sorted.size());
-  long k = std::lround(q * static_cast<double>(m));
-  k = std::clamp(k, 1L, m);
-  return sorted[static_cast<std::size_t>(k - 1)];
-}
 
 /// Mean, standard deviation and coverage interval of one coordinate over trials [begin, end).
 struct Summary {
@@ -42,11 +35,24 @@ inline std::array<double, 2> mean_and_deviation(const std::vector<double>& value
   return {mean, std::sqrt(ss / (n - 1.0))};
 }
 
+/// The q-quantile of the values (JCGM 101 7.7.2: the value at index round(q M), 1-based, of the
+/// sorted values), selected in linear time without sorting (std::nth_element puts there the
+/// value a sort would). Reorders v.
+inline double selected_quantile(std::vector<double>& v, double q) noexcept {
+  const long m = static_cast<long>(v.size());
+  long k = std::lround(q * static_cast<double>(m));
+  k = std::clamp(k, 1L, m);
+  const auto at = v.begin() + (k - 1);
+  std::nth_element(v.begin(), at, v.end());
+  return *at;
+}
+
 inline Summary summarise(const std::vector<double>& values, std::size_t begin, std::size_t end, double p) {
   const auto [mean, u] = mean_and_deviation(values, begin, end);
   std::vector<double> v(values.begin() + static_cast<long>(begin), values.begin() + static_cast<long>(end));
-  std::sort(v.begin(), v.end());
-  return {mean, u, sorted_quantile(v, 0.5 * (1.0 - p)), sorted_quantile(v, 0.5 * (1.0 + p))};
+  const double low = selected_quantile(v, 0.5 * (1.0 - p));
+  const double high = selected_quantile(v, 0.5 * (1.0 + p));
+  return {mean, u, low, high};
 }
 
 /// Draws the input errors x of one trial (JCGM 101 6.4): inputs correlated with another
@@ -155,16 +161,40 @@ TRICEPT_INLINE MonteCarloResult monte_carlo_point(const ErrorModel& model, const
   }
   const detail::InputSampler sampler(model, std::move(distributions));
   const Eigen::Matrix<double, kParameterCount, Eigen::Dynamic> D = model.directions();
-  // One trial: its own random stream, theta = D x (exact: every input acts linearly on theta),
-  // the perturbed machine's exact forward kinematics from the nominal pose.
-  const auto trial = [&](long t, Eigen::Vector3d& Q_t) {
-    TrialRng rng(options.seed, static_cast<std::uint64_t>(t));
-    const ParameterVector<double> theta = D * sampler.draw_inputs(rng);
-    const Geometry<double> g = perturbed_geometry(nominal, theta);
-    const ForwardResult<double> fk = forward_kinematics(g, joint_lengths_of_commanded(g, ik.commanded), ik.pose);
-    if (fk.status != Status::ok && fk.status != Status::out_of_stroke) return false;
-    Q_t = fk.point;
-    return true;
+  // Trials [t0, t1): each its own random stream, theta = D x (exact: every input acts linearly
+  // on theta), the perturbed machine; then their exact forward kinematics from the nominal pose
+  // all at once (`forward_kinematics_batch`: SIMD lanes, each lane's result its scalar run's).
+  const auto trials = [&](long t0, long t1, std::vector<char>& good, std::array<std::vector<double>, 3>& Q) {
+    constexpr std::size_t kBlock = 256;  // machines a call: in cache
+    thread_local std::vector<Geometry<double>> machines;
+    thread_local std::vector<Eigen::Vector3d> lengths;
+    thread_local std::vector<Status> status;
+    thread_local std::array<std::vector<double>, 3> point;
+    machines.resize(kBlock);
+    lengths.resize(kBlock);
+    status.resize(kBlock);
+    for (auto& p : point) p.resize(kBlock);
+    for (long b0 = t0; b0 < t1; b0 += static_cast<long>(kBlock)) {
+      const std::size_t m = static_cast<std::size_t>(std::min<long>(t1 - b0, static_cast<long>(kBlock)));
+      for (std::size_t i = 0; i < m; ++i) {
+        TrialRng rng(options.seed, static_cast<std::uint64_t>(b0) + i);
+        const ParameterVector<double> theta = D * sampler.draw_inputs(rng);
+        machines[i] = perturbed_geometry(nominal, theta);
+        lengths[i] = joint_lengths_of_commanded(machines[i], ik.commanded);
+      }
+      const ForwardBatchView view{std::span<Status>(status).first(m),
+                                  {std::span<double>(point[0]).first(m), std::span<double>(point[1]).first(m),
+                                   std::span<double>(point[2]).first(m)},
+                                  {}, {}, {}};
+      forward_kinematics_batch(std::span<const Geometry<double>>(machines).first(m),
+                               std::span<const Eigen::Vector3d>(lengths).first(m), ik.pose, view);
+      for (std::size_t i = 0; i < m; ++i) {
+        const std::size_t t = static_cast<std::size_t>(b0) + i;
+        const bool ok_t = status[i] == Status::ok || status[i] == Status::out_of_stroke;
+        good[t] = ok_t ? 1 : 0;
+        for (int k = 0; k < 3; ++k) Q[k][t] = ok_t ? point[k][i] : 0.0;
+      }
+    }
   };
   const long batch = options.trials > 0 ? options.trials
                                         : std::max<long>(static_cast<long>(std::ceil(100.0 / (1.0 - options.probability))), 10000);
@@ -180,12 +210,7 @@ TRICEPT_INLINE MonteCarloResult monte_carlo_point(const ErrorModel& model, const
     constexpr long kChunk = 4096;
     const int chunks = static_cast<int>((batch + kChunk - 1) / kChunk);
     parallel_for(chunks, options.threads, [&](int c) {
-      for (long t = begin + c * kChunk; t < std::min(end, begin + (c + 1) * kChunk); ++t) {
-        Eigen::Vector3d Q_t;
-        const bool good = trial(t, Q_t);
-        ok[static_cast<std::size_t>(t)] = good ? 1 : 0;
-        for (int k = 0; k < 3; ++k) values[k][static_cast<std::size_t>(t)] = good ? Q_t[k] : 0.0;
-      }
+      trials(begin + c * kChunk, std::min(end, begin + (c + 1) * kChunk), ok, values);
     }, options.cancel);
     if (cancelled(options.cancel)) {
       out.status = Status::cancelled;
@@ -199,8 +224,8 @@ TRICEPT_INLINE MonteCarloResult monte_carlo_point(const ErrorModel& model, const
       return out;
     }
     if (options.trials > 0) break;
-    // Each batch is summarised once, when it is complete (one sort of its own trials): the whole
-    // adaptive run sorts each trial once, then once more at the end.
+    // Each batch is summarised once, when it is complete (two linear-time selections over its own
+    // trials, no sort): the whole adaptive run visits each trial a few times, never re-sorts.
     for (int k = 0; k < 3; ++k) {
       const auto b = detail::summarise(values[k], static_cast<std::size_t>(begin), static_cast<std::size_t>(end), p);
       batch_summaries[k].push_back({b.mean, b.u, b.low, b.high});
