@@ -95,14 +95,13 @@ BENCHMARK(BM_BatchPaperUy)->Arg(1)->Arg(0);
 /// The baseline (SSE2) kernel, for the ratio to the dispatched one.
 void BM_BatchPaperUyBaseline(benchmark::State& state) {
   const CircularDesign d;
-  const Geometry<double> g = make_geometry(d);
   const Eigen::Matrix<double, 5, 5> U_x = paper_input_covariance();
   UncertaintyBatch out;
   out.resize(kPoints, kPaperInputCount);
   UncertaintyBatchView view = out.view();
   view.sensitivity = {};
   for (auto _ : state) {
-    detail::paper_uncertainty_lanes<xsimd::default_arch>(d, g, true, false, U_x, points().soa(), view, {}, 0, kPoints);
+    detail::paper_uncertainty_baseline(d, U_x, points().soa(), view, {});
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(state.iterations() * kPoints);

@@ -18,15 +18,19 @@ target_compile_options(tricept_tests PRIVATE -Wall -Wextra)
 add_dependencies(tricept_tests tricept-unc)
 catch_discover_tests(tricept_tests)
 
-# The controller paths in header-only mode, on their own: every Eigen allocation asserts while
+# The controller paths in header-only mode, on their own (TRICEPT_BUILD_HEADER_ONLY_TESTS: the
+# sanitizer stage of .ci/run leaves them out, as their code paths run in the suite too): every Eigen allocation asserts while
 # forbidden (EIGEN_RUNTIME_NO_MALLOC, asserts on). Nothing else is linked into this binary, so
 # its Eigen settings meet no other definition.
+option(TRICEPT_BUILD_HEADER_ONLY_TESTS "Build the header-only no-allocation tests" ON)
+if(TRICEPT_BUILD_HEADER_ONLY_TESTS)
 add_executable(tricept_header_only_tests test_no_malloc.cpp)
 target_include_directories(tricept_header_only_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tricept_header_only_tests PRIVATE tricept::tricept tricept_catch_main Catch2::Catch2)
 target_compile_definitions(tricept_header_only_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 target_compile_options(tricept_header_only_tests PRIVATE -Wall -Wextra -UNDEBUG)
 catch_discover_tests(tricept_header_only_tests)
+endif()
 
 # An outside project that finds the installed package: install into a scratch prefix, then
 # configure, build and run tests/consumer against it.

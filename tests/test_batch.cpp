@@ -87,8 +87,7 @@ TEST_CASE("Batch inverse kinematics equals the scalar path, every status include
     if (arch == 0)
       REQUIRE(inverse_kinematics_batch(g, soa.view(), out.view()) == Status::ok);
     else
-      detail::inverse_kinematics_lanes<xsimd::default_arch>(g, detail::inverse_geometry_finite(g), detail::has_rod_calibration(g),
-                                                            soa.view(), out.view(), 0, points.size());
+      detail::inverse_kinematics_baseline(g, soa.view(), out.view());
     for (std::size_t k = 0; k < points.size(); ++k) {
       const InverseResult<double> s = inverse_kinematics(g, points[k]);
       INFO("trial " << trial << " point " << k << ": " << points[k].transpose());
@@ -148,7 +147,7 @@ TEST_CASE("Batch paper-model uncertainty equals IK, sensitivity_paper and propag
     if (arch == 0)
       REQUIRE(paper_uncertainty_batch(d, U_x, soa.view(), out.view(), options) == Status::ok);
     else
-      detail::paper_uncertainty_lanes<xsimd::default_arch>(d, g, true, false, U_x, soa.view(), out.view(), options, 0, points.size());
+      detail::paper_uncertainty_baseline(d, U_x, soa.view(), out.view(), options);
     for (std::size_t k = 0; k < points.size(); ++k) {
       INFO("trial " << trial << " point " << k << ": " << points[k].transpose());
       const InverseResult<double> ik = inverse_kinematics(g, points[k]);

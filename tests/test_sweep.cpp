@@ -231,8 +231,10 @@ TEST_CASE("Sweep statuses", "[sweep][status]") {
   coarse.grid = 4;
   coarse.samples = 4;
   coarse.starts = 1;
-  coarse.angle_tolerance = 1e-4;
-  coarse.point_tolerance = 1e-3;
+  // Polished only coarsely: this checks the route's statuses, not its extrema (the autodiff
+  // route's values are checked against the closed form in test_full_model.cpp).
+  coarse.angle_tolerance = 1e-2;
+  coarse.point_tolerance = 1e-1;
   CHECK(sweep_cube(model, Cube{Eigen::Vector3d(2, 0, 685), 20.0}, coarse).status == Status::ok);
   SweepModel forced = model;
   forced.closed_form = true;

@@ -54,7 +54,32 @@ TRICEPT_INLINE Status forward_kinematics_batch(std::span<const Geometry<double>>
                                                std::span<const Eigen::Vector3d> lengths, const Pose<double>& start,
                                                const ForwardBatchView& out, const ForwardOptions& options = {});
 
+namespace detail {
+/// The baseline kernels (the compiler's instruction set, SSE2 on x86-64) whatever the CPU has,
+/// for tests and benchmarks that compare them with the dispatched ones.
+TRICEPT_INLINE void inverse_kinematics_baseline(const Geometry<double>& geometry, const PointsSoA& P,
+                                                const InverseBatchView& out) noexcept;
+TRICEPT_INLINE void paper_uncertainty_baseline(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x,
+                                               const PointsSoA& P, const UncertaintyBatchView& out,
+                                               const UncertaintyBatchOptions& options) noexcept;
+}  // namespace detail
+
 #if !defined(TRICEPT_COMPILED) || defined(TRICEPT_BATCH_DEFINITIONS)
+
+namespace detail {
+TRICEPT_INLINE void inverse_kinematics_baseline(const Geometry<double>& geometry, const PointsSoA& P,
+                                                const InverseBatchView& out) noexcept {
+  inverse_kinematics_lanes<xsimd::default_arch>(geometry, inverse_geometry_finite(geometry), has_rod_calibration(geometry), P,
+                                                out, 0, P.size());
+}
+TRICEPT_INLINE void paper_uncertainty_baseline(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x,
+                                               const PointsSoA& P, const UncertaintyBatchView& out,
+                                               const UncertaintyBatchOptions& options) noexcept {
+  const Geometry<double> nominal = make_geometry(design);
+  paper_uncertainty_lanes<xsimd::default_arch>(design, nominal, inverse_geometry_finite(nominal), has_rod_calibration(nominal),
+                                               U_x, P, out, options, 0, P.size());
+}
+}  // namespace detail
 
 #if defined(TRICEPT_SIMD_DISPATCH)
 namespace detail {
