@@ -23,6 +23,12 @@ target_link_libraries(tricept_cli_core PUBLIC tricept::compiled yaml-cpp CLI11::
 target_compile_options(tricept_cli_core PRIVATE -Wall -Wextra ${TRICEPT_COVERAGE_FLAGS})
 # The big headers that nearly every file of the CLI parses, precompiled once.
 target_precompile_headers(tricept_cli_core PRIVATE <nlohmann/json.hpp> <Eigen/Core> <string> <vector>)
+# One translation unit for several files of the CLI core (the sanitizer stage of .ci/run: fewer
+# copies of the JSON and Eigen templates to instrument); off by default.
+option(TRICEPT_CLI_UNITY_BUILD "Compile the CLI core as a unity build" OFF)
+if(TRICEPT_CLI_UNITY_BUILD)
+  set_target_properties(tricept_cli_core PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+endif()
 
 if(TRICEPT_BUILD_CLI)
   add_executable(tricept-unc main.cpp)
