@@ -13,7 +13,6 @@
 namespace tricept::cli {
 namespace {
 
-const char* const kAxis[3] = {"Qx", "Qy", "Qz"};
 
 UncertaintyBudget budget_at(const Config& config, const Eigen::Vector3d& Q, const std::string& where) {
   const InverseResult<double> ik = inverse_kinematics(config.model.geometry, Q);
@@ -55,7 +54,7 @@ int run_point_budget(const Config& config, const BudgetOptions& o) {
       for (int i : sorted_inputs(b, k))
         rows.push_back({{"input", name(i)}, {"unit", unit(i)}, {"sensitivity", b.sensitivity(k, i)},
                         {"u_input", b.input_uncertainty[i]}, {"contribution", b.contribution(k, i)}, {"share", b.share(k, i)}});
-      coords.push_back({{"coordinate", kAxis[k]}, {"variance", b.variance[k]}, {"standard_uncertainty", std::sqrt(b.variance[k])},
+      coords.push_back({{"coordinate", kAxisNames[k]}, {"variance", b.variance[k]}, {"standard_uncertainty", std::sqrt(b.variance[k])},
                         {"inputs", rows}, {"covariance_share", b.covariance_share[k]}});
     }
     j["budget"] = coords;
@@ -67,7 +66,7 @@ int run_point_budget(const Config& config, const BudgetOptions& o) {
   std::string s = format("Uncertainty budget at Q = (%g, %g, %g) mm, config %s\n", Q[0], Q[1], Q[2], config.source.c_str());
   for (int k = 0; k < 3; ++k) {
     if (all_mm) {
-      s += format("\n%s: u = %.4f um\n%-6s %14s %12s %18s %10s\n", kAxis[k], 1e3 * std::sqrt(b.variance[k]), "input",
+      s += format("\n%s: u = %.4f um\n%-6s %14s %12s %18s %10s\n", kAxisNames[k], 1e3 * std::sqrt(b.variance[k]), "input",
                   "c [mm/mm]", "u(x) [um]", "|c| u(x) [um]", "share");
       for (int i : sorted_inputs(b, k))
         s += format("%-6s %14.6e %12.4f %18.4f %9.2f%%\n", name(i).c_str(), b.sensitivity(k, i) + 0.0,
@@ -76,7 +75,7 @@ int run_point_budget(const Config& config, const BudgetOptions& o) {
       continue;
     }
     // The full model: units differ per input (mm, 1, K).
-    s += format("\n%s: u = %.4f um\n%-22s %5s %14s %14s %14s %10s\n", kAxis[k], 1e3 * std::sqrt(b.variance[k]), "input",
+    s += format("\n%s: u = %.4f um\n%-22s %5s %14s %14s %14s %10s\n", kAxisNames[k], 1e3 * std::sqrt(b.variance[k]), "input",
                 "unit", "c [mm/unit]", "u(x) [unit]", "|c| u(x) [um]", "share");
     for (int i : sorted_inputs(b, k))
       s += format("%-22s %5s %14.6e %14.6e %14.4f %9.2f%%\n", name(i).c_str(), unit(i).c_str(), b.sensitivity(k, i) + 0.0,
@@ -134,7 +133,7 @@ int run_cube_budget(const Config& config, const BudgetOptions& o) {
       for (std::size_t i = 0; i < names.size(); ++i)
         rows.push_back({{"input", names[i]}, {"share_min", lo[k][i]}, {"share_max", hi[k][i]},
                         {"dominant_fraction", static_cast<double>(dominant[k][i]) / points}});
-      coords.push_back({{"coordinate", kAxis[k]}, {"inputs", rows}, {"covariance_share", {cov_lo[k], cov_hi[k]}}});
+      coords.push_back({{"coordinate", kAxisNames[k]}, {"inputs", rows}, {"covariance_share", {cov_lo[k], cov_hi[k]}}});
     }
     j["budget"] = coords;
     write_stdout(j.dump(2) + "\n");
@@ -144,8 +143,8 @@ int run_cube_budget(const Config& config, const BudgetOptions& o) {
                          cube.center[0], cube.center[1], cube.center[2], cube.side, n, config.source.c_str());
   for (int k = 0; k < 3; ++k) {
     const int w = m <= 5 ? 6 : 22;
-    s += format("\n%s: share of each input in u^2(%s) over the cube, and where it dominates\n%-*s %22s %20s\n", kAxis[k],
-                kAxis[k], w, "input", "share min .. max", "dominant at");
+    s += format("\n%s: share of each input in u^2(%s) over the cube, and where it dominates\n%-*s %22s %20s\n", kAxisNames[k],
+                kAxisNames[k], w, "input", "share min .. max", "dominant at");
     // Largest first (by the maximum share), so the inputs that matter lead the list.
     std::vector<std::size_t> order(names.size());
     std::iota(order.begin(), order.end(), std::size_t{0});

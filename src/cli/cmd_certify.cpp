@@ -15,7 +15,6 @@ namespace tricept::cli {
 namespace {
 
 const char* const kElement[6] = {"Qx,Qx", "Qx,Qy", "Qx,Qz", "Qy,Qy", "Qy,Qz", "Qz,Qz"};
-const char* const kRod[3] = {"A0", "A1", "A-1"};
 
 nlohmann::ordered_json bound_json(const CertifiedBound& b) {
   return {{"bound", b.bound}, {"attained", b.attained}, {"at", to_json_vector(b.where)}, {"gap", b.gap},
@@ -58,7 +57,7 @@ int run_certify(const CertifyCliOptions& o) {
     stroke_margin(config.model.geometry, certified, &rod);
     throw KinematicsError(where + format(": the stroke [%g, %g] mm is not certified on the cube: rod %s's certified range "
                                          "[%.6f, %.6f] mm leaves it", config.model.geometry.stroke_min,
-                                         config.model.geometry.stroke_max, kRod[rod], r.rod_min[static_cast<std::size_t>(rod)].bound,
+                                         config.model.geometry.stroke_max, kRodNames[rod], r.rod_min[static_cast<std::size_t>(rod)].bound,
                                          r.rod_max[static_cast<std::size_t>(rod)].bound));
   }
   Eigen::Matrix3d lower, upper, attained_min, attained_max;
@@ -92,7 +91,7 @@ int run_certify(const CertifyCliOptions& o) {
     j["largest_standard_uncertainty"] = bound_json(r.largest_uncertainty);
     nlohmann::ordered_json rods = nlohmann::ordered_json::array();
     for (int i = 0; i < 3; ++i)
-      rods.push_back({{"rod", kRod[i]}, {"min", bound_json(r.rod_min[static_cast<std::size_t>(i)])},
+      rods.push_back({{"rod", kRodNames[i]}, {"min", bound_json(r.rod_min[static_cast<std::size_t>(i)])},
                       {"max", bound_json(r.rod_max[static_cast<std::size_t>(i)])}});
     j["premises"] = {{"inverse_kinematics_defined", true}, {"no_singular_pose", true}, {"rods_in_stroke", r.in_stroke},
                      {"stroke", {config.model.geometry.stroke_min, config.model.geometry.stroke_max}},
@@ -114,7 +113,7 @@ int run_certify(const CertifyCliOptions& o) {
               "(%ld boxes); rods in the stroke [%g, %g] mm:",
               r.premises.boxes, config.model.geometry.stroke_min, config.model.geometry.stroke_max);
   for (int i = 0; i < 3; ++i)
-    s += format("  %s [%.3f, %.3f]", kRod[i], r.rod_min[static_cast<std::size_t>(i)].bound, r.rod_max[static_cast<std::size_t>(i)].bound);
+    s += format("  %s [%.3f, %.3f]", kRodNames[i], r.rod_min[static_cast<std::size_t>(i)].bound, r.rod_max[static_cast<std::size_t>(i)].bound);
   s += "\n\n";
   s += format("%-6s %-4s %14s %14s %11s %9s   %s\n", "U_y", "", "certified", "attained", "gap/range", "boxes", "attained at Q [mm]");
   for (int e = 0; e < 6; ++e) {

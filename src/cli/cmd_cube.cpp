@@ -9,12 +9,11 @@
 namespace tricept::cli {
 namespace {
 
-const char* const kRod[3] = {"A0", "A1", "A-1"};
 
 nlohmann::ordered_json rods_json(const Geometry<double>& g, const RodRanges& r) {
   nlohmann::ordered_json a = nlohmann::ordered_json::array();
   for (int i = 0; i < 3; ++i)
-    a.push_back({{"rod", kRod[i]},
+    a.push_back({{"rod", kRodNames[i]},
                  {"min", r.min[i]},
                  {"min_at", to_json_vector(r.argmin[i])},
                  {"max", r.max[i]},
@@ -26,7 +25,7 @@ nlohmann::ordered_json rods_json(const Geometry<double>& g, const RodRanges& r) 
 std::string rods_table(const Geometry<double>& g, const RodRanges& r) {
   std::string s = format("%-4s %14s %14s %12s   %s\n", "rod", "min [mm]", "max [mm]", "margin [mm]", "where (min; max) [mm]");
   for (int i = 0; i < 3; ++i)
-    s += format("%-4s %14.6f %14.6f %12.6f   (%.3f, %.3f, %.3f); (%.3f, %.3f, %.3f)\n", kRod[i], r.min[i], r.max[i],
+    s += format("%-4s %14.6f %14.6f %12.6f   (%.3f, %.3f, %.3f); (%.3f, %.3f, %.3f)\n", kRodNames[i], r.min[i], r.max[i],
                 rod_stroke_margin(g, r, i), r.argmin[i][0], r.argmin[i][1],
                 r.argmin[i][2], r.argmax[i][0], r.argmax[i][1], r.argmax[i][2]);
   return s;

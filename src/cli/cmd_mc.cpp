@@ -12,7 +12,6 @@
 namespace tricept::cli {
 namespace {
 
-const char* const kAxis[3] = {"Qx", "Qy", "Qz"};
 
 struct PointRun {
   std::string name;
@@ -58,7 +57,7 @@ nlohmann::ordered_json point_json(const PointRun& p, const MonteCarloOptions& o)
   nlohmann::ordered_json v = nlohmann::ordered_json::array();
   for (int k = 0; k < 3; ++k) {
     const GumValidation& g = p.validation[k];
-    v.push_back({{"coordinate", kAxis[k]}, {"u_gum", g.u_gum}, {"gum_interval", {g.gum_low, g.gum_high}},
+    v.push_back({{"coordinate", kAxisNames[k]}, {"u_gum", g.u_gum}, {"gum_interval", {g.gum_low, g.gum_high}},
                  {"mc_interval", {p.mc.low[k], p.mc.high[k]}}, {"d_low", g.d_low}, {"d_high", g.d_high},
                  {"delta", g.delta}, {"passed", g.passed}});
   }
@@ -77,7 +76,7 @@ std::string point_table(const PointRun& p, const MonteCarloOptions& o) {
               "delta", "GUM validated");
   for (int k = 0; k < 3; ++k) {
     const GumValidation& g = p.validation[k];
-    s += format("%-4s %14.4f %10.4f %10.4f [%12.7f, %12.7f] [%12.7f, %12.7f] %9.2e %9.2e %8.1e  %s\n", kAxis[k],
+    s += format("%-4s %14.4f %10.4f %10.4f [%12.7f, %12.7f] [%12.7f, %12.7f] %9.2e %9.2e %8.1e  %s\n", kAxisNames[k],
                 1e3 * (p.mc.mean[k] - p.Q[k]), 1e3 * std::sqrt(p.mc.covariance(k, k)), 1e3 * g.u_gum, p.mc.low[k],
                 p.mc.high[k], g.gum_low, g.gum_high, g.d_low, g.d_high, g.delta, g.passed ? "yes" : "no");
   }

@@ -15,6 +15,12 @@
 
 namespace tricept::cli {
 
+/// The names of the end point's coordinates and of the rods, as every table and message prints
+/// them.
+inline constexpr const char* kAxisNames[3] = {"Qx", "Qy", "Qz"};
+inline constexpr const char* kRodNames[3] = {"A0", "A1", "A-1"};
+
+
 /// Writes the whole text to stdout and flushes; throws std::runtime_error when that fails.
 void write_stdout(const std::string& text);
 
