@@ -35,6 +35,8 @@ namespace tricept {
 /// an empty array is not written; any other must be large enough for every point.
 /// `status` is the scalar path's: `ok` or `out_of_stroke` with results, else the inverse
 /// kinematics' failure, `singular`, `ill_conditioned` (with `check_condition`) or `invalid_input`.
+/// Without a result every uncertainty, the condition number and A are zero; the rods and the
+/// in-stroke bits are the inverse kinematics' whenever it has a pose (zero otherwise).
 struct UncertaintyBatchView {
   std::span<Status> status;
   std::array<std::span<double>, kRodCount> rods;  ///< joint-to-joint lengths [mm]
