@@ -339,7 +339,7 @@ struct ForwardBatchView {
 namespace detail {
 
 /// The machines of a forward batch as structure of arrays: field f of machine k at
-/// soa[f * n + k] (the kernels load lanes of one field at a time).
+/// soa[f * machine_stride(n) + k] (the kernels load lanes of one field at a time).
 enum MachineField : int {
   kBase = 0,        // 9: b_i, i * 3 + coordinate
   kPlatform = 9,    // 9: p_i
@@ -353,16 +353,22 @@ enum MachineField : int {
   kMachineFields = 31
 };
 
+/// The distance between two fields of n packed machines: n rounded up to 4, plus 4, so that the
+/// 31 fields of a block of 256 machines are not 2 KB apart (which aliases in the L1 cache's sets).
+inline std::size_t machine_stride(std::size_t n) noexcept { return ((n + 3) / 4) * 4 + 4; }
+
 /// Packs n machines (one, or one per length triple) and their lengths (`forward_kinematics`'
 /// input checks and tolerance scale included).
 inline void pack_machines(std::span<const Geometry<double>> machines, std::span<const Eigen::Vector3d> lengths,
                           const Pose<double>& start, std::vector<double>& soa) {
   const std::size_t n = lengths.size();
-  soa.resize(static_cast<std::size_t>(kMachineFields) * n);
+  const std::size_t stride = machine_stride(n);
+  soa.resize(static_cast<std::size_t>(kMachineFields) * stride);
   const bool start_finite = is_finite(start.alpha) && is_finite(start.beta) && is_finite(start.z);
   for (std::size_t k = 0; k < n; ++k) {
     const Geometry<double>& g = machines.size() == 1 ? machines[0] : machines[k];
-    const auto at = [&](int f) -> double& { return soa[static_cast<std::size_t>(f) * n + k]; };
+    double* const machine = soa.data() + k;
+    const auto at = [machine, stride](int f) -> double& { return machine[static_cast<std::size_t>(f) * stride]; };
     bool valid = start_finite;
     double scale = 0.0;
     for (int i = 0; i < kRodCount; ++i) {
@@ -374,7 +380,8 @@ inline void pack_machines(std::span<const Geometry<double>> machines, std::span<
         at(kPlatform + i * 3 + c) = g.platform_joints[i][c];
         valid = valid && is_finite(g.base_joints[i][c]) && is_finite(g.platform_joints[i][c]) && is_finite(g.central_joint[c]);
       }
-      scale = std::max({scale, g.base_joints[i].norm(), g.platform_joints[i].norm()});
+      // max(|b_i|, |p_i|) as the square root of the larger square: the same value, one sqrt.
+      scale = std::max(scale, std::sqrt(std::max(g.base_joints[i].squaredNorm(), g.platform_joints[i].squaredNorm())));
       at(kLengths + i) = L;
     }
     for (int c = 0; c < 3; ++c) {
@@ -400,7 +407,7 @@ void forward_machines_lanes(const double* soa, std::size_t n, const Pose<double>
   for (std::size_t at = begin; at < end; at += W) {
     const std::size_t m = end - at < W ? end - at : W;
     const auto field = [&](int f) {
-      const double* p = soa + static_cast<std::size_t>(f) * n + at;
+      const double* p = soa + static_cast<std::size_t>(f) * machine_stride(n) + at;
       return m == W ? B::load_unaligned(p) : simd::load_partial<Arch>(p, m, f >= kLengths && f < kValid ? 1.0 : 0.0);
     };
     Geometry<B> g;

@@ -120,21 +120,34 @@ inline bool adaptive_stable(const std::array<std::vector<std::array<double, 4>>,
 }
 
 /// The mean, coverage interval and covariance of the end points of all trials.
-inline void summarise_trials(const std::array<std::vector<double>, 3>& values, double p, MonteCarloResult& out) {
+inline void summarise_trials(const std::array<std::vector<double>, 3>& values, double p, MonteCarloResult& out,
+                             int threads) {
   const std::size_t m = values[0].size();
   out.trials = static_cast<long>(m);
+  // The three coordinates side by side (each its own, in the same order whatever the threads).
+  std::array<Summary, 3> s;
+  parallel_for(3, threads, [&](int k) { s[static_cast<std::size_t>(k)] = summarise(values[k], 0, m, p); });
   for (int k = 0; k < 3; ++k) {
-    const auto s = summarise(values[k], 0, m, p);
-    out.mean[k] = s.mean;
-    out.low[k] = s.low;
-    out.high[k] = s.high;
+    out.mean[k] = s[static_cast<std::size_t>(k)].mean;
+    out.low[k] = s[static_cast<std::size_t>(k)].low;
+    out.high[k] = s[static_cast<std::size_t>(k)].high;
+  }
+  // The six sums of products in one pass (each in trial order, as six passes would add them).
+  double c[3][3] = {};
+  const double* v0 = values[0].data();
+  const double* v1 = values[1].data();
+  const double* v2 = values[2].data();
+  for (std::size_t t = 0; t < m; ++t) {
+    const double d0 = v0[t] - out.mean[0], d1 = v1[t] - out.mean[1], d2 = v2[t] - out.mean[2];
+    c[0][0] += d0 * d0;
+    c[0][1] += d0 * d1;
+    c[0][2] += d0 * d2;
+    c[1][1] += d1 * d1;
+    c[1][2] += d1 * d2;
+    c[2][2] += d2 * d2;
   }
   for (int k = 0; k < 3; ++k)
-    for (int l = k; l < 3; ++l) {
-      double c = 0.0;
-      for (std::size_t t = 0; t < m; ++t) c += (values[k][t] - out.mean[k]) * (values[l][t] - out.mean[l]);
-      out.covariance(k, l) = out.covariance(l, k) = c / static_cast<double>(m - 1);
-    }
+    for (int l = k; l < 3; ++l) out.covariance(k, l) = out.covariance(l, k) = c[k][l] / static_cast<double>(m - 1);
 }
 
 }  // namespace detail
@@ -237,7 +250,7 @@ TRICEPT_INLINE MonteCarloResult monte_carlo_point(const ErrorModel& model, const
       break;
     }
   }
-  detail::summarise_trials(values, p, out);
+  detail::summarise_trials(values, p, out, options.threads);
   out.status = Status::ok;
   return out;
 }
