@@ -121,7 +121,7 @@ TEST_CASE("path: --densify, and the same bytes for any thread count over several
     CHECK(std::sqrt(dx * dx + dy * dy + dz * dz) <= 0.7 + 1e-3);
     CHECK(rows[k][15] == (k + 1 == rows.size() ? "0" : "1"));
   }
-  // 200 000 points: four chunks of the stream.
+  // 200 000 points: seven chunks of the stream (32768 points each).
   std::string big = "x,y,z\n";
   for (int k = 0; k < 200000; ++k) big += std::to_string(-70 + (k % 1400) * 0.1) + "," + std::to_string(-60 + (k / 1400) * 0.8) + ",700\n";
   const std::string file = write_temp("path-big.csv", big);

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <future>
 #include <memory>
+#include <string_view>
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
@@ -24,39 +25,34 @@ namespace tricept::cli {
 
 namespace {
 
-constexpr std::size_t kChunk = 1 << 16;  // points per chunk: ~10 MB of state whatever the file
+constexpr std::size_t kChunk = 1 << 15;  // points per chunk: about 15 MB of state whatever the file
 
-/// Appends x with 4 decimals: the integer nearest to x 10^4 (half away from zero) in digits, the
-/// shortest exact form otherwise (std::to_chars) for |x| >= 9e11. About 10x faster than
-/// std::to_chars' fixed format, which was the largest cost of a path's rows.
-void put_fixed4(std::string& s, double x) {
+/// Writes x with 4 decimals at p and returns the end: the integer nearest to |x| 10^4 (half
+/// away from zero) as integer and fraction digits, std::to_chars' fixed format for |x| >= 9e11
+/// (up to 330 characters). About 10x faster than std::to_chars' fixed format, which was the
+/// largest cost of a path's rows.
+char* fixed4(char* p, double x) {
   const double scaled = x * 1e4;
-  char buf[64];
-  if (!(std::abs(scaled) < 9e15)) {
-    const auto r = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::fixed, 4);
-    s.append(buf, r.ptr);
-    return;
-  }
+  if (!(std::abs(scaled) < 9e15)) return std::to_chars(p, p + 400, x, std::chars_format::fixed, 4).ptr;
   const long long i = std::llround(scaled);
-  unsigned long long u = static_cast<unsigned long long>(i < 0 ? -i : i);
-  char* p = buf + sizeof buf;
-  for (int d = 0; d < 4; ++d) {
-    *--p = static_cast<char>('0' + u % 10);
-    u /= 10;
-  }
-  *--p = '.';
-  do {
-    *--p = static_cast<char>('0' + u % 10);
-    u /= 10;
-  } while (u != 0);
-  if (i < 0) *--p = '-';
-  s.append(p, buf + sizeof buf);
+  const unsigned long long u = static_cast<unsigned long long>(i < 0 ? -i : i);
+  if (i < 0) *p++ = '-';
+  p = std::to_chars(p, p + 24, u / 10000).ptr;
+  unsigned f = static_cast<unsigned>(u % 10000);
+  p[0] = '.';
+  p[4] = static_cast<char>('0' + f % 10);
+  f /= 10;
+  p[3] = static_cast<char>('0' + f % 10);
+  f /= 10;
+  p[2] = static_cast<char>('0' + f % 10);
+  p[1] = static_cast<char>('0' + f / 10);
+  return p + 5;
 }
 
-void put_int(std::string& s, long x) {
-  char buf[24];
-  const auto r = std::to_chars(buf, buf + sizeof buf, x);
-  s.append(buf, r.ptr);
+/// Writes the characters of `text` at p and returns the end.
+char* put(char* p, std::string_view text) {
+  std::memcpy(p, text.data(), text.size());
+  return p + text.size();
 }
 
 PathFormat format_of(const PathOptions& o) {
@@ -156,39 +152,46 @@ int run_path(const PathOptions& o) {
       else
         model_uncertainty_batch(config.model, P, v);
       std::string& s = text[static_cast<std::size_t>(part)];
-      s.reserve(m * 140);
+      s.reserve(m * 110);
+      // Each row's fixed part in a buffer large enough for 12 numbers of 400 characters, then
+      // one append (the pass-through columns separately: a line may be 1 MB).
+      char row[6144];
       for (std::size_t i = a; i < b; ++i) {
         const PathPoint& p = chunk[i];
         const Status st = result.status[i];
         const bool has = st == Status::ok || st == Status::out_of_stroke;
-        put_int(s, p.line);
-        s += ',';
-        put_fixed4(s, p.x);
-        s += ',';
-        put_fixed4(s, p.y);
-        s += ',';
-        put_fixed4(s, p.z);
+        char* w = std::to_chars(row, row + 24, p.line).ptr;
+        *w++ = ',';
+        w = fixed4(w, p.x);
+        *w++ = ',';
+        w = fixed4(w, p.y);
+        *w++ = ',';
+        w = fixed4(w, p.z);
         for (int r = 0; r < kRodCount; ++r) {
-          s += ',';
-          put_fixed4(s, result.rods[r][i]);
+          *w++ = ',';
+          w = fixed4(w, result.rods[r][i]);
         }
-        s += result.in_stroke[i] == 7 ? ",1," : ",0,";
-        s += to_string(st);
+        w = put(w, result.in_stroke[i] == 7 ? ",1," : ",0,");
+        w = put(w, to_string(st));
         for (int c = 0; c < 3; ++c) {
-          s += ',';
-          put_fixed4(s, result.u[c][i] * 1e3);
+          *w++ = ',';
+          w = fixed4(w, result.u[c][i] * 1e3);
         }
-        s += ',';
-        put_fixed4(s, result.largest[i] * 1e3);
-        s += ',';
-        put_fixed4(s, k * result.largest[i] * 1e3);
-        s += (has && tol_mm > 0.0 && k * result.largest[i] > tol_mm) ? ",1," : ",0,";
-        s += p.interpolated ? '1' : '0';
+        *w++ = ',';
+        w = fixed4(w, result.largest[i] * 1e3);
+        *w++ = ',';
+        w = fixed4(w, k * result.largest[i] * 1e3);
+        w = put(w, (has && tol_mm > 0.0 && k * result.largest[i] > tol_mm) ? ",1," : ",0,");
+        *w++ = p.interpolated ? '1' : '0';
         if (!reader.extra_header().empty()) {
-          s += ',';
+          *w++ = ',';
+          s.append(row, w);
           s += p.extra;
+          s += '\n';
+        } else {
+          *w++ = '\n';
+          s.append(row, w);
         }
-        s += '\n';
       }
     });
     throw_if_interrupted();

@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <numbers>
 
 #include "errors.hpp"
@@ -19,12 +20,6 @@ std::string lower(std::string s) {
   return s;
 }
 
-std::string trim(const std::string& s) {
-  std::size_t a = 0, b = s.size();
-  while (a < b && (s[a] == ' ' || s[a] == '\t')) ++a;
-  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t')) --b;
-  return s.substr(a, b - a);
-}
 
 
 /// Splits a CSV line at commas (no quoting) into views of it, keeping each field's start column
@@ -62,27 +57,45 @@ bool parse_number(std::string_view text, double& value) {
 PathReader::PathReader(std::FILE* file, std::string name, PathReaderOptions options)
     : file_(file), name_(std::move(name)), options_(options) {}
 
-PathReader::~PathReader() { std::free(raw_); }
+PathReader::~PathReader() = default;
 
 void PathReader::fail(const std::string& why, long column) const {
   throw UsageError("path: " + name_ + ":" + std::to_string(line_) + (column > 0 ? ":" + std::to_string(column) : "") + ": " + why);
 }
 
-bool PathReader::read_line(std::string& line) {
-  const ssize_t n = ::getline(&raw_, &raw_size_, file_);
-  if (n < 0) {
-    if (std::ferror(file_)) throw UsageError("path: " + name_ + ": read error after line " + std::to_string(line_));
-    return false;
+bool PathReader::read_line(std::string_view& line) {
+  constexpr std::size_t kBlock = 1 << 20;
+  while (true) {
+    const char* start = block_.data() + begin_;
+    const void* nl = std::memchr(start, '\n', end_ - begin_);
+    if (nl != nullptr || (eof_ && end_ > begin_)) {
+      const std::size_t n = nl != nullptr ? static_cast<std::size_t>(static_cast<const char*>(nl) - start) : end_ - begin_;
+      ++line_;
+      if (n > options_.max_line) fail("line longer than " + std::to_string(options_.max_line) + " bytes");
+      line = std::string_view(start, n);
+      begin_ += nl != nullptr ? n + 1 : n;
+      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+      if (line_ == 1 && line.size() >= 3 && line.compare(0, 3, "\xEF\xBB\xBF") == 0) line.remove_prefix(3);  // UTF-8 BOM
+      if (std::memchr(line.data(), '\0', line.size()) != nullptr) fail("a NUL byte (not a text file?)");
+      return true;
+    }
+    if (eof_) return false;
+    if (end_ - begin_ > options_.max_line) {
+      ++line_;
+      fail("line longer than " + std::to_string(options_.max_line) + " bytes");
+    }
+    // Keep the partial line, then read the next block after it.
+    std::memmove(block_.data(), block_.data() + begin_, end_ - begin_);
+    end_ -= begin_;
+    begin_ = 0;
+    if (block_.size() < end_ + kBlock) block_.resize(end_ + kBlock);
+    const std::size_t got = std::fread(block_.data() + end_, 1, kBlock, file_);
+    end_ += got;
+    if (got < kBlock) {
+      if (std::ferror(file_)) throw UsageError("path: " + name_ + ": read error after line " + std::to_string(line_));
+      eof_ = true;
+    }
   }
-  ++line_;
-  if (static_cast<std::size_t>(n) > options_.max_line)
-    fail("line longer than " + std::to_string(options_.max_line) + " bytes");
-  line.assign(raw_, static_cast<std::size_t>(n));
-  if (!line.empty() && line.back() == '\n') line.pop_back();
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  if (line_ == 1 && line.size() >= 3 && line.compare(0, 3, "\xEF\xBB\xBF") == 0) line.erase(0, 3);  // UTF-8 BOM
-  if (line.find('\0') != std::string::npos) fail("a NUL byte (not a text file?)");
-  return true;
 }
 
 void PathReader::move_to(const double to[3], bool interpolated, std::string extra) {
@@ -96,7 +109,7 @@ void PathReader::move_to(const double to[3], bool interpolated, std::string extr
 
 bool PathReader::next(std::vector<PathPoint>& out, std::size_t max_points) {
   out.clear();
-  std::string line;
+  std::string_view line;
   while (out.size() < max_points) {
     if (step_ < steps_) {  // the segment being densified: its next point
       ++step_;
@@ -153,8 +166,8 @@ bool PathReader::next(std::vector<PathPoint>& out, std::size_t max_points) {
   return true;
 }
 
-void PathReader::csv_line(const std::string& line) {
-  if (trim(line).empty()) return;
+void PathReader::csv_line(std::string_view line) {
+  if (trim_view(line).empty()) return;
   std::vector<std::string_view>& fields = fields_buffer_;
   std::vector<long>& columns = columns_buffer_;
   split(line, fields, columns);
@@ -198,7 +211,7 @@ void PathReader::csv_line(const std::string& line) {
   move_to(to, false, std::move(extra));
 }
 
-void PathReader::gcode_line(const std::string& raw) {
+void PathReader::gcode_line(std::string_view raw) {
   // Comments: ( ... ) anywhere, ; to the end of the line.
   std::string line;
   int depth = 0;

@@ -42,9 +42,11 @@ class PathReader {
   long lines_read() const { return line_; }
 
  private:
-  bool read_line(std::string& line);
-  void csv_line(const std::string& line);
-  void gcode_line(const std::string& line);
+  /// The next line, without its end (LF or CRLF): a view into the read buffer, valid until the
+  /// next call. False at the end of the input.
+  bool read_line(std::string_view& line);
+  void csv_line(std::string_view line);
+  void gcode_line(std::string_view line);
   /// Queues a move to `to` (programmed by the current line; `interpolated` for an arc's chords).
   void move_to(const double to[3], bool interpolated, std::string extra);
   void arc(bool clockwise, const double end[3], const double offset[3], bool has_offset, double radius, bool has_radius);
@@ -83,8 +85,10 @@ class PathReader {
   double from_[3] = {0.0, 0.0, 0.0};
   std::vector<std::string_view> fields_buffer_;
   std::vector<long> columns_buffer_;
-  char* raw_ = nullptr;
-  std::size_t raw_size_ = 0;
+  // The read buffer: bytes [begin_, end_) not yet split into lines.
+  std::vector<char> block_;
+  std::size_t begin_ = 0, end_ = 0;
+  bool eof_ = false;
 
  public:
   ~PathReader();
