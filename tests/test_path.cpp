@@ -159,6 +159,7 @@ TEST_CASE("path: bad input is one line with where and why, exit 2, no output fil
       {"arc.nc", "G0 X0 Y0 Z700\nG2 X100 Y0 R10\n", "arc radius R 10.000000 mm does not fit its end points"},
       {"start.nc", "G1 X5\n", "the first move must give X, Y and Z"},
       {"comment.nc", "G0 X0 Y0 Z700 (open\n", "comment not closed"},
+      {"overflow.nc", "G20 G90\nG0 X1e308 Y0 Z700\n", "overflow.nc:2: a coordinate beyond the range of doubles"},
   };
   for (const Case& c : cases) {
     INFO(c.name);

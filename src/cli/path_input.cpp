@@ -99,6 +99,8 @@ bool PathReader::read_line(std::string_view& line) {
 }
 
 void PathReader::move_to(const double to[3], bool interpolated, std::string extra) {
+  if (!std::isfinite(to[0]) || !std::isfinite(to[1]) || !std::isfinite(to[2]))
+    fail("a coordinate beyond the range of doubles (after units and incremental moves)");
   Target t;
   for (int k = 0; k < 3; ++k) t.to[k] = to[k];
   t.line = line_;
