@@ -159,7 +159,6 @@ TEST_CASE("path: bad input is one line with where and why, exit 2, no output fil
       {"arc.nc", "G0 X0 Y0 Z700\nG2 X100 Y0 R10\n", "arc radius R 10.000000 mm does not fit its end points"},
       {"start.nc", "G1 X5\n", "the first move must give X, Y and Z"},
       {"comment.nc", "G0 X0 Y0 Z700 (open\n", "comment not closed"},
-      {"overflow.nc", "G20 G90\nG0 X1e308 Y0 Z700\n", "overflow.nc:2: a coordinate beyond the range of doubles"},
   };
   for (const Case& c : cases) {
     INFO(c.name);
@@ -172,6 +171,10 @@ TEST_CASE("path: bad input is one line with where and why, exit 2, no output fil
     CHECK(r.out.empty());
     CHECK(!std::ifstream(out).good());
   }
+  // 10^308 inches: a coordinate beyond the range of doubles in mm (G-code has no exponents).
+  const Run big = run("path " + write_temp("overflow.nc", "G20 G90\nG0 X1" + std::string(308, '0') + " Y0 Z700\n"));
+  CHECK(big.code == 2);
+  CHECK_THAT(big.err, Contains("overflow.nc:2: a coordinate beyond the range of doubles"));
   // CRLF line ends and a UTF-8 byte-order mark are accepted.
   const Run crlf = run("path " + write_temp("crlf.csv", "\xEF\xBB\xBFx,y,z\r\n2,0,685\r\n"));
   CHECK(crlf.code == 0);
