@@ -67,7 +67,7 @@ bool PathReader::read_line(std::string_view& line) {
   constexpr std::size_t kBlock = 1 << 20;
   while (true) {
     const char* start = block_.data() + begin_;
-    const void* nl = std::memchr(start, '\n', end_ - begin_);
+    const void* nl = end_ > begin_ ? std::memchr(start, '\n', end_ - begin_) : nullptr;  // (no null pointer to memchr)
     if (nl != nullptr || (eof_ && end_ > begin_)) {
       const std::size_t n = nl != nullptr ? static_cast<std::size_t>(static_cast<const char*>(nl) - start) : end_ - begin_;
       ++line_;
@@ -76,7 +76,7 @@ bool PathReader::read_line(std::string_view& line) {
       begin_ += nl != nullptr ? n + 1 : n;
       if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
       if (line_ == 1 && line.size() >= 3 && line.compare(0, 3, "\xEF\xBB\xBF") == 0) line.remove_prefix(3);  // UTF-8 BOM
-      if (std::memchr(line.data(), '\0', line.size()) != nullptr) fail("a NUL byte (not a text file?)");
+      if (!line.empty() && std::memchr(line.data(), '\0', line.size()) != nullptr) fail("a NUL byte (not a text file?)");
       return true;
     }
     if (eof_) return false;
@@ -85,7 +85,7 @@ bool PathReader::read_line(std::string_view& line) {
       fail("line longer than " + std::to_string(options_.max_line) + " bytes");
     }
     // Keep the partial line, then read the next block after it.
-    std::memmove(block_.data(), block_.data() + begin_, end_ - begin_);
+    if (end_ > begin_) std::memmove(block_.data(), block_.data() + begin_, end_ - begin_);
     end_ -= begin_;
     begin_ = 0;
     if (block_.size() < end_ + kBlock) block_.resize(end_ + kBlock);
