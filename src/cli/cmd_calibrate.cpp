@@ -20,11 +20,7 @@ namespace {
 std::vector<int> parse_params(const std::string& text) {
   std::vector<int> out;
   if (text == "auto") return out;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    std::size_t end = text.find(',', start);
-    if (end == std::string::npos) end = text.size();
-    const std::string name = text.substr(start, end - start);
+  for (const std::string& name : split_list(text)) {
     int found = -1;
     for (int k = 0; k < kParameterCount; ++k)
       if (parameter_name(k) == name) found = k;
@@ -37,7 +33,6 @@ std::vector<int> parse_params(const std::string& text) {
     if (std::find(out.begin(), out.end(), found) != out.end())
       throw UsageError("calibrate: --params: '" + name + "' given twice");
     out.push_back(found);
-    start = end + 1;
   }
   return out;
 }
@@ -75,9 +70,9 @@ int run_calibrate(const CalibrateOptions& o) {
   options.frame = o.frame == "instrument" ? MeasurementFrame::instrument : MeasurementFrame::machine;
   std::optional<InstrumentModel> instrument;
   if (!o.instrument.empty()) {
-    const std::size_t comma = o.instrument.find(',');
-    if (comma == std::string::npos) throw UsageError("calibrate: --instrument: expected A,B (um and um/m), got '" + o.instrument + "'");
-    const auto ab = parse_numbers<2>({o.instrument.substr(0, comma), o.instrument.substr(comma + 1)}, {"A", "B"}, "calibrate --instrument");
+    const std::vector<std::string> parts = split_list(o.instrument);
+    if (parts.size() != 2) throw UsageError("calibrate: --instrument: expected A,B (um and um/m), got '" + o.instrument + "'");
+    const auto ab = parse_numbers<2>(parts, {"A", "B"}, "calibrate --instrument");
     if (!(ab[0] > 0.0) || ab[1] < 0.0) throw UsageError("calibrate: --instrument: A must be positive and B not negative");
     instrument = InstrumentModel{ab[0], ab[1]};
   }

@@ -19,10 +19,9 @@ int run_plan(const PlanCliOptions& o) {
   const Config config = load_config(o.common);
   const Cube& cube = require_cube(config, "plan");
   PlanOptions po;
-  const char* names[] = {"D", "A", "E", "O1", "O2", "O3", "O4", "G"};
   bool known = false;
-  for (int c = 0; c < 8; ++c)
-    if (o.criterion == names[c]) {
+  for (int c = 0; c <= static_cast<int>(PlanCriterion::G); ++c)
+    if (o.criterion == to_string(static_cast<PlanCriterion>(c))) {  // the library's names
       po.criterion = static_cast<PlanCriterion>(c);
       known = true;
     }

@@ -26,14 +26,9 @@ int run_simulate(const SimulateOptions& o) {
   so.frame = o.frame == "instrument" ? MeasurementFrame::instrument : MeasurementFrame::machine;
   if (!o.registration.empty()) {
     if (so.frame != MeasurementFrame::instrument) throw UsageError("simulate: --registration needs --frame instrument");
-    std::vector<std::string> parts;
-    std::size_t start = 0;
-    while (true) {
-      const std::size_t c = o.registration.find(',', start);
-      parts.push_back(o.registration.substr(start, c == std::string::npos ? std::string::npos : c - start));
-      if (c == std::string::npos) break;
-      start = c + 1;
-    }
+    const std::vector<std::string> parts = split_list(o.registration);
+    if (parts.size() != 6)
+      throw UsageError("simulate: --registration: expected wx,wy,wz,tx,ty,tz (6 numbers), got '" + o.registration + "'");
     const auto v = parse_numbers<6>(parts, {"wx", "wy", "wz", "tx", "ty", "tz"}, "simulate --registration");
     for (int k = 0; k < 6; ++k) so.registration[k] = v[static_cast<std::size_t>(k)];
   }

@@ -7,6 +7,17 @@
 
 namespace tricept::cli {
 
+std::vector<std::string> split_list(const std::string& text, char separator) {
+  std::vector<std::string> items;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t end = text.find(separator, start);
+    items.push_back(text.substr(start, end == std::string::npos ? std::string::npos : end - start));
+    if (end == std::string::npos) return items;
+    start = end + 1;
+  }
+}
+
 Config load_config(const CommonOptions& options) {
   return options.config_path.empty() ? paper_config() : load_config_file(options.config_path);
 }

@@ -18,6 +18,9 @@ Config load_config(const CommonOptions& options);
 /// The config's workspace.cube; throws ConfigError naming `command` when the config has none.
 const Cube& require_cube(const Config& config, const std::string& command);
 
+/// Splits an option's list at `separator` ("a,b,,c": four items, the third empty).
+std::vector<std::string> split_list(const std::string& text, char separator = ',');
+
 /// Parses N positional numbers strictly (whole string, finite). Throws UsageError naming the
 /// command, the argument and why.
 template <std::size_t N>
