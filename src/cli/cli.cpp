@@ -244,13 +244,10 @@ void setup_sweep(CLI::App& app, Action& action) {
   sub->callback([o, &action] { action = [o] { return run_sweep(*o); }; });
 }
 
-}  // namespace
-
-int run_cli(int argc, const char* const* argv, bool run_actions) {
-  CLI::App app{"tricept-unc: kinematics and positioning uncertainty (GUM) of Tricept-type parallel kinematic machines"};
+/// Every subcommand of tricept-unc, bound to `action` once parsed.
+void setup_app(CLI::App& app, Action& action) {
   app.set_version_flag("--version", std::string("tricept-unc ") + tricept::kVersion);
   app.require_subcommand(1);
-  Action action;
   setup_ik(app, action);
   setup_fk(app, action);
   setup_point(app, action);
@@ -264,6 +261,31 @@ int run_cli(int argc, const char* const* argv, bool run_actions) {
   setup_simulate(app, action);
   setup_path(app, action);
   setup_plan(app, action);
+}
+
+const char* const kAppDescription =
+    "tricept-unc: kinematics and positioning uncertainty (GUM) of Tricept-type parallel kinematic machines";
+
+}  // namespace
+
+std::function<int()> parse_command_line(const std::vector<std::string>& args) {
+  CLI::App app{kAppDescription};
+  Action action;
+  setup_app(app, action);
+  std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 takes them last first
+  try {
+    app.parse(reversed);
+  } catch (const CLI::ParseError& e) {
+    throw UsageError(e.get_exit_code() == 0 ? std::string("--help and --version are for the command line") : e.what());
+  }
+  if (!action) throw UsageError("no command given");
+  return action;
+}
+
+int run_cli(int argc, const char* const* argv, bool run_actions) {
+  CLI::App app{kAppDescription};
+  Action action;
+  setup_app(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

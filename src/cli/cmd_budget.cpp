@@ -60,7 +60,7 @@ int run_point_budget(const Config& config, const BudgetOptions& o) {
     j["budget"] = coords;
     j["units"] = {{"sensitivity", all_mm ? "mm/mm" : "mm per unit of the input"},
                   {"u_input", all_mm ? "mm" : "the input's unit"}, {"contribution", "mm"}, {"variance", "mm^2"}};
-    write_stdout(j.dump(2) + "\n");
+    write_document(j);
     return kExitOk;
   }
   std::string s = format("Uncertainty budget at Q = (%g, %g, %g) mm, config %s\n", Q[0], Q[1], Q[2], config.source.c_str());
@@ -136,7 +136,7 @@ int run_cube_budget(const Config& config, const BudgetOptions& o) {
       coords.push_back({{"coordinate", kAxisNames[k]}, {"inputs", rows}, {"covariance_share", {cov_lo[k], cov_hi[k]}}});
     }
     j["budget"] = coords;
-    write_stdout(j.dump(2) + "\n");
+    write_document(j);
     return kExitOk;
   }
   std::string s = format("Uncertainty balance over the cube centre (%g, %g, %g) mm, side %g mm (a %d^3 grid), config %s\n",

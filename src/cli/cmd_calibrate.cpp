@@ -175,7 +175,7 @@ int run_calibrate(const CalibrateOptions& o) {
                             {"observability", {{"O1", r.observability[0]}, {"O2", r.observability[1]}, {"O3", r.observability[2]}, {"O4", r.observability[3]}}}};
     j["seconds"] = {{"solve", r.solve_seconds}, {"covariance", r.covariance_seconds}};
     if (!o.out.empty() && r.status == CalibrationStatus::ok) j["out"] = o.out;
-    write_stdout(j.dump(2) + "\n");
+    write_document(j);
   } else {
     std::string s = format("Calibration from %s: %d measurements, %s frame, config %s\n", o.measurements.c_str(), r.measurements,
                            o.frame.c_str(), config.source.c_str());

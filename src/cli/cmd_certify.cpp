@@ -100,7 +100,7 @@ int run_certify(const CertifyCliOptions& o) {
     j["seconds"] = r.seconds;
     j["boxes_per_second"] = r.seconds > 0 ? static_cast<double>(r.boxes) / r.seconds : 0.0;
     j["units"] = {{"covariance", "mm^2"}, {"length", "mm"}, {"largest_standard_uncertainty", "mm"}};
-    write_stdout(j.dump(2) + "\n");
+    write_document(j);
     return converged ? kExitOk : kExitKinematics;
   }
   std::string s = format("Certified bounds of U_y over the cube centre (%g, %g, %g) mm, side %g mm, config %s\n",

@@ -65,7 +65,7 @@ int run_cube(const CubeOptions& o) {
     j["margin"] = margin;
     j["stroke"] = {config.model.geometry.stroke_min, config.model.geometry.stroke_max};
     j["rods"] = rods_json(g, rods);
-    write_stdout(j.dump(2) + "\n");
+    write_document(j);
   } else {
     std::string s = o.check ? format("The config's cube, centre (%g, %g, %g) mm, side %g mm, config %s\n", cube.center[0],
                                      cube.center[1], cube.center[2], cube.side, config.source.c_str())

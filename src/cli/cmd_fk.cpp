@@ -36,7 +36,7 @@ int run_fk(const FkOptions& o) {
     j["pose"] = pose_json(fk.pose);
     j["point"] = to_json_vector(fk.point);
     j["iterations"] = fk.iterations;
-    write_stdout(j.dump(2) + "\n");
+    write_document(j);
   } else {
     const double deg = 180.0 / std::numbers::pi;
     std::string s = format("Forward kinematics, A0 = %g, A1 = %g, A-1 = %g mm, config %s\n", rods[0], rods[1],

@@ -32,7 +32,7 @@ int run_ik(const IkOptions& o) {
     if (calibrated) j["commanded"] = to_json_vector(ik.commanded);
     j["in_stroke"] = {ik.in_stroke[0], ik.in_stroke[1], ik.in_stroke[2]};
     j["stroke"] = {config.model.geometry.stroke_min, config.model.geometry.stroke_max};
-    write_stdout(j.dump(2) + "\n");
+    write_document(j);
   } else {
     const double deg = 180.0 / std::numbers::pi;
     std::string s = format("Inverse kinematics, Q = (%g, %g, %g) mm, config %s\n", Q[0], Q[1], Q[2],

@@ -264,7 +264,7 @@ int run_maps(const MapsOptions& o) {
     j["evaluations"] = grid.evaluations;
     j["largest_standard_uncertainty_on_faces"] = {{"min", 1e-3 * lo}, {"max", 1e-3 * hi}, {"max_at", to_json_vector(at_max)}};
     j["files"] = files;
-    write_stdout(j.dump(2) + "\n");
+    write_document(j);
   } else {
     write_stdout(format("Wrote %zu files into %s: %zu maps of the per-ray min and max (CSV%s) over %ld rays of a %dx%d grid,\n"
                         "and the largest standard uncertainty on the cube's faces: %.4f to %.4f um, largest at "

@@ -120,7 +120,7 @@ int run_mc(const McOptions& o) {
       for (const auto& [k, v] : point.items()) j[k] = v;
     }
     j["units"] = {{"length", "mm"}, {"covariance", "mm^2"}};
-    write_stdout(j.dump(2) + "\n");
+    write_document(j);
     return kExitOk;
   }
   std::string s = format("Monte Carlo (JCGM 101) through the exact forward kinematics, seed %llu, inputs: %s, config %s\n"

@@ -279,7 +279,7 @@ int run_path(const PathOptions& o) {
     }
     if (sum.best_length > 0)
       j["worst_stretch"] = {{"first_line", sum.best_first}, {"last_line", sum.best_last}, {"points", sum.best_length}, {"length_mm", sum.best_mm}};
-    write_stdout(j.dump(2) + "\n");
+    write_document(j);
   } else {
     std::string s = format("path: %ld points (%s, %s): %ld with a result, %ld out of stroke, %ld unreachable, %ld singular, %ld ill-conditioned, %ld invalid\n",
                            sum.points, model_name, batch_architecture(), sum.with_result, sum.out_of_stroke, sum.unreachable,

@@ -98,7 +98,7 @@ int run_plan(const PlanCliOptions& o) {
     j["seconds"] = r.seconds;
     j["chosen"] = r.chosen;
     if (!o.out.empty()) j["out"] = o.out;
-    write_stdout(j.dump(2) + "\n");
+    write_document(j);
   } else {
     std::string s = format("Measurement plan: %d of %d candidate poses in the cube, config %s\n", o.poses, o.candidates, config.source.c_str());
     s += format("planned for %zu identifiable deviations, criterion %s%s\n", params.size(), o.criterion.c_str(),

@@ -66,7 +66,7 @@ int run_point(const PointOptions& o) {
     for (const std::string& x : units) all_mm = all_mm && x == "mm/mm";
     j["units"] = {{"length", "mm"}, {"angle", "rad"}, {"sensitivity", all_mm ? "mm/mm" : "per input: sensitivity_units"},
                   {"covariance", "mm^2"}};
-    write_stdout(j.dump(2) + "\n");
+    write_document(j);
     return kExitOk;
   }
   const double deg = 180.0 / std::numbers::pi;

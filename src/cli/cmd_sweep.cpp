@@ -106,7 +106,7 @@ nlohmann::ordered_json bounds_json(const Eigen::Matrix3d& lo, const Eigen::Matri
   return m;
 }
 
-std::string sweep_json(const SweepCliOptions& o, const Config& config, const SweepRun& run) {
+nlohmann::ordered_json sweep_json(const SweepCliOptions& o, const Config& config, const SweepRun& run) {
   const SweepResult& r = run.result;
   const int rod = run.model.rod_offset();
   const Cube& cube = *config.cube;
@@ -157,7 +157,7 @@ std::string sweep_json(const SweepCliOptions& o, const Config& config, const Swe
   }
   j["methods"] = methods;
   j["units"] = {{"length", "mm"}, {"angle", "rad"}, {"covariance", "mm^2"}, {"standard_uncertainty", "mm"}};
-  return j.dump(2) + "\n";
+  return j;
 }
 
 std::string sweep_table(const SweepCliOptions& o, const Config& config, const SweepRun& run) {
@@ -201,7 +201,10 @@ int run_sweep(const SweepCliOptions& o) {
   const Config config = load_config(o.common);
   require_cube(config, "sweep");
   const SweepRun run = compute_sweep(o, config);
-  write_stdout(o.common.json ? sweep_json(o, config, run) : sweep_table(o, config, run));
+  if (o.common.json)
+    write_document(sweep_json(o, config, run));
+  else
+    write_stdout(sweep_table(o, config, run));
   return kExitOk;
 }
 

@@ -5,6 +5,7 @@
 /// cli.cpp alone, so that a command's file compiles without CLI11.
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -159,5 +160,11 @@ int run_sweep(const SweepCliOptions& o);
 /// The command line: parses argv and, when `run_actions`, runs the chosen subcommand. Returns the
 /// exit code (docs/cli.md, "Exit codes"); never throws.
 int run_cli(int argc, const char* const* argv, bool run_actions = true);
+
+/// The command line's parse alone (`args` without the program name): the chosen subcommand bound
+/// to its options, which returns its exit code and throws the errors `run_cli` reports. Throws
+/// UsageError with the command line's message for a bad command line. The Python module's
+/// analyses: the same options, checks, messages and documents as the command line.
+std::function<int()> parse_command_line(const std::vector<std::string>& args);
 
 }  // namespace tricept::cli

@@ -32,6 +32,16 @@ void install_interrupt_handlers() {
 
 const std::atomic<bool>* interrupt_flag() { return &g_interrupted; }
 
+void raise_interrupt_flag(int sig) noexcept {
+  g_signal = sig;
+  g_interrupted.store(true);
+}
+
+void clear_interrupt() {
+  g_interrupted.store(false);
+  g_signal = 0;
+}
+
 void throw_if_interrupted() {
   if (g_interrupted.load()) throw Interrupted(g_signal == 0 ? SIGINT : static_cast<int>(g_signal));
 }

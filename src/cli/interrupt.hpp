@@ -21,6 +21,12 @@ void install_interrupt_handlers();
 /// The flag the handlers set, for SweepOptions::cancel and MonteCarloOptions::cancel.
 const std::atomic<bool>* interrupt_flag();
 
+/// Sets the flag as the handlers do (async-signal-safe: for another handler, the Python module's).
+void raise_interrupt_flag(int signal) noexcept;
+
+/// Clears the flag (the Python module: after a KeyboardInterrupt, the next call starts afresh).
+void clear_interrupt();
+
 /// Throws Interrupted when a signal has arrived.
 void throw_if_interrupted();
 

@@ -18,7 +18,15 @@ std::vector<std::string> split_list(const std::string& text, char separator) {
   }
 }
 
+namespace {
+thread_local const ConfigOverride* t_override = nullptr;
+}  // namespace
+
+ConfigOverride::ConfigOverride(const Config& c) : config(c), previous_(t_override) { t_override = this; }
+ConfigOverride::~ConfigOverride() { t_override = previous_; }
+
 Config load_config(const CommonOptions& options) {
+  if (t_override != nullptr) return t_override->config;
   return options.config_path.empty() ? paper_config() : load_config_file(options.config_path);
 }
 

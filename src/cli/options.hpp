@@ -12,8 +12,23 @@
 
 namespace tricept::cli {
 
-/// The config named by --config, or the built-in paper machine. Throws ConfigError.
+/// The config named by --config, or the built-in paper machine; while a `ConfigOverride` is
+/// alive on this thread, its config. Throws ConfigError.
 Config load_config(const CommonOptions& options);
+
+/// While alive, `load_config` on this thread returns `config` (the Python module's Machine: a
+/// config already loaded, perhaps from a dict, run through the commands).
+class ConfigOverride {
+ public:
+  explicit ConfigOverride(const Config& config);
+  ~ConfigOverride();
+  ConfigOverride(const ConfigOverride&) = delete;
+  ConfigOverride& operator=(const ConfigOverride&) = delete;
+  const Config& config;
+
+ private:
+  const ConfigOverride* previous_;
+};
 
 /// The config's workspace.cube; throws ConfigError naming `command` when the config has none.
 const Cube& require_cube(const Config& config, const std::string& command);

@@ -13,6 +13,21 @@ void write_stdout(const std::string& text) {
   if (std::fflush(stdout) != 0 || std::ferror(stdout)) throw std::runtime_error("cannot write to standard output");
 }
 
+namespace {
+thread_local DocumentCapture* t_capture = nullptr;
+}  // namespace
+
+DocumentCapture::DocumentCapture() : previous_(t_capture) { t_capture = this; }
+DocumentCapture::~DocumentCapture() { t_capture = previous_; }
+
+void write_document(const nlohmann::ordered_json& document) {
+  if (t_capture != nullptr) {
+    t_capture->document = document;
+    return;
+  }
+  write_stdout(document.dump(2) + "\n");
+}
+
 std::string format(const char* fmt, ...) {
   va_list args;
   va_start(args, fmt);
