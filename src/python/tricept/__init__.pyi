@@ -1,0 +1,95 @@
+# Type stubs of the package tricept (editors and type checkers); the docstrings are in __init__.py.
+import enum
+import os
+from dataclasses import dataclass
+from typing import Any, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+batch_architecture: str
+
+class KinematicsError(RuntimeError): ...
+
+class Status(enum.IntEnum):
+    ok = 0
+    out_of_stroke = 1
+    unreachable = 2
+    singular = 3
+    ill_conditioned = 4
+    not_converged = 5
+    invalid_input = 6
+    cancelled = 7
+
+ArrayLike = npt.ArrayLike
+PathLike = Union[str, os.PathLike]
+
+@dataclass(frozen=True)
+class IKResult:
+    pose: np.ndarray
+    rods: np.ndarray
+    commanded: np.ndarray
+    in_stroke: np.ndarray
+    status: Any
+
+@dataclass(frozen=True)
+class FKResult:
+    point: np.ndarray
+    pose: np.ndarray
+    in_stroke: np.ndarray
+    status: Any
+    iterations: np.ndarray
+
+@dataclass(frozen=True)
+class UncertaintyResult:
+    covariance: np.ndarray
+    standard_uncertainty: np.ndarray
+    expanded_uncertainty: np.ndarray
+    largest_standard_uncertainty: np.ndarray
+    coverage_factor: float
+    condition_number: np.ndarray
+    rods: np.ndarray
+    in_stroke: np.ndarray
+    status: Any
+    route: str
+
+class Machine:
+    @staticmethod
+    def paper() -> Machine: ...
+    @staticmethod
+    def from_yaml(path: PathLike) -> Machine: ...
+    @staticmethod
+    def from_dict(d: dict, source: str = ...) -> Machine: ...
+    @property
+    def source(self) -> str: ...
+    @property
+    def geometry(self) -> dict: ...
+    @property
+    def inputs(self) -> list[str]: ...
+    @property
+    def units(self) -> list[str]: ...
+    @property
+    def input_covariance(self) -> np.ndarray: ...
+    @property
+    def input_model(self) -> str: ...
+    @property
+    def workspace_cube(self) -> Optional[tuple[np.ndarray, float]]: ...
+    @property
+    def closed_form(self) -> bool: ...
+    def ik(self, Q: ArrayLike, threads: int = ...) -> IKResult: ...
+    def fk(self, rods: ArrayLike, threads: int = ...) -> FKResult: ...
+    def sensitivity(self, Q: ArrayLike, route: str = ..., threads: int = ...) -> np.ndarray: ...
+    def covariance(self, Q: ArrayLike, route: str = ..., check_condition: bool = ..., threads: int = ...) -> np.ndarray: ...
+    def uncertainty(self, Q: ArrayLike, k: float = ..., route: str = ..., check_condition: bool = ...,
+                    threads: int = ...) -> UncertaintyResult: ...
+    def point(self, Q: ArrayLike, k: float = ..., probability: Optional[float] = ...,
+              ellipsoid_probability: float = ...) -> dict[str, Any]: ...
+    def sweep(self, method: str = ..., grid: int = ..., samples: int = ..., threads: int = ...) -> dict[str, Any]: ...
+    def cube(self, check: bool = ...) -> dict[str, Any]: ...
+    def mc(self, Q: Optional[ArrayLike] = ..., trials: int = ..., seed: int = ..., probability: float = ...,
+           digits: int = ..., threads: int = ..., cube: bool = ...) -> dict[str, Any]: ...
+    def budget(self, Q: Optional[ArrayLike] = ..., cube: bool = ..., grid: int = ...) -> dict[str, Any]: ...
+    def certify(self, tol: float = ..., threads: int = ...) -> dict[str, Any]: ...
+    def calibrate(self, measurements: PathLike, params: str = ..., prior: bool = ..., loss: str = ...,
+                  frame: str = ..., instrument: Optional[str] = ..., out: Optional[PathLike] = ...) -> dict[str, Any]: ...
