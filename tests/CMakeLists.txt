@@ -34,12 +34,35 @@ endif()
 
 # An outside project that finds the installed package: install into a scratch prefix, then
 # configure, build and run tests/consumer against it.
+set(TRICEPT_CONSUMER_PYTHON "")
+if(TRICEPT_BUILD_PYTHON)
+  set(TRICEPT_CONSUMER_PYTHON -DPYTHON=${Python_EXECUTABLE} -DPYTHON_DIR=${TRICEPT_PYTHON_INSTALL_DIR})
+endif()
 add_test(NAME consumer_find_package
   COMMAND ${CMAKE_COMMAND}
-    -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR} ${TRICEPT_CONSUMER_PYTHON}
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work -DGENERATOR=${CMAKE_GENERATOR}
     -DCXX=${CMAKE_CXX_COMPILER} "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
 # The longest test (it configures and builds a project): started first, so that it overlaps the
 # others instead of ending the run alone.
 set_tests_properties(consumer_find_package PROPERTIES COST 10000)
+
+# The Python module's tests (pytest, tests/python), one ctest entry per file so that they run
+# beside the others, and the example script; registered when the interpreter has numpy and
+# pytest (Debian: python3-numpy python3-pytest; the example also needs python3-matplotlib).
+if(TRICEPT_BUILD_PYTHON)
+  execute_process(COMMAND ${Python_EXECUTABLE} -c "import numpy, pytest" RESULT_VARIABLE TRICEPT_PYTEST_MISSING
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(TRICEPT_PYTEST_MISSING)
+    message(STATUS "Python tests: not registered (${Python_EXECUTABLE} lacks numpy or pytest)")
+  else()
+    set(TRICEPT_PYTHON_ENV PYTHONPATH=${PROJECT_BINARY_DIR}/python TRICEPT_CLI=$<TARGET_FILE:tricept-unc>
+                           TRICEPT_DATA=${PROJECT_SOURCE_DIR}/data MPLBACKEND=Agg PYTHONDONTWRITEBYTECODE=1)
+    foreach(file test_arrays test_documents test_example)
+      add_test(NAME python_${file}
+               COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/${file}.py)
+      set_tests_properties(python_${file} PROPERTIES ENVIRONMENT "${TRICEPT_PYTHON_ENV}")
+    endforeach()
+  endif()
+endif()

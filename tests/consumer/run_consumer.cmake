@@ -46,3 +46,13 @@ execute_process(COMMAND ${WORK_DIR}/prefix/bin/tricept-unc point 2 0 685 --json
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "the installed tricept-unc failed: ${rc}")
 endif()
+# The installed Python package imports from the install prefix and computes.
+if(PYTHON)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${WORK_DIR}/prefix/${PYTHON_DIR} ${PYTHON} -c
+                    "import tricept, sys; assert tricept.__file__.startswith(sys.argv[1]), tricept.__file__; print(tricept.Machine.paper().uncertainty([2, 0, 685]).status)"
+                    ${WORK_DIR}/prefix
+                  WORKING_DIRECTORY ${WORK_DIR} RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "the installed Python package failed: ${rc}")
+  endif()
+endif()

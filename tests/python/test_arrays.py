@@ -1,0 +1,173 @@
+"""The array functions: against the command line (bit for bit where the route is the same),
+finite differences of the exact forward kinematics, the closed form, and the statuses."""
+import os
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import tricept
+from conftest import DATA, PAPER, run_cli
+
+S = tricept.Status
+
+
+def cube_points(machine, n, seed):
+    centre, side = machine.workspace_cube
+    rng = np.random.default_rng(seed)
+    return centre + side * (rng.random((n, 3)) - 0.5)
+
+
+def test_ik_and_fk_equal_the_cli_to_the_bit(paper, full):
+    for m, config in ((paper, []), (full, ["--config", str(DATA / "tricept-full.yaml")])):
+        Q = cube_points(m, 4, 1)
+        ik = m.ik(Q)
+        fk = m.fk(ik.commanded)
+        for k in range(len(Q)):
+            cli = run_cli("ik", *config, "--", *map(repr, Q[k]))
+            assert np.array_equal(ik.pose[k], [cli["pose"]["alpha"], cli["pose"]["beta"], cli["pose"]["z"]])
+            assert np.array_equal(ik.rods[k], cli["rods"]) and ik.in_stroke[k].tolist() == cli["in_stroke"]
+            cli = run_cli("fk", *config, "--", *map(repr, ik.commanded[k]))
+            assert np.array_equal(fk.point[k], cli["point"]) and fk.iterations[k] == cli["iterations"]
+
+
+def test_fk_inverts_ik_over_the_cube(paper, full):
+    for m in (paper, full):
+        Q = cube_points(m, 5000, 2)
+        ik = m.ik(Q)
+        assert (ik.status == S.ok).all()
+        fk = m.fk(ik.commanded)
+        assert (fk.status == S.ok).all()
+        # Newton stops below 1e-9 mm of end-point move; the round trip is round-off beyond that.
+        assert np.abs(fk.point - Q).max() < 1e-8
+        assert np.abs(fk.pose - ik.pose).max() < 1e-8
+
+
+def test_failed_points_have_a_status_and_zeros(paper):
+    Q = np.array([[2.0, 0.0, 685.0],      # ok
+                  [0.0, 0.0, 2000.0],     # out of stroke: a pose and rods, flags false
+                  [0.0, 0.0, 0.0],        # no pose reaches the central joint
+                  [np.nan, 0.0, 700.0],   # invalid
+                  [np.inf, 0.0, 700.0]])
+    ik = paper.ik(Q)
+    assert ik.status.tolist() == [S.ok, S.out_of_stroke, S.singular, S.invalid_input, S.invalid_input]
+    assert ik.in_stroke[1].tolist() == [False, False, False] and ik.rods[1, 0] > 858.0
+    assert np.isfinite(ik.pose).all() and np.isfinite(ik.rods).all()
+    assert (ik.rods[2:] == 0).all() and (ik.pose[2:] == 0).all()
+    r = paper.uncertainty(Q)
+    assert r.status.tolist() == ik.status.tolist()
+    for a in (r.covariance, r.standard_uncertainty, r.largest_standard_uncertainty, r.condition_number):
+        assert np.isfinite(a).all() and (a[2:] == 0).all()
+    fk = paper.fk(np.array([[700.0, 700.0, 700.0], [-1.0, 700.0, 700.0], [700.0, 700.0, 5000.0]]))
+    assert fk.status[0] == S.ok and fk.status[1] == S.invalid_input and fk.status[2] != S.ok
+    assert np.isfinite(fk.point).all() and (fk.point[1:] == 0).all()
+
+
+def test_the_autodiff_route_equals_the_cli_point(paper, full):
+    for m, config in ((paper, []), (full, ["--config", str(DATA / "tricept-full.yaml")])):
+        Q = cube_points(m, 3, 3)
+        A = m.sensitivity(Q, route="autodiff")
+        U = m.covariance(Q, route="autodiff")
+        for k in range(len(Q)):
+            cli = run_cli("point", *config, "--", *map(repr, Q[k]))
+            assert np.array_equal(A[k], cli["sensitivity"]) and np.array_equal(U[k], cli["covariance"])
+
+
+def test_the_closed_form_agrees_with_the_autodiff_route(paper):
+    Q = cube_points(paper, 2000, 4)
+    closed, auto = paper.sensitivity(Q), paper.sensitivity(Q, route="autodiff")
+    # Two exact derivatives by different formulas: 1e-10 of the largest coefficient (the C++
+    # suite's bound for the same pair, tests/test_uncertainty.cpp).
+    scale = np.abs(auto).max(axis=(1, 2))[:, None, None]
+    assert (np.abs(closed - auto) <= 1e-10 * scale).all()
+    U_closed, U_auto = paper.covariance(Q), paper.covariance(Q, route="autodiff")
+    assert (np.abs(U_closed - U_auto) <= 1e-10 * np.abs(U_auto).max(axis=(1, 2))[:, None, None]).all()
+    assert np.array_equal(paper.covariance(Q, check_condition=False), U_closed)
+
+
+def test_sensitivity_against_central_differences_of_the_exact_fk(paper):
+    # dQ/dx for the rods (fk of perturbed lengths) and for r and R (fk of machines with perturbed
+    # radii): central differences of the exact forward kinematics, h = 1e-4 mm: truncation
+    # O(h^2 |Q'''|) ~ 1e-9, round-off ~ 1e-13 mm / h ~ 1e-9: agreement to 1e-7 of the column.
+    Q = cube_points(paper, 20, 5)
+    A = paper.sensitivity(Q)
+    rods = paper.ik(Q).rods
+    h = 1e-4
+    for i in range(3):
+        e = np.zeros(3)
+        e[i] = h
+        d = (paper.fk(rods + e).point - paper.fk(rods - e).point) / (2 * h)
+        assert np.abs(d - A[:, :, i]).max() < 1e-7 * np.abs(A[:, :, i]).max()
+    base = PAPER["machine"]
+    for column, key in ((3, "platform_radius"), (4, "base_radius")):
+        plus = tricept.Machine.from_dict(dict(PAPER, machine=dict(base, **{key: base[key] + h})))
+        minus = tricept.Machine.from_dict(dict(PAPER, machine=dict(base, **{key: base[key] - h})))
+        d = (plus.fk(rods).point - minus.fk(rods).point) / (2 * h)
+        assert np.abs(d - A[:, :, column]).max() < 1e-7 * np.abs(A[:, :, column]).max()
+
+
+def test_uncertainty_fields_and_shapes(paper, full):
+    Q = cube_points(paper, 10, 6)
+    r = paper.uncertainty(Q, k=3.0)
+    assert r.covariance.shape == (10, 3, 3) and r.standard_uncertainty.shape == (10, 3)
+    assert np.array_equal(r.standard_uncertainty, np.sqrt(np.diagonal(r.covariance, axis1=1, axis2=2)))
+    assert np.array_equal(r.expanded_uncertainty, 3.0 * r.standard_uncertainty) and r.coverage_factor == 3.0
+    lam = np.sqrt(np.linalg.eigvalsh(r.covariance)[:, -1])
+    assert np.abs(r.largest_standard_uncertainty - lam).max() < 1e-12 * lam.max()
+    one = paper.uncertainty(Q[0], k=3.0)
+    assert one.status == S.ok and one.covariance.shape == (3, 3) and np.array_equal(one.covariance, r.covariance[0])
+    assert full.sensitivity(Q).shape == (10, 3, len(full.inputs))
+    assert full.uncertainty(Q).route == "autodiff of the full model" and r.route == "closed form (eq. 20)"
+    for bad in (np.zeros((4, 2)), np.zeros(4), np.zeros((2, 3, 1))):
+        with pytest.raises(ValueError, match=r"^uncertainty: expected an array of shape \(3,\) or \(N, 3\)"):
+            paper.covariance(bad)
+    with pytest.raises(ValueError, match="closed_form: the config is not the paper's form"):
+        full.covariance(Q, route="closed_form")
+    with pytest.raises(ValueError, match="route: expected auto"):
+        paper.covariance(Q, route="fast")
+    with pytest.raises(ValueError, match="coverage factor"):
+        paper.uncertainty(Q, k=-1)
+    empty = paper.uncertainty(np.zeros((0, 3)))
+    assert empty.covariance.shape == (0, 3, 3)
+
+
+def test_results_do_not_depend_on_the_thread_count(paper, full):
+    Q = cube_points(paper, 30000, 7)
+    assert np.array_equal(paper.covariance(Q, threads=1), paper.covariance(Q, threads=2))
+    assert np.array_equal(paper.ik(Q, threads=1).pose, paper.ik(Q, threads=2).pose)
+    q = Q[:5000]
+    assert np.array_equal(full.covariance(q, threads=1), full.covariance(q, threads=2))
+
+
+def test_the_gil_is_released_during_a_call(paper):
+    # While a thread runs a long sweep, the main thread keeps running Python.
+    done = threading.Event()
+    t = threading.Thread(target=lambda: (paper.sweep(grid=120, threads=1), done.set()))
+    t.start()
+    counted = 0
+    while not done.is_set():
+        counted += 1
+        time.sleep(0)
+    t.join()
+    assert counted > 1000
+
+
+@pytest.mark.parametrize("call", ["certify", "covariance", "mc"])
+def test_ctrl_c_stops_a_long_call_with_keyboard_interrupt(paper, call):
+    work = {"certify": lambda: paper.certify(tol=1e-9),
+            "covariance": lambda: paper.covariance(np.tile(cube_points(paper, 1000, 8), (3000, 1)), route="autodiff"),
+            "mc": lambda: paper.mc([2.0, 0.0, 685.0], trials=10_000_000)}[call]
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        work()
+    elapsed = time.monotonic() - start
+    timer.join()
+    assert elapsed < 2.5, f"stopped {elapsed - 0.5:.2f} s after the signal"
+    # Python's own handler is back, and the next call runs normally.
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert paper.ik([2.0, 0.0, 685.0]).status == S.ok
+    assert paper.sweep(grid=4)["status"] == "ok"

@@ -1,0 +1,117 @@
+"""The analyses through the module equal the command line's JSON documents to the bit."""
+import subprocess
+
+import numpy as np
+import pytest
+
+import tricept
+from conftest import CLI, DATA, PAPER, assert_same_document, run_cli
+
+Q = [2.0, -31.5, 701.25]
+FULL = str(DATA / "tricept-full.yaml")
+
+# (method of Machine, its arguments, the command line's arguments)
+PAPER_CASES = [
+    ("point", dict(Q=Q), ["point", *Q]),
+    ("point", dict(Q=Q, probability=0.99, ellipsoid_probability=0.9),
+     ["point", *Q, "--coverage-probability", 0.99, "--ellipsoid-probability", 0.9]),
+    ("sweep", dict(grid=10, samples=8), ["sweep", "--grid", 10, "--samples", 8]),
+    ("sweep", dict(method="base", grid=6), ["sweep", "--method", "base", "--grid", 6]),
+    ("cube", dict(), ["cube"]),
+    ("cube", dict(check=True), ["cube", "--check"]),
+    ("mc", dict(Q=Q, trials=20000, seed=7), ["mc", *Q, "--trials", 20000, "--seed", 7]),
+    ("mc", dict(cube=True, trials=2000, probability=0.9), ["mc", "--cube", "--trials", 2000, "-p", 0.9]),
+    ("budget", dict(Q=Q), ["budget", *Q]),
+    ("budget", dict(cube=True, grid=3), ["budget", "--cube", "--grid", 3]),
+    ("certify", dict(tol=0.05), ["certify", "--tol", 0.05]),
+]
+
+
+@pytest.mark.parametrize("method,kwargs,args", PAPER_CASES, ids=lambda x: str(x)[:40])
+def test_paper_documents_equal_the_cli(paper, method, kwargs, args):
+    # certify's timing is the only field that differs between two runs.
+    skip = ("seconds", "boxes_per_second")
+    assert_same_document(getattr(paper, method)(**kwargs), run_cli(*args), skip=skip)
+
+
+FULL_CASES = [
+    ("point", dict(Q=Q), ["point", *Q]),
+    ("sweep", dict(grid=5, samples=6), ["sweep", "--grid", 5, "--samples", 6]),
+    ("mc", dict(Q=Q, trials=5000), ["mc", *Q, "--trials", 5000]),
+    ("budget", dict(Q=Q), ["budget", *Q]),
+]
+
+
+@pytest.mark.parametrize("method,kwargs,args", FULL_CASES, ids=lambda x: str(x)[:40])
+def test_full_model_documents_equal_the_cli(full, method, kwargs, args):
+    assert_same_document(getattr(full, method)(**kwargs), run_cli(*args, "--config", FULL))
+
+
+def test_calibration_equals_the_cli(full, tmp_path):
+    meas = tmp_path / "meas.csv"
+    subprocess.run([CLI, "simulate", "--config", FULL, "--truth", str(DATA / "tricept-full-deviated.yaml"), "--poses", "40",
+                    "--seed", "3", "--out", str(meas)], check=True, capture_output=True)
+    out_py, out_cli = tmp_path / "py.yaml", tmp_path / "cli.yaml"
+    doc = full.calibrate(meas, prior=True, out=out_py)
+    cli = run_cli("calibrate", meas, "--prior", "--config", FULL, "--out", out_cli)
+    assert doc["status"] == "ok" and doc["parameters"]
+    assert_same_document(doc, cli, skip=("seconds", "out"))
+    # The calibrated configs differ only in the file names of their header comment.
+    strip = lambda p: [l for l in p.read_text().splitlines() if not l.startswith("#")]
+    assert strip(out_py) == strip(out_cli)
+    # The calibrated machine loads, and its inverse kinematics commands other lengths.
+    m = tricept.Machine.from_yaml(out_py)
+    r = m.ik([0.0, 0.0, 700.0])
+    assert r.status == tricept.Status.ok and not np.array_equal(r.rods, r.commanded)
+
+
+def test_a_failed_analysis_raises_the_cli_message(paper, full):
+    with pytest.raises(tricept.KinematicsError, match=r"^point: \(0, 0, 2000\) mm: rod out of stroke"):
+        paper.point([0, 0, 2000])
+    with pytest.raises(ValueError, match=r"^--grid: Value 1000 not in range 2 to 400$"):
+        paper.sweep(grid=1000)
+    with pytest.raises(ValueError, match=r"^--tol: "):
+        paper.certify(tol=-1)
+    with pytest.raises(ValueError, match=r"^/nonexistent/meas.csv: cannot open the file$"):
+        full.calibrate("/nonexistent/meas.csv")
+    with pytest.raises(ValueError, match="one point"):
+        paper.point([1, 2])
+    with pytest.raises(ValueError, match="either Q or cube"):
+        paper.mc([0, 0, 700], cube=True)
+    # The command line's message for the same input.
+    p = subprocess.run([CLI, "sweep", "--grid", "1000"], capture_output=True, text=True)
+    assert p.returncode == 2 and "--grid: Value 1000 not in range 2 to 400" in p.stderr
+
+
+def test_configs_load_from_files_and_dicts(paper, tmp_path):
+    # numpy scalars and arrays are config values too.
+    d = dict(PAPER, machine=dict(PAPER["machine"], platform_radius=np.float64(140.0), rod_length=np.array([568.0, 858.0])))
+    m = tricept.Machine.from_dict(d)
+    assert m.source == "<dict>" and m.inputs == ["A0", "A1", "A-1", "r", "R"] and m.closed_form
+    assert np.array_equal(m.input_covariance, paper.input_covariance)
+    doc, ref = m.sweep(grid=6), paper.sweep(grid=6)
+    assert_same_document(doc, ref, skip=("config",))
+    geometry = m.geometry
+    assert geometry["base_joints"].shape == (3, 3) and geometry["stroke"] == (568.0, 858.0)
+    assert np.allclose(np.linalg.norm(geometry["base_joints"], axis=1), 330.0, rtol=0, atol=1e-12)
+    centre, side = m.workspace_cube
+    assert np.array_equal(centre, [2.0, 0.0, 685.0]) and side == 158.6
+    # Errors name the key, as the command line's do.
+    bad = dict(d, machine=dict(d["machine"], base_radius=-1.0))
+    with pytest.raises(ValueError, match=r"^config error: <dict>:1: machine.base_radius: must be positive"):
+        tricept.Machine.from_dict(bad)
+    with pytest.raises(ValueError, match="cannot"):
+        tricept.Machine.from_yaml(tmp_path / "missing.yaml")
+    with pytest.raises(ValueError, match="expected a dict"):
+        tricept.Machine.from_dict([1, 2])
+    y = tmp_path / "m.yaml"
+    y.write_text((DATA / "tricept-paper.yaml").read_text())
+    assert tricept.Machine.from_yaml(y).source == str(y)
+
+
+def test_the_comparison_sees_a_difference(paper):
+    # Another seed changes the Monte Carlo numbers: the comparison must fail (it is not vacuous).
+    with pytest.raises(AssertionError):
+        assert_same_document(paper.mc(Q, trials=2000, seed=1), run_cli("mc", *Q, "--trials", 2000, "--seed", 2))
+    with pytest.raises(AssertionError):
+        assert_same_document(paper.point(Q, k=2.0), run_cli("point", *Q, "-k", 3))
