@@ -24,7 +24,8 @@ tool = np.array([0.0, 0.0, 0.0])
 U_x = np.diag([0.005**2 / 3] * 3 + [0.010**2 / 3] * 2)
 
 
-def largest_u(Q):
+def covariance(Q):
+    """U_y (N, 3, 3) [mm^2] at the points Q (N, 3) [mm]."""
     x, y, z = Q[:, 0], Q[:, 1], Q[:, 2]
     qx, qy, qz = tool
     norm2 = x * x + y * y + z * z
@@ -60,8 +61,12 @@ def largest_u(Q):
                   np.stack([wq * ca - tool[1] * sa, 0 * sa, sa], -1),
                   np.stack([tool[1] * ca + wq * sa, x * cb - z * sb, -ca], -1)], -2)
     A = np.linalg.inv(F) @ G @ np.linalg.inv(W33) @ W35  # (-F^-1 G)(-W^-1 W35)
-    U_y = A @ U_x @ np.swapaxes(A, 1, 2)
-    return np.sqrt(np.maximum(np.linalg.eigvalsh(U_y)[:, 2], 0.0))
+    return A @ U_x @ np.swapaxes(A, 1, 2)
+
+
+def largest_u(Q):
+    """sqrt(lambda_max(U_y)) [mm] at the points Q."""
+    return np.sqrt(np.maximum(np.linalg.eigvalsh(covariance(Q))[:, 2], 0.0))
 
 
 def main():

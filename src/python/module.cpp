@@ -10,6 +10,7 @@
 #include <csignal>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -210,37 +211,55 @@ py::tuple run_command(const Machine& machine, std::vector<std::string> args) {
 
 // ---- Arrays of points ----------------------------------------------------------------------
 
-/// An (N, 3) or (3,) array of points as structure of arrays; `single` when it was one point.
-struct PointArrays {
-  std::vector<double> x, y, z;
-  bool single = false;
-  std::size_t size() const { return x.size(); }
+/// An (N, 3) or (3,) float64 array of points (C order), read in place chunk by chunk.
+struct PointsIn {
+  const double* data = nullptr;
+  std::size_t n = 0;
+  bool single = false;  ///< given as one point, shape (3,)
+  Eigen::Vector3d operator[](std::size_t k) const { return {data[3 * k], data[3 * k + 1], data[3 * k + 2]}; }
 };
 
-PointArrays points_of(const Points& a, const char* what) {
-  PointArrays p;
+PointsIn points_in(const Points& a, const char* what) {
+  PointsIn p;
   if (a.ndim() == 1 && a.shape(0) == 3) {
     p.single = true;
   } else if (a.ndim() != 2 || a.shape(1) != 3) {
-    throw py::value_error(std::string(what) + ": expected an array of shape (3,) or (N, 3), got shape (" +
-                          [&] {
-                            std::string s;
-                            for (py::ssize_t d = 0; d < a.ndim(); ++d) s += (d ? ", " : "") + std::to_string(a.shape(d));
-                            return s + (a.ndim() == 1 ? "," : "");
-                          }() + ")");
+    std::string shape;
+    for (py::ssize_t d = 0; d < a.ndim(); ++d) shape += (d ? ", " : "") + std::to_string(a.shape(d));
+    throw py::value_error(std::string(what) + ": expected an array of shape (3,) or (N, 3), got shape (" + shape +
+                          (a.ndim() == 1 ? ",)" : ")"));
   }
-  const std::size_t n = p.single ? 1 : static_cast<std::size_t>(a.shape(0));
-  p.x.resize(n);
-  p.y.resize(n);
-  p.z.resize(n);
-  const double* d = a.data();
-  for (std::size_t k = 0; k < n; ++k) {
-    p.x[k] = d[3 * k];
-    p.y[k] = d[3 * k + 1];
-    p.z[k] = d[3 * k + 2];
-  }
+  p.n = p.single ? 1 : static_cast<std::size_t>(a.shape(0));
+  p.data = a.data();
   return p;
 }
+
+/// The shape of a result for N points: (N, rest...), or (rest...) for one point given as (3,).
+std::vector<py::ssize_t> dims(const PointsIn& p, std::initializer_list<py::ssize_t> rest) {
+  std::vector<py::ssize_t> d;
+  if (!p.single) d.push_back(static_cast<py::ssize_t>(p.n));
+  d.insert(d.end(), rest);
+  return d;
+}
+
+/// A per-point scalar result: an (N,) array, or for one point a Python number (no array to make:
+/// the call's overhead is the arrays it creates).
+template <class T>
+struct PerPoint {
+  PerPoint(const PointsIn& p) {
+    if (!p.single) {
+      array = py::array_t<T>(static_cast<py::ssize_t>(p.n));
+      data = array.mutable_data();
+    }
+  }
+  py::object result(bool as_int = false) const {
+    if (data != &one) return array;
+    return as_int ? py::object(py::int_(static_cast<long>(one))) : py::object(py::float_(static_cast<double>(one)));
+  }
+  py::array_t<T> array;
+  T one{};
+  T* data = &one;
+};
 
 /// fn(begin, end) over [0, n) in chunks on `threads` threads (0: all cores), stopping on SIGINT.
 template <class Fn>
@@ -253,7 +272,7 @@ void for_chunks(std::size_t n, int threads, Fn&& fn) {
   cli::throw_if_interrupted();
 }
 
-/// A new float64 array of `shape`, its data.
+/// A new, uninitialised float64 array.
 py::array_t<double> new_array(std::vector<py::ssize_t> shape) { return py::array_t<double>(shape); }
 
 /// A status array's element type: the value of tricept::Status.
@@ -261,21 +280,20 @@ using StatusCode = std::int8_t;
 
 bool has_pose(Status s) { return s == Status::ok || s == Status::out_of_stroke; }
 
-py::dict ik(const Machine& machine, const Points& Q, int threads) {
-  const PointArrays p = points_of(Q, "ik");
-  const std::size_t n = p.size();
-  const std::vector<py::ssize_t> row = {static_cast<py::ssize_t>(n), 3};
-  py::array_t<double> pose = new_array(row), rods = new_array(row), commanded = new_array(row);
-  py::array_t<bool> in_stroke(row);
-  py::array_t<StatusCode> status(static_cast<py::ssize_t>(n));
+/// (pose, rods, commanded, in_stroke, status, single).
+py::tuple ik(const Machine& machine, const Points& Q, int threads) {
+  const PointsIn p = points_in(Q, "ik");
+  py::array_t<double> pose = new_array(dims(p, {3})), rods = new_array(dims(p, {3})), commanded = new_array(dims(p, {3}));
+  py::array_t<bool> in_stroke(dims(p, {3}));
+  PerPoint<StatusCode> status(p);
   double *pose_d = pose.mutable_data(), *rods_d = rods.mutable_data(), *cmd_d = commanded.mutable_data();
   bool* in_d = in_stroke.mutable_data();
-  StatusCode* st = status.mutable_data();
+  StatusCode* st = status.data;
   const Geometry<double>& g = machine.config->model.geometry;
-  call_released([&] {
-    for_chunks(n, threads, [&](std::size_t begin, std::size_t end) {
+  const auto work = [&] {
+    for_chunks(p.n, threads, [&](std::size_t begin, std::size_t end) {
       for (std::size_t k = begin; k < end; ++k) {
-        const InverseResult<double> r = inverse_kinematics(g, Eigen::Vector3d(p.x[k], p.y[k], p.z[k]));
+        const InverseResult<double> r = inverse_kinematics(g, p[k]);
         const bool posed = has_pose(r.status);
         st[k] = static_cast<StatusCode>(r.status);
         pose_d[3 * k] = posed ? r.pose.alpha : 0.0;
@@ -289,34 +307,28 @@ py::dict ik(const Machine& machine, const Points& Q, int threads) {
       }
     });
     return 0;
-  }, n > kChunk);
-  py::dict d;
-  d["pose"] = pose;
-  d["rods"] = rods;
-  d["commanded"] = commanded;
-  d["in_stroke"] = in_stroke;
-  d["status"] = status;
-  d["single"] = p.single;
-  return d;
+  };
+  // The GIL released (and SIGINT polled: long calls only) for more than one point.
+  p.n > 1 ? call_released(work, p.n > kChunk) : work();
+  return py::make_tuple(pose, rods, commanded, in_stroke, status.result(true), p.single);
 }
 
-py::dict fk(const Machine& machine, const Points& lengths, int threads) {
-  const PointArrays p = points_of(lengths, "fk");
-  const std::size_t n = p.size();
-  const std::vector<py::ssize_t> row = {static_cast<py::ssize_t>(n), 3};
-  py::array_t<double> point = new_array(row), pose = new_array(row);
-  py::array_t<bool> in_stroke(row);
-  py::array_t<StatusCode> status(static_cast<py::ssize_t>(n));
-  py::array_t<std::int32_t> iterations(static_cast<py::ssize_t>(n));
+/// (point, pose, in_stroke, status, iterations, single).
+py::tuple fk(const Machine& machine, const Points& lengths, int threads) {
+  const PointsIn p = points_in(lengths, "fk");
+  py::array_t<double> point = new_array(dims(p, {3})), pose = new_array(dims(p, {3}));
+  py::array_t<bool> in_stroke(dims(p, {3}));
+  PerPoint<StatusCode> status(p);
+  PerPoint<std::int32_t> iterations(p);
   double *point_d = point.mutable_data(), *pose_d = pose.mutable_data();
   bool* in_d = in_stroke.mutable_data();
-  StatusCode* st = status.mutable_data();
-  std::int32_t* it = iterations.mutable_data();
+  StatusCode* st = status.data;
+  std::int32_t* it = iterations.data;
   const Geometry<double>& g = machine.config->model.geometry;
-  call_released([&] {
-    for_chunks(n, threads, [&](std::size_t begin, std::size_t end) {
+  const auto work = [&] {
+    for_chunks(p.n, threads, [&](std::size_t begin, std::size_t end) {
       for (std::size_t k = begin; k < end; ++k) {
-        const ForwardResult<double> r = forward_kinematics_commanded(g, Eigen::Vector3d(p.x[k], p.y[k], p.z[k]));
+        const ForwardResult<double> r = forward_kinematics_commanded(g, p[k]);
         const bool posed = has_pose(r.status);
         st[k] = static_cast<StatusCode>(r.status);
         it[k] = r.iterations;
@@ -330,25 +342,17 @@ py::dict fk(const Machine& machine, const Points& lengths, int threads) {
       }
     });
     return 0;
-  }, n > kChunk);
-  py::dict d;
-  d["point"] = point;
-  d["pose"] = pose;
-  d["in_stroke"] = in_stroke;
-  d["status"] = status;
-  d["iterations"] = iterations;
-  d["single"] = p.single;
-  return d;
+  };
+  p.n > 1 ? call_released(work, p.n > kChunk) : work();
+  return py::make_tuple(point, pose, in_stroke, status.result(true), iterations.result(true), p.single);
 }
 
 /// The closed form applies: the paper's five inputs on its joint angles (as the sweep decides).
 bool closed_form_applies(const Config& c) { return c.paper_form && has_paper_joint_angles(c.design); }
 
-/// The uncertainty of every point: route "auto" (the paper's closed form, eq. 20, in SIMD where
-/// it applies, else the full model's autodiff), "closed_form" or "autodiff".
-py::dict uncertainty(const Machine& machine, const Points& Q, const std::string& route, bool want_sensitivity,
-                     bool check_condition, int threads) {
-  const Config& config = *machine.config;
+/// route "auto" (the paper's closed form, eq. 20, in SIMD where it applies, else the full
+/// model's autodiff), "closed_form" or "autodiff": true for the closed form.
+bool closed_route(const Config& config, const std::string& route, bool check_condition) {
   if (route != "auto" && route != "closed_form" && route != "autodiff")
     throw py::value_error("route: expected auto, closed_form or autodiff, got '" + route + "'");
   const bool closed = route == "closed_form" || (route == "auto" && closed_form_applies(config));
@@ -356,81 +360,148 @@ py::dict uncertainty(const Machine& machine, const Points& Q, const std::string&
     throw py::value_error("route closed_form: the config is not the paper's form (five inputs, joint angles 0, +-120 deg)");
   if (!closed && !check_condition)
     throw py::value_error("check_condition=False: only the closed form skips the condition number");
-  const PointArrays p = points_of(Q, "uncertainty");
-  const std::size_t n = p.size();
-  const int m = config.model.size();
-  const auto N = static_cast<py::ssize_t>(n);
-  py::array_t<double> covariance = new_array({N, 3, 3}), u = new_array({N, 3}), rods = new_array({N, 3});
-  py::array_t<double> largest = new_array({N}), condition = new_array({N});
-  py::array_t<bool> in_stroke({N, py::ssize_t{3}});
-  py::array_t<StatusCode> status(N);
-  py::array_t<double> sensitivity = want_sensitivity ? new_array({N, 3, py::ssize_t{m}}) : new_array({0});
-  double *cov_d = covariance.mutable_data(), *u_d = u.mutable_data(), *rods_d = rods.mutable_data();
-  double *lam_d = largest.mutable_data(), *cond_d = condition.mutable_data();
-  double* sens_d = sensitivity.mutable_data();
-  bool* in_d = in_stroke.mutable_data();
-  StatusCode* st = status.mutable_data();
-  call_released([&] {
-    for_chunks(n, threads, [&](std::size_t begin, std::size_t end) {
-      const std::size_t c = end - begin;
-      // The kernels' structure of arrays for this chunk (per-thread scratch), then the rows.
-      thread_local UncertaintyBatch batch;
-      thread_local std::vector<Status> statuses;
-      batch.status.resize(c);
-      for (auto& a : batch.rods) a.resize(c);
-      batch.in_stroke.resize(c);
-      for (auto& a : batch.covariance) a.resize(c);
-      for (auto& a : batch.u) a.resize(c);
-      batch.largest.resize(c);
-      batch.condition.resize(c);
-      UncertaintyBatchView view = batch.view();
-      view.status = std::span<Status>(batch.status.data(), c);
+  return closed;
+}
+
+/// What an uncertainty call returns besides U_y.
+struct Wanted {
+  double* covariance = nullptr;   ///< (N, 3, 3), or null
+  double* sensitivity = nullptr;  ///< (N, 3, m), or null
+  bool details = false;           ///< u, sqrt(lambda_max), condition, rods, in-stroke flags, status
+};
+
+/// The batch kernels over the points chunk by chunk: each chunk's structure of arrays in
+/// per-thread scratch (a few hundred KB, in cache), then `sink(begin, count, batch)` writes the
+/// rows. The sensitivity goes straight into its (N, 3, m) array: the kernels' own layout.
+template <class Sink>
+void uncertainty_chunks(const Config& config, bool closed, bool check_condition, const PointsIn& p, int threads,
+                        const Wanted& want, Sink&& sink) {
+  const std::size_t m = static_cast<std::size_t>(config.model.size());
+  for_chunks(p.n, threads, [&](std::size_t begin, std::size_t end) {
+    const std::size_t c = end - begin;
+    thread_local std::vector<double> xyz;
+    thread_local UncertaintyBatch batch;
+    xyz.resize(3 * c);
+    for (std::size_t k = 0; k < c; ++k)
+      for (int i = 0; i < 3; ++i) xyz[i * c + k] = p.data[3 * (begin + k) + static_cast<std::size_t>(i)];
+    batch.status.resize(c);
+    for (auto& a : batch.covariance) a.resize(c);
+    UncertaintyBatchView view;
+    view.status = std::span<Status>(batch.status.data(), c);
+    for (int e = 0; e < 6; ++e) view.covariance[e] = std::span<double>(batch.covariance[e].data(), c);
+    if (want.details) {
       for (int i = 0; i < 3; ++i) {
+        batch.rods[i].resize(c);
+        batch.u[i].resize(c);
         view.rods[i] = std::span<double>(batch.rods[i].data(), c);
         view.u[i] = std::span<double>(batch.u[i].data(), c);
       }
-      for (int e = 0; e < 6; ++e) view.covariance[e] = std::span<double>(batch.covariance[e].data(), c);
+      batch.in_stroke.resize(c);
+      batch.largest.resize(c);
+      batch.condition.resize(c);
       view.in_stroke = std::span<std::uint8_t>(batch.in_stroke.data(), c);
       view.largest = std::span<double>(batch.largest.data(), c);
-      view.condition = std::span<double>(batch.condition.data(), c);
-      // The sensitivity is (N, 3, m) row-major per point: the kernels' own layout.
-      view.sensitivity = want_sensitivity ? std::span<double>(sens_d + begin * 3 * static_cast<std::size_t>(m), c * 3 * static_cast<std::size_t>(m))
-                                          : std::span<double>();
-      const PointsSoA P{std::span<const double>(p.x.data() + begin, c), std::span<const double>(p.y.data() + begin, c),
-                        std::span<const double>(p.z.data() + begin, c)};
-      const Status s = closed ? paper_uncertainty_batch(config.design, config.U_x, P, view, {check_condition})
-                              : model_uncertainty_batch(config.model, P, view);
-      if (s != Status::ok) throw std::runtime_error("uncertainty: the batch kernel refused its arrays (a bug)");
-      for (std::size_t k = 0; k < c; ++k) {
-        const std::size_t o = begin + k;
-        st[o] = static_cast<StatusCode>(batch.status[k]);
-        for (int e = 0; e < 6; ++e) {
-          const auto [i, j] = kUyElements[e];
-          cov_d[9 * o + 3 * i + j] = cov_d[9 * o + 3 * j + i] = batch.covariance[e][k];
-        }
-        for (int i = 0; i < 3; ++i) {
-          u_d[3 * o + i] = batch.u[i][k];
-          rods_d[3 * o + i] = batch.rods[i][k];
-          in_d[3 * o + i] = ((batch.in_stroke[k] >> i) & 1) != 0;
-        }
-        lam_d[o] = batch.largest[k];
-        cond_d[o] = check_condition ? batch.condition[k] : 0.0;
+      if (check_condition) view.condition = std::span<double>(batch.condition.data(), c);
+    }
+    if (want.sensitivity != nullptr) view.sensitivity = std::span<double>(want.sensitivity + begin * 3 * m, c * 3 * m);
+    const PointsSoA P{std::span<const double>(xyz.data(), c), std::span<const double>(xyz.data() + c, c),
+                      std::span<const double>(xyz.data() + 2 * c, c)};
+    const Status s = closed ? paper_uncertainty_batch(config.design, config.U_x, P, view, {check_condition})
+                            : model_uncertainty_batch(config.model, P, view);
+    if (s != Status::ok) throw std::runtime_error("uncertainty: the batch kernel refused its arrays (a bug)");
+    if (want.covariance != nullptr) {
+      double* out = want.covariance + 9 * begin;
+      for (std::size_t k = 0; k < c; ++k, out += 9) {
+        out[0] = batch.covariance[0][k];
+        out[1] = out[3] = batch.covariance[1][k];
+        out[2] = out[6] = batch.covariance[2][k];
+        out[4] = batch.covariance[3][k];
+        out[5] = out[7] = batch.covariance[4][k];
+        out[8] = batch.covariance[5][k];
       }
-    });
+    }
+    sink(begin, c, batch);
+  });
+}
+
+static_assert(kUyElements[0] == std::pair{0, 0} && kUyElements[1] == std::pair{0, 1} && kUyElements[2] == std::pair{0, 2} &&
+                  kUyElements[3] == std::pair{1, 1} && kUyElements[4] == std::pair{1, 2} && kUyElements[5] == std::pair{2, 2},
+              "the covariance rows above are written in this order");
+
+/// U_y (N, 3, 3) [mm^2] alone, into `out` when given (an (N, 3, 3) float64 C-order array).
+py::array_t<double> covariance(const Machine& machine, const Points& Q, const std::string& route, bool check_condition,
+                               int threads, const py::object& out) {
+  const Config& config = *machine.config;
+  const bool closed = closed_route(config, route, check_condition);
+  const PointsIn p = points_in(Q, "covariance");
+  const auto N = static_cast<py::ssize_t>(p.n);
+  py::array_t<double> U;
+  if (!out.is_none()) {
+    // Checked, never converted: a converted copy would take the results away from the caller.
+    using Out = py::array_t<double, py::array::c_style>;
+    const std::string want = "covariance: out must be a writeable C-contiguous float64 array of shape (" + std::to_string(N) + ", 3, 3)";
+    if (p.single || !Out::check_(out)) throw py::value_error(want);
+    U = py::reinterpret_borrow<Out>(out);
+    if (U.ndim() != 3 || U.shape(0) != N || U.shape(1) != 3 || U.shape(2) != 3 || !U.writeable()) throw py::value_error(want);
+  } else {
+    U = new_array(dims(p, {3, 3}));
+  }
+  Wanted want;
+  want.covariance = U.mutable_data();
+  const auto work = [&] {
+    uncertainty_chunks(config, closed, check_condition, p, threads, want, [](std::size_t, std::size_t, const UncertaintyBatch&) {});
     return 0;
-  }, n > kChunk);
-  py::dict d;
-  d["covariance"] = covariance;
-  d["standard_uncertainty"] = u;
-  d["largest_standard_uncertainty"] = largest;
-  d["condition_number"] = condition;
-  d["rods"] = rods;
-  d["in_stroke"] = in_stroke;
-  d["status"] = status;
-  if (want_sensitivity) d["sensitivity"] = sensitivity;
-  d["route"] = closed ? "closed form (eq. 20)" : "autodiff of the full model";
-  d["single"] = p.single;
-  return d;
+  };
+  p.n > 1 ? call_released(work, p.n > kChunk) : work();
+  return U;
+}
+
+/// (covariance, u, U = k u, sqrt(lambda_max), condition, rods, in_stroke, status, sensitivity or
+/// None, route, single); without the leading axis for one point given as (3,).
+py::tuple uncertainty(const Machine& machine, const Points& Q, const std::string& route, bool want_sensitivity,
+                      bool check_condition, double k, int threads) {
+  const Config& config = *machine.config;
+  const bool closed = closed_route(config, route, check_condition);
+  const PointsIn p = points_in(Q, want_sensitivity ? "sensitivity" : "uncertainty");
+  const auto m = static_cast<py::ssize_t>(config.model.size());
+  py::array_t<double> U = new_array(dims(p, {3, 3})), u = new_array(dims(p, {3})), expanded = new_array(dims(p, {3}));
+  py::array_t<double> rods = new_array(dims(p, {3}));
+  PerPoint<double> largest(p), condition(p);
+  py::array_t<bool> in_stroke(dims(p, {3}));
+  PerPoint<StatusCode> status(p);
+  py::object sensitivity = py::none();
+  Wanted want;
+  want.covariance = U.mutable_data();
+  want.details = true;
+  if (want_sensitivity) {
+    py::array_t<double> A = new_array(dims(p, {3, m}));
+    want.sensitivity = A.mutable_data();
+    sensitivity = A;
+  }
+  double *u_d = u.mutable_data(), *U_d = expanded.mutable_data(), *rods_d = rods.mutable_data(), *lam_d = largest.data, *cond_d = condition.data;
+  bool* in_d = in_stroke.mutable_data();
+  StatusCode* st = status.data;
+  const auto work = [&] {
+    uncertainty_chunks(config, closed, check_condition, p, threads, want,
+                       [&](std::size_t begin, std::size_t c, const UncertaintyBatch& b) {
+                         for (std::size_t j = 0; j < c; ++j) {
+                           const std::size_t o = begin + j;
+                           st[o] = static_cast<StatusCode>(b.status[j]);
+                           for (int i = 0; i < 3; ++i) {
+                             u_d[3 * o + i] = b.u[i][j];
+                             U_d[3 * o + i] = k * b.u[i][j];
+                             rods_d[3 * o + i] = b.rods[i][j];
+                             in_d[3 * o + i] = ((b.in_stroke[j] >> i) & 1) != 0;
+                           }
+                           lam_d[o] = b.largest[j];
+                           cond_d[o] = check_condition ? b.condition[j] : 0.0;
+                         }
+                       });
+    return 0;
+  };
+  p.n > 1 ? call_released(work, p.n > kChunk) : work();
+  return py::make_tuple(U, u, expanded, largest.result(), condition.result(), rods, in_stroke, status.result(true), sensitivity,
+                        closed ? "closed form (eq. 20)" : "autodiff of the full model", p.single);
 }
 
 // ---- The machine's description -------------------------------------------------------------
@@ -517,6 +588,8 @@ PYBIND11_MODULE(_tricept, m) {
       .def("_ik", &ik, py::arg("Q"), py::arg("threads"))
       .def("_fk", &fk, py::arg("rods"), py::arg("threads"))
       .def("_uncertainty", &uncertainty, py::arg("Q"), py::arg("route"), py::arg("sensitivity"), py::arg("check_condition"),
-           py::arg("threads"))
+           py::arg("k"), py::arg("threads"))
+      .def("_covariance", &covariance, py::arg("Q"), py::arg("route"), py::arg("check_condition"), py::arg("threads"),
+           py::arg("out"))
       .def("_run", &run_command, py::arg("args"));
 }

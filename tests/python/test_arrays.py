@@ -121,14 +121,25 @@ def test_uncertainty_fields_and_shapes(paper, full):
     assert full.sensitivity(Q).shape == (10, 3, len(full.inputs))
     assert full.uncertainty(Q).route == "autodiff of the full model" and r.route == "closed form (eq. 20)"
     for bad in (np.zeros((4, 2)), np.zeros(4), np.zeros((2, 3, 1))):
-        with pytest.raises(ValueError, match=r"^uncertainty: expected an array of shape \(3,\) or \(N, 3\)"):
+        with pytest.raises(ValueError, match=r"^covariance: expected an array of shape \(3,\) or \(N, 3\)"):
             paper.covariance(bad)
+        with pytest.raises(ValueError, match=r"^uncertainty: expected an array of shape \(3,\) or \(N, 3\)"):
+            paper.uncertainty(bad)
     with pytest.raises(ValueError, match="closed_form: the config is not the paper's form"):
         full.covariance(Q, route="closed_form")
     with pytest.raises(ValueError, match="route: expected auto"):
         paper.covariance(Q, route="fast")
     with pytest.raises(ValueError, match="coverage factor"):
         paper.uncertainty(Q, k=-1)
+    # out=: written in place and returned; a wrong one refused.
+    buffer = np.full((10, 3, 3), np.nan)
+    assert paper.covariance(Q, out=buffer) is buffer and np.array_equal(buffer, r.covariance)
+    read_only = np.zeros((10, 3, 3))
+    read_only.flags.writeable = False
+    for wrong in (np.zeros((9, 3, 3)), np.zeros((10, 3, 3), dtype=np.float32), np.zeros((10, 3, 3))[:, :, ::-1], read_only,
+                  [[0.0] * 3] * 3):
+        with pytest.raises(ValueError, match=r"^covariance: out must be a writeable C-contiguous float64 array of shape \(10, 3, 3\)$"):
+            paper.covariance(Q, out=wrong)
     empty = paper.uncertainty(np.zeros((0, 3)))
     assert empty.covariance.shape == (0, 3, 3)
 

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import enum
 import json
+import math
 import os
 from dataclasses import dataclass
 from typing import Any, Optional, Sequence
@@ -58,15 +59,7 @@ class Status(enum.IntEnum):
 assert [s.name for s in Status] == list(_tricept.status_names), "Status out of step with the C++ enum"
 
 
-def _status(a: np.ndarray, single: bool):
-    return Status(int(a[0])) if single else a
-
-
-def _squeeze(a: np.ndarray, single: bool):
-    return a[0] if single else a
-
-
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class IKResult:
     """Inverse kinematics of N points (or of one: the leading axis dropped)."""
     pose: np.ndarray       #: (N, 3): alpha [rad], beta [rad], z [mm]
@@ -76,7 +69,7 @@ class IKResult:
     status: Any            #: (N,) int8 array of Status values (a Status for one point)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class FKResult:
     """Forward kinematics of N triples of commanded rod lengths (or of one)."""
     point: np.ndarray       #: (N, 3): end point Q [mm], fixed frame
@@ -86,7 +79,7 @@ class FKResult:
     iterations: np.ndarray  #: (N,) Newton iterations
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class UncertaintyResult:
     """The positioning uncertainty of N points (GUM, eqs. 20-21): U_y = A U_x A^T."""
     covariance: np.ndarray                #: (N, 3, 3): U_y [mm^2]
@@ -199,47 +192,44 @@ class Machine:
     def ik(self, Q, threads: int = 0) -> IKResult:
         """Inverse kinematics (section 2) of points Q [mm], shape (3,) or (N, 3), fixed frame.
         Equal to the command line's `ik` to the bit."""
-        r = self._m._ik(Q, threads)
-        s = r["single"]
-        return IKResult(_squeeze(r["pose"], s), _squeeze(r["rods"], s), _squeeze(r["commanded"], s),
-                        _squeeze(r["in_stroke"], s), _status(r["status"], s))
+        pose, rods, commanded, in_stroke, status, single = self._m._ik(Q, threads)
+        return IKResult(pose, rods, commanded, in_stroke, Status(status) if single else status)
 
     def fk(self, rods, threads: int = 0) -> FKResult:
         """Forward kinematics (Newton, section 2) of commanded rod lengths A0, A1, A-1 [mm], shape (3,)
         or (N, 3). Equal to the command line's `fk` to the bit."""
-        r = self._m._fk(rods, threads)
-        s = r["single"]
-        return FKResult(_squeeze(r["point"], s), _squeeze(r["pose"], s), _squeeze(r["in_stroke"], s),
-                        _status(r["status"], s), _squeeze(r["iterations"], s))
+        point, pose, in_stroke, status, iterations, single = self._m._fk(rods, threads)
+        if single:
+            return FKResult(point, pose, in_stroke, Status(status), iterations)
+        return FKResult(point, pose, in_stroke, status, iterations)
 
     def sensitivity(self, Q, route: str = "auto", threads: int = 0) -> np.ndarray:
         """A = dQ/dx (eq. 20) at points Q: (N, 3, n) [mm per unit of each input] (or (3, n)); zeros
         where a point has no result (see `uncertainty(...).status`). `route`: "auto" (the closed form
         where it applies, else "autodiff"), "closed_form", or "autodiff" (the full model by
         automatic differentiation and the implicit function theorem: the command line's `point`)."""
-        r = self._m._uncertainty(Q, route, True, True, threads)
-        return _squeeze(r["sensitivity"], r["single"])
+        return self._m._uncertainty(Q, route, True, True, 1.0, threads)[8]
 
-    def covariance(self, Q, route: str = "auto", check_condition: bool = True, threads: int = 0) -> np.ndarray:
+    def covariance(self, Q, route: str = "auto", check_condition: bool = True, threads: int = 0,
+                   out: Optional[np.ndarray] = None) -> np.ndarray:
         """U_y = A U_x A^T (eq. 21) at points Q: (N, 3, 3) [mm^2] (or (3, 3)); zeros where a point has no
         result. `check_condition=False` (closed form only) skips the condition number: faster, and no
-        pose is refused as ill-conditioned."""
-        r = self._m._uncertainty(Q, route, False, check_condition, threads)
-        return _squeeze(r["covariance"], r["single"])
+        pose is refused as ill-conditioned. `out`: an (N, 3, 3) float64 array to write into (no new
+        memory: faster for repeated calls), returned."""
+        return self._m._covariance(Q, route, check_condition, threads, out)
 
     def uncertainty(self, Q, k: float = 2.0, route: str = "auto", check_condition: bool = True,
                     threads: int = 0) -> UncertaintyResult:
         """Everything of the GUM at points Q: U_y, u, U = k u, sqrt(lambda_max), condition number, rods,
         statuses (see `covariance`)."""
-        if not np.isfinite(k) or k <= 0:
+        if not (0.0 < k < math.inf):
             raise ValueError(f"k: the coverage factor must be positive and finite, got {k}")
-        r = self._m._uncertainty(Q, route, False, check_condition, threads)
-        s = r["single"]
-        u = r["standard_uncertainty"]
-        return UncertaintyResult(_squeeze(r["covariance"], s), _squeeze(u, s), _squeeze(k * u, s),
-                                 _squeeze(r["largest_standard_uncertainty"], s), float(k),
-                                 _squeeze(r["condition_number"], s), _squeeze(r["rods"], s),
-                                 _squeeze(r["in_stroke"], s), _status(r["status"], s), r["route"])
+        U, u, expanded, largest, condition, rods, in_stroke, status, _, route_name, single = \
+            self._m._uncertainty(Q, route, False, check_condition, float(k), threads)
+        if single:
+            return UncertaintyResult(U, u, expanded, largest, float(k), condition, rods, in_stroke, Status(status),
+                                     route_name)
+        return UncertaintyResult(U, u, expanded, largest, float(k), condition, rods, in_stroke, status, route_name)
 
     # -- the analyses: the command line's documents --------------------------------------------------
     def _run(self, args: Sequence[str]) -> dict:

@@ -25,7 +25,7 @@ class Status(enum.IntEnum):
 ArrayLike = npt.ArrayLike
 PathLike = Union[str, os.PathLike]
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class IKResult:
     pose: np.ndarray
     rods: np.ndarray
@@ -33,7 +33,7 @@ class IKResult:
     in_stroke: np.ndarray
     status: Any
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class FKResult:
     point: np.ndarray
     pose: np.ndarray
@@ -41,7 +41,7 @@ class FKResult:
     status: Any
     iterations: np.ndarray
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class UncertaintyResult:
     covariance: np.ndarray
     standard_uncertainty: np.ndarray
@@ -80,7 +80,8 @@ class Machine:
     def ik(self, Q: ArrayLike, threads: int = ...) -> IKResult: ...
     def fk(self, rods: ArrayLike, threads: int = ...) -> FKResult: ...
     def sensitivity(self, Q: ArrayLike, route: str = ..., threads: int = ...) -> np.ndarray: ...
-    def covariance(self, Q: ArrayLike, route: str = ..., check_condition: bool = ..., threads: int = ...) -> np.ndarray: ...
+    def covariance(self, Q: ArrayLike, route: str = ..., check_condition: bool = ..., threads: int = ...,
+                   out: Optional[np.ndarray] = ...) -> np.ndarray: ...
     def uncertainty(self, Q: ArrayLike, k: float = ..., route: str = ..., check_condition: bool = ...,
                     threads: int = ...) -> UncertaintyResult: ...
     def point(self, Q: ArrayLike, k: float = ..., probability: Optional[float] = ...,

@@ -1,0 +1,74 @@
+#!/usr/bin/env python3
+"""The Python module's speed: `Machine.covariance` over many points against the same computation
+in vectorised numpy (bench/numpy_paper_uy.py), and the overhead of a call for one point.
+
+    PYTHONPATH=BUILD_DIR/python /usr/bin/python3 bench/python_covariance.py [N]
+
+Prints medians (of 5 runs; of 7 x 20000 calls for one point) and the ratios, all from this one
+run: the machine is shared, so only ratios within a run compare.
+"""
+import statistics
+import sys
+import time
+import timeit
+from pathlib import Path
+
+import numpy as np
+
+import tricept
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import numpy_paper_uy  # noqa: E402
+
+
+def median_seconds(fn, runs):
+    times = []
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def per_call_us(stmt, scope):
+    return 1e6 * min(timeit.repeat(stmt, globals=scope, number=20000, repeat=7)) / 20000, \
+        1e6 * statistics.median(timeit.repeat(stmt, globals=scope, number=20000, repeat=7)) / 20000
+
+
+def main():
+    n = int(sys.argv[1]) if len(sys.argv) > 1 else 1_000_000
+    m = tricept.Machine.paper()
+    rng = np.random.default_rng(7)
+    Q = np.column_stack([2 + rng.uniform(-79.3, 79.3, n), rng.uniform(-79.3, 79.3, n), 685 + rng.uniform(-79.3, 79.3, n)])
+    # The same numbers first.
+    ref = numpy_paper_uy.covariance(Q[:10000])
+    mine = m.covariance(Q[:10000])
+    rel = np.abs(ref - mine).max() / np.abs(ref).max()
+    print(f"numpy against Machine.covariance, 10^4 points: largest difference {rel:.1e} of max|U_y|")
+    assert rel < 1e-12, rel
+    t_numpy = median_seconds(lambda: numpy_paper_uy.covariance(Q), 5)
+    rows = [("numpy, vectorised", t_numpy)]
+    for label, kw in (("Machine.covariance (2 threads)", {}),
+                      ("Machine.covariance (1 thread)", {"threads": 1}),
+                      ("Machine.covariance (2 threads, check_condition=False)", {"check_condition": False}),
+                      ("Machine.uncertainty (2 threads)", {"_uncertainty": True})):
+        if kw.pop("_uncertainty", False):
+            rows.append((label, median_seconds(lambda: m.uncertainty(Q, **kw), 5)))
+        else:
+            rows.append((label, median_seconds(lambda: m.covariance(Q, **kw), 5)))
+    buffer = np.empty((n, 3, 3))
+    rows.append(("Machine.covariance (2 threads, check_condition=False, out=)",
+                 median_seconds(lambda: m.covariance(Q, check_condition=False, out=buffer), 5)))
+    rows.append(("Machine.covariance (2 threads, out=)", median_seconds(lambda: m.covariance(Q, out=buffer), 5)))
+    print(f"U_y of {n} points (paper's machine, batch kernels: {tricept.batch_architecture}), median of 5:")
+    for label, t in rows:
+        print(f"  {label:55s} {1e3 * t:9.1f} ms  {1e9 * t / n:7.1f} ns a point  {t_numpy / t:6.1f}x numpy")
+    scope = {"m": m, "q": np.array([2.0, 0.0, 685.0]), "rods": np.array([709.9, 711.3, 711.3])}
+    print("one point a call (best and median of 7 x 20000 calls):")
+    for stmt in ("m.ik(q)", "m.covariance(q)", "m.uncertainty(q)", "m.fk(rods)", "m.ik([2.0, 0.0, 685.0])"):
+        best, med = per_call_us(stmt, scope)
+        print(f"  {stmt:30s} {best:6.2f} us best, {med:6.2f} us median")
+
+
+if __name__ == "__main__":
+    main()
