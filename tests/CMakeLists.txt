@@ -1,9 +1,14 @@
 find_package(Catch2 2.13 REQUIRED)
 include(Catch)
 
-# The Catch2 main, compiled once for both test binaries.
+# The Catch2 main, compiled once for both test binaries. It is the runner (the registry, the
+# reporters), whose speed does not matter, and the largest file to compile (Catch2's single
+# header): at -O1 (24 s -> under 10 s with g++); the sanitizer stage compiles it without the
+# sanitizers too (46 s under them with clang).
+set(TRICEPT_TEST_MAIN_FLAGS "-O1" CACHE STRING "Compile flags of the Catch2 main (tests/main.cpp)")
 add_library(tricept_catch_main OBJECT main.cpp)
 target_link_libraries(tricept_catch_main PUBLIC Catch2::Catch2)
+target_compile_options(tricept_catch_main PRIVATE ${TRICEPT_TEST_MAIN_FLAGS})
 
 # The suite: the library in compiled mode (through the CLI core), with the same compile settings
 # as the library itself (Release, NDEBUG), so every inline function has one definition.
@@ -17,6 +22,12 @@ target_compile_definitions(tricept_tests PRIVATE
 target_compile_options(tricept_tests PRIVATE -Wall -Wextra)
 add_dependencies(tricept_tests tricept-unc)
 catch_discover_tests(tricept_tests)
+# Several test files to one translation unit (the sanitizer stage of .ci/run: Catch2's, Eigen's
+# and the JSON's templates instrumented once a batch instead of once a file); off by default.
+option(TRICEPT_TESTS_UNITY_BUILD "Compile the suite as a unity build" OFF)
+if(TRICEPT_TESTS_UNITY_BUILD)
+  set_target_properties(tricept_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
+endif()
 
 # The controller paths in header-only mode, on their own (TRICEPT_BUILD_HEADER_ONLY_TESTS: the
 # sanitizer stage of .ci/run leaves them out, as their code paths run in the suite too): every Eigen allocation asserts while
