@@ -4,7 +4,7 @@ in vectorised numpy (bench/numpy_paper_uy.py), and the overhead of a call for on
 
     PYTHONPATH=BUILD_DIR/python /usr/bin/python3 bench/python_covariance.py [N]
 
-Prints medians (of 5 runs; of 7 x 20000 calls for one point) and the ratios, all from this one
+Prints medians (of 5 interleaved rounds; of 7 x 20000 calls for one point) and the ratios, all from this one
 run: the machine is shared, so only ratios within a run compare.
 """
 import statistics
@@ -19,15 +19,6 @@ import tricept
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import numpy_paper_uy  # noqa: E402
-
-
-def median_seconds(fn, runs):
-    times = []
-    for _ in range(runs):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
 
 
 def per_call_us(stmt, scope):
@@ -46,21 +37,26 @@ def main():
     rel = np.abs(ref - mine).max() / np.abs(ref).max()
     print(f"numpy against Machine.covariance, 10^4 points: largest difference {rel:.1e} of max|U_y|")
     assert rel < 1e-12, rel
-    t_numpy = median_seconds(lambda: numpy_paper_uy.covariance(Q), 5)
-    rows = [("numpy, vectorised", t_numpy)]
-    for label, kw in (("Machine.covariance (2 threads)", {}),
-                      ("Machine.covariance (1 thread)", {"threads": 1}),
-                      ("Machine.covariance (2 threads, check_condition=False)", {"check_condition": False}),
-                      ("Machine.uncertainty (2 threads)", {"_uncertainty": True})):
-        if kw.pop("_uncertainty", False):
-            rows.append((label, median_seconds(lambda: m.uncertainty(Q, **kw), 5)))
-        else:
-            rows.append((label, median_seconds(lambda: m.covariance(Q, **kw), 5)))
     buffer = np.empty((n, 3, 3))
-    rows.append(("Machine.covariance (2 threads, check_condition=False, out=)",
-                 median_seconds(lambda: m.covariance(Q, check_condition=False, out=buffer), 5)))
-    rows.append(("Machine.covariance (2 threads, out=)", median_seconds(lambda: m.covariance(Q, out=buffer), 5)))
-    print(f"U_y of {n} points (paper's machine, batch kernels: {tricept.batch_architecture}), median of 5:")
+    variants = [("numpy, vectorised", lambda: numpy_paper_uy.covariance(Q)),
+                ("Machine.covariance (2 threads)", lambda: m.covariance(Q)),
+                ("Machine.covariance (1 thread)", lambda: m.covariance(Q, threads=1)),
+                ("Machine.covariance (2 threads, check_condition=False)", lambda: m.covariance(Q, check_condition=False)),
+                ("Machine.covariance (2 threads, out=)", lambda: m.covariance(Q, out=buffer)),
+                ("Machine.covariance (2 threads, check_condition=False, out=)",
+                 lambda: m.covariance(Q, check_condition=False, out=buffer)),
+                ("Machine.uncertainty (2 threads)", lambda: m.uncertainty(Q))]
+    # Interleaved: each round times every variant once, so that the shared machine's drift
+    # touches all of them alike; medians of the rounds.
+    times = {label: [] for label, _ in variants}
+    for _ in range(5):
+        for label, fn in variants:
+            t0 = time.perf_counter()
+            fn()
+            times[label].append(time.perf_counter() - t0)
+    rows = [(label, statistics.median(times[label])) for label, _ in variants]
+    t_numpy = rows[0][1]
+    print(f"U_y of {n} points (paper's machine, batch kernels: {tricept.batch_architecture}), median of 5 interleaved rounds:")
     for label, t in rows:
         print(f"  {label:55s} {1e3 * t:9.1f} ms  {1e9 * t / n:7.1f} ns a point  {t_numpy / t:6.1f}x numpy")
     scope = {"m": m, "q": np.array([2.0, 0.0, 685.0]), "rods": np.array([709.9, 711.3, 711.3])}
