@@ -280,6 +280,13 @@ using StatusCode = std::int8_t;
 
 bool has_pose(Status s) { return s == Status::ok || s == Status::out_of_stroke; }
 
+/// A pose as alpha, beta, z at `out`, or zeros when there is none.
+void put_pose(double* out, bool posed, const Pose<double>& pose) {
+  out[0] = posed ? pose.alpha : 0.0;
+  out[1] = posed ? pose.beta : 0.0;
+  out[2] = posed ? pose.z : 0.0;
+}
+
 /// (pose, rods, commanded, in_stroke, status, single).
 py::tuple ik(const Machine& machine, const Points& Q, int threads) {
   const PointsIn p = points_in(Q, "ik");
@@ -296,9 +303,7 @@ py::tuple ik(const Machine& machine, const Points& Q, int threads) {
         const InverseResult<double> r = inverse_kinematics(g, p[k]);
         const bool posed = has_pose(r.status);
         st[k] = static_cast<StatusCode>(r.status);
-        pose_d[3 * k] = posed ? r.pose.alpha : 0.0;
-        pose_d[3 * k + 1] = posed ? r.pose.beta : 0.0;
-        pose_d[3 * k + 2] = posed ? r.pose.z : 0.0;
+        put_pose(pose_d + 3 * k, posed, r.pose);
         for (int i = 0; i < 3; ++i) {
           rods_d[3 * k + i] = posed ? r.rods[i] : 0.0;
           cmd_d[3 * k + i] = posed ? r.commanded[i] : 0.0;
@@ -332,9 +337,7 @@ py::tuple fk(const Machine& machine, const Points& lengths, int threads) {
         const bool posed = has_pose(r.status);
         st[k] = static_cast<StatusCode>(r.status);
         it[k] = r.iterations;
-        pose_d[3 * k] = posed ? r.pose.alpha : 0.0;
-        pose_d[3 * k + 1] = posed ? r.pose.beta : 0.0;
-        pose_d[3 * k + 2] = posed ? r.pose.z : 0.0;
+        put_pose(pose_d + 3 * k, posed, r.pose);
         for (int i = 0; i < 3; ++i) {
           point_d[3 * k + i] = posed ? r.point[i] : 0.0;
           in_d[3 * k + i] = posed && r.in_stroke[static_cast<std::size_t>(i)];
