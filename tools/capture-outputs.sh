@@ -42,3 +42,12 @@ run paper-certify certify -c "$paper" --tol 1e-2 --json --threads 2
 run paper-certify-table certify -c "$paper" --tol 1e-2 --threads 2
 # certify's timing fields change from run to run
 for f in "$out"/paper-certify*.out; do sed -i -E 's/("seconds": )[0-9.e+-]+/\1T/; s/("boxes_per_second": )[0-9.e+-]+/\1T/; s/[0-9.]+ s, [0-9.]+ boxes\/s/T/; s/[0-9.]+ k?boxes\/s/T/; s/ in [0-9.]+ s / in T s /' "$f"; done
+# path: a CSV with a tolerance (the column `over` and the worst stretch) and G-code with arcs
+# (the fuzz corpus' files without their two option bytes, at a fixed place: outputs name them).
+inputs=/tmp/tricept-capture-inputs
+mkdir -p "$inputs"
+tail -c +3 fuzz/corpus/path/csv-basic > "$inputs/basic.csv"
+tail -c +3 fuzz/corpus/path/gcode-arcs > "$inputs/arcs.nc"
+run paper-path-csv path "$inputs/basic.csv" --tolerance 10.17 --densify 5
+run paper-path-gcode path "$inputs/arcs.nc" --tolerance 10.17 --json -o "$out/paper-path-gcode.csv"
+run full-path-csv path "$inputs/basic.csv" -c "$full" --tolerance 12

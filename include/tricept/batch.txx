@@ -142,9 +142,9 @@ TRICEPT_INLINE Status forward_kinematics_batch(std::span<const Geometry<double>>
                                                std::span<const Eigen::Vector3d> lengths, const Pose<double>& start,
                                                const ForwardBatchView& out, const ForwardOptions& options) {
   const std::size_t n = lengths.size();
-  const auto fits = [n](auto a) { return a.empty() || a.size() >= n; };
-  if ((machines.size() != 1 && machines.size() != n) || out.status.size() < n || !fits(out.point[0]) || !fits(out.point[1]) ||
-      !fits(out.point[2]) || !fits(out.alpha) || !fits(out.beta) || !fits(out.z))
+  using detail::fits;
+  if ((machines.size() != 1 && machines.size() != n) || out.status.size() < n || !fits(out.point[0], n) ||
+      !fits(out.point[1], n) || !fits(out.point[2], n) || !fits(out.alpha, n) || !fits(out.beta, n) || !fits(out.z, n))
     return Status::invalid_input;
   // Blocks of 256 machines, packed then solved while the packed block (62 KB) is in cache.
   constexpr std::size_t kBlock = 256;

@@ -114,6 +114,12 @@ int run_path(const PathOptions& o) {
   std::vector<PathPoint> chunk, next_chunk;
   std::vector<double> x, y, z;
   UncertaintyBatch result;
+  // Point i of the chunk has a result whose expanded U exceeds --tolerance (the column `over`
+  // and the summary's count and stretch).
+  const auto over_tolerance = [&](std::size_t i) {
+    const Status st = result.status[i];
+    return (st == Status::ok || st == Status::out_of_stroke) && tol_mm > 0.0 && k * result.largest[i] > tol_mm;
+  };
   Summary sum;
   bool header = false;
   // A pipeline of two stages: the next chunk is read and parsed (one thread) while this one is
@@ -159,7 +165,6 @@ int run_path(const PathOptions& o) {
       for (std::size_t i = a; i < b; ++i) {
         const PathPoint& p = chunk[i];
         const Status st = result.status[i];
-        const bool has = st == Status::ok || st == Status::out_of_stroke;
         char* w = std::to_chars(row, row + 24, p.line).ptr;
         *w++ = ',';
         w = fixed4(w, p.x);
@@ -181,7 +186,7 @@ int run_path(const PathOptions& o) {
         w = fixed4(w, result.largest[i] * 1e3);
         *w++ = ',';
         w = fixed4(w, k * result.largest[i] * 1e3);
-        w = put(w, (has && tol_mm > 0.0 && k * result.largest[i] > tol_mm) ? ",1," : ",0,");
+        w = put(w, over_tolerance(i) ? ",1," : ",0,");
         *w++ = p.interpolated ? '1' : '0';
         if (!reader.extra_header().empty()) {
           *w++ = ',';
@@ -227,8 +232,7 @@ int run_path(const PathOptions& o) {
           sum.worst_point[0] = p.x, sum.worst_point[1] = p.y, sum.worst_point[2] = p.z;
         }
       }
-      const bool over = has && tol_mm > 0.0 && k * result.largest[i] > tol_mm;
-      if (over) {
+      if (over_tolerance(i)) {
         ++sum.over;
         if (sum.run_length == 0) {
           sum.run_first = p.line;

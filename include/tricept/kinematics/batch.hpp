@@ -255,6 +255,17 @@ struct ForwardLanes {
   std::array<M, kRodCount> in_stroke{M(false), M(false), M(false)};
 };
 
+/// The Hadamard ratio of `jacobian_hadamard_ratio` per lane (0 where it is not finite).
+template <class Arch>
+simd::Batch<Arch> hadamard_ratio_lanes(Eigen::Matrix<simd::Batch<Arch>, 3, 3> J, const simd::Batch<Arch>& lever) noexcept {
+  using B = simd::Batch<Arch>;
+  const B s = xsimd::select(lever > B(1.0), lever, B(1.0));
+  for (int r = 0; r < 3; ++r) J(r, 2) *= s;
+  const B rows = J.row(0).norm() * J.row(1).norm() * J.row(2).norm();
+  const B ratio = J.determinant() / rows;
+  return xsimd::select(simd::finite(ratio) && rows > B(0.0), xsimd::abs(ratio), B(0.0));
+}
+
 template <class Arch>
 ForwardLanes<Arch> forward_lanes(const Geometry<simd::Batch<Arch>>& geometry, const Eigen::Matrix<simd::Batch<Arch>, 3, 1>& lengths,
                                  const Pose<simd::Batch<Arch>>& start, const simd::Mask<Arch>& valid,
@@ -277,13 +288,7 @@ ForwardLanes<Arch> forward_lanes(const Geometry<simd::Batch<Arch>>& geometry, co
     };
     B lever = distance(geometry.tool);
     for (int i = 0; i < kRodCount; ++i) lever = xsimd::max(lever, distance(geometry.platform_joints[i]));
-    // jacobian_hadamard_ratio
-    Eigen::Matrix<B, 3, 3> Js = J;
-    const B s = xsimd::select(lever > one, lever, one);
-    for (int r = 0; r < 3; ++r) Js(r, 2) *= s;
-    const B rows = Js.row(0).norm() * Js.row(1).norm() * Js.row(2).norm();
-    const B ratio_raw = Js.determinant() / rows;
-    const B ratio = xsimd::select(simd::finite(ratio_raw) && rows > zero, xsimd::abs(ratio_raw), zero);
+    const B ratio = hadamard_ratio_lanes<Arch>(J, lever);
     const M sing = active && !(ratio > B(options.singular_ratio));
     out.singular = out.singular || sing;
     active = active && !sing;

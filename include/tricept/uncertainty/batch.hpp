@@ -102,17 +102,6 @@ inline bool view_fits(const UncertaintyBatchView& v, std::size_t n, int inputs) 
   return ok;
 }
 
-/// The Hadamard ratio of `jacobian_hadamard_ratio` per lane (0 where it is not finite).
-template <class Arch>
-simd::Batch<Arch> hadamard_ratio_lanes(Eigen::Matrix<simd::Batch<Arch>, 3, 3> J, const simd::Batch<Arch>& lever) noexcept {
-  using B = simd::Batch<Arch>;
-  const B s = xsimd::select(lever > B(1.0), lever, B(1.0));
-  for (int r = 0; r < 3; ++r) J(r, 2) *= s;
-  const B rows = J.row(0).norm() * J.row(1).norm() * J.row(2).norm();
-  const B ratio = J.determinant() / rows;
-  return xsimd::select(simd::finite(ratio) && rows > B(0.0), xsimd::abs(ratio), B(0.0));
-}
-
 /// `condition_number` per lane: sqrt(lambda_max(M^T M) lambda_max(M^-T M^-1)), infinite where M
 /// is singular or not finite.
 template <class Arch>
