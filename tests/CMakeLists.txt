@@ -77,3 +77,33 @@ if(TRICEPT_BUILD_PYTHON)
     endforeach()
   endif()
 endif()
+
+# tricept-unc report (tests/report): the page against the commands' JSON, with pytest; and the
+# page rendered in headless Chromium (DOM, screenshot, PDF page count with pdfinfo) when Chromium
+# is installed (.ci/run installs Debian's chromium and poppler-utils).
+if(Python_EXECUTABLE OR EXISTS /usr/bin/python3)
+  set(TRICEPT_TEST_PYTHON ${Python_EXECUTABLE})
+  if(NOT TRICEPT_TEST_PYTHON)
+    set(TRICEPT_TEST_PYTHON /usr/bin/python3)
+  endif()
+  execute_process(COMMAND ${TRICEPT_TEST_PYTHON} -c "import pytest, matplotlib" RESULT_VARIABLE TRICEPT_REPORT_PYTEST_MISSING
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(NOT TRICEPT_REPORT_PYTEST_MISSING)
+    set(TRICEPT_REPORT_ENV TRICEPT_CLI=$<TARGET_FILE:tricept-unc> TRICEPT_DATA=${PROJECT_SOURCE_DIR}/data MPLBACKEND=Agg
+                           PYTHONDONTWRITEBYTECODE=1)
+    add_test(NAME report_page COMMAND ${TRICEPT_TEST_PYTHON} -m pytest -q -p no:cacheprovider -k "not chromium"
+             ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.py)
+    set_tests_properties(report_page PROPERTIES ENVIRONMENT "${TRICEPT_REPORT_ENV}")
+    find_program(TRICEPT_CHROMIUM NAMES chromium chromium-browser)
+    find_program(TRICEPT_PDFINFO pdfinfo)
+    if(TRICEPT_CHROMIUM AND TRICEPT_PDFINFO)
+      add_test(NAME report_in_chromium COMMAND ${TRICEPT_TEST_PYTHON} -m pytest -q -p no:cacheprovider -k "chromium"
+               ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.py)
+      set_tests_properties(report_in_chromium PROPERTIES ENVIRONMENT "${TRICEPT_REPORT_ENV}")
+    else()
+      message(STATUS "report_in_chromium: not registered (chromium or pdfinfo not found; Debian: chromium poppler-utils)")
+    endif()
+  else()
+    message(STATUS "report tests: not registered (${TRICEPT_TEST_PYTHON} lacks pytest or matplotlib)")
+  endif()
+endif()

@@ -16,7 +16,7 @@ add_custom_command(
 
 # Everything of the CLI but main(), shared with the tests.
 add_library(tricept_cli_core STATIC
-  config.cpp errors.cpp output.cpp options.cpp model_glue.cpp cmd_ik.cpp cmd_fk.cpp cmd_point.cpp cmd_sweep.cpp cmd_maps.cpp cmd_cube.cpp cmd_mc.cpp cmd_budget.cpp cmd_certify.cpp cmd_calibrate.cpp cmd_simulate.cpp cmd_plan.cpp cmd_path.cpp path_input.cpp measurements.cpp calibrated_config.cpp staging.cpp interrupt.cpp cli.cpp
+  config.cpp errors.cpp output.cpp options.cpp model_glue.cpp cmd_ik.cpp cmd_fk.cpp cmd_point.cpp cmd_sweep.cpp cmd_maps.cpp cmd_cube.cpp cmd_mc.cpp cmd_budget.cpp cmd_certify.cpp cmd_calibrate.cpp cmd_simulate.cpp cmd_plan.cpp cmd_path.cpp cmd_report.cpp report_html.cpp sha256.cpp path_input.cpp measurements.cpp calibrated_config.cpp staging.cpp interrupt.cpp cli.cpp
   ${TRICEPT_EMBED_DIR}/paper_config_text.hpp)
 target_include_directories(tricept_cli_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${TRICEPT_EMBED_DIR})
 target_link_libraries(tricept_cli_core PUBLIC tricept::compiled yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)

@@ -8,6 +8,7 @@
 #include "config.hpp"
 #include "errors.hpp"
 #include "interrupt.hpp"
+#include "options.hpp"
 #include "tricept/version.hpp"
 
 namespace tricept::cli {
@@ -244,6 +245,25 @@ void setup_sweep(CLI::App& app, Action& action) {
   sub->callback([o, &action] { action = [o] { return run_sweep(*o); }; });
 }
 
+void setup_report(CLI::App& app, Action& action) {
+  auto o = std::make_shared<ReportOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "report", "One self-contained HTML page of the whole analysis (machine, points, workspace, sweep, maps, budget, Monte Carlo, "
+                "certified bounds, calibration, provenance)");
+  add_common_options(*sub, o->common);
+  sub->add_option("--out,-o", o->out, "the HTML file, written atomically")->required();
+  sub->add_option("--calibration", o->calibration, "a calibration result (tricept-unc calibrate --json) to report on");
+  sub->add_flag("--certify", o->certify, "add the certified bounds of U_y over the cube (interval branch and bound)");
+  sub->add_option("--certify-tol", o->certify_tolerance, "with --certify: each gap at most this fraction of its range")
+      ->check(CLI::Range(1e-9, 0.5))
+      ->capture_default_str();
+  sub->add_option("--mc-trials", o->mc_trials, "Monte Carlo trials a point (the cube's 15 points)")
+      ->check(CLI::Range(1000L, 10000000L))
+      ->capture_default_str();
+  sub->add_option("--pdf", o->pdf, "also print the page to this PDF with headless Chromium (A4)");
+  sub->callback([o, &action] { action = [o] { return run_report(*o); }; });
+}
+
 /// Every subcommand of tricept-unc, bound to `action` once parsed.
 void setup_app(CLI::App& app, Action& action) {
   app.set_version_flag("--version", std::string("tricept-unc ") + tricept::kVersion);
@@ -261,6 +281,7 @@ void setup_app(CLI::App& app, Action& action) {
   setup_simulate(app, action);
   setup_path(app, action);
   setup_plan(app, action);
+  setup_report(app, action);
 }
 
 const char* const kAppDescription =
@@ -294,6 +315,9 @@ int run_cli(int argc, const char* const* argv, bool run_actions) {
     return kExitUsage;
   }
   if (!run_actions) return kExitOk;
+  std::string command_line;
+  for (int i = 0; i < argc; ++i) command_line += (i ? " " : "") + std::string(argv[i]);
+  set_invocation(command_line);
   try {
     return action ? action() : kExitUsage;
   } catch (const Interrupted& e) {

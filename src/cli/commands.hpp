@@ -132,6 +132,18 @@ struct PathOptions {
 };
 int run_path(const PathOptions& o);
 
+/// `tricept-unc report` (cmd_report.cpp): its options, and the command run on them.
+struct ReportOptions {
+  CommonOptions common;
+  std::string out;              ///< the HTML page
+  std::string calibration;      ///< a `calibrate --json` document to report on
+  bool certify = false;
+  double certify_tolerance = 1e-3;
+  long mc_trials = 100000;      ///< Monte Carlo trials a point
+  std::string pdf;              ///< also print the page to this PDF (headless Chromium)
+};
+int run_report(const ReportOptions& o);
+
 /// `tricept-unc simulate` (cmd_simulate.cpp): its options, and the command run on them.
 struct SimulateOptions {
   CommonOptions common;

@@ -20,7 +20,11 @@ std::vector<std::string> split_list(const std::string& text, char separator) {
 
 namespace {
 thread_local const ConfigOverride* t_override = nullptr;
+std::string g_invocation = "(in process)";
 }  // namespace
+
+const std::string& invocation() { return g_invocation; }
+void set_invocation(std::string command_line) { g_invocation = std::move(command_line); }
 
 ConfigOverride::ConfigOverride(const Config& c) : config(c), previous_(t_override) { t_override = this; }
 ConfigOverride::~ConfigOverride() { t_override = previous_; }

@@ -33,6 +33,11 @@ class ConfigOverride {
 /// The config's workspace.cube; throws ConfigError naming `command` when the config has none.
 const Cube& require_cube(const Config& config, const std::string& command);
 
+/// The command line as given (`run_cli` records it; the report's provenance prints it), or
+/// "(in process)" for a command run by another caller.
+const std::string& invocation();
+void set_invocation(std::string command_line);
+
 /// Splits an option's list at `separator` ("a,b,,c": four items, the third empty).
 std::vector<std::string> split_list(const std::string& text, char separator = ',');
 

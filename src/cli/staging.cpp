@@ -1,5 +1,7 @@
 #include "staging.hpp"
 
+#include <sys/stat.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -59,6 +61,23 @@ std::vector<std::string> StagingDir::commit() {
   return out;
 }
 
+namespace {
+
+/// mkstemp, then the mode a plain open() would give (0666 less the umask; mkstemp's is 0600):
+/// outputs such as a report are for others to read.
+int make_temporary(std::string& tmp) {
+  static const mode_t mask = [] {
+    const mode_t m = ::umask(0);
+    ::umask(m);
+    return m;
+  }();
+  const int fd = ::mkstemp(tmp.data());
+  if (fd >= 0) ::fchmod(fd, 0666 & ~mask);
+  return fd;
+}
+
+}  // namespace
+
 void write_file_atomic(const std::string& path, const std::string& text) {
   const fs::path target(path);
   fs::path dir = target.parent_path();
@@ -66,7 +85,7 @@ void write_file_atomic(const std::string& path, const std::string& text) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw UsageError("cannot write '" + path + "': no such folder '" + dir.string() + "'");
   std::string tmp = (dir / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
-  const int fd = ::mkstemp(tmp.data());
+  const int fd = make_temporary(tmp);
   if (fd < 0) throw UsageError("cannot write '" + path + "': the folder is not writable");
   const char* p = text.data();
   std::size_t left = text.size();
@@ -98,7 +117,7 @@ AtomicFile::AtomicFile(const std::string& path) : path_(path) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw UsageError("cannot write '" + path + "': no such folder '" + dir.string() + "'");
   tmp_ = (dir / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
-  fd_ = ::mkstemp(tmp_.data());
+  fd_ = make_temporary(tmp_);
   if (fd_ < 0) throw UsageError("cannot write '" + path + "': the folder is not writable");
 }
 

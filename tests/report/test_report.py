@@ -1,0 +1,138 @@
+"""tricept-unc report: the page's sections, its numbers against the commands' JSON to the printed
+digits, self-containment, atomic writing and errors; and, with Chromium, the page rendered in a
+real browser (DOM, screenshot, PDF)."""
+import hashlib
+import json
+import os
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+CLI = os.environ["TRICEPT_CLI"]
+DATA = Path(os.environ["TRICEPT_DATA"])
+SECTIONS = ["machine", "points", "workspace", "sweep", "maps", "budget", "mc", "provenance"]
+
+
+def run(*args, ok=True):
+    p = subprocess.run([CLI, *map(str, args)], capture_output=True, text=True, timeout=600)
+    if ok:
+        assert p.returncode == 0, p.stderr
+    return p
+
+
+def cli_json(*args):
+    return json.loads(run(args[0], "--json", *args[1:]).stdout)
+
+
+@pytest.fixture(scope="module")
+def paper_report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("report") / "paper.html"
+    run("report", "--out", out, "--mc-trials", 20000, "--certify", "--certify-tol", 0.05)
+    return out, out.read_text()
+
+
+def value(page, key):
+    m = re.search(r'data-k="' + re.escape(key) + r'">([^<]*)<', page)
+    assert m, f"no {key} in the page"
+    return m.group(1).replace("\u2212", "-")
+
+
+def test_every_section_is_there_with_a_reading(paper_report):
+    _, page = paper_report
+    for s in SECTIONS + ["certify"]:
+        m = re.search(r'<section id="' + s + r'"><h2>[^<]+</h2><p class="reading">([^<]+)', page)
+        assert m, s
+        assert "Not computed" not in m.group(1), (s, m.group(1))
+    assert page.count("<svg") >= 2 + 6 + 3 + 3  # drawing, faces, influence maps, budget charts
+    assert 'class="fail"' not in page
+
+
+def test_the_numbers_are_the_commands_json_to_the_printed_digits(paper_report):
+    _, page = paper_report
+    sweep = cli_json("sweep")
+    for k, l in ((0, 0), (0, 1), (1, 1), (2, 2), (1, 2)):
+        for method in ("direct", "base"):
+            for side in ("min", "max"):
+                assert value(page, f"sweep-{method}-{side}-{k}{l}") == f"{sweep['methods'][method][side][k][l]:.4e}"
+    centre = cli_json("point", 2, 0, 685)
+    for i in range(3):
+        assert value(page, f"point-0-u{i}") == f"{1e3 * centre['standard_uncertainty'][i]:.4f}"
+    assert value(page, "point-0-lam") == f"{1e3 * centre['largest_standard_uncertainty']:.4f}"
+    corner = cli_json("point", "--", -77.3, -79.3, 605.7)  # corner --- is point 1
+    assert value(page, "point-1-lam") == f"{1e3 * corner['largest_standard_uncertainty']:.4f}"
+    assert value(page, "cube-largest-side") == f"{cli_json('cube')['cube']['side']:.3f}"
+    text = (DATA / "tricept-paper.yaml").read_bytes()
+    assert value(page, "config-sha256") == hashlib.sha256(text).hexdigest()
+    # The comparison sees a difference: another cell does not match.
+    assert value(page, "point-0-u2") != f"{1e3 * centre['standard_uncertainty'][0]:.4f}"
+
+
+def test_the_paper_config_shows_eq_24_and_the_page_is_self_contained(paper_report):
+    _, page = paper_report
+    assert "paper&#x27;s eq. (24)" in page or "paper's eq. (24): min" in page
+    assert not re.search(r'(src|href)="(https?:)?//', page), "a network resource"
+    assert "<script" not in page
+    assert "@media print" in page and "size:A4" in page
+
+
+def test_the_full_model_report(tmp_path):
+    out = tmp_path / "full.html"
+    run("report", "--config", DATA / "tricept-full.yaml", "--out", out, "--mc-trials", 5000)
+    page = out.read_text()
+    for s in SECTIONS:
+        assert f'<section id="{s}">' in page, s
+    assert "thermal" in page and "Correlated inputs" in page
+
+
+def test_bad_input_leaves_no_file(tmp_path):
+    out = tmp_path / "r.html"
+    p = run("report", "--out", out, "--mc-trials", 10, ok=False)
+    assert p.returncode == 2 and "--mc-trials" in p.stderr and not out.exists()
+    p = run("report", "--out", out, "--calibration", tmp_path / "missing.json", ok=False)
+    assert p.returncode == 2 and "cannot open" in p.stderr and not out.exists()
+    p = run("report", "--out", "/proc/forbidden/r.html", ok=False)
+    assert p.returncode != 0 and "tricept-unc:" in p.stderr and len(p.stderr.splitlines()) == 1
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("machine: {base_radius: -1}\n")
+    p = run("report", "--config", bad, "--out", out, ok=False)
+    assert p.returncode == 2 and "base_radius" in p.stderr and not out.exists()
+
+
+def test_the_calibration_section(tmp_path):
+    meas, cal, out = tmp_path / "m.csv", tmp_path / "cal.yaml", tmp_path / "r.html"
+    full = DATA / "tricept-full.yaml"
+    run("simulate", "--config", full, "--truth", DATA / "tricept-full-deviated.yaml", "--poses", 40, "--out", meas)
+    doc = run("calibrate", meas, "--config", full, "--prior", "--out", cal, "--json").stdout
+    (tmp_path / "cal.json").write_text(doc)
+    run("report", "--config", full, "--out", out, "--mc-trials", 2000, "--calibration", tmp_path / "cal.json")
+    page = out.read_text()
+    m = re.search(r'<section id="calibration"><h2>[^<]+</h2><p class="reading">([^<]+)', page)
+    assert m and "measurements" in m.group(1) and "Not computed" not in m.group(1)
+    assert "before" in page and "after" in page and "The largest residuals" in page
+
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (ctest registers this file only with it)")
+def test_rendered_in_chromium(paper_report, tmp_path):
+    out, _ = paper_report
+    base = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu"]
+    dom = subprocess.run(base + ["--dump-dom", out.as_uri()], capture_output=True, text=True, timeout=120)
+    assert dom.returncode == 0
+    for s in SECTIONS + ["certify"]:
+        assert f'<section id="{s}">' in dom.stdout, s
+    shot = tmp_path / "shot.png"
+    subprocess.run(base + ["--window-size=1200,2400", f"--screenshot={shot}", out.as_uri()], capture_output=True, timeout=120,
+                   check=True)
+    import matplotlib.image
+    pixels = matplotlib.image.imread(str(shot))
+    assert pixels.shape[0] == 2400 and pixels.std() > 0.05, "a blank screenshot"
+    pdf = tmp_path / "r.pdf"
+    run("report", "--out", tmp_path / "r.html", "--mc-trials", 2000, "--pdf", pdf)
+    info = subprocess.run(["pdfinfo", str(pdf)], capture_output=True, text=True, check=True).stdout
+    pages = int(re.search(r"Pages:\s+(\d+)", info).group(1))
+    assert "A4" in info and 7 <= pages <= 20, info
