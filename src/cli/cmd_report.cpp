@@ -174,11 +174,16 @@ Section machine_section(const Config& config) {
     geo.rows.push_back({"rod scale [mm/mm]", num(g.rod_scale[0], "%.3e"), num(g.rod_scale[1], "%.3e"), num(g.rod_scale[2], "%.3e")});
   }
   s.body += machine_drawing(config) + html::table(geo);
-  html::Table in{"Inputs: standard uncertainty u = sqrt(U_x,ii) (eq. 22; type B, GUM 4.3)", {"input", "unit", "distribution", "u"}, {}};
+  html::Table in{"Inputs: the distribution of each error, its half-width a (bounded ones), and the standard uncertainty "
+                 "u = sqrt(U_x,ii) (eq. 22; type B, GUM 4.3), in the input's unit",
+                 {"input", "unit", "distribution", "half-width a", "u"}, {}};
   for (int k = 0; k < config.model.size(); ++k) {
     const std::size_t u = static_cast<std::size_t>(k);
-    const std::string dist = u < config.distributions.size() ? std::string(to_string(config.distributions[u].distribution)) : "";
+    const bool known = u < config.distributions.size();
+    const std::string dist = known ? std::string(to_string(config.distributions[u].distribution)) : "";
+    const bool bounded = known && config.distributions[u].distribution != Distribution::normal;
     in.rows.push_back({escape(config.model.inputs[u].name), escape(config.model.inputs[u].unit), escape(dist),
+                       bounded ? num(config.distributions[u].scale, "%.4e") : "",
                        cell("input-u-" + std::to_string(k), num(std::sqrt(std::max(config.model.U_x(k, k), 0.0)), "%.4e"))});
   }
   s.body += html::table(in);
