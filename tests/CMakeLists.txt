@@ -73,7 +73,7 @@ if(TRICEPT_BUILD_PYTHON)
     foreach(file test_arrays test_documents test_example)
       add_test(NAME python_${file}
                COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/${file}.py)
-      set_tests_properties(python_${file} PROPERTIES ENVIRONMENT "${TRICEPT_PYTHON_ENV}")
+      set_tests_properties(python_${file} PROPERTIES ENVIRONMENT "${TRICEPT_PYTHON_ENV}" COST 500)
     endforeach()
   endif()
 endif()
@@ -91,15 +91,21 @@ if(Python_EXECUTABLE OR EXISTS /usr/bin/python3)
   if(NOT TRICEPT_REPORT_PYTEST_MISSING)
     set(TRICEPT_REPORT_ENV TRICEPT_CLI=$<TARGET_FILE:tricept-unc> TRICEPT_DATA=${PROJECT_SOURCE_DIR}/data MPLBACKEND=Agg
                            PYTHONDONTWRITEBYTECODE=1)
-    add_test(NAME report_page COMMAND ${TRICEPT_TEST_PYTHON} -m pytest -q -p no:cacheprovider -k "not chromium"
+    # report_smoke: one light report (the sanitizer stage runs it; report_page's full reports
+    # under the sanitizers took 100 s).
+    add_test(NAME report_smoke COMMAND ${TRICEPT_TEST_PYTHON} -m pytest -q -p no:cacheprovider -k "smoke"
              ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.py)
-    set_tests_properties(report_page PROPERTIES ENVIRONMENT "${TRICEPT_REPORT_ENV}")
+    add_test(NAME report_page COMMAND ${TRICEPT_TEST_PYTHON} -m pytest -q -p no:cacheprovider -k "not chromium and not smoke"
+             ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.py)
+    set_tests_properties(report_smoke report_page PROPERTIES ENVIRONMENT "${TRICEPT_REPORT_ENV}")
+    # Started early, so that they overlap the others instead of ending the run alone.
+    set_tests_properties(report_page PROPERTIES COST 1000)
     find_program(TRICEPT_CHROMIUM NAMES chromium chromium-browser)
     find_program(TRICEPT_PDFINFO pdfinfo)
     if(TRICEPT_CHROMIUM AND TRICEPT_PDFINFO)
       add_test(NAME report_in_chromium COMMAND ${TRICEPT_TEST_PYTHON} -m pytest -q -p no:cacheprovider -k "chromium"
                ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.py)
-      set_tests_properties(report_in_chromium PROPERTIES ENVIRONMENT "${TRICEPT_REPORT_ENV}")
+      set_tests_properties(report_in_chromium PROPERTIES ENVIRONMENT "${TRICEPT_REPORT_ENV}" COST 1000)
     else()
       message(STATUS "report_in_chromium: not registered (chromium or pdfinfo not found; Debian: chromium poppler-utils)")
     endif()

@@ -216,6 +216,7 @@ Section points_section(const Config& config) {
     points.emplace_back(format("corner %c%c%c", k & 1 ? '+' : '-', k & 2 ? '+' : '-', k & 4 ? '+' : '-'), cube.corner(k));
   double worst = 0.0;
   std::string worst_name;
+  std::string centre_covariance;
   for (std::size_t p = 0; p < points.size(); ++p) {
     const auto& [name, Q] = points[p];
     ordered_json d;
@@ -231,6 +232,14 @@ Section points_section(const Config& config) {
     const auto& axes = d["coverage_ellipsoid"]["axes"];
     const double lam = d["largest_standard_uncertainty"].get<double>();
     if (lam > worst) worst = lam, worst_name = name;
+    if (p == 0) {
+      html::Table U{"U<sub>y</sub> at the centre [mm<sup>2</sup>] (eq. 21)", {"", "Qx", "Qy", "Qz"}, {}};
+      for (int i = 0; i < 3; ++i)
+        U.rows.push_back({kAxisNames[i], cell(format("point-0-U%d0", i), e4(d["covariance"][i][0])),
+                          cell(format("point-0-U%d1", i), e4(d["covariance"][i][1])),
+                          cell(format("point-0-U%d2", i), e4(d["covariance"][i][2]))});
+      centre_covariance = html::table(U);
+    }
     t.rows.push_back({escape(name), point_text(d["point"]), cell(key + "-u0", um(u[0])), cell(key + "-u1", um(u[1])),
                       cell(key + "-u2", um(u[2])), um(U[0]), um(U[1]), um(U[2]), cell(key + "-lam", um(lam)),
                       um(axes[0]["semi_axis"]) + ", " + um(axes[1]["semi_axis"]) + ", " + um(axes[2]["semi_axis"]),
@@ -239,7 +248,7 @@ Section points_section(const Config& config) {
   s.reading = worst > 0.0 ? format("Of these nine points the %s is positioned least precisely: sqrt(lambda_max) = %.4f um.",
                                    worst_name.c_str(), 1e3 * worst)
                           : "No point of the cube has a result.";
-  s.body = html::table(t);
+  s.body = html::table(t) + centre_covariance;
   return s;
 }
 
@@ -417,40 +426,58 @@ Section maps_section(const Config& config, const ordered_json& budget) {
   }
   s.body = "<div class=\"figs\">" + figs + "</div><p class=\"caption\">The largest standard uncertainty sqrt(lambda_max(U_y)) [um] "
            "on the six faces of the cube.</p>";
-  // The paper's influence maps (its Figures 3-10) of the input that dominates each variance.
+  // The paper's influence maps (its Figures 3-10) of the input that dominates each variance, where
+  // the maps have the base matrices (the closed form); else each variance's largest value along
+  // each ray, all inputs together.
   std::string infl;
-  for (int k = 0; k < 3 && budget.contains("budget"); ++k) {
-    const ordered_json& rows = budget["budget"][k]["inputs"];
-    std::size_t best = 0;
-    for (std::size_t i = 0; i < rows.size(); ++i)
-      if (rows[i]["dominant_fraction"].get<double>() > rows[best]["dominant_fraction"].get<double>()) best = i;
-    std::string name = rows[best]["input"].get<std::string>();
-    std::string file_name = name;
-    for (std::size_t p = file_name.find("A-1"); p != std::string::npos; p = file_name.find("A-1")) file_name.replace(p, 3, "Am1");
+  bool by_input = false;
+  for (int k = 0; k < 3; ++k) {
     const std::string element = std::string(kAxisNames[k]) + kAxisNames[k];
-    const fs::path f = dir / ("base_" + file_name + "-" + file_name + "_" + element + "_max.csv");
-    if (!fs::exists(f)) continue;
     std::vector<std::array<double, 3>> pts;
-    for (const auto& row : read_csv(f)) pts.push_back({std::stod(row[0]), std::stod(row[1]), std::stod(row[2])});
-    // The base matrix's map is A E A^T for a unit E (mm^2/mm^2): times the input's variance, its
-    // contribution to the variance [mm^2], shown in um^2.
-    int index = -1;
-    for (int i = 0; i < config.model.size(); ++i)
-      if (config.model.inputs[static_cast<std::size_t>(i)].name == name) index = i;
-    if (index < 0) continue;
-    for (auto& p : pts) p[2] *= config.model.U_x(index, index);
+    std::string title;
+    if (budget.contains("budget")) {
+      const ordered_json& rows = budget["budget"][k]["inputs"];
+      std::size_t best = 0;
+      for (std::size_t i = 0; i < rows.size(); ++i)
+        if (rows[i]["dominant_fraction"].get<double>() > rows[best]["dominant_fraction"].get<double>()) best = i;
+      const std::string name = rows[best]["input"].get<std::string>();
+      std::string file_name = name;
+      for (std::size_t p = file_name.find("A-1"); p != std::string::npos; p = file_name.find("A-1")) file_name.replace(p, 3, "Am1");
+      const fs::path f = dir / ("base_" + file_name + "-" + file_name + "_" + element + "_max.csv");
+      int index = -1;
+      for (int i = 0; i < config.model.size(); ++i)
+        if (config.model.inputs[static_cast<std::size_t>(i)].name == name) index = i;
+      if (fs::exists(f) && index >= 0) {
+        // A base matrix's map is A E A^T for a unit E (mm^2/mm^2): times the input's variance, its
+        // contribution to the variance [mm^2].
+        for (const auto& row : read_csv(f))
+          pts.push_back({std::stod(row[0]), std::stod(row[1]), std::stod(row[2]) * config.model.U_x(index, index)});
+        title = "u(" + std::string(kAxisNames[k]) + ")^2 from " + name + ", max over each ray";
+        by_input = true;
+      }
+    }
+    if (pts.empty()) {
+      const fs::path f = dir / ("direct_" + element + "_max.csv");
+      if (!fs::exists(f)) continue;
+      for (const auto& row : read_csv(f)) pts.push_back({std::stod(row[0]), std::stod(row[1]), std::stod(row[2])});
+      title = "u(" + std::string(kAxisNames[k]) + ")^2, max over each ray";
+    }
     html::HeatMap m = grid_map(pts);
-    m.title = "u(" + std::string(kAxisNames[k]) + ")^2 from " + name + ", max over each ray";
+    m.title = title;
     m.u_label = "alpha [deg]";
     m.v_label = "beta [deg]";
-    m.unit = "contribution [um^2]";
+    m.unit = by_input ? "contribution [um^2]" : "variance [um^2]";
     m.scale = 1e6;
     infl += html::svg_heatmap(m);
   }
   if (!infl.empty())
-    s.body += "<div class=\"figs\">" + infl + "</div><p class=\"caption\">Influence maps (the paper's Figures 3-10): for each "
-              "coordinate, the contribution of the input that dominates its variance most often over the cube (section "
-              "budget), the largest along each ray of fixed (alpha, beta).</p>";
+    s.body += "<div class=\"figs\">" + infl + "</div><p class=\"caption\">" +
+              (by_input ? "Influence maps (the paper's Figures 3-10): for each coordinate, the contribution of the input that "
+                          "dominates its variance most often over the cube (section budget), the largest along each ray of fixed "
+                          "(alpha, beta)."
+                        : "For each coordinate, the largest variance along each ray of fixed (alpha, beta), all inputs together "
+                          "(the full model's maps have no per-input base matrices; the budget below says which inputs dominate).") +
+              "</p>";
   return s;
 }
 

@@ -40,6 +40,16 @@ def value(page, key):
     return m.group(1).replace("\u2212", "-")
 
 
+def test_smoke_a_light_report_has_every_section(tmp_path):
+    # The page's code end to end, light enough for the sanitizer stage (report_smoke).
+    out = tmp_path / "light.html"
+    run("report", "--out", out, "--mc-trials", 1000)
+    page = out.read_text()
+    for s in SECTIONS:
+        assert re.search(r'<section id="' + s + r'"><h2>[^<]+</h2><p class="reading">(?!Not computed)', page), s
+    assert 'class="fail"' not in page and page.rstrip().endswith("</html>")
+
+
 def test_every_section_is_there_with_a_reading(paper_report):
     _, page = paper_report
     for s in SECTIONS + ["certify"]:
@@ -61,6 +71,9 @@ def test_the_numbers_are_the_commands_json_to_the_printed_digits(paper_report):
     for i in range(3):
         assert value(page, f"point-0-u{i}") == f"{1e3 * centre['standard_uncertainty'][i]:.4f}"
     assert value(page, "point-0-lam") == f"{1e3 * centre['largest_standard_uncertainty']:.4f}"
+    for i in range(3):
+        for j in range(3):
+            assert value(page, f"point-0-U{i}{j}") == f"{centre['covariance'][i][j]:.4e}"
     corner = cli_json("point", "--", -77.3, -79.3, 605.7)  # corner --- is point 1
     assert value(page, "point-1-lam") == f"{1e3 * corner['largest_standard_uncertainty']:.4f}"
     assert value(page, "cube-largest-side") == f"{cli_json('cube')['cube']['side']:.3f}"
@@ -85,6 +98,7 @@ def test_the_full_model_report(tmp_path):
     for s in SECTIONS:
         assert f'<section id="{s}">' in page, s
     assert "thermal" in page and "Correlated inputs" in page
+    assert page.count("<svg") >= 2 + 6 + 3 + 3 and "all inputs together" in page
 
 
 def test_bad_input_leaves_no_file(tmp_path):
@@ -95,6 +109,10 @@ def test_bad_input_leaves_no_file(tmp_path):
     assert p.returncode == 2 and "cannot open" in p.stderr and not out.exists()
     p = run("report", "--out", "/proc/forbidden/r.html", ok=False)
     assert p.returncode != 0 and "tricept-unc:" in p.stderr and len(p.stderr.splitlines()) == 1
+    # --pdf without Chromium on PATH: says how to install it, before computing anything.
+    p = subprocess.run([CLI, "report", "--out", str(out), "--pdf", str(tmp_path / "r.pdf")], capture_output=True, text=True,
+                       env=dict(os.environ, PATH="/nonexistent"))
+    assert p.returncode == 2 and "apt-get install chromium" in p.stderr and not out.exists()
     bad = tmp_path / "bad.yaml"
     bad.write_text("machine: {base_radius: -1}\n")
     p = run("report", "--config", bad, "--out", out, ok=False)
@@ -135,4 +153,5 @@ def test_rendered_in_chromium(paper_report, tmp_path):
     run("report", "--out", tmp_path / "r.html", "--mc-trials", 2000, "--pdf", pdf)
     info = subprocess.run(["pdfinfo", str(pdf)], capture_output=True, text=True, check=True).stdout
     pages = int(re.search(r"Pages:\s+(\d+)", info).group(1))
-    assert "A4" in info and 7 <= pages <= 20, info
+    # Each of the 8 sections starts a page (the print stylesheet); none takes more than two.
+    assert "A4" in info and len(SECTIONS) <= pages <= 2 * len(SECTIONS), info
