@@ -99,7 +99,7 @@ if(Python_EXECUTABLE OR EXISTS /usr/bin/python3)
              ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.py)
     set_tests_properties(report_smoke report_page PROPERTIES ENVIRONMENT "${TRICEPT_REPORT_ENV}")
     # Started early, so that they overlap the others instead of ending the run alone.
-    set_tests_properties(report_page PROPERTIES COST 1000)
+    set_tests_properties(report_page report_smoke PROPERTIES COST 1000)
     find_program(TRICEPT_CHROMIUM NAMES chromium chromium-browser)
     find_program(TRICEPT_PDFINFO pdfinfo)
     if(TRICEPT_CHROMIUM AND TRICEPT_PDFINFO)
