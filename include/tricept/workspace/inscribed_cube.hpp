@@ -58,6 +58,9 @@ struct InscribedCubeOptions {
   RodRangeOptions rods;
   double side_tolerance_mm = 1e-6;    ///< bisection on the side stops below this [mm]
   double center_tolerance_mm = 1e-4;  ///< pattern search on the centre stops below this step [mm]
+  /// The stroke margin every rod must keep over the cube [mm] (0: the rods may reach their
+  /// stroke ends); `design`'s `min_stroke_margin` constraint.
+  double min_margin_mm = 0.0;
 };
 
 /// The largest axis-aligned cube found inside the stroke-limited workspace.
@@ -66,7 +69,7 @@ struct InscribedCube {
   Status status = Status::invalid_input;
   Cube cube;
   RodRanges rods;
-  double margin = 0.0;  ///< the cube's stroke margin [mm], >= 0 (0 up to the side tolerance)
+  double margin = 0.0;  ///< the cube's stroke margin [mm], >= min_margin_mm (equal up to the side tolerance)
   long evaluations = 0;
 };
 
@@ -74,7 +77,9 @@ struct InscribedCube {
 /// shrinks as the cube grows), maximised over the centre by a pattern search along the 6 axis
 /// and 8 diagonal directions, starting at the end point of the rods at mid-stroke. A local
 /// optimum of a max-min problem: the result is a valid cube inside the workspace, the largest
-/// that search finds, not a certified maximum.
+/// that search finds, not a certified maximum. Each feasibility test first checks the cube's 8
+/// corners (the rod-range grid's own corner points): a corner out of stroke or without a pose
+/// rejects the cube at once, with the answer the full test would give.
 TRICEPT_INLINE InscribedCube largest_inscribed_cube(const Geometry<double>& geometry,
                                                     const InscribedCubeOptions& options = {}) noexcept;
 

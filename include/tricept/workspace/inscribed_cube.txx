@@ -106,10 +106,27 @@ TRICEPT_INLINE InscribedCube largest_inscribed_cube(const Geometry<double>& geom
     out.status = Status::unreachable;
     return out;
   }
+  const double m = options.min_margin_mm;
   const auto feasible = [&](const Eigen::Vector3d& c, double s) {
-    const RodRanges r = rod_ranges_over_cube(geometry, Cube{c, s}, options.rods);
+    // The corners first, computed as rod_ranges_over_cube's grid computes them: the grid's
+    // extremes are at least as far out as its corners' values (and the margins below are
+    // rod_stroke_margin's own expressions, monotone in the length), so a corner with a margin
+    // below m (or without a pose) makes the full test fail too.
+    const Cube cube{c, s};
+    const Eigen::Vector3d lo = cube.lower(), hi = cube.upper();
+    const double last = options.rods.grid - 1;
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3d ijk((k & 1) ? last : 0.0, (k & 2) ? last : 0.0, (k & 4) ? last : 0.0);
+      const Eigen::Vector3d Q = lo + (hi - lo).cwiseProduct(ijk / last);
+      ++out.evaluations;
+      const InverseResult<double> ik = inverse_kinematics(geometry, Q);
+      if (ik.status != Status::ok && ik.status != Status::out_of_stroke) return false;
+      for (int i = 0; i < kRodCount; ++i)
+        if (!(ik.rods[i] - geometry.stroke_min >= m && geometry.stroke_max - ik.rods[i] >= m)) return false;
+    }
+    const RodRanges r = rod_ranges_over_cube(geometry, cube, options.rods);
     out.evaluations += r.evaluations;
-    return r.status == Status::ok && stroke_margin(geometry, r) >= 0.0;
+    return r.status == Status::ok && stroke_margin(geometry, r) >= m;
   };
   // The largest side at centre c, or -1 when it is not above `at_least` (one check decides that,
   // so most candidates of the pattern search cost a single feasibility test).
