@@ -15,3 +15,4 @@
 #include "tricept/sweep/face_map.hpp"
 #include "tricept/uncertainty/monte_carlo.hpp"
 #include "tricept/certify/certify.hpp"
+#include "tricept/analysis/design_metrics.hpp"

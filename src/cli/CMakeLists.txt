@@ -17,10 +17,30 @@ add_custom_command(
 # Everything of the CLI but main(), shared with the tests.
 add_library(tricept_cli_core STATIC
   config.cpp errors.cpp output.cpp options.cpp model_glue.cpp cmd_ik.cpp cmd_fk.cpp cmd_point.cpp cmd_sweep.cpp cmd_maps.cpp cmd_cube.cpp cmd_mc.cpp cmd_budget.cpp cmd_certify.cpp cmd_calibrate.cpp cmd_simulate.cpp cmd_plan.cpp cmd_path.cpp cmd_report.cpp report_html.cpp sha256.cpp path_input.cpp measurements.cpp calibrated_config.cpp staging.cpp interrupt.cpp cli.cpp
+  cmd_design.cpp design_spec.cpp design_eval.cpp design_search.cpp design_mpi.cpp
   ${TRICEPT_EMBED_DIR}/paper_config_text.hpp)
 target_include_directories(tricept_cli_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${TRICEPT_EMBED_DIR})
 target_link_libraries(tricept_cli_core PUBLIC tricept::compiled yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_options(tricept_cli_core PRIVATE -Wall -Wextra ${TRICEPT_COVERAGE_FLAGS})
+# design: pagmo 2 (NSGA-II) in design_search.cpp only; MPI (optional) in design_mpi.cpp only.
+find_package(pagmo 2.18 REQUIRED)
+target_link_libraries(tricept_cli_core PRIVATE Pagmo::pagmo)
+find_package(MPI COMPONENTS CXX QUIET)
+set(TRICEPT_WITH_MPI_DEFAULT OFF)
+if(MPI_CXX_FOUND)
+  set(TRICEPT_WITH_MPI_DEFAULT ON)
+endif()
+option(TRICEPT_WITH_MPI "design: distribute designs over MPI ranks (mpirun -np N tricept-unc design ...)" ${TRICEPT_WITH_MPI_DEFAULT})
+if(TRICEPT_WITH_MPI)
+  if(NOT MPI_CXX_FOUND)
+    message(FATAL_ERROR "TRICEPT_WITH_MPI: MPI not found (Debian: apt-get install libopenmpi-dev openmpi-bin)")
+  endif()
+  target_link_libraries(tricept_cli_core PRIVATE MPI::MPI_CXX)
+  set_source_files_properties(design_mpi.cpp PROPERTIES COMPILE_DEFINITIONS TRICEPT_WITH_MPI)
+  message(STATUS "design: MPI ${MPI_CXX_VERSION} (mpiexec: ${MPIEXEC_EXECUTABLE})")
+else()
+  message(STATUS "design: without MPI")
+endif()
 # The big headers that nearly every file of the CLI parses, precompiled once.
 target_precompile_headers(tricept_cli_core PRIVATE <nlohmann/json.hpp> <Eigen/Core> <string> <vector>)
 # One translation unit for several files of the CLI core (the sanitizer stage of .ci/run: fewer

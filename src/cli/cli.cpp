@@ -245,6 +245,27 @@ void setup_sweep(CLI::App& app, Action& action) {
   sub->callback([o, &action] { action = [o] { return run_sweep(*o); }; });
 }
 
+void setup_design(CLI::App& app, Action& action) {
+  auto o = std::make_shared<DesignOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "design", "The best machines for a workspace and an accuracy: screening, then NSGA-II over the spec's parameter ranges, "
+                "the Pareto front with a config for each of its designs (docs/design.md)");
+  sub->add_option("spec", o->spec, "the design spec (YAML: base config, parameters, constraints, objectives, search)")->required();
+  sub->add_option("--out,-o", o->out, "output folder: designs.csv (the checkpoint), front.csv, front.json, front.svg, front-ID.yaml")
+      ->required();
+  sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
+  sub->add_flag("--resume", o->resume, "continue the run whose checkpoint is in --out (finished designs are not recomputed)");
+  sub->add_option("--seed", o->seed, "overrides the spec's search.seed");
+  sub->add_flag("--certify", o->certify, "re-check each front design's sqrt(lambda_max) by certified bounds (interval branch and bound)");
+  sub->add_option("--certify-tol", o->certify_tolerance, "with --certify: each gap at most this fraction of its range")
+      ->check(CLI::Range(1e-9, 0.5))
+      ->capture_default_str();
+  sub->add_flag("--json", o->common.json, "print one JSON object (front.json's, with timings) instead of a table");
+  sub->callback([o, &action] { action = [o] { return run_design(*o); }; });
+}
+
 void setup_report(CLI::App& app, Action& action) {
   auto o = std::make_shared<ReportOptions>();
   CLI::App* sub = app.add_subcommand(
@@ -282,6 +303,7 @@ void setup_app(CLI::App& app, Action& action) {
   setup_path(app, action);
   setup_plan(app, action);
   setup_report(app, action);
+  setup_design(app, action);
 }
 
 const char* const kAppDescription =

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,19 @@ struct CubeOptions {
   bool check = false;
 };
 int run_cube(const CubeOptions& o);
+
+/// `tricept-unc design` (cmd_design.cpp): its options, and the command run on them.
+struct DesignOptions {
+  CommonOptions common;  ///< --json only (the machine comes from the spec)
+  std::string spec;
+  std::string out;
+  int threads = 0;
+  bool resume = false;
+  std::optional<unsigned> seed;
+  bool certify = false;
+  double certify_tolerance = 1e-3;
+};
+int run_design(const DesignOptions& o);
 
 /// `tricept-unc fk` (cmd_fk.cpp): its options, and the command run on them.
 struct FkOptions {
