@@ -14,7 +14,7 @@ target_compile_options(tricept_catch_main PRIVATE ${TRICEPT_TEST_MAIN_FLAGS})
 # as the library itself (Release, NDEBUG), so every inline function has one definition.
 add_executable(tricept_tests
   test_kinematics.cpp test_uncertainty.cpp test_config.cpp test_cli.cpp test_sweep.cpp test_monte_carlo.cpp
-  test_edge_cases.cpp test_full_model.cpp test_certify.cpp test_calibration.cpp test_calibration_cli.cpp test_batch.cpp test_path.cpp)
+  test_edge_cases.cpp test_full_model.cpp test_certify.cpp test_calibration.cpp test_calibration_cli.cpp test_batch.cpp test_path.cpp test_design.cpp)
 target_include_directories(tricept_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tricept_tests PRIVATE tricept_cli_core tricept_catch_main Catch2::Catch2)
 target_compile_definitions(tricept_tests PRIVATE
@@ -100,6 +100,18 @@ if(Python_EXECUTABLE OR EXISTS /usr/bin/python3)
     set_tests_properties(report_smoke report_page PROPERTIES ENVIRONMENT "${TRICEPT_REPORT_ENV}")
     # Started early, so that they overlap the others instead of ending the run alone.
     set_tests_properties(report_page report_smoke PROPERTIES COST 1000)
+    # tricept-unc design (tests/design): threads, MPI ranks (mpirun -np 3 when built with MPI),
+    # SIGINT, kill -9 and a killed rank with --resume, checkpoints, the front's configs.
+    set(TRICEPT_DESIGN_ENV ${TRICEPT_REPORT_ENV})
+    if(TRICEPT_WITH_MPI)
+      list(APPEND TRICEPT_DESIGN_ENV TRICEPT_MPIEXEC=${MPIEXEC_EXECUTABLE})
+    endif()
+    # design_smoke: the light part (the sanitizer stage runs it; Open MPI is not run there).
+    add_test(NAME design_cli COMMAND ${TRICEPT_TEST_PYTHON} -m pytest -q -p no:cacheprovider
+             ${CMAKE_CURRENT_SOURCE_DIR}/design/test_design.py)
+    add_test(NAME design_smoke COMMAND ${TRICEPT_TEST_PYTHON} -m pytest -q -p no:cacheprovider
+             -k "thread_count or bad_specs or no_feasible or outputs" ${CMAKE_CURRENT_SOURCE_DIR}/design/test_design.py)
+    set_tests_properties(design_cli design_smoke PROPERTIES ENVIRONMENT "${TRICEPT_DESIGN_ENV}" COST 1000)
     find_program(TRICEPT_CHROMIUM NAMES chromium chromium-browser)
     find_program(TRICEPT_PDFINFO pdfinfo)
     if(TRICEPT_CHROMIUM AND TRICEPT_PDFINFO)

@@ -32,12 +32,6 @@ int status_index(const std::string& s) {
   return -1;
 }
 
-std::string num(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
 bool parse_num(const std::string& s, double& v) {
   const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
   return r.ec == std::errc() && r.ptr == s.data() + s.size();
@@ -146,15 +140,15 @@ std::string csv_row(const DesignSpec& spec, const DesignRecord& r, bool timings)
     s.append(v);
   };
   cell(r.origin);
-  for (double v : r.x) cell(num(v));
+  for (double v : r.x) cell(exact_number(v));
   cell(r.status);
   for (double v : {r.violation, m.largest.side, m.largest.center[0], m.largest.center[1], m.largest.center[2], m.margin,
                    m.largest_sd, m.largest_sd_at[0], m.largest_sd_at[1], m.largest_sd_at[2], m.u_z, m.u_z_at[0],
                    m.u_z_at[1], m.u_z_at[2], m.stroke, r.cost})
-    cell(num(v));
+    cell(exact_number(v));
   if (timings) {
-    cell(num(m.cube_seconds));
-    cell(num(m.accuracy_seconds));
+    cell(exact_number(m.cube_seconds));
+    cell(exact_number(m.accuracy_seconds));
   }
   return s;
 }

@@ -58,16 +58,18 @@ std::vector<std::vector<double>> screening_designs(const DesignSpec& spec, long 
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::vector<std::vector<double>> u(static_cast<std::size_t>(count), std::vector<double>(d));
   if (spec.sampling == "sobol") {
-    std::vector<double> shift(d);
-    for (double& s : shift) s = unit(rng);
+    // A random digital shift (each coordinate's bits XORed with the seed's mask): still a
+    // (t, m, s)-net, so every 2^-k stratum of a parameter holds its share of 2^m points.
+    std::vector<std::uint64_t> mask(d);
+    for (auto& m : mask) m = rng();
     boost::random::sobol qrng(d);
-    std::vector<std::uint64_t> raw(d);
-    for (auto& row : u) {
-      qrng.generate(raw.begin(), raw.end());
-      for (std::size_t j = 0; j < d; ++j) {
-        const double v = std::ldexp(static_cast<double>(raw[j]), -64) + shift[j];
-        row[j] = v - std::floor(v);
-      }
+    std::vector<std::uint64_t> raw(d, 0);
+    for (std::size_t k = 0; k < u.size(); ++k) {
+      auto& row = u[k];
+      // Point 0 of the sequence is the origin, which Boost's generator skips: without it the
+      // first 2^m points would not be a net.
+      if (k > 0) qrng.generate(raw.begin(), raw.end());
+      for (std::size_t j = 0; j < d; ++j) row[j] = std::ldexp(static_cast<double>((raw[j] ^ mask[j]) >> 11), -53);
     }
   } else {
     // Latin hypercube: each dimension's strata in a random order, a random point in each stratum.

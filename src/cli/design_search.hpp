@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// The search of `tricept-unc design`: the quasi-random screening (Sobol with a random shift,
+/// The search of `tricept-unc design`: the quasi-random screening (Sobol with a digital shift,
 /// or a Latin hypercube), NSGA-II (pagmo 2) from the best screened designs, and the Pareto front.
 /// pagmo's headers are included in design_search.cpp only.
 
@@ -11,8 +11,8 @@
 
 namespace tricept::cli {
 
-/// `count` designs in the parameters' ranges: a Sobol sequence shifted modulo 1 by a random
-/// vector (Cranley-Patterson) or a Latin hypercube, both from `seed` alone.
+/// `count` designs in the parameters' ranges: a Sobol sequence with a random digital shift, or a
+/// Latin hypercube, both from `seed` alone.
 std::vector<std::vector<double>> screening_designs(const DesignSpec& spec, long count, unsigned seed);
 
 /// Evaluates a batch of designs of one generation (1-based) and returns their fitness rows

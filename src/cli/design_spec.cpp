@@ -160,12 +160,6 @@ YAML::Node locate(YAML::Node root, const std::string& path, std::string& why) {
 /// The virtual parameter `machine.stroke`: rod_length max = min + stroke.
 bool is_stroke(const std::string& path) { return path == "machine.stroke"; }
 
-std::string shortest(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
 double base_value(const YAML::Node& root, const std::string& path, std::string& why) {
   if (is_stroke(path)) {
     const YAML::Node rl = root["machine"]["rod_length"];
@@ -356,11 +350,11 @@ std::string design_config_text(const DesignSpec& spec, const std::vector<double>
     std::string why;
     YAML::Node n = locate(root, p.path, why);
     if (!n.IsDefined()) throw ConfigError(spec.source + ":" + std::to_string(p.line) + ": parameters." + p.path + ": " + why);
-    n = shortest(x[i]);
+    n = exact_number(x[i]);
   }
   if (stroke) {
     YAML::Node rl = root["machine"]["rod_length"];
-    rl[1] = shortest(rl[0].as<double>() + stroke_value);
+    rl[1] = exact_number(rl[0].as<double>() + stroke_value);
   }
   YAML::Emitter out;
   out << root;

@@ -1,5 +1,7 @@
 #include "output.hpp"
 
+#include <charconv>
+
 #include <cstdarg>
 #include <cstdio>
 #include <stdexcept>
@@ -106,6 +108,12 @@ std::function<void(long, long)> ProgressBar::callback() {
 void ProgressBar::finish() {
   if (drawn_) std::fprintf(stderr, "\r%*s\r", static_cast<int>(label_.size()) + 48, "");
   drawn_ = false;
+}
+
+std::string exact_number(double value) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, value);
+  return std::string(buf, r.ptr);
 }
 
 }  // namespace tricept::cli

@@ -46,6 +46,9 @@ class DocumentCapture {
 /// printf into a std::string.
 std::string format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
 
+/// A double in its shortest form that reads back to the same value (std::to_chars).
+std::string exact_number(double value);
+
 /// JSON of a matrix as nested arrays, row-major; of a vector as a flat array.
 nlohmann::ordered_json to_json(const Eigen::MatrixXd& m);
 nlohmann::ordered_json to_json_vector(const Eigen::VectorXd& v);

@@ -1,0 +1,294 @@
+"""tricept-unc design (issue 16): the same front for any thread or MPI rank count; SIGINT, kill -9
+and a killed MPI rank, then --resume, give the uninterrupted run's front; foreign and corrupt
+checkpoints refused untouched; the front's configs reproduce its numbers through cube, sweep and
+certify; the paper's machine on or behind the front it finds for its own cube; bad specs."""
+import json
+import math
+import os
+import shutil
+import signal
+import subprocess
+import time
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+CLI = os.environ["TRICEPT_CLI"]
+MPIEXEC = os.environ.get("TRICEPT_MPIEXEC", "")
+
+# The paper's machine judged on its own cube (a design costs about a millisecond).
+SPEC_CUBE = """base: paper
+parameters:
+  machine.base_radius: [280, 400]
+  machine.platform_radius: [100, 180]
+  inputs.rods.tolerance: [0.002, 0.010]
+constraints:
+  cube: {center: [2, 0, 685], side: 158.6}
+objectives: [sqrt_lambda_max, tolerance_cost]
+search: {screening: 32, population: 16, generations: 4, seed: 1}
+"""
+
+# Workspace against accuracy: the largest cube of each design (about 60 ms a design).
+SPEC_SIDE = """base: paper
+parameters:
+  machine.base_radius: [250, 420]
+  machine.platform_radius: [80, 200]
+  machine.rod_length.min: [500, 650]
+  machine.stroke: [200, 400]
+constraints:
+  min_side: 100
+objectives: [side, sqrt_lambda_max]
+search: {screening: %d, population: 16, generations: %d, seed: 3}
+"""
+
+
+def run(*args, ok=True, timeout=600):
+    p = subprocess.run([CLI, *map(str, args)], capture_output=True, text=True, timeout=timeout)
+    if ok:
+        assert p.returncode == 0, p.stderr
+    return p
+
+
+def write_spec(folder, text, name="spec.yaml"):
+    path = Path(folder) / name
+    path.write_text(text)
+    return path
+
+
+def rows_without_timings(out):
+    """designs.csv's rows by id, without the two timing columns."""
+    lines = (Path(out) / "designs.csv").read_text().splitlines()
+    return sorted((",".join(l.split(",")[:-2]) for l in lines[2:]), key=lambda l: int(l.split(",")[0]))
+
+
+def front_files(out):
+    return {name: (Path(out) / name).read_bytes() for name in ("front.csv", "front.json", "front.svg")}
+
+
+def mpi_command(n, *args):
+    root = ["--allow-run-as-root"] if os.geteuid() == 0 else []
+    return [MPIEXEC, *root, "--oversubscribe", "-np", str(n), CLI, *map(str, args)]
+
+
+def wait_rows(out, n, proc, limit=120):
+    """Waits until the checkpoint holds n designs (or the process ended)."""
+    path = Path(out) / "designs.csv"
+    end = time.time() + limit
+    while time.time() < end and proc.poll() is None:
+        if path.exists() and path.read_text().count("\n") >= n + 2:
+            return True
+        time.sleep(0.05)
+    return False
+
+
+@pytest.fixture(scope="module")
+def cube_run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("cube")
+    spec = write_spec(d, SPEC_CUBE)
+    out = d / "t2"
+    doc = json.loads(run("design", spec, "--out", out, "--threads", 2, "--json").stdout)
+    return spec, out, doc
+
+
+@pytest.fixture(scope="module")
+def side_run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("side")
+    spec = write_spec(d, SPEC_SIDE % (48, 3))
+    out = d / "whole"
+    doc = json.loads(run("design", spec, "--out", out, "--json").stdout)
+    return spec, out, doc
+
+
+def test_the_same_front_for_any_thread_count(cube_run, tmp_path):
+    spec, out, doc = cube_run
+    assert doc["designs"] == 1 + 32 + 4 * 16 and doc["computed"] == doc["designs"] and doc["reused"] == 0
+    one = tmp_path / "t1"
+    run("design", spec, "--out", one, "--threads", 1)
+    assert front_files(one) == front_files(out)
+    assert rows_without_timings(one) == rows_without_timings(out)
+    # Another seed explores other designs.
+    other = tmp_path / "s2"
+    run("design", spec, "--out", other, "--seed", 2)
+    assert rows_without_timings(other) != rows_without_timings(out)
+
+
+@pytest.mark.skipif(not MPIEXEC, reason="tricept-unc built without MPI")
+def test_the_same_front_on_three_mpi_ranks(cube_run, tmp_path):
+    spec, out, _ = cube_run
+    ranks = tmp_path / "np3"
+    p = subprocess.run(mpi_command(3, "design", spec, "--out", ranks, "--threads", 1), capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    assert front_files(ranks) == front_files(out)
+    assert rows_without_timings(ranks) == rows_without_timings(out)
+
+
+def test_sigint_then_resume_gives_the_uninterrupted_front(side_run, tmp_path):
+    spec, whole, doc = side_run
+    out = tmp_path / "cut"
+    proc = subprocess.Popen([CLI, "design", str(spec), "--out", str(out), "--threads", "1"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    assert wait_rows(out, 8, proc), "the run ended before 8 designs"
+    t = time.time()
+    proc.send_signal(signal.SIGINT)
+    err = proc.communicate(timeout=30)[1]
+    assert time.time() - t < 2.0
+    assert proc.returncode == 130
+    assert "--resume continues" in err and len(err.strip().splitlines()) == 1
+    assert sorted(p.name for p in out.iterdir()) == ["designs.csv"]  # no front written
+    done = (out / "designs.csv").read_text().count("\n") - 2
+    r = json.loads(run("design", spec, "--out", out, "--resume", "--json").stdout)
+    assert r["reused"] == done and r["computed"] + r["reused"] == doc["designs"]
+    assert front_files(out) == front_files(whole)
+    assert rows_without_timings(out) == rows_without_timings(whole)
+
+
+def test_kill9_and_a_cut_last_line_then_resume(side_run, tmp_path):
+    spec, whole, _ = side_run
+    out = tmp_path / "killed"
+    proc = subprocess.Popen([CLI, "design", str(spec), "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    assert wait_rows(out, 6, proc)
+    proc.kill()
+    proc.wait()
+    # A line cut in the middle, as a kill during a write would leave it.
+    text = (out / "designs.csv").read_text()
+    (out / "designs.csv").write_text(text + text.splitlines()[-1][:17])
+    run("design", spec, "--out", out, "--resume")
+    assert front_files(out) == front_files(whole)
+    assert rows_without_timings(out) == rows_without_timings(whole)
+
+
+@pytest.mark.skipif(not MPIEXEC, reason="tricept-unc built without MPI")
+def test_a_killed_mpi_rank_then_resume(side_run, tmp_path):
+    spec, whole, _ = side_run
+    out = tmp_path / "rank"
+    proc = subprocess.Popen(mpi_command(3, "design", spec, "--out", out, "--threads", 1),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    assert wait_rows(out, 6, proc)
+    # A worker: a child of mpirun whose MPI rank is not 0.
+    victim = None
+    for pid in os.listdir("/proc"):
+        if not pid.isdigit():
+            continue
+        try:
+            stat = Path(f"/proc/{pid}/stat").read_text()
+            env = Path(f"/proc/{pid}/environ").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        if int(stat.rsplit(")", 1)[1].split()[1]) == proc.pid and b"OMPI_COMM_WORLD_RANK=1" in env:
+            victim = int(pid)
+    assert victim, "no rank 1 found under mpirun"
+    os.kill(victim, signal.SIGKILL)
+    proc.communicate(timeout=120)
+    assert proc.returncode != 0
+    assert not (out / "front.csv").exists()
+    run("design", spec, "--out", out, "--resume")
+    assert front_files(out) == front_files(whole)
+
+
+def test_checkpoints_refused_untouched(side_run, tmp_path):
+    spec, whole, _ = side_run
+    out = tmp_path / "c"
+    shutil.copytree(whole, out)
+    before = (out / "designs.csv").read_bytes()
+    p = run("design", spec, "--out", out, ok=False)
+    assert p.returncode == 2 and "exists (a run's checkpoint): --resume continues it" in p.stderr
+    p = run("design", spec, "--out", out, "--resume", "--seed", 9, ok=False)
+    assert p.returncode == 2 and "belongs to another spec or base config" in p.stderr
+    lines = before.decode().splitlines(True)
+    (out / "designs.csv").write_text("".join(lines[:5]) + lines[5].replace(",ok,", ",okay,") + "".join(lines[6:]))
+    p = run("design", spec, "--out", out, "--resume", ok=False)
+    assert p.returncode == 2 and "designs.csv:6: corrupt row: unknown status 'okay'" in p.stderr
+    assert "the checkpoint was not changed" in p.stderr and len(p.stderr.strip().splitlines()) == 1
+    (out / "designs.csv").write_text("id,x\n1,2\n")
+    p = run("design", spec, "--out", out, "--resume", ok=False)
+    assert p.returncode == 2 and "not a checkpoint of tricept-unc design" in p.stderr
+    assert (out / "designs.csv").read_text() == "id,x\n1,2\n"
+
+
+def test_front_configs_give_the_fronts_numbers(side_run, cube_run):
+    _, out, doc = side_run
+    front = doc["front"]
+    assert len(front) >= 3
+    for f in front[:4]:
+        config = out / f["config"]
+        cube = json.loads(run("cube", "--config", config, "--json").stdout)
+        assert cube["cube"]["side"] == f["largest_cube"]["side"]
+        assert cube["cube"]["center"] == f["largest_cube"]["center"]
+        sweep = json.loads(run("sweep", "--config", config, "--method", "direct", "--json").stdout)
+        assert math.sqrt(sweep["methods"]["direct"]["max"][2][2]) == pytest.approx(f["u_z"]["value"], rel=1e-12)
+    # The required cube's designs against certified bounds: bound >= the front's value >= attained.
+    _, cout, cdoc = cube_run
+    for f in cdoc["front"][:3]:
+        c = json.loads(run("certify", "--config", cout / f["config"], "--tol", 0.01, "--json").stdout)
+        b = c["largest_standard_uncertainty"]
+        assert b["bound"] >= f["sqrt_lambda_max"]["value"] >= b["attained"] * (1 - 1e-12)
+
+
+def test_the_papers_machine_is_on_or_behind_its_front(cube_run):
+    _, out, doc = cube_run
+    base = doc["base_design"]
+    assert base["origin"] == "base" and base["feasible"]
+    # Its numbers are those of the paper's machine: certify's attained max, the sweep's u(Qz).
+    c = json.loads(run("certify", "--tol", 0.01, "--json").stdout)["largest_standard_uncertainty"]
+    assert base["sqrt_lambda_max"]["value"] == pytest.approx(c["attained"], rel=1e-12)
+    assert base["tolerance_cost"] == pytest.approx(5.0, rel=1e-15)
+    key = lambda f: (f["objectives"]["sqrt_lambda_max"], f["objectives"]["tolerance_cost"])
+    b = key(base)
+    # No front design is worse than the paper's machine in both, and some is better in both.
+    assert base["dominated_by"], "the search found nothing better than the paper's machine"
+    for f in doc["front"]:
+        v = key(f)
+        assert not (v[0] >= b[0] and v[1] >= b[1] and v != b)
+    for i in base["dominated_by"]:
+        v = key(next(f for f in doc["front"] if f["id"] == i))
+        assert v[0] <= b[0] and v[1] <= b[1]
+    # The front is non-dominated and sorted by the first objective.
+    vals = [key(f) for f in doc["front"]]
+    assert vals == sorted(vals)
+    for a in vals:
+        assert not any(o[0] <= a[0] and o[1] <= a[1] and o != a for o in vals)
+
+
+def test_outputs(cube_run):
+    _, out, doc = cube_run
+    svg = ET.parse(out / "front.svg").getroot()
+    circles = [e for e in svg.iter() if e.tag.endswith("circle")]
+    assert len(circles) == doc["feasible"] + len(doc["front"]) + 1  # every feasible, the front, the base ring
+    csv = (out / "front.csv").read_text().splitlines()
+    assert len(csv) == 1 + len(doc["front"]) and csv[0].startswith("id,origin,machine.base_radius")
+    for f in doc["front"]:
+        assert (out / f["config"]).exists()
+    p = run("point", "2", "0", "685", "--config", out / doc["front"][0]["config"], "--json")
+    assert json.loads(p.stdout)["status"] == "ok"
+
+
+def test_certify_flag(tmp_path):
+    spec = write_spec(tmp_path, SPEC_CUBE.replace("screening: 32, population: 16, generations: 4",
+                                                  "screening: 8, population: 8, generations: 0"))
+    doc = json.loads(run("design", spec, "--out", tmp_path / "o", "--certify", "--certify-tol", 0.05, "--json").stdout)
+    assert doc["front"]
+    for f in doc["front"]:
+        c = f["certified_sqrt_lambda_max"]
+        assert c["status"] == "ok"
+        assert c["bound"] >= f["sqrt_lambda_max"]["value"] >= c["attained"] * (1 - 1e-12)
+
+
+@pytest.mark.parametrize("change, message", [
+    (("objectives:", "colour: blue\nobjectives:"), "spec.yaml:8: colour: unknown key"),
+    (("[280, 400]", "[400, 280]"), "spec.yaml:3: parameters.machine.base_radius: empty range"),
+    (("machine.platform_radius", "machine.platform_radios"), "'machine.platform_radios' is not in the base config"),
+])
+def test_bad_specs(tmp_path, change, message):
+    spec = write_spec(tmp_path, SPEC_CUBE.replace(*change))
+    p = run("design", spec, "--out", tmp_path / "o", ok=False)
+    assert p.returncode == 2
+    assert message in p.stderr and len(p.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "o").exists()
+
+
+def test_no_feasible_design(tmp_path):
+    spec = write_spec(tmp_path, SPEC_CUBE.replace("side: 158.6}", "side: 158.6}\n  max_sqrt_lambda_max: 0.0001"))
+    p = run("design", spec, "--out", tmp_path / "o", ok=False)
+    assert p.returncode == 3 and "none of the 97 designs meets the constraints" in p.stderr
+    assert json.loads((tmp_path / "o" / "front.json").read_text())["front"] == []
