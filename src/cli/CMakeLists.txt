@@ -22,9 +22,19 @@ add_library(tricept_cli_core STATIC
 target_include_directories(tricept_cli_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${TRICEPT_EMBED_DIR})
 target_link_libraries(tricept_cli_core PUBLIC tricept::compiled yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_options(tricept_cli_core PRIVATE -Wall -Wextra ${TRICEPT_COVERAGE_FLAGS})
-# design: pagmo 2 (NSGA-II) in design_search.cpp only; MPI (optional) in design_mpi.cpp only.
+# design: NSGA-II with pagmo 2 in a module loaded when `design` runs (libpagmo's start-up costs
+# about 60 ms, which every command would pay if tricept-unc linked it): beside tricept-unc in the
+# build tree, in LIBDIR/tricept when installed. MPI (optional) in design_mpi.cpp only.
 find_package(pagmo 2.18 REQUIRED)
-target_link_libraries(tricept_cli_core PRIVATE Pagmo::pagmo)
+add_library(tricept_nsga2 MODULE design_nsga2.cpp)
+target_include_directories(tricept_nsga2 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tricept_nsga2 PRIVATE tricept Pagmo::pagmo)
+target_compile_options(tricept_nsga2 PRIVATE -Wall -Wextra)
+set_target_properties(tricept_nsga2 PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR} CXX_VISIBILITY_PRESET hidden)
+install(TARGETS tricept_nsga2 LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/tricept)
+file(RELATIVE_PATH TRICEPT_NSGA2_RELATIVE_DIR ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR}/tricept)
+set_property(SOURCE design_search.cpp APPEND PROPERTY COMPILE_DEFINITIONS TRICEPT_NSGA2_RELATIVE_DIR="${TRICEPT_NSGA2_RELATIVE_DIR}")
+target_link_libraries(tricept_cli_core PRIVATE ${CMAKE_DL_LIBS})
 find_package(MPI COMPONENTS CXX QUIET)
 set(TRICEPT_WITH_MPI_DEFAULT OFF)
 if(MPI_CXX_FOUND)
@@ -52,6 +62,7 @@ endif()
 
 if(TRICEPT_BUILD_CLI)
   add_executable(tricept-unc main.cpp)
+  add_dependencies(tricept-unc tricept_nsga2)
   target_link_libraries(tricept-unc PRIVATE tricept_cli_core)
   target_compile_options(tricept-unc PRIVATE -Wall -Wextra)
   set_target_properties(tricept-unc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

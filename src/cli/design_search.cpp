@@ -2,55 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <numeric>
 #include <random>
 #include <stdexcept>
 
+#include <dlfcn.h>
+
 #include <boost/random/sobol.hpp>
-#include <pagmo/algorithms/nsga2.hpp>
-#include <pagmo/bfe.hpp>
-#include <pagmo/population.hpp>
-#include <pagmo/problem.hpp>
-#include <pagmo/utils/multi_objective.hpp>
+
+#include "errors.hpp"
 
 namespace tricept::cli {
-namespace {
-
-/// What pagmo's problem and batch evaluator call back into.
-struct SearchContext {
-  std::vector<double> lower, upper;
-  std::size_t objectives = 2;
-  const BatchFitness* evaluate = nullptr;
-  int generation = 0;
-};
-
-/// The design problem for pagmo (box bounds, several objectives); its fitness is only used
-/// through the batch evaluator below.
-struct DesignProblem {
-  SearchContext* ctx = nullptr;
-  pagmo::vector_double fitness(const pagmo::vector_double& x) const { return (*ctx->evaluate)({x}, ctx->generation).at(0); }
-  std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const { return {ctx->lower, ctx->upper}; }
-  pagmo::vector_double::size_type get_nobj() const { return ctx->objectives; }
-  std::string get_name() const { return "tricept design"; }
-};
-
-/// pagmo's batch fitness evaluator: one generation's offspring as one batch (threads or MPI).
-struct DesignBatch {
-  SearchContext* ctx = nullptr;
-  pagmo::vector_double operator()(const pagmo::problem& p, const pagmo::vector_double& dvs) const {
-    const std::size_t d = p.get_nx();
-    std::vector<std::vector<double>> xs;
-    for (std::size_t k = 0; k + d <= dvs.size(); k += d) xs.emplace_back(dvs.begin() + static_cast<std::ptrdiff_t>(k),
-                                                                          dvs.begin() + static_cast<std::ptrdiff_t>(k + d));
-    const std::vector<std::vector<double>> f = (*ctx->evaluate)(xs, ctx->generation);
-    pagmo::vector_double out;
-    for (const auto& row : f) out.insert(out.end(), row.begin(), row.end());
-    return out;
-  }
-  std::string get_name() const { return "tricept design batch"; }
-};
-
-}  // namespace
 
 std::vector<std::vector<double>> screening_designs(const DesignSpec& spec, long count, unsigned seed) {
   const std::size_t d = spec.parameters.size();
@@ -91,28 +54,49 @@ std::vector<std::vector<double>> screening_designs(const DesignSpec& spec, long 
   return u;
 }
 
+namespace {
+
+using Nsga2Entry = void(const DesignSpec&, const std::vector<std::vector<double>>&, const std::vector<std::vector<double>>&,
+                        unsigned, const BatchFitness&);
+
+/// The NSGA-II module (design_nsga2.cpp): $TRICEPT_NSGA2_MODULE, else beside the binary that
+/// holds this code (the build tree), else in its installed place relative to it.
+Nsga2Entry* load_nsga2() {
+  constexpr const char* name = "libtricept_nsga2.so";
+  std::vector<std::string> tried;
+  if (const char* env = std::getenv("TRICEPT_NSGA2_MODULE")) {
+    tried.push_back(env);
+  } else {
+    Dl_info info{};
+    std::string here = ".";
+    if (dladdr(reinterpret_cast<void*>(&load_nsga2), &info) != 0 && info.dli_fname) {
+      here = info.dli_fname;
+      const std::size_t slash = here.rfind('/');
+      here = slash == std::string::npos ? "." : here.substr(0, slash);
+    }
+    tried.push_back(here + "/" + name);
+    tried.push_back(here + "/" TRICEPT_NSGA2_RELATIVE_DIR "/" + name);
+  }
+  std::string errors;
+  for (const std::string& path : tried) {
+    if (void* h = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL)) {
+      if (void* f = dlsym(h, "tricept_nsga2_search")) return reinterpret_cast<Nsga2Entry*>(f);
+      errors += std::string(errors.empty() ? "" : "; ") + dlerror();
+    } else {
+      const char* e = dlerror();
+      errors += std::string(errors.empty() ? "" : "; ") + (e ? e : path);
+    }
+  }
+  throw UsageError("design: cannot load the NSGA-II module (" + errors + "); set TRICEPT_NSGA2_MODULE to its path");
+}
+
+}  // namespace
+
 void nsga2_search(const DesignSpec& spec, const std::vector<std::vector<double>>& xs,
                   const std::vector<std::vector<double>>& f, unsigned seed, const BatchFitness& evaluate) {
   if (spec.generations == 0) return;
-  SearchContext ctx;
-  for (const DesignParameter& p : spec.parameters) {
-    ctx.lower.push_back(p.lower);
-    ctx.upper.push_back(p.upper);
-  }
-  ctx.objectives = spec.objectives.size();
-  ctx.evaluate = &evaluate;
-  pagmo::problem prob{DesignProblem{&ctx}};
-  pagmo::population pop{prob, 0u, seed};
-  const std::vector<pagmo::pop_size_t> best =
-      pagmo::select_best_N_mo(f, static_cast<pagmo::pop_size_t>(std::min<std::size_t>(f.size(), static_cast<std::size_t>(spec.population))));
-  for (pagmo::pop_size_t i : best) pop.push_back(xs[i], f[i]);
-  const double mutation = 1.0 / static_cast<double>(spec.parameters.size());
-  pagmo::nsga2 algo(1u, 0.95, 10.0, mutation, 50.0, seed);
-  algo.set_bfe(pagmo::bfe{DesignBatch{&ctx}});
-  for (int g = 1; g <= spec.generations; ++g) {
-    ctx.generation = g;
-    pop = algo.evolve(pop);
-  }
+  static Nsga2Entry* const entry = load_nsga2();
+  entry(spec, xs, f, seed, evaluate);
 }
 
 std::vector<std::size_t> pareto_front(const std::vector<std::vector<double>>& f) {

@@ -2,7 +2,8 @@
 /// \file
 /// The search of `tricept-unc design`: the quasi-random screening (Sobol with a digital shift,
 /// or a Latin hypercube), NSGA-II (pagmo 2) from the best screened designs, and the Pareto front.
-/// pagmo's headers are included in design_search.cpp only.
+/// NSGA-II runs in a module that `design` loads (design_nsga2.cpp, libtricept_nsga2.so, the only
+/// code that includes pagmo's headers or links libpagmo).
 
 #include <functional>
 #include <vector>
@@ -21,7 +22,8 @@ using BatchFitness = std::function<std::vector<std::vector<double>>(const std::v
 
 /// NSGA-II (Deb et al. 2002, pagmo's `nsga2`: crossover 0.95, eta_c 10, mutation 1/d, eta_m 50)
 /// for spec.generations generations from the best spec.population designs of (xs, f) (pagmo's
-/// `select_best_N_mo`), every generation's offspring evaluated as one batch by `evaluate`.
+/// `select_best_N_mo`), every generation's offspring evaluated as one batch by `evaluate`. Loads
+/// the module on first use; throws UsageError when it cannot be loaded.
 void nsga2_search(const DesignSpec& spec, const std::vector<std::vector<double>>& xs,
                   const std::vector<std::vector<double>>& f, unsigned seed, const BatchFitness& evaluate);
 
