@@ -8,7 +8,9 @@
 #include <mpi.h>
 
 #include <chrono>
+#include <condition_variable>
 #include <deque>
+#include <mutex>
 #include <thread>
 
 #include "interrupt.hpp"
@@ -73,48 +75,43 @@ void MpiDesignSession::stop_workers() {
 
 DesignEvaluator::Remote MpiDesignSession::remote(const DesignSpec& spec) {
   if (size_ <= 1) return {};
-  // Each worker says how many threads it runs; it is then given chunks of that many designs.
-  std::vector<int> chunk(static_cast<std::size_t>(size_), 1);
+  // Each worker says how many threads it runs; it is kept with up to twice that many designs in
+  // hand (those running and as many queued), one more sent as each result comes back.
+  std::vector<int> capacity(static_cast<std::size_t>(size_), 0);
   for (int r = 1; r < size_; ++r) {
     MPI_Status st;
     wait_message(r, kTagHello, st);
-    MPI_Recv(&chunk[static_cast<std::size_t>(r)], 1, MPI_INT, r, kTagHello, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    int threads = 1;
+    MPI_Recv(&threads, 1, MPI_INT, r, kTagHello, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    capacity[static_cast<std::size_t>(r)] = 2 * std::max(threads, 1);
   }
   const std::size_t np = spec.parameters.size();
-  return [this, chunk, np](const std::vector<std::pair<long, std::vector<double>>>& todo,
-                           const std::function<void(DesignRecord&&)>& done) {
-    std::deque<std::size_t> queue;
-    for (std::size_t k = 0; k < todo.size(); ++k) queue.push_back(k);
-    std::vector<int> busy(static_cast<std::size_t>(size_), 0);
+  return [this, capacity, np](const std::vector<std::pair<long, std::vector<double>>>& todo,
+                              const std::function<void(DesignRecord&&)>& done) {
+    std::size_t next = 0;
+    std::vector<int> in_hand(static_cast<std::size_t>(size_), 0);
     long outstanding = 0;
-    const auto send = [&](int r) {
-      std::vector<double> msg;
-      int n = 0;
-      while (n < chunk[static_cast<std::size_t>(r)] && !queue.empty() && !cancelled(interrupt_flag())) {
-        const auto& [id, x] = todo[queue.front()];
-        queue.pop_front();
-        msg.push_back(static_cast<double>(id));
+    const auto fill = [&](int r) {
+      while (in_hand[static_cast<std::size_t>(r)] < capacity[static_cast<std::size_t>(r)] && next < todo.size() &&
+             !cancelled(interrupt_flag())) {
+        const auto& [id, x] = todo[next++];
+        std::vector<double> msg{static_cast<double>(id)};
         msg.insert(msg.end(), x.begin(), x.end());
-        ++n;
+        MPI_Send(msg.data(), static_cast<int>(msg.size()), MPI_DOUBLE, r, kTagWork, MPI_COMM_WORLD);
+        ++in_hand[static_cast<std::size_t>(r)];
+        ++outstanding;
       }
-      if (n == 0) return;
-      MPI_Send(msg.data(), static_cast<int>(msg.size()), MPI_DOUBLE, r, kTagWork, MPI_COMM_WORLD);
-      busy[static_cast<std::size_t>(r)] = n;
-      outstanding += n;
     };
-    for (int r = 1; r < size_; ++r) send(r);
-    const std::size_t width = record_doubles(np);
+    for (int r = 1; r < size_; ++r) fill(r);
+    std::vector<double> msg(record_doubles(np));
     while (outstanding > 0) {
       MPI_Status st;
       wait_message(MPI_ANY_SOURCE, kTagResult, st);
-      int count = 0;
-      MPI_Get_count(&st, MPI_DOUBLE, &count);
-      std::vector<double> msg(static_cast<std::size_t>(count));
-      MPI_Recv(msg.data(), count, MPI_DOUBLE, st.MPI_SOURCE, kTagResult, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-      outstanding -= busy[static_cast<std::size_t>(st.MPI_SOURCE)];
-      busy[static_cast<std::size_t>(st.MPI_SOURCE)] = 0;
-      for (std::size_t k = 0; k + width <= msg.size(); k += width) done(record_from_doubles(msg.data() + k, np));
-      send(st.MPI_SOURCE);  // the next chunk (none once interrupted)
+      MPI_Recv(msg.data(), static_cast<int>(msg.size()), MPI_DOUBLE, st.MPI_SOURCE, kTagResult, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      --in_hand[static_cast<std::size_t>(st.MPI_SOURCE)];
+      --outstanding;
+      done(record_from_doubles(msg.data(), np));
+      fill(st.MPI_SOURCE);  // the next design (none once interrupted)
     }
   };
 }
@@ -123,28 +120,67 @@ int MpiDesignSession::serve(const DesignSpec& spec, int threads) {
   const int t = resolve_threads(threads);
   MPI_Send(&t, 1, MPI_INT, 0, kTagHello, MPI_COMM_WORLD);
   const std::size_t np = spec.parameters.size();
-  for (;;) {
-    MPI_Status st;
-    wait_message(0, MPI_ANY_TAG, st);
-    int count = 0;
-    MPI_Get_count(&st, MPI_DOUBLE, &count);
-    std::vector<double> msg(static_cast<std::size_t>(std::max(count, 1)));
-    MPI_Recv(msg.data(), count, MPI_DOUBLE, 0, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-    if (st.MPI_TAG == kTagStop) return 0;
-    // A signal reaches every rank: a worker finishes its chunk (rank 0 stops handing out more).
-    std::vector<std::pair<long, std::vector<double>>> work;
-    for (std::size_t k = 0; k + 1 + np <= static_cast<std::size_t>(count); k += 1 + np)
-      work.emplace_back(static_cast<long>(msg[k]), std::vector<double>(msg.begin() + static_cast<std::ptrdiff_t>(k + 1),
-                                                                      msg.begin() + static_cast<std::ptrdiff_t>(k + 1 + np)));
-    std::vector<std::vector<double>> results(work.size());
-    parallel_for(static_cast<int>(work.size()), t, [&](int i) {
-      const auto& [id, x] = work[static_cast<std::size_t>(i)];
-      results[static_cast<std::size_t>(i)] = record_to_doubles(evaluate_design(spec, id, x));
+  // The main thread alone talks MPI (MPI_THREAD_FUNNELED): it queues the designs it receives and
+  // sends each result as soon as a thread has it; t threads evaluate from the queue. A signal
+  // reaches every rank: the workers carry on until rank 0, which stops handing out designs,
+  // says stop.
+  std::mutex mutex;
+  std::condition_variable ready;
+  std::deque<std::pair<long, std::vector<double>>> queue;
+  std::deque<std::vector<double>> results;
+  bool stop = false;
+  std::vector<std::thread> pool;
+  for (int k = 0; k < t; ++k)
+    pool.emplace_back([&] {
+      for (;;) {
+        std::pair<long, std::vector<double>> work;
+        {
+          std::unique_lock<std::mutex> lock(mutex);
+          ready.wait(lock, [&] { return stop || !queue.empty(); });
+          if (queue.empty()) return;
+          work = std::move(queue.front());
+          queue.pop_front();
+        }
+        std::vector<double> r = record_to_doubles(evaluate_design(spec, work.first, work.second));
+        const std::lock_guard<std::mutex> lock(mutex);
+        results.push_back(std::move(r));
+      }
     });
-    std::vector<double> reply;
-    for (const auto& r : results) reply.insert(reply.end(), r.begin(), r.end());
-    MPI_Send(reply.data(), static_cast<int>(reply.size()), MPI_DOUBLE, 0, kTagResult, MPI_COMM_WORLD);
+  std::vector<double> msg(1 + np);
+  for (;;) {
+    bool busy = false;
+    int flag = 0;
+    MPI_Status st;
+    MPI_Iprobe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
+    if (flag) {
+      busy = true;
+      int count = 0;
+      MPI_Get_count(&st, MPI_DOUBLE, &count);
+      msg.resize(static_cast<std::size_t>(std::max(count, 1)));
+      MPI_Recv(msg.data(), count, MPI_DOUBLE, 0, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      if (st.MPI_TAG == kTagStop) break;
+      const std::lock_guard<std::mutex> lock(mutex);
+      queue.emplace_back(static_cast<long>(msg[0]), std::vector<double>(msg.begin() + 1, msg.begin() + 1 + static_cast<std::ptrdiff_t>(np)));
+      ready.notify_one();
+    }
+    std::deque<std::vector<double>> out;
+    {
+      const std::lock_guard<std::mutex> lock(mutex);
+      out.swap(results);
+    }
+    for (const std::vector<double>& r : out) {
+      busy = true;
+      MPI_Send(r.data(), static_cast<int>(r.size()), MPI_DOUBLE, 0, kTagResult, MPI_COMM_WORLD);
+    }
+    if (!busy) std::this_thread::sleep_for(std::chrono::microseconds(200));
   }
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    stop = true;
+  }
+  ready.notify_all();
+  for (std::thread& th : pool) th.join();
+  return 0;
 }
 
 #endif

@@ -1,8 +1,9 @@
 #pragma once
 /// \file
 /// `tricept-unc design` on several MPI ranks (docs/design.md, "MPI"): rank 0 runs the search and
-/// writes every file; the other ranks evaluate the designs it hands out, a chunk at a time as
-/// each finishes one (dynamic distribution), on their own threads. Built when CMake finds MPI
+/// writes every file; the other ranks evaluate the designs it hands out on their own threads,
+/// each kept with twice its thread count in hand, a new one sent for each result (dynamic
+/// distribution). Built when CMake finds MPI
 /// (TRICEPT_WITH_MPI); MPI starts only when the process was launched by mpirun or srun.
 
 #include "design_eval.hpp"
