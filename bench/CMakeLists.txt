@@ -6,5 +6,7 @@ foreach(bench tricept_bench:bench_kinematics tricept_bench_sweep:bench_sweep tri
   add_executable(${target} ${source}.cpp)
   target_link_libraries(${target} PRIVATE tricept::compiled benchmark::benchmark Threads::Threads)
 endforeach()
+add_executable(tricept_certify_routes certify_routes.cpp)
+target_link_libraries(tricept_certify_routes PRIVATE tricept::compiled Threads::Threads)
 add_executable(tricept_brute_force_accuracy brute_force_accuracy.cpp)
 target_link_libraries(tricept_brute_force_accuracy PRIVATE tricept::compiled Threads::Threads)
