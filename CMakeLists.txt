@@ -64,16 +64,21 @@ if(TRICEPT_BUILD_COMPILED OR TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT
   target_compile_definitions(tricept_compiled PUBLIC TRICEPT_COMPILED)
   target_link_libraries(tricept_compiled PUBLIC tricept)
   target_compile_options(tricept_compiled PRIVATE -Wall -Wextra)
-  # Extra flags for the two files where the sweep's and the certification's Jet and interval
-  # arithmetic runs (the sanitizer stage of .ci/run lightens the instrumentation there only:
-  # docs/reliability.md, "Sanitizers").
-  set(TRICEPT_HOT_FLAGS "" CACHE STRING "Extra compile flags for src/lib/sweep.cpp and src/lib/certify.cpp")
+  # Extra flags for the files where the sweep's, the certification's and the calibration's Jet,
+  # interval and Ceres code runs (the sanitizer stage of .ci/run lightens the instrumentation
+  # there only: docs/reliability.md, "Sanitizers").
+  set(TRICEPT_HOT_FLAGS "" CACHE STRING "Extra compile flags for the sweep's, the certification's and the calibration's files of src/lib")
+  # Extra flags for every file of this library (the sanitizer stage keeps it at -O2 while the
+  # CLI, the tests and the fuzzers build at -O1: docs/reliability.md, "Sanitizers").
+  set(TRICEPT_COMPILED_FLAGS "" CACHE STRING "Extra compile flags for tricept::compiled's files")
+  target_compile_options(tricept_compiled PRIVATE ${TRICEPT_COMPILED_FLAGS})
   # Coverage instrumentation for the fuzzers (e.g. -fsanitize=fuzzer-no-link): only the code the
   # fuzz targets run (this library, the CLI core, fuzz/) gets it; the test binaries do not.
   set(TRICEPT_COVERAGE_FLAGS "" CACHE STRING "Compile flags for the code the fuzz targets exercise")
   target_compile_options(tricept_compiled PRIVATE ${TRICEPT_COVERAGE_FLAGS})
   if(TRICEPT_HOT_FLAGS)
-    set_source_files_properties(src/lib/sweep.cpp src/lib/certify.cpp PROPERTIES COMPILE_OPTIONS "${TRICEPT_HOT_FLAGS}")
+    set_source_files_properties(src/lib/sweep.cpp src/lib/certify.cpp src/lib/calibration.cpp src/lib/calibration_plan.cpp
+                                PROPERTIES COMPILE_OPTIONS "${TRICEPT_HOT_FLAGS}")
   endif()
   # The batch kernels for AVX2 + FMA in their own file, chosen at run time when the CPU has them.
   include(CheckCXXCompilerFlag)

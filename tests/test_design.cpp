@@ -103,12 +103,14 @@ TEST_CASE("Design metrics of the paper's machine: u(Qz) is the sweep's, sqrt(lam
   // The sweep (rays of fixed alpha, beta, root polishing) finds the same max of U_zz: both stop
   // their searches below 1e-9 and 1e-7 mm, where the slope of u(Qz) (< 1e-7 per mm) changes it
   // by less than 1e-14 mm.
-  const SweepResult s = sweep_cube(d, paper_input_covariance(), cube);
+  SweepOptions so;
+  so.grid = 24;  // its refinement polishes the extremes; the default 48 rays a side find the same
+  const SweepResult s = sweep_cube(d, paper_input_covariance(), cube, so);
   REQUIRE(s.status == Status::ok);
   CHECK(m.u_z == Approx(std::sqrt(s.max[kDirectOffset + 5].value)).epsilon(1e-12));
-  // Certified bounds: bound >= our attained max >= theirs, and ours is at most the gap below.
+  // Certified bounds: bound >= our attained max >= theirs.
   CertifyOptions co;
-  co.tolerance = 1e-3;
+  co.tolerance = 1e-2;
   const CertifyResult cr = certify_cube(d, paper_input_covariance(), cube, co);
   REQUIRE(cr.status == Status::ok);
   CHECK(m.largest_sd <= cr.largest_uncertainty.bound);

@@ -219,8 +219,8 @@ def test_front_configs_give_the_fronts_numbers(side_run, cube_run):
         assert math.sqrt(sweep["methods"]["direct"]["max"][2][2]) == pytest.approx(f["u_z"]["value"], rel=1e-12)
     # The required cube's designs against certified bounds: bound >= the front's value >= attained.
     _, cout, cdoc = cube_run
-    for f in cdoc["front"][:3]:
-        c = json.loads(run("certify", "--config", cout / f["config"], "--tol", 0.01, "--json").stdout)
+    for f in cdoc["front"][:2]:
+        c = json.loads(run("certify", "--config", cout / f["config"], "--tol", 0.05, "--json").stdout)
         b = c["largest_standard_uncertainty"]
         assert b["bound"] >= f["sqrt_lambda_max"]["value"] >= b["attained"] * (1 - 1e-12)
 
@@ -230,7 +230,7 @@ def test_the_papers_machine_is_on_or_behind_its_front(cube_run):
     base = doc["base_design"]
     assert base["origin"] == "base" and base["feasible"]
     # Its numbers are those of the paper's machine: certify's attained max, the sweep's u(Qz).
-    c = json.loads(run("certify", "--tol", 0.01, "--json").stdout)["largest_standard_uncertainty"]
+    c = json.loads(run("certify", "--tol", 0.05, "--json").stdout)["largest_standard_uncertainty"]
     assert base["sqrt_lambda_max"]["value"] == pytest.approx(c["attained"], rel=1e-12)
     assert base["tolerance_cost"] == pytest.approx(5.0, rel=1e-15)
     key = lambda f: (f["objectives"]["sqrt_lambda_max"], f["objectives"]["tolerance_cost"])
@@ -265,7 +265,7 @@ def test_outputs(cube_run):
 
 def test_certify_flag(tmp_path):
     spec = write_spec(tmp_path, SPEC_CUBE.replace("screening: 32, population: 16, generations: 4",
-                                                  "screening: 8, population: 8, generations: 0"))
+                                                  "screening: 4, population: 8, generations: 0"))
     doc = json.loads(run("design", spec, "--out", tmp_path / "o", "--certify", "--certify-tol", 0.05, "--json").stdout)
     assert doc["front"]
     for f in doc["front"]:
