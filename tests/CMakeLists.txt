@@ -20,6 +20,8 @@ target_link_libraries(tricept_tests PRIVATE tricept_cli_core tricept_catch_main 
 target_compile_definitions(tricept_tests PRIVATE
   TRICEPT_DATA_DIR="${PROJECT_SOURCE_DIR}/data" TRICEPT_CLI="$<TARGET_FILE:tricept-unc>")
 target_compile_options(tricept_tests PRIVATE -Wall -Wextra)
+# The headers every test file parses (Catch2's single header above all), precompiled once.
+target_precompile_headers(tricept_tests PRIVATE <catch2/catch.hpp> <Eigen/Core> <nlohmann/json.hpp> <string> <vector>)
 add_dependencies(tricept_tests tricept-unc)
 catch_discover_tests(tricept_tests)
 # Several test files to one translation unit (the sanitizer stage of .ci/run: Catch2's, Eigen's

@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
 #include <charconv>
 #include <chrono>
@@ -35,6 +36,36 @@ int status_index(const std::string& s) {
 bool parse_num(const std::string& s, double& v) {
   const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
   return r.ec == std::errc() && r.ptr == s.data() + s.size();
+}
+
+/// A record's numbers in one order, shared by the checkpoint's columns (after the status) and the
+/// MPI messages (after the id and status): violation, the largest cube (side, centre), the
+/// margin, sqrt_lambda_max and where, u_z and where, stroke, tolerance cost, and the two timings.
+constexpr std::size_t kMetricValues = 18;
+constexpr std::size_t kTimingValues = 2;
+
+std::array<double, kMetricValues> metric_values(const DesignRecord& r) {
+  const DesignMetrics& m = r.metrics;
+  return {r.violation, m.largest.side, m.largest.center[0], m.largest.center[1], m.largest.center[2], m.margin,
+          m.largest_sd, m.largest_sd_at[0], m.largest_sd_at[1], m.largest_sd_at[2], m.u_z, m.u_z_at[0],
+          m.u_z_at[1], m.u_z_at[2], m.stroke, r.cost, m.cube_seconds, m.accuracy_seconds};
+}
+
+void set_metric_values(DesignRecord& r, const double* v) {
+  DesignMetrics& m = r.metrics;
+  r.violation = v[0];
+  m.largest.side = v[1];
+  m.largest.center = Eigen::Vector3d(v[2], v[3], v[4]);
+  m.margin = v[5];
+  m.largest_sd = v[6];
+  m.largest_sd_at = Eigen::Vector3d(v[7], v[8], v[9]);
+  m.u_z = v[10];
+  m.u_z_at = Eigen::Vector3d(v[11], v[12], v[13]);
+  m.stroke = v[14];
+  r.cost = v[15];
+  m.cube_seconds = v[16];
+  m.accuracy_seconds = v[17];
+  m.judged_accuracy = r.status == "ok";
 }
 
 /// The design's model for the metrics: the paper's closed form when its five inputs on the
@@ -132,7 +163,6 @@ std::string csv_header(const DesignSpec& spec, bool timings) {
 
 std::string csv_row(const DesignSpec& spec, const DesignRecord& r, bool timings) {
   (void)spec;
-  const DesignMetrics& m = r.metrics;
   std::string s = std::to_string(r.id);
   // Appended cell by cell (GCC 12 warns falsely on "," + std::string chains: -Wstringop-overflow).
   const auto cell = [&s](const std::string& v) {
@@ -142,49 +172,28 @@ std::string csv_row(const DesignSpec& spec, const DesignRecord& r, bool timings)
   cell(r.origin);
   for (double v : r.x) cell(exact_number(v));
   cell(r.status);
-  for (double v : {r.violation, m.largest.side, m.largest.center[0], m.largest.center[1], m.largest.center[2], m.margin,
-                   m.largest_sd, m.largest_sd_at[0], m.largest_sd_at[1], m.largest_sd_at[2], m.u_z, m.u_z_at[0],
-                   m.u_z_at[1], m.u_z_at[2], m.stroke, r.cost})
-    cell(exact_number(v));
-  if (timings) {
-    cell(exact_number(m.cube_seconds));
-    cell(exact_number(m.accuracy_seconds));
-  }
+  const auto values = metric_values(r);
+  for (std::size_t k = 0; k < kMetricValues - (timings ? 0 : kTimingValues); ++k) cell(exact_number(values[k]));
   return s;
 }
 
-std::size_t record_doubles(std::size_t parameters) { return 20 + parameters; }
+std::size_t record_doubles(std::size_t parameters) { return 2 + kMetricValues + parameters; }
 
 std::vector<double> record_to_doubles(const DesignRecord& r) {
-  const DesignMetrics& m = r.metrics;
-  std::vector<double> v = {static_cast<double>(r.id), static_cast<double>(status_index(r.status)), r.violation,
-                           m.largest.side, m.largest.center[0], m.largest.center[1], m.largest.center[2], m.margin,
-                           m.largest_sd, m.largest_sd_at[0], m.largest_sd_at[1], m.largest_sd_at[2], m.u_z,
-                           m.u_z_at[0], m.u_z_at[1], m.u_z_at[2], m.stroke, r.cost, m.cube_seconds, m.accuracy_seconds};
+  std::vector<double> v = {static_cast<double>(r.id), static_cast<double>(status_index(r.status))};
+  const auto values = metric_values(r);
+  v.insert(v.end(), values.begin(), values.end());
   v.insert(v.end(), r.x.begin(), r.x.end());
   return v;
 }
 
 DesignRecord record_from_doubles(const double* v, std::size_t parameters) {
   DesignRecord r;
-  DesignMetrics& m = r.metrics;
   r.id = static_cast<long>(v[0]);
   const int s = static_cast<int>(v[1]);
   r.status = s >= 0 && s < kStatusCount ? kStatuses[s] : "invalid_input";
-  r.violation = v[2];
-  m.largest.side = v[3];
-  m.largest.center = Eigen::Vector3d(v[4], v[5], v[6]);
-  m.margin = v[7];
-  m.largest_sd = v[8];
-  m.largest_sd_at = Eigen::Vector3d(v[9], v[10], v[11]);
-  m.u_z = v[12];
-  m.u_z_at = Eigen::Vector3d(v[13], v[14], v[15]);
-  m.stroke = v[16];
-  r.cost = v[17];
-  m.cube_seconds = v[18];
-  m.accuracy_seconds = v[19];
-  m.judged_accuracy = r.status == "ok";
-  r.x.assign(v + 20, v + 20 + parameters);
+  set_metric_values(r, v + 2);
+  r.x.assign(v + 2 + kMetricValues, v + 2 + kMetricValues + parameters);
   return r;
 }
 
@@ -221,7 +230,7 @@ DesignEvaluator::DesignEvaluator(const DesignSpec& spec, std::string path, bool 
       std::string cell;
       std::istringstream cs(line);
       while (std::getline(cs, cell, ',')) cells.push_back(cell);
-      const std::size_t want = 2 + np + 19;
+      const std::size_t want = 3 + np + kMetricValues;
       if (cells.size() != want) refuse(format("corrupt row: %zu fields, expected %zu", cells.size(), want));
       DesignRecord r;
       double v = 0.0;
@@ -238,21 +247,7 @@ DesignEvaluator::DesignEvaluator(const DesignSpec& spec, std::string path, bool 
       r.x.assign(vals.begin(), vals.begin() + static_cast<std::ptrdiff_t>(np));
       r.status = cells[2 + np];
       if (status_index(r.status) < 0) refuse("corrupt row: unknown status '" + r.status + "'");
-      const double* m = vals.data() + np;
-      DesignMetrics& d = r.metrics;
-      r.violation = m[0];
-      d.largest.side = m[1];
-      d.largest.center = Eigen::Vector3d(m[2], m[3], m[4]);
-      d.margin = m[5];
-      d.largest_sd = m[6];
-      d.largest_sd_at = Eigen::Vector3d(m[7], m[8], m[9]);
-      d.u_z = m[10];
-      d.u_z_at = Eigen::Vector3d(m[11], m[12], m[13]);
-      d.stroke = m[14];
-      r.cost = m[15];
-      d.cube_seconds = m[16];
-      d.accuracy_seconds = m[17];
-      d.judged_accuracy = r.status == "ok";
+      set_metric_values(r, vals.data() + np);
       if (!checkpoint_.emplace(r.id, std::move(r)).second) refuse("corrupt checkpoint: a design id twice");
     }
     if (complete != text.size() && ::truncate(path_.c_str(), static_cast<off_t>(complete)) != 0)

@@ -29,7 +29,7 @@ objectives: [sqrt_lambda_max, tolerance_cost]
 search: {screening: 32, population: 16, generations: 4, seed: 1}
 """
 
-# Workspace against accuracy: the largest cube of each design (about 60 ms a design).
+# Workspace against accuracy: the largest cube of each design (about 60 ms a design; 49 designs).
 SPEC_SIDE = """base: paper
 parameters:
   machine.base_radius: [250, 420]
@@ -39,7 +39,7 @@ parameters:
 constraints:
   min_side: 100
 objectives: [side, sqrt_lambda_max]
-search: {screening: %d, population: 16, generations: %d, seed: 3}
+search: {screening: %d, population: 8, generations: %d, seed: 3}
 """
 
 
@@ -94,7 +94,7 @@ def cube_run(tmp_path_factory):
 @pytest.fixture(scope="module")
 def side_run(tmp_path_factory):
     d = tmp_path_factory.mktemp("side")
-    spec = write_spec(d, SPEC_SIDE % (48, 3))
+    spec = write_spec(d, SPEC_SIDE % (24, 3))
     out = d / "whole"
     doc = json.loads(run("design", spec, "--out", out, "--json").stdout)
     return spec, out, doc
