@@ -20,13 +20,15 @@ target_link_libraries(tricept_tests PRIVATE tricept_cli_core tricept_catch_main 
 target_compile_definitions(tricept_tests PRIVATE
   TRICEPT_DATA_DIR="${PROJECT_SOURCE_DIR}/data" TRICEPT_CLI="$<TARGET_FILE:tricept-unc>")
 target_compile_options(tricept_tests PRIVATE -Wall -Wextra)
-# The headers every test file parses (Catch2's single header above all), precompiled once.
-target_precompile_headers(tricept_tests PRIVATE <catch2/catch.hpp> <Eigen/Core> <nlohmann/json.hpp> <string> <vector>)
+
 add_dependencies(tricept_tests tricept-unc)
 catch_discover_tests(tricept_tests)
-# Several test files to one translation unit (the sanitizer stage of .ci/run: Catch2's, Eigen's
-# and the JSON's templates instrumented once a batch instead of once a file); off by default.
-option(TRICEPT_TESTS_UNITY_BUILD "Compile the suite as a unity build" OFF)
+# Four test files to one translation unit: Catch2's, Eigen's and the JSON's headers parsed and
+# their templates instantiated (in the sanitizer stage of .ci/run: instrumented) once a batch
+# instead of once a file. The suite's compile with g++ -O3 on 2 cores: 110 s -> 95 s wall,
+# 190 s -> 139 s of CPU (docs/benchmarks.md, "Build times"); a precompiled header of Catch2,
+# Eigen and the JSON made it slower (133 s). OFF: one file changed recompiles that file alone.
+option(TRICEPT_TESTS_UNITY_BUILD "Compile the suite as a unity build" ON)
 if(TRICEPT_TESTS_UNITY_BUILD)
   set_target_properties(tricept_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
 endif()
