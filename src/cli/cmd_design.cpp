@@ -292,23 +292,21 @@ int run_design(const DesignOptions& o) {
   for (const DesignRecord* r : front) {
     std::string comment = format("tricept-unc design: front design %ld of %s (%s)\n", r->id, spec.source.c_str(), r->origin.c_str());
     for (Objective ob : spec.objectives) comment += format("%s = %.10g %s\n", objective_name(ob), objective_value(*r, ob), objective_unit(ob));
-    if (!spec.required_cube)
-      comment += "workspace.cube is the design's largest inscribed cube, the cube it was judged on\n";
+    comment += spec.required_cube ? "workspace.cube is the spec's required cube, the cube it was judged on\n"
+                                  : "workspace.cube is the design's largest inscribed cube, the cube it was judged on\n";
     std::string text = design_config_text(spec, r->x, comment);
-    if (!spec.required_cube) {
-      // The judged cube as the config's cube, so that `sweep`, `certify` and `report` judge the same.
-      const Cube& c = r->metrics.largest;
-      const std::string cube_line = format("workspace:\n  cube: {center: [%.17g, %.17g, %.17g], side: %.17g}\n", c.center[0],
-                                           c.center[1], c.center[2], c.side);
-      const std::size_t w = text.find("\nworkspace:");
-      if (w != std::string::npos) {
-        std::size_t end = text.find("\n", w + 1);
-        while (end != std::string::npos && end + 1 < text.size() && (text[end + 1] == ' ' || text[end + 1] == '\t'))
-          end = text.find("\n", end + 1);
-        text = text.substr(0, w + 1) + text.substr(end == std::string::npos ? text.size() : end + 1);
-      }
-      text += cube_line;
+    // The judged cube as the config's cube, so that `sweep`, `certify` and `report` judge the same.
+    const Cube& c = spec.required_cube ? *spec.required_cube : r->metrics.largest;
+    const std::string cube_line = "workspace:\n  cube: {center: [" + exact_number(c.center[0]) + ", " + exact_number(c.center[1]) +
+                                  ", " + exact_number(c.center[2]) + "], side: " + exact_number(c.side) + "}\n";
+    const std::size_t w = text.find("\nworkspace:");
+    if (w != std::string::npos) {
+      std::size_t end = text.find("\n", w + 1);
+      while (end != std::string::npos && end + 1 < text.size() && (text[end + 1] == ' ' || text[end + 1] == '\t'))
+        end = text.find("\n", end + 1);
+      text = text.substr(0, w + 1) + text.substr(end == std::string::npos ? text.size() : end + 1);
     }
+    text += cube_line;
     (void)parse_config(text, format("front-%ld.yaml", r->id));  // a front config always loads
     out.write(format("front-%ld.yaml", r->id), text);
   }

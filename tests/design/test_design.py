@@ -292,3 +292,15 @@ def test_no_feasible_design(tmp_path):
     p = run("design", spec, "--out", tmp_path / "o", ok=False)
     assert p.returncode == 3 and "none of the 97 designs meets the constraints" in p.stderr
     assert json.loads((tmp_path / "o" / "front.json").read_text())["front"] == []
+
+
+def test_a_front_config_holds_the_cube_it_was_judged_on(tmp_path):
+    spec = write_spec(tmp_path, SPEC_CUBE.replace("cube: {center: [2, 0, 685], side: 158.6}", "cube: {center: [0, 10, 700], side: 120}")
+                      .replace("screening: 32, population: 16, generations: 4", "screening: 8, population: 8, generations: 0"))
+    doc = json.loads(run("design", spec, "--out", tmp_path / "o", "--json").stdout)
+    f = doc["front"][0]
+    check = json.loads(run("cube", "--check", "--config", tmp_path / "o" / f["config"], "--json").stdout)
+    assert check["cube"] == {"center": [0.0, 10.0, 700.0], "side": 120.0}
+    # The sweep over that config's cube gives the front's u(Qz).
+    sweep = json.loads(run("sweep", "--config", tmp_path / "o" / f["config"], "--method", "direct", "--json").stdout)
+    assert math.sqrt(sweep["methods"]["direct"]["max"][2][2]) == pytest.approx(f["u_z"]["value"], rel=1e-12)
