@@ -1,6 +1,6 @@
 # tricept-unc design: the trade-off between workspace and accuracy. The larger the largest
 # inscribed cube, the worse the worst sqrt(lambda_max) over it; which geometries are on the front?
-#   tricept-unc design examples/design/workspace-vs-accuracy.yaml --out design-ws      (about 1 min on 2 cores)
+#   tricept-unc design examples/design/workspace-vs-accuracy.yaml --out design-ws      (1025 designs, 37 s on 2 cores)
 #   mpirun -np 3 tricept-unc design examples/design/workspace-vs-accuracy.yaml --out design-ws
 base: ../../data/tricept-paper.yaml
 parameters:
