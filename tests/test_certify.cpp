@@ -58,9 +58,7 @@ TEST_CASE("Enclosures over a box contain the values at its points", "[certify][i
   detail::CertifyContext ctx;
   ctx.design = d;
   ctx.U_x = U_x;
-  ctx.geometry_d = make_geometry(d);
-  ctx.geometry_i = geometry_cast<Interval>(ctx.geometry_d);
-  ctx.geometry_j = geometry_cast<ceres::Jet<Interval, 3>>(ctx.geometry_d);
+  ctx.set_geometry(make_geometry(d));
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int n = 0; n < 20; ++n) {
     const Pose<double> pose = test::random_pose(rng, d);
@@ -91,9 +89,7 @@ TEST_CASE("The mean-value form shrinks quadratically with the box", "[certify][i
   detail::CertifyContext ctx;
   ctx.design = d;
   ctx.U_x = paper_input_covariance();
-  ctx.geometry_d = make_geometry(d);
-  ctx.geometry_i = geometry_cast<Interval>(ctx.geometry_d);
-  ctx.geometry_j = geometry_cast<ceres::Jet<Interval, 3>>(ctx.geometry_d);
+  ctx.set_geometry(make_geometry(d));
   const Eigen::Vector3d c(30, -20, 700);
   // The overestimate (width minus the range of the linear part) falls by ~4 per halving.
   const auto excess = [&](double h) {
@@ -263,4 +259,224 @@ TEST_CASE("The full model's certification contains its values and agrees with th
           CHECK(U(a, b) <= r.max[static_cast<std::size_t>(e)].bound + slack);
         }
       }
+}
+
+namespace {
+
+/// A general machine (joints moved up to 20 mm off the paper's circles, a tool off the axis)
+/// with every deviation of the full model as an input, a thermal input, and correlations: the
+/// kind of model the full-model route certifies.
+ErrorModel random_general_model(std::mt19937_64& rng) {
+  ErrorModel g;
+  g.geometry = make_geometry(CircularDesign{});
+  std::uniform_real_distribution<double> w(-1.0, 1.0);
+  for (int i = 0; i < kRodCount; ++i)
+    for (int k = 0; k < 3; ++k) {
+      g.geometry.base_joints[i][k] += 20.0 * w(rng);
+      g.geometry.platform_joints[i][k] += 20.0 * w(rng);
+    }
+  g.geometry.tool = Eigen::Vector3d(10.0 * w(rng), 10.0 * w(rng), 60.0 + 40.0 * w(rng));
+  for (int k = 0; k < kParameterCount; ++k) {
+    Input x;
+    x.direction[k] = 1.0;
+    g.inputs.push_back(x);
+  }
+  Input t;
+  t.direction = thermal_direction(g.geometry, {11.5e-6, 11.5e-6, 23e-6, 11.5e-6});
+  g.inputs.push_back(t);
+  // U_x = diag + a rank-3 part: every input correlated with every other.
+  const int n = g.size();
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n, 3);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < 3; ++j) L(i, j) = 2e-3 * w(rng);
+  g.U_x = L * L.transpose();
+  for (int i = 0; i < n; ++i) g.U_x(i, i) += 1e-5 * (1.0 + w(rng) * w(rng));
+  g.U_x(n - 1, n - 1) = 1.0;  // the thermal input [K^2]
+  return g;
+}
+
+}  // namespace
+
+TEST_CASE("Second-order enclosures contain the values and gradients at corners and random points", "[certify][inclusion][full]") {
+  // Both routes: the closed form on random designs, the full model on random general machines
+  // with thermal and correlated inputs. The gradient enclosures (the mean-value form and the
+  // Taylor form's Hessian) are checked against Jets of doubles at points of the box, and
+  // lambda_max's matrix forms against the eigenvalues there.
+  std::mt19937_64 rng(GENERATE(31, 32, 33, 34));
+  const bool full = rng() % 2 == 0;
+  detail::CertifyContext ctx;
+  if (full) {
+    const ErrorModel g = random_general_model(rng);
+    ctx.full = true;
+    ctx.model = certify_model(g);
+    ctx.set_geometry(g.geometry);
+  } else {
+    const CircularDesign d = test::random_design(rng);
+    ctx.design = d;
+    ctx.U_x = paper_input_covariance();
+    ctx.set_geometry(make_geometry(d));
+  }
+  using J = ceres::Jet<double, 3>;
+  const Geometry<J> geometry_jd = geometry_cast<J>(ctx.geometry_d);
+  const auto gradient_at = [&](const Eigen::Vector3d& Q) {
+    Eigen::Matrix<J, 3, 1> Qj;
+    for (int k = 0; k < 3; ++k) Qj[k] = J(Q[k], k);
+    return ctx.full ? certify_quantities(ctx.model, geometry_jd, Qj) : certify_quantities(ctx.design, geometry_jd, ctx.U_x, Qj);
+  };
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Eigen::Vector3d centre = ctx.full ? Eigen::Vector3d(0, 0, 720) : Eigen::Vector3d(0, 0, 0.6 * ctx.geometry_d.stroke_max);
+  int checked = 0;
+  for (int n = 0; n < 12; ++n) {
+    const Eigen::Vector3d c = centre + Eigen::Vector3d(120 * u(rng) - 60, 120 * u(rng) - 60, 120 * u(rng) - 60);
+    const double side = 30.0 * std::pow(10.0, -2.0 * u(rng));  // 0.3 to 30 mm
+    const Box box{c - Eigen::Vector3d::Constant(side / 2), c + Eigen::Vector3d(side * (0.3 + 0.7 * u(rng)), side, side / 2)};
+    if (!(ctx.at(c)[kCertifySquaresOffset] > 0.0)) continue;  // not reachable
+    const BoxEnclosure e = ctx.over(box);
+    if (!e.value[0].valid()) continue;  // a box where the IFT is refused (unbounded, never false)
+    const double lambda_upper = detail::upper_bound(detail::BoundTarget{-1, true}, e);
+    for (int s = 0; s < 24; ++s) {
+      Eigen::Vector3d Q;
+      for (int k = 0; k < 3; ++k) Q[k] = s < 8 ? ((s >> k) & 1 ? box.hi[k] : box.lo[k]) : box.lo[k] + (box.hi[k] - box.lo[k]) * u(rng);
+      const CertifyQuantities<double> v = ctx.at(Q);
+      const CertifyQuantities<J> d = gradient_at(Q);
+      for (int f = 0; f < kCertifyQuantityCount; ++f) {
+        const std::size_t q = static_cast<std::size_t>(f);
+        INFO("full " << ctx.full << " quantity " << f << " side " << side << " value " << v[q] << " in " << e.value[q]);
+        // The double pipeline's own rounding (~1e-13 relative after the 3x3 solves).
+        const Interval& x = e.value[q];
+        const double slack = 1e-12 * std::max(std::abs(x.lo()), std::abs(x.hi()));
+        CHECK(v[q] >= x.lo() - slack);
+        CHECK(v[q] <= x.hi() + slack);
+        for (int k = 0; k < 3; ++k) {
+          const Interval& g = e.gradient[q][static_cast<std::size_t>(k)];
+          INFO("d/dQ_" << k << " " << d[q].v[k] << " in " << g);
+          const double gs = 1e-10 * std::max(std::abs(g.lo()), std::abs(g.hi())) + 1e-300;
+          CHECK(d[q].v[k] >= g.lo() - gs);
+          CHECK(d[q].v[k] <= g.hi() + gs);
+        }
+      }
+      const double lambda = std::pow(detail::largest_uncertainty_at(v), 2);
+      CHECK(lambda <= lambda_upper * (1.0 + 1e-12));
+      ++checked;
+    }
+  }
+  CHECK(checked >= 24);
+}
+
+TEST_CASE("The second-order form is tight on small boxes of the full model's route", "[certify][inclusion][full]") {
+  // The paper's model through the general route: over a 1.25 mm box the enclosure of each U_y
+  // element is at most 1.5 times its linear range, and the overestimate falls by more than 4
+  // per halving (the Taylor form's remainder: second order in the width, its Hessian enclosure
+  // shrinking too).
+  const ErrorModel m = paper_error_model(CircularDesign{}, paper_input_covariance());
+  detail::CertifyContext ctx;
+  ctx.full = true;
+  ctx.model = certify_model(m);
+  ctx.set_geometry(m.geometry);
+  const Eigen::Vector3d c(40, 30, 700);
+  const auto linear_range = [&](int q, double h) {
+    using J = ceres::Jet<double, 3>;
+    const Geometry<J> gj = geometry_cast<J>(ctx.geometry_d);
+    Eigen::Matrix<J, 3, 1> Qj;
+    for (int k = 0; k < 3; ++k) Qj[k] = J(c[k], k);
+    const CertifyQuantities<J> d = certify_quantities(ctx.model, gj, Qj);
+    double r = 0.0;
+    for (int k = 0; k < 3; ++k) r += 2.0 * h * std::abs(d[static_cast<std::size_t>(q)].v[k]);
+    return r;
+  };
+  for (int q = 0; q < 6; ++q) {
+    const auto excess = [&](double h) {
+      const BoxEnclosure e = ctx.over(Box{c - Eigen::Vector3d::Constant(h), c + Eigen::Vector3d::Constant(h)});
+      return e.value[static_cast<std::size_t>(q)].width() - linear_range(q, h);
+    };
+    INFO("element " << q);
+    const double h = 0.625;
+    CHECK(excess(h) + linear_range(q, h) <= 1.5 * linear_range(q, h));
+    const double e1 = excess(2 * h), e2 = excess(h);
+    CHECK(e2 > 0.0);
+    CHECK(e2 < e1 / 4.0);
+  }
+}
+
+TEST_CASE("Full-model bounds on random general machines contain the sweep's extrema and a dense sample", "[certify][bounds][full]") {
+  std::mt19937_64 rng(GENERATE(41, 42));
+  const ErrorModel g = random_general_model(rng);
+  const Cube cube{Eigen::Vector3d(10, -5, 700), 24.0};
+  CertifyOptions coarse, fine;
+  coarse.tolerance = 0.2;
+  fine.tolerance = 0.05;
+  const CertifyResult a = certify_cube(g, cube, coarse);
+  const CertifyResult b = certify_cube(g, cube, fine);
+  REQUIRE(a.status == Status::ok);
+  REQUIRE(b.status == Status::ok);
+  // The sweep (rays, polished stationary points, compass search): its extrema of every
+  // element lie within the certified bounds.
+  SweepOptions so;
+  so.grid = 12;
+  const SweepResult sw = sweep_cube(general_sweep_model(g, false), cube, so);
+  REQUIRE(sw.status == Status::ok);
+  double gap_a = 0.0, gap_b = 0.0;
+  for (int e = 0; e < 6; ++e) {
+    const std::size_t u = static_cast<std::size_t>(e);
+    const double range = b.max[u].attained - b.min[u].attained;
+    INFO("element " << e << " sweep [" << sw.min[u].value << ", " << sw.max[u].value << "] certified [" << b.min[u].bound << ", "
+                    << b.max[u].bound << "]");
+    const double slack = 1e-12 * std::abs(sw.max[u].value);
+    CHECK(sw.min[u].value >= b.min[u].bound - slack);
+    CHECK(sw.max[u].value <= b.max[u].bound + slack);
+    CHECK(b.min[u].gap <= 0.05 * range * (1 + 1e-9));
+    CHECK(b.max[u].gap <= 0.05 * range * (1 + 1e-9));
+    gap_a += a.min[u].gap + a.max[u].gap;
+    gap_b += b.min[u].gap + b.max[u].gap;
+  }
+  // The gap shrinks with the tolerance.
+  CHECK(gap_b < gap_a);
+  CHECK(b.largest_uncertainty.gap <= a.largest_uncertainty.gap);
+  // A dense 9^3 sample of U_y and sqrt(lambda_max) by the double route lies inside.
+  for (int i = 0; i < 9; ++i)
+    for (int j = 0; j < 9; ++j)
+      for (int k = 0; k < 9; ++k) {
+        const Eigen::Vector3d Q = cube.lower() + cube.side * Eigen::Vector3d(i, j, k) / 8.0;
+        const FullSensitivity s = full_sensitivity_at_point(g.geometry, Q);
+        REQUIRE(s.status == Status::ok);
+        const Eigen::Matrix3d U = propagate(input_sensitivity(s, g), g.U_x);
+        for (int e = 0; e < 6; ++e) {
+          const auto [p, q] = kUyElements[e];
+          const double slack = 1e-12 * std::abs(U(p, q));
+          CHECK(U(p, q) >= b.min[static_cast<std::size_t>(e)].bound - slack);
+          CHECK(U(p, q) <= b.max[static_cast<std::size_t>(e)].bound + slack);
+        }
+        CHECK(largest_standard_uncertainty(U) <= b.largest_uncertainty.bound * (1 + 1e-12));
+      }
+}
+
+TEST_CASE("The certified largest-cube bound holds and is within 0.01 mm on the paper's machine", "[certify][cube]") {
+  const Geometry<double> g = make_geometry(CircularDesign{});
+  const InscribedCube found = largest_inscribed_cube(g);
+  REQUIRE(found.status == Status::ok);
+  CubeBoundOptions o;
+  o.tolerance_mm = 0.01;
+  const CubeBound b = bound_largest_cube(g, found.cube, o);
+  REQUIRE(b.status == Status::ok);
+  CHECK(b.converged);
+  CHECK(b.side_attained >= found.cube.side);
+  CHECK(b.side_upper >= b.side_attained);
+  CHECK(b.side_upper - b.side_attained <= 0.01);
+  // The attained cube is inside (the rod ranges over it within the stroke) ...
+  const RodRanges inside = rod_ranges_over_cube(g, b.attained);
+  REQUIRE(inside.status == Status::ok);
+  CHECK(stroke_margin(g, inside) >= 0.0);
+  // ... and no cube of a side 1 um above the bound is, at centres spread around the attained
+  // one (independent evidence: the search's own feasibility test at 400 centres).
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int n = 0; n < 400; ++n) {
+    const double spread = n < 200 ? 0.05 : 5.0;  // [mm]
+    const Eigen::Vector3d c = b.attained.center + spread * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const RodRanges r = rod_ranges_over_cube(g, Cube{c, b.side_upper + 1e-3});
+    INFO("centre " << c.transpose());
+    CHECK((r.status != Status::ok || stroke_margin(g, r) < 0.0));
+  }
+  // Invalid input.
+  CHECK(bound_largest_cube(g, Cube{found.cube.center, 0.0}, o).status == Status::invalid_input);
 }

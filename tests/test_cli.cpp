@@ -236,6 +236,26 @@ TEST_CASE("maps: CSV and PNG files, complete or not at all", "[cli][maps]") {
   fs::remove_all(dir);
 }
 
+TEST_CASE("cube --certify: a proved bound on the largest side, and its errors", "[cli][cube][certify]") {
+  const Run r = run("cube --certify --json");
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& c = j["certified"];
+  CHECK(c["converged"] == true);
+  CHECK(c["tolerance"].get<double>() == 0.01);
+  // The paper's machine: the cube reported is the larger of the search's and the proof's, and
+  // the bound lies at most the tolerance above it.
+  CHECK(j["cube"]["side"].get<double>() == c["side_attained"].get<double>());
+  CHECK(c["side_attained"].get<double>() >= 185.047);
+  CHECK(c["side_upper_bound"].get<double>() >= c["side_attained"].get<double>());
+  CHECK(c["gap"].get<double>() <= 0.01);
+  CHECK(j["margin"].get<double>() >= 0.0);
+  const Run both = run("cube --certify --check");
+  CHECK(both.code == 2);
+  CHECK_THAT(both.err, Contains("excludes"));
+  CHECK(run("cube --certify --certify-tol 0").code == 2);
+}
+
 TEST_CASE("cube: the largest cube, and --check of the config's cube", "[cli][cube]") {
   const Run r = run("cube --json");
   REQUIRE(r.code == 0);

@@ -15,4 +15,5 @@
 #include "tricept/sweep/face_map.hpp"
 #include "tricept/uncertainty/monte_carlo.hpp"
 #include "tricept/certify/certify.hpp"
+#include "tricept/certify/cube_bound.hpp"
 #include "tricept/analysis/design_metrics.hpp"

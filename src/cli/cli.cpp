@@ -141,8 +141,17 @@ void setup_cube(CLI::App& app, Action& action) {
   CLI::App* sub = app.add_subcommand(
       "cube", "The largest axis-aligned cube inside the stroke-limited workspace, with the rod lengths over it");
   add_common_options(*sub, o->common);
-  sub->add_flag("--check", o->check,
+  CLI::Option* check = sub->add_flag("--check", o->check,
                 "instead, check the config's workspace.cube: rod lengths over it and the worst margin (exit 3 if outside)");
+  sub->add_flag("--certify", o->certify,
+                "also prove an upper bound on the largest cube's side: no larger axis-aligned cube lies inside the workspace")
+      ->excludes(check);
+  sub->add_option("--certify-tol", o->certify_tolerance, "with --certify: the bound at most this above the side attained [mm]")
+      ->check(CLI::Range(1e-6, 1000.0))
+      ->capture_default_str();
+  sub->add_option("--threads", o->threads, "with --certify: worker threads (0: all cores); results are identical for any count")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
   sub->callback([o, &action] { action = [o] { return run_cube(*o); }; });
 }
 

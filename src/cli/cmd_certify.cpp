@@ -27,16 +27,23 @@ int run_certify(const CertifyCliOptions& o) {
   const Config config = load_config(o.common);
   require_cube(config, "certify");
   // The paper's five inputs on its joint angles: the closed-form eq. (20), fast. Any other
-  // model: the autodiff IFT over intervals (nested Jets), about 70 times slower per box and with
-  // looser enclosures (docs/methods.md, "Certified bounds").
+  // model: the autodiff IFT over intervals (nested Jets), slower per box and with looser
+  // enclosures (docs/methods.md, "Certified bounds").
   const bool closed_form = config.paper_form && has_paper_joint_angles(config.design);
   const Cube& cube = *config.cube;
   CertifyOptions options;
   options.tolerance = o.tolerance;
   options.threads = o.threads;
   options.cancel = interrupt_flag();
+  // Progress on a terminal: boxes so far and the largest gap still open, against the target.
+  ProgressBar bar("certify:");
+  if (bar.active())
+    options.progress = [&bar, &o](long boxes, double gap) {
+      bar.show(format("%ld boxes, largest open gap %.3g of its range (target %g)", boxes, gap, o.tolerance));
+    };
   const CertifyResult r =
       closed_form ? certify_cube(config.design, config.U_x, cube, options) : certify_cube(config.model, cube, options);
+  bar.finish();
   throw_if_interrupted();
   const std::string where = format("certify: cube centre (%g, %g, %g) mm, side %g mm", cube.center[0], cube.center[1],
                                    cube.center[2], cube.side);
@@ -106,7 +113,8 @@ int run_certify(const CertifyCliOptions& o) {
   std::string s = format("Certified bounds of U_y over the cube centre (%g, %g, %g) mm, side %g mm, config %s\n",
                          cube.center[0], cube.center[1], cube.center[2], cube.side, config.source.c_str());
   s += closed_form ? "Route: the paper's closed form (eq. 20).\n" : "Route: the autodiff IFT of the full model.\n";
-  s += "Interval branch and bound (outward-rounded intervals, mean-value form with autodiff over intervals);\n"
+  s += "Interval branch and bound (outward-rounded intervals; natural, mean-value and second-order Taylor forms by\n"
+       "autodiff over intervals);\n"
        "no point of the cube lies beyond a certified bound, and the attained value is reached at the point given.\n";
   s += format(closed_form ? "premises certified on the whole cube: inverse kinematics defined, det W_3x3 and det F nonzero "
                           : "premises certified on the whole cube: inverse kinematics defined, det J_f_pose nonzero "

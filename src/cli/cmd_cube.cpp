@@ -1,9 +1,14 @@
 // tricept-unc cube: the largest axis-aligned cube inside the stroke-limited workspace, or with
-// --check, whether the config's cube lies inside it.
+// --check, whether the config's cube lies inside it; with --certify, a proved upper bound on the
+// largest cube's side.
+#include <optional>
+
 #include "commands.hpp"
 #include "errors.hpp"
 #include "options.hpp"
 #include "output.hpp"
+#include "interrupt.hpp"
+#include "tricept/certify/cube_bound.hpp"
 #include "tricept/workspace/inscribed_cube.hpp"
 
 namespace tricept::cli {
@@ -53,6 +58,27 @@ int run_cube(const CubeOptions& o) {
     rods = r.rods;
     margin = r.margin;
   }
+  // --certify: the proof may meet a larger cube than the search's; it is then the one reported.
+  std::optional<CubeBound> bound;
+  if (o.certify) {
+    CubeBoundOptions bo;
+    bo.tolerance_mm = o.certify_tolerance;
+    bo.threads = o.threads;
+    bo.cancel = interrupt_flag();
+    ProgressBar bar("cube --certify:");
+    if (bar.active())
+      bo.progress = [&bar](long boxes, double lo, double hi) {
+        bar.show(format("%ld centre boxes, side in [%.6f, %.6f] mm", boxes, lo, hi));
+      };
+    bound = bound_largest_cube(g, cube, bo);
+    bar.finish();
+    throw_if_interrupted();
+    if (bound->side_attained > cube.side) {
+      cube = bound->attained;
+      rods = rod_ranges_over_cube(g, cube);
+      margin = stroke_margin(g, rods);
+    }
+  }
   const bool inside = margin >= 0.0;
   if (o.common.json) {
     nlohmann::ordered_json j;
@@ -65,6 +91,11 @@ int run_cube(const CubeOptions& o) {
     j["margin"] = margin;
     j["stroke"] = {config.model.geometry.stroke_min, config.model.geometry.stroke_max};
     j["rods"] = rods_json(g, rods);
+    if (bound)
+      j["certified"] = {{"side_upper_bound", bound->side_upper}, {"side_attained", bound->side_attained},
+                        {"gap", bound->side_upper - bound->side_attained}, {"tolerance", o.certify_tolerance},
+                        {"converged", bound->converged}, {"boxes", bound->boxes}, {"sides_tried", bound->attempts},
+                        {"seconds", bound->seconds}};
     write_document(j);
   } else {
     std::string s = o.check ? format("The config's cube, centre (%g, %g, %g) mm, side %g mm, config %s\n", cube.center[0],
@@ -76,7 +107,16 @@ int run_cube(const CubeOptions& o) {
     s += "rod lengths over the cube:\n" + rods_table(g, rods);
     s += inside ? format("inside the workspace: worst margin %.6f mm\n", margin)
                 : format("OUTSIDE the workspace: a rod leaves its stroke by %.6f mm\n", -margin);
+    if (bound)
+      s += format("certified: no axis-aligned cube of a side above %.6f mm lies inside the workspace (side attained %.6f mm, "
+                  "gap %.6f mm; %ld centre boxes, %d sides tried, %.2f s)%s\n",
+                  bound->side_upper, bound->side_attained, bound->side_upper - bound->side_attained, bound->boxes, bound->attempts,
+                  bound->seconds, bound->converged ? "" : " NOT CONVERGED");
     write_stdout(s);
+  }
+  if (bound && !bound->converged) {
+    std::fprintf(stderr, "tricept-unc: cube --certify: the box limit was reached before the gap met --certify-tol\n");
+    return kExitKinematics;
   }
   if (!inside) {
     std::fprintf(stderr, "tricept-unc: cube --check: the cube leaves the workspace by %.6f mm\n", -margin);

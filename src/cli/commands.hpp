@@ -54,6 +54,9 @@ int run_certify(const CertifyCliOptions& o);
 struct CubeOptions {
   CommonOptions common;
   bool check = false;
+  bool certify = false;             ///< also a certified upper bound on the largest cube's side
+  double certify_tolerance = 0.01;  ///< [mm]: the bound at most this above the side attained
+  int threads = 0;
 };
 int run_cube(const CubeOptions& o);
 

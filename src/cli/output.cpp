@@ -3,6 +3,7 @@
 #include <charconv>
 
 #include <cstdarg>
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 
@@ -105,9 +106,20 @@ std::function<void(long, long)> ProgressBar::callback() {
   };
 }
 
+void ProgressBar::show(const std::string& text) {
+  if (!active_) return;
+  const std::string line = label_ + " " + text;
+  const int pad = last_length_ > line.size() ? static_cast<int>(last_length_ - line.size()) : 0;
+  std::fprintf(stderr, "\r%s%*s", line.c_str(), pad, "");
+  std::fflush(stderr);
+  last_length_ = line.size();
+  drawn_ = true;
+}
+
 void ProgressBar::finish() {
-  if (drawn_) std::fprintf(stderr, "\r%*s\r", static_cast<int>(label_.size()) + 48, "");
+  if (drawn_) std::fprintf(stderr, "\r%*s\r", static_cast<int>(std::max(label_.size() + 48, last_length_)), "");
   drawn_ = false;
+  last_length_ = 0;
 }
 
 std::string exact_number(double value) {

@@ -68,6 +68,10 @@ class ProgressBar {
   ~ProgressBar();
   /// A callback for SweepOptions::progress, or an empty function when stderr is no terminal.
   std::function<void(long, long)> callback();
+  /// A free status line after the label instead of the bar (for work without a known total),
+  /// redrawn in place; nothing when stderr is no terminal.
+  void show(const std::string& text);
+  bool active() const noexcept { return active_; }
   /// Clears the bar's line.
   void finish();
 
@@ -75,6 +79,7 @@ class ProgressBar {
   std::string label_;
   bool active_ = false, drawn_ = false;
   int last_percent_ = -1;
+  std::size_t last_length_ = 0;
 };
 
 }  // namespace tricept::cli

@@ -63,6 +63,12 @@ void residuals_and_end_point(const MachineVectors<S>& m, const Rot& R, const S& 
   for (int r = 0; r < 3; ++r) Q[r] = rotate(v, r) + m.central[r];
 }
 
+/// True for double and Jets of doubles (of any depth): the scalars of the double routes.
+template <class T>
+inline constexpr bool over_doubles = std::is_same_v<T, double>;
+template <class T, int N>
+inline constexpr bool over_doubles<ceres::Jet<T, N>> = over_doubles<T>;
+
 }  // namespace detail
 
 /// J_Q_theta = dQ/dtheta [mm per unit of theta_k] at the nominal pose (angles by their sines and
@@ -171,7 +177,14 @@ Status full_sensitivity_at_pose(const Geometry<double>& nominal, const PoseTrig<
       for (int k = 0; k < 7; ++k) J_Q_theta_direct(r, slot[k]) = Q.v[k];
     }
   }
-  J_Q_theta = J_Q_theta_direct - J_Q_pose * (J_f_pose.inverse() * J_f_theta);
+  if constexpr (detail::over_doubles<T>) {
+    J_Q_theta = J_Q_theta_direct - J_Q_pose * (J_f_pose.inverse() * J_f_theta);
+  } else {
+    // Over intervals (the certification's nested Jets) the 3x3 product first: fewer
+    // multiplications of the widest scalar; the double routes keep their rounding.
+    const Eigen::Matrix<T, 3, 3> J_Q_f = J_Q_pose * J_f_pose.inverse();
+    J_Q_theta = J_Q_theta_direct - J_Q_f * J_f_theta;
+  }
   return Status::ok;
 }
 

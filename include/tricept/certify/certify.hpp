@@ -13,6 +13,7 @@
 
 #include <array>
 #include <atomic>
+#include <functional>
 #include <limits>
 #include <string>
 
@@ -34,7 +35,12 @@ struct CertifyOptions {
   int threads = 0;                  ///< 0: all cores; the result is identical for any count
   long max_boxes = 20'000'000;      ///< boxes in all; beyond it the bounds are reported not converged
   int premise_depth = 30;           ///< the premise subdivision stops below side / 2^depth
+  bool smart_split = true;          ///< bisect the axis that contributes most to the overestimate
   const std::atomic<bool>* cancel = nullptr;
+  /// Called after each level of the subdivision, from the calling thread, with the boxes
+  /// enclosed so far and the largest gap of the open bounds as a fraction of its range (the
+  /// search ends when it is at most `tolerance`); for a progress line. Does not change results.
+  std::function<void(long, double)> progress;
 };
 
 /// One certified extremum.

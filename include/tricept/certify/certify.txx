@@ -21,17 +21,47 @@ TRICEPT_INLINE CertifyQuantities<double> CertifyContext::at(const Eigen::Vector3
   return full ? certify_quantities(model, geometry_d, Q) : certify_quantities(design, geometry_d, U_x, Q);
 }
 TRICEPT_INLINE BoxEnclosure CertifyContext::over(const Box& box) const {
-  if (!full) return enclose(design, geometry_i, geometry_j, U_x, box);
+  if (!full) return enclose(design, geometry_j, geometry_jj, U_x, box);
   return enclose_with(
       [&](const auto& Q) {
         using S = typename std::decay_t<decltype(Q)>::Scalar;
-        if constexpr (std::is_same_v<S, Interval>) {
-          return certify_quantities(model, geometry_i, Q);
-        } else {
+        if constexpr (std::is_same_v<S, IntervalJet>) {
           return certify_quantities(model, geometry_j, Q);
+        } else {
+          return certify_quantities(model, geometry_jj, Q);
         }
       },
       box);
+}
+
+/// The axis to bisect a box along: the widest, or with `options.smart_split` the one whose
+/// half-width times the width of the open targets' gradient enclosures (each over its tolerance)
+/// is largest, the axis that contributes most to the overestimate of their mean-value forms.
+inline int split_axis(const BoxWork& w, const std::vector<TargetState>& targets, const CertifyOptions& options) {
+  const Eigen::Vector3d width = w.box.hi - w.box.lo;
+  Eigen::Vector3d score = width;
+  if (options.smart_split) {
+    score.setZero();
+    for (const TargetState& t : targets) {
+      if (!t.open(upper_bound(t.target, w.enclosure))) continue;
+      const auto add = [&](int q, double scale) {
+        for (int k = 0; k < 3; ++k) {
+          const double g = w.enclosure.gradient[static_cast<std::size_t>(q)][static_cast<std::size_t>(k)].width();
+          score[k] += std::isfinite(g) ? g * width[k] * scale : width[k] * 1e300;
+        }
+      };
+      if (t.target.quantity >= 0) {
+        add(t.target.quantity, 1.0 / t.tolerance);
+      } else {
+        for (int e = 0; e < 6; ++e) add(kCertifyUyOffset + e, 1.0 / t.tolerance);
+      }
+    }
+    if (!(score.maxCoeff() > 0.0) || !score.allFinite()) score = width;
+  }
+  int axis = 0;
+  for (int k = 1; k < 3; ++k)
+    if (score[k] > score[axis]) axis = k;
+  return axis;
 }
 
 /// Breadth-first branch and bound of all targets at once: every box is enclosed once for all of
@@ -96,28 +126,40 @@ inline long bound_targets(const CertifyContext& ctx, const Box& cube, std::vecto
           }
         }
     std::vector<Box> next;
+    std::vector<double> open_upper(T, -std::numeric_limits<double>::infinity());
     for (const BoxWork& w : work) {
       bool open = false;
-      for (TargetState& t : targets) {
+      for (std::size_t ti = 0; ti < T; ++ti) {
+        TargetState& t = targets[ti];
         const double u = upper_bound(t.target, w.enclosure);
         if (t.open(u)) {
           open = true;
           ++t.boxes;
+          open_upper[ti] = std::max(open_upper[ti], u);
         } else {
           t.discarded = std::max(t.discarded, u);
         }
       }
       if (!open) continue;
-      int axis = 0;
-      const Eigen::Vector3d width = w.box.hi - w.box.lo;
-      for (int k = 1; k < 3; ++k)
-        if (width[k] > width[axis]) axis = k;
+      const int axis = split_axis(w, targets, options);
       Box a = w.box, b = w.box;
       a.hi[axis] = b.lo[axis] = w.box.mid()[axis];
       next.push_back(a);
       next.push_back(b);
     }
     level.swap(next);
+    if (options.progress) {
+      // The largest gap still open as a fraction of its range (lambda_max's in lambda_max).
+      double worst = 0.0;
+      for (std::size_t ti = 0; ti < T; ++ti) {
+        const TargetState& t = targets[ti];
+        const double bound = std::max({t.attained, t.discarded, open_upper[ti]});
+        const double range = options.tolerance > 0.0 ? t.tolerance / options.tolerance : 1.0;
+        if (std::isfinite(bound) && range > 0.0) worst = std::max(worst, (bound - t.attained) / range);
+        else if (!std::isfinite(bound)) worst = std::numeric_limits<double>::infinity();
+      }
+      options.progress(boxes, worst);
+    }
   }
   if (level.empty()) {
     complete = true;
@@ -300,9 +342,7 @@ TRICEPT_INLINE CertifyResult certify_cube(const CircularDesign& design, const Ei
   detail::CertifyContext ctx;
   ctx.design = design;
   ctx.U_x = U_x;
-  ctx.geometry_d = make_geometry(design);
-  ctx.geometry_i = geometry_cast<Interval>(ctx.geometry_d);
-  ctx.geometry_j = geometry_cast<ceres::Jet<Interval, 3>>(ctx.geometry_d);
+  ctx.set_geometry(make_geometry(design));
   return detail::certify_with(ctx, cube, options);
 }
 
@@ -310,9 +350,7 @@ TRICEPT_INLINE CertifyResult certify_cube(const ErrorModel& model, const Cube& c
   detail::CertifyContext ctx;
   ctx.full = true;
   ctx.model = certify_model(model);
-  ctx.geometry_d = model.geometry;
-  ctx.geometry_i = geometry_cast<Interval>(model.geometry);
-  ctx.geometry_j = geometry_cast<ceres::Jet<Interval, 3>>(model.geometry);
+  ctx.set_geometry(model.geometry);
   return detail::certify_with(ctx, cube, options);
 }
 

@@ -38,7 +38,7 @@ inline double lambda_max_upper(const std::array<Interval, 6>& u) noexcept {
     if (!x.valid()) return std::numeric_limits<double>::infinity();
     const double c = x.mid();
     C(k, l) = C(l, k) = c;
-    radius(k, l) = radius(l, k) = Interval::up(std::max(Interval::up(x.hi() - c), Interval::up(c - x.lo())));
+    radius(k, l) = radius(l, k) = x.radius_up();
   }
   double r = 0.0;
   for (int k = 0; k < 3; ++k) r = std::max(r, (Interval(radius(k, 0)) + Interval(radius(k, 1)) + Interval(radius(k, 2))).hi());
@@ -56,6 +56,62 @@ inline double lambda_max_upper(const std::array<Interval, 6>& u) noexcept {
     if (m1.lo() > 0.0 && m2.lo() > 0.0 && m3.lo() > 0.0) return (t + Interval(r)).hi();
   }
   return std::numeric_limits<double>::infinity();
+}
+
+/// Upper bounds of lambda_max(U_y(Q)) over a box by matrix forms that keep the correlation of
+/// the elements (Weyl's bound on the elements' enclosures loses it: its overestimate is first
+/// order in the box's width). With every element of G_k in its enclosure over the box,
+///   mean value:   U_y(Q) = U_y(m) + sum_k G_k (Q_k - m_k),
+///   second order: U_y(Q) = U_y(m) + sum_k dU_y/dQ_k(m) (Q_k - m_k) + E, |E_ij| <= the remainder.
+/// The first part is affine in Q, and lambda_max of an affine matrix function is convex, so its
+/// maximum over the box is at one of the 8 corners (certified there by `lambda_max_upper`); the
+/// rest is a symmetric matrix whose spectral norm is at most its largest absolute row sum
+/// (mean value: sum_k rad(G_k) r_k).
+inline double lambda_max_upper_matrix_forms(const BoxEnclosure& e) noexcept {
+  const auto row_sum_bound = [](const Eigen::Matrix3d& a) {
+    double rho = 0.0;
+    for (int k = 0; k < 3; ++k) rho = std::max(rho, (Interval(a(k, 0)) + Interval(a(k, 1)) + Interval(a(k, 2))).hi());
+    return rho;
+  };
+  const auto worst_corner = [&](const std::array<std::array<double, 3>, 6>& slope) {
+    double worst = -std::numeric_limits<double>::infinity();
+    for (int c = 0; c < 8; ++c) {
+      std::array<Interval, 6> M;
+      for (int el = 0; el < 6; ++el) {
+        Interval x = e.U_mid[static_cast<std::size_t>(el)];
+        for (int a = 0; a < 3; ++a) {
+          const double d = (c >> a) & 1 ? e.half_width[a] : -e.half_width[a];
+          x += Interval(slope[static_cast<std::size_t>(el)][static_cast<std::size_t>(a)]) * Interval(d);
+        }
+        M[static_cast<std::size_t>(el)] = x;
+      }
+      worst = std::max(worst, lambda_max_upper(M));
+    }
+    return worst;
+  };
+  // Midpoints of the slopes, and what they leave out: rad(G) r over the box for the mean value
+  // form; the midpoint gradient's rounding plus the remainder for the second-order form.
+  std::array<std::array<double, 3>, 6> slope_box{}, slope_mid{};
+  Eigen::Matrix3d rest_box = Eigen::Matrix3d::Zero(), rest_mid = Eigen::Matrix3d::Zero();
+  for (int el = 0; el < 6; ++el) {
+    const auto [k, l] = kUyElements[static_cast<std::size_t>(el)];
+    if (!e.U_mid[static_cast<std::size_t>(el)].valid()) return std::numeric_limits<double>::infinity();
+    Interval sb(0.0), sm(e.U_remainder[static_cast<std::size_t>(el)]);
+    for (int a = 0; a < 3; ++a) {
+      const Interval& gb = e.gradient[static_cast<std::size_t>(kCertifyUyOffset + el)][static_cast<std::size_t>(a)];
+      const Interval& gm = e.dU_dQ_mid[static_cast<std::size_t>(el)][static_cast<std::size_t>(a)];
+      if (!gb.valid() || !gm.valid()) return std::numeric_limits<double>::infinity();
+      slope_box[static_cast<std::size_t>(el)][static_cast<std::size_t>(a)] = gb.mid();
+      slope_mid[static_cast<std::size_t>(el)][static_cast<std::size_t>(a)] = gm.mid();
+      sb += Interval(gb.radius_up()) * Interval(e.half_width[a]);
+      sm += Interval(gm.radius_up()) * Interval(e.half_width[a]);
+    }
+    rest_box(k, l) = rest_box(l, k) = sb.hi();
+    rest_mid(k, l) = rest_mid(l, k) = sm.hi();
+  }
+  const double mean_value = (Interval(worst_corner(slope_box)) + Interval(row_sum_bound(rest_box))).hi();
+  const double second_order = (Interval(worst_corner(slope_mid)) + Interval(row_sum_bound(rest_mid))).hi();
+  return std::min(mean_value, second_order);
 }
 
 /// sqrt(lambda_max) at a point (floating point: the attained value).
@@ -78,8 +134,15 @@ struct CertifyContext {
   Eigen::Matrix<double, 5, 5> U_x = Eigen::Matrix<double, 5, 5>::Zero();
   CertifyModel model;
   Geometry<double> geometry_d;
-  Geometry<Interval> geometry_i;
-  Geometry<ceres::Jet<Interval, 3>> geometry_j;
+  Geometry<IntervalJet> geometry_j;
+  Geometry<IntervalJet2> geometry_jj;
+
+  /// Sets the nominal geometry and its casts to the enclosures' scalars.
+  void set_geometry(const Geometry<double>& g) {
+    geometry_d = g;
+    geometry_j = geometry_cast<IntervalJet>(g);
+    geometry_jj = geometry_cast<IntervalJet2>(g);
+  }
 
   /// The quantities at a point (floating point: attained values).
   TRICEPT_INLINE CertifyQuantities<double> at(const Eigen::Vector3d& Q) const;
@@ -112,7 +175,9 @@ struct BoxWork {
 
 /// The upper bound of sign * f (of lambda_max for the -1 target) over a box.
 inline double upper_bound(const BoundTarget& t, const BoxEnclosure& e) noexcept {
-  if (t.quantity < 0) return lambda_max_upper({e.value[0], e.value[1], e.value[2], e.value[3], e.value[4], e.value[5]});
+  if (t.quantity < 0)
+    return std::min(lambda_max_upper({e.value[0], e.value[1], e.value[2], e.value[3], e.value[4], e.value[5]}),
+                    lambda_max_upper_matrix_forms(e));
   const Interval& x = e.value[static_cast<std::size_t>(t.quantity)];
   return t.maximum ? x.hi() : -x.lo();
 }

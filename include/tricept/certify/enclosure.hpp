@@ -12,7 +12,9 @@
 /// the joints' cos/sin of 120 deg rounded to doubles): a relative difference of about 1e-16 from
 /// the exact formulas, far below any gap the certification reaches.
 
+#include <algorithm>
 #include <array>
+#include <limits>
 #include <tuple>
 #include <type_traits>
 #include <vector>
@@ -33,24 +35,110 @@
 
 namespace tricept {
 
-// Mixed double / Jet<Interval, N> arithmetic, which the templated formulas use for their
-// constants (Ceres defines it for Jet<T, N> with T only). Found by ADL through Interval.
-template <int N>
-ceres::Jet<Interval, N> operator*(double s, const ceres::Jet<Interval, N>& f) { return Interval(s) * f; }
-template <int N>
-ceres::Jet<Interval, N> operator*(const ceres::Jet<Interval, N>& f, double s) { return f * Interval(s); }
-template <int N>
-ceres::Jet<Interval, N> operator/(const ceres::Jet<Interval, N>& f, double s) { return f / Interval(s); }
-template <int N>
-ceres::Jet<Interval, N> operator/(double s, const ceres::Jet<Interval, N>& f) { return Interval(s) / f; }
-template <int N>
-ceres::Jet<Interval, N> operator+(double s, const ceres::Jet<Interval, N>& f) { return Interval(s) + f; }
-template <int N>
-ceres::Jet<Interval, N> operator+(const ceres::Jet<Interval, N>& f, double s) { return f + Interval(s); }
-template <int N>
-ceres::Jet<Interval, N> operator-(double s, const ceres::Jet<Interval, N>& f) { return Interval(s) - f; }
-template <int N>
-ceres::Jet<Interval, N> operator-(const ceres::Jet<Interval, N>& f, double s) { return f - Interval(s); }
+// Mixed double / Jet<T, N> arithmetic for T an interval or an interval Jet (the second-order
+// enclosures nest them), which the templated formulas use for their constants (Ceres defines it
+// for Jet<double, N> only). Found by ADL through Interval.
+template <class T, int N>
+inline constexpr bool kIntervalJet = !std::is_same_v<T, double>;
+template <class T, int N, std::enable_if_t<kIntervalJet<T, N>, int> = 0>
+ceres::Jet<T, N> operator*(double s, const ceres::Jet<T, N>& f) { return constant<T>(s) * f; }
+template <class T, int N, std::enable_if_t<kIntervalJet<T, N>, int> = 0>
+ceres::Jet<T, N> operator*(const ceres::Jet<T, N>& f, double s) { return f * constant<T>(s); }
+template <class T, int N, std::enable_if_t<kIntervalJet<T, N>, int> = 0>
+ceres::Jet<T, N> operator/(const ceres::Jet<T, N>& f, double s) { return f / constant<T>(s); }
+template <class T, int N, std::enable_if_t<kIntervalJet<T, N>, int> = 0>
+ceres::Jet<T, N> operator/(double s, const ceres::Jet<T, N>& f) { return constant<T>(s) / f; }
+template <class T, int N, std::enable_if_t<kIntervalJet<T, N>, int> = 0>
+ceres::Jet<T, N> operator+(double s, const ceres::Jet<T, N>& f) { return constant<T>(s) + f; }
+template <class T, int N, std::enable_if_t<kIntervalJet<T, N>, int> = 0>
+ceres::Jet<T, N> operator+(const ceres::Jet<T, N>& f, double s) { return f + constant<T>(s); }
+template <class T, int N, std::enable_if_t<kIntervalJet<T, N>, int> = 0>
+ceres::Jet<T, N> operator-(double s, const ceres::Jet<T, N>& f) { return constant<T>(s) - f; }
+template <class T, int N, std::enable_if_t<kIntervalJet<T, N>, int> = 0>
+ceres::Jet<T, N> operator-(const ceres::Jet<T, N>& f, double s) { return f - constant<T>(s); }
+
+/// The scalars of the enclosures: first derivatives over intervals, and second derivatives.
+using IntervalJet = ceres::Jet<Interval, 3>;
+
+// The first-order interval Jet's arithmetic, written out and forced inline: it is the innermost
+// scalar of the nested Jets, and Ceres' templates through Eigen's vector expressions were called
+// out of line (three quarters of a certification's time). Non-templates, found by ADL through
+// Interval, so they take precedence over Ceres' templates.
+#define TRICEPT_JET_ARITHMETIC(J, S)                                                                          \
+  TRICEPT_INTERVAL_INLINE J operator*(const J& f, const J& g) noexcept {                                       \
+    J h;                                                                                                       \
+    h.a = f.a * g.a;                                                                                           \
+    for (int k = 0; k < 3; ++k) h.v[k] = f.a * g.v[k] + f.v[k] * g.a;                                          \
+    return h;                                                                                                  \
+  }                                                                                                            \
+  TRICEPT_INTERVAL_INLINE J operator*(const J& f, const S& s) noexcept {                                       \
+    J h;                                                                                                       \
+    h.a = f.a * s;                                                                                             \
+    for (int k = 0; k < 3; ++k) h.v[k] = f.v[k] * s;                                                           \
+    return h;                                                                                                  \
+  }                                                                                                            \
+  TRICEPT_INTERVAL_INLINE J operator*(const S& s, const J& f) noexcept { return f * s; }                       \
+  TRICEPT_INTERVAL_INLINE J operator+(const J& f, const J& g) noexcept {                                       \
+    J h;                                                                                                       \
+    h.a = f.a + g.a;                                                                                           \
+    for (int k = 0; k < 3; ++k) h.v[k] = f.v[k] + g.v[k];                                                      \
+    return h;                                                                                                  \
+  }                                                                                                            \
+  TRICEPT_INTERVAL_INLINE J operator-(const J& f, const J& g) noexcept {                                       \
+    J h;                                                                                                       \
+    h.a = f.a - g.a;                                                                                           \
+    for (int k = 0; k < 3; ++k) h.v[k] = f.v[k] - g.v[k];                                                      \
+    return h;                                                                                                  \
+  }                                                                                                            \
+  TRICEPT_INTERVAL_INLINE J operator-(const J& f) noexcept {                                                   \
+    J h;                                                                                                       \
+    h.a = -f.a;                                                                                                \
+    for (int k = 0; k < 3; ++k) h.v[k] = -f.v[k];                                                              \
+    return h;                                                                                                  \
+  }
+
+TRICEPT_JET_ARITHMETIC(IntervalJet, Interval)
+/// The second-order Jet's base: its arithmetic the same way (one level up).
+using IntervalJetJet = ceres::Jet<IntervalJet, 3>;
+TRICEPT_JET_ARITHMETIC(IntervalJetJet, IntervalJet)
+#undef TRICEPT_JET_ARITHMETIC
+
+/// A Jet of interval Jets (`.v[k].v[l]` is d^2/dQ_k dQ_l over the box), constructible from
+/// double and int as the templated formulas need (`S(0)`, `S(2.0)`; a Jet of Jets is not). Jet's
+/// arithmetic applies to it (derived to base) and converts back.
+struct IntervalJet2 : IntervalJetJet {
+  using Base = IntervalJetJet;
+  IntervalJet2() = default;
+  IntervalJet2(const Base& b) : Base(b) {}  // NOLINT: implicit, the result of Jet's operators
+  explicit IntervalJet2(const IntervalJet& a) : Base(a) {}
+  explicit IntervalJet2(double x) : Base(IntervalJet(Interval(x))) {}
+  explicit IntervalJet2(int x) : Base(IntervalJet(Interval(static_cast<double>(x)))) {}
+  explicit IntervalJet2(const Interval& x) : Base(IntervalJet(x)) {}
+};
+
+template <>
+struct ScalarTraits<IntervalJet2> {
+  static double value(const IntervalJet2& x) noexcept { return value_of(x.a); }
+  static IntervalJet2 constant(double x) noexcept { return IntervalJet2(x); }
+};
+
+}  // namespace tricept
+
+namespace Eigen {
+template <>
+struct NumTraits<tricept::IntervalJet2> : NumTraits<ceres::Jet<tricept::IntervalJet, 3>> {
+  using Real = tricept::IntervalJet2;
+  using NonInteger = tricept::IntervalJet2;
+  using Nested = tricept::IntervalJet2;
+  using Literal = tricept::IntervalJet2;
+  static Real dummy_precision() { return Real(1e-12); }
+  static Real epsilon() { return Real(std::numeric_limits<double>::epsilon()); }
+  static Real highest() { return Real(std::numeric_limits<double>::max()); }
+  static Real lowest() { return Real(std::numeric_limits<double>::lowest()); }
+};
+}  // namespace Eigen
+
+namespace tricept {
 
 /// Layout of the quantity vector: [0, 6) the elements of U_y in `kUyElements` order [mm^2];
 /// [6, 9) the rod lengths A_0, A_1, A_-1 [mm]; 9, 10: det W_3x3, det F; [11, 15) the squares
@@ -142,7 +230,7 @@ CertifyQuantities<S> certify_quantities(const CertifyModel& model, const Geometr
     out[static_cast<std::size_t>(kCertifyUyOffset + e)] = u;
   }
   if (status != Status::ok) {
-    if constexpr (!std::is_same_v<S, double>) {
+    if constexpr (!detail::over_doubles<S>) {
       for (int e = 0; e < 6; ++e) out[static_cast<std::size_t>(kCertifyUyOffset + e)] = S(Interval::entire());
     }
   }
@@ -170,50 +258,95 @@ struct Box {
 struct BoxEnclosure {
   CertifyQuantities<Interval> value;
   std::array<std::array<bool, 3>, kCertifyQuantityCount> grows_towards_upper{};
+  /// The enclosure of every quantity's gradient over the box [unit/mm] (monotonicity tests, the
+  /// matrix mean-value form of lambda_max).
+  std::array<std::array<Interval, 3>, kCertifyQuantityCount> gradient;
+  /// For the matrix forms of lambda_max: U_y and its gradient at the box's midpoint (thin
+  /// intervals, rounding enclosed), the magnitude of the second-order remainder of each element,
+  /// 1/2 sum_kl |d^2 U/dQ_k dQ_l| r_k r_l over the box [mm^2], and the half-widths r_k [mm];
+  /// elements in `kUyElements` order.
+  std::array<Interval, 6> U_mid;
+  std::array<std::array<Interval, 3>, 6> dU_dQ_mid;
+  std::array<double, 6> U_remainder{};
+  Eigen::Vector3d half_width = Eigen::Vector3d::Zero();
 };
 
 /// Enclosures over `box` of the quantities `f` computes (a generic callable of a 3-vector of
-/// `Interval` or of `ceres::Jet<Interval, 3>`): the intersection of the natural interval
-/// extension (the Jet's value) and the mean-value form around the box's midpoint.
+/// `IntervalJet` or of `IntervalJet2`), the intersection of three forms around the box's
+/// midpoint m, with r the half-widths and g, H the gradient and Hessian:
+///   the natural interval extension f(B);
+///   the mean-value form f(m) + g(B) [-r, r], g(B) itself by g(m) + H(B) [-r, r] where tighter;
+///   the second-order Taylor form f(m) + g(m) [-r, r] + 1/2 [-r, r]^T H(B) [-r, r].
+/// The natural extensions of the derivatives overestimate by the cancellation of their many terms
+/// (the closed form's gradient enclosures are some hundred times their true variation, the
+/// general route's more); the Taylor form only meets that in H(B), multiplied by r^2.
 template <class Quantities>
 BoxEnclosure enclose_with(const Quantities& f, const Box& box) {
-  using J = ceres::Jet<Interval, 3>;
   const Eigen::Vector3d m = box.mid();
-  Eigen::Matrix<J, 3, 1> Qj;
-  Eigen::Matrix<Interval, 3, 1> Qm;
+  Eigen::Matrix<IntervalJet2, 3, 1> Qb;
+  Eigen::Matrix<IntervalJet, 3, 1> Qm;
   for (int k = 0; k < 3; ++k) {
-    Qj[k] = seed<J>(Interval(box.lo[k], box.hi[k]), k);
-    Qm[k] = Interval(m[k]);
+    IntervalJet x = seed<IntervalJet>(Interval(box.lo[k], box.hi[k]), k);
+    Qb[k] = IntervalJet2(x);
+    Qb[k].v[k] = IntervalJet(Interval(1.0));
+    Qm[k] = seed<IntervalJet>(Interval(m[k]), k);
   }
-  const CertifyQuantities<J> over = f(Qj);
-  const CertifyQuantities<Interval> at_mid = f(Qm);
+  const CertifyQuantities<IntervalJet2> over = f(Qb);
+  const CertifyQuantities<IntervalJet> at_mid = f(Qm);
   BoxEnclosure out;
+  out.half_width = 0.5 * (box.hi - box.lo);
+  std::array<Interval, 3> delta;  // [-r_k, r_k], and its square [0, r_k^2]
+  std::array<Interval, 3> delta2;
+  for (int k = 0; k < 3; ++k) {
+    delta[k] = Interval(box.lo[k], box.hi[k]) - Interval(m[k]);
+    delta2[k] = Interval(0.0, (delta[k] * delta[k]).hi());
+  }
+  const auto pick = [](const Interval& a, const Interval& b) {
+    const bool a_ok = a.valid(), b_ok = b.valid();
+    return a_ok && b_ok ? intersect(a, b) : a_ok ? a : b_ok ? b : Interval::entire();
+  };
   for (int q = 0; q < kCertifyQuantityCount; ++q) {
-    const J& g = over[static_cast<std::size_t>(q)];
-    Interval mv = at_mid[static_cast<std::size_t>(q)];
+    const IntervalJet2& F = over[static_cast<std::size_t>(q)];
+    const IntervalJet& fm = at_mid[static_cast<std::size_t>(q)];
+    std::array<Interval, 3> g;
+    Interval mv = fm.a, taylor = fm.a, remainder(0.0);
     for (int k = 0; k < 3; ++k) {
-      mv += g.v[k] * (Interval(box.lo[k], box.hi[k]) - Interval(m[k]));
-      out.grows_towards_upper[static_cast<std::size_t>(q)][static_cast<std::size_t>(k)] = g.v[k].mid() > 0.0;
+      Interval gk = fm.v[k];
+      for (int l = 0; l < 3; ++l) gk += F.v[k].v[l] * delta[l];
+      g[k] = pick(F.a.v[k], gk);
+      mv += g[k] * delta[k];
+      taylor += fm.v[k] * delta[k];
+      remainder += Interval(0.5) * F.v[k].v[k] * delta2[k];
+      for (int l = k + 1; l < 3; ++l) remainder += F.v[k].v[l] * (delta[k] * delta[l]);
+      out.grows_towards_upper[static_cast<std::size_t>(q)][static_cast<std::size_t>(k)] = fm.v[k].mid() > 0.0;
+      out.gradient[static_cast<std::size_t>(q)][static_cast<std::size_t>(k)] = g[k];
     }
-    // Both contain the quantity's range; an unbounded or NaN one (a division by an interval
-    // around zero) gives way to the other.
-    const bool a_ok = g.a.valid(), mv_ok = mv.valid();
-    out.value[static_cast<std::size_t>(q)] = a_ok && mv_ok ? intersect(g.a, mv) : a_ok ? g.a : mv_ok ? mv : Interval::entire();
+    taylor += remainder;
+    // Each contains the quantity's range; an unbounded or NaN one (a division by an interval
+    // around zero) gives way to the others.
+    out.value[static_cast<std::size_t>(q)] = pick(pick(F.a.a, mv), taylor);
+    if (q >= kCertifyUyOffset && q < kCertifyUyOffset + 6) {
+      const std::size_t e = static_cast<std::size_t>(q - kCertifyUyOffset);
+      out.U_mid[e] = fm.a;
+      for (int k = 0; k < 3; ++k) out.dU_dQ_mid[e][static_cast<std::size_t>(k)] = fm.v[k];
+      out.U_remainder[e] = remainder.valid() ? std::max(Interval::up(remainder.hi()), Interval::up(-remainder.lo()))
+                                             : std::numeric_limits<double>::infinity();
+    }
   }
   return out;
 }
 
 /// `enclose_with` for the paper's model.
-inline BoxEnclosure enclose(const CircularDesign& design, const Geometry<Interval>& geometry_i,
-                            const Geometry<ceres::Jet<Interval, 3>>& geometry_j, const Eigen::Matrix<double, 5, 5>& U_x,
+inline BoxEnclosure enclose(const CircularDesign& design, const Geometry<IntervalJet>& geometry_j,
+                            const Geometry<IntervalJet2>& geometry_jj, const Eigen::Matrix<double, 5, 5>& U_x,
                             const Box& box) {
   return enclose_with(
       [&](const auto& Q) {
         using S = typename std::decay_t<decltype(Q)>::Scalar;
-        if constexpr (std::is_same_v<S, Interval>) {
-          return certify_quantities(design, geometry_i, U_x, Q);
-        } else {
+        if constexpr (std::is_same_v<S, IntervalJet>) {
           return certify_quantities(design, geometry_j, U_x, Q);
+        } else {
+          return certify_quantities(design, geometry_jj, U_x, Q);
         }
       },
       box);

@@ -20,6 +20,14 @@
 
 #include "tricept/support/scalar.hpp"
 
+/// Interval arithmetic sits at the bottom of nested Jets, where GCC stops inlining it (a call per
+/// operation was 80 % of a full model's certification): forced inline.
+#if defined(__GNUC__)
+#define TRICEPT_INTERVAL_INLINE inline __attribute__((always_inline))
+#else
+#define TRICEPT_INTERVAL_INLINE inline
+#endif
+
 namespace tricept {
 
 class Interval {
@@ -33,6 +41,11 @@ class Interval {
   double hi() const noexcept { return hi_; }
   double mid() const noexcept { return 0.5 * lo_ + 0.5 * hi_; }
   double width() const noexcept { return hi_ - lo_; }
+  /// An upper bound of the distance from mid() to either end point.
+  double radius_up() const noexcept {
+    const double c = mid();
+    return up(std::max(up(hi_ - c), up(c - lo_)));
+  }
   /// True when x in [lo, hi].
   bool contains(double x) const noexcept { return lo_ <= x && x <= hi_; }
   bool contains_zero() const noexcept { return lo_ <= 0.0 && 0.0 <= hi_; }
@@ -44,30 +57,30 @@ class Interval {
   /// |x| 2^-52 is at least ulp(x) and exact; rounding to nearest is monotonic and x - ulp(x) is a
   /// double, so the result is at most the predecessor of x (for 0 and subnormals, the
   /// 2^-1074 term steps down). Three flops and no branch, instead of a std::nextafter call.
-  static double down(double x) noexcept {
+  static TRICEPT_INTERVAL_INLINE double down(double x) noexcept {
     return x - (std::abs(x) * 0x1p-52 + std::numeric_limits<double>::denorm_min());
   }
   /// A double above x by at least one ulp (at most about two).
-  static double up(double x) noexcept {
+  static TRICEPT_INTERVAL_INLINE double up(double x) noexcept {
     return x + (std::abs(x) * 0x1p-52 + std::numeric_limits<double>::denorm_min());
   }
   /// [down(lo), up(hi)]: an interval whose end points were rounded to nearest.
-  static Interval outward(double lo, double hi) noexcept { return Interval(down(lo), up(hi)); }
+  static TRICEPT_INTERVAL_INLINE Interval outward(double lo, double hi) noexcept { return Interval(down(lo), up(hi)); }
 
-  Interval& operator+=(const Interval& b) noexcept { return *this = *this + b; }
-  Interval& operator-=(const Interval& b) noexcept { return *this = *this - b; }
-  Interval& operator*=(const Interval& b) noexcept { return *this = *this * b; }
+  TRICEPT_INTERVAL_INLINE Interval& operator+=(const Interval& b) noexcept { return *this = *this + b; }
+  TRICEPT_INTERVAL_INLINE Interval& operator-=(const Interval& b) noexcept { return *this = *this - b; }
+  TRICEPT_INTERVAL_INLINE Interval& operator*=(const Interval& b) noexcept { return *this = *this * b; }
   Interval& operator/=(const Interval& b) noexcept { return *this = *this / b; }
 
   friend Interval operator+(const Interval& a) noexcept { return a; }
-  friend Interval operator-(const Interval& a) noexcept { return Interval(-a.hi_, -a.lo_); }  // exact
-  friend Interval operator+(const Interval& a, const Interval& b) noexcept {
+  friend TRICEPT_INTERVAL_INLINE Interval operator-(const Interval& a) noexcept { return Interval(-a.hi_, -a.lo_); }  // exact
+  friend TRICEPT_INTERVAL_INLINE Interval operator+(const Interval& a, const Interval& b) noexcept {
     return outward(a.lo_ + b.lo_, a.hi_ + b.hi_);
   }
-  friend Interval operator-(const Interval& a, const Interval& b) noexcept {
+  friend TRICEPT_INTERVAL_INLINE Interval operator-(const Interval& a, const Interval& b) noexcept {
     return outward(a.lo_ - b.hi_, a.hi_ - b.lo_);
   }
-  friend Interval operator*(const Interval& a, const Interval& b) noexcept {
+  friend TRICEPT_INTERVAL_INLINE Interval operator*(const Interval& a, const Interval& b) noexcept {
     // An unbounded or NaN operand (from a division by an interval around 0) gives the whole
     // line; the finite products below are then never NaN.
     const double g = a.lo_ + a.hi_ + b.lo_ + b.hi_;
@@ -75,7 +88,7 @@ class Interval {
     const double p0 = a.lo_ * b.lo_, p1 = a.lo_ * b.hi_, p2 = a.hi_ * b.lo_, p3 = a.hi_ * b.hi_;
     return outward(std::min(std::min(p0, p1), std::min(p2, p3)), std::max(std::max(p0, p1), std::max(p2, p3)));
   }
-  friend Interval operator/(const Interval& a, const Interval& b) noexcept {
+  friend TRICEPT_INTERVAL_INLINE Interval operator/(const Interval& a, const Interval& b) noexcept {
     const double g = a.lo_ + a.hi_ + b.lo_ + b.hi_;
     if (!(g - g == 0.0) || b.contains_zero()) return entire();
     const double p0 = a.lo_ / b.lo_, p1 = a.lo_ / b.hi_, p2 = a.hi_ / b.lo_, p3 = a.hi_ / b.hi_;
