@@ -391,6 +391,16 @@ TEST_CASE("SIGINT and SIGTERM stop long commands promptly, leaving no partial ou
     CHECK(rc == 130);
     CHECK(seconds < 2.0);
   }
+  SECTION("certify of the full model, SIGINT: exit 130") {
+    const auto [rc, seconds] = run_and_signal("certify --tol 0.001 --config " + std::string(TRICEPT_DATA_DIR) + "/tricept-full.yaml", "INT", 1.0);
+    CHECK(rc == 130);
+    CHECK(seconds < 2.0);
+  }
+  SECTION("cube --certify, SIGTERM: exit 143") {
+    const auto [rc, seconds] = run_and_signal("cube --certify --certify-tol 1e-5", "TERM", 1.0);
+    CHECK(rc == 143);
+    CHECK(seconds < 2.0);
+  }
   SECTION("mc, SIGTERM: exit 143") {
     const auto [rc, seconds] = run_and_signal("mc --cube --trials 5000000", "TERM", 1.0);
     CHECK(rc == 143);

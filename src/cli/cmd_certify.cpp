@@ -116,10 +116,10 @@ int run_certify(const CertifyCliOptions& o) {
   s += "Interval branch and bound (outward-rounded intervals; natural, mean-value and second-order Taylor forms by\n"
        "autodiff over intervals);\n"
        "no point of the cube lies beyond a certified bound, and the attained value is reached at the point given.\n";
-  s += format(closed_form ? "premises certified on the whole cube: inverse kinematics defined, det W_3x3 and det F nonzero "
-                          : "premises certified on the whole cube: inverse kinematics defined, det J_f_pose nonzero "
-              "(%ld boxes); rods in the stroke [%g, %g] mm:",
-              r.premises.boxes, config.model.geometry.stroke_min, config.model.geometry.stroke_max);
+  s += closed_form ? "premises certified on the whole cube: inverse kinematics defined, det W_3x3 and det F nonzero "
+                   : "premises certified on the whole cube: inverse kinematics defined, det J_f_pose nonzero ";
+  s += format("(%ld boxes); rods in the stroke [%g, %g] mm:", r.premises.boxes, config.model.geometry.stroke_min,
+              config.model.geometry.stroke_max);
   for (int i = 0; i < 3; ++i)
     s += format("  %s [%.3f, %.3f]", kRodNames[i], r.rod_min[static_cast<std::size_t>(i)].bound, r.rod_max[static_cast<std::size_t>(i)].bound);
   s += "\n\n";
