@@ -20,7 +20,8 @@ namespace {
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 /// Points for design d: reachable ones from random poses, and among them points far out of
-/// reach, on the y axis (beta undetermined), at the origin, NaN, infinite and huge.
+/// reach, on the y axis (beta undetermined), at the origin, NaN, infinite and huge (|Q|^2
+/// overflowing: out of reach).
 std::vector<Eigen::Vector3d> mixed_points(std::mt19937_64& rng, const CircularDesign& d, int n) {
   std::vector<Eigen::Vector3d> points;
   std::uniform_int_distribution<int> kind(0, 19);
@@ -34,6 +35,9 @@ std::vector<Eigen::Vector3d> mixed_points(std::mt19937_64& rng, const CircularDe
       case 3: points.emplace_back(1.0, -inf, 700.0); break;
       case 4: points.emplace_back(1e200, 1e200, 1e200); break;
       case 5: points.emplace_back(0.0, 0.0, 0.0); break;
+      // Singular: far along the y axis, h^2 just above q_x^2 (v^2 > 0 by a margin no rounding
+      // crosses) and below 1e-24 |Q|^2 (beta undetermined).
+      case 6: points.emplace_back(std::abs(d.tool[0]) * (1.0 + 1e-6) + 1e-3, u(rng) > 0.0 ? 1e16 : -1e16, 0.0); break;
       default: points.push_back(end_point(test::random_pose(rng, d), d.tool)); break;
     }
   }

@@ -114,6 +114,12 @@ inputs:
     CHECK_THAT(r.err, Contains("unreachable"));
     std::remove(cfg.c_str());
   }
+  SECTION("a point whose |Q|^2 overflows is out of reach, not a singular pose") {
+    const Run r = run("point 1e308 1e308 1e308");
+    CHECK(r.code == 3);
+    CHECK(r.out.empty());
+    CHECK_THAT(r.err, Contains("unreachable"));
+  }
 }
 
 TEST_CASE("Exit 2: usage and config errors, one line on stderr, nothing on stdout", "[cli][errors]") {
@@ -523,6 +529,9 @@ workspace:
   const Eigen::MatrixXd U = matrix(nlohmann::json::parse(p.out)["covariance"]);
   CHECK((matrix(jf["lower"]).array() <= U.array()).all());
   CHECK((U.array() <= matrix(jf["upper"]).array()).all());
-  CHECK(run("certify --tol 0").code == 2);
+  // The enforced bound is printed as it is (CLI11's own message printed 1e-9 as 0.000000).
+  const Run zero = run("certify --tol 0");
+  CHECK(zero.code == 2);
+  CHECK_THAT(zero.err, Contains("--tol: Value 0 not in range [1e-09, 0.5]"));
   CHECK(run("certify --tol abc").code == 2);
 }

@@ -124,6 +124,14 @@ TEST_CASE("Every config error names the file, the key and the reason", "[config]
     const std::string m = error_of(with("  base_radius: 330.0\n", ""));
     CHECK_THAT(m, Contains("test.yaml:") && Contains("machine.base_radius") && Contains("missing key"));
   }
+  SECTION("duplicate keys, at any level: both lines") {
+    // A typo that repeats a key must not give a machine silently (yaml-cpp reads the first).
+    CHECK_THAT(error_of(with("  base_radius: 330.0\n", "  base_radius: 330.0\n  base_radius: 300.0\n")),
+               Contains("test.yaml:3: machine.base_radius: duplicate key (first on line 2)"));
+    CHECK_THAT(error_of(with("{tolerance: 0.005, distribution: rectangular}", "{tolerance: 0.005, tolerance: 0.004}")),
+               Contains("duplicate key (first on line") && Contains("inputs.rods.tolerance"));
+    CHECK_THAT(error_of(std::string(kValid) + "machine: {base_radius: 1}\n"), Contains(": machine: duplicate key (first on line 1)"));
+  }
   SECTION("missing section") {
     CHECK_THAT(error_of("machine: {base_radius: 330, platform_radius: 140, rod_length: [568, 858]}\n"),
                Contains("inputs") && Contains("missing key"));

@@ -218,6 +218,9 @@ TEST_CASE("Design spec errors name the file, the line, the key and the reason", 
     return t.replace(at, from.size(), to);
   };
   CHECK_THAT(spec_error(s + "colour: blue\n"), Contains("spec.yaml:9: colour: unknown key"));
+  // A key given twice (yaml-cpp would read the first): both lines, at any depth.
+  CHECK_THAT(spec_error(with("  inputs.rods.tolerance: [0.002, 0.01]\n", "  machine.base_radius: [310, 350]\n")),
+             Contains("spec.yaml:4: parameters.machine.base_radius: duplicate key (first on line 3)"));
   CHECK_THAT(spec_error(with("[300, 360]", "[360, 300]")), Contains("spec.yaml:3: parameters.machine.base_radius: empty range"));
   CHECK_THAT(spec_error(with("[300, 360]", "[300, 300]")), Contains("empty range"));
   CHECK_THAT(spec_error(with("machine.base_radius", "machine.base_radios")),

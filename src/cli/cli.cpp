@@ -1,5 +1,6 @@
 // The whole command line of tricept-unc as a function: main() and the CLI fuzzer call it.
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 
 #include <CLI/CLI.hpp>
@@ -9,10 +10,27 @@
 #include "errors.hpp"
 #include "interrupt.hpp"
 #include "options.hpp"
+#include "output.hpp"
 #include "tricept/version.hpp"
 
 namespace tricept::cli {
 namespace {
+
+/// CLI::Range with the enforced bounds in the message as they are: CLI11 prints them with %f,
+/// so a bound of 1e-9 read "0.000000". A value that is not a number passes here and fails in the
+/// option's own conversion, with its message.
+CLI::Validator in_range(double lo, double hi) {
+  const std::string bounds = "[" + exact_number(lo) + ", " + exact_number(hi) + "]";
+  return CLI::Validator(
+      [lo, hi, bounds](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || end != text.c_str() + text.size()) return {};
+        if (!(v >= lo && v <= hi)) return "Value " + text + " not in range " + bounds;
+        return {};
+      },
+      "in " + bounds);
+}
 
 /// The action chosen on the command line, run after parsing.
 using Action = std::function<int()>;
@@ -34,7 +52,7 @@ void setup_budget(CLI::App& app, Action& action) {
   add_common_options(*sub, o->common);
   sub->add_option("coordinates", o->coordinates, "X Y Z of the end point [mm] (or --cube)")->expected(3);
   sub->add_flag("--cube", o->cube, "the range of each input's share over the cube and where it dominates");
-  sub->add_option("--grid", o->grid, "points per side of the grid over the cube")->check(CLI::Range(2, 101))->capture_default_str();
+  sub->add_option("--grid", o->grid, "points per side of the grid over the cube")->check(in_range(2, 101))->capture_default_str();
   sub->callback([o, &action] { action = [o] { return run_budget(*o); }; });
 }
 
@@ -54,11 +72,11 @@ void setup_calibrate(CLI::App& app, Action& action) {
       ->capture_default_str();
   sub->add_option("--instrument", o->instrument, "A,B: standard uncertainty A + B * distance [um, um/m] where the CSV gives none");
   sub->add_option("--rank-tol", o->rank_tolerance, "relative singular value below which a direction is not identifiable")
-      ->check(CLI::Range(1e-15, 0.1))
+      ->check(in_range(1e-15, 0.1))
       ->capture_default_str();
   sub->add_option("--min-sv", o->min_singular_value,
                   "auto: keep the combinations the measurements know to better than 1/S of their prior (scaled singular value > S)")
-      ->check(CLI::Range(0.0, 1e6))
+      ->check(in_range(0.0, 1e6))
       ->capture_default_str();
   sub->add_option("--out,-o", o->out, "write the calibrated machine as a config (atomically; not for a rank-deficient fit)");
   sub->callback([o, &action] { action = [o] { return run_calibrate(*o); }; });
@@ -70,13 +88,13 @@ void setup_simulate(CLI::App& app, Action& action) {
       "simulate", "Synthetic measurements (CSV) of a true machine at commanded lengths from the nominal config's cube or a plan");
   add_common_options(*sub, o->common);
   sub->add_option("--truth", o->truth, "config of the true machine (e.g. a calibrated config)")->required();
-  sub->add_option("--poses", o->poses, "random poses in the nominal config's cube")->check(CLI::Range(1, 10'000'000));
+  sub->add_option("--poses", o->poses, "random poses in the nominal config's cube")->check(in_range(1, 10'000'000));
   sub->add_option("--plan", o->plan, "CSV with columns A0,A1,A-1 (e.g. from tricept-unc plan)");
   sub->add_option("--noise", o->noise, "standard uncertainty of each measured coordinate [mm]")
-      ->check(CLI::Range(1e-9, 100.0))
+      ->check(in_range(1e-9, 100.0))
       ->capture_default_str();
   sub->add_option("--outliers", o->outliers, "fraction of measurements with a gross error of 50 noise")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(in_range(0.0, 1.0))
       ->capture_default_str();
   sub->add_option("--seed", o->seed, "random seed")->capture_default_str();
   sub->add_option("--frame", o->frame, "machine or instrument")->check(CLI::IsMember({"machine", "instrument"}))->capture_default_str();
@@ -95,13 +113,13 @@ void setup_path(CLI::App& app, Action& action) {
       ->check(CLI::IsMember({"auto", "csv", "gcode"}))
       ->capture_default_str();
   sub->add_option("--tolerance", o->tolerance_um, "flag points whose expanded U = k sqrt(lambda_max) exceeds it [um]")
-      ->check(CLI::Range(0.0, 1e9));
-  sub->add_option("--densify", o->densify, "sample every segment at most this far apart [mm]")->check(CLI::Range(0.0, 1e9));
+      ->check(in_range(0.0, 1e9));
+  sub->add_option("--densify", o->densify, "sample every segment at most this far apart [mm]")->check(in_range(0.0, 1e9));
   sub->add_option("--chord", o->chord, "arcs (G2, G3) as chords within this distance of the arc [mm]")
-      ->check(CLI::Range(1e-6, 100.0))
+      ->check(in_range(1e-6, 100.0))
       ->capture_default_str();
-  sub->add_option("--k", o->coverage_factor, "coverage factor k of U")->check(CLI::Range(0.0, 100.0))->capture_default_str();
-  sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(CLI::Range(0, 1024));
+  sub->add_option("--k", o->coverage_factor, "coverage factor k of U")->check(in_range(0.0, 100.0))->capture_default_str();
+  sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(in_range(0, 1024));
   sub->add_option("--out,-o", o->out, "output CSV, written atomically (default: stdout)");
   sub->callback([o, &action] { action = [o] { return run_path(*o); }; });
 }
@@ -110,14 +128,14 @@ void setup_plan(CLI::App& app, Action& action) {
   auto o = std::make_shared<PlanCliOptions>();
   CLI::App* sub = app.add_subcommand("plan", "Choose the poses to measure for a calibration (greedy, then DETMAX exchanges)");
   add_common_options(*sub, o->common);
-  sub->add_option("--poses", o->poses, "poses to choose")->check(CLI::Range(1, 100000))->required();
-  sub->add_option("--candidates", o->candidates, "random candidate poses in the cube")->check(CLI::Range(1, 1000000))->capture_default_str();
+  sub->add_option("--poses", o->poses, "poses to choose")->check(in_range(1, 100000))->required();
+  sub->add_option("--candidates", o->candidates, "random candidate poses in the cube")->check(in_range(1, 1000000))->capture_default_str();
   sub->add_option("--criterion", o->criterion, "D, A, E, O1, O2, O3, O4 or G")
       ->check(CLI::IsMember({"D", "A", "E", "O1", "O2", "O3", "O4", "G"}))
       ->capture_default_str();
-  sub->add_option("--sigma", o->sigma, "standard uncertainty of a measured coordinate [mm]")->check(CLI::Range(1e-9, 100.0))->capture_default_str();
+  sub->add_option("--sigma", o->sigma, "standard uncertainty of a measured coordinate [mm]")->check(in_range(1e-9, 100.0))->capture_default_str();
   sub->add_option("--seed", o->seed, "random seed of the candidates and the random plans")->capture_default_str();
-  sub->add_option("--random-plans", o->random_plans, "random plans of the same size to compare with")->check(CLI::Range(0, 100000))->capture_default_str();
+  sub->add_option("--random-plans", o->random_plans, "random plans of the same size to compare with")->check(in_range(0, 100000))->capture_default_str();
   sub->add_option("--out,-o", o->out, "write the chosen poses as CSV (id,x,y,z,A0,A1,A-1), atomically");
   sub->callback([o, &action] { action = [o] { return run_plan(*o); }; });
 }
@@ -128,10 +146,10 @@ void setup_certify(CLI::App& app, Action& action) {
       "certify", "Certified bounds of every element of U_y and of sqrt(lambda_max) over the config's cube (interval branch and bound)");
   add_common_options(*sub, o->common);
   sub->add_option("--tol", o->tolerance, "stop when each gap is at most this fraction of the element's range")
-      ->check(CLI::Range(1e-9, 0.5))
+      ->check(in_range(1e-9, 0.5))
       ->capture_default_str();
   sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
-      ->check(CLI::Range(0, 1024))
+      ->check(in_range(0, 1024))
       ->capture_default_str();
   sub->callback([o, &action] { action = [o] { return run_certify(*o); }; });
 }
@@ -147,10 +165,10 @@ void setup_cube(CLI::App& app, Action& action) {
                 "also prove an upper bound on the largest cube's side: no larger axis-aligned cube lies inside the workspace")
       ->excludes(check);
   sub->add_option("--certify-tol", o->certify_tolerance, "with --certify: the bound at most this above the side attained [mm]")
-      ->check(CLI::Range(1e-6, 1000.0))
+      ->check(in_range(1e-6, 1000.0))
       ->capture_default_str();
   sub->add_option("--threads", o->threads, "with --certify: worker threads (0: all cores); results are identical for any count")
-      ->check(CLI::Range(0, 1024))
+      ->check(in_range(0, 1024))
       ->capture_default_str();
   sub->callback([o, &action] { action = [o] { return run_cube(*o); }; });
 }
@@ -181,14 +199,14 @@ void setup_maps(CLI::App& app, Action& action) {
   add_common_options(*sub, o->common);
   sub->add_option("--out,-o", o->out, "output folder (created if needed); files appear complete or not at all")
       ->required();
-  sub->add_option("--grid", o->grid, "rays per side of the (alpha, beta) grid (memory: about 3 KB a ray)")->check(CLI::Range(2, 400))->capture_default_str();
+  sub->add_option("--grid", o->grid, "rays per side of the (alpha, beta) grid (memory: about 3 KB a ray)")->check(in_range(2, 400))->capture_default_str();
   sub->add_option("--samples", o->samples, "samples per ray that bracket the stationary points")
-      ->check(CLI::Range(2, 1024))
+      ->check(in_range(2, 1024))
       ->capture_default_str();
   sub->add_option("--face-grid", o->face_grid, "points per side of each face for the largest uncertainty")
-      ->check(CLI::Range(2, 1024))
+      ->check(in_range(2, 1024))
       ->capture_default_str();
-  sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(CLI::Range(0, 1024))->capture_default_str();
+  sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(in_range(0, 1024))->capture_default_str();
   sub->add_flag("--no-plots", o->no_plots, "write the CSV files only (no gnuplot needed)");
   sub->callback([o, &action] { action = [o] { return run_maps(*o); }; });
 }
@@ -201,16 +219,16 @@ void setup_mc(CLI::App& app, Action& action) {
   sub->add_option("coordinates", o->coordinates, "X Y Z of the end point [mm] (or --cube)")->expected(3);
   sub->add_flag("--cube", o->cube, "the cube's 8 corners, 6 face centres and centre instead of one point");
   sub->add_option("--trials", o->trials, "fixed number of trials (default: adaptive, JCGM 101 7.9)")
-      ->check(CLI::Range(2L, 100'000'000L));
+      ->check(in_range(2L, 100'000'000L));
   sub->add_option("--seed", o->seed, "random seed; the same seed gives the same output for any --threads")
       ->capture_default_str();
   sub->add_option("--probability,-p", o->probability, "coverage probability")
-      ->check(CLI::Range(0.5, 0.9999))
+      ->check(in_range(0.5, 0.9999))
       ->capture_default_str();
   sub->add_option("--digits", o->digits, "significant digits of u for the numerical tolerance")
-      ->check(CLI::Range(1, 4))
+      ->check(in_range(1, 4))
       ->capture_default_str();
-  sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(CLI::Range(0, 1024))->capture_default_str();
+  sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(in_range(0, 1024))->capture_default_str();
   sub->callback([o, &action] { action = [o] { return run_mc(*o); }; });
 }
 
@@ -227,10 +245,10 @@ void setup_point(CLI::App& app, Action& action) {
                        ->capture_default_str();
   sub->add_option("--coverage-probability,-p", o->coverage_probability,
                   "coverage probability p of the expanded uncertainty: k = k_p of the normal distribution")
-      ->check(CLI::Range(0.5, 0.9999))
+      ->check(in_range(0.5, 0.9999))
       ->excludes(k);
   sub->add_option("--ellipsoid-probability", o->ellipsoid_probability, "coverage probability of the ellipsoid")
-      ->check(CLI::Range(0.5, 0.9999))
+      ->check(in_range(0.5, 0.9999))
       ->capture_default_str();
   sub->callback([o, &action] { action = [o] { return run_point(*o); }; });
 }
@@ -244,12 +262,12 @@ void setup_sweep(CLI::App& app, Action& action) {
                   "direct, base (the paper's), both, or auto (both for the paper's five inputs, else direct)")
       ->check(CLI::IsMember({"direct", "base", "both", "auto"}))
       ->capture_default_str();
-  sub->add_option("--grid", o->grid, "rays per side of the (alpha, beta) grid")->check(CLI::Range(2, 400))->capture_default_str();
+  sub->add_option("--grid", o->grid, "rays per side of the (alpha, beta) grid")->check(in_range(2, 400))->capture_default_str();
   sub->add_option("--samples", o->samples, "samples per ray that bracket the stationary points")
-      ->check(CLI::Range(2, 1024))
+      ->check(in_range(2, 1024))
       ->capture_default_str();
   sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
-      ->check(CLI::Range(0, 1024))
+      ->check(in_range(0, 1024))
       ->capture_default_str();
   sub->callback([o, &action] { action = [o] { return run_sweep(*o); }; });
 }
@@ -263,13 +281,13 @@ void setup_design(CLI::App& app, Action& action) {
   sub->add_option("--out,-o", o->out, "output folder: designs.csv (the checkpoint), front.csv, front.json, front.svg, front-ID.yaml")
       ->required();
   sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
-      ->check(CLI::Range(0, 1024))
+      ->check(in_range(0, 1024))
       ->capture_default_str();
   sub->add_flag("--resume", o->resume, "continue the run whose checkpoint is in --out (finished designs are not recomputed)");
   sub->add_option("--seed", o->seed, "overrides the spec's search.seed");
   sub->add_flag("--certify", o->certify, "re-check each front design's sqrt(lambda_max) by certified bounds (interval branch and bound)");
   sub->add_option("--certify-tol", o->certify_tolerance, "with --certify: each gap at most this fraction of its range")
-      ->check(CLI::Range(1e-9, 0.5))
+      ->check(in_range(1e-9, 0.5))
       ->capture_default_str();
   sub->add_flag("--json", o->common.json, "print one JSON object (front.json's, with timings) instead of a table");
   sub->callback([o, &action] { action = [o] { return run_design(*o); }; });
@@ -285,10 +303,10 @@ void setup_report(CLI::App& app, Action& action) {
   sub->add_option("--calibration", o->calibration, "a calibration result (tricept-unc calibrate --json) to report on");
   sub->add_flag("--certify", o->certify, "add the certified bounds of U_y over the cube (interval branch and bound)");
   sub->add_option("--certify-tol", o->certify_tolerance, "with --certify: each gap at most this fraction of its range")
-      ->check(CLI::Range(1e-9, 0.5))
+      ->check(in_range(1e-9, 0.5))
       ->capture_default_str();
   sub->add_option("--mc-trials", o->mc_trials, "Monte Carlo trials a point (the cube's 15 points)")
-      ->check(CLI::Range(1000L, 10000000L))
+      ->check(in_range(1000L, 10000000L))
       ->capture_default_str();
   sub->add_option("--pdf", o->pdf, "also print the page to this PDF with headless Chromium (A4)");
   sub->callback([o, &action] { action = [o] { return run_report(*o); }; });

@@ -1,4 +1,5 @@
 #include "config.hpp"
+#include "yaml_checks.hpp"
 
 #include <charconv>
 #include <filesystem>
@@ -374,6 +375,7 @@ Config parse_config(std::string_view text, const std::string& source) {
     throw ConfigError(os.str());
   }
   if (!root.IsMap()) throw ConfigError(source + ": the config must be a YAML map with keys machine, inputs, workspace");
+  reject_duplicate_keys(root, source);
   Config c;
   c.source = source;
   try {

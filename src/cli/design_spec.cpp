@@ -1,4 +1,5 @@
 #include "design_spec.hpp"
+#include "yaml_checks.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -205,6 +206,7 @@ DesignSpec parse_design_spec(std::string_view text, const std::string& source, c
     throw ConfigError(format("%s:%d: (YAML): %s", source.c_str(), e.mark.line + 1, e.msg.c_str()));
   }
   if (!root.IsMap()) in.fail(root, "(top level)", "a design spec is a map of keys (docs/design.md)");
+  reject_duplicate_keys(root, source);
   in.only_keys(root, "", {"base", "parameters", "constraints", "objectives", "search", "evaluation"});
   DesignSpec spec;
   spec.source = source;

@@ -68,7 +68,7 @@ def test_calibration_equals_the_cli(full, tmp_path):
 def test_a_failed_analysis_raises_the_cli_message(paper, full):
     with pytest.raises(tricept.KinematicsError, match=r"^point: \(0, 0, 2000\) mm: rod out of stroke"):
         paper.point([0, 0, 2000])
-    with pytest.raises(ValueError, match=r"^--grid: Value 1000 not in range 2 to 400$"):
+    with pytest.raises(ValueError, match=r"^--grid: Value 1000 not in range \[2, 400\]$"):
         paper.sweep(grid=1000)
     with pytest.raises(ValueError, match=r"^--tol: "):
         paper.certify(tol=-1)
@@ -80,7 +80,7 @@ def test_a_failed_analysis_raises_the_cli_message(paper, full):
         paper.mc([0, 0, 700], cube=True)
     # The command line's message for the same input.
     p = subprocess.run([CLI, "sweep", "--grid", "1000"], capture_output=True, text=True)
-    assert p.returncode == 2 and "--grid: Value 1000 not in range 2 to 400" in p.stderr
+    assert p.returncode == 2 and "--grid: Value 1000 not in range [2, 400]" in p.stderr
 
 
 def test_configs_load_from_files_and_dicts(paper, tmp_path):

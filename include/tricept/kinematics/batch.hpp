@@ -130,7 +130,8 @@ InverseLanes<Arch> inverse_lanes(const Geometry<simd::Batch<Arch>>& geometry, bo
   out.invalid = !finite_in || M(!geometry_finite);
   const Eigen::Matrix<B, 3, 1> Q = Q_fixed - geometry.central_joint;
   const InverseSquares<B> sq = inverse_squares(q, Q);
-  out.unreachable = !out.invalid && (sq.w2 < B(0.0) || sq.v2 < B(0.0));
+  // |Q|^2 beyond the double range: out of reach, as in the scalar path.
+  out.unreachable = !out.invalid && (sq.w2 < B(0.0) || sq.v2 < B(0.0) || !simd::finite(sq.norm2));
   const B tiny = B(1e-24) * sq.norm2;
   out.singular = !out.invalid && !out.unreachable && (!(sq.norm2 > B(0.0)) || !(sq.h2 > tiny) || !(sq.d2 > tiny));
   inverse_trig(q, Q, sq, out.trig, out.z);

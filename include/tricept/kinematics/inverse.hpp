@@ -85,7 +85,9 @@ InverseResult<Scalar> inverse_kinematics(const Geometry<Scalar>& geometry,
   const Eigen::Matrix<Scalar, 3, 1> Q = Q_fixed - geometry.central_joint;
 
   const InverseSquares<Scalar> sq = inverse_squares(q, Q);
-  if (sq.w2 < Scalar(0) || sq.v2 < Scalar(0)) {
+  // |Q|^2 beyond the double range (|Q| above about 1e154 mm): out of any rod's reach, not a
+  // singular pose (the checks below would call it one, their threshold overflowing too).
+  if (sq.w2 < Scalar(0) || sq.v2 < Scalar(0) || !is_finite(sq.norm2)) {
     out.status = Status::unreachable;
     return out;
   }
