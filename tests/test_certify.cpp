@@ -39,6 +39,8 @@ TEST_CASE("Interval arithmetic contains every result of its operands' points", "
     CHECK((a + b).contains(x + y));
     CHECK((a - b).contains(x - y));
     CHECK((a * b).contains(x * y));
+    CHECK((a * y).contains(x * y));  // by a double: its own two-product path
+    CHECK((y * a).contains(y * x));
     if (!b.contains_zero()) CHECK((a / b).contains(x / y));
     const Interval p = abs(a);
     CHECK(sqrt(p).contains(std::sqrt(std::abs(x))));

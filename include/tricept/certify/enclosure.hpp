@@ -40,12 +40,24 @@ namespace tricept {
 // for Jet<double, N> only). Found by ADL through Interval.
 template <class T, int N>
 inline constexpr bool kIntervalJet = !std::is_same_v<T, double>;
+// A double scales every part (not a product with a constant Jet, whose zero parts would be
+// multiplied too: a third of the work at the second order).
 template <class T, int N, std::enable_if_t<kIntervalJet<T, N>, int> = 0>
-ceres::Jet<T, N> operator*(double s, const ceres::Jet<T, N>& f) { return constant<T>(s) * f; }
+TRICEPT_INTERVAL_INLINE ceres::Jet<T, N> operator*(const ceres::Jet<T, N>& f, double s) {
+  ceres::Jet<T, N> h;
+  h.a = f.a * s;
+  for (int k = 0; k < N; ++k) h.v[k] = f.v[k] * s;
+  return h;
+}
 template <class T, int N, std::enable_if_t<kIntervalJet<T, N>, int> = 0>
-ceres::Jet<T, N> operator*(const ceres::Jet<T, N>& f, double s) { return f * constant<T>(s); }
+TRICEPT_INTERVAL_INLINE ceres::Jet<T, N> operator*(double s, const ceres::Jet<T, N>& f) { return f * s; }
 template <class T, int N, std::enable_if_t<kIntervalJet<T, N>, int> = 0>
-ceres::Jet<T, N> operator/(const ceres::Jet<T, N>& f, double s) { return f / constant<T>(s); }
+TRICEPT_INTERVAL_INLINE ceres::Jet<T, N> operator/(const ceres::Jet<T, N>& f, double s) {
+  ceres::Jet<T, N> h;
+  h.a = f.a / s;
+  for (int k = 0; k < N; ++k) h.v[k] = f.v[k] / s;
+  return h;
+}
 template <class T, int N, std::enable_if_t<kIntervalJet<T, N>, int> = 0>
 ceres::Jet<T, N> operator/(double s, const ceres::Jet<T, N>& f) { return constant<T>(s) / f; }
 template <class T, int N, std::enable_if_t<kIntervalJet<T, N>, int> = 0>
@@ -173,7 +185,7 @@ CertifyQuantities<S> certify_quantities(const CircularDesign& design, const Geom
     S u = S(0.0);
     for (int i = 0; i < 5; ++i)
       for (int j = 0; j < 5; ++j)
-        if (U_x(i, j) != 0.0) u += S(U_x(i, j)) * A(k, i) * A(l, j);
+        if (U_x(i, j) != 0.0) u += A(k, i) * A(l, j) * U_x(i, j);
     out[static_cast<std::size_t>(kCertifyUyOffset + e)] = u;
   }
   for (int i = 0; i < 3; ++i) out[static_cast<std::size_t>(kCertifyRodOffset + i)] = rods[i];
@@ -216,7 +228,7 @@ CertifyQuantities<S> certify_quantities(const CertifyModel& model, const Geometr
   const Status status = full_sensitivity_at_pose<S, S>(model.geometry, t, z, rods, J, 0.0, &J_f_pose);
   std::vector<S> A(static_cast<std::size_t>(3 * model.inputs), S(0.0));
   for (const auto& [p, j, d] : model.nonzeros.direction)
-    for (int k = 0; k < 3; ++k) A[static_cast<std::size_t>(3 * j + k)] += J(k, p) * S(d);
+    for (int k = 0; k < 3; ++k) A[static_cast<std::size_t>(3 * j + k)] += J(k, p) * d;
   for (int e = 0; e < 6; ++e) {
     const auto [k, l] = kUyElements[static_cast<std::size_t>(e)];
     S u = S(0.0);
@@ -225,7 +237,11 @@ CertifyQuantities<S> certify_quantities(const CertifyModel& model, const Geometr
       const S& li = A[static_cast<std::size_t>(3 * i + l)];
       const S& kj = A[static_cast<std::size_t>(3 * j + k)];
       const S& lj = A[static_cast<std::size_t>(3 * j + l)];
-      u += i == j ? S(w) * ki * li : S(w) * (ki * lj + kj * li);
+      if (i == j) {
+        u += ki * li * w;
+      } else {
+        u += (ki * lj + kj * li) * w;
+      }
     }
     out[static_cast<std::size_t>(kCertifyUyOffset + e)] = u;
   }

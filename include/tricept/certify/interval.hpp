@@ -88,6 +88,14 @@ class Interval {
     const double p0 = a.lo_ * b.lo_, p1 = a.lo_ * b.hi_, p2 = a.hi_ * b.lo_, p3 = a.hi_ * b.hi_;
     return outward(std::min(std::min(p0, p1), std::min(p2, p3)), std::max(std::max(p0, p1), std::max(p2, p3)));
   }
+  /// By a double: two products instead of four.
+  friend TRICEPT_INTERVAL_INLINE Interval operator*(const Interval& a, double s) noexcept {
+    const double g = a.lo_ + a.hi_ + s;
+    if (!(g - g == 0.0)) return entire();
+    const double p = a.lo_ * s, q = a.hi_ * s;
+    return outward(std::min(p, q), std::max(p, q));
+  }
+  friend TRICEPT_INTERVAL_INLINE Interval operator*(double s, const Interval& a) noexcept { return a * s; }
   friend TRICEPT_INTERVAL_INLINE Interval operator/(const Interval& a, const Interval& b) noexcept {
     const double g = a.lo_ + a.hi_ + b.lo_ + b.hi_;
     if (!(g - g == 0.0) || b.contains_zero()) return entire();
