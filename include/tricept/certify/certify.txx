@@ -38,12 +38,14 @@ TRICEPT_INLINE BoxEnclosure CertifyContext::over(const Box& box) const {
 /// half-width times the width of the open targets' gradient enclosures (each over its tolerance)
 /// is largest, the axis that contributes most to the overestimate of their mean-value forms.
 inline int split_axis(const BoxWork& w, const std::vector<TargetState>& targets, const CertifyOptions& options) {
+  const std::size_t T = targets.size();
   const Eigen::Vector3d width = w.box.hi - w.box.lo;
   Eigen::Vector3d score = width;
   if (options.smart_split) {
     score.setZero();
-    for (const TargetState& t : targets) {
-      if (!t.open(upper_bound(t.target, w.enclosure))) continue;
+    for (std::size_t ti = 0; ti < T; ++ti) {
+      const TargetState& t = targets[ti];
+      if (!t.open(w.upper[ti])) continue;
       const auto add = [&](int q, double scale) {
         for (int k = 0; k < 3; ++k) {
           const double g = w.enclosure.gradient[static_cast<std::size_t>(q)][static_cast<std::size_t>(k)].width();
@@ -97,13 +99,17 @@ inline long bound_targets(const CertifyContext& ctx, const Box& cube, std::vecto
       BoxWork& w = work[static_cast<std::size_t>(i)];
       w.box = level[static_cast<std::size_t>(i)];
       w.enclosure = ctx.over(w.box);
+      // Each target's upper bound over the box, once (lambda_max's costs 17 eigenvalue
+      // certificates): the corners below, the merge and the split axis use it.
+      w.upper.resize(T);
+      for (std::size_t t = 0; t < T; ++t) w.upper[t] = upper_bound(targets[t].target, w.enclosure);
       w.points.emplace_back(w.box.mid(), ctx.at(w.box.mid()));
       // The corners the open targets grow towards (the extrema of U_y sit on the cube's faces,
       // edges and corners), each once.
       unsigned char done = 0;
       for (std::size_t t = 0; t < T; ++t) {
         const BoundTarget& g = targets[t].target;
-        if (g.quantity < 0 || !open_at_start[t].open(upper_bound(g, w.enclosure))) continue;
+        if (g.quantity < 0 || !open_at_start[t].open(w.upper[t])) continue;
         std::array<bool, 3> side = w.enclosure.grows_towards_upper[static_cast<std::size_t>(g.quantity)];
         if (!g.maximum)
           for (bool& b : side) b = !b;
@@ -131,7 +137,7 @@ inline long bound_targets(const CertifyContext& ctx, const Box& cube, std::vecto
       bool open = false;
       for (std::size_t ti = 0; ti < T; ++ti) {
         TargetState& t = targets[ti];
-        const double u = upper_bound(t.target, w.enclosure);
+        const double u = w.upper[ti];
         if (t.open(u)) {
           open = true;
           ++t.boxes;

@@ -26,6 +26,14 @@ struct BoundTarget {
   bool maximum = true;
 };
 
+/// An upper bound of the largest absolute row sum of a symmetric matrix of non-negative
+/// elements (its spectral norm's bound).
+inline double row_sum_upper(const Eigen::Matrix3d& a) noexcept {
+  double rho = 0.0;
+  for (int k = 0; k < 3; ++k) rho = std::max(rho, (Interval(a(k, 0)) + Interval(a(k, 1)) + Interval(a(k, 2))).hi());
+  return rho;
+}
+
 /// An upper bound of lambda_max over all U in the interval matrix (elements `u`, kUyElements
 /// order): Weyl's inequality around the midpoint matrix C, lambda_max(U) <= lambda_max(C) + r
 /// with r the largest row sum of the radii, and lambda_max(C) < t certified by the positive
@@ -40,8 +48,7 @@ inline double lambda_max_upper(const std::array<Interval, 6>& u) noexcept {
     C(k, l) = C(l, k) = c;
     radius(k, l) = radius(l, k) = x.radius_up();
   }
-  double r = 0.0;
-  for (int k = 0; k < 3; ++k) r = std::max(r, (Interval(radius(k, 0)) + Interval(radius(k, 1)) + Interval(radius(k, 2))).hi());
+  const double r = row_sum_upper(radius);
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
   eig.computeDirect(C, Eigen::EigenvaluesOnly);
   const double scale = C.cwiseAbs().maxCoeff();
@@ -68,11 +75,6 @@ inline double lambda_max_upper(const std::array<Interval, 6>& u) noexcept {
 /// rest is a symmetric matrix whose spectral norm is at most its largest absolute row sum
 /// (mean value: sum_k rad(G_k) r_k).
 inline double lambda_max_upper_matrix_forms(const BoxEnclosure& e) noexcept {
-  const auto row_sum_bound = [](const Eigen::Matrix3d& a) {
-    double rho = 0.0;
-    for (int k = 0; k < 3; ++k) rho = std::max(rho, (Interval(a(k, 0)) + Interval(a(k, 1)) + Interval(a(k, 2))).hi());
-    return rho;
-  };
   const auto worst_corner = [&](const std::array<std::array<double, 3>, 6>& slope) {
     double worst = -std::numeric_limits<double>::infinity();
     for (int c = 0; c < 8; ++c) {
@@ -109,8 +111,8 @@ inline double lambda_max_upper_matrix_forms(const BoxEnclosure& e) noexcept {
     rest_box(k, l) = rest_box(l, k) = sb.hi();
     rest_mid(k, l) = rest_mid(l, k) = sm.hi();
   }
-  const double mean_value = (Interval(worst_corner(slope_box)) + Interval(row_sum_bound(rest_box))).hi();
-  const double second_order = (Interval(worst_corner(slope_mid)) + Interval(row_sum_bound(rest_mid))).hi();
+  const double mean_value = (Interval(worst_corner(slope_box)) + Interval(row_sum_upper(rest_box))).hi();
+  const double second_order = (Interval(worst_corner(slope_mid)) + Interval(row_sum_upper(rest_mid))).hi();
   return std::min(mean_value, second_order);
 }
 
@@ -171,6 +173,7 @@ struct BoxWork {
   Box box;
   BoxEnclosure enclosure;
   std::vector<std::pair<Eigen::Vector3d, CertifyQuantities<double>>> points;
+  std::vector<double> upper;  ///< per target: `upper_bound` over the box
 };
 
 /// The upper bound of sign * f (of lambda_max for the -1 target) over a box.
