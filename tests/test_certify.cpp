@@ -26,6 +26,72 @@ Interval random_interval(std::mt19937_64& rng) {
   return Interval(a, b);
 }
 
+/// A Jet of Jets of doubles (d^2/dQ_k dQ_l at a point: the reference for `IntervalJet2`'s
+/// Hessians), constructible from double and int as the templated formulas need.
+struct DoubleJet2 : ceres::Jet<ceres::Jet<double, 3>, 3> {
+  using Base = ceres::Jet<ceres::Jet<double, 3>, 3>;
+  DoubleJet2() = default;
+  DoubleJet2(const Base& b) : Base(b) {}  // NOLINT: implicit, the result of Jet's operators
+  explicit DoubleJet2(double x) : Base(ceres::Jet<double, 3>(x)) {}
+  explicit DoubleJet2(int x) : Base(ceres::Jet<double, 3>(static_cast<double>(x))) {}
+  static DoubleJet2 variable(double x, int k) {
+    DoubleJet2 out(x);
+    out.a.v[k] = 1.0;
+    out.v[k].a = 1.0;
+    return out;
+  }
+  double hessian(int k, int l) const { return v[k].v[l]; }
+};
+
+}  // namespace
+
+namespace tricept {
+template <>
+struct ScalarTraits<DoubleJet2> {
+  static double value(const DoubleJet2& x) noexcept { return x.a.a; }
+  static DoubleJet2 constant(double x) noexcept { return DoubleJet2(x); }
+};
+namespace detail {
+template <>
+inline constexpr bool over_doubles<DoubleJet2> = true;  // a point evaluation, as a Jet of doubles
+}  // namespace detail
+}  // namespace tricept
+
+namespace Eigen {
+template <>
+struct NumTraits<DoubleJet2> : NumTraits<DoubleJet2::Base> {
+  using Real = DoubleJet2;
+  using NonInteger = DoubleJet2;
+  using Nested = DoubleJet2;
+  using Literal = DoubleJet2;
+  static Real dummy_precision() { return Real(1e-12); }
+  static Real epsilon() { return Real(std::numeric_limits<double>::epsilon()); }
+};
+}  // namespace Eigen
+
+namespace {
+
+/// Every part of `x` (value, gradient, Hessian) contains the same part of the point's `d`, up to
+/// `rel` of the enclosure's magnitude (the point evaluation's own rounding).
+void check_contains(const IntervalJet2& x, const DoubleJet2& d, double rel) {
+  const auto within = [&](const Interval& e, double v) {
+    const double slack = rel * std::max(std::abs(e.lo()), std::abs(e.hi())) + 1e-300;
+    INFO(v << " in " << e);
+    CHECK(v >= e.lo() - slack);
+    CHECK(v <= e.hi() + slack);
+  };
+  within(x.a, d.a.a);
+  for (int k = 0; k < 3; ++k) {
+    INFO("d/dQ_" << k);
+    within(x.g[k], d.a.v[k]);
+    within(x.g[k], d.v[k].a);
+    for (int l = 0; l < 3; ++l) {
+      INFO("d2/dQ_" << k << " dQ_" << l);
+      within(x.hessian(k, l), d.hessian(k, l));
+    }
+  }
+}
+
 }  // namespace
 
 TEST_CASE("Interval arithmetic contains every result of its operands' points", "[certify][interval]") {
@@ -51,6 +117,35 @@ TEST_CASE("Interval arithmetic contains every result of its operands' points", "
   CHECK(Interval::down(0.0) < 0.0);
   CHECK(Interval::up(1.0) > 1.0);
   CHECK(Interval::down(1.0) <= std::nextafter(1.0, 0.0));
+}
+
+TEST_CASE("IntervalJet2 encloses values, gradients and Hessians of its operations", "[certify][interval]") {
+  // Products, quotients (both ways, by constants too), square roots, sums and differences of
+  // three variables over random boxes, against Jets of Jets of doubles at corners and random
+  // points: each part of the interval result contains the point's.
+  std::mt19937_64 rng(GENERATE(11, 12, 13));
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const auto f = [](const auto& x, const auto& y, const auto& z) {
+    const auto p = x * y - 3.0 * z + x * x;
+    const auto q = sqrt(x * x + y * y * 2.0 + z * z + 1.0);
+    return p / q + 2.0 / (q + y * z * 0.2) - (x - 0.5) * (p / 4.0) + (1.5 - z) * sqrt(q);
+  };
+  for (int n = 0; n < 300; ++n) {
+    Eigen::Vector3d lo, hi;
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = 4.0 * u(rng) - 2.0;
+      hi[k] = lo[k] + std::pow(10.0, -3.0 * u(rng));
+    }
+    const IntervalJet2 e = f(IntervalJet2::variable(Interval(lo[0], hi[0]), 0), IntervalJet2::variable(Interval(lo[1], hi[1]), 1),
+                             IntervalJet2::variable(Interval(lo[2], hi[2]), 2));
+    REQUIRE(e.a.valid());
+    for (int s = 0; s < 12; ++s) {
+      Eigen::Vector3d Q;
+      for (int k = 0; k < 3; ++k) Q[k] = s < 8 ? ((s >> k) & 1 ? hi[k] : lo[k]) : lo[k] + (hi[k] - lo[k]) * u(rng);
+      const DoubleJet2 d = f(DoubleJet2::variable(Q[0], 0), DoubleJet2::variable(Q[1], 1), DoubleJet2::variable(Q[2], 2));
+      check_contains(e, d, 1e-13);
+    }
+  }
 }
 
 TEST_CASE("Enclosures over a box contain the values at its points", "[certify][inclusion]") {
@@ -363,6 +458,42 @@ TEST_CASE("Second-order enclosures contain the values and gradients at corners a
     }
   }
   CHECK(checked >= 24);
+}
+
+TEST_CASE("The full model's second-order enclosures contain the Hessians at points of the box", "[certify][inclusion][full]") {
+  // Every quantity of the full model's route (U_y through the IFT, rods, det J_f_pose, the
+  // squares) over boxes of random general machines with thermal and correlated inputs: its
+  // IntervalJet2 evaluation contains the value, gradient and Hessian of Jets of Jets of doubles
+  // at corners and random points.
+  std::mt19937_64 rng(GENERATE(41, 42));
+  const ErrorModel g = random_general_model(rng);
+  const CertifyModel model = certify_model(g);
+  const Geometry<IntervalJet2> geometry_jj = geometry_cast<IntervalJet2>(g.geometry);
+  const Geometry<DoubleJet2> geometry_dd = geometry_cast<DoubleJet2>(g.geometry);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int checked = 0;
+  for (int n = 0; n < 8; ++n) {
+    const Eigen::Vector3d c = Eigen::Vector3d(0, 0, 720) + Eigen::Vector3d(120 * u(rng) - 60, 120 * u(rng) - 60, 120 * u(rng) - 60);
+    const double side = 10.0 * std::pow(10.0, -2.0 * u(rng));  // 0.1 to 10 mm
+    Eigen::Matrix<IntervalJet2, 3, 1> Qb;
+    for (int k = 0; k < 3; ++k) Qb[k] = IntervalJet2::variable(Interval(c[k] - side / 2, c[k] + side / 2), k);
+    const CertifyQuantities<IntervalJet2> e = certify_quantities(model, geometry_jj, Qb);
+    if (!e[kCertifyUyOffset].a.valid() || !(e[kCertifySquaresOffset].a.lo() > 0.0)) continue;
+    for (int s = 0; s < 10; ++s) {
+      Eigen::Vector3d Q;
+      for (int k = 0; k < 3; ++k) Q[k] = s < 8 ? c[k] + ((s >> k) & 1 ? 0.5 : -0.5) * side : c[k] + side * (u(rng) - 0.5);
+      Eigen::Matrix<DoubleJet2, 3, 1> Qd;
+      for (int k = 0; k < 3; ++k) Qd[k] = DoubleJet2::variable(Q[k], k);
+      const CertifyQuantities<DoubleJet2> d = certify_quantities(model, geometry_dd, Qd);
+      for (int q = 0; q < kCertifyQuantityCount; ++q) {
+        INFO("quantity " << q << " side " << side);
+        // The double pipeline's own rounding through the 3x3 solves (as for the gradients).
+        check_contains(e[static_cast<std::size_t>(q)], d[static_cast<std::size_t>(q)], 1e-10);
+      }
+      ++checked;
+    }
+  }
+  CHECK(checked >= 40);
 }
 
 TEST_CASE("The second-order form is tight on small boxes of the full model's route", "[certify][inclusion][full]") {

@@ -4,9 +4,9 @@
 /// `tricept/autodiff/full_sensitivity.hpp` (double), the sweep (d/dz) and the certification
 /// (boxes) instantiate. Sensitivity of the end point to every deviation of the full geometric
 /// error model (`tricept/model/parameters.hpp`), by Ceres autodiff of the general rod equations
-/// and of eq. (1) with the implicit function theorem. No hand-derived matrix: one `Jet<T, 3>` pass over
-/// the pose, and passes over theta of the width each equation depends on (`Jet<T, 12>` per rod,
-/// `Jet<T, 7>` for Q). T is double, or a Jet itself (the sweep takes
+/// and of eq. (1) with the implicit function theorem: one `Jet<T, 3>` pass over the pose, and over
+/// theta a `Jet<T, 4>` per rod in (u, L), whose linear maps from theta the chain rule applies,
+/// and a `Jet<T, 7>` for Q. T is double, or a Jet itself (the sweep takes
 /// d/dz of the whole matrix with T = Jet<double, 1>).
 
 #include <array>
@@ -123,8 +123,8 @@ Status full_sensitivity_at_pose(const Geometry<double>& nominal, const PoseTrig<
     J_Q_theta.setZero();
     return Status::singular;
   }
-  // Pass 2: d/dtheta at the fixed pose, where R is a constant. Rod i's equation depends on 12
-  // deviations (b_i, p_i, c, e, o_i, s_i) and Q on 7 (c, q, e), so each gets a Jet of that width.
+  // Pass 2: d/dtheta at the fixed pose, where R is a constant. Q depends on 7 deviations (c, q,
+  // e), and gets a Jet of that width; the rods below.
   Eigen::Matrix<T, 3, kParameterCount> J_f_theta, J_Q_theta_direct;
   J_f_theta.setZero();
   J_Q_theta_direct.setZero();
@@ -135,31 +135,36 @@ Status full_sensitivity_at_pose(const Geometry<double>& nominal, const PoseTrig<
     R = rotation_fixed_platform(trig);
   }
   const auto rotate = [&](const auto& v, int r) { return R(r, 0) * v[0] + R(r, 1) * v[1] + R(r, 2) * v[2]; };
+  // Rod i's equation f_i = |u|^2 - L^2 depends on 12 deviations (b_i, p_i, c, e, o_i, s_i), all
+  // through u = R (p_i + dp_i + (z + de) e3) + c + dc - b_i - db_i and L = (1 + s_i + ds_i) c_i +
+  // o_i + do_i, which are linear in them. So autodiff takes df/d(u, L) (a Jet of width 4), and
+  // the chain rule the linear maps: du/db_i = -I, du/dc = I, du/dp_i = R, du/de = R e3,
+  // dL/do_i = 1, dL/ds_i = c_i. (A Jet of width 12 through u would multiply mostly zeros: three
+  // quarters of a certification's work over interval Jets.)
   for (int i = 0; i < kRodCount; ++i) {
-    using JR = ceres::Jet<T, 12>;
-    int slot[12];
-    for (int k = 0; k < 3; ++k) {
-      slot[k] = parameter::base_joint(i, k);
-      slot[3 + k] = parameter::platform_joint(i, k);
-      slot[6 + k] = parameter::central_joint(k);
-    }
-    slot[9] = parameter::platform_offset;
-    slot[10] = parameter::rod_offset(i);
-    slot[11] = parameter::rod_scale(i);
-    Eigen::Matrix<JR, 3, 1> v, u;
-    for (int k = 0; k < 3; ++k) v[k] = seed<JR>(constant<T>(nominal.platform_joints[i][k]), 3 + k);
-    v[2] += JR(z) + seed<JR>(constant<T>(0.0), 9);
+    using J4 = ceres::Jet<T, 4>;
+    Eigen::Matrix<T, 3, 1> v;
+    for (int k = 0; k < 3; ++k) v[k] = constant<T>(nominal.platform_joints[i][k]);
+    v[2] += z;
+    Eigen::Matrix<J4, 3, 1> u;
     for (int r = 0; r < 3; ++r) {
-      u[r] = rotate(v, r) + seed<JR>(constant<T>(nominal.central_joint[r]), 6 + r) - seed<JR>(constant<T>(nominal.base_joints[i][r]), r);
+      u[r] = seed<J4>(rotate(v, r) + constant<T>(nominal.central_joint[r]) - constant<T>(nominal.base_joints[i][r]), r);
     }
+    const J4 L = seed<J4>(rods[i], 3);
+    const J4 f = u[0] * u[0] + u[1] * u[1] + u[2] * u[2] - L * L;
+    for (int k = 0; k < 3; ++k) {
+      J_f_theta(i, parameter::base_joint(i, k)) = -f.v[k];
+      J_f_theta(i, parameter::central_joint(k)) = f.v[k];
+      J_f_theta(i, parameter::platform_joint(i, k)) = f.v[0] * R(0, k) + f.v[1] * R(1, k) + f.v[2] * R(2, k);
+    }
+    J_f_theta(i, parameter::platform_offset) = J_f_theta(i, parameter::platform_joint(i, 2));
     // L = (1 + s_i + ds_i) c_i + o_i + do_i with c_i the commanded length, (rods_i - o_i)/(1 + s_i);
     // c_i = rods_i without a rod calibration, so no rounding enters then.
     T commanded = rods[i];
     if (nominal.rod_offset[i] != 0.0 || nominal.rod_scale[i] != 0.0)
       commanded = (rods[i] - constant<T>(nominal.rod_offset[i])) / constant<T>(1.0 + nominal.rod_scale[i]);
-    const JR L = JR(rods[i]) + seed<JR>(constant<T>(0.0), 11) * commanded + seed<JR>(constant<T>(0.0), 10);
-    const JR f = u[0] * u[0] + u[1] * u[1] + u[2] * u[2] - L * L;
-    for (int k = 0; k < 12; ++k) J_f_theta(i, slot[k]) = f.v[k];
+    J_f_theta(i, parameter::rod_offset(i)) = f.v[3];
+    J_f_theta(i, parameter::rod_scale(i)) = f.v[3] * commanded;
   }
   {
     using JQ = ceres::Jet<T, 7>;

@@ -26,6 +26,7 @@
 #include "tricept/autodiff/jet.hpp"
 #include "tricept/autodiff/seed.hpp"
 #include "tricept/certify/interval.hpp"
+#include "tricept/certify/interval_jet2.hpp"
 #include "tricept/uncertainty/propagation.hpp"
 #include "tricept/kinematics/inverse.hpp"
 #include "tricept/kinematics/rods.hpp"
@@ -110,47 +111,7 @@ using IntervalJet = ceres::Jet<Interval, 3>;
   }
 
 TRICEPT_JET_ARITHMETIC(IntervalJet, Interval)
-/// The second-order Jet's base: its arithmetic the same way (one level up).
-using IntervalJetJet = ceres::Jet<IntervalJet, 3>;
-TRICEPT_JET_ARITHMETIC(IntervalJetJet, IntervalJet)
 #undef TRICEPT_JET_ARITHMETIC
-
-/// A Jet of interval Jets (`.v[k].v[l]` is d^2/dQ_k dQ_l over the box), constructible from
-/// double and int as the templated formulas need (`S(0)`, `S(2.0)`; a Jet of Jets is not). Jet's
-/// arithmetic applies to it (derived to base) and converts back.
-struct IntervalJet2 : IntervalJetJet {
-  using Base = IntervalJetJet;
-  IntervalJet2() = default;
-  IntervalJet2(const Base& b) : Base(b) {}  // NOLINT: implicit, the result of Jet's operators
-  explicit IntervalJet2(const IntervalJet& a) : Base(a) {}
-  explicit IntervalJet2(double x) : Base(IntervalJet(Interval(x))) {}
-  explicit IntervalJet2(int x) : Base(IntervalJet(Interval(static_cast<double>(x)))) {}
-  explicit IntervalJet2(const Interval& x) : Base(IntervalJet(x)) {}
-};
-
-template <>
-struct ScalarTraits<IntervalJet2> {
-  static double value(const IntervalJet2& x) noexcept { return value_of(x.a); }
-  static IntervalJet2 constant(double x) noexcept { return IntervalJet2(x); }
-};
-
-}  // namespace tricept
-
-namespace Eigen {
-template <>
-struct NumTraits<tricept::IntervalJet2> : NumTraits<ceres::Jet<tricept::IntervalJet, 3>> {
-  using Real = tricept::IntervalJet2;
-  using NonInteger = tricept::IntervalJet2;
-  using Nested = tricept::IntervalJet2;
-  using Literal = tricept::IntervalJet2;
-  static Real dummy_precision() { return Real(1e-12); }
-  static Real epsilon() { return Real(std::numeric_limits<double>::epsilon()); }
-  static Real highest() { return Real(std::numeric_limits<double>::max()); }
-  static Real lowest() { return Real(std::numeric_limits<double>::lowest()); }
-};
-}  // namespace Eigen
-
-namespace tricept {
 
 /// Layout of the quantity vector: [0, 6) the elements of U_y in `kUyElements` order [mm^2];
 /// [6, 9) the rod lengths A_0, A_1, A_-1 [mm]; 9, 10: det W_3x3, det F; [11, 15) the squares
@@ -302,9 +263,7 @@ BoxEnclosure enclose_with(const Quantities& f, const Box& box) {
   Eigen::Matrix<IntervalJet2, 3, 1> Qb;
   Eigen::Matrix<IntervalJet, 3, 1> Qm;
   for (int k = 0; k < 3; ++k) {
-    IntervalJet x = seed<IntervalJet>(Interval(box.lo[k], box.hi[k]), k);
-    Qb[k] = IntervalJet2(x);
-    Qb[k].v[k] = IntervalJet(Interval(1.0));
+    Qb[k] = IntervalJet2::variable(Interval(box.lo[k], box.hi[k]), k);
     Qm[k] = seed<IntervalJet>(Interval(m[k]), k);
   }
   const CertifyQuantities<IntervalJet2> over = f(Qb);
@@ -328,19 +287,19 @@ BoxEnclosure enclose_with(const Quantities& f, const Box& box) {
     Interval mv = fm.a, taylor = fm.a, remainder(0.0);
     for (int k = 0; k < 3; ++k) {
       Interval gk = fm.v[k];
-      for (int l = 0; l < 3; ++l) gk += F.v[k].v[l] * delta[l];
-      g[k] = pick(F.a.v[k], gk);
+      for (int l = 0; l < 3; ++l) gk += F.hessian(k, l) * delta[l];
+      g[k] = pick(F.g[k], gk);
       mv += g[k] * delta[k];
       taylor += fm.v[k] * delta[k];
-      remainder += Interval(0.5) * F.v[k].v[k] * delta2[k];
-      for (int l = k + 1; l < 3; ++l) remainder += F.v[k].v[l] * (delta[k] * delta[l]);
+      remainder += Interval(0.5) * F.hessian(k, k) * delta2[k];
+      for (int l = k + 1; l < 3; ++l) remainder += F.hessian(k, l) * (delta[k] * delta[l]);
       out.grows_towards_upper[static_cast<std::size_t>(q)][static_cast<std::size_t>(k)] = fm.v[k].mid() > 0.0;
       out.gradient[static_cast<std::size_t>(q)][static_cast<std::size_t>(k)] = g[k];
     }
     taylor += remainder;
     // Each contains the quantity's range; an unbounded or NaN one (a division by an interval
     // around zero) gives way to the others.
-    out.value[static_cast<std::size_t>(q)] = pick(pick(F.a.a, mv), taylor);
+    out.value[static_cast<std::size_t>(q)] = pick(pick(F.a, mv), taylor);
     if (q >= kCertifyUyOffset && q < kCertifyUyOffset + 6) {
       const std::size_t e = static_cast<std::size_t>(q - kCertifyUyOffset);
       out.U_mid[e] = fm.a;
