@@ -139,8 +139,8 @@ Status full_sensitivity_at_pose(const Geometry<double>& nominal, const PoseTrig<
   // through u = R (p_i + dp_i + (z + de) e3) + c + dc - b_i - db_i and L = (1 + s_i + ds_i) c_i +
   // o_i + do_i, which are linear in them. So autodiff takes df/d(u, L) (a Jet of width 4), and
   // the chain rule the linear maps: du/db_i = -I, du/dc = I, du/dp_i = R, du/de = R e3,
-  // dL/do_i = 1, dL/ds_i = c_i. (A Jet of width 12 through u would multiply mostly zeros: three
-  // quarters of a certification's work over interval Jets.)
+  // dL/do_i = 1, dL/ds_i = c_i. (A Jet of width 12 through u multiplied mostly zeros: over
+  // IntervalJet2, the full model's certification took 1.6 times as long with it.)
   for (int i = 0; i < kRodCount; ++i) {
     using J4 = ceres::Jet<T, 4>;
     Eigen::Matrix<T, 3, 1> v;

@@ -2,7 +2,7 @@
 /// \file
 /// Enclosures over a box of end points Q of everything the certification bounds: the premises of
 /// the inverse kinematics, the rod lengths, det W_3x3 and det F, and U_y = A U_x A^T for the
-/// paper's model (eq. 20) or for a full error model (the autodiff IFT, with nested Jets). One templated evaluation serves three scalars: double (values at a
+/// paper's model (eq. 20) or for a full error model (the autodiff IFT over `IntervalJet2`). One templated evaluation serves three scalars: double (values at a
 /// point), `Interval` (a point with its rounding enclosed) and `ceres::Jet<Interval, 3>` (the
 /// natural interval extension and the gradient enclosure over the box), which together give the
 /// mean-value form f(B) in f(m) + sum_k f_k'(B) (B_k - m_k), whose overestimate shrinks
