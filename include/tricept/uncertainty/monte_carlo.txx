@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <memory>
+#include <new>
 #include <utility>
 #include <vector>
 
@@ -21,11 +23,37 @@ namespace tricept {
 
 namespace detail {
 
+/// An allocator whose `resize` leaves new elements uninitialised: every trial writes its own
+/// values, and zero-filling 10^7 trials' arrays first took 0.9 s on one thread, where SIGINT
+/// could not stop it (the first touch of the pages now happens in the parallel, cancellable
+/// trials).
+template <class T>
+struct UninitialisedAllocator : std::allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = UninitialisedAllocator<U>;
+  };
+  UninitialisedAllocator() = default;
+  template <class U>
+  UninitialisedAllocator(const UninitialisedAllocator<U>&) noexcept {}
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+/// The trials' values of one coordinate, and their success flags.
+using TrialValues = std::vector<double, UninitialisedAllocator<double>>;
+using TrialFlags = std::vector<char, UninitialisedAllocator<char>>;
+
 /// Mean, standard deviation and coverage interval of one coordinate over trials [begin, end).
 struct Summary {
   double mean, u, low, high;
 };
-inline std::array<double, 2> mean_and_deviation(const std::vector<double>& values, std::size_t begin, std::size_t end) {
+inline std::array<double, 2> mean_and_deviation(const TrialValues& values, std::size_t begin, std::size_t end) {
   const double n = static_cast<double>(end - begin);
   double mean = 0.0;
   for (std::size_t t = begin; t < end; ++t) mean += values[t];
@@ -47,7 +75,7 @@ inline double selected_quantile(std::vector<double>& v, double q) noexcept {
   return *at;
 }
 
-inline Summary summarise(const std::vector<double>& values, std::size_t begin, std::size_t end, double p) {
+inline Summary summarise(const TrialValues& values, std::size_t begin, std::size_t end, double p) {
   const auto [mean, u] = mean_and_deviation(values, begin, end);
   std::vector<double> v(values.begin() + static_cast<long>(begin), values.begin() + static_cast<long>(end));
   const double low = selected_quantile(v, 0.5 * (1.0 - p));
@@ -103,7 +131,7 @@ class InputSampler {
 /// each over sqrt(h), are at most delta/2, delta the numerical tolerance of the u of all
 /// `trials` trials so far (`values`).
 inline bool adaptive_stable(const std::array<std::vector<std::array<double, 4>>, 3>& per_batch,
-                            const std::array<std::vector<double>, 3>& values, std::size_t trials, int significant_digits) {
+                            const std::array<TrialValues, 3>& values, std::size_t trials, int significant_digits) {
   for (int k = 0; k < 3; ++k) {
     const double h = static_cast<double>(per_batch[k].size());
     const double delta = numerical_tolerance(mean_and_deviation(values[k], 0, trials)[1], significant_digits);
@@ -120,7 +148,7 @@ inline bool adaptive_stable(const std::array<std::vector<std::array<double, 4>>,
 }
 
 /// The mean, coverage interval and covariance of the end points of all trials.
-inline void summarise_trials(const std::array<std::vector<double>, 3>& values, double p, MonteCarloResult& out,
+inline void summarise_trials(const std::array<TrialValues, 3>& values, double p, MonteCarloResult& out,
                              int threads) {
   const std::size_t m = values[0].size();
   out.trials = static_cast<long>(m);
@@ -177,7 +205,7 @@ TRICEPT_INLINE MonteCarloResult monte_carlo_point(const ErrorModel& model, const
   // Trials [t0, t1): each its own random stream, theta = D x (exact: every input acts linearly
   // on theta), the perturbed machine; then their exact forward kinematics from the nominal pose
   // all at once (`forward_kinematics_batch`: SIMD lanes, each lane's result its scalar run's).
-  const auto trials = [&](long t0, long t1, std::vector<char>& good, std::array<std::vector<double>, 3>& Q) {
+  const auto trials = [&](long t0, long t1, detail::TrialFlags& good, std::array<detail::TrialValues, 3>& Q) {
     constexpr std::size_t kBlock = 256;  // machines a call: in cache
     thread_local std::vector<Geometry<double>> machines;
     thread_local std::vector<Eigen::Vector3d> lengths;
@@ -212,9 +240,9 @@ TRICEPT_INLINE MonteCarloResult monte_carlo_point(const ErrorModel& model, const
   const long batch = options.trials > 0 ? options.trials
                                         : std::max<long>(static_cast<long>(std::ceil(100.0 / (1.0 - options.probability))), 10000);
   out.batch_size = batch;
-  std::array<std::vector<double>, 3> values;
+  std::array<detail::TrialValues, 3> values;
   std::array<std::vector<std::array<double, 4>>, 3> batch_summaries;  // adaptive: mean, u, low, high per batch
-  std::vector<char> ok;
+  detail::TrialFlags ok;
   const double p = options.probability;
   for (int h = 1;; ++h) {
     const long begin = static_cast<long>(ok.size()), end = begin + batch;
