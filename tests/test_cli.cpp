@@ -2,6 +2,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -9,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -412,6 +414,30 @@ TEST_CASE("SIGINT and SIGTERM stop long commands promptly, leaving no partial ou
     CHECK(rc == 143);
     CHECK(seconds < 2.0);
   }
+  SECTION("calibrate, path and report, SIGINT and SIGTERM: no output file, no temporary") {
+    const std::string dir = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-long-int";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const std::string data = TRICEPT_DATA_DIR;
+    const std::string full = " -c " + data + "/tricept-full.yaml";
+    REQUIRE(run("simulate --truth " + data + "/tricept-full-deviated.yaml" + full + " --poses 100000 --noise 0.002 -o " + dir + "/meas.csv").code == 0);
+    std::ofstream(dir + "/segment.csv") << "x,y,z\n0,0,700\n50,0,700\n";
+    const std::vector<std::pair<std::string, const char*>> runs{
+        {"calibrate " + dir + "/meas.csv" + full + " -o " + dir + "/cal.yaml", "INT"},  // about 8 s uninterrupted
+        {"path --densify 0.000001 " + dir + "/segment.csv -o " + dir + "/rows.csv", "TERM"},  // 50 million points
+        {"report --mc-trials 10000000 -o " + dir + "/report.html", "INT"}};
+    for (const auto& [args, signal] : runs) {
+      INFO(args);
+      const auto [rc, seconds] = run_and_signal(args, signal, 1.0);
+      CHECK(rc == (std::string(signal) == "INT" ? 130 : 143));
+      CHECK(seconds < 2.0);
+      std::vector<std::string> left;
+      for (const auto& e : fs::directory_iterator(dir)) left.push_back(e.path().filename().string());
+      std::sort(left.begin(), left.end());
+      CHECK(left == std::vector<std::string>{"meas.csv", "segment.csv"});
+    }
+    fs::remove_all(dir);
+  }
   SECTION("maps: earlier files stay intact, no staging folder, no new file") {
     const std::string dir = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-maps-int";
     fs::remove_all(dir);
@@ -432,6 +458,111 @@ TEST_CASE("SIGINT and SIGTERM stop long commands promptly, leaving no partial ou
     CHECK(line == "an earlier result");
     fs::remove_all(dir);
   }
+}
+
+namespace {
+
+/// Runs a bash script with tricept-unc as $T: the exit code, stdout and stderr.
+Run run_bash(const std::string& script) {
+  static int counter = 0;
+  const std::string base = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-bash" + std::to_string(counter++);
+  std::ofstream(base + ".sh") << "T=" << TRICEPT_CLI << "\n" << script << "\n";
+  const int status = std::system(("bash " + base + ".sh >" + base + ".out 2>" + base + ".err </dev/null").c_str());
+  Run r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(base + ".out");
+  r.err = slurp(base + ".err");
+  for (const char* ext : {".sh", ".out", ".err"}) std::remove((base + ext).c_str());
+  return r;
+}
+
+/// The names in a folder, sorted.
+std::vector<std::string> names_in(const std::string& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) out.push_back(e.path().filename().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::size_t lines_of(const std::string& s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')); }
+
+}  // namespace
+
+TEST_CASE("A full disk, a failing device, a closed pipe: one line, the documented code, no partial file", "[cli][faults]") {
+  namespace fs = std::filesystem;
+  const std::string dir = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-faults";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string data = TRICEPT_DATA_DIR;
+  const std::string full = " -c " + data + "/tricept-full.yaml";
+  const std::string meas = dir + "/meas.csv", path_csv = dir + "/path.csv";
+  REQUIRE(run("simulate --truth " + data + "/tricept-full-deviated.yaml" + full + " --poses 40 --noise 0.002 -o " + meas).code == 0);
+  {
+    std::ofstream f(path_csv);
+    f << "x,y,z\n";
+    for (int i = 0; i < 4000; ++i) f << "10.000,0.000,700.000\n";  // 21 bytes a line
+  }
+  const std::vector<std::string> inputs{"meas.csv", "path.csv"};
+
+  SECTION("/dev/full as the output of every command that writes a file: exit 5, the device untouched") {
+    for (const std::string& cmd : {"calibrate " + meas + full + " -o /dev/full", "path " + path_csv + " -o /dev/full",
+                                   "simulate --truth " + data + "/tricept-full-deviated.yaml" + full + " --poses 5 -o /dev/full",
+                                   "plan --poses 12" + full + " -o /dev/full", std::string("report --mc-trials 1000 -o /dev/full")}) {
+      INFO(cmd);
+      const Run r = run(cmd);
+      CHECK(r.code == 5);
+      CHECK_THAT(r.err, Contains("output error: ") && Contains("cannot write '/dev/full': No space left on device"));
+      CHECK(lines_of(r.err) == 1);
+      CHECK(fs::is_character_file("/dev/full"));  // written in place, not replaced by a renamed file
+    }
+  }
+  SECTION("stdout on a full device: exit 5, one line") {
+    const Run r = run_bash("$T sweep > /dev/full");
+    CHECK(r.code == 5);
+    CHECK(r.err == "tricept-unc: output error: cannot write to standard output: No space left on device\n");
+  }
+  SECTION("a file size limit (EFBIG, the full disk's error for one file): exit 5, no file and no temporary left") {
+    for (const std::string& cmd : {"path " + path_csv + " -o " + dir + "/out.csv", "calibrate " + meas + full + " -o " + dir + "/cal.yaml",
+                                   "plan --poses 40" + full + " -o " + dir + "/plan.csv",
+                                   "maps --no-plots --grid 10 --face-grid 6 --out " + dir + "/maps"}) {
+      INFO(cmd);
+      // ulimit -f counts 1024-byte blocks; SIGXFSZ ignored, so write() fails with EFBIG.
+      const Run r = run_bash("trap '' XFSZ; ulimit -f 2; exec $T " + cmd);
+      CHECK(r.code == 5);
+      CHECK_THAT(r.err, Contains("output error: cannot write") && Contains("File too large"));
+      CHECK(lines_of(r.err) == 1);
+      std::vector<std::string> left = names_in(dir);
+      if (fs::exists(dir + "/maps")) {
+        CHECK(names_in(dir + "/maps").empty());  // no map and no staging folder
+        left.erase(std::find(left.begin(), left.end(), "maps"));
+      }
+      CHECK(left == inputs);
+    }
+  }
+  SECTION("stdout's reader exits (| head): exit 141 and nothing on stderr, with SIGPIPE default or ignored") {
+    for (const std::string trap : {"", "trap '' PIPE; "}) {
+      INFO("'" << trap << "'");
+      const Run r = run_bash(trap + "$T path " + path_csv + " 2>" + dir + "/err | head -n 2 >/dev/null; echo ${PIPESTATUS[0]}");
+      CHECK(r.out == "141\n");
+      CHECK(slurp(dir + "/err").empty());
+    }
+  }
+  SECTION("an input pipe that closes mid-line: the cut line is named, exit 2, no output file") {
+    const Run r = run_bash("head -c 1000 " + path_csv + " | $T path - -o " + dir + "/cut.csv");
+    CHECK(r.code == 2);
+    CHECK(r.err == "tricept-unc: usage error: path: <stdin>:49: expected 3 fields as in the header, got 2\n");
+    CHECK(names_in(dir) == inputs);
+  }
+  SECTION("a folder or a link as the output file") {
+    const Run r = run("path " + path_csv + " -o " + dir);
+    CHECK(r.code == 2);
+    CHECK_THAT(r.err, Contains("cannot write '" + dir + "': it is a folder"));
+    fs::create_symlink(dir + "/target.csv", dir + "/link.csv");
+    REQUIRE(run("path " + path_csv + " -o " + dir + "/link.csv").code == 0);
+    CHECK(fs::is_symlink(dir + "/link.csv"));  // the link stays, its file is written
+    CHECK(lines_of(slurp(dir + "/target.csv")) == 4001);
+  }
+  fs::remove_all(dir);
 }
 
 TEST_CASE("maps output is byte-identical for any thread count", "[cli][determinism]") {

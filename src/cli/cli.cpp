@@ -381,6 +381,11 @@ int run_cli(int argc, const char* const* argv, bool run_actions) {
   } catch (const KinematicsError& e) {
     std::fprintf(stderr, "tricept-unc: %s\n", e.what());
     return kExitKinematics;
+  } catch (const OutputError& e) {
+    std::fprintf(stderr, "tricept-unc: output error: %s\n", e.what());
+    return kExitOutput;
+  } catch (const BrokenPipe&) {
+    return kExitBrokenPipe;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "tricept-unc: error: %s\n", e.what());
     return kExitInternal;

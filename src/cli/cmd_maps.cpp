@@ -248,7 +248,10 @@ int run_maps(const MapsOptions& o) {
   const double lo = face.lo, hi = face.hi;
   const Eigen::Vector3d& at_max = face.at_max;
   if (!o.no_plots) {
-    std::ofstream(out.folder() + "/maps.gp") << script;
+    std::ofstream gp(out.folder() + "/maps.gp");  // gnuplot's script: staged, not committed
+    gp << script;
+    gp.close();
+    if (!gp) throw OutputError("cannot write into the output folder '" + o.out + "' (disk full?)");
     run_gnuplot(gnuplot, out.folder(), "maps.gp");
   }
   const std::vector<std::string> files = out.commit();

@@ -770,7 +770,7 @@ int run_report(const ReportOptions& o) {
   fs::rename(tmp, o.pdf, ec);
   if (ec) {
     fs::remove(tmp, ec);
-    throw std::runtime_error("report: cannot write " + o.pdf + ": " + ec.message());
+    throw OutputError("report: cannot write " + o.pdf + ": " + ec.message());
   }
   return kExitOk;
 }

@@ -261,7 +261,7 @@ DesignEvaluator::DesignEvaluator(const DesignSpec& spec, std::string path, bool 
         const int e = errno;
         ::close(fd_);
         ::unlink(path_.c_str());
-        throw UsageError(format("design: %s: cannot write: %s", path_.c_str(), std::strerror(e)));
+        throw OutputError(format("design: %s: cannot write: %s", path_.c_str(), std::strerror(e)));
       }
     }
   }
@@ -276,11 +276,20 @@ void DesignEvaluator::append(const DesignRecord& r) {
   const std::string line = csv_row(spec_, r, true) + "\n";
   // One write of the whole line (O_APPEND): a kill leaves whole lines, and at most a cut last
   // line that --resume drops.
+  // On a failed write (disk full) the part written is cut off again: the checkpoint keeps whole
+  // lines only.
+  const off_t before = ::lseek(fd_, 0, SEEK_END);
   std::size_t done = 0;
   while (done < line.size()) {
     const ssize_t w = ::write(fd_, line.data() + done, line.size() - done);
     if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) throw UsageError(format("design: %s: write failed: %s", path_.c_str(), std::strerror(errno)));
+    if (w <= 0) {
+      const int e = w == 0 ? EIO : errno;
+      if (before >= 0 && done > 0 && ::ftruncate(fd_, before) != 0) {
+        // nothing more to do: --resume drops a cut last line
+      }
+      throw OutputError(format("design: %s: write failed: %s", path_.c_str(), std::strerror(e)));
+    }
     done += static_cast<std::size_t>(w);
   }
 }

@@ -14,15 +14,28 @@ namespace tricept::cli {
 /// Exit codes of tricept-unc (docs/cli.md, "Exit codes").
 enum ExitCode : int {
   kExitOk = 0,           ///< success
-  kExitInternal = 1,     ///< an unexpected internal error, or stdout could not be written
+  kExitInternal = 1,     ///< an unexpected internal error
   kExitUsage = 2,        ///< bad command line or config
   kExitKinematics = 3,   ///< point unreachable, out of stroke, singular, or no forward solution
   kExitCalibration = 4,  ///< calibrate: the measurements cannot identify the parameters asked for
+  kExitOutput = 5,       ///< an output could not be written (disk full, a failing device); no partial file
+  kExitBrokenPipe = 141, ///< stdout's reader went away (`| head`): quiet, as if killed by SIGPIPE (128 + 13)
 };
 
 /// A bad command line: exit 2.
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
+};
+
+/// An output could not be written (disk full, a device that refuses it, stdout failing): exit 5.
+/// The message names the file and the system's reason.
+struct OutputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Standard output's reader has gone (EPIPE, when SIGPIPE is ignored): exit 141 without a message.
+struct BrokenPipe : std::runtime_error {
+  BrokenPipe() : std::runtime_error("standard output's reader has gone") {}
 };
 
 /// The machine cannot do what was asked: exit 3.

@@ -1,8 +1,12 @@
 #include "output.hpp"
 
+#include "errors.hpp"
+
 #include <charconv>
 
+#include <cerrno>
 #include <cstdarg>
+#include <cstring>
 #include <algorithm>
 #include <cstdio>
 #include <stdexcept>
@@ -12,8 +16,13 @@
 namespace tricept::cli {
 
 void write_stdout(const std::string& text) {
+  errno = 0;
   std::fwrite(text.data(), 1, text.size(), stdout);
-  if (std::fflush(stdout) != 0 || std::ferror(stdout)) throw std::runtime_error("cannot write to standard output");
+  if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    const int e = errno;
+    if (e == EPIPE) throw BrokenPipe();
+    throw OutputError(std::string("cannot write to standard output: ") + (e ? std::strerror(e) : "write error"));
+  }
 }
 
 namespace {

@@ -21,7 +21,7 @@ class StagingDir {
 
   /// The staging path of a file named `name`; the file is committed when it exists by then.
   std::string path(const std::string& name);
-  /// Writes `text` to the staged file `name`; throws std::runtime_error on failure.
+  /// Writes `text` to the staged file `name`; throws OutputError on failure (disk full).
   void write(const std::string& name, const std::string& text);
   /// The staging folder (e.g. the working folder of a plotting process).
   const std::string& folder() const { return staging_; }
@@ -33,8 +33,10 @@ class StagingDir {
   std::vector<std::string> names_;
 };
 
-/// Writes one file atomically: into a hidden temporary file beside it, then renamed over `path`.
-/// On any failure no file (and no temporary) is left and UsageError says why.
+/// Writes one file atomically: into a hidden temporary file beside it, then renamed over `path`
+/// (a symbolic link's file; an existing device or FIFO such as /dev/stdout is written in place).
+/// On any failure no file (and no temporary) is left: UsageError when the folder is missing or
+/// not writable, OutputError (exit 5) when the writing fails (disk full).
 void write_file_atomic(const std::string& path, const std::string& text);
 
 /// A file written as a stream and put in place atomically: the text goes into a hidden
@@ -42,18 +44,19 @@ void write_file_atomic(const std::string& path, const std::string& text);
 /// exception or signal) `path` is untouched and the temporary is removed by the destructor.
 class AtomicFile {
  public:
-  /// Throws UsageError when the folder does not exist or is not writable.
+  /// Throws UsageError when the folder does not exist or is not writable, or `path` is a folder.
+  /// An existing device or FIFO is written in place; a symbolic link's file is replaced.
   explicit AtomicFile(const std::string& path);
   ~AtomicFile();
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
-  /// Appends `text`; throws UsageError on a write error (disk full).
+  /// Appends `text`; throws OutputError on a write error (disk full).
   void write(const std::string& text);
-  /// Flushes, syncs and renames into place; throws UsageError on failure.
+  /// Flushes, syncs and renames into place; throws OutputError on failure.
   void commit();
 
  private:
-  std::string path_, tmp_;
+  std::string path_, target_, tmp_;
   int fd_ = -1;
 };
 

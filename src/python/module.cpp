@@ -86,7 +86,7 @@ template <class Fn>
 auto call_released(Fn&& fn, bool long_call = true) {
   SigintScope sigint(long_call);
   std::string message;
-  enum { none, value, kinematics, interrupted, runtime } kind = none;
+  enum { none, value, kinematics, interrupted, output, runtime } kind = none;
   decltype(fn()) result{};
   {
     py::gil_scoped_release release;
@@ -100,6 +100,8 @@ auto call_released(Fn&& fn, bool long_call = true) {
       kind = value, message = e.what();
     } catch (const cli::KinematicsError& e) {
       kind = kinematics, message = e.what();
+    } catch (const cli::OutputError& e) {
+      kind = output, message = e.what();
     } catch (const std::invalid_argument& e) {
       kind = value, message = e.what();
     } catch (const std::exception& e) {
@@ -112,6 +114,7 @@ auto call_released(Fn&& fn, bool long_call = true) {
     case value: throw py::value_error(message);
     case kinematics: PyErr_SetString(g_kinematics_error, message.c_str()); throw py::error_already_set();
     case interrupted: PyErr_SetNone(PyExc_KeyboardInterrupt); throw py::error_already_set();
+    case output: PyErr_SetString(PyExc_OSError, message.c_str()); throw py::error_already_set();
     case runtime: throw std::runtime_error(message);
   }
   return result;
