@@ -2,6 +2,7 @@
 // command, the JSON, and bad input (one line, the documented exit code, no output file).
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <catch2/catch.hpp>
@@ -135,6 +136,7 @@ TEST_CASE("calibrate: bad input is one line, the documented exit code, no output
       {"an unknown parameter", header + good, "--params base.D.x", 2, "unknown parameter 'base.D.x'"},
       {"lengths beyond the stroke", header + "p1,100,2000,100,0,0,785,0.002\n" + good, "", 2, "rod A0 commanded to 100 mm, outside the stroke [568, 858] mm"},
       {"a bad loss", header + good, "--loss huber:-1", 2, "the scale K must be positive"},
+      {"a line over 64 KiB", header + "p1," + std::string(70000, '7') + "\n", "", 2, ":2: line longer than 65536 bytes"},
   };
   for (const Case& c : cases) {
     INFO(c.what);
@@ -144,6 +146,19 @@ TEST_CASE("calibrate: bad input is one line, the documented exit code, no output
     CHECK_THAT(r.err, Contains(c.message));
     CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
     CHECK(r.out.empty());
+    CHECK(!exists(out));
+  }
+  {
+    // Lengths inside a wide stroke that no pose realises: exit 3, the measurement named.
+    std::ifstream paper(std::string(TRICEPT_DATA_DIR) + "/tricept-paper.yaml");
+    std::string yaml((std::istreambuf_iterator<char>(paper)), std::istreambuf_iterator<char>());
+    const std::string from = "rod_length: [568.0, 858.0]";
+    REQUIRE(yaml.find(from) != std::string::npos);
+    yaml.replace(yaml.find(from), from.size(), "rod_length: [100.0, 3000.0]");
+    const Run r = run("calibrate " + write_temp("nofk.csv", header + "p1,100,3000,100,0,0,785,0.002\n" + good) + " --config " +
+                      write_temp("wide.yaml", yaml) + " --out " + out);
+    CHECK(r.code == 3);
+    CHECK(r.err == "tricept-unc: calibrate: measurement p1 (line 2): the commanded lengths have no forward solution on the nominal machine (not_converged)\n");
     CHECK(!exists(out));
   }
   // A UTF-8 byte order mark, CRLF line ends and comments are accepted.

@@ -160,6 +160,12 @@ TEST_CASE("path: bad input is one line with where and why, exit 2, no output fil
       {"start.nc", "G1 X5\n", "the first move must give X, Y and Z"},
       {"comment.nc", "G0 X0 Y0 Z700 (open\n", "comment not closed"},
   };
+  {
+    // A line over 1 MiB is refused, not read whole (a file without line ends).
+    const Run r = run("path " + write_temp("long.csv", "x,y,z\n" + std::string(1100000, '1') + "\n"));
+    CHECK(r.code == 2);
+    CHECK_THAT(r.err, Contains("long.csv:2: line longer than 1048576 bytes"));
+  }
   for (const Case& c : cases) {
     INFO(c.name);
     const std::string out = "/tmp/tricept-cli-test-path-never.csv";

@@ -106,18 +106,23 @@ CsvTable parse_csv(std::string_view text, const std::string& source) {
 }
 
 CsvTable read_csv_file(const std::string& path) {
-  std::string text;
-  if (path == "-") {
-    text.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
-  } else {
-    std::ifstream f(path, std::ios::binary);
-    if (!f) throw UsageError(path + ": cannot open the file");
-    std::ostringstream buf;
-    buf << f.rdbuf();
-    if (f.bad()) throw UsageError(path + ": cannot read the file");
-    text = buf.str();
+  // Read in blocks, stopping one byte past the limit: a 10 GB file or an endless stream (stdin,
+  // /dev/zero) is refused after 1 GiB, not read whole into memory.
+  std::ifstream file;
+  std::istream* in = &std::cin;
+  if (path != "-") {
+    file.open(path, std::ios::binary);
+    if (!file) throw UsageError(path + ": cannot open the file");
+    in = &file;
   }
-  if (text.size() > kMaxCsvBytes) throw UsageError(path + ": larger than 1 GiB");
+  std::string text;
+  std::vector<char> block(std::size_t(1) << 20);
+  while (*in) {
+    in->read(block.data(), static_cast<std::streamsize>(block.size()));
+    text.append(block.data(), static_cast<std::size_t>(in->gcount()));
+    if (text.size() > kMaxCsvBytes) throw UsageError(path + ": larger than 1 GiB");
+  }
+  if (in->bad()) throw UsageError(path + ": cannot read the file");
   return parse_csv(text, path == "-" ? "<stdin>" : path);
 }
 
