@@ -53,9 +53,11 @@ else()
 endif()
 # The big headers that nearly every file of the CLI parses, precompiled once.
 target_precompile_headers(tricept_cli_core PRIVATE <nlohmann/json.hpp> <Eigen/Core> <string> <vector>)
-# One translation unit for several files of the CLI core (the sanitizer stage of .ci/run: fewer
-# copies of the JSON and Eigen templates to instrument); off by default.
-option(TRICEPT_CLI_UNITY_BUILD "Compile the CLI core as a unity build" OFF)
+# One translation unit for every 8 files of the CLI core: fewer copies of the JSON, YAML and Eigen
+# templates to compile (a fresh build of the core, 2 cores: 157 s -> 89 s wall, 256 s -> 137 s of
+# compiler CPU). On by default; OFF recompiles only the file changed (about 10 s instead of a
+# group's 25-35 s) when working on one command.
+option(TRICEPT_CLI_UNITY_BUILD "Compile the CLI core as a unity build" ON)
 if(TRICEPT_CLI_UNITY_BUILD)
   set_target_properties(tricept_cli_core PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
 endif()
