@@ -538,6 +538,22 @@ TEST_CASE("A full disk, a failing device, a closed pipe: one line, the documente
       }
       CHECK(left == inputs);
     }
+    // design: its checkpoint keeps whole lines (a partly written one is cut off again), and no
+    // front file is written.
+    const std::string spec = dir + "-spec.yaml";
+    std::ofstream(spec) << "base: paper\nparameters:\n  machine.base_radius: [280, 400]\n  machine.platform_radius: [100, 180]\n"
+                           "constraints:\n  cube: {center: [2, 0, 685], side: 158.6}\nobjectives: [sqrt_lambda_max, tolerance_cost]\n"
+                           "search: {screening: 32, population: 8, generations: 2, seed: 1}\n";
+    const Run r = run_bash("trap '' XFSZ; ulimit -f 4; exec $T design " + spec + " --out " + dir + "/design");
+    std::remove(spec.c_str());
+    CHECK(r.code == 5);
+    CHECK_THAT(r.err, Contains("output error: design: " + dir + "/design/designs.csv: write failed: File too large"));
+    CHECK(lines_of(r.err) == 1);
+    CHECK(names_in(dir + "/design") == std::vector<std::string>{"designs.csv"});
+    const std::string checkpoint = slurp(dir + "/design/designs.csv");
+    CHECK(checkpoint.size() <= 4096);
+    CHECK(lines_of(checkpoint) > 2);
+    CHECK(checkpoint.back() == '\n');
   }
   SECTION("stdout's reader exits (| head): exit 141 and nothing on stderr, with SIGPIPE default or ignored") {
     for (const std::string trap : {"", "trap '' PIPE; "}) {

@@ -166,8 +166,10 @@ def test_the_gil_is_released_during_a_call(paper):
 
 
 @pytest.mark.parametrize("call", ["certify", "covariance", "mc"])
-def test_ctrl_c_stops_a_long_call_with_keyboard_interrupt(paper, call):
-    work = {"certify": lambda: paper.certify(tol=1e-9),
+def test_ctrl_c_stops_a_long_call_with_keyboard_interrupt(paper, full, call):
+    # Each call takes several seconds uninterrupted (the full model's certification about 20 s;
+    # the paper's at 1e-9 takes 0.3 s since the symmetric second-order enclosures).
+    work = {"certify": lambda: full.certify(tol=1e-3),
             "covariance": lambda: paper.covariance(np.tile(cube_points(paper, 1000, 8), (3000, 1)), route="autodiff"),
             "mc": lambda: paper.mc([2.0, 0.0, 685.0], trials=10_000_000)}[call]
     timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
