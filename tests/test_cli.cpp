@@ -414,16 +414,12 @@ TEST_CASE("SIGINT and SIGTERM stop long commands promptly, leaving no partial ou
     CHECK(rc == 143);
     CHECK(seconds < 2.0);
   }
-  SECTION("calibrate, path and report, SIGINT and SIGTERM: no output file, no temporary") {
+  SECTION("path and report, SIGTERM and SIGINT: no output file, no temporary") {
     const std::string dir = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-long-int";
     fs::remove_all(dir);
     fs::create_directories(dir);
-    const std::string data = TRICEPT_DATA_DIR;
-    const std::string full = " -c " + data + "/tricept-full.yaml";
-    REQUIRE(run("simulate --truth " + data + "/tricept-full-deviated.yaml" + full + " --poses 100000 --noise 0.002 -o " + dir + "/meas.csv").code == 0);
     std::ofstream(dir + "/segment.csv") << "x,y,z\n0,0,700\n50,0,700\n";
     const std::vector<std::pair<std::string, const char*>> runs{
-        {"calibrate " + dir + "/meas.csv" + full + " -o " + dir + "/cal.yaml", "INT"},  // about 8 s uninterrupted
         {"path --densify 0.000001 " + dir + "/segment.csv -o " + dir + "/rows.csv", "TERM"},  // 50 million points
         {"report --mc-trials 10000000 -o " + dir + "/report.html", "INT"}};
     for (const auto& [args, signal] : runs) {
@@ -434,7 +430,7 @@ TEST_CASE("SIGINT and SIGTERM stop long commands promptly, leaving no partial ou
       std::vector<std::string> left;
       for (const auto& e : fs::directory_iterator(dir)) left.push_back(e.path().filename().string());
       std::sort(left.begin(), left.end());
-      CHECK(left == std::vector<std::string>{"meas.csv", "segment.csv"});
+      CHECK(left == std::vector<std::string>{"segment.csv"});
     }
     fs::remove_all(dir);
   }
@@ -458,6 +454,30 @@ TEST_CASE("SIGINT and SIGTERM stop long commands promptly, leaving no partial ou
     CHECK(line == "an earlier result");
     fs::remove_all(dir);
   }
+}
+
+TEST_CASE("SIGINT stops calibrate promptly, leaving no output file", "[cli][interrupt][calibration]") {
+  // 10^5 measurements of the full model (about 7 s uninterrupted). The measurement loops and
+  // every residual evaluation poll the flag, so the stop waits at most for a QR factorisation of
+  // the 3 10^5 x 31 Jacobian (0.5-0.9 s measured). First stage only in .ci/run: under ASan those
+  // factorisations take 10 to 20 times as long.
+  namespace fs = std::filesystem;
+  const std::string dir = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-calibrate-int";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string data = TRICEPT_DATA_DIR;
+  const std::string full = " -c " + data + "/tricept-full.yaml";
+  REQUIRE(run("simulate --truth " + data + "/tricept-full-deviated.yaml" + full + " --poses 100000 --noise 0.002 -o " + dir + "/meas.csv").code == 0);
+  for (const double delay : {1.0, 3.0}) {
+    INFO("signal after " << delay << " s");
+    const auto [rc, seconds] = run_and_signal("calibrate " + dir + "/meas.csv" + full + " -o " + dir + "/cal.yaml", "INT", delay);
+    CHECK(rc == 130);
+    CHECK(seconds < 2.0);
+    std::vector<std::string> left;
+    for (const auto& e : fs::directory_iterator(dir)) left.push_back(e.path().filename().string());
+    CHECK(left == std::vector<std::string>{"meas.csv"});
+  }
+  fs::remove_all(dir);
 }
 
 namespace {

@@ -106,10 +106,13 @@ inline WeightedResidual weighted_residual(const Geometry<double>& nominal, const
 class ToolPointCost final : public ceres::SizedCostFunction<3, kParameterCount, 6> {
  public:
   ToolPointCost(const Geometry<double>* nominal, const ToolPointMeasurement* m, Pose<double> start, bool instrument,
-                Eigen::Vector3d centroid)
-      : nominal_(nominal), m_(m), start_(start), instrument_(instrument), centroid_(centroid) {}
+                Eigen::Vector3d centroid, const std::atomic<bool>* cancel)
+      : nominal_(nominal), m_(m), start_(start), instrument_(instrument), centroid_(centroid), cancel_(cancel) {}
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    // Once cancelled, every evaluation fails at once: Ceres skips the rest of the pass and ends
+    // the iteration, whose callback aborts (a pass over 10^5 measurements is not waited for).
+    if (cancel_ && cancel_->load(std::memory_order_relaxed)) return false;
     const Eigen::Map<const ParameterVector<double>> theta(parameters[0]);
     const WeightedResidual w = weighted_residual(*nominal_, theta, parameters[1], instrument_, *m_, start_, centroid_);
     if (w.status != Status::ok) return false;  // Ceres shrinks the step
@@ -131,6 +134,7 @@ class ToolPointCost final : public ceres::SizedCostFunction<3, kParameterCount, 
   Pose<double> start_;
   bool instrument_;
   Eigen::Vector3d centroid_;
+  const std::atomic<bool>* cancel_;
 };
 
 /// The Gaussian prior of the identified deviations: r = W theta_sel with W^T W = Sigma_sel^-1.
@@ -293,7 +297,9 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
   // not depend on the order Ceres evaluates in.
   std::vector<Pose<double>> start(static_cast<std::size_t>(n));
   std::vector<Eigen::Vector3d> Q_nominal(static_cast<std::size_t>(n));
+  const auto cancelled = [&] { return options.cancel && options.cancel->load(std::memory_order_relaxed); };
   for (std::size_t k = 0; k < measurements.size(); ++k) {
+    if (cancelled()) return fail(CalibrationStatus::cancelled, "cancelled");
     const ToolPointMeasurement& m = measurements[k];
     const ForwardResult<double> fk = forward_kinematics(nominal, joint_lengths_of_commanded(nominal, m.commanded));
     if (fk.status != Status::ok && fk.status != Status::out_of_stroke)
@@ -325,6 +331,7 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
     J.resize(3 * n, kParameterCount);
     Jr.resize(3 * n, instrument ? 6 : 0);
     for (int k = 0; k < n; ++k) {
+      if (cancelled()) return false;
       const detail::WeightedResidual w = detail::weighted_residual(nominal, theta, registration.data(), instrument,
                                                                    measurements[static_cast<std::size_t>(k)], start[static_cast<std::size_t>(k)], centroid);
       if (w.status != Status::ok) return false;
@@ -340,7 +347,7 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
   }
   Eigen::MatrixXd J, Jr;
   if (!jacobians(ParameterVector<double>::Zero(), J, Jr))
-    return fail(CalibrationStatus::no_forward_solution, "a measurement's pose is singular on the nominal machine");
+    return cancelled() ? fail(CalibrationStatus::cancelled, "cancelled") : fail(CalibrationStatus::no_forward_solution, "a measurement's pose is singular on the nominal machine");
   std::vector<int> candidates, no_prior;
   if (explicit_list) {
     candidates = options.parameters;
@@ -356,6 +363,7 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
   out.identifiability = analyse_identifiability(J, Jr, candidates, candidate_scale, options.rank_tolerance,
                                                 explicit_list ? 0.0 : options.min_singular_value);
   out.identifiability.no_prior = no_prior;
+  if (cancelled()) return fail(CalibrationStatus::cancelled, "cancelled");
   const std::vector<int> params = explicit_list ? candidates : out.identifiability.identifiable;
   // With the prior every combination is determined (the prior's where the data say nothing).
   const bool rank_deficient = explicit_list && !options.use_prior && out.identifiability.rank < static_cast<int>(params.size());
@@ -399,7 +407,7 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
   if (options.loss == CalibrationLoss::cauchy) loss = new ceres::CauchyLoss(options.loss_scale);
   for (int k = 0; k < n; ++k)
     problem.AddResidualBlock(new detail::ToolPointCost(&nominal, &measurements[static_cast<std::size_t>(k)],
-                                                       start[static_cast<std::size_t>(k)], instrument, centroid),
+                                                       start[static_cast<std::size_t>(k)], instrument, centroid, options.cancel),
                              loss, theta.data(), registration.data());
   if (options.use_prior) problem.AddResidualBlock(new detail::PriorCost(W, params), nullptr, theta.data());
   // Held at nominal: the deviations not asked for and, in a rank-deficient fit, those the pivoted
@@ -430,7 +438,7 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
   ceres::Solve(so, &problem, &summary);
   out.solve_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   out.iterations = static_cast<int>(summary.iterations.size());
-  if (options.cancel && options.cancel->load()) return fail(CalibrationStatus::cancelled, "cancelled");
+  if (cancelled()) return fail(CalibrationStatus::cancelled, "cancelled");
   if (summary.termination_type == ceres::FAILURE || summary.termination_type == ceres::NO_CONVERGENCE ||
       summary.termination_type == ceres::USER_FAILURE || !theta.allFinite())
     return fail(CalibrationStatus::not_converged, "Levenberg-Marquardt: " + summary.message);
@@ -520,6 +528,7 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
   out.covariance_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
 
   // Conditioning of the identified deviations at the solution.
+  if (cancelled()) return fail(CalibrationStatus::cancelled, "cancelled");
   if (jacobians(theta, J, Jr)) {
     std::vector<double> s;
     for (int k : params) s.push_back(scale[static_cast<std::size_t>(k)]);
@@ -536,6 +545,7 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
       out.condition = std::numeric_limits<double>::infinity();
     }
   }
+  if (cancelled()) return fail(CalibrationStatus::cancelled, "cancelled");
   if (rank_deficient) {
     out.status = CalibrationStatus::rank_deficient;
     out.message = "the measurements cannot tell the parameters apart: rank " + std::to_string(out.identifiability.rank) +
