@@ -132,6 +132,10 @@ TEST_CASE("Every config error names the file, the key and the reason", "[config]
                Contains("duplicate key (first on line") && Contains("inputs.rods.tolerance"));
     CHECK_THAT(error_of(std::string(kValid) + "machine: {base_radius: 1}\n"), Contains(": machine: duplicate key (first on line 1)"));
   }
+  SECTION("a key that is a list or a map (found by fuzzing the design spec): a one-line error") {
+    CHECK_THAT(error_of(with("  base_radius: 330.0\n", "  base_radius: 330.0\n  [1, 2]: 3\n")),
+               Contains("test.yaml:3: machine: a key must be a plain name"));
+  }
   SECTION("missing section") {
     CHECK_THAT(error_of("machine: {base_radius: 330, platform_radius: 140, rod_length: [568, 858]}\n"),
                Contains("inputs") && Contains("missing key"));

@@ -236,6 +236,12 @@ TEST_CASE("Design spec errors name the file, the line, the key and the reason", 
   CHECK_THAT(spec_error(with("cube:", "cubes:")), Contains("constraints.cubes: unknown key"));
   CHECK_THAT(spec_error(with("base: paper", "base: nowhere.yaml")), Contains("spec.yaml:1: base: cannot read 'nowhere.yaml'"));
   CHECK_THAT(spec_error("base: paper\n"), Contains("parameters: missing or empty"));
+  // Found by fuzz_design_spec: a key that is a list (yaml-cpp threw from as<string>), and a base
+  // that is not a regular file (it was read without end).
+  CHECK_THAT(spec_error(s + "[1, 2]: 3\n"), Contains("spec.yaml:9: (top level): a key must be a plain name"));
+  CHECK_THAT(spec_error(with("  machine.base_radius: [300, 360]\n", "  [1, 2]: [300, 360]\n")),
+             Contains("spec.yaml:3: parameters: a key must be a plain name"));
+  CHECK_THAT(spec_error(with("base: paper", "base: /dev/zero")), Contains("spec.yaml:1: base: cannot read '/dev/zero': not a regular file"));
   CHECK_THAT(spec_error("[1, 2]\n"), Contains("(top level)"));
   CHECK_THAT(spec_error(with("search: {", "search: {sampling: random, ")), Contains("search.sampling: expected sobol or lhs"));
 }

@@ -48,7 +48,9 @@ class Reader {
   /// Rejects keys other than `allowed` (a likely typo).
   void only_keys(const YAML::Node& map, const std::string& path, std::initializer_list<const char*> allowed) const {
     for (const auto& kv : map) {
-      const std::string k = kv.first.as<std::string>();
+      // A key that is a list or a map (`{[1, 2]: 3}`) is not a name: yaml-cpp would throw.
+      if (!kv.first.IsScalar()) fail(kv.first, path.empty() ? "(top level)" : path.substr(0, path.size() - 1), "a key must be a plain name");
+      const std::string k = kv.first.Scalar();
       bool ok = false;
       for (const char* a : allowed) ok = ok || k == a;
       if (!ok) {

@@ -32,7 +32,9 @@ class SpecReader {
   void only_keys(const YAML::Node& map, const std::string& path, std::initializer_list<const char*> allowed) const {
     if (!map.IsMap()) fail(map, path.empty() ? "(top level)" : path.substr(0, path.size() - 1), "wrong type: expected a map of keys");
     for (const auto& kv : map) {
-      const std::string k = kv.first.as<std::string>();
+      // A key that is a list or a map (`{[1, 2]: 3}`) is not a name: yaml-cpp would throw.
+      if (!kv.first.IsScalar()) fail(kv.first, path.empty() ? "(top level)" : path.substr(0, path.size() - 1), "a key must be a plain name");
+      const std::string k = kv.first.Scalar();
       bool ok = false;
       std::string list;
       for (const char* a : allowed) {
@@ -221,6 +223,11 @@ DesignSpec parse_design_spec(std::string_view text, const std::string& source, c
   } else {
     std::filesystem::path p(base.Scalar());
     if (p.is_relative() && !folder.empty()) p = std::filesystem::path(folder) / p;
+    // As a config file is read: a regular file of at most 1 MiB (not /dev/zero, read forever).
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(p, ec)) in.fail(base, "base", "cannot read '" + p.string() + "': not a regular file");
+    if (std::filesystem::file_size(p, ec) > kMaxConfigBytes)
+      in.fail(base, "base", "'" + p.string() + "' is larger than " + std::to_string(kMaxConfigBytes) + " bytes");
     std::ifstream f(p, std::ios::binary);
     if (!f) in.fail(base, "base", "cannot read '" + p.string() + "'");
     std::ostringstream ss;
@@ -241,7 +248,8 @@ DesignSpec parse_design_spec(std::string_view text, const std::string& source, c
   bool in_range = true;
   std::vector<double> base_point;
   for (const auto& kv : params) {
-    const std::string path = kv.first.as<std::string>();
+    if (!kv.first.IsScalar()) in.fail(kv.first, "parameters", "a key must be a plain name");
+    const std::string path = kv.first.Scalar();
     const std::string key = "parameters." + path;
     if (!seen.insert(path).second) in.fail(kv.first, key, "given twice");
     std::string why;
