@@ -414,14 +414,13 @@ TEST_CASE("SIGINT and SIGTERM stop long commands promptly, leaving no partial ou
     CHECK(rc == 143);
     CHECK(seconds < 2.0);
   }
-  SECTION("path and report, SIGTERM and SIGINT: no output file, no temporary") {
+  SECTION("path, SIGTERM: no output file, no temporary") {
     const std::string dir = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-long-int";
     fs::remove_all(dir);
     fs::create_directories(dir);
     std::ofstream(dir + "/segment.csv") << "x,y,z\n0,0,700\n50,0,700\n";
     const std::vector<std::pair<std::string, const char*>> runs{
-        {"path --densify 0.000001 " + dir + "/segment.csv -o " + dir + "/rows.csv", "TERM"},  // 50 million points
-        {"report --mc-trials 10000000 -o " + dir + "/report.html", "INT"}};
+        {"path --densify 0.000001 " + dir + "/segment.csv -o " + dir + "/rows.csv", "TERM"}};  // 50 million points
     for (const auto& [args, signal] : runs) {
       INFO(args);
       const auto [rc, seconds] = run_and_signal(args, signal, 1.0);
@@ -456,11 +455,12 @@ TEST_CASE("SIGINT and SIGTERM stop long commands promptly, leaving no partial ou
   }
 }
 
-TEST_CASE("SIGINT stops calibrate promptly, leaving no output file", "[cli][interrupt][calibration]") {
+TEST_CASE("SIGINT stops calibrate and report promptly, leaving no output file", "[cli][interrupt][calibration]") {
   // 10^5 measurements of the full model (about 7 s uninterrupted). The measurement loops and
   // every residual evaluation poll the flag, so the stop waits at most for a QR factorisation of
   // the 3 10^5 x 31 Jacobian (0.5-0.9 s measured). First stage only in .ci/run: under ASan those
-  // factorisations take 10 to 20 times as long.
+  // factorisations take 10 to 20 times as long, and report's analyses between their polls
+  // (2.9 s after the signal once, against the 2 s asked).
   namespace fs = std::filesystem;
   const std::string dir = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-calibrate-int";
   fs::remove_all(dir);
@@ -471,6 +471,14 @@ TEST_CASE("SIGINT stops calibrate promptly, leaving no output file", "[cli][inte
   for (const double delay : {1.0, 3.0}) {
     INFO("signal after " << delay << " s");
     const auto [rc, seconds] = run_and_signal("calibrate " + dir + "/meas.csv" + full + " -o " + dir + "/cal.yaml", "INT", delay);
+    CHECK(rc == 130);
+    CHECK(seconds < 2.0);
+    std::vector<std::string> left;
+    for (const auto& e : fs::directory_iterator(dir)) left.push_back(e.path().filename().string());
+    CHECK(left == std::vector<std::string>{"meas.csv"});
+  }
+  {
+    const auto [rc, seconds] = run_and_signal("report --mc-trials 10000000 -o " + dir + "/report.html", "INT", 1.0);
     CHECK(rc == 130);
     CHECK(seconds < 2.0);
     std::vector<std::string> left;
