@@ -27,6 +27,20 @@ include(CMakePackageConfigHelpers)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
+# Eigen's heap ABI under GCC's AddressSanitizer. GCC defines __SANITIZE_ADDRESS__, and Eigen then
+# takes malloc as unaligned: it allocates with its own offset scheme (malloc + 16, the original
+# pointer stored in front) and frees accordingly. Debian's Ceres (a static libceres.a, built
+# without ASan) frees with plain free(). An Eigen matrix allocated by our code's copy of an
+# inline Eigen function and freed inside Ceres is then a bad free (found by the pytest suite under
+# ASan: Covariance::GetCovarianceBlock from tricept::calibrate). glibc's and ASan's malloc both
+# return 16-byte-aligned blocks on LP64, and EIGEN_DEFAULT_ALIGN_BYTES is 16 without AVX, so
+# telling Eigen so restores the one ABI Ceres was built with. Clang 14 does not define the macro
+# (no mismatch). A project of your own built with GCC's ASan against Debian's Ceres needs the
+# same definition (docs/reliability.md, "Sanitizers").
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_FLAGS MATCHES "-fsanitize=[^ ]*address")
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  message(STATUS "GCC AddressSanitizer: EIGEN_MALLOC_ALREADY_ALIGNED=1 (Ceres' heap ABI)")
+endif()
 find_package(Threads REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only: Boost.Math's TOMS 748 root finder (the sweep)
 # Header-only: the SIMD batches of tricept/batch.hpp. Only its headers are used (Debian's CMake
