@@ -197,7 +197,7 @@ TEST_CASE("sweep: the paper's cube, JSON, thread-independent output, errors", "[
 
 TEST_CASE("maps: CSV and PNG files, complete or not at all", "[cli][maps]") {
   namespace fs = std::filesystem;
-  const std::string dir = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-maps";
+  const std::string dir = scratch_path("maps");
   fs::remove_all(dir);
   SECTION("CSV only") {
     const Run r = run("maps --no-plots --grid 8 --face-grid 5 --json --out " + dir);
@@ -377,7 +377,7 @@ namespace {
 /// Starts tricept-unc with `args` in the background, sends `signal` after `delay_s`, and returns
 /// the exit code and the seconds from the signal to the exit (whole run less the delay).
 std::pair<int, double> run_and_signal(const std::string& args, const char* signal, double delay_s) {
-  const std::string base = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-signal";
+  const std::string base = scratch_path("signal");
   const std::string script = "( " + std::string(TRICEPT_CLI) + " " + args + " >/dev/null 2>/dev/null & pid=$!; sleep " +
                              std::to_string(delay_s) + "; kill -" + signal + " $pid; wait $pid; echo $? >" + base + ".rc )";
   const auto t0 = std::chrono::steady_clock::now();
@@ -415,7 +415,7 @@ TEST_CASE("SIGINT and SIGTERM stop long commands promptly, leaving no partial ou
     CHECK(seconds < 2.0);
   }
   SECTION("path, SIGTERM: no output file, no temporary") {
-    const std::string dir = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-long-int";
+    const std::string dir = scratch_path("long-int");
     fs::remove_all(dir);
     fs::create_directories(dir);
     std::ofstream(dir + "/segment.csv") << "x,y,z\n0,0,700\n50,0,700\n";
@@ -434,7 +434,7 @@ TEST_CASE("SIGINT and SIGTERM stop long commands promptly, leaving no partial ou
     fs::remove_all(dir);
   }
   SECTION("maps: earlier files stay intact, no staging folder, no new file") {
-    const std::string dir = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-maps-int";
+    const std::string dir = scratch_path("maps-int");
     fs::remove_all(dir);
     fs::create_directories(dir);
     std::ofstream(dir + "/direct_QxQx_min.csv") << "an earlier result\n";
@@ -462,7 +462,7 @@ TEST_CASE("SIGINT stops calibrate and report promptly, leaving no output file", 
   // factorisations take 10 to 20 times as long, and report's analyses between their polls
   // (2.9 s after the signal once, against the 2 s asked).
   namespace fs = std::filesystem;
-  const std::string dir = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-calibrate-int";
+  const std::string dir = scratch_path("calibrate-int");
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string data = TRICEPT_DATA_DIR;
@@ -493,7 +493,7 @@ namespace {
 /// Runs a bash script with tricept-unc as $T: the exit code, stdout and stderr.
 Run run_bash(const std::string& script) {
   static int counter = 0;
-  const std::string base = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-bash" + std::to_string(counter++);
+  const std::string base = scratch_path("bash") + std::to_string(counter++);
   std::ofstream(base + ".sh") << "T=" << TRICEPT_CLI << "\n" << script << "\n";
   const int status = std::system(("bash " + base + ".sh >" + base + ".out 2>" + base + ".err </dev/null").c_str());
   Run r;
@@ -518,7 +518,7 @@ std::size_t lines_of(const std::string& s) { return static_cast<std::size_t>(std
 
 TEST_CASE("A full disk, a failing device, a closed pipe: one line, the documented code, no partial file", "[cli][faults]") {
   namespace fs = std::filesystem;
-  const std::string dir = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-faults";
+  const std::string dir = scratch_path("faults");
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string data = TRICEPT_DATA_DIR;
@@ -611,8 +611,8 @@ TEST_CASE("A full disk, a failing device, a closed pipe: one line, the documente
 
 TEST_CASE("maps output is byte-identical for any thread count", "[cli][determinism]") {
   namespace fs = std::filesystem;
-  const std::string a = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-det-a";
-  const std::string b = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-det-b";
+  const std::string a = scratch_path("det-a");
+  const std::string b = scratch_path("det-b");
   REQUIRE(run("maps --no-plots --grid 10 --face-grid 6 --threads 1 --out " + a).code == 0);
   REQUIRE(run("maps --no-plots --grid 10 --face-grid 6 --threads 2 --out " + b).code == 0);
   int n = 0;

@@ -168,7 +168,7 @@ TEST_CASE("path: bad input is one line with where and why, exit 2, no output fil
   }
   for (const Case& c : cases) {
     INFO(c.name);
-    const std::string out = "/tmp/tricept-cli-test-path-never.csv";
+    const std::string out = scratch_path("path-never.csv");
     std::remove(out.c_str());
     const Run r = run("path " + write_temp(c.name, c.text) + " -o " + out);
     CHECK(r.code == 2);

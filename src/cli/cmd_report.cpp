@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -393,9 +395,14 @@ html::HeatMap grid_map(const std::vector<std::array<double, 3>>& points) {
 
 Section maps_section(const Config& config, const ordered_json& budget) {
   require_cube(config, "report");
-  // The maps command into a scratch folder beside nothing of the user's, removed at the end.
-  char pattern[] = "/tmp/tricept-report-XXXXXX";
-  if (mkdtemp(pattern) == nullptr) throw std::runtime_error("report: cannot create a scratch folder in /tmp");
+  // The maps command into a scratch folder beside nothing of the user's ($TMPDIR, else /tmp),
+  // removed at the end, also when the report is interrupted or fails.
+  std::error_code tmp_ec;
+  fs::path tmp = fs::temp_directory_path(tmp_ec);
+  if (tmp_ec) tmp = "/tmp";
+  std::string pattern = (tmp / "tricept-report-XXXXXX").string();
+  if (mkdtemp(pattern.data()) == nullptr)
+    throw OutputError("report: cannot create a scratch folder in '" + tmp.string() + "': " + std::strerror(errno));
   const fs::path dir = fs::path(pattern) / "maps";
   struct Remove {
     fs::path p;

@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -13,6 +14,32 @@
 #include <nlohmann/json.hpp>
 
 namespace tricept::test {
+/// This test process's own folder under $TMPDIR (or /tmp), made on first use and removed with
+/// everything in it when the process exits normally: a test run leaves nothing behind.
+inline const std::string& scratch_dir() {
+  struct Dir {
+    std::string path;
+    Dir() {
+      const char* tmp = std::getenv("TMPDIR");
+      std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/tricept-test-XXXXXX";
+      if (::mkdtemp(pattern.data()) == nullptr) {
+        std::perror("tricept tests: mkdtemp");
+        std::abort();
+      }
+      path = pattern;
+    }
+    ~Dir() {
+      std::error_code ignored;
+      std::filesystem::remove_all(path, ignored);
+    }
+  };
+  static const Dir dir;
+  return dir.path;
+}
+
+/// A path in scratch_dir(): `name` may be a file or a folder to be made by the caller.
+inline std::string scratch_path(const std::string& name) { return scratch_dir() + "/" + name; }
+
 struct Run {
   int code = -1;
   std::string out, err;
@@ -28,7 +55,7 @@ inline std::string slurp(const std::string& path) {
 /// Runs tricept-unc with `args` (shell words) and captures exit code, stdout and stderr.
 inline Run run(const std::string& args) {
   static int counter = 0;
-  const std::string base = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+  const std::string base = scratch_path("run-" + std::to_string(counter++));
   const std::string cmd = std::string(TRICEPT_CLI) + " " + args + " >" + base + ".out 2>" + base + ".err </dev/null";
   const int status = std::system(cmd.c_str());
   Run r;
@@ -48,7 +75,7 @@ inline Eigen::MatrixXd matrix(const nlohmann::json& j) {
 }
 
 inline std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string path = "/tmp/tricept-cli-test-" + std::to_string(::getpid()) + "-" + name;
+  const std::string path = scratch_path(name);
   std::ofstream(path) << text;
   return path;
 }
