@@ -426,10 +426,7 @@ TEST_CASE("SIGINT and SIGTERM stop long commands promptly, leaving no partial ou
       const auto [rc, seconds] = run_and_signal(args, signal, 1.0);
       CHECK(rc == (std::string(signal) == "INT" ? 130 : 143));
       CHECK(seconds < 2.0);
-      std::vector<std::string> left;
-      for (const auto& e : fs::directory_iterator(dir)) left.push_back(e.path().filename().string());
-      std::sort(left.begin(), left.end());
-      CHECK(left == std::vector<std::string>{"segment.csv"});
+      CHECK(names_in(dir) == std::vector<std::string>{"segment.csv"});
     }
     fs::remove_all(dir);
   }
@@ -441,12 +438,7 @@ TEST_CASE("SIGINT and SIGTERM stop long commands promptly, leaving no partial ou
     const auto [rc, seconds] = run_and_signal("maps --no-plots --grid 400 --out " + dir, "INT", 1.0);
     CHECK(rc == 130);
     CHECK(seconds < 2.0);
-    int files = 0;
-    for (const auto& e : fs::directory_iterator(dir)) {
-      ++files;
-      CHECK(e.path().filename() == "direct_QxQx_min.csv");
-    }
-    CHECK(files == 1);
+    CHECK(names_in(dir) == std::vector<std::string>{"direct_QxQx_min.csv"});
     std::ifstream f(dir + "/direct_QxQx_min.csv");
     std::string line;
     std::getline(f, line);
@@ -473,17 +465,13 @@ TEST_CASE("SIGINT stops calibrate and report promptly, leaving no output file", 
     const auto [rc, seconds] = run_and_signal("calibrate " + dir + "/meas.csv" + full + " -o " + dir + "/cal.yaml", "INT", delay);
     CHECK(rc == 130);
     CHECK(seconds < 2.0);
-    std::vector<std::string> left;
-    for (const auto& e : fs::directory_iterator(dir)) left.push_back(e.path().filename().string());
-    CHECK(left == std::vector<std::string>{"meas.csv"});
+    CHECK(names_in(dir) == std::vector<std::string>{"meas.csv"});
   }
   {
     const auto [rc, seconds] = run_and_signal("report --mc-trials 10000000 -o " + dir + "/report.html", "INT", 1.0);
     CHECK(rc == 130);
     CHECK(seconds < 2.0);
-    std::vector<std::string> left;
-    for (const auto& e : fs::directory_iterator(dir)) left.push_back(e.path().filename().string());
-    CHECK(left == std::vector<std::string>{"meas.csv"});
+    CHECK(names_in(dir) == std::vector<std::string>{"meas.csv"});
   }
   fs::remove_all(dir);
 }
@@ -502,14 +490,6 @@ Run run_bash(const std::string& script) {
   r.err = slurp(base + ".err");
   for (const char* ext : {".sh", ".out", ".err"}) std::remove((base + ext).c_str());
   return r;
-}
-
-/// The names in a folder, sorted.
-std::vector<std::string> names_in(const std::string& dir) {
-  std::vector<std::string> out;
-  for (const auto& e : std::filesystem::directory_iterator(dir)) out.push_back(e.path().filename().string());
-  std::sort(out.begin(), out.end());
-  return out;
 }
 
 std::size_t lines_of(const std::string& s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')); }

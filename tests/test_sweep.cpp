@@ -1,5 +1,6 @@
 // The workspace sweep: ray-cube geometry, the paper's eq. (24), convergence against an
 // independent reference, and determinism over thread counts.
+#include <atomic>
 #include <cmath>
 #include <numeric>
 #include <random>
@@ -330,4 +331,23 @@ TEST_CASE("The largest inscribed cube is inside the workspace and cannot grow", 
         CHECK(inverse_kinematics(g, Q).status == Status::ok);
       }
   if (which == 0) CHECK(best.cube.side > 158.6);  // larger than the paper's (inferred) cube
+}
+
+TEST_CASE("The largest-cube search stops when cancelled, and an unset flag changes nothing", "[workspace][cube]") {
+  const Geometry<double> g = make_geometry(CircularDesign{});
+  const InscribedCube plain = largest_inscribed_cube(g);
+  REQUIRE(plain.status == Status::ok);
+  std::atomic<bool> flag{false};
+  InscribedCubeOptions o;
+  o.cancel = &flag;
+  const InscribedCube unset = largest_inscribed_cube(g, o);
+  CHECK(unset.status == Status::ok);
+  CHECK(unset.cube.side == plain.cube.side);
+  CHECK(unset.cube.center == plain.cube.center);
+  CHECK(unset.evaluations == plain.evaluations);
+  flag = true;
+  const InscribedCube cancelled = largest_inscribed_cube(g, o);
+  CHECK(cancelled.status == Status::cancelled);
+  // It stops before the first candidate centre: only the start centre's side was searched.
+  CHECK(cancelled.evaluations < plain.evaluations / 10);
 }

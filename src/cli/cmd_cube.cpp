@@ -52,7 +52,10 @@ int run_cube(const CubeOptions& o) {
                                        cube.center[0], cube.center[1], cube.center[2], cube.side));
     margin = stroke_margin(g, rods);
   } else {
-    const InscribedCube r = largest_inscribed_cube(g);
+    InscribedCubeOptions io;
+    io.cancel = interrupt_flag();
+    const InscribedCube r = largest_inscribed_cube(g, io);
+    throw_if_interrupted();
     require_status(r.status, "cube: the rods at mid-stroke");
     cube = r.cube;
     rods = r.rods;

@@ -3,12 +3,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
@@ -39,6 +41,14 @@ inline const std::string& scratch_dir() {
 
 /// A path in scratch_dir(): `name` may be a file or a folder to be made by the caller.
 inline std::string scratch_path(const std::string& name) { return scratch_dir() + "/" + name; }
+
+/// The names in a folder, sorted (`.`-names included: staging folders and temporaries show).
+inline std::vector<std::string> names_in(const std::string& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) out.push_back(e.path().filename().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
 
 struct Run {
   int code = -1;

@@ -4,8 +4,8 @@
 /// axis-aligned cube inside that workspace. Works for any joint positions (inverse kinematics).
 
 #include <algorithm>
-#include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -61,11 +61,15 @@ struct InscribedCubeOptions {
   /// The stroke margin every rod must keep over the cube [mm] (0: the rods may reach their
   /// stroke ends); `design`'s `min_stroke_margin` constraint.
   double min_margin_mm = 0.0;
+  /// Polled before each candidate centre of the pattern search (a few feasibility tests
+  /// apart): when it reads true the search ends with `cancelled`. nullptr: never.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 /// The largest axis-aligned cube found inside the stroke-limited workspace.
 struct InscribedCube {
-  /// `ok`; `unreachable` when the rods at mid-stroke have no forward solution to start from.
+  /// `ok`; `unreachable` when the rods at mid-stroke have no forward solution to start from;
+  /// `cancelled` when `InscribedCubeOptions::cancel` was set (the cube is then not meaningful).
   Status status = Status::invalid_input;
   Cube cube;
   RodRanges rods;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -140,6 +141,7 @@ TRICEPT_INLINE InscribedCube largest_inscribed_cube(const Geometry<double>& geom
     }
     return a;
   };
+  const auto cancelled = [&] { return options.cancel != nullptr && options.cancel->load(std::memory_order_relaxed); };
   Eigen::Vector3d c = fk.point;
   double s = std::max(largest_side(c, 0.0), 0.0);
   std::array<Eigen::Vector3d, 14> dirs;
@@ -153,6 +155,10 @@ TRICEPT_INLINE InscribedCube largest_inscribed_cube(const Geometry<double>& geom
     double s_new = s;
     Eigen::Vector3d c_new = c;
     for (const Eigen::Vector3d& d : dirs) {
+      if (cancelled()) {
+        out.status = Status::cancelled;
+        return out;
+      }
       const Eigen::Vector3d cand = c + step * d;
       const double sc = largest_side(cand, s_new + options.side_tolerance_mm);
       if (sc > s_new) { s_new = sc; c_new = cand; }
