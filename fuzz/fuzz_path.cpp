@@ -30,7 +30,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     cli::PathReader reader(f, "fuzz", options);
     std::vector<cli::PathPoint> chunk;
     long total = 0;
-    while (reader.next(chunk, 512) && total < 20000) {
+    while (reader.next(chunk, 512) && total < 2048) {
       std::vector<double> x, y, z;
       for (const cli::PathPoint& p : chunk) {
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) std::abort();

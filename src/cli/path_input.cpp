@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <numbers>
 
 #include "errors.hpp"
@@ -66,7 +67,7 @@ void PathReader::fail(const std::string& why, long column) const {
 bool PathReader::read_line(std::string_view& line) {
   constexpr std::size_t kBlock = 1 << 20;
   while (true) {
-    const char* start = block_.data() + begin_;
+    const char* start = block_.get() + begin_;
     const void* nl = end_ > begin_ ? std::memchr(start, '\n', end_ - begin_) : nullptr;  // (no null pointer to memchr)
     if (nl != nullptr || (eof_ && end_ > begin_)) {
       const std::size_t n = nl != nullptr ? static_cast<std::size_t>(static_cast<const char*>(nl) - start) : end_ - begin_;
@@ -85,11 +86,16 @@ bool PathReader::read_line(std::string_view& line) {
       fail("line longer than " + std::to_string(options_.max_line) + " bytes");
     }
     // Keep the partial line, then read the next block after it.
-    if (end_ > begin_) std::memmove(block_.data(), block_.data() + begin_, end_ - begin_);
+    if (end_ > begin_) std::memmove(block_.get(), block_.get() + begin_, end_ - begin_);
     end_ -= begin_;
     begin_ = 0;
-    if (block_.size() < end_ + kBlock) block_.resize(end_ + kBlock);
-    const std::size_t got = std::fread(block_.data() + end_, 1, kBlock, file_);
+    if (capacity_ < end_ + kBlock) {
+      auto grown = std::make_unique_for_overwrite<char[]>(end_ + kBlock);
+      if (end_ > 0) std::memcpy(grown.get(), block_.get(), end_);
+      block_ = std::move(grown);
+      capacity_ = end_ + kBlock;
+    }
+    const std::size_t got = std::fread(block_.get() + end_, 1, kBlock, file_);
     end_ += got;
     if (got < kBlock) {
       if (std::ferror(file_)) throw UsageError("path: " + name_ + ": read error after line " + std::to_string(line_));

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <deque>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -85,9 +86,10 @@ class PathReader {
   double from_[3] = {0.0, 0.0, 0.0};
   std::vector<std::string_view> fields_buffer_;
   std::vector<long> columns_buffer_;
-  // The read buffer: bytes [begin_, end_) not yet split into lines.
-  std::vector<char> block_;
-  std::size_t begin_ = 0, end_ = 0;
+  // The read buffer: bytes [begin_, end_) not yet split into lines. Not zero-filled (fread
+  // writes what is read): a 1 MiB memset per reader was most of the time on short inputs.
+  std::unique_ptr<char[]> block_;
+  std::size_t capacity_ = 0, begin_ = 0, end_ = 0;
   bool eof_ = false;
 
  public:

@@ -38,6 +38,14 @@ CovarianceCheck check_covariance(const Eigen::Matrix<double, N, N>& U) noexcept 
   return CovarianceCheck::ok;
 }
 
+#if defined(TRICEPT_COMPILED)
+// Compiled once into tricept::compiled (src/lib/sensitivity.cpp): the eigen solver behind these
+// three is the heaviest code a file that checks a covariance would otherwise instantiate.
+extern template CovarianceCheck check_covariance<3>(const Eigen::Matrix<double, 3, 3>&) noexcept;
+extern template CovarianceCheck check_covariance<5>(const Eigen::Matrix<double, 5, 5>&) noexcept;
+extern template CovarianceCheck check_covariance<Eigen::Dynamic>(const Eigen::MatrixXd&) noexcept;
+#endif
+
 /// Eq. (21): U_y = A U_x A^T [mm^2] for the sensitivity A (rows outputs, columns inputs) and the
 /// input covariance U_x [mm^2]. The result is symmetrised, so that rounding leaves no asymmetry.
 template <int M, int N>
