@@ -226,13 +226,23 @@ TEST_CASE("Design spec errors name the file, the line, the key and the reason", 
   CHECK_THAT(spec_error(with("machine.base_radius", "machine.base_radios")),
              Contains("spec.yaml:3: parameters.machine.base_radios: 'machine.base_radios' is not in the base config"));
   CHECK_THAT(spec_error(with("machine.base_radius", "machine.rod_length")), Contains("not a number in the base config"));
-  CHECK_THAT(spec_error(with("[300, 360]", "[300, x]")), Contains("parameters.machine.base_radius[1]: not a finite number"));
+  // Numbers are read as the config reads them (one reader: yaml_checks.hpp).
+  CHECK_THAT(spec_error(with("[300, 360]", "[300, x]")),
+             Contains("spec.yaml:3: parameters.machine.base_radius[1]: wrong type: expected a number, got \"x\""));
+  CHECK_THAT(spec_error(with("[300, 360]", "[300, \"360\"]")), Contains("base_radius[1]: wrong type: expected a number, got the quoted string"));
+  CHECK_THAT(spec_error(with("[300, 360]", "[300, .inf]")), Contains("base_radius[1]: not a finite number: .inf"));
+  CHECK_THAT(spec_error(with("[300, 360]", "[300, 2e9]")), Contains("base_radius[1]: out of range: |value| must be at most 1e9"));
+  CHECK_THAT(spec_error(with("population: 8", "population: 8.5")),
+             Contains("search.population: must be a whole number in [8, 10000], got 8.5"));
+  // A seed is bounded by its own range, not by 1e9.
+  CHECK(cli::parse_design_spec(with("population: 8", "population: 8, seed: 4294967295"), "spec.yaml", "").seed == 4294967295u);
+  CHECK_THAT(spec_error(with("population: 8", "population: 8, seed: 4294967296")), Contains("search.seed: must be a whole number"));
   CHECK_THAT(spec_error(with("sqrt_lambda_max, ", "")), Contains("spec.yaml:7: objectives: expected a list of 2 or 3"));
   CHECK_THAT(spec_error(with("sqrt_lambda_max", "speed")), Contains("unknown objective 'speed'"));
   CHECK_THAT(spec_error(with("tolerance_cost]", "sqrt_lambda_max]")), Contains("'sqrt_lambda_max' given twice"));
   CHECK_THAT(spec_error(with("population: 8", "population: 10")), Contains("search.population: must be a multiple of 4"));
   CHECK_THAT(spec_error(with("screening: 16", "screening: 4")), Contains("cannot fill a population of 8"));
-  CHECK_THAT(spec_error(with("side: 158.6", "side: -1")), Contains("constraints.cube.side: must be > 0"));
+  CHECK_THAT(spec_error(with("side: 158.6", "side: -1")), Contains("spec.yaml:6: constraints.cube.side: must be positive, got -1"));
   CHECK_THAT(spec_error(with("cube:", "cubes:")), Contains("constraints.cubes: unknown key"));
   CHECK_THAT(spec_error(with("base: paper", "base: nowhere.yaml")), Contains("spec.yaml:1: base: cannot read 'nowhere.yaml'"));
   CHECK_THAT(spec_error("base: paper\n"), Contains("parameters: missing or empty"));

@@ -19,55 +19,6 @@ namespace {
 constexpr std::size_t kMaxSpecBytes = 1 << 20;
 constexpr std::size_t kMaxParameters = 32;
 
-class SpecReader {
- public:
-  explicit SpecReader(std::string source) : source_(std::move(source)) {}
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& key, const std::string& reason) const {
-    std::ostringstream os;
-    os << source_;
-    if (node.IsDefined() && node.Mark().line >= 0) os << ':' << node.Mark().line + 1;
-    os << ": " << key << ": " << reason;
-    throw ConfigError(os.str());
-  }
-  void only_keys(const YAML::Node& map, const std::string& path, std::initializer_list<const char*> allowed) const {
-    if (!map.IsMap()) fail(map, path.empty() ? "(top level)" : path.substr(0, path.size() - 1), "wrong type: expected a map of keys");
-    for (const auto& kv : map) {
-      // A key that is a list or a map (`{[1, 2]: 3}`) is not a name: yaml-cpp would throw.
-      if (!kv.first.IsScalar()) fail(kv.first, path.empty() ? "(top level)" : path.substr(0, path.size() - 1), "a key must be a plain name");
-      const std::string k = kv.first.Scalar();
-      bool ok = false;
-      std::string list;
-      for (const char* a : allowed) {
-        ok = ok || k == a;
-        list += (list.empty() ? "" : ", ") + std::string(a);
-      }
-      if (!ok) fail(kv.first, path + k, "unknown key (expected one of: " + list + ")");
-    }
-  }
-  double number(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar()) fail(n, key, "wrong type: expected a number");
-    const std::string s = n.Scalar();
-    double v = 0.0;
-    const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(v))
-      fail(n, key, "not a finite number: '" + s + "'");
-    return v;
-  }
-  double positive(const YAML::Node& n, const std::string& key) const {
-    const double v = number(n, key);
-    if (!(v > 0.0)) fail(n, key, format("must be > 0 (got %g)", v));
-    return v;
-  }
-  long integer(const YAML::Node& n, const std::string& key, long lo, long hi) const {
-    const double v = number(n, key);
-    if (v != std::floor(v) || v < static_cast<double>(lo) || v > static_cast<double>(hi))
-      fail(n, key, format("must be a whole number in [%ld, %ld] (got %g)", lo, hi, v));
-    return static_cast<long>(v);
-  }
- private:
-  std::string source_;
-};
-
 /// Splits "a.b.c" at the dots.
 std::vector<std::string> split_path(const std::string& path) {
   std::vector<std::string> out;
@@ -200,7 +151,7 @@ const char* objective_unit(Objective o) { return o == Objective::tolerance_cost 
 
 DesignSpec parse_design_spec(std::string_view text, const std::string& source, const std::string& folder) {
   if (text.size() > kMaxSpecBytes) throw ConfigError(source + ": the spec is larger than 1 MiB");
-  const SpecReader in(source);
+  const Reader in(source);
   YAML::Node root;
   try {
     root = YAML::Load(std::string(text));
@@ -287,8 +238,7 @@ DesignSpec parse_design_spec(std::string_view text, const std::string& source, c
       spec.max_sqrt_lambda_max = in.positive(cons["max_sqrt_lambda_max"], "constraints.max_sqrt_lambda_max");
     if (cons["max_u_z"].IsDefined()) spec.max_u_z = in.positive(cons["max_u_z"], "constraints.max_u_z");
     if (cons["min_stroke_margin"].IsDefined()) {
-      spec.min_stroke_margin = in.number(cons["min_stroke_margin"], "constraints.min_stroke_margin");
-      if (spec.min_stroke_margin < 0.0) in.fail(cons["min_stroke_margin"], "constraints.min_stroke_margin", "must be >= 0");
+      spec.min_stroke_margin = in.non_negative(cons["min_stroke_margin"], "constraints.min_stroke_margin");
     }
   }
 
