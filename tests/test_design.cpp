@@ -244,6 +244,13 @@ TEST_CASE("Design spec errors name the file, the line, the key and the reason", 
   CHECK_THAT(spec_error(with("screening: 16", "screening: 4")), Contains("cannot fill a population of 8"));
   CHECK_THAT(spec_error(with("side: 158.6", "side: -1")), Contains("spec.yaml:6: constraints.cube.side: must be positive, got -1"));
   CHECK_THAT(spec_error(with("cube:", "cubes:")), Contains("constraints.cubes: unknown key"));
+  // Found by fuzz_design_spec (both were exit 1, "invalid node", from yaml-cpp): a cube without a
+  // centre, and a path through a list of maps without names (the full model's correlations).
+  CHECK_THAT(spec_error(with("{center: [2, 0, 685], side: 158.6}", "{side: 85.16}")),
+             Contains("spec.yaml:6: constraints.cube.center: missing key"));
+  CHECK_THAT(spec_error(with("base: paper\nparameters:\n  machine.base_radius",
+                             "base: " TRICEPT_DATA_DIR "/tricept-full.yaml\nparameters:\n  correlations.screws.coefficient")),
+             Contains("spec.yaml:3: parameters.correlations.screws.coefficient: 'correlations.screws': no such element"));
   CHECK_THAT(spec_error(with("base: paper", "base: nowhere.yaml")), Contains("spec.yaml:1: base: cannot read 'nowhere.yaml'"));
   CHECK_THAT(spec_error("base: paper\n"), Contains("parameters: missing or empty"));
   // Found by fuzz_design_spec: a key that is a list (yaml-cpp threw from as<string>), and a base

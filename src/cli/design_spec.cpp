@@ -48,7 +48,11 @@ long sequence_index(const YAML::Node& seq, const std::string& segment) {
     k = segment[0] - 'x';
   else
     for (std::size_t i = 0; i < size; ++i)
-      if (seq[i].IsMap() && seq[i]["name"].IsScalar() && seq[i]["name"].Scalar() == segment) k = static_cast<long>(i);
+      // (A const lookup of a missing key gives an invalid node, on which IsScalar() throws: a list
+      // of maps without names, such as correlations, was exit 1. Found by fuzz_design_spec.)
+      if (const YAML::Node item = seq[i]; item.IsMap())
+        if (const YAML::Node name = item["name"]; name.IsDefined() && name.IsScalar() && name.Scalar() == segment)
+          k = static_cast<long>(i);
   return k >= 0 && static_cast<std::size_t>(k) < size ? k : -1;
 }
 
@@ -116,8 +120,9 @@ bool is_stroke(const std::string& path) { return path == "machine.stroke"; }
 
 double base_value(const YAML::Node& root, const std::string& path, std::string& why) {
   if (is_stroke(path)) {
-    const YAML::Node rl = root["machine"]["rod_length"];
-    if (!rl.IsSequence() || rl.size() != 2) {
+    const YAML::Node m = root["machine"];
+    const YAML::Node rl = m.IsDefined() ? m["rod_length"] : m;
+    if (!rl.IsDefined() || !rl.IsSequence() || rl.size() != 2) {
       why = "machine.stroke needs machine.rod_length [min, max] in the base config";
       return 0.0;
     }
@@ -226,6 +231,9 @@ DesignSpec parse_design_spec(std::string_view text, const std::string& source, c
     if (const YAML::Node c = cons["cube"]; c.IsDefined()) {
       in.only_keys(c, "constraints.cube.", {"center", "side"});
       const YAML::Node ctr = c["center"];
+      // (Missing, it is an invalid node, on which IsSequence() throws: exit 1 until
+      // fuzz_design_spec found it.)
+      if (!ctr.IsDefined()) in.fail(c, "constraints.cube.center", "missing key");
       if (!ctr.IsSequence() || ctr.size() != 3) in.fail(c, "constraints.cube.center", "expected [x, y, z] [mm]");
       Cube cube;
       for (int i = 0; i < 3; ++i) cube.center[i] = in.number(ctr[static_cast<std::size_t>(i)], "constraints.cube.center");

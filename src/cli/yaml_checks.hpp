@@ -41,7 +41,11 @@ class Reader {
     return c;
   }
 
+  // A node that a const lookup did not find is invalid: every query but IsDefined() throws on it
+  // (yaml-cpp's InvalidNode), so each check below asks IsDefined() first.
+
   void require_map(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsDefined()) fail(node, key, "missing key");
     if (!node.IsMap()) fail(node, key, "wrong type: expected a map of keys");
   }
 
@@ -94,7 +98,7 @@ class Reader {
 
   template <int N>
   Eigen::Matrix<double, N, 1> vector(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsSequence() || node.size() != N)
+    if (!node.IsDefined() || !node.IsSequence() || node.size() != N)
       fail(node, key, "wrong type: expected a list of " + std::to_string(N) + " numbers");
     Eigen::Matrix<double, N, 1> v;
     for (int i = 0; i < N; ++i) v[i] = number(node[i], key + "[" + std::to_string(i) + "]");
@@ -103,6 +107,7 @@ class Reader {
 
  private:
   double finite_number(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsDefined()) fail(node, key, "missing key");
     if (!node.IsScalar()) fail(node, key, "wrong type: expected a number");
     if (node.Tag() == "!") fail(node, key, "wrong type: expected a number, got the quoted string \"" + node.Scalar() + "\"");
     const std::string& s = node.Scalar();
