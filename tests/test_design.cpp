@@ -229,7 +229,7 @@ TEST_CASE("Design spec errors name the file, the line, the key and the reason", 
   // Numbers are read as the config reads them (one reader: yaml_checks.hpp).
   CHECK_THAT(spec_error(with("[300, 360]", "[300, x]")),
              Contains("spec.yaml:3: parameters.machine.base_radius[1]: wrong type: expected a number, got \"x\""));
-  CHECK_THAT(spec_error(with("[300, 360]", "[300, \"360\"]")), Contains("base_radius[1]: wrong type: expected a number, got the quoted string"));
+  CHECK_THAT(spec_error(with("[300, 360]", "[300, \"360\"]")), Contains("spec.yaml:3: parameters.machine.base_radius[1]: wrong type: expected a number, got the quoted string \"360\""));
   CHECK_THAT(spec_error(with("[300, 360]", "[300, .inf]")), Contains("base_radius[1]: not a finite number: .inf"));
   CHECK_THAT(spec_error(with("[300, 360]", "[300, 2e9]")), Contains("base_radius[1]: out of range: |value| must be at most 1e9"));
   CHECK_THAT(spec_error(with("population: 8", "population: 8.5")),
