@@ -278,6 +278,8 @@ def test_certify_flag(tmp_path):
     (("objectives:", "colour: blue\nobjectives:"), "spec.yaml:8: colour: unknown key"),
     (("[280, 400]", "[400, 280]"), "spec.yaml:3: parameters.machine.base_radius: empty range"),
     (("machine.platform_radius", "machine.platform_radios"), "'machine.platform_radios' is not in the base config"),
+    # Found by fuzz_design_spec: exit 1 from yaml-cpp until 2026-12-17.
+    (("{center: [2, 0, 685], side: 158.6}", "{side: 158.6}"), "spec.yaml:7: constraints.cube.center: missing key"),
 ])
 def test_bad_specs(tmp_path, change, message):
     spec = write_spec(tmp_path, SPEC_CUBE.replace(*change))
