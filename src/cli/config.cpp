@@ -380,13 +380,7 @@ Config parse_config(std::string_view text, const std::string& source) {
     if (const YAML::Node ws = in.child(root, "", "workspace", false); ws.IsDefined()) {
       in.require_map(ws, "workspace");
       in.only_keys(ws, "workspace.", {"cube"});
-      const YAML::Node cube = in.child(ws, "workspace.", "cube", true);
-      in.require_map(cube, "workspace.cube");
-      in.only_keys(cube, "workspace.cube.", {"center", "side"});
-      Cube k;
-      k.center = in.vector<3>(in.child(cube, "workspace.cube.", "center", true), "workspace.cube.center");
-      k.side = in.positive(in.child(cube, "workspace.cube.", "side", true), "workspace.cube.side");
-      c.cube = k;
+      c.cube = read_cube(in, in.child(ws, "workspace.", "cube", true), "workspace.cube");
     }
   } catch (const YAML::Exception& e) {
     std::ostringstream os;

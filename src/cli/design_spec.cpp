@@ -228,19 +228,7 @@ DesignSpec parse_design_spec(std::string_view text, const std::string& source, c
   const YAML::Node cons = root["constraints"];
   if (cons.IsDefined() && !cons.IsNull()) {
     in.only_keys(cons, "constraints.", {"cube", "min_side", "max_sqrt_lambda_max", "max_u_z", "min_stroke_margin"});
-    if (const YAML::Node c = cons["cube"]; c.IsDefined()) {
-      in.only_keys(c, "constraints.cube.", {"center", "side"});
-      const YAML::Node ctr = c["center"];
-      // (Missing, it is an invalid node, on which IsSequence() throws: exit 1 until
-      // fuzz_design_spec found it.)
-      if (!ctr.IsDefined()) in.fail(c, "constraints.cube.center", "missing key");
-      if (!ctr.IsSequence() || ctr.size() != 3) in.fail(c, "constraints.cube.center", "expected [x, y, z] [mm]");
-      Cube cube;
-      for (int i = 0; i < 3; ++i) cube.center[i] = in.number(ctr[static_cast<std::size_t>(i)], "constraints.cube.center");
-      if (!c["side"].IsDefined()) in.fail(c, "constraints.cube.side", "missing key");
-      cube.side = in.positive(c["side"], "constraints.cube.side");
-      spec.required_cube = cube;
-    }
+    if (const YAML::Node c = cons["cube"]; c.IsDefined()) spec.required_cube = read_cube(in, c, "constraints.cube");
     if (cons["min_side"].IsDefined()) spec.min_side = in.positive(cons["min_side"], "constraints.min_side");
     if (cons["max_sqrt_lambda_max"].IsDefined())
       spec.max_sqrt_lambda_max = in.positive(cons["max_sqrt_lambda_max"], "constraints.max_sqrt_lambda_max");

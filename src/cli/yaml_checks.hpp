@@ -14,6 +14,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "config.hpp"
+#include "tricept/workspace/cube.hpp"
 
 namespace tricept::cli {
 
@@ -127,6 +128,16 @@ class Reader {
 
   std::string source_;
 };
+
+/// A cube `{center: [x, y, z], side: s}` [mm] at `key`: the config's `workspace.cube` and the
+/// design spec's `constraints.cube`. A missing `center` or `side` is "missing key".
+inline Cube read_cube(const Reader& in, const YAML::Node& node, const std::string& key) {
+  in.only_keys(node, key + ".", {"center", "side"});
+  Cube cube;
+  cube.center = in.vector<3>(in.child(node, key + ".", "center", true), key + ".center");
+  cube.side = in.positive(in.child(node, key + ".", "side", true), key + ".side");
+  return cube;
+}
 
 /// Throws ConfigError "SOURCE:LINE: PATH: duplicate key (first on line L)" for the first key
 /// that a map at any depth holds twice.
