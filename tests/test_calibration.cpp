@@ -15,6 +15,7 @@
 #include "support/eigen_matchers.hpp"
 #include "support/random_machines.hpp"
 #include "tricept/calibration.hpp"
+#include "tricept/uncertainty/random.hpp"
 
 using namespace tricept;
 using tricept::test::IsNear;
@@ -44,6 +45,37 @@ Geometry<double> calibrated_general_machine(std::mt19937_64& rng) {
     g.rod_scale[k] = 1e-3 * u(rng);
   }
   return g;
+}
+
+/// A true machine as rich as a real one: every input of the config's geometric model drawn
+/// from its own distribution (rectangular, normal), correlated groups jointly normal from their
+/// block of U_x; theta = D x. Thermal inputs are left at zero (the measurements are taken at the
+/// reference temperature).
+ParameterVector<double> draw_truth(const cli::Config& c, TrialRng& rng) {
+  const ErrorModel& m = c.model;
+  std::vector<int> joint;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(m.size());
+  for (int j = 0; j < m.size(); ++j) {
+    if (m.inputs[static_cast<std::size_t>(j)].unit == "K") continue;
+    if (m.correlated(j)) {
+      joint.push_back(j);
+      continue;
+    }
+    const InputDistribution& d = c.distributions[static_cast<std::size_t>(j)];
+    x[j] = draw(rng, d.distribution, d.scale);
+  }
+  if (!joint.empty()) {
+    const int nj = static_cast<int>(joint.size());
+    Eigen::MatrixXd U(nj, nj);
+    for (int a = 0; a < nj; ++a)
+      for (int b = 0; b < nj; ++b) U(a, b) = m.U_x(joint[static_cast<std::size_t>(a)], joint[static_cast<std::size_t>(b)]);
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(U);
+    Eigen::VectorXd z(nj);
+    for (int a = 0; a < nj; ++a) z[a] = rng.normal();
+    const Eigen::VectorXd e = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() * z;
+    for (int a = 0; a < nj; ++a) x[joint[static_cast<std::size_t>(a)]] = e[a];
+  }
+  return m.directions() * x;
 }
 
 }  // namespace
@@ -118,6 +150,13 @@ TEST_CASE("Synthetic protocol: errors, covariance and chi-square are as the cali
   const int p = static_cast<int>(params.size());
   REQUIRE(p >= 9);
   co.parameters = params;
+  // This protocol's truth lives in the identified deviations only, and its prior says so (no
+  // deviation left out has prior uncertainty: the calibrated machine's covariance is the fit's).
+  // The truth drawn from the whole prior: the next test.
+  for (int a = 0; a < kParameterCount; ++a)
+    for (int b = 0; b < kParameterCount; ++b)
+      if (!std::binary_search(params.begin(), params.end(), a) || !std::binary_search(params.begin(), params.end(), b))
+        co.prior_covariance(a, b) = 0.0;
   // Trials: a true machine drawn from the prior on the identifiable deviations, measured with noise.
   const int T = 1000;
   double nees_sum = 0.0, chi2_sum = 0.0, held_sum = 0.0;
@@ -135,6 +174,8 @@ TEST_CASE("Synthetic protocol: errors, covariance and chi-square are as the cali
     REQUIRE(r.status == CalibrationStatus::ok);
     Eigen::VectorXd e(p);
     for (int a = 0; a < p; ++a) e[a] = r.theta[params[static_cast<std::size_t>(a)]] - truth[params[static_cast<std::size_t>(a)]];
+    REQUIRE(r.considered.empty());
+    CHECK_THAT(r.machine_covariance, IsNear(r.covariance, 1e-6 * r.covariance.cwiseAbs().maxCoeff(), 1e-6));
     nees_sum += e.dot(r.covariance.ldlt().solve(e));
     err2 += e.cwiseProduct(e);
     var_sum += r.covariance.diagonal();
@@ -192,6 +233,109 @@ TEST_CASE("Synthetic protocol: errors, covariance and chi-square are as the cali
   INFO("held out: mean " << held_sum / H << ", covered " << held_covered << " of " << H);
   CHECK(std::abs(held_sum / H - 3.0) <= 1.96 * std::sqrt(6.0 / H));
   CHECK(std::abs(held_covered / double(H) - 0.95) <= 3.0 * std::sqrt(0.95 * 0.05 / H));
+}
+
+TEST_CASE("Synthetic protocol, the whole prior drawn: the calibrated machine's uncertainty holds on held-out points",
+          "[calibration][statistics]") {
+  // Issue 29: a true machine with every deviation of the prior drawn (not only those identified),
+  // 150 measurements of 5 um noise in the cube, the calibrated config written and read back as
+  // `point` reads it; its U_y at held-out commanded lengths must cover the true machine's error.
+  // Before the consider analysis the left-out deviations were written back as independent inputs
+  // with their prior: the stated U_y was about 70 times too large (mean NEES 0.0006, not 3).
+  const cli::Config config = full_config();
+  const Geometry<double>& nominal = config.model.geometry;
+  const auto prior = cli::prior_of_config(config);
+  const std::vector<Eigen::Vector3d> commanded = poses(config, 150, 31);
+  const double noise = 0.005;  // mm
+  CalibrationOptions co;
+  co.prior_covariance = prior;
+  const int variant = GENERATE(0, 1, 2);
+  std::string name = "auto";
+  if (variant == 1) {  // an explicit list: the base joints' heights, the rod offsets and scales
+    name = "explicit list";
+    for (int i = 0; i < kRodCount; ++i)
+      co.parameters.insert(co.parameters.end(), {parameter::base_joint(i, 2), parameter::rod_offset(i), parameter::rod_scale(i)});
+  }
+  if (variant == 2) {
+    name = "auto with --prior";
+    co.use_prior = true;
+  }
+  INFO(name);
+  SimulationOptions so;
+  so.noise_mm = noise;
+  // Trials and held-out points a trial: 5000 points put the coverage's standard error near 0.4 %
+  // (the issue's 93-97 % is about 5 of them); measured with 3000 trials: mean 3.05, 3.02, 3.05
+  // (standard error 0.026), covered 94.8 %, 95.1 %, 94.9 % for the three variants.
+  const int T = 500, H = 10;
+  const std::vector<Eigen::Vector3d> held_out = poses(config, T * H, 32);
+  double nees_sum = 0.0, held_sum = 0.0;
+  int held_covered = 0, chi2_pass = 0, p = 0, considered = 0;
+  std::vector<double> trial_mean(static_cast<std::size_t>(T));
+  for (int t = 0; t < T; ++t) {
+    TrialRng rng(2900 + static_cast<std::uint64_t>(variant), static_cast<std::uint64_t>(t));
+    const ParameterVector<double> truth = draw_truth(config, rng);
+    const Geometry<double> true_machine = perturbed_geometry(nominal, truth);
+    so.seed = 5000 + static_cast<std::uint64_t>(t);
+    const SimulationResult sim = simulate_measurements(nominal, true_machine, commanded, so);
+    REQUIRE(sim.status == Status::ok);
+    const CalibrationResult r = calibrate(nominal, sim.measurements, co);
+    REQUIRE(r.status == CalibrationStatus::ok);
+    chi2_pass += r.chi2_passed ? 1 : 0;
+    p = static_cast<int>(r.parameters.size());
+    considered = static_cast<int>(r.considered.size());
+    REQUIRE(considered > 0);
+    REQUIRE(r.machine_parameters.size() == r.parameters.size() + r.considered.size());
+    // The identified deviations' remaining errors against their block of the machine's
+    // covariance (N^-1 + K P_22 K^T): chi-square with p degrees of freedom. The whole covariance,
+    // cross terms included, is tested through the held-out points below.
+    Eigen::VectorXd e(p);
+    for (int a = 0; a < p; ++a) e[a] = truth[r.parameters[static_cast<std::size_t>(a)]] - r.theta[r.parameters[static_cast<std::size_t>(a)]];
+    const Eigen::MatrixXd S11 = r.machine_covariance.topLeftCorner(p, p);
+    nees_sum += e.dot(S11.ldlt().solve(e));
+    const cli::Config cal = cli::parse_config(cli::calibrated_config_yaml(config, r, "test"), "calibrated");
+    double m2_trial = 0.0;
+    for (int h = 0; h < H; ++h) {
+      const Eigen::Vector3d& c = held_out[static_cast<std::size_t>(H * t + h)];
+      const ForwardResult<double> predicted = forward_kinematics_commanded(cal.model.geometry, c);
+      const ForwardResult<double> actual = forward_kinematics_commanded(true_machine, c);
+      REQUIRE(predicted.status == Status::ok);
+      REQUIRE(actual.status == Status::ok);
+      const InverseResult<double> ik = inverse_kinematics(cal.model.geometry, predicted.point);
+      // The U_y `point` states on the calibrated config (its thermal input is not part of the
+      // truth: the measurements and the check are at the reference temperature).
+      cli::Config geometric = cal;
+      for (int j = 0; j < geometric.model.size(); ++j)
+        if (geometric.model.inputs[static_cast<std::size_t>(j)].unit == "K") {
+          geometric.model.U_x.row(j).setZero();
+          geometric.model.U_x.col(j).setZero();
+        }
+      const cli::ModelSensitivity s = cli::model_sensitivity(geometric, ik.trig, ik.pose.z, ik.rods, "held out");
+      const Eigen::Vector3d d = actual.point - predicted.point;
+      const double m2 = d.dot(s.U_y.ldlt().solve(d));
+      m2_trial += m2;
+      held_sum += m2;
+      held_covered += m2 <= 7.814727903251178 ? 1 : 0;  // chi-square 95 %, 3 degrees of freedom
+    }
+    trial_mean[static_cast<std::size_t>(t)] = m2_trial / H;
+  }
+  const double nees = nees_sum / T;
+  INFO(p << " identified, " << considered << " considered; mean NEES of the identified " << nees << "; chi-square test passed "
+         << chi2_pass << " of " << T);
+  CHECK(std::abs(nees - p) <= 1.96 * std::sqrt(2.0 * p / T));
+  // Held out: squared Mahalanobis distances ~ chi-square(3), mean 3. The 10 points of one trial
+  // share its calibration error, so the standard error of the mean is taken from the T
+  // independent trial means (batch means), and must itself be small enough to mean something.
+  const double mean = held_sum / (T * H);
+  double ss = 0.0;
+  for (double v : trial_mean) ss += (v - mean) * (v - mean);
+  const double se = std::sqrt(ss / (T - 1.0) / T);
+  const double covered = held_covered / double(T * H);
+  INFO("held out: mean squared Mahalanobis distance " << mean << " (standard error " << se << "), inside the 95 % ellipsoid "
+                                                      << covered);
+  CHECK(se <= 0.15);
+  CHECK(std::abs(mean - 3.0) <= 1.96 * se);
+  CHECK(covered >= 0.93);
+  CHECK(covered <= 0.97);
 }
 
 TEST_CASE("Negative controls: rank deficiency, an unmodelled error, mis-scaled sigma, outliers", "[calibration]") {
@@ -378,4 +522,29 @@ TEST_CASE("A D-optimal plan beats random plans of the same size", "[calibration]
     else
       CHECK(rc.criterion > *std::max_element(rc.random_criteria.begin(), rc.random_criteria.end()));
   }
+}
+TEST_CASE("The protocol's true machines have the prior's covariance", "[calibration][statistics]") {
+  // draw_truth is the synthetic truth of the protocol above: its deviations must have the
+  // covariance the calibration is told (D U_x D^T), or the protocol proves nothing. 20000 draws:
+  // the standard error of a variance is below sqrt(2 / 20000) = 1 % of it, of a correlation 0.7 %.
+  const cli::Config config = full_config();
+  const auto prior = cli::prior_of_config(config);
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(kParameterCount, kParameterCount);
+  const int T = 20000;
+  for (int t = 0; t < T; ++t) {
+    TrialRng rng(1, static_cast<std::uint64_t>(t));
+    const ParameterVector<double> theta = draw_truth(config, rng);
+    C += theta * theta.transpose();
+  }
+  C /= T;
+  for (int a = 0; a < kParameterCount; ++a)
+    for (int b = 0; b < kParameterCount; ++b) {
+      const double d = std::sqrt(prior(a, a) * prior(b, b));
+      INFO(parameter_name(a) << ", " << parameter_name(b));
+      if (d == 0.0) {
+        CHECK(C(a, b) == 0.0);
+        continue;
+      }
+      CHECK(std::abs(C(a, b) - prior(a, b)) <= (a == b ? 0.04 : 0.03) * d);
+    }
 }

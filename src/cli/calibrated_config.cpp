@@ -59,12 +59,21 @@ std::string calibrated_config_yaml(const Config& nominal, const CalibrationResul
   os << "  central_joint: " << vec(g.central_joint) << "   # c in the fixed frame [mm]\n";
   os << "  rod_offset: " << vec(g.rod_offset) << "   # o_i: joint-to-joint = (1 + s_i) commanded + o_i [mm]\n";
   os << "  rod_scale: " << vec(g.rod_scale) << "   # s_i [mm/mm]\n";
-  os << "inputs:\n  # The identified deviations: standard uncertainties from the calibration's covariance.\n";
-  const int p = static_cast<int>(r.parameters.size());
-  for (int a = 0; a < p; ++a)
-    os << "  - {name: " << parameter_name(r.parameters[static_cast<std::size_t>(a)])
-       << ", standard_uncertainty: " << num(std::sqrt(std::max(r.covariance(a, a), 0.0))) << "}\n";
-  const std::vector<int> kept = kept_inputs(nominal, r.parameters);
+  // The calibrated machine's U_x: the identified deviations and those left out that have prior
+  // uncertainty, jointly (the consider analysis of `CalibrationResult::machine_covariance`); a
+  // result without it (a library caller's own) falls back to the fit's covariance alone.
+  const bool joint = !r.machine_parameters.empty();
+  const std::vector<int>& listed = joint ? r.machine_parameters : r.parameters;
+  const Eigen::MatrixXd& C = joint ? r.machine_covariance : r.covariance;
+  const int p = static_cast<int>(listed.size());
+  const int identified = static_cast<int>(r.parameters.size());
+  os << "inputs:\n  # The identified deviations: standard uncertainties of the calibrated machine (consider analysis).\n";
+  for (int a = 0; a < p; ++a) {
+    if (a == identified) os << "  # Left out of the fit, held at nominal: their prior, and its effect on the identified values.\n";
+    os << "  - {name: " << parameter_name(listed[static_cast<std::size_t>(a)])
+       << ", standard_uncertainty: " << num(std::sqrt(std::max(C(a, a), 0.0))) << "}\n";
+  }
+  const std::vector<int> kept = kept_inputs(nominal, listed);
   if (!kept.empty()) os << "  # The nominal config's inputs that the calibration did not replace.\n";
   for (int j : kept) {
     const Input& x = nominal.model.inputs[static_cast<std::size_t>(j)];
@@ -88,12 +97,12 @@ std::string calibrated_config_yaml(const Config& nominal, const CalibrationResul
         correlated.push_back(a);
   if (p >= 2 || correlated.size() >= 2) os << "correlations:\n";
   if (p >= 2) {
-    os << "  # The covariance of the identified deviations [unit_i unit_j].\n  - inputs: [";
-    for (int a = 0; a < p; ++a) os << (a ? ", " : "") << parameter_name(r.parameters[static_cast<std::size_t>(a)]);
+    os << "  # The calibrated machine's covariance of these deviations [unit_i unit_j], cross terms included.\n  - inputs: [";
+    for (int a = 0; a < p; ++a) os << (a ? ", " : "") << parameter_name(listed[static_cast<std::size_t>(a)]);
     os << "]\n    covariance:\n";
     for (int a = 0; a < p; ++a) {
       os << "      - [";
-      for (int b = 0; b < p; ++b) os << (b ? ", " : "") << num(r.covariance(a, b));
+      for (int b = 0; b < p; ++b) os << (b ? ", " : "") << num(C(a, b));
       os << "]\n";
     }
   }

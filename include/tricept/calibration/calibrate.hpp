@@ -153,8 +153,24 @@ struct CalibrationResult {
   /// The identified deviations' indices, ascending; `covariance` is in this order.
   std::vector<int> parameters;
   /// Covariance of the identified deviations [unit_i unit_j] from the stated sigmas (not scaled
-  /// by s0^2), p x p.
+  /// by s0^2), p x p: what the measurement noise alone leaves (and the prior, with `use_prior`).
+  /// It holds for the machine only when the deviations left out are truly zero; the calibrated
+  /// machine's uncertainty is `machine_covariance`.
   Eigen::MatrixXd covariance;
+  /// The calibrated machine's U_x: the joint covariance [unit_i unit_j] of what remains of each
+  /// deviation after the calibration, delta = theta_true - theta_calibrated, over
+  /// `machine_parameters` (the identified deviations, then the `considered` ones). A consider
+  /// analysis (Schmidt) of the subset fit: the deviations left out are held at nominal in the fit,
+  /// but a real machine has them too, and the identified values absorb their effect. With
+  /// J_1 (identified and registration) and J_2 (considered) the weighted Jacobians at the
+  /// solution, N = J_1^T J_1 + Lambda (Lambda the prior's information with `use_prior`, else 0),
+  /// K = N^-1 J_1^T J_2 and the prior P over (identified, considered):
+  ///   delta_1 = N^-1 Lambda theta_1 - K theta_2 - N^-1 J_1^T e,   delta_2 = theta_2,
+  /// whose covariance is, without the prior, Sigma_11 = N^-1 + K P_22 K^T, Sigma_12 = -K P_22,
+  /// Sigma_22 = P_22 (the registration's rows marginalised out). Empty unless the status is ok.
+  std::vector<int> machine_parameters;
+  std::vector<int> considered;  ///< left out of the fit, with prior uncertainty; ascending
+  Eigen::MatrixXd machine_covariance;
   /// The registration (instrument frame) and its covariance; zero in the machine frame.
   Registration registration = Registration::Zero();
   Eigen::Matrix<double, 6, 6> registration_covariance = Eigen::Matrix<double, 6, 6>::Zero();

@@ -187,6 +187,75 @@ inline std::string measurement_label(const ToolPointMeasurement& m, std::size_t 
   return s;
 }
 
+/// The calibrated machine's covariance by a consider analysis (`CalibrationResult::machine_covariance`).
+/// J_theta (m x 31) and J_registration (m x 6 or m x 0) are the weighted Jacobians at the
+/// solution (rows already scaled by the robust loss' sqrt(weight)); `identified` and `considered`
+/// index theta; `prior` is the prior covariance of theta; with `use_prior` the fit had the prior
+/// of the identified deviations as residuals. Returns (identified, considered) x (identified,
+/// considered), or an empty matrix when N is singular.
+inline Eigen::MatrixXd consider_covariance(const Eigen::MatrixXd& J_theta, const Eigen::MatrixXd& J_registration,
+                                           const std::vector<int>& identified, const std::vector<int>& considered,
+                                           const Eigen::Matrix<double, kParameterCount, kParameterCount>& prior, bool use_prior,
+                                           const std::vector<double>& scale) {
+  const Eigen::Index m = J_theta.rows();
+  const int p = static_cast<int>(identified.size()), c = static_cast<int>(considered.size());
+  const int nr = static_cast<int>(J_registration.cols()), q = p + nr;
+  // Columns scaled by the parameters' scales (a rod scale of 1e-5 beside joints of 0.01 mm), so
+  // that N is well scaled for its factorisation; unscaled at the end.
+  Eigen::VectorXd s1(q), s2(c);
+  Eigen::MatrixXd J1(m, q), J2(m, c);
+  for (int a = 0; a < p; ++a) {
+    s1[a] = scale[static_cast<std::size_t>(identified[static_cast<std::size_t>(a)])];
+    J1.col(a) = J_theta.col(identified[static_cast<std::size_t>(a)]) * s1[a];
+  }
+  for (int a = 0; a < nr; ++a) {
+    s1[p + a] = 1.0;
+    J1.col(p + a) = J_registration.col(a);
+  }
+  for (int a = 0; a < c; ++a) {
+    s2[a] = scale[static_cast<std::size_t>(considered[static_cast<std::size_t>(a)])];
+    J2.col(a) = J_theta.col(considered[static_cast<std::size_t>(a)]) * s2[a];
+  }
+  // The prior over (identified, considered), scaled.
+  std::vector<int> all = identified;
+  all.insert(all.end(), considered.begin(), considered.end());
+  const int n = p + c;
+  Eigen::VectorXd s_all(n);
+  s_all << s1.head(p), s2;
+  Eigen::MatrixXd P(n, n);
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b)
+      P(a, b) = prior(all[static_cast<std::size_t>(a)], all[static_cast<std::size_t>(b)]) / (s_all[a] * s_all[b]);
+  // Lambda: the information the fit's prior added (identified block only).
+  Eigen::MatrixXd Lambda = Eigen::MatrixXd::Zero(q, q);
+  if (use_prior && p > 0) {
+    const Eigen::LLT<Eigen::MatrixXd> llt(P.topLeftCorner(p, p));
+    if (llt.info() != Eigen::Success) return {};
+    Lambda.topLeftCorner(p, p) = llt.solve(Eigen::MatrixXd::Identity(p, p));
+  }
+  Eigen::MatrixXd N = J1.transpose() * J1 + Lambda;
+  const Eigen::LLT<Eigen::MatrixXd> llt(N);
+  if (llt.info() != Eigen::Success) return {};
+  const Eigen::MatrixXd Ninv = llt.solve(Eigen::MatrixXd::Identity(q, q));
+  const Eigen::MatrixXd K = Ninv * (J1.transpose() * J2);  // q x c
+  // delta = G (theta_1, theta_2) + noise: G = [Ninv Lambda_(:,1) , -K ; 0 , I].
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(q + c, n);
+  G.topLeftCorner(q, p) = (Ninv * Lambda).leftCols(p);
+  G.topRightCorner(q, c) = -K;
+  G.bottomRightCorner(c, c).setIdentity();
+  Eigen::MatrixXd S = G * P * G.transpose();
+  // The noise: Ninv J1^T J1 Ninv = Ninv - Ninv Lambda Ninv.
+  S.topLeftCorner(q, q) += Ninv - Ninv * Lambda * Ninv;
+  // The registration is the instrument's, not the machine's: marginalised out (rows dropped).
+  Eigen::MatrixXd out(n, n);
+  std::vector<Eigen::Index> keep;
+  for (int a = 0; a < p; ++a) keep.push_back(a);
+  for (int a = 0; a < c; ++a) keep.push_back(q + a);
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b) out(a, b) = S(keep[static_cast<std::size_t>(a)], keep[static_cast<std::size_t>(b)]) * s_all[a] * s_all[b];
+  return 0.5 * (out + out.transpose());
+}
+
 }  // namespace detail
 
 TRICEPT_INLINE Identifiability analyse_identifiability(const Eigen::MatrixXd& J_theta, const Eigen::MatrixXd& J_registration,
@@ -527,9 +596,28 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
   }
   out.covariance_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
 
-  // Conditioning of the identified deviations at the solution.
+  // The weighted Jacobians at the solution: the calibrated machine's covariance and the conditioning.
   if (cancelled()) return fail(CalibrationStatus::cancelled, "cancelled");
-  if (jacobians(theta, J, Jr)) {
+  const bool have_jacobians = jacobians(theta, J, Jr);
+  if (cancelled()) return fail(CalibrationStatus::cancelled, "cancelled");
+  if (have_jacobians && !rank_deficient) {
+    // A down-weighted measurement informs the fit by its robust weight (IRLS).
+    Eigen::MatrixXd Jw = J, Jrw = Jr;
+    for (int k = 0; k < n; ++k) {
+      const double w = std::sqrt(out.residuals[static_cast<std::size_t>(k)].weight);
+      Jw.middleRows(3 * k, 3) *= w;
+      if (instrument) Jrw.middleRows(3 * k, 3) *= w;
+    }
+    for (int k = 0; k < kParameterCount; ++k)
+      if (!std::binary_search(params.begin(), params.end(), k) && options.prior_covariance(k, k) > 0.0) out.considered.push_back(k);
+    out.machine_covariance = detail::consider_covariance(Jw, Jrw, params, out.considered, options.prior_covariance, options.use_prior, scale);
+    if (out.machine_covariance.size() == 0)
+      return fail(CalibrationStatus::not_converged, "the covariance of the calibrated machine could not be computed (singular information matrix)");
+    out.machine_parameters = params;
+    out.machine_parameters.insert(out.machine_parameters.end(), out.considered.begin(), out.considered.end());
+  }
+  // Conditioning of the identified deviations at the solution.
+  if (have_jacobians) {
     std::vector<double> s;
     for (int k : params) s.push_back(scale[static_cast<std::size_t>(k)]);
     const Identifiability id = analyse_identifiability(J, Jr, params, s, options.rank_tolerance);
