@@ -1,5 +1,6 @@
 // tricept-unc simulate, calibrate and plan as a user runs them: the calibrated config in every
 // command, the JSON, and bad input (one line, the documented exit code, no output file).
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -63,6 +64,35 @@ TEST_CASE("simulate, calibrate --out, then every command takes the calibrated co
   const auto before = nlohmann::json::parse(run("point 2 0 785 --json --config " + kFull).out);
   const auto after = nlohmann::json::parse(run("point 2 0 785 --json --config " + cal).out);
   CHECK(after["largest_standard_uncertainty"].get<double>() < before["largest_standard_uncertainty"].get<double>());
+  // calibrate's own before and after at the cube's centre are what `point` states on the two configs.
+  const auto centre = j["uncertainty_at_cube_centre"];
+  const auto point_before = nlohmann::json::parse(run("point 2 0 785 --json --config " + kFull).out);
+  CHECK(centre["point_mm"] == nlohmann::json::array({2.0, 0.0, 785.0}));
+  CHECK(centre["before"]["largest_standard_uncertainty_mm"].get<double>() ==
+        Approx(point_before["largest_standard_uncertainty"].get<double>()).epsilon(1e-12));
+  CHECK(centre["after"]["largest_standard_uncertainty_mm"].get<double>() ==
+        Approx(after["largest_standard_uncertainty"].get<double>()).epsilon(1e-12));
+  for (int k = 0; k < 3; ++k)
+    CHECK(centre["after"]["standard_uncertainty_mm"][k].get<double>() == Approx(after["standard_uncertainty"][k].get<double>()).epsilon(1e-12));
+  // The calibrated machine's covariance holds the identified and the considered deviations: the
+  // config lists each of them once, and a considered deviation keeps its prior (platform.A.z:
+  // rectangular 0.010 mm, u = 0.010 / sqrt(3)).
+  const std::size_t identified = j["parameters"].size(), considered = j["considered"].size();
+  CHECK(considered >= 10);
+  CHECK(j["machine_covariance"]["parameters"].size() == identified + considered);
+  CHECK(j["machine_covariance"]["matrix"].size() == identified + considered);
+  bool seen = false;
+  for (const auto& c : j["considered"])
+    if (c["name"] == "platform.A.z") {
+      seen = true;
+      CHECK(c["standard_uncertainty"].get<double>() == Approx(0.010 / std::sqrt(3.0)).epsilon(1e-12));
+    }
+  CHECK(seen);
+  // The fit alone is smaller than what the calibrated machine states for each identified one.
+  for (const auto& q : j["parameters"]) CHECK(q["standard_uncertainty_fit"].get<double>() <= q["standard_uncertainty"].get<double>() * (1 + 1e-12));
+  const std::string text = slurp(cal);
+  CHECK_THAT(text, Contains("  - {name: platform.A.z, standard_uncertainty: "));
+  CHECK_THAT(text, Contains("{name: thermal.shop, tolerance: 1, distribution: rectangular, expansion:"));
 }
 
 TEST_CASE("calibrate in the instrument frame with an instrument model, a robust loss and the prior", "[cli][calibration]") {

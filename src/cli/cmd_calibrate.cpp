@@ -8,10 +8,14 @@
 #include "errors.hpp"
 #include "interrupt.hpp"
 #include "measurements.hpp"
+#include "model_glue.hpp"
 #include "options.hpp"
 #include "output.hpp"
 #include "staging.hpp"
 #include "tricept/calibration/calibrate.hpp"
+#include "tricept/kinematics/inverse.hpp"
+#include "tricept/uncertainty/coverage.hpp"
+#include "tricept/uncertainty/propagation.hpp"
 
 namespace tricept::cli {
 namespace {
@@ -58,6 +62,28 @@ nlohmann::ordered_json names_json(const std::vector<int>& ks) {
   return j;
 }
 
+/// What `point` states at one point of a config: the standard uncertainties of Qx, Qy, Qz and
+/// sqrt(lambda_max(U_y)) [mm].
+struct PointUncertainty {
+  Eigen::Vector3d u = Eigen::Vector3d::Zero();
+  double largest = 0.0;
+};
+
+PointUncertainty uncertainty_at(const Config& config, const Eigen::Vector3d& Q, const std::string& where) {
+  const InverseResult<double> ik = inverse_kinematics(config.model.geometry, Q);
+  if (ik.status != Status::ok && ik.status != Status::out_of_stroke)
+    throw KinematicsError(where + ": no inverse kinematics (" + std::string(to_string(ik.status)) + ")");
+  const ModelSensitivity s = model_sensitivity(config, ik.trig, ik.pose.z, ik.rods, where);
+  PointUncertainty out;
+  out.u = standard_uncertainties<3>(s.U_y);
+  out.largest = coverage_ellipsoid(s.U_y, 0.95).largest_standard_uncertainty;
+  return out;
+}
+
+nlohmann::ordered_json to_json(const PointUncertainty& p) {
+  return {{"standard_uncertainty_mm", to_json_vector(p.u)}, {"largest_standard_uncertainty_mm", p.largest}};
+}
+
 }  // namespace
 
 int run_calibrate(const CalibrateOptions& o) {
@@ -94,6 +120,12 @@ int run_calibrate(const CalibrateOptions& o) {
   }
   const bool instrument_frame = options.frame == MeasurementFrame::instrument;
   const int p = static_cast<int>(r.parameters.size());
+  // The calibrated machine's standard uncertainty of deviation a of `machine_parameters` (the
+  // fit's alone when there is none: a rank-deficient fit).
+  const auto machine_u = [&](int a) {
+    const Eigen::MatrixXd& C = r.machine_covariance.size() > 0 ? r.machine_covariance : r.covariance;
+    return a < C.rows() ? std::sqrt(std::max(C(a, a), 0.0)) : 0.0;
+  };
   // Correlations of the identified deviations above 0.9 in magnitude.
   struct Pair { int a, b; double rho; };
   std::vector<Pair> strong;
@@ -110,7 +142,8 @@ int run_calibrate(const CalibrateOptions& o) {
   const std::size_t shown = std::min<std::size_t>(5, order.size());
 
   // The calibrated config, written atomically, only from a full-rank fit.
-  if (!o.out.empty() && r.status == CalibrationStatus::ok) {
+  std::string calibrated_yaml;
+  if (r.status == CalibrationStatus::ok) {
     const std::string header = format(
         "Calibrated machine, written by tricept-unc calibrate from %s (%d measurements, %s frame)\n"
         "nominal config: %s\n"
@@ -118,8 +151,18 @@ int run_calibrate(const CalibrateOptions& o) {
         "Every command takes this file; ik returns, and fk takes, the commanded lengths.",
         o.measurements.c_str(), r.measurements, o.frame.c_str(), config.source.c_str(), r.chi2, r.dof, r.chi2_low, r.chi2_high,
         r.chi2_passed ? "passed" : "FAILED", r.s0_squared, r.rms_residual_mm);
-    write_file_atomic(o.out, calibrated_config_yaml(config, r, header));
+    calibrated_yaml = calibrated_config_yaml(config, r, header);
   }
+  // Before and after: what `point` states at the cube's centre on the nominal config and on the
+  // calibrated one (as written, read back).
+  std::optional<Eigen::Vector3d> centre;
+  PointUncertainty before, after;
+  if (!calibrated_yaml.empty() && config.cube) {
+    centre = config.cube->center;
+    before = uncertainty_at(config, *centre, "calibrate: the nominal machine at the cube's centre");
+    after = uncertainty_at(parse_config(calibrated_yaml, "calibrated config"), *centre, "calibrate: the calibrated machine at the cube's centre");
+  }
+  if (!o.out.empty() && !calibrated_yaml.empty()) write_file_atomic(o.out, calibrated_yaml);
 
   if (o.common.json) {
     nlohmann::ordered_json j;
@@ -135,10 +178,22 @@ int run_calibrate(const CalibrateOptions& o) {
     for (int a = 0; a < p; ++a) {
       const int k = r.parameters[static_cast<std::size_t>(a)];
       params.push_back({{"name", parameter_name(k)}, {"unit", unit_of(k)}, {"value", r.theta[k]},
-                        {"standard_uncertainty", std::sqrt(std::max(r.covariance(a, a), 0.0))}});
+                        {"standard_uncertainty", machine_u(a)},
+                        {"standard_uncertainty_fit", std::sqrt(std::max(r.covariance(a, a), 0.0))}});
     }
     j["parameters"] = params;
+    nlohmann::ordered_json considered = nlohmann::ordered_json::array();
+    for (std::size_t c = 0; c < r.considered.size(); ++c) {
+      const int k = r.considered[c];
+      considered.push_back({{"name", parameter_name(k)}, {"unit", unit_of(k)},
+                            {"standard_uncertainty", machine_u(p + static_cast<int>(c))}});
+    }
+    j["considered"] = considered;
     j["covariance"] = to_json(r.covariance);
+    if (r.machine_covariance.size() > 0)
+      j["machine_covariance"] = {{"parameters", names_json(r.machine_parameters)}, {"matrix", to_json(r.machine_covariance)}};
+    if (centre)
+      j["uncertainty_at_cube_centre"] = {{"point_mm", to_json_vector(*centre)}, {"before", to_json(before)}, {"after", to_json(after)}};
     nlohmann::ordered_json cor = nlohmann::ordered_json::array();
     for (const Pair& s : strong) cor.push_back({{"a", parameter_name(s.a)}, {"b", parameter_name(s.b)}, {"correlation", s.rho}});
     j["correlations_above_0_9"] = cor;
@@ -185,12 +240,20 @@ int run_calibrate(const CalibrateOptions& o) {
                   r.chi2, r.dof, r.chi2_low, r.chi2_high, r.chi2_passed ? "passed" : "FAILED", r.s0_squared, 1e3 * r.rms_residual_mm);
     s += format("identified %d deviations (rank %d of %zu candidates), condition number %.3g, O1 %.3g\n", p,
                 r.identifiability.rank, r.identifiability.candidates.size(), r.condition, r.observability[0]);
-    s += format("%-22s %16s %14s %5s\n", "parameter", "value", "u", "unit");
+    s += format("%-22s %16s %14s %14s %5s\n", "parameter", "value", "u", "u (fit alone)", "unit");
     for (int a = 0; a < p; ++a) {
       const int k = r.parameters[static_cast<std::size_t>(a)];
-      s += format("%-22s %16.6e %14.3e %5s\n", parameter_name(k).c_str(), r.theta[k], std::sqrt(std::max(r.covariance(a, a), 0.0)),
-                  unit_of(k).c_str());
+      s += format("%-22s %16.6e %14.3e %14.3e %5s\n", parameter_name(k).c_str(), r.theta[k], machine_u(a),
+                  std::sqrt(std::max(r.covariance(a, a), 0.0)), unit_of(k).c_str());
     }
+    if (!r.considered.empty())
+      s += format("u: the calibrated machine's, with the %zu deviations left out (held at nominal, their prior considered); "
+                  "u (fit alone): if they were zero\n", r.considered.size());
+    if (centre)
+      s += format("at the cube's centre (%.4g, %.4g, %.4g) mm, sqrt(lambda_max(U_y)): %.4f um before calibration, %.4f um after "
+                  "(u(Qx, Qy, Qz) = %.4f, %.4f, %.4f um)\n",
+                  (*centre)[0], (*centre)[1], (*centre)[2], 1e3 * before.largest, 1e3 * after.largest, 1e3 * after.u[0],
+                  1e3 * after.u[1], 1e3 * after.u[2]);
     if (instrument_frame)
       s += format("registration: rotation vector (%.6g, %.6g, %.6g) rad, translation (%.6f, %.6f, %.6f) mm\n", r.registration[0],
                   r.registration[1], r.registration[2], r.registration[3], r.registration[4], r.registration[5]);
