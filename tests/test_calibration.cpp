@@ -338,6 +338,74 @@ TEST_CASE("Synthetic protocol, the whole prior drawn: the calibrated machine's u
   CHECK(covered <= 0.97);
 }
 
+TEST_CASE("A laser tracker's anisotropic noise: the per-point covariance whitens it; an isotropic sigma fails", "[calibration][statistics]") {
+  // A tracker about 2.9 m from the cube, a datasheet's MPEs (10 um + 0.3 um/m along the
+  // beam, 15 um + 6 um/m across, k = 2): across the beam the noise is about 1.6 times that along
+  // it. The truth from the whole prior; 300 measurements a trial.
+  const cli::Config config = full_config();
+  const Geometry<double>& nominal = config.model.geometry;
+  const std::vector<Eigen::Vector3d> commanded = poses(config, 300, 41);
+  TrackerModel tracker;
+  tracker.station = Eigen::Vector3d(2500.0, -1500.0, 400.0);
+  tracker.range_um = 10.0;
+  tracker.range_um_per_m = 0.3;
+  tracker.transverse_um = 15.0;
+  tracker.transverse_um_per_m = 6.0;
+  SimulationOptions so;
+  so.use_tracker = true;
+  so.tracker = tracker;
+  CalibrationOptions co;
+  co.prior_covariance = cli::prior_of_config(config);
+  const int T = 200;
+  double nees_sum = 0.0, chi2_sum = 0.0;
+  int pass = 0, iso_pass = 0, p = 0, dof = 0;
+  for (int t = 0; t < T; ++t) {
+    TrialRng rng(4100, static_cast<std::uint64_t>(t));
+    const ParameterVector<double> truth = draw_truth(config, rng);
+    so.seed = 7000 + static_cast<std::uint64_t>(t);
+    const SimulationResult sim = simulate_measurements(nominal, perturbed_geometry(nominal, truth), commanded, so);
+    REQUIRE(sim.status == Status::ok);
+    // The simulated covariance is the model's at the true point: along the beam s_r^2, across
+    // s_t^2. Checked at the measured point, which the noise moved by ~15 um of 2.9 m: d and so
+    // the MPEs differ by ~5e-6 relative there (the direction's change is of second order).
+    if (t == 0) {
+      const ToolPointMeasurement& m = sim.measurements[0];
+      REQUIRE(m.has_covariance);
+      const Eigen::Vector3d u = (m.point - tracker.station).normalized();
+      const double d_m = 1e-3 * (m.point - tracker.station).norm();
+      const double s_r = 1e-3 * (10.0 + 0.3 * d_m) / 2.0, s_t = 1e-3 * (15.0 + 6.0 * d_m) / 2.0;
+      CHECK(u.dot(m.covariance * u) == Approx(s_r * s_r).epsilon(2e-5));
+      CHECK(m.covariance.trace() == Approx(s_r * s_r + 2.0 * s_t * s_t).epsilon(2e-5));
+    }
+    const CalibrationResult r = calibrate(nominal, sim.measurements, co);
+    REQUIRE(r.status == CalibrationStatus::ok);
+    p = static_cast<int>(r.parameters.size());
+    dof = r.dof;
+    Eigen::VectorXd e(p);
+    for (int a = 0; a < p; ++a) e[a] = truth[r.parameters[static_cast<std::size_t>(a)]] - r.theta[r.parameters[static_cast<std::size_t>(a)]];
+    nees_sum += e.dot(r.machine_covariance.topLeftCorner(p, p).ldlt().solve(e));
+    chi2_sum += r.chi2;
+    pass += r.chi2_passed ? 1 : 0;
+    // Negative control: the same data with the isotropic sigma a datasheet's range figure gives.
+    std::vector<ToolPointMeasurement> iso = sim.measurements;
+    for (ToolPointMeasurement& m : iso) {
+      m.has_covariance = false;
+      m.sigma.setConstant(1e-3 * (10.0 + 0.3e-3 * (m.point - tracker.station).norm()) / 2.0);
+    }
+    const CalibrationResult ri = calibrate(nominal, iso, co);
+    REQUIRE(ri.status == CalibrationStatus::ok);
+    iso_pass += ri.chi2_passed ? 1 : 0;
+  }
+  INFO(p << " identified; mean NEES " << nees_sum / T << "; mean chi2 " << chi2_sum / T << " for " << dof << " dof; passed " << pass
+         << " of " << T << "; isotropic sigma passed " << iso_pass);
+  CHECK(std::abs(nees_sum / T - p) <= 1.96 * std::sqrt(2.0 * p / T));
+  // The left-out deviations add a little unmodelled signal to the residuals: the chi-square's
+  // mean may exceed dof by a few percent of its standard deviation, not more.
+  CHECK(std::abs(chi2_sum / T - dof) <= 1.96 * std::sqrt(2.0 * dof / T) + 0.1 * std::sqrt(2.0 * dof));
+  CHECK(pass >= 0.90 * T);
+  CHECK(iso_pass == 0);
+}
+
 TEST_CASE("Negative controls: rank deficiency, an unmodelled error, mis-scaled sigma, outliers", "[calibration]") {
   const cli::Config config = full_config();
   const Geometry<double>& nominal = config.model.geometry;

@@ -56,6 +56,14 @@ void setup_budget(CLI::App& app, Action& action) {
   sub->callback([o, &action] { action = [o] { return run_budget(*o); }; });
 }
 
+/// --tracker, --tracker-range, --tracker-transverse, --tracker-k (docs/calibration.md).
+void add_tracker_options(CLI::App& sub, TrackerOptions& t, const std::string& use) {
+  sub.add_option("--tracker", t.station, "X,Y,Z: a laser tracker's station [mm] in the measuring frame (" + use + ")");
+  sub.add_option("--tracker-range", t.range, "A,B: the tracker's MPE along the beam A + B * distance [um, um/m]");
+  sub.add_option("--tracker-transverse", t.transverse, "C,D: the tracker's MPE across the beam C + D * distance [um, um/m]");
+  sub.add_option("--tracker-k", t.k, "coverage factor of the tracker's MPEs")->check(in_range(0.5, 10.0))->capture_default_str();
+}
+
 void setup_calibrate(CLI::App& app, Action& action) {
   auto o = std::make_shared<CalibrateOptions>();
   CLI::App* sub = app.add_subcommand(
@@ -71,6 +79,7 @@ void setup_calibrate(CLI::App& app, Action& action) {
       ->check(CLI::IsMember({"machine", "instrument"}))
       ->capture_default_str();
   sub->add_option("--instrument", o->instrument, "A,B: standard uncertainty A + B * distance [um, um/m] where the CSV gives none");
+  add_tracker_options(*sub, o->tracker, "where the CSV gives no uncertainty");
   sub->add_option("--rank-tol", o->rank_tolerance, "relative singular value below which a direction is not identifiable")
       ->check(in_range(1e-15, 0.1))
       ->capture_default_str();
@@ -99,6 +108,7 @@ void setup_simulate(CLI::App& app, Action& action) {
   sub->add_option("--seed", o->seed, "random seed")->capture_default_str();
   sub->add_option("--frame", o->frame, "machine or instrument")->check(CLI::IsMember({"machine", "instrument"}))->capture_default_str();
   sub->add_option("--registration", o->registration, "wx,wy,wz,tx,ty,tz: the instrument's pose [rad, mm]: y = R(w) Q + t");
+  add_tracker_options(*sub, o->tracker, "noise drawn from it instead of --noise; the CSV gets sxx..szz");
   sub->add_option("--out,-o", o->out, "output CSV (default: stdout)");
   sub->callback([o, &action] { action = [o] { return run_simulate(*o); }; });
 }

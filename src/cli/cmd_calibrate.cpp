@@ -107,7 +107,8 @@ int run_calibrate(const CalibrateOptions& o) {
   options.rank_tolerance = o.rank_tolerance;
   options.min_singular_value = o.min_singular_value;
   options.cancel = interrupt_flag();
-  const std::vector<ToolPointMeasurement> measurements = measurements_from_csv(read_csv_file(o.measurements), instrument);
+  const std::vector<ToolPointMeasurement> measurements = measurements_from_csv(read_csv_file(o.measurements), instrument,
+                                                                                 tracker_from_options(o.tracker, "calibrate"));
 
   const CalibrationResult r = calibrate(config.model.geometry, measurements, options);
   throw_if_interrupted();

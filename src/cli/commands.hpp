@@ -27,6 +27,15 @@ struct BudgetOptions {
 };
 int run_budget(const BudgetOptions& o);
 
+/// A laser tracker's model on the command line (`--tracker X,Y,Z --tracker-range A,B
+/// --tracker-transverse C,D --tracker-k K`), for calibrate and simulate (measurements.hpp).
+struct TrackerOptions {
+  std::string station;     ///< "X,Y,Z" [mm] in the measuring frame; empty: no tracker
+  std::string range;       ///< "A,B": MPE of the range A + B d [um, um/m]
+  std::string transverse;  ///< "C,D": MPE across the beam C + D d [um, um/m]
+  double k = 2.0;          ///< the MPEs' coverage factor
+};
+
 /// `tricept-unc calibrate` (cmd_calibrate.cpp): its options, and the command run on them.
 struct CalibrateOptions {
   CommonOptions common;
@@ -37,6 +46,7 @@ struct CalibrateOptions {
   std::string out;
   std::string frame = "machine";
   std::string instrument;  ///< "A,B": a + b * distance [um, um/m]
+  TrackerOptions tracker;
   double rank_tolerance = 1e-6;
   double min_singular_value = 1.0;
 };
@@ -172,6 +182,7 @@ struct SimulateOptions {
   std::uint64_t seed = 1;
   std::string frame = "machine";
   std::string registration;  ///< "wx,wy,wz,tx,ty,tz" [rad, mm]
+  TrackerOptions tracker;
   std::string out;
 };
 int run_simulate(const SimulateOptions& o);

@@ -7,7 +7,9 @@
 #include <iterator>
 #include <sstream>
 
+#include "commands.hpp"
 #include "errors.hpp"
+#include "options.hpp"
 #include "output.hpp"
 
 namespace tricept::cli {
@@ -126,15 +128,58 @@ CsvTable read_csv_file(const std::string& path) {
   return parse_csv(text, path == "-" ? "<stdin>" : path);
 }
 
-std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const std::optional<InstrumentModel>& instrument) {
+std::optional<TrackerModel> tracker_from_options(const TrackerOptions& o, const std::string& command) {
+  if (o.station.empty()) {
+    if (!o.range.empty() || !o.transverse.empty())
+      throw UsageError(command + ": --tracker-range and --tracker-transverse need --tracker X,Y,Z (the station)");
+    return std::nullopt;
+  }
+  const auto pair = [&](const std::string& text, const char* option, const char* a, const char* b) {
+    if (text.empty()) throw UsageError(command + ": --tracker needs " + option + " " + a + "," + b + " [um, um/m]");
+    const std::vector<std::string> parts = split_list(text);
+    if (parts.size() != 2) throw UsageError(command + ": " + option + ": expected " + a + "," + b + " [um, um/m], got '" + text + "'");
+    const auto v = parse_numbers<2>(parts, {a, b}, command + " " + option);
+    if (!(v[0] > 0.0) || v[1] < 0.0 || v[0] > 1e6 || v[1] > 1e6)
+      throw UsageError(command + ": " + option + ": " + a + " must be positive and " + b + " not negative (at most 1e6), got '" + text + "'");
+    return v;
+  };
+  const std::vector<std::string> parts = split_list(o.station);
+  if (parts.size() != 3) throw UsageError(command + ": --tracker: expected the station X,Y,Z [mm], got '" + o.station + "'");
+  const auto s = parse_numbers<3>(parts, {"X", "Y", "Z"}, command + " --tracker");
+  TrackerModel m;
+  m.station = Eigen::Vector3d(s[0], s[1], s[2]);
+  const auto r = pair(o.range, "--tracker-range", "A", "B");
+  const auto tr = pair(o.transverse, "--tracker-transverse", "C", "D");
+  m.range_um = r[0];
+  m.range_um_per_m = r[1];
+  m.transverse_um = tr[0];
+  m.transverse_um_per_m = tr[1];
+  m.coverage_factor = o.k;
+  return m;
+}
+
+std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const std::optional<InstrumentModel>& instrument,
+                                                        const std::optional<TrackerModel>& tracker) {
   const int a0 = t.require("A0"), a1 = t.require("A1"), am1 = t.require("A-1");
   const int x = t.require("x"), y = t.require("y"), z = t.require("z");
   const int sx = t.column("sx"), sy = t.column("sy"), sz = t.column("sz"), sigma = t.column("sigma"), id = t.column("id");
+  static const char* const kCov[6] = {"sxx", "sxy", "sxz", "syy", "syz", "szz"};
+  int cov[6];
+  int cov_given = 0;
+  for (int k = 0; k < 6; ++k) cov_given += (cov[k] = t.column(kCov[k])) >= 0 ? 1 : 0;
+  const bool full = cov_given > 0;
+  if (full && cov_given < 6) throw UsageError(t.source + ": give all of the columns sxx, sxy, sxz, syy, syz, szz, or none");
   const bool per_axis = sx >= 0 || sy >= 0 || sz >= 0;
   if (per_axis && (sx < 0 || sy < 0 || sz < 0)) throw UsageError(t.source + ": give all of the columns sx, sy, sz, or none");
   if (per_axis && sigma >= 0) throw UsageError(t.source + ": give the columns sx, sy, sz or the column sigma, not both");
-  if (!per_axis && sigma < 0 && !instrument)
-    throw UsageError(t.source + ": no standard uncertainty: give the columns sx, sy, sz or sigma [mm], or --instrument A,B");
+  if (full && (per_axis || sigma >= 0))
+    throw UsageError(t.source + ": give the covariance columns sxx..szz or the columns sx, sy, sz or sigma, not both");
+  const bool in_file = full || per_axis || sigma >= 0;
+  if (in_file && tracker)
+    throw UsageError(t.source + ": the file gives the uncertainty of its points; --tracker is for a file without (drop one)");
+  if (instrument && tracker) throw UsageError(t.source + ": give --instrument or --tracker, not both");
+  if (!in_file && !instrument && !tracker)
+    throw UsageError(t.source + ": no standard uncertainty: give the columns sxx..szz, sx, sy, sz or sigma [mm], or --instrument A,B, or --tracker");
   std::vector<ToolPointMeasurement> out;
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
     ToolPointMeasurement m;
@@ -145,7 +190,20 @@ std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const
       if (!(m.commanded[k] > 0.0))
         throw UsageError(where + ": column " + t.header[static_cast<std::size_t>(k == 0 ? a0 : k == 1 ? a1 : am1)] +
                          ": a commanded rod length must be positive");
-    if (per_axis) {
+    if (full || tracker) {
+      if (full) {
+        double v[6];
+        for (int k = 0; k < 6; ++k) v[k] = t.number(r, cov[k]);
+        m.covariance << v[0], v[1], v[2], v[1], v[3], v[4], v[2], v[4], v[5];
+      } else if (!tracker->covariance_at(m.point, m.covariance)) {
+        throw UsageError(where + ": the tracker model gives no covariance here (the point at the station)");
+      }
+      m.has_covariance = true;
+      Eigen::Matrix3d W;
+      if (!whitening_of(m, W))
+        throw UsageError(where + ": columns sxx..szz: the covariance is not positive definite");
+      m.sigma = m.covariance.diagonal().cwiseSqrt();
+    } else if (per_axis) {
       m.sigma = Eigen::Vector3d(t.number(r, sx), t.number(r, sy), t.number(r, sz));
     } else if (sigma >= 0) {
       m.sigma = Eigen::Vector3d::Constant(t.number(r, sigma));

@@ -44,10 +44,18 @@ struct InstrumentModel {
   double a_um = 0.0, b_um_per_m = 0.0;
 };
 
+struct TrackerOptions;
+
+/// The tracker model of the command line's --tracker options, or none when --tracker is not
+/// given; throws UsageError ("COMMAND: --tracker-range: ...") for a malformed or missing part.
+std::optional<TrackerModel> tracker_from_options(const TrackerOptions& o, const std::string& command);
+
 /// Measurements from a table with columns A0,A1,A-1 (commanded lengths [mm]) and x,y,z (measured
-/// point [mm]), and sx,sy,sz or sigma [mm], or else the instrument model (distance of the point
-/// from its frame's origin); optional id.
-std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const std::optional<InstrumentModel>& instrument);
+/// point [mm]), and one of: sxx,sxy,sxz,syy,syz,szz (the point's covariance [mm^2], positive
+/// definite), sx,sy,sz or sigma [mm]; or, where the file gives none, the instrument model
+/// (distance of the point from its frame's origin) or the tracker model; optional id.
+std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const std::optional<InstrumentModel>& instrument,
+                                                        const std::optional<TrackerModel>& tracker = std::nullopt);
 
 /// Commanded lengths A0,A1,A-1 [mm] of every row (a plan file).
 std::vector<Eigen::Vector3d> commanded_from_csv(const CsvTable& t);

@@ -93,12 +93,14 @@ inline WeightedResidual weighted_residual(const Geometry<double>& nominal, const
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   if (instrument) register_point(registration, p.point - centroid, y, R, out.J_registration);
   out.residual_mm = y - m.point;
-  out.J_theta = R * p.J_Q_theta;
-  for (int k = 0; k < 3; ++k) {
-    out.residual[k] = out.residual_mm[k] / m.sigma[k];
-    out.J_theta.row(k) /= m.sigma[k];
-    out.J_registration.row(k) /= m.sigma[k];
+  Eigen::Matrix3d W;
+  if (!whitening_of(m, W)) {
+    out.status = Status::invalid_input;
+    return out;
   }
+  out.residual = W * out.residual_mm;
+  out.J_theta = W * (R * p.J_Q_theta);
+  out.J_registration = (W * out.J_registration).eval();
   return out;
 }
 
@@ -327,12 +329,16 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
   if (n == 0) return fail(CalibrationStatus::invalid_input, "no measurements");
   for (std::size_t k = 0; k < measurements.size(); ++k) {
     const ToolPointMeasurement& m = measurements[k];
-    if (!m.commanded.allFinite() || !m.point.allFinite() || !m.sigma.allFinite())
+    if (!m.commanded.allFinite() || !m.point.allFinite() || !m.sigma.allFinite() || !m.covariance.allFinite())
       return fail(CalibrationStatus::invalid_input, detail::measurement_label(m, k) + ": a value is not a finite number");
     if (!(m.commanded.minCoeff() > 0.0))
       return fail(CalibrationStatus::invalid_input, detail::measurement_label(m, k) + ": a commanded rod length is not positive");
-    if (!(m.sigma.minCoeff() > 0.0))
+    if (!m.has_covariance && !(m.sigma.minCoeff() > 0.0))
       return fail(CalibrationStatus::invalid_input, detail::measurement_label(m, k) + ": a standard uncertainty is not positive");
+    Eigen::Matrix3d W;
+    if (m.has_covariance && !whitening_of(m, W))
+      return fail(CalibrationStatus::invalid_input,
+                  detail::measurement_label(m, k) + ": the point's covariance is not symmetric positive definite");
     // A machine cannot have been measured with a rod beyond its stroke: a wrong file or column.
     const Eigen::Vector3d L = joint_lengths_of_commanded(nominal, m.commanded);
     const std::array<bool, kRodCount> in = rods_in_stroke(nominal, L);

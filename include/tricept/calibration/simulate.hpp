@@ -33,6 +33,11 @@ struct SimulationOptions {
   MeasurementFrame frame = MeasurementFrame::machine;
   /// The instrument's registration (instrument frame only): y = R(w) Q + t.
   Registration registration = Registration::Zero();
+  /// A laser tracker (station in the measuring frame): the noise of each point is drawn from the
+  /// tracker's covariance there (anisotropic: along and across the beam) instead of N(0,
+  /// noise^2 I), and each measurement carries that covariance.
+  bool use_tracker = false;
+  TrackerModel tracker;
 };
 
 /// Result of `simulate_measurements`.
@@ -67,7 +72,7 @@ inline SimulationResult simulate_measurements(const Geometry<double>& nominal, c
                                               const std::vector<Eigen::Vector3d>& commanded,
                                               const SimulationOptions& options) {
   SimulationResult out;
-  if (!(options.noise_mm > 0.0) || !std::isfinite(options.noise_mm)) {
+  if (!options.use_tracker && (!(options.noise_mm > 0.0) || !std::isfinite(options.noise_mm))) {
     out.message = "the noise must be a positive standard uncertainty [mm]";
     return out;
   }
@@ -91,21 +96,40 @@ inline SimulationResult simulate_measurements(const Geometry<double>& nominal, c
       return out;
     }
     TrialRng rng(options.seed ^ 0x5EEDCA1B0ULL, static_cast<std::uint64_t>(k));
-    Eigen::Vector3d y = fk.point;
-    for (int i = 0; i < 3; ++i) y[i] += options.noise_mm * rng.normal();
-    const bool gross = rng.uniform() < options.outlier_fraction;
-    if (gross) {
-      Eigen::Vector3d d(rng.normal(), rng.normal(), rng.normal());
-      y += options.outlier_sigmas * options.noise_mm * d.normalized();
-    }
-    if (instrument) y = R * y + options.registration.tail<3>();
     ToolPointMeasurement m;
+    Eigen::Vector3d y = fk.point;
+    if (options.use_tracker) {  // in the measuring frame, where the station is
+      if (instrument) y = R * y + options.registration.tail<3>();
+      if (!options.tracker.covariance_at(y, m.covariance)) {
+        out.message = "pose " + std::to_string(k + 1) + ": the tracker model gives no covariance there (the point at the station?)";
+        return out;
+      }
+      m.has_covariance = true;
+      const Eigen::LLT<Eigen::Matrix3d> llt(m.covariance);
+      const Eigen::Vector3d z(rng.normal(), rng.normal(), rng.normal());
+      y += llt.matrixL() * z;
+      m.sigma = m.covariance.diagonal().cwiseSqrt();
+      const bool gross = rng.uniform() < options.outlier_fraction;
+      if (gross) {
+        Eigen::Vector3d d(rng.normal(), rng.normal(), rng.normal());
+        y += options.outlier_sigmas * std::sqrt(m.covariance.trace() / 3.0) * d.normalized();
+      }
+      out.outlier.push_back(gross ? 1 : 0);
+    } else {
+      for (int i = 0; i < 3; ++i) y[i] += options.noise_mm * rng.normal();
+      const bool gross = rng.uniform() < options.outlier_fraction;
+      if (gross) {
+        Eigen::Vector3d d(rng.normal(), rng.normal(), rng.normal());
+        y += options.outlier_sigmas * options.noise_mm * d.normalized();
+      }
+      if (instrument) y = R * y + options.registration.tail<3>();
+      m.sigma = Eigen::Vector3d::Constant(options.noise_mm);
+      out.outlier.push_back(gross ? 1 : 0);
+    }
     m.commanded = commanded[k];
     m.point = y;
-    m.sigma = Eigen::Vector3d::Constant(options.noise_mm);
     m.id = "p" + std::to_string(k + 1);
     out.measurements.push_back(m);
-    out.outlier.push_back(gross ? 1 : 0);
   }
   out.status = Status::ok;
   return out;
