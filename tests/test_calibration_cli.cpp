@@ -142,6 +142,48 @@ TEST_CASE("plan: chosen poses better than random, and simulate --plan uses them"
   CHECK_THAT(g.out, Contains("smaller is better"));
 }
 
+const std::string kCovHeader = "id,A0,A1,A-1,x,y,z,sxx,sxy,sxz,syy,syz,szz\n";
+const std::string kNoSigma = "id,A0,A1,A-1,x,y,z\np1,710.0,711.3,711.3,2.0,0.0,785.0\n";
+constexpr const char* kTracker = "--tracker 2500,-1500,400 --tracker-range 10,0.3 --tracker-transverse 15,6";
+
+TEST_CASE("A tracker: simulate draws from its model, calibrate reads the covariance columns or the model alike", "[cli][calibration]") {
+  const std::string tr = std::string(" ") + kTracker;
+  const Run sim = run("simulate --config " + kFull + " --truth " + truth_config() + " --poses 120 --seed 9" + tr);
+  REQUIRE(sim.code == 0);
+  CHECK_THAT(sim.out, Contains("id,A0,A1,A-1,x,y,z,sxx,sxy,sxz,syy,syz,szz\n"));
+  CHECK_THAT(sim.out, Contains("tracker at (2500, -1500, 400) mm, MPE range 10 um + 0.3 um/m, transverse 15 um + 6 um/m, k = 2"));
+  const auto with_columns = nlohmann::json::parse(run("calibrate " + write_temp("tr.csv", sim.out) + " --config " + kFull + " --json").out);
+  // The same points without the columns, their covariance from --tracker: the same fit.
+  std::string stripped;
+  for (std::size_t pos = 0; pos < sim.out.size();) {
+    std::size_t end = sim.out.find('\n', pos);
+    std::string line = sim.out.substr(pos, end - pos);
+    pos = end + 1;
+    if (line.rfind('#', 0) == 0) continue;
+    std::size_t cut = 0;
+    for (int commas = 0; commas < 7 && cut != std::string::npos; ++commas) cut = line.find(',', cut + 1);
+    stripped += line.substr(0, cut) + "\n";
+  }
+  CHECK_THAT(stripped, Contains("id,A0,A1,A-1,x,y,z\np1,"));
+  const Run model = run("calibrate " + write_temp("tr-model.csv", stripped) + " --config " + kFull + " --json" + tr);
+  REQUIRE(model.code == 0);
+  const auto with_model = nlohmann::json::parse(model.out);
+  CHECK(with_columns["fit"]["chi2_passed"] == true);
+  // simulate evaluates the model at the true point, calibrate at the measured one (the noise moved
+  // it by ~15 um of 2.9 m: the MPEs differ by ~5e-6 relative), and the columns hold 9 digits.
+  CHECK(with_model["fit"]["chi2"].get<double>() == Approx(with_columns["fit"]["chi2"].get<double>()).epsilon(2e-5));
+  CHECK(with_model["parameters"].size() == with_columns["parameters"].size());
+  // The range figure as an isotropic sigma (what a datasheet's headline suggests) fails the test.
+  const Run iso = run("calibrate " + write_temp("tr-iso.csv", stripped) + " --config " + kFull + " --instrument 5,0.15");
+  CHECK(iso.code == 0);
+  CHECK_THAT(iso.err, Contains("the chi-square test failed"));
+  // simulate's own bad input for the tracker: one line, exit 2.
+  const Run bad = run("simulate --config " + kFull + " --truth " + kFull + " --poses 3 --tracker 1,2 --tracker-range 10,0.3 --tracker-transverse 15,6");
+  CHECK(bad.code == 2);
+  CHECK_THAT(bad.err, Contains("simulate: --tracker: expected the station X,Y,Z [mm], got '1,2'"));
+  CHECK(bad.out.empty());
+}
+
 TEST_CASE("calibrate: bad input is one line, the documented exit code, no output file", "[cli][calibration][errors]") {
   const std::string out = write_temp("never.yaml", "");
   std::filesystem::remove(out);
@@ -167,6 +209,27 @@ TEST_CASE("calibrate: bad input is one line, the documented exit code, no output
       {"lengths beyond the stroke", header + "p1,100,2000,100,0,0,785,0.002\n" + good, "", 2, "rod A0 commanded to 100 mm, outside the stroke [568, 858] mm"},
       {"a bad loss", header + good, "--loss huber:-1", 2, "the scale K must be positive"},
       {"a line over 64 KiB", header + "p1," + std::string(70000, '7') + "\n", "", 2, ":2: line longer than 65536 bytes"},
+      // Per-point covariance columns and the tracker model (issue 29).
+      {"a covariance that is not positive definite", kCovHeader + "p1,710.0,711.3,711.3,2.0,0.0,785.0,1e-6,2e-6,0,1e-6,0,1e-6\n", "", 2,
+       ":2: columns sxx..szz: the covariance is not positive definite"},
+      {"a covariance with a negative variance", kCovHeader + "p1,710.0,711.3,711.3,2.0,0.0,785.0,-1e-6,0,0,1e-6,0,1e-6\n", "", 2,
+       ":2: columns sxx..szz: the covariance is not positive definite"},
+      {"some covariance columns only", "id,A0,A1,A-1,x,y,z,sxx,syy,szz\np1,710,711,711,2,0,785,1e-6,1e-6,1e-6\n", "", 2,
+       "give all of the columns sxx, sxy, sxz, syy, syz, szz, or none"},
+      {"covariance and sigma columns", "id,A0,A1,A-1,x,y,z,sxx,sxy,sxz,syy,syz,szz,sigma\np1,710,711,711,2,0,785,1e-6,0,0,1e-6,0,1e-6,0.001\n",
+       "", 2, "give the covariance columns sxx..szz or the columns sx, sy, sz or sigma, not both"},
+      {"--tracker on a file with sigma", header + good, kTracker, 2, "the file gives the uncertainty of its points; --tracker is for a file without"},
+      {"--tracker and --instrument", kNoSigma, std::string(kTracker) + " --instrument 15,6", 2, "give --instrument or --tracker, not both"},
+      {"--tracker without its range", kNoSigma, "--tracker 2500,-1500,400 --tracker-transverse 15,6", 2,
+       "calibrate: --tracker needs --tracker-range A,B [um, um/m]"},
+      {"--tracker-range without --tracker", header + good, "--tracker-range 10,0.3", 2, "need --tracker X,Y,Z (the station)"},
+      {"a station of two numbers", kNoSigma, "--tracker 2500,-1500 --tracker-range 10,0.3 --tracker-transverse 15,6", 2,
+       "calibrate: --tracker: expected the station X,Y,Z [mm], got '2500,-1500'"},
+      {"a negative MPE slope", kNoSigma, "--tracker 2500,-1500,400 --tracker-range 10,-0.3 --tracker-transverse 15,6", 2,
+       "calibrate: --tracker-range: A must be positive and B not negative"},
+      {"a point at the station", kNoSigma, "--tracker 2,0,785 --tracker-range 10,0.3 --tracker-transverse 15,6", 2,
+       ":2: the tracker model gives no covariance here (the point at the station)"},
+      {"a coverage factor of 0", kNoSigma, std::string(kTracker) + " --tracker-k 0", 2, "--tracker-k"},
   };
   for (const Case& c : cases) {
     INFO(c.what);
