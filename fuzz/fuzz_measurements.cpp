@@ -1,6 +1,7 @@
 // libFuzzer target: the measurement CSV of `tricept-unc calibrate` (and of its plan files): the
 // CSV parser, then the measurements and the commanded lengths of what it accepts. The first byte
-// picks whether an instrument model stands in for missing uncertainty columns. Any crash, hang,
+// picks whether an instrument or a tracker model stands in for missing uncertainty columns
+// (sxx..szz, sx,sy,sz, sigma). Any crash, hang,
 // leak, sanitizer report, exception other than UsageError, or an accepted measurement with a
 // non-finite number or a non-positive uncertainty is a finding.
 #include <cstdint>
@@ -15,8 +16,20 @@ using namespace tricept;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 1) return 0;
+  // Bit 0: an instrument model; bit 1: a tracker model (its station from the higher bits), to
+  // stand in for missing uncertainty columns (both together: a one-line refusal).
   std::optional<cli::InstrumentModel> instrument;
-  if (data[0] & 1) instrument = cli::InstrumentModel{1.0 + (data[0] >> 1), 0.5};
+  std::optional<TrackerModel> tracker;
+  if (data[0] & 1) instrument = cli::InstrumentModel{1.0 + (data[0] >> 2), 0.5};
+  if (data[0] & 2) {
+    TrackerModel t;
+    t.station = Eigen::Vector3d(100.0 * (data[0] >> 2), -500.0, 300.0);
+    t.range_um = 10.0;
+    t.range_um_per_m = 0.3;
+    t.transverse_um = 15.0;
+    t.transverse_um_per_m = 6.0;
+    tracker = t;
+  }
   const std::string_view text(reinterpret_cast<const char*>(data + 1), size - 1);
   cli::CsvTable table;
   try {
@@ -28,9 +41,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (const auto& row : table.rows)
     if (row.size() != table.header.size()) std::abort();  // the parser checks every row's width
   try {
-    for (const ToolPointMeasurement& m : cli::measurements_from_csv(table, instrument)) {
+    for (const ToolPointMeasurement& m : cli::measurements_from_csv(table, instrument, tracker)) {
       if (!m.commanded.allFinite() || !m.point.allFinite() || !m.sigma.allFinite()) std::abort();
       if (!(m.sigma.minCoeff() > 0.0)) std::abort();
+      // An accepted covariance (the columns or the tracker's) whitens: finite, and W Sigma W^T = I.
+      Eigen::Matrix3d W;
+      if (!whitening_of(m, W)) std::abort();
+      if (m.has_covariance && !((W * m.covariance * W.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6)) std::abort();
     }
   } catch (const cli::UsageError&) {
   }
