@@ -65,6 +65,22 @@ def test_calibration_equals_the_cli(full, tmp_path):
     assert r.status == tricept.Status.ok and not np.array_equal(r.rods, r.commanded)
 
 
+def test_calibration_with_a_tracker_equals_the_cli(full, tmp_path):
+    tracker = ["--tracker", "2500,-1500,400", "--tracker-range", "10,0.3", "--tracker-transverse", "15,6"]
+    meas = tmp_path / "meas.csv"
+    sim = subprocess.run([CLI, "simulate", "--config", FULL, "--truth", str(DATA / "tricept-full-deviated.yaml"), "--poses", "60",
+                          "--seed", "4", *tracker], check=True, capture_output=True, text=True).stdout
+    # Without its covariance columns: the model stands in for them.
+    rows = [",".join(l.split(",")[:7]) for l in sim.splitlines() if not l.startswith("#")]
+    meas.write_text("\n".join(rows) + "\n")
+    doc = full.calibrate(meas, tracker="2500,-1500,400", tracker_range="10,0.3", tracker_transverse="15,6")
+    cli = run_cli("calibrate", meas, "--config", FULL, *tracker)
+    assert doc["status"] == "ok" and doc["fit"]["chi2_passed"]
+    assert_same_document(doc, cli, skip=("seconds",))
+    with pytest.raises(ValueError, match=r"--tracker needs --tracker-range A,B"):
+        full.calibrate(meas, tracker="2500,-1500,400", tracker_transverse="15,6")
+
+
 def test_a_failed_analysis_raises_the_cli_message(paper, full):
     with pytest.raises(tricept.KinematicsError, match=r"^point: \(0, 0, 2000\) mm: rod out of stroke"):
         paper.point([0, 0, 2000])

@@ -291,15 +291,25 @@ class Machine:
 
     def calibrate(self, measurements: str | os.PathLike, params: str = "auto", prior: bool = False,
                   loss: str = "none", frame: str = "machine", instrument: Optional[str] = None,
-                  out: Optional[str | os.PathLike] = None) -> dict:
+                  out: Optional[str | os.PathLike] = None, tracker: Optional[str] = None,
+                  tracker_range: Optional[str] = None, tracker_transverse: Optional[str] = None,
+                  tracker_k: float = 2.0) -> dict:
         """`tricept-unc calibrate MEAS.csv --json`: identify the machine's deviations from tool-point
-        measurements (CSV: A0,A1,A-1,x,y,z and sx,sy,sz or sigma, id; docs/calibration.md). With
-        `out`, the calibrated config is written (atomically); load it with `Machine.from_yaml(out)`."""
+        measurements (CSV: A0,A1,A-1,x,y,z and sxx..szz, sx,sy,sz or sigma, id; docs/calibration.md).
+        `tracker="X,Y,Z"` with `tracker_range="A,B"` and `tracker_transverse="C,D"` (MPEs, um and
+        um/m) is a laser tracker's model for a file without uncertainty columns. With `out`, the
+        calibrated config is written (atomically); load it with `Machine.from_yaml(out)`."""
         args = ["calibrate", os.fspath(measurements), "--params", params, "--loss", loss, "--frame", frame]
         if prior:
             args.append("--prior")
         if instrument is not None:
             args += ["--instrument", instrument]
+        if tracker is not None:
+            args += ["--tracker", tracker, "--tracker-k", _number(tracker_k)]
+        if tracker_range is not None:
+            args += ["--tracker-range", tracker_range]
+        if tracker_transverse is not None:
+            args += ["--tracker-transverse", tracker_transverse]
         if out is not None:
             args += ["--out", os.fspath(out)]
         return self._run(args)
