@@ -591,6 +591,79 @@ TEST_CASE("A D-optimal plan beats random plans of the same size", "[calibration]
       CHECK(rc.criterion > *std::max_element(rc.random_criteria.begin(), rc.random_criteria.end()));
   }
 }
+TEST_CASE("A plan in the instrument frame predicts the calibration's covariance with the registration identified", "[calibration][plan]") {
+  // The plan's information of the deviations with the registration eliminated (its Schur
+  // complement) is the inverse of the covariance `calibrate --frame instrument` states on the
+  // chosen poses: criterion A (trace of M^-1, in the prior's scaled units) must agree with the
+  // calibration's sum of var_j / scale_j^2. Noise-free measurements of the nominal machine put
+  // the solution at theta = 0, where the plan's Jacobians were taken: agreement to rounding.
+  const cli::Config config = full_config();
+  const Geometry<double>& nominal = config.model.geometry;
+  const auto prior = cli::prior_of_config(config);
+  const std::vector<Eigen::Vector3d> candidates = poses(config, 200, 43);
+  const double sigma = 0.002;
+  // The deviations identifiable in the instrument frame from all candidates (as `plan` picks them).
+  Eigen::MatrixXd J(3 * candidates.size(), kParameterCount), Jr(3 * candidates.size(), 6);
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    const ForwardResult<double> fk = forward_kinematics_commanded(nominal, candidates[c]);
+    const PredictedPoint p = predict_tool_point(nominal, ParameterVector<double>::Zero(), candidates[c], fk.pose);
+    REQUIRE(p.status == Status::ok);
+    J.middleRows(static_cast<Eigen::Index>(3 * c), 3) = p.J_Q_theta / sigma;
+    Eigen::Matrix3d cross;
+    cross << 0.0, -p.point.z(), p.point.y(), p.point.z(), 0.0, -p.point.x(), -p.point.y(), p.point.x(), 0.0;
+    Jr.block(static_cast<Eigen::Index>(3 * c), 0, 3, 3) = -cross / sigma;
+    Jr.block(static_cast<Eigen::Index>(3 * c), 3, 3, 3) = Eigen::Matrix3d::Identity() / sigma;
+  }
+  std::vector<int> cand;
+  std::vector<double> sc;
+  for (int k = 0; k < kParameterCount; ++k)
+    if (prior(k, k) > 0.0) {
+      cand.push_back(k);
+      sc.push_back(std::sqrt(prior(k, k)));
+    }
+  const Identifiability id = analyse_identifiability(J, Jr, cand, sc, 1e-6, 1.0);
+  REQUIRE(id.identifiable.size() >= 3);
+  PlanOptions po;
+  po.poses = 25;
+  po.criterion = PlanCriterion::A;
+  po.parameters = id.identifiable;
+  for (int k : po.parameters) po.scales.push_back(std::sqrt(prior(k, k)));
+  po.sigma_mm = sigma;
+  po.instrument = true;
+  po.max_exchanges = 30;
+  const PlanResult r = plan_measurements(nominal, candidates, po);
+  REQUIRE(r.ok);
+  CHECK(r.criterion < *std::min_element(r.random_criteria.begin(), r.random_criteria.end()));
+  std::vector<Eigen::Vector3d> planned;
+  for (int c : r.chosen) planned.push_back(candidates[static_cast<std::size_t>(c)]);
+  SimulationOptions so;
+  so.noise_mm = 1e-12;
+  so.frame = MeasurementFrame::instrument;
+  so.registration << 0.3, -0.2, 1.1, 2500.0, -1500.0, 400.0;
+  SimulationResult sim = simulate_measurements(nominal, nominal, planned, so);
+  REQUIRE(sim.status == Status::ok);
+  for (auto& m : sim.measurements) m.sigma.setConstant(sigma);
+  CalibrationOptions co;
+  co.prior_covariance = prior;
+  co.parameters = po.parameters;
+  co.frame = MeasurementFrame::instrument;
+  const CalibrationResult cr = calibrate(nominal, sim.measurements, co);
+  REQUIRE(cr.status == CalibrationStatus::ok);
+  double a = 0.0;
+  for (std::size_t j = 0; j < po.parameters.size(); ++j) a += cr.covariance(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(j)) / (po.scales[j] * po.scales[j]);
+  INFO("plan A " << r.criterion << ", calibration " << a);
+  CHECK(a == Approx(r.criterion).epsilon(1e-6));
+  // A plan of the machine frame does better (for any set of poses the machine frame knows at
+  // least as much): the registration costs information.
+  PlanOptions pm = po;
+  pm.instrument = false;
+  pm.max_exchanges = 0;
+  pm.random_plans = 0;
+  const PlanResult rm = plan_measurements(nominal, candidates, pm);
+  REQUIRE(rm.ok);
+  CHECK(rm.criterion < r.criterion);
+}
+
 TEST_CASE("The protocol's true machines have the prior's covariance", "[calibration][statistics]") {
   // draw_truth is the synthetic truth of the protocol above: its deviations must have the
   // covariance the calibration is told (D U_x D^T), or the protocol proves nothing. 20000 draws:

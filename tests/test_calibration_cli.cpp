@@ -1,10 +1,13 @@
 // tricept-unc simulate, calibrate and plan as a user runs them: the calibrated config in every
 // command, the JSON, and bad input (one line, the documented exit code, no output file).
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -184,6 +187,71 @@ TEST_CASE("A tracker: simulate draws from its model, calibrate reads the covaria
   CHECK(bad.out.empty());
 }
 
+/// The simulated measurement file `csv` split as a shop has it: the controller's log (id,A0,A1,A-1)
+/// and the instrument's export (Point,X,Y,Z in another order, in `scale` units of mm, `sigma`
+/// scaled too), the points' rows reversed.
+std::pair<std::string, std::string> split_files(const std::string& csv, double scale) {
+  std::string poses = "ID,A0,A1,A-1\n", points;
+  std::vector<std::string> rows;
+  bool header = true;
+  for (std::size_t pos = 0; pos < csv.size();) {
+    const std::size_t end = csv.find('\n', pos);
+    const std::string line = csv.substr(pos, end - pos);
+    pos = end + 1;
+    if (line.empty() || line[0] == '#') continue;
+    if (header) {
+      header = false;
+      continue;
+    }
+    std::vector<std::string> f;
+    for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+      b = line.find(',', a);
+      if (b == std::string::npos) b = line.size();
+      f.push_back(line.substr(a, b - a));
+    }
+    poses += f[0] + "," + f[1] + "," + f[2] + "," + f[3] + "\n";
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%s,%.12g,%.12g,%.12g,%.12g\n", f[0].c_str(), std::stod(f[6]) / scale, std::stod(f[4]) / scale,
+                  std::stod(f[5]) / scale, std::stod(f[7]) / scale);
+    rows.push_back(buf);
+  }
+  points = "Point,Z,X,Y,Sigma\n";
+  for (auto it = rows.rbegin(); it != rows.rend(); ++it) points += *it;
+  return {poses, points};
+}
+
+TEST_CASE("calibrate --poses --points: two files joined on their ids, in any unit, give the one file's fit", "[cli][calibration]") {
+  const Run sim = run("simulate --config " + kFull + " --truth " + truth_config() + " --poses 80 --noise 0.002 --seed 12");
+  REQUIRE(sim.code == 0);
+  const auto one = nlohmann::json::parse(run("calibrate " + write_temp("one.csv", sim.out) + " --config " + kFull + " --json").out);
+  for (const auto& [unit, scale] : std::vector<std::pair<std::string, double>>{{"mm", 1.0}, {"m", 1000.0}, {"in", 25.4}}) {
+    INFO(unit);
+    const auto [poses, points] = split_files(sim.out, scale);
+    const std::string pp = write_temp("poses.csv", poses), qp = write_temp("points-" + unit + ".csv", points);
+    const Run two = run("calibrate --poses " + pp + " --points " + qp + " --points-unit " + unit + " --config " + kFull + " --json");
+    REQUIRE(two.code == 0);
+    const auto j = nlohmann::json::parse(two.out);
+    CHECK(j["poses_file"] == pp);
+    CHECK(j["points_file"] == qp);
+    // The same fit: 12 significant digits of the points survive the unit's round trip.
+    CHECK(j["fit"]["chi2"].get<double>() == Approx(one["fit"]["chi2"].get<double>()).epsilon(1e-6));
+    REQUIRE(j["parameters"].size() == one["parameters"].size());
+    for (std::size_t a = 0; a < j["parameters"].size(); ++a) {
+      CHECK(j["parameters"][a]["name"] == one["parameters"][a]["name"]);
+      CHECK(j["parameters"][a]["value"].get<double>() ==
+            Approx(one["parameters"][a]["value"].get<double>()).margin(1e-6 * one["parameters"][a]["standard_uncertainty"].get<double>()));
+    }
+    // The largest residual is named by the poses' id, whatever order the points came in.
+    CHECK(j["largest_residuals"][0]["id"] == one["largest_residuals"][0]["id"]);
+    if (unit != "mm") {  // the same file read as mm: refused as a unit mismatch, naming the unit that fits
+      const Run wrong = run("calibrate --poses " + pp + " --points " + qp + " --config " + kFull);
+      CHECK(wrong.code == 2);
+      CHECK_THAT(wrong.err, Contains("a unit mismatch?"));
+      CHECK_THAT(wrong.err, Contains("--points-unit " + unit + " would fit"));
+    }
+  }
+}
+
 TEST_CASE("calibrate: bad input is one line, the documented exit code, no output file", "[cli][calibration][errors]") {
   const std::string out = write_temp("never.yaml", "");
   std::filesystem::remove(out);
@@ -231,6 +299,42 @@ TEST_CASE("calibrate: bad input is one line, the documented exit code, no output
        ":2: the tracker model gives no covariance here (the point at the station)"},
       {"a coverage factor of 0", kNoSigma, std::string(kTracker) + " --tracker-k 0", 2, "--tracker-k"},
   };
+  // Two files (--poses, --points): what is wrong with the join.
+  struct TwoFiles {
+    const char* what;
+    std::string poses, points, extra;
+    const char* message;
+  };
+  const std::string poses2 = "id,A0,A1,A-1\np1,710.0,711.3,711.3\np2,712.0,711.3,709.3\np3,711.0,712.3,711.3\n";
+  const TwoFiles two[] = {
+      {"an id in one file only", poses2, "Point,X,Y,Z,sigma\np1,2,0,785,0.002\np2,2,1,785,0.002\np4,2,2,785,0.002\np5,1,1,785,0.002\n", "",
+       "the ids do not match: 1 only in the poses (p3 (line 4)); 2 only in the points (p4 (line 4), p5 (line 5))"},
+      {"an id given twice", poses2, "Point,X,Y,Z,sigma\np1,2,0,785,0.002\np2,2,1,785,0.002\np1,2,2,785,0.002\n", "",
+       ":4: id 'p1' given twice (first on line 2)"},
+      {"no id column", poses2, "X,Y,Z,sigma\n2,0,785,0.002\n", "", "no id column (id, Point or Name) to join the points on"},
+      {"a bad commanded length", "id,A0,A1,A-1\np1,710.0,7x1.3,711.3\n", "Point,X,Y,Z,sigma\np1,2,0,785,0.002\n", "",
+       "poses.csv:2: column A1: not a number: \"7x1.3\""},
+      {"a bad point", poses2, "Point,X,Y,Z,sigma\np1,2,0,785,0.002\np2,2,q,785,0.002\np3,2,1,785,0.002\n", "",
+       "points.csv:3: column y: not a number: \"q\""},
+      {"a unit that does not exist", poses2, "Point,X,Y,Z,sigma\np1,2,0,785,0.002\n", "--points-unit ft", "--points-unit: ft not in {mm,m,in}"},
+      {"--poses without --points", poses2, "", "", "--poses needs --points POINTS.csv"},
+  };
+  for (const TwoFiles& c : two) {
+    INFO(c.what);
+    const std::string pp = write_temp("poses.csv", c.poses), qp = write_temp("points.csv", c.points);
+    const Run r = run("calibrate --poses " + pp + (c.points.empty() ? std::string() : " --points " + qp) + " --config " + kFull + " " +
+                      c.extra + " --out " + out);
+    CHECK(r.code == 2);
+    CHECK_THAT(r.err, Contains(c.message));
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    CHECK(r.out.empty());
+    CHECK(!exists(out));
+  }
+  {
+    const Run both = run("calibrate " + write_temp("bad.csv", header + good) + " --poses " + write_temp("poses.csv", poses2) + " --config " + kFull);
+    CHECK(both.code == 2);
+    CHECK_THAT(both.err, Contains("give the measurements as one file MEAS.csv or as --poses POSES.csv --points POINTS.csv"));
+  }
   for (const Case& c : cases) {
     INFO(c.what);
     const std::string path = write_temp("bad.csv", c.csv);

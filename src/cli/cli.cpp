@@ -69,8 +69,13 @@ void setup_calibrate(CLI::App& app, Action& action) {
   CLI::App* sub = app.add_subcommand(
       "calibrate", "Identify the machine's deviations from tool-point measurements (CSV); their covariance becomes U_x");
   add_common_options(*sub, o->common);
-  sub->add_option("measurements", o->measurements, "CSV: A0,A1,A-1 (commanded, mm), x,y,z (measured, mm), sx,sy,sz or sigma (mm), id; - for stdin")
-      ->required();
+  sub->add_option("measurements", o->measurements,
+                  "CSV: A0,A1,A-1 (commanded, mm), x,y,z (measured, mm), sxx..szz (mm^2), sx,sy,sz or sigma (mm), id; - for stdin");
+  sub->add_option("--poses", o->poses, "instead of MEAS.csv: the controller's log of commanded lengths (id,A0,A1,A-1), with --points");
+  sub->add_option("--points", o->points, "the instrument's measured points (id or Point, X,Y,Z in any case, uncertainty columns), joined on id");
+  sub->add_option("--points-unit", o->points_unit, "the unit of the measured points and their uncertainties: mm, m or in")
+      ->check(CLI::IsMember({"mm", "m", "in"}))
+      ->capture_default_str();
   sub->add_option("--params", o->params, "auto (the identifiable subset) or deviations, comma separated (base.A.x,...,rod.C.scale)")
       ->capture_default_str();
   sub->add_flag("--prior", o->prior, "add the config's inputs as Gaussian priors (maximum a posteriori)");
@@ -146,6 +151,9 @@ void setup_plan(CLI::App& app, Action& action) {
   sub->add_option("--sigma", o->sigma, "standard uncertainty of a measured coordinate [mm]")->check(in_range(1e-9, 100.0))->capture_default_str();
   sub->add_option("--seed", o->seed, "random seed of the candidates and the random plans")->capture_default_str();
   sub->add_option("--random-plans", o->random_plans, "random plans of the same size to compare with")->check(in_range(0, 100000))->capture_default_str();
+  sub->add_option("--frame", o->frame, "machine, or instrument (the registration's 6 parameters identified with the deviations)")
+      ->check(CLI::IsMember({"machine", "instrument"}))
+      ->capture_default_str();
   sub->add_option("--out,-o", o->out, "write the chosen poses as CSV (id,x,y,z,A0,A1,A-1), atomically");
   sub->callback([o, &action] { action = [o] { return run_plan(*o); }; });
 }

@@ -13,6 +13,7 @@
 #include "output.hpp"
 #include "staging.hpp"
 #include "tricept/calibration/calibrate.hpp"
+#include "tricept/kinematics/forward.hpp"
 #include "tricept/kinematics/inverse.hpp"
 #include "tricept/uncertainty/coverage.hpp"
 #include "tricept/uncertainty/propagation.hpp"
@@ -84,6 +85,47 @@ nlohmann::ordered_json to_json(const PointUncertainty& p) {
   return {{"standard_uncertainty_mm", to_json_vector(p.u)}, {"largest_standard_uncertainty_mm", p.largest}};
 }
 
+/// A unit mismatch (points in m or in read as mm, say) shows as a spread of the measured points
+/// that is not that of the poses the controller commanded (the nominal machine's forward
+/// kinematics; the spread is invariant to the instrument's registration): a ratio outside
+/// [0.5, 2] is refused, with the unit that would fit.
+void check_points_unit(const Config& config, const std::vector<ToolPointMeasurement>& ms, const std::string& unit) {
+  std::vector<Eigen::Vector3d> nominal, measured;
+  for (const ToolPointMeasurement& m : ms) {
+    const ForwardResult<double> fk = forward_kinematics_commanded(config.model.geometry, m.commanded);
+    if (fk.status != Status::ok && fk.status != Status::out_of_stroke) continue;  // calibrate names it
+    nominal.push_back(fk.point);
+    measured.push_back(m.point);
+  }
+  if (nominal.size() < 3) return;
+  const auto spread = [](const std::vector<Eigen::Vector3d>& v) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const auto& x : v) c += x;
+    c /= static_cast<double>(v.size());
+    double s = 0.0;
+    for (const auto& x : v) s += (x - c).squaredNorm();
+    return std::sqrt(s / static_cast<double>(v.size()));
+  };
+  const double sn = spread(nominal), sm = spread(measured);
+  if (!(sn > 1.0)) return;  // poses too close together to tell
+  const double ratio = sm / sn;
+  if (ratio >= 0.5 && ratio <= 2.0) return;
+  const double given = points_unit_mm(unit, "calibrate");
+  std::string best = unit;
+  double best_err = std::abs(std::log(ratio));
+  for (const char* u : {"mm", "m", "in"}) {
+    const double e = std::abs(std::log(ratio * points_unit_mm(u, "calibrate") / given));
+    if (e < best_err) {
+      best_err = e;
+      best = u;
+    }
+  }
+  throw UsageError(format("calibrate: the measured points spread over %.4g mm (read in %s), the commanded poses over %.4g mm: "
+                          "a unit mismatch? (ratio %.4g%s)",
+                          sm, unit.c_str(), sn, ratio,
+                          best != unit ? (std::string("; --points-unit ") + best + " would fit").c_str() : ""));
+}
+
 }  // namespace
 
 int run_calibrate(const CalibrateOptions& o) {
@@ -107,8 +149,18 @@ int run_calibrate(const CalibrateOptions& o) {
   options.rank_tolerance = o.rank_tolerance;
   options.min_singular_value = o.min_singular_value;
   options.cancel = interrupt_flag();
-  const std::vector<ToolPointMeasurement> measurements = measurements_from_csv(read_csv_file(o.measurements), instrument,
-                                                                                 tracker_from_options(o.tracker, "calibrate"));
+  const bool separate = !o.poses.empty() || !o.points.empty();
+  if (separate == !o.measurements.empty())
+    throw UsageError("calibrate: give the measurements as one file MEAS.csv or as --poses POSES.csv --points POINTS.csv");
+  if (separate && (o.poses.empty() || o.points.empty()))
+    throw UsageError(std::string("calibrate: ") + (o.poses.empty() ? "--points needs --poses POSES.csv" : "--poses needs --points POINTS.csv"));
+  const double unit_mm = points_unit_mm(o.points_unit, "calibrate");
+  const std::optional<TrackerModel> tracker = tracker_from_options(o.tracker, "calibrate");
+  const std::vector<ToolPointMeasurement> measurements =
+      separate ? measurements_from_files(read_csv_file(o.poses), read_csv_file(o.points), instrument, tracker, unit_mm)
+               : measurements_from_csv(read_csv_file(o.measurements), instrument, tracker, unit_mm);
+  check_points_unit(config, measurements, o.points_unit);
+  const std::string source = separate ? o.poses + " and " + o.points : o.measurements;
 
   const CalibrationResult r = calibrate(config.model.geometry, measurements, options);
   throw_if_interrupted();
@@ -150,7 +202,7 @@ int run_calibrate(const CalibrateOptions& o) {
         "nominal config: %s\n"
         "fit: chi2 = %.6g for %d degrees of freedom (95 %% bounds [%.6g, %.6g]: %s), s0^2 = %.6g, RMS residual %.6g mm\n"
         "Every command takes this file; ik returns, and fk takes, the commanded lengths.",
-        o.measurements.c_str(), r.measurements, o.frame.c_str(), config.source.c_str(), r.chi2, r.dof, r.chi2_low, r.chi2_high,
+        source.c_str(), r.measurements, o.frame.c_str(), config.source.c_str(), r.chi2, r.dof, r.chi2_low, r.chi2_high,
         r.chi2_passed ? "passed" : "FAILED", r.s0_squared, r.rms_residual_mm);
     calibrated_yaml = calibrated_config_yaml(config, r, header);
   }
@@ -169,7 +221,13 @@ int run_calibrate(const CalibrateOptions& o) {
     nlohmann::ordered_json j;
     j["command"] = "calibrate";
     j["config"] = config.source;
-    j["measurements_file"] = o.measurements;
+    if (separate) {
+      j["poses_file"] = o.poses;
+      j["points_file"] = o.points;
+      j["points_unit"] = o.points_unit;
+    } else {
+      j["measurements_file"] = o.measurements;
+    }
     j["status"] = to_string(r.status);
     if (r.status != CalibrationStatus::ok) j["message"] = r.message;
     j["frame"] = o.frame;
@@ -233,7 +291,7 @@ int run_calibrate(const CalibrateOptions& o) {
     if (!o.out.empty() && r.status == CalibrationStatus::ok) j["out"] = o.out;
     write_document(j);
   } else {
-    std::string s = format("Calibration from %s: %d measurements, %s frame, config %s\n", o.measurements.c_str(), r.measurements,
+    std::string s = format("Calibration from %s: %d measurements, %s frame, config %s\n", source.c_str(), r.measurements,
                            o.frame.c_str(), config.source.c_str());
     s += format("status: %s%s%s\n", to_string(r.status), r.message.empty() ? "" : ": ", r.message.c_str());
     if (p > 0)

@@ -28,18 +28,27 @@ int run_plan(const PlanCliOptions& o) {
   if (!known) throw UsageError("plan: --criterion: expected D, A, E, O1, O2, O3, O4 or G, got '" + o.criterion + "'");
   if (o.poses > o.candidates) throw UsageError(format("plan: --poses %d exceeds --candidates %d", o.poses, o.candidates));
   const std::vector<Eigen::Vector3d> candidates = commanded_in_cube(config, o.candidates, o.seed, "plan");
-  // The deviations to plan for: those identifiable from all candidates together (machine frame),
-  // columns scaled by the config's prior standard uncertainties.
+  // The deviations to plan for: those identifiable from all candidates together (in the
+  // instrument frame what the registration cannot explain), columns scaled by the config's prior
+  // standard uncertainties.
+  const bool instrument = o.frame == "instrument";
   const auto prior = prior_of_config(config);
   std::vector<int> params;
   std::vector<double> scales;
   {
-    Eigen::MatrixXd J(3 * candidates.size(), kParameterCount);
+    Eigen::MatrixXd J(3 * candidates.size(), kParameterCount), Jr(3 * candidates.size(), instrument ? 6 : 0);
     for (std::size_t c = 0; c < candidates.size(); ++c) {
       const ForwardResult<double> fk = forward_kinematics_commanded(config.model.geometry, candidates[c]);
       const PredictedPoint p = predict_tool_point(config.model.geometry, ParameterVector<double>::Zero(), candidates[c], fk.pose);
       if (p.status != Status::ok) throw KinematicsError(format("plan: candidate %zu: %s", c + 1, status_message(p.status).c_str()));
       J.middleRows(static_cast<Eigen::Index>(3 * c), 3) = p.J_Q_theta / o.sigma;
+      if (instrument) {  // y = R(w) Q + t at w = 0: dy/dw = -[Q]x, dy/dt = I (the span is what matters)
+        Eigen::Matrix3d cross;
+        const Eigen::Vector3d& v = p.point;
+        cross << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+        Jr.block(static_cast<Eigen::Index>(3 * c), 0, 3, 3) = -cross / o.sigma;
+        Jr.block(static_cast<Eigen::Index>(3 * c), 3, 3, 3) = Eigen::Matrix3d::Identity() / o.sigma;
+      }
     }
     std::vector<int> cand;
     std::vector<double> s;
@@ -49,11 +58,12 @@ int run_plan(const PlanCliOptions& o) {
         s.push_back(std::sqrt(prior(k, k)));
       }
     if (cand.empty()) throw UsageError("plan: the config's inputs give no deviation prior uncertainty");
-    const Identifiability id = analyse_identifiability(J, Eigen::MatrixXd(), cand, s, 1e-6);
+    const Identifiability id = analyse_identifiability(J, Jr, cand, s, 1e-6);
     params = id.identifiable;
     for (int k : params) scales.push_back(std::sqrt(prior(k, k)));
   }
   po.poses = o.poses;
+  po.instrument = instrument;
   po.parameters = params;
   po.scales = scales;
   po.sigma_mm = o.sigma;
@@ -89,6 +99,7 @@ int run_plan(const PlanCliOptions& o) {
     j["poses"] = o.poses;
     j["candidates"] = o.candidates;
     j["criterion"] = o.criterion;
+    j["frame"] = o.frame;
     j["value"] = r.criterion;
     j["random"] = {{"plans", rnd.size()}, {"median", median}, {"best", best_random}};
     nlohmann::ordered_json ps = nlohmann::ordered_json::array();
@@ -101,7 +112,8 @@ int run_plan(const PlanCliOptions& o) {
     write_document(j);
   } else {
     std::string s = format("Measurement plan: %d of %d candidate poses in the cube, config %s\n", o.poses, o.candidates, config.source.c_str());
-    s += format("planned for %zu identifiable deviations, criterion %s%s\n", params.size(), o.criterion.c_str(),
+    s += format("planned for %zu identifiable deviations%s, criterion %s%s\n", params.size(),
+                instrument ? " (instrument frame: the registration identified with them)" : "", o.criterion.c_str(),
                 minimise ? " (smaller is better)" : " (larger is better)");
     s += format("plan: %.6g   random plans of %d poses (%zu): median %.6g, best %.6g\n", r.criterion, o.poses, rnd.size(), median, best_random);
     s += format("%d exchanges, %.3f s\n", r.exchanges, r.seconds);

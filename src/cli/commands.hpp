@@ -47,6 +47,8 @@ struct CalibrateOptions {
   std::string frame = "machine";
   std::string instrument;  ///< "A,B": a + b * distance [um, um/m]
   TrackerOptions tracker;
+  std::string poses, points;       ///< separate files joined on their ids (instead of `measurements`)
+  std::string points_unit = "mm";  ///< the points' unit: mm, m or in
   double rank_tolerance = 1e-6;
   double min_singular_value = 1.0;
 };
@@ -131,6 +133,7 @@ struct PlanCliOptions {
   double sigma = 0.01;
   std::uint64_t seed = 1;
   int random_plans = 20;
+  std::string frame = "machine";  ///< machine, or instrument (the registration in the information matrix)
   std::string out;
 };
 int run_plan(const PlanCliOptions& o);

@@ -1,6 +1,8 @@
 #include "measurements.hpp"
 
+#include <algorithm>
 #include <charconv>
+#include <iterator>
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -159,7 +161,7 @@ std::optional<TrackerModel> tracker_from_options(const TrackerOptions& o, const 
 }
 
 std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const std::optional<InstrumentModel>& instrument,
-                                                        const std::optional<TrackerModel>& tracker) {
+                                                        const std::optional<TrackerModel>& tracker, double unit_mm) {
   const int a0 = t.require("A0"), a1 = t.require("A1"), am1 = t.require("A-1");
   const int x = t.require("x"), y = t.require("y"), z = t.require("z");
   const int sx = t.column("sx"), sy = t.column("sy"), sz = t.column("sz"), sigma = t.column("sigma"), id = t.column("id");
@@ -184,7 +186,7 @@ std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
     ToolPointMeasurement m;
     m.commanded = Eigen::Vector3d(t.number(r, a0), t.number(r, a1), t.number(r, am1));
-    m.point = Eigen::Vector3d(t.number(r, x), t.number(r, y), t.number(r, z));
+    m.point = unit_mm * Eigen::Vector3d(t.number(r, x), t.number(r, y), t.number(r, z));
     const std::string where = t.source + ":" + std::to_string(t.lines[r]);
     for (int k = 0; k < 3; ++k)
       if (!(m.commanded[k] > 0.0))
@@ -195,6 +197,7 @@ std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const
         double v[6];
         for (int k = 0; k < 6; ++k) v[k] = t.number(r, cov[k]);
         m.covariance << v[0], v[1], v[2], v[1], v[3], v[4], v[2], v[4], v[5];
+        m.covariance *= unit_mm * unit_mm;
       } else if (!tracker->covariance_at(m.point, m.covariance)) {
         throw UsageError(where + ": the tracker model gives no covariance here (the point at the station)");
       }
@@ -204,9 +207,9 @@ std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const
         throw UsageError(where + ": columns sxx..szz: the covariance is not positive definite");
       m.sigma = m.covariance.diagonal().cwiseSqrt();
     } else if (per_axis) {
-      m.sigma = Eigen::Vector3d(t.number(r, sx), t.number(r, sy), t.number(r, sz));
+      m.sigma = unit_mm * Eigen::Vector3d(t.number(r, sx), t.number(r, sy), t.number(r, sz));
     } else if (sigma >= 0) {
-      m.sigma = Eigen::Vector3d::Constant(t.number(r, sigma));
+      m.sigma = Eigen::Vector3d::Constant(unit_mm * t.number(r, sigma));
     } else {
       m.sigma = Eigen::Vector3d::Constant(1e-3 * (instrument->a_um + instrument->b_um_per_m * 1e-3 * m.point.norm()));
     }
@@ -218,6 +221,110 @@ std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const
     m.line = t.lines[r];
     out.push_back(m);
   }
+  return out;
+}
+
+double points_unit_mm(const std::string& unit, const std::string& command) {
+  if (unit == "mm") return 1.0;
+  if (unit == "m") return 1000.0;
+  if (unit == "in") return 25.4;
+  throw UsageError(command + ": --points-unit: expected mm, m or in, got '" + unit + "'");
+}
+
+namespace {
+
+/// The id column of a table (id, point or name, in any case), or UsageError.
+int id_column(const CsvTable& t, const char* what) {
+  for (const char* name : {"id", "point", "name"})
+    for (std::size_t c = 0; c < t.header.size(); ++c)
+      if (lower_case(t.header[c]) == name) return static_cast<int>(c);
+  throw UsageError(t.source + ": no id column (id, Point or Name) to join the " + what + " on");
+}
+
+/// id -> row, refusing an id given twice or an empty one.
+std::vector<std::pair<std::string, std::size_t>> ids_of(const CsvTable& t, int c) {
+  std::vector<std::pair<std::string, std::size_t>> out;
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    const std::string& id = t.rows[r][static_cast<std::size_t>(c)];
+    if (id.empty()) throw UsageError(t.source + ":" + std::to_string(t.lines[r]) + ": column " + t.header[static_cast<std::size_t>(c)] + ": an empty id");
+    out.emplace_back(id, r);
+  }
+  std::vector<std::pair<std::string, std::size_t>> sorted = out;
+  std::stable_sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (std::size_t i = 1; i < sorted.size(); ++i)
+    if (sorted[i].first == sorted[i - 1].first)
+      throw UsageError(t.source + ":" + std::to_string(t.lines[sorted[i].second]) + ": id '" + sorted[i].first +
+                       "' given twice (first on line " + std::to_string(t.lines[sorted[i - 1].second]) + ")");
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+std::vector<ToolPointMeasurement> measurements_from_files(const CsvTable& poses, const CsvTable& points,
+                                                          const std::optional<InstrumentModel>& instrument,
+                                                          const std::optional<TrackerModel>& tracker, double unit_mm) {
+  const int pid = id_column(poses, "poses"), qid = id_column(points, "points");
+  const int a0 = poses.require("A0"), a1 = poses.require("A1"), am1 = poses.require("A-1");
+  const auto pose_ids = ids_of(poses, pid), point_ids = ids_of(points, qid);
+  // Ids in one file only: the first few of each, by name.
+  const auto only_in = [](const std::vector<std::pair<std::string, std::size_t>>& a,
+                          const std::vector<std::pair<std::string, std::size_t>>& b, const CsvTable& t) {
+    std::vector<std::pair<std::string, std::size_t>> d;
+    std::set_difference(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(d),
+                        [](const auto& x, const auto& y) { return x.first < y.first; });
+    std::sort(d.begin(), d.end(), [](const auto& x, const auto& y) { return x.second < y.second; });  // file order
+    std::vector<std::string> names;
+    for (const auto& x : d) names.push_back(x.first + " (line " + std::to_string(t.lines[x.second]) + ")");
+    return names;
+  };
+  const std::vector<std::string> only_poses = only_in(pose_ids, point_ids, poses), only_points = only_in(point_ids, pose_ids, points);
+  if (!only_poses.empty() || !only_points.empty()) {
+    const auto list = [](const std::vector<std::string>& v) {
+      std::string s;
+      for (std::size_t i = 0; i < std::min<std::size_t>(v.size(), 5); ++i) s += (i ? ", " : "") + v[i];
+      if (v.size() > 5) s += format(" and %zu more", v.size() - 5);
+      return s;
+    };
+    std::string msg = poses.source + " and " + points.source + ": the ids do not match:";
+    if (!only_poses.empty()) msg += format(" %zu only in the poses (%s)", only_poses.size(), list(only_poses).c_str());
+    if (!only_poses.empty() && !only_points.empty()) msg += ";";
+    if (!only_points.empty()) msg += format(" %zu only in the points (%s)", only_points.size(), list(only_points).c_str());
+    throw UsageError(msg);
+  }
+  // The points file as a measurement table: its columns by lower-case name, the id first, and
+  // the commanded lengths of the pose with the same id after them.
+  CsvTable joined;
+  joined.source = points.source;
+  joined.header.push_back("id");
+  for (std::size_t c = 0; c < points.header.size(); ++c)
+    if (static_cast<int>(c) != qid) joined.header.push_back(lower_case(points.header[c]));
+  for (const char* a : {"A0", "A1", "A-1"}) {
+    if (points.column(a) >= 0) throw UsageError(points.source + ": column " + a + " belongs in the poses file");
+    joined.header.push_back(a);
+  }
+  for (std::size_t c = 1; c < joined.header.size(); ++c)
+    for (std::size_t d = 0; d < c; ++d)
+      if (joined.header[c] == joined.header[d])
+        throw UsageError(points.source + ": header: column '" + joined.header[c] + "' given twice (names are read in any case)");
+  std::vector<std::size_t> point_row(poses.rows.size());
+  for (std::size_t i = 0; i < pose_ids.size(); ++i) point_row[pose_ids[i].second] = point_ids[i].second;
+  for (std::size_t r = 0; r < poses.rows.size(); ++r) {
+    for (int c : {a0, a1, am1})  // a bad number named by the poses file's line
+      if (!(poses.number(r, c) > 0.0))
+        throw UsageError(poses.source + ":" + std::to_string(poses.lines[r]) + ": column " + poses.header[static_cast<std::size_t>(c)] +
+                         ": a commanded rod length must be positive");
+    const std::size_t q = point_row[r];
+    std::vector<std::string> row;
+    row.push_back(points.rows[q][static_cast<std::size_t>(qid)]);
+    for (std::size_t c = 0; c < points.header.size(); ++c)
+      if (static_cast<int>(c) != qid) row.push_back(points.rows[q][c]);
+    for (int c : {a0, a1, am1}) row.push_back(poses.rows[r][static_cast<std::size_t>(c)]);
+    joined.rows.push_back(std::move(row));
+    joined.lines.push_back(points.lines[q]);
+  }
+  std::vector<ToolPointMeasurement> out = measurements_from_csv(joined, instrument, tracker, unit_mm);
+  for (std::size_t r = 0; r < out.size(); ++r) out[r].id = poses.rows[r][static_cast<std::size_t>(pid)];
   return out;
 }
 

@@ -54,8 +54,24 @@ std::optional<TrackerModel> tracker_from_options(const TrackerOptions& o, const 
 /// point [mm]), and one of: sxx,sxy,sxz,syy,syz,szz (the point's covariance [mm^2], positive
 /// definite), sx,sy,sz or sigma [mm]; or, where the file gives none, the instrument model
 /// (distance of the point from its frame's origin) or the tracker model; optional id.
+/// `unit_mm` is the length of the file's unit in mm (`--points-unit`): the points and the
+/// file's uncertainties are converted to mm before the instrument or tracker model applies.
 std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const std::optional<InstrumentModel>& instrument,
-                                                        const std::optional<TrackerModel>& tracker = std::nullopt);
+                                                        const std::optional<TrackerModel>& tracker = std::nullopt,
+                                                        double unit_mm = 1.0);
+
+/// The length of `--points-unit` mm, m or in, in mm; UsageError for another.
+double points_unit_mm(const std::string& unit, const std::string& command);
+
+/// Measurements from two files as a shop has them, joined on their ids: the controller's log of
+/// commanded lengths (columns id, A0, A1, A-1) and the instrument's export of measured points
+/// (an id column named id, point or name, then x, y, z and any uncertainty columns of
+/// `measurements_from_csv`; column names in any case), in the order of the poses file. Throws
+/// UsageError for an id in one file only (the first few listed), an id given twice, or no id
+/// column.
+std::vector<ToolPointMeasurement> measurements_from_files(const CsvTable& poses, const CsvTable& points,
+                                                          const std::optional<InstrumentModel>& instrument,
+                                                          const std::optional<TrackerModel>& tracker, double unit_mm);
 
 /// Commanded lengths A0,A1,A-1 [mm] of every row (a plan file).
 std::vector<Eigen::Vector3d> commanded_from_csv(const CsvTable& t);

@@ -12,6 +12,9 @@
 
 namespace tricept::cli {
 
+/// `s` with ASCII upper-case letters in lower case (column names, G-code words).
+std::string lower_case(std::string s);
+
 /// The config named by --config, or the built-in paper machine; while a `ConfigOverride` is
 /// alive on this thread, its config. Throws ConfigError.
 Config load_config(const CommonOptions& options);

@@ -11,17 +11,11 @@
 #include <numbers>
 
 #include "errors.hpp"
+#include "options.hpp"
 
 namespace tricept::cli {
 
 namespace {
-
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
-
 
 /// Splits a CSV line at commas (no quoting) into views of it, keeping each field's start column
 /// (1-based).
@@ -182,7 +176,7 @@ void PathReader::csv_line(std::string_view line) {
   if (!header_done_) {
     fields_ = fields.size();
     for (std::size_t k = 0; k < fields.size(); ++k) {
-      const std::string name = lower(std::string(trim_view(fields[k])));
+      const std::string name = lower_case(std::string(trim_view(fields[k])));
       const int axis = name == "x" ? 0 : name == "y" ? 1 : name == "z" ? 2 : -1;
       if (axis >= 0) {
         if (column_[axis] >= 0) fail("column '" + name + "' appears twice in the header", columns[k]);

@@ -5,7 +5,7 @@
 /// candidate, drop the worst pose, until the pose dropped is the one just added), maximising one
 /// of the classical criteria of the scaled information matrix M = sum_k J_k^T J_k (columns of J
 /// scaled by the deviations' prior standard uncertainties, rows by the measurement's sigma).
-/// Machine frame. Declarations only; the definitions are in `plan.txx`.
+/// Machine or instrument frame. Declarations only; the definitions are in `plan.txx`.
 
 #include <cstdint>
 #include <string>
@@ -43,6 +43,12 @@ struct PlanOptions {
   std::vector<int> parameters;        ///< deviations the calibration will identify
   std::vector<double> scales;         ///< their prior standard uncertainties (one each)
   double sigma_mm = 0.01;             ///< standard uncertainty of a measured coordinate
+  /// The instrument frame: the registration's 6 parameters (rotation about the candidates'
+  /// centroid, translation) join the information matrix as nuisance parameters, and every
+  /// criterion is of the deviations' block after they are eliminated (the Schur complement
+  /// M_tt - M_tr M_rr^-1 M_rt: what the measurements tell of the deviations when the instrument's
+  /// pose is identified with them).
+  bool instrument = false;
   std::vector<Eigen::Vector3d> grid;  ///< G: points of the cube where U_y is predicted
   int max_exchanges = 500;
   int random_plans = 20;              ///< random plans of the same size to compare with

@@ -59,6 +59,17 @@ inline double plan_score(const Eigen::MatrixXd& M, int m, const PlanOptions& o, 
   }
 }
 
+/// The deviations' information after the registration (the last `R` rows and columns) is
+/// eliminated: the Schur complement; a zero matrix when the registration is not determined.
+inline Eigen::MatrixXd reduced_information(const Eigen::MatrixXd& M, int R) {
+  if (R == 0) return M;
+  const Eigen::Index L = M.rows() - R;
+  const Eigen::LLT<Eigen::MatrixXd> llt(M.bottomRightCorner(R, R));
+  if (llt.info() != Eigen::Success) return Eigen::MatrixXd::Zero(L, L);
+  const Eigen::MatrixXd S = M.topLeftCorner(L, L) - M.topRightCorner(L, R) * llt.solve(M.bottomLeftCorner(R, L));
+  return 0.5 * (S + S.transpose());
+}
+
 /// The criterion as reported: A and G as the values they minimise.
 inline double plan_reported(double score, PlanCriterion c) {
   return c == PlanCriterion::A || c == PlanCriterion::G ? -score : score;
@@ -79,17 +90,22 @@ TRICEPT_INLINE PlanResult plan_measurements(const Geometry<double>& nominal, con
     out.message = "cannot choose " + std::to_string(N) + " poses from " + std::to_string(M) + " candidates";
     return out;
   }
-  if (3 * N < L) {
-    out.message = std::to_string(N) + " poses give " + std::to_string(3 * N) + " residuals for " + std::to_string(L) +
-                  " parameters: choose at least " + std::to_string((L + 2) / 3);
+  const int unknowns = L + (o.instrument ? 6 : 0);
+  if (3 * N < unknowns) {
+    out.message = std::to_string(N) + " poses give " + std::to_string(3 * N) + " residuals for " + std::to_string(unknowns) +
+                  (o.instrument ? " parameters (the registration's 6 included)" : " parameters") + ": choose at least " +
+                  std::to_string((unknowns + 2) / 3);
     return out;
   }
   if (o.criterion == PlanCriterion::G && o.grid.empty()) {
     out.message = "criterion G needs a grid of points (a cube)";
     return out;
   }
-  // The scaled Jacobian of each candidate (3 x L).
+  // The scaled Jacobian of each candidate (3 x L, and the registration's 3 x 6 after them in
+  // the instrument frame: y = R(w) (Q - centroid) + t' at w = 0, dy/dw = -[Q - centroid]x).
+  const int R = o.instrument ? 6 : 0;
   std::vector<Eigen::MatrixXd> J(static_cast<std::size_t>(M));
+  std::vector<Eigen::Vector3d> Q_nominal(static_cast<std::size_t>(M));
   const ParameterVector<double> zero = ParameterVector<double>::Zero();
   for (int c = 0; c < M; ++c) {
     const ForwardResult<double> fk = forward_kinematics_commanded(nominal, candidates[static_cast<std::size_t>(c)]);
@@ -100,11 +116,25 @@ TRICEPT_INLINE PlanResult plan_measurements(const Geometry<double>& nominal, con
       out.message = "candidate " + std::to_string(c + 1) + ": no forward solution or a singular pose";
       return out;
     }
-    Eigen::MatrixXd Jc(3, L);
+    Eigen::MatrixXd Jc = Eigen::MatrixXd::Zero(3, L + R);
     for (int j = 0; j < L; ++j)
       Jc.col(j) = p.J_Q_theta.col(o.parameters[static_cast<std::size_t>(j)]) * (o.scales[static_cast<std::size_t>(j)] / o.sigma_mm);
     J[static_cast<std::size_t>(c)] = Jc;
+    Q_nominal[static_cast<std::size_t>(c)] = p.point;
   }
+  if (o.instrument) {
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& q : Q_nominal) centroid += q;
+    centroid /= static_cast<double>(M);
+    for (int c = 0; c < M; ++c) {
+      const Eigen::Vector3d v = Q_nominal[static_cast<std::size_t>(c)] - centroid;
+      Eigen::Matrix3d cross;
+      cross << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+      J[static_cast<std::size_t>(c)].block(0, L, 3, 3) = -cross / o.sigma_mm;
+      J[static_cast<std::size_t>(c)].block(0, L + 3, 3, 3) = Eigen::Matrix3d::Identity() / o.sigma_mm;
+    }
+  }
+
   // G: dQ/dx at the grid points (mm per scaled unit).
   std::vector<Eigen::MatrixXd> grid_A;
   if (o.criterion == PlanCriterion::G) {
@@ -118,8 +148,12 @@ TRICEPT_INLINE PlanResult plan_measurements(const Geometry<double>& nominal, con
       grid_A.push_back(A);
     }
   }
+  // Every criterion is of the deviations' information, the registration eliminated.
+  const auto score_of = [&](const Eigen::MatrixXd& Mfull, int m) {
+    return detail::plan_score(detail::reduced_information(Mfull, R), m, o, grid_A);
+  };
   const auto information = [&](const std::vector<int>& set) {
-    Eigen::MatrixXd I = Eigen::MatrixXd::Zero(L, L);
+    Eigen::MatrixXd I = Eigen::MatrixXd::Zero(L + R, L + R);
     for (int c : set) I.noalias() += J[static_cast<std::size_t>(c)].transpose() * J[static_cast<std::size_t>(c)];
     return I;
   };
@@ -127,9 +161,9 @@ TRICEPT_INLINE PlanResult plan_measurements(const Geometry<double>& nominal, con
   // from M = eps I (a ridge that only breaks ties while M is singular).
   std::vector<char> in(static_cast<std::size_t>(M), 0);
   std::vector<int> chosen;
-  Eigen::MatrixXd Minfo = 1e-9 * Eigen::MatrixXd::Identity(L, L);
+  Eigen::MatrixXd Minfo = 1e-9 * Eigen::MatrixXd::Identity(L + R, L + R);
   for (int step = 0; step < N; ++step) {
-    const Eigen::MatrixXd Minv = Minfo.llt().solve(Eigen::MatrixXd::Identity(L, L));
+    const Eigen::MatrixXd Minv = Minfo.llt().solve(Eigen::MatrixXd::Identity(L + R, L + R));
     double best = -std::numeric_limits<double>::infinity();
     int arg = -1;
     for (int c = 0; c < M; ++c) {
@@ -147,7 +181,7 @@ TRICEPT_INLINE PlanResult plan_measurements(const Geometry<double>& nominal, con
     Minfo.noalias() += J[static_cast<std::size_t>(arg)].transpose() * J[static_cast<std::size_t>(arg)];
   }
   // DETMAX exchanges on the criterion asked for.
-  double score = detail::plan_score(information(chosen), N, o, grid_A);
+  double score = score_of(information(chosen), N);
   for (int ex = 0; ex < o.max_exchanges; ++ex) {
     const Eigen::MatrixXd base = information(chosen);
     double best_add = -std::numeric_limits<double>::infinity();
@@ -155,7 +189,7 @@ TRICEPT_INLINE PlanResult plan_measurements(const Geometry<double>& nominal, con
     for (int c = 0; c < M; ++c) {
       if (in[static_cast<std::size_t>(c)]) continue;
       const Eigen::MatrixXd Mc = base + J[static_cast<std::size_t>(c)].transpose() * J[static_cast<std::size_t>(c)];
-      const double s = detail::plan_score(Mc, N + 1, o, grid_A);
+      const double s = score_of(Mc, N + 1);
       if (s > best_add) {
         best_add = s;
         add = c;
@@ -167,7 +201,7 @@ TRICEPT_INLINE PlanResult plan_measurements(const Geometry<double>& nominal, con
     int drop = -1;
     for (std::size_t i = 0; i < chosen.size(); ++i) {
       const Eigen::MatrixXd& Ji = J[static_cast<std::size_t>(chosen[i])];
-      const double s = detail::plan_score(plus - Ji.transpose() * Ji, N, o, grid_A);
+      const double s = score_of(plus - Ji.transpose() * Ji, N);
       if (s > best_drop) {
         best_drop = s;
         drop = static_cast<int>(i);
@@ -194,7 +228,7 @@ TRICEPT_INLINE PlanResult plan_measurements(const Geometry<double>& nominal, con
       std::swap(idx[static_cast<std::size_t>(i)], idx[static_cast<std::size_t>(std::min(j, M - 1))]);
     }
     idx.resize(static_cast<std::size_t>(N));
-    out.random_criteria.push_back(detail::plan_reported(detail::plan_score(information(idx), N, o, grid_A), o.criterion));
+    out.random_criteria.push_back(detail::plan_reported(score_of(information(idx), N), o.criterion));
   }
   out.ok = true;
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
