@@ -406,6 +406,68 @@ TEST_CASE("A laser tracker's anisotropic noise: the per-point covariance whitens
   CHECK(iso_pass == 0);
 }
 
+TEST_CASE("Thermal expansion identified from per-line temperatures: a known coefficient recovered", "[calibration][statistics]") {
+  // The shop's temperature over a range of 8 K (dT in [-3, 5] K about the reference), the true
+  // machine expanding 25 % more than the config's coefficients say (kappa = 0.25: the rods at
+  // 14.4e-6/K for 11.5e-6/K), every deviation of the prior drawn, 150 measurements of 2 um.
+  const cli::Config config = full_config();
+  const Geometry<double>& nominal = config.model.geometry;
+  ParameterVector<double> d_thermal = ParameterVector<double>::Zero();
+  for (const Input& x : config.model.inputs)
+    if (x.unit == "K") d_thermal = x.direction;
+  REQUIRE(!d_thermal.isZero(0.0));
+  const std::vector<Eigen::Vector3d> commanded = poses(config, 150, 51);
+  const double kappa_true = 0.25;
+  CalibrationOptions co;
+  co.prior_covariance = cli::prior_of_config(config);
+  co.thermal_direction = d_thermal;
+  co.identify_thermal = true;
+  SimulationOptions so;
+  so.noise_mm = 0.002;
+  so.thermal_direction = (1.0 + kappa_true) * d_thermal;
+  const int T = 500;  // measured: mean z^2 1.090, largest |z| 3.33, the chi-square test passed in 474
+  double z2_sum = 0.0, worst = 0.0;
+  int fixed_pass = 0, ignored_pass = 0, pass = 0;
+  for (int t = 0; t < T; ++t) {
+    TrialRng rng(5100, static_cast<std::uint64_t>(t));
+    const ParameterVector<double> truth = draw_truth(config, rng);
+    so.temperature_deviation_K.clear();
+    for (std::size_t k = 0; k < commanded.size(); ++k) so.temperature_deviation_K.push_back(-3.0 + 8.0 * rng.uniform());
+    so.seed = 9000 + static_cast<std::uint64_t>(t);
+    const SimulationResult sim = simulate_measurements(nominal, perturbed_geometry(nominal, truth), commanded, so);
+    REQUIRE(sim.status == Status::ok);
+    const CalibrationResult r = calibrate(nominal, sim.measurements, co);
+    REQUIRE(r.status == CalibrationStatus::ok);
+    REQUIRE(r.thermal_identified);
+    REQUIRE(r.thermal_scale_variance > 0.0);
+    const double z = (r.thermal_scale - kappa_true) / std::sqrt(r.thermal_scale_variance);
+    z2_sum += z * z;
+    worst = std::max(worst, std::abs(z));
+    pass += r.chi2_passed ? 1 : 0;
+    // Negative controls: the temperatures applied with the config's coefficient (kappa held at
+    // 0), and the temperatures ignored: the unmodelled expansion (up to 0.25 x 5 K x 11.5e-6/K x
+    // 785 mm = 11 um) fails the chi-square test.
+    CalibrationOptions fixed = co;
+    fixed.identify_thermal = false;
+    const CalibrationResult rf = calibrate(nominal, sim.measurements, fixed);
+    REQUIRE(rf.status == CalibrationStatus::ok);
+    fixed_pass += rf.chi2_passed ? 1 : 0;
+    CalibrationOptions ignored = fixed;
+    ignored.thermal_direction.setZero();
+    const CalibrationResult ri = calibrate(nominal, sim.measurements, ignored);
+    REQUIRE(ri.status == CalibrationStatus::ok);
+    ignored_pass += ri.chi2_passed ? 1 : 0;
+  }
+  INFO("mean z^2 " << z2_sum / T << ", largest |z| " << worst << "; chi-square passed " << pass << ", with kappa held " << fixed_pass
+                   << ", temperatures ignored " << ignored_pass << " of " << T);
+  // (kappa - kappa_true)^2 / var ~ chi-square(1): mean 1 +- 1.96 sqrt(2 / T).
+  CHECK(std::abs(z2_sum / T - 1.0) <= 1.96 * std::sqrt(2.0 / T));
+  CHECK(worst <= 4.0);  // P(|z| > 4) = 6.3e-5 a trial: 3 % that one of 500 exceeds it by chance
+  CHECK(pass >= 0.92 * T);  // 95 % +- 3 standard errors (1 % each)
+  CHECK(fixed_pass == 0);
+  CHECK(ignored_pass == 0);
+}
+
 TEST_CASE("Negative controls: rank deficiency, an unmodelled error, mis-scaled sigma, outliers", "[calibration]") {
   const cli::Config config = full_config();
   const Geometry<double>& nominal = config.model.geometry;

@@ -252,6 +252,49 @@ TEST_CASE("calibrate --poses --points: two files joined on their ids, in any uni
   }
 }
 
+/// `text` with every `from` replaced by `to`.
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  for (std::size_t pos = 0; (pos = text.find(from, pos)) != std::string::npos; pos += to.size()) text.replace(pos, from.size(), to);
+  return text;
+}
+
+const std::string kExpansion = "expansion: {rods: 11.5e-6, base: 11.5e-6, platform: 23.0e-6, tool: 11.5e-6}";
+
+TEST_CASE("calibrate with temperatures: the thermal expansion identified, and written", "[cli][calibration]") {
+  // The deviated machine expanding 25 % more than the full config says, measured from 17 to 25 degC.
+  const std::string hot = write_temp("hot.yaml", replaced(slurp(truth_config()), kExpansion,
+                                                          "expansion: {rods: 14.375e-6, base: 14.375e-6, platform: 28.75e-6, tool: 14.375e-6}"));
+  const Run sim = run("simulate --config " + kFull + " --truth " + hot + " --poses 150 --noise 0.002 --seed 3 --temperature-range 17,25");
+  REQUIRE(sim.code == 0);
+  CHECK_THAT(sim.out, Contains("id,A0,A1,A-1,x,y,z,sigma,T\n"));
+  const std::string meas = write_temp("thermal.csv", sim.out), cal = write_temp("thermal-cal.yaml", "");
+  std::filesystem::remove(cal);
+  const Run c = run("calibrate " + meas + " --config " + kFull + " --params auto,thermal.shop --json --out " + cal);
+  REQUIRE(c.code == 0);
+  const auto j = nlohmann::json::parse(c.out);
+  CHECK(j["fit"]["chi2_passed"] == true);
+  const auto& th = j["thermal"];
+  CHECK(th["input"] == "thermal.shop");
+  CHECK(th["identified"] == true);
+  CHECK(th["temperature_range_C"][0].get<double>() >= 17.0);
+  CHECK(th["temperature_range_C"][1].get<double>() <= 25.0);
+  const double kappa = th["scale"].get<double>(), u = th["standard_uncertainty"].get<double>();
+  INFO("kappa " << kappa << " +- " << u);
+  CHECK(u > 0.0);
+  CHECK(u < 0.05);
+  CHECK(std::abs(kappa - 0.25) <= 4.0 * u);
+  CHECK(th["expansion_calibrated"]["platform"].get<double>() == Approx(23.0e-6 * (1.0 + kappa)).epsilon(1e-12));
+  // The calibrated config carries the identified expansion.
+  char rods[64];
+  std::snprintf(rods, sizeof rods, "%.17g", 11.5e-6 * (1.0 + kappa));
+  CHECK_THAT(slurp(cal), Contains(std::string("{name: thermal.shop, tolerance: 1, distribution: rectangular, expansion: {rods: ") + rods));
+  CHECK(run("point 2 0 785 --config " + cal).code == 0);
+  // The expansion held at the config's: the unmodelled 25 % fails the chi-square test.
+  const Run held = run("calibrate " + meas + " --config " + kFull);
+  CHECK(held.code == 0);
+  CHECK_THAT(held.err, Contains("the chi-square test failed"));
+}
+
 TEST_CASE("calibrate: bad input is one line, the documented exit code, no output file", "[cli][calibration][errors]") {
   const std::string out = write_temp("never.yaml", "");
   std::filesystem::remove(out);
@@ -334,6 +377,47 @@ TEST_CASE("calibrate: bad input is one line, the documented exit code, no output
     const Run both = run("calibrate " + write_temp("bad.csv", header + good) + " --poses " + write_temp("poses.csv", poses2) + " --config " + kFull);
     CHECK(both.code == 2);
     CHECK_THAT(both.err, Contains("give the measurements as one file MEAS.csv or as --poses POSES.csv --points POINTS.csv"));
+  }
+  // Temperatures (column T) and the thermal term.
+  {
+    const std::string hdrT = "id,A0,A1,A-1,x,y,z,sigma,T\n";
+    const std::string noThermal =
+        write_temp("no-thermal.yaml", replaced(replaced(slurp(kFull), "  - name: thermal.shop\n    tolerance: 1.0\n    distribution: rectangular\n", ""),
+                                               "    " + kExpansion + "   # [1/K]\n", ""));
+    REQUIRE(slurp(noThermal).find("thermal.") == std::string::npos);
+    struct Thermal {
+      const char* what;
+      std::string csv, args;
+      const char* message;
+    };
+    const Thermal thermal[] = {
+        {"a temperature that is not a number", hdrT + "p1,710.0,711.3,711.3,2.0,0.0,785.0,0.002,2x\n", "", ":2: column T: not a number: \"2x\""},
+        {"a temperature below absolute zero", hdrT + "p1,710.0,711.3,711.3,2.0,0.0,785.0,0.002,-300\n", "",
+         ":2: column T: a temperature in degC within [-273.15, 1000], got -300"},
+        {"thermal.shop without temperatures", header + good, "--params auto,thermal.shop",
+         "'thermal.shop': identifying a thermal term needs a temperature a line (column T, degC)"},
+        {"another thermal input's name", hdrT + good.substr(0, good.size() - 1) + ",21\n", "--params auto,thermal.spindle",
+         "'thermal.spindle': the config's thermal input is thermal.shop"},
+        {"a deviation after auto", header + good, "--params auto,base.A.x", "after auto only a thermal term (thermal.NAME) may follow"},
+        {"a thermal term alone", header + good, "--params thermal.shop", "a thermal term alone: add the deviations, or auto"},
+        {"one temperature for all", hdrT + good.substr(0, good.size() - 1) + ",21\n" + "p2,712.0,711.3,709.3,2.0,1.0,785.0,0.002,21\n" +
+                                        "p3,711.0,712.3,711.3,1.0,1.0,785.0,0.002,21\n",
+         "--params base.A.z,thermal.shop", "the temperatures span 0 K: at least 0.1 K is needed"},
+    };
+    for (const Thermal& c : thermal) {
+      INFO(c.what);
+      const Run r = run("calibrate " + write_temp("bad.csv", c.csv) + " --config " + kFull + " " + c.args + " --out " + out);
+      CHECK(r.code == 2);
+      CHECK_THAT(r.err, Contains(c.message));
+      CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+      CHECK(!exists(out));
+    }
+    const Run none = run("calibrate " + write_temp("bad.csv", hdrT + good.substr(0, good.size() - 1) + ",21\n") + " --config " + noThermal);
+    CHECK(none.code == 2);
+    CHECK_THAT(none.err, Contains("the measurements have temperatures (column T) but the config has no thermal input"));
+    const Run sim = run("simulate --config " + kFull + " --truth " + kFull + " --poses 3 --temperature-range 25,17");
+    CHECK(sim.code == 2);
+    CHECK_THAT(sim.err, Contains("simulate: --temperature-range: expected T1 <= T2 within [-273.15, 1000] degC, got '25,17'"));
   }
   for (const Case& c : cases) {
     INFO(c.what);

@@ -23,7 +23,8 @@ std::vector<int> kept_inputs(const Config& config, const std::vector<int>& ident
 /// The YAML text of the calibrated machine: the identified values folded into the geometry
 /// (joints, central joint, tool, rod offsets and scales), the identified deviations as inputs
 /// with their covariance as a `correlations` covariance block, then the kept nominal inputs, and
-/// the nominal cube. `header` is written first as comment lines.
+/// the nominal cube; an identified thermal term scales its input's expansion coefficients by
+/// (1 + kappa). `header` is written first as comment lines.
 std::string calibrated_config_yaml(const Config& nominal, const CalibrationResult& result, const std::string& header);
 
 }  // namespace tricept::cli

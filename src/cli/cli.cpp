@@ -76,6 +76,10 @@ void setup_calibrate(CLI::App& app, Action& action) {
   sub->add_option("--points-unit", o->points_unit, "the unit of the measured points and their uncertainties: mm, m or in")
       ->check(CLI::IsMember({"mm", "m", "in"}))
       ->capture_default_str();
+  sub->add_option("--reference-temperature", o->reference_temperature,
+                  "[degC] the temperature of the config's machine: a line's column T less this drives its thermal input")
+      ->check(in_range(-273.15, 1000.0))
+      ->capture_default_str();
   sub->add_option("--params", o->params, "auto (the identifiable subset) or deviations, comma separated (base.A.x,...,rod.C.scale)")
       ->capture_default_str();
   sub->add_flag("--prior", o->prior, "add the config's inputs as Gaussian priors (maximum a posteriori)");
@@ -114,6 +118,11 @@ void setup_simulate(CLI::App& app, Action& action) {
   sub->add_option("--frame", o->frame, "machine or instrument")->check(CLI::IsMember({"machine", "instrument"}))->capture_default_str();
   sub->add_option("--registration", o->registration, "wx,wy,wz,tx,ty,tz: the instrument's pose [rad, mm]: y = R(w) Q + t");
   add_tracker_options(*sub, o->tracker, "noise drawn from it instead of --noise; the CSV gets sxx..szz");
+  sub->add_option("--temperature-range", o->temperature_range,
+                  "T1,T2 [degC]: each pose at a temperature uniform in it, the truth's thermal input applied; the CSV gets T");
+  sub->add_option("--reference-temperature", o->reference_temperature, "[degC] the temperature of the truth's geometry")
+      ->check(in_range(-273.15, 1000.0))
+      ->capture_default_str();
   sub->add_option("--out,-o", o->out, "output CSV (default: stdout)");
   sub->callback([o, &action] { action = [o] { return run_simulate(*o); }; });
 }

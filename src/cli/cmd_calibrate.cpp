@@ -21,17 +21,28 @@
 namespace tricept::cli {
 namespace {
 
-/// --params: "auto" (empty list) or names of deviations, comma separated.
-std::vector<int> parse_params(const std::string& text) {
+/// --params: "auto" (empty list) or names of deviations, comma separated; a thermal input's name
+/// (`thermal.shop`) identifies its expansion's relative error, also after `auto`
+/// (`auto,thermal.shop`). `thermal` gets that name.
+std::vector<int> parse_params(const std::string& text, std::string& thermal) {
   std::vector<int> out;
   if (text == "auto") return out;
+  bool is_auto = false;
   for (const std::string& name : split_list(text)) {
+    if (name == "auto" && out.empty() && thermal.empty() && !is_auto) {
+      is_auto = true;
+      continue;
+    }
+    if (name.rfind("thermal.", 0) == 0) {
+      if (!thermal.empty()) throw UsageError("calibrate: --params: one thermal term can be identified, got '" + thermal + "' and '" + name + "'");
+      thermal = name;
+      continue;
+    }
+    if (is_auto) throw UsageError("calibrate: --params: after auto only a thermal term (thermal.NAME) may follow, got '" + name + "'");
     int found = -1;
     for (int k = 0; k < kParameterCount; ++k)
       if (parameter_name(k) == name) found = k;
     if (found < 0) {
-      if (name.rfind("thermal.", 0) == 0)
-        throw UsageError("calibrate: --params: '" + name + "': thermal parameters are not identified (no per-line temperature)");
       throw UsageError("calibrate: --params: unknown parameter '" + name +
                        "' (expected auto, or deviations such as base.A.x, platform.C.z, central_joint.y, tool.z, rod.B.offset, rod.C.scale)");
     }
@@ -39,6 +50,7 @@ std::vector<int> parse_params(const std::string& text) {
       throw UsageError("calibrate: --params: '" + name + "' given twice");
     out.push_back(found);
   }
+  if (!is_auto && out.empty()) throw UsageError("calibrate: --params: a thermal term alone: add the deviations, or auto (auto," + thermal + ")");
   return out;
 }
 
@@ -107,7 +119,7 @@ void check_points_unit(const Config& config, const std::vector<ToolPointMeasurem
     return std::sqrt(s / static_cast<double>(v.size()));
   };
   const double sn = spread(nominal), sm = spread(measured);
-  if (!(sn > 1.0)) return;  // poses too close together to tell
+  if (!(sn > 10.0)) return;  // poses too close together to tell (against the noise, or a few um apart)
   const double ratio = sm / sn;
   if (ratio >= 0.5 && ratio <= 2.0) return;
   const double given = points_unit_mm(unit, "calibrate");
@@ -131,7 +143,8 @@ void check_points_unit(const Config& config, const std::vector<ToolPointMeasurem
 int run_calibrate(const CalibrateOptions& o) {
   const Config config = load_config(o.common);
   CalibrationOptions options;
-  options.parameters = parse_params(o.params);
+  std::string thermal_name;
+  options.parameters = parse_params(o.params, thermal_name);
   parse_loss(o.loss, options);
   if (o.frame != "machine" && o.frame != "instrument")
     throw UsageError("calibrate: --frame: expected machine or instrument, got '" + o.frame + "'");
@@ -156,9 +169,57 @@ int run_calibrate(const CalibrateOptions& o) {
     throw UsageError(std::string("calibrate: ") + (o.poses.empty() ? "--points needs --poses POSES.csv" : "--poses needs --points POINTS.csv"));
   const double unit_mm = points_unit_mm(o.points_unit, "calibrate");
   const std::optional<TrackerModel> tracker = tracker_from_options(o.tracker, "calibrate");
-  const std::vector<ToolPointMeasurement> measurements =
-      separate ? measurements_from_files(read_csv_file(o.poses), read_csv_file(o.points), instrument, tracker, unit_mm)
-               : measurements_from_csv(read_csv_file(o.measurements), instrument, tracker, unit_mm);
+  std::vector<ToolPointMeasurement> measurements;
+  bool temperatures = false;
+  if (separate) {
+    const CsvTable points = read_csv_file(o.points);
+    temperatures = temperature_column(points) >= 0;
+    measurements = measurements_from_files(read_csv_file(o.poses), points, instrument, tracker, unit_mm);
+  } else {
+    const CsvTable table = read_csv_file(o.measurements);
+    temperatures = temperature_column(table) >= 0;
+    measurements = measurements_from_csv(table, instrument, tracker, unit_mm);
+  }
+  // Per-line temperatures drive the config's thermal input: the measurements are referred to the
+  // reference temperature, and with thermal.NAME in --params its expansion is identified.
+  const Input* thermal_input = nullptr;
+  int thermal_count = 0;
+  for (const Input& x : config.model.inputs)
+    if (x.unit == "K") {
+      thermal_input = &x;
+      ++thermal_count;
+    }
+  if (!thermal_name.empty() && !temperatures)
+    throw UsageError("calibrate: --params: '" + thermal_name + "': identifying a thermal term needs a temperature a line (column T, degC)");
+  if (temperatures) {
+    if (thermal_count == 0)
+      throw UsageError("calibrate: the measurements have temperatures (column T) but the config has no thermal input (thermal.NAME with its expansion coefficients)");
+    if (thermal_count > 1)
+      throw UsageError(format("calibrate: the measurements have one temperature a line (column T) but the config has %d thermal inputs", thermal_count));
+    if (!thermal_name.empty() && thermal_name != thermal_input->name)
+      throw UsageError("calibrate: --params: '" + thermal_name + "': the config's thermal input is " + thermal_input->name);
+    options.thermal_direction = thermal_input->direction;
+    options.identify_thermal = !thermal_name.empty();
+    for (ToolPointMeasurement& m : measurements) m.temperature_deviation_K -= o.reference_temperature;
+  }
+  double t_low = 0.0, t_high = 0.0;
+  for (std::size_t k = 0; k < measurements.size(); ++k) {
+    const double T = measurements[k].temperature_deviation_K + o.reference_temperature;
+    t_low = k == 0 ? T : std::min(t_low, T);
+    t_high = k == 0 ? T : std::max(t_high, T);
+  }
+  // The thermal input's expansion coefficients after the calibration ((1 + kappa) times the config's).
+  ThermalExpansion expansion;
+  if (thermal_input)
+    for (const auto& [name, e] : config.expansions)
+      if (name == thermal_input->name) expansion = e;
+  const auto scaled = [](ThermalExpansion e, double f) {
+    e.rods *= f;
+    e.base *= f;
+    e.platform *= f;
+    e.tool *= f;
+    return e;
+  };
   check_points_unit(config, measurements, o.points_unit);
   const std::string source = separate ? o.poses + " and " + o.points : o.measurements;
 
@@ -248,6 +309,17 @@ int run_calibrate(const CalibrateOptions& o) {
                             {"standard_uncertainty", machine_u(p + static_cast<int>(c))}});
     }
     j["considered"] = considered;
+    if (temperatures) {
+      nlohmann::ordered_json th = {{"input", thermal_input->name}, {"reference_temperature_C", o.reference_temperature},
+                                   {"temperature_range_C", {t_low, t_high}}, {"identified", r.thermal_identified}};
+      if (r.thermal_identified) {
+        const ThermalExpansion e = scaled(expansion, 1.0 + r.thermal_scale);
+        th["scale"] = r.thermal_scale;
+        th["standard_uncertainty"] = std::sqrt(std::max(r.thermal_scale_variance, 0.0));
+        th["expansion_calibrated"] = {{"rods", e.rods}, {"base", e.base}, {"platform", e.platform}, {"tool", e.tool}};
+      }
+      j["thermal"] = th;
+    }
     j["covariance"] = to_json(r.covariance);
     if (r.machine_covariance.size() > 0)
       j["machine_covariance"] = {{"parameters", names_json(r.machine_parameters)}, {"matrix", to_json(r.machine_covariance)}};
@@ -305,6 +377,13 @@ int run_calibrate(const CalibrateOptions& o) {
       s += format("%-22s %16.6e %14.3e %14.3e %5s\n", parameter_name(k).c_str(), r.theta[k], machine_u(a),
                   std::sqrt(std::max(r.covariance(a, a), 0.0)), unit_of(k).c_str());
     }
+    if (temperatures)
+      s += format("temperatures %.4g to %.4g degC, referred to %.4g degC through %s%s\n", t_low, t_high, o.reference_temperature,
+                  thermal_input->name.c_str(), r.thermal_identified ? "" : " (its expansion as the config states it)");
+    if (r.thermal_identified)
+      s += format("%-22s %16.6e %14.3e %14s %5s  (the expansion: (1 + kappa) times the config's; rods %.4g/K)\n",
+                  (thermal_input->name + " kappa").c_str(), r.thermal_scale, std::sqrt(std::max(r.thermal_scale_variance, 0.0)), "", "1",
+                  scaled(expansion, 1.0 + r.thermal_scale).rods);
     if (!r.considered.empty())
       s += format("u: the calibrated machine's, with the %zu deviations left out (held at nominal, their prior considered); "
                   "u (fit alone): if they were zero\n", r.considered.size());

@@ -49,6 +49,7 @@ struct CalibrateOptions {
   TrackerOptions tracker;
   std::string poses, points;       ///< separate files joined on their ids (instead of `measurements`)
   std::string points_unit = "mm";  ///< the points' unit: mm, m or in
+  double reference_temperature = 20.0;  ///< [degC]: a line's T less this is its dT
   double rank_tolerance = 1e-6;
   double min_singular_value = 1.0;
 };
@@ -186,6 +187,8 @@ struct SimulateOptions {
   std::string frame = "machine";
   std::string registration;  ///< "wx,wy,wz,tx,ty,tz" [rad, mm]
   TrackerOptions tracker;
+  std::string temperature_range;        ///< "T1,T2" [degC]: each pose's temperature uniform in it
+  double reference_temperature = 20.0;  ///< [degC]
   std::string out;
 };
 int run_simulate(const SimulateOptions& o);

@@ -165,6 +165,7 @@ std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const
   const int a0 = t.require("A0"), a1 = t.require("A1"), am1 = t.require("A-1");
   const int x = t.require("x"), y = t.require("y"), z = t.require("z");
   const int sx = t.column("sx"), sy = t.column("sy"), sz = t.column("sz"), sigma = t.column("sigma"), id = t.column("id");
+  const int temp = temperature_column(t);
   static const char* const kCov[6] = {"sxx", "sxy", "sxz", "syy", "syz", "szz"};
   int cov[6];
   int cov_given = 0;
@@ -217,11 +218,22 @@ std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const
       if (!(m.sigma[k] > 0.0))
         throw UsageError(where + ": column " + (per_axis ? t.header[static_cast<std::size_t>(k == 0 ? sx : k == 1 ? sy : sz)] : std::string(sigma >= 0 ? "sigma" : "(instrument model)")) +
                          ": a standard uncertainty must be positive");
+    if (temp >= 0) {
+      m.temperature_deviation_K = t.number(r, temp);
+      if (m.temperature_deviation_K < -273.15 || m.temperature_deviation_K > 1000.0)
+        throw UsageError(where + ": column " + t.header[static_cast<std::size_t>(temp)] + ": a temperature in degC within [-273.15, 1000], got " +
+                         t.rows[r][static_cast<std::size_t>(temp)]);
+    }
     m.id = id >= 0 ? t.rows[r][static_cast<std::size_t>(id)] : std::to_string(t.lines[r]);
     m.line = t.lines[r];
     out.push_back(m);
   }
   return out;
+}
+
+int temperature_column(const CsvTable& t) {
+  const int c = t.column("T");
+  return c >= 0 ? c : t.column("t");
 }
 
 double points_unit_mm(const std::string& unit, const std::string& command) {

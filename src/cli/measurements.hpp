@@ -60,6 +60,11 @@ std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const
                                                         const std::optional<TrackerModel>& tracker = std::nullopt,
                                                         double unit_mm = 1.0);
 
+/// The index of a table's temperature column (`T`, or `t`), or -1. `measurements_from_csv`
+/// stores its values [degC] as read in `temperature_deviation_K`: the caller subtracts the
+/// reference temperature.
+int temperature_column(const CsvTable& t);
+
 /// The length of `--points-unit` mm, m or in, in mm; UsageError for another.
 double points_unit_mm(const std::string& unit, const std::string& command);
 

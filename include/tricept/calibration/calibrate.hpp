@@ -107,6 +107,14 @@ struct CalibrationOptions {
   /// (estimating the others would amplify the noise beyond the deviations themselves).
   double min_singular_value = 1.0;
   int max_iterations = 500;
+  /// The machine's thermal term (a config's thermal input, `thermal_direction`) [per K]: at a
+  /// measurement of temperature deviation dT the machine's deviations are
+  /// theta + (1 + kappa) dT d_thermal. Always applied (the measurements are referred to the
+  /// reference temperature); with `identify_thermal`, kappa, the relative error of the thermal
+  /// input's expansion coefficients, is identified with the deviations (its covariance with the
+  /// registration's and the consider analysis', `thermal_scale_variance`).
+  ParameterVector<double> thermal_direction = ParameterVector<double>::Zero();
+  bool identify_thermal = false;
   /// Set by another thread to stop (the result is then `cancelled`).
   const std::atomic<bool>* cancel = nullptr;
 };
@@ -171,6 +179,11 @@ struct CalibrationResult {
   std::vector<int> machine_parameters;
   std::vector<int> considered;  ///< left out of the fit, with prior uncertainty; ascending
   Eigen::MatrixXd machine_covariance;
+  /// With `identify_thermal`: kappa, the identified relative error of the thermal expansion
+  /// (the machine expands by (1 + kappa) times the config's coefficients), and its variance
+  /// (consider analysis, the left-out deviations included).
+  bool thermal_identified = false;
+  double thermal_scale = 0.0, thermal_scale_variance = 0.0;
   /// The registration (instrument frame) and its covariance; zero in the machine frame.
   Registration registration = Registration::Zero();
   Eigen::Matrix<double, 6, 6> registration_covariance = Eigen::Matrix<double, 6, 6>::Zero();
@@ -180,7 +193,7 @@ struct CalibrationResult {
   std::vector<MeasurementResidual> residuals;  ///< in the order of the measurements
   int measurements = 0;
   int residual_count = 0;  ///< 3 per measurement (those not down-weighted), plus the prior's
-  int unknowns = 0;        ///< identified deviations plus the registration's 6
+  int unknowns = 0;        ///< identified deviations plus the registration's 6 (and the thermal scale)
   int dof = 0;             ///< residual_count - unknowns
   /// chi^2 = sum of the squared normalised residuals (not down-weighted; with the prior's), and
   /// the a-posteriori variance factor s0^2 = chi^2 / dof (2 cost / (m - rank)).

@@ -78,15 +78,19 @@ struct WeightedResidual {
   Eigen::Vector3d residual_mm = Eigen::Vector3d::Zero();
   Eigen::Matrix<double, 3, kParameterCount> J_theta = Eigen::Matrix<double, 3, kParameterCount>::Zero();
   Eigen::Matrix<double, 3, 6> J_registration = Eigen::Matrix<double, 3, 6>::Zero();
+  Eigen::Vector3d J_thermal = Eigen::Vector3d::Zero();  ///< by kappa, the thermal expansion's relative error
 };
 
 /// `registration` is (w, t') about `centroid`: y = R(w) (Q - centroid) + t' (the rotation about
 /// the middle of the measured points, so that w and t' are nearly uncorrelated; t = t' - R(w) centroid).
+/// The machine's deviations at the measurement are theta + (1 + kappa) dT d_thermal.
 inline WeightedResidual weighted_residual(const Geometry<double>& nominal, const ParameterVector<double>& theta,
                                           const double* registration, bool instrument, const ToolPointMeasurement& m,
-                                          const Pose<double>& start, const Eigen::Vector3d& centroid) noexcept {
+                                          const Pose<double>& start, const Eigen::Vector3d& centroid,
+                                          const ParameterVector<double>& d_thermal, double kappa) noexcept {
   WeightedResidual out;
-  const PredictedPoint p = predict_tool_point(nominal, theta, m.commanded, start);
+  const ParameterVector<double> theta_at_T = theta + ((1.0 + kappa) * m.temperature_deviation_K) * d_thermal;
+  const PredictedPoint p = predict_tool_point(nominal, theta_at_T, m.commanded, start);
   out.status = p.status;
   if (p.status != Status::ok) return out;
   Eigen::Vector3d y = p.point;
@@ -101,22 +105,25 @@ inline WeightedResidual weighted_residual(const Geometry<double>& nominal, const
   out.residual = W * out.residual_mm;
   out.J_theta = W * (R * p.J_Q_theta);
   out.J_registration = (W * out.J_registration).eval();
+  out.J_thermal = out.J_theta * (m.temperature_deviation_K * d_thermal);
   return out;
 }
 
-/// Ceres' view of one measurement: 3 residuals over theta (31) and the registration (6).
-class ToolPointCost final : public ceres::SizedCostFunction<3, kParameterCount, 6> {
+/// Ceres' view of one measurement: 3 residuals over theta (31), the registration (6) and the
+/// thermal expansion's relative error kappa (1).
+class ToolPointCost final : public ceres::SizedCostFunction<3, kParameterCount, 6, 1> {
  public:
   ToolPointCost(const Geometry<double>* nominal, const ToolPointMeasurement* m, Pose<double> start, bool instrument,
-                Eigen::Vector3d centroid, const std::atomic<bool>* cancel)
-      : nominal_(nominal), m_(m), start_(start), instrument_(instrument), centroid_(centroid), cancel_(cancel) {}
+                Eigen::Vector3d centroid, const ParameterVector<double>* d_thermal, const std::atomic<bool>* cancel)
+      : nominal_(nominal), m_(m), start_(start), instrument_(instrument), centroid_(centroid), d_thermal_(d_thermal), cancel_(cancel) {}
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     // Once cancelled, every evaluation fails at once: Ceres skips the rest of the pass and ends
     // the iteration, whose callback aborts (a pass over 10^5 measurements is not waited for).
     if (cancel_ && cancel_->load(std::memory_order_relaxed)) return false;
     const Eigen::Map<const ParameterVector<double>> theta(parameters[0]);
-    const WeightedResidual w = weighted_residual(*nominal_, theta, parameters[1], instrument_, *m_, start_, centroid_);
+    const WeightedResidual w =
+        weighted_residual(*nominal_, theta, parameters[1], instrument_, *m_, start_, centroid_, *d_thermal_, parameters[2][0]);
     if (w.status != Status::ok) return false;  // Ceres shrinks the step
     for (int k = 0; k < 3; ++k) residuals[k] = w.residual[k];
     if (jacobians && jacobians[0]) {
@@ -127,6 +134,8 @@ class ToolPointCost final : public ceres::SizedCostFunction<3, kParameterCount, 
       Eigen::Map<Eigen::Matrix<double, 3, 6, Eigen::RowMajor>> J_registration(jacobians[1]);
       J_registration = w.J_registration;
     }
+    if (jacobians && jacobians[2])
+      for (int k = 0; k < 3; ++k) jacobians[2][k] = w.J_thermal[k];
     return true;
   }
 
@@ -136,6 +145,7 @@ class ToolPointCost final : public ceres::SizedCostFunction<3, kParameterCount, 
   Pose<double> start_;
   bool instrument_;
   Eigen::Vector3d centroid_;
+  const ParameterVector<double>* d_thermal_;
   const std::atomic<bool>* cancel_;
 };
 
@@ -198,7 +208,7 @@ inline std::string measurement_label(const ToolPointMeasurement& m, std::size_t 
 inline Eigen::MatrixXd consider_covariance(const Eigen::MatrixXd& J_theta, const Eigen::MatrixXd& J_registration,
                                            const std::vector<int>& identified, const std::vector<int>& considered,
                                            const Eigen::Matrix<double, kParameterCount, kParameterCount>& prior, bool use_prior,
-                                           const std::vector<double>& scale) {
+                                           const std::vector<double>& scale, Eigen::MatrixXd* nuisance_covariance = nullptr) {
   const Eigen::Index m = J_theta.rows();
   const int p = static_cast<int>(identified.size()), c = static_cast<int>(considered.size());
   const int nr = static_cast<int>(J_registration.cols()), q = p + nr;
@@ -248,6 +258,7 @@ inline Eigen::MatrixXd consider_covariance(const Eigen::MatrixXd& J_theta, const
   Eigen::MatrixXd S = G * P * G.transpose();
   // The noise: Ninv J1^T J1 Ninv = Ninv - Ninv Lambda Ninv.
   S.topLeftCorner(q, q) += Ninv - Ninv * Lambda * Ninv;
+  if (nuisance_covariance) *nuisance_covariance = S.block(p, p, nr, nr);
   // The registration is the instrument's, not the machine's: marginalised out (rows dropped).
   Eigen::MatrixXd out(n, n);
   std::vector<Eigen::Index> keep;
@@ -329,7 +340,8 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
   if (n == 0) return fail(CalibrationStatus::invalid_input, "no measurements");
   for (std::size_t k = 0; k < measurements.size(); ++k) {
     const ToolPointMeasurement& m = measurements[k];
-    if (!m.commanded.allFinite() || !m.point.allFinite() || !m.sigma.allFinite() || !m.covariance.allFinite())
+    if (!m.commanded.allFinite() || !m.point.allFinite() || !m.sigma.allFinite() || !m.covariance.allFinite() ||
+        !std::isfinite(m.temperature_deviation_K))
       return fail(CalibrationStatus::invalid_input, detail::measurement_label(m, k) + ": a value is not a finite number");
     if (!(m.commanded.minCoeff() > 0.0))
       return fail(CalibrationStatus::invalid_input, detail::measurement_label(m, k) + ": a commanded rod length is not positive");
@@ -367,6 +379,22 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
   if (!(options.loss_scale > 0.0) || !std::isfinite(options.loss_scale))
     return fail(CalibrationStatus::invalid_input, "the loss scale must be positive");
   const bool instrument = options.frame == MeasurementFrame::instrument;
+  if (!options.thermal_direction.allFinite()) return fail(CalibrationStatus::invalid_input, "the thermal direction is not finite");
+  const bool thermal = options.identify_thermal;
+  if (thermal) {
+    if (options.thermal_direction.isZero(0.0))
+      return fail(CalibrationStatus::invalid_input, "no thermal term to identify (the thermal input has no expansion)");
+    double lo = measurements.front().temperature_deviation_K, hi = lo;
+    for (const ToolPointMeasurement& m : measurements) {
+      lo = std::min(lo, m.temperature_deviation_K);
+      hi = std::max(hi, m.temperature_deviation_K);
+    }
+    if (!(hi - lo >= 0.1))
+      return fail(CalibrationStatus::invalid_input,
+                  "the temperatures span " + detail::g_format(hi - lo) +
+                      " K: at least 0.1 K is needed to tell the thermal expansion from the deviations");
+  }
+  const int nk = thermal ? 1 : 0;  // the nuisance columns: kappa, then the registration's 6
 
   // The nominal machine's poses: Newton's start for every later evaluation, so a residual does
   // not depend on the order Ceres evaluates in.
@@ -402,16 +430,20 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
     registration.tail<3>() = T.topLeftCorner<3, 3>() * centroid + T.topRightCorner<3, 1>();
   }
   // The weighted Jacobians of all measurements at theta.
+  // J: by theta; Jr: by the nuisance parameters (kappa when identified, then the registration).
+  double kappa = 0.0;
   const auto jacobians = [&](const ParameterVector<double>& theta, Eigen::MatrixXd& J, Eigen::MatrixXd& Jr) -> bool {
     J.resize(3 * n, kParameterCount);
-    Jr.resize(3 * n, instrument ? 6 : 0);
+    Jr.resize(3 * n, nk + (instrument ? 6 : 0));
     for (int k = 0; k < n; ++k) {
       if (cancelled()) return false;
-      const detail::WeightedResidual w = detail::weighted_residual(nominal, theta, registration.data(), instrument,
-                                                                   measurements[static_cast<std::size_t>(k)], start[static_cast<std::size_t>(k)], centroid);
+      const detail::WeightedResidual w =
+          detail::weighted_residual(nominal, theta, registration.data(), instrument, measurements[static_cast<std::size_t>(k)],
+                                    start[static_cast<std::size_t>(k)], centroid, options.thermal_direction, kappa);
       if (w.status != Status::ok) return false;
       J.middleRows(3 * k, 3) = w.J_theta;
-      if (instrument) Jr.middleRows(3 * k, 3) = w.J_registration;
+      if (thermal) Jr.block(3 * k, 0, 3, 1) = w.J_thermal;
+      if (instrument) Jr.block(3 * k, nk, 3, 6) = w.J_registration;
     }
     return true;
   };
@@ -451,11 +483,11 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
   }
   out.parameters = params;
   // A rank-deficient fit determines `rank` combinations (the chi-square's degrees of freedom).
-  out.unknowns = (rank_deficient ? out.identifiability.rank : p) + (instrument ? 6 : 0);
-  if (3 * n + (options.use_prior ? p : 0) <= p + (instrument ? 6 : 0))
+  out.unknowns = (rank_deficient ? out.identifiability.rank : p) + (instrument ? 6 : 0) + nk;
+  if (3 * n + (options.use_prior ? p : 0) <= p + (instrument ? 6 : 0) + nk)
     return fail(CalibrationStatus::invalid_input,
                 "too few measurements: " + std::to_string(n) + " give " + std::to_string(3 * n) + " residuals for " +
-                    std::to_string(p + (instrument ? 6 : 0)) + " unknowns (at least one more residual than unknowns is needed)");
+                    std::to_string(p + (instrument ? 6 : 0) + nk) + " unknowns (at least one more residual than unknowns is needed)");
 
   // The prior, whitened: W = L^-1 with L L^T = Sigma_sel.
   Eigen::MatrixXd W;
@@ -482,8 +514,9 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
   if (options.loss == CalibrationLoss::cauchy) loss = new ceres::CauchyLoss(options.loss_scale);
   for (int k = 0; k < n; ++k)
     problem.AddResidualBlock(new detail::ToolPointCost(&nominal, &measurements[static_cast<std::size_t>(k)],
-                                                       start[static_cast<std::size_t>(k)], instrument, centroid, options.cancel),
-                             loss, theta.data(), registration.data());
+                                                       start[static_cast<std::size_t>(k)], instrument, centroid,
+                                                       &options.thermal_direction, options.cancel),
+                             loss, theta.data(), registration.data(), &kappa);
   if (options.use_prior) problem.AddResidualBlock(new detail::PriorCost(W, params), nullptr, theta.data());
   // Held at nominal: the deviations not asked for and, in a rank-deficient fit, those the pivoted
   // QR leaves out (minimal constraints: a gauge that fixes the null-space combinations, so that
@@ -497,6 +530,7 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
   }
   if (!fixed.empty()) problem.SetManifold(theta.data(), new ceres::SubsetManifold(kParameterCount, fixed));
   if (!instrument) problem.SetParameterBlockConstant(registration.data());
+  if (!thermal) problem.SetParameterBlockConstant(&kappa);
 
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_QR;
@@ -533,8 +567,9 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
   double chi2 = 0.0, sum_mm2 = 0.0;
   int kept = 0;
   for (int k = 0; k < n; ++k) {
-    const detail::WeightedResidual w = detail::weighted_residual(nominal, theta, registration.data(), instrument,
-                                                                 measurements[static_cast<std::size_t>(k)], start[static_cast<std::size_t>(k)], centroid);
+    const detail::WeightedResidual w =
+        detail::weighted_residual(nominal, theta, registration.data(), instrument, measurements[static_cast<std::size_t>(k)],
+                                  start[static_cast<std::size_t>(k)], centroid, options.thermal_direction, kappa);
     if (w.status != Status::ok)
       return fail(CalibrationStatus::no_forward_solution,
                   detail::measurement_label(measurements[static_cast<std::size_t>(k)], static_cast<std::size_t>(k)) +
@@ -580,6 +615,7 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
   ceres::Covariance covariance(co);
   std::vector<std::pair<const double*, const double*>> blocks = {{theta.data(), theta.data()}};
   if (instrument) blocks.emplace_back(registration.data(), registration.data());
+  if (thermal) blocks.emplace_back(&kappa, &kappa);
   if (!covariance.Compute(blocks, &problem))
     return fail(CalibrationStatus::not_converged, "the covariance of the identified deviations could not be computed");
   Eigen::Matrix<double, kParameterCount, kParameterCount, Eigen::RowMajor> C;
@@ -612,11 +648,18 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
     for (int k = 0; k < n; ++k) {
       const double w = std::sqrt(out.residuals[static_cast<std::size_t>(k)].weight);
       Jw.middleRows(3 * k, 3) *= w;
-      if (instrument) Jrw.middleRows(3 * k, 3) *= w;
+      if (Jrw.cols() > 0) Jrw.middleRows(3 * k, 3) *= w;
     }
     for (int k = 0; k < kParameterCount; ++k)
       if (!std::binary_search(params.begin(), params.end(), k) && options.prior_covariance(k, k) > 0.0) out.considered.push_back(k);
-    out.machine_covariance = detail::consider_covariance(Jw, Jrw, params, out.considered, options.prior_covariance, options.use_prior, scale);
+    Eigen::MatrixXd nuisance;
+    out.machine_covariance =
+        detail::consider_covariance(Jw, Jrw, params, out.considered, options.prior_covariance, options.use_prior, scale, &nuisance);
+    if (thermal && nuisance.rows() > 0) {
+      out.thermal_identified = true;
+      out.thermal_scale = kappa;
+      out.thermal_scale_variance = nuisance(0, 0);
+    }
     if (out.machine_covariance.size() == 0)
       return fail(CalibrationStatus::not_converged, "the covariance of the calibrated machine could not be computed (singular information matrix)");
     out.machine_parameters = params;

@@ -28,6 +28,10 @@ struct ToolPointMeasurement {
   /// its Cholesky factor, r = L^-1 (P(Q) - y) with L L^T = covariance.
   bool has_covariance = false;
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  /// The temperature deviation dT of the machine from its reference temperature at this
+  /// measurement [K] (the CSV's `T` column less `--reference-temperature`): the machine's thermal
+  /// term moves it by dT times its direction (`CalibrationOptions::thermal_direction`).
+  double temperature_deviation_K = 0.0;
   /// A name for messages (the CSV's `id` column, or the line number).
   std::string id;
   /// The source line, for messages (0 when not read from a file).

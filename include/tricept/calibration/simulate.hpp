@@ -38,6 +38,11 @@ struct SimulationOptions {
   /// noise^2 I), and each measurement carries that covariance.
   bool use_tracker = false;
   TrackerModel tracker;
+  /// Temperature deviations of the poses from the reference [K] (empty: all 0, or one a pose):
+  /// the true machine at pose k is the truth perturbed by dT_k times `thermal_direction` (the
+  /// truth's own thermal term, per K), and measurement k carries dT_k.
+  std::vector<double> temperature_deviation_K;
+  ParameterVector<double> thermal_direction = ParameterVector<double>::Zero();
 };
 
 /// Result of `simulate_measurements`.
@@ -80,6 +85,10 @@ inline SimulationResult simulate_measurements(const Geometry<double>& nominal, c
     out.message = "the outlier fraction must be within [0, 1]";
     return out;
   }
+  if (!options.temperature_deviation_K.empty() && options.temperature_deviation_K.size() != commanded.size()) {
+    out.message = "one temperature a pose is needed";
+    return out;
+  }
   const Eigen::Matrix3d R = rotation_of_vector(options.registration.head<3>());
   const bool instrument = options.frame == MeasurementFrame::instrument;
   for (std::size_t k = 0; k < commanded.size(); ++k) {
@@ -89,7 +98,9 @@ inline SimulationResult simulate_measurements(const Geometry<double>& nominal, c
       out.message = "pose " + std::to_string(k + 1) + ": no forward solution on the nominal machine";
       return out;
     }
-    const ForwardResult<double> fk = forward_kinematics(truth, joint_lengths_of_commanded(truth, commanded[k]), fk_nominal.pose);
+    const double dT = options.temperature_deviation_K.empty() ? 0.0 : options.temperature_deviation_K[k];
+    const Geometry<double> at_T = dT == 0.0 ? truth : perturbed_geometry(truth, ParameterVector<double>(dT * options.thermal_direction));
+    const ForwardResult<double> fk = forward_kinematics(at_T, joint_lengths_of_commanded(at_T, commanded[k]), fk_nominal.pose);
     if (fk.status != Status::ok && fk.status != Status::out_of_stroke) {
       out.status = fk.status;
       out.message = "pose " + std::to_string(k + 1) + ": no forward solution on the true machine";
@@ -128,6 +139,7 @@ inline SimulationResult simulate_measurements(const Geometry<double>& nominal, c
     }
     m.commanded = commanded[k];
     m.point = y;
+    m.temperature_deviation_K = dT;
     m.id = "p" + std::to_string(k + 1);
     out.measurements.push_back(m);
   }
