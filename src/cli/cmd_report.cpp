@@ -607,10 +607,22 @@ Section calibration_section(const Config& config, const ordered_json& d) {
   s.reading = format("%d measurements; %zu deviations identified; chi-square %.4g for %d degrees of freedom (%s); RMS residual %.3f um.",
                      fit["measurements"].get<int>(), d["parameters"].size(), fit["chi2"].get<double>(), fit["dof"].get<int>(),
                      fit["chi2_passed"].get<bool>() ? "passed" : "FAILED", 1e3 * fit["rms_residual_mm"].get<double>());
-  html::Table p{"The identified deviations and their standard uncertainties", {"parameter", "unit", "value", "u"}, {}};
-  for (const auto& r : d["parameters"])
-    p.rows.push_back({escape(r["name"].get<std::string>()), escape(r["unit"].get<std::string>()), num(r["value"].get<double>(), "%.6e"),
-                      num(r["standard_uncertainty"].get<double>(), "%.3e")});
+  // u: the calibrated machine's (the deviations left out considered); u (fit alone): if they were zero.
+  const bool fit_alone = !d["parameters"].empty() && d["parameters"][0].contains("standard_uncertainty_fit");
+  const std::size_t considered = d.contains("considered") ? d["considered"].size() : 0;
+  if (considered > 0)
+    s.reading += format(" The stated uncertainties count the %zu deviations the fit left out (held at nominal; their prior considered).",
+                        considered);
+  html::Table p{"The identified deviations and their standard uncertainties",
+                fit_alone ? std::vector<std::string>{"parameter", "unit", "value", "u", "u (fit alone)"}
+                          : std::vector<std::string>{"parameter", "unit", "value", "u"},
+                {}};
+  for (const auto& r : d["parameters"]) {
+    std::vector<std::string> row = {escape(r["name"].get<std::string>()), escape(r["unit"].get<std::string>()),
+                                    num(r["value"].get<double>(), "%.6e"), num(r["standard_uncertainty"].get<double>(), "%.3e")};
+    if (fit_alone) row.push_back(num(r["standard_uncertainty_fit"].get<double>(), "%.3e"));
+    p.rows.push_back(row);
+  }
   s.body = html::table(p);
   std::vector<html::RangeBar> bars;
   double top = 1.0;

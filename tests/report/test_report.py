@@ -130,6 +130,9 @@ def test_the_calibration_section(tmp_path):
     m = re.search(r'<section id="calibration"><h2>[^<]+</h2><p class="reading">([^<]+)', page)
     assert m and "measurements" in m.group(1) and "Not computed" not in m.group(1)
     assert "before" in page and "after" in page and "The largest residuals" in page
+    # The calibrated machine's uncertainty (issue 29): the left-out deviations counted, the fit's alone beside it.
+    cal_doc = json.loads(doc)
+    assert f"count the {len(cal_doc['considered'])} deviations the fit left out" in page and "u (fit alone)" in page
 
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
