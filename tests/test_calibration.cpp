@@ -160,8 +160,10 @@ TEST_CASE("Synthetic protocol: errors, covariance and chi-square are as the cali
   // Trials: a true machine drawn from the prior on the identifiable deviations, measured with noise.
   const int T = 1000;
   double nees_sum = 0.0, chi2_sum = 0.0, held_sum = 0.0;
-  int chi2_pass = 0, held_covered = 0, dof = 0;
+  int chi2_pass = 0, held_covered = 0, dof = 0, nees_inside = 0;
   Eigen::VectorXd err2 = Eigen::VectorXd::Zero(p), var_sum = Eigen::VectorXd::Zero(p);
+  Eigen::MatrixXd err_outer = Eigen::MatrixXd::Zero(p, p), cov_sum = Eigen::MatrixXd::Zero(p, p);
+  const double nees95 = boost::math::quantile(boost::math::chi_squared_distribution<double>(p), 0.95);
   for (int t = 0; t < T; ++t) {
     TrialRng rng(77, static_cast<std::uint64_t>(t));
     ParameterVector<double> truth = ParameterVector<double>::Zero();
@@ -176,7 +178,11 @@ TEST_CASE("Synthetic protocol: errors, covariance and chi-square are as the cali
     for (int a = 0; a < p; ++a) e[a] = r.theta[params[static_cast<std::size_t>(a)]] - truth[params[static_cast<std::size_t>(a)]];
     REQUIRE(r.considered.empty());
     CHECK_THAT(r.machine_covariance, IsNear(r.covariance, 1e-6 * r.covariance.cwiseAbs().maxCoeff(), 1e-6));
-    nees_sum += e.dot(r.covariance.ldlt().solve(e));
+    const double nees_t = e.dot(r.covariance.ldlt().solve(e));
+    nees_sum += nees_t;
+    nees_inside += nees_t <= nees95 ? 1 : 0;
+    err_outer += e * e.transpose();
+    cov_sum += r.covariance;
     err2 += e.cwiseProduct(e);
     var_sum += r.covariance.diagonal();
     chi2_sum += r.chi2;
@@ -224,6 +230,22 @@ TEST_CASE("Synthetic protocol: errors, covariance and chi-square are as the cali
     INFO(parameter_name(params[static_cast<std::size_t>(a)]));
     CHECK(std::abs(err2[a] / var_sum[a] - 1.0) <= 0.15);
   }
+  // The tail, not only the mean: 95 % of the NEES below chi-square(p)'s 95 % quantile (+- 3 se).
+  INFO("NEES inside its 95 % quantile: " << nees_inside << " of " << T);
+  CHECK(std::abs(nees_inside / double(T) - 0.95) <= 3.0 * std::sqrt(0.95 * 0.05 / T));
+  // The correlations, not only the variances (they are -0.9 and beyond between a base height and
+  // its rod's scale): each sample correlation of the errors against the mean reported one, within
+  // 3 standard errors of a correlation, (1 - rho^2) / sqrt(T), plus 0.01 for the reported
+  // correlation's own spread over the trials (each at its trial's solution; the mean is compared).
+  // A covariance with its correlations zeroed fails this.
+  for (int a = 0; a < p; ++a)
+    for (int b = a + 1; b < p; ++b) {
+      const double rho_reported = cov_sum(a, b) / std::sqrt(cov_sum(a, a) * cov_sum(b, b));
+      const double rho_sample = err_outer(a, b) / std::sqrt(err_outer(a, a) * err_outer(b, b));
+      INFO(parameter_name(params[static_cast<std::size_t>(a)]) << ", " << parameter_name(params[static_cast<std::size_t>(b)])
+                                                                << ": reported " << rho_reported << ", sample " << rho_sample);
+      CHECK(std::abs(rho_sample - rho_reported) <= 3.0 * (1.0 - rho_reported * rho_reported) / std::sqrt(double(T)) + 0.01);
+    }
   // 2 cost = chi^2 follows chi-square(m - rank): its mean, and the test passes 95 % of the time.
   INFO("dof " << dof << ", mean chi2 " << chi2_sum / T << ", passed " << chi2_pass);
   CHECK(std::abs(chi2_sum / T - dof) <= 1.96 * std::sqrt(2.0 * dof / T));
@@ -526,6 +548,16 @@ TEST_CASE("Negative controls: rank deficiency, an unmodelled error, mis-scaled s
     CHECK(!r.chi2_passed);
     // s0^2 ~ 4 chi2(dof)/dof: within 4 (1 +- 3 sqrt(2 / dof)).
     CHECK(std::abs(r.s0_squared / 4.0 - 1.0) <= 3.0 * std::sqrt(2.0 / r.dof));
+    // The covariance is from the stated sigmas, not scaled by s0^2: exactly a quarter of the one
+    // from the true sigmas (the same points; the fit itself does not depend on a common scale).
+    // (`auto` sees more above its threshold with the smaller sigma: the same deviations are asked for.)
+    const SimulationResult right = simulate_measurements(nominal, true_machine, commanded, so);
+    CalibrationOptions same = co;
+    same.parameters = r.parameters;
+    const CalibrationResult rr = calibrate(nominal, right.measurements, same);
+    REQUIRE(rr.status == CalibrationStatus::ok);
+    REQUIRE(rr.parameters == r.parameters);
+    CHECK_THAT(r.covariance, IsNear(Eigen::MatrixXd(rr.covariance / 4.0), 1e-6 * rr.covariance.cwiseAbs().maxCoeff() / 4.0, 1e-6));
   }
   SECTION("2 % gross outliers: a robust loss lists them and the fit stays within 3 sigma") {
     const std::vector<Eigen::Vector3d> many = poses(config, 200, 22);
