@@ -703,10 +703,7 @@ TEST_CASE("A plan in the instrument frame predicts the calibration's covariance 
     const PredictedPoint p = predict_tool_point(nominal, ParameterVector<double>::Zero(), candidates[c], fk.pose);
     REQUIRE(p.status == Status::ok);
     J.middleRows(static_cast<Eigen::Index>(3 * c), 3) = p.J_Q_theta / sigma;
-    Eigen::Matrix3d cross;
-    cross << 0.0, -p.point.z(), p.point.y(), p.point.z(), 0.0, -p.point.x(), -p.point.y(), p.point.x(), 0.0;
-    Jr.block(static_cast<Eigen::Index>(3 * c), 0, 3, 3) = -cross / sigma;
-    Jr.block(static_cast<Eigen::Index>(3 * c), 3, 3, 3) = Eigen::Matrix3d::Identity() / sigma;
+    Jr.middleRows(static_cast<Eigen::Index>(3 * c), 3) = registration_jacobian_at_identity(p.point) / sigma;
   }
   std::vector<int> cand;
   std::vector<double> sc;

@@ -42,13 +42,7 @@ int run_plan(const PlanCliOptions& o) {
       const PredictedPoint p = predict_tool_point(config.model.geometry, ParameterVector<double>::Zero(), candidates[c], fk.pose);
       if (p.status != Status::ok) throw KinematicsError(format("plan: candidate %zu: %s", c + 1, status_message(p.status).c_str()));
       J.middleRows(static_cast<Eigen::Index>(3 * c), 3) = p.J_Q_theta / o.sigma;
-      if (instrument) {  // y = R(w) Q + t at w = 0: dy/dw = -[Q]x, dy/dt = I (the span is what matters)
-        Eigen::Matrix3d cross;
-        const Eigen::Vector3d& v = p.point;
-        cross << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-        Jr.block(static_cast<Eigen::Index>(3 * c), 0, 3, 3) = -cross / o.sigma;
-        Jr.block(static_cast<Eigen::Index>(3 * c), 3, 3, 3) = Eigen::Matrix3d::Identity() / o.sigma;
-      }
+      if (instrument) Jr.middleRows(static_cast<Eigen::Index>(3 * c), 3) = registration_jacobian_at_identity(p.point) / o.sigma;
     }
     std::vector<int> cand;
     std::vector<double> s;

@@ -97,4 +97,15 @@ enum class MeasurementFrame {
 /// (angle-axis) and t [mm]. Layout: (w_x, w_y, w_z, t_x, t_y, t_z).
 using Registration = Eigen::Matrix<double, 6, 1>;
 
+/// d(R(w) v + t)/d(w, t) at w = 0 [mm/rad, 1]: (-[v]x, I). The registration's Jacobian at a
+/// point v (relative to the rotation's centre) for the identifiability analysis and the plan,
+/// whose results depend only on the span of these columns, not on the registration's value.
+inline Eigen::Matrix<double, 3, 6> registration_jacobian_at_identity(const Eigen::Vector3d& v) noexcept {
+  Eigen::Matrix<double, 3, 6> J;
+  J << 0.0, v.z(), -v.y(), 1.0, 0.0, 0.0,  //
+      -v.z(), 0.0, v.x(), 0.0, 1.0, 0.0,   //
+      v.y(), -v.x(), 0.0, 0.0, 0.0, 1.0;
+  return J;
+}
+
 }  // namespace tricept

@@ -126,13 +126,8 @@ TRICEPT_INLINE PlanResult plan_measurements(const Geometry<double>& nominal, con
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
     for (const Eigen::Vector3d& q : Q_nominal) centroid += q;
     centroid /= static_cast<double>(M);
-    for (int c = 0; c < M; ++c) {
-      const Eigen::Vector3d v = Q_nominal[static_cast<std::size_t>(c)] - centroid;
-      Eigen::Matrix3d cross;
-      cross << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-      J[static_cast<std::size_t>(c)].block(0, L, 3, 3) = -cross / o.sigma_mm;
-      J[static_cast<std::size_t>(c)].block(0, L + 3, 3, 3) = Eigen::Matrix3d::Identity() / o.sigma_mm;
-    }
+    for (int c = 0; c < M; ++c)
+      J[static_cast<std::size_t>(c)].rightCols(6) = registration_jacobian_at_identity(Q_nominal[static_cast<std::size_t>(c)] - centroid) / o.sigma_mm;
   }
 
   // G: dQ/dx at the grid points (mm per scaled unit).
