@@ -84,11 +84,12 @@ std::string calibrated_config_yaml(const Config& nominal, const CalibrationResul
     else
       os << "tolerance: " << num(d.scale) << ", distribution: " << to_string(d.distribution);
     // An identified thermal term: the expansion (1 + kappa) times the config's.
-    const double f = r.thermal_identified ? 1.0 + r.thermal_scale : 1.0;
-    for (const auto& [name, e] : nominal.expansions)
-      if (name == x.name)
-        os << ", expansion: {rods: " << num(f * e.rods) << ", base: " << num(f * e.base) << ", platform: " << num(f * e.platform)
-           << ", tool: " << num(f * e.tool) << "}";
+    for (const auto& [name, nominal_e] : nominal.expansions)
+      if (name == x.name) {
+        const ThermalExpansion e = nominal_e.scaled(r.thermal_identified ? 1.0 + r.thermal_scale : 1.0);
+        os << ", expansion: {rods: " << num(e.rods) << ", base: " << num(e.base) << ", platform: " << num(e.platform)
+           << ", tool: " << num(e.tool) << "}";
+      }
     os << "}\n";
   }
   // Correlations: the identified block, and the kept inputs correlated among themselves.

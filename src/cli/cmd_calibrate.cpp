@@ -213,13 +213,6 @@ int run_calibrate(const CalibrateOptions& o) {
   if (thermal_input)
     for (const auto& [name, e] : config.expansions)
       if (name == thermal_input->name) expansion = e;
-  const auto scaled = [](ThermalExpansion e, double f) {
-    e.rods *= f;
-    e.base *= f;
-    e.platform *= f;
-    e.tool *= f;
-    return e;
-  };
   check_points_unit(config, measurements, o.points_unit);
   const std::string source = separate ? o.poses + " and " + o.points : o.measurements;
 
@@ -313,7 +306,7 @@ int run_calibrate(const CalibrateOptions& o) {
       nlohmann::ordered_json th = {{"input", thermal_input->name}, {"reference_temperature_C", o.reference_temperature},
                                    {"temperature_range_C", {t_low, t_high}}, {"identified", r.thermal_identified}};
       if (r.thermal_identified) {
-        const ThermalExpansion e = scaled(expansion, 1.0 + r.thermal_scale);
+        const ThermalExpansion e = expansion.scaled(1.0 + r.thermal_scale);
         th["scale"] = r.thermal_scale;
         th["standard_uncertainty"] = std::sqrt(std::max(r.thermal_scale_variance, 0.0));
         th["expansion_calibrated"] = {{"rods", e.rods}, {"base", e.base}, {"platform", e.platform}, {"tool", e.tool}};
@@ -383,7 +376,7 @@ int run_calibrate(const CalibrateOptions& o) {
     if (r.thermal_identified)
       s += format("%-22s %16.6e %14.3e %14s %5s  (the expansion: (1 + kappa) times the config's; rods %.4g/K)\n",
                   (thermal_input->name + " kappa").c_str(), r.thermal_scale, std::sqrt(std::max(r.thermal_scale_variance, 0.0)), "", "1",
-                  scaled(expansion, 1.0 + r.thermal_scale).rods);
+                  expansion.scaled(1.0 + r.thermal_scale).rods);
     if (!r.considered.empty())
       s += format("u: the calibrated machine's, with the %zu deviations left out (held at nominal, their prior considered); "
                   "u (fit alone): if they were zero\n", r.considered.size());

@@ -27,6 +27,8 @@ struct ThermalExpansion {
   double base = 0.0;
   double platform = 0.0;
   double tool = 0.0;
+  /// Every coefficient times f (a calibrated expansion: f = 1 + kappa).
+  ThermalExpansion scaled(double f) const noexcept { return {f * rods, f * base, f * platform, f * tool}; }
 };
 
 /// One input x_j of the model: dtheta/dx_j is `direction`; its error has expectation zero
