@@ -51,3 +51,22 @@ tail -c +3 fuzz/corpus/path/gcode-arcs > "$inputs/arcs.nc"
 run paper-path-csv path "$inputs/basic.csv" --tolerance 10.17 --densify 5
 run paper-path-gcode path "$inputs/arcs.nc" --tolerance 10.17 --json -o "$out/paper-path-gcode.csv"
 run full-path-csv path "$inputs/basic.csv" -c "$full" --tolerance 12
+# calibration: plan, simulate (machine and instrument frames, a tracker, temperatures), calibrate
+# (text and JSON, the calibrated config), and the report on the paper machine with a calibration.
+run paper-plan plan --poses 12 --candidates 300 --random-plans 3 -o "$out/paper-plan.csv"
+run paper-plan-json plan --poses 10 --candidates 200 --random-plans 2 --frame instrument --json
+run full-simulate simulate -c "$full" --truth data/tricept-full-deviated.yaml --poses 40 --noise 0.002 -o "$out/full-sim.csv"
+run full-simulate-inst simulate -c "$full" --truth data/tricept-full-deviated.yaml --plan "$out/paper-plan.csv" \
+  --frame instrument --registration 0.001,-0.002,0.0005,3,-2,1 --tracker 1500,0,600 --tracker-range 10,0.4 \
+  --tracker-transverse 5,5 --temperature-range 18,24
+run full-calibrate calibrate "$out/full-sim.csv" -c "$full" -o "$out/full-calibrated.yaml"
+run full-calibrate-json calibrate "$out/full-sim.csv" -c "$full" --json --prior --loss huber:3
+run full-calibrate-inst calibrate "$out/full-simulate-inst.out" -c "$full" --frame instrument --json
+run paper-calibrate-bad calibrate /nonexistent.csv
+run paper-report report --out "$out/paper-report.html" --mc-trials 2000 --calibration "$out/full-calibrate-json.out"
+# the report's provenance: the time, the host and the command line change from run to run
+sed -i -E "s#$out#OUT#g; s/[0-9]{4}-[0-9]{2}-[0-9]{2}[T ][0-9:]+(Z| UTC)?/DATE/g; s/[0-9.]+ s\b/T s/g" "$out/paper-report.html" "$out/paper-report.out"
+# timings change from run to run; the output folder is named in some outputs
+sed -i -E 's/("(seconds|solve|covariance)": )[0-9.e+-]+,?$/\1T/; s/^solve [0-9.]+ s, covariance [0-9.]+ s$/solve T s, covariance T s/' \
+  "$out"/paper-plan*.out "$out"/full-calibrate*.out
+grep -rlF "$out" "$out" | xargs -r sed -i "s#$out#OUT#g"
