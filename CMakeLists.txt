@@ -119,7 +119,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/triceptConfig.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tricept)
 
 if(TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT_BUILD_FUZZERS)
-  add_subdirectory(src/cli)
+  add_subdirectory(src)
 endif()
 
 # The Python module (src/python, docs/python.md): built when pybind11 and Python's headers are
@@ -139,7 +139,7 @@ if(TRICEPT_BUILD_PYTHON)
   if(NOT pybind11_FOUND)
     message(FATAL_ERROR "TRICEPT_BUILD_PYTHON: pybind11 not found (Debian: apt-get install pybind11-dev python3-dev)")
   endif()
-  set_target_properties(tricept_cli_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  set_target_properties(tricept_app tricept_cli PROPERTIES POSITION_INDEPENDENT_CODE ON)
   add_subdirectory(src/python)
   message(STATUS "Python module: ${Python_EXECUTABLE} (${Python_VERSION})")
 else()

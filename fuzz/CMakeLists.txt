@@ -4,7 +4,7 @@
 #     -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=all -g -O1"
 foreach(target fuzz_config fuzz_cli fuzz_path fuzz_measurements fuzz_design_spec)
   add_executable(${target} ${target}.cpp)
-  target_link_libraries(${target} PRIVATE tricept_cli_core)
+  target_link_libraries(${target} PRIVATE tricept_cli)
   target_compile_options(${target} PRIVATE ${TRICEPT_COVERAGE_FLAGS})
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()

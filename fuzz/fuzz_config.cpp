@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <string_view>
 
-#include "config.hpp"
+#include "io/config.hpp"
 #include "tricept/autodiff/sensitivity.hpp"
 #include "tricept/kinematics/forward.hpp"
 #include "tricept/uncertainty/propagation.hpp"

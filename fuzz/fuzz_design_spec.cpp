@@ -9,8 +9,8 @@
 #include <string_view>
 #include <vector>
 
-#include "config.hpp"
-#include "design_spec.hpp"
+#include "io/config.hpp"
+#include "design/spec.hpp"
 
 using namespace tricept;
 

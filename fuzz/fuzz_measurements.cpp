@@ -10,8 +10,8 @@
 #include <optional>
 #include <string_view>
 
-#include "errors.hpp"
-#include "measurements.hpp"
+#include "io/errors.hpp"
+#include "io/measurements.hpp"
 
 using namespace tricept;
 

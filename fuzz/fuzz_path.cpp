@@ -8,8 +8,8 @@
 #include <cstdlib>
 #include <vector>
 
-#include "errors.hpp"
-#include "path_input.hpp"
+#include "io/errors.hpp"
+#include "io/path_input.hpp"
 #include "tricept/batch.hpp"
 #include "tricept/model/paper.hpp"
 

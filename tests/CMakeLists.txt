@@ -16,7 +16,7 @@ add_executable(tricept_tests
   test_kinematics.cpp test_uncertainty.cpp test_config.cpp test_cli.cpp test_sweep.cpp test_monte_carlo.cpp
   test_edge_cases.cpp test_full_model.cpp test_certify.cpp test_calibration.cpp test_calibration_cli.cpp test_batch.cpp test_path.cpp test_design.cpp)
 target_include_directories(tricept_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(tricept_tests PRIVATE tricept_cli_core tricept_catch_main Catch2::Catch2)
+target_link_libraries(tricept_tests PRIVATE tricept_cli tricept_catch_main Catch2::Catch2)
 target_compile_definitions(tricept_tests PRIVATE
   TRICEPT_DATA_DIR="${PROJECT_SOURCE_DIR}/data" TRICEPT_CLI="$<TARGET_FILE:tricept-unc>")
 target_compile_options(tricept_tests PRIVATE -Wall -Wextra)

@@ -9,9 +9,9 @@
 #include <boost/math/distributions/chi_squared.hpp>
 #include <catch2/catch.hpp>
 
-#include "calibrated_config.hpp"
-#include "config.hpp"
-#include "model_glue.hpp"
+#include "io/calibrated_config.hpp"
+#include "io/config.hpp"
+#include "app/model.hpp"
 #include "support/eigen_matchers.hpp"
 #include "support/random_machines.hpp"
 #include "tricept/calibration.hpp"

@@ -17,7 +17,7 @@
 
 #include "support/cli_runner.hpp"
 #include "support/eigen_matchers.hpp"
-#include "output.hpp"
+#include "io/output.hpp"
 #include "tricept/analysis.hpp"
 
 using Catch::Matchers::Contains;

@@ -5,7 +5,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "config.hpp"
+#include "io/config.hpp"
 #include "tricept/analysis.hpp"
 
 using namespace tricept;

@@ -7,9 +7,9 @@
 
 #include <catch2/catch.hpp>
 
-#include "design_eval.hpp"
-#include "design_search.hpp"
-#include "design_spec.hpp"
+#include "design/eval.hpp"
+#include "design/search.hpp"
+#include "design/spec.hpp"
 #include "support/random_machines.hpp"
 #include "tricept/analysis.hpp"
 #include "tricept/batch.hpp"

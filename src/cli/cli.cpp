@@ -5,12 +5,12 @@
 
 #include <CLI/CLI.hpp>
 
-#include "commands.hpp"
-#include "config.hpp"
-#include "errors.hpp"
-#include "interrupt.hpp"
-#include "options.hpp"
-#include "output.hpp"
+#include "cli/commands.hpp"
+#include "io/config.hpp"
+#include "io/errors.hpp"
+#include "io/interrupt.hpp"
+#include "app/options.hpp"
+#include "io/output.hpp"
 #include "tricept/version.hpp"
 
 namespace tricept::cli {

@@ -1,6 +1,6 @@
 // tricept-unc: kinematics and positioning uncertainty of Tricept-type machines.
-#include "commands.hpp"
-#include "interrupt.hpp"
+#include "cli/commands.hpp"
+#include "io/interrupt.hpp"
 
 int main(int argc, char** argv) {
   tricept::cli::install_interrupt_handlers();

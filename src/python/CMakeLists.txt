@@ -4,7 +4,7 @@
 set(TRICEPT_PYTHON_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/tricept)
 pybind11_add_module(tricept_python MODULE NO_EXTRAS module.cpp)  # NO_EXTRAS: no LTO (slow to link)
 set_target_properties(tricept_python PROPERTIES OUTPUT_NAME _tricept LIBRARY_OUTPUT_DIRECTORY ${TRICEPT_PYTHON_PACKAGE_DIR})
-target_link_libraries(tricept_python PRIVATE tricept_cli_core)
+target_link_libraries(tricept_python PRIVATE tricept_cli)
 target_compile_options(tricept_python PRIVATE -Wall -Wextra)
 
 # The pure-Python files beside the module, copied at build time (an edit is picked up by a build).

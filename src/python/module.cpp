@@ -14,12 +14,12 @@
 #include <string>
 #include <vector>
 
-#include "commands.hpp"
-#include "config.hpp"
-#include "errors.hpp"
-#include "interrupt.hpp"
-#include "options.hpp"
-#include "output.hpp"
+#include "cli/commands.hpp"
+#include "io/config.hpp"
+#include "io/errors.hpp"
+#include "io/interrupt.hpp"
+#include "app/options.hpp"
+#include "io/output.hpp"
 #include "tricept/batch.hpp"
 #include "tricept/kinematics/forward.hpp"
 #include "tricept/kinematics/inverse.hpp"

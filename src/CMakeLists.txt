@@ -1,0 +1,85 @@
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Threads REQUIRED)
+
+# The paper's config, built into the binary so the installed tool works from any folder.
+set(TRICEPT_PAPER_CONFIG ${PROJECT_SOURCE_DIR}/data/tricept-paper.yaml)
+set(TRICEPT_EMBED_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_custom_command(
+  OUTPUT ${TRICEPT_EMBED_DIR}/paper_config_text.hpp
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${TRICEPT_EMBED_DIR}
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${TRICEPT_PAPER_CONFIG} -DOUTPUT=${TRICEPT_EMBED_DIR}/paper_config_text.hpp
+          -DNAME=kPaperConfigText -P ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake
+  DEPENDS ${TRICEPT_PAPER_CONFIG} ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake
+  COMMENT "Embedding data/tricept-paper.yaml")
+
+# The tool's code above the library (docs/architecture.md), one concern a folder: io/ (config,
+# YAML, CSV, G-code, staged and atomic output), design/ (spec, search, checkpoint, MPI), report/
+# (HTML, SVG), app/ (each analysis: typed options and a config to its result). The command line
+# (cli/, CLI11), the Python module (python/), the tests and the fuzzers link it.
+set(TRICEPT_IO_SOURCES io/config.cpp io/errors.cpp io/output.cpp io/sha256.cpp io/path_input.cpp io/measurements.cpp
+    io/calibrated_config.cpp io/staging.cpp io/interrupt.cpp)
+set(TRICEPT_DESIGN_SOURCES design/spec.cpp design/eval.cpp design/search.cpp design/mpi.cpp)
+set(TRICEPT_REPORT_SOURCES report/html.cpp)
+set(TRICEPT_APP_SOURCES app/options.cpp app/model.cpp app/ik.cpp app/fk.cpp app/point.cpp app/sweep.cpp app/maps.cpp
+    app/cube.cpp app/mc.cpp app/budget.cpp app/certify.cpp app/calibrate.cpp app/simulate.cpp app/plan.cpp app/path.cpp
+    app/report.cpp app/design.cpp)
+add_library(tricept_app STATIC ${TRICEPT_IO_SOURCES} ${TRICEPT_DESIGN_SOURCES} ${TRICEPT_REPORT_SOURCES} ${TRICEPT_APP_SOURCES}
+  ${TRICEPT_EMBED_DIR}/paper_config_text.hpp)
+target_include_directories(tricept_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${TRICEPT_EMBED_DIR})
+target_link_libraries(tricept_app PUBLIC tricept::compiled yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_options(tricept_app PRIVATE -Wall -Wextra ${TRICEPT_COVERAGE_FLAGS})
+
+# The command line: CLI11 in cli/cli.cpp alone, main() in cli/main.cpp.
+add_library(tricept_cli STATIC cli/cli.cpp)
+target_link_libraries(tricept_cli PUBLIC tricept_app CLI11::CLI11)
+target_compile_options(tricept_cli PRIVATE -Wall -Wextra ${TRICEPT_COVERAGE_FLAGS})
+# design: NSGA-II with pagmo 2 in a module loaded when `design` runs (libpagmo's start-up costs
+# about 60 ms, which every command would pay if tricept-unc linked it): beside tricept-unc in the
+# build tree, in LIBDIR/tricept when installed. MPI (optional) in design_mpi.cpp only.
+find_package(pagmo 2.18 REQUIRED)
+add_library(tricept_nsga2 MODULE design/nsga2.cpp)
+target_include_directories(tricept_nsga2 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tricept_nsga2 PRIVATE tricept Pagmo::pagmo)
+target_compile_options(tricept_nsga2 PRIVATE -Wall -Wextra)
+set_target_properties(tricept_nsga2 PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR} CXX_VISIBILITY_PRESET hidden)
+install(TARGETS tricept_nsga2 LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/tricept)
+file(RELATIVE_PATH TRICEPT_NSGA2_RELATIVE_DIR ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR}/tricept)
+set_property(SOURCE design/search.cpp APPEND PROPERTY COMPILE_DEFINITIONS TRICEPT_NSGA2_RELATIVE_DIR="${TRICEPT_NSGA2_RELATIVE_DIR}")
+target_link_libraries(tricept_app PRIVATE ${CMAKE_DL_LIBS})
+find_package(MPI COMPONENTS CXX QUIET)
+set(TRICEPT_WITH_MPI_DEFAULT OFF)
+if(MPI_CXX_FOUND)
+  set(TRICEPT_WITH_MPI_DEFAULT ON)
+endif()
+option(TRICEPT_WITH_MPI "design: distribute designs over MPI ranks (mpirun -np N tricept-unc design ...)" ${TRICEPT_WITH_MPI_DEFAULT})
+if(TRICEPT_WITH_MPI)
+  if(NOT MPI_CXX_FOUND)
+    message(FATAL_ERROR "TRICEPT_WITH_MPI: MPI not found (Debian: apt-get install libopenmpi-dev openmpi-bin)")
+  endif()
+  target_link_libraries(tricept_app PRIVATE MPI::MPI_CXX)
+  set_source_files_properties(design/mpi.cpp PROPERTIES COMPILE_DEFINITIONS TRICEPT_WITH_MPI)
+  message(STATUS "design: MPI ${MPI_CXX_VERSION} (mpiexec: ${MPIEXEC_EXECUTABLE})")
+else()
+  message(STATUS "design: without MPI")
+endif()
+# The big headers that nearly every file of the CLI parses, precompiled once.
+target_precompile_headers(tricept_app PRIVATE <nlohmann/json.hpp> <Eigen/Core> <string> <vector>)
+# One translation unit for every 8 files of the CLI core: fewer copies of the JSON, YAML and Eigen
+# templates to compile (a fresh build of the core, 2 cores: 157 s -> 89 s wall, 256 s -> 137 s of
+# compiler CPU). On by default; OFF recompiles only the file changed (about 10 s instead of a
+# group's 25-35 s) when working on one command.
+option(TRICEPT_CLI_UNITY_BUILD "Compile the CLI core as a unity build" ON)
+if(TRICEPT_CLI_UNITY_BUILD)
+  set_target_properties(tricept_app PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+endif()
+
+if(TRICEPT_BUILD_CLI)
+  add_executable(tricept-unc cli/main.cpp)
+  add_dependencies(tricept-unc tricept_nsga2)
+  target_link_libraries(tricept-unc PRIVATE tricept_cli)
+  target_compile_options(tricept-unc PRIVATE -Wall -Wextra)
+  set_target_properties(tricept-unc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+  install(TARGETS tricept-unc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()

@@ -1,0 +1,150 @@
+// tricept-unc certify: certified bounds of U_y over the config's cube by interval branch and
+// bound, with the premises (reach, no singular pose, rods in stroke) proved on the whole cube.
+#include <chrono>
+
+#include "cli/commands.hpp"
+#include "io/errors.hpp"
+#include "app/options.hpp"
+#include "io/output.hpp"
+#include "io/interrupt.hpp"
+#include "tricept/certify/certify.hpp"
+#include "tricept/workspace/inscribed_cube.hpp"
+#include "tricept/uncertainty/propagation.hpp"
+
+namespace tricept::cli {
+namespace {
+
+const char* const kElement[6] = {"Qx,Qx", "Qx,Qy", "Qx,Qz", "Qy,Qy", "Qy,Qz", "Qz,Qz"};
+
+nlohmann::ordered_json bound_json(const CertifiedBound& b) {
+  return {{"bound", b.bound}, {"attained", b.attained}, {"at", to_json_vector(b.where)}, {"gap", b.gap},
+          {"boxes", b.boxes}, {"converged", b.converged}};
+}
+
+}  // namespace
+
+int run_certify(const CertifyCliOptions& o) {
+  const Config config = load_config(o.common);
+  require_cube(config, "certify");
+  // The paper's five inputs on its joint angles: the closed-form eq. (20), fast. Any other
+  // model: the autodiff IFT over intervals (nested Jets), slower per box and with looser
+  // enclosures (docs/methods.md, "Certified bounds").
+  const bool closed_form = config.paper_form && has_paper_joint_angles(config.design);
+  const Cube& cube = *config.cube;
+  CertifyOptions options;
+  options.tolerance = o.tolerance;
+  options.threads = o.threads;
+  options.cancel = interrupt_flag();
+  // Progress on a terminal: boxes so far and the largest gap still open, against the target.
+  ProgressBar bar("certify:");
+  if (bar.active())
+    options.progress = [&bar, &o](long boxes, double gap) {
+      bar.show(format("%ld boxes, largest open gap %.3g of its range (target %g)", boxes, gap, o.tolerance));
+    };
+  const CertifyResult r =
+      closed_form ? certify_cube(config.design, config.U_x, cube, options) : certify_cube(config.model, cube, options);
+  bar.finish();
+  throw_if_interrupted();
+  const std::string where = format("certify: cube centre (%g, %g, %g) mm, side %g mm", cube.center[0], cube.center[1],
+                                   cube.center[2], cube.side);
+  if (r.status == Status::singular) {
+    const PremiseCertificate& p = r.premises;
+    throw KinematicsError(where + format(": %s %s at Q = (%.3f, %.3f, %.3f) mm", p.what.c_str(),
+                                         p.violated ? "fails" : "could not be certified", p.where[0], p.where[1], p.where[2]));
+  }
+  require_status(r.status, where);
+  if (!r.in_stroke) {
+    // The library's stroke margin, over the certified rod ranges: which rod leaves the stroke.
+    RodRanges certified;
+    for (std::size_t i = 0; i < 3; ++i) {
+      certified.min[i] = r.rod_min[i].bound;
+      certified.max[i] = r.rod_max[i].bound;
+    }
+    int rod = 0;
+    stroke_margin(config.model.geometry, certified, &rod);
+    throw KinematicsError(where + format(": the stroke [%g, %g] mm is not certified on the cube: rod %s's certified range "
+                                         "[%.6f, %.6f] mm leaves it", config.model.geometry.stroke_min,
+                                         config.model.geometry.stroke_max, kRodNames[rod], r.rod_min[static_cast<std::size_t>(rod)].bound,
+                                         r.rod_max[static_cast<std::size_t>(rod)].bound));
+  }
+  Eigen::Matrix3d lower, upper, attained_min, attained_max;
+  for (int e = 0; e < 6; ++e) {
+    const auto [k, l] = kUyElements[e];
+    lower(k, l) = lower(l, k) = r.min[static_cast<std::size_t>(e)].bound;
+    upper(k, l) = upper(l, k) = r.max[static_cast<std::size_t>(e)].bound;
+    attained_min(k, l) = attained_min(l, k) = r.min[static_cast<std::size_t>(e)].attained;
+    attained_max(k, l) = attained_max(l, k) = r.max[static_cast<std::size_t>(e)].attained;
+  }
+  bool converged = r.largest_uncertainty.converged;
+  for (int e = 0; e < 6; ++e) converged = converged && r.min[static_cast<std::size_t>(e)].converged && r.max[static_cast<std::size_t>(e)].converged;
+
+  if (o.common.json) {
+    nlohmann::ordered_json j;
+    j["command"] = "certify";
+    j["config"] = config.source;
+    j["status"] = converged ? "ok" : "not_converged";
+    j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}};
+    j["tolerance"] = o.tolerance;
+    j["route"] = closed_form ? "closed form (eq. 20)" : "autodiff of the full model";
+    j["lower"] = to_json(lower);
+    j["upper"] = to_json(upper);
+    j["min"] = to_json(attained_min);
+    j["max"] = to_json(attained_max);
+    nlohmann::ordered_json elems = nlohmann::ordered_json::array();
+    for (int e = 0; e < 6; ++e)
+      elems.push_back({{"element", kElement[e]}, {"min", bound_json(r.min[static_cast<std::size_t>(e)])},
+                       {"max", bound_json(r.max[static_cast<std::size_t>(e)])}});
+    j["elements"] = elems;
+    j["largest_standard_uncertainty"] = bound_json(r.largest_uncertainty);
+    nlohmann::ordered_json rods = nlohmann::ordered_json::array();
+    for (int i = 0; i < 3; ++i)
+      rods.push_back({{"rod", kRodNames[i]}, {"min", bound_json(r.rod_min[static_cast<std::size_t>(i)])},
+                      {"max", bound_json(r.rod_max[static_cast<std::size_t>(i)])}});
+    j["premises"] = {{"inverse_kinematics_defined", true}, {"no_singular_pose", true}, {"rods_in_stroke", r.in_stroke},
+                     {"stroke", {config.model.geometry.stroke_min, config.model.geometry.stroke_max}},
+                     {"rods", rods}, {"boxes", r.premises.boxes}};
+    j["boxes"] = r.boxes;
+    j["seconds"] = r.seconds;
+    j["boxes_per_second"] = r.seconds > 0 ? static_cast<double>(r.boxes) / r.seconds : 0.0;
+    j["units"] = {{"covariance", "mm^2"}, {"length", "mm"}, {"largest_standard_uncertainty", "mm"}};
+    write_document(j);
+    return converged ? kExitOk : kExitKinematics;
+  }
+  std::string s = format("Certified bounds of U_y over the cube centre (%g, %g, %g) mm, side %g mm, config %s\n",
+                         cube.center[0], cube.center[1], cube.center[2], cube.side, config.source.c_str());
+  s += closed_form ? "Route: the paper's closed form (eq. 20).\n" : "Route: the autodiff IFT of the full model.\n";
+  s += "Interval branch and bound (outward-rounded intervals; natural, mean-value and second-order Taylor forms by\n"
+       "autodiff over intervals);\n"
+       "no point of the cube lies beyond a certified bound, and the attained value is reached at the point given.\n";
+  s += closed_form ? "premises certified on the whole cube: inverse kinematics defined, det W_3x3 and det F nonzero "
+                   : "premises certified on the whole cube: inverse kinematics defined, det J_f_pose nonzero ";
+  s += format("(%ld boxes); rods in the stroke [%g, %g] mm:", r.premises.boxes, config.model.geometry.stroke_min,
+              config.model.geometry.stroke_max);
+  for (int i = 0; i < 3; ++i)
+    s += format("  %s [%.3f, %.3f]", kRodNames[i], r.rod_min[static_cast<std::size_t>(i)].bound, r.rod_max[static_cast<std::size_t>(i)].bound);
+  s += "\n\n";
+  s += format("%-6s %-4s %14s %14s %11s %9s   %s\n", "U_y", "", "certified", "attained", "gap/range", "boxes", "attained at Q [mm]");
+  for (int e = 0; e < 6; ++e) {
+    const double range = r.max[static_cast<std::size_t>(e)].attained - r.min[static_cast<std::size_t>(e)].attained;
+    for (int m = 0; m < 2; ++m) {
+      const CertifiedBound& b = (m == 0 ? r.min : r.max)[static_cast<std::size_t>(e)];
+      s += format("%-6s %-4s %14.6e %14.6e %11.2e %9ld   (%.3f, %.3f, %.3f)%s\n", m == 0 ? kElement[e] : "", m == 0 ? "min" : "max",
+                  b.bound, b.attained, range > 0 ? b.gap / range : 0.0, b.boxes, b.where[0], b.where[1], b.where[2],
+                  b.converged ? "" : "  NOT CONVERGED");
+    }
+  }
+  const CertifiedBound& lam = r.largest_uncertainty;
+  s += format("\nlargest standard uncertainty sqrt(lambda_max(U_y)) over the cube: at most %.6f um (certified), "
+              "%.6f um attained at (%.3f, %.3f, %.3f) mm\n",
+              1e3 * lam.bound, 1e3 * lam.attained, lam.where[0], lam.where[1], lam.where[2]);
+  s += format("%ld boxes in %.2f s (%.0f boxes/s), tolerance %g of each range\n", r.boxes, r.seconds,
+              r.seconds > 0 ? static_cast<double>(r.boxes) / r.seconds : 0.0, o.tolerance);
+  write_stdout(s);
+  if (!converged) {
+    std::fprintf(stderr, "tricept-unc: certify: the box limit was reached before every gap met the tolerance\n");
+    return kExitKinematics;
+  }
+  return kExitOk;
+}
+
+}  // namespace tricept::cli

@@ -1,0 +1,353 @@
+// tricept-unc design: the best machines for a workspace and an accuracy. A quasi-random
+// screening of the spec's parameter ranges, then NSGA-II, every design judged by its largest
+// inscribed cube and the worst sqrt(lambda_max) and u(Q_z) over the cube it is judged on; the
+// Pareto front with a config file for each of its designs (docs/design.md).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <unistd.h>
+
+#include "cli/commands.hpp"
+#include "design/eval.hpp"
+#include "design/mpi.hpp"
+#include "design/search.hpp"
+#include "io/errors.hpp"
+#include "io/interrupt.hpp"
+#include "io/output.hpp"
+#include "report/html.hpp"
+#include "io/staging.hpp"
+#include "tricept/certify/certify.hpp"
+
+namespace tricept::cli {
+namespace {
+
+/// A certified re-check of one front design.
+struct Recheck {
+  std::string status;          ///< "ok", "not_converged", or why certify refused the cube
+  double bound = 0.0, attained = 0.0;  ///< sqrt(lambda_max) over the judged cube [mm]
+  long boxes = 0;
+  double seconds = 0.0;
+};
+
+Recheck recheck(const DesignSpec& spec, const DesignRecord& r, double tolerance) {
+  Recheck out;
+  const Config c = design_config(spec, r.x, format("design %ld", r.id));
+  const Cube cube = spec.required_cube ? *spec.required_cube : r.metrics.largest;
+  CertifyOptions o;
+  o.tolerance = tolerance;
+  o.cancel = interrupt_flag();
+  const bool closed = c.paper_form && has_paper_joint_angles(c.design);
+  // The full model's enclosures are loose (issue 18): a box budget keeps a re-check bounded.
+  if (!closed) o.max_boxes = 400'000;
+  const CertifyResult cr = closed ? certify_cube(c.design, c.U_x, cube, o) : certify_cube(c.model, cube, o);
+  throw_if_interrupted();
+  out.boxes = cr.boxes;
+  out.seconds = cr.seconds;
+  if (cr.status != Status::ok) {
+    out.status = std::string(to_string(cr.status));
+  } else if (!cr.in_stroke) {
+    out.status = "stroke_not_certified";
+  } else {
+    out.status = cr.largest_uncertainty.converged ? "ok" : "not_converged";
+    out.bound = cr.largest_uncertainty.bound;
+    out.attained = cr.largest_uncertainty.attained;
+  }
+  return out;
+}
+
+std::string objective_label(Objective o) {
+  switch (o) {
+    case Objective::side: return "largest cube side [mm]";
+    case Objective::sqrt_lambda_max: return "worst sqrt(lambda_max) [um]";
+    case Objective::u_z: return "worst u(Qz) [um]";
+    case Objective::stroke: return "stroke [mm]";
+    case Objective::tolerance_cost: return "tolerance cost [1]";
+  }
+  return "";
+}
+
+/// The objective as plotted and tabulated: lengths of uncertainty in um.
+double shown(const DesignRecord& r, Objective o) {
+  const double v = objective_value(r, o);
+  return (o == Objective::sqrt_lambda_max || o == Objective::u_z) ? 1e3 * v : v;
+}
+
+/// The front in the plane of the first two objectives: every feasible design grey, the front
+/// blue (joined in order of the first objective), the base design as a black ring.
+std::string front_svg(const DesignSpec& spec, const std::vector<const DesignRecord*>& feasible,
+                      const std::vector<const DesignRecord*>& front, const DesignRecord* base) {
+  const Objective ox = spec.objectives[0], oy = spec.objectives[1];
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  const auto grow = [&](const DesignRecord* r) {
+    x0 = std::min(x0, shown(*r, ox));
+    x1 = std::max(x1, shown(*r, ox));
+    y0 = std::min(y0, shown(*r, oy));
+    y1 = std::max(y1, shown(*r, oy));
+  };
+  for (const DesignRecord* r : feasible) grow(r);
+  if (base && base->feasible()) grow(base);
+  if (!(x1 >= x0)) { x0 = 0; x1 = 1; y0 = 0; y1 = 1; }
+  const double px = std::max(x1 - x0, 1e-12 + 1e-9 * std::abs(x1)) * 0.06, py = std::max(y1 - y0, 1e-12 + 1e-9 * std::abs(y1)) * 0.06;
+  std::string title = format("Pareto front: %zu of %zu feasible designs", front.size(), feasible.size());
+  if (spec.objectives.size() == 3) title += format(" (label: %s)", objective_label(spec.objectives[2]).c_str());
+  html::Canvas c(x0 - px, x1 + px, y0 - py, y1 + py, 640, 460, objective_label(ox), objective_label(oy), title);
+  for (const DesignRecord* r : feasible) c.circle(shown(*r, ox), shown(*r, oy), 2.0, "#bbbbbb");
+  for (std::size_t k = 1; k < front.size(); ++k)
+    c.line(shown(*front[k - 1], ox), shown(*front[k - 1], oy), shown(*front[k], ox), shown(*front[k], oy), "#1f5fbf", 1.0, true);
+  for (const DesignRecord* r : front) {
+    c.circle(shown(*r, ox), shown(*r, oy), 3.5, "#1f5fbf");
+    if (spec.objectives.size() == 3) c.text(shown(*r, ox), shown(*r, oy), format(" %.4g", shown(*r, spec.objectives[2])), "start", 9);
+  }
+  if (base && base->feasible()) {
+    c.circle(shown(*base, ox), shown(*base, oy), 6.0, "none", "#000000");
+    c.text(shown(*base, ox), shown(*base, oy), "  base", "start", 11);
+  }
+  std::string svg = c.svg();
+  const std::size_t at = svg.find("role=\"img\">");
+  svg.insert(at + 11, "<style>svg{font-size:10px;font-family:sans-serif} .t{font-size:12px;font-weight:bold} "
+                      ".frame{fill:none;stroke:#444;stroke-width:0.8}</style><rect width=\"100%\" height=\"100%\" fill=\"white\"/>");
+  return svg + "\n";
+}
+
+nlohmann::ordered_json record_json(const DesignSpec& spec, const DesignRecord& r) {
+  nlohmann::ordered_json j;
+  j["id"] = r.id;
+  j["origin"] = r.origin;
+  nlohmann::ordered_json p = nlohmann::ordered_json::object();
+  for (std::size_t k = 0; k < spec.parameters.size(); ++k) p[spec.parameters[k].path] = r.x[k];
+  j["parameters"] = p;
+  nlohmann::ordered_json ob = nlohmann::ordered_json::object();
+  for (Objective o : spec.objectives) ob[objective_name(o)] = objective_value(r, o);
+  j["objectives"] = ob;
+  j["status"] = r.status;
+  j["feasible"] = r.feasible();
+  j["violation"] = r.violation;
+  const DesignMetrics& m = r.metrics;
+  j["largest_cube"] = {{"center", to_json_vector(m.largest.center)}, {"side", m.largest.side}};
+  j["margin"] = m.margin;
+  j["sqrt_lambda_max"] = {{"value", m.largest_sd}, {"at", to_json_vector(m.largest_sd_at)}};
+  j["u_z"] = {{"value", m.u_z}, {"at", to_json_vector(m.u_z_at)}};
+  j["stroke"] = m.stroke;
+  j["tolerance_cost"] = r.cost;
+  return j;
+}
+
+}  // namespace
+
+int run_design(const DesignOptions& o) {
+  const bool mpi = launched_by_mpi();
+  std::unique_ptr<MpiDesignSession> session;
+  if (mpi) session = std::make_unique<MpiDesignSession>();
+  const bool worker = session && session->rank() != 0;
+  DesignSpec spec;
+  try {
+    spec = load_design_spec(o.spec);
+  } catch (...) {
+    if (worker) return kExitUsage;  // rank 0 says why, once
+    throw;
+  }
+  if (o.seed) spec.seed = *o.seed;
+  if (worker) return session->serve(spec, o.threads);
+
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (ec || !fs::is_directory(o.out)) throw UsageError(format("design: --out %s: cannot create the folder: %s", o.out.c_str(),
+                                                             ec ? ec.message().c_str() : "not a folder"));
+  const std::string checkpoint = (fs::path(o.out) / "designs.csv").string();
+  const auto t0 = std::chrono::steady_clock::now();
+  DesignEvaluator ev(spec, checkpoint, o.resume, o.threads, session ? session->remote(spec) : DesignEvaluator::Remote{});
+  const bool tty = isatty(2) == 1;
+  std::string stage;
+  ev.progress = [&](long done, long total) {
+    if (tty && (done == total || done % 8 == 0))
+      std::fprintf(stderr, "\r%s: %ld/%ld designs, %ld in all   %s", stage.c_str(), done, total, ev.computed() + ev.reused(),
+                   done == total ? "\n" : "");
+  };
+  try {
+    std::vector<std::vector<double>> xs, f;
+    const auto add = [&](const std::vector<DesignRecord>& rs) {
+      for (const DesignRecord& r : rs) {
+        xs.push_back(r.x);
+        f.push_back(fitness(spec, r));
+      }
+    };
+    if (spec.base_point) {
+      stage = "design: base";
+      add(ev.evaluate({*spec.base_point}, "base"));
+    }
+    stage = "design: screening";
+    add(ev.evaluate(screening_designs(spec, spec.screening, spec.seed), "screening"));
+    nsga2_search(spec, xs, f, spec.seed, [&](const std::vector<std::vector<double>>& batch, int g) {
+      stage = format("design: generation %d/%d", g, spec.generations);
+      std::vector<std::vector<double>> out;
+      for (const DesignRecord& r : ev.evaluate(batch, format("generation-%d", g))) out.push_back(fitness(spec, r));
+      return out;
+    });
+  } catch (const Interrupted& e) {
+    std::fprintf(stderr, "\ntricept-unc: design: %s after %ld designs: %s holds them; --resume continues the run (no front "
+                         "was written)\n", e.what(), ev.computed() + ev.reused(), checkpoint.c_str());
+    return 128 + e.signal;
+  }
+  if (session) session->stop_workers();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  // The front over every feasible design, in order of the first objective (then id).
+  std::vector<const DesignRecord*> feasible;
+  const DesignRecord* base = nullptr;
+  long infeasible = 0;
+  std::map<std::string, long> statuses;
+  for (const auto& [id, r] : ev.records()) {
+    if (r.origin == "base") base = &r;
+    ++statuses[r.status];
+    if (r.feasible()) feasible.push_back(&r);
+    else ++infeasible;
+  }
+  std::vector<std::vector<double>> ff;
+  for (const DesignRecord* r : feasible) ff.push_back(fitness(spec, *r));
+  std::vector<const DesignRecord*> front;
+  for (std::size_t k : pareto_front(ff)) front.push_back(feasible[k]);
+  std::sort(front.begin(), front.end(), [&](const DesignRecord* a, const DesignRecord* b) {
+    const double fa = fitness(spec, *a)[0], fb = fitness(spec, *b)[0];
+    return fa < fb || (fa == fb && a->id < b->id);
+  });
+  std::vector<Recheck> checks;
+  try {
+    for (std::size_t k = 0; o.certify && k < front.size(); ++k) {
+      if (tty) std::fprintf(stderr, "\rdesign: certify %zu/%zu   ", k + 1, front.size());
+      checks.push_back(recheck(spec, *front[k], o.certify_tolerance));
+    }
+  } catch (const Interrupted& e) {
+    std::fprintf(stderr, "\ntricept-unc: design: %s while certifying the front: %s holds every design; --resume "
+                         "recomputes the front (no front was written)\n", e.what(), checkpoint.c_str());
+    return 128 + e.signal;
+  }
+  if (tty && o.certify) std::fprintf(stderr, "\n");
+
+  // The base design against the front: which front designs are at least as good in every objective.
+  nlohmann::ordered_json base_json = nullptr;
+  if (base) {
+    base_json = record_json(spec, *base);
+    nlohmann::ordered_json by = nlohmann::ordered_json::array();
+    const std::vector<double> fb = fitness(spec, *base);
+    for (const DesignRecord* r : front) {
+      const std::vector<double> fr = fitness(spec, *r);
+      bool all = true, some = false;
+      for (std::size_t k = 0; k < fb.size(); ++k) {
+        all = all && fr[k] <= fb[k];
+        some = some || fr[k] < fb[k];
+      }
+      if (all && some) by.push_back(r->id);
+    }
+    base_json["dominated_by"] = by;
+  }
+
+  nlohmann::ordered_json doc;
+  doc["command"] = "design";
+  doc["spec"] = spec.source;
+  doc["base"] = spec.base_source;
+  doc["seed"] = spec.seed;
+  nlohmann::ordered_json objs = nlohmann::ordered_json::array();
+  for (Objective ob : spec.objectives)
+    objs.push_back({{"name", objective_name(ob)}, {"sense", objective_maximised(ob) ? "max" : "min"}, {"unit", objective_unit(ob)}});
+  doc["objectives"] = objs;
+  nlohmann::ordered_json params = nlohmann::ordered_json::array();
+  for (const DesignParameter& p : spec.parameters) params.push_back({{"path", p.path}, {"lower", p.lower}, {"upper", p.upper}});
+  doc["parameters"] = params;
+  nlohmann::ordered_json cons = nlohmann::ordered_json::object();
+  if (spec.required_cube) cons["cube"] = {{"center", to_json_vector(spec.required_cube->center)}, {"side", spec.required_cube->side}};
+  if (spec.min_side) cons["min_side"] = *spec.min_side;
+  if (spec.max_sqrt_lambda_max) cons["max_sqrt_lambda_max"] = *spec.max_sqrt_lambda_max;
+  if (spec.max_u_z) cons["max_u_z"] = *spec.max_u_z;
+  cons["min_stroke_margin"] = spec.min_stroke_margin;
+  doc["constraints"] = cons;
+  doc["search"] = {{"screening", spec.screening}, {"sampling", spec.sampling}, {"population", spec.population},
+                   {"generations", spec.generations}, {"grid", spec.grid}};
+  doc["designs"] = static_cast<long>(ev.records().size());
+  doc["feasible"] = static_cast<long>(feasible.size());
+  doc["statuses"] = statuses;
+  nlohmann::ordered_json fj = nlohmann::ordered_json::array();
+  for (std::size_t k = 0; k < front.size(); ++k) {
+    nlohmann::ordered_json j = record_json(spec, *front[k]);
+    j["config"] = format("front-%ld.yaml", front[k]->id);
+    if (o.certify) {
+      const Recheck& c = checks[k];
+      j["certified_sqrt_lambda_max"] = {{"status", c.status}, {"bound", c.bound}, {"attained", c.attained},
+                                        {"boxes", c.boxes}, {"seconds", c.seconds}};
+    }
+    fj.push_back(j);
+  }
+  doc["front"] = fj;
+  doc["base_design"] = base_json;
+
+  // Files: the front (CSV, JSON, SVG) and a config for each front design, all or none.
+  StagingDir out(o.out);
+  std::string csv = csv_header(spec, false) + "\n";
+  for (const DesignRecord* r : front) csv += csv_row(spec, *r, false) + "\n";
+  out.write("front.csv", csv);
+  out.write("front.json", doc.dump(2) + "\n");
+  out.write("front.svg", front_svg(spec, feasible, front, base));
+  for (const DesignRecord* r : front) {
+    std::string comment = format("tricept-unc design: front design %ld of %s (%s)\n", r->id, spec.source.c_str(), r->origin.c_str());
+    for (Objective ob : spec.objectives) comment += format("%s = %.10g %s\n", objective_name(ob), objective_value(*r, ob), objective_unit(ob));
+    comment += spec.required_cube ? "workspace.cube is the spec's required cube, the cube it was judged on\n"
+                                  : "workspace.cube is the design's largest inscribed cube, the cube it was judged on\n";
+    std::string text = design_config_text(spec, r->x, comment);
+    // The judged cube as the config's cube, so that `sweep`, `certify` and `report` judge the same.
+    const Cube& c = spec.required_cube ? *spec.required_cube : r->metrics.largest;
+    const std::string cube_line = "workspace:\n  cube: {center: [" + exact_number(c.center[0]) + ", " + exact_number(c.center[1]) +
+                                  ", " + exact_number(c.center[2]) + "], side: " + exact_number(c.side) + "}\n";
+    const std::size_t w = text.find("\nworkspace:");
+    if (w != std::string::npos) {
+      std::size_t end = text.find("\n", w + 1);
+      while (end != std::string::npos && end + 1 < text.size() && (text[end + 1] == ' ' || text[end + 1] == '\t'))
+        end = text.find("\n", end + 1);
+      text = text.substr(0, w + 1) + text.substr(end == std::string::npos ? text.size() : end + 1);
+    }
+    text += cube_line;
+    (void)parse_config(text, format("front-%ld.yaml", r->id));  // a front config always loads
+    out.write(format("front-%ld.yaml", r->id), text);
+  }
+  out.commit();
+
+  const double computed_seconds = ev.compute_seconds();
+  if (o.common.json) {
+    nlohmann::ordered_json j = doc;
+    j["out"] = o.out;
+    j["computed"] = ev.computed();
+    j["reused"] = ev.reused();
+    j["seconds"] = seconds;
+    j["designs_per_second"] = computed_seconds > 0 ? static_cast<double>(ev.computed()) / computed_seconds : 0.0;
+    write_document(j);
+  } else {
+    std::string s = format("Design exploration of %s: %zu designs (%ld computed, %ld from the checkpoint), %zu feasible, "
+                           "front of %zu; %.1f s (%.1f designs/s)\n",
+                           spec.source.c_str(), ev.records().size(), ev.computed(), ev.reused(), feasible.size(), front.size(),
+                           seconds, computed_seconds > 0 ? static_cast<double>(ev.computed()) / computed_seconds : 0.0);
+    s += format("%6s", "id");
+    for (Objective ob : spec.objectives) s += format(" %28s", objective_label(ob).c_str());
+    if (o.certify) s += format(" %24s", "certified sqrt(l_max) [um]");
+    s += "\n";
+    for (std::size_t k = 0; k < front.size(); ++k) {
+      s += format("%6ld", front[k]->id);
+      for (Objective ob : spec.objectives) s += format(" %28.6g", shown(*front[k], ob));
+      if (o.certify)
+        s += checks[k].status == "ok" || checks[k].status == "not_converged"
+                 ? format(" %24s", format("<= %.6g%s", 1e3 * checks[k].bound, checks[k].status == "ok" ? "" : " (open)").c_str())
+                 : format(" %24s", checks[k].status.c_str());
+      s += "\n";
+    }
+    if (base_json.is_object())
+      s += format("base design (id %ld): %s, dominated by %zu front designs\n", base->id, base->feasible() ? "feasible" : "infeasible",
+                  base_json["dominated_by"].size());
+    s += format("files: %s/{designs.csv, front.csv, front.json, front.svg, front-ID.yaml}\n", o.out.c_str());
+    write_stdout(s);
+  }
+  if (front.empty()) throw KinematicsError(format("design: none of the %zu designs meets the constraints (statuses in %s)",
+                                                  ev.records().size(), checkpoint.c_str()));
+  return kExitOk;
+}
+
+}  // namespace tricept::cli

@@ -1,0 +1,281 @@
+// tricept-unc maps --out DIR: the paper's influence maps (Figures 3-10) as CSV files and PNG plots,
+// and the largest standard uncertainty over the cube's faces.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <csignal>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include "cli/commands.hpp"
+#include "io/errors.hpp"
+#include "app/options.hpp"
+#include "app/model.hpp"
+#include "io/output.hpp"
+#include "io/interrupt.hpp"
+#include "io/staging.hpp"
+#include "tricept/sweep/face_map.hpp"
+#include "tricept/sweep/sweep.hpp"
+
+extern char** environ;
+
+namespace tricept::cli {
+namespace {
+
+const char* const kElementFile[6] = {"QxQx", "QxQy", "QxQz", "QyQy", "QyQz", "QzQz"};
+const char* const kElementName[6] = {"Qx,Qx", "Qx,Qy", "Qx,Qz", "Qy,Qy", "Qy,Qz", "Qz,Qz"};
+const char* const kInput[5] = {"A0", "A1", "A-1", "r", "R"};
+const char* const kInputFile[5] = {"A0", "A1", "Am1", "r", "R"};  // file names: A-1 as Am1
+const char* const kFaceName[6] = {"x-", "x+", "y-", "y+", "z-", "z+"};
+
+/// One map: the min or the max along each ray of one sweep function.
+struct MapSpec {
+  int function;
+  bool max;
+  std::string stem, title, unit;
+};
+
+std::vector<MapSpec> map_specs(const SweepModel& model) {
+  std::vector<MapSpec> specs;
+  for (int e = 0; e < 6; ++e)
+    for (int m = 0; m < 2; ++m) {
+      const auto [k, l] = kUyElements[e];
+      specs.push_back({kDirectOffset + e, m == 1, format("direct_%s_%s", kElementFile[e], m ? "max" : "min"),
+                       format("%s over each ray of U_y[%d,%d] (%s) for the config's U_x", m ? "Maximum" : "Minimum", k + 1,
+                              l + 1, kElementName[e]),
+                       "mm^2"});
+    }
+  for (int b = 0; model.closed_form && b < 15; ++b) {
+    const auto [i, j] = kBaseMatrices[b];
+    for (int e = 0; e < 6; ++e)
+      for (int m = 0; m < 2; ++m) {
+        const auto [k, l] = kUyElements[e];
+        specs.push_back({kBaseOffset + 6 * b + e, m == 1,
+                         format("base_%s-%s_%s_%s", kInputFile[i], kInputFile[j], kElementFile[e], m ? "max" : "min"),
+                         format("Influence of U_x[%d,%d] (%s,%s) on the %s of U_y[%d,%d] (%s) along each ray", i + 1, j + 1,
+                                kInput[i], kInput[j], m ? "maximum" : "minimum", k + 1, l + 1, kElementName[e]),
+                         "1 (A E A^T for a unit base matrix E)"});
+      }
+  }
+  return specs;
+}
+
+/// A string for a gnuplot single-quoted literal (a quote is doubled there).
+std::string gp(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    out += c;
+    if (c == '\'') out += '\'';
+  }
+  return out;
+}
+
+/// The folder entries of PATH that hold an executable `name`, first one.
+std::string find_on_path(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  if (!path) return "";
+  std::string p = path;
+  std::size_t start = 0;
+  while (start <= p.size()) {
+    const std::size_t end = std::min(p.find(':', start), p.size());
+    const std::string dir = p.substr(start, end - start);
+    const std::string candidate = (dir.empty() ? "." : dir) + "/" + name;
+    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
+    start = end + 1;
+  }
+  return "";
+}
+
+/// Runs gnuplot on `script` with `folder` as its working folder; throws with its first error line.
+void run_gnuplot(const std::string& gnuplot, const std::string& folder, const std::string& script) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addchdir_np(&actions, folder.c_str());
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 2, "gnuplot.log", O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::vector<char*> argv = {const_cast<char*>(gnuplot.c_str()), const_cast<char*>(script.c_str()), nullptr};
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, gnuplot.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) throw std::runtime_error("maps: cannot start gnuplot");
+  // Poll, so that a signal to tricept-unc stops gnuplot too and the staging folder goes away.
+  int status = 0;
+  while (::waitpid(pid, &status, WNOHANG) == 0) {
+    if (interrupt_flag()->load()) {
+      ::kill(pid, SIGTERM);
+      ::waitpid(pid, &status, 0);
+      throw_if_interrupted();
+    }
+    ::usleep(20000);
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    std::ifstream log(folder + "/gnuplot.log");
+    std::string line, first;
+    while (std::getline(log, line))
+      if (first.empty() && !line.empty()) first = line;
+    throw std::runtime_error("maps: gnuplot failed: " + first);
+  }
+}
+
+/// The per-ray maps: one CSV file each, and (with `plots`) their gnuplot commands appended to
+/// `script`.
+void write_ray_maps(StagingDir& out, const std::vector<MapSpec>& specs, const SweepSetup& setup, const RayGrid& grid,
+                    const std::string& where, bool plots, std::string& script) {
+  const double deg = 180.0 / std::numbers::pi;
+  const double hx = 0.5 * setup.d_alpha * deg, hy = 0.5 * setup.d_beta * deg;
+  for (const MapSpec& m : specs) {
+    std::string csv = "# " + m.title + "\n# " + where + "; rays that miss the cube are left out\n";
+    csv += "alpha [deg],beta [deg],value [" + m.unit + "],z of the extremum [mm]\n";
+    for (int i = 0; i < setup.n; ++i)
+      for (int j = 0; j < setup.n; ++j) {
+        const RayGrid::Ray& r = grid.rays[static_cast<std::size_t>(i * setup.n + j)];
+        if (!r.hit) continue;
+        const std::size_t f = static_cast<std::size_t>(m.function);
+        const double v = m.max ? r.hi[f] : r.lo[f];
+        const double z = m.max ? r.zhi[f] : r.zlo[f];
+        require_finite(Eigen::Vector2d(v, z), "map value");
+        csv += format("%.10g,%.10g,%.17g,%.10g\n", setup.alpha(i) * deg, setup.beta(j) * deg, v, z);
+      }
+    out.write(m.stem + ".csv", csv);
+    if (plots) {
+      out.path(m.stem + ".png");
+      script += format("set output '%s.png'\nset title '%s'\nset cblabel '%s'\n", m.stem.c_str(), gp(m.title).c_str(),
+                       gp(m.unit).c_str());
+      script += format("plot '%s.csv' every ::1 using 1:2:(%.12g):(%.12g):3 with boxxyerror fs solid noborder lc palette notitle\n",
+                       m.stem.c_str(), hx, hy);
+    }
+  }
+
+}
+
+/// The extremes of the largest standard uncertainty on the faces [um], and where the largest is.
+struct FaceSummary {
+  double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
+  Eigen::Vector3d at_max = Eigen::Vector3d::Zero();
+};
+
+/// The largest standard uncertainty on the faces: its CSV file and (with `plots`) its gnuplot
+/// commands appended to `script`.
+FaceSummary write_face_map(StagingDir& out, const FaceGrid& faces, const Cube& cube, int face_grid, const std::string& where,
+                           bool plots, std::string& script) {
+  FaceSummary summary;
+  double& lo = summary.lo;
+  double& hi = summary.hi;
+  Eigen::Vector3d& at_max = summary.at_max;
+  std::string csv = "# Largest standard uncertainty sqrt(lambda_max(U_y)) of Q on the cube's faces\n# " + where +
+                    "; face x- is x = min, u and v are the face's other two axes in the order x, y, z\n"
+                    "face,u [mm],v [mm],x [mm],y [mm],z [mm],u_max [um]\n";
+  for (int f = 0; f < 6; ++f) {
+    const auto [u, v] = FaceGrid::face_axes(f);
+    for (std::size_t k = 0; k < faces.point[f].size(); ++k) {
+      if (!faces.valid[f][k]) continue;
+      const Eigen::Vector3d& Q = faces.point[f][k];
+      const double um = 1e3 * faces.value[f][k];
+      require_finite(Eigen::Vector2d(um, Q.sum()), "face value");
+      if (um > hi) {
+        hi = um;
+        at_max = Q;
+      }
+      lo = std::min(lo, um);
+      csv += format("%s,%.10g,%.10g,%.10g,%.10g,%.10g,%.17g\n", kFaceName[f], Q[u], Q[v], Q[0], Q[1], Q[2], um);
+    }
+  }
+  out.write("largest_uncertainty_faces.csv", csv);
+  if (plots) {
+    out.path("largest_uncertainty_faces.png");
+    const double h = 0.5 * cube.side / (face_grid - 1);
+    script += format("set output 'largest_uncertainty_faces.png'\nset terminal pngcairo size 1500,1000 noenhanced font ',10'\n"
+                     "unset title\nset cbrange [%.12g:%.12g]\nset cblabel 'sqrt(lambda_max(U_y)) [um]'\n"
+                     "set multiplot layout 2,3 title 'Largest standard uncertainty of Q on the faces of the cube (%s)'\n",
+                     lo, hi, gp(where).c_str());
+    const char* axis[3] = {"x", "y", "z"};
+    for (int f = 0; f < 6; ++f) {
+      const auto [u, v] = FaceGrid::face_axes(f);
+      script += format("set title 'face %s (%s = %g mm)'\nset xlabel '%s [mm]'\nset ylabel '%s [mm]'\n", kFaceName[f],
+                       axis[f / 2], f % 2 ? cube.upper()[f / 2] : cube.lower()[f / 2], axis[u], axis[v]);
+      script += format("plot 'largest_uncertainty_faces.csv' every ::1 using (strcol(1) eq '%s' ? $2 : NaN):3:(%.12g):(%.12g):7 "
+                       "with boxxyerror fs solid noborder lc palette notitle\n",
+                       kFaceName[f], h, h);
+    }
+    script += "unset multiplot\n";
+  }
+  return summary;
+}
+
+}  // namespace
+
+int run_maps(const MapsOptions& o) {
+  const Config config = load_config(o.common);
+  require_cube(config, "maps");
+  // The paper's model: the direct maps and all 15 base matrices' (its Figures 3-10); a full
+  // model: the direct maps (its base matrices would be one per nonzero of U_x).
+  const SweepModel model = sweep_model(config, false);
+  std::string gnuplot;
+  if (!o.no_plots) {
+    gnuplot = find_on_path("gnuplot");
+    if (gnuplot.empty())
+      throw UsageError("maps: gnuplot not found on PATH (Debian: apt-get install gnuplot-nox), or pass --no-plots");
+  }
+  const Cube& cube = *config.cube;
+  ProgressBar bar("maps");
+  const SweepOptions options = sweep_options(o.grid, o.samples, o.threads, bar);
+  const SweepSetup setup = prepare_sweep(model, cube, options);
+  require_status(setup.status, format("maps: cube centre (%g, %g, %g) mm, side %g mm: a corner", cube.center[0],
+                                      cube.center[1], cube.center[2], cube.side));
+  const RayGrid grid = ray_grid(setup, model, cube, options, true);
+  bar.finish();
+  throw_if_interrupted();
+  const FaceGrid faces =
+      largest_uncertainty_on_faces(config.model, cube, o.face_grid, o.threads, interrupt_flag());
+  throw_if_interrupted();
+
+  StagingDir out(o.out);
+  const std::string where = format("cube centre (%g, %g, %g) mm, side %g mm; %dx%d rays over (alpha, beta); config %s",
+                                   cube.center[0], cube.center[1], cube.center[2], cube.side, setup.n, setup.n,
+                                   config.source.c_str());
+  const std::vector<MapSpec> specs = map_specs(model);
+  std::string script =
+      "set terminal pngcairo size 900,700 noenhanced font ',10'\n"
+      "set datafile separator ','\nset palette rgbformulae 33,13,10\nset xlabel 'alpha [deg]'\n"
+      "set ylabel 'beta [deg]'\nset size ratio -1\nset grid front\nset autoscale fix\n";
+  write_ray_maps(out, specs, setup, grid, where, !o.no_plots, script);
+  const FaceSummary face = write_face_map(out, faces, cube, o.face_grid, where, !o.no_plots, script);
+  const double lo = face.lo, hi = face.hi;
+  const Eigen::Vector3d& at_max = face.at_max;
+  if (!o.no_plots) {
+    std::ofstream gp(out.folder() + "/maps.gp");  // gnuplot's script: staged, not committed
+    gp << script;
+    gp.close();
+    if (!gp) throw OutputError("cannot write into the output folder '" + o.out + "' (disk full?)");
+    run_gnuplot(gnuplot, out.folder(), "maps.gp");
+  }
+  const std::vector<std::string> files = out.commit();
+
+  if (o.common.json) {
+    nlohmann::ordered_json j;
+    j["command"] = "maps";
+    j["config"] = config.source;
+    j["status"] = "ok";
+    j["out"] = o.out;
+    j["grid"] = setup.n;
+    j["grid_rays_crossing"] = grid.hits;
+    j["evaluations"] = grid.evaluations;
+    j["largest_standard_uncertainty_on_faces"] = {{"min", 1e-3 * lo}, {"max", 1e-3 * hi}, {"max_at", to_json_vector(at_max)}};
+    j["files"] = files;
+    write_document(j);
+  } else {
+    write_stdout(format("Wrote %zu files into %s: %zu maps of the per-ray min and max (CSV%s) over %ld rays of a %dx%d grid,\n"
+                        "and the largest standard uncertainty on the cube's faces: %.4f to %.4f um, largest at "
+                        "Q = (%.3f, %.3f, %.3f) mm (largest_uncertainty_faces.csv%s)\n",
+                        files.size(), o.out.c_str(), specs.size(), o.no_plots ? "" : " and PNG", grid.hits, setup.n,
+                        setup.n, lo, hi, at_max[0], at_max[1], at_max[2], o.no_plots ? "" : ", .png"));
+  }
+  return kExitOk;
+}
+
+}  // namespace tricept::cli

@@ -1,0 +1,136 @@
+// tricept-unc mc X Y Z | mc --cube: Monte Carlo (JCGM 101) through the exact forward kinematics,
+// and the validation of the GUM result against it.
+#include "cli/commands.hpp"
+#include "io/errors.hpp"
+#include "app/options.hpp"
+#include "app/model.hpp"
+#include "io/output.hpp"
+#include "io/interrupt.hpp"
+#include "tricept/uncertainty/monte_carlo.hpp"
+#include "tricept/uncertainty/propagation.hpp"
+
+namespace tricept::cli {
+namespace {
+
+
+struct PointRun {
+  std::string name;
+  Eigen::Vector3d Q;
+  MonteCarloResult mc;
+  Eigen::Matrix3d U_y;
+  std::array<GumValidation, 3> validation;
+};
+
+PointRun run_point(const Config& config, const std::string& name, const Eigen::Vector3d& Q, const MonteCarloOptions& options) {
+  PointRun p{name, Q, {}, Eigen::Matrix3d::Zero(), {}};
+  const std::string where = format("mc: point (%g, %g, %g) mm", Q[0], Q[1], Q[2]);
+  const InverseResult<double> ik = inverse_kinematics(config.model.geometry, Q);
+  if (ik.status == Status::out_of_stroke)
+    throw KinematicsError(where + ": rod out of stroke: " + out_of_stroke_rods(ik.rods, ik.in_stroke));
+  require_status(ik.status, where);
+  p.U_y = model_sensitivity(config, ik.trig, ik.pose.z, ik.rods, where).U_y;
+  MonteCarloOptions drawn = options;
+  drawn.distributions = config.distributions;
+  p.mc = monte_carlo_point(config.model, Q, drawn);
+  throw_if_interrupted();
+  if (p.mc.status == Status::not_converged)
+    throw KinematicsError(where + format(": the forward kinematics failed in %ld trials", p.mc.failed_trials));
+  require_status(p.mc.status, where);
+  require_finite(p.mc.covariance, "Monte Carlo covariance");
+  p.validation = validate_gum(p.mc, p.U_y, options);
+  return p;
+}
+
+nlohmann::ordered_json point_json(const PointRun& p, const MonteCarloOptions& o) {
+  nlohmann::ordered_json j;
+  if (!p.name.empty()) j["name"] = p.name;
+  j["point"] = to_json_vector(p.Q);
+  j["trials"] = p.mc.trials;
+  j["adaptive"] = o.trials == 0;
+  j["batches"] = p.mc.batches;
+  j["stabilised"] = p.mc.stabilised;
+  j["mean"] = to_json_vector(p.mc.mean);
+  j["covariance"] = to_json(p.mc.covariance);
+  j["standard_uncertainty"] = to_json_vector(p.mc.covariance.diagonal().cwiseSqrt());
+  j["coverage_interval"] = {{"probability", o.probability}, {"low", p.mc.low}, {"high", p.mc.high}};
+  j["gum_covariance"] = to_json(p.U_y);
+  nlohmann::ordered_json v = nlohmann::ordered_json::array();
+  for (int k = 0; k < 3; ++k) {
+    const GumValidation& g = p.validation[k];
+    v.push_back({{"coordinate", kAxisNames[k]}, {"u_gum", g.u_gum}, {"gum_interval", {g.gum_low, g.gum_high}},
+                 {"mc_interval", {p.mc.low[k], p.mc.high[k]}}, {"d_low", g.d_low}, {"d_high", g.d_high},
+                 {"delta", g.delta}, {"passed", g.passed}});
+  }
+  j["validation"] = v;
+  return j;
+}
+
+std::string point_table(const PointRun& p, const MonteCarloOptions& o) {
+  std::string s = format("%s Q = (%g, %g, %g) mm: %ld trials%s\n", p.name.empty() ? "At" : p.name.c_str(), p.Q[0],
+                         p.Q[1], p.Q[2], p.mc.trials,
+                         o.trials == 0 ? format(" (adaptive, %d batches of %ld%s)", p.mc.batches, p.mc.batch_size,
+                                                p.mc.stabilised ? "" : ", NOT stabilised: max trials reached").c_str()
+                                       : "");
+  s += format("%-4s %14s %10s %10s %27s %27s %9s %9s %8s  %s\n", "", "MC mean-Q [um]", "u MC [um]", "u GUM [um]",
+              format("MC %g%% interval [mm]", 100 * o.probability).c_str(), "GUM y -+ k_p u [mm]", "d_low", "d_high",
+              "delta", "GUM validated");
+  for (int k = 0; k < 3; ++k) {
+    const GumValidation& g = p.validation[k];
+    s += format("%-4s %14.4f %10.4f %10.4f [%12.7f, %12.7f] [%12.7f, %12.7f] %9.2e %9.2e %8.1e  %s\n", kAxisNames[k],
+                1e3 * (p.mc.mean[k] - p.Q[k]), 1e3 * std::sqrt(p.mc.covariance(k, k)), 1e3 * g.u_gum, p.mc.low[k],
+                p.mc.high[k], g.gum_low, g.gum_high, g.d_low, g.d_high, g.delta, g.passed ? "yes" : "no");
+  }
+  return s;
+}
+
+}  // namespace
+
+int run_mc(const McOptions& o) {
+  const Config config = load_config(o.common);
+  MonteCarloOptions options;
+  options.seed = o.seed;
+  options.trials = o.trials;
+  options.probability = o.probability;
+  options.significant_digits = o.digits;
+  options.threads = o.threads;
+  options.cancel = interrupt_flag();
+  std::vector<PointRun> runs;
+  if (o.cube) {
+    if (!o.coordinates.empty()) throw UsageError("mc: give either X Y Z or --cube, not both");
+    require_cube(config, "mc --cube");
+    for (const auto& [name, Q] : cube_points(*config.cube)) runs.push_back(run_point(config, name, Q, options));
+  } else {
+    const auto xyz = parse_numbers<3>(o.coordinates, {"X", "Y", "Z"}, "mc");
+    runs.push_back(run_point(config, "", Eigen::Vector3d(xyz[0], xyz[1], xyz[2]), options));
+  }
+  if (o.common.json) {
+    nlohmann::ordered_json j;
+    j["command"] = "mc";
+    j["config"] = config.source;
+    j["status"] = "ok";
+    j["method"] = "JCGM 101 Monte Carlo through the exact forward kinematics; GUM validation per JCGM 101 section 8";
+    j["seed"] = o.seed;
+    j["input_model"] = input_model_description(config);
+    if (o.cube) {
+      nlohmann::ordered_json a = nlohmann::ordered_json::array();
+      for (const PointRun& p : runs) a.push_back(point_json(p, options));
+      j["points"] = a;
+    } else {
+      const nlohmann::ordered_json point = point_json(runs[0], options);
+      for (const auto& [k, v] : point.items()) j[k] = v;
+    }
+    j["units"] = {{"length", "mm"}, {"covariance", "mm^2"}};
+    write_document(j);
+    return kExitOk;
+  }
+  std::string s = format("Monte Carlo (JCGM 101) through the exact forward kinematics, seed %llu, inputs: %s, config %s\n"
+                         "validation of the GUM interval per JCGM 101 section 8 with %d significant digits of u\n\n",
+                         static_cast<unsigned long long>(o.seed),
+                         input_model_description(config).c_str(),
+                         config.source.c_str(), o.digits);
+  for (const PointRun& p : runs) s += point_table(p, options) + "\n";
+  write_stdout(s);
+  return kExitOk;
+}
+
+}  // namespace tricept::cli

@@ -1,0 +1,56 @@
+#pragma once
+/// \file
+/// From a config to the library's analyses: the sensitivity at a pose, the model the sweep and
+/// the maps extremise, the names and units of the inputs, the points `mc --cube` uses.
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "io/config.hpp"
+#include "tricept/model/pose.hpp"
+#include "tricept/sweep/functions.hpp"
+#include "tricept/sweep/sweep.hpp"
+
+namespace tricept::cli {
+
+/// The points of a cube that `mc --cube` uses: its 8 corners, 6 face centres and centre, named.
+std::vector<std::pair<std::string, Eigen::Vector3d>> cube_points(const Cube& cube);
+
+/// The sensitivity of a config's model at a pose of the inverse kinematics: A = dQ/dx (3 x n,
+/// full model's autodiff route) and U_y = A U_x A^T. Throws KinematicsError (with `where`) for a
+/// singular or ill-conditioned pose.
+struct ModelSensitivity {
+  double condition = 0.0;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> A;
+  Eigen::Matrix3d U_y = Eigen::Matrix3d::Zero();
+};
+ModelSensitivity model_sensitivity(const Config& config, const PoseTrig<double>& trig, double z,
+                                   const Eigen::Vector3d& rods, const std::string& where);
+
+/// What the sweep and the maps extremise for a config: the paper's closed form for its five
+/// inputs on the paper's joint angles (all 15 base matrices), else the full model's autodiff
+/// route with the base matrices of U_x's nonzeros when `base_matrices`.
+SweepModel sweep_model(const Config& config, bool base_matrices);
+
+class ProgressBar;
+
+/// The options of a sweep over the config's cube from the command line's, reporting to `bar`
+/// and stopping on SIGINT or SIGTERM.
+SweepOptions sweep_options(int grid, int samples, int threads, ProgressBar& bar);
+
+/// The names of a config's inputs, in the order of U_x.
+std::vector<std::string> input_names(const Config& config);
+
+/// The unit of input j's sensitivity coefficient: "mm/mm", "mm/1" or "mm/K".
+std::string sensitivity_unit(const Config& config, int j);
+
+/// The commanded lengths [mm] of `poses` random points of the config's cube (nominal inverse
+/// kinematics, point k from stream (seed, k)); throws KinematicsError for a point that is not
+/// reachable in stroke, ConfigError when the config has no cube.
+std::vector<Eigen::Vector3d> commanded_in_cube(const Config& config, int poses, std::uint64_t seed, const std::string& command);
+
+}  // namespace tricept::cli

@@ -1,0 +1,305 @@
+// tricept-unc path: the uncertainty at every point of a toolpath (CSV of points or G-code),
+// streamed in chunks through the batch kernels, several threads a chunk, rows in input order.
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <future>
+#include <memory>
+#include <string_view>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.hpp"
+#include "io/config.hpp"
+#include "io/errors.hpp"
+#include "io/interrupt.hpp"
+#include "app/options.hpp"
+#include "io/output.hpp"
+#include "io/path_input.hpp"
+#include "io/staging.hpp"
+#include "tricept/batch.hpp"
+#include "tricept/support/parallel.hpp"
+
+namespace tricept::cli {
+
+namespace {
+
+constexpr std::size_t kChunk = 1 << 15;  // points per chunk: about 15 MB of state whatever the file
+
+/// Writes x with 4 decimals at p and returns the end: the integer nearest to |x| 10^4 (half
+/// away from zero) as integer and fraction digits, std::to_chars' fixed format for |x| >= 9e11
+/// (up to 330 characters). About 10x faster than std::to_chars' fixed format, which was the
+/// largest cost of a path's rows.
+char* fixed4(char* p, double x) {
+  const double scaled = x * 1e4;
+  if (!(std::abs(scaled) < 9e15)) return std::to_chars(p, p + 400, x, std::chars_format::fixed, 4).ptr;
+  const long long i = std::llround(scaled);
+  const unsigned long long u = static_cast<unsigned long long>(i < 0 ? -i : i);
+  if (i < 0) *p++ = '-';
+  p = std::to_chars(p, p + 24, u / 10000).ptr;
+  unsigned f = static_cast<unsigned>(u % 10000);
+  p[0] = '.';
+  p[4] = static_cast<char>('0' + f % 10);
+  f /= 10;
+  p[3] = static_cast<char>('0' + f % 10);
+  f /= 10;
+  p[2] = static_cast<char>('0' + f % 10);
+  p[1] = static_cast<char>('0' + f / 10);
+  return p + 5;
+}
+
+/// Writes the characters of `text` at p and returns the end.
+char* put(char* p, std::string_view text) {
+  std::memcpy(p, text.data(), text.size());
+  return p + text.size();
+}
+
+PathFormat format_of(const PathOptions& o) {
+  if (o.format == "csv") return PathFormat::csv;
+  if (o.format == "gcode") return PathFormat::gcode;
+  if (o.format != "auto") throw UsageError("path: --format: expected csv, gcode or auto, got '" + o.format + "'");
+  const std::string ext = o.input.substr(o.input.find_last_of('.') == std::string::npos ? o.input.size() : o.input.find_last_of('.'));
+  if (ext == ".csv" || ext == ".CSV") return PathFormat::csv;
+  if (ext == ".nc" || ext == ".NC" || ext == ".gcode" || ext == ".ngc" || ext == ".tap" || ext == ".cnc") return PathFormat::gcode;
+  throw UsageError("path: cannot tell the format of '" + o.input + "' from its name: give --format csv or --format gcode");
+}
+
+/// What the run found, for the summary.
+struct Summary {
+  long points = 0, with_result = 0, over = 0, out_of_stroke = 0, unreachable = 0, singular = 0, ill_conditioned = 0,
+       invalid = 0;
+  double worst = -1.0;  ///< the largest sqrt(lambda_max) [mm]
+  long worst_line = 0;
+  double worst_point[3] = {0, 0, 0};
+  // The longest run of consecutive points over the tolerance.
+  long run_length = 0, run_first = 0;
+  double run_mm = 0.0;
+  long best_length = 0, best_first = 0, best_last = 0;
+  double best_mm = 0.0;
+  bool have_previous = false;
+  double previous[3] = {0, 0, 0};
+};
+
+}  // namespace
+
+int run_path(const PathOptions& o) {
+  const Config config = load_config(o.common);
+  if (o.input.empty()) throw UsageError("path: give a path file, or - for stdin");
+  PathReaderOptions ro;
+  ro.format = o.input == "-" && o.format == "auto" ? PathFormat::csv : format_of(o);
+  ro.densify = o.densify;
+  ro.chord_tolerance = o.chord;
+  if (o.common.json && (o.out.empty() || o.out == "-"))
+    throw UsageError("path: --json prints the summary on stdout: give the rows a file with --out");
+  std::FILE* in = o.input == "-" ? stdin : std::fopen(o.input.c_str(), "rb");
+  if (in == nullptr) throw UsageError("path: cannot read '" + o.input + "': " + std::strerror(errno));
+  const std::unique_ptr<std::FILE, int (*)(std::FILE*)> closer(in == stdin ? nullptr : in, std::fclose);
+  std::setvbuf(in, nullptr, _IOFBF, 1 << 20);
+  PathReader reader(in, o.input == "-" ? "<stdin>" : o.input, ro);
+
+  std::unique_ptr<AtomicFile> file;
+  if (!o.out.empty() && o.out != "-") file = std::make_unique<AtomicFile>(o.out);
+  const auto emit = [&](const std::string& text) {
+    if (file)
+      file->write(text);
+    else
+      write_stdout(text);
+  };
+
+  const bool paper = config.paper_form && has_paper_joint_angles(config.design);
+  const int inputs = paper ? kPaperInputCount : config.model.size();
+  const double k = o.coverage_factor, tol_mm = o.tolerance_um * 1e-3;
+  const int threads = resolve_threads(o.threads);
+  std::vector<PathPoint> chunk, next_chunk;
+  std::vector<double> x, y, z;
+  UncertaintyBatch result;
+  // Point i of the chunk has a result whose expanded U exceeds --tolerance (the column `over`
+  // and the summary's count and stretch).
+  const auto over_tolerance = [&](std::size_t i) {
+    const Status st = result.status[i];
+    return (st == Status::ok || st == Status::out_of_stroke) && tol_mm > 0.0 && k * result.largest[i] > tol_mm;
+  };
+  Summary sum;
+  bool header = false;
+  // A pipeline of two stages: the next chunk is read and parsed (one thread) while this one is
+  // computed, formatted and written.
+  bool more = reader.next(chunk, kChunk);
+  while (more) {
+    throw_if_interrupted();
+    std::future<bool> reading = std::async(std::launch::async, [&] { return reader.next(next_chunk, kChunk); });
+    const std::size_t n = chunk.size();
+    x.resize(n);
+    y.resize(n);
+    z.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      x[i] = chunk[i].x;
+      y[i] = chunk[i].y;
+      z[i] = chunk[i].z;
+    }
+    result.resize(n, inputs);
+    // The chunk in `parts` pieces, one task each; every piece formats its own rows.
+    const int parts = std::max(1, std::min<int>(threads * 4, static_cast<int>((n + 1023) / 1024)));
+    std::vector<std::string> text(static_cast<std::size_t>(parts));
+    parallel_for(parts, threads, [&](int part) {
+      const std::size_t a = n * static_cast<std::size_t>(part) / static_cast<std::size_t>(parts);
+      const std::size_t b = n * static_cast<std::size_t>(part + 1) / static_cast<std::size_t>(parts);
+      const std::size_t m = b - a;
+      const PointsSoA P{std::span<const double>(x).subspan(a, m), std::span<const double>(y).subspan(a, m),
+                        std::span<const double>(z).subspan(a, m)};
+      UncertaintyBatchView v;
+      v.status = std::span<Status>(result.status).subspan(a, m);
+      for (int i = 0; i < kRodCount; ++i) v.rods[i] = std::span<double>(result.rods[i]).subspan(a, m);
+      v.in_stroke = std::span<std::uint8_t>(result.in_stroke).subspan(a, m);
+      for (int i = 0; i < 3; ++i) v.u[i] = std::span<double>(result.u[i]).subspan(a, m);
+      v.largest = std::span<double>(result.largest).subspan(a, m);
+      if (paper)
+        paper_uncertainty_batch(config.design, config.U_x, P, v);
+      else
+        model_uncertainty_batch(config.model, P, v);
+      std::string& s = text[static_cast<std::size_t>(part)];
+      s.reserve(m * 110);
+      // Each row's fixed part in a buffer large enough for 12 numbers of 400 characters, then
+      // one append (the pass-through columns separately: a line may be 1 MB).
+      char row[6144];
+      for (std::size_t i = a; i < b; ++i) {
+        const PathPoint& p = chunk[i];
+        const Status st = result.status[i];
+        char* w = std::to_chars(row, row + 24, p.line).ptr;
+        *w++ = ',';
+        w = fixed4(w, p.x);
+        *w++ = ',';
+        w = fixed4(w, p.y);
+        *w++ = ',';
+        w = fixed4(w, p.z);
+        for (int r = 0; r < kRodCount; ++r) {
+          *w++ = ',';
+          w = fixed4(w, result.rods[r][i]);
+        }
+        w = put(w, result.in_stroke[i] == 7 ? ",1," : ",0,");
+        w = put(w, to_string(st));
+        for (int c = 0; c < 3; ++c) {
+          *w++ = ',';
+          w = fixed4(w, result.u[c][i] * 1e3);
+        }
+        *w++ = ',';
+        w = fixed4(w, result.largest[i] * 1e3);
+        *w++ = ',';
+        w = fixed4(w, k * result.largest[i] * 1e3);
+        w = put(w, over_tolerance(i) ? ",1," : ",0,");
+        *w++ = p.interpolated ? '1' : '0';
+        if (!reader.extra_header().empty()) {
+          *w++ = ',';
+          s.append(row, w);
+          s += p.extra;
+          s += '\n';
+        } else {
+          *w++ = '\n';
+          s.append(row, w);
+        }
+      }
+    });
+    throw_if_interrupted();
+    if (!header) {
+      std::string h = "line,x,y,z,A0,A1,A-1,in_stroke,status,u_x_um,u_y_um,u_z_um,u_max_um,U_um,over,interpolated";
+      if (!reader.extra_header().empty()) h += "," + reader.extra_header();
+      emit(h + "\n");
+      header = true;
+    }
+    for (const std::string& row : text) emit(row);
+    // The summary, in input order.
+    for (std::size_t i = 0; i < n; ++i) {
+      const Status st = result.status[i];
+      const PathPoint& p = chunk[i];
+      ++sum.points;
+      const bool has = st == Status::ok || st == Status::out_of_stroke;
+      if (st == Status::out_of_stroke) ++sum.out_of_stroke;
+      if (st == Status::unreachable) ++sum.unreachable;
+      if (st == Status::singular) ++sum.singular;
+      if (st == Status::ill_conditioned) ++sum.ill_conditioned;
+      if (st == Status::invalid_input) ++sum.invalid;
+      double step = 0.0;
+      if (sum.have_previous)
+        step = std::sqrt((p.x - sum.previous[0]) * (p.x - sum.previous[0]) + (p.y - sum.previous[1]) * (p.y - sum.previous[1]) +
+                         (p.z - sum.previous[2]) * (p.z - sum.previous[2]));
+      sum.previous[0] = p.x, sum.previous[1] = p.y, sum.previous[2] = p.z;
+      sum.have_previous = true;
+      if (has) {
+        ++sum.with_result;
+        if (result.largest[i] > sum.worst) {
+          sum.worst = result.largest[i];
+          sum.worst_line = p.line;
+          sum.worst_point[0] = p.x, sum.worst_point[1] = p.y, sum.worst_point[2] = p.z;
+        }
+      }
+      if (over_tolerance(i)) {
+        ++sum.over;
+        if (sum.run_length == 0) {
+          sum.run_first = p.line;
+          sum.run_mm = 0.0;
+        } else {
+          sum.run_mm += step;
+        }
+        ++sum.run_length;
+        if (sum.run_length > sum.best_length) {
+          sum.best_length = sum.run_length;
+          sum.best_first = sum.run_first;
+          sum.best_last = p.line;
+          sum.best_mm = sum.run_mm;
+        }
+      } else {
+        sum.run_length = 0;
+      }
+    }
+    more = reading.get();
+    std::swap(chunk, next_chunk);
+  }
+  if (!header) throw UsageError("path: " + (o.input == "-" ? std::string("<stdin>") : o.input) + ": no points (an empty file, or a header only)");
+  if (file) file->commit();
+
+  const char* model_name = paper ? "the paper's closed form (eq. 20)" : "the full model (autodiff)";
+  if (o.common.json) {
+    nlohmann::ordered_json j;
+    j["command"] = "path";
+    j["config"] = config.source;
+    j["input"] = o.input;
+    j["model"] = model_name;
+    j["batch_architecture"] = batch_architecture();
+    j["coverage_factor"] = k;
+    j["tolerance_um"] = o.tolerance_um;
+    j["points"] = sum.points;
+    j["with_result"] = sum.with_result;
+    j["over_tolerance"] = sum.over;
+    j["out_of_stroke"] = sum.out_of_stroke;
+    j["unreachable"] = sum.unreachable;
+    j["singular"] = sum.singular;
+    j["ill_conditioned"] = sum.ill_conditioned;
+    j["invalid"] = sum.invalid;
+    if (sum.worst >= 0.0) {
+      j["worst"] = {{"line", sum.worst_line},
+                    {"point", {sum.worst_point[0], sum.worst_point[1], sum.worst_point[2]}},
+                    {"u_max_um", sum.worst * 1e3},
+                    {"U_um", k * sum.worst * 1e3}};
+    }
+    if (sum.best_length > 0)
+      j["worst_stretch"] = {{"first_line", sum.best_first}, {"last_line", sum.best_last}, {"points", sum.best_length}, {"length_mm", sum.best_mm}};
+    write_document(j);
+  } else {
+    std::string s = format("path: %ld points (%s, %s): %ld with a result, %ld out of stroke, %ld unreachable, %ld singular, %ld ill-conditioned, %ld invalid\n",
+                           sum.points, model_name, batch_architecture(), sum.with_result, sum.out_of_stroke, sum.unreachable,
+                           sum.singular, sum.ill_conditioned, sum.invalid);
+    if (sum.worst >= 0.0)
+      s += format("path: worst sqrt(lambda_max) %.4f um (U = %.4f um, k = %g) at line %ld (%.4f, %.4f, %.4f) mm\n", sum.worst * 1e3,
+                  k * sum.worst * 1e3, k, sum.worst_line, sum.worst_point[0], sum.worst_point[1], sum.worst_point[2]);
+    if (tol_mm > 0.0) {
+      s += format("path: %ld points over the tolerance U > %g um\n", sum.over, o.tolerance_um);
+      if (sum.best_length > 0)
+        s += format("path: worst stretch: lines %ld to %ld, %ld points over %.3f mm\n", sum.best_first, sum.best_last, sum.best_length,
+                    sum.best_mm);
+    }
+    std::fputs(s.c_str(), stderr);
+  }
+  return kExitOk;
+}
+
+}  // namespace tricept::cli

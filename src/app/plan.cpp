@@ -1,0 +1,120 @@
+// tricept-unc plan: choose the poses to measure for a calibration (optimal design).
+#include <algorithm>
+
+#include "io/calibrated_config.hpp"
+#include "cli/commands.hpp"
+#include "io/errors.hpp"
+#include "app/model.hpp"
+#include "app/options.hpp"
+#include "io/output.hpp"
+#include "io/staging.hpp"
+#include "tricept/calibration/calibrate.hpp"
+#include "tricept/calibration/plan.hpp"
+#include "tricept/calibration/simulate.hpp"
+#include "tricept/kinematics/inverse.hpp"
+
+namespace tricept::cli {
+
+int run_plan(const PlanCliOptions& o) {
+  const Config config = load_config(o.common);
+  const Cube& cube = require_cube(config, "plan");
+  PlanOptions po;
+  bool known = false;
+  for (int c = 0; c <= static_cast<int>(PlanCriterion::G); ++c)
+    if (o.criterion == to_string(static_cast<PlanCriterion>(c))) {  // the library's names
+      po.criterion = static_cast<PlanCriterion>(c);
+      known = true;
+    }
+  if (!known) throw UsageError("plan: --criterion: expected D, A, E, O1, O2, O3, O4 or G, got '" + o.criterion + "'");
+  if (o.poses > o.candidates) throw UsageError(format("plan: --poses %d exceeds --candidates %d", o.poses, o.candidates));
+  const std::vector<Eigen::Vector3d> candidates = commanded_in_cube(config, o.candidates, o.seed, "plan");
+  // The deviations to plan for: those identifiable from all candidates together (in the
+  // instrument frame what the registration cannot explain), columns scaled by the config's prior
+  // standard uncertainties.
+  const bool instrument = o.frame == "instrument";
+  const auto prior = prior_of_config(config);
+  std::vector<int> params;
+  std::vector<double> scales;
+  {
+    Eigen::MatrixXd J(3 * candidates.size(), kParameterCount), Jr(3 * candidates.size(), instrument ? 6 : 0);
+    for (std::size_t c = 0; c < candidates.size(); ++c) {
+      const ForwardResult<double> fk = forward_kinematics_commanded(config.model.geometry, candidates[c]);
+      const PredictedPoint p = predict_tool_point(config.model.geometry, ParameterVector<double>::Zero(), candidates[c], fk.pose);
+      if (p.status != Status::ok) throw KinematicsError(format("plan: candidate %zu: %s", c + 1, status_message(p.status).c_str()));
+      J.middleRows(static_cast<Eigen::Index>(3 * c), 3) = p.J_Q_theta / o.sigma;
+      if (instrument) Jr.middleRows(static_cast<Eigen::Index>(3 * c), 3) = registration_jacobian_at_identity(p.point) / o.sigma;
+    }
+    std::vector<int> cand;
+    std::vector<double> s;
+    for (int k = 0; k < kParameterCount; ++k)
+      if (prior(k, k) > 0.0) {
+        cand.push_back(k);
+        s.push_back(std::sqrt(prior(k, k)));
+      }
+    if (cand.empty()) throw UsageError("plan: the config's inputs give no deviation prior uncertainty");
+    const Identifiability id = analyse_identifiability(J, Jr, cand, s, 1e-6);
+    params = id.identifiable;
+    for (int k : params) scales.push_back(std::sqrt(prior(k, k)));
+  }
+  po.poses = o.poses;
+  po.instrument = instrument;
+  po.parameters = params;
+  po.scales = scales;
+  po.sigma_mm = o.sigma;
+  po.seed = o.seed;
+  po.random_plans = o.random_plans;
+  if (po.criterion == PlanCriterion::G)
+    for (int i = 0; i < 5; ++i)
+      for (int j = 0; j < 5; ++j)
+        for (int k = 0; k < 5; ++k)
+          po.grid.push_back(cube.lower() + cube.side * Eigen::Vector3d(i, j, k) / 4.0);
+  const PlanResult r = plan_measurements(config.model.geometry, candidates, po);
+  if (!r.ok) throw UsageError("plan: " + r.message);
+  std::vector<double> rnd = r.random_criteria;
+  std::sort(rnd.begin(), rnd.end());
+  const bool minimise = po.criterion == PlanCriterion::A || po.criterion == PlanCriterion::G;
+  const double median = rnd.empty() ? 0.0 : rnd[rnd.size() / 2];
+  const double best_random = rnd.empty() ? 0.0 : (minimise ? rnd.front() : rnd.back());
+
+  std::string csv = format("# tricept-unc plan: %d of %d candidates in the cube, criterion %s = %.6g (random plans: median %.6g, best %.6g)\n",
+                           o.poses, o.candidates, o.criterion.c_str(), r.criterion, median, best_random);
+  csv += "id,x,y,z,A0,A1,A-1\n";
+  for (std::size_t i = 0; i < r.chosen.size(); ++i) {
+    const Eigen::Vector3d& c = candidates[static_cast<std::size_t>(r.chosen[i])];
+    const ForwardResult<double> fk = forward_kinematics_commanded(config.model.geometry, c);
+    csv += format("p%zu,%.9f,%.9f,%.9f,%.12f,%.12f,%.12f\n", i + 1, fk.point[0], fk.point[1], fk.point[2], c[0], c[1], c[2]);
+  }
+  if (!o.out.empty()) write_file_atomic(o.out, csv);
+
+  if (o.common.json) {
+    nlohmann::ordered_json j;
+    j["command"] = "plan";
+    j["config"] = config.source;
+    j["poses"] = o.poses;
+    j["candidates"] = o.candidates;
+    j["criterion"] = o.criterion;
+    j["frame"] = o.frame;
+    j["value"] = r.criterion;
+    j["random"] = {{"plans", rnd.size()}, {"median", median}, {"best", best_random}};
+    nlohmann::ordered_json ps = nlohmann::ordered_json::array();
+    for (int k : params) ps.push_back(parameter_name(k));
+    j["parameters"] = ps;
+    j["exchanges"] = r.exchanges;
+    j["seconds"] = r.seconds;
+    j["chosen"] = r.chosen;
+    if (!o.out.empty()) j["out"] = o.out;
+    write_document(j);
+  } else {
+    std::string s = format("Measurement plan: %d of %d candidate poses in the cube, config %s\n", o.poses, o.candidates, config.source.c_str());
+    s += format("planned for %zu identifiable deviations%s, criterion %s%s\n", params.size(),
+                instrument ? " (instrument frame: the registration identified with them)" : "", o.criterion.c_str(),
+                minimise ? " (smaller is better)" : " (larger is better)");
+    s += format("plan: %.6g   random plans of %d poses (%zu): median %.6g, best %.6g\n", r.criterion, o.poses, rnd.size(), median, best_random);
+    s += format("%d exchanges, %.3f s\n", r.exchanges, r.seconds);
+    if (o.out.empty()) s += csv; else s += "poses written to " + o.out + "\n";
+    write_stdout(s);
+  }
+  return kExitOk;
+}
+
+}  // namespace tricept::cli

@@ -1,0 +1,797 @@
+// tricept-unc report --out REPORT.html: one self-contained HTML page of the whole analysis (the
+// machine and its inputs, points, workspace, sweep, maps, budget, Monte Carlo, certified bounds,
+// calibration, provenance), every number from the other commands' own JSON documents, run here.
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <sstream>
+
+#include "cli/commands.hpp"
+#include "io/config.hpp"
+#include "io/errors.hpp"
+#include "io/interrupt.hpp"
+#include "app/options.hpp"
+#include "io/output.hpp"
+#include "report/html.hpp"
+#include "io/sha256.hpp"
+#include "io/staging.hpp"
+#include "tricept/kinematics/inverse.hpp"
+#include "tricept/version.hpp"
+
+namespace tricept::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::ordered_json;
+using html::escape;
+using html::num;
+
+const char* const kElements[6] = {"Qx,Qx", "Qx,Qy", "Qx,Qz", "Qy,Qy", "Qy,Qz", "Qz,Qz"};
+const int kElementRow[6] = {0, 0, 0, 1, 1, 2}, kElementCol[6] = {0, 1, 2, 1, 2, 2};
+
+/// A command's JSON document, run in this process on `config` (the command line's own parse,
+/// checks and code).
+ordered_json document(const Config& config, std::vector<std::string> args) {
+  args.insert(args.begin() + 1, "--json");
+  const ConfigOverride use(config);
+  DocumentCapture capture;
+  parse_command_line(args)();
+  return std::move(capture.document);
+}
+
+std::string number_arg(double v) { return format("%.17g", v); }
+
+/// Progress on stderr when it is a terminal.
+void progress(int k, int n, const char* what) {
+  static const bool tty = isatty(2) != 0;
+  if (tty) std::fprintf(stderr, "\rreport: [%d/%d] %-40s", k, n, what);
+  if (tty && k == n) std::fprintf(stderr, "\r%70s\r", "");
+}
+
+/// um from mm, 4 decimals.
+std::string um(double mm) { return num(1e3 * mm, "%.4f"); }
+std::string e4(double v) { return num(v, "%.4e"); }
+std::string mm3(double v) { return num(v, "%.3f"); }
+std::string point_text(const ordered_json& p) {
+  return "(" + mm3(p[0].get<double>()) + ", " + mm3(p[1].get<double>()) + ", " + mm3(p[2].get<double>()) + ")";
+}
+/// A number cell that tests can find: data-k names the document's value it prints.
+std::string cell(const std::string& key, const std::string& text) { return "<span data-k=\"" + key + "\">" + text + "</span>"; }
+
+/// One section: its id, title, one-line reading and body; a section that the config does not allow
+/// (no cube, a cube that leaves the workspace, an unreachable point) says why instead, and the
+/// rest of the report stands. Bad options and internal errors stop the report.
+struct Section {
+  std::string id, title, reading, body;
+};
+
+std::string section_html(const Section& s) {
+  return "<section id=\"" + s.id + "\"><h2>" + escape(s.title) + "</h2><p class=\"reading\">" + s.reading + "</p>\n" + s.body +
+         "</section>\n";
+}
+
+template <class Fn>
+Section guarded(const std::string& id, const std::string& title, Fn&& fn) {
+  try {
+    Section s = fn();
+    s.id = id;
+    s.title = title;
+    return s;
+  } catch (const KinematicsError& e) {
+    return {id, title, "Not computed for this config.", "<p class=\"fail\">" + escape(e.what()) + "</p>"};
+  } catch (const ConfigError& e) {
+    return {id, title, "Not computed for this config.", "<p class=\"fail\">" + escape(e.what()) + "</p>"};
+  }
+}
+
+// ---- 1. The machine ----------------------------------------------------------------------
+
+std::string machine_drawing(const Config& config) {
+  const Geometry<double>& g = config.model.geometry;
+  const Cube* cube = config.cube ? &*config.cube : nullptr;
+  // The pose at the cube's centre (or straight down the central rod at mid-stroke).
+  Eigen::Vector3d Q = cube ? cube->center : Eigen::Vector3d(0, 0, 0.5 * (g.stroke_min + g.stroke_max));
+  const InverseResult<double> ik = inverse_kinematics(g, Q);
+  const bool posed = ik.status == Status::ok || ik.status == Status::out_of_stroke;
+  const Eigen::Matrix3d R = rotation_fixed_platform(trig_of(ik.pose));
+  std::array<Eigen::Vector3d, 3> platform;
+  for (int i = 0; i < 3; ++i) {
+    Eigen::Vector3d v = g.platform_joints[static_cast<std::size_t>(i)];
+    v[2] += ik.pose.z;
+    platform[static_cast<std::size_t>(i)] = R * v + g.central_joint;
+  }
+  Eigen::Vector3d P2 = R * Eigen::Vector3d(0, 0, ik.pose.z) + g.central_joint;
+  double reach = 0.0;
+  for (int i = 0; i < 3; ++i) reach = std::max(reach, g.base_joints[static_cast<std::size_t>(i)].head<2>().norm());
+  if (cube) reach = std::max(reach, cube->center.head<2>().norm() + cube->side);
+  const double pad = 0.12 * reach + 10.0;
+  std::string s;
+  for (int view = 0; view < 2; ++view) {
+    // view 0: top (x, y); view 1: side (x, z).
+    const int a = 0, b = view == 0 ? 1 : 2;
+    double lo_a = -reach - pad, hi_a = reach + pad, lo_b = view == 0 ? -reach - pad : -0.1 * g.stroke_max - pad;
+    double hi_b = view == 0 ? reach + pad : (cube ? cube->center[2] + cube->side : g.stroke_max) + pad;
+    html::Canvas c(lo_a, hi_a, lo_b, hi_b, 330, 330, view == 0 ? "x [mm]" : "x [mm]", view == 0 ? "y [mm]" : "z [mm]",
+                   view == 0 ? "top view (fixed frame)" : "side view (fixed frame)");
+    if (cube) {
+      const Eigen::Vector3d lo = cube->lower(), hi = lo + Eigen::Vector3d::Constant(cube->side);
+      c.rect(lo[a], lo[b], hi[a], hi[b], "#d62728", "rgba(214,39,40,0.08)");
+    }
+    if (posed) {
+      c.line(g.central_joint[a], g.central_joint[b], P2[a], P2[b], "#444", 3.0);
+      for (int i = 0; i < 3; ++i) {
+        const Eigen::Vector3d& bi = g.base_joints[static_cast<std::size_t>(i)];
+        const Eigen::Vector3d& pi = platform[static_cast<std::size_t>(i)];
+        c.line(bi[a], bi[b], pi[a], pi[b], "#1f77b4", 2.0);
+      }
+      for (int i = 0; i < 3; ++i) {
+        const Eigen::Vector3d& pi = platform[static_cast<std::size_t>(i)];
+        const Eigen::Vector3d& pj = platform[static_cast<std::size_t>((i + 1) % 3)];
+        c.line(pi[a], pi[b], pj[a], pj[b], "#2ca02c", 1.5);
+        c.circle(pi[a], pi[b], 3.5, "#2ca02c");
+      }
+      c.line(P2[a], P2[b], Q[a], Q[b], "#ff7f0e", 1.5, true);
+      c.circle(Q[a], Q[b], 3.5, "#ff7f0e");
+    }
+    for (int i = 0; i < 3; ++i) {
+      const Eigen::Vector3d& bi = g.base_joints[static_cast<std::size_t>(i)];
+      c.circle(bi[a], bi[b], 4.5, "#1f77b4");
+      c.text(bi[a], bi[b] + (view == 0 ? 0.04 : -0.06) * reach, kRodNames[i], "middle", 11);
+    }
+    c.circle(g.central_joint[a], g.central_joint[b], 4.0, "#444");
+    s += c.svg();
+  }
+  return "<div class=\"figs\">" + s + "</div><p class=\"caption\">The machine to scale at the pose of the cube's centre: fixed "
+         "joints of the driven rods (blue), the rods, the platform joints (green), the central rod (grey), the tool point "
+         "(orange) and the workspace cube (red).</p>";
+}
+
+Section machine_section(const Config& config) {
+  const Geometry<double>& g = config.model.geometry;
+  Section s;
+  s.reading = format("A Tricept machine with %d uncertain inputs; the driven rods' stroke is [%g, %g] mm.", config.model.size(),
+                     g.stroke_min, g.stroke_max);
+  html::Table geo{"Geometry [mm], fixed frame (base joints) and platform frame (platform joints, tool)",
+                  {"", "x", "y", "z"}, {}};
+  const auto row = [&](const std::string& name, const Eigen::Vector3d& v) {
+    geo.rows.push_back({escape(name), mm3(v[0]), mm3(v[1]), mm3(v[2])});
+  };
+  for (int i = 0; i < 3; ++i) row(std::string("base joint ") + kRodNames[i], g.base_joints[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < 3; ++i) row(std::string("platform joint ") + kRodNames[i], g.platform_joints[static_cast<std::size_t>(i)]);
+  row("tool q", g.tool);
+  row("central joint", g.central_joint);
+  if (!g.rod_offset.isZero(0.0) || !g.rod_scale.isZero(0.0)) {
+    row("rod offset [mm]", g.rod_offset);
+    geo.rows.push_back({"rod scale [mm/mm]", num(g.rod_scale[0], "%.3e"), num(g.rod_scale[1], "%.3e"), num(g.rod_scale[2], "%.3e")});
+  }
+  s.body += machine_drawing(config) + html::table(geo);
+  html::Table in{"Inputs: the distribution of each error, its half-width a (bounded ones), and the standard uncertainty "
+                 "u = sqrt(U_x,ii) (eq. 22; type B, GUM 4.3), in the input's unit",
+                 {"input", "unit", "distribution", "half-width a", "u"}, {}};
+  for (int k = 0; k < config.model.size(); ++k) {
+    const std::size_t u = static_cast<std::size_t>(k);
+    const bool known = u < config.distributions.size();
+    const std::string dist = known ? std::string(to_string(config.distributions[u].distribution)) : "";
+    const bool bounded = known && config.distributions[u].distribution != Distribution::normal;
+    in.rows.push_back({escape(config.model.inputs[u].name), escape(config.model.inputs[u].unit), escape(dist),
+                       bounded ? num(config.distributions[u].scale, "%.4e") : "",
+                       cell("input-u-" + std::to_string(k), num(std::sqrt(std::max(config.model.U_x(k, k), 0.0)), "%.4e"))});
+  }
+  s.body += html::table(in);
+  html::Table cor{"Correlated inputs (nonzero off-diagonal elements of U_x)", {"input", "input", "correlation"}, {}};
+  for (int i = 0; i < config.model.size(); ++i)
+    for (int j = i + 1; j < config.model.size(); ++j)
+      if (config.model.U_x(i, j) != 0.0) {
+        const double d = std::sqrt(config.model.U_x(i, i) * config.model.U_x(j, j));
+        cor.rows.push_back({escape(config.model.inputs[static_cast<std::size_t>(i)].name),
+                            escape(config.model.inputs[static_cast<std::size_t>(j)].name),
+                            num(d > 0 ? config.model.U_x(i, j) / d : 0.0, "%.4f")});
+      }
+  s.body += cor.rows.empty() ? "<p>No correlated inputs: U_x is diagonal.</p>" : html::table(cor);
+  s.body += "<p>How Monte Carlo draws the inputs: " + escape(input_model_description(config)) + ".</p>";
+  return s;
+}
+
+// ---- 2. Points ------------------------------------------------------------------------------
+
+Section points_section(const Config& config) {
+  const Cube& cube = require_cube(config, "report");
+  Section s;
+  html::Table t{"At the cube's centre and corners: standard uncertainties u, the largest one sqrt(lambda_max(U_y)) and the "
+                "95 % coverage ellipsoid's semi-axes [um]; U = 2 u",
+                {"point", "Q [mm]", "u(Qx)", "u(Qy)", "u(Qz)", "U(Qx)", "U(Qy)", "U(Qz)", "sqrt(&lambda;<sub>max</sub>)",
+                 "ellipsoid semi-axes", "&kappa;"},
+                {}};
+  std::vector<std::pair<std::string, Eigen::Vector3d>> points = {{"centre", cube.center}};
+  for (int k = 0; k < 8; ++k)
+    points.emplace_back(format("corner %c%c%c", k & 1 ? '+' : '-', k & 2 ? '+' : '-', k & 4 ? '+' : '-'), cube.corner(k));
+  double worst = 0.0;
+  std::string worst_name;
+  std::string centre_covariance;
+  for (std::size_t p = 0; p < points.size(); ++p) {
+    const auto& [name, Q] = points[p];
+    ordered_json d;
+    try {
+      d = document(config, {"point", "--", number_arg(Q[0]), number_arg(Q[1]), number_arg(Q[2])});
+    } catch (const KinematicsError& e) {
+      t.rows.push_back({escape(name), escape(format("(%.3f, %.3f, %.3f)", Q[0], Q[1], Q[2])), "<span class=\"fail\">" + escape(e.what()) + "</span>"});
+      continue;
+    }
+    const std::string key = "point-" + std::to_string(p);
+    const auto& u = d["standard_uncertainty"];
+    const auto& U = d["expanded_uncertainty"];
+    const auto& axes = d["coverage_ellipsoid"]["axes"];
+    const double lam = d["largest_standard_uncertainty"].get<double>();
+    if (lam > worst) worst = lam, worst_name = name;
+    if (p == 0) {
+      html::Table U{"U<sub>y</sub> at the centre [mm<sup>2</sup>] (eq. 21)", {"", "Qx", "Qy", "Qz"}, {}};
+      for (int i = 0; i < 3; ++i)
+        U.rows.push_back({kAxisNames[i], cell(format("point-0-U%d0", i), e4(d["covariance"][i][0])),
+                          cell(format("point-0-U%d1", i), e4(d["covariance"][i][1])),
+                          cell(format("point-0-U%d2", i), e4(d["covariance"][i][2]))});
+      centre_covariance = html::table(U);
+    }
+    t.rows.push_back({escape(name), point_text(d["point"]), cell(key + "-u0", um(u[0])), cell(key + "-u1", um(u[1])),
+                      cell(key + "-u2", um(u[2])), um(U[0]), um(U[1]), um(U[2]), cell(key + "-lam", um(lam)),
+                      um(axes[0]["semi_axis"]) + ", " + um(axes[1]["semi_axis"]) + ", " + um(axes[2]["semi_axis"]),
+                      num(d["condition_number"].get<double>(), "%.3g")});
+  }
+  s.reading = worst > 0.0 ? format("Of these nine points the %s is positioned least precisely: sqrt(lambda_max) = %.4f um.",
+                                   worst_name.c_str(), 1e3 * worst)
+                          : "No point of the cube has a result.";
+  s.body = html::table(t) + centre_covariance;
+  return s;
+}
+
+// ---- 3. The workspace ------------------------------------------------------------------------
+
+std::string rods_table(const ordered_json& d, const std::string& caption) {
+  html::Table t{caption, {"rod", "min [mm]", "where", "max [mm]", "where", "margin [mm]"}, {}};
+  for (const auto& r : d["rods"])
+    t.rows.push_back({escape(r["rod"].get<std::string>()), mm3(r["min"]), point_text(r["min_at"]), mm3(r["max"]),
+                      point_text(r["max_at"]), num(r["margin"].get<double>(), "%.3f")});
+  return html::table(t);
+}
+
+Section workspace_section(const Config& config) {
+  Section s;
+  const ordered_json largest = document(config, {"cube"});
+  std::string body;
+  if (config.cube) {
+    const ordered_json check = document(config, {"cube", "--check"});
+    const bool inside = check["inside_workspace"].get<bool>();
+    s.reading = inside ? format("The config's cube lies inside the stroke-limited workspace with a worst margin of %.3f mm.",
+                                check["margin"].get<double>())
+                       : format("The config's cube LEAVES the workspace: a rod passes its stroke by %.3f mm.",
+                                -check["margin"].get<double>());
+    body += rods_table(check, "The rods over the config's cube: their extreme lengths, where, and the margin to the stroke");
+  } else {
+    s.reading = "The config has no cube; the largest one is below.";
+  }
+  body += "<p>The largest axis-aligned cube inside the stroke-limited workspace: centre " + point_text(largest["cube"]["center"]) +
+          " mm, side " + cell("cube-largest-side", num(largest["cube"]["side"].get<double>(), "%.3f")) + " mm (worst margin " +
+          num(largest["margin"].get<double>(), "%.3f") + " mm).</p>";
+  s.body = body + rods_table(largest, "The rods over the largest cube");
+  return s;
+}
+
+// ---- 4. The sweep ------------------------------------------------------------------------------
+
+/// True for the paper's machine, inputs and cube (its eq. 24 applies).
+bool is_papers_config(const Config& config) {
+  const Config paper = paper_config();
+  return config.paper_form && has_paper_joint_angles(config.design) && config.cube && paper.cube &&
+         config.cube->center == paper.cube->center && config.cube->side == paper.cube->side && config.U_x == paper.U_x &&
+         config.design.base_radius == paper.design.base_radius && config.design.platform_radius == paper.design.platform_radius &&
+         config.design.stroke_min == paper.design.stroke_min && config.design.stroke_max == paper.design.stroke_max &&
+         config.design.tool == paper.design.tool;
+}
+
+Section sweep_section(const Config& config) {
+  require_cube(config, "report");
+  const ordered_json d = document(config, {"sweep"});
+  Section s;
+  const ordered_json& methods = d["methods"];
+  const bool base = methods.contains("base"), direct = methods.contains("direct");
+  // The paper's printed eq. (24) (tests/test_sweep.cpp checks the base method against it).
+  const double paper_lo[6] = {0.0000185, -7.0896e-6, -7.3262e-6, 0.0000185, -7.3394e-6, 0.0000038};
+  const double paper_hi[6] = {0.0000368, 7.0896e-6, 7.2188e-6, 0.0000370, 7.3394e-6, 0.0000138};
+  const bool paper = base && is_papers_config(config);
+  std::vector<std::string> head = {"U<sub>y</sub> element"};
+  if (direct) head.insert(head.end(), {"direct: min", "direct: max", "min at Q [mm]", "max at Q [mm]"});
+  if (base) head.insert(head.end(), {"base (eq. 24): min", "base: max"});
+  if (paper) head.insert(head.end(), {"paper's eq. (24): min", "max"});
+  html::Table t{"The extremes of U_y [mm<sup>2</sup>] over the cube along rays of fixed (alpha, beta): the direct method's true "
+                "range and the paper's base-matrix method's enclosure",
+                head, {}};
+  for (int e = 0; e < 6; ++e) {
+    std::vector<std::string> row = {kElements[e]};
+    const int k = kElementRow[e], l = kElementCol[e];
+    if (direct) {
+      const ordered_json& m = methods["direct"];
+      row.push_back(cell(format("sweep-direct-min-%d%d", k, l), e4(m["min"][k][l])));
+      row.push_back(cell(format("sweep-direct-max-%d%d", k, l), e4(m["max"][k][l])));
+      row.push_back(point_text(m["extrema"][e]["min"]["point"]));
+      row.push_back(point_text(m["extrema"][e]["max"]["point"]));
+    }
+    if (base) {
+      row.push_back(cell(format("sweep-base-min-%d%d", k, l), e4(methods["base"]["min"][k][l])));
+      row.push_back(cell(format("sweep-base-max-%d%d", k, l), e4(methods["base"]["max"][k][l])));
+    }
+    if (paper) {
+      row.push_back(e4(paper_lo[e]));
+      row.push_back(e4(paper_hi[e]));
+    }
+    t.rows.push_back(row);
+  }
+  const ordered_json& m = methods[direct ? "direct" : "base"]["standard_uncertainty"];
+  s.reading = format("Over the cube u(Qx) lies in [%.4f, %.4f] um, u(Qy) in [%.4f, %.4f] um and u(Qz) in [%.4f, %.4f] um (%s method).",
+                     1e3 * m["min"][0].get<double>(), 1e3 * m["max"][0].get<double>(), 1e3 * m["min"][1].get<double>(),
+                     1e3 * m["max"][1].get<double>(), 1e3 * m["min"][2].get<double>(), 1e3 * m["max"][2].get<double>(),
+                     direct ? "direct" : "base");
+  s.body = html::table(t) + format("<p>%ld rays of a %dx%d grid over (alpha, beta) cross the cube; %ld ray analyses, %ld evaluations "
+                                   "(%s).%s</p>",
+                                   d["grid_rays_crossing"].get<long>(), d["grid"].get<int>(), d["grid"].get<int>(),
+                                   d["ray_analyses"].get<long>(), d["evaluations"].get<long>(),
+                                   escape(d["route"].get<std::string>()).c_str(),
+                                   paper ? " The paper prints its eq. (24) to two or three significant digits on the diagonal "
+                                           "and five off it; the base method reproduces every printed value."
+                                         : "");
+  return s;
+}
+
+// ---- 5. Maps ---------------------------------------------------------------------------------
+
+/// Reads a CSV of numbers (comment lines '#', one header line).
+std::vector<std::vector<std::string>> read_csv(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("report: cannot read " + path.string());
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  bool header = false;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (!header) {
+      header = true;
+      continue;
+    }
+    rows.push_back(split_list(line));
+  }
+  return rows;
+}
+
+/// A heat map of scattered (u, v, value) rows that lie on a regular grid.
+html::HeatMap grid_map(const std::vector<std::array<double, 3>>& points) {
+  html::HeatMap m;
+  for (const auto& p : points) {
+    m.u.push_back(p[0]);
+    m.v.push_back(p[1]);
+  }
+  const auto uniq = [](std::vector<double>& a) {
+    std::sort(a.begin(), a.end());
+    a.erase(std::unique(a.begin(), a.end(), [](double x, double y) { return std::abs(x - y) <= 1e-9 * (1 + std::abs(x)); }), a.end());
+  };
+  uniq(m.u);
+  uniq(m.v);
+  m.value.assign(m.u.size() * m.v.size(), std::nan(""));
+  for (const auto& p : points) {
+    const auto i = std::lower_bound(m.u.begin(), m.u.end(), p[0] - 1e-9 * (1 + std::abs(p[0]))) - m.u.begin();
+    const auto j = std::lower_bound(m.v.begin(), m.v.end(), p[1] - 1e-9 * (1 + std::abs(p[1]))) - m.v.begin();
+    m.value[static_cast<std::size_t>(j) * m.u.size() + static_cast<std::size_t>(i)] = p[2];
+  }
+  return m;
+}
+
+Section maps_section(const Config& config, const ordered_json& budget) {
+  require_cube(config, "report");
+  // The maps command into a scratch folder beside nothing of the user's ($TMPDIR, else /tmp),
+  // removed at the end, also when the report is interrupted or fails.
+  std::error_code tmp_ec;
+  fs::path tmp = fs::temp_directory_path(tmp_ec);
+  if (tmp_ec) tmp = "/tmp";
+  std::string pattern = (tmp / "tricept-report-XXXXXX").string();
+  if (mkdtemp(pattern.data()) == nullptr)
+    throw OutputError("report: cannot create a scratch folder in '" + tmp.string() + "': " + std::strerror(errno));
+  const fs::path dir = fs::path(pattern) / "maps";
+  struct Remove {
+    fs::path p;
+    ~Remove() {
+      std::error_code ec;
+      fs::remove_all(p, ec);
+    }
+  } remove{pattern};
+  const ordered_json d = document(config, {"maps", "--out", dir.string(), "--no-plots", "--face-grid", "25", "--grid", "32"});
+  Section s;
+  const ordered_json& faces = d["largest_standard_uncertainty_on_faces"];
+  s.reading = format("On the cube's faces sqrt(lambda_max(U_y)) ranges from %.4f to %.4f um, largest at Q = %s mm.",
+                     1e3 * faces["min"].get<double>(), 1e3 * faces["max"].get<double>(), point_text(faces["max_at"]).c_str());
+  std::map<std::string, std::vector<std::array<double, 3>>> by_face;
+  for (const auto& row : read_csv(dir / "largest_uncertainty_faces.csv"))
+    by_face[row[0]].push_back({std::stod(row[1]), std::stod(row[2]), std::stod(row[6])});
+  const char* axis = "xyz";
+  std::string figs;
+  for (const char* face : {"x-", "x+", "y-", "y+", "z-", "z+"}) {
+    html::HeatMap m = grid_map(by_face[face]);
+    const int k = face[0] - 'x';
+    const int a = k == 0 ? 1 : 0, b = k == 2 ? 1 : 2;
+    m.title = std::string("face ") + face + " (" + axis[k] + " = " + (face[1] == '-' ? "min" : "max") + ")";
+    m.u_label = std::string(1, axis[a]) + " [mm]";
+    m.v_label = std::string(1, axis[b]) + " [mm]";
+    m.unit = "sqrt(lambda_max) [um]";
+    figs += html::svg_heatmap(m);
+  }
+  s.body = "<div class=\"figs\">" + figs + "</div><p class=\"caption\">The largest standard uncertainty sqrt(lambda_max(U_y)) [um] "
+           "on the six faces of the cube.</p>";
+  // The paper's influence maps (its Figures 3-10) of the input that dominates each variance, where
+  // the maps have the base matrices (the closed form); else each variance's largest value along
+  // each ray, all inputs together.
+  std::string infl;
+  bool by_input = false;
+  for (int k = 0; k < 3; ++k) {
+    const std::string element = std::string(kAxisNames[k]) + kAxisNames[k];
+    std::vector<std::array<double, 3>> pts;
+    std::string title;
+    if (budget.contains("budget")) {
+      const ordered_json& rows = budget["budget"][k]["inputs"];
+      std::size_t best = 0;
+      for (std::size_t i = 0; i < rows.size(); ++i)
+        if (rows[i]["dominant_fraction"].get<double>() > rows[best]["dominant_fraction"].get<double>()) best = i;
+      const std::string name = rows[best]["input"].get<std::string>();
+      std::string file_name = name;
+      for (std::size_t p = file_name.find("A-1"); p != std::string::npos; p = file_name.find("A-1")) file_name.replace(p, 3, "Am1");
+      const fs::path f = dir / ("base_" + file_name + "-" + file_name + "_" + element + "_max.csv");
+      int index = -1;
+      for (int i = 0; i < config.model.size(); ++i)
+        if (config.model.inputs[static_cast<std::size_t>(i)].name == name) index = i;
+      if (fs::exists(f) && index >= 0) {
+        // A base matrix's map is A E A^T for a unit E (mm^2/mm^2): times the input's variance, its
+        // contribution to the variance [mm^2].
+        for (const auto& row : read_csv(f))
+          pts.push_back({std::stod(row[0]), std::stod(row[1]), std::stod(row[2]) * config.model.U_x(index, index)});
+        title = "u(" + std::string(kAxisNames[k]) + ")^2 from " + name + ", max over each ray";
+        by_input = true;
+      }
+    }
+    if (pts.empty()) {
+      const fs::path f = dir / ("direct_" + element + "_max.csv");
+      if (!fs::exists(f)) continue;
+      for (const auto& row : read_csv(f)) pts.push_back({std::stod(row[0]), std::stod(row[1]), std::stod(row[2])});
+      title = "u(" + std::string(kAxisNames[k]) + ")^2, max over each ray";
+    }
+    html::HeatMap m = grid_map(pts);
+    m.title = title;
+    m.u_label = "alpha [deg]";
+    m.v_label = "beta [deg]";
+    m.unit = by_input ? "contribution [um^2]" : "variance [um^2]";
+    m.scale = 1e6;
+    infl += html::svg_heatmap(m);
+  }
+  if (!infl.empty())
+    s.body += "<div class=\"figs\">" + infl + "</div><p class=\"caption\">" +
+              (by_input ? "Influence maps (the paper's Figures 3-10): for each coordinate, the contribution of the input that "
+                          "dominates its variance most often over the cube (section budget), the largest along each ray of fixed "
+                          "(alpha, beta)."
+                        : "For each coordinate, the largest variance along each ray of fixed (alpha, beta), all inputs together "
+                          "(the full model's maps have no per-input base matrices; the budget below says which inputs dominate).") +
+              "</p>";
+  return s;
+}
+
+// ---- 6. The budget -----------------------------------------------------------------------------
+
+Section budget_section(const Config& config, const ordered_json& d) {
+  require_cube(config, "report");
+  Section s;
+  std::string figs, reading;
+  for (int k = 0; k < 3; ++k) {
+    const ordered_json& c = d["budget"][k];
+    std::vector<html::RangeBar> bars;
+    std::string top;
+    double top_fraction = -1.0;
+    for (const auto& r : c["inputs"]) {
+      html::RangeBar b;
+      b.label = r["input"].get<std::string>();
+      b.lo = 100 * r["share_min"].get<double>();
+      b.hi = 100 * r["share_max"].get<double>();
+      const double f = r["dominant_fraction"].get<double>();
+      b.note = f > 0 ? format("dominates at %.0f %%", 100 * f) : "";
+      if (f > top_fraction) top_fraction = f, top = b.label;
+      if (config.model.size() <= 12 || b.hi >= 1.0) bars.push_back(b);
+    }
+    figs += html::svg_range_bars(bars, "share of u(" + std::string(kAxisNames[k]) + ")^2 [%]", 100.0,
+                                 "Budget of " + std::string(kAxisNames[k]) + " over the cube");
+    reading += format("%s%s dominates u(%s) at %.0f %% of the grid", k ? "; " : "", top.c_str(), kAxisNames[k], 100 * top_fraction);
+  }
+  s.reading = reading + ".";
+  s.body = "<div class=\"figs col\">" + figs + "</div><p class=\"caption\">Each input's share of each variance: its range over a " +
+           std::to_string(d["grid"].get<int>()) + "<sup>3</sup> grid of the cube (bar), and where it is the largest share." +
+           (config.model.size() > 12 ? " Inputs whose share stays below 1 % are left out." : "") + "</p>";
+  return s;
+}
+
+// ---- 7. Monte Carlo --------------------------------------------------------------------------
+
+Section mc_section(const Config& config, long trials) {
+  require_cube(config, "report");
+  const ordered_json d = document(config, {"mc", "--cube", "--trials", std::to_string(trials)});
+  Section s;
+  html::Table t{format("Monte Carlo (JCGM 101, %ld trials a point, seed 1) through the exact forward kinematics against the GUM "
+                       "result: standard uncertainties [um] and the validation of the GUM's 95 %% interval (JCGM 101 section 8)",
+                       trials),
+                {"point", "u MC (Qx, Qy, Qz)", "u GUM (Qx, Qy, Qz)", "max(d_low, d_high) / delta", "validated"}, {}};
+  int passed = 0, total = 0;
+  double worst_ratio = 0.0;
+  for (const auto& p : d["points"]) {
+    std::string mc, gum, ratio, ok;
+    bool all = true;
+    for (int k = 0; k < 3; ++k) {
+      const auto& v = p["validation"][k];
+      mc += (k ? ", " : "") + um(p["standard_uncertainty"][k]);
+      gum += (k ? ", " : "") + um(v["u_gum"]);
+      const double r = std::max(v["d_low"].get<double>(), v["d_high"].get<double>()) / v["delta"].get<double>();
+      worst_ratio = std::max(worst_ratio, r);
+      ratio += (k ? ", " : "") + num(r, "%.2f");
+      all = all && v["passed"].get<bool>();
+    }
+    passed += all ? 1 : 0;
+    ++total;
+    t.rows.push_back({escape(p["name"].get<std::string>()), mc, gum, ratio, all ? "yes" : "<b>no</b>"});
+  }
+  s.reading = passed == total
+                  ? format("The GUM result is validated at all %d points (every coordinate within the numerical tolerance).", total)
+                  : format("The GUM result is validated at %d of the %d points: its 95 %% interval ends differ from Monte Carlo's by "
+                           "up to %.1f times the numerical tolerance.",
+                           passed, total, worst_ratio);
+  s.body = html::table(t) + "<p>Inputs drawn as: " + escape(d["input_model"].get<std::string>()) +
+           ". A ratio above 1 means the GUM interval's end differs from Monte Carlo's by more than the tolerance delta "
+           "(for rectangular inputs the GUM's normal interval is wider than the true one: JCGM 101's own example).</p>";
+  return s;
+}
+
+// ---- 8. Certified bounds ---------------------------------------------------------------------------
+
+Section certify_section(const Config& config, double tolerance) {
+  require_cube(config, "report");
+  const ordered_json d = document(config, {"certify", "--tol", number_arg(tolerance)});
+  Section s;
+  html::Table t{"Certified bounds of U_y [mm<sup>2</sup>] over the whole cube (interval branch and bound): no point of the cube lies "
+                "beyond a bound; the attained value is reached at the point given",
+                {"element", "certified min", "attained min", "gap / range", "certified max", "attained max", "gap / range"}, {}};
+  for (const auto& e : d["elements"]) {
+    const double range = e["max"]["attained"].get<double>() - e["min"]["attained"].get<double>();
+    const auto gap = [&](const ordered_json& b) { return num(range > 0 ? b["gap"].get<double>() / range : 0.0, "%.1e"); };
+    t.rows.push_back({escape(e["element"].get<std::string>()), e4(e["min"]["bound"]), e4(e["min"]["attained"]), gap(e["min"]),
+                      e4(e["max"]["bound"]), e4(e["max"]["attained"]), gap(e["max"])});
+  }
+  const ordered_json& lam = d["largest_standard_uncertainty"];
+  s.reading = format("Certified: sqrt(lambda_max(U_y)) <= %.4f um everywhere in the cube (%.4f um attained), %s.",
+                     1e3 * lam["bound"].get<double>(), 1e3 * lam["attained"].get<double>(),
+                     d["status"] == "ok" ? "every gap within the tolerance" : "NOT every gap within the tolerance");
+  s.body = html::table(t) + format("<p>%ld boxes, tolerance %g of each range, route: %s.</p>", d["boxes"].get<long>(), tolerance,
+                                   escape(d["route"].get<std::string>()).c_str());
+  return s;
+}
+
+// ---- 9. Calibration ------------------------------------------------------------------------------
+
+/// The `calibrate --json` document in `path`; UsageError when it cannot be read or is not one.
+ordered_json read_calibration(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw UsageError("report: --calibration: cannot open " + path);
+  ordered_json d;
+  try {
+    d = ordered_json::parse(in);
+  } catch (const std::exception& e) {
+    throw UsageError("report: --calibration: " + path + " is not JSON: " + e.what());
+  }
+  if (!d.is_object() || !d.contains("command") || d["command"] != "calibrate" || !d.contains("fit") ||
+      !d.contains("parameters") || !d.contains("largest_residuals"))
+    throw UsageError("report: --calibration: " + path + " is not the output of tricept-unc calibrate --json");
+  return d;
+}
+
+Section calibration_section(const Config& config, const ordered_json& d) {
+  Section s;
+  const ordered_json& fit = d["fit"];
+  s.reading = format("%d measurements; %zu deviations identified; chi-square %.4g for %d degrees of freedom (%s); RMS residual %.3f um.",
+                     fit["measurements"].get<int>(), d["parameters"].size(), fit["chi2"].get<double>(), fit["dof"].get<int>(),
+                     fit["chi2_passed"].get<bool>() ? "passed" : "FAILED", 1e3 * fit["rms_residual_mm"].get<double>());
+  // u: the calibrated machine's (the deviations left out considered); u (fit alone): if they were zero.
+  const bool fit_alone = !d["parameters"].empty() && d["parameters"][0].contains("standard_uncertainty_fit");
+  const std::size_t considered = d.contains("considered") ? d["considered"].size() : 0;
+  if (considered > 0)
+    s.reading += format(" The stated uncertainties count the %zu deviations the fit left out (held at nominal; their prior considered).",
+                        considered);
+  html::Table p{"The identified deviations and their standard uncertainties",
+                fit_alone ? std::vector<std::string>{"parameter", "unit", "value", "u", "u (fit alone)"}
+                          : std::vector<std::string>{"parameter", "unit", "value", "u"},
+                {}};
+  for (const auto& r : d["parameters"]) {
+    std::vector<std::string> row = {escape(r["name"].get<std::string>()), escape(r["unit"].get<std::string>()),
+                                    num(r["value"].get<double>(), "%.6e"), num(r["standard_uncertainty"].get<double>(), "%.3e")};
+    if (fit_alone) row.push_back(num(r["standard_uncertainty_fit"].get<double>(), "%.3e"));
+    p.rows.push_back(row);
+  }
+  s.body = html::table(p);
+  std::vector<html::RangeBar> bars;
+  double top = 1.0;
+  for (const auto& r : d["largest_residuals"]) {
+    html::RangeBar b;
+    b.label = r["id"].get<std::string>() + " (line " + std::to_string(r["line"].get<int>()) + ")";
+    b.hi = r["normalised"].get<double>();
+    b.note = format("%.2f", b.hi);
+    top = std::max(top, b.hi);
+    bars.push_back(b);
+  }
+  if (!bars.empty()) s.body += html::svg_range_bars(bars, "normalised residual", std::ceil(top), "The largest residuals");
+  // Before against after: the nominal config's and the calibrated config's uncertainty at the cube's centre.
+  if (d.contains("out") && config.cube) {
+    Config calibrated;
+    try {
+      calibrated = load_config_file(d["out"].get<std::string>());
+    } catch (const ConfigError& e) {
+      s.body += "<p class=\"fail\">The calibrated config cannot be read for the comparison: " + escape(e.what()) + "</p>";
+      return s;
+    }
+    const Eigen::Vector3d& c = config.cube->center;
+    const std::vector<std::string> args = {"point", "--", number_arg(c[0]), number_arg(c[1]), number_arg(c[2])};
+    const ordered_json before = document(config, args), after = document(calibrated, args);
+    html::Table t{"At the cube's centre, before (this config) and after (the calibrated config, " + escape(d["out"].get<std::string>()) +
+                      ") [um]",
+                  {"", "u(Qx)", "u(Qy)", "u(Qz)", "sqrt(&lambda;<sub>max</sub>)"}, {}};
+    for (const auto* row : {&before, &after})
+      t.rows.push_back({row == &before ? "before" : "after", um((*row)["standard_uncertainty"][0]), um((*row)["standard_uncertainty"][1]),
+                        um((*row)["standard_uncertainty"][2]), um((*row)["largest_standard_uncertainty"])});
+    s.body += html::table(t);
+  }
+  return s;
+}
+
+// ---- 10. Provenance ------------------------------------------------------------------------------
+
+Section provenance_section(const Config& config, const std::string& config_text) {
+  Section s;
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  char date[32];
+  std::strftime(date, sizeof date, "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&now));
+  s.reading = "What produced this report.";
+  html::Table t{"", {}, {}};
+  t.rows.push_back({"tricept", escape(std::string("tricept-unc ") + kVersion)});
+  t.rows.push_back({"date", date});
+  t.rows.push_back({"command", "<code>" + escape(invocation()) + "</code>"});
+  t.rows.push_back({"config", escape(config.source)});
+  t.rows.push_back({"config SHA-256", "<code data-k=\"config-sha256\">" + sha256_hex(config_text) + "</code>"});
+  s.body = html::table(t) + "<details open><summary>The config</summary><pre>" + escape(config_text) + "</pre></details>";
+  return s;
+}
+
+const char* const kStyle = R"(
+body{font-family:"DejaVu Sans",Arial,sans-serif;font-size:13px;color:#222;max-width:1100px;margin:24px auto;padding:0 16px}
+h1{font-size:22px;margin-bottom:2px} h2{font-size:17px;border-bottom:1px solid #bbb;padding-bottom:3px;margin-top:28px}
+p.reading{font-weight:bold;color:#0b4f8a} p.caption{color:#555;font-size:12px} .fail{color:#b00}
+table{border-collapse:collapse;margin:8px 0 14px} caption{text-align:left;color:#444;padding:3px 0;font-size:12px}
+th,td{border:1px solid #ccc;padding:3px 7px;text-align:right;white-space:nowrap} th{background:#f0f3f7} td:first-child,th:first-child{text-align:left}
+.figs{display:flex;flex-wrap:wrap;gap:6px} .figs.col{flex-direction:column}
+svg.plot{font-size:10px;font-family:inherit} svg .t{font-size:12px;font-weight:bold} svg .frame{fill:none;stroke:#444;stroke-width:0.8}
+svg .ax{stroke:#444} svg .bar{fill:#1f77b4;opacity:0.8} svg .mark{fill:#d62728}
+pre{background:#f7f7f7;border:1px solid #ddd;padding:8px;font-size:11px;white-space:pre-wrap}
+nav a{margin-right:10px}
+@page{size:A4;margin:14mm}
+@media print{body{margin:0;max-width:none;font-size:11px} nav{display:none} section{break-before:page} section:first-of-type{break-before:auto}
+ .figs svg{break-inside:avoid} table{break-inside:auto;font-size:9px} tr{break-inside:avoid} th,td{white-space:normal;padding:2px 4px}}
+)";
+
+/// Chromium's executable on PATH, or empty.
+std::string find_chromium() {
+  const char* path = std::getenv("PATH");
+  if (path == nullptr) return "";
+  for (const std::string& dir : split_list(path, ':'))
+    for (const char* name : {"chromium", "chromium-browser", "google-chrome"}) {
+      const fs::path p = fs::path(dir.empty() ? "." : dir) / name;
+      if (access(p.c_str(), X_OK) == 0) return p.string();
+    }
+  return "";
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+}  // namespace
+
+int run_report(const ReportOptions& o) {
+  if (o.out.empty()) throw UsageError("report: --out REPORT.html is required");
+  if (o.mc_trials < 1000) throw UsageError(format("report: --mc-trials %ld: at least 1000", o.mc_trials));
+  std::string chromium;
+  if (!o.pdf.empty()) {
+    chromium = find_chromium();
+    if (chromium.empty())
+      throw UsageError("report: --pdf needs Chromium, which is not on PATH (Debian: apt-get install chromium); nothing was written");
+  }
+  const Config config = load_config(o.common);
+  const ordered_json calibration = o.calibration.empty() ? ordered_json() : read_calibration(o.calibration);
+  std::string config_text;
+  if (o.common.config_path.empty()) {
+    config_text = std::string(paper_config_text());
+  } else {
+    std::ifstream in(o.common.config_path, std::ios::binary);
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    config_text = ss.str();
+  }
+  const int steps = 8 + (o.certify ? 1 : 0) + (o.calibration.empty() ? 0 : 1);
+  int step = 0;
+  std::vector<Section> sections;
+  const auto add = [&](const char* what, Section s) {
+    throw_if_interrupted();
+    progress(++step, steps, what);
+    sections.push_back(std::move(s));
+  };
+  add("the machine", guarded("machine", "1. The machine and its inputs", [&] { return machine_section(config); }));
+  add("points", guarded("points", "2. The uncertainty at the cube's centre and corners", [&] { return points_section(config); }));
+  add("workspace", guarded("workspace", "3. The workspace", [&] { return workspace_section(config); }));
+  add("sweep", guarded("sweep", "4. The sweep: the extremes of U_y over the cube", [&] { return sweep_section(config); }));
+  ordered_json budget;
+  try {
+    if (config.cube) budget = document(config, {"budget", "--cube"});
+  } catch (const KinematicsError&) {
+  }
+  add("maps", guarded("maps", "5. Maps", [&] { return maps_section(config, budget); }));
+  add("budget", guarded("budget", "6. The budget over the cube", [&] {
+        if (budget.is_null()) return budget_section(config, document(config, {"budget", "--cube"}));
+        return budget_section(config, budget);
+      }));
+  add("Monte Carlo", guarded("mc", "7. Monte Carlo validation", [&] { return mc_section(config, o.mc_trials); }));
+  if (o.certify)
+    add("certify", guarded("certify", "8. Certified bounds", [&] { return certify_section(config, o.certify_tolerance); }));
+  if (!o.calibration.empty())
+    add("calibration", guarded("calibration", "9. Calibration", [&] { return calibration_section(config, calibration); }));
+  add("provenance", guarded("provenance", "10. Provenance", [&] { return provenance_section(config, config_text); }));
+
+  std::string page = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>tricept report: " +
+                     escape(config.source) + "</title><style>" + kStyle + "</style></head><body>\n";
+  page += "<h1>Positioning uncertainty of a Tricept machine</h1><p>Config " + escape(config.source) +
+          "; units: mm, um (micrometres), mm<sup>2</sup>; GUM (JCGM 100) with U_y = A U_x A<sup>T</sup> (eqs. 20-22 of "
+          "Kurekov&aacute; et al., Acta IMEKO 4(4), 2015), validated by Monte Carlo (JCGM 101).</p>\n<nav>";
+  for (const Section& s : sections) page += "<a href=\"#" + s.id + "\">" + escape(s.title) + "</a>";
+  page += "</nav>\n";
+  for (const Section& s : sections) page += section_html(s);
+  page += "</body></html>\n";
+  throw_if_interrupted();
+  if (o.pdf.empty()) {
+    write_file_atomic(o.out, page);
+    return kExitOk;
+  }
+  // The PDF: Chromium prints the page (A4, the print stylesheet) into a temporary beside it.
+  write_file_atomic(o.out, page);
+  const std::string tmp = o.pdf + ".tmp-" + std::to_string(getpid());
+  const std::string command = shell_quote(chromium) + " --headless --no-sandbox --disable-gpu --no-pdf-header-footer --print-to-pdf=" +
+                              shell_quote(tmp) + " " + shell_quote("file://" + fs::absolute(o.out).string()) + " > /dev/null 2>&1";
+  const int rc = std::system(command.c_str());
+  std::error_code ec;
+  if (rc != 0 || !fs::exists(tmp) || fs::file_size(tmp, ec) == 0) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error("report: Chromium could not print " + o.out + " to PDF (exit " + std::to_string(rc) + ")");
+  }
+  fs::rename(tmp, o.pdf, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw OutputError("report: cannot write " + o.pdf + ": " + ec.message());
+  }
+  return kExitOk;
+}
+
+}  // namespace tricept::cli

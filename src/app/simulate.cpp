@@ -1,0 +1,99 @@
+// tricept-unc simulate: synthetic tool-point measurements of a machine whose deviations are known.
+#include <cstdio>
+#include <optional>
+
+#include "cli/commands.hpp"
+#include "io/errors.hpp"
+#include "app/model.hpp"
+#include "io/measurements.hpp"
+#include "app/options.hpp"
+#include "io/output.hpp"
+#include "io/staging.hpp"
+#include "tricept/calibration/simulate.hpp"
+#include "tricept/kinematics/inverse.hpp"
+
+namespace tricept::cli {
+
+int run_simulate(const SimulateOptions& o) {
+  const Config nominal = load_config(o.common);
+  const Config truth = load_config_file(o.truth);
+  if ((o.poses > 0) == !o.plan.empty()) throw UsageError("simulate: give exactly one of --poses N and --plan FILE");
+  if (o.frame != "machine" && o.frame != "instrument")
+    throw UsageError("simulate: --frame: expected machine or instrument, got '" + o.frame + "'");
+  SimulationOptions so;
+  so.noise_mm = o.noise;
+  so.outlier_fraction = o.outliers;
+  so.seed = o.seed;
+  so.frame = o.frame == "instrument" ? MeasurementFrame::instrument : MeasurementFrame::machine;
+  if (!o.registration.empty()) {
+    if (so.frame != MeasurementFrame::instrument) throw UsageError("simulate: --registration needs --frame instrument");
+    const std::vector<std::string> parts = split_list(o.registration);
+    if (parts.size() != 6)
+      throw UsageError("simulate: --registration: expected wx,wy,wz,tx,ty,tz (6 numbers), got '" + o.registration + "'");
+    const auto v = parse_numbers<6>(parts, {"wx", "wy", "wz", "tx", "ty", "tz"}, "simulate --registration");
+    for (int k = 0; k < 6; ++k) so.registration[k] = v[static_cast<std::size_t>(k)];
+  }
+  if (const std::optional<TrackerModel> tracker = tracker_from_options(o.tracker, "simulate")) {
+    so.use_tracker = true;
+    so.tracker = *tracker;
+  }
+  const std::vector<Eigen::Vector3d> commanded =
+      o.plan.empty() ? commanded_in_cube(nominal, o.poses, o.seed, "simulate") : commanded_from_csv(read_csv_file(o.plan));
+  // Temperatures: each pose's uniform in the range (its own stream), the truth's thermal input
+  // (its direction per K on the truth's geometry) moving the true machine.
+  std::vector<double> temperature;
+  if (!o.temperature_range.empty()) {
+    const std::vector<std::string> parts = split_list(o.temperature_range);
+    if (parts.size() != 2) throw UsageError("simulate: --temperature-range: expected T1,T2 [degC], got '" + o.temperature_range + "'");
+    const auto t = parse_numbers<2>(parts, {"T1", "T2"}, "simulate --temperature-range");
+    if (!(t[0] <= t[1]) || t[0] < -273.15 || t[1] > 1000.0)
+      throw UsageError("simulate: --temperature-range: expected T1 <= T2 within [-273.15, 1000] degC, got '" + o.temperature_range + "'");
+    int count = 0;
+    for (const Input& x : truth.model.inputs)
+      if (x.unit == "K") {
+        so.thermal_direction = x.direction;
+        ++count;
+      }
+    if (count != 1)
+      throw UsageError(format("simulate: --temperature-range: the truth's config needs exactly one thermal input (thermal.NAME with its expansion), it has %d", count));
+    for (std::size_t k = 0; k < commanded.size(); ++k) {
+      TrialRng rng(o.seed ^ 0x7E3BULL, static_cast<std::uint64_t>(k));
+      temperature.push_back(t[0] + (t[1] - t[0]) * rng.uniform());
+      so.temperature_deviation_K.push_back(temperature.back() - o.reference_temperature);
+    }
+  }
+  const SimulationResult sim = simulate_measurements(nominal.model.geometry, truth.model.geometry, commanded, so);
+  if (sim.status == Status::invalid_input) throw UsageError("simulate: " + sim.message);
+  if (sim.status != Status::ok) throw KinematicsError("simulate: " + sim.message);
+  std::string noise = format("noise %g mm", o.noise);
+  if (so.use_tracker)
+    noise = format("tracker at (%g, %g, %g) mm, MPE range %g um + %g um/m, transverse %g um + %g um/m, k = %g", so.tracker.station[0],
+                   so.tracker.station[1], so.tracker.station[2], so.tracker.range_um, so.tracker.range_um_per_m,
+                   so.tracker.transverse_um, so.tracker.transverse_um_per_m, so.tracker.coverage_factor);
+  if (!temperature.empty())
+    noise += format(", temperatures %s degC (reference %g degC)", o.temperature_range.c_str(), o.reference_temperature);
+  std::string text = format("# tricept-unc simulate: truth %s, nominal %s, %zu poses, %s, outliers %g, seed %llu, %s frame\n",
+                            o.truth.c_str(), nominal.source.c_str(), commanded.size(), noise.c_str(), o.outliers,
+                            static_cast<unsigned long long>(o.seed), o.frame.c_str());
+  text += so.use_tracker ? "id,A0,A1,A-1,x,y,z,sxx,sxy,sxz,syy,syz,szz" : "id,A0,A1,A-1,x,y,z,sigma";
+  text += temperature.empty() ? "\n" : ",T\n";
+  for (std::size_t k = 0; k < sim.measurements.size(); ++k) {
+    const ToolPointMeasurement& m = sim.measurements[k];
+    text += format("%s,%.12f,%.12f,%.12f,%.9f,%.9f,%.9f", m.id.c_str(), m.commanded[0], m.commanded[1], m.commanded[2], m.point[0],
+                   m.point[1], m.point[2]);
+    if (so.use_tracker) {
+      const Eigen::Matrix3d& C = m.covariance;
+      text += format(",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g", C(0, 0), C(0, 1), C(0, 2), C(1, 1), C(1, 2), C(2, 2));
+    } else {
+      text += format(",%.9g", m.sigma[0]);
+    }
+    text += temperature.empty() ? "\n" : format(",%.6f\n", temperature[k]);
+  }
+  if (o.out.empty() || o.out == "-")
+    write_stdout(text);
+  else
+    write_file_atomic(o.out, text);
+  return kExitOk;
+}
+
+}  // namespace tricept::cli

@@ -1,0 +1,211 @@
+// tricept-unc sweep: extrema of U_y over the config's cube, by the paper's base-matrix method
+// (eq. 24) and directly, with the rod-stroke check of the cube.
+#include <cmath>
+#include <numbers>
+
+#include "cli/commands.hpp"
+#include "io/errors.hpp"
+#include "app/options.hpp"
+#include "app/model.hpp"
+#include "io/output.hpp"
+#include "io/interrupt.hpp"
+#include "tricept/sweep/sweep.hpp"
+#include "tricept/workspace/inscribed_cube.hpp"
+
+namespace tricept::cli {
+namespace {
+
+const char* const kElementNames[6] = {"Qx,Qx", "Qx,Qy", "Qx,Qz", "Qy,Qy", "Qy,Qz", "Qz,Qz"};
+const char* const kInputNames[5] = {"A0", "A1", "A-1", "r", "R"};
+
+nlohmann::ordered_json extremum_json(const Extremum& e) {
+  return {{"value", e.value}, {"point", to_json_vector(e.point)}, {"pose", pose_json(e.pose)}};
+}
+
+std::string bounds_table(const Eigen::Matrix3d& lo, const Eigen::Matrix3d& hi) {
+  std::string s = format("%-6s %13s %13s %13s   %13s %13s %13s\n", "", "min Qx", "min Qy", "min Qz", "max Qx", "max Qy",
+                         "max Qz");
+  const char* rows[3] = {"Qx", "Qy", "Qz"};
+  for (int k = 0; k < 3; ++k) {
+    s += format("%-6s", rows[k]);
+    for (int l = 0; l < 3; ++l) s += format(" %13.5e", lo(k, l) + 0.0);
+    s += "  ";
+    for (int l = 0; l < 3; ++l) s += format(" %13.5e", hi(k, l) + 0.0);
+    s += '\n';
+  }
+  s += "standard uncertainty over the cube [um]:";
+  for (int k = 0; k < 3; ++k)
+    s += format("  u(%s) in [%.4f, %.4f]", rows[k], 1e3 * std::sqrt(std::max(lo(k, k), 0.0)),
+                1e3 * std::sqrt(std::max(hi(k, k), 0.0)));
+  return s + "\n";
+}
+
+/// Everything the sweep found, for either output.
+struct SweepRun {
+  bool want_direct = false, want_base = false;
+  SweepModel model;
+  SweepResult result;
+  Eigen::Matrix3d base_lo, base_hi, direct_lo, direct_hi;
+  double margin = 0.0;  ///< the cube's stroke margin [mm]
+  int worst_rod = 0;
+  bool worst_is_max = false;
+  const Extremum& worst() const { return (worst_is_max ? result.max : result.min)[model.rod_offset() + worst_rod]; }
+};
+
+/// The sweep of the config's cube, the stroke check of the whole cube (the extreme rod lengths
+/// over it), and the bounds of both methods. Throws KinematicsError for a cube that leaves the
+/// workspace.
+SweepRun compute_sweep(const SweepCliOptions& o, const Config& config) {
+  SweepRun run;
+  // auto: both methods for the paper's five inputs; the direct one alone for a full model, whose
+  // base matrices (one per nonzero of U_x) multiply the work.
+  const std::string method = o.method != "auto" ? o.method : config.paper_form ? "both" : "direct";
+  run.want_direct = method != "base";
+  run.want_base = method != "direct";
+  run.model = sweep_model(config, run.want_base);
+  ProgressBar bar("sweep");
+  const SweepOptions options = sweep_options(o.grid, o.samples, o.threads, bar);
+  const Cube& cube = *config.cube;
+  run.result = sweep_cube(run.model, cube, options);
+  bar.finish();
+  throw_if_interrupted();
+  const SweepResult& r = run.result;
+  const std::string where = format("sweep: cube centre (%g, %g, %g) mm, side %g mm", cube.center[0], cube.center[1],
+                                   cube.center[2], cube.side);
+  require_status(r.status, where + ": a corner");
+  RodRanges rods;
+  for (int i = 0; i < 3; ++i) {
+    rods.min[static_cast<std::size_t>(i)] = r.min[run.model.rod_offset() + i].value;
+    rods.max[static_cast<std::size_t>(i)] = r.max[run.model.rod_offset() + i].value;
+  }
+  run.margin = stroke_margin(config.model.geometry, rods, &run.worst_rod, &run.worst_is_max);
+  if (run.margin < 0.0) {
+    const Extremum& worst = run.worst();
+    throw KinematicsError(where + format(": the cube leaves the workspace: rod %s reaches %.6f mm at Q = (%.3f, %.3f, %.3f) mm, "
+                                         "outside the stroke [%g, %g] mm",
+                                         kInputNames[run.worst_rod], worst.value, worst.point[0], worst.point[1],
+                                         worst.point[2], config.model.geometry.stroke_min, config.model.geometry.stroke_max));
+  }
+  if (run.want_base) base_method_bounds(r, run.model, run.base_lo, run.base_hi);
+  direct_method_bounds(r, run.direct_lo, run.direct_hi);
+  for (const Extremum& e : r.min) require_finite(Eigen::Vector3d(e.value, e.point[0], e.pose.z), "sweep extremum");
+  for (const Extremum& e : r.max) require_finite(Eigen::Vector3d(e.value, e.point[0], e.pose.z), "sweep extremum");
+  return run;
+}
+
+/// min and max of U_y [mm^2] and the range of each standard uncertainty [mm].
+nlohmann::ordered_json bounds_json(const Eigen::Matrix3d& lo, const Eigen::Matrix3d& hi) {
+  nlohmann::ordered_json m, u;
+  m["min"] = to_json(lo);
+  m["max"] = to_json(hi);
+  for (int k = 0; k < 3; ++k) {
+    u["min"].push_back(std::sqrt(std::max(lo(k, k), 0.0)));
+    u["max"].push_back(std::sqrt(std::max(hi(k, k), 0.0)));
+  }
+  m["standard_uncertainty"] = u;
+  return m;
+}
+
+nlohmann::ordered_json sweep_json(const SweepCliOptions& o, const Config& config, const SweepRun& run) {
+  const SweepResult& r = run.result;
+  const int rod = run.model.rod_offset();
+  const Cube& cube = *config.cube;
+  const std::vector<std::string> names = input_names(config);
+  nlohmann::ordered_json j;
+  j["command"] = "sweep";
+  j["config"] = config.source;
+  j["status"] = "ok";
+  j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}};
+  j["grid"] = o.grid;
+  j["route"] = run.model.closed_form ? "closed form (eq. 20)" : "autodiff of the full model";
+  j["inputs"] = names;
+  j["samples_per_ray"] = o.samples;
+  j["domain"] = {{"alpha", {r.domain.alpha_min, r.domain.alpha_max}}, {"beta", {r.domain.beta_min, r.domain.beta_max}}};
+  j["grid_rays_crossing"] = r.grid_rays;
+  j["ray_analyses"] = r.rays;
+  j["evaluations"] = r.evaluations;
+  nlohmann::ordered_json rods = nlohmann::ordered_json::array();
+  for (int i = 0; i < 3; ++i)
+    rods.push_back({{"rod", kInputNames[i]}, {"min", extremum_json(r.min[rod + i])}, {"max", extremum_json(r.max[rod + i])}});
+  j["rods"] = rods;
+  j["stroke"] = {config.model.geometry.stroke_min, config.model.geometry.stroke_max};
+  j["worst_rod_margin"] = {{"margin", run.margin}, {"rod", kInputNames[run.worst_rod]}, {"at", extremum_json(run.worst())}};
+  nlohmann::ordered_json methods;
+  if (run.want_direct) {
+    nlohmann::ordered_json d = bounds_json(run.direct_lo, run.direct_hi);
+    nlohmann::ordered_json loc = nlohmann::ordered_json::array();
+    for (int e = 0; e < 6; ++e)
+      loc.push_back({{"element", kElementNames[e]}, {"min", extremum_json(r.min[kDirectOffset + e])},
+                     {"max", extremum_json(r.max[kDirectOffset + e])}});
+    d["extrema"] = loc;
+    methods["direct"] = d;
+  }
+  if (run.want_base) {
+    nlohmann::ordered_json b = bounds_json(run.base_lo, run.base_hi);
+    nlohmann::ordered_json bases = nlohmann::ordered_json::array();
+    for (int k = 0; k < static_cast<int>(run.model.base.size()); ++k) {
+      const auto [p, q] = run.model.base[static_cast<std::size_t>(k)];
+      nlohmann::ordered_json elems = nlohmann::ordered_json::array();
+      for (int e = 0; e < 6; ++e)
+        elems.push_back({{"element", kElementNames[e]}, {"min", extremum_json(r.min[kBaseOffset + 6 * k + e])},
+                         {"max", extremum_json(r.max[kBaseOffset + 6 * k + e])}});
+      bases.push_back({{"base", names[static_cast<std::size_t>(p)] + "," + names[static_cast<std::size_t>(q)]},
+                       {"weight", config.model.U_x(p, q)}, {"extrema", elems}});
+    }
+    b["base_matrices"] = bases;
+    methods["base"] = b;
+  }
+  j["methods"] = methods;
+  j["units"] = {{"length", "mm"}, {"angle", "rad"}, {"covariance", "mm^2"}, {"standard_uncertainty", "mm"}};
+  return j;
+}
+
+std::string sweep_table(const SweepCliOptions& o, const Config& config, const SweepRun& run) {
+  const SweepResult& r = run.result;
+  const int rod = run.model.rod_offset();
+  const Cube& cube = *config.cube;
+  const Extremum& worst = run.worst();
+  std::string s = format("Workspace sweep of U_y over the cube centre (%g, %g, %g) mm, side %g mm, config %s\n",
+                         cube.center[0], cube.center[1], cube.center[2], cube.side, config.source.c_str());
+  const double deg = 180.0 / std::numbers::pi;
+  s += format("rays: %dx%d grid over alpha [%.3f, %.3f] deg, beta [%.3f, %.3f] deg (%ld cross the cube), "
+              "%ld ray analyses, %ld evaluations of A and dA/dz\n",
+              o.grid, o.grid, r.domain.alpha_min * deg, r.domain.alpha_max * deg, r.domain.beta_min * deg,
+              r.domain.beta_max * deg, r.grid_rays, r.rays, r.evaluations);
+  s += "rod lengths over the cube [mm]:";
+  for (int i = 0; i < 3; ++i) s += format("  %s [%.3f, %.3f]", kInputNames[i], r.min[rod + i].value, r.max[rod + i].value);
+  s += format("\nthe whole cube is within the stroke [%g, %g] mm; worst margin %.3f mm (rod %s at Q = (%.3f, %.3f, %.3f) mm)\n",
+              config.model.geometry.stroke_min, config.model.geometry.stroke_max, run.margin, kInputNames[run.worst_rod],
+              worst.point[0], worst.point[1], worst.point[2]);
+  if (run.want_base) {
+    s += "\nMethod base (the paper's eq. 24): per base matrix E, the extrema over the cube of A E A^T,\n"
+         "combined with the weights of U_x; a conservative enclosure of U_y [mm^2]\n";
+    s += bounds_table(run.base_lo, run.base_hi);
+  }
+  if (run.want_direct) {
+    s += "\nMethod direct: the true range of U_y = A U_x A^T over the cube [mm^2]\n";
+    s += bounds_table(run.direct_lo, run.direct_hi);
+    s += "where:\n";
+    for (int e = 0; e < 6; ++e) {
+      const Extremum &a = r.min[kDirectOffset + e], &b = r.max[kDirectOffset + e];
+      s += format("  %-6s min at Q = (%8.3f, %8.3f, %8.3f) mm   max at Q = (%8.3f, %8.3f, %8.3f) mm\n", kElementNames[e],
+                  a.point[0], a.point[1], a.point[2], b.point[0], b.point[1], b.point[2]);
+    }
+  }
+  return s;
+}
+
+}  // namespace
+
+int run_sweep(const SweepCliOptions& o) {
+  const Config config = load_config(o.common);
+  require_cube(config, "sweep");
+  const SweepRun run = compute_sweep(o, config);
+  if (o.common.json)
+    write_document(sweep_json(o, config, run));
+  else
+    write_stdout(sweep_table(o, config, run));
+  return kExitOk;
+}
+
+}  // namespace tricept::cli

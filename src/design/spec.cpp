@@ -1,0 +1,335 @@
+#include "design/spec.hpp"
+#include "io/yaml_checks.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "io/output.hpp"
+#include "tricept/model/geometry.hpp"
+
+namespace tricept::cli {
+namespace {
+
+constexpr std::size_t kMaxSpecBytes = 1 << 20;
+constexpr std::size_t kMaxParameters = 32;
+
+/// Splits "a.b.c" at the dots.
+std::vector<std::string> split_path(const std::string& path) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char ch : path) {
+    if (ch == '.') {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += ch;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+/// The index that `segment` names in a sequence `seq`: a number, min/max (2 elements), x/y/z (3
+/// elements), or the `name` of a map element; -1 when none.
+long sequence_index(const YAML::Node& seq, const std::string& segment) {
+  const std::size_t size = seq.size();
+  long k = -1;
+  if (!segment.empty() && segment.find_first_not_of("0123456789") == std::string::npos && segment.size() < 6)
+    k = std::stol(segment);
+  else if (size == 2 && (segment == "min" || segment == "max"))
+    k = segment == "min" ? 0 : 1;
+  else if (size == 3 && (segment == "x" || segment == "y" || segment == "z"))
+    k = segment[0] - 'x';
+  else
+    for (std::size_t i = 0; i < size; ++i)
+      // (A const lookup of a missing key gives an invalid node, on which IsScalar() throws: a list
+      // of maps without names, such as correlations, was exit 1. Found by fuzz_design_spec.)
+      if (const YAML::Node item = seq[i]; item.IsMap())
+        if (const YAML::Node name = item["name"]; name.IsDefined() && name.IsScalar() && name.Scalar() == segment)
+          k = static_cast<long>(i);
+  return k >= 0 && static_cast<std::size_t>(k) < size ? k : -1;
+}
+
+/// The node at `path` in `root` (a view into root's tree: assigning a value to it sets it), or
+/// an undefined node and `why` when there is none or it is not a number.
+YAML::Node locate(YAML::Node root, const std::string& path, std::string& why) {
+  YAML::Node node;
+  node.reset(root);
+  const std::vector<std::string> segs = split_path(path);
+  std::string walked;
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    const std::string& seg = segs[i];
+    const YAML::Node& view = node;
+    if (seg.empty()) {
+      why = "empty path segment";
+      return YAML::Node(YAML::NodeType::Undefined);
+    }
+    if (view.IsMap()) {
+      walked += (walked.empty() ? "" : ".") + seg;
+      if (!view[seg].IsDefined()) {
+        why = "'" + walked + "' is not in the base config";
+        return YAML::Node(YAML::NodeType::Undefined);
+      }
+      node.reset(node[seg]);
+    } else if (view.IsSequence()) {
+      // An input's name may hold dots (base.A.radial): the longest run of segments that names
+      // an element first.
+      long k = -1;
+      std::size_t used = 0;
+      for (std::size_t j = segs.size(); j > i && k < 0; --j) {
+        std::string joined;
+        for (std::size_t t = i; t < j; ++t) joined += (t > i ? "." : "") + segs[t];
+        k = sequence_index(view, joined);
+        used = j - i;
+      }
+      if (k < 0) {
+        why = "'" + walked + (walked.empty() ? "" : ".") + seg + "': no such element (an index, min/max, x/y/z, or an input's name)";
+        return YAML::Node(YAML::NodeType::Undefined);
+      }
+      for (std::size_t t = i; t < i + used; ++t) walked += (walked.empty() ? "" : ".") + segs[t];
+      i += used - 1;
+      node.reset(node[static_cast<std::size_t>(k)]);
+    } else {
+      why = "'" + walked + "' is a value, not a map or list";
+      return YAML::Node(YAML::NodeType::Undefined);
+    }
+  }
+  const YAML::Node& view = node;
+  double v = 0.0;
+  if (!view.IsScalar()) {
+    why = "not a number in the base config (a " + std::string(view.IsMap() ? "map" : "list") + ")";
+    return YAML::Node(YAML::NodeType::Undefined);
+  }
+  const std::string& s = view.Scalar();
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (r.ec != std::errc() || r.ptr != s.data() + s.size()) {
+    why = "not a number in the base config ('" + s + "')";
+    return YAML::Node(YAML::NodeType::Undefined);
+  }
+  return node;
+}
+
+/// The virtual parameter `machine.stroke`: rod_length max = min + stroke.
+bool is_stroke(const std::string& path) { return path == "machine.stroke"; }
+
+double base_value(const YAML::Node& root, const std::string& path, std::string& why) {
+  if (is_stroke(path)) {
+    const YAML::Node m = root["machine"];
+    const YAML::Node rl = m.IsDefined() ? m["rod_length"] : m;
+    if (!rl.IsDefined() || !rl.IsSequence() || rl.size() != 2) {
+      why = "machine.stroke needs machine.rod_length [min, max] in the base config";
+      return 0.0;
+    }
+    return rl[1].as<double>() - rl[0].as<double>();
+  }
+  const YAML::Node n = locate(YAML::Clone(root), path, why);
+  return n.IsDefined() ? n.as<double>() : 0.0;
+}
+
+/// The standard uncertainty of each input [its unit]: the diagonal of U_x.
+std::vector<double> input_u(const Config& c) {
+  std::vector<double> u;
+  for (int i = 0; i < c.model.size(); ++i) u.push_back(std::sqrt(std::max(c.model.U_x(i, i), 0.0)));
+  return u;
+}
+
+}  // namespace
+
+const char* objective_name(Objective o) {
+  switch (o) {
+    case Objective::side: return "side";
+    case Objective::sqrt_lambda_max: return "sqrt_lambda_max";
+    case Objective::u_z: return "u_z";
+    case Objective::stroke: return "stroke";
+    case Objective::tolerance_cost: return "tolerance_cost";
+  }
+  return "?";
+}
+bool objective_maximised(Objective o) { return o == Objective::side; }
+const char* objective_unit(Objective o) { return o == Objective::tolerance_cost ? "1" : "mm"; }
+
+DesignSpec parse_design_spec(std::string_view text, const std::string& source, const std::string& folder) {
+  if (text.size() > kMaxSpecBytes) throw ConfigError(source + ": the spec is larger than 1 MiB");
+  const Reader in(source);
+  YAML::Node root;
+  try {
+    root = YAML::Load(std::string(text));
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(format("%s:%d: (YAML): %s", source.c_str(), e.mark.line + 1, e.msg.c_str()));
+  }
+  if (!root.IsMap()) in.fail(root, "(top level)", "a design spec is a map of keys (docs/design.md)");
+  reject_duplicate_keys(root, source);
+  in.only_keys(root, "", {"base", "parameters", "constraints", "objectives", "search", "evaluation"});
+  DesignSpec spec;
+  spec.source = source;
+  spec.text = std::string(text);
+
+  // The base config.
+  const YAML::Node base = root["base"];
+  if (!base.IsDefined() || !base.IsScalar()) in.fail(root, "base", "missing: a config file (relative to the spec) or 'paper'");
+  if (base.Scalar() == "paper") {
+    spec.base_source = "<built-in: data/tricept-paper.yaml>";
+    spec.base_text = std::string(paper_config_text());
+  } else {
+    std::filesystem::path p(base.Scalar());
+    if (p.is_relative() && !folder.empty()) p = std::filesystem::path(folder) / p;
+    // As a config file is read: a regular file of at most 1 MiB (not /dev/zero, read forever).
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(p, ec)) in.fail(base, "base", "cannot read '" + p.string() + "': not a regular file");
+    if (std::filesystem::file_size(p, ec) > kMaxConfigBytes)
+      in.fail(base, "base", "'" + p.string() + "' is larger than " + std::to_string(kMaxConfigBytes) + " bytes");
+    std::ifstream f(p, std::ios::binary);
+    if (!f) in.fail(base, "base", "cannot read '" + p.string() + "'");
+    std::ostringstream ss;
+    ss << f.rdbuf();
+    spec.base_source = p.string();
+    spec.base_text = ss.str();
+  }
+  spec.base = parse_config(spec.base_text, spec.base_source);
+  spec.base_u = input_u(spec.base);
+  const YAML::Node base_root = YAML::Load(spec.base_text);
+
+  // Parameters.
+  const YAML::Node params = root["parameters"];
+  if (!params.IsDefined() || !params.IsMap() || params.size() == 0)
+    in.fail(params.IsDefined() ? params : root, "parameters", "missing or empty: a map of 'path: [lower, upper]'");
+  if (params.size() > kMaxParameters) in.fail(params, "parameters", format("at most %zu parameters", kMaxParameters));
+  std::set<std::string> seen;
+  bool in_range = true;
+  std::vector<double> base_point;
+  for (const auto& kv : params) {
+    if (!kv.first.IsScalar()) in.fail(kv.first, "parameters", "a key must be a plain name");
+    const std::string path = kv.first.Scalar();
+    const std::string key = "parameters." + path;
+    if (!seen.insert(path).second) in.fail(kv.first, key, "given twice");
+    std::string why;
+    const double b = base_value(base_root, path, why);
+    if (!why.empty()) in.fail(kv.first, key, why);
+    if (!kv.second.IsSequence() || kv.second.size() != 2) in.fail(kv.second, key, "wrong type: expected [lower, upper]");
+    DesignParameter p;
+    p.path = path;
+    p.lower = in.number(kv.second[0], key + "[0]");
+    p.upper = in.number(kv.second[1], key + "[1]");
+    p.line = kv.first.Mark().line + 1;
+    if (!(p.lower < p.upper)) in.fail(kv.second, key, format("empty range: lower %g must be below upper %g", p.lower, p.upper));
+    in_range = in_range && b >= p.lower && b <= p.upper;
+    base_point.push_back(b);
+    spec.parameters.push_back(p);
+  }
+  if (in_range) spec.base_point = base_point;
+
+  // Constraints.
+  const YAML::Node cons = root["constraints"];
+  if (cons.IsDefined() && !cons.IsNull()) {
+    in.only_keys(cons, "constraints.", {"cube", "min_side", "max_sqrt_lambda_max", "max_u_z", "min_stroke_margin"});
+    if (const YAML::Node c = cons["cube"]; c.IsDefined()) spec.required_cube = read_cube(in, c, "constraints.cube");
+    if (cons["min_side"].IsDefined()) spec.min_side = in.positive(cons["min_side"], "constraints.min_side");
+    if (cons["max_sqrt_lambda_max"].IsDefined())
+      spec.max_sqrt_lambda_max = in.positive(cons["max_sqrt_lambda_max"], "constraints.max_sqrt_lambda_max");
+    if (cons["max_u_z"].IsDefined()) spec.max_u_z = in.positive(cons["max_u_z"], "constraints.max_u_z");
+    if (cons["min_stroke_margin"].IsDefined()) {
+      spec.min_stroke_margin = in.non_negative(cons["min_stroke_margin"], "constraints.min_stroke_margin");
+    }
+  }
+
+  // Objectives.
+  const YAML::Node objs = root["objectives"];
+  if (!objs.IsDefined() || !objs.IsSequence() || objs.size() < 2 || objs.size() > 3)
+    in.fail(objs.IsDefined() ? objs : root, "objectives",
+            "expected a list of 2 or 3 of: side, sqrt_lambda_max, u_z, stroke, tolerance_cost");
+  for (const auto& o : objs) {
+    const std::string name = o.IsScalar() ? o.Scalar() : "";
+    std::optional<Objective> ob;
+    for (Objective c : {Objective::side, Objective::sqrt_lambda_max, Objective::u_z, Objective::stroke, Objective::tolerance_cost})
+      if (name == objective_name(c)) ob = c;
+    if (!ob) in.fail(o, "objectives", "unknown objective '" + name + "' (expected side, sqrt_lambda_max, u_z, stroke or tolerance_cost)");
+    for (Objective e : spec.objectives)
+      if (e == *ob) in.fail(o, "objectives", "'" + name + "' given twice");
+    spec.objectives.push_back(*ob);
+  }
+
+  // Search and evaluation settings.
+  if (const YAML::Node s = root["search"]; s.IsDefined() && !s.IsNull()) {
+    in.only_keys(s, "search.", {"screening", "sampling", "population", "generations", "seed"});
+    if (s["screening"].IsDefined()) spec.screening = in.integer(s["screening"], "search.screening", 1, 1000000);
+    if (s["sampling"].IsDefined()) {
+      spec.sampling = s["sampling"].IsScalar() ? s["sampling"].Scalar() : "";
+      if (spec.sampling != "sobol" && spec.sampling != "lhs") in.fail(s["sampling"], "search.sampling", "expected sobol or lhs");
+    }
+    if (s["population"].IsDefined()) {
+      spec.population = static_cast<int>(in.integer(s["population"], "search.population", 8, 10000));
+      if (spec.population % 4 != 0) in.fail(s["population"], "search.population", "must be a multiple of 4 (NSGA-II)");
+    }
+    if (s["generations"].IsDefined()) spec.generations = static_cast<int>(in.integer(s["generations"], "search.generations", 0, 100000));
+    if (s["seed"].IsDefined()) spec.seed = static_cast<unsigned>(in.integer(s["seed"], "search.seed", 0, 4294967295L));
+  }
+  if (spec.generations > 0 && spec.screening + (spec.base_point ? 1 : 0) < spec.population)
+    in.fail(root["search"].IsDefined() ? root["search"] : root, "search.screening",
+            format("%ld screening designs cannot fill a population of %d (give at least as many)", spec.screening, spec.population));
+  if (const YAML::Node e = root["evaluation"]; e.IsDefined() && !e.IsNull()) {
+    in.only_keys(e, "evaluation.", {"grid"});
+    if (e["grid"].IsDefined()) spec.grid = static_cast<int>(in.integer(e["grid"], "evaluation.grid", 2, 65));
+  }
+  // The base design must itself make a valid config at its own values.
+  if (spec.base_point) (void)design_config(spec, *spec.base_point, spec.base_source);
+  return spec;
+}
+
+DesignSpec load_design_spec(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ConfigError(path + ": is a folder, not a design spec");
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw ConfigError(path + ": cannot read the design spec");
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  const std::string folder = std::filesystem::path(path).parent_path().string();
+  return parse_design_spec(ss.str(), path, folder);
+}
+
+std::string design_config_text(const DesignSpec& spec, const std::vector<double>& x, const std::string& comment) {
+  YAML::Node root = YAML::Load(spec.base_text);
+  const DesignParameter* stroke = nullptr;
+  double stroke_value = 0.0;
+  for (std::size_t i = 0; i < spec.parameters.size(); ++i) {
+    const DesignParameter& p = spec.parameters[i];
+    if (is_stroke(p.path)) {
+      stroke = &p;
+      stroke_value = x[i];
+      continue;
+    }
+    std::string why;
+    YAML::Node n = locate(root, p.path, why);
+    if (!n.IsDefined()) throw ConfigError(spec.source + ":" + std::to_string(p.line) + ": parameters." + p.path + ": " + why);
+    n = exact_number(x[i]);
+  }
+  if (stroke) {
+    YAML::Node rl = root["machine"]["rod_length"];
+    rl[1] = exact_number(rl[0].as<double>() + stroke_value);
+  }
+  YAML::Emitter out;
+  out << root;
+  std::string text;
+  std::istringstream lines(comment);
+  for (std::string line; std::getline(lines, line);) text += "# " + line + "\n";
+  return text + out.c_str() + "\n";
+}
+
+Config design_config(const DesignSpec& spec, const std::vector<double>& x, const std::string& name) {
+  return parse_config(design_config_text(spec, x), name);
+}
+
+double tolerance_cost(const DesignSpec& spec, const Config& config) {
+  const std::vector<double> u = input_u(config);
+  double cost = 0.0;
+  for (std::size_t i = 0; i < u.size() && i < spec.base_u.size(); ++i)
+    if (spec.base_u[i] > 0.0) cost += u[i] > 0.0 ? spec.base_u[i] / u[i] : 1e12;
+  return cost;
+}
+
+}  // namespace tricept::cli

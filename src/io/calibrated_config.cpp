@@ -1,0 +1,127 @@
+#include "io/calibrated_config.hpp"
+
+#include <algorithm>
+#include <sstream>
+
+#include "io/output.hpp"
+
+namespace tricept::cli {
+namespace {
+
+std::string num(double v) { return format("%.17g", v); }
+
+std::string vec(const Eigen::Vector3d& v) { return "[" + num(v[0]) + ", " + num(v[1]) + ", " + num(v[2]) + "]"; }
+
+/// The list-form name of an input (the paper's five have names of their own).
+std::string list_name(const std::string& name) {
+  if (name == "A0") return "rod.A.offset";
+  if (name == "A1") return "rod.B.offset";
+  if (name == "A-1") return "rod.C.offset";
+  if (name == "r") return "platform.radius";
+  if (name == "R") return "base.radius";
+  return name;
+}
+
+}  // namespace
+
+Eigen::Matrix<double, kParameterCount, kParameterCount> prior_of_config(const Config& config) {
+  const ErrorModel& m = config.model;
+  Eigen::Matrix<double, kParameterCount, Eigen::Dynamic> D = m.directions();
+  Eigen::MatrixXd U = m.U_x;
+  for (int j = 0; j < m.size(); ++j)
+    if (m.inputs[static_cast<std::size_t>(j)].unit == "K") D.col(j).setZero();
+  Eigen::Matrix<double, kParameterCount, kParameterCount> P = D * U * D.transpose();
+  return 0.5 * (P + P.transpose());
+}
+
+std::vector<int> kept_inputs(const Config& config, const std::vector<int>& identified) {
+  std::vector<int> kept;
+  for (int j = 0; j < config.model.size(); ++j) {
+    const Input& x = config.model.inputs[static_cast<std::size_t>(j)];
+    bool touches = false;
+    for (int k : identified) touches = touches || x.direction[k] != 0.0;
+    if (x.unit == "K" || !touches) kept.push_back(j);
+  }
+  return kept;
+}
+
+std::string calibrated_config_yaml(const Config& nominal, const CalibrationResult& r, const std::string& header) {
+  std::ostringstream os;
+  std::istringstream h(header);
+  for (std::string line; std::getline(h, line);) os << "# " << line << "\n";
+  const Geometry<double>& g = r.calibrated;
+  os << "machine:\n  base_joints:                # b_i in the fixed frame [mm]\n";
+  for (int i = 0; i < kRodCount; ++i) os << "    - " << vec(g.base_joints[i]) << "\n";
+  os << "  platform_joints:            # p_i in the platform frame [mm]\n";
+  for (int i = 0; i < kRodCount; ++i) os << "    - " << vec(g.platform_joints[i]) << "\n";
+  os << "  rod_length: [" << num(g.stroke_min) << ", " << num(g.stroke_max) << "]   # joint to joint [mm]\n";
+  os << "  tool: " << vec(g.tool) << "   # q [mm]\n";
+  os << "  central_joint: " << vec(g.central_joint) << "   # c in the fixed frame [mm]\n";
+  os << "  rod_offset: " << vec(g.rod_offset) << "   # o_i: joint-to-joint = (1 + s_i) commanded + o_i [mm]\n";
+  os << "  rod_scale: " << vec(g.rod_scale) << "   # s_i [mm/mm]\n";
+  // The calibrated machine's U_x: the identified deviations and those left out that have prior
+  // uncertainty, jointly (the consider analysis of `CalibrationResult::machine_covariance`); a
+  // result without it (a library caller's own) falls back to the fit's covariance alone.
+  const bool joint = !r.machine_parameters.empty();
+  const std::vector<int>& listed = joint ? r.machine_parameters : r.parameters;
+  const Eigen::MatrixXd& C = joint ? r.machine_covariance : r.covariance;
+  const int p = static_cast<int>(listed.size());
+  const int identified = static_cast<int>(r.parameters.size());
+  os << "inputs:\n  # The identified deviations: standard uncertainties of the calibrated machine (consider analysis).\n";
+  for (int a = 0; a < p; ++a) {
+    if (a == identified) os << "  # Left out of the fit, held at nominal: their prior, and its effect on the identified values.\n";
+    os << "  - {name: " << parameter_name(listed[static_cast<std::size_t>(a)])
+       << ", standard_uncertainty: " << num(std::sqrt(std::max(C(a, a), 0.0))) << "}\n";
+  }
+  const std::vector<int> kept = kept_inputs(nominal, listed);
+  if (!kept.empty()) os << "  # The nominal config's inputs that the calibration did not replace.\n";
+  for (int j : kept) {
+    const Input& x = nominal.model.inputs[static_cast<std::size_t>(j)];
+    const InputDistribution& d = nominal.distributions[static_cast<std::size_t>(j)];
+    os << "  - {name: " << list_name(x.name) << ", ";
+    if (d.distribution == Distribution::normal)
+      os << "standard_uncertainty: " << num(d.scale);
+    else
+      os << "tolerance: " << num(d.scale) << ", distribution: " << to_string(d.distribution);
+    // An identified thermal term: the expansion (1 + kappa) times the config's.
+    for (const auto& [name, nominal_e] : nominal.expansions)
+      if (name == x.name) {
+        const ThermalExpansion e = nominal_e.scaled(r.thermal_identified ? 1.0 + r.thermal_scale : 1.0);
+        os << ", expansion: {rods: " << num(e.rods) << ", base: " << num(e.base) << ", platform: " << num(e.platform)
+           << ", tool: " << num(e.tool) << "}";
+      }
+    os << "}\n";
+  }
+  // Correlations: the identified block, and the kept inputs correlated among themselves.
+  std::vector<int> correlated;
+  for (int a : kept)
+    for (int b : kept)
+      if (a != b && nominal.model.U_x(a, b) != 0.0 && std::find(correlated.begin(), correlated.end(), a) == correlated.end())
+        correlated.push_back(a);
+  if (p >= 2 || correlated.size() >= 2) os << "correlations:\n";
+  if (p >= 2) {
+    os << "  # The calibrated machine's covariance of these deviations [unit_i unit_j], cross terms included.\n  - inputs: [";
+    for (int a = 0; a < p; ++a) os << (a ? ", " : "") << parameter_name(listed[static_cast<std::size_t>(a)]);
+    os << "]\n    covariance:\n";
+    for (int a = 0; a < p; ++a) {
+      os << "      - [";
+      for (int b = 0; b < p; ++b) os << (b ? ", " : "") << num(C(a, b));
+      os << "]\n";
+    }
+  }
+  if (correlated.size() >= 2) {
+    os << "  - inputs: [";
+    for (std::size_t a = 0; a < correlated.size(); ++a) os << (a ? ", " : "") << list_name(nominal.model.inputs[static_cast<std::size_t>(correlated[a])].name);
+    os << "]\n    covariance:\n";
+    for (int a : correlated) {
+      os << "      - [";
+      for (std::size_t b = 0; b < correlated.size(); ++b) os << (b ? ", " : "") << num(nominal.model.U_x(a, correlated[b]));
+      os << "]\n";
+    }
+  }
+  if (nominal.cube)
+    os << "workspace:\n  cube: {center: " << vec(nominal.cube->center) << ", side: " << num(nominal.cube->side) << "}\n";
+  return os.str();
+}
+
+}  // namespace tricept::cli

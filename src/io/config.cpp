@@ -1,0 +1,425 @@
+#include "io/config.hpp"
+#include "io/yaml_checks.hpp"
+
+#include <charconv>
+#include <filesystem>
+#include <cmath>
+#include <fstream>
+#include <initializer_list>
+#include <numbers>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "paper_config_text.hpp"
+#include "tricept/model/error_model.hpp"
+#include "tricept/uncertainty/propagation.hpp"
+
+namespace tricept::cli {
+namespace {
+
+/// Fails unless U is a covariance matrix (finite, symmetric, positive semi-definite).
+template <class Matrix>
+void check_psd(const Reader& in, const YAML::Node& node, const std::string& key, const Matrix& U) {
+  switch (check_covariance(U)) {
+    case CovarianceCheck::ok: return;
+    case CovarianceCheck::not_finite: in.fail(node, key, "not finite");
+    case CovarianceCheck::not_symmetric: in.fail(node, key, "not symmetric");
+    case CovarianceCheck::not_psd: in.fail(node, key, "not positive semi-definite (a negative eigenvalue)");
+  }
+}
+
+/// How Monte Carlo draws an input of this type-B description: its distribution, scaled by the
+/// half-width (the standard uncertainty for a normal one).
+InputDistribution sampling_of(const InputTolerance& t) {
+  return {t.distribution, t.distribution == Distribution::normal ? t.standard_uncertainty : t.tolerance};
+}
+
+InputTolerance read_input(const Reader& in, const YAML::Node& node, const std::string& key) {
+  in.require_map(node, key);
+  in.only_keys(node, key + ".", {"tolerance", "distribution", "coverage_factor", "standard_uncertainty"});
+  InputTolerance t;
+  const YAML::Node tol = node["tolerance"];
+  const YAML::Node u = node["standard_uncertainty"];
+  if (tol.IsDefined() == u.IsDefined())
+    in.fail(node, key, "give exactly one of 'tolerance' (with 'distribution') and 'standard_uncertainty'");
+  if (u.IsDefined()) {
+    if (node["distribution"].IsDefined() || node["coverage_factor"].IsDefined())
+      in.fail(node, key, "'standard_uncertainty' takes no 'distribution' or 'coverage_factor'");
+    t.standard_uncertainty = in.non_negative(u, key + ".standard_uncertainty");
+    t.distribution = Distribution::normal;
+    t.coverage_factor = 1.0;
+    return t;
+  }
+  t.tolerance = in.non_negative(tol, key + ".tolerance");
+  const YAML::Node dist = in.child(node, key + ".", "distribution", true);
+  if (!dist.IsScalar()) in.fail(dist, key + ".distribution", "wrong type: expected a name");
+  const auto d = parse_distribution(dist.Scalar());
+  if (!d) in.fail(dist, key + ".distribution",
+                  "unknown distribution \"" + dist.Scalar() + "\" (expected rectangular, triangular, u_shaped or normal)");
+  t.distribution = *d;
+  if (const YAML::Node k = node["coverage_factor"]; k.IsDefined()) {
+    if (t.distribution != Distribution::normal)
+      in.fail(k, key + ".coverage_factor", "only the normal distribution takes a coverage factor");
+    t.coverage_factor = in.positive(k, key + ".coverage_factor");
+  }
+  t.standard_uncertainty = standard_uncertainty(t.tolerance, t.distribution, t.coverage_factor);
+  return t;
+}
+
+
+/// The paper's form of `inputs`: rods, platform_radius, base_radius, or a 5x5 covariance.
+void read_paper_inputs(const Reader& in, const YAML::Node& inputs, Config& c) {
+  in.only_keys(inputs, "inputs.", {"rods", "platform_radius", "base_radius", "covariance"});
+  if (const YAML::Node cov = in.child(inputs, "inputs.", "covariance", false); cov.IsDefined()) {
+    if (!cov.IsSequence() || cov.size() != 5)
+      in.fail(cov, "inputs.covariance", "wrong size: expected a 5x5 matrix (5 rows of 5 numbers) [mm^2]");
+    for (int i = 0; i < 5; ++i) {
+      if (!cov[i].IsSequence() || cov[i].size() != 5)
+        in.fail(cov[i], "inputs.covariance[" + std::to_string(i) + "]", "wrong size: expected a row of 5 numbers");
+      for (int j = 0; j < 5; ++j)
+        c.U_x(i, j) = in.number(cov[i][j], "inputs.covariance[" + std::to_string(i) + "][" + std::to_string(j) + "]");
+    }
+    check_psd(in, cov, "inputs.covariance", c.U_x);
+    c.covariance_given = true;
+  }
+  const char* names[3] = {"rods", "platform_radius", "base_radius"};
+  int given = 0;
+  for (const char* n : names) given += inputs[n].IsDefined() ? 1 : 0;
+  if (given > 0 || !c.covariance_given) {
+    std::array<InputTolerance, 3> t;
+    for (int k = 0; k < 3; ++k) {
+      const std::string key = std::string("inputs.") + names[k];
+      t[k] = read_input(in, in.child(inputs, "inputs.", names[k], true), key);
+    }
+    c.tolerances = t;
+    if (!c.covariance_given) {
+      const double u[5] = {t[0].standard_uncertainty, t[0].standard_uncertainty, t[0].standard_uncertainty,
+                           t[1].standard_uncertainty, t[2].standard_uncertainty};
+      for (int i = 0; i < 5; ++i) c.U_x(i, i) = u[i] * u[i];
+    }
+  }
+  if (c.circular) {
+    c.model = paper_error_model(c.design, c.U_x);
+  } else {
+    // The same five inputs on joints given by coordinates: R and r move them radially.
+    const Geometry<double> g = c.model.geometry;
+    c.model = paper_error_model(CircularDesign{}, c.U_x);
+    c.model.geometry = g;
+    const char* generic[5] = {"rod.A.offset", "rod.B.offset", "rod.C.offset", "platform.radius", "base.radius"};
+    for (int j = 0; j < 5; ++j) {
+      const auto d = input_direction(g, generic[j]);
+      if (!d) in.fail(inputs, "inputs", "the radii r and R need joints off the z axis");
+      c.model.inputs[static_cast<std::size_t>(j)].direction = *d;
+    }
+  }
+  // Monte Carlo: each input from its own distribution, or jointly normal with a covariance.
+  c.distributions.assign(5, InputDistribution{});
+  for (int j = 0; j < 5; ++j) {
+    InputDistribution& x = c.distributions[static_cast<std::size_t>(j)];
+    if (c.covariance_given || !c.tolerances) {
+      x.distribution = Distribution::normal;
+      x.scale = std::sqrt(std::max(c.U_x(j, j), 0.0));
+    } else {
+      x = sampling_of((*c.tolerances)[static_cast<std::size_t>(j < 3 ? 0 : j - 2)]);
+    }
+  }
+}
+
+/// The list form of `inputs` (docs/config.md, "The full error model"), then `correlations`.
+/// The direction dtheta/dx of input `name` (list form): a thermal input from its expansion
+/// coefficients (unit K), any other from its name (`input_direction`).
+void read_direction(const Reader& in, const YAML::Node& item, const std::string& key, const YAML::Node& name_node,
+                    const Geometry<double>& geometry, Input& x, Config& c) {
+  const std::string& name = x.name;
+  const bool thermal = name.rfind("thermal.", 0) == 0;
+  if (thermal) {
+    if (name.size() == 8) in.fail(name_node, key + ".name", "a thermal input needs a name after \"thermal.\"");
+    in.only_keys(item, key + ".", {"name", "tolerance", "distribution", "coverage_factor", "standard_uncertainty", "expansion"});
+    const YAML::Node e = in.child(item, key + ".", "expansion", true);
+    in.require_map(e, key + ".expansion");
+    in.only_keys(e, key + ".expansion.", {"rods", "base", "platform", "tool"});
+    ThermalExpansion a;
+    double* slots[4] = {&a.rods, &a.base, &a.platform, &a.tool};
+    const char* parts[4] = {"rods", "base", "platform", "tool"};
+    for (int k = 0; k < 4; ++k)
+      if (const YAML::Node v = e[parts[k]]; v.IsDefined()) {
+        *slots[k] = in.number(v, key + ".expansion." + parts[k]);
+        if (std::abs(*slots[k]) > 1e-3)
+          in.fail(v, key + ".expansion." + parts[k], "an expansion coefficient is in 1/K: |alpha| must be below 1e-3");
+      }
+    x.direction = thermal_direction(geometry, a);
+    x.unit = "K";
+    c.expansions.emplace_back(name, a);
+  } else {
+    in.only_keys(item, key + ".", {"name", "tolerance", "distribution", "coverage_factor", "standard_uncertainty"});
+    const auto d = input_direction(geometry, name, &x.unit);
+    if (!d) {
+      // A valid radial name fails only for a joint on the z axis.
+      bool joint = false;
+      for (const char* part : {"base.", "platform."}) {
+        joint = joint || name == std::string(part) + "radius";
+        for (const char* letter : {"A.", "B.", "C."})
+          for (const char* dir : {"radial", "tangential"}) joint = joint || name == std::string(part) + letter + dir;
+      }
+      in.fail(name_node, key + ".name",
+              joint ? "\"" + name + "\" needs a joint off the z axis"
+                  : "unknown input \"" + name + "\" (see docs/config.md, \"The full error model\", for the names)");
+    }
+    x.direction = *d;
+  }
+}
+
+/// `correlations`: coefficients or covariance blocks between named inputs, into U_x (whose
+/// diagonal holds the inputs' variances u^2 already).
+void read_correlations(const Reader& in, const YAML::Node& root, const std::vector<double>& u, ErrorModel& model) {
+  const int n = model.size();
+  const YAML::Node cor = root["correlations"];
+  if (!cor.IsDefined() || cor.IsNull()) return;
+  if (!cor.IsSequence()) in.fail(cor, "correlations", "wrong type: expected a list");
+  std::vector<int> owner(static_cast<std::size_t>(n), -1);
+  for (std::size_t g = 0; g < cor.size(); ++g) {
+    const YAML::Node item = cor[g];
+    const std::string key = "correlations[" + std::to_string(g) + "]";
+    in.require_map(item, key);
+    in.only_keys(item, key + ".", {"inputs", "coefficient", "covariance"});
+    const YAML::Node names = in.child(item, key + ".", "inputs", true);
+    if (!names.IsSequence() || names.size() < 2) in.fail(names, key + ".inputs", "expected a list of at least 2 input names");
+    std::vector<int> idx;
+    for (std::size_t a = 0; a < names.size(); ++a) {
+      const std::string nk = key + ".inputs[" + std::to_string(a) + "]";
+      if (!names[a].IsScalar()) in.fail(names[a], nk, "wrong type: expected an input name");
+      int found = -1;
+      for (int j = 0; j < n; ++j)
+        if (model.inputs[static_cast<std::size_t>(j)].name == names[a].Scalar()) found = j;
+      if (found < 0) in.fail(names[a], nk, "no input named \"" + names[a].Scalar() + "\" in inputs");
+      if (owner[static_cast<std::size_t>(found)] >= 0)
+        in.fail(names[a], nk, "\"" + names[a].Scalar() + "\" is already in correlations[" +
+                                  std::to_string(owner[static_cast<std::size_t>(found)]) + "]");
+      owner[static_cast<std::size_t>(found)] = static_cast<int>(g);
+      idx.push_back(found);
+    }
+    const YAML::Node r = item["coefficient"], cov = item["covariance"];
+    if (r.IsDefined() == cov.IsDefined()) in.fail(item, key, "give exactly one of 'coefficient' and 'covariance'");
+    const int m = static_cast<int>(idx.size());
+    if (r.IsDefined()) {
+      const double rho = in.number(r, key + ".coefficient");
+      if (!(rho >= -1.0 && rho <= 1.0)) in.fail(r, key + ".coefficient", "a correlation coefficient must be within [-1, 1]");
+      for (int a = 0; a < m; ++a)
+        for (int b = 0; b < m; ++b)
+          if (a != b) model.U_x(idx[a], idx[b]) = rho * u[static_cast<std::size_t>(idx[a])] * u[static_cast<std::size_t>(idx[b])];
+      Eigen::MatrixXd block(m, m);
+      for (int a = 0; a < m; ++a)
+        for (int b = 0; b < m; ++b) block(a, b) = model.U_x(idx[a], idx[b]);
+      check_psd(in, r, key + ".coefficient", block);
+    } else {
+      if (!cov.IsSequence() || static_cast<int>(cov.size()) != m)
+        in.fail(cov, key + ".covariance", "wrong size: expected a " + std::to_string(m) + "x" + std::to_string(m) +
+                                              " matrix, one row per input");
+      Eigen::MatrixXd block(m, m);
+      for (int a = 0; a < m; ++a) {
+        const std::string rk = key + ".covariance[" + std::to_string(a) + "]";
+        if (!cov[a].IsSequence() || static_cast<int>(cov[a].size()) != m)
+          in.fail(cov[a], rk, "wrong size: expected a row of " + std::to_string(m) + " numbers");
+        for (int b = 0; b < m; ++b) block(a, b) = in.number(cov[a][b], rk + "[" + std::to_string(b) + "]");
+      }
+      check_psd(in, cov, key + ".covariance", block);
+      for (int a = 0; a < m; ++a)
+        for (int b = 0; b < m; ++b) model.U_x(idx[a], idx[b]) = block(a, b);
+    }
+  }
+}
+
+void read_inputs(const Reader& in, const YAML::Node& list, const YAML::Node& root, Config& c) {
+  ErrorModel& model = c.model;
+  std::vector<InputDistribution>& distributions = c.distributions;
+  const int n = static_cast<int>(list.size());
+  if (n == 0) in.fail(list, "inputs", "the list of inputs is empty");
+  std::vector<double> u(static_cast<std::size_t>(n));
+  std::vector<int> line(static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j) {
+    const YAML::Node item = list[static_cast<std::size_t>(j)];
+    const std::string key = "inputs[" + std::to_string(j) + "]";
+    in.require_map(item, key);
+    const YAML::Node name_node = in.child(item, key + ".", "name", true);
+    if (!name_node.IsScalar()) in.fail(name_node, key + ".name", "wrong type: expected a name");
+    const std::string name = name_node.Scalar();
+    for (int i = 0; i < j; ++i)
+      if (model.inputs[static_cast<std::size_t>(i)].name == name)
+        in.fail(name_node, key + ".name", "duplicate input \"" + name + "\" (first given on line " +
+                                               std::to_string(line[static_cast<std::size_t>(i)]) + ")");
+    line[static_cast<std::size_t>(j)] = name_node.Mark().line + 1;
+    Input x;
+    x.name = name;
+    read_direction(in, item, key, name_node, model.geometry, x, c);
+    YAML::Node tol_node = item;
+    tol_node.remove("name");
+    tol_node.remove("expansion");
+    const InputTolerance t = read_input(in, tol_node, key);
+    distributions.push_back(sampling_of(t));
+    u[static_cast<std::size_t>(j)] = t.standard_uncertainty;
+    model.inputs.push_back(x);
+  }
+  model.U_x = Eigen::MatrixXd::Zero(n, n);
+  for (int j = 0; j < n; ++j) model.U_x(j, j) = u[static_cast<std::size_t>(j)] * u[static_cast<std::size_t>(j)];
+  read_correlations(in, root, u, model);
+}
+
+}  // namespace
+
+Config parse_config(std::string_view text, const std::string& source) {
+  const Reader in(source);
+  if (text.size() > kMaxConfigBytes)
+    throw ConfigError(source + ": the config is larger than " + std::to_string(kMaxConfigBytes) + " bytes");
+  // yaml-cpp recurses once per nested flow collection: bound the depth before it parses.
+  int depth = 0, line = 1;
+  for (char ch : text) {
+    if (ch == '\n') ++line;
+    if (ch == '[' || ch == '{') ++depth;
+    if (ch == ']' || ch == '}') --depth;
+    if (depth > kMaxConfigNesting)
+      throw ConfigError(source + ":" + std::to_string(line) + ": YAML nesting deeper than " +
+                        std::to_string(kMaxConfigNesting) + " levels");
+  }
+  YAML::Node root;
+  try {
+    root = YAML::Load(std::string(text));
+  } catch (const YAML::Exception& e) {
+    std::ostringstream os;
+    os << source << ':' << e.mark.line + 1 << ": YAML syntax error: " << e.msg;
+    throw ConfigError(os.str());
+  }
+  if (!root.IsMap()) throw ConfigError(source + ": the config must be a YAML map with keys machine, inputs, workspace");
+  reject_duplicate_keys(root, source);
+  Config c;
+  c.source = source;
+  try {
+    in.only_keys(root, "", {"machine", "inputs", "correlations", "workspace"});
+
+    const YAML::Node m = in.child(root, "", "machine", true);
+    in.require_map(m, "machine");
+    in.only_keys(m, "machine.", {"base_radius", "platform_radius", "rod_length", "tool", "joint_angles", "base_joints",
+                                 "platform_joints", "central_joint", "rod_offset", "rod_scale"});
+    const bool joints_given = m["base_joints"].IsDefined() || m["platform_joints"].IsDefined();
+    c.circular = !joints_given;
+    if (joints_given) {
+      for (const char* k : {"base_radius", "platform_radius", "joint_angles"})
+        if (m[k].IsDefined())
+          in.fail(m[k], std::string("machine.") + k, "give either base_joints and platform_joints, or the radii and joint_angles");
+    } else {
+      for (const char* k : {"central_joint", "rod_offset", "rod_scale"})
+        if (m[k].IsDefined())
+          in.fail(m[k], std::string("machine.") + k, "only with the joints given as base_joints and platform_joints");
+    }
+    if (c.circular) {
+      c.design.base_radius = in.positive(in.child(m, "machine.", "base_radius", true), "machine.base_radius");
+      c.design.platform_radius =
+          in.positive(in.child(m, "machine.", "platform_radius", true), "machine.platform_radius");
+    }
+    const YAML::Node stroke = in.child(m, "machine.", "rod_length", true);
+    const Eigen::Vector2d s = in.vector<2>(stroke, "machine.rod_length");
+    if (!(s[0] > 0.0)) in.fail(stroke, "machine.rod_length", "stroke minimum must be positive");
+    if (!(s[0] < s[1])) in.fail(stroke, "machine.rod_length", "stroke minimum must be less than maximum");
+    c.design.stroke_min = s[0];
+    c.design.stroke_max = s[1];
+    if (const YAML::Node t = in.child(m, "machine.", "tool", false); t.IsDefined())
+      c.design.tool = in.vector<3>(t, "machine.tool");
+    Geometry<double> geometry;
+    if (c.circular) {
+      if (const YAML::Node a = in.child(m, "machine.", "joint_angles", false); a.IsDefined()) {
+        const Eigen::Vector3d deg = in.vector<3>(a, "machine.joint_angles");
+        for (int i = 0; i < 3; ++i) {
+          if (std::abs(deg[i]) > 360.0) in.fail(a, "machine.joint_angles", "angles are in degrees, within +-360");
+          c.design.joint_angles[i] = deg[i] * std::numbers::pi / 180.0;
+        }
+        // 120 deg in degrees is exact, in radians it is rounded: keep the paper's angles bit-exact.
+        const double t = 2.0 * std::numbers::pi / 3.0;
+        for (int i = 0; i < 3; ++i) {
+          if (deg[i] == 120.0) c.design.joint_angles[i] = t;
+          if (deg[i] == -120.0) c.design.joint_angles[i] = -t;
+        }
+      }
+      geometry = make_geometry(c.design);
+    } else {
+      for (const char* k : {"base_joints", "platform_joints"}) {
+        const std::string key = std::string("machine.") + k;
+        const YAML::Node j = in.child(m, "machine.", k, true);
+        if (!j.IsSequence() || j.size() != 3)
+          in.fail(j, key, "wrong size: expected 3 joints [x, y, z] [mm], for rods A, B, C");
+        for (int i = 0; i < 3; ++i) {
+          const Eigen::Vector3d v = in.vector<3>(j[i], key + "[" + std::to_string(i) + "]");
+          (k[0] == 'b' ? geometry.base_joints : geometry.platform_joints)[i] = v;
+        }
+      }
+      geometry.tool = c.design.tool;
+      // A calibrated machine (tricept-unc calibrate): its central joint and rod calibration.
+      if (const YAML::Node v = in.child(m, "machine.", "central_joint", false); v.IsDefined())
+        geometry.central_joint = in.vector<3>(v, "machine.central_joint");
+      if (const YAML::Node v = in.child(m, "machine.", "rod_offset", false); v.IsDefined())
+        geometry.rod_offset = in.vector<3>(v, "machine.rod_offset");
+      if (const YAML::Node v = in.child(m, "machine.", "rod_scale", false); v.IsDefined()) {
+        geometry.rod_scale = in.vector<3>(v, "machine.rod_scale");
+        if (!(geometry.rod_scale.cwiseAbs().maxCoeff() < 0.01))
+          in.fail(v, "machine.rod_scale", "a scale error is dimensionless [mm/mm]: |s| must be below 0.01");
+      }
+      geometry.stroke_min = s[0];
+      geometry.stroke_max = s[1];
+    }
+    c.model.geometry = geometry;
+
+    const YAML::Node inputs = in.child(root, "", "inputs", true);
+    if (inputs.IsSequence()) {
+      read_inputs(in, inputs, root, c);
+    } else {
+      in.require_map(inputs, "inputs");
+      if (const YAML::Node r = root["correlations"]; r.IsDefined())
+        in.fail(r, "correlations", "only with inputs given as a list of named inputs");
+      read_paper_inputs(in, inputs, c);
+      c.paper_form = c.circular;
+    }
+    if (const YAML::Node ws = in.child(root, "", "workspace", false); ws.IsDefined()) {
+      in.require_map(ws, "workspace");
+      in.only_keys(ws, "workspace.", {"cube"});
+      c.cube = read_cube(in, in.child(ws, "workspace.", "cube", true), "workspace.cube");
+    }
+  } catch (const YAML::Exception& e) {
+    std::ostringstream os;
+    os << source << ':' << e.mark.line + 1 << ": " << e.msg;
+    throw ConfigError(os.str());
+  }
+  return c;
+}
+
+Config load_config_file(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    if (!std::filesystem::exists(path, ec)) throw ConfigError(path + ": cannot open the config file (no such file)");
+    throw ConfigError(path + ": the config must be a regular file");
+  }
+  if (std::filesystem::file_size(path, ec) > kMaxConfigBytes)
+    throw ConfigError(path + ": the config is larger than " + std::to_string(kMaxConfigBytes) + " bytes");
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw ConfigError(path + ": cannot open the config file");
+  std::ostringstream buf;
+  buf << f.rdbuf();
+  if (f.bad()) throw ConfigError(path + ": cannot read the config file");
+  return parse_config(buf.str(), path);
+}
+
+std::string input_model_description(const Config& config) {
+  bool any_correlated = false, all_correlated = true;
+  for (int j = 0; j < config.model.size(); ++j) {
+    any_correlated = any_correlated || config.model.correlated(j);
+    all_correlated = all_correlated && config.model.correlated(j);
+  }
+  if (config.paper_form && config.covariance_given) return "joint normal N(0, U_x)";
+  if (!any_correlated) return "independent type-B distributions";
+  if (all_correlated) return "joint normal N(0, U_x)";
+  return "correlated inputs joint normal N(0, U_x), the others independent type-B distributions";
+}
+
+std::string_view paper_config_text() { return kPaperConfigText; }
+
+Config paper_config() { return parse_config(kPaperConfigText, "<built-in: data/tricept-paper.yaml>"); }
+
+}  // namespace tricept::cli

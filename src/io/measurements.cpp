@@ -1,0 +1,355 @@
+#include "io/measurements.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <iterator>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <sstream>
+
+#include "cli/commands.hpp"
+#include "io/errors.hpp"
+#include "app/options.hpp"
+#include "io/output.hpp"
+
+namespace tricept::cli {
+namespace {
+
+std::string trim(std::string_view s) {
+  std::size_t a = 0, b = s.size();
+  while (a < b && (s[a] == ' ' || s[a] == '\t')) ++a;
+  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t')) --b;
+  return std::string(s.substr(a, b - a));
+}
+
+std::vector<std::string> split(std::string_view line) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  for (std::size_t i = 0; i <= line.size(); ++i) {
+    if (i == line.size() || line[i] == ',') {
+      out.push_back(trim(line.substr(start, i - start)));
+      start = i + 1;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+int CsvTable::column(std::string_view name) const {
+  for (std::size_t c = 0; c < header.size(); ++c)
+    if (header[c] == name) return static_cast<int>(c);
+  return -1;
+}
+
+int CsvTable::require(std::string_view name) const {
+  const int c = column(name);
+  if (c < 0) throw UsageError(source + ": missing column '" + std::string(name) + "' in the header row");
+  return c;
+}
+
+double CsvTable::number(std::size_t r, int c) const {
+  const std::string& s = rows[r][static_cast<std::size_t>(c)];
+  const std::string where = source + ":" + std::to_string(lines[r]) + ": column " + header[static_cast<std::size_t>(c)];
+  if (s.empty()) throw UsageError(where + ": empty, expected a number");
+  double v = 0.0;
+  const char* first = s.data();
+  const char* last = s.data() + s.size();
+  if (*first == '+') ++first;
+  const auto [ptr, ec] = std::from_chars(first, last, v);
+  if (ec == std::errc::result_out_of_range) throw UsageError(where + ": out of range: " + s);
+  if (ec != std::errc() || ptr != last) throw UsageError(where + ": not a number: \"" + s + "\"");
+  if (!std::isfinite(v)) throw UsageError(where + ": not a finite number: " + s);
+  if (std::abs(v) > 1e9) throw UsageError(where + ": out of range: |value| must be at most 1e9, got " + s);
+  return v;
+}
+
+CsvTable parse_csv(std::string_view text, const std::string& source) {
+  CsvTable t;
+  t.source = source;
+  if (text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF && static_cast<unsigned char>(text[1]) == 0xBB &&
+      static_cast<unsigned char>(text[2]) == 0xBF)
+    text.remove_prefix(3);  // a UTF-8 byte order mark
+  std::size_t pos = 0;
+  int line = 0;
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view l = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line;
+    if (l.size() > kMaxCsvLine)
+      throw UsageError(source + ":" + std::to_string(line) + ": line longer than " + std::to_string(kMaxCsvLine) + " bytes");
+    if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
+    for (char ch : l)
+      if (ch == '\0') throw UsageError(source + ":" + std::to_string(line) + ": a NUL byte: not a text file");
+    const std::string trimmed = trim(l);
+    if (trimmed.empty() || trimmed[0] == '#') continue;
+    std::vector<std::string> fields = split(l);
+    if (t.header.empty()) {
+      for (std::size_t c = 0; c < fields.size(); ++c) {
+        if (fields[c].empty()) throw UsageError(source + ":" + std::to_string(line) + ": header: column " + std::to_string(c + 1) + " has no name");
+        for (std::size_t d = 0; d < c; ++d)
+          if (fields[d] == fields[c])
+            throw UsageError(source + ":" + std::to_string(line) + ": header: column '" + fields[c] + "' given twice");
+      }
+      t.header = std::move(fields);
+      continue;
+    }
+    if (fields.size() != t.header.size())
+      throw UsageError(source + ":" + std::to_string(line) + ": " + std::to_string(fields.size()) + " fields, the header has " +
+                       std::to_string(t.header.size()));
+    t.rows.push_back(std::move(fields));
+    t.lines.push_back(line);
+  }
+  if (t.header.empty()) throw UsageError(source + ": empty: no header row");
+  if (t.rows.empty()) throw UsageError(source + ": no records after the header row");
+  return t;
+}
+
+CsvTable read_csv_file(const std::string& path) {
+  // Read in blocks, stopping one byte past the limit: a 10 GB file or an endless stream (stdin,
+  // /dev/zero) is refused after 1 GiB, not read whole into memory.
+  std::ifstream file;
+  std::istream* in = &std::cin;
+  if (path != "-") {
+    file.open(path, std::ios::binary);
+    if (!file) throw UsageError(path + ": cannot open the file");
+    in = &file;
+  }
+  std::string text;
+  std::vector<char> block(std::size_t(1) << 20);
+  while (*in) {
+    in->read(block.data(), static_cast<std::streamsize>(block.size()));
+    text.append(block.data(), static_cast<std::size_t>(in->gcount()));
+    if (text.size() > kMaxCsvBytes) throw UsageError(path + ": larger than 1 GiB");
+  }
+  if (in->bad()) throw UsageError(path + ": cannot read the file");
+  return parse_csv(text, path == "-" ? "<stdin>" : path);
+}
+
+std::optional<TrackerModel> tracker_from_options(const TrackerOptions& o, const std::string& command) {
+  if (o.station.empty()) {
+    if (!o.range.empty() || !o.transverse.empty())
+      throw UsageError(command + ": --tracker-range and --tracker-transverse need --tracker X,Y,Z (the station)");
+    return std::nullopt;
+  }
+  const auto pair = [&](const std::string& text, const char* option, const char* a, const char* b) {
+    if (text.empty()) throw UsageError(command + ": --tracker needs " + option + " " + a + "," + b + " [um, um/m]");
+    const std::vector<std::string> parts = split_list(text);
+    if (parts.size() != 2) throw UsageError(command + ": " + option + ": expected " + a + "," + b + " [um, um/m], got '" + text + "'");
+    const auto v = parse_numbers<2>(parts, {a, b}, command + " " + option);
+    if (!(v[0] > 0.0) || v[1] < 0.0 || v[0] > 1e6 || v[1] > 1e6)
+      throw UsageError(command + ": " + option + ": " + a + " must be positive and " + b + " not negative (at most 1e6), got '" + text + "'");
+    return v;
+  };
+  const std::vector<std::string> parts = split_list(o.station);
+  if (parts.size() != 3) throw UsageError(command + ": --tracker: expected the station X,Y,Z [mm], got '" + o.station + "'");
+  const auto s = parse_numbers<3>(parts, {"X", "Y", "Z"}, command + " --tracker");
+  TrackerModel m;
+  m.station = Eigen::Vector3d(s[0], s[1], s[2]);
+  const auto r = pair(o.range, "--tracker-range", "A", "B");
+  const auto tr = pair(o.transverse, "--tracker-transverse", "C", "D");
+  m.range_um = r[0];
+  m.range_um_per_m = r[1];
+  m.transverse_um = tr[0];
+  m.transverse_um_per_m = tr[1];
+  m.coverage_factor = o.k;
+  return m;
+}
+
+std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const std::optional<InstrumentModel>& instrument,
+                                                        const std::optional<TrackerModel>& tracker, double unit_mm) {
+  const int a0 = t.require("A0"), a1 = t.require("A1"), am1 = t.require("A-1");
+  const int x = t.require("x"), y = t.require("y"), z = t.require("z");
+  const int sx = t.column("sx"), sy = t.column("sy"), sz = t.column("sz"), sigma = t.column("sigma"), id = t.column("id");
+  const int temp = temperature_column(t);
+  static const char* const kCov[6] = {"sxx", "sxy", "sxz", "syy", "syz", "szz"};
+  int cov[6];
+  int cov_given = 0;
+  for (int k = 0; k < 6; ++k) cov_given += (cov[k] = t.column(kCov[k])) >= 0 ? 1 : 0;
+  const bool full = cov_given > 0;
+  if (full && cov_given < 6) throw UsageError(t.source + ": give all of the columns sxx, sxy, sxz, syy, syz, szz, or none");
+  const bool per_axis = sx >= 0 || sy >= 0 || sz >= 0;
+  if (per_axis && (sx < 0 || sy < 0 || sz < 0)) throw UsageError(t.source + ": give all of the columns sx, sy, sz, or none");
+  if (per_axis && sigma >= 0) throw UsageError(t.source + ": give the columns sx, sy, sz or the column sigma, not both");
+  if (full && (per_axis || sigma >= 0))
+    throw UsageError(t.source + ": give the covariance columns sxx..szz or the columns sx, sy, sz or sigma, not both");
+  const bool in_file = full || per_axis || sigma >= 0;
+  if (in_file && tracker)
+    throw UsageError(t.source + ": the file gives the uncertainty of its points; --tracker is for a file without (drop one)");
+  if (instrument && tracker) throw UsageError(t.source + ": give --instrument or --tracker, not both");
+  if (!in_file && !instrument && !tracker)
+    throw UsageError(t.source + ": no standard uncertainty: give the columns sxx..szz, sx, sy, sz or sigma [mm], or --instrument A,B, or --tracker");
+  std::vector<ToolPointMeasurement> out;
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    ToolPointMeasurement m;
+    m.commanded = Eigen::Vector3d(t.number(r, a0), t.number(r, a1), t.number(r, am1));
+    m.point = unit_mm * Eigen::Vector3d(t.number(r, x), t.number(r, y), t.number(r, z));
+    const std::string where = t.source + ":" + std::to_string(t.lines[r]);
+    for (int k = 0; k < 3; ++k)
+      if (!(m.commanded[k] > 0.0))
+        throw UsageError(where + ": column " + t.header[static_cast<std::size_t>(k == 0 ? a0 : k == 1 ? a1 : am1)] +
+                         ": a commanded rod length must be positive");
+    if (full || tracker) {
+      if (full) {
+        double v[6];
+        for (int k = 0; k < 6; ++k) v[k] = t.number(r, cov[k]);
+        m.covariance << v[0], v[1], v[2], v[1], v[3], v[4], v[2], v[4], v[5];
+        m.covariance *= unit_mm * unit_mm;
+      } else if (!tracker->covariance_at(m.point, m.covariance)) {
+        throw UsageError(where + ": the tracker model gives no covariance here (the point at the station)");
+      }
+      m.has_covariance = true;
+      Eigen::Matrix3d W;
+      if (!whitening_of(m, W))
+        throw UsageError(where + ": columns sxx..szz: the covariance is not positive definite");
+      m.sigma = m.covariance.diagonal().cwiseSqrt();
+    } else if (per_axis) {
+      m.sigma = unit_mm * Eigen::Vector3d(t.number(r, sx), t.number(r, sy), t.number(r, sz));
+    } else if (sigma >= 0) {
+      m.sigma = Eigen::Vector3d::Constant(unit_mm * t.number(r, sigma));
+    } else {
+      m.sigma = Eigen::Vector3d::Constant(1e-3 * (instrument->a_um + instrument->b_um_per_m * 1e-3 * m.point.norm()));
+    }
+    for (int k = 0; k < 3; ++k)
+      if (!(m.sigma[k] > 0.0))
+        throw UsageError(where + ": column " + (per_axis ? t.header[static_cast<std::size_t>(k == 0 ? sx : k == 1 ? sy : sz)] : std::string(sigma >= 0 ? "sigma" : "(instrument model)")) +
+                         ": a standard uncertainty must be positive");
+    if (temp >= 0) {
+      m.temperature_deviation_K = t.number(r, temp);
+      if (m.temperature_deviation_K < -273.15 || m.temperature_deviation_K > 1000.0)
+        throw UsageError(where + ": column " + t.header[static_cast<std::size_t>(temp)] + ": a temperature in degC within [-273.15, 1000], got " +
+                         t.rows[r][static_cast<std::size_t>(temp)]);
+    }
+    m.id = id >= 0 ? t.rows[r][static_cast<std::size_t>(id)] : std::to_string(t.lines[r]);
+    m.line = t.lines[r];
+    out.push_back(m);
+  }
+  return out;
+}
+
+int temperature_column(const CsvTable& t) {
+  const int c = t.column("T");
+  return c >= 0 ? c : t.column("t");
+}
+
+double points_unit_mm(const std::string& unit, const std::string& command) {
+  if (unit == "mm") return 1.0;
+  if (unit == "m") return 1000.0;
+  if (unit == "in") return 25.4;
+  throw UsageError(command + ": --points-unit: expected mm, m or in, got '" + unit + "'");
+}
+
+namespace {
+
+/// The id column of a table (id, point or name, in any case), or UsageError.
+int id_column(const CsvTable& t, const char* what) {
+  for (const char* name : {"id", "point", "name"})
+    for (std::size_t c = 0; c < t.header.size(); ++c)
+      if (lower_case(t.header[c]) == name) return static_cast<int>(c);
+  throw UsageError(t.source + ": no id column (id, Point or Name) to join the " + what + " on");
+}
+
+/// id -> row, refusing an id given twice or an empty one.
+std::vector<std::pair<std::string, std::size_t>> ids_of(const CsvTable& t, int c) {
+  std::vector<std::pair<std::string, std::size_t>> out;
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    const std::string& id = t.rows[r][static_cast<std::size_t>(c)];
+    if (id.empty()) throw UsageError(t.source + ":" + std::to_string(t.lines[r]) + ": column " + t.header[static_cast<std::size_t>(c)] + ": an empty id");
+    out.emplace_back(id, r);
+  }
+  std::vector<std::pair<std::string, std::size_t>> sorted = out;
+  std::stable_sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (std::size_t i = 1; i < sorted.size(); ++i)
+    if (sorted[i].first == sorted[i - 1].first)
+      throw UsageError(t.source + ":" + std::to_string(t.lines[sorted[i].second]) + ": id '" + sorted[i].first +
+                       "' given twice (first on line " + std::to_string(t.lines[sorted[i - 1].second]) + ")");
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+std::vector<ToolPointMeasurement> measurements_from_files(const CsvTable& poses, const CsvTable& points,
+                                                          const std::optional<InstrumentModel>& instrument,
+                                                          const std::optional<TrackerModel>& tracker, double unit_mm) {
+  const int pid = id_column(poses, "poses"), qid = id_column(points, "points");
+  const int a0 = poses.require("A0"), a1 = poses.require("A1"), am1 = poses.require("A-1");
+  const auto pose_ids = ids_of(poses, pid), point_ids = ids_of(points, qid);
+  // Ids in one file only: the first few of each, by name.
+  const auto only_in = [](const std::vector<std::pair<std::string, std::size_t>>& a,
+                          const std::vector<std::pair<std::string, std::size_t>>& b, const CsvTable& t) {
+    std::vector<std::pair<std::string, std::size_t>> d;
+    std::set_difference(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(d),
+                        [](const auto& x, const auto& y) { return x.first < y.first; });
+    std::sort(d.begin(), d.end(), [](const auto& x, const auto& y) { return x.second < y.second; });  // file order
+    std::vector<std::string> names;
+    for (const auto& x : d) names.push_back(x.first + " (line " + std::to_string(t.lines[x.second]) + ")");
+    return names;
+  };
+  const std::vector<std::string> only_poses = only_in(pose_ids, point_ids, poses), only_points = only_in(point_ids, pose_ids, points);
+  if (!only_poses.empty() || !only_points.empty()) {
+    const auto list = [](const std::vector<std::string>& v) {
+      std::string s;
+      for (std::size_t i = 0; i < std::min<std::size_t>(v.size(), 5); ++i) s += (i ? ", " : "") + v[i];
+      if (v.size() > 5) s += format(" and %zu more", v.size() - 5);
+      return s;
+    };
+    std::string msg = poses.source + " and " + points.source + ": the ids do not match:";
+    if (!only_poses.empty()) msg += format(" %zu only in the poses (%s)", only_poses.size(), list(only_poses).c_str());
+    if (!only_poses.empty() && !only_points.empty()) msg += ";";
+    if (!only_points.empty()) msg += format(" %zu only in the points (%s)", only_points.size(), list(only_points).c_str());
+    throw UsageError(msg);
+  }
+  // The points file as a measurement table: its columns by lower-case name, the id first, and
+  // the commanded lengths of the pose with the same id after them.
+  CsvTable joined;
+  joined.source = points.source;
+  joined.header.push_back("id");
+  for (std::size_t c = 0; c < points.header.size(); ++c)
+    if (static_cast<int>(c) != qid) joined.header.push_back(lower_case(points.header[c]));
+  for (const char* a : {"A0", "A1", "A-1"}) {
+    if (points.column(a) >= 0) throw UsageError(points.source + ": column " + a + " belongs in the poses file");
+    joined.header.push_back(a);
+  }
+  for (std::size_t c = 1; c < joined.header.size(); ++c)
+    for (std::size_t d = 0; d < c; ++d)
+      if (joined.header[c] == joined.header[d])
+        throw UsageError(points.source + ": header: column '" + joined.header[c] + "' given twice (names are read in any case)");
+  std::vector<std::size_t> point_row(poses.rows.size());
+  for (std::size_t i = 0; i < pose_ids.size(); ++i) point_row[pose_ids[i].second] = point_ids[i].second;
+  for (std::size_t r = 0; r < poses.rows.size(); ++r) {
+    for (int c : {a0, a1, am1})  // a bad number named by the poses file's line
+      if (!(poses.number(r, c) > 0.0))
+        throw UsageError(poses.source + ":" + std::to_string(poses.lines[r]) + ": column " + poses.header[static_cast<std::size_t>(c)] +
+                         ": a commanded rod length must be positive");
+    const std::size_t q = point_row[r];
+    std::vector<std::string> row;
+    row.push_back(points.rows[q][static_cast<std::size_t>(qid)]);
+    for (std::size_t c = 0; c < points.header.size(); ++c)
+      if (static_cast<int>(c) != qid) row.push_back(points.rows[q][c]);
+    for (int c : {a0, a1, am1}) row.push_back(poses.rows[r][static_cast<std::size_t>(c)]);
+    joined.rows.push_back(std::move(row));
+    joined.lines.push_back(points.lines[q]);
+  }
+  std::vector<ToolPointMeasurement> out = measurements_from_csv(joined, instrument, tracker, unit_mm);
+  for (std::size_t r = 0; r < out.size(); ++r) out[r].id = poses.rows[r][static_cast<std::size_t>(pid)];
+  return out;
+}
+
+std::vector<Eigen::Vector3d> commanded_from_csv(const CsvTable& t) {
+  const int a0 = t.require("A0"), a1 = t.require("A1"), am1 = t.require("A-1");
+  std::vector<Eigen::Vector3d> out;
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    const Eigen::Vector3d c(t.number(r, a0), t.number(r, a1), t.number(r, am1));
+    if (!(c.minCoeff() > 0.0))
+      throw UsageError(t.source + ":" + std::to_string(t.lines[r]) + ": a commanded rod length must be positive");
+    out.push_back(c);
+  }
+  return out;
+}
+
+}  // namespace tricept::cli

@@ -1,0 +1,379 @@
+// The toolpath readers of `tricept-unc path` (path_input.hpp).
+#include "io/path_input.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <numbers>
+
+#include "io/errors.hpp"
+#include "app/options.hpp"
+
+namespace tricept::cli {
+
+namespace {
+
+/// Splits a CSV line at commas (no quoting) into views of it, keeping each field's start column
+/// (1-based).
+void split(std::string_view line, std::vector<std::string_view>& fields, std::vector<long>& columns) {
+  fields.clear();
+  columns.clear();
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t c = line.find(',', start);
+    fields.push_back(line.substr(start, c == std::string_view::npos ? std::string_view::npos : c - start));
+    columns.push_back(static_cast<long>(start) + 1);
+    if (c == std::string_view::npos) break;
+    start = c + 1;
+  }
+}
+
+std::string_view trim_view(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return s;
+}
+
+/// Parses all of `text` as a finite number.
+bool parse_number(std::string_view text, double& value) {
+  const char* first = text.data();
+  const char* last = text.data() + text.size();
+  if (first != last && *first == '+') ++first;
+  const auto [end, ec] = std::from_chars(first, last, value);
+  return ec == std::errc() && end == last && first != last && std::isfinite(value);
+}
+
+}  // namespace
+
+PathReader::PathReader(std::FILE* file, std::string name, PathReaderOptions options)
+    : file_(file), name_(std::move(name)), options_(options) {}
+
+PathReader::~PathReader() = default;
+
+void PathReader::fail(const std::string& why, long column) const {
+  throw UsageError("path: " + name_ + ":" + std::to_string(line_) + (column > 0 ? ":" + std::to_string(column) : "") + ": " + why);
+}
+
+bool PathReader::read_line(std::string_view& line) {
+  constexpr std::size_t kBlock = 1 << 20;
+  while (true) {
+    const char* start = block_.get() + begin_;
+    const void* nl = end_ > begin_ ? std::memchr(start, '\n', end_ - begin_) : nullptr;  // (no null pointer to memchr)
+    if (nl != nullptr || (eof_ && end_ > begin_)) {
+      const std::size_t n = nl != nullptr ? static_cast<std::size_t>(static_cast<const char*>(nl) - start) : end_ - begin_;
+      ++line_;
+      if (n > options_.max_line) fail("line longer than " + std::to_string(options_.max_line) + " bytes");
+      line = std::string_view(start, n);
+      begin_ += nl != nullptr ? n + 1 : n;
+      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+      if (line_ == 1 && line.size() >= 3 && line.compare(0, 3, "\xEF\xBB\xBF") == 0) line.remove_prefix(3);  // UTF-8 BOM
+      if (!line.empty() && std::memchr(line.data(), '\0', line.size()) != nullptr) fail("a NUL byte (not a text file?)");
+      return true;
+    }
+    if (eof_) return false;
+    if (end_ - begin_ > options_.max_line) {
+      ++line_;
+      fail("line longer than " + std::to_string(options_.max_line) + " bytes");
+    }
+    // Keep the partial line, then read the next block after it.
+    if (end_ > begin_) std::memmove(block_.get(), block_.get() + begin_, end_ - begin_);
+    end_ -= begin_;
+    begin_ = 0;
+    if (capacity_ < end_ + kBlock) {
+      auto grown = std::make_unique_for_overwrite<char[]>(end_ + kBlock);
+      if (end_ > 0) std::memcpy(grown.get(), block_.get(), end_);
+      block_ = std::move(grown);
+      capacity_ = end_ + kBlock;
+    }
+    const std::size_t got = std::fread(block_.get() + end_, 1, kBlock, file_);
+    end_ += got;
+    if (got < kBlock) {
+      if (std::ferror(file_)) throw UsageError("path: " + name_ + ": read error after line " + std::to_string(line_));
+      eof_ = true;
+    }
+  }
+}
+
+void PathReader::move_to(const double to[3], bool interpolated, std::string extra) {
+  if (!std::isfinite(to[0]) || !std::isfinite(to[1]) || !std::isfinite(to[2]))
+    fail("a coordinate beyond the range of doubles (after units and incremental moves)");
+  Target t;
+  for (int k = 0; k < 3; ++k) t.to[k] = to[k];
+  t.line = line_;
+  t.interpolated = interpolated;
+  t.extra = std::move(extra);
+  queue_.push_back(std::move(t));
+}
+
+bool PathReader::next(std::vector<PathPoint>& out, std::size_t max_points) {
+  out.clear();
+  std::string_view line;
+  while (out.size() < max_points) {
+    if (step_ < steps_) {  // the segment being densified: its next point
+      ++step_;
+      PathPoint p;
+      const double t = static_cast<double>(step_) / static_cast<double>(steps_);
+      const bool end = step_ == steps_;
+      p.x = end ? segment_.to[0] : from_[0] + t * (segment_.to[0] - from_[0]);
+      p.y = end ? segment_.to[1] : from_[1] + t * (segment_.to[1] - from_[1]);
+      p.z = end ? segment_.to[2] : from_[2] + t * (segment_.to[2] - from_[2]);
+      p.line = segment_.line;
+      p.interpolated = end ? segment_.interpolated : true;
+      if (end) p.extra = segment_.extra;
+      out.push_back(std::move(p));
+      continue;
+    }
+    if (!queue_.empty()) {  // the next move: straight to it, or densified
+      if (options_.densify <= 0.0) {  // no densifying: the point itself
+        Target& t = queue_.front();
+        PathPoint p;
+        p.x = t.to[0], p.y = t.to[1], p.z = t.to[2];
+        p.line = t.line;
+        p.interpolated = t.interpolated;
+        p.extra = std::move(t.extra);
+        for (int k = 0; k < 3; ++k) last_[k] = t.to[k];
+        have_last_ = true;
+        out.push_back(std::move(p));
+        queue_.pop_front();
+        continue;
+      }
+      segment_ = std::move(queue_.front());
+      queue_.pop_front();
+      steps_ = 1;
+      step_ = 0;
+      if (have_last_ && options_.densify > 0.0) {
+        const double dx = segment_.to[0] - last_[0], dy = segment_.to[1] - last_[1], dz = segment_.to[2] - last_[2];
+        const double length = std::sqrt(dx * dx + dy * dy + dz * dz);
+        const double n = std::ceil(length / options_.densify);
+        if (n > 1e9) fail("--densify " + std::to_string(options_.densify) + " would put more than 1e9 points on one segment");
+        steps_ = std::max(1L, static_cast<long>(n));
+      }
+      for (int k = 0; k < 3; ++k) {
+        from_[k] = last_[k];
+        last_[k] = segment_.to[k];
+      }
+      have_last_ = true;
+      continue;
+    }
+    if (!read_line(line)) return !out.empty();
+    if (options_.format == PathFormat::csv)
+      csv_line(line);
+    else
+      gcode_line(line);
+  }
+  return true;
+}
+
+void PathReader::csv_line(std::string_view line) {
+  if (trim_view(line).empty()) return;
+  std::vector<std::string_view>& fields = fields_buffer_;
+  std::vector<long>& columns = columns_buffer_;
+  split(line, fields, columns);
+  if (!header_done_) {
+    fields_ = fields.size();
+    for (std::size_t k = 0; k < fields.size(); ++k) {
+      const std::string name = lower_case(std::string(trim_view(fields[k])));
+      const int axis = name == "x" ? 0 : name == "y" ? 1 : name == "z" ? 2 : -1;
+      if (axis >= 0) {
+        if (column_[axis] >= 0) fail("column '" + name + "' appears twice in the header", columns[k]);
+        column_[axis] = static_cast<int>(k);
+      } else {
+        if (!extra_header_.empty()) extra_header_ += ',';
+        extra_header_ += trim_view(fields[k]);
+      }
+    }
+    for (int axis = 0; axis < 3; ++axis)
+      if (column_[axis] < 0)
+        fail(std::string("the header has no column '") + "xyz"[axis] + "' (expected a header row naming x, y and z)");
+    header_done_ = true;
+    return;
+  }
+  if (fields.size() != fields_)
+    fail("expected " + std::to_string(fields_) + " fields as in the header, got " + std::to_string(fields.size()));
+  double to[3];
+  for (int axis = 0; axis < 3; ++axis) {
+    const std::size_t k = static_cast<std::size_t>(column_[axis]);
+    if (!parse_number(trim_view(fields[k]), to[axis]))
+      fail(std::string("'") + std::string(trim_view(fields[k])) + "' is not a finite number (column " + "xyz"[axis] + ")", columns[k]);
+  }
+  std::string extra;
+  if (fields.size() > 3) {
+    bool first = true;
+    for (std::size_t k = 0; k < fields.size(); ++k) {
+      if (static_cast<int>(k) == column_[0] || static_cast<int>(k) == column_[1] || static_cast<int>(k) == column_[2]) continue;
+      if (!first) extra += ',';
+      extra += fields[k];
+      first = false;
+    }
+  }
+  move_to(to, false, std::move(extra));
+}
+
+void PathReader::gcode_line(std::string_view raw) {
+  // Comments: ( ... ) anywhere, ; to the end of the line.
+  std::string line;
+  int depth = 0;
+  for (std::size_t k = 0; k < raw.size(); ++k) {
+    const char c = raw[k];
+    if (depth == 0 && c == ';') break;
+    if (c == '(') {
+      if (depth > 0) fail("nested comment", static_cast<long>(k) + 1);
+      depth = 1;
+      continue;
+    }
+    if (c == ')') {
+      if (depth == 0) fail("')' without '('", static_cast<long>(k) + 1);
+      depth = 0;
+      line += ' ';
+      continue;
+    }
+    if (depth == 0) line += c;
+  }
+  if (depth > 0) fail("comment not closed on its line");
+  if (!line.empty() && line[0] == '%') return;  // program start/end marker
+  double value[26];
+  bool given[26] = {};
+  int motion = motion_;
+  std::size_t k = 0;
+  while (k < line.size()) {
+    const char c = static_cast<char>(std::toupper(static_cast<unsigned char>(line[k])));
+    if (c == ' ' || c == '\t') {
+      ++k;
+      continue;
+    }
+    const long column = static_cast<long>(k) + 1;
+    if (c < 'A' || c > 'Z') fail(std::string("expected a word (a letter and a number), got '") + line[k] + "'", column);
+    std::size_t e = k + 1;
+    while (e < line.size() && (std::isdigit(static_cast<unsigned char>(line[e])) || line[e] == '.' || line[e] == '-' || line[e] == '+' || line[e] == ' '))
+      ++e;
+    std::string number = line.substr(k + 1, e - k - 1);
+    number.erase(std::remove(number.begin(), number.end(), ' '), number.end());
+    double v = 0.0;
+    if (!parse_number(number, v)) fail(std::string("word ") + c + ": '" + number + "' is not a number", column);
+    k = e;
+    if (c == 'G') {
+      const double g = v;
+      if (g == 0 || g == 1 || g == 2 || g == 3) {
+        motion = static_cast<int>(g);
+      } else if (g == 17 || g == 18 || g == 19) {
+        plane_ = static_cast<int>(g);
+      } else if (g == 20) {
+        unit_ = 25.4;
+      } else if (g == 21) {
+        unit_ = 1.0;
+      } else if (g == 90) {
+        absolute_ = true;
+      } else if (g == 91) {
+        absolute_ = false;
+      } else if (g == 94 || g == 40 || g == 49 || g == 80 || g == 54 || g == 64 || g == 61) {
+        // feed-rate mode, cancels and the first work offset: no effect on the path's geometry
+      } else {
+        fail("unsupported G-code G" + number + " (supported: G0-G3, G17-G21, G90, G91; G40, G49, G54, G61, G64, G80, G94 ignored)", column);
+      }
+      continue;
+    }
+    if (c == 'N' || c == 'F' || c == 'S' || c == 'M' || c == 'T' || c == 'O') continue;  // no effect on the geometry
+    if (c == 'X' || c == 'Y' || c == 'Z' || c == 'I' || c == 'J' || c == 'K' || c == 'R') {
+      if (given[c - 'A']) fail(std::string("word ") + c + " twice on one line", column);
+      given[c - 'A'] = true;
+      value[c - 'A'] = v;
+      continue;
+    }
+    fail(std::string("unsupported word ") + c + number + " (supported: G, X, Y, Z, I, J, K, R; N, F, S, M, T ignored)", column);
+  }
+  motion_ = motion;
+  const bool axes = given['X' - 'A'] || given['Y' - 'A'] || given['Z' - 'A'];
+  const bool arc_words = given['I' - 'A'] || given['J' - 'A'] || given['K' - 'A'] || given['R' - 'A'];
+  if (!axes && !arc_words) return;
+  if (motion_ < 0) fail("a coordinate before any motion word (G0, G1, G2, G3)");
+  if (arc_words && motion_ < 2) fail("I, J, K or R on a straight move (G" + std::to_string(motion_) + ")");
+  double to[3];
+  for (int a = 0; a < 3; ++a) {
+    const bool g = given["XYZ"[a] - 'A'];
+    if (!have_position_ && (!g || !absolute_))
+      fail("the first move must give X, Y and Z in absolute mode (G90): the start position is unknown");
+    const double v = g ? value["XYZ"[a] - 'A'] * unit_ : 0.0;
+    to[a] = g ? (absolute_ ? v : position_[a] + v) : position_[a];
+  }
+  if (motion_ >= 2) {
+    double offset[3] = {0.0, 0.0, 0.0};
+    bool has_offset = false;
+    for (int a = 0; a < 3; ++a)
+      if (given["IJK"[a] - 'A']) {
+        offset[a] = value["IJK"[a] - 'A'] * unit_;
+        has_offset = true;
+      }
+    const bool has_radius = given['R' - 'A'];
+    if (has_offset == has_radius) fail("an arc needs either I/J/K (its centre) or R (its radius)");
+    arc(motion_ == 2, to, offset, has_offset, has_radius ? value['R' - 'A'] * unit_ : 0.0, has_radius);
+  } else {
+    move_to(to, false, "");
+  }
+  for (int a = 0; a < 3; ++a) position_[a] = to[a];
+  have_position_ = true;
+}
+
+void PathReader::arc(bool clockwise, const double end[3], const double offset[3], bool has_offset, double radius,
+                     bool has_radius) {
+  // The plane's axes (u, v) and the helix axis w: G17 XY, G18 ZX, G19 YZ.
+  const int u = plane_ == 17 ? 0 : plane_ == 18 ? 2 : 1;
+  const int v = plane_ == 17 ? 1 : plane_ == 18 ? 0 : 2;
+  const int w = 3 - u - v;
+  const double su = position_[u], sv = position_[v], eu = end[u], ev = end[v];
+  double cu = 0.0, cv = 0.0;
+  if (has_offset) {
+    cu = su + offset[u];
+    cv = sv + offset[v];
+    const double r0 = std::hypot(su - cu, sv - cv), r1 = std::hypot(eu - cu, ev - cv);
+    if (!(r0 > 0.0)) fail("arc of radius zero (its centre is its start point)");
+    if (std::abs(r0 - r1) > 1e-3 * std::max(1.0, r0) + 1e-6)
+      fail("arc end point is " + std::to_string(r1) + " mm from the centre, its start " + std::to_string(r0) + " mm");
+    radius = r0;
+  } else {
+    const double du = eu - su, dv = ev - sv, d = std::hypot(du, dv);
+    const double r = std::abs(radius);
+    if (!(d > 0.0)) fail("an arc given by R needs an end point other than its start");
+    if (d > 2.0 * r * (1.0 + 1e-9)) fail("arc radius R " + std::to_string(r) + " mm does not fit its end points " + std::to_string(d) + " mm apart");
+    const double h = std::sqrt(std::max(0.0, r * r - 0.25 * d * d));
+    // The centre to the left of the chord for counter-clockwise arcs of at most 180 deg.
+    double side = clockwise ? -1.0 : 1.0;
+    if (radius < 0.0) side = -side;  // R < 0: the arc of more than 180 deg
+    cu = su + 0.5 * du - side * h * dv / d;
+    cv = sv + 0.5 * dv + side * h * du / d;
+    radius = r;
+  }
+  double a0 = std::atan2(sv - cv, su - cu), a1 = std::atan2(ev - cv, eu - cu);
+  double sweep = a1 - a0;
+  const double two_pi = 2.0 * std::numbers::pi;
+  if (clockwise) {
+    while (sweep >= 0.0) sweep -= two_pi;
+  } else {
+    while (sweep <= 0.0) sweep += two_pi;
+  }
+  if (has_radius && std::abs(std::abs(sweep) - two_pi) < 1e-12) sweep = 0.0;
+  // Chords within the tolerance: r (1 - cos(dphi / 2)) <= tol.
+  const double tol = std::min(options_.chord_tolerance, radius);
+  const double dphi = 2.0 * std::acos(1.0 - tol / radius);
+  const double chords = std::max(1.0, std::ceil(std::abs(sweep) / dphi));
+  if (chords > 1e5) fail("arc would take more than 1e5 chords within the chord tolerance");
+  const long n = static_cast<long>(chords);
+  for (long i = 1; i <= n; ++i) {
+    double p[3];
+    if (i == n) {
+      for (int a = 0; a < 3; ++a) p[a] = end[a];
+    } else {
+      const double t = static_cast<double>(i) / static_cast<double>(n);
+      const double phi = a0 + t * sweep;
+      p[u] = cu + radius * std::cos(phi);
+      p[v] = cv + radius * std::sin(phi);
+      p[w] = position_[w] + t * (end[w] - position_[w]);
+    }
+    move_to(p, i < n, "");
+  }
+}
+
+}  // namespace tricept::cli
