@@ -14,10 +14,10 @@ using namespace tricept;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
-  cli::Config c;
+  app::Config c;
   try {
-    c = cli::parse_config(text, "fuzz.yaml");
-  } catch (const cli::ConfigError&) {
+    c = app::parse_config(text, "fuzz.yaml");
+  } catch (const app::ConfigError&) {
     return 0;
   }
   const Geometry<double> g = make_geometry(c.design);

@@ -16,23 +16,23 @@ using namespace tricept;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
-  cli::DesignSpec spec;
+  app::DesignSpec spec;
   try {
-    spec = cli::parse_design_spec(text, "fuzz.yaml", "/nonexistent-tricept-fuzz");
-  } catch (const cli::ConfigError&) {
+    spec = app::parse_design_spec(text, "fuzz.yaml", "/nonexistent-tricept-fuzz");
+  } catch (const app::ConfigError&) {
     return 0;
   }
   if (spec.parameters.empty() || spec.objectives.size() < 2) std::abort();  // the parser requires both
-  for (const cli::DesignParameter& p : spec.parameters)
+  for (const app::DesignParameter& p : spec.parameters)
     if (!(p.lower < p.upper) || !std::isfinite(p.lower) || !std::isfinite(p.upper)) std::abort();
   for (double t : {0.0, 0.5, 1.0}) {
     std::vector<double> x;
-    for (const cli::DesignParameter& p : spec.parameters) x.push_back(p.lower + t * (p.upper - p.lower));
-    (void)cli::design_config_text(spec, x, "fuzz");
+    for (const app::DesignParameter& p : spec.parameters) x.push_back(p.lower + t * (p.upper - p.lower));
+    (void)app::design_config_text(spec, x, "fuzz");
     try {
-      const cli::Config c = cli::design_config(spec, x, "fuzz");
-      if (std::isnan(cli::tolerance_cost(spec, c))) std::abort();
-    } catch (const cli::ConfigError&) {
+      const app::Config c = app::design_config(spec, x, "fuzz");
+      if (std::isnan(app::tolerance_cost(spec, c))) std::abort();
+    } catch (const app::ConfigError&) {
       // values that make no valid config: a design the search records as invalid
     }
   }

@@ -19,9 +19,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size < 1) return 0;
   // Bit 0: an instrument model; bit 1: a tracker model (its station from the higher bits), to
   // stand in for missing uncertainty columns (both together: a one-line refusal).
-  std::optional<cli::InstrumentModel> instrument;
+  std::optional<app::InstrumentModel> instrument;
   std::optional<TrackerModel> tracker;
-  if (data[0] & 1) instrument = cli::InstrumentModel{1.0 + (data[0] >> 2), 0.5};
+  if (data[0] & 1) instrument = app::InstrumentModel{1.0 + (data[0] >> 2), 0.5};
   if (data[0] & 2) {
     TrackerModel t;
     t.station = Eigen::Vector3d(100.0 * (data[0] >> 2), -500.0, 300.0);
@@ -32,17 +32,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     tracker = t;
   }
   const std::string_view text(reinterpret_cast<const char*>(data + 1), size - 1);
-  cli::CsvTable table;
+  app::CsvTable table;
   try {
-    table = cli::parse_csv(text, "fuzz.csv");
-  } catch (const cli::UsageError&) {
+    table = app::parse_csv(text, "fuzz.csv");
+  } catch (const app::UsageError&) {
     return 0;
   }
   if (table.rows.size() != table.lines.size()) std::abort();
   for (const auto& row : table.rows)
     if (row.size() != table.header.size()) std::abort();  // the parser checks every row's width
   try {
-    for (const ToolPointMeasurement& m : cli::measurements_from_csv(table, instrument, tracker)) {
+    for (const ToolPointMeasurement& m : app::measurements_from_csv(table, instrument, tracker)) {
       if (!m.commanded.allFinite() || !m.point.allFinite() || !m.sigma.allFinite() || !std::isfinite(m.temperature_deviation_K)) std::abort();
       if (!(m.sigma.minCoeff() > 0.0)) std::abort();
       // An accepted covariance (the columns or the tracker's) whitens: finite, and W Sigma W^T = I.
@@ -50,12 +50,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (!whitening_of(m, W)) std::abort();
       if (m.has_covariance && !((W * m.covariance * W.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6)) std::abort();
     }
-  } catch (const cli::UsageError&) {
+  } catch (const app::UsageError&) {
   }
   try {
-    for (const Eigen::Vector3d& c : cli::commanded_from_csv(table))
+    for (const Eigen::Vector3d& c : app::commanded_from_csv(table))
       if (!c.allFinite()) std::abort();
-  } catch (const cli::UsageError&) {
+  } catch (const app::UsageError&) {
   }
   return 0;
 }

@@ -17,8 +17,8 @@ using namespace tricept;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 2) return 0;
-  cli::PathReaderOptions options;
-  options.format = (data[0] & 1) ? cli::PathFormat::gcode : cli::PathFormat::csv;
+  app::PathReaderOptions options;
+  options.format = (data[0] & 1) ? app::PathFormat::gcode : app::PathFormat::csv;
   options.densify = (data[1] & 1) ? 0.5 + (data[1] >> 1) : 0.0;
   options.chord_tolerance = 0.05;
   options.max_line = 4096;
@@ -27,12 +27,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const CircularDesign design;
   const Eigen::Matrix<double, 5, 5> U_x = paper_input_covariance();
   try {
-    cli::PathReader reader(f, "fuzz", options);
-    std::vector<cli::PathPoint> chunk;
+    app::PathReader reader(f, "fuzz", options);
+    std::vector<app::PathPoint> chunk;
     long total = 0;
     while (reader.next(chunk, 512) && total < 2048) {
       std::vector<double> x, y, z;
-      for (const cli::PathPoint& p : chunk) {
+      for (const app::PathPoint& p : chunk) {
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) std::abort();
         x.push_back(p.x);
         y.push_back(p.y);
@@ -45,7 +45,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       for (std::size_t k = 0; k < x.size(); ++k)
         if (!std::isfinite(out.largest[k]) || !std::isfinite(out.rods[0][k]) || !std::isfinite(out.covariance[5][k])) std::abort();
     }
-  } catch (const cli::UsageError&) {
+  } catch (const app::UsageError&) {
   }
   std::fclose(f);
   return 0;

@@ -82,6 +82,14 @@ if(TRICEPT_BUILD_PYTHON)
   endif()
 endif()
 
+# The architecture's rules (docs/architecture.md): includes run one way between the folders of
+# src/, the command-line parser only in src/cli, no redirection of the config or the output.
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME architecture_layers COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.py
+           ${PROJECT_SOURCE_DIR})
+endif()
+
 # tricept-unc report (tests/report): the page against the commands' JSON, with pytest; and the
 # page rendered in headless Chromium (DOM, screenshot, PDF page count with pdfinfo) when Chromium
 # is installed (.ci/run installs Debian's chromium and poppler-utils).

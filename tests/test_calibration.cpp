@@ -22,10 +22,10 @@ using tricept::test::IsNear;
 
 namespace {
 
-cli::Config full_config() { return cli::load_config_file(std::string(TRICEPT_DATA_DIR) + "/tricept-full.yaml"); }
+app::Config full_config() { return app::load_config_file(std::string(TRICEPT_DATA_DIR) + "/tricept-full.yaml"); }
 
 /// Commanded lengths of `n` random points of the full config's cube.
-std::vector<Eigen::Vector3d> poses(const cli::Config& c, int n, std::uint64_t seed) { return cli::commanded_in_cube(c, n, seed, "test"); }
+std::vector<Eigen::Vector3d> poses(const app::Config& c, int n, std::uint64_t seed) { return app::commanded_in_cube(c, n, seed, "test"); }
 
 /// A machine with every deviation of theta nonzero, a calibrated rod system and a moved central
 /// joint: what the calibration must handle as a nominal machine too.
@@ -51,7 +51,7 @@ Geometry<double> calibrated_general_machine(std::mt19937_64& rng) {
 /// from its own distribution (rectangular, normal), correlated groups jointly normal from their
 /// block of U_x; theta = D x. Thermal inputs are left at zero (the measurements are taken at the
 /// reference temperature).
-ParameterVector<double> draw_truth(const cli::Config& c, TrialRng& rng) {
+ParameterVector<double> draw_truth(const app::Config& c, TrialRng& rng) {
   const ErrorModel& m = c.model;
   std::vector<int> joint;
   Eigen::VectorXd x = Eigen::VectorXd::Zero(m.size());
@@ -126,9 +126,9 @@ TEST_CASE("The identification Jacobian is the central difference of the exact FK
 }
 
 TEST_CASE("Synthetic protocol: errors, covariance and chi-square are as the calibration states", "[calibration][statistics]") {
-  const cli::Config config = full_config();
+  const app::Config config = full_config();
   const Geometry<double>& nominal = config.model.geometry;
-  const auto prior = cli::prior_of_config(config);
+  const auto prior = app::prior_of_config(config);
   const std::vector<Eigen::Vector3d> commanded = poses(config, 60, 11);
   const std::vector<Eigen::Vector3d> held_out = poses(config, 1000, 12);
   const double noise = 0.002;  // mm
@@ -192,7 +192,7 @@ TEST_CASE("Synthetic protocol: errors, covariance and chi-square are as the cali
     // point at new commanded lengths within the U_y of `point`, which here holds the calibration's
     // covariance (the nominal inputs are all replaced: truth is only in the identified deviations).
     if (t % 5 == 0) {
-      cli::Config only = config;
+      app::Config only = config;
       only.model.inputs.clear();
       only.distributions.clear();
       only.model.U_x = Eigen::MatrixXd::Zero(0, 0);
@@ -205,7 +205,7 @@ TEST_CASE("Synthetic protocol: errors, covariance and chi-square are as the cali
         only.distributions.push_back({Distribution::normal, std::sqrt(prior(k, k))});
       }
       only.model.U_x = Eigen::MatrixXd::Zero(p, p);
-      const cli::Config cal = cli::parse_config(cli::calibrated_config_yaml(only, r, "test"), "calibrated");
+      const app::Config cal = app::parse_config(app::calibrated_config_yaml(only, r, "test"), "calibrated");
       REQUIRE(cal.model.size() == p);
       const Eigen::Vector3d& c = held_out[static_cast<std::size_t>(t)];
       const ForwardResult<double> predicted = forward_kinematics_commanded(cal.model.geometry, c);
@@ -213,7 +213,7 @@ TEST_CASE("Synthetic protocol: errors, covariance and chi-square are as the cali
       REQUIRE(predicted.status == Status::ok);
       REQUIRE(actual.status == Status::ok);
       const InverseResult<double> ik = inverse_kinematics(cal.model.geometry, predicted.point);
-      const cli::ModelSensitivity s = cli::model_sensitivity(cal, ik.trig, ik.pose.z, ik.rods, "held out");
+      const app::ModelSensitivity s = app::model_sensitivity(cal, ik.trig, ik.pose.z, ik.rods, "held out");
       const Eigen::Vector3d d = actual.point - predicted.point;
       const double m2 = d.dot(s.U_y.ldlt().solve(d));
       held_sum += m2;
@@ -264,9 +264,9 @@ TEST_CASE("Synthetic protocol, the whole prior drawn: the calibrated machine's u
   // `point` reads it; its U_y at held-out commanded lengths must cover the true machine's error.
   // Before the consider analysis the left-out deviations were written back as independent inputs
   // with their prior: the stated U_y was about 70 times too large (mean NEES 0.0006, not 3).
-  const cli::Config config = full_config();
+  const app::Config config = full_config();
   const Geometry<double>& nominal = config.model.geometry;
-  const auto prior = cli::prior_of_config(config);
+  const auto prior = app::prior_of_config(config);
   const std::vector<Eigen::Vector3d> commanded = poses(config, 150, 31);
   const double noise = 0.005;  // mm
   CalibrationOptions co;
@@ -314,7 +314,7 @@ TEST_CASE("Synthetic protocol, the whole prior drawn: the calibrated machine's u
     for (int a = 0; a < p; ++a) e[a] = truth[r.parameters[static_cast<std::size_t>(a)]] - r.theta[r.parameters[static_cast<std::size_t>(a)]];
     const Eigen::MatrixXd S11 = r.machine_covariance.topLeftCorner(p, p);
     nees_sum += e.dot(S11.ldlt().solve(e));
-    const cli::Config cal = cli::parse_config(cli::calibrated_config_yaml(config, r, "test"), "calibrated");
+    const app::Config cal = app::parse_config(app::calibrated_config_yaml(config, r, "test"), "calibrated");
     double m2_trial = 0.0;
     for (int h = 0; h < H; ++h) {
       const Eigen::Vector3d& c = held_out[static_cast<std::size_t>(H * t + h)];
@@ -325,13 +325,13 @@ TEST_CASE("Synthetic protocol, the whole prior drawn: the calibrated machine's u
       const InverseResult<double> ik = inverse_kinematics(cal.model.geometry, predicted.point);
       // The U_y `point` states on the calibrated config (its thermal input is not part of the
       // truth: the measurements and the check are at the reference temperature).
-      cli::Config geometric = cal;
+      app::Config geometric = cal;
       for (int j = 0; j < geometric.model.size(); ++j)
         if (geometric.model.inputs[static_cast<std::size_t>(j)].unit == "K") {
           geometric.model.U_x.row(j).setZero();
           geometric.model.U_x.col(j).setZero();
         }
-      const cli::ModelSensitivity s = cli::model_sensitivity(geometric, ik.trig, ik.pose.z, ik.rods, "held out");
+      const app::ModelSensitivity s = app::model_sensitivity(geometric, ik.trig, ik.pose.z, ik.rods, "held out");
       const Eigen::Vector3d d = actual.point - predicted.point;
       const double m2 = d.dot(s.U_y.ldlt().solve(d));
       m2_trial += m2;
@@ -364,7 +364,7 @@ TEST_CASE("A laser tracker's anisotropic noise: the per-point covariance whitens
   // A tracker about 2.9 m from the cube, a datasheet's MPEs (10 um + 0.3 um/m along the
   // beam, 15 um + 6 um/m across, k = 2): across the beam the noise is about 1.6 times that along
   // it. The truth from the whole prior; 300 measurements a trial.
-  const cli::Config config = full_config();
+  const app::Config config = full_config();
   const Geometry<double>& nominal = config.model.geometry;
   const std::vector<Eigen::Vector3d> commanded = poses(config, 300, 41);
   TrackerModel tracker;
@@ -377,7 +377,7 @@ TEST_CASE("A laser tracker's anisotropic noise: the per-point covariance whitens
   so.use_tracker = true;
   so.tracker = tracker;
   CalibrationOptions co;
-  co.prior_covariance = cli::prior_of_config(config);
+  co.prior_covariance = app::prior_of_config(config);
   const int T = 200;
   double nees_sum = 0.0, chi2_sum = 0.0;
   int pass = 0, iso_pass = 0, p = 0, dof = 0;
@@ -432,7 +432,7 @@ TEST_CASE("Thermal expansion identified from per-line temperatures: a known coef
   // The shop's temperature over a range of 8 K (dT in [-3, 5] K about the reference), the true
   // machine expanding 25 % more than the config's coefficients say (kappa = 0.25: the rods at
   // 14.4e-6/K for 11.5e-6/K), every deviation of the prior drawn, 150 measurements of 2 um.
-  const cli::Config config = full_config();
+  const app::Config config = full_config();
   const Geometry<double>& nominal = config.model.geometry;
   ParameterVector<double> d_thermal = ParameterVector<double>::Zero();
   for (const Input& x : config.model.inputs)
@@ -441,7 +441,7 @@ TEST_CASE("Thermal expansion identified from per-line temperatures: a known coef
   const std::vector<Eigen::Vector3d> commanded = poses(config, 150, 51);
   const double kappa_true = 0.25;
   CalibrationOptions co;
-  co.prior_covariance = cli::prior_of_config(config);
+  co.prior_covariance = app::prior_of_config(config);
   co.thermal_direction = d_thermal;
   co.identify_thermal = true;
   SimulationOptions so;
@@ -491,9 +491,9 @@ TEST_CASE("Thermal expansion identified from per-line temperatures: a known coef
 }
 
 TEST_CASE("Negative controls: rank deficiency, an unmodelled error, mis-scaled sigma, outliers", "[calibration]") {
-  const cli::Config config = full_config();
+  const app::Config config = full_config();
   const Geometry<double>& nominal = config.model.geometry;
-  const auto prior = cli::prior_of_config(config);
+  const auto prior = app::prior_of_config(config);
   CalibrationOptions co;
   co.prior_covariance = prior;
   const std::vector<Eigen::Vector3d> commanded = poses(config, 80, 21);
@@ -613,10 +613,10 @@ TEST_CASE("Negative controls: rank deficiency, an unmodelled error, mis-scaled s
 }
 
 TEST_CASE("The instrument's registration is identified with the machine", "[calibration]") {
-  const cli::Config config = full_config();
+  const app::Config config = full_config();
   const Geometry<double>& nominal = config.model.geometry;
   CalibrationOptions co;
-  co.prior_covariance = cli::prior_of_config(config);
+  co.prior_covariance = app::prior_of_config(config);
   co.frame = MeasurementFrame::instrument;
   ParameterVector<double> truth = ParameterVector<double>::Zero();
   for (int i = 0; i < 3; ++i) truth[parameter::rod_scale(i)] = 1e-5 * (i - 1);
@@ -642,8 +642,8 @@ TEST_CASE("The instrument's registration is identified with the machine", "[cali
 }
 
 TEST_CASE("A D-optimal plan beats random plans of the same size", "[calibration][plan]") {
-  const cli::Config config = full_config();
-  const auto prior = cli::prior_of_config(config);
+  const app::Config config = full_config();
+  const auto prior = app::prior_of_config(config);
   const std::vector<Eigen::Vector3d> candidates = poses(config, 400, 41);
   PlanOptions po;
   po.poses = 20;
@@ -691,9 +691,9 @@ TEST_CASE("A plan in the instrument frame predicts the calibration's covariance 
   // chosen poses: criterion A (trace of M^-1, in the prior's scaled units) must agree with the
   // calibration's sum of var_j / scale_j^2. Noise-free measurements of the nominal machine put
   // the solution at theta = 0, where the plan's Jacobians were taken: agreement to rounding.
-  const cli::Config config = full_config();
+  const app::Config config = full_config();
   const Geometry<double>& nominal = config.model.geometry;
-  const auto prior = cli::prior_of_config(config);
+  const auto prior = app::prior_of_config(config);
   const std::vector<Eigen::Vector3d> candidates = poses(config, 200, 43);
   const double sigma = 0.002;
   // The deviations identifiable in the instrument frame from all candidates (as `plan` picks them).
@@ -759,8 +759,8 @@ TEST_CASE("The protocol's true machines have the prior's covariance", "[calibrat
   // draw_truth is the synthetic truth of the protocol above: its deviations must have the
   // covariance the calibration is told (D U_x D^T), or the protocol proves nothing. 20000 draws:
   // the standard error of a variance is below sqrt(2 / 20000) = 1 % of it, of a correlation 0.7 %.
-  const cli::Config config = full_config();
-  const auto prior = cli::prior_of_config(config);
+  const app::Config config = full_config();
+  const auto prior = app::prior_of_config(config);
   Eigen::MatrixXd C = Eigen::MatrixXd::Zero(kParameterCount, kParameterCount);
   const int T = 20000;
   for (int t = 0; t < T; ++t) {

@@ -320,7 +320,7 @@ TEST_CASE("mc, budget and the coverage ellipsoid through the CLI", "[cli][mc]") 
       const Eigen::Vector3d Q(p["point"][0].get<double>(), p["point"][1].get<double>(), p["point"][2].get<double>());
       CHECK(((Q - Eigen::Vector3d(2, 0, 685)).cwiseAbs().array() <= 79.3 + 1e-9).all());  // on the cube
       // The GUM covariance is exactly what `point` gives there.
-      const Run g = run(tricept::cli::format("point --json -- %.17g %.17g %.17g", Q[0], Q[1], Q[2]));
+      const Run g = run(tricept::app::format("point --json -- %.17g %.17g %.17g", Q[0], Q[1], Q[2]));
       REQUIRE(g.code == 0);
       const Eigen::MatrixXd U_gum = matrix(p["gum_covariance"]);
       CHECK((U_gum - matrix(nlohmann::json::parse(g.out)["covariance"])).cwiseAbs().maxCoeff() <= 1e-15 * U_gum.norm());

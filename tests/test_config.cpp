@@ -9,7 +9,7 @@
 #include "tricept/analysis.hpp"
 
 using namespace tricept;
-using namespace tricept::cli;
+using namespace tricept::app;
 using Catch::Matchers::Contains;
 
 namespace {

@@ -66,8 +66,8 @@ std::pair<double, double> dense_maxima(const DesignModel& m, const Cube& cube, i
 
 std::string spec_error(const std::string& text) {
   try {
-    (void)cli::parse_design_spec(text, "spec.yaml", "");
-  } catch (const cli::ConfigError& e) {
+    (void)app::parse_design_spec(text, "spec.yaml", "");
+  } catch (const app::ConfigError& e) {
     return e.what();
   }
   return "(no error)";
@@ -172,23 +172,23 @@ TEST_CASE("Design metrics: a margin shrinks the largest cube; a cube out of stro
 }
 
 TEST_CASE("Design spec: the base point, configs of designs, the tolerance cost", "[design][spec]") {
-  const cli::DesignSpec spec = cli::parse_design_spec(kSpec, "spec.yaml", "");
+  const app::DesignSpec spec = app::parse_design_spec(kSpec, "spec.yaml", "");
   REQUIRE(spec.parameters.size() == 2);
   REQUIRE(spec.base_point);
   CHECK(*spec.base_point == std::vector<double>{330.0, 0.005});
   // The base point's config is the base config.
-  const cli::Config base = cli::design_config(spec, *spec.base_point, "b");
+  const app::Config base = app::design_config(spec, *spec.base_point, "b");
   CHECK(base.design.base_radius == 330.0);
   CHECK(base.model.U_x == spec.base.model.U_x);
-  CHECK(cli::tolerance_cost(spec, base) == Approx(5.0).epsilon(1e-15));
+  CHECK(app::tolerance_cost(spec, base) == Approx(5.0).epsilon(1e-15));
   // A design's values land where their paths say, exactly; nothing else moves.
-  const cli::Config c = cli::design_config(spec, {312.34567890123456, 0.0025}, "c");
+  const app::Config c = app::design_config(spec, {312.34567890123456, 0.0025}, "c");
   CHECK(c.design.base_radius == 312.34567890123456);
   CHECK(c.design.platform_radius == 140.0);
   CHECK(c.U_x(0, 0) == Approx(0.0025 * 0.0025 / 3.0).epsilon(1e-15));
   CHECK(c.U_x(4, 4) == base.U_x(4, 4));
   // Halving the rods' tolerance doubles their three terms of the cost: 3 * 2 + 2.
-  CHECK(cli::tolerance_cost(spec, c) == Approx(8.0).epsilon(1e-12));
+  CHECK(app::tolerance_cost(spec, c) == Approx(8.0).epsilon(1e-12));
   // The full model: a list input by its dotted name, the tool's z, the stroke.
   const std::string full = std::string("base: ") + TRICEPT_DATA_DIR + "/tricept-full.yaml\n"
                            "parameters:\n"
@@ -198,10 +198,10 @@ TEST_CASE("Design spec: the base point, configs of designs, the tolerance cost",
                            "  machine.stroke: [250, 320]\n"
                            "objectives: [side, u_z]\n"
                            "search: {screening: 8, population: 8}\n";
-  const cli::DesignSpec fs = cli::parse_design_spec(full, "full.yaml", "");
+  const app::DesignSpec fs = app::parse_design_spec(full, "full.yaml", "");
   REQUIRE(fs.base_point);
   CHECK(*fs.base_point == std::vector<double>{0.010, 100.0, 568.0, 290.0});
-  const cli::Config f = cli::design_config(fs, {0.02, 120.0, 550.0, 300.0}, "f");
+  const app::Config f = app::design_config(fs, {0.02, 120.0, 550.0, 300.0}, "f");
   CHECK(f.model.geometry.tool[2] == 120.0);
   CHECK(f.model.geometry.stroke_min == 550.0);
   CHECK(f.model.geometry.stroke_max == 850.0);
@@ -235,7 +235,7 @@ TEST_CASE("Design spec errors name the file, the line, the key and the reason", 
   CHECK_THAT(spec_error(with("population: 8", "population: 8.5")),
              Contains("search.population: must be a whole number in [8, 10000], got 8.5"));
   // A seed is bounded by its own range, not by 1e9.
-  CHECK(cli::parse_design_spec(with("population: 8", "population: 8, seed: 4294967295"), "spec.yaml", "").seed == 4294967295u);
+  CHECK(app::parse_design_spec(with("population: 8", "population: 8, seed: 4294967295"), "spec.yaml", "").seed == 4294967295u);
   CHECK_THAT(spec_error(with("population: 8", "population: 8, seed: 4294967296")), Contains("search.seed: must be a whole number"));
   CHECK_THAT(spec_error(with("sqrt_lambda_max, ", "")), Contains("spec.yaml:7: objectives: expected a list of 2 or 3"));
   CHECK_THAT(spec_error(with("sqrt_lambda_max", "speed")), Contains("unknown objective 'speed'"));
@@ -264,10 +264,10 @@ TEST_CASE("Design spec errors name the file, the line, the key and the reason", 
 }
 
 TEST_CASE("Screening designs: inside the ranges, reproducible, a Latin hypercube's strata", "[design][search]") {
-  cli::DesignSpec spec = cli::parse_design_spec(kSpec, "spec.yaml", "");
+  app::DesignSpec spec = app::parse_design_spec(kSpec, "spec.yaml", "");
   const std::string sampling = GENERATE(std::string("sobol"), std::string("lhs"));
   spec.sampling = sampling;
-  const auto a = cli::screening_designs(spec, 64, 7), b = cli::screening_designs(spec, 64, 7), c = cli::screening_designs(spec, 64, 8);
+  const auto a = app::screening_designs(spec, 64, 7), b = app::screening_designs(spec, 64, 7), c = app::screening_designs(spec, 64, 8);
   CHECK(a == b);
   CHECK(a != c);
   std::set<std::vector<double>> distinct(a.begin(), a.end());
@@ -289,15 +289,15 @@ TEST_CASE("Screening designs: inside the ranges, reproducible, a Latin hypercube
 
 TEST_CASE("Pareto front: the non-dominated rows, duplicates once", "[design][search]") {
   const std::vector<std::vector<double>> f = {{1, 5}, {2, 3}, {3, 3}, {2, 3}, {4, 1}, {5, 5}, {0.5, 6}, {4, 1.5}};
-  CHECK(cli::pareto_front(f) == std::vector<std::size_t>{0, 1, 4, 6});
-  CHECK(cli::pareto_front({}).empty());
+  CHECK(app::pareto_front(f) == std::vector<std::size_t>{0, 1, 4, 6});
+  CHECK(app::pareto_front({}).empty());
   // Random points: no front row is dominated, every other row is.
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::vector<std::vector<double>> r(300, std::vector<double>(3));
   for (auto& row : r)
     for (double& v : row) v = u(rng);
-  const auto front = cli::pareto_front(r);
+  const auto front = app::pareto_front(r);
   const std::set<std::size_t> in(front.begin(), front.end());
   const auto dominated = [&](std::size_t i) {
     for (std::size_t j = 0; j < r.size(); ++j)

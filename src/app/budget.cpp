@@ -3,14 +3,14 @@
 #include <algorithm>
 #include <numeric>
 
-#include "cli/commands.hpp"
+#include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/options.hpp"
 #include "app/model.hpp"
 #include "io/output.hpp"
 #include "tricept/uncertainty/budget.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 namespace {
 
 
@@ -33,16 +33,18 @@ std::vector<int> sorted_inputs(const UncertaintyBudget& b, int k) {
   return order;
 }
 
-int run_point_budget(const Config& config, const BudgetOptions& o) {
-  const auto xyz = parse_numbers<3>(o.coordinates, {"X", "Y", "Z"}, "budget");
-  const Eigen::Vector3d Q(xyz[0], xyz[1], xyz[2]);
+Result point_budget(const Config& config, const BudgetOptions& o) {
+  Result result;
+  if (!o.point) throw UsageError("budget: expected 3 numbers");
+  check_finite(*o.point, "budget", {"X", "Y", "Z"});
+  const Eigen::Vector3d& Q = *o.point;
   const UncertaintyBudget b = budget_at(config, Q, format("budget: point (%g, %g, %g) mm", Q[0], Q[1], Q[2]));
   const std::vector<std::string> names = input_names(config);
   const auto name = [&](int i) { return names[static_cast<std::size_t>(i)]; };
   const auto unit = [&](int i) { return config.model.inputs[static_cast<std::size_t>(i)].unit; };
   bool all_mm = true;
   for (const Input& x : config.model.inputs) all_mm = all_mm && x.unit == "mm";
-  if (o.common.json) {
+  if (o.json) {
     nlohmann::ordered_json j;
     j["command"] = "budget";
     j["config"] = config.source;
@@ -60,8 +62,8 @@ int run_point_budget(const Config& config, const BudgetOptions& o) {
     j["budget"] = coords;
     j["units"] = {{"sensitivity", all_mm ? "mm/mm" : "mm per unit of the input"},
                   {"u_input", all_mm ? "mm" : "the input's unit"}, {"contribution", "mm"}, {"variance", "mm^2"}};
-    write_document(j);
-    return kExitOk;
+    result.document = j;
+    return finish(result, kExitOk);
   }
   std::string s = format("Uncertainty budget at Q = (%g, %g, %g) mm, config %s\n", Q[0], Q[1], Q[2], config.source.c_str());
   for (int k = 0; k < 3; ++k) {
@@ -82,12 +84,13 @@ int run_point_budget(const Config& config, const BudgetOptions& o) {
                   b.input_uncertainty[i], 1e3 * b.contribution(k, i), 100 * b.share(k, i));
     s += format("%-22s %5s %14s %14s %14s %9.2f%%\n", "covariance terms", "", "", "", "", 100 * b.covariance_share[k]);
   }
-  write_stdout(s);
-  return kExitOk;
+  result.text += (s);
+  return finish(result, kExitOk);
 }
 
-int run_cube_budget(const Config& config, const BudgetOptions& o) {
-  if (!o.coordinates.empty()) throw UsageError("budget: give either X Y Z or --cube, not both");
+Result cube_budget(const Config& config, const BudgetOptions& o) {
+  Result result;
+  if (o.point) throw UsageError("budget: give either X Y Z or --cube, not both");
   require_cube(config, "budget --cube");
   const Cube& cube = *config.cube;
   const int n = o.grid;
@@ -120,7 +123,7 @@ int run_cube_budget(const Config& config, const BudgetOptions& o) {
         }
       }
   const double points = static_cast<double>(n) * n * n;
-  if (o.common.json) {
+  if (o.json) {
     nlohmann::ordered_json j;
     j["command"] = "budget";
     j["config"] = config.source;
@@ -136,8 +139,8 @@ int run_cube_budget(const Config& config, const BudgetOptions& o) {
       coords.push_back({{"coordinate", kAxisNames[k]}, {"inputs", rows}, {"covariance_share", {cov_lo[k], cov_hi[k]}}});
     }
     j["budget"] = coords;
-    write_document(j);
-    return kExitOk;
+    result.document = j;
+    return finish(result, kExitOk);
   }
   std::string s = format("Uncertainty balance over the cube centre (%g, %g, %g) mm, side %g mm (a %d^3 grid), config %s\n",
                          cube.center[0], cube.center[1], cube.center[2], cube.side, n, config.source.c_str());
@@ -154,15 +157,15 @@ int run_cube_budget(const Config& config, const BudgetOptions& o) {
                   100 * static_cast<double>(dominant[k][i]) / points);
     s += format("%-*s %9.2f%% .. %7.2f%%\n", w, m <= 5 ? "covar." : "covariance terms", 100 * cov_lo[k], 100 * cov_hi[k]);
   }
-  write_stdout(s);
-  return kExitOk;
+  result.text += (s);
+  return finish(result, kExitOk);
 }
 
 }  // namespace
 
-int run_budget(const BudgetOptions& o) {
-  const Config config = load_config(o.common);
-  return o.cube ? run_cube_budget(config, o) : run_point_budget(config, o);
+Result budget(const Config& config, const BudgetOptions& o) {
+  check_bounds("--grid", o.grid, bounds::budget_grid);
+  return o.cube ? cube_budget(config, o) : point_budget(config, o);
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -4,7 +4,7 @@
 #include <cstdio>
 
 #include "io/calibrated_config.hpp"
-#include "cli/commands.hpp"
+#include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "io/interrupt.hpp"
 #include "io/measurements.hpp"
@@ -18,7 +18,7 @@
 #include "tricept/uncertainty/coverage.hpp"
 #include "tricept/uncertainty/propagation.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 namespace {
 
 /// --params: "auto" (empty list) or names of deviations, comma separated; a thermal input's name
@@ -140,8 +140,13 @@ void check_points_unit(const Config& config, const std::vector<ToolPointMeasurem
 
 }  // namespace
 
-int run_calibrate(const CalibrateOptions& o) {
-  const Config config = load_config(o.common);
+Result calibrate(const Config& config, const CalibrateOptions& o) {
+  Result result;
+  check_member("--points-unit", o.points_unit, members::points_units);
+  check_bounds("--reference-temperature", o.reference_temperature, bounds::temperature);
+  check_bounds("--tracker-k", o.tracker.k, bounds::tracker_k);
+  check_bounds("--rank-tol", o.rank_tolerance, bounds::rank_tolerance);
+  check_bounds("--min-sv", o.min_singular_value, bounds::min_singular_value);
   CalibrationOptions options;
   std::string thermal_name;
   options.parameters = parse_params(o.params, thermal_name);
@@ -271,7 +276,7 @@ int run_calibrate(const CalibrateOptions& o) {
   }
   if (!o.out.empty() && !calibrated_yaml.empty()) write_file_atomic(o.out, calibrated_yaml);
 
-  if (o.common.json) {
+  if (o.json) {
     nlohmann::ordered_json j;
     j["command"] = "calibrate";
     j["config"] = config.source;
@@ -354,7 +359,7 @@ int run_calibrate(const CalibrateOptions& o) {
                             {"observability", {{"O1", r.observability[0]}, {"O2", r.observability[1]}, {"O3", r.observability[2]}, {"O4", r.observability[3]}}}};
     j["seconds"] = {{"solve", r.solve_seconds}, {"covariance", r.covariance_seconds}};
     if (!o.out.empty() && r.status == CalibrationStatus::ok) j["out"] = o.out;
-    write_document(j);
+    result.document = j;
   } else {
     std::string s = format("Calibration from %s: %d measurements, %s frame, config %s\n", source.c_str(), r.measurements,
                            o.frame.c_str(), config.source.c_str());
@@ -419,17 +424,17 @@ int run_calibrate(const CalibrateOptions& o) {
                     measurements[k].line, r.residuals[k].normalised, r.residuals[k].weight);
     s += format("solve %.3f s, covariance %.3f s\n", r.solve_seconds, r.covariance_seconds);
     if (!o.out.empty() && r.status == CalibrationStatus::ok) s += "calibrated config written to " + o.out + "\n";
-    write_stdout(s);
+    result.text += (s);
   }
   if (!r.chi2_passed && r.status == CalibrationStatus::ok)
-    std::fprintf(stderr, "tricept-unc: calibrate: the chi-square test failed (chi2 = %.6g, 95 %% bounds [%.6g, %.6g]): the model or the stated uncertainties do not fit the data\n",
-                 r.chi2, r.chi2_low, r.chi2_high);
+    result.warnings.push_back(format("calibrate: the chi-square test failed (chi2 = %.6g, 95 %% bounds [%.6g, %.6g]): the model or the stated uncertainties do not fit the data",
+                 r.chi2, r.chi2_low, r.chi2_high));
   if (r.status == CalibrationStatus::rank_deficient) {
-    std::fprintf(stderr, "tricept-unc: calibrate: %s%s\n", r.message.c_str(),
-                 o.out.empty() ? "" : "; no calibrated config written");
-    return kExitCalibration;
+    result.warnings.push_back(format("calibrate: %s%s", r.message.c_str(),
+                 o.out.empty() ? "" : "; no calibrated config written"));
+    return finish(result, kExitCalibration);
   }
-  return kExitOk;
+  return finish(result, kExitOk);
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -2,7 +2,7 @@
 // bound, with the premises (reach, no singular pose, rods in stroke) proved on the whole cube.
 #include <chrono>
 
-#include "cli/commands.hpp"
+#include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/options.hpp"
 #include "io/output.hpp"
@@ -11,7 +11,7 @@
 #include "tricept/workspace/inscribed_cube.hpp"
 #include "tricept/uncertainty/propagation.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 namespace {
 
 const char* const kElement[6] = {"Qx,Qx", "Qx,Qy", "Qx,Qz", "Qy,Qy", "Qy,Qz", "Qz,Qz"};
@@ -23,8 +23,10 @@ nlohmann::ordered_json bound_json(const CertifiedBound& b) {
 
 }  // namespace
 
-int run_certify(const CertifyCliOptions& o) {
-  const Config config = load_config(o.common);
+Result certify(const Config& config, const CertifyAnalysisOptions& o) {
+  Result result;
+  check_bounds("--tol", o.tolerance, bounds::certify_tolerance);
+  check_bounds("--threads", o.threads, bounds::threads);
   require_cube(config, "certify");
   // The paper's five inputs on its joint angles: the closed-form eq. (20), fast. Any other
   // model: the autodiff IFT over intervals (nested Jets), slower per box and with looser
@@ -78,7 +80,7 @@ int run_certify(const CertifyCliOptions& o) {
   bool converged = r.largest_uncertainty.converged;
   for (int e = 0; e < 6; ++e) converged = converged && r.min[static_cast<std::size_t>(e)].converged && r.max[static_cast<std::size_t>(e)].converged;
 
-  if (o.common.json) {
+  if (o.json) {
     nlohmann::ordered_json j;
     j["command"] = "certify";
     j["config"] = config.source;
@@ -107,8 +109,8 @@ int run_certify(const CertifyCliOptions& o) {
     j["seconds"] = r.seconds;
     j["boxes_per_second"] = r.seconds > 0 ? static_cast<double>(r.boxes) / r.seconds : 0.0;
     j["units"] = {{"covariance", "mm^2"}, {"length", "mm"}, {"largest_standard_uncertainty", "mm"}};
-    write_document(j);
-    return converged ? kExitOk : kExitKinematics;
+    result.document = j;
+    return finish(result, converged ? kExitOk : kExitKinematics);
   }
   std::string s = format("Certified bounds of U_y over the cube centre (%g, %g, %g) mm, side %g mm, config %s\n",
                          cube.center[0], cube.center[1], cube.center[2], cube.side, config.source.c_str());
@@ -139,12 +141,12 @@ int run_certify(const CertifyCliOptions& o) {
               1e3 * lam.bound, 1e3 * lam.attained, lam.where[0], lam.where[1], lam.where[2]);
   s += format("%ld boxes in %.2f s (%.0f boxes/s), tolerance %g of each range\n", r.boxes, r.seconds,
               r.seconds > 0 ? static_cast<double>(r.boxes) / r.seconds : 0.0, o.tolerance);
-  write_stdout(s);
+  result.text += (s);
   if (!converged) {
-    std::fprintf(stderr, "tricept-unc: certify: the box limit was reached before every gap met the tolerance\n");
-    return kExitKinematics;
+    result.warnings.push_back(format("certify: the box limit was reached before every gap met the tolerance"));
+    return finish(result, kExitKinematics);
   }
-  return kExitOk;
+  return finish(result, kExitOk);
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -3,7 +3,7 @@
 // largest cube's side.
 #include <optional>
 
-#include "cli/commands.hpp"
+#include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/options.hpp"
 #include "io/output.hpp"
@@ -11,7 +11,7 @@
 #include "tricept/certify/cube_bound.hpp"
 #include "tricept/workspace/inscribed_cube.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 namespace {
 
 
@@ -38,8 +38,11 @@ std::string rods_table(const Geometry<double>& g, const RodRanges& r) {
 
 }  // namespace
 
-int run_cube(const CubeOptions& o) {
-  const Config config = load_config(o.common);
+Result cube(const Config& config, const CubeOptions& o) {
+  Result result;
+  if (o.check && o.certify) throw UsageError("--check excludes --certify");
+  check_bounds("--certify-tol", o.certify_tolerance, bounds::cube_certify_tolerance);
+  check_bounds("--threads", o.threads, bounds::threads);
   const Geometry<double> g = config.model.geometry;
   Cube cube;
   RodRanges rods;
@@ -83,7 +86,7 @@ int run_cube(const CubeOptions& o) {
     }
   }
   const bool inside = margin >= 0.0;
-  if (o.common.json) {
+  if (o.json) {
     nlohmann::ordered_json j;
     j["command"] = "cube";
     j["config"] = config.source;
@@ -99,7 +102,7 @@ int run_cube(const CubeOptions& o) {
                         {"gap", bound->side_upper - bound->side_attained}, {"tolerance", o.certify_tolerance},
                         {"converged", bound->converged}, {"boxes", bound->boxes}, {"sides_tried", bound->attempts},
                         {"seconds", bound->seconds}};
-    write_document(j);
+    result.document = j;
   } else {
     std::string s = o.check ? format("The config's cube, centre (%g, %g, %g) mm, side %g mm, config %s\n", cube.center[0],
                                      cube.center[1], cube.center[2], cube.side, config.source.c_str())
@@ -115,17 +118,17 @@ int run_cube(const CubeOptions& o) {
                   "gap %.6f mm; %ld centre boxes, %d sides tried, %.2f s)%s\n",
                   bound->side_upper, bound->side_attained, bound->side_upper - bound->side_attained, bound->boxes, bound->attempts,
                   bound->seconds, bound->converged ? "" : " NOT CONVERGED");
-    write_stdout(s);
+    result.text += (s);
   }
   if (bound && !bound->converged) {
-    std::fprintf(stderr, "tricept-unc: cube --certify: the box limit was reached before the gap met --certify-tol\n");
-    return kExitKinematics;
+    result.warnings.push_back(format("cube --certify: the box limit was reached before the gap met --certify-tol"));
+    return finish(result, kExitKinematics);
   }
   if (!inside) {
-    std::fprintf(stderr, "tricept-unc: cube --check: the cube leaves the workspace by %.6f mm\n", -margin);
-    return kExitKinematics;
+    result.warnings.push_back(format("cube --check: the cube leaves the workspace by %.6f mm", -margin));
+    return finish(result, kExitKinematics);
   }
-  return kExitOk;
+  return finish(result, kExitOk);
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

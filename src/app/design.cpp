@@ -9,7 +9,7 @@
 #include <map>
 #include <unistd.h>
 
-#include "cli/commands.hpp"
+#include "app/analyses.hpp"
 #include "design/eval.hpp"
 #include "design/mpi.hpp"
 #include "design/search.hpp"
@@ -20,7 +20,7 @@
 #include "io/staging.hpp"
 #include "tricept/certify/certify.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 namespace {
 
 /// A certified re-check of one front design.
@@ -136,7 +136,12 @@ nlohmann::ordered_json record_json(const DesignSpec& spec, const DesignRecord& r
 
 }  // namespace
 
-int run_design(const DesignOptions& o) {
+Result design(const DesignOptions& o) {
+  Result result;
+  if (o.spec.empty()) throw UsageError("design: the spec (YAML) is required");
+  if (o.out.empty()) throw UsageError("design: --out FOLDER is required");
+  check_bounds("--threads", o.threads, bounds::threads);
+  check_bounds("--certify-tol", o.certify_tolerance, bounds::certify_tolerance);
   const bool mpi = launched_by_mpi();
   std::unique_ptr<MpiDesignSession> session;
   if (mpi) session = std::make_unique<MpiDesignSession>();
@@ -145,11 +150,11 @@ int run_design(const DesignOptions& o) {
   try {
     spec = load_design_spec(o.spec);
   } catch (...) {
-    if (worker) return kExitUsage;  // rank 0 says why, once
+    if (worker) return finish(result, kExitUsage);  // rank 0 says why, once
     throw;
   }
   if (o.seed) spec.seed = *o.seed;
-  if (worker) return session->serve(spec, o.threads);
+  if (worker) return finish(result, session->serve(spec, o.threads));
 
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -187,9 +192,9 @@ int run_design(const DesignOptions& o) {
       return out;
     });
   } catch (const Interrupted& e) {
-    std::fprintf(stderr, "\ntricept-unc: design: %s after %ld designs: %s holds them; --resume continues the run (no front "
-                         "was written)\n", e.what(), ev.computed() + ev.reused(), checkpoint.c_str());
-    return 128 + e.signal;
+    result.log = format("\ntricept-unc: design: %s after %ld designs: %s holds them; --resume continues the run (no front "
+                        "was written)\n", e.what(), ev.computed() + ev.reused(), checkpoint.c_str());
+    return finish(result, 128 + e.signal);
   }
   if (session) session->stop_workers();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -220,9 +225,9 @@ int run_design(const DesignOptions& o) {
       checks.push_back(recheck(spec, *front[k], o.certify_tolerance));
     }
   } catch (const Interrupted& e) {
-    std::fprintf(stderr, "\ntricept-unc: design: %s while certifying the front: %s holds every design; --resume "
-                         "recomputes the front (no front was written)\n", e.what(), checkpoint.c_str());
-    return 128 + e.signal;
+    result.log = format("\ntricept-unc: design: %s while certifying the front: %s holds every design; --resume "
+                        "recomputes the front (no front was written)\n", e.what(), checkpoint.c_str());
+    return finish(result, 128 + e.signal);
   }
   if (tty && o.certify) std::fprintf(stderr, "\n");
 
@@ -313,14 +318,14 @@ int run_design(const DesignOptions& o) {
   out.commit();
 
   const double computed_seconds = ev.compute_seconds();
-  if (o.common.json) {
+  if (o.json) {
     nlohmann::ordered_json j = doc;
     j["out"] = o.out;
     j["computed"] = ev.computed();
     j["reused"] = ev.reused();
     j["seconds"] = seconds;
     j["designs_per_second"] = computed_seconds > 0 ? static_cast<double>(ev.computed()) / computed_seconds : 0.0;
-    write_document(j);
+    result.document = j;
   } else {
     std::string s = format("Design exploration of %s: %zu designs (%ld computed, %ld from the checkpoint), %zu feasible, "
                            "front of %zu; %.1f s (%.1f designs/s)\n",
@@ -343,11 +348,11 @@ int run_design(const DesignOptions& o) {
       s += format("base design (id %ld): %s, dominated by %zu front designs\n", base->id, base->feasible() ? "feasible" : "infeasible",
                   base_json["dominated_by"].size());
     s += format("files: %s/{designs.csv, front.csv, front.json, front.svg, front-ID.yaml}\n", o.out.c_str());
-    write_stdout(s);
+    result.text += (s);
   }
   if (front.empty()) throw KinematicsError(format("design: none of the %zu designs meets the constraints (statuses in %s)",
                                                   ev.records().size(), checkpoint.c_str()));
-  return kExitOk;
+  return finish(result, kExitOk);
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

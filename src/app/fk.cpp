@@ -1,21 +1,22 @@
 // tricept-unc fk A0 A1 A-1: forward kinematics of rod lengths.
 #include <numbers>
 
-#include "cli/commands.hpp"
+#include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/options.hpp"
 #include "io/output.hpp"
 #include "tricept/kinematics/forward.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 
-int run_fk(const FkOptions& o) {
-  const Config config = load_config(o.common);
-  const auto a = parse_numbers<3>(o.rods, {"A0", "A1", "A-1"}, "fk");
+Result fk(const Config& config, const FkOptions& o) {
+  Result result;
+  check_finite(o.rods, "fk", {"A0", "A1", "A-1"});
+  const Eigen::Vector3d& a = o.rods;
   for (int i = 0; i < 3; ++i)
     if (!(a[i] > 0.0)) throw UsageError(format("fk: rod length %s = %g mm must be positive", i == 0 ? "A0" : i == 1 ? "A1" : "A-1", a[i]));
   // The lengths the controller commands: joint-to-joint unless the machine has a rod calibration.
-  const Eigen::Vector3d rods(a[0], a[1], a[2]);
+  const Eigen::Vector3d& rods = a;
   const Eigen::Vector3d joint_lengths = joint_lengths_of_commanded(config.model.geometry, rods);
   const ForwardResult<double> fk = forward_kinematics(config.model.geometry, joint_lengths);
   const std::string where = format("fk: rods (%g, %g, %g) mm", rods[0], rods[1], rods[2]);
@@ -27,7 +28,7 @@ int run_fk(const FkOptions& o) {
   require_status(fk.status, where);
   require_finite(fk.point, "end point");
 
-  if (o.common.json) {
+  if (o.json) {
     nlohmann::ordered_json j;
     j["command"] = "fk";
     j["config"] = config.source;
@@ -36,7 +37,7 @@ int run_fk(const FkOptions& o) {
     j["pose"] = pose_json(fk.pose);
     j["point"] = to_json_vector(fk.point);
     j["iterations"] = fk.iterations;
-    write_document(j);
+    result.document = j;
   } else {
     const double deg = 180.0 / std::numbers::pi;
     std::string s = format("Forward kinematics, A0 = %g, A1 = %g, A-1 = %g mm, config %s\n", rods[0], rods[1],
@@ -45,9 +46,9 @@ int run_fk(const FkOptions& o) {
                 fk.pose.alpha * deg, fk.pose.alpha, fk.pose.beta * deg, fk.pose.beta, fk.pose.z);
     s += format("end point Q = (%.9f, %.9f, %.9f) mm  (Newton: %d iterations)\n", fk.point[0], fk.point[1],
                 fk.point[2], fk.iterations);
-    write_stdout(s);
+    result.text += (s);
   }
-  return kExitOk;
+  return finish(result, kExitOk);
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -1,18 +1,18 @@
 // tricept-unc ik X Y Z: inverse kinematics of an end point.
 #include <numbers>
 
-#include "cli/commands.hpp"
+#include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/options.hpp"
 #include "io/output.hpp"
 #include "tricept/kinematics/inverse.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 
-int run_ik(const IkOptions& o) {
-  const Config config = load_config(o.common);
-  const auto xyz = parse_numbers<3>(o.coordinates, {"X", "Y", "Z"}, "ik");
-  const Eigen::Vector3d Q(xyz[0], xyz[1], xyz[2]);
+Result ik(const Config& config, const IkOptions& o) {
+  Result result;
+  check_finite(o.point, "ik", {"X", "Y", "Z"});
+  const Eigen::Vector3d& Q = o.point;
   const InverseResult<double> ik = inverse_kinematics(config.model.geometry, Q);
   const std::string where = format("ik: point (%g, %g, %g) mm", Q[0], Q[1], Q[2]);
   require_status(ik.status, where, /*allow_out_of_stroke=*/true);
@@ -21,7 +21,7 @@ int run_ik(const IkOptions& o) {
   const Geometry<double>& g = config.model.geometry;
   const bool calibrated = !g.rod_offset.isZero(0.0) || !g.rod_scale.isZero(0.0);
 
-  if (o.common.json) {
+  if (o.json) {
     nlohmann::ordered_json j;
     j["command"] = "ik";
     j["config"] = config.source;
@@ -32,7 +32,7 @@ int run_ik(const IkOptions& o) {
     if (calibrated) j["commanded"] = to_json_vector(ik.commanded);
     j["in_stroke"] = {ik.in_stroke[0], ik.in_stroke[1], ik.in_stroke[2]};
     j["stroke"] = {config.model.geometry.stroke_min, config.model.geometry.stroke_max};
-    write_document(j);
+    result.document = j;
   } else {
     const double deg = 180.0 / std::numbers::pi;
     std::string s = format("Inverse kinematics, Q = (%g, %g, %g) mm, config %s\n", Q[0], Q[1], Q[2],
@@ -45,15 +45,15 @@ int run_ik(const IkOptions& o) {
     for (int i = 0; i < 3; ++i)
       s += format("%-5s %16.9f%s  %s\n", names[i], ik.rods[i], calibrated ? format(" %16.9f", ik.commanded[i]).c_str() : "",
                   ik.in_stroke[i] ? "in stroke" : "OUT OF STROKE");
-    write_stdout(s);
+    result.text += (s);
   }
   if (ik.status == Status::out_of_stroke) {
     const std::string which = out_of_stroke_rods(ik.rods, ik.in_stroke);
-    std::fprintf(stderr, "tricept-unc: %s: rod out of stroke [%g, %g] mm: %s\n", where.c_str(),
-                 config.model.geometry.stroke_min, config.model.geometry.stroke_max, which.c_str());
-    return kExitKinematics;
+    result.warnings.push_back(format("%s: rod out of stroke [%g, %g] mm: %s", where.c_str(),
+                 config.model.geometry.stroke_min, config.model.geometry.stroke_max, which.c_str()));
+    return finish(result, kExitKinematics);
   }
-  return kExitOk;
+  return finish(result, kExitOk);
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -12,7 +12,7 @@
 #include <fstream>
 #include <numbers>
 
-#include "cli/commands.hpp"
+#include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/options.hpp"
 #include "app/model.hpp"
@@ -24,7 +24,7 @@
 
 extern char** environ;
 
-namespace tricept::cli {
+namespace tricept::app {
 namespace {
 
 const char* const kElementFile[6] = {"QxQx", "QxQy", "QxQz", "QyQy", "QyQz", "QzQz"};
@@ -209,8 +209,13 @@ FaceSummary write_face_map(StagingDir& out, const FaceGrid& faces, const Cube& c
 
 }  // namespace
 
-int run_maps(const MapsOptions& o) {
-  const Config config = load_config(o.common);
+Result maps(const Config& config, const MapsOptions& o) {
+  Result result;
+  if (o.out.empty()) throw UsageError("maps: --out FOLDER is required");
+  check_bounds("--grid", o.grid, bounds::rays);
+  check_bounds("--samples", o.samples, bounds::ray_samples);
+  check_bounds("--face-grid", o.face_grid, bounds::face_grid);
+  check_bounds("--threads", o.threads, bounds::threads);
   require_cube(config, "maps");
   // The paper's model: the direct maps and all 15 base matrices' (its Figures 3-10); a full
   // model: the direct maps (its base matrices would be one per nonzero of U_x).
@@ -256,7 +261,7 @@ int run_maps(const MapsOptions& o) {
   }
   const std::vector<std::string> files = out.commit();
 
-  if (o.common.json) {
+  if (o.json) {
     nlohmann::ordered_json j;
     j["command"] = "maps";
     j["config"] = config.source;
@@ -267,15 +272,15 @@ int run_maps(const MapsOptions& o) {
     j["evaluations"] = grid.evaluations;
     j["largest_standard_uncertainty_on_faces"] = {{"min", 1e-3 * lo}, {"max", 1e-3 * hi}, {"max_at", to_json_vector(at_max)}};
     j["files"] = files;
-    write_document(j);
+    result.document = j;
   } else {
-    write_stdout(format("Wrote %zu files into %s: %zu maps of the per-ray min and max (CSV%s) over %ld rays of a %dx%d grid,\n"
+    result.text += (format("Wrote %zu files into %s: %zu maps of the per-ray min and max (CSV%s) over %ld rays of a %dx%d grid,\n"
                         "and the largest standard uncertainty on the cube's faces: %.4f to %.4f um, largest at "
                         "Q = (%.3f, %.3f, %.3f) mm (largest_uncertainty_faces.csv%s)\n",
                         files.size(), o.out.c_str(), specs.size(), o.no_plots ? "" : " and PNG", grid.hits, setup.n,
                         setup.n, lo, hi, at_max[0], at_max[1], at_max[2], o.no_plots ? "" : ", .png"));
   }
-  return kExitOk;
+  return finish(result, kExitOk);
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -1,6 +1,6 @@
 // tricept-unc mc X Y Z | mc --cube: Monte Carlo (JCGM 101) through the exact forward kinematics,
 // and the validation of the GUM result against it.
-#include "cli/commands.hpp"
+#include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/options.hpp"
 #include "app/model.hpp"
@@ -9,7 +9,7 @@
 #include "tricept/uncertainty/monte_carlo.hpp"
 #include "tricept/uncertainty/propagation.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 namespace {
 
 
@@ -85,8 +85,12 @@ std::string point_table(const PointRun& p, const MonteCarloOptions& o) {
 
 }  // namespace
 
-int run_mc(const McOptions& o) {
-  const Config config = load_config(o.common);
+Result mc(const Config& config, const McOptions& o) {
+  Result result;
+  if (o.trials != 0) check_bounds("--trials", static_cast<double>(o.trials), bounds::mc_trials);
+  check_bounds("--probability", o.probability, bounds::probability);
+  check_bounds("--digits", o.digits, bounds::mc_digits);
+  check_bounds("--threads", o.threads, bounds::threads);
   MonteCarloOptions options;
   options.seed = o.seed;
   options.trials = o.trials;
@@ -96,14 +100,15 @@ int run_mc(const McOptions& o) {
   options.cancel = interrupt_flag();
   std::vector<PointRun> runs;
   if (o.cube) {
-    if (!o.coordinates.empty()) throw UsageError("mc: give either X Y Z or --cube, not both");
+    if (o.point) throw UsageError("mc: give either X Y Z or --cube, not both");
     require_cube(config, "mc --cube");
     for (const auto& [name, Q] : cube_points(*config.cube)) runs.push_back(run_point(config, name, Q, options));
   } else {
-    const auto xyz = parse_numbers<3>(o.coordinates, {"X", "Y", "Z"}, "mc");
-    runs.push_back(run_point(config, "", Eigen::Vector3d(xyz[0], xyz[1], xyz[2]), options));
+    if (!o.point) throw UsageError("mc: expected 3 numbers");
+    check_finite(*o.point, "mc", {"X", "Y", "Z"});
+    runs.push_back(run_point(config, "", *o.point, options));
   }
-  if (o.common.json) {
+  if (o.json) {
     nlohmann::ordered_json j;
     j["command"] = "mc";
     j["config"] = config.source;
@@ -120,8 +125,8 @@ int run_mc(const McOptions& o) {
       for (const auto& [k, v] : point.items()) j[k] = v;
     }
     j["units"] = {{"length", "mm"}, {"covariance", "mm^2"}};
-    write_document(j);
-    return kExitOk;
+    result.document = j;
+    return finish(result, kExitOk);
   }
   std::string s = format("Monte Carlo (JCGM 101) through the exact forward kinematics, seed %llu, inputs: %s, config %s\n"
                          "validation of the GUM interval per JCGM 101 section 8 with %d significant digits of u\n\n",
@@ -129,8 +134,8 @@ int run_mc(const McOptions& o) {
                          input_model_description(config).c_str(),
                          config.source.c_str(), o.digits);
   for (const PointRun& p : runs) s += point_table(p, options) + "\n";
-  write_stdout(s);
-  return kExitOk;
+  result.text += (s);
+  return finish(result, kExitOk);
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

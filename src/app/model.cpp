@@ -9,7 +9,7 @@
 #include "tricept/kinematics/inverse.hpp"
 #include "app/options.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 
 std::vector<std::pair<std::string, Eigen::Vector3d>> cube_points(const Cube& cube) {
   std::vector<std::pair<std::string, Eigen::Vector3d>> points;
@@ -82,4 +82,4 @@ std::vector<Eigen::Vector3d> commanded_in_cube(const Config& config, int poses, 
   return out;
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -15,7 +15,7 @@
 #include "tricept/sweep/functions.hpp"
 #include "tricept/sweep/sweep.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 
 /// The points of a cube that `mc --cube` uses: its 8 corners, 6 face centres and centre, named.
 std::vector<std::pair<std::string, Eigen::Vector3d>> cube_points(const Cube& cube);
@@ -53,4 +53,4 @@ std::string sensitivity_unit(const Config& config, int j);
 /// reachable in stroke, ConfigError when the config has no cube.
 std::vector<Eigen::Vector3d> commanded_in_cube(const Config& config, int poses, std::uint64_t seed, const std::string& command);
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -1,78 +1,41 @@
 #include "app/options.hpp"
 
-#include <charconv>
 #include <cmath>
 
 #include "io/errors.hpp"
+#include "io/output.hpp"
 
-namespace tricept::cli {
-
-std::string lower_case(std::string s) {
-  for (char& c : s) c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
-  return s;
-}
-
-std::vector<std::string> split_list(const std::string& text, char separator) {
-  std::vector<std::string> items;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t end = text.find(separator, start);
-    items.push_back(text.substr(start, end == std::string::npos ? std::string::npos : end - start));
-    if (end == std::string::npos) return items;
-    start = end + 1;
-  }
-}
-
-namespace {
-thread_local const ConfigOverride* t_override = nullptr;
-std::string g_invocation = "(in process)";
-}  // namespace
-
-const std::string& invocation() { return g_invocation; }
-void set_invocation(std::string command_line) { g_invocation = std::move(command_line); }
-
-ConfigOverride::ConfigOverride(const Config& c) : config(c), previous_(t_override) { t_override = this; }
-ConfigOverride::~ConfigOverride() { t_override = previous_; }
-
-Config load_config(const CommonOptions& options) {
-  if (t_override != nullptr) return t_override->config;
-  return options.config_path.empty() ? paper_config() : load_config_file(options.config_path);
-}
+namespace tricept::app {
 
 const Cube& require_cube(const Config& config, const std::string& command) {
   if (!config.cube) throw ConfigError(config.source + ": workspace.cube: missing key (" + command + " needs a cube)");
   return *config.cube;
 }
 
-template <std::size_t N>
-std::array<double, N> parse_numbers(const std::vector<std::string>& args, const std::array<const char*, N>& names,
-                                    const std::string& command) {
-  if (args.size() != N) throw UsageError(command + ": expected " + std::to_string(N) + " numbers");
-  std::array<double, N> out{};
-  for (std::size_t i = 0; i < N; ++i) {
-    const std::string& s = args[i];
-    const char* first = s.data();
-    const char* last = s.data() + s.size();
-    if (first != last && *first == '+') ++first;
-    double v = 0.0;
-    const auto [ptr, ec] = std::from_chars(first, last, v);
-    if (ec == std::errc() && ptr == last && !std::isfinite(v))
-      throw UsageError(command + ": " + names[i] + " '" + s + "' is not a finite number");
-    if (ec == std::errc::result_out_of_range)
-      throw UsageError(command + ": " + names[i] + " '" + s + "' is out of the range of a double");
-    if (ec != std::errc() || ptr != last || s.empty())
-      throw UsageError(command + ": " + names[i] + " '" + s + "' is not a number");
-    out[i] = v;
-  }
-  return out;
+std::string range_violation(const std::string& text, double value, Bounds b) {
+  if (value >= b.lo && value <= b.hi) return {};
+  return "Value " + text + " not in range [" + exact_number(b.lo) + ", " + exact_number(b.hi) + "]";
 }
-template std::array<double, 1> parse_numbers<1>(const std::vector<std::string>&, const std::array<const char*, 1>&,
-                                                const std::string&);
-template std::array<double, 2> parse_numbers<2>(const std::vector<std::string>&, const std::array<const char*, 2>&,
-                                                const std::string&);
-template std::array<double, 3> parse_numbers<3>(const std::vector<std::string>&, const std::array<const char*, 3>&,
-                                                const std::string&);
-template std::array<double, 6> parse_numbers<6>(const std::vector<std::string>&, const std::array<const char*, 6>&,
-                                                const std::string&);
 
-}  // namespace tricept::cli
+void check_bounds(const char* flag, double value, Bounds b) {
+  // As a user would type it: an integer's digits (20000000, not 2e+07).
+  const bool integral = std::isfinite(value) && value == std::trunc(value) && std::fabs(value) < 1e15;
+  const std::string text = integral ? format("%.0f", value) : exact_number(value);
+  const std::string why = range_violation(text, value, b);
+  if (!why.empty()) throw UsageError(std::string(flag) + ": " + why);
+}
+
+void check_member(const char* flag, const std::string& value, const std::vector<std::string>& members) {
+  for (const std::string& m : members)
+    if (m == value) return;
+  std::string list;
+  for (const std::string& m : members) list += (list.empty() ? "" : ",") + m;
+  throw UsageError(std::string(flag) + ": " + value + " not in {" + list + "}");
+}
+
+void check_finite(const Eigen::Vector3d& v, const std::string& command, const std::array<const char*, 3>& names) {
+  for (int i = 0; i < 3; ++i)
+    if (!std::isfinite(v[i])) throw UsageError(command + ": " + names[static_cast<std::size_t>(i)] + " '" + exact_number(v[i]) + "' is not a finite number");
+}
+
+}  // namespace tricept::app

@@ -10,7 +10,7 @@
 #include <string_view>
 #include <nlohmann/json.hpp>
 
-#include "cli/commands.hpp"
+#include "app/analyses.hpp"
 #include "io/config.hpp"
 #include "io/errors.hpp"
 #include "io/interrupt.hpp"
@@ -21,7 +21,7 @@
 #include "tricept/batch.hpp"
 #include "tricept/support/parallel.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 
 namespace {
 
@@ -83,14 +83,20 @@ struct Summary {
 
 }  // namespace
 
-int run_path(const PathOptions& o) {
-  const Config config = load_config(o.common);
+Result path(const Config& config, const PathOptions& o, const Sink& rows) {
+  Result out;
+  check_member("--format", o.format, members::path_formats);
+  check_bounds("--tolerance", o.tolerance_um, bounds::path_tolerance);
+  check_bounds("--densify", o.densify, bounds::densify);
+  check_bounds("--chord", o.chord, bounds::chord);
+  check_bounds("--k", o.coverage_factor, bounds::path_k);
+  check_bounds("--threads", o.threads, bounds::threads);
   if (o.input.empty()) throw UsageError("path: give a path file, or - for stdin");
   PathReaderOptions ro;
   ro.format = o.input == "-" && o.format == "auto" ? PathFormat::csv : format_of(o);
   ro.densify = o.densify;
   ro.chord_tolerance = o.chord;
-  if (o.common.json && (o.out.empty() || o.out == "-"))
+  if (o.json && (o.out.empty() || o.out == "-"))
     throw UsageError("path: --json prints the summary on stdout: give the rows a file with --out");
   std::FILE* in = o.input == "-" ? stdin : std::fopen(o.input.c_str(), "rb");
   if (in == nullptr) throw UsageError("path: cannot read '" + o.input + "': " + std::strerror(errno));
@@ -104,7 +110,7 @@ int run_path(const PathOptions& o) {
     if (file)
       file->write(text);
     else
-      write_stdout(text);
+      rows(text);
   };
 
   const bool paper = config.paper_form && has_paper_joint_angles(config.design);
@@ -258,7 +264,7 @@ int run_path(const PathOptions& o) {
   if (file) file->commit();
 
   const char* model_name = paper ? "the paper's closed form (eq. 20)" : "the full model (autodiff)";
-  if (o.common.json) {
+  if (o.json) {
     nlohmann::ordered_json j;
     j["command"] = "path";
     j["config"] = config.source;
@@ -283,7 +289,7 @@ int run_path(const PathOptions& o) {
     }
     if (sum.best_length > 0)
       j["worst_stretch"] = {{"first_line", sum.best_first}, {"last_line", sum.best_last}, {"points", sum.best_length}, {"length_mm", sum.best_mm}};
-    write_document(j);
+    out.document = j;
   } else {
     std::string s = format("path: %ld points (%s, %s): %ld with a result, %ld out of stroke, %ld unreachable, %ld singular, %ld ill-conditioned, %ld invalid\n",
                            sum.points, model_name, batch_architecture(), sum.with_result, sum.out_of_stroke, sum.unreachable,
@@ -297,9 +303,9 @@ int run_path(const PathOptions& o) {
         s += format("path: worst stretch: lines %ld to %ld, %ld points over %.3f mm\n", sum.best_first, sum.best_last, sum.best_length,
                     sum.best_mm);
     }
-    std::fputs(s.c_str(), stderr);
+    out.log = std::move(s);
   }
-  return kExitOk;
+  return finish(out, kExitOk);
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -2,7 +2,7 @@
 #include <algorithm>
 
 #include "io/calibrated_config.hpp"
-#include "cli/commands.hpp"
+#include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/model.hpp"
 #include "app/options.hpp"
@@ -13,10 +13,15 @@
 #include "tricept/calibration/simulate.hpp"
 #include "tricept/kinematics/inverse.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 
-int run_plan(const PlanCliOptions& o) {
-  const Config config = load_config(o.common);
+Result plan(const Config& config, const PlanAnalysisOptions& o) {
+  Result result;
+  check_bounds("--poses", o.poses, bounds::plan_poses);
+  check_bounds("--candidates", o.candidates, bounds::plan_candidates);
+  check_bounds("--sigma", o.sigma, bounds::noise);
+  check_bounds("--random-plans", o.random_plans, bounds::random_plans);
+  check_member("--frame", o.frame, members::frames);
   const Cube& cube = require_cube(config, "plan");
   PlanOptions po;
   bool known = false;
@@ -86,7 +91,7 @@ int run_plan(const PlanCliOptions& o) {
   }
   if (!o.out.empty()) write_file_atomic(o.out, csv);
 
-  if (o.common.json) {
+  if (o.json) {
     nlohmann::ordered_json j;
     j["command"] = "plan";
     j["config"] = config.source;
@@ -103,7 +108,7 @@ int run_plan(const PlanCliOptions& o) {
     j["seconds"] = r.seconds;
     j["chosen"] = r.chosen;
     if (!o.out.empty()) j["out"] = o.out;
-    write_document(j);
+    result.document = j;
   } else {
     std::string s = format("Measurement plan: %d of %d candidate poses in the cube, config %s\n", o.poses, o.candidates, config.source.c_str());
     s += format("planned for %zu identifiable deviations%s, criterion %s%s\n", params.size(),
@@ -112,9 +117,9 @@ int run_plan(const PlanCliOptions& o) {
     s += format("plan: %.6g   random plans of %d poses (%zu): median %.6g, best %.6g\n", r.criterion, o.poses, rnd.size(), median, best_random);
     s += format("%d exchanges, %.3f s\n", r.exchanges, r.seconds);
     if (o.out.empty()) s += csv; else s += "poses written to " + o.out + "\n";
-    write_stdout(s);
+    result.text += (s);
   }
-  return kExitOk;
+  return finish(result, kExitOk);
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -1,7 +1,7 @@
 // tricept-unc point X Y Z: sensitivity matrix and covariance of the end point (eqs. 20-21).
 #include <numbers>
 
-#include "cli/commands.hpp"
+#include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/options.hpp"
 #include "app/model.hpp"
@@ -10,15 +10,18 @@
 #include "tricept/uncertainty/coverage.hpp"
 #include "tricept/uncertainty/propagation.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 namespace {
 
 }  // namespace
 
-int run_point(const PointOptions& o) {
-  const Config config = load_config(o.common);
-  const auto xyz = parse_numbers<3>(o.coordinates, {"X", "Y", "Z"}, "point");
-  const Eigen::Vector3d Q(xyz[0], xyz[1], xyz[2]);
+Result point(const Config& config, const PointOptions& o) {
+  Result result;
+  check_finite(o.point, "point", {"X", "Y", "Z"});
+  if (!(o.coverage_factor > 0.0)) throw UsageError("--coverage-factor: Value " + exact_number(o.coverage_factor) + " not positive");
+  if (o.coverage_probability != 0.0) check_bounds("--coverage-probability", o.coverage_probability, bounds::probability);
+  check_bounds("--ellipsoid-probability", o.ellipsoid_probability, bounds::probability);
+  const Eigen::Vector3d& Q = o.point;
   const std::string where = format("point: (%g, %g, %g) mm", Q[0], Q[1], Q[2]);
   const InverseResult<double> ik = inverse_kinematics(config.model.geometry, Q);
   if (ik.status == Status::out_of_stroke) {
@@ -36,7 +39,7 @@ int run_point(const PointOptions& o) {
   std::vector<std::string> units;
   for (int j = 0; j < config.model.size(); ++j) units.push_back(sensitivity_unit(config, j));
 
-  if (o.common.json) {
+  if (o.json) {
     nlohmann::ordered_json j;
     j["command"] = "point";
     j["config"] = config.source;
@@ -66,8 +69,8 @@ int run_point(const PointOptions& o) {
     for (const std::string& x : units) all_mm = all_mm && x == "mm/mm";
     j["units"] = {{"length", "mm"}, {"angle", "rad"}, {"sensitivity", all_mm ? "mm/mm" : "per input: sensitivity_units"},
                   {"covariance", "mm^2"}};
-    write_document(j);
-    return kExitOk;
+    result.document = j;
+    return finish(result, kExitOk);
   }
   const double deg = 180.0 / std::numbers::pi;
   std::string s = format("Positioning uncertainty at Q = (%g, %g, %g) mm, config %s\n", Q[0], Q[1], Q[2],
@@ -105,8 +108,8 @@ int run_point(const PointOptions& o) {
   for (int i = 0; i < 3; ++i)
     s += format("  %10.4f  along (%9.6f, %9.6f, %9.6f)\n", 1e3 * ellipsoid.semi_axes[i], ellipsoid.directions(0, i) + 0.0,
                 ellipsoid.directions(1, i) + 0.0, ellipsoid.directions(2, i) + 0.0);
-  write_stdout(s);
-  return kExitOk;
+  result.text += (s);
+  return finish(result, kExitOk);
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

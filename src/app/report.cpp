@@ -17,7 +17,7 @@
 #include <numbers>
 #include <sstream>
 
-#include "cli/commands.hpp"
+#include "app/analyses.hpp"
 #include "io/config.hpp"
 #include "io/errors.hpp"
 #include "io/interrupt.hpp"
@@ -29,7 +29,7 @@
 #include "tricept/kinematics/inverse.hpp"
 #include "tricept/version.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 namespace {
 
 namespace fs = std::filesystem;
@@ -40,17 +40,25 @@ using html::num;
 const char* const kElements[6] = {"Qx,Qx", "Qx,Qy", "Qx,Qz", "Qy,Qy", "Qy,Qz", "Qz,Qz"};
 const int kElementRow[6] = {0, 0, 0, 1, 1, 2}, kElementCol[6] = {0, 1, 2, 1, 2, 2};
 
-/// A command's JSON document, run in this process on `config` (the command line's own parse,
-/// checks and code).
-ordered_json document(const Config& config, std::vector<std::string> args) {
-  args.insert(args.begin() + 1, "--json");
-  const ConfigOverride use(config);
-  DocumentCapture capture;
-  parse_command_line(args)();
-  return std::move(capture.document);
+/// The analyses' documents (app/analyses.hpp), each with the options the report shows.
+ordered_json point_document(const Config& config, const Eigen::Vector3d& Q) {
+  PointOptions o;
+  o.point = Q;
+  o.json = true;
+  return app::point(config, o).document;
 }
-
-std::string number_arg(double v) { return format("%.17g", v); }
+ordered_json cube_document(const Config& config, bool check) {
+  CubeOptions o;
+  o.check = check;
+  o.json = true;
+  return app::cube(config, o).document;
+}
+ordered_json budget_document(const Config& config) {
+  BudgetOptions o;
+  o.cube = true;
+  o.json = true;
+  return app::budget(config, o).document;
+}
 
 /// Progress on stderr when it is a terminal.
 void progress(int k, int n, const char* what) {
@@ -223,7 +231,7 @@ Section points_section(const Config& config) {
     const auto& [name, Q] = points[p];
     ordered_json d;
     try {
-      d = document(config, {"point", "--", number_arg(Q[0]), number_arg(Q[1]), number_arg(Q[2])});
+      d = point_document(config, Q);
     } catch (const KinematicsError& e) {
       t.rows.push_back({escape(name), escape(format("(%.3f, %.3f, %.3f)", Q[0], Q[1], Q[2])), "<span class=\"fail\">" + escape(e.what()) + "</span>"});
       continue;
@@ -266,10 +274,10 @@ std::string rods_table(const ordered_json& d, const std::string& caption) {
 
 Section workspace_section(const Config& config) {
   Section s;
-  const ordered_json largest = document(config, {"cube"});
+  const ordered_json largest = cube_document(config, false);
   std::string body;
   if (config.cube) {
-    const ordered_json check = document(config, {"cube", "--check"});
+    const ordered_json check = cube_document(config, true);
     const bool inside = check["inside_workspace"].get<bool>();
     s.reading = inside ? format("The config's cube lies inside the stroke-limited workspace with a worst margin of %.3f mm.",
                                 check["margin"].get<double>())
@@ -300,7 +308,9 @@ bool is_papers_config(const Config& config) {
 
 Section sweep_section(const Config& config) {
   require_cube(config, "report");
-  const ordered_json d = document(config, {"sweep"});
+  SweepAnalysisOptions so;
+  so.json = true;
+  const ordered_json d = app::sweep(config, so).document;
   Section s;
   const ordered_json& methods = d["methods"];
   const bool base = methods.contains("base"), direct = methods.contains("direct");
@@ -411,7 +421,13 @@ Section maps_section(const Config& config, const ordered_json& budget) {
       fs::remove_all(p, ec);
     }
   } remove{pattern};
-  const ordered_json d = document(config, {"maps", "--out", dir.string(), "--no-plots", "--face-grid", "25", "--grid", "32"});
+  MapsOptions mo;
+  mo.out = dir.string();
+  mo.no_plots = true;
+  mo.face_grid = 25;
+  mo.grid = 32;
+  mo.json = true;
+  const ordered_json d = app::maps(config, mo).document;
   Section s;
   const ordered_json& faces = d["largest_standard_uncertainty_on_faces"];
   s.reading = format("On the cube's faces sqrt(lambda_max(U_y)) ranges from %.4f to %.4f um, largest at Q = %s mm.",
@@ -524,7 +540,11 @@ Section budget_section(const Config& config, const ordered_json& d) {
 
 Section mc_section(const Config& config, long trials) {
   require_cube(config, "report");
-  const ordered_json d = document(config, {"mc", "--cube", "--trials", std::to_string(trials)});
+  McOptions mo;
+  mo.cube = true;
+  mo.trials = trials;
+  mo.json = true;
+  const ordered_json d = app::mc(config, mo).document;
   Section s;
   html::Table t{format("Monte Carlo (JCGM 101, %ld trials a point, seed 1) through the exact forward kinematics against the GUM "
                        "result: standard uncertainties [um] and the validation of the GUM's 95 %% interval (JCGM 101 section 8)",
@@ -563,7 +583,10 @@ Section mc_section(const Config& config, long trials) {
 
 Section certify_section(const Config& config, double tolerance) {
   require_cube(config, "report");
-  const ordered_json d = document(config, {"certify", "--tol", number_arg(tolerance)});
+  CertifyAnalysisOptions co;
+  co.tolerance = tolerance;
+  co.json = true;
+  const ordered_json d = app::certify(config, co).document;
   Section s;
   html::Table t{"Certified bounds of U_y [mm<sup>2</sup>] over the whole cube (interval branch and bound): no point of the cube lies "
                 "beyond a bound; the attained value is reached at the point given",
@@ -645,8 +668,7 @@ Section calibration_section(const Config& config, const ordered_json& d) {
       return s;
     }
     const Eigen::Vector3d& c = config.cube->center;
-    const std::vector<std::string> args = {"point", "--", number_arg(c[0]), number_arg(c[1]), number_arg(c[2])};
-    const ordered_json before = document(config, args), after = document(calibrated, args);
+    const ordered_json before = point_document(config, c), after = point_document(calibrated, c);
     html::Table t{"At the cube's centre, before (this config) and after (the calibrated config, " + escape(d["out"].get<std::string>()) +
                       ") [um]",
                   {"", "u(Qx)", "u(Qy)", "u(Qz)", "sqrt(&lambda;<sub>max</sub>)"}, {}};
@@ -660,7 +682,8 @@ Section calibration_section(const Config& config, const ordered_json& d) {
 
 // ---- 10. Provenance ------------------------------------------------------------------------------
 
-Section provenance_section(const Config& config, const std::string& config_text) {
+Section provenance_section(const Config& config, const std::string& invocation) {
+  const std::string& config_text = config.text;
   Section s;
   const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
   char date[32];
@@ -669,7 +692,7 @@ Section provenance_section(const Config& config, const std::string& config_text)
   html::Table t{"", {}, {}};
   t.rows.push_back({"tricept", escape(std::string("tricept-unc ") + kVersion)});
   t.rows.push_back({"date", date});
-  t.rows.push_back({"command", "<code>" + escape(invocation()) + "</code>"});
+  t.rows.push_back({"command", "<code>" + escape(invocation) + "</code>"});
   t.rows.push_back({"config", escape(config.source)});
   t.rows.push_back({"config SHA-256", "<code data-k=\"config-sha256\">" + sha256_hex(config_text) + "</code>"});
   s.body = html::table(t) + "<details open><summary>The config</summary><pre>" + escape(config_text) + "</pre></details>";
@@ -712,26 +735,19 @@ std::string shell_quote(const std::string& s) {
 
 }  // namespace
 
-int run_report(const ReportOptions& o) {
+Result report(const Config& config, const ReportOptions& o) {
+  Result result;
   if (o.out.empty()) throw UsageError("report: --out REPORT.html is required");
   if (o.mc_trials < 1000) throw UsageError(format("report: --mc-trials %ld: at least 1000", o.mc_trials));
+  check_bounds("--mc-trials", static_cast<double>(o.mc_trials), bounds::report_mc_trials);
+  check_bounds("--certify-tol", o.certify_tolerance, bounds::certify_tolerance);
   std::string chromium;
   if (!o.pdf.empty()) {
     chromium = find_chromium();
     if (chromium.empty())
       throw UsageError("report: --pdf needs Chromium, which is not on PATH (Debian: apt-get install chromium); nothing was written");
   }
-  const Config config = load_config(o.common);
   const ordered_json calibration = o.calibration.empty() ? ordered_json() : read_calibration(o.calibration);
-  std::string config_text;
-  if (o.common.config_path.empty()) {
-    config_text = std::string(paper_config_text());
-  } else {
-    std::ifstream in(o.common.config_path, std::ios::binary);
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    config_text = ss.str();
-  }
   const int steps = 8 + (o.certify ? 1 : 0) + (o.calibration.empty() ? 0 : 1);
   int step = 0;
   std::vector<Section> sections;
@@ -746,12 +762,12 @@ int run_report(const ReportOptions& o) {
   add("sweep", guarded("sweep", "4. The sweep: the extremes of U_y over the cube", [&] { return sweep_section(config); }));
   ordered_json budget;
   try {
-    if (config.cube) budget = document(config, {"budget", "--cube"});
+    if (config.cube) budget = budget_document(config);
   } catch (const KinematicsError&) {
   }
   add("maps", guarded("maps", "5. Maps", [&] { return maps_section(config, budget); }));
   add("budget", guarded("budget", "6. The budget over the cube", [&] {
-        if (budget.is_null()) return budget_section(config, document(config, {"budget", "--cube"}));
+        if (budget.is_null()) return budget_section(config, budget_document(config));
         return budget_section(config, budget);
       }));
   add("Monte Carlo", guarded("mc", "7. Monte Carlo validation", [&] { return mc_section(config, o.mc_trials); }));
@@ -759,7 +775,7 @@ int run_report(const ReportOptions& o) {
     add("certify", guarded("certify", "8. Certified bounds", [&] { return certify_section(config, o.certify_tolerance); }));
   if (!o.calibration.empty())
     add("calibration", guarded("calibration", "9. Calibration", [&] { return calibration_section(config, calibration); }));
-  add("provenance", guarded("provenance", "10. Provenance", [&] { return provenance_section(config, config_text); }));
+  add("provenance", guarded("provenance", "10. Provenance", [&] { return provenance_section(config, o.invocation); }));
 
   std::string page = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>tricept report: " +
                      escape(config.source) + "</title><style>" + kStyle + "</style></head><body>\n";
@@ -773,7 +789,7 @@ int run_report(const ReportOptions& o) {
   throw_if_interrupted();
   if (o.pdf.empty()) {
     write_file_atomic(o.out, page);
-    return kExitOk;
+    return finish(result, kExitOk);
   }
   // The PDF: Chromium prints the page (A4, the print stylesheet) into a temporary beside it.
   write_file_atomic(o.out, page);
@@ -791,7 +807,7 @@ int run_report(const ReportOptions& o) {
     fs::remove(tmp, ec);
     throw OutputError("report: cannot write " + o.pdf + ": " + ec.message());
   }
-  return kExitOk;
+  return finish(result, kExitOk);
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

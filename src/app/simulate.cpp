@@ -2,7 +2,7 @@
 #include <cstdio>
 #include <optional>
 
-#include "cli/commands.hpp"
+#include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/model.hpp"
 #include "io/measurements.hpp"
@@ -12,10 +12,16 @@
 #include "tricept/calibration/simulate.hpp"
 #include "tricept/kinematics/inverse.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 
-int run_simulate(const SimulateOptions& o) {
-  const Config nominal = load_config(o.common);
+Result simulate(const Config& nominal, const SimulateOptions& o) {
+  Result result;
+  if (o.truth.empty()) throw UsageError("simulate: --truth CONFIG is required");
+  if (o.poses != 0) check_bounds("--poses", o.poses, bounds::simulate_poses);
+  check_bounds("--noise", o.noise, bounds::noise);
+  check_bounds("--outliers", o.outliers, bounds::outliers);
+  check_bounds("--tracker-k", o.tracker.k, bounds::tracker_k);
+  check_bounds("--reference-temperature", o.reference_temperature, bounds::temperature);
   const Config truth = load_config_file(o.truth);
   if ((o.poses > 0) == !o.plan.empty()) throw UsageError("simulate: give exactly one of --poses N and --plan FILE");
   if (o.frame != "machine" && o.frame != "instrument")
@@ -90,10 +96,10 @@ int run_simulate(const SimulateOptions& o) {
     text += temperature.empty() ? "\n" : format(",%.6f\n", temperature[k]);
   }
   if (o.out.empty() || o.out == "-")
-    write_stdout(text);
+    result.text += (text);
   else
     write_file_atomic(o.out, text);
-  return kExitOk;
+  return finish(result, kExitOk);
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

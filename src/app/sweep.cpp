@@ -3,7 +3,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "cli/commands.hpp"
+#include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/options.hpp"
 #include "app/model.hpp"
@@ -12,7 +12,7 @@
 #include "tricept/sweep/sweep.hpp"
 #include "tricept/workspace/inscribed_cube.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 namespace {
 
 const char* const kElementNames[6] = {"Qx,Qx", "Qx,Qy", "Qx,Qz", "Qy,Qy", "Qy,Qz", "Qz,Qz"};
@@ -55,7 +55,7 @@ struct SweepRun {
 /// The sweep of the config's cube, the stroke check of the whole cube (the extreme rod lengths
 /// over it), and the bounds of both methods. Throws KinematicsError for a cube that leaves the
 /// workspace.
-SweepRun compute_sweep(const SweepCliOptions& o, const Config& config) {
+SweepRun compute_sweep(const SweepAnalysisOptions& o, const Config& config) {
   SweepRun run;
   // auto: both methods for the paper's five inputs; the direct one alone for a full model, whose
   // base matrices (one per nonzero of U_x) multiply the work.
@@ -106,7 +106,7 @@ nlohmann::ordered_json bounds_json(const Eigen::Matrix3d& lo, const Eigen::Matri
   return m;
 }
 
-nlohmann::ordered_json sweep_json(const SweepCliOptions& o, const Config& config, const SweepRun& run) {
+nlohmann::ordered_json sweep_json(const SweepAnalysisOptions& o, const Config& config, const SweepRun& run) {
   const SweepResult& r = run.result;
   const int rod = run.model.rod_offset();
   const Cube& cube = *config.cube;
@@ -160,7 +160,7 @@ nlohmann::ordered_json sweep_json(const SweepCliOptions& o, const Config& config
   return j;
 }
 
-std::string sweep_table(const SweepCliOptions& o, const Config& config, const SweepRun& run) {
+std::string sweep_table(const SweepAnalysisOptions& o, const Config& config, const SweepRun& run) {
   const SweepResult& r = run.result;
   const int rod = run.model.rod_offset();
   const Cube& cube = *config.cube;
@@ -197,15 +197,19 @@ std::string sweep_table(const SweepCliOptions& o, const Config& config, const Sw
 
 }  // namespace
 
-int run_sweep(const SweepCliOptions& o) {
-  const Config config = load_config(o.common);
+Result sweep(const Config& config, const SweepAnalysisOptions& o) {
+  Result result;
+  check_member("--method", o.method, members::sweep_methods);
+  check_bounds("--grid", o.grid, bounds::rays);
+  check_bounds("--samples", o.samples, bounds::ray_samples);
+  check_bounds("--threads", o.threads, bounds::threads);
   require_cube(config, "sweep");
   const SweepRun run = compute_sweep(o, config);
-  if (o.common.json)
-    write_document(sweep_json(o, config, run));
+  if (o.json)
+    result.document = sweep_json(o, config, run);
   else
-    write_stdout(sweep_table(o, config, run));
-  return kExitOk;
+    result.text += (sweep_table(o, config, run));
+  return finish(result, kExitOk);
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

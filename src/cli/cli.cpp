@@ -9,262 +9,352 @@
 #include "io/config.hpp"
 #include "io/errors.hpp"
 #include "io/interrupt.hpp"
+#include "app/analyses.hpp"
 #include "app/options.hpp"
 #include "io/output.hpp"
 #include "tricept/version.hpp"
 
 namespace tricept::cli {
+using namespace tricept::app;  // the analyses, their errors and exit codes
 namespace {
 
-/// CLI::Range with the enforced bounds in the message as they are: CLI11 prints them with %f,
-/// so a bound of 1e-9 read "0.000000". A value that is not a number passes here and fails in the
-/// option's own conversion, with its message.
-CLI::Validator in_range(double lo, double hi) {
-  const std::string bounds = "[" + exact_number(lo) + ", " + exact_number(hi) + "]";
+using app::Config;
+using app::Result;
+
+/// A subcommand's command line: the config it names, the analysis' options, and the positional
+/// numbers as typed (converted with the analysis' words by `point_of`).
+template <class Options>
+struct Command {
+  std::string config_path;  ///< empty: the built-in paper machine
+  Options options;
+  std::vector<std::string> coordinates;
+  bool no_document = false;  ///< --json of simulate and report, whose output is a file: accepted, no effect
+};
+
+/// CLI::Range with the enforced bounds in the message as they are (app::range_violation, the
+/// analyses' own words): CLI11 prints them with %f, so a bound of 1e-9 read "0.000000". A value
+/// that is not a number passes here and fails in the option's own conversion, with its message.
+CLI::Validator in_range(app::Bounds b) {
   return CLI::Validator(
-      [lo, hi, bounds](std::string& text) -> std::string {
+      [b](std::string& text) -> std::string {
         char* end = nullptr;
         const double v = std::strtod(text.c_str(), &end);
         if (text.empty() || end != text.c_str() + text.size()) return {};
-        if (!(v >= lo && v <= hi)) return "Value " + text + " not in range " + bounds;
-        return {};
+        return app::range_violation(text, v, b);
       },
-      "in " + bounds);
+      "in [" + app::exact_number(b.lo) + ", " + app::exact_number(b.hi) + "]");
 }
 
-/// The action chosen on the command line, run after parsing.
-using Action = std::function<int()>;
+/// The action chosen on the command line, run after parsing with the command line as typed.
+using Action = std::function<int(const std::string& command_line)>;
 
 /// Adds --config and --json to a subcommand.
-void add_common_options(CLI::App& sub, CommonOptions& options) {
-  sub.add_option("--config,-c", options.config_path,
+template <class Options>
+void add_common_options(CLI::App& sub, Command<Options>& c) {
+  sub.add_option("--config,-c", c.config_path,
                  "YAML config of the machine and its inputs (default: the paper's machine, built in)");
-  sub.add_flag("--json", options.json, "print one JSON object instead of a table");
+  if constexpr (requires { c.options.json; })
+    sub.add_flag("--json", c.options.json, "print one JSON object instead of a table");
+  else
+    sub.add_flag("--json", c.no_document, "print one JSON object instead of a table");
 }
+
+/// The config that --config names, or the built-in paper machine.
+Config load(const std::string& path) { return path.empty() ? app::paper_config() : app::load_config_file(path); }
+
+/// X Y Z (or A0 A1 A-1) as typed, strictly (app::parse_numbers' words).
+Eigen::Vector3d point_of(const std::vector<std::string>& args, const std::array<const char*, 3>& names, const std::string& command) {
+  const auto v = app::parse_numbers<3>(args, names, command);
+  return {v[0], v[1], v[2]};
+}
+
+/// Prints an analysis' result (its document or its table on stdout, its log and warnings on
+/// stderr) and returns its exit code.
+int print(const Result& r) {
+  if (!r.document.is_null()) app::write_document(r.document);
+  if (!r.text.empty()) app::write_stdout(r.text);
+  if (!r.log.empty()) std::fputs(r.log.c_str(), stderr);
+  for (const std::string& w : r.warnings) std::fprintf(stderr, "tricept-unc: %s\n", w.c_str());
+  return r.exit_code;
+}
+
+// Each subcommand's run: its config, its positional arguments, the analysis, the output.
+int run_ik(Command<app::IkOptions>& c) {
+  const Config config = load(c.config_path);
+  c.options.point = point_of(c.coordinates, {"X", "Y", "Z"}, "ik");
+  return print(app::ik(config, c.options));
+}
+int run_fk(Command<app::FkOptions>& c) {
+  const Config config = load(c.config_path);
+  c.options.rods = point_of(c.coordinates, {"A0", "A1", "A-1"}, "fk");
+  return print(app::fk(config, c.options));
+}
+int run_point(Command<app::PointOptions>& c) {
+  const Config config = load(c.config_path);
+  c.options.point = point_of(c.coordinates, {"X", "Y", "Z"}, "point");
+  return print(app::point(config, c.options));
+}
+int run_budget(Command<app::BudgetOptions>& c) {
+  const Config config = load(c.config_path);
+  if (!c.coordinates.empty() || !c.options.cube) c.options.point = point_of(c.coordinates, {"X", "Y", "Z"}, "budget");
+  return print(app::budget(config, c.options));
+}
+int run_mc(Command<app::McOptions>& c) {
+  const Config config = load(c.config_path);
+  if (!c.coordinates.empty() || !c.options.cube) c.options.point = point_of(c.coordinates, {"X", "Y", "Z"}, "mc");
+  return print(app::mc(config, c.options));
+}
+int run_sweep(Command<app::SweepAnalysisOptions>& c) { return print(app::sweep(load(c.config_path), c.options)); }
+int run_maps(Command<app::MapsOptions>& c) { return print(app::maps(load(c.config_path), c.options)); }
+int run_cube(Command<app::CubeOptions>& c) { return print(app::cube(load(c.config_path), c.options)); }
+int run_certify(Command<app::CertifyAnalysisOptions>& c) { return print(app::certify(load(c.config_path), c.options)); }
+int run_calibrate(Command<app::CalibrateOptions>& c) { return print(app::calibrate(load(c.config_path), c.options)); }
+int run_simulate(Command<app::SimulateOptions>& c) { return print(app::simulate(load(c.config_path), c.options)); }
+int run_plan(Command<app::PlanAnalysisOptions>& c) { return print(app::plan(load(c.config_path), c.options)); }
+int run_path(Command<app::PathOptions>& c) {
+  return print(app::path(load(c.config_path), c.options, [](const std::string& rows) { app::write_stdout(rows); }));
+}
+int run_report(Command<app::ReportOptions>& c, const std::string& command_line) {
+  c.options.invocation = command_line;
+  return print(app::report(load(c.config_path), c.options));
+}
+int run_design(Command<app::DesignOptions>& c) { return print(app::design(c.options)); }
 
 // One function per subcommand: its options bound to its struct (commands.hpp), its run function
 // chosen as the action.
 
 void setup_budget(CLI::App& app, Action& action) {
-  auto o = std::make_shared<BudgetOptions>();
+  auto c = std::make_shared<Command<app::BudgetOptions>>();
+  app::BudgetOptions* o = &c->options;
   CLI::App* sub = app.add_subcommand(
       "budget", "Uncertainty budget at a point (contributions and shares of each input), or over the cube");
-  add_common_options(*sub, o->common);
-  sub->add_option("coordinates", o->coordinates, "X Y Z of the end point [mm] (or --cube)")->expected(3);
+  add_common_options(*sub, *c);
+  sub->add_option("coordinates", c->coordinates, "X Y Z of the end point [mm] (or --cube)")->expected(3);
   sub->add_flag("--cube", o->cube, "the range of each input's share over the cube and where it dominates");
-  sub->add_option("--grid", o->grid, "points per side of the grid over the cube")->check(in_range(2, 101))->capture_default_str();
-  sub->callback([o, &action] { action = [o] { return run_budget(*o); }; });
+  sub->add_option("--grid", o->grid, "points per side of the grid over the cube")->check(in_range(app::bounds::budget_grid))->capture_default_str();
+  sub->callback([c, &action] { action = [c](const std::string&) { return run_budget(*c); }; });
 }
 
 /// --tracker, --tracker-range, --tracker-transverse, --tracker-k (docs/calibration.md).
-void add_tracker_options(CLI::App& sub, TrackerOptions& t, const std::string& use) {
+void add_tracker_options(CLI::App& sub, app::TrackerOptions& t, const std::string& use) {
   sub.add_option("--tracker", t.station, "X,Y,Z: a laser tracker's station [mm] in the measuring frame (" + use + ")");
   sub.add_option("--tracker-range", t.range, "A,B: the tracker's MPE along the beam A + B * distance [um, um/m]");
   sub.add_option("--tracker-transverse", t.transverse, "C,D: the tracker's MPE across the beam C + D * distance [um, um/m]");
-  sub.add_option("--tracker-k", t.k, "coverage factor of the tracker's MPEs")->check(in_range(0.5, 10.0))->capture_default_str();
+  sub.add_option("--tracker-k", t.k, "coverage factor of the tracker's MPEs")->check(in_range(app::bounds::tracker_k))->capture_default_str();
 }
 
 void setup_calibrate(CLI::App& app, Action& action) {
-  auto o = std::make_shared<CalibrateOptions>();
+  auto c = std::make_shared<Command<app::CalibrateOptions>>();
+  app::CalibrateOptions* o = &c->options;
   CLI::App* sub = app.add_subcommand(
       "calibrate", "Identify the machine's deviations from tool-point measurements (CSV); their covariance becomes U_x");
-  add_common_options(*sub, o->common);
+  add_common_options(*sub, *c);
   sub->add_option("measurements", o->measurements,
                   "CSV: A0,A1,A-1 (commanded, mm), x,y,z (measured, mm), sxx..szz (mm^2), sx,sy,sz or sigma (mm), id; - for stdin");
   sub->add_option("--poses", o->poses, "instead of MEAS.csv: the controller's log of commanded lengths (id,A0,A1,A-1), with --points");
   sub->add_option("--points", o->points, "the instrument's measured points (id or Point, X,Y,Z in any case, uncertainty columns), joined on id");
   sub->add_option("--points-unit", o->points_unit, "the unit of the measured points and their uncertainties: mm, m or in")
-      ->check(CLI::IsMember({"mm", "m", "in"}))
+      ->check(CLI::IsMember(app::members::points_units))
       ->capture_default_str();
   sub->add_option("--reference-temperature", o->reference_temperature,
                   "[degC] the temperature of the config's machine: a line's column T less this drives its thermal input")
-      ->check(in_range(-273.15, 1000.0))
+      ->check(in_range(app::bounds::temperature))
       ->capture_default_str();
   sub->add_option("--params", o->params, "auto (the identifiable subset) or deviations, comma separated (base.A.x,...,rod.C.scale)")
       ->capture_default_str();
   sub->add_flag("--prior", o->prior, "add the config's inputs as Gaussian priors (maximum a posteriori)");
   sub->add_option("--loss", o->loss, "none, huber:K or cauchy:K (K in units of the normalised residual)")->capture_default_str();
   sub->add_option("--frame", o->frame, "machine (points in the fixed frame) or instrument (registration identified)")
-      ->check(CLI::IsMember({"machine", "instrument"}))
+      ->check(CLI::IsMember(app::members::frames))
       ->capture_default_str();
   sub->add_option("--instrument", o->instrument, "A,B: standard uncertainty A + B * distance [um, um/m] where the CSV gives none");
   add_tracker_options(*sub, o->tracker, "where the CSV gives no uncertainty");
   sub->add_option("--rank-tol", o->rank_tolerance, "relative singular value below which a direction is not identifiable")
-      ->check(in_range(1e-15, 0.1))
+      ->check(in_range(app::bounds::rank_tolerance))
       ->capture_default_str();
   sub->add_option("--min-sv", o->min_singular_value,
                   "auto: keep the combinations the measurements know to better than 1/S of their prior (scaled singular value > S)")
-      ->check(in_range(0.0, 1e6))
+      ->check(in_range(app::bounds::min_singular_value))
       ->capture_default_str();
   sub->add_option("--out,-o", o->out, "write the calibrated machine as a config (atomically; not for a rank-deficient fit)");
-  sub->callback([o, &action] { action = [o] { return run_calibrate(*o); }; });
+  sub->callback([c, &action] { action = [c](const std::string&) { return run_calibrate(*c); }; });
 }
 
 void setup_simulate(CLI::App& app, Action& action) {
-  auto o = std::make_shared<SimulateOptions>();
+  auto c = std::make_shared<Command<app::SimulateOptions>>();
+  app::SimulateOptions* o = &c->options;
   CLI::App* sub = app.add_subcommand(
       "simulate", "Synthetic measurements (CSV) of a true machine at commanded lengths from the nominal config's cube or a plan");
-  add_common_options(*sub, o->common);
+  add_common_options(*sub, *c);
   sub->add_option("--truth", o->truth, "config of the true machine (e.g. a calibrated config)")->required();
-  sub->add_option("--poses", o->poses, "random poses in the nominal config's cube")->check(in_range(1, 10'000'000));
+  sub->add_option("--poses", o->poses, "random poses in the nominal config's cube")->check(in_range(app::bounds::simulate_poses));
   sub->add_option("--plan", o->plan, "CSV with columns A0,A1,A-1 (e.g. from tricept-unc plan)");
   sub->add_option("--noise", o->noise, "standard uncertainty of each measured coordinate [mm]")
-      ->check(in_range(1e-9, 100.0))
+      ->check(in_range(app::bounds::noise))
       ->capture_default_str();
   sub->add_option("--outliers", o->outliers, "fraction of measurements with a gross error of 50 noise")
-      ->check(in_range(0.0, 1.0))
+      ->check(in_range(app::bounds::outliers))
       ->capture_default_str();
   sub->add_option("--seed", o->seed, "random seed")->capture_default_str();
-  sub->add_option("--frame", o->frame, "machine or instrument")->check(CLI::IsMember({"machine", "instrument"}))->capture_default_str();
+  sub->add_option("--frame", o->frame, "machine or instrument")->check(CLI::IsMember(app::members::frames))->capture_default_str();
   sub->add_option("--registration", o->registration, "wx,wy,wz,tx,ty,tz: the instrument's pose [rad, mm]: y = R(w) Q + t");
   add_tracker_options(*sub, o->tracker, "noise drawn from it instead of --noise; the CSV gets sxx..szz");
   sub->add_option("--temperature-range", o->temperature_range,
                   "T1,T2 [degC]: each pose at a temperature uniform in it, the truth's thermal input applied; the CSV gets T");
   sub->add_option("--reference-temperature", o->reference_temperature, "[degC] the temperature of the truth's geometry")
-      ->check(in_range(-273.15, 1000.0))
+      ->check(in_range(app::bounds::temperature))
       ->capture_default_str();
   sub->add_option("--out,-o", o->out, "output CSV (default: stdout)");
-  sub->callback([o, &action] { action = [o] { return run_simulate(*o); }; });
+  sub->callback([c, &action] { action = [c](const std::string&) { return run_simulate(*c); }; });
 }
 
 void setup_path(CLI::App& app, Action& action) {
-  auto o = std::make_shared<PathOptions>();
+  auto c = std::make_shared<Command<app::PathOptions>>();
+  app::PathOptions* o = &c->options;
   CLI::App* sub = app.add_subcommand(
       "path", "The uncertainty at every point of a toolpath (CSV x,y,z or G-code), streamed: one CSV row a point");
-  add_common_options(*sub, o->common);
+  add_common_options(*sub, *c);
   sub->add_option("input", o->input, "the path: a CSV with a header naming x, y, z [mm], or G-code; - for stdin")->required();
   sub->add_option("--format", o->format, "csv, gcode, or auto (by the extension: .csv; .nc .gcode .ngc .tap .cnc)")
-      ->check(CLI::IsMember({"auto", "csv", "gcode"}))
+      ->check(CLI::IsMember(app::members::path_formats))
       ->capture_default_str();
   sub->add_option("--tolerance", o->tolerance_um, "flag points whose expanded U = k sqrt(lambda_max) exceeds it [um]")
-      ->check(in_range(0.0, 1e9));
-  sub->add_option("--densify", o->densify, "sample every segment at most this far apart [mm]")->check(in_range(0.0, 1e9));
+      ->check(in_range(app::bounds::path_tolerance));
+  sub->add_option("--densify", o->densify, "sample every segment at most this far apart [mm]")->check(in_range(app::bounds::densify));
   sub->add_option("--chord", o->chord, "arcs (G2, G3) as chords within this distance of the arc [mm]")
-      ->check(in_range(1e-6, 100.0))
+      ->check(in_range(app::bounds::chord))
       ->capture_default_str();
-  sub->add_option("--k", o->coverage_factor, "coverage factor k of U")->check(in_range(0.0, 100.0))->capture_default_str();
-  sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(in_range(0, 1024));
+  sub->add_option("--k", o->coverage_factor, "coverage factor k of U")->check(in_range(app::bounds::path_k))->capture_default_str();
+  sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(in_range(app::bounds::threads));
   sub->add_option("--out,-o", o->out, "output CSV, written atomically (default: stdout)");
-  sub->callback([o, &action] { action = [o] { return run_path(*o); }; });
+  sub->callback([c, &action] { action = [c](const std::string&) { return run_path(*c); }; });
 }
 
 void setup_plan(CLI::App& app, Action& action) {
-  auto o = std::make_shared<PlanCliOptions>();
+  auto c = std::make_shared<Command<app::PlanAnalysisOptions>>();
+  app::PlanAnalysisOptions* o = &c->options;
   CLI::App* sub = app.add_subcommand("plan", "Choose the poses to measure for a calibration (greedy, then DETMAX exchanges)");
-  add_common_options(*sub, o->common);
-  sub->add_option("--poses", o->poses, "poses to choose")->check(in_range(1, 100000))->required();
-  sub->add_option("--candidates", o->candidates, "random candidate poses in the cube")->check(in_range(1, 1000000))->capture_default_str();
+  add_common_options(*sub, *c);
+  sub->add_option("--poses", o->poses, "poses to choose")->check(in_range(app::bounds::plan_poses))->required();
+  sub->add_option("--candidates", o->candidates, "random candidate poses in the cube")->check(in_range(app::bounds::plan_candidates))->capture_default_str();
   sub->add_option("--criterion", o->criterion, "D, A, E, O1, O2, O3, O4 or G")
-      ->check(CLI::IsMember({"D", "A", "E", "O1", "O2", "O3", "O4", "G"}))
+      ->check(CLI::IsMember(app::members::plan_criteria))
       ->capture_default_str();
-  sub->add_option("--sigma", o->sigma, "standard uncertainty of a measured coordinate [mm]")->check(in_range(1e-9, 100.0))->capture_default_str();
+  sub->add_option("--sigma", o->sigma, "standard uncertainty of a measured coordinate [mm]")->check(in_range(app::bounds::noise))->capture_default_str();
   sub->add_option("--seed", o->seed, "random seed of the candidates and the random plans")->capture_default_str();
-  sub->add_option("--random-plans", o->random_plans, "random plans of the same size to compare with")->check(in_range(0, 100000))->capture_default_str();
+  sub->add_option("--random-plans", o->random_plans, "random plans of the same size to compare with")->check(in_range(app::bounds::random_plans))->capture_default_str();
   sub->add_option("--frame", o->frame, "machine, or instrument (the registration's 6 parameters identified with the deviations)")
-      ->check(CLI::IsMember({"machine", "instrument"}))
+      ->check(CLI::IsMember(app::members::frames))
       ->capture_default_str();
   sub->add_option("--out,-o", o->out, "write the chosen poses as CSV (id,x,y,z,A0,A1,A-1), atomically");
-  sub->callback([o, &action] { action = [o] { return run_plan(*o); }; });
+  sub->callback([c, &action] { action = [c](const std::string&) { return run_plan(*c); }; });
 }
 
 void setup_certify(CLI::App& app, Action& action) {
-  auto o = std::make_shared<CertifyCliOptions>();
+  auto c = std::make_shared<Command<app::CertifyAnalysisOptions>>();
+  app::CertifyAnalysisOptions* o = &c->options;
   CLI::App* sub = app.add_subcommand(
       "certify", "Certified bounds of every element of U_y and of sqrt(lambda_max) over the config's cube (interval branch and bound)");
-  add_common_options(*sub, o->common);
+  add_common_options(*sub, *c);
   sub->add_option("--tol", o->tolerance, "stop when each gap is at most this fraction of the element's range")
-      ->check(in_range(1e-9, 0.5))
+      ->check(in_range(app::bounds::certify_tolerance))
       ->capture_default_str();
   sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
-      ->check(in_range(0, 1024))
+      ->check(in_range(app::bounds::threads))
       ->capture_default_str();
-  sub->callback([o, &action] { action = [o] { return run_certify(*o); }; });
+  sub->callback([c, &action] { action = [c](const std::string&) { return run_certify(*c); }; });
 }
 
 void setup_cube(CLI::App& app, Action& action) {
-  auto o = std::make_shared<CubeOptions>();
+  auto c = std::make_shared<Command<app::CubeOptions>>();
+  app::CubeOptions* o = &c->options;
   CLI::App* sub = app.add_subcommand(
       "cube", "The largest axis-aligned cube inside the stroke-limited workspace, with the rod lengths over it");
-  add_common_options(*sub, o->common);
+  add_common_options(*sub, *c);
   CLI::Option* check = sub->add_flag("--check", o->check,
                 "instead, check the config's workspace.cube: rod lengths over it and the worst margin (exit 3 if outside)");
   sub->add_flag("--certify", o->certify,
                 "also prove an upper bound on the largest cube's side: no larger axis-aligned cube lies inside the workspace")
       ->excludes(check);
   sub->add_option("--certify-tol", o->certify_tolerance, "with --certify: the bound at most this above the side attained [mm]")
-      ->check(in_range(1e-6, 1000.0))
+      ->check(in_range(app::bounds::cube_certify_tolerance))
       ->capture_default_str();
   sub->add_option("--threads", o->threads, "with --certify: worker threads (0: all cores); results are identical for any count")
-      ->check(in_range(0, 1024))
+      ->check(in_range(app::bounds::threads))
       ->capture_default_str();
-  sub->callback([o, &action] { action = [o] { return run_cube(*o); }; });
+  sub->callback([c, &action] { action = [c](const std::string&) { return run_cube(*c); }; });
 }
 
 void setup_fk(CLI::App& app, Action& action) {
-  auto o = std::make_shared<FkOptions>();
+  auto c = std::make_shared<Command<app::FkOptions>>();
+  app::FkOptions* o = &c->options;
   CLI::App* sub = app.add_subcommand("fk", "Forward kinematics: rod lengths A0 A1 A-1 -> pose and end point Q");
-  add_common_options(*sub, o->common);
-  sub->add_option("rods", o->rods, "A0 A1 A-1, the commanded rod lengths [mm] (joint to joint unless the config has a rod calibration)")->expected(3)->required();
-  sub->callback([o, &action] { action = [o] { return run_fk(*o); }; });
+  add_common_options(*sub, *c);
+  sub->add_option("rods", c->coordinates, "A0 A1 A-1, the commanded rod lengths [mm] (joint to joint unless the config has a rod calibration)")->expected(3)->required();
+  sub->callback([c, &action] { action = [c](const std::string&) { return run_fk(*c); }; });
 }
 
 void setup_ik(CLI::App& app, Action& action) {
-  auto o = std::make_shared<IkOptions>();
+  auto c = std::make_shared<Command<app::IkOptions>>();
+  app::IkOptions* o = &c->options;
   CLI::App* sub = app.add_subcommand("ik", "Inverse kinematics: end point Q -> pose (alpha, beta, z) and rod lengths");
-  add_common_options(*sub, o->common);
-  sub->add_option("coordinates", o->coordinates, "X Y Z of the end point in the fixed frame [mm]")
+  add_common_options(*sub, *c);
+  sub->add_option("coordinates", c->coordinates, "X Y Z of the end point in the fixed frame [mm]")
       ->expected(3)
       ->required();
-  sub->callback([o, &action] { action = [o] { return run_ik(*o); }; });
+  sub->callback([c, &action] { action = [c](const std::string&) { return run_ik(*c); }; });
 }
 
 void setup_maps(CLI::App& app, Action& action) {
-  auto o = std::make_shared<MapsOptions>();
+  auto c = std::make_shared<Command<app::MapsOptions>>();
+  app::MapsOptions* o = &c->options;
   CLI::App* sub = app.add_subcommand(
       "maps", "Influence maps over (alpha, beta) (the paper's Figures 3-10) as CSV and PNG, and the largest "
               "standard uncertainty on the cube's faces");
-  add_common_options(*sub, o->common);
+  add_common_options(*sub, *c);
   sub->add_option("--out,-o", o->out, "output folder (created if needed); files appear complete or not at all")
       ->required();
-  sub->add_option("--grid", o->grid, "rays per side of the (alpha, beta) grid (memory: about 3 KB a ray)")->check(in_range(2, 400))->capture_default_str();
+  sub->add_option("--grid", o->grid, "rays per side of the (alpha, beta) grid (memory: about 3 KB a ray)")->check(in_range(app::bounds::rays))->capture_default_str();
   sub->add_option("--samples", o->samples, "samples per ray that bracket the stationary points")
-      ->check(in_range(2, 1024))
+      ->check(in_range(app::bounds::ray_samples))
       ->capture_default_str();
   sub->add_option("--face-grid", o->face_grid, "points per side of each face for the largest uncertainty")
-      ->check(in_range(2, 1024))
+      ->check(in_range(app::bounds::face_grid))
       ->capture_default_str();
-  sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(in_range(0, 1024))->capture_default_str();
+  sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(in_range(app::bounds::threads))->capture_default_str();
   sub->add_flag("--no-plots", o->no_plots, "write the CSV files only (no gnuplot needed)");
-  sub->callback([o, &action] { action = [o] { return run_maps(*o); }; });
+  sub->callback([c, &action] { action = [c](const std::string&) { return run_maps(*c); }; });
 }
 
 void setup_mc(CLI::App& app, Action& action) {
-  auto o = std::make_shared<McOptions>();
+  auto c = std::make_shared<Command<app::McOptions>>();
+  app::McOptions* o = &c->options;
   CLI::App* sub = app.add_subcommand(
       "mc", "Monte Carlo (JCGM 101) at a point or over the cube, and the validation of the GUM result");
-  add_common_options(*sub, o->common);
-  sub->add_option("coordinates", o->coordinates, "X Y Z of the end point [mm] (or --cube)")->expected(3);
+  add_common_options(*sub, *c);
+  sub->add_option("coordinates", c->coordinates, "X Y Z of the end point [mm] (or --cube)")->expected(3);
   sub->add_flag("--cube", o->cube, "the cube's 8 corners, 6 face centres and centre instead of one point");
   sub->add_option("--trials", o->trials, "fixed number of trials (default: adaptive, JCGM 101 7.9)")
-      ->check(in_range(2L, 100'000'000L));
+      ->check(in_range(app::bounds::mc_trials));
   sub->add_option("--seed", o->seed, "random seed; the same seed gives the same output for any --threads")
       ->capture_default_str();
   sub->add_option("--probability,-p", o->probability, "coverage probability")
-      ->check(in_range(0.5, 0.9999))
+      ->check(in_range(app::bounds::probability))
       ->capture_default_str();
   sub->add_option("--digits", o->digits, "significant digits of u for the numerical tolerance")
-      ->check(in_range(1, 4))
+      ->check(in_range(app::bounds::mc_digits))
       ->capture_default_str();
-  sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(in_range(0, 1024))->capture_default_str();
-  sub->callback([o, &action] { action = [o] { return run_mc(*o); }; });
+  sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(in_range(app::bounds::threads))->capture_default_str();
+  sub->callback([c, &action] { action = [c](const std::string&) { return run_mc(*c); }; });
 }
 
 void setup_point(CLI::App& app, Action& action) {
-  auto o = std::make_shared<PointOptions>();
+  auto c = std::make_shared<Command<app::PointOptions>>();
+  app::PointOptions* o = &c->options;
   CLI::App* sub = app.add_subcommand(
       "point", "Uncertainty at an end point: sensitivity A, U_y = A U_x A^T, standard and expanded uncertainties");
-  add_common_options(*sub, o->common);
-  sub->add_option("coordinates", o->coordinates, "X Y Z of the end point in the fixed frame [mm]")
+  add_common_options(*sub, *c);
+  sub->add_option("coordinates", c->coordinates, "X Y Z of the end point in the fixed frame [mm]")
       ->expected(3)
       ->required();
   CLI::Option* k = sub->add_option("--coverage-factor,-k", o->coverage_factor, "coverage factor k of the expanded uncertainty")
@@ -272,35 +362,37 @@ void setup_point(CLI::App& app, Action& action) {
                        ->capture_default_str();
   sub->add_option("--coverage-probability,-p", o->coverage_probability,
                   "coverage probability p of the expanded uncertainty: k = k_p of the normal distribution")
-      ->check(in_range(0.5, 0.9999))
+      ->check(in_range(app::bounds::probability))
       ->excludes(k);
   sub->add_option("--ellipsoid-probability", o->ellipsoid_probability, "coverage probability of the ellipsoid")
-      ->check(in_range(0.5, 0.9999))
+      ->check(in_range(app::bounds::probability))
       ->capture_default_str();
-  sub->callback([o, &action] { action = [o] { return run_point(*o); }; });
+  sub->callback([c, &action] { action = [c](const std::string&) { return run_point(*c); }; });
 }
 
 void setup_sweep(CLI::App& app, Action& action) {
-  auto o = std::make_shared<SweepCliOptions>();
+  auto c = std::make_shared<Command<app::SweepAnalysisOptions>>();
+  app::SweepAnalysisOptions* o = &c->options;
   CLI::App* sub = app.add_subcommand(
       "sweep", "Extrema of U_y over the config's cube (rays of fixed alpha, beta; the paper's eq. 24 and the true range)");
-  add_common_options(*sub, o->common);
+  add_common_options(*sub, *c);
   sub->add_option("--method", o->method,
                   "direct, base (the paper's), both, or auto (both for the paper's five inputs, else direct)")
-      ->check(CLI::IsMember({"direct", "base", "both", "auto"}))
+      ->check(CLI::IsMember(app::members::sweep_methods))
       ->capture_default_str();
-  sub->add_option("--grid", o->grid, "rays per side of the (alpha, beta) grid")->check(in_range(2, 400))->capture_default_str();
+  sub->add_option("--grid", o->grid, "rays per side of the (alpha, beta) grid")->check(in_range(app::bounds::rays))->capture_default_str();
   sub->add_option("--samples", o->samples, "samples per ray that bracket the stationary points")
-      ->check(in_range(2, 1024))
+      ->check(in_range(app::bounds::ray_samples))
       ->capture_default_str();
   sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
-      ->check(in_range(0, 1024))
+      ->check(in_range(app::bounds::threads))
       ->capture_default_str();
-  sub->callback([o, &action] { action = [o] { return run_sweep(*o); }; });
+  sub->callback([c, &action] { action = [c](const std::string&) { return run_sweep(*c); }; });
 }
 
 void setup_design(CLI::App& app, Action& action) {
-  auto o = std::make_shared<DesignOptions>();
+  auto c = std::make_shared<Command<app::DesignOptions>>();
+  app::DesignOptions* o = &c->options;
   CLI::App* sub = app.add_subcommand(
       "design", "The best machines for a workspace and an accuracy: screening, then NSGA-II over the spec's parameter ranges, "
                 "the Pareto front with a config for each of its designs (docs/design.md)");
@@ -308,35 +400,36 @@ void setup_design(CLI::App& app, Action& action) {
   sub->add_option("--out,-o", o->out, "output folder: designs.csv (the checkpoint), front.csv, front.json, front.svg, front-ID.yaml")
       ->required();
   sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
-      ->check(in_range(0, 1024))
+      ->check(in_range(app::bounds::threads))
       ->capture_default_str();
   sub->add_flag("--resume", o->resume, "continue the run whose checkpoint is in --out (finished designs are not recomputed)");
   sub->add_option("--seed", o->seed, "overrides the spec's search.seed");
   sub->add_flag("--certify", o->certify, "re-check each front design's sqrt(lambda_max) by certified bounds (interval branch and bound)");
   sub->add_option("--certify-tol", o->certify_tolerance, "with --certify: each gap at most this fraction of its range")
-      ->check(in_range(1e-9, 0.5))
+      ->check(in_range(app::bounds::certify_tolerance))
       ->capture_default_str();
-  sub->add_flag("--json", o->common.json, "print one JSON object (front.json's, with timings) instead of a table");
-  sub->callback([o, &action] { action = [o] { return run_design(*o); }; });
+  sub->add_flag("--json", o->json, "print one JSON object (front.json's, with timings) instead of a table");
+  sub->callback([c, &action] { action = [c](const std::string&) { return run_design(*c); }; });
 }
 
 void setup_report(CLI::App& app, Action& action) {
-  auto o = std::make_shared<ReportOptions>();
+  auto c = std::make_shared<Command<app::ReportOptions>>();
+  app::ReportOptions* o = &c->options;
   CLI::App* sub = app.add_subcommand(
       "report", "One self-contained HTML page of the whole analysis (machine, points, workspace, sweep, maps, budget, Monte Carlo, "
                 "certified bounds, calibration, provenance)");
-  add_common_options(*sub, o->common);
+  add_common_options(*sub, *c);
   sub->add_option("--out,-o", o->out, "the HTML file, written atomically")->required();
   sub->add_option("--calibration", o->calibration, "a calibration result (tricept-unc calibrate --json) to report on");
   sub->add_flag("--certify", o->certify, "add the certified bounds of U_y over the cube (interval branch and bound)");
   sub->add_option("--certify-tol", o->certify_tolerance, "with --certify: each gap at most this fraction of its range")
-      ->check(in_range(1e-9, 0.5))
+      ->check(in_range(app::bounds::certify_tolerance))
       ->capture_default_str();
   sub->add_option("--mc-trials", o->mc_trials, "Monte Carlo trials a point (the cube's 15 points)")
-      ->check(in_range(1000L, 10000000L))
+      ->check(in_range(app::bounds::report_mc_trials))
       ->capture_default_str();
   sub->add_option("--pdf", o->pdf, "also print the page to this PDF with headless Chromium (A4)");
-  sub->callback([o, &action] { action = [o] { return run_report(*o); }; });
+  sub->callback([c, &action] { action = [c](const std::string& command_line) { return run_report(*c, command_line); }; });
 }
 
 /// Every subcommand of tricept-unc, bound to `action` once parsed.
@@ -365,20 +458,6 @@ const char* const kAppDescription =
 
 }  // namespace
 
-std::function<int()> parse_command_line(const std::vector<std::string>& args) {
-  CLI::App app{kAppDescription};
-  Action action;
-  setup_app(app, action);
-  std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 takes them last first
-  try {
-    app.parse(reversed);
-  } catch (const CLI::ParseError& e) {
-    throw UsageError(e.get_exit_code() == 0 ? std::string("--help and --version are for the command line") : e.what());
-  }
-  if (!action) throw UsageError("no command given");
-  return action;
-}
-
 int run_cli(int argc, const char* const* argv, bool run_actions) {
   CLI::App app{kAppDescription};
   Action action;
@@ -393,9 +472,8 @@ int run_cli(int argc, const char* const* argv, bool run_actions) {
   if (!run_actions) return kExitOk;
   std::string command_line;
   for (int i = 0; i < argc; ++i) command_line += (i ? " " : "") + std::string(argv[i]);
-  set_invocation(command_line);
   try {
-    return action ? action() : kExitUsage;
+    return action ? action(command_line) : kExitUsage;
   } catch (const Interrupted& e) {
     std::fprintf(stderr, "tricept-unc: %s; no partial output was left\n", e.what());
     return 128 + e.signal;

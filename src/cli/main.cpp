@@ -3,6 +3,6 @@
 #include "io/interrupt.hpp"
 
 int main(int argc, char** argv) {
-  tricept::cli::install_interrupt_handlers();
+  tricept::app::install_interrupt_handlers();
   return tricept::cli::run_cli(argc, argv);
 }

@@ -19,7 +19,7 @@
 #include "io/sha256.hpp"
 #include "tricept/support/parallel.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 namespace {
 
 constexpr double kPenalty = 1e9;
@@ -343,4 +343,4 @@ std::vector<DesignRecord> DesignEvaluator::evaluate(const std::vector<std::vecto
   return out;
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

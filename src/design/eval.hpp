@@ -15,7 +15,7 @@
 #include "design/spec.hpp"
 #include "tricept/analysis/design_metrics.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 
 /// A design and what it achieves. Lengths [mm].
 struct DesignRecord {
@@ -95,4 +95,4 @@ class DesignEvaluator {
   std::mutex mutex_;
 };
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

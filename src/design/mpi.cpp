@@ -17,7 +17,7 @@
 #include "tricept/support/parallel.hpp"
 #endif
 
-namespace tricept::cli {
+namespace tricept::app {
 
 bool launched_by_mpi() {
   return std::getenv("OMPI_COMM_WORLD_SIZE") != nullptr || std::getenv("PMI_SIZE") != nullptr ||
@@ -185,4 +185,4 @@ int MpiDesignSession::serve(const DesignSpec& spec, int threads) {
 
 #endif
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -8,7 +8,7 @@
 
 #include "design/eval.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 
 /// True when this process was started by an MPI launcher (OMPI_COMM_WORLD_SIZE, PMI_SIZE or
 /// PMIX_RANK in the environment).
@@ -38,4 +38,4 @@ class MpiDesignSession {
   bool stopped_ = false;
 };
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -15,7 +15,7 @@
 #include <pagmo/problem.hpp>
 #include <pagmo/utils/multi_objective.hpp>
 
-namespace tricept::cli {
+namespace tricept::app {
 namespace {
 
 /// What pagmo's problem and batch evaluator call back into.
@@ -82,4 +82,4 @@ extern "C" __attribute__((visibility("default"))) void tricept_nsga2_search(
 }
 
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -8,12 +8,13 @@
 #include <stdexcept>
 
 #include <dlfcn.h>
+#include <unistd.h>
 
 #include <boost/random/sobol.hpp>
 
 #include "io/errors.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 
 std::vector<std::vector<double>> screening_designs(const DesignSpec& spec, long count, unsigned seed) {
   const std::size_t d = spec.parameters.size();
@@ -59,8 +60,9 @@ namespace {
 using Nsga2Entry = void(const DesignSpec&, const std::vector<std::vector<double>>&, const std::vector<std::vector<double>>&,
                         unsigned, const BatchFitness&);
 
-/// The NSGA-II module (design_nsga2.cpp): $TRICEPT_NSGA2_MODULE, else beside the binary that
-/// holds this code (the build tree), else in its installed place relative to it.
+/// The NSGA-II module (design/nsga2.cpp): $TRICEPT_NSGA2_MODULE, else beside the binary that
+/// holds this code (tricept-unc in the build tree, the Python package's _tricept), else in its
+/// installed place relative to it.
 Nsga2Entry* load_nsga2() {
   constexpr const char* name = "libtricept_nsga2.so";
   std::vector<std::string> tried;
@@ -71,6 +73,13 @@ Nsga2Entry* load_nsga2() {
     std::string here = ".";
     if (dladdr(reinterpret_cast<void*>(&load_nsga2), &info) != 0 && info.dli_fname) {
       here = info.dli_fname;
+      // The executable itself is named as it was started (argv[0]: no folder when found on PATH):
+      // the kernel's link names the file.
+      char exe[4096];
+      if (here.find('/') == std::string::npos) {
+        const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+        if (n > 0) here.assign(exe, static_cast<std::size_t>(n));
+      }
       const std::size_t slash = here.rfind('/');
       here = slash == std::string::npos ? "." : here.substr(0, slash);
     }
@@ -118,4 +127,4 @@ std::vector<std::size_t> pareto_front(const std::vector<std::vector<double>>& f)
   return out;
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

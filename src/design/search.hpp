@@ -10,7 +10,7 @@
 
 #include "design/spec.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 
 /// `count` designs in the parameters' ranges: a Sobol sequence with a random digital shift, or a
 /// Latin hypercube, both from `seed` alone.
@@ -31,4 +31,4 @@ void nsga2_search(const DesignSpec& spec, const std::vector<std::vector<double>>
 /// earlier one is left out), in index order.
 std::vector<std::size_t> pareto_front(const std::vector<std::vector<double>>& f);
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

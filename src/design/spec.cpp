@@ -13,7 +13,7 @@
 #include "io/output.hpp"
 #include "tricept/model/geometry.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 namespace {
 
 constexpr std::size_t kMaxSpecBytes = 1 << 20;
@@ -332,4 +332,4 @@ double tolerance_cost(const DesignSpec& spec, const Config& config) {
   return cost;
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -12,7 +12,7 @@
 #include "io/config.hpp"
 #include "tricept/workspace/cube.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 
 /// What a design is judged by. Each is minimised by the search (`side` as its negative).
 enum class Objective { side, sqrt_lambda_max, u_z, stroke, tolerance_cost };
@@ -76,4 +76,4 @@ Config design_config(const DesignSpec& spec, const std::vector<double>& x, const
 /// number of its inputs; halving every tolerance doubles it).
 double tolerance_cost(const DesignSpec& spec, const Config& config);
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

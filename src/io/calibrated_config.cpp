@@ -5,7 +5,7 @@
 
 #include "io/output.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 namespace {
 
 std::string num(double v) { return format("%.17g", v); }
@@ -124,4 +124,4 @@ std::string calibrated_config_yaml(const Config& nominal, const CalibrationResul
   return os.str();
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

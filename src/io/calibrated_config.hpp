@@ -10,7 +10,7 @@
 #include "io/config.hpp"
 #include "tricept/calibration/calibrate.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 
 /// The prior covariance of theta from a config's geometric inputs, D U_x D^T (thermal inputs,
 /// unit K, left out: a temperature is not a tolerance of the machine's geometry).
@@ -27,4 +27,4 @@ std::vector<int> kept_inputs(const Config& config, const std::vector<int>& ident
 /// (1 + kappa). `header` is written first as comment lines.
 std::string calibrated_config_yaml(const Config& nominal, const CalibrationResult& result, const std::string& header);
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -15,7 +15,7 @@
 #include "tricept/model/error_model.hpp"
 #include "tricept/uncertainty/propagation.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 namespace {
 
 /// Fails unless U is a covariance matrix (finite, symmetric, positive semi-definite).
@@ -292,6 +292,7 @@ Config parse_config(std::string_view text, const std::string& source) {
   if (!root.IsMap()) throw ConfigError(source + ": the config must be a YAML map with keys machine, inputs, workspace");
   reject_duplicate_keys(root, source);
   Config c;
+  c.text = std::string(text);
   c.source = source;
   try {
     in.only_keys(root, "", {"machine", "inputs", "correlations", "workspace"});
@@ -422,4 +423,4 @@ std::string_view paper_config_text() { return kPaperConfigText; }
 
 Config paper_config() { return parse_config(kPaperConfigText, "<built-in: data/tricept-paper.yaml>"); }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

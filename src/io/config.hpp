@@ -17,7 +17,7 @@
 #include "tricept/uncertainty/type_b.hpp"
 #include "tricept/workspace/cube.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 
 /// Limits of a config: size, nesting of flow collections, and the magnitude of every number
 /// (1e9 mm is a million metres; 1e9 mm^2 a covariance of 30 m: beyond any machine).
@@ -41,6 +41,7 @@ struct InputTolerance {
 /// A loaded configuration.
 struct Config {
   std::string source;  ///< file name, or "<built-in: data/tricept-paper.yaml>"
+  std::string text;    ///< the YAML it was read from (the report's provenance prints it)
   /// The machine and every uncertain input: what all commands use.
   ErrorModel model;
   /// How Monte Carlo draws each input, in the order of `model.inputs` (its type-B description).
@@ -77,4 +78,4 @@ Config paper_config();
 /// The text of data/tricept-paper.yaml as built into the binary.
 std::string_view paper_config_text();
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

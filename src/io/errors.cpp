@@ -3,7 +3,7 @@
 #include "io/output.hpp"
 #include "tricept/uncertainty/sensitivity.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 
 std::string status_message(Status status) {
   switch (status) {
@@ -29,4 +29,4 @@ void require_finite(const Eigen::MatrixXd& m, const char* what) {
   if (!m.allFinite()) throw std::runtime_error(std::string("internal error: non-finite ") + what);
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

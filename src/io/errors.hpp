@@ -9,7 +9,7 @@
 
 #include "tricept/kinematics/status.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 
 /// Exit codes of tricept-unc (docs/cli.md, "Exit codes").
 enum ExitCode : int {
@@ -54,4 +54,4 @@ void require_status(Status status, const std::string& what, bool allow_out_of_st
 /// failures as statuses, so this means a bug, never a silent NaN on the output).
 void require_finite(const Eigen::MatrixXd& m, const char* what);
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -3,7 +3,7 @@
 #include <csignal>
 #include <string>
 
-namespace tricept::cli {
+namespace tricept::app {
 namespace {
 
 std::atomic<bool> g_interrupted{false};
@@ -46,4 +46,4 @@ void throw_if_interrupted() {
   if (g_interrupted.load()) throw Interrupted(g_signal == 0 ? SIGINT : static_cast<int>(g_signal));
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -7,7 +7,7 @@
 #include <atomic>
 #include <stdexcept>
 
-namespace tricept::cli {
+namespace tricept::app {
 
 /// Thrown when a computation stopped because of a signal.
 struct Interrupted : std::runtime_error {
@@ -30,4 +30,4 @@ void clear_interrupt();
 /// Throws Interrupted when a signal has arrived.
 void throw_if_interrupted();
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -9,12 +9,11 @@
 #include <iterator>
 #include <sstream>
 
-#include "cli/commands.hpp"
 #include "io/errors.hpp"
-#include "app/options.hpp"
+#include "io/text.hpp"
 #include "io/output.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 namespace {
 
 std::string trim(std::string_view s) {
@@ -352,4 +351,4 @@ std::vector<Eigen::Vector3d> commanded_from_csv(const CsvTable& t) {
   return out;
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

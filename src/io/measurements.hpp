@@ -13,7 +13,7 @@
 
 #include "tricept/calibration/measurement.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 
 /// Longest line and largest file a CSV may have.
 inline constexpr std::size_t kMaxCsvLine = 1 << 16;
@@ -44,9 +44,16 @@ struct InstrumentModel {
   double a_um = 0.0, b_um_per_m = 0.0;
 };
 
-struct TrackerOptions;
+/// A laser tracker's model as text (`--tracker X,Y,Z --tracker-range A,B --tracker-transverse C,D
+/// --tracker-k K`), for calibrate and simulate.
+struct TrackerOptions {
+  std::string station;     ///< "X,Y,Z" [mm] in the measuring frame; empty: no tracker
+  std::string range;       ///< "A,B": MPE of the range A + B d [um, um/m]
+  std::string transverse;  ///< "C,D": MPE across the beam C + D d [um, um/m]
+  double k = 2.0;          ///< the MPEs' coverage factor
+};
 
-/// The tracker model of the command line's --tracker options, or none when --tracker is not
+/// The tracker model of the --tracker options, or none when --tracker is not
 /// given; throws UsageError ("COMMAND: --tracker-range: ...") for a malformed or missing part.
 std::optional<TrackerModel> tracker_from_options(const TrackerOptions& o, const std::string& command);
 
@@ -81,4 +88,4 @@ std::vector<ToolPointMeasurement> measurements_from_files(const CsvTable& poses,
 /// Commanded lengths A0,A1,A-1 [mm] of every row (a plan file).
 std::vector<Eigen::Vector3d> commanded_from_csv(const CsvTable& t);
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

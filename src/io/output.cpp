@@ -13,7 +13,7 @@
 
 #include <unistd.h>
 
-namespace tricept::cli {
+namespace tricept::app {
 
 void write_stdout(const std::string& text) {
   errno = 0;
@@ -25,20 +25,7 @@ void write_stdout(const std::string& text) {
   }
 }
 
-namespace {
-thread_local DocumentCapture* t_capture = nullptr;
-}  // namespace
-
-DocumentCapture::DocumentCapture() : previous_(t_capture) { t_capture = this; }
-DocumentCapture::~DocumentCapture() { t_capture = previous_; }
-
-void write_document(const nlohmann::ordered_json& document) {
-  if (t_capture != nullptr) {
-    t_capture->document = document;
-    return;
-  }
-  write_stdout(document.dump(2) + "\n");
-}
+void write_document(const nlohmann::ordered_json& document) { write_stdout(document.dump(2) + "\n"); }
 
 std::string format(const char* fmt, ...) {
   va_list args;
@@ -137,4 +124,4 @@ std::string exact_number(double value) {
   return std::string(buf, r.ptr);
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -13,7 +13,7 @@
 
 #include "tricept/model/pose.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 
 /// The names of the end point's coordinates and of the rods, as every table and message prints
 /// them.
@@ -24,24 +24,8 @@ inline constexpr const char* kRodNames[3] = {"A0", "A1", "A-1"};
 /// Writes the whole text to stdout and flushes; throws std::runtime_error when that fails.
 void write_stdout(const std::string& text);
 
-/// Writes a command's JSON document (`--json`): to stdout as `dump(2)` and a newline, or, while a
-/// `DocumentCapture` is alive on this thread, into it (the Python module takes the same
-/// documents as the command line prints: one source for both).
+/// Writes a JSON document to stdout as `dump(2)` and a newline (the command line's --json).
 void write_document(const nlohmann::ordered_json& document);
-
-/// While alive, this thread's `write_document` stores the document here instead of printing it.
-class DocumentCapture {
- public:
-  DocumentCapture();
-  ~DocumentCapture();
-  DocumentCapture(const DocumentCapture&) = delete;
-  DocumentCapture& operator=(const DocumentCapture&) = delete;
-  /// The last document written (null when none was).
-  nlohmann::ordered_json document;
-
- private:
-  DocumentCapture* previous_;
-};
 
 /// printf into a std::string.
 std::string format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
@@ -82,4 +66,4 @@ class ProgressBar {
   std::size_t last_length_ = 0;
 };
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -11,9 +11,9 @@
 #include <numbers>
 
 #include "io/errors.hpp"
-#include "app/options.hpp"
+#include "io/text.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 
 namespace {
 
@@ -376,4 +376,4 @@ void PathReader::arc(bool clockwise, const double end[3], const double offset[3]
   }
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

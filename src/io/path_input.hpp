@@ -13,7 +13,7 @@
 #include <string_view>
 #include <vector>
 
-namespace tricept::cli {
+namespace tricept::app {
 
 /// One point of the path [mm], fixed frame.
 struct PathPoint {
@@ -98,4 +98,4 @@ class PathReader {
   PathReader& operator=(const PathReader&) = delete;
 };
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

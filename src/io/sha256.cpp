@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <cstdio>
 
-namespace tricept::cli {
+namespace tricept::app {
 namespace {
 
 constexpr std::array<std::uint32_t, 64> kK = {
@@ -62,4 +62,4 @@ std::string sha256_hex(std::string_view bytes) {
   return out;
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -6,8 +6,8 @@
 #include <string>
 #include <string_view>
 
-namespace tricept::cli {
+namespace tricept::app {
 
 std::string sha256_hex(std::string_view bytes);
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -15,7 +15,7 @@
 
 #include "io/errors.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 
 namespace fs = std::filesystem;
 
@@ -186,4 +186,4 @@ void AtomicFile::commit() {
   tmp_.clear();
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace tricept::cli {
+namespace tricept::app {
 
 class StagingDir {
  public:
@@ -60,4 +60,4 @@ class AtomicFile {
   int fd_ = -1;
 };
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

@@ -16,7 +16,7 @@
 #include "io/config.hpp"
 #include "tricept/workspace/cube.hpp"
 
-namespace tricept::cli {
+namespace tricept::app {
 
 /// Error reporting bound to one source: every message is "SOURCE:LINE: KEY: REASON" (a
 /// ConfigError, exit 2 on the command line).
@@ -160,4 +160,4 @@ inline void reject_duplicate_keys(const YAML::Node& node, const std::string& sou
   }
 }
 
-}  // namespace tricept::cli
+}  // namespace tricept::app

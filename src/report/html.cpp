@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <limits>
 
-namespace tricept::cli::html {
+namespace tricept::app::html {
 namespace {
 
 std::string printf_string(const char* fmt, double v) {
@@ -221,4 +221,4 @@ std::string Canvas::svg() const {
   return s + body_ + "</svg>";
 }
 
-}  // namespace tricept::cli::html
+}  // namespace tricept::app::html

@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-namespace tricept::cli::html {
+namespace tricept::app::html {
 
 /// Text for HTML (&, <, >, " escaped).
 std::string escape(std::string_view text);
@@ -62,4 +62,4 @@ class Canvas {
   std::string x_label_, y_label_, title_, body_;
 };
 
-}  // namespace tricept::cli::html
+}  // namespace tricept::app::html

@@ -1,0 +1,277 @@
+#pragma once
+/// \file
+/// The application layer: each analysis of tricept as a function from its typed options and a
+/// config to its result (one file each, src/app/NAME.cpp). No command-line types, no global or
+/// thread-local state: the command line (src/cli), the Python module (src/python) and the report
+/// (app/report.cpp) are three fronts that build these options and call these functions.
+///
+/// Every analysis checks its own options (`check_bounds`, `check_member`: the words the command
+/// line's validators print too, from the same bounds), so a caller that skips the command line
+/// gets the same refusals.
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "io/config.hpp"
+#include "io/errors.hpp"
+#include "io/measurements.hpp"
+
+namespace tricept::app {
+
+/// What an analysis returns.
+struct Result {
+  int exit_code = kExitOk;          ///< the command line's exit code (docs/cli.md, "Exit codes")
+  nlohmann::ordered_json document;  ///< with `json`: the result document (the command line's --json)
+  std::string text;                 ///< without `json`: the result as the command line's table
+  std::string log;                  ///< a summary for stderr, as is (path's, whose stdout holds the rows)
+  std::vector<std::string> warnings;  ///< one line each, for stderr (the command line prefixes its name)
+};
+
+/// `r` with its exit code: `return finish(result, kExitOk);`.
+inline Result finish(Result& r, int exit_code) {
+  r.exit_code = exit_code;
+  return std::move(r);
+}
+
+/// An option's closed range [lo, hi].
+struct Bounds {
+  double lo, hi;
+};
+
+/// The bounds of the analyses' numeric options: the command line's validators and the analyses'
+/// own checks read them here.
+namespace bounds {
+inline constexpr Bounds threads{0, 1024};
+inline constexpr Bounds rays{2, 400};             ///< sweep, maps --grid
+inline constexpr Bounds ray_samples{2, 1024};     ///< sweep, maps --samples
+inline constexpr Bounds face_grid{2, 1024};
+inline constexpr Bounds budget_grid{2, 101};
+inline constexpr Bounds probability{0.5, 0.9999};
+inline constexpr Bounds mc_trials{2, 100'000'000};
+inline constexpr Bounds mc_digits{1, 4};
+inline constexpr Bounds certify_tolerance{1e-9, 0.5};
+inline constexpr Bounds cube_certify_tolerance{1e-6, 1000.0};
+inline constexpr Bounds tracker_k{0.5, 10.0};
+inline constexpr Bounds temperature{-273.15, 1000.0};
+inline constexpr Bounds rank_tolerance{1e-15, 0.1};
+inline constexpr Bounds min_singular_value{0.0, 1e6};
+inline constexpr Bounds simulate_poses{1, 10'000'000};
+inline constexpr Bounds noise{1e-9, 100.0};       ///< simulate --noise, plan --sigma [mm]
+inline constexpr Bounds outliers{0.0, 1.0};
+inline constexpr Bounds path_tolerance{0.0, 1e9};
+inline constexpr Bounds densify{0.0, 1e9};
+inline constexpr Bounds chord{1e-6, 100.0};
+inline constexpr Bounds path_k{0.0, 100.0};
+inline constexpr Bounds plan_poses{1, 100000};
+inline constexpr Bounds plan_candidates{1, 1000000};
+inline constexpr Bounds random_plans{0, 100000};
+inline constexpr Bounds report_mc_trials{1000, 10000000};
+}  // namespace bounds
+
+/// "Value TEXT not in range [LO, HI]" (the bounds in their shortest exact form), or "" inside.
+std::string range_violation(const std::string& text, double value, Bounds b);
+/// Throws UsageError "FLAG: Value V not in range [LO, HI]" when `value` is outside (or NaN).
+void check_bounds(const char* flag, double value, Bounds b);
+/// Throws UsageError "FLAG: VALUE not in {A,B,...}" unless `value` is one of `members`.
+void check_member(const char* flag, const std::string& value, const std::vector<std::string>& members);
+/// Throws UsageError "COMMAND: NAME 'V' is not a finite number" for a coordinate that is not.
+void check_finite(const Eigen::Vector3d& v, const std::string& command, const std::array<const char*, 3>& names);
+
+/// The choices of the string options (the command line's IsMember and the analyses' checks).
+namespace members {
+inline const std::vector<std::string> frames{"machine", "instrument"};
+inline const std::vector<std::string> points_units{"mm", "m", "in"};
+inline const std::vector<std::string> path_formats{"auto", "csv", "gcode"};
+inline const std::vector<std::string> plan_criteria{"D", "A", "E", "O1", "O2", "O3", "O4", "G"};
+inline const std::vector<std::string> sweep_methods{"direct", "base", "both", "auto"};
+}  // namespace members
+
+/// `ik`: the pose and rod lengths of an end point.
+struct IkOptions {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< Q [mm], fixed frame
+  bool json = false;
+};
+Result ik(const Config& config, const IkOptions& o);
+
+/// `fk`: the pose and end point of commanded rod lengths.
+struct FkOptions {
+  Eigen::Vector3d rods = Eigen::Vector3d::Zero();  ///< A0, A1, A-1 [mm], commanded
+  bool json = false;
+};
+Result fk(const Config& config, const FkOptions& o);
+
+/// `point`: sensitivity A, U_y = A U_x A^T (eqs. 20-22), u, U = k u, the coverage ellipsoid.
+struct PointOptions {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< Q [mm]
+  double coverage_factor = 2.0;
+  double coverage_probability = 0.0;  ///< 0: use coverage_factor; else k = k_p of the normal
+  double ellipsoid_probability = 0.95;
+  bool json = false;
+};
+Result point(const Config& config, const PointOptions& o);
+
+/// `sweep`: the extrema of U_y over the cube along rays of fixed (alpha, beta) (eq. 24).
+struct SweepAnalysisOptions {
+  std::string method = "auto";  ///< direct, base, both, auto
+  int grid = 48;
+  int samples = 16;
+  int threads = 0;
+  bool json = false;
+};
+Result sweep(const Config& config, const SweepAnalysisOptions& o);
+
+/// `maps`: influence maps over (alpha, beta) and the largest uncertainty on the cube's faces,
+/// written into a folder (CSV, PNG).
+struct MapsOptions {
+  std::string out;
+  int grid = 40;
+  int samples = 16;
+  int face_grid = 41;
+  int threads = 0;
+  bool no_plots = false;
+  bool json = false;
+};
+Result maps(const Config& config, const MapsOptions& o);
+
+/// `cube`: the largest axis-aligned cube in the workspace, or the check of the config's cube.
+struct CubeOptions {
+  bool check = false;
+  bool certify = false;             ///< also a certified upper bound on the largest cube's side
+  double certify_tolerance = 0.01;  ///< [mm]: the bound at most this above the side attained
+  int threads = 0;
+  bool json = false;
+};
+Result cube(const Config& config, const CubeOptions& o);
+
+/// `mc`: Monte Carlo (JCGM 101) at a point or over the cube, and the GUM's validation.
+struct McOptions {
+  std::optional<Eigen::Vector3d> point;  ///< Q [mm], or none with `cube`
+  bool cube = false;
+  long trials = 0;  ///< 0: adaptive (JCGM 101 7.9)
+  std::uint64_t seed = 1;
+  double probability = 0.95;
+  int digits = 2;
+  int threads = 0;
+  bool json = false;
+};
+Result mc(const Config& config, const McOptions& o);
+
+/// `budget`: each input's contribution to u^2 at a point, or its share's range over the cube.
+struct BudgetOptions {
+  std::optional<Eigen::Vector3d> point;  ///< Q [mm], or none with `cube`
+  bool cube = false;
+  int grid = 11;
+  bool json = false;
+};
+Result budget(const Config& config, const BudgetOptions& o);
+
+/// `certify`: certified bounds of U_y and sqrt(lambda_max) over the cube (interval branch and bound).
+struct CertifyAnalysisOptions {
+  double tolerance = 1e-3;
+  int threads = 0;
+  bool json = false;
+};
+Result certify(const Config& config, const CertifyAnalysisOptions& o);
+
+/// `calibrate`: the machine's deviations identified from tool-point measurements.
+struct CalibrateOptions {
+  std::string measurements;  ///< a CSV, or "-" for stdin
+  std::string params = "auto";
+  bool prior = false;
+  std::string loss = "none";
+  std::string out;
+  std::string frame = "machine";
+  std::string instrument;  ///< "A,B": a + b * distance [um, um/m]
+  TrackerOptions tracker;
+  std::string poses, points;       ///< separate files joined on their ids (instead of `measurements`)
+  std::string points_unit = "mm";  ///< the points' unit: mm, m or in
+  double reference_temperature = 20.0;  ///< [degC]: a line's T less this is its dT
+  double rank_tolerance = 1e-6;
+  double min_singular_value = 1.0;
+  bool json = false;
+};
+Result calibrate(const Config& config, const CalibrateOptions& o);
+
+/// `simulate`: synthetic measurements of a true machine, as a CSV: written to `out`, or the
+/// result's text when `out` is empty or "-".
+struct SimulateOptions {
+  std::string truth;
+  int poses = 0;
+  std::string plan;
+  double noise = 0.001;
+  double outliers = 0.0;
+  std::uint64_t seed = 1;
+  std::string frame = "machine";
+  std::string registration;  ///< "wx,wy,wz,tx,ty,tz" [rad, mm]
+  TrackerOptions tracker;
+  std::string temperature_range;        ///< "T1,T2" [degC]: each pose's temperature uniform in it
+  double reference_temperature = 20.0;  ///< [degC]
+  std::string out;
+};
+Result simulate(const Config& nominal, const SimulateOptions& o);
+
+/// `plan`: the poses to measure for a calibration.
+struct PlanAnalysisOptions {
+  int poses = 0;
+  int candidates = 2000;
+  std::string criterion = "D";
+  double sigma = 0.01;
+  std::uint64_t seed = 1;
+  int random_plans = 20;
+  std::string frame = "machine";  ///< machine, or instrument (the registration in the information matrix)
+  std::string out;
+  bool json = false;
+};
+Result plan(const Config& config, const PlanAnalysisOptions& o);
+
+/// `path`: the uncertainty at every point of a toolpath. The rows (CSV) go to `out`, or to
+/// `rows` when `out` is empty or "-"; the summary is the result (JSON) or its log (text).
+struct PathOptions {
+  std::string input;            ///< a file, or "-" for stdin
+  std::string format = "auto";  ///< csv, gcode, or auto (by the file's extension)
+  double tolerance_um = 0.0;    ///< > 0: flag points whose expanded U exceeds it [um]
+  double densify = 0.0;         ///< > 0: points at most this far apart along each segment [mm]
+  double chord = 0.01;          ///< arcs' chord tolerance [mm]
+  double coverage_factor = 2.0; ///< k of U = k sqrt(lambda_max)
+  std::string out;              ///< the CSV; empty or "-": `rows`
+  int threads = 0;
+  bool json = false;
+};
+/// Receives streamed output (path's rows, simulate's CSV) as it is made.
+using Sink = std::function<void(const std::string&)>;
+Result path(const Config& config, const PathOptions& o, const Sink& rows);
+
+/// `report`: one self-contained HTML page of the whole analysis (and a PDF).
+struct ReportOptions {
+  std::string out;              ///< the HTML page
+  std::string calibration;      ///< a `calibrate --json` document to report on
+  bool certify = false;
+  double certify_tolerance = 1e-3;
+  long mc_trials = 100000;      ///< Monte Carlo trials a point
+  std::string pdf;              ///< also print the page to this PDF (headless Chromium)
+  std::string invocation = "(in process)";  ///< how it was asked for (the provenance prints it)
+};
+Result report(const Config& config, const ReportOptions& o);
+
+/// `design`: the best machines for a workspace and an accuracy (the machine comes from the spec).
+struct DesignOptions {
+  std::string spec;
+  std::string out;
+  int threads = 0;
+  bool resume = false;
+  std::optional<unsigned> seed;
+  bool certify = false;
+  double certify_tolerance = 1e-3;
+  bool json = false;
+};
+Result design(const DesignOptions& o);
+
+}  // namespace tricept::app
