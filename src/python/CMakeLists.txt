@@ -4,7 +4,7 @@
 set(TRICEPT_PYTHON_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/tricept)
 pybind11_add_module(tricept_python MODULE NO_EXTRAS module.cpp)  # NO_EXTRAS: no LTO (slow to link)
 set_target_properties(tricept_python PROPERTIES OUTPUT_NAME _tricept LIBRARY_OUTPUT_DIRECTORY ${TRICEPT_PYTHON_PACKAGE_DIR})
-target_link_libraries(tricept_python PRIVATE tricept_cli)
+target_link_libraries(tricept_python PRIVATE tricept_app)
 target_compile_options(tricept_python PRIVATE -Wall -Wextra)
 
 # The pure-Python files beside the module, copied at build time (an edit is picked up by a build).
@@ -31,3 +31,9 @@ set(TRICEPT_PYTHON_INSTALL_DIR ${TRICEPT_PYTHON_SITE_DEFAULT} CACHE STRING
     "Where cmake --install puts the package tricept (relative: under CMAKE_INSTALL_PREFIX)")
 install(TARGETS tricept_python LIBRARY DESTINATION ${TRICEPT_PYTHON_INSTALL_DIR}/tricept)
 install(FILES ${TRICEPT_PYTHON_FILES} DESTINATION ${TRICEPT_PYTHON_INSTALL_DIR}/tricept)
+
+# design: the NSGA-II module beside _tricept, where the code that loads it looks first.
+add_dependencies(tricept_python tricept_nsga2)
+add_custom_command(TARGET tricept_python POST_BUILD
+                   COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:tricept_nsga2> ${TRICEPT_PYTHON_PACKAGE_DIR}/ VERBATIM)
+install(TARGETS tricept_nsga2 LIBRARY DESTINATION ${TRICEPT_PYTHON_INSTALL_DIR}/tricept)

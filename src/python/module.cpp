@@ -3,6 +3,7 @@
 // the uncertainty), and the analyses as the command line's own JSON documents. The Python
 // package `tricept` (src/python/tricept/__init__.py) wraps it with signatures, docstrings and
 // result dataclasses.
+#include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -14,11 +15,10 @@
 #include <string>
 #include <vector>
 
-#include "cli/commands.hpp"
+#include "app/analyses.hpp"
 #include "io/config.hpp"
 #include "io/errors.hpp"
 #include "io/interrupt.hpp"
-#include "app/options.hpp"
 #include "io/output.hpp"
 #include "tricept/batch.hpp"
 #include "tricept/kinematics/forward.hpp"
@@ -31,7 +31,7 @@ namespace py = pybind11;
 namespace tricept::python {
 namespace {
 
-using cli::Config;
+using app::Config;
 using Points = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
 /// A machine: one loaded config, immutable (shared by every call, on any thread).
@@ -48,7 +48,7 @@ constexpr std::size_t kChunk = 2048;
 
 // ---- SIGINT during a long call -----------------------------------------------------------
 
-extern "C" void on_sigint(int sig) { cli::raise_interrupt_flag(sig); }
+extern "C" void on_sigint(int sig) { app::raise_interrupt_flag(sig); }
 
 /// While alive (on Python's main thread only, where signal handlers belong): SIGINT sets the
 /// flag the library's loops poll instead of running Python's handler, which cannot run while
@@ -59,7 +59,7 @@ unsigned long g_main_thread = 0;
 class SigintScope {
  public:
   explicit SigintScope(bool wanted) {
-    cli::clear_interrupt();
+    app::clear_interrupt();
     active_ = wanted && PyThread_get_thread_ident() == g_main_thread;
     if (!active_) return;
     struct sigaction sa {};
@@ -92,15 +92,15 @@ auto call_released(Fn&& fn, bool long_call = true) {
     py::gil_scoped_release release;
     try {
       result = fn();
-    } catch (const cli::Interrupted&) {
+    } catch (const app::Interrupted&) {
       kind = interrupted;
-    } catch (const cli::ConfigError& e) {
+    } catch (const app::ConfigError& e) {
       kind = value, message = std::string("config error: ") + e.what();
-    } catch (const cli::UsageError& e) {
+    } catch (const app::UsageError& e) {
       kind = value, message = e.what();
-    } catch (const cli::KinematicsError& e) {
+    } catch (const app::KinematicsError& e) {
       kind = kinematics, message = e.what();
-    } catch (const cli::OutputError& e) {
+    } catch (const app::OutputError& e) {
       kind = output, message = e.what();
     } catch (const std::invalid_argument& e) {
       kind = value, message = e.what();
@@ -108,7 +108,7 @@ auto call_released(Fn&& fn, bool long_call = true) {
       kind = runtime, message = e.what();
     }
   }
-  cli::clear_interrupt();
+  app::clear_interrupt();
   switch (kind) {
     case none: break;
     case value: throw py::value_error(message);
@@ -188,28 +188,14 @@ py::object to_python(const nlohmann::ordered_json& j) {
   }
 }
 
-/// An analysis as the command line runs it (`args`: a subcommand and its options, without
-/// --config and --json): the same parse, checks, computation and JSON document, on `machine`'s
-/// config. Returns (exit code, document); a command that fails throws (call_released).
-py::tuple run_command(const Machine& machine, std::vector<std::string> args) {
-  if (args.empty()) throw py::value_error("no command given");
-  args.insert(args.begin() + 1, "--json");  // before any "--" that ends the options
-  const std::function<int()> action = [&] {
-    try {
-      return cli::parse_command_line(args);
-    } catch (const cli::UsageError& e) {
-      throw py::value_error(e.what());
-    }
-  }();
-  nlohmann::ordered_json document;
-  const int code = call_released([&] {
-    cli::ConfigOverride config(*machine.config);
-    cli::DocumentCapture capture;
-    const int c = action();
-    document = std::move(capture.document);
-    return c;
-  });
-  return py::make_tuple(code, to_python(document));
+/// An analysis of the application layer (app/analyses.hpp) on `machine`'s config with `options`
+/// (built by the package from keyword arguments): the same checks, messages and document as the
+/// command line's --json. Returns (exit code, document, warnings); a failure throws (call_released).
+template <class Options, class Fn>
+py::tuple analysis(Options options, Fn&& fn) {
+  options.json = true;
+  const app::Result r = call_released([&] { return fn(options); });
+  return py::make_tuple(r.exit_code, to_python(r.document), r.warnings);
 }
 
 // ---- Arrays of points ----------------------------------------------------------------------
@@ -271,8 +257,8 @@ void for_chunks(std::size_t n, int threads, Fn&& fn) {
   parallel_for(chunks, n < 2 * kChunk ? 1 : threads, [&](int c) {
     const std::size_t begin = static_cast<std::size_t>(c) * kChunk;
     fn(begin, std::min(n, begin + kChunk));
-  }, cli::interrupt_flag());
-  cli::throw_if_interrupted();
+  }, app::interrupt_flag());
+  app::throw_if_interrupted();
 }
 
 /// A new, uninitialised float64 array.
@@ -559,17 +545,17 @@ PYBIND11_MODULE(_tricept, m) {
   m.attr("__version__") = kVersion;
   m.attr("batch_architecture") = batch_architecture();
   g_main_thread = py::module_::import("threading").attr("main_thread")().attr("ident").cast<unsigned long>();
-  static py::exception<cli::KinematicsError> kinematics_error(m, "KinematicsError", PyExc_RuntimeError);
+  static py::exception<app::KinematicsError> kinematics_error(m, "KinematicsError", PyExc_RuntimeError);
   g_kinematics_error = kinematics_error.ptr();
   py::list statuses;
   for (int s = 0; s <= static_cast<int>(Status::cancelled); ++s) statuses.append(std::string(to_string(static_cast<Status>(s))));
   m.attr("status_names") = statuses;
 
   py::class_<Machine>(m, "Machine")
-      .def_static("paper", [] { return load([] { return cli::paper_config(); }); })
-      .def_static("from_yaml", [](const std::string& path) { return load([&] { return cli::load_config_file(path); }); })
+      .def_static("paper", [] { return load([] { return app::paper_config(); }); })
+      .def_static("from_yaml", [](const std::string& path) { return load([&] { return app::load_config_file(path); }); })
       .def_static("from_text", [](const std::string& text, const std::string& source) {
-        return load([&] { return cli::parse_config(text, source); });
+        return load([&] { return app::parse_config(text, source); });
       })
       .def_property_readonly("source", [](const Machine& x) { return x.config->source; })
       .def_property_readonly("paper_form", [](const Machine& x) { return x.config->paper_form; })
@@ -586,7 +572,7 @@ PYBIND11_MODULE(_tricept, m) {
         return units;
       })
       .def_property_readonly("input_covariance", [](const Machine& x) { return matrix_of(x.config->model.U_x); })
-      .def_property_readonly("input_model", [](const Machine& x) { return cli::input_model_description(*x.config); })
+      .def_property_readonly("input_model", [](const Machine& x) { return app::input_model_description(*x.config); })
       .def_property_readonly("cube", [](const Machine& x) -> py::object {
         if (!x.config->cube) return py::none();
         return py::make_tuple(vector_of(x.config->cube->center), x.config->cube->side);
@@ -597,5 +583,62 @@ PYBIND11_MODULE(_tricept, m) {
            py::arg("k"), py::arg("threads"))
       .def("_covariance", &covariance, py::arg("Q"), py::arg("route"), py::arg("check_condition"), py::arg("threads"),
            py::arg("out"))
-      .def("_run", &run_command, py::arg("args"));
+      .def("_point", [](const Machine& x, const app::PointOptions& o) { return analysis(o, [&](const auto& p) { return app::point(*x.config, p); }); })
+      .def("_sweep", [](const Machine& x, const app::SweepAnalysisOptions& o) { return analysis(o, [&](const auto& p) { return app::sweep(*x.config, p); }); })
+      .def("_cube", [](const Machine& x, const app::CubeOptions& o) { return analysis(o, [&](const auto& p) { return app::cube(*x.config, p); }); })
+      .def("_mc", [](const Machine& x, const app::McOptions& o) { return analysis(o, [&](const auto& p) { return app::mc(*x.config, p); }); })
+      .def("_budget", [](const Machine& x, const app::BudgetOptions& o) { return analysis(o, [&](const auto& p) { return app::budget(*x.config, p); }); })
+      .def("_certify", [](const Machine& x, const app::CertifyAnalysisOptions& o) { return analysis(o, [&](const auto& p) { return app::certify(*x.config, p); }); })
+      .def("_calibrate", [](const Machine& x, const app::CalibrateOptions& o) { return analysis(o, [&](const auto& p) { return app::calibrate(*x.config, p); }); })
+      .def("_plan", [](const Machine& x, const app::PlanAnalysisOptions& o) { return analysis(o, [&](const auto& p) { return app::plan(*x.config, p); }); })
+      .def("_report", [](const Machine& x, app::ReportOptions o) {
+        o.invocation = "Python: tricept.Machine(" + x.config->source + ").report(out=" + o.out + ")";
+        app::Result r = call_released([&] { return app::report(*x.config, o); });
+        return py::make_tuple(r.exit_code, py::none(), r.warnings);
+      });
+  m.def("_design", [](const app::DesignOptions& o) { return analysis(o, [](const auto& p) { return app::design(p); }); });
+
+  // The analyses' options (app/analyses.hpp), field by field: the package sets them from its
+  // keyword arguments.
+#define TRICEPT_FIELD(T, f) .def_readwrite(#f, &T::f)
+  using namespace tricept::app;
+  py::class_<PointOptions>(m, "PointOptions").def(py::init<>())
+      TRICEPT_FIELD(PointOptions, point) TRICEPT_FIELD(PointOptions, coverage_factor)
+      TRICEPT_FIELD(PointOptions, coverage_probability) TRICEPT_FIELD(PointOptions, ellipsoid_probability);
+  py::class_<SweepAnalysisOptions>(m, "SweepOptions").def(py::init<>())
+      TRICEPT_FIELD(SweepAnalysisOptions, method) TRICEPT_FIELD(SweepAnalysisOptions, grid)
+      TRICEPT_FIELD(SweepAnalysisOptions, samples) TRICEPT_FIELD(SweepAnalysisOptions, threads);
+  py::class_<CubeOptions>(m, "CubeOptions").def(py::init<>())
+      TRICEPT_FIELD(CubeOptions, check) TRICEPT_FIELD(CubeOptions, certify) TRICEPT_FIELD(CubeOptions, certify_tolerance)
+      TRICEPT_FIELD(CubeOptions, threads);
+  py::class_<McOptions>(m, "McOptions").def(py::init<>())
+      TRICEPT_FIELD(McOptions, point) TRICEPT_FIELD(McOptions, cube) TRICEPT_FIELD(McOptions, trials)
+      TRICEPT_FIELD(McOptions, seed) TRICEPT_FIELD(McOptions, probability) TRICEPT_FIELD(McOptions, digits)
+      TRICEPT_FIELD(McOptions, threads);
+  py::class_<BudgetOptions>(m, "BudgetOptions").def(py::init<>())
+      TRICEPT_FIELD(BudgetOptions, point) TRICEPT_FIELD(BudgetOptions, cube) TRICEPT_FIELD(BudgetOptions, grid);
+  py::class_<CertifyAnalysisOptions>(m, "CertifyOptions").def(py::init<>())
+      TRICEPT_FIELD(CertifyAnalysisOptions, tolerance) TRICEPT_FIELD(CertifyAnalysisOptions, threads);
+  py::class_<TrackerOptions>(m, "TrackerOptions").def(py::init<>())
+      TRICEPT_FIELD(TrackerOptions, station) TRICEPT_FIELD(TrackerOptions, range) TRICEPT_FIELD(TrackerOptions, transverse)
+      TRICEPT_FIELD(TrackerOptions, k);
+  py::class_<CalibrateOptions>(m, "CalibrateOptions").def(py::init<>())
+      TRICEPT_FIELD(CalibrateOptions, measurements) TRICEPT_FIELD(CalibrateOptions, params) TRICEPT_FIELD(CalibrateOptions, prior)
+      TRICEPT_FIELD(CalibrateOptions, loss) TRICEPT_FIELD(CalibrateOptions, out) TRICEPT_FIELD(CalibrateOptions, frame)
+      TRICEPT_FIELD(CalibrateOptions, instrument) TRICEPT_FIELD(CalibrateOptions, tracker) TRICEPT_FIELD(CalibrateOptions, poses)
+      TRICEPT_FIELD(CalibrateOptions, points) TRICEPT_FIELD(CalibrateOptions, points_unit)
+      TRICEPT_FIELD(CalibrateOptions, reference_temperature) TRICEPT_FIELD(CalibrateOptions, rank_tolerance)
+      TRICEPT_FIELD(CalibrateOptions, min_singular_value);
+  py::class_<PlanAnalysisOptions>(m, "PlanOptions").def(py::init<>())
+      TRICEPT_FIELD(PlanAnalysisOptions, poses) TRICEPT_FIELD(PlanAnalysisOptions, candidates)
+      TRICEPT_FIELD(PlanAnalysisOptions, criterion) TRICEPT_FIELD(PlanAnalysisOptions, sigma) TRICEPT_FIELD(PlanAnalysisOptions, seed)
+      TRICEPT_FIELD(PlanAnalysisOptions, random_plans) TRICEPT_FIELD(PlanAnalysisOptions, frame) TRICEPT_FIELD(PlanAnalysisOptions, out);
+  py::class_<ReportOptions>(m, "ReportOptions").def(py::init<>())
+      TRICEPT_FIELD(ReportOptions, out) TRICEPT_FIELD(ReportOptions, calibration) TRICEPT_FIELD(ReportOptions, certify)
+      TRICEPT_FIELD(ReportOptions, certify_tolerance) TRICEPT_FIELD(ReportOptions, mc_trials) TRICEPT_FIELD(ReportOptions, pdf);
+  py::class_<DesignOptions>(m, "DesignOptions").def(py::init<>())
+      TRICEPT_FIELD(DesignOptions, spec) TRICEPT_FIELD(DesignOptions, out) TRICEPT_FIELD(DesignOptions, threads)
+      TRICEPT_FIELD(DesignOptions, resume) TRICEPT_FIELD(DesignOptions, seed) TRICEPT_FIELD(DesignOptions, certify)
+      TRICEPT_FIELD(DesignOptions, certify_tolerance);
+#undef TRICEPT_FIELD
 }

@@ -24,13 +24,17 @@ PAPER_CASES = [
     ("budget", dict(Q=Q), ["budget", *Q]),
     ("budget", dict(cube=True, grid=3), ["budget", "--cube", "--grid", 3]),
     ("certify", dict(tol=0.05), ["certify", "--tol", 0.05]),
+    ("cube", dict(certify=True, certify_tol=0.5), ["cube", "--certify", "--certify-tol", 0.5]),
+    ("plan", dict(poses=8, candidates=150, random_plans=2), ["plan", "--poses", 8, "--candidates", 150, "--random-plans", 2]),
+    ("plan", dict(poses=7, candidates=120, criterion="A", frame="instrument", random_plans=0),
+     ["plan", "--poses", 7, "--candidates", 120, "--criterion", "A", "--frame", "instrument", "--random-plans", 0]),
 ]
 
 
 @pytest.mark.parametrize("method,kwargs,args", PAPER_CASES, ids=lambda x: str(x)[:40])
 def test_paper_documents_equal_the_cli(paper, method, kwargs, args):
     # certify's timing is the only field that differs between two runs.
-    skip = ("seconds", "boxes_per_second")
+    skip = ("seconds", "boxes_per_second", "seconds_per_evaluation")
     assert_same_document(getattr(paper, method)(**kwargs), run_cli(*args), skip=skip)
 
 
@@ -131,3 +135,67 @@ def test_the_comparison_sees_a_difference(paper):
         assert_same_document(paper.mc(Q, trials=2000, seed=1), run_cli("mc", *Q, "--trials", 2000, "--seed", 2))
     with pytest.raises(AssertionError):
         assert_same_document(paper.point(Q, k=2.0), run_cli("point", *Q, "-k", 3))
+
+
+def test_every_option_is_checked_without_the_command_line(paper):
+    # The application layer refuses what the command line's validators refuse, in the same words,
+    # from the same bounds (app/analyses.hpp): a caller that skips the parser gets no less checking.
+    cases = [
+        (lambda: paper.sweep(method="fast"), r"^--method: fast not in \{direct,base,both,auto\}$", ["sweep", "--method", "fast"]),
+        (lambda: paper.sweep(samples=1), r"^--samples: Value 1 not in range \[2, 1024\]$", ["sweep", "--samples", 1]),
+        (lambda: paper.mc(Q, trials=1), r"^--trials: Value 1 not in range \[2, 1e\+08\]$", ["mc", *Q, "--trials", 1]),
+        (lambda: paper.mc(Q, probability=0.3), r"^--probability: Value 0.3 not in range \[0.5, 0.9999\]$",
+         ["mc", *Q, "--probability", 0.3]),
+        (lambda: paper.budget(cube=True, grid=500), r"^--grid: Value 500 not in range \[2, 101\]$",
+         ["budget", "--cube", "--grid", 500]),
+        (lambda: paper.cube(certify=True, certify_tol=1e-9), r"^--certify-tol: Value 1e-09 not in range \[1e-06, 1000\]$",
+         ["cube", "--certify", "--certify-tol", 1e-9]),
+        (lambda: paper.plan(poses=0), r"^--poses: Value 0 not in range \[1, 1e\+05\]$", ["plan", "--poses", 0]),
+        (lambda: paper.plan(poses=5, frame="tracker"), r"^--frame: tracker not in \{machine,instrument\}$",
+         ["plan", "--poses", 5, "--frame", "tracker"]),
+        (lambda: paper.point([np.nan, 0, 700]), r"^point: X 'nan' is not a finite number$", None),
+    ]
+    for call, message, args in cases:
+        with pytest.raises(ValueError, match=message):
+            call()
+        if args is not None:
+            p = subprocess.run([CLI, *map(str, args)], capture_output=True, text=True)
+            assert p.returncode == 2, args
+            # The same words, with the command line's pointer to --help.
+            expected = message.strip("^$").replace("\\", "")
+            assert expected in p.stderr, (args, p.stderr)
+
+
+def test_report_through_the_application_layer(paper, tmp_path):
+    page = tmp_path / "r.html"
+    assert paper.report(page, mc_trials=1000) == str(page)
+    html = page.read_text()
+    cli_page = tmp_path / "cli.html"
+    subprocess.run([CLI, "report", "--out", str(cli_page), "--mc-trials", "1000"], check=True, capture_output=True)
+    # The same page but for the provenance's date and how it was asked for.
+    import re
+    clean = lambda t: re.sub(r"<tr><td>(date|command)</td><td>.*?</td></tr>", "", t)
+    assert clean(html) == clean(cli_page.read_text())
+    assert "Python: tricept.Machine(" in html
+    with pytest.raises(ValueError, match=r"^--mc-trials: Value 20000000 not in range"):
+        paper.report(tmp_path / "x.html", mc_trials=20_000_000)
+    assert not (tmp_path / "x.html").exists()
+
+
+def test_design_through_the_application_layer(tmp_path):
+    spec = tmp_path / "spec.yaml"
+    spec.write_text("""base: paper
+parameters:
+  machine.base_radius: [300, 360]
+  inputs.rods.tolerance: [0.002, 0.010]
+constraints:
+  cube: {center: [2, 0, 685], side: 100}
+objectives: [sqrt_lambda_max, tolerance_cost]
+search: {screening: 8, sampling: sobol, population: 8, generations: 2, seed: 3}
+""")
+    doc = tricept.design(spec, tmp_path / "py", threads=2)
+    cli = run_cli("design", spec, "--out", tmp_path / "cli", "--threads", 2)
+    assert doc["front"] and len(doc["front"]) == len(cli["front"])
+    assert [d["id"] for d in doc["front"]] == [d["id"] for d in cli["front"]]
+    assert_same_document(doc["front"], cli["front"], skip=("config", "seconds"))
+    assert (tmp_path / "py" / "front.svg").exists()

@@ -14,7 +14,8 @@ Frames and units are the command line's (docs/cli.md): points Q [mm] in the fixe
 
 The array functions (`ik`, `fk`, `sensitivity`, `covariance`, `uncertainty`) run on every core
 without the GIL; the analyses (`point`, `sweep`, `cube`, `mc`, `budget`, `certify`,
-`calibrate`) run the command line's own code and return its JSON document as a dict (numbers as
+`calibrate`, `plan`, `report`, and the module's `design`) call the application layer that the
+command line calls (no command line in between) and return its JSON document as a dict (numbers as
 float, arrays of numbers as numpy arrays; the same keys and, to the bit, the same values). Ctrl-C
 stops a long call with KeyboardInterrupt. Bad input raises ValueError, and what the machine cannot
 do (an unreachable point, a cube that leaves the workspace) raises `KinematicsError`, both with
@@ -34,7 +35,7 @@ import numpy as np
 
 from . import _tricept
 
-__all__ = ["Machine", "Status", "KinematicsError", "IKResult", "FKResult", "UncertaintyResult",
+__all__ = ["Machine", "design", "Status", "KinematicsError", "IKResult", "FKResult", "UncertaintyResult",
            "__version__", "batch_architecture"]
 
 __version__: str = _tricept.__version__
@@ -94,17 +95,26 @@ class UncertaintyResult:
     route: str                            #: "closed form (eq. 20)" or "autodiff of the full model"
 
 
-def _number(x: float) -> str:
-    """A number for the command line, exactly (repr round-trips a double)."""
-    v = float(x)
-    return repr(v)
-
-
-def _point_args(Q) -> list:
+def _point(Q) -> np.ndarray:
     q = np.asarray(Q, dtype=float).reshape(-1)
     if q.shape != (3,):
         raise ValueError(f"expected one point X, Y, Z [mm], got shape {np.shape(Q)}")
-    return ["--"] + [_number(v) for v in q]
+    return q
+
+
+def _options(cls, **fields):
+    """The application layer's options (app/analyses.hpp) from keyword arguments: each field by
+    its C++ name, so a misspelt one fails here (AttributeError) and a value of the wrong type
+    fails with pybind11's TypeError."""
+    o = cls()
+    for name, value in fields.items():
+        setattr(o, name, value)
+    return o
+
+
+def _document(result) -> dict:
+    code, document, warnings = result
+    return document
 
 
 def _json_default(x):
@@ -231,85 +241,119 @@ class Machine:
                                      route_name)
         return UncertaintyResult(U, u, expanded, largest, float(k), condition, rods, in_stroke, status, route_name)
 
-    # -- the analyses: the command line's documents --------------------------------------------------
-    def _run(self, args: Sequence[str]) -> dict:
-        code, document = self._m._run(list(args))
-        return document
-
+    # -- the analyses: the application layer's documents (the command line's --json) --------------
     def point(self, Q, k: float = 2.0, probability: Optional[float] = None,
               ellipsoid_probability: float = 0.95) -> dict:
         """`tricept-unc point X Y Z --json`: A, U_y, u, U = k u (or k for a coverage `probability`),
         the coverage ellipsoid."""
-        args = ["point", "--coverage-factor", _number(k), "--ellipsoid-probability", _number(ellipsoid_probability)]
+        o = _options(_tricept.PointOptions, point=_point(Q), coverage_factor=float(k),
+                     ellipsoid_probability=float(ellipsoid_probability))
         if probability is not None:
-            args = ["point", "--coverage-probability", _number(probability),
-                    "--ellipsoid-probability", _number(ellipsoid_probability)]
-        return self._run(args + _point_args(Q))
+            o.coverage_probability = float(probability)
+        return _document(self._m._point(o))
 
     def sweep(self, method: str = "auto", grid: int = 48, samples: int = 16, threads: int = 0) -> dict:
         """`tricept-unc sweep --json`: the extrema of U_y over the config's cube along (alpha, beta)
         rays, by the paper's base-matrix method (eq. 24, "base"), directly ("direct"), or both."""
-        return self._run(["sweep", "--method", str(method), "--grid", str(int(grid)), "--samples", str(int(samples)),
-                          "--threads", str(int(threads))])
+        return _document(self._m._sweep(_options(_tricept.SweepOptions, method=str(method), grid=int(grid),
+                                                 samples=int(samples), threads=int(threads))))
 
-    def cube(self, check: bool = False) -> dict:
-        """`tricept-unc cube --json`: the largest axis-aligned cube inside the stroke-limited workspace,
-        or with `check`, whether the config's cube lies inside it (then status "out_of_stroke" when not)."""
-        return self._run(["cube"] + (["--check"] if check else []))
+    def cube(self, check: bool = False, certify: bool = False, certify_tol: float = 0.01, threads: int = 0) -> dict:
+        """`tricept-unc cube --json`: the largest axis-aligned cube inside the stroke-limited workspace
+        (with `certify`, a proven upper bound on its side), or with `check`, whether the config's
+        cube lies inside it (then status "out_of_stroke" when not)."""
+        return _document(self._m._cube(_options(_tricept.CubeOptions, check=bool(check), certify=bool(certify),
+                                                certify_tolerance=float(certify_tol), threads=int(threads))))
 
     def mc(self, Q=None, trials: int = 0, seed: int = 1, probability: float = 0.95, digits: int = 2,
            threads: int = 0, cube: bool = False) -> dict:
         """`tricept-unc mc --json`: Monte Carlo (JCGM 101) through the exact forward kinematics at Q, or
         at the cube's corners, face centres and centre (`cube=True`), and the validation of the GUM
         result. `trials=0`: adaptive (JCGM 101 7.9). The same seed gives the same result for any threads."""
-        args = ["mc", "--trials", str(int(trials)), "--seed", str(int(seed)), "--probability", _number(probability),
-                "--digits", str(int(digits)), "--threads", str(int(threads))]
-        if cube:
-            if Q is not None:
-                raise ValueError("mc: give either Q or cube=True, not both")
-            return self._run(args + ["--cube"])
-        if Q is None:
+        if cube and Q is not None:
+            raise ValueError("mc: give either Q or cube=True, not both")
+        if not cube and Q is None:
             raise ValueError("mc: give Q or cube=True")
-        return self._run(args + _point_args(Q))
+        o = _options(_tricept.McOptions, cube=bool(cube), trials=int(trials), seed=int(seed),
+                     probability=float(probability), digits=int(digits), threads=int(threads))
+        if Q is not None:
+            o.point = _point(Q)
+        return _document(self._m._mc(o))
 
     def budget(self, Q=None, cube: bool = False, grid: int = 11) -> dict:
         """`tricept-unc budget --json`: each input's contribution and share of u^2 at Q, or with
         `cube=True` the range of each share over a grid^3 grid of the cube and where each dominates."""
-        if cube:
-            if Q is not None:
-                raise ValueError("budget: give either Q or cube=True, not both")
-            return self._run(["budget", "--cube", "--grid", str(int(grid))])
-        if Q is None:
+        if cube and Q is not None:
+            raise ValueError("budget: give either Q or cube=True, not both")
+        if not cube and Q is None:
             raise ValueError("budget: give Q or cube=True")
-        return self._run(["budget"] + _point_args(Q))
+        o = _options(_tricept.BudgetOptions, cube=bool(cube), grid=int(grid))
+        if Q is not None:
+            o.point = _point(Q)
+        return _document(self._m._budget(o))
 
     def certify(self, tol: float = 1e-3, threads: int = 0) -> dict:
         """`tricept-unc certify --json`: certified bounds of U_y and sqrt(lambda_max) over the cube by
         interval branch and bound, each gap at most `tol` of its range (status "not_converged" when
         the box limit came first)."""
-        return self._run(["certify", "--tol", _number(tol), "--threads", str(int(threads))])
+        return _document(self._m._certify(_options(_tricept.CertifyOptions, tolerance=float(tol), threads=int(threads))))
 
-    def calibrate(self, measurements: str | os.PathLike, params: str = "auto", prior: bool = False,
+    def calibrate(self, measurements: Optional[str | os.PathLike] = None, params: str = "auto", prior: bool = False,
                   loss: str = "none", frame: str = "machine", instrument: Optional[str] = None,
                   out: Optional[str | os.PathLike] = None, tracker: Optional[str] = None,
                   tracker_range: Optional[str] = None, tracker_transverse: Optional[str] = None,
-                  tracker_k: float = 2.0) -> dict:
+                  tracker_k: float = 2.0, poses: Optional[str | os.PathLike] = None,
+                  points: Optional[str | os.PathLike] = None, points_unit: str = "mm",
+                  reference_temperature: float = 20.0, rank_tol: float = 1e-6, min_sv: float = 1.0) -> dict:
         """`tricept-unc calibrate MEAS.csv --json`: identify the machine's deviations from tool-point
-        measurements (CSV: A0,A1,A-1,x,y,z and sxx..szz, sx,sy,sz or sigma, id; docs/calibration.md).
+        measurements (CSV: A0,A1,A-1,x,y,z and sxx..szz, sx,sy,sz or sigma, id; docs/calibration.md),
+        or from the controller's `poses` and the instrument's `points` joined on their ids.
         `tracker="X,Y,Z"` with `tracker_range="A,B"` and `tracker_transverse="C,D"` (MPEs, um and
         um/m) is a laser tracker's model for a file without uncertainty columns. With `out`, the
         calibrated config is written (atomically); load it with `Machine.from_yaml(out)`."""
-        args = ["calibrate", os.fspath(measurements), "--params", params, "--loss", loss, "--frame", frame]
-        if prior:
-            args.append("--prior")
-        if instrument is not None:
-            args += ["--instrument", instrument]
-        if tracker is not None:
-            args += ["--tracker", tracker, "--tracker-k", _number(tracker_k)]
-        if tracker_range is not None:
-            args += ["--tracker-range", tracker_range]
-        if tracker_transverse is not None:
-            args += ["--tracker-transverse", tracker_transverse]
-        if out is not None:
-            args += ["--out", os.fspath(out)]
-        return self._run(args)
+        t = _options(_tricept.TrackerOptions, station=tracker or "", range=tracker_range or "",
+                     transverse=tracker_transverse or "", k=float(tracker_k))
+        o = _options(_tricept.CalibrateOptions, measurements=os.fspath(measurements) if measurements is not None else "",
+                     params=str(params), prior=bool(prior), loss=str(loss), frame=str(frame),
+                     instrument=instrument or "", out=os.fspath(out) if out is not None else "", tracker=t,
+                     poses=os.fspath(poses) if poses is not None else "",
+                     points=os.fspath(points) if points is not None else "", points_unit=str(points_unit),
+                     reference_temperature=float(reference_temperature), rank_tolerance=float(rank_tol),
+                     min_singular_value=float(min_sv))
+        return _document(self._m._calibrate(o))
+
+    def plan(self, poses: int, candidates: int = 2000, criterion: str = "D", sigma: float = 0.01, seed: int = 1,
+             random_plans: int = 20, frame: str = "machine", out: Optional[str | os.PathLike] = None) -> dict:
+        """`tricept-unc plan --json`: the `poses` to measure for a calibration, chosen from random
+        `candidates` in the cube by an optimal-design `criterion`, against `random_plans` random ones."""
+        return _document(self._m._plan(_options(_tricept.PlanOptions, poses=int(poses), candidates=int(candidates),
+                                                criterion=str(criterion), sigma=float(sigma), seed=int(seed),
+                                                random_plans=int(random_plans), frame=str(frame),
+                                                out=os.fspath(out) if out is not None else "")))
+
+    def report(self, out: str | os.PathLike, calibration: Optional[str | os.PathLike] = None, certify: bool = False,
+               certify_tol: float = 1e-3, mc_trials: int = 100000, pdf: Optional[str | os.PathLike] = None) -> str:
+        """`tricept-unc report --out OUT.html`: one self-contained HTML page of the whole analysis
+        (with a `calibrate --json` document to report on, certified bounds, a PDF by headless
+        Chromium). Returns the page's path."""
+        o = _options(_tricept.ReportOptions, out=os.fspath(out), certify=bool(certify),
+                     certify_tolerance=float(certify_tol), mc_trials=int(mc_trials),
+                     calibration=os.fspath(calibration) if calibration is not None else "",
+                     pdf=os.fspath(pdf) if pdf is not None else "")
+        self._m._report(o)
+        return os.fspath(out)
+
+
+def design(spec: str | os.PathLike, out: str | os.PathLike, threads: int = 0, resume: bool = False,
+           seed: Optional[int] = None, certify: bool = False, certify_tol: float = 1e-3) -> dict:
+    """`tricept-unc design SPEC --out OUT --json`: the best machines for a workspace and an accuracy
+    (docs/design.md): screening, NSGA-II, the Pareto front (front.csv, front.json, front.svg and a
+    config for each front design in `out`). Returns front.json's document."""
+    o = _options(_tricept.DesignOptions, spec=os.fspath(spec), out=os.fspath(out), threads=int(threads),
+                 resume=bool(resume), certify=bool(certify), certify_tolerance=float(certify_tol))
+    if seed is not None:
+        o.seed = int(seed)
+    code, document, warnings = _tricept._design(o)
+    if code != 0:
+        raise KeyboardInterrupt if code >= 128 else RuntimeError(f"design: exit code {code}")
+    return document
