@@ -59,12 +59,20 @@ std::string error_of(const std::string& text) {
 
 TEST_CASE("The paper's config is Table 1 and eq. (23)", "[config]") {
   const Config c = load_config_file(TRICEPT_DATA_DIR "/tricept-paper.yaml");
-  CHECK(c.design.base_radius == 330.0);
-  CHECK(c.design.platform_radius == 140.0);
-  CHECK(c.design.stroke_min == 568.0);
-  CHECK(c.design.stroke_max == 858.0);
-  CHECK(c.design.tool.isZero());
-  CHECK(has_paper_joint_angles(c.design));
+  // One machine: the geometry, in which the paper's parameterisation is recognised exactly.
+  const std::optional<CircularDesign> d = closed_form_design(c);
+  REQUIRE(d.has_value());
+  CHECK(d->base_radius == 330.0);
+  CHECK(d->platform_radius == 140.0);
+  CHECK(d->stroke_min == 568.0);
+  CHECK(d->stroke_max == 858.0);
+  CHECK(d->tool.isZero());
+  CHECK(has_paper_joint_angles(*d));
+  const Geometry<double> g = make_geometry(*d);
+  for (int i = 0; i < 3; ++i) {
+    CHECK(g.base_joints[i] == c.model.geometry.base_joints[i]);  // to the bit: the closed form's machine is the config's
+    CHECK(g.platform_joints[i] == c.model.geometry.platform_joints[i]);
+  }
   Eigen::Matrix<double, 5, 5> eq23 = Eigen::Matrix<double, 5, 5>::Zero();  // written out, not paper_input_covariance()
   eq23.diagonal() << 0.005 * 0.005 / 3, 0.005 * 0.005 / 3, 0.005 * 0.005 / 3, 0.01 * 0.01 / 3, 0.01 * 0.01 / 3;
   CHECK((tricept::paper_input_covariance() - eq23).cwiseAbs().maxCoeff() <= 1e-20);
@@ -79,7 +87,7 @@ TEST_CASE("The built-in config is data/tricept-paper.yaml byte for byte", "[conf
   const Config a = paper_config();
   const Config b = load_config_file(TRICEPT_DATA_DIR "/tricept-paper.yaml");
   CHECK(a.U_x == b.U_x);
-  CHECK(a.design.base_radius == b.design.base_radius);
+  CHECK(a.model.geometry.base_joints == b.model.geometry.base_joints);
 }
 
 TEST_CASE("Config variants that are valid", "[config]") {
@@ -114,8 +122,10 @@ inputs:
   }
   SECTION("joint angles") {
     const Config c = parse_config(with("  tool:", "  joint_angles: [0, 110, -125]\n  tool:"), "t");
-    CHECK_FALSE(has_paper_joint_angles(c.design));
-    CHECK(c.design.joint_angles[1] == Approx(110.0 * std::acos(-1.0) / 180.0));
+    CHECK_FALSE(closed_form_design(c).has_value());  // the general routes take it
+    const double t = 110.0 * std::acos(-1.0) / 180.0;
+    CHECK(c.model.geometry.base_joints[1].x() == Approx(330.0 * std::cos(t)));
+    CHECK(c.model.geometry.base_joints[1].y() == Approx(330.0 * std::sin(t)));
   }
 }
 
@@ -261,7 +271,7 @@ std::string full_with(const std::string& from, const std::string& to) {
 TEST_CASE("The full error model's config: inputs, units, correlations, blocks", "[config][full]") {
   const Config c = parse_config(kFull, "full.yaml");
   CHECK_FALSE(c.paper_form);
-  CHECK_FALSE(c.circular);
+  CHECK_FALSE(closed_form_design(c).has_value());
   REQUIRE(c.model.size() == 7);
   CHECK(c.model.inputs[6].unit == "K");
   CHECK(c.model.inputs[3].unit == "mm");
@@ -317,4 +327,46 @@ TEST_CASE("A radial input of a joint on the z axis is refused", "[config][full][
   std::string s = kFull;
   s.replace(s.find("[[330, 0, 0]"), 12, "[[0, 0, 10]");
   CHECK_THAT(error_of(s), Contains("inputs[3].name: \"base.A.radial\" needs a joint off the z axis"));
+}
+
+TEST_CASE("paper_design_of recognises the paper's joint layout in a geometry, and nothing else", "[config]") {
+  const CircularDesign paper{};
+  const std::optional<CircularDesign> same = paper_design_of(make_geometry(paper));
+  REQUIRE(same.has_value());
+  CHECK(same->base_radius == paper.base_radius);
+  CHECK(same->platform_radius == paper.platform_radius);
+  CHECK(same->joint_angles == paper.joint_angles);
+  CircularDesign other = paper;
+  other.base_radius = 400.0;
+  other.platform_radius = 90.0;
+  other.tool = Eigen::Vector3d(1.0, -2.0, 30.0);
+  other.stroke_min = 500.0;
+  const std::optional<CircularDesign> o = paper_design_of(make_geometry(other));
+  REQUIRE(o.has_value());
+  CHECK(o->base_radius == 400.0);
+  CHECK(o->platform_radius == 90.0);
+  CHECK(o->tool == other.tool);
+  CHECK(o->stroke_min == 500.0);
+  // Each departure from the paper's layout sends the machine to the general routes.
+  Geometry<double> g = make_geometry(paper);
+  g.base_joints[1].y() += 1e-6;  // one joint moved by a micrometre
+  CHECK_FALSE(paper_design_of(g).has_value());
+  g = make_geometry(paper);
+  g.platform_joints[2].z() = 1e-6;
+  CHECK_FALSE(paper_design_of(g).has_value());
+  g = make_geometry(paper);
+  g.central_joint.x() = 1e-3;
+  CHECK_FALSE(paper_design_of(g).has_value());
+  g = make_geometry(paper);
+  g.rod_offset[0] = 0.01;
+  CHECK_FALSE(paper_design_of(g).has_value());
+  g = make_geometry(paper);
+  g.rod_scale[2] = 1e-5;
+  CHECK_FALSE(paper_design_of(g).has_value());
+  CircularDesign turned = paper;
+  turned.joint_angles[1] = 110.0 * std::acos(-1.0) / 180.0;
+  CHECK_FALSE(paper_design_of(make_geometry(turned)).has_value());
+  CircularDesign rotated = paper;  // all three turned by 10 deg: the same machine in another frame, not the paper's layout
+  for (double& t : rotated.joint_angles) t += 10.0 * std::acos(-1.0) / 180.0;
+  CHECK_FALSE(paper_design_of(make_geometry(rotated)).has_value());
 }

@@ -178,13 +178,13 @@ TEST_CASE("Design spec: the base point, configs of designs, the tolerance cost",
   CHECK(*spec.base_point == std::vector<double>{330.0, 0.005});
   // The base point's config is the base config.
   const app::Config base = app::design_config(spec, *spec.base_point, "b");
-  CHECK(base.design.base_radius == 330.0);
+  CHECK(app::closed_form_design(base)->base_radius == 330.0);
   CHECK(base.model.U_x == spec.base.model.U_x);
   CHECK(app::tolerance_cost(spec, base) == Approx(5.0).epsilon(1e-15));
   // A design's values land where their paths say, exactly; nothing else moves.
   const app::Config c = app::design_config(spec, {312.34567890123456, 0.0025}, "c");
-  CHECK(c.design.base_radius == 312.34567890123456);
-  CHECK(c.design.platform_radius == 140.0);
+  CHECK(app::closed_form_design(c)->base_radius == 312.34567890123456);
+  CHECK(app::closed_form_design(c)->platform_radius == 140.0);
   CHECK(c.U_x(0, 0) == Approx(0.0025 * 0.0025 / 3.0).epsilon(1e-15));
   CHECK(c.U_x(4, 4) == base.U_x(4, 4));
   // Halving the rods' tolerance doubles their three terms of the cost: 3 * 2 + 2.

@@ -31,7 +31,7 @@ Result certify(const Config& config, const CertifyAnalysisOptions& o) {
   // The paper's five inputs on its joint angles: the closed-form eq. (20), fast. Any other
   // model: the autodiff IFT over intervals (nested Jets), slower per box and with looser
   // enclosures (docs/methods.md, "Certified bounds").
-  const bool closed_form = config.paper_form && has_paper_joint_angles(config.design);
+  const std::optional<CircularDesign> closed_form = closed_form_design(config);
   const Cube& cube = *config.cube;
   CertifyOptions options;
   options.tolerance = o.tolerance;
@@ -44,7 +44,7 @@ Result certify(const Config& config, const CertifyAnalysisOptions& o) {
       bar.show(format("%ld boxes, largest open gap %.3g of its range (target %g)", boxes, gap, o.tolerance));
     };
   const CertifyResult r =
-      closed_form ? certify_cube(config.design, config.U_x, cube, options) : certify_cube(config.model, cube, options);
+      closed_form ? certify_cube(*closed_form, config.U_x, cube, options) : certify_cube(config.model, cube, options);
   bar.finish();
   throw_if_interrupted();
   const std::string where = format("certify: cube centre (%g, %g, %g) mm, side %g mm", cube.center[0], cube.center[1],

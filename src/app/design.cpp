@@ -38,10 +38,10 @@ Recheck recheck(const DesignSpec& spec, const DesignRecord& r, double tolerance)
   CertifyOptions o;
   o.tolerance = tolerance;
   o.cancel = interrupt_flag();
-  const bool closed = c.paper_form && has_paper_joint_angles(c.design);
+  const std::optional<CircularDesign> closed = closed_form_design(c);
   // The full model's enclosures are loose (issue 18): a box budget keeps a re-check bounded.
   if (!closed) o.max_boxes = 400'000;
-  const CertifyResult cr = closed ? certify_cube(c.design, c.U_x, cube, o) : certify_cube(c.model, cube, o);
+  const CertifyResult cr = closed ? certify_cube(*closed, c.U_x, cube, o) : certify_cube(c.model, cube, o);
   throw_if_interrupted();
   out.boxes = cr.boxes;
   out.seconds = cr.seconds;

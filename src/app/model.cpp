@@ -42,7 +42,7 @@ ModelSensitivity model_sensitivity(const Config& config, const PoseTrig<double>&
 }
 
 SweepModel sweep_model(const Config& config, bool base_matrices) {
-  if (config.paper_form && has_paper_joint_angles(config.design)) return paper_sweep_model(config.design, config.U_x);
+  if (const std::optional<CircularDesign> d = closed_form_design(config)) return paper_sweep_model(*d, config.U_x);
   return general_sweep_model(config.model, base_matrices);
 }
 

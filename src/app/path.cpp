@@ -113,7 +113,7 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
       rows(text);
   };
 
-  const bool paper = config.paper_form && has_paper_joint_angles(config.design);
+  const std::optional<CircularDesign> paper = closed_form_design(config);
   const int inputs = paper ? kPaperInputCount : config.model.size();
   const double k = o.coverage_factor, tol_mm = o.tolerance_um * 1e-3;
   const int threads = resolve_threads(o.threads);
@@ -160,7 +160,7 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
       for (int i = 0; i < 3; ++i) v.u[i] = std::span<double>(result.u[i]).subspan(a, m);
       v.largest = std::span<double>(result.largest).subspan(a, m);
       if (paper)
-        paper_uncertainty_batch(config.design, config.U_x, P, v);
+        paper_uncertainty_batch(*paper, config.U_x, P, v);
       else
         model_uncertainty_batch(config.model, P, v);
       std::string& s = text[static_cast<std::size_t>(part)];

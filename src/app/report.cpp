@@ -299,11 +299,10 @@ Section workspace_section(const Config& config) {
 /// True for the paper's machine, inputs and cube (its eq. 24 applies).
 bool is_papers_config(const Config& config) {
   const Config paper = paper_config();
-  return config.paper_form && has_paper_joint_angles(config.design) && config.cube && paper.cube &&
-         config.cube->center == paper.cube->center && config.cube->side == paper.cube->side && config.U_x == paper.U_x &&
-         config.design.base_radius == paper.design.base_radius && config.design.platform_radius == paper.design.platform_radius &&
-         config.design.stroke_min == paper.design.stroke_min && config.design.stroke_max == paper.design.stroke_max &&
-         config.design.tool == paper.design.tool;
+  const std::optional<CircularDesign> d = closed_form_design(config), p = closed_form_design(paper);
+  return d && p && config.cube && paper.cube && config.cube->center == paper.cube->center && config.cube->side == paper.cube->side &&
+         config.U_x == paper.U_x && d->base_radius == p->base_radius && d->platform_radius == p->platform_radius &&
+         d->stroke_min == p->stroke_min && d->stroke_max == p->stroke_max && d->tool == p->tool;
 }
 
 Section sweep_section(const Config& config) {

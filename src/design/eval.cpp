@@ -73,8 +73,9 @@ void set_metric_values(DesignRecord& r, const double* v) {
 DesignModel design_model(const Config& c) {
   DesignModel m;
   m.model = c.model;
-  m.closed_form = c.paper_form && has_paper_joint_angles(c.design);
-  m.design = c.design;
+  const std::optional<CircularDesign> d = closed_form_design(c);
+  m.closed_form = d.has_value();
+  if (d) m.design = *d;
   return m;
 }
 

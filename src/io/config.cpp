@@ -69,7 +69,9 @@ InputTolerance read_input(const Reader& in, const YAML::Node& node, const std::s
 
 
 /// The paper's form of `inputs`: rods, platform_radius, base_radius, or a 5x5 covariance.
-void read_paper_inputs(const Reader& in, const YAML::Node& inputs, Config& c) {
+/// `circular`: the machine as the paper parameterises it (radii and joint angles), when it was
+/// given so.
+void read_paper_inputs(const Reader& in, const YAML::Node& inputs, const std::optional<CircularDesign>& circular, Config& c) {
   in.only_keys(inputs, "inputs.", {"rods", "platform_radius", "base_radius", "covariance"});
   if (const YAML::Node cov = in.child(inputs, "inputs.", "covariance", false); cov.IsDefined()) {
     if (!cov.IsSequence() || cov.size() != 5)
@@ -99,8 +101,8 @@ void read_paper_inputs(const Reader& in, const YAML::Node& inputs, Config& c) {
       for (int i = 0; i < 5; ++i) c.U_x(i, i) = u[i] * u[i];
     }
   }
-  if (c.circular) {
-    c.model = paper_error_model(c.design, c.U_x);
+  if (circular) {
+    c.model = paper_error_model(*circular, c.U_x);
   } else {
     // The same five inputs on joints given by coordinates: R and r move them radially.
     const Geometry<double> g = c.model.geometry;
@@ -302,7 +304,8 @@ Config parse_config(std::string_view text, const std::string& source) {
     in.only_keys(m, "machine.", {"base_radius", "platform_radius", "rod_length", "tool", "joint_angles", "base_joints",
                                  "platform_joints", "central_joint", "rod_offset", "rod_scale"});
     const bool joints_given = m["base_joints"].IsDefined() || m["platform_joints"].IsDefined();
-    c.circular = !joints_given;
+    const bool circular = !joints_given;
+    CircularDesign design;
     if (joints_given) {
       for (const char* k : {"base_radius", "platform_radius", "joint_angles"})
         if (m[k].IsDefined())
@@ -312,35 +315,35 @@ Config parse_config(std::string_view text, const std::string& source) {
         if (m[k].IsDefined())
           in.fail(m[k], std::string("machine.") + k, "only with the joints given as base_joints and platform_joints");
     }
-    if (c.circular) {
-      c.design.base_radius = in.positive(in.child(m, "machine.", "base_radius", true), "machine.base_radius");
-      c.design.platform_radius =
+    if (circular) {
+      design.base_radius = in.positive(in.child(m, "machine.", "base_radius", true), "machine.base_radius");
+      design.platform_radius =
           in.positive(in.child(m, "machine.", "platform_radius", true), "machine.platform_radius");
     }
     const YAML::Node stroke = in.child(m, "machine.", "rod_length", true);
     const Eigen::Vector2d s = in.vector<2>(stroke, "machine.rod_length");
     if (!(s[0] > 0.0)) in.fail(stroke, "machine.rod_length", "stroke minimum must be positive");
     if (!(s[0] < s[1])) in.fail(stroke, "machine.rod_length", "stroke minimum must be less than maximum");
-    c.design.stroke_min = s[0];
-    c.design.stroke_max = s[1];
+    design.stroke_min = s[0];
+    design.stroke_max = s[1];
     if (const YAML::Node t = in.child(m, "machine.", "tool", false); t.IsDefined())
-      c.design.tool = in.vector<3>(t, "machine.tool");
+      design.tool = in.vector<3>(t, "machine.tool");
     Geometry<double> geometry;
-    if (c.circular) {
+    if (circular) {
       if (const YAML::Node a = in.child(m, "machine.", "joint_angles", false); a.IsDefined()) {
         const Eigen::Vector3d deg = in.vector<3>(a, "machine.joint_angles");
         for (int i = 0; i < 3; ++i) {
           if (std::abs(deg[i]) > 360.0) in.fail(a, "machine.joint_angles", "angles are in degrees, within +-360");
-          c.design.joint_angles[i] = deg[i] * std::numbers::pi / 180.0;
+          design.joint_angles[i] = deg[i] * std::numbers::pi / 180.0;
         }
         // 120 deg in degrees is exact, in radians it is rounded: keep the paper's angles bit-exact.
         const double t = 2.0 * std::numbers::pi / 3.0;
         for (int i = 0; i < 3; ++i) {
-          if (deg[i] == 120.0) c.design.joint_angles[i] = t;
-          if (deg[i] == -120.0) c.design.joint_angles[i] = -t;
+          if (deg[i] == 120.0) design.joint_angles[i] = t;
+          if (deg[i] == -120.0) design.joint_angles[i] = -t;
         }
       }
-      geometry = make_geometry(c.design);
+      geometry = make_geometry(design);
     } else {
       for (const char* k : {"base_joints", "platform_joints"}) {
         const std::string key = std::string("machine.") + k;
@@ -352,7 +355,7 @@ Config parse_config(std::string_view text, const std::string& source) {
           (k[0] == 'b' ? geometry.base_joints : geometry.platform_joints)[i] = v;
         }
       }
-      geometry.tool = c.design.tool;
+      geometry.tool = design.tool;
       // A calibrated machine (tricept-unc calibrate): its central joint and rod calibration.
       if (const YAML::Node v = in.child(m, "machine.", "central_joint", false); v.IsDefined())
         geometry.central_joint = in.vector<3>(v, "machine.central_joint");
@@ -375,8 +378,8 @@ Config parse_config(std::string_view text, const std::string& source) {
       in.require_map(inputs, "inputs");
       if (const YAML::Node r = root["correlations"]; r.IsDefined())
         in.fail(r, "correlations", "only with inputs given as a list of named inputs");
-      read_paper_inputs(in, inputs, c);
-      c.paper_form = c.circular;
+      read_paper_inputs(in, inputs, circular ? std::optional<CircularDesign>(design) : std::nullopt, c);
+      c.paper_form = circular;
     }
     if (const YAML::Node ws = in.child(root, "", "workspace", false); ws.IsDefined()) {
       in.require_map(ws, "workspace");

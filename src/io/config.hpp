@@ -47,11 +47,9 @@ struct Config {
   /// How Monte Carlo draws each input, in the order of `model.inputs` (its type-B description).
   std::vector<InputDistribution> distributions;
   /// True for the paper's form: a circular machine (base_radius, platform_radius, joint_angles)
-  /// with the paper's five inputs (`inputs` a map); `design`, `tolerances` and `U_x` describe it.
+  /// with the paper's five inputs (`inputs` a map); `tolerances` and `U_x` describe the inputs.
+  /// The machine itself is `model.geometry` alone (`closed_form_design` recognises the paper's).
   bool paper_form = false;
-  /// True when the machine is given by radii and joint angles (`design` valid).
-  bool circular = false;
-  CircularDesign design;
   /// Paper form: type-B inputs of rods, platform_radius, base_radius; empty when a covariance is
   /// given alone.
   std::optional<std::array<InputTolerance, 3>> tolerances;
@@ -62,6 +60,12 @@ struct Config {
   /// The expansion coefficients of each thermal input (list form), by input name.
   std::vector<std::pair<std::string, ThermalExpansion>> expansions;
 };
+
+/// The paper's machine and inputs, when the closed-form routes (eqs. 7-20) apply: the paper's form
+/// (its five inputs) on a geometry with the paper's joint layout (`paper_design_of`).
+inline std::optional<CircularDesign> closed_form_design(const Config& config) {
+  return config.paper_form ? paper_design_of(config.model.geometry) : std::nullopt;
+}
 
 /// How Monte Carlo draws a config's inputs, in words.
 std::string input_model_description(const Config& config);

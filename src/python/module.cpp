@@ -340,7 +340,7 @@ py::tuple fk(const Machine& machine, const Points& lengths, int threads) {
 }
 
 /// The closed form applies: the paper's five inputs on its joint angles (as the sweep decides).
-bool closed_form_applies(const Config& c) { return c.paper_form && has_paper_joint_angles(c.design); }
+bool closed_form_applies(const Config& c) { return closed_form_design(c).has_value(); }
 
 /// route "auto" (the paper's closed form, eq. 20, in SIMD where it applies, else the full
 /// model's autodiff), "closed_form" or "autodiff": true for the closed form.
@@ -398,7 +398,7 @@ void uncertainty_chunks(const Config& config, bool closed, bool check_condition,
     if (want.sensitivity != nullptr) view.sensitivity = std::span<double>(want.sensitivity + begin * 3 * m, c * 3 * m);
     const PointsSoA P{std::span<const double>(xyz.data(), c), std::span<const double>(xyz.data() + c, c),
                       std::span<const double>(xyz.data() + 2 * c, c)};
-    const Status s = closed ? paper_uncertainty_batch(config.design, config.U_x, P, view, {check_condition})
+    const Status s = closed ? paper_uncertainty_batch(*closed_form_design(config), config.U_x, P, view, {check_condition})
                             : model_uncertainty_batch(config.model, P, view);
     if (s != Status::ok) throw std::runtime_error("uncertainty: the batch kernel refused its arrays (a bug)");
     if (want.covariance != nullptr) {

@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include <Eigen/Core>
 
@@ -126,6 +127,28 @@ Geometry<Scalar> make_geometry(const CircularDesign& design, const Scalar& base_
 template <class Scalar = double>
 Geometry<Scalar> make_geometry(const CircularDesign& design) {
   return make_geometry<Scalar>(design, Scalar(design.base_radius), Scalar(design.platform_radius));
+}
+
+/// The paper's parameterisation of `g` when `g` is one: its joints on two circles in the planes
+/// z = 0 at the paper's angles 0, +120, -120 deg (those of `make_geometry`, to 1e-12 of the
+/// radius, as `has_paper_joint_angles` allows 1e-12 rad), the central joint at the origin and no
+/// rod calibration. The closed-form routes (eqs. 7-20) take it; any other geometry takes the
+/// general ones. The one machine a config holds is its geometry: this recognises the paper's.
+inline std::optional<CircularDesign> paper_design_of(const Geometry<double>& g) {
+  CircularDesign d;  // the paper's joint angles
+  d.base_radius = g.base_joints[0].x();
+  d.platform_radius = g.platform_joints[0].x();
+  d.stroke_min = g.stroke_min;
+  d.stroke_max = g.stroke_max;
+  d.tool = g.tool;
+  if (!(d.base_radius > 0.0) || !(d.platform_radius > 0.0)) return std::nullopt;
+  if (!g.central_joint.isZero(0.0) || !g.rod_offset.isZero(0.0) || !g.rod_scale.isZero(0.0)) return std::nullopt;
+  const Geometry<double> m = make_geometry(d);
+  for (int i = 0; i < kRodCount; ++i) {
+    if ((g.base_joints[i] - m.base_joints[i]).cwiseAbs().maxCoeff() > 1e-12 * d.base_radius) return std::nullopt;
+    if ((g.platform_joints[i] - m.platform_joints[i]).cwiseAbs().maxCoeff() > 1e-12 * d.platform_radius) return std::nullopt;
+  }
+  return d;
 }
 
 }  // namespace tricept
