@@ -93,7 +93,7 @@ PointUncertainty uncertainty_at(const Config& config, const Eigen::Vector3d& Q, 
   return out;
 }
 
-nlohmann::ordered_json to_json(const PointUncertainty& p) {
+nlohmann::ordered_json uncertainty_json(const PointUncertainty& p) {
   return {{"standard_uncertainty_mm", to_json_vector(p.u)}, {"largest_standard_uncertainty_mm", p.largest}};
 }
 
@@ -138,16 +138,23 @@ void check_points_unit(const Config& config, const std::vector<ToolPointMeasurem
                           best != unit ? (std::string("; --points-unit ") + best + " would fit").c_str() : ""));
 }
 
-}  // namespace
-
-Result calibrate(const Config& config, const CalibrateOptions& o) {
-  Result result;
-  check_member("--points-unit", o.points_unit, members::points_units);
-  check_bounds("--reference-temperature", o.reference_temperature, bounds::temperature);
-  check_bounds("--tracker-k", o.tracker.k, bounds::tracker_k);
-  check_bounds("--rank-tol", o.rank_tolerance, bounds::rank_tolerance);
-  check_bounds("--min-sv", o.min_singular_value, bounds::min_singular_value);
+/// What calibrate reads and decides before the fit: the library's options, the measurements (one
+/// file, or poses and points joined), the temperatures and the thermal input they drive.
+struct Prepared {
   CalibrationOptions options;
+  std::vector<ToolPointMeasurement> measurements;
+  bool separate = false;      ///< poses and points in two files
+  bool temperatures = false;  ///< a temperature a line (column T)
+  const Input* thermal_input = nullptr;  ///< the config's input the temperatures drive
+  double t_low = 0.0, t_high = 0.0;  ///< the range of the temperatures [degC]
+  ThermalExpansion expansion;        ///< the thermal input's coefficients as the config states them
+  std::string source;                ///< the files, as the outputs name them
+};
+
+Prepared prepare(const Config& config, const CalibrateOptions& o) {
+  Prepared prep;
+  CalibrationOptions& options = prep.options;
+  std::vector<ToolPointMeasurement>& measurements = prep.measurements;
   std::string thermal_name;
   options.parameters = parse_params(o.params, thermal_name);
   parse_loss(o.loss, options);
@@ -167,15 +174,14 @@ Result calibrate(const Config& config, const CalibrateOptions& o) {
   options.rank_tolerance = o.rank_tolerance;
   options.min_singular_value = o.min_singular_value;
   options.cancel = interrupt_flag();
-  const bool separate = !o.poses.empty() || !o.points.empty();
+  const bool separate = prep.separate = !o.poses.empty() || !o.points.empty();
   if (separate == !o.measurements.empty())
     throw UsageError("calibrate: give the measurements as one file MEAS.csv or as --poses POSES.csv --points POINTS.csv");
   if (separate && (o.poses.empty() || o.points.empty()))
     throw UsageError(std::string("calibrate: ") + (o.poses.empty() ? "--points needs --poses POSES.csv" : "--poses needs --points POINTS.csv"));
   const double unit_mm = points_unit_mm(o.points_unit, "calibrate");
   const std::optional<TrackerModel> tracker = tracker_from_options(o.tracker, "calibrate");
-  std::vector<ToolPointMeasurement> measurements;
-  bool temperatures = false;
+  bool& temperatures = prep.temperatures;
   if (separate) {
     const CsvTable points = read_csv_file(o.points);
     temperatures = temperature_column(points) >= 0;
@@ -187,7 +193,7 @@ Result calibrate(const Config& config, const CalibrateOptions& o) {
   }
   // Per-line temperatures drive the config's thermal input: the measurements are referred to the
   // reference temperature, and with thermal.NAME in --params its expansion is identified.
-  const Input* thermal_input = nullptr;
+  const Input*& thermal_input = prep.thermal_input;
   int thermal_count = 0;
   for (const Input& x : config.model.inputs)
     if (x.unit == "K") {
@@ -207,21 +213,280 @@ Result calibrate(const Config& config, const CalibrateOptions& o) {
     options.identify_thermal = !thermal_name.empty();
     for (ToolPointMeasurement& m : measurements) m.temperature_deviation_K -= o.reference_temperature;
   }
-  double t_low = 0.0, t_high = 0.0;
+  double& t_low = prep.t_low;
+  double& t_high = prep.t_high;
   for (std::size_t k = 0; k < measurements.size(); ++k) {
     const double T = measurements[k].temperature_deviation_K + o.reference_temperature;
     t_low = k == 0 ? T : std::min(t_low, T);
     t_high = k == 0 ? T : std::max(t_high, T);
   }
   // The thermal input's expansion coefficients after the calibration ((1 + kappa) times the config's).
-  ThermalExpansion expansion;
+  ThermalExpansion& expansion = prep.expansion;
   if (thermal_input)
     for (const auto& [name, e] : config.expansions)
       if (name == thermal_input->name) expansion = e;
   check_points_unit(config, measurements, o.points_unit);
-  const std::string source = separate ? o.poses + " and " + o.points : o.measurements;
+  prep.source = separate ? o.poses + " and " + o.points : o.measurements;
+  return prep;
+}
 
-  const CalibrationResult r = calibrate(config.model.geometry, measurements, options);
+
+/// What the outputs state about a fit: the calibrated machine's uncertainties, the strong
+/// correlations, the largest residuals, the calibrated config and the uncertainty before and after.
+struct Findings {
+  std::function<double(int)> machine_u;  ///< the calibrated machine's u of deviation a of machine_parameters
+  struct Pair {
+    int a, b;
+    double rho;
+  };
+  std::vector<Pair> strong;  ///< correlations of the identified deviations above 0.9 in magnitude
+  std::vector<int> order;    ///< the measurements by decreasing normalised residual
+  std::size_t shown = 0;     ///< how many of them the outputs list
+  std::string calibrated_yaml;  ///< the calibrated config (a full-rank fit only)
+  std::optional<Eigen::Vector3d> centre;
+  PointUncertainty before, after;  ///< `point` at the cube's centre, nominal and calibrated
+};
+
+Findings summarise(const Config& config, const CalibrateOptions& o, const Prepared& prep, const CalibrationResult& r) {
+  Findings f;
+  const int p = static_cast<int>(r.parameters.size());
+  // The calibrated machine's standard uncertainty of deviation a of `machine_parameters` (the
+  // fit's alone when there is none: a rank-deficient fit).
+  f.machine_u = [&r](int a) {
+    const Eigen::MatrixXd& C = r.machine_covariance.size() > 0 ? r.machine_covariance : r.covariance;
+    return a < C.rows() ? std::sqrt(std::max(C(a, a), 0.0)) : 0.0;
+  };
+  // Correlations of the identified deviations above 0.9 in magnitude.
+  for (int a = 0; a < p; ++a)
+    for (int b = a + 1; b < p; ++b) {
+      const double d = std::sqrt(r.covariance(a, a) * r.covariance(b, b));
+      const double rho = d > 0.0 ? r.covariance(a, b) / d : 0.0;
+      if (std::abs(rho) > 0.9) f.strong.push_back({r.parameters[static_cast<std::size_t>(a)], r.parameters[static_cast<std::size_t>(b)], rho});
+    }
+  // The largest normalised residuals.
+  std::vector<int>& order = f.order;
+  order.resize(r.residuals.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return r.residuals[static_cast<std::size_t>(a)].normalised > r.residuals[static_cast<std::size_t>(b)].normalised; });
+  f.shown = std::min<std::size_t>(5, order.size());
+
+  // The calibrated config, written atomically, only from a full-rank fit.
+  std::string& calibrated_yaml = f.calibrated_yaml;
+  if (r.status == CalibrationStatus::ok) {
+    const std::string header = format(
+        "Calibrated machine, written by tricept-unc calibrate from %s (%d measurements, %s frame)\n"
+        "nominal config: %s\n"
+        "fit: chi2 = %.6g for %d degrees of freedom (95 %% bounds [%.6g, %.6g]: %s), s0^2 = %.6g, RMS residual %.6g mm\n"
+        "Every command takes this file; ik returns, and fk takes, the commanded lengths.",
+        prep.source.c_str(), r.measurements, o.frame.c_str(), config.source.c_str(), r.chi2, r.dof, r.chi2_low, r.chi2_high,
+        r.chi2_passed ? "passed" : "FAILED", r.s0_squared, r.rms_residual_mm);
+    calibrated_yaml = calibrated_config_yaml(config, r, header);
+  }
+  // Before and after: what `point` states at the cube's centre on the nominal config and on the
+  // calibrated one (as written, read back).
+  if (!calibrated_yaml.empty() && config.cube) {
+    f.centre = config.cube->center;
+    f.before = uncertainty_at(config, *f.centre, "calibrate: the nominal machine at the cube's centre");
+    f.after = uncertainty_at(parse_config(calibrated_yaml, "calibrated config"), *f.centre, "calibrate: the calibrated machine at the cube's centre");
+  }
+  return f;
+}
+
+/// calibrate's document (--json).
+nlohmann::ordered_json calibration_document(const Config& config, const CalibrateOptions& o, const Prepared& prep,
+                                            const CalibrationResult& r, const Findings& f) {
+  const bool separate = prep.separate, temperatures = prep.temperatures;
+  const bool instrument_frame = prep.options.frame == MeasurementFrame::instrument;
+  const Input* thermal_input = prep.thermal_input;
+  const double t_low = prep.t_low, t_high = prep.t_high;
+  const ThermalExpansion& expansion = prep.expansion;
+  const std::vector<ToolPointMeasurement>& measurements = prep.measurements;
+  const int p = static_cast<int>(r.parameters.size());
+  const auto& machine_u = f.machine_u;
+  const std::vector<int>& order = f.order;
+  const std::size_t shown = f.shown;
+  const std::optional<Eigen::Vector3d>& centre = f.centre;
+  const PointUncertainty &before = f.before, &after = f.after;
+  (void)separate;
+  nlohmann::ordered_json j;
+  j["command"] = "calibrate";
+  j["config"] = config.source;
+  if (separate) {
+    j["poses_file"] = o.poses;
+    j["points_file"] = o.points;
+    j["points_unit"] = o.points_unit;
+  } else {
+    j["measurements_file"] = o.measurements;
+  }
+  j["status"] = to_string(r.status);
+  if (r.status != CalibrationStatus::ok) j["message"] = r.message;
+  j["frame"] = o.frame;
+  j["prior"] = o.prior;
+  j["loss"] = o.loss;
+  nlohmann::ordered_json params = nlohmann::ordered_json::array();
+  for (int a = 0; a < p; ++a) {
+    const int k = r.parameters[static_cast<std::size_t>(a)];
+    params.push_back({{"name", parameter_name(k)}, {"unit", unit_of(k)}, {"value", r.theta[k]},
+                      {"standard_uncertainty", machine_u(a)},
+                      {"standard_uncertainty_fit", std::sqrt(std::max(r.covariance(a, a), 0.0))}});
+  }
+  j["parameters"] = params;
+  nlohmann::ordered_json considered = nlohmann::ordered_json::array();
+  for (std::size_t c = 0; c < r.considered.size(); ++c) {
+    const int k = r.considered[c];
+    considered.push_back({{"name", parameter_name(k)}, {"unit", unit_of(k)},
+                          {"standard_uncertainty", machine_u(p + static_cast<int>(c))}});
+  }
+  j["considered"] = considered;
+  if (temperatures) {
+    nlohmann::ordered_json th = {{"input", thermal_input->name}, {"reference_temperature_C", o.reference_temperature},
+                                 {"temperature_range_C", {t_low, t_high}}, {"identified", r.thermal_identified}};
+    if (r.thermal_identified) {
+      const ThermalExpansion e = expansion.scaled(1.0 + r.thermal_scale);
+      th["scale"] = r.thermal_scale;
+      th["standard_uncertainty"] = std::sqrt(std::max(r.thermal_scale_variance, 0.0));
+      th["expansion_calibrated"] = {{"rods", e.rods}, {"base", e.base}, {"platform", e.platform}, {"tool", e.tool}};
+    }
+    j["thermal"] = th;
+  }
+  j["covariance"] = to_json(r.covariance);
+  if (r.machine_covariance.size() > 0)
+    j["machine_covariance"] = {{"parameters", names_json(r.machine_parameters)}, {"matrix", to_json(r.machine_covariance)}};
+  if (centre)
+    j["uncertainty_at_cube_centre"] = {{"point_mm", to_json_vector(*centre)}, {"before", uncertainty_json(before)}, {"after", uncertainty_json(after)}};
+  nlohmann::ordered_json cor = nlohmann::ordered_json::array();
+  for (const Findings::Pair& s : f.strong) cor.push_back({{"a", parameter_name(s.a)}, {"b", parameter_name(s.b)}, {"correlation", s.rho}});
+  j["correlations_above_0_9"] = cor;
+  if (instrument_frame) {
+    j["registration"] = {{"rotation_vector_rad", to_json_vector(r.registration.head<3>())},
+                         {"translation_mm", to_json_vector(r.registration.tail<3>())},
+                         {"covariance", to_json(r.registration_covariance)}};
+  }
+  j["fit"] = {{"measurements", r.measurements}, {"residuals", r.residual_count}, {"unknowns", r.unknowns}, {"dof", r.dof},
+              {"chi2", r.chi2}, {"chi2_low", r.chi2_low}, {"chi2_high", r.chi2_high}, {"chi2_passed", r.chi2_passed},
+              {"s0_squared", r.s0_squared}, {"rms_residual_mm", r.rms_residual_mm}, {"iterations", r.iterations}};
+  nlohmann::ordered_json largest = nlohmann::ordered_json::array(), down = nlohmann::ordered_json::array();
+  for (std::size_t i = 0; i < shown; ++i) {
+    const auto& m = measurements[static_cast<std::size_t>(order[i])];
+    largest.push_back({{"id", m.id}, {"line", m.line}, {"normalised", r.residuals[static_cast<std::size_t>(order[i])].normalised},
+                       {"residual_mm", to_json_vector(r.residuals[static_cast<std::size_t>(order[i])].residual_mm)}});
+  }
+  for (std::size_t k = 0; k < r.residuals.size(); ++k)
+    if (r.residuals[k].down_weighted)
+      down.push_back({{"id", measurements[k].id}, {"line", measurements[k].line}, {"normalised", r.residuals[k].normalised},
+                      {"weight", r.residuals[k].weight}});
+  j["largest_residuals"] = largest;
+  j["down_weighted"] = down;
+  const Identifiability& id = r.identifiability;
+  nlohmann::ordered_json nulls = nlohmann::ordered_json::array();
+  for (const NullDirection& d : id.null_space) {
+    nlohmann::ordered_json comps = nlohmann::ordered_json::array();
+    for (const auto& [k, c] : d.components) comps.push_back({{"name", calibration_parameter_name(k)}, {"coefficient", c}});
+    nulls.push_back({{"singular_value", d.singular_value}, {"scaled_singular_value", d.scaled_singular_value}, {"components", comps}});
+  }
+  j["identifiability"] = {{"rank", id.rank}, {"candidates", names_json(id.candidates)}, {"identifiable", names_json(id.identifiable)},
+                          {"not_identifiable", names_json(id.not_identifiable)}, {"no_prior", names_json(id.no_prior)},
+                          {"null_space", nulls}, {"condition", r.condition},
+                          {"observability", {{"O1", r.observability[0]}, {"O2", r.observability[1]}, {"O3", r.observability[2]}, {"O4", r.observability[3]}}}};
+  j["seconds"] = {{"solve", r.solve_seconds}, {"covariance", r.covariance_seconds}};
+  if (!o.out.empty() && r.status == CalibrationStatus::ok) j["out"] = o.out;
+  return j;
+}
+
+/// calibrate's table.
+std::string calibration_text(const Config& config, const CalibrateOptions& o, const Prepared& prep, const CalibrationResult& r,
+                             const Findings& f) {
+  const bool separate = prep.separate, temperatures = prep.temperatures;
+  const bool instrument_frame = prep.options.frame == MeasurementFrame::instrument;
+  const Input* thermal_input = prep.thermal_input;
+  const double t_low = prep.t_low, t_high = prep.t_high;
+  const ThermalExpansion& expansion = prep.expansion;
+  const std::vector<ToolPointMeasurement>& measurements = prep.measurements;
+  const int p = static_cast<int>(r.parameters.size());
+  const auto& machine_u = f.machine_u;
+  const std::vector<int>& order = f.order;
+  const std::size_t shown = f.shown;
+  const std::optional<Eigen::Vector3d>& centre = f.centre;
+  const PointUncertainty &before = f.before, &after = f.after;
+  (void)separate;
+  (void)measurements;
+  std::string s = format("Calibration from %s: %d measurements, %s frame, config %s\n", prep.source.c_str(), r.measurements,
+                         o.frame.c_str(), config.source.c_str());
+  s += format("status: %s%s%s\n", to_string(r.status), r.message.empty() ? "" : ": ", r.message.c_str());
+  if (p > 0)
+    s += format("fit: chi2 = %.6g for %d degrees of freedom (95 %% bounds [%.6g, %.6g]): %s;  s0^2 = %.6g;  RMS residual %.3g um\n",
+                r.chi2, r.dof, r.chi2_low, r.chi2_high, r.chi2_passed ? "passed" : "FAILED", r.s0_squared, 1e3 * r.rms_residual_mm);
+  s += format("identified %d deviations (rank %d of %zu candidates), condition number %.3g, O1 %.3g\n", p,
+              r.identifiability.rank, r.identifiability.candidates.size(), r.condition, r.observability[0]);
+  s += format("%-22s %16s %14s %14s %5s\n", "parameter", "value", "u", "u (fit alone)", "unit");
+  for (int a = 0; a < p; ++a) {
+    const int k = r.parameters[static_cast<std::size_t>(a)];
+    s += format("%-22s %16.6e %14.3e %14.3e %5s\n", parameter_name(k).c_str(), r.theta[k], machine_u(a),
+                std::sqrt(std::max(r.covariance(a, a), 0.0)), unit_of(k).c_str());
+  }
+  if (temperatures)
+    s += format("temperatures %.4g to %.4g degC, referred to %.4g degC through %s%s\n", t_low, t_high, o.reference_temperature,
+                thermal_input->name.c_str(), r.thermal_identified ? "" : " (its expansion as the config states it)");
+  if (r.thermal_identified)
+    s += format("%-22s %16.6e %14.3e %14s %5s  (the expansion: (1 + kappa) times the config's; rods %.4g/K)\n",
+                (thermal_input->name + " kappa").c_str(), r.thermal_scale, std::sqrt(std::max(r.thermal_scale_variance, 0.0)), "", "1",
+                expansion.scaled(1.0 + r.thermal_scale).rods);
+  if (!r.considered.empty())
+    s += format("u: the calibrated machine's, with the %zu deviations left out (held at nominal, their prior considered); "
+                "u (fit alone): if they were zero\n", r.considered.size());
+  if (centre)
+    s += format("at the cube's centre (%.4g, %.4g, %.4g) mm, sqrt(lambda_max(U_y)): %.4f um before calibration, %.4f um after "
+                "(u(Qx, Qy, Qz) = %.4f, %.4f, %.4f um)\n",
+                (*centre)[0], (*centre)[1], (*centre)[2], 1e3 * before.largest, 1e3 * after.largest, 1e3 * after.u[0],
+                1e3 * after.u[1], 1e3 * after.u[2]);
+  if (instrument_frame)
+    s += format("registration: rotation vector (%.6g, %.6g, %.6g) rad, translation (%.6f, %.6f, %.6f) mm\n", r.registration[0],
+                r.registration[1], r.registration[2], r.registration[3], r.registration[4], r.registration[5]);
+  if (!r.identifiability.not_identifiable.empty() || !r.identifiability.no_prior.empty()) {
+    s += "left out:";
+    for (int k : r.identifiability.not_identifiable) s.append(" ").append(parameter_name(k));
+    s += r.identifiability.not_identifiable.empty() ? "" : " (not identifiable, or known less well than their prior)";
+    for (int k : r.identifiability.no_prior) s.append(" ").append(parameter_name(k));
+    s += r.identifiability.no_prior.empty() ? "" : " (no prior uncertainty in the config)";
+    s += "\n";
+  }
+  const std::size_t null_count = r.identifiability.null_space.size();
+  for (std::size_t i = 0; i < null_count; ++i) {
+    // The weakest few and the strongest few; all of them in --json.
+    if (null_count > 6 && i == 3) s += format("  ... %zu more (all of them in --json)\n", null_count - 6);
+    if (null_count > 6 && i >= 3 && i < null_count - 3) continue;
+    const NullDirection& d = r.identifiability.null_space[i];
+    s += format("  %s (s = %.2g, %.2g of the largest):", d.scaled_singular_value > 0.0 && d.singular_value > o.rank_tolerance ? "weak" : "not determined",
+                d.scaled_singular_value, d.singular_value);
+    for (std::size_t c = 0; c < std::min<std::size_t>(d.components.size(), 6); ++c)
+      s += format(" %+.3f %s", d.components[c].second, calibration_parameter_name(d.components[c].first).c_str());
+    s += "\n";
+  }
+  for (const Findings::Pair& q : f.strong) s += format("correlation %+.4f: %s, %s\n", q.rho, parameter_name(q.a).c_str(), parameter_name(q.b).c_str());
+  if (!r.residuals.empty()) s += "largest residuals:";
+  for (std::size_t i = 0; i < shown; ++i)
+    s += format(" %s %.2f", measurements[static_cast<std::size_t>(order[i])].id.c_str(), r.residuals[static_cast<std::size_t>(order[i])].normalised);
+  if (!r.residuals.empty()) s += " (normalised)\n";
+  for (std::size_t k = 0; k < r.residuals.size(); ++k)
+    if (r.residuals[k].down_weighted)
+      s += format("down-weighted: %s (line %d), normalised residual %.2f, weight %.3f\n", measurements[k].id.c_str(),
+                  measurements[k].line, r.residuals[k].normalised, r.residuals[k].weight);
+  s += format("solve %.3f s, covariance %.3f s\n", r.solve_seconds, r.covariance_seconds);
+  if (!o.out.empty() && r.status == CalibrationStatus::ok) s += "calibrated config written to " + o.out + "\n";
+  return s;
+}
+
+}  // namespace
+
+Result calibrate(const Config& config, const CalibrateOptions& o) {
+  Result result;
+  check_member("--points-unit", o.points_unit, members::points_units);
+  check_bounds("--reference-temperature", o.reference_temperature, bounds::temperature);
+  check_bounds("--tracker-k", o.tracker.k, bounds::tracker_k);
+  check_bounds("--rank-tol", o.rank_tolerance, bounds::rank_tolerance);
+  check_bounds("--min-sv", o.min_singular_value, bounds::min_singular_value);
+  const Prepared prep = prepare(config, o);
+  const CalibrationResult r = calibrate(config.model.geometry, prep.measurements, prep.options);
   throw_if_interrupted();
   switch (r.status) {
     case CalibrationStatus::invalid_input: throw UsageError("calibrate: " + r.message);
@@ -230,202 +495,12 @@ Result calibrate(const Config& config, const CalibrateOptions& o) {
     case CalibrationStatus::cancelled: throw_if_interrupted(); throw KinematicsError("calibrate: cancelled");
     default: break;
   }
-  const bool instrument_frame = options.frame == MeasurementFrame::instrument;
-  const int p = static_cast<int>(r.parameters.size());
-  // The calibrated machine's standard uncertainty of deviation a of `machine_parameters` (the
-  // fit's alone when there is none: a rank-deficient fit).
-  const auto machine_u = [&](int a) {
-    const Eigen::MatrixXd& C = r.machine_covariance.size() > 0 ? r.machine_covariance : r.covariance;
-    return a < C.rows() ? std::sqrt(std::max(C(a, a), 0.0)) : 0.0;
-  };
-  // Correlations of the identified deviations above 0.9 in magnitude.
-  struct Pair { int a, b; double rho; };
-  std::vector<Pair> strong;
-  for (int a = 0; a < p; ++a)
-    for (int b = a + 1; b < p; ++b) {
-      const double d = std::sqrt(r.covariance(a, a) * r.covariance(b, b));
-      const double rho = d > 0.0 ? r.covariance(a, b) / d : 0.0;
-      if (std::abs(rho) > 0.9) strong.push_back({r.parameters[static_cast<std::size_t>(a)], r.parameters[static_cast<std::size_t>(b)], rho});
-    }
-  // The largest normalised residuals.
-  std::vector<int> order(r.residuals.size());
-  for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return r.residuals[static_cast<std::size_t>(a)].normalised > r.residuals[static_cast<std::size_t>(b)].normalised; });
-  const std::size_t shown = std::min<std::size_t>(5, order.size());
-
-  // The calibrated config, written atomically, only from a full-rank fit.
-  std::string calibrated_yaml;
-  if (r.status == CalibrationStatus::ok) {
-    const std::string header = format(
-        "Calibrated machine, written by tricept-unc calibrate from %s (%d measurements, %s frame)\n"
-        "nominal config: %s\n"
-        "fit: chi2 = %.6g for %d degrees of freedom (95 %% bounds [%.6g, %.6g]: %s), s0^2 = %.6g, RMS residual %.6g mm\n"
-        "Every command takes this file; ik returns, and fk takes, the commanded lengths.",
-        source.c_str(), r.measurements, o.frame.c_str(), config.source.c_str(), r.chi2, r.dof, r.chi2_low, r.chi2_high,
-        r.chi2_passed ? "passed" : "FAILED", r.s0_squared, r.rms_residual_mm);
-    calibrated_yaml = calibrated_config_yaml(config, r, header);
-  }
-  // Before and after: what `point` states at the cube's centre on the nominal config and on the
-  // calibrated one (as written, read back).
-  std::optional<Eigen::Vector3d> centre;
-  PointUncertainty before, after;
-  if (!calibrated_yaml.empty() && config.cube) {
-    centre = config.cube->center;
-    before = uncertainty_at(config, *centre, "calibrate: the nominal machine at the cube's centre");
-    after = uncertainty_at(parse_config(calibrated_yaml, "calibrated config"), *centre, "calibrate: the calibrated machine at the cube's centre");
-  }
-  if (!o.out.empty() && !calibrated_yaml.empty()) write_file_atomic(o.out, calibrated_yaml);
-
-  if (o.json) {
-    nlohmann::ordered_json j;
-    j["command"] = "calibrate";
-    j["config"] = config.source;
-    if (separate) {
-      j["poses_file"] = o.poses;
-      j["points_file"] = o.points;
-      j["points_unit"] = o.points_unit;
-    } else {
-      j["measurements_file"] = o.measurements;
-    }
-    j["status"] = to_string(r.status);
-    if (r.status != CalibrationStatus::ok) j["message"] = r.message;
-    j["frame"] = o.frame;
-    j["prior"] = o.prior;
-    j["loss"] = o.loss;
-    nlohmann::ordered_json params = nlohmann::ordered_json::array();
-    for (int a = 0; a < p; ++a) {
-      const int k = r.parameters[static_cast<std::size_t>(a)];
-      params.push_back({{"name", parameter_name(k)}, {"unit", unit_of(k)}, {"value", r.theta[k]},
-                        {"standard_uncertainty", machine_u(a)},
-                        {"standard_uncertainty_fit", std::sqrt(std::max(r.covariance(a, a), 0.0))}});
-    }
-    j["parameters"] = params;
-    nlohmann::ordered_json considered = nlohmann::ordered_json::array();
-    for (std::size_t c = 0; c < r.considered.size(); ++c) {
-      const int k = r.considered[c];
-      considered.push_back({{"name", parameter_name(k)}, {"unit", unit_of(k)},
-                            {"standard_uncertainty", machine_u(p + static_cast<int>(c))}});
-    }
-    j["considered"] = considered;
-    if (temperatures) {
-      nlohmann::ordered_json th = {{"input", thermal_input->name}, {"reference_temperature_C", o.reference_temperature},
-                                   {"temperature_range_C", {t_low, t_high}}, {"identified", r.thermal_identified}};
-      if (r.thermal_identified) {
-        const ThermalExpansion e = expansion.scaled(1.0 + r.thermal_scale);
-        th["scale"] = r.thermal_scale;
-        th["standard_uncertainty"] = std::sqrt(std::max(r.thermal_scale_variance, 0.0));
-        th["expansion_calibrated"] = {{"rods", e.rods}, {"base", e.base}, {"platform", e.platform}, {"tool", e.tool}};
-      }
-      j["thermal"] = th;
-    }
-    j["covariance"] = to_json(r.covariance);
-    if (r.machine_covariance.size() > 0)
-      j["machine_covariance"] = {{"parameters", names_json(r.machine_parameters)}, {"matrix", to_json(r.machine_covariance)}};
-    if (centre)
-      j["uncertainty_at_cube_centre"] = {{"point_mm", to_json_vector(*centre)}, {"before", to_json(before)}, {"after", to_json(after)}};
-    nlohmann::ordered_json cor = nlohmann::ordered_json::array();
-    for (const Pair& s : strong) cor.push_back({{"a", parameter_name(s.a)}, {"b", parameter_name(s.b)}, {"correlation", s.rho}});
-    j["correlations_above_0_9"] = cor;
-    if (instrument_frame) {
-      j["registration"] = {{"rotation_vector_rad", to_json_vector(r.registration.head<3>())},
-                           {"translation_mm", to_json_vector(r.registration.tail<3>())},
-                           {"covariance", to_json(r.registration_covariance)}};
-    }
-    j["fit"] = {{"measurements", r.measurements}, {"residuals", r.residual_count}, {"unknowns", r.unknowns}, {"dof", r.dof},
-                {"chi2", r.chi2}, {"chi2_low", r.chi2_low}, {"chi2_high", r.chi2_high}, {"chi2_passed", r.chi2_passed},
-                {"s0_squared", r.s0_squared}, {"rms_residual_mm", r.rms_residual_mm}, {"iterations", r.iterations}};
-    nlohmann::ordered_json largest = nlohmann::ordered_json::array(), down = nlohmann::ordered_json::array();
-    for (std::size_t i = 0; i < shown; ++i) {
-      const auto& m = measurements[static_cast<std::size_t>(order[i])];
-      largest.push_back({{"id", m.id}, {"line", m.line}, {"normalised", r.residuals[static_cast<std::size_t>(order[i])].normalised},
-                         {"residual_mm", to_json_vector(r.residuals[static_cast<std::size_t>(order[i])].residual_mm)}});
-    }
-    for (std::size_t k = 0; k < r.residuals.size(); ++k)
-      if (r.residuals[k].down_weighted)
-        down.push_back({{"id", measurements[k].id}, {"line", measurements[k].line}, {"normalised", r.residuals[k].normalised},
-                        {"weight", r.residuals[k].weight}});
-    j["largest_residuals"] = largest;
-    j["down_weighted"] = down;
-    const Identifiability& id = r.identifiability;
-    nlohmann::ordered_json nulls = nlohmann::ordered_json::array();
-    for (const NullDirection& d : id.null_space) {
-      nlohmann::ordered_json comps = nlohmann::ordered_json::array();
-      for (const auto& [k, c] : d.components) comps.push_back({{"name", calibration_parameter_name(k)}, {"coefficient", c}});
-      nulls.push_back({{"singular_value", d.singular_value}, {"scaled_singular_value", d.scaled_singular_value}, {"components", comps}});
-    }
-    j["identifiability"] = {{"rank", id.rank}, {"candidates", names_json(id.candidates)}, {"identifiable", names_json(id.identifiable)},
-                            {"not_identifiable", names_json(id.not_identifiable)}, {"no_prior", names_json(id.no_prior)},
-                            {"null_space", nulls}, {"condition", r.condition},
-                            {"observability", {{"O1", r.observability[0]}, {"O2", r.observability[1]}, {"O3", r.observability[2]}, {"O4", r.observability[3]}}}};
-    j["seconds"] = {{"solve", r.solve_seconds}, {"covariance", r.covariance_seconds}};
-    if (!o.out.empty() && r.status == CalibrationStatus::ok) j["out"] = o.out;
-    result.document = j;
-  } else {
-    std::string s = format("Calibration from %s: %d measurements, %s frame, config %s\n", source.c_str(), r.measurements,
-                           o.frame.c_str(), config.source.c_str());
-    s += format("status: %s%s%s\n", to_string(r.status), r.message.empty() ? "" : ": ", r.message.c_str());
-    if (p > 0)
-      s += format("fit: chi2 = %.6g for %d degrees of freedom (95 %% bounds [%.6g, %.6g]): %s;  s0^2 = %.6g;  RMS residual %.3g um\n",
-                  r.chi2, r.dof, r.chi2_low, r.chi2_high, r.chi2_passed ? "passed" : "FAILED", r.s0_squared, 1e3 * r.rms_residual_mm);
-    s += format("identified %d deviations (rank %d of %zu candidates), condition number %.3g, O1 %.3g\n", p,
-                r.identifiability.rank, r.identifiability.candidates.size(), r.condition, r.observability[0]);
-    s += format("%-22s %16s %14s %14s %5s\n", "parameter", "value", "u", "u (fit alone)", "unit");
-    for (int a = 0; a < p; ++a) {
-      const int k = r.parameters[static_cast<std::size_t>(a)];
-      s += format("%-22s %16.6e %14.3e %14.3e %5s\n", parameter_name(k).c_str(), r.theta[k], machine_u(a),
-                  std::sqrt(std::max(r.covariance(a, a), 0.0)), unit_of(k).c_str());
-    }
-    if (temperatures)
-      s += format("temperatures %.4g to %.4g degC, referred to %.4g degC through %s%s\n", t_low, t_high, o.reference_temperature,
-                  thermal_input->name.c_str(), r.thermal_identified ? "" : " (its expansion as the config states it)");
-    if (r.thermal_identified)
-      s += format("%-22s %16.6e %14.3e %14s %5s  (the expansion: (1 + kappa) times the config's; rods %.4g/K)\n",
-                  (thermal_input->name + " kappa").c_str(), r.thermal_scale, std::sqrt(std::max(r.thermal_scale_variance, 0.0)), "", "1",
-                  expansion.scaled(1.0 + r.thermal_scale).rods);
-    if (!r.considered.empty())
-      s += format("u: the calibrated machine's, with the %zu deviations left out (held at nominal, their prior considered); "
-                  "u (fit alone): if they were zero\n", r.considered.size());
-    if (centre)
-      s += format("at the cube's centre (%.4g, %.4g, %.4g) mm, sqrt(lambda_max(U_y)): %.4f um before calibration, %.4f um after "
-                  "(u(Qx, Qy, Qz) = %.4f, %.4f, %.4f um)\n",
-                  (*centre)[0], (*centre)[1], (*centre)[2], 1e3 * before.largest, 1e3 * after.largest, 1e3 * after.u[0],
-                  1e3 * after.u[1], 1e3 * after.u[2]);
-    if (instrument_frame)
-      s += format("registration: rotation vector (%.6g, %.6g, %.6g) rad, translation (%.6f, %.6f, %.6f) mm\n", r.registration[0],
-                  r.registration[1], r.registration[2], r.registration[3], r.registration[4], r.registration[5]);
-    if (!r.identifiability.not_identifiable.empty() || !r.identifiability.no_prior.empty()) {
-      s += "left out:";
-      for (int k : r.identifiability.not_identifiable) s.append(" ").append(parameter_name(k));
-      s += r.identifiability.not_identifiable.empty() ? "" : " (not identifiable, or known less well than their prior)";
-      for (int k : r.identifiability.no_prior) s.append(" ").append(parameter_name(k));
-      s += r.identifiability.no_prior.empty() ? "" : " (no prior uncertainty in the config)";
-      s += "\n";
-    }
-    const std::size_t null_count = r.identifiability.null_space.size();
-    for (std::size_t i = 0; i < null_count; ++i) {
-      // The weakest few and the strongest few; all of them in --json.
-      if (null_count > 6 && i == 3) s += format("  ... %zu more (all of them in --json)\n", null_count - 6);
-      if (null_count > 6 && i >= 3 && i < null_count - 3) continue;
-      const NullDirection& d = r.identifiability.null_space[i];
-      s += format("  %s (s = %.2g, %.2g of the largest):", d.scaled_singular_value > 0.0 && d.singular_value > o.rank_tolerance ? "weak" : "not determined",
-                  d.scaled_singular_value, d.singular_value);
-      for (std::size_t c = 0; c < std::min<std::size_t>(d.components.size(), 6); ++c)
-        s += format(" %+.3f %s", d.components[c].second, calibration_parameter_name(d.components[c].first).c_str());
-      s += "\n";
-    }
-    for (const Pair& q : strong) s += format("correlation %+.4f: %s, %s\n", q.rho, parameter_name(q.a).c_str(), parameter_name(q.b).c_str());
-    if (!r.residuals.empty()) s += "largest residuals:";
-    for (std::size_t i = 0; i < shown; ++i)
-      s += format(" %s %.2f", measurements[static_cast<std::size_t>(order[i])].id.c_str(), r.residuals[static_cast<std::size_t>(order[i])].normalised);
-    if (!r.residuals.empty()) s += " (normalised)\n";
-    for (std::size_t k = 0; k < r.residuals.size(); ++k)
-      if (r.residuals[k].down_weighted)
-        s += format("down-weighted: %s (line %d), normalised residual %.2f, weight %.3f\n", measurements[k].id.c_str(),
-                    measurements[k].line, r.residuals[k].normalised, r.residuals[k].weight);
-    s += format("solve %.3f s, covariance %.3f s\n", r.solve_seconds, r.covariance_seconds);
-    if (!o.out.empty() && r.status == CalibrationStatus::ok) s += "calibrated config written to " + o.out + "\n";
-    result.text += (s);
-  }
+  const Findings f = summarise(config, o, prep, r);
+  if (!o.out.empty() && !f.calibrated_yaml.empty()) write_file_atomic(o.out, f.calibrated_yaml);
+  if (o.json)
+    result.document = calibration_document(config, o, prep, r, f);
+  else
+    result.text = calibration_text(config, o, prep, r, f);
   if (!r.chi2_passed && r.status == CalibrationStatus::ok)
     result.warnings.push_back(format("calibrate: the chi-square test failed (chi2 = %.6g, 95 %% bounds [%.6g, %.6g]): the model or the stated uncertainties do not fit the data",
                  r.chi2, r.chi2_low, r.chi2_high));
