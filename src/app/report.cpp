@@ -24,6 +24,7 @@
 #include "app/options.hpp"
 #include "io/output.hpp"
 #include "report/html.hpp"
+#include "report/page.hpp"
 #include "io/sha256.hpp"
 #include "io/staging.hpp"
 #include "tricept/kinematics/inverse.hpp"
@@ -36,6 +37,15 @@ namespace fs = std::filesystem;
 using nlohmann::ordered_json;
 using html::escape;
 using html::num;
+using html::Section;
+using html::cell;
+using html::e4;
+using html::mm3;
+using html::point_text;
+using html::um;
+using html::section_html;
+using html::rods_table;
+using html::grid_map;
 
 const char* const kElements[6] = {"Qx,Qx", "Qx,Qy", "Qx,Qz", "Qy,Qy", "Qy,Qz", "Qz,Qz"};
 const int kElementRow[6] = {0, 0, 0, 1, 1, 2}, kElementCol[6] = {0, 1, 2, 1, 2, 2};
@@ -67,28 +77,6 @@ void progress(int k, int n, const char* what) {
   if (tty && k == n) std::fprintf(stderr, "\r%70s\r", "");
 }
 
-/// um from mm, 4 decimals.
-std::string um(double mm) { return num(1e3 * mm, "%.4f"); }
-std::string e4(double v) { return num(v, "%.4e"); }
-std::string mm3(double v) { return num(v, "%.3f"); }
-std::string point_text(const ordered_json& p) {
-  return "(" + mm3(p[0].get<double>()) + ", " + mm3(p[1].get<double>()) + ", " + mm3(p[2].get<double>()) + ")";
-}
-/// A number cell that tests can find: data-k names the document's value it prints.
-std::string cell(const std::string& key, const std::string& text) { return "<span data-k=\"" + key + "\">" + text + "</span>"; }
-
-/// One section: its id, title, one-line reading and body; a section that the config does not allow
-/// (no cube, a cube that leaves the workspace, an unreachable point) says why instead, and the
-/// rest of the report stands. Bad options and internal errors stop the report.
-struct Section {
-  std::string id, title, reading, body;
-};
-
-std::string section_html(const Section& s) {
-  return "<section id=\"" + s.id + "\"><h2>" + escape(s.title) + "</h2><p class=\"reading\">" + s.reading + "</p>\n" + s.body +
-         "</section>\n";
-}
-
 template <class Fn>
 Section guarded(const std::string& id, const std::string& title, Fn&& fn) {
   try {
@@ -104,66 +92,6 @@ Section guarded(const std::string& id, const std::string& title, Fn&& fn) {
 }
 
 // ---- 1. The machine ----------------------------------------------------------------------
-
-std::string machine_drawing(const Config& config) {
-  const Geometry<double>& g = config.model.geometry;
-  const Cube* cube = config.cube ? &*config.cube : nullptr;
-  // The pose at the cube's centre (or straight down the central rod at mid-stroke).
-  Eigen::Vector3d Q = cube ? cube->center : Eigen::Vector3d(0, 0, 0.5 * (g.stroke_min + g.stroke_max));
-  const InverseResult<double> ik = inverse_kinematics(g, Q);
-  const bool posed = ik.status == Status::ok || ik.status == Status::out_of_stroke;
-  const Eigen::Matrix3d R = rotation_fixed_platform(trig_of(ik.pose));
-  std::array<Eigen::Vector3d, 3> platform;
-  for (int i = 0; i < 3; ++i) {
-    Eigen::Vector3d v = g.platform_joints[static_cast<std::size_t>(i)];
-    v[2] += ik.pose.z;
-    platform[static_cast<std::size_t>(i)] = R * v + g.central_joint;
-  }
-  Eigen::Vector3d P2 = R * Eigen::Vector3d(0, 0, ik.pose.z) + g.central_joint;
-  double reach = 0.0;
-  for (int i = 0; i < 3; ++i) reach = std::max(reach, g.base_joints[static_cast<std::size_t>(i)].head<2>().norm());
-  if (cube) reach = std::max(reach, cube->center.head<2>().norm() + cube->side);
-  const double pad = 0.12 * reach + 10.0;
-  std::string s;
-  for (int view = 0; view < 2; ++view) {
-    // view 0: top (x, y); view 1: side (x, z).
-    const int a = 0, b = view == 0 ? 1 : 2;
-    double lo_a = -reach - pad, hi_a = reach + pad, lo_b = view == 0 ? -reach - pad : -0.1 * g.stroke_max - pad;
-    double hi_b = view == 0 ? reach + pad : (cube ? cube->center[2] + cube->side : g.stroke_max) + pad;
-    html::Canvas c(lo_a, hi_a, lo_b, hi_b, 330, 330, view == 0 ? "x [mm]" : "x [mm]", view == 0 ? "y [mm]" : "z [mm]",
-                   view == 0 ? "top view (fixed frame)" : "side view (fixed frame)");
-    if (cube) {
-      const Eigen::Vector3d lo = cube->lower(), hi = lo + Eigen::Vector3d::Constant(cube->side);
-      c.rect(lo[a], lo[b], hi[a], hi[b], "#d62728", "rgba(214,39,40,0.08)");
-    }
-    if (posed) {
-      c.line(g.central_joint[a], g.central_joint[b], P2[a], P2[b], "#444", 3.0);
-      for (int i = 0; i < 3; ++i) {
-        const Eigen::Vector3d& bi = g.base_joints[static_cast<std::size_t>(i)];
-        const Eigen::Vector3d& pi = platform[static_cast<std::size_t>(i)];
-        c.line(bi[a], bi[b], pi[a], pi[b], "#1f77b4", 2.0);
-      }
-      for (int i = 0; i < 3; ++i) {
-        const Eigen::Vector3d& pi = platform[static_cast<std::size_t>(i)];
-        const Eigen::Vector3d& pj = platform[static_cast<std::size_t>((i + 1) % 3)];
-        c.line(pi[a], pi[b], pj[a], pj[b], "#2ca02c", 1.5);
-        c.circle(pi[a], pi[b], 3.5, "#2ca02c");
-      }
-      c.line(P2[a], P2[b], Q[a], Q[b], "#ff7f0e", 1.5, true);
-      c.circle(Q[a], Q[b], 3.5, "#ff7f0e");
-    }
-    for (int i = 0; i < 3; ++i) {
-      const Eigen::Vector3d& bi = g.base_joints[static_cast<std::size_t>(i)];
-      c.circle(bi[a], bi[b], 4.5, "#1f77b4");
-      c.text(bi[a], bi[b] + (view == 0 ? 0.04 : -0.06) * reach, kRodNames[i], "middle", 11);
-    }
-    c.circle(g.central_joint[a], g.central_joint[b], 4.0, "#444");
-    s += c.svg();
-  }
-  return "<div class=\"figs\">" + s + "</div><p class=\"caption\">The machine to scale at the pose of the cube's centre: fixed "
-         "joints of the driven rods (blue), the rods, the platform joints (green), the central rod (grey), the tool point "
-         "(orange) and the workspace cube (red).</p>";
-}
 
 Section machine_section(const Config& config) {
   const Geometry<double>& g = config.model.geometry;
@@ -183,7 +111,7 @@ Section machine_section(const Config& config) {
     row("rod offset [mm]", g.rod_offset);
     geo.rows.push_back({"rod scale [mm/mm]", num(g.rod_scale[0], "%.3e"), num(g.rod_scale[1], "%.3e"), num(g.rod_scale[2], "%.3e")});
   }
-  s.body += machine_drawing(config) + html::table(geo);
+  s.body += html::machine_drawing(config.model.geometry, config.cube ? &*config.cube : nullptr) + html::table(geo);
   html::Table in{"Inputs: the distribution of each error, its half-width a (bounded ones), and the standard uncertainty "
                  "u = sqrt(U_x,ii) (eq. 22; type B, GUM 4.3), in the input's unit",
                  {"input", "unit", "distribution", "half-width a", "u"}, {}};
@@ -263,14 +191,6 @@ Section points_section(const Config& config) {
 }
 
 // ---- 3. The workspace ------------------------------------------------------------------------
-
-std::string rods_table(const ordered_json& d, const std::string& caption) {
-  html::Table t{caption, {"rod", "min [mm]", "where", "max [mm]", "where", "margin [mm]"}, {}};
-  for (const auto& r : d["rods"])
-    t.rows.push_back({escape(r["rod"].get<std::string>()), mm3(r["min"]), point_text(r["min_at"]), mm3(r["max"]),
-                      point_text(r["max_at"]), num(r["margin"].get<double>(), "%.3f")});
-  return html::table(t);
-}
 
 Section workspace_section(const Config& config) {
   Section s;
@@ -378,28 +298,6 @@ std::vector<std::vector<std::string>> read_csv(const fs::path& path) {
     rows.push_back(split_list(line));
   }
   return rows;
-}
-
-/// A heat map of scattered (u, v, value) rows that lie on a regular grid.
-html::HeatMap grid_map(const std::vector<std::array<double, 3>>& points) {
-  html::HeatMap m;
-  for (const auto& p : points) {
-    m.u.push_back(p[0]);
-    m.v.push_back(p[1]);
-  }
-  const auto uniq = [](std::vector<double>& a) {
-    std::sort(a.begin(), a.end());
-    a.erase(std::unique(a.begin(), a.end(), [](double x, double y) { return std::abs(x - y) <= 1e-9 * (1 + std::abs(x)); }), a.end());
-  };
-  uniq(m.u);
-  uniq(m.v);
-  m.value.assign(m.u.size() * m.v.size(), std::nan(""));
-  for (const auto& p : points) {
-    const auto i = std::lower_bound(m.u.begin(), m.u.end(), p[0] - 1e-9 * (1 + std::abs(p[0]))) - m.u.begin();
-    const auto j = std::lower_bound(m.v.begin(), m.v.end(), p[1] - 1e-9 * (1 + std::abs(p[1]))) - m.v.begin();
-    m.value[static_cast<std::size_t>(j) * m.u.size() + static_cast<std::size_t>(i)] = p[2];
-  }
-  return m;
 }
 
 Section maps_section(const Config& config, const ordered_json& budget) {
@@ -698,40 +596,6 @@ Section provenance_section(const Config& config, const std::string& invocation) 
   return s;
 }
 
-const char* const kStyle = R"(
-body{font-family:"DejaVu Sans",Arial,sans-serif;font-size:13px;color:#222;max-width:1100px;margin:24px auto;padding:0 16px}
-h1{font-size:22px;margin-bottom:2px} h2{font-size:17px;border-bottom:1px solid #bbb;padding-bottom:3px;margin-top:28px}
-p.reading{font-weight:bold;color:#0b4f8a} p.caption{color:#555;font-size:12px} .fail{color:#b00}
-table{border-collapse:collapse;margin:8px 0 14px} caption{text-align:left;color:#444;padding:3px 0;font-size:12px}
-th,td{border:1px solid #ccc;padding:3px 7px;text-align:right;white-space:nowrap} th{background:#f0f3f7} td:first-child,th:first-child{text-align:left}
-.figs{display:flex;flex-wrap:wrap;gap:6px} .figs.col{flex-direction:column}
-svg.plot{font-size:10px;font-family:inherit} svg .t{font-size:12px;font-weight:bold} svg .frame{fill:none;stroke:#444;stroke-width:0.8}
-svg .ax{stroke:#444} svg .bar{fill:#1f77b4;opacity:0.8} svg .mark{fill:#d62728}
-pre{background:#f7f7f7;border:1px solid #ddd;padding:8px;font-size:11px;white-space:pre-wrap}
-nav a{margin-right:10px}
-@page{size:A4;margin:14mm}
-@media print{body{margin:0;max-width:none;font-size:11px} nav{display:none} section{break-before:page} section:first-of-type{break-before:auto}
- .figs svg{break-inside:avoid} table{break-inside:auto;font-size:9px} tr{break-inside:avoid} th,td{white-space:normal;padding:2px 4px}}
-)";
-
-/// Chromium's executable on PATH, or empty.
-std::string find_chromium() {
-  const char* path = std::getenv("PATH");
-  if (path == nullptr) return "";
-  for (const std::string& dir : split_list(path, ':'))
-    for (const char* name : {"chromium", "chromium-browser", "google-chrome"}) {
-      const fs::path p = fs::path(dir.empty() ? "." : dir) / name;
-      if (access(p.c_str(), X_OK) == 0) return p.string();
-    }
-  return "";
-}
-
-std::string shell_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
 }  // namespace
 
 Result report(const Config& config, const ReportOptions& o) {
@@ -742,7 +606,7 @@ Result report(const Config& config, const ReportOptions& o) {
   check_bounds("--certify-tol", o.certify_tolerance, bounds::certify_tolerance);
   std::string chromium;
   if (!o.pdf.empty()) {
-    chromium = find_chromium();
+    chromium = html::find_chromium();
     if (chromium.empty())
       throw UsageError("report: --pdf needs Chromium, which is not on PATH (Debian: apt-get install chromium); nothing was written");
   }
@@ -776,36 +640,14 @@ Result report(const Config& config, const ReportOptions& o) {
     add("calibration", guarded("calibration", "9. Calibration", [&] { return calibration_section(config, calibration); }));
   add("provenance", guarded("provenance", "10. Provenance", [&] { return provenance_section(config, o.invocation); }));
 
-  std::string page = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>tricept report: " +
-                     escape(config.source) + "</title><style>" + kStyle + "</style></head><body>\n";
-  page += "<h1>Positioning uncertainty of a Tricept machine</h1><p>Config " + escape(config.source) +
-          "; units: mm, um (micrometres), mm<sup>2</sup>; GUM (JCGM 100) with U_y = A U_x A<sup>T</sup> (eqs. 20-22 of "
-          "Kurekov&aacute; et al., Acta IMEKO 4(4), 2015), validated by Monte Carlo (JCGM 101).</p>\n<nav>";
-  for (const Section& s : sections) page += "<a href=\"#" + s.id + "\">" + escape(s.title) + "</a>";
-  page += "</nav>\n";
-  for (const Section& s : sections) page += section_html(s);
-  page += "</body></html>\n";
+  const std::string page = html::page(config.source, sections);
   throw_if_interrupted();
   if (o.pdf.empty()) {
     write_file_atomic(o.out, page);
     return finish(result, kExitOk);
   }
-  // The PDF: Chromium prints the page (A4, the print stylesheet) into a temporary beside it.
   write_file_atomic(o.out, page);
-  const std::string tmp = o.pdf + ".tmp-" + std::to_string(getpid());
-  const std::string command = shell_quote(chromium) + " --headless --no-sandbox --disable-gpu --no-pdf-header-footer --print-to-pdf=" +
-                              shell_quote(tmp) + " " + shell_quote("file://" + fs::absolute(o.out).string()) + " > /dev/null 2>&1";
-  const int rc = std::system(command.c_str());
-  std::error_code ec;
-  if (rc != 0 || !fs::exists(tmp) || fs::file_size(tmp, ec) == 0) {
-    fs::remove(tmp, ec);
-    throw std::runtime_error("report: Chromium could not print " + o.out + " to PDF (exit " + std::to_string(rc) + ")");
-  }
-  fs::rename(tmp, o.pdf, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw OutputError("report: cannot write " + o.pdf + ": " + ec.message());
-  }
+  html::print_to_pdf(chromium, o.out, o.pdf);
   return finish(result, kExitOk);
 }
 
