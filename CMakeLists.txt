@@ -6,6 +6,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# A static library's objects do not wait for the libraries it links (only its users' links do):
+# both cores busy from the start of a fresh build.
+set(CMAKE_OPTIMIZE_DEPENDENCIES ON)
 option(TRICEPT_BUILD_CLI "Build the tricept-unc command-line tool" ON)
 option(TRICEPT_BUILD_TESTS "Build the tests" ON)
 option(TRICEPT_BUILD_BENCH "Build the benchmarks (Google Benchmark)" ON)
@@ -118,10 +121,6 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/triceptConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/triceptConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tricept)
 
-if(TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT_BUILD_FUZZERS)
-  add_subdirectory(src)
-endif()
-
 # The Python module (src/python, docs/python.md): built when pybind11 and Python's headers are
 # found. Debian's own interpreter by default (numpy and pytest are its packages; another python3
 # earlier on PATH may lack them): -DPython_EXECUTABLE=... picks another.
@@ -135,6 +134,12 @@ if(pybind11_FOUND AND Python_Development.Module_FOUND)
   set(TRICEPT_PYTHON_DEFAULT ON)
 endif()
 option(TRICEPT_BUILD_PYTHON "Build the Python module tricept (pybind11)" ${TRICEPT_PYTHON_DEFAULT})
+# The tool's code above the library (src/: io, design, report, app, cli): for the command line,
+# the tests, the fuzzers and the Python module.
+if(TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT_BUILD_FUZZERS OR TRICEPT_BUILD_PYTHON)
+  add_subdirectory(src)
+endif()
+
 if(TRICEPT_BUILD_PYTHON)
   if(NOT pybind11_FOUND)
     message(FATAL_ERROR "TRICEPT_BUILD_PYTHON: pybind11 not found (Debian: apt-get install pybind11-dev python3-dev)")

@@ -10,8 +10,11 @@ add_library(tricept_catch_main OBJECT main.cpp)
 target_link_libraries(tricept_catch_main PUBLIC Catch2::Catch2)
 target_compile_options(tricept_catch_main PRIVATE ${TRICEPT_TEST_MAIN_FLAGS})
 
-# The suite: the library in compiled mode (through the CLI core), with the same compile settings
-# as the library itself (Release, NDEBUG), so every inline function has one definition.
+# The suite: the library in compiled mode (through the command line and the application layer),
+# Release and NDEBUG as the library, so every inline function has one definition. Its own files
+# at -O1 (TRICEPT_TESTS_FLAGS): they hold assertions and drive the computing that the library
+# compiled with its own flags, and -O1 compiles them in about two thirds of -O3's time
+# (docs/benchmarks.md, "Build times").
 add_executable(tricept_tests
   test_kinematics.cpp test_uncertainty.cpp test_config.cpp test_cli.cpp test_sweep.cpp test_monte_carlo.cpp
   test_edge_cases.cpp test_full_model.cpp test_certify.cpp test_calibration.cpp test_calibration_cli.cpp test_batch.cpp test_path.cpp test_design.cpp)
@@ -19,7 +22,8 @@ target_include_directories(tricept_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tricept_tests PRIVATE tricept_cli tricept_catch_main Catch2::Catch2)
 target_compile_definitions(tricept_tests PRIVATE
   TRICEPT_DATA_DIR="${PROJECT_SOURCE_DIR}/data" TRICEPT_CLI="$<TARGET_FILE:tricept-unc>")
-target_compile_options(tricept_tests PRIVATE -Wall -Wextra)
+set(TRICEPT_TESTS_FLAGS "-O1" CACHE STRING "Compile flags of the suite's own files (tests/*.cpp)")
+target_compile_options(tricept_tests PRIVATE -Wall -Wextra ${TRICEPT_TESTS_FLAGS})
 
 add_dependencies(tricept_tests tricept-unc)
 catch_discover_tests(tricept_tests)
@@ -28,9 +32,15 @@ catch_discover_tests(tricept_tests)
 # instead of once a file. The suite's compile with g++ -O3 on 2 cores: 110 s -> 95 s wall,
 # 190 s -> 139 s of CPU (docs/benchmarks.md, "Build times"); a precompiled header of Catch2,
 # Eigen and the JSON made it slower (133 s). OFF: one file changed recompiles that file alone.
+# The four units of about equal compile time (measured per file: certify, uncertainty,
+# calibration and cli are the heaviest), so that none ends the build alone.
 option(TRICEPT_TESTS_UNITY_BUILD "Compile the suite as a unity build" ON)
 if(TRICEPT_TESTS_UNITY_BUILD)
-  set_target_properties(tricept_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
+  set_target_properties(tricept_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  set_source_files_properties(test_certify.cpp test_config.cpp test_monte_carlo.cpp test_design.cpp PROPERTIES UNITY_GROUP a)
+  set_source_files_properties(test_uncertainty.cpp test_full_model.cpp test_edge_cases.cpp PROPERTIES UNITY_GROUP b)
+  set_source_files_properties(test_calibration.cpp test_cli.cpp test_batch.cpp PROPERTIES UNITY_GROUP c)
+  set_source_files_properties(test_sweep.cpp test_kinematics.cpp test_calibration_cli.cpp test_path.cpp PROPERTIES UNITY_GROUP d)
 endif()
 
 # The controller paths in header-only mode, on their own (TRICEPT_BUILD_HEADER_ONLY_TESTS: the
@@ -79,6 +89,16 @@ if(TRICEPT_BUILD_PYTHON)
                COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/${file}.py)
       set_tests_properties(python_${file} PROPERTIES ENVIRONMENT "${TRICEPT_PYTHON_ENV}" COST 500)
     endforeach()
+    # pip install . into a fresh venv (Debian's setuptools, offline), then import from elsewhere.
+    execute_process(COMMAND ${Python_EXECUTABLE} -c "import venv, ensurepip, setuptools" RESULT_VARIABLE TRICEPT_VENV_MISSING
+                    OUTPUT_QUIET ERROR_QUIET)
+    if(NOT TRICEPT_VENV_MISSING)
+      add_test(NAME python_pip_install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python/pip_install.sh ${PROJECT_SOURCE_DIR}
+                                               ${PROJECT_BINARY_DIR} ${Python_EXECUTABLE})
+      set_tests_properties(python_pip_install PROPERTIES COST 400)
+    else()
+      message(STATUS "Python packaging test: not registered (${Python_EXECUTABLE} lacks venv, ensurepip or setuptools)")
+    endif()
   endif()
 endif()
 

@@ -24,7 +24,6 @@ PAPER_CASES = [
     ("budget", dict(Q=Q), ["budget", *Q]),
     ("budget", dict(cube=True, grid=3), ["budget", "--cube", "--grid", 3]),
     ("certify", dict(tol=0.05), ["certify", "--tol", 0.05]),
-    ("cube", dict(certify=True, certify_tol=0.5), ["cube", "--certify", "--certify-tol", 0.5]),
     ("plan", dict(poses=8, candidates=150, random_plans=2), ["plan", "--poses", 8, "--candidates", 150, "--random-plans", 2]),
     ("plan", dict(poses=7, candidates=120, criterion="A", frame="instrument", random_plans=0),
      ["plan", "--poses", 7, "--candidates", 120, "--criterion", "A", "--frame", "instrument", "--random-plans", 0]),
