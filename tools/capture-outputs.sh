@@ -67,6 +67,6 @@ run paper-report report --out "$out/paper-report.html" --mc-trials 2000 --calibr
 # the report's provenance: the time, the host and the command line change from run to run
 sed -i -E "s#$out#OUT#g; s/[0-9]{4}-[0-9]{2}-[0-9]{2}[T ][0-9:]+(Z| UTC)?/DATE/g; s/[0-9.]+ s\b/T s/g" "$out/paper-report.html" "$out/paper-report.out"
 # timings change from run to run; the output folder is named in some outputs
-sed -i -E 's/("(seconds|solve|covariance)": )[0-9.e+-]+,?$/\1T/; s/^solve [0-9.]+ s, covariance [0-9.]+ s$/solve T s, covariance T s/' \
+sed -i -E 's/("(seconds|solve|covariance)": )[0-9.e+-]+,?$/\1T/; s/^solve [0-9.]+ s, covariance [0-9.]+ s$/solve T s, covariance T s/; s/ exchanges, [0-9.]+ s$/ exchanges, T s/' \
   "$out"/paper-plan*.out "$out"/full-calibrate*.out
 grep -rlF "$out" "$out" | xargs -r sed -i "s#$out#OUT#g"

@@ -149,6 +149,7 @@ struct Prepared {
   double t_low = 0.0, t_high = 0.0;  ///< the range of the temperatures [degC]
   ThermalExpansion expansion;        ///< the thermal input's coefficients as the config states them
   std::string source;                ///< the files, as the outputs name them
+  bool instrument_frame() const { return options.frame == MeasurementFrame::instrument; }
 };
 
 Prepared prepare(const Config& config, const CalibrateOptions& o) {
@@ -295,23 +296,11 @@ Findings summarise(const Config& config, const CalibrateOptions& o, const Prepar
 /// calibrate's document (--json).
 nlohmann::ordered_json calibration_document(const Config& config, const CalibrateOptions& o, const Prepared& prep,
                                             const CalibrationResult& r, const Findings& f) {
-  const bool separate = prep.separate, temperatures = prep.temperatures;
-  const bool instrument_frame = prep.options.frame == MeasurementFrame::instrument;
-  const Input* thermal_input = prep.thermal_input;
-  const double t_low = prep.t_low, t_high = prep.t_high;
-  const ThermalExpansion& expansion = prep.expansion;
-  const std::vector<ToolPointMeasurement>& measurements = prep.measurements;
   const int p = static_cast<int>(r.parameters.size());
-  const auto& machine_u = f.machine_u;
-  const std::vector<int>& order = f.order;
-  const std::size_t shown = f.shown;
-  const std::optional<Eigen::Vector3d>& centre = f.centre;
-  const PointUncertainty &before = f.before, &after = f.after;
-  (void)separate;
   nlohmann::ordered_json j;
   j["command"] = "calibrate";
   j["config"] = config.source;
-  if (separate) {
+  if (prep.separate) {
     j["poses_file"] = o.poses;
     j["points_file"] = o.points;
     j["points_unit"] = o.points_unit;
@@ -327,7 +316,7 @@ nlohmann::ordered_json calibration_document(const Config& config, const Calibrat
   for (int a = 0; a < p; ++a) {
     const int k = r.parameters[static_cast<std::size_t>(a)];
     params.push_back({{"name", parameter_name(k)}, {"unit", unit_of(k)}, {"value", r.theta[k]},
-                      {"standard_uncertainty", machine_u(a)},
+                      {"standard_uncertainty", f.machine_u(a)},
                       {"standard_uncertainty_fit", std::sqrt(std::max(r.covariance(a, a), 0.0))}});
   }
   j["parameters"] = params;
@@ -335,14 +324,14 @@ nlohmann::ordered_json calibration_document(const Config& config, const Calibrat
   for (std::size_t c = 0; c < r.considered.size(); ++c) {
     const int k = r.considered[c];
     considered.push_back({{"name", parameter_name(k)}, {"unit", unit_of(k)},
-                          {"standard_uncertainty", machine_u(p + static_cast<int>(c))}});
+                          {"standard_uncertainty", f.machine_u(p + static_cast<int>(c))}});
   }
   j["considered"] = considered;
-  if (temperatures) {
-    nlohmann::ordered_json th = {{"input", thermal_input->name}, {"reference_temperature_C", o.reference_temperature},
-                                 {"temperature_range_C", {t_low, t_high}}, {"identified", r.thermal_identified}};
+  if (prep.temperatures) {
+    nlohmann::ordered_json th = {{"input", prep.thermal_input->name}, {"reference_temperature_C", o.reference_temperature},
+                                 {"temperature_range_C", {prep.t_low, prep.t_high}}, {"identified", r.thermal_identified}};
     if (r.thermal_identified) {
-      const ThermalExpansion e = expansion.scaled(1.0 + r.thermal_scale);
+      const ThermalExpansion e = prep.expansion.scaled(1.0 + r.thermal_scale);
       th["scale"] = r.thermal_scale;
       th["standard_uncertainty"] = std::sqrt(std::max(r.thermal_scale_variance, 0.0));
       th["expansion_calibrated"] = {{"rods", e.rods}, {"base", e.base}, {"platform", e.platform}, {"tool", e.tool}};
@@ -352,12 +341,12 @@ nlohmann::ordered_json calibration_document(const Config& config, const Calibrat
   j["covariance"] = to_json(r.covariance);
   if (r.machine_covariance.size() > 0)
     j["machine_covariance"] = {{"parameters", names_json(r.machine_parameters)}, {"matrix", to_json(r.machine_covariance)}};
-  if (centre)
-    j["uncertainty_at_cube_centre"] = {{"point_mm", to_json_vector(*centre)}, {"before", uncertainty_json(before)}, {"after", uncertainty_json(after)}};
+  if (f.centre)
+    j["uncertainty_at_cube_centre"] = {{"point_mm", to_json_vector(*f.centre)}, {"before", uncertainty_json(f.before)}, {"after", uncertainty_json(f.after)}};
   nlohmann::ordered_json cor = nlohmann::ordered_json::array();
   for (const Findings::Pair& s : f.strong) cor.push_back({{"a", parameter_name(s.a)}, {"b", parameter_name(s.b)}, {"correlation", s.rho}});
   j["correlations_above_0_9"] = cor;
-  if (instrument_frame) {
+  if (prep.instrument_frame()) {
     j["registration"] = {{"rotation_vector_rad", to_json_vector(r.registration.head<3>())},
                          {"translation_mm", to_json_vector(r.registration.tail<3>())},
                          {"covariance", to_json(r.registration_covariance)}};
@@ -366,14 +355,14 @@ nlohmann::ordered_json calibration_document(const Config& config, const Calibrat
               {"chi2", r.chi2}, {"chi2_low", r.chi2_low}, {"chi2_high", r.chi2_high}, {"chi2_passed", r.chi2_passed},
               {"s0_squared", r.s0_squared}, {"rms_residual_mm", r.rms_residual_mm}, {"iterations", r.iterations}};
   nlohmann::ordered_json largest = nlohmann::ordered_json::array(), down = nlohmann::ordered_json::array();
-  for (std::size_t i = 0; i < shown; ++i) {
-    const auto& m = measurements[static_cast<std::size_t>(order[i])];
-    largest.push_back({{"id", m.id}, {"line", m.line}, {"normalised", r.residuals[static_cast<std::size_t>(order[i])].normalised},
-                       {"residual_mm", to_json_vector(r.residuals[static_cast<std::size_t>(order[i])].residual_mm)}});
+  for (std::size_t i = 0; i < f.shown; ++i) {
+    const auto& m = prep.measurements[static_cast<std::size_t>(f.order[i])];
+    largest.push_back({{"id", m.id}, {"line", m.line}, {"normalised", r.residuals[static_cast<std::size_t>(f.order[i])].normalised},
+                       {"residual_mm", to_json_vector(r.residuals[static_cast<std::size_t>(f.order[i])].residual_mm)}});
   }
   for (std::size_t k = 0; k < r.residuals.size(); ++k)
     if (r.residuals[k].down_weighted)
-      down.push_back({{"id", measurements[k].id}, {"line", measurements[k].line}, {"normalised", r.residuals[k].normalised},
+      down.push_back({{"id", prep.measurements[k].id}, {"line", prep.measurements[k].line}, {"normalised", r.residuals[k].normalised},
                       {"weight", r.residuals[k].weight}});
   j["largest_residuals"] = largest;
   j["down_weighted"] = down;
@@ -396,20 +385,7 @@ nlohmann::ordered_json calibration_document(const Config& config, const Calibrat
 /// calibrate's table.
 std::string calibration_text(const Config& config, const CalibrateOptions& o, const Prepared& prep, const CalibrationResult& r,
                              const Findings& f) {
-  const bool separate = prep.separate, temperatures = prep.temperatures;
-  const bool instrument_frame = prep.options.frame == MeasurementFrame::instrument;
-  const Input* thermal_input = prep.thermal_input;
-  const double t_low = prep.t_low, t_high = prep.t_high;
-  const ThermalExpansion& expansion = prep.expansion;
-  const std::vector<ToolPointMeasurement>& measurements = prep.measurements;
   const int p = static_cast<int>(r.parameters.size());
-  const auto& machine_u = f.machine_u;
-  const std::vector<int>& order = f.order;
-  const std::size_t shown = f.shown;
-  const std::optional<Eigen::Vector3d>& centre = f.centre;
-  const PointUncertainty &before = f.before, &after = f.after;
-  (void)separate;
-  (void)measurements;
   std::string s = format("Calibration from %s: %d measurements, %s frame, config %s\n", prep.source.c_str(), r.measurements,
                          o.frame.c_str(), config.source.c_str());
   s += format("status: %s%s%s\n", to_string(r.status), r.message.empty() ? "" : ": ", r.message.c_str());
@@ -421,25 +397,25 @@ std::string calibration_text(const Config& config, const CalibrateOptions& o, co
   s += format("%-22s %16s %14s %14s %5s\n", "parameter", "value", "u", "u (fit alone)", "unit");
   for (int a = 0; a < p; ++a) {
     const int k = r.parameters[static_cast<std::size_t>(a)];
-    s += format("%-22s %16.6e %14.3e %14.3e %5s\n", parameter_name(k).c_str(), r.theta[k], machine_u(a),
+    s += format("%-22s %16.6e %14.3e %14.3e %5s\n", parameter_name(k).c_str(), r.theta[k], f.machine_u(a),
                 std::sqrt(std::max(r.covariance(a, a), 0.0)), unit_of(k).c_str());
   }
-  if (temperatures)
-    s += format("temperatures %.4g to %.4g degC, referred to %.4g degC through %s%s\n", t_low, t_high, o.reference_temperature,
-                thermal_input->name.c_str(), r.thermal_identified ? "" : " (its expansion as the config states it)");
+  if (prep.temperatures)
+    s += format("temperatures %.4g to %.4g degC, referred to %.4g degC through %s%s\n", prep.t_low, prep.t_high, o.reference_temperature,
+                prep.thermal_input->name.c_str(), r.thermal_identified ? "" : " (its expansion as the config states it)");
   if (r.thermal_identified)
     s += format("%-22s %16.6e %14.3e %14s %5s  (the expansion: (1 + kappa) times the config's; rods %.4g/K)\n",
-                (thermal_input->name + " kappa").c_str(), r.thermal_scale, std::sqrt(std::max(r.thermal_scale_variance, 0.0)), "", "1",
-                expansion.scaled(1.0 + r.thermal_scale).rods);
+                (prep.thermal_input->name + " kappa").c_str(), r.thermal_scale, std::sqrt(std::max(r.thermal_scale_variance, 0.0)), "", "1",
+                prep.expansion.scaled(1.0 + r.thermal_scale).rods);
   if (!r.considered.empty())
     s += format("u: the calibrated machine's, with the %zu deviations left out (held at nominal, their prior considered); "
                 "u (fit alone): if they were zero\n", r.considered.size());
-  if (centre)
+  if (f.centre)
     s += format("at the cube's centre (%.4g, %.4g, %.4g) mm, sqrt(lambda_max(U_y)): %.4f um before calibration, %.4f um after "
                 "(u(Qx, Qy, Qz) = %.4f, %.4f, %.4f um)\n",
-                (*centre)[0], (*centre)[1], (*centre)[2], 1e3 * before.largest, 1e3 * after.largest, 1e3 * after.u[0],
-                1e3 * after.u[1], 1e3 * after.u[2]);
-  if (instrument_frame)
+                (*f.centre)[0], (*f.centre)[1], (*f.centre)[2], 1e3 * f.before.largest, 1e3 * f.after.largest, 1e3 * f.after.u[0],
+                1e3 * f.after.u[1], 1e3 * f.after.u[2]);
+  if (prep.instrument_frame())
     s += format("registration: rotation vector (%.6g, %.6g, %.6g) rad, translation (%.6f, %.6f, %.6f) mm\n", r.registration[0],
                 r.registration[1], r.registration[2], r.registration[3], r.registration[4], r.registration[5]);
   if (!r.identifiability.not_identifiable.empty() || !r.identifiability.no_prior.empty()) {
@@ -464,13 +440,13 @@ std::string calibration_text(const Config& config, const CalibrateOptions& o, co
   }
   for (const Findings::Pair& q : f.strong) s += format("correlation %+.4f: %s, %s\n", q.rho, parameter_name(q.a).c_str(), parameter_name(q.b).c_str());
   if (!r.residuals.empty()) s += "largest residuals:";
-  for (std::size_t i = 0; i < shown; ++i)
-    s += format(" %s %.2f", measurements[static_cast<std::size_t>(order[i])].id.c_str(), r.residuals[static_cast<std::size_t>(order[i])].normalised);
+  for (std::size_t i = 0; i < f.shown; ++i)
+    s += format(" %s %.2f", prep.measurements[static_cast<std::size_t>(f.order[i])].id.c_str(), r.residuals[static_cast<std::size_t>(f.order[i])].normalised);
   if (!r.residuals.empty()) s += " (normalised)\n";
   for (std::size_t k = 0; k < r.residuals.size(); ++k)
     if (r.residuals[k].down_weighted)
-      s += format("down-weighted: %s (line %d), normalised residual %.2f, weight %.3f\n", measurements[k].id.c_str(),
-                  measurements[k].line, r.residuals[k].normalised, r.residuals[k].weight);
+      s += format("down-weighted: %s (line %d), normalised residual %.2f, weight %.3f\n", prep.measurements[k].id.c_str(),
+                  prep.measurements[k].line, r.residuals[k].normalised, r.residuals[k].weight);
   s += format("solve %.3f s, covariance %.3f s\n", r.solve_seconds, r.covariance_seconds);
   if (!o.out.empty() && r.status == CalibrationStatus::ok) s += "calibrated config written to " + o.out + "\n";
   return s;

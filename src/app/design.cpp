@@ -134,6 +134,143 @@ nlohmann::ordered_json record_json(const DesignSpec& spec, const DesignRecord& r
   return j;
 }
 
+/// The base design's record and the front designs that dominate it (at least as good in every
+/// objective, better in one); null without a base design.
+nlohmann::ordered_json base_against_front(const DesignSpec& spec, const DesignRecord* base, const std::vector<const DesignRecord*>& front) {
+  nlohmann::ordered_json base_json = nullptr;
+  if (base) {
+    base_json = record_json(spec, *base);
+    nlohmann::ordered_json by = nlohmann::ordered_json::array();
+    const std::vector<double> fb = fitness(spec, *base);
+    for (const DesignRecord* r : front) {
+      const std::vector<double> fr = fitness(spec, *r);
+      bool all = true, some = false;
+      for (std::size_t k = 0; k < fb.size(); ++k) {
+        all = all && fr[k] <= fb[k];
+        some = some || fr[k] < fb[k];
+      }
+      if (all && some) by.push_back(r->id);
+    }
+    base_json["dominated_by"] = by;
+  }
+  return base_json;
+}
+
+/// The front's document (front.json; --json adds the run's timings): the spec, the front designs
+/// with their objectives (and certified bounds), the base design against the front.
+nlohmann::ordered_json front_document(const DesignSpec& spec, const DesignEvaluator& ev, const std::vector<const DesignRecord*>& feasible,
+                                      const std::map<std::string, long>& statuses, const std::vector<const DesignRecord*>& front,
+                                      const std::vector<Recheck>& checks, const nlohmann::ordered_json& base_json, bool certify) {
+  nlohmann::ordered_json doc;
+  doc["command"] = "design";
+  doc["spec"] = spec.source;
+  doc["base"] = spec.base_source;
+  doc["seed"] = spec.seed;
+  nlohmann::ordered_json objs = nlohmann::ordered_json::array();
+  for (Objective ob : spec.objectives)
+    objs.push_back({{"name", objective_name(ob)}, {"sense", objective_maximised(ob) ? "max" : "min"}, {"unit", objective_unit(ob)}});
+  doc["objectives"] = objs;
+  nlohmann::ordered_json params = nlohmann::ordered_json::array();
+  for (const DesignParameter& p : spec.parameters) params.push_back({{"path", p.path}, {"lower", p.lower}, {"upper", p.upper}});
+  doc["parameters"] = params;
+  nlohmann::ordered_json cons = nlohmann::ordered_json::object();
+  if (spec.required_cube) cons["cube"] = {{"center", to_json_vector(spec.required_cube->center)}, {"side", spec.required_cube->side}};
+  if (spec.min_side) cons["min_side"] = *spec.min_side;
+  if (spec.max_sqrt_lambda_max) cons["max_sqrt_lambda_max"] = *spec.max_sqrt_lambda_max;
+  if (spec.max_u_z) cons["max_u_z"] = *spec.max_u_z;
+  cons["min_stroke_margin"] = spec.min_stroke_margin;
+  doc["constraints"] = cons;
+  doc["search"] = {{"screening", spec.screening}, {"sampling", spec.sampling}, {"population", spec.population},
+                   {"generations", spec.generations}, {"grid", spec.grid}};
+  doc["designs"] = static_cast<long>(ev.records().size());
+  doc["feasible"] = static_cast<long>(feasible.size());
+  doc["statuses"] = statuses;
+  nlohmann::ordered_json fj = nlohmann::ordered_json::array();
+  for (std::size_t k = 0; k < front.size(); ++k) {
+    nlohmann::ordered_json j = record_json(spec, *front[k]);
+    j["config"] = format("front-%ld.yaml", front[k]->id);
+    if (certify) {
+      const Recheck& c = checks[k];
+      j["certified_sqrt_lambda_max"] = {{"status", c.status}, {"bound", c.bound}, {"attained", c.attained},
+                                        {"boxes", c.boxes}, {"seconds", c.seconds}};
+    }
+    fj.push_back(j);
+  }
+  doc["front"] = fj;
+  doc["base_design"] = base_json;
+
+  return doc;
+}
+
+/// A front design's config: the spec's base with the design's values and the cube it was judged
+/// on as its workspace.cube, with a comment naming it and its objectives.
+std::string front_config_text(const DesignSpec& spec, const DesignRecord& rec) {
+  const DesignRecord* r = &rec;
+  std::string comment = format("tricept-unc design: front design %ld of %s (%s)\n", r->id, spec.source.c_str(), r->origin.c_str());
+  for (Objective ob : spec.objectives) comment += format("%s = %.10g %s\n", objective_name(ob), objective_value(*r, ob), objective_unit(ob));
+  comment += spec.required_cube ? "workspace.cube is the spec's required cube, the cube it was judged on\n"
+                                : "workspace.cube is the design's largest inscribed cube, the cube it was judged on\n";
+  std::string text = design_config_text(spec, r->x, comment);
+  // The judged cube as the config's cube, so that `sweep`, `certify` and `report` judge the same.
+  const Cube& c = spec.required_cube ? *spec.required_cube : r->metrics.largest;
+  const std::string cube_line = "workspace:\n  cube: {center: [" + exact_number(c.center[0]) + ", " + exact_number(c.center[1]) +
+                                ", " + exact_number(c.center[2]) + "], side: " + exact_number(c.side) + "}\n";
+  const std::size_t w = text.find("\nworkspace:");
+  if (w != std::string::npos) {
+    std::size_t end = text.find("\n", w + 1);
+    while (end != std::string::npos && end + 1 < text.size() && (text[end + 1] == ' ' || text[end + 1] == '\t'))
+      end = text.find("\n", end + 1);
+    text = text.substr(0, w + 1) + text.substr(end == std::string::npos ? text.size() : end + 1);
+  }
+  text += cube_line;
+  (void)parse_config(text, format("front-%ld.yaml", r->id));  // a front config always loads
+  return text;
+}
+
+/// front.csv, front.json, front.svg and a config for each front design into `folder`: all or none.
+void write_front_files(const std::string& folder, const DesignSpec& spec, const nlohmann::ordered_json& doc,
+                       const std::vector<const DesignRecord*>& feasible, const std::vector<const DesignRecord*>& front,
+                       const DesignRecord* base) {
+  StagingDir out(folder);
+  std::string csv = csv_header(spec, false) + "\n";
+  for (const DesignRecord* r : front) csv += csv_row(spec, *r, false) + "\n";
+  out.write("front.csv", csv);
+  out.write("front.json", doc.dump(2) + "\n");
+  out.write("front.svg", front_svg(spec, feasible, front, base));
+  for (const DesignRecord* r : front) out.write(format("front-%ld.yaml", r->id), front_config_text(spec, *r));
+  out.commit();
+}
+
+/// design's table: the run, the front's objectives (and certified bounds), the base design, the files.
+std::string design_text(const DesignSpec& spec, const DesignOptions& o, const DesignEvaluator& ev,
+                        const std::vector<const DesignRecord*>& feasible, const std::vector<const DesignRecord*>& front,
+                        const std::vector<Recheck>& checks, const DesignRecord* base, const nlohmann::ordered_json& base_json,
+                        double seconds) {
+  const double computed_seconds = ev.compute_seconds();
+  std::string s = format("Design exploration of %s: %zu designs (%ld computed, %ld from the checkpoint), %zu feasible, "
+                         "front of %zu; %.1f s (%.1f designs/s)\n",
+                         spec.source.c_str(), ev.records().size(), ev.computed(), ev.reused(), feasible.size(), front.size(),
+                         seconds, computed_seconds > 0 ? static_cast<double>(ev.computed()) / computed_seconds : 0.0);
+  s += format("%6s", "id");
+  for (Objective ob : spec.objectives) s += format(" %28s", objective_label(ob).c_str());
+  if (o.certify) s += format(" %24s", "certified sqrt(l_max) [um]");
+  s += "\n";
+  for (std::size_t k = 0; k < front.size(); ++k) {
+    s += format("%6ld", front[k]->id);
+    for (Objective ob : spec.objectives) s += format(" %28.6g", shown(*front[k], ob));
+    if (o.certify)
+      s += checks[k].status == "ok" || checks[k].status == "not_converged"
+               ? format(" %24s", format("<= %.6g%s", 1e3 * checks[k].bound, checks[k].status == "ok" ? "" : " (open)").c_str())
+               : format(" %24s", checks[k].status.c_str());
+    s += "\n";
+  }
+  if (base_json.is_object())
+    s += format("base design (id %ld): %s, dominated by %zu front designs\n", base->id, base->feasible() ? "feasible" : "infeasible",
+                base_json["dominated_by"].size());
+  s += format("files: %s/{designs.csv, front.csv, front.json, front.svg, front-ID.yaml}\n", o.out.c_str());
+  return s;
+}
+
 }  // namespace
 
 Result design(const DesignOptions& o) {
@@ -231,91 +368,10 @@ Result design(const DesignOptions& o) {
   }
   if (tty && o.certify) std::fprintf(stderr, "\n");
 
-  // The base design against the front: which front designs are at least as good in every objective.
-  nlohmann::ordered_json base_json = nullptr;
-  if (base) {
-    base_json = record_json(spec, *base);
-    nlohmann::ordered_json by = nlohmann::ordered_json::array();
-    const std::vector<double> fb = fitness(spec, *base);
-    for (const DesignRecord* r : front) {
-      const std::vector<double> fr = fitness(spec, *r);
-      bool all = true, some = false;
-      for (std::size_t k = 0; k < fb.size(); ++k) {
-        all = all && fr[k] <= fb[k];
-        some = some || fr[k] < fb[k];
-      }
-      if (all && some) by.push_back(r->id);
-    }
-    base_json["dominated_by"] = by;
-  }
+  const nlohmann::ordered_json base_json = base_against_front(spec, base, front);
 
-  nlohmann::ordered_json doc;
-  doc["command"] = "design";
-  doc["spec"] = spec.source;
-  doc["base"] = spec.base_source;
-  doc["seed"] = spec.seed;
-  nlohmann::ordered_json objs = nlohmann::ordered_json::array();
-  for (Objective ob : spec.objectives)
-    objs.push_back({{"name", objective_name(ob)}, {"sense", objective_maximised(ob) ? "max" : "min"}, {"unit", objective_unit(ob)}});
-  doc["objectives"] = objs;
-  nlohmann::ordered_json params = nlohmann::ordered_json::array();
-  for (const DesignParameter& p : spec.parameters) params.push_back({{"path", p.path}, {"lower", p.lower}, {"upper", p.upper}});
-  doc["parameters"] = params;
-  nlohmann::ordered_json cons = nlohmann::ordered_json::object();
-  if (spec.required_cube) cons["cube"] = {{"center", to_json_vector(spec.required_cube->center)}, {"side", spec.required_cube->side}};
-  if (spec.min_side) cons["min_side"] = *spec.min_side;
-  if (spec.max_sqrt_lambda_max) cons["max_sqrt_lambda_max"] = *spec.max_sqrt_lambda_max;
-  if (spec.max_u_z) cons["max_u_z"] = *spec.max_u_z;
-  cons["min_stroke_margin"] = spec.min_stroke_margin;
-  doc["constraints"] = cons;
-  doc["search"] = {{"screening", spec.screening}, {"sampling", spec.sampling}, {"population", spec.population},
-                   {"generations", spec.generations}, {"grid", spec.grid}};
-  doc["designs"] = static_cast<long>(ev.records().size());
-  doc["feasible"] = static_cast<long>(feasible.size());
-  doc["statuses"] = statuses;
-  nlohmann::ordered_json fj = nlohmann::ordered_json::array();
-  for (std::size_t k = 0; k < front.size(); ++k) {
-    nlohmann::ordered_json j = record_json(spec, *front[k]);
-    j["config"] = format("front-%ld.yaml", front[k]->id);
-    if (o.certify) {
-      const Recheck& c = checks[k];
-      j["certified_sqrt_lambda_max"] = {{"status", c.status}, {"bound", c.bound}, {"attained", c.attained},
-                                        {"boxes", c.boxes}, {"seconds", c.seconds}};
-    }
-    fj.push_back(j);
-  }
-  doc["front"] = fj;
-  doc["base_design"] = base_json;
-
-  // Files: the front (CSV, JSON, SVG) and a config for each front design, all or none.
-  StagingDir out(o.out);
-  std::string csv = csv_header(spec, false) + "\n";
-  for (const DesignRecord* r : front) csv += csv_row(spec, *r, false) + "\n";
-  out.write("front.csv", csv);
-  out.write("front.json", doc.dump(2) + "\n");
-  out.write("front.svg", front_svg(spec, feasible, front, base));
-  for (const DesignRecord* r : front) {
-    std::string comment = format("tricept-unc design: front design %ld of %s (%s)\n", r->id, spec.source.c_str(), r->origin.c_str());
-    for (Objective ob : spec.objectives) comment += format("%s = %.10g %s\n", objective_name(ob), objective_value(*r, ob), objective_unit(ob));
-    comment += spec.required_cube ? "workspace.cube is the spec's required cube, the cube it was judged on\n"
-                                  : "workspace.cube is the design's largest inscribed cube, the cube it was judged on\n";
-    std::string text = design_config_text(spec, r->x, comment);
-    // The judged cube as the config's cube, so that `sweep`, `certify` and `report` judge the same.
-    const Cube& c = spec.required_cube ? *spec.required_cube : r->metrics.largest;
-    const std::string cube_line = "workspace:\n  cube: {center: [" + exact_number(c.center[0]) + ", " + exact_number(c.center[1]) +
-                                  ", " + exact_number(c.center[2]) + "], side: " + exact_number(c.side) + "}\n";
-    const std::size_t w = text.find("\nworkspace:");
-    if (w != std::string::npos) {
-      std::size_t end = text.find("\n", w + 1);
-      while (end != std::string::npos && end + 1 < text.size() && (text[end + 1] == ' ' || text[end + 1] == '\t'))
-        end = text.find("\n", end + 1);
-      text = text.substr(0, w + 1) + text.substr(end == std::string::npos ? text.size() : end + 1);
-    }
-    text += cube_line;
-    (void)parse_config(text, format("front-%ld.yaml", r->id));  // a front config always loads
-    out.write(format("front-%ld.yaml", r->id), text);
-  }
-  out.commit();
+  const nlohmann::ordered_json doc = front_document(spec, ev, feasible, statuses, front, checks, base_json, o.certify);
+  write_front_files(o.out, spec, doc, feasible, front, base);
 
   const double computed_seconds = ev.compute_seconds();
   if (o.json) {
@@ -327,28 +383,7 @@ Result design(const DesignOptions& o) {
     j["designs_per_second"] = computed_seconds > 0 ? static_cast<double>(ev.computed()) / computed_seconds : 0.0;
     result.document = j;
   } else {
-    std::string s = format("Design exploration of %s: %zu designs (%ld computed, %ld from the checkpoint), %zu feasible, "
-                           "front of %zu; %.1f s (%.1f designs/s)\n",
-                           spec.source.c_str(), ev.records().size(), ev.computed(), ev.reused(), feasible.size(), front.size(),
-                           seconds, computed_seconds > 0 ? static_cast<double>(ev.computed()) / computed_seconds : 0.0);
-    s += format("%6s", "id");
-    for (Objective ob : spec.objectives) s += format(" %28s", objective_label(ob).c_str());
-    if (o.certify) s += format(" %24s", "certified sqrt(l_max) [um]");
-    s += "\n";
-    for (std::size_t k = 0; k < front.size(); ++k) {
-      s += format("%6ld", front[k]->id);
-      for (Objective ob : spec.objectives) s += format(" %28.6g", shown(*front[k], ob));
-      if (o.certify)
-        s += checks[k].status == "ok" || checks[k].status == "not_converged"
-                 ? format(" %24s", format("<= %.6g%s", 1e3 * checks[k].bound, checks[k].status == "ok" ? "" : " (open)").c_str())
-                 : format(" %24s", checks[k].status.c_str());
-      s += "\n";
-    }
-    if (base_json.is_object())
-      s += format("base design (id %ld): %s, dominated by %zu front designs\n", base->id, base->feasible() ? "feasible" : "infeasible",
-                  base_json["dominated_by"].size());
-    s += format("files: %s/{designs.csv, front.csv, front.json, front.svg, front-ID.yaml}\n", o.out.c_str());
-    result.text += (s);
+    result.text = design_text(spec, o, ev, feasible, front, checks, base, base_json, seconds);
   }
   if (front.empty()) throw KinematicsError(format("design: none of the %zu designs meets the constraints (statuses in %s)",
                                                   ev.records().size(), checkpoint.c_str()));

@@ -79,7 +79,152 @@ struct Summary {
   double best_mm = 0.0;
   bool have_previous = false;
   double previous[3] = {0, 0, 0};
+
+  /// Counts point `p` with its status, sqrt(lambda_max) [mm] and whether it is over the tolerance.
+  void add(const PathPoint& p, Status st, double largest, bool over_tol) {
+    ++points;
+    const bool has = st == Status::ok || st == Status::out_of_stroke;
+    if (st == Status::out_of_stroke) ++out_of_stroke;
+    if (st == Status::unreachable) ++unreachable;
+    if (st == Status::singular) ++singular;
+    if (st == Status::ill_conditioned) ++ill_conditioned;
+    if (st == Status::invalid_input) ++invalid;
+    double step = 0.0;
+    if (have_previous)
+      step = std::sqrt((p.x - previous[0]) * (p.x - previous[0]) + (p.y - previous[1]) * (p.y - previous[1]) +
+                       (p.z - previous[2]) * (p.z - previous[2]));
+    previous[0] = p.x, previous[1] = p.y, previous[2] = p.z;
+    have_previous = true;
+    if (has) {
+      ++with_result;
+      if (largest > worst) {
+        worst = largest;
+        worst_line = p.line;
+        worst_point[0] = p.x, worst_point[1] = p.y, worst_point[2] = p.z;
+      }
+    }
+    if (over_tol) {
+      ++over;
+      if (run_length == 0) {
+        run_first = p.line;
+        run_mm = 0.0;
+      } else {
+        run_mm += step;
+      }
+      ++run_length;
+      if (run_length > best_length) {
+        best_length = run_length;
+        best_first = run_first;
+        best_last = p.line;
+        best_mm = run_mm;
+      }
+    } else {
+      run_length = 0;
+    }
+  }
 };
+
+/// Point i has a result whose expanded U = k sqrt(lambda_max) exceeds the tolerance [mm] (the
+/// column `over`, the summary's count and stretch).
+bool over_tolerance_at(const UncertaintyBatch& result, std::size_t i, double k, double tol_mm) {
+  const Status st = result.status[i];
+  return (st == Status::ok || st == Status::out_of_stroke) && tol_mm > 0.0 && k * result.largest[i] > tol_mm;
+}
+
+/// The CSV rows of points a..b of a chunk, appended to `s` (the columns of the header that
+/// `path` writes, and each point's pass-through columns when the input has any: `extra`).
+void append_rows(std::string& s, const std::vector<PathPoint>& chunk, const UncertaintyBatch& result, std::size_t a, std::size_t b,
+                 double k, double tol_mm, bool extra) {
+  const std::size_t m = b - a;
+  s.reserve(m * 110);
+  // Each row's fixed part in a buffer large enough for 12 numbers of 400 characters, then
+  // one append (the pass-through columns separately: a line may be 1 MB).
+  char row[6144];
+  for (std::size_t i = a; i < b; ++i) {
+    const PathPoint& p = chunk[i];
+    const Status st = result.status[i];
+    char* w = std::to_chars(row, row + 24, p.line).ptr;
+    *w++ = ',';
+    w = fixed4(w, p.x);
+    *w++ = ',';
+    w = fixed4(w, p.y);
+    *w++ = ',';
+    w = fixed4(w, p.z);
+    for (int r = 0; r < kRodCount; ++r) {
+      *w++ = ',';
+      w = fixed4(w, result.rods[r][i]);
+    }
+    w = put(w, result.in_stroke[i] == 7 ? ",1," : ",0,");
+    w = put(w, to_string(st));
+    for (int c = 0; c < 3; ++c) {
+      *w++ = ',';
+      w = fixed4(w, result.u[c][i] * 1e3);
+    }
+    *w++ = ',';
+    w = fixed4(w, result.largest[i] * 1e3);
+    *w++ = ',';
+    w = fixed4(w, k * result.largest[i] * 1e3);
+    w = put(w, over_tolerance_at(result, i, k, tol_mm) ? ",1," : ",0,");
+    *w++ = p.interpolated ? '1' : '0';
+    if (extra) {
+      *w++ = ',';
+      s.append(row, w);
+      s += p.extra;
+      s += '\n';
+    } else {
+      *w++ = '\n';
+      s.append(row, w);
+    }
+  }
+}
+
+/// path's summary as a document (--json; the rows went to --out).
+nlohmann::ordered_json summary_document(const Config& config, const PathOptions& o, const Summary& sum, const char* model_name) {
+  const double k = o.coverage_factor;
+  nlohmann::ordered_json j;
+  j["command"] = "path";
+  j["config"] = config.source;
+  j["input"] = o.input;
+  j["model"] = model_name;
+  j["batch_architecture"] = batch_architecture();
+  j["coverage_factor"] = k;
+  j["tolerance_um"] = o.tolerance_um;
+  j["points"] = sum.points;
+  j["with_result"] = sum.with_result;
+  j["over_tolerance"] = sum.over;
+  j["out_of_stroke"] = sum.out_of_stroke;
+  j["unreachable"] = sum.unreachable;
+  j["singular"] = sum.singular;
+  j["ill_conditioned"] = sum.ill_conditioned;
+  j["invalid"] = sum.invalid;
+  if (sum.worst >= 0.0) {
+    j["worst"] = {{"line", sum.worst_line},
+                  {"point", {sum.worst_point[0], sum.worst_point[1], sum.worst_point[2]}},
+                  {"u_max_um", sum.worst * 1e3},
+                  {"U_um", k * sum.worst * 1e3}};
+  }
+  if (sum.best_length > 0)
+    j["worst_stretch"] = {{"first_line", sum.best_first}, {"last_line", sum.best_last}, {"points", sum.best_length}, {"length_mm", sum.best_mm}};
+  return j;
+}
+
+/// path's summary as text (for stderr: stdout holds the rows).
+std::string summary_text(const PathOptions& o, const Summary& sum, const char* model_name) {
+  const double k = o.coverage_factor, tol_mm = o.tolerance_um * 1e-3;
+  std::string s = format("path: %ld points (%s, %s): %ld with a result, %ld out of stroke, %ld unreachable, %ld singular, %ld ill-conditioned, %ld invalid\n",
+                         sum.points, model_name, batch_architecture(), sum.with_result, sum.out_of_stroke, sum.unreachable,
+                         sum.singular, sum.ill_conditioned, sum.invalid);
+  if (sum.worst >= 0.0)
+    s += format("path: worst sqrt(lambda_max) %.4f um (U = %.4f um, k = %g) at line %ld (%.4f, %.4f, %.4f) mm\n", sum.worst * 1e3,
+                k * sum.worst * 1e3, k, sum.worst_line, sum.worst_point[0], sum.worst_point[1], sum.worst_point[2]);
+  if (tol_mm > 0.0) {
+    s += format("path: %ld points over the tolerance U > %g um\n", sum.over, o.tolerance_um);
+    if (sum.best_length > 0)
+      s += format("path: worst stretch: lines %ld to %ld, %ld points over %.3f mm\n", sum.best_first, sum.best_last, sum.best_length,
+                  sum.best_mm);
+  }
+  return s;
+}
 
 }  // namespace
 
@@ -120,12 +265,7 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
   std::vector<PathPoint> chunk, next_chunk;
   std::vector<double> x, y, z;
   UncertaintyBatch result;
-  // Point i of the chunk has a result whose expanded U exceeds --tolerance (the column `over`
-  // and the summary's count and stretch).
-  const auto over_tolerance = [&](std::size_t i) {
-    const Status st = result.status[i];
-    return (st == Status::ok || st == Status::out_of_stroke) && tol_mm > 0.0 && k * result.largest[i] > tol_mm;
-  };
+  const auto over_tolerance = [&](std::size_t i) { return over_tolerance_at(result, i, k, tol_mm); };
   Summary sum;
   bool header = false;
   // A pipeline of two stages: the next chunk is read and parsed (one thread) while this one is
@@ -164,46 +304,7 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
       else
         model_uncertainty_batch(config.model, P, v);
       std::string& s = text[static_cast<std::size_t>(part)];
-      s.reserve(m * 110);
-      // Each row's fixed part in a buffer large enough for 12 numbers of 400 characters, then
-      // one append (the pass-through columns separately: a line may be 1 MB).
-      char row[6144];
-      for (std::size_t i = a; i < b; ++i) {
-        const PathPoint& p = chunk[i];
-        const Status st = result.status[i];
-        char* w = std::to_chars(row, row + 24, p.line).ptr;
-        *w++ = ',';
-        w = fixed4(w, p.x);
-        *w++ = ',';
-        w = fixed4(w, p.y);
-        *w++ = ',';
-        w = fixed4(w, p.z);
-        for (int r = 0; r < kRodCount; ++r) {
-          *w++ = ',';
-          w = fixed4(w, result.rods[r][i]);
-        }
-        w = put(w, result.in_stroke[i] == 7 ? ",1," : ",0,");
-        w = put(w, to_string(st));
-        for (int c = 0; c < 3; ++c) {
-          *w++ = ',';
-          w = fixed4(w, result.u[c][i] * 1e3);
-        }
-        *w++ = ',';
-        w = fixed4(w, result.largest[i] * 1e3);
-        *w++ = ',';
-        w = fixed4(w, k * result.largest[i] * 1e3);
-        w = put(w, over_tolerance(i) ? ",1," : ",0,");
-        *w++ = p.interpolated ? '1' : '0';
-        if (!reader.extra_header().empty()) {
-          *w++ = ',';
-          s.append(row, w);
-          s += p.extra;
-          s += '\n';
-        } else {
-          *w++ = '\n';
-          s.append(row, w);
-        }
-      }
+      append_rows(s, chunk, result, a, b, k, tol_mm, !reader.extra_header().empty());
     });
     throw_if_interrupted();
     if (!header) {
@@ -214,49 +315,7 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
     }
     for (const std::string& row : text) emit(row);
     // The summary, in input order.
-    for (std::size_t i = 0; i < n; ++i) {
-      const Status st = result.status[i];
-      const PathPoint& p = chunk[i];
-      ++sum.points;
-      const bool has = st == Status::ok || st == Status::out_of_stroke;
-      if (st == Status::out_of_stroke) ++sum.out_of_stroke;
-      if (st == Status::unreachable) ++sum.unreachable;
-      if (st == Status::singular) ++sum.singular;
-      if (st == Status::ill_conditioned) ++sum.ill_conditioned;
-      if (st == Status::invalid_input) ++sum.invalid;
-      double step = 0.0;
-      if (sum.have_previous)
-        step = std::sqrt((p.x - sum.previous[0]) * (p.x - sum.previous[0]) + (p.y - sum.previous[1]) * (p.y - sum.previous[1]) +
-                         (p.z - sum.previous[2]) * (p.z - sum.previous[2]));
-      sum.previous[0] = p.x, sum.previous[1] = p.y, sum.previous[2] = p.z;
-      sum.have_previous = true;
-      if (has) {
-        ++sum.with_result;
-        if (result.largest[i] > sum.worst) {
-          sum.worst = result.largest[i];
-          sum.worst_line = p.line;
-          sum.worst_point[0] = p.x, sum.worst_point[1] = p.y, sum.worst_point[2] = p.z;
-        }
-      }
-      if (over_tolerance(i)) {
-        ++sum.over;
-        if (sum.run_length == 0) {
-          sum.run_first = p.line;
-          sum.run_mm = 0.0;
-        } else {
-          sum.run_mm += step;
-        }
-        ++sum.run_length;
-        if (sum.run_length > sum.best_length) {
-          sum.best_length = sum.run_length;
-          sum.best_first = sum.run_first;
-          sum.best_last = p.line;
-          sum.best_mm = sum.run_mm;
-        }
-      } else {
-        sum.run_length = 0;
-      }
-    }
+    for (std::size_t i = 0; i < n; ++i) sum.add(chunk[i], result.status[i], result.largest[i], over_tolerance(i));
     more = reading.get();
     std::swap(chunk, next_chunk);
   }
@@ -264,47 +323,10 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
   if (file) file->commit();
 
   const char* model_name = paper ? "the paper's closed form (eq. 20)" : "the full model (autodiff)";
-  if (o.json) {
-    nlohmann::ordered_json j;
-    j["command"] = "path";
-    j["config"] = config.source;
-    j["input"] = o.input;
-    j["model"] = model_name;
-    j["batch_architecture"] = batch_architecture();
-    j["coverage_factor"] = k;
-    j["tolerance_um"] = o.tolerance_um;
-    j["points"] = sum.points;
-    j["with_result"] = sum.with_result;
-    j["over_tolerance"] = sum.over;
-    j["out_of_stroke"] = sum.out_of_stroke;
-    j["unreachable"] = sum.unreachable;
-    j["singular"] = sum.singular;
-    j["ill_conditioned"] = sum.ill_conditioned;
-    j["invalid"] = sum.invalid;
-    if (sum.worst >= 0.0) {
-      j["worst"] = {{"line", sum.worst_line},
-                    {"point", {sum.worst_point[0], sum.worst_point[1], sum.worst_point[2]}},
-                    {"u_max_um", sum.worst * 1e3},
-                    {"U_um", k * sum.worst * 1e3}};
-    }
-    if (sum.best_length > 0)
-      j["worst_stretch"] = {{"first_line", sum.best_first}, {"last_line", sum.best_last}, {"points", sum.best_length}, {"length_mm", sum.best_mm}};
-    out.document = j;
-  } else {
-    std::string s = format("path: %ld points (%s, %s): %ld with a result, %ld out of stroke, %ld unreachable, %ld singular, %ld ill-conditioned, %ld invalid\n",
-                           sum.points, model_name, batch_architecture(), sum.with_result, sum.out_of_stroke, sum.unreachable,
-                           sum.singular, sum.ill_conditioned, sum.invalid);
-    if (sum.worst >= 0.0)
-      s += format("path: worst sqrt(lambda_max) %.4f um (U = %.4f um, k = %g) at line %ld (%.4f, %.4f, %.4f) mm\n", sum.worst * 1e3,
-                  k * sum.worst * 1e3, k, sum.worst_line, sum.worst_point[0], sum.worst_point[1], sum.worst_point[2]);
-    if (tol_mm > 0.0) {
-      s += format("path: %ld points over the tolerance U > %g um\n", sum.over, o.tolerance_um);
-      if (sum.best_length > 0)
-        s += format("path: worst stretch: lines %ld to %ld, %ld points over %.3f mm\n", sum.best_first, sum.best_last, sum.best_length,
-                    sum.best_mm);
-    }
-    out.log = std::move(s);
-  }
+  if (o.json)
+    out.document = summary_document(config, o, sum, model_name);
+  else
+    out.log = summary_text(o, sum, model_name);
   return finish(out, kExitOk);
 }
 

@@ -280,6 +280,15 @@ Section sweep_section(const Config& config) {
   return s;
 }
 
+/// The input that dominates a coordinate's variance at the most points of the cube (the first of
+/// equals), from the rows of a `budget --cube` document's coordinate.
+std::size_t dominant_input(const ordered_json& rows) {
+  std::size_t best = 0;
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    if (rows[i]["dominant_fraction"].get<double>() > rows[best]["dominant_fraction"].get<double>()) best = i;
+  return best;
+}
+
 // ---- 5. Maps ---------------------------------------------------------------------------------
 
 /// Reads a CSV of numbers (comment lines '#', one header line).
@@ -357,10 +366,7 @@ Section maps_section(const Config& config, const ordered_json& budget) {
     std::string title;
     if (budget.contains("budget")) {
       const ordered_json& rows = budget["budget"][k]["inputs"];
-      std::size_t best = 0;
-      for (std::size_t i = 0; i < rows.size(); ++i)
-        if (rows[i]["dominant_fraction"].get<double>() > rows[best]["dominant_fraction"].get<double>()) best = i;
-      const std::string name = rows[best]["input"].get<std::string>();
+      const std::string name = rows[dominant_input(rows)]["input"].get<std::string>();
       std::string file_name = name;
       for (std::size_t p = file_name.find("A-1"); p != std::string::npos; p = file_name.find("A-1")) file_name.replace(p, 3, "Am1");
       const fs::path f = dir / ("base_" + file_name + "-" + file_name + "_" + element + "_max.csv");
@@ -410,8 +416,9 @@ Section budget_section(const Config& config, const ordered_json& d) {
   for (int k = 0; k < 3; ++k) {
     const ordered_json& c = d["budget"][k];
     std::vector<html::RangeBar> bars;
-    std::string top;
-    double top_fraction = -1.0;
+    const ordered_json& top_row = c["inputs"][dominant_input(c["inputs"])];
+    const std::string top = top_row["input"].get<std::string>();
+    const double top_fraction = top_row["dominant_fraction"].get<double>();
     for (const auto& r : c["inputs"]) {
       html::RangeBar b;
       b.label = r["input"].get<std::string>();
@@ -419,7 +426,6 @@ Section budget_section(const Config& config, const ordered_json& d) {
       b.hi = 100 * r["share_max"].get<double>();
       const double f = r["dominant_fraction"].get<double>();
       b.note = f > 0 ? format("dominates at %.0f %%", 100 * f) : "";
-      if (f > top_fraction) top_fraction = f, top = b.label;
       if (config.model.size() <= 12 || b.hi >= 1.0) bars.push_back(b);
     }
     figs += html::svg_range_bars(bars, "share of u(" + std::string(kAxisNames[k]) + ")^2 [%]", 100.0,
