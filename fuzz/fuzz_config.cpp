@@ -20,16 +20,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const app::ConfigError&) {
     return 0;
   }
-  const Geometry<double> g = make_geometry(c.design);
-  const double mid = 0.5 * (c.design.stroke_min + c.design.stroke_max);
+  // The machine is the config's geometry (the paper's design recognised in it for the closed form).
+  const Geometry<double>& g = c.model.geometry;
+  const double mid = 0.5 * (g.stroke_min + g.stroke_max);
   const Eigen::Vector3d Q = c.cube ? c.cube->center : Eigen::Vector3d(0, 0, mid);
   const InverseResult<double> ik = inverse_kinematics(g, Q);
   if (ik.status == Status::ok || ik.status == Status::out_of_stroke) {
     if (!ik.rods.allFinite()) std::abort();
     const ForwardResult<double> fk = forward_kinematics(g, ik.rods, ik.pose);
     if ((fk.status == Status::ok || fk.status == Status::out_of_stroke) && !fk.point.allFinite()) std::abort();
-    const Sensitivity A = sensitivity_autodiff(c.design, ik.pose, ik.rods);
-    if (A.status == Status::ok) {
+    const std::optional<CircularDesign> d = app::closed_form_design(c);
+    const Sensitivity A = d ? sensitivity_autodiff(*d, ik.pose, ik.rods) : Sensitivity{};
+    if (d && A.status == Status::ok) {
       if (!A.J_Q_x.allFinite()) std::abort();
       if (check_covariance(c.U_x) != CovarianceCheck::ok) std::abort();  // the loader checked it
       if (!propagate(A.J_Q_x, c.U_x).allFinite()) std::abort();
