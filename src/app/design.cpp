@@ -292,6 +292,7 @@ Result design(const DesignOptions& o) {
   }
   if (o.seed) spec.seed = *o.seed;
   if (worker) return finish(result, session->serve(spec, o.threads));
+  if (spec.generations > 0) require_nsga2();  // before any design is computed or the checkpoint made
 
   namespace fs = std::filesystem;
   std::error_code ec;

@@ -96,7 +96,13 @@ Nsga2Entry* load_nsga2() {
       errors += std::string(errors.empty() ? "" : "; ") + (e ? e : path);
     }
   }
-  throw UsageError("design: cannot load the NSGA-II module (" + errors + "); set TRICEPT_NSGA2_MODULE to its path");
+  throw std::runtime_error("design: cannot load the NSGA-II module (" + errors +
+                           "); an incomplete installation: set TRICEPT_NSGA2_MODULE to the path of libtricept_nsga2.so (docs/design.md)");
+}
+
+Nsga2Entry* nsga2_entry() {
+  static Nsga2Entry* const entry = load_nsga2();
+  return entry;
 }
 
 }  // namespace
@@ -104,9 +110,10 @@ Nsga2Entry* load_nsga2() {
 void nsga2_search(const DesignSpec& spec, const std::vector<std::vector<double>>& xs,
                   const std::vector<std::vector<double>>& f, unsigned seed, const BatchFitness& evaluate) {
   if (spec.generations == 0) return;
-  static Nsga2Entry* const entry = load_nsga2();
-  entry(spec, xs, f, seed, evaluate);
+  nsga2_entry()(spec, xs, f, seed, evaluate);
 }
+
+void require_nsga2() { (void)nsga2_entry(); }
 
 std::vector<std::size_t> pareto_front(const std::vector<std::vector<double>>& f) {
   std::vector<std::size_t> out;

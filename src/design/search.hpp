@@ -23,9 +23,16 @@ using BatchFitness = std::function<std::vector<std::vector<double>>(const std::v
 /// NSGA-II (Deb et al. 2002, pagmo's `nsga2`: crossover 0.95, eta_c 10, mutation 1/d, eta_m 50)
 /// for spec.generations generations from the best spec.population designs of (xs, f) (pagmo's
 /// `select_best_N_mo`), every generation's offspring evaluated as one batch by `evaluate`. Loads
-/// the module on first use; throws UsageError when it cannot be loaded.
+/// the module on first use (`require_nsga2`).
 void nsga2_search(const DesignSpec& spec, const std::vector<std::vector<double>>& xs,
                   const std::vector<std::vector<double>>& f, unsigned seed, const BatchFitness& evaluate);
+
+/// Loads the NSGA-II module (libtricept_nsga2.so, pagmo) once: $TRICEPT_NSGA2_MODULE, else beside
+/// the binary that holds this code (tricept-unc, found through /proc/self/exe when started from
+/// PATH; the Python package's _tricept), else in LIBDIR/tricept relative to it. `design` calls it
+/// before the screening, so a missing module stops the run before any design is computed or a
+/// checkpoint written. Throws std::runtime_error naming every path tried and the variable.
+void require_nsga2();
 
 /// The indices of the rows of f that no other row dominates (minimisation; a row equal to an
 /// earlier one is left out), in index order.

@@ -306,3 +306,51 @@ def test_a_front_config_holds_the_cube_it_was_judged_on(tmp_path):
     # The sweep over that config's cube gives the front's u(Qz).
     sweep = json.loads(run("sweep", "--config", tmp_path / "o" / f["config"], "--method", "direct", "--json").stdout)
     assert math.sqrt(sweep["methods"]["direct"]["max"][2][2]) == pytest.approx(f["u_z"]["value"], rel=1e-12)
+
+
+SPEC_SMALL = """base: paper
+parameters:
+  machine.base_radius: [300, 360]
+constraints:
+  cube: {center: [2, 0, 685], side: 100}
+objectives: [sqrt_lambda_max, tolerance_cost]
+search: {screening: 8, population: 8, generations: 2, seed: 5}
+"""
+
+
+def test_design_from_path_and_from_an_install_prefix(tmp_path):
+    # issue 35: found on PATH, argv[0] has no folder; the module is looked for beside the running
+    # executable (/proc/self/exe), in the build tree and in an installed prefix alike.
+    spec = write_spec(tmp_path, SPEC_SMALL)
+    build = Path(CLI).resolve().parent
+    env = {k: v for k, v in os.environ.items() if k != "TRICEPT_NSGA2_MODULE"}
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    p = subprocess.run(["tricept-unc", "design", str(spec), "--out", "a", "--json"], cwd=elsewhere, capture_output=True,
+                       text=True, env=dict(env, PATH=f"{build}:{env['PATH']}"), timeout=300)
+    assert p.returncode == 0, p.stderr
+    reference = json.loads(p.stdout)["front"]
+    assert reference
+    prefix = tmp_path / "prefix"
+    subprocess.run(["cmake", "--install", str(build), "--prefix", str(prefix)], check=True, capture_output=True)
+    assert (prefix / "bin" / "tricept-unc").exists()
+    p = subprocess.run(["tricept-unc", "design", str(spec), "--out", "b", "--json"], cwd=elsewhere, capture_output=True,
+                       text=True, env=dict(env, PATH=f"{prefix / 'bin'}:{env['PATH']}"), timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert [d["id"] for d in json.loads(p.stdout)["front"]] == [d["id"] for d in reference]
+    # The executable alone, without its module: refused before any design is computed, with the
+    # variable that names the module, as an incomplete installation (exit 1), no checkpoint left.
+    lone = tmp_path / "lone"
+    lone.mkdir()
+    shutil.copy2(build / "tricept-unc", lone / "tricept-unc")
+    p = subprocess.run([str(lone / "tricept-unc"), "design", str(spec), "--out", str(tmp_path / "c")], capture_output=True,
+                       text=True, env=env, timeout=300)
+    assert p.returncode == 1, (p.returncode, p.stderr)
+    assert "cannot load the NSGA-II module" in p.stderr and "TRICEPT_NSGA2_MODULE" in p.stderr, p.stderr
+    assert "screening" not in p.stderr
+    assert not (tmp_path / "c" / "designs.csv").exists()
+    # The variable names it.
+    p = subprocess.run([str(lone / "tricept-unc"), "design", str(spec), "--out", str(tmp_path / "d"), "--json"], capture_output=True,
+                       text=True, env=dict(env, TRICEPT_NSGA2_MODULE=str(build / "libtricept_nsga2.so")), timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert [d["id"] for d in json.loads(p.stdout)["front"]] == [d["id"] for d in reference]
