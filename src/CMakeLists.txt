@@ -3,16 +3,19 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
 
-# The paper's config, built into the binary so the installed tool works from any folder.
-set(TRICEPT_PAPER_CONFIG ${PROJECT_SOURCE_DIR}/data/tricept-paper.yaml)
+# The paper's config, built into the binary so the installed tool works from any folder. Embedded
+# at configure time (a change of the file reconfigures): no custom command in tricept_app, so
+# that what links it need not wait for it to build (CMAKE_OPTIMIZE_DEPENDENCIES).
 set(TRICEPT_EMBED_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
-add_custom_command(
-  OUTPUT ${TRICEPT_EMBED_DIR}/paper_config_text.hpp
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${TRICEPT_EMBED_DIR}
-  COMMAND ${CMAKE_COMMAND} -DINPUT=${TRICEPT_PAPER_CONFIG} -DOUTPUT=${TRICEPT_EMBED_DIR}/paper_config_text.hpp
-          -DNAME=kPaperConfigText -P ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake
-  DEPENDS ${TRICEPT_PAPER_CONFIG} ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake
-  COMMENT "Embedding data/tricept-paper.yaml")
+file(MAKE_DIRECTORY ${TRICEPT_EMBED_DIR})
+set(INPUT ${PROJECT_SOURCE_DIR}/data/tricept-paper.yaml)
+set(OUTPUT ${TRICEPT_EMBED_DIR}/paper_config_text.hpp)
+set(NAME kPaperConfigText)
+include(${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${INPUT} ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake)
+unset(INPUT)
+unset(OUTPUT)
+unset(NAME)
 
 # The tool's code above the library (docs/architecture.md), one concern a folder: io/ (config,
 # YAML, CSV, G-code, staged and atomic output), design/ (spec, search, checkpoint, MPI), report/
@@ -25,8 +28,7 @@ set(TRICEPT_REPORT_SOURCES report/html.cpp report/page.cpp)
 set(TRICEPT_APP_SOURCES app/options.cpp app/model.cpp app/ik.cpp app/fk.cpp app/point.cpp app/sweep.cpp app/maps.cpp
     app/cube.cpp app/mc.cpp app/budget.cpp app/certify.cpp app/calibrate.cpp app/simulate.cpp app/plan.cpp app/path.cpp
     app/report.cpp app/design.cpp)
-add_library(tricept_app STATIC ${TRICEPT_IO_SOURCES} ${TRICEPT_DESIGN_SOURCES} ${TRICEPT_REPORT_SOURCES} ${TRICEPT_APP_SOURCES}
-  ${TRICEPT_EMBED_DIR}/paper_config_text.hpp)
+add_library(tricept_app STATIC ${TRICEPT_IO_SOURCES} ${TRICEPT_DESIGN_SOURCES} ${TRICEPT_REPORT_SOURCES} ${TRICEPT_APP_SOURCES})
 target_include_directories(tricept_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${TRICEPT_EMBED_DIR})
 target_link_libraries(tricept_app PUBLIC tricept::compiled yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_options(tricept_app PRIVATE -Wall -Wextra ${TRICEPT_COVERAGE_FLAGS})

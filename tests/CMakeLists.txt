@@ -15,32 +15,37 @@ target_compile_options(tricept_catch_main PRIVATE ${TRICEPT_TEST_MAIN_FLAGS})
 # at -O1 (TRICEPT_TESTS_FLAGS): they hold assertions and drive the computing that the library
 # compiled with its own flags, and -O1 compiles them in about two thirds of -O3's time
 # (docs/benchmarks.md, "Build times").
-add_executable(tricept_tests
+# The suite's files in an object library that waits for nothing (CMAKE_OPTIMIZE_DEPENDENCIES: not
+# for the libraries it links, nor for tricept-unc, which only the tests' run needs), so that it
+# compiles beside the library; the executable links it once all are built.
+add_library(tricept_tests_objects OBJECT
   test_kinematics.cpp test_uncertainty.cpp test_config.cpp test_cli.cpp test_sweep.cpp test_monte_carlo.cpp
   test_edge_cases.cpp test_full_model.cpp test_certify.cpp test_calibration.cpp test_calibration_cli.cpp test_batch.cpp test_path.cpp test_design.cpp)
-target_include_directories(tricept_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(tricept_tests PRIVATE tricept_cli tricept_catch_main Catch2::Catch2)
-target_compile_definitions(tricept_tests PRIVATE
+target_include_directories(tricept_tests_objects PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tricept_tests_objects PRIVATE tricept_cli Catch2::Catch2)
+target_compile_definitions(tricept_tests_objects PRIVATE
   TRICEPT_DATA_DIR="${PROJECT_SOURCE_DIR}/data" TRICEPT_CLI="$<TARGET_FILE:tricept-unc>")
 set(TRICEPT_TESTS_FLAGS "-O1" CACHE STRING "Compile flags of the suite's own files (tests/*.cpp)")
-target_compile_options(tricept_tests PRIVATE -Wall -Wextra ${TRICEPT_TESTS_FLAGS})
-
+target_compile_options(tricept_tests_objects PRIVATE -Wall -Wextra ${TRICEPT_TESTS_FLAGS})
+add_executable(tricept_tests $<TARGET_OBJECTS:tricept_tests_objects>)
+target_link_libraries(tricept_tests PRIVATE tricept_cli tricept_catch_main Catch2::Catch2)
 add_dependencies(tricept_tests tricept-unc)
 catch_discover_tests(tricept_tests)
-# Four test files to one translation unit: Catch2's, Eigen's and the JSON's headers parsed and
+# Test files to one translation unit: Catch2's, Eigen's and the JSON's headers parsed and
 # their templates instantiated (in the sanitizer stage of .ci/run: instrumented) once a batch
-# instead of once a file. The suite's compile with g++ -O3 on 2 cores: 110 s -> 95 s wall,
-# 190 s -> 139 s of CPU (docs/benchmarks.md, "Build times"); a precompiled header of Catch2,
-# Eigen and the JSON made it slower (133 s). OFF: one file changed recompiles that file alone.
-# The four units of about equal compile time (measured per file: certify, uncertainty,
-# calibration and cli are the heaviest), so that none ends the build alone.
+# instead of once a file (docs/benchmarks.md, "Build times"); a precompiled header of Catch2,
+# Eigen and the JSON made it slower. OFF: one file changed recompiles that file alone.
+# Five units of about equal compile time (measured per unit with g++ -O1 and clang under the
+# sanitizers: certify, calibration, cli and uncertainty are the heaviest files), so that no unit
+# ends the build alone.
 option(TRICEPT_TESTS_UNITY_BUILD "Compile the suite as a unity build" ON)
 if(TRICEPT_TESTS_UNITY_BUILD)
-  set_target_properties(tricept_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
-  set_source_files_properties(test_certify.cpp test_config.cpp test_monte_carlo.cpp test_design.cpp PROPERTIES UNITY_GROUP a)
+  set_target_properties(tricept_tests_objects PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  set_source_files_properties(test_certify.cpp test_config.cpp PROPERTIES UNITY_GROUP a)
   set_source_files_properties(test_uncertainty.cpp test_full_model.cpp test_edge_cases.cpp PROPERTIES UNITY_GROUP b)
-  set_source_files_properties(test_calibration.cpp test_cli.cpp test_batch.cpp PROPERTIES UNITY_GROUP c)
+  set_source_files_properties(test_calibration.cpp test_batch.cpp PROPERTIES UNITY_GROUP c)
   set_source_files_properties(test_sweep.cpp test_kinematics.cpp test_calibration_cli.cpp test_path.cpp PROPERTIES UNITY_GROUP d)
+  set_source_files_properties(test_cli.cpp test_monte_carlo.cpp test_design.cpp PROPERTIES UNITY_GROUP e)
 endif()
 
 # The controller paths in header-only mode, on their own (TRICEPT_BUILD_HEADER_ONLY_TESTS: the
