@@ -80,6 +80,10 @@ inline constexpr Bounds report_mc_trials{1000, 10000000};
 std::string range_violation(const std::string& text, double value, Bounds b);
 /// Throws UsageError "FLAG: Value V not in range [LO, HI]" when `value` is outside (or NaN).
 void check_bounds(const char* flag, double value, Bounds b);
+/// "Value TEXT must be positive and finite", or "" when it is.
+std::string positivity_violation(const std::string& text, double value);
+/// Throws UsageError "FLAG: Value V must be positive and finite" unless it is.
+void check_positive(const char* flag, double value);
 /// Throws UsageError "FLAG: VALUE not in {A,B,...}" unless `value` is one of `members`.
 void check_member(const char* flag, const std::string& value, const std::vector<std::string>& members);
 /// Throws UsageError "COMMAND: NAME 'V' is not a finite number" for a coordinate that is not.

@@ -25,6 +25,16 @@ void check_bounds(const char* flag, double value, Bounds b) {
   if (!why.empty()) throw UsageError(std::string(flag) + ": " + why);
 }
 
+std::string positivity_violation(const std::string& text, double value) {
+  if (value > 0.0 && std::isfinite(value)) return {};
+  return "Value " + text + " must be positive and finite";
+}
+
+void check_positive(const char* flag, double value) {
+  const std::string why = positivity_violation(exact_number(value), value);
+  if (!why.empty()) throw UsageError(std::string(flag) + ": " + why);
+}
+
 void check_member(const char* flag, const std::string& value, const std::vector<std::string>& members) {
   for (const std::string& m : members)
     if (m == value) return;

@@ -45,6 +45,20 @@ CLI::Validator in_range(app::Bounds b) {
       "in [" + app::exact_number(b.lo) + ", " + app::exact_number(b.hi) + "]");
 }
 
+/// A positive, finite number, in the analyses' words (app::positivity_violation; CLI11's
+/// PositiveNumber printed the largest double in full). A value that is not a number passes here
+/// and fails in the option's own conversion.
+CLI::Validator positive() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || end != text.c_str() + text.size()) return {};
+        return app::positivity_violation(text, v);
+      },
+      "positive");
+}
+
 /// The action chosen on the command line, run after parsing with the command line as typed.
 using Action = std::function<int(const std::string& command_line)>;
 
@@ -358,7 +372,7 @@ void setup_point(CLI::App& app, Action& action) {
       ->expected(3)
       ->required();
   CLI::Option* k = sub->add_option("--coverage-factor,-k", o->coverage_factor, "coverage factor k of the expanded uncertainty")
-                       ->check(CLI::PositiveNumber)
+                       ->check(positive())
                        ->capture_default_str();
   sub->add_option("--coverage-probability,-p", o->coverage_probability,
                   "coverage probability p of the expanded uncertainty: k = k_p of the normal distribution")
