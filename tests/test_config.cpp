@@ -142,6 +142,43 @@ TEST_CASE("Every config error names the file, the key and the reason", "[config]
                Contains("duplicate key (first on line") && Contains("inputs.rods.tolerance"));
     CHECK_THAT(error_of(std::string(kValid) + "machine: {base_radius: 1}\n"), Contains(": machine: duplicate key (first on line 1)"));
   }
+  SECTION("duplicate keys inside a list, and through an alias to a scalar key") {
+    CHECK_THAT(error_of(std::string(kValid) + "extra: [{a: 1}, {b: 1, b: 2}]\n"),
+               Contains("test.yaml:12: extra[1].b: duplicate key (first on line 12)"));
+    CHECK_THAT(error_of(with("  tool: [0.0, 0.0, 0.0]\n", "  tool: [0.0, 0.0, 0.0]\n  &k base_radius: 1\n  *k : 2\n")),
+               Contains("machine.base_radius: duplicate key (first on line 2)"));
+  }
+  SECTION("aliases: one used as the config means it, a nest of them that would expand is refused at once") {
+    // An anchored tolerance used twice reads as if written twice.
+    const Config a = parse_config(with("  rods:            {tolerance: 0.005, distribution: rectangular}\n"
+                                       "  platform_radius: {tolerance: 0.010, distribution: rectangular}\n"
+                                       "  base_radius:     {tolerance: 0.010, distribution: rectangular}\n",
+                                       "  rods:            {tolerance: 0.005, distribution: rectangular}\n"
+                                       "  platform_radius: &t {tolerance: 0.010, distribution: rectangular}\n"
+                                       "  base_radius:     *t\n"),
+                                  "a.yaml");
+    CHECK(a.U_x == parse_config(kValid, "v.yaml").U_x);
+    // 7 levels of 10 aliases each: 10^7 nodes expanded from 400 bytes. The old check walked them
+    // all (14 s, deaf to SIGTERM); the event pass stops at 100000 nodes, at the line it reached.
+    std::string bomb = std::string(kValid) + "l0: &a0 [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n";
+    for (int i = 1; i <= 7; ++i) {
+      bomb += "l" + std::to_string(i) + ": &a" + std::to_string(i) + " [";
+      for (int k = 0; k < 10; ++k) bomb += (k ? ", *a" : "*a") + std::to_string(i - 1);
+      bomb += "]\n";
+    }
+    CHECK_THAT(error_of(bomb), Contains("test.yaml:16: the YAML's aliases expand it to more than 100000 nodes"));
+    // Each alias counts at its anchor's full size: 98 aliases of a 1001-node list (99,222 nodes
+    // in all) are read (to the next error), 100 are refused.
+    const auto aliases_of_a_list = [](int n) {
+      std::string t = std::string(kValid) + "big: &b [";
+      for (int k = 0; k < 1000; ++k) t += (k ? ", " : "") + std::to_string(k);
+      t += "]\nmany: [";
+      for (int k = 0; k < n; ++k) t += (k ? ", *b" : "*b");
+      return t + "]\n";
+    };
+    CHECK_THAT(error_of(aliases_of_a_list(98)), Contains("test.yaml:12: big: unknown key"));
+    CHECK_THAT(error_of(aliases_of_a_list(100)), Contains("test.yaml:13: the YAML's aliases expand it to more than 100000 nodes"));
+  }
   SECTION("a key that is a list or a map (found by fuzzing the design spec): a one-line error") {
     CHECK_THAT(error_of(with("  base_radius: 330.0\n", "  base_radius: 330.0\n  [1, 2]: 3\n")),
                Contains("test.yaml:3: machine: a key must be a plain name"));

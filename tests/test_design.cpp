@@ -221,6 +221,15 @@ TEST_CASE("Design spec errors name the file, the line, the key and the reason", 
   // A key given twice (yaml-cpp would read the first): both lines, at any depth.
   CHECK_THAT(spec_error(with("  inputs.rods.tolerance: [0.002, 0.01]\n", "  machine.base_radius: [310, 350]\n")),
              Contains("spec.yaml:4: parameters.machine.base_radius: duplicate key (first on line 3)"));
+  // A nest of aliases is refused in the one pass that finds duplicates (the config's rule).
+  std::string bomb = s + "l0: &a0 [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n";
+  for (int i = 1; i <= 7; ++i) {
+    bomb += "l" + std::to_string(i) + ": &a" + std::to_string(i) + " [";
+    for (int k = 0; k < 10; ++k) bomb += (k ? ", *a" : "*a") + std::to_string(i - 1);
+    bomb += "]\n";
+  }
+  CHECK_THAT(spec_error(bomb), Contains("spec.yaml:13: the YAML's aliases expand it to more than 100000 nodes"));
+  CHECK_THAT(spec_error(s + "x: " + std::string(70, '[') + std::string(70, ']') + "\n"), Contains("YAML nesting deeper than 64 levels"));
   CHECK_THAT(spec_error(with("[300, 360]", "[360, 300]")), Contains("spec.yaml:3: parameters.machine.base_radius: empty range"));
   CHECK_THAT(spec_error(with("[300, 360]", "[300, 300]")), Contains("empty range"));
   CHECK_THAT(spec_error(with("machine.base_radius", "machine.base_radios")),

@@ -159,12 +159,11 @@ DesignSpec parse_design_spec(std::string_view text, const std::string& source, c
   const Reader in(source);
   YAML::Node root;
   try {
-    root = YAML::Load(std::string(text));
+    root = load_yaml(std::string(text), source);
   } catch (const YAML::Exception& e) {
     throw ConfigError(format("%s:%d: (YAML): %s", source.c_str(), e.mark.line + 1, e.msg.c_str()));
   }
   if (!root.IsMap()) in.fail(root, "(top level)", "a design spec is a map of keys (docs/design.md)");
-  reject_duplicate_keys(root, source);
   in.only_keys(root, "", {"base", "parameters", "constraints", "objectives", "search", "evaluation"});
   DesignSpec spec;
   spec.source = source;

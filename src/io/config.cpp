@@ -273,26 +273,15 @@ Config parse_config(std::string_view text, const std::string& source) {
   const Reader in(source);
   if (text.size() > kMaxConfigBytes)
     throw ConfigError(source + ": the config is larger than " + std::to_string(kMaxConfigBytes) + " bytes");
-  // yaml-cpp recurses once per nested flow collection: bound the depth before it parses.
-  int depth = 0, line = 1;
-  for (char ch : text) {
-    if (ch == '\n') ++line;
-    if (ch == '[' || ch == '{') ++depth;
-    if (ch == ']' || ch == '}') --depth;
-    if (depth > kMaxConfigNesting)
-      throw ConfigError(source + ":" + std::to_string(line) + ": YAML nesting deeper than " +
-                        std::to_string(kMaxConfigNesting) + " levels");
-  }
   YAML::Node root;
   try {
-    root = YAML::Load(std::string(text));
+    root = load_yaml(std::string(text), source);
   } catch (const YAML::Exception& e) {
     std::ostringstream os;
     os << source << ':' << e.mark.line + 1 << ": YAML syntax error: " << e.msg;
     throw ConfigError(os.str());
   }
   if (!root.IsMap()) throw ConfigError(source + ": the config must be a YAML map with keys machine, inputs, workspace");
-  reject_duplicate_keys(root, source);
   Config c;
   c.text = std::string(text);
   c.source = source;

@@ -9,8 +9,11 @@
 #include <sstream>
 #include <string>
 #include <unordered_map>
+#include <vector>
+#include <algorithm>
 
 #include <Eigen/Core>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include "io/config.hpp"
@@ -139,25 +142,153 @@ inline Cube read_cube(const Reader& in, const YAML::Node& node, const std::strin
   return cube;
 }
 
-/// Throws ConfigError "SOURCE:LINE: PATH: duplicate key (first on line L)" for the first key
-/// that a map at any depth holds twice.
-inline void reject_duplicate_keys(const YAML::Node& node, const std::string& source, const std::string& path = "") {
-  if (node.IsMap()) {
-    std::unordered_map<std::string, int> first_line;
-    for (const auto& kv : node) {
-      if (!kv.first.IsScalar()) continue;
-      const std::string key = kv.first.Scalar();
-      const int line = kv.first.Mark().line + 1;
-      const auto [it, inserted] = first_line.emplace(key, line);
-      if (!inserted)
-        throw ConfigError(source + ":" + std::to_string(line) + ": " + path + key + ": duplicate key (first on line " +
-                          std::to_string(it->second) + ")");
-      reject_duplicate_keys(kv.second, source, path + key + ".");
-    }
-  } else if (node.IsSequence()) {
-    int i = 0;
-    for (const auto& item : node) reject_duplicate_keys(item, source, path.substr(0, path.empty() ? 0 : path.size() - 1) + "[" + std::to_string(i++) + "].");
+/// The most nodes a YAML input may hold with its aliases expanded (the paper's config has about 120;
+/// a config of 7 levels of 10 nested aliases would hold 10^7).
+inline constexpr long long kMaxYamlNodes = 100000;
+
+namespace detail {
+
+/// One pass over the events of a YAML document, before any alias is expanded: rejects the first
+/// key that a map holds twice, and counts the nodes the document would have with every alias
+/// expanded, so that no later walk of the tree can take longer than kMaxYamlNodes visits.
+class YamlEventCheck : public YAML::EventHandler {
+ public:
+  explicit YamlEventCheck(std::string source) : source_(std::move(source)) {}
+
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override { leaf(mark, anchor, nullptr, 1); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    const auto it = anchors_.find(anchor);
+    const long long weight = it == anchors_.end() ? 1 : it->second.weight;
+    const std::string* scalar = it != anchors_.end() && it->second.is_scalar ? &it->second.scalar : nullptr;
+    leaf(mark, 0, scalar, weight);
   }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor, const std::string& value) override {
+    leaf(mark, anchor, &value, 1);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor, YAML::EmitterStyle::value) override {
+    open(mark, anchor, false);
+  }
+  void OnSequenceEnd() override { close(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor, YAML::EmitterStyle::value) override {
+    open(mark, anchor, true);
+  }
+  void OnMapEnd() override { close(); }
+
+ private:
+  struct Frame {
+    bool is_map = false;
+    YAML::anchor_t anchor = 0;
+    long long weight = 1;        // this node and every node below it, aliases expanded
+    std::string path;            // this node's own path with a trailing dot ("machine.", "" at the top)
+    long index = 0;              // the sequence's next item, or the map's next entry (key, value)
+    bool at_key = true;          // a map: the next node is a key
+    std::string value_key;       // a map: the key of the value that comes next ("" if not a name)
+    std::unordered_map<std::string, int> first_line;
+  };
+  struct Anchored {
+    long long weight = 1;
+    bool is_scalar = false;
+    std::string scalar;
+  };
+
+  /// The path of the node that comes next in the innermost collection ("" at the top).
+  std::string child_path() const {
+    if (stack_.empty()) return "";
+    const Frame& f = stack_.back();
+    if (f.is_map) return f.path + f.value_key + ".";
+    std::string p = f.path.empty() ? "" : f.path.substr(0, f.path.size() - 1);
+    return p + "[" + std::to_string(f.index) + "].";
+  }
+
+  /// Adds a node of `weight` nodes (expanded) to the innermost collection.
+  void add_weight(long long weight) {
+    if (stack_.empty()) return;
+    Frame& f = stack_.back();
+    f.weight = std::min(f.weight + weight, kMaxYamlNodes + 1);
+    if (f.weight > kMaxYamlNodes)
+      throw ConfigError(source_ + ":" + std::to_string(line_) + ": the YAML's aliases expand it to more than " +
+                        std::to_string(kMaxYamlNodes) + " nodes (refused: a config has a few hundred)");
+  }
+
+  /// A node has been read: a key or a value of the innermost map, or an item of a sequence.
+  void advance(const YAML::Mark& mark, const std::string* scalar) {
+    if (stack_.empty()) return;
+    Frame& f = stack_.back();
+    if (!f.is_map) {
+      ++f.index;
+      return;
+    }
+    if (f.at_key) {
+      f.value_key.clear();
+      if (scalar != nullptr) {
+        const int line = mark.line + 1;
+        const auto [it, inserted] = f.first_line.emplace(*scalar, line);
+        if (!inserted)
+          throw ConfigError(source_ + ":" + std::to_string(line) + ": " + f.path + *scalar + ": duplicate key (first on line " +
+                            std::to_string(it->second) + ")");
+        f.value_key = *scalar;
+      }
+    }
+    f.at_key = !f.at_key;
+  }
+
+  void leaf(const YAML::Mark& mark, YAML::anchor_t anchor, const std::string* scalar, long long weight) {
+    line_ = mark.line + 1;
+    add_weight(weight);
+    if (anchor != 0) anchors_[anchor] = Anchored{weight, scalar != nullptr, scalar != nullptr ? *scalar : std::string()};
+    advance(mark, scalar);
+  }
+
+  void open(const YAML::Mark& mark, YAML::anchor_t anchor, bool is_map) {
+    line_ = mark.line + 1;
+    Frame f;
+    f.is_map = is_map;
+    f.anchor = anchor;
+    f.path = child_path();
+    stack_.push_back(std::move(f));
+  }
+
+  void close() {
+    Frame f = std::move(stack_.back());
+    stack_.pop_back();
+    if (f.anchor != 0) anchors_[f.anchor] = Anchored{f.weight, false, {}};
+    add_weight(f.weight);
+    advance(YAML::Mark(), nullptr);
+  }
+
+  std::string source_;
+  std::vector<Frame> stack_;
+  std::unordered_map<YAML::anchor_t, Anchored> anchors_;
+  int line_ = 0;
+};
+
+}  // namespace detail
+
+/// Parses the first document of `text`: throws ConfigError "SOURCE:LINE: PATH: duplicate key
+/// (first on line L)" for the first key that a map at any depth holds twice, and refuses a
+/// document whose aliases would expand it beyond kMaxYamlNodes nodes, both in one pass over the
+/// parser's events before any alias is expanded, and flow nesting deeper than kMaxConfigNesting
+/// (so that loading is bounded in time and memory whatever the input). A syntax error is yaml-cpp's YAML::Exception, for the caller to word.
+inline YAML::Node load_yaml(const std::string& text, const std::string& source) {
+  // yaml-cpp recurses once per nested flow collection: bound the depth before it parses.
+  int depth = 0, line = 1;
+  for (char ch : text) {
+    if (ch == '\n') ++line;
+    if (ch == '[' || ch == '{') ++depth;
+    if (ch == ']' || ch == '}') --depth;
+    if (depth > kMaxConfigNesting)
+      throw ConfigError(source + ":" + std::to_string(line) + ": YAML nesting deeper than " +
+                        std::to_string(kMaxConfigNesting) + " levels");
+  }
+  {
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    detail::YamlEventCheck check(source);
+    parser.HandleNextDocument(check);
+  }
+  return YAML::Load(text);
 }
 
 }  // namespace tricept::app
