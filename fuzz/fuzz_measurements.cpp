@@ -38,9 +38,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const app::UsageError&) {
     return 0;
   }
-  if (table.rows.size() != table.lines.size()) std::abort();
-  for (const auto& row : table.rows)
-    if (row.size() != table.header.size()) std::abort();  // the parser checks every row's width
+  // Every field reads as a finite number within the bound or is refused with a UsageError.
+  for (std::size_t r = 0; r < table.size(); ++r)
+    for (int c = 0; c < static_cast<int>(table.header.size()); ++c) {
+      try {
+        const double v = table.number(r, c);
+        if (!std::isfinite(v) || std::abs(v) > 1e9) std::abort();
+      } catch (const app::UsageError&) {
+      }
+    }
   try {
     for (const ToolPointMeasurement& m : app::measurements_from_csv(table, instrument, tracker)) {
       if (!m.commanded.allFinite() || !m.point.allFinite() || !m.sigma.allFinite() || !std::isfinite(m.temperature_deviation_K)) std::abort();

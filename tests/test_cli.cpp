@@ -690,3 +690,25 @@ workspace:
   CHECK_THAT(zero.err, Contains("--tol: Value 0 not in range [1e-09, 0.5]"));
   CHECK(run("certify --tol abc").code == 2);
 }
+
+TEST_CASE("Options and arguments take the one number rule: hex, inf, padding and a fraction for a count refused", "[cli][numbers]") {
+  const auto refused = [](const std::string& args, const std::string& message) {
+    const Run r = run(args);
+    CAPTURE(args, r.err);
+    CHECK(r.code == 2);
+    CHECK(r.out.empty());
+    CHECK_THAT(r.err, Contains(message));
+  };
+  refused("sweep --grid 0x10", "--grid: '0x10' is not a number");  // CLI11 alone read 16
+  refused("sweep --grid 1e1", "--grid: '1e1' is not a whole number");
+  refused("sweep --grid ' 10'", "--grid: ' 10' is not a number");
+  refused("point 0 0 700 -k 0x2", "--coverage-factor: '0x2' is not a number");
+  refused("point 0 0 700 -k nan", "--coverage-factor: 'nan' is not a finite number");
+  refused("certify --tol 1e-400", "--tol: '1e-400' is out of the range of a double");
+  refused("point 0 0 0x2BC", "point: Z '0x2BC' is not a number");
+  refused("point 0 0 inf", "point: Z 'inf' is not a finite number");
+  // A leading + is a number everywhere.
+  const Run plus = run("point --json +2 0 +685 -k +2");
+  CHECK(plus.code == 0);
+  CHECK(plus.out == run("point --json 2 0 685 -k 2").out);
+}

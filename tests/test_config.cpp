@@ -6,6 +6,9 @@
 #include <catch2/catch.hpp>
 
 #include "io/config.hpp"
+#include "io/errors.hpp"
+#include "io/measurements.hpp"
+#include "io/text.hpp"
 #include "tricept/analysis.hpp"
 
 using namespace tricept;
@@ -406,4 +409,72 @@ TEST_CASE("paper_design_of recognises the paper's joint layout in a geometry, an
   CircularDesign rotated = paper;  // all three turned by 10 deg: the same machine in another frame, not the paper's layout
   for (double& t : rotated.joint_angles) t += 10.0 * std::acos(-1.0) / 180.0;
   CHECK_FALSE(paper_design_of(make_geometry(rotated)).has_value());
+}
+
+TEST_CASE("One number rule (io/text.hpp read_number), each case once; every reader applies it", "[config][numbers]") {
+  struct Case {
+    const char* text;
+    NumberStatus status;
+    double value;
+  };
+  const auto c = GENERATE(values<Case>({
+      {"330", NumberStatus::ok, 330.0},           {"+330.0", NumberStatus::ok, 330.0},  // a leading +
+      {"-330.25", NumberStatus::ok, -330.25},     {"5.", NumberStatus::ok, 5.0},
+      {".5", NumberStatus::ok, 0.5},              {"-.5", NumberStatus::ok, -0.5},
+      {"1e3", NumberStatus::ok, 1000.0},          {"1E-3", NumberStatus::ok, 0.001},  // exponents
+      {"+1e+3", NumberStatus::ok, 1000.0},        {"4.9e-324", NumberStatus::ok, 4.9e-324},  // a subnormal reads
+      {"0.1", NumberStatus::ok, 0.1},             {"-0", NumberStatus::ok, -0.0},
+      {"", NumberStatus::empty, 0},               {" 1", NumberStatus::not_a_number, 0},  // no padding
+      {"1 ", NumberStatus::not_a_number, 0},      {"0x10", NumberStatus::not_a_number, 0},  // no hex
+      {"0x1p3", NumberStatus::not_a_number, 0},   {"1_000", NumberStatus::not_a_number, 0},
+      {"1,5", NumberStatus::not_a_number, 0},     {"1e", NumberStatus::not_a_number, 0},
+      {"1e+", NumberStatus::not_a_number, 0},     {"+-1", NumberStatus::not_a_number, 0},
+      {"++1", NumberStatus::not_a_number, 0},     {"--1", NumberStatus::not_a_number, 0},
+      {"+", NumberStatus::not_a_number, 0},       {"-", NumberStatus::not_a_number, 0},
+      {".", NumberStatus::not_a_number, 0},       {"e5", NumberStatus::not_a_number, 0},
+      {"1.2.3", NumberStatus::not_a_number, 0},   {"330mm", NumberStatus::not_a_number, 0},
+      {"inf", NumberStatus::not_finite, 0},       {"-inf", NumberStatus::not_finite, 0},
+      {"+Infinity", NumberStatus::not_finite, 0}, {"nan", NumberStatus::not_finite, 0},
+      {"-NaN", NumberStatus::not_finite, 0},      {"nan(0x1)", NumberStatus::not_finite, 0},
+      {"1e999", NumberStatus::out_of_range, 0},   {"-1e999", NumberStatus::out_of_range, 0},
+      {"1e-400", NumberStatus::out_of_range, 0},  // would read as 0
+  }));
+  CAPTURE(c.text);
+  double v = 12345.0;
+  CHECK(read_number(c.text, v) == c.status);
+  if (c.status == NumberStatus::ok) {
+    CHECK(v == c.value);
+    CHECK(std::signbit(v) == std::signbit(c.value));
+  } else {
+    CHECK(v == 12345.0);  // untouched
+  }
+}
+
+TEST_CASE("The readers share the number rule: a leading + everywhere, hex nowhere", "[config][numbers]") {
+  // YAML: the config.
+  CHECK(closed_form_design(parse_config(with("base_radius: 330.0", "base_radius: +330.0"), "t"))->base_radius == 330.0);
+  CHECK_THAT(error_of(with("base_radius: 330.0", "base_radius: 0x14A")), Contains("wrong type: expected a number, got \"0x14A\""));
+  CHECK_THAT(error_of(with("base_radius: 330.0", "base_radius: 1e999")), Contains("not a finite number: 1e999"));
+  // CSV: the measurements.
+  const CsvTable t = parse_csv("A0,x,id\n+700.5,0x10,007\n-1e3,inf,p2\n", "m.csv");
+  CHECK(t.number(0, 0) == 700.5);
+  CHECK(t.number(1, 0) == -1000.0);
+  CHECK(t.text(0, 2) == "007");  // an id keeps its text
+  const auto csv_error = [&](std::size_t r, int col) {
+    try {
+      (void)t.number(r, col);
+    } catch (const UsageError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  CHECK(csv_error(0, 1) == "m.csv:2: column x: not a number: \"0x10\"");
+  CHECK(csv_error(1, 1) == "m.csv:3: column x: not a finite number: \"inf\"");
+  const CsvTable big = parse_csv("x\n2e9\n\n", "b.csv");
+  try {
+    (void)big.number(0, 0);
+    FAIL("2e9 read");
+  } catch (const UsageError& e) {
+    CHECK(std::string(e.what()) == "b.csv:2: column x: out of range: |value| must be at most 1e9, got 2e9");
+  }
 }

@@ -2,6 +2,9 @@
 // dense sample; the largest cube with a margin; the design spec's parsing, errors and configs; the
 // screening designs and the Pareto front.
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
 #include <random>
 #include <set>
 
@@ -207,6 +210,22 @@ TEST_CASE("Design spec: the base point, configs of designs, the tolerance cost",
   CHECK(f.model.geometry.stroke_max == 850.0);
   CHECK(std::sqrt(f.model.U_x(0, 0)) == Approx(0.02 / std::sqrt(3.0)).epsilon(1e-14));
   CHECK(f.model.U_x(1, 1) == fs.base.model.U_x(1, 1));
+}
+
+TEST_CASE("A design's base config is read by the config's number rule (+330.0 was 'not a number')", "[design][spec][numbers]") {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("tricept-spec-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::string base(app::paper_config_text());
+  const std::size_t at = base.find("base_radius: 330");
+  REQUIRE(at != std::string::npos);
+  base.replace(at, 16, "base_radius: +330");
+  std::ofstream(dir / "base.yaml") << base;
+  std::string spec = kSpec;
+  spec.replace(spec.find("base: paper"), 11, "base: base.yaml");
+  const app::DesignSpec s = app::parse_design_spec(spec, "spec.yaml", dir.string());
+  REQUIRE(s.base_point);
+  CHECK(*s.base_point == std::vector<double>{330.0, 0.005});
+  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("Design spec errors name the file, the line, the key and the reason", "[design][spec][errors]") {

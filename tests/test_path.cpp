@@ -150,7 +150,7 @@ TEST_CASE("path: bad input is one line with where and why, exit 2, no output fil
     const char* message;
   };
   const Case cases[] = {
-      {"bad-number.csv", "x,y,z\n1,2,3\n1,abc,3\n", "bad-number.csv:3:3: 'abc' is not a finite number (column y)"},
+      {"bad-number.csv", "x,y,z\n1,2,3\n1,abc,3\n", "bad-number.csv:3:3: 'abc' is not a number (column y)"},
       {"no-column.csv", "x,y,q\n1,2,3\n", "the header has no column 'z'"},
       {"fields.csv", "x,y,z\n1,2\n", ":2: expected 3 fields as in the header, got 2"},
       {"empty.csv", "", "no points"},

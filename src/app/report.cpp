@@ -22,6 +22,7 @@
 #include "io/errors.hpp"
 #include "io/interrupt.hpp"
 #include "app/options.hpp"
+#include "io/measurements.hpp"
 #include "io/output.hpp"
 #include "report/html.hpp"
 #include "report/page.hpp"
@@ -291,24 +292,6 @@ std::size_t dominant_input(const ordered_json& rows) {
 
 // ---- 5. Maps ---------------------------------------------------------------------------------
 
-/// Reads a CSV of numbers (comment lines '#', one header line).
-std::vector<std::vector<std::string>> read_csv(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("report: cannot read " + path.string());
-  std::vector<std::vector<std::string>> rows;
-  std::string line;
-  bool header = false;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    if (!header) {
-      header = true;
-      continue;
-    }
-    rows.push_back(split_list(line));
-  }
-  return rows;
-}
-
 Section maps_section(const Config& config, const ordered_json& budget) {
   require_cube(config, "report");
   // The maps command into a scratch folder beside nothing of the user's ($TMPDIR, else /tmp),
@@ -339,8 +322,9 @@ Section maps_section(const Config& config, const ordered_json& budget) {
   s.reading = format("On the cube's faces sqrt(lambda_max(U_y)) ranges from %.4f to %.4f um, largest at Q = %s mm.",
                      1e3 * faces["min"].get<double>(), 1e3 * faces["max"].get<double>(), point_text(faces["max_at"]).c_str());
   std::map<std::string, std::vector<std::array<double, 3>>> by_face;
-  for (const auto& row : read_csv(dir / "largest_uncertainty_faces.csv"))
-    by_face[row[0]].push_back({std::stod(row[1]), std::stod(row[2]), std::stod(row[6])});
+  const CsvTable face_table = read_csv_file((dir / "largest_uncertainty_faces.csv").string(), {"face"});
+  for (std::size_t r = 0; r < face_table.size(); ++r)
+    by_face[face_table.text(r, 0)].push_back({face_table.number(r, 1), face_table.number(r, 2), face_table.number(r, 6)});
   const char* axis = "xyz";
   std::string figs;
   for (const char* face : {"x-", "x+", "y-", "y+", "z-", "z+"}) {
@@ -376,8 +360,9 @@ Section maps_section(const Config& config, const ordered_json& budget) {
       if (fs::exists(f) && index >= 0) {
         // A base matrix's map is A E A^T for a unit E (mm^2/mm^2): times the input's variance, its
         // contribution to the variance [mm^2].
-        for (const auto& row : read_csv(f))
-          pts.push_back({std::stod(row[0]), std::stod(row[1]), std::stod(row[2]) * config.model.U_x(index, index)});
+        const CsvTable t = read_csv_file(f.string());
+        for (std::size_t r = 0; r < t.size(); ++r)
+          pts.push_back({t.number(r, 0), t.number(r, 1), t.number(r, 2) * config.model.U_x(index, index)});
         title = "u(" + std::string(kAxisNames[k]) + ")^2 from " + name + ", max over each ray";
         by_input = true;
       }
@@ -385,7 +370,8 @@ Section maps_section(const Config& config, const ordered_json& budget) {
     if (pts.empty()) {
       const fs::path f = dir / ("direct_" + element + "_max.csv");
       if (!fs::exists(f)) continue;
-      for (const auto& row : read_csv(f)) pts.push_back({std::stod(row[0]), std::stod(row[1]), std::stod(row[2])});
+      const CsvTable t = read_csv_file(f.string());
+      for (std::size_t r = 0; r < t.size(); ++r) pts.push_back({t.number(r, 0), t.number(r, 1), t.number(r, 2)});
       title = "u(" + std::string(kAxisNames[k]) + ")^2, max over each ray";
     }
     html::HeatMap m = grid_map(pts);

@@ -12,6 +12,7 @@
 #include "app/analyses.hpp"
 #include "app/options.hpp"
 #include "io/output.hpp"
+#include "io/text.hpp"
 #include "tricept/version.hpp"
 
 namespace tricept::cli {
@@ -37,9 +38,8 @@ struct Command {
 CLI::Validator in_range(app::Bounds b) {
   return CLI::Validator(
       [b](std::string& text) -> std::string {
-        char* end = nullptr;
-        const double v = std::strtod(text.c_str(), &end);
-        if (text.empty() || end != text.c_str() + text.size()) return {};
+        double v = 0.0;
+        if (app::read_number(text, v) != app::NumberStatus::ok) return {};  // number_rule() words it
         return app::range_violation(text, v, b);
       },
       "in [" + app::exact_number(b.lo) + ", " + app::exact_number(b.hi) + "]");
@@ -51,12 +51,40 @@ CLI::Validator in_range(app::Bounds b) {
 CLI::Validator positive() {
   return CLI::Validator(
       [](std::string& text) -> std::string {
-        char* end = nullptr;
-        const double v = std::strtod(text.c_str(), &end);
-        if (text.empty() || end != text.c_str() + text.size()) return {};
+        double v = 0.0;
+        if (app::read_number(text, v) != app::NumberStatus::ok) return {};  // number_rule() words it
         return app::positivity_violation(text, v);
       },
       "positive");
+}
+
+/// The project's one number rule (app::read_number) for a FLOAT option, and for an INT option
+/// decimal digits with an optional sign: CLI11's own conversion would take hex (0x10, 0x1p3),
+/// octal and binary prefixes, inf and nan, and a leading space.
+CLI::Validator number_rule(bool integer) {
+  return CLI::Validator(
+      [integer](std::string& text) -> std::string {
+        double v = 0.0;
+        const app::NumberStatus st = app::read_number(text, v);
+        if (st != app::NumberStatus::ok) return "'" + text + "' is " + app::number_problem(st);
+        if (integer) {
+          const std::size_t digits = text[0] == '+' || text[0] == '-' ? 1 : 0;
+          if (digits == text.size() || text.find_first_not_of("0123456789", digits) != std::string::npos)
+            return "'" + text + "' is not a whole number";
+        }
+        return {};
+      },
+      "");
+}
+
+/// Adds number_rule to every FLOAT and INT option of `app`'s subcommands.
+void apply_number_rule(CLI::App& app) {
+  for (CLI::App* sub : app.get_subcommands({}))
+    for (CLI::Option* opt : sub->get_options()) {
+      const std::string type = opt->get_type_name();
+      if (type.rfind("FLOAT", 0) == 0) opt->check(number_rule(false));
+      if (type.rfind("INT", 0) == 0 || type.rfind("UINT", 0) == 0) opt->check(number_rule(true));
+    }
 }
 
 /// The action chosen on the command line, run after parsing with the command line as typed.
@@ -301,7 +329,6 @@ void setup_cube(CLI::App& app, Action& action) {
 
 void setup_fk(CLI::App& app, Action& action) {
   auto c = std::make_shared<Command<app::FkOptions>>();
-  app::FkOptions* o = &c->options;
   CLI::App* sub = app.add_subcommand("fk", "Forward kinematics: rod lengths A0 A1 A-1 -> pose and end point Q");
   add_common_options(*sub, *c);
   sub->add_option("rods", c->coordinates, "A0 A1 A-1, the commanded rod lengths [mm] (joint to joint unless the config has a rod calibration)")->expected(3)->required();
@@ -310,7 +337,6 @@ void setup_fk(CLI::App& app, Action& action) {
 
 void setup_ik(CLI::App& app, Action& action) {
   auto c = std::make_shared<Command<app::IkOptions>>();
-  app::IkOptions* o = &c->options;
   CLI::App* sub = app.add_subcommand("ik", "Inverse kinematics: end point Q -> pose (alpha, beta, z) and rod lengths");
   add_common_options(*sub, *c);
   sub->add_option("coordinates", c->coordinates, "X Y Z of the end point in the fixed frame [mm]")
@@ -465,6 +491,7 @@ void setup_app(CLI::App& app, Action& action) {
   setup_plan(app, action);
   setup_report(app, action);
   setup_design(app, action);
+  apply_number_rule(app);
 }
 
 const char* const kAppDescription =

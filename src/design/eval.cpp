@@ -17,6 +17,7 @@
 #include "io/interrupt.hpp"
 #include "io/output.hpp"
 #include "io/sha256.hpp"
+#include "io/text.hpp"
 #include "tricept/support/parallel.hpp"
 
 namespace tricept::app {
@@ -33,10 +34,7 @@ int status_index(const std::string& s) {
   return -1;
 }
 
-bool parse_num(const std::string& s, double& v) {
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-  return r.ec == std::errc() && r.ptr == s.data() + s.size();
-}
+bool parse_num(const std::string& s, double& v) { return read_number(s, v) == NumberStatus::ok; }
 
 /// A record's numbers in one order, shared by the checkpoint's columns (after the status) and the
 /// MPI messages (after the id and status): violation, the largest cube (side, centre), the

@@ -11,6 +11,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "io/output.hpp"
+#include "io/text.hpp"
 #include "tricept/model/geometry.hpp"
 
 namespace tricept::app {
@@ -107,8 +108,7 @@ YAML::Node locate(YAML::Node root, const std::string& path, std::string& why) {
     return YAML::Node(YAML::NodeType::Undefined);
   }
   const std::string& s = view.Scalar();
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (r.ec != std::errc() || r.ptr != s.data() + s.size()) {
+  if (read_number(s, v) != NumberStatus::ok) {
     why = "not a number in the base config ('" + s + "')";
     return YAML::Node(YAML::NodeType::Undefined);
   }

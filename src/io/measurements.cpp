@@ -4,6 +4,8 @@
 #include <charconv>
 #include <iterator>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -16,15 +18,16 @@
 namespace tricept::app {
 namespace {
 
-std::string trim(std::string_view s) {
+std::string_view trim(std::string_view s) {
   std::size_t a = 0, b = s.size();
   while (a < b && (s[a] == ' ' || s[a] == '\t')) ++a;
   while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t')) --b;
-  return std::string(s.substr(a, b - a));
+  return s.substr(a, b - a);
 }
 
-std::vector<std::string> split(std::string_view line) {
-  std::vector<std::string> out;
+/// The fields of a line, padding stripped, into `out` (reused from line to line).
+void split(std::string_view line, std::vector<std::string_view>& out) {
+  out.clear();
   std::size_t start = 0;
   for (std::size_t i = 0; i <= line.size(); ++i) {
     if (i == line.size() || line[i] == ',') {
@@ -32,10 +35,106 @@ std::vector<std::string> split(std::string_view line) {
       start = i + 1;
     }
   }
-  return out;
 }
 
+constexpr double kMaxCsvMagnitude = 1e9;
+
+/// Reads a CSV a line at a time into a table: the header, then the records.
+class CsvParser {
+ public:
+  CsvParser(const std::string& source, const std::vector<std::string>& text_columns) : text_columns_(text_columns) {
+    table_.source = source;
+  }
+
+  void line(std::string_view l) {
+    ++line_;
+    if (line_ == 1 && l.size() >= 3 && static_cast<unsigned char>(l[0]) == 0xEF && static_cast<unsigned char>(l[1]) == 0xBB &&
+        static_cast<unsigned char>(l[2]) == 0xBF)
+      l.remove_prefix(3);  // a UTF-8 byte order mark
+    const std::string& source = table_.source;
+    if (l.size() > kMaxCsvLine)
+      throw UsageError(source + ":" + std::to_string(line_) + ": line longer than " + std::to_string(kMaxCsvLine) + " bytes");
+    if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
+    if (std::memchr(l.data(), '\0', l.size()) != nullptr)
+      throw UsageError(source + ":" + std::to_string(line_) + ": a NUL byte: not a text file");
+    const std::string_view trimmed = trim(l);
+    if (trimmed.empty() || trimmed[0] == '#') return;
+    split(l, fields_);
+    if (table_.header.empty()) {
+      for (std::size_t c = 0; c < fields_.size(); ++c) {
+        if (fields_[c].empty())
+          throw UsageError(source + ":" + std::to_string(line_) + ": header: column " + std::to_string(c + 1) + " has no name");
+        for (std::size_t d = 0; d < c; ++d)
+          if (fields_[d] == fields_[c])
+            throw UsageError(source + ":" + std::to_string(line_) + ": header: column '" + std::string(fields_[c]) + "' given twice");
+      }
+      table_.set_header(std::vector<std::string>(fields_.begin(), fields_.end()), text_columns_);
+      return;
+    }
+    if (fields_.size() != table_.header.size())
+      throw UsageError(source + ":" + std::to_string(line_) + ": " + std::to_string(fields_.size()) + " fields, the header has " +
+                       std::to_string(table_.header.size()));
+    table_.add_record(fields_, line_);
+  }
+
+  CsvTable finish() {
+    if (table_.header.empty()) throw UsageError(table_.source + ": empty: no header row");
+    if (table_.size() == 0) throw UsageError(table_.source + ": no records after the header row");
+    return std::move(table_);
+  }
+
+ private:
+  CsvTable table_;
+  const std::vector<std::string>& text_columns_;
+  std::vector<std::string_view> fields_;
+  int line_ = 0;
+};
+
 }  // namespace
+
+void CsvTable::set_header(std::vector<std::string> names, const std::vector<std::string>& text_columns) {
+  header = std::move(names);
+  text_index_.assign(header.size(), -1);
+  text_columns_ = 0;
+  for (std::size_t c = 0; c < header.size(); ++c) {
+    const std::string n = lower_case(header[c]);
+    const bool listed = std::find(text_columns.begin(), text_columns.end(), header[c]) != text_columns.end();
+    if (n == "id" || n == "point" || n == "name" || listed) text_index_[c] = text_columns_++;
+  }
+}
+
+void CsvTable::add_field(std::string_view text, std::size_t column) {
+  if (text_index_[column] >= 0) texts_.emplace_back(text);
+  double v = 0.0;
+  if (read_number(text, v) == NumberStatus::ok && std::abs(v) <= kMaxCsvMagnitude) {
+    values_.push_back(v);
+  } else {
+    others_.emplace_back(values_.size(), std::string(text));
+    values_.push_back(std::numeric_limits<double>::quiet_NaN());
+  }
+}
+
+void CsvTable::add_record(const std::vector<std::string_view>& fields, int line) {
+  for (std::size_t c = 0; c < fields.size(); ++c) add_field(fields[c], c);
+  lines.push_back(line);
+}
+
+void CsvTable::add_record_from(const std::vector<std::pair<const CsvTable*, std::pair<std::size_t, int>>>& fields, int line) {
+  for (std::size_t k = 0; k < fields.size(); ++k) {
+    const CsvTable& t = *fields[k].first;
+    const auto [r, c] = fields[k].second;
+    const std::size_t cell = r * t.header.size() + static_cast<std::size_t>(c);
+    if (text_index_[k] >= 0) texts_.push_back(t.is_text_column(c) ? t.text(r, c) : std::string());
+    if (const std::string* other = t.other_text(cell)) others_.emplace_back(values_.size(), *other);
+    values_.push_back(t.values_[cell]);
+  }
+  lines.push_back(line);
+}
+
+const std::string* CsvTable::other_text(std::size_t cell) const {
+  const auto it = std::lower_bound(others_.begin(), others_.end(), cell, [](const auto& o, std::size_t k) { return o.first < k; });
+  return it != others_.end() && it->first == cell ? &it->second : nullptr;
+}
 
 int CsvTable::column(std::string_view name) const {
   for (std::size_t c = 0; c < header.size(); ++c)
@@ -50,67 +149,37 @@ int CsvTable::require(std::string_view name) const {
 }
 
 double CsvTable::number(std::size_t r, int c) const {
-  const std::string& s = rows[r][static_cast<std::size_t>(c)];
+  const std::size_t cell = r * header.size() + static_cast<std::size_t>(c);
+  const std::string* s = other_text(cell);
+  if (s == nullptr) return values_[cell];
   const std::string where = source + ":" + std::to_string(lines[r]) + ": column " + header[static_cast<std::size_t>(c)];
-  if (s.empty()) throw UsageError(where + ": empty, expected a number");
   double v = 0.0;
-  const char* first = s.data();
-  const char* last = s.data() + s.size();
-  if (*first == '+') ++first;
-  const auto [ptr, ec] = std::from_chars(first, last, v);
-  if (ec == std::errc::result_out_of_range) throw UsageError(where + ": out of range: " + s);
-  if (ec != std::errc() || ptr != last) throw UsageError(where + ": not a number: \"" + s + "\"");
-  if (!std::isfinite(v)) throw UsageError(where + ": not a finite number: " + s);
-  if (std::abs(v) > 1e9) throw UsageError(where + ": out of range: |value| must be at most 1e9, got " + s);
-  return v;
+  const NumberStatus st = read_number(*s, v);
+  if (st == NumberStatus::empty) throw UsageError(where + ": empty, expected a number");
+  if (st == NumberStatus::ok)  // read, but beyond the bound
+    throw UsageError(where + ": out of range: |value| must be at most 1e9, got " + *s);
+  throw UsageError(where + ": " + number_problem(st) + ": \"" + *s + "\"");
 }
 
-CsvTable parse_csv(std::string_view text, const std::string& source) {
-  CsvTable t;
-  t.source = source;
-  if (text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF && static_cast<unsigned char>(text[1]) == 0xBB &&
-      static_cast<unsigned char>(text[2]) == 0xBF)
-    text.remove_prefix(3);  // a UTF-8 byte order mark
+const std::string& CsvTable::text(std::size_t r, int c) const {
+  return texts_[r * static_cast<std::size_t>(text_columns_) + static_cast<std::size_t>(text_index_[static_cast<std::size_t>(c)])];
+}
+
+CsvTable parse_csv(std::string_view text, const std::string& source, const std::vector<std::string>& text_columns) {
+  CsvParser parser(source, text_columns);
   std::size_t pos = 0;
-  int line = 0;
   while (pos < text.size()) {
     std::size_t end = text.find('\n', pos);
     if (end == std::string_view::npos) end = text.size();
-    std::string_view l = text.substr(pos, end - pos);
+    parser.line(text.substr(pos, end - pos));
     pos = end + 1;
-    ++line;
-    if (l.size() > kMaxCsvLine)
-      throw UsageError(source + ":" + std::to_string(line) + ": line longer than " + std::to_string(kMaxCsvLine) + " bytes");
-    if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
-    for (char ch : l)
-      if (ch == '\0') throw UsageError(source + ":" + std::to_string(line) + ": a NUL byte: not a text file");
-    const std::string trimmed = trim(l);
-    if (trimmed.empty() || trimmed[0] == '#') continue;
-    std::vector<std::string> fields = split(l);
-    if (t.header.empty()) {
-      for (std::size_t c = 0; c < fields.size(); ++c) {
-        if (fields[c].empty()) throw UsageError(source + ":" + std::to_string(line) + ": header: column " + std::to_string(c + 1) + " has no name");
-        for (std::size_t d = 0; d < c; ++d)
-          if (fields[d] == fields[c])
-            throw UsageError(source + ":" + std::to_string(line) + ": header: column '" + fields[c] + "' given twice");
-      }
-      t.header = std::move(fields);
-      continue;
-    }
-    if (fields.size() != t.header.size())
-      throw UsageError(source + ":" + std::to_string(line) + ": " + std::to_string(fields.size()) + " fields, the header has " +
-                       std::to_string(t.header.size()));
-    t.rows.push_back(std::move(fields));
-    t.lines.push_back(line);
   }
-  if (t.header.empty()) throw UsageError(source + ": empty: no header row");
-  if (t.rows.empty()) throw UsageError(source + ": no records after the header row");
-  return t;
+  return parser.finish();
 }
 
-CsvTable read_csv_file(const std::string& path) {
-  // Read in blocks, stopping one byte past the limit: a 10 GB file or an endless stream (stdin,
-  // /dev/zero) is refused after 1 GiB, not read whole into memory.
+CsvTable read_csv_file(const std::string& path, const std::vector<std::string>& text_columns) {
+  // Read in blocks and parsed a line at a time (the file is never held whole), stopping one byte
+  // past the limit: a 10 GB file or an endless stream (stdin, /dev/zero) is refused after 1 GiB.
   std::ifstream file;
   std::istream* in = &std::cin;
   if (path != "-") {
@@ -118,15 +187,39 @@ CsvTable read_csv_file(const std::string& path) {
     if (!file) throw UsageError(path + ": cannot open the file");
     in = &file;
   }
-  std::string text;
+  CsvParser parser(path == "-" ? "<stdin>" : path, text_columns);
+  std::string pending;  // the part of a line that the last block ended in
   std::vector<char> block(std::size_t(1) << 20);
+  std::size_t total = 0;
   while (*in) {
     in->read(block.data(), static_cast<std::streamsize>(block.size()));
-    text.append(block.data(), static_cast<std::size_t>(in->gcount()));
-    if (text.size() > kMaxCsvBytes) throw UsageError(path + ": larger than 1 GiB");
+    const std::size_t n = static_cast<std::size_t>(in->gcount());
+    total += n;
+    if (total > kMaxCsvBytes) throw UsageError(path + ": larger than 1 GiB");
+    std::string_view chunk(block.data(), n);
+    while (!chunk.empty()) {
+      const std::size_t nl = chunk.find('\n');
+      if (nl == std::string_view::npos) {
+        if (pending.size() + chunk.size() > kMaxCsvLine + 2) {  // the line is too long: let the parser say so
+          pending.append(chunk.substr(0, kMaxCsvLine + 2 - std::min(pending.size(), kMaxCsvLine + 2)));
+          parser.line(pending);
+        }
+        pending.append(chunk);
+        break;
+      }
+      if (pending.empty()) {
+        parser.line(chunk.substr(0, nl));
+      } else {
+        pending.append(chunk.substr(0, nl));
+        parser.line(pending);
+        pending.clear();
+      }
+      chunk.remove_prefix(nl + 1);
+    }
   }
   if (in->bad()) throw UsageError(path + ": cannot read the file");
-  return parse_csv(text, path == "-" ? "<stdin>" : path);
+  if (!pending.empty()) parser.line(pending);
+  return parser.finish();
 }
 
 std::optional<TrackerModel> tracker_from_options(const TrackerOptions& o, const std::string& command) {
@@ -183,7 +276,7 @@ std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const
   if (!in_file && !instrument && !tracker)
     throw UsageError(t.source + ": no standard uncertainty: give the columns sxx..szz, sx, sy, sz or sigma [mm], or --instrument A,B, or --tracker");
   std::vector<ToolPointMeasurement> out;
-  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+  for (std::size_t r = 0; r < t.size(); ++r) {
     ToolPointMeasurement m;
     m.commanded = Eigen::Vector3d(t.number(r, a0), t.number(r, a1), t.number(r, am1));
     m.point = unit_mm * Eigen::Vector3d(t.number(r, x), t.number(r, y), t.number(r, z));
@@ -221,9 +314,9 @@ std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const
       m.temperature_deviation_K = t.number(r, temp);
       if (m.temperature_deviation_K < -273.15 || m.temperature_deviation_K > 1000.0)
         throw UsageError(where + ": column " + t.header[static_cast<std::size_t>(temp)] + ": a temperature in degC within [-273.15, 1000], got " +
-                         t.rows[r][static_cast<std::size_t>(temp)]);
+                         format("%.17g", m.temperature_deviation_K));
     }
-    m.id = id >= 0 ? t.rows[r][static_cast<std::size_t>(id)] : std::to_string(t.lines[r]);
+    m.id = id >= 0 ? t.text(r, id) : std::to_string(t.lines[r]);
     m.line = t.lines[r];
     out.push_back(m);
   }
@@ -255,8 +348,8 @@ int id_column(const CsvTable& t, const char* what) {
 /// id -> row, refusing an id given twice or an empty one.
 std::vector<std::pair<std::string, std::size_t>> ids_of(const CsvTable& t, int c) {
   std::vector<std::pair<std::string, std::size_t>> out;
-  for (std::size_t r = 0; r < t.rows.size(); ++r) {
-    const std::string& id = t.rows[r][static_cast<std::size_t>(c)];
+  for (std::size_t r = 0; r < t.size(); ++r) {
+    const std::string& id = t.text(r, c);
     if (id.empty()) throw UsageError(t.source + ":" + std::to_string(t.lines[r]) + ": column " + t.header[static_cast<std::size_t>(c)] + ": an empty id");
     out.emplace_back(id, r);
   }
@@ -307,42 +400,45 @@ std::vector<ToolPointMeasurement> measurements_from_files(const CsvTable& poses,
   // the commanded lengths of the pose with the same id after them.
   CsvTable joined;
   joined.source = points.source;
-  joined.header.push_back("id");
+  std::vector<std::string> header{"id"};
+  std::vector<int> point_columns{qid};
   for (std::size_t c = 0; c < points.header.size(); ++c)
-    if (static_cast<int>(c) != qid) joined.header.push_back(lower_case(points.header[c]));
+    if (static_cast<int>(c) != qid) {
+      header.push_back(lower_case(points.header[c]));
+      point_columns.push_back(static_cast<int>(c));
+    }
   for (const char* a : {"A0", "A1", "A-1"}) {
     if (points.column(a) >= 0) throw UsageError(points.source + ": column " + a + " belongs in the poses file");
-    joined.header.push_back(a);
+    header.push_back(a);
   }
-  for (std::size_t c = 1; c < joined.header.size(); ++c)
+  for (std::size_t c = 1; c < header.size(); ++c)
     for (std::size_t d = 0; d < c; ++d)
-      if (joined.header[c] == joined.header[d])
-        throw UsageError(points.source + ": header: column '" + joined.header[c] + "' given twice (names are read in any case)");
-  std::vector<std::size_t> point_row(poses.rows.size());
+      if (header[c] == header[d])
+        throw UsageError(points.source + ": header: column '" + header[c] + "' given twice (names are read in any case)");
+  joined.set_header(std::move(header));
+  std::vector<std::size_t> point_row(poses.size());
   for (std::size_t i = 0; i < pose_ids.size(); ++i) point_row[pose_ids[i].second] = point_ids[i].second;
-  for (std::size_t r = 0; r < poses.rows.size(); ++r) {
+  std::vector<std::pair<const CsvTable*, std::pair<std::size_t, int>>> fields;
+  for (std::size_t r = 0; r < poses.size(); ++r) {
     for (int c : {a0, a1, am1})  // a bad number named by the poses file's line
       if (!(poses.number(r, c) > 0.0))
         throw UsageError(poses.source + ":" + std::to_string(poses.lines[r]) + ": column " + poses.header[static_cast<std::size_t>(c)] +
                          ": a commanded rod length must be positive");
     const std::size_t q = point_row[r];
-    std::vector<std::string> row;
-    row.push_back(points.rows[q][static_cast<std::size_t>(qid)]);
-    for (std::size_t c = 0; c < points.header.size(); ++c)
-      if (static_cast<int>(c) != qid) row.push_back(points.rows[q][c]);
-    for (int c : {a0, a1, am1}) row.push_back(poses.rows[r][static_cast<std::size_t>(c)]);
-    joined.rows.push_back(std::move(row));
-    joined.lines.push_back(points.lines[q]);
+    fields.clear();
+    for (int c : point_columns) fields.push_back({&points, {q, c}});
+    for (int c : {a0, a1, am1}) fields.push_back({&poses, {r, c}});
+    joined.add_record_from(fields, points.lines[q]);
   }
   std::vector<ToolPointMeasurement> out = measurements_from_csv(joined, instrument, tracker, unit_mm);
-  for (std::size_t r = 0; r < out.size(); ++r) out[r].id = poses.rows[r][static_cast<std::size_t>(pid)];
+  for (std::size_t r = 0; r < out.size(); ++r) out[r].id = poses.text(r, pid);
   return out;
 }
 
 std::vector<Eigen::Vector3d> commanded_from_csv(const CsvTable& t) {
   const int a0 = t.require("A0"), a1 = t.require("A1"), am1 = t.require("A-1");
   std::vector<Eigen::Vector3d> out;
-  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+  for (std::size_t r = 0; r < t.size(); ++r) {
     const Eigen::Vector3d c(t.number(r, a0), t.number(r, a1), t.number(r, am1));
     if (!(c.minCoeff() > 0.0))
       throw UsageError(t.source + ":" + std::to_string(t.lines[r]) + ": a commanded rod length must be positive");

@@ -4,6 +4,7 @@
 /// the columns (any order), one record a line, `#` lines comments, CRLF accepted. Every error is
 /// one line naming the file, the line and the column (UsageError: exit 2).
 
+#include <deque>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -19,25 +20,55 @@ namespace tricept::app {
 inline constexpr std::size_t kMaxCsvLine = 1 << 16;
 inline constexpr std::size_t kMaxCsvBytes = std::size_t(1) << 30;
 
-/// A CSV read whole: its header and the records with their line numbers.
+/// A CSV read whole: its header and the records with their line numbers, each field stored as
+/// the number it reads as (text_io's read_number, |value| <= 1e9) while the file is read, so
+/// that a table takes 8 bytes a field and 4 a record (a 100 MB file of short rows: about 1.3
+/// times its size), not a string a field. A field that is not such a number keeps its text, for
+/// the error that `number` gives if it is asked for; the fields of an id column (`id`, `point`
+/// or `name`, in any case) keep their text too.
 struct CsvTable {
   std::string source;
   std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  std::vector<int> lines;
+  std::vector<int> lines;  ///< each record's line in the file
+
+  /// The number of records.
+  std::size_t size() const { return lines.size(); }
   /// The index of a column, or -1.
   int column(std::string_view name) const;
   /// A required column's index; throws UsageError naming the file when it is missing.
   int require(std::string_view name) const;
   /// The number in row r, column c; throws UsageError "FILE:LINE: column NAME: ..." when it is not one.
   double number(std::size_t r, int c) const;
+  /// The text of row r in a column that keeps it (`is_text_column(c)`).
+  const std::string& text(std::size_t r, int c) const;
+  /// Whether column c keeps its fields' text: its name is id, point or name in any case.
+  bool is_text_column(int c) const { return text_index_[static_cast<std::size_t>(c)] >= 0; }
+
+  /// Sets the header (the parser's, or a join's) and which columns keep text: id, point and
+  /// name in any case, and those in `text_columns`.
+  void set_header(std::vector<std::string> names, const std::vector<std::string>& text_columns = {});
+  /// Appends a record read from `line` (one field per column, padding already stripped).
+  void add_record(const std::vector<std::string_view>& fields, int line);
+  /// Appends a record of fields copied from other tables: field k is column `from[k].second`
+  /// of row `from[k].first`'s table, `tables[k]`.
+  void add_record_from(const std::vector<std::pair<const CsvTable*, std::pair<std::size_t, int>>>& fields, int line);
+
+ private:
+  std::deque<double> values_;  // row-major, in blocks (no reallocation of the whole); NaN where `others_` has the text
+  std::vector<std::pair<std::size_t, std::string>> others_;  // (cell, text) of each field that is not a number, in order
+  std::vector<int> text_index_;                       // per column: its index among the text columns, or -1
+  std::vector<std::string> texts_;                    // row-major over the text columns
+  int text_columns_ = 0;
+  const std::string* other_text(std::size_t cell) const;
+  void add_field(std::string_view text, std::size_t column);
 };
 
-/// Parses CSV text (`source` names it in messages).
-CsvTable parse_csv(std::string_view text, const std::string& source);
+/// Parses CSV text (`source` names it in messages); `text_columns` keep their text besides the id
+/// columns (CsvTable::text).
+CsvTable parse_csv(std::string_view text, const std::string& source, const std::vector<std::string>& text_columns = {});
 
-/// Reads a CSV file (or standard input for "-").
-CsvTable read_csv_file(const std::string& path);
+/// Reads a CSV file (or standard input for "-"), a block at a time.
+CsvTable read_csv_file(const std::string& path, const std::vector<std::string>& text_columns = {});
 
 /// The instrument's standard uncertainty a + b * distance: a [um], b [um/m] (`--instrument a,b`).
 struct InstrumentModel {

@@ -38,15 +38,6 @@ std::string_view trim_view(std::string_view s) {
   return s;
 }
 
-/// Parses all of `text` as a finite number.
-bool parse_number(std::string_view text, double& value) {
-  const char* first = text.data();
-  const char* last = text.data() + text.size();
-  if (first != last && *first == '+') ++first;
-  const auto [end, ec] = std::from_chars(first, last, value);
-  return ec == std::errc() && end == last && first != last && std::isfinite(value);
-}
-
 }  // namespace
 
 PathReader::PathReader(std::FILE* file, std::string name, PathReaderOptions options)
@@ -197,8 +188,11 @@ void PathReader::csv_line(std::string_view line) {
   double to[3];
   for (int axis = 0; axis < 3; ++axis) {
     const std::size_t k = static_cast<std::size_t>(column_[axis]);
-    if (!parse_number(trim_view(fields[k]), to[axis]))
-      fail(std::string("'") + std::string(trim_view(fields[k])) + "' is not a finite number (column " + "xyz"[axis] + ")", columns[k]);
+    const NumberStatus st = read_number(trim_view(fields[k]), to[axis]);
+    if (st != NumberStatus::ok)
+      fail(std::string("'") + std::string(trim_view(fields[k])) + "' is " + (st == NumberStatus::empty ? "not a finite number" : number_problem(st)) +
+               " (column " + "xyz"[axis] + ")",
+           columns[k]);
   }
   std::string extra;
   if (fields.size() > 3) {
@@ -253,7 +247,8 @@ void PathReader::gcode_line(std::string_view raw) {
     std::string number = line.substr(k + 1, e - k - 1);
     number.erase(std::remove(number.begin(), number.end(), ' '), number.end());
     double v = 0.0;
-    if (!parse_number(number, v)) fail(std::string("word ") + c + ": '" + number + "' is not a number", column);
+    if (const NumberStatus st = read_number(number, v); st != NumberStatus::ok)
+      fail(std::string("word ") + c + ": '" + number + "' is " + (st == NumberStatus::empty ? "not a number" : number_problem(st)), column);
     k = e;
     if (c == 'G') {
       const double g = v;

@@ -3,7 +3,6 @@
 // to one source and the checked reading of maps and numbers (`Reader`), and the rejection of
 // duplicate keys (yaml-cpp keeps a map's duplicate keys and a lookup returns the first, so a key
 // given twice would be read without a word).
-#include <charconv>
 #include <cmath>
 #include <initializer_list>
 #include <sstream>
@@ -17,6 +16,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "io/config.hpp"
+#include "io/text.hpp"
 #include "tricept/workspace/cube.hpp"
 
 namespace tricept::app {
@@ -119,13 +119,9 @@ class Reader {
         s == ".nan" || s == ".NaN" || s == ".NAN")
       fail(node, key, "not a finite number: " + s);
     double v = 0.0;
-    const char* first = s.data();
-    const char* last = s.data() + s.size();
-    if (first != last && *first == '+') ++first;
-    const auto [ptr, ec] = std::from_chars(first, last, v);
-    if (ec == std::errc::result_out_of_range) fail(node, key, "not a finite number: " + s);
-    if (ec != std::errc() || ptr != last) fail(node, key, "wrong type: expected a number, got \"" + s + "\"");
-    if (!std::isfinite(v)) fail(node, key, "not a finite number: " + s);
+    const NumberStatus st = read_number(s, v);  // the one rule (io/text.hpp)
+    if (st == NumberStatus::not_finite || st == NumberStatus::out_of_range) fail(node, key, "not a finite number: " + s);
+    if (st != NumberStatus::ok) fail(node, key, "wrong type: expected a number, got \"" + s + "\"");
     return v;
   }
 
