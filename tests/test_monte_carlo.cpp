@@ -1,6 +1,7 @@
 // Monte Carlo (JCGM 101): samplers, reproducibility, agreement with the linear propagation,
 // the GUM validation, coverage factors and regions, and the uncertainty budget.
 #include <cmath>
+#include <limits>
 
 #include <catch2/catch.hpp>
 
@@ -66,6 +67,37 @@ TEST_CASE("Coverage factors, chi-square quantile, ellipsoid, numerical tolerance
   CHECK(normal_coverage_factor(0.99) == Approx(2.5758293035489).epsilon(1e-12));
   CHECK(chi_square_3_quantile(0.95) == Approx(7.814727903251178).epsilon(1e-12));
   CHECK(chi_square_3_cdf(chi_square_3_quantile(0.5)) == Approx(0.5).epsilon(1e-13));
+  CHECK(std::isnan(normal_quantile(0.0)));
+  CHECK(std::isnan(normal_quantile(1.0)));
+  CHECK(std::isnan(chi_square_3_quantile(1.0)));
+  CHECK(std::isnan(normal_coverage_factor(1.0)));
+}
+
+TEST_CASE("Quantiles to a few ulp in both tails, against 40-digit references", "[mc][coverage]") {
+  // References: mpmath 1.2.1 at 40 digits, on the exact double p (mpf(p)), solving the CDF (or
+  // its complement above 1/2) in log space by bisection; the double p as written here.
+  // 8 ulp: Boost.Math documents its erf_inv and gamma_p_inv to a few epsilon.
+  const auto ulps = [](double got, double want) { return std::abs(got - want) / (std::numeric_limits<double>::epsilon() * std::abs(want)); };
+  struct Q {
+    double p, x;
+  };
+  for (const Q& q : {Q{0.975, 1.9599639845400538556}, Q{0.995, 2.5758293035489004539}, Q{0.6, 0.25334710313579974132},
+                     Q{1.0 - 1e-12, 7.0344869100478352057}, Q{1e-12, -7.0344838253011319326}, Q{1e-300, -37.047096299361199237},
+                     Q{1.0 - 0x1p-53, 8.2095361516013868556}}) {
+    CAPTURE(q.p);
+    CHECK(ulps(normal_quantile(q.p), q.x) < 8.0);  // the bisection on Phi was 1e-6 relative off at 1 - 1e-12
+    if (q.p > 0.5) CHECK(ulps(normal_coverage_factor(2.0 * q.p - 1.0), q.x) < 8.0);
+  }
+  CHECK(normal_quantile(0.5) == 0.0);
+  for (const Q& q : {Q{0.95, 7.8147279032511779735}, Q{0.99, 11.34486673014437001}, Q{0.5, 2.3659738843753382661},
+                     Q{1e-10, 5.2093976214344803303e-7}, Q{1e-100, 5.2093970786780450618e-67},  // was 1.7e-16
+                     Q{1e-300, 2.4179879310247045015e-200}, Q{0.999999999999999, 72.944138671129390748}}) {
+    CAPTURE(q.p);
+    CHECK(ulps(chi_square_3_quantile(q.p), q.x) < 8.0);
+    // The CDF at the reference is p again, also far in the lower tail (where erf - sqrt(2x/pi)
+    // exp(-x/2) cancels to nothing).
+    CHECK(ulps(chi_square_3_cdf(q.x), q.p) < 16.0);
+  }
   const Eigen::Matrix3d U = Eigen::Vector3d(4e-6, 9e-6, 1e-6).asDiagonal();
   const CoverageEllipsoid e = coverage_ellipsoid(U);
   CHECK(e.semi_axes[0] == Approx(std::sqrt(7.814727903251178 * 9e-6)).epsilon(1e-12));

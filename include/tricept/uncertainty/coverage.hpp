@@ -11,50 +11,32 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
+#include "tricept/support/compiled.hpp"
+
 namespace tricept {
 
-/// The standard normal CDF.
-inline double normal_cdf(double x) noexcept { return 0.5 * std::erfc(-x / std::numbers::sqrt2); }
+/// The standard normal CDF Phi(x), to a few ulp in both tails (erfc).
+TRICEPT_INLINE double normal_cdf(double x) noexcept;
 
-/// The standard normal quantile for p in (0, 1), by bisection and Newton on erfc to full
-/// double precision. NaN outside (0, 1).
-inline double normal_quantile(double p) noexcept {
-  if (!(p > 0.0 && p < 1.0)) return std::nan("");
-  double lo = -40.0, hi = 40.0;
-  for (int i = 0; i < 200 && hi - lo > 1e-15 * (1.0 + std::abs(lo)); ++i) {
-    const double m = 0.5 * (lo + hi);
-    (normal_cdf(m) < p ? lo : hi) = m;
-  }
-  double x = 0.5 * (lo + hi);
-  for (int i = 0; i < 3; ++i) {  // Newton polish
-    const double pdf = std::exp(-0.5 * x * x) / std::sqrt(2.0 * std::numbers::pi);
-    if (pdf > 0.0) x -= (normal_cdf(x) - p) / pdf;
-  }
-  return x;
-}
+/// The standard normal quantile Phi^-1(p) for p in (0, 1): Boost.Math's (erfc_inv), to a few ulp
+/// of the exact quantile of the double p given, in both tails (tested against 40-digit values
+/// for p from 1e-300 to 1 - 2^-53, tests/test_monte_carlo.cpp). NaN outside (0, 1).
+TRICEPT_INLINE double normal_quantile(double p) noexcept;
 
-/// The coverage factor k_p of a normal distribution for a symmetric coverage probability p:
-/// 1.959963984540054 for p = 0.95 (GUM G.1.3).
-inline double normal_coverage_factor(double p) noexcept { return normal_quantile(0.5 + 0.5 * p); }
+/// The coverage factor k_p of a normal distribution for a symmetric coverage probability p in
+/// (0, 1): 1.959963984540054 for p = 0.95 (GUM G.1.3); sqrt(2) erf^-1(p), from the exact tail
+/// 1 - p for p >= 0.5, so p = 1 - 1e-12 gives its k to a few ulp. NaN outside (0, 1).
+TRICEPT_INLINE double normal_coverage_factor(double p) noexcept;
 
-/// CDF of the chi-square distribution with 3 degrees of freedom:
-/// erf(sqrt(x/2)) - sqrt(2x/pi) exp(-x/2).
-inline double chi_square_3_cdf(double x) noexcept {
-  if (!(x > 0.0)) return 0.0;
-  return std::erf(std::sqrt(0.5 * x)) - std::sqrt(2.0 * x / std::numbers::pi) * std::exp(-0.5 * x);
-}
+/// CDF of the chi-square distribution with 3 degrees of freedom, P(3/2, x/2) (the regularised
+/// lower incomplete gamma function; erf(sqrt(x/2)) - sqrt(2x/pi) exp(-x/2), which cancels for
+/// small x), to a few ulp. 0 for x <= 0.
+TRICEPT_INLINE double chi_square_3_cdf(double x) noexcept;
 
-/// The p-quantile of chi-square with 3 degrees of freedom (7.814727903251178 for p = 0.95).
-inline double chi_square_3_quantile(double p) noexcept {
-  if (!(p > 0.0 && p < 1.0)) return std::nan("");
-  double lo = 0.0, hi = 1.0;
-  while (chi_square_3_cdf(hi) < p) hi *= 2.0;
-  for (int i = 0; i < 200 && hi - lo > 1e-15 * hi; ++i) {
-    const double m = 0.5 * (lo + hi);
-    (chi_square_3_cdf(m) < p ? lo : hi) = m;
-  }
-  return 0.5 * (lo + hi);
-}
+/// The p-quantile of chi-square with 3 degrees of freedom (7.814727903251178 for p = 0.95), for p
+/// in (0, 1): Boost.Math's (gamma_p_inv, and gamma_q_inv on the exact 1 - p above 0.5), to a few
+/// ulp in both tails (p = 1e-100 gives 5.209397078678045e-67). NaN outside (0, 1).
+TRICEPT_INLINE double chi_square_3_quantile(double p) noexcept;
 
 /// The coverage ellipsoid {Q : (Q - y)^T U_y^-1 (Q - y) <= chi2_3(p)} of a trivariate normal:
 /// semi-axes sqrt(chi2_3(p) lambda_i) [mm] along the eigenvectors of U_y, largest first.
@@ -86,3 +68,7 @@ inline CoverageEllipsoid coverage_ellipsoid(const Eigen::Matrix3d& U_y, double p
 }
 
 }  // namespace tricept
+
+#if !defined(TRICEPT_COMPILED)
+#include "tricept/uncertainty/coverage.txx"
+#endif
