@@ -2,6 +2,7 @@
 // the GUM validation, coverage factors and regions, and the uncertainty budget.
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
@@ -60,6 +61,37 @@ TEST_CASE("Samplers: mean and variance match their closed forms", "[mc][samplers
   const double xa = a.uniform();
   CHECK(xa == b.uniform());
   CHECK(xa != other.uniform());
+}
+
+TEST_CASE("TrialRng::below: every value of {0..n-1}, equally often, never n (the design's Latin hypercube)", "[mc][random]") {
+  TrialRng rng(11, 0);
+  CHECK(rng.below(1) == 0);
+  for (const std::uint64_t n : {2ULL, 3ULL, 7ULL, 10ULL}) {
+    std::vector<long> count(n, 0);
+    const long draws = 70000;
+    for (long i = 0; i < draws; ++i) {
+      const std::uint64_t v = rng.below(n);
+      REQUIRE(v < n);
+      ++count[v];
+    }
+    // Pearson's chi-square against the uniform: below its 1 - 1e-6 quantile for n - 1 degrees
+    // of freedom (at most 9: 44.6), so this fails by chance once in a million runs.
+    double chi2 = 0.0;
+    const double e = static_cast<double>(draws) / static_cast<double>(n);
+    for (long c : count) chi2 += (c - e) * (c - e) / e;
+    CAPTURE(n, chi2);
+    CHECK(chi2 < 44.6);
+  }
+  // n just above 2^63: the rejection step keeps half of the products; a draw is below n.
+  const std::uint64_t big = (1ULL << 63) + 1;
+  long above_half = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const std::uint64_t v = rng.below(big);
+    REQUIRE(v < big);
+    above_half += v >= (1ULL << 62) ? 1 : 0;  // the upper half of [0, n)
+  }
+  CHECK(above_half > 900);  // about 1000 of 2000 (binomial sd 22)
+  CHECK(above_half < 1100);
 }
 
 TEST_CASE("Coverage factors, chi-square quantile, ellipsoid, numerical tolerance", "[mc][coverage]") {

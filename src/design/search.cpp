@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <numeric>
-#include <random>
 #include <stdexcept>
 
 #include <dlfcn.h>
@@ -13,19 +12,21 @@
 #include <boost/random/sobol.hpp>
 
 #include "io/errors.hpp"
+#include "tricept/uncertainty/random.hpp"
 
 namespace tricept::app {
 
 std::vector<std::vector<double>> screening_designs(const DesignSpec& spec, long count, unsigned seed) {
   const std::size_t d = spec.parameters.size();
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  // The project's one generator (tricept/uncertainty/random.hpp): its draws are the same with
+  // every standard library, as std::uniform_*_distribution's are not. Stream 0 of the seed.
+  TrialRng rng(seed, 0);
   std::vector<std::vector<double>> u(static_cast<std::size_t>(count), std::vector<double>(d));
   if (spec.sampling == "sobol") {
     // A random digital shift (each coordinate's bits XORed with the seed's mask): still a
     // (t, m, s)-net, so every 2^-k stratum of a parameter holds its share of 2^m points.
     std::vector<std::uint64_t> mask(d);
-    for (auto& m : mask) m = rng();
+    for (auto& m : mask) m = rng.next();
     boost::random::sobol qrng(d);
     std::vector<std::uint64_t> raw(d, 0);
     for (std::size_t k = 0; k < u.size(); ++k) {
@@ -40,11 +41,8 @@ std::vector<std::vector<double>> screening_designs(const DesignSpec& spec, long 
     for (std::size_t j = 0; j < d; ++j) {
       std::vector<long> perm(static_cast<std::size_t>(count));
       std::iota(perm.begin(), perm.end(), 0L);
-      for (std::size_t k = perm.size(); k > 1; --k) {
-        std::uniform_int_distribution<std::size_t> pick(0, k - 1);
-        std::swap(perm[k - 1], perm[pick(rng)]);
-      }
-      for (std::size_t k = 0; k < perm.size(); ++k) u[k][j] = (static_cast<double>(perm[k]) + unit(rng)) / static_cast<double>(count);
+      for (std::size_t k = perm.size(); k > 1; --k) std::swap(perm[k - 1], perm[rng.below(k)]);  // Fisher-Yates
+      for (std::size_t k = 0; k < perm.size(); ++k) u[k][j] = (static_cast<double>(perm[k]) + rng.uniform()) / static_cast<double>(count);
     }
   }
   for (auto& row : u)

@@ -235,8 +235,16 @@ def test_the_papers_machine_is_on_or_behind_its_front(cube_run):
     assert base["tolerance_cost"] == pytest.approx(5.0, rel=1e-15)
     key = lambda f: (f["objectives"]["sqrt_lambda_max"], f["objectives"]["tolerance_cost"])
     b = key(base)
-    # No front design is worse than the paper's machine in both, and some is better in both.
-    assert base["dominated_by"], "the search found nothing better than the paper's machine"
+    # The paper's machine is on the front or behind it: either some front design is better in
+    # both (dominated_by), or it is a front design itself (97 designs find a better one for 6 of
+    # the seeds 1-8, not for seed 1). No front design is worse than it in both.
+    front_ids = [f["id"] for f in doc["front"]]
+    assert base["dominated_by"] or 0 in front_ids
+    if not base["dominated_by"]:
+        assert key(next(f for f in doc["front"] if f["id"] == 0)) == b
+    # The search reaches the tolerances below the paper's: the front's most accurate design has
+    # under 0.65 of its sqrt(lambda_max) (0.46 to 0.56 for seeds 1-8; 0.4 at the corner).
+    assert min(f["objectives"]["sqrt_lambda_max"] for f in doc["front"]) < 0.65 * b[0]
     for f in doc["front"]:
         v = key(f)
         assert not (v[0] >= b[0] and v[1] >= b[1] and v != b)

@@ -39,6 +39,20 @@ class TrialRng {
     state_[3] = rotl(state_[3], 45);
     return result;
   }
+  /// Uniform on {0, ..., n - 1} for n >= 1, without bias (Lemire 2019: the high word of a
+  /// 64 x 64-bit product, rejecting the low words that would favour some values).
+  std::uint64_t below(std::uint64_t n) noexcept {
+    unsigned __int128 m = static_cast<unsigned __int128>(next()) * n;
+    auto low = static_cast<std::uint64_t>(m);
+    if (low < n) {
+      const std::uint64_t threshold = (0 - n) % n;  // 2^64 mod n
+      while (low < threshold) {
+        m = static_cast<unsigned __int128>(next()) * n;
+        low = static_cast<std::uint64_t>(m);
+      }
+    }
+    return static_cast<std::uint64_t>(m >> 64);
+  }
   /// Uniform on the open interval (0, 1), 53 random bits.
   double uniform() noexcept { return (static_cast<double>(next() >> 11) + 0.5) * 0x1.0p-53; }
   /// Standard normal by the Box-Muller transform (both values used).
