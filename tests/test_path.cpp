@@ -1,7 +1,9 @@
 // tricept-unc path: rows equal to `point` at the same points, G-code geometry (arcs within the
 // chord tolerance, incremental and inch modes), densifying, thread-count independence over
 // several chunks, and bad input refused in one line.
+#include <charconv>
 #include <cmath>
+#include <random>
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -12,6 +14,7 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include "io/output.hpp"
 #include "support/cli_runner.hpp"
 
 using namespace tricept::test;
@@ -187,4 +190,36 @@ TEST_CASE("path: bad input is one line with where and why, exit 2, no output fil
   CHECK(rows_of(crlf.out).size() == 1);
   CHECK(run("path /nonexistent/p.csv").code == 2);
   CHECK(run("path " + write_temp("p.txt", "x,y,z\n")).code == 2);  // format not told by the name
+}
+
+TEST_CASE("path's fixed4 gives std::to_chars' bytes (fixed, 4 decimals), ties and signed zeros too", "[path][format]") {
+  const auto same = [](double x) {
+    char a[400], b[400];
+    const std::string fast(a, tricept::app::fixed4(a, x));
+    const std::string ref(b, std::to_chars(b, b + sizeof b, x, std::chars_format::fixed, 4).ptr);
+    return fast == ref;
+  };
+  // The two the issue found: the product 6850000.4999999999 rounds up to ...0.5 (to_chars:
+  // 685.0000); a negative that rounds to zero keeps its sign (-0.0000).
+  for (double x : {685.00004999999999, -0.00004, -0.0, 0.0, 0.03125, -0.03125, 1.00005, 0.00005, 2.5e-5, 9e11, 8.99999e11,
+                   -9.5e11, 1e300, -1e-300, 5e-324, 123456.78905, 0.99995, 9.99995})
+  {
+    CAPTURE(x);
+    CHECK(same(x));
+  }
+  // Random values over every scale of a path's numbers, and near-ties: k + 0.5 units of the last
+  // place, a few ulp either side.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> mantissa(-1.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-8, 12);
+  long differ = 0;
+  for (int i = 0; i < 300000; ++i) {
+    const double x = mantissa(rng) * std::pow(10.0, exponent(rng));
+    differ += same(x) ? 0 : 1;
+    const double tie = (std::floor(x * 1e4) + 0.5) / 1e4;
+    double t = tie;
+    for (int k = 0; k < 3; ++k) t = std::nextafter(t, -INFINITY);
+    for (int k = 0; k < 7; ++k, t = std::nextafter(t, INFINITY)) differ += same(t) ? 0 : 1;
+  }
+  CHECK(differ == 0);
 }

@@ -27,28 +27,6 @@ namespace {
 
 constexpr std::size_t kChunk = 1 << 15;  // points per chunk: about 15 MB of state whatever the file
 
-/// Writes x with 4 decimals at p and returns the end: the integer nearest to |x| 10^4 (half
-/// away from zero) as integer and fraction digits, std::to_chars' fixed format for |x| >= 9e11
-/// (up to 330 characters). About 10x faster than std::to_chars' fixed format, which was the
-/// largest cost of a path's rows.
-char* fixed4(char* p, double x) {
-  const double scaled = x * 1e4;
-  if (!(std::abs(scaled) < 9e15)) return std::to_chars(p, p + 400, x, std::chars_format::fixed, 4).ptr;
-  const long long i = std::llround(scaled);
-  const unsigned long long u = static_cast<unsigned long long>(i < 0 ? -i : i);
-  if (i < 0) *p++ = '-';
-  p = std::to_chars(p, p + 24, u / 10000).ptr;
-  unsigned f = static_cast<unsigned>(u % 10000);
-  p[0] = '.';
-  p[4] = static_cast<char>('0' + f % 10);
-  f /= 10;
-  p[3] = static_cast<char>('0' + f % 10);
-  f /= 10;
-  p[2] = static_cast<char>('0' + f % 10);
-  p[1] = static_cast<char>('0' + f / 10);
-  return p + 5;
-}
-
 /// Writes the characters of `text` at p and returns the end.
 char* put(char* p, std::string_view text) {
   std::memcpy(p, text.data(), text.size());

@@ -27,8 +27,10 @@ class MpiDesignSession {
   /// Rank 0: the evaluator's remote, handing designs to ranks 1.. (with one rank, none: local
   /// threads are used instead).
   DesignEvaluator::Remote remote(const DesignSpec& spec);
-  /// Ranks 1..: evaluates what rank 0 sends on `threads` threads until it says stop. Returns 0,
-  /// or 130/143 when a signal stopped it.
+  /// Ranks 1..: evaluates what rank 0 sends on `threads` threads until it says stop, and returns
+  /// 0. A signal does not stop a worker: mpirun passes SIGINT and SIGTERM to every rank, rank 0
+  /// stops handing out designs and says stop, and the run's exit code, 130 or 143, is rank 0's
+  /// (a worker that alone got the signal finishes the run: its designs are whole).
   int serve(const DesignSpec& spec, int threads);
   /// Rank 0: tells every other rank to stop (also on the way out after an error).
   void stop_workers();

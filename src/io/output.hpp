@@ -4,6 +4,8 @@
 /// and the progress bar on stderr.
 
 #include <array>
+#include <charconv>
+#include <cmath>
 #include <functional>
 #include <string>
 #include <vector>
@@ -32,6 +34,31 @@ std::string format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
 
 /// A double in its shortest form that reads back to the same value (std::to_chars).
 std::string exact_number(double value);
+
+/// Writes x with 4 decimals at p and returns the end: the same bytes as std::to_chars(p, end, x,
+/// std::chars_format::fixed, 4) (up to 330 characters), about 10 times faster (`path`'s rows).
+/// The integer nearest to x 10^4 gives the digits where the rounding of that product cannot
+/// matter; within two units of its last place of a half (a tie, or 685.00004999999999, whose
+/// product rounds up to ...0.5), and for |x| >= 9e11, std::to_chars decides. The sign of a
+/// negative x that rounds to zero is kept (-0.00004: "-0.0000"), as std::to_chars keeps it.
+inline char* fixed4(char* p, double x) {
+  const double scaled = x * 1e4;
+  const double a = std::abs(scaled);
+  const double frac = a - std::floor(a);
+  if (!(a < 9e15) || std::abs(frac - 0.5) <= 4.5e-16 * a) return std::to_chars(p, p + 400, x, std::chars_format::fixed, 4).ptr;
+  const unsigned long long u = static_cast<unsigned long long>(std::llround(a));
+  if (std::signbit(x)) *p++ = '-';
+  p = std::to_chars(p, p + 24, u / 10000).ptr;
+  unsigned f = static_cast<unsigned>(u % 10000);
+  p[0] = '.';
+  p[4] = static_cast<char>('0' + f % 10);
+  f /= 10;
+  p[3] = static_cast<char>('0' + f % 10);
+  f /= 10;
+  p[2] = static_cast<char>('0' + f % 10);
+  p[1] = static_cast<char>('0' + f / 10);
+  return p + 5;
+}
 
 /// JSON of a matrix as nested arrays, row-major; of a vector as a flat array.
 nlohmann::ordered_json to_json(const Eigen::MatrixXd& m);
