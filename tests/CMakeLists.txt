@@ -113,6 +113,9 @@ find_package(Python3 COMPONENTS Interpreter QUIET)
 if(Python3_Interpreter_FOUND)
   add_test(NAME architecture_layers COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.py
            ${PROJECT_SOURCE_DIR})
+  # The documentation's links stay inside the repository.
+  add_test(NAME doc_links COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_doc_links.py
+           ${PROJECT_SOURCE_DIR})
 endif()
 
 # tricept-unc report (tests/report): the page against the commands' JSON, with pytest; and the
