@@ -113,6 +113,13 @@ find_package(Python3 COMPONENTS Interpreter QUIET)
 if(Python3_Interpreter_FOUND)
   add_test(NAME architecture_layers COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.py
            ${PROJECT_SOURCE_DIR})
+  # Durable output: each file synced before its rename, its folder after (needs strace).
+  find_program(TRICEPT_STRACE strace)
+  if(TRICEPT_STRACE AND TARGET tricept-unc)
+    add_test(NAME durable_output COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/durability/check_fsync.py
+             $<TARGET_FILE:tricept-unc> ${CMAKE_CURRENT_BINARY_DIR}/durability)
+    set_tests_properties(durable_output PROPERTIES SKIP_RETURN_CODE 77)
+  endif()
   # The documentation's links stay inside the repository.
   add_test(NAME doc_links COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_doc_links.py
            ${PROJECT_SOURCE_DIR})

@@ -1,8 +1,5 @@
 // tricept-unc maps --out DIR: the paper's influence maps (Figures 3-10) as CSV files and PNG plots,
 // and the largest standard uncertainty over the cube's faces.
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -18,11 +15,11 @@
 #include "app/model.hpp"
 #include "io/output.hpp"
 #include "io/interrupt.hpp"
+#include "io/process.hpp"
 #include "io/staging.hpp"
 #include "tricept/sweep/face_map.hpp"
 #include "tricept/sweep/sweep.hpp"
 
-extern char** environ;
 
 namespace tricept::app {
 namespace {
@@ -75,45 +72,11 @@ std::string gp(const std::string& s) {
   return out;
 }
 
-/// The folder entries of PATH that hold an executable `name`, first one.
-std::string find_on_path(const std::string& name) {
-  const char* path = std::getenv("PATH");
-  if (!path) return "";
-  std::string p = path;
-  std::size_t start = 0;
-  while (start <= p.size()) {
-    const std::size_t end = std::min(p.find(':', start), p.size());
-    const std::string dir = p.substr(start, end - start);
-    const std::string candidate = (dir.empty() ? "." : dir) + "/" + name;
-    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
-    start = end + 1;
-  }
-  return "";
-}
-
 /// Runs gnuplot on `script` with `folder` as its working folder; throws with its first error line.
 void run_gnuplot(const std::string& gnuplot, const std::string& folder, const std::string& script) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addchdir_np(&actions, folder.c_str());
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 2, "gnuplot.log", O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  std::vector<char*> argv = {const_cast<char*>(gnuplot.c_str()), const_cast<char*>(script.c_str()), nullptr};
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, gnuplot.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) throw std::runtime_error("maps: cannot start gnuplot");
-  // Poll, so that a signal to tricept-unc stops gnuplot too and the staging folder goes away.
-  int status = 0;
-  while (::waitpid(pid, &status, WNOHANG) == 0) {
-    if (interrupt_flag()->load()) {
-      ::kill(pid, SIGTERM);
-      ::waitpid(pid, &status, 0);
-      throw_if_interrupted();
-    }
-    ::usleep(20000);
-  }
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+  const int rc = run_process(gnuplot, {script}, ProcessOptions{folder, "/dev/null", "gnuplot.log"});
+  if (rc < 0) throw std::runtime_error("maps: cannot start gnuplot");
+  if (rc != 0) {
     std::ifstream log(folder + "/gnuplot.log");
     std::string line, first;
     while (std::getline(log, line))

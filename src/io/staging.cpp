@@ -19,6 +19,46 @@ namespace tricept::app {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+/// Writes all of `text` to fd; false (errno set) on a failure.
+bool write_all(int fd, const std::string& text) {
+  const char* p = text.data();
+  std::size_t left = text.size();
+  while (left > 0) {
+    const ssize_t w = ::write(fd, p, left);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) {
+      if (w == 0) errno = EIO;
+      return false;
+    }
+    p += w;
+    left -= static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+std::string reason(int e) { return e ? std::strerror(e) : "write error"; }
+
+/// fsync of a file or a folder (opened read-only); throws OutputError naming `shown`. A folder
+/// whose file system cannot sync folders (EINVAL) is taken as synced.
+void sync_path(const std::string& path, const std::string& shown, bool folder) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | (folder ? O_DIRECTORY : 0));
+  if (fd < 0) throw OutputError("cannot write '" + shown + "': " + reason(errno));
+  const bool ok = ::fsync(fd) == 0 || (folder && errno == EINVAL);
+  const int e = errno;
+  ::close(fd);
+  if (!ok) throw OutputError("cannot write '" + shown + "': " + reason(e));
+}
+
+/// The folder that holds `file` ("." for a bare name).
+std::string folder_of(const fs::path& file) {
+  const fs::path dir = file.parent_path();
+  return dir.empty() ? std::string(".") : dir.string();
+}
+
+}  // namespace
+
 StagingDir::StagingDir(const std::string& destination) : destination_(destination) {
   std::error_code ec;
   fs::create_directories(destination, ec);
@@ -43,11 +83,12 @@ std::string StagingDir::path(const std::string& name) {
 
 void StagingDir::write(const std::string& name, const std::string& text) {
   const std::string p = path(name);
-  std::ofstream f(p, std::ios::binary | std::ios::trunc);
-  errno = 0;
-  f << text;
-  f.close();
-  if (!f) throw OutputError("cannot write '" + (fs::path(destination_) / name).string() + "': " + (errno ? std::strerror(errno) : "write error"));
+  const std::string shown = (fs::path(destination_) / name).string();
+  const int fd = ::open(p.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) throw OutputError("cannot write '" + shown + "': " + reason(errno));
+  const bool ok = write_all(fd, text);
+  const int e = errno;
+  if (::close(fd) != 0 || !ok) throw OutputError("cannot write '" + shown + "': " + reason(ok ? errno : e));
 }
 
 std::vector<std::string> StagingDir::commit() {
@@ -56,6 +97,9 @@ std::vector<std::string> StagingDir::commit() {
     const fs::path from = fs::path(staging_) / name;
     if (!fs::exists(from)) throw std::runtime_error("missing output file '" + name + "'");
   }
+  // Each file's data on disk before any takes its name (also those another process wrote,
+  // gnuplot's plots), then the renames, then the folder that holds the new names.
+  for (const std::string& name : names_) sync_path((fs::path(staging_) / name).string(), (fs::path(destination_) / name).string(), false);
   for (const std::string& name : names_) {
     const fs::path to = fs::path(destination_) / name;
     std::error_code ec;
@@ -63,6 +107,7 @@ std::vector<std::string> StagingDir::commit() {
     if (ec) throw OutputError("cannot write '" + to.string() + "': " + ec.message());
     out.push_back(to.string());
   }
+  if (!names_.empty()) sync_path(destination_, destination_, true);
   names_.clear();
   return out;
 }
@@ -105,25 +150,6 @@ OutputTarget output_target(const std::string& path) {
   return t;
 }
 
-/// Writes all of `text` to fd; false (errno set) on a failure.
-bool write_all(int fd, const std::string& text) {
-  const char* p = text.data();
-  std::size_t left = text.size();
-  while (left > 0) {
-    const ssize_t w = ::write(fd, p, left);
-    if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) {
-      if (w == 0) errno = EIO;
-      return false;
-    }
-    p += w;
-    left -= static_cast<std::size_t>(w);
-  }
-  return true;
-}
-
-std::string reason(int e) { return e ? std::strerror(e) : "write error"; }
-
 /// The folder of a new file, and the hidden temporary beside it (its descriptor in `fd`).
 std::string open_temporary(const std::string& path, const fs::path& target, int& fd) {
   fs::path dir = target.parent_path();
@@ -137,6 +163,14 @@ std::string open_temporary(const std::string& path, const fs::path& target, int&
 }
 
 }  // namespace
+
+void commit_file(const std::string& from, const std::string& to) {
+  sync_path(from, to, false);
+  std::error_code ec;
+  fs::rename(from, to, ec);
+  if (ec) throw OutputError("cannot write '" + to + "': " + ec.message());
+  sync_path(folder_of(fs::path(to)), to, true);
+}
 
 void write_file_atomic(const std::string& path, const std::string& text) {
   AtomicFile f(path);
@@ -181,6 +215,8 @@ void AtomicFile::commit() {
     std::error_code ec;
     fs::rename(tmp_, target_, ec);
     if (ec) throw OutputError("cannot write '" + path_ + "': " + ec.message());
+    tmp_.clear();
+    sync_path(folder_of(fs::path(target_)), path_, true);  // the new name itself on disk
   }
   if (!ok) throw OutputError("cannot write '" + path_ + "': " + reason(e));
   tmp_.clear();

@@ -1,9 +1,9 @@
 #pragma once
 /// \file
 /// Atomic output of a set of files: everything is written into a hidden staging folder inside
-/// the destination, then each file is renamed into place (rename is atomic on one file system).
-/// Until `commit`, the destination holds no new or partial file; the staging folder is removed
-/// whatever happens.
+/// the destination, then each file is synced and renamed into place (rename is atomic on one
+/// file system), and the destination folder synced. Until `commit`, the destination holds no new
+/// or partial file; the staging folder is removed whatever happens.
 
 #include <string>
 #include <vector>
@@ -33,7 +33,14 @@ class StagingDir {
   std::vector<std::string> names_;
 };
 
-/// Writes one file atomically: into a hidden temporary file beside it, then renamed over `path`
+/// Puts the finished file `from` in place as `to` durably: fsync of the file, rename (atomic on
+/// one file system), fsync of the folder, so that after a power loss `to` is the old file or the
+/// whole new one, never an empty one. Throws OutputError on failure (`from` is then the caller's
+/// to remove).
+void commit_file(const std::string& from, const std::string& to);
+
+/// Writes one file atomically: into a hidden temporary file beside it, then synced and renamed
+/// over `path`, and its folder synced
 /// (a symbolic link's file; an existing device or FIFO such as /dev/stdout is written in place).
 /// On any failure no file (and no temporary) is left: UsageError when the folder is missing or
 /// not writable, OutputError (exit 5) when the writing fails (disk full).

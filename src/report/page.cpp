@@ -9,6 +9,8 @@
 
 #include "io/errors.hpp"
 #include "io/output.hpp"
+#include "io/process.hpp"
+#include "io/staging.hpp"
 #include "io/text.hpp"
 #include "tricept/kinematics/inverse.hpp"
 
@@ -33,12 +35,6 @@ nav a{margin-right:10px}
 @media print{body{margin:0;max-width:none;font-size:11px} nav{display:none} section{break-before:page} section:first-of-type{break-before:auto}
  .figs svg{break-inside:avoid} table{break-inside:auto;font-size:9px} tr{break-inside:avoid} th,td{white-space:normal;padding:2px 4px}}
 )";
-
-std::string shell_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
 
 }  // namespace
 
@@ -156,30 +152,28 @@ html::HeatMap grid_map(const std::vector<std::array<double, 3>>& points) {
 }
 
 std::string find_chromium() {
-  const char* path = std::getenv("PATH");
-  if (path == nullptr) return "";
-  for (const std::string& dir : split_list(path, ':'))
-    for (const char* name : {"chromium", "chromium-browser", "google-chrome"}) {
-      const fs::path p = fs::path(dir.empty() ? "." : dir) / name;
-      if (access(p.c_str(), X_OK) == 0) return p.string();
-    }
+  for (const char* name : {"chromium", "chromium-browser", "google-chrome"}) {
+    const std::string p = find_on_path(name);
+    if (!p.empty()) return p;
+  }
   return "";
 }
 
 void print_to_pdf(const std::string& chromium, const std::string& html_path, const std::string& pdf) {
+  // Chromium writes a temporary beside the PDF, which then takes its name durably (commit_file).
   const std::string tmp = pdf + ".tmp-" + std::to_string(getpid());
-  const std::string command = shell_quote(chromium) + " --headless --no-sandbox --disable-gpu --no-pdf-header-footer --print-to-pdf=" +
-                              shell_quote(tmp) + " " + shell_quote("file://" + fs::absolute(html_path).string()) + " > /dev/null 2>&1";
-  const int rc = std::system(command.c_str());
+  const int rc = run_process(chromium, {"--headless", "--no-sandbox", "--disable-gpu", "--no-pdf-header-footer", "--print-to-pdf=" + tmp,
+                                        "file://" + fs::absolute(html_path).string()});
   std::error_code ec;
   if (rc != 0 || !fs::exists(tmp) || fs::file_size(tmp, ec) == 0) {
     fs::remove(tmp, ec);
     throw std::runtime_error("report: Chromium could not print " + html_path + " to PDF (exit " + std::to_string(rc) + ")");
   }
-  fs::rename(tmp, pdf, ec);
-  if (ec) {
+  try {
+    commit_file(tmp, pdf);
+  } catch (...) {
     fs::remove(tmp, ec);
-    throw OutputError("report: cannot write " + pdf + ": " + ec.message());
+    throw;
   }
 }
 
