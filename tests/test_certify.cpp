@@ -1,6 +1,7 @@
 // Certified bounds (issue 7): the interval type's inclusion property, the enclosures over boxes of
 // random designs, and the branch and bound against the sweep and a dense sample.
 #include <cmath>
+#include <utility>
 #include <random>
 
 #include <catch2/catch.hpp>
@@ -117,6 +118,64 @@ TEST_CASE("Interval arithmetic contains every result of its operands' points", "
   CHECK(Interval::down(0.0) < 0.0);
   CHECK(Interval::up(1.0) > 1.0);
   CHECK(Interval::down(1.0) <= std::nextafter(1.0, 0.0));
+}
+
+namespace {
+
+/// True when `r` contains the exact value s + e, where s is a double and e the exact error of
+/// the rounded s (|e| <= ulp(s) / 2, from TwoSum or fma): r's end points are doubles, so they
+/// hold s + e iff lo <= s <= hi and, where e is not zero, the end on e's side lies beyond s.
+bool holds_exact(const Interval& r, double s, double e) {
+  return r.lo() <= s && s <= r.hi() && (e <= 0.0 || r.hi() > s) && (e >= 0.0 || r.lo() < s);
+}
+
+/// Knuth's TwoSum: s = fl(a + b) and the exact error a + b - s.
+std::pair<double, double> two_sum(double a, double b) {
+  const double s = a + b;
+  const double bb = s - a;
+  return {s, (a - (s - bb)) + (b - bb)};
+}
+
+}  // namespace
+
+TEST_CASE("Interval operations contain the exact results, not only the rounded ones", "[certify][interval][rounding]") {
+  // The test above compares with results rounded to nearest, which intervals without outward
+  // rounding would pass. Here the exact result is known: TwoSum for + and -, fma for the error
+  // of a product, the remainder fma(-q, y, x) for a quotient and fma(-s, s, x) for a root.
+  CHECK((Interval(1.0) + Interval(1e-20)).hi() > 1.0);
+  CHECK((Interval(1.0) - Interval(1e-20)).lo() < 1.0);
+  CHECK((Interval(0.1) * Interval(0.1)).lo() < 0.1 * 0.1);  // 0.1 * 0.1 rounds up: the exact is below
+  CHECK((Interval(1.0) / Interval(3.0)).hi() > 1.0 / 3.0);   // 1/3 rounds down
+  CHECK(sqrt(Interval(2.0)).lo() < std::sqrt(2.0));          // sqrt(2) rounds up
+  std::mt19937_64 rng(GENERATE(11, 12));
+  std::uniform_real_distribution<double> mant(0.5, 1.0);
+  std::uniform_int_distribution<int> expo(-30, 30);
+  std::bernoulli_distribution neg(0.5);
+  const auto draw = [&] { return (neg(rng) ? -1.0 : 1.0) * std::ldexp(mant(rng), expo(rng)); };
+  long inexact_sums = 0, inexact_products = 0, failures = 0;
+  for (int n = 0; n < 20000; ++n) {
+    const double x = draw(), y = draw();
+    const Interval a(x), b(y);
+    const auto [s, es] = two_sum(x, y);
+    const auto [d, ed] = two_sum(x, -y);
+    const double p = x * y, ep = std::fma(x, y, -p);
+    const double q = x / y, rq = std::fma(-q, y, x);  // x - q y exactly: the sign of x/y - q is rq's over y's
+    const double eq = (rq == 0.0) ? 0.0 : ((rq > 0.0) == (y > 0.0) ? 1.0 : -1.0);
+    const double ax = std::abs(x), r = std::sqrt(ax), er = std::fma(-r, r, ax);
+    inexact_sums += es != 0.0 ? 1 : 0;
+    inexact_products += ep != 0.0 ? 1 : 0;
+    const bool ok = holds_exact(a + b, s, es) && holds_exact(a - b, d, ed) && holds_exact(a * b, p, ep) && holds_exact(a * y, p, ep) &&
+                    holds_exact(y * a, p, ep) && holds_exact(a / b, q, eq) && holds_exact(sqrt(Interval(ax)), r, er);
+    if (!ok) {
+      ++failures;
+      INFO(x << " " << y);
+      CHECK(ok);
+    }
+  }
+  CHECK(failures == 0);
+  // Most draws are inexact, so identity rounding fails here at once.
+  CHECK(inexact_sums > 10000);
+  CHECK(inexact_products > 15000);
 }
 
 TEST_CASE("IntervalJet2 encloses values, gradients and Hessians of its operations", "[certify][interval]") {
