@@ -654,6 +654,11 @@ TEST_CASE("The certified largest-cube bound holds and is within 0.01 mm on the p
   CHECK(b.side_attained >= found.cube.side);
   CHECK(b.side_upper >= b.side_attained);
   CHECK(b.side_upper - b.side_attained <= 0.01);
+  // docs/methods.md's numbers: the bound 185.061662 mm (printed to 1e-6 mm), the search's cube
+  // 185.047205 mm. A bound that were the attained side (185.054433 mm) fails here.
+  CHECK(b.side_upper == Approx(185.061662).margin(6e-7));
+  CHECK(found.cube.side == Approx(185.047205).margin(6e-7));
+  CHECK(b.side_attained == Approx(185.054433).margin(6e-7));
   // The attained cube is inside (the rod ranges over it within the stroke) ...
   const RodRanges inside = rod_ranges_over_cube(g, b.attained);
   REQUIRE(inside.status == Status::ok);
@@ -669,6 +674,15 @@ TEST_CASE("The certified largest-cube bound holds and is within 0.01 mm on the p
     INFO("centre " << c.transpose());
     CHECK((r.status != Status::ok || stroke_margin(g, r) < 0.0));
   }
+  // From a cube well below the largest (70 % of its side, at its centre), the bound is still
+  // above every side known to fit: the search's.
+  CubeBoundOptions coarse;
+  coarse.tolerance_mm = 0.5;
+  const CubeBound from_small = bound_largest_cube(g, Cube{found.cube.center, 0.7 * found.cube.side}, coarse);
+  REQUIRE(from_small.status == Status::ok);
+  CHECK(from_small.side_upper >= found.cube.side);
+  CHECK(from_small.side_upper >= from_small.side_attained);
+  CHECK(from_small.side_upper <= b.side_upper + 0.5);
   // Invalid input.
   CHECK(bound_largest_cube(g, Cube{found.cube.center, 0.0}, o).status == Status::invalid_input);
 }

@@ -142,11 +142,13 @@ inline std::vector<Box> centre_region(const CubeBoundContext& c, double side) {
 /// Tries to prove that no cube of side `side` lies inside the workspace (see the header), level
 /// by level from the centre boxes `level`; the boxes of a level are examined in parallel and
 /// merged in order. With `frontier`, boxes narrower than `frontier_width` that are not ruled
-/// out (a cube may fit there) are collected in it instead of being refined: every other centre
-/// is then ruled out for this side and for every larger one (a cube that holds a cube outside
-/// the workspace is outside too), so later attempts at larger sides start from the frontier.
+/// out (a cube may fit there) are collected in it instead of being refined, as are boxes of any
+/// width where a cube of this side fits: every other centre is then ruled out for this side and
+/// for every larger one (a cube that holds a cube outside the workspace is outside too), so
+/// later attempts at larger sides start from the frontier.
 inline ProofAttempt prove_no_cube(const CubeBoundContext& c, double side, std::vector<Box> level, const CubeBoundOptions& options,
-                                  long boxes_left, std::vector<Box>* frontier = nullptr, double frontier_width = 0.0) {
+                                  long boxes_left, std::vector<Box>* frontier = nullptr, double frontier_width = 0.0,
+                                  bool keep_fitting = false) {
   ProofAttempt out;
   double extent = 1.0;
   for (const Box& b : level) extent = std::max(extent, (b.hi - b.lo).maxCoeff());
@@ -171,7 +173,11 @@ inline ProofAttempt prove_no_cube(const CubeBoundContext& c, double side, std::v
     for (const CentreBoxWork& w : work) {
       if (w.ruled_out) continue;
       const Eigen::Vector3d width = w.box.hi - w.box.lo;
-      if (frontier && width.maxCoeff() <= frontier_width) {
+      // Collecting the frontier with `keep_fitting`, a box where a cube of this side fits at the
+      // centre belongs to it as it is: a larger cube may fit there too. Without, such a box ends
+      // the pass with `fits` and the frontier is partial: the caller must not use it (it did,
+      // and from a cube well below the largest "proved" a side below one that fits).
+      if (frontier && (width.maxCoeff() <= frontier_width || (w.fits && keep_fitting))) {
         frontier->push_back(w.box);
         continue;
       }
@@ -207,20 +213,35 @@ TRICEPT_INLINE CubeBound bound_largest_cube(const Geometry<double>& geometry, co
   out.attained = attained;
   // Every centre ruled out at the attained side is ruled out at every larger one: the region
   // where a cube of about that side may still fit, to a resolution of 1/1000 of the side, is
-  // found once, and every attempt starts from it.
+  // found once, and every attempt starts from it. Where a cube of the attained side fits at the
+  // centre of a wider box, the given cube is well below the largest: the pass stops, and the
+  // search's largest cube (`cube`'s) is taken where it is larger and fits; then, or where it is
+  // not, the pass is made again keeping the boxes where a cube fits (correct, and slower the
+  // further the attained side is below the largest).
   std::vector<Box> frontier;
-  {
-    const detail::ProofAttempt p = detail::prove_no_cube(c, attained.side, detail::centre_region(c, attained.side), options,
-                                                         options.max_boxes, &frontier, 1e-3 * attained.side);
+  bool searched = false;
+  for (;;) {
+    frontier.clear();
+    const detail::ProofAttempt p = detail::prove_no_cube(c, out.attained.side, detail::centre_region(c, out.attained.side), options,
+                                                         options.max_boxes - out.boxes, &frontier, 1e-3 * out.attained.side, searched);
     out.boxes += p.boxes;
     if (p.stopped) {
       out.status = cancelled(options.cancel) ? Status::cancelled : Status::ok;
-      out.side_attained = attained.side;
+      out.side_attained = out.attained.side;
       out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       return out;
     }
+    if (!p.fits) break;
+    searched = true;
+    InscribedCubeOptions search;
+    search.cancel = options.cancel;
+    const InscribedCube found = largest_inscribed_cube(geometry, search);
+    if (found.status == Status::ok && found.cube.side > out.attained.side) {
+      const RodRanges r = rod_ranges_over_cube(geometry, found.cube);
+      if (r.status == Status::ok && stroke_margin(geometry, r) >= 0.0) out.attained = found.cube;
+    }
   }
-  double lo = attained.side;
+  double lo = out.attained.side;
   double hi = std::numeric_limits<double>::infinity();
   // A first proved side: 2 % above the attained one, then steps that double.
   double step = std::max(0.02 * lo, options.tolerance_mm);
