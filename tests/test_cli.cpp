@@ -712,3 +712,44 @@ TEST_CASE("Options and arguments take the one number rule: hex, inf, padding and
   CHECK(plus.code == 0);
   CHECK(plus.out == run("point --json 2 0 685 -k 2").out);
 }
+
+TEST_CASE("docs/methods.md's headline numbers are what the commands print", "[cli][docs]") {
+  // Each number as docs/methods.md prints it (the same digits, by the same format): a change of
+  // the method that moves one fails here, and the page is updated with it.
+  const auto e6 = [](double v) { return tricept::app::format("%.6e", v); };
+  const auto f6 = [](double v) { return tricept::app::format("%.6f", v); };
+  const Run r = run("certify --json");
+  REQUIRE(r.code == 0);
+  const auto d = nlohmann::json::parse(r.out);
+  const char* const table[6][5] = {
+      {"Qx,Qx", "2.048866e-05", "2.050147e-05", "3.479635e-05", "3.481040e-05"},
+      {"Qx,Qy", "-2.712898e-06", "-2.707548e-06", "2.707548e-06", "2.712898e-06"},
+      {"Qx,Qz", "-1.359715e-06", "-1.358602e-06", "1.269982e-06", "1.271532e-06"},
+      {"Qy,Qy", "2.013821e-05", "2.015134e-05", "3.493278e-05", "3.494357e-05"},
+      {"Qy,Qz", "-1.546848e-06", "-1.543783e-06", "1.543783e-06", "1.546848e-06"},
+      {"Qz,Qz", "6.822590e-06", "6.825046e-06", "9.610770e-06", "9.613387e-06"}};
+  const int ij[6][2] = {{0, 0}, {0, 1}, {0, 2}, {1, 1}, {1, 2}, {2, 2}};
+  for (int e = 0; e < 6; ++e) {
+    CAPTURE(table[e][0]);
+    const int i = ij[e][0], j = ij[e][1];
+    CHECK(e6(d["lower"][i][j].get<double>()) == table[e][1]);
+    CHECK(e6(d["min"][i][j].get<double>()) == table[e][2]);
+    CHECK(e6(d["max"][i][j].get<double>()) == table[e][3]);
+    CHECK(e6(d["upper"][i][j].get<double>()) == table[e][4]);
+  }
+  const auto& l = d["largest_standard_uncertainty"];
+  CHECK(f6(1e3 * l["bound"].get<double>()) == "6.099004");     // um, certified
+  CHECK(f6(1e3 * l["attained"].get<double>()) == "6.097871");  // um, at (81.3, -79.3, 764.3)
+  CHECK(l["at"] == nlohmann::json::array({81.3, -79.3, 764.3}));
+  const auto& rods = d["premises"]["rods"];
+  CHECK(tricept::app::format("%.3f", rods[1]["min"]["bound"].get<double>()) == "587.841");
+  CHECK(tricept::app::format("%.3f", rods[1]["max"]["bound"].get<double>()) == "840.628");
+  // The largest standard uncertainty on the cube's faces (maps): 4.54-6.10 um.
+  const Run m = run("maps --no-plots --json --out " + scratch_dir() + "/headline-maps");
+  REQUIRE(m.code == 0);
+  const auto maps = nlohmann::json::parse(m.out);
+  const auto& faces = maps["largest_standard_uncertainty_on_faces"];
+  CHECK(tricept::app::format("%.2f", 1e3 * faces["min"].get<double>()) == "4.54");
+  CHECK(tricept::app::format("%.2f", 1e3 * faces["max"].get<double>()) == "6.10");
+  CHECK(faces["max_at"] == nlohmann::json::array({81.3, 79.3, 764.3}));
+}
