@@ -753,3 +753,35 @@ TEST_CASE("docs/methods.md's headline numbers are what the commands print", "[cl
   CHECK(tricept::app::format("%.2f", 1e3 * faces["max"].get<double>()) == "6.10");
   CHECK(faces["max_at"] == nlohmann::json::array({81.3, 79.3, 764.3}));
 }
+
+TEST_CASE("budget --cube gives docs/methods.md's balance: A_0 carries 56-67 % of u^2(Qx) and dominates all of it", "[cli][budget][docs]") {
+  const Run r = run("budget --cube --json");
+  REQUIRE(r.code == 0);
+  const auto d = nlohmann::json::parse(r.out);
+  const auto& qx = d["budget"][0];
+  REQUIRE(qx["coordinate"] == "Qx");
+  // Each input's share range over the 11^3 grid, to 6 digits: a sensitivity column or a
+  // variance that moved (a sign, a dropped term of the kinematics) moves these.
+  const char* const want[5][3] = {{"A0", "0.563975", "0.673914"},
+                                  {"A1", "0.126900", "0.183672"},
+                                  {"A-1", "0.126900", "0.183672"},
+                                  {"r", "0.000000", "0.000022"},
+                                  {"R", "0.000028", "0.092024"}};
+  double dominant = 0.0;
+  for (int i = 0; i < 5; ++i) {
+    const auto& in = qx["inputs"][i];
+    CAPTURE(want[i][0]);
+    CHECK(in["input"] == want[i][0]);
+    CHECK(tricept::app::format("%.6f", in["share_min"].get<double>()) == want[i][1]);
+    CHECK(tricept::app::format("%.6f", in["share_max"].get<double>()) == want[i][2]);
+    dominant += in["dominant_fraction"].get<double>();
+  }
+  CHECK(qx["inputs"][0]["dominant_fraction"] == 1.0);
+  CHECK(dominant == 1.0);
+  CHECK(tricept::app::format("%.0f-%.0f", 100 * qx["inputs"][0]["share_min"].get<double>(),
+                             100 * qx["inputs"][0]["share_max"].get<double>()) == "56-67");
+  // Qy: A1 and A-1 split the cube between them (mirror images; the grid's middle plane to A1).
+  const auto& qy = d["budget"][1]["inputs"];
+  CHECK(qy[1]["dominant_fraction"].get<double>() + qy[2]["dominant_fraction"].get<double>() == Approx(1.0).epsilon(1e-15));
+  CHECK(qy[1]["share_min"] == qy[2]["share_min"]);
+}

@@ -239,6 +239,15 @@ TEST_CASE("Budget: contributions, and shares that sum to the whole variance", "[
     CHECK(b.variance[k] == Approx(U_y(k, k)).epsilon(1e-13));
     CHECK(b.share.row(k).sum() + b.covariance_share[k] == Approx(1.0).epsilon(1e-13));
     for (int i = 0; i < 5; ++i) CHECK(b.contribution(k, i) == Approx(std::abs(A.J_Q_x(k, i)) * std::sqrt(U_x(i, i))));
+    // Each share and the covariance share on their own (the sum to 1 alone would pass a
+    // covariance share computed as the remainder, or shares scaled together).
+    double off = 0.0;
+    for (int i = 0; i < 5; ++i) {
+      CHECK(b.share(k, i) == Approx(A.J_Q_x(k, i) * A.J_Q_x(k, i) * U_x(i, i) / U_y(k, k)).epsilon(1e-13));
+      for (int j = 0; j < 5; ++j)
+        if (j != i) off += A.J_Q_x(k, i) * A.J_Q_x(k, j) * U_x(i, j);
+    }
+    CHECK(b.covariance_share[k] == Approx(off / U_y(k, k)).margin(1e-15));
   }
   if (!correlated) CHECK(b.covariance_share.isZero());
   if (correlated) CHECK_FALSE(b.covariance_share.isZero());
