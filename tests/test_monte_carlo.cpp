@@ -1,6 +1,8 @@
 // Monte Carlo (JCGM 101): samplers, reproducibility, agreement with the linear propagation,
 // the GUM validation, coverage factors and regions, and the uncertainty budget.
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <limits>
 #include <vector>
 
@@ -29,20 +31,23 @@ MonteCarloOptions table1_options(Distribution d = Distribution::rectangular) {
 
 }  // namespace
 
-TEST_CASE("Samplers: mean and variance match their closed forms", "[mc][samplers]") {
+TEST_CASE("Samplers: mean, variance, fourth moment and distribution (Kolmogorov-Smirnov) are their closed forms", "[mc][samplers]") {
   struct Case {
     Distribution d;
-    double variance, fourth;  // of a unit half-width (or unit sigma)
+    double variance, fourth, eighth;  // moments 2, 4, 8 of a unit half-width (or unit sigma)
   };
-  const auto c = GENERATE(Case{Distribution::rectangular, 1.0 / 3, 1.0 / 5}, Case{Distribution::triangular, 1.0 / 6, 1.0 / 15},
-                          Case{Distribution::u_shaped, 1.0 / 2, 3.0 / 8}, Case{Distribution::normal, 1.0, 3.0});
+  const auto c = GENERATE(Case{Distribution::rectangular, 1.0 / 3, 1.0 / 5, 1.0 / 9}, Case{Distribution::triangular, 1.0 / 6, 1.0 / 15, 1.0 / 45},
+                          Case{Distribution::u_shaped, 1.0 / 2, 3.0 / 8, 35.0 / 128}, Case{Distribution::normal, 1.0, 3.0, 105.0});
   const long n = 1'000'000;
-  double sum = 0.0, sum2 = 0.0, lo = 1e9, hi = -1e9;
+  double sum = 0.0, sum2 = 0.0, sum4 = 0.0, lo = 1e9, hi = -1e9;
+  std::vector<double> xs(static_cast<std::size_t>(n));
   for (long t = 0; t < n; ++t) {
     TrialRng rng(12345, static_cast<std::uint64_t>(t));
     const double x = draw(rng, c.d, 2.0);
+    xs[static_cast<std::size_t>(t)] = x;
     sum += x;
     sum2 += x * x;
+    sum4 += x * x * x * x;
     lo = std::min(lo, x);
     hi = std::max(hi, x);
   }
@@ -56,6 +61,34 @@ TEST_CASE("Samplers: mean and variance match their closed forms", "[mc][samplers
     CHECK(lo >= -2.0);
     CHECK(hi <= 2.0);
   }
+  // The fourth moment, to five standard errors sqrt((mu8 - mu4^2) / n): mean and variance alone
+  // pass a rectangular sampler of half-width a / sqrt(2) for a triangular one (mu4 a^4/20, not
+  // a^4/15).
+  const double m4 = sum4 / n, mu8 = 256.0 * c.eighth;
+  CHECK(std::abs(m4 - mu4) <= 5.0 * std::sqrt((mu8 - mu4 * mu4) / n));
+  // The whole distribution: Kolmogorov-Smirnov against the exact CDF. sqrt(n) D exceeds 2.69
+  // with probability 2 exp(-2 2.69^2) = 1.0e-6 under the right distribution.
+  std::sort(xs.begin(), xs.end());
+  const auto cdf = [&](double x) {
+    const double a = 2.0;
+    switch (c.d) {
+      case Distribution::rectangular: return std::clamp((x + a) / (2 * a), 0.0, 1.0);
+      case Distribution::triangular: {
+        const double y = std::clamp(x, -a, a);
+        return y <= 0 ? (y + a) * (y + a) / (2 * a * a) : 1.0 - (a - y) * (a - y) / (2 * a * a);
+      }
+      case Distribution::u_shaped: return 0.5 + std::asin(std::clamp(x / a, -1.0, 1.0)) / std::numbers::pi;
+      case Distribution::normal: return normal_cdf(x / a);
+    }
+    return 0.0;
+  };
+  double D = 0.0;
+  for (long i = 0; i < n; ++i) {
+    const double F = cdf(xs[static_cast<std::size_t>(i)]);
+    D = std::max({D, F - static_cast<double>(i) / n, static_cast<double>(i + 1) / n - F});
+  }
+  INFO("KS sqrt(n) D = " << std::sqrt(static_cast<double>(n)) * D);
+  CHECK(std::sqrt(static_cast<double>(n)) * D < 2.69);
   // Draws are a function of (seed, trial) alone.
   TrialRng a(7, 99), b(7, 99), other(7, 100);
   const double xa = a.uniform();
@@ -174,6 +207,34 @@ TEST_CASE("Monte Carlo agrees with the linear propagation across the cube", "[mc
       CHECK(std::abs(r_mc - r_gum) <= 5.0 / std::sqrt(n));
     }
   }
+}
+
+TEST_CASE("The adaptive run stops no sooner than JCGM 101 7.9's rule allows", "[mc][adaptive]") {
+  // JCGM 101 7.9.4 stops when twice the standard deviation of the h batch averages is within
+  // delta (numerical_tolerance of u with n_dig digits) for the mean, u and both interval ends.
+  // For the mean alone that deviation is u / sqrt(B h) (B trials a batch), so the rule cannot
+  // stop before h >= 4 u^2 / (B delta^2); the interval ends need more. A rule that stopped
+  // after two batches gives h = 2 here (needed: about 6 for Qx).
+  long total_h = 0;
+  double total_needed = 0.0;
+  for (const std::uint64_t seed : {1ULL, 2ULL, 3ULL, 4ULL, 5ULL}) {
+    MonteCarloOptions o = table1_options();
+    o.seed = seed;
+    const MonteCarloResult mc = monte_carlo_point(table1_inputs(), Eigen::Vector3d(2, 0, 685), o);
+    REQUIRE(mc.status == Status::ok);
+    REQUIRE(mc.stabilised);
+    CHECK(mc.trials == static_cast<long>(mc.batches) * mc.batch_size);
+    double needed = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      const double u = std::sqrt(mc.covariance(k, k)), delta = numerical_tolerance(u, o.significant_digits);
+      needed = std::max(needed, 4.0 * u * u / (static_cast<double>(mc.batch_size) * delta * delta));
+    }
+    CAPTURE(seed, mc.batches, needed);
+    CHECK(mc.batches >= 0.5 * needed);  // one run: its own batches' spread may be half the expected
+    total_h += mc.batches;
+    total_needed += needed;
+  }
+  CHECK(static_cast<double>(total_h) >= total_needed);  // over five runs, at least the mean's rule
 }
 
 TEST_CASE("Monte Carlo is identical for any thread count and reproducible by seed", "[mc][determinism]") {
