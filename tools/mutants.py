@@ -1,0 +1,163 @@
+#!/usr/bin/env python3
+"""A mutation campaign over the core (run by hand, not in CI: about an hour on 2 cores).
+
+Each mutant is one plausible one-line bug (a sign, a dropped term, a missing rounding, a wrong
+constant) in the sensitivities, the propagation, the calibration's covariance, the certified
+enclosures and their rounding, the cube bound, the budget, the samplers, the coverage factors and
+the batch kernels. It is applied alone to the source tree, the suite rebuilt incrementally in
+BUILD (-O1, the library at -O2, as the sanitizer stage builds it), the tests that cover that
+code run, and the file restored. A mutant is killed when a test fails (or the run exceeds its
+time limit); it survives when they all pass. Prints a Markdown table (docs/reliability.md,
+"Mutation campaign").
+
+Usage: tools/mutants.py [--build DIR] [--only ID,...]
+"""
+import argparse
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+# (id, file, text, replacement, Catch2 test spec, what it is)
+MUTANTS = [
+    ("S1", "include/tricept/uncertainty/sensitivity_paper.hpp", "-(W33.inverse() * paper_W3x5(", "(W33.inverse() * paper_W3x5(",
+     "[sensitivity]", "eq. 20: the sign of M_3x5 = -W^-1 W_3x5"),
+    ("S2", "include/tricept/uncertainty/sensitivity_paper.hpp", "-(paper_F(t).inverse() * paper_G(", "(paper_F(t).inverse() * paper_G(",
+     "[sensitivity]", "eq. 20: the sign of M_3x3 = -F^-1 G"),
+    ("S3", "include/tricept/kinematics/inverse.hpp", "  z = w - q[2];", "  z = w + q[2];", "[kinematics]",
+     "inverse kinematics: z = w + q_z"),
+    ("S4", "include/tricept/autodiff/full_sensitivity_at_pose.hpp", "J_f_theta(i, parameter::base_joint(i, k)) = -f.v[k];",
+     "J_f_theta(i, parameter::base_joint(i, k)) = f.v[k];", "[sensitivity],[full],[calibration]",
+     "full model: the sign of a base joint's column"),
+    ("P1", "include/tricept/uncertainty/propagation.hpp", "A * U_x * A.transpose();", "A * Eigen::Matrix<double, M, M>(U_x.diagonal().asDiagonal()) * A.transpose();",
+     "[propagation]", "U_y = A U_x A^T with the correlations dropped"),
+    ("P2", "include/tricept/uncertainty/propagation.hpp", "U.diagonal().cwiseMax(0.0).cwiseSqrt()", "U.diagonal().cwiseMax(0.0)",
+     "[uncertainty],[cli]", "standard uncertainties without the square root"),
+    ("T1", "include/tricept/uncertainty/type_b.hpp", "case Distribution::rectangular: return a / std::sqrt(3.0);",
+     "case Distribution::rectangular: return a / 3.0;", "[type-b]", "rectangular u = a / 3"),
+    ("T2", "include/tricept/uncertainty/type_b.hpp", "case Distribution::triangular: return a / std::sqrt(6.0);",
+     "case Distribution::triangular: return a / std::sqrt(3.0);", "[type-b]", "triangular u = a / sqrt(3)"),
+    ("R1", "include/tricept/uncertainty/random.hpp", "return scale * (rng.uniform() + rng.uniform() - 1.0);",
+     "return scale * (2.0 * rng.uniform() - 1.0) / std::sqrt(2.0);", "[samplers]",
+     "triangular drawn as a rectangle of the same variance"),
+    ("R2", "include/tricept/uncertainty/random.hpp", "return scale * std::sin(std::numbers::pi * (rng.uniform() - 0.5));",
+     "return scale * std::sqrt(0.5) * (rng.uniform() < 0.5 ? -1.0 : 1.0);", "[samplers]",
+     "U-shaped drawn as two points of the same variance"),
+    ("R3", "include/tricept/uncertainty/random.hpp", "(static_cast<double>(next() >> 11) + 0.5) * 0x1.0p-53",
+     "(static_cast<double>(next() >> 12) + 0.5) * 0x1.0p-53", "[samplers],[random]", "uniform on (0, 1/2)"),
+    ("R4", "include/tricept/uncertainty/random.hpp", "return static_cast<std::uint64_t>(m >> 64);",
+     "return static_cast<std::uint64_t>(m >> 64) % (n > 1 ? n - 1 : 1);", "[random]", "bounded integers that never reach n - 1"),
+    ("M1", "include/tricept/uncertainty/monte_carlo.txx", "if (h >= 2 && detail::adaptive_stable(", "if (h >= 2 || detail::adaptive_stable(",
+     "[adaptive]", "the adaptive run stops after two batches"),
+    ("C1", "include/tricept/uncertainty/coverage.txx", "return 2.0 * boost::math::gamma_q_inv(1.5, 1.0 - p, detail::QuantilePolicy());",
+     "return 2.0 * boost::math::gamma_p_inv(1.5, p, detail::QuantilePolicy());", "[coverage]",
+     "chi-square upper quantile from p, not from the exact 1 - p"),
+    ("C2", "include/tricept/uncertainty/coverage.txx", "return std::numbers::sqrt2 * boost::math::erf_inv(p, detail::QuantilePolicy());",
+     "return std::numbers::sqrt2 * boost::math::erfc_inv(2.0 * (1.0 - (0.5 + 0.5 * p)), detail::QuantilePolicy());", "[coverage]",
+     "k_p from the rounded 0.5 + 0.5 p (the old route)"),
+    ("B1", "include/tricept/uncertainty/budget.hpp", "b.covariance_share[k] = b.variance[k] > 0.0 ? off / b.variance[k] : 0.0;",
+     "b.covariance_share[k] = 0.0;", "[budget]", "the covariance terms' share dropped"),
+    ("B2", "include/tricept/uncertainty/budget.hpp", "A(k, i) * A(k, i) * U_x(i, i) / b.variance[k]",
+     "std::abs(A(k, i)) * U_x(i, i) / b.variance[k]", "[budget]", "a share with |c| for c^2"),
+    ("I1", "include/tricept/certify/interval.hpp", "{ return Interval(down(lo), up(hi)); }", "{ return Interval(lo, hi); }",
+     "[interval]", "no outward rounding"),
+    ("I2", "include/tricept/certify/interval.hpp", "return x - (std::abs(x) * 0x1p-52 + std::numeric_limits<double>::denorm_min());",
+     "return x - std::numeric_limits<double>::denorm_min();", "[interval]", "rounding down by the smallest subnormal only"),
+    ("I3", "include/tricept/certify/interval.hpp", "const double l = a.lo_ > 0.0 ? down(std::sqrt(a.lo_)) : 0.0;",
+     "const double l = a.lo_ > 0.0 ? std::sqrt(a.lo_) : 0.0;", "[interval]", "sqrt's lower end not rounded down"),
+    ("I4", "include/tricept/certify/interval.hpp",
+     "return outward(std::min(std::min(p0, p1), std::min(p2, p3)), std::max(std::max(p0, p1), std::max(p2, p3)));\n  }\n  /// By a double",
+     "return outward(std::min(p0, p3), std::max(p0, p3));\n  }\n  /// By a double", "[interval],[inclusion]",
+     "a product of intervals from two of its four corner products"),
+    ("Q1", "include/tricept/certify/cube_bound.txx", "  out.side_upper = hi;", "  out.side_upper = out.attained.side;", "[cube]",
+     "the cube bound is the attained side"),
+    ("Q2", "include/tricept/certify/cube_bound.txx", "if (rod.lo() > c.g.stroke_max || rod.hi() < c.g.stroke_min) return true;",
+     "if (rod.hi() > c.g.stroke_max || rod.hi() < c.g.stroke_min) return true;", "[cube]",
+     "a box ruled out when a rod only reaches beyond the stroke"),
+    ("Q3", "include/tricept/certify/cube_bound.txx", "const Box P{w.box.lo + h * s, w.box.hi + h * s};",
+     "const Box P{w.box.lo + 0.5 * h * s, w.box.hi + 0.5 * h * s};", "[cube]", "the cube's corners at half its half-side"),
+    ("K1", "include/tricept/calibration/calibrate.txx", "S.topLeftCorner(q, q) += Ninv - Ninv * Lambda * Ninv;",
+     "S.topLeftCorner(q, q) += Ninv;", "[calibration]", "MAP: the noise term without the prior's correction"),
+    ("K2", "include/tricept/calibration/calibrate.txx", "G.topRightCorner(q, c) = -K;", "G.topRightCorner(q, c) = K;",
+     "[calibration]", "consider analysis: the sign of the cross term"),
+    ("K3", "include/tricept/calibration/calibrate.txx", "out.covariance = 0.5 * (out.covariance + out.covariance.transpose()).eval();",
+     "out.covariance = (out.s0_squared * 0.5 * (out.covariance + out.covariance.transpose())).eval();", "[calibration]",
+     "the covariance scaled by s0^2"),
+    ("K4", "include/tricept/calibration/calibrate.txx", "out.chi2_passed = chi2 >= out.chi2_low && chi2 <= out.chi2_high;",
+     "out.chi2_passed = chi2 <= out.chi2_high;", "[calibration]", "the chi-square test one-sided (too good a fit passes)"),
+    ("K5", "include/tricept/calibration/calibrate.txx", "out.dof = out.residual_count - out.unknowns;", "out.dof = out.residual_count;",
+     "[calibration]", "degrees of freedom without the unknowns"),
+    ("K6", "include/tricept/calibration/calibrate.txx", "Lambda.topLeftCorner(p, p) = llt.solve(Eigen::MatrixXd::Identity(p, p));",
+     "Lambda.topLeftCorner(p, p) = 0.5 * llt.solve(Eigen::MatrixXd::Identity(p, p));", "[calibration]",
+     "MAP: half the prior's information"),
+    ("K7", "include/tricept/calibration/calibrate.txx", "Jw.middleRows(3 * k, 3) *= w;", "Jw.middleRows(3 * k, 3) *= w * w;",
+     "[calibration]", "robust weights applied squared in the covariance"),
+    ("X1", "include/tricept/batch.txx", "if (!out.u[i].empty()) out.u[i][k] = std::sqrt(std::max(U_y(i, i), 0.0));",
+     "if (!out.u[i].empty()) out.u[i][k] = std::max(U_y(i, i), 0.0);", "[batch]", "batch kernels: u without the square root"),
+]
+
+
+def run(cmd, timeout=None, cwd=ROOT):
+    return subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--build", default=str(ROOT / "build-mut"))
+    ap.add_argument("--only", default="")
+    ap.add_argument("--timeout", type=int, default=900)
+    a = ap.parse_args()
+    build = Path(a.build)
+    only = set(x for x in a.only.split(",") if x)
+    if not (build / "CMakeCache.txt").exists():
+        r = run(["cmake", "-S", str(ROOT), "-B", str(build), "-DCMAKE_BUILD_TYPE=Release", "-DCMAKE_CXX_FLAGS_RELEASE=-O1",
+                 "-DTRICEPT_COMPILED_FLAGS=-O2", "-DTRICEPT_BUILD_BENCH=OFF", "-DTRICEPT_BUILD_PYTHON=OFF"])
+        if r.returncode != 0:
+            sys.exit("configure failed:\n" + r.stderr)
+    r = run(["cmake", "--build", str(build), "-j2", "--target", "tricept_tests", "tricept-unc"])
+    if r.returncode != 0:
+        sys.exit("the unmutated build failed:\n" + r.stdout[-3000:])
+    rows = []
+    for mid, rel, old, new, spec, what in MUTANTS:
+        if only and mid not in only:
+            continue
+        path = ROOT / rel
+        text = path.read_text()
+        if text.count(old) != 1:
+            rows.append((mid, rel, what, spec, "not applied", f"the text occurs {text.count(old)} times"))
+            print(rows[-1], flush=True)
+            continue
+        t0 = time.time()
+        try:
+            path.write_text(text.replace(old, new))
+            b = run(["cmake", "--build", str(build), "-j2", "--target", "tricept_tests", "tricept-unc"])
+            if b.returncode != 0:
+                verdict, detail = "stillborn", "does not compile"
+            else:
+                try:
+                    t = run([str(build / "tests" / "tricept_tests"), spec, "--abort"], timeout=a.timeout)
+                    if t.returncode != 0:
+                        failed = [l.strip() for l in t.stdout.splitlines() if l.strip().endswith("FAILED:")]
+                        verdict, detail = "killed", (failed[0] if failed else f"exit {t.returncode}")
+                    else:
+                        last = [l for l in t.stdout.splitlines() if "passed" in l]
+                        verdict, detail = "survived", (last[-1].strip() if last else "all passed")
+                except subprocess.TimeoutExpired:
+                    verdict, detail = "killed", f"over {a.timeout} s"
+        finally:
+            path.write_text(text)
+        rows.append((mid, rel, what, spec, verdict, f"{detail} ({time.time() - t0:.0f} s)"))
+        print(rows[-1], flush=True)
+    run(["cmake", "--build", str(build), "-j2", "--target", "tricept_tests", "tricept-unc"])  # back to the unmutated build
+    print("\n| id | where | mutation | tests run | result |")
+    print("| --- | --- | --- | --- | --- |")
+    for mid, rel, what, spec, verdict, detail in rows:
+        print(f"| {mid} | `{rel.split('/')[-1]}` | {what} | `{spec}` | {verdict} |")
+    killed = sum(1 for r in rows if r[4] == "killed")
+    print(f"\n{killed} of {len(rows)} killed")
+
+
+if __name__ == "__main__":
+    main()
