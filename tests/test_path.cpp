@@ -112,6 +112,33 @@ TEST_CASE("path: G-code arcs within the chord tolerance, G91 and G20 as document
   CHECK(std::abs(num(ri[0][3]) - 685.0) <= 1e-4);
 }
 
+TEST_CASE("path --work-offset: the program's G54 origin in the machine frame, added to every point", "[cli][path]") {
+  // The same moves in work coordinates (G54, origin at (2, 0, 685) in the machine frame) and in
+  // machine coordinates: the same rows, uncertainties included, but for the line numbers.
+  const std::string work = write_temp("path-g54.nc", "G21 G90 G54\nG0 X30 Y0 Z0\nG1 X-30 Y20 Z10\nG91 G1 X5 Z-5\n");
+  const std::string machine = write_temp("path-machine.nc", "G21 G90\nG0 X32 Y0 Z685\nG1 X-28 Y20 Z695\nG91 G1 X5 Z-5\n");
+  const Run w = run("path " + work + " --work-offset 2,0,685");
+  const Run m = run("path " + machine);
+  REQUIRE(w.code == 0);
+  REQUIRE(m.code == 0);
+  CHECK(w.out == m.out);
+  const auto rows = rows_of(w.out);
+  REQUIRE(rows.size() == 3);
+  CHECK(rows[0][1] == "32.0000");
+  CHECK(rows[0][3] == "685.0000");
+  CHECK(rows[2][1] == "-23.0000");  // G91: the increment is not offset again
+  // A CSV path is offset too; a bad offset is one line.
+  const Run c = run("path " + write_temp("path-offset.csv", "x,y,z\n30,0,0\n") + " --work-offset 2,0,685");
+  REQUIRE(c.code == 0);
+  CHECK(rows_of(c.out)[0][1] == "32.0000");
+  const Run bad = run("path " + work + " --work-offset 2,0");
+  CHECK(bad.code == 2);
+  CHECK_THAT(bad.err, Contains("path: --work-offset: expected 3 numbers"));
+  const Run json = run("path " + work + " --work-offset 2,0,685 --json -o " + scratch_path("path-g54-rows.csv"));
+  REQUIRE(json.code == 0);
+  CHECK(nlohmann::json::parse(json.out)["work_offset"] == "2,0,685");
+}
+
 TEST_CASE("path: --densify, and the same bytes for any thread count over several chunks", "[cli][path]") {
   const Run d = run("path " + write_temp("path-seg.csv", "x,y,z\n-40,0,685\n40,30,700\n") + " --densify 0.7");
   REQUIRE(d.code == 0);
@@ -162,6 +189,10 @@ TEST_CASE("path: bad input is one line with where and why, exit 2, no output fil
       {"arc.nc", "G0 X0 Y0 Z700\nG2 X100 Y0 R10\n", "arc radius R 10.000000 mm does not fit its end points"},
       {"start.nc", "G1 X5\n", "the first move must give X, Y and Z"},
       {"comment.nc", "G0 X0 Y0 Z700 (open\n", "comment not closed"},
+      // A work offset is not ignored (the program would be read as machine coordinates).
+      {"g54.nc", "G54 G90\nG0 X0 Y0 Z700\n", "g54.nc:1:1: G54 selects a work offset: give its origin in the machine frame with --work-offset X,Y,Z"},
+      {"g55.nc", "G90 G55\nG0 X0 Y0 Z700\n", "g55.nc:1:5: G55: only the work offset G54 is supported"},
+      {"g92.nc", "G90\nG0 X0 Y0 Z700\nG92 X0\n", "G92: only the work offset G54 is supported (its origin from --work-offset X,Y,Z); G92's coordinate shift is not"},
   };
   {
     // A line over 1 MiB is refused, not read whole (a file without line ends).

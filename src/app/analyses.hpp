@@ -244,6 +244,9 @@ struct PathOptions {
   double tolerance_um = 0.0;    ///< > 0: flag points whose expanded U exceeds it [um]
   double densify = 0.0;         ///< > 0: points at most this far apart along each segment [mm]
   double chord = 0.01;          ///< arcs' chord tolerance [mm]
+  /// "X,Y,Z": the program's origin (G54's work offset) in the machine's fixed frame [mm], added
+  /// to every point; empty: none (G-code that selects G54 is then refused).
+  std::string work_offset;
   double coverage_factor = 2.0; ///< k of U = k sqrt(lambda_max)
   std::string out;              ///< the CSV; empty or "-": `rows`
   int threads = 0;

@@ -16,6 +16,7 @@
 #include "io/interrupt.hpp"
 #include "app/options.hpp"
 #include "io/output.hpp"
+#include "io/text.hpp"
 #include "io/path_input.hpp"
 #include "io/staging.hpp"
 #include "tricept/batch.hpp"
@@ -167,6 +168,7 @@ nlohmann::ordered_json summary_document(const Config& config, const PathOptions&
   j["batch_architecture"] = batch_architecture();
   j["coverage_factor"] = k;
   j["tolerance_um"] = o.tolerance_um;
+  if (!o.work_offset.empty()) j["work_offset"] = o.work_offset;
   j["points"] = sum.points;
   j["with_result"] = sum.with_result;
   j["over_tolerance"] = sum.over;
@@ -219,6 +221,15 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
   ro.format = o.input == "-" && o.format == "auto" ? PathFormat::csv : format_of(o);
   ro.densify = o.densify;
   ro.chord_tolerance = o.chord;
+  if (!o.work_offset.empty()) {
+    const std::array<double, 3> w = parse_numbers<3>(split_list(o.work_offset), {"X", "Y", "Z"}, "path: --work-offset");
+    for (int k = 0; k < 3; ++k) {
+      if (std::abs(w[static_cast<std::size_t>(k)]) > 1e6)
+        throw UsageError("path: --work-offset: |" + std::string(1, "XYZ"[k]) + "| must be at most 1e6 mm");
+      ro.work_offset[k] = w[static_cast<std::size_t>(k)];
+    }
+    ro.has_work_offset = true;
+  }
   if (o.json && (o.out.empty() || o.out == "-"))
     throw UsageError("path: --json prints the summary on stdout: give the rows a file with --out");
   std::FILE* in = o.input == "-" ? stdin : std::fopen(o.input.c_str(), "rb");

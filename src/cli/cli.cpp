@@ -266,6 +266,8 @@ void setup_path(CLI::App& app, Action& action) {
   sub->add_option("--chord", o->chord, "arcs (G2, G3) as chords within this distance of the arc [mm]")
       ->check(in_range(app::bounds::chord))
       ->capture_default_str();
+  sub->add_option("--work-offset", o->work_offset,
+                  "X,Y,Z: the program's origin (G54) in the machine's fixed frame [mm], added to every point; G-code with G54 needs it");
   sub->add_option("--k", o->coverage_factor, "coverage factor k of U")->check(in_range(app::bounds::path_k))->capture_default_str();
   sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(in_range(app::bounds::threads));
   sub->add_option("--out,-o", o->out, "output CSV, written atomically (default: stdout)");

@@ -93,7 +93,7 @@ void PathReader::move_to(const double to[3], bool interpolated, std::string extr
   if (!std::isfinite(to[0]) || !std::isfinite(to[1]) || !std::isfinite(to[2]))
     fail("a coordinate beyond the range of doubles (after units and incremental moves)");
   Target t;
-  for (int k = 0; k < 3; ++k) t.to[k] = to[k];
+  for (int k = 0; k < 3; ++k) t.to[k] = to[k] + options_.work_offset[k];  // program -> machine frame
   t.line = line_;
   t.interpolated = interpolated;
   t.extra = std::move(extra);
@@ -264,10 +264,23 @@ void PathReader::gcode_line(std::string_view raw) {
         absolute_ = true;
       } else if (g == 91) {
         absolute_ = false;
-      } else if (g == 94 || g == 40 || g == 49 || g == 80 || g == 54 || g == 64 || g == 61) {
-        // feed-rate mode, cancels and the first work offset: no effect on the path's geometry
+      } else if (g == 54) {
+        // The first work offset: its origin comes from --work-offset, without which the program
+        // would be read as machine coordinates.
+        if (!options_.has_work_offset)
+          fail("G54 selects a work offset: give its origin in the machine frame with --work-offset X,Y,Z [mm] "
+               "(--work-offset 0,0,0 if the program is in machine coordinates)",
+               column);
+      } else if (g == 55 || g == 56 || g == 57 || g == 58 || g == 59 || g == 53 || g == 92) {
+        fail("G" + number + ": only the work offset G54 is supported (its origin from --work-offset X,Y,Z); " +
+                 (g == 53 ? std::string("G53's machine coordinates are not") : g == 92 ? std::string("G92's coordinate shift is not")
+                                                                               : "split the program at each change of work offset"),
+             column);
+      } else if (g == 94 || g == 40 || g == 49 || g == 80 || g == 64 || g == 61) {
+        // feed-rate mode and cancels: no effect on the path's geometry
       } else {
-        fail("unsupported G-code G" + number + " (supported: G0-G3, G17-G21, G90, G91; G40, G49, G54, G61, G64, G80, G94 ignored)", column);
+        fail("unsupported G-code G" + number + " (supported: G0-G3, G17-G21, G90, G91, G54 with --work-offset; G40, G49, G61, G64, G80, G94 ignored)",
+             column);
       }
       continue;
     }

@@ -30,6 +30,12 @@ struct PathReaderOptions {
   double densify = 0.0;          ///< > 0: at most this far apart along each segment [mm]
   double chord_tolerance = 0.01; ///< an arc's chords deviate at most this much from it [mm]
   std::size_t max_line = 1 << 20;  ///< longer lines are refused [bytes]
+  /// The origin of the program's coordinates (G54's work offset) in the machine's fixed frame
+  /// [mm]: added to every point, of a CSV path or a G-code program (`--work-offset X,Y,Z`).
+  double work_offset[3] = {0.0, 0.0, 0.0};
+  /// Whether --work-offset was given: G-code that selects G54 is refused without it (the program
+  /// would be read as machine coordinates, at the wrong place without a word).
+  bool has_work_offset = false;
 };
 
 /// Reads a path from a FILE (not owned) in chunks.
