@@ -43,9 +43,10 @@ def main(argv=None):
     if m.workspace_cube is None:
         p.error(f"{m.source}: the config has no workspace.cube")
     Q, U, V, a, b, k = slice_points(m, args.axis, args.at, args.grid)
-    r = m.uncertainty(Q)
-    good = (r.status == tricept.Status.ok) | (r.status == tricept.Status.out_of_stroke)
-    lam = np.where(good, 1e3 * r.largest_standard_uncertainty, np.nan).reshape(U.shape)  # um
+    # Out-of-stroke points keep the model's extrapolated values: only points with status ok count.
+    r = m.uncertainty(Q, nan_for_failed=True)
+    good = r.status == tricept.Status.ok
+    lam = (1e3 * r.largest_standard_uncertainty).reshape(U.shape)  # um, NaN where not ok
     worst = np.nanargmax(lam)
 
     import matplotlib
@@ -68,7 +69,9 @@ def main(argv=None):
     fig.savefig(args.out, dpi=120)
     print(f"{args.out}: {args.grid}x{args.grid} points, largest standard uncertainty "
           f"{np.nanmin(lam):.4f} .. {np.nanmax(lam):.4f} um, worst at "
-          f"({Q[worst, 0]:.3f}, {Q[worst, 1]:.3f}, {Q[worst, 2]:.3f}) mm; {int((~good).sum())} points without a result")
+          f"({Q[worst, 0]:.3f}, {Q[worst, 1]:.3f}, {Q[worst, 2]:.3f}) mm; "
+          f"{int((r.status == tricept.Status.out_of_stroke).sum())} points out of stroke, "
+          f"{int((~good).sum() - (r.status == tricept.Status.out_of_stroke).sum())} without a pose (left out)")
     return 0
 
 

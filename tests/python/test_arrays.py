@@ -184,3 +184,26 @@ def test_ctrl_c_stops_a_long_call_with_keyboard_interrupt(paper, full, call):
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
     assert paper.ik([2.0, 0.0, 685.0]).status == S.ok
     assert paper.sweep(grid=4)["status"] == "ok"
+
+
+def test_out_of_stroke_points_keep_their_values_and_nan_for_failed_masks_them(paper):
+    # docs/python.md: zeros for a point without a pose, the extrapolated values for one out of
+    # stroke (the example once counted those as good), NaN for both with nan_for_failed=True.
+    Q = np.array([[2.0, 0.0, 685.0], [0.0, 0.0, 2000.0], [0.0, 0.0, 0.0]])
+    r = paper.uncertainty(Q)
+    assert r.status.tolist() == [S.ok, S.out_of_stroke, S.singular]
+    assert r.largest_standard_uncertainty[1] > 0 and not r.in_stroke[1].any()
+    n = paper.uncertainty(Q, nan_for_failed=True)
+    assert np.array_equal(n.covariance[0], r.covariance[0]) and n.largest_standard_uncertainty[0] == r.largest_standard_uncertainty[0]
+    for a in (n.covariance, n.standard_uncertainty, n.expanded_uncertainty, n.largest_standard_uncertainty, n.condition_number):
+        assert np.isnan(a[1:]).all() and np.isfinite(a[0]).all()
+    assert np.array_equal(n.rods, r.rods)  # the rods are kept: they say how far out of stroke
+    U = paper.covariance(Q, nan_for_failed=True)
+    assert np.isnan(U[1:]).all() and np.array_equal(U[0], r.covariance[0])
+    out = np.empty((3, 3, 3))
+    assert paper.covariance(Q, out=out, nan_for_failed=True) is out and np.isnan(out[2]).all()
+    A = paper.sensitivity(Q, nan_for_failed=True)
+    assert np.isnan(A[1:]).all() and np.isfinite(A[0]).all()
+    one = paper.uncertainty(Q[1], nan_for_failed=True)
+    assert one.status == S.out_of_stroke and np.isnan(one.covariance).all()
+    assert np.array_equal(paper.uncertainty(Q[0], nan_for_failed=True).covariance, r.covariance[0])

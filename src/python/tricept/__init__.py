@@ -10,7 +10,8 @@ The same C++ library as the command line ``tricept-unc``, over numpy arrays::
 
 Frames and units are the command line's (docs/cli.md): points Q [mm] in the fixed frame, the pose
 (alpha, beta [rad], z [mm]), rod lengths [mm], covariances [mm^2]. Points are one array of shape
-(3,) or an (N, 3) array; a point without a result has its status (`Status`) and zeros, never NaN.
+(3,) or an (N, 3) array; a point without a pose has its status (`Status`) and zeros, an out-of-stroke point its
+extrapolated values and the status out_of_stroke; `nan_for_failed=True` gives NaN where the status is not ok.
 
 The array functions (`ik`, `fk`, `sensitivity`, `covariance`, `uncertainty`) run on every core
 without the GIL; the analyses (`point`, `sweep`, `cube`, `mc`, `budget`, `certify`,
@@ -100,6 +101,17 @@ def _point(Q) -> np.ndarray:
     if q.shape != (3,):
         raise ValueError(f"expected one point X, Y, Z [mm], got shape {np.shape(Q)}")
     return q
+
+
+def _nan_where_failed(values, status):
+    """A float copy of `values` (leading axis: the points, or none for one point) with NaN at every
+    point whose status is not ok."""
+    v = np.array(values, dtype=np.float64, copy=True)
+    bad = np.asarray(status) != int(Status.ok)
+    if v.ndim == 0 or np.ndim(status) == 0:
+        return np.full_like(v, np.nan) if bool(bad) else v
+    v[bad] = np.nan
+    return v
 
 
 def _options(cls, **fields):
@@ -213,29 +225,46 @@ class Machine:
             return FKResult(point, pose, in_stroke, Status(status), iterations)
         return FKResult(point, pose, in_stroke, status, iterations)
 
-    def sensitivity(self, Q, route: str = "auto", threads: int = 0) -> np.ndarray:
+    def sensitivity(self, Q, route: str = "auto", threads: int = 0, nan_for_failed: bool = False) -> np.ndarray:
         """A = dQ/dx (eq. 20) at points Q: (N, 3, n) [mm per unit of each input] (or (3, n)); zeros
-        where a point has no result (see `uncertainty(...).status`). `route`: "auto" (the closed form
-        where it applies, else "autodiff"), "closed_form", or "autodiff" (the full model by
-        automatic differentiation and the implicit function theorem: the command line's `point`)."""
-        return self._m._uncertainty(Q, route, True, True, 1.0, threads)[8]
+        where a point has no pose, the extrapolated values where it is out of stroke (see
+        `uncertainty(...).status`); `nan_for_failed=True`: NaN wherever the status is not ok.
+        `route`: "auto" (the closed form where it applies, else "autodiff"), "closed_form", or
+        "autodiff" (the full model by automatic differentiation and the implicit function
+        theorem: the command line's `point`)."""
+        r = self._m._uncertainty(Q, route, True, True, 1.0, threads)
+        return _nan_where_failed(r[8], r[7]) if nan_for_failed else r[8]
 
     def covariance(self, Q, route: str = "auto", check_condition: bool = True, threads: int = 0,
-                   out: Optional[np.ndarray] = None) -> np.ndarray:
+                   out: Optional[np.ndarray] = None, nan_for_failed: bool = False) -> np.ndarray:
         """U_y = A U_x A^T (eq. 21) at points Q: (N, 3, 3) [mm^2] (or (3, 3)); zeros where a point has no
-        result. `check_condition=False` (closed form only) skips the condition number: faster, and no
-        pose is refused as ill-conditioned. `out`: an (N, 3, 3) float64 array to write into (no new
-        memory: faster for repeated calls), returned."""
-        return self._m._covariance(Q, route, check_condition, threads, out)
+        pose, the extrapolated U_y where it is out of stroke; `nan_for_failed=True`: NaN wherever
+        the status is not ok (computed with the statuses, as `uncertainty`). `check_condition=False`
+        (closed form only) skips the condition number: faster, and no pose is refused as
+        ill-conditioned. `out`: an (N, 3, 3) float64 array to write into (no new memory: faster for
+        repeated calls), returned."""
+        if not nan_for_failed:
+            return self._m._covariance(Q, route, check_condition, threads, out)
+        r = self._m._uncertainty(Q, route, False, check_condition, 1.0, threads)
+        U = _nan_where_failed(r[0], r[7])
+        if out is not None:
+            out[...] = U
+            return out
+        return U
 
     def uncertainty(self, Q, k: float = 2.0, route: str = "auto", check_condition: bool = True,
-                    threads: int = 0) -> UncertaintyResult:
+                    threads: int = 0, nan_for_failed: bool = False) -> UncertaintyResult:
         """Everything of the GUM at points Q: U_y, u, U = k u, sqrt(lambda_max), condition number, rods,
-        statuses (see `covariance`)."""
+        statuses (see `covariance`). A point without a pose has zeros; an out-of-stroke one keeps
+        its values (the model extrapolated beyond the stroke: `in_stroke` says which rod) and its
+        status `out_of_stroke`. `nan_for_failed=True` puts NaN in the uncertainty fields (not the
+        rods) of every point whose status is not ok."""
         if not (0.0 < k < math.inf):
             raise ValueError(f"k: the coverage factor must be positive and finite, got {k}")
         U, u, expanded, largest, condition, rods, in_stroke, status, _, route_name, single = \
             self._m._uncertainty(Q, route, False, check_condition, float(k), threads)
+        if nan_for_failed:
+            U, u, expanded, largest, condition = (_nan_where_failed(a, status) for a in (U, u, expanded, largest, condition))
         if single:
             return UncertaintyResult(U, u, expanded, largest, float(k), condition, rods, in_stroke, Status(status),
                                      route_name)
