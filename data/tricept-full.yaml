@@ -1,6 +1,6 @@
 # The paper's Tricept (Table 1) with the full geometric error model of its section 3, items a-g,
 # a 100 mm tool and a thermal term. Lengths in mm, temperatures in K, scales dimensionless.
-# The tolerances are realistic values for a machine of this size (README, "The full error model").
+# The tolerances are realistic values for a machine of this size (docs/config.md, "The full error model").
 machine:
   # Joints as coordinates (any positions: on circles or not, coplanar or not), rods A, B, C.
   # These are the paper's: R = 330 mm, r = 140 mm at 0, +120, -120 deg.

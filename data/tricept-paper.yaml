@@ -13,5 +13,5 @@ inputs:                       # U_x order: A0, A1, A-1, r, R
   # covariance: a 5x5 matrix [mm^2]; when given it replaces the tolerances
 workspace:
   # The paper does not state its cube; this one reproduces all 12 values of its eq. (24)
-  # with the base-matrix method (see README, "The paper's cube").
+  # with the base-matrix method (see docs/config.md, "The paper's cube", and docs/paper.md).
   cube: {center: [2.0, 0.0, 685.0], side: 158.6}   # [mm]

@@ -120,6 +120,11 @@ if(Python3_Interpreter_FOUND)
              $<TARGET_FILE:tricept-unc> ${CMAKE_CURRENT_BINARY_DIR}/durability)
     set_tests_properties(durable_output PROPERTIES SKIP_RETURN_CODE 77)
   endif()
+  # Every command example of README.md against the tool's output, to the printed digits.
+  if(TARGET tricept-unc)
+    add_test(NAME readme_examples COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/readme/check_readme.py
+             ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:tricept-unc> ${CMAKE_CURRENT_BINARY_DIR}/readme)
+  endif()
   # The documentation's links stay inside the repository.
   add_test(NAME doc_links COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_doc_links.py
            ${PROJECT_SOURCE_DIR})
