@@ -6,12 +6,15 @@ Each command runs under strace; its system calls are checked in order. Usage:
 check_fsync.py TRICEPT_UNC SPEC_DIR (SPEC_DIR: a scratch folder)."""
 import os
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 cli, scratch = sys.argv[1], Path(sys.argv[2])
-scratch.mkdir(parents=True, exist_ok=True)
+if scratch.exists():  # a fresh folder a run (design refuses to write over its own checkpoint)
+    shutil.rmtree(scratch)
+scratch.mkdir(parents=True)
 spec = scratch / "spec.yaml"
 spec.write_text("""base: paper
 parameters:
