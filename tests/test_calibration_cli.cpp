@@ -480,3 +480,26 @@ TEST_CASE("config: the calibration keys are checked", "[config][calibration]") {
   CHECK(c.code == 2);
   CHECK_THAT(c.err, Contains("machine.rod_offset: only with the joints given as base_joints and platform_joints"));
 }
+
+TEST_CASE("plan plans for the deviations that calibrate --params auto then identifies from its poses", "[cli][calibration][plan]") {
+  // Issue 35: plan said "planned for 29 identifiable deviations" (the rank of all candidates
+  // together), then calibrate identified 12 (machine frame) or 6 (instrument frame). One
+  // criterion now: known better than the prior from the plan's own poses.
+  const std::string truth = std::string(TRICEPT_DATA_DIR) + "/tricept-full-deviated.yaml";
+  for (const std::string frame : {"machine", "instrument"}) {
+    CAPTURE(frame);
+    const std::string plan_csv = scratch_path("plan-" + frame + ".csv"), meas = scratch_path("plan-meas-" + frame + ".csv");
+    const Run p = run("plan --json --config " + kFull + " --frame " + frame + " --poses 60 --sigma 0.002 -o " + plan_csv);
+    REQUIRE(p.code == 0);
+    const auto planned = nlohmann::json::parse(p.out)["parameters"];
+    REQUIRE(run("simulate --config " + kFull + " --truth " + truth + " --plan " + plan_csv + " --noise 0.002 --seed 5 --out " + meas).code == 0);
+    const Run c = run("calibrate " + meas + " --config " + kFull + " --frame " + frame + " --instrument 2,0 --json");
+    const auto doc = nlohmann::json::parse(c.out);
+    std::vector<std::string> identified;
+    for (const auto& x : doc["parameters"]) identified.push_back(x["name"]);
+    CHECK(identified == planned.get<std::vector<std::string>>());
+    CHECK(identified.size() == (frame == "machine" ? 12u : 6u));
+  }
+  CHECK_THAT(run("plan --config " + kFull + " --poses 60 --sigma 0.002").out,
+             Contains("planned for 12 deviations: those calibrate --params auto identifies from 60 poses of sigma 0.002 mm"));
+}

@@ -40,8 +40,10 @@ Result plan(const Config& config, const PlanAnalysisOptions& o) {
   const auto prior = prior_of_config(config);
   std::vector<int> params;
   std::vector<double> scales;
+  Eigen::MatrixXd J(3 * candidates.size(), kParameterCount), Jr(3 * candidates.size(), instrument ? 6 : 0);
+  std::vector<int> cand;
+  std::vector<double> cand_scale;
   {
-    Eigen::MatrixXd J(3 * candidates.size(), kParameterCount), Jr(3 * candidates.size(), instrument ? 6 : 0);
     for (std::size_t c = 0; c < candidates.size(); ++c) {
       const ForwardResult<double> fk = forward_kinematics_commanded(config.model.geometry, candidates[c]);
       const PredictedPoint p = predict_tool_point(config.model.geometry, ParameterVector<double>::Zero(), candidates[c], fk.pose);
@@ -49,16 +51,24 @@ Result plan(const Config& config, const PlanAnalysisOptions& o) {
       J.middleRows(static_cast<Eigen::Index>(3 * c), 3) = p.J_Q_theta / o.sigma;
       if (instrument) Jr.middleRows(static_cast<Eigen::Index>(3 * c), 3) = registration_jacobian_at_identity(p.point) / o.sigma;
     }
-    std::vector<int> cand;
-    std::vector<double> s;
     for (int k = 0; k < kParameterCount; ++k)
       if (prior(k, k) > 0.0) {
         cand.push_back(k);
-        s.push_back(std::sqrt(prior(k, k)));
+        cand_scale.push_back(std::sqrt(prior(k, k)));
       }
     if (cand.empty()) throw UsageError("plan: the config's inputs give no deviation prior uncertainty");
-    const Identifiability id = analyse_identifiability(J, Jr, cand, s, 1e-6);
+    // calibrate --params auto's criterion: a combination counts when the measurements know it
+    // better than its prior (scaled singular value above --min-sv's default 1). The candidates'
+    // information is scaled to that of --poses measurements spread like them, so the count is
+    // the one a calibration from this plan's poses would identify (not every combination the
+    // rank of all candidates together could).
+    const double per_plan = std::sqrt(static_cast<double>(o.poses) / static_cast<double>(candidates.size()));
+    const Identifiability id =
+        analyse_identifiability(J * per_plan, Jr * per_plan, cand, cand_scale, 1e-6, CalibrationOptions{}.min_singular_value);
     params = id.identifiable;
+    if (params.empty())
+      throw UsageError(format("plan: %d poses at --sigma %g mm know no deviation better than the config's prior: more poses, or a "
+                              "smaller sigma", o.poses, o.sigma));
     for (int k : params) scales.push_back(std::sqrt(prior(k, k)));
   }
   po.poses = o.poses;
@@ -73,8 +83,27 @@ Result plan(const Config& config, const PlanAnalysisOptions& o) {
       for (int j = 0; j < 5; ++j)
         for (int k = 0; k < 5; ++k)
           po.grid.push_back(cube.lower() + cube.side * Eigen::Vector3d(i, j, k) / 4.0);
-  const PlanResult r = plan_measurements(config.model.geometry, candidates, po);
-  if (!r.ok) throw UsageError("plan: " + r.message);
+  // The plan's own poses inform more than the candidates' average: the deviations that
+  // calibrate --params auto identifies from the chosen poses are planned for again, until the
+  // two agree (at most three rounds), so that the plan says what the calibration will do.
+  PlanResult r;
+  for (int round = 0; round < 3; ++round) {
+    r = plan_measurements(config.model.geometry, candidates, po);
+    if (!r.ok) throw UsageError("plan: " + r.message);
+    Eigen::MatrixXd Jc(3 * r.chosen.size(), kParameterCount), Jrc(3 * r.chosen.size(), Jr.cols());
+    for (std::size_t i = 0; i < r.chosen.size(); ++i) {
+      Jc.middleRows(static_cast<Eigen::Index>(3 * i), 3) = J.middleRows(3 * static_cast<Eigen::Index>(r.chosen[i]), 3);
+      if (Jr.cols() > 0) Jrc.middleRows(static_cast<Eigen::Index>(3 * i), 3) = Jr.middleRows(3 * static_cast<Eigen::Index>(r.chosen[i]), 3);
+    }
+    const std::vector<int> identified =
+        analyse_identifiability(Jc, Jrc, cand, cand_scale, 1e-6, CalibrationOptions{}.min_singular_value).identifiable;
+    if (identified == params || identified.empty()) break;
+    params = identified;
+    scales.clear();
+    for (int k : params) scales.push_back(std::sqrt(prior(k, k)));
+    po.parameters = params;
+    po.scales = scales;
+  }
   std::vector<double> rnd = r.random_criteria;
   std::sort(rnd.begin(), rnd.end());
   const bool minimise = po.criterion == PlanCriterion::A || po.criterion == PlanCriterion::G;
@@ -111,9 +140,10 @@ Result plan(const Config& config, const PlanAnalysisOptions& o) {
     result.document = j;
   } else {
     std::string s = format("Measurement plan: %d of %d candidate poses in the cube, config %s\n", o.poses, o.candidates, config.source.c_str());
-    s += format("planned for %zu identifiable deviations%s, criterion %s%s\n", params.size(),
-                instrument ? " (instrument frame: the registration identified with them)" : "", o.criterion.c_str(),
-                minimise ? " (smaller is better)" : " (larger is better)");
+    s += format("planned for %zu deviations: those calibrate --params auto identifies from %d poses of sigma %g mm (known better "
+                "than their prior)%s; criterion %s%s\n",
+                params.size(), o.poses, o.sigma, instrument ? " (instrument frame: the registration identified with them)" : "",
+                o.criterion.c_str(), minimise ? " (smaller is better)" : " (larger is better)");
     s += format("plan: %.6g   random plans of %d poses (%zu): median %.6g, best %.6g\n", r.criterion, o.poses, rnd.size(), median, best_random);
     s += format("%d exchanges, %.3f s\n", r.exchanges, r.seconds);
     if (o.out.empty()) s += csv; else s += "poses written to " + o.out + "\n";
