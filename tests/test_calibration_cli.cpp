@@ -502,4 +502,9 @@ TEST_CASE("plan plans for the deviations that calibrate --params auto then ident
   }
   CHECK_THAT(run("plan --config " + kFull + " --poses 60 --sigma 0.002").out,
              Contains("planned for 12 deviations: those calibrate --params auto identifies from 60 poses of sigma 0.002 mm"));
+  // A plan whose poses would identify nothing is refused, not planned for nothing.
+  const Run none = run("plan --poses 7 --candidates 120 --frame instrument");
+  CHECK(none.code == 2);
+  CHECK(none.out.empty());
+  CHECK_THAT(none.err, Contains("plan: 7 poses at --sigma 0.01 mm know no deviation better than the config's prior: more poses, or a smaller sigma"));
 }
