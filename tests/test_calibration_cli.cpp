@@ -499,6 +499,9 @@ TEST_CASE("plan plans for the deviations that calibrate --params auto then ident
     for (const auto& x : doc["parameters"]) identified.push_back(x["name"]);
     CHECK(identified == planned.get<std::vector<std::string>>());
     CHECK(identified.size() == (frame == "machine" ? 12u : 6u));
+    // The instrument frame's values are relative to how the frame is fixed: the output says so.
+    const Run text = run("calibrate " + meas + " --config " + kFull + " --frame " + frame + " --instrument 2,0");
+    CHECK((text.out.find("a gauge freedom") != std::string::npos) == (frame == "instrument"));
   }
   CHECK_THAT(run("plan --config " + kFull + " --poses 60 --sigma 0.002").out,
              Contains("planned for 12 deviations: those calibrate --params auto identifies from 60 poses of sigma 0.002 mm"));
@@ -506,5 +509,5 @@ TEST_CASE("plan plans for the deviations that calibrate --params auto then ident
   const Run none = run("plan --poses 7 --candidates 120 --frame instrument");
   CHECK(none.code == 2);
   CHECK(none.out.empty());
-  CHECK_THAT(none.err, Contains("plan: 7 poses at --sigma 0.01 mm know no deviation better than the config's prior: more poses, or a smaller sigma"));
+  CHECK_THAT(none.err, Contains("plan: 7 poses at --sigma 0.002 mm know no deviation better than the config's prior: more poses, or a smaller sigma"));
 }

@@ -210,7 +210,7 @@ struct SimulateOptions {
   std::string truth;
   int poses = 0;
   std::string plan;
-  double noise = 0.001;
+  double noise = 0.002;  ///< [mm]: the project's one default instrument noise (plan's --sigma too)
   double outliers = 0.0;
   std::uint64_t seed = 1;
   std::string frame = "machine";
@@ -227,7 +227,7 @@ struct PlanAnalysisOptions {
   int poses = 0;
   int candidates = 2000;
   std::string criterion = "D";
-  double sigma = 0.01;
+  double sigma = 0.002;  ///< [mm]: as simulate's --noise
   std::uint64_t seed = 1;
   int random_plans = 20;
   std::string frame = "machine";  ///< machine, or instrument (the registration in the information matrix)

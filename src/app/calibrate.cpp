@@ -415,9 +415,13 @@ std::string calibration_text(const Config& config, const CalibrateOptions& o, co
                 "(u(Qx, Qy, Qz) = %.4f, %.4f, %.4f um)\n",
                 (*f.centre)[0], (*f.centre)[1], (*f.centre)[2], 1e3 * f.before.largest, 1e3 * f.after.largest, 1e3 * f.after.u[0],
                 1e3 * f.after.u[1], 1e3 * f.after.u[2]);
-  if (prep.instrument_frame())
+  if (prep.instrument_frame()) {
     s += format("registration: rotation vector (%.6g, %.6g, %.6g) rad, translation (%.6f, %.6f, %.6f) mm\n", r.registration[0],
                 r.registration[1], r.registration[2], r.registration[3], r.registration[4], r.registration[5]);
+    s += "instrument frame: the deviations are those the registration cannot explain, so their values depend on how the frame "
+         "is fixed (a gauge freedom: a deviation alone is not physical, its effect on the tool point is); compare calibrations "
+         "by the points they predict (point, path), not deviation by deviation\n";
+  }
   if (!r.identifiability.not_identifiable.empty() || !r.identifiability.no_prior.empty()) {
     s += "left out:";
     for (int k : r.identifiability.not_identifiable) s.append(" ").append(parameter_name(k));

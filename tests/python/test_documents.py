@@ -25,7 +25,7 @@ PAPER_CASES = [
     ("budget", dict(cube=True, grid=3), ["budget", "--cube", "--grid", 3]),
     ("certify", dict(tol=0.05), ["certify", "--tol", 0.05]),
     ("plan", dict(poses=8, candidates=150, random_plans=2), ["plan", "--poses", 8, "--candidates", 150, "--random-plans", 2]),
-    # The paper's inputs in the instrument frame: 7 poses at the default 10 um know none of them
+    # The paper's inputs in the instrument frame: 7 poses at the default 2 um know none of them
     # better than their prior (plan refuses that plan); at 0.5 um, three.
     ("plan", dict(poses=7, candidates=120, criterion="A", frame="instrument", random_plans=0, sigma=0.0005),
      ["plan", "--poses", 7, "--candidates", 120, "--criterion", "A", "--frame", "instrument", "--random-plans", 0, "--sigma", 0.0005]),

@@ -351,7 +351,7 @@ class Machine:
                      min_singular_value=float(min_sv))
         return _document(self._m._calibrate(o))
 
-    def plan(self, poses: int, candidates: int = 2000, criterion: str = "D", sigma: float = 0.01, seed: int = 1,
+    def plan(self, poses: int, candidates: int = 2000, criterion: str = "D", sigma: float = 0.002, seed: int = 1,
              random_plans: int = 20, frame: str = "machine", out: Optional[str | os.PathLike] = None) -> dict:
         """`tricept-unc plan --json`: the `poses` to measure for a calibration, chosen from random
         `candidates` in the cube by an optimal-design `criterion`, against `random_plans` random ones."""
