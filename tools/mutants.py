@@ -31,7 +31,7 @@ MUTANTS = [
     ("S4", "include/tricept/autodiff/full_sensitivity_at_pose.hpp", "J_f_theta(i, parameter::base_joint(i, k)) = -f.v[k];",
      "J_f_theta(i, parameter::base_joint(i, k)) = f.v[k];", "[sensitivity],[full],[calibration]",
      "full model: the sign of a base joint's column"),
-    ("P1", "include/tricept/uncertainty/propagation.hpp", "A * U_x * A.transpose();", "A * Eigen::Matrix<double, M, M>(U_x.diagonal().asDiagonal()) * A.transpose();",
+    ("P1", "include/tricept/uncertainty/propagation.hpp", "A * U_x * A.transpose();", "A * Eigen::Matrix<double, N, N>(U_x.diagonal().asDiagonal()) * A.transpose();",
      "[propagation]", "U_y = A U_x A^T with the correlations dropped"),
     ("P2", "include/tricept/uncertainty/propagation.hpp", "U.diagonal().cwiseMax(0.0).cwiseSqrt()", "U.diagonal().cwiseMax(0.0)",
      "[uncertainty],[cli]", "standard uncertainties without the square root"),
