@@ -263,6 +263,7 @@ struct ReportOptions {
   bool certify = false;
   double certify_tolerance = 1e-3;
   long mc_trials = 100000;      ///< Monte Carlo trials a point
+  double tolerance_um = 0.0;    ///< > 0: the summary judges U = 2 sqrt(lambda_max) over the cube against it [um]
   std::string pdf;              ///< also print the page to this PDF (headless Chromium)
   std::string invocation = "(in process)";  ///< how it was asked for (the provenance prints it)
 };

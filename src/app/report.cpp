@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <optional>
 #include <chrono>
 #include <cerrno>
 #include <cmath>
@@ -91,6 +92,19 @@ Section guarded(const std::string& id, const std::string& title, Fn&& fn) {
     return {id, title, "Not computed for this config.", "<p class=\"fail\">" + escape(e.what()) + "</p>"};
   }
 }
+
+/// What the summary at the top says, gathered as the sections are made (each optional: a section
+/// that could not be computed leaves its part out).
+struct Facts {
+  std::optional<double> faces_max_mm;           ///< the largest sqrt(lambda_max) on the cube's faces' grid
+  std::optional<Eigen::Vector3d> faces_max_at;
+  std::optional<double> certified_bound_mm, certified_attained_mm;
+  std::optional<Eigen::Vector3d> certified_at;
+  std::vector<std::string> dominant;            ///< per coordinate: "A0 dominates u(Qx) on 100 % of the cube"
+  std::optional<int> mc_passed, mc_total;
+  double mc_worst_ratio = 0.0;
+  std::string mc_input_model;
+};
 
 // ---- 1. The machine ----------------------------------------------------------------------
 
@@ -292,7 +306,7 @@ std::size_t dominant_input(const ordered_json& rows) {
 
 // ---- 5. Maps ---------------------------------------------------------------------------------
 
-Section maps_section(const Config& config, const ordered_json& budget) {
+Section maps_section(const Config& config, const ordered_json& budget, Facts& facts) {
   require_cube(config, "report");
   // The maps command into a scratch folder beside nothing of the user's ($TMPDIR, else /tmp),
   // removed at the end, also when the report is interrupted or fails.
@@ -319,6 +333,8 @@ Section maps_section(const Config& config, const ordered_json& budget) {
   const ordered_json d = app::maps(config, mo).document;
   Section s;
   const ordered_json& faces = d["largest_standard_uncertainty_on_faces"];
+  facts.faces_max_mm = faces["max"].get<double>();
+  facts.faces_max_at = Eigen::Vector3d(faces["max_at"][0].get<double>(), faces["max_at"][1].get<double>(), faces["max_at"][2].get<double>());
   s.reading = format("On the cube's faces sqrt(lambda_max(U_y)) ranges from %.4f to %.4f um, largest at Q = %s mm.",
                      1e3 * faces["min"].get<double>(), 1e3 * faces["max"].get<double>(), point_text(faces["max_at"]).c_str());
   std::map<std::string, std::vector<std::array<double, 3>>> by_face;
@@ -395,7 +411,7 @@ Section maps_section(const Config& config, const ordered_json& budget) {
 
 // ---- 6. The budget -----------------------------------------------------------------------------
 
-Section budget_section(const Config& config, const ordered_json& d) {
+Section budget_section(const Config& config, const ordered_json& d, Facts& facts) {
   require_cube(config, "report");
   Section s;
   std::string figs, reading;
@@ -417,6 +433,8 @@ Section budget_section(const Config& config, const ordered_json& d) {
     figs += html::svg_range_bars(bars, "share of u(" + std::string(kAxisNames[k]) + ")^2 [%]", 100.0,
                                  "Budget of " + std::string(kAxisNames[k]) + " over the cube");
     reading += format("%s%s dominates u(%s) at %.0f %% of the grid", k ? "; " : "", top.c_str(), kAxisNames[k], 100 * top_fraction);
+    facts.dominant.push_back(format("%s dominates u(%s) on %.0f %% of the cube (%.0f-%.0f %% of its variance)", top.c_str(), kAxisNames[k],
+                                    100 * top_fraction, 100 * top_row["share_min"].get<double>(), 100 * top_row["share_max"].get<double>()));
   }
   s.reading = reading + ".";
   s.body = "<div class=\"figs col\">" + figs + "</div><p class=\"caption\">Each input's share of each variance: its range over a " +
@@ -427,7 +445,7 @@ Section budget_section(const Config& config, const ordered_json& d) {
 
 // ---- 7. Monte Carlo --------------------------------------------------------------------------
 
-Section mc_section(const Config& config, long trials) {
+Section mc_section(const Config& config, long trials, Facts& facts) {
   require_cube(config, "report");
   McOptions mo;
   mo.cube = true;
@@ -457,6 +475,10 @@ Section mc_section(const Config& config, long trials) {
     ++total;
     t.rows.push_back({escape(p["name"].get<std::string>()), mc, gum, ratio, all ? "yes" : "<b>no</b>"});
   }
+  facts.mc_passed = passed;
+  facts.mc_total = total;
+  facts.mc_worst_ratio = worst_ratio;
+  facts.mc_input_model = d["input_model"].get<std::string>();
   s.reading = passed == total
                   ? format("The GUM result is validated at all %d points (every coordinate within the numerical tolerance).", total)
                   : format("The GUM result is validated at %d of the %d points: its 95 %% interval ends differ from Monte Carlo's by "
@@ -470,7 +492,7 @@ Section mc_section(const Config& config, long trials) {
 
 // ---- 8. Certified bounds ---------------------------------------------------------------------------
 
-Section certify_section(const Config& config, double tolerance) {
+Section certify_section(const Config& config, double tolerance, Facts& facts) {
   require_cube(config, "report");
   CertifyAnalysisOptions co;
   co.tolerance = tolerance;
@@ -487,11 +509,69 @@ Section certify_section(const Config& config, double tolerance) {
                       e4(e["max"]["bound"]), e4(e["max"]["attained"]), gap(e["max"])});
   }
   const ordered_json& lam = d["largest_standard_uncertainty"];
+  facts.certified_bound_mm = lam["bound"].get<double>();
+  facts.certified_attained_mm = lam["attained"].get<double>();
+  facts.certified_at = Eigen::Vector3d(lam["at"][0].get<double>(), lam["at"][1].get<double>(), lam["at"][2].get<double>());
   s.reading = format("Certified: sqrt(lambda_max(U_y)) <= %.4f um everywhere in the cube (%.4f um attained), %s.",
                      1e3 * lam["bound"].get<double>(), 1e3 * lam["attained"].get<double>(),
                      d["status"] == "ok" ? "every gap within the tolerance" : "NOT every gap within the tolerance");
   s.body = html::table(t) + format("<p>%ld boxes, tolerance %g of each range, route: %s.</p>", d["boxes"].get<long>(), tolerance,
                                    escape(d["route"].get<std::string>()).c_str());
+  return s;
+}
+
+// ---- Summary ------------------------------------------------------------------------------------
+
+/// The conclusion first: the worst standard uncertainty over the cube and U = k u, where, against
+/// the tolerance when one is given, what dominates, and the Monte Carlo verdict in words.
+Section summary_section(const Config& config, const Facts& f, double tolerance_um) {
+  Section s;
+  constexpr double k = 2.0;
+  std::string items;
+  std::optional<double> worst;
+  if (f.certified_bound_mm) {
+    worst = *f.certified_bound_mm;
+    items += format("<li>Worst case over the cube: sqrt(lambda_max(U_y)) is at most <b data-k=\"summary-worst\">%.4f</b> um "
+                    "(certified; %.4f um reached at %s mm), so U = %g u is at most <b data-k=\"summary-U\">%.4f</b> um.</li>",
+                    1e3 * *f.certified_bound_mm, 1e3 * *f.certified_attained_mm,
+                    escape(format("(%.3f, %.3f, %.3f)", (*f.certified_at)[0], (*f.certified_at)[1], (*f.certified_at)[2])).c_str(), k,
+                    1e3 * k * *f.certified_bound_mm);
+  } else if (f.faces_max_mm) {
+    worst = *f.faces_max_mm;
+    items += format("<li>Worst case found over the cube: sqrt(lambda_max(U_y)) = <b data-k=\"summary-worst\">%.4f</b> um at %s mm "
+                    "(the faces' grid; not certified: <code>--certify</code> proves a bound), so U = %g u = "
+                    "<b data-k=\"summary-U\">%.4f</b> um.</li>",
+                    1e3 * *f.faces_max_mm,
+                    escape(format("(%.3f, %.3f, %.3f)", (*f.faces_max_at)[0], (*f.faces_max_at)[1], (*f.faces_max_at)[2])).c_str(), k,
+                    1e3 * k * *f.faces_max_mm);
+  }
+  std::string verdict;
+  if (tolerance_um > 0.0 && worst) {
+    const bool pass = 1e3 * k * *worst <= tolerance_um;
+    verdict = pass ? "pass" : "fail";
+    items += format("<li>Against the tolerance U &le; %g um: <b class=\"%s\" data-k=\"summary-verdict\">%s</b>%s.</li>", tolerance_um,
+                    pass ? "pass" : "fail", pass ? "PASS" : "FAIL",
+                    pass ? (f.certified_bound_mm ? " everywhere in the cube (certified)" : " at every point evaluated (not certified)")
+                         : " (the worst point exceeds it)");
+  }
+  for (const std::string& d : f.dominant) items += "<li>" + escape(d) + ".</li>";
+  if (f.mc_total) {
+    items += *f.mc_passed == *f.mc_total
+                 ? format("<li>Monte Carlo (JCGM 101) confirms the GUM's 95 %% intervals at all %d points checked: their ends agree "
+                          "within the numerical tolerance.</li>",
+                          *f.mc_total)
+                 : format("<li>Monte Carlo (JCGM 101) does not confirm the GUM's 95 %% intervals at %s of the %d points checked: "
+                          "their ends differ from Monte Carlo's by up to %.1f times the numerical tolerance, so the output is not "
+                          "normal enough for the GUM's normal interval (inputs drawn as: %s). "
+                          "Take the coverage intervals from Monte Carlo (section Monte Carlo validation).</li>",
+                          *f.mc_passed == 0 ? "any" : std::to_string(*f.mc_total - *f.mc_passed).c_str(), *f.mc_total,
+                          f.mc_worst_ratio, escape(f.mc_input_model).c_str());
+  }
+  s.reading = worst ? format("Worst case sqrt(lambda_max(U_y)) %s %.4f um, U = %.4f um (k = %g)%s.",
+                             f.certified_bound_mm ? "at most" : "found", 1e3 * *worst, 1e3 * k * *worst, k,
+                             verdict.empty() ? "" : (verdict == "pass" ? ": within the tolerance" : ": over the tolerance"))
+                    : "The worst case over the cube could not be computed for this config.";
+  s.body = "<ul>" + items + "</ul><p>Config " + escape(config.source) + "; the sections below give every number's source.</p>";
   return s;
 }
 
@@ -596,6 +676,7 @@ Result report(const Config& config, const ReportOptions& o) {
   if (o.mc_trials < 1000) throw UsageError(format("report: --mc-trials %ld: at least 1000", o.mc_trials));
   check_bounds("--mc-trials", static_cast<double>(o.mc_trials), bounds::report_mc_trials);
   check_bounds("--certify-tol", o.certify_tolerance, bounds::certify_tolerance);
+  check_bounds("--tolerance", o.tolerance_um, bounds::path_tolerance);
   std::string chromium;
   if (!o.pdf.empty()) {
     chromium = html::find_chromium();
@@ -611,26 +692,30 @@ Result report(const Config& config, const ReportOptions& o) {
     progress(++step, steps, what);
     sections.push_back(std::move(s));
   };
-  add("the machine", guarded("machine", "1. The machine and its inputs", [&] { return machine_section(config); }));
-  add("points", guarded("points", "2. The uncertainty at the cube's centre and corners", [&] { return points_section(config); }));
-  add("workspace", guarded("workspace", "3. The workspace", [&] { return workspace_section(config); }));
-  add("sweep", guarded("sweep", "4. The sweep: the extremes of U_y over the cube", [&] { return sweep_section(config); }));
+  Facts facts;
+  add("the machine", guarded("machine", "The machine and its inputs", [&] { return machine_section(config); }));
+  add("points", guarded("points", "The uncertainty at the cube's centre and corners", [&] { return points_section(config); }));
+  add("workspace", guarded("workspace", "The workspace", [&] { return workspace_section(config); }));
+  add("sweep", guarded("sweep", "The sweep: the extremes of U_y over the cube", [&] { return sweep_section(config); }));
   ordered_json budget;
   try {
     if (config.cube) budget = budget_document(config);
   } catch (const KinematicsError&) {
   }
-  add("maps", guarded("maps", "5. Maps", [&] { return maps_section(config, budget); }));
-  add("budget", guarded("budget", "6. The budget over the cube", [&] {
-        if (budget.is_null()) return budget_section(config, budget_document(config));
-        return budget_section(config, budget);
+  add("maps", guarded("maps", "Maps", [&] { return maps_section(config, budget, facts); }));
+  add("budget", guarded("budget", "The budget over the cube", [&] {
+        if (budget.is_null()) return budget_section(config, budget_document(config), facts);
+        return budget_section(config, budget, facts);
       }));
-  add("Monte Carlo", guarded("mc", "7. Monte Carlo validation", [&] { return mc_section(config, o.mc_trials); }));
+  add("Monte Carlo", guarded("mc", "Monte Carlo validation", [&] { return mc_section(config, o.mc_trials, facts); }));
   if (o.certify)
-    add("certify", guarded("certify", "8. Certified bounds", [&] { return certify_section(config, o.certify_tolerance); }));
+    add("certify", guarded("certify", "Certified bounds", [&] { return certify_section(config, o.certify_tolerance, facts); }));
   if (!o.calibration.empty())
-    add("calibration", guarded("calibration", "9. Calibration", [&] { return calibration_section(config, calibration); }));
-  add("provenance", guarded("provenance", "10. Provenance", [&] { return provenance_section(config, o.invocation); }));
+    add("calibration", guarded("calibration", "Calibration", [&] { return calibration_section(config, calibration); }));
+  add("provenance", guarded("provenance", "Provenance", [&] { return provenance_section(config, o.invocation); }));
+  // Numbered as they stand (no gap where a section is left out), the summary first.
+  for (std::size_t i = 0; i < sections.size(); ++i) sections[i].title = std::to_string(i + 1) + ". " + sections[i].title;
+  sections.insert(sections.begin(), guarded("summary", "Summary", [&] { return summary_section(config, facts, o.tolerance_um); }));
 
   const std::string page = html::page(config.source, sections);
   throw_if_interrupted();

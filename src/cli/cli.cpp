@@ -467,6 +467,8 @@ void setup_report(CLI::App& app, Action& action) {
   sub->add_option("--certify-tol", o->certify_tolerance, "with --certify: each gap at most this fraction of its range")
       ->check(in_range(app::bounds::certify_tolerance))
       ->capture_default_str();
+  sub->add_option("--tolerance", o->tolerance_um, "the summary judges U = 2 sqrt(lambda_max) over the cube against it [um]")
+      ->check(in_range(app::bounds::path_tolerance));
   sub->add_option("--mc-trials", o->mc_trials, "Monte Carlo trials a point (the cube's 15 points)")
       ->check(in_range(app::bounds::report_mc_trials))
       ->capture_default_str();

@@ -23,7 +23,7 @@ using nlohmann::ordered_json;
 const char* const kStyle = R"(
 body{font-family:"DejaVu Sans",Arial,sans-serif;font-size:13px;color:#222;max-width:1100px;margin:24px auto;padding:0 16px}
 h1{font-size:22px;margin-bottom:2px} h2{font-size:17px;border-bottom:1px solid #bbb;padding-bottom:3px;margin-top:28px}
-p.reading{font-weight:bold;color:#0b4f8a} p.caption{color:#555;font-size:12px} .fail{color:#b00}
+p.reading{font-weight:bold;color:#0b4f8a} p.caption{color:#555;font-size:12px} .fail{color:#b00} .pass{color:#060}
 table{border-collapse:collapse;margin:8px 0 14px} caption{text-align:left;color:#444;padding:3px 0;font-size:12px}
 th,td{border:1px solid #ccc;padding:3px 7px;text-align:right;white-space:nowrap} th{background:#f0f3f7} td:first-child,th:first-child{text-align:left}
 .figs{display:flex;flex-wrap:wrap;gap:6px} .figs.col{flex-direction:column}

@@ -158,3 +158,36 @@ def test_rendered_in_chromium(paper_report, tmp_path):
     pages = int(re.search(r"Pages:\s+(\d+)", info).group(1))
     # Each of the 8 sections starts a page (the print stylesheet); none takes more than two.
     assert "A4" in info and len(SECTIONS) <= pages <= 2 * len(SECTIONS), info
+
+
+def test_the_summary_comes_first_with_the_worst_case_and_the_verdict(paper_report, tmp_path):
+    # Issue 35: the page opens with its conclusion. With --certify the worst case is the
+    # certified bound (certify's, to the printed digits); the sections after it are numbered
+    # without a gap.
+    _, page = paper_report
+    assert page.index('<section id="summary">') < page.index('<section id="machine">')
+    bound = cli_json("certify", "--tol", 0.05)["largest_standard_uncertainty"]["bound"]
+    assert value(page, "summary-worst") == f"{1e3 * bound:.4f}"
+    assert value(page, "summary-U") == f"{2e3 * bound:.4f}"
+    titles = re.findall(r'<section id="(?!summary)[^"]+"><h2>(\d+)\. ', page)
+    assert [int(t) for t in titles] == list(range(1, len(titles) + 1))
+    assert "A0 dominates u(Qx) on 100 % of the cube" in page
+    assert "Monte Carlo (JCGM 101) does not confirm the GUM&#x27;s 95 % intervals" in page or \
+           "Monte Carlo (JCGM 101) does not confirm the GUM's 95 % intervals" in page
+    # Without --certify: the worst point of the faces' grid (maps'), judged against --tolerance.
+    out = tmp_path / "tol.html"
+    faces = None
+    for tol, verdict in ((12.2, "PASS"), (12.19, "FAIL")):
+        run("report", "--out", out, "--mc-trials", 1000, "--tolerance", tol)
+        light = out.read_text()
+        worst = float(value(light, "summary-worst"))
+        assert abs(worst - 6.0979) < 1e-9  # maps' 6.0979 um at the corner (81.3, 79.3, 764.3)
+        assert value(light, "summary-verdict") == verdict
+        assert "not certified" in light
+    assert 'data-k="summary-verdict"' not in run_page(tmp_path)
+
+
+def run_page(tmp_path):
+    out = tmp_path / "plain.html"
+    run("report", "--out", out, "--mc-trials", 1000)
+    return out.read_text()

@@ -361,12 +361,14 @@ class Machine:
                                                 out=os.fspath(out) if out is not None else "")))
 
     def report(self, out: str | os.PathLike, calibration: Optional[str | os.PathLike] = None, certify: bool = False,
-               certify_tol: float = 1e-3, mc_trials: int = 100000, pdf: Optional[str | os.PathLike] = None) -> str:
+               certify_tol: float = 1e-3, mc_trials: int = 100000, pdf: Optional[str | os.PathLike] = None,
+               tolerance_um: float = 0.0) -> str:
         """`tricept-unc report --out OUT.html`: one self-contained HTML page of the whole analysis
         (with a `calibrate --json` document to report on, certified bounds, a PDF by headless
-        Chromium). Returns the page's path."""
+        Chromium; `tolerance_um` > 0: the summary judges U = 2 sqrt(lambda_max) against it).
+        Returns the page's path."""
         o = _options(_tricept.ReportOptions, out=os.fspath(out), certify=bool(certify),
-                     certify_tolerance=float(certify_tol), mc_trials=int(mc_trials),
+                     certify_tolerance=float(certify_tol), mc_trials=int(mc_trials), tolerance_um=float(tolerance_um),
                      calibration=os.fspath(calibration) if calibration is not None else "",
                      pdf=os.fspath(pdf) if pdf is not None else "")
         self._m._report(o)
