@@ -154,6 +154,10 @@ TEST_CASE("Quantiles to a few ulp in both tails, against 40-digit references", "
     if (q.p > 0.5) CHECK(ulps(normal_coverage_factor(2.0 * q.p - 1.0), q.x) < 8.0);
   }
   CHECK(normal_quantile(0.5) == 0.0);
+  // k_p where 0.5 + 0.5 p is not a double (p = 1 - 3 2^-53: the half-way tail 1.5 2^-53 rounds
+  // to 2^-53 or 2^-52): only the route through the exact 1 - p keeps its digits (mutant C2).
+  CHECK(ulps(normal_coverage_factor(1.0 - 3 * 0x1p-53), 8.1607078408585831755) < 8.0);
+  CHECK(ulps(normal_coverage_factor(1.0 - 5 * 0x1p-53), 8.0987842043543016312) < 8.0);
   for (const Q& q : {Q{0.95, 7.8147279032511779735}, Q{0.99, 11.34486673014437001}, Q{0.5, 2.3659738843753382661},
                      Q{1e-10, 5.2093976214344803303e-7}, Q{1e-100, 5.2093970786780450618e-67},  // was 1.7e-16
                      Q{1e-300, 2.4179879310247045015e-200}, Q{0.999999999999999, 72.944138671129390748}}) {
