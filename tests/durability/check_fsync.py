@@ -40,8 +40,10 @@ call = re.compile(r"^(\d+)\s+(\w+)\((.*)\)\s+=\s+(-?\d+)")
 failures = []
 for name, args in commands.items():
     trace = scratch / "trace.txt"
+    # LeakSanitizer cannot run under ptrace: a sanitizer build is traced without it.
+    env = dict(os.environ, ASAN_OPTIONS=(os.environ.get("ASAN_OPTIONS", "") + ":detect_leaks=0").lstrip(":"))
     p = subprocess.run(["strace", "-f", "-qq", "-o", str(trace), "-e", "trace=openat,close,fsync,fdatasync,rename,renameat,renameat2",
-                        cli] + args, capture_output=True, text=True)
+                        cli] + args, capture_output=True, text=True, env=env)
     if p.returncode != 0:
         failures.append(f"{name}: exit {p.returncode}: {p.stderr.strip()}")
         continue
