@@ -170,9 +170,20 @@ TEST_CASE("sweep: the paper's cube, JSON, thread-independent output, errors", "[
   CHECK(j["methods"]["direct"]["extrema"].size() == 6);
   CHECK(j["methods"]["base"]["base_matrices"].size() == 15);
   CHECK(j["worst_rod_margin"]["margin"].get<double>() > 0.0);
+  // The worst case: sqrt(lambda_max) attained (certify's 6.097871 um, docs/methods.md) and the
+  // base method's bound above it; U = k sqrt(lambda_max) with the given k.
+  const auto& worst = j["largest_standard_uncertainty"];
+  CHECK(std::abs(worst["direct"]["sqrt_lambda_max"].get<double>() - 6.097871e-3) <= 1e-9);
+  CHECK(worst["base_bound"]["sqrt_lambda_max"].get<double>() > worst["direct"]["sqrt_lambda_max"].get<double>());
+  CHECK(worst["direct"]["expanded"].get<double>() == 2.0 * worst["direct"]["sqrt_lambda_max"].get<double>());
+  const Run k3 = run("sweep --grid 24 -k 3");
+  REQUIRE(k3.code == 0);
+  CHECK_THAT(k3.out, Contains("worst case over the cube: sqrt(lambda_max(U_y)) = 6.0979 um, U = 18.2936 um (k = 3)"));
+  CHECK(run("sweep -k 0").code == 2);
   const Run only = run("sweep --json --method direct --grid 24");
   REQUIRE(only.code == 0);
   CHECK_FALSE(nlohmann::json::parse(only.out)["methods"].contains("base"));
+  CHECK_FALSE(nlohmann::json::parse(only.out)["largest_standard_uncertainty"].contains("base_bound"));
   CHECK(run("sweep --method nonsense").code == 2);
   CHECK(run("sweep --grid 1").code == 2);
 

@@ -125,6 +125,7 @@ Result point(const Config& config, const PointOptions& o);
 /// `sweep`: the extrema of U_y over the cube along rays of fixed (alpha, beta) (eq. 24).
 struct SweepAnalysisOptions {
   std::string method = "auto";  ///< direct, base, both, auto
+  double coverage_factor = 2.0;  ///< k of the expanded uncertainty U = k sqrt(lambda_max)
   int grid = 48;
   int samples = 16;
   int threads = 0;

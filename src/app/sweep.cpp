@@ -9,6 +9,7 @@
 #include "app/model.hpp"
 #include "io/output.hpp"
 #include "io/interrupt.hpp"
+#include "tricept/support/symmetric3.hpp"
 #include "tricept/sweep/sweep.hpp"
 #include "tricept/workspace/inscribed_cube.hpp"
 
@@ -49,6 +50,9 @@ struct SweepRun {
   double margin = 0.0;  ///< the cube's stroke margin [mm]
   int worst_rod = 0;
   bool worst_is_max = false;
+  /// Upper bound on lambda_max(U_y) [mm^2] over the cube from the base method's enclosure of
+  /// U_y (`enclosure_largest_eigenvalue`); set with the base method.
+  double base_lambda_bound = 0.0;
   const Extremum& worst() const { return (worst_is_max ? result.max : result.min)[model.rod_offset() + worst_rod]; }
 };
 
@@ -86,7 +90,10 @@ SweepRun compute_sweep(const SweepAnalysisOptions& o, const Config& config) {
                                          kInputNames[run.worst_rod], worst.value, worst.point[0], worst.point[1],
                                          worst.point[2], config.model.geometry.stroke_min, config.model.geometry.stroke_max));
   }
-  if (run.want_base) base_method_bounds(r, run.model, run.base_lo, run.base_hi);
+  if (run.want_base) {
+    base_method_bounds(r, run.model, run.base_lo, run.base_hi);
+    run.base_lambda_bound = enclosure_largest_eigenvalue(run.base_lo, run.base_hi);
+  }
   direct_method_bounds(r, run.direct_lo, run.direct_hi);
   for (const Extremum& e : r.min) require_finite(Eigen::Vector3d(e.value, e.point[0], e.pose.z), "sweep extremum");
   for (const Extremum& e : r.max) require_finite(Eigen::Vector3d(e.value, e.point[0], e.pose.z), "sweep extremum");
@@ -130,6 +137,15 @@ nlohmann::ordered_json sweep_json(const SweepAnalysisOptions& o, const Config& c
   j["rods"] = rods;
   j["stroke"] = {config.model.geometry.stroke_min, config.model.geometry.stroke_max};
   j["worst_rod_margin"] = {{"margin", run.margin}, {"rod", kInputNames[run.worst_rod]}, {"at", extremum_json(run.worst())}};
+  const Extremum& top = r.max[static_cast<std::size_t>(run.model.lambda_offset())];
+  nlohmann::ordered_json largest = {{"coverage_factor", o.coverage_factor},
+                                    {"direct", {{"sqrt_lambda_max", std::sqrt(top.value)},
+                                                {"expanded", o.coverage_factor * std::sqrt(top.value)},
+                                                {"at", extremum_json(top)}}}};
+  if (run.want_base)
+    largest["base_bound"] = {{"sqrt_lambda_max", std::sqrt(run.base_lambda_bound)},
+                             {"expanded", o.coverage_factor * std::sqrt(run.base_lambda_bound)}};
+  j["largest_standard_uncertainty"] = largest;
   nlohmann::ordered_json methods;
   if (run.want_direct) {
     nlohmann::ordered_json d = bounds_json(run.direct_lo, run.direct_hi);
@@ -177,6 +193,14 @@ std::string sweep_table(const SweepAnalysisOptions& o, const Config& config, con
   s += format("\nthe whole cube is within the stroke [%g, %g] mm; worst margin %.3f mm (rod %s at Q = (%.3f, %.3f, %.3f) mm)\n",
               config.model.geometry.stroke_min, config.model.geometry.stroke_max, run.margin, kInputNames[run.worst_rod],
               worst.point[0], worst.point[1], worst.point[2]);
+  const Extremum& top = r.max[static_cast<std::size_t>(run.model.lambda_offset())];
+  const double k = o.coverage_factor;
+  s += format("worst case over the cube: sqrt(lambda_max(U_y)) = %.4f um, U = %.4f um (k = %g), at Q = (%.3f, %.3f, %.3f) mm "
+              "(direct: attained)\n",
+              1e3 * std::sqrt(top.value), 1e3 * k * std::sqrt(top.value), k, top.point[0], top.point[1], top.point[2]);
+  if (run.want_base)
+    s += format("                          sqrt(lambda_max(U_y)) <= %.4f um, U <= %.4f um (base method's enclosure of eq. 24)\n",
+                1e3 * std::sqrt(run.base_lambda_bound), 1e3 * k * std::sqrt(run.base_lambda_bound));
   if (run.want_base) {
     s += "\nMethod base (the paper's eq. 24): per base matrix E, the extrema over the cube of A E A^T,\n"
          "combined with the weights of U_x; a conservative enclosure of U_y [mm^2]\n";
@@ -202,6 +226,7 @@ Result sweep(const Config& config, const SweepAnalysisOptions& o) {
   check_member("--method", o.method, members::sweep_methods);
   check_bounds("--grid", o.grid, bounds::rays);
   check_bounds("--samples", o.samples, bounds::ray_samples);
+  check_positive("--coverage-factor", o.coverage_factor);
   check_bounds("--threads", o.threads, bounds::threads);
   require_cube(config, "sweep");
   const SweepRun run = compute_sweep(o, config);

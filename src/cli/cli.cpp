@@ -423,6 +423,9 @@ void setup_sweep(CLI::App& app, Action& action) {
       ->check(CLI::IsMember(app::members::sweep_methods))
       ->capture_default_str();
   sub->add_option("--grid", o->grid, "rays per side of the (alpha, beta) grid")->check(in_range(app::bounds::rays))->capture_default_str();
+  sub->add_option("--coverage-factor,-k", o->coverage_factor, "coverage factor k of the expanded uncertainty U = k sqrt(lambda_max)")
+      ->check(positive())
+      ->capture_default_str();
   sub->add_option("--samples", o->samples, "samples per ray that bracket the stationary points")
       ->check(in_range(app::bounds::ray_samples))
       ->capture_default_str();

@@ -607,7 +607,8 @@ PYBIND11_MODULE(_tricept, m) {
       TRICEPT_FIELD(PointOptions, coverage_probability) TRICEPT_FIELD(PointOptions, ellipsoid_probability);
   py::class_<SweepAnalysisOptions>(m, "SweepOptions").def(py::init<>())
       TRICEPT_FIELD(SweepAnalysisOptions, method) TRICEPT_FIELD(SweepAnalysisOptions, grid)
-      TRICEPT_FIELD(SweepAnalysisOptions, samples) TRICEPT_FIELD(SweepAnalysisOptions, threads);
+      TRICEPT_FIELD(SweepAnalysisOptions, samples) TRICEPT_FIELD(SweepAnalysisOptions, threads)
+      TRICEPT_FIELD(SweepAnalysisOptions, coverage_factor);
   py::class_<CubeOptions>(m, "CubeOptions").def(py::init<>())
       TRICEPT_FIELD(CubeOptions, check) TRICEPT_FIELD(CubeOptions, certify) TRICEPT_FIELD(CubeOptions, certify_tolerance)
       TRICEPT_FIELD(CubeOptions, threads);

@@ -42,4 +42,15 @@ S largest_eigenvalue_symmetric3(const Eigen::Matrix<S, 3, 3>& mat) noexcept {
   return largest * scale + shift;
 }
 
+/// An upper bound on the largest eigenvalue of every symmetric matrix whose elements lie in
+/// [lower, upper] (an interval matrix; Rohn 1994): lambda_max(M_c) + lambda_max(D) with the
+/// midpoint M_c = (lower + upper) / 2 and the radius D = (upper - lower) / 2 >= 0. Any such M is
+/// M_c + E with |E| <= D elementwise, so lambda_max(M) <= lambda_max(M_c) + lambda_max(E) (Weyl)
+/// and lambda_max(E) <= rho(|E|) <= rho(D) = lambda_max(D) (Perron-Frobenius). Exact when the
+/// radius is zero. For the base method's enclosure of U_y (eq. 24) [mm^2].
+inline double enclosure_largest_eigenvalue(const Eigen::Matrix3d& lower, const Eigen::Matrix3d& upper) noexcept {
+  const Eigen::Matrix3d mid = 0.5 * (lower + upper), radius = 0.5 * (upper - lower);
+  return largest_eigenvalue_symmetric3(mid) + largest_eigenvalue_symmetric3(radius);
+}
+
 }  // namespace tricept

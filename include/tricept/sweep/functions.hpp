@@ -27,12 +27,16 @@ inline constexpr std::array<std::pair<int, int>, 15> kBaseMatrices = {
 
 /// Layout of the paper model's function vector: [0, 6) the elements of U_y = A U_x A^T (the
 /// direct method); [6, 96) the elements of A E_b A^T, index 6 + 6 b + e (the base method);
-/// [96, 99) the rod lengths A_0, A_1, A_-1 [mm] (the stroke check of the cube). A general
-/// `SweepModel` has the same layout with its own number of base matrices.
+/// [96, 99) the rod lengths A_0, A_1, A_-1 [mm] (the stroke check of the cube); [99] the largest
+/// eigenvalue lambda_max(U_y) [mm^2] (the worst direction's variance; its square root is the
+/// largest standard uncertainty; its maximum over the cube is a smooth point, its minimum lies
+/// where eigenvalues cross, a kink the sweep resolves to about 1e-5 relative only). A general `SweepModel` has the same layout with its own number
+/// of base matrices.
 inline constexpr int kDirectOffset = 0;
 inline constexpr int kBaseOffset = 6;
 inline constexpr int kRodOffset = 96;
-inline constexpr int kSweepFunctionCount = 99;
+inline constexpr int kLambdaOffset = 99;
+inline constexpr int kSweepFunctionCount = 100;
 
 /// What the sweep extremises: a model's U_y, its base matrices and the rod lengths.
 struct SweepModel {
@@ -47,8 +51,9 @@ struct SweepModel {
   /// Nonzeros of D = dtheta/dx and of the upper triangle of U_x (`index_sweep_model`).
   ModelNonzeros nonzeros;
 
-  int count() const noexcept { return kBaseOffset + 6 * static_cast<int>(base.size()) + 3; }
+  int count() const noexcept { return kBaseOffset + 6 * static_cast<int>(base.size()) + 4; }
   int rod_offset() const noexcept { return kBaseOffset + 6 * static_cast<int>(base.size()); }
+  int lambda_offset() const noexcept { return rod_offset() + 3; }
   int inputs() const noexcept { return model.size(); }
 };
 

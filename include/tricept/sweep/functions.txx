@@ -4,6 +4,8 @@
 /// Included by that header in header-only mode, compiled once by src/lib/sweep.cpp otherwise;
 /// the `detail` overloads with a prepared Jet geometry serve the sweep's inner loop.
 
+#include <Eigen/Eigenvalues>
+
 #include "tricept/autodiff/full_sensitivity_at_pose.hpp"
 #include "tricept/autodiff/jet.hpp"
 #include "tricept/autodiff/seed.hpp"
@@ -49,6 +51,7 @@ inline void evaluate_sweep_functions(const SweepModel& m, const Geometry<ceres::
     for (const auto& [p, j, d] : m.nonzeros.direction)
       for (int k = 0; k < 3; ++k) store(k, j, A(k, j) + J_Q_theta(k, p) * d);
   }
+  Eigen::Matrix3d U_value, U_slope;  // U_y and dU_y/dz [mm^2, mm]
   for (int e = 0; e < 6; ++e) {
     const auto [k, l] = kUyElements[e];
     J u(0.0);
@@ -57,7 +60,16 @@ inline void evaluate_sweep_functions(const SweepModel& m, const Geometry<ceres::
     }
     out.value[static_cast<std::size_t>(kDirectOffset + e)] = u.a;
     out.slope[static_cast<std::size_t>(kDirectOffset + e)] = u.v[0];
+    U_value(k, l) = U_value(l, k) = u.a;
+    U_slope(k, l) = U_slope(l, k) = u.v[0];
   }
+  // lambda_max(U_y) and, where it is a simple eigenvalue with unit eigenvector v, its slope
+  // v^T (dU_y/dz) v (first-order perturbation of a symmetric matrix). Where two eigenvalues
+  // cross, lambda_max has a kink; the slope's sign change there still brackets it.
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(U_value);
+  const Eigen::Vector3d v = eig.eigenvectors().col(2);
+  out.value[static_cast<std::size_t>(m.lambda_offset())] = eig.eigenvalues()[2];
+  out.slope[static_cast<std::size_t>(m.lambda_offset())] = v.dot(U_slope * v);
   for (std::size_t b = 0; b < m.base.size(); ++b) {
     const auto [i, j] = m.base[b];
     for (int e = 0; e < 6; ++e) {
