@@ -370,7 +370,10 @@ TEST_CASE("The sweep's worst sqrt(lambda_max) over the paper's cube: attained wh
   // (81.3, -79.3, 764.3) mm and proves at most 6.099004 um (a different algorithm: boxes of Q).
   CHECK(std::abs(1e3 * std::sqrt(top.value) - 6.097871) <= 1e-6);
   CHECK(1e3 * std::sqrt(top.value) <= 6.099004);
-  CHECK_THAT(top.point, IsNear(Eigen::Vector3d(81.3, -79.3, 764.3), 1e-9, 0.0));
+  // The machine is symmetric in y (rods A1 and A-1): the corners (81.3, +-79.3, 764.3) mm tie,
+  // and rounding picks one.
+  CHECK_THAT(Eigen::Vector3d(top.point[0], std::abs(top.point[1]), top.point[2]),
+             IsNear(Eigen::Vector3d(81.3, 79.3, 764.3), 1e-9, 0.0));
   // The value is lambda_max of the direct method's U_y there, by an independent route.
   const Eigen::Matrix3d U = [&] {
     const auto ik = inverse_kinematics(make_geometry(d), top.point);

@@ -66,6 +66,8 @@ inline void evaluate_sweep_functions(const SweepModel& m, const Geometry<ceres::
   // lambda_max(U_y) and, where it is a simple eigenvalue with unit eigenvector v, its slope
   // v^T (dU_y/dz) v (first-order perturbation of a symmetric matrix). Where two eigenvalues
   // cross, lambda_max has a kink; the slope's sign change there still brackets it.
+  // The iterative solver: Eigen's closed form (computeDirect, 25 % faster sweep) loses digits
+  // where eigenvalues nearly coincide, which is where lambda_max is smallest.
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(U_value);
   const Eigen::Vector3d v = eig.eigenvectors().col(2);
   out.value[static_cast<std::size_t>(m.lambda_offset())] = eig.eigenvalues()[2];
