@@ -254,3 +254,116 @@ TEST_CASE("path's fixed4 gives std::to_chars' bytes (fixed, 4 decimals), ties an
   }
   CHECK(differ == 0);
 }
+
+TEST_CASE("path --skip-rapids: G0 points left out but a rapid's end where a cut starts; the same rows otherwise",
+          "[cli][path][rapids]") {
+  // Lines 2, 4, 5, 7 are rapids: 2 and 5 end where a feed move starts (kept, their densified
+  // points not), 4 is followed by another rapid and 7 by nothing (left out).
+  const std::string prog = write_temp("path-rapids.nc", "G21 G90\nG0 X32 Y0 Z685\nG1 X-28 Y20 Z695\nG0 X60 Y60 Z700\n"
+                                                       "G0 X0 Y0 Z690\nG1 X10\nG0 X20 Z700\n");
+  const Run all = run("path " + prog + " --densify 5");
+  const Run skip = run("path " + prog + " --densify 5 --skip-rapids");
+  REQUIRE(all.code == 0);
+  REQUIRE(skip.code == 0);
+  std::istringstream in(all.out);
+  std::string line, expected;
+  long dropped = 0;
+  while (std::getline(in, line)) {
+    const std::string first = line.substr(0, line.find(','));
+    const bool interpolated = line.back() == '1';
+    if (first == "4" || first == "7" || ((first == "2" || first == "5") && interpolated)) {
+      ++dropped;
+      continue;
+    }
+    expected += line + "\n";
+  }
+  CHECK(dropped > 20);  // 96.8 mm and 85 mm of rapids at 5 mm, and the last one
+  CHECK(skip.out == expected);
+  CHECK_THAT(skip.err, Contains("path: " + std::to_string(dropped) + " points of rapid moves (G0) not judged (--skip-rapids)"));
+  const Run json = run("path " + prog + " --densify 5 --skip-rapids --json -o " + scratch_path("path-rapids.csv"));
+  REQUIRE(json.code == 0);
+  CHECK(nlohmann::json::parse(json.out)["skipped_rapid_points"] == dropped);
+  // A CSV has no rapids: the flag is refused there.
+  const Run csv = run("path " + write_temp("path-rapids.csv", "x,y,z\n2,0,685\n") + " --skip-rapids");
+  CHECK(csv.code == 2);
+  CHECK_THAT(csv.err, Contains("--skip-rapids: a CSV path has no rapid moves"));
+}
+
+TEST_CASE("path --by-line: one row a program line, its points' counts and worst U as the per-point rows give them",
+          "[cli][path][by-line]") {
+  const std::string prog = write_temp("path-by-line.nc", "G21 G90\nG0 X32 Y0 Z685\nG1 X-28 Y20 Z695\n(no move)\nG2 X-8 Y20 I10 J0\n"
+                                                         "G1 X70 Y-70 Z800\nG1 X0 Y0 Z685\n");
+  const std::string opts = " --densify 3 --tolerance 11.5";
+  const Run points = run("path " + prog + opts);
+  const Run lines = run("path " + prog + opts + " --by-line");
+  REQUIRE(points.code == 0);
+  REQUIRE(lines.code == 0);
+  CHECK(lines.out.rfind("line,points,with_result,out_of_stroke,no_pose,over,u_max_um,U_um,x,y,z\n", 0) == 0);
+  // The reference: fold the per-point rows by their line.
+  struct Fold {
+    long points = 0, with_result = 0, out_of_stroke = 0, no_pose = 0, over = 0;
+    double worst = -1;
+    std::vector<std::string> at;
+  };
+  std::vector<std::pair<std::string, Fold>> ref;
+  for (const auto& f : rows_of(points.out)) {
+    if (ref.empty() || ref.back().first != f[0]) ref.push_back({f[0], Fold{}});
+    Fold& g = ref.back().second;
+    ++g.points;
+    const bool has = f[8] == "ok" || f[8] == "out_of_stroke";
+    g.with_result += has;
+    g.out_of_stroke += f[8] == "out_of_stroke";
+    g.no_pose += !has;
+    g.over += f[14] == "1";
+    if (has && num(f[12]) > g.worst) {
+      g.worst = num(f[12]);
+      g.at = {f[12], f[13], f[1], f[2], f[3]};
+    }
+  }
+  const auto rows = rows_of(lines.out);
+  REQUIRE(rows.size() == ref.size());
+  REQUIRE(rows.size() == 5);  // lines 2, 3, 5, 6, 7
+  long over = 0;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const auto& [name, g] = ref[k];
+    const auto& r = rows[k];
+    INFO("line " << name);
+    CHECK(r[0] == name);
+    CHECK(r[1] == std::to_string(g.points));
+    CHECK(r[2] == std::to_string(g.with_result));
+    CHECK(r[3] == std::to_string(g.out_of_stroke));
+    CHECK(r[4] == std::to_string(g.no_pose));
+    CHECK(r[5] == std::to_string(g.over));
+    CHECK(std::vector<std::string>(r.begin() + 6, r.end()) == g.at);  // the worst point's printed digits
+    over += g.over;
+  }
+  CHECK(over > 0);   // the tolerance splits the points: some lines are over, not all
+  CHECK(over < 300);
+  // A line without a pose: empty uncertainty fields.
+  const Run none = run("path " + write_temp("path-by-line.csv", "x,y,z\n0,500,0\n2,0,685\n") + " --by-line");
+  REQUIRE(none.code == 0);
+  const auto nr = rows_of(none.out);
+  REQUIRE(nr.size() == 2);
+  CHECK(nr[0] == std::vector<std::string>{"2", "1", "0", "0", "1", "0", "", "", "", "", ""});
+  CHECK(nr[1][2] == "1");
+}
+
+TEST_CASE("path warns when moves longer than 10 mm are judged at their end points only", "[cli][path][long-moves]") {
+  // Steps: 61.0 mm (line 3), 5 mm (line 4), 11 mm rapid (line 5), 9.99 mm (line 6).
+  const std::string prog = write_temp("path-long.nc", "G21 G90\nG0 X32 Y0 Z685\nG1 X-28 Y10 Z690\nG1 X-23\nG0 X-12\nG1 X-2.01\n");
+  const Run r = run("path " + prog);
+  REQUIRE(r.code == 0);
+  CHECK_THAT(r.err, Contains("path: warning: 2 moves longer than 10 mm are judged at their end points only (the longest 61.033 mm, "
+                             "line 3, 1 of them rapid (G0; --skip-rapids leaves rapids out)): give --densify MM"));
+  const Run j = run("path " + prog + " --json -o " + scratch_path("path-long.csv"));
+  REQUIRE(j.code == 0);
+  const auto doc = nlohmann::json::parse(j.out);
+  CHECK(doc["long_moves"]["count"] == 2);
+  CHECK(doc["long_moves"]["rapid"] == 1);
+  CHECK(std::abs(doc["long_moves"]["longest_mm"].get<double>() - std::sqrt(60.0 * 60.0 + 10.0 * 10.0 + 5.0 * 5.0)) <= 1e-9);
+  // Skipping the rapid leaves the cut after it judged from its start: one long move left.
+  CHECK_THAT(run("path " + prog + " --skip-rapids").err, Contains("path: warning: 1 move longer than 10 mm is judged at its end points only"));
+  // Densified, or short moves only: no warning.
+  CHECK_THAT(run("path " + prog + " --densify 20").err, !Contains("warning"));
+  CHECK_THAT(run("path " + write_temp("path-short.csv", "x,y,z\n2,0,685\n9,0,685\n")).err, !Contains("warning"));
+}

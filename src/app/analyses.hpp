@@ -249,6 +249,11 @@ struct PathOptions {
   /// to every point; empty: none (G-code that selects G54 is then refused).
   std::string work_offset;
   double coverage_factor = 2.0; ///< k of U = k sqrt(lambda_max)
+  /// G-code: the points of rapid moves (G0) are not judged; a rapid's end point is, when a feed
+  /// move starts from it (it is where the cut begins).
+  bool skip_rapids = false;
+  /// One row a program line (its points' worst U, counts) instead of one a point.
+  bool by_line = false;
   std::string out;              ///< the CSV; empty or "-": `rows`
   int threads = 0;
   bool json = false;

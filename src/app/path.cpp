@@ -7,6 +7,7 @@
 #include <cstring>
 #include <future>
 #include <memory>
+#include <optional>
 #include <string_view>
 #include <nlohmann/json.hpp>
 
@@ -27,6 +28,12 @@ namespace tricept::app {
 namespace {
 
 constexpr std::size_t kChunk = 1 << 15;  // points per chunk: about 15 MB of state whatever the file
+
+/// Without --densify, a move longer than this is judged at its end points only, and the summary
+/// says so [mm]. On the paper's machine sqrt(lambda_max) changes by up to about 0.02 um/mm over
+/// the cube (4.5-6.1 um over 80 mm from the centre), so a 10 mm move can hide ~0.2 um between
+/// its ends; a curved variation more.
+constexpr double kLongMoveMm = 10.0;
 
 /// Writes the characters of `text` at p and returns the end.
 char* put(char* p, std::string_view text) {
@@ -58,6 +65,10 @@ struct Summary {
   double best_mm = 0.0;
   bool have_previous = false;
   double previous[3] = {0, 0, 0};
+  // Moves longer than kLongMoveMm between judged points (checked without --densify).
+  long long_moves = 0, long_rapids = 0, longest_line = 0;
+  double longest_mm = 0.0;
+  long skipped_rapids = 0;  ///< --skip-rapids: rapid points not judged
 
   /// Counts point `p` with its status, sqrt(lambda_max) [mm] and whether it is over the tolerance.
   void add(const PathPoint& p, Status st, double largest, bool over_tol) {
@@ -69,9 +80,18 @@ struct Summary {
     if (st == Status::ill_conditioned) ++ill_conditioned;
     if (st == Status::invalid_input) ++invalid;
     double step = 0.0;
-    if (have_previous)
+    if (have_previous && !p.resumes)
       step = std::sqrt((p.x - previous[0]) * (p.x - previous[0]) + (p.y - previous[1]) * (p.y - previous[1]) +
                        (p.z - previous[2]) * (p.z - previous[2]));
+    if (p.resumes) run_length = 0;  // the stretch does not run across skipped rapids
+    if (step > kLongMoveMm) {
+      ++long_moves;
+      long_rapids += p.rapid;
+      if (step > longest_mm) {
+        longest_mm = step;
+        longest_line = p.line;
+      }
+    }
     previous[0] = p.x, previous[1] = p.y, previous[2] = p.z;
     have_previous = true;
     if (has) {
@@ -108,6 +128,73 @@ struct Summary {
 bool over_tolerance_at(const UncertaintyBatch& result, std::size_t i, double k, double tol_mm) {
   const Status st = result.status[i];
   return (st == Status::ok || st == Status::out_of_stroke) && tol_mm > 0.0 && k * result.largest[i] > tol_mm;
+}
+
+/// `--by-line`: the points of one program line, folded as they stream (lines come in order).
+struct LineRow {
+  long line = 0, points = 0, with_result = 0, out_of_stroke = 0, no_pose = 0, over = 0;
+  double worst = -1.0;  ///< the largest sqrt(lambda_max) of the line's points with a result [mm]
+  double at[3] = {0, 0, 0};
+
+  void add(const PathPoint& p, Status st, double largest, bool over_tol) {
+    ++points;
+    const bool has = st == Status::ok || st == Status::out_of_stroke;
+    with_result += has;
+    out_of_stroke += st == Status::out_of_stroke;
+    no_pose += !has;
+    over += over_tol;
+    if (has && largest > worst) {
+      worst = largest;
+      at[0] = p.x, at[1] = p.y, at[2] = p.z;
+    }
+  }
+  /// The row: `line,points,with_result,out_of_stroke,no_pose,over,u_max_um,U_um,x,y,z` (the
+  /// worst point's; the last five empty when no point of the line has a result).
+  void append(std::string& s, double k) const {
+    char row[512];
+    char* w = std::to_chars(row, row + 24, line).ptr;
+    for (long v : {points, with_result, out_of_stroke, no_pose, over}) {
+      *w++ = ',';
+      w = std::to_chars(w, w + 24, v).ptr;
+    }
+    if (worst >= 0.0) {
+      for (double v : {worst * 1e3, k * worst * 1e3, at[0], at[1], at[2]}) {
+        *w++ = ',';
+        w = fixed4(w, v);
+      }
+    } else {
+      w = put(w, ",,,,,");
+    }
+    *w++ = '\n';
+    s.append(row, w);
+  }
+};
+
+/// `--skip-rapids`: drops the chunk's rapid points, but for a rapid's end point that a feed move
+/// starts from (kept, marked `resumes`). `pending` carries such an end point across chunks.
+void skip_rapids(std::vector<PathPoint>& chunk, std::optional<PathPoint>& pending, long& skipped) {
+  std::vector<PathPoint> kept;
+  kept.reserve(chunk.size());
+  bool gap = false;
+  for (PathPoint& p : chunk) {
+    if (p.rapid) {
+      ++skipped;
+      gap = true;
+      if (!p.interpolated) pending = std::move(p);  // the rapid's end point
+      continue;
+    }
+    if (pending) {
+      pending->resumes = true;
+      kept.push_back(std::move(*pending));
+      pending.reset();
+      --skipped;
+      gap = false;
+    }
+    p.resumes = gap || p.resumes;
+    gap = false;
+    kept.push_back(std::move(p));
+  }
+  chunk.swap(kept);
 }
 
 /// The CSV rows of points a..b of a chunk, appended to `s` (the columns of the header that
@@ -185,6 +272,9 @@ nlohmann::ordered_json summary_document(const Config& config, const PathOptions&
   }
   if (sum.best_length > 0)
     j["worst_stretch"] = {{"first_line", sum.best_first}, {"last_line", sum.best_last}, {"points", sum.best_length}, {"length_mm", sum.best_mm}};
+  if (o.skip_rapids) j["skipped_rapid_points"] = sum.skipped_rapids;
+  if (o.densify <= 0.0 && sum.long_moves > 0)
+    j["long_moves"] = {{"threshold_mm", kLongMoveMm}, {"count", sum.long_moves}, {"rapid", sum.long_rapids}, {"longest_mm", sum.longest_mm}, {"longest_line", sum.longest_line}};
   return j;
 }
 
@@ -203,6 +293,17 @@ std::string summary_text(const PathOptions& o, const Summary& sum, const char* m
       s += format("path: worst stretch: lines %ld to %ld, %ld points over %.3f mm\n", sum.best_first, sum.best_last, sum.best_length,
                   sum.best_mm);
   }
+  if (o.skip_rapids)
+    s += format("path: %ld %s of rapid moves (G0) not judged (--skip-rapids)\n", sum.skipped_rapids,
+                sum.skipped_rapids == 1 ? "point" : "points");
+  if (o.densify <= 0.0 && sum.long_moves > 0) {
+    const std::string rapids =
+        sum.long_rapids > 0 ? format(", %ld of them rapid (G0; --skip-rapids leaves rapids out)", sum.long_rapids) : std::string();
+    s += format("path: warning: %ld %s longer than %g mm %s judged at %s end points only (the longest %.3f mm, line %ld%s): "
+                "give --densify MM to judge the points between\n",
+                sum.long_moves, sum.long_moves == 1 ? "move" : "moves", kLongMoveMm, sum.long_moves == 1 ? "is" : "are",
+                sum.long_moves == 1 ? "its" : "their", sum.longest_mm, sum.longest_line, rapids.c_str());
+  }
   return s;
 }
 
@@ -219,6 +320,8 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
   if (o.input.empty()) throw UsageError("path: give a path file, or - for stdin");
   PathReaderOptions ro;
   ro.format = o.input == "-" && o.format == "auto" ? PathFormat::csv : format_of(o);
+  if (o.skip_rapids && ro.format != PathFormat::gcode)
+    throw UsageError("path: --skip-rapids: a CSV path has no rapid moves (G0); it applies to G-code");
   ro.densify = o.densify;
   ro.chord_tolerance = o.chord;
   if (!o.work_offset.empty()) {
@@ -260,9 +363,12 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
   // A pipeline of two stages: the next chunk is read and parsed (one thread) while this one is
   // computed, formatted and written.
   bool more = reader.next(chunk, kChunk);
+  std::optional<PathPoint> pending_rapid;  // --skip-rapids: a rapid's end point, kept if a feed move starts there
+  LineRow line_row;                        // --by-line: the line being folded
   while (more) {
     throw_if_interrupted();
     std::future<bool> reading = std::async(std::launch::async, [&] { return reader.next(next_chunk, kChunk); });
+    if (o.skip_rapids) skip_rapids(chunk, pending_rapid, sum.skipped_rapids);
     const std::size_t n = chunk.size();
     x.resize(n);
     y.resize(n);
@@ -292,21 +398,38 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
         paper_uncertainty_batch(*paper, config.U_x, P, v);
       else
         model_uncertainty_batch(config.model, P, v);
-      std::string& s = text[static_cast<std::size_t>(part)];
-      append_rows(s, chunk, result, a, b, k, tol_mm, !reader.extra_header().empty());
+      if (!o.by_line) append_rows(text[static_cast<std::size_t>(part)], chunk, result, a, b, k, tol_mm, !reader.extra_header().empty());
     });
     throw_if_interrupted();
     if (!header) {
-      std::string h = "line,x,y,z,A0,A1,A-1,in_stroke,status,u_x_um,u_y_um,u_z_um,u_max_um,U_um,over,interpolated";
-      if (!reader.extra_header().empty()) h += "," + reader.extra_header();
+      std::string h = o.by_line ? "line,points,with_result,out_of_stroke,no_pose,over,u_max_um,U_um,x,y,z"
+                                : "line,x,y,z,A0,A1,A-1,in_stroke,status,u_x_um,u_y_um,u_z_um,u_max_um,U_um,over,interpolated";
+      if (!o.by_line && !reader.extra_header().empty()) h += "," + reader.extra_header();
       emit(h + "\n");
       header = true;
     }
     for (const std::string& row : text) emit(row);
-    // The summary, in input order.
-    for (std::size_t i = 0; i < n; ++i) sum.add(chunk[i], result.status[i], result.largest[i], over_tolerance(i));
+    // The summary (and --by-line's rows), in input order.
+    std::string lines;
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool over_i = over_tolerance(i);
+      sum.add(chunk[i], result.status[i], result.largest[i], over_i);
+      if (!o.by_line) continue;
+      if (line_row.points > 0 && chunk[i].line != line_row.line) {
+        line_row.append(lines, k);
+        line_row = LineRow{};
+      }
+      line_row.line = chunk[i].line;
+      line_row.add(chunk[i], result.status[i], result.largest[i], over_i);
+    }
+    if (!lines.empty()) emit(lines);
     more = reading.get();
     std::swap(chunk, next_chunk);
+  }
+  if (line_row.points > 0) {
+    std::string last;
+    line_row.append(last, k);
+    emit(last);
   }
   if (!header) throw UsageError("path: " + (o.input == "-" ? std::string("<stdin>") : o.input) + ": no points (an empty file, or a header only)");
   if (file) file->commit();

@@ -269,6 +269,9 @@ void setup_path(CLI::App& app, Action& action) {
   sub->add_option("--work-offset", o->work_offset,
                   "X,Y,Z: the program's origin (G54) in the machine's fixed frame [mm], added to every point; G-code with G54 needs it");
   sub->add_option("--k", o->coverage_factor, "coverage factor k of U")->check(in_range(app::bounds::path_k))->capture_default_str();
+  sub->add_flag("--skip-rapids", o->skip_rapids,
+                "G-code: do not judge rapid moves (G0); a rapid's end point is judged when a feed move starts there");
+  sub->add_flag("--by-line", o->by_line, "one row a program line (its points' worst U, counts) instead of one a point");
   sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(in_range(app::bounds::threads));
   sub->add_option("--out,-o", o->out, "output CSV, written atomically (default: stdout)");
   sub->callback([c, &action] { action = [c](const std::string&) { return run_path(*c); }; });

@@ -89,13 +89,14 @@ bool PathReader::read_line(std::string_view& line) {
   }
 }
 
-void PathReader::move_to(const double to[3], bool interpolated, std::string extra) {
+void PathReader::move_to(const double to[3], bool interpolated, std::string extra, bool rapid) {
   if (!std::isfinite(to[0]) || !std::isfinite(to[1]) || !std::isfinite(to[2]))
     fail("a coordinate beyond the range of doubles (after units and incremental moves)");
   Target t;
   for (int k = 0; k < 3; ++k) t.to[k] = to[k] + options_.work_offset[k];  // program -> machine frame
   t.line = line_;
   t.interpolated = interpolated;
+  t.rapid = rapid;
   t.extra = std::move(extra);
   queue_.push_back(std::move(t));
 }
@@ -114,6 +115,7 @@ bool PathReader::next(std::vector<PathPoint>& out, std::size_t max_points) {
       p.z = end ? segment_.to[2] : from_[2] + t * (segment_.to[2] - from_[2]);
       p.line = segment_.line;
       p.interpolated = end ? segment_.interpolated : true;
+      p.rapid = segment_.rapid;
       if (end) p.extra = segment_.extra;
       out.push_back(std::move(p));
       continue;
@@ -125,6 +127,7 @@ bool PathReader::next(std::vector<PathPoint>& out, std::size_t max_points) {
         p.x = t.to[0], p.y = t.to[1], p.z = t.to[2];
         p.line = t.line;
         p.interpolated = t.interpolated;
+        p.rapid = t.rapid;
         p.extra = std::move(t.extra);
         for (int k = 0; k < 3; ++k) last_[k] = t.to[k];
         have_last_ = true;
@@ -319,7 +322,7 @@ void PathReader::gcode_line(std::string_view raw) {
     if (has_offset == has_radius) fail("an arc needs either I/J/K (its centre) or R (its radius)");
     arc(motion_ == 2, to, offset, has_offset, has_radius ? value['R' - 'A'] * unit_ : 0.0, has_radius);
   } else {
-    move_to(to, false, "");
+    move_to(to, false, "", motion_ == 0);
   }
   for (int a = 0; a < 3; ++a) position_[a] = to[a];
   have_position_ = true;

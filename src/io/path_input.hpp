@@ -20,6 +20,10 @@ struct PathPoint {
   long line = 0;              ///< the source line that programmed it (the segment's end)
   double x = 0.0, y = 0.0, z = 0.0;
   bool interpolated = false;  ///< added by --densify or an arc's linearisation
+  bool rapid = false;         ///< on a G0 move (its end point and the points densified along it)
+  /// Set by `path --skip-rapids`: the point follows skipped rapid moves, so no judged move leads
+  /// into it (the summary's long-move check and worst stretch start again there).
+  bool resumes = false;
   std::string extra;          ///< CSV: the row's other fields, comma-separated, as written
 };
 
@@ -55,7 +59,7 @@ class PathReader {
   void csv_line(std::string_view line);
   void gcode_line(std::string_view line);
   /// Queues a move to `to` (programmed by the current line; `interpolated` for an arc's chords).
-  void move_to(const double to[3], bool interpolated, std::string extra);
+  void move_to(const double to[3], bool interpolated, std::string extra, bool rapid = false);
   void arc(bool clockwise, const double end[3], const double offset[3], bool has_offset, double radius, bool has_radius);
   [[noreturn]] void fail(const std::string& why, long column = 0) const;
 
@@ -84,6 +88,7 @@ class PathReader {
     double to[3];
     long line;
     bool interpolated;
+    bool rapid;
     std::string extra;
   };
   std::deque<Target> queue_;
