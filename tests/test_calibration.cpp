@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include <Eigen/SVD>
 #include <boost/math/distributions/chi_squared.hpp>
 #include <catch2/catch.hpp>
 
@@ -16,6 +17,7 @@
 #include "support/random_machines.hpp"
 #include "tricept/calibration.hpp"
 #include "tricept/uncertainty/random.hpp"
+#include "tricept/uncertainty/registration.hpp"
 
 using namespace tricept;
 using tricept::test::IsNear;
@@ -779,4 +781,99 @@ TEST_CASE("The protocol's true machines have the prior's covariance", "[calibrat
       }
       CHECK(std::abs(C(a, b) - prior(a, b)) <= (a == b ? 0.04 : 0.03) * d);
     }
+}
+
+TEST_CASE("Instrument frame, the whole prior drawn: the covariance after a rigid registration holds on the cube's grid",
+          "[calibration][statistics][registration]") {
+  // A true machine with every deviation of the prior drawn, 150 measurements of 2 um in the
+  // instrument frame (a tracker 2.9 m away, turned), calibrated with --params auto. On the
+  // cube's 3x3x3 grid (not the measured poses) the controller commands the calibrated IK, the
+  // true machine goes to its FK of those lengths; the errors, registered by Kabsch's SVD (the
+  // exact rigid fit, not the first-order projection), against the registered covariance
+  // `calibrate` states (its thermal input zeroed: the truth is at the reference temperature).
+  // NEES with the pseudo-inverse on its rank m: mean m over the trials, the standard error from
+  // the trial values. Negative control: the same errors against the unregistered covariance's
+  // blocks (what the instrument frame cannot see is most of it) give a far smaller NEES.
+  const app::Config config = full_config();
+  const Geometry<double>& nominal = config.model.geometry;
+  CalibrationOptions co;
+  co.prior_covariance = app::prior_of_config(config);
+  co.frame = MeasurementFrame::instrument;
+  SimulationOptions so;
+  so.noise_mm = 0.002;
+  so.frame = MeasurementFrame::instrument;
+  so.registration << 0.1, 0.2, 1.2, 2800.0, 100.0, -300.0;
+  const std::vector<Eigen::Vector3d> commanded = poses(config, 150, 41);
+  const Cube cube = *config.cube;
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) points.push_back(cube.lower() + 0.5 * cube.side * Eigen::Vector3d(i, j, k));
+  const int N = 27, T = 200;
+  std::vector<double> nees(static_cast<std::size_t>(T));
+  int rank0 = -1;
+  double raw_sum = 0.0;
+  for (int t = 0; t < T; ++t) {
+    TrialRng rng(3500, static_cast<std::uint64_t>(t));
+    const Geometry<double> true_machine = perturbed_geometry(nominal, draw_truth(config, rng));
+    so.seed = 7000 + static_cast<std::uint64_t>(t);
+    const SimulationResult sim = simulate_measurements(nominal, true_machine, commanded, so);
+    REQUIRE(sim.status == Status::ok);
+    const CalibrationResult r = calibrate(nominal, sim.measurements, co);
+    REQUIRE(r.status == CalibrationStatus::ok);
+    app::Config cal = app::parse_config(app::calibrated_config_yaml(config, r, "test"), "calibrated");
+    for (int j = 0; j < cal.model.size(); ++j)
+      if (cal.model.inputs[static_cast<std::size_t>(j)].unit == "K") {
+        cal.model.U_x.row(j).setZero();
+        cal.model.U_x.col(j).setZero();
+      }
+    Eigen::MatrixXd J(3 * N, cal.model.size());
+    std::vector<Eigen::Vector3d> reached;
+    for (int i = 0; i < N; ++i) {
+      const InverseResult<double> ik = inverse_kinematics(cal.model.geometry, points[static_cast<std::size_t>(i)]);
+      REQUIRE(ik.status == Status::ok);
+      const ForwardResult<double> fk = forward_kinematics_commanded(true_machine, ik.commanded);
+      REQUIRE(fk.status == Status::ok);
+      reached.push_back(fk.point);
+      J.middleRows(3 * i, 3) = app::model_sensitivity(cal, ik.trig, ik.pose.z, ik.rods, "grid").A;
+    }
+    const Eigen::MatrixXd C = J * cal.model.U_x * J.transpose();
+    const Eigen::MatrixXd Creg = registered_covariance(points, C);
+    Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+    for (int i = 0; i < N; ++i) a += points[static_cast<std::size_t>(i)], b += reached[static_cast<std::size_t>(i)];
+    a /= N;
+    b /= N;
+    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+    for (int i = 0; i < N; ++i) H += (points[static_cast<std::size_t>(i)] - a) * (reached[static_cast<std::size_t>(i)] - b).transpose();
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
+    F(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant();
+    const Eigen::Matrix3d R = svd.matrixV() * F * svd.matrixU().transpose();
+    Eigen::VectorXd res(3 * N);
+    for (int i = 0; i < N; ++i)
+      res.segment<3>(3 * i) = reached[static_cast<std::size_t>(i)] - (R * (points[static_cast<std::size_t>(i)] - a) + b);
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Creg);
+    const double top = eig.eigenvalues().maxCoeff();
+    const Eigen::VectorXd z = eig.eigenvectors().transpose() * res;
+    double q = 0.0;
+    int rank = 0;
+    for (int k = 0; k < 3 * N; ++k)
+      if (eig.eigenvalues()[k] > 1e-9 * top) q += z[k] * z[k] / eig.eigenvalues()[k], ++rank;
+    if (rank0 < 0) rank0 = rank;
+    REQUIRE(rank == rank0);
+    nees[static_cast<std::size_t>(t)] = q;
+    // The negative control: each registered residual against its point's raw 3x3 block.
+    for (int i = 0; i < N; ++i) {
+      const Eigen::Vector3d d = res.segment<3>(3 * i);
+      raw_sum += d.dot(C.block<3, 3>(3 * i, 3 * i).ldlt().solve(d)) / N;
+    }
+  }
+  double mean = 0.0, ss = 0.0;
+  for (double v : nees) mean += v / T;
+  for (double v : nees) ss += (v - mean) * (v - mean);
+  const double se = std::sqrt(ss / (T - 1.0) / T);
+  INFO("rank " << rank0 << ", mean NEES " << mean << " (standard error " << se << "); raw per point " << raw_sum / T << " (3 if it were the right covariance)");
+  CHECK(std::abs(mean - rank0) <= 3.0 * se);
+  CHECK(se <= 0.05 * rank0);
+  CHECK(raw_sum / T < 0.5);
 }

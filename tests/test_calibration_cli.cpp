@@ -12,7 +12,15 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+
+#include "io/config.hpp"
 #include "support/cli_runner.hpp"
+#include "tricept/autodiff/full_sensitivity.hpp"
+#include "tricept/kinematics/forward.hpp"
+#include "tricept/kinematics/inverse.hpp"
+#include "tricept/uncertainty/registration.hpp"
 
 using Catch::Matchers::Contains;
 using namespace tricept::test;
@@ -510,4 +518,49 @@ TEST_CASE("plan plans for the deviations that calibrate --params auto then ident
   CHECK(none.code == 2);
   CHECK(none.out.empty());
   CHECK_THAT(none.err, Contains("plan: 7 poses at --sigma 0.002 mm know no deviation better than the config's prior: more poses, or a smaller sigma"));
+}
+
+TEST_CASE("calibrate states the accuracy after a rigid registration over the cube's grid", "[cli][calibration][registration]") {
+  // The number calibrate prints is the registered covariance's largest per-point sqrt(lambda_max)
+  // over the 3x3x3 grid of the calibrated config's cube, recomputed here from the written config
+  // (tests/test_calibration.cpp checks that covariance against true machines).
+  using namespace tricept;
+  const std::string meas = scratch_path("reg-meas.csv"), cal = scratch_path("reg-cal.yaml");
+  std::filesystem::remove(meas);
+  std::filesystem::remove(cal);
+  REQUIRE(run("simulate -c " + kFull + " --truth " + truth_config() + " --poses 200 --seed 3 --frame instrument "
+              "--registration 0.1,0.2,1.2,2800,100,-300 --out " + meas).code == 0);
+  const Run c = run("calibrate " + meas + " -c " + kFull + " --frame instrument --json -o " + cal);
+  REQUIRE(c.code == 0);
+  const auto doc = nlohmann::json::parse(c.out);
+  for (const char* when : {"before", "after"}) {
+    INFO(when);
+    const tricept::app::Config config = tricept::app::load_config_file(std::string(when) == "before" ? kFull : cal);
+    const Cube cube = *config.cube;
+    std::vector<Eigen::Vector3d> points;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 3; ++k) points.push_back(cube.lower() + 0.5 * cube.side * Eigen::Vector3d(i, j, k));
+    Eigen::MatrixXd J(81, config.model.size());
+    for (int i = 0; i < 27; ++i) {
+      const auto ik = inverse_kinematics(config.model.geometry, points[static_cast<std::size_t>(i)]);
+      REQUIRE(ik.status == Status::ok);
+      J.middleRows(3 * i, 3) = full_sensitivity(config.model.geometry, ik.trig, ik.pose.z, ik.rods).J_Q_theta * config.model.directions();
+    }
+    const Eigen::MatrixXd C = J * config.model.U_x * J.transpose(), R = registered_covariance(points, C);
+    double raw = 0.0, reg = 0.0;
+    for (int i = 0; i < 27; ++i) {
+      raw = std::max(raw, std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C.block<3, 3>(3 * i, 3 * i)).eigenvalues()[2]));
+      reg = std::max(reg, std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(R.block<3, 3>(3 * i, 3 * i)).eigenvalues()[2]));
+    }
+    const auto& g = doc["uncertainty_over_cube_grid"][when];
+    CHECK(std::abs(g["largest_standard_uncertainty_mm"].get<double>() - raw) <= 1e-9 * raw);
+    CHECK(std::abs(g["registered_largest_standard_uncertainty_mm"].get<double>() - reg) <= 1e-9 * reg);
+    CHECK(reg < raw);
+  }
+  // In the instrument frame most of the stated uncertainty is a rigid motion the frame cannot see.
+  CHECK(doc["uncertainty_over_cube_grid"]["after"]["registered_largest_standard_uncertainty_mm"].get<double>() <
+        0.1 * doc["uncertainty_over_cube_grid"]["after"]["largest_standard_uncertainty_mm"].get<double>());
+  CHECK_THAT(run("calibrate " + meas + " -c " + kFull + " --frame instrument -o " + cal).out,
+             Contains("after a rigid registration over the grid (what an instrument registered to the machine by a best fit sees)"));
 }

@@ -231,3 +231,100 @@ TEST_CASE("Monte Carlo of the full model with correlations and a thermal term ma
     }
   }
 }
+
+TEST_CASE("Covariance after a rigid registration matches Monte Carlo of the exact kinematics registered by Kabsch",
+          "[full][registration][mc]") {
+  // Every deviation an input (the synthetic machine deviates everywhere, not only where a
+  // calibration looks), normal; 27 points of a cube. Reference: draw the deviations, move each
+  // point by the exact forward kinematics at the nominal IK's rods, fit the best rigid motion by
+  // Kabsch's SVD (not the first-order projection), keep the residuals.
+  const CircularDesign d;
+  ErrorModel m;
+  m.geometry = make_geometry(d);
+  m.geometry.stroke_min = 1.0;
+  m.geometry.stroke_max = 1e5;
+  std::vector<double> sigma;
+  for (int k = 0; k < kParameterCount; ++k) {
+    Input x;
+    x.name = parameter_name(k);
+    x.direction[k] = 1.0;
+    m.inputs.push_back(x);
+    sigma.push_back(k >= parameter::rod_scale(0) ? 2e-5 : 0.01);
+  }
+  const int n = m.size();
+  m.U_x = Eigen::MatrixXd::Zero(n, n);
+  for (int j = 0; j < n; ++j) m.U_x(j, j) = sigma[static_cast<std::size_t>(j)] * sigma[static_cast<std::size_t>(j)];
+  const Cube cube{Eigen::Vector3d(2, 0, 685), 120.0};
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) points.push_back(cube.lower() + 0.5 * cube.side * Eigen::Vector3d(i, j, k));
+  const int N = static_cast<int>(points.size());
+  Eigen::MatrixXd J(3 * N, n);
+  std::vector<Eigen::Vector3d> rods;
+  for (int i = 0; i < N; ++i) {
+    const FullSensitivity s = full_sensitivity_at_point(m.geometry, points[static_cast<std::size_t>(i)]);
+    REQUIRE(s.status == Status::ok);
+    J.middleRows(3 * i, 3) = input_sensitivity(s, m);
+    rods.push_back(inverse_kinematics(m.geometry, points[static_cast<std::size_t>(i)]).rods);
+  }
+  const Eigen::MatrixXd C = J * m.U_x * J.transpose();
+  const Eigen::MatrixXd Creg = registered_covariance(points, C);
+  // The projector's properties: a rigid motion of the points leaves no error.
+  const Eigen::MatrixXd G = rigid_motion_basis(points);
+  CHECK((registered_covariance(points, G * G.transpose())).cwiseAbs().maxCoeff() <= 1e-9 * (G * G.transpose()).cwiseAbs().maxCoeff());
+
+  std::mt19937_64 rng(2026);
+  std::normal_distribution<double> normal;
+  const int draws = 20000;
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(3 * N, 3 * N), S_raw = Eigen::MatrixXd::Zero(3 * N, 3 * N);
+  const Eigen::Matrix<double, kParameterCount, Eigen::Dynamic> D = m.directions();
+  for (int t = 0; t < draws; ++t) {
+    Eigen::VectorXd x(n);
+    for (int j = 0; j < n; ++j) x[j] = sigma[static_cast<std::size_t>(j)] * normal(rng);
+    const Geometry<double> truth = perturbed_geometry(m.geometry, ParameterVector<double>(D * x));
+    Eigen::VectorXd e(3 * N), y(3 * N);
+    Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+    for (int i = 0; i < N; ++i) {
+      const ForwardResult<double> fk = forward_kinematics_commanded(truth, rods[static_cast<std::size_t>(i)]);
+      REQUIRE(fk.status == Status::ok);
+      e.segment<3>(3 * i) = fk.point - points[static_cast<std::size_t>(i)];
+      y.segment<3>(3 * i) = fk.point;
+      a += points[static_cast<std::size_t>(i)];
+      b += fk.point;
+    }
+    a /= N;
+    b /= N;
+    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+    for (int i = 0; i < N; ++i) H += (points[static_cast<std::size_t>(i)] - a) * (y.segment<3>(3 * i) - b).transpose();
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
+    F(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant();
+    const Eigen::Matrix3d R = svd.matrixV() * F * svd.matrixU().transpose();
+    Eigen::VectorXd r(3 * N);
+    for (int i = 0; i < N; ++i) r.segment<3>(3 * i) = y.segment<3>(3 * i) - (R * (points[static_cast<std::size_t>(i)] - a) + b);
+    S += r * r.transpose();
+    S_raw += e * e.transpose();
+  }
+  S /= draws;
+  S_raw /= draws;
+  // Per point: the largest eigenvalue and the trace of its 3x3 block, registered and not. A
+  // variance from 20000 normal draws has a relative standard error of sqrt(2 / 20000) = 1 %:
+  // 5 % is 5 standard errors (a dropped term or a sign in the rotation columns is off by far more).
+  double reduction = 0.0;
+  for (int i = 0; i < N; ++i) {
+    const Eigen::Matrix3d p = Creg.block<3, 3>(3 * i, 3 * i), s = S.block<3, 3>(3 * i, 3 * i);
+    const Eigen::Matrix3d p0 = C.block<3, 3>(3 * i, 3 * i), s0 = S_raw.block<3, 3>(3 * i, 3 * i);
+    const auto top = [](const Eigen::Matrix3d& M) { return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(M).eigenvalues()[2]; };
+    INFO("point " << i << " registered: predicted " << top(p) << " MC " << top(s) << "; raw: predicted " << top(p0) << " MC " << top(s0));
+    CHECK(std::abs(top(p) / top(s) - 1.0) <= 0.05);
+    CHECK(std::abs(p.trace() / s.trace() - 1.0) <= 0.05);
+    CHECK(std::abs(top(p0) / top(s0) - 1.0) <= 0.05);
+    reduction = std::max(reduction, p.trace() / p0.trace());
+  }
+  // The cross-covariance between points too (the corners' x errors, say).
+  CHECK(std::abs(Creg(0, 3 * (N - 1)) - S(0, 3 * (N - 1))) <= 0.05 * std::sqrt(Creg(0, 0) * Creg(3 * (N - 1), 3 * (N - 1))));
+  // Registration takes out most of it here (the base's and the tool's offsets move the whole
+  // workspace): every point keeps less than the unregistered variance.
+  CHECK(reduction < 1.0);
+}

@@ -5,6 +5,8 @@
 
 #include "io/calibrated_config.hpp"
 #include "app/analyses.hpp"
+#include "tricept/support/symmetric3.hpp"
+#include "tricept/uncertainty/registration.hpp"
 #include "io/errors.hpp"
 #include "io/interrupt.hpp"
 #include "io/measurements.hpp"
@@ -91,6 +93,48 @@ PointUncertainty uncertainty_at(const Config& config, const Eigen::Vector3d& Q, 
   out.u = standard_uncertainties<3>(s.U_y);
   out.largest = coverage_ellipsoid(s.U_y, 0.95).largest_standard_uncertainty;
   return out;
+}
+
+/// Over a 3x3x3 grid of the cube: the largest sqrt(lambda_max) of a point's error [mm], as the
+/// config states it (`raw`) and after the least-squares rigid registration over the grid
+/// (`registered`: an instrument registered to the machine by a best fit sees only that), and
+/// where the registered one is largest.
+struct RegisteredAccuracy {
+  double raw = 0.0, registered = 0.0;
+  Eigen::Vector3d at = Eigen::Vector3d::Zero();
+};
+
+RegisteredAccuracy registered_accuracy(const Config& config, const Cube& cube, const std::string& where) {
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) points.push_back(cube.lower() + 0.5 * cube.side * Eigen::Vector3d(i, j, k));
+  const int N = static_cast<int>(points.size()), n = config.model.size();
+  Eigen::MatrixXd J(3 * N, n);
+  for (int i = 0; i < N; ++i) {
+    const Eigen::Vector3d& Q = points[static_cast<std::size_t>(i)];
+    const InverseResult<double> ik = inverse_kinematics(config.model.geometry, Q);
+    if (ik.status != Status::ok && ik.status != Status::out_of_stroke)
+      throw KinematicsError(where + format(": no inverse kinematics at (%g, %g, %g) mm (%s)", Q[0], Q[1], Q[2], to_string(ik.status)));
+    J.middleRows(3 * i, 3) = model_sensitivity(config, ik.trig, ik.pose.z, ik.rods, where).A;
+  }
+  const Eigen::MatrixXd C = J * config.model.U_x * J.transpose();
+  const Eigen::MatrixXd R = registered_covariance(points, C);
+  RegisteredAccuracy out;
+  for (int i = 0; i < N; ++i) {
+    out.raw = std::max(out.raw, std::sqrt(std::max(largest_eigenvalue_symmetric3(Eigen::Matrix3d(C.block<3, 3>(3 * i, 3 * i))), 0.0)));
+    const double reg = std::sqrt(std::max(largest_eigenvalue_symmetric3(Eigen::Matrix3d(R.block<3, 3>(3 * i, 3 * i))), 0.0));
+    if (reg > out.registered) {
+      out.registered = reg;
+      out.at = points[static_cast<std::size_t>(i)];
+    }
+  }
+  return out;
+}
+
+nlohmann::ordered_json registered_json(const RegisteredAccuracy& a) {
+  return {{"largest_standard_uncertainty_mm", a.raw}, {"registered_largest_standard_uncertainty_mm", a.registered},
+          {"registered_largest_at_mm", to_json_vector(a.at)}};
 }
 
 nlohmann::ordered_json uncertainty_json(const PointUncertainty& p) {
@@ -246,6 +290,7 @@ struct Findings {
   std::string calibrated_yaml;  ///< the calibrated config (a full-rank fit only)
   std::optional<Eigen::Vector3d> centre;
   PointUncertainty before, after;  ///< `point` at the cube's centre, nominal and calibrated
+  RegisteredAccuracy grid_before, grid_after;  ///< over the cube's 3x3x3 grid, raw and registered
 };
 
 Findings summarise(const Config& config, const CalibrateOptions& o, const Prepared& prep, const CalibrationResult& r) {
@@ -288,7 +333,10 @@ Findings summarise(const Config& config, const CalibrateOptions& o, const Prepar
   if (!calibrated_yaml.empty() && config.cube) {
     f.centre = config.cube->center;
     f.before = uncertainty_at(config, *f.centre, "calibrate: the nominal machine at the cube's centre");
-    f.after = uncertainty_at(parse_config(calibrated_yaml, "calibrated config"), *f.centre, "calibrate: the calibrated machine at the cube's centre");
+    const Config calibrated = parse_config(calibrated_yaml, "calibrated config");
+    f.after = uncertainty_at(calibrated, *f.centre, "calibrate: the calibrated machine at the cube's centre");
+    f.grid_before = registered_accuracy(config, *config.cube, "calibrate: the nominal machine on the cube's grid");
+    f.grid_after = registered_accuracy(calibrated, *config.cube, "calibrate: the calibrated machine on the cube's grid");
   }
   return f;
 }
@@ -343,6 +391,11 @@ nlohmann::ordered_json calibration_document(const Config& config, const Calibrat
     j["machine_covariance"] = {{"parameters", names_json(r.machine_parameters)}, {"matrix", to_json(r.machine_covariance)}};
   if (f.centre)
     j["uncertainty_at_cube_centre"] = {{"point_mm", to_json_vector(*f.centre)}, {"before", uncertainty_json(f.before)}, {"after", uncertainty_json(f.after)}};
+  if (f.centre)
+    j["uncertainty_over_cube_grid"] = {{"grid", "3x3x3 of the config's cube"},
+                                       {"registration", "least squares, 6 rigid degrees of freedom over the grid's points"},
+                                       {"before", registered_json(f.grid_before)},
+                                       {"after", registered_json(f.grid_after)}};
   nlohmann::ordered_json cor = nlohmann::ordered_json::array();
   for (const Findings::Pair& s : f.strong) cor.push_back({{"a", parameter_name(s.a)}, {"b", parameter_name(s.b)}, {"correlation", s.rho}});
   j["correlations_above_0_9"] = cor;
@@ -415,6 +468,12 @@ std::string calibration_text(const Config& config, const CalibrateOptions& o, co
                 "(u(Qx, Qy, Qz) = %.4f, %.4f, %.4f um)\n",
                 (*f.centre)[0], (*f.centre)[1], (*f.centre)[2], 1e3 * f.before.largest, 1e3 * f.after.largest, 1e3 * f.after.u[0],
                 1e3 * f.after.u[1], 1e3 * f.after.u[2]);
+  if (f.centre)
+    s += format("over a 3x3x3 grid of the cube, the largest sqrt(lambda_max(U_y)): %.4f um before calibration, %.4f um after; "
+                "after a rigid registration over the grid (what an instrument registered to the machine by a best fit sees): "
+                "%.4f um before, %.4f um after (largest at (%.4g, %.4g, %.4g) mm)\n",
+                1e3 * f.grid_before.raw, 1e3 * f.grid_after.raw, 1e3 * f.grid_before.registered, 1e3 * f.grid_after.registered,
+                f.grid_after.at[0], f.grid_after.at[1], f.grid_after.at[2]);
   if (prep.instrument_frame()) {
     s += format("registration: rotation vector (%.6g, %.6g, %.6g) rad, translation (%.6f, %.6f, %.6f) mm\n", r.registration[0],
                 r.registration[1], r.registration[2], r.registration[3], r.registration[4], r.registration[5]);
