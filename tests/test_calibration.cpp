@@ -877,3 +877,52 @@ TEST_CASE("Instrument frame, the whole prior drawn: the covariance after a rigid
   CHECK(se <= 0.05 * rank0);
   CHECK(raw_sum / T < 0.5);
 }
+
+TEST_CASE("A robust fit's covariance weighs each measurement by its loss weight rho' (IRLS), as Ceres' covariance does",
+          "[calibration][robust]") {
+  // Huber at K = 1: with Gaussian noise about half of the measurements (|r_k| > 1 in 3D: chi-square(3)
+  // above 1, 80 %) lie in the loss' linear part with weights K / |r_k| between about 0.3 and 1, so
+  // the information of rho' J^T J and of rho'^2 J^T J (rows scaled by the weight instead of its
+  // square root) differ by tens of percent. Nothing considered (no prior): the calibrated machine's
+  // covariance is then the identified deviations' own, which Ceres computes independently from the
+  // robustified problem (its Huber correction: rows scaled by sqrt(rho'), rho'' = 0 there).
+  const app::Config config = full_config();
+  const Geometry<double>& nominal = config.model.geometry;
+  CalibrationOptions co;
+  for (int i = 0; i < kRodCount; ++i)
+    co.parameters.insert(co.parameters.end(), {parameter::base_joint(i, 2), parameter::rod_offset(i), parameter::rod_scale(i)});
+  std::sort(co.parameters.begin(), co.parameters.end());
+  co.loss = CalibrationLoss::huber;
+  co.loss_scale = 1.0;
+  ParameterVector<double> truth = ParameterVector<double>::Zero();
+  for (int i = 0; i < kRodCount; ++i) {
+    truth[parameter::rod_offset(i)] = 0.004 * (i - 1);
+    truth[parameter::rod_scale(i)] = 1e-5 * (1 - i);
+    truth[parameter::base_joint(i, 2)] = 0.01 * (i == 1);
+  }
+  SimulationOptions so;
+  so.noise_mm = 0.002;
+  so.seed = 77;
+  const SimulationResult sim = simulate_measurements(nominal, perturbed_geometry(nominal, truth), poses(config, 200, 78), so);
+  REQUIRE(sim.status == Status::ok);
+  const CalibrationResult r = calibrate(nominal, sim.measurements, co);
+  REQUIRE(r.status == CalibrationStatus::ok);
+  REQUIRE(r.considered.empty());
+  int down = 0;
+  double lightest = 1.0;
+  for (const auto& m : r.residuals) {
+    down += m.down_weighted;
+    lightest = std::min(lightest, m.weight);
+  }
+  INFO(down << " of " << r.residuals.size() << " down-weighted, the lightest weight " << lightest);
+  CHECK(down > 80);
+  const int p = static_cast<int>(r.parameters.size());
+  REQUIRE(r.machine_covariance.rows() == p);
+  for (int a = 0; a < p; ++a)
+    for (int b = 0; b < p; ++b) {
+      INFO(calibration_parameter_name(r.parameters[static_cast<std::size_t>(a)]) << ", "
+           << calibration_parameter_name(r.parameters[static_cast<std::size_t>(b)]));
+      CHECK(std::abs(r.machine_covariance(a, b) - r.covariance(a, b)) <=
+            1e-6 * std::sqrt(r.covariance(a, a) * r.covariance(b, b)));
+    }
+}
