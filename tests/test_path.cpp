@@ -14,6 +14,7 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include "io/measurements.hpp"
 #include "io/output.hpp"
 #include "support/cli_runner.hpp"
 
@@ -366,4 +367,34 @@ TEST_CASE("path warns when moves longer than 10 mm are judged at their end point
   // Densified, or short moves only: no warning.
   CHECK_THAT(run("path " + prog + " --densify 20").err, !Contains("warning"));
   CHECK_THAT(run("path " + write_temp("path-short.csv", "x,y,z\n2,0,685\n9,0,685\n")).err, !Contains("warning"));
+}
+
+TEST_CASE("One line reader under the CSV readers: byte-order mark, CRLF, a cut last line, NUL and long lines alike",
+          "[csv][path]") {
+  using tricept::app::parse_csv;
+  const auto t = parse_csv(std::string("\xEF\xBB\xBFid,x,y\r\n# a comment\r\np1, 1.5 ,2\r\np2,3,4"), "bom.csv");
+  REQUIRE(t.size() == 2);
+  CHECK(t.header[0] == "id");
+  CHECK(t.number(0, 1) == 1.5);
+  CHECK(t.number(1, 2) == 4.0);  // the last line without its end
+  CHECK(t.lines[1] == 4);
+  const auto error_of = [](const std::string& text) {
+    try {
+      parse_csv(text, "bad.csv");
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  CHECK_THAT(error_of(std::string("id,x\np1,\0\n", 11)), Contains("bad.csv:2: a NUL byte (not a text file)"));
+  CHECK_THAT(error_of("id,x\np1," + std::string(70000, '7') + "\n"), Contains("bad.csv:2: line longer than 65536 bytes"));
+  CHECK_THAT(error_of(""), Contains("bad.csv: empty: no header row"));
+  // path reads its CSV and G-code through the same reader: the same rules and messages.
+  const std::string nul = write_temp("nul.csv", std::string("x,y,z\n2,0,\0\n", 12));
+  const Run r = run("path " + nul);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Contains("path: " + nul + ":2: a NUL byte (not a text file)"));
+  const Run crlf = run("path " + write_temp("crlf.nc", "\xEF\xBB\xBFG21 G90\r\nG0 X2 Y0 Z685\r\nG1 X3"));
+  REQUIRE(crlf.code == 0);
+  CHECK(rows_of(crlf.out).size() == 2);
 }

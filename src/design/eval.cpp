@@ -1,4 +1,5 @@
 #include "design/eval.hpp"
+#include "io/csv.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -225,10 +226,9 @@ DesignEvaluator::DesignEvaluator(const DesignSpec& spec, std::string path, bool 
     const std::size_t np = spec.parameters.size();
     while (std::getline(lines, line)) {
       ++lineno;
-      std::vector<std::string> cells;
-      std::string cell;
-      std::istringstream cs(line);
-      while (std::getline(cs, cell, ',')) cells.push_back(cell);
+      std::vector<std::string_view> views;
+      split_csv(line, views);
+      const std::vector<std::string> cells(views.begin(), views.end());
       const std::size_t want = 3 + np + kMetricValues;
       if (cells.size() != want) refuse(format("corrupt row: %zu fields, expected %zu", cells.size(), want));
       DesignRecord r;

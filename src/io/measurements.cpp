@@ -1,5 +1,11 @@
 #include "io/measurements.hpp"
 
+#include <cerrno>
+#include <cstdio>
+#include <memory>
+
+#include "io/csv.hpp"
+
 #include <algorithm>
 #include <charconv>
 #include <iterator>
@@ -18,23 +24,10 @@
 namespace tricept::app {
 namespace {
 
-std::string_view trim(std::string_view s) {
-  std::size_t a = 0, b = s.size();
-  while (a < b && (s[a] == ' ' || s[a] == '\t')) ++a;
-  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t')) --b;
-  return s.substr(a, b - a);
-}
-
 /// The fields of a line, padding stripped, into `out` (reused from line to line).
 void split(std::string_view line, std::vector<std::string_view>& out) {
-  out.clear();
-  std::size_t start = 0;
-  for (std::size_t i = 0; i <= line.size(); ++i) {
-    if (i == line.size() || line[i] == ',') {
-      out.push_back(trim(line.substr(start, i - start)));
-      start = i + 1;
-    }
-  }
+  split_csv(line, out);
+  for (std::string_view& f : out) f = trim_field(f);
 }
 
 constexpr double kMaxCsvMagnitude = 1e9;
@@ -46,18 +39,11 @@ class CsvParser {
     table_.source = source;
   }
 
-  void line(std::string_view l) {
-    ++line_;
-    if (line_ == 1 && l.size() >= 3 && static_cast<unsigned char>(l[0]) == 0xEF && static_cast<unsigned char>(l[1]) == 0xBB &&
-        static_cast<unsigned char>(l[2]) == 0xBF)
-      l.remove_prefix(3);  // a UTF-8 byte order mark
+  /// One line, its end, byte-order mark, NUL and length checked by the LineReader.
+  void line(std::string_view l, int number) {
+    line_ = number;
     const std::string& source = table_.source;
-    if (l.size() > kMaxCsvLine)
-      throw UsageError(source + ":" + std::to_string(line_) + ": line longer than " + std::to_string(kMaxCsvLine) + " bytes");
-    if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
-    if (std::memchr(l.data(), '\0', l.size()) != nullptr)
-      throw UsageError(source + ":" + std::to_string(line_) + ": a NUL byte: not a text file");
-    const std::string_view trimmed = trim(l);
+    const std::string_view trimmed = trim_field(l);
     if (trimmed.empty() || trimmed[0] == '#') return;
     split(l, fields_);
     if (table_.header.empty()) {
@@ -165,61 +151,32 @@ const std::string& CsvTable::text(std::size_t r, int c) const {
   return texts_[r * static_cast<std::size_t>(text_columns_) + static_cast<std::size_t>(text_index_[static_cast<std::size_t>(c)])];
 }
 
-CsvTable parse_csv(std::string_view text, const std::string& source, const std::vector<std::string>& text_columns) {
+namespace {
+
+/// The table of a CSV read from `file` by the one line reader.
+CsvTable read_csv_stream(std::FILE* file, const std::string& source, const std::vector<std::string>& text_columns) {
   CsvParser parser(source, text_columns);
-  std::size_t pos = 0;
-  while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string_view::npos) end = text.size();
-    parser.line(text.substr(pos, end - pos));
-    pos = end + 1;
-  }
+  // Refused one byte past the limit: a 10 GB file or an endless stream (stdin, /dev/zero) after 1 GiB.
+  LineReader reader(file, source, kMaxCsvLine, "", kMaxCsvBytes);
+  std::string_view line;
+  while (reader.next(line)) parser.line(line, static_cast<int>(reader.line()));
   return parser.finish();
 }
 
+}  // namespace
+
+CsvTable parse_csv(std::string_view text, const std::string& source, const std::vector<std::string>& text_columns) {
+  if (text.empty()) return CsvParser(source, text_columns).finish();  // (fmemopen wants a size)
+  const std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(fmemopen(const_cast<char*>(text.data()), text.size(), "r"), std::fclose);
+  if (!file) throw UsageError(source + ": cannot read the text: " + std::strerror(errno));
+  return read_csv_stream(file.get(), source, text_columns);
+}
+
 CsvTable read_csv_file(const std::string& path, const std::vector<std::string>& text_columns) {
-  // Read in blocks and parsed a line at a time (the file is never held whole), stopping one byte
-  // past the limit: a 10 GB file or an endless stream (stdin, /dev/zero) is refused after 1 GiB.
-  std::ifstream file;
-  std::istream* in = &std::cin;
-  if (path != "-") {
-    file.open(path, std::ios::binary);
-    if (!file) throw UsageError(path + ": cannot open the file");
-    in = &file;
-  }
-  CsvParser parser(path == "-" ? "<stdin>" : path, text_columns);
-  std::string pending;  // the part of a line that the last block ended in
-  std::vector<char> block(std::size_t(1) << 20);
-  std::size_t total = 0;
-  while (*in) {
-    in->read(block.data(), static_cast<std::streamsize>(block.size()));
-    const std::size_t n = static_cast<std::size_t>(in->gcount());
-    total += n;
-    if (total > kMaxCsvBytes) throw UsageError(path + ": larger than 1 GiB");
-    std::string_view chunk(block.data(), n);
-    while (!chunk.empty()) {
-      const std::size_t nl = chunk.find('\n');
-      if (nl == std::string_view::npos) {
-        if (pending.size() + chunk.size() > kMaxCsvLine + 2) {  // the line is too long: let the parser say so
-          pending.append(chunk.substr(0, kMaxCsvLine + 2 - std::min(pending.size(), kMaxCsvLine + 2)));
-          parser.line(pending);
-        }
-        pending.append(chunk);
-        break;
-      }
-      if (pending.empty()) {
-        parser.line(chunk.substr(0, nl));
-      } else {
-        pending.append(chunk.substr(0, nl));
-        parser.line(pending);
-        pending.clear();
-      }
-      chunk.remove_prefix(nl + 1);
-    }
-  }
-  if (in->bad()) throw UsageError(path + ": cannot read the file");
-  if (!pending.empty()) parser.line(pending);
-  return parser.finish();
+  if (path == "-") return read_csv_stream(stdin, "<stdin>", text_columns);
+  const std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"), std::fclose);
+  if (!file) throw UsageError(path + ": cannot open the file");
+  return read_csv_stream(file.get(), path, text_columns);
 }
 
 std::optional<TrackerModel> tracker_from_options(const TrackerOptions& o, const std::string& command) {

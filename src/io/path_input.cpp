@@ -15,86 +15,20 @@
 
 namespace tricept::app {
 
-namespace {
-
-/// Splits a CSV line at commas (no quoting) into views of it, keeping each field's start column
-/// (1-based).
-void split(std::string_view line, std::vector<std::string_view>& fields, std::vector<long>& columns) {
-  fields.clear();
-  columns.clear();
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t c = line.find(',', start);
-    fields.push_back(line.substr(start, c == std::string_view::npos ? std::string_view::npos : c - start));
-    columns.push_back(static_cast<long>(start) + 1);
-    if (c == std::string_view::npos) break;
-    start = c + 1;
-  }
-}
-
-std::string_view trim_view(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return s;
-}
-
-}  // namespace
 
 PathReader::PathReader(std::FILE* file, std::string name, PathReaderOptions options)
-    : file_(file), name_(std::move(name)), options_(options) {}
+    : options_(options), reader_(file, std::move(name), options.max_line, "path: ") {}
 
 PathReader::~PathReader() = default;
 
-void PathReader::fail(const std::string& why, long column) const {
-  throw UsageError("path: " + name_ + ":" + std::to_string(line_) + (column > 0 ? ":" + std::to_string(column) : "") + ": " + why);
-}
-
-bool PathReader::read_line(std::string_view& line) {
-  constexpr std::size_t kBlock = 1 << 20;
-  while (true) {
-    const char* start = block_.get() + begin_;
-    const void* nl = end_ > begin_ ? std::memchr(start, '\n', end_ - begin_) : nullptr;  // (no null pointer to memchr)
-    if (nl != nullptr || (eof_ && end_ > begin_)) {
-      const std::size_t n = nl != nullptr ? static_cast<std::size_t>(static_cast<const char*>(nl) - start) : end_ - begin_;
-      ++line_;
-      if (n > options_.max_line) fail("line longer than " + std::to_string(options_.max_line) + " bytes");
-      line = std::string_view(start, n);
-      begin_ += nl != nullptr ? n + 1 : n;
-      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-      if (line_ == 1 && line.size() >= 3 && line.compare(0, 3, "\xEF\xBB\xBF") == 0) line.remove_prefix(3);  // UTF-8 BOM
-      if (!line.empty() && std::memchr(line.data(), '\0', line.size()) != nullptr) fail("a NUL byte (not a text file?)");
-      return true;
-    }
-    if (eof_) return false;
-    if (end_ - begin_ > options_.max_line) {
-      ++line_;
-      fail("line longer than " + std::to_string(options_.max_line) + " bytes");
-    }
-    // Keep the partial line, then read the next block after it.
-    if (end_ > begin_) std::memmove(block_.get(), block_.get() + begin_, end_ - begin_);
-    end_ -= begin_;
-    begin_ = 0;
-    if (capacity_ < end_ + kBlock) {
-      auto grown = std::make_unique_for_overwrite<char[]>(end_ + kBlock);
-      if (end_ > 0) std::memcpy(grown.get(), block_.get(), end_);
-      block_ = std::move(grown);
-      capacity_ = end_ + kBlock;
-    }
-    const std::size_t got = std::fread(block_.get() + end_, 1, kBlock, file_);
-    end_ += got;
-    if (got < kBlock) {
-      if (std::ferror(file_)) throw UsageError("path: " + name_ + ": read error after line " + std::to_string(line_));
-      eof_ = true;
-    }
-  }
-}
+void PathReader::fail(const std::string& why, long column) const { reader_.fail(why, column); }
 
 void PathReader::move_to(const double to[3], bool interpolated, std::string extra, bool rapid) {
   if (!std::isfinite(to[0]) || !std::isfinite(to[1]) || !std::isfinite(to[2]))
     fail("a coordinate beyond the range of doubles (after units and incremental moves)");
   Target t;
   for (int k = 0; k < 3; ++k) t.to[k] = to[k] + options_.work_offset[k];  // program -> machine frame
-  t.line = line_;
+  t.line = reader_.line();
   t.interpolated = interpolated;
   t.rapid = rapid;
   t.extra = std::move(extra);
@@ -153,7 +87,7 @@ bool PathReader::next(std::vector<PathPoint>& out, std::size_t max_points) {
       have_last_ = true;
       continue;
     }
-    if (!read_line(line)) return !out.empty();
+    if (!reader_.next(line)) return !out.empty();
     if (options_.format == PathFormat::csv)
       csv_line(line);
     else
@@ -163,21 +97,21 @@ bool PathReader::next(std::vector<PathPoint>& out, std::size_t max_points) {
 }
 
 void PathReader::csv_line(std::string_view line) {
-  if (trim_view(line).empty()) return;
+  if (trim_field(line).empty()) return;
   std::vector<std::string_view>& fields = fields_buffer_;
   std::vector<long>& columns = columns_buffer_;
-  split(line, fields, columns);
+  split_csv(line, fields, &columns);
   if (!header_done_) {
     fields_ = fields.size();
     for (std::size_t k = 0; k < fields.size(); ++k) {
-      const std::string name = lower_case(std::string(trim_view(fields[k])));
+      const std::string name = lower_case(std::string(trim_field(fields[k])));
       const int axis = name == "x" ? 0 : name == "y" ? 1 : name == "z" ? 2 : -1;
       if (axis >= 0) {
         if (column_[axis] >= 0) fail("column '" + name + "' appears twice in the header", columns[k]);
         column_[axis] = static_cast<int>(k);
       } else {
         if (!extra_header_.empty()) extra_header_ += ',';
-        extra_header_ += trim_view(fields[k]);
+        extra_header_ += trim_field(fields[k]);
       }
     }
     for (int axis = 0; axis < 3; ++axis)
@@ -191,9 +125,9 @@ void PathReader::csv_line(std::string_view line) {
   double to[3];
   for (int axis = 0; axis < 3; ++axis) {
     const std::size_t k = static_cast<std::size_t>(column_[axis]);
-    const NumberStatus st = read_number(trim_view(fields[k]), to[axis]);
+    const NumberStatus st = read_number(trim_field(fields[k]), to[axis]);
     if (st != NumberStatus::ok)
-      fail(std::string("'") + std::string(trim_view(fields[k])) + "' is " + (st == NumberStatus::empty ? "not a finite number" : number_problem(st)) +
+      fail(std::string("'") + std::string(trim_field(fields[k])) + "' is " + (st == NumberStatus::empty ? "not a finite number" : number_problem(st)) +
                " (column " + "xyz"[axis] + ")",
            columns[k]);
   }

@@ -13,6 +13,8 @@
 #include <string_view>
 #include <vector>
 
+#include "io/csv.hpp"
+
 namespace tricept::app {
 
 /// One point of the path [mm], fixed frame.
@@ -50,12 +52,9 @@ class PathReader {
   bool next(std::vector<PathPoint>& out, std::size_t max_points);
   /// CSV: the header's extra columns, comma-separated ("" when none).
   const std::string& extra_header() const { return extra_header_; }
-  long lines_read() const { return line_; }
+  long lines_read() const { return reader_.line(); }
 
  private:
-  /// The next line, without its end (LF or CRLF): a view into the read buffer, valid until the
-  /// next call. False at the end of the input.
-  bool read_line(std::string_view& line);
   void csv_line(std::string_view line);
   void gcode_line(std::string_view line);
   /// Queues a move to `to` (programmed by the current line; `interpolated` for an arc's chords).
@@ -63,10 +62,8 @@ class PathReader {
   void arc(bool clockwise, const double end[3], const double offset[3], bool has_offset, double radius, bool has_radius);
   [[noreturn]] void fail(const std::string& why, long column = 0) const;
 
-  std::FILE* file_;
-  std::string name_;
   PathReaderOptions options_;
-  long line_ = 0;
+  LineReader reader_;
   std::vector<PathPoint>* out_ = nullptr;
   // CSV
   bool header_done_ = false;
@@ -97,11 +94,6 @@ class PathReader {
   double from_[3] = {0.0, 0.0, 0.0};
   std::vector<std::string_view> fields_buffer_;
   std::vector<long> columns_buffer_;
-  // The read buffer: bytes [begin_, end_) not yet split into lines. Not zero-filled (fread
-  // writes what is read): a 1 MiB memset per reader was most of the time on short inputs.
-  std::unique_ptr<char[]> block_;
-  std::size_t capacity_ = 0, begin_ = 0, end_ = 0;
-  bool eof_ = false;
 
  public:
   ~PathReader();
