@@ -58,6 +58,7 @@ inline constexpr Bounds probability{0.5, 0.9999};
 inline constexpr Bounds mc_trials{2, 100'000'000};
 inline constexpr Bounds mc_digits{1, 4};
 inline constexpr Bounds certify_tolerance{1e-9, 0.5};
+inline constexpr Bounds design_top{0, 1000000};
 inline constexpr Bounds cube_certify_tolerance{1e-6, 1000.0};
 inline constexpr Bounds tracker_k{0.5, 10.0};
 inline constexpr Bounds temperature{-273.15, 1000.0};
@@ -284,6 +285,11 @@ struct DesignOptions {
   std::optional<unsigned> seed;
   bool certify = false;
   double certify_tolerance = 1e-3;
+  /// The summary's table shows this many front designs, spread evenly along the front (its two
+  /// ends included); 0: all. The files always hold the whole front.
+  int top = 10;
+  /// A parameter of the spec (its path) that colours front.svg's points (viridis); empty: none.
+  std::string color_by;
   bool json = false;
 };
 Result design(const DesignOptions& o);

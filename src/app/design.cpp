@@ -64,6 +64,7 @@ std::string objective_label(Objective o) {
     case Objective::u_z: return "worst u(Qz) [um]";
     case Objective::stroke: return "stroke [mm]";
     case Objective::tolerance_cost: return "tolerance cost [1]";
+    case Objective::cost: return "cost [1]";
   }
   return "";
 }
@@ -77,7 +78,7 @@ double shown(const DesignRecord& r, Objective o) {
 /// The front in the plane of the first two objectives: every feasible design grey, the front
 /// blue (joined in order of the first objective), the base design as a black ring.
 std::string front_svg(const DesignSpec& spec, const std::vector<const DesignRecord*>& feasible,
-                      const std::vector<const DesignRecord*>& front, const DesignRecord* base) {
+                      const std::vector<const DesignRecord*>& front, const DesignRecord* base, int color_by) {
   const Objective ox = spec.objectives[0], oy = spec.objectives[1];
   double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
   const auto grow = [&](const DesignRecord* r) {
@@ -92,14 +93,26 @@ std::string front_svg(const DesignSpec& spec, const std::vector<const DesignReco
   const double px = std::max(x1 - x0, 1e-12 + 1e-9 * std::abs(x1)) * 0.06, py = std::max(y1 - y0, 1e-12 + 1e-9 * std::abs(y1)) * 0.06;
   std::string title = format("Pareto front: %zu of %zu feasible designs", front.size(), feasible.size());
   if (spec.objectives.size() == 3) title += format(" (label: %s)", objective_label(spec.objectives[2]).c_str());
+  // --color-by: every point in viridis by that parameter's value over the feasible designs.
+  double v0 = INFINITY, v1 = -INFINITY;
+  const std::size_t cb = static_cast<std::size_t>(std::max(color_by, 0));
+  if (color_by >= 0) {
+    for (const DesignRecord* r : feasible) v0 = std::min(v0, r->x[cb]), v1 = std::max(v1, r->x[cb]);
+  }
+  const auto colour = [&](const DesignRecord* r, const char* plain) {
+    return color_by < 0 ? std::string(plain) : html::viridis(v1 > v0 ? (r->x[cb] - v0) / (v1 - v0) : 0.5);
+  };
   html::Canvas c(x0 - px, x1 + px, y0 - py, y1 + py, 640, 460, objective_label(ox), objective_label(oy), title);
-  for (const DesignRecord* r : feasible) c.circle(shown(*r, ox), shown(*r, oy), 2.0, "#bbbbbb");
+  for (const DesignRecord* r : feasible) c.circle(shown(*r, ox), shown(*r, oy), 2.0, colour(r, "#bbbbbb").c_str());
   for (std::size_t k = 1; k < front.size(); ++k)
     c.line(shown(*front[k - 1], ox), shown(*front[k - 1], oy), shown(*front[k], ox), shown(*front[k], oy), "#1f5fbf", 1.0, true);
   for (const DesignRecord* r : front) {
-    c.circle(shown(*r, ox), shown(*r, oy), 3.5, "#1f5fbf");
+    c.circle(shown(*r, ox), shown(*r, oy), 3.5, colour(r, "#1f5fbf").c_str(), color_by < 0 ? "none" : "#1f5fbf");
     if (spec.objectives.size() == 3) c.text(shown(*r, ox), shown(*r, oy), format(" %.4g", shown(*r, spec.objectives[2])), "start", 9);
   }
+  if (color_by >= 0)  // the legend in the upper right corner, which a front of two minimised objectives leaves empty
+    c.text(x1 + 0.8 * px, y1 + 0.2 * py, format("colour: %s from %.4g (dark) to %.4g (yellow)", spec.parameters[cb].path.c_str(), v0, v1),
+           "end", 11);
   if (base && base->feasible()) {
     c.circle(shown(*base, ox), shown(*base, oy), 6.0, "none", "#000000");
     c.text(shown(*base, ox), shown(*base, oy), "  base", "start", 11);
@@ -131,6 +144,8 @@ nlohmann::ordered_json record_json(const DesignSpec& spec, const DesignRecord& r
   j["u_z"] = {{"value", m.u_z}, {"at", to_json_vector(m.u_z_at)}};
   j["stroke"] = m.stroke;
   j["tolerance_cost"] = r.cost;
+  if (std::any_of(spec.parameters.begin(), spec.parameters.end(), [](const DesignParameter& d) { return d.cost_per_unit > 0.0; }))
+    j["geometry_cost"] = r.geometry_cost;
   return j;
 }
 
@@ -230,13 +245,13 @@ std::string front_config_text(const DesignSpec& spec, const DesignRecord& rec) {
 /// front.csv, front.json, front.svg and a config for each front design into `folder`: all or none.
 void write_front_files(const std::string& folder, const DesignSpec& spec, const nlohmann::ordered_json& doc,
                        const std::vector<const DesignRecord*>& feasible, const std::vector<const DesignRecord*>& front,
-                       const DesignRecord* base) {
+                       const DesignRecord* base, int color_by) {
   StagingDir out(folder);
   std::string csv = csv_header(spec, false) + "\n";
   for (const DesignRecord* r : front) csv += csv_row(spec, *r, false) + "\n";
   out.write("front.csv", csv);
   out.write("front.json", doc.dump(2) + "\n");
-  out.write("front.svg", front_svg(spec, feasible, front, base));
+  out.write("front.svg", front_svg(spec, feasible, front, base, color_by));
   for (const DesignRecord* r : front) out.write(format("front-%ld.yaml", r->id), front_config_text(spec, *r));
   out.commit();
 }
@@ -251,19 +266,38 @@ std::string design_text(const DesignSpec& spec, const DesignOptions& o, const De
                          "front of %zu; %.1f s (%.1f designs/s)\n",
                          spec.source.c_str(), ev.records().size(), ev.computed(), ev.reused(), feasible.size(), front.size(),
                          seconds, computed_seconds > 0 ? static_cast<double>(ev.computed()) / computed_seconds : 0.0);
+  // The rows: `--top` front designs spread evenly along the front (both ends), or all.
+  std::vector<std::size_t> rows;
+  const std::size_t F = front.size(), top = static_cast<std::size_t>(o.top);
+  for (std::size_t k = 0; k < F; ++k) rows.push_back(k);
+  if (top > 0 && top < F) {
+    rows.clear();
+    for (std::size_t k = 0; k < top; ++k) {
+      const std::size_t i = top == 1 ? 0 : static_cast<std::size_t>(std::llround(static_cast<double>(k) * (F - 1) / (top - 1)));
+      if (rows.empty() || rows.back() != i) rows.push_back(i);
+    }
+  }
   s += format("%6s", "id");
   for (Objective ob : spec.objectives) s += format(" %28s", objective_label(ob).c_str());
   if (o.certify) s += format(" %24s", "certified sqrt(l_max) [um]");
+  std::vector<int> widths;
+  for (const DesignParameter& p : spec.parameters) {
+    widths.push_back(std::max(12, static_cast<int>(p.path.size())));
+    s += format(" %*s", widths.back(), p.path.c_str());
+  }
   s += "\n";
-  for (std::size_t k = 0; k < front.size(); ++k) {
+  for (std::size_t k : rows) {
     s += format("%6ld", front[k]->id);
     for (Objective ob : spec.objectives) s += format(" %28.6g", shown(*front[k], ob));
     if (o.certify)
       s += checks[k].status == "ok" || checks[k].status == "not_converged"
                ? format(" %24s", format("<= %.6g%s", 1e3 * checks[k].bound, checks[k].status == "ok" ? "" : " (open)").c_str())
                : format(" %24s", checks[k].status.c_str());
+    for (std::size_t p = 0; p < spec.parameters.size(); ++p) s += format(" %*.6g", widths[p], front[k]->x[p]);
     s += "\n";
   }
+  if (rows.size() < F)
+    s += format("(%zu of the front's %zu designs, spread evenly along it; all in front.csv; --top 0 lists them all)\n", rows.size(), F);
   if (base_json.is_object())
     s += format("base design (id %ld): %s, dominated by %zu front designs\n", base->id, base->feasible() ? "feasible" : "infeasible",
                 base_json["dominated_by"].size());
@@ -279,6 +313,7 @@ Result design(const DesignOptions& o) {
   if (o.out.empty()) throw UsageError("design: --out FOLDER is required");
   check_bounds("--threads", o.threads, bounds::threads);
   check_bounds("--certify-tol", o.certify_tolerance, bounds::certify_tolerance);
+  check_bounds("--top", o.top, bounds::design_top);
   const bool mpi = launched_by_mpi();
   std::unique_ptr<MpiDesignSession> session;
   if (mpi) session = std::make_unique<MpiDesignSession>();
@@ -292,6 +327,17 @@ Result design(const DesignOptions& o) {
   }
   if (o.seed) spec.seed = *o.seed;
   if (worker) return finish(result, session->serve(spec, o.threads));
+  int color_by = -1;
+  if (!o.color_by.empty()) {
+    std::string names;
+    for (std::size_t k = 0; k < spec.parameters.size(); ++k) {
+      if (spec.parameters[k].path == o.color_by) color_by = static_cast<int>(k);
+      names += (k ? ", " : "") + spec.parameters[k].path;
+    }
+    if (color_by < 0)
+      throw UsageError(format("design: --color-by: '%s' is not a parameter of %s (its parameters: %s)", o.color_by.c_str(),
+                              spec.source.c_str(), names.c_str()));
+  }
   if (spec.generations > 0) require_nsga2();  // before any design is computed or the checkpoint made
 
   namespace fs = std::filesystem;
@@ -372,7 +418,7 @@ Result design(const DesignOptions& o) {
   const nlohmann::ordered_json base_json = base_against_front(spec, base, front);
 
   const nlohmann::ordered_json doc = front_document(spec, ev, feasible, statuses, front, checks, base_json, o.certify);
-  write_front_files(o.out, spec, doc, feasible, front, base);
+  write_front_files(o.out, spec, doc, feasible, front, base, color_by);
 
   const double computed_seconds = ev.compute_seconds();
   if (o.json) {

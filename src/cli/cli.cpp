@@ -442,7 +442,7 @@ void setup_design(CLI::App& app, Action& action) {
   auto c = std::make_shared<Command<app::DesignOptions>>();
   app::DesignOptions* o = &c->options;
   CLI::App* sub = app.add_subcommand(
-      "design", "The best machines for a workspace and an accuracy: screening, then NSGA-II over the spec's parameter ranges, "
+      "design", "The best machines for a workspace and an accuracy: screening (a space-filling sample: Sobol or Latin hypercube), then NSGA-II over the spec's parameter ranges, "
                 "the Pareto front with a config for each of its designs (docs/design.md)");
   sub->add_option("spec", o->spec, "the design spec (YAML: base config, parameters, constraints, objectives, search)")->required();
   sub->add_option("--out,-o", o->out, "output folder: designs.csv (the checkpoint), front.csv, front.json, front.svg, front-ID.yaml")
@@ -456,6 +456,10 @@ void setup_design(CLI::App& app, Action& action) {
   sub->add_option("--certify-tol", o->certify_tolerance, "with --certify: each gap at most this fraction of its range")
       ->check(in_range(app::bounds::certify_tolerance))
       ->capture_default_str();
+  sub->add_option("--top", o->top, "the summary shows this many front designs, spread evenly along the front (0: all)")
+      ->check(in_range(app::bounds::design_top))
+      ->capture_default_str();
+  sub->add_option("--color-by", o->color_by, "a parameter of the spec (its path) that colours front.svg's points");
   sub->add_flag("--json", o->json, "print one JSON object (front.json's, with timings) instead of a table");
   sub->callback([c, &action] { action = [c](const std::string&) { return run_design(*c); }; });
 }

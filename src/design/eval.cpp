@@ -132,6 +132,7 @@ double objective_value(const DesignRecord& r, Objective o) {
     case Objective::u_z: return r.metrics.u_z;
     case Objective::stroke: return r.metrics.stroke;
     case Objective::tolerance_cost: return r.cost;
+    case Objective::cost: return r.cost + r.geometry_cost;
   }
   return 0.0;
 }
@@ -338,7 +339,10 @@ std::vector<DesignRecord> DesignEvaluator::evaluate(const std::vector<std::vecto
   compute_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   throw_if_interrupted();
   if (finished != total) throw std::runtime_error("design: a batch ended with designs missing");
-  for (const DesignRecord& r : out) records_[r.id] = r;
+  for (DesignRecord& r : out) {
+    r.geometry_cost = geometry_cost(spec_, r.x);  // from x, wherever the record came from (thread, rank, checkpoint)
+    records_[r.id] = r;
+  }
   return out;
 }
 

@@ -30,6 +30,7 @@ struct DesignRecord {
   double violation = 0.0;
   DesignMetrics metrics;
   double cost = 0.0;            ///< tolerance cost
+  double geometry_cost = 0.0;   ///< the spec's costs of the parameter values (`geometry_cost`; not in the checkpoint)
   bool feasible() const noexcept { return violation == 0.0; }
 };
 

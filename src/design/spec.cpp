@@ -1,6 +1,7 @@
 #include "design/spec.hpp"
 #include "io/yaml_checks.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -148,11 +149,12 @@ const char* objective_name(Objective o) {
     case Objective::u_z: return "u_z";
     case Objective::stroke: return "stroke";
     case Objective::tolerance_cost: return "tolerance_cost";
+    case Objective::cost: return "cost";
   }
   return "?";
 }
 bool objective_maximised(Objective o) { return o == Objective::side; }
-const char* objective_unit(Objective o) { return o == Objective::tolerance_cost ? "1" : "mm"; }
+const char* objective_unit(Objective o) { return o == Objective::tolerance_cost || o == Objective::cost ? "1" : "mm"; }
 
 DesignSpec parse_design_spec(std::string_view text, const std::string& source, const std::string& folder) {
   if (text.size() > kMaxSpecBytes) throw ConfigError(source + ": the spec is larger than 1 MiB");
@@ -164,7 +166,7 @@ DesignSpec parse_design_spec(std::string_view text, const std::string& source, c
     throw ConfigError(format("%s:%d: (YAML): %s", source.c_str(), e.mark.line + 1, e.msg.c_str()));
   }
   if (!root.IsMap()) in.fail(root, "(top level)", "a design spec is a map of keys (docs/design.md)");
-  in.only_keys(root, "", {"base", "parameters", "constraints", "objectives", "search", "evaluation"});
+  in.only_keys(root, "", {"base", "parameters", "costs", "constraints", "objectives", "search", "evaluation"});
   DesignSpec spec;
   spec.source = source;
   spec.text = std::string(text);
@@ -241,16 +243,31 @@ DesignSpec parse_design_spec(std::string_view text, const std::string& source, c
   const YAML::Node objs = root["objectives"];
   if (!objs.IsDefined() || !objs.IsSequence() || objs.size() < 2 || objs.size() > 3)
     in.fail(objs.IsDefined() ? objs : root, "objectives",
-            "expected a list of 2 or 3 of: side, sqrt_lambda_max, u_z, stroke, tolerance_cost");
+            "expected a list of 2 or 3 of: side, sqrt_lambda_max, u_z, stroke, tolerance_cost, cost");
   for (const auto& o : objs) {
     const std::string name = o.IsScalar() ? o.Scalar() : "";
     std::optional<Objective> ob;
-    for (Objective c : {Objective::side, Objective::sqrt_lambda_max, Objective::u_z, Objective::stroke, Objective::tolerance_cost})
+    for (Objective c : {Objective::side, Objective::sqrt_lambda_max, Objective::u_z, Objective::stroke, Objective::tolerance_cost,
+                        Objective::cost})
       if (name == objective_name(c)) ob = c;
-    if (!ob) in.fail(o, "objectives", "unknown objective '" + name + "' (expected side, sqrt_lambda_max, u_z, stroke or tolerance_cost)");
+    if (!ob)
+      in.fail(o, "objectives", "unknown objective '" + name + "' (expected side, sqrt_lambda_max, u_z, stroke, tolerance_cost or cost)");
     for (Objective e : spec.objectives)
       if (e == *ob) in.fail(o, "objectives", "'" + name + "' given twice");
     spec.objectives.push_back(*ob);
+  }
+
+  // Geometry costs: per unit of a parameter, for the objective `cost`.
+  if (const YAML::Node costs = root["costs"]; costs.IsDefined() && !costs.IsNull()) {
+    if (!costs.IsMap()) in.fail(costs, "costs", "wrong type: expected a map of 'parameter: cost per unit'");
+    for (const auto& kv : costs) {
+      const std::string path = kv.first.IsScalar() ? kv.first.Scalar() : "";
+      auto it = std::find_if(spec.parameters.begin(), spec.parameters.end(), [&](const DesignParameter& p) { return p.path == path; });
+      if (it == spec.parameters.end()) in.fail(kv.first, "costs." + path, "not a parameter of this spec (a cost is per unit of a varied parameter)");
+      it->cost_per_unit = in.non_negative(kv.second, "costs." + path);
+    }
+    if (std::find(spec.objectives.begin(), spec.objectives.end(), Objective::cost) == spec.objectives.end())
+      in.fail(costs, "costs", "given, but no objective uses them: list 'cost' (the tolerance cost plus these) in objectives");
   }
 
   // Search and evaluation settings.
@@ -328,6 +345,16 @@ double tolerance_cost(const DesignSpec& spec, const Config& config) {
   double cost = 0.0;
   for (std::size_t i = 0; i < u.size() && i < spec.base_u.size(); ++i)
     if (spec.base_u[i] > 0.0) cost += u[i] > 0.0 ? spec.base_u[i] / u[i] : 1e12;
+  return cost;
+}
+
+}  // namespace tricept::app
+
+namespace tricept::app {
+
+double geometry_cost(const DesignSpec& spec, const std::vector<double>& x) {
+  double cost = 0.0;
+  for (std::size_t k = 0; k < spec.parameters.size() && k < x.size(); ++k) cost += spec.parameters[k].cost_per_unit * x[k];
   return cost;
 }
 

@@ -15,7 +15,9 @@
 namespace tricept::app {
 
 /// What a design is judged by. Each is minimised by the search (`side` as its negative).
-enum class Objective { side, sqrt_lambda_max, u_z, stroke, tolerance_cost };
+/// `cost` is the tolerance cost plus the spec's geometry costs (`costs`: per unit of a
+/// parameter), so that a larger machine is not free.
+enum class Objective { side, sqrt_lambda_max, u_z, stroke, tolerance_cost, cost };
 
 /// The spec's name of an objective ("side", ...), and whether larger is better.
 const char* objective_name(Objective o);
@@ -27,6 +29,9 @@ const char* objective_unit(Objective o);
 struct DesignParameter {
   std::string path;  ///< as written in the spec, e.g. "machine.base_radius"
   double lower = 0.0, upper = 0.0;
+  /// The spec's `costs` entry: the cost of one unit of the parameter (per mm for a length), in
+  /// the tolerance cost's unit (each input of the base costs 1); 0 when not given.
+  double cost_per_unit = 0.0;
   int line = 0;      ///< the spec line (messages)
 };
 
@@ -75,5 +80,8 @@ Config design_config(const DesignSpec& spec, const std::vector<double>& x, const
 /// The tolerance cost of a config: sum over its inputs of u_base / u (the base design costs the
 /// number of its inputs; halving every tolerance doubles it).
 double tolerance_cost(const DesignSpec& spec, const Config& config);
+
+/// The geometry cost of parameter values x: sum over the parameters of cost_per_unit x_k.
+double geometry_cost(const DesignSpec& spec, const std::vector<double>& x);
 
 }  // namespace tricept::app

@@ -641,6 +641,6 @@ PYBIND11_MODULE(_tricept, m) {
   py::class_<DesignOptions>(m, "DesignOptions").def(py::init<>())
       TRICEPT_FIELD(DesignOptions, spec) TRICEPT_FIELD(DesignOptions, out) TRICEPT_FIELD(DesignOptions, threads)
       TRICEPT_FIELD(DesignOptions, resume) TRICEPT_FIELD(DesignOptions, seed) TRICEPT_FIELD(DesignOptions, certify)
-      TRICEPT_FIELD(DesignOptions, certify_tolerance);
+      TRICEPT_FIELD(DesignOptions, certify_tolerance) TRICEPT_FIELD(DesignOptions, top) TRICEPT_FIELD(DesignOptions, color_by);
 #undef TRICEPT_FIELD
 }

@@ -18,21 +18,6 @@ std::string printf_string(const char* fmt, double v) {
 /// A coordinate for SVG (one decimal).
 std::string c(double v) { return printf_string("%.1f", v); }
 
-/// Viridis, by its 9 anchors (matplotlib's), linearly between them; t in [0, 1].
-std::string viridis(double t) {
-  static const std::array<std::array<int, 3>, 9> anchors = {{{68, 1, 84}, {71, 44, 122}, {59, 81, 139}, {44, 113, 142},
-                                                             {33, 144, 141}, {39, 173, 129}, {92, 200, 99},
-                                                             {170, 220, 50}, {253, 231, 37}}};
-  t = std::clamp(t, 0.0, 1.0) * 8.0;
-  const int i = std::min(7, static_cast<int>(t));
-  const double f = t - i;
-  char buffer[16];
-  std::snprintf(buffer, sizeof buffer, "#%02x%02x%02x",
-                static_cast<int>(std::lround(anchors[i][0] + f * (anchors[i + 1][0] - anchors[i][0]))),
-                static_cast<int>(std::lround(anchors[i][1] + f * (anchors[i + 1][1] - anchors[i][1]))),
-                static_cast<int>(std::lround(anchors[i][2] + f * (anchors[i + 1][2] - anchors[i][2]))));
-  return buffer;
-}
 
 /// About `n` round tick values over [a, b].
 std::vector<double> ticks(double a, double b, double n = 5.0) {
@@ -49,6 +34,22 @@ std::vector<double> ticks(double a, double b, double n = 5.0) {
 std::string tick_label(double v) { return num(v, "%g"); }
 
 }  // namespace
+
+/// Viridis, by its 9 anchors (matplotlib's), linearly between them; t in [0, 1].
+std::string viridis(double t) {
+  static const std::array<std::array<int, 3>, 9> anchors = {{{68, 1, 84}, {71, 44, 122}, {59, 81, 139}, {44, 113, 142},
+                                                             {33, 144, 141}, {39, 173, 129}, {92, 200, 99},
+                                                             {170, 220, 50}, {253, 231, 37}}};
+  t = std::clamp(t, 0.0, 1.0) * 8.0;
+  const int i = std::min(7, static_cast<int>(t));
+  const double f = t - i;
+  char buffer[16];
+  std::snprintf(buffer, sizeof buffer, "#%02x%02x%02x",
+                static_cast<int>(std::lround(anchors[i][0] + f * (anchors[i + 1][0] - anchors[i][0]))),
+                static_cast<int>(std::lround(anchors[i][1] + f * (anchors[i + 1][1] - anchors[i][1]))),
+                static_cast<int>(std::lround(anchors[i][2] + f * (anchors[i + 1][2] - anchors[i][2]))));
+  return buffer;
+}
 
 std::string escape(std::string_view text) {
   std::string out;

@@ -43,6 +43,9 @@ struct RangeBar {
 std::string svg_range_bars(const std::vector<RangeBar>& bars, const std::string& axis_label, double axis_max,
                            const std::string& title);
 
+/// Viridis' colour at t in [0, 1] (clamped) as "#rrggbb": dark purple at 0, yellow at 1.
+std::string viridis(double t);
+
 /// A polyline/markers canvas in model coordinates [x0, x1] x [y0, y1] (y up), with axes labels.
 class Canvas {
  public:

@@ -362,3 +362,66 @@ def test_design_from_path_and_from_an_install_prefix(tmp_path):
                        text=True, env=dict(env, TRICEPT_NSGA2_MODULE=str(build / "libtricept_nsga2.so")), timeout=300)
     assert p.returncode == 0, p.stderr
     assert [d["id"] for d in json.loads(p.stdout)["front"]] == [d["id"] for d in reference]
+
+
+SPEC_COSTS = SPEC_CUBE.replace("objectives: [sqrt_lambda_max, tolerance_cost]",
+                               "costs: {machine.base_radius: 0.05}\nobjectives: [sqrt_lambda_max, cost]")
+
+
+def test_geometry_costs_price_the_machine_and_move_the_front(tmp_path, cube_run):
+    # issue 35: with only tolerances costing, the front takes the largest base radius; a cost per
+    # mm of base radius makes smaller machines part of the front.
+    _, _, free = cube_run
+    free_radii = [f["parameters"]["machine.base_radius"] for f in free["front"]]
+    spec = write_spec(tmp_path, SPEC_COSTS)
+    doc = json.loads(run("design", spec, "--out", tmp_path / "o", "--json").stdout)
+    assert doc["front"]
+    for f in doc["front"]:
+        R = f["parameters"]["machine.base_radius"]
+        assert f["geometry_cost"] == pytest.approx(0.05 * R, rel=1e-15)
+        assert f["objectives"]["cost"] == pytest.approx(f["tolerance_cost"] + 0.05 * R, rel=1e-15)
+    priced_radii = [f["parameters"]["machine.base_radius"] for f in doc["front"]]
+    # Priced at 0.05 per mm (16.5 for the paper's 330 mm against its tolerance cost of 5), the
+    # front moves to smaller machines: measured means 360 mm free, 290 mm priced.
+    mean = lambda v: sum(v) / len(v)
+    assert mean(priced_radii) < mean(free_radii) - 40.0
+    # Errors: a cost on a parameter the spec does not vary; costs that no objective uses.
+    bad = write_spec(tmp_path, SPEC_COSTS.replace("costs: {machine.base_radius", "costs: {machine.tool.z"), "bad1.yaml")
+    p = run("design", bad, "--out", tmp_path / "b1", ok=False)
+    assert p.returncode == 2 and "costs.machine.tool.z: not a parameter of this spec" in p.stderr
+    unused = write_spec(tmp_path, SPEC_COSTS.replace("[sqrt_lambda_max, cost]", "[sqrt_lambda_max, tolerance_cost]"), "bad2.yaml")
+    p = run("design", unused, "--out", tmp_path / "b2", ok=False)
+    assert p.returncode == 2 and "costs: given, but no objective uses them" in p.stderr
+
+
+def test_summary_top_rows_with_parameters_and_colour_by(tmp_path):
+    spec = write_spec(tmp_path, SPEC_CUBE)
+    out = tmp_path / "o"
+    p = run("design", spec, "--out", out, "--top", 3, "--color-by", "machine.platform_radius")
+    doc = json.loads((out / "front.json").read_text())
+    front = doc["front"]
+    assert len(front) > 3
+    lines = p.stdout.splitlines()
+    head = next(i for i, l in enumerate(lines) if l.split()[:1] == ["id"])
+    assert lines[head].split()[-3:] == ["machine.base_radius", "machine.platform_radius", "inputs.rods.tolerance"]
+    rows = [l.split() for l in lines[head + 1:head + 4]]
+    # Three rows spread along the front: its two ends and its middle, each with its parameters.
+    picked = [front[0], front[round((len(front) - 1) / 2)], front[-1]]
+    for row, f in zip(rows, picked):
+        assert int(row[0]) == f["id"]
+        params = [float(v) for v in row[-3:]]
+        assert params == pytest.approx(list(f["parameters"].values()), rel=1e-5)
+    assert f"(3 of the front's {len(front)} designs, spread evenly along it" in lines[head + 4]
+    # front.svg: points coloured by the platform radius, its range in the title.
+    svg = (out / "front.svg").read_text()
+    assert "colour: machine.platform_radius from" in svg
+    fills = {e.get("fill") for e in ET.fromstring(svg).iter() if e.tag.endswith("circle")}
+    assert len(fills) > 10
+    # All rows with --top 0; a parameter the spec does not have is refused before any work.
+    p = run("design", spec, "--out", tmp_path / "all", "--top", 0)
+    lines = p.stdout.splitlines()
+    head = next(i for i, l in enumerate(lines) if l.split()[:1] == ["id"])
+    assert len([l for l in lines[head + 1:] if l.split() and l.split()[0].isdigit()]) == len(front)
+    p = run("design", spec, "--out", tmp_path / "bad", "--color-by", "machine.tool.z", ok=False)
+    assert p.returncode == 2 and "--color-by: 'machine.tool.z' is not a parameter" in p.stderr
+    assert not (tmp_path / "bad").exists()
