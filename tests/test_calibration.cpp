@@ -18,6 +18,7 @@
 #include "tricept/calibration.hpp"
 #include "tricept/uncertainty/random.hpp"
 #include "tricept/uncertainty/registration.hpp"
+#include "tricept/compensation.hpp"
 
 using namespace tricept;
 using tricept::test::IsNear;
@@ -925,4 +926,70 @@ TEST_CASE("A robust fit's covariance weighs each measurement by its loss weight 
       CHECK(std::abs(r.machine_covariance(a, b) - r.covariance(a, b)) <=
             1e-6 * std::sqrt(r.covariance(a, a) * r.covariance(b, b)));
     }
+}
+
+TEST_CASE("A compensated program lands on its targets within the calibration's stated uncertainty", "[calibration][compensation][statistics]") {
+  // Issue 30: the controller keeps the nominal kinematics; the program's points are corrected for
+  // the calibrated machine (compensate_point). A true machine with the whole prior drawn, 150
+  // measurements of 2 um, calibrated; at held-out targets in the cube the true machine driven by
+  // the nominal IK of the corrected points misses by what the calibrated config's U_y states
+  // (squared Mahalanobis distance ~ chi-square(3), mean 3), where the uncorrected program misses
+  // by the deviations themselves.
+  const app::Config config = full_config();
+  const Geometry<double>& nominal = config.model.geometry;
+  CalibrationOptions co;
+  co.prior_covariance = app::prior_of_config(config);
+  SimulationOptions so;
+  so.noise_mm = 0.002;
+  const std::vector<Eigen::Vector3d> commanded = poses(config, 150, 51);
+  const int T = 200, H = 10;
+  const Cube cube = *config.cube;
+  std::mt19937_64 targets(52);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  double held_sum = 0.0, plain_sum = 0.0;
+  int covered = 0;
+  std::vector<double> trial_mean;
+  for (int t = 0; t < T; ++t) {
+    TrialRng rng(5200, static_cast<std::uint64_t>(t));
+    const Geometry<double> true_machine = perturbed_geometry(nominal, draw_truth(config, rng));
+    so.seed = 9000 + static_cast<std::uint64_t>(t);
+    const SimulationResult sim = simulate_measurements(nominal, true_machine, commanded, so);
+    REQUIRE(sim.status == Status::ok);
+    const CalibrationResult r = calibrate(nominal, sim.measurements, co);
+    REQUIRE(r.status == CalibrationStatus::ok);
+    app::Config cal = app::parse_config(app::calibrated_config_yaml(config, r, "test"), "calibrated");
+    for (int j = 0; j < cal.model.size(); ++j)
+      if (cal.model.inputs[static_cast<std::size_t>(j)].unit == "K") {  // the truth is at the reference temperature
+        cal.model.U_x.row(j).setZero();
+        cal.model.U_x.col(j).setZero();
+      }
+    double m2_trial = 0.0;
+    for (int h = 0; h < H; ++h) {
+      const Eigen::Vector3d Q = cube.center + cube.side * Eigen::Vector3d(u(targets), u(targets), u(targets));
+      const CompensationResult c = compensate_point(nominal, cal.model.geometry, Q);
+      REQUIRE(c.status == Status::ok);
+      const ForwardResult<double> reached = forward_kinematics_commanded(true_machine, inverse_kinematics(nominal, c.commanded_point).commanded);
+      const ForwardResult<double> plain = forward_kinematics_commanded(true_machine, inverse_kinematics(nominal, Q).commanded);
+      REQUIRE(reached.status == Status::ok);
+      const InverseResult<double> ik = inverse_kinematics(cal.model.geometry, Q);
+      const Eigen::Matrix3d U = app::model_sensitivity(cal, ik.trig, ik.pose.z, ik.rods, "target").U_y;
+      const Eigen::Vector3d e = reached.point - Q, e0 = plain.point - Q;
+      const double m2 = e.dot(U.ldlt().solve(e));
+      m2_trial += m2;
+      held_sum += m2;
+      covered += m2 <= 7.814727903251178 ? 1 : 0;
+      plain_sum += e0.dot(U.ldlt().solve(e0));
+    }
+    trial_mean.push_back(m2_trial / H);
+  }
+  const double mean = held_sum / (T * H);
+  double ss = 0.0;
+  for (double v : trial_mean) ss += (v - mean) * (v - mean);
+  const double se = std::sqrt(ss / (T - 1.0) / T);
+  INFO("compensated: mean squared Mahalanobis distance " << mean << " (standard error " << se << "), covered "
+                                                         << covered / double(T * H) << "; uncompensated mean " << plain_sum / (T * H));
+  CHECK(std::abs(mean - 3.0) <= 3.0 * se);
+  CHECK(se <= 0.2);
+  CHECK(std::abs(covered / double(T * H) - 0.95) <= 0.02);
+  CHECK(plain_sum / (T * H) > 100.0);  // the uncompensated program misses by far more than the stated uncertainty
 }

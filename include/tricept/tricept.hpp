@@ -11,4 +11,5 @@
 #include "tricept/uncertainty.hpp"
 #include "tricept/analysis.hpp"
 #include "tricept/calibration.hpp"
+#include "tricept/compensation.hpp"
 #include "tricept/batch.hpp"

@@ -1,0 +1,2 @@
+// Compiled mode (tricept::compiled): the compensation's Jet code, compiled once.
+#include "tricept/compensation/compensate.txx"
