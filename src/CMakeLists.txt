@@ -26,17 +26,18 @@ set(TRICEPT_IO_SOURCES io/config.cpp io/errors.cpp io/output.cpp io/sha256.cpp i
 set(TRICEPT_DESIGN_SOURCES design/spec.cpp design/eval.cpp design/search.cpp design/mpi.cpp)
 set(TRICEPT_REPORT_SOURCES report/html.cpp report/page.cpp)
 set(TRICEPT_APP_SOURCES app/options.cpp app/model.cpp app/ik.cpp app/fk.cpp app/point.cpp app/sweep.cpp app/maps.cpp
-    app/cube.cpp app/mc.cpp app/budget.cpp app/certify.cpp app/calibrate.cpp app/simulate.cpp app/plan.cpp app/path.cpp
+    app/cube.cpp app/mc.cpp app/budget.cpp app/certify.cpp app/calibrate.cpp app/simulate.cpp app/plan.cpp app/path.cpp app/compensate.cpp
     app/report.cpp app/design.cpp)
 add_library(tricept_app STATIC ${TRICEPT_IO_SOURCES} ${TRICEPT_DESIGN_SOURCES} ${TRICEPT_REPORT_SOURCES} ${TRICEPT_APP_SOURCES})
 target_include_directories(tricept_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${TRICEPT_EMBED_DIR})
 target_link_libraries(tricept_app PUBLIC tricept::compiled yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
-target_compile_options(tricept_app PRIVATE -Wall -Wextra ${TRICEPT_COVERAGE_FLAGS})
+# A printf-style format with the wrong argument (a string_view for %s) is an error: it crashes.
+target_compile_options(tricept_app PRIVATE -Wall -Wextra -Werror=format ${TRICEPT_COVERAGE_FLAGS})
 
 # The command line: CLI11 in cli/cli.cpp alone, main() in cli/main.cpp.
 add_library(tricept_cli STATIC cli/cli.cpp)
 target_link_libraries(tricept_cli PUBLIC tricept_app CLI11::CLI11)
-target_compile_options(tricept_cli PRIVATE -Wall -Wextra ${TRICEPT_COVERAGE_FLAGS})
+target_compile_options(tricept_cli PRIVATE -Wall -Wextra -Werror=format ${TRICEPT_COVERAGE_FLAGS})
 # design: NSGA-II with pagmo 2 in a module loaded when `design` runs (libpagmo's start-up costs
 # about 60 ms, which every command would pay if tricept-unc linked it): beside tricept-unc in the
 # build tree, in LIBDIR/tricept when installed. MPI (optional) in design_mpi.cpp only.

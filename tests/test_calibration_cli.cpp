@@ -3,7 +3,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <algorithm>
 #include <fstream>
+#include <sstream>
 #include <iterator>
 #include <string>
 #include <utility>
@@ -21,6 +23,7 @@
 #include "tricept/kinematics/forward.hpp"
 #include "tricept/kinematics/inverse.hpp"
 #include "tricept/uncertainty/registration.hpp"
+#include "tricept/compensation.hpp"
 
 using Catch::Matchers::Contains;
 using namespace tricept::test;
@@ -563,4 +566,156 @@ TEST_CASE("calibrate states the accuracy after a rigid registration over the cub
         0.1 * doc["uncertainty_over_cube_grid"]["after"]["largest_standard_uncertainty_mm"].get<double>());
   CHECK_THAT(run("calibrate " + meas + " -c " + kFull + " --frame instrument -o " + cal).out,
              Contains("after a rigid registration over the grid (what an instrument registered to the machine by a best fit sees)"));
+}
+
+namespace {
+
+/// The X, Y, Z words of every motion line (G0, G1) of a compensated G-code program [mm].
+std::vector<Eigen::Vector3d> motion_points(const std::string& program) {
+  std::vector<Eigen::Vector3d> out;
+  std::istringstream in(program);
+  for (std::string line; std::getline(in, line);) {
+    if (line.find(" X") == std::string::npos || line[0] == '(') continue;
+    Eigen::Vector3d p;
+    for (int a = 0; a < 3; ++a) {
+      const std::size_t at = line.find(std::string(" ") + "XYZ"[a]);
+      REQUIRE(at != std::string::npos);
+      p[a] = std::stod(line.substr(at + 2));
+    }
+    out.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("compensate: the calibrated machine driven by the nominal IK of the written points reaches the targets",
+          "[cli][compensation]") {
+  using namespace tricept;
+  // A calibration of the deviated machine, then a CSV and a G-code program compensated for it.
+  const std::string meas = scratch_path("comp-meas.csv"), cal = scratch_path("comp-cal.yaml");
+  std::filesystem::remove(meas);
+  std::filesystem::remove(cal);
+  REQUIRE(run("simulate -c " + kFull + " --truth " + truth_config() + " --poses 200 --seed 8 --out " + meas).code == 0);
+  REQUIRE(run("calibrate " + meas + " -c " + kFull + " -o " + cal).code == 0);
+  const tricept::app::Config calibrated = tricept::app::load_config_file(cal), nominal = tricept::app::load_config_file(kFull);
+  const tricept::app::Config truth = tricept::app::load_config_file(truth_config());
+  const auto reached = [](const Geometry<double>& machine, const Geometry<double>& controller, const Eigen::Vector3d& Qc) {
+    const auto ik = inverse_kinematics(controller, Qc);
+    REQUIRE(ik.status == Status::ok);
+    const auto fk = forward_kinematics_commanded(machine, ik.commanded);
+    REQUIRE(fk.status == Status::ok);
+    return Eigen::Vector3d(fk.point);
+  };
+
+  SECTION("a CSV: the same rows, x, y, z replaced; each lands on its target") {
+    std::string csv = "id,X,y,z,feed\n";
+    std::vector<Eigen::Vector3d> targets;
+    for (int k = 0; k < 12; ++k) {
+      targets.emplace_back(2.0 + 6.0 * k - 30.0, 4.0 * k - 20.0, 760.0 + 3.0 * k);
+      csv += "p" + std::to_string(k) + "," + std::to_string(targets.back()[0]) + "," + std::to_string(targets.back()[1]) + "," +
+             std::to_string(targets.back()[2]) + ",800\n";
+    }
+    const std::string in = write_temp("comp-points.csv", csv), out = scratch_path("comp-points-out.csv");
+    std::filesystem::remove(out);
+    const Run r = run("compensate " + in + " --calibration " + cal + " -o " + out + " --json");
+    REQUIRE(r.code == 0);
+    const auto doc = nlohmann::json::parse(r.out);
+    CHECK(doc["controller"] == kFull);  // the nominal the calibration recorded
+    CHECK(doc["points"] == 12);
+    std::istringstream rows(slurp(out));
+    std::string line;
+    std::getline(rows, line);
+    CHECK(line == "id,X,y,z,feed");
+    double worst = 0.0, worst_plain = 0.0, worst_true = 0.0;
+    for (int k = 0; k < 12; ++k) {
+      REQUIRE(std::getline(rows, line));
+      std::vector<std::string> f;
+      std::stringstream ss(line);
+      for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
+      REQUIRE(f.size() == 5);
+      CHECK(f[0] == "p" + std::to_string(k));
+      CHECK(f[4] == "800");
+      const Eigen::Vector3d Qc(std::stod(f[1]), std::stod(f[2]), std::stod(f[3]));
+      const Eigen::Vector3d& Q = targets[static_cast<std::size_t>(k)];
+      // The written 6 decimals (5e-7 mm a coordinate) bound how close it lands.
+      worst = std::max(worst, (reached(calibrated.model.geometry, nominal.model.geometry, Qc) - Q).norm());
+      worst_plain = std::max(worst_plain, (reached(calibrated.model.geometry, nominal.model.geometry, Q) - Q).norm());
+      worst_true = std::max(worst_true, (reached(truth.model.geometry, nominal.model.geometry, Qc) - Q).norm());
+    }
+    INFO("landed within " << worst << " mm of the targets (uncompensated " << worst_plain << " mm); the true machine within "
+                          << worst_true << " mm, the stated U " << doc["remaining"]["expanded_mm"].get<double>() << " mm");
+    CHECK(worst <= 1.5e-6);
+    CHECK(worst_plain > 0.02);
+    // The true machine (not the calibration) lands within the stated uncertainty's scale.
+    CHECK(worst_true <= 1.5 * doc["remaining"]["expanded_mm"].get<double>());
+    CHECK(doc["correction_mm"]["largest"].get<double>() > 0.02);
+  }
+
+  SECTION("G-code: words, comments, arcs as chords, increments and a work offset") {
+    const std::string prog = write_temp("comp-prog.nc", "%\n(demo)\nN10 G21 G90 G17\nN20 G0 X30 Y0 Z0 F3000\nN30 G1 X-30 Y20 Z10 F800 ; cut\n"
+                                                        "N40 G2 X-10 Y20 I10 J0\nN50 G91 G1 X5 Z-5\nM30\n%\n");
+    const std::string out = scratch_path("comp-prog-out.nc");
+    std::filesystem::remove(out);
+    const Eigen::Vector3d offset(2, 0, 785);
+    const Run r = run("compensate " + prog + " --calibration " + cal + " -o " + out + " --work-offset 2,0,785 --chord 0.001");
+    REQUIRE(r.code == 0);
+    const std::string text = slurp(out);
+    CHECK(text.rfind("%\n(tricept-unc compensate: for the calibrated machine " + cal + ", sha256 ", 0) == 0);
+    CHECK_THAT(text, Contains("\nG21 G90 (the compensated coordinates: absolute, mm)\n(demo)\nN10 G17\nN20 G0 X"));
+    CHECK_THAT(text, Contains(" F3000\nN30 G1 X"));
+    CHECK_THAT(text, Contains(" F800 ; cut\nN40 G1 X"));
+    CHECK_THAT(text, Contains("\nM30\n%\n"));
+    CHECK(text.find("G2 ") == std::string::npos);
+    CHECK(text.find("G91") == std::string::npos);
+    const std::vector<Eigen::Vector3d> points = motion_points(text);
+    // The arc's chords, as path linearises it with the same chord tolerance.
+    const Run p = run("path " + prog + " --work-offset 2,0,785 --chord 0.001 --json -o " + scratch_path("comp-prog-path.csv"));
+    REQUIRE(p.code == 0);
+    CHECK(static_cast<long>(points.size()) == nlohmann::json::parse(p.out)["points"].get<long>());
+    // The targets in the machine frame: the program's first, second and last points.
+    const std::vector<std::pair<std::size_t, Eigen::Vector3d>> known = {
+        {0, Eigen::Vector3d(30, 0, 0)}, {1, Eigen::Vector3d(-30, 20, 10)}, {points.size() - 1, Eigen::Vector3d(-5, 20, 5)}};
+    for (const auto& [k, target] : known) {
+      INFO("point " << k);
+      CHECK((reached(calibrated.model.geometry, nominal.model.geometry, points[k] + offset) - (target + offset)).norm() <= 1.5e-6);
+    }
+    // Every chord point lies on the compensated arc's image: the calibrated machine reaches the
+    // circle of radius 10 about (-20, 20) at z = 10 (the program's frame).
+    for (std::size_t k = 2; k + 1 < points.size(); ++k) {
+      const Eigen::Vector3d q = reached(calibrated.model.geometry, nominal.model.geometry, points[k] + offset) - offset;
+      CHECK(std::abs(std::hypot(q[0] + 20.0, q[1] - 20.0) - 10.0) <= 1.5e-6);
+      CHECK(std::abs(q[2] - 10.0) <= 1.5e-6);
+    }
+  }
+
+  SECTION("bad input: one line, exit code, no file") {
+    const std::string prog = write_temp("comp-bad.nc", "G21 G90\nG0 X2 Y0 Z785\n");
+    const std::string out = scratch_path("comp-bad-out.nc");
+    std::filesystem::remove(out);
+    // The paper's machine as the controller of the full model's calibration: another machine.
+    const Run other = run("compensate " + prog + " --calibration " + cal + " --controller " + std::string(TRICEPT_DATA_DIR) +
+                          "/tricept-paper.yaml -o " + out);
+    CHECK(other.code == 2);
+    CHECK_THAT(other.err, Contains("is a calibration of another machine than the controller's") && Contains("the tool differs by 100.000 mm"));
+    // A word compensate does not handle, and a target beyond the stroke.
+    const Run word = run("compensate " + write_temp("comp-g5.nc", "G21 G90\nG0 X2 Y0 Z785\nG5 X3\n") + " --calibration " + cal + " -o " + out);
+    CHECK(word.code == 2);
+    CHECK_THAT(word.err, Contains("compensate: ") && Contains("comp-g5.nc:3:1: unsupported G-code G5"));
+    const Run far = run("compensate " + write_temp("comp-far.nc", "G21 G90\nG0 X2 Y0 Z785\nG1 Z1200\n") + " --calibration " + cal + " -o " + out);
+    CHECK(far.code == 3);
+    CHECK_THAT(far.err, Contains("comp-far.nc:3: the target (2.0000, 0.0000, 1200.0000) mm cannot be compensated"));
+    CHECK_FALSE(exists(out));
+    for (const Run* r : {&other, &word, &far}) CHECK(std::count(r->err.begin(), r->err.end(), '\n') == 1);
+    // A calibration whose recorded nominal has changed since.
+    const std::string copy = write_temp("comp-nominal.yaml", slurp(kFull));
+    const std::string cal2 = scratch_path("comp-cal2.yaml");
+    std::filesystem::remove(cal2);
+    REQUIRE(run("calibrate " + meas + " -c " + copy + " -o " + cal2).code == 0);
+    std::ofstream(copy, std::ios::app) << "# edited\n";
+    const Run changed = run("compensate " + prog + " --calibration " + cal2 + " -o " + out);
+    CHECK(changed.code == 2);
+    CHECK_THAT(changed.err, Contains("has changed since the calibration"));
+    CHECK_FALSE(exists(out));
+  }
 }

@@ -263,6 +263,22 @@ struct PathOptions {
 using Sink = std::function<void(const std::string&)>;
 Result path(const Config& config, const PathOptions& o, const Sink& rows);
 
+/// `compensate`: a program corrected for a calibrated machine whose controller keeps its nominal
+/// kinematics (docs/controller.md).
+struct CompensateOptions {
+  std::string program;          ///< G-code or a CSV of points (a file)
+  std::string calibration;      ///< the calibrated config (`calibrate --out`)
+  std::string controller;       ///< the controller's config; empty: the calibration's recorded nominal
+  std::string out;              ///< the compensated program, written atomically
+  std::string format = "auto";  ///< csv, gcode, or auto (by the extension)
+  double chord = 0.001;         ///< arcs as chords within this [mm]
+  double densify = 0.0;         ///< > 0 (G-code): moves split at most this far apart [mm]
+  std::string work_offset;      ///< "X,Y,Z": G54's origin in the machine frame [mm]
+  double coverage_factor = 2.0; ///< k of the remaining U = k sqrt(lambda_max)
+  bool json = false;
+};
+Result compensate(const CompensateOptions& o);
+
 /// `report`: one self-contained HTML page of the whole analysis (and a PDF).
 struct ReportOptions {
   std::string out;              ///< the HTML page

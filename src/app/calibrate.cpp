@@ -115,7 +115,7 @@ RegisteredAccuracy registered_accuracy(const Config& config, const Cube& cube, c
     const Eigen::Vector3d& Q = points[static_cast<std::size_t>(i)];
     const InverseResult<double> ik = inverse_kinematics(config.model.geometry, Q);
     if (ik.status != Status::ok && ik.status != Status::out_of_stroke)
-      throw KinematicsError(where + format(": no inverse kinematics at (%g, %g, %g) mm (%s)", Q[0], Q[1], Q[2], to_string(ik.status)));
+      throw KinematicsError(where + format(": no inverse kinematics at (%g, %g, %g) mm (%s)", Q[0], Q[1], Q[2], std::string(to_string(ik.status)).c_str()));
     J.middleRows(3 * i, 3) = model_sensitivity(config, ik.trig, ik.pose.z, ik.rods, where).A;
   }
   const Eigen::MatrixXd C = J * config.model.U_x * J.transpose();

@@ -161,6 +161,7 @@ int run_report(Command<app::ReportOptions>& c, const std::string& command_line) 
   return print(app::report(load(c.config_path), c.options));
 }
 int run_design(Command<app::DesignOptions>& c) { return print(app::design(c.options)); }
+int run_compensate(Command<app::CompensateOptions>& c) { return print(app::compensate(c.options)); }
 
 // One function per subcommand: its options bound to its struct (commands.hpp), its run function
 // chosen as the action.
@@ -438,6 +439,29 @@ void setup_sweep(CLI::App& app, Action& action) {
   sub->callback([c, &action] { action = [c](const std::string&) { return run_sweep(*c); }; });
 }
 
+void setup_compensate(CLI::App& app, Action& action) {
+  auto c = std::make_shared<Command<app::CompensateOptions>>();
+  app::CompensateOptions* o = &c->options;
+  CLI::App* sub = app.add_subcommand(
+      "compensate", "A program (G-code or CSV of points) corrected for a calibrated machine whose controller keeps its nominal "
+                    "kinematics (docs/controller.md)");
+  sub->add_option("program", o->program, "the program: G-code, or a CSV with a header naming x, y, z [mm]")->required();
+  sub->add_option("--calibration", o->calibration, "the calibrated config (written by calibrate --out)")->required();
+  sub->add_option("--controller", o->controller, "the config of the kinematics the controller runs (default: the nominal config the calibration records)");
+  sub->add_option("--out,-o", o->out, "the compensated program, written atomically")->required();
+  sub->add_option("--format", o->format, "csv, gcode, or auto (by the extension)")
+      ->check(CLI::IsMember(app::members::path_formats))
+      ->capture_default_str();
+  sub->add_option("--chord", o->chord, "arcs (G2, G3) as straight moves within this distance of the arc [mm]")
+      ->check(in_range(app::bounds::chord))
+      ->capture_default_str();
+  sub->add_option("--densify", o->densify, "G-code: split every move into pieces at most this long [mm]")->check(in_range(app::bounds::densify));
+  sub->add_option("--work-offset", o->work_offset, "X,Y,Z: the program's origin (G54) in the machine's fixed frame [mm]");
+  sub->add_option("--coverage-factor,-k", o->coverage_factor, "k of the remaining expanded uncertainty")->check(positive())->capture_default_str();
+  sub->add_flag("--json", o->json, "print one JSON object instead of a summary");
+  sub->callback([c, &action] { action = [c](const std::string&) { return run_compensate(*c); }; });
+}
+
 void setup_design(CLI::App& app, Action& action) {
   auto c = std::make_shared<Command<app::DesignOptions>>();
   app::DesignOptions* o = &c->options;
@@ -505,6 +529,7 @@ void setup_app(CLI::App& app, Action& action) {
   setup_plan(app, action);
   setup_report(app, action);
   setup_design(app, action);
+  setup_compensate(app, action);
   apply_number_rule(app);
 }
 

@@ -1,5 +1,9 @@
 #include "io/calibrated_config.hpp"
 
+#include <filesystem>
+
+#include "io/sha256.hpp"
+
 #include <algorithm>
 #include <sstream>
 
@@ -67,6 +71,17 @@ std::string calibrated_config_yaml(const Config& nominal, const CalibrationResul
   const Eigen::MatrixXd& C = joint ? r.machine_covariance : r.covariance;
   const int p = static_cast<int>(listed.size());
   const int identified = static_cast<int>(r.parameters.size());
+  // Which nominal config the controller holds (compensate's default controller model).
+  const bool built_in = nominal.source.rfind("<built-in", 0) == 0;
+  std::string where = built_in ? std::string("paper") : std::filesystem::absolute(nominal.source).lexically_normal().string();
+  std::string quoted = "\"";
+  for (char ch : where) {
+    if (ch == '"' || ch == '\\') quoted += '\\';
+    quoted += ch;
+  }
+  quoted += "\"";
+  os << "calibration:   # the nominal config it was calibrated from, and its SHA-256 then\n  nominal: " << quoted
+     << "\n  nominal_sha256: " << sha256_hex(nominal.text) << "\n";
   os << "inputs:\n  # The identified deviations: standard uncertainties of the calibrated machine (consider analysis).\n";
   for (int a = 0; a < p; ++a) {
     if (a == identified) os << "  # Left out of the fit, held at nominal: their prior, and its effect on the identified values.\n";

@@ -286,7 +286,7 @@ Config parse_config(std::string_view text, const std::string& source) {
   c.text = std::string(text);
   c.source = source;
   try {
-    in.only_keys(root, "", {"machine", "inputs", "correlations", "workspace"});
+    in.only_keys(root, "", {"machine", "inputs", "correlations", "workspace", "calibration"});
 
     const YAML::Node m = in.child(root, "", "machine", true);
     in.require_map(m, "machine");
@@ -369,6 +369,20 @@ Config parse_config(std::string_view text, const std::string& source) {
         in.fail(r, "correlations", "only with inputs given as a list of named inputs");
       read_paper_inputs(in, inputs, circular ? std::optional<CircularDesign>(design) : std::nullopt, c);
       c.paper_form = circular;
+    }
+    if (const YAML::Node cal = in.child(root, "", "calibration", false); cal.IsDefined()) {
+      in.require_map(cal, "calibration");
+      in.only_keys(cal, "calibration.", {"nominal", "nominal_sha256"});
+      const auto text_of = [&](const char* key) {
+        const YAML::Node n = in.child(cal, "calibration.", key, true);
+        if (!n.IsScalar() || n.Scalar().empty()) in.fail(n, std::string("calibration.") + key, "expected a text");
+        return n.Scalar();
+      };
+      c.calibration_nominal = text_of("nominal");
+      c.calibration_nominal_sha256 = text_of("nominal_sha256");
+      if (c.calibration_nominal_sha256.size() != 64 ||
+          c.calibration_nominal_sha256.find_first_not_of("0123456789abcdef") != std::string::npos)
+        in.fail(cal["nominal_sha256"], "calibration.nominal_sha256", "expected 64 lower-case hexadecimal digits");
     }
     if (const YAML::Node ws = in.child(root, "", "workspace", false); ws.IsDefined()) {
       in.require_map(ws, "workspace");

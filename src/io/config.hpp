@@ -57,6 +57,10 @@ struct Config {
   /// Paper form: U_x [mm^2], order (A_0, A_1, A_-1, r, R) (eq. 22); model.U_x holds the same.
   Eigen::Matrix<double, 5, 5> U_x = Eigen::Matrix<double, 5, 5>::Zero();
   std::optional<Cube> cube;
+  /// A calibrated config's `calibration` section (written by `calibrate`): the nominal config it
+  /// was calibrated from ("paper" for the built-in, else an absolute path) and that file's
+  /// SHA-256 then; empty for other configs. `compensate` takes it as the controller's model.
+  std::string calibration_nominal, calibration_nominal_sha256;
   /// The expansion coefficients of each thermal input (list form), by input name.
   std::vector<std::pair<std::string, ThermalExpansion>> expansions;
 };

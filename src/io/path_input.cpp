@@ -17,7 +17,7 @@ namespace tricept::app {
 
 
 PathReader::PathReader(std::FILE* file, std::string name, PathReaderOptions options)
-    : options_(options), reader_(file, std::move(name), options.max_line, "path: ") {}
+    : options_(options), reader_(file, std::move(name), options.max_line, options.prefix) {}
 
 PathReader::~PathReader() = default;
 

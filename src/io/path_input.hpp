@@ -42,6 +42,7 @@ struct PathReaderOptions {
   /// Whether --work-offset was given: G-code that selects G54 is refused without it (the program
   /// would be read as machine coordinates, at the wrong place without a word).
   bool has_work_offset = false;
+  std::string prefix = "path: ";  ///< before the file's name in messages (the command that reads it)
 };
 
 /// Reads a path from a FILE (not owned) in chunks.

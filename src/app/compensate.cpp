@@ -1,0 +1,348 @@
+// tricept-unc compensate: a program (G-code or a CSV of points) corrected for a calibrated machine
+// whose controller keeps its nominal kinematics: every point Q becomes the commanded point Q_c
+// with FK_calibrated(IK_controller(Q_c)) = Q (compensate_point), written as the same program.
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <optional>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "app/analyses.hpp"
+#include "app/model.hpp"
+#include "app/options.hpp"
+#include "io/config.hpp"
+#include "io/csv.hpp"
+#include "io/errors.hpp"
+#include "io/interrupt.hpp"
+#include "io/output.hpp"
+#include "io/path_input.hpp"
+#include "io/sha256.hpp"
+#include "io/staging.hpp"
+#include "io/text.hpp"
+#include "tricept/compensation.hpp"
+#include "tricept/kinematics/inverse.hpp"
+#include "tricept/support/symmetric3.hpp"
+
+namespace tricept::app {
+namespace {
+
+std::string whole_file(const std::string& path, const char* what) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) throw UsageError(format("compensate: cannot read %s '%s': %s", what, path.c_str(), std::strerror(errno)));
+  std::string text;
+  char buffer[65536];
+  for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, f)) > 0;) text.append(buffer, n);
+  std::fclose(f);
+  return text;
+}
+
+/// The controller's config: --controller, else the nominal the calibration records (unchanged
+/// since: its SHA-256 is checked).
+Config controller_config(const CompensateOptions& o, const Config& cal) {
+  if (!o.controller.empty()) return load_config_file(o.controller);
+  if (cal.calibration_nominal.empty())
+    throw UsageError("compensate: " + o.calibration + " records no nominal config (not written by tricept-unc calibrate?): "
+                     "give the controller's with --controller NOMINAL.yaml");
+  if (cal.calibration_nominal == "paper") return parse_config(paper_config_text(), "<built-in: data/tricept-paper.yaml>");
+  const std::string text = whole_file(cal.calibration_nominal, "the calibration's nominal config");
+  if (sha256_hex(text) != cal.calibration_nominal_sha256)
+    throw UsageError("compensate: " + cal.calibration_nominal + " has changed since the calibration (its SHA-256 differs from the one "
+                     + o.calibration + " records): give the controller's config with --controller");
+  return parse_config(text, cal.calibration_nominal);
+}
+
+/// Refuses a calibration of another machine than the controller's: a joint, the tool or the
+/// central joint more than 1 mm apart, a rod scale beyond 1e-3, or other strokes.
+void require_same_machine(const Geometry<double>& controller, const Geometry<double>& machine, const std::string& cal,
+                          const std::string& ctl) {
+  double worst = 0.0;
+  std::string what;
+  const auto check = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, const std::string& name) {
+    const double d = (a - b).norm();
+    if (d > worst) worst = d, what = name;
+  };
+  const char* rods = "ABC";
+  for (int i = 0; i < kRodCount; ++i) {
+    check(controller.base_joints[i], machine.base_joints[i], std::string("base joint ") + rods[i]);
+    check(controller.platform_joints[i], machine.platform_joints[i], std::string("platform joint ") + rods[i]);
+  }
+  check(controller.tool, machine.tool, "the tool");
+  check(controller.central_joint, machine.central_joint, "the central joint");
+  check(controller.rod_offset, machine.rod_offset, "a rod offset");
+  if (worst > 1.0)
+    throw UsageError(format("compensate: %s is a calibration of another machine than the controller's %s (%s differs by %.3f mm; a "
+                            "calibration moves parts by micrometres)", cal.c_str(), ctl.c_str(), what.c_str(), worst));
+  if ((machine.rod_scale - controller.rod_scale).cwiseAbs().maxCoeff() > 1e-3 || machine.stroke_min != controller.stroke_min ||
+      machine.stroke_max != controller.stroke_max)
+    throw UsageError(format("compensate: %s is a calibration of another machine than the controller's %s (its rod scales or stroke differ)",
+                            cal.c_str(), ctl.c_str()));
+}
+
+/// A number for the program: fixed, 6 decimals (1 nm), no negative zero.
+std::string coordinate(double v) {
+  std::string s = format("%.6f", v);
+  if (s == "-0.000000") s = "0.000000";
+  return s;
+}
+
+/// A G-code line taken apart: its words that stay (everything but the coordinates X Y Z I J K
+/// R, the motion words G0-G3 and the modes G20 G21 G90 G91, which the compensated program fixes
+/// once: absolute millimetres), its N word, and its comments.
+struct CompensatedLine {
+  std::string n_word, kept, comment;
+};
+
+CompensatedLine split_gcode(std::string_view raw) {
+  CompensatedLine out;
+  std::string code;
+  int depth = 0;
+  for (std::size_t k = 0; k < raw.size(); ++k) {
+    const char c = raw[k];
+    if (depth == 0 && c == ';') {
+      out.comment += std::string(raw.substr(k));
+      break;
+    }
+    if (c == '(') depth = 1;
+    if (depth > 0) out.comment += c;
+    else code += c;
+    if (c == ')') depth = 0, code += ' ';
+  }
+  std::size_t k = 0;
+  while (k < code.size()) {
+    const char c = static_cast<char>(std::toupper(static_cast<unsigned char>(code[k])));
+    if (c == ' ' || c == '\t') {
+      ++k;
+      continue;
+    }
+    std::size_t e = k + 1;
+    while (e < code.size() && (std::isdigit(static_cast<unsigned char>(code[e])) || code[e] == '.' || code[e] == '-' || code[e] == '+' || code[e] == ' '))
+      ++e;
+    std::string number = code.substr(k + 1, e - k - 1);
+    number.erase(std::remove(number.begin(), number.end(), ' '), number.end());
+    const std::string word = std::string(1, c) + number;
+    k = e;
+    double g = -1.0;
+    if (c == 'G') (void)read_number(number, g);
+    const bool dropped = std::strchr("XYZIJKR", c) != nullptr ||
+                         (c == 'G' && (g == 0 || g == 1 || g == 2 || g == 3 || g == 20 || g == 21 || g == 90 || g == 91));
+    if (c == 'N') out.n_word = word;
+    else if (!dropped) out.kept += (out.kept.empty() ? "" : " ") + word;
+  }
+  return out;
+}
+
+/// What the run found.
+struct CompensationSummary {
+  long points = 0, lines = 0;
+  double largest = 0.0, sum_sq = 0.0;  ///< |Q_c - Q| [mm]
+  long largest_line = 0;
+  double worst_u = 0.0;  ///< the largest sqrt(lambda_max) of the calibrated machine at a target [mm]
+  long worst_u_line = 0;
+  Eigen::Vector3d worst_u_at = Eigen::Vector3d::Zero();
+  int max_iterations = 0;
+};
+
+}  // namespace
+
+Result compensate(const CompensateOptions& o) {
+  Result out;
+  check_member("--format", o.format, members::path_formats);
+  check_bounds("--chord", o.chord, bounds::chord);
+  check_bounds("--densify", o.densify, bounds::densify);
+  check_positive("--coverage-factor", o.coverage_factor);
+  if (o.program.empty() || o.program == "-") throw UsageError("compensate: give the program as a file (G-code or CSV)");
+  if (o.calibration.empty()) throw UsageError("compensate: --calibration CAL.yaml is required (a config written by calibrate --out)");
+  if (o.out.empty()) throw UsageError("compensate: --out FILE is required (the compensated program)");
+  const Config cal = load_config_file(o.calibration);
+  const Config ctl = controller_config(o, cal);
+  require_same_machine(ctl.model.geometry, cal.model.geometry, o.calibration, ctl.source);
+
+  PathReaderOptions ro;
+  if (o.format == "csv") ro.format = PathFormat::csv;
+  else if (o.format == "gcode") ro.format = PathFormat::gcode;
+  else {
+    const std::size_t dot = o.program.find_last_of('.');
+    const std::string ext = dot == std::string::npos ? "" : lower_case(o.program.substr(dot));
+    if (ext == ".csv") ro.format = PathFormat::csv;
+    else if (ext == ".nc" || ext == ".gcode" || ext == ".ngc" || ext == ".tap" || ext == ".cnc") ro.format = PathFormat::gcode;
+    else throw UsageError("compensate: cannot tell the format of '" + o.program + "' from its name: give --format csv or --format gcode");
+  }
+  const bool gcode = ro.format == PathFormat::gcode;
+  if (!gcode && o.densify > 0.0) throw UsageError("compensate: --densify: a CSV's points are the program; it applies to G-code");
+  ro.densify = o.densify;
+  ro.chord_tolerance = o.chord;
+  ro.prefix = "compensate: ";
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  if (!o.work_offset.empty()) {
+    const auto w = parse_numbers<3>(split_list(o.work_offset), {"X", "Y", "Z"}, "compensate: --work-offset");
+    for (int k = 0; k < 3; ++k) {
+      if (std::abs(w[static_cast<std::size_t>(k)]) > 1e6) throw UsageError("compensate: --work-offset: at most 1e6 mm");
+      ro.work_offset[k] = offset[k] = w[static_cast<std::size_t>(k)];
+    }
+    ro.has_work_offset = true;
+  }
+
+  // Two readers of the program: the points (PathReader: arcs, increments, units, offsets) and its
+  // lines as written (to keep their other words and comments).
+  const auto open = [&] {
+    std::FILE* f = std::fopen(o.program.c_str(), "rb");
+    if (f == nullptr) throw UsageError("compensate: cannot read '" + o.program + "': " + std::strerror(errno));
+    return std::unique_ptr<std::FILE, int (*)(std::FILE*)>(f, std::fclose);
+  };
+  const auto points_file = open(), lines_file = open();
+  PathReader reader(points_file.get(), o.program, ro);
+  LineReader lines(lines_file.get(), o.program, ro.max_line, "compensate: ");
+  std::vector<PathPoint> chunk;
+  std::size_t next = 0;
+  bool more = true;
+  const auto pull = [&]() -> const PathPoint* {  // the next point, or none at the end
+    while (next >= chunk.size()) {
+      if (!more) return nullptr;
+      more = reader.next(chunk, 4096);
+      next = 0;
+      if (chunk.empty() && !more) return nullptr;
+    }
+    return &chunk[next];
+  };
+
+  const std::string cal_sha = sha256_hex(whole_file(o.calibration, "the calibration"));
+  AtomicFile file(o.out);
+  std::string text;
+  const auto flush = [&] {
+    file.write(text);
+    text.clear();
+  };
+  CompensationSummary sum;
+  int csv_columns[3] = {-1, -1, -1};
+  bool csv_header = false, header_written = false;
+  std::vector<std::string_view> fields;
+  const auto header = [&]() {
+    if (header_written || !gcode) return;
+    text += format("(tricept-unc compensate: for the calibrated machine %s, sha256 %s)\n", o.calibration.c_str(), cal_sha.c_str());
+    text += format("(controller kinematics: %s; arcs as chords within %g mm%s)\n", ctl.source.c_str(), o.chord,
+                   o.densify > 0.0 ? format(", moves split every %g mm", o.densify).c_str() : "");
+    text += "G21 G90 (the compensated coordinates: absolute, mm)\n";
+    header_written = true;
+  };
+  std::string_view raw;
+  while (lines.next(raw)) {
+    throw_if_interrupted();
+    const long ln = lines.line();
+    // This line's points.
+    std::vector<std::pair<Eigen::Vector3d, bool>> compensated;  // Q_c in the program's frame, rapid
+    for (const PathPoint* p = pull(); p != nullptr && p->line == ln; p = (++next, pull())) {
+      const Eigen::Vector3d Q(p->x, p->y, p->z);  // machine frame (the offset added)
+      const CompensationResult c = compensate_point(ctl.model.geometry, cal.model.geometry, Q);
+      if (c.status != Status::ok) {
+        const std::string why = c.status == Status::out_of_stroke ? "the calibrated machine reaches it only outside its stroke"
+                                                                  : std::string(to_string(c.status));
+        throw KinematicsError(format("compensate: %s:%ld: the target (%.4f, %.4f, %.4f) mm cannot be compensated: %s", o.program.c_str(),
+                                     ln, Q[0] - offset[0], Q[1] - offset[1], Q[2] - offset[2], why.c_str()));
+      }
+      const double d = (c.commanded_point - Q).norm();
+      ++sum.points;
+      sum.sum_sq += d * d;
+      sum.max_iterations = std::max(sum.max_iterations, c.iterations);
+      if (d > sum.largest) sum.largest = d, sum.largest_line = ln;
+      // What the compensated machine still misses there: the calibration's U_y at the target.
+      const InverseResult<double> ik = inverse_kinematics(cal.model.geometry, Q);
+      const Eigen::Matrix3d U = model_sensitivity(cal, ik.trig, ik.pose.z, ik.rods, format("compensate: line %ld", ln)).U_y;
+      const double u = std::sqrt(std::max(largest_eigenvalue_symmetric3(U), 0.0));
+      if (u > sum.worst_u) sum.worst_u = u, sum.worst_u_line = ln, sum.worst_u_at = Q - offset;
+      compensated.emplace_back(c.commanded_point - offset, p->rapid);
+    }
+    if (gcode) {
+      if (!raw.empty() && raw.front() == '%') {
+        text += std::string(raw) + "\n";
+        continue;
+      }
+      header();
+      const CompensatedLine g = split_gcode(raw);
+      if (compensated.empty()) {
+        std::string l = g.n_word;
+        if (!g.kept.empty()) l += (l.empty() ? "" : " ") + g.kept;
+        if (!g.comment.empty()) l += (l.empty() ? "" : " ") + g.comment;
+        if (!l.empty() || raw.empty()) text += l + "\n";
+      } else {
+        ++sum.lines;
+        for (std::size_t k = 0; k < compensated.size(); ++k) {
+          const auto& [q, rapid] = compensated[k];
+          std::string l = k == 0 ? g.n_word : "";
+          l += (l.empty() ? "" : " ") + std::string(rapid ? "G0" : "G1") + " X" + coordinate(q[0]) + " Y" + coordinate(q[1]) + " Z" +
+               coordinate(q[2]);
+          if (k == 0 && !g.kept.empty()) l += " " + g.kept;
+          if (k == 0 && !g.comment.empty()) l += " " + g.comment;
+          text += l + "\n";
+        }
+      }
+    } else {
+      // CSV: the same rows, x, y, z replaced.
+      split_csv(raw, fields);
+      if (!csv_header && !trim_field(raw).empty()) {
+        for (std::size_t k = 0; k < fields.size(); ++k) {
+          const std::string name = lower_case(std::string(trim_field(fields[k])));
+          if (name == "x" || name == "y" || name == "z") csv_columns[name[0] - 'x'] = static_cast<int>(k);
+        }
+        csv_header = true;
+        text += std::string(raw) + "\n";
+        continue;
+      }
+      if (compensated.empty()) {
+        text += std::string(raw) + "\n";
+        continue;
+      }
+      ++sum.lines;
+      std::string row;
+      for (std::size_t k = 0; k < fields.size(); ++k) {
+        if (k) row += ',';
+        int axis = -1;
+        for (int a = 0; a < 3; ++a)
+          if (csv_columns[a] == static_cast<int>(k)) axis = a;
+        row += axis >= 0 ? coordinate(compensated.front().first[axis]) : std::string(fields[k]);
+      }
+      text += row + "\n";
+    }
+    if (text.size() > (1 << 20)) flush();
+  }
+  if (sum.points == 0) throw UsageError("compensate: " + o.program + ": no points to compensate");
+  flush();
+  file.commit();
+
+  const double k = o.coverage_factor, rms = std::sqrt(sum.sum_sq / static_cast<double>(sum.points));
+  if (o.json) {
+    nlohmann::ordered_json j;
+    j["command"] = "compensate";
+    j["program"] = o.program;
+    j["calibration"] = o.calibration;
+    j["calibration_sha256"] = cal_sha;
+    j["controller"] = ctl.source;
+    j["out"] = o.out;
+    j["points"] = sum.points;
+    j["lines"] = sum.lines;
+    j["correction_mm"] = {{"largest", sum.largest}, {"largest_line", sum.largest_line}, {"rms", rms}};
+    j["newton_iterations_max"] = sum.max_iterations;
+    j["remaining"] = {{"coverage_factor", k},
+                      {"sqrt_lambda_max_mm", sum.worst_u},
+                      {"expanded_mm", k * sum.worst_u},
+                      {"line", sum.worst_u_line},
+                      {"at", to_json_vector(sum.worst_u_at)}};
+    out.document = j;
+  } else {
+    out.text = format("compensate: %ld points on %ld lines of %s corrected for %s (controller: %s), written to %s\n", sum.points,
+                      sum.lines, o.program.c_str(), o.calibration.c_str(), ctl.source.c_str(), o.out.c_str());
+    out.text += format("correction |Q_c - Q|: largest %.4f um (line %ld), RMS %.4f um; Newton converged to 1e-9 mm in at most %d iterations\n",
+                       1e3 * sum.largest, sum.largest_line, 1e3 * rms, sum.max_iterations);
+    out.text += format("what the compensated machine still misses (the calibration's uncertainty): at most sqrt(lambda_max(U_y)) = %.4f um, "
+                       "U = %.4f um (k = %g), at line %ld (%.4f, %.4f, %.4f) mm\n",
+                       1e3 * sum.worst_u, 1e3 * k * sum.worst_u, k, sum.worst_u_line, sum.worst_u_at[0], sum.worst_u_at[1],
+                       sum.worst_u_at[2]);
+  }
+  return finish(out, kExitOk);
+}
+
+}  // namespace tricept::app
