@@ -1,5 +1,5 @@
 # Benchmarks (Google Benchmark) against the library in compiled mode.
-foreach(bench tricept_bench:bench_kinematics tricept_bench_sweep:bench_sweep tricept_bench_mc:bench_monte_carlo tricept_bench_interval:bench_interval tricept_bench_calibration:bench_calibration tricept_bench_batch:bench_batch tricept_bench_design:bench_design)
+foreach(bench tricept_bench:bench_kinematics tricept_bench_sweep:bench_sweep tricept_bench_mc:bench_monte_carlo tricept_bench_interval:bench_interval tricept_bench_calibration:bench_calibration tricept_bench_batch:bench_batch tricept_bench_design:bench_design tricept_bench_compensation:bench_compensation)
   string(REPLACE ":" ";" parts ${bench})
   list(GET parts 0 target)
   list(GET parts 1 source)

@@ -719,3 +719,74 @@ TEST_CASE("compensate: the calibrated machine driven by the nominal IK of the wr
     CHECK_FALSE(exists(out));
   }
 }
+
+TEST_CASE("compensate --table: the table interpolated at random points gives the exact correction within its printed error",
+          "[cli][compensation][table]") {
+  using namespace tricept;
+  const std::string meas = scratch_path("table-meas.csv"), cal = scratch_path("table-cal.yaml");
+  std::filesystem::remove(meas);
+  std::filesystem::remove(cal);
+  REQUIRE(run("simulate -c " + kFull + " --truth " + truth_config() + " --poses 150 --seed 9 --out " + meas).code == 0);
+  REQUIRE(run("calibrate " + meas + " -c " + kFull + " -o " + cal).code == 0);
+  const tricept::app::Config calibrated = tricept::app::load_config_file(cal), nominal = tricept::app::load_config_file(kFull);
+  const std::string table = scratch_path("table.csv");
+  std::filesystem::remove(table);
+  const Run r = run("compensate --calibration " + cal + " --table " + table + " --step 40 --json");
+  REQUIRE(r.code == 0);
+  const auto doc = nlohmann::json::parse(r.out);
+  const int n = doc["nodes_per_side"].get<int>();
+  CHECK(n == 5);  // 158.6 mm in cells of at most 40 mm: 4 cells
+  const double printed = doc["interpolation_error_mm"].get<double>();
+  // The table, read as a controller would.
+  std::istringstream in(slurp(table));
+  std::vector<Eigen::Vector3d> node, d;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#' || line[0] == 'x') continue;
+    std::vector<double> v;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) v.push_back(std::stod(cell));
+    REQUIRE(v.size() == 6);
+    node.emplace_back(v[0], v[1], v[2]);
+    d.emplace_back(v[3], v[4], v[5]);
+  }
+  REQUIRE(static_cast<int>(d.size()) == n * n * n);
+  const Cube cube = *calibrated.cube;
+  const double h = cube.side / (n - 1);
+  CHECK((node[1] - node[0] - Eigen::Vector3d(h, 0, 0)).norm() <= 1e-6);          // x fastest
+  CHECK((node[static_cast<std::size_t>(n)] - node[0] - Eigen::Vector3d(0, h, 0)).norm() <= 1e-6);  // then y
+  const auto at = [&](int i, int j, int k) { return d[static_cast<std::size_t>((k * n + j) * n + i)]; };
+  std::mt19937_64 rng(10);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  double worst = 0.0, largest = 0.0;
+  for (int t = 0; t < 400; ++t) {
+    const Eigen::Vector3d Q = cube.lower() + cube.side * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const CompensationResult exact = compensate_point(nominal.model.geometry, calibrated.model.geometry, Q);
+    REQUIRE(exact.status == Status::ok);
+    const Eigen::Vector3d s = (Q - cube.lower()) / h;
+    int c[3];
+    double f[3];
+    for (int a = 0; a < 3; ++a) {
+      c[a] = std::min(n - 2, static_cast<int>(std::floor(s[a])));
+      f[a] = s[a] - c[a];
+    }
+    Eigen::Vector3d interpolated = Eigen::Vector3d::Zero();
+    for (int corner = 0; corner < 8; ++corner) {
+      const int di = corner & 1, dj = (corner >> 1) & 1, dk = (corner >> 2) & 1;
+      interpolated += (di ? f[0] : 1 - f[0]) * (dj ? f[1] : 1 - f[1]) * (dk ? f[2] : 1 - f[2]) * at(c[0] + di, c[1] + dj, c[2] + dk);
+    }
+    worst = std::max(worst, (interpolated - (exact.commanded_point - Q)).norm());
+    largest = std::max(largest, (exact.commanded_point - Q).norm());
+  }
+  INFO("printed error " << printed << " mm, at random points " << worst << " mm; corrections up to " << largest << " mm");
+  // Trilinear interpolation's error of a smooth field peaks near the cells' centres, which the
+  // printed error checks; the table's 9 decimals add at most 1e-9 mm.
+  CHECK(worst <= printed + 2e-9);
+  CHECK(largest > 100.0 * printed);  // the table does correct something
+  // --max-error picks the spacing: the stated error holds.
+  const Run m = run("compensate --calibration " + cal + " --table " + table + " --max-error 0.005 --json");
+  REQUIRE(m.code == 0);
+  CHECK(1e3 * nlohmann::json::parse(m.out)["interpolation_error_mm"].get<double>() <= 0.005);
+  // Bad combinations: one line, exit 2.
+  CHECK(run("compensate --calibration " + cal + " --table " + table).code == 2);
+  CHECK(run("compensate --calibration " + cal + " --table " + table + " --step 10 --max-error 1").code == 2);
+}

@@ -59,6 +59,8 @@ inline constexpr Bounds mc_trials{2, 100'000'000};
 inline constexpr Bounds mc_digits{1, 4};
 inline constexpr Bounds certify_tolerance{1e-9, 0.5};
 inline constexpr Bounds design_top{0, 1000000};
+inline constexpr Bounds table_step{1e-3, 1e6};
+inline constexpr Bounds table_error{1e-6, 1e6};
 inline constexpr Bounds cube_certify_tolerance{1e-6, 1000.0};
 inline constexpr Bounds tracker_k{0.5, 10.0};
 inline constexpr Bounds temperature{-273.15, 1000.0};
@@ -275,6 +277,12 @@ struct CompensateOptions {
   double densify = 0.0;         ///< > 0 (G-code): moves split at most this far apart [mm]
   std::string work_offset;      ///< "X,Y,Z": G54's origin in the machine frame [mm]
   double coverage_factor = 2.0; ///< k of the remaining U = k sqrt(lambda_max)
+  /// Instead of a program: a volumetric compensation table over the calibration's cube, written
+  /// to this CSV (x, y, z and the corrections dx, dy, dz on a regular grid).
+  std::string table;
+  double step = 0.0;            ///< the table's grid spacing [mm] (at most; the cube's side divides evenly)
+  double max_error_um = 0.0;    ///< > 0: the step is chosen so that trilinear interpolation errs at most this [um]
+  int threads = 0;
   bool json = false;
 };
 Result compensate(const CompensateOptions& o);

@@ -1,6 +1,7 @@
 // tricept-unc compensate: a program (G-code or a CSV of points) corrected for a calibrated machine
 // whose controller keeps its nominal kinematics: every point Q becomes the commanded point Q_c
 // with FK_calibrated(IK_controller(Q_c)) = Q (compensate_point), written as the same program.
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -26,6 +27,7 @@
 #include "io/text.hpp"
 #include "tricept/compensation.hpp"
 #include "tricept/kinematics/inverse.hpp"
+#include "tricept/support/parallel.hpp"
 #include "tricept/support/symmetric3.hpp"
 
 namespace tricept::app {
@@ -147,6 +149,147 @@ struct CompensationSummary {
   int max_iterations = 0;
 };
 
+/// A volumetric compensation table: the corrections Q_c - Q at the nodes of an n^3 grid over
+/// the cube, x fastest, then y, then z.
+struct Table {
+  int n = 0;
+  Cube cube;
+  std::vector<Eigen::Vector3d> d;  ///< [mm]
+  const Eigen::Vector3d& at(int i, int j, int k) const { return d[static_cast<std::size_t>((k * n + j) * n + i)]; }
+  double spacing() const { return cube.side / (n - 1); }
+  /// Trilinear interpolation of the corrections at Q (inside the cube).
+  Eigen::Vector3d interpolate(const Eigen::Vector3d& Q) const {
+    const Eigen::Vector3d u = (Q - cube.lower()) / spacing();
+    int c[3];
+    double f[3];
+    for (int a = 0; a < 3; ++a) {
+      c[a] = std::clamp(static_cast<int>(std::floor(u[a])), 0, n - 2);
+      f[a] = u[a] - c[a];
+    }
+    Eigen::Vector3d r = Eigen::Vector3d::Zero();
+    for (int corner = 0; corner < 8; ++corner) {
+      const int di = corner & 1, dj = (corner >> 1) & 1, dk = (corner >> 2) & 1;
+      const double w = (di ? f[0] : 1 - f[0]) * (dj ? f[1] : 1 - f[1]) * (dk ? f[2] : 1 - f[2]);
+      r += w * at(c[0] + di, c[1] + dj, c[2] + dk);
+    }
+    return r;
+  }
+};
+
+/// The corrections at the points of an m^3 grid over the cube (x fastest), on threads; throws
+/// KinematicsError at a point the calibrated machine cannot reach within its stroke.
+std::vector<Eigen::Vector3d> corrections_on_grid(const Geometry<double>& controller, const Geometry<double>& machine, const Cube& cube,
+                                                 int m, int threads) {
+  std::vector<Eigen::Vector3d> d(static_cast<std::size_t>(m) * m * m);
+  std::vector<Status> status(d.size(), Status::ok);
+  const double h = cube.side / (m - 1);
+  parallel_for(m * m, threads, [&](int jk) {
+    const int j = jk % m, k = jk / m;
+    for (int i = 0; i < m; ++i) {
+      const std::size_t at = static_cast<std::size_t>((k * m + j) * m + i);
+      const Eigen::Vector3d Q = cube.lower() + h * Eigen::Vector3d(i, j, k);
+      const CompensationResult c = compensate_point(controller, machine, Q);
+      status[at] = c.status;
+      d[at] = c.commanded_point - Q;
+    }
+  }, interrupt_flag());
+  throw_if_interrupted();
+  for (std::size_t at = 0; at < d.size(); ++at)
+    if (status[at] != Status::ok) {
+      const int i = static_cast<int>(at % m), j = static_cast<int>(at / m % m), k = static_cast<int>(at / m / m);
+      const Eigen::Vector3d Q = cube.lower() + h * Eigen::Vector3d(i, j, k);
+      throw KinematicsError(format("compensate: --table: the grid point (%.4f, %.4f, %.4f) mm of the cube cannot be compensated (%s): "
+                                   "give a calibration whose workspace.cube the machine reaches", Q[0], Q[1], Q[2],
+                                   std::string(to_string(status[at])).c_str()));
+    }
+  return d;
+}
+
+/// The table of n^3 nodes and its interpolation error: the largest |interpolated - exact| over
+/// the points of the grid twice as fine that are not nodes (cell, face and edge centres) [mm].
+std::pair<Table, double> table_with_error(const Geometry<double>& controller, const Geometry<double>& machine, const Cube& cube, int n,
+                                          int threads) {
+  const int m = 2 * n - 1;
+  const std::vector<Eigen::Vector3d> fine = corrections_on_grid(controller, machine, cube, m, threads);
+  Table t;
+  t.n = n;
+  t.cube = cube;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) t.d.push_back(fine[static_cast<std::size_t>((2 * k * m + 2 * j) * m + 2 * i)]);
+  double worst = 0.0;
+  const double h = cube.side / (m - 1);
+  for (int k = 0; k < m; ++k)
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i < m; ++i) {
+        if (i % 2 == 0 && j % 2 == 0 && k % 2 == 0) continue;
+        const Eigen::Vector3d Q = cube.lower() + h * Eigen::Vector3d(i, j, k);
+        worst = std::max(worst, (t.interpolate(Q) - fine[static_cast<std::size_t>((k * m + j) * m + i)]).norm());
+      }
+  return {std::move(t), worst};
+}
+
+Result compensation_table(const CompensateOptions& o, const Config& cal, const Config& ctl) {
+  Result out;
+  if (!cal.cube) throw UsageError("compensate: --table: " + o.calibration + " has no workspace.cube (the table's extent)");
+  if (!(o.step > 0.0) && !(o.max_error_um > 0.0)) throw UsageError("compensate: --table needs --step MM or --max-error UM");
+  if (o.step > 0.0 && o.max_error_um > 0.0) throw UsageError("compensate: give --step or --max-error, not both");
+  const Cube& cube = *cal.cube;
+  const int threads = resolve_threads(o.threads);
+  std::pair<Table, double> best;
+  if (o.step > 0.0) {
+    const double cells = std::ceil(cube.side / o.step - 1e-9);
+    if (cells > 256) throw UsageError(format("compensate: --step %g mm: more than 256 cells along the cube's side %g mm", o.step, cube.side));
+    best = table_with_error(ctl.model.geometry, cal.model.geometry, cube, static_cast<int>(std::max(1.0, cells)) + 1, threads);
+  } else {
+    // Halve the spacing until trilinear interpolation is within the stated error.
+    for (int n = 3;; n = 2 * n - 1) {
+      best = table_with_error(ctl.model.geometry, cal.model.geometry, cube, n, threads);
+      if (1e3 * best.second <= o.max_error_um) break;
+      if (n > 129)
+        throw UsageError(format("compensate: --max-error %g um: not reached with 256 cells a side (%.4g um at a spacing of %g mm)",
+                                o.max_error_um, 1e3 * best.second, cube.side / (n - 1)));
+    }
+  }
+  const Table& t = best.first;
+  double largest = 0.0;
+  for (const Eigen::Vector3d& d : t.d) largest = std::max(largest, d.norm());
+  std::string csv = format("# tricept-unc compensate --table: corrections for the calibrated machine %s (sha256 %s), controller %s\n",
+                           o.calibration.c_str(), sha256_hex(whole_file(o.calibration, "the calibration")).c_str(), ctl.source.c_str());
+  csv += format("# a %dx%dx%d grid over the cube centre (%.6f, %.6f, %.6f) mm, side %.6f mm: spacing %.6f mm, x fastest, then y, then z\n",
+                t.n, t.n, t.n, cube.center[0], cube.center[1], cube.center[2], cube.side, t.spacing());
+  csv += format("# command the point Q + (dx, dy, dz) for the target Q; trilinear interpolation errs at most %.6f um (checked on the grid "
+                "twice as fine)\nx,y,z,dx,dy,dz\n", 1e3 * best.second);
+  for (int k = 0; k < t.n; ++k)
+    for (int j = 0; j < t.n; ++j)
+      for (int i = 0; i < t.n; ++i) {
+        const Eigen::Vector3d Q = cube.lower() + t.spacing() * Eigen::Vector3d(i, j, k);
+        const Eigen::Vector3d& d = t.at(i, j, k);
+        csv += coordinate(Q[0]) + "," + coordinate(Q[1]) + "," + coordinate(Q[2]) + "," + format("%.9f,%.9f,%.9f\n", d[0], d[1], d[2]);
+      }
+  AtomicFile file(o.table);
+  file.write(csv);
+  file.commit();
+  if (o.json) {
+    nlohmann::ordered_json j;
+    j["command"] = "compensate";
+    j["table"] = o.table;
+    j["calibration"] = o.calibration;
+    j["controller"] = ctl.source;
+    j["nodes_per_side"] = t.n;
+    j["spacing_mm"] = t.spacing();
+    j["interpolation_error_mm"] = best.second;
+    j["largest_correction_mm"] = largest;
+    out.document = j;
+  } else {
+    out.text = format("compensate: a %dx%dx%d table (spacing %.4f mm) over the cube of %s written to %s; largest correction %.4f um; "
+                      "trilinear interpolation errs at most %.6f um (checked at the %d points of the grid twice as fine between the nodes)\n",
+                      t.n, t.n, t.n, t.spacing(), o.calibration.c_str(), o.table.c_str(), 1e3 * largest, 1e3 * best.second,
+                      (2 * t.n - 1) * (2 * t.n - 1) * (2 * t.n - 1) - t.n * t.n * t.n);
+  }
+  return finish(out, kExitOk);
+}
+
 }  // namespace
 
 Result compensate(const CompensateOptions& o) {
@@ -155,12 +298,19 @@ Result compensate(const CompensateOptions& o) {
   check_bounds("--chord", o.chord, bounds::chord);
   check_bounds("--densify", o.densify, bounds::densify);
   check_positive("--coverage-factor", o.coverage_factor);
-  if (o.program.empty() || o.program == "-") throw UsageError("compensate: give the program as a file (G-code or CSV)");
+  check_bounds("--threads", o.threads, bounds::threads);
   if (o.calibration.empty()) throw UsageError("compensate: --calibration CAL.yaml is required (a config written by calibrate --out)");
-  if (o.out.empty()) throw UsageError("compensate: --out FILE is required (the compensated program)");
+  if (!o.table.empty()) {
+    if (!o.program.empty() || !o.out.empty()) throw UsageError("compensate: --table writes a table instead of a program: give no program and no --out");
+  } else {
+    if (o.step > 0.0 || o.max_error_um > 0.0) throw UsageError("compensate: --step and --max-error are for --table");
+    if (o.program.empty() || o.program == "-") throw UsageError("compensate: give the program as a file (G-code or CSV), or --table FILE");
+    if (o.out.empty()) throw UsageError("compensate: --out FILE is required (the compensated program)");
+  }
   const Config cal = load_config_file(o.calibration);
   const Config ctl = controller_config(o, cal);
   require_same_machine(ctl.model.geometry, cal.model.geometry, o.calibration, ctl.source);
+  if (!o.table.empty()) return compensation_table(o, cal, ctl);
 
   PathReaderOptions ro;
   if (o.format == "csv") ro.format = PathFormat::csv;

@@ -445,10 +445,15 @@ void setup_compensate(CLI::App& app, Action& action) {
   CLI::App* sub = app.add_subcommand(
       "compensate", "A program (G-code or CSV of points) corrected for a calibrated machine whose controller keeps its nominal "
                     "kinematics (docs/controller.md)");
-  sub->add_option("program", o->program, "the program: G-code, or a CSV with a header naming x, y, z [mm]")->required();
+  sub->add_option("program", o->program, "the program: G-code, or a CSV with a header naming x, y, z [mm] (not with --table)");
   sub->add_option("--calibration", o->calibration, "the calibrated config (written by calibrate --out)")->required();
   sub->add_option("--controller", o->controller, "the config of the kinematics the controller runs (default: the nominal config the calibration records)");
-  sub->add_option("--out,-o", o->out, "the compensated program, written atomically")->required();
+  sub->add_option("--out,-o", o->out, "the compensated program, written atomically");
+  sub->add_option("--table", o->table, "instead of a program: a volumetric compensation table over the calibration's cube (CSV)");
+  sub->add_option("--step", o->step, "--table: the grid spacing [mm]")->check(in_range(app::bounds::table_step));
+  sub->add_option("--max-error", o->max_error_um, "--table: choose the spacing so that trilinear interpolation errs at most this [um]")
+      ->check(in_range(app::bounds::table_error));
+  sub->add_option("--threads", o->threads, "worker threads for --table (0: all cores)")->check(in_range(app::bounds::threads));
   sub->add_option("--format", o->format, "csv, gcode, or auto (by the extension)")
       ->check(CLI::IsMember(app::members::path_formats))
       ->capture_default_str();

@@ -597,6 +597,7 @@ PYBIND11_MODULE(_tricept, m) {
         return py::make_tuple(r.exit_code, py::none(), r.warnings);
       });
   m.def("_design", [](const app::DesignOptions& o) { return analysis(o, [](const auto& p) { return app::design(p); }); });
+  m.def("_compensate", [](const app::CompensateOptions& o) { return analysis(o, [](const auto& p) { return app::compensate(p); }); });
 
   // The analyses' options (app/analyses.hpp), field by field: the package sets them from its
   // keyword arguments.
@@ -642,5 +643,11 @@ PYBIND11_MODULE(_tricept, m) {
       TRICEPT_FIELD(DesignOptions, spec) TRICEPT_FIELD(DesignOptions, out) TRICEPT_FIELD(DesignOptions, threads)
       TRICEPT_FIELD(DesignOptions, resume) TRICEPT_FIELD(DesignOptions, seed) TRICEPT_FIELD(DesignOptions, certify)
       TRICEPT_FIELD(DesignOptions, certify_tolerance) TRICEPT_FIELD(DesignOptions, top) TRICEPT_FIELD(DesignOptions, color_by);
+  py::class_<CompensateOptions>(m, "CompensateOptions").def(py::init<>())
+      TRICEPT_FIELD(CompensateOptions, program) TRICEPT_FIELD(CompensateOptions, calibration)
+      TRICEPT_FIELD(CompensateOptions, controller) TRICEPT_FIELD(CompensateOptions, out) TRICEPT_FIELD(CompensateOptions, format)
+      TRICEPT_FIELD(CompensateOptions, chord) TRICEPT_FIELD(CompensateOptions, densify) TRICEPT_FIELD(CompensateOptions, work_offset)
+      TRICEPT_FIELD(CompensateOptions, coverage_factor) TRICEPT_FIELD(CompensateOptions, table) TRICEPT_FIELD(CompensateOptions, step)
+      TRICEPT_FIELD(CompensateOptions, max_error_um) TRICEPT_FIELD(CompensateOptions, threads);
 #undef TRICEPT_FIELD
 }

@@ -202,3 +202,22 @@ search: {screening: 8, sampling: sobol, population: 8, generations: 2, seed: 3}
     assert [d["id"] for d in doc["front"]] == [d["id"] for d in cli["front"]]
     assert_same_document(doc["front"], cli["front"], skip=("config", "seconds"))
     assert (tmp_path / "py" / "front.svg").exists()
+
+
+def test_compensate_through_the_application_layer(tmp_path):
+    meas, cal = tmp_path / "meas.csv", tmp_path / "cal.yaml"
+    subprocess.run([CLI, "simulate", "--config", FULL, "--truth", str(DATA / "tricept-full-deviated.yaml"), "--poses", "60",
+                    "--seed", "3", "--out", str(meas)], check=True, capture_output=True)
+    subprocess.run([CLI, "calibrate", str(meas), "--config", FULL, "--out", str(cal)], check=True, capture_output=True)
+    prog = tmp_path / "prog.nc"
+    prog.write_text("G21 G90\nG0 X2 Y0 Z785\nG1 X40 Y-20 Z770 F800\nG2 X20 Y0 I-10 J10\n")
+    doc = tricept.compensate(cal, prog, out=tmp_path / "py.nc")
+    cli = run_cli("compensate", prog, "--calibration", cal, "--out", tmp_path / "cli.nc")
+    assert doc["points"] > 3 and doc["correction_mm"]["largest"] > 0.0
+    assert_same_document(doc, cli, skip=("out",))
+    strip = lambda p: [l for l in p.read_text().splitlines() if not l.startswith("(tricept-unc")]
+    assert strip(tmp_path / "py.nc") == strip(tmp_path / "cli.nc")
+    table = tricept.compensate(cal, table=tmp_path / "t.csv", step=40.0)
+    assert table["nodes_per_side"] == 5 and table["interpolation_error_mm"] > 0.0
+    with pytest.raises(ValueError, match="--table needs --step MM or --max-error UM"):
+        tricept.compensate(cal, table=tmp_path / "t.csv")

@@ -36,7 +36,7 @@ import numpy as np
 
 from . import _tricept
 
-__all__ = ["Machine", "design", "Status", "KinematicsError", "IKResult", "FKResult", "UncertaintyResult",
+__all__ = ["Machine", "design", "compensate", "Status", "KinematicsError", "IKResult", "FKResult", "UncertaintyResult",
            "__version__", "batch_architecture"]
 
 __version__: str = _tricept.__version__
@@ -387,4 +387,24 @@ def design(spec: str | os.PathLike, out: str | os.PathLike, threads: int = 0, re
     code, document, warnings = _tricept._design(o)
     if code != 0:
         raise KeyboardInterrupt if code >= 128 else RuntimeError(f"design: exit code {code}")
+    return document
+
+
+def compensate(calibration: str | os.PathLike, program: Optional[str | os.PathLike] = None,
+               out: Optional[str | os.PathLike] = None, controller: Optional[str | os.PathLike] = None,
+               table: Optional[str | os.PathLike] = None, step: float = 0.0, max_error_um: float = 0.0,
+               chord: float = 0.001, densify: float = 0.0, work_offset: Optional[str] = None, k: float = 2.0,
+               threads: int = 0) -> dict:
+    """`tricept-unc compensate PROGRAM --calibration CAL --out OUT --json` (docs/controller.md): the
+    program corrected for the calibrated machine whose controller keeps its nominal kinematics;
+    or, with `table`, a volumetric compensation table (`step` mm or `max_error_um`). Returns the
+    summary document; a refused input raises the command's error (ValueError, KinematicsError)."""
+    path = lambda p: os.fspath(p) if p is not None else ""
+    o = _options(_tricept.CompensateOptions, calibration=path(calibration), program=path(program), out=path(out),
+                 controller=path(controller), table=path(table), step=float(step), max_error_um=float(max_error_um),
+                 chord=float(chord), densify=float(densify), work_offset=work_offset or "", coverage_factor=float(k),
+                 threads=int(threads))
+    code, document, warnings = _tricept._compensate(o)
+    if code != 0:
+        raise KeyboardInterrupt if code >= 128 else RuntimeError(f"compensate: exit code {code}")
     return document
