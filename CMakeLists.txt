@@ -74,7 +74,7 @@ set(TRICEPT_TARGETS tricept_kinematics tricept)
 if(TRICEPT_BUILD_COMPILED OR TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT_BUILD_FUZZERS OR TRICEPT_BUILD_BENCH)
   add_library(tricept_compiled STATIC
     src/lib/sensitivity.cpp src/lib/sweep.cpp src/lib/certify.cpp src/lib/monte_carlo.cpp src/lib/coverage.cpp src/lib/workspace.cpp
-    src/lib/calibration.cpp src/lib/calibration_plan.cpp src/lib/batch.cpp src/lib/design.cpp src/lib/compensation.cpp)
+    src/lib/calibration.cpp src/lib/calibration_plan.cpp src/lib/batch.cpp src/lib/design.cpp src/lib/compensation.cpp src/lib/acceptance.cpp)
   add_library(tricept::compiled ALIAS tricept_compiled)
   set_target_properties(tricept_compiled PROPERTIES EXPORT_NAME compiled POSITION_INDEPENDENT_CODE ON
                                                     OUTPUT_NAME tricept)

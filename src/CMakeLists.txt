@@ -26,7 +26,7 @@ set(TRICEPT_IO_SOURCES io/config.cpp io/errors.cpp io/output.cpp io/sha256.cpp i
 set(TRICEPT_DESIGN_SOURCES design/spec.cpp design/eval.cpp design/search.cpp design/mpi.cpp)
 set(TRICEPT_REPORT_SOURCES report/html.cpp report/page.cpp)
 set(TRICEPT_APP_SOURCES app/options.cpp app/model.cpp app/ik.cpp app/fk.cpp app/point.cpp app/sweep.cpp app/maps.cpp
-    app/cube.cpp app/mc.cpp app/budget.cpp app/certify.cpp app/calibrate.cpp app/simulate.cpp app/plan.cpp app/path.cpp app/compensate.cpp
+    app/cube.cpp app/mc.cpp app/budget.cpp app/certify.cpp app/calibrate.cpp app/simulate.cpp app/plan.cpp app/path.cpp app/compensate.cpp app/iso9283.cpp
     app/report.cpp app/design.cpp)
 add_library(tricept_app STATIC ${TRICEPT_IO_SOURCES} ${TRICEPT_DESIGN_SOURCES} ${TRICEPT_REPORT_SOURCES} ${TRICEPT_APP_SOURCES})
 target_include_directories(tricept_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${TRICEPT_EMBED_DIR})

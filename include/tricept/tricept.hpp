@@ -12,4 +12,5 @@
 #include "tricept/analysis.hpp"
 #include "tricept/calibration.hpp"
 #include "tricept/compensation.hpp"
+#include "tricept/acceptance.hpp"
 #include "tricept/batch.hpp"

@@ -60,6 +60,11 @@ inline constexpr Bounds mc_digits{1, 4};
 inline constexpr Bounds certify_tolerance{1e-9, 0.5};
 inline constexpr Bounds design_top{0, 1000000};
 inline constexpr Bounds table_step{1e-3, 1e6};
+inline constexpr Bounds iso_plane{1, 6};
+inline constexpr Bounds iso_cycles{2, 100000};
+inline constexpr Bounds iso_machines{1, 10000000};
+inline constexpr Bounds iso_bootstrap{100, 1000000};
+inline constexpr Bounds iso_spec{0.0, 1e9};
 inline constexpr Bounds table_error{1e-6, 1e6};
 inline constexpr Bounds cube_certify_tolerance{1e-6, 1000.0};
 inline constexpr Bounds tracker_k{0.5, 10.0};
@@ -97,6 +102,7 @@ namespace members {
 inline const std::vector<std::string> frames{"machine", "instrument"};
 inline const std::vector<std::string> points_units{"mm", "m", "in"};
 inline const std::vector<std::string> path_formats{"auto", "csv", "gcode"};
+inline const std::vector<std::string> iso_cubes{"largest", "config"};
 inline const std::vector<std::string> plan_criteria{"D", "A", "E", "O1", "O2", "O3", "O4", "G"};
 inline const std::vector<std::string> sweep_methods{"direct", "base", "both", "auto"};
 }  // namespace members
@@ -286,6 +292,22 @@ struct CompensateOptions {
   bool json = false;
 };
 Result compensate(const CompensateOptions& o);
+
+/// `iso9283`: ISO 9283 pose accuracy and repeatability at the test cube's five poses, predicted
+/// for machines built to the config, or evaluated from measured cycles (docs/acceptance.md).
+struct Iso9283Options {
+  std::string cube = "largest";  ///< the test cube: largest (ISO 9283 6.2) or config (workspace.cube)
+  int plane = 1;                 ///< the measuring plane, 1-6 (iso9283_poses)
+  int cycles = 30;
+  int machines = 1000;
+  std::uint64_t seed = 1;
+  int threads = 0;
+  std::string evaluate;          ///< a CSV of measured cycles (pose,cycle,x,y,z): evaluate it
+  int bootstrap = 2000;          ///< resamples of the cycles for the measured figures' 95 % intervals
+  double spec_ap_um = 0.0, spec_rp_um = 0.0;  ///< > 0: the acceptance verdict against them [um]
+  bool json = false;
+};
+Result iso9283(const Config& config, const Iso9283Options& o);
 
 /// `report`: one self-contained HTML page of the whole analysis (and a PDF).
 struct ReportOptions {

@@ -162,6 +162,7 @@ int run_report(Command<app::ReportOptions>& c, const std::string& command_line) 
 }
 int run_design(Command<app::DesignOptions>& c) { return print(app::design(c.options)); }
 int run_compensate(Command<app::CompensateOptions>& c) { return print(app::compensate(c.options)); }
+int run_iso9283(Command<app::Iso9283Options>& c) { return print(app::iso9283(load(c.config_path), c.options)); }
 
 // One function per subcommand: its options bound to its struct (commands.hpp), its run function
 // chosen as the action.
@@ -467,6 +468,33 @@ void setup_compensate(CLI::App& app, Action& action) {
   sub->callback([c, &action] { action = [c](const std::string&) { return run_compensate(*c); }; });
 }
 
+void setup_iso9283(CLI::App& app, Action& action) {
+  auto c = std::make_shared<Command<app::Iso9283Options>>();
+  app::Iso9283Options* o = &c->options;
+  CLI::App* sub = app.add_subcommand(
+      "iso9283", "ISO 9283 pose accuracy AP and repeatability RP at the test cube's five poses: predicted for machines built to the "
+                 "config, or evaluated from measured cycles (docs/acceptance.md)");
+  add_common_options(*sub, *c);
+  sub->add_option("--cube", o->cube, "the test cube: largest (ISO 9283 6.2) or config (its workspace.cube)")
+      ->check(CLI::IsMember(app::members::iso_cubes))
+      ->capture_default_str();
+  sub->add_option("--plane", o->plane, "the measuring plane: 1-6, the cube's diagonal planes (docs/acceptance.md)")
+      ->check(in_range(app::bounds::iso_plane))
+      ->capture_default_str();
+  sub->add_option("--cycles", o->cycles, "cycles of the predicted test (ISO 9283: 30)")->check(in_range(app::bounds::iso_cycles))->capture_default_str();
+  sub->add_option("--machines", o->machines, "machines of the prediction (Monte Carlo)")->check(in_range(app::bounds::iso_machines))->capture_default_str();
+  sub->add_option("--seed", o->seed, "random seed")->capture_default_str();
+  sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
+      ->check(in_range(app::bounds::threads));
+  sub->add_option("--evaluate", o->evaluate, "a CSV of measured cycles (pose,cycle,x,y,z [mm]): its figures beside the prediction");
+  sub->add_option("--bootstrap", o->bootstrap, "resamples of the cycles for the measured figures' 95 % intervals")
+      ->check(in_range(app::bounds::iso_bootstrap))
+      ->capture_default_str();
+  sub->add_option("--spec-ap", o->spec_ap_um, "with --evaluate: the accepted AP_P [um] (exit 3 when a pose exceeds it)")->check(in_range(app::bounds::iso_spec));
+  sub->add_option("--spec-rp", o->spec_rp_um, "with --evaluate: the accepted RP [um] (exit 3 when a pose exceeds it)")->check(in_range(app::bounds::iso_spec));
+  sub->callback([c, &action] { action = [c](const std::string&) { return run_iso9283(*c); }; });
+}
+
 void setup_design(CLI::App& app, Action& action) {
   auto c = std::make_shared<Command<app::DesignOptions>>();
   app::DesignOptions* o = &c->options;
@@ -535,6 +563,7 @@ void setup_app(CLI::App& app, Action& action) {
   setup_report(app, action);
   setup_design(app, action);
   setup_compensate(app, action);
+  setup_iso9283(app, action);
   apply_number_rule(app);
 }
 

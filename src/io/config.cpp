@@ -286,7 +286,7 @@ Config parse_config(std::string_view text, const std::string& source) {
   c.text = std::string(text);
   c.source = source;
   try {
-    in.only_keys(root, "", {"machine", "inputs", "correlations", "workspace", "calibration"});
+    in.only_keys(root, "", {"machine", "inputs", "correlations", "workspace", "calibration", "repeatability"});
 
     const YAML::Node m = in.child(root, "", "machine", true);
     in.require_map(m, "machine");
@@ -369,6 +369,34 @@ Config parse_config(std::string_view text, const std::string& source) {
         in.fail(r, "correlations", "only with inputs given as a list of named inputs");
       read_paper_inputs(in, inputs, circular ? std::optional<CircularDesign>(design) : std::nullopt, c);
       c.paper_form = circular;
+    }
+    if (const YAML::Node rep = in.child(root, "", "repeatability", false); rep.IsDefined()) {
+      // Inputs redrawn at every move: a list as `inputs` (no thermal terms, no correlations).
+      if (!rep.IsSequence() || rep.size() == 0) in.fail(rep, "repeatability", "wrong type: expected a list of named inputs");
+      c.repeatability.geometry = c.model.geometry;
+      std::vector<double> u;
+      for (std::size_t j = 0; j < rep.size(); ++j) {
+        const YAML::Node item = rep[j];
+        const std::string key = "repeatability[" + std::to_string(j) + "]";
+        in.require_map(item, key);
+        const YAML::Node name_node = in.child(item, key + ".", "name", true);
+        if (!name_node.IsScalar()) in.fail(name_node, key + ".name", "wrong type: expected a name");
+        Input x;
+        x.name = name_node.Scalar();
+        if (x.name.rfind("thermal.", 0) == 0) in.fail(name_node, key + ".name", "a temperature is not redrawn at every move");
+        for (const Input& other : c.repeatability.inputs)
+          if (other.name == x.name) in.fail(name_node, key + ".name", "duplicate input \"" + x.name + "\"");
+        read_direction(in, item, key, name_node, c.model.geometry, x, c);
+        YAML::Node tol_node = item;
+        tol_node.remove("name");
+        const InputTolerance t = read_input(in, tol_node, key);
+        c.repeatability_distributions.push_back(sampling_of(t));
+        u.push_back(t.standard_uncertainty);
+        c.repeatability.inputs.push_back(x);
+      }
+      const int n = static_cast<int>(u.size());
+      c.repeatability.U_x = Eigen::MatrixXd::Zero(n, n);
+      for (int j = 0; j < n; ++j) c.repeatability.U_x(j, j) = u[static_cast<std::size_t>(j)] * u[static_cast<std::size_t>(j)];
     }
     if (const YAML::Node cal = in.child(root, "", "calibration", false); cal.IsDefined()) {
       in.require_map(cal, "calibration");

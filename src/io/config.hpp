@@ -57,6 +57,11 @@ struct Config {
   /// Paper form: U_x [mm^2], order (A_0, A_1, A_-1, r, R) (eq. 22); model.U_x holds the same.
   Eigen::Matrix<double, 5, 5> U_x = Eigen::Matrix<double, 5, 5>::Zero();
   std::optional<Cube> cube;
+  /// The `repeatability` section: inputs redrawn at every move (encoder resolution, drive noise,
+  /// small backlash), as opposed to `model`'s inputs, which are fixed for a machine. Same
+  /// geometry as `model`; U_x diagonal; empty (no inputs) when the section is absent.
+  ErrorModel repeatability;
+  std::vector<InputDistribution> repeatability_distributions;
   /// A calibrated config's `calibration` section (written by `calibrate`): the nominal config it
   /// was calibrated from ("paper" for the built-in, else an absolute path) and that file's
   /// SHA-256 then; empty for other configs. `compensate` takes it as the controller's model.

@@ -1,0 +1,256 @@
+// tricept-unc iso9283: ISO 9283 pose accuracy AP and repeatability RP at the test cube's five
+// poses (and the distance characteristics between P2 and P4), predicted for machines built to the
+// config, or evaluated from measured cycles with bootstrap intervals and the acceptance verdict.
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "app/analyses.hpp"
+#include "app/options.hpp"
+#include "io/config.hpp"
+#include "io/errors.hpp"
+#include "io/interrupt.hpp"
+#include "io/measurements.hpp"
+#include "io/output.hpp"
+#include "tricept/acceptance.hpp"
+#include "tricept/uncertainty/random.hpp"
+#include "tricept/workspace/inscribed_cube.hpp"
+
+namespace tricept::app {
+namespace {
+
+const char* const kPoseNames[kIsoPoses] = {"P1", "P2", "P3", "P4", "P5"};
+
+Cube test_cube(const Config& config, const Iso9283Options& o) {
+  if (o.cube == "config") {
+    require_cube(config, "iso9283 --cube config");
+    return *config.cube;
+  }
+  InscribedCubeOptions io;
+  io.cancel = interrupt_flag();
+  const InscribedCube r = largest_inscribed_cube(config.model.geometry, io);
+  throw_if_interrupted();
+  require_status(r.status, "iso9283: the largest cube (the rods at mid-stroke)");
+  return r.cube;
+}
+
+nlohmann::ordered_json spread_json(const IsoSpread& s) {
+  return {{"mean", s.mean}, {"median", s.median}, {"p95", s.p95}, {"low", s.low}, {"high", s.high}};
+}
+
+/// Measured cycles: pose -> cycle -> x. Columns pose (P1-P5 or 1-5), cycle, x, y, z [mm].
+struct Measured {
+  std::array<std::map<long, Eigen::Vector3d>, kIsoPoses> at;
+  std::string source;
+};
+
+Measured read_cycles(const std::string& path) {
+  const CsvTable t = read_csv_file(path, {"pose"});
+  Measured m;
+  m.source = t.source;
+  const int cp = t.require("pose"), cc = t.require("cycle"), cx = t.require("x"), cy = t.require("y"), cz = t.require("z");
+  for (std::size_t r = 0; r < t.size(); ++r) {
+    const std::string pose = t.text(r, cp);
+    int k = -1;
+    for (int i = 0; i < kIsoPoses; ++i)
+      if (pose == kPoseNames[i] || pose == std::to_string(i + 1)) k = i;
+    if (k < 0) throw UsageError(format("%s:%d: column pose: '%s' is not one of P1-P5 (or 1-5)", t.source.c_str(), t.lines[r], pose.c_str()));
+    const double c = t.number(r, cc);
+    if (c != std::floor(c) || c < 0)
+      throw UsageError(format("%s:%d: column cycle: expected a whole number >= 0, got %g", t.source.c_str(), t.lines[r], c));
+    const Eigen::Vector3d x(t.number(r, cx), t.number(r, cy), t.number(r, cz));
+    if (!m.at[static_cast<std::size_t>(k)].emplace(static_cast<long>(c), x).second)
+      throw UsageError(format("%s:%d: pose %s, cycle %ld given twice", t.source.c_str(), t.lines[r], kPoseNames[k], static_cast<long>(c)));
+  }
+  // Every pose, the same cycles, at least 2.
+  const auto& first = m.at[0];
+  for (int k = 0; k < kIsoPoses; ++k) {
+    const auto& p = m.at[static_cast<std::size_t>(k)];
+    if (p.empty()) throw UsageError(format("%s: no measurements of pose %s (ISO 9283 measures all five)", t.source.c_str(), kPoseNames[k]));
+    if (p.size() < 2) throw UsageError(format("%s: pose %s has %zu cycle: at least 2 are needed (ISO 9283: 30)", t.source.c_str(), kPoseNames[k], p.size()));
+    for (const auto& [c, x] : first)
+      if (!p.count(c)) throw UsageError(format("%s: cycle %ld has pose P1 but not %s", t.source.c_str(), c, kPoseNames[k]));
+    if (p.size() != first.size())
+      throw UsageError(format("%s: pose %s has %zu cycles, P1 %zu: every pose needs the same cycles", t.source.c_str(), kPoseNames[k], p.size(), first.size()));
+  }
+  return m;
+}
+
+/// The figures of cycles `which` (indices into the cycles, with repeats for a bootstrap resample).
+struct AllFigures {
+  std::array<IsoPoseFigures, kIsoPoses> pose;
+  IsoDistanceFigures distance;
+};
+
+AllFigures figures_of(const std::array<std::vector<Eigen::Vector3d>, kIsoPoses>& x, const std::array<Eigen::Vector3d, kIsoPoses>& P,
+                      const std::vector<std::size_t>& which) {
+  AllFigures f;
+  std::array<std::vector<Eigen::Vector3d>, kIsoPoses> s;
+  for (int k = 0; k < kIsoPoses; ++k) {
+    for (std::size_t j : which) s[static_cast<std::size_t>(k)].push_back(x[static_cast<std::size_t>(k)][j]);
+    f.pose[static_cast<std::size_t>(k)] = iso9283_pose_figures(s[static_cast<std::size_t>(k)], P[static_cast<std::size_t>(k)]);
+  }
+  f.distance = iso9283_distance_figures(s[1], s[3], P[1], P[3]);
+  return f;
+}
+
+double quantile_of(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  const double h = p * static_cast<double>(v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(std::floor(h)), j = std::min(i + 1, v.size() - 1);
+  return v[i] + (h - static_cast<double>(i)) * (v[j] - v[i]);
+}
+
+}  // namespace
+
+Result iso9283(const Config& config, const Iso9283Options& o) {
+  Result out;
+  check_member("--cube", o.cube, members::iso_cubes);
+  check_bounds("--plane", o.plane, bounds::iso_plane);
+  check_bounds("--cycles", o.cycles, bounds::iso_cycles);
+  check_bounds("--machines", o.machines, bounds::iso_machines);
+  check_bounds("--threads", o.threads, bounds::threads);
+  check_bounds("--bootstrap", o.bootstrap, bounds::iso_bootstrap);
+  check_bounds("--spec-ap", o.spec_ap_um, bounds::iso_spec);
+  check_bounds("--spec-rp", o.spec_rp_um, bounds::iso_spec);
+  if (o.evaluate.empty() && (o.spec_ap_um > 0.0 || o.spec_rp_um > 0.0))
+    throw UsageError("iso9283: --spec-ap and --spec-rp judge measurements: give them with --evaluate MEAS.csv");
+  const Cube cube = test_cube(config, o);
+  const std::array<Eigen::Vector3d, kIsoPoses> P = iso9283_poses(cube, o.plane);
+  Iso9283PredictionOptions po;
+  po.cycles = o.cycles;
+  po.machines = o.machines;
+  po.seed = o.seed;
+  po.threads = o.threads;
+  po.cancel = interrupt_flag();
+  std::optional<Measured> measured;
+  if (!o.evaluate.empty()) {
+    measured = read_cycles(o.evaluate);
+    po.cycles = static_cast<int>(measured->at[0].size());  // predicted for the test as it was run
+  }
+  const Iso9283Prediction pred = iso9283_predict(config.model, config.distributions, config.repeatability,
+                                                 config.repeatability_distributions, P, po);
+  throw_if_interrupted();
+  if (pred.status != Status::not_converged) require_status(pred.status, "iso9283: a test pose");
+  if (pred.failed > 0)
+    throw KinematicsError(format("iso9283: the forward kinematics failed for %ld of %d machines at a test pose", pred.failed, o.machines));
+
+  nlohmann::ordered_json j;
+  j["command"] = "iso9283";
+  j["config"] = config.source;
+  j["standard"] = "ISO 9283:1998, 7.2 (AP), 7.3 (RP), 7.5 (AD, RD between P2 and P4); position only";
+  j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}, {"from", o.cube}};
+  j["plane"] = o.plane;
+  j["cycles"] = po.cycles;
+  j["machines"] = o.machines;
+  j["seed"] = o.seed;
+  j["per_move_inputs"] = config.repeatability.size();
+  std::string s = format("ISO 9283 test of %s: cube centre (%.3f, %.3f, %.3f) mm, side %.3f mm (%s), plane %d; %d cycles\n", config.source.c_str(),
+                         cube.center[0], cube.center[1], cube.center[2], cube.side, o.cube.c_str(), o.plane, po.cycles);
+  if (config.repeatability.size() == 0)
+    s += "no repeatability inputs in the config (its inputs are fixed per machine): RP is 0 (docs/config.md, \"repeatability\")\n";
+  s += format("predicted for %d machines built to the config (Monte Carlo through the exact FK; linear GUM values beside) [um]:\n", o.machines);
+  s += format("%-4s %28s %20s %22s %36s\n", "pose", "commanded [mm]", "AP_P median (p95)", "AP_P mean (linear)", "RP mean [2.5, 97.5 %] (linear)");
+  nlohmann::ordered_json poses = nlohmann::ordered_json::array();
+  std::optional<AllFigures> meas;
+  std::array<std::array<double, 2>, kIsoPoses> ap_ci{}, rp_ci{};
+  std::array<double, 2> ad_ci{}, rd_ci{};
+  if (measured) {
+    std::array<std::vector<Eigen::Vector3d>, kIsoPoses> x;
+    for (int k = 0; k < kIsoPoses; ++k)
+      for (const auto& [c, p] : measured->at[static_cast<std::size_t>(k)]) x[static_cast<std::size_t>(k)].push_back(p);
+    const std::size_t n = x[0].size();
+    std::vector<std::size_t> all(n);
+    for (std::size_t c = 0; c < n; ++c) all[c] = c;
+    meas = figures_of(x, P, all);
+    // Bootstrap over whole cycles (a cycle visits every pose), seeded.
+    std::array<std::vector<double>, kIsoPoses> ap, rp;
+    std::vector<double> ad, rd;
+    for (int b = 0; b < o.bootstrap; ++b) {
+      TrialRng rng(o.seed ^ 0x9283, static_cast<std::uint64_t>(b));
+      std::vector<std::size_t> which(n);
+      for (std::size_t& w : which) w = static_cast<std::size_t>(rng.below(n));
+      const AllFigures f = figures_of(x, P, which);
+      for (int k = 0; k < kIsoPoses; ++k) {
+        ap[static_cast<std::size_t>(k)].push_back(f.pose[static_cast<std::size_t>(k)].AP_P);
+        rp[static_cast<std::size_t>(k)].push_back(f.pose[static_cast<std::size_t>(k)].RP);
+      }
+      ad.push_back(f.distance.AD);
+      rd.push_back(f.distance.RD);
+    }
+    for (int k = 0; k < kIsoPoses; ++k) {
+      ap_ci[static_cast<std::size_t>(k)] = {quantile_of(ap[static_cast<std::size_t>(k)], 0.025), quantile_of(ap[static_cast<std::size_t>(k)], 0.975)};
+      rp_ci[static_cast<std::size_t>(k)] = {quantile_of(rp[static_cast<std::size_t>(k)], 0.025), quantile_of(rp[static_cast<std::size_t>(k)], 0.975)};
+    }
+    ad_ci = {quantile_of(ad, 0.025), quantile_of(ad, 0.975)};
+    rd_ci = {quantile_of(rd, 0.025), quantile_of(rd, 0.975)};
+  }
+  bool pass = true, consistent = true;
+  for (int k = 0; k < kIsoPoses; ++k) {
+    const std::size_t i = static_cast<std::size_t>(k);
+    const IsoSpread &ap = pred.AP_P[i], &rp = pred.RP[i];
+    nlohmann::ordered_json pj;
+    pj["name"] = kPoseNames[k];
+    pj["commanded"] = to_json_vector(P[i]);
+    pj["commanded_lengths"] = to_json_vector(pred.commanded_lengths[i]);
+    nlohmann::ordered_json predicted;
+    predicted["AP"] = {{"x", {{"mean", pred.AP_mean[i][0]}, {"sd", pred.AP_sd[i][0]}}},
+                       {"y", {{"mean", pred.AP_mean[i][1]}, {"sd", pred.AP_sd[i][1]}}},
+                       {"z", {{"mean", pred.AP_mean[i][2]}, {"sd", pred.AP_sd[i][2]}}},
+                       {"P", spread_json(ap)},
+                       {"P_linear_mean", pred.AP_P_linear[i]}};
+    predicted["RP"] = spread_json(rp);
+    predicted["RP"]["linear"] = pred.RP_linear[i];
+    pj["predicted"] = predicted;
+    s += format("%-4s (%8.3f, %8.3f, %8.3f) %9.4f (%8.4f) %11.4f (%8.4f) %9.4f [%.4f, %.4f] (%.4f)\n", kPoseNames[k], P[i][0], P[i][1],
+                P[i][2], 1e3 * ap.median, 1e3 * ap.p95, 1e3 * ap.mean, 1e3 * pred.AP_P_linear[i], 1e3 * rp.mean, 1e3 * rp.low, 1e3 * rp.high,
+                1e3 * pred.RP_linear[i]);
+    if (meas) {
+      const IsoPoseFigures& f = meas->pose[i];
+      const bool ap_in = f.AP_P <= ap.p95, rp_in = f.RP >= rp.low && f.RP <= rp.high;
+      consistent = consistent && ap_in && rp_in;
+      pj["measured"] = {{"AP", {{"x", f.AP[0]}, {"y", f.AP[1]}, {"z", f.AP[2]}, {"P", f.AP_P}, {"P_ci95", ap_ci[i]}}},
+                        {"RP", {{"value", f.RP}, {"ci95", rp_ci[i]}, {"l_bar", f.l_bar}, {"S_l", f.S_l}}},
+                        {"within_prediction", {{"AP", ap_in}, {"RP", rp_in}}}};
+      if (o.spec_ap_um > 0.0) pass = pass && 1e3 * f.AP_P <= o.spec_ap_um;
+      if (o.spec_rp_um > 0.0) pass = pass && 1e3 * f.RP <= o.spec_rp_um;
+    }
+    poses.push_back(pj);
+  }
+  s += format("distance P2-P4 (%.3f mm): AD median %.4f um [%.4f, %.4f], RD mean %.4f um [%.4f, %.4f]\n", (P[1] - P[3]).norm(),
+              1e3 * pred.AD.median, 1e3 * pred.AD.low, 1e3 * pred.AD.high, 1e3 * pred.RD.mean, 1e3 * pred.RD.low, 1e3 * pred.RD.high);
+  j["poses"] = poses;
+  j["distance"] = {{"poses", {"P2", "P4"}}, {"D_c", (P[1] - P[3]).norm()}, {"predicted", {{"AD", spread_json(pred.AD)}, {"RD", spread_json(pred.RD)}}}};
+  if (meas) {
+    s += format("\nmeasured (%s, %zu cycles; 95 %% bootstrap intervals over the cycles, %d resamples) [um]:\n", measured->source.c_str(),
+                measured->at[0].size(), o.bootstrap);
+    s += format("%-4s %28s %28s %s\n", "pose", "AP_P [95 %]", "RP [95 %]", "within the prediction (AP <= p95, RP in its 95 % range)");
+    for (int k = 0; k < kIsoPoses; ++k) {
+      const std::size_t i = static_cast<std::size_t>(k);
+      const IsoPoseFigures& f = meas->pose[i];
+      s += format("%-4s %10.4f [%7.4f, %7.4f] %10.4f [%7.4f, %7.4f] %s\n", kPoseNames[k], 1e3 * f.AP_P, 1e3 * ap_ci[i][0], 1e3 * ap_ci[i][1],
+                  1e3 * f.RP, 1e3 * rp_ci[i][0], 1e3 * rp_ci[i][1],
+                  poses[i]["measured"]["within_prediction"]["AP"].get<bool>() && poses[i]["measured"]["within_prediction"]["RP"].get<bool>() ? "yes" : "no");
+    }
+    s += format("distance P2-P4: AD %.4f um [%.4f, %.4f], RD %.4f um [%.4f, %.4f]\n", 1e3 * meas->distance.AD, 1e3 * ad_ci[0], 1e3 * ad_ci[1],
+                1e3 * meas->distance.RD, 1e3 * rd_ci[0], 1e3 * rd_ci[1]);
+    j["distance"]["measured"] = {{"AD", meas->distance.AD}, {"AD_ci95", ad_ci}, {"RD", meas->distance.RD}, {"RD_ci95", rd_ci}};
+    j["measurements"] = measured->source;
+    j["consistent_with_prediction"] = consistent;
+    if (o.spec_ap_um > 0.0 || o.spec_rp_um > 0.0) {
+      j["acceptance"] = {{"spec_ap_um", o.spec_ap_um}, {"spec_rp_um", o.spec_rp_um}, {"passed", pass}};
+      s += format("acceptance against AP <= %g um, RP <= %g um at every pose: %s\n", o.spec_ap_um, o.spec_rp_um, pass ? "PASSED" : "FAILED");
+    }
+  }
+  j["units"] = {{"length", "mm"}};
+  if (o.json)
+    out.document = j;
+  else
+    out.text = s;
+  return finish(out, pass ? kExitOk : kExitKinematics);
+}
+
+}  // namespace tricept::app

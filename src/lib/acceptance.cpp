@@ -1,0 +1,2 @@
+// Compiled mode (tricept::compiled): ISO 9283's figures and their prediction, compiled once.
+#include "tricept/acceptance/iso9283.txx"

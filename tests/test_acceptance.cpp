@@ -1,0 +1,143 @@
+// ISO 9283 (tricept/acceptance/iso9283.hpp): the test poses by construction, the figures on
+// hand-computed cases, E|N(0, C)| against its closed form and Monte Carlo, and the prediction:
+// RP's Monte Carlo against the linear value, RP = 0 exactly without per-move inputs.
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include <catch2/catch.hpp>
+
+#include "io/config.hpp"
+#include "tricept/acceptance.hpp"
+
+using namespace tricept;
+
+TEST_CASE("ISO 9283 test poses: P1 the centre, P2-P5 on the plane's diagonals at 10 % from the corners", "[iso9283]") {
+  const Cube cube{Eigen::Vector3d(2, -3, 700), 150.0};
+  const int plane = GENERATE(1, 2, 3, 4, 5, 6);
+  const auto P = iso9283_poses(cube, plane);
+  CHECK((P[0] - cube.center).norm() == 0.0);
+  const double diagonal = std::sqrt(2.0) * cube.side * std::sqrt(1.0 + 0.5);  // a diagonal plane's diagonal: sqrt(3) side
+  CHECK(std::abs(diagonal - std::sqrt(3.0) * cube.side) <= 1e-9);
+  for (int k = 1; k <= 4; ++k) {
+    // 0.4 of the half diagonal from the centre... i.e. 0.1 of the diagonal from the corner it points to.
+    const Eigen::Vector3d d = P[static_cast<std::size_t>(k)] - cube.center;
+    CHECK(std::abs(d.norm() - 0.4 * diagonal) <= 1e-9);
+    const Eigen::Vector3d corner = cube.center + d / 0.8;  // the corner: the centre plus 1/0.8 of it
+    CHECK(((corner - cube.center).cwiseAbs() - Eigen::Vector3d::Constant(0.5 * cube.side)).cwiseAbs().maxCoeff() <= 1e-9);
+  }
+  // P2 and P4, P3 and P5 opposite; the four in one plane through the centre containing an axis.
+  CHECK((P[1] + P[3] - 2.0 * cube.center).norm() <= 1e-9);
+  CHECK((P[2] + P[4] - 2.0 * cube.center).norm() <= 1e-9);
+  const Eigen::Vector3d normal = (P[1] - P[0]).cross(P[2] - P[0]).normalized();
+  CHECK(std::abs(normal.dot(P[3] - P[0])) <= 1e-9);
+  CHECK(std::abs(normal.dot(P[4] - P[0])) <= 1e-9);
+  CHECK(std::abs(normal[(plane - 1) / 2]) <= 1e-12);  // the plane contains the edges' axis
+  // P2-P3 along an edge: they differ in that axis only.
+  const Eigen::Vector3d e = P[2] - P[1];
+  CHECK(std::abs(e[(plane - 1) / 2]) == Approx(0.8 * cube.side));
+  CHECK(e.norm() == Approx(0.8 * cube.side));
+}
+
+TEST_CASE("ISO 9283 figures on hand-computed cycles", "[iso9283]") {
+  const Eigen::Vector3d c(10, 20, 700);
+  // Alternating +-a along x about the command: AP = 0, every l_j = a, S_l = 0, RP = a.
+  std::vector<Eigen::Vector3d> x;
+  for (int j = 0; j < 6; ++j) x.push_back(c + Eigen::Vector3d(j % 2 ? 0.003 : -0.003, 0, 0));
+  IsoPoseFigures f = iso9283_pose_figures(x, c);
+  CHECK(f.AP.norm() <= 1e-15);
+  CHECK(f.l_bar == Approx(0.003).epsilon(1e-12));
+  CHECK(f.S_l <= 1e-15);
+  CHECK(f.RP == Approx(0.003).epsilon(1e-12));
+  // A constant offset d: AP = d, RP = 0.
+  std::vector<Eigen::Vector3d> y(5, c + Eigen::Vector3d(0.001, -0.002, 0.002));
+  f = iso9283_pose_figures(y, c);
+  // (c + d) - c at 700 mm: exact to the coordinates' ulp, 1.1e-13 mm.
+  CHECK((f.AP - Eigen::Vector3d(0.001, -0.002, 0.002)).norm() <= 3e-13);
+  CHECK(std::abs(f.AP_P - 0.003) <= 3e-13);
+  CHECK(f.RP <= 1e-15);
+  // l = 1, 2, 3 (three points on a line about their mean 0... ): x = -3, 1, 2 along z: mean 0,
+  // l = 3, 1, 2, l_bar = 2, S_l = 1, RP = 5.
+  std::vector<Eigen::Vector3d> z = {c + Eigen::Vector3d(0, 0, -3), c + Eigen::Vector3d(0, 0, 1), c + Eigen::Vector3d(0, 0, 2)};
+  f = iso9283_pose_figures(z, c);
+  CHECK(f.l_bar == Approx(2.0).epsilon(1e-15));
+  CHECK(f.S_l == Approx(1.0).epsilon(1e-15));
+  CHECK(f.RP == Approx(5.0).epsilon(1e-15));
+  // Distances: D_c = 5 (3-4-5), measured 5.1, 4.9, 5.3: AD = 0.1, S_D = 0.2, RD = 0.6.
+  const Eigen::Vector3d a(0, 0, 700), b(3, 4, 700);
+  std::vector<Eigen::Vector3d> xa(3, a), xb;
+  for (double d : {5.1, 4.9, 5.3}) xb.push_back(a + d * (b - a) / 5.0);
+  const IsoDistanceFigures g = iso9283_distance_figures(xa, xb, a, b);
+  CHECK(g.D_c == Approx(5.0).epsilon(1e-15));
+  CHECK(g.AD == Approx(0.1).epsilon(1e-12));
+  CHECK(g.S_D == Approx(0.2).epsilon(1e-12));
+  CHECK(g.RD == Approx(0.6).epsilon(1e-12));
+}
+
+TEST_CASE("E|N(0, C)|: the chi distribution's mean for an isotropic C, Monte Carlo for an anisotropic one", "[iso9283]") {
+  // Isotropic sigma^2 I: sigma sqrt(2) Gamma(2) / Gamma(3/2) = 2 sqrt(2 / pi) sigma.
+  for (double sigma : {1e-6, 0.003, 1.0, 250.0})
+    CHECK(expected_norm_of_gaussian(sigma * sigma * Eigen::Matrix3d::Identity()) ==
+          Approx(2.0 * std::sqrt(2.0 / std::numbers::pi) * sigma).epsilon(1e-12));
+  // One direction only: E|N(0, s^2)| = s sqrt(2 / pi).
+  Eigen::Matrix3d one = Eigen::Matrix3d::Zero();
+  one(2, 2) = 4.0;
+  CHECK(expected_norm_of_gaussian(one) == Approx(2.0 * std::sqrt(2.0 / std::numbers::pi)).epsilon(1e-10));
+  CHECK(expected_norm_of_gaussian(Eigen::Matrix3d::Zero()) == 0.0);
+  // Anisotropic and correlated: 2e6 draws (relative standard error about 3e-4).
+  Eigen::Matrix3d L;
+  L << 2.0, 0.0, 0.0, 0.7, 0.5, 0.0, -0.3, 0.2, 0.1;
+  const Eigen::Matrix3d C = L * L.transpose();
+  std::mt19937_64 rng(9283);
+  std::normal_distribution<double> n;
+  double sum = 0.0;
+  const int N = 2000000;
+  for (int t = 0; t < N; ++t) sum += (L * Eigen::Vector3d(n(rng), n(rng), n(rng))).norm();
+  CHECK(expected_norm_of_gaussian(C) == Approx(sum / N).epsilon(1.5e-3));
+}
+
+TEST_CASE("ISO 9283 prediction: RP's Monte Carlo against the linear value; RP = 0 without per-move inputs; any thread count",
+          "[iso9283][prediction]") {
+  const app::Config config = app::parse_config(R"(machine: {base_radius: 330, platform_radius: 140, rod_length: [568, 858]}
+inputs:
+  rods: {tolerance: 0.005, distribution: rectangular}
+  platform_radius: {tolerance: 0.01, distribution: rectangular}
+  base_radius: {tolerance: 0.01, distribution: rectangular}
+repeatability:
+  - {name: rod.A.offset, standard_uncertainty: 0.0005}
+  - {name: rod.B.offset, standard_uncertainty: 0.0005}
+  - {name: rod.C.offset, standard_uncertainty: 0.0008}
+)", "rep.yaml");
+  REQUIRE(config.repeatability.size() == 3);
+  const auto P = iso9283_poses(Cube{Eigen::Vector3d(2, 0, 685), 158.6}, 1);
+  Iso9283PredictionOptions o;
+  o.machines = 4000;
+  o.cycles = 300;  // the linear value is RP's as n grows (n = 30: the sample standard deviation's bias, -0.7 %)
+  const Iso9283Prediction p = iso9283_predict(config.model, config.distributions, config.repeatability, config.repeatability_distributions, P, o);
+  REQUIRE(p.status == Status::ok);
+  for (int k = 0; k < kIsoPoses; ++k) {
+    const IsoSpread& rp = p.RP[static_cast<std::size_t>(k)];
+    // The standard error of the mean of 4000 machines' RP, from the spread's 95 % range.
+    const double se = (rp.high - rp.low) / 3.92 / std::sqrt(4000.0);
+    INFO("pose " << k + 1 << ": RP Monte Carlo " << rp.mean << " (se " << se << "), linear " << p.RP_linear[static_cast<std::size_t>(k)]);
+    CHECK(std::abs(rp.mean - p.RP_linear[static_cast<std::size_t>(k)]) <= 4.0 * se + 2e-3 * rp.mean);
+    CHECK(rp.mean > 1e-3);  // micrometres of repeatability from the rods
+  }
+  // Without per-move inputs: RP = 0 exactly (every cycle the same point).
+  const ErrorModel none{config.model.geometry, {}, Eigen::MatrixXd(0, 0)};
+  o.cycles = 30;
+  o.machines = 50;
+  const Iso9283Prediction q = iso9283_predict(config.model, config.distributions, none, {}, P, o);
+  REQUIRE(q.status == Status::ok);
+  for (int k = 0; k < kIsoPoses; ++k) CHECK(q.RP[static_cast<std::size_t>(k)].high == 0.0);
+  CHECK(q.RD.high == 0.0);
+  // The same numbers for any thread count.
+  o.threads = 1;
+  const Iso9283Prediction a = iso9283_predict(config.model, config.distributions, config.repeatability, config.repeatability_distributions, P, o);
+  o.threads = 2;
+  const Iso9283Prediction b = iso9283_predict(config.model, config.distributions, config.repeatability, config.repeatability_distributions, P, o);
+  for (int k = 0; k < kIsoPoses; ++k) {
+    CHECK(a.RP[static_cast<std::size_t>(k)].mean == b.RP[static_cast<std::size_t>(k)].mean);
+    CHECK(a.AP_P[static_cast<std::size_t>(k)].p95 == b.AP_P[static_cast<std::size_t>(k)].p95);
+  }
+}
