@@ -1,0 +1,108 @@
+"""tricept-unc iso9283 --evaluate against an independent implementation of ISO 9283's formulas
+(numpy, written from the standard's clauses 7.2, 7.3 and 7.5, not from the C++), to 1e-12 mm (the
+coordinates' ulp at 700 mm is 1.1e-13 mm: means summed in another order agree to a few); the
+acceptance verdict's exit codes; bad measurement files refused in one line."""
+import subprocess
+
+import numpy as np
+import pytest
+
+from conftest import CLI, run_cli
+
+POSES = ["P1", "P2", "P3", "P4", "P5"]
+
+
+def figures(x, c):
+    """ISO 9283 7.2 and 7.3 for one pose: x (n, 3) measured [mm], c (3,) commanded."""
+    mean = x.mean(axis=0)
+    ap = mean - c
+    l = np.sqrt(((x - mean) ** 2).sum(axis=1))
+    s_l = np.sqrt(((l - l.mean()) ** 2).sum() / (len(l) - 1))
+    return ap, np.sqrt((ap ** 2).sum()), l.mean() + 3 * s_l
+
+
+def write_cycles(path, x):
+    rows = ["pose,cycle,x,y,z"]
+    for j in range(x.shape[1]):
+        for k in range(5):
+            rows.append(f"{POSES[k]},{j + 1},{x[k, j, 0]!r},{x[k, j, 1]!r},{x[k, j, 2]!r}")
+    path.write_text("\n".join(rows) + "\n")
+
+
+def test_evaluation_equals_an_independent_implementation(tmp_path):
+    pred = run_cli("iso9283", "--cube", "config", "--machines", 20)
+    c = np.array([p["commanded"] for p in pred["poses"]])
+    rng = np.random.default_rng(9283)
+    n = 30
+    # A machine 3-8 um off at each pose, 1-2 um of anisotropic scatter.
+    x = c[:, None, :] + rng.normal(0, 0.004, (5, 1, 3)) + rng.normal(0, 1, (5, n, 3)) * np.array([0.001, 0.0015, 0.002])
+    meas = tmp_path / "cycles.csv"
+    write_cycles(meas, x)
+    doc = run_cli("iso9283", "--cube", "config", "--machines", 20, "--evaluate", meas)
+    assert doc["cycles"] == n
+    for k in range(5):
+        ap, ap_p, rp = figures(x[k], c[k])
+        m = doc["poses"][k]["measured"]
+        assert m["AP"]["P"] == pytest.approx(ap_p, rel=0, abs=1e-12)
+        assert [m["AP"][a] for a in "xyz"] == pytest.approx(list(ap), rel=0, abs=1e-12)
+        assert m["RP"]["value"] == pytest.approx(rp, rel=0, abs=1e-12)
+        lo, hi = m["AP"]["P_ci95"]
+        assert lo <= ap_p <= hi
+        lo, hi = m["RP"]["ci95"]
+        assert lo <= rp <= hi
+    # 7.5: distance accuracy and repeatability between P2 and P4, cycle by cycle.
+    D = np.sqrt(((x[1] - x[3]) ** 2).sum(axis=1))
+    Dc = np.sqrt(((c[1] - c[3]) ** 2).sum())
+    d = doc["distance"]["measured"]
+    assert d["AD"] == pytest.approx(D.mean() - Dc, rel=0, abs=1e-12)
+    assert d["RD"] == pytest.approx(3 * D.std(ddof=1), rel=0, abs=1e-12)
+
+
+def test_acceptance_verdict_and_bad_files(tmp_path):
+    pred = run_cli("iso9283", "--cube", "config", "--machines", 20)
+    c = np.array([p["commanded"] for p in pred["poses"]])
+    rng = np.random.default_rng(1)
+    x = c[:, None, :] + rng.normal(0, 0.001, (5, 10, 3))
+    meas = tmp_path / "m.csv"
+    write_cycles(meas, x)
+    worst_ap = max(figures(x[k], c[k])[1] for k in range(5)) * 1e3
+    ok = subprocess.run([CLI, "iso9283", "--cube", "config", "--machines", "20", "--evaluate", meas, "--spec-ap", str(worst_ap * 1.01)],
+                        capture_output=True, text=True)
+    assert ok.returncode == 0 and "PASSED" in ok.stdout
+    bad = subprocess.run([CLI, "iso9283", "--cube", "config", "--machines", "20", "--evaluate", meas, "--spec-ap", str(worst_ap * 0.99)],
+                         capture_output=True, text=True)
+    assert bad.returncode == 3 and "FAILED" in bad.stdout
+    text = meas.read_text().splitlines()
+    cases = {
+        "P6,1,0,0,700": "'P6' is not one of P1-P5",
+        "P1,1,0,0,nan": "not a",
+        "P1,1,0,0,700": "given twice",
+    }
+    for row, message in cases.items():
+        f = tmp_path / "bad.csv"
+        f.write_text("\n".join(text + [row]) + "\n")
+        p = subprocess.run([CLI, "iso9283", "--cube", "config", "--evaluate", f], capture_output=True, text=True)
+        assert p.returncode == 2 and message in p.stderr and len(p.stderr.strip().splitlines()) == 1, (row, p.stderr)
+    # A pose missing, and a single cycle.
+    f = tmp_path / "missing.csv"
+    f.write_text("\n".join(l for l in text if not l.startswith("P3")) + "\n")
+    p = subprocess.run([CLI, "iso9283", "--cube", "config", "--evaluate", f], capture_output=True, text=True)
+    assert p.returncode == 2 and "no measurements of pose P3" in p.stderr
+    f.write_text("\n".join(text[:6]) + "\n")
+    p = subprocess.run([CLI, "iso9283", "--cube", "config", "--evaluate", f], capture_output=True, text=True)
+    assert p.returncode == 2 and "at least 2 are needed" in p.stderr
+
+
+def test_a_calibrated_machine_is_predicted_more_accurate(tmp_path):
+    from conftest import DATA
+    full = str(DATA / "tricept-full.yaml")
+    meas, cal = tmp_path / "meas.csv", tmp_path / "cal.yaml"
+    subprocess.run([CLI, "simulate", "-c", full, "--truth", str(DATA / "tricept-full-deviated.yaml"), "--poses", "200", "--seed", "3",
+                    "--out", str(meas)], check=True, capture_output=True)
+    subprocess.run([CLI, "calibrate", str(meas), "-c", full, "--out", str(cal)], check=True, capture_output=True)
+    nominal = run_cli("iso9283", "-c", full, "--cube", "config", "--machines", 400)
+    calibrated = run_cli("iso9283", "-c", cal, "--cube", "config", "--machines", 400)
+    for a, b in zip(nominal["poses"], calibrated["poses"]):
+        # What is still unknown of a calibrated machine: its AP is a fraction of an uncalibrated one's.
+        assert b["predicted"]["AP"]["P"]["median"] < 0.5 * a["predicted"]["AP"]["P"]["median"]
+        assert a["predicted"]["RP"]["high"] == 0.0  # no repeatability inputs in these configs
