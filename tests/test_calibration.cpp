@@ -14,6 +14,7 @@
 #include "io/config.hpp"
 #include "app/model.hpp"
 #include "support/eigen_matchers.hpp"
+#include "support/kabsch.hpp"
 #include "support/random_machines.hpp"
 #include "tricept/calibration.hpp"
 #include "tricept/uncertainty/random.hpp"
@@ -79,6 +80,35 @@ ParameterVector<double> draw_truth(const app::Config& c, TrialRng& rng) {
     for (int a = 0; a < nj; ++a) x[joint[static_cast<std::size_t>(a)]] = e[a];
   }
   return m.directions() * x;
+}
+
+/// One trial of the synthetic protocol: a true machine with the whole prior drawn (stream
+/// (stream, t)), measured at `commanded` with `so` (its seed seed_base + t) and calibrated with
+/// `co`; the calibrated config as `point` reads it, its thermal input zeroed (the truth and
+/// every check are at the reference temperature).
+struct CalibratedTrial {
+  Geometry<double> truth;
+  app::Config calibrated;
+};
+
+CalibratedTrial calibrated_trial(const app::Config& config, const std::vector<Eigen::Vector3d>& commanded, const CalibrationOptions& co,
+                                 SimulationOptions so, std::uint64_t stream, std::uint64_t seed_base, int t) {
+  const Geometry<double>& nominal = config.model.geometry;
+  TrialRng rng(stream, static_cast<std::uint64_t>(t));
+  CalibratedTrial out{perturbed_geometry(nominal, draw_truth(config, rng)), {}};
+  so.seed = seed_base + static_cast<std::uint64_t>(t);
+  const SimulationResult sim = simulate_measurements(nominal, out.truth, commanded, so);
+  REQUIRE(sim.status == Status::ok);
+  const CalibrationResult r = calibrate(nominal, sim.measurements, co);
+  REQUIRE(r.status == CalibrationStatus::ok);
+  out.calibrated = app::parse_config(app::calibrated_config_yaml(config, r, "test"), "calibrated");
+  app::Config& cal = out.calibrated;
+  for (int j = 0; j < cal.model.size(); ++j)
+    if (cal.model.inputs[static_cast<std::size_t>(j)].unit == "K") {
+      cal.model.U_x.row(j).setZero();
+      cal.model.U_x.col(j).setZero();
+    }
+  return out;
 }
 
 }  // namespace
@@ -815,19 +845,9 @@ TEST_CASE("Instrument frame, the whole prior drawn: the covariance after a rigid
   int rank0 = -1;
   double raw_sum = 0.0;
   for (int t = 0; t < T; ++t) {
-    TrialRng rng(3500, static_cast<std::uint64_t>(t));
-    const Geometry<double> true_machine = perturbed_geometry(nominal, draw_truth(config, rng));
-    so.seed = 7000 + static_cast<std::uint64_t>(t);
-    const SimulationResult sim = simulate_measurements(nominal, true_machine, commanded, so);
-    REQUIRE(sim.status == Status::ok);
-    const CalibrationResult r = calibrate(nominal, sim.measurements, co);
-    REQUIRE(r.status == CalibrationStatus::ok);
-    app::Config cal = app::parse_config(app::calibrated_config_yaml(config, r, "test"), "calibrated");
-    for (int j = 0; j < cal.model.size(); ++j)
-      if (cal.model.inputs[static_cast<std::size_t>(j)].unit == "K") {
-        cal.model.U_x.row(j).setZero();
-        cal.model.U_x.col(j).setZero();
-      }
+    const CalibratedTrial trial = calibrated_trial(config, commanded, co, so, 3500, 7000, t);
+    const Geometry<double>& true_machine = trial.truth;
+    const app::Config& cal = trial.calibrated;
     Eigen::MatrixXd J(3 * N, cal.model.size());
     std::vector<Eigen::Vector3d> reached;
     for (int i = 0; i < N; ++i) {
@@ -840,19 +860,7 @@ TEST_CASE("Instrument frame, the whole prior drawn: the covariance after a rigid
     }
     const Eigen::MatrixXd C = J * cal.model.U_x * J.transpose();
     const Eigen::MatrixXd Creg = registered_covariance(points, C);
-    Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
-    for (int i = 0; i < N; ++i) a += points[static_cast<std::size_t>(i)], b += reached[static_cast<std::size_t>(i)];
-    a /= N;
-    b /= N;
-    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-    for (int i = 0; i < N; ++i) H += (points[static_cast<std::size_t>(i)] - a) * (reached[static_cast<std::size_t>(i)] - b).transpose();
-    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
-    F(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant();
-    const Eigen::Matrix3d R = svd.matrixV() * F * svd.matrixU().transpose();
-    Eigen::VectorXd res(3 * N);
-    for (int i = 0; i < N; ++i)
-      res.segment<3>(3 * i) = reached[static_cast<std::size_t>(i)] - (R * (points[static_cast<std::size_t>(i)] - a) + b);
+    const Eigen::VectorXd res = test::kabsch_residuals(points, reached);
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Creg);
     const double top = eig.eigenvalues().maxCoeff();
     const Eigen::VectorXd z = eig.eigenvectors().transpose() * res;
@@ -950,19 +958,9 @@ TEST_CASE("A compensated program lands on its targets within the calibration's s
   int covered = 0;
   std::vector<double> trial_mean;
   for (int t = 0; t < T; ++t) {
-    TrialRng rng(5200, static_cast<std::uint64_t>(t));
-    const Geometry<double> true_machine = perturbed_geometry(nominal, draw_truth(config, rng));
-    so.seed = 9000 + static_cast<std::uint64_t>(t);
-    const SimulationResult sim = simulate_measurements(nominal, true_machine, commanded, so);
-    REQUIRE(sim.status == Status::ok);
-    const CalibrationResult r = calibrate(nominal, sim.measurements, co);
-    REQUIRE(r.status == CalibrationStatus::ok);
-    app::Config cal = app::parse_config(app::calibrated_config_yaml(config, r, "test"), "calibrated");
-    for (int j = 0; j < cal.model.size(); ++j)
-      if (cal.model.inputs[static_cast<std::size_t>(j)].unit == "K") {  // the truth is at the reference temperature
-        cal.model.U_x.row(j).setZero();
-        cal.model.U_x.col(j).setZero();
-      }
+    const CalibratedTrial trial = calibrated_trial(config, commanded, co, so, 5200, 9000, t);
+    const Geometry<double>& true_machine = trial.truth;
+    const app::Config& cal = trial.calibrated;
     double m2_trial = 0.0;
     for (int h = 0; h < H; ++h) {
       const Eigen::Vector3d Q = cube.center + cube.side * Eigen::Vector3d(u(targets), u(targets), u(targets));

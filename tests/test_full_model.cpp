@@ -7,6 +7,7 @@
 #include <catch2/catch.hpp>
 
 #include "support/eigen_matchers.hpp"
+#include "support/kabsch.hpp"
 #include "support/random_machines.hpp"
 #include "tricept/analysis.hpp"
 #include "tricept/autodiff/full_sensitivity_at_pose.hpp"
@@ -283,26 +284,15 @@ TEST_CASE("Covariance after a rigid registration matches Monte Carlo of the exac
     Eigen::VectorXd x(n);
     for (int j = 0; j < n; ++j) x[j] = sigma[static_cast<std::size_t>(j)] * normal(rng);
     const Geometry<double> truth = perturbed_geometry(m.geometry, ParameterVector<double>(D * x));
-    Eigen::VectorXd e(3 * N), y(3 * N);
-    Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+    Eigen::VectorXd e(3 * N);
+    std::vector<Eigen::Vector3d> reached;
     for (int i = 0; i < N; ++i) {
       const ForwardResult<double> fk = forward_kinematics_commanded(truth, rods[static_cast<std::size_t>(i)]);
       REQUIRE(fk.status == Status::ok);
       e.segment<3>(3 * i) = fk.point - points[static_cast<std::size_t>(i)];
-      y.segment<3>(3 * i) = fk.point;
-      a += points[static_cast<std::size_t>(i)];
-      b += fk.point;
+      reached.push_back(fk.point);
     }
-    a /= N;
-    b /= N;
-    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-    for (int i = 0; i < N; ++i) H += (points[static_cast<std::size_t>(i)] - a) * (y.segment<3>(3 * i) - b).transpose();
-    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
-    F(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant();
-    const Eigen::Matrix3d R = svd.matrixV() * F * svd.matrixU().transpose();
-    Eigen::VectorXd r(3 * N);
-    for (int i = 0; i < N; ++i) r.segment<3>(3 * i) = y.segment<3>(3 * i) - (R * (points[static_cast<std::size_t>(i)] - a) + b);
+    const Eigen::VectorXd r = test::kabsch_residuals(points, reached);
     S += r * r.transpose();
     S_raw += e * e.transpose();
   }
