@@ -95,6 +95,7 @@ if(TRICEPT_BUILD_COMPILED OR TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT
   target_compile_options(tricept_compiled PRIVATE ${TRICEPT_COVERAGE_FLAGS})
   if(TRICEPT_HOT_FLAGS)
     set_source_files_properties(src/lib/sweep.cpp src/lib/certify.cpp src/lib/calibration.cpp src/lib/calibration_plan.cpp
+                                src/lib/compensation.cpp src/lib/acceptance.cpp
                                 PROPERTIES COMPILE_OPTIONS "${TRICEPT_HOT_FLAGS}")
   endif()
   # The batch kernels for AVX2 + FMA in their own file, chosen at run time when the CPU has them.
@@ -173,7 +174,9 @@ endif()
 if(TRICEPT_BUILD_BENCH)
   find_package(benchmark QUIET)
   if(benchmark_FOUND)
-    add_subdirectory(bench)
+    # Built on demand (`cmake --build build --target tricept_bench_sweep`, docs/benchmarks.md), not by
+    # `cmake --build build`: their compile time was a tenth of a fresh build's, for programs run by hand.
+    add_subdirectory(bench EXCLUDE_FROM_ALL)
   else()
     message(STATUS "Google Benchmark not found: benchmarks are not built")
   endif()

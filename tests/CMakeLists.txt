@@ -31,7 +31,9 @@ target_compile_options(tricept_tests_objects PRIVATE -Wall -Wextra ${TRICEPT_TES
 add_executable(tricept_tests $<TARGET_OBJECTS:tricept_tests_objects>)
 target_link_libraries(tricept_tests PRIVATE tricept_cli tricept_catch_main Catch2::Catch2)
 add_dependencies(tricept_tests tricept-unc)
-catch_discover_tests(tricept_tests)
+# -w NoTests: a ctest name that matches no test case fails (a ';' in a name once split it in two,
+# and both halves ran nothing and passed).
+catch_discover_tests(tricept_tests EXTRA_ARGS -w NoTests)
 # Test files to one translation unit: Catch2's, Eigen's and the JSON's headers parsed and
 # their templates instantiated (in the sanitizer stage of .ci/run: instrumented) once a batch
 # instead of once a file (docs/benchmarks.md, "Build times"); a precompiled header of Catch2,
@@ -60,7 +62,7 @@ target_include_directories(tricept_header_only_tests PRIVATE ${CMAKE_CURRENT_SOU
 target_link_libraries(tricept_header_only_tests PRIVATE tricept::tricept tricept_catch_main Catch2::Catch2)
 target_compile_definitions(tricept_header_only_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 target_compile_options(tricept_header_only_tests PRIVATE -Wall -Wextra -UNDEBUG)
-catch_discover_tests(tricept_header_only_tests)
+catch_discover_tests(tricept_header_only_tests EXTRA_ARGS -w NoTests)
 endif()
 
 # An outside project that finds the installed package: install into a scratch prefix, then

@@ -96,7 +96,7 @@ TEST_CASE("E|N(0, C)|: the chi distribution's mean for an isotropic C, Monte Car
   CHECK(expected_norm_of_gaussian(C) == Approx(sum / N).epsilon(1.5e-3));
 }
 
-TEST_CASE("ISO 9283 prediction: RP's Monte Carlo against the linear value; RP = 0 without per-move inputs; any thread count",
+TEST_CASE("ISO 9283 prediction: RP's Monte Carlo against the linear value, RP = 0 without per-move inputs, any thread count",
           "[iso9283][prediction]") {
   const app::Config config = app::parse_config(R"(machine: {base_radius: 330, platform_radius: 140, rod_length: [568, 858]}
 inputs:

@@ -393,7 +393,7 @@ TEST_CASE("Synthetic protocol, the whole prior drawn: the calibrated machine's u
   CHECK(covered <= 0.97);
 }
 
-TEST_CASE("A laser tracker's anisotropic noise: the per-point covariance whitens it; an isotropic sigma fails", "[calibration][statistics]") {
+TEST_CASE("A laser tracker's anisotropic noise: the per-point covariance whitens it, an isotropic sigma fails", "[calibration][statistics]") {
   // A tracker about 2.9 m from the cube, a datasheet's MPEs (10 um + 0.3 um/m along the
   // beam, 15 um + 6 um/m across, k = 2): across the beam the noise is about 1.6 times that along
   // it. The truth from the whole prior; 300 measurements a trial.
@@ -826,7 +826,6 @@ TEST_CASE("Instrument frame, the whole prior drawn: the covariance after a rigid
   // the trial values. Negative control: the same errors against the unregistered covariance's
   // blocks (what the instrument frame cannot see is most of it) give a far smaller NEES.
   const app::Config config = full_config();
-  const Geometry<double>& nominal = config.model.geometry;
   CalibrationOptions co;
   co.prior_covariance = app::prior_of_config(config);
   co.frame = MeasurementFrame::instrument;

@@ -266,7 +266,7 @@ TEST_CASE("The mean-value form shrinks quadratically with the box", "[certify][i
   CHECK(e3 < e2 / 3.0);
 }
 
-TEST_CASE("Certified bounds contain the sweep's extrema and a dense sample; gaps shrink with the tolerance",
+TEST_CASE("Certified bounds contain the sweep's extrema and a dense sample, gaps shrink with the tolerance",
           "[certify][bounds]") {
   const CircularDesign d;
   const Cube cube{Eigen::Vector3d(2, 0, 685), 158.6};

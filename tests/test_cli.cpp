@@ -176,7 +176,7 @@ TEST_CASE("sweep: the paper's cube, JSON, thread-independent output, errors", "[
   CHECK(std::abs(worst["direct"]["sqrt_lambda_max"].get<double>() - 6.097871e-3) <= 1e-9);
   CHECK(worst["base_bound"]["sqrt_lambda_max"].get<double>() > worst["direct"]["sqrt_lambda_max"].get<double>());
   CHECK(worst["direct"]["expanded"].get<double>() == 2.0 * worst["direct"]["sqrt_lambda_max"].get<double>());
-  const Run k3 = run("sweep --grid 24 -k 3");
+  const Run k3 = run("sweep --grid 8 -k 3");  // the worst case is a corner: any grid converges to it
   REQUIRE(k3.code == 0);
   CHECK_THAT(k3.out, Contains("worst case over the cube: sqrt(lambda_max(U_y)) = 6.0979 um, U = 18.2936 um (k = 3)"));
   CHECK(run("sweep -k 0").code == 2);

@@ -412,7 +412,7 @@ TEST_CASE("paper_design_of recognises the paper's joint layout in a geometry, an
   CHECK_FALSE(paper_design_of(make_geometry(rotated)).has_value());
 }
 
-TEST_CASE("One number rule (io/text.hpp read_number), each case once; every reader applies it", "[config][numbers]") {
+TEST_CASE("One number rule (io/text.hpp read_number), each case once, every reader applies it", "[config][numbers]") {
   struct Case {
     const char* text;
     NumberStatus status;

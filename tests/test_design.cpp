@@ -120,7 +120,7 @@ TEST_CASE("Design metrics of the paper's machine: u(Qz) is the sweep's, sqrt(lam
   CHECK(m.largest_sd >= cr.largest_uncertainty.attained * (1.0 - 1e-12));
 }
 
-TEST_CASE("Design metrics on random machines: at least a dense grid's maxima; u(Qz) as the sweep's", "[design][metrics]") {
+TEST_CASE("Design metrics on random machines: at least a dense grid's maxima, u(Qz) as the sweep's", "[design][metrics]") {
   const bool paper_angles = GENERATE(true, false);
   const int seed = GENERATE(1, 2);
   std::mt19937_64 rng(static_cast<std::uint64_t>(100 * seed + paper_angles));
@@ -146,7 +146,7 @@ TEST_CASE("Design metrics on random machines: at least a dense grid's maxima; u(
   CHECK(r.u_z == Approx(std::sqrt(s.max[kDirectOffset + 5].value)).epsilon(1e-9));
 }
 
-TEST_CASE("Design metrics: a margin shrinks the largest cube; a cube out of stroke or too small is not judged", "[design][metrics]") {
+TEST_CASE("Design metrics: a margin shrinks the largest cube, a cube out of stroke or too small is not judged", "[design][metrics]") {
   const CircularDesign d;
   DesignMetricOptions o;
   const DesignMetrics plain = design_metrics(paper_model(d), o);

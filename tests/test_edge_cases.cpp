@@ -63,7 +63,7 @@ TEST_CASE("Near the base plane the pose is refused by its condition number", "[e
   CHECK(sensitivity_autodiff(d, centre.pose, centre.rods).condition == Approx(2.94).margin(0.01));
 }
 
-TEST_CASE("Points on the stroke limits are inside; the origin and the y axis are singular", "[edge][stroke]") {
+TEST_CASE("Points on the stroke limits are inside, the origin and the y axis are singular", "[edge][stroke]") {
   CircularDesign d;
   const Eigen::Vector3d Q(0, 0, 700);
   const double L = inverse_kinematics(make_geometry(d), Q).rods[0];

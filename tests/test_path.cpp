@@ -256,7 +256,7 @@ TEST_CASE("path's fixed4 gives std::to_chars' bytes (fixed, 4 decimals), ties an
   CHECK(differ == 0);
 }
 
-TEST_CASE("path --skip-rapids: G0 points left out but a rapid's end where a cut starts; the same rows otherwise",
+TEST_CASE("path --skip-rapids: G0 points left out but a rapid's end where a cut starts, the same rows otherwise",
           "[cli][path][rapids]") {
   // Lines 2, 4, 5, 7 are rapids: 2 and 5 end where a feed move starts (kept, their densified
   // points not), 4 is followed by another rapid and 7 by nothing (left out).

@@ -251,7 +251,7 @@ TEST_CASE("Sweep statuses", "[sweep][status]") {
   CHECK(sweep_cube(d, paper_input_covariance(), Cube{Eigen::Vector3d(10, 50, 10), 20.0}).status == Status::singular);
 }
 
-TEST_CASE("Per-ray maps lie within the sweep's extrema; face values bound the diagonal", "[sweep][maps]") {
+TEST_CASE("Per-ray maps lie within the sweep's extrema, face values bound the diagonal", "[sweep][maps]") {
   const CircularDesign d;
   const Cube cube{Eigen::Vector3d(2, 0, 685), 158.6};
   const auto U_x = paper_input_covariance();
