@@ -96,9 +96,10 @@ TEST_CASE("E|N(0, C)|: the chi distribution's mean for an isotropic C, Monte Car
   CHECK(expected_norm_of_gaussian(C) == Approx(sum / N).epsilon(1.5e-3));
 }
 
-TEST_CASE("ISO 9283 prediction: RP's Monte Carlo against the linear value, RP = 0 without per-move inputs, any thread count",
-          "[iso9283][prediction]") {
-  const app::Config config = app::parse_config(R"(machine: {base_radius: 330, platform_radius: 140, rod_length: [568, 858]}
+namespace {
+
+app::Config repeatability_config() {
+  return app::parse_config(R"(machine: {base_radius: 330, platform_radius: 140, rod_length: [568, 858]}
 inputs:
   rods: {tolerance: 0.005, distribution: rectangular}
   platform_radius: {tolerance: 0.01, distribution: rectangular}
@@ -108,6 +109,12 @@ repeatability:
   - {name: rod.B.offset, standard_uncertainty: 0.0005}
   - {name: rod.C.offset, standard_uncertainty: 0.0008}
 )", "rep.yaml");
+}
+
+}  // namespace
+
+TEST_CASE("ISO 9283 prediction: RP's Monte Carlo against the linear value", "[iso9283][prediction]") {
+  const app::Config config = repeatability_config();
   REQUIRE(config.repeatability.size() == 3);
   const auto P = iso9283_poses(Cube{Eigen::Vector3d(2, 0, 685), 158.6}, 1);
   Iso9283PredictionOptions o;
@@ -123,6 +130,12 @@ repeatability:
     CHECK(std::abs(rp.mean - p.RP_linear[static_cast<std::size_t>(k)]) <= 4.0 * se + 2e-3 * rp.mean);
     CHECK(rp.mean > 1e-3);  // micrometres of repeatability from the rods
   }
+}
+
+TEST_CASE("ISO 9283 prediction: RP = 0 without per-move inputs, the same numbers on any thread count", "[iso9283][prediction]") {
+  const app::Config config = repeatability_config();
+  const auto P = iso9283_poses(Cube{Eigen::Vector3d(2, 0, 685), 158.6}, 1);
+  Iso9283PredictionOptions o;
   // Without per-move inputs: RP = 0 exactly (every cycle the same point).
   const ErrorModel none{config.model.geometry, {}, Eigen::MatrixXd(0, 0)};
   o.cycles = 30;

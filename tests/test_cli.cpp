@@ -180,7 +180,7 @@ TEST_CASE("sweep: the paper's cube, JSON, thread-independent output, errors", "[
   REQUIRE(k3.code == 0);
   CHECK_THAT(k3.out, Contains("worst case over the cube: sqrt(lambda_max(U_y)) = 6.0979 um, U = 18.2936 um (k = 3)"));
   CHECK(run("sweep -k 0").code == 2);
-  const Run only = run("sweep --json --method direct --grid 24");
+  const Run only = run("sweep --json --method direct --grid 8");
   REQUIRE(only.code == 0);
   CHECK_FALSE(nlohmann::json::parse(only.out)["methods"].contains("base"));
   CHECK_FALSE(nlohmann::json::parse(only.out)["largest_standard_uncertainty"].contains("base_bound"));

@@ -110,8 +110,8 @@ TRICEPT_INLINE Iso9283Prediction iso9283_predict(const ErrorModel& fixed, const 
 
 /// E|y| for y ~ N(0, C), C symmetric positive semi-definite 3x3 [mm^2 -> mm]: by
 /// E sqrt(Q) = 1/(2 sqrt(pi)) int_0^inf (1 - E exp(-t Q)) t^(-3/2) dt with
-/// E exp(-t Q) = prod_i (1 + 2 lambda_i t)^(-1/2), as one integral over u = sqrt(t) (exp-sinh
-/// quadrature, Boost.Math), to about 1e-12 relative.
+/// E exp(-t Q) = prod_i (1 + 2 lambda_i t)^(-1/2), as one integral over u = sqrt(t) (the
+/// trapezoidal rule in log u), to about 1e-15 relative.
 TRICEPT_INLINE double expected_norm_of_gaussian(const Eigen::Matrix3d& C);
 
 }  // namespace tricept

@@ -7,7 +7,6 @@
 #include <numbers>
 
 #include <Eigen/Eigenvalues>
-#include <boost/math/quadrature/exp_sinh.hpp>
 
 #include "tricept/acceptance/iso9283.hpp"
 #include "tricept/autodiff/full_sensitivity.hpp"
@@ -72,8 +71,17 @@ TRICEPT_INLINE double expected_norm_of_gaussian(const Eigen::Matrix3d& C) {
     for (int i = 0; i < 3; ++i) log_p -= 0.5 * std::log1p(2.0 * mu[i] * u2);
     return -2.0 * std::expm1(log_p) / u2;
   };
-  boost::math::quadrature::exp_sinh<double> integrator;
-  const double integral = integrator.integrate(g, 0.0, std::numeric_limits<double>::infinity());
+  // u = e^x: the trapezoidal rule on the real line, exponentially convergent for an integrand
+  // analytic in the strip |Im x| < pi/2 (g's branch points sit at Im x = pi/2) that decays like
+  // e^(-|x|) at both ends: step 0.1 errs by about exp(-2 pi (pi/2) / 0.1) = 1e-43, and the tails
+  // beyond |x| = 40 hold 2 e^-40 of an integral of order 1 (mu is scaled to a largest of 1).
+  constexpr double kStep = 0.1, kEnd = 40.0;
+  double integral = 0.0;
+  for (double x = -kEnd; x <= kEnd + 0.5 * kStep; x += kStep) {
+    const double u = std::exp(x);
+    integral += g(u) * u;
+  }
+  integral *= kStep;
   return std::sqrt(scale) * integral / (2.0 * std::sqrt(std::numbers::pi));
 }
 
