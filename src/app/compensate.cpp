@@ -313,29 +313,14 @@ Result compensate(const CompensateOptions& o) {
   if (!o.table.empty()) return compensation_table(o, cal, ctl);
 
   PathReaderOptions ro;
-  if (o.format == "csv") ro.format = PathFormat::csv;
-  else if (o.format == "gcode") ro.format = PathFormat::gcode;
-  else {
-    const std::size_t dot = o.program.find_last_of('.');
-    const std::string ext = dot == std::string::npos ? "" : lower_case(o.program.substr(dot));
-    if (ext == ".csv") ro.format = PathFormat::csv;
-    else if (ext == ".nc" || ext == ".gcode" || ext == ".ngc" || ext == ".tap" || ext == ".cnc") ro.format = PathFormat::gcode;
-    else throw UsageError("compensate: cannot tell the format of '" + o.program + "' from its name: give --format csv or --format gcode");
-  }
+  ro.format = path_format(o.format, o.program, "compensate");
   const bool gcode = ro.format == PathFormat::gcode;
   if (!gcode && o.densify > 0.0) throw UsageError("compensate: --densify: a CSV's points are the program; it applies to G-code");
   ro.densify = o.densify;
   ro.chord_tolerance = o.chord;
   ro.prefix = "compensate: ";
-  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
-  if (!o.work_offset.empty()) {
-    const auto w = parse_numbers<3>(split_list(o.work_offset), {"X", "Y", "Z"}, "compensate: --work-offset");
-    for (int k = 0; k < 3; ++k) {
-      if (std::abs(w[static_cast<std::size_t>(k)]) > 1e6) throw UsageError("compensate: --work-offset: at most 1e6 mm");
-      ro.work_offset[k] = offset[k] = w[static_cast<std::size_t>(k)];
-    }
-    ro.has_work_offset = true;
-  }
+  if (!o.work_offset.empty()) set_work_offset(ro, o.work_offset, "compensate");
+  const Eigen::Vector3d offset(ro.work_offset[0], ro.work_offset[1], ro.work_offset[2]);
 
   // Two readers of the program: the points (PathReader: arcs, increments, units, offsets) and its
   // lines as written (to keep their other words and comments).

@@ -41,16 +41,6 @@ char* put(char* p, std::string_view text) {
   return p + text.size();
 }
 
-PathFormat format_of(const PathOptions& o) {
-  if (o.format == "csv") return PathFormat::csv;
-  if (o.format == "gcode") return PathFormat::gcode;
-  if (o.format != "auto") throw UsageError("path: --format: expected csv, gcode or auto, got '" + o.format + "'");
-  const std::string ext = o.input.substr(o.input.find_last_of('.') == std::string::npos ? o.input.size() : o.input.find_last_of('.'));
-  if (ext == ".csv" || ext == ".CSV") return PathFormat::csv;
-  if (ext == ".nc" || ext == ".NC" || ext == ".gcode" || ext == ".ngc" || ext == ".tap" || ext == ".cnc") return PathFormat::gcode;
-  throw UsageError("path: cannot tell the format of '" + o.input + "' from its name: give --format csv or --format gcode");
-}
-
 /// What the run found, for the summary.
 struct Summary {
   long points = 0, with_result = 0, over = 0, out_of_stroke = 0, unreachable = 0, singular = 0, ill_conditioned = 0,
@@ -319,20 +309,12 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
   check_bounds("--threads", o.threads, bounds::threads);
   if (o.input.empty()) throw UsageError("path: give a path file, or - for stdin");
   PathReaderOptions ro;
-  ro.format = o.input == "-" && o.format == "auto" ? PathFormat::csv : format_of(o);
+  ro.format = o.input == "-" && o.format == "auto" ? PathFormat::csv : path_format(o.format, o.input, "path");
   if (o.skip_rapids && ro.format != PathFormat::gcode)
     throw UsageError("path: --skip-rapids: a CSV path has no rapid moves (G0); it applies to G-code");
   ro.densify = o.densify;
   ro.chord_tolerance = o.chord;
-  if (!o.work_offset.empty()) {
-    const std::array<double, 3> w = parse_numbers<3>(split_list(o.work_offset), {"X", "Y", "Z"}, "path: --work-offset");
-    for (int k = 0; k < 3; ++k) {
-      if (std::abs(w[static_cast<std::size_t>(k)]) > 1e6)
-        throw UsageError("path: --work-offset: |" + std::string(1, "XYZ"[k]) + "| must be at most 1e6 mm");
-      ro.work_offset[k] = w[static_cast<std::size_t>(k)];
-    }
-    ro.has_work_offset = true;
-  }
+  if (!o.work_offset.empty()) set_work_offset(ro, o.work_offset, "path");
   if (o.json && (o.out.empty() || o.out == "-"))
     throw UsageError("path: --json prints the summary on stdout: give the rows a file with --out");
   std::FILE* in = o.input == "-" ? stdin : std::fopen(o.input.c_str(), "rb");

@@ -2,6 +2,7 @@
 #include "io/path_input.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -15,6 +16,27 @@
 
 namespace tricept::app {
 
+
+PathFormat path_format(const std::string& format, const std::string& file, const std::string& command) {
+  if (format == "csv") return PathFormat::csv;
+  if (format == "gcode") return PathFormat::gcode;
+  if (format != "auto") throw UsageError(command + ": --format: expected csv, gcode or auto, got '" + format + "'");
+  const std::size_t dot = file.find_last_of('.');
+  const std::string ext = dot == std::string::npos ? "" : file.substr(dot);
+  if (ext == ".csv" || ext == ".CSV") return PathFormat::csv;
+  if (ext == ".nc" || ext == ".NC" || ext == ".gcode" || ext == ".ngc" || ext == ".tap" || ext == ".cnc") return PathFormat::gcode;
+  throw UsageError(command + ": cannot tell the format of '" + file + "' from its name: give --format csv or --format gcode");
+}
+
+void set_work_offset(PathReaderOptions& o, const std::string& text, const std::string& command) {
+  const std::array<double, 3> w = parse_numbers<3>(split_list(text), {"X", "Y", "Z"}, command + ": --work-offset");
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(w[static_cast<std::size_t>(k)]) > 1e6)
+      throw UsageError(command + ": --work-offset: |" + std::string(1, "XYZ"[k]) + "| must be at most 1e6 mm");
+    o.work_offset[k] = w[static_cast<std::size_t>(k)];
+  }
+  o.has_work_offset = true;
+}
 
 PathReader::PathReader(std::FILE* file, std::string name, PathReaderOptions options)
     : options_(options), reader_(file, std::move(name), options.max_line, options.prefix) {}

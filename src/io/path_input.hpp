@@ -45,6 +45,13 @@ struct PathReaderOptions {
   std::string prefix = "path: ";  ///< before the file's name in messages (the command that reads it)
 };
 
+/// The format of `file` for `--format` (csv, gcode, or auto: by the extension, .csv or .CSV;
+/// .nc .NC .gcode .ngc .tap .cnc). Throws UsageError "COMMAND: ..." when it cannot tell.
+PathFormat path_format(const std::string& format, const std::string& file, const std::string& command);
+
+/// `--work-offset X,Y,Z` [mm] into `o` (at most 1e6 mm each). Throws UsageError "COMMAND: --work-offset: ...".
+void set_work_offset(PathReaderOptions& o, const std::string& text, const std::string& command);
+
 /// Reads a path from a FILE (not owned) in chunks.
 class PathReader {
  public:

@@ -382,7 +382,7 @@ def test_geometry_costs_price_the_machine_and_move_the_front(tmp_path, cube_run)
         assert f["objectives"]["cost"] == pytest.approx(f["tolerance_cost"] + 0.05 * R, rel=1e-15)
     priced_radii = [f["parameters"]["machine.base_radius"] for f in doc["front"]]
     # Priced at 0.05 per mm (16.5 for the paper's 330 mm against its tolerance cost of 5), the
-    # front moves to smaller machines: measured means 360 mm free, 290 mm priced.
+    # front moves to smaller machines: measured means 354.1 mm free, 293.7 mm priced.
     mean = lambda v: sum(v) / len(v)
     assert mean(priced_radii) < mean(free_radii) - 40.0
     # Errors: a cost on a parameter the spec does not vary; costs that no objective uses.
