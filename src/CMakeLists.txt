@@ -28,9 +28,17 @@ set(TRICEPT_REPORT_SOURCES report/html.cpp report/page.cpp)
 set(TRICEPT_APP_SOURCES app/options.cpp app/model.cpp app/ik.cpp app/fk.cpp app/point.cpp app/sweep.cpp app/maps.cpp
     app/cube.cpp app/mc.cpp app/budget.cpp app/certify.cpp app/calibrate.cpp app/simulate.cpp app/plan.cpp app/path.cpp app/compensate.cpp app/iso9283.cpp
     app/report.cpp app/design.cpp)
-add_library(tricept_app STATIC ${TRICEPT_IO_SOURCES} ${TRICEPT_DESIGN_SOURCES} ${TRICEPT_REPORT_SOURCES} ${TRICEPT_APP_SOURCES})
+# io/ is a library of its own, position-independent, so that the LinuxCNC kinematics module
+# (src/linuxcnc) reads a config with it without the analyses above it.
+add_library(tricept_io STATIC ${TRICEPT_IO_SOURCES})
+target_include_directories(tricept_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${TRICEPT_EMBED_DIR})
+target_link_libraries(tricept_io PUBLIC tricept::compiled yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_options(tricept_io PRIVATE -Wall -Wextra -Werror=format ${TRICEPT_COVERAGE_FLAGS})
+add_library(tricept_app STATIC ${TRICEPT_DESIGN_SOURCES} ${TRICEPT_REPORT_SOURCES} ${TRICEPT_APP_SOURCES})
+# Both position-independent (they share one precompiled header; the Python module links them too).
+set_target_properties(tricept_io tricept_app PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(tricept_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${TRICEPT_EMBED_DIR})
-target_link_libraries(tricept_app PUBLIC tricept::compiled yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(tricept_app PUBLIC tricept_io)
 # A printf-style format with the wrong argument (a string_view for %s) is an error: it crashes.
 target_compile_options(tricept_app PRIVATE -Wall -Wextra -Werror=format ${TRICEPT_COVERAGE_FLAGS})
 
@@ -69,13 +77,14 @@ else()
 endif()
 # The big headers that nearly every file of the CLI parses, precompiled once.
 target_precompile_headers(tricept_app PRIVATE <nlohmann/json.hpp> <Eigen/Core> <string> <vector>)
+target_precompile_headers(tricept_io REUSE_FROM tricept_app)
 # One translation unit for every 8 files of the CLI core: fewer copies of the JSON, YAML and Eigen
 # templates to compile (a fresh build of the core, 2 cores: 157 s -> 89 s wall, 256 s -> 137 s of
 # compiler CPU). On by default; OFF recompiles only the file changed (about 10 s instead of a
 # group's 25-35 s) when working on one command.
 option(TRICEPT_CLI_UNITY_BUILD "Compile the CLI core as a unity build" ON)
 if(TRICEPT_CLI_UNITY_BUILD)
-  set_target_properties(tricept_app PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  set_target_properties(tricept_app tricept_io PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
 endif()
 
 if(TRICEPT_BUILD_CLI)
@@ -86,3 +95,4 @@ if(TRICEPT_BUILD_CLI)
   set_target_properties(tricept-unc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
   install(TARGETS tricept-unc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
+add_subdirectory(linuxcnc)

@@ -180,3 +180,20 @@ if(Python_EXECUTABLE OR EXISTS /usr/bin/python3)
     message(STATUS "report tests: not registered (${TRICEPT_TEST_PYTHON} lacks pytest or matplotlib)")
   endif()
 endif()
+
+# The LinuxCNC kinematics module outside LinuxCNC (its parameters, its kinematics against the
+# library's, no allocation): a harness that loads the built module in place of rtapi_app, on the
+# deviated machine, whose rod offsets and scales make commanded and joint-to-joint lengths differ.
+if(TARGET tricept_kins)
+  add_executable(tricept_kins_harness linuxcnc/kins_harness.cpp)
+  target_include_directories(tricept_kins_harness SYSTEM PRIVATE ${TRICEPT_LINUXCNC_INCLUDE_DIR})
+  target_compile_definitions(tricept_kins_harness PRIVATE USPACE RTAPI _GNU_SOURCE realtime SIM)
+  target_link_libraries(tricept_kins_harness PRIVATE tricept_io tricept_kinematics ${CMAKE_DL_LIBS})
+  target_compile_options(tricept_kins_harness PRIVATE -Wall -Wextra)
+  set_target_properties(tricept_kins_harness PROPERTIES ENABLE_EXPORTS ON)  # its HAL stubs, for the module
+  add_dependencies(tricept_kins_harness tricept_kins)
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/kins-work)
+  add_test(NAME linuxcnc_module
+           COMMAND tricept_kins_harness $<TARGET_FILE:tricept_kins> ${PROJECT_SOURCE_DIR}/data/tricept-full-deviated.yaml
+                   ${CMAKE_CURRENT_BINARY_DIR}/kins-work)
+endif()

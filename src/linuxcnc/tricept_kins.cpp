@@ -1,0 +1,184 @@
+/// \file
+/// tricept_kins: a LinuxCNC 2.9 kinematics module for a Tricept (docs/controller.md, "LinuxCNC").
+///
+///     [KINS] KINEMATICS = tricept_kins config=/abs/path/machine.yaml
+///
+/// Joints 0, 1, 2 are the commanded lengths of the rods A0, A1, A-1 [mm] (what the drives
+/// measure: with a calibrated config's rod offsets and scales), the world is X Y Z of the end
+/// point in the fixed frame [mm] ([TRAJ] LINEAR_UNITS = mm); A B C U V W are not used (0).
+///
+/// The machine is read once, when the module loads, from the config file that `config=` names
+/// (the tool's YAML: the nominal machine, or a `calibrate --out` result; `config=paper` is the
+/// paper's machine built in), with the tool's own reader and its checks: a recalibration is a new
+/// file named in the INI, not a new build. A config that cannot be read makes the module refuse to
+/// load, with its one-line reason in LinuxCNC's log. After that nothing allocates, throws or
+/// does I/O: the kinematics are the library's `noexcept` double paths on an immutable geometry.
+///
+/// Failure is reported as LinuxCNC expects it, never as a wrong pose: -1 from kinematicsInverse
+/// when no pose reaches the point (unreachable, singular), -1 from kinematicsForward when Newton's
+/// iteration finds no pose of the K = S = 1 branch; LinuxCNC then stops the motion with its
+/// error. Rods beyond their stroke are still valid kinematics (return 0): LinuxCNC's joint limits,
+/// [JOINT_n] MIN_LIMIT and MAX_LIMIT = the commanded lengths at the stroke's ends, refuse the move.
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+
+#include "emcpos.h"  // before kinematics.h: its posemath has C++ overloads
+extern "C" {
+#include "hal.h"
+#include "kinematics.h"
+#include "rtapi.h"
+#include "rtapi_app.h"
+}
+
+#include "io/config.hpp"
+#include "tricept/kinematics.hpp"
+
+namespace {
+
+/// The machine: written once by rtapi_app_main, read-only afterwards.
+tricept::Geometry<double> machine;
+int comp_id = -1;
+
+/// HAL pins for the integrator (in hal_malloc'ed memory, as HAL requires).
+struct Pins {
+  hal_s32_t* status;         ///< the last call's tricept::Status (0 = ok, 1 = out_of_stroke, ...)
+  hal_u32_t* fk_iterations;  ///< Newton iterations of the last forward kinematics
+  hal_u32_t* failures;       ///< calls that returned -1, since the module loaded
+};
+Pins* pins = nullptr;
+
+void note(tricept::Status status, bool failed) noexcept {
+  if (!pins) return;
+  *pins->status = static_cast<rtapi_s32>(status);
+  if (failed) *pins->failures = *pins->failures + 1;
+}
+
+}  // namespace
+
+static char no_config[] = "";
+/// The config file of the machine (absolute path), or `paper`.
+char* config = no_config;
+RTAPI_MP_STRING(config, "the machine's tricept config (YAML, absolute path), or paper")
+
+MODULE_LICENSE("GPL");
+MODULE_AUTHOR("tricept");
+MODULE_DESCRIPTION("Tricept kinematics (3 telescopic rods and a passive central rod) from a tricept config");
+
+KINEMATICS_TYPE kinematicsType() { return KINEMATICS_BOTH; }
+
+KINS_NOT_SWITCHABLE
+
+int kinematicsInverse(const EmcPose* world, double* joints, const KINEMATICS_INVERSE_FLAGS* /*iflags*/,
+                      KINEMATICS_FORWARD_FLAGS* /*fflags*/) {
+  const Eigen::Vector3d Q(world->tran.x, world->tran.y, world->tran.z);
+  const tricept::InverseResult<double> ik = tricept::inverse_kinematics(machine, Q);
+  const bool posed = ik.status == tricept::Status::ok || ik.status == tricept::Status::out_of_stroke;
+  note(ik.status, !posed);
+  if (!posed) return -1;
+  for (int i = 0; i < tricept::kRodCount; ++i) joints[i] = ik.commanded[i];
+  return 0;
+}
+
+int kinematicsForward(const double* joints, EmcPose* world, const KINEMATICS_FORWARD_FLAGS* /*fflags*/,
+                      KINEMATICS_INVERSE_FLAGS* /*iflags*/) {
+  using tricept::Status;
+  const Eigen::Vector3d commanded(joints[0], joints[1], joints[2]);
+  const Eigen::Vector3d lengths = tricept::joint_lengths_of_commanded(machine, commanded);
+  // Warm start: the pose of the previous position (world on entry), in closed form; else, or when
+  // Newton from there leaves the branch, the zero-tilt start.
+  const Eigen::Vector3d previous(world->tran.x, world->tran.y, world->tran.z);
+  const tricept::InverseResult<double> start = tricept::inverse_kinematics(machine, previous);
+  tricept::ForwardResult<double> fk;
+  if (start.status == Status::ok || start.status == Status::out_of_stroke)
+    fk = tricept::forward_kinematics(machine, lengths, start.pose);
+  if (fk.status != Status::ok && fk.status != Status::out_of_stroke) fk = tricept::forward_kinematics(machine, lengths);
+  const bool posed = fk.status == Status::ok || fk.status == Status::out_of_stroke;
+  if (pins) *pins->fk_iterations = static_cast<rtapi_u32>(fk.iterations);
+  note(fk.status, !posed);
+  if (!posed) return -1;
+  world->tran.x = fk.point[0];
+  world->tran.y = fk.point[1];
+  world->tran.z = fk.point[2];
+  world->a = world->b = world->c = 0.0;
+  world->u = world->v = world->w = 0.0;
+  return 0;
+}
+
+int kinematicsHome(EmcPose* world, double* joints, KINEMATICS_FORWARD_FLAGS* fflags, KINEMATICS_INVERSE_FLAGS* iflags) {
+  *fflags = 0;
+  *iflags = 0;
+  return kinematicsForward(joints, world, fflags, iflags);
+}
+
+EXPORT_SYMBOL(kinematicsType);
+EXPORT_SYMBOL(kinematicsForward);
+EXPORT_SYMBOL(kinematicsInverse);
+EXPORT_SYMBOL(kinematicsHome);
+
+namespace {
+
+/// Reads the machine; 0, or -EINVAL with the reason in LinuxCNC's log.
+int load_machine() {
+  const std::string name = config ? config : "";
+  if (name.empty()) {
+    rtapi_print_msg(RTAPI_MSG_ERR, "tricept_kins: config=: missing: name the machine's tricept config "
+                                   "(loadrt tricept_kins config=/abs/path/machine.yaml, or config=paper)\n");
+    return -EINVAL;
+  }
+  try {
+    const tricept::app::Config c = name == "paper" ? tricept::app::paper_config() : tricept::app::load_config_file(name);
+    machine = c.model.geometry;
+  } catch (const std::exception& e) {
+    rtapi_print_msg(RTAPI_MSG_ERR, "tricept_kins: config=%s: %s\n", name.c_str(), e.what());
+    return -EINVAL;
+  }
+  // The config's reader checked the machine; one pose through both directions proves it usable.
+  const double mid = 0.5 * (machine.stroke_min + machine.stroke_max);
+  const tricept::ForwardResult<double> fk =
+      tricept::forward_kinematics_commanded(machine, tricept::commanded_of_joint_lengths(machine, Eigen::Vector3d(Eigen::Vector3d::Constant(mid))));
+  if (fk.status != tricept::Status::ok) {
+    rtapi_print_msg(RTAPI_MSG_ERR, "tricept_kins: config=%s: no pose at mid-stroke (%s): not a Tricept this module can drive\n",
+                    name.c_str(), std::string(tricept::to_string(fk.status)).c_str());
+    return -EINVAL;
+  }
+  rtapi_print_msg(RTAPI_MSG_INFO, "tricept_kins: machine from %s, stroke [%.6f, %.6f] mm joint to joint\n", name.c_str(),
+                  machine.stroke_min, machine.stroke_max);
+  return 0;
+}
+
+int make_pins() {
+  pins = static_cast<Pins*>(hal_malloc(sizeof(Pins)));
+  if (!pins) return -ENOMEM;
+  int rc = hal_pin_s32_new("tricept-kins.status", HAL_OUT, &pins->status, comp_id);
+  if (rc == 0) rc = hal_pin_u32_new("tricept-kins.fk-iterations", HAL_OUT, &pins->fk_iterations, comp_id);
+  if (rc == 0) rc = hal_pin_u32_new("tricept-kins.failures", HAL_OUT, &pins->failures, comp_id);
+  if (rc != 0) {
+    pins = nullptr;
+    return rc;
+  }
+  *pins->status = 0;
+  *pins->fk_iterations = 0;
+  *pins->failures = 0;
+  return 0;
+}
+
+}  // namespace
+
+extern "C" int rtapi_app_main(void) {
+  comp_id = hal_init("tricept_kins");
+  if (comp_id < 0) return comp_id;
+  int rc = load_machine();
+  if (rc == 0) rc = make_pins();
+  if (rc != 0) {
+    hal_exit(comp_id);
+    return rc;
+  }
+  hal_ready(comp_id);
+  return 0;
+}
+
+extern "C" void rtapi_app_exit(void) { hal_exit(comp_id); }

@@ -1,0 +1,268 @@
+// tricept_kins.so outside LinuxCNC: the built module is loaded with dlopen into this program,
+// which stands in for rtapi_app and HAL (the few functions the module calls), then
+//  - a bad module parameter makes rtapi_app_main fail with a one-line reason (no config, a file
+//    that does not exist, a YAML error);
+//  - with the machine's config, kinematicsInverse equals the library's inverse kinematics of the
+//    same config bit for bit (joints = commanded lengths of A0, A1, A-1), kinematicsForward
+//    returns to the point within 1e-9 mm from a warm and from a far start, and failures are -1
+//    with the world left as it was;
+//  - the kinematics allocate nothing: malloc and its relatives are replaced here (the module's
+//    calls reach them too) and count while the kinematics run; a deliberate allocation under the
+//    same counter shows that the count sees one.
+// Usage: tricept_kins_harness MODULE.so CONFIG.yaml WORK_DIR; exit 0 when every check holds.
+#include <dlfcn.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <new>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "emcpos.h"
+extern "C" {
+#include "hal.h"
+#include "kinematics.h"
+#include "rtapi.h"
+}
+
+#include "io/config.hpp"
+#include "tricept/kinematics.hpp"
+
+// ---- the allocation counter: glibc's allocator behind a count --------------------------------
+extern "C" void* __libc_malloc(size_t);
+extern "C" void* __libc_calloc(size_t, size_t);
+extern "C" void* __libc_realloc(void*, size_t);
+extern "C" void* __libc_memalign(size_t, size_t);
+extern "C" void __libc_free(void*);
+
+static std::atomic<bool> counting{false};
+static std::atomic<long> allocations{0};
+static void count() {
+  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
+}
+extern "C" void* malloc(size_t n) { count(); return __libc_malloc(n); }
+extern "C" void* calloc(size_t n, size_t m) { count(); return __libc_calloc(n, m); }
+extern "C" void* realloc(void* p, size_t n) { count(); return __libc_realloc(p, n); }
+extern "C" void* memalign(size_t a, size_t n) { count(); return __libc_memalign(a, n); }
+extern "C" void* aligned_alloc(size_t a, size_t n) { count(); return __libc_memalign(a, n); }
+extern "C" int posix_memalign(void** p, size_t a, size_t n) {
+  count();
+  *p = __libc_memalign(a, n);
+  return *p ? 0 : ENOMEM;
+}
+extern "C" void free(void* p) { __libc_free(p); }
+
+// ---- what rtapi_app and HAL provide to a module ------------------------------------------------
+static std::string messages;  // what the module printed
+static int hal_components = 0;
+extern "C" {
+void rtapi_print_msg(msg_level_t, const char* fmt, ...) {
+  char line[2048];
+  va_list ap;
+  va_start(ap, fmt);
+  std::vsnprintf(line, sizeof line, fmt, ap);
+  va_end(ap);
+  messages += line;
+}
+int hal_init(const char*) { return ++hal_components; }
+int hal_ready(int) { return 0; }
+int hal_exit(int) { return 0; }
+void* hal_malloc(long int size) { return std::calloc(1, static_cast<size_t>(size)); }
+int hal_pin_s32_new(const char*, hal_pin_dir_t, hal_s32_t** p, int) {
+  *p = static_cast<hal_s32_t*>(std::calloc(1, sizeof(hal_s32_t)));
+  return 0;
+}
+int hal_pin_u32_new(const char*, hal_pin_dir_t, hal_u32_t** p, int) {
+  *p = static_cast<hal_u32_t*>(std::calloc(1, sizeof(hal_u32_t)));
+  return 0;
+}
+}
+
+namespace {
+
+int failures = 0;
+void check(bool ok, const std::string& what) {
+  if (!ok) {
+    ++failures;
+    std::fprintf(stderr, "FAILED: %s\n", what.c_str());
+  }
+}
+
+using Forward = int (*)(const double*, EmcPose*, const KINEMATICS_FORWARD_FLAGS*, KINEMATICS_INVERSE_FLAGS*);
+using Inverse = int (*)(const EmcPose*, double*, const KINEMATICS_INVERSE_FLAGS*, KINEMATICS_FORWARD_FLAGS*);
+
+struct Module {
+  void* handle = nullptr;
+  char** config = nullptr;
+  int (*main)() = nullptr;
+  void (*exit)() = nullptr;
+  Forward forward = nullptr;
+  Inverse inverse = nullptr;
+  KINEMATICS_TYPE (*type)() = nullptr;
+  int (*switchable)() = nullptr;
+};
+
+template <class F>
+F symbol(void* h, const char* name) {
+  void* p = dlsym(h, name);
+  if (!p) std::fprintf(stderr, "harness: %s: not exported by the module\n", name);
+  return reinterpret_cast<F>(p);
+}
+
+/// rtapi_app_main with config=value; the return code and what the module printed.
+int load_with(Module& m, const std::string& value) {
+  static std::vector<std::string> keep;  // the module keeps the pointer, as rtapi_app's strings
+  keep.push_back(value);
+  *m.config = keep.back().data();
+  messages.clear();
+  return m.main();
+}
+
+EmcPose world_at(const Eigen::Vector3d& Q) {
+  EmcPose w;
+  std::memset(&w, 0, sizeof w);
+  w.tran.x = Q[0];
+  w.tran.y = Q[1];
+  w.tran.z = Q[2];
+  return w;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 4) {
+    std::fprintf(stderr, "usage: %s MODULE.so CONFIG.yaml WORK_DIR\n", argv[0]);
+    return 2;
+  }
+  const std::string module_path = argv[1], config_path = argv[2], work = argv[3];
+  Module m;
+  m.handle = dlopen(module_path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (!m.handle) {
+    std::fprintf(stderr, "harness: %s\n", dlerror());
+    return 1;
+  }
+  void** address = symbol<void**>(m.handle, "rtapi_info_address_config");
+  const char** type = symbol<const char**>(m.handle, "rtapi_info_type_config");
+  m.main = symbol<int (*)()>(m.handle, "rtapi_app_main");
+  m.exit = symbol<void (*)()>(m.handle, "rtapi_app_exit");
+  m.forward = symbol<Forward>(m.handle, "kinematicsForward");
+  m.inverse = symbol<Inverse>(m.handle, "kinematicsInverse");
+  m.type = symbol<KINEMATICS_TYPE (*)()>(m.handle, "kinematicsType");
+  m.switchable = symbol<int (*)()>(m.handle, "kinematicsSwitchable");
+  if (!address || !type || !m.main || !m.exit || !m.forward || !m.inverse || !m.type || !m.switchable) return 1;
+  check(std::strcmp(*type, "s") == 0, "config is a string parameter");
+  m.config = static_cast<char**>(*address);
+  check(m.type() == KINEMATICS_BOTH, "kinematicsType is KINEMATICS_BOTH");
+  check(m.switchable() == 0, "not switchable");
+  // Only LinuxCNC's names are exported: not the library's or yaml-cpp's.
+  check(dlsym(m.handle, "_ZN7tricept3app16load_config_fileERKNSt7__cxx1112basic_stringIcSt11char_traitsIcESaIcEEE") == nullptr,
+        "the config reader is not exported");
+
+  // Bad parameters: refused, one line naming the parameter and the reason.
+  const std::string bad_yaml = work + "/bad.yaml";
+  std::ofstream(bad_yaml) << "geometry: [1, 2\n";
+  struct Bad {
+    std::string value, expect;
+  };
+  const Bad bad[] = {{"", "config=: missing"},
+                     {work + "/missing.yaml", "config=" + work + "/missing.yaml: "},
+                     {bad_yaml, "config=" + bad_yaml + ":"}};
+  for (const Bad& b : bad) {
+    const int rc = load_with(m, b.value);
+    check(rc < 0, "config=" + b.value + " is refused (rc " + std::to_string(rc) + ")");
+    check(messages.rfind("tricept_kins: " + b.expect, 0) == 0 && messages.find('\n') == messages.size() - 1,
+          "config=" + b.value + ": one line starting 'tricept_kins: " + b.expect + "', got: " + messages);
+  }
+
+  // The machine.
+  check(load_with(m, config_path) == 0, "config=" + config_path + " loads: " + messages);
+  const tricept::app::Config config = tricept::app::load_config_file(config_path);
+  const tricept::Geometry<double>& g = config.model.geometry;
+  const tricept::Cube cube = config.cube.value_or(tricept::Cube{});
+
+  // Points over the cube, then beyond the stroke, then unreachable and singular ones.
+  std::mt19937_64 rng(20261218);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 2000; ++i)
+    points.push_back(cube.center + cube.side * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+  const std::size_t in_cube = points.size();
+  points.push_back(cube.center + Eigen::Vector3d(0, 0, 400));  // rods beyond the stroke: still kinematics
+  // No pose: the central joint itself (within the tool's reach of its axis), a point on the y
+  // axis through it (beta undetermined), a NaN, an infinity.
+  const Eigen::Vector3d c = g.central_joint;
+  std::vector<Eigen::Vector3d> unposed = {c, c + Eigen::Vector3d(0, 50, 0), Eigen::Vector3d(NAN, 0, 600),
+                                          Eigen::Vector3d(0, 0, INFINITY)};
+
+  std::vector<double> joints(3 * points.size());
+  std::vector<EmcPose> back(points.size()), cold(points.size());
+  std::vector<int> rc_inverse(points.size()), rc_forward(points.size()), rc_cold(points.size());
+  std::vector<int> rc_unposed(unposed.size()), rc_bad_joints(3);
+  std::vector<EmcPose> bad_world(3);
+  const double bad_joints[3][3] = {{0, 0, 0}, {NAN, 700, 700}, {1e6, 1, 1}};
+
+  allocations = 0;
+  counting = true;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const EmcPose w = world_at(points[i]);
+    rc_inverse[i] = m.inverse(&w, &joints[3 * i], nullptr, nullptr);
+    back[i] = world_at(points[i == 0 ? 0 : i - 1]);  // warm: the previous point
+    rc_forward[i] = m.forward(&joints[3 * i], &back[i], nullptr, nullptr);
+    cold[i] = world_at(Eigen::Vector3d(0, 0, 0));  // no pose there: the zero-tilt start
+    rc_cold[i] = m.forward(&joints[3 * i], &cold[i], nullptr, nullptr);
+  }
+  for (std::size_t i = 0; i < unposed.size(); ++i) {
+    const EmcPose w = world_at(unposed[i]);
+    double j[3] = {-1, -1, -1};
+    rc_unposed[i] = m.inverse(&w, j, nullptr, nullptr);
+  }
+  for (int i = 0; i < 3; ++i) {
+    bad_world[i] = world_at(cube.center);
+    rc_bad_joints[i] = m.forward(bad_joints[i], &bad_world[i], nullptr, nullptr);
+  }
+  counting = false;
+  const long during_kinematics = allocations.load();
+  // The counter's own check: one allocation under it is seen.
+  allocations = 0;
+  counting = true;
+  void* volatile probe = std::malloc(16);
+  counting = false;
+  std::free(probe);
+  check(allocations.load() == 1, "the counter sees a malloc (" + std::to_string(allocations.load()) + ")");
+  check(during_kinematics == 0, "no allocation in " + std::to_string(2 * points.size() + unposed.size() + 3) +
+                                    " kinematics calls (" + std::to_string(during_kinematics) + " seen)");
+
+  double worst_forward = 0.0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const tricept::InverseResult<double> ref = tricept::inverse_kinematics(g, points[i]);
+    const bool posed = ref.status == tricept::Status::ok || ref.status == tricept::Status::out_of_stroke;
+    check(posed && rc_inverse[i] == 0, "inverse at point " + std::to_string(i));
+    for (int k = 0; k < 3; ++k)
+      check(joints[3 * i + k] == ref.commanded[k], "joint " + std::to_string(k) + " at point " + std::to_string(i) +
+                                                        " is the library's commanded length");
+    check(i < in_cube || ref.status == tricept::Status::out_of_stroke, "the point beyond the stroke is out of stroke");
+    check(rc_forward[i] == 0 && rc_cold[i] == 0, "forward at point " + std::to_string(i));
+    for (const EmcPose* w : {&back[i], &cold[i]}) {
+      const double e = (Eigen::Vector3d(w->tran.x, w->tran.y, w->tran.z) - points[i]).norm();
+      worst_forward = std::max(worst_forward, e);
+      check(w->a == 0 && w->b == 0 && w->c == 0 && w->u == 0 && w->v == 0 && w->w == 0, "A B C U V W are 0");
+    }
+  }
+  check(worst_forward <= 1e-9, "forward returns to the point within 1e-9 mm (worst " + std::to_string(worst_forward) + " mm)");
+  for (std::size_t i = 0; i < unposed.size(); ++i) check(rc_unposed[i] == -1, "inverse fails at unposed point " + std::to_string(i));
+  for (int i = 0; i < 3; ++i) {
+    check(rc_bad_joints[i] == -1, "forward fails for bad joints " + std::to_string(i));
+    check(bad_world[i].tran.x == cube.center[0] && bad_world[i].tran.y == cube.center[1] && bad_world[i].tran.z == cube.center[2],
+          "a failed forward leaves the world as it was");
+  }
+  m.exit();
+  std::printf("tricept_kins: %zu points, %zu kinematics calls, %ld allocations, forward worst %.3g mm, %d failed checks\n",
+              points.size(), 2 * points.size() + unposed.size() + 3, during_kinematics, worst_forward, failures);
+  return failures == 0 ? 0 : 1;
+}

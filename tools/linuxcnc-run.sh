@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# tools/linuxcnc-run.sh CONFIG.yaml PROGRAM.ngc OUT.csv: LinuxCNC 2.9 itself, headless, runs
+# PROGRAM on the simulated Tricept of CONFIG (a tricept config, or `paper`) with the kinematics
+# module tricept_kins, and OUT gets the positions sampled during the run, one row per change of
+# LinuxCNC's status (about every 1 ms servo cycle):
+#   t [s], x y z (commanded axes [mm]), j0 j1 j2 (commanded joints: rod lengths A0 A1 A-1 [mm]),
+#   ax ay az, aj0 aj1 aj2 (the actual ones: the joints' feedback and its forward kinematics).
+# Exit 0 when the program ran to its end; 3 when LinuxCNC stopped it with an error (printed:
+# e.g. a move beyond a rod's stroke); 2 for bad arguments; 1 when LinuxCNC could not run.
+# Environment: TRICEPT_UNC (the command line; default build/tricept-unc, else on PATH),
+# TRICEPT_KINS (the module to run; default build/linuxcnc/tricept_kins.so, else the installed
+# one). LinuxCNC loads modules only from its modules folder: the module is copied there (root).
+# As root LinuxCNC's rtapi_app needs an unprivileged uid (RTAPI_UID, default 65534) and a socket
+# folder that uid can write (RTAPI_FIFO_PATH, here in the run's scratch folder).
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/.." && pwd)
+usage() { echo "usage: $0 CONFIG.yaml|paper PROGRAM.ngc OUT.csv" >&2; exit 2; }
+[ $# -eq 3 ] || usage
+config=$1 program=$2 out=$3
+[ "$config" = paper ] || [ -r "$config" ] || { echo "linuxcnc-run: $config: cannot read the config" >&2; exit 2; }
+[ -r "$program" ] || { echo "linuxcnc-run: $program: cannot read the program" >&2; exit 2; }
+[ -d "$(dirname "$out")" ] || { echo "linuxcnc-run: $out: no such folder" >&2; exit 2; }
+command -v linuxcnc > /dev/null || { echo "linuxcnc-run: linuxcnc not found (Debian: apt-get install linuxcnc-uspace)" >&2; exit 1; }
+unc=${TRICEPT_UNC:-$root/build/tricept-unc}
+[ -x "$unc" ] || unc=$(command -v tricept-unc) || { echo "linuxcnc-run: tricept-unc not found (TRICEPT_UNC)" >&2; exit 1; }
+modules=/usr/lib/linuxcnc/modules
+kins=${TRICEPT_KINS:-$root/build/linuxcnc/tricept_kins.so}
+if [ -f "$kins" ]; then
+  if ! cmp -s "$kins" "$modules/tricept_kins.so"; then
+    install -m 644 "$kins" "$modules/tricept_kins.so.part" && mv "$modules/tricept_kins.so.part" "$modules/tricept_kins.so" \
+      || { echo "linuxcnc-run: cannot install $kins into $modules (root?)" >&2; exit 1; }
+  fi
+elif [ ! -f "$modules/tricept_kins.so" ]; then
+  echo "linuxcnc-run: no tricept_kins.so (TRICEPT_KINS, or cmake --install with the prefix /usr)" >&2; exit 1
+fi
+work=$(mktemp -d /tmp/tricept-linuxcnc.XXXXXX)
+trap 'rm -rf "$work"' EXIT
+chmod 755 "$work"
+abs() { case $1 in /*) echo "$1" ;; *) echo "$PWD/$1" ;; esac; }
+/usr/bin/python3 "$here/linuxcnc/make_config.py" --tricept-unc "$unc" --config "$( [ "$config" = paper ] && echo paper || abs "$config")" \
+  --dir "$work" --display "$here/linuxcnc/drive.py" --program "$(abs "$program")" --out "$work/run.csv" --log "$work/run.log"
+chmod 777 "$work"  # rtapi_app (uid RTAPI_UID) binds its socket here
+export RTAPI_UID=${RTAPI_UID:-65534} RTAPI_FIFO_PATH=$work/rtapi_fifo
+# A run's own home folder: the linuxcnc script keeps its print and debug files there on failure.
+( cd "$work" && HOME=$work timeout 900 linuxcnc "$work/tricept.ini" > "$work/linuxcnc.out" 2>&1 ) || true
+if [ ! -f "$work/run.log" ]; then
+  echo "linuxcnc-run: LinuxCNC did not run the program; its output:" >&2
+  tail -n 30 "$work/linuxcnc.out" >&2
+  for f in "$work/linuxcnc_print.txt" "$work/linuxcnc_debug.txt"; do [ -f "$f" ] && tail -n 20 "$f" >&2; done
+  exit 1
+fi
+[ -f "$work/run.csv" ] && mv "$work/run.csv" "$out"
+outcome=$(cat "$work/run.log")
+if [ "$outcome" = ok ]; then
+  echo "linuxcnc-run: $program ran to its end: $(($(wc -l < "$out") - 1)) samples in $out"
+  exit 0
+fi
+echo "linuxcnc-run: $program: LinuxCNC stopped: ${outcome#error: }" >&2
+exit 3

@@ -1,0 +1,97 @@
+#!/usr/bin/python3
+"""A LinuxCNC 2.9 configuration (INI + HAL) for a Tricept driven by tricept_kins.
+
+Usage: make_config.py --tricept-unc PATH --config CONFIG --dir DIR [--program P --out CSV --log LOG]
+                      [--display SCRIPT]
+
+From the machine's config, through the command line (`cube --json`, `ik --json`):
+  - joints 0-2 the commanded lengths of A0, A1, A-1; their MIN_LIMIT and MAX_LIMIT the commanded
+    lengths at the stroke's ends (a calibrated machine's rod offsets and scales included), so that
+    LinuxCNC refuses a move that leaves the stroke;
+  - the home: every joint at its commanded length at the centre of the largest cube inside the
+    workspace (homed where it stands: HOME_SEARCH_VEL = 0, as a machine with absolute encoders);
+  - the axes' limits wide (the centre +- the longest stroke): the joints' are the machine's.
+Writes DIR/tricept.ini, DIR/tricept.hal, DIR/sim.var (empty), DIR/tool.tbl.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+
+HAL = """# tricept_kins on a simulated machine: each joint's command is its feedback.
+loadrt [KINS]KINEMATICS
+loadrt [EMCMOT]EMCMOT servo_period_nsec=[EMCMOT]SERVO_PERIOD num_joints=[KINS]JOINTS
+addf motion-command-handler servo-thread
+addf motion-controller servo-thread
+net j0 joint.0.motor-pos-cmd => joint.0.motor-pos-fb
+net j1 joint.1.motor-pos-cmd => joint.1.motor-pos-fb
+net j2 joint.2.motor-pos-cmd => joint.2.motor-pos-fb
+net estop-loop iocontrol.0.user-enable-out => iocontrol.0.emc-enable-in
+net tool-prep-loop iocontrol.0.tool-prepare => iocontrol.0.tool-prepared
+net tool-change-loop iocontrol.0.tool-change => iocontrol.0.tool-changed
+"""
+
+
+def run_json(cmd):
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode not in (0,):
+        sys.exit("make_config: %s: %s" % (" ".join(cmd), (p.stderr.strip() or "exit %d" % p.returncode)))
+    return json.loads(p.stdout)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--tricept-unc", required=True)
+    ap.add_argument("--config", required=True, help="the machine's config (YAML), or paper")
+    ap.add_argument("--dir", required=True)
+    ap.add_argument("--display", default="")
+    ap.add_argument("--program", default="")
+    ap.add_argument("--out", default="")
+    ap.add_argument("--log", default="")
+    a = ap.parse_args()
+    config = a.config if a.config == "paper" else os.path.abspath(a.config)
+    c_opt = [] if config == "paper" else ["-c", config]
+    cube = run_json([a.tricept_unc, "cube", "--json"] + c_opt)
+    centre = cube["cube"]["center"]
+    stroke = cube["stroke"]
+    limits = cube.get("commanded_stroke", [stroke, stroke, stroke])
+    ik = run_json([a.tricept_unc, "ik", "--json"] + c_opt + ["%.17g" % v for v in centre])
+    home = ik.get("commanded", ik["rods"])
+    reach = stroke[1]
+    lines = []
+    w = lines.append
+    w("# LinuxCNC 2.9: a Tricept with the kinematics module tricept_kins (docs/controller.md).")
+    w("# Written by tools/linuxcnc/make_config.py from %s." % config)
+    w("[EMC]\nVERSION = 1.1\nMACHINE = tricept\n")
+    w("[DISPLAY]\nDISPLAY = %s\n" % (a.display or "axis"))
+    w("[TASK]\nTASK = milltask\nCYCLE_TIME = 0.001\n")
+    w("[RS274NGC]\nPARAMETER_FILE = sim.var\n")
+    w("[EMCIO]\nEMCIO = io\nCYCLE_TIME = 0.100\nTOOL_TABLE = tool.tbl\n")
+    w("[EMCMOT]\nEMCMOT = motmod\nSERVO_PERIOD = 1000000\nCOMM_TIMEOUT = 1.0\n")
+    w("[HAL]\nHALFILE = tricept.hal\n")
+    w("[TRAJ]\nCOORDINATES = XYZ\nLINEAR_UNITS = mm\nANGULAR_UNITS = degree\n"
+      "DEFAULT_LINEAR_VELOCITY = 20\nMAX_LINEAR_VELOCITY = 50\nMAX_LINEAR_ACCELERATION = 500\n")
+    w("[KINS]\nJOINTS = 3\nKINEMATICS = tricept_kins config=%s\n" % config)
+    for k, axis in enumerate("XYZ"):
+        w("[AXIS_%s]\nMIN_LIMIT = %.6f\nMAX_LIMIT = %.6f\nMAX_VELOCITY = 50\nMAX_ACCELERATION = 500\n"
+          % (axis, centre[k] - reach, centre[k] + reach))
+    for i in range(3):
+        w("[JOINT_%d]\n# rod %s: commanded lengths [mm]; the limits are the stroke's ends\nTYPE = LINEAR\n"
+          "MIN_LIMIT = %.9f\nMAX_LIMIT = %.9f\nMAX_VELOCITY = 100\nMAX_ACCELERATION = 1000\n"
+          "FERROR = 1\nMIN_FERROR = 1\nHOME = %.9f\nHOME_OFFSET = %.9f\nHOME_SEARCH_VEL = 0\n"
+          "HOME_LATCH_VEL = 0\nHOME_SEQUENCE = 0\n" % (i, ["A0", "A1", "A-1"][i], limits[i][0], limits[i][1], home[i], home[i]))
+    if a.program or a.out or a.log:
+        w("[TRICEPT]\n# read by the display script tools/linuxcnc/drive.py\nPROGRAM = %s\nOUT = %s\nLOG = %s\n"
+          % (os.path.abspath(a.program), os.path.abspath(a.out), os.path.abspath(a.log)))
+    os.makedirs(a.dir, exist_ok=True)
+    with open(os.path.join(a.dir, "tricept.ini"), "w") as f:
+        f.write("\n".join(lines))
+    with open(os.path.join(a.dir, "tricept.hal"), "w") as f:
+        f.write(HAL)
+    open(os.path.join(a.dir, "sim.var"), "a").close()
+    open(os.path.join(a.dir, "tool.tbl"), "a").close()
+
+
+if __name__ == "__main__":
+    main()
