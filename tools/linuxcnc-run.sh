@@ -1,10 +1,16 @@
 #!/usr/bin/env bash
 # tools/linuxcnc-run.sh CONFIG.yaml PROGRAM.ngc OUT.csv: LinuxCNC 2.9 itself, headless, runs
 # PROGRAM on the simulated Tricept of CONFIG (a tricept config, or `paper`) with the kinematics
-# module tricept_kins, and OUT gets the positions sampled during the run, one row per change of
-# LinuxCNC's status (about every 1 ms servo cycle):
-#   t [s], x y z (commanded axes [mm]), j0 j1 j2 (commanded joints: rod lengths A0 A1 A-1 [mm]),
-#   ax ay az, aj0 aj1 aj2 (the actual ones: the joints' feedback and its forward kinematics).
+# module tricept_kins, and OUT gets what the servo thread computed in every cycle (1 ms) of the
+# program's run, sampled in the thread itself (HAL's sampler and halsampler):
+#   t [s], x y z: the axes' commanded position [mm] (axis.L.pos-cmd),
+#   j0 j1 j2: the joints' commands from the module's inverse kinematics of that position
+#     (joint.N.coarse-pos-cmd: the commanded lengths of A0 A1 A-1 [mm]),
+#   fj0 fj1 fj2: the joints' feedback (joint.N.pos-fb: the command after the joints'
+#     interpolation, a few cycles later: the simulated drives follow it exactly),
+#   line: the program's line that motion executes (motion.program-line; 0 outside the program).
+# OUT's name with .json: the outcome and LinuxCNC's status at the end (its commanded and actual
+# position: the forward kinematics of the joints' feedback).
 # Exit 0 when the program ran to its end; 3 when LinuxCNC stopped it with an error (printed:
 # e.g. a move beyond a rod's stroke); 2 for bad arguments; 1 when LinuxCNC could not run.
 # Environment: TRICEPT_UNC (the command line; default build/tricept-unc, else on PATH),
@@ -35,25 +41,39 @@ elif [ ! -f "$modules/tricept_kins.so" ]; then
   echo "linuxcnc-run: no tricept_kins.so (TRICEPT_KINS, or cmake --install with the prefix /usr)" >&2; exit 1
 fi
 work=$(mktemp -d /tmp/tricept-linuxcnc.XXXXXX)
-trap 'rm -rf "$work"' EXIT
+[ -n "${TRICEPT_LINUXCNC_KEEP:-}" ] || trap 'rm -rf "$work"' EXIT  # TRICEPT_LINUXCNC_KEEP=1: keep the scratch folder
 chmod 755 "$work"
 abs() { case $1 in /*) echo "$1" ;; *) echo "$PWD/$1" ;; esac; }
 /usr/bin/python3 "$here/linuxcnc/make_config.py" --tricept-unc "$unc" --config "$( [ "$config" = paper ] && echo paper || abs "$config")" \
-  --dir "$work" --display "$here/linuxcnc/drive.py" --program "$(abs "$program")" --out "$work/run.csv" --log "$work/run.log"
+  --dir "$work" --display "$here/linuxcnc/drive.py" --program "$(abs "$program")" --log "$work/run.json" --samples "$work/samples.txt"
 chmod 777 "$work"  # rtapi_app (uid RTAPI_UID) binds its socket here
 export RTAPI_UID=${RTAPI_UID:-65534} RTAPI_FIFO_PATH=$work/rtapi_fifo
 # A run's own home folder: the linuxcnc script keeps its print and debug files there on failure.
 ( cd "$work" && HOME=$work timeout 900 linuxcnc "$work/tricept.ini" > "$work/linuxcnc.out" 2>&1 ) || true
-if [ ! -f "$work/run.log" ]; then
+if [ ! -f "$work/run.json" ]; then
   echo "linuxcnc-run: LinuxCNC did not run the program; its output:" >&2
   tail -n 30 "$work/linuxcnc.out" >&2
   for f in "$work/linuxcnc_print.txt" "$work/linuxcnc_debug.txt"; do [ -f "$f" ] && tail -n 20 "$f" >&2; done
   exit 1
 fi
-[ -f "$work/run.csv" ] && mv "$work/run.csv" "$out"
-outcome=$(cat "$work/run.log")
+# halsampler's lines "N x y z j0 j1 j2 fj0 fj1 fj2 [um] LINE", one per servo cycle (1 ms), into
+# the CSV [mm], to 1e-9 mm.
+/usr/bin/python3 - "$work/samples.txt" "$out.part" <<'PY'
+import sys
+rows = [l.split() for l in open(sys.argv[1]) if l.strip()]
+with open(sys.argv[2], "w") as f:
+    f.write("t,x,y,z,j0,j1,j2,fj0,fj1,fj2,line\n")
+    n0 = int(rows[0][0]) if rows else 0
+    for r in rows:
+        if len(r) != 11:
+            sys.exit("linuxcnc-run: a sample line of %d fields" % len(r))
+        f.write("%.3f," % ((int(r[0]) - n0) * 1e-3) + ",".join("%.9f" % (float(v) * 1e-3) for v in r[1:10]) + "," + r[10] + "\n")
+PY
+mv "$out.part" "$out"
+cp "$work/run.json" "${out%.csv}.json"
+outcome=$(/usr/bin/python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["outcome"])' "$work/run.json")
 if [ "$outcome" = ok ]; then
-  echo "linuxcnc-run: $program ran to its end: $(($(wc -l < "$out") - 1)) samples in $out"
+  echo "linuxcnc-run: $program ran to its end: $(($(wc -l < "$out") - 1)) servo cycles in $out"
   exit 0
 fi
 echo "linuxcnc-run: $program: LinuxCNC stopped: ${outcome#error: }" >&2

@@ -1,10 +1,12 @@
 #!/usr/bin/python3
 """The display of a headless LinuxCNC run (tools/linuxcnc-run.sh): reset the estop, machine on,
-home, run [TRICEPT] PROGRAM in AUTO to its end, sampling the commanded and the actual positions of
-the axes and the joints at every change of the status (about every servo cycle), then write
-[TRICEPT] OUT as CSV and the outcome to [TRICEPT] LOG: "ok", or "error: " and LinuxCNC's message.
+home, run [TRICEPT] PROGRAM in AUTO to its end with the servo thread's sampler enabled (HAL,
+[TRICEPT] SAMPLES = 1), then write [TRICEPT] LOG (JSON): "outcome" ("ok", or "error: " and
+LinuxCNC's messages) and the status at the end (commanded and actual positions, the joints).
 LinuxCNC runs this as `drive.py -ini FILE` and stops when it returns."""
+import json
 import os
+import subprocess
 import sys
 import time
 
@@ -16,7 +18,7 @@ TIMEOUT = 600.0  # s: a run that takes longer is stopped (a hung run must not ha
 def main():
     ini_path = sys.argv[sys.argv.index("-ini") + 1]
     ini = linuxcnc.ini(ini_path)
-    program, out, log = (ini.find("TRICEPT", k) for k in ("PROGRAM", "OUT", "LOG"))
+    program, log = (ini.find("TRICEPT", k) for k in ("PROGRAM", "LOG"))
     s, c, e = linuxcnc.stat(), linuxcnc.command(), linuxcnc.error_channel()
     errors = []
 
@@ -29,9 +31,12 @@ def main():
             if kind in (linuxcnc.NML_ERROR, linuxcnc.OPERATOR_ERROR):
                 errors.append(text.strip())
 
+    state = {}
+
     def finish(outcome):
+        state["outcome"] = outcome
         with open(log + ".part", "w") as f:
-            f.write(outcome + "\n")
+            json.dump(state, f, indent=1)
         os.replace(log + ".part", log)
         c.state(linuxcnc.STATE_ESTOP)
         return 0
@@ -63,35 +68,32 @@ def main():
     drain()
     if errors:
         return finish("error: " + "; ".join(errors))
-    rows = []
+    sampling = ini.find("TRICEPT", "SAMPLES") == "1"
+    if sampling:
+        subprocess.run(["halcmd", "setp", "sampler.0.enable", "1"], check=True)
     t0 = time.monotonic()
     c.auto(linuxcnc.AUTO_RUN, 0)
     started = False
-    last = None
     while time.monotonic() - t0 < TIMEOUT:
         s.poll()
         drain()
-        sample = (tuple(s.position[:3]), tuple(s.joint_position[:3]), tuple(s.actual_position[:3]),
-                  tuple(s.joint_actual_position[:3]))
-        if sample != last:
-            rows.append((time.monotonic() - t0,) + sample[0] + sample[1] + sample[2] + sample[3])
-            last = sample
         if s.interp_state != linuxcnc.INTERP_IDLE:
             started = True
         elif started or time.monotonic() - t0 > 2.0:
             break
         if errors:
             break
-        time.sleep(0.0005)
+        time.sleep(0.002)
     else:
         errors.append("timed out: the program ran beyond %g s" % TIMEOUT)
+    time.sleep(0.05)  # the last cycles into the sampler
+    if sampling:
+        subprocess.run(["halcmd", "setp", "sampler.0.enable", "0"], check=True)
     s.poll()
     drain()
-    with open(out + ".part", "w") as f:
-        f.write("t,x,y,z,j0,j1,j2,ax,ay,az,aj0,aj1,aj2\n")
-        for r in rows:
-            f.write("%.6f," % r[0] + ",".join("%.17g" % v for v in r[1:]) + "\n")
-    os.replace(out + ".part", out)
+    state["position"] = list(s.position[:3])
+    state["actual_position"] = list(s.actual_position[:3])
+    state["joint_actual_position"] = list(s.joint_actual_position[:3])
     return finish("error: " + "; ".join(errors) if errors else "ok")
 
 

@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """A LinuxCNC 2.9 configuration (INI + HAL) for a Tricept driven by tricept_kins.
 
-Usage: make_config.py --tricept-unc PATH --config CONFIG --dir DIR [--program P --out CSV --log LOG]
-                      [--display SCRIPT]
+Usage: make_config.py --tricept-unc PATH --config CONFIG --dir DIR [--display SCRIPT]
+                      [--program P --log LOG.json --samples FILE]
 
 From the machine's config, through the command line (`cube --json`, `ik --json`):
   - joints 0-2 the commanded lengths of A0, A1, A-1; their MIN_LIMIT and MAX_LIMIT the commanded
@@ -32,6 +32,23 @@ net tool-prep-loop iocontrol.0.tool-prepare => iocontrol.0.tool-prepared
 net tool-change-loop iocontrol.0.tool-change => iocontrol.0.tool-changed
 """
 
+# Every servo cycle, after motion: the axes' commanded position, the joints' commands from the
+# inverse kinematics of that very position (coarse-pos-cmd: before the joints' interpolation,
+# which delays pos-cmd by a few cycles) and the joints' feedback, each in um (x 1000: halsampler
+# prints 6 decimals, so the file keeps 1e-9 mm). The display script enables it for the
+# program's run only. Last, the program's line that motion executes (motion.program-line).
+SAMPLER = """loadrt scale count=9
+loadrt sampler depth=65536 cfg=fffffffffs
+""" + "".join("addf scale.%d servo-thread\nsetp scale.%d.gain 1000\nnet s%d-in %s => scale.%d.in\n"
+              "net s%d-out scale.%d.out => sampler.0.pin.%d\n" % (k, k, k, pin, k, k, k, k)
+              for k, pin in enumerate(["axis.x.pos-cmd", "axis.y.pos-cmd", "axis.z.pos-cmd",
+                                       "joint.0.coarse-pos-cmd", "joint.1.coarse-pos-cmd", "joint.2.coarse-pos-cmd",
+                                       "joint.0.pos-fb", "joint.1.pos-fb", "joint.2.pos-fb"])) + """net line motion.program-line => sampler.0.pin.9
+addf sampler.0 servo-thread
+setp sampler.0.enable 0
+loadusr sh %s
+"""
+
 
 def run_json(cmd):
     p = subprocess.run(cmd, capture_output=True, text=True)
@@ -47,8 +64,8 @@ def main():
     ap.add_argument("--dir", required=True)
     ap.add_argument("--display", default="")
     ap.add_argument("--program", default="")
-    ap.add_argument("--out", default="")
     ap.add_argument("--log", default="")
+    ap.add_argument("--samples", default="", help="sample the servo thread into this file (halsampler)")
     a = ap.parse_args()
     config = a.config if a.config == "paper" else os.path.abspath(a.config)
     c_opt = [] if config == "paper" else ["-c", config]
@@ -81,14 +98,20 @@ def main():
           "MIN_LIMIT = %.9f\nMAX_LIMIT = %.9f\nMAX_VELOCITY = 100\nMAX_ACCELERATION = 1000\n"
           "FERROR = 1\nMIN_FERROR = 1\nHOME = %.9f\nHOME_OFFSET = %.9f\nHOME_SEARCH_VEL = 0\n"
           "HOME_LATCH_VEL = 0\nHOME_SEQUENCE = 0\n" % (i, ["A0", "A1", "A-1"][i], limits[i][0], limits[i][1], home[i], home[i]))
-    if a.program or a.out or a.log:
-        w("[TRICEPT]\n# read by the display script tools/linuxcnc/drive.py\nPROGRAM = %s\nOUT = %s\nLOG = %s\n"
-          % (os.path.abspath(a.program), os.path.abspath(a.out), os.path.abspath(a.log)))
+    if a.program or a.log:
+        w("[TRICEPT]\n# read by the display script tools/linuxcnc/drive.py\nPROGRAM = %s\nLOG = %s\nSAMPLES = %d\n"
+          % (os.path.abspath(a.program), os.path.abspath(a.log), 1 if a.samples else 0))
     os.makedirs(a.dir, exist_ok=True)
     with open(os.path.join(a.dir, "tricept.ini"), "w") as f:
         f.write("\n".join(lines))
     with open(os.path.join(a.dir, "tricept.hal"), "w") as f:
         f.write(HAL)
+        if a.samples:
+            script = os.path.join(os.path.abspath(a.dir), "sampler.sh")
+            f.write(SAMPLER % script)
+    if a.samples:
+        with open(script, "w") as f:  # halcmd keeps the quotes of a loadusr argument: a script
+            f.write("exec halsampler -t > '%s'\n" % os.path.abspath(a.samples))
     open(os.path.join(a.dir, "sim.var"), "a").close()
     open(os.path.join(a.dir, "tool.tbl"), "a").close()
 

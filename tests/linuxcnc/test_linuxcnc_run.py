@@ -1,0 +1,160 @@
+#!/usr/bin/python3
+"""LinuxCNC itself, headless, drives the simulated deviated machine (data/tricept-full-deviated.yaml:
+rod offsets and scales, so commanded and joint-to-joint lengths differ) through tricept_kins, by
+tools/linuxcnc-run.sh, which samples the servo thread every cycle (1 ms). Checks:
+  - the joints LinuxCNC commands in every cycle are the inverse kinematics of that cycle's axis
+    position: equal to the Python module's `Machine.ik` (the command line's `ik` to the bit) on
+    every sample and to `tricept-unc ik --json` on a few, within 1e-8 mm (the CSV keeps 1e-9 mm;
+    the module computes the same doubles, so only the file's rounding remains);
+  - the axes follow the programmed geometry (G0 and G1 lines, a G2 arc, a G3 helix, a G18 arc)
+    within 1e-7 mm on every sample of each line, and every move's end point is reached;
+  - LinuxCNC's own forward kinematics through the module (its actual position at the end, from the
+    joints' feedback) is the program's last point within 1e-9 mm;
+  - a program whose arc leaves the stroke between in-stroke end points is stopped by LinuxCNC's
+    soft limit on a joint (exit 3, its message), before the arc's end;
+  - rtapi_app refuses to load the module with a config that does not exist, with its message.
+Usage: test_linuxcnc_run.py ROOT BUILD WORK"""
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+root, build, work = sys.argv[1:4]
+sys.path.insert(0, os.path.join(build, "python"))
+import tricept  # noqa: E402
+
+config = os.path.join(root, "data", "tricept-full-deviated.yaml")
+unc = os.path.join(build, "tricept-unc")
+env = dict(os.environ, TRICEPT_UNC=unc, TRICEPT_KINS=os.path.join(build, "linuxcnc", "tricept_kins.so"))
+os.makedirs(work, exist_ok=True)
+failures = []
+
+
+def check(ok, what):
+    if not ok:
+        failures.append(what)
+        print("FAILED:", what, file=sys.stderr)
+
+
+def run(program_lines, name):
+    prog = os.path.join(work, name + ".ngc")
+    with open(prog, "w") as f:
+        f.write("\n".join(program_lines) + "\n")
+    out = os.path.join(work, name + ".csv")
+    for f in (out, out[:-4] + ".json"):
+        if os.path.exists(f):
+            os.remove(f)
+    p = subprocess.run([os.path.join(root, "tools", "linuxcnc-run.sh"), config, prog, out], env=env,
+                       capture_output=True, text=True, timeout=600)
+    print(name, "exit", p.returncode, p.stdout.strip(), p.stderr.strip())
+    return p, out
+
+
+machine = tricept.Machine.from_yaml(config)
+
+
+def check_kinematics(d, name):
+    ik = machine.ik(d[:, 1:4])
+    ok = np.asarray(ik.status) <= 1  # ok or out_of_stroke: a pose
+    check(ok.all(), "%s: every sampled position has a pose" % name)
+    err = np.abs(ik.commanded - d[:, 4:7]).max()
+    print("%s: %d cycles, joints against Machine.ik: worst %.3g mm" % (name, len(d), err))
+    check(err <= 1e-8, "%s: the commanded joints are the inverse kinematics of the axes (worst %.3g mm)" % (name, err))
+    for row in d[np.linspace(0, len(d) - 1, 5).astype(int)]:
+        j = json.loads(subprocess.run([unc, "ik", "--json", "-c", config] + ["%.9f" % v for v in row[1:4]],
+                                      capture_output=True, text=True).stdout)
+        e = max(abs(a - b) for a, b in zip(j["commanded"], row[4:7]))
+        check(e <= 1e-8, "%s: tricept-unc ik at (%g, %g, %g): %.3g mm from the joints" % (name, *row[1:4], e))
+
+
+# --- a program of lines, arcs and a helix, in stroke ------------------------------------------
+# Each move: (G-code, kind, end, extra): kinds "line"; "arc" with centre and plane normal axis;
+# the helix's z runs with the angle.
+moves = [
+    ("G0 X0 Y0 Z700", "line", (0, 0, 700), None),
+    ("G1 X40 Y0 Z700 F1500", "line", (40, 0, 700), None),
+    ("G1 X40 Y40 Z720", "line", (40, 40, 720), None),
+    ("G17 G2 X0 Y40 Z720 I-20 J0", "arc", (0, 40, 720), ((20, 40, 720), 2)),
+    ("G3 X-40 Y0 Z680 I0 J-40", "arc", (-40, 0, 680), ((0, 0, None), 2)),
+    ("G18 G2 X0 Z640 I40 K0", "arc", (0, 0, 640), ((0, 0, 680), 1)),
+    ("G17 G1 X0 Y0 Z680", "line", (0, 0, 680), None),
+]
+program = ["G21 G90 G61"] + [m[0] for m in moves] + ["M2"]
+p, out = run(program, "program")
+check(p.returncode == 0, "the program runs to its end (exit %d)" % p.returncode)
+if p.returncode == 0:
+    d = np.loadtxt(out, delimiter=",", skiprows=1)
+    check_kinematics(d, "program")
+    line = d[:, 10].astype(int)
+    starts = [np.array(d[0, 1:4])] + [np.array(m[2], float) for m in moves[:-1]]
+
+    def distance(k, pts):
+        """Distance of points from move k's geometry (a line, or the circle or helix of an arc)."""
+        code, kind, end, extra = moves[k]
+        start, end = starts[k], np.array(end, float)
+        if kind == "line":
+            u = (end - start) / np.linalg.norm(end - start)
+            rel = pts - start
+            return np.linalg.norm(rel - np.outer(rel @ u, u), axis=1)
+        (cx, cy, cz), normal = extra
+        c = np.array([cx, cy, cz if cz is not None else 0.0])
+        ax = [i for i in range(3) if i != normal]
+        r = np.hypot(*(start[ax] - c[ax]))
+        radial = np.abs(np.hypot(pts[:, ax[0]] - c[ax[0]], pts[:, ax[1]] - c[ax[1]]) - r)
+        if cz is None:  # the helix: z linear in the angle swept from the start
+            a0 = math.atan2(start[1] - c[1], start[0] - c[0])
+            a1 = np.unwrap([a0, math.atan2(end[1] - c[1], end[0] - c[0])])[1]
+            a = np.unwrap(np.concatenate([[a0], np.arctan2(pts[:, 1] - c[1], pts[:, 0] - c[0])]))[1:]
+            axial = np.abs(pts[:, 2] - (start[2] + (a - a0) / (a1 - a0) * (end[2] - start[2])))
+        else:
+            axial = np.abs(pts[:, normal] - c[normal])
+        return np.maximum(radial, axial)
+
+    # motion.program-line changes within a cycle of the move's start or end (a sample at rest on
+    # the previous move's end, or a step into the next one, carries either number): a sample of a
+    # line is on its move's geometry or on a neighbour's.
+    worst_path = 0.0
+    for k, (code, kind, end, extra) in enumerate(moves):
+        n = k + 2  # the program's line number
+        pts = d[line == n, 1:4]
+        check(len(pts) > 0, "line %d (%s) was executed" % (n, code))
+        if not len(pts):
+            continue
+        dist = np.min([distance(j, pts) for j in range(max(0, k - 1), min(len(moves), k + 2))], axis=0)
+        own = distance(k, pts)
+        check((own <= 1e-7).mean() >= 0.99, "line %d: its samples are on its own geometry (%.1f %%)" % (n, 100 * (own <= 1e-7).mean()))
+        worst = dist.max()
+        worst_path = max(worst_path, worst)
+        check(worst <= 1e-7, "line %d (%s): the axes within 1e-7 mm of its geometry (worst %.3g mm)" % (n, code, worst))
+        reach = np.linalg.norm(d[:, 1:4] - np.array(end, float), axis=1).min()
+        check(reach <= 1e-9, "line %d: its end point reached (closest %.3g mm)" % (n, reach))
+    print("program: the axes on the programmed geometry: worst %.3g mm" % worst_path)
+    status = json.load(open(out[:-4] + ".json"))
+    fk = np.linalg.norm(np.array(status["actual_position"]) - np.array(moves[-1][2], float))
+    print("program: LinuxCNC's actual position at the end (FK of the feedback) off the last point by %.3g mm" % fk)
+    check(fk <= 1e-9, "LinuxCNC's forward kinematics at the end is the last point (%.3g mm)" % fk)
+
+# --- an arc that leaves the stroke between in-stroke end points ------------------------------
+p, out = run(["G21 G90 G61", "G0 X0 Y0 Z700", "G1 X60 Y0 Z700 F3000", "G18 G3 X-60 Z700 I-60 K-50", "M2"], "beyond")
+check(p.returncode == 3, "the arc beyond the stroke is stopped by LinuxCNC (exit %d, want 3)" % p.returncode)
+check("soft limit" in p.stderr and "joint" in p.stderr, "LinuxCNC's soft-limit message: " + p.stderr.strip())
+if os.path.exists(out):
+    d = np.loadtxt(out, delimiter=",", skiprows=1)
+    check_kinematics(d, "beyond")
+    check(np.linalg.norm(d[:, 1:4] - np.array([-60, 0, 700]), axis=1).min() > 1.0, "the arc's end is not reached")
+
+# --- rtapi_app refuses a config that does not exist -------------------------------------------
+fifo = os.path.join(work, "fifo")
+os.chmod(work, 0o777)
+renv = dict(os.environ, RTAPI_UID=os.environ.get("RTAPI_UID", "65534"), RTAPI_FIFO_PATH=fifo)
+missing = os.path.join(work, "no-such-machine.yaml")
+p = subprocess.run(["rtapi_app", "load", "tricept_kins", "config=" + missing], env=renv, capture_output=True, text=True, timeout=60)
+subprocess.run(["rtapi_app", "exit"], env=renv, capture_output=True, timeout=60)
+want = "tricept_kins: config=%s: " % missing
+check(p.returncode != 0 and want in p.stderr, "rtapi_app refuses the module (exit %d): %s" % (p.returncode, p.stderr.strip()))
+
+print("%d failed checks" % len(failures))
+sys.exit(1 if failures else 0)
