@@ -187,6 +187,7 @@ endif()
 if(TARGET tricept_kins)
   add_executable(tricept_kins_harness linuxcnc/kins_harness.cpp)
   target_include_directories(tricept_kins_harness SYSTEM PRIVATE ${TRICEPT_LINUXCNC_INCLUDE_DIR})
+  target_include_directories(tricept_kins_harness PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(tricept_kins_harness PRIVATE USPACE RTAPI _GNU_SOURCE realtime SIM)
   target_link_libraries(tricept_kins_harness PRIVATE tricept_io tricept_kinematics ${CMAKE_DL_LIBS})
   target_compile_options(tricept_kins_harness PRIVATE -Wall -Wextra)
@@ -196,4 +197,18 @@ if(TARGET tricept_kins)
   add_test(NAME linuxcnc_module
            COMMAND tricept_kins_harness $<TARGET_FILE:tricept_kins> ${PROJECT_SOURCE_DIR}/data/tricept-full-deviated.yaml
                    ${CMAKE_CURRENT_BINARY_DIR}/kins-work)
+endif()
+# examples/linuxcnc is the generator's output for the paper's machine (no LinuxCNC needed).
+if(TRICEPT_BUILD_CLI AND Python_EXECUTABLE)
+  add_test(NAME linuxcnc_example COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/linuxcnc/check_example.py
+           ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tricept-unc> ${CMAKE_CURRENT_BINARY_DIR}/kins-work)
+endif()
+# LinuxCNC itself, headless, running programs on the module (tools/linuxcnc-run.sh): when the
+# module, the Python module and LinuxCNC are all there. As root (LinuxCNC loads modules from its
+# own folder only, where the run installs the module); exit 77 (skipped) otherwise.
+find_program(TRICEPT_LINUXCNC_EXECUTABLE linuxcnc)
+if(TARGET tricept_kins AND TARGET tricept_python AND TRICEPT_LINUXCNC_EXECUTABLE)
+  add_test(NAME linuxcnc_run COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/linuxcnc/test_linuxcnc_run.py
+           ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/linuxcnc-work)
+  set_tests_properties(linuxcnc_run PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RESOURCE_LOCK linuxcnc)
 endif()

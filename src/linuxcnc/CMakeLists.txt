@@ -2,13 +2,17 @@
 # are found (Debian 12: linuxcnc-uspace-dev). The flags are those of a LinuxCNC user-space (uspace)
 # module; it is loaded into rtapi_app by `loadrt tricept_kins config=FILE` ([KINS] KINEMATICS).
 find_path(TRICEPT_LINUXCNC_INCLUDE_DIR kinematics.h PATHS /usr/include/linuxcnc /usr/local/include/linuxcnc NO_DEFAULT_PATH)
-set(TRICEPT_WITH_LINUXCNC_DEFAULT OFF)
-if(TRICEPT_LINUXCNC_INCLUDE_DIR)
-  set(TRICEPT_WITH_LINUXCNC_DEFAULT ON)
+# AUTO (the default) decides at every configure, so that a build configured before LinuxCNC was
+# installed gains the module when it is reconfigured after.
+set(TRICEPT_WITH_LINUXCNC AUTO CACHE STRING "Build the LinuxCNC kinematics module tricept_kins: ON, OFF, or AUTO (when LinuxCNC's headers are found)")
+set_property(CACHE TRICEPT_WITH_LINUXCNC PROPERTY STRINGS AUTO ON OFF)
+if(TRICEPT_WITH_LINUXCNC STREQUAL "AUTO")
+  set(with_linuxcnc ${TRICEPT_LINUXCNC_INCLUDE_DIR})
+else()
+  set(with_linuxcnc ${TRICEPT_WITH_LINUXCNC})
 endif()
-option(TRICEPT_WITH_LINUXCNC "Build the LinuxCNC kinematics module tricept_kins" ${TRICEPT_WITH_LINUXCNC_DEFAULT})
-if(NOT TRICEPT_WITH_LINUXCNC)
-  message(STATUS "LinuxCNC module: not built (LinuxCNC's headers not found; Debian: apt-get install linuxcnc-uspace-dev)")
+if(NOT with_linuxcnc)
+  message(STATUS "LinuxCNC module: not built (TRICEPT_WITH_LINUXCNC=${TRICEPT_WITH_LINUXCNC}; Debian: apt-get install linuxcnc-uspace-dev)")
   return()
 endif()
 if(NOT TRICEPT_LINUXCNC_INCLUDE_DIR)

@@ -24,12 +24,7 @@
 #include <string>
 #include <vector>
 
-#include "emcpos.h"
-extern "C" {
-#include "hal.h"
-#include "kinematics.h"
-#include "rtapi.h"
-}
+#include "linuxcnc/module_host.hpp"
 
 #include "io/config.hpp"
 #include "tricept/kinematics.hpp"
@@ -58,32 +53,6 @@ extern "C" int posix_memalign(void** p, size_t a, size_t n) {
 }
 extern "C" void free(void* p) { __libc_free(p); }
 
-// ---- what rtapi_app and HAL provide to a module ------------------------------------------------
-static std::string messages;  // what the module printed
-static int hal_components = 0;
-extern "C" {
-void rtapi_print_msg(msg_level_t, const char* fmt, ...) {
-  char line[2048];
-  va_list ap;
-  va_start(ap, fmt);
-  std::vsnprintf(line, sizeof line, fmt, ap);
-  va_end(ap);
-  messages += line;
-}
-int hal_init(const char*) { return ++hal_components; }
-int hal_ready(int) { return 0; }
-int hal_exit(int) { return 0; }
-void* hal_malloc(long int size) { return std::calloc(1, static_cast<size_t>(size)); }
-int hal_pin_s32_new(const char*, hal_pin_dir_t, hal_s32_t** p, int) {
-  *p = static_cast<hal_s32_t*>(std::calloc(1, sizeof(hal_s32_t)));
-  return 0;
-}
-int hal_pin_u32_new(const char*, hal_pin_dir_t, hal_u32_t** p, int) {
-  *p = static_cast<hal_u32_t*>(std::calloc(1, sizeof(hal_u32_t)));
-  return 0;
-}
-}
-
 namespace {
 
 int failures = 0;
@@ -92,36 +61,6 @@ void check(bool ok, const std::string& what) {
     ++failures;
     std::fprintf(stderr, "FAILED: %s\n", what.c_str());
   }
-}
-
-using Forward = int (*)(const double*, EmcPose*, const KINEMATICS_FORWARD_FLAGS*, KINEMATICS_INVERSE_FLAGS*);
-using Inverse = int (*)(const EmcPose*, double*, const KINEMATICS_INVERSE_FLAGS*, KINEMATICS_FORWARD_FLAGS*);
-
-struct Module {
-  void* handle = nullptr;
-  char** config = nullptr;
-  int (*main)() = nullptr;
-  void (*exit)() = nullptr;
-  Forward forward = nullptr;
-  Inverse inverse = nullptr;
-  KINEMATICS_TYPE (*type)() = nullptr;
-  int (*switchable)() = nullptr;
-};
-
-template <class F>
-F symbol(void* h, const char* name) {
-  void* p = dlsym(h, name);
-  if (!p) std::fprintf(stderr, "harness: %s: not exported by the module\n", name);
-  return reinterpret_cast<F>(p);
-}
-
-/// rtapi_app_main with config=value; the return code and what the module printed.
-int load_with(Module& m, const std::string& value) {
-  static std::vector<std::string> keep;  // the module keeps the pointer, as rtapi_app's strings
-  keep.push_back(value);
-  *m.config = keep.back().data();
-  messages.clear();
-  return m.main();
 }
 
 EmcPose world_at(const Eigen::Vector3d& Q) {
@@ -141,23 +80,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string module_path = argv[1], config_path = argv[2], work = argv[3];
-  Module m;
-  m.handle = dlopen(module_path.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (!m.handle) {
-    std::fprintf(stderr, "harness: %s\n", dlerror());
-    return 1;
-  }
-  void** address = symbol<void**>(m.handle, "rtapi_info_address_config");
-  const char** type = symbol<const char**>(m.handle, "rtapi_info_type_config");
-  m.main = symbol<int (*)()>(m.handle, "rtapi_app_main");
-  m.exit = symbol<void (*)()>(m.handle, "rtapi_app_exit");
-  m.forward = symbol<Forward>(m.handle, "kinematicsForward");
-  m.inverse = symbol<Inverse>(m.handle, "kinematicsInverse");
-  m.type = symbol<KINEMATICS_TYPE (*)()>(m.handle, "kinematicsType");
-  m.switchable = symbol<int (*)()>(m.handle, "kinematicsSwitchable");
-  if (!address || !type || !m.main || !m.exit || !m.forward || !m.inverse || !m.type || !m.switchable) return 1;
-  check(std::strcmp(*type, "s") == 0, "config is a string parameter");
-  m.config = static_cast<char**>(*address);
+  module_host::Module m(module_path);
+  if (!m.ok) return 1;
+  check(std::strcmp(m.config_type, "s") == 0, "config is a string parameter");
   check(m.type() == KINEMATICS_BOTH, "kinematicsType is KINEMATICS_BOTH");
   check(m.switchable() == 0, "not switchable");
   // Only LinuxCNC's names are exported: not the library's or yaml-cpp's.
@@ -174,14 +99,14 @@ int main(int argc, char** argv) {
                      {work + "/missing.yaml", "config=" + work + "/missing.yaml: "},
                      {bad_yaml, "config=" + bad_yaml + ":"}};
   for (const Bad& b : bad) {
-    const int rc = load_with(m, b.value);
+    const int rc = m.load(b.value);
     check(rc < 0, "config=" + b.value + " is refused (rc " + std::to_string(rc) + ")");
-    check(messages.rfind("tricept_kins: " + b.expect, 0) == 0 && messages.find('\n') == messages.size() - 1,
-          "config=" + b.value + ": one line starting 'tricept_kins: " + b.expect + "', got: " + messages);
+    check(module_host::messages.rfind("tricept_kins: " + b.expect, 0) == 0 && module_host::messages.find('\n') == module_host::messages.size() - 1,
+          "config=" + b.value + ": one line starting 'tricept_kins: " + b.expect + "', got: " + module_host::messages);
   }
 
   // The machine.
-  check(load_with(m, config_path) == 0, "config=" + config_path + " loads: " + messages);
+  check(m.load(config_path) == 0, "config=" + config_path + " loads: " + module_host::messages);
   const tricept::app::Config config = tricept::app::load_config_file(config_path);
   const tricept::Geometry<double>& g = config.model.geometry;
   const tricept::Cube cube = config.cube.value_or(tricept::Cube{});

@@ -23,6 +23,9 @@ import sys
 import numpy as np
 
 root, build, work = sys.argv[1:4]
+if not os.access("/usr/lib/linuxcnc/modules", os.W_OK):
+    print("skipped: the run installs tricept_kins.so into /usr/lib/linuxcnc/modules (root)")
+    sys.exit(77)
 sys.path.insert(0, os.path.join(build, "python"))
 import tricept  # noqa: E402
 
