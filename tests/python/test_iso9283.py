@@ -106,3 +106,26 @@ def test_a_calibrated_machine_is_predicted_more_accurate(tmp_path):
         # What is still unknown of a calibrated machine: its AP is a fraction of an uncalibrated one's.
         assert b["predicted"]["AP"]["P"]["median"] < 0.5 * a["predicted"]["AP"]["P"]["median"]
         assert a["predicted"]["RP"]["high"] == 0.0  # no repeatability inputs in these configs
+
+
+def test_python_iso9283_is_the_command_lines_document(tmp_path):
+    """Machine.iso9283 goes through the same application function: the prediction's document and
+    the evaluation's (a failed verdict included: exit 3 on the command line, a document in Python)
+    equal the command line's to the bit."""
+    from conftest import DATA, assert_same_document
+    import tricept
+    m = tricept.Machine.from_yaml(DATA / "tricept-paper.yaml")
+    cli = run_cli("iso9283", "-c", DATA / "tricept-paper.yaml", "--machines", 40, "--cycles", 10, "--seed", 3)
+    py = m.iso9283(machines=40, cycles=10, seed=3)
+    assert_same_document(py, cli, skip=("config",))
+    c = np.array([p["commanded"] for p in cli["poses"]])
+    rng = np.random.default_rng(1)
+    x = c[:, None, :] + rng.normal(0, 0.003, (5, 12, 3))
+    meas = tmp_path / "cycles.csv"
+    write_cycles(meas, x)
+    cli = run_cli("iso9283", "-c", DATA / "tricept-paper.yaml", "--machines", 40, "--cycles", 10, "--evaluate", meas,
+                  "--spec-rp", 1, check_codes=(3,))
+    py = m.iso9283(machines=40, cycles=10, evaluate=meas, spec_rp_um=1)
+    assert_same_document(py, cli, skip=("config",))
+    with pytest.raises(ValueError):
+        m.iso9283(cycles=1)

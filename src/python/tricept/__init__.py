@@ -360,6 +360,20 @@ class Machine:
                                                 random_plans=int(random_plans), frame=str(frame),
                                                 out=os.fspath(out) if out is not None else "")))
 
+    def iso9283(self, cube: str = "largest", plane: int = 1, cycles: int = 30, machines: int = 1000, seed: int = 1,
+                threads: int = 0, evaluate: Optional[str | os.PathLike] = None, bootstrap: int = 2000,
+                spec_ap_um: float = 0.0, spec_rp_um: float = 0.0) -> dict:
+        """`tricept-unc iso9283 --json` (docs/acceptance.md): ISO 9283 pose accuracy AP and
+        repeatability RP at the test cube's five poses (and AD, RD between two of them), predicted
+        for `machines` machines built to the config, each tested `cycles` times; with `evaluate`
+        (a CSV of measured cycles, pose,cycle,x,y,z), the measured figures beside the prediction,
+        with bootstrap 95 % intervals, and the verdict against `spec_ap_um`, `spec_rp_um` when
+        given (in the document: a failed verdict is not an exception)."""
+        o = _options(_tricept.Iso9283Options, cube=str(cube), plane=int(plane), cycles=int(cycles), machines=int(machines),
+                     seed=int(seed), threads=int(threads), evaluate=os.fspath(evaluate) if evaluate is not None else "",
+                     bootstrap=int(bootstrap), spec_ap_um=float(spec_ap_um), spec_rp_um=float(spec_rp_um))
+        return _document(self._m._iso9283(o))
+
     def report(self, out: str | os.PathLike, calibration: Optional[str | os.PathLike] = None, certify: bool = False,
                certify_tol: float = 1e-3, mc_trials: int = 100000, pdf: Optional[str | os.PathLike] = None,
                tolerance_um: float = 0.0) -> str:
