@@ -228,6 +228,12 @@ struct SimulateOptions {
   TrackerOptions tracker;
   std::string temperature_range;        ///< "T1,T2" [degC]: each pose's temperature uniform in it
   double reference_temperature = 20.0;  ///< [degC]
+  /// ISO 9283 cycles instead of calibration poses: the test poses P1-P5 of the nominal config's
+  /// test cube (`iso_cube`, `iso_plane`, as `iso9283`), visited `iso_cycles` times.
+  bool iso9283 = false;
+  int iso_cycles = 30;
+  std::string iso_cube = "largest";
+  int iso_plane = 1;
   std::string out;
 };
 Result simulate(const Config& nominal, const SimulateOptions& o);

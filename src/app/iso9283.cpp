@@ -20,22 +20,23 @@
 #include "tricept/workspace/inscribed_cube.hpp"
 
 namespace tricept::app {
-namespace {
 
-const char* const kPoseNames[kIsoPoses] = {"P1", "P2", "P3", "P4", "P5"};
-
-Cube test_cube(const Config& config, const Iso9283Options& o) {
-  if (o.cube == "config") {
-    require_cube(config, "iso9283 --cube config");
+Cube iso9283_test_cube(const Config& config, const std::string& which, const std::string& where) {
+  if (which == "config") {
+    require_cube(config, where + " --cube config");
     return *config.cube;
   }
   InscribedCubeOptions io;
   io.cancel = interrupt_flag();
   const InscribedCube r = largest_inscribed_cube(config.model.geometry, io);
   throw_if_interrupted();
-  require_status(r.status, "iso9283: the largest cube (the rods at mid-stroke)");
+  require_status(r.status, where + ": the largest cube (the rods at mid-stroke)");
   return r.cube;
 }
+
+namespace {
+
+const char* const kPoseNames[kIsoPoses] = {"P1", "P2", "P3", "P4", "P5"};
 
 nlohmann::ordered_json spread_json(const IsoSpread& s) {
   return {{"mean", s.mean}, {"median", s.median}, {"p95", s.p95}, {"low", s.low}, {"high", s.high}};
@@ -118,7 +119,7 @@ Result iso9283(const Config& config, const Iso9283Options& o) {
   check_bounds("--spec-rp", o.spec_rp_um, bounds::iso_spec);
   if (o.evaluate.empty() && (o.spec_ap_um > 0.0 || o.spec_rp_um > 0.0))
     throw UsageError("iso9283: --spec-ap and --spec-rp judge measurements: give them with --evaluate MEAS.csv");
-  const Cube cube = test_cube(config, o);
+  const Cube cube = iso9283_test_cube(config, o.cube, "iso9283");
   const std::array<Eigen::Vector3d, kIsoPoses> P = iso9283_poses(cube, o.plane);
   Iso9283PredictionOptions po;
   po.cycles = o.cycles;

@@ -14,4 +14,8 @@ namespace tricept::app {
 /// The config's workspace.cube; throws ConfigError naming `command` when the config has none.
 const Cube& require_cube(const Config& config, const std::string& command);
 
+/// ISO 9283's test cube: `which` "largest" (the largest cube in the stroke-limited workspace,
+/// 6.2) or "config" (the config's workspace.cube); `where` names the command in errors.
+Cube iso9283_test_cube(const Config& config, const std::string& which, const std::string& where);
+
 }  // namespace tricept::app

@@ -9,14 +9,84 @@
 #include "app/options.hpp"
 #include "io/output.hpp"
 #include "io/staging.hpp"
+#include "tricept/acceptance/iso9283.hpp"
 #include "tricept/calibration/simulate.hpp"
+#include "tricept/kinematics/forward.hpp"
 #include "tricept/kinematics/inverse.hpp"
+#include "tricept/model/parameters.hpp"
+#include "tricept/uncertainty/input_sampler.hpp"
+#include "tricept/uncertainty/random.hpp"
 
 namespace tricept::app {
+
+namespace {
+
+/// simulate --iso9283: the true machine, commanded by the nominal inverse kinematics of the test
+/// poses, cycle by cycle (P1 to P5 in each), its per-move inputs (the truth's `repeatability`
+/// section) drawn at every move, the instrument's noise added to each coordinate. One random
+/// stream a move (seeded, in the test's order).
+std::string iso9283_cycles(const Config& nominal, const Config& truth, const SimulateOptions& o) {
+  check_bounds("--cycles", o.iso_cycles, bounds::iso_cycles);
+  check_bounds("--plane", o.iso_plane, bounds::iso_plane);
+  if (o.iso_cube != "largest" && o.iso_cube != "config")
+    throw UsageError("simulate: --cube: expected largest or config, got '" + o.iso_cube + "'");
+  if (o.poses > 0 || !o.plan.empty() || o.frame != "machine" || !o.registration.empty() || o.outliers > 0.0 ||
+      !o.temperature_range.empty() || tracker_from_options(o.tracker, "simulate"))
+    throw UsageError("simulate --iso9283: the test's poses and the machine frame only (no --poses, --plan, --frame instrument, "
+                     "--registration, --outliers, --tracker, --temperature-range)");
+  const Cube cube = iso9283_test_cube(nominal, o.iso_cube, "simulate --iso9283");
+  const std::array<Eigen::Vector3d, kIsoPoses> P = iso9283_poses(cube, o.iso_plane);
+  const Geometry<double>& g_nominal = nominal.model.geometry;
+  const Geometry<double>& g_true = truth.model.geometry;
+  const ErrorModel& per_move = truth.repeatability;
+  const detail::InputSampler sampler(per_move, truth.repeatability_distributions);
+  const auto D_move = per_move.directions();
+  std::array<Eigen::Vector3d, kIsoPoses> commanded;
+  std::array<Pose<double>, kIsoPoses> start;
+  for (int k = 0; k < kIsoPoses; ++k) {
+    const InverseResult<double> ik = inverse_kinematics(g_nominal, P[static_cast<std::size_t>(k)]);
+    require_status(ik.status, format("simulate --iso9283: pose P%d (%g, %g, %g) mm", k + 1, P[static_cast<std::size_t>(k)][0],
+                                     P[static_cast<std::size_t>(k)][1], P[static_cast<std::size_t>(k)][2]));
+    commanded[static_cast<std::size_t>(k)] = ik.commanded;
+    start[static_cast<std::size_t>(k)] = ik.pose;
+  }
+  std::string text = format("# tricept-unc simulate --iso9283: truth %s (%d per-move inputs), nominal %s, cube %s (centre %.6f, %.6f, "
+                            "%.6f mm, side %.6f mm), plane %d, %d cycles, noise %g mm, seed %llu\n",
+                            o.truth.c_str(), per_move.size(), nominal.source.c_str(), o.iso_cube.c_str(), cube.center[0], cube.center[1],
+                            cube.center[2], cube.side, o.iso_plane, o.iso_cycles, o.noise, static_cast<unsigned long long>(o.seed));
+  text += "pose,cycle,x,y,z\n";
+  for (int j = 0; j < o.iso_cycles; ++j)
+    for (int k = 0; k < kIsoPoses; ++k) {
+      TrialRng rng(o.seed, static_cast<std::uint64_t>(j) * kIsoPoses + static_cast<std::uint64_t>(k));
+      ParameterVector<double> theta = ParameterVector<double>::Zero();
+      if (per_move.size() > 0) theta = D_move * sampler.draw_inputs(rng);
+      const Geometry<double> g = perturbed_geometry(g_true, theta);
+      const ForwardResult<double> fk =
+          forward_kinematics(g, joint_lengths_of_commanded(g, commanded[static_cast<std::size_t>(k)]), start[static_cast<std::size_t>(k)]);
+      if (fk.status != Status::ok && fk.status != Status::out_of_stroke)
+        throw KinematicsError(format("simulate --iso9283: the true machine has no pose at P%d, cycle %d (%s)", k + 1, j + 1,
+                                     std::string(to_string(fk.status)).c_str()));
+      const Eigen::Vector3d x = fk.point + o.noise * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal());
+      text += format("P%d,%d,%.9f,%.9f,%.9f\n", k + 1, j + 1, x[0], x[1], x[2]);
+    }
+  return text;
+}
+
+}  // namespace
 
 Result simulate(const Config& nominal, const SimulateOptions& o) {
   Result result;
   if (o.truth.empty()) throw UsageError("simulate: --truth CONFIG is required");
+  if (o.iso9283) {
+    check_bounds("--noise", o.noise, bounds::noise);
+    const Config truth = load_config_file(o.truth);
+    const std::string text = iso9283_cycles(nominal, truth, o);
+    if (o.out.empty() || o.out == "-")
+      result.text += text;
+    else
+      write_file_atomic(o.out, text);
+    return finish(result, kExitOk);
+  }
   if (o.poses != 0) check_bounds("--poses", o.poses, bounds::simulate_poses);
   check_bounds("--noise", o.noise, bounds::noise);
   check_bounds("--outliers", o.outliers, bounds::outliers);

@@ -248,6 +248,14 @@ void setup_simulate(CLI::App& app, Action& action) {
   sub->add_option("--reference-temperature", o->reference_temperature, "[degC] the temperature of the truth's geometry")
       ->check(in_range(app::bounds::temperature))
       ->capture_default_str();
+  sub->add_flag("--iso9283", o->iso9283, "ISO 9283 cycles (pose,cycle,x,y,z) at the test poses instead of calibration poses (docs/acceptance.md)");
+  sub->add_option("--cycles", o->iso_cycles, "with --iso9283: cycles (ISO 9283: 30)")->check(in_range(app::bounds::iso_cycles))->capture_default_str();
+  sub->add_option("--cube", o->iso_cube, "with --iso9283: the test cube, largest or config (as iso9283's)")
+      ->check(CLI::IsMember(app::members::iso_cubes))
+      ->capture_default_str();
+  sub->add_option("--plane", o->iso_plane, "with --iso9283: the measuring plane, 1-6 (as iso9283's)")
+      ->check(in_range(app::bounds::iso_plane))
+      ->capture_default_str();
   sub->add_option("--out,-o", o->out, "output CSV (default: stdout)");
   sub->callback([c, &action] { action = [c](const std::string&) { return run_simulate(*c); }; });
 }

@@ -129,3 +129,51 @@ def test_python_iso9283_is_the_command_lines_document(tmp_path):
     assert_same_document(py, cli, skip=("config",))
     with pytest.raises(ValueError):
         m.iso9283(cycles=1)
+
+
+def test_simulate_iso9283_measures_the_true_machine(tmp_path):
+    """simulate --iso9283 of a known machine: without per-move inputs and with a 1e-9 mm
+    instrument, every cycle is the true machine's FK of the nominal IK of the test pose (computed
+    here with the Python module), so AP is that deviation (to the file's 1e-9 mm) and RP is ~0;
+    with per-move inputs, the mean RP of 30 simulated tests agrees with iso9283's predicted mean
+    within 3 standard errors (two independent paths: simulate's loop and the prediction's)."""
+    from conftest import DATA
+    import tricept
+    full, deviated = DATA / "tricept-full.yaml", DATA / "tricept-full-deviated.yaml"
+    out = tmp_path / "cycles.csv"
+    subprocess.run([CLI, "simulate", "-c", full, "--truth", deviated, "--iso9283", "--cycles", "5", "--noise", "1e-9",
+                    "-o", out], check=True)
+    rows = [l.split(",") for l in out.read_text().splitlines() if l and not l.startswith("#")][1:]
+    assert len(rows) == 25 and [r[0] for r in rows[:5]] == POSES
+    pred = run_cli("iso9283", "-c", full, "--machines", 20)
+    c = np.array([p["commanded"] for p in pred["poses"]])
+    nominal, truth = tricept.Machine.from_yaml(full), tricept.Machine.from_yaml(deviated)
+    reached = truth.fk(nominal.ik(c).commanded).point
+    x = np.array([[float(v) for v in r[2:5]] for r in rows]).reshape(5, 5, 3).transpose(1, 0, 2)  # (pose, cycle, 3)
+    for k in range(5):
+        ap, ap_p, rp = figures(x[k], c[k])
+        assert np.abs(ap - (reached[k] - c[k])).max() <= 1e-8
+        assert 5e-3 < ap_p  # the deviated machine is some um off
+        assert rp <= 1e-7
+    ex = DATA.parent / "examples" / "iso9283" / "tricept-repeatability.yaml"
+    pred = run_cli("iso9283", "-c", ex, "--machines", 400)
+    rp = []
+    for seed in range(1, 31):
+        subprocess.run([CLI, "simulate", "-c", ex, "--truth", ex, "--iso9283", "--noise", "1e-9", "--seed", str(seed), "-o", out],
+                       check=True)
+        rows = [l.split(",") for l in out.read_text().splitlines() if l and not l.startswith("#")][1:]
+        x = np.array([[float(v) for v in r[2:5]] for r in rows]).reshape(30, 5, 3).transpose(1, 0, 2)
+        rp.append([figures(x[k], x[k].mean(axis=0))[2] for k in range(5)])  # RP does not use the commanded
+    rp = np.array(rp)
+    for k in range(5):
+        p = pred["poses"][k]["predicted"]["RP"]
+        se = (p["high"] - p["low"]) / (2 * 1.96) / np.sqrt(len(rp))
+        print("RP of P%d: simulated mean %.6f mm, predicted %.6f mm, standard error %.2g mm" % (k + 1, rp[:, k].mean(), p["mean"], se))
+        assert abs(rp[:, k].mean() - p["mean"]) <= 3 * se, (k, rp[:, k].mean(), p["mean"], se)
+
+
+def test_simulate_iso9283_refuses_other_modes():
+    for extra in (["--poses", "10"], ["--frame", "instrument"], ["--outliers", "0.1"]):
+        p = subprocess.run([CLI, "simulate", "--truth", str(__import__("conftest").DATA / "tricept-full.yaml"), "--iso9283", *extra],
+                           capture_output=True, text=True)
+        assert p.returncode == 2 and p.stderr.count("\n") == 1 and "--iso9283" in p.stderr, p.stderr
