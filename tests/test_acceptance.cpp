@@ -1,6 +1,7 @@
 // ISO 9283 (tricept/acceptance/iso9283.hpp): the test poses by construction, the figures on
 // hand-computed cases, E|N(0, C)| against its closed form and Monte Carlo, and the prediction:
-// RP's Monte Carlo against the linear value, RP = 0 exactly without per-move inputs.
+// RP's Monte Carlo against the linear value, RP = 0 exactly without per-move inputs; ISO 230-2
+// (tricept/acceptance/iso230_2.hpp): the figures on hand-computed deviations, R_i against 4 c4 sigma.
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -153,4 +154,99 @@ TEST_CASE("ISO 9283 prediction: RP = 0 without per-move inputs, the same numbers
     CHECK(a.RP[static_cast<std::size_t>(k)].mean == b.RP[static_cast<std::size_t>(k)].mean);
     CHECK(a.AP_P[static_cast<std::size_t>(k)].p95 == b.AP_P[static_cast<std::size_t>(k)].p95);
   }
+}
+
+// ---- ISO 230-2 -----------------------------------------------------------------------------
+
+TEST_CASE("ISO 230-2 figures on hand-computed deviations", "[iso230]") {
+  // Two targets, two cycles [mm]. Target 1: up {1, 3} (mean 2, s = sqrt(2)), down {0, 0} (0, 0);
+  // target 2: up {5, 5} (5, 0), down {2, 6} (4, s = sqrt(8)).
+  Iso230Deviations d;
+  d.targets = 2;
+  d.cycles = 2;
+  d.up = {1, 3, 5, 5};
+  d.down = {0, 0, 2, 6};
+  const Iso230Figures f = iso230_2_figures(d);
+  REQUIRE(f.status == Status::ok);
+  const double r2 = std::sqrt(2.0), r8 = std::sqrt(8.0);
+  CHECK(f.at[0].mean_up == 2.0);
+  CHECK(f.at[1].mean_down == 4.0);
+  CHECK(f.at[0].s_up == Approx(r2).epsilon(1e-15));
+  CHECK(f.at[1].s_down == Approx(r8).epsilon(1e-15));
+  CHECK(f.at[0].B == 2.0);                                      // 2 - 0
+  CHECK(f.at[1].B == 1.0);                                      // 5 - 4
+  CHECK(f.B == 2.0);                                            // max |B_i|
+  CHECK(f.B_mean == 1.5);                                       // (2 + 1) / 2
+  CHECK(f.M == 3.5);                                            // means 1 and 4.5
+  CHECK(f.E_up == 3.0);                                         // 5 - 2
+  CHECK(f.E_down == 4.0);                                       // 4 - 0
+  CHECK(f.E == 5.0);                                            // max(2, 0, 5, 4) - min(...)
+  CHECK(f.at[0].R == Approx(4 * r2).epsilon(1e-15));            // max(2 sqrt2 + 0 + 2, 4 sqrt2, 0)
+  CHECK(f.at[1].R == Approx(4 * r8).epsilon(1e-15));            // max(0 + 2 sqrt8 + 1, 0, 4 sqrt8)
+  CHECK(f.R_up == Approx(4 * r2).epsilon(1e-15));
+  CHECK(f.R_down == Approx(4 * r8).epsilon(1e-15));
+  CHECK(f.R == Approx(4 * r8).epsilon(1e-15));
+  CHECK(f.A_up == Approx(5.0 - (2.0 - 2 * r2)).epsilon(1e-15));  // max(2 + 2 sqrt2, 5) - min(2 - 2 sqrt2, 5)
+  CHECK(f.A_down == Approx((4 + 2 * r8) - (4 - 2 * r8)).epsilon(1e-15));
+  CHECK(f.A == Approx((4 + 2 * r8) - (4 - 2 * r8)).epsilon(1e-15));
+  // The reversal branch of the bidirectional repeatability: s up = s down = sqrt(2), B = 2:
+  // R_i = 2 sqrt2 + 2 sqrt2 + 2 > 4 sqrt2.
+  d.up = {0, 2, 0, 0};
+  d.down = {-2, 0, 0, 0};
+  const Iso230Figures g = iso230_2_figures(d);
+  CHECK(g.at[0].R == Approx(4 * r2 + 2).epsilon(1e-15));
+  CHECK(g.R == Approx(4 * r2 + 2).epsilon(1e-15));
+  CHECK(g.R_up == Approx(4 * r2).epsilon(1e-15));
+  // Refused: one cycle, sizes that do not match, a NaN.
+  d.cycles = 1;
+  CHECK(iso230_2_figures(d).status == Status::invalid_input);
+  d.cycles = 2;
+  d.down.pop_back();
+  CHECK(iso230_2_figures(d).status == Status::invalid_input);
+  d.down.push_back(NAN);
+  CHECK(iso230_2_figures(d).status == Status::invalid_input);
+  CHECK(c4_of(5) == Approx(0.75 * std::sqrt(0.5 * std::numbers::pi)).epsilon(1e-14));  // Gamma(5/2) = 3 sqrt(pi) / 4: 0.9400 in the tables
+  CHECK(c4_of(2) == Approx(std::sqrt(2.0 / std::numbers::pi)).epsilon(1e-15));
+}
+
+TEST_CASE("ISO 230-2 prediction: R_i against 4 c4 sigma, R = B = 0 without per-move inputs, any thread count", "[iso230][prediction]") {
+  const app::Config config = repeatability_config();
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 5; ++i) points.push_back(Eigen::Vector3d(2 - 75 + 37.5 * i, 0, 685));
+  const Eigen::Vector3d e(1, 0, 0);
+  Iso230PredictionOptions o;
+  o.machines = 4000;
+  o.cycles = 5;
+  const Iso230Prediction p = iso230_2_predict(config.model, config.distributions, config.repeatability, config.repeatability_distributions,
+                                              points, e, o);
+  REQUIRE(p.status == Status::ok);
+  for (int i = 0; i < 5; ++i) {
+    // E[4 s] = 4 c4(n) sigma for normal approaches; the Monte Carlo's standard error: 4 sigma
+    // sqrt(1 - c4^2) / sqrt(machines).
+    const double lin = p.R_linear_expected[static_cast<std::size_t>(i)];
+    const double se = p.R_linear[static_cast<std::size_t>(i)] * std::sqrt(1 - c4_of(5) * c4_of(5)) / std::sqrt(4000.0);
+    INFO("target " << i + 1 << ": R_i up Monte Carlo " << p.R_up_mean[static_cast<std::size_t>(i)] << ", 4 c4 sigma " << lin << " (se " << se << ")");
+    CHECK(std::abs(p.R_up_mean[static_cast<std::size_t>(i)] - lin) <= 4.0 * se);
+    CHECK(lin > 1e-3);
+  }
+  CHECK(p.B_mean.mean == Approx(0.0).margin(4.0 * (p.B_mean.high - p.B_mean.low) / 3.92 / std::sqrt(4000.0)));
+  // Without per-move inputs every approach of a target is the same point: R = B = 0 exactly,
+  // and E, M, A are the machine's systematic deviations along the line (A = E: no scatter).
+  const ErrorModel none{config.model.geometry, {}, Eigen::MatrixXd(0, 0)};
+  o.machines = 50;
+  const Iso230Prediction q = iso230_2_predict(config.model, config.distributions, none, {}, points, e, o);
+  REQUIRE(q.status == Status::ok);
+  CHECK(q.R.high == 0.0);
+  CHECK(q.B.high == 0.0);
+  CHECK(q.E.mean > 1e-4);
+  CHECK(q.A.mean == q.E.mean);
+  CHECK(q.M.mean == q.E_up.mean);
+  // The same numbers for any thread count.
+  o.threads = 1;
+  const Iso230Prediction a = iso230_2_predict(config.model, config.distributions, config.repeatability, config.repeatability_distributions, points, e, o);
+  o.threads = 2;
+  const Iso230Prediction b = iso230_2_predict(config.model, config.distributions, config.repeatability, config.repeatability_distributions, points, e, o);
+  CHECK(a.R.mean == b.R.mean);
+  CHECK(a.E.p95 == b.E.p95);
+  CHECK(a.A.low == b.A.low);
 }

@@ -65,6 +65,8 @@ inline constexpr Bounds iso_cycles{2, 100000};
 inline constexpr Bounds iso_machines{1, 10000000};
 inline constexpr Bounds iso_bootstrap{100, 1000000};
 inline constexpr Bounds iso_spec{0.0, 1e9};
+inline constexpr Bounds iso230_targets{2, 10000};
+inline constexpr Bounds iso230_length{0.0, 1e6};   ///< 0: the test cube's side
 inline constexpr Bounds table_error{1e-6, 1e6};
 inline constexpr Bounds cube_certify_tolerance{1e-6, 1000.0};
 inline constexpr Bounds tracker_k{0.5, 10.0};
@@ -103,6 +105,7 @@ inline const std::vector<std::string> frames{"machine", "instrument"};
 inline const std::vector<std::string> points_units{"mm", "m", "in"};
 inline const std::vector<std::string> path_formats{"auto", "csv", "gcode"};
 inline const std::vector<std::string> iso_cubes{"largest", "config"};
+inline const std::vector<std::string> iso230_axes{"x", "y", "z"};
 inline const std::vector<std::string> plan_criteria{"D", "A", "E", "O1", "O2", "O3", "O4", "G"};
 inline const std::vector<std::string> sweep_methods{"direct", "base", "both", "auto"};
 }  // namespace members
@@ -314,6 +317,23 @@ struct Iso9283Options {
   bool json = false;
 };
 Result iso9283(const Config& config, const Iso9283Options& o);
+
+/// `iso230-2`: ISO 230-2 positioning accuracy and repeatability along a line parallel to an axis,
+/// predicted for machines built to the config, or evaluated from measured deviations.
+struct Iso230Options {
+  std::string axis = "x";          ///< x, y or z: the line's direction
+  std::string through;             ///< "X,Y,Z" [mm]: a point of the line (default: the test cube's centre)
+  std::string cube = "largest";    ///< the test cube (as iso9283's): the line's default point and length
+  double length = 0.0;             ///< measured travel [mm], centred on the point; 0: the cube's side
+  int targets = 5;                 ///< m targets, evenly spaced over the travel
+  int cycles = 5;                  ///< n approaches of each target in each direction
+  int machines = 1000;
+  std::uint64_t seed = 1;
+  int threads = 0;
+  std::string evaluate;            ///< a CSV of measured deviations: target,cycle,direction,deviation [mm]
+  bool json = false;
+};
+Result iso230_2(const Config& config, const Iso230Options& o);
 
 /// `report`: one self-contained HTML page of the whole analysis (and a PDF).
 struct ReportOptions {

@@ -163,6 +163,7 @@ int run_report(Command<app::ReportOptions>& c, const std::string& command_line) 
 int run_design(Command<app::DesignOptions>& c) { return print(app::design(c.options)); }
 int run_compensate(Command<app::CompensateOptions>& c) { return print(app::compensate(c.options)); }
 int run_iso9283(Command<app::Iso9283Options>& c) { return print(app::iso9283(load(c.config_path), c.options)); }
+int run_iso230_2(Command<app::Iso230Options>& c) { return print(app::iso230_2(load(c.config_path), c.options)); }
 
 // One function per subcommand: its options bound to its struct (commands.hpp), its run function
 // chosen as the action.
@@ -503,6 +504,30 @@ void setup_iso9283(CLI::App& app, Action& action) {
   sub->callback([c, &action] { action = [c](const std::string&) { return run_iso9283(*c); }; });
 }
 
+void setup_iso230_2(CLI::App& app, Action& action) {
+  auto c = std::make_shared<Command<app::Iso230Options>>();
+  app::Iso230Options* o = &c->options;
+  CLI::App* sub = app.add_subcommand(
+      "iso230-2", "ISO 230-2 positioning accuracy and repeatability along a line (E, M, R, A, B): predicted for machines built to the "
+                  "config, or evaluated from measured deviations (docs/acceptance.md)");
+  add_common_options(*sub, *c);
+  sub->add_option("--axis", o->axis, "the line's direction: x, y or z")->check(CLI::IsMember(app::members::iso230_axes))->capture_default_str();
+  sub->add_option("--through", o->through, "X,Y,Z [mm]: a point of the line (default: the test cube's centre)");
+  sub->add_option("--cube", o->cube, "the test cube for the default point and travel: largest or config")
+      ->check(CLI::IsMember(app::members::iso_cubes))
+      ->capture_default_str();
+  sub->add_option("--length", o->length, "the measured travel [mm], centred on the point (default: the test cube's side)")
+      ->check(in_range(app::bounds::iso230_length));
+  sub->add_option("--targets", o->targets, "targets, evenly spaced over the travel")->check(in_range(app::bounds::iso230_targets))->capture_default_str();
+  sub->add_option("--cycles", o->cycles, "approaches of each target in each direction (ISO 230-2: 5)")->check(in_range(app::bounds::iso_cycles))->capture_default_str();
+  sub->add_option("--machines", o->machines, "machines of the prediction (Monte Carlo)")->check(in_range(app::bounds::iso_machines))->capture_default_str();
+  sub->add_option("--seed", o->seed, "random seed")->capture_default_str();
+  sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
+      ->check(in_range(app::bounds::threads));
+  sub->add_option("--evaluate", o->evaluate, "a CSV of measured deviations (target,cycle,direction,deviation [mm]): its figures");
+  sub->callback([c, &action] { action = [c](const std::string&) { return run_iso230_2(*c); }; });
+}
+
 void setup_design(CLI::App& app, Action& action) {
   auto c = std::make_shared<Command<app::DesignOptions>>();
   app::DesignOptions* o = &c->options;
@@ -572,6 +597,7 @@ void setup_app(CLI::App& app, Action& action) {
   setup_design(app, action);
   setup_compensate(app, action);
   setup_iso9283(app, action);
+  setup_iso230_2(app, action);
   apply_number_rule(app);
 }
 

@@ -592,6 +592,7 @@ PYBIND11_MODULE(_tricept, m) {
       .def("_calibrate", [](const Machine& x, const app::CalibrateOptions& o) { return analysis(o, [&](const auto& p) { return app::calibrate(*x.config, p); }); })
       .def("_plan", [](const Machine& x, const app::PlanAnalysisOptions& o) { return analysis(o, [&](const auto& p) { return app::plan(*x.config, p); }); })
       .def("_iso9283", [](const Machine& x, const app::Iso9283Options& o) { return analysis(o, [&](const auto& p) { return app::iso9283(*x.config, p); }); })
+      .def("_iso230_2", [](const Machine& x, const app::Iso230Options& o) { return analysis(o, [&](const auto& p) { return app::iso230_2(*x.config, p); }); })
       .def("_report", [](const Machine& x, app::ReportOptions o) {
         o.invocation = "Python: tricept.Machine(" + x.config->source + ").report(out=" + o.out + ")";
         app::Result r = call_released([&] { return app::report(*x.config, o); });
@@ -641,6 +642,11 @@ PYBIND11_MODULE(_tricept, m) {
       TRICEPT_FIELD(Iso9283Options, machines) TRICEPT_FIELD(Iso9283Options, seed) TRICEPT_FIELD(Iso9283Options, threads)
       TRICEPT_FIELD(Iso9283Options, evaluate) TRICEPT_FIELD(Iso9283Options, bootstrap) TRICEPT_FIELD(Iso9283Options, spec_ap_um)
       TRICEPT_FIELD(Iso9283Options, spec_rp_um);
+  py::class_<Iso230Options>(m, "Iso230Options").def(py::init<>())
+      TRICEPT_FIELD(Iso230Options, axis) TRICEPT_FIELD(Iso230Options, through) TRICEPT_FIELD(Iso230Options, cube)
+      TRICEPT_FIELD(Iso230Options, length) TRICEPT_FIELD(Iso230Options, targets) TRICEPT_FIELD(Iso230Options, cycles)
+      TRICEPT_FIELD(Iso230Options, machines) TRICEPT_FIELD(Iso230Options, seed) TRICEPT_FIELD(Iso230Options, threads)
+      TRICEPT_FIELD(Iso230Options, evaluate);
   py::class_<ReportOptions>(m, "ReportOptions").def(py::init<>())
       TRICEPT_FIELD(ReportOptions, out) TRICEPT_FIELD(ReportOptions, calibration) TRICEPT_FIELD(ReportOptions, certify)
       TRICEPT_FIELD(ReportOptions, certify_tolerance) TRICEPT_FIELD(ReportOptions, mc_trials) TRICEPT_FIELD(ReportOptions, pdf)

@@ -374,6 +374,20 @@ class Machine:
                      bootstrap=int(bootstrap), spec_ap_um=float(spec_ap_um), spec_rp_um=float(spec_rp_um))
         return _document(self._m._iso9283(o))
 
+    def iso230_2(self, axis: str = "x", through=None, cube: str = "largest", length: float = 0.0, targets: int = 5,
+                 cycles: int = 5, machines: int = 1000, seed: int = 1, threads: int = 0,
+                 evaluate: Optional[str | os.PathLike] = None) -> dict:
+        """`tricept-unc iso230-2 --json` (docs/acceptance.md): ISO 230-2 positioning accuracy and
+        repeatability (E, M, R, A, B) along a line parallel to `axis` through `through` (X, Y, Z mm;
+        default the test cube's centre) over `length` mm (default the cube's side), predicted for
+        `machines` machines; with `evaluate` (a CSV target,cycle,direction,deviation [mm]) the
+        measured test's figures."""
+        o = _options(_tricept.Iso230Options, axis=str(axis), cube=str(cube), length=float(length), targets=int(targets),
+                     cycles=int(cycles), machines=int(machines), seed=int(seed), threads=int(threads),
+                     evaluate=os.fspath(evaluate) if evaluate is not None else "",
+                     through=",".join(repr(float(v)) for v in through) if through is not None else "")
+        return _document(self._m._iso230_2(o))
+
     def report(self, out: str | os.PathLike, calibration: Optional[str | os.PathLike] = None, certify: bool = False,
                certify_tol: float = 1e-3, mc_trials: int = 100000, pdf: Optional[str | os.PathLike] = None,
                tolerance_um: float = 0.0) -> str:

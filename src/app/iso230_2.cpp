@@ -1,0 +1,218 @@
+// tricept-unc iso230-2: ISO 230-2:2014 positioning accuracy and repeatability along a line parallel
+// to an axis (E, M, R, A, B), predicted for machines built to the config, or evaluated from a
+// measured test's deviations (docs/acceptance.md).
+#include <cmath>
+#include <map>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "app/analyses.hpp"
+#include "app/options.hpp"
+#include "io/config.hpp"
+#include "io/errors.hpp"
+#include "io/interrupt.hpp"
+#include "io/measurements.hpp"
+#include "io/output.hpp"
+#include "tricept/acceptance.hpp"
+
+namespace tricept::app {
+namespace {
+
+const char* const kIso230Standard = "ISO 230-2:2014, 3.11-3.26 (R = 4 s, A with +-2 s: as the 2006 and 1997 editions)";
+
+/// A measured test: target -> cycle -> deviation, per direction. Columns target (1..m), cycle,
+/// direction (+ or -, up or down), deviation [mm].
+struct Iso230Measured {
+  std::map<long, std::map<long, double>> up, down;
+  std::string source;
+};
+
+Iso230Measured read_deviations(const std::string& path) {
+  const CsvTable t = read_csv_file(path, {"direction"});
+  Iso230Measured m;
+  m.source = t.source;
+  const int ct = t.require("target"), cc = t.require("cycle"), cd = t.require("direction"), cv = t.require("deviation");
+  for (std::size_t r = 0; r < t.size(); ++r) {
+    const auto whole = [&](int col, const char* name, double lo) {
+      const double v = t.number(r, col);
+      if (v != std::floor(v) || v < lo)
+        throw UsageError(format("%s:%d: column %s: expected a whole number >= %g, got %g", t.source.c_str(), t.lines[r], name, lo, v));
+      return static_cast<long>(v);
+    };
+    const long target = whole(ct, "target", 1), cycle = whole(cc, "cycle", 0);
+    const std::string dir = t.text(r, cd);
+    const bool up = dir == "+" || dir == "up" || dir == "positive";
+    if (!up && dir != "-" && dir != "down" && dir != "negative")
+      throw UsageError(format("%s:%d: column direction: '%s' is not + or - (up, down)", t.source.c_str(), t.lines[r], dir.c_str()));
+    if (!(up ? m.up : m.down)[target].emplace(cycle, t.number(r, cv)).second)
+      throw UsageError(format("%s:%d: target %ld, cycle %ld, direction %s given twice", t.source.c_str(), t.lines[r], target, cycle,
+                              up ? "+" : "-"));
+  }
+  if (m.up.size() < 2) throw UsageError(format("%s: %zu target: at least 2 are needed (ISO 230-2: 5 a metre, at least 5)", t.source.c_str(), m.up.size()));
+  // Targets 1..m, each with the same cycles in both directions, at least 2.
+  long expect = 1;
+  const auto& cycles = m.up.begin()->second;
+  for (const auto& [target, c] : m.up) {
+    if (target != expect) throw UsageError(format("%s: target %ld is missing (targets are numbered 1 to m)", t.source.c_str(), expect));
+    ++expect;
+    const auto d = std::as_const(m.down).find(target);
+    if (d == m.down.end()) throw UsageError(format("%s: target %ld has no approach in the negative direction", t.source.c_str(), target));
+    for (const auto* dir : {&c, &d->second}) {
+      if (dir->size() < 2) throw UsageError(format("%s: target %ld has %zu cycle in a direction: at least 2 are needed (ISO 230-2: 5)", t.source.c_str(), target, dir->size()));
+      if (dir->size() != cycles.size()) throw UsageError(format("%s: target %ld has %zu cycles in a direction, target 1 %zu: every target needs the same cycles", t.source.c_str(), target, dir->size(), cycles.size()));
+      for (const auto& [cycle, v] : cycles)
+        if (!dir->count(cycle)) throw UsageError(format("%s: cycle %ld has target 1 but not target %ld in both directions", t.source.c_str(), cycle, target));
+    }
+  }
+  if (m.down.size() != m.up.size())
+    throw UsageError(format("%s: targets %zu in the negative direction, %zu in the positive: the same in both", t.source.c_str(), m.down.size(), m.up.size()));
+  return m;
+}
+
+nlohmann::ordered_json iso230_spread(const IsoSpread& s) {
+  return {{"mean", s.mean}, {"median", s.median}, {"p95", s.p95}, {"low", s.low}, {"high", s.high}};
+}
+
+nlohmann::ordered_json figures_json(const Iso230Figures& f) {
+  nlohmann::ordered_json j = {{"E_up", f.E_up}, {"E_down", f.E_down}, {"E", f.E}, {"M", f.M}, {"R_up", f.R_up}, {"R_down", f.R_down},
+                              {"R", f.R}, {"B", f.B}, {"B_mean", f.B_mean}, {"A_up", f.A_up}, {"A_down", f.A_down}, {"A", f.A}};
+  nlohmann::ordered_json at = nlohmann::ordered_json::array();
+  for (std::size_t i = 0; i < f.at.size(); ++i) {
+    const Iso230Target& t = f.at[i];
+    at.push_back({{"target", i + 1}, {"mean_up", t.mean_up}, {"mean_down", t.mean_down}, {"mean", t.mean}, {"B", t.B}, {"s_up", t.s_up},
+                  {"s_down", t.s_down}, {"R_up", t.R_up}, {"R_down", t.R_down}, {"R", t.R}});
+  }
+  j["targets"] = at;
+  return j;
+}
+
+}  // namespace
+
+Result iso230_2(const Config& config, const Iso230Options& o) {
+  Result out;
+  check_member("--axis", o.axis, members::iso230_axes);
+  check_member("--cube", o.cube, members::iso_cubes);
+  check_bounds("--targets", o.targets, bounds::iso230_targets);
+  check_bounds("--cycles", o.cycles, bounds::iso_cycles);
+  check_bounds("--machines", o.machines, bounds::iso_machines);
+  check_bounds("--threads", o.threads, bounds::threads);
+  check_bounds("--length", o.length, bounds::iso230_length);
+  nlohmann::ordered_json j;
+  j["command"] = "iso230-2";
+  j["config"] = config.source;
+  j["standard"] = kIso230Standard;
+  std::string s;
+  if (!o.evaluate.empty()) {
+    const Iso230Measured m = read_deviations(o.evaluate);
+    Iso230Deviations d;
+    d.targets = static_cast<int>(m.up.size());
+    d.cycles = static_cast<int>(m.up.begin()->second.size());
+    for (const auto* dir : {&m.up, &m.down})
+      for (const auto& [target, cycles] : *dir)
+        for (const auto& [cycle, v] : cycles) (dir == &m.up ? d.up : d.down).push_back(v);
+    const Iso230Figures f = iso230_2_figures(d);
+    require_status(f.status, "iso230-2 --evaluate " + m.source);
+    j["evaluated"] = m.source;
+    j["targets"] = d.targets;
+    j["cycles"] = d.cycles;
+    j["measured"] = figures_json(f);
+    j["units"] = {{"length", "mm"}};
+    s += format("ISO 230-2 evaluation of %s: %d targets, %d cycles in each direction (%s) [um]:\n", m.source.c_str(), d.targets, d.cycles,
+                kIso230Standard);
+    s += format("%-6s %12s %12s %12s %10s %10s %10s %10s\n", "target", "mean up", "mean down", "B_i", "s up", "s down", "R_i up", "R_i");
+    for (int i = 0; i < d.targets; ++i) {
+      const Iso230Target& t = f.at[static_cast<std::size_t>(i)];
+      s += format("%-6d %12.4f %12.4f %12.4f %10.4f %10.4f %10.4f %10.4f\n", i + 1, 1e3 * t.mean_up, 1e3 * t.mean_down, 1e3 * t.B, 1e3 * t.s_up,
+                  1e3 * t.s_down, 1e3 * t.R_up, 1e3 * t.R);
+    }
+    s += format("E up %.4f, E down %.4f, E %.4f, M %.4f, R up %.4f, R down %.4f, R %.4f, B %.4f, B mean %.4f, A up %.4f, A down %.4f, A %.4f um\n",
+                1e3 * f.E_up, 1e3 * f.E_down, 1e3 * f.E, 1e3 * f.M, 1e3 * f.R_up, 1e3 * f.R_down, 1e3 * f.R, 1e3 * f.B, 1e3 * f.B_mean,
+                1e3 * f.A_up, 1e3 * f.A_down, 1e3 * f.A);
+    if (o.json)
+      out.document = j;
+    else
+      out.text = s;
+    return finish(out, kExitOk);
+  }
+
+  // The line: through the point (default the test cube's centre), along the axis, over the travel.
+  const int axis = o.axis == "x" ? 0 : o.axis == "y" ? 1 : 2;
+  Eigen::Vector3d e = Eigen::Vector3d::Zero();
+  e[axis] = 1.0;
+  Eigen::Vector3d through;
+  double length = o.length;
+  if (o.through.empty() || length == 0.0) {
+    const Cube cube = iso9283_test_cube(config, o.cube, "iso230-2");
+    through = cube.center;
+    if (length == 0.0) length = cube.side;
+    j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}, {"from", o.cube}};
+  }
+  if (!o.through.empty()) {
+    const std::vector<std::string> parts = split_list(o.through);
+    if (parts.size() != 3) throw UsageError("iso230-2: --through: expected X,Y,Z [mm], got '" + o.through + "'");
+    const auto v = parse_numbers<3>(parts, {"X", "Y", "Z"}, "iso230-2 --through");
+    through = Eigen::Vector3d(v[0], v[1], v[2]);
+  }
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < o.targets; ++i) points.push_back(through + (-0.5 * length + length * i / (o.targets - 1.0)) * e);
+  Iso230PredictionOptions po;
+  po.cycles = o.cycles;
+  po.machines = o.machines;
+  po.seed = o.seed;
+  po.threads = o.threads;
+  po.cancel = interrupt_flag();
+  const Iso230Prediction pred = iso230_2_predict(config.model, config.distributions, config.repeatability, config.repeatability_distributions,
+                                                 points, e, po);
+  throw_if_interrupted();
+  if (pred.status != Status::not_converged) require_status(pred.status, "iso230-2: a target of the line");
+  if (pred.failed > 0)
+    throw KinematicsError(format("iso230-2: the forward kinematics failed for %ld of %d machines at a target", pred.failed, o.machines));
+  j["axis"] = o.axis;
+  j["direction"] = to_json_vector(e);
+  j["through"] = to_json_vector(through);
+  j["length"] = length;
+  j["cycles"] = o.cycles;
+  j["machines"] = o.machines;
+  j["seed"] = o.seed;
+  j["per_move_inputs"] = config.repeatability.size();
+  j["direction_dependent_inputs"] = false;
+  j["reversal_note"] = "the model has no direction-dependent input (backlash, reversal error): B and B_mean carry only the "
+                       "approaches' scatter, their systematic part is 0";
+  nlohmann::ordered_json targets = nlohmann::ordered_json::array();
+  for (int i = 0; i < o.targets; ++i)
+    targets.push_back({{"target", i + 1}, {"position", to_json_vector(points[static_cast<std::size_t>(i)])},
+                       {"R_up_mean", pred.R_up_mean[static_cast<std::size_t>(i)]},
+                       {"R_linear", pred.R_linear[static_cast<std::size_t>(i)]},
+                       {"R_linear_expected", pred.R_linear_expected[static_cast<std::size_t>(i)]}});
+  j["targets"] = targets;
+  j["predicted"] = {{"E_up", iso230_spread(pred.E_up)}, {"E_down", iso230_spread(pred.E_down)}, {"E", iso230_spread(pred.E)}, {"M", iso230_spread(pred.M)},
+                    {"R_up", iso230_spread(pred.R_up)}, {"R_down", iso230_spread(pred.R_down)}, {"R", iso230_spread(pred.R)}, {"B", iso230_spread(pred.B)},
+                    {"B_mean", iso230_spread(pred.B_mean)}, {"A_up", iso230_spread(pred.A_up)}, {"A_down", iso230_spread(pred.A_down)}, {"A", iso230_spread(pred.A)}};
+  j["units"] = {{"length", "mm"}};
+  s += format("ISO 230-2 test of %s along %s through (%.3f, %.3f, %.3f) mm: %d targets over %.3f mm, %d cycles each way (%s)\n",
+              config.source.c_str(), o.axis.c_str(), through[0], through[1], through[2], o.targets, length, o.cycles, kIso230Standard);
+  if (config.repeatability.size() == 0)
+    s += "no repeatability inputs in the config (its inputs are fixed per machine): R is 0 (docs/config.md, \"repeatability\")\n";
+  s += "the model has no direction-dependent input (backlash, reversal): B is only the approaches' scatter\n";
+  s += format("predicted for %d machines built to the config (Monte Carlo through the exact FK) [um]:\n", o.machines);
+  s += format("%-8s %10s %10s %12s %12s\n", "figure", "median", "p95", "mean", "[2.5, 97.5 %]");
+  const std::pair<const char*, const IsoSpread*> rows[] = {{"E up", &pred.E_up}, {"E down", &pred.E_down}, {"E", &pred.E}, {"M", &pred.M},
+                                                           {"R up", &pred.R_up}, {"R down", &pred.R_down}, {"R", &pred.R}, {"B", &pred.B},
+                                                           {"B mean", &pred.B_mean}, {"A up", &pred.A_up}, {"A down", &pred.A_down}, {"A", &pred.A}};
+  for (const auto& [name, sp] : rows)
+    s += format("%-8s %10.4f %10.4f %12.4f   [%.4f, %.4f]\n", name, 1e3 * sp->median, 1e3 * sp->p95, 1e3 * sp->mean, 1e3 * sp->low, 1e3 * sp->high);
+  s += "per target: R_i up, mean over machines (linear 4 sigma; 4 c4(n) sigma, its expectation for n cycles) [um]:\n";
+  for (int i = 0; i < o.targets; ++i)
+    s += format("  %2d (%8.3f, %8.3f, %8.3f) mm   %.4f (%.4f; %.4f)\n", i + 1, points[static_cast<std::size_t>(i)][0],
+                points[static_cast<std::size_t>(i)][1], points[static_cast<std::size_t>(i)][2], 1e3 * pred.R_up_mean[static_cast<std::size_t>(i)],
+                1e3 * pred.R_linear[static_cast<std::size_t>(i)], 1e3 * pred.R_linear_expected[static_cast<std::size_t>(i)]);
+  if (o.json)
+    out.document = j;
+  else
+    out.text = s;
+  return finish(out, kExitOk);
+}
+
+}  // namespace tricept::app
