@@ -344,6 +344,7 @@ struct ReportOptions {
   long mc_trials = 100000;      ///< Monte Carlo trials a point
   double tolerance_um = 0.0;    ///< > 0: the summary judges U = 2 sqrt(lambda_max) over the cube against it [um]
   std::string pdf;              ///< also print the page to this PDF (headless Chromium)
+  std::string iso9283;          ///< measured ISO 9283 cycles (pose,cycle,x,y,z): beside the prediction
   std::string invocation = "(in process)";  ///< how it was asked for (the provenance prints it)
 };
 Result report(const Config& config, const ReportOptions& o);

@@ -104,6 +104,10 @@ struct Facts {
   std::optional<int> mc_passed, mc_total;
   double mc_worst_ratio = 0.0;
   std::string mc_input_model;
+  /// ISO 9283 predicted for machines built to the config: the largest median AP_P and mean RP over
+  /// P1-P5 [mm]; the measured verdict when cycles were given ("" otherwise).
+  std::optional<double> iso_ap_mm, iso_rp_mm;
+  std::string iso_measured;
 };
 
 // ---- 1. The machine ----------------------------------------------------------------------
@@ -567,11 +571,121 @@ Section summary_section(const Config& config, const Facts& f, double tolerance_u
                           *f.mc_passed == 0 ? "any" : std::to_string(*f.mc_total - *f.mc_passed).c_str(), *f.mc_total,
                           f.mc_worst_ratio, escape(f.mc_input_model).c_str());
   }
+  if (f.iso_ap_mm)
+    items += format("<li>Acceptance: ISO 9283 predicted AP_P up to <b data-k=\"summary-iso-ap\">%.4f</b> um and RP up to "
+                    "<b data-k=\"summary-iso-rp\">%.4f</b> um at the test cube's poses (section Acceptance)%s.</li>",
+                    1e3 * *f.iso_ap_mm, 1e3 * *f.iso_rp_mm, f.iso_measured.empty() ? "" : ("; " + escape(f.iso_measured)).c_str());
   s.reading = worst ? format("Worst case sqrt(lambda_max(U_y)) %s %.4f um, U = %.4f um (k = %g)%s.",
                              f.certified_bound_mm ? "at most" : "found", 1e3 * *worst, 1e3 * k * *worst, k,
                              verdict.empty() ? "" : (verdict == "pass" ? ": within the tolerance" : ": over the tolerance"))
                     : "The worst case over the cube could not be computed for this config.";
   s.body = "<ul>" + items + "</ul><p>Config " + escape(config.source) + "; the sections below give every number's source.</p>";
+  return s;
+}
+
+// ---- Acceptance: ISO 9283 and ISO 230-2 ---------------------------------------------------------
+
+/// The test cube seen along one axis (a square), the five poses on it, labelled.
+std::string iso_view(const ordered_json& d, int u, int v) {
+  const char* names = "XYZ";
+  const Eigen::Vector3d c(d["cube"]["center"][0].get<double>(), d["cube"]["center"][1].get<double>(), d["cube"]["center"][2].get<double>());
+  const double h = 0.5 * d["cube"]["side"].get<double>(), pad = 0.15 * h;
+  html::Canvas canvas(c[u] - h - pad, c[u] + h + pad, c[v] - h - pad, c[v] + h + pad, 260, 260, std::string(1, names[u]) + " [mm]",
+                      std::string(1, names[v]) + " [mm]", format("The test cube seen along %c", names[3 - u - v]));
+  canvas.rect(c[u] - h, c[v] - h, c[u] + h, c[v] + h, "#555");
+  std::vector<Eigen::Vector3d> P;
+  for (const ordered_json& p : d["poses"])
+    P.emplace_back(p["commanded"][0].get<double>(), p["commanded"][1].get<double>(), p["commanded"][2].get<double>());
+  // The measuring plane's trace: P2-P3-P4-P5 around it.
+  for (std::size_t k = 1; k < P.size(); ++k) {
+    const Eigen::Vector3d& a = P[k];
+    const Eigen::Vector3d& b = P[k + 1 < P.size() ? k + 1 : 1];
+    canvas.line(a[u], a[v], b[u], b[v], "#1f77b4", 1.0, true);
+  }
+  for (std::size_t k = 0; k < P.size(); ++k) {
+    canvas.circle(P[k][u], P[k][v], 4.0, k == 0 ? "#d62728" : "#1f77b4");
+    canvas.text(P[k][u] + 0.04 * h, P[k][v] + 0.04 * h, "P" + std::to_string(k + 1));
+  }
+  return canvas.svg();
+}
+
+Section acceptance_section(const Config& config, const std::string& cycles, Facts& facts) {
+  Section s;
+  Iso9283Options io;
+  io.cube = config.cube ? "config" : "largest";
+  io.json = true;
+  io.evaluate = cycles;
+  const Result r9283 = app::iso9283(config, io);
+  const ordered_json& d = r9283.document;
+  const bool measured = !cycles.empty();
+  html::Table t;
+  t.caption = format("ISO 9283 (%s): predicted for %d machines built to the config, each tested %d times at each pose (Monte Carlo "
+                     "through the exact forward kinematics; the linear GUM value in parentheses) [um]%s",
+                     d["standard"].get<std::string>().c_str(), d["machines"].get<int>(), d["cycles"].get<int>(),
+                     measured ? "; measured: the cycles given, with 95 % bootstrap intervals; as predicted: AP_P at most the predicted p95 "
+                                "and RP inside the predicted range" : "");
+  t.head = {"pose", "commanded [mm]", "AP_P median / p95 (linear)", "RP mean [95 % range] (linear)"};
+  if (measured) t.head.insert(t.head.end(), {"AP_P measured [95 %]", "RP measured [95 %]", "as predicted"});
+  double ap_worst = 0.0, rp_worst = 0.0;
+  for (const ordered_json& p : d["poses"]) {
+    const ordered_json& pr = p["predicted"];
+    ap_worst = std::max(ap_worst, pr["AP"]["P"]["median"].get<double>());
+    rp_worst = std::max(rp_worst, pr["RP"]["mean"].get<double>());
+    std::vector<std::string> row = {escape(p["name"].get<std::string>()), point_text(p["commanded"]),
+                                    cell("iso9283-" + p["name"].get<std::string>() + "-AP", num(1e3 * pr["AP"]["P"]["median"].get<double>(), "%.4f")) + " / " +
+                                        num(1e3 * pr["AP"]["P"]["p95"].get<double>(), "%.4f") + " (" +
+                                        num(1e3 * pr["AP"]["P_linear_mean"].get<double>(), "%.4f") + ")",
+                                    cell("iso9283-" + p["name"].get<std::string>() + "-RP", num(1e3 * pr["RP"]["mean"].get<double>(), "%.4f")) + " [" +
+                                        num(1e3 * pr["RP"]["low"].get<double>(), "%.4f") + ", " +
+                                        num(1e3 * pr["RP"]["high"].get<double>(), "%.4f") + "] (" + num(1e3 * pr["RP"]["linear"].get<double>(), "%.4f") + ")"};
+    if (measured) {
+      const ordered_json& m = p["measured"];
+      row.push_back(cell("iso9283-" + p["name"].get<std::string>() + "-AP-measured", num(1e3 * m["AP"]["P"].get<double>(), "%.4f")) + " [" + num(1e3 * m["AP"]["P_ci95"][0].get<double>(), "%.4f") + ", " +
+                    num(1e3 * m["AP"]["P_ci95"][1].get<double>(), "%.4f") + "]");
+      row.push_back(cell("iso9283-" + p["name"].get<std::string>() + "-RP-measured", num(1e3 * m["RP"]["value"].get<double>(), "%.4f")) + " [" + num(1e3 * m["RP"]["ci95"][0].get<double>(), "%.4f") + ", " +
+                    num(1e3 * m["RP"]["ci95"][1].get<double>(), "%.4f") + "]");
+      const bool in = m["within_prediction"]["AP"].get<bool>() && m["within_prediction"]["RP"].get<bool>();
+      row.push_back(in ? "<span class=\"pass\">yes</span>" : "<span class=\"fail\">no</span>");
+    }
+    t.rows.push_back(row);
+  }
+  facts.iso_ap_mm = ap_worst;
+  facts.iso_rp_mm = rp_worst;
+  if (measured)
+    facts.iso_measured = d["consistent_with_prediction"].get<bool>() ? "the measured cycles agree with the prediction at every pose"
+                                                                      : "the measured cycles do not agree with the prediction at every pose";
+  std::string body = "<p>The test cube: centre " + point_text(d["cube"]["center"]) + " mm, side " +
+                     num(d["cube"]["side"].get<double>(), "%.3f") + " mm (" + escape(d["cube"]["from"].get<std::string>()) +
+                     "), measuring plane " + std::to_string(d["plane"].get<int>()) +
+                     " (docs/acceptance.md); P1 its centre, P2-P5 on the plane's diagonals at 10 % from its corners.</p>";
+  body += "<div class=\"plots\">" + iso_view(d, 0, 1) + iso_view(d, 0, 2) + iso_view(d, 1, 2) + "</div>";
+  body += html::table(t);
+  if (d["per_move_inputs"].get<int>() == 0)
+    body += "<p>The config has no repeatability inputs (its inputs are fixed per machine): RP is 0. A <code>repeatability</code> "
+            "section says what changes from one move to the next (docs/config.md).</p>";
+  // ISO 230-2 along the three axes through the test cube's centre.
+  html::Table u;
+  u.caption = "ISO 230-2:2014 along lines through the test cube's centre, over its side (5 targets, 5 cycles each way, 1000 machines): "
+              "median (95th percentile) [um]; B only the approaches' scatter (no direction-dependent input in the model)";
+  u.head = {"line", "E", "M", "R", "A", "B"};
+  for (const char* axis : {"x", "y", "z"}) {
+    Iso230Options o230;
+    o230.axis = axis;
+    o230.cube = io.cube;
+    o230.json = true;
+    const ordered_json e = app::iso230_2(config, o230).document;
+    const ordered_json& pr = e["predicted"];
+    std::vector<std::string> row = {std::string("along ") + axis};
+    for (const char* f : {"E", "M", "R", "A", "B"})
+      row.push_back(cell(std::string("iso230-") + axis + "-" + f, num(1e3 * pr[f]["median"].get<double>(), "%.4f")) + " (" +
+                    num(1e3 * pr[f]["p95"].get<double>(), "%.4f") + ")");
+    u.rows.push_back(row);
+  }
+  body += html::table(u);
+  s.reading = format("A machine built to the config is predicted at ISO 9283 AP_P up to %.4f um (median, worst pose) and RP up to %.4f um "
+                     "(mean, worst pose)%s.",
+                     1e3 * ap_worst, 1e3 * rp_worst, measured ? ("; " + facts.iso_measured).c_str() : "");
+  s.body = body;
   return s;
 }
 
@@ -684,7 +798,7 @@ Result report(const Config& config, const ReportOptions& o) {
       throw UsageError("report: --pdf needs Chromium, which is not on PATH (Debian: apt-get install chromium); nothing was written");
   }
   const ordered_json calibration = o.calibration.empty() ? ordered_json() : read_calibration(o.calibration);
-  const int steps = 8 + (o.certify ? 1 : 0) + (o.calibration.empty() ? 0 : 1);
+  const int steps = 9 + (o.certify ? 1 : 0) + (o.calibration.empty() ? 0 : 1);
   int step = 0;
   std::vector<Section> sections;
   const auto add = [&](const char* what, Section s) {
@@ -710,6 +824,7 @@ Result report(const Config& config, const ReportOptions& o) {
   add("Monte Carlo", guarded("mc", "Monte Carlo validation", [&] { return mc_section(config, o.mc_trials, facts); }));
   if (o.certify)
     add("certify", guarded("certify", "Certified bounds", [&] { return certify_section(config, o.certify_tolerance, facts); }));
+  add("acceptance", guarded("acceptance", "Acceptance: ISO 9283 and ISO 230-2", [&] { return acceptance_section(config, o.iso9283, facts); }));
   if (!o.calibration.empty())
     add("calibration", guarded("calibration", "Calibration", [&] { return calibration_section(config, calibration); }));
   add("provenance", guarded("provenance", "Provenance", [&] { return provenance_section(config, o.invocation); }));

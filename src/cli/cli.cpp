@@ -573,6 +573,7 @@ void setup_report(CLI::App& app, Action& action) {
       ->check(in_range(app::bounds::report_mc_trials))
       ->capture_default_str();
   sub->add_option("--pdf", o->pdf, "also print the page to this PDF with headless Chromium (A4)");
+  sub->add_option("--iso9283", o->iso9283, "measured ISO 9283 cycles (pose,cycle,x,y,z [mm]): the acceptance section puts their figures beside the prediction");
   sub->callback([c, &action] { action = [c](const std::string& command_line) { return run_report(*c, command_line); }; });
 }
 

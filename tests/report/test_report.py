@@ -13,7 +13,7 @@ import pytest
 
 CLI = os.environ["TRICEPT_CLI"]
 DATA = Path(os.environ["TRICEPT_DATA"])
-SECTIONS = ["machine", "points", "workspace", "sweep", "maps", "budget", "mc", "provenance"]
+SECTIONS = ["machine", "points", "workspace", "sweep", "maps", "budget", "mc", "acceptance", "provenance"]
 
 
 def run(*args, ok=True):
@@ -133,6 +133,32 @@ def test_the_calibration_section(tmp_path):
     # The calibrated machine's uncertainty (issue 29): the left-out deviations counted, the fit's alone beside it.
     cal_doc = json.loads(doc)
     assert f"count the {len(cal_doc['considered'])} deviations the fit left out" in page and "u (fit alone)" in page
+
+
+def test_the_acceptance_section(tmp_path):
+    """ISO 9283 and ISO 230-2 in the page are the commands' documents to the printed digits: the
+    predicted AP_P and RP at each pose, the measured ones of the cycles given, each line's
+    figures, and the summary's worst pose."""
+    ex = DATA.parent / "examples" / "iso9283" / "tricept-repeatability.yaml"
+    cycles, out = tmp_path / "cycles.csv", tmp_path / "r.html"
+    run("simulate", "-c", ex, "--truth", ex, "--iso9283", "--cube", "config", "--cycles", 12, "--noise", 0.0005, "-o", cycles)
+    run("report", "-c", ex, "--out", out, "--mc-trials", 1000, "--iso9283", cycles)
+    page = out.read_text()
+    doc = json.loads(run("iso9283", "-c", ex, "--cube", "config", "--evaluate", cycles, "--json", ok=False).stdout)
+    um = lambda v: f"{1e3 * v:.4f}"
+    for p in doc["poses"]:
+        n = p["name"]
+        assert value(page, f"iso9283-{n}-AP") == um(p["predicted"]["AP"]["P"]["median"])
+        assert value(page, f"iso9283-{n}-RP") == um(p["predicted"]["RP"]["mean"])
+        assert value(page, f"iso9283-{n}-AP-measured") == um(p["measured"]["AP"]["P"])
+        assert value(page, f"iso9283-{n}-RP-measured") == um(p["measured"]["RP"]["value"])
+    assert value(page, "summary-iso-ap") == um(max(p["predicted"]["AP"]["P"]["median"] for p in doc["poses"]))
+    assert value(page, "summary-iso-rp") == um(max(p["predicted"]["RP"]["mean"] for p in doc["poses"]))
+    for axis in "xyz":
+        line = cli_json("iso230-2", "-c", ex, "--cube", "config", "--axis", axis)
+        for f in ("E", "M", "R", "A", "B"):
+            assert value(page, f"iso230-{axis}-{f}") == um(line["predicted"][f]["median"]), (axis, f)
+    assert page.count('<svg') >= 3 and "The test cube seen along Z" in page
 
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
