@@ -44,7 +44,14 @@ work=$(mktemp -d /tmp/tricept-linuxcnc.XXXXXX)
 [ -n "${TRICEPT_LINUXCNC_KEEP:-}" ] || trap 'rm -rf "$work"' EXIT  # TRICEPT_LINUXCNC_KEEP=1: keep the scratch folder
 chmod 755 "$work"
 abs() { case $1 in /*) echo "$1" ;; *) echo "$PWD/$1" ;; esac; }
-/usr/bin/python3 "$here/linuxcnc/make_config.py" --tricept-unc "$unc" --config "$( [ "$config" = paper ] && echo paper || abs "$config")" \
+# The module reads the config as rtapi_app's unprivileged uid, which may not enter the folder it is
+# in: a copy in the scratch folder, readable by all, is what the INI names.
+machine=paper
+if [ "$config" != paper ]; then
+  machine=$work/machine.yaml
+  cp "$config" "$machine" && chmod 644 "$machine"
+fi
+/usr/bin/python3 "$here/linuxcnc/make_config.py" --tricept-unc "$unc" --config "$machine" \
   --dir "$work" --display "$here/linuxcnc/drive.py" --program "$(abs "$program")" --log "$work/run.json" --samples "$work/samples.txt"
 chmod 777 "$work"  # rtapi_app (uid RTAPI_UID) binds its socket here
 export RTAPI_UID=${RTAPI_UID:-65534} RTAPI_FIFO_PATH=$work/rtapi_fifo

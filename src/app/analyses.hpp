@@ -312,6 +312,8 @@ struct Iso9283Options {
   std::uint64_t seed = 1;
   int threads = 0;
   std::string evaluate;          ///< a CSV of measured cycles (pose,cycle,x,y,z): evaluate it
+  std::string frame = "machine"; ///< the measured points' frame: machine, or instrument (then `registration`)
+  std::string registration;      ///< "wx,wy,wz,tx,ty,tz" [rad, mm]: y = R(w) Q + t, known from elsewhere (e.g. the calibration)
   int bootstrap = 2000;          ///< resamples of the cycles for the measured figures' 95 % intervals
   double spec_ap_um = 0.0, spec_rp_um = 0.0;  ///< > 0: the acceptance verdict against them [um]
   bool json = false;

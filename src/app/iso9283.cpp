@@ -16,6 +16,7 @@
 #include "io/measurements.hpp"
 #include "io/output.hpp"
 #include "tricept/acceptance.hpp"
+#include "tricept/calibration/simulate.hpp"  // rotation_of_vector
 #include "tricept/uncertainty/random.hpp"
 #include "tricept/workspace/inscribed_cube.hpp"
 
@@ -117,6 +118,14 @@ Result iso9283(const Config& config, const Iso9283Options& o) {
   check_bounds("--bootstrap", o.bootstrap, bounds::iso_bootstrap);
   check_bounds("--spec-ap", o.spec_ap_um, bounds::iso_spec);
   check_bounds("--spec-rp", o.spec_rp_um, bounds::iso_spec);
+  check_member("--frame", o.frame, members::frames);
+  if (o.frame == "instrument" && o.registration.empty())
+    throw UsageError("iso9283: --frame instrument needs --registration wx,wy,wz,tx,ty,tz (the instrument's pose, known from elsewhere, "
+                     "e.g. calibrate --frame instrument: a registration fitted to the test's own poses would take the rigid part of AP "
+                     "into itself)");
+  if (!o.registration.empty() && o.frame != "instrument") throw UsageError("iso9283: --registration needs --frame instrument");
+  if ((o.frame != "machine" || !o.registration.empty()) && o.evaluate.empty())
+    throw UsageError("iso9283: --frame and --registration describe measured cycles: give them with --evaluate MEAS.csv");
   if (o.evaluate.empty() && (o.spec_ap_um > 0.0 || o.spec_rp_um > 0.0))
     throw UsageError("iso9283: --spec-ap and --spec-rp judge measurements: give them with --evaluate MEAS.csv");
   const Cube cube = iso9283_test_cube(config, o.cube, "iso9283");
@@ -130,6 +139,13 @@ Result iso9283(const Config& config, const Iso9283Options& o) {
   std::optional<Measured> measured;
   if (!o.evaluate.empty()) {
     measured = read_cycles(o.evaluate);
+    if (o.frame == "instrument") {
+      // Into the machine frame by the known registration: Q = R(w)^T (y - t).
+      const Eigen::Matrix<double, 6, 1> r = parse_registration(o.registration, "iso9283 --registration");
+      const Eigen::Matrix3d R = rotation_of_vector(r.head<3>());
+      for (auto& pose : measured->at)
+        for (auto& [cycle, y] : pose) y = R.transpose() * (y - r.tail<3>());
+    }
     po.cycles = static_cast<int>(measured->at[0].size());  // predicted for the test as it was run
   }
   const Iso9283Prediction pred = iso9283_predict(config.model, config.distributions, config.repeatability,
@@ -149,6 +165,7 @@ Result iso9283(const Config& config, const Iso9283Options& o) {
   j["machines"] = o.machines;
   j["seed"] = o.seed;
   j["per_move_inputs"] = config.repeatability.size();
+  if (o.frame == "instrument") j["frame"] = {{"measured_in", "instrument"}, {"registration", o.registration}};
   std::string s = format("ISO 9283 test of %s: cube centre (%.3f, %.3f, %.3f) mm, side %.3f mm (%s), plane %d; %d cycles\n", config.source.c_str(),
                          cube.center[0], cube.center[1], cube.center[2], cube.side, o.cube.c_str(), o.plane, po.cycles);
   if (config.repeatability.size() == 0)

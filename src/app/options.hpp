@@ -18,4 +18,9 @@ const Cube& require_cube(const Config& config, const std::string& command);
 /// 6.2) or "config" (the config's workspace.cube); `where` names the command in errors.
 Cube iso9283_test_cube(const Config& config, const std::string& which, const std::string& where);
 
+/// An instrument's registration "wx,wy,wz,tx,ty,tz" [rad, mm] (y = R(w) Q + t, w a rotation
+/// vector: what `calibrate --frame instrument --json` prints as `registration`); UsageError
+/// naming `where` otherwise.
+Eigen::Matrix<double, 6, 1> parse_registration(const std::string& text, const std::string& where);
+
 }  // namespace tricept::app

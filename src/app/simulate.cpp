@@ -30,10 +30,15 @@ std::string iso9283_cycles(const Config& nominal, const Config& truth, const Sim
   check_bounds("--plane", o.iso_plane, bounds::iso_plane);
   if (o.iso_cube != "largest" && o.iso_cube != "config")
     throw UsageError("simulate: --cube: expected largest or config, got '" + o.iso_cube + "'");
-  if (o.poses > 0 || !o.plan.empty() || o.frame != "machine" || !o.registration.empty() || o.outliers > 0.0 ||
-      !o.temperature_range.empty() || tracker_from_options(o.tracker, "simulate"))
-    throw UsageError("simulate --iso9283: the test's poses and the machine frame only (no --poses, --plan, --frame instrument, "
-                     "--registration, --outliers, --tracker, --temperature-range)");
+  if (o.poses > 0 || !o.plan.empty() || o.outliers > 0.0 || !o.temperature_range.empty() || tracker_from_options(o.tracker, "simulate"))
+    throw UsageError("simulate --iso9283: the test's poses only (no --poses, --plan, --outliers, --tracker, --temperature-range)");
+  if (o.frame != "machine" && o.frame != "instrument")
+    throw UsageError("simulate: --frame: expected machine or instrument, got '" + o.frame + "'");
+  if (!o.registration.empty() && o.frame != "instrument") throw UsageError("simulate: --registration needs --frame instrument");
+  const bool instrument = o.frame == "instrument";
+  const Eigen::Matrix<double, 6, 1> registration =
+      o.registration.empty() ? Eigen::Matrix<double, 6, 1>(Eigen::Matrix<double, 6, 1>::Zero()) : parse_registration(o.registration, "simulate --registration");
+  const Eigen::Matrix3d R = rotation_of_vector(registration.head<3>());
   const Cube cube = iso9283_test_cube(nominal, o.iso_cube, "simulate --iso9283");
   const std::array<Eigen::Vector3d, kIsoPoses> P = iso9283_poses(cube, o.iso_plane);
   const Geometry<double>& g_nominal = nominal.model.geometry;
@@ -51,9 +56,10 @@ std::string iso9283_cycles(const Config& nominal, const Config& truth, const Sim
     start[static_cast<std::size_t>(k)] = ik.pose;
   }
   std::string text = format("# tricept-unc simulate --iso9283: truth %s (%d per-move inputs), nominal %s, cube %s (centre %.6f, %.6f, "
-                            "%.6f mm, side %.6f mm), plane %d, %d cycles, noise %g mm, seed %llu\n",
+                            "%.6f mm, side %.6f mm), plane %d, %d cycles, noise %g mm, seed %llu, %s frame%s\n",
                             o.truth.c_str(), per_move.size(), nominal.source.c_str(), o.iso_cube.c_str(), cube.center[0], cube.center[1],
-                            cube.center[2], cube.side, o.iso_plane, o.iso_cycles, o.noise, static_cast<unsigned long long>(o.seed));
+                            cube.center[2], cube.side, o.iso_plane, o.iso_cycles, o.noise, static_cast<unsigned long long>(o.seed),
+                            o.frame.c_str(), instrument ? (" (registration " + o.registration + ")").c_str() : "");
   text += "pose,cycle,x,y,z\n";
   for (int j = 0; j < o.iso_cycles; ++j)
     for (int k = 0; k < kIsoPoses; ++k) {
@@ -66,7 +72,8 @@ std::string iso9283_cycles(const Config& nominal, const Config& truth, const Sim
       if (fk.status != Status::ok && fk.status != Status::out_of_stroke)
         throw KinematicsError(format("simulate --iso9283: the true machine has no pose at P%d, cycle %d (%s)", k + 1, j + 1,
                                      std::string(to_string(fk.status)).c_str()));
-      const Eigen::Vector3d x = fk.point + o.noise * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal());
+      Eigen::Vector3d x = fk.point + o.noise * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal());
+      if (instrument) x = R * x + registration.tail<3>();
       text += format("P%d,%d,%.9f,%.9f,%.9f\n", k + 1, j + 1, x[0], x[1], x[2]);
     }
   return text;
@@ -103,11 +110,7 @@ Result simulate(const Config& nominal, const SimulateOptions& o) {
   so.frame = o.frame == "instrument" ? MeasurementFrame::instrument : MeasurementFrame::machine;
   if (!o.registration.empty()) {
     if (so.frame != MeasurementFrame::instrument) throw UsageError("simulate: --registration needs --frame instrument");
-    const std::vector<std::string> parts = split_list(o.registration);
-    if (parts.size() != 6)
-      throw UsageError("simulate: --registration: expected wx,wy,wz,tx,ty,tz (6 numbers), got '" + o.registration + "'");
-    const auto v = parse_numbers<6>(parts, {"wx", "wy", "wz", "tx", "ty", "tz"}, "simulate --registration");
-    for (int k = 0; k < 6; ++k) so.registration[k] = v[static_cast<std::size_t>(k)];
+    so.registration = parse_registration(o.registration, "simulate --registration");
   }
   if (const std::optional<TrackerModel> tracker = tracker_from_options(o.tracker, "simulate")) {
     so.use_tracker = true;

@@ -496,6 +496,11 @@ void setup_iso9283(CLI::App& app, Action& action) {
   sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
       ->check(in_range(app::bounds::threads));
   sub->add_option("--evaluate", o->evaluate, "a CSV of measured cycles (pose,cycle,x,y,z [mm]): its figures beside the prediction");
+  sub->add_option("--frame", o->frame, "with --evaluate: the measured points' frame, machine or instrument")
+      ->check(CLI::IsMember(app::members::frames))
+      ->capture_default_str();
+  sub->add_option("--registration", o->registration,
+                  "with --frame instrument: wx,wy,wz,tx,ty,tz [rad, mm], the instrument's pose y = R(w) Q + t (e.g. from calibrate --frame instrument)");
   sub->add_option("--bootstrap", o->bootstrap, "resamples of the cycles for the measured figures' 95 % intervals")
       ->check(in_range(app::bounds::iso_bootstrap))
       ->capture_default_str();

@@ -1,7 +1,9 @@
 #include "io/config.hpp"
 #include "io/yaml_checks.hpp"
 
+#include <cerrno>
 #include <charconv>
+#include <cstring>
 #include <filesystem>
 #include <cmath>
 #include <fstream>
@@ -427,14 +429,16 @@ Config parse_config(std::string_view text, const std::string& source) {
 
 Config load_config_file(const std::string& path) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    if (!std::filesystem::exists(path, ec)) throw ConfigError(path + ": cannot open the config file (no such file)");
-    throw ConfigError(path + ": the config must be a regular file");
-  }
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  // The reason a file cannot be reached (a folder the process may not enter, as for LinuxCNC's
+  // rtapi_app under its unprivileged uid), not "no such file" for every failure.
+  if (ec && ec != std::errc::no_such_file_or_directory) throw ConfigError(path + ": cannot open the config file (" + ec.message() + ")");
+  if (!std::filesystem::exists(st)) throw ConfigError(path + ": cannot open the config file (no such file)");
+  if (!std::filesystem::is_regular_file(st)) throw ConfigError(path + ": the config must be a regular file");
   if (std::filesystem::file_size(path, ec) > kMaxConfigBytes)
     throw ConfigError(path + ": the config is larger than " + std::to_string(kMaxConfigBytes) + " bytes");
   std::ifstream f(path, std::ios::binary);
-  if (!f) throw ConfigError(path + ": cannot open the config file");
+  if (!f) throw ConfigError(path + ": cannot open the config file (" + std::strerror(errno) + ")");
   std::ostringstream buf;
   buf << f.rdbuf();
   if (f.bad()) throw ConfigError(path + ": cannot read the config file");

@@ -640,7 +640,7 @@ PYBIND11_MODULE(_tricept, m) {
   py::class_<Iso9283Options>(m, "Iso9283Options").def(py::init<>())
       TRICEPT_FIELD(Iso9283Options, cube) TRICEPT_FIELD(Iso9283Options, plane) TRICEPT_FIELD(Iso9283Options, cycles)
       TRICEPT_FIELD(Iso9283Options, machines) TRICEPT_FIELD(Iso9283Options, seed) TRICEPT_FIELD(Iso9283Options, threads)
-      TRICEPT_FIELD(Iso9283Options, evaluate) TRICEPT_FIELD(Iso9283Options, bootstrap) TRICEPT_FIELD(Iso9283Options, spec_ap_um)
+      TRICEPT_FIELD(Iso9283Options, evaluate) TRICEPT_FIELD(Iso9283Options, frame) TRICEPT_FIELD(Iso9283Options, registration) TRICEPT_FIELD(Iso9283Options, bootstrap) TRICEPT_FIELD(Iso9283Options, spec_ap_um)
       TRICEPT_FIELD(Iso9283Options, spec_rp_um);
   py::class_<Iso230Options>(m, "Iso230Options").def(py::init<>())
       TRICEPT_FIELD(Iso230Options, axis) TRICEPT_FIELD(Iso230Options, through) TRICEPT_FIELD(Iso230Options, cube)

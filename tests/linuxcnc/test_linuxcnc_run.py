@@ -12,7 +12,8 @@ tools/linuxcnc-run.sh, which samples the servo thread every cycle (1 ms). Checks
     joints' feedback) is the program's last point within 1e-9 mm;
   - a program whose arc leaves the stroke between in-stroke end points is stopped by LinuxCNC's
     soft limit on a joint (exit 3, its message), before the arc's end;
-  - rtapi_app refuses to load the module with a config that does not exist, with its message.
+  - rtapi_app refuses to load the module with a config that does not exist, or that its
+    unprivileged uid may not read, with the reason in its message.
 Usage: test_linuxcnc_run.py ROOT BUILD WORK"""
 import json
 import math
@@ -149,15 +150,24 @@ if os.path.exists(out):
     check_kinematics(d, "beyond")
     check(np.linalg.norm(d[:, 1:4] - np.array([-60, 0, 700]), axis=1).min() > 1.0, "the arc's end is not reached")
 
-# --- rtapi_app refuses a config that does not exist -------------------------------------------
-fifo = os.path.join(work, "fifo")
-os.chmod(work, 0o777)
-renv = dict(os.environ, RTAPI_UID=os.environ.get("RTAPI_UID", "65534"), RTAPI_FIFO_PATH=fifo)
-missing = os.path.join(work, "no-such-machine.yaml")
-p = subprocess.run(["rtapi_app", "load", "tricept_kins", "config=" + missing], env=renv, capture_output=True, text=True, timeout=60)
-subprocess.run(["rtapi_app", "exit"], env=renv, capture_output=True, timeout=60)
-want = "tricept_kins: config=%s: " % missing
-check(p.returncode != 0 and want in p.stderr, "rtapi_app refuses the module (exit %d): %s" % (p.returncode, p.stderr.strip()))
+# --- rtapi_app refuses a config it cannot read, saying why -------------------------------------
+# rtapi_app runs as an unprivileged uid: its socket in a folder that uid can reach (/tmp), and a
+# config in a folder it may not enter is "Permission denied", not "no such file".
+import shutil
+import tempfile
+scratch = tempfile.mkdtemp(prefix="tricept-rtapi-", dir="/tmp")
+os.chmod(scratch, 0o777)
+private = tempfile.mkdtemp(prefix="tricept-private-", dir="/tmp")  # mode 0700, root's
+shutil.copy(config, os.path.join(private, "machine.yaml"))
+renv = dict(os.environ, RTAPI_UID=os.environ.get("RTAPI_UID", "65534"), RTAPI_FIFO_PATH=os.path.join(scratch, "fifo"))
+for path, reason in ((os.path.join(scratch, "no-such-machine.yaml"), "(no such file)"),
+                     (os.path.join(private, "machine.yaml"), "(Permission denied)")):
+    p = subprocess.run(["rtapi_app", "load", "tricept_kins", "config=" + path], env=renv, capture_output=True, text=True, timeout=60)
+    subprocess.run(["rtapi_app", "exit"], env=renv, capture_output=True, timeout=60)
+    want = "tricept_kins: config=%s: %s: cannot open the config file %s" % (path, path, reason)
+    check(p.returncode != 0 and want in p.stderr, "rtapi_app refuses the module (exit %d), want '%s': %s" % (p.returncode, want, p.stderr.strip()))
+shutil.rmtree(scratch, ignore_errors=True)
+shutil.rmtree(private, ignore_errors=True)
 
 print("%d failed checks" % len(failures))
 sys.exit(1 if failures else 0)

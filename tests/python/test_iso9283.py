@@ -173,7 +173,33 @@ def test_simulate_iso9283_measures_the_true_machine(tmp_path):
 
 
 def test_simulate_iso9283_refuses_other_modes():
-    for extra in (["--poses", "10"], ["--frame", "instrument"], ["--outliers", "0.1"]):
+    for extra, message in ((["--poses", "10"], "--iso9283: the test's poses only"), (["--outliers", "0.1"], "--iso9283: the test's poses only"),
+                           (["--registration", "0,0,0,1,2,3"], "--registration needs --frame instrument")):
         p = subprocess.run([CLI, "simulate", "--truth", str(__import__("conftest").DATA / "tricept-full.yaml"), "--iso9283", *extra],
                            capture_output=True, text=True)
-        assert p.returncode == 2 and p.stderr.count("\n") == 1 and "--iso9283" in p.stderr, p.stderr
+        assert p.returncode == 2 and p.stderr.count("\n") == 1 and message in p.stderr, p.stderr
+
+
+def test_cycles_in_the_instrument_frame(tmp_path):
+    """Cycles measured in an instrument's frame (simulate --iso9283 --frame instrument with a
+    registration) and evaluated with that registration give the machine-frame figures (the same
+    seed: the same points, moved and moved back, to the file's 1e-9 mm); without --registration,
+    or with one but no --frame instrument, the command refuses in one line."""
+    from conftest import DATA
+    full, deviated = DATA / "tricept-full.yaml", DATA / "tricept-full-deviated.yaml"
+    reg = "0.01,-0.02,0.3,150,-20,5"
+    machine, instrument = tmp_path / "m.csv", tmp_path / "i.csv"
+    for frame, out in (("machine", machine), ("instrument", instrument)):
+        extra = ["--registration", reg] if frame == "instrument" else []
+        subprocess.run([CLI, "simulate", "-c", full, "--truth", deviated, "--iso9283", "--cycles", "8", "--frame", frame, *extra,
+                        "-o", out], check=True)
+    assert machine.read_text().splitlines()[2] != instrument.read_text().splitlines()[2]
+    a = run_cli("iso9283", "-c", full, "--machines", 20, "--evaluate", machine)
+    b = run_cli("iso9283", "-c", full, "--machines", 20, "--evaluate", instrument, "--frame", "instrument", "--registration", reg)
+    assert b["frame"] == {"measured_in": "instrument", "registration": reg}
+    for pa, pb in zip(a["poses"], b["poses"]):
+        assert pb["measured"]["AP"]["P"] == pytest.approx(pa["measured"]["AP"]["P"], rel=0, abs=3e-9)
+        assert pb["measured"]["RP"]["value"] == pytest.approx(pa["measured"]["RP"]["value"], rel=0, abs=1e-8)
+    for extra, message in ((["--frame", "instrument"], "needs --registration"), (["--registration", reg], "needs --frame instrument")):
+        p = subprocess.run([CLI, "iso9283", "-c", str(full), "--evaluate", str(instrument), *extra], capture_output=True, text=True)
+        assert p.returncode == 2 and p.stderr.count("\n") == 1 and message in p.stderr, p.stderr

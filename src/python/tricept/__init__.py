@@ -362,16 +362,19 @@ class Machine:
 
     def iso9283(self, cube: str = "largest", plane: int = 1, cycles: int = 30, machines: int = 1000, seed: int = 1,
                 threads: int = 0, evaluate: Optional[str | os.PathLike] = None, bootstrap: int = 2000,
-                spec_ap_um: float = 0.0, spec_rp_um: float = 0.0) -> dict:
+                spec_ap_um: float = 0.0, spec_rp_um: float = 0.0, frame: str = "machine",
+                registration: Optional[str] = None) -> dict:
         """`tricept-unc iso9283 --json` (docs/acceptance.md): ISO 9283 pose accuracy AP and
         repeatability RP at the test cube's five poses (and AD, RD between two of them), predicted
         for `machines` machines built to the config, each tested `cycles` times; with `evaluate`
         (a CSV of measured cycles, pose,cycle,x,y,z), the measured figures beside the prediction,
         with bootstrap 95 % intervals, and the verdict against `spec_ap_um`, `spec_rp_um` when
-        given (in the document: a failed verdict is not an exception)."""
+        given (in the document: a failed verdict is not an exception); `frame="instrument"` with
+        `registration` "wx,wy,wz,tx,ty,tz" for cycles measured in an instrument's frame."""
         o = _options(_tricept.Iso9283Options, cube=str(cube), plane=int(plane), cycles=int(cycles), machines=int(machines),
                      seed=int(seed), threads=int(threads), evaluate=os.fspath(evaluate) if evaluate is not None else "",
-                     bootstrap=int(bootstrap), spec_ap_um=float(spec_ap_um), spec_rp_um=float(spec_rp_um))
+                     bootstrap=int(bootstrap), spec_ap_um=float(spec_ap_um), spec_rp_um=float(spec_rp_um), frame=str(frame),
+                     registration=registration or "")
         return _document(self._m._iso9283(o))
 
     def iso230_2(self, axis: str = "x", through=None, cube: str = "largest", length: float = 0.0, targets: int = 5,

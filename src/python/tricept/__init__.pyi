@@ -97,7 +97,8 @@ class Machine:
                  evaluate: Optional[PathLike] = ...) -> dict[str, Any]: ...
     def iso9283(self, cube: str = ..., plane: int = ..., cycles: int = ..., machines: int = ..., seed: int = ...,
                 threads: int = ..., evaluate: Optional[PathLike] = ..., bootstrap: int = ...,
-                spec_ap_um: float = ..., spec_rp_um: float = ...) -> dict[str, Any]: ...
+                spec_ap_um: float = ..., spec_rp_um: float = ..., frame: str = ...,
+                registration: Optional[str] = ...) -> dict[str, Any]: ...
     def calibrate(self, measurements: PathLike, params: str = ..., prior: bool = ..., loss: str = ...,
                   frame: str = ..., instrument: Optional[str] = ..., out: Optional[PathLike] = ...,
                   tracker: Optional[str] = ..., tracker_range: Optional[str] = ..., tracker_transverse: Optional[str] = ...,
