@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/analyses.hpp"
+#include "app/acceptance_input.hpp"
 #include "app/options.hpp"
 #include "io/config.hpp"
 #include "io/errors.hpp"
@@ -22,17 +23,29 @@ namespace {
 
 const char* const kIso230Standard = "ISO 230-2:2014, 3.11-3.26 (R = 4 s, A with +-2 s: as the 2006 and 1997 editions)";
 
-/// A measured test: target -> cycle -> deviation, per direction. Columns target (1..m), cycle,
-/// direction (+ or -, up or down), deviation [mm].
-struct Iso230Measured {
-  std::map<long, std::map<long, double>> up, down;
-  std::string source;
-};
+nlohmann::ordered_json iso230_spread(const IsoSpread& s) {
+  return {{"mean", s.mean}, {"median", s.median}, {"p95", s.p95}, {"low", s.low}, {"high", s.high}};
+}
 
-Iso230Measured read_deviations(const std::string& path) {
-  const CsvTable t = read_csv_file(path, {"direction"});
-  Iso230Measured m;
-  m.source = t.source;
+nlohmann::ordered_json figures_json(const Iso230Figures& f) {
+  nlohmann::ordered_json j = {{"E_up", f.E_up}, {"E_down", f.E_down}, {"E", f.E}, {"M", f.M}, {"R_up", f.R_up}, {"R_down", f.R_down},
+                              {"R", f.R}, {"B", f.B}, {"B_mean", f.B_mean}, {"A_up", f.A_up}, {"A_down", f.A_down}, {"A", f.A}};
+  nlohmann::ordered_json at = nlohmann::ordered_json::array();
+  for (std::size_t i = 0; i < f.at.size(); ++i) {
+    const Iso230Target& t = f.at[i];
+    at.push_back({{"target", i + 1}, {"mean_up", t.mean_up}, {"mean_down", t.mean_down}, {"mean", t.mean}, {"B", t.B}, {"s_up", t.s_up},
+                  {"s_down", t.s_down}, {"R_up", t.R_up}, {"R_down", t.R_down}, {"R", t.R}});
+  }
+  j["targets"] = at;
+  return j;
+}
+
+}  // namespace
+
+Iso230Measured iso230_deviations_from_csv(const CsvTable& t) {
+  struct {
+    std::map<long, std::map<long, double>> up, down;
+  } m;
   const int ct = t.require("target"), cc = t.require("cycle"), cd = t.require("direction"), cv = t.require("deviation");
   for (std::size_t r = 0; r < t.size(); ++r) {
     const auto whole = [&](int col, const char* name, double lo) {
@@ -68,27 +81,16 @@ Iso230Measured read_deviations(const std::string& path) {
   }
   if (m.down.size() != m.up.size())
     throw UsageError(format("%s: targets %zu in the negative direction, %zu in the positive: the same in both", t.source.c_str(), m.down.size(), m.up.size()));
-  return m;
+  Iso230Measured out;
+  out.source = t.source;
+  out.d.targets = static_cast<int>(m.up.size());
+  out.d.cycles = static_cast<int>(m.up.begin()->second.size());
+  for (const auto* dir : {&m.up, &m.down})
+    for (const auto& [target, cycles] : *dir)
+      for (const auto& [cycle, v] : cycles) (dir == &m.up ? out.d.up : out.d.down).push_back(v);
+  return out;
 }
 
-nlohmann::ordered_json iso230_spread(const IsoSpread& s) {
-  return {{"mean", s.mean}, {"median", s.median}, {"p95", s.p95}, {"low", s.low}, {"high", s.high}};
-}
-
-nlohmann::ordered_json figures_json(const Iso230Figures& f) {
-  nlohmann::ordered_json j = {{"E_up", f.E_up}, {"E_down", f.E_down}, {"E", f.E}, {"M", f.M}, {"R_up", f.R_up}, {"R_down", f.R_down},
-                              {"R", f.R}, {"B", f.B}, {"B_mean", f.B_mean}, {"A_up", f.A_up}, {"A_down", f.A_down}, {"A", f.A}};
-  nlohmann::ordered_json at = nlohmann::ordered_json::array();
-  for (std::size_t i = 0; i < f.at.size(); ++i) {
-    const Iso230Target& t = f.at[i];
-    at.push_back({{"target", i + 1}, {"mean_up", t.mean_up}, {"mean_down", t.mean_down}, {"mean", t.mean}, {"B", t.B}, {"s_up", t.s_up},
-                  {"s_down", t.s_down}, {"R_up", t.R_up}, {"R_down", t.R_down}, {"R", t.R}});
-  }
-  j["targets"] = at;
-  return j;
-}
-
-}  // namespace
 
 Result iso230_2(const Config& config, const Iso230Options& o) {
   Result out;
@@ -105,13 +107,8 @@ Result iso230_2(const Config& config, const Iso230Options& o) {
   j["standard"] = kIso230Standard;
   std::string s;
   if (!o.evaluate.empty()) {
-    const Iso230Measured m = read_deviations(o.evaluate);
-    Iso230Deviations d;
-    d.targets = static_cast<int>(m.up.size());
-    d.cycles = static_cast<int>(m.up.begin()->second.size());
-    for (const auto* dir : {&m.up, &m.down})
-      for (const auto& [target, cycles] : *dir)
-        for (const auto& [cycle, v] : cycles) (dir == &m.up ? d.up : d.down).push_back(v);
+    const Iso230Measured m = iso230_deviations_from_csv(read_csv_file(o.evaluate, {"direction"}));
+    const Iso230Deviations& d = m.d;
     const Iso230Figures f = iso230_2_figures(d);
     require_status(f.status, "iso230-2 --evaluate " + m.source);
     j["evaluated"] = m.source;

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/analyses.hpp"
+#include "app/acceptance_input.hpp"
 #include "app/options.hpp"
 #include "io/config.hpp"
 #include "io/errors.hpp"
@@ -43,15 +44,10 @@ nlohmann::ordered_json spread_json(const IsoSpread& s) {
   return {{"mean", s.mean}, {"median", s.median}, {"p95", s.p95}, {"low", s.low}, {"high", s.high}};
 }
 
-/// Measured cycles: pose -> cycle -> x. Columns pose (P1-P5 or 1-5), cycle, x, y, z [mm].
-struct Measured {
-  std::array<std::map<long, Eigen::Vector3d>, kIsoPoses> at;
-  std::string source;
-};
+}  // namespace
 
-Measured read_cycles(const std::string& path) {
-  const CsvTable t = read_csv_file(path, {"pose"});
-  Measured m;
+Iso9283Cycles iso9283_cycles_from_csv(const CsvTable& t) {
+  Iso9283Cycles m;
   m.source = t.source;
   const int cp = t.require("pose"), cc = t.require("cycle"), cx = t.require("x"), cy = t.require("y"), cz = t.require("z");
   for (std::size_t r = 0; r < t.size(); ++r) {
@@ -80,6 +76,8 @@ Measured read_cycles(const std::string& path) {
   }
   return m;
 }
+
+namespace {
 
 /// The figures of cycles `which` (indices into the cycles, with repeats for a bootstrap resample).
 struct AllFigures {
@@ -136,9 +134,9 @@ Result iso9283(const Config& config, const Iso9283Options& o) {
   po.seed = o.seed;
   po.threads = o.threads;
   po.cancel = interrupt_flag();
-  std::optional<Measured> measured;
+  std::optional<Iso9283Cycles> measured;
   if (!o.evaluate.empty()) {
-    measured = read_cycles(o.evaluate);
+    measured = iso9283_cycles_from_csv(read_csv_file(o.evaluate, {"pose"}));
     if (o.frame == "instrument") {
       // Into the machine frame by the known registration: Q = R(w)^T (y - t).
       const Eigen::Matrix<double, 6, 1> r = parse_registration(o.registration, "iso9283 --registration");
