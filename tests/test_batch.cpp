@@ -12,6 +12,7 @@
 #include "support/random_machines.hpp"
 #include "tricept/analysis.hpp"
 #include "tricept/batch.hpp"
+#include "tricept/model/parameters.hpp"
 
 using namespace tricept;
 
@@ -216,19 +217,33 @@ TEST_CASE("Batch paper-model uncertainty equals IK, sensitivity_paper and propag
 }
 
 TEST_CASE("Batch full-model uncertainty equals the full route point by point", "[batch][full]") {
-  std::mt19937_64 rng(1303);
+  // The kernel has two routes: independent inputs (U_x diagonal: U_y = sum_c U_x(c, c) a_c a_c^T)
+  // and correlated ones (U_theta = D U_x D^T): both against the scalar route.
+  const bool correlated = GENERATE(true, false);
+  INFO((correlated ? "correlated rods" : "independent inputs, every deviation one"));
+  std::mt19937_64 rng(correlated ? 1303 : 1304);
   CircularDesign d = test::random_design(rng, false);  // other joint angles: only the full route
   ErrorModel m = paper_error_model(d, paper_input_covariance());
   Input t;
   t.name = "thermal.shop";
   t.unit = "K";
   t.direction = thermal_direction(m.geometry, {11.5e-6, 11.5e-6, 23e-6, 11.5e-6});
-  // The paper's five inputs on this design, a thermal one, correlated rods.
+  // The paper's five inputs on this design, a thermal one, correlated rods; or, independent, the
+  // 31 deviations each an input of its own beside them (several inputs moving one deviation).
   m.inputs.push_back(t);
-  Eigen::MatrixXd U = Eigen::MatrixXd::Zero(6, 6);
+  const int extra = correlated ? 0 : kParameterCount;
+  for (int k = 0; k < extra; ++k) {
+    Input x;
+    x.name = parameter_name(k);
+    x.direction[k] = 1.0;
+    m.inputs.push_back(x);
+  }
+  Eigen::MatrixXd U = Eigen::MatrixXd::Zero(6 + extra, 6 + extra);
   U.topLeftCorner<5, 5>() = paper_input_covariance();
-  U(0, 1) = U(1, 0) = 0.4 * U(0, 0);
+  if (correlated) U(0, 1) = U(1, 0) = 0.4 * U(0, 0);
   U(5, 5) = 1.0;
+  std::uniform_real_distribution<double> var(1e-6, 1e-4);
+  for (int k = 0; k < extra; ++k) U(6 + k, 6 + k) = k >= parameter::rod_scale(0) ? 1e-10 : var(rng);
   m.U_x = U;
   const std::vector<Eigen::Vector3d> points = mixed_points(rng, d, 61);
   const Soa soa(points);
