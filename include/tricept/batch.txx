@@ -15,6 +15,7 @@
 #include "tricept/model/error_model.hpp"
 #include "tricept/support/compiled.hpp"
 #include "tricept/uncertainty/batch.hpp"
+#include "tricept/uncertainty/model_propagation.hpp"
 #include "tricept/uncertainty/propagation.hpp"
 
 namespace tricept {
@@ -177,29 +178,8 @@ TRICEPT_INLINE Status model_uncertainty_batch(const ErrorModel& model, const Poi
   const int m = model.size();
   if (!P.consistent() || !detail::view_fits(out, n, m) || model.U_x.rows() != m || model.U_x.cols() != m)
     return Status::invalid_input;
-  const Eigen::Matrix<double, kParameterCount, Eigen::Dynamic> D = model.directions();
-  // Once a call: the nonzeros of D (an input moves a few of the 31 deviations), so that
-  // A = J_Q_theta D costs 3 multiplications a nonzero; and whether U_x is diagonal (independent
-  // inputs), so that U_y = A U_x A^T = sum_c U_x(c, c) a_c a_c^T costs 6 a column (eq. 21 in
-  // another association). Correlated inputs: U_theta = D U_x D^T (31 x 31) once, then
-  // U_y = J_Q_theta (U_theta J_Q_theta^T) at every point, fixed-size whatever the number of inputs.
-  struct Nonzero {
-    int row, col;
-    double value;
-  };
-  std::vector<Nonzero> d_nonzeros;
-  for (int c = 0; c < m; ++c)
-    for (int r = 0; r < kParameterCount; ++r)
-      if (D(r, c) != 0.0) d_nonzeros.push_back({r, c, D(r, c)});
-  bool diagonal = true;
-  for (int r = 0; r < m && diagonal; ++r)
-    for (int c = 0; c < m; ++c)
-      if (r != c && model.U_x(r, c) != 0.0) {
-        diagonal = false;
-        break;
-      }
-  Eigen::Matrix<double, kParameterCount, kParameterCount> U_theta = Eigen::Matrix<double, kParameterCount, kParameterCount>::Zero();
-  if (!diagonal) U_theta = D * model.U_x * D.transpose();
+  // Eq. (21) prepared once for all points (tricept/uncertainty/model_propagation.hpp).
+  const ModelPropagation propagation(model);
   Eigen::Matrix<double, 3, Eigen::Dynamic> A(3, m);
   for (std::size_t k = 0; k < n; ++k) {
     const InverseResult<double> ik = inverse_kinematics(model.geometry, Eigen::Vector3d(P.x[k], P.y[k], P.z[k]));
@@ -214,18 +194,8 @@ TRICEPT_INLINE Status model_uncertainty_batch(const ErrorModel& model, const Poi
     Eigen::Matrix3d U_y = Eigen::Matrix3d::Zero();
     A.setZero();
     if (good) {
-      for (const Nonzero& e : d_nonzeros) A.col(e.col) += e.value * s.J_Q_theta.col(e.row);
-      if (diagonal) {
-        for (int c = 0; c < m; ++c) {
-          const Eigen::Vector3d a = A.col(c);
-          U_y.noalias() += model.U_x(c, c) * (a * a.transpose());
-        }
-      } else {
-        Eigen::Matrix<double, kParameterCount, 3> W;
-        W.noalias() = U_theta * s.J_Q_theta.transpose();
-        U_y.noalias() = s.J_Q_theta * W;
-      }
-      U_y = (0.5 * (U_y + U_y.transpose())).eval();
+      propagation.sensitivity(s.J_Q_theta, A);
+      U_y = propagation.covariance(s.J_Q_theta, A);
     }
     out.status[k] = status;
     for (int i = 0; i < kRodCount; ++i)

@@ -12,6 +12,7 @@
 #include "tricept/uncertainty/sensitivity.hpp"
 #include "tricept/uncertainty/sensitivity_paper.hpp"
 #include "tricept/uncertainty/propagation.hpp"
+#include "tricept/uncertainty/model_propagation.hpp"
 #include "tricept/uncertainty/registration.hpp"
 #include "tricept/uncertainty/coverage.hpp"
 #include "tricept/uncertainty/budget.hpp"

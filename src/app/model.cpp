@@ -1,5 +1,7 @@
 #include "app/model.hpp"
 
+#include "tricept/uncertainty/model_propagation.hpp"
+
 #include "io/errors.hpp"
 #include "io/interrupt.hpp"
 #include "io/output.hpp"
@@ -34,8 +36,11 @@ ModelSensitivity model_sensitivity(const Config& config, const PoseTrig<double>&
   require_status(s.status, where);
   ModelSensitivity out;
   out.condition = s.condition;
-  out.A = s.J_Q_theta * config.model.directions();
-  out.U_y = propagate(out.A, config.model.U_x);
+  // The batch kernel's propagation (the Python arrays equal these to the bit).
+  const ModelPropagation propagation(config.model);
+  out.A.resize(3, propagation.inputs());
+  propagation.sensitivity(s.J_Q_theta, out.A);
+  out.U_y = propagation.covariance(s.J_Q_theta, out.A);
   require_finite(out.A, "sensitivity");
   require_finite(out.U_y, "covariance");
   return out;
