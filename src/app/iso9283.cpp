@@ -99,9 +99,7 @@ AllFigures figures_of(const std::array<std::vector<Eigen::Vector3d>, kIsoPoses>&
 
 double quantile_of(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
-  const double h = p * static_cast<double>(v.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(std::floor(h)), j = std::min(i + 1, v.size() - 1);
-  return v[i] + (h - static_cast<double>(i)) * (v[j] - v[i]);
+  return detail::sorted_quantile(v, p);
 }
 
 }  // namespace

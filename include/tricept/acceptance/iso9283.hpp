@@ -9,7 +9,9 @@
 /// linear (GUM) values. The prediction's code is in `iso9283.txx` (header-only mode includes
 /// it; compiled mode links it).
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <atomic>
 #include <cstdint>
 #include <vector>
@@ -80,6 +82,17 @@ struct Iso9283PredictionOptions {
   int distance_a = 1, distance_b = 3;  ///< the poses of AD, RD (indices into P: P2 and P4)
   const std::atomic<bool>* cancel = nullptr;
 };
+
+namespace detail {
+/// Quantile p of v by linear interpolation between order statistics (v sorted); 0 when empty.
+inline double sorted_quantile(const std::vector<double>& v, double p) {
+  if (v.empty()) return 0.0;
+  const double h = p * static_cast<double>(v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(std::floor(h));
+  const std::size_t j = std::min(i + 1, v.size() - 1);
+  return v[i] + (h - static_cast<double>(i)) * (v[j] - v[i]);
+}
+}  // namespace detail
 
 /// A figure's distribution over the machines' tests.
 struct IsoSpread {

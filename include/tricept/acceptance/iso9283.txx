@@ -87,15 +87,6 @@ TRICEPT_INLINE double expected_norm_of_gaussian(const Eigen::Matrix3d& C) {
 
 namespace detail {
 
-/// Quantile p of v by linear interpolation between order statistics (v sorted).
-inline double sorted_quantile(const std::vector<double>& v, double p) {
-  if (v.empty()) return 0.0;
-  const double h = p * static_cast<double>(v.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(std::floor(h));
-  const std::size_t j = std::min(i + 1, v.size() - 1);
-  return v[i] + (h - static_cast<double>(i)) * (v[j] - v[i]);
-}
-
 inline IsoSpread spread_of(std::vector<double> v) {
   IsoSpread s;
   if (v.empty()) return s;
