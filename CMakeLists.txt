@@ -98,6 +98,24 @@ if(TRICEPT_BUILD_COMPILED OR TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT
                                 src/lib/compensation.cpp src/lib/acceptance.cpp
                                 PROPERTIES COMPILE_OPTIONS "${TRICEPT_HOT_FLAGS}")
   endif()
+  # Three unity groups of the files that instantiate the same Eigen, Jet and Ceres code (each group
+  # compiles it once): the calibration's (calibration, planning, acceptance tests), the
+  # certification's (intervals: certify, the inscribed cube, the design metrics) and the
+  # propagation's (sweep, sensitivities, compensation, Monte Carlo, coverage). A fresh build's
+  # compiler CPU for them 190 s -> 135 s (docs/benchmarks.md, "Build times"). The batch kernels stay
+  # files of their own (their definitions' switch, their AVX2 flags). Off where TRICEPT_HOT_FLAGS
+  # lightens the sanitizers file by file, and with -DTRICEPT_LIBRARY_UNITY_BUILD=OFF (a change to one
+  # .txx then recompiles its file only).
+  option(TRICEPT_LIBRARY_UNITY_BUILD "Compile tricept::compiled's files in three unity groups" ON)
+  if(TRICEPT_LIBRARY_UNITY_BUILD AND NOT TRICEPT_HOT_FLAGS)
+    set_target_properties(tricept_compiled PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+    set_source_files_properties(src/lib/calibration.cpp src/lib/calibration_plan.cpp src/lib/acceptance.cpp
+                                PROPERTIES UNITY_GROUP calibration)
+    set_source_files_properties(src/lib/certify.cpp src/lib/workspace.cpp src/lib/design.cpp
+                                PROPERTIES UNITY_GROUP certification)
+    set_source_files_properties(src/lib/sweep.cpp src/lib/sensitivity.cpp src/lib/compensation.cpp src/lib/monte_carlo.cpp
+                                src/lib/coverage.cpp PROPERTIES UNITY_GROUP propagation)
+  endif()
   # The batch kernels for AVX2 + FMA in their own file, chosen at run time when the CPU has them.
   include(CheckCXXCompilerFlag)
   check_cxx_compiler_flag("-mavx2 -mfma" TRICEPT_COMPILER_HAS_AVX2)

@@ -42,10 +42,21 @@ target_link_libraries(tricept_app PUBLIC tricept_io)
 # A printf-style format with the wrong argument (a string_view for %s) is an error: it crashes.
 target_compile_options(tricept_app PRIVATE -Wall -Wextra -Werror=format ${TRICEPT_COVERAGE_FLAGS})
 
+# io/, app/ and cli/ at -O2 where a release build is at -O3: they build documents, text and
+# tables, and -O3's larger inlining and unrolling there cost compile time (a fresh build of
+# them 137 s -> 120 s of compiler CPU) for no measurable run time (path over 10^6 points, the
+# report: docs/benchmarks.md, "Build times"). Set TRICEPT_APP_OPTIMIZATION to "" for -O3.
+set(TRICEPT_APP_OPTIMIZATION "-O2" CACHE STRING "Optimization flag for io/, app/ and cli/ in a -O3 release build")
+if(TRICEPT_APP_OPTIMIZATION AND CMAKE_CXX_FLAGS_RELEASE MATCHES "-O3")
+  set(TRICEPT_APP_OPTIMIZATION_FLAGS "$<$<CONFIG:Release>:${TRICEPT_APP_OPTIMIZATION}>")
+endif()
+target_compile_options(tricept_io PRIVATE ${TRICEPT_APP_OPTIMIZATION_FLAGS})
+target_compile_options(tricept_app PRIVATE ${TRICEPT_APP_OPTIMIZATION_FLAGS})
+
 # The command line: CLI11 in cli/cli.cpp alone, main() in cli/main.cpp.
 add_library(tricept_cli STATIC cli/cli.cpp)
 target_link_libraries(tricept_cli PUBLIC tricept_app CLI11::CLI11)
-target_compile_options(tricept_cli PRIVATE -Wall -Wextra -Werror=format ${TRICEPT_COVERAGE_FLAGS})
+target_compile_options(tricept_cli PRIVATE -Wall -Wextra -Werror=format ${TRICEPT_COVERAGE_FLAGS} ${TRICEPT_APP_OPTIMIZATION_FLAGS})
 # design: NSGA-II with pagmo 2 in a module loaded when `design` runs (libpagmo's start-up costs
 # about 60 ms, which every command would pay if tricept-unc linked it): beside tricept-unc in the
 # build tree, in LIBDIR/tricept when installed. MPI (optional) in design_mpi.cpp only.
