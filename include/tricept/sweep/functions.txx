@@ -22,9 +22,11 @@ inline Geometry<ceres::Jet<double, 1>> sweep_geometry_jet(const SweepModel& m) {
 }
 
 /// Evaluates every sweep function and its z-derivative at pose (t, z). `geometry_jet` is the
-/// nominal geometry with Jet scalars (constant parts only).
+/// nominal geometry with Jet scalars (constant parts only). `only` >= 0: function `only` alone
+/// (the refinement of one function); the other entries of `out` are then left as they were. The
+/// function's arithmetic is the same either way, so its value and slope are too, to the bit.
 inline void evaluate_sweep_functions(const SweepModel& m, const Geometry<ceres::Jet<double, 1>>& geometry_jet,
-                                     const PoseTrig<double>& t, double z, FunctionValues& out) {
+                                     const PoseTrig<double>& t, double z, FunctionValues& out, int only = -1) {
   using J = ceres::Jet<double, 1>;
   const int F = m.count(), n = m.inputs();
   out.value.resize(static_cast<std::size_t>(F));
@@ -34,6 +36,13 @@ inline void evaluate_sweep_functions(const SweepModel& m, const Geometry<ceres::
   const PoseTrig<J> tj{J(t.sin_alpha), J(t.cos_alpha), J(t.sin_beta), J(t.cos_beta)};
   const J zj = seed<J>(z, 0);
   const Eigen::Matrix<J, 3, 1> rods = rod_lengths(geometry_jet, tj, zj);
+  const bool all = only < 0;
+  const auto wanted = [&](int f) { return all || only == f; };
+  if (!all && only >= m.rod_offset() && only < m.rod_offset() + 3) {  // a rod's length needs no A
+    out.value[static_cast<std::size_t>(only)] = rods[only - m.rod_offset()].a;
+    out.slope[static_cast<std::size_t>(only)] = rods[only - m.rod_offset()].v[0];
+    return;
+  }
   // A(k, j) as a Jet: its value and slope live in the scratch vectors.
   const auto slot = [](int k, int j) { return static_cast<std::size_t>(3 * j + k); };
   const auto store = [&](int k, int j, const J& x) {
@@ -52,7 +61,9 @@ inline void evaluate_sweep_functions(const SweepModel& m, const Geometry<ceres::
       for (int k = 0; k < 3; ++k) store(k, j, A(k, j) + J_Q_theta(k, p) * d);
   }
   Eigen::Matrix3d U_value, U_slope;  // U_y and dU_y/dz [mm^2, mm]
+  const bool lambda = wanted(m.lambda_offset());
   for (int e = 0; e < 6; ++e) {
+    if (!lambda && !wanted(kDirectOffset + e)) continue;
     const auto [k, l] = kUyElements[e];
     J u(0.0);
     for (const auto& [i, j, w] : m.nonzeros.covariance) {
@@ -68,18 +79,24 @@ inline void evaluate_sweep_functions(const SweepModel& m, const Geometry<ceres::
   // cross, lambda_max has a kink; the slope's sign change there still brackets it.
   // The iterative solver: Eigen's closed form (computeDirect, 25 % faster sweep) loses digits
   // where eigenvalues nearly coincide, which is where lambda_max is smallest.
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(U_value);
-  const Eigen::Vector3d v = eig.eigenvectors().col(2);
-  out.value[static_cast<std::size_t>(m.lambda_offset())] = eig.eigenvalues()[2];
-  out.slope[static_cast<std::size_t>(m.lambda_offset())] = v.dot(U_slope * v);
-  for (std::size_t b = 0; b < m.base.size(); ++b) {
+  if (lambda) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(U_value);
+    const Eigen::Vector3d v = eig.eigenvectors().col(2);
+    out.value[static_cast<std::size_t>(m.lambda_offset())] = eig.eigenvalues()[2];
+    out.slope[static_cast<std::size_t>(m.lambda_offset())] = v.dot(U_slope * v);
+  }
+  const auto base_function = [&](std::size_t b, int e) {
     const auto [i, j] = m.base[b];
-    for (int e = 0; e < 6; ++e) {
-      const auto [k, l] = kUyElements[e];
-      const J u = i == j ? A(k, i) * A(l, i) : A(k, i) * A(l, j) + A(k, j) * A(l, i);
-      out.value[kBaseOffset + 6 * b + static_cast<std::size_t>(e)] = u.a;
-      out.slope[kBaseOffset + 6 * b + static_cast<std::size_t>(e)] = u.v[0];
-    }
+    const auto [k, l] = kUyElements[e];
+    const J u = i == j ? A(k, i) * A(l, i) : A(k, i) * A(l, j) + A(k, j) * A(l, i);
+    out.value[kBaseOffset + 6 * b + static_cast<std::size_t>(e)] = u.a;
+    out.slope[kBaseOffset + 6 * b + static_cast<std::size_t>(e)] = u.v[0];
+  };
+  if (all) {
+    for (std::size_t b = 0; b < m.base.size(); ++b)
+      for (int e = 0; e < 6; ++e) base_function(b, e);
+  } else if (only >= kBaseOffset && only < m.rod_offset()) {
+    base_function(static_cast<std::size_t>((only - kBaseOffset) / 6), (only - kBaseOffset) % 6);
   }
   for (int i = 0; i < 3; ++i) {
     out.value[static_cast<std::size_t>(m.rod_offset() + i)] = rods[i].a;

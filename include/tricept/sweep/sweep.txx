@@ -39,6 +39,7 @@ class RayAnalyser {
   bool analyse(double alpha, double beta, const int* ids, int count, bool polish, double* min_value,
                double* min_z, double* max_value, double* max_z) {
     ++rays;
+    const int only = count == 1 ? ids[0] : -1;  // one function: evaluate it alone
     const PoseTrig<double> t = trig_of(Pose<double>{alpha, beta, 0.0});
     const auto interval = ray_cube_interval(cube_, t, model_.model.geometry.tool);
     if (!interval) return false;
@@ -47,7 +48,7 @@ class RayAnalyser {
     for (std::size_t j = 0; j < n; ++j) {
       z_[j] = n == 1 ? z0 : z0 + (z1 - z0) * static_cast<double>(j) / static_cast<double>(n - 1);
       if (j == n - 1 && n > 1) z_[j] = z1;
-      evaluate(t, z_[j], samples_[j]);
+      evaluate(t, z_[j], samples_[j], only);
     }
     for (int c = 0; c < count; ++c) {
       const int f = ids[c];
@@ -63,11 +64,11 @@ class RayAnalyser {
           if (!((s0 < 0.0 && s1 > 0.0) || (s0 > 0.0 && s1 < 0.0))) continue;
           const double zr = bracketed_root(
               [&](double z) {
-                evaluate(t, z, scratch_);
+                evaluate(t, z, scratch_, only < 0 ? f : only);
                 return scratch_.slope[f];
               },
               z_[j], z_[j + 1], s0, s1, options_.z_tolerance);
-          evaluate(t, zr, scratch_);
+          evaluate(t, zr, scratch_, only < 0 ? f : only);
           const double v = scratch_.value[f];
           if (v < lo) { lo = v; zlo = zr; }
           if (v > hi) { hi = v; zhi = zr; }
@@ -82,9 +83,9 @@ class RayAnalyser {
   }
 
  private:
-  void evaluate(const PoseTrig<double>& t, double z, FunctionValues& out) {
+  void evaluate(const PoseTrig<double>& t, double z, FunctionValues& out, int only) {
     ++evaluations;
-    detail::evaluate_sweep_functions(model_, geometry_jet_, t, z, out);
+    detail::evaluate_sweep_functions(model_, geometry_jet_, t, z, out, only);
   }
 
   const SweepModel& model_;
@@ -266,7 +267,7 @@ class ExtremumSearch {
     if (ik.status != Status::ok && ik.status != Status::out_of_stroke) return std::numeric_limits<double>::infinity();
     pose = ik.pose;
     ++ray_.evaluations;
-    evaluate_sweep_functions(model_, geometry_jet_, ik.trig, ik.pose.z, values_);
+    evaluate_sweep_functions(model_, geometry_jet_, ik.trig, ik.pose.z, values_, f_);
     return want_max_ ? -values_.value[static_cast<std::size_t>(f_)] : values_.value[static_cast<std::size_t>(f_)];
   }
 
