@@ -118,6 +118,22 @@ TEST_CASE("Interval arithmetic contains every result of its operands' points", "
   CHECK(Interval::down(0.0) < 0.0);
   CHECK(Interval::up(1.0) > 1.0);
   CHECK(Interval::down(1.0) <= std::nextafter(1.0, 0.0));
+  // The outward step's floor is a normal number: no subnormal enters the rounding (each one
+  // costs a microcode assist on Intel cores; with 2^-1074 there the full model's certification
+  // took seven times as long), and from 2^-795 up the step is |x| 2^-52 exactly, as without it.
+  CHECK(std::fpclassify(Interval::up(0.0)) == FP_NORMAL);
+  CHECK(std::fpclassify(Interval::down(0.0)) == FP_NORMAL);
+  CHECK(Interval::down(0.0) < 0.0);
+  for (const double x : {std::numeric_limits<double>::denorm_min(), 1e-310, 1e-300, -1e-250}) {
+    INFO(x);
+    CHECK(Interval::down(x) <= std::nextafter(x, -1.0));
+    CHECK(Interval::up(x) >= std::nextafter(x, 1.0));
+  }
+  for (const double x : {0x1p-794, -1e-200, 1.0, -3.5, 123456.789, 1e300}) {
+    INFO(x);
+    CHECK(Interval::down(x) == x - std::abs(x) * 0x1p-52);
+    CHECK(Interval::up(x) == x + std::abs(x) * 0x1p-52);
+  }
 }
 
 namespace {

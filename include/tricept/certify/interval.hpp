@@ -52,18 +52,23 @@ class Interval {
   /// True for finite end points with lo <= hi.
   bool valid() const noexcept { return std::isfinite(lo_) && std::isfinite(hi_) && lo_ <= hi_; }
 
+  /// The absolute floor of every outward step, 2^-900 (about 1.2e-271): a normal number, so
+  /// that no operation of the rounding has a subnormal operand or result. With the smallest
+  /// subnormal, 2^-1074, there, every step added a subnormal, and a zero end point became one:
+  /// Intel cores take a microcode assist for each such operation, which made the full model's
+  /// certification seven times slower than with subnormals flushed (measured, docs/methods.md).
+  /// For |x| above 2^-795 the floor is below half an ulp of |x| 2^-52 and vanishes in the sum, so
+  /// those steps are the same doubles as before; below, an end point moves by up to 2^-900 more.
+  static constexpr double kStepFloor = 0x1p-900;
   /// One ulp down and up: the outward rounding of every operation.
-  /// A double below x by at least one ulp (at most about two): x - (|x| 2^-52 + 2^-1074).
-  /// |x| 2^-52 is at least ulp(x) and exact; rounding to nearest is monotonic and x - ulp(x) is a
-  /// double, so the result is at most the predecessor of x (for 0 and subnormals, the
-  /// 2^-1074 term steps down). Three flops and no branch, instead of a std::nextafter call.
-  static TRICEPT_INTERVAL_INLINE double down(double x) noexcept {
-    return x - (std::abs(x) * 0x1p-52 + std::numeric_limits<double>::denorm_min());
-  }
-  /// A double above x by at least one ulp (at most about two).
-  static TRICEPT_INTERVAL_INLINE double up(double x) noexcept {
-    return x + (std::abs(x) * 0x1p-52 + std::numeric_limits<double>::denorm_min());
-  }
+  /// A double below x by at least one ulp (at most about two for |x| above 2^-795):
+  /// x - (|x| 2^-52 + 2^-900). |x| 2^-52 is at least ulp(x) for a normal x and exact, 2^-900
+  /// is at least the ulp of any smaller x; rounding to nearest is monotonic and x - ulp(x) is a
+  /// double, so the result is at most the predecessor of x. Three flops and no branch, instead
+  /// of a std::nextafter call.
+  static TRICEPT_INTERVAL_INLINE double down(double x) noexcept { return x - (std::abs(x) * 0x1p-52 + kStepFloor); }
+  /// A double above x by at least one ulp (at most about two for |x| above 2^-795).
+  static TRICEPT_INTERVAL_INLINE double up(double x) noexcept { return x + (std::abs(x) * 0x1p-52 + kStepFloor); }
   /// [down(lo), up(hi)]: an interval whose end points were rounded to nearest.
   static TRICEPT_INTERVAL_INLINE Interval outward(double lo, double hi) noexcept { return Interval(down(lo), up(hi)); }
 
