@@ -172,6 +172,39 @@ TEST_CASE("Inverse kinematics statuses", "[kinematics][status]") {
   }
 }
 
+TEST_CASE("inverse_kinematics_lengths is inverse_kinematics without the angles, to the bit", "[kinematics][status]") {
+  // The workspace's stroke checks call it. Random designs with a tool offset, and points from
+  // well inside the stroke to unreachable, singular and non-finite: every status, z, the trig,
+  // the lengths and the verdicts equal, the angles 0.
+  std::mt19937_64 rng(GENERATE(21, 22, 23));
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int with_pose = 0, without = 0;
+  for (int n = 0; n < 2000; ++n) {
+    Geometry<double> g = make_geometry(tricept::test::random_design(rng));
+    g.tool = Eigen::Vector3d(20 * u(rng), 20 * u(rng), 30 * u(rng));
+    Eigen::Vector3d Q(600 * u(rng), 600 * u(rng), 500 + 500 * u(rng));
+    if (n % 97 == 0) Q = Eigen::Vector3d(0, 300, 0);  // singular
+    if (n % 101 == 0) Q[0] = std::numeric_limits<double>::quiet_NaN();
+    const auto full = inverse_kinematics(g, Q);
+    const auto lengths = inverse_kinematics_lengths(g, Q);
+    INFO(n << ": " << Q.transpose());
+    REQUIRE(lengths.status == full.status);
+    CHECK(lengths.pose.alpha == 0.0);
+    CHECK(lengths.pose.beta == 0.0);
+    CHECK(lengths.pose.z == full.pose.z);
+    CHECK(lengths.trig.sin_alpha == full.trig.sin_alpha);
+    CHECK(lengths.trig.cos_beta == full.trig.cos_beta);
+    for (int i = 0; i < 3; ++i) {
+      CHECK(lengths.rods[i] == full.rods[i]);
+      CHECK(lengths.commanded[i] == full.commanded[i]);
+      CHECK(lengths.in_stroke[i] == full.in_stroke[i]);
+    }
+    (full.status == Status::ok || full.status == Status::out_of_stroke ? with_pose : without) += 1;
+  }
+  CHECK(with_pose > 1000);
+  CHECK(without > 20);
+}
+
 TEST_CASE("Forward kinematics statuses", "[kinematics][status]") {
   CircularDesign d;
   const Geometry<double> g = make_geometry(d);

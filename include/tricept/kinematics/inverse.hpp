@@ -66,15 +66,13 @@ void inverse_trig(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scal
   z = w - q[2];
 }
 
-/// Inverse kinematics of the end point Q (fixed frame, [mm]) for the geometry's tool q, with Q
-/// measured from the central joint c (zero for a nominal machine):
-///   w = q_z + z = sqrt(|Q|^2 - q_x^2 - q_y^2),  v = sqrt(Q_x^2 + Q_z^2 - q_x^2),
-///   sin b = (Q_x v - q_x Q_z)/(Q_x^2 + Q_z^2),  cos b = (q_x Q_x + v Q_z)/(Q_x^2 + Q_z^2),
-///   sin a = (Q_y w - q_y v)/(q_y^2 + w^2),      cos a = (q_y Q_y + w v)/(q_y^2 + w^2),
-/// then the rod lengths of eqs. (2)-(4). Allocation-free; never throws.
-template <class Scalar>
-InverseResult<Scalar> inverse_kinematics(const Geometry<Scalar>& geometry,
-                                         const Eigen::Matrix<Scalar, 3, 1>& Q_fixed) noexcept {
+namespace detail {
+
+/// The inverse kinematics below; without `Angles`, pose.alpha and pose.beta stay 0 (their two
+/// atan2 calls are about a third of the work) and everything else is the same, to the bit.
+template <bool Angles, class Scalar>
+InverseResult<Scalar> inverse_kinematics_impl(const Geometry<Scalar>& geometry,
+                                              const Eigen::Matrix<Scalar, 3, 1>& Q_fixed) noexcept {
   using std::atan2;
   using std::sqrt;
   InverseResult<Scalar> out;
@@ -98,8 +96,10 @@ InverseResult<Scalar> inverse_kinematics(const Geometry<Scalar>& geometry,
     return out;
   }
   inverse_trig(q, Q, sq, out.trig, out.pose.z);
-  out.pose.alpha = atan2(out.trig.sin_alpha, out.trig.cos_alpha);
-  out.pose.beta = atan2(out.trig.sin_beta, out.trig.cos_beta);
+  if constexpr (Angles) {
+    out.pose.alpha = atan2(out.trig.sin_alpha, out.trig.cos_alpha);
+    out.pose.beta = atan2(out.trig.sin_beta, out.trig.cos_beta);
+  }
   out.rods = rod_lengths(geometry, out.trig, out.pose.z);
   // Overflow of huge inputs (|Q|^2 beyond the double range) ends here, never in a NaN result.
   if (!is_finite(out.rods[0]) || !is_finite(out.rods[1]) || !is_finite(out.rods[2]) || !is_finite(out.pose.z)) {
@@ -114,6 +114,29 @@ InverseResult<Scalar> inverse_kinematics(const Geometry<Scalar>& geometry,
   const bool all_in = out.in_stroke[0] && out.in_stroke[1] && out.in_stroke[2];
   out.status = all_in ? Status::ok : Status::out_of_stroke;
   return out;
+}
+
+}  // namespace detail
+
+/// Inverse kinematics of the end point Q (fixed frame, [mm]) for the geometry's tool q, with Q
+/// measured from the central joint c (zero for a nominal machine):
+///   w = q_z + z = sqrt(|Q|^2 - q_x^2 - q_y^2),  v = sqrt(Q_x^2 + Q_z^2 - q_x^2),
+///   sin b = (Q_x v - q_x Q_z)/(Q_x^2 + Q_z^2),  cos b = (q_x Q_x + v Q_z)/(Q_x^2 + Q_z^2),
+///   sin a = (Q_y w - q_y v)/(q_y^2 + w^2),      cos a = (q_y Q_y + w v)/(q_y^2 + w^2),
+/// then the rod lengths of eqs. (2)-(4). Allocation-free; never throws.
+template <class Scalar>
+InverseResult<Scalar> inverse_kinematics(const Geometry<Scalar>& geometry,
+                                         const Eigen::Matrix<Scalar, 3, 1>& Q_fixed) noexcept {
+  return detail::inverse_kinematics_impl<true>(geometry, Q_fixed);
+}
+
+/// `inverse_kinematics` without the angles alpha and beta (0 in the result; `trig` holds their
+/// sines and cosines): the status, z, the rod lengths and their stroke verdicts, the same
+/// doubles, for a caller that needs the lengths alone (the workspace's stroke checks).
+template <class Scalar>
+InverseResult<Scalar> inverse_kinematics_lengths(const Geometry<Scalar>& geometry,
+                                                 const Eigen::Matrix<Scalar, 3, 1>& Q_fixed) noexcept {
+  return detail::inverse_kinematics_impl<false>(geometry, Q_fixed);
 }
 
 }  // namespace tricept

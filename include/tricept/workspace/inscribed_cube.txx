@@ -24,7 +24,7 @@ TRICEPT_INLINE RodRanges rod_ranges_over_cube(const Geometry<double>& geometry, 
   Status failure = Status::ok;
   const auto rods_at = [&](const Eigen::Vector3d& Q, Eigen::Vector3d& rods) {
     ++out.evaluations;
-    const InverseResult<double> ik = inverse_kinematics(geometry, Q);
+    const InverseResult<double> ik = inverse_kinematics_lengths(geometry, Q);
     if (ik.status != Status::ok && ik.status != Status::out_of_stroke) {
       failure = ik.status;
       return false;
@@ -120,7 +120,7 @@ TRICEPT_INLINE InscribedCube largest_inscribed_cube(const Geometry<double>& geom
       const Eigen::Vector3d ijk((k & 1) ? last : 0.0, (k & 2) ? last : 0.0, (k & 4) ? last : 0.0);
       const Eigen::Vector3d Q = lo + (hi - lo).cwiseProduct(ijk / last);
       ++out.evaluations;
-      const InverseResult<double> ik = inverse_kinematics(geometry, Q);
+      const InverseResult<double> ik = inverse_kinematics_lengths(geometry, Q);
       if (ik.status != Status::ok && ik.status != Status::out_of_stroke) return false;
       for (int i = 0; i < kRodCount; ++i)
         if (!(ik.rods[i] - geometry.stroke_min >= m && geometry.stroke_max - ik.rods[i] >= m)) return false;
