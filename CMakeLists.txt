@@ -101,8 +101,9 @@ if(TRICEPT_BUILD_COMPILED OR TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT
   # Three unity groups of the files that instantiate the same Eigen, Jet and Ceres code (each group
   # compiles it once): the calibration's (calibration, planning, acceptance tests), the
   # certification's (intervals: certify, the inscribed cube, the design metrics) and the
-  # propagation's (sweep, sensitivities, compensation, Monte Carlo, coverage). A fresh build's
-  # compiler CPU for them 190 s -> 135 s (docs/benchmarks.md, "Build times"). The batch kernels stay
+  # propagation's (sweep, sensitivities, compensation, Monte Carlo, coverage). Their compiler time
+  # in a fresh build 172 s one by one -> 138 s in the three units (docs/benchmarks.md, "Build
+  # times"). The batch kernels stay
   # files of their own (their definitions' switch, their AVX2 flags). Off where TRICEPT_HOT_FLAGS
   # lightens the sanitizers file by file, and with -DTRICEPT_LIBRARY_UNITY_BUILD=OFF (a change to one
   # .txx then recompiles its file only).

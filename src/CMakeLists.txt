@@ -43,9 +43,10 @@ target_link_libraries(tricept_app PUBLIC tricept_io)
 target_compile_options(tricept_app PRIVATE -Wall -Wextra -Werror=format ${TRICEPT_COVERAGE_FLAGS})
 
 # io/, app/ and cli/ at -O2 where a release build is at -O3: they build documents, text and
-# tables, and -O3's larger inlining and unrolling there cost compile time (a fresh build of
-# them 137 s -> 120 s of compiler CPU) for no measurable run time (path over 10^6 points, the
-# report: docs/benchmarks.md, "Build times"). Set TRICEPT_APP_OPTIMIZATION to "" for -O3.
+# tables, and -O3's larger inlining and unrolling there cost compile time (app/'s largest unity
+# unit 46.5 -> 41.0 s, compiled one after the other) for no measurable run time (path over 10^6
+# points with a CSV out 0.41 vs 0.42 s: docs/benchmarks.md, "Build times"). Set
+# TRICEPT_APP_OPTIMIZATION to "" for -O3.
 set(TRICEPT_APP_OPTIMIZATION "-O2" CACHE STRING "Optimization flag for io/, app/ and cli/ in a -O3 release build")
 if(TRICEPT_APP_OPTIMIZATION AND CMAKE_CXX_FLAGS_RELEASE MATCHES "-O3")
   set(TRICEPT_APP_OPTIMIZATION_FLAGS "$<$<CONFIG:Release>:${TRICEPT_APP_OPTIMIZATION}>")
