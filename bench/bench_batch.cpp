@@ -109,10 +109,12 @@ void BM_BatchPaperUyBaseline(benchmark::State& state) {
 }
 BENCHMARK(BM_BatchPaperUyBaseline);
 
-void BM_BatchFullModelUy(benchmark::State& state) {
+/// The full model's 31 deviations, each an input; `correlated` false: of 5 um or 1e-5 each
+/// (variance 25e-6), independent; true: beside a thermal input, U_x dense (a calibration's
+/// posterior: every pair correlated by 0.3).
+ErrorModel full_model(bool correlated) {
   const CircularDesign d;
   ErrorModel m = paper_error_model(d, paper_input_covariance());
-  // The 31 deviations, each an input of 5 um or 1e-5.
   m.inputs.clear();
   for (int k = 0; k < kParameterCount; ++k) {
     Input x;
@@ -120,16 +122,48 @@ void BM_BatchFullModelUy(benchmark::State& state) {
     x.direction[k] = 1.0;
     m.inputs.push_back(x);
   }
-  m.U_x = Eigen::MatrixXd::Identity(kParameterCount, kParameterCount) * 25e-6;
+  if (!correlated) {
+    m.U_x = Eigen::MatrixXd::Identity(kParameterCount, kParameterCount) * 25e-6;
+    return m;
+  }
+  Input t;
+  t.name = "thermal.shop";
+  t.direction = thermal_direction(m.geometry, {11.5e-6, 11.5e-6, 23e-6, 11.5e-6});
+  m.inputs.push_back(t);
+  const int n = m.size();
+  Eigen::VectorXd s = Eigen::VectorXd::Constant(n, 5e-3);
+  s.segment<3>(parameter::rod_scale(0)).setConstant(1e-5);
+  s[n - 1] = 0.6;
+  const Eigen::MatrixXd C = 0.7 * Eigen::MatrixXd::Identity(n, n) + 0.3 * Eigen::MatrixXd::Ones(n, n);
+  m.U_x = s.asDiagonal() * C * s.asDiagonal();
+  return m;
+}
+
+/// First arg 0: the SIMD kernel; 1: the scalar route point by point (the kernel before it).
+/// Second arg 0: independent inputs, every result written (A too); 1: correlated inputs, what
+/// `path` asks for (rods, in-stroke bits, u, sqrt(lambda_max)).
+void BM_BatchFullModelUy(benchmark::State& state) {
+  const bool correlated = state.range(1) != 0;
+  const ErrorModel m = full_model(correlated);
   UncertaintyBatch out;
   out.resize(kPoints, m.size());
+  UncertaintyBatchView view = out.view();
+  if (correlated) {
+    view.sensitivity = {};
+    view.condition = {};
+    for (auto& c : view.covariance) c = {};
+  }
   for (auto _ : state) {
-    model_uncertainty_batch(m, points().soa(), out.view());
+    if (state.range(0) == 0)
+      model_uncertainty_batch(m, points().soa(), view);
+    else
+      detail::model_uncertainty_scalar(m, points().soa(), view);
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(state.iterations() * kPoints);
+  state.SetLabel(state.range(0) == 0 ? batch_architecture() : "scalar route");
 }
-BENCHMARK(BM_BatchFullModelUy)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BatchFullModelUy)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
 
 /// The Monte Carlo inner loop: the forward kinematics of 4096 different (perturbed) machines from
 /// the nominal pose, scalar against batch.

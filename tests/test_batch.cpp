@@ -2,6 +2,7 @@
 // statuses, zeros for every failed point, and values equal to a few ulps, for the dispatched
 // kernels (AVX2 + FMA where the CPU has them) and the baseline ones, over random designs and
 // points that include every failure.
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -216,62 +217,162 @@ TEST_CASE("Batch paper-model uncertainty equals IK, sensitivity_paper and propag
 
 }
 
-TEST_CASE("Batch full-model uncertainty equals the full route point by point", "[batch][full]") {
-  // The kernel has two routes: independent inputs (U_x diagonal: U_y = sum_c U_x(c, c) a_c a_c^T)
-  // and correlated ones (U_theta = D U_x D^T): both against the scalar route.
-  const bool correlated = GENERATE(true, false);
-  INFO((correlated ? "correlated rods" : "independent inputs, every deviation one"));
-  std::mt19937_64 rng(correlated ? 1303 : 1304);
-  CircularDesign d = test::random_design(rng, false);  // other joint angles: only the full route
-  ErrorModel m = paper_error_model(d, paper_input_covariance());
-  Input t;
-  t.name = "thermal.shop";
-  t.unit = "K";
-  t.direction = thermal_direction(m.geometry, {11.5e-6, 11.5e-6, 23e-6, 11.5e-6});
-  // The paper's five inputs on this design, a thermal one, correlated rods; or, independent, the
-  // 31 deviations each an input of its own beside them (several inputs moving one deviation).
-  m.inputs.push_back(t);
-  const int extra = correlated ? 0 : kParameterCount;
-  for (int k = 0; k < extra; ++k) {
+TEST_CASE("The full sensitivity with its derivatives written out equals the Jet route", "[batch][full]") {
+  // Calibrated general machines (every joint moved, the tool, the rods' offsets and scales: the
+  // scale column is 2 L_i c_i, with c_i != L_i here), random poses: J_Q_theta and J_f_pose of
+  // full_sensitivity_explicit<double> against the Jets of full_sensitivity_at_pose, whose
+  // columns tests/test_full_model.cpp checks against finite differences of the exact forward
+  // kinematics. The two differ in the order of operations only: 1e-12 of the largest |dQ/dtheta|
+  // (measured: below 1e-14) is far below any dropped term or sign (relative 1e-3 for a scale
+  // column computed with L_i instead of c_i, order 1 for the rest).
+  std::mt19937_64 rng(2718);
+  double worst_J = 0.0, worst_f = 0.0;
+  for (int trial = 0; trial < 300; ++trial) {
+    CircularDesign d;
+    const Geometry<double> g = test::random_calibrated_geometry(rng, d);
+    const Pose<double> pose = test::random_pose(rng, d);
+    const PoseTrig<double> trig = trig_of(pose);
+    const Eigen::Vector3d rods = rod_lengths(g, trig, pose.z);
+    const Eigen::Vector3d commanded = commanded_of_joint_lengths(g, rods);
+    Eigen::Matrix<double, 3, kParameterCount> J_jet, J;
+    Eigen::Matrix3d J_f_jet, J_f;
+    REQUIRE(full_sensitivity_at_pose(g, trig, pose.z, rods, J_jet, 1e-12, &J_f_jet) == Status::ok);
+    full_sensitivity_explicit(g, trig, pose.z, rods, commanded, J, J_f);
+    worst_J = std::max(worst_J, (J - J_jet).cwiseAbs().maxCoeff() / J_jet.cwiseAbs().maxCoeff());
+    worst_f = std::max(worst_f, (J_f - J_f_jet).cwiseAbs().maxCoeff() / J_f_jet.cwiseAbs().maxCoeff());
+  }
+  INFO("largest differences relative to the largest entry: J_Q_theta " << worst_J << ", J_f_pose " << worst_f);
+  CHECK(worst_J <= 1e-12);
+  CHECK(worst_f <= 1e-14);
+}
+
+namespace {
+
+/// A model as a calibration leaves it, on a calibrated general machine: the 31 deviations each
+/// an input, a thermal input (every length of the machine), the base radius (three joints
+/// together); `correlated`: U_x a random covariance of rank 30 over the 33 inputs (a dense
+/// posterior, semi-definite: three zero eigenvalues), else diagonal.
+ErrorModel calibrated_model(std::mt19937_64& rng, CircularDesign& d, bool correlated) {
+  ErrorModel m;
+  m.geometry = test::random_calibrated_geometry(rng, d);
+  Eigen::VectorXd scale(kParameterCount + 2);
+  for (int k = 0; k < kParameterCount; ++k) {
     Input x;
     x.name = parameter_name(k);
     x.direction[k] = 1.0;
     m.inputs.push_back(x);
+    scale[k] = k >= parameter::rod_scale(0) ? 1e-5 : 0.01;
   }
-  Eigen::MatrixXd U = Eigen::MatrixXd::Zero(6 + extra, 6 + extra);
-  U.topLeftCorner<5, 5>() = paper_input_covariance();
-  if (correlated) U(0, 1) = U(1, 0) = 0.4 * U(0, 0);
-  U(5, 5) = 1.0;
-  std::uniform_real_distribution<double> var(1e-6, 1e-4);
-  for (int k = 0; k < extra; ++k) U(6 + k, 6 + k) = k >= parameter::rod_scale(0) ? 1e-10 : var(rng);
-  m.U_x = U;
-  const std::vector<Eigen::Vector3d> points = mixed_points(rng, d, 61);
-  const Soa soa(points);
-  UncertaintyBatch out;
-  out.resize(points.size(), m.size());
-  REQUIRE(model_uncertainty_batch(m, soa.view(), out.view()) == Status::ok);
+  Input t;
+  t.name = "thermal.shop";
+  t.unit = "K";
+  t.direction = thermal_direction(m.geometry, {11.5e-6, 11.5e-6, 23e-6, 11.5e-6});
+  m.inputs.push_back(t);
+  scale[kParameterCount] = 0.6;
+  Input radius;
+  radius.name = "base.radius";
+  radius.direction = *input_direction(m.geometry, "base.radius");
+  m.inputs.push_back(radius);
+  scale[kParameterCount + 1] = 0.005;
+  const int n = m.size();
+  std::normal_distribution<double> normal;
+  if (correlated) {
+    Eigen::MatrixXd X(n, 30);
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c < 30; ++c) X(r, c) = normal(rng);
+    m.U_x = scale.asDiagonal() * (X * X.transpose() / 30.0) * scale.asDiagonal();
+    m.U_x = (0.5 * (m.U_x + m.U_x.transpose())).eval();
+  } else {
+    m.U_x = Eigen::MatrixXd::Zero(n, n);
+    std::uniform_real_distribution<double> u(0.2, 1.0);
+    for (int k = 0; k < n; ++k) m.U_x(k, k) = std::pow(u(rng) * scale[k], 2);
+  }
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("Batch full-model uncertainty equals the scalar route point by point", "[batch][full]") {
+  // The SIMD kernel (written-out derivatives, U_x's factor) against the scalar route
+  // (full_sensitivity's Jets, ModelPropagation) on calibrated general machines with thermal and
+  // correlated inputs, points with every status, dispatched and baseline kernels. Statuses equal;
+  // a failed point all zeros; U_y to 1e-12 of sqrt(U_ii U_jj) (a correlation coefficient to
+  // 1e-12), A to 1e-12 of its largest entry, kappa to 1e-12 relative (measured: a few 1e-15).
+  const bool correlated = GENERATE(false, true);
+  const int arch = GENERATE(0, 1);
+  INFO((correlated ? "dense semi-definite U_x" : "independent inputs") << ", " << (arch == 0 ? "dispatched" : "baseline"));
+  std::mt19937_64 rng(correlated ? 1303 : 1304);
+  double worst_U = 0.0, worst_A = 0.0, worst_kappa = 0.0;
   int good = 0;
-  for (std::size_t k = 0; k < points.size(); ++k) {
-    INFO("point " << k << ": " << points[k].transpose());
-    const InverseResult<double> ik = inverse_kinematics(m.geometry, points[k]);
-    Status expected = ik.status;
-    FullSensitivity s;
-    if (ik.status == Status::ok || ik.status == Status::out_of_stroke) {
-      s = full_sensitivity(m.geometry, ik.trig, ik.pose.z, ik.rods);
-      if (s.status != Status::ok) expected = s.status;
+  std::array<int, 16> counts{};
+  for (int trial = 0; trial < 8; ++trial) {
+    CircularDesign d;
+    const ErrorModel m = calibrated_model(rng, d, correlated);
+    REQUIRE(detail::PropagationFactorStorage(m).ok);  // the kernel, not the scalar fallback
+    // Half the machines with strokes that bind (out_of_stroke points).
+    ErrorModel model = m;
+    if (trial % 2 == 1) {
+      model.geometry.stroke_min = 1.5 * d.base_radius;
+      model.geometry.stroke_max = 2.0 * d.base_radius;
     }
-    REQUIRE(out.status[k] == expected);
-    if (expected != Status::ok && expected != Status::out_of_stroke) {
-      CHECK(out.largest[k] == 0.0);
-      continue;
+    std::vector<Eigen::Vector3d> points = mixed_points(rng, d, 61);
+    // mixed_points' singular points are the circular design's: this machine's tool and central
+    // joint moved (h^2 just above q_x^2, far along y: beta undetermined).
+    const Eigen::Vector3d& c = model.geometry.central_joint;
+    const double h = std::abs(model.geometry.tool[0]) * (1.0 + 1e-6) + 1e-3;
+    for (double y : {1e16, -1e16, 3e16}) points.push_back(c + Eigen::Vector3d(h, y, 0.0));
+    const Soa soa(points);
+    UncertaintyBatch out, ref;
+    out.resize(points.size(), model.size());
+    ref.resize(points.size(), model.size());
+    if (arch == 0)
+      REQUIRE(model_uncertainty_batch(model, soa.view(), out.view()) == Status::ok);
+    else
+      REQUIRE(detail::model_uncertainty_baseline(model, soa.view(), out.view()) == Status::ok);
+    REQUIRE(detail::model_uncertainty_scalar(model, soa.view(), ref.view()) == Status::ok);
+    const std::size_t cols = 3 * static_cast<std::size_t>(model.size());
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      INFO("trial " << trial << " point " << k << ": " << points[k].transpose());
+      REQUIRE(out.status[k] == ref.status[k]);
+      ++counts[static_cast<int>(ref.status[k])];
+      CHECK(out.in_stroke[k] == ref.in_stroke[k]);
+      for (int i = 0; i < kRodCount; ++i) CHECK(near(out.rods[i][k], ref.rods[i][k], std::abs(ref.rods[i][k]), 8));
+      const bool ok = ref.status[k] == Status::ok || ref.status[k] == Status::out_of_stroke;
+      if (!ok) {
+        for (int e = 0; e < 6; ++e) CHECK(out.covariance[e][k] == 0.0);
+        CHECK(out.largest[k] == 0.0);
+        CHECK(out.condition[k] == 0.0);
+        for (std::size_t c = 0; c < cols; ++c) CHECK(out.sensitivity[k * cols + c] == 0.0);
+        continue;
+      }
+      ++good;
+      for (int e = 0; e < 6; ++e) {
+        const auto [i, j] = kUyElements[e];
+        const double s = ref.u[i][k] * ref.u[j][k];
+        const double diff = std::abs(out.covariance[e][k] - ref.covariance[e][k]) / s;
+        CHECK(diff <= 1e-12);
+        worst_U = std::max(worst_U, diff);
+      }
+      for (int i = 0; i < 3; ++i) CHECK(std::abs(out.u[i][k] - ref.u[i][k]) <= 1e-12 * ref.u[i][k]);
+      CHECK(std::abs(out.largest[k] - ref.largest[k]) <= 1e-12 * ref.largest[k]);
+      const double kappa = std::abs(out.condition[k] - ref.condition[k]) / ref.condition[k];
+      CHECK(kappa <= 1e-12);
+      worst_kappa = std::max(worst_kappa, kappa);
+      double a_scale = 0.0, a_diff = 0.0;
+      for (std::size_t c = 0; c < cols; ++c) {
+        a_scale = std::max(a_scale, std::abs(ref.sensitivity[k * cols + c]));
+        a_diff = std::max(a_diff, std::abs(out.sensitivity[k * cols + c] - ref.sensitivity[k * cols + c]));
+      }
+      CHECK(a_diff <= 1e-12 * a_scale);
+      worst_A = std::max(worst_A, a_diff / a_scale);
     }
-    ++good;
-    const Eigen::Matrix3d U_y = propagate(input_sensitivity(s, m), m.U_x);
-    const double largest = largest_standard_uncertainty(U_y);
-    for (int i = 0; i < 3; ++i) CHECK(near(out.u[i][k], std::sqrt(U_y(i, i)), largest, 16));
-    CHECK(near(out.largest[k], largest, largest, 16));
   }
-  CHECK(good > 30);
+  INFO("largest differences: U_y " << worst_U << " of sqrt(U_ii U_jj), A " << worst_A << " of max |A|, kappa " << worst_kappa);
+  CHECK(good > 250);
+  for (Status s : {Status::ok, Status::out_of_stroke, Status::unreachable, Status::singular, Status::invalid_input}) {
+    INFO("status " << to_string(s));
+    CHECK(counts[static_cast<int>(s)] > 5);
+  }
 }
 
 TEST_CASE("Batch entry points refuse inconsistent arrays and other joint angles", "[batch][errors]") {

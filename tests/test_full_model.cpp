@@ -16,21 +16,7 @@ using namespace tricept;
 
 namespace {
 
-/// A general machine: the joints of a random circular design moved by up to 30 mm in every
-/// direction (off their circles and out of their planes), the central joint by up to 5 mm.
-Geometry<double> random_general_geometry(std::mt19937_64& rng, CircularDesign& d) {
-  d = test::random_design(rng, false);
-  Geometry<double> g = make_geometry(d);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (int i = 0; i < kRodCount; ++i) {
-    for (int k = 0; k < 3; ++k) {
-      g.base_joints[i][k] += 30.0 * u(rng);
-      g.platform_joints[i][k] += 30.0 * u(rng);
-    }
-  }
-  for (int k = 0; k < 3; ++k) g.central_joint[k] = 5.0 * u(rng);
-  return g;
-}
+using test::random_general_geometry;
 
 /// End point of the machine perturbed by theta when the controller commands `rods`, by the
 /// exact forward kinematics (Newton to 1e-12 mm) from `start`.

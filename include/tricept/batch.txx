@@ -15,6 +15,8 @@
 #include "tricept/model/error_model.hpp"
 #include "tricept/support/compiled.hpp"
 #include "tricept/uncertainty/batch.hpp"
+#include "tricept/uncertainty/full_batch.hpp"
+#include "tricept/uncertainty/propagation_factor.hpp"
 #include "tricept/uncertainty/model_propagation.hpp"
 #include "tricept/uncertainty/propagation.hpp"
 
@@ -38,11 +40,15 @@ TRICEPT_INLINE Status paper_uncertainty_batch(const CircularDesign& design, cons
                                               const UncertaintyBatchOptions& options = {}) noexcept;
 
 /// Any model (the full error model's 31 deviations through its inputs, thermal and correlated
-/// ones included) at every point of P: the inverse kinematics, `full_sensitivity` (autodiff and
-/// the implicit function theorem), A = J_Q_theta D and `propagate`, point by point without SIMD
-/// (the Jets are the cost). The sensitivity is 3 x model.size() per point; `condition` is always
-/// computed (the full route's status needs it). Allocates once a call (the model's size is
-/// dynamic), not a point.
+/// ones included) at every point of P: the batch inverse kinematics, the sensitivity with its
+/// derivatives written out (`full_sensitivity_explicit`, SIMD), the scalar route's singularity
+/// and condition checks, A = J_Q_theta D and eq. (21) through a factor of U_x prepared once
+/// (tricept/uncertainty/full_batch.hpp). Statuses as `full_sensitivity_at_point`; the numbers
+/// equal the scalar route's (`full_sensitivity` and `propagate`) to rounding (1e-12 relative,
+/// tests/test_batch.cpp). The sensitivity is 3 x model.size() per point; `condition` is always
+/// computed (the status needs it). Allocates once a call (the model's size is dynamic), not a
+/// point. A U_x that has no pivoted LDL^T (not positive semi-definite, which the config's
+/// checks refuse) goes the scalar route point by point.
 TRICEPT_INLINE Status model_uncertainty_batch(const ErrorModel& model, const PointsSoA& P,
                                               const UncertaintyBatchView& out) noexcept;
 
@@ -64,6 +70,14 @@ TRICEPT_INLINE void inverse_kinematics_baseline(const Geometry<double>& geometry
 TRICEPT_INLINE void paper_uncertainty_baseline(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x,
                                                const PointsSoA& P, const UncertaintyBatchView& out,
                                                const UncertaintyBatchOptions& options) noexcept;
+/// The model kernel with the baseline instruction set (as `model_uncertainty_batch` otherwise).
+TRICEPT_INLINE Status model_uncertainty_baseline(const ErrorModel& model, const PointsSoA& P,
+                                                 const UncertaintyBatchView& out) noexcept;
+/// `model_uncertainty_batch` point by point through the scalar route (`inverse_kinematics`,
+/// `full_sensitivity`, `ModelPropagation`): its fallback, and the reference of tests and
+/// benchmarks.
+TRICEPT_INLINE Status model_uncertainty_scalar(const ErrorModel& model, const PointsSoA& P,
+                                               const UncertaintyBatchView& out) noexcept;
 }  // namespace detail
 
 #if !defined(TRICEPT_COMPILED) || defined(TRICEPT_BATCH_DEFINITIONS)
@@ -93,6 +107,9 @@ void paper_uncertainty_avx2(const CircularDesign& design, const Geometry<double>
                             const UncertaintyBatchOptions& options, std::size_t begin, std::size_t end) noexcept;
 void forward_machines_avx2(const double* soa, std::size_t n, const Pose<double>& start, const ForwardBatchView& out,
                            const ForwardOptions& options, std::size_t begin, std::size_t end) noexcept;
+void model_uncertainty_avx2(const Geometry<double>& nominal, bool finite, bool calibrated, const PropagationFactor& prop,
+                            double singular_ratio, double* scratch, const PointsSoA& P, const UncertaintyBatchView& out,
+                            std::size_t begin, std::size_t end) noexcept;
 inline bool cpu_has_avx2() noexcept {
   static const bool has = xsimd::available_architectures().fma3_avx2 != 0;
   return has;
@@ -172,8 +189,46 @@ TRICEPT_INLINE Status forward_kinematics_batch(std::span<const Geometry<double>>
   return Status::ok;
 }
 
+
+namespace detail {
+/// `model_uncertainty_batch` with the AVX2 kernel when `wide` and the CPU has it, else the
+/// baseline one.
+TRICEPT_INLINE Status model_uncertainty_dispatch(const ErrorModel& model, const PointsSoA& P, const UncertaintyBatchView& out,
+                                                 bool wide) noexcept {
+  const std::size_t n = P.size();
+  const int m = model.size();
+  if (!P.consistent() || !view_fits(out, n, m) || model.U_x.rows() != m || model.U_x.cols() != m) return Status::invalid_input;
+  const PropagationFactorStorage factor(model);
+  if (!factor.ok) return model_uncertainty_scalar(model, P, out);
+  std::vector<double> scratch(factor.scratch_size());
+  const Geometry<double>& g = model.geometry;
+  const bool finite = inverse_geometry_finite(g), calibrated = has_rod_calibration(g);
+  // The singularity threshold of `full_sensitivity_at_pose`'s default.
+  constexpr double kSingularRatio = 1e-12;
+#if defined(TRICEPT_SIMD_DISPATCH)
+  if (wide && cpu_has_avx2()) {
+    model_uncertainty_avx2(g, finite, calibrated, factor.view(), kSingularRatio, scratch.data(), P, out, 0, n);
+    return Status::ok;
+  }
+#endif
+  (void)wide;
+  model_uncertainty_lanes<xsimd::default_arch>(g, finite, calibrated, factor.view(), kSingularRatio, scratch.data(), P, out, 0, n);
+  return Status::ok;
+}
+}  // namespace detail
+
 TRICEPT_INLINE Status model_uncertainty_batch(const ErrorModel& model, const PointsSoA& P,
                                               const UncertaintyBatchView& out) noexcept {
+  return detail::model_uncertainty_dispatch(model, P, out, true);
+}
+
+TRICEPT_INLINE Status detail::model_uncertainty_baseline(const ErrorModel& model, const PointsSoA& P,
+                                                         const UncertaintyBatchView& out) noexcept {
+  return model_uncertainty_dispatch(model, P, out, false);
+}
+
+TRICEPT_INLINE Status detail::model_uncertainty_scalar(const ErrorModel& model, const PointsSoA& P,
+                                                       const UncertaintyBatchView& out) noexcept {
   const std::size_t n = P.size();
   const int m = model.size();
   if (!P.consistent() || !detail::view_fits(out, n, m) || model.U_x.rows() != m || model.U_x.cols() != m)

@@ -5,6 +5,7 @@
 // the geometry's flags from their caller for that reason).
 #include "tricept/kinematics/batch.hpp"
 #include "tricept/uncertainty/batch.hpp"
+#include "tricept/uncertainty/full_batch.hpp"
 
 namespace tricept::detail {
 
@@ -24,6 +25,12 @@ void paper_uncertainty_avx2(const CircularDesign& design, const Geometry<double>
 void forward_machines_avx2(const double* soa, std::size_t n, const Pose<double>& start, const ForwardBatchView& out,
                            const ForwardOptions& options, std::size_t begin, std::size_t end) noexcept {
   forward_machines_lanes<Avx2>(soa, n, start, out, options, begin, end);
+}
+
+void model_uncertainty_avx2(const Geometry<double>& nominal, bool finite, bool calibrated, const PropagationFactor& prop,
+                            double singular_ratio, double* scratch, const PointsSoA& P, const UncertaintyBatchView& out,
+                            std::size_t begin, std::size_t end) noexcept {
+  model_uncertainty_lanes<Avx2>(nominal, finite, calibrated, prop, singular_ratio, scratch, P, out, begin, end);
 }
 
 }  // namespace tricept::detail

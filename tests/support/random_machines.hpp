@@ -37,4 +37,33 @@ inline Pose<double> random_pose(std::mt19937_64& rng, const CircularDesign& d) {
   return p;
 }
 
+/// A general machine: the joints of a random circular design moved by up to 30 mm in every
+/// direction (off their circles and out of their planes), the central joint by up to 5 mm.
+inline Geometry<double> random_general_geometry(std::mt19937_64& rng, CircularDesign& d) {
+  d = random_design(rng, false);
+  Geometry<double> g = make_geometry(d);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < kRodCount; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      g.base_joints[i][k] += 30.0 * u(rng);
+      g.platform_joints[i][k] += 30.0 * u(rng);
+    }
+  }
+  for (int k = 0; k < 3; ++k) g.central_joint[k] = 5.0 * u(rng);
+  return g;
+}
+
+/// A calibrated general machine, as a calibration leaves it: `random_general_geometry`, the
+/// tool moved by up to 2 mm, and every rod's zero offset (up to 0.5 mm) and scale (up to 1e-3).
+inline Geometry<double> random_calibrated_geometry(std::mt19937_64& rng, CircularDesign& d) {
+  Geometry<double> g = random_general_geometry(rng, d);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < 3; ++k) g.tool[k] += 2.0 * u(rng);
+  for (int i = 0; i < kRodCount; ++i) {
+    g.rod_offset[i] = 0.5 * u(rng);
+    g.rod_scale[i] = 1e-3 * u(rng);
+  }
+  return g;
+}
+
 }  // namespace tricept::test

@@ -116,6 +116,38 @@ simd::Batch<Arch> condition_lanes(const Eigen::Matrix<simd::Batch<Arch>, 3, 3>& 
   return xsimd::select(finite && xsimd::abs(det) > B(0.0), kappa, B(std::numeric_limits<double>::infinity()));
 }
 
+/// Writes lanes [0, n) of one batch's results from element `at`: the statuses (the inverse
+/// kinematics' with its in-stroke verdict, then the sensitivity's: `singular`, `overflow` as
+/// invalid_input, `ill` as ill_conditioned), rods, in-stroke bits, U_y, u, sqrt(lambda_max) and
+/// kappa, zeros where a lane is not `good`. Both uncertainty kernels' common tail (A apart).
+template <class Arch>
+void store_uncertainty_lanes(const InverseLanes<Arch>& ik, const simd::Mask<Arch>& singular, const simd::Mask<Arch>& overflow,
+                             const simd::Mask<Arch>& ill, const simd::Mask<Arch>& good,
+                             const Eigen::Matrix<simd::Batch<Arch>, 3, 3>& U_y, const simd::Batch<Arch>& kappa,
+                             const UncertaintyBatchView& out, std::size_t at, std::size_t n) noexcept {
+  using B = simd::Batch<Arch>;
+  constexpr std::size_t W = B::size;
+  const B zero(0.0);
+  Status* status = out.status.data() + at;
+  lane_statuses(ik, status, n);
+  bool sing[W], over[W], illc[W];
+  simd::store_mask(singular, sing);
+  simd::store_mask(overflow, over);
+  simd::store_mask(ill, illc);
+  for (std::size_t k = 0; k < n; ++k)
+    if (sing[k]) status[k] = Status::singular;
+    else if (over[k]) status[k] = Status::invalid_input;
+    else if (illc[k]) status[k] = Status::ill_conditioned;
+  for (int i = 0; i < kRodCount; ++i) put<Arch>(out.rods[i], at, n, ik.rods[i]);
+  if (!out.in_stroke.empty()) lane_in_stroke(ik, out.in_stroke.data() + at, n);
+  for (int e = 0; e < 6; ++e)
+    put<Arch>(out.covariance[e], at, n, xsimd::select(good, U_y(kUyElements[e].first, kUyElements[e].second), zero));
+  for (int i = 0; i < 3; ++i) put<Arch>(out.u[i], at, n, xsimd::select(good, xsimd::sqrt(xsimd::max(U_y(i, i), zero)), zero));
+  if (!out.largest.empty())
+    put<Arch>(out.largest, at, n, xsimd::select(good, xsimd::sqrt(xsimd::max(largest_eigenvalue_symmetric3(U_y), zero)), zero));
+  if (!out.condition.empty()) put<Arch>(out.condition, at, n, xsimd::select(good, kappa, zero));
+}
+
 /// The paper's model for points [begin, end): `paper_uncertainty_batch` for one architecture.
 /// `nominal` is `make_geometry(design)`, `finite` and `calibrated` as in `inverse_kinematics_lanes`.
 template <class Arch>
@@ -157,25 +189,7 @@ void paper_uncertainty_lanes(const CircularDesign& design, const Geometry<double
     Eigen::Matrix<B, 3, 3> U_y = AU * A.transpose();
     U_y = (B(0.5) * (U_y + U_y.transpose())).eval();
 
-    // Statuses: the inverse kinematics' (with its in-stroke verdict), then the sensitivity's.
-    Status* status = out.status.data() + at;
-    lane_statuses(ik, status, n);
-    bool sing[W], over[W], illc[W];
-    simd::store_mask(singular, sing);
-    simd::store_mask(overflow, over);
-    simd::store_mask(ill, illc);
-    for (std::size_t k = 0; k < n; ++k)
-      if (sing[k]) status[k] = Status::singular;
-      else if (over[k]) status[k] = Status::invalid_input;
-      else if (illc[k]) status[k] = Status::ill_conditioned;
-    for (int i = 0; i < kRodCount; ++i) put<Arch>(out.rods[i], at, n, ik.rods[i]);
-    if (!out.in_stroke.empty()) lane_in_stroke(ik, out.in_stroke.data() + at, n);
-    for (int e = 0; e < 6; ++e)
-      put<Arch>(out.covariance[e], at, n, xsimd::select(good, U_y(kUyElements[e].first, kUyElements[e].second), zero));
-    for (int i = 0; i < 3; ++i) put<Arch>(out.u[i], at, n, xsimd::select(good, xsimd::sqrt(xsimd::max(U_y(i, i), zero)), zero));
-    if (!out.largest.empty())
-      put<Arch>(out.largest, at, n, xsimd::select(good, xsimd::sqrt(xsimd::max(largest_eigenvalue_symmetric3(U_y), zero)), zero));
-    if (!out.condition.empty()) put<Arch>(out.condition, at, n, xsimd::select(good, kappa, zero));
+    store_uncertainty_lanes<Arch>(ik, singular, overflow, ill, good, U_y, kappa, out, at, n);
     if (!out.sensitivity.empty()) {
       alignas(64) double lanes[W];
       for (int row = 0; row < 3; ++row)

@@ -1,0 +1,92 @@
+#pragma once
+/// \file
+/// The full model's sensitivity J_Q_theta = dQ/dtheta (3 x 31) with the derivatives written out
+/// (layer 3): the same implicit function theorem as `full_sensitivity_at_pose` (its Jets), here
+/// as the linear maps the rod equations are made of, so that any Eigen scalar runs it, a SIMD
+/// batch of points included (the full model's batch kernel, tricept/uncertainty/full_batch.hpp).
+/// The Jet route stays the reference of the scalar analyses; the two agree to rounding
+/// (tests/test_batch.cpp: 1e-12 of the largest |dQ/dtheta| on random general machines).
+///
+/// With u_i = R (p_i + z e3) + c - b_i and f_i = |u_i|^2 - L_i^2 (L_i = (1 + s_i) c_i + o_i, c_i
+/// the commanded length), Q = R (q + z e3) + c:
+///   J_f_pose(i, .) = 2 u_i^T (dR/dalpha v_i, dR/dbeta v_i, R e3),   v_i = p_i + z e3,
+///   J_Q_pose       = (dR/dalpha w, dR/dbeta w, R e3),                 w   = q + z e3,
+///   J_Q_theta      = dQ/dtheta|_pose - K J_f_theta,  K = J_Q_pose J_f_pose^-1,
+/// where row i of J_f_theta is -2 u_i over b_i, 2 u_i over c, 2 R^T u_i over p_i, its z
+/// component over e, -2 L_i over o_i and -2 L_i c_i over s_i; and dQ/dtheta|_pose is I over c,
+/// R over q, R e3 over e. J_f_theta's sparsity is used: column b_i(k) of K J_f_theta is
+/// K(:, i) times one number.
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+#include "tricept/model/geometry.hpp"
+#include "tricept/model/parameters.hpp"
+#include "tricept/model/pose.hpp"
+
+namespace tricept {
+
+/// J_Q_theta [mm per unit of theta_k] and J_f_pose = df/d(alpha, beta, z) [mm^2/rad, mm^2/rad,
+/// mm] of `geometry` at the pose (its sines and cosines `trig`, shift z [mm]) where the
+/// joint-to-joint lengths are `rods` and the commanded ones `commanded` [mm]. No singularity
+/// test (the caller's, on J_f_pose: where it is singular J_Q_theta is not finite). Any scalar
+/// with + - * / (double, a SIMD batch); allocation-free.
+template <class Scalar>
+void full_sensitivity_explicit(const Geometry<Scalar>& geometry, const PoseTrig<Scalar>& trig, const Scalar& z,
+                               const Eigen::Matrix<Scalar, 3, 1>& rods, const Eigen::Matrix<Scalar, 3, 1>& commanded,
+                               Eigen::Matrix<Scalar, 3, kParameterCount>& J_Q_theta,
+                               Eigen::Matrix<Scalar, 3, 3>& J_f_pose) noexcept {
+  using V3 = Eigen::Matrix<Scalar, 3, 1>;
+  const PoseTrig<Scalar>& t = trig;
+  const Eigen::Matrix<Scalar, 3, 3> R = rotation_fixed_platform(t);
+  // dR/dalpha and dR/dbeta of O_y(beta) O_x(alpha), as in `rod_equations`.
+  Eigen::Matrix<Scalar, 3, 3> dR_dalpha, dR_dbeta;
+  const Scalar zero(0.0), two(2.0);
+  dR_dalpha << zero, -t.sin_beta * t.cos_alpha, -t.sin_beta * t.sin_alpha,  //
+      zero, -t.sin_alpha, t.cos_alpha,                                      //
+      zero, -t.cos_beta * t.cos_alpha, -t.cos_beta * t.sin_alpha;
+  dR_dbeta << -t.sin_beta, -t.cos_beta * t.sin_alpha, t.cos_beta * t.cos_alpha,  //
+      zero, zero, zero,                                                           //
+      -t.cos_beta, t.sin_beta * t.sin_alpha, -t.sin_beta * t.cos_alpha;
+  // g_i = df_i/du_i = 2 u_i [mm], h_i = df_i/dp_i = 2 R^T u_i [mm].
+  V3 g[kRodCount], h[kRodCount];
+  for (int i = 0; i < kRodCount; ++i) {
+    V3 v = geometry.platform_joints[i];
+    v[2] += z;
+    const V3 u = R * v + geometry.central_joint - geometry.base_joints[i];
+    g[i] = two * u;
+    h[i] = R.transpose() * g[i];
+    J_f_pose(i, 0) = g[i].dot(dR_dalpha * v);
+    J_f_pose(i, 1) = g[i].dot(dR_dbeta * v);
+    J_f_pose(i, 2) = g[i].dot(R.col(2));
+  }
+  V3 w = geometry.tool;
+  w[2] += z;
+  Eigen::Matrix<Scalar, 3, 3> J_Q_pose;
+  J_Q_pose.col(0) = dR_dalpha * w;
+  J_Q_pose.col(1) = dR_dbeta * w;
+  J_Q_pose.col(2) = R.col(2);
+  /// K = J_Q_pose J_f_pose^-1 = dQ/df at fixed theta [mm / mm^2].
+  const Eigen::Matrix<Scalar, 3, 3> K = J_Q_pose * J_f_pose.inverse();
+  for (int k = 0; k < 3; ++k) {
+    V3 central = V3::Zero();
+    central[k] = Scalar(1.0);
+    for (int i = 0; i < kRodCount; ++i) {
+      J_Q_theta.col(parameter::base_joint(i, k)) = K.col(i) * g[i][k];
+      J_Q_theta.col(parameter::platform_joint(i, k)) = -(K.col(i) * h[i][k]);
+      central -= K.col(i) * g[i][k];
+    }
+    J_Q_theta.col(parameter::central_joint(k)) = central;
+    J_Q_theta.col(parameter::tool(k)) = R.col(k);
+  }
+  V3 offset = R.col(2);
+  for (int i = 0; i < kRodCount; ++i) {
+    offset -= K.col(i) * h[i][2];
+    const Scalar L2 = two * rods[i];
+    J_Q_theta.col(parameter::rod_offset(i)) = K.col(i) * L2;
+    J_Q_theta.col(parameter::rod_scale(i)) = K.col(i) * (L2 * commanded[i]);
+  }
+  J_Q_theta.col(parameter::platform_offset) = offset;
+}
+
+}  // namespace tricept
