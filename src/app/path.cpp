@@ -416,7 +416,7 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
   if (!header) throw UsageError("path: " + (o.input == "-" ? std::string("<stdin>") : o.input) + ": no points (an empty file, or a header only)");
   if (file) file->commit();
 
-  const char* model_name = paper ? "the paper's closed form (eq. 20)" : "the full model (autodiff)";
+  const char* model_name = paper ? "the paper's closed form (eq. 20)" : "the full model (SIMD)";
   if (o.json)
     out.document = summary_document(config, o, sum, model_name);
   else

@@ -342,17 +342,29 @@ py::tuple fk(const Machine& machine, const Points& lengths, int threads) {
 /// The closed form applies: the paper's five inputs on its joint angles (as the sweep decides).
 bool closed_form_applies(const Config& c) { return closed_form_design(c).has_value(); }
 
-/// route "auto" (the paper's closed form, eq. 20, in SIMD where it applies, else the full
-/// model's autodiff), "closed_form" or "autodiff": true for the closed form.
-bool closed_route(const Config& config, const std::string& route, bool check_condition) {
-  if (route != "auto" && route != "closed_form" && route != "autodiff")
-    throw py::value_error("route: expected auto, closed_form or autodiff, got '" + route + "'");
+/// The kernel an uncertainty call runs.
+enum class Route {
+  closed_form,  ///< the paper's closed form (eq. 20), SIMD: `paper_uncertainty_batch`
+  full,         ///< the full model with its derivatives written out, SIMD: `model_uncertainty_batch`
+  autodiff,     ///< the full model by autodiff, point by point: `tricept-unc point`'s numbers to the bit
+};
+
+/// The name a result reports for its route.
+const char* route_name(Route r) {
+  return r == Route::closed_form ? "closed form (eq. 20)" : r == Route::full ? "full model (SIMD)" : "autodiff of the full model";
+}
+
+/// route "auto" (the paper's closed form where it applies, else the full model's SIMD kernel),
+/// "closed_form", "full" or "autodiff".
+Route route_of(const Config& config, const std::string& route, bool check_condition) {
+  if (route != "auto" && route != "closed_form" && route != "full" && route != "autodiff")
+    throw py::value_error("route: expected auto, closed_form, full or autodiff, got '" + route + "'");
   const bool closed = route == "closed_form" || (route == "auto" && closed_form_applies(config));
   if (closed && !closed_form_applies(config))
     throw py::value_error("route closed_form: the config is not the paper's form (five inputs, joint angles 0, +-120 deg)");
   if (!closed && !check_condition)
     throw py::value_error("check_condition=False: only the closed form skips the condition number");
-  return closed;
+  return closed ? Route::closed_form : route == "autodiff" ? Route::autodiff : Route::full;
 }
 
 /// What an uncertainty call returns besides U_y.
@@ -366,7 +378,7 @@ struct Wanted {
 /// per-thread scratch (a few hundred KB, in cache), then `sink(begin, count, batch)` writes the
 /// rows. The sensitivity goes straight into its (N, 3, m) array: the kernels' own layout.
 template <class Sink>
-void uncertainty_chunks(const Config& config, bool closed, bool check_condition, const PointsIn& p, int threads,
+void uncertainty_chunks(const Config& config, Route route, bool check_condition, const PointsIn& p, int threads,
                         const Wanted& want, Sink&& sink) {
   const std::size_t m = static_cast<std::size_t>(config.model.size());
   for_chunks(p.n, threads, [&](std::size_t begin, std::size_t end) {
@@ -398,8 +410,10 @@ void uncertainty_chunks(const Config& config, bool closed, bool check_condition,
     if (want.sensitivity != nullptr) view.sensitivity = std::span<double>(want.sensitivity + begin * 3 * m, c * 3 * m);
     const PointsSoA P{std::span<const double>(xyz.data(), c), std::span<const double>(xyz.data() + c, c),
                       std::span<const double>(xyz.data() + 2 * c, c)};
-    const Status s = closed ? paper_uncertainty_batch(*closed_form_design(config), config.U_x, P, view, {check_condition})
-                            : model_uncertainty_batch(config.model, P, view);
+    const Status s = route == Route::closed_form
+                         ? paper_uncertainty_batch(*closed_form_design(config), config.U_x, P, view, {check_condition})
+                     : route == Route::full ? model_uncertainty_batch(config.model, P, view)
+                                            : detail::model_uncertainty_scalar(config.model, P, view);
     if (s != Status::ok) throw std::runtime_error("uncertainty: the batch kernel refused its arrays (a bug)");
     if (want.covariance != nullptr) {
       double* out = want.covariance + 9 * begin;
@@ -424,7 +438,7 @@ static_assert(kUyElements[0] == std::pair{0, 0} && kUyElements[1] == std::pair{0
 py::array_t<double> covariance(const Machine& machine, const Points& Q, const std::string& route, bool check_condition,
                                int threads, const py::object& out) {
   const Config& config = *machine.config;
-  const bool closed = closed_route(config, route, check_condition);
+  const Route kernel = route_of(config, route, check_condition);
   const PointsIn p = points_in(Q, "covariance");
   const auto N = static_cast<py::ssize_t>(p.n);
   py::array_t<double> U;
@@ -441,7 +455,7 @@ py::array_t<double> covariance(const Machine& machine, const Points& Q, const st
   Wanted want;
   want.covariance = U.mutable_data();
   const auto work = [&] {
-    uncertainty_chunks(config, closed, check_condition, p, threads, want, [](std::size_t, std::size_t, const UncertaintyBatch&) {});
+    uncertainty_chunks(config, kernel, check_condition, p, threads, want, [](std::size_t, std::size_t, const UncertaintyBatch&) {});
     return 0;
   };
   p.n > 1 ? call_released(work, p.n > kChunk) : work();
@@ -453,7 +467,7 @@ py::array_t<double> covariance(const Machine& machine, const Points& Q, const st
 py::tuple uncertainty(const Machine& machine, const Points& Q, const std::string& route, bool want_sensitivity,
                       bool check_condition, double k, int threads) {
   const Config& config = *machine.config;
-  const bool closed = closed_route(config, route, check_condition);
+  const Route kernel = route_of(config, route, check_condition);
   const PointsIn p = points_in(Q, want_sensitivity ? "sensitivity" : "uncertainty");
   const auto m = static_cast<py::ssize_t>(config.model.size());
   py::array_t<double> U = new_array(dims(p, {3, 3})), u = new_array(dims(p, {3})), expanded = new_array(dims(p, {3}));
@@ -474,7 +488,7 @@ py::tuple uncertainty(const Machine& machine, const Points& Q, const std::string
   bool* in_d = in_stroke.mutable_data();
   StatusCode* st = status.data;
   const auto work = [&] {
-    uncertainty_chunks(config, closed, check_condition, p, threads, want,
+    uncertainty_chunks(config, kernel, check_condition, p, threads, want,
                        [&](std::size_t begin, std::size_t c, const UncertaintyBatch& b) {
                          for (std::size_t j = 0; j < c; ++j) {
                            const std::size_t o = begin + j;
@@ -493,7 +507,7 @@ py::tuple uncertainty(const Machine& machine, const Points& Q, const std::string
   };
   p.n > 1 ? call_released(work, p.n > kChunk) : work();
   return py::make_tuple(U, u, expanded, largest.result(), condition.result(), rods, in_stroke, status.result(true), sensitivity,
-                        closed ? "closed form (eq. 20)" : "autodiff of the full model", p.single);
+                        route_name(kernel), p.single);
 }
 
 // ---- The machine's description -------------------------------------------------------------

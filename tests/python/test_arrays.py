@@ -87,6 +87,21 @@ def test_the_closed_form_agrees_with_the_autodiff_route(paper):
     assert np.array_equal(paper.covariance(Q, check_condition=False), U_closed)
 
 
+def test_the_full_models_simd_kernel_agrees_with_the_autodiff_route(full):
+    # The same derivatives by other formulas (written out, in SIMD lanes) and U_y through U_x's
+    # factor: 1e-12 of the largest coefficient of A, of sqrt(U_ii U_jj) for U_y (the C++
+    # suite's bounds, tests/test_batch.cpp), the same statuses; and not to the bit (else this
+    # would not compare two routes).
+    Q = cube_points(full, 2000, 4)
+    simd, auto = full.uncertainty(Q), full.uncertainty(Q, route="autodiff")
+    assert np.array_equal(simd.status, auto.status) and (simd.status == S.ok).sum() > 1900
+    A, A_auto = full.sensitivity(Q), full.sensitivity(Q, route="autodiff")
+    assert (np.abs(A - A_auto) <= 1e-12 * np.abs(A_auto).max(axis=(1, 2))[:, None, None]).all()
+    u = auto.standard_uncertainty
+    assert (np.abs(simd.covariance - auto.covariance) <= 1e-12 * u[:, :, None] * u[:, None, :]).all()
+    assert not np.array_equal(A, A_auto)
+
+
 def test_sensitivity_against_central_differences_of_the_exact_fk(paper):
     # dQ/dx for the rods (fk of perturbed lengths) and for r and R (fk of machines with perturbed
     # radii): central differences of the exact forward kinematics, h = 1e-4 mm: truncation
@@ -119,7 +134,8 @@ def test_uncertainty_fields_and_shapes(paper, full):
     one = paper.uncertainty(Q[0], k=3.0)
     assert one.status == S.ok and one.covariance.shape == (3, 3) and np.array_equal(one.covariance, r.covariance[0])
     assert full.sensitivity(Q).shape == (10, 3, len(full.inputs))
-    assert full.uncertainty(Q).route == "autodiff of the full model" and r.route == "closed form (eq. 20)"
+    assert full.uncertainty(Q).route == "full model (SIMD)" and r.route == "closed form (eq. 20)"
+    assert full.uncertainty(Q, route="autodiff").route == "autodiff of the full model"
     for bad in (np.zeros((4, 2)), np.zeros(4), np.zeros((2, 3, 1))):
         with pytest.raises(ValueError, match=r"^covariance: expected an array of shape \(3,\) or \(N, 3\)"):
             paper.covariance(bad)

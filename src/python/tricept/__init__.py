@@ -93,7 +93,7 @@ class UncertaintyResult:
     rods: np.ndarray                      #: (N, 3): joint-to-joint lengths [mm]
     in_stroke: np.ndarray                 #: (N, 3) bool
     status: Any                           #: (N,) int8 array of Status values (a Status for one point)
-    route: str                            #: "closed form (eq. 20)" or "autodiff of the full model"
+    route: str                            #: "closed form (eq. 20)", "full model (SIMD)" or "autodiff of the full model"
 
 
 def _point(Q) -> np.ndarray:
@@ -229,9 +229,10 @@ class Machine:
         """A = dQ/dx (eq. 20) at points Q: (N, 3, n) [mm per unit of each input] (or (3, n)); zeros
         where a point has no pose, the extrapolated values where it is out of stroke (see
         `uncertainty(...).status`); `nan_for_failed=True`: NaN wherever the status is not ok.
-        `route`: "auto" (the closed form where it applies, else "autodiff"), "closed_form", or
-        "autodiff" (the full model by automatic differentiation and the implicit function
-        theorem: the command line's `point`)."""
+        `route`: "auto" (the closed form where it applies, else "full"), "closed_form", "full"
+        (the full model's SIMD kernel, its derivatives written out: "autodiff"'s numbers to
+        1e-12) or "autodiff" (the full model by automatic differentiation and the implicit
+        function theorem, point by point: the command line's `point` to the bit)."""
         r = self._m._uncertainty(Q, route, True, True, 1.0, threads)
         return _nan_where_failed(r[8], r[7]) if nan_for_failed else r[8]
 
