@@ -5,6 +5,10 @@
 
 #include <benchmark/benchmark.h>
 
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
 #include "tricept/analysis.hpp"
 #include "tricept/batch.hpp"
 
@@ -219,5 +223,25 @@ void BM_BatchFkMachines(benchmark::State& state) {
 BENCHMARK(BM_BatchFkMachines);
 
 }  // namespace
+
+#if defined(__x86_64__)
+/// The divider's throughput, the bound of the kernels above (their square roots and divisions):
+/// 8 independent chains of vdivpd (arg 0) or vsqrtpd (arg 1) on 4 doubles, time per instruction.
+__attribute__((target("avx2"))) void BM_DividerThroughputYmm(benchmark::State& state) {
+  __m256d a[8];
+  for (int k = 0; k < 8; ++k) a[k] = _mm256_set1_pd(1.0 + k * 1e-3);
+  const __m256d d = _mm256_set1_pd(1.0000001);
+  const bool sqrt = state.range(0) != 0;
+  constexpr int kSteps = 1024;
+  for (auto _ : state) {
+    for (int i = 0; i < kSteps; ++i)
+      for (int k = 0; k < 8; ++k) a[k] = sqrt ? _mm256_sqrt_pd(a[k]) : _mm256_div_pd(a[k], d);
+    benchmark::DoNotOptimize(a);
+  }
+  state.SetItemsProcessed(state.iterations() * kSteps * 8);
+  state.SetLabel(sqrt ? "vsqrtpd ymm" : "vdivpd ymm");
+}
+BENCHMARK(BM_DividerThroughputYmm)->Arg(0)->Arg(1);
+#endif
 
 BENCHMARK_MAIN();
