@@ -684,13 +684,13 @@ workspace:
   const auto s = nlohmann::json::parse(run("sweep --json --method direct --grid 16").out);
   CHECK((lower.array() <= matrix(s["methods"]["direct"]["min"]).array()).all());
   CHECK((matrix(s["methods"]["direct"]["max"]).array() <= upper.array()).all());
-  // A full model takes the autodiff route: a small cube of data/tricept-full.yaml, coarse.
+  // A full model takes the implicit function theorem's route: a small cube of data/tricept-full.yaml, coarse.
   std::string text = slurp(TRICEPT_DATA_DIR "/tricept-full.yaml");
   text.replace(text.find("side: 158.6"), 11, "side: 4.0");
   const Run full = run("certify --json --tol 0.2 --config " + write_temp("full-small.yaml", text));
   REQUIRE(full.code == 0);
   const auto jf = nlohmann::json::parse(full.out);
-  CHECK(jf["route"] == "autodiff of the full model");
+  CHECK(jf["route"] == "implicit function theorem of the full model");
   const Run p = run("point --json 2 0 785 --config " + write_temp("full-small.yaml", text));
   const Eigen::MatrixXd U = matrix(nlohmann::json::parse(p.out)["covariance"]);
   CHECK((matrix(jf["lower"]).array() <= U.array()).all());

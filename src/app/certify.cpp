@@ -29,8 +29,9 @@ Result certify(const Config& config, const CertifyAnalysisOptions& o) {
   check_bounds("--threads", o.threads, bounds::threads);
   require_cube(config, "certify");
   // The paper's five inputs on its joint angles: the closed-form eq. (20), fast. Any other
-  // model: the autodiff IFT over intervals (nested Jets), slower per box and with looser
-  // enclosures (docs/methods.md, "Certified bounds").
+  // model: the implicit function theorem of the full model over intervals (dQ/dtheta written
+  // out, `full_sensitivity_explicit`), slower per box and with looser enclosures
+  // (docs/methods.md, "Certified bounds").
   const std::optional<CircularDesign> closed_form = closed_form_design(config);
   const Cube& cube = *config.cube;
   CertifyOptions options;
@@ -87,7 +88,7 @@ Result certify(const Config& config, const CertifyAnalysisOptions& o) {
     j["status"] = converged ? "ok" : "not_converged";
     j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}};
     j["tolerance"] = o.tolerance;
-    j["route"] = closed_form ? "closed form (eq. 20)" : "autodiff of the full model";
+    j["route"] = closed_form ? "closed form (eq. 20)" : "implicit function theorem of the full model";
     j["lower"] = to_json(lower);
     j["upper"] = to_json(upper);
     j["min"] = to_json(attained_min);
@@ -114,7 +115,7 @@ Result certify(const Config& config, const CertifyAnalysisOptions& o) {
   }
   std::string s = format("Certified bounds of U_y over the cube centre (%g, %g, %g) mm, side %g mm, config %s\n",
                          cube.center[0], cube.center[1], cube.center[2], cube.side, config.source.c_str());
-  s += closed_form ? "Route: the paper's closed form (eq. 20).\n" : "Route: the autodiff IFT of the full model.\n";
+  s += closed_form ? "Route: the paper's closed form (eq. 20).\n" : "Route: the implicit function theorem of the full model.\n";
   s += "Interval branch and bound (outward-rounded intervals; natural, mean-value and second-order Taylor forms by\n"
        "autodiff over intervals);\n"
        "no point of the cube lies beyond a certified bound, and the attained value is reached at the point given.\n";

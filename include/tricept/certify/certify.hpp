@@ -8,8 +8,9 @@
 /// for sqrt(lambda_max(U_y)), and a subdivision that certifies the other premises on the whole
 /// cube: the inverse kinematics is defined (w^2, v^2, h^2, d^2 > 0) and det W_3x3, det F exclude
 /// zero (no singular pose). For the paper's model (its five inputs, closed-form eq. 20) or a full
-/// error model (the autodiff IFT). The interval code is in `context.hpp` and `certify.txx`
-/// (header-only mode includes them; compiled mode links them).
+/// error model (its implicit function theorem, `full_sensitivity_explicit`). The interval code
+/// is in `context.hpp` and `certify.txx` (header-only mode includes them; compiled mode links
+/// them).
 
 #include <array>
 #include <atomic>

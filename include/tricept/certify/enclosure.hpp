@@ -32,6 +32,7 @@
 #include "tricept/kinematics/rods.hpp"
 #include "tricept/model/error_model.hpp"
 #include "tricept/model/geometry.hpp"
+#include "tricept/uncertainty/full_sensitivity_explicit.hpp"
 #include "tricept/uncertainty/sensitivity_paper.hpp"
 
 namespace tricept {
@@ -170,7 +171,7 @@ struct CertifyModel {
 inline CertifyModel certify_model(const ErrorModel& m) { return {m.geometry, m.size(), nonzeros_of(m)}; }
 
 /// The quantities of a full error model at Q [mm]: U_y = J_Q_theta D U_x D^T J_Q_theta^T by the
-/// autodiff IFT (`full_sensitivity_at_pose` with the pose's trig of scalar S), the rods, det
+/// implicit function theorem (`full_sensitivity_explicit` over scalar S), the rods, det
 /// J_f_pose in the place of det W_3x3 (the IFT's only inverse), 1 in the place of det F, and the
 /// squares. Where the IFT refuses the pose, U_y is unbounded (never a false enclosure).
 template <class S>
@@ -186,7 +187,15 @@ CertifyQuantities<S> certify_quantities(const CertifyModel& model, const Geometr
   const Eigen::Matrix<S, 3, 1> rods = rod_lengths(geometry, t, z);
   Eigen::Matrix<S, 3, kParameterCount> J;
   Eigen::Matrix<S, 3, 3> J_f_pose;
-  const Status status = full_sensitivity_at_pose<S, S>(model.geometry, t, z, rods, J, 0.0, &J_f_pose);
+  // The implicit function theorem with the rod equations' derivatives written out: the Jet
+  // route's quantities by the same formulas (J_f_theta's sparsity used, no Jets of S), and its
+  // singularity test (the Hadamard ratio of the value part, threshold 0).
+  bool calibrated = false;
+  for (int i = 0; i < kRodCount; ++i) calibrated = calibrated || model.geometry.rod_offset[i] != 0.0 || model.geometry.rod_scale[i] != 0.0;
+  full_sensitivity_explicit(geometry, t, z, rods, calibrated ? commanded_of_joint_lengths(geometry, rods) : rods, J, J_f_pose);
+  const Status status =
+      jacobian_hadamard_ratio(J_f_pose, singularity_lever(model.geometry, value_of(z))) > 0.0 ? Status::ok : Status::singular;
+  if (status != Status::ok) J.setConstant(S(0.0));
   std::vector<S> A(static_cast<std::size_t>(3 * model.inputs), S(0.0));
   for (const auto& [p, j, d] : model.nonzeros.direction)
     for (int k = 0; k < 3; ++k) A[static_cast<std::size_t>(3 * j + k)] += J(k, p) * d;

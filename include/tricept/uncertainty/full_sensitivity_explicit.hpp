@@ -2,8 +2,9 @@
 /// \file
 /// The full model's sensitivity J_Q_theta = dQ/dtheta (3 x 31) with the derivatives written out
 /// (layer 3): the same implicit function theorem as `full_sensitivity_at_pose` (its Jets), here
-/// as the linear maps the rod equations are made of, so that any Eigen scalar runs it, a SIMD
-/// batch of points included (the full model's batch kernel, tricept/uncertainty/full_batch.hpp).
+/// as the linear maps the rod equations are made of, so that any Eigen scalar runs it: a SIMD
+/// batch of points (the full model's batch kernel, tricept/uncertainty/full_batch.hpp) and
+/// `IntervalJet2` over a box (the certification's general route, tricept/certify/enclosure.hpp).
 /// The Jet route stays the reference of the scalar analyses; the two agree to rounding
 /// (tests/test_batch.cpp: 1e-12 of the largest |dQ/dtheta| on random general machines).
 ///
@@ -30,7 +31,7 @@ namespace tricept {
 /// mm] of `geometry` at the pose (its sines and cosines `trig`, shift z [mm]) where the
 /// joint-to-joint lengths are `rods` and the commanded ones `commanded` [mm]. No singularity
 /// test (the caller's, on J_f_pose: where it is singular J_Q_theta is not finite). Any scalar
-/// with + - * / (double, a SIMD batch); allocation-free.
+/// with + - * / (double, a SIMD batch, intervals); allocation-free.
 template <class Scalar>
 void full_sensitivity_explicit(const Geometry<Scalar>& geometry, const PoseTrig<Scalar>& trig, const Scalar& z,
                                const Eigen::Matrix<Scalar, 3, 1>& rods, const Eigen::Matrix<Scalar, 3, 1>& commanded,
