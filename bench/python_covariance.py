@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """The Python module's speed: `Machine.covariance` over many points against the same computation
-in vectorised numpy (bench/numpy_paper_uy.py), and the overhead of a call for one point.
+in vectorised numpy (bench/numpy_paper_uy.py), the full model's two routes, and the overhead of
+a call for one point.
 
     PYTHONPATH=BUILD_DIR/python /usr/bin/python3 bench/python_covariance.py [N]
 
@@ -59,6 +60,19 @@ def main():
     print(f"U_y of {n} points (paper's machine, batch kernels: {tricept.batch_architecture}), median of 5 interleaved rounds:")
     for label, t in rows:
         print(f"  {label:55s} {1e3 * t:9.1f} ms  {1e9 * t / n:7.1f} ns a point  {t_numpy / t:6.1f}x numpy")
+    # The full model (data/tricept-full.yaml, a calibrated machine's kind): its SIMD kernel
+    # (route "full", auto's choice) against the autodiff route point by point, same points.
+    full = tricept.Machine.from_yaml(Path(__file__).resolve().parent.parent / "data" / "tricept-full.yaml")
+    routes = {"full": [], "autodiff": []}
+    for _ in range(5):
+        for route, ts in routes.items():
+            t0 = time.perf_counter()
+            full.covariance(Q, route=route)
+            ts.append(time.perf_counter() - t0)
+    t_full, t_auto = statistics.median(routes["full"]), statistics.median(routes["autodiff"])
+    print(f"U_y of {n} points, data/tricept-full.yaml, 2 threads, median of 5 interleaved rounds:")
+    print(f"  route='full' (SIMD)      {1e9 * t_full / n:7.1f} ns a point")
+    print(f"  route='autodiff'         {1e9 * t_auto / n:7.1f} ns a point  ({t_auto / t_full:.1f}x the SIMD route's time)")
     scope = {"m": m, "q": np.array([2.0, 0.0, 685.0]), "rods": np.array([709.9, 711.3, 711.3])}
     print("one point a call (best and median of 7 x 20000 calls):")
     for stmt in ("m.ik(q)", "m.covariance(q)", "m.uncertainty(q)", "m.fk(rods)", "m.ik([2.0, 0.0, 685.0])"):
