@@ -47,8 +47,8 @@ TRICEPT_INLINE Status paper_uncertainty_batch(const CircularDesign& design, cons
 /// equal the scalar route's (`full_sensitivity` and `propagate`) to rounding (1e-12 relative,
 /// tests/test_batch.cpp). The sensitivity is 3 x model.size() per point; `condition` is always
 /// computed (the status needs it). Allocates once a call (the model's size is dynamic), not a
-/// point. A U_x that has no pivoted LDL^T (not positive semi-definite, which the config's
-/// checks refuse) goes the scalar route point by point.
+/// point. A U_x without a finite factor (a negative variance, which the config's checks refuse)
+/// goes the scalar route point by point.
 TRICEPT_INLINE Status model_uncertainty_batch(const ErrorModel& model, const PointsSoA& P,
                                               const UncertaintyBatchView& out) noexcept;
 
@@ -128,7 +128,7 @@ TRICEPT_INLINE Status inverse_kinematics_batch(const Geometry<double>& geometry,
                                                const InverseBatchView& out) noexcept {
   const std::size_t n = P.size();
   if (!P.consistent() || !detail::view_fits(out, n)) return Status::invalid_input;
-  const bool finite = detail::inverse_geometry_finite(geometry), calibrated = detail::has_rod_calibration(geometry);
+  const bool finite = detail::inverse_geometry_finite(geometry), calibrated = has_rod_calibration(geometry);
 #if defined(TRICEPT_SIMD_DISPATCH)
   if (detail::cpu_has_avx2()) {
     detail::inverse_kinematics_avx2(geometry, finite, calibrated, P, out, 0, n);
@@ -146,7 +146,7 @@ TRICEPT_INLINE Status paper_uncertainty_batch(const CircularDesign& design, cons
   if (!has_paper_joint_angles(design) || !P.consistent() || !detail::view_fits(out, n, kPaperInputCount))
     return Status::invalid_input;
   const Geometry<double> nominal = make_geometry(design);
-  const bool finite = detail::inverse_geometry_finite(nominal), calibrated = detail::has_rod_calibration(nominal);
+  const bool finite = detail::inverse_geometry_finite(nominal), calibrated = has_rod_calibration(nominal);
 #if defined(TRICEPT_SIMD_DISPATCH)
   if (detail::cpu_has_avx2()) {
     detail::paper_uncertainty_avx2(design, nominal, finite, calibrated, U_x, P, out, options, 0, n);
@@ -188,7 +188,6 @@ TRICEPT_INLINE Status forward_kinematics_batch(std::span<const Geometry<double>>
   }
   return Status::ok;
 }
-
 
 namespace detail {
 /// `model_uncertainty_batch` with the AVX2 kernel when `wide` and the CPU has it, else the

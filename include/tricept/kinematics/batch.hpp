@@ -208,13 +208,6 @@ inline bool inverse_geometry_finite(const Geometry<double>& g) noexcept {
   return true;
 }
 
-/// True when the geometry has a rod calibration (commanded lengths differ from joint-to-joint).
-inline bool has_rod_calibration(const Geometry<double>& g) noexcept {
-  for (int i = 0; i < kRodCount; ++i)
-    if (g.rod_offset[i] != 0.0 || g.rod_scale[i] != 0.0) return true;
-  return false;
-}
-
 /// The batch inverse kinematics for one architecture, points [begin, end). `finite` and
 /// `calibrated` are `inverse_geometry_finite` and `has_rod_calibration` of the geometry: the
 /// kernels call nothing on plain doubles that another file might also instantiate, since the
@@ -256,6 +249,20 @@ struct ForwardLanes {
   std::array<M, kRodCount> in_stroke{M(false), M(false), M(false)};
 };
 
+/// `singularity_lever` per lane: the farthest of the tool point and the platform joints from the
+/// rotation centre, shifted by z [mm].
+template <class Arch>
+simd::Batch<Arch> singularity_lever_lanes(const Geometry<simd::Batch<Arch>>& geometry, const simd::Batch<Arch>& z) noexcept {
+  using B = simd::Batch<Arch>;
+  const auto distance = [&](const Eigen::Matrix<B, 3, 1>& v) {
+    const B w = v[2] + z;
+    return xsimd::sqrt(v[0] * v[0] + v[1] * v[1] + w * w);
+  };
+  B lever = distance(geometry.tool);
+  for (int i = 0; i < kRodCount; ++i) lever = xsimd::max(lever, distance(geometry.platform_joints[i]));
+  return lever;
+}
+
 /// The Hadamard ratio of `jacobian_hadamard_ratio` per lane (0 where it is not finite).
 template <class Arch>
 simd::Batch<Arch> hadamard_ratio_lanes(Eigen::Matrix<simd::Batch<Arch>, 3, 3> J, const simd::Batch<Arch>& lever) noexcept {
@@ -282,13 +289,7 @@ ForwardLanes<Arch> forward_lanes(const Geometry<simd::Batch<Arch>>& geometry, co
   Eigen::Matrix<B, 3, 3> J;
   for (int it = 1; it <= options.max_iterations && xsimd::any(active); ++it) {
     rod_equations(geometry, pose, lengths, f, J);
-    // singularity_lever: the farthest of the tool point and the platform joints, shifted by z.
-    const auto distance = [&](const Eigen::Matrix<B, 3, 1>& v) {
-      const B w = v[2] + pose.z;
-      return xsimd::sqrt(v[0] * v[0] + v[1] * v[1] + w * w);
-    };
-    B lever = distance(geometry.tool);
-    for (int i = 0; i < kRodCount; ++i) lever = xsimd::max(lever, distance(geometry.platform_joints[i]));
+    const B lever = singularity_lever_lanes<Arch>(geometry, pose.z);
     const B ratio = hadamard_ratio_lanes<Arch>(J, lever);
     const M sing = active && !(ratio > B(options.singular_ratio));
     out.singular = out.singular || sing;

@@ -76,6 +76,14 @@ Geometry<NewScalar> geometry_cast(const Geometry<double>& g) {
   return out;
 }
 
+/// True when the machine has a rod calibration: some rod's commanded length differs from its
+/// joint-to-joint length (a nonzero zero offset or scale error).
+inline bool has_rod_calibration(const Geometry<double>& g) noexcept {
+  for (int i = 0; i < kRodCount; ++i)
+    if (g.rod_offset[i] != 0.0 || g.rod_scale[i] != 0.0) return true;
+  return false;
+}
+
 /// The paper's parameterisation: joints on two circles in the planes z = 0 of each frame
 /// (section 3 items a, c), at the same angles on both platforms. A plain record of doubles:
 /// the scalar type enters in `make_geometry`, where R and r may be seeded as Jets.

@@ -7,12 +7,11 @@
 /// with a SIMD batch of points as the scalar. Into the caller's arrays (`UncertaintyBatchView`);
 /// a point without a result has zeros, never a NaN.
 ///
-/// Eq. (21) through a factor of the deviations' covariance prepared once (`PropagationFactor`):
-/// U_theta = D U_x D^T = G W G^T with W diagonal, so U_y = sum_j w_j c_j c_j^T with c_j = J_Q_theta
-/// g_j, each c_j from G's nonzeros. Independent inputs: G = D, W = diag(U_x), the scalar route's
-/// sum_c U_x(c, c) a_c a_c^T. Correlated ones: G = D P^T L and W the pivoted LDL^T's D of U_x
-/// (U_x = P^T L D L^T P), m (m + 1) / 2 nonzeros at most where J_Q_theta U_theta J_Q_theta^T
-/// costs 31^2 a row.
+/// Eq. (21) through a factor of the input covariance prepared once (`PropagationFactor`):
+/// U_x = F W F^T with W diagonal, so U_y = sum_j w_j c_j c_j^T with c_j = A f_j, each c_j from
+/// F's nonzeros. Independent inputs: F = I, W = diag(U_x), the scalar route's
+/// sum_c U_x(c, c) a_c a_c^T. Correlated ones: F the pivoted Cholesky factor of U_x, W = I
+/// (`covariance_factor`), m (m + 1) / 2 nonzeros at most where A U_x A^T costs 3 m^2.
 ///
 /// Entry point `model_uncertainty_batch` (tricept/batch.hpp); `detail::model_uncertainty_lanes<Arch>`
 /// is the kernel for one architecture.
@@ -58,14 +57,7 @@ void model_uncertainty_lanes(const Geometry<double>& nominal, bool finite, bool 
     Eigen::Matrix<B, 3, kParameterCount> J;
     Eigen::Matrix<B, 3, 3> J_f_pose;
     full_sensitivity_explicit(g, ik.trig, ik.z, ik.rods, ik.commanded, J, J_f_pose);
-    // singularity_lever: the farthest of the tool point and the platform joints, shifted by z.
-    const auto distance = [&](const V3& v) {
-      const B w = v[2] + ik.z;
-      return xsimd::sqrt(v[0] * v[0] + v[1] * v[1] + w * w);
-    };
-    B lever = distance(g.tool);
-    for (int i = 0; i < kRodCount; ++i) lever = xsimd::max(lever, distance(g.platform_joints[i]));
-    const M singular = posed && !(hadamard_ratio_lanes<Arch>(J_f_pose, lever) > B(singular_ratio));
+    const M singular = posed && !(hadamard_ratio_lanes<Arch>(J_f_pose, singularity_lever_lanes<Arch>(g, ik.z)) > B(singular_ratio));
     M j_finite(true);
     for (int k = 0; k < 3 * kParameterCount; ++k) j_finite = j_finite && simd::finite(J.data()[k]);
     const M overflow = posed && !singular && !j_finite;

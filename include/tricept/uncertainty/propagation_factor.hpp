@@ -100,12 +100,7 @@ struct PropagationFactorStorage {
         if (d[k] != 0.0) directions.push_back({k, j, d[k]});
     }
     bool diagonal = true;
-    for (int r = 0; r < inputs && diagonal; ++r)
-      for (int c = 0; c < inputs; ++c)
-        if (r != c && model.U_x(r, c) != 0.0) {
-          diagonal = false;
-          break;
-        }
+    for (int j = 0; j < inputs && diagonal; ++j) diagonal = !model.correlated(j);
     if (diagonal) {
       for (int j = 0; j < inputs; ++j) {
         weight.push_back(model.U_x(j, j));
