@@ -74,7 +74,8 @@ set(TRICEPT_TARGETS tricept_kinematics tricept)
 if(TRICEPT_BUILD_COMPILED OR TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT_BUILD_FUZZERS OR TRICEPT_BUILD_BENCH)
   add_library(tricept_compiled STATIC
     src/lib/sensitivity.cpp src/lib/sweep.cpp src/lib/certify.cpp src/lib/monte_carlo.cpp src/lib/coverage.cpp src/lib/workspace.cpp
-    src/lib/calibration.cpp src/lib/calibration_plan.cpp src/lib/batch.cpp src/lib/design.cpp src/lib/compensation.cpp src/lib/acceptance.cpp)
+    src/lib/calibration.cpp src/lib/calibration_plan.cpp src/lib/batch.cpp src/lib/design.cpp src/lib/compensation.cpp src/lib/acceptance.cpp
+    src/lib/kinematics.cpp)
   add_library(tricept::compiled ALIAS tricept_compiled)
   set_target_properties(tricept_compiled PROPERTIES EXPORT_NAME compiled POSITION_INDEPENDENT_CODE ON
                                                     OUTPUT_NAME tricept)
@@ -95,7 +96,7 @@ if(TRICEPT_BUILD_COMPILED OR TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT
   target_compile_options(tricept_compiled PRIVATE ${TRICEPT_COVERAGE_FLAGS})
   if(TRICEPT_HOT_FLAGS)
     set_source_files_properties(src/lib/sweep.cpp src/lib/certify.cpp src/lib/calibration.cpp src/lib/calibration_plan.cpp
-                                src/lib/compensation.cpp src/lib/acceptance.cpp
+                                src/lib/compensation.cpp src/lib/acceptance.cpp src/lib/kinematics.cpp
                                 PROPERTIES COMPILE_OPTIONS "${TRICEPT_HOT_FLAGS}")
   endif()
   # Three unity groups of the files that instantiate the same Eigen, Jet and Ceres code (each group
@@ -115,7 +116,7 @@ if(TRICEPT_BUILD_COMPILED OR TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT
     set_source_files_properties(src/lib/certify.cpp src/lib/workspace.cpp src/lib/design.cpp
                                 PROPERTIES UNITY_GROUP certification)
     set_source_files_properties(src/lib/sweep.cpp src/lib/sensitivity.cpp src/lib/compensation.cpp src/lib/monte_carlo.cpp
-                                src/lib/coverage.cpp PROPERTIES UNITY_GROUP propagation)
+                                src/lib/coverage.cpp src/lib/kinematics.cpp PROPERTIES UNITY_GROUP propagation)
   endif()
   # The batch kernels for AVX2 + FMA in their own file, chosen at run time when the CPU has them.
   include(CheckCXXCompilerFlag)

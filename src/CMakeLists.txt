@@ -45,10 +45,13 @@ target_compile_options(tricept_app PRIVATE -Wall -Wextra -Werror=format ${TRICEP
 # io/, app/ and cli/ at -O2 where a release build is at -O3: they build documents, text and
 # tables, and -O3's larger inlining and unrolling there cost compile time (app/'s largest unity
 # unit 46.5 -> 41.0 s, compiled one after the other) for no measurable run time (path over 10^6
-# points with a CSV out 0.41 vs 0.42 s: docs/benchmarks.md, "Build times"). Set
-# TRICEPT_APP_OPTIMIZATION to "" for -O3.
-set(TRICEPT_APP_OPTIMIZATION "-O2" CACHE STRING "Optimization flag for io/, app/ and cli/ in a -O3 release build")
-if(TRICEPT_APP_OPTIMIZATION AND CMAKE_CXX_FLAGS_RELEASE MATCHES "-O3")
+# points with a CSV out 0.41 vs 0.42 s: docs/benchmarks.md, "Build times"). In a Release build
+# the flag comes after the release flags, so it wins whatever they are (the sanitizer stage of
+# .ci/run sets -O1; -O0 there compiled in half the time, but these files run Eigen code of their
+# own, and the suite under the sanitizers took 390 s instead of 75). "" leaves the release flags
+# alone.
+set(TRICEPT_APP_OPTIMIZATION "-O2" CACHE STRING "Optimization flag for io/, app/ and cli/ in a Release build (\"\": the release flags)")
+if(TRICEPT_APP_OPTIMIZATION)
   set(TRICEPT_APP_OPTIMIZATION_FLAGS "$<$<CONFIG:Release>:${TRICEPT_APP_OPTIMIZATION}>")
 endif()
 target_compile_options(tricept_io PRIVATE ${TRICEPT_APP_OPTIMIZATION_FLAGS})

@@ -172,3 +172,12 @@ ForwardResult<Scalar> forward_kinematics_commanded(const Geometry<Scalar>& geome
 }
 
 }  // namespace tricept
+
+#if defined(TRICEPT_COMPILED)
+namespace tricept {
+// Compiled mode: the double forward kinematics is compiled once, in src/lib/kinematics.cpp (as
+// the inverse kinematics, inverse.hpp, for the same reason).
+extern template ForwardResult<double> forward_kinematics<double>(const Geometry<double>&, const Eigen::Matrix<double, 3, 1>&,
+                                                                 const Pose<double>&, const ForwardOptions&) noexcept;
+}  // namespace tricept
+#endif

@@ -141,3 +141,18 @@ InverseResult<Scalar> inverse_kinematics_lengths(const Geometry<Scalar>& geometr
 }
 
 }  // namespace tricept
+
+#if defined(TRICEPT_COMPILED)
+namespace tricept::detail {
+// Compiled mode: the double inverse kinematics is compiled once, in src/lib/kinematics.cpp, and
+// every other file calls that copy. Instantiated in each file, it was the copy of whichever file
+// the linker met first that ran for the whole program, the library's loops included, at that
+// file's flags (the suite's -O1, the application layer's; in the sanitizer stage the suite's
+// uninstrumented copy or the application layer's fully instrumented one: docs/library.md,
+// "Build modes").
+extern template InverseResult<double> inverse_kinematics_impl<true, double>(const Geometry<double>&,
+                                                                           const Eigen::Matrix<double, 3, 1>&) noexcept;
+extern template InverseResult<double> inverse_kinematics_impl<false, double>(const Geometry<double>&,
+                                                                            const Eigen::Matrix<double, 3, 1>&) noexcept;
+}  // namespace tricept::detail
+#endif
