@@ -116,6 +116,14 @@ find_package(Python3 COMPONENTS Interpreter QUIET)
 if(Python3_Interpreter_FOUND)
   add_test(NAME architecture_layers COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.py
            ${PROJECT_SOURCE_DIR})
+  # The double IK and FK compiled once (extern template in compiled mode): one object of the
+  # library defines each, none above it.
+  if(TARGET tricept_app AND TARGET tricept_cli)
+    add_test(NAME single_kinematics_instantiation COMMAND ${Python3_EXECUTABLE}
+             ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_instantiations.py ${CMAKE_NM}
+             "$<TARGET_OBJECTS:tricept_compiled>"
+             "$<TARGET_OBJECTS:tricept_app>;$<TARGET_OBJECTS:tricept_io>;$<TARGET_OBJECTS:tricept_cli>;$<TARGET_OBJECTS:tricept_tests_objects>")
+  endif()
   # Durable output: each file synced before its rename, its folder after (needs strace).
   find_program(TRICEPT_STRACE strace)
   if(TRICEPT_STRACE AND TARGET tricept-unc)
