@@ -33,7 +33,8 @@ def main():
     if not library or not others:
         sys.exit("check_instantiations: no objects given")
     failures = []
-    in_library = {name: [o for o in library if name in defined(nm, o)] for name in SYMBOLS}
+    library_defines = {o: defined(nm, o) for o in library}  # one nm a file
+    in_library = {name: [o for o, names in library_defines.items() if name in names] for name in SYMBOLS}
     for name, objs in in_library.items():
         if len(objs) != 1:
             failures.append(f"{name}: defined by {len(objs)} objects of the library, not 1: {objs}")

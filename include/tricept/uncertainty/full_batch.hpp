@@ -18,14 +18,12 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <limits>
 
 #include <Eigen/Core>
 
 #include "tricept/kinematics/batch.hpp"
 #include "tricept/model/geometry.hpp"
 #include "tricept/model/parameters.hpp"
-#include "tricept/support/symmetric3.hpp"
 #include "tricept/uncertainty/batch.hpp"
 #include "tricept/uncertainty/full_sensitivity_explicit.hpp"
 #include "tricept/uncertainty/propagation_factor.hpp"

@@ -2,7 +2,7 @@
 /// \file
 /// Eq. (21) of a model prepared once for the full model's batch kernel
 /// (tricept/uncertainty/full_batch.hpp): D's nonzeros for A = J_Q_theta D, and a factor
-/// D U_x D^T = G W G^T (W diagonal) for U_y = sum_j w_j (J_Q_theta g_j)(J_Q_theta g_j)^T.
+/// U_x = F W F^T (W diagonal) for U_y = sum_j w_j (A f_j)(A f_j)^T.
 
 #include <cmath>
 #include <limits>
