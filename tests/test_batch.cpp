@@ -8,12 +8,15 @@
 #include <random>
 #include <vector>
 
+#include <Eigen/Dense>
 #include <catch2/catch.hpp>
 
 #include "support/random_machines.hpp"
 #include "tricept/analysis.hpp"
 #include "tricept/batch.hpp"
 #include "tricept/model/parameters.hpp"
+#include "tricept/support/simd.hpp"
+#include "tricept/support/symmetric3.hpp"
 
 using namespace tricept;
 
@@ -71,6 +74,78 @@ CircularDesign binding_strokes(CircularDesign d) {
 }
 
 }  // namespace
+
+TEST_CASE("The closed-form largest eigenvalue: Eigen's solver's, and N side by side the bits of each alone", "[batch][eigenvalue]") {
+  // Random symmetric matrices of every kind the kernels meet: positive semi-definite (U_y,
+  // M^T M), indefinite, of rank 1 and 0, diagonal, with a double or a triple eigenvalue, over
+  // twelve orders of magnitude.
+  std::mt19937_64 rng(1812);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_int_distribution<int> kind(0, 6);
+  const auto random_symmetric = [&] {
+    Eigen::Matrix3d A;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) A(i, j) = u(rng);
+    Eigen::Matrix3d M = A + A.transpose();
+    const Eigen::Matrix3d Q = Eigen::HouseholderQR<Eigen::Matrix3d>(A).householderQ();
+    switch (kind(rng)) {
+      case 0: M = A * A.transpose(); break;                                          // positive semi-definite
+      case 1: M = A.col(0) * A.col(0).transpose(); break;                            // rank 1
+      case 2: M = Q * Eigen::Vector3d(2.0, 2.0, u(rng)).asDiagonal() * Q.transpose(); break;  // a double largest one
+      case 3: M = Q * Eigen::Vector3d(u(rng), 1.0, 1.0).asDiagonal() * Q.transpose(); break;
+      case 4: M = Eigen::Matrix3d(Eigen::Vector3d(u(rng), u(rng), u(rng)).asDiagonal()); break;
+      case 5: M = 0.7 * Eigen::Matrix3d::Identity(); break;                          // triple
+      default: break;                                                                // indefinite
+    }
+    return Eigen::Matrix3d(M * std::pow(10.0, 12.0 * u(rng)));
+  };
+  double worst = 0.0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const Eigen::Matrix3d M[3] = {random_symmetric(), random_symmetric(), random_symmetric()};
+    const std::array<double, 3> together = largest_eigenvalues_symmetric3<double, 3>({&M[0], &M[1], &M[2]});
+    for (int k = 0; k < 3; ++k) {
+      // Side by side, each the bits of the one-matrix call.
+      CHECK(together[k] == largest_eigenvalue_symmetric3(M[k]));
+      // Against Eigen's iterative solver, relative to the largest |eigenvalue| (an eigenvalue
+      // of a symmetric matrix moves by no more than the perturbation's norm): a few tens of
+      // ulps where the two largest are apart (1 % of the scale; 35 ulps seen); near a double
+      // largest one the characteristic cubic's q = a^3 - b^2 cancels, its rounding becomes
+      // sqrt(eps) in theta, near pi / 3, and 2 rho sin(pi / 3) times that in the root
+      // (1.2e-8 seen; 2 sqrt(eps) allowed). Eigen's computeDirect, which this follows, does
+      // the same.
+      const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(M[k], Eigen::EigenvaluesOnly).eigenvalues();
+      const double scale = std::max(ev.cwiseAbs().maxCoeff(), std::numeric_limits<double>::min());
+      const double error = std::abs(together[k] - ev[2]) / scale;
+      if (ev[2] - ev[1] > 0.01 * scale) {
+        CHECK(error <= 64.0 * kEps);
+        worst = std::max(worst, error / kEps);
+      } else {
+        CHECK(error <= 2.0 * std::sqrt(kEps));
+      }
+    }
+    // In SIMD lanes (this file's instruction set): three at a time equal one at a time, lane by
+    // lane, whatever the other lanes hold.
+    using B = simd::Batch<xsimd::default_arch>;
+    constexpr std::size_t W = B::size;
+    Eigen::Matrix<B, 3, 3> L[3];
+    for (int k = 0; k < 3; ++k)
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+          alignas(64) double lanes[W];
+          for (std::size_t l = 0; l < W; ++l) lanes[l] = M[(k + static_cast<int>(l)) % 3](i, j);
+          L[k](i, j) = B::load_aligned(lanes);
+        }
+    const std::array<B, 3> lanes3 = largest_eigenvalues_symmetric3<B, 3>({&L[0], &L[1], &L[2]});
+    for (int k = 0; k < 3; ++k) {
+      alignas(64) double a[W], b[W];
+      lanes3[k].store_aligned(a);
+      largest_eigenvalue_symmetric3(L[k]).store_aligned(b);
+      for (std::size_t l = 0; l < W; ++l) CHECK(a[l] == b[l]);
+    }
+  }
+  INFO("worst, the two largest apart: " << worst << " ulps of the largest |eigenvalue|");
+  CHECK(worst > 0.0);  // the comparison compared something
+}
 
 TEST_CASE("Batch inverse kinematics equals the scalar path, every status included", "[batch][kinematics]") {
   std::mt19937_64 rng(1301);

@@ -265,8 +265,11 @@ simd::Batch<Arch> singularity_lever_lanes(const Geometry<simd::Batch<Arch>>& geo
 
 /// The Hadamard ratio of `jacobian_hadamard_ratio` per lane (0 where it is not finite).
 template <class Arch>
-simd::Batch<Arch> hadamard_ratio_lanes(Eigen::Matrix<simd::Batch<Arch>, 3, 3> J, const simd::Batch<Arch>& lever) noexcept {
+simd::Batch<Arch> hadamard_ratio_lanes(const Eigen::Matrix<simd::Batch<Arch>, 3, 3>& J_in, const simd::Batch<Arch>& lever) noexcept {
   using B = simd::Batch<Arch>;
+  // The copy here, not by value at the call: there the compiler copied the 288 bytes with a
+  // `rep movsq`, which waited on the stores of the matrix just written (5 % of the full model).
+  Eigen::Matrix<B, 3, 3> J = J_in;
   const B s = xsimd::select(lever > B(1.0), lever, B(1.0));
   for (int r = 0; r < 3; ++r) J(r, 2) *= s;
   const B rows = J.row(0).norm() * J.row(1).norm() * J.row(2).norm();

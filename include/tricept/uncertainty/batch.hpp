@@ -102,18 +102,32 @@ inline bool view_fits(const UncertaintyBatchView& v, std::size_t n, int inputs) 
   return ok;
 }
 
-/// `condition_number` per lane: sqrt(lambda_max(M^T M) lambda_max(M^-T M^-1)), infinite where M
-/// is singular or not finite.
+/// Per lane, the condition number kappa of M (when `condition`: `condition_number`'s
+/// sqrt(lambda_max(M^T M) lambda_max(M^-T M^-1)), infinite where M is singular or not finite;
+/// else 0) and lambda_max(U_y) [mm^2] (when `largest`; else 0), the eigenvalues side by side
+/// (`largest_eigenvalues_symmetric3`).
 template <class Arch>
-simd::Batch<Arch> condition_lanes(const Eigen::Matrix<simd::Batch<Arch>, 3, 3>& M) noexcept {
+std::array<simd::Batch<Arch>, 2> condition_and_largest_lanes(const Eigen::Matrix<simd::Batch<Arch>, 3, 3>& M,
+                                                             const Eigen::Matrix<simd::Batch<Arch>, 3, 3>& U_y, bool condition,
+                                                             bool largest) noexcept {
   using B = simd::Batch<Arch>;
+  const B zero(0.0);
+  if (!condition) return {zero, largest ? largest_eigenvalue_symmetric3(U_y) : zero};
   const B det = M.determinant();
   simd::Mask<Arch> finite = simd::finite(det);
   for (int k = 0; k < 9; ++k) finite = finite && simd::finite(M.data()[k]);
   const Eigen::Matrix<B, 3, 3> Minv = M.inverse();
   const Eigen::Matrix<B, 3, 3> MtM = M.transpose() * M, NtN = Minv.transpose() * Minv;
-  const B kappa = xsimd::sqrt(largest_eigenvalue_symmetric3(MtM) * largest_eigenvalue_symmetric3(NtN));
-  return xsimd::select(finite && xsimd::abs(det) > B(0.0), kappa, B(std::numeric_limits<double>::infinity()));
+  B lambda_MtM, lambda_NtN, lambda_U = zero;
+  if (largest) {
+    const std::array<B, 3> l = largest_eigenvalues_symmetric3<B, 3>({&MtM, &NtN, &U_y});
+    lambda_MtM = l[0], lambda_NtN = l[1], lambda_U = l[2];
+  } else {
+    const std::array<B, 2> l = largest_eigenvalues_symmetric3<B, 2>({&MtM, &NtN});
+    lambda_MtM = l[0], lambda_NtN = l[1];
+  }
+  const B kappa = xsimd::sqrt(lambda_MtM * lambda_NtN);
+  return {xsimd::select(finite && xsimd::abs(det) > B(0.0), kappa, B(std::numeric_limits<double>::infinity())), lambda_U};
 }
 
 /// Writes lanes [0, n) of one batch's results from element `at`: the statuses (the inverse
@@ -123,8 +137,9 @@ simd::Batch<Arch> condition_lanes(const Eigen::Matrix<simd::Batch<Arch>, 3, 3>& 
 template <class Arch>
 void store_uncertainty_lanes(const InverseLanes<Arch>& ik, const simd::Mask<Arch>& singular, const simd::Mask<Arch>& overflow,
                              const simd::Mask<Arch>& ill, const simd::Mask<Arch>& good,
-                             const Eigen::Matrix<simd::Batch<Arch>, 3, 3>& U_y, const simd::Batch<Arch>& kappa,
-                             const UncertaintyBatchView& out, std::size_t at, std::size_t n) noexcept {
+                             const Eigen::Matrix<simd::Batch<Arch>, 3, 3>& U_y, const simd::Batch<Arch>& lambda_max,
+                             const simd::Batch<Arch>& kappa, const UncertaintyBatchView& out, std::size_t at,
+                             std::size_t n) noexcept {
   using B = simd::Batch<Arch>;
   constexpr std::size_t W = B::size;
   const B zero(0.0);
@@ -144,7 +159,7 @@ void store_uncertainty_lanes(const InverseLanes<Arch>& ik, const simd::Mask<Arch
     put<Arch>(out.covariance[e], at, n, xsimd::select(good, U_y(kUyElements[e].first, kUyElements[e].second), zero));
   for (int i = 0; i < 3; ++i) put<Arch>(out.u[i], at, n, xsimd::select(good, xsimd::sqrt(xsimd::max(U_y(i, i), zero)), zero));
   if (!out.largest.empty())
-    put<Arch>(out.largest, at, n, xsimd::select(good, xsimd::sqrt(xsimd::max(largest_eigenvalue_symmetric3(U_y), zero)), zero));
+    put<Arch>(out.largest, at, n, xsimd::select(good, xsimd::sqrt(xsimd::max(lambda_max, zero)), zero));
   if (!out.condition.empty()) put<Arch>(out.condition, at, n, xsimd::select(good, kappa, zero));
 }
 
@@ -177,19 +192,16 @@ void paper_uncertainty_lanes(const CircularDesign& design, const Geometry<double
     M a_finite(true);
     for (int k = 0; k < 15; ++k) a_finite = a_finite && simd::finite(A.data()[k]);
     const M overflow = posed && !singular && !a_finite;
-    B kappa = zero;
-    M ill(false);
-    if (options.check_condition) {
-      kappa = condition_lanes<Arch>(A.template leftCols<3>().eval());
-      ill = posed && !singular && !overflow && !(kappa <= B(kMaxCondition));
-    }
-    const M good = posed && !singular && !overflow && !ill;
     // propagate(): U_y = A U_x A^T, symmetrised.
     const Eigen::Matrix<B, 3, 5> AU = A * U_x_b;
     Eigen::Matrix<B, 3, 3> U_y = AU * A.transpose();
     U_y = (B(0.5) * (U_y + U_y.transpose())).eval();
+    const auto [kappa, lambda_max] =
+        condition_and_largest_lanes<Arch>(A.template leftCols<3>().eval(), U_y, options.check_condition, !out.largest.empty());
+    const M ill = options.check_condition ? posed && !singular && !overflow && !(kappa <= B(kMaxCondition)) : M(false);
+    const M good = posed && !singular && !overflow && !ill;
 
-    store_uncertainty_lanes<Arch>(ik, singular, overflow, ill, good, U_y, kappa, out, at, n);
+    store_uncertainty_lanes<Arch>(ik, singular, overflow, ill, good, U_y, lambda_max, kappa, out, at, n);
     if (!out.sensitivity.empty()) {
       alignas(64) double lanes[W];
       for (int row = 0; row < 3; ++row)

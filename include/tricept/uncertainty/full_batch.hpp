@@ -59,9 +59,6 @@ void model_uncertainty_lanes(const Geometry<double>& nominal, bool finite, bool 
     M j_finite(true);
     for (int k = 0; k < 3 * kParameterCount; ++k) j_finite = j_finite && simd::finite(J.data()[k]);
     const M overflow = posed && !singular && !j_finite;
-    const B kappa = condition_lanes<Arch>(J.template middleCols<3>(parameter::rod_offset(0)).eval());
-    const M ill = posed && !singular && !overflow && !(kappa <= B(kMaxCondition));
-    const M good = posed && !singular && !overflow && !ill;
 
     // A = J D, a column at a time (D's nonzeros in column order), into the scratch.
     for (std::size_t e = 0, col = 0; col < m; ++col) {
@@ -72,28 +69,38 @@ void model_uncertainty_lanes(const Geometry<double>& nominal, bool finite, bool 
     }
     // U_y = sum_j w_j c_j c_j^T, c_j = A f_j (F's nonzeros in column order).
     B U[6] = {zero, zero, zero, zero, zero, zero};  // xx, yy, zz, xy, xz, yz
-    for (std::size_t e = 0; e < prop.factor_count;) {
+    for (std::size_t c = 0, e = 0; c < prop.column_count; ++c) {
       const int column = prop.factor[e].column;
-      std::size_t last = e;
-      while (last < prop.factor_count && prop.factor[last].column == column) ++last;
-      // Four partial sums: a column of a dense factor has up to m terms, and one chain of
-      // dependent additions would wait on each (the latency, not the throughput, bound).
-      V3 c0 = V3::Constant(zero), c1 = c0, c2 = c0, c3 = c0;
-      const auto add = [&](V3& c, const PropagationFactor::Term& t) {
+      const std::size_t last = prop.column_end[c];
+      V3 v;
+      if (last == e + 1) {
+        // One term (every column of independent inputs): the partial sums below would add
+        // zeros to it, which changes the sign of a zero at most, and no element of U_y (each a
+        // sum from +0).
+        const PropagationFactor::Term& t = prop.factor[e++];
         const B f(t.value);
         const double* a = A + 3 * static_cast<std::size_t>(t.row) * W;
-        c[0] += f * B::load_aligned(a);
-        c[1] += f * B::load_aligned(a + W);
-        c[2] += f * B::load_aligned(a + 2 * W);
-      };
-      for (; e + 4 <= last; e += 4) {
-        add(c0, prop.factor[e]);
-        add(c1, prop.factor[e + 1]);
-        add(c2, prop.factor[e + 2]);
-        add(c3, prop.factor[e + 3]);
+        v = V3(f * B::load_aligned(a), f * B::load_aligned(a + W), f * B::load_aligned(a + 2 * W));
+      } else {
+        // Four partial sums: a column of a dense factor has up to m terms, and one chain of
+        // dependent additions would wait on each (the latency, not the throughput, bound).
+        V3 c0 = V3::Constant(zero), c1 = c0, c2 = c0, c3 = c0;
+        const auto add = [&](V3& c, const PropagationFactor::Term& t) {
+          const B f(t.value);
+          const double* a = A + 3 * static_cast<std::size_t>(t.row) * W;
+          c[0] += f * B::load_aligned(a);
+          c[1] += f * B::load_aligned(a + W);
+          c[2] += f * B::load_aligned(a + 2 * W);
+        };
+        for (; e + 4 <= last; e += 4) {
+          add(c0, prop.factor[e]);
+          add(c1, prop.factor[e + 1]);
+          add(c2, prop.factor[e + 2]);
+          add(c3, prop.factor[e + 3]);
+        }
+        for (; e < last; ++e) add(c0, prop.factor[e]);
+        v = (c0 + c1) + (c2 + c3);
       }
-      for (; e < last; ++e) add(c0, prop.factor[e]);
-      const V3 v = (c0 + c1) + (c2 + c3);
       const B w(prop.weight[column]);
       U[0] += w * (v[0] * v[0]);
       U[1] += w * (v[1] * v[1]);
@@ -104,8 +111,12 @@ void model_uncertainty_lanes(const Geometry<double>& nominal, bool finite, bool 
     }
     Eigen::Matrix<B, 3, 3> U_y;
     U_y << U[0], U[3], U[4], U[3], U[1], U[5], U[4], U[5], U[2];
+    const auto [kappa, lambda_max] = condition_and_largest_lanes<Arch>(J.template middleCols<3>(parameter::rod_offset(0)).eval(),
+                                                                       U_y, true, !out.largest.empty());
+    const M ill = posed && !singular && !overflow && !(kappa <= B(kMaxCondition));
+    const M good = posed && !singular && !overflow && !ill;
 
-    store_uncertainty_lanes<Arch>(ik, singular, overflow, ill, good, U_y, kappa, out, at, n);
+    store_uncertainty_lanes<Arch>(ik, singular, overflow, ill, good, U_y, lambda_max, kappa, out, at, n);
     if (!out.sensitivity.empty()) {
       // Point by point, row-major: consecutive stores (the scratch read across is in L1).
       bool has[W];

@@ -33,6 +33,10 @@ struct PropagationFactor {
   std::size_t factor_count = 0;
   const double* weight = nullptr;    ///< W's diagonal, one a column of F
   int inputs = 0;                    ///< m, the columns of A
+  /// Where each column with nonzeros ends in `factor` (one past its last term), in order: the
+  /// kernel's loop over columns without a scan for their ends at every batch.
+  const std::size_t* column_end = nullptr;
+  std::size_t column_count = 0;
 };
 
 /// A factor F (m x rank) with U = F F^T for a covariance matrix U (m x m, symmetric positive
@@ -90,10 +94,23 @@ inline Eigen::MatrixXd covariance_factor(const Eigen::MatrixXd& U) {
 struct PropagationFactorStorage {
   std::vector<PropagationFactor::Term> directions, factor;
   std::vector<double> weight;
+  std::vector<std::size_t> column_end;
   int inputs = 0;
   bool ok = true;
 
   explicit PropagationFactorStorage(const ErrorModel& model) : inputs(model.size()) {
+    fill(model);
+    for (std::size_t e = 0; e < factor.size(); ++e)
+      if (e + 1 == factor.size() || factor[e + 1].column != factor[e].column) column_end.push_back(e + 1);
+  }
+  PropagationFactor view() const noexcept {
+    return {directions.data(), directions.size(), factor.data(), factor.size(), weight.data(), inputs, column_end.data(), column_end.size()};
+  }
+  /// Doubles of scratch the kernel needs for A: 3 m a lane of the widest batch (8), aligned.
+  std::size_t scratch_size() const noexcept { return 3 * static_cast<std::size_t>(inputs) * 8 + 8; }
+
+ private:
+  void fill(const ErrorModel& model) {
     for (int j = 0; j < inputs; ++j) {
       const ParameterVector<double>& d = model.inputs[static_cast<std::size_t>(j)].direction;
       for (int k = 0; k < kParameterCount; ++k)
@@ -116,11 +133,6 @@ struct PropagationFactorStorage {
         if (F(i, j) != 0.0) factor.push_back({i, j, F(i, j)});
     }
   }
-  PropagationFactor view() const noexcept {
-    return {directions.data(), directions.size(), factor.data(), factor.size(), weight.data(), inputs};
-  }
-  /// Doubles of scratch the kernel needs for A: 3 m a lane of the widest batch (8), aligned.
-  std::size_t scratch_size() const noexcept { return 3 * static_cast<std::size_t>(inputs) * 8 + 8; }
 };
 
 }  // namespace detail
