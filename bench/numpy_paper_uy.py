@@ -5,16 +5,19 @@ The same computation as `paper_uncertainty_batch` (tricept/batch.hpp) on the pap
 the closed-form inverse kinematics, A = (-F^-1 G)(-W_3x3^-1 W_3x5) (eq. 20), U_y = A U_x A^T
 (eq. 21), sqrt(lambda_max(U_y)), with numpy arrays over the points (numpy.linalg's batched inv
 and eigvalsh). It checks that its sqrt(lambda_max) equal tricept-unc path's for the same points,
-times itself (median of 3) and the C++ benchmark BM_BatchPaperUy/0 (the same work: no condition
-number) in the same run, and prints
-the ratio.
+times itself (median of 3), the C++ benchmark BM_BatchPaperUy/0 (the same work: no condition
+number) and `tricept-unc path` end to end over the same points (a CSV read, every row computed
+with the condition number and written to a CSV file, 2 threads; median of 3 wall times) in the
+same run, and prints the ratios.
 
     /usr/bin/python3 bench/numpy_paper_uy.py BUILD_DIR [N]
 """
 import json
 import math
+import os
 import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -74,6 +77,7 @@ def main():
     n = int(sys.argv[2]) if len(sys.argv) > 2 else 1_000_000
     rng = np.random.default_rng(7)
     Q = np.column_stack([2 + rng.uniform(-79.3, 79.3, n), rng.uniform(-79.3, 79.3, n), 685 + rng.uniform(-79.3, 79.3, n)])
+    Q = np.round(Q, 4)  # the points as a path file holds them (4 decimals), for numpy too
     # The same numbers as the C++: tricept-unc path on the first 1000 points.
     csv = "x,y,z\n" + "".join(f"{a!r},{b!r},{c!r}\n" for a, b, c in Q[:1000])
     out = subprocess.run([f"{build}/tricept-unc", "path", "-", "--format", "csv"], input=csv, capture_output=True, text=True, check=True).stdout
@@ -95,6 +99,21 @@ def main():
     print(f"numpy, vectorised over {n} points: {numpy_ns:.0f} ns a point (median of 3)")
     print(f"tricept paper_uncertainty_batch ({rows[0].get('label', '')}), one core: {cpp_ns:.1f} ns a point (median of 3)")
     print(f"ratio: {numpy_ns / cpp_ns:.0f}x")
+    with tempfile.TemporaryDirectory() as d:
+        points, rows_out = os.path.join(d, "points.csv"), os.path.join(d, "rows.csv")
+        np.savetxt(points, Q, fmt="%.4f", delimiter=",", header="x,y,z", comments="")
+        walls = []
+        for _ in range(3):
+            t0 = time.perf_counter()
+            subprocess.run([f"{build}/tricept-unc", "path", points, "-o", rows_out, "--threads", "2"], capture_output=True, check=True)
+            walls.append(time.perf_counter() - t0)
+        with open(rows_out) as f:
+            written = sum(1 for _ in f) - 1
+        assert written == n, written
+    path_s = sorted(walls)[1]
+    numpy_s = numpy_ns * n * 1e-9
+    print(f"tricept-unc path, {n} points, CSV in and out, 2 threads: {path_s:.3f} s wall, {n / path_s / 1e6:.2f} M points/s (median of 3)")
+    print(f"ratio, numpy's U_y alone (no I/O) to path end to end: {numpy_s / path_s:.1f}x")
 
 
 if __name__ == "__main__":

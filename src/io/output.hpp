@@ -44,11 +44,27 @@ std::string exact_number(double value);
 inline char* fixed4(char* p, double x) {
   const double scaled = x * 1e4;
   const double a = std::abs(scaled);
-  const double frac = a - std::floor(a);
-  if (!(a < 9e15) || std::abs(frac - 0.5) <= 4.5e-16 * a) return std::to_chars(p, p + 400, x, std::chars_format::fixed, 4).ptr;
-  const unsigned long long u = static_cast<unsigned long long>(std::llround(a));
+  if (!(a < 9e15)) return std::to_chars(p, p + 400, x, std::chars_format::fixed, 4).ptr;
+  // floor(a) by truncation (exact below 2^53; no libm call), and llround's result where no tie is
+  // near: floor(a) + (frac > 0.5).
+  const unsigned long long whole = static_cast<unsigned long long>(a);
+  const double frac = a - static_cast<double>(whole);
+  if (std::abs(frac - 0.5) <= 4.5e-16 * a) return std::to_chars(p, p + 400, x, std::chars_format::fixed, 4).ptr;
+  const unsigned long long u = whole + (frac > 0.5 ? 1 : 0);
   if (std::signbit(x)) *p++ = '-';
-  p = std::to_chars(p, p + 24, u / 10000).ptr;
+  // The integer part: below 10^4 (a toolpath's millimetres and micrometres) digit by digit.
+  const unsigned long long i = u / 10000;
+  if (i < 10) {
+    *p++ = static_cast<char>('0' + i);
+  } else if (i < 100) {
+    p[0] = static_cast<char>('0' + i / 10), p[1] = static_cast<char>('0' + i % 10);
+    p += 2;
+  } else if (i < 1000) {
+    p[0] = static_cast<char>('0' + i / 100), p[1] = static_cast<char>('0' + i / 10 % 10), p[2] = static_cast<char>('0' + i % 10);
+    p += 3;
+  } else {
+    p = std::to_chars(p, p + 24, i).ptr;
+  }
   unsigned f = static_cast<unsigned>(u % 10000);
   p[0] = '.';
   p[4] = static_cast<char>('0' + f % 10);

@@ -199,6 +199,15 @@ AtomicFile::~AtomicFile() {
 
 void AtomicFile::write(const std::string& text) {
   if (!write_all(fd_, text)) throw OutputError("cannot write '" + path_ + "': " + reason(errno));
+  written_ += static_cast<long long>(text.size());
+  // A long stream (path's rows): the kernel starts writing each 8 MB out to the disk as it comes
+  // (asynchronously; a hint, its failure ignored), so that commit's fsync waits for the tail only
+  // and not for the whole file (104 MB: 41 ms of fsync at the end before).
+  constexpr long long kWriteBehind = 8LL << 20;
+  if (!tmp_.empty() && written_ - flushed_ >= kWriteBehind) {
+    (void)::sync_file_range(fd_, flushed_, written_ - flushed_, SYNC_FILE_RANGE_WRITE);
+    flushed_ = written_;
+  }
 }
 
 void AtomicFile::commit() {

@@ -65,6 +65,7 @@ class AtomicFile {
  private:
   std::string path_, target_, tmp_;
   int fd_ = -1;
+  long long written_ = 0, flushed_ = 0;  ///< bytes written, and handed to the disk's write-back
 };
 
 }  // namespace tricept::app
