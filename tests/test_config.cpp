@@ -1,5 +1,8 @@
 // The YAML config: the paper's machine, the built-in copy, and one test per kind of error.
+#include <charconv>
+#include <cstring>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
 
@@ -449,6 +452,37 @@ TEST_CASE("One number rule (io/text.hpp read_number), each case once, every read
   } else {
     CHECK(v == 12345.0);  // untouched
   }
+}
+
+TEST_CASE("read_number's plain decimals are std::from_chars' bits", "[config][numbers]") {
+  // Its fast path (at most 15 digits, no exponent: m / 10^k) against from_chars on random
+  // decimals of every length and point position, with a sign or leading zeros, and on the
+  // boundary of 15 and 16 digits, where it hands over; bit for bit, the sign of zero included.
+  std::mt19937_64 rng(2024);
+  std::uniform_int_distribution<int> length(1, 18), digit(0, 9), coin(0, 3);
+  long compared = 0, differ = 0;
+  for (int i = 0; i < 200000; ++i) {
+    const int n = length(rng);
+    std::string text = coin(rng) == 0 ? "-" : "";
+    if (coin(rng) == 0) text += "00";
+    std::string digits;
+    for (int k = 0; k < n; ++k) digits += static_cast<char>('0' + digit(rng));
+    const int point = std::uniform_int_distribution<int>(0, n)(rng);  // n: no point, or at the end
+    text += digits.substr(0, static_cast<std::size_t>(point));
+    if (point < n || coin(rng) == 0) text += '.';
+    text += digits.substr(static_cast<std::size_t>(point));
+    double fast = 0.0, ref = 0.0;
+    REQUIRE(read_number(text, fast) == NumberStatus::ok);
+    const char* begin = text.data();
+    REQUIRE(std::from_chars(begin, begin + text.size(), ref).ec == std::errc());
+    ++compared;
+    if (std::memcmp(&fast, &ref, sizeof fast) != 0) {
+      ++differ;
+      UNSCOPED_INFO(text << ": " << fast << " against " << ref);
+    }
+  }
+  CHECK(compared == 200000);
+  CHECK(differ == 0);
 }
 
 TEST_CASE("The readers share the number rule: a leading + everywhere, hex nowhere", "[config][numbers]") {

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 
 #include "io/errors.hpp"
 
@@ -36,6 +37,32 @@ NumberStatus read_number(std::string_view text, double& value) {
     const std::string word = lower_case(std::string(digits, last));
     return word == "inf" || word == "infinity" || word == "nan" || word.rfind("nan(", 0) == 0 ? NumberStatus::not_finite
                                                                                                 : NumberStatus::not_a_number;
+  }
+  // Plain decimals of at most 15 digits ("685.1234", "-0.5", "5."): the digits as an integer m <
+  // 10^15 and the k after the point, both exact in a double, so m / 10^k is the correctly rounded
+  // value (Clinger's fast path), the bits std::from_chars gives, in a fraction of its time (a
+  // toolpath's millions of coordinates). Anything else (an exponent, more digits): from_chars.
+  {
+    static constexpr double kPow10[16] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15};
+    std::uint64_t m = 0;
+    int count = 0, after = -1;  // digits read; digits after the point (-1: no point yet)
+    const char* c = digits;
+    for (; c != last && count <= 15; ++c) {
+      if (*c >= '0' && *c <= '9') {
+        m = 10 * m + static_cast<std::uint64_t>(*c - '0');
+        ++count;
+        if (after >= 0) ++after;
+      } else if (*c == '.' && after < 0) {
+        after = 0;
+      } else {
+        break;
+      }
+    }
+    if (c == last && count > 0 && count <= 15) {
+      const double magnitude = after > 0 ? static_cast<double>(m) / kPow10[after] : static_cast<double>(m);
+      value = digits != first ? -magnitude : magnitude;
+      return NumberStatus::ok;
+    }
   }
   double v = 0.0;
   const auto [ptr, ec] = std::from_chars(first, last, v, std::chars_format::general);
