@@ -2,19 +2,16 @@
 // the library's dispatch runs) against AVX-512F (8 doubles), instantiated here from the same
 // templates. A measurement for the choice of a wider kernel (docs/benchmarks.md, "Per instruction
 // set"), not a kernel the library ships: this file alone is compiled with the AVX-512 flags, and
-// its AVX-512 benchmarks stop with an error on a CPU without them. 4096 points of the paper's
-// cube a call, as tricept_bench_batch.
+// its benchmarks stop with an error on a CPU without them. 4096 points of the paper's
+// cube a call, the same as tricept_bench_batch (bench/batch_inputs.hpp).
 #include <benchmark/benchmark.h>
 
-#include <random>
-#include <type_traits>
 #include <vector>
 
 #include <xsimd/xsimd.hpp>
 
+#include "batch_inputs.hpp"
 #include "tricept/kinematics/batch.hpp"
-#include "tricept/model/error_model.hpp"
-#include "tricept/model/paper.hpp"
 #include "tricept/uncertainty/batch.hpp"
 #include "tricept/uncertainty/full_batch.hpp"
 
@@ -22,36 +19,19 @@ using namespace tricept;
 
 namespace {
 
-constexpr std::size_t kPoints = 4096;
 using Avx2 = xsimd::fma3<xsimd::avx2>;
 using Avx512 = xsimd::avx512f;
+using bench::full_model;
+using bench::kPoints;
+using bench::points;
 
-struct Points {
-  std::vector<double> x, y, z;
-  Points() {
-    std::mt19937_64 rng(3);
-    std::uniform_real_distribution<double> u(-79.3, 79.3);
-    for (std::size_t k = 0; k < kPoints; ++k) {
-      x.push_back(2.0 + u(rng));
-      y.push_back(u(rng));
-      z.push_back(685.0 + u(rng));
-    }
-  }
-  PointsSoA soa() const { return {x, y, z}; }
-};
-
-const Points& points() {
-  static const Points p;
-  return p;
-}
-
-/// False (and the benchmark stopped) when the CPU lacks the instruction set.
-template <class Arch>
+/// False (and the benchmark stopped) when the CPU lacks AVX-512F, AVX2 or FMA: every benchmark
+/// of this binary needs all three, since the inline functions on doubles it instantiates (the
+/// geometry, the error model, the factor) are compiled here with the AVX-512 flags and may be
+/// the copies the binary keeps.
 bool runnable(benchmark::State& state) {
-  const bool has = std::is_same_v<Arch, Avx512> ? __builtin_cpu_supports("avx512f") != 0
-                                                : __builtin_cpu_supports("avx2") != 0 && __builtin_cpu_supports("fma") != 0;
-  if (has) return true;
-  state.SkipWithError("the CPU lacks this instruction set");
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return true;
+  state.SkipWithError("this benchmark binary needs a CPU with AVX-512F, AVX2 and FMA");
   return false;
 }
 
@@ -64,7 +44,7 @@ void label(benchmark::State& state) {
 /// The batch IK with the angles (BM_BatchIk's work).
 template <class Arch>
 void BM_IsaIk(benchmark::State& state) {
-  if (!runnable<Arch>(state)) return;
+  if (!runnable(state)) return;
   const Geometry<double> g = make_geometry(CircularDesign{});
   InverseBatch out;
   out.resize(kPoints);
@@ -79,7 +59,7 @@ void BM_IsaIk(benchmark::State& state) {
 /// The paper's U_y, with the condition number (arg 1) or without (0): BM_BatchPaperUy's work.
 template <class Arch>
 void BM_IsaPaperUy(benchmark::State& state) {
-  if (!runnable<Arch>(state)) return;
+  if (!runnable(state)) return;
   const CircularDesign d;
   const Geometry<double> g = make_geometry(d);
   UncertaintyBatch out;
@@ -97,16 +77,8 @@ void BM_IsaPaperUy(benchmark::State& state) {
 /// The full model, 31 independent deviations, every result written (BM_BatchFullModelUy/0/0).
 template <class Arch>
 void BM_IsaFullModelUy(benchmark::State& state) {
-  if (!runnable<Arch>(state)) return;
-  ErrorModel m = paper_error_model(CircularDesign{}, paper_input_covariance());
-  m.inputs.clear();
-  for (int k = 0; k < kParameterCount; ++k) {
-    Input x;
-    x.name = parameter_name(k);
-    x.direction[k] = 1.0;
-    m.inputs.push_back(x);
-  }
-  m.U_x = Eigen::MatrixXd::Identity(kParameterCount, kParameterCount) * 25e-6;
+  if (!runnable(state)) return;
+  const ErrorModel m = full_model(false);
   const detail::PropagationFactorStorage factor(m);
   std::vector<double> scratch(factor.scratch_size());
   UncertaintyBatch out;
