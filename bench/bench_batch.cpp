@@ -65,7 +65,9 @@ void BM_BatchPaperUy(benchmark::State& state) {
   out.resize(kPoints, kPaperInputCount);
   UncertaintyBatchView view = out.view();
   view.sensitivity = {};
-  view.condition = {};
+  // Arg 1: the condition check, its verdict only (the Frobenius bound); 2: the condition numbers
+  // written too (two more eigenvalues a point, the verdicts' route before 2026-12-18); 0: no check.
+  if (state.range(0) != 2) view.condition = {};
   UncertaintyBatchOptions options;
   options.check_condition = state.range(0) != 0;
   for (auto _ : state) {
@@ -75,7 +77,7 @@ void BM_BatchPaperUy(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * kPoints);
   state.SetLabel(batch_architecture());
 }
-BENCHMARK(BM_BatchPaperUy)->Arg(1)->Arg(0);
+BENCHMARK(BM_BatchPaperUy)->Arg(1)->Arg(2)->Arg(0);
 
 /// The baseline (SSE2) kernel, for the ratio to the dispatched one.
 void BM_BatchPaperUyBaseline(benchmark::State& state) {
@@ -96,7 +98,9 @@ BENCHMARK(BM_BatchPaperUyBaseline);
 
 /// First arg 0: the SIMD kernel; 1: the scalar route point by point (the kernel before it).
 /// Second arg 0: independent inputs, every result written (A too); 1: correlated inputs, what
-/// `path` asks for (rods, in-stroke bits, u, sqrt(lambda_max)).
+/// `path` asks for (rods, in-stroke bits, u, sqrt(lambda_max)), the condition's verdict by the
+/// Frobenius bound; 2: the same with the condition numbers written (the verdicts' route before
+/// 2026-12-18).
 void BM_BatchFullModelUy(benchmark::State& state) {
   const bool correlated = state.range(1) != 0;
   const ErrorModel m = full_model(correlated);
@@ -105,7 +109,7 @@ void BM_BatchFullModelUy(benchmark::State& state) {
   UncertaintyBatchView view = out.view();
   if (correlated) {
     view.sensitivity = {};
-    view.condition = {};
+    if (state.range(1) == 1) view.condition = {};
     for (auto& c : view.covariance) c = {};
   }
   for (auto _ : state) {
@@ -118,7 +122,7 @@ void BM_BatchFullModelUy(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * kPoints);
   state.SetLabel(state.range(0) == 0 ? batch_architecture() : "scalar route");
 }
-BENCHMARK(BM_BatchFullModelUy)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BatchFullModelUy)->ArgsProduct({{0, 1}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
 
 /// The Monte Carlo inner loop: the forward kinematics of 4096 different (perturbed) machines from
 /// the nominal pose, scalar against batch.

@@ -3,6 +3,7 @@
 // kernels (AVX2 + FMA where the CPU has them) and the baseline ones, over random designs and
 // points that include every failure.
 #include <array>
+#include <iomanip>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -147,6 +148,98 @@ TEST_CASE("The closed-form largest eigenvalue: Eigen's solver's, and N side by s
   CHECK(worst > 0.0);  // the comparison compared something
 }
 
+TEST_CASE("The condition verdict without eigenvalues: the value route's verdict, lane by lane", "[batch][condition]") {
+  // M = U diag(sigma) V^T with random orthogonal U, V and singular values whose ratio kappa is
+  // spread over 1 .. 1e8 and packed around kMaxCondition (within 1e-9 .. 1e-1 relative), the
+  // middle one anywhere between, at scales from 1e-80 to 1e60; besides, singular, rank-1, NaN
+  // and infinite matrices. Each lane's verdict from `ConditionNeed::verdict` (the Frobenius
+  // bound, the value route where it does not decide) must be the value route's
+  // !(kappa <= kMaxCondition); and the bound alone must decide every lane whose kappa is below a
+  // third of kMaxCondition or above 3.01 times it (where P = ||M||_F^2 ||M^-1||_F^2 in
+  // [kappa^2, 9 kappa^2] settles it), at ordinary scales and where det is well above its rounding
+  // (twice the bound's floor): a bound that never decided, or one with its factor 9 on the wrong
+  // side, fails here.
+  using B = simd::Batch<xsimd::default_arch>;
+  using Mask = simd::Mask<xsimd::default_arch>;
+  constexpr std::size_t W = B::size;
+  std::mt19937_64 rng(1813);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), unit(0.0, 1.0);
+  std::uniform_int_distribution<int> kind(0, 19);
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const auto orthogonal = [&] {
+    Eigen::Matrix3d A;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) A(i, j) = u(rng);
+    return Eigen::Matrix3d(Eigen::HouseholderQR<Eigen::Matrix3d>(A).householderQ());
+  };
+  struct Case {
+    Eigen::Matrix3d M;
+    double kappa = 0.0;  // the intended ratio of the singular values; 0: not a sized one
+    bool ordinary = false;  // scale within 1e-20 .. 1e20, det twice the bound's floor
+  };
+  const auto random_case = [&] {
+    Case c;
+    const int k = kind(rng);
+    double kappa = std::pow(10.0, 8.0 * unit(rng));
+    if (k < 8) kappa = kMaxCondition * (1.0 + (u(rng) > 0.0 ? 1.0 : -1.0) * std::pow(10.0, -9.0 + 8.0 * unit(rng)));
+    const double middle = std::pow(kappa, unit(rng)), scale = std::pow(10.0, k % 2 == 0 ? 20.0 * u(rng) : -10.0 + 70.0 * u(rng));
+    c.M = orthogonal() * Eigen::Vector3d(scale, scale / middle, scale / kappa).asDiagonal() * orthogonal().transpose();
+    c.kappa = kappa;
+    // The bound decides only where |det| >= 1e6 eps ||M||_F^3: here det = s^3 / (middle kappa).
+    const double norm = scale * std::sqrt(1.0 + 1.0 / (middle * middle) + 1.0 / (kappa * kappa));
+    c.ordinary = scale >= 1e-20 && scale <= 1e20 && scale * scale * scale / (middle * kappa) >= 2e6 * kEps * norm * norm * norm;
+    if (k == 16) c.M.col(2) = 2.0 * c.M.col(0), c.kappa = 0.0;                          // singular
+    if (k == 17) c.M = c.M.col(0) * c.M.row(1), c.kappa = 0.0;                           // rank 1
+    if (k == 18) c.M(static_cast<int>(unit(rng) * 3), 1) = unit(rng) > 0.5 ? nan : inf, c.kappa = 0.0;
+    if (k == 19) c.M.setZero(), c.kappa = 0.0;
+    return c;
+  };
+  int decided_far = 0, undecided_far = 0, near_threshold = 0, ill = 0, well = 0;
+  for (int trial = 0; trial < 6000; ++trial) {
+    std::array<Case, W> cases;
+    for (auto& c : cases) c = random_case();
+    Eigen::Matrix<B, 3, 3> M;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        alignas(64) double lanes[W];
+        for (std::size_t l = 0; l < W; ++l) lanes[l] = cases[l].M(i, j);
+        M(i, j) = B::load_aligned(lanes);
+      }
+    const Eigen::Matrix<B, 3, 3> U_y = Eigen::Matrix<B, 3, 3>::Identity();
+    const Mask all(true);
+    const auto [kappa, l0] = detail::condition_and_largest_lanes<xsimd::default_arch>(M, U_y, detail::ConditionNeed::value, false, all);
+    const auto [verdict, l1] = detail::condition_and_largest_lanes<xsimd::default_arch>(M, U_y, detail::ConditionNeed::verdict, false, all);
+    const auto [ok, bad] = detail::condition_verdict_lanes<xsimd::default_arch>(M);
+    alignas(64) double k_value[W], k_verdict[W];
+    kappa.store_aligned(k_value);
+    verdict.store_aligned(k_verdict);
+    bool ok_l[W], bad_l[W];
+    simd::store_mask(ok, ok_l);
+    simd::store_mask(bad, bad_l);
+    for (std::size_t l = 0; l < W; ++l) {
+      INFO("trial " << trial << " lane " << l << ": intended kappa " << cases[l].kappa << ", value route " << k_value[l] << "\n" << std::setprecision(17) << cases[l].M << "\ndet " << cases[l].M.determinant());
+      const bool refused = !(k_value[l] <= kMaxCondition);
+      CHECK(!(k_verdict[l] <= kMaxCondition) == refused);
+      CHECK(!(ok_l[l] && bad_l[l]));
+      if (ok_l[l]) CHECK(!refused);  // the bound alone, never against the value route
+      if (bad_l[l]) CHECK(refused);
+      (refused ? ill : well) += 1;
+      const double kap = cases[l].kappa;
+      if (kap > 0.0 && std::abs(kap / kMaxCondition - 1.0) < 0.1) ++near_threshold;
+      if (kap > 0.0 && cases[l].ordinary && (kap < 0.33 * kMaxCondition || kap > 3.01 * kMaxCondition)) {
+        (ok_l[l] || bad_l[l] ? decided_far : undecided_far) += 1;
+        CHECK((ok_l[l] || bad_l[l]));
+      }
+    }
+  }
+  INFO("far lanes decided by the bound " << decided_far << ", not " << undecided_far << "; near the threshold " << near_threshold
+                                         << "; refused " << ill << ", accepted " << well);
+  CHECK(decided_far > 1000 * static_cast<int>(W));
+  CHECK(near_threshold > 2000 * static_cast<int>(W));
+  CHECK(ill > 1500 * static_cast<int>(W));
+  CHECK(well > 1500 * static_cast<int>(W));
+}
+
 TEST_CASE("Batch inverse kinematics equals the scalar path, every status included", "[batch][kinematics]") {
   std::mt19937_64 rng(1301);
   const int arch = GENERATE(0, 1);  // 0: the dispatched kernels, 1: the baseline ones
@@ -207,18 +300,25 @@ TEST_CASE("Batch paper-model uncertainty equals IK, sensitivity_paper and propag
   for (int trial = 0; trial < 30; ++trial) {
     CircularDesign d = test::random_design(rng, true);
     if (trial % 3 == 0) d = binding_strokes(d);
+    const bool paper_machine = trial % 5 == 4;
+    if (paper_machine) d = CircularDesign{};
     Eigen::Matrix<double, 5, 5> U_x = paper_input_covariance();
     if (trial % 2 == 1) {  // correlated inputs
       U_x(0, 1) = U_x(1, 0) = 0.5 * std::sqrt(U_x(0, 0) * U_x(1, 1));
       U_x(3, 4) = U_x(4, 3) = -0.3 * std::sqrt(U_x(3, 3) * U_x(4, 4));
     }
-    std::vector<Eigen::Vector3d> points = mixed_points(rng, d, 101);
+    // (On the paper's machine without them: its "unreachable" points near the origin are reachable there.)
+    std::vector<Eigen::Vector3d> points = mixed_points(rng, d, paper_machine ? 0 : 101);
     // Towards the base plane the condition number grows (like 233 mm / z on the paper's machine).
     for (int k = 0; k < 12; ++k) {
       Pose<double> p = test::random_pose(rng, d);
       p.z = d.base_radius * std::pow(10.0, -1.0 - 0.1 * k);
       points.push_back(end_point(p, d.tool));
     }
+    // On the paper's own machine nearer still (kappa about 850 mm / z there): across
+    // kMaxCondition, ill_conditioned with the check.
+    if (paper_machine)
+      for (int k = 0; k < 12; ++k) points.push_back(end_point(Pose<double>{0.1, -0.2, std::pow(10.0, -1.0 - 0.5 * k)}, d.tool));
     const Soa soa(points);
     UncertaintyBatch out;
     out.resize(points.size(), kPaperInputCount);
@@ -229,6 +329,22 @@ TEST_CASE("Batch paper-model uncertainty equals IK, sensitivity_paper and propag
       REQUIRE(paper_uncertainty_batch(d, U_x, soa.view(), out.view(), options) == Status::ok);
     else
       detail::paper_uncertainty_baseline(d, U_x, soa.view(), out.view(), options);
+    {
+      // Without the condition numbers written, the kernel decides by the Frobenius bound: the
+      // same statuses and the same bits of every result.
+      UncertaintyBatch verdict;
+      verdict.resize(points.size(), kPaperInputCount);
+      UncertaintyBatchView v = verdict.view();
+      v.condition = {};
+      if (arch == 0)
+        REQUIRE(paper_uncertainty_batch(d, U_x, soa.view(), v, options) == Status::ok);
+      else
+        detail::paper_uncertainty_baseline(d, U_x, soa.view(), v, options);
+      CHECK(verdict.status == out.status);
+      CHECK(verdict.largest == out.largest);
+      for (int e = 0; e < 6; ++e) CHECK(verdict.covariance[e] == out.covariance[e]);
+      CHECK(verdict.sensitivity == out.sensitivity);
+    }
     for (std::size_t k = 0; k < points.size(); ++k) {
       INFO("trial " << trial << " point " << k << ": " << points[k].transpose());
       const InverseResult<double> ik = inverse_kinematics(g, points[k]);
@@ -280,11 +396,20 @@ TEST_CASE("Batch paper-model uncertainty equals IK, sensitivity_paper and propag
           CHECK(near(a, s.J_Q_x(row, col), a_scale, 8 * kappa));
           worst_A = std::max(worst_A, std::abs(a - s.J_Q_x(row, col)) / (kEps * a_scale * kappa));
         }
-      if (check_condition) CHECK(std::abs(out.condition[k] - s.condition) <= 1e-10 * s.condition);
+      // kappa to 1e-10 relative, or 16 kappa ulps where kappa is beyond 3e4 (the paper's machine
+      // near the base plane: kappa comes from A, whose rounding the inverse in it amplifies by
+      // kappa; 8 kappa ulps seen up to kappa = 8.5e5).
+      if (check_condition)
+        CHECK(std::abs(out.condition[k] - s.condition) <= std::max(1e-10, 16.0 * kEps * s.condition) * s.condition);
     }
   }
   for (Status s : {Status::ok, Status::out_of_stroke, Status::unreachable, Status::singular, Status::invalid_input})
     CHECK(counts[static_cast<int>(s)] > 10);
+  INFO("ill-conditioned points: " << counts[static_cast<int>(Status::ill_conditioned)]);
+  CHECK((counts[static_cast<int>(Status::ill_conditioned)] > 20) == check_condition);
+
+  INFO("ill-conditioned points: " << counts[static_cast<int>(Status::ill_conditioned)]);
+  CHECK((counts[static_cast<int>(Status::ill_conditioned)] > 20) == check_condition);
 
   INFO("largest differences: u " << worst_u << " kappa ulps of sqrt(lambda_max), A " << worst_A << " kappa ulps of max|A|");
   CHECK(worst_u <= 8.0);
@@ -405,6 +530,22 @@ TEST_CASE("Batch full-model uncertainty equals the scalar route point by point",
     else
       REQUIRE(detail::model_uncertainty_baseline(model, soa.view(), out.view()) == Status::ok);
     REQUIRE(detail::model_uncertainty_scalar(model, soa.view(), ref.view()) == Status::ok);
+    {
+      // Without the condition numbers written (the Frobenius bound's verdicts): the same
+      // statuses and bits.
+      UncertaintyBatch verdict;
+      verdict.resize(points.size(), model.size());
+      UncertaintyBatchView v = verdict.view();
+      v.condition = {};
+      if (arch == 0)
+        REQUIRE(model_uncertainty_batch(model, soa.view(), v) == Status::ok);
+      else
+        REQUIRE(detail::model_uncertainty_baseline(model, soa.view(), v) == Status::ok);
+      CHECK(verdict.status == out.status);
+      CHECK(verdict.largest == out.largest);
+      for (int e = 0; e < 6; ++e) CHECK(verdict.covariance[e] == out.covariance[e]);
+      CHECK(verdict.sensitivity == out.sensitivity);
+    }
     const std::size_t cols = 3 * static_cast<std::size_t>(model.size());
     for (std::size_t k = 0; k < points.size(); ++k) {
       INFO("trial " << trial << " point " << k << ": " << points[k].transpose());

@@ -102,17 +102,71 @@ inline bool view_fits(const UncertaintyBatchView& v, std::size_t n, int inputs) 
   return ok;
 }
 
-/// Per lane, the condition number kappa of M (when `condition`: `condition_number`'s
-/// sqrt(lambda_max(M^T M) lambda_max(M^-T M^-1)), infinite where M is singular or not finite;
-/// else 0) and lambda_max(U_y) [mm^2] (when `largest`; else 0), the eigenvalues side by side
-/// (`largest_eigenvalues_symmetric3`).
+/// What a batch kernel needs of the condition number kappa of dQ/d(rods).
+enum class ConditionNeed {
+  none,     ///< nothing (`check_condition` off)
+  verdict,  ///< whether kappa <= kMaxCondition only (the caller writes no condition numbers)
+  value,    ///< kappa itself (the caller writes it)
+};
+
+/// The Frobenius bound's verdicts on kappa = sqrt(lambda_max(M^T M) lambda_max(M^-T M^-1)) <=
+/// kMaxCondition, per lane, without the eigenvalues: `ok` where kappa is certainly within it,
+/// `ill` where certainly beyond it (or M singular or not finite, as `condition_number` says),
+/// neither in between. With P = ||M||_F^2 ||M^-1||_F^2 = ||M||_F^2 ||adj M||_F^2 / det^2, the
+/// traces of M^T M and of M^-T M^-1 give kappa^2 <= P <= 9 kappa^2 (each lambda_max is at least a
+/// third of its matrix's trace and at most all of it). Decides only where det is well above its
+/// own rounding: |det| >= 1e6 eps ||M||_F^3 (a 3 x 3 determinant's cofactor formula errs by a few
+/// eps sigma_1^3, so det, the minors and P are then good to about 1e-5 relative, and so is the
+/// value route's inverse; below it, e.g. a rank-1 matrix whose det is rounding noise, the value
+/// route decides, NaN and all), every element at most 1e50 in magnitude and det^2 at least
+/// 1e-250 (no overflow or underflow in P). The margins of 1e-3 on each side cover that rounding
+/// and the value route's eigenvalues (to at most 2 sqrt(eps) relative, tests/test_batch.cpp), so
+/// a lane decided here gets the verdict that route gives. Every kappa below about kMaxCondition / 3
+/// at |det| >= 1e6 eps ||M||_F^3 is decided, and every kappa above about 3 kMaxCondition.
+template <class Arch>
+std::array<simd::Mask<Arch>, 2> condition_verdict_lanes(const Eigen::Matrix<simd::Batch<Arch>, 3, 3>& M) noexcept {
+  using B = simd::Batch<Arch>;
+  const B det = M.determinant();
+  simd::Mask<Arch> finite = simd::finite(det);
+  B largest(0.0), norm2(0.0);
+  for (int k = 0; k < 9; ++k) {
+    finite = finite && simd::finite(M.data()[k]);
+    largest = xsimd::max(largest, xsimd::abs(M.data()[k]));
+    norm2 = xsimd::fma(M.data()[k], M.data()[k], norm2);
+  }
+  B adj2(0.0);  // ||adj M||_F^2: the squares of the nine 2 x 2 minors
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const int i1 = (i + 1) % 3, i2 = (i + 2) % 3, j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+      const B minor = M(i1, j1) * M(i2, j2) - M(i1, j2) * M(i2, j1);
+      adj2 = xsimd::fma(minor, minor, adj2);
+    }
+  const B det2 = det * det, P = norm2 * adj2;
+  const simd::Mask<Arch> invertible = finite && xsimd::abs(det) > B(0.0);
+  const double floor = 1e6 * std::numeric_limits<double>::epsilon();
+  const simd::Mask<Arch> scaled = invertible && largest <= B(1e50) && det2 >= B(1e-250) && det2 >= B(floor * floor) * (norm2 * norm2 * norm2);
+  const double k2 = kMaxCondition * kMaxCondition;
+  return {scaled && P <= B(k2 * (1.0 - 1e-3)) * det2, !invertible || (scaled && P >= B(9.0 * k2 * (1.0 + 1e-3)) * det2)};
+}
+
+/// Per lane, the condition number kappa of M and lambda_max(U_y) [mm^2] (when `largest`; else
+/// 0), the eigenvalues side by side (`largest_eigenvalues_symmetric3`). kappa: with
+/// `ConditionNeed::value`, `condition_number`'s sqrt(lambda_max(M^T M) lambda_max(M^-T M^-1)),
+/// infinite where M is singular or not finite; with `verdict`, where the Frobenius bound decides
+/// every lane of `relevant` (`condition_verdict_lanes`), 0 for a lane within kMaxCondition and
+/// infinity beyond it (the same verdicts, without two eigenvalues), else the values; with
+/// `none`, 0.
 template <class Arch>
 std::array<simd::Batch<Arch>, 2> condition_and_largest_lanes(const Eigen::Matrix<simd::Batch<Arch>, 3, 3>& M,
-                                                             const Eigen::Matrix<simd::Batch<Arch>, 3, 3>& U_y, bool condition,
-                                                             bool largest) noexcept {
+                                                             const Eigen::Matrix<simd::Batch<Arch>, 3, 3>& U_y, ConditionNeed need,
+                                                             bool largest, const simd::Mask<Arch>& relevant) noexcept {
   using B = simd::Batch<Arch>;
-  const B zero(0.0);
-  if (!condition) return {zero, largest ? largest_eigenvalue_symmetric3(U_y) : zero};
+  const B zero(0.0), infinity(std::numeric_limits<double>::infinity());
+  if (need == ConditionNeed::none) return {zero, largest ? largest_eigenvalue_symmetric3(U_y) : zero};
+  if (need == ConditionNeed::verdict) {
+    const auto [ok, ill] = condition_verdict_lanes<Arch>(M);
+    if (xsimd::all(ok || ill || !relevant)) return {xsimd::select(ill, infinity, zero), largest ? largest_eigenvalue_symmetric3(U_y) : zero};
+  }
   const B det = M.determinant();
   simd::Mask<Arch> finite = simd::finite(det);
   for (int k = 0; k < 9; ++k) finite = finite && simd::finite(M.data()[k]);
@@ -127,7 +181,7 @@ std::array<simd::Batch<Arch>, 2> condition_and_largest_lanes(const Eigen::Matrix
     lambda_MtM = l[0], lambda_NtN = l[1];
   }
   const B kappa = xsimd::sqrt(lambda_MtM * lambda_NtN);
-  return {xsimd::select(finite && xsimd::abs(det) > B(0.0), kappa, B(std::numeric_limits<double>::infinity())), lambda_U};
+  return {xsimd::select(finite && xsimd::abs(det) > B(0.0), kappa, infinity), lambda_U};
 }
 
 /// Writes lanes [0, n) of one batch's results from element `at`: the statuses (the inverse
@@ -196,9 +250,13 @@ void paper_uncertainty_lanes(const CircularDesign& design, const Geometry<double
     const Eigen::Matrix<B, 3, 5> AU = A * U_x_b;
     Eigen::Matrix<B, 3, 3> U_y = AU * A.transpose();
     U_y = (B(0.5) * (U_y + U_y.transpose())).eval();
+    const ConditionNeed need = !options.check_condition ? ConditionNeed::none
+                               : out.condition.empty() ? ConditionNeed::verdict
+                                                       : ConditionNeed::value;
+    const M relevant = posed && !singular && !overflow;
     const auto [kappa, lambda_max] =
-        condition_and_largest_lanes<Arch>(A.template leftCols<3>().eval(), U_y, options.check_condition, !out.largest.empty());
-    const M ill = options.check_condition ? posed && !singular && !overflow && !(kappa <= B(kMaxCondition)) : M(false);
+        condition_and_largest_lanes<Arch>(A.template leftCols<3>().eval(), U_y, need, !out.largest.empty(), relevant);
+    const M ill = options.check_condition ? relevant && !(kappa <= B(kMaxCondition)) : M(false);
     const M good = posed && !singular && !overflow && !ill;
 
     store_uncertainty_lanes<Arch>(ik, singular, overflow, ill, good, U_y, lambda_max, kappa, out, at, n);

@@ -111,9 +111,11 @@ void model_uncertainty_lanes(const Geometry<double>& nominal, bool finite, bool 
     }
     Eigen::Matrix<B, 3, 3> U_y;
     U_y << U[0], U[3], U[4], U[3], U[1], U[5], U[4], U[5], U[2];
-    const auto [kappa, lambda_max] = condition_and_largest_lanes<Arch>(J.template middleCols<3>(parameter::rod_offset(0)).eval(),
-                                                                       U_y, true, !out.largest.empty());
-    const M ill = posed && !singular && !overflow && !(kappa <= B(kMaxCondition));
+    const M relevant = posed && !singular && !overflow;
+    const auto [kappa, lambda_max] = condition_and_largest_lanes<Arch>(
+        J.template middleCols<3>(parameter::rod_offset(0)).eval(), U_y,
+        out.condition.empty() ? ConditionNeed::verdict : ConditionNeed::value, !out.largest.empty(), relevant);
+    const M ill = relevant && !(kappa <= B(kMaxCondition));
     const M good = posed && !singular && !overflow && !ill;
 
     store_uncertainty_lanes<Arch>(ik, singular, overflow, ill, good, U_y, lambda_max, kappa, out, at, n);
