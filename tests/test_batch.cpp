@@ -240,6 +240,98 @@ TEST_CASE("The condition verdict without eigenvalues: the value route's verdict,
   CHECK(well > 1500 * static_cast<int>(W));
 }
 
+TEST_CASE("The singularity verdict from squares: the Hadamard ratio's verdict, lane by lane", "[batch][condition]") {
+  // Rows r0, r1 at random and r2 = t n + c r0 with n the unit normal of r0, r1: det = t |r0 x r1|,
+  // so t sets the Hadamard ratio; ratios spread over 1e-16 .. 1 and packed around the threshold
+  // 1e-12 (within 1e-12 .. 1e-2 relative), levers 0.5 .. 1000, scales 1e-100 .. 1e100; besides,
+  // zero rows, NaN and infinite entries. The verdict must be !(hadamard_ratio_lanes > 1e-12) in
+  // every lane; and where the ratio is more than 1e-4 from the threshold at ordinary scales the
+  // squares alone must have decided (the lane-wise forms below).
+  using B = simd::Batch<xsimd::default_arch>;
+  using Mask = simd::Mask<xsimd::default_arch>;
+  constexpr std::size_t W = B::size;
+  constexpr double threshold = 1e-12;
+  std::mt19937_64 rng(1814);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), unit(0.0, 1.0);
+  std::uniform_int_distribution<int> kind(0, 15);
+  int near = 0, singular = 0, regular = 0, far_checked = 0;
+  for (int trial = 0; trial < 6000; ++trial) {
+    std::array<Eigen::Matrix3d, W> mats;
+    std::array<double, W> levers{}, rhos{};
+    std::array<bool, W> ordinary{};
+    for (std::size_t l = 0; l < W; ++l) {
+      const int k = kind(rng);
+      Eigen::Vector3d r0(u(rng), u(rng), u(rng)), r1(u(rng), u(rng), u(rng));
+      const Eigen::Vector3d n = r0.cross(r1).normalized();
+      double rho = std::pow(10.0, -16.0 * unit(rng));
+      if (k < 7) rho = threshold * (1.0 + (u(rng) > 0.0 ? 1.0 : -1.0) * std::pow(10.0, -12.0 + 10.0 * unit(rng)));
+      const double c = 0.5 + unit(rng);
+      levers[l] = std::pow(10.0, -0.3 + 3.3 * unit(rng));
+      // The ratio is nearly linear in t (|r2| ~ c |r0| for small t): three secant steps.
+      double t = rho;
+      Eigen::Matrix3d J;
+      J.row(0) = r0;
+      J.row(1) = r1;
+      for (int it = 0; it < 3; ++it) {
+        J.row(2) = t * n + c * r0;
+        const double now = jacobian_hadamard_ratio(J, levers[l]);
+        if (now > 0.0) t *= rho / now;
+      }
+      J.row(2) = t * n + c * r0;
+      const double scale = std::pow(10.0, k % 2 == 0 ? 10.0 * u(rng) : 100.0 * u(rng));
+      J *= scale;
+      ordinary[l] = std::abs(std::log10(scale)) < 30.0 && k < 13;
+      if (k == 13) J.row(1).setZero();
+      if (k == 14) J(1, 2) = std::numeric_limits<double>::quiet_NaN();
+      if (k == 15) J(0, 0) = std::numeric_limits<double>::infinity();
+      mats[l] = J;
+      rhos[l] = rho;
+    }
+    Eigen::Matrix<B, 3, 3> J;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        alignas(64) double lanes[W];
+        for (std::size_t l = 0; l < W; ++l) lanes[l] = mats[l](i, j);
+        J(i, j) = B::load_aligned(lanes);
+      }
+    const B lever = B::load_unaligned(levers.data());
+    alignas(64) double ratio[W];
+    detail::hadamard_ratio_lanes<xsimd::default_arch>(J, lever).store_aligned(ratio);
+    bool verdict[W];
+    simd::store_mask(detail::hadamard_singular_lanes<xsimd::default_arch>(J, lever, threshold, Mask(true)), verdict);
+    for (std::size_t l = 0; l < W; ++l) {
+      INFO("trial " << trial << " lane " << l << ": ratio " << ratio[l] << ", lever " << levers[l]);
+      const bool expected = !(ratio[l] > threshold);
+      CHECK(verdict[l] == expected);
+      (expected ? singular : regular) += 1;
+      if (std::abs(ratio[l] / threshold - 1.0) < 1e-2) ++near;
+    }
+    // Every lane far from the threshold at ordinary scales: the squares decide, the ratio is
+    // not needed (one such lane alone in a batch of copies of it).
+    for (std::size_t l = 0; l < W; ++l) {
+      if (!ordinary[l] || !(std::abs(ratio[l] / threshold - 1.0) > 1e-4)) continue;
+      Eigen::Matrix<B, 3, 3> one;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) one(i, j) = B(mats[l](i, j));
+      const B lv(levers[l]);
+      const B s = xsimd::select(lv > B(1.0), lv, B(1.0));
+      Eigen::Matrix<B, 3, 3> scaled = one;
+      for (int r = 0; r < 3; ++r) scaled(r, 2) *= s;
+      const B rows2 = scaled.row(0).squaredNorm() * scaled.row(1).squaredNorm() * scaled.row(2).squaredNorm();
+      const B det2 = scaled.determinant() * scaled.determinant();
+      const bool decided = xsimd::all(det2 > B(threshold * threshold * (1.0 + 1e-6)) * rows2 ||
+                                      det2 < B(threshold * threshold * (1.0 - 1e-6)) * rows2);
+      CHECK(decided);
+      ++far_checked;
+    }
+  }
+  INFO("near the threshold " << near << ", singular " << singular << ", regular " << regular << ", far lanes " << far_checked);
+  CHECK(near > 1000 * static_cast<int>(W));
+  CHECK(singular > 1000 * static_cast<int>(W));
+  CHECK(regular > 1000 * static_cast<int>(W));
+  CHECK(far_checked > 1000 * static_cast<int>(W));
+}
+
 TEST_CASE("Batch inverse kinematics equals the scalar path, every status included", "[batch][kinematics]") {
   std::mt19937_64 rng(1301);
   const int arch = GENERATE(0, 1);  // 0: the dispatched kernels, 1: the baseline ones

@@ -277,6 +277,30 @@ simd::Batch<Arch> hadamard_ratio_lanes(const Eigen::Matrix<simd::Batch<Arch>, 3,
   return xsimd::select(simd::finite(ratio) && rows > B(0.0), xsimd::abs(ratio), B(0.0));
 }
 
+/// Per lane, !(hadamard_ratio_lanes(J, lever) > threshold), the singularity verdict, with the
+/// same verdicts and mostly without its three square roots and division: the ratio's square is
+/// det^2 / (n_0 n_1 n_2) with n_r the squared norms of the scaled rows, and where that stands
+/// more than 1e-6 relative from threshold^2 on either side the rounding of either form (a few
+/// ulps) cannot change the verdict; where it does not, for a lane of `relevant`, or where the
+/// squares could overflow or underflow (n_0 n_1 n_2 outside 1e-250 .. 1e250, det^2 not finite),
+/// the ratio itself decides.
+template <class Arch>
+simd::Mask<Arch> hadamard_singular_lanes(const Eigen::Matrix<simd::Batch<Arch>, 3, 3>& J_in, const simd::Batch<Arch>& lever,
+                                         double threshold, const simd::Mask<Arch>& relevant) noexcept {
+  using B = simd::Batch<Arch>;
+  Eigen::Matrix<B, 3, 3> J = J_in;
+  const B s = xsimd::select(lever > B(1.0), lever, B(1.0));
+  for (int r = 0; r < 3; ++r) J(r, 2) *= s;
+  const B rows2 = J.row(0).squaredNorm() * J.row(1).squaredNorm() * J.row(2).squaredNorm();
+  const B det = J.determinant(), det2 = det * det;
+  const double t2 = threshold * threshold;
+  const simd::Mask<Arch> scaled = rows2 >= B(1e-250) && rows2 <= B(1e250) && simd::finite(det2);
+  const simd::Mask<Arch> regular = scaled && det2 > B(t2 * (1.0 + 1e-6)) * rows2;
+  const simd::Mask<Arch> singular = scaled && det2 < B(t2 * (1.0 - 1e-6)) * rows2;
+  if (xsimd::all(regular || singular || !relevant)) return singular;
+  return !(hadamard_ratio_lanes<Arch>(J_in, lever) > B(threshold));
+}
+
 template <class Arch>
 ForwardLanes<Arch> forward_lanes(const Geometry<simd::Batch<Arch>>& geometry, const Eigen::Matrix<simd::Batch<Arch>, 3, 1>& lengths,
                                  const Pose<simd::Batch<Arch>>& start, const simd::Mask<Arch>& valid,
@@ -293,8 +317,7 @@ ForwardLanes<Arch> forward_lanes(const Geometry<simd::Batch<Arch>>& geometry, co
   for (int it = 1; it <= options.max_iterations && xsimd::any(active); ++it) {
     rod_equations(geometry, pose, lengths, f, J);
     const B lever = singularity_lever_lanes<Arch>(geometry, pose.z);
-    const B ratio = hadamard_ratio_lanes<Arch>(J, lever);
-    const M sing = active && !(ratio > B(options.singular_ratio));
+    const M sing = active && hadamard_singular_lanes<Arch>(J, lever, options.singular_ratio, active);
     out.singular = out.singular || sing;
     active = active && !sing;
     Eigen::Matrix<B, 3, 1> step = -(J.inverse() * f);

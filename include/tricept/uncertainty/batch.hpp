@@ -241,7 +241,7 @@ void paper_uncertainty_lanes(const CircularDesign& design, const Geometry<double
     const Eigen::Matrix<B, 3, 3> W33 = paper_W3x3(R, r, ik.trig, ik.z);
     const B w = B(tz) + ik.z;
     const B lever = xsimd::max(xsimd::sqrt(B(tx * tx + ty * ty) + w * w), xsimd::sqrt(B(r * r) + ik.z * ik.z));
-    const M singular = posed && !(hadamard_ratio_lanes<Arch>(W33, lever) > B(options.singular_ratio));
+    const M singular = posed && hadamard_singular_lanes<Arch>(W33, lever, options.singular_ratio, posed);
     const Eigen::Matrix<B, 3, 5> A = paper_sensitivity_matrix(design, ik.trig, ik.z, ik.rods, W33);
     M a_finite(true);
     for (int k = 0; k < 15; ++k) a_finite = a_finite && simd::finite(A.data()[k]);

@@ -55,7 +55,7 @@ void model_uncertainty_lanes(const Geometry<double>& nominal, bool finite, bool 
     Eigen::Matrix<B, 3, kParameterCount> J;
     Eigen::Matrix<B, 3, 3> J_f_pose;
     full_sensitivity_explicit(g, ik.trig, ik.z, ik.rods, ik.commanded, J, J_f_pose);
-    const M singular = posed && !(hadamard_ratio_lanes<Arch>(J_f_pose, singularity_lever_lanes<Arch>(g, ik.z)) > B(singular_ratio));
+    const M singular = posed && hadamard_singular_lanes<Arch>(J_f_pose, singularity_lever_lanes<Arch>(g, ik.z), singular_ratio, posed);
     M j_finite(true);
     for (int k = 0; k < 3 * kParameterCount; ++k) j_finite = j_finite && simd::finite(J.data()[k]);
     const M overflow = posed && !singular && !j_finite;
