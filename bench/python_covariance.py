@@ -6,7 +6,8 @@ a call for one point.
     PYTHONPATH=BUILD_DIR/python /usr/bin/python3 bench/python_covariance.py [N]
 
 Prints medians (of 5 interleaved rounds; of 7 x 20000 calls for one point) and the ratios, all from this one
-run: the machine is shared, so only ratios within a run compare.
+run: the machine is shared, so only ratios within a run compare. The first call of the process is
+one sample (it runs before anything else of the module's).
 """
 import statistics
 import sys
@@ -32,6 +33,11 @@ def main():
     m = tricept.Machine.paper()
     rng = np.random.default_rng(7)
     Q = np.column_stack([2 + rng.uniform(-79.3, 79.3, n), rng.uniform(-79.3, 79.3, n), 685 + rng.uniform(-79.3, 79.3, n)])
+    # The first call of this process on all the points (issue 33: "the first call included"):
+    # one sample, so as noisy as the machine; compared below with numpy's warm median.
+    t0 = time.perf_counter()
+    m.covariance(Q)
+    t_first = time.perf_counter() - t0
     # The same numbers first.
     ref = numpy_paper_uy.covariance(Q[:10000])
     mine = m.covariance(Q[:10000])
@@ -60,6 +66,8 @@ def main():
     print(f"U_y of {n} points (paper's machine, batch kernels: {tricept.batch_architecture}), median of 5 interleaved rounds:")
     for label, t in rows:
         print(f"  {label:55s} {1e3 * t:9.1f} ms  {1e9 * t / n:7.1f} ns a point  {t_numpy / t:6.1f}x numpy")
+    print(f"  {'Machine.covariance, the first call of the process':55s} {1e3 * t_first:9.1f} ms  {1e9 * t_first / n:7.1f} ns a point"
+          f"  {t_numpy / t_first:6.1f}x numpy (one sample)")
     # The full model (data/tricept-full.yaml, a calibrated machine's kind): its SIMD kernel
     # (route "full", auto's choice) against the autodiff route point by point, same points.
     full = tricept.Machine.from_yaml(Path(__file__).resolve().parent.parent / "data" / "tricept-full.yaml")

@@ -51,8 +51,9 @@ struct UncertaintyBatchView {
 /// Options of the batch uncertainty kernels.
 struct UncertaintyBatchOptions {
   /// Compute the condition number of dQ/d(rods) and refuse a pose beyond kMaxCondition
-  /// (`ill_conditioned`), as the scalar path does. Off: about a third less work per point, and
-  /// no pose is refused for its conditioning.
+  /// (`ill_conditioned`), as the scalar path does. Off: no pose is refused for its conditioning;
+  /// about a fifth less work per point where `condition` is written (two eigenvalues a batch),
+  /// a few per cent where it is not (the verdict by `condition_verdict_lanes`).
   bool check_condition = true;
   /// The Hadamard ratio below which W_3x3 is singular (as `sensitivity_paper`).
   double singular_ratio = 1e-12;
