@@ -386,8 +386,10 @@ void uncertainty_chunks(const Config& config, Route route, bool check_condition,
     thread_local std::vector<double> xyz;
     thread_local UncertaintyBatch batch;
     xyz.resize(3 * c);
+    double* soa = xyz.data();
+    const double* aos = p.data + 3 * begin;
     for (std::size_t k = 0; k < c; ++k)
-      for (int i = 0; i < 3; ++i) xyz[i * c + k] = p.data[3 * (begin + k) + static_cast<std::size_t>(i)];
+      for (std::size_t i = 0; i < 3; ++i) soa[i * c + k] = aos[3 * k + i];
     batch.status.resize(c);
     for (auto& a : batch.covariance) a.resize(c);
     UncertaintyBatchView view;
@@ -416,14 +418,17 @@ void uncertainty_chunks(const Config& config, Route route, bool check_condition,
                                             : detail::model_uncertainty_scalar(config.model, P, view);
     if (s != Status::ok) throw std::runtime_error("uncertainty: the batch kernel refused its arrays (a bug)");
     if (want.covariance != nullptr) {
+      // From local pointers (the thread-local vectors' data pointers loaded once).
+      const double *c0 = batch.covariance[0].data(), *c1 = batch.covariance[1].data(), *c2 = batch.covariance[2].data(),
+                   *c3 = batch.covariance[3].data(), *c4 = batch.covariance[4].data(), *c5 = batch.covariance[5].data();
       double* out = want.covariance + 9 * begin;
       for (std::size_t k = 0; k < c; ++k, out += 9) {
-        out[0] = batch.covariance[0][k];
-        out[1] = out[3] = batch.covariance[1][k];
-        out[2] = out[6] = batch.covariance[2][k];
-        out[4] = batch.covariance[3][k];
-        out[5] = out[7] = batch.covariance[4][k];
-        out[8] = batch.covariance[5][k];
+        out[0] = c0[k];
+        out[1] = out[3] = c1[k];
+        out[2] = out[6] = c2[k];
+        out[4] = c3[k];
+        out[5] = out[7] = c4[k];
+        out[8] = c5[k];
       }
     }
     sink(begin, c, batch);
@@ -490,17 +495,35 @@ py::tuple uncertainty(const Machine& machine, const Points& Q, const std::string
   const auto work = [&] {
     uncertainty_chunks(config, kernel, check_condition, p, threads, want,
                        [&](std::size_t begin, std::size_t c, const UncertaintyBatch& b) {
-                         for (std::size_t j = 0; j < c; ++j) {
-                           const std::size_t o = begin + j;
-                           st[o] = static_cast<StatusCode>(b.status[j]);
-                           for (int i = 0; i < 3; ++i) {
-                             u_d[3 * o + i] = b.u[i][j];
-                             U_d[3 * o + i] = k * b.u[i][j];
-                             rods_d[3 * o + i] = b.rods[i][j];
-                             in_d[3 * o + i] = ((b.in_stroke[j] >> i) & 1) != 0;
+                         // One array at a time from local pointers: a store through the int8
+                         // statuses or the bools may alias anything, and would make the compiler
+                         // reload every other pointer after it, were they in one loop.
+                         const Status* b_status = b.status.data();
+                         StatusCode* st_o = st + begin;
+                         for (std::size_t j = 0; j < c; ++j) st_o[j] = static_cast<StatusCode>(b_status[j]);
+                         const std::uint8_t* b_in = b.in_stroke.data();
+                         bool* in_o = in_d + 3 * begin;
+                         for (std::size_t j = 0; j < c; ++j)
+                           for (int i = 0; i < 3; ++i) in_o[3 * j + static_cast<std::size_t>(i)] = ((b_in[j] >> i) & 1) != 0;
+                         for (int i = 0; i < 3; ++i) {
+                           const double* b_u = b.u[i].data();
+                           const double* b_rods = b.rods[i].data();
+                           double* u_o = u_d + 3 * begin + i;
+                           double* U_o = U_d + 3 * begin + i;
+                           double* rods_o = rods_d + 3 * begin + i;
+                           for (std::size_t j = 0; j < c; ++j) {
+                             u_o[3 * j] = b_u[j];
+                             U_o[3 * j] = k * b_u[j];
+                             rods_o[3 * j] = b_rods[j];
                            }
-                           lam_d[o] = b.largest[j];
-                           cond_d[o] = check_condition ? b.condition[j] : 0.0;
+                         }
+                         const double* b_largest = b.largest.data();
+                         const double* b_condition = b.condition.data();
+                         double* lam_o = lam_d + begin;
+                         double* cond_o = cond_d + begin;
+                         for (std::size_t j = 0; j < c; ++j) {
+                           lam_o[j] = b_largest[j];
+                           cond_o[j] = check_condition ? b_condition[j] : 0.0;
                          }
                        });
     return 0;
