@@ -3,6 +3,7 @@
 #include <atomic>
 #include <cmath>
 #include <numeric>
+#include <algorithm>
 #include <random>
 
 #include <Eigen/Eigenvalues>
@@ -11,6 +12,7 @@
 
 #include "support/eigen_matchers.hpp"
 #include "tricept/analysis.hpp"
+#include "tricept/support/probe_memo.hpp"
 #include "tricept/support/symmetric3.hpp"
 
 using namespace tricept;
@@ -204,9 +206,47 @@ TEST_CASE("Sweep extrema agree within 1e-6 with an independent dense-grid-plus-l
     // Nothing reports that minimum; its maximum (a smooth point) is held to 1e-6 like the rest.
     if (f != kLambdaOffset) CHECK(std::abs(r.min[f].value - ref.min[f]) <= 1e-6 * scale);
     CHECK(std::abs(r.max[f].value - ref.max[f]) <= 1e-6 * scale);
-    // The reported location gives the reported value.
-    CHECK(std::abs(functions_at(d, U_x, r.min[f].point)[f] - r.min[f].value) <= 1e-9 * scale);
+    // The reported location gives the reported value, and the reported pose is that location's
+    // (the pose travels beside the value through stage 3's probe memo).
+    for (const Extremum* e : {&r.min[f], &r.max[f]}) {
+      CHECK(std::abs(functions_at(d, U_x, e->point)[f] - e->value) <= 1e-9 * scale);
+      CHECK((end_point(e->pose, d.tool) - e->point).norm() <= 1e-9 * e->point.norm());
+    }
   }
+}
+
+TEST_CASE("The sweep's probe memo: each point computed once, by its exact bits", "[sweep][memo]") {
+  ProbeMemo<2, double> memo;
+  int computed = 0;
+  const auto value_at = [&](const Eigen::Vector2d& x) {
+    double payload = 0.0;
+    return memo(x, payload, [&](double& z) {
+      ++computed;
+      z = 10.0 * x[0] + x[1];
+      return x[0] * x[0] + std::sin(x[1]);
+    });
+  };
+  std::mt19937_64 rng(2201);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Eigen::Vector2d> points;
+  for (int k = 0; k < 300; ++k) points.emplace_back(u(rng), u(rng));
+  points.emplace_back(0.0, 0.5);
+  points.emplace_back(-0.0, 0.5);  // equal to the one before, other bits: a point of its own
+  for (const auto& x : points) value_at(x);
+  CHECK(computed == static_cast<int>(points.size()));
+  // Again, in another order, with the payload: nothing computed, the first results returned.
+  std::shuffle(points.begin(), points.end(), rng);
+  for (const auto& x : points) {
+    double z = -1.0;
+    const double h = memo(x, z, [&](double&) { ++computed; return 0.0; });
+    CHECK(h == x[0] * x[0] + std::sin(x[1]));
+    CHECK(z == 10.0 * x[0] + x[1]);
+  }
+  CHECK(computed == static_cast<int>(points.size()));
+  // A point computed after its neighbour 1 ulp away is computed anew.
+  const Eigen::Vector2d next(std::nextafter(points[0][0], 2.0), points[0][1]);
+  value_at(next);
+  CHECK(computed == static_cast<int>(points.size()) + 1);
 }
 
 TEST_CASE("The sweep is bit-identical for any thread count", "[sweep][determinism]") {

@@ -16,6 +16,7 @@
 #include "tricept/support/compass.hpp"
 #include "tricept/support/roots.hpp"
 #include "tricept/support/parallel.hpp"
+#include "tricept/support/probe_memo.hpp"
 #include "tricept/sweep/functions.txx"
 #include "tricept/sweep/sweep.hpp"
 
@@ -254,21 +255,25 @@ class ExtremumSearch {
   /// The objective of stage 2: the polished extremum along the ray (alpha, beta), sign-flipped
   /// for a maximum, and its z; infinite for a ray that misses the cube.
   double along_ray(double alpha, double beta, double& z) {
-    double lo, zlo, hi, zhi;
-    if (!ray_.analyse(alpha, beta, &f_, 1, true, &lo, &zlo, &hi, &zhi)) return std::numeric_limits<double>::infinity();
-    z = want_max_ ? zhi : zlo;
-    return want_max_ ? -hi : lo;
+    return rays_seen_(Eigen::Vector2d(alpha, beta), z, [&](double& z_new) {
+      double lo, zlo, hi, zhi;
+      if (!ray_.analyse(alpha, beta, &f_, 1, true, &lo, &zlo, &hi, &zhi)) return std::numeric_limits<double>::infinity();
+      z_new = want_max_ ? zhi : zlo;
+      return want_max_ ? -hi : lo;
+    });
   }
 
   /// The objective of stage 3: the function at the end point P (sign-flipped for a maximum) and
   /// its pose; infinite where P has no pose.
   double at_point(const Eigen::Vector3d& P, Pose<double>& pose) {
-    const InverseResult<double> ik = inverse_kinematics(setup_.geometry, P);
-    if (ik.status != Status::ok && ik.status != Status::out_of_stroke) return std::numeric_limits<double>::infinity();
-    pose = ik.pose;
-    ++ray_.evaluations;
-    evaluate_sweep_functions(model_, geometry_jet_, ik.trig, ik.pose.z, values_, f_);
-    return want_max_ ? -values_.value[static_cast<std::size_t>(f_)] : values_.value[static_cast<std::size_t>(f_)];
+    return points_seen_(P, pose, [&](Pose<double>& pose_new) {
+      const InverseResult<double> ik = inverse_kinematics(setup_.geometry, P);
+      if (ik.status != Status::ok && ik.status != Status::out_of_stroke) return std::numeric_limits<double>::infinity();
+      pose_new = ik.pose;
+      ++ray_.evaluations;
+      evaluate_sweep_functions(model_, geometry_jet_, ik.trig, ik.pose.z, values_, f_);
+      return want_max_ ? -values_.value[static_cast<std::size_t>(f_)] : values_.value[static_cast<std::size_t>(f_)];
+    });
   }
 
   /// The corner of the cube with the best value.
@@ -305,6 +310,8 @@ class ExtremumSearch {
   const bool want_max_;
   RayAnalyser ray_;
   FunctionValues values_{};
+  ProbeMemo<2, double> rays_seen_;         ///< stage 2: (alpha, beta) -> the objective and its z
+  ProbeMemo<3, Pose<double>> points_seen_;  ///< stage 3: Q -> the objective and its pose
 };
 
 }  // namespace detail
