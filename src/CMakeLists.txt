@@ -90,9 +90,12 @@ if(TRICEPT_WITH_MPI)
 else()
   message(STATUS "design: without MPI")
 endif()
-# The big headers that nearly every file of the CLI parses, precompiled once.
-target_precompile_headers(tricept_app PRIVATE <nlohmann/json.hpp> <Eigen/Core> <string> <vector>)
-target_precompile_headers(tricept_io REUSE_FROM tricept_app)
+# The big headers that nearly every file of the CLI parses, precompiled once, by io/ (the
+# smaller target): REUSE_FROM makes the reusing target wait for the owner, and with app/ as the
+# owner io/ waited for all of app/ and compiled last, alone on one core (the first quick-start
+# build's last 21.6 s, 2026-12-18).
+target_precompile_headers(tricept_io PRIVATE <nlohmann/json.hpp> <Eigen/Core> <string> <vector>)
+target_precompile_headers(tricept_app REUSE_FROM tricept_io)
 # One translation unit for every 8 files of the CLI core: fewer copies of the JSON, YAML and Eigen
 # templates to compile (a fresh build of the core, 2 cores: 157 s -> 89 s wall, 256 s -> 137 s of
 # compiler CPU). On by default; OFF recompiles only the file changed (about 10 s instead of a
