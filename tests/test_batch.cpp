@@ -299,6 +299,12 @@ TEST_CASE("The singularity verdict from squares: the Hadamard ratio's verdict, l
     detail::hadamard_ratio_lanes<xsimd::default_arch>(J, lever).store_aligned(ratio);
     bool verdict[W];
     simd::store_mask(detail::hadamard_singular_lanes<xsimd::default_arch>(J, lever, threshold, Mask(true)), verdict);
+    // Thresholds that are not positive: the ratio's own verdict (never singular, but for NaN).
+    for (const double t : {0.0, -1e-12}) {
+      bool v[W];
+      simd::store_mask(detail::hadamard_singular_lanes<xsimd::default_arch>(J, lever, t, Mask(true)), v);
+      for (std::size_t l = 0; l < W; ++l) CHECK(v[l] == !(ratio[l] > t));
+    }
     for (std::size_t l = 0; l < W; ++l) {
       INFO("trial " << trial << " lane " << l << ": ratio " << ratio[l] << ", lever " << levers[l]);
       const bool expected = !(ratio[l] > threshold);

@@ -283,11 +283,13 @@ simd::Batch<Arch> hadamard_ratio_lanes(const Eigen::Matrix<simd::Batch<Arch>, 3,
 /// more than 1e-6 relative from threshold^2 on either side the rounding of either form (a few
 /// ulps) cannot change the verdict; where it does not, for a lane of `relevant`, or where the
 /// squares could overflow or underflow (n_0 n_1 n_2 outside 1e-250 .. 1e250, det^2 not finite),
-/// the ratio itself decides.
+/// the ratio itself decides; so it does for a threshold that is not positive (squaring it would
+/// turn its sign).
 template <class Arch>
 simd::Mask<Arch> hadamard_singular_lanes(const Eigen::Matrix<simd::Batch<Arch>, 3, 3>& J_in, const simd::Batch<Arch>& lever,
                                          double threshold, const simd::Mask<Arch>& relevant) noexcept {
   using B = simd::Batch<Arch>;
+  if (!(threshold > 0.0)) return !(hadamard_ratio_lanes<Arch>(J_in, lever) > B(threshold));
   Eigen::Matrix<B, 3, 3> J = J_in;
   const B s = xsimd::select(lever > B(1.0), lever, B(1.0));
   for (int r = 0; r < 3; ++r) J(r, 2) *= s;
