@@ -234,6 +234,9 @@ void paper_uncertainty_lanes(const CircularDesign& design, const Geometry<double
   const double R = design.base_radius, r = design.platform_radius;
   const double tx = design.tool[0], ty = design.tool[1], tz = design.tool[2];
   const B zero(0.0);
+  const ConditionNeed need = !options.check_condition ? ConditionNeed::none
+                             : out.condition.empty() ? ConditionNeed::verdict
+                                                     : ConditionNeed::value;
   for (std::size_t at = begin; at < end; at += W) {
     const std::size_t n = end - at < W ? end - at : W;
     const InverseLanes<Arch> ik = inverse_lanes<Arch>(g, finite, calibrated, load_points<Arch>(P, at, n), false);
@@ -251,14 +254,11 @@ void paper_uncertainty_lanes(const CircularDesign& design, const Geometry<double
     const Eigen::Matrix<B, 3, 5> AU = A * U_x_b;
     Eigen::Matrix<B, 3, 3> U_y = AU * A.transpose();
     U_y = (B(0.5) * (U_y + U_y.transpose())).eval();
-    const ConditionNeed need = !options.check_condition ? ConditionNeed::none
-                               : out.condition.empty() ? ConditionNeed::verdict
-                                                       : ConditionNeed::value;
     const M relevant = posed && !singular && !overflow;
     const auto [kappa, lambda_max] =
         condition_and_largest_lanes<Arch>(A.template leftCols<3>().eval(), U_y, need, !out.largest.empty(), relevant);
     const M ill = options.check_condition ? relevant && !(kappa <= B(kMaxCondition)) : M(false);
-    const M good = posed && !singular && !overflow && !ill;
+    const M good = relevant && !ill;
 
     store_uncertainty_lanes<Arch>(ik, singular, overflow, ill, good, U_y, lambda_max, kappa, out, at, n);
     if (!out.sensitivity.empty()) {

@@ -48,6 +48,7 @@ void model_uncertainty_lanes(const Geometry<double>& nominal, bool finite, bool 
   // A's columns, lane-wise: A[(3 j + row) W + lane], aligned for the batch.
   const std::size_t align = Arch::alignment() / sizeof(double);
   double* const A = scratch + (align - reinterpret_cast<std::uintptr_t>(scratch) / sizeof(double) % align) % align;
+  const ConditionNeed need = out.condition.empty() ? ConditionNeed::verdict : ConditionNeed::value;
   for (std::size_t at = begin; at < end; at += W) {
     const std::size_t n = end - at < W ? end - at : W;
     const InverseLanes<Arch> ik = inverse_lanes<Arch>(g, finite, calibrated, load_points<Arch>(P, at, n), false);
@@ -113,10 +114,9 @@ void model_uncertainty_lanes(const Geometry<double>& nominal, bool finite, bool 
     U_y << U[0], U[3], U[4], U[3], U[1], U[5], U[4], U[5], U[2];
     const M relevant = posed && !singular && !overflow;
     const auto [kappa, lambda_max] = condition_and_largest_lanes<Arch>(
-        J.template middleCols<3>(parameter::rod_offset(0)).eval(), U_y,
-        out.condition.empty() ? ConditionNeed::verdict : ConditionNeed::value, !out.largest.empty(), relevant);
+        J.template middleCols<3>(parameter::rod_offset(0)).eval(), U_y, need, !out.largest.empty(), relevant);
     const M ill = relevant && !(kappa <= B(kMaxCondition));
-    const M good = posed && !singular && !overflow && !ill;
+    const M good = relevant && !ill;
 
     store_uncertainty_lanes<Arch>(ik, singular, overflow, ill, good, U_y, lambda_max, kappa, out, at, n);
     if (!out.sensitivity.empty()) {
