@@ -522,9 +522,12 @@ TEST_CASE("The full sensitivity with its derivatives written out equals the Jet 
   // columns tests/test_full_model.cpp checks against finite differences of the exact forward
   // kinematics. The two differ in the order of operations only: 1e-12 of the largest |dQ/dtheta|
   // (measured: below 1e-14) is far below any dropped term or sign (relative 1e-3 for a scale
-  // column computed with L_i instead of c_i, order 1 for the rest).
+  // column computed with L_i instead of c_i, order 1 for the rest). The same for the form with
+  // the rotation's identities (the certification's: R^T R = I drops terms that are exactly
+  // zero), which a wrong identity (a dropped v_2 in d/dz, a transposed R in h_i) would miss by
+  // order 1.
   std::mt19937_64 rng(2718);
-  double worst_J = 0.0, worst_f = 0.0;
+  double worst_J = 0.0, worst_f = 0.0, worst_J_identities = 0.0, worst_f_identities = 0.0;
   for (int trial = 0; trial < 300; ++trial) {
     CircularDesign d;
     const Geometry<double> g = test::random_calibrated_geometry(rng, d);
@@ -538,10 +541,17 @@ TEST_CASE("The full sensitivity with its derivatives written out equals the Jet 
     full_sensitivity_explicit(g, trig, pose.z, rods, commanded, J, J_f);
     worst_J = std::max(worst_J, (J - J_jet).cwiseAbs().maxCoeff() / J_jet.cwiseAbs().maxCoeff());
     worst_f = std::max(worst_f, (J_f - J_f_jet).cwiseAbs().maxCoeff() / J_f_jet.cwiseAbs().maxCoeff());
+    full_sensitivity_explicit<true>(g, trig, pose.z, rods, commanded, J, J_f);
+    worst_J_identities = std::max(worst_J_identities, (J - J_jet).cwiseAbs().maxCoeff() / J_jet.cwiseAbs().maxCoeff());
+    worst_f_identities = std::max(worst_f_identities, (J_f - J_f_jet).cwiseAbs().maxCoeff() / J_f_jet.cwiseAbs().maxCoeff());
   }
-  INFO("largest differences relative to the largest entry: J_Q_theta " << worst_J << ", J_f_pose " << worst_f);
+  INFO("largest differences relative to the largest entry: J_Q_theta " << worst_J << ", J_f_pose " << worst_f
+                                                                        << "; with the identities " << worst_J_identities << ", "
+                                                                        << worst_f_identities);
   CHECK(worst_J <= 1e-12);
   CHECK(worst_f <= 1e-14);
+  CHECK(worst_J_identities <= 1e-12);
+  CHECK(worst_f_identities <= 1e-14);
 }
 
 namespace {

@@ -606,6 +606,58 @@ TEST_CASE("The second-order form is tight on small boxes of the full model's rou
   }
 }
 
+TEST_CASE("The general route's enclosures and boxes on the paper's machine are within 1.5 times the closed form's",
+          "[certify][inclusion][full]") {
+  // The same function by two formulas: the general route (the IFT of the rod equations,
+  // full_sensitivity_explicit with the rotation's identities) and the closed form (eq. 20).
+  // Over boxes of 0.5 to 20 mm anywhere in the paper's cube, the general route's enclosure of
+  // each U_y element and its Taylor remainder are at most 1.6 times the closed form's (measured:
+  // 1.30 and 1.44; with the terms that R^T R = I cancels left in, 3 to 1000 times), and its
+  // certification of the whole cube at --tol 0.1 takes at most 1.4 times the closed form's boxes
+  // (measured 3148 against 2700; with those terms 26398).
+  const CircularDesign d;
+  const ErrorModel m = paper_error_model(d, paper_input_covariance());
+  detail::CertifyContext closed, general;
+  closed.design = d;
+  closed.U_x = paper_input_covariance();
+  closed.set_geometry(make_geometry(d));
+  general.full = true;
+  general.model = certify_model(m);
+  general.set_geometry(m.geometry);
+  std::mt19937_64 rng(GENERATE(71, 72, 73));
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  double worst_value = 0.0, worst_remainder = 0.0;
+  for (int n = 0; n < 20; ++n) {
+    const double side = 0.5 * std::pow(40.0, u(rng));  // 0.5 to 20 mm
+    const Eigen::Vector3d c = Eigen::Vector3d(2, 0, 685) + (158.6 - side) * Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+    const Box box{c - Eigen::Vector3d::Constant(side / 2), c + Eigen::Vector3d::Constant(side / 2)};
+    const BoxEnclosure a = closed.over(box), b = general.over(box);
+    for (int e = 0; e < 6; ++e) {
+      const std::size_t q = static_cast<std::size_t>(kCertifyUyOffset + e);
+      INFO("box side " << side << " at " << c.transpose() << ", element " << e << ": " << b.value[q] << " against " << a.value[q]);
+      REQUIRE(a.value[q].valid());
+      REQUIRE(b.value[q].valid());
+      worst_value = std::max(worst_value, b.value[q].width() / a.value[q].width());
+      worst_remainder = std::max(worst_remainder, b.U_remainder[static_cast<std::size_t>(e)] / a.U_remainder[static_cast<std::size_t>(e)]);
+    }
+  }
+  INFO("largest ratios: enclosure " << worst_value << ", Taylor remainder " << worst_remainder);
+  CHECK(worst_value <= 1.6);
+  CHECK(worst_remainder <= 1.6);
+  CertifyOptions o;
+  o.tolerance = 0.1;
+  const Cube cube{Eigen::Vector3d(2, 0, 685), 158.6};
+  const CertifyResult rc = certify_cube(d, paper_input_covariance(), cube, o);
+  const CertifyResult rg = certify_cube(m, cube, o);
+  REQUIRE(rc.status == Status::ok);
+  REQUIRE(rg.status == Status::ok);
+  INFO("boxes: general route " << rg.boxes << ", closed form " << rc.boxes);
+  CHECK(rg.boxes <= 1.4 * static_cast<double>(rc.boxes));
+  // The two bound the same function: each one's bounds contain the other's attained values.
+  CHECK(rg.largest_uncertainty.bound >= rc.largest_uncertainty.attained);
+  CHECK(rc.largest_uncertainty.bound >= rg.largest_uncertainty.attained);
+}
+
 TEST_CASE("Full-model bounds on random general machines contain the sweep's extrema and a dense sample", "[certify][bounds][full]") {
   std::mt19937_64 rng(GENERATE(41, 42));
   const ErrorModel g = random_general_model(rng);

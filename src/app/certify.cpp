@@ -30,8 +30,8 @@ Result certify(const Config& config, const CertifyAnalysisOptions& o) {
   require_cube(config, "certify");
   // The paper's five inputs on its joint angles: the closed-form eq. (20), fast. Any other
   // model: the implicit function theorem of the full model over intervals (dQ/dtheta written
-  // out, `full_sensitivity_explicit`), slower per box and with looser enclosures
-  // (docs/methods.md, "Certified bounds").
+  // out, `full_sensitivity_explicit` with the rotation's identities), slower per box, its
+  // enclosures within about 1.5 times the closed form's (docs/methods.md, "Certified bounds").
   const std::optional<CircularDesign> closed_form = closed_form_design(config);
   const Cube& cube = *config.cube;
   CertifyOptions options;

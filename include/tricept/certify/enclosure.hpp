@@ -190,7 +190,7 @@ CertifyQuantities<S> certify_quantities(const CertifyModel& model, const Geometr
   // The implicit function theorem with the rod equations' derivatives written out: the Jet
   // route's quantities by the same formulas (J_f_theta's sparsity used, no Jets of S), and its
   // singularity test (the Hadamard ratio of the value part, threshold 0).
-  full_sensitivity_explicit(geometry, t, z, rods, has_rod_calibration(model.geometry) ? commanded_of_joint_lengths(geometry, rods) : rods,
+  full_sensitivity_explicit<true>(geometry, t, z, rods, has_rod_calibration(model.geometry) ? commanded_of_joint_lengths(geometry, rods) : rods,
                             J, J_f_pose);
   const Status status =
       jacobian_hadamard_ratio(J_f_pose, singularity_lever(model.geometry, value_of(z))) > 0.0 ? Status::ok : Status::singular;

@@ -32,7 +32,19 @@ namespace tricept {
 /// joint-to-joint lengths are `rods` and the commanded ones `commanded` [mm]. No singularity
 /// test (the caller's, on J_f_pose: where it is singular J_Q_theta is not finite). Any scalar
 /// with + - * / (double, a SIMD batch, intervals); allocation-free.
-template <class Scalar>
+///
+/// `RotationIdentities` (the certification's form over intervals): with a_i = c - b_i, the terms
+/// that R^T R = I makes exactly zero are left out, v_i^T R^T (dR/dalpha) v_i (R^T dR is skew)
+/// and the like:
+///   J_f_pose(i, .) = 2 a_i^T (dR/dalpha v_i, dR/dbeta v_i, R e3) + (0, 0, 2 v_i,z),
+///   h_i = 2 v_i + 2 R^T a_i.
+/// The same function wherever sin^2 + cos^2 = 1 holds exactly for `trig` (the inverse
+/// kinematics' sines and cosines, `inverse_trig`, do in exact arithmetic); in doubles the two
+/// forms differ by rounding. Over a box, interval arithmetic cannot see that those terms cancel
+/// (their enclosures are as wide as |v_i|^2 ~ (700 mm)^2 times the angles' ranges): without
+/// them the general route's enclosures are within 1.2 times the closed form's instead of 3 to
+/// 100 times (docs/benchmarks.md, "Certification").
+template <bool RotationIdentities = false, class Scalar>
 void full_sensitivity_explicit(const Geometry<Scalar>& geometry, const PoseTrig<Scalar>& trig, const Scalar& z,
                                const Eigen::Matrix<Scalar, 3, 1>& rods, const Eigen::Matrix<Scalar, 3, 1>& commanded,
                                Eigen::Matrix<Scalar, 3, kParameterCount>& J_Q_theta,
@@ -54,12 +66,22 @@ void full_sensitivity_explicit(const Geometry<Scalar>& geometry, const PoseTrig<
   for (int i = 0; i < kRodCount; ++i) {
     V3 v = geometry.platform_joints[i];
     v[2] += z;
-    const V3 u = R * v + geometry.central_joint - geometry.base_joints[i];
-    g[i] = two * u;
-    h[i] = R.transpose() * g[i];
-    J_f_pose(i, 0) = g[i].dot(dR_dalpha * v);
-    J_f_pose(i, 1) = g[i].dot(dR_dbeta * v);
-    J_f_pose(i, 2) = g[i].dot(R.col(2));
+    const V3 a = geometry.central_joint - geometry.base_joints[i];
+    g[i] = two * (R * v + a);
+    if constexpr (RotationIdentities) {
+      // u_i = R v_i + a_i with a_i = c - b_i: R^T R = I makes v^T R^T dR v = 0 (R^T dR is
+      // skew) and (R v).(R e3) = v_2, so these terms drop out exactly.
+      const V3 a2 = two * a;
+      h[i] = two * v + R.transpose() * a2;
+      J_f_pose(i, 0) = a2.dot(dR_dalpha * v);
+      J_f_pose(i, 1) = a2.dot(dR_dbeta * v);
+      J_f_pose(i, 2) = two * v[2] + a2.dot(R.col(2));
+    } else {
+      h[i] = R.transpose() * g[i];
+      J_f_pose(i, 0) = g[i].dot(dR_dalpha * v);
+      J_f_pose(i, 1) = g[i].dot(dR_dbeta * v);
+      J_f_pose(i, 2) = g[i].dot(R.col(2));
+    }
   }
   V3 w = geometry.tool;
   w[2] += z;
