@@ -527,7 +527,7 @@ TEST_CASE("The full sensitivity with its derivatives written out equals the Jet 
   // zero), which a wrong identity (a dropped v_2 in d/dz, a transposed R in h_i) would miss by
   // order 1.
   std::mt19937_64 rng(2718);
-  double worst_J = 0.0, worst_f = 0.0, worst_J_identities = 0.0, worst_f_identities = 0.0;
+  double worst_J = 0.0, worst_f = 0.0, worst_J_identities = 0.0, worst_f_identities = 0.0, worst_times = 0.0;
   for (int trial = 0; trial < 300; ++trial) {
     CircularDesign d;
     const Geometry<double> g = test::random_calibrated_geometry(rng, d);
@@ -544,7 +544,27 @@ TEST_CASE("The full sensitivity with its derivatives written out equals the Jet 
     full_sensitivity_explicit<true>(g, trig, pose.z, rods, commanded, J, J_f);
     worst_J_identities = std::max(worst_J_identities, (J - J_jet).cwiseAbs().maxCoeff() / J_jet.cwiseAbs().maxCoeff());
     worst_f_identities = std::max(worst_f_identities, (J_f - J_f_jet).cwiseAbs().maxCoeff() / J_f_jet.cwiseAbs().maxCoeff());
+    // J_Q_theta f without J_Q_theta (the certification's product), for a random f on 1 to 31
+    // random parameters: a parameter kind mapped to the wrong rod, sign or pose column is off by
+    // order 1 of |J| |f|.
+    ExplicitSensitivityParts<double> parts;
+    explicit_sensitivity_parts<true>(g, trig, pose.z, parts);
+    std::vector<std::pair<int, double>> f;
+    ParameterVector<double> dense = ParameterVector<double>::Zero();
+    std::uniform_real_distribution<double> x(-1.0, 1.0);
+    const int count = 1 + static_cast<int>(rng() % kParameterCount);
+    for (int n = 0; n < count; ++n) {
+      const int p = static_cast<int>(rng() % kParameterCount);
+      const double v = x(rng) * (p >= parameter::rod_scale(0) ? 1e-3 : 1.0);
+      f.emplace_back(p, v);
+      dense[p] += v;
+    }
+    const Eigen::Vector3d Jf = explicit_sensitivity_times(parts, rods, commanded, f);
+    const double scale = (J_jet.cwiseAbs() * dense.cwiseAbs()).maxCoeff();
+    worst_times = std::max(worst_times, (Jf - J_jet * dense).cwiseAbs().maxCoeff() / scale);
   }
+  INFO("J_Q_theta f by explicit_sensitivity_times: " << worst_times << " of max (|J| |f|)");
+  CHECK(worst_times <= 1e-12);
   INFO("largest differences relative to the largest entry: J_Q_theta " << worst_J << ", J_f_pose " << worst_f
                                                                         << "; with the identities " << worst_J_identities << ", "
                                                                         << worst_f_identities);

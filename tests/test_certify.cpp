@@ -43,6 +43,10 @@ struct DoubleJet2 : ceres::Jet<ceres::Jet<double, 3>, 3> {
   }
   double hessian(int k, int l) const { return v[k].v[l]; }
 };
+// Scaled by a constant, as the interval scalars are (`explicit_sensitivity_times`).
+inline DoubleJet2 operator*(const DoubleJet2& f, double s) {
+  return static_cast<const DoubleJet2::Base&>(f) * ceres::Jet<double, 3>(s);
+}
 
 }  // namespace
 
@@ -604,6 +608,40 @@ TEST_CASE("The second-order form is tight on small boxes of the full model's rou
     CHECK(e2 > 0.0);
     CHECK(e2 < e1 / 4.0);
   }
+}
+
+TEST_CASE("certify_model: the covariance through theta as a sum of weighted squares", "[certify][full]") {
+  // sum_m w_m f_m f_m^T = D U_x D^T: exactly D's columns and U_x's diagonal for a diagonal U_x
+  // (the paper's model, the full config's kind), and within 1e-14 of max |D U_x D^T| for a
+  // dense correlated one (the eigen-decomposition's rounding, reported as covariance_residual).
+  // A dropped eigenvector, a weight on the wrong column or V^T in place of V is off by order 1.
+  const auto rebuilt = [](const CertifyModel& c) {
+    Eigen::MatrixXd S = Eigen::MatrixXd::Zero(kParameterCount, kParameterCount);
+    for (std::size_t m = 0; m < c.directions.size(); ++m) {
+      Eigen::VectorXd f = Eigen::VectorXd::Zero(kParameterCount);
+      for (const auto& [p, x] : c.directions[m]) f[p] = x;
+      S += c.weights[m] * f * f.transpose();
+    }
+    return S;
+  };
+  const ErrorModel paper = paper_error_model(CircularDesign{}, paper_input_covariance());
+  const CertifyModel a = certify_model(paper);
+  REQUIRE(a.directions.size() == 5);
+  CHECK(a.covariance_residual == 0.0);
+  for (int j = 0; j < 5; ++j) {
+    CHECK(a.weights[static_cast<std::size_t>(j)] == paper.U_x(j, j));
+    for (const auto& [p, x] : a.directions[static_cast<std::size_t>(j)]) CHECK(x == paper.directions()(p, j));
+  }
+  std::mt19937_64 rng(GENERATE(81, 82));
+  const ErrorModel g = random_general_model(rng);
+  const CertifyModel b = certify_model(g);
+  const Eigen::MatrixXd D = g.directions();
+  const Eigen::MatrixXd expected = D * g.U_x * D.transpose();
+  const double error = (rebuilt(b) - expected).cwiseAbs().maxCoeff() / expected.cwiseAbs().maxCoeff();
+  INFO("dense U_x: " << error << " of max |D U_x D^T|, residual " << b.covariance_residual);
+  CHECK(error <= 1e-14);
+  CHECK(b.covariance_residual > 0.0);
+  CHECK(b.covariance_residual <= 1e-14);
 }
 
 TEST_CASE("The general route's enclosures and boxes on the paper's machine are within 1.5 times the closed form's",

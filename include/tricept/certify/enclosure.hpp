@@ -13,6 +13,7 @@
 /// the exact formulas, far below any gap the certification reaches.
 
 #include <algorithm>
+#include <cmath>
 #include <array>
 #include <limits>
 #include <tuple>
@@ -21,6 +22,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/LU>
+#include <Eigen/Eigenvalues>
 
 #include "tricept/autodiff/full_sensitivity_at_pose.hpp"
 #include "tricept/autodiff/jet.hpp"
@@ -161,17 +163,65 @@ CertifyQuantities<S> certify_quantities(const CircularDesign& design, const Geom
 }
 
 /// A full error model prepared for the certification: its nominal geometry, its number of
-/// inputs and its nonzeros (`nonzeros_of`, the sweep's indexing).
+/// inputs, and its covariance as theta sees it, D U_x D^T = sum_m weight_m f_m f_m^T with f_m =
+/// D v_m for U_x = V diag(weight) V^T (its eigen-decomposition; V = I for a diagonal U_x, whose
+/// f_m are then D's columns exactly), each f_m by its nonzeros and the zero weights left out.
+/// U_y = sum_m weight_m (J f_m)(J f_m)^T: a sum of squares for the diagonal elements (no
+/// cancellation of the termwise sum over U_x's signed entries), and 3 r products of J instead of
+/// one a nonzero of U_x. For a dense U_x (V = S V_C of the correlation matrix's eigenvectors
+/// V_C, S the standard uncertainties) the function enclosed is the one with V diag(weight) V^T
+/// in place of U_x, within `covariance_residual` (max |V diag V^T - U_x|_ij / (s_i s_j), about
+/// 1e-16 n: the rounding of the eigen-decomposition) of the config's, as the closed form's
+/// constants are within 1e-16 of theirs.
 struct CertifyModel {
   Geometry<double> geometry;
   int inputs = 0;
-  ModelNonzeros nonzeros;
+  std::vector<std::vector<std::pair<int, double>>> directions;  ///< f_m: (parameter, value) nonzeros
+  std::vector<double> weights;                                  ///< weight_m [unit^2 of the input]
+  double covariance_residual = 0.0;
 };
 
-inline CertifyModel certify_model(const ErrorModel& m) { return {m.geometry, m.size(), nonzeros_of(m)}; }
+inline CertifyModel certify_model(const ErrorModel& m) {
+  CertifyModel out;
+  out.geometry = m.geometry;
+  out.inputs = m.size();
+  const int n = m.size();
+  if (n == 0) return out;
+  const Eigen::MatrixXd& U_x = m.U_x;
+  Eigen::MatrixXd V = Eigen::MatrixXd::Identity(n, n);
+  Eigen::VectorXd weight = U_x.diagonal();
+  const bool diagonal = (U_x - Eigen::MatrixXd(U_x.diagonal().asDiagonal())).cwiseAbs().maxCoeff() == 0.0;
+  if (!diagonal) {
+    // The correlations C = S^-1 U_x S^-1 (S the standard uncertainties) decomposed, so that the
+    // rounding is relative to each element's own scale s_i s_j, whatever the inputs' units (a
+    // thermal input's 1 K^2 beside 1e-5 mm^2 would otherwise swamp the others' by 1e-10).
+    Eigen::VectorXd sd(n);
+    for (int i = 0; i < n; ++i) sd[i] = U_x(i, i) > 0.0 ? std::sqrt(U_x(i, i)) : 1.0;
+    const Eigen::MatrixXd C = sd.cwiseInverse().asDiagonal() * U_x * sd.cwiseInverse().asDiagonal();
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(C);
+    V = sd.asDiagonal() * eig.eigenvectors();
+    weight = eig.eigenvalues();
+    const Eigen::MatrixXd rebuilt = V * weight.asDiagonal() * V.transpose();
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        out.covariance_residual = std::max(out.covariance_residual, std::abs(rebuilt(i, j) - U_x(i, j)) / (sd[i] * sd[j]));
+  }
+  const Eigen::MatrixXd F = m.directions() * V;
+  for (int j = 0; j < n; ++j) {
+    if (weight[j] == 0.0) continue;
+    std::vector<std::pair<int, double>> f;
+    for (int p = 0; p < kParameterCount; ++p)
+      if (F(p, j) != 0.0) f.emplace_back(p, F(p, j));
+    if (f.empty()) continue;
+    out.directions.push_back(std::move(f));
+    out.weights.push_back(weight[j]);
+  }
+  return out;
+}
 
-/// The quantities of a full error model at Q [mm]: U_y = J_Q_theta D U_x D^T J_Q_theta^T by the
-/// implicit function theorem (`full_sensitivity_explicit` over scalar S), the rods, det
+/// The quantities of a full error model at Q [mm]: U_y = sum_m weight_m (J_Q_theta f_m)(J_Q_theta
+/// f_m)^T by the implicit function theorem (`explicit_sensitivity_parts` with the rotation's
+/// identities, then `explicit_sensitivity_times` for each f_m, over scalar S), the rods, det
 /// J_f_pose in the place of det W_3x3 (the IFT's only inverse), 1 in the place of det F, and the
 /// squares. Where the IFT refuses the pose, U_y is unbounded (never a false enclosure).
 template <class S>
@@ -185,42 +235,28 @@ CertifyQuantities<S> certify_quantities(const CertifyModel& model, const Geometr
   S z;
   inverse_trig(q, Q, sq, t, z);
   const Eigen::Matrix<S, 3, 1> rods = rod_lengths(geometry, t, z);
-  Eigen::Matrix<S, 3, kParameterCount> J;
-  Eigen::Matrix<S, 3, 3> J_f_pose;
-  // The implicit function theorem with the rod equations' derivatives written out: the Jet
-  // route's quantities by the same formulas (J_f_theta's sparsity used, no Jets of S), and its
-  // singularity test (the Hadamard ratio of the value part, threshold 0).
-  full_sensitivity_explicit<true>(geometry, t, z, rods, has_rod_calibration(model.geometry) ? commanded_of_joint_lengths(geometry, rods) : rods,
-                            J, J_f_pose);
+  const Eigen::Matrix<S, 3, 1> commanded = has_rod_calibration(model.geometry) ? commanded_of_joint_lengths(geometry, rods) : rods;
+  ExplicitSensitivityParts<S> parts;
+  explicit_sensitivity_parts<true>(geometry, t, z, parts);
+  // The singularity test of the double routes (the Hadamard ratio of the value part, threshold 0).
   const Status status =
-      jacobian_hadamard_ratio(J_f_pose, singularity_lever(model.geometry, value_of(z))) > 0.0 ? Status::ok : Status::singular;
-  if (status != Status::ok) J.setConstant(S(0.0));
-  std::vector<S> A(static_cast<std::size_t>(3 * model.inputs), S(0.0));
-  for (const auto& [p, j, d] : model.nonzeros.direction)
-    for (int k = 0; k < 3; ++k) A[static_cast<std::size_t>(3 * j + k)] += J(k, p) * d;
-  for (int e = 0; e < 6; ++e) {
-    const auto [k, l] = kUyElements[static_cast<std::size_t>(e)];
-    S u = S(0.0);
-    for (const auto& [i, j, w] : model.nonzeros.covariance) {
-      const S& ki = A[static_cast<std::size_t>(3 * i + k)];
-      const S& li = A[static_cast<std::size_t>(3 * i + l)];
-      const S& kj = A[static_cast<std::size_t>(3 * j + k)];
-      const S& lj = A[static_cast<std::size_t>(3 * j + l)];
-      if (i == j) {
-        u += ki * li * w;
-      } else {
-        u += (ki * lj + kj * li) * w;
+      jacobian_hadamard_ratio(parts.J_f_pose, singularity_lever(model.geometry, value_of(z))) > 0.0 ? Status::ok : Status::singular;
+  for (int e = 0; e < 6; ++e) out[static_cast<std::size_t>(kCertifyUyOffset + e)] = S(0.0);
+  if (status == Status::ok) {
+    for (std::size_t m = 0; m < model.directions.size(); ++m) {
+      const Eigen::Matrix<S, 3, 1> b = explicit_sensitivity_times(parts, rods, commanded, model.directions[m]);
+      const double w = model.weights[m];
+      for (int e = 0; e < 6; ++e) {
+        const auto [k, l] = kUyElements[static_cast<std::size_t>(e)];
+        const S product = b[k] * b[l];
+        out[static_cast<std::size_t>(kCertifyUyOffset + e)] += product * w;
       }
     }
-    out[static_cast<std::size_t>(kCertifyUyOffset + e)] = u;
-  }
-  if (status != Status::ok) {
-    if constexpr (!detail::over_doubles<S>) {
-      for (int e = 0; e < 6; ++e) out[static_cast<std::size_t>(kCertifyUyOffset + e)] = S(Interval::entire());
-    }
+  } else if constexpr (!detail::over_doubles<S>) {
+    for (int e = 0; e < 6; ++e) out[static_cast<std::size_t>(kCertifyUyOffset + e)] = S(Interval::entire());
   }
   for (int i = 0; i < 3; ++i) out[static_cast<std::size_t>(kCertifyRodOffset + i)] = rods[i];
-  out[kCertifyDetW] = J_f_pose.determinant();
+  out[kCertifyDetW] = parts.J_f_pose.determinant();
   out[kCertifyDetF] = S(1.0);
   out[kCertifySquaresOffset + 0] = sq.w2;
   out[kCertifySquaresOffset + 1] = sq.v2;

@@ -27,6 +27,64 @@
 
 namespace tricept {
 
+/// The pieces of the implicit function theorem above at one pose, over scalar S.
+template <class Scalar>
+struct ExplicitSensitivityParts {
+  Eigen::Matrix<Scalar, 3, 3> R;         ///< O_y(beta) O_x(alpha), platform to fixed frame
+  Eigen::Matrix<Scalar, 3, 3> J_f_pose;  ///< df/d(alpha, beta, z) [mm^2/rad, mm^2/rad, mm]
+  Eigen::Matrix<Scalar, 3, 3> K;         ///< J_Q_pose J_f_pose^-1 = dQ/df at fixed theta [mm / mm^2]
+  Eigen::Matrix<Scalar, 3, 1> g[kRodCount];  ///< df_i/du_i = 2 u_i [mm]
+  Eigen::Matrix<Scalar, 3, 1> h[kRodCount];  ///< df_i/dp_i = 2 R^T u_i [mm]
+};
+
+/// The pieces J_Q_theta is made of (above): R, J_f_pose, K, g_i and h_i at the pose.
+template <bool RotationIdentities = false, class Scalar>
+void explicit_sensitivity_parts(const Geometry<Scalar>& geometry, const PoseTrig<Scalar>& trig, const Scalar& z,
+                                ExplicitSensitivityParts<Scalar>& out) noexcept {
+  using V3 = Eigen::Matrix<Scalar, 3, 1>;
+  const PoseTrig<Scalar>& t = trig;
+  const Eigen::Matrix<Scalar, 3, 3> R = rotation_fixed_platform(t);
+  // dR/dalpha and dR/dbeta of O_y(beta) O_x(alpha), as in `rod_equations`.
+  Eigen::Matrix<Scalar, 3, 3> dR_dalpha, dR_dbeta;
+  const Scalar zero(0.0), two(2.0);
+  dR_dalpha << zero, -t.sin_beta * t.cos_alpha, -t.sin_beta * t.sin_alpha,  //
+      zero, -t.sin_alpha, t.cos_alpha,                                      //
+      zero, -t.cos_beta * t.cos_alpha, -t.cos_beta * t.sin_alpha;
+  dR_dbeta << -t.sin_beta, -t.cos_beta * t.sin_alpha, t.cos_beta * t.cos_alpha,  //
+      zero, zero, zero,                                                           //
+      -t.cos_beta, t.sin_beta * t.sin_alpha, -t.sin_beta * t.cos_alpha;
+  Eigen::Matrix<Scalar, 3, 3>& J_f_pose = out.J_f_pose;
+  for (int i = 0; i < kRodCount; ++i) {
+    V3 v = geometry.platform_joints[i];
+    v[2] += z;
+    if constexpr (RotationIdentities) {
+      // u_i = R v_i + a_i with a_i = c - b_i: R^T R = I makes v^T R^T dR v = 0 (R^T dR is
+      // skew) and (R v).(R e3) = v_2, so these terms drop out exactly.
+      const V3 a = geometry.central_joint - geometry.base_joints[i];
+      out.g[i] = two * (R * v + a);
+      const V3 a2 = two * a;
+      out.h[i] = two * v + R.transpose() * a2;
+      J_f_pose(i, 0) = a2.dot(dR_dalpha * v);
+      J_f_pose(i, 1) = a2.dot(dR_dbeta * v);
+      J_f_pose(i, 2) = two * v[2] + a2.dot(R.col(2));
+    } else {
+      out.g[i] = two * (R * v + geometry.central_joint - geometry.base_joints[i]);
+      out.h[i] = R.transpose() * out.g[i];
+      J_f_pose(i, 0) = out.g[i].dot(dR_dalpha * v);
+      J_f_pose(i, 1) = out.g[i].dot(dR_dbeta * v);
+      J_f_pose(i, 2) = out.g[i].dot(R.col(2));
+    }
+  }
+  V3 w = geometry.tool;
+  w[2] += z;
+  Eigen::Matrix<Scalar, 3, 3> J_Q_pose;
+  J_Q_pose.col(0) = dR_dalpha * w;
+  J_Q_pose.col(1) = dR_dbeta * w;
+  J_Q_pose.col(2) = R.col(2);
+  out.K = J_Q_pose * J_f_pose.inverse();
+  out.R = R;
+}
+
 /// J_Q_theta [mm per unit of theta_k] and J_f_pose = df/d(alpha, beta, z) [mm^2/rad, mm^2/rad,
 /// mm] of `geometry` at the pose (its sines and cosines `trig`, shift z [mm]) where the
 /// joint-to-joint lengths are `rods` and the commanded ones `commanded` [mm]. No singularity
@@ -50,47 +108,14 @@ void full_sensitivity_explicit(const Geometry<Scalar>& geometry, const PoseTrig<
                                Eigen::Matrix<Scalar, 3, kParameterCount>& J_Q_theta,
                                Eigen::Matrix<Scalar, 3, 3>& J_f_pose) noexcept {
   using V3 = Eigen::Matrix<Scalar, 3, 1>;
-  const PoseTrig<Scalar>& t = trig;
-  const Eigen::Matrix<Scalar, 3, 3> R = rotation_fixed_platform(t);
-  // dR/dalpha and dR/dbeta of O_y(beta) O_x(alpha), as in `rod_equations`.
-  Eigen::Matrix<Scalar, 3, 3> dR_dalpha, dR_dbeta;
-  const Scalar zero(0.0), two(2.0);
-  dR_dalpha << zero, -t.sin_beta * t.cos_alpha, -t.sin_beta * t.sin_alpha,  //
-      zero, -t.sin_alpha, t.cos_alpha,                                      //
-      zero, -t.cos_beta * t.cos_alpha, -t.cos_beta * t.sin_alpha;
-  dR_dbeta << -t.sin_beta, -t.cos_beta * t.sin_alpha, t.cos_beta * t.cos_alpha,  //
-      zero, zero, zero,                                                           //
-      -t.cos_beta, t.sin_beta * t.sin_alpha, -t.sin_beta * t.cos_alpha;
-  // g_i = df_i/du_i = 2 u_i [mm], h_i = df_i/dp_i = 2 R^T u_i [mm].
-  V3 g[kRodCount], h[kRodCount];
-  for (int i = 0; i < kRodCount; ++i) {
-    V3 v = geometry.platform_joints[i];
-    v[2] += z;
-    const V3 a = geometry.central_joint - geometry.base_joints[i];
-    g[i] = two * (R * v + a);
-    if constexpr (RotationIdentities) {
-      // u_i = R v_i + a_i with a_i = c - b_i: R^T R = I makes v^T R^T dR v = 0 (R^T dR is
-      // skew) and (R v).(R e3) = v_2, so these terms drop out exactly.
-      const V3 a2 = two * a;
-      h[i] = two * v + R.transpose() * a2;
-      J_f_pose(i, 0) = a2.dot(dR_dalpha * v);
-      J_f_pose(i, 1) = a2.dot(dR_dbeta * v);
-      J_f_pose(i, 2) = two * v[2] + a2.dot(R.col(2));
-    } else {
-      h[i] = R.transpose() * g[i];
-      J_f_pose(i, 0) = g[i].dot(dR_dalpha * v);
-      J_f_pose(i, 1) = g[i].dot(dR_dbeta * v);
-      J_f_pose(i, 2) = g[i].dot(R.col(2));
-    }
-  }
-  V3 w = geometry.tool;
-  w[2] += z;
-  Eigen::Matrix<Scalar, 3, 3> J_Q_pose;
-  J_Q_pose.col(0) = dR_dalpha * w;
-  J_Q_pose.col(1) = dR_dbeta * w;
-  J_Q_pose.col(2) = R.col(2);
-  /// K = J_Q_pose J_f_pose^-1 = dQ/df at fixed theta [mm / mm^2].
-  const Eigen::Matrix<Scalar, 3, 3> K = J_Q_pose * J_f_pose.inverse();
+  ExplicitSensitivityParts<Scalar> parts;
+  explicit_sensitivity_parts<RotationIdentities>(geometry, trig, z, parts);
+  const Eigen::Matrix<Scalar, 3, 3>& K = parts.K;
+  const Eigen::Matrix<Scalar, 3, 3>& R = parts.R;
+  const V3* g = parts.g;
+  const V3* h = parts.h;
+  const Scalar two(2.0);
+  J_f_pose = parts.J_f_pose;
   for (int k = 0; k < 3; ++k) {
     V3 central = V3::Zero();
     central[k] = Scalar(1.0);
@@ -110,6 +135,47 @@ void full_sensitivity_explicit(const Geometry<Scalar>& geometry, const PoseTrig<
     J_Q_theta.col(parameter::rod_scale(i)) = K.col(i) * (L2 * commanded[i]);
   }
   J_Q_theta.col(parameter::platform_offset) = offset;
+}
+
+/// J_Q_theta f for a constant direction f in theta given by its nonzeros (pairs of a parameter
+/// index and a value), without J_Q_theta: dQ/dtheta|_pose f - K (J_f_theta f), with row i of
+/// J_f_theta f the 12 nonzeros of J_f_theta's row i against f, so that K multiplies the sum once
+/// (over intervals the product of K by each column and their sum would count K's width once a
+/// term). The same function as `full_sensitivity_explicit`'s J_Q_theta times f; in doubles equal
+/// to rounding.
+template <class Scalar, class Nonzeros>
+Eigen::Matrix<Scalar, 3, 1> explicit_sensitivity_times(const ExplicitSensitivityParts<Scalar>& parts,
+                                                       const Eigen::Matrix<Scalar, 3, 1>& rods,
+                                                       const Eigen::Matrix<Scalar, 3, 1>& commanded, const Nonzeros& f) noexcept {
+  using V3 = Eigen::Matrix<Scalar, 3, 1>;
+  V3 direct = V3::Zero();
+  Scalar s[kRodCount] = {Scalar(0.0), Scalar(0.0), Scalar(0.0)};
+  for (const auto& [p, x] : f) {
+    if (p < parameter::platform_joint(0, 0)) {
+      const int i = p / 3, k = p % 3;
+      s[i] += parts.g[i][k] * x;
+    } else if (p < parameter::central_joint(0)) {
+      const int i = (p - parameter::platform_joint(0, 0)) / 3, k = (p - parameter::platform_joint(0, 0)) % 3;
+      s[i] -= parts.h[i][k] * x;
+    } else if (p < parameter::platform_offset) {
+      const int k = p - parameter::central_joint(0);
+      direct[k] += Scalar(x);
+      for (int i = 0; i < kRodCount; ++i) s[i] -= parts.g[i][k] * x;
+    } else if (p == parameter::platform_offset) {
+      for (int r = 0; r < 3; ++r) direct[r] += parts.R(r, 2) * x;
+      for (int i = 0; i < kRodCount; ++i) s[i] -= parts.h[i][2] * x;
+    } else if (p < parameter::rod_offset(0)) {
+      for (int r = 0; r < 3; ++r) direct[r] += parts.R(r, p - parameter::tool(0)) * x;
+    } else if (p < parameter::rod_scale(0)) {
+      const int i = p - parameter::rod_offset(0);
+      s[i] += rods[i] * (2.0 * x);
+    } else {
+      const int i = p - parameter::rod_scale(0);
+      const Scalar L_c = rods[i] * commanded[i];
+      s[i] += L_c * (2.0 * x);
+    }
+  }
+  return direct + parts.K.col(0) * s[0] + parts.K.col(1) * s[1] + parts.K.col(2) * s[2];
 }
 
 }  // namespace tricept
