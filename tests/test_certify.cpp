@@ -543,11 +543,12 @@ TEST_CASE("The full model's second-order enclosures contain the Hessians at poin
   // Every quantity of the full model's route (U_y through the IFT, rods, det J_f_pose, the
   // squares) over boxes of random general machines with thermal and correlated inputs: its
   // IntervalJet2 evaluation contains the value, gradient and Hessian of Jets of Jets of doubles
-  // at corners and random points.
+  // at corners and random points, with and without the midpoint's Taylor forms of each J f_m.
   std::mt19937_64 rng(GENERATE(41, 42));
   const ErrorModel g = random_general_model(rng);
   const CertifyModel model = certify_model(g);
   const Geometry<IntervalJet2> geometry_jj = geometry_cast<IntervalJet2>(g.geometry);
+  const Geometry<IntervalJet> geometry_j = geometry_cast<IntervalJet>(g.geometry);
   const Geometry<DoubleJet2> geometry_dd = geometry_cast<DoubleJet2>(g.geometry);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   int checked = 0;
@@ -556,7 +557,22 @@ TEST_CASE("The full model's second-order enclosures contain the Hessians at poin
     const double side = 10.0 * std::pow(10.0, -2.0 * u(rng));  // 0.1 to 10 mm
     Eigen::Matrix<IntervalJet2, 3, 1> Qb;
     for (int k = 0; k < 3; ++k) Qb[k] = IntervalJet2::variable(Interval(c[k] - side / 2, c[k] + side / 2), k);
-    const CertifyQuantities<IntervalJet2> e = certify_quantities(model, geometry_jj, Qb);
+    // Alternately the natural extension alone and with each J f_m tightened by its Taylor form
+    // around the box's midpoint (what `CertifyContext::over` evaluates).
+    CertifyMidpoint midpoint;
+    const bool tightened = n % 2 == 1;
+    if (tightened) {
+      Eigen::Matrix<IntervalJet, 3, 1> Qm;
+      for (int k = 0; k < 3; ++k) {
+        const double m = 0.5 * (c[k] - side / 2) + 0.5 * (c[k] + side / 2);
+        Qm[k] = seed<IntervalJet>(Interval(m), k);
+        midpoint.delta[static_cast<std::size_t>(k)] = Qb[k].a - Interval(m);
+      }
+      certify_quantities(model, geometry_j, Qm, &midpoint);
+      midpoint.ready = midpoint.Jf.size() == model.directions.size();
+      REQUIRE(midpoint.ready);
+    }
+    const CertifyQuantities<IntervalJet2> e = certify_quantities(model, geometry_jj, Qb, tightened ? &midpoint : nullptr);
     if (!e[kCertifyUyOffset].a.valid() || !(e[kCertifySquaresOffset].a.lo() > 0.0)) continue;
     for (int s = 0; s < 10; ++s) {
       Eigen::Vector3d Q;
@@ -607,6 +623,52 @@ TEST_CASE("The second-order form is tight on small boxes of the full model's rou
     const double e1 = excess(2 * h), e2 = excess(h);
     CHECK(e2 > 0.0);
     CHECK(e2 < e1 / 4.0);
+  }
+}
+
+TEST_CASE("taylor_tightened encloses the values and gradients over the box", "[certify][inclusion]") {
+  // Random cubics in Q (squares, products, a cube, with coefficients of both signs) over random
+  // boxes: the tightened value and gradient contain the exact ones at the corners and at random
+  // points (a dropped half-diagonal delta^2 term misses the square's corner; a Hessian term left
+  // out of the gradient misses its ends), and are never wider than the natural extension.
+  std::mt19937_64 rng(GENERATE(91, 92, 93));
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::array<double, 7> c;
+    for (double& x : c) x = u(rng);
+    const auto f = [&](const auto& Q0, const auto& Q1, const auto& Q2) {
+      return Q0 * Q0 * c[0] + Q0 * Q1 * c[1] + Q2 * Q2 * Q2 * c[2] + Q1 * c[3] + Q1 * Q2 * c[4] + Q0 * Q0 * Q1 * c[5] + Q2 * c[6];
+    };
+    const auto exact = [&](const Eigen::Vector3d& Q) {
+      using J = ceres::Jet<double, 3>;
+      return f(J(Q[0], 0), J(Q[1], 1), J(Q[2], 2));
+    };
+    Eigen::Vector3d lo, hi;
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = 3.0 * u(rng);
+      hi[k] = lo[k] + 2.0 * std::abs(u(rng)) + 1e-3;
+    }
+    const Eigen::Vector3d m = 0.5 * lo + 0.5 * hi;
+    std::array<Interval, 3> delta;
+    for (int k = 0; k < 3; ++k) delta[static_cast<std::size_t>(k)] = Interval(lo[k], hi[k]) - Interval(m[k]);
+    const IntervalJet2 over = f(IntervalJet2::variable(Interval(lo[0], hi[0]), 0), IntervalJet2::variable(Interval(lo[1], hi[1]), 1),
+                                IntervalJet2::variable(Interval(lo[2], hi[2]), 2));
+    const IntervalJet at_m = f(seed<IntervalJet>(Interval(m[0]), 0), seed<IntervalJet>(Interval(m[1]), 1), seed<IntervalJet>(Interval(m[2]), 2));
+    const IntervalJet2 t = taylor_tightened(over, at_m, delta);
+    CHECK(t.a.width() <= over.a.width());
+    for (int s = 0; s < 16; ++s) {
+      Eigen::Vector3d Q;
+      for (int k = 0; k < 3; ++k) Q[k] = s < 8 ? ((s >> k) & 1 ? hi[k] : lo[k]) : lo[k] + (hi[k] - lo[k]) * (0.5 + 0.5 * u(rng));
+      const ceres::Jet<double, 3> x = exact(Q);
+      INFO("trial " << trial << " point " << s << ": " << x.a << " in " << t.a);
+      const double slack = 1e-14 * (1.0 + std::abs(x.a));  // the double evaluation's rounding
+      CHECK(x.a >= t.a.lo() - slack);
+      CHECK(x.a <= t.a.hi() + slack);
+      for (int k = 0; k < 3; ++k) {
+        CHECK(x.v[k] >= t.g[k].lo() - slack);
+        CHECK(x.v[k] <= t.g[k].hi() + slack);
+      }
+    }
   }
 }
 

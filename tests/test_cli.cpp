@@ -411,9 +411,19 @@ TEST_CASE("SIGINT and SIGTERM stop long commands promptly, leaving no partial ou
     CHECK(seconds < 2.0);
   }
   SECTION("certify of the full model, SIGINT: exit 130") {
-    const auto [rc, seconds] = run_and_signal("certify --tol 0.001 --config " + std::string(TRICEPT_DATA_DIR) + "/tricept-full.yaml", "INT", 1.0);
+    // A calibrated machine (33 inputs, a dense posterior) to a tolerance of 1e-9 on one thread:
+    // about 3 s here (data/tricept-full.yaml itself certifies in 0.4 s at any tolerance).
+    const std::string data = std::string(TRICEPT_DATA_DIR) + "/";
+    const std::string meas = scratch_path("signal-meas.csv"), calibrated = scratch_path("signal-calibrated.yaml");
+    REQUIRE(run("simulate --config " + data + "tricept-full.yaml --truth " + data +
+                "tricept-full-deviated.yaml --poses 200 --noise 0.002 --seed 3 --out " + meas)
+                .code == 0);
+    REQUIRE(run("calibrate " + meas + " --config " + data + "tricept-full.yaml --out " + calibrated).code == 0);
+    const auto [rc, seconds] = run_and_signal("certify --tol 1e-9 --threads 1 --config " + calibrated, "INT", 1.0);
     CHECK(rc == 130);
     CHECK(seconds < 2.0);
+    std::remove(meas.c_str());
+    std::remove(calibrated.c_str());
   }
   SECTION("cube --certify, SIGTERM: exit 143") {
     const auto [rc, seconds] = run_and_signal("cube --certify --certify-tol 1e-5", "TERM", 1.0);

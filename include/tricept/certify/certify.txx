@@ -22,13 +22,19 @@ TRICEPT_INLINE CertifyQuantities<double> CertifyContext::at(const Eigen::Vector3
 }
 TRICEPT_INLINE BoxEnclosure CertifyContext::over(const Box& box) const {
   if (!full) return enclose(design, geometry_j, geometry_jj, U_x, box);
+  // enclose_with evaluates the midpoint first: its J f_m tighten the box's (`taylor_tightened`).
+  CertifyMidpoint midpoint;
+  const Eigen::Vector3d m = box.mid();
+  for (int k = 0; k < 3; ++k) midpoint.delta[static_cast<std::size_t>(k)] = Interval(box.lo[k], box.hi[k]) - Interval(m[k]);
   return enclose_with(
       [&](const auto& Q) {
         using S = typename std::decay_t<decltype(Q)>::Scalar;
         if constexpr (std::is_same_v<S, IntervalJet>) {
-          return certify_quantities(model, geometry_j, Q);
+          CertifyQuantities<IntervalJet> out = certify_quantities(model, geometry_j, Q, &midpoint);
+          midpoint.ready = midpoint.Jf.size() == model.directions.size();
+          return out;
         } else {
-          return certify_quantities(model, geometry_jj, Q);
+          return certify_quantities(model, geometry_jj, Q, &midpoint);
         }
       },
       box);

@@ -219,6 +219,40 @@ inline CertifyModel certify_model(const ErrorModel& m) {
   return out;
 }
 
+/// The box's midpoint m as the box evaluation of a full model sees it: each J f_m there (value
+/// and gradient, `IntervalJet`, rounding enclosed) and the offsets delta = B - m. The midpoint's
+/// evaluation fills `Jf` (`ready`); the box's then intersects each J f_m over the box with its
+/// second-order Taylor form around m (`taylor_tightened`).
+struct CertifyMidpoint {
+  std::vector<Eigen::Matrix<IntervalJet, 3, 1>> Jf;
+  std::array<Interval, 3> delta;
+  bool ready = false;
+};
+
+/// x over a box (value, gradient and Hessian enclosures, `IntervalJet2`) intersected with what
+/// Taylor's theorem gives from its value and gradient at the midpoint, `at_m`, and x's own
+/// Hessian enclosure H(B): x(Q) in x(m) + g(m) delta + 1/2 delta^T H(B) delta and g(Q) in g(m) +
+/// H(B) delta. The natural extension's value and gradient lose every cancellation of their
+/// terms (first order in the box); these forms only meet it through H(B), times delta^2 or delta.
+inline IntervalJet2 taylor_tightened(const IntervalJet2& x, const IntervalJet& at_m, const std::array<Interval, 3>& delta) noexcept {
+  const auto pick = [](const Interval& a, const Interval& b) {
+    const bool a_ok = a.valid(), b_ok = b.valid();
+    return a_ok && b_ok ? intersect(a, b) : a_ok ? a : b_ok ? b : Interval::entire();
+  };
+  IntervalJet2 out = x;
+  Interval value = at_m.a;
+  for (int k = 0; k < 3; ++k) {
+    Interval gk = at_m.v[k];
+    for (int l = 0; l < 3; ++l) gk += x.hessian(k, l) * delta[l];
+    out.g[k] = pick(x.g[k], gk);
+    value += at_m.v[k] * delta[k];
+    value += Interval(0.5) * x.hessian(k, k) * Interval(0.0, (delta[k] * delta[k]).hi());
+    for (int l = k + 1; l < 3; ++l) value += x.hessian(k, l) * (delta[k] * delta[l]);
+  }
+  out.a = pick(x.a, value);
+  return out;
+}
+
 /// The quantities of a full error model at Q [mm]: U_y = sum_m weight_m (J_Q_theta f_m)(J_Q_theta
 /// f_m)^T by the implicit function theorem (`explicit_sensitivity_parts` with the rotation's
 /// identities, then `explicit_sensitivity_times` for each f_m, over scalar S), the rods, det
@@ -226,7 +260,7 @@ inline CertifyModel certify_model(const ErrorModel& m) {
 /// squares. Where the IFT refuses the pose, U_y is unbounded (never a false enclosure).
 template <class S>
 CertifyQuantities<S> certify_quantities(const CertifyModel& model, const Geometry<S>& geometry,
-                                        const Eigen::Matrix<S, 3, 1>& Q_fixed) {
+                                        const Eigen::Matrix<S, 3, 1>& Q_fixed, CertifyMidpoint* midpoint = nullptr) {
   CertifyQuantities<S> out;
   const Eigen::Matrix<S, 3, 1> q = geometry.tool;
   const Eigen::Matrix<S, 3, 1> Q = Q_fixed - geometry.central_joint;
@@ -243,8 +277,17 @@ CertifyQuantities<S> certify_quantities(const CertifyModel& model, const Geometr
       jacobian_hadamard_ratio(parts.J_f_pose, singularity_lever(model.geometry, value_of(z))) > 0.0 ? Status::ok : Status::singular;
   for (int e = 0; e < 6; ++e) out[static_cast<std::size_t>(kCertifyUyOffset + e)] = S(0.0);
   if (status == Status::ok) {
+    if constexpr (std::is_same_v<S, IntervalJet>) {
+      if (midpoint != nullptr) midpoint->Jf.resize(model.directions.size());
+    }
     for (std::size_t m = 0; m < model.directions.size(); ++m) {
-      const Eigen::Matrix<S, 3, 1> b = explicit_sensitivity_times(parts, rods, commanded, model.directions[m]);
+      Eigen::Matrix<S, 3, 1> b = explicit_sensitivity_times(parts, rods, commanded, model.directions[m]);
+      if constexpr (std::is_same_v<S, IntervalJet>) {
+        if (midpoint != nullptr) midpoint->Jf[m] = b;
+      } else if constexpr (std::is_same_v<S, IntervalJet2>) {
+        if (midpoint != nullptr && midpoint->ready)
+          for (int k = 0; k < 3; ++k) b[k] = taylor_tightened(b[k], midpoint->Jf[m][k], midpoint->delta);
+      }
       const double w = model.weights[m];
       for (int e = 0; e < 6; ++e) {
         const auto [k, l] = kUyElements[static_cast<std::size_t>(e)];
@@ -310,8 +353,9 @@ BoxEnclosure enclose_with(const Quantities& f, const Box& box) {
     Qb[k] = IntervalJet2::variable(Interval(box.lo[k], box.hi[k]), k);
     Qm[k] = seed<IntervalJet>(Interval(m[k]), k);
   }
-  const CertifyQuantities<IntervalJet2> over = f(Qb);
+  // The midpoint first: a callable may keep what it computes there for the box's evaluation.
   const CertifyQuantities<IntervalJet> at_mid = f(Qm);
+  const CertifyQuantities<IntervalJet2> over = f(Qb);
   BoxEnclosure out;
   out.half_width = 0.5 * (box.hi - box.lo);
   std::array<Interval, 3> delta;  // [-r_k, r_k], and its square [0, r_k^2]

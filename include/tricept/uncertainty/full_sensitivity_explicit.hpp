@@ -162,8 +162,9 @@ Eigen::Matrix<Scalar, 3, 1> explicit_sensitivity_times(const ExplicitSensitivity
       direct[k] += Scalar(x);
       for (int i = 0; i < kRodCount; ++i) s[i] -= parts.g[i][k] * x;
     } else if (p == parameter::platform_offset) {
-      for (int r = 0; r < 3; ++r) direct[r] += parts.R(r, 2) * x;
-      for (int i = 0; i < kRodCount; ++i) s[i] -= parts.h[i][2] * x;
+      // Exactly zero: e moves p_i and q along e3 as z does, so df/de = J_f_pose's z column and
+      // dQ/de|_pose = J_Q_pose's, and K cancels them (the forward kinematics absorbs e into z).
+      continue;
     } else if (p < parameter::rod_offset(0)) {
       for (int r = 0; r < 3; ++r) direct[r] += parts.R(r, p - parameter::tool(0)) * x;
     } else if (p < parameter::rod_scale(0)) {
