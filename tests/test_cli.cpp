@@ -743,12 +743,12 @@ TEST_CASE("docs/methods.md's headline numbers are what the commands print", "[cl
   REQUIRE(r.code == 0);
   const auto d = nlohmann::json::parse(r.out);
   const char* const table[6][5] = {
-      {"Qx,Qx", "2.048866e-05", "2.050147e-05", "3.479635e-05", "3.481040e-05"},
-      {"Qx,Qy", "-2.712898e-06", "-2.707548e-06", "2.707548e-06", "2.712898e-06"},
-      {"Qx,Qz", "-1.359715e-06", "-1.358602e-06", "1.269982e-06", "1.271532e-06"},
-      {"Qy,Qy", "2.013821e-05", "2.015134e-05", "3.493278e-05", "3.494357e-05"},
-      {"Qy,Qz", "-1.546848e-06", "-1.543783e-06", "1.543783e-06", "1.546848e-06"},
-      {"Qz,Qz", "6.822590e-06", "6.825046e-06", "9.610770e-06", "9.613387e-06"}};
+      {"Qx,Qx", "2.049015e-05", "2.050147e-05", "3.479635e-05", "3.480572e-05"},
+      {"Qx,Qy", "-2.712832e-06", "-2.707548e-06", "2.707548e-06", "2.712832e-06"},
+      {"Qx,Qz", "-1.360437e-06", "-1.358602e-06", "1.269982e-06", "1.271666e-06"},
+      {"Qy,Qy", "2.013979e-05", "2.015134e-05", "3.493278e-05", "3.494311e-05"},
+      {"Qy,Qz", "-1.546614e-06", "-1.543783e-06", "1.543783e-06", "1.546614e-06"},
+      {"Qz,Qz", "6.822640e-06", "6.825046e-06", "9.610770e-06", "9.613379e-06"}};
   const int ij[6][2] = {{0, 0}, {0, 1}, {0, 2}, {1, 1}, {1, 2}, {2, 2}};
   for (int e = 0; e < 6; ++e) {
     CAPTURE(table[e][0]);
@@ -759,7 +759,7 @@ TEST_CASE("docs/methods.md's headline numbers are what the commands print", "[cl
     CHECK(e6(d["upper"][i][j].get<double>()) == table[e][4]);
   }
   const auto& l = d["largest_standard_uncertainty"];
-  CHECK(f6(1e3 * l["bound"].get<double>()) == "6.099004");     // um, certified
+  CHECK(f6(1e3 * l["bound"].get<double>()) == "6.099045");     // um, certified
   CHECK(f6(1e3 * l["attained"].get<double>()) == "6.097871");  // um, at (81.3, -79.3, 764.3)
   CHECK(l["at"] == nlohmann::json::array({81.3, -79.3, 764.3}));
   const auto& rods = d["premises"]["rods"];

@@ -407,7 +407,8 @@ TEST_CASE("The sweep's worst sqrt(lambda_max) over the paper's cube: attained wh
   REQUIRE(r.status == Status::ok);
   const Extremum& top = r.max[kLambdaOffset];
   // docs/methods.md: certify's interval branch and bound attains 6.097871 um at the corner
-  // (81.3, -79.3, 764.3) mm and proves at most 6.099004 um (a different algorithm: boxes of Q).
+  // (81.3, -79.3, 764.3) mm and proves at most 6.099045 um (a different algorithm: boxes of Q);
+  // its search before 2026-12-21, which split more boxes, proved 6.099004 um, the bound used.
   CHECK(std::abs(1e3 * std::sqrt(top.value) - 6.097871) <= 1e-6);
   CHECK(1e3 * std::sqrt(top.value) <= 6.099004);
   // The machine is symmetric in y (rods A1 and A-1): the corners (81.3, +-79.3, 764.3) mm tie,

@@ -2,6 +2,7 @@
 finite differences of the exact forward kinematics, the closed form, and the statuses."""
 import os
 import signal
+import subprocess
 import threading
 import time
 
@@ -9,7 +10,7 @@ import numpy as np
 import pytest
 
 import tricept
-from conftest import DATA, PAPER, run_cli
+from conftest import CLI, DATA, PAPER, run_cli
 
 S = tricept.Status
 
@@ -181,11 +182,23 @@ def test_the_gil_is_released_during_a_call(paper):
     assert counted > 1000
 
 
+@pytest.fixture(scope="module")
+def calibrated(tmp_path_factory):
+    """The README's calibrated machine (33 inputs, a dense posterior), written by the CLI."""
+    d = tmp_path_factory.mktemp("calibrated")
+    for args in (["simulate", "--config", DATA / "tricept-full.yaml", "--truth", DATA / "tricept-full-deviated.yaml",
+                  "--poses", 200, "--noise", 0.002, "--seed", 3, "--out", d / "meas.csv"],
+                 ["calibrate", d / "meas.csv", "--config", DATA / "tricept-full.yaml", "--out", d / "calibrated.yaml"]):
+        subprocess.run([CLI, *map(str, args)], check=True, capture_output=True, timeout=300)
+    return tricept.Machine.from_yaml(str(d / "calibrated.yaml"))
+
+
 @pytest.mark.parametrize("call", ["certify", "covariance", "mc"])
-def test_ctrl_c_stops_a_long_call_with_keyboard_interrupt(paper, full, call):
-    # Each call takes several seconds uninterrupted (the full model's certification about 20 s;
-    # the paper's at 1e-9 takes 0.3 s since the symmetric second-order enclosures).
-    work = {"certify": lambda: full.certify(tol=1e-3),
+def test_ctrl_c_stops_a_long_call_with_keyboard_interrupt(paper, calibrated, call):
+    # Each call takes several seconds uninterrupted (the calibrated machine's certification to
+    # 1e-9 on one thread about 3 s; data/tricept-full.yaml's certifies in 0.4 s at any tolerance
+    # since the sensitivities' midpoint forms, the paper's at 1e-9 in 0.3 s).
+    work = {"certify": lambda: calibrated.certify(tol=1e-9, threads=1),
             "covariance": lambda: paper.covariance(np.tile(cube_points(paper, 1000, 8), (3000, 1)), route="autodiff"),
             "mc": lambda: paper.mc([2.0, 0.0, 685.0], trials=10_000_000)}[call]
     timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))

@@ -23,9 +23,7 @@ TRICEPT_INLINE CertifyQuantities<double> CertifyContext::at(const Eigen::Vector3
 TRICEPT_INLINE BoxEnclosure CertifyContext::over(const Box& box) const {
   if (!full) return enclose(design, geometry_j, geometry_jj, U_x, box);
   // enclose_with evaluates the midpoint first: its J f_m tighten the box's (`taylor_tightened`).
-  CertifyMidpoint midpoint;
-  const Eigen::Vector3d m = box.mid();
-  for (int k = 0; k < 3; ++k) midpoint.delta[static_cast<std::size_t>(k)] = Interval(box.lo[k], box.hi[k]) - Interval(m[k]);
+  CertifyMidpoint midpoint = midpoint_of(box);
   return enclose_with(
       [&](const auto& Q) {
         using S = typename std::decay_t<decltype(Q)>::Scalar;

@@ -130,11 +130,47 @@ inline constexpr int kCertifyQuantityCount = 15;
 template <class S>
 using CertifyQuantities = std::array<S, kCertifyQuantityCount>;
 
+/// The box's midpoint m as the box evaluation sees it: the sensitivities there (value and
+/// gradient, `IntervalJet`, rounding enclosed: the full model's J f_m, the closed form's columns
+/// of A) and the offsets delta = B - m. The midpoint's evaluation fills `Jf` (`ready`); the box's
+/// then intersects each of them over the box with its second-order Taylor form around m
+/// (`taylor_tightened`), before U_y is formed from them.
+struct CertifyMidpoint {
+  std::vector<Eigen::Matrix<IntervalJet, 3, 1>> Jf;
+  std::array<Interval, 3> delta;
+  bool ready = false;
+};
+
+/// x over a box (value, gradient and Hessian enclosures, `IntervalJet2`) intersected with what
+/// Taylor's theorem gives from its value and gradient at the midpoint, `at_m`, and x's own
+/// Hessian enclosure H(B): x(Q) in x(m) + g(m) delta + 1/2 delta^T H(B) delta and g(Q) in g(m) +
+/// H(B) delta. The natural extension's value and gradient lose every cancellation of their
+/// terms (first order in the box); these forms only meet it through H(B), times delta^2 or delta.
+inline IntervalJet2 taylor_tightened(const IntervalJet2& x, const IntervalJet& at_m, const std::array<Interval, 3>& delta) noexcept {
+  const auto pick = [](const Interval& a, const Interval& b) {
+    const bool a_ok = a.valid(), b_ok = b.valid();
+    return a_ok && b_ok ? intersect(a, b) : a_ok ? a : b_ok ? b : Interval::entire();
+  };
+  IntervalJet2 out = x;
+  Interval value = at_m.a;
+  for (int k = 0; k < 3; ++k) {
+    Interval gk = at_m.v[k];
+    for (int l = 0; l < 3; ++l) gk += x.hessian(k, l) * delta[l];
+    out.g[k] = pick(x.g[k], gk);
+    value += at_m.v[k] * delta[k];
+    value += Interval(0.5) * x.hessian(k, k) * Interval(0.0, (delta[k] * delta[k]).hi());
+    for (int l = k + 1; l < 3; ++l) value += x.hessian(k, l) * (delta[k] * delta[l]);
+  }
+  out.a = pick(x.a, value);
+  return out;
+}
+
 /// The quantities at the end point Q [mm] of the paper's model (`design` with its joint angles
 /// 0, +-120 deg) and input covariance U_x [mm^2]. No branches: valid where the premises hold.
 template <class S>
 CertifyQuantities<S> certify_quantities(const CircularDesign& design, const Geometry<S>& geometry,
-                                        const Eigen::Matrix<double, 5, 5>& U_x, const Eigen::Matrix<S, 3, 1>& Q) noexcept {
+                                        const Eigen::Matrix<double, 5, 5>& U_x, const Eigen::Matrix<S, 3, 1>& Q,
+                                        CertifyMidpoint* midpoint = nullptr) noexcept {
   CertifyQuantities<S> out;
   const Eigen::Matrix<S, 3, 1> q = geometry.tool;
   const InverseSquares<S> sq = inverse_squares(q, Q);
@@ -143,7 +179,17 @@ CertifyQuantities<S> certify_quantities(const CircularDesign& design, const Geom
   inverse_trig(q, Q, sq, t, z);
   const Eigen::Matrix<S, 3, 1> rods = rod_lengths(geometry, t, z);
   const Eigen::Matrix<S, 3, 3> W33 = paper_W3x3(design.base_radius, design.platform_radius, t, z);
-  const Eigen::Matrix<S, 3, 5> A = paper_sensitivity_matrix(design, t, z, rods, W33);
+  Eigen::Matrix<S, 3, 5> A = paper_sensitivity_matrix(design, t, z, rods, W33);
+  if constexpr (std::is_same_v<S, IntervalJet>) {
+    if (midpoint != nullptr) {
+      midpoint->Jf.resize(5);
+      for (int i = 0; i < 5; ++i) midpoint->Jf[static_cast<std::size_t>(i)] = A.col(i);
+    }
+  } else if constexpr (std::is_same_v<S, IntervalJet2>) {
+    if (midpoint != nullptr && midpoint->ready)
+      for (int i = 0; i < 5; ++i)
+        for (int k = 0; k < 3; ++k) A(k, i) = taylor_tightened(A(k, i), midpoint->Jf[static_cast<std::size_t>(i)][k], midpoint->delta);
+  }
   for (int e = 0; e < 6; ++e) {
     const auto [k, l] = kUyElements[static_cast<std::size_t>(e)];
     S u = S(0.0);
@@ -216,40 +262,6 @@ inline CertifyModel certify_model(const ErrorModel& m) {
     out.directions.push_back(std::move(f));
     out.weights.push_back(weight[j]);
   }
-  return out;
-}
-
-/// The box's midpoint m as the box evaluation of a full model sees it: each J f_m there (value
-/// and gradient, `IntervalJet`, rounding enclosed) and the offsets delta = B - m. The midpoint's
-/// evaluation fills `Jf` (`ready`); the box's then intersects each J f_m over the box with its
-/// second-order Taylor form around m (`taylor_tightened`).
-struct CertifyMidpoint {
-  std::vector<Eigen::Matrix<IntervalJet, 3, 1>> Jf;
-  std::array<Interval, 3> delta;
-  bool ready = false;
-};
-
-/// x over a box (value, gradient and Hessian enclosures, `IntervalJet2`) intersected with what
-/// Taylor's theorem gives from its value and gradient at the midpoint, `at_m`, and x's own
-/// Hessian enclosure H(B): x(Q) in x(m) + g(m) delta + 1/2 delta^T H(B) delta and g(Q) in g(m) +
-/// H(B) delta. The natural extension's value and gradient lose every cancellation of their
-/// terms (first order in the box); these forms only meet it through H(B), times delta^2 or delta.
-inline IntervalJet2 taylor_tightened(const IntervalJet2& x, const IntervalJet& at_m, const std::array<Interval, 3>& delta) noexcept {
-  const auto pick = [](const Interval& a, const Interval& b) {
-    const bool a_ok = a.valid(), b_ok = b.valid();
-    return a_ok && b_ok ? intersect(a, b) : a_ok ? a : b_ok ? b : Interval::entire();
-  };
-  IntervalJet2 out = x;
-  Interval value = at_m.a;
-  for (int k = 0; k < 3; ++k) {
-    Interval gk = at_m.v[k];
-    for (int l = 0; l < 3; ++l) gk += x.hessian(k, l) * delta[l];
-    out.g[k] = pick(x.g[k], gk);
-    value += at_m.v[k] * delta[k];
-    value += Interval(0.5) * x.hessian(k, k) * Interval(0.0, (delta[k] * delta[k]).hi());
-    for (int l = k + 1; l < 3; ++l) value += x.hessian(k, l) * (delta[k] * delta[l]);
-  }
-  out.a = pick(x.a, value);
   return out;
 }
 
@@ -399,17 +411,28 @@ BoxEnclosure enclose_with(const Quantities& f, const Box& box) {
   return out;
 }
 
-/// `enclose_with` for the paper's model.
+/// The midpoint of `box` and its offsets, for `taylor_tightened`.
+inline CertifyMidpoint midpoint_of(const Box& box) {
+  CertifyMidpoint out;
+  const Eigen::Vector3d m = box.mid();
+  for (int k = 0; k < 3; ++k) out.delta[static_cast<std::size_t>(k)] = Interval(box.lo[k], box.hi[k]) - Interval(m[k]);
+  return out;
+}
+
+/// `enclose_with` for the paper's model (the midpoint's A tightening the box's).
 inline BoxEnclosure enclose(const CircularDesign& design, const Geometry<IntervalJet>& geometry_j,
                             const Geometry<IntervalJet2>& geometry_jj, const Eigen::Matrix<double, 5, 5>& U_x,
                             const Box& box) {
+  CertifyMidpoint midpoint = midpoint_of(box);
   return enclose_with(
       [&](const auto& Q) {
         using S = typename std::decay_t<decltype(Q)>::Scalar;
         if constexpr (std::is_same_v<S, IntervalJet>) {
-          return certify_quantities(design, geometry_j, U_x, Q);
+          CertifyQuantities<IntervalJet> out = certify_quantities(design, geometry_j, U_x, Q, &midpoint);
+          midpoint.ready = midpoint.Jf.size() == 5;
+          return out;
         } else {
-          return certify_quantities(design, geometry_jj, U_x, Q);
+          return certify_quantities(design, geometry_jj, U_x, Q, &midpoint);
         }
       },
       box);
