@@ -675,8 +675,9 @@ TEST_CASE("taylor_tightened encloses the values and gradients over the box", "[c
 TEST_CASE("certify_model: the covariance through theta as a sum of weighted squares", "[certify][full]") {
   // sum_m w_m f_m f_m^T = D U_x D^T: exactly D's columns and U_x's diagonal for a diagonal U_x
   // (the paper's model, the full config's kind), and within 1e-14 of max |D U_x D^T| for a
-  // dense correlated one (the eigen-decomposition's rounding, reported as covariance_residual).
-  // A dropped eigenvector, a weight on the wrong column or V^T in place of V is off by order 1.
+  // dense correlated one (the pivoted Cholesky factor's rounding, reported as
+  // covariance_residual). A dropped column, a weight on the wrong one or a factor's transpose is
+  // off by order 1.
   const auto rebuilt = [](const CertifyModel& c) {
     Eigen::MatrixXd S = Eigen::MatrixXd::Zero(kParameterCount, kParameterCount);
     for (std::size_t m = 0; m < c.directions.size(); ++m) {
@@ -702,7 +703,6 @@ TEST_CASE("certify_model: the covariance through theta as a sum of weighted squa
   const double error = (rebuilt(b) - expected).cwiseAbs().maxCoeff() / expected.cwiseAbs().maxCoeff();
   INFO("dense U_x: " << error << " of max |D U_x D^T|, residual " << b.covariance_residual);
   CHECK(error <= 1e-14);
-  CHECK(b.covariance_residual > 0.0);
   CHECK(b.covariance_residual <= 1e-14);
 }
 

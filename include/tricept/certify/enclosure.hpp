@@ -22,7 +22,6 @@
 
 #include <Eigen/Core>
 #include <Eigen/LU>
-#include <Eigen/Eigenvalues>
 
 #include "tricept/autodiff/full_sensitivity_at_pose.hpp"
 #include "tricept/autodiff/jet.hpp"
@@ -30,6 +29,7 @@
 #include "tricept/certify/interval.hpp"
 #include "tricept/certify/interval_jet2.hpp"
 #include "tricept/uncertainty/propagation.hpp"
+#include "tricept/uncertainty/propagation_factor.hpp"
 #include "tricept/kinematics/inverse.hpp"
 #include "tricept/kinematics/rods.hpp"
 #include "tricept/model/error_model.hpp"
@@ -210,15 +210,15 @@ CertifyQuantities<S> certify_quantities(const CircularDesign& design, const Geom
 
 /// A full error model prepared for the certification: its nominal geometry, its number of
 /// inputs, and its covariance as theta sees it, D U_x D^T = sum_m weight_m f_m f_m^T with f_m =
-/// D v_m for U_x = V diag(weight) V^T (its eigen-decomposition; V = I for a diagonal U_x, whose
-/// f_m are then D's columns exactly), each f_m by its nonzeros and the zero weights left out.
-/// U_y = sum_m weight_m (J f_m)(J f_m)^T: a sum of squares for the diagonal elements (no
-/// cancellation of the termwise sum over U_x's signed entries), and 3 r products of J instead of
-/// one a nonzero of U_x. For a dense U_x (V = S V_C of the correlation matrix's eigenvectors
-/// V_C, S the standard uncertainties) the function enclosed is the one with V diag(weight) V^T
-/// in place of U_x, within `covariance_residual` (max |V diag V^T - U_x|_ij / (s_i s_j), about
-/// 1e-16 n: the rounding of the eigen-decomposition) of the config's, as the closed form's
-/// constants are within 1e-16 of theirs.
+/// D F e_m for U_x = F diag(weight) F^T, the batch kernel's factor (`covariance_factor`: F = I and
+/// the variances for a diagonal U_x, whose f_m are then D's columns exactly; else the pivoted
+/// Cholesky factor of U_x's correlation matrix, weights 1), each f_m by its nonzeros and the zero
+/// weights left out. U_y = sum_m weight_m (J f_m)(J f_m)^T: a sum of squares for the diagonal
+/// elements (no cancellation of the termwise sum over U_x's signed entries), and 3 r products of
+/// J instead of one a nonzero of U_x. For a dense U_x the function enclosed is the one with F F^T
+/// in place of U_x, within `covariance_residual` (max |F F^T - U_x|_ij / (s_i s_j), s_i the
+/// standard uncertainties: a few 1e-15, the factor's rounding and its stop at m eps) of the
+/// config's, as the closed form's constants are within 1e-16 of theirs.
 struct CertifyModel {
   Geometry<double> geometry;
   int inputs = 0;
@@ -234,32 +234,29 @@ inline CertifyModel certify_model(const ErrorModel& m) {
   const int n = m.size();
   if (n == 0) return out;
   const Eigen::MatrixXd& U_x = m.U_x;
-  Eigen::MatrixXd V = Eigen::MatrixXd::Identity(n, n);
+  bool diagonal = true;
+  for (int j = 0; j < n && diagonal; ++j) diagonal = !m.correlated(j);
+  Eigen::MatrixXd F = Eigen::MatrixXd::Identity(n, n);
   Eigen::VectorXd weight = U_x.diagonal();
-  const bool diagonal = (U_x - Eigen::MatrixXd(U_x.diagonal().asDiagonal())).cwiseAbs().maxCoeff() == 0.0;
   if (!diagonal) {
-    // The correlations C = S^-1 U_x S^-1 (S the standard uncertainties) decomposed, so that the
-    // rounding is relative to each element's own scale s_i s_j, whatever the inputs' units (a
-    // thermal input's 1 K^2 beside 1e-5 mm^2 would otherwise swamp the others' by 1e-10).
-    Eigen::VectorXd sd(n);
-    for (int i = 0; i < n; ++i) sd[i] = U_x(i, i) > 0.0 ? std::sqrt(U_x(i, i)) : 1.0;
-    const Eigen::MatrixXd C = sd.cwiseInverse().asDiagonal() * U_x * sd.cwiseInverse().asDiagonal();
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(C);
-    V = sd.asDiagonal() * eig.eigenvectors();
-    weight = eig.eigenvalues();
-    const Eigen::MatrixXd rebuilt = V * weight.asDiagonal() * V.transpose();
+    F = detail::covariance_factor(U_x);
+    weight = Eigen::VectorXd::Ones(F.cols());
+    const Eigen::MatrixXd rebuilt = F * F.transpose();
     for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j)
-        out.covariance_residual = std::max(out.covariance_residual, std::abs(rebuilt(i, j) - U_x(i, j)) / (sd[i] * sd[j]));
+      for (int j = 0; j < n; ++j) {
+        const double scale = std::sqrt(U_x(i, i) * U_x(j, j));
+        const double d = std::abs(rebuilt(i, j) - U_x(i, j));
+        if (d > 0.0) out.covariance_residual = std::max(out.covariance_residual, scale > 0.0 ? d / scale : d);
+      }
   }
-  const Eigen::MatrixXd F = m.directions() * V;
-  for (int j = 0; j < n; ++j) {
+  const Eigen::MatrixXd f = m.directions() * F;
+  for (int j = 0; j < f.cols(); ++j) {
     if (weight[j] == 0.0) continue;
-    std::vector<std::pair<int, double>> f;
+    std::vector<std::pair<int, double>> nonzeros;
     for (int p = 0; p < kParameterCount; ++p)
-      if (F(p, j) != 0.0) f.emplace_back(p, F(p, j));
-    if (f.empty()) continue;
-    out.directions.push_back(std::move(f));
+      if (f(p, j) != 0.0) nonzeros.emplace_back(p, f(p, j));
+    if (nonzeros.empty()) continue;
+    out.directions.push_back(std::move(nonzeros));
     out.weights.push_back(weight[j]);
   }
   return out;
