@@ -713,7 +713,7 @@ TEST_CASE("The general route's enclosures and boxes on the paper's machine are w
   // Over boxes of 0.5 to 20 mm anywhere in the paper's cube, the general route's enclosure of
   // each U_y element and its Taylor remainder are at most 1.6 times the closed form's (measured:
   // 1.26 and 1.35, both with their sensitivities tightened at the midpoint; with the terms that
-  // R^T R = I cancels left in, 3 to 1000 times), and its certification of the whole cube at
+  // R^T R = I cancels left in, up to 180 and 2400 times), and its certification of the whole cube at
   // --tol 0.1 takes at most 1.4 times the closed form's boxes (measured 1792 against 1452; with
   // those terms 26398 against 2700, before the midpoint forms).
   const CircularDesign d;

@@ -100,9 +100,9 @@ void explicit_sensitivity_parts(const Geometry<Scalar>& geometry, const PoseTrig
 /// kinematics' sines and cosines, `inverse_trig`, do in exact arithmetic); in doubles the two
 /// forms differ by rounding. Over a box, interval arithmetic cannot see that those terms cancel
 /// (their enclosures are as wide as |v_i|^2 ~ (700 mm)^2 times the angles' ranges): without
-/// them the general route's enclosures of U_y on the paper's machine were within 1.3 (values)
-/// and 1.44 (Taylor remainders) times the closed form's instead of 3 to 1000 times
-/// (docs/methods.md, "Certified bounds").
+/// them the general route's enclosures of U_y over boxes of 1 to 20 mm of the paper's cube were
+/// within 1.3 (values) and 1.44 (Taylor remainders) times the closed form's, instead of up to
+/// 180 and 3.4 to 2400 times (docs/methods.md, "Certified bounds").
 template <bool RotationIdentities = false, class Scalar>
 void full_sensitivity_explicit(const Geometry<Scalar>& geometry, const PoseTrig<Scalar>& trig, const Scalar& z,
                                const Eigen::Matrix<Scalar, 3, 1>& rods, const Eigen::Matrix<Scalar, 3, 1>& commanded,
