@@ -548,7 +548,7 @@ TEST_CASE("The full sensitivity with its derivatives written out equals the Jet 
     // random parameters: a parameter kind mapped to the wrong rod, sign or pose column is off by
     // order 1 of |J| |f|.
     ExplicitSensitivityParts<double> parts;
-    explicit_sensitivity_parts<true>(g, trig, pose.z, parts);
+    explicit_sensitivity_parts<true>(g, trig, pose.z, rods, commanded, parts);
     std::vector<std::pair<int, double>> f;
     ParameterVector<double> dense = ParameterVector<double>::Zero();
     std::uniform_real_distribution<double> x(-1.0, 1.0);
@@ -559,7 +559,7 @@ TEST_CASE("The full sensitivity with its derivatives written out equals the Jet 
       f.emplace_back(p, v);
       dense[p] += v;
     }
-    const Eigen::Vector3d Jf = explicit_sensitivity_times(parts, rods, commanded, f);
+    const Eigen::Vector3d Jf = explicit_sensitivity_times(parts, f);
     const double scale = (J_jet.cwiseAbs() * dense.cwiseAbs()).maxCoeff();
     worst_times = std::max(worst_times, (Jf - J_jet * dense).cwiseAbs().maxCoeff() / scale);
   }

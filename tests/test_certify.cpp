@@ -569,8 +569,7 @@ TEST_CASE("The full model's second-order enclosures contain the Hessians at poin
         midpoint.delta[static_cast<std::size_t>(k)] = Qb[k].a - Interval(m);
       }
       certify_quantities(model, geometry_j, Qm, &midpoint);
-      midpoint.ready = midpoint.Jf.size() == model.directions.size();
-      REQUIRE(midpoint.ready);
+      REQUIRE(midpoint.Jf.size() == model.directions.size());
     }
     const CertifyQuantities<IntervalJet2> e = certify_quantities(model, geometry_jj, Qb, tightened ? &midpoint : nullptr);
     if (!e[kCertifyUyOffset].a.valid() || !(e[kCertifySquaresOffset].a.lo() > 0.0)) continue;

@@ -22,17 +22,13 @@ TRICEPT_INLINE CertifyQuantities<double> CertifyContext::at(const Eigen::Vector3
 }
 TRICEPT_INLINE BoxEnclosure CertifyContext::over(const Box& box) const {
   if (!full) return enclose(design, geometry_j, geometry_jj, U_x, box);
-  // enclose_with evaluates the midpoint first: its J f_m tighten the box's (`taylor_tightened`).
-  CertifyMidpoint midpoint = midpoint_of(box);
   return enclose_with(
-      [&](const auto& Q) {
+      [&](const auto& Q, CertifyMidpoint* midpoint) {
         using S = typename std::decay_t<decltype(Q)>::Scalar;
         if constexpr (std::is_same_v<S, IntervalJet>) {
-          CertifyQuantities<IntervalJet> out = certify_quantities(model, geometry_j, Q, &midpoint);
-          midpoint.ready = midpoint.Jf.size() == model.directions.size();
-          return out;
+          return certify_quantities(model, geometry_j, Q, midpoint);
         } else {
-          return certify_quantities(model, geometry_jj, Q, &midpoint);
+          return certify_quantities(model, geometry_jj, Q, midpoint);
         }
       },
       box);

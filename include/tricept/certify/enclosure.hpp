@@ -132,13 +132,12 @@ using CertifyQuantities = std::array<S, kCertifyQuantityCount>;
 
 /// The box's midpoint m as the box evaluation sees it: the sensitivities there (value and
 /// gradient, `IntervalJet`, rounding enclosed: the full model's J f_m, the closed form's columns
-/// of A) and the offsets delta = B - m. The midpoint's evaluation fills `Jf` (`ready`); the box's
-/// then intersects each of them over the box with its second-order Taylor form around m
-/// (`taylor_tightened`), before U_y is formed from them.
+/// of A) and the offsets delta = B - m. `enclose_with` evaluates the midpoint first, which fills
+/// `Jf` (`through_midpoint`); the box's evaluation then intersects each sensitivity over the box
+/// with its second-order Taylor form around m (`taylor_tightened`), before U_y is formed.
 struct CertifyMidpoint {
   std::vector<Eigen::Matrix<IntervalJet, 3, 1>> Jf;
   std::array<Interval, 3> delta;
-  bool ready = false;
 };
 
 /// x over a box (value, gradient and Hessian enclosures, `IntervalJet2`) intersected with what
@@ -146,6 +145,7 @@ struct CertifyMidpoint {
 /// Hessian enclosure H(B): x(Q) in x(m) + g(m) delta + 1/2 delta^T H(B) delta and g(Q) in g(m) +
 /// H(B) delta. The natural extension's value and gradient lose every cancellation of their
 /// terms (first order in the box); these forms only meet it through H(B), times delta^2 or delta.
+/// (`enclose_with` applies the same forms to the quantities, with the mean-value form too.)
 inline IntervalJet2 taylor_tightened(const IntervalJet2& x, const IntervalJet& at_m, const std::array<Interval, 3>& delta) noexcept {
   const auto pick = [](const Interval& a, const Interval& b) {
     const bool a_ok = a.valid(), b_ok = b.valid();
@@ -165,6 +165,21 @@ inline IntervalJet2 taylor_tightened(const IntervalJet2& x, const IntervalJet& a
   return out;
 }
 
+/// Sensitivity i of `count` through the midpoint: the midpoint's evaluation (`IntervalJet`)
+/// keeps it, the box's (`IntervalJet2`) is tightened by it once the midpoint has all `count`
+/// (a midpoint the IFT refused keeps none); other scalars, or no midpoint, leave it.
+template <class S>
+void through_midpoint(CertifyMidpoint* midpoint, std::size_t i, std::size_t count, Eigen::Matrix<S, 3, 1>& b) {
+  if (midpoint == nullptr) return;
+  if constexpr (std::is_same_v<S, IntervalJet>) {
+    if (midpoint->Jf.size() != count) midpoint->Jf.resize(count);
+    midpoint->Jf[i] = b;
+  } else if constexpr (std::is_same_v<S, IntervalJet2>) {
+    if (midpoint->Jf.size() == count)
+      for (int k = 0; k < 3; ++k) b[k] = taylor_tightened(b[k], midpoint->Jf[i][k], midpoint->delta);
+  }
+}
+
 /// The quantities at the end point Q [mm] of the paper's model (`design` with its joint angles
 /// 0, +-120 deg) and input covariance U_x [mm^2]. No branches: valid where the premises hold.
 template <class S>
@@ -180,16 +195,12 @@ CertifyQuantities<S> certify_quantities(const CircularDesign& design, const Geom
   const Eigen::Matrix<S, 3, 1> rods = rod_lengths(geometry, t, z);
   const Eigen::Matrix<S, 3, 3> W33 = paper_W3x3(design.base_radius, design.platform_radius, t, z);
   Eigen::Matrix<S, 3, 5> A = paper_sensitivity_matrix(design, t, z, rods, W33);
-  if constexpr (std::is_same_v<S, IntervalJet>) {
-    if (midpoint != nullptr) {
-      midpoint->Jf.resize(5);
-      for (int i = 0; i < 5; ++i) midpoint->Jf[static_cast<std::size_t>(i)] = A.col(i);
+  if (midpoint != nullptr)
+    for (int i = 0; i < 5; ++i) {
+      Eigen::Matrix<S, 3, 1> a = A.col(i);
+      through_midpoint(midpoint, static_cast<std::size_t>(i), 5, a);
+      A.col(i) = a;
     }
-  } else if constexpr (std::is_same_v<S, IntervalJet2>) {
-    if (midpoint != nullptr && midpoint->ready)
-      for (int i = 0; i < 5; ++i)
-        for (int k = 0; k < 3; ++k) A(k, i) = taylor_tightened(A(k, i), midpoint->Jf[static_cast<std::size_t>(i)][k], midpoint->delta);
-  }
   for (int e = 0; e < 6; ++e) {
     const auto [k, l] = kUyElements[static_cast<std::size_t>(e)];
     S u = S(0.0);
@@ -280,23 +291,15 @@ CertifyQuantities<S> certify_quantities(const CertifyModel& model, const Geometr
   const Eigen::Matrix<S, 3, 1> rods = rod_lengths(geometry, t, z);
   const Eigen::Matrix<S, 3, 1> commanded = has_rod_calibration(model.geometry) ? commanded_of_joint_lengths(geometry, rods) : rods;
   ExplicitSensitivityParts<S> parts;
-  explicit_sensitivity_parts<true>(geometry, t, z, parts);
+  explicit_sensitivity_parts<true>(geometry, t, z, rods, commanded, parts);
   // The singularity test of the double routes (the Hadamard ratio of the value part, threshold 0).
   const Status status =
       jacobian_hadamard_ratio(parts.J_f_pose, singularity_lever(model.geometry, value_of(z))) > 0.0 ? Status::ok : Status::singular;
   for (int e = 0; e < 6; ++e) out[static_cast<std::size_t>(kCertifyUyOffset + e)] = S(0.0);
   if (status == Status::ok) {
-    if constexpr (std::is_same_v<S, IntervalJet>) {
-      if (midpoint != nullptr) midpoint->Jf.resize(model.directions.size());
-    }
     for (std::size_t m = 0; m < model.directions.size(); ++m) {
-      Eigen::Matrix<S, 3, 1> b = explicit_sensitivity_times(parts, rods, commanded, model.directions[m]);
-      if constexpr (std::is_same_v<S, IntervalJet>) {
-        if (midpoint != nullptr) midpoint->Jf[m] = b;
-      } else if constexpr (std::is_same_v<S, IntervalJet2>) {
-        if (midpoint != nullptr && midpoint->ready)
-          for (int k = 0; k < 3; ++k) b[k] = taylor_tightened(b[k], midpoint->Jf[m][k], midpoint->delta);
-      }
+      Eigen::Matrix<S, 3, 1> b = explicit_sensitivity_times(parts, model.directions[m]);
+      through_midpoint(midpoint, m, model.directions.size(), b);
       const double w = model.weights[m];
       for (int e = 0; e < 6; ++e) {
         const auto [k, l] = kUyElements[static_cast<std::size_t>(e)];
@@ -345,7 +348,7 @@ struct BoxEnclosure {
 };
 
 /// Enclosures over `box` of the quantities `f` computes (a generic callable of a 3-vector of
-/// `IntervalJet` or of `IntervalJet2`), the intersection of three forms around the box's
+/// `IntervalJet` or of `IntervalJet2` and the box's `CertifyMidpoint*`), the intersection of three forms around the box's
 /// midpoint m, with r the half-widths and g, H the gradient and Hessian:
 ///   the natural interval extension f(B);
 ///   the mean-value form f(m) + g(B) [-r, r], g(B) itself by g(m) + H(B) [-r, r] where tighter;
@@ -362,17 +365,16 @@ BoxEnclosure enclose_with(const Quantities& f, const Box& box) {
     Qb[k] = IntervalJet2::variable(Interval(box.lo[k], box.hi[k]), k);
     Qm[k] = seed<IntervalJet>(Interval(m[k]), k);
   }
-  // The midpoint first: a callable may keep what it computes there for the box's evaluation.
-  const CertifyQuantities<IntervalJet> at_mid = f(Qm);
-  const CertifyQuantities<IntervalJet2> over = f(Qb);
+  // The midpoint first: the callable keeps its sensitivities there for the box's evaluation.
+  CertifyMidpoint midpoint;  // delta = [-r_k, r_k]
+  for (int k = 0; k < 3; ++k) midpoint.delta[static_cast<std::size_t>(k)] = Interval(box.lo[k], box.hi[k]) - Interval(m[k]);
+  const std::array<Interval, 3>& delta = midpoint.delta;
+  const CertifyQuantities<IntervalJet> at_mid = f(Qm, &midpoint);
+  const CertifyQuantities<IntervalJet2> over = f(Qb, &midpoint);
   BoxEnclosure out;
   out.half_width = 0.5 * (box.hi - box.lo);
-  std::array<Interval, 3> delta;  // [-r_k, r_k], and its square [0, r_k^2]
-  std::array<Interval, 3> delta2;
-  for (int k = 0; k < 3; ++k) {
-    delta[k] = Interval(box.lo[k], box.hi[k]) - Interval(m[k]);
-    delta2[k] = Interval(0.0, (delta[k] * delta[k]).hi());
-  }
+  std::array<Interval, 3> delta2;  // [0, r_k^2]
+  for (int k = 0; k < 3; ++k) delta2[k] = Interval(0.0, (delta[k] * delta[k]).hi());
   const auto pick = [](const Interval& a, const Interval& b) {
     const bool a_ok = a.valid(), b_ok = b.valid();
     return a_ok && b_ok ? intersect(a, b) : a_ok ? a : b_ok ? b : Interval::entire();
@@ -408,28 +410,17 @@ BoxEnclosure enclose_with(const Quantities& f, const Box& box) {
   return out;
 }
 
-/// The midpoint of `box` and its offsets, for `taylor_tightened`.
-inline CertifyMidpoint midpoint_of(const Box& box) {
-  CertifyMidpoint out;
-  const Eigen::Vector3d m = box.mid();
-  for (int k = 0; k < 3; ++k) out.delta[static_cast<std::size_t>(k)] = Interval(box.lo[k], box.hi[k]) - Interval(m[k]);
-  return out;
-}
-
 /// `enclose_with` for the paper's model (the midpoint's A tightening the box's).
 inline BoxEnclosure enclose(const CircularDesign& design, const Geometry<IntervalJet>& geometry_j,
                             const Geometry<IntervalJet2>& geometry_jj, const Eigen::Matrix<double, 5, 5>& U_x,
                             const Box& box) {
-  CertifyMidpoint midpoint = midpoint_of(box);
   return enclose_with(
-      [&](const auto& Q) {
+      [&](const auto& Q, CertifyMidpoint* midpoint) {
         using S = typename std::decay_t<decltype(Q)>::Scalar;
         if constexpr (std::is_same_v<S, IntervalJet>) {
-          CertifyQuantities<IntervalJet> out = certify_quantities(design, geometry_j, U_x, Q, &midpoint);
-          midpoint.ready = midpoint.Jf.size() == 5;
-          return out;
+          return certify_quantities(design, geometry_j, U_x, Q, midpoint);
         } else {
-          return certify_quantities(design, geometry_jj, U_x, Q, &midpoint);
+          return certify_quantities(design, geometry_jj, U_x, Q, midpoint);
         }
       },
       box);

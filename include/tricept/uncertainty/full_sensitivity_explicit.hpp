@@ -35,11 +35,15 @@ struct ExplicitSensitivityParts {
   Eigen::Matrix<Scalar, 3, 3> K;         ///< J_Q_pose J_f_pose^-1 = dQ/df at fixed theta [mm / mm^2]
   Eigen::Matrix<Scalar, 3, 1> g[kRodCount];  ///< df_i/du_i = 2 u_i [mm]
   Eigen::Matrix<Scalar, 3, 1> h[kRodCount];  ///< df_i/dp_i = 2 R^T u_i [mm]
+  Scalar L[kRodCount];                       ///< joint-to-joint lengths L_i [mm] (-df_i/do_i = 2 L_i)
+  Scalar Lc[kRodCount];                      ///< L_i c_i, c_i commanded [mm^2] (-df_i/ds_i = 2 L_i c_i)
 };
 
-/// The pieces J_Q_theta is made of (above): R, J_f_pose, K, g_i and h_i at the pose.
+/// The pieces J_Q_theta is made of (above) at the pose, with joint-to-joint lengths `rods` (L_i)
+/// and commanded ones `commanded` (c_i) [mm].
 template <bool RotationIdentities = false, class Scalar>
 void explicit_sensitivity_parts(const Geometry<Scalar>& geometry, const PoseTrig<Scalar>& trig, const Scalar& z,
+                                const Eigen::Matrix<Scalar, 3, 1>& rods, const Eigen::Matrix<Scalar, 3, 1>& commanded,
                                 ExplicitSensitivityParts<Scalar>& out) noexcept {
   using V3 = Eigen::Matrix<Scalar, 3, 1>;
   const PoseTrig<Scalar>& t = trig;
@@ -83,6 +87,10 @@ void explicit_sensitivity_parts(const Geometry<Scalar>& geometry, const PoseTrig
   J_Q_pose.col(2) = R.col(2);
   out.K = J_Q_pose * J_f_pose.inverse();
   out.R = R;
+  for (int i = 0; i < kRodCount; ++i) {
+    out.L[i] = rods[i];
+    out.Lc[i] = rods[i] * commanded[i];
+  }
 }
 
 /// J_Q_theta [mm per unit of theta_k] and J_f_pose = df/d(alpha, beta, z) [mm^2/rad, mm^2/rad,
@@ -110,7 +118,7 @@ void full_sensitivity_explicit(const Geometry<Scalar>& geometry, const PoseTrig<
                                Eigen::Matrix<Scalar, 3, 3>& J_f_pose) noexcept {
   using V3 = Eigen::Matrix<Scalar, 3, 1>;
   ExplicitSensitivityParts<Scalar> parts;
-  explicit_sensitivity_parts<RotationIdentities>(geometry, trig, z, parts);
+  explicit_sensitivity_parts<RotationIdentities>(geometry, trig, z, rods, commanded, parts);
   const Eigen::Matrix<Scalar, 3, 3>& K = parts.K;
   const Eigen::Matrix<Scalar, 3, 3>& R = parts.R;
   const V3* g = parts.g;
@@ -145,9 +153,7 @@ void full_sensitivity_explicit(const Geometry<Scalar>& geometry, const PoseTrig<
 /// term). The same function as `full_sensitivity_explicit`'s J_Q_theta times f; in doubles equal
 /// to rounding.
 template <class Scalar, class Nonzeros>
-Eigen::Matrix<Scalar, 3, 1> explicit_sensitivity_times(const ExplicitSensitivityParts<Scalar>& parts,
-                                                       const Eigen::Matrix<Scalar, 3, 1>& rods,
-                                                       const Eigen::Matrix<Scalar, 3, 1>& commanded, const Nonzeros& f) noexcept {
+Eigen::Matrix<Scalar, 3, 1> explicit_sensitivity_times(const ExplicitSensitivityParts<Scalar>& parts, const Nonzeros& f) noexcept {
   using V3 = Eigen::Matrix<Scalar, 3, 1>;
   V3 direct = V3::Zero();
   Scalar s[kRodCount] = {Scalar(0.0), Scalar(0.0), Scalar(0.0)};
@@ -169,12 +175,9 @@ Eigen::Matrix<Scalar, 3, 1> explicit_sensitivity_times(const ExplicitSensitivity
     } else if (p < parameter::rod_offset(0)) {
       for (int r = 0; r < 3; ++r) direct[r] += parts.R(r, p - parameter::tool(0)) * x;
     } else if (p < parameter::rod_scale(0)) {
-      const int i = p - parameter::rod_offset(0);
-      s[i] += rods[i] * (2.0 * x);
+      s[p - parameter::rod_offset(0)] += parts.L[p - parameter::rod_offset(0)] * (2.0 * x);
     } else {
-      const int i = p - parameter::rod_scale(0);
-      const Scalar L_c = rods[i] * commanded[i];
-      s[i] += L_c * (2.0 * x);
+      s[p - parameter::rod_scale(0)] += parts.Lc[p - parameter::rod_scale(0)] * (2.0 * x);
     }
   }
   return direct + parts.K.col(0) * s[0] + parts.K.col(1) * s[1] + parts.K.col(2) * s[2];
