@@ -1,12 +1,20 @@
 // Numerical edge cases, each with its expected status; the double paths never return NaN or
 // infinity, whatever they are given.
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <limits>
+#include <mutex>
 #include <random>
+#include <stdexcept>
+#include <thread>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
 #include "support/eigen_matchers.hpp"
+#include "tricept/support/parallel.hpp"
 #include "tricept/uncertainty.hpp"
 
 using namespace tricept;
@@ -209,5 +217,49 @@ TEST_CASE("Garbage in: statuses, never NaN or infinity out", "[edge][property]")
     check_contract(forward_kinematics(g, ik.rods, ik.pose));
     check_contract(sensitivity_autodiff(d, ik.pose, ik.rods));
     check_contract(sensitivity_paper(d, ik.pose, ik.rods));
+  }
+}
+
+TEST_CASE("parallel_for: every index once, the caller one of the threads, errors and cancel", "[edge][parallel]") {
+  SECTION("each index runs exactly once, on any number of threads") {
+    const int threads = GENERATE(1, 2, 3, 8);
+    std::vector<std::atomic<int>> runs(1000);
+    parallel_for(1000, threads, [&](int i) { runs[static_cast<std::size_t>(i)]++; });
+    for (const auto& r : runs) REQUIRE(r.load() == 1);
+  }
+  SECTION("two indices on two threads run at once, one of them on the calling thread") {
+    // Each index waits (up to 10 s) until both have started: with two threads they meet; the
+    // caller must be one of them (a loop that only waits on its workers fails here).
+    std::mutex m;
+    std::condition_variable cv;
+    int started = 0;
+    std::vector<std::thread::id> ran_on(2);
+    bool met = true;
+    parallel_for(2, 2, [&](int i) {
+      std::unique_lock<std::mutex> lock(m);
+      ran_on[static_cast<std::size_t>(i)] = std::this_thread::get_id();
+      ++started;
+      cv.notify_all();
+      met = cv.wait_for(lock, std::chrono::seconds(10), [&] { return started == 2; }) && met;
+    });
+    CHECK(met);
+    CHECK(ran_on[0] != ran_on[1]);
+    CHECK((ran_on[0] == std::this_thread::get_id() || ran_on[1] == std::this_thread::get_id()));
+  }
+  SECTION("an exception in any thread stops the loop and reaches the caller once all joined") {
+    std::atomic<int> after{0};
+    CHECK_THROWS_WITH(parallel_for(100000, 2,
+                                   [&](int i) {
+                                     if (i == 10) throw std::runtime_error("index 10");
+                                     if (i > 5000) ++after;
+                                   }),
+                      "index 10");
+    CHECK(after.load() < 100000 - 5001);  // stopped early, not run to the end
+  }
+  SECTION("a set cancel flag starts no index") {
+    std::atomic<bool> cancel{true};
+    std::atomic<int> runs{0};
+    parallel_for(100, 2, [&](int) { ++runs; }, &cancel);
+    CHECK(runs.load() == 0);
   }
 }
