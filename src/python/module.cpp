@@ -26,6 +26,8 @@
 #include "tricept/support/parallel.hpp"
 #include "tricept/version.hpp"
 
+#include "python/result_array.hpp"
+
 namespace py = pybind11;
 
 namespace tricept::python {
@@ -237,7 +239,7 @@ template <class T>
 struct PerPoint {
   PerPoint(const PointsIn& p) {
     if (!p.single) {
-      array = py::array_t<T>(static_cast<py::ssize_t>(p.n));
+      array = new_result_array<T>({static_cast<py::ssize_t>(p.n)});
       data = array.mutable_data();
     }
   }
@@ -261,8 +263,8 @@ void for_chunks(std::size_t n, int threads, Fn&& fn) {
   app::throw_if_interrupted();
 }
 
-/// A new, uninitialised float64 array.
-py::array_t<double> new_array(std::vector<py::ssize_t> shape) { return py::array_t<double>(shape); }
+/// A new, uninitialised float64 array (large ones on huge pages: result_array.hpp).
+py::array_t<double> new_array(const std::vector<py::ssize_t>& shape) { return new_result_array<double>(shape); }
 
 /// A status array's element type: the value of tricept::Status.
 using StatusCode = std::int8_t;
@@ -280,7 +282,7 @@ void put_pose(double* out, bool posed, const Pose<double>& pose) {
 py::tuple ik(const Machine& machine, const Points& Q, int threads) {
   const PointsIn p = points_in(Q, "ik");
   py::array_t<double> pose = new_array(dims(p, {3})), rods = new_array(dims(p, {3})), commanded = new_array(dims(p, {3}));
-  py::array_t<bool> in_stroke(dims(p, {3}));
+  py::array_t<bool> in_stroke = new_result_array<bool>(dims(p, {3}));
   PerPoint<StatusCode> status(p);
   double *pose_d = pose.mutable_data(), *rods_d = rods.mutable_data(), *cmd_d = commanded.mutable_data();
   bool* in_d = in_stroke.mutable_data();
@@ -311,7 +313,7 @@ py::tuple ik(const Machine& machine, const Points& Q, int threads) {
 py::tuple fk(const Machine& machine, const Points& lengths, int threads) {
   const PointsIn p = points_in(lengths, "fk");
   py::array_t<double> point = new_array(dims(p, {3})), pose = new_array(dims(p, {3}));
-  py::array_t<bool> in_stroke(dims(p, {3}));
+  py::array_t<bool> in_stroke = new_result_array<bool>(dims(p, {3}));
   PerPoint<StatusCode> status(p);
   PerPoint<std::int32_t> iterations(p);
   double *point_d = point.mutable_data(), *pose_d = pose.mutable_data();
@@ -478,7 +480,7 @@ py::tuple uncertainty(const Machine& machine, const Points& Q, const std::string
   py::array_t<double> U = new_array(dims(p, {3, 3})), u = new_array(dims(p, {3})), expanded = new_array(dims(p, {3}));
   py::array_t<double> rods = new_array(dims(p, {3}));
   PerPoint<double> largest(p), condition(p);
-  py::array_t<bool> in_stroke(dims(p, {3}));
+  py::array_t<bool> in_stroke = new_result_array<bool>(dims(p, {3}));
   PerPoint<StatusCode> status(p);
   py::object sensitivity = py::none();
   Wanted want;

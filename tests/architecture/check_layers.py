@@ -18,7 +18,7 @@ MAY_INCLUDE = {
     "report": {"report", "io"},
     "app": {"app", "io", "design", "report"},
     "cli": {"cli", "app", "io"},
-    "python": {"app", "io"},
+    "python": {"python", "app", "io"},
 }
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 breaches = []

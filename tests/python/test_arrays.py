@@ -236,3 +236,31 @@ def test_out_of_stroke_points_keep_their_values_and_nan_for_failed_masks_them(pa
     one = paper.uncertainty(Q[1], nan_for_failed=True)
     assert one.status == S.out_of_stroke and np.isnan(one.covariance).all()
     assert np.array_equal(paper.uncertainty(Q[0], nan_for_failed=True).covariance, r.covariance[0])
+
+
+def rss_bytes():
+    with open("/proc/self/status") as f:
+        return next(int(line.split()[1]) * 1024 for line in f if line.startswith("VmRSS:"))
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/self/status"), reason="Linux only: the huge-page mappings and /proc")
+def test_large_results_live_on_huge_page_mappings_released_with_them(paper):
+    # src/python/result_array.hpp: from 512 KB on, a result array sits at a 2 MB boundary on a
+    # mapping of its own that numpy's release of the array unmaps.
+    Q = cube_points(paper, 100000, 9)
+    U = paper.covariance(Q)
+    r = paper.uncertainty(Q)
+    for a in (U, r.covariance, r.standard_uncertainty, r.rods, r.largest_standard_uncertainty, r.condition_number):
+        assert a.nbytes >= 512 * 1024 and a.ctypes.data % (2 << 20) == 0
+        assert a.flags.c_contiguous and a.flags.writeable and a.dtype == np.float64
+    assert r.status.nbytes < 512 * 1024  # numpy's own allocator below the threshold
+    out = np.empty_like(U)
+    assert np.array_equal(U, paper.covariance(Q, out=out)) and np.array_equal(U, r.covariance)
+    U.fill(7.0)  # the caller's to write, and no other result's memory
+    assert (U == 7.0).all() and np.array_equal(out, r.covariance)
+    del U, r
+    # 60 calls of 16 MB of results each: without the unmap the process would grow by ~1 GB.
+    before = rss_bytes()
+    for _ in range(60):
+        paper.uncertainty(Q)
+    assert rss_bytes() - before < 64 << 20
