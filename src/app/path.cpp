@@ -338,6 +338,10 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
   const int threads = resolve_threads(o.threads);
   std::vector<PathPoint> chunk, next_chunk;
   std::vector<double> x, y, z;
+  // The rows of each piece of a chunk, and --by-line's rows: kept from chunk to chunk with their
+  // capacity (freed, 8 buffers of 0.45 MB a chunk went back to the system and faulted anew).
+  std::vector<std::string> text;
+  std::string lines;
   UncertaintyBatch result;
   const auto over_tolerance = [&](std::size_t i) { return over_tolerance_at(result, i, k, tol_mm); };
   Summary sum;
@@ -363,7 +367,8 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
     result.resize(n, inputs);
     // The chunk in `parts` pieces, one task each; every piece formats its own rows.
     const int parts = std::max(1, std::min<int>(threads * 4, static_cast<int>((n + 1023) / 1024)));
-    std::vector<std::string> text(static_cast<std::size_t>(parts));
+    text.resize(static_cast<std::size_t>(parts));
+    for (std::string& t : text) t.clear();
     parallel_for(parts, threads, [&](int part) {
       const std::size_t a = n * static_cast<std::size_t>(part) / static_cast<std::size_t>(parts);
       const std::size_t b = n * static_cast<std::size_t>(part + 1) / static_cast<std::size_t>(parts);
@@ -392,7 +397,7 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
     }
     for (const std::string& row : text) emit(row);
     // The summary (and --by-line's rows), in input order.
-    std::string lines;
+    lines.clear();
     for (std::size_t i = 0; i < n; ++i) {
       const bool over_i = over_tolerance(i);
       sum.add(chunk[i], result.status[i], result.largest[i], over_i);
