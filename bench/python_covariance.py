@@ -7,9 +7,11 @@ a call for one point.
 
 Prints medians (of 5 interleaved rounds; of 7 x 20000 calls for one point) and the ratios, all from this one
 run: the machine is shared, so only ratios within a run compare. The first call of the process is
-one sample (it runs before anything else of the module's).
+one sample (it runs before anything else of the module's); at the end the first call again in 9
+fresh processes, against numpy warm in processes of its own.
 """
 import statistics
+import subprocess
 import sys
 import time
 import timeit
@@ -28,11 +30,35 @@ def per_call_us(stmt, scope):
         1e6 * statistics.median(timeit.repeat(stmt, globals=scope, number=20000, repeat=7)) / 20000
 
 
+def cube_points(n):
+    rng = np.random.default_rng(7)
+    return np.column_stack([2 + rng.uniform(-79.3, 79.3, n), rng.uniform(-79.3, 79.3, n), 685 + rng.uniform(-79.3, 79.3, n)])
+
+
+def fresh_processes(mode, n, count=9):
+    """Times of `mode` ("first-call" or "numpy-alone"), each in a fresh process [s]."""
+    return [float(subprocess.run([sys.executable, __file__, str(n), "--" + mode], check=True, capture_output=True,
+                                 text=True).stdout) for _ in range(count)]
+
+
 def main():
     n = int(sys.argv[1]) if len(sys.argv) > 1 else 1_000_000
     m = tricept.Machine.paper()
-    rng = np.random.default_rng(7)
-    Q = np.column_stack([2 + rng.uniform(-79.3, 79.3, n), rng.uniform(-79.3, 79.3, n), 685 + rng.uniform(-79.3, 79.3, n)])
+    Q = cube_points(n)
+    if len(sys.argv) > 2:  # one measurement in this fresh process, printed in seconds
+        if sys.argv[2] == "--first-call":
+            t0 = time.perf_counter()
+            m.covariance(Q)
+        else:  # --numpy-alone: the median of 7 calls, nothing of the module's in between
+            ts = []
+            for _ in range(7):
+                t0 = time.perf_counter()
+                numpy_paper_uy.covariance(Q)
+                ts.append(time.perf_counter() - t0)
+            print(statistics.median(ts))
+            return
+        print(time.perf_counter() - t0)
+        return
     # The first call of this process on all the points (issue 33: "the first call included"):
     # one sample, so as noisy as the machine; compared below with numpy's warm median.
     t0 = time.perf_counter()
@@ -81,6 +107,14 @@ def main():
     print(f"U_y of {n} points, data/tricept-full.yaml, 2 threads, median of 5 interleaved rounds:")
     print(f"  route='full' (SIMD)      {1e9 * t_full / n:7.1f} ns a point")
     print(f"  route='autodiff'         {1e9 * t_auto / n:7.1f} ns a point  ({t_auto / t_full:.1f}x the SIMD route's time)")
+    # The first call of a process again, in 9 fresh processes, against numpy warm in a process of
+    # its own (numpy's time depends on what else the process allocated: glibc raises its mmap
+    # threshold once a large block is freed, and numpy's temporaries then reuse heap pages).
+    firsts, alone = fresh_processes("first-call", n), fresh_processes("numpy-alone", n, 3)
+    t_alone = statistics.median(alone)
+    print(f"fresh processes: numpy alone (median of 7 calls, 3 processes) {1e3 * t_alone:.1f} ms; Machine.covariance's first call"
+          f" (9 processes) median {1e3 * statistics.median(firsts):.1f} ms, {1e3 * min(firsts):.1f}-{1e3 * max(firsts):.1f}:"
+          f" {t_alone / statistics.median(firsts):.1f}x numpy")
     scope = {"m": m, "q": np.array([2.0, 0.0, 685.0]), "rods": np.array([709.9, 711.3, 711.3])}
     print("one point a call (best and median of 7 x 20000 calls):")
     for stmt in ("m.ik(q)", "m.covariance(q)", "m.uncertainty(q)", "m.fk(rods)", "m.ik([2.0, 0.0, 685.0])"):
