@@ -336,7 +336,13 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
   const int inputs = paper ? kPaperInputCount : config.model.size();
   const double k = o.coverage_factor, tol_mm = o.tolerance_um * 1e-3;
   const int threads = resolve_threads(o.threads);
-  std::vector<PathPoint> chunk, next_chunk;
+  std::vector<PathPoint> chunk;
+  // The chunk the reader's thread is filling, on a cache line of its own: beside this thread's
+  // vectors, every append's write of its end took their line away from this thread (false
+  // sharing: perf put a fifth of the run on that one load).
+  struct alignas(64) OwnLine {
+    std::vector<PathPoint> points;
+  } next_chunk;
   std::vector<double> x, y, z;
   // The rows of each piece of a chunk, and --by-line's rows: kept from chunk to chunk with their
   // capacity (freed, 8 buffers of 0.45 MB a chunk went back to the system and faulted anew).
@@ -353,7 +359,7 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
   LineRow line_row;                        // --by-line: the line being folded
   while (more) {
     throw_if_interrupted();
-    std::future<bool> reading = std::async(std::launch::async, [&] { return reader.next(next_chunk, kChunk); });
+    std::future<bool> reading = std::async(std::launch::async, [&] { return reader.next(next_chunk.points, kChunk); });
     if (o.skip_rapids) skip_rapids(chunk, pending_rapid, sum.skipped_rapids);
     const std::size_t n = chunk.size();
     x.resize(n);
@@ -369,6 +375,8 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
     const int parts = std::max(1, std::min<int>(threads * 4, static_cast<int>((n + 1023) / 1024)));
     text.resize(static_cast<std::size_t>(parts));
     for (std::string& t : text) t.clear();
+    // Read here, not by each piece: the reader's thread is writing the same object meanwhile.
+    const bool extra_columns = !reader.extra_header().empty();
     parallel_for(parts, threads, [&](int part) {
       const std::size_t a = n * static_cast<std::size_t>(part) / static_cast<std::size_t>(parts);
       const std::size_t b = n * static_cast<std::size_t>(part + 1) / static_cast<std::size_t>(parts);
@@ -385,7 +393,7 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
         paper_uncertainty_batch(*paper, config.U_x, P, v);
       else
         model_uncertainty_batch(config.model, P, v);
-      if (!o.by_line) append_rows(text[static_cast<std::size_t>(part)], chunk, result, a, b, k, tol_mm, !reader.extra_header().empty());
+      if (!o.by_line) append_rows(text[static_cast<std::size_t>(part)], chunk, result, a, b, k, tol_mm, extra_columns);
     });
     throw_if_interrupted();
     if (!header) {
@@ -411,7 +419,7 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
     }
     if (!lines.empty()) emit(lines);
     more = reading.get();
-    std::swap(chunk, next_chunk);
+    std::swap(chunk, next_chunk.points);
   }
   if (line_row.points > 0) {
     std::string last;

@@ -48,6 +48,19 @@ void PathReader::fail(const std::string& why, long column) const { reader_.fail(
 void PathReader::move_to(const double to[3], bool interpolated, std::string extra, bool rapid) {
   if (!std::isfinite(to[0]) || !std::isfinite(to[1]) || !std::isfinite(to[2]))
     fail("a coordinate beyond the range of doubles (after units and incremental moves)");
+  if (options_.densify <= 0.0 && queue_.empty() && out_ != nullptr && out_->size() < out_limit_) {
+    // What `next` would make of the queued move, without the queue.
+    PathPoint& p = out_->emplace_back();
+    p.x = to[0] + options_.work_offset[0];  // program -> machine frame
+    p.y = to[1] + options_.work_offset[1];
+    p.z = to[2] + options_.work_offset[2];
+    p.line = reader_.line();
+    p.interpolated = interpolated;
+    p.rapid = rapid;
+    p.extra = std::move(extra);
+    return;  // last_ is read only when densifying
+
+  }
   Target t;
   for (int k = 0; k < 3; ++k) t.to[k] = to[k] + options_.work_offset[k];  // program -> machine frame
   t.line = reader_.line();
@@ -59,6 +72,12 @@ void PathReader::move_to(const double to[3], bool interpolated, std::string extr
 
 bool PathReader::next(std::vector<PathPoint>& out, std::size_t max_points) {
   out.clear();
+  out_ = &out;
+  out_limit_ = max_points;
+  struct Release {  // no pointer to the chunk kept past the call
+    PathReader& r;
+    ~Release() { r.out_ = nullptr; }
+  } release{*this};
   std::string_view line;
   while (out.size() < max_points) {
     if (step_ < steps_) {  // the segment being densified: its next point

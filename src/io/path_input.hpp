@@ -72,7 +72,10 @@ class PathReader {
 
   PathReaderOptions options_;
   LineReader reader_;
+  /// The chunk `next` is filling and its size limit: a move goes straight into it when nothing
+  /// is queued and it is not densified (a CSV row's point: no queue entry, no second move).
   std::vector<PathPoint>* out_ = nullptr;
+  std::size_t out_limit_ = 0;
   // CSV
   bool header_done_ = false;
   std::size_t fields_ = 0;
