@@ -333,7 +333,6 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
   };
 
   const std::optional<CircularDesign> paper = closed_form_design(config);
-  const int inputs = paper ? kPaperInputCount : config.model.size();
   const double k = o.coverage_factor, tol_mm = o.tolerance_um * 1e-3;
   const int threads = resolve_threads(o.threads);
   std::vector<PathPoint> chunk;
@@ -370,7 +369,7 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
       y[i] = chunk[i].y;
       z[i] = chunk[i].z;
     }
-    result.resize(n, inputs);
+    result.resize(n, 0);  // no sensitivities: the rows do not show A (5.5 MB to zero and fault in)
     // The chunk in `parts` pieces, one task each; every piece formats its own rows.
     const int parts = std::max(1, std::min<int>(threads * 4, static_cast<int>((n + 1023) / 1024)));
     text.resize(static_cast<std::size_t>(parts));

@@ -6,6 +6,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <string>
 #include <vector>
@@ -42,6 +43,14 @@ std::string exact_number(double value);
 /// product rounds up to ...0.5), and for |x| >= 9e11, std::to_chars decides. The sign of a
 /// negative x that rounds to zero is kept (-0.00004: "-0.0000"), as std::to_chars keeps it.
 inline char* fixed4(char* p, double x) {
+  // "00" "01" ... "99": two digits a copy.
+  static constexpr char kPairs[] =
+      "00010203040506070809101112131415161718192021222324252627282930313233343536373839404142434445464748495051525354555657585960616263646566676869"
+      "707172737475767778798081828384858687888990919293949596979899";
+  const auto pair = [](char* w, unsigned v) {
+    std::memcpy(w, kPairs + 2 * v, 2);
+    return w + 2;
+  };
   const double scaled = x * 1e4;
   const double a = std::abs(scaled);
   if (!(a < 9e15)) return std::to_chars(p, p + 400, x, std::chars_format::fixed, 4).ptr;
@@ -52,28 +61,27 @@ inline char* fixed4(char* p, double x) {
   if (std::abs(frac - 0.5) <= 4.5e-16 * a) return std::to_chars(p, p + 400, x, std::chars_format::fixed, 4).ptr;
   const unsigned long long u = whole + (frac > 0.5 ? 1 : 0);
   if (std::signbit(x)) *p++ = '-';
-  // The integer part: below 10^4 (a toolpath's millimetres and micrometres) digit by digit.
+  // The integer part: below 10^4 (a toolpath's millimetres and micrometres) two digits a copy.
   const unsigned long long i = u / 10000;
-  if (i < 10) {
-    *p++ = static_cast<char>('0' + i);
-  } else if (i < 100) {
-    p[0] = static_cast<char>('0' + i / 10), p[1] = static_cast<char>('0' + i % 10);
-    p += 2;
-  } else if (i < 1000) {
-    p[0] = static_cast<char>('0' + i / 100), p[1] = static_cast<char>('0' + i / 10 % 10), p[2] = static_cast<char>('0' + i % 10);
-    p += 3;
+  const auto f = static_cast<unsigned>(u - i * 10000);
+  if (i < 100) {
+    if (i < 10)
+      *p++ = static_cast<char>('0' + i);
+    else
+      p = pair(p, static_cast<unsigned>(i));
+  } else if (i < 10000) {
+    const auto hi = static_cast<unsigned>(i / 100);
+    if (hi < 10)
+      *p++ = static_cast<char>('0' + hi);
+    else
+      p = pair(p, hi);
+    p = pair(p, static_cast<unsigned>(i % 100));
   } else {
     p = std::to_chars(p, p + 24, i).ptr;
   }
-  unsigned f = static_cast<unsigned>(u % 10000);
-  p[0] = '.';
-  p[4] = static_cast<char>('0' + f % 10);
-  f /= 10;
-  p[3] = static_cast<char>('0' + f % 10);
-  f /= 10;
-  p[2] = static_cast<char>('0' + f % 10);
-  p[1] = static_cast<char>('0' + f / 10);
-  return p + 5;
+  *p++ = '.';
+  p = pair(p, f / 100);
+  return pair(p, f % 100);
 }
 
 /// JSON of a matrix as nested arrays, row-major; of a vector as a flat array.

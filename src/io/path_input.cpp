@@ -57,7 +57,7 @@ void PathReader::move_to(const double to[3], bool interpolated, std::string extr
     p.line = reader_.line();
     p.interpolated = interpolated;
     p.rapid = rapid;
-    p.extra = std::move(extra);
+    if (!extra.empty()) p.extra = std::move(extra);
     return;  // last_ is read only when densifying
 
   }
