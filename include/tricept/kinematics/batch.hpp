@@ -164,22 +164,37 @@ InverseLanes<Arch> inverse_lanes(const Geometry<simd::Batch<Arch>>& geometry, bo
   return out;
 }
 
-/// The status of each lane, as the scalar path gives it (the failures in its order: invalid
-/// input, then unreachable, then singular). Chosen by selects, not by a branch a lane: a
-/// toolpath's lanes mix ok and out_of_stroke, and the branches were mispredicted (8 % of the
-/// batch IK's profile).
+/// The status of each lane as the scalar path gives it, as a batch of the codes
+/// (static_cast<int>(Status)): the failures in its order (invalid input, then unreachable, then
+/// singular), else ok or out_of_stroke. Chosen by selects, not by a branch a lane: a toolpath's
+/// lanes mix ok and out_of_stroke, and those branches were mispredicted (8 % of the batch IK's
+/// profile).
+template <class Arch>
+simd::Batch<Arch> status_code(Status s) noexcept {
+  return simd::Batch<Arch>(static_cast<double>(static_cast<int>(s)));
+}
+template <class Arch>
+simd::Batch<Arch> lane_status_codes(const InverseLanes<Arch>& lanes) noexcept {
+  using B = simd::Batch<Arch>;
+  B c = xsimd::select(lanes.in_stroke[0] && lanes.in_stroke[1] && lanes.in_stroke[2], status_code<Arch>(Status::ok),
+                      status_code<Arch>(Status::out_of_stroke));
+  c = xsimd::select(lanes.singular, status_code<Arch>(Status::singular), c);
+  c = xsimd::select(lanes.unreachable, status_code<Arch>(Status::unreachable), c);
+  return xsimd::select(lanes.invalid, status_code<Arch>(Status::invalid_input), c);
+}
+
+/// Writes lanes [0, n) of status codes (lane_status_codes) as statuses.
+template <class Arch>
+void store_statuses(const simd::Batch<Arch>& codes, Status* status, std::size_t n) noexcept {
+  alignas(64) double c[simd::Batch<Arch>::size];
+  codes.store_aligned(c);
+  for (std::size_t k = 0; k < n; ++k) status[k] = static_cast<Status>(static_cast<int>(c[k]));
+}
+
+/// The status of each lane, as the scalar path gives it.
 template <class Arch>
 void lane_statuses(const InverseLanes<Arch>& lanes, Status* status, std::size_t n) noexcept {
-  using B = simd::Batch<Arch>;
-  constexpr std::size_t W = B::size;
-  const auto code = [](Status s) { return B(static_cast<double>(static_cast<int>(s))); };
-  B c = xsimd::select(lanes.in_stroke[0] && lanes.in_stroke[1] && lanes.in_stroke[2], code(Status::ok), code(Status::out_of_stroke));
-  c = xsimd::select(lanes.singular, code(Status::singular), c);
-  c = xsimd::select(lanes.unreachable, code(Status::unreachable), c);
-  c = xsimd::select(lanes.invalid, code(Status::invalid_input), c);
-  alignas(64) double codes[W];
-  c.store_aligned(codes);
-  for (std::size_t k = 0; k < n; ++k) status[k] = static_cast<Status>(static_cast<int>(codes[k]));
+  store_statuses<Arch>(lane_status_codes(lanes), status, n);
 }
 
 /// The in-stroke bits of each lane.

@@ -196,18 +196,13 @@ void store_uncertainty_lanes(const InverseLanes<Arch>& ik, const simd::Mask<Arch
                              const simd::Batch<Arch>& kappa, const UncertaintyBatchView& out, std::size_t at,
                              std::size_t n) noexcept {
   using B = simd::Batch<Arch>;
-  constexpr std::size_t W = B::size;
   const B zero(0.0);
-  Status* status = out.status.data() + at;
-  lane_statuses(ik, status, n);
-  bool sing[W], over[W], illc[W];
-  simd::store_mask(singular, sing);
-  simd::store_mask(overflow, over);
-  simd::store_mask(ill, illc);
-  for (std::size_t k = 0; k < n; ++k)
-    if (sing[k]) status[k] = Status::singular;
-    else if (over[k]) status[k] = Status::invalid_input;
-    else if (illc[k]) status[k] = Status::ill_conditioned;
+  // The sensitivity's verdicts over the kinematics' (each set only where the pose is), by
+  // precedence: singular, then overflow, then ill-conditioned.
+  B codes = xsimd::select(ill, status_code<Arch>(Status::ill_conditioned), lane_status_codes(ik));
+  codes = xsimd::select(overflow, status_code<Arch>(Status::invalid_input), codes);
+  codes = xsimd::select(singular, status_code<Arch>(Status::singular), codes);
+  store_statuses<Arch>(codes, out.status.data() + at, n);
   for (int i = 0; i < kRodCount; ++i) put<Arch>(out.rods[i], at, n, ik.rods[i]);
   if (!out.in_stroke.empty()) lane_in_stroke(ik, out.in_stroke.data() + at, n);
   for (int e = 0; e < 6; ++e)
