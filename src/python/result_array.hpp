@@ -10,13 +10,15 @@
 // aligned to 2 MB, so most of such an array still faults page by page. The same 7.2 MB at a 2 MB
 // boundary with MADV_HUGEPAGE: 0.35-0.65 ms (a C++ loop writing a byte a page, fresh processes).
 //
-// The mapping is released (munmap) when numpy frees the array: the array's base is a capsule
-// that owns it. Small arrays (under 512 KB) and other systems keep numpy's allocator.
+// When numpy frees the array (its base is a capsule that owns the mapping) the mapping goes to
+// a small cache for the next result of its length (MappingCache), or is unmapped. Small arrays
+// (under 512 KB) and other systems keep numpy's allocator.
 #include <pybind11/numpy.h>
 
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <new>
 #include <vector>
 
@@ -60,8 +62,60 @@ inline ResultMapping map_result(std::size_t length) {
 }
 #endif
 
+/// Mappings of freed results, kept for the next result of the same length: a fresh huge page is
+/// zeroed by the kernel on its first touch (`clear_page_erms` was 15 % of a loop of `uncertainty`
+/// calls on 10^5 points, 24 MB of results a call), a kept one is not. At most kCachedBytes are
+/// kept, the oldest unmapped first; the cache is never destroyed (numpy may free arrays during
+/// the interpreter's exit, after static destructors).
+class MappingCache {
+ public:
+  static constexpr std::size_t kCachedBytes = std::size_t{32} << 20;
+  static MappingCache& instance() {
+    static MappingCache* cache = new MappingCache;
+    return *cache;
+  }
+  /// A kept mapping of exactly `length` bytes, the most recent, or a new one.
+  ResultMapping take(std::size_t length) {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      for (std::size_t k = kept_.size(); k-- > 0;)
+        if (kept_[k].length == length) {
+          const ResultMapping m = kept_[k];
+          kept_.erase(kept_.begin() + static_cast<std::ptrdiff_t>(k));
+          bytes_ -= length;
+          return m;
+        }
+    }
+    return map_result(length);
+  }
+  /// Keeps `m` for a later result, or unmaps it (and whatever is oldest beyond the bound).
+  void give(const ResultMapping& m) {
+    std::vector<ResultMapping> evicted;
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (m.length > kCachedBytes) {
+        evicted.push_back(m);
+      } else {
+        kept_.push_back(m);
+        bytes_ += m.length;
+        while (bytes_ > kCachedBytes) {
+          evicted.push_back(kept_.front());
+          bytes_ -= kept_.front().length;
+          kept_.erase(kept_.begin());
+        }
+      }
+    }
+    for (const ResultMapping& e : evicted) munmap(e.base, e.length);
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<ResultMapping> kept_;  ///< the oldest first
+  std::size_t bytes_ = 0;
+};
+
 /// A new, uninitialised C-order array of `shape`; from 512 KB on (Linux) on a mapping of its own
-/// (above), released when the array is.
+/// (above, kept in MappingCache when numpy frees the array).
 template <class T>
 pyb::array_t<T> new_result_array(const std::vector<pyb::ssize_t>& shape) {
 #if defined(__linux__)
@@ -69,18 +123,18 @@ pyb::array_t<T> new_result_array(const std::vector<pyb::ssize_t>& shape) {
   for (const pyb::ssize_t d : shape) count *= static_cast<std::size_t>(d);
   const std::size_t bytes = count * sizeof(T);
   if (bytes >= kOwnMappingBytes) {
-    const ResultMapping m = map_result(round_up(bytes, kHugePageBytes));
+    const ResultMapping m = MappingCache::instance().take(round_up(bytes, kHugePageBytes));
     pyb::capsule owner;
     try {
       auto held = std::make_unique<ResultMapping>(m);
       owner = pyb::capsule(held.get(), [](void* p) {
         const auto* mapping = static_cast<const ResultMapping*>(p);
-        munmap(mapping->base, mapping->length);
+        MappingCache::instance().give(*mapping);
         delete mapping;
       });
       held.release();  // the capsule's now
     } catch (...) {
-      munmap(m.base, m.length);
+      MappingCache::instance().give(m);
       throw;
     }
     return pyb::array_t<T>(shape, static_cast<T*>(m.base), owner);

@@ -246,7 +246,7 @@ def rss_bytes():
 @pytest.mark.skipif(not os.path.exists("/proc/self/status"), reason="Linux only: the huge-page mappings and /proc")
 def test_large_results_live_on_huge_page_mappings_released_with_them(paper):
     # src/python/result_array.hpp: from 512 KB on, a result array sits at a 2 MB boundary on a
-    # mapping of its own that numpy's release of the array unmaps.
+    # mapping of its own, which numpy's release of the array hands to a bounded cache.
     Q = cube_points(paper, 100000, 9)
     U = paper.covariance(Q)
     r = paper.uncertainty(Q)
@@ -258,8 +258,13 @@ def test_large_results_live_on_huge_page_mappings_released_with_them(paper):
     assert np.array_equal(U, paper.covariance(Q, out=out)) and np.array_equal(U, r.covariance)
     U.fill(7.0)  # the caller's to write, and no other result's memory
     assert (U == 7.0).all() and np.array_equal(out, r.covariance)
-    del U, r
-    # 60 calls of 16 MB of results each: without the unmap the process would grow by ~1 GB.
+    # A freed result's mapping serves the next result of its length (not zeroed again).
+    address = U.ctypes.data
+    del U
+    assert paper.covariance(Q).ctypes.data == address
+    del r
+    # 60 calls of 24 MB of results each: without the cache's bound or the unmap the process
+    # would grow by ~1.4 GB.
     before = rss_bytes()
     for _ in range(60):
         paper.uncertainty(Q)
