@@ -140,28 +140,39 @@ struct CertifyMidpoint {
   std::array<Interval, 3> delta;
 };
 
+/// The intersection of two enclosures of one quantity; an unbounded or NaN one (a division by an
+/// interval around zero) gives way to the other.
+inline Interval intersect_valid(const Interval& a, const Interval& b) noexcept {
+  const bool a_ok = a.valid(), b_ok = b.valid();
+  return a_ok && b_ok ? intersect(a, b) : a_ok ? a : b_ok ? b : Interval::entire();
+}
+
+/// Taylor's theorem for x's gradient over a box: g_k(m) + H(B)_k delta, from the gradient at the
+/// box's midpoint m (`at_m`) and x's Hessian enclosure over the box (`over`), delta = B - m.
+inline Interval taylor_gradient(const IntervalJet2& over, const IntervalJet& at_m, const std::array<Interval, 3>& delta, int k) noexcept {
+  Interval g = at_m.v[k];
+  for (int l = 0; l < 3; ++l) g += over.hessian(k, l) * delta[static_cast<std::size_t>(l)];
+  return g;
+}
+
 /// x over a box (value, gradient and Hessian enclosures, `IntervalJet2`) intersected with what
 /// Taylor's theorem gives from its value and gradient at the midpoint, `at_m`, and x's own
 /// Hessian enclosure H(B): x(Q) in x(m) + g(m) delta + 1/2 delta^T H(B) delta and g(Q) in g(m) +
 /// H(B) delta. The natural extension's value and gradient lose every cancellation of their
 /// terms (first order in the box); these forms only meet it through H(B), times delta^2 or delta.
-/// (`enclose_with` applies the same forms to the quantities, with the mean-value form too.)
+/// (`enclose_with` applies the same forms to the quantities, with the mean-value form too; its
+/// sum is associated as linear part plus remainder, this one term by term, and the certified
+/// outputs are pinned to both roundings.)
 inline IntervalJet2 taylor_tightened(const IntervalJet2& x, const IntervalJet& at_m, const std::array<Interval, 3>& delta) noexcept {
-  const auto pick = [](const Interval& a, const Interval& b) {
-    const bool a_ok = a.valid(), b_ok = b.valid();
-    return a_ok && b_ok ? intersect(a, b) : a_ok ? a : b_ok ? b : Interval::entire();
-  };
   IntervalJet2 out = x;
   Interval value = at_m.a;
   for (int k = 0; k < 3; ++k) {
-    Interval gk = at_m.v[k];
-    for (int l = 0; l < 3; ++l) gk += x.hessian(k, l) * delta[l];
-    out.g[k] = pick(x.g[k], gk);
+    out.g[k] = intersect_valid(x.g[k], taylor_gradient(x, at_m, delta, k));
     value += at_m.v[k] * delta[k];
     value += Interval(0.5) * x.hessian(k, k) * Interval(0.0, (delta[k] * delta[k]).hi());
     for (int l = k + 1; l < 3; ++l) value += x.hessian(k, l) * (delta[k] * delta[l]);
   }
-  out.a = pick(x.a, value);
+  out.a = intersect_valid(x.a, value);
   return out;
 }
 
@@ -375,30 +386,22 @@ BoxEnclosure enclose_with(const Quantities& f, const Box& box) {
   out.half_width = 0.5 * (box.hi - box.lo);
   std::array<Interval, 3> delta2;  // [0, r_k^2]
   for (int k = 0; k < 3; ++k) delta2[k] = Interval(0.0, (delta[k] * delta[k]).hi());
-  const auto pick = [](const Interval& a, const Interval& b) {
-    const bool a_ok = a.valid(), b_ok = b.valid();
-    return a_ok && b_ok ? intersect(a, b) : a_ok ? a : b_ok ? b : Interval::entire();
-  };
   for (int q = 0; q < kCertifyQuantityCount; ++q) {
     const IntervalJet2& F = over[static_cast<std::size_t>(q)];
     const IntervalJet& fm = at_mid[static_cast<std::size_t>(q)];
-    std::array<Interval, 3> g;
     Interval mv = fm.a, taylor = fm.a, remainder(0.0);
     for (int k = 0; k < 3; ++k) {
-      Interval gk = fm.v[k];
-      for (int l = 0; l < 3; ++l) gk += F.hessian(k, l) * delta[l];
-      g[k] = pick(F.g[k], gk);
-      mv += g[k] * delta[k];
+      const Interval g = intersect_valid(F.g[k], taylor_gradient(F, fm, delta, k));
+      mv += g * delta[k];
       taylor += fm.v[k] * delta[k];
       remainder += Interval(0.5) * F.hessian(k, k) * delta2[k];
       for (int l = k + 1; l < 3; ++l) remainder += F.hessian(k, l) * (delta[k] * delta[l]);
       out.grows_towards_upper[static_cast<std::size_t>(q)][static_cast<std::size_t>(k)] = fm.v[k].mid() > 0.0;
-      out.gradient[static_cast<std::size_t>(q)][static_cast<std::size_t>(k)] = g[k];
+      out.gradient[static_cast<std::size_t>(q)][static_cast<std::size_t>(k)] = g;
     }
     taylor += remainder;
-    // Each contains the quantity's range; an unbounded or NaN one (a division by an interval
-    // around zero) gives way to the others.
-    out.value[static_cast<std::size_t>(q)] = pick(pick(F.a, mv), taylor);
+    // Each contains the quantity's range.
+    out.value[static_cast<std::size_t>(q)] = intersect_valid(intersect_valid(F.a, mv), taylor);
     if (q >= kCertifyUyOffset && q < kCertifyUyOffset + 6) {
       const std::size_t e = static_cast<std::size_t>(q - kCertifyUyOffset);
       out.U_mid[e] = fm.a;

@@ -164,15 +164,16 @@ InverseLanes<Arch> inverse_lanes(const Geometry<simd::Batch<Arch>>& geometry, bo
   return out;
 }
 
-/// The status of each lane as the scalar path gives it, as a batch of the codes
-/// (static_cast<int>(Status)): the failures in its order (invalid input, then unreachable, then
-/// singular), else ok or out_of_stroke. Chosen by selects, not by a branch a lane: a toolpath's
-/// lanes mix ok and out_of_stroke, and those branches were mispredicted (8 % of the batch IK's
-/// profile).
+/// A status as a lane's code, static_cast<int>(Status), in every lane.
 template <class Arch>
 simd::Batch<Arch> status_code(Status s) noexcept {
   return simd::Batch<Arch>(static_cast<double>(static_cast<int>(s)));
 }
+
+/// The status of each lane as the scalar path gives it, as a batch of codes: the failures in its
+/// order (invalid input, then unreachable, then singular), else ok or out_of_stroke. Chosen by
+/// selects, not by a branch a lane: a toolpath's lanes mix ok and out_of_stroke, and those
+/// branches were mispredicted (8 % of the batch IK's profile).
 template <class Arch>
 simd::Batch<Arch> lane_status_codes(const InverseLanes<Arch>& lanes) noexcept {
   using B = simd::Batch<Arch>;
