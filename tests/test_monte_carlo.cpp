@@ -127,6 +127,22 @@ TEST_CASE("TrialRng::below: every value of {0..n-1}, equally often, never n (the
   CHECK(above_half < 1100);
 }
 
+TEST_CASE("TrialRng::uniform3 and normal3: three draws in one order whatever the compiler (z first)", "[mc][random]") {
+  // A vector built as Vector3d(uniform(), uniform(), uniform()) took its draws in the order the
+  // compiler chose for the arguments: GCC last to first, Clang first to last, so a seeded simulate
+  // gave other measurements under Clang. The order is now fixed, GCC's.
+  TrialRng a(7, 3), b(7, 3);
+  const Eigen::Vector3d u = a.uniform3();
+  const double uz = b.uniform(), uy = b.uniform(), ux = b.uniform();
+  CHECK(u == Eigen::Vector3d(ux, uy, uz));
+  const Eigen::Vector3d n1 = a.normal3(), n2 = a.normal3();  // the Box-Muller spare crosses vectors
+  const double z1 = b.normal(), y1 = b.normal(), x1 = b.normal();
+  const double z2 = b.normal(), y2 = b.normal(), x2 = b.normal();
+  CHECK(n1 == Eigen::Vector3d(x1, y1, z1));
+  CHECK(n2 == Eigen::Vector3d(x2, y2, z2));
+  CHECK(a.next() == b.next());
+}
+
 TEST_CASE("Coverage factors, chi-square quantile, ellipsoid, numerical tolerance", "[mc][coverage]") {
   CHECK(normal_coverage_factor(0.95) == Approx(1.959963984540054).epsilon(1e-13));
   CHECK(normal_coverage_factor(0.99) == Approx(2.5758293035489).epsilon(1e-12));

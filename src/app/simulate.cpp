@@ -72,7 +72,7 @@ std::string iso9283_cycles(const Config& nominal, const Config& truth, const Sim
       if (fk.status != Status::ok && fk.status != Status::out_of_stroke)
         throw KinematicsError(format("simulate --iso9283: the true machine has no pose at P%d, cycle %d (%s)", k + 1, j + 1,
                                      std::string(to_string(fk.status)).c_str()));
-      Eigen::Vector3d x = fk.point + o.noise * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal());
+      Eigen::Vector3d x = fk.point + o.noise * rng.normal3();
       if (instrument) x = R * x + registration.tail<3>();
       text += format("P%d,%d,%.9f,%.9f,%.9f\n", k + 1, j + 1, x[0], x[1], x[2]);
     }

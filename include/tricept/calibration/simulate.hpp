@@ -65,7 +65,7 @@ inline std::vector<Eigen::Vector3d> random_points_in_cube(const Cube& cube, int 
   std::vector<Eigen::Vector3d> out;
   for (int k = 0; k < count; ++k) {
     TrialRng rng(seed, static_cast<std::uint64_t>(k));
-    Eigen::Vector3d u(rng.uniform(), rng.uniform(), rng.uniform());
+    const Eigen::Vector3d u = rng.uniform3();
     out.push_back(cube.center + cube.side * (u - Eigen::Vector3d::Constant(0.5)));
   }
   return out;
@@ -117,12 +117,12 @@ inline SimulationResult simulate_measurements(const Geometry<double>& nominal, c
       }
       m.has_covariance = true;
       const Eigen::LLT<Eigen::Matrix3d> llt(m.covariance);
-      const Eigen::Vector3d z(rng.normal(), rng.normal(), rng.normal());
+      const Eigen::Vector3d z = rng.normal3();
       y += llt.matrixL() * z;
       m.sigma = m.covariance.diagonal().cwiseSqrt();
       const bool gross = rng.uniform() < options.outlier_fraction;
       if (gross) {
-        Eigen::Vector3d d(rng.normal(), rng.normal(), rng.normal());
+        const Eigen::Vector3d d = rng.normal3();
         y += options.outlier_sigmas * std::sqrt(m.covariance.trace() / 3.0) * d.normalized();
       }
       out.outlier.push_back(gross ? 1 : 0);
@@ -130,7 +130,7 @@ inline SimulationResult simulate_measurements(const Geometry<double>& nominal, c
       for (int i = 0; i < 3; ++i) y[i] += options.noise_mm * rng.normal();
       const bool gross = rng.uniform() < options.outlier_fraction;
       if (gross) {
-        Eigen::Vector3d d(rng.normal(), rng.normal(), rng.normal());
+        const Eigen::Vector3d d = rng.normal3();
         y += options.outlier_sigmas * options.noise_mm * d.normalized();
       }
       if (instrument) y = R * y + options.registration.tail<3>();

@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <numbers>
 
+#include <Eigen/Core>
+
 #include "tricept/uncertainty/type_b.hpp"
 
 namespace tricept {
@@ -66,6 +68,21 @@ class TrialRng {
     spare_ = r * std::sin(t);
     has_spare_ = true;
     return r * std::cos(t);
+  }
+  /// Three uniform draws as a vector (x, y, z), drawn in a fixed order: z first, then y, then x.
+  /// C++ leaves the order of a call's arguments open, and `Vector3d(uniform(), uniform(),
+  /// uniform())` gave other points under Clang than under GCC; this is GCC's order, the one the
+  /// documented outputs were made with.
+  Eigen::Vector3d uniform3() noexcept {
+    const double z = uniform();
+    const double y = uniform();
+    return {uniform(), y, z};
+  }
+  /// Three standard normal draws as (x, y, z), in uniform3's order (z first).
+  Eigen::Vector3d normal3() noexcept {
+    const double z = normal();
+    const double y = normal();
+    return {normal(), y, z};
   }
 
  private:
