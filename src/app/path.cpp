@@ -156,7 +156,7 @@ struct LineRow {
       w = put(w, ",,,,,");
     }
     *w++ = '\n';
-    s.append(row, w);
+    s.append(row, static_cast<std::size_t>(w - row));
   }
 };
 
@@ -194,7 +194,9 @@ void append_rows(std::string& s, const std::vector<PathPoint>& chunk, const Unce
   const std::size_t m = b - a;
   s.reserve(m * 110);
   // Each row's fixed part in a buffer large enough for 12 numbers of 400 characters, then
-  // one append (the pass-through columns separately: a line may be 1 MB).
+  // one append (the pass-through columns separately: a line may be 1 MB). Appended as pointer
+  // and length: libstdc++'s append(first, last) goes through replace(), which Clang calls
+  // out of line for every row.
   char row[6144];
   for (std::size_t i = a; i < b; ++i) {
     const PathPoint& p = chunk[i];
@@ -224,12 +226,12 @@ void append_rows(std::string& s, const std::vector<PathPoint>& chunk, const Unce
     *w++ = p.interpolated ? '1' : '0';
     if (extra) {
       *w++ = ',';
-      s.append(row, w);
+      s.append(row, static_cast<std::size_t>(w - row));
       s += p.extra;
       s += '\n';
     } else {
       *w++ = '\n';
-      s.append(row, w);
+      s.append(row, static_cast<std::size_t>(w - row));
     }
   }
 }

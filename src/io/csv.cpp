@@ -67,7 +67,10 @@ void split_csv(std::string_view line, std::vector<std::string_view>& fields, std
   std::size_t start = 0;
   while (true) {
     const std::size_t c = line.find(',', start);
-    fields.push_back(line.substr(start, c == std::string_view::npos ? std::string_view::npos : c - start));
+    // Built in place from its pointer and length: Clang built a pushed string_view on the stack
+    // as two 8-byte stores and copied it with one 16-byte load, which the store buffer cannot
+    // forward (a stall on every field: a third of `path`'s profile).
+    fields.emplace_back(line.data() + start, (c == std::string_view::npos ? line.size() : c) - start);
     if (columns) columns->push_back(static_cast<long>(start) + 1);
     if (c == std::string_view::npos) break;
     start = c + 1;
