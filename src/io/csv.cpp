@@ -1,6 +1,7 @@
 // The line reader and the CSV splitter (csv.hpp).
 #include "io/csv.hpp"
 
+#include <algorithm>
 #include <cstring>
 
 #include "io/errors.hpp"
@@ -62,17 +63,22 @@ bool LineReader::next(std::string_view& line) {
 }
 
 void split_csv(std::string_view line, std::vector<std::string_view>& fields, std::vector<long>* columns) {
-  fields.clear();
-  if (columns) columns->clear();
+  // The fields counted first, then written by index into vectors that keep their capacity from
+  // line to line: no capacity check and no reload of the vector's end for each field (a push_back
+  // a field was a third of path's reader under Clang, which reloaded the end after every store).
+  const std::size_t n = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+  fields.resize(n);
+  std::string_view* f = fields.data();
+  long* col = nullptr;
+  if (columns) {
+    columns->resize(n);
+    col = columns->data();
+  }
   std::size_t start = 0;
-  while (true) {
-    const std::size_t c = line.find(',', start);
-    // Built in place from its pointer and length: Clang built a pushed string_view on the stack
-    // as two 8-byte stores and copied it with one 16-byte load, which the store buffer cannot
-    // forward (a stall on every field: a third of `path`'s profile).
-    fields.emplace_back(line.data() + start, (c == std::string_view::npos ? line.size() : c) - start);
-    if (columns) columns->push_back(static_cast<long>(start) + 1);
-    if (c == std::string_view::npos) break;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t c = k + 1 < n ? line.find(',', start) : line.size();
+    f[k] = std::string_view(line.data() + start, c - start);
+    if (col) col[k] = static_cast<long>(start) + 1;
     start = c + 1;
   }
 }
