@@ -80,6 +80,22 @@ add_test(NAME consumer_find_package
 # The longest test (it configures and builds a project): started first, so that it overlaps the
 # others instead of ending the run alone.
 set_tests_properties(consumer_find_package PROPERTIES COST 10000)
+# The same package from a project built with the other compiler (GCC for a Clang build, the
+# README's, and Clang for a GCC one): a controller or an analysis tool is compiled with whatever
+# its own project uses, and the package's headers and its static library must serve both.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  find_program(TRICEPT_OTHER_CXX NAMES g++ DOC "The other compiler of the consumer test")
+elseif(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  find_program(TRICEPT_OTHER_CXX NAMES clang++ DOC "The other compiler of the consumer test")
+endif()
+if(TRICEPT_OTHER_CXX)
+  add_test(NAME consumer_other_compiler
+    COMMAND ${CMAKE_COMMAND}
+      -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-other-work -DGENERATOR=${CMAKE_GENERATOR}
+      -DCXX=${TRICEPT_OTHER_CXX} -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+  set_tests_properties(consumer_other_compiler PROPERTIES COST 9000)
+endif()
 
 # The Python module's tests (pytest, tests/python), one ctest entry per file so that they run
 # beside the others, and the example script; registered when the interpreter has numpy and

@@ -70,7 +70,12 @@ MODULE_DESCRIPTION("Tricept kinematics (3 telescopic rods and a passive central 
 
 KINEMATICS_TYPE kinematicsType() { return KINEMATICS_BOTH; }
 
+// LinuxCNC's macro defines a function that ignores its argument: Clang warns about it in this
+// file (GCC does not, the macro being a system header's).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-parameter"
 KINS_NOT_SWITCHABLE
+#pragma GCC diagnostic pop
 
 int kinematicsInverse(const EmcPose* world, double* joints, const KINEMATICS_INVERSE_FLAGS* /*iflags*/,
                       KINEMATICS_FORWARD_FLAGS* /*fflags*/) {
