@@ -128,14 +128,20 @@ endif()
 
 # The architecture's rules (docs/architecture.md): includes run one way between the folders of
 # src/, the command-line parser only in src/cli, no redirection of the config or the output.
-find_package(Python3 COMPONENTS Interpreter QUIET)
-if(Python3_Interpreter_FOUND)
-  add_test(NAME architecture_layers COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.py
+# Any python3 runs these scripts: the interpreter of the module (Python_EXECUTABLE), or python3
+# on PATH (FindPython3 took 1.7 s of the configure step to find an interpreter again).
+if(Python_EXECUTABLE)
+  set(TRICEPT_SCRIPT_PYTHON ${Python_EXECUTABLE})
+else()
+  find_program(TRICEPT_SCRIPT_PYTHON python3)
+endif()
+if(TRICEPT_SCRIPT_PYTHON)
+  add_test(NAME architecture_layers COMMAND ${TRICEPT_SCRIPT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.py
            ${PROJECT_SOURCE_DIR})
   # The double IK and FK compiled once (extern template in compiled mode): one object of the
   # library defines each, none above it.
   if(TARGET tricept_app AND TARGET tricept_cli)
-    add_test(NAME single_kinematics_instantiation COMMAND ${Python3_EXECUTABLE}
+    add_test(NAME single_kinematics_instantiation COMMAND ${TRICEPT_SCRIPT_PYTHON}
              ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_instantiations.py ${CMAKE_NM}
              "$<TARGET_OBJECTS:tricept_compiled>"
              "$<TARGET_OBJECTS:tricept_app>;$<TARGET_OBJECTS:tricept_io>;$<TARGET_OBJECTS:tricept_cli>;$<TARGET_OBJECTS:tricept_tests_objects>")
@@ -143,17 +149,17 @@ if(Python3_Interpreter_FOUND)
   # Durable output: each file synced before its rename, its folder after (needs strace).
   find_program(TRICEPT_STRACE strace)
   if(TRICEPT_STRACE AND TARGET tricept-unc)
-    add_test(NAME durable_output COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/durability/check_fsync.py
+    add_test(NAME durable_output COMMAND ${TRICEPT_SCRIPT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/durability/check_fsync.py
              $<TARGET_FILE:tricept-unc> ${CMAKE_CURRENT_BINARY_DIR}/durability)
     set_tests_properties(durable_output PROPERTIES SKIP_RETURN_CODE 77)
   endif()
   # Every command example of README.md against the tool's output, to the printed digits.
   if(TARGET tricept-unc)
-    add_test(NAME readme_examples COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/readme/check_readme.py
+    add_test(NAME readme_examples COMMAND ${TRICEPT_SCRIPT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/readme/check_readme.py
              ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:tricept-unc> ${CMAKE_CURRENT_BINARY_DIR}/readme)
   endif()
   # The documentation's links stay inside the repository.
-  add_test(NAME doc_links COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_doc_links.py
+  add_test(NAME doc_links COMMAND ${TRICEPT_SCRIPT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_doc_links.py
            ${PROJECT_SOURCE_DIR})
 endif()
 

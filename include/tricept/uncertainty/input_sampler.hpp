@@ -8,9 +8,9 @@
 #include <vector>
 
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 
 #include "tricept/model/error_model.hpp"
+#include "tricept/support/compiled.hpp"
 #include "tricept/uncertainty/random.hpp"
 #include "tricept/uncertainty/type_b.hpp"
 
@@ -22,19 +22,9 @@ namespace detail {
 /// positive semi-definite block allowed); every other input from its own distribution.
 class InputSampler {
  public:
-  InputSampler(const ErrorModel& model, std::vector<InputDistribution> distributions)
-      : n_(model.size()), distributions_(std::move(distributions)) {
-    for (int j = 0; j < n_; ++j) (model.correlated(j) ? joint_ : single_).push_back(j);
-    const int nj = static_cast<int>(joint_.size());
-    L_ = Eigen::MatrixXd::Zero(nj, nj);
-    if (nj > 0) {
-      Eigen::MatrixXd U(nj, nj);
-      for (int a = 0; a < nj; ++a)
-        for (int b = 0; b < nj; ++b) U(a, b) = model.U_x(joint_[static_cast<std::size_t>(a)], joint_[static_cast<std::size_t>(b)]);
-      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(U);
-      L_ = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
-    }
-  }
+  /// U_x's correlated block factored (the eigendecomposition of a dynamic matrix: compiled once
+  /// in compiled mode, input_sampler.txx).
+  TRICEPT_INLINE InputSampler(const ErrorModel& model, std::vector<InputDistribution> distributions);
 
   /// The errors of the trial whose random stream is `rng`.
   Eigen::VectorXd draw_inputs(TrialRng& rng) const {
@@ -62,3 +52,7 @@ class InputSampler {
 
 }  // namespace detail
 }  // namespace tricept
+
+#if !defined(TRICEPT_COMPILED)
+#include "tricept/uncertainty/input_sampler.txx"
+#endif
