@@ -127,6 +127,14 @@ if(TRICEPT_BUILD_COMPILED OR TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT
     set_source_files_properties(src/lib/batch_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
     set_source_files_properties(src/lib/batch.cpp src/lib/batch_avx2.cpp PROPERTIES COMPILE_DEFINITIONS TRICEPT_SIMD_DISPATCH)
   endif()
+  # Clang's inliner leaves Eigen's assignment loops over xsimd batches out of line at its default
+  # threshold (225): the batch kernels then ran 8 % slower than GCC's (the paper's U_y). At 1000
+  # they run 7-14 % faster than GCC's, for 0.9 s more compile time (docs/benchmarks.md,
+  # "Compilers"). The same threshold for the whole library made the sweeps 8-30 % faster too, but
+  # the first quick-start command 5 s longer: not taken.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    set_property(SOURCE src/lib/batch.cpp src/lib/batch_avx2.cpp APPEND PROPERTY COMPILE_OPTIONS -mllvm -inline-threshold=1000)
+  endif()
   list(APPEND TRICEPT_TARGETS tricept_compiled)
 endif()
 
