@@ -66,17 +66,20 @@ catch_discover_tests(tricept_header_only_tests EXTRA_ARGS -w NoTests)
 endif()
 
 # An outside project that finds the installed package: install into a scratch prefix, then
-# configure, build and run tests/consumer against it.
+# configure, build and run tests/consumer against it with the compiler CXX (WORK: its folder).
+function(tricept_consumer_test name cxx work)
+  add_test(NAME ${name}
+    COMMAND ${CMAKE_COMMAND}
+      -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR} ${ARGN}
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/${work} -DGENERATOR=${CMAKE_GENERATOR} -DCXX=${cxx}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+endfunction()
 set(TRICEPT_CONSUMER_PYTHON "")
 if(TRICEPT_BUILD_PYTHON)
   set(TRICEPT_CONSUMER_PYTHON -DPYTHON=${Python_EXECUTABLE} -DPYTHON_DIR=${TRICEPT_PYTHON_INSTALL_DIR})
 endif()
-add_test(NAME consumer_find_package
-  COMMAND ${CMAKE_COMMAND}
-    -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR} ${TRICEPT_CONSUMER_PYTHON}
-    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work -DGENERATOR=${CMAKE_GENERATOR}
-    -DCXX=${CMAKE_CXX_COMPILER} "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+tricept_consumer_test(consumer_find_package ${CMAKE_CXX_COMPILER} consumer-work ${TRICEPT_CONSUMER_PYTHON}
+                      "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}")
 # The longest test (it configures and builds a project): started first, so that it overlaps the
 # others instead of ending the run alone.
 set_tests_properties(consumer_find_package PROPERTIES COST 10000)
@@ -89,11 +92,7 @@ elseif(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   find_program(TRICEPT_OTHER_CXX NAMES clang++ DOC "The other compiler of the consumer test")
 endif()
 if(TRICEPT_OTHER_CXX)
-  add_test(NAME consumer_other_compiler
-    COMMAND ${CMAKE_COMMAND}
-      -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
-      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-other-work -DGENERATOR=${CMAKE_GENERATOR}
-      -DCXX=${TRICEPT_OTHER_CXX} -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+  tricept_consumer_test(consumer_other_compiler ${TRICEPT_OTHER_CXX} consumer-other-work)
   set_tests_properties(consumer_other_compiler PROPERTIES COST 9000)
 endif()
 
