@@ -118,14 +118,27 @@ if(TRICEPT_BUILD_COMPILED OR TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT
     set_source_files_properties(src/lib/sweep.cpp src/lib/sensitivity.cpp src/lib/compensation.cpp src/lib/monte_carlo.cpp
                                 src/lib/coverage.cpp src/lib/kinematics.cpp PROPERTIES UNITY_GROUP propagation)
   endif()
-  # The batch kernels for AVX2 + FMA in their own file, chosen at run time when the CPU has them.
+  # The batch kernels for AVX2 + FMA and for AVX-512F, each in its own file, chosen at run time:
+  # the widest the CPU has (tricept/batch.txx, `detail::batch_isa`).
   include(CheckCXXCompilerFlag)
+  include(CMakeDependentOption)
   check_cxx_compiler_flag("-mavx2 -mfma" TRICEPT_COMPILER_HAS_AVX2)
+  check_cxx_compiler_flag("-mavx512f -mavx2 -mfma" TRICEPT_COMPILER_HAS_AVX512)
   option(TRICEPT_SIMD_DISPATCH "Batch kernels for AVX2 + FMA, chosen at run time (x86-64)" ${TRICEPT_COMPILER_HAS_AVX2})
+  cmake_dependent_option(TRICEPT_SIMD_AVX512 "Batch kernels for AVX-512F too, chosen at run time" ON
+                         "TRICEPT_SIMD_DISPATCH;TRICEPT_COMPILER_HAS_AVX512" OFF)
+  set(TRICEPT_BATCH_SOURCES src/lib/batch.cpp)
   if(TRICEPT_SIMD_DISPATCH)
     target_sources(tricept_compiled PRIVATE src/lib/batch_avx2.cpp)
+    list(APPEND TRICEPT_BATCH_SOURCES src/lib/batch_avx2.cpp)
     set_source_files_properties(src/lib/batch_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
-    set_source_files_properties(src/lib/batch.cpp src/lib/batch_avx2.cpp PROPERTIES COMPILE_DEFINITIONS TRICEPT_SIMD_DISPATCH)
+    if(TRICEPT_SIMD_AVX512)
+      target_sources(tricept_compiled PRIVATE src/lib/batch_avx512.cpp)
+      list(APPEND TRICEPT_BATCH_SOURCES src/lib/batch_avx512.cpp)
+      set_source_files_properties(src/lib/batch_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx2;-mfma")
+      set_property(SOURCE ${TRICEPT_BATCH_SOURCES} APPEND PROPERTY COMPILE_DEFINITIONS TRICEPT_SIMD_AVX512)
+    endif()
+    set_property(SOURCE ${TRICEPT_BATCH_SOURCES} APPEND PROPERTY COMPILE_DEFINITIONS TRICEPT_SIMD_DISPATCH)
   endif()
   # Clang's inliner leaves Eigen's assignment loops over xsimd batches out of line at its default
   # threshold (225): the batch kernels then ran 8 % slower than GCC's (the paper's U_y). At 1000
@@ -133,7 +146,7 @@ if(TRICEPT_BUILD_COMPILED OR TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT
   # "Compilers"). The same threshold for the whole library made the sweeps 8-30 % faster too, but
   # the first quick-start command 5 s longer: not taken.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-    set_property(SOURCE src/lib/batch.cpp src/lib/batch_avx2.cpp APPEND PROPERTY COMPILE_OPTIONS -mllvm -inline-threshold=1000)
+    set_property(SOURCE ${TRICEPT_BATCH_SOURCES} APPEND PROPERTY COMPILE_OPTIONS -mllvm -inline-threshold=1000)
   endif()
   list(APPEND TRICEPT_TARGETS tricept_compiled)
 endif()

@@ -6,15 +6,6 @@ foreach(bench tricept_bench:bench_kinematics tricept_bench_sweep:bench_sweep tri
   add_executable(${target} ${source}.cpp)
   target_link_libraries(${target} PRIVATE tricept::compiled benchmark::benchmark Threads::Threads)
 endforeach()
-# The batch kernels per instruction set (AVX2 + FMA against AVX-512F), this file alone compiled
-# for AVX-512: a measurement, not a kernel the library ships (docs/benchmarks.md).
-include(CheckCXXCompilerFlag)
-check_cxx_compiler_flag("-mavx512f -mavx512dq -mavx2 -mfma" TRICEPT_COMPILER_HAS_AVX512)
-if(TRICEPT_COMPILER_HAS_AVX512)
-  add_executable(tricept_bench_isa bench_isa.cpp)
-  target_compile_options(tricept_bench_isa PRIVATE -mavx512f -mavx512dq -mavx2 -mfma)
-  target_link_libraries(tricept_bench_isa PRIVATE tricept::compiled benchmark::benchmark Threads::Threads)
-endif()
 add_executable(tricept_certify_routes certify_routes.cpp)
 target_link_libraries(tricept_certify_routes PRIVATE tricept::compiled Threads::Threads)
 add_executable(tricept_brute_force_accuracy brute_force_accuracy.cpp)

@@ -79,22 +79,42 @@ void BM_BatchPaperUy(benchmark::State& state) {
 }
 BENCHMARK(BM_BatchPaperUy)->Arg(1)->Arg(2)->Arg(0);
 
-/// The baseline (SSE2) kernel, for the ratio to the dispatched one.
-void BM_BatchPaperUyBaseline(benchmark::State& state) {
+/// The kernels per instruction set, in one run (docs/benchmarks.md, "Per instruction set"): first
+/// arg the `detail::BatchIsa` (0 baseline, 1 AVX2 + FMA, 2 AVX-512F; stopped with an error where
+/// the build or the CPU lacks it), the work of BM_BatchIk (arg 0 after it), BM_BatchPaperUy/1
+/// (1) and /0 (2), and BM_BatchFullModelUy/0/0 (3).
+void BM_BatchIsa(benchmark::State& state) {
+  const auto isa = static_cast<detail::BatchIsa>(state.range(0));
+  if (!detail::batch_isa_available(isa)) {
+    state.SkipWithError("this instruction set is not in this build or not on this CPU");
+    return;
+  }
+  const int work = static_cast<int>(state.range(1));
   const CircularDesign d;
+  const Geometry<double> g = make_geometry(d);
   const Eigen::Matrix<double, 5, 5> U_x = paper_input_covariance();
+  const ErrorModel m = full_model(false);
+  InverseBatch ik;
+  ik.resize(kPoints);
   UncertaintyBatch out;
-  out.resize(kPoints, kPaperInputCount);
+  out.resize(kPoints, work == 3 ? m.size() : kPaperInputCount);
   UncertaintyBatchView view = out.view();
-  view.sensitivity = {};
+  if (work != 3) view.sensitivity = {}, view.condition = {};
+  UncertaintyBatchOptions options;
+  options.check_condition = work == 1;
   for (auto _ : state) {
-    detail::paper_uncertainty_baseline(d, U_x, points().soa(), view, {});
+    if (work == 0)
+      detail::inverse_kinematics_batch_with(isa, g, points().soa(), ik.view());
+    else if (work == 3)
+      detail::model_uncertainty_batch_with(isa, m, points().soa(), view);
+    else
+      detail::paper_uncertainty_batch_with(isa, d, U_x, points().soa(), view, options);
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(state.iterations() * kPoints);
-  state.SetLabel(xsimd::default_arch::name());
+  state.SetLabel(isa == detail::BatchIsa::baseline ? "baseline" : isa == detail::BatchIsa::avx2 ? "avx2" : "avx512");
 }
-BENCHMARK(BM_BatchPaperUyBaseline);
+BENCHMARK(BM_BatchIsa)->ArgsProduct({{0, 1, 2}, {0, 1, 2, 3}});
 
 /// First arg 0: the SIMD kernel; 1: the scalar route point by point (the kernel before it).
 /// Second arg 0: independent inputs, every result written (A too); 1: correlated inputs, what

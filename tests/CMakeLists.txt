@@ -25,7 +25,9 @@ add_library(tricept_tests_objects OBJECT
 target_include_directories(tricept_tests_objects PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tricept_tests_objects PRIVATE tricept_cli Catch2::Catch2)
 target_compile_definitions(tricept_tests_objects PRIVATE
-  TRICEPT_DATA_DIR="${PROJECT_SOURCE_DIR}/data" TRICEPT_CLI="$<TARGET_FILE:tricept-unc>")
+  TRICEPT_DATA_DIR="${PROJECT_SOURCE_DIR}/data" TRICEPT_CLI="$<TARGET_FILE:tricept-unc>"
+  # Which wide batch kernels the library was built with (the ISA test compares them with the CPU's).
+  TRICEPT_TEST_AVX2=$<BOOL:${TRICEPT_SIMD_DISPATCH}> TRICEPT_TEST_AVX512=$<BOOL:${TRICEPT_SIMD_AVX512}>)
 set(TRICEPT_TESTS_FLAGS "-O1" CACHE STRING "Compile flags of the suite's own files (tests/*.cpp)")
 target_compile_options(tricept_tests_objects PRIVATE -Wall -Wextra ${TRICEPT_TESTS_FLAGS})
 add_executable(tricept_tests $<TARGET_OBJECTS:tricept_tests_objects>)

@@ -5,6 +5,8 @@
 #include <array>
 #include <iomanip>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <vector>
@@ -340,7 +342,9 @@ TEST_CASE("The singularity verdict from squares: the Hadamard ratio's verdict, l
 
 TEST_CASE("Batch inverse kinematics equals the scalar path, every status included", "[batch][kinematics]") {
   std::mt19937_64 rng(1301);
-  const int arch = GENERATE(0, 1);  // 0: the dispatched kernels, 1: the baseline ones
+  // Every kernel this build and CPU run (the dispatched one among them).
+  const detail::BatchIsa isa = GENERATE(detail::BatchIsa::baseline, detail::BatchIsa::avx2, detail::BatchIsa::avx512);
+  if (!detail::batch_isa_available(isa)) return;
   int counts[16] = {};
   double worst = 0.0;
   for (int trial = 0; trial < 40; ++trial) {
@@ -356,10 +360,7 @@ TEST_CASE("Batch inverse kinematics equals the scalar path, every status include
     const Soa soa(points);
     InverseBatch out;
     out.resize(points.size());
-    if (arch == 0)
-      REQUIRE(inverse_kinematics_batch(g, soa.view(), out.view()) == Status::ok);
-    else
-      detail::inverse_kinematics_baseline(g, soa.view(), out.view());
+    REQUIRE(detail::inverse_kinematics_batch_with(isa, g, soa.view(), out.view()) == Status::ok);
     for (std::size_t k = 0; k < points.size(); ++k) {
       const InverseResult<double> s = inverse_kinematics(g, points[k]);
       INFO("trial " << trial << " point " << k << ": " << points[k].transpose());
@@ -391,7 +392,9 @@ TEST_CASE("Batch inverse kinematics equals the scalar path, every status include
 
 TEST_CASE("Batch paper-model uncertainty equals IK, sensitivity_paper and propagate point by point", "[batch][uncertainty]") {
   std::mt19937_64 rng(1302);
-  const int arch = GENERATE(0, 1);
+  // Every kernel this build and CPU run (the dispatched one among them).
+  const detail::BatchIsa isa = GENERATE(detail::BatchIsa::baseline, detail::BatchIsa::avx2, detail::BatchIsa::avx512);
+  if (!detail::batch_isa_available(isa)) return;
   const bool check_condition = GENERATE(true, false);
   int counts[16] = {};
   double worst_u = 0.0, worst_A = 0.0;
@@ -423,10 +426,7 @@ TEST_CASE("Batch paper-model uncertainty equals IK, sensitivity_paper and propag
     UncertaintyBatchOptions options;
     options.check_condition = check_condition;
     const Geometry<double> g = make_geometry(d);
-    if (arch == 0)
-      REQUIRE(paper_uncertainty_batch(d, U_x, soa.view(), out.view(), options) == Status::ok);
-    else
-      detail::paper_uncertainty_baseline(d, U_x, soa.view(), out.view(), options);
+    REQUIRE(detail::paper_uncertainty_batch_with(isa, d, U_x, soa.view(), out.view(), options) == Status::ok);
     {
       // Without the condition numbers written, the kernel decides by the Frobenius bound: the
       // same statuses and the same bits of every result.
@@ -434,10 +434,7 @@ TEST_CASE("Batch paper-model uncertainty equals IK, sensitivity_paper and propag
       verdict.resize(points.size(), kPaperInputCount);
       UncertaintyBatchView v = verdict.view();
       v.condition = {};
-      if (arch == 0)
-        REQUIRE(paper_uncertainty_batch(d, U_x, soa.view(), v, options) == Status::ok);
-      else
-        detail::paper_uncertainty_baseline(d, U_x, soa.view(), v, options);
+      REQUIRE(detail::paper_uncertainty_batch_with(isa, d, U_x, soa.view(), v, options) == Status::ok);
       CHECK(verdict.status == out.status);
       CHECK(verdict.largest == out.largest);
       for (int e = 0; e < 6; ++e) CHECK(verdict.covariance[e] == out.covariance[e]);
@@ -627,8 +624,10 @@ TEST_CASE("Batch full-model uncertainty equals the scalar route point by point",
   // a failed point all zeros; U_y to 1e-12 of sqrt(U_ii U_jj) (a correlation coefficient to
   // 1e-12), A to 1e-12 of its largest entry, kappa to 1e-12 relative (measured: a few 1e-15).
   const bool correlated = GENERATE(false, true);
-  const int arch = GENERATE(0, 1);
-  INFO((correlated ? "dense semi-definite U_x" : "independent inputs") << ", " << (arch == 0 ? "dispatched" : "baseline"));
+  // Every kernel this build and CPU run (the dispatched one among them).
+  const detail::BatchIsa isa = GENERATE(detail::BatchIsa::baseline, detail::BatchIsa::avx2, detail::BatchIsa::avx512);
+  if (!detail::batch_isa_available(isa)) return;
+  INFO((correlated ? "dense semi-definite U_x" : "independent inputs") << ", kernel " << static_cast<int>(isa));
   std::mt19937_64 rng(correlated ? 1303 : 1304);
   double worst_U = 0.0, worst_A = 0.0, worst_kappa = 0.0;
   int good = 0;
@@ -653,10 +652,7 @@ TEST_CASE("Batch full-model uncertainty equals the scalar route point by point",
     UncertaintyBatch out, ref;
     out.resize(points.size(), model.size());
     ref.resize(points.size(), model.size());
-    if (arch == 0)
-      REQUIRE(model_uncertainty_batch(model, soa.view(), out.view()) == Status::ok);
-    else
-      REQUIRE(detail::model_uncertainty_baseline(model, soa.view(), out.view()) == Status::ok);
+    REQUIRE(detail::model_uncertainty_batch_with(isa, model, soa.view(), out.view()) == Status::ok);
     REQUIRE(detail::model_uncertainty_scalar(model, soa.view(), ref.view()) == Status::ok);
     {
       // Without the condition numbers written (the Frobenius bound's verdicts): the same
@@ -665,10 +661,7 @@ TEST_CASE("Batch full-model uncertainty equals the scalar route point by point",
       verdict.resize(points.size(), model.size());
       UncertaintyBatchView v = verdict.view();
       v.condition = {};
-      if (arch == 0)
-        REQUIRE(model_uncertainty_batch(model, soa.view(), v) == Status::ok);
-      else
-        REQUIRE(detail::model_uncertainty_baseline(model, soa.view(), v) == Status::ok);
+      REQUIRE(detail::model_uncertainty_batch_with(isa, model, soa.view(), v) == Status::ok);
       CHECK(verdict.status == out.status);
       CHECK(verdict.largest == out.largest);
       for (int e = 0; e < 6; ++e) CHECK(verdict.covariance[e] == out.covariance[e]);
@@ -762,6 +755,8 @@ TEST_CASE("sensitivity_paper without the condition number: the same matrix, no v
 }
 
 TEST_CASE("Batch forward kinematics equals the scalar path machine by machine", "[batch][kinematics][forward]") {
+  const detail::BatchIsa isa = GENERATE(detail::BatchIsa::baseline, detail::BatchIsa::avx2, detail::BatchIsa::avx512);
+  if (!detail::batch_isa_available(isa)) return;
   std::mt19937_64 rng(1305);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   int counts[16] = {};
@@ -791,9 +786,9 @@ TEST_CASE("Batch forward kinematics equals the scalar path machine by machine", 
     for (auto& p : point) p.resize(lengths.size());
     std::vector<double> z(lengths.size());
     const ForwardBatchView view{status, {point[0], point[1], point[2]}, {}, {}, z};
-    REQUIRE(forward_kinematics_batch(machines, lengths, start, view) == Status::ok);
+    REQUIRE(detail::forward_kinematics_batch_with(isa, machines, lengths, start, view) == Status::ok);
     for (std::size_t k = 0; k < lengths.size(); ++k) {
-      INFO("trial " << trial << " machine " << k);
+      INFO("trial " << trial << " machine " << k << ", kernel " << static_cast<int>(isa));
       const ForwardResult<double> s = forward_kinematics(machines[k], lengths[k], start);
       REQUIRE(status[k] == s.status);
       ++counts[static_cast<int>(s.status)];
@@ -816,4 +811,139 @@ TEST_CASE("Batch forward kinematics equals the scalar path machine by machine", 
   CHECK(st[4] == Status::ok);
   std::vector<Geometry<double>> two(2, g);
   CHECK(forward_kinematics_batch(two, L, Pose<double>{0, 0, 685}, only) == Status::invalid_input);
+}
+
+namespace {
+/// The same bits (not only equal values: signed zeros too) in two arrays.
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+}  // namespace
+
+TEST_CASE("The AVX-512 kernels give the AVX2 kernels' bits", "[batch][isa]") {
+  // Both fuse the same multiply-adds in the same order, lane by lane, so each result is the same
+  // double: an 8-lane kernel that handled a tail or a mask otherwise, or lost a fusion (xsimd 8.1
+  // does not fuse for AVX-512F by itself: tricept/support/simd.hpp), would differ by an ulp here.
+  using detail::BatchIsa;
+  if (!detail::batch_isa_available(BatchIsa::avx512) || !detail::batch_isa_available(BatchIsa::avx2)) {
+    WARN("this build or CPU lacks AVX-512F or AVX2: nothing to compare");
+    return;
+  }
+  std::mt19937_64 rng(1306);
+  for (int trial = 0; trial < 12; ++trial) {
+    INFO("trial " << trial);
+    CircularDesign d = trial % 4 == 0 ? CircularDesign{} : test::random_design(rng, true);
+    if (trial % 3 == 1) d = binding_strokes(d);
+    const std::vector<Eigen::Vector3d> points = mixed_points(rng, d, 203);  // 8 k + 3 points
+    const Soa soa(points);
+    InverseBatch ik[2];
+    for (int w = 0; w < 2; ++w) {
+      ik[w].resize(points.size());
+      REQUIRE(detail::inverse_kinematics_batch_with(w == 0 ? BatchIsa::avx2 : BatchIsa::avx512, make_geometry(d), soa.view(),
+                                                    ik[w].view()) == Status::ok);
+    }
+    CHECK(ik[0].status == ik[1].status);
+    CHECK(ik[0].in_stroke == ik[1].in_stroke);
+    CHECK(same_bits(ik[0].alpha, ik[1].alpha));
+    CHECK(same_bits(ik[0].beta, ik[1].beta));
+    CHECK(same_bits(ik[0].z, ik[1].z));
+    for (int i = 0; i < kRodCount; ++i) CHECK(same_bits(ik[0].rods[i], ik[1].rods[i]));
+    for (const bool check_condition : {true, false}) {
+      UncertaintyBatchOptions options;
+      options.check_condition = check_condition;
+      UncertaintyBatch u[2];
+      for (int w = 0; w < 2; ++w) {
+        u[w].resize(points.size(), kPaperInputCount);
+        REQUIRE(detail::paper_uncertainty_batch_with(w == 0 ? BatchIsa::avx2 : BatchIsa::avx512, d, paper_input_covariance(),
+                                                     soa.view(), u[w].view(), options) == Status::ok);
+      }
+      CHECK(u[0].status == u[1].status);
+      CHECK(same_bits(u[0].largest, u[1].largest));
+      CHECK(same_bits(u[0].condition, u[1].condition));
+      CHECK(same_bits(u[0].sensitivity, u[1].sensitivity));
+      for (int e = 0; e < 6; ++e) CHECK(same_bits(u[0].covariance[e], u[1].covariance[e]));
+      for (int i = 0; i < 3; ++i) CHECK(same_bits(u[0].u[i], u[1].u[i]));
+    }
+    // A calibrated full model with correlated inputs, every result written.
+    CircularDesign paper;
+    const ErrorModel model = calibrated_model(rng, paper, trial % 2 == 1);
+    UncertaintyBatch f[2];
+    for (int w = 0; w < 2; ++w) {
+      f[w].resize(points.size(), model.size());
+      REQUIRE(detail::model_uncertainty_batch_with(w == 0 ? BatchIsa::avx2 : BatchIsa::avx512, model, soa.view(), f[w].view()) ==
+              Status::ok);
+    }
+    CHECK(f[0].status == f[1].status);
+    CHECK(same_bits(f[0].largest, f[1].largest));
+    CHECK(same_bits(f[0].condition, f[1].condition));
+    CHECK(same_bits(f[0].sensitivity, f[1].sensitivity));
+    for (int e = 0; e < 6; ++e) CHECK(same_bits(f[0].covariance[e], f[1].covariance[e]));
+    // The forward kinematics of perturbed machines (the Monte Carlo's loop).
+    std::vector<Geometry<double>> machines;
+    std::vector<Eigen::Vector3d> lengths;
+    std::uniform_real_distribution<double> shift(-1.0, 1.0);
+    const Geometry<double> nominal = make_geometry(d);
+    for (int k = 0; k < 203; ++k) {
+      Geometry<double> g = nominal;
+      for (int i = 0; i < kRodCount; ++i)
+        for (int c = 0; c < 3; ++c) g.base_joints[i][c] += shift(rng), g.platform_joints[i][c] += shift(rng);
+      machines.push_back(g);
+      lengths.push_back(rod_lengths(nominal, test::random_pose(rng, d)));
+    }
+    const Pose<double> start = test::random_pose(rng, d);
+    std::vector<Status> status[2];
+    std::vector<double> point[2][3], alpha[2], beta[2], z[2];
+    for (int w = 0; w < 2; ++w) {
+      status[w].resize(lengths.size());
+      for (auto& c : point[w]) c.resize(lengths.size());
+      alpha[w].resize(lengths.size()), beta[w].resize(lengths.size()), z[w].resize(lengths.size());
+      const ForwardBatchView view{status[w], {point[w][0], point[w][1], point[w][2]}, alpha[w], beta[w], z[w]};
+      REQUIRE(detail::forward_kinematics_batch_with(w == 0 ? BatchIsa::avx2 : BatchIsa::avx512, machines, lengths, start, view) ==
+              Status::ok);
+    }
+    CHECK(status[0] == status[1]);
+    for (int c = 0; c < 3; ++c) CHECK(same_bits(point[0][c], point[1][c]));
+    CHECK(same_bits(alpha[0], alpha[1]));
+    CHECK(same_bits(beta[0], beta[1]));
+    CHECK(same_bits(z[0], z[1]));
+  }
+}
+
+TEST_CASE("The batch kernels' instruction set: what the CPU has, and TRICEPT_BATCH_ISA's names", "[batch][isa]") {
+  using detail::BatchIsa;
+  CHECK(detail::batch_isa_available(BatchIsa::baseline));
+  CHECK(detail::batch_isa_available(detail::batch_isa()));
+#if defined(__x86_64__)
+  // A wide kernel runs where the library has it and the CPU too.
+  const bool cpu_avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  CHECK(detail::batch_isa_available(BatchIsa::avx2) == (TRICEPT_TEST_AVX2 && cpu_avx2));
+  CHECK(detail::batch_isa_available(BatchIsa::avx512) == (TRICEPT_TEST_AVX512 && cpu_avx2 && __builtin_cpu_supports("avx512f")));
+  // Without TRICEPT_BATCH_ISA (ctest sets none) the widest runs.
+  if (std::getenv("TRICEPT_BATCH_ISA") == nullptr)
+    CHECK(detail::batch_isa() == (detail::batch_isa_available(BatchIsa::avx512) ? BatchIsa::avx512
+                                  : detail::batch_isa_available(BatchIsa::avx2) ? BatchIsa::avx2
+                                                                                : BatchIsa::baseline));
+#endif
+  BatchIsa isa = BatchIsa::avx512;
+  CHECK(detail::parse_batch_isa("baseline", isa));
+  CHECK(isa == BatchIsa::baseline);
+  CHECK(detail::parse_batch_isa("avx2", isa));
+  CHECK(isa == BatchIsa::avx2);
+  CHECK(detail::parse_batch_isa("sse2", isa));
+  CHECK(isa == BatchIsa::baseline);
+  CHECK(detail::parse_batch_isa("avx512", isa));
+  CHECK(isa == BatchIsa::avx512);
+  for (const char* bad : {"", "AVX2", "avx", "avx512f", "avx2 ", static_cast<const char*>(nullptr)}) CHECK_FALSE(detail::parse_batch_isa(bad, isa));
+  CHECK(isa == BatchIsa::avx512);
+  // A kernel this build or CPU cannot run is refused, nothing written.
+  if (!detail::batch_isa_available(BatchIsa::avx512)) {
+    InverseBatch out;
+    out.resize(1);
+    out.status[0] = Status::cancelled;
+    const std::vector<double> x{0.0}, y{0.0}, z{700.0};
+    CHECK(detail::inverse_kinematics_batch_with(BatchIsa::avx512, make_geometry(CircularDesign{}), PointsSoA{x, y, z}, out.view()) ==
+          Status::invalid_input);
+    CHECK(out.status[0] == Status::cancelled);
+  }
 }

@@ -6,6 +6,7 @@
 #include <random>
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -16,6 +17,7 @@
 
 #include "io/measurements.hpp"
 #include "io/output.hpp"
+#include "tricept/batch.hpp"
 #include "support/cli_runner.hpp"
 
 using namespace tricept::test;
@@ -397,4 +399,41 @@ TEST_CASE("One line reader under the CSV readers: byte-order mark, CRLF, a cut l
   const Run crlf = run("path " + write_temp("crlf.nc", "\xEF\xBB\xBFG21 G90\r\nG0 X2 Y0 Z685\r\nG1 X3"));
   REQUIRE(crlf.code == 0);
   CHECK(rows_of(crlf.out).size() == 2);
+}
+
+TEST_CASE("path under TRICEPT_BATCH_ISA: the kernel it names, the same rows, exit 2 for a misspelt value", "[cli][path][isa]") {
+  using tricept::detail::BatchIsa;
+  std::string csv = "x,y,z\n";
+  for (int k = 0; k < 37; ++k) csv += std::to_string(-60 + 3.1 * k) + "," + std::to_string(40 - 2.3 * k) + "," + std::to_string(640 + 2.9 * k) + "\n";
+  const std::string in = write_temp("isa.csv", csv);
+  std::string rows[3];
+  const struct {
+    const char* value;
+    BatchIsa isa;
+  } cases[] = {{"baseline", BatchIsa::baseline}, {"avx2", BatchIsa::avx2}, {"avx512", BatchIsa::avx512}};
+  for (int c = 0; c < 3; ++c) {
+    INFO(cases[c].value);
+    REQUIRE(setenv("TRICEPT_BATCH_ISA", cases[c].value, 1) == 0);
+    const std::string out = scratch_path(std::string("isa-") + cases[c].value + ".csv");
+    const Run r = run("path " + in + " -o " + out);
+    CHECK(r.code == 0);
+    // The widest kernel at most the one named (the baseline's name is SSE2 on x86-64).
+    const char* name = tricept::detail::batch_isa_available(BatchIsa::avx512) && c == 2 ? "avx512f"
+                       : tricept::detail::batch_isa_available(BatchIsa::avx2) && c >= 1 ? "fma3+avx2"
+                                                                                        : "sse2";
+    CHECK_THAT(r.err, Contains(std::string("path: 37 points (the paper's closed form (eq. 20), ") + name + "): 37 with a result"));
+    rows[c] = slurp(out);
+    CHECK(!rows[c].empty());
+    std::remove(out.c_str());
+  }
+  // AVX2 and AVX-512 give the same bits (tests/test_batch.cpp, "[isa]"), so the same rows.
+  CHECK(rows[1] == rows[2]);
+  REQUIRE(setenv("TRICEPT_BATCH_ISA", "avx1024", 1) == 0);
+  const Run bad = run("path " + in + " -o " + scratch_path("isa-bad.csv"));
+  unsetenv("TRICEPT_BATCH_ISA");
+  CHECK(bad.code == 2);
+  CHECK(bad.out.empty());
+  CHECK(std::count(bad.err.begin(), bad.err.end(), '\n') == 1);
+  CHECK_THAT(bad.err, Contains("TRICEPT_BATCH_ISA=avx1024: not one of baseline, sse2, avx2, avx512"));
+  std::remove(in.c_str());
 }

@@ -1,9 +1,10 @@
 #pragma once
 /// \file
 /// Declarations (and in header-only mode definitions) of the batch entry points; compiled mode
-/// defines them once in src/lib/batch.cpp, the AVX2 kernels in src/lib/batch_avx2.cpp.
+/// defines them once in src/lib/batch.cpp, the wide kernels in src/lib/batch_avx2.cpp and batch_avx512.cpp.
 
 #include <cstddef>
+#include <cstdlib>
 #include <span>
 #include <vector>
 
@@ -13,6 +14,7 @@
 #include "tricept/kinematics/batch.hpp"
 #include "tricept/kinematics/inverse.hpp"
 #include "tricept/model/error_model.hpp"
+#include "tricept/support/batch_isa.hpp"
 #include "tricept/support/compiled.hpp"
 #include "tricept/uncertainty/batch.hpp"
 #include "tricept/uncertainty/full_batch.hpp"
@@ -63,16 +65,25 @@ TRICEPT_INLINE Status forward_kinematics_batch(std::span<const Geometry<double>>
                                                const ForwardBatchView& out, const ForwardOptions& options = {});
 
 namespace detail {
-/// The baseline kernels (the compiler's instruction set, SSE2 on x86-64) whatever the CPU has,
-/// for tests and benchmarks that compare them with the dispatched ones.
-TRICEPT_INLINE void inverse_kinematics_baseline(const Geometry<double>& geometry, const PointsSoA& P,
-                                                const InverseBatchView& out) noexcept;
-TRICEPT_INLINE void paper_uncertainty_baseline(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x,
-                                               const PointsSoA& P, const UncertaintyBatchView& out,
-                                               const UncertaintyBatchOptions& options) noexcept;
-/// The model kernel with the baseline instruction set (as `model_uncertainty_batch` otherwise).
-TRICEPT_INLINE Status model_uncertainty_baseline(const ErrorModel& model, const PointsSoA& P,
-                                                 const UncertaintyBatchView& out) noexcept;
+/// Whether this build has the kernels for `isa` and this CPU (and its OS) runs them.
+TRICEPT_INLINE bool batch_isa_available(BatchIsa isa) noexcept;
+/// The kernels the batch entry points run: the widest available, at most the environment's
+/// TRICEPT_BATCH_ISA (`baseline`, `avx2` or `avx512`: for the same bits as another machine, or
+/// to keep a CPU that slows its clock for 512-bit work out of it). Read once.
+TRICEPT_INLINE BatchIsa batch_isa() noexcept;
+/// The entry points with the kernels of `isa` (`invalid_input`, nothing written, where
+/// `batch_isa_available(isa)` is false), for tests and benchmarks that compare the kernels.
+TRICEPT_INLINE Status inverse_kinematics_batch_with(BatchIsa isa, const Geometry<double>& geometry, const PointsSoA& P,
+                                                    const InverseBatchView& out) noexcept;
+TRICEPT_INLINE Status paper_uncertainty_batch_with(BatchIsa isa, const CircularDesign& design,
+                                                   const Eigen::Matrix<double, 5, 5>& U_x, const PointsSoA& P,
+                                                   const UncertaintyBatchView& out,
+                                                   const UncertaintyBatchOptions& options = {}) noexcept;
+TRICEPT_INLINE Status model_uncertainty_batch_with(BatchIsa isa, const ErrorModel& model, const PointsSoA& P,
+                                                   const UncertaintyBatchView& out) noexcept;
+TRICEPT_INLINE Status forward_kinematics_batch_with(BatchIsa isa, std::span<const Geometry<double>> machines,
+                                                    std::span<const Eigen::Vector3d> lengths, const Pose<double>& start,
+                                                    const ForwardBatchView& out, const ForwardOptions& options = {});
 /// `model_uncertainty_batch` point by point through the scalar route (`inverse_kinematics`,
 /// `full_sensitivity`, `ModelPropagation`): its fallback, and the reference of tests and
 /// benchmarks.
@@ -80,97 +91,144 @@ TRICEPT_INLINE Status model_uncertainty_scalar(const ErrorModel& model, const Po
                                                const UncertaintyBatchView& out) noexcept;
 }  // namespace detail
 
+#if defined(TRICEPT_SIMD_DISPATCH)
+// The wide kernels, explicitly instantiated in their own files (src/lib/batch_avx2.cpp with -mavx2
+// -mfma, batch_avx512.cpp with -mavx512f as well) and called only where the CPU runs them. Both
+// files are reached only through this one (batch.cpp), which the linker therefore takes first:
+// an inline function on plain doubles that they share with it (xsimd's __kernel_rem_pio2) is
+// this file's baseline copy in the program.
+namespace detail {
+using Avx2 = xsimd::fma3<xsimd::avx2>;
+#define TRICEPT_BATCH_KERNELS(EXTERN, ARCH)                                                                                   \
+  EXTERN template void inverse_kinematics_lanes<ARCH>(const Geometry<double>&, bool, bool, const PointsSoA&,                 \
+                                                      const InverseBatchView&, std::size_t, std::size_t) noexcept;           \
+  EXTERN template void paper_uncertainty_lanes<ARCH>(const CircularDesign&, const Geometry<double>&, bool, bool,             \
+                                                     const Eigen::Matrix<double, 5, 5>&, const PointsSoA&,                  \
+                                                     const UncertaintyBatchView&, const UncertaintyBatchOptions&,           \
+                                                     std::size_t, std::size_t) noexcept;                                     \
+  EXTERN template void forward_machines_lanes<ARCH>(const double*, std::size_t, const Pose<double>&, const ForwardBatchView&, \
+                                                    const ForwardOptions&, std::size_t, std::size_t) noexcept;               \
+  EXTERN template void model_uncertainty_lanes<ARCH>(const Geometry<double>&, bool, bool, const PropagationFactor&, double,   \
+                                                     double*, const PointsSoA&, const UncertaintyBatchView&, std::size_t,    \
+                                                     std::size_t) noexcept;
+// Declared here for batch.cpp (TRICEPT_BATCH_DEFINITIONS), defined by each wide file.
+#if defined(TRICEPT_BATCH_DEFINITIONS)
+TRICEPT_BATCH_KERNELS(extern, Avx2)
+#if defined(TRICEPT_SIMD_AVX512)
+TRICEPT_BATCH_KERNELS(extern, xsimd::avx512f)
+#endif
+#endif
+}  // namespace detail
+#endif
+
+
 #if !defined(TRICEPT_COMPILED) || defined(TRICEPT_BATCH_DEFINITIONS)
 
 namespace detail {
-TRICEPT_INLINE void inverse_kinematics_baseline(const Geometry<double>& geometry, const PointsSoA& P,
-                                                const InverseBatchView& out) noexcept {
-  inverse_kinematics_lanes<xsimd::default_arch>(geometry, inverse_geometry_finite(geometry), has_rod_calibration(geometry), P,
-                                                out, 0, P.size());
-}
-TRICEPT_INLINE void paper_uncertainty_baseline(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x,
-                                               const PointsSoA& P, const UncertaintyBatchView& out,
-                                               const UncertaintyBatchOptions& options) noexcept {
-  const Geometry<double> nominal = make_geometry(design);
-  paper_uncertainty_lanes<xsimd::default_arch>(design, nominal, inverse_geometry_finite(nominal), has_rod_calibration(nominal),
-                                               U_x, P, out, options, 0, P.size());
-}
-}  // namespace detail
-
+/// Calls f(Arch{}) with the architecture of `isa` (which must be available).
+template <class F>
+decltype(auto) with_batch_arch(BatchIsa isa, F&& f) {
 #if defined(TRICEPT_SIMD_DISPATCH)
-namespace detail {
-// The AVX2 + FMA kernels (src/lib/batch_avx2.cpp, compiled with -mavx2 -mfma).
-void inverse_kinematics_avx2(const Geometry<double>& geometry, bool finite, bool calibrated, const PointsSoA& P,
-                             const InverseBatchView& out, std::size_t begin, std::size_t end) noexcept;
-void paper_uncertainty_avx2(const CircularDesign& design, const Geometry<double>& nominal, bool finite, bool calibrated,
-                            const Eigen::Matrix<double, 5, 5>& U_x, const PointsSoA& P, const UncertaintyBatchView& out,
-                            const UncertaintyBatchOptions& options, std::size_t begin, std::size_t end) noexcept;
-void forward_machines_avx2(const double* soa, std::size_t n, const Pose<double>& start, const ForwardBatchView& out,
-                           const ForwardOptions& options, std::size_t begin, std::size_t end) noexcept;
-void model_uncertainty_avx2(const Geometry<double>& nominal, bool finite, bool calibrated, const PropagationFactor& prop,
-                            double singular_ratio, double* scratch, const PointsSoA& P, const UncertaintyBatchView& out,
-                            std::size_t begin, std::size_t end) noexcept;
-inline bool cpu_has_avx2() noexcept {
-  static const bool has = xsimd::available_architectures().fma3_avx2 != 0;
-  return has;
+#if defined(TRICEPT_SIMD_AVX512)
+  if (isa == BatchIsa::avx512) return f(xsimd::avx512f{});
+#endif
+  if (isa == BatchIsa::avx2) return f(Avx2{});
+#endif
+  (void)isa;
+  return f(xsimd::default_arch{});
+}
+
+TRICEPT_INLINE bool batch_isa_available(BatchIsa isa) noexcept {
+  switch (isa) {
+    case BatchIsa::baseline:
+      return true;
+#if defined(TRICEPT_SIMD_DISPATCH) && (defined(__GNUC__) || defined(__clang__))
+    // __builtin_cpu_supports also asks whether the OS saves the wide registers (XCR0).
+    case BatchIsa::avx2: {
+      static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+      return has;
+    }
+#if defined(TRICEPT_SIMD_AVX512)
+    case BatchIsa::avx512: {
+      static const bool has =
+          __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+      return has;
+    }
+#endif
+#endif
+    default:
+      return false;
+  }
+}
+
+TRICEPT_INLINE BatchIsa batch_isa() noexcept {
+  static const BatchIsa chosen = [] {
+    BatchIsa cap = BatchIsa::avx512;
+    if (const char* env = std::getenv("TRICEPT_BATCH_ISA")) {
+      BatchIsa parsed;
+      if (parse_batch_isa(env, parsed)) cap = parsed;
+    }
+    for (BatchIsa isa : {BatchIsa::avx512, BatchIsa::avx2})
+      if (isa <= cap && batch_isa_available(isa)) return isa;
+    return BatchIsa::baseline;
+  }();
+  return chosen;
 }
 }  // namespace detail
-#endif
 
 TRICEPT_INLINE const char* batch_architecture() noexcept {
-#if defined(TRICEPT_SIMD_DISPATCH)
-  if (detail::cpu_has_avx2()) return xsimd::fma3<xsimd::avx2>::name();
-#endif
-  return xsimd::default_arch::name();
+  return detail::with_batch_arch(detail::batch_isa(), [](auto arch) { return decltype(arch)::name(); });
+}
+
+TRICEPT_INLINE Status detail::inverse_kinematics_batch_with(BatchIsa isa, const Geometry<double>& geometry, const PointsSoA& P,
+                                                            const InverseBatchView& out) noexcept {
+  const std::size_t n = P.size();
+  if (!batch_isa_available(isa) || !P.consistent() || !view_fits(out, n)) return Status::invalid_input;
+  const bool finite = inverse_geometry_finite(geometry), calibrated = has_rod_calibration(geometry);
+  with_batch_arch(isa, [&](auto arch) { inverse_kinematics_lanes<decltype(arch)>(geometry, finite, calibrated, P, out, 0, n); });
+  return Status::ok;
 }
 
 TRICEPT_INLINE Status inverse_kinematics_batch(const Geometry<double>& geometry, const PointsSoA& P,
                                                const InverseBatchView& out) noexcept {
+  return detail::inverse_kinematics_batch_with(detail::batch_isa(), geometry, P, out);
+}
+
+TRICEPT_INLINE Status detail::paper_uncertainty_batch_with(BatchIsa isa, const CircularDesign& design,
+                                                           const Eigen::Matrix<double, 5, 5>& U_x, const PointsSoA& P,
+                                                           const UncertaintyBatchView& out,
+                                                           const UncertaintyBatchOptions& options) noexcept {
   const std::size_t n = P.size();
-  if (!P.consistent() || !detail::view_fits(out, n)) return Status::invalid_input;
-  const bool finite = detail::inverse_geometry_finite(geometry), calibrated = has_rod_calibration(geometry);
-#if defined(TRICEPT_SIMD_DISPATCH)
-  if (detail::cpu_has_avx2()) {
-    detail::inverse_kinematics_avx2(geometry, finite, calibrated, P, out, 0, n);
-    return Status::ok;
-  }
-#endif
-  detail::inverse_kinematics_lanes<xsimd::default_arch>(geometry, finite, calibrated, P, out, 0, n);
+  if (!batch_isa_available(isa) || !has_paper_joint_angles(design) || !P.consistent() || !view_fits(out, n, kPaperInputCount))
+    return Status::invalid_input;
+  const Geometry<double> nominal = make_geometry(design);
+  const bool finite = inverse_geometry_finite(nominal), calibrated = has_rod_calibration(nominal);
+  with_batch_arch(isa, [&](auto arch) {
+    paper_uncertainty_lanes<decltype(arch)>(design, nominal, finite, calibrated, U_x, P, out, options, 0, n);
+  });
   return Status::ok;
 }
 
 TRICEPT_INLINE Status paper_uncertainty_batch(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x,
                                               const PointsSoA& P, const UncertaintyBatchView& out,
                                               const UncertaintyBatchOptions& options) noexcept {
-  const std::size_t n = P.size();
-  if (!has_paper_joint_angles(design) || !P.consistent() || !detail::view_fits(out, n, kPaperInputCount))
-    return Status::invalid_input;
-  const Geometry<double> nominal = make_geometry(design);
-  const bool finite = detail::inverse_geometry_finite(nominal), calibrated = has_rod_calibration(nominal);
-#if defined(TRICEPT_SIMD_DISPATCH)
-  if (detail::cpu_has_avx2()) {
-    detail::paper_uncertainty_avx2(design, nominal, finite, calibrated, U_x, P, out, options, 0, n);
-    return Status::ok;
-  }
-#endif
-  detail::paper_uncertainty_lanes<xsimd::default_arch>(design, nominal, finite, calibrated, U_x, P, out, options, 0, n);
-  return Status::ok;
+  return detail::paper_uncertainty_batch_with(detail::batch_isa(), design, U_x, P, out, options);
 }
 
-TRICEPT_INLINE Status forward_kinematics_batch(std::span<const Geometry<double>> machines,
-                                               std::span<const Eigen::Vector3d> lengths, const Pose<double>& start,
-                                               const ForwardBatchView& out, const ForwardOptions& options) {
+TRICEPT_INLINE Status detail::forward_kinematics_batch_with(BatchIsa isa, std::span<const Geometry<double>> machines,
+                                                            std::span<const Eigen::Vector3d> lengths, const Pose<double>& start,
+                                                            const ForwardBatchView& out, const ForwardOptions& options) {
   const std::size_t n = lengths.size();
-  using detail::fits;
-  if ((machines.size() != 1 && machines.size() != n) || out.status.size() < n || !fits(out.point[0], n) ||
-      !fits(out.point[1], n) || !fits(out.point[2], n) || !fits(out.alpha, n) || !fits(out.beta, n) || !fits(out.z, n))
+  if (!batch_isa_available(isa) || (machines.size() != 1 && machines.size() != n) || out.status.size() < n ||
+      !fits(out.point[0], n) || !fits(out.point[1], n) || !fits(out.point[2], n) || !fits(out.alpha, n) || !fits(out.beta, n) ||
+      !fits(out.z, n))
     return Status::invalid_input;
   // Blocks of 256 machines, packed then solved while the packed block (62 KB) is in cache.
   constexpr std::size_t kBlock = 256;
   thread_local std::vector<double> soa;
   for (std::size_t b = 0; b < n; b += kBlock) {
     const std::size_t m = std::min(kBlock, n - b);
-    detail::pack_machines(machines.size() == 1 ? machines : machines.subspan(b, m), lengths.subspan(b, m), start, soa);
+    pack_machines(machines.size() == 1 ? machines : machines.subspan(b, m), lengths.subspan(b, m), start, soa);
     const ForwardBatchView block{out.status.subspan(b, m),
                                  {out.point[0].empty() ? out.point[0] : out.point[0].subspan(b, m),
                                   out.point[1].empty() ? out.point[1] : out.point[1].subspan(b, m),
@@ -178,25 +236,23 @@ TRICEPT_INLINE Status forward_kinematics_batch(std::span<const Geometry<double>>
                                  out.alpha.empty() ? out.alpha : out.alpha.subspan(b, m),
                                  out.beta.empty() ? out.beta : out.beta.subspan(b, m),
                                  out.z.empty() ? out.z : out.z.subspan(b, m)};
-#if defined(TRICEPT_SIMD_DISPATCH)
-    if (detail::cpu_has_avx2()) {
-      detail::forward_machines_avx2(soa.data(), m, start, block, options, 0, m);
-      continue;
-    }
-#endif
-    detail::forward_machines_lanes<xsimd::default_arch>(soa.data(), m, start, block, options, 0, m);
+    with_batch_arch(isa, [&](auto arch) { forward_machines_lanes<decltype(arch)>(soa.data(), m, start, block, options, 0, m); });
   }
   return Status::ok;
 }
 
-namespace detail {
-/// `model_uncertainty_batch` with the AVX2 kernel when `wide` and the CPU has it, else the
-/// baseline one.
-TRICEPT_INLINE Status model_uncertainty_dispatch(const ErrorModel& model, const PointsSoA& P, const UncertaintyBatchView& out,
-                                                 bool wide) noexcept {
+TRICEPT_INLINE Status forward_kinematics_batch(std::span<const Geometry<double>> machines,
+                                               std::span<const Eigen::Vector3d> lengths, const Pose<double>& start,
+                                               const ForwardBatchView& out, const ForwardOptions& options) {
+  return detail::forward_kinematics_batch_with(detail::batch_isa(), machines, lengths, start, out, options);
+}
+
+TRICEPT_INLINE Status detail::model_uncertainty_batch_with(BatchIsa isa, const ErrorModel& model, const PointsSoA& P,
+                                                           const UncertaintyBatchView& out) noexcept {
   const std::size_t n = P.size();
   const int m = model.size();
-  if (!P.consistent() || !view_fits(out, n, m) || model.U_x.rows() != m || model.U_x.cols() != m) return Status::invalid_input;
+  if (!batch_isa_available(isa) || !P.consistent() || !view_fits(out, n, m) || model.U_x.rows() != m || model.U_x.cols() != m)
+    return Status::invalid_input;
   const PropagationFactorStorage factor(model);
   if (!factor.ok) return model_uncertainty_scalar(model, P, out);
   std::vector<double> scratch(factor.scratch_size());
@@ -204,26 +260,15 @@ TRICEPT_INLINE Status model_uncertainty_dispatch(const ErrorModel& model, const 
   const bool finite = inverse_geometry_finite(g), calibrated = has_rod_calibration(g);
   // The singularity threshold of `full_sensitivity_at_pose`'s default.
   constexpr double kSingularRatio = 1e-12;
-#if defined(TRICEPT_SIMD_DISPATCH)
-  if (wide && cpu_has_avx2()) {
-    model_uncertainty_avx2(g, finite, calibrated, factor.view(), kSingularRatio, scratch.data(), P, out, 0, n);
-    return Status::ok;
-  }
-#endif
-  (void)wide;
-  model_uncertainty_lanes<xsimd::default_arch>(g, finite, calibrated, factor.view(), kSingularRatio, scratch.data(), P, out, 0, n);
+  with_batch_arch(isa, [&](auto arch) {
+    model_uncertainty_lanes<decltype(arch)>(g, finite, calibrated, factor.view(), kSingularRatio, scratch.data(), P, out, 0, n);
+  });
   return Status::ok;
 }
-}  // namespace detail
 
 TRICEPT_INLINE Status model_uncertainty_batch(const ErrorModel& model, const PointsSoA& P,
                                               const UncertaintyBatchView& out) noexcept {
-  return detail::model_uncertainty_dispatch(model, P, out, true);
-}
-
-TRICEPT_INLINE Status detail::model_uncertainty_baseline(const ErrorModel& model, const PointsSoA& P,
-                                                         const UncertaintyBatchView& out) noexcept {
-  return model_uncertainty_dispatch(model, P, out, false);
+  return detail::model_uncertainty_batch_with(detail::batch_isa(), model, P, out);
 }
 
 TRICEPT_INLINE Status detail::model_uncertainty_scalar(const ErrorModel& model, const PointsSoA& P,

@@ -3,6 +3,7 @@ finite differences of the exact forward kinematics, the closed form, and the sta
 import os
 import signal
 import subprocess
+import sys
 import threading
 import time
 
@@ -269,3 +270,25 @@ def test_large_results_live_on_huge_page_mappings_released_with_them(paper):
     for _ in range(60):
         paper.uncertainty(Q)
     assert rss_bytes() - before < 64 << 20
+
+
+def test_batch_isa_environment_caps_the_kernels_and_a_misspelt_one_stops_the_import(paper):
+    """TRICEPT_BATCH_ISA: `baseline` runs the SSE2 kernels (x86-64), `avx2` at most AVX2 + FMA, the
+    covariances of AVX2 and AVX-512 the same bits; any other value is a ValueError at import."""
+    code = ("import sys, numpy as np, tricept; m = tricept.Machine.paper(); c, s = m.workspace_cube; "
+            "Q = c + s * (np.random.default_rng(5).random((1001, 3)) - 0.5); "
+            "sys.stdout.write(tricept.batch_architecture + ' ' + m.covariance(Q).tobytes().hex())")
+    out = {}
+    for value in ("baseline", "avx2", "avx512"):
+        p = subprocess.run([sys.executable, "-c", code], env=dict(os.environ, TRICEPT_BATCH_ISA=value),
+                           capture_output=True, text=True, timeout=120)
+        assert p.returncode == 0, p.stderr
+        out[value] = p.stdout.split(" ")
+    assert out["baseline"][0] == "sse2"
+    assert out["avx2"][0] in ("fma3+avx2", "sse2")
+    assert out["avx512"][0] == tricept.batch_architecture or "TRICEPT_BATCH_ISA" in os.environ
+    assert out["avx2"][1] == out["avx512"][1]
+    p = subprocess.run([sys.executable, "-c", "import tricept"], env=dict(os.environ, TRICEPT_BATCH_ISA="avx1024"),
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode != 0
+    assert "TRICEPT_BATCH_ISA=avx1024: not one of baseline, sse2, avx2, avx512" in p.stderr

@@ -9,6 +9,48 @@
 #include <cstddef>
 
 #include <Eigen/Core>
+#include <xsimd/config/xsimd_config.hpp>
+
+// xsimd 8.1 has no fused multiply-adds for AVX-512F: its generic fma there is x * y + z, two
+// roundings and two instructions, where the AVX2 + FMA kernels fuse; so the AVX-512 kernels
+// differed from the AVX2 ones by an ulp (xsimd's atan2 and cos are polynomials in fma) and ran
+// slower. The four below fuse them for avx512f and the architectures derived from it, declared
+// before xsimd's API (whose qualified calls of the kernels see only what precedes it). Only for
+// xsimd 8, where they are missing; tests/test_batch.cpp checks the AVX-512 and AVX2 kernels for
+// the same bits.
+#if XSIMD_VERSION_MAJOR == 8 && XSIMD_WITH_AVX512F
+// xsimd.hpp's own order up to its API (its macro the same, token for token).
+#if defined(__GNUC__)
+#define XSIMD_NO_DISCARD __attribute__((warn_unused_result))
+#else
+#define XSIMD_NO_DISCARD
+#endif
+#include <xsimd/arch/xsimd_scalar.hpp>
+#include <xsimd/memory/xsimd_aligned_allocator.hpp>
+#include <xsimd/types/xsimd_batch.hpp>
+namespace xsimd::kernel {
+template <class A>
+inline batch<double, A> fma(batch<double, A> const& x, batch<double, A> const& y, batch<double, A> const& z,
+                            requires_arch<avx512f>) noexcept {
+  return _mm512_fmadd_pd(x, y, z);
+}
+template <class A>
+inline batch<double, A> fms(batch<double, A> const& x, batch<double, A> const& y, batch<double, A> const& z,
+                            requires_arch<avx512f>) noexcept {
+  return _mm512_fmsub_pd(x, y, z);
+}
+template <class A>
+inline batch<double, A> fnma(batch<double, A> const& x, batch<double, A> const& y, batch<double, A> const& z,
+                             requires_arch<avx512f>) noexcept {
+  return _mm512_fnmadd_pd(x, y, z);
+}
+template <class A>
+inline batch<double, A> fnms(batch<double, A> const& x, batch<double, A> const& y, batch<double, A> const& z,
+                             requires_arch<avx512f>) noexcept {
+  return _mm512_fnmsub_pd(x, y, z);
+}
+}  // namespace xsimd::kernel
+#endif
 #include <xsimd/xsimd.hpp>
 
 #include "tricept/support/scalar.hpp"
