@@ -217,6 +217,27 @@ __attribute__((target("avx2"))) void BM_DividerThroughputYmm(benchmark::State& s
   state.SetLabel(sqrt ? "vsqrtpd ymm" : "vdivpd ymm");
 }
 BENCHMARK(BM_DividerThroughputYmm)->Arg(0)->Arg(1);
+
+/// The same on 8 doubles (zmm: the AVX-512 kernels' bound); stopped with an error on a CPU without.
+__attribute__((target("avx512f"))) void BM_DividerThroughputZmm(benchmark::State& state) {
+  if (!__builtin_cpu_supports("avx512f")) {
+    state.SkipWithError("this CPU has no AVX-512F");
+    return;
+  }
+  __m512d a[8];
+  for (int k = 0; k < 8; ++k) a[k] = _mm512_set1_pd(1.0 + k * 1e-3);
+  const __m512d d = _mm512_set1_pd(1.0000001);
+  const bool sqrt = state.range(0) != 0;
+  constexpr int kSteps = 1024;
+  for (auto _ : state) {
+    for (int i = 0; i < kSteps; ++i)
+      for (int k = 0; k < 8; ++k) a[k] = sqrt ? _mm512_sqrt_pd(a[k]) : _mm512_div_pd(a[k], d);
+    benchmark::DoNotOptimize(a);
+  }
+  state.SetItemsProcessed(state.iterations() * kSteps * 8);
+  state.SetLabel(sqrt ? "vsqrtpd zmm" : "vdivpd zmm");
+}
+BENCHMARK(BM_DividerThroughputZmm)->Arg(0)->Arg(1);
 #endif
 
 BENCHMARK_MAIN();

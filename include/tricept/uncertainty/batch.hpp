@@ -226,6 +226,7 @@ void paper_uncertainty_lanes(const CircularDesign& design, const Geometry<double
   Eigen::Matrix<B, 5, 5> U_x_b;
   for (int i = 0; i < 5; ++i)
     for (int j = 0; j < 5; ++j) U_x_b(i, j) = B(U_x(i, j));
+  const bool diagonal = U_x.isDiagonal(0.0);
   const double R = design.base_radius, r = design.platform_radius;
   const double tx = design.tool[0], ty = design.tool[1], tz = design.tool[2];
   const B zero(0.0);
@@ -245,8 +246,15 @@ void paper_uncertainty_lanes(const CircularDesign& design, const Geometry<double
     M a_finite(true);
     for (int k = 0; k < 15; ++k) a_finite = a_finite && simd::finite(A.data()[k]);
     const M overflow = posed && !singular && !a_finite;
-    // propagate(): U_y = A U_x A^T, symmetrised.
-    const Eigen::Matrix<B, 3, 5> AU = A * U_x_b;
+    // propagate(): U_y = A U_x A^T, symmetrised. For independent inputs (the paper's tolerances)
+    // A U_x is A's columns scaled: 15 products instead of 75 and 60 sums of zeros.
+    Eigen::Matrix<B, 3, 5> AU;
+    if (diagonal) {
+      for (int c = 0; c < 5; ++c)
+        for (int row = 0; row < 3; ++row) AU(row, c) = A(row, c) * U_x_b(c, c);
+    } else {
+      AU = A * U_x_b;
+    }
     Eigen::Matrix<B, 3, 3> U_y = AU * A.transpose();
     U_y = (B(0.5) * (U_y + U_y.transpose())).eval();
     const M relevant = posed && !singular && !overflow;
