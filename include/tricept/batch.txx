@@ -17,6 +17,7 @@
 #include "tricept/support/batch_isa.hpp"
 #include "tricept/support/compiled.hpp"
 #include "tricept/uncertainty/batch.hpp"
+#include "tricept/uncertainty/batch_kernels.hpp"
 #include "tricept/uncertainty/full_batch.hpp"
 #include "tricept/uncertainty/propagation_factor.hpp"
 #include "tricept/uncertainty/model_propagation.hpp"
@@ -92,25 +93,7 @@ TRICEPT_INLINE Status model_uncertainty_scalar(const ErrorModel& model, const Po
 }  // namespace detail
 
 #if defined(TRICEPT_SIMD_DISPATCH)
-// The wide kernels, explicitly instantiated in their own files (src/lib/batch_avx2.cpp with -mavx2
-// -mfma, batch_avx512.cpp with -mavx512f as well) and called only where the CPU runs them. Both
-// files are reached only through this one (batch.cpp), which the linker therefore takes first:
-// an inline function on plain doubles that they share with it (xsimd's __kernel_rem_pio2) is
-// this file's baseline copy in the program.
 namespace detail {
-using Avx2 = xsimd::fma3<xsimd::avx2>;
-#define TRICEPT_BATCH_KERNELS(EXTERN, ARCH)                                                                                   \
-  EXTERN template void inverse_kinematics_lanes<ARCH>(const Geometry<double>&, bool, bool, const PointsSoA&,                 \
-                                                      const InverseBatchView&, std::size_t, std::size_t) noexcept;           \
-  EXTERN template void paper_uncertainty_lanes<ARCH>(const CircularDesign&, const Geometry<double>&, bool, bool,             \
-                                                     const Eigen::Matrix<double, 5, 5>&, const PointsSoA&,                  \
-                                                     const UncertaintyBatchView&, const UncertaintyBatchOptions&,           \
-                                                     std::size_t, std::size_t) noexcept;                                     \
-  EXTERN template void forward_machines_lanes<ARCH>(const double*, std::size_t, const Pose<double>&, const ForwardBatchView&, \
-                                                    const ForwardOptions&, std::size_t, std::size_t) noexcept;               \
-  EXTERN template void model_uncertainty_lanes<ARCH>(const Geometry<double>&, bool, bool, const PropagationFactor&, double,   \
-                                                     double*, const PointsSoA&, const UncertaintyBatchView&, std::size_t,    \
-                                                     std::size_t) noexcept;
 // Declared here for batch.cpp (TRICEPT_BATCH_DEFINITIONS), defined by each wide file.
 #if defined(TRICEPT_BATCH_DEFINITIONS)
 TRICEPT_BATCH_KERNELS(extern, Avx2)

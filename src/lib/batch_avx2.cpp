@@ -2,9 +2,9 @@
 // only when the CPU has them (src/lib/batch.cpp). This file instantiates nothing but the kernels'
 // batch-typed templates: an inline function on plain doubles instantiated here could be the
 // copy the linker keeps for the whole program, with AVX2 instructions in it (the kernels take
-// the geometry's flags from their caller for that reason; tricept/batch.txx, at
-// TRICEPT_BATCH_KERNELS, says why the baseline copy is the one kept of what is shared).
-#include "tricept/batch.txx"
+// the geometry's flags from their caller for that reason; tricept/uncertainty/batch_kernels.hpp
+// says why the baseline copy is the one kept of what is shared).
+#include "tricept/uncertainty/batch_kernels.hpp"
 
 namespace tricept::detail {
 TRICEPT_BATCH_KERNELS(, Avx2)
