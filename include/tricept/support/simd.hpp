@@ -29,26 +29,17 @@
 #include <xsimd/memory/xsimd_aligned_allocator.hpp>
 #include <xsimd/types/xsimd_batch.hpp>
 namespace xsimd::kernel {
-template <class A>
-inline batch<double, A> fma(batch<double, A> const& x, batch<double, A> const& y, batch<double, A> const& z,
-                            requires_arch<avx512f>) noexcept {
-  return _mm512_fmadd_pd(x, y, z);
-}
-template <class A>
-inline batch<double, A> fms(batch<double, A> const& x, batch<double, A> const& y, batch<double, A> const& z,
-                            requires_arch<avx512f>) noexcept {
-  return _mm512_fmsub_pd(x, y, z);
-}
-template <class A>
-inline batch<double, A> fnma(batch<double, A> const& x, batch<double, A> const& y, batch<double, A> const& z,
-                             requires_arch<avx512f>) noexcept {
-  return _mm512_fnmadd_pd(x, y, z);
-}
-template <class A>
-inline batch<double, A> fnms(batch<double, A> const& x, batch<double, A> const& y, batch<double, A> const& z,
-                             requires_arch<avx512f>) noexcept {
-  return _mm512_fnmsub_pd(x, y, z);
-}
+#define TRICEPT_XSIMD_FUSED(NAME, INTRINSIC)                                                                    \
+  template <class A>                                                                                        \
+  inline batch<double, A> NAME(batch<double, A> const& x, batch<double, A> const& y, batch<double, A> const& z, \
+                               requires_arch<avx512f>) noexcept {                                           \
+    return INTRINSIC(x, y, z);                                                                              \
+  }
+TRICEPT_XSIMD_FUSED(fma, _mm512_fmadd_pd)    // x * y + z
+TRICEPT_XSIMD_FUSED(fms, _mm512_fmsub_pd)    // x * y - z
+TRICEPT_XSIMD_FUSED(fnma, _mm512_fnmadd_pd)  // -x * y + z
+TRICEPT_XSIMD_FUSED(fnms, _mm512_fnmsub_pd)  // -x * y - z
+#undef TRICEPT_XSIMD_FUSED
 }  // namespace xsimd::kernel
 #endif
 #include <xsimd/xsimd.hpp>
