@@ -112,7 +112,7 @@ void BM_BatchIsa(benchmark::State& state) {
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(state.iterations() * kPoints);
-  state.SetLabel(isa == detail::BatchIsa::baseline ? "baseline" : isa == detail::BatchIsa::avx2 ? "avx2" : "avx512");
+  state.SetLabel(detail::batch_isa_name(isa));
 }
 BENCHMARK(BM_BatchIsa)->ArgsProduct({{0, 1, 2}, {0, 1, 2, 3}});
 

@@ -934,6 +934,10 @@ TEST_CASE("The batch kernels' instruction set: what the CPU has, and TRICEPT_BAT
   CHECK(isa == BatchIsa::baseline);
   CHECK(detail::parse_batch_isa("avx512", isa));
   CHECK(isa == BatchIsa::avx512);
+  for (BatchIsa named : {BatchIsa::baseline, BatchIsa::avx2, BatchIsa::avx512}) {
+    CHECK(detail::parse_batch_isa(detail::batch_isa_name(named), isa));
+    CHECK(isa == named);
+  }
   for (const char* bad : {"", "AVX2", "avx", "avx512f", "avx2 ", static_cast<const char*>(nullptr)}) CHECK_FALSE(detail::parse_batch_isa(bad, isa));
   CHECK(isa == BatchIsa::avx512);
   // A kernel this build or CPU cannot run is refused, nothing written.

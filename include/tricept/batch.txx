@@ -4,7 +4,6 @@
 /// defines them once in src/lib/batch.cpp, the wide kernels in src/lib/batch_avx2.cpp and batch_avx512.cpp.
 
 #include <cstddef>
-#include <cstdlib>
 #include <span>
 #include <vector>
 
@@ -104,7 +103,6 @@ TRICEPT_BATCH_KERNELS(extern, xsimd::avx512f)
 }  // namespace detail
 #endif
 
-
 #if !defined(TRICEPT_COMPILED) || defined(TRICEPT_BATCH_DEFINITIONS)
 
 namespace detail {
@@ -132,9 +130,8 @@ TRICEPT_INLINE bool batch_isa_available(BatchIsa isa) noexcept {
       return has;
     }
 #if defined(TRICEPT_SIMD_AVX512)
-    case BatchIsa::avx512: {
-      static const bool has =
-          __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    case BatchIsa::avx512: {  // its file is compiled with -mavx2 -mfma too
+      static const bool has = batch_isa_available(BatchIsa::avx2) && __builtin_cpu_supports("avx512f");
       return has;
     }
 #endif
@@ -146,11 +143,8 @@ TRICEPT_INLINE bool batch_isa_available(BatchIsa isa) noexcept {
 
 TRICEPT_INLINE BatchIsa batch_isa() noexcept {
   static const BatchIsa chosen = [] {
-    BatchIsa cap = BatchIsa::avx512;
-    if (const char* env = std::getenv("TRICEPT_BATCH_ISA")) {
-      BatchIsa parsed;
-      if (parse_batch_isa(env, parsed)) cap = parsed;
-    }
+    BatchIsa cap = BatchIsa::avx512;  // kept where the variable names nothing (the fronts refuse that)
+    batch_isa_cap_from_environment(cap);
     for (BatchIsa isa : {BatchIsa::avx512, BatchIsa::avx2})
       if (isa <= cap && batch_isa_available(isa)) return isa;
     return BatchIsa::baseline;

@@ -625,14 +625,10 @@ int run_cli(int argc, const char* const* argv, bool run_actions) {
     return kExitUsage;
   }
   if (!run_actions) return kExitOk;
-  // The batch kernels' cap (tricept/batch.txx): a misspelt value would silently be no cap.
-  if (const char* isa = std::getenv("TRICEPT_BATCH_ISA")) {
-    tricept::detail::BatchIsa parsed;
-    if (!tricept::detail::parse_batch_isa(isa, parsed)) {
-      std::fprintf(stderr, "tricept-unc: usage error: environment TRICEPT_BATCH_ISA=%s: not one of baseline, sse2, avx2, avx512\n",
-                   isa);
-      return kExitUsage;
-    }
+  // The batch kernels' cap: a misspelt value would silently be no cap.
+  if (const std::string isa = tricept::detail::batch_isa_environment_error(); !isa.empty()) {
+    std::fprintf(stderr, "tricept-unc: usage error: %s\n", isa.c_str());
+    return kExitUsage;
   }
   std::string command_line;
   for (int i = 0; i < argc; ++i) command_line += (i ? " " : "") + std::string(argv[i]);

@@ -9,7 +9,6 @@
 #include <pybind11/stl.h>
 
 #include <csignal>
-#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <optional>
@@ -583,12 +582,8 @@ PYBIND11_MODULE(_tricept, m) {
   using namespace tricept::python;
   m.doc() = "tricept's C++ core (use the package `tricept`, which wraps it)";
   m.attr("__version__") = kVersion;
-  // The batch kernels' cap (tricept/batch.txx): a misspelt value would silently be no cap.
-  if (const char* isa = std::getenv("TRICEPT_BATCH_ISA")) {
-    detail::BatchIsa parsed;
-    if (!detail::parse_batch_isa(isa, parsed))
-      throw py::value_error("environment TRICEPT_BATCH_ISA=" + std::string(isa) + ": not one of baseline, sse2, avx2, avx512");
-  }
+  // The batch kernels' cap: a misspelt value would silently be no cap.
+  if (const std::string isa = detail::batch_isa_environment_error(); !isa.empty()) throw py::import_error(isa);
   m.attr("batch_architecture") = batch_architecture();
   g_main_thread = py::module_::import("threading").attr("main_thread")().attr("ident").cast<unsigned long>();
   static py::exception<app::KinematicsError> kinematics_error(m, "KinematicsError", PyExc_RuntimeError);

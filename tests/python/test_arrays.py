@@ -274,7 +274,7 @@ def test_large_results_live_on_huge_page_mappings_released_with_them(paper):
 
 def test_batch_isa_environment_caps_the_kernels_and_a_misspelt_one_stops_the_import(paper):
     """TRICEPT_BATCH_ISA: `baseline` runs the SSE2 kernels (x86-64), `avx2` at most AVX2 + FMA, the
-    covariances of AVX2 and AVX-512 the same bits; any other value is a ValueError at import."""
+    covariances of AVX2 and AVX-512 the same bits; any other value is an ImportError with its reason."""
     code = ("import sys, numpy as np, tricept; m = tricept.Machine.paper(); c, s = m.workspace_cube; "
             "Q = c + s * (np.random.default_rng(5).random((1001, 3)) - 0.5); "
             "sys.stdout.write(tricept.batch_architecture + ' ' + m.covariance(Q).tobytes().hex())")
@@ -291,4 +291,4 @@ def test_batch_isa_environment_caps_the_kernels_and_a_misspelt_one_stops_the_imp
     p = subprocess.run([sys.executable, "-c", "import tricept"], env=dict(os.environ, TRICEPT_BATCH_ISA="avx1024"),
                        capture_output=True, text=True, timeout=120)
     assert p.returncode != 0
-    assert "TRICEPT_BATCH_ISA=avx1024: not one of baseline, sse2, avx2, avx512" in p.stderr
+    assert "ImportError: environment TRICEPT_BATCH_ISA=avx1024: not one of baseline, sse2, avx2, avx512" in p.stderr

@@ -3,6 +3,8 @@
 /// The instruction sets of the batch kernels (tricept/batch.hpp), and the names the environment
 /// variable TRICEPT_BATCH_ISA gives them: a light header for fronts that check the variable.
 
+#include <cstdlib>
+#include <string>
 #include <string_view>
 
 namespace tricept::detail {
@@ -25,6 +27,32 @@ inline bool parse_batch_isa(const char* text, BatchIsa& isa) noexcept {
   else
     return false;
   return true;
+}
+
+/// The TRICEPT_BATCH_ISA value that names `isa` (the inverse of `parse_batch_isa`).
+inline const char* batch_isa_name(BatchIsa isa) noexcept {
+  return isa == BatchIsa::baseline ? "baseline" : isa == BatchIsa::avx2 ? "avx2" : "avx512";
+}
+
+/// The cap TRICEPT_BATCH_ISA sets: `avx512` (no cap) where the variable is unset; false, `cap`
+/// unchanged, where its value names no instruction set.
+inline bool batch_isa_cap_from_environment(BatchIsa& cap) noexcept {
+  const char* text = std::getenv("TRICEPT_BATCH_ISA");
+  if (text == nullptr) {
+    cap = BatchIsa::avx512;
+    return true;
+  }
+  return parse_batch_isa(text, cap);
+}
+
+/// What a front (tricept-unc, the Python module) says of a TRICEPT_BATCH_ISA that names no
+/// instruction set, which the library would take as no cap; empty where the variable is unset
+/// or valid.
+inline std::string batch_isa_environment_error() {
+  BatchIsa cap;
+  if (batch_isa_cap_from_environment(cap)) return {};
+  return "environment TRICEPT_BATCH_ISA=" + std::string(std::getenv("TRICEPT_BATCH_ISA")) +
+         ": not one of baseline, sse2, avx2, avx512";
 }
 
 }  // namespace tricept::detail
