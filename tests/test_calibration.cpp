@@ -324,8 +324,9 @@ TEST_CASE("Synthetic protocol, the whole prior drawn: the calibrated machine's u
   const int T = 500, H = 10;
   const std::vector<Eigen::Vector3d> held_out = poses(config, T * H, 32);
   double nees_sum = 0.0, held_sum = 0.0;
-  int held_covered = 0, chi2_pass = 0, p = 0, considered = 0;
+  int held_covered = 0, chi2_pass = 0, p = 0, considered = 0, dof = 0, consider_pass = 0;
   std::vector<double> trial_mean(static_cast<std::size_t>(T));
+  std::vector<double> chi2_consider, chi2_plain, z2;  // a trial's chi2_consider and chi2; the identified values over their prior spread
   for (int t = 0; t < T; ++t) {
     TrialRng rng(2900 + static_cast<std::uint64_t>(variant), static_cast<std::uint64_t>(t));
     const ParameterVector<double> truth = draw_truth(config, rng);
@@ -339,6 +340,13 @@ TEST_CASE("Synthetic protocol, the whole prior drawn: the calibrated machine's u
     p = static_cast<int>(r.parameters.size());
     considered = static_cast<int>(r.considered.size());
     REQUIRE(considered > 0);
+    dof = r.dof;
+    chi2_consider.push_back(r.chi2_consider);
+    chi2_plain.push_back(r.chi2);
+    consider_pass += r.chi2_consider_passed ? 1 : 0;
+    CHECK(r.chi2_consider <= r.chi2);
+    REQUIRE(r.estimate_prior_sd.size() == p);
+    for (int a = 0; a < p; ++a) z2.push_back(std::pow(r.theta[r.parameters[static_cast<std::size_t>(a)]] / r.estimate_prior_sd[a], 2));
     REQUIRE(r.machine_parameters.size() == r.parameters.size() + r.considered.size());
     // The identified deviations' remaining errors against their block of the machine's
     // covariance (N^-1 + K P_22 K^T): chi-square with p degrees of freedom. The whole covariance,
@@ -391,6 +399,79 @@ TEST_CASE("Synthetic protocol, the whole prior drawn: the calibrated machine's u
   CHECK(std::abs(mean - 3.0) <= 1.96 * se);
   CHECK(covered >= 0.93);
   CHECK(covered <= 0.97);
+  // chi2_consider: the residuals against the noise and the left-out deviations at their prior.
+  // Its mean is the residual space's dimension (dof) for any distribution of the deviations with
+  // that covariance (E r^T C^+ r = rank C), so it is checked against the trials' own standard
+  // error (the rectangular priors make its spread differ from chi-square's).
+  const auto mean_se = [](const std::vector<double>& v) {
+    double m = 0.0, q = 0.0;
+    for (double x : v) m += x;
+    m /= static_cast<double>(v.size());
+    for (double x : v) q += (x - m) * (x - m);
+    return std::pair{m, std::sqrt(q / (v.size() - 1.0) / static_cast<double>(v.size()))};
+  };
+  const auto [c_mean, c_se] = mean_se(chi2_consider);
+  const auto [p_mean, p_se] = mean_se(chi2_plain);
+  const auto [z_mean, z_se] = mean_se(z2);
+  INFO("dof " << dof << ": chi2 mean " << p_mean << " (se " << p_se << "), chi2_consider mean " << c_mean << " (se " << c_se << "), passed "
+              << consider_pass << " of " << T << " (chi2 " << chi2_pass << "); identified values over their prior spread: mean z^2 "
+              << z_mean << " (se " << z_se << ")");
+  CHECK(std::abs(c_mean - dof) <= 1.96 * c_se);
+  CHECK(consider_pass >= 0.93 * T);
+  // Each identified value over its spread: the prior's, what it absorbs and the noise; mean z^2 = 1.
+  CHECK(std::abs(z_mean - 1.0) <= 1.96 * z_se);
+}
+
+TEST_CASE("chi2_consider: at 2 um of noise the left-out deviations show in chi2, and chi2_consider accounts for them",
+          "[calibration][statistics]") {
+  // What a shop's tracker campaign has (issue 51: calibrate refuses to write a fit that fails its
+  // chi-square test): 60 poses, 2 um of noise, every deviation of the prior drawn. The deviations
+  // left out leave a few um of unabsorbed signal, so chi2's mean exceeds dof by several of its
+  // standard errors; chi2_consider's mean is dof, for any distribution of the deviations.
+  const app::Config config = full_config();
+  const Geometry<double>& nominal = config.model.geometry;
+  const std::vector<Eigen::Vector3d> commanded = poses(config, 60, 51);
+  CalibrationOptions co;
+  co.prior_covariance = app::prior_of_config(config);
+  SimulationOptions so;
+  so.noise_mm = 0.002;
+  const int T = 1000;
+  std::vector<double> plain, consider;
+  int dof = 0, consider_pass = 0, plain_high = 0, consider_high = 0;
+  for (int t = 0; t < T; ++t) {
+    TrialRng rng(5100, static_cast<std::uint64_t>(t));
+    const Geometry<double> truth = perturbed_geometry(nominal, draw_truth(config, rng));
+    so.seed = 51000 + static_cast<std::uint64_t>(t);
+    const SimulationResult sim = simulate_measurements(nominal, truth, commanded, so);
+    REQUIRE(sim.status == Status::ok);
+    const CalibrationResult r = calibrate(nominal, sim.measurements, co);
+    REQUIRE(r.status == CalibrationStatus::ok);
+    REQUIRE_FALSE(r.considered.empty());
+    dof = r.dof;
+    plain.push_back(r.chi2);
+    consider.push_back(r.chi2_consider);
+    consider_pass += r.chi2_consider_passed ? 1 : 0;
+    plain_high += r.chi2 > r.chi2_high ? 1 : 0;
+    consider_high += r.chi2_consider > r.chi2_high ? 1 : 0;
+  }
+  const auto mean_se = [](const std::vector<double>& v) {
+    double m = 0.0, q = 0.0;
+    for (double x : v) m += x;
+    m /= static_cast<double>(v.size());
+    for (double x : v) q += (x - m) * (x - m);
+    return std::pair{m, std::sqrt(q / (v.size() - 1.0) / static_cast<double>(v.size()))};
+  };
+  const auto [p_mean, p_se] = mean_se(plain);
+  const auto [c_mean, c_se] = mean_se(consider);
+  INFO("dof " << dof << ": chi2 mean " << p_mean << " (se " << p_se << "), above the bound in " << plain_high << " of " << T
+              << "; chi2_consider mean " << c_mean << " (se " << c_se << "), above in " << consider_high << ", passed " << consider_pass);
+  CHECK(p_mean - dof > 5.0 * p_se);             // the left-out deviations show in chi2
+  CHECK(std::abs(c_mean - dof) <= 1.96 * c_se);  // and chi2_consider explains them
+  // Above the upper 2.5 % bound: what calibrate refuses. chi2_consider at its nominal rate
+  // (25 of 1000, binomial sd 4.9: at most 3 sd above), chi2 well above it.
+  CHECK(consider_high <= 40);
+  CHECK(plain_high > consider_high);
+  CHECK(consider_pass >= 0.92 * T);
 }
 
 TEST_CASE("A laser tracker's anisotropic noise: the per-point covariance whitens it, an isotropic sigma fails", "[calibration][statistics]") {

@@ -201,6 +201,22 @@ struct CalibrationResult {
   /// The two-sided 95 % bounds of chi^2 with `dof` degrees of freedom, and the test's verdict.
   double chi2_low = 0.0, chi2_high = 0.0;
   bool chi2_passed = false;
+  /// The chi-square of the residuals against what explains them in the consider analysis: the
+  /// noise and the deviations left out at their prior (their share of the residuals that the
+  /// identified ones did not absorb). With r the weighted residuals (those not down-weighted),
+  /// H the fit's hat matrix and G = (I - H) J_2 L, L L^T = P_22, the residuals' covariance is
+  /// (I - H) + G G^T on the residual space, and by Woodbury
+  ///   chi2_consider = chi2 - b^T (I + G^T G)^-1 b,   b = G^T r,
+  /// with `dof` degrees of freedom and the same bounds. Equal to chi2 when nothing is considered.
+  /// What `calibrate` judges a fit by before writing it: chi2 alone counts the left-out
+  /// deviations' unabsorbed effect as misfit, although the stated uncertainty includes it.
+  double chi2_consider = 0.0;
+  bool chi2_consider_passed = false;
+  /// Each identified value's standard deviation over machines built to the prior [unit]: its own
+  /// deviation, what it absorbs of those left out (K theta_2) and the noise, sqrt of the diagonal
+  /// of E P E^T + N^-1 J_1^T J_1 N^-1 with E = [I - N^-1 Lambda, K] (the identified rows). A
+  /// fitted value many of these from zero is not a machine's; in the order of `parameters`.
+  Eigen::VectorXd estimate_prior_sd;
   double rms_residual_mm = 0.0;  ///< RMS of the residuals' coordinates (not down-weighted) [mm]
   /// Of the scaled Jacobian of the identified deviations (registration projected out):
   /// condition number and the observability indices of Borm and Menq, O1 = (prod s_i)^(1/L) /

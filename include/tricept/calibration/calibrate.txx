@@ -205,10 +205,20 @@ inline std::string measurement_label(const ToolPointMeasurement& m, std::size_t 
 /// index theta; `prior` is the prior covariance of theta; with `use_prior` the fit had the prior
 /// of the identified deviations as residuals. Returns (identified, considered) x (identified,
 /// considered), or an empty matrix when N is singular.
+/// With `extras`: `residual`, the weighted residuals in the rows of J_theta (zero for those left
+/// out of chi^2), gives `chi2_reduction` (CalibrationResult::chi2_consider = chi2 - it), and the
+/// identified values' spread over the prior `estimate_prior_sd` (CalibrationResult's).
+struct ConsiderExtras {
+  const Eigen::VectorXd* residual = nullptr;
+  double chi2_reduction = 0.0;
+  Eigen::VectorXd estimate_prior_sd;
+};
+
 inline Eigen::MatrixXd consider_covariance(const Eigen::MatrixXd& J_theta, const Eigen::MatrixXd& J_registration,
                                            const std::vector<int>& identified, const std::vector<int>& considered,
                                            const Eigen::Matrix<double, kParameterCount, kParameterCount>& prior, bool use_prior,
-                                           const std::vector<double>& scale, Eigen::MatrixXd* nuisance_covariance = nullptr) {
+                                           const std::vector<double>& scale, Eigen::MatrixXd* nuisance_covariance = nullptr,
+                                           ConsiderExtras* extras = nullptr) {
   const Eigen::Index m = J_theta.rows();
   const int p = static_cast<int>(identified.size()), c = static_cast<int>(considered.size());
   const int nr = static_cast<int>(J_registration.cols()), q = p + nr;
@@ -249,7 +259,8 @@ inline Eigen::MatrixXd consider_covariance(const Eigen::MatrixXd& J_theta, const
   const Eigen::LLT<Eigen::MatrixXd> llt(N);
   if (llt.info() != Eigen::Success) return {};
   const Eigen::MatrixXd Ninv = llt.solve(Eigen::MatrixXd::Identity(q, q));
-  const Eigen::MatrixXd K = Ninv * (J1.transpose() * J2);  // q x c
+  const Eigen::MatrixXd A12 = J1.transpose() * J2;  // q x c
+  const Eigen::MatrixXd K = Ninv * A12;              // q x c
   // delta = G (theta_1, theta_2) + noise: G = [Ninv Lambda_(:,1) , -K ; 0 , I].
   Eigen::MatrixXd G = Eigen::MatrixXd::Zero(q + c, n);
   G.topLeftCorner(q, p) = (Ninv * Lambda).leftCols(p);
@@ -259,6 +270,31 @@ inline Eigen::MatrixXd consider_covariance(const Eigen::MatrixXd& J_theta, const
   // The noise: Ninv J1^T J1 Ninv = Ninv - Ninv Lambda Ninv.
   S.topLeftCorner(q, q) += Ninv - Ninv * Lambda * Ninv;
   if (nuisance_covariance) *nuisance_covariance = S.block(p, p, nr, nr);
+  if (extras) {
+    // The identified values over the prior: theta_hat_1 = (I - N^-1 Lambda) theta_1 + K theta_2 + N^-1 J_1^T e.
+    Eigen::MatrixXd E = Eigen::MatrixXd::Zero(p, n);
+    E.leftCols(p) = Eigen::MatrixXd::Identity(p, p) - (Ninv * Lambda).topLeftCorner(p, p);
+    E.rightCols(c) = K.topRows(p);
+    const Eigen::MatrixXd V = E * P * E.transpose() + (Ninv - Ninv * Lambda * Ninv).topLeftCorner(p, p);
+    extras->estimate_prior_sd.resize(p);
+    for (int a = 0; a < p; ++a) extras->estimate_prior_sd[a] = std::sqrt(std::max(V(a, a), 0.0)) * s1[a];
+    // chi2's reduction: L L^T = P_22 (an eigendecomposition: P_22 may be singular), G = (I - H) J_2 L.
+    // With the prior, its rows W theta_1 (W^T W = Lambda) are residuals too: the augmented
+    // problem [J_1; W] has N as its normal matrix, its hat matrix H is a projection, and J_2's
+    // prior rows are zero, so G^T G = L^T (J_2^T J_2 - A^T N^-1 A) L with A = J_1^T J_2, and
+    // b = G^T r = L^T J_2^T r (the augmented J_1^T r vanishes at the solution: the gradient).
+    // From the small products only (m may be 3e5).
+    extras->chi2_reduction = 0.0;
+    if (c > 0 && extras->residual) {
+      const Eigen::VectorXd& r = *extras->residual;
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(P.bottomRightCorner(c, c));
+      const Eigen::MatrixXd L = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+      const Eigen::MatrixXd GtG = L.transpose() * (J2.transpose() * J2 - A12.transpose() * K) * L;
+      const Eigen::VectorXd b = L.transpose() * (J2.transpose() * r);
+      const Eigen::MatrixXd M = Eigen::MatrixXd::Identity(c, c) + 0.5 * (GtG + GtG.transpose());
+      extras->chi2_reduction = std::max(b.dot(M.llt().solve(b)), 0.0);
+    }
+  }
   // The registration is the instrument's, not the machine's: marginalised out (rows dropped).
   Eigen::MatrixXd out(n, n);
   std::vector<Eigen::Index> keep;
@@ -566,6 +602,8 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
   const double K = options.loss_scale;
   double chi2 = 0.0, sum_mm2 = 0.0;
   int kept = 0;
+  std::vector<Eigen::Vector3d> residual_vectors;  // the weighted residuals, for chi2_consider
+  residual_vectors.reserve(static_cast<std::size_t>(n));
   for (int k = 0; k < n; ++k) {
     const detail::WeightedResidual w =
         detail::weighted_residual(nominal, theta, registration.data(), instrument, measurements[static_cast<std::size_t>(k)],
@@ -577,6 +615,7 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
     MeasurementResidual r;
     r.residual_mm = w.residual_mm;
     r.normalised = w.residual.norm();
+    residual_vectors.push_back(w.residual);
     const double s = r.normalised * r.normalised;
     if (options.loss == CalibrationLoss::huber) r.weight = s <= K * K ? 1.0 : K / std::sqrt(s);
     if (options.loss == CalibrationLoss::cauchy) r.weight = 1.0 / (1.0 + s / (K * K));
@@ -604,6 +643,8 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
     out.chi2_high = boost::math::quantile(dist, 0.975);
     out.chi2_passed = chi2 >= out.chi2_low && chi2 <= out.chi2_high;
   }
+  out.chi2_consider = chi2;  // until the consider analysis below reduces it
+  out.chi2_consider_passed = out.chi2_passed;
 
   // The covariance of the identified deviations (and the registration); zero rows and columns
   // for those a rank-deficient fit held at nominal.
@@ -653,8 +694,19 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
     for (int k = 0; k < kParameterCount; ++k)
       if (!std::binary_search(params.begin(), params.end(), k) && options.prior_covariance(k, k) > 0.0) out.considered.push_back(k);
     Eigen::MatrixXd nuisance;
-    out.machine_covariance =
-        detail::consider_covariance(Jw, Jrw, params, out.considered, options.prior_covariance, options.use_prior, scale, &nuisance);
+    // The weighted residuals of chi^2 (the down-weighted ones left out), in Jw's rows.
+    Eigen::VectorXd r_w = Eigen::VectorXd::Zero(3 * n);
+    for (int k = 0; k < n; ++k) {
+      const MeasurementResidual& res = out.residuals[static_cast<std::size_t>(k)];
+      if (!res.down_weighted) r_w.segment<3>(3 * k) = residual_vectors[static_cast<std::size_t>(k)];
+    }
+    detail::ConsiderExtras extras;
+    extras.residual = &r_w;
+    out.machine_covariance = detail::consider_covariance(Jw, Jrw, params, out.considered, options.prior_covariance, options.use_prior,
+                                                         scale, &nuisance, &extras);
+    out.estimate_prior_sd = extras.estimate_prior_sd;
+    out.chi2_consider = out.chi2 - extras.chi2_reduction;
+    out.chi2_consider_passed = out.dof >= 1 && out.chi2_consider >= out.chi2_low && out.chi2_consider <= out.chi2_high;
     if (thermal && nuisance.rows() > 0) {
       out.thermal_identified = true;
       out.thermal_scale = kappa;
