@@ -306,6 +306,159 @@ TEST_CASE("calibrate with temperatures: the thermal expansion identified, and wr
   CHECK_THAT(held.err, Contains("the chi-square test failed"));
 }
 
+/// Simulate's CSV with each row's last field (column T) or its x, y, z mapped: `t(T)`, or the
+/// points divided by `scale` (and the file's other columns as they are).
+std::string mapped_rows(const std::string& csv, double (*t)(double), double scale = 1.0) {
+  std::string out;
+  bool header = true;
+  for (std::size_t pos = 0; pos < csv.size();) {
+    const std::size_t end = csv.find('\n', pos);
+    const std::string line = csv.substr(pos, end - pos);
+    pos = end + 1;
+    if (line.empty() || line[0] == '#' || header) {
+      header = header && (line.empty() || line[0] == '#');
+      out += line + "\n";
+      continue;
+    }
+    std::vector<std::string> f;
+    for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+      b = line.find(',', a);
+      if (b == std::string::npos) b = line.size();
+      f.push_back(line.substr(a, b - a));
+    }
+    char buf[64];
+    for (int k = 4; k < 7; ++k) {
+      std::snprintf(buf, sizeof buf, "%.12g", std::stod(f[static_cast<std::size_t>(k)]) / scale);
+      f[static_cast<std::size_t>(k)] = buf;
+    }
+    if (t) {
+      std::snprintf(buf, sizeof buf, "%.9g", t(std::stod(f.back())));
+      f.back() = buf;
+    }
+    for (std::size_t k = 0; k < f.size(); ++k) out += (k ? "," : "") + f[k];
+    out += "\n";
+  }
+  return out;
+}
+
+TEST_CASE("calibrate --out: a fit that fails its checks is not written (exit 3, the reason, its likely cause) unless forced",
+          "[cli][calibration][errors]") {
+  // The deviated machine measured from 17 to 25 degC: a fit that passes its checks, written.
+  const Run sim = run("simulate --config " + kFull + " --truth " + truth_config() + " --poses 150 --noise 0.002 --seed 3 --temperature-range 17,25");
+  REQUIRE(sim.code == 0);
+  const std::string good = write_temp("checks-good.csv", sim.out), cal = scratch_path("checks-cal.yaml");
+  std::filesystem::remove(cal);
+  const Run ok = run("calibrate " + good + " -c " + kFull + " --json -o " + cal);
+  REQUIRE(ok.code == 0);
+  CHECK(ok.err.empty());
+  const auto jok = nlohmann::json::parse(ok.out);
+  CHECK(jok["checks"]["passed"] == true);
+  CHECK(jok["checks"]["failed"].empty());
+  CHECK(jok["out"] == cal);
+  CHECK(slurp(cal).rfind("# Calibrated machine, written by", 0) == 0);
+  const std::string out = scratch_path("checks-refused.yaml");
+  std::filesystem::remove(out);
+
+  SECTION("temperatures in degF: refused, the unit named; --force writes it and says so") {
+    const std::string f = write_temp("checks-degF.csv", mapped_rows(sim.out, [](double T) { return 1.8 * T + 32.0; }));
+    const Run r = run("calibrate " + f + " -c " + kFull + " --json -o " + out);
+    CHECK(r.code == 3);
+    INFO(r.err);
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    CHECK_THAT(r.err, Contains("calibrate: not written to " + out + ": ") && Contains("--force writes it anyway"));
+    CHECK_THAT(r.err, Contains("the temperatures 62.6") && Contains("degC leave the range 10 to 40 degC assumed where the config states none"));
+    CHECK_THAT(r.err, Contains("likely cause: temperatures in degF: column T is in degC"));
+    CHECK_FALSE(exists(out));
+    // The report is printed all the same, and says why nothing was written.
+    const auto j = nlohmann::json::parse(r.out);
+    CHECK(j["checks"]["passed"] == false);
+    CHECK(j["checks"]["forced"] == false);
+    CHECK_FALSE(j.contains("out"));
+    // What the user of issue 51 saw: the expansion of ~50 K moved the tool point by ~0.4 mm, which
+    // the fit put into the deviations (far beyond their tolerances) and the chi-square test.
+    CHECK(j["fit"]["chi2_passed"] == false);
+    CHECK(j["checks"]["failed"].size() == 3);
+    CHECK_THAT(j["checks"]["failed"][1].get<std::string>(), Contains("beyond 5 standard deviations of what the config's prior allows"));
+    // Without --out nothing is refused: the report and the warnings, exit 0.
+    const Run plain = run("calibrate " + f + " -c " + kFull);
+    CHECK(plain.code == 0);
+    CHECK_THAT(plain.out, Contains("checks FAILED: the chi-square test failed"));
+    CHECK_THAT(plain.err, Contains("the chi-square test failed") && Contains("temperatures in degF"));
+    // Forced: written, its header and the warning say so, and it is a config every command takes.
+    const Run forced = run("calibrate " + f + " -c " + kFull + " -o " + out + " --force");
+    CHECK(forced.code == 0);
+    CHECK_THAT(forced.err, Contains(out + " written with --force although the fit failed its checks"));
+    REQUIRE(exists(out));
+    CHECK(slurp(out).rfind("# FORCED: written with --force although the fit failed its checks: the chi-square test failed", 0) == 0);
+    CHECK_THAT(forced.out, Contains("calibrated config written to " + out + " (forced)"));
+    CHECK(run("point 2 0 785 -c " + out).code == 0);
+  }
+
+  SECTION("temperatures outside the config's stated range") {
+    const std::string narrow = write_temp("checks-narrow.yaml", replaced(slurp(kFull), kExpansion, kExpansion + "\n    temperature_range: [18, 22]"));
+    const Run r = run("calibrate " + good + " -c " + narrow + " -o " + out);
+    CHECK(r.code == 3);
+    CHECK_THAT(r.err, Contains("degC leave the range 18 to 22 degC that the config states for thermal.shop; --force"));
+    CHECK_FALSE(exists(out));
+    // A range that holds them: written, and the calibrated config keeps it.
+    const std::string wide = write_temp("checks-wide.yaml", replaced(slurp(kFull), kExpansion, kExpansion + "\n    temperature_range: [15, 30]"));
+    REQUIRE(run("calibrate " + good + " -c " + wide + " -o " + out).code == 0);
+    CHECK_THAT(slurp(out), Contains(", temperature_range: [15, 30]}"));
+    const tricept::app::Config back = tricept::app::load_config_file(out);
+    CHECK(tricept::app::temperature_range_of(back, "thermal.shop") == std::array<double, 2>{15.0, 30.0});
+  }
+
+  SECTION("a deviation far beyond its tolerance") {
+    // The tool 200 um longer than the presetter's 4 um (k = 2) allow: a mix-up of tools, not a machine.
+    const std::string truth = write_temp("checks-long-tool.yaml", replaced(slurp(truth_config()), "tool: [0.003, -0.002, 100.004]",
+                                                                           "tool: [0.003, -0.002, 100.204]"));
+    const Run s = run("simulate --config " + kFull + " --truth " + truth + " --poses 150 --noise 0.002 --seed 3");
+    REQUIRE(s.code == 0);
+    const Run r = run("calibrate " + write_temp("checks-long-tool.csv", s.out) + " -c " + kFull + " -o " + out);
+    CHECK(r.code == 3);
+    // The tool's length and the base joints' heights move the tool point alike: the fit puts the
+    // 200 um into the base joints' z (tool.z is not identifiable beside them), 12 to 15 times
+    // their spread over the prior (13 um: their tolerance, the tool's that they absorb, the noise).
+    CHECK_THAT(r.err, Contains("5 identified deviations beyond 5 standard deviations of what the config's prior allows: base.A.z = 0.196") &&
+                          Contains("(14.6 sd, sd = 0.0134 mm), base.C.z = 0.18") && Contains(", and 2 more; --force writes it anyway"));
+    CHECK_FALSE(exists(out));
+  }
+}
+
+TEST_CASE("calibrate: the tracker's station in the points' unit, and one in another unit named when the fit fails", "[cli][calibration]") {
+  const Run sim = run("simulate --config " + kFull + " --truth " + truth_config() + " --poses 120 --seed 9 " + kTracker);
+  REQUIRE(sim.code == 0);
+  // The points without their covariance columns, in mm and in m.
+  std::string mm;
+  for (std::size_t pos = 0; pos < sim.out.size();) {
+    const std::size_t end = sim.out.find('\n', pos);
+    const std::string line = sim.out.substr(pos, end - pos);
+    pos = end + 1;
+    if (line.rfind('#', 0) == 0) continue;
+    std::size_t cut = 0;
+    for (int commas = 0; commas < 7 && cut != std::string::npos; ++commas) cut = line.find(',', cut + 1);
+    mm += line.substr(0, cut) + "\n";
+  }
+  const std::string model = " --tracker-range 10,0.3 --tracker-transverse 15,6";
+  const Run in_mm = run("calibrate " + write_temp("station-mm.csv", mm) + " -c " + kFull + " --json --tracker 2500,-1500,400" + model);
+  REQUIRE(in_mm.code == 0);
+  const auto a = nlohmann::json::parse(in_mm.out);
+  CHECK(a["checks"]["passed"] == true);
+  const std::string in_m_csv = write_temp("station-m.csv", mapped_rows(mm, nullptr, 1000.0));
+  const Run in_m = run("calibrate " + in_m_csv + " -c " + kFull + " --json --points-unit m --tracker 2.5,-1.5,0.4" + model);
+  REQUIRE(in_m.code == 0);
+  const auto b = nlohmann::json::parse(in_m.out);
+  CHECK(b["fit"]["chi2"].get<double>() == Approx(a["fit"]["chi2"].get<double>()).epsilon(1e-6));
+  // The station in metres beside points in mm: refused, the station named as the likely cause.
+  const std::string out = scratch_path("station-cal.yaml");
+  std::filesystem::remove(out);
+  const Run wrong = run("calibrate " + write_temp("station-mm2.csv", mm) + " -c " + kFull + " -o " + out + " --tracker 2.5,-1.5,0.4" + model);
+  CHECK(wrong.code == 3);
+  CHECK_THAT(wrong.err, Contains("the chi-square test failed") &&
+                            Contains("likely cause: the tracker station (2.5, -1.5, 0.4) mm lies within 20 mm of the fixed frame's origin"));
+  CHECK_FALSE(exists(out));
+}
+
 TEST_CASE("calibrate: bad input is one line, the documented exit code, no output file", "[cli][calibration][errors]") {
   const std::string out = write_temp("never.yaml", "");
   std::filesystem::remove(out);
@@ -490,6 +643,16 @@ TEST_CASE("config: the calibration keys are checked", "[config][calibration]") {
   const Run c = run("point 0 0 700 --config " + write_temp("paper-off.yaml", paper));
   CHECK(c.code == 2);
   CHECK_THAT(c.err, Contains("machine.rod_offset: only with the joints given as base_joints and platform_joints"));
+  // A thermal input's temperature range: two temperatures in degC, the lower first.
+  for (const auto& [range, why] : std::vector<std::pair<std::string, std::string>>{
+           {"[22, 18]", "the lower temperature must be below the upper one"},
+           {"[18]", "wrong type: expected a list of 2 numbers"},
+           {"[-300, 20]", "in degC: expected temperatures between -273.15 and 1000"}}) {
+    const Run t = run("point 0 0 785 --config " + write_temp("range.yaml", replaced(full, kExpansion, kExpansion + "\n    temperature_range: " + range)));
+    CHECK(t.code == 2);
+    CHECK_THAT(t.err, Contains("inputs[31].temperature_range: " + why));
+    CHECK(std::count(t.err.begin(), t.err.end(), '\n') == 1);
+  }
 }
 
 TEST_CASE("plan plans for the deviations that calibrate --params auto then identifies from its poses", "[cli][calibration][plan]") {
@@ -687,6 +850,29 @@ TEST_CASE("compensate: the calibrated machine driven by the nominal IK of the wr
       CHECK(std::abs(std::hypot(q[0] + 20.0, q[1] - 20.0) - 10.0) <= 1.5e-6);
       CHECK(std::abs(q[2] - 10.0) <= 1.5e-6);
     }
+  }
+
+  SECTION("G20: a program in inches comes out in mm, its feeds in mm/min") {
+    // The same moves in inches and in mm (x 25.4); a G20 or G21 applies to its whole line, F
+    // included, and stays in force on later lines (a feed alone on a line too).
+    const std::string inch = write_temp("comp-inch.nc", "G20 G90\nG0 X1 Y0 Z0.5 F120\nG1 X-1 Y1 Z0 F40\nF50\nG2 X-0.5 Y1.5 I0.5 J0\n"
+                                                        "G21 G1 X10 F800\nF10 G1 X0 G20\n");
+    const std::string mm = write_temp("comp-mm.nc", "G21 G90\nG0 X25.4 Y0 Z12.7 F3048\nG1 X-25.4 Y25.4 Z0 F1016\nF1270\n"
+                                                    "G2 X-12.7 Y38.1 I12.7 J0\nG21 G1 X10 F800\nF254 G1 X0 G21\n");
+    const std::string out_inch = scratch_path("comp-inch-out.nc"), out_mm = scratch_path("comp-mm-out.nc");
+    for (const auto& [in, out] : {std::pair{inch, out_inch}, std::pair{mm, out_mm}}) {
+      std::filesystem::remove(out);
+      REQUIRE(run("compensate " + in + " --calibration " + cal + " -o " + out + " --work-offset 2,0,785 --chord 0.001").code == 0);
+    }
+    const std::string text = slurp(out_inch);
+    INFO(text);
+    CHECK_THAT(text, Contains(" F3048\n") && Contains(" F1016\nF1270\n") && Contains(" F800\n") && Contains(" F254\n"));
+    CHECK(text.find("F120") == std::string::npos);
+    CHECK(text.find("F40") == std::string::npos);
+    // Word for word the mm program's output (the feeds and every coordinate), but for the header
+    // line that names the input.
+    const auto body = [](const std::string& t) { return t.substr(t.find("\nG21 G90 (the compensated")); };
+    CHECK(body(text) == body(slurp(out_mm)));
   }
 
   SECTION("bad input: one line, exit code, no file") {

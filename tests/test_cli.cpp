@@ -534,7 +534,8 @@ TEST_CASE("A full disk, a failing device, a closed pipe: one line, the documente
   const std::vector<std::string> inputs{"meas.csv", "path.csv"};
 
   SECTION("/dev/full as the output of every command that writes a file: exit 5, the device untouched") {
-    for (const std::string& cmd : {"calibrate " + meas + full + " -o /dev/full", "path " + path_csv + " -o /dev/full",
+    // (--force: 40 poses of the deviated machine fail the chi-square test, and the write is what is tested.)
+    for (const std::string& cmd : {"calibrate " + meas + full + " -o /dev/full --force", "path " + path_csv + " -o /dev/full",
                                    "simulate --truth " + data + "/tricept-full-deviated.yaml" + full + " --poses 5 -o /dev/full",
                                    "plan --poses 12" + full + " -o /dev/full", std::string("report --mc-trials 1000 -o /dev/full")}) {
       INFO(cmd);
@@ -551,7 +552,7 @@ TEST_CASE("A full disk, a failing device, a closed pipe: one line, the documente
     CHECK(r.err == "tricept-unc: output error: cannot write to standard output: No space left on device\n");
   }
   SECTION("a file size limit (EFBIG, the full disk's error for one file): exit 5, no file and no temporary left") {
-    for (const std::string& cmd : {"path " + path_csv + " -o " + dir + "/out.csv", "calibrate " + meas + full + " -o " + dir + "/cal.yaml",
+    for (const std::string& cmd : {"path " + path_csv + " -o " + dir + "/out.csv", "calibrate " + meas + full + " -o " + dir + "/cal.yaml --force",
                                    "plan --poses 40" + full + " -o " + dir + "/plan.csv",
                                    "maps --no-plots --grid 10 --face-grid 6 --out " + dir + "/maps"}) {
       INFO(cmd);

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <map>
+#include <optional>
 #include <string>
 
 #include <Eigen/Core>
@@ -21,9 +22,13 @@ namespace tricept::app {
 /// cycles, at least 2. Columns pose (P1-P5 or 1-5), cycle (a whole number >= 0), x, y, z.
 struct Iso9283Cycles {
   std::array<std::map<long, Eigen::Vector3d>, kIsoPoses> at;
+  /// The commanded points of the file's optional columns cx, cy, cz [mm] (every row of a pose
+  /// the same, within 1e-6 mm): the test's own poses, which may lie on another cube.
+  std::optional<std::array<Eigen::Vector3d, kIsoPoses>> commanded;
   std::string source;
 };
-Iso9283Cycles iso9283_cycles_from_csv(const CsvTable& t);
+/// `unit_mm`: the file's length unit in mm (1 for mm, 1000 for m, 25.4 for in).
+Iso9283Cycles iso9283_cycles_from_csv(const CsvTable& t, double unit_mm = 1.0);
 
 /// ISO 230-2 deviations: targets 1..m, each approached in the same cycles (at least 2) in both
 /// directions; `d` in the order of Iso230Deviations (target by target, cycles ascending). Columns

@@ -213,6 +213,9 @@ struct CalibrateOptions {
   double reference_temperature = 20.0;  ///< [degC]: a line's T less this is its dT
   double rank_tolerance = 1e-6;
   double min_singular_value = 1.0;
+  /// Write `out` even from a fit that fails its checks (chi-square, a deviation beyond 5 prior
+  /// standard uncertainties, temperatures outside the config's range); its header says so.
+  bool force = false;
   bool json = false;
 };
 Result calibrate(const Config& config, const CalibrateOptions& o);
@@ -311,7 +314,8 @@ struct Iso9283Options {
   int machines = 1000;
   std::uint64_t seed = 1;
   int threads = 0;
-  std::string evaluate;          ///< a CSV of measured cycles (pose,cycle,x,y,z): evaluate it
+  std::string evaluate;          ///< a CSV of measured cycles (pose,cycle,x,y,z; optionally cx,cy,cz commanded): evaluate it
+  std::string unit = "mm";       ///< the measured cycles' length unit: mm, m or in
   std::string frame = "machine"; ///< the measured points' frame: machine, or instrument (then `registration`)
   std::string registration;      ///< "wx,wy,wz,tx,ty,tz" [rad, mm]: y = R(w) Q + t, known from elsewhere (e.g. the calibration)
   int bootstrap = 2000;          ///< resamples of the cycles for the measured figures' 95 % intervals

@@ -192,6 +192,7 @@ struct Prepared {
   const Input* thermal_input = nullptr;  ///< the config's input the temperatures drive
   double t_low = 0.0, t_high = 0.0;  ///< the range of the temperatures [degC]
   ThermalExpansion expansion;        ///< the thermal input's coefficients as the config states them
+  std::optional<TrackerModel> tracker;  ///< the tracker's model, its station in mm
   std::string source;                ///< the files, as the outputs name them
   bool instrument_frame() const { return options.frame == MeasurementFrame::instrument; }
 };
@@ -225,7 +226,10 @@ Prepared prepare(const Config& config, const CalibrateOptions& o) {
   if (separate && (o.poses.empty() || o.points.empty()))
     throw UsageError(std::string("calibrate: ") + (o.poses.empty() ? "--points needs --poses POSES.csv" : "--poses needs --points POINTS.csv"));
   const double unit_mm = points_unit_mm(o.points_unit, "calibrate");
-  const std::optional<TrackerModel> tracker = tracker_from_options(o.tracker, "calibrate");
+  // The station in the points' unit, as the instrument's software gives both.
+  std::optional<TrackerModel>& tracker = prep.tracker;
+  tracker = tracker_from_options(o.tracker, "calibrate");
+  if (tracker) tracker->station *= unit_mm;
   bool& temperatures = prep.temperatures;
   if (separate) {
     const CsvTable points = read_csv_file(o.points);
@@ -276,6 +280,106 @@ Prepared prepare(const Config& config, const CalibrateOptions& o) {
 }
 
 
+/// An identified value beyond this many standard deviations of its spread over machines built to
+/// the config's prior (CalibrationResult::estimate_prior_sd: its own tolerance, what it absorbs
+/// of the deviations left out, the noise) is not a machine's: for a normal spread a value as
+/// far out has a probability of 6e-7.
+constexpr double kPlausiblePriorMultiple = 5.0;
+
+/// What stands against writing a fit as the machine's calibration (`calibrate --out`): each
+/// failed check in a phrase, and the likely causes where the data point to one.
+struct Doubts {
+  std::vector<std::string> reasons;
+  std::vector<std::string> causes;
+  bool any() const { return !reasons.empty(); }
+  static std::string joined(const std::vector<std::string>& v) {
+    std::string s;
+    for (const std::string& x : v) s += (s.empty() ? "" : "; ") + x;
+    return s;
+  }
+  /// "R1; R2 (likely cause: C1; C2)".
+  std::string line() const { return joined(reasons) + (causes.empty() ? "" : " (likely cause: " + joined(causes) + ")"); }
+};
+
+/// The checks a fit must pass to be written as the machine's calibration: its chi-square test with
+/// the left-out deviations' prior (chi2_consider, at most its upper bound), every identified
+/// value within kPlausiblePriorMultiple standard deviations of its spread over the prior (where
+/// the prior gives it one), and the temperatures inside the thermal input's
+/// `temperature_range` (kDefaultTemperatureRange where none is stated); then the likely causes:
+/// temperatures in degF or K, a tracker station in another unit than the points, points in the
+/// instrument's frame read as the machine's.
+Doubts check_fit(const Config& config, const CalibrateOptions& o, const Prepared& prep, const CalibrationResult& r) {
+  Doubts d;
+  // The residuals against the noise and the left-out deviations at their prior (chi2_consider:
+  // what the calibrated machine's stated uncertainty assumes), above the upper bound: the model
+  // or the stated uncertainties do not explain the data. Below the lower one the stated noise is
+  // larger than the residuals: the uncertainties are conservative, a warning only.
+  if (r.chi2_consider > r.chi2_high)
+    d.reasons.push_back(format("the chi-square test failed (chi2 = %.6g for %d degrees of freedom, %.6g with the left-out deviations' "
+                               "prior, above the 95 %% bounds [%.6g, %.6g])",
+                               r.chi2, r.dof, r.chi2_consider, r.chi2_low, r.chi2_high));
+  struct Far {
+    int k;
+    double u, ratio;
+  };
+  std::vector<Far> far;
+  for (std::size_t a = 0; a < r.parameters.size(); ++a) {
+    const int k = r.parameters[a];
+    const double u = a < static_cast<std::size_t>(r.estimate_prior_sd.size()) ? r.estimate_prior_sd[static_cast<Eigen::Index>(a)] : 0.0;
+    if (u > 0.0 && std::abs(r.theta[k]) > kPlausiblePriorMultiple * u) far.push_back({k, u, std::abs(r.theta[k]) / u});
+  }
+  std::sort(far.begin(), far.end(), [](const Far& a, const Far& b) { return a.ratio > b.ratio; });
+  if (!far.empty()) {
+    std::string s = format("%zu identified deviation%s beyond %g standard deviations of what the config's prior allows:", far.size(),
+                           far.size() == 1 ? "" : "s", kPlausiblePriorMultiple);
+    for (std::size_t i = 0; i < std::min<std::size_t>(far.size(), 3); ++i)
+      s += format("%s %s = %.4g %s (%.3g sd, sd = %.3g %s)", i ? "," : "", parameter_name(far[i].k).c_str(), r.theta[far[i].k],
+                  unit_of(far[i].k).c_str(), far[i].ratio, far[i].u, unit_of(far[i].k).c_str());
+    if (far.size() > 3) s += format(", and %zu more", far.size() - 3);
+    d.reasons.push_back(s);
+  }
+  if (prep.temperatures) {
+    bool stated = false;
+    const std::array<double, 2> range = temperature_range_of(config, prep.thermal_input->name, &stated);
+    if (prep.t_low < range[0] || prep.t_high > range[1]) {
+      d.reasons.push_back(format("the temperatures %.4g to %.4g degC leave the range %.4g to %.4g degC %s", prep.t_low, prep.t_high,
+                                 range[0], range[1],
+                                 stated ? ("that the config states for " + prep.thermal_input->name).c_str()
+                                        : ("assumed where the config states none (" + prep.thermal_input->name + "'s temperature_range)").c_str()));
+      const auto inside = [&](double a, double b) { return a >= range[0] && b <= range[1]; };
+      const double f0 = (prep.t_low - 32.0) / 1.8, f1 = (prep.t_high - 32.0) / 1.8;
+      if (inside(f0, f1))
+        d.causes.push_back(format("temperatures in degF: column T is in degC (%.4g to %.4g degF are %.4g to %.4g degC)", prep.t_low,
+                                  prep.t_high, f0, f1));
+      else if (inside(prep.t_low - 273.15, prep.t_high - 273.15))
+        d.causes.push_back(format("temperatures in kelvin: column T is in degC (%.4g to %.4g K are %.4g to %.4g degC)", prep.t_low,
+                                  prep.t_high, prep.t_low - 273.15, prep.t_high - 273.15));
+    }
+  }
+  if (!d.any()) return d;
+  // A station near the fixed frame's origin sits inside the machine's base: given in metres?
+  if (prep.tracker && prep.tracker->station.cwiseAbs().maxCoeff() < 20.0)
+    d.causes.push_back(format("the tracker station (%.4g, %.4g, %.4g) mm lies within 20 mm of the fixed frame's origin, inside the "
+                              "machine's base: in another unit than the points? (--tracker takes the points' unit, --points-unit %s)",
+                              prep.tracker->station[0], prep.tracker->station[1], prep.tracker->station[2], o.points_unit.c_str()));
+  // Points in the machine frame that sit far from where the commanded poses put them.
+  if (!prep.instrument_frame()) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (const ToolPointMeasurement& m : prep.measurements) {
+      const ForwardResult<double> fk = forward_kinematics_commanded(config.model.geometry, m.commanded);
+      if (fk.status != Status::ok && fk.status != Status::out_of_stroke) continue;
+      mean += m.point - fk.point;
+      ++n;
+    }
+    if (n > 0 && (mean / n).norm() > 1.0)
+      d.causes.push_back(format("the measured points lie %.4g mm from the commanded poses on average: measured in the instrument's "
+                                "frame? (--frame instrument identifies its registration)",
+                                (mean / n).norm()));
+  }
+  return d;
+}
+
 /// What the outputs state about a fit: the calibrated machine's uncertainties, the strong
 /// correlations, the largest residuals, the calibrated config and the uncertainty before and after.
 struct Findings {
@@ -293,7 +397,8 @@ struct Findings {
   RegisteredAccuracy grid_before, grid_after;  ///< over the cube's 3x3x3 grid, raw and registered
 };
 
-Findings summarise(const Config& config, const CalibrateOptions& o, const Prepared& prep, const CalibrationResult& r) {
+Findings summarise(const Config& config, const CalibrateOptions& o, const Prepared& prep, const CalibrationResult& r,
+                   const Doubts& doubts) {
   Findings f;
   const int p = static_cast<int>(r.parameters.size());
   // The calibrated machine's standard uncertainty of deviation a of `machine_parameters` (the
@@ -326,7 +431,8 @@ Findings summarise(const Config& config, const CalibrateOptions& o, const Prepar
         "Every command takes this file; ik returns, and fk takes, the commanded lengths.",
         prep.source.c_str(), r.measurements, o.frame.c_str(), config.source.c_str(), r.chi2, r.dof, r.chi2_low, r.chi2_high,
         r.chi2_passed ? "passed" : "FAILED", r.s0_squared, r.rms_residual_mm);
-    calibrated_yaml = calibrated_config_yaml(config, r, header);
+    const std::string forced = doubts.any() ? "FORCED: written with --force although the fit failed its checks: " + doubts.line() + "\n" : "";
+    calibrated_yaml = calibrated_config_yaml(config, r, forced + header);
   }
   // Before and after: what `point` states at the cube's centre on the nominal config and on the
   // calibrated one (as written, read back).
@@ -343,7 +449,7 @@ Findings summarise(const Config& config, const CalibrateOptions& o, const Prepar
 
 /// calibrate's document (--json).
 nlohmann::ordered_json calibration_document(const Config& config, const CalibrateOptions& o, const Prepared& prep,
-                                            const CalibrationResult& r, const Findings& f) {
+                                            const CalibrationResult& r, const Findings& f, const Doubts& doubts, bool written) {
   const int p = static_cast<int>(r.parameters.size());
   nlohmann::ordered_json j;
   j["command"] = "calibrate";
@@ -406,6 +512,7 @@ nlohmann::ordered_json calibration_document(const Config& config, const Calibrat
   }
   j["fit"] = {{"measurements", r.measurements}, {"residuals", r.residual_count}, {"unknowns", r.unknowns}, {"dof", r.dof},
               {"chi2", r.chi2}, {"chi2_low", r.chi2_low}, {"chi2_high", r.chi2_high}, {"chi2_passed", r.chi2_passed},
+              {"chi2_consider", r.chi2_consider}, {"chi2_consider_passed", r.chi2_consider_passed},
               {"s0_squared", r.s0_squared}, {"rms_residual_mm", r.rms_residual_mm}, {"iterations", r.iterations}};
   nlohmann::ordered_json largest = nlohmann::ordered_json::array(), down = nlohmann::ordered_json::array();
   for (std::size_t i = 0; i < f.shown; ++i) {
@@ -431,13 +538,20 @@ nlohmann::ordered_json calibration_document(const Config& config, const Calibrat
                           {"null_space", nulls}, {"condition", r.condition},
                           {"observability", {{"O1", r.observability[0]}, {"O2", r.observability[1]}, {"O3", r.observability[2]}, {"O4", r.observability[3]}}}};
   j["seconds"] = {{"solve", r.solve_seconds}, {"covariance", r.covariance_seconds}};
-  if (!o.out.empty() && r.status == CalibrationStatus::ok) j["out"] = o.out;
+  if (r.status == CalibrationStatus::ok) {
+    nlohmann::ordered_json failed = nlohmann::ordered_json::array(), causes = nlohmann::ordered_json::array();
+    for (const std::string& x : doubts.reasons) failed.push_back(x);
+    for (const std::string& x : doubts.causes) causes.push_back(x);
+    j["checks"] = {{"passed", !doubts.any()}, {"failed", failed}, {"likely_causes", causes},
+                   {"plausible_prior_multiple", kPlausiblePriorMultiple}, {"forced", written && doubts.any()}};
+  }
+  if (written) j["out"] = o.out;
   return j;
 }
 
 /// calibrate's table.
 std::string calibration_text(const Config& config, const CalibrateOptions& o, const Prepared& prep, const CalibrationResult& r,
-                             const Findings& f) {
+                             const Findings& f, const Doubts& doubts, bool written) {
   const int p = static_cast<int>(r.parameters.size());
   std::string s = format("Calibration from %s: %d measurements, %s frame, config %s\n", prep.source.c_str(), r.measurements,
                          o.frame.c_str(), config.source.c_str());
@@ -445,6 +559,9 @@ std::string calibration_text(const Config& config, const CalibrateOptions& o, co
   if (p > 0)
     s += format("fit: chi2 = %.6g for %d degrees of freedom (95 %% bounds [%.6g, %.6g]): %s;  s0^2 = %.6g;  RMS residual %.3g um\n",
                 r.chi2, r.dof, r.chi2_low, r.chi2_high, r.chi2_passed ? "passed" : "FAILED", r.s0_squared, 1e3 * r.rms_residual_mm);
+  if (p > 0 && !r.considered.empty())
+    s += format("     with the %zu left-out deviations at their prior (what u below assumes): chi2 = %.6g: %s\n", r.considered.size(),
+                r.chi2_consider, r.chi2_consider_passed ? "passed" : "FAILED");
   s += format("identified %d deviations (rank %d of %zu candidates), condition number %.3g, O1 %.3g\n", p,
               r.identifiability.rank, r.identifiability.candidates.size(), r.condition, r.observability[0]);
   s += format("%-22s %16s %14s %14s %5s\n", "parameter", "value", "u", "u (fit alone)", "unit");
@@ -511,7 +628,8 @@ std::string calibration_text(const Config& config, const CalibrateOptions& o, co
       s += format("down-weighted: %s (line %d), normalised residual %.2f, weight %.3f\n", prep.measurements[k].id.c_str(),
                   prep.measurements[k].line, r.residuals[k].normalised, r.residuals[k].weight);
   s += format("solve %.3f s, covariance %.3f s\n", r.solve_seconds, r.covariance_seconds);
-  if (!o.out.empty() && r.status == CalibrationStatus::ok) s += "calibrated config written to " + o.out + "\n";
+  if (r.status == CalibrationStatus::ok && doubts.any()) s += "checks FAILED: " + doubts.line() + "\n";
+  if (written) s += "calibrated config written to " + o.out + (doubts.any() ? " (forced)\n" : "\n");
   return s;
 }
 
@@ -534,15 +652,31 @@ Result calibrate(const Config& config, const CalibrateOptions& o) {
     case CalibrationStatus::cancelled: throw_if_interrupted(); throw KinematicsError("calibrate: cancelled");
     default: break;
   }
-  const Findings f = summarise(config, o, prep, r);
-  if (!o.out.empty() && !f.calibrated_yaml.empty()) write_file_atomic(o.out, f.calibrated_yaml);
+  const Doubts doubts = r.status == CalibrationStatus::ok ? check_fit(config, o, prep, r) : Doubts{};
+  const Findings f = summarise(config, o, prep, r, doubts);
+  // A fit that fails its checks is not written (exit 3) unless forced.
+  const bool refused = !o.out.empty() && !f.calibrated_yaml.empty() && doubts.any() && !o.force;
+  const bool written = !o.out.empty() && !f.calibrated_yaml.empty() && !refused;
+  if (written) write_file_atomic(o.out, f.calibrated_yaml);
   if (o.json)
-    result.document = calibration_document(config, o, prep, r, f);
+    result.document = calibration_document(config, o, prep, r, f, doubts, written);
   else
-    result.text = calibration_text(config, o, prep, r, f);
+    result.text = calibration_text(config, o, prep, r, f, doubts, written);
+  if (refused) {
+    result.warnings.push_back("calibrate: not written to " + o.out + ": " + doubts.line() + "; --force writes it anyway");
+    return finish(result, kExitKinematics);
+  }
   if (!r.chi2_passed && r.status == CalibrationStatus::ok)
-    result.warnings.push_back(format("calibrate: the chi-square test failed (chi2 = %.6g, 95 %% bounds [%.6g, %.6g]): the model or the stated uncertainties do not fit the data",
-                 r.chi2, r.chi2_low, r.chi2_high));
+    result.warnings.push_back(format("calibrate: the chi-square test failed (chi2 = %.6g, 95 %% bounds [%.6g, %.6g]): the model or the stated uncertainties do not fit the data%s",
+                 r.chi2, r.chi2_low, r.chi2_high,
+                 r.chi2_consider_passed ? format("; with the left-out deviations' prior (chi2 = %.6g) they do, as the calibrated machine's uncertainty assumes", r.chi2_consider).c_str() : ""));
+  if (doubts.any()) {
+    Doubts rest = doubts;  // the other checks: the chi-square test has its line above
+    if (r.chi2_consider > r.chi2_high) rest.reasons.erase(rest.reasons.begin());
+    if (rest.any()) result.warnings.push_back("calibrate: " + rest.line());
+    else if (!rest.causes.empty()) result.warnings.push_back("calibrate: likely cause of the failed chi-square test: " + Doubts::joined(rest.causes));
+    if (written) result.warnings.push_back("calibrate: " + o.out + " written with --force although the fit failed its checks");
+  }
   if (r.status == CalibrationStatus::rank_deficient) {
     result.warnings.push_back(format("calibrate: %s%s", r.message.c_str(),
                  o.out.empty() ? "" : "; no calibrated config written"));

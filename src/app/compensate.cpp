@@ -92,14 +92,26 @@ std::string coordinate(double v) {
   return s;
 }
 
+/// A feed for the program: mm/min to 6 decimals, trailing zeros dropped.
+std::string feed_word(double mm_per_min) {
+  std::string s = format("%.6f", mm_per_min);
+  while (!s.empty() && s.back() == '0') s.pop_back();
+  if (!s.empty() && s.back() == '.') s.pop_back();
+  return "F" + s;
+}
+
 /// A G-code line taken apart: its words that stay (everything but the coordinates X Y Z I J K
 /// R, the motion words G0-G3 and the modes G20 G21 G90 G91, which the compensated program fixes
-/// once: absolute millimetres), its N word, and its comments.
+/// once: absolute millimetres), its N word, and its comments. `unit_mm` is the program's length
+/// unit in mm (1, or 25.4 after G20), modal across lines: a G20 or G21 on the line sets it for
+/// the whole line (as PathReader reads its coordinates), and every kept word that carries a
+/// length follows it into millimetres: F, a feed in length units a minute (G94; G93 and G95 are
+/// refused by the reader), becomes mm/min.
 struct CompensatedLine {
   std::string n_word, kept, comment;
 };
 
-CompensatedLine split_gcode(std::string_view raw) {
+CompensatedLine split_gcode(std::string_view raw, double& unit_mm) {
   CompensatedLine out;
   std::string code;
   int depth = 0;
@@ -114,6 +126,11 @@ CompensatedLine split_gcode(std::string_view raw) {
     else code += c;
     if (c == ')') depth = 0, code += ' ';
   }
+  struct Word {
+    char letter;
+    std::string number;
+  };
+  std::vector<Word> words;
   std::size_t k = 0;
   while (k < code.size()) {
     const char c = static_cast<char>(std::toupper(static_cast<unsigned char>(code[k])));
@@ -126,12 +143,23 @@ CompensatedLine split_gcode(std::string_view raw) {
       ++e;
     std::string number = code.substr(k + 1, e - k - 1);
     number.erase(std::remove(number.begin(), number.end(), ' '), number.end());
-    const std::string word = std::string(1, c) + number;
+    words.push_back({c, std::move(number)});
     k = e;
+  }
+  // The line's unit first: G20 X1 F40 and F40 X1 G20 are the same line.
+  for (const Word& w : words) {
     double g = -1.0;
-    if (c == 'G') (void)read_number(number, g);
+    if (w.letter == 'G' && read_number(w.number, g) == NumberStatus::ok && (g == 20 || g == 21)) unit_mm = g == 20 ? 25.4 : 1.0;
+  }
+  for (const Word& w : words) {
+    const char c = w.letter;
+    double g = -1.0;
+    if (c == 'G') (void)read_number(w.number, g);
     const bool dropped = std::strchr("XYZIJKR", c) != nullptr ||
                          (c == 'G' && (g == 0 || g == 1 || g == 2 || g == 3 || g == 20 || g == 21 || g == 90 || g == 91));
+    std::string word = std::string(1, c) + w.number;
+    double f = 0.0;
+    if (c == 'F' && unit_mm != 1.0 && read_number(w.number, f) == NumberStatus::ok) word = feed_word(f * unit_mm);
     if (c == 'N') out.n_word = word;
     else if (!dropped) out.kept += (out.kept.empty() ? "" : " ") + word;
   }
@@ -364,6 +392,7 @@ Result compensate(const CompensateOptions& o) {
     text += "G21 G90 (the compensated coordinates: absolute, mm)\n";
     header_written = true;
   };
+  double unit_mm = 1.0;  // the program's length unit (G20, G21), for its kept words
   std::string_view raw;
   while (lines.next(raw)) {
     throw_if_interrupted();
@@ -397,7 +426,7 @@ Result compensate(const CompensateOptions& o) {
         continue;
       }
       header();
-      const CompensatedLine g = split_gcode(raw);
+      const CompensatedLine g = split_gcode(raw, unit_mm);
       if (compensated.empty()) {
         std::string l = g.n_word;
         if (!g.kept.empty()) l += (l.empty() ? "" : " ") + g.kept;

@@ -46,10 +46,17 @@ nlohmann::ordered_json spread_json(const IsoSpread& s) {
 
 }  // namespace
 
-Iso9283Cycles iso9283_cycles_from_csv(const CsvTable& t) {
+Iso9283Cycles iso9283_cycles_from_csv(const CsvTable& t, double unit_mm) {
   Iso9283Cycles m;
   m.source = t.source;
   const int cp = t.require("pose"), cc = t.require("cycle"), cx = t.require("x"), cy = t.require("y"), cz = t.require("z");
+  const int kx = t.column("cx"), ky = t.column("cy"), kz = t.column("cz");
+  const bool commanded = kx >= 0 || ky >= 0 || kz >= 0;
+  if (commanded && (kx < 0 || ky < 0 || kz < 0))
+    throw UsageError(format("%s: the commanded points need all three columns cx, cy, cz (missing %s)", t.source.c_str(),
+                            kx < 0 ? "cx" : ky < 0 ? "cy" : "cz"));
+  std::array<Eigen::Vector3d, kIsoPoses> command;
+  std::array<int, kIsoPoses> command_line{};
   for (std::size_t r = 0; r < t.size(); ++r) {
     const std::string pose = t.text(r, cp);
     int k = -1;
@@ -59,7 +66,18 @@ Iso9283Cycles iso9283_cycles_from_csv(const CsvTable& t) {
     const double c = t.number(r, cc);
     if (c != std::floor(c) || c < 0)
       throw UsageError(format("%s:%d: column cycle: expected a whole number >= 0, got %g", t.source.c_str(), t.lines[r], c));
-    const Eigen::Vector3d x(t.number(r, cx), t.number(r, cy), t.number(r, cz));
+    const Eigen::Vector3d x = unit_mm * Eigen::Vector3d(t.number(r, cx), t.number(r, cy), t.number(r, cz));
+    if (commanded) {
+      const Eigen::Vector3d q = unit_mm * Eigen::Vector3d(t.number(r, kx), t.number(r, ky), t.number(r, kz));
+      const std::size_t i = static_cast<std::size_t>(k);
+      if (command_line[i] == 0) {
+        command[i] = q;
+        command_line[i] = t.lines[r];
+      } else if ((q - command[i]).norm() > 1e-6) {
+        throw UsageError(format("%s:%d: pose %s commanded at (%g, %g, %g) mm, on line %d at (%g, %g, %g) mm: one point a pose", t.source.c_str(),
+                                t.lines[r], kPoseNames[k], q[0], q[1], q[2], command_line[i], command[i][0], command[i][1], command[i][2]));
+      }
+    }
     if (!m.at[static_cast<std::size_t>(k)].emplace(static_cast<long>(c), x).second)
       throw UsageError(format("%s:%d: pose %s, cycle %ld given twice", t.source.c_str(), t.lines[r], kPoseNames[k], static_cast<long>(c)));
   }
@@ -74,10 +92,62 @@ Iso9283Cycles iso9283_cycles_from_csv(const CsvTable& t) {
     if (p.size() != first.size())
       throw UsageError(format("%s: pose %s has %zu cycles, P1 %zu: every pose needs the same cycles", t.source.c_str(), kPoseNames[k], p.size(), first.size()));
   }
+  if (commanded) m.commanded = command;
   return m;
 }
 
 namespace {
+
+/// Refuses measured cycles that are not of the test at `P`: a pose whose cycles' mean lies
+/// farther from its commanded point than `allowed[k]` (100 times the predicted AP_P's p95, at
+/// least 0.1 mm: a real machine misses by its AP, not by millimetres), with the likely cause:
+/// the cycles in another unit, measured at the poses of another plane or cube, or in the
+/// instrument's frame (the poses' distances kept, their places not).
+void require_cycles_of_test(const Config& config, const Iso9283Options& o, const Iso9283Cycles& m, const std::array<Eigen::Vector3d, kIsoPoses>& P,
+                            const std::array<double, kIsoPoses>& allowed) {
+  std::array<Eigen::Vector3d, kIsoPoses> mean;
+  for (int k = 0; k < kIsoPoses; ++k) {
+    Eigen::Vector3d s = Eigen::Vector3d::Zero();
+    for (const auto& [c, x] : m.at[static_cast<std::size_t>(k)]) s += x;
+    mean[static_cast<std::size_t>(k)] = s / static_cast<double>(m.at[static_cast<std::size_t>(k)].size());
+  }
+  const auto fits = [&](const std::array<Eigen::Vector3d, kIsoPoses>& Q, double scale) {
+    for (std::size_t k = 0; k < kIsoPoses; ++k)
+      if (!((scale * mean[k] - Q[k]).norm() <= allowed[k])) return false;
+    return true;
+  };
+  if (fits(P, 1.0)) return;
+  std::size_t worst = 0;
+  for (std::size_t k = 1; k < kIsoPoses; ++k)
+    if ((mean[k] - P[k]).norm() / allowed[k] > (mean[worst] - P[worst]).norm() / allowed[worst]) worst = k;
+  std::string cause;
+  const double given = points_unit_mm(o.unit, "iso9283");
+  for (const char* u : {"mm", "m", "in"})
+    if (cause.empty() && u != o.unit && fits(P, points_unit_mm(u, "iso9283") / given))
+      cause = std::string("the cycles in ") + u + "? (--unit " + u + ")";
+  if (cause.empty() && !m.commanded) {
+    for (const std::string which : {"largest", "config"}) {
+      if (which == "config" && !config.cube) continue;
+      const Cube cube = iso9283_test_cube(config, which, "iso9283");
+      for (int plane = 1; plane <= 6 && cause.empty(); ++plane)
+        if ((which != o.cube || plane != o.plane) && fits(iso9283_poses(cube, plane), 1.0))
+          cause = format("measured at the poses of plane %d of the %s cube? (--cube %s --plane %d, or the commanded points as columns cx,cy,cz)",
+                         plane, which.c_str(), which.c_str(), plane);
+    }
+  }
+  if (cause.empty()) {
+    bool rigid = true;  // the poses' distances as commanded: the same test in another frame
+    for (std::size_t a = 0; a < kIsoPoses; ++a)
+      for (std::size_t b = a + 1; b < kIsoPoses; ++b)
+        rigid = rigid && std::abs((mean[a] - mean[b]).norm() - (P[a] - P[b]).norm()) <= allowed[a] + allowed[b];
+    cause = rigid && o.frame == "machine" ? "measured in the instrument's frame? (--frame instrument --registration wx,wy,wz,tx,ty,tz)"
+                                          : "not this test's poses? (give the commanded points as columns cx,cy,cz)";
+  }
+  throw UsageError(format("iso9283: %s: pose %s's cycles lie on average %.4g mm from its commanded point (%.3f, %.3f, %.3f) mm, beyond the "
+                          "%.4g mm allowed (100 times the predicted AP_P's p95, at least 0.1 mm): %s",
+                          m.source.c_str(), kPoseNames[worst], (mean[worst] - P[worst]).norm(), P[worst][0], P[worst][1], P[worst][2],
+                          allowed[worst], cause.c_str()));
+}
 
 /// The figures of cycles `which` (indices into the cycles, with repeats for a bootstrap resample).
 struct AllFigures {
@@ -124,17 +194,21 @@ Result iso9283(const Config& config, const Iso9283Options& o) {
     throw UsageError("iso9283: --frame and --registration describe measured cycles: give them with --evaluate MEAS.csv");
   if (o.evaluate.empty() && (o.spec_ap_um > 0.0 || o.spec_rp_um > 0.0))
     throw UsageError("iso9283: --spec-ap and --spec-rp judge measurements: give them with --evaluate MEAS.csv");
+  check_member("--unit", o.unit, members::points_units);
+  if (o.unit != "mm" && o.evaluate.empty()) throw UsageError("iso9283: --unit is the measured cycles' unit: give it with --evaluate MEAS.csv");
+  std::optional<Iso9283Cycles> measured;
+  if (!o.evaluate.empty()) measured = iso9283_cycles_from_csv(read_csv_file(o.evaluate, {"pose"}), points_unit_mm(o.unit, "iso9283"));
   const Cube cube = iso9283_test_cube(config, o.cube, "iso9283");
-  const std::array<Eigen::Vector3d, kIsoPoses> P = iso9283_poses(cube, o.plane);
+  // The test's poses: the file's commanded points where it gives them, else the cube's plane.
+  const bool own_poses = measured && measured->commanded;
+  const std::array<Eigen::Vector3d, kIsoPoses> P = own_poses ? *measured->commanded : iso9283_poses(cube, o.plane);
   Iso9283PredictionOptions po;
   po.cycles = o.cycles;
   po.machines = o.machines;
   po.seed = o.seed;
   po.threads = o.threads;
   po.cancel = interrupt_flag();
-  std::optional<Iso9283Cycles> measured;
-  if (!o.evaluate.empty()) {
-    measured = iso9283_cycles_from_csv(read_csv_file(o.evaluate, {"pose"}));
+  if (measured) {
     if (o.frame == "instrument") {
       // Into the machine frame by the known registration: Q = R(w)^T (y - t).
       const Eigen::Matrix<double, 6, 1> r = parse_registration(o.registration, "iso9283 --registration");
@@ -150,20 +224,28 @@ Result iso9283(const Config& config, const Iso9283Options& o) {
   if (pred.status != Status::not_converged) require_status(pred.status, "iso9283: a test pose");
   if (pred.failed > 0)
     throw KinematicsError(format("iso9283: the forward kinematics failed for %ld of %d machines at a test pose", pred.failed, o.machines));
+  if (measured) {
+    std::array<double, kIsoPoses> allowed;
+    for (std::size_t k = 0; k < kIsoPoses; ++k) allowed[k] = std::max(100.0 * pred.AP_P[k].p95, 0.1);
+    require_cycles_of_test(config, o, *measured, P, allowed);
+  }
 
   nlohmann::ordered_json j;
   j["command"] = "iso9283";
   j["config"] = config.source;
   j["standard"] = "ISO 9283:1998, 7.2 (AP), 7.3 (RP), 7.5 (AD, RD between P2 and P4); position only";
   j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}, {"from", o.cube}};
+  if (own_poses) j["poses_from"] = "the measurements' commanded points (cx, cy, cz)";
+  if (measured) j["measurements_unit"] = o.unit;
   j["plane"] = o.plane;
   j["cycles"] = po.cycles;
   j["machines"] = o.machines;
   j["seed"] = o.seed;
   j["per_move_inputs"] = config.repeatability.size();
   if (o.frame == "instrument") j["frame"] = {{"measured_in", "instrument"}, {"registration", o.registration}};
-  std::string s = format("ISO 9283 test of %s: cube centre (%.3f, %.3f, %.3f) mm, side %.3f mm (%s), plane %d; %d cycles\n", config.source.c_str(),
-                         cube.center[0], cube.center[1], cube.center[2], cube.side, o.cube.c_str(), o.plane, po.cycles);
+  std::string s = own_poses ? format("ISO 9283 test of %s at the measurements' commanded points (cx, cy, cz); %d cycles\n", config.source.c_str(), po.cycles)
+                            : format("ISO 9283 test of %s: cube centre (%.3f, %.3f, %.3f) mm, side %.3f mm (%s), plane %d; %d cycles\n",
+                                     config.source.c_str(), cube.center[0], cube.center[1], cube.center[2], cube.side, o.cube.c_str(), o.plane, po.cycles);
   if (config.repeatability.size() == 0)
     s += "no repeatability inputs in the config (its inputs are fixed per machine): RP is 0 (docs/config.md, \"repeatability\")\n";
   s += format("predicted for %d machines built to the config (Monte Carlo through the exact FK; linear GUM values beside) [um]:\n", o.machines);

@@ -222,7 +222,10 @@ void setup_calibrate(CLI::App& app, Action& action) {
                   "auto: keep the combinations the measurements know to better than 1/S of their prior (scaled singular value > S)")
       ->check(in_range(app::bounds::min_singular_value))
       ->capture_default_str();
-  sub->add_option("--out,-o", o->out, "write the calibrated machine as a config (atomically; not for a rank-deficient fit)");
+  sub->add_option("--out,-o", o->out,
+                  "write the calibrated machine as a config (atomically; not for a rank-deficient fit, nor one that fails its checks: exit 3)");
+  sub->add_flag("--force", o->force,
+                "write --out even when the fit fails its checks (chi-square, a deviation beyond 5 prior u, temperatures out of range); its header says so");
   sub->callback([c, &action] { action = [c](const std::string&) { return run_calibrate(*c); }; });
 }
 
@@ -496,7 +499,11 @@ void setup_iso9283(CLI::App& app, Action& action) {
   sub->add_option("--seed", o->seed, "random seed")->capture_default_str();
   sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
       ->check(in_range(app::bounds::threads));
-  sub->add_option("--evaluate", o->evaluate, "a CSV of measured cycles (pose,cycle,x,y,z [mm]): its figures beside the prediction");
+  sub->add_option("--evaluate", o->evaluate,
+                  "a CSV of measured cycles (pose,cycle,x,y,z; optionally the commanded cx,cy,cz, then the test's poses): its figures beside the prediction");
+  sub->add_option("--unit", o->unit, "with --evaluate: the measured cycles' unit, mm, m or in")
+      ->check(CLI::IsMember(app::members::points_units))
+      ->capture_default_str();
   sub->add_option("--frame", o->frame, "with --evaluate: the measured points' frame, machine or instrument")
       ->check(CLI::IsMember(app::members::frames))
       ->capture_default_str();

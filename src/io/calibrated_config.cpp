@@ -105,6 +105,8 @@ std::string calibrated_config_yaml(const Config& nominal, const CalibrationResul
         os << ", expansion: {rods: " << num(e.rods) << ", base: " << num(e.base) << ", platform: " << num(e.platform)
            << ", tool: " << num(e.tool) << "}";
       }
+    for (const auto& [name, range] : nominal.temperature_ranges)
+      if (name == x.name) os << ", temperature_range: [" << num(range[0]) << ", " << num(range[1]) << "]";
     os << "}\n";
   }
   // Correlations: the identified block, and the kept inputs correlated among themselves.

@@ -139,7 +139,15 @@ void read_direction(const Reader& in, const YAML::Node& item, const std::string&
   const bool thermal = name.rfind("thermal.", 0) == 0;
   if (thermal) {
     if (name.size() == 8) in.fail(name_node, key + ".name", "a thermal input needs a name after \"thermal.\"");
-    in.only_keys(item, key + ".", {"name", "tolerance", "distribution", "coverage_factor", "standard_uncertainty", "expansion"});
+    in.only_keys(item, key + ".", {"name", "tolerance", "distribution", "coverage_factor", "standard_uncertainty", "expansion",
+                                   "temperature_range"});
+    if (const YAML::Node t = in.child(item, key + ".", "temperature_range", false); t.IsDefined()) {
+      const Eigen::Vector2d range = in.vector<2>(t, key + ".temperature_range");
+      if (!(range[0] < range[1])) in.fail(t, key + ".temperature_range", "the lower temperature must be below the upper one");
+      if (range[0] < -273.15 || range[1] > 1000.0)
+        in.fail(t, key + ".temperature_range", "in degC: expected temperatures between -273.15 and 1000");
+      c.temperature_ranges.push_back({name, {range[0], range[1]}});
+    }
     const YAML::Node e = in.child(item, key + ".", "expansion", true);
     in.require_map(e, key + ".expansion");
     in.only_keys(e, key + ".expansion.", {"rods", "base", "platform", "tool"});
@@ -259,6 +267,7 @@ void read_inputs(const Reader& in, const YAML::Node& list, const YAML::Node& roo
     YAML::Node tol_node = item;
     tol_node.remove("name");
     tol_node.remove("expansion");
+    tol_node.remove("temperature_range");
     const InputTolerance t = read_input(in, tol_node, key);
     distributions.push_back(sampling_of(t));
     u[static_cast<std::size_t>(j)] = t.standard_uncertainty;

@@ -68,7 +68,25 @@ struct Config {
   std::string calibration_nominal, calibration_nominal_sha256;
   /// The expansion coefficients of each thermal input (list form), by input name.
   std::vector<std::pair<std::string, ThermalExpansion>> expansions;
+  /// The temperatures [degC] each thermal input states that the machine is measured and used at
+  /// (`temperature_range: [T1, T2]`), by input name; `calibrate` refuses to write a calibration
+  /// from temperatures outside it (`temperature_range_of`).
+  std::vector<std::pair<std::string, std::array<double, 2>>> temperature_ranges;
 };
+
+/// The workshop temperatures assumed where a thermal input states none [degC].
+inline constexpr std::array<double, 2> kDefaultTemperatureRange = {10.0, 40.0};
+
+/// Thermal input `name`'s temperature range [degC]: the config's, or kDefaultTemperatureRange.
+inline std::array<double, 2> temperature_range_of(const Config& config, const std::string& name, bool* stated = nullptr) {
+  for (const auto& [input, range] : config.temperature_ranges)
+    if (input == name) {
+      if (stated) *stated = true;
+      return range;
+    }
+  if (stated) *stated = false;
+  return kDefaultTemperatureRange;
+}
 
 /// The paper's machine and inputs, when the closed-form routes (eqs. 7-20) apply: the paper's form
 /// (its five inputs) on a geometry with the paper's joint layout (`paper_design_of`).

@@ -673,7 +673,7 @@ PYBIND11_MODULE(_tricept, m) {
       TRICEPT_FIELD(CalibrateOptions, instrument) TRICEPT_FIELD(CalibrateOptions, tracker) TRICEPT_FIELD(CalibrateOptions, poses)
       TRICEPT_FIELD(CalibrateOptions, points) TRICEPT_FIELD(CalibrateOptions, points_unit)
       TRICEPT_FIELD(CalibrateOptions, reference_temperature) TRICEPT_FIELD(CalibrateOptions, rank_tolerance)
-      TRICEPT_FIELD(CalibrateOptions, min_singular_value);
+      TRICEPT_FIELD(CalibrateOptions, min_singular_value) TRICEPT_FIELD(CalibrateOptions, force);
   py::class_<PlanAnalysisOptions>(m, "PlanOptions").def(py::init<>())
       TRICEPT_FIELD(PlanAnalysisOptions, poses) TRICEPT_FIELD(PlanAnalysisOptions, candidates)
       TRICEPT_FIELD(PlanAnalysisOptions, criterion) TRICEPT_FIELD(PlanAnalysisOptions, sigma) TRICEPT_FIELD(PlanAnalysisOptions, seed)
@@ -682,7 +682,7 @@ PYBIND11_MODULE(_tricept, m) {
       TRICEPT_FIELD(Iso9283Options, cube) TRICEPT_FIELD(Iso9283Options, plane) TRICEPT_FIELD(Iso9283Options, cycles)
       TRICEPT_FIELD(Iso9283Options, machines) TRICEPT_FIELD(Iso9283Options, seed) TRICEPT_FIELD(Iso9283Options, threads)
       TRICEPT_FIELD(Iso9283Options, evaluate) TRICEPT_FIELD(Iso9283Options, frame) TRICEPT_FIELD(Iso9283Options, registration) TRICEPT_FIELD(Iso9283Options, bootstrap) TRICEPT_FIELD(Iso9283Options, spec_ap_um)
-      TRICEPT_FIELD(Iso9283Options, spec_rp_um);
+      TRICEPT_FIELD(Iso9283Options, spec_rp_um) TRICEPT_FIELD(Iso9283Options, unit);
   py::class_<Iso230Options>(m, "Iso230Options").def(py::init<>())
       TRICEPT_FIELD(Iso230Options, axis) TRICEPT_FIELD(Iso230Options, through) TRICEPT_FIELD(Iso230Options, cube)
       TRICEPT_FIELD(Iso230Options, length) TRICEPT_FIELD(Iso230Options, targets) TRICEPT_FIELD(Iso230Options, cycles)

@@ -2,6 +2,7 @@
 (numpy, written from the standard's clauses 7.2, 7.3 and 7.5, not from the C++), to 1e-12 mm (the
 coordinates' ulp at 700 mm is 1.1e-13 mm: means summed in another order agree to a few); the
 acceptance verdict's exit codes; bad measurement files refused in one line."""
+import json
 import subprocess
 
 import numpy as np
@@ -203,3 +204,79 @@ def test_cycles_in_the_instrument_frame(tmp_path):
     for extra, message in ((["--frame", "instrument"], "needs --registration"), (["--registration", reg], "needs --frame instrument")):
         p = subprocess.run([CLI, "iso9283", "-c", str(full), "--evaluate", str(instrument), *extra], capture_output=True, text=True)
         assert p.returncode == 2 and p.stderr.count("\n") == 1 and message in p.stderr, p.stderr
+
+
+def _rows(path):
+    lines = [l for l in path.read_text().splitlines() if l and not l.startswith("#")]
+    return lines[0].split(","), [l.split(",") for l in lines[1:]]
+
+
+def test_cycles_not_of_this_test_are_refused_with_the_likely_cause(tmp_path):
+    """Issue 51: cycles measured on another plane or cube, in metres or in an instrument's frame
+    were judged as this test's (AP_P of 17-852 mm, "FAILED"). Each is refused in one line (exit 2)
+    with its likely cause; --unit reads metres, and the file's commanded points (cx, cy, cz) make
+    the test its own poses, on any cube."""
+    from conftest import DATA
+    full, deviated = str(DATA / "tricept-full.yaml"), str(DATA / "tricept-full-deviated.yaml")
+
+    def simulate(out, *extra):
+        subprocess.run([CLI, "simulate", "-c", full, "--truth", deviated, "--iso9283", "--cycles", "6", *extra, "-o", str(out)],
+                       check=True, capture_output=True)
+        return out
+
+    def evaluate(meas, *extra):
+        return subprocess.run([CLI, "iso9283", "-c", full, "--machines", "50", "--json", "--evaluate", str(meas), *extra],
+                              capture_output=True, text=True)
+
+    plane1 = simulate(tmp_path / "p1.csv")
+    ok = evaluate(plane1)
+    assert ok.returncode == 0, ok.stderr
+    reference = json.loads(ok.stdout)
+    cases = [
+        (simulate(tmp_path / "p2.csv", "--plane", "2"), [], "measured at the poses of plane 2 of the largest cube? (--cube largest --plane 2"),
+        (simulate(tmp_path / "cfg.csv", "--cube", "config"), [], "measured at the poses of plane 1 of the config cube? (--cube config --plane 1"),
+        (simulate(tmp_path / "inst.csv", "--frame", "instrument", "--registration", "0.01,-0.02,0.3,150,-20,5"), [],
+         "measured in the instrument's frame? (--frame instrument --registration"),
+    ]
+    # The first file in metres.
+    header, rows = _rows(plane1)
+    metres = tmp_path / "m.csv"
+    metres.write_text(",".join(header) + "\n" + "".join(",".join(r[:2] + [repr(float(v) / 1000) for v in r[2:5]]) + "\n" for r in rows))
+    cases.append((metres, [], "the cycles in m? (--unit m)"))
+    for meas, extra, cause in cases:
+        p = evaluate(meas, *extra)
+        assert p.returncode == 2 and p.stdout == "" and p.stderr.count("\n") == 1, (meas, p.stderr)
+        assert "cycles lie on average" in p.stderr and "beyond the" in p.stderr and cause in p.stderr, (meas, p.stderr)
+    # --unit m: the same figures as the file in mm (to the rounding of the division).
+    m = evaluate(metres, "--unit", "m")
+    assert m.returncode == 0, m.stderr
+    doc = json.loads(m.stdout)
+    assert doc["measurements_unit"] == "m"
+    for a, b in zip(doc["poses"], reference["poses"]):
+        assert a["measured"]["AP"]["P"] == pytest.approx(b["measured"]["AP"]["P"], rel=0, abs=1e-9)
+        assert a["measured"]["RP"]["value"] == pytest.approx(b["measured"]["RP"]["value"], rel=0, abs=1e-9)
+    # The commanded points in the file: plane 2's cycles are evaluated at their own poses, as
+    # --plane 2 evaluates them.
+    plane2 = tmp_path / "p2.csv"
+    on_plane2 = json.loads(evaluate(plane2, "--plane", "2").stdout)
+    c = {p["name"]: p["commanded"] for p in on_plane2["poses"]}
+    header, rows = _rows(plane2)
+    own = tmp_path / "own.csv"
+    own.write_text(",".join(header + ["cx", "cy", "cz"]) + "\n" + "".join(",".join(r + [repr(v) for v in c[r[0]]]) + "\n" for r in rows))
+    p = evaluate(own)
+    assert p.returncode == 0, p.stderr
+    doc = json.loads(p.stdout)
+    assert doc["poses_from"] == "the measurements' commanded points (cx, cy, cz)"
+    for a, b in zip(doc["poses"], on_plane2["poses"]):
+        assert a["commanded"] == b["commanded"]
+        assert a["measured"]["AP"]["P"] == b["measured"]["AP"]["P"]
+        assert a["predicted"]["AP"]["P"]["median"] == b["predicted"]["AP"]["P"]["median"]
+    # A pose commanded at two points, and a missing column: one line, exit 2.
+    bad = own.read_text().splitlines()
+    bad[2] = ",".join(bad[2].split(",")[:-1] + ["700"])
+    (tmp_path / "two.csv").write_text("\n".join(bad) + "\n")
+    p = evaluate(tmp_path / "two.csv")
+    assert p.returncode == 2 and "one point a pose" in p.stderr and p.stderr.count("\n") == 1, p.stderr
+    (tmp_path / "cxcy.csv").write_text("\n".join(",".join(l.split(",")[:-1]) for l in own.read_text().splitlines()) + "\n")
+    p = evaluate(tmp_path / "cxcy.csv")
+    assert p.returncode == 2 and "need all three columns cx, cy, cz (missing cz)" in p.stderr, p.stderr

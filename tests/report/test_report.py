@@ -122,7 +122,7 @@ def test_bad_input_leaves_no_file(tmp_path):
 def test_the_calibration_section(tmp_path):
     meas, cal, out = tmp_path / "m.csv", tmp_path / "cal.yaml", tmp_path / "r.html"
     full = DATA / "tricept-full.yaml"
-    run("simulate", "--config", full, "--truth", DATA / "tricept-full-deviated.yaml", "--poses", 40, "--out", meas)
+    run("simulate", "--config", full, "--truth", DATA / "tricept-full-deviated.yaml", "--poses", 40, "--seed", 2, "--out", meas)
     doc = run("calibrate", meas, "--config", full, "--prior", "--out", cal, "--json").stdout
     (tmp_path / "cal.json").write_text(doc)
     run("report", "--config", full, "--out", out, "--mc-trials", 2000, "--calibration", tmp_path / "cal.json")

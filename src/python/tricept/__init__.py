@@ -334,13 +334,17 @@ class Machine:
                   tracker_range: Optional[str] = None, tracker_transverse: Optional[str] = None,
                   tracker_k: float = 2.0, poses: Optional[str | os.PathLike] = None,
                   points: Optional[str | os.PathLike] = None, points_unit: str = "mm",
-                  reference_temperature: float = 20.0, rank_tol: float = 1e-6, min_sv: float = 1.0) -> dict:
+                  reference_temperature: float = 20.0, rank_tol: float = 1e-6, min_sv: float = 1.0,
+                  force: bool = False) -> dict:
         """`tricept-unc calibrate MEAS.csv --json`: identify the machine's deviations from tool-point
         measurements (CSV: A0,A1,A-1,x,y,z and sxx..szz, sx,sy,sz or sigma, id; docs/calibration.md),
         or from the controller's `poses` and the instrument's `points` joined on their ids.
         `tracker="X,Y,Z"` with `tracker_range="A,B"` and `tracker_transverse="C,D"` (MPEs, um and
         um/m) is a laser tracker's model for a file without uncertainty columns. With `out`, the
-        calibrated config is written (atomically); load it with `Machine.from_yaml(out)`."""
+        calibrated config is written (atomically); load it with `Machine.from_yaml(out)`. A fit
+        that fails its checks (the document's `checks`: chi-square, a deviation beyond 5 prior
+        standard uncertainties, temperatures outside the config's range) is not written: ValueError
+        with the reason, unless `force`."""
         t = _options(_tricept.TrackerOptions, station=tracker or "", range=tracker_range or "",
                      transverse=tracker_transverse or "", k=float(tracker_k))
         o = _options(_tricept.CalibrateOptions, measurements=os.fspath(measurements) if measurements is not None else "",
@@ -349,8 +353,11 @@ class Machine:
                      poses=os.fspath(poses) if poses is not None else "",
                      points=os.fspath(points) if points is not None else "", points_unit=str(points_unit),
                      reference_temperature=float(reference_temperature), rank_tolerance=float(rank_tol),
-                     min_singular_value=float(min_sv))
-        return _document(self._m._calibrate(o))
+                     min_singular_value=float(min_sv), force=bool(force))
+        code, document, warnings = self._m._calibrate(o)
+        if code == 3 and out is not None:  # refused: the fit failed its checks (the last warning says which)
+            raise ValueError(warnings[-1])
+        return document
 
     def plan(self, poses: int, candidates: int = 2000, criterion: str = "D", sigma: float = 0.002, seed: int = 1,
              random_plans: int = 20, frame: str = "machine", out: Optional[str | os.PathLike] = None) -> dict:
@@ -364,18 +371,21 @@ class Machine:
     def iso9283(self, cube: str = "largest", plane: int = 1, cycles: int = 30, machines: int = 1000, seed: int = 1,
                 threads: int = 0, evaluate: Optional[str | os.PathLike] = None, bootstrap: int = 2000,
                 spec_ap_um: float = 0.0, spec_rp_um: float = 0.0, frame: str = "machine",
-                registration: Optional[str] = None) -> dict:
+                registration: Optional[str] = None, unit: str = "mm") -> dict:
         """`tricept-unc iso9283 --json` (docs/acceptance.md): ISO 9283 pose accuracy AP and
         repeatability RP at the test cube's five poses (and AD, RD between two of them), predicted
         for `machines` machines built to the config, each tested `cycles` times; with `evaluate`
         (a CSV of measured cycles, pose,cycle,x,y,z), the measured figures beside the prediction,
         with bootstrap 95 % intervals, and the verdict against `spec_ap_um`, `spec_rp_um` when
         given (in the document: a failed verdict is not an exception); `frame="instrument"` with
-        `registration` "wx,wy,wz,tx,ty,tz" for cycles measured in an instrument's frame."""
+        `registration` "wx,wy,wz,tx,ty,tz" for cycles measured in an instrument's frame; `unit`
+        the cycles' unit (mm, m or in). The file's commanded points (columns cx, cy, cz) are the
+        test's poses where it gives them; cycles that miss their poses by more than 100 times the
+        predicted AP are refused (ValueError, with the likely cause)."""
         o = _options(_tricept.Iso9283Options, cube=str(cube), plane=int(plane), cycles=int(cycles), machines=int(machines),
                      seed=int(seed), threads=int(threads), evaluate=os.fspath(evaluate) if evaluate is not None else "",
                      bootstrap=int(bootstrap), spec_ap_um=float(spec_ap_um), spec_rp_um=float(spec_rp_um), frame=str(frame),
-                     registration=registration or "")
+                     registration=registration or "", unit=str(unit))
         return _document(self._m._iso9283(o))
 
     def iso230_2(self, axis: str = "x", through=None, cube: str = "largest", length: float = 0.0, targets: int = 5,
