@@ -20,6 +20,7 @@
 #include "tricept/uncertainty/random.hpp"
 #include "tricept/uncertainty/registration.hpp"
 #include "tricept/compensation.hpp"
+#include "app/measurement_input.hpp"
 
 using namespace tricept;
 using tricept::test::IsNear;
@@ -472,6 +473,62 @@ TEST_CASE("chi2_consider: at 2 um of noise the left-out deviations show in chi2,
   CHECK(consider_high <= 40);
   CHECK(plain_high > consider_high);
   CHECK(consider_pass >= 0.92 * T);
+}
+
+TEST_CASE("The held-out check (validate): mean d^2 is 3 and its stated standard error is its spread over machines",
+          "[calibration][statistics][validate]") {
+  // Machines drawn from the whole prior, calibrated from 100 poses of 2 um noise, each checked
+  // on 100 other measured poses (app::validate_calibration, what `validate` and `calibrate
+  // --holdout` run). The points share the machine's calibration error, so one machine's mean d^2
+  // scatters far more than sd / sqrt(N): the stated standard error must be that scatter.
+  const app::Config config = full_config();
+  const Geometry<double>& nominal = config.model.geometry;
+  const int n_fit = GENERATE(30, 100);
+  INFO(n_fit << " poses fitted");
+  const std::vector<Eigen::Vector3d> fit_poses = poses(config, n_fit, 61), check_poses = poses(config, 100, 62);
+  CalibrationOptions co;
+  co.prior_covariance = app::prior_of_config(config);
+  SimulationOptions so;
+  so.noise_mm = 0.002;
+  const int T = 200;
+  std::vector<double> means, ses;
+  double inside = 0.0;
+  for (int t = 0; t < T; ++t) {
+    TrialRng rng(6100, static_cast<std::uint64_t>(t));
+    const Geometry<double> truth = perturbed_geometry(nominal, draw_truth(config, rng));
+    so.seed = 61000 + static_cast<std::uint64_t>(t);
+    const SimulationResult fit = simulate_measurements(nominal, truth, fit_poses, so);
+    so.seed = 62000 + static_cast<std::uint64_t>(t);
+    SimulationResult check = simulate_measurements(nominal, truth, check_poses, so);
+    REQUIRE(fit.status == Status::ok);
+    REQUIRE(check.status == Status::ok);
+    const CalibrationResult r = calibrate(nominal, fit.measurements, co);
+    REQUIRE(r.status == CalibrationStatus::ok);
+    const app::Config cal = app::parse_config(app::calibrated_config_yaml(config, r, "test"), "calibrated");
+    // At the reference temperature, known (dT = 0 a line): the thermal input is no part of the check.
+    for (ToolPointMeasurement& m : check.measurements) m.temperature_deviation_K = 0.0;
+    const app::Validation v = app::validate_calibration(cal, check.measurements, true, 0.0, std::nullopt, "test");
+    REQUIRE(v.points == 100);
+    means.push_back(v.mean_d2);
+    ses.push_back(v.mean_d2_se);
+    inside += v.inside_95 / T;
+  }
+  double m = 0.0, q = 0.0, se_mean = 0.0;
+  for (int t = 0; t < T; ++t) m += means[static_cast<std::size_t>(t)] / T, se_mean += ses[static_cast<std::size_t>(t)] / T;
+  for (double x : means) q += (x - m) * (x - m);
+  const double sd = std::sqrt(q / (T - 1.0));
+  INFO("mean d^2 over machines " << m << " (sd " << sd << ", its standard error " << sd / std::sqrt(T) << "); stated standard error, mean "
+                                 << se_mean << "; inside the 95 % ellipsoid " << inside);
+  // The calibration's stated uncertainty holds to the few percent the whole-prior protocol above
+  // measures (held-out mean 3.02-3.05 there).
+  CHECK(std::abs(m - 3.0) <= 0.1);
+  // The stated standard error against the machines' scatter (its own sampling error over 200
+  // machines is about 5 %; the inputs are rectangular, the formula Gaussian). Measured: 1.00 at
+  // 30 poses, 1.03 at 100; sd / sqrt(N) alone (the shared calibration error dropped) is 0.85 of
+  // the scatter at 30 poses.
+  CHECK(se_mean / sd >= 0.9);
+  CHECK(se_mean / sd <= 1.1);
+  CHECK(std::abs(inside - 0.95) <= 0.02);
 }
 
 TEST_CASE("A laser tracker's anisotropic noise: the per-point covariance whitens it, an isotropic sigma fails", "[calibration][statistics]") {

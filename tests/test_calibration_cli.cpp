@@ -459,6 +459,69 @@ TEST_CASE("calibrate: the tracker's station in the points' unit, and one in anot
   CHECK_FALSE(exists(out));
 }
 
+TEST_CASE("validate and calibrate --holdout: a calibration checked on measurements it was not fitted to", "[cli][calibration][validate]") {
+  const Run sim = run("simulate --config " + kFull + " --truth " + truth_config() + " --poses 150 --noise 0.002 --seed 4");
+  REQUIRE(sim.code == 0);
+  const std::string meas = write_temp("holdout.csv", sim.out), cal = scratch_path("holdout-cal.yaml");
+  std::filesystem::remove(cal);
+  const Run c = run("calibrate " + meas + " -c " + kFull + " --holdout 0.2 --json -o " + cal);
+  REQUIRE(c.code == 0);
+  const auto j = nlohmann::json::parse(c.out);
+  CHECK(j["holdout"]["fitted"] == 120);
+  CHECK(j["holdout"]["held_out"] == 30);
+  CHECK(j["fit"]["measurements"] == 120);
+  const auto& v = j["holdout"]["validation"];
+  CHECK(v["points"] == 30);
+  CHECK(v["verdict"] == "holds");
+  // validate on the held-out lines (every 5th) gives the same check of the written calibration.
+  std::string held;
+  {
+    std::istringstream in(sim.out);
+    std::string line;
+    int k = 0;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#') continue;
+      if (line.rfind("id,", 0) == 0) {
+        held += line + "\n";
+        continue;
+      }
+      if (k++ % 5 == 4) held += line + "\n";
+    }
+  }
+  const Run val = run("validate " + cal + " " + write_temp("held.csv", held) + " --json");
+  REQUIRE(val.code == 0);
+  const auto jv = nlohmann::json::parse(val.out)["validation"];
+  CHECK(jv["points"] == 30);
+  CHECK(jv["mean_d2"].get<double>() == Approx(v["mean_d2"].get<double>()).epsilon(1e-12));
+  CHECK(jv["mean_d2_standard_error"].get<double>() == Approx(v["mean_d2_standard_error"].get<double>()).epsilon(1e-12));
+  CHECK(jv["worst"][0]["id"] == v["worst"][0]["id"]);
+  // The same calibration on another machine's points (its tool 200 um longer): understated, exit 3.
+  const std::string other = write_temp("holdout-other.yaml", replaced(slurp(truth_config()), "tool: [0.003, -0.002, 100.004]",
+                                                                      "tool: [0.003, -0.002, 100.204]"));
+  const Run sim2 = run("simulate --config " + kFull + " --truth " + other + " --poses 40 --noise 0.002 --seed 5");
+  REQUIRE(sim2.code == 0);
+  const Run bad = run("validate " + cal + " " + write_temp("holdout-other.csv", sim2.out));
+  CHECK(bad.code == 3);
+  CHECK_THAT(bad.out, Contains("held-out check on 40 points") && Contains("the stated uncertainty is UNDERSTATED"));
+  CHECK_THAT(bad.err, Contains("validate: the calibration's stated uncertainty does not hold on these points: mean d^2 = "));
+  CHECK(std::count(bad.err.begin(), bad.err.end(), '\n') == 1);
+  // Bad input: one line, exit 2.
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {"validate " + cal + " " + meas + " --frame instrument", "--frame instrument needs --registration"},
+           {"validate " + cal + " " + meas + " --registration 0,0,0,1,2,3", "--registration needs --frame instrument"},
+           {"validate " + cal, "give the measurements as one file MEAS.csv or as --poses POSES.csv --points POINTS.csv"},
+           {"calibrate " + meas + " -c " + kFull + " --holdout 0.6", "--holdout: Value 0.6 not in range [0, 0.5]"},
+           {"calibrate " + write_temp("two.csv", "id,A0,A1,A-1,x,y,z,sigma\np1,710,711.3,711.3,2,0,785,0.002\n") + " -c " + kFull +
+                " --holdout 0.3",
+            "--holdout 0.3 of 1 measurements holds none out"}}) {
+    INFO(args);
+    const Run r = run(args);
+    CHECK(r.code == 2);
+    CHECK_THAT(r.err, Contains(message));
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  }
+}
+
 TEST_CASE("calibrate: bad input is one line, the documented exit code, no output file", "[cli][calibration][errors]") {
   const std::string out = write_temp("never.yaml", "");
   std::filesystem::remove(out);

@@ -70,6 +70,7 @@ inline constexpr Bounds iso230_length{0.0, 1e6};   ///< 0: the test cube's side
 inline constexpr Bounds table_error{1e-6, 1e6};
 inline constexpr Bounds cube_certify_tolerance{1e-6, 1000.0};
 inline constexpr Bounds tracker_k{0.5, 10.0};
+inline constexpr Bounds holdout{0.0, 0.5};          ///< calibrate --holdout: the share held out (0: none)
 inline constexpr Bounds temperature{-273.15, 1000.0};
 inline constexpr Bounds rank_tolerance{1e-15, 0.1};
 inline constexpr Bounds min_singular_value{0.0, 1e6};
@@ -216,9 +217,30 @@ struct CalibrateOptions {
   /// Write `out` even from a fit that fails its checks (chi-square, a deviation beyond 5 prior
   /// standard uncertainties, temperatures outside the config's range); its header says so.
   bool force = false;
+  /// > 0: hold out this share of the measurements (every 1/holdout-th, evenly spread: line k is
+  /// held out when floor((k + 1) h) > floor(k h)), fit the rest, and check the calibration on
+  /// them (`validate`'s check); an understated uncertainty there is a failed check.
+  double holdout = 0.0;
   bool json = false;
 };
 Result calibrate(const Config& config, const CalibrateOptions& o);
+
+/// `validate CAL.yaml MEAS.csv`: a calibrated config checked on measurements it was not fitted
+/// to (app/measurement_input.hpp's `validate_calibration`): the same files and options as
+/// calibrate's; in the instrument frame with the registration known (`registration`).
+struct ValidateOptions {
+  std::string calibration;
+  std::string measurements;
+  std::string poses, points;
+  std::string points_unit = "mm";
+  std::string instrument;
+  TrackerOptions tracker;
+  std::string frame = "machine";
+  std::string registration;  ///< "wx,wy,wz,tx,ty,tz" [rad, mm] with frame instrument
+  double reference_temperature = 20.0;
+  bool json = false;
+};
+Result validate(const ValidateOptions& o);
 
 /// `simulate`: synthetic measurements of a true machine, as a CSV: written to `out`, or the
 /// result's text when `out` is empty or "-".

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "io/calibrated_config.hpp"
+#include "app/measurement_input.hpp"
 #include "app/analyses.hpp"
 #include "tricept/support/symmetric3.hpp"
 #include "tricept/uncertainty/registration.hpp"
@@ -182,6 +183,10 @@ void check_points_unit(const Config& config, const std::vector<ToolPointMeasurem
                           best != unit ? (std::string("; --points-unit ") + best + " would fit").c_str() : ""));
 }
 
+MeasurementFiles measurement_files(const CalibrateOptions& o) {
+  return {o.measurements, o.poses, o.points, o.points_unit, o.instrument, o.tracker};
+}
+
 /// What calibrate reads and decides before the fit: the library's options, the measurements (one
 /// file, or poses and points joined), the temperatures and the thermal input they drive.
 struct Prepared {
@@ -207,55 +212,23 @@ Prepared prepare(const Config& config, const CalibrateOptions& o) {
   if (o.frame != "machine" && o.frame != "instrument")
     throw UsageError("calibrate: --frame: expected machine or instrument, got '" + o.frame + "'");
   options.frame = o.frame == "instrument" ? MeasurementFrame::instrument : MeasurementFrame::machine;
-  std::optional<InstrumentModel> instrument;
-  if (!o.instrument.empty()) {
-    const std::vector<std::string> parts = split_list(o.instrument);
-    if (parts.size() != 2) throw UsageError("calibrate: --instrument: expected A,B (um and um/m), got '" + o.instrument + "'");
-    const auto ab = parse_numbers<2>(parts, {"A", "B"}, "calibrate --instrument");
-    if (!(ab[0] > 0.0) || ab[1] < 0.0) throw UsageError("calibrate: --instrument: A must be positive and B not negative");
-    instrument = InstrumentModel{ab[0], ab[1]};
-  }
   options.prior_covariance = prior_of_config(config);
   options.use_prior = o.prior;
   options.rank_tolerance = o.rank_tolerance;
   options.min_singular_value = o.min_singular_value;
   options.cancel = interrupt_flag();
-  const bool separate = prep.separate = !o.poses.empty() || !o.points.empty();
-  if (separate == !o.measurements.empty())
-    throw UsageError("calibrate: give the measurements as one file MEAS.csv or as --poses POSES.csv --points POINTS.csv");
-  if (separate && (o.poses.empty() || o.points.empty()))
-    throw UsageError(std::string("calibrate: ") + (o.poses.empty() ? "--points needs --poses POSES.csv" : "--poses needs --points POINTS.csv"));
-  const double unit_mm = points_unit_mm(o.points_unit, "calibrate");
-  // The station in the points' unit, as the instrument's software gives both.
-  std::optional<TrackerModel>& tracker = prep.tracker;
-  tracker = tracker_from_options(o.tracker, "calibrate");
-  if (tracker) tracker->station *= unit_mm;
-  bool& temperatures = prep.temperatures;
-  if (separate) {
-    const CsvTable points = read_csv_file(o.points);
-    temperatures = temperature_column(points) >= 0;
-    measurements = measurements_from_files(read_csv_file(o.poses), points, instrument, tracker, unit_mm);
-  } else {
-    const CsvTable table = read_csv_file(o.measurements);
-    temperatures = temperature_column(table) >= 0;
-    measurements = measurements_from_csv(table, instrument, tracker, unit_mm);
-  }
+  LoadedMeasurements loaded = load_measurements(measurement_files(o), "calibrate");
+  measurements = std::move(loaded.measurements);
+  prep.separate = loaded.separate;
+  prep.tracker = loaded.tracker;
+  bool& temperatures = prep.temperatures = loaded.temperatures;
   // Per-line temperatures drive the config's thermal input: the measurements are referred to the
   // reference temperature, and with thermal.NAME in --params its expansion is identified.
-  const Input*& thermal_input = prep.thermal_input;
-  int thermal_count = 0;
-  for (const Input& x : config.model.inputs)
-    if (x.unit == "K") {
-      thermal_input = &x;
-      ++thermal_count;
-    }
   if (!thermal_name.empty() && !temperatures)
     throw UsageError("calibrate: --params: '" + thermal_name + "': identifying a thermal term needs a temperature a line (column T, degC)");
+  const Input*& thermal_input = prep.thermal_input;
+  thermal_input = thermal_input_of(config, temperatures, "calibrate");
   if (temperatures) {
-    if (thermal_count == 0)
-      throw UsageError("calibrate: the measurements have temperatures (column T) but the config has no thermal input (thermal.NAME with its expansion coefficients)");
-    if (thermal_count > 1)
-      throw UsageError(format("calibrate: the measurements have one temperature a line (column T) but the config has %d thermal inputs", thermal_count));
     if (!thermal_name.empty() && thermal_name != thermal_input->name)
       throw UsageError("calibrate: --params: '" + thermal_name + "': the config's thermal input is " + thermal_input->name);
     options.thermal_direction = thermal_input->direction;
@@ -275,7 +248,7 @@ Prepared prepare(const Config& config, const CalibrateOptions& o) {
     for (const auto& [name, e] : config.expansions)
       if (name == thermal_input->name) expansion = e;
   check_points_unit(config, measurements, o.points_unit);
-  prep.source = separate ? o.poses + " and " + o.points : o.measurements;
+  prep.source = loaded.source;
   return prep;
 }
 
@@ -380,6 +353,11 @@ Doubts check_fit(const Config& config, const CalibrateOptions& o, const Prepared
   return d;
 }
 
+/// The first line of a forced calibration's header, or "".
+std::string forced_line(const Doubts& doubts) {
+  return doubts.any() ? "FORCED: written with --force although the fit failed its checks: " + doubts.line() + "\n" : "";
+}
+
 /// What the outputs state about a fit: the calibrated machine's uncertainties, the strong
 /// correlations, the largest residuals, the calibrated config and the uncertainty before and after.
 struct Findings {
@@ -392,6 +370,9 @@ struct Findings {
   std::vector<int> order;    ///< the measurements by decreasing normalised residual
   std::size_t shown = 0;     ///< how many of them the outputs list
   std::string calibrated_yaml;  ///< the calibrated config (a full-rank fit only)
+  std::string header;           ///< its header, without the FORCED line
+  std::optional<Validation> holdout;  ///< --holdout: the check on the measurements held out
+  int held_out = 0;
   std::optional<Eigen::Vector3d> centre;
   PointUncertainty before, after;  ///< `point` at the cube's centre, nominal and calibrated
   RegisteredAccuracy grid_before, grid_after;  ///< over the cube's 3x3x3 grid, raw and registered
@@ -431,8 +412,8 @@ Findings summarise(const Config& config, const CalibrateOptions& o, const Prepar
         "Every command takes this file; ik returns, and fk takes, the commanded lengths.",
         prep.source.c_str(), r.measurements, o.frame.c_str(), config.source.c_str(), r.chi2, r.dof, r.chi2_low, r.chi2_high,
         r.chi2_passed ? "passed" : "FAILED", r.s0_squared, r.rms_residual_mm);
-    const std::string forced = doubts.any() ? "FORCED: written with --force although the fit failed its checks: " + doubts.line() + "\n" : "";
-    calibrated_yaml = calibrated_config_yaml(config, r, forced + header);
+    f.header = header;
+    calibrated_yaml = calibrated_config_yaml(config, r, forced_line(doubts) + header);
   }
   // Before and after: what `point` states at the cube's centre on the nominal config and on the
   // calibrated one (as written, read back).
@@ -538,6 +519,11 @@ nlohmann::ordered_json calibration_document(const Config& config, const Calibrat
                           {"null_space", nulls}, {"condition", r.condition},
                           {"observability", {{"O1", r.observability[0]}, {"O2", r.observability[1]}, {"O3", r.observability[2]}, {"O4", r.observability[3]}}}};
   j["seconds"] = {{"solve", r.solve_seconds}, {"covariance", r.covariance_seconds}};
+  if (o.holdout > 0.0) {
+    j["holdout"] = {{"fraction", o.holdout}, {"rule", "line k held out when floor((k + 1) h) > floor(k h)"},
+                    {"fitted", r.measurements}, {"held_out", f.held_out}};
+    if (f.holdout) j["holdout"]["validation"] = validation_json(*f.holdout);
+  }
   if (r.status == CalibrationStatus::ok) {
     nlohmann::ordered_json failed = nlohmann::ordered_json::array(), causes = nlohmann::ordered_json::array();
     for (const std::string& x : doubts.reasons) failed.push_back(x);
@@ -628,6 +614,11 @@ std::string calibration_text(const Config& config, const CalibrateOptions& o, co
       s += format("down-weighted: %s (line %d), normalised residual %.2f, weight %.3f\n", prep.measurements[k].id.c_str(),
                   prep.measurements[k].line, r.residuals[k].normalised, r.residuals[k].weight);
   s += format("solve %.3f s, covariance %.3f s\n", r.solve_seconds, r.covariance_seconds);
+  if (o.holdout > 0.0) {
+    s += format("held out: %d of %d measurements (every %.4g-th), fitted on the other %d\n", f.held_out, f.held_out + r.measurements,
+                1.0 / o.holdout, r.measurements);
+    if (f.holdout) s += validation_text(*f.holdout);
+  }
   if (r.status == CalibrationStatus::ok && doubts.any()) s += "checks FAILED: " + doubts.line() + "\n";
   if (written) s += "calibrated config written to " + o.out + (doubts.any() ? " (forced)\n" : "\n");
   return s;
@@ -642,7 +633,19 @@ Result calibrate(const Config& config, const CalibrateOptions& o) {
   check_bounds("--tracker-k", o.tracker.k, bounds::tracker_k);
   check_bounds("--rank-tol", o.rank_tolerance, bounds::rank_tolerance);
   check_bounds("--min-sv", o.min_singular_value, bounds::min_singular_value);
-  const Prepared prep = prepare(config, o);
+  check_bounds("--holdout", o.holdout, bounds::holdout);
+  Prepared prep = prepare(config, o);
+  std::vector<ToolPointMeasurement> held;
+  if (o.holdout > 0.0) {
+    std::vector<ToolPointMeasurement> fit;
+    for (std::size_t k = 0; k < prep.measurements.size(); ++k) {
+      const bool out = std::floor(static_cast<double>(k + 1) * o.holdout) > std::floor(static_cast<double>(k) * o.holdout);
+      (out ? held : fit).push_back(std::move(prep.measurements[k]));
+    }
+    if (held.empty())
+      throw UsageError(format("calibrate: --holdout %g of %zu measurements holds none out", o.holdout, fit.size()));
+    prep.measurements = std::move(fit);
+  }
   const CalibrationResult r = calibrate(config.model.geometry, prep.measurements, prep.options);
   throw_if_interrupted();
   switch (r.status) {
@@ -652,8 +655,22 @@ Result calibrate(const Config& config, const CalibrateOptions& o) {
     case CalibrationStatus::cancelled: throw_if_interrupted(); throw KinematicsError("calibrate: cancelled");
     default: break;
   }
-  const Doubts doubts = r.status == CalibrationStatus::ok ? check_fit(config, o, prep, r) : Doubts{};
-  const Findings f = summarise(config, o, prep, r, doubts);
+  Doubts doubts = r.status == CalibrationStatus::ok ? check_fit(config, o, prep, r) : Doubts{};
+  Findings f = summarise(config, o, prep, r, doubts);
+  f.held_out = static_cast<int>(held.size());
+  if (!held.empty() && !f.calibrated_yaml.empty()) {
+    // The written calibration (read back) on the measurements it did not see, in the machine
+    // frame (instrument-frame points through the fit's registration); temperatures as referred.
+    std::optional<Eigen::Matrix<double, 6, 1>> registration;
+    if (prep.instrument_frame()) registration = r.registration;
+    f.holdout = validate_calibration(parse_config(f.calibrated_yaml, "calibrated config"), held, prep.temperatures, 0.0, registration,
+                                     "calibrate --holdout");
+    if (f.holdout->verdict == "understated") {
+      doubts.reasons.push_back(format("the held-out check failed: mean d^2 = %.3f on %d points, above 3 + 2 x its standard error %.3f",
+                                      f.holdout->mean_d2, f.holdout->points, f.holdout->mean_d2_se));
+      f.calibrated_yaml = calibrated_config_yaml(config, r, forced_line(doubts) + f.header);
+    }
+  }
   // A fit that fails its checks is not written (exit 3) unless forced.
   const bool refused = !o.out.empty() && !f.calibrated_yaml.empty() && doubts.any() && !o.force;
   const bool written = !o.out.empty() && !f.calibrated_yaml.empty() && !refused;

@@ -163,6 +163,7 @@ int run_report(Command<app::ReportOptions>& c, const std::string& command_line) 
 }
 int run_design(Command<app::DesignOptions>& c) { return print(app::design(c.options)); }
 int run_compensate(Command<app::CompensateOptions>& c) { return print(app::compensate(c.options)); }
+int run_validate(Command<app::ValidateOptions>& c) { return print(app::validate(c.options)); }
 int run_iso9283(Command<app::Iso9283Options>& c) { return print(app::iso9283(load(c.config_path), c.options)); }
 int run_iso230_2(Command<app::Iso230Options>& c) { return print(app::iso230_2(load(c.config_path), c.options)); }
 
@@ -222,11 +223,41 @@ void setup_calibrate(CLI::App& app, Action& action) {
                   "auto: keep the combinations the measurements know to better than 1/S of their prior (scaled singular value > S)")
       ->check(in_range(app::bounds::min_singular_value))
       ->capture_default_str();
+  sub->add_option("--holdout", o->holdout,
+                  "hold out this share of the measurements (evenly spread), fit the rest and check the calibration on them (as validate)")
+      ->check(in_range(app::bounds::holdout));
   sub->add_option("--out,-o", o->out,
                   "write the calibrated machine as a config (atomically; not for a rank-deficient fit, nor one that fails its checks: exit 3)");
   sub->add_flag("--force", o->force,
                 "write --out even when the fit fails its checks (chi-square, a deviation beyond 5 prior u, temperatures out of range); its header says so");
   sub->callback([c, &action] { action = [c](const std::string&) { return run_calibrate(*c); }; });
+}
+
+void setup_validate(CLI::App& app, Action& action) {
+  auto c = std::make_shared<Command<app::ValidateOptions>>();
+  app::ValidateOptions* o = &c->options;
+  CLI::App* sub = app.add_subcommand(
+      "validate", "A calibration checked on measurements it was not fitted to: residuals against its stated uncertainty (docs/calibration.md)");
+  sub->add_option("calibration", o->calibration, "the calibrated config (written by calibrate --out)")->required();
+  sub->add_option("measurements", o->measurements, "CSV as calibrate reads it (A0,A1,A-1, x,y,z, uncertainty columns, id, T); - for stdin");
+  sub->add_option("--poses", o->poses, "instead of MEAS.csv: the controller's log of commanded lengths (id,A0,A1,A-1), with --points");
+  sub->add_option("--points", o->points, "the instrument's measured points (id or Point, X,Y,Z, uncertainty columns), joined on id");
+  sub->add_option("--points-unit", o->points_unit, "the unit of the measured points, their uncertainties and the tracker station: mm, m or in")
+      ->check(CLI::IsMember(app::members::points_units))
+      ->capture_default_str();
+  sub->add_option("--reference-temperature", o->reference_temperature,
+                  "[degC] the temperature of the calibrated machine: a line's column T less this drives its thermal input")
+      ->check(in_range(app::bounds::temperature))
+      ->capture_default_str();
+  sub->add_option("--instrument", o->instrument, "A,B: standard uncertainty A + B * distance [um, um/m] where the CSV gives none");
+  add_tracker_options(*sub, o->tracker, "where the CSV gives no uncertainty");
+  sub->add_option("--frame", o->frame, "machine (points in the fixed frame) or instrument (with --registration)")
+      ->check(CLI::IsMember(app::members::frames))
+      ->capture_default_str();
+  sub->add_option("--registration", o->registration,
+                  "with --frame instrument: wx,wy,wz,tx,ty,tz [rad, mm], the instrument's pose y = R(w) Q + t (e.g. from calibrate --frame instrument --json)");
+  sub->add_flag("--json", o->json, "print one JSON object instead of a summary");
+  sub->callback([c, &action] { action = [c](const std::string&) { return run_validate(*c); }; });
 }
 
 void setup_simulate(CLI::App& app, Action& action) {
@@ -604,6 +635,7 @@ void setup_app(CLI::App& app, Action& action) {
   setup_budget(app, action);
   setup_certify(app, action);
   setup_calibrate(app, action);
+  setup_validate(app, action);
   setup_simulate(app, action);
   setup_path(app, action);
   setup_plan(app, action);

@@ -641,6 +641,7 @@ PYBIND11_MODULE(_tricept, m) {
       });
   m.def("_design", [](const app::DesignOptions& o) { return analysis(o, [](const auto& p) { return app::design(p); }); });
   m.def("_compensate", [](const app::CompensateOptions& o) { return analysis(o, [](const auto& p) { return app::compensate(p); }); });
+  m.def("_validate", [](const app::ValidateOptions& o) { return analysis(o, [](const auto& p) { return app::validate(p); }); });
 
   // The analyses' options (app/analyses.hpp), field by field: the package sets them from its
   // keyword arguments.
@@ -673,7 +674,12 @@ PYBIND11_MODULE(_tricept, m) {
       TRICEPT_FIELD(CalibrateOptions, instrument) TRICEPT_FIELD(CalibrateOptions, tracker) TRICEPT_FIELD(CalibrateOptions, poses)
       TRICEPT_FIELD(CalibrateOptions, points) TRICEPT_FIELD(CalibrateOptions, points_unit)
       TRICEPT_FIELD(CalibrateOptions, reference_temperature) TRICEPT_FIELD(CalibrateOptions, rank_tolerance)
-      TRICEPT_FIELD(CalibrateOptions, min_singular_value) TRICEPT_FIELD(CalibrateOptions, force);
+      TRICEPT_FIELD(CalibrateOptions, min_singular_value) TRICEPT_FIELD(CalibrateOptions, force) TRICEPT_FIELD(CalibrateOptions, holdout);
+  py::class_<ValidateOptions>(m, "ValidateOptions").def(py::init<>())
+      TRICEPT_FIELD(ValidateOptions, calibration) TRICEPT_FIELD(ValidateOptions, measurements) TRICEPT_FIELD(ValidateOptions, poses)
+      TRICEPT_FIELD(ValidateOptions, points) TRICEPT_FIELD(ValidateOptions, points_unit) TRICEPT_FIELD(ValidateOptions, instrument)
+      TRICEPT_FIELD(ValidateOptions, tracker) TRICEPT_FIELD(ValidateOptions, frame) TRICEPT_FIELD(ValidateOptions, registration)
+      TRICEPT_FIELD(ValidateOptions, reference_temperature);
   py::class_<PlanAnalysisOptions>(m, "PlanOptions").def(py::init<>())
       TRICEPT_FIELD(PlanAnalysisOptions, poses) TRICEPT_FIELD(PlanAnalysisOptions, candidates)
       TRICEPT_FIELD(PlanAnalysisOptions, criterion) TRICEPT_FIELD(PlanAnalysisOptions, sigma) TRICEPT_FIELD(PlanAnalysisOptions, seed)

@@ -70,6 +70,32 @@ def test_calibration_equals_the_cli(full, tmp_path):
     assert r.status == tricept.Status.ok and not np.array_equal(r.rods, r.commanded)
 
 
+def test_calibration_checks_holdout_and_validate_equal_the_cli(full, tmp_path):
+    """A fit that fails its checks raises (nothing written) unless force; holdout and validate are
+    the command line's documents."""
+    truth = tmp_path / "long-tool.yaml"
+    truth.write_text((DATA / "tricept-full-deviated.yaml").read_text().replace("tool: [0.003, -0.002, 100.004]",
+                                                                               "tool: [0.003, -0.002, 100.204]"))
+    meas, good = tmp_path / "meas.csv", tmp_path / "good.csv"
+    for t, f, seed in ((truth, meas, "3"), (DATA / "tricept-full-deviated.yaml", good, "4")):
+        subprocess.run([CLI, "simulate", "--config", FULL, "--truth", str(t), "--poses", "60", "--seed", seed, "--out", str(f)],
+                       check=True, capture_output=True)
+    out = tmp_path / "cal.yaml"
+    with pytest.raises(ValueError, match=r"^calibrate: not written to .*beyond 5 standard deviations.*--force writes it anyway$"):
+        full.calibrate(meas, out=out)
+    assert not out.exists()
+    doc = full.calibrate(meas, out=out, force=True)
+    assert doc["checks"]["forced"] and out.read_text().startswith("# FORCED: ")
+    out.unlink()
+    doc = full.calibrate(good, out=out, holdout=0.2)
+    cli = run_cli("calibrate", good, "--config", FULL, "--holdout", 0.2, "--out", tmp_path / "cli.yaml")
+    assert doc["holdout"]["held_out"] == 12 and doc["holdout"]["validation"]["verdict"] == "holds"
+    assert_same_document(doc, cli, skip=("seconds", "out"))
+    v = tricept.validate(out, meas)
+    assert v["validation"]["verdict"] == "understated"
+    assert_same_document(v, run_cli("validate", out, meas, check_codes=(3,)), skip=("calibration",))
+
+
 def test_calibration_with_a_tracker_equals_the_cli(full, tmp_path):
     tracker = ["--tracker", "2500,-1500,400", "--tracker-range", "10,0.3", "--tracker-transverse", "15,6"]
     meas = tmp_path / "meas.csv"

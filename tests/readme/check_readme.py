@@ -29,6 +29,9 @@ text = (repo / "README.md").read_text(encoding="utf-8")
 blocks = re.findall(r"^```[a-z]*\n(.*?)^```", text, flags=re.S | re.M)
 examples = 0
 failures = []
+# The front page stays short (issue 51: at most 250 lines; the rest in docs/).
+if text.count("\n") > 250:
+    failures.append(f"README: {text.count(chr(10))} lines, at most 250 (move the detail to docs/)")
 
 
 def matches(want: str, got_lines: list) -> bool:

@@ -36,7 +36,7 @@ import numpy as np
 
 from . import _tricept
 
-__all__ = ["Machine", "design", "compensate", "Status", "KinematicsError", "IKResult", "FKResult", "UncertaintyResult",
+__all__ = ["Machine", "design", "compensate", "validate", "Status", "KinematicsError", "IKResult", "FKResult", "UncertaintyResult",
            "__version__", "batch_architecture"]
 
 __version__: str = _tricept.__version__
@@ -335,7 +335,7 @@ class Machine:
                   tracker_k: float = 2.0, poses: Optional[str | os.PathLike] = None,
                   points: Optional[str | os.PathLike] = None, points_unit: str = "mm",
                   reference_temperature: float = 20.0, rank_tol: float = 1e-6, min_sv: float = 1.0,
-                  force: bool = False) -> dict:
+                  force: bool = False, holdout: float = 0.0) -> dict:
         """`tricept-unc calibrate MEAS.csv --json`: identify the machine's deviations from tool-point
         measurements (CSV: A0,A1,A-1,x,y,z and sxx..szz, sx,sy,sz or sigma, id; docs/calibration.md),
         or from the controller's `poses` and the instrument's `points` joined on their ids.
@@ -353,7 +353,7 @@ class Machine:
                      poses=os.fspath(poses) if poses is not None else "",
                      points=os.fspath(points) if points is not None else "", points_unit=str(points_unit),
                      reference_temperature=float(reference_temperature), rank_tolerance=float(rank_tol),
-                     min_singular_value=float(min_sv), force=bool(force))
+                     min_singular_value=float(min_sv), force=bool(force), holdout=float(holdout))
         code, document, warnings = self._m._calibrate(o)
         if code == 3 and out is not None:  # refused: the fit failed its checks (the last warning says which)
             raise ValueError(warnings[-1])
@@ -451,4 +451,26 @@ def compensate(calibration: str | os.PathLike, program: Optional[str | os.PathLi
     code, document, warnings = _tricept._compensate(o)
     if code != 0:
         raise KeyboardInterrupt if code >= 128 else RuntimeError(f"compensate: exit code {code}")
+    return document
+
+
+def validate(calibration: str | os.PathLike, measurements: Optional[str | os.PathLike] = None,
+             poses: Optional[str | os.PathLike] = None, points: Optional[str | os.PathLike] = None, points_unit: str = "mm",
+             instrument: Optional[str] = None, tracker: Optional[str] = None, tracker_range: Optional[str] = None,
+             tracker_transverse: Optional[str] = None, tracker_k: float = 2.0, frame: str = "machine",
+             registration: Optional[str] = None, reference_temperature: float = 20.0) -> dict:
+    """`tricept-unc validate CAL.yaml MEAS.csv --json` (docs/calibration.md): the calibrated config
+    checked on measurements it was not fitted to (the same files and options as `calibrate`). The
+    document's `validation` has the mean squared Mahalanobis distance (expected 3) with its
+    standard error, the share inside the 95 % ellipsoid and the verdict; an understated
+    uncertainty is in the verdict, not an exception."""
+    path = lambda p: os.fspath(p) if p is not None else ""
+    t = _options(_tricept.TrackerOptions, station=tracker or "", range=tracker_range or "",
+                 transverse=tracker_transverse or "", k=float(tracker_k))
+    o = _options(_tricept.ValidateOptions, calibration=path(calibration), measurements=path(measurements), poses=path(poses),
+                 points=path(points), points_unit=str(points_unit), instrument=instrument or "", tracker=t, frame=str(frame),
+                 registration=registration or "", reference_temperature=float(reference_temperature))
+    code, document, warnings = _tricept._validate(o)
+    if code not in (0, 3):
+        raise KeyboardInterrupt if code >= 128 else RuntimeError(f"validate: exit code {code}")
     return document

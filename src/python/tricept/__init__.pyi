@@ -104,4 +104,10 @@ class Machine:
                   tracker: Optional[str] = ..., tracker_range: Optional[str] = ..., tracker_transverse: Optional[str] = ...,
                   tracker_k: float = ..., poses: Optional[PathLike] = ..., points: Optional[PathLike] = ...,
                   points_unit: str = ..., reference_temperature: float = ..., rank_tol: float = ...,
-                  min_sv: float = ..., force: bool = ...) -> dict[str, Any]: ...
+                  min_sv: float = ..., force: bool = ..., holdout: float = ...) -> dict[str, Any]: ...
+
+def validate(calibration: PathLike, measurements: Optional[PathLike] = ..., poses: Optional[PathLike] = ...,
+             points: Optional[PathLike] = ..., points_unit: str = ..., instrument: Optional[str] = ...,
+             tracker: Optional[str] = ..., tracker_range: Optional[str] = ..., tracker_transverse: Optional[str] = ...,
+             tracker_k: float = ..., frame: str = ..., registration: Optional[str] = ...,
+             reference_temperature: float = ...) -> dict[str, Any]: ...
