@@ -346,6 +346,7 @@ TEST_CASE("Synthetic protocol, the whole prior drawn: the calibrated machine's u
     chi2_plain.push_back(r.chi2);
     consider_pass += r.chi2_consider_passed ? 1 : 0;
     CHECK(r.chi2_consider <= r.chi2);
+    CHECK(r.chi2_consider >= 0.0);
     REQUIRE(r.estimate_prior_sd.size() == p);
     for (int a = 0; a < p; ++a) z2.push_back(std::pow(r.theta[r.parameters[static_cast<std::size_t>(a)]] / r.estimate_prior_sd[a], 2));
     REQUIRE(r.machine_parameters.size() == r.parameters.size() + r.considered.size());
@@ -473,6 +474,23 @@ TEST_CASE("chi2_consider: at 2 um of noise the left-out deviations show in chi2,
   CHECK(consider_high <= 40);
   CHECK(plain_high > consider_high);
   CHECK(consider_pass >= 0.92 * T);
+  // With the prior and a robust loss (its down-weighted residuals out of r, the gradient not
+  // zero): chi2_consider = r^T (I + G G^T)^-1 r stays in [0, chi2] (it came out at -80 when b
+  // was taken as L^T J_2^T r alone).
+  co.use_prior = true;
+  co.loss = CalibrationLoss::huber;
+  co.loss_scale = 3.0;
+  for (int t = 0; t < 50; ++t) {
+    TrialRng rng(5100, static_cast<std::uint64_t>(t));
+    const Geometry<double> truth = perturbed_geometry(nominal, draw_truth(config, rng));
+    so.seed = 51000 + static_cast<std::uint64_t>(t);
+    const SimulationResult sim = simulate_measurements(nominal, truth, commanded, so);
+    const CalibrationResult r = calibrate(nominal, sim.measurements, co);
+    REQUIRE(r.status == CalibrationStatus::ok);
+    CHECK(r.chi2_consider >= 0.0);
+    CHECK(r.chi2_consider <= r.chi2);
+    CHECK(std::abs(r.chi2_consider - r.dof) <= 5.0 * std::sqrt(2.0 * r.dof));
+  }
 }
 
 TEST_CASE("The held-out check (validate): mean d^2 is 3 and its stated standard error is its spread over machines",

@@ -74,6 +74,28 @@ TEST_CASE("simulate, calibrate --out, then every command takes the calibrated co
     CHECK(r.code == 0);
     CHECK(r.err.empty());
   }
+  // The budget of a calibrated machine (its deviations strongly correlated): the terms' shares
+  // are non-negative and add up to 100 % (issue 51: per-input shares of 33,381 %), the raw
+  // per-input terms beside them.
+  const auto bud = nlohmann::json::parse(run("budget 2 0 785 --json --config " + cal).out);
+  REQUIRE(bud.contains("terms_method"));
+  double raw_max = 0.0;
+  for (const auto& c : bud["budget"]) {
+    double sum = 0.0;
+    for (const auto& t : c["terms"]) {
+      CHECK(t["share"].get<double>() >= 0.0);
+      sum += t["share"].get<double>();
+    }
+    CHECK(sum == Approx(1.0).epsilon(1e-9));
+    for (const auto& r : c["inputs"]) raw_max = std::max(raw_max, r["share"].get<double>());
+  }
+  CHECK(raw_max > 1.0);  // what the raw per-input terms of correlated inputs look like
+  const auto cube_bud = nlohmann::json::parse(run("budget --cube --grid 3 --json --config " + cal).out);
+  for (const auto& c : cube_bud["budget"])
+    for (const auto& t : c["terms"]) {
+      CHECK(t["share_min"].get<double>() >= 0.0);
+      CHECK(t["share_max"].get<double>() <= 1.0 + 1e-12);
+    }
   // The calibrated machine's uncertainty is below the nominal one's where the calibration replaced inputs.
   const auto before = nlohmann::json::parse(run("point 2 0 785 --json --config " + kFull).out);
   const auto after = nlohmann::json::parse(run("point 2 0 785 --json --config " + cal).out);
@@ -953,9 +975,15 @@ TEST_CASE("compensate: the calibrated machine driven by the nominal IK of the wr
     CHECK_THAT(word.err, Contains("compensate: ") && Contains("comp-g5.nc:3:1: unsupported G-code G5"));
     const Run far = run("compensate " + write_temp("comp-far.nc", "G21 G90\nG0 X2 Y0 Z785\nG1 Z1200\n") + " --calibration " + cal + " -o " + out);
     CHECK(far.code == 3);
-    CHECK_THAT(far.err, Contains("comp-far.nc:3: the target (2.0000, 0.0000, 1200.0000) mm cannot be compensated"));
+    CHECK_THAT(far.err, Contains("comp-far.nc:3: the target (2.0000, 0.0000, 1200.0000) mm cannot be compensated: out of stroke: A0 = "));
+    CHECK_THAT(far.err, Contains("(stroke [568, 858] mm)"));
+    // A program in work coordinates, read as machine coordinates: its points near the origin.
+    const Run work = run("compensate " + write_temp("comp-work.nc", "G21 G90\nG0 X10 Y0 Z5\n") + " --calibration " + cal + " -o " + out);
+    CHECK(work.code == 3);
+    CHECK_THAT(work.err, Contains("comp-work.nc:2: the target (10.0000, 0.0000, 5.0000) mm cannot be compensated: ") &&
+                             Contains("in work coordinates? (G54 with --work-offset X,Y,Z"));
     CHECK_FALSE(exists(out));
-    for (const Run* r : {&other, &word, &far}) CHECK(std::count(r->err.begin(), r->err.end(), '\n') == 1);
+    for (const Run* r : {&other, &word, &far, &work}) CHECK(std::count(r->err.begin(), r->err.end(), '\n') == 1);
     // A calibration whose recorded nominal has changed since.
     const std::string copy = write_temp("comp-nominal.yaml", slurp(kFull));
     const std::string cal2 = scratch_path("comp-cal2.yaml");

@@ -84,6 +84,19 @@ TEST_CASE("ik and fk round trip through the CLI", "[cli]") {
   CHECK_THAT(table.out, Contains("alpha") && Contains("deg") && Contains("mm") && Contains("in stroke"));
 }
 
+TEST_CASE("mc --cube on the full model: every point's trials kept, the left-out count in the JSON", "[cli][mc]") {
+  // Issue 51: it exited 3 for every seed ("the forward kinematics failed in 1 trials" at a
+  // corner: the batch Newton's rounding floor, now converged).
+  const Run r = run("mc --cube --json -c " + std::string(TRICEPT_DATA_DIR) + "/tricept-full.yaml");
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j["points"].size() == 15);
+  for (const auto& p : j["points"]) {
+    CHECK(p["failed_trials"]["count"] == 0);
+    CHECK(p["failed_trials"]["rule"] == "left out while at most 0.1 % of the trials drawn");
+  }
+}
+
 TEST_CASE("Exit 3: out of stroke, singular, no forward solution", "[cli][errors]") {
   SECTION("ik prints its whole result, then exits 3 for a rod out of stroke") {
     const Run r = run("ik 0 0 100 --json");
@@ -726,6 +739,9 @@ TEST_CASE("Options and arguments take the one number rule: hex, inf, padding and
   refused("sweep --grid ' 10'", "--grid: ' 10' is not a number");
   refused("point 0 0 700 -k 0x2", "--coverage-factor: '0x2' is not a number");
   refused("point 0 0 700 -k nan", "--coverage-factor: 'nan' is not a finite number");
+  // A coverage factor is a small number (issue 51: -k 1e9 was taken).
+  refused("point 0 0 700 -k 1e9", "--coverage-factor: Value 1e9 not in range [0.1, 10]");
+  refused("sweep -k 11", "--coverage-factor: Value 11 not in range [0.1, 10]");
   refused("certify --tol 1e-400", "--tol: '1e-400' is out of the range of a double");
   refused("point 0 0 0x2BC", "point: Z '0x2BC' is not a number");
   refused("point 0 0 inf", "point: Z 'inf' is not a finite number");

@@ -4,12 +4,16 @@
 #include <cmath>
 #include <numbers>
 #include <limits>
+#include <random>
 #include <vector>
 
 #include <catch2/catch.hpp>
 
 #include "support/eigen_matchers.hpp"
+#include "io/config.hpp"
 #include "tricept/analysis.hpp"
+#include "tricept/batch.hpp"
+#include "tricept/uncertainty/input_sampler.hpp"
 
 using namespace tricept;
 using tricept::test::IsNear;
@@ -332,4 +336,182 @@ TEST_CASE("Budget: contributions, and shares that sum to the whole variance", "[
   }
   if (!correlated) CHECK(b.covariance_share.isZero());
   if (correlated) CHECK_FALSE(b.covariance_share.isZero());
+}
+
+TEST_CASE("Forward kinematics at the rounding floor: the full model's machines at a cube corner converge, batch and scalar alike",
+          "[mc][kinematics][forward]") {
+  // Issue 51: `mc --cube -c data/tricept-full.yaml` stopped on one trial of 10^5 at the corner
+  // (-77.3, -79.3, 864.3): the batch kernel's Newton steps (FMA rounding) stalled above the
+  // 7.6e-13 mm tolerance where the scalar path's did not, until max_iterations. Trials 43756 and
+  // 195155 of seed 1 were two of them; the first 50,000 of the trials mc draws there, every kernel.
+  const app::Config c = app::load_config_file(std::string(TRICEPT_DATA_DIR) + "/tricept-full.yaml");
+  const Eigen::Vector3d Q(-77.3, -79.3, 864.3);
+  const InverseResult<double> ik = inverse_kinematics(c.model.geometry, Q);
+  REQUIRE(ik.status == Status::ok);
+  const detail::InputSampler sampler(c.model, c.distributions);
+  const auto D = c.model.directions();
+  const std::size_t n = 50000;
+  std::vector<Geometry<double>> machines(n);
+  std::vector<Eigen::Vector3d> lengths(n);
+  for (std::size_t t = 0; t < n; ++t) {
+    TrialRng rng(1, t);
+    machines[t] = perturbed_geometry(c.model.geometry, ParameterVector<double>(D * sampler.draw_inputs(rng)));
+    lengths[t] = joint_lengths_of_commanded(machines[t], ik.commanded);
+  }
+  for (const detail::BatchIsa isa : {detail::BatchIsa::baseline, detail::BatchIsa::avx2, detail::BatchIsa::avx512}) {
+    if (!detail::batch_isa_available(isa)) continue;
+    INFO("kernel " << static_cast<int>(isa));
+    std::vector<Status> status(n);
+    std::array<std::vector<double>, 3> point;
+    for (auto& p : point) p.resize(n);
+    const ForwardBatchView view{status, {point[0], point[1], point[2]}, {}, {}, {}};
+    REQUIRE(detail::forward_kinematics_batch_with(isa, machines, lengths, ik.pose, view) == Status::ok);
+    long failed = 0, differ = 0;
+    for (std::size_t t = 0; t < n; ++t) {
+      failed += status[t] == Status::ok ? 0 : 1;
+      if (t % 50 == 0 || t == 43756) {  // the scalar path on a sample (and the trial that failed)
+        const ForwardResult<double> s = forward_kinematics(machines[t], lengths[t], ik.pose);
+        differ += s.status != status[t] || (s.point - Eigen::Vector3d(point[0][t], point[1][t], point[2][t])).norm() > 1e-10 ? 1 : 0;
+      }
+    }
+    CHECK(failed == 0);
+    CHECK(differ == 0);
+  }
+}
+
+TEST_CASE("Monte Carlo leaves out the machines that find no pose, while they are few, and says how many", "[mc][failed]") {
+  // The paper's machine with a rod tolerance of +-600 mm on A0: a share of the machines drawn
+  // have a rod too short (or too long) for any pose of the nominal branch. Their trials are
+  // counted, named by index, left out, and the results are those of the other trials; above
+  // `max_failed_fraction` the run stops.
+  ErrorModel model = table1_inputs();
+  model.U_x(0, 0) = 600.0 * 600.0 / 3.0;
+  MonteCarloOptions o = table1_options();
+  o.distributions[0].scale = 600.0;
+  o.trials = 20000;
+  o.threads = 2;
+  o.max_failed_fraction = 1.0;
+  const Eigen::Vector3d Q(2.0, 0.0, 685.0);
+  const MonteCarloResult r = monte_carlo_point(model, Q, o);
+  REQUIRE(r.status == Status::ok);
+  // Recounted trial by trial with the scalar forward kinematics from the same draws.
+  const InverseResult<double> ik = inverse_kinematics(model.geometry, Q);
+  const detail::InputSampler sampler(model, o.distributions);
+  const auto D = model.directions();
+  std::vector<long> failed;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (long t = 0; t < o.trials; ++t) {
+    TrialRng rng(o.seed, static_cast<std::uint64_t>(t));
+    const Geometry<double> g = perturbed_geometry(model.geometry, ParameterVector<double>(D * sampler.draw_inputs(rng)));
+    const ForwardResult<double> fk = forward_kinematics(g, joint_lengths_of_commanded(g, ik.commanded), ik.pose);
+    if (fk.status == Status::ok || fk.status == Status::out_of_stroke)
+      sum += fk.point;
+    else
+      failed.push_back(t);
+  }
+  INFO(failed.size() << " of " << o.trials << " failed");
+  REQUIRE(failed.size() > 100);
+  REQUIRE(failed.size() < static_cast<std::size_t>(o.trials / 2));
+  CHECK(r.failed_trials == static_cast<long>(failed.size()));
+  CHECK(r.trials == o.trials - r.failed_trials);
+  REQUIRE(r.failed_trial_indices.size() == 10);
+  for (std::size_t i = 0; i < 10; ++i) CHECK(r.failed_trial_indices[i] == failed[i]);
+  const Eigen::Vector3d mean = sum / static_cast<double>(r.trials);
+  CHECK((r.mean - mean).norm() <= 1e-9);
+  // Adaptive, every failure allowed: the batches compacted one by one keep the same trials.
+  MonteCarloOptions all = o;
+  all.trials = 0;
+  all.max_failed_fraction = 1.0;
+  all.significant_digits = 1;
+  const MonteCarloResult ar = monte_carlo_point(model, Q, all);
+  REQUIRE(ar.status == Status::ok);
+  REQUIRE(ar.batches >= 2);
+  const long drawn = ar.batches * ar.batch_size;
+  CHECK(ar.trials + ar.failed_trials == drawn);
+  long recount = 0;
+  Eigen::Vector3d asum = Eigen::Vector3d::Zero();
+  for (long t = 0; t < drawn; ++t) {
+    TrialRng rng(o.seed, static_cast<std::uint64_t>(t));
+    const Geometry<double> g = perturbed_geometry(model.geometry, ParameterVector<double>(D * sampler.draw_inputs(rng)));
+    const ForwardResult<double> fk = forward_kinematics(g, joint_lengths_of_commanded(g, ik.commanded), ik.pose);
+    if (fk.status == Status::ok || fk.status == Status::out_of_stroke)
+      asum += fk.point;
+    else
+      ++recount;
+  }
+  CHECK(ar.failed_trials == recount);
+  CHECK((ar.mean - asum / static_cast<double>(ar.trials)).norm() <= 1e-9);
+  // Above the allowed share: not_converged, the counts as far as it got.
+  o.max_failed_fraction = 0.5 * static_cast<double>(failed.size()) / o.trials;
+  const MonteCarloResult stop = monte_carlo_point(model, Q, o);
+  CHECK(stop.status == Status::not_converged);
+  CHECK(stop.failed_trials == static_cast<long>(failed.size()));
+  // The default share (0.1 %) with adaptive batches: stops at the first batch, as before.
+  MonteCarloOptions adaptive = table1_options();
+  adaptive.distributions[0].scale = 600.0;
+  const MonteCarloResult a = monte_carlo_point(model, Q, adaptive);
+  CHECK(a.status == Status::not_converged);
+  CHECK(a.batches == 1);
+  // Without failures nothing changes: Table 1's inputs, every trial kept.
+  const MonteCarloResult plain = monte_carlo_point(table1_inputs(), Q, table1_options());
+  CHECK(plain.status == Status::ok);
+  CHECK(plain.failed_trials == 0);
+  CHECK(plain.failed_trial_indices.empty());
+}
+
+TEST_CASE("Budget terms: non-negative, adding up to each variance, unit-free, canonical for equal eigenvalues", "[budget]") {
+  // Issue 51: with correlated inputs (a calibration's covariance) the per-input shares
+  // c^2 u^2 / u^2(Q) ran to 34,428 % beside a covariance share of about -34,300 %.
+  std::mt19937_64 rng(5151);
+  std::normal_distribution<double> N(0.0, 1.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    const int n = 7;
+    // Inputs 0, 1 alone; 2-4 one correlated group, 5-6 another (rank-deficient in some trials).
+    Eigen::MatrixXd U = Eigen::MatrixXd::Zero(n, n);
+    U(0, 0) = std::pow(1e-3 * (1 + trial % 3), 2);
+    U(1, 1) = 4e-6;
+    const auto block = [&](int at, int g, bool singular) {
+      Eigen::MatrixXd B(g, g + (singular ? -1 : 2));
+      for (Eigen::Index i = 0; i < B.rows(); ++i)
+        for (Eigen::Index j = 0; j < B.cols(); ++j) B(i, j) = N(rng) * std::pow(10.0, -3.0 - (i % 3));
+      U.block(at, at, g, g) = B * B.transpose();
+    };
+    block(2, 3, trial % 5 == 0);
+    block(5, 2, false);
+    Eigen::Matrix<double, 3, Eigen::Dynamic> A(3, n);
+    for (int k = 0; k < 3; ++k)
+      for (int i = 0; i < n; ++i) A(k, i) = N(rng) * std::pow(10.0, i % 4);
+    const std::vector<BudgetDirection> dirs = budget_directions(U);
+    REQUIRE(dirs.size() >= 5);
+    CHECK(dirs[0].inputs == std::vector<int>{0});
+    CHECK(dirs[1].inputs == std::vector<int>{1});
+    const Eigen::Matrix<double, 3, Eigen::Dynamic> c = budget_direction_contributions(A, U, dirs);
+    const Eigen::Vector3d var = (A * U * A.transpose()).diagonal();
+    for (int k = 0; k < 3; ++k) {
+      CHECK(c.row(k).minCoeff() >= 0.0);
+      CHECK(c.row(k).squaredNorm() == Approx(var[k]).epsilon(1e-12));
+    }
+    // Alone, a term is the input's own contribution |c| u.
+    for (int k = 0; k < 3; ++k) CHECK(c(k, 0) == Approx(std::abs(A(k, 0)) * std::sqrt(U(0, 0))).epsilon(1e-14));
+    // Units: input 3 in other units (x1000, its sensitivity / 1000): the same terms.
+    Eigen::MatrixXd U2 = U;
+    U2.row(3) *= 1000.0;
+    U2.col(3) *= 1000.0;
+    Eigen::Matrix<double, 3, Eigen::Dynamic> A2 = A;
+    A2.col(3) /= 1000.0;
+    const Eigen::Matrix<double, 3, Eigen::Dynamic> c2 = budget_direction_contributions(A2, U2, budget_directions(U2));
+    REQUIRE(c2.cols() == c.cols());
+    CHECK_THAT(Eigen::MatrixXd(c2), IsNear(Eigen::MatrixXd(c), 1e-10 * c.maxCoeff(), 0.0));
+  }
+  // Three lead errors equally correlated (0.5): lambda 2 along (1, 1, 1), 0.5 twice, whose basis
+  // is the inputs' own projected in order: (2, -1, -1) / sqrt 6, then (0, 1, -1) / sqrt 2.
+  Eigen::MatrixXd R = Eigen::MatrixXd::Constant(3, 3, 0.5);
+  R.diagonal().setOnes();
+  const std::vector<BudgetDirection> d = budget_directions(1e-10 * R);
+  REQUIRE(d.size() == 3);
+  CHECK(d[0].eigenvalue == Approx(2.0));
+  CHECK_THAT(Eigen::MatrixXd(d[0].weights), IsNear(Eigen::MatrixXd(Eigen::Vector3d::Constant(1.0 / std::sqrt(3.0))), 1e-12, 0.0));
+  CHECK(d[1].eigenvalue == Approx(0.5));
+  CHECK_THAT(Eigen::MatrixXd(d[1].weights), IsNear(Eigen::MatrixXd(Eigen::Vector3d(2, -1, -1) / std::sqrt(6.0)), 1e-12, 0.0));
+  CHECK_THAT(Eigen::MatrixXd(d[2].weights), IsNear(Eigen::MatrixXd(Eigen::Vector3d(0, 1, -1) / std::sqrt(2.0)), 1e-12, 0.0));
 }

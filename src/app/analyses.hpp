@@ -81,6 +81,7 @@ inline constexpr Bounds path_tolerance{0.0, 1e9};
 inline constexpr Bounds densify{0.0, 1e9};
 inline constexpr Bounds chord{1e-6, 100.0};
 inline constexpr Bounds path_k{0.0, 100.0};
+inline constexpr Bounds coverage_factor{0.1, 10.0};  ///< point, sweep, compensate -k (k = 10: a normal coverage of 1 - 1.5e-23)
 inline constexpr Bounds plan_poses{1, 100000};
 inline constexpr Bounds plan_candidates{1, 1000000};
 inline constexpr Bounds random_plans{0, 100000};

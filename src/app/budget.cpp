@@ -25,6 +25,40 @@ UncertaintyBudget budget_at(const Config& config, const Eigen::Vector3d& Q, cons
   return b;
 }
 
+/// A direction's name: the input's, or its largest weights with their inputs.
+std::string direction_name(const BudgetDirection& d, const std::vector<std::string>& names) {
+  if (d.inputs.size() == 1) return names[static_cast<std::size_t>(d.inputs[0])];
+  std::vector<std::size_t> order(d.inputs.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return std::abs(d.weights[static_cast<Eigen::Index>(a)]) > std::abs(d.weights[static_cast<Eigen::Index>(b)]);
+  });
+  std::string s;
+  for (std::size_t i = 0; i < std::min<std::size_t>(3, order.size()); ++i)
+    s += format("%s%+.2f %s", i ? " " : "", d.weights[static_cast<Eigen::Index>(order[i])], names[static_cast<std::size_t>(d.inputs[order[i]])].c_str());
+  if (order.size() > 3) s += format(" ... (%zu inputs)", order.size());
+  return s;
+}
+
+/// Whether some inputs are correlated (a direction combines several).
+bool has_groups(const std::vector<BudgetDirection>& dirs) {
+  for (const BudgetDirection& d : dirs)
+    if (d.inputs.size() > 1) return true;
+  return false;
+}
+
+const char* const kTermsMethod =
+    "non-negative terms that add up to each variance: every uncorrelated input alone, every group of correlated inputs by the "
+    "principal directions of its correlation matrix (combinations of the inputs in units of their standard uncertainties, "
+    "weights as given); the per-input shares of correlated inputs (inputs) and their covariance terms are kept beside them";
+
+nlohmann::ordered_json direction_json(const BudgetDirection& d, const std::vector<std::string>& names) {
+  nlohmann::ordered_json w = nlohmann::ordered_json::array();
+  for (std::size_t a = 0; a < d.inputs.size(); ++a)
+    w.push_back({{"input", names[static_cast<std::size_t>(d.inputs[a])]}, {"weight", d.weights[static_cast<Eigen::Index>(a)]}});
+  return {{"name", direction_name(d, names)}, {"combination", w}, {"eigenvalue", d.eigenvalue}};
+}
+
 /// Inputs of coordinate k in decreasing order of contribution (ties by input order).
 std::vector<int> sorted_inputs(const UncertaintyBudget& b, int k) {
   std::vector<int> order(static_cast<std::size_t>(b.share.cols()));
@@ -40,6 +74,25 @@ Result point_budget(const Config& config, const BudgetOptions& o) {
   const Eigen::Vector3d& Q = *o.point;
   const UncertaintyBudget b = budget_at(config, Q, format("budget: point (%g, %g, %g) mm", Q[0], Q[1], Q[2]));
   const std::vector<std::string> names = input_names(config);
+  const std::vector<BudgetDirection> dirs = budget_directions(config.model.U_x);
+  const bool groups = has_groups(dirs);
+  const Eigen::Matrix<double, 3, Eigen::Dynamic> term = budget_direction_contributions(b.sensitivity, config.model.U_x, dirs);
+  const auto term_share = [&](int k, std::size_t m) {
+    return b.variance[k] > 0.0 ? term(k, static_cast<Eigen::Index>(m)) * term(k, static_cast<Eigen::Index>(m)) / b.variance[k] : 0.0;
+  };
+  // Terms of coordinate k, largest first.
+  const auto sorted_terms = [&](int k) {
+    std::vector<std::size_t> order(dirs.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+      return term(k, static_cast<Eigen::Index>(x)) > term(k, static_cast<Eigen::Index>(y));
+    });
+    return order;
+  };
+  std::vector<bool> grouped(names.size(), false);
+  for (const BudgetDirection& d : dirs)
+    if (d.inputs.size() > 1)
+      for (int i : d.inputs) grouped[static_cast<std::size_t>(i)] = true;
   const auto name = [&](int i) { return names[static_cast<std::size_t>(i)]; };
   const auto unit = [&](int i) { return config.model.inputs[static_cast<std::size_t>(i)].unit; };
   bool all_mm = true;
@@ -56,10 +109,18 @@ Result point_budget(const Config& config, const BudgetOptions& o) {
       for (int i : sorted_inputs(b, k))
         rows.push_back({{"input", name(i)}, {"unit", unit(i)}, {"sensitivity", b.sensitivity(k, i)},
                         {"u_input", b.input_uncertainty[i]}, {"contribution", b.contribution(k, i)}, {"share", b.share(k, i)}});
+      nlohmann::ordered_json terms = nlohmann::ordered_json::array();
+      for (std::size_t m : sorted_terms(k)) {
+        nlohmann::ordered_json t = direction_json(dirs[m], names);
+        t["contribution"] = term(k, static_cast<Eigen::Index>(m));
+        t["share"] = term_share(k, m);
+        terms.push_back(t);
+      }
       coords.push_back({{"coordinate", kAxisNames[k]}, {"variance", b.variance[k]}, {"standard_uncertainty", std::sqrt(b.variance[k])},
-                        {"inputs", rows}, {"covariance_share", b.covariance_share[k]}});
+                        {"inputs", rows}, {"covariance_share", b.covariance_share[k]}, {"terms", terms}});
     }
     j["budget"] = coords;
+    j["terms_method"] = kTermsMethod;
     j["units"] = {{"sensitivity", all_mm ? "mm/mm" : "mm per unit of the input"},
                   {"u_input", all_mm ? "mm" : "the input's unit"}, {"contribution", "mm"}, {"variance", "mm^2"}};
     result.document = j;
@@ -79,10 +140,22 @@ Result point_budget(const Config& config, const BudgetOptions& o) {
     // The full model: units differ per input (mm, 1, K).
     s += format("\n%s: u = %.4f um\n%-22s %5s %14s %14s %14s %10s\n", kAxisNames[k], 1e3 * std::sqrt(b.variance[k]), "input",
                 "unit", "c [mm/unit]", "u(x) [unit]", "|c| u(x) [um]", "share");
-    for (int i : sorted_inputs(b, k))
-      s += format("%-22s %5s %14.6e %14.6e %14.4f %9.2f%%\n", name(i).c_str(), unit(i).c_str(), b.sensitivity(k, i) + 0.0,
-                  b.input_uncertainty[i], 1e3 * b.contribution(k, i), 100 * b.share(k, i));
-    s += format("%-22s %5s %14s %14s %14s %9.2f%%\n", "covariance terms", "", "", "", "", 100 * b.covariance_share[k]);
+    for (int i : sorted_inputs(b, k)) {
+      // A correlated input's own c^2 u^2 is no share of the variance: its group's terms below are.
+      const std::string share = groups && grouped[static_cast<std::size_t>(i)] ? "(group)" : format("%.2f%%", 100 * b.share(k, i));
+      s += format("%-22s %5s %14.6e %14.6e %14.4f %10s\n", name(i).c_str(), unit(i).c_str(), b.sensitivity(k, i) + 0.0,
+                  b.input_uncertainty[i], 1e3 * b.contribution(k, i), share.c_str());
+    }
+    if (!groups) {
+      s += format("%-22s %5s %14s %14s %14s %9.2f%%\n", "covariance terms", "", "", "", "", 100 * b.covariance_share[k]);
+      continue;
+    }
+    s += "the correlated groups' terms (principal directions, in units of each input's u; with the inputs alone above they add up "
+         "to 100 %; the raw per-input terms in --json):\n";
+    for (std::size_t m : sorted_terms(k))
+      if (dirs[m].inputs.size() > 1 && term_share(k, m) >= 1e-4)
+        s += format("  %-60s %14.4f %9.2f%%\n", direction_name(dirs[m], names).c_str(), 1e3 * term(k, static_cast<Eigen::Index>(m)),
+                    100 * term_share(k, m));
   }
   result.text += (s);
   return finish(result, kExitOk);
@@ -96,6 +169,14 @@ Result cube_budget(const Config& config, const BudgetOptions& o) {
   const int n = o.grid;
   const int m = config.model.size();
   const std::vector<std::string> names = input_names(config);
+  const std::vector<BudgetDirection> dirs = budget_directions(config.model.U_x);
+  const bool groups = has_groups(dirs);
+  const int T = static_cast<int>(dirs.size());
+  std::array<std::vector<double>, 3> tlo, thi;  // the terms' shares over the cube
+  std::array<std::vector<long>, 3> tdominant;
+  for (auto& r : tlo) r.assign(static_cast<std::size_t>(T), std::numeric_limits<double>::infinity());
+  for (auto& r : thi) r.assign(static_cast<std::size_t>(T), -std::numeric_limits<double>::infinity());
+  for (auto& r : tdominant) r.assign(static_cast<std::size_t>(T), 0);
   std::array<std::vector<double>, 3> lo, hi;
   std::array<std::vector<long>, 3> dominant;
   for (auto& r : lo) r.assign(static_cast<std::size_t>(m), std::numeric_limits<double>::infinity());
@@ -121,6 +202,17 @@ Result cube_budget(const Config& config, const BudgetOptions& o) {
           cov_lo[k] = std::min(cov_lo[k], b.covariance_share[k]);
           cov_hi[k] = std::max(cov_hi[k], b.covariance_share[k]);
         }
+        const Eigen::Matrix<double, 3, Eigen::Dynamic> term = budget_direction_contributions(b.sensitivity, config.model.U_x, dirs);
+        for (int k = 0; k < 3; ++k) {
+          int best = 0;
+          for (int t = 0; t < T; ++t) {
+            const double share = b.variance[k] > 0.0 ? term(k, t) * term(k, t) / b.variance[k] : 0.0;
+            tlo[k][static_cast<std::size_t>(t)] = std::min(tlo[k][static_cast<std::size_t>(t)], share);
+            thi[k][static_cast<std::size_t>(t)] = std::max(thi[k][static_cast<std::size_t>(t)], share);
+            if (term(k, t) > term(k, best)) best = t;
+          }
+          ++tdominant[k][static_cast<std::size_t>(best)];
+        }
       }
   const double points = static_cast<double>(n) * n * n;
   if (o.json) {
@@ -136,9 +228,18 @@ Result cube_budget(const Config& config, const BudgetOptions& o) {
       for (std::size_t i = 0; i < names.size(); ++i)
         rows.push_back({{"input", names[i]}, {"share_min", lo[k][i]}, {"share_max", hi[k][i]},
                         {"dominant_fraction", static_cast<double>(dominant[k][i]) / points}});
-      coords.push_back({{"coordinate", kAxisNames[k]}, {"inputs", rows}, {"covariance_share", {cov_lo[k], cov_hi[k]}}});
+      nlohmann::ordered_json terms = nlohmann::ordered_json::array();
+      for (int t = 0; t < T; ++t) {
+        nlohmann::ordered_json r = direction_json(dirs[static_cast<std::size_t>(t)], names);
+        r["share_min"] = tlo[k][static_cast<std::size_t>(t)];
+        r["share_max"] = thi[k][static_cast<std::size_t>(t)];
+        r["dominant_fraction"] = static_cast<double>(tdominant[k][static_cast<std::size_t>(t)]) / points;
+        terms.push_back(r);
+      }
+      coords.push_back({{"coordinate", kAxisNames[k]}, {"inputs", rows}, {"covariance_share", {cov_lo[k], cov_hi[k]}}, {"terms", terms}});
     }
     j["budget"] = coords;
+    j["terms_method"] = kTermsMethod;
     result.document = j;
     return finish(result, kExitOk);
   }
@@ -152,6 +253,19 @@ Result cube_budget(const Config& config, const BudgetOptions& o) {
     std::vector<std::size_t> order(names.size());
     std::iota(order.begin(), order.end(), std::size_t{0});
     if (m > 5) std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return hi[k][x] > hi[k][y]; });
+    if (groups) {
+      // Correlated inputs: the non-negative terms (each uncorrelated input, each group's principal directions).
+      std::vector<std::size_t> tord(static_cast<std::size_t>(T));
+      std::iota(tord.begin(), tord.end(), std::size_t{0});
+      std::stable_sort(tord.begin(), tord.end(), [&](std::size_t x, std::size_t y) { return thi[k][x] > thi[k][y]; });
+      for (std::size_t t : tord)
+        if (thi[k][t] >= 1e-4)
+          s += format("%-*s %9.2f%% .. %7.2f%% %19.1f%%\n", std::max(w, 60), direction_name(dirs[t], names).c_str(), 100 * tlo[k][t],
+                      100 * thi[k][t], 100 * static_cast<double>(tdominant[k][t]) / points);
+      s += "(correlated inputs by their groups' principal directions, in units of each input's u: every term's share is "
+           "non-negative and they add up to 100 % at each point; terms below 0.01 % left out; the per-input terms in --json)\n";
+      continue;
+    }
     for (std::size_t i : order)
       s += format("%-*s %9.2f%% .. %7.2f%% %19.1f%%\n", w, names[i].c_str(), 100 * lo[k][i], 100 * hi[k][i],
                   100 * static_cast<double>(dominant[k][i]) / points);

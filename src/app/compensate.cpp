@@ -325,7 +325,7 @@ Result compensate(const CompensateOptions& o) {
   check_member("--format", o.format, members::path_formats);
   check_bounds("--chord", o.chord, bounds::chord);
   check_bounds("--densify", o.densify, bounds::densify);
-  check_positive("--coverage-factor", o.coverage_factor);
+  check_bounds("--coverage-factor", o.coverage_factor, bounds::coverage_factor);
   check_bounds("--threads", o.threads, bounds::threads);
   if (o.calibration.empty()) throw UsageError("compensate: --calibration CAL.yaml is required (a config written by calibrate --out)");
   if (!o.table.empty()) {
@@ -403,8 +403,18 @@ Result compensate(const CompensateOptions& o) {
       const Eigen::Vector3d Q(p->x, p->y, p->z);  // machine frame (the offset added)
       const CompensationResult c = compensate_point(ctl.model.geometry, cal.model.geometry, Q);
       if (c.status != Status::ok) {
-        const std::string why = c.status == Status::out_of_stroke ? "the calibrated machine reaches it only outside its stroke"
-                                                                  : std::string(to_string(c.status));
+        // Why, in the machine's terms: the calibrated machine's own inverse kinematics of the target.
+        const InverseResult<double> reach = inverse_kinematics(cal.model.geometry, Q);
+        std::string why = reach.status == Status::out_of_stroke
+                              ? "out of stroke: " + out_of_stroke_rods(reach.rods, reach.in_stroke) +
+                                    format(" (stroke [%g, %g] mm)", cal.model.geometry.stroke_min, cal.model.geometry.stroke_max)
+                          : reach.status == Status::ok
+                              ? (c.status == Status::out_of_stroke ? "the calibrated machine reaches it only outside its stroke"
+                                                                   : "the correction did not converge (" + std::string(to_string(c.status)) + ")")
+                              : "unreachable (" + std::string(to_string(reach.status)) + ")";
+        // A program written in work coordinates read as machine coordinates: its points near the origin.
+        if (o.work_offset.empty() && Q.norm() <= 0.5 * cal.model.geometry.stroke_min)
+          why += "; the program's points lie near the origin: in work coordinates? (G54 with --work-offset X,Y,Z, the origin in the machine frame)";
         throw KinematicsError(format("compensate: %s:%ld: the target (%.4f, %.4f, %.4f) mm cannot be compensated: %s", o.program.c_str(),
                                      ln, Q[0] - offset[0], Q[1] - offset[1], Q[2] - offset[2], why.c_str()));
       }

@@ -121,10 +121,11 @@ Result iso230_2(const Config& config, const Iso230Options& o) {
     s += format("%-6s %12s %12s %12s %10s %10s %10s %10s\n", "target", "mean up", "mean down", "B_i", "s up", "s down", "R_i up", "R_i");
     for (int i = 0; i < d.targets; ++i) {
       const Iso230Target& t = f.at[static_cast<std::size_t>(i)];
-      s += format("%-6d %12.4f %12.4f %12.4f %10.4f %10.4f %10.4f %10.4f\n", i + 1, 1e3 * t.mean_up, 1e3 * t.mean_down, 1e3 * t.B, 1e3 * t.s_up,
+      // Significant digits, not decimals: a test of nm-level deviations keeps its digits (issue 51).
+      s += format("%-6d %12.5g %12.5g %12.5g %10.5g %10.5g %10.5g %10.5g\n", i + 1, 1e3 * t.mean_up, 1e3 * t.mean_down, 1e3 * t.B, 1e3 * t.s_up,
                   1e3 * t.s_down, 1e3 * t.R_up, 1e3 * t.R);
     }
-    s += format("E up %.4f, E down %.4f, E %.4f, M %.4f, R up %.4f, R down %.4f, R %.4f, B %.4f, B mean %.4f, A up %.4f, A down %.4f, A %.4f um\n",
+    s += format("E up %.5g, E down %.5g, E %.5g, M %.5g, R up %.5g, R down %.5g, R %.5g, B %.5g, B mean %.5g, A up %.5g, A down %.5g, A %.5g um\n",
                 1e3 * f.E_up, 1e3 * f.E_down, 1e3 * f.E, 1e3 * f.M, 1e3 * f.R_up, 1e3 * f.R_down, 1e3 * f.R, 1e3 * f.B, 1e3 * f.B_mean,
                 1e3 * f.A_up, 1e3 * f.A_down, 1e3 * f.A);
     if (o.json)

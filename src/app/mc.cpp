@@ -34,7 +34,9 @@ PointRun run_point(const Config& config, const std::string& name, const Eigen::V
   p.mc = monte_carlo_point(config.model, Q, drawn);
   throw_if_interrupted();
   if (p.mc.status == Status::not_converged)
-    throw KinematicsError(where + format(": the forward kinematics failed in %ld trials", p.mc.failed_trials));
+    throw KinematicsError(where + format(": the forward kinematics found no pose for %ld of %ld drawn machines, more than the %g %% "
+                                         "left out at most (machines built to the config that cannot reach the point)",
+                                         p.mc.failed_trials, p.mc.trials + p.mc.failed_trials, 100.0 * options.max_failed_fraction));
   require_status(p.mc.status, where);
   require_finite(p.mc.covariance, "Monte Carlo covariance");
   p.validation = validate_gum(p.mc, p.U_y, options);
@@ -46,7 +48,12 @@ nlohmann::ordered_json point_json(const PointRun& p, const MonteCarloOptions& o)
   if (!p.name.empty()) j["name"] = p.name;
   j["point"] = to_json_vector(p.Q);
   j["trials"] = p.mc.trials;
+  j["failed_trials"] = {{"count", p.mc.failed_trials}, {"first_indices", p.mc.failed_trial_indices},
+                        {"rule", format("left out while at most %g %% of the trials drawn", 100.0 * o.max_failed_fraction)}};
   j["adaptive"] = o.trials == 0;
+  if (o.trials == 0)
+    j["stopping"] = {{"rule", "JCGM 101 7.9.4: every 2 s of the batch averages (mean, u, interval ends) at most delta"},
+                     {"numerical_tolerance", p.mc.numerical_tolerance}, {"achieved_two_s", p.mc.achieved_two_s}};
   j["batches"] = p.mc.batches;
   j["stabilised"] = p.mc.stabilised;
   j["mean"] = to_json_vector(p.mc.mean);
@@ -71,7 +78,17 @@ std::string point_table(const PointRun& p, const MonteCarloOptions& o) {
                          o.trials == 0 ? format(" (adaptive, %d batches of %ld%s)", p.mc.batches, p.mc.batch_size,
                                                 p.mc.stabilised ? "" : ", NOT stabilised: max trials reached").c_str()
                                        : "");
-  s += format("%-4s %14s %10s %10s %27s %27s %9s %9s %8s  %s\n", "", "MC mean-Q [um]", "u MC [um]", "u GUM [um]",
+  if (p.mc.failed_trials > 0)
+    s += format("%ld of the %ld machines drawn found no pose at this point (their forward kinematics failed: first trial %ld): left out, "
+                "as at most %g %% of them may be\n",
+                p.mc.failed_trials, p.mc.trials + p.mc.failed_trials, p.mc.failed_trial_indices.front(), 100.0 * o.max_failed_fraction);
+  s += format("estimate y = (%.6f, %.6f, %.6f) mm (the nominal Q: the model's value; MC mean - y below)\n", p.Q[0], p.Q[1], p.Q[2]);
+  if (o.trials == 0)
+    s += format("stopped (JCGM 101 7.9.4) with 2 s of the batch averages at most %.3g, %.3g, %.3g um against the tolerance delta %.3g, "
+                "%.3g, %.3g um (x, y, z)\n",
+                1e3 * p.mc.achieved_two_s[0], 1e3 * p.mc.achieved_two_s[1], 1e3 * p.mc.achieved_two_s[2], 1e3 * p.mc.numerical_tolerance[0],
+                1e3 * p.mc.numerical_tolerance[1], 1e3 * p.mc.numerical_tolerance[2]);
+  s += format("%-4s %14s %10s %10s %27s %27s %9s %9s %8s  %s\n", "", "MC mean-y [um]", "u MC [um]", "u GUM [um]",
               format("MC %g%% interval [mm]", 100 * o.probability).c_str(), "GUM y -+ k_p u [mm]", "d_low", "d_high",
               "delta", "GUM validated");
   for (int k = 0; k < 3; ++k) {

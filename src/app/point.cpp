@@ -18,7 +18,7 @@ namespace {
 Result point(const Config& config, const PointOptions& o) {
   Result result;
   check_finite(o.point, "point", {"X", "Y", "Z"});
-  check_positive("--coverage-factor", o.coverage_factor);
+  check_bounds("--coverage-factor", o.coverage_factor, bounds::coverage_factor);
   if (o.coverage_probability != 0.0) check_bounds("--coverage-probability", o.coverage_probability, bounds::probability);
   check_bounds("--ellipsoid-probability", o.ellipsoid_probability, bounds::probability);
   const Eigen::Vector3d& Q = o.point;

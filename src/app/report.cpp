@@ -419,20 +419,29 @@ Section budget_section(const Config& config, const ordered_json& d, Facts& facts
   require_cube(config, "report");
   Section s;
   std::string figs, reading;
+  const bool has_terms = d["budget"][0].contains("terms");
+  const std::size_t rows_total = has_terms ? d["budget"][0]["terms"].size() : d["budget"][0]["inputs"].size();
+  bool correlated = false;
+  if (has_terms)
+    for (const auto& t : d["budget"][0]["terms"]) correlated = correlated || t["combination"].size() > 1;
   for (int k = 0; k < 3; ++k) {
     const ordered_json& c = d["budget"][k];
+    // The non-negative terms (an uncorrelated input alone, a correlated group by its principal
+    // directions): for correlated inputs their own c^2 u^2 are no shares of the variance.
+    const ordered_json& rows = c.contains("terms") ? c["terms"] : c["inputs"];
+    const char* key = c.contains("terms") ? "name" : "input";
     std::vector<html::RangeBar> bars;
-    const ordered_json& top_row = c["inputs"][dominant_input(c["inputs"])];
-    const std::string top = top_row["input"].get<std::string>();
+    const ordered_json& top_row = rows[dominant_input(rows)];
+    const std::string top = top_row[key].get<std::string>();
     const double top_fraction = top_row["dominant_fraction"].get<double>();
-    for (const auto& r : c["inputs"]) {
+    for (const auto& r : rows) {
       html::RangeBar b;
-      b.label = r["input"].get<std::string>();
+      b.label = r[key].get<std::string>();
       b.lo = 100 * r["share_min"].get<double>();
       b.hi = 100 * r["share_max"].get<double>();
       const double f = r["dominant_fraction"].get<double>();
       b.note = f > 0 ? format("dominates at %.0f %%", 100 * f) : "";
-      if (config.model.size() <= 12 || b.hi >= 1.0) bars.push_back(b);
+      if (rows.size() <= 12 || b.hi >= 1.0) bars.push_back(b);
     }
     figs += html::svg_range_bars(bars, "share of u(" + std::string(kAxisNames[k]) + ")^2 [%]", 100.0,
                                  "Budget of " + std::string(kAxisNames[k]) + " over the cube");
@@ -443,7 +452,10 @@ Section budget_section(const Config& config, const ordered_json& d, Facts& facts
   s.reading = reading + ".";
   s.body = "<div class=\"figs col\">" + figs + "</div><p class=\"caption\">Each input's share of each variance: its range over a " +
            std::to_string(d["grid"].get<int>()) + "<sup>3</sup> grid of the cube (bar), and where it is the largest share." +
-           (config.model.size() > 12 ? " Inputs whose share stays below 1 % are left out." : "") + "</p>";
+           (rows_total > 12 ? " Terms whose share stays below 1 % are left out." : "") +
+           (correlated ? " Correlated inputs enter by their groups' principal directions (combinations of the inputs in units of their "
+                         "standard uncertainties): every term's share is non-negative and they add up to 100 % at each point." : "") +
+           "</p>";
   return s;
 }
 
@@ -463,7 +475,10 @@ Section mc_section(const Config& config, long trials, Facts& facts) {
                 {"point", "u MC (Qx, Qy, Qz)", "u GUM (Qx, Qy, Qz)", "max(d_low, d_high) / delta", "validated"}, {}};
   int passed = 0, total = 0;
   double worst_ratio = 0.0;
+  std::string left_out;  // points where drawn machines found no pose (left out of their trials)
   for (const auto& p : d["points"]) {
+    if (const long n = p["failed_trials"]["count"].get<long>(); n > 0)
+      left_out += format("%s%s: %ld of %ld", left_out.empty() ? "" : "; ", p["name"].get<std::string>().c_str(), n, n + p["trials"].get<long>());
     std::string mc, gum, ratio, ok;
     bool all = true;
     for (int k = 0; k < 3; ++k) {
@@ -491,6 +506,9 @@ Section mc_section(const Config& config, long trials, Facts& facts) {
   s.body = html::table(t) + "<p>Inputs drawn as: " + escape(d["input_model"].get<std::string>()) +
            ". A ratio above 1 means the GUM interval's end differs from Monte Carlo's by more than the tolerance delta "
            "(for rectangular inputs the GUM's normal interval is wider than the true one: JCGM 101's own example).</p>";
+  if (!left_out.empty())
+    s.body += "<p>Drawn machines that found no pose at a point (their forward kinematics failed) are left out of its trials while "
+              "they are at most 0.1 % of them: " + escape(left_out) + ".</p>";
   return s;
 }
 
@@ -707,7 +725,7 @@ ordered_json read_calibration(const std::string& path) {
   return d;
 }
 
-Section calibration_section(const Config& config, const ordered_json& d) {
+Section calibration_section(const ordered_json& d) {
   Section s;
   const ordered_json& fit = d["fit"];
   s.reading = format("%d measurements; %zu deviations identified; chi-square %.4g for %d degrees of freedom (%s); RMS residual %.3f um.",
@@ -741,24 +759,35 @@ Section calibration_section(const Config& config, const ordered_json& d) {
     bars.push_back(b);
   }
   if (!bars.empty()) s.body += html::svg_range_bars(bars, "normalised residual", std::ceil(top), "The largest residuals");
-  // Before against after: the nominal config's and the calibrated config's uncertainty at the cube's centre.
-  if (d.contains("out") && config.cube) {
-    Config calibrated;
-    try {
-      calibrated = load_config_file(d["out"].get<std::string>());
-    } catch (const ConfigError& e) {
-      s.body += "<p class=\"fail\">The calibrated config cannot be read for the comparison: " + escape(e.what()) + "</p>";
-      return s;
-    }
-    const Eigen::Vector3d& c = config.cube->center;
-    const ordered_json before = point_document(config, c), after = point_document(calibrated, c);
-    html::Table t{"At the cube's centre, before (this config) and after (the calibrated config, " + escape(d["out"].get<std::string>()) +
-                      ") [um]",
+  // Before against after, as calibrate stated them: the nominal config it started from and the
+  // calibrated config it wrote (read back), at that config's cube centre; not this report's
+  // config, which may be the calibrated one (then "before" was "after": issue 51).
+  if (d.contains("out") && d.contains("uncertainty_at_cube_centre")) {
+    const ordered_json& u = d["uncertainty_at_cube_centre"];
+    const auto& c = u["point_mm"];
+    html::Table t{format("At the cube's centre (%s, %s, %s) mm, before (the nominal config the calibration started from, %s) and after "
+                         "(the calibrated config, %s) [um]",
+                         num(c[0].get<double>(), "%g").c_str(), num(c[1].get<double>(), "%g").c_str(), num(c[2].get<double>(), "%g").c_str(),
+                         escape(d["config"].get<std::string>()).c_str(), escape(d["out"].get<std::string>()).c_str()),
                   {"", "u(Qx)", "u(Qy)", "u(Qz)", "sqrt(&lambda;<sub>max</sub>)"}, {}};
-    for (const auto* row : {&before, &after})
-      t.rows.push_back({row == &before ? "before" : "after", um((*row)["standard_uncertainty"][0]), um((*row)["standard_uncertainty"][1]),
-                        um((*row)["standard_uncertainty"][2]), um((*row)["largest_standard_uncertainty"])});
+    for (const char* row : {"before", "after"}) {
+      const ordered_json& r = u[row];
+      t.rows.push_back({row, um(r["standard_uncertainty_mm"][0]), um(r["standard_uncertainty_mm"][1]), um(r["standard_uncertainty_mm"][2]),
+                        "<span data-k=\"calibration-" + std::string(row) + "\">" + um(r["largest_standard_uncertainty_mm"]) + "</span>"});
+    }
     s.body += html::table(t);
+  }
+  if (d.contains("checks")) {
+    const ordered_json& ch = d["checks"];
+    if (ch["passed"].get<bool>()) {
+      s.body += "<p>The fit passed the checks before writing (chi-square with the left-out deviations' prior, every value within 5 "
+                "times its spread over the prior, temperatures in range).</p>";
+    } else {
+      std::string why;
+      for (const auto& f : ch["failed"]) why += (why.empty() ? "" : "; ") + f.get<std::string>();
+      s.body += "<p class=\"fail\">The fit failed its checks" + std::string(ch["forced"].get<bool>() ? " and was written with --force" : "") +
+                ": " + escape(why) + ".</p>";
+    }
   }
   return s;
 }
@@ -826,7 +855,7 @@ Result report(const Config& config, const ReportOptions& o) {
     add("certify", guarded("certify", "Certified bounds", [&] { return certify_section(config, o.certify_tolerance, facts); }));
   add("acceptance", guarded("acceptance", "Acceptance: ISO 9283 and ISO 230-2", [&] { return acceptance_section(config, o.iso9283, facts); }));
   if (!o.calibration.empty())
-    add("calibration", guarded("calibration", "Calibration", [&] { return calibration_section(config, calibration); }));
+    add("calibration", guarded("calibration", "Calibration", [&] { return calibration_section(calibration); }));
   add("provenance", guarded("provenance", "Provenance", [&] { return provenance_section(config, o.invocation); }));
   // Numbered as they stand (no gap where a section is left out), the summary first.
   for (std::size_t i = 0; i < sections.size(); ++i) sections[i].title = std::to_string(i + 1) + ". " + sections[i].title;

@@ -226,7 +226,7 @@ Result sweep(const Config& config, const SweepAnalysisOptions& o) {
   check_member("--method", o.method, members::sweep_methods);
   check_bounds("--grid", o.grid, bounds::rays);
   check_bounds("--samples", o.samples, bounds::ray_samples);
-  check_positive("--coverage-factor", o.coverage_factor);
+  check_bounds("--coverage-factor", o.coverage_factor, bounds::coverage_factor);
   check_bounds("--threads", o.threads, bounds::threads);
   require_cube(config, "sweep");
   const SweepRun run = compute_sweep(o, config);

@@ -46,19 +46,6 @@ CLI::Validator in_range(app::Bounds b) {
       "in [" + app::exact_number(b.lo) + ", " + app::exact_number(b.hi) + "]");
 }
 
-/// A positive, finite number, in the analyses' words (app::positivity_violation; CLI11's
-/// PositiveNumber printed the largest double in full). A value that is not a number passes here
-/// and fails in the option's own conversion.
-CLI::Validator positive() {
-  return CLI::Validator(
-      [](std::string& text) -> std::string {
-        double v = 0.0;
-        if (app::read_number(text, v) != app::NumberStatus::ok) return {};  // number_rule() words it
-        return app::positivity_violation(text, v);
-      },
-      "positive");
-}
-
 /// The project's one number rule (app::read_number) for a FLOAT option, and for an INT option
 /// decimal digits with an optional sign: CLI11's own conversion would take hex (0x10, 0x1p3),
 /// octal and binary prefixes, inf and nan, and a leading space.
@@ -449,7 +436,7 @@ void setup_point(CLI::App& app, Action& action) {
       ->expected(3)
       ->required();
   CLI::Option* k = sub->add_option("--coverage-factor,-k", o->coverage_factor, "coverage factor k of the expanded uncertainty")
-                       ->check(positive())
+                       ->check(in_range(app::bounds::coverage_factor))
                        ->capture_default_str();
   sub->add_option("--coverage-probability,-p", o->coverage_probability,
                   "coverage probability p of the expanded uncertainty: k = k_p of the normal distribution")
@@ -473,7 +460,7 @@ void setup_sweep(CLI::App& app, Action& action) {
       ->capture_default_str();
   sub->add_option("--grid", o->grid, "rays per side of the (alpha, beta) grid")->check(in_range(app::bounds::rays))->capture_default_str();
   sub->add_option("--coverage-factor,-k", o->coverage_factor, "coverage factor k of the expanded uncertainty U = k sqrt(lambda_max)")
-      ->check(positive())
+      ->check(in_range(app::bounds::coverage_factor))
       ->capture_default_str();
   sub->add_option("--samples", o->samples, "samples per ray that bracket the stationary points")
       ->check(in_range(app::bounds::ray_samples))
@@ -507,7 +494,9 @@ void setup_compensate(CLI::App& app, Action& action) {
       ->capture_default_str();
   sub->add_option("--densify", o->densify, "G-code: split every move into pieces at most this long [mm]")->check(in_range(app::bounds::densify));
   sub->add_option("--work-offset", o->work_offset, "X,Y,Z: the program's origin (G54) in the machine's fixed frame [mm]");
-  sub->add_option("--coverage-factor,-k", o->coverage_factor, "k of the remaining expanded uncertainty")->check(positive())->capture_default_str();
+  sub->add_option("--coverage-factor,-k", o->coverage_factor, "k of the remaining expanded uncertainty")
+      ->check(in_range(app::bounds::coverage_factor))
+      ->capture_default_str();
   sub->add_flag("--json", o->json, "print one JSON object instead of a summary");
   sub->callback([c, &action] { action = [c](const std::string&) { return run_compensate(*c); }; });
 }

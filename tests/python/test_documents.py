@@ -181,7 +181,7 @@ def test_every_option_is_checked_without_the_command_line(paper):
         (lambda: paper.plan(poses=5, frame="tracker"), r"^--frame: tracker not in \{machine,instrument\}$",
          ["plan", "--poses", 5, "--frame", "tracker"]),
         (lambda: paper.point([np.nan, 0, 700]), r"^point: X 'nan' is not a finite number$", None),
-        (lambda: paper.point(Q, k=-1), r"^--coverage-factor: Value -1 must be positive and finite$",
+        (lambda: paper.point(Q, k=-1), r"^--coverage-factor: Value -1 not in range \[0.1, 10\]$",
          ["point", "--coverage-factor", -1, "--", *Q]),
     ]
     for call, message, args in cases:

@@ -56,6 +56,22 @@ def test_evaluation_equals_an_independent_implementation(tmp_path):
     assert run_cli("iso230-2", "--evaluate", meas)["measured"] == doc["measured"]
 
 
+def test_evaluation_text_keeps_the_digits_of_nm_deviations(tmp_path):
+    """Issue 51: the text printed 4 decimals of um, so a test at the nm level showed 2-3 digits
+    (E 0.0012 for 1.2345 nm). 5 significant digits: the figures to 1e-4 relative."""
+    rng = np.random.default_rng(7)
+    up = rng.normal(0, 1e-6, (5, 5)) + 2e-7
+    down = rng.normal(0, 1e-6, (5, 5)) - 2e-7
+    meas = tmp_path / "nm.csv"
+    write(meas, up, down)
+    text = subprocess.run([CLI, "iso230-2", "--evaluate", str(meas)], capture_output=True, text=True, check=True).stdout
+    line = next(l for l in text.splitlines() if l.startswith("E up "))
+    printed = dict(p.strip().rsplit(" ", 1) for p in line[:-3].split(","))
+    ref = figures(up, down)
+    for name, key in (("E up", "E_up"), ("E", "E"), ("R", "R"), ("A", "A"), ("B mean", "B_mean")):
+        assert float(printed[name]) == pytest.approx(1e3 * ref[key], rel=1e-4), (name, printed[name], 1e3 * ref[key])
+
+
 def test_prediction_document(tmp_path):
     paper = run_cli("iso230-2", "--machines", 30, "--axis", "z")
     assert paper["standard"].startswith("ISO 230-2:2014")

@@ -133,6 +133,18 @@ def test_the_calibration_section(tmp_path):
     # The calibrated machine's uncertainty (issue 29): the left-out deviations counted, the fit's alone beside it.
     cal_doc = json.loads(doc)
     assert f"count the {len(cal_doc['considered'])} deviations the fit left out" in page and "u (fit alone)" in page
+    # Before and after as calibrate stated them, whatever config the report is on (issue 51: on
+    # the calibrated config, "before (this config)" equalled "after").
+    u = cal_doc["uncertainty_at_cube_centre"]
+    um = lambda v: f"{1e3 * v:.4f}"
+    for on in (full, cal):
+        if on == cal:
+            run("report", "--config", cal, "--out", out, "--mc-trials", 2000, "--calibration", tmp_path / "cal.json")
+            page = out.read_text()
+        assert value(page, "calibration-before") == um(u["before"]["largest_standard_uncertainty_mm"]), on
+        assert value(page, "calibration-after") == um(u["after"]["largest_standard_uncertainty_mm"]), on
+    assert u["before"]["largest_standard_uncertainty_mm"] > 3 * u["after"]["largest_standard_uncertainty_mm"]
+    assert "The fit passed the checks before writing" in page
 
 
 def test_the_acceptance_section(tmp_path):

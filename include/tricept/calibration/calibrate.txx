@@ -210,6 +210,7 @@ inline std::string measurement_label(const ToolPointMeasurement& m, std::size_t 
 /// identified values' spread over the prior `estimate_prior_sd` (CalibrationResult's).
 struct ConsiderExtras {
   const Eigen::VectorXd* residual = nullptr;
+  const ParameterVector<double>* theta = nullptr;  ///< the fit's values (the prior's rows W theta_1, with use_prior)
   double chi2_reduction = 0.0;
   Eigen::VectorXd estimate_prior_sd;
 };
@@ -282,7 +283,9 @@ inline Eigen::MatrixXd consider_covariance(const Eigen::MatrixXd& J_theta, const
     // With the prior, its rows W theta_1 (W^T W = Lambda) are residuals too: the augmented
     // problem [J_1; W] has N as its normal matrix, its hat matrix H is a projection, and J_2's
     // prior rows are zero, so G^T G = L^T (J_2^T J_2 - A^T N^-1 A) L with A = J_1^T J_2, and
-    // b = G^T r = L^T J_2^T r (the augmented J_1^T r vanishes at the solution: the gradient).
+    // b = G^T r = L^T (J_2^T r - K^T (J_1^T r + Lambda theta_1)) (near zero the second term, the
+    // gradient at the solution; not with a robust loss, whose down-weighted residuals are left
+    // out of r). Then chi2 - b^T (I + G^T G)^-1 b = r^T (I + G G^T)^-1 r lies in [0, chi2].
     // From the small products only (m may be 3e5).
     extras->chi2_reduction = 0.0;
     if (c > 0 && extras->residual) {
@@ -290,7 +293,13 @@ inline Eigen::MatrixXd consider_covariance(const Eigen::MatrixXd& J_theta, const
       const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(P.bottomRightCorner(c, c));
       const Eigen::MatrixXd L = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
       const Eigen::MatrixXd GtG = L.transpose() * (J2.transpose() * J2 - A12.transpose() * K) * L;
-      const Eigen::VectorXd b = L.transpose() * (J2.transpose() * r);
+      Eigen::VectorXd gradient = J1.transpose() * r;  // the augmented J_1^T r
+      if (use_prior && extras->theta) {
+        Eigen::VectorXd x = Eigen::VectorXd::Zero(q);
+        for (int a = 0; a < p; ++a) x[a] = (*extras->theta)[identified[static_cast<std::size_t>(a)]] / s1[a];
+        gradient += Lambda * x;
+      }
+      const Eigen::VectorXd b = L.transpose() * (J2.transpose() * r - K.transpose() * gradient);
       const Eigen::MatrixXd M = Eigen::MatrixXd::Identity(c, c) + 0.5 * (GtG + GtG.transpose());
       extras->chi2_reduction = std::max(b.dot(M.llt().solve(b)), 0.0);
     }
@@ -702,6 +711,7 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
     }
     detail::ConsiderExtras extras;
     extras.residual = &r_w;
+    extras.theta = &out.theta;
     out.machine_covariance = detail::consider_covariance(Jw, Jrw, params, out.considered, options.prior_covariance, options.use_prior,
                                                          scale, &nuisance, &extras);
     out.estimate_prior_sd = extras.estimate_prior_sd;

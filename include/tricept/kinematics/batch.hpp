@@ -331,6 +331,7 @@ ForwardLanes<Arch> forward_lanes(const Geometry<simd::Batch<Arch>>& geometry, co
   const B tolerance = xsimd::max(B(options.tolerance_mm), B(4.0 * std::numeric_limits<double>::epsilon()) * scale);
   Pose<B> pose = start;
   M active = valid, converged(false), failed(false);
+  B previous(std::numeric_limits<double>::infinity());  // the last step, for the rounding floor (forward_kinematics')
   Eigen::Matrix<B, 3, 1> f;
   Eigen::Matrix<B, 3, 3> J;
   for (int it = 1; it <= options.max_iterations && xsimd::any(active); ++it) {
@@ -351,7 +352,9 @@ ForwardLanes<Arch> forward_lanes(const Geometry<simd::Batch<Arch>>& geometry, co
     const M bad = active && !simd::finite(last);
     failed = failed || bad;
     active = active && !bad;
-    const M done = active && !shrunk && last <= tolerance;
+    const M stalled = last <= B(1e3) * tolerance && last >= B(0.5) * previous;
+    previous = xsimd::select(active, last, previous);
+    const M done = active && !shrunk && (last <= tolerance || stalled);
     converged = converged || done;
     active = active && !done;
   }

@@ -99,6 +99,12 @@ ForwardResult<Scalar> forward_kinematics(const Geometry<Scalar>& geometry,
   Eigen::Matrix<Scalar, 3, 1> f;
   Eigen::Matrix<Scalar, 3, 3> J_f_pose;
   bool converged = false;
+  // At the rounding floor a step no longer shrinks: converged when it is within 1000 times the
+  // tolerance (1e-9 mm by default) and at least half the step before (Newton's steps shrink
+  // quadratically until rounding stops them; where the floor lies above the tolerance, as
+  // for some of the full model's machines at a cube's corner, the iteration stalled there
+  // until max_iterations: issue 51).
+  double previous_step = std::numeric_limits<double>::infinity();
   // Jets need one more step after the values converge, for their derivative parts to converge.
   int extra_steps = std::is_same_v<Scalar, double> ? 0 : 1;
   for (int it = 1; it <= options.max_iterations; ++it) {
@@ -119,7 +125,9 @@ ForwardResult<Scalar> forward_kinematics(const Geometry<Scalar>& geometry,
     pose.z += step[2];
     out.last_step_mm = abs(value_of(step[2])) + lever * (abs(value_of(step[0])) + abs(value_of(step[1])));
     if (!(out.last_step_mm - out.last_step_mm == 0.0)) return out;
-    if (shrink == 1.0 && out.last_step_mm <= tolerance) {
+    const bool stalled = out.last_step_mm <= 1e3 * tolerance && out.last_step_mm >= 0.5 * previous_step;
+    previous_step = out.last_step_mm;
+    if (shrink == 1.0 && (out.last_step_mm <= tolerance || stalled)) {
       if (extra_steps-- > 0) continue;
       converged = true;
       break;

@@ -34,6 +34,12 @@ struct MonteCarloOptions {
   /// another is drawn jointly normal from U_x whatever its entry). Empty: every input normal
   /// with the standard deviation sqrt(U_x(j, j)). Any other size: `Status::invalid_input`.
   std::vector<InputDistribution> distributions;
+  /// A drawn machine whose forward kinematics finds no pose (none reaches the point on the
+  /// branch of the nominal pose: singular, or no convergence) has no error there: its trial is
+  /// left out of the results while at most this share of the trials drawn fails (its bias on
+  /// the coverage interval is at most that share of probability); beyond it the run stops with
+  /// `Status::not_converged`.
+  double max_failed_fraction = 1e-3;
   const std::atomic<bool>* cancel = nullptr;  ///< when set, stop soon with Status::cancelled
 };
 
@@ -47,14 +53,18 @@ inline double numerical_tolerance(double u, int significant_digits) noexcept {
 
 /// What Monte Carlo found for the end point.
 struct MonteCarloResult {
-  /// `ok`; the inverse kinematics' status at the point; or `not_converged` when any trial's
-  /// forward kinematics failed (`failed_trials`).
+  /// `ok`; the inverse kinematics' status at the point; or `not_converged` when more than
+  /// `MonteCarloOptions::max_failed_fraction` of the trials' forward kinematics failed.
   Status status = Status::invalid_input;
-  long trials = 0;
-  long failed_trials = 0;
+  long trials = 0;         ///< the trials the results stand on
+  long failed_trials = 0;  ///< the trials drawn beside them whose forward kinematics failed (left out)
+  std::vector<long> failed_trial_indices;  ///< the first 10 of them, by trial index (its random stream)
   int batches = 0;               ///< adaptive: batches of `batch_size` trials; fixed: 1
   long batch_size = 0;
   bool stabilised = true;        ///< adaptive: the JCGM 101 7.9 criterion was met before max_trials
+  /// Adaptive: per coordinate, JCGM 101 7.9's numerical tolerance delta of the last check and the
+  /// largest 2 s of its four batch averages (mean, u, interval ends) then [mm]; zero for fixed trials.
+  std::array<double, 3> numerical_tolerance{}, achieved_two_s{};
   Eigen::Vector3d estimate = Eigen::Vector3d::Zero();   ///< the nominal Q [mm]
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();       ///< average of the trials' Q [mm]
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero(); ///< [mm^2]

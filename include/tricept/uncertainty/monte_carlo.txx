@@ -88,21 +88,32 @@ inline Summary summarise(const TrialValues& values, std::size_t begin, std::size
 /// standard deviations of the batch averages of mean, u, low and high (`per_batch`, h batches),
 /// each over sqrt(h), are at most delta/2, delta the numerical tolerance of the u of all
 /// `trials` trials so far (`values`).
+/// `out`, when given, gets each coordinate's delta and the largest of its four 2 s_avg (every
+/// coordinate evaluated, whatever the verdict).
 inline bool adaptive_stable(const std::array<std::vector<std::array<double, 4>>, 3>& per_batch,
-                            const std::array<TrialValues, 3>& values, std::size_t trials, int significant_digits) {
+                            const std::array<TrialValues, 3>& values, std::size_t trials, int significant_digits,
+                            MonteCarloResult* out = nullptr) {
+  bool stable = true;
   for (int k = 0; k < 3; ++k) {
     const double h = static_cast<double>(per_batch[k].size());
     const double delta = numerical_tolerance(mean_and_deviation(values[k], 0, trials)[1], significant_digits);
+    double worst = 0.0;
     for (int q = 0; q < 4; ++q) {
       double m = 0.0, ss = 0.0;
       for (const auto& b : per_batch[k]) m += b[q];
       m /= h;
       for (const auto& b : per_batch[k]) ss += (b[q] - m) * (b[q] - m);
       const double s_avg = std::sqrt(ss / (h - 1.0)) / std::sqrt(h);
-      if (!(2.0 * s_avg <= delta)) return false;
+      worst = std::max(worst, 2.0 * s_avg);
+      if (!(2.0 * s_avg <= delta)) stable = false;
     }
+    if (out) {
+      out->numerical_tolerance[static_cast<std::size_t>(k)] = delta;
+      out->achieved_two_s[static_cast<std::size_t>(k)] = worst;
+    }
+    if (!stable && !out) return false;
   }
-  return true;
+  return stable;
 }
 
 /// The mean, coverage interval and covariance of the end points of all trials.
@@ -163,7 +174,8 @@ TRICEPT_INLINE MonteCarloResult monte_carlo_point(const ErrorModel& model, const
   // Trials [t0, t1): each its own random stream, theta = D x (exact: every input acts linearly
   // on theta), the perturbed machine; then their exact forward kinematics from the nominal pose
   // all at once (`forward_kinematics_batch`: SIMD lanes, each lane's result its scalar run's).
-  const auto trials = [&](long t0, long t1, detail::TrialFlags& good, std::array<detail::TrialValues, 3>& Q) {
+  // Trial t is stored at t - shift (the failed trials before it compacted out).
+  const auto trials = [&](long t0, long t1, long shift, detail::TrialFlags& good, std::array<detail::TrialValues, 3>& Q) {
     constexpr std::size_t kBlock = 256;  // machines a call: in cache
     thread_local std::vector<Geometry<double>> machines;
     thread_local std::vector<Eigen::Vector3d> lengths;
@@ -188,7 +200,7 @@ TRICEPT_INLINE MonteCarloResult monte_carlo_point(const ErrorModel& model, const
       forward_kinematics_batch(std::span<const Geometry<double>>(machines).first(m),
                                std::span<const Eigen::Vector3d>(lengths).first(m), ik.pose, view);
       for (std::size_t i = 0; i < m; ++i) {
-        const std::size_t t = static_cast<std::size_t>(b0) + i;
+        const std::size_t t = static_cast<std::size_t>(b0 - shift) + i;
         const bool ok_t = status[i] == Status::ok || status[i] == Status::out_of_stroke;
         good[t] = ok_t ? 1 : 0;
         for (int k = 0; k < 3; ++k) Q[k][t] = ok_t ? point[k][i] : 0.0;
@@ -202,36 +214,53 @@ TRICEPT_INLINE MonteCarloResult monte_carlo_point(const ErrorModel& model, const
   std::array<std::vector<std::array<double, 4>>, 3> batch_summaries;  // adaptive: mean, u, low, high per batch
   detail::TrialFlags ok;
   const double p = options.probability;
+  long drawn = 0;  // trials drawn so far; `ok.size()` of them kept
   for (int h = 1;; ++h) {
-    const long begin = static_cast<long>(ok.size()), end = begin + batch;
+    const long begin = static_cast<long>(ok.size()), end = begin + batch, shift = drawn - begin;
     for (auto& v : values) v.resize(static_cast<std::size_t>(end));
     ok.resize(static_cast<std::size_t>(end));
     constexpr long kChunk = 4096;
     const int chunks = static_cast<int>((batch + kChunk - 1) / kChunk);
     parallel_for(chunks, options.threads, [&](int c) {
-      trials(begin + c * kChunk, std::min(end, begin + (c + 1) * kChunk), ok, values);
+      trials(drawn + c * kChunk, std::min(drawn + batch, drawn + (c + 1) * kChunk), shift, ok, values);
     }, options.cancel);
     if (cancelled(options.cancel)) {
       out.status = Status::cancelled;
       return out;
     }
     out.batches = h;
-    for (long t = begin; t < end; ++t) out.failed_trials += ok[static_cast<std::size_t>(t)] ? 0 : 1;
-    if (out.failed_trials > 0) {
+    // The failed trials compacted out, in order (the kept ones' values unchanged).
+    long kept = begin;
+    for (long t = begin; t < end; ++t) {
+      const std::size_t i = static_cast<std::size_t>(t);
+      if (!ok[i]) {
+        if (out.failed_trial_indices.size() < 10) out.failed_trial_indices.push_back(t + shift);
+        ++out.failed_trials;
+        continue;
+      }
+      if (kept != t)
+        for (auto& v : values) v[static_cast<std::size_t>(kept)] = v[i];
+      ok[static_cast<std::size_t>(kept)] = 1;
+      ++kept;
+    }
+    drawn += batch;
+    for (auto& v : values) v.resize(static_cast<std::size_t>(kept));
+    ok.resize(static_cast<std::size_t>(kept));
+    out.trials = kept;
+    if (static_cast<double>(out.failed_trials) > options.max_failed_fraction * static_cast<double>(drawn) || kept < 2) {
       out.status = Status::not_converged;
-      out.trials = end;
       return out;
     }
     if (options.trials > 0) break;
     // Each batch is summarised once, when it is complete (two linear-time selections over its own
     // trials, no sort): the whole adaptive run visits each trial a few times, never re-sorts.
     for (int k = 0; k < 3; ++k) {
-      const auto b = detail::summarise(values[k], static_cast<std::size_t>(begin), static_cast<std::size_t>(end), p);
+      const auto b = detail::summarise(values[k], static_cast<std::size_t>(begin), static_cast<std::size_t>(kept), p);
       batch_summaries[k].push_back({b.mean, b.u, b.low, b.high});
     }
-    if (h >= 2 && detail::adaptive_stable(batch_summaries, values, static_cast<std::size_t>(end), options.significant_digits))
+    if (h >= 2 && detail::adaptive_stable(batch_summaries, values, static_cast<std::size_t>(kept), options.significant_digits, &out))
       break;
-    if (h >= 2 && end + batch > options.max_trials) {
+    if (h >= 2 && drawn + batch > options.max_trials) {
       out.stabilised = false;
       break;
     }
