@@ -960,6 +960,40 @@ TEST_CASE("compensate: the calibrated machine driven by the nominal IK of the wr
     CHECK(body(text) == body(slurp(out_mm)));
   }
 
+  SECTION("G10 L2 and L20 and G53: the origin written back in mm (an L20's made explicit), G53 lines in machine coordinates") {
+    // The moves of a machine-coordinate program, in work coordinates set by the program itself.
+    const std::string machine = write_temp("comp-machine.nc", "G21 G90\nG0 X32 Y0 Z785\nG1 X-28 Y20 Z795\nG0 X0 Y0 Z800\nG1 X5 Y5 Z800\n");
+    const std::string work = write_temp("comp-g10.nc", "G21 G90\nG10 L2 P1 X2 Y0 Z785\nG54\nG0 X30 Y0 Z0\nG1 X-30 Y20 Z10\n"
+                                                       "G53 G0 X0 Y0 Z800\nG10 L20 P1 X-5 Y0 Z15 (here)\nG1 X0 Y5 Z15\n");
+    const std::string out_m = scratch_path("comp-machine-out.nc"), out_w = scratch_path("comp-g10-out.nc");
+    for (const auto& [in, out] : {std::pair{machine, out_m}, std::pair{work, out_w}}) {
+      std::filesystem::remove(out);
+      REQUIRE(run("compensate " + in + " --calibration " + cal + " -o " + out).code == 0);
+    }
+    const std::string text = slurp(out_w);
+    INFO(text);
+    CHECK_THAT(text, Contains("\nG10 L2 P1 X2.000000 Y0.000000 Z785.000000\nG54\n"));
+    CHECK_THAT(text, Contains("\nG10 L2 P1 X5.000000 Y0.000000 Z785.000000 (here)\n"));  // L20 at (0, 0, 800): the origin (5, 0, 785)
+    CHECK(text.find("L20") == std::string::npos);
+    std::string moves;  // the program without its G10 lines (their X Y Z are origins, not points)
+    {
+      std::istringstream in(text);
+      for (std::string line; std::getline(in, line);)
+        if (line.find("G10 ") == std::string::npos) moves += line + "\n";
+    }
+    const std::vector<Eigen::Vector3d> w = motion_points(moves), m = motion_points(slurp(out_m));
+    REQUIRE(w.size() == 4);
+    REQUIRE(m.size() == 4);
+    // Work coordinates plus the origin in effect give the machine program's compensated points
+    // (the written 6 decimals: 1e-6 mm); the G53 line is written in machine coordinates.
+    const Eigen::Vector3d o1(2, 0, 785), o2(5, 0, 785);
+    CHECK((w[0] + o1 - m[0]).norm() <= 2e-6);
+    CHECK((w[1] + o1 - m[1]).norm() <= 2e-6);
+    CHECK((w[2] - m[2]).norm() <= 2e-6);
+    CHECK((w[3] + o2 - m[3]).norm() <= 2e-6);
+    CHECK_THAT(text, Contains("G53\n") || Contains(" G53"));
+  }
+
   SECTION("bad input: one line, exit code, no file") {
     const std::string prog = write_temp("comp-bad.nc", "G21 G90\nG0 X2 Y0 Z785\n");
     const std::string out = scratch_path("comp-bad-out.nc");

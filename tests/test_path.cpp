@@ -142,6 +142,44 @@ TEST_CASE("path --work-offset: the program's G54 origin in the machine frame, ad
   CHECK(nlohmann::json::parse(json.out)["work_offset"] == "2,0,685");
 }
 
+TEST_CASE("path: G10 L2 and L20 set G54's origin in the program, G53 moves in machine coordinates", "[cli][path]") {
+  // Issue 51: LinuxCNC sets a work offset with G10 L2, which path refused; one program now serves
+  // both. The same moves as the machine-coordinate program of the test above.
+  const std::string machine = write_temp("path-machine2.nc", "G21 G90\nG0 X32 Y0 Z685\nG1 X-28 Y20 Z695\nG0 X0 Y0 Z700\nG1 X5 Y5 Z700\n");
+  const Run m = run("path " + machine);
+  REQUIRE(m.code == 0);
+  // G10 L2 P1: the origin (2, 0, 685); a G53 line in machine coordinates; G10 L20: the origin so
+  // that the current position (0, 0, 700) has work coordinates (-5, 0, 15), i.e. (5, 0, 685).
+  const std::string work = write_temp("path-g10.nc", "G21 G90\nG10 L2 P1 X2 Y0 Z685\nG54\nG0 X30 Y0 Z0\nG1 X-30 Y20 Z10\n"
+                                                     "G53 G0 X0 Y0 Z700\nG10 L20 P1 X-5 Y0 Z15\nG1 X0 Y5 Z15\n");
+  const Run w = run("path " + work);
+  REQUIRE(w.code == 0);
+  const auto a = rows_of(w.out), b = rows_of(m.out);
+  REQUIRE(a.size() == b.size());
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (std::size_t k = 1; k < a[i].size(); ++k) CHECK(a[i][k] == b[i][k]);  // line numbers aside
+  // In inches, G10's coordinates follow G20 too.
+  const Run inch = run("path " + write_temp("path-g10-in.nc", "G20 G90\nG10 L2 P1 X" + std::to_string(2 / 25.4) + " Y0 Z" +
+                                                               std::to_string(685 / 25.4) + "\nG0 X" + std::to_string(30 / 25.4) + " Y0 Z0\n"));
+  REQUIRE(inch.code == 0);
+  CHECK(rows_of(inch.out)[0][1] == "32.0000");
+  // What it refuses, one line each.
+  for (const auto& [text, message] : std::vector<std::pair<std::string, std::string>>{
+           {"G21 G90\nG10 L1 P1 X0\n", "G10: only L2 and L20 (G54's origin) are supported"},
+           {"G21 G90\nG10 L2 P2 X0\n", "G10: only P1 (G54) or P0 (the current system, G54) is supported"},
+           {"G21 G90\nG10 L20 P1 X0\n", "G10 L20 before any move: the current position is unknown"},
+           {"G21 G90\nG0 X0 Y0 Z700\nG10 L2 P1 G1 X5\n", "G10 with a motion word or G53 on the same line"},
+           {"G21 G90\nG0 X0 Y0 Z700\nG53 G2 X5 Y0 I1 J0\n", "G53 with an arc (G2, G3): only G0 and G1"},
+           {"G21 G90\nG0 X0 Y0 Z700\nG91 G53 G1 X5\n", "G53 in incremental mode (G91)"},
+           {"G21 G90\nG0 X0 Y0 Z700\nG1 X5 L2\n", "word L without G10"}}) {
+    INFO(text);
+    const Run r = run("path " + write_temp("path-g10-bad.nc", text));
+    CHECK(r.code == 2);
+    CHECK_THAT(r.err, Contains(message));
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  }
+}
+
 TEST_CASE("path: --densify, and the same bytes for any thread count over several chunks", "[cli][path]") {
   const Run d = run("path " + write_temp("path-seg.csv", "x,y,z\n-40,0,685\n40,30,700\n") + " --densify 0.7");
   REQUIRE(d.code == 0);
@@ -195,7 +233,7 @@ TEST_CASE("path: bad input is one line with where and why, exit 2, no output fil
       // A work offset is not ignored (the program would be read as machine coordinates).
       {"g54.nc", "G54 G90\nG0 X0 Y0 Z700\n", "g54.nc:1:1: G54 selects a work offset: give its origin in the machine frame with --work-offset X,Y,Z"},
       {"g55.nc", "G90 G55\nG0 X0 Y0 Z700\n", "g55.nc:1:5: G55: only the work offset G54 is supported"},
-      {"g92.nc", "G90\nG0 X0 Y0 Z700\nG92 X0\n", "G92: only the work offset G54 is supported (its origin from --work-offset X,Y,Z); G92's coordinate shift is not"},
+      {"g92.nc", "G90\nG0 X0 Y0 Z700\nG92 X0\n", "G92: only the work offset G54 is supported (its origin from --work-offset X,Y,Z or G10 L2 P1); G92's coordinate shift is not"},
   };
   {
     // A line over 1 MiB is refused, not read whole (a file without line ends).

@@ -374,6 +374,9 @@ struct ReportOptions {
   double tolerance_um = 0.0;    ///< > 0: the summary judges U = 2 sqrt(lambda_max) over the cube against it [um]
   std::string pdf;              ///< also print the page to this PDF (headless Chromium)
   std::string iso9283;          ///< measured ISO 9283 cycles (pose,cycle,x,y,z): beside the prediction
+  /// > 0: the acceptance verdict against AP_P <= spec_ap_um and RP <= spec_rp_um at every pose
+  /// [um]: on the measured cycles when given, else on the prediction's 95th percentiles.
+  double spec_ap_um = 0.0, spec_rp_um = 0.0;
   std::string invocation = "(in process)";  ///< how it was asked for (the provenance prints it)
 };
 Result report(const Config& config, const ReportOptions& o);

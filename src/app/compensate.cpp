@@ -109,6 +109,8 @@ std::string feed_word(double mm_per_min) {
 /// refused by the reader), becomes mm/min.
 struct CompensatedLine {
   std::string n_word, kept, comment;
+  bool g10 = false;  ///< G10 L2/L20: G54's origin set (written back as G10 L2 P1 with the origin in mm)
+  bool g53 = false;  ///< machine coordinates on this line
 };
 
 CompensatedLine split_gcode(std::string_view raw, double& unit_mm) {
@@ -155,8 +157,10 @@ CompensatedLine split_gcode(std::string_view raw, double& unit_mm) {
     const char c = w.letter;
     double g = -1.0;
     if (c == 'G') (void)read_number(w.number, g);
-    const bool dropped = std::strchr("XYZIJKR", c) != nullptr ||
-                         (c == 'G' && (g == 0 || g == 1 || g == 2 || g == 3 || g == 20 || g == 21 || g == 90 || g == 91));
+    if (c == 'G' && g == 10) out.g10 = true;
+    if (c == 'G' && g == 53) out.g53 = true;
+    const bool dropped = std::strchr("XYZIJKRLP", c) != nullptr ||
+                         (c == 'G' && (g == 0 || g == 1 || g == 2 || g == 3 || g == 10 || g == 20 || g == 21 || g == 90 || g == 91));
     std::string word = std::string(1, c) + w.number;
     double f = 0.0;
     if (c == 'F' && unit_mm != 1.0 && read_number(w.number, f) == NumberStatus::ok) word = feed_word(f * unit_mm);
@@ -348,7 +352,8 @@ Result compensate(const CompensateOptions& o) {
   ro.chord_tolerance = o.chord;
   ro.prefix = "compensate: ";
   if (!o.work_offset.empty()) set_work_offset(ro, o.work_offset, "compensate");
-  const Eigen::Vector3d offset(ro.work_offset[0], ro.work_offset[1], ro.work_offset[2]);
+  Eigen::Vector3d offset(ro.work_offset[0], ro.work_offset[1], ro.work_offset[2]);  // G54's origin in effect (G10 moves it)
+  std::size_t offset_change = 0;
 
   // Two readers of the program: the points (PathReader: arcs, increments, units, offsets) and its
   // lines as written (to keep their other words and comments).
@@ -393,10 +398,16 @@ Result compensate(const CompensateOptions& o) {
     header_written = true;
   };
   double unit_mm = 1.0;  // the program's length unit (G20, G21), for its kept words
+  double unit_probe = 1.0;  // for split_gcode's flags alone (the unit is carried by unit_mm)
   std::string_view raw;
   while (lines.next(raw)) {
     throw_if_interrupted();
     const long ln = lines.line();
+    (void)pull();  // the reader past this line: its G10 seen
+    for (const auto& ch = reader.offset_changes(); offset_change < ch.size() && ch[offset_change].line <= ln; ++offset_change)
+      offset = Eigen::Vector3d(ch[offset_change].offset[0], ch[offset_change].offset[1], ch[offset_change].offset[2]);
+    const bool machine_line = gcode && split_gcode(raw, unit_probe).g53;
+    const Eigen::Vector3d frame = machine_line ? Eigen::Vector3d::Zero() : offset;  // machine -> the line's frame
     // This line's points.
     std::vector<std::pair<Eigen::Vector3d, bool>> compensated;  // Q_c in the program's frame, rapid
     for (const PathPoint* p = pull(); p != nullptr && p->line == ln; p = (++next, pull())) {
@@ -416,7 +427,7 @@ Result compensate(const CompensateOptions& o) {
         if (o.work_offset.empty() && Q.norm() <= 0.5 * cal.model.geometry.stroke_min)
           why += "; the program's points lie near the origin: in work coordinates? (G54 with --work-offset X,Y,Z, the origin in the machine frame)";
         throw KinematicsError(format("compensate: %s:%ld: the target (%.4f, %.4f, %.4f) mm cannot be compensated: %s", o.program.c_str(),
-                                     ln, Q[0] - offset[0], Q[1] - offset[1], Q[2] - offset[2], why.c_str()));
+                                     ln, Q[0] - frame[0], Q[1] - frame[1], Q[2] - frame[2], why.c_str()));
       }
       const double d = (c.commanded_point - Q).norm();
       ++sum.points;
@@ -427,8 +438,8 @@ Result compensate(const CompensateOptions& o) {
       const InverseResult<double> ik = inverse_kinematics(cal.model.geometry, Q);
       const Eigen::Matrix3d U = model_sensitivity(cal, ik.trig, ik.pose.z, ik.rods, format("compensate: line %ld", ln)).U_y;
       const double u = std::sqrt(std::max(largest_eigenvalue_symmetric3(U), 0.0));
-      if (u > sum.worst_u) sum.worst_u = u, sum.worst_u_line = ln, sum.worst_u_at = Q - offset;
-      compensated.emplace_back(c.commanded_point - offset, p->rapid);
+      if (u > sum.worst_u) sum.worst_u = u, sum.worst_u_line = ln, sum.worst_u_at = Q - frame;
+      compensated.emplace_back(c.commanded_point - frame, p->rapid);
     }
     if (gcode) {
       if (!raw.empty() && raw.front() == '%') {
@@ -437,6 +448,16 @@ Result compensate(const CompensateOptions& o) {
       }
       header();
       const CompensatedLine g = split_gcode(raw, unit_mm);
+      if (g.g10) {
+        // G54's origin as the program set it, in mm and machine coordinates (an L20's, which
+        // depends on where the machine stands, made explicit: the compensated machine stands elsewhere).
+        std::string l = g.n_word;
+        l += (l.empty() ? "" : " ") + std::string("G10 L2 P1 X") + coordinate(offset[0]) + " Y" + coordinate(offset[1]) + " Z" + coordinate(offset[2]);
+        if (!g.kept.empty()) l += " " + g.kept;
+        if (!g.comment.empty()) l += " " + g.comment;
+        text += l + "\n";
+        continue;
+      }
       if (compensated.empty()) {
         std::string l = g.n_word;
         if (!g.kept.empty()) l += (l.empty() ? "" : " ") + g.kept;

@@ -108,6 +108,8 @@ struct Facts {
   /// P1-P5 [mm]; the measured verdict when cycles were given ("" otherwise).
   std::optional<double> iso_ap_mm, iso_rp_mm;
   std::string iso_measured;
+  /// With --spec-ap/--spec-rp: the acceptance verdict ("pass"/"fail") and what it was judged on.
+  std::string spec_verdict, spec_text;
 };
 
 // ---- 1. The machine ----------------------------------------------------------------------
@@ -576,6 +578,9 @@ Section summary_section(const Config& config, const Facts& f, double tolerance_u
                     pass ? (f.certified_bound_mm ? " everywhere in the cube (certified)" : " at every point evaluated (not certified)")
                          : " (the worst point exceeds it)");
   }
+  if (!f.spec_verdict.empty())
+    items += format("<li>%s: <b class=\"%s\" data-k=\"summary-spec\">%s</b>.</li>", f.spec_text.c_str(), f.spec_verdict.c_str(),
+                    f.spec_verdict == "pass" ? "PASSED" : "FAILED");
   for (const std::string& d : f.dominant) items += "<li>" + escape(d) + ".</li>";
   if (f.mc_total) {
     items += *f.mc_passed == *f.mc_total
@@ -627,15 +632,36 @@ std::string iso_view(const ordered_json& d, int u, int v) {
   return canvas.svg();
 }
 
-Section acceptance_section(const Config& config, const std::string& cycles, Facts& facts) {
+Section acceptance_section(const Config& config, const std::string& cycles, double spec_ap_um, double spec_rp_um, Facts& facts) {
   Section s;
   Iso9283Options io;
   io.cube = config.cube ? "config" : "largest";
   io.json = true;
   io.evaluate = cycles;
+  const bool measured = !cycles.empty();
+  if (measured) io.spec_ap_um = spec_ap_um, io.spec_rp_um = spec_rp_um;
   const Result r9283 = app::iso9283(config, io);
   const ordered_json& d = r9283.document;
-  const bool measured = !cycles.empty();
+  if (spec_ap_um > 0.0 || spec_rp_um > 0.0) {
+    // The verdict: on the measured cycles (ISO 9283's own figures), else on the prediction's 95th
+    // percentiles at every pose (what a machine built to the config meets with 95 % probability a pose).
+    bool pass = true;
+    double ap = 0.0, rp = 0.0;
+    for (const ordered_json& p : d["poses"]) {
+      const double a = measured ? p["measured"]["AP"]["P"].get<double>() : p["predicted"]["AP"]["P"]["p95"].get<double>();
+      const double r = measured ? p["measured"]["RP"]["value"].get<double>() : p["predicted"]["RP"]["p95"].get<double>();
+      ap = std::max(ap, a), rp = std::max(rp, r);
+      if (spec_ap_um > 0.0) pass = pass && 1e3 * a <= spec_ap_um;
+      if (spec_rp_um > 0.0) pass = pass && 1e3 * r <= spec_rp_um;
+    }
+    facts.spec_verdict = pass ? "pass" : "fail";
+    std::string spec;
+    if (spec_ap_um > 0.0) spec += format("AP_P &le; %g um", spec_ap_um);
+    if (spec_rp_um > 0.0) spec += format("%sRP &le; %g um", spec.empty() ? "" : ", ", spec_rp_um);
+    facts.spec_text = format("ISO 9283 acceptance against %s at every pose, judged on %s: worst AP_P %.4g um, RP %.4g um", spec.c_str(),
+                             measured ? "the measured cycles" : "the prediction's 95th percentiles (no measured cycles given)", 1e3 * ap,
+                             1e3 * rp);
+  }
   html::Table t;
   t.caption = format("ISO 9283 (%s): predicted for %d machines built to the config, each tested %d times at each pose (Monte Carlo "
                      "through the exact forward kinematics; the linear GUM value in parentheses) [um]%s",
@@ -669,9 +695,22 @@ Section acceptance_section(const Config& config, const std::string& cycles, Fact
   }
   facts.iso_ap_mm = ap_worst;
   facts.iso_rp_mm = rp_worst;
-  if (measured)
-    facts.iso_measured = d["consistent_with_prediction"].get<bool>() ? "the measured cycles agree with the prediction at every pose"
-                                                                      : "the measured cycles do not agree with the prediction at every pose";
+  if (measured) {
+    // Which poses, and by how much: the measured AP_P against the predicted p95, RP against its range.
+    std::string off;
+    for (const auto& p : d["poses"]) {
+      const ordered_json& m = p["measured"];
+      const ordered_json& pr = p["predicted"];
+      if (!m["within_prediction"]["AP"].get<bool>())
+        off += format("%s%s AP_P %.4g um above the predicted 95th percentile %.4g um", off.empty() ? "" : "; ", p["name"].get<std::string>().c_str(),
+                      1e3 * m["AP"]["P"].get<double>(), 1e3 * pr["AP"]["P"]["p95"].get<double>());
+      if (!m["within_prediction"]["RP"].get<bool>())
+        off += format("%s%s RP %.4g um outside the predicted [%.4g, %.4g] um", off.empty() ? "" : "; ", p["name"].get<std::string>().c_str(),
+                      1e3 * m["RP"]["value"].get<double>(), 1e3 * pr["RP"]["low"].get<double>(), 1e3 * pr["RP"]["high"].get<double>());
+    }
+    facts.iso_measured = off.empty() ? "the measured cycles agree with the prediction at every pose"
+                                     : "the measured cycles leave the prediction at: " + off;
+  }
   std::string body = "<p>The test cube: centre " + point_text(d["cube"]["center"]) + " mm, side " +
                      num(d["cube"]["side"].get<double>(), "%.3f") + " mm (" + escape(d["cube"]["from"].get<std::string>()) +
                      "), measuring plane " + std::to_string(d["plane"].get<int>()) +
@@ -820,6 +859,8 @@ Result report(const Config& config, const ReportOptions& o) {
   check_bounds("--mc-trials", static_cast<double>(o.mc_trials), bounds::report_mc_trials);
   check_bounds("--certify-tol", o.certify_tolerance, bounds::certify_tolerance);
   check_bounds("--tolerance", o.tolerance_um, bounds::path_tolerance);
+  check_bounds("--spec-ap", o.spec_ap_um, bounds::iso_spec);
+  check_bounds("--spec-rp", o.spec_rp_um, bounds::iso_spec);
   std::string chromium;
   if (!o.pdf.empty()) {
     chromium = html::find_chromium();
@@ -853,7 +894,7 @@ Result report(const Config& config, const ReportOptions& o) {
   add("Monte Carlo", guarded("mc", "Monte Carlo validation", [&] { return mc_section(config, o.mc_trials, facts); }));
   if (o.certify)
     add("certify", guarded("certify", "Certified bounds", [&] { return certify_section(config, o.certify_tolerance, facts); }));
-  add("acceptance", guarded("acceptance", "Acceptance: ISO 9283 and ISO 230-2", [&] { return acceptance_section(config, o.iso9283, facts); }));
+  add("acceptance", guarded("acceptance", "Acceptance: ISO 9283 and ISO 230-2", [&] { return acceptance_section(config, o.iso9283, o.spec_ap_um, o.spec_rp_um, facts); }));
   if (!o.calibration.empty())
     add("calibration", guarded("calibration", "Calibration", [&] { return calibration_section(calibration); }));
   add("provenance", guarded("provenance", "Provenance", [&] { return provenance_section(config, o.invocation); }));

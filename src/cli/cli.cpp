@@ -607,6 +607,10 @@ void setup_report(CLI::App& app, Action& action) {
       ->capture_default_str();
   sub->add_option("--pdf", o->pdf, "also print the page to this PDF with headless Chromium (A4)");
   sub->add_option("--iso9283", o->iso9283, "measured ISO 9283 cycles (pose,cycle,x,y,z [mm]): the acceptance section puts their figures beside the prediction");
+  sub->add_option("--spec-ap", o->spec_ap_um, "the accepted AP_P [um]: the summary's verdict, on the measured cycles or the prediction's p95")
+      ->check(in_range(app::bounds::iso_spec));
+  sub->add_option("--spec-rp", o->spec_rp_um, "the accepted RP [um]: the summary's verdict, on the measured cycles or the prediction's p95")
+      ->check(in_range(app::bounds::iso_spec));
   sub->callback([c, &action] { action = [c](const std::string& command_line) { return run_report(*c, command_line); }; });
 }
 

@@ -45,15 +45,20 @@ PathReader::~PathReader() = default;
 
 void PathReader::fail(const std::string& why, long column) const { reader_.fail(why, column); }
 
-void PathReader::move_to(const double to[3], bool interpolated, std::string extra, bool rapid) {
+namespace {
+const double kNoOffset[3] = {0.0, 0.0, 0.0};
+}  // namespace
+
+void PathReader::move_to(const double to[3], bool interpolated, std::string extra, bool rapid, bool machine) {
   if (!std::isfinite(to[0]) || !std::isfinite(to[1]) || !std::isfinite(to[2]))
     fail("a coordinate beyond the range of doubles (after units and incremental moves)");
+  const double* const offset = machine ? kNoOffset : options_.work_offset;
   if (options_.densify <= 0.0 && queue_.empty() && out_ != nullptr && out_->size() < out_limit_) {
     // What `next` would make of the queued move, without the queue.
     PathPoint& p = out_->emplace_back();
-    p.x = to[0] + options_.work_offset[0];  // program -> machine frame
-    p.y = to[1] + options_.work_offset[1];
-    p.z = to[2] + options_.work_offset[2];
+    p.x = to[0] + offset[0];  // program -> machine frame
+    p.y = to[1] + offset[1];
+    p.z = to[2] + offset[2];
     p.line = reader_.line();
     p.interpolated = interpolated;
     p.rapid = rapid;
@@ -62,7 +67,7 @@ void PathReader::move_to(const double to[3], bool interpolated, std::string extr
 
   }
   Target t;
-  for (int k = 0; k < 3; ++k) t.to[k] = to[k] + options_.work_offset[k];  // program -> machine frame
+  for (int k = 0; k < 3; ++k) t.to[k] = to[k] + offset[k];  // program -> machine frame
   t.line = reader_.line();
   t.interpolated = interpolated;
   t.rapid = rapid;
@@ -210,6 +215,7 @@ void PathReader::gcode_line(std::string_view raw) {
   double value[26];
   bool given[26] = {};
   int motion = motion_;
+  bool g10 = false, g53 = false;
   std::size_t k = 0;
   while (k < line.size()) {
     const char c = static_cast<char>(std::toupper(static_cast<unsigned char>(line[k])));
@@ -242,6 +248,10 @@ void PathReader::gcode_line(std::string_view raw) {
         absolute_ = true;
       } else if (g == 91) {
         absolute_ = false;
+      } else if (g == 10) {
+        g10 = true;  // G10 L2 / L20 P0|P1: G54's origin (below, with the line's words)
+      } else if (g == 53) {
+        g53 = true;  // this line's coordinates in the machine frame (non-modal)
       } else if (g == 54) {
         // The first work offset: its origin comes from --work-offset, without which the program
         // would be read as machine coordinates.
@@ -249,27 +259,54 @@ void PathReader::gcode_line(std::string_view raw) {
           fail("G54 selects a work offset: give its origin in the machine frame with --work-offset X,Y,Z [mm] "
                "(--work-offset 0,0,0 if the program is in machine coordinates)",
                column);
-      } else if (g == 55 || g == 56 || g == 57 || g == 58 || g == 59 || g == 53 || g == 92) {
-        fail("G" + number + ": only the work offset G54 is supported (its origin from --work-offset X,Y,Z); " +
-                 (g == 53 ? std::string("G53's machine coordinates are not") : g == 92 ? std::string("G92's coordinate shift is not")
-                                                                               : "split the program at each change of work offset"),
+      } else if (g == 55 || g == 56 || g == 57 || g == 58 || g == 59 || g == 92) {
+        fail("G" + number + ": only the work offset G54 is supported (its origin from --work-offset X,Y,Z or G10 L2 P1); " +
+                 (g == 92 ? std::string("G92's coordinate shift is not") : "split the program at each change of work offset"),
              column);
       } else if (g == 94 || g == 40 || g == 49 || g == 80 || g == 64 || g == 61) {
         // feed-rate mode and cancels: no effect on the path's geometry
       } else {
-        fail("unsupported G-code G" + number + " (supported: G0-G3, G17-G21, G90, G91, G54 with --work-offset; G40, G49, G61, G64, G80, G94 ignored)",
+        fail("unsupported G-code G" + number + " (supported: G0-G3, G10 L2/L20 P1, G17-G21, G53, G54, G90, G91; G40, G49, G61, G64, G80, G94 ignored)",
              column);
       }
       continue;
     }
     if (c == 'N' || c == 'F' || c == 'S' || c == 'M' || c == 'T' || c == 'O') continue;  // no effect on the geometry
-    if (c == 'X' || c == 'Y' || c == 'Z' || c == 'I' || c == 'J' || c == 'K' || c == 'R') {
+    if (c == 'X' || c == 'Y' || c == 'Z' || c == 'I' || c == 'J' || c == 'K' || c == 'R' || c == 'L' || c == 'P') {
       if (given[c - 'A']) fail(std::string("word ") + c + " twice on one line", column);
       given[c - 'A'] = true;
       value[c - 'A'] = v;
       continue;
     }
-    fail(std::string("unsupported word ") + c + number + " (supported: G, X, Y, Z, I, J, K, R; N, F, S, M, T ignored)", column);
+    fail(std::string("unsupported word ") + c + number + " (supported: G, X, Y, Z, I, J, K, R, L and P with G10; N, F, S, M, T ignored)", column);
+  }
+  if ((given['L' - 'A'] || given['P' - 'A']) && !g10) fail(std::string("word ") + (given['L' - 'A'] ? "L" : "P") + " without G10");
+  if (g10) {
+    // G10 L2 P1 X Y Z: G54's origin in the machine frame; L20: so that the current position has
+    // these work coordinates. The axes not given keep theirs; the machine does not move, so the
+    // programmed position is its work coordinates in the new origin.
+    if (g53 || motion != motion_) fail("G10 with a motion word or G53 on the same line");
+    const double l = given['L' - 'A'] ? value['L' - 'A'] : -1.0, pn = given['P' - 'A'] ? value['P' - 'A'] : -1.0;
+    if (l != 2 && l != 20) fail("G10: only L2 and L20 (G54's origin) are supported");
+    if (pn != 0 && pn != 1) fail("G10: only P1 (G54) or P0 (the current system, G54) is supported");
+    for (char w : {'I', 'J', 'K', 'R'})
+      if (given[w - 'A']) fail(std::string("G10: word ") + w + " (rotation and other axes) is not supported");
+    if (l == 20 && !have_position_) fail("G10 L20 before any move: the current position is unknown");
+    double offset[3];
+    for (int a = 0; a < 3; ++a) {
+      offset[a] = options_.work_offset[a];
+      if (!given["XYZ"[a] - 'A']) continue;
+      const double v = value["XYZ"[a] - 'A'] * unit_;
+      offset[a] = l == 2 ? v : position_[a] + options_.work_offset[a] - v;
+      if (!std::isfinite(offset[a]) || std::abs(offset[a]) > 1e6) fail("G10: a work offset beyond 1e6 mm");
+    }
+    for (int a = 0; a < 3; ++a) {
+      if (have_position_) position_[a] += options_.work_offset[a] - offset[a];
+      options_.work_offset[a] = offset[a];
+    }
+    options_.has_work_offset = true;
+    offset_changes_.push_back({reader_.line(), {offset[0], offset[1], offset[2]}});
+    return;
   }
   motion_ = motion;
   const bool axes = given['X' - 'A'] || given['Y' - 'A'] || given['Z' - 'A'];
@@ -284,6 +321,21 @@ void PathReader::gcode_line(std::string_view raw) {
       fail("the first move must give X, Y and Z in absolute mode (G90): the start position is unknown");
     const double v = g ? value["XYZ"[a] - 'A'] * unit_ : 0.0;
     to[a] = g ? (absolute_ ? v : position_[a] + v) : position_[a];
+  }
+  if (g53) {
+    // Machine coordinates on this line only: absolute, a straight move.
+    if (motion_ >= 2) fail("G53 with an arc (G2, G3): only G0 and G1");
+    if (!absolute_) fail("G53 in incremental mode (G91): machine coordinates are absolute");
+    double machine[3];
+    for (int a = 0; a < 3; ++a) {
+      const bool g = given["XYZ"[a] - 'A'];
+      if (!have_position_ && !g) fail("the first move must give X, Y and Z: the start position is unknown");
+      machine[a] = g ? value["XYZ"[a] - 'A'] * unit_ : position_[a] + options_.work_offset[a];
+    }
+    move_to(machine, false, "", motion_ == 0, true);
+    for (int a = 0; a < 3; ++a) position_[a] = machine[a] - options_.work_offset[a];
+    have_position_ = true;
+    return;
   }
   if (motion_ >= 2) {
     double offset[3] = {0.0, 0.0, 0.0};

@@ -60,13 +60,22 @@ class PathReader {
   bool next(std::vector<PathPoint>& out, std::size_t max_points);
   /// CSV: the header's extra columns, comma-separated ("" when none).
   const std::string& extra_header() const { return extra_header_; }
+  /// A change of G54's origin by the program (G10 L2 or L20) [mm, machine frame], on `line`;
+  /// `offset_changes` lists them in line order as the reader has met them (ahead of the points
+  /// `next` gave out: its caller takes them by line).
+  struct OffsetChange {
+    long line;
+    double offset[3];
+  };
+  const std::vector<OffsetChange>& offset_changes() const { return offset_changes_; }
   long lines_read() const { return reader_.line(); }
 
  private:
   void csv_line(std::string_view line);
   void gcode_line(std::string_view line);
-  /// Queues a move to `to` (programmed by the current line; `interpolated` for an arc's chords).
-  void move_to(const double to[3], bool interpolated, std::string extra, bool rapid = false);
+  /// Queues a move to `to` (programmed by the current line; `interpolated` for an arc's chords),
+  /// in the program's frame (the work offset added), or in the machine's with `machine` (G53).
+  void move_to(const double to[3], bool interpolated, std::string extra, bool rapid = false, bool machine = false);
   void arc(bool clockwise, const double end[3], const double offset[3], bool has_offset, double radius, bool has_radius);
   [[noreturn]] void fail(const std::string& why, long column = 0) const;
 
@@ -81,6 +90,7 @@ class PathReader {
   std::size_t fields_ = 0;
   int column_[3] = {-1, -1, -1};
   std::string extra_header_;
+  std::vector<OffsetChange> offset_changes_;
   // G-code modal state
   int motion_ = -1;  ///< 0, 1, 2, 3; -1 before any
   bool absolute_ = true;

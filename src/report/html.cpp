@@ -73,6 +73,14 @@ std::string num(double value, const char* fmt) {
 }
 
 std::string table(const Table& t) {
+  // A long table (a calibrated config's 465 correlations) folded under its caption, so that the
+  // sections after it are not pages away.
+  if (t.rows.size() > kFoldRows) {
+    Table inner = t;
+    inner.caption.clear();
+    return "<details><summary>" + (t.caption.empty() ? std::string("Table") : t.caption) + " (" + std::to_string(t.rows.size()) +
+           " rows)</summary>" + table(inner) + "</details>\n";
+  }
   std::string s = "<table>";
   if (!t.caption.empty()) s += "<caption>" + t.caption + "</caption>";
   if (!t.head.empty()) {

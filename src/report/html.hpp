@@ -22,6 +22,8 @@ struct Table {
   std::vector<std::string> head;
   std::vector<std::vector<std::string>> rows;
 };
+/// Tables of more rows than this are folded (<details>) under their caption.
+inline constexpr std::size_t kFoldRows = 40;
 std::string table(const Table& t);
 
 /// Values on the cells of a regular grid: value[j * u.size() + i] at (u[i], v[j]); NaN where there

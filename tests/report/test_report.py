@@ -171,6 +171,19 @@ def test_the_acceptance_section(tmp_path):
         for f in ("E", "M", "R", "A", "B"):
             assert value(page, f"iso230-{axis}-{f}") == um(line["predicted"][f]["median"]), (axis, f)
     assert page.count('<svg') >= 3 and "The test cube seen along Z" in page
+    # The acceptance verdict in the summary (issue 51): on the measured cycles when given, on the
+    # prediction's 95th percentiles otherwise, against the worst pose.
+    worst_ap = max(p["measured"]["AP"]["P"] for p in doc["poses"])
+    for spec, verdict in ((1e3 * worst_ap * 1.01, "PASSED"), (1e3 * worst_ap * 0.99, "FAILED")):
+        run("report", "-c", ex, "--out", out, "--mc-trials", 1000, "--iso9283", cycles, "--spec-ap", spec)
+        page = out.read_text()
+        assert value(page, "summary-spec") == verdict, spec
+        assert "judged on the measured cycles" in page
+    predicted_ap = max(p["predicted"]["AP"]["P"]["p95"] for p in doc["poses"])
+    for factor, verdict in ((2.0, "PASSED"), (0.5, "FAILED")):  # (the prediction for 30 cycles, not the 12 measured: a margin)
+        run("report", "-c", ex, "--out", out, "--mc-trials", 1000, "--spec-ap", 1e3 * predicted_ap * factor)
+        page = out.read_text()
+        assert value(page, "summary-spec") == verdict and "the prediction's 95th percentiles (no measured cycles given)" in page
 
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")

@@ -404,7 +404,8 @@ class Machine:
 
     def report(self, out: str | os.PathLike, calibration: Optional[str | os.PathLike] = None, certify: bool = False,
                certify_tol: float = 1e-3, mc_trials: int = 100000, pdf: Optional[str | os.PathLike] = None,
-               tolerance_um: float = 0.0, iso9283: Optional[str | os.PathLike] = None) -> str:
+               tolerance_um: float = 0.0, iso9283: Optional[str | os.PathLike] = None, spec_ap_um: float = 0.0,
+               spec_rp_um: float = 0.0) -> str:
         """`tricept-unc report --out OUT.html`: one self-contained HTML page of the whole analysis
         (with a `calibrate --json` document to report on, certified bounds, a PDF by headless
         Chromium; `tolerance_um` > 0: the summary judges U = 2 sqrt(lambda_max) against it; `iso9283`:
@@ -414,7 +415,8 @@ class Machine:
                      certify_tolerance=float(certify_tol), mc_trials=int(mc_trials), tolerance_um=float(tolerance_um),
                      calibration=os.fspath(calibration) if calibration is not None else "",
                      pdf=os.fspath(pdf) if pdf is not None else "",
-                     iso9283=os.fspath(iso9283) if iso9283 is not None else "")
+                     iso9283=os.fspath(iso9283) if iso9283 is not None else "", spec_ap_um=float(spec_ap_um),
+                     spec_rp_um=float(spec_rp_um))
         self._m._report(o)
         return os.fspath(out)
 
