@@ -557,6 +557,11 @@ TEST_CASE("calibrate: bad input is one line, the documented exit code, no output
   };
   const Case cases[] = {
       {"a bad number", header + "p1,710.0,71x,711.3,2.0,0.0,785.0,0.002\n", "", 2, ":2: column A1: not a number: \"71x\""},
+      // Every field is checked to be a number before any measurement is built (a 100 MB file with
+      // a bad last line peaked at 1.0 GB, now 0.17 GB): the last line's bad number is named
+      // before the first line's negative length.
+      {"a bad number after other faults", header + "p1,-710.0,711.3,711.3,2.0,0.0,785.0,0.002\n" + good +
+                                              "p3,710.0,711.3,711.3,2.0,0.0,785.0,bad\n", "", 2, ":4: column sigma: not a number: \"bad\""},
       {"NaN", header + "p1,710.0,711.3,711.3,nan,0.0,785.0,0.002\n", "", 2, ":2: column x: not a finite number"},
       {"a missing column", "id,A0,A1,x,y,z,sigma\np1,1,2,3,4,5,6\n", "", 2, "missing column 'A-1'"},
       {"an empty file", "", "", 2, "empty: no header row"},

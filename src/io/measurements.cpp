@@ -232,7 +232,18 @@ std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const
   if (instrument && tracker) throw UsageError(t.source + ": give --instrument or --tracker, not both");
   if (!in_file && !instrument && !tracker)
     throw UsageError(t.source + ": no standard uncertainty: give the columns sxx..szz, sx, sy, sz or sigma [mm], or --instrument A,B, or --tracker");
+  // Every field a number first (a pass over the table's numbers): a bad last line of a 100 MB
+  // file fails before 2.6 million measurements are built (1.0 GB resident, against the table's
+  // 0.15 GB; issue 51).
+  std::vector<int> numeric = {a0, a1, am1, x, y, z};
+  if (full) numeric.insert(numeric.end(), cov, cov + 6);
+  if (per_axis) numeric.insert(numeric.end(), {sx, sy, sz});
+  if (sigma >= 0) numeric.push_back(sigma);
+  if (temp >= 0) numeric.push_back(temp);
+  for (std::size_t r = 0; r < t.size(); ++r)
+    for (int c : numeric) (void)t.number(r, c);
   std::vector<ToolPointMeasurement> out;
+  out.reserve(t.size());
   for (std::size_t r = 0; r < t.size(); ++r) {
     ToolPointMeasurement m;
     m.commanded = Eigen::Vector3d(t.number(r, a0), t.number(r, a1), t.number(r, am1));
