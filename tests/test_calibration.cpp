@@ -29,6 +29,15 @@ namespace {
 
 app::Config full_config() { return app::load_config_file(std::string(TRICEPT_DATA_DIR) + "/tricept-full.yaml"); }
 
+/// The mean of `v` and its standard error (the sample's sd over sqrt(size)).
+std::pair<double, double> mean_se(const std::vector<double>& v) {
+  double m = 0.0, q = 0.0;
+  for (double x : v) m += x;
+  m /= static_cast<double>(v.size());
+  for (double x : v) q += (x - m) * (x - m);
+  return {m, std::sqrt(q / (static_cast<double>(v.size()) - 1.0) / static_cast<double>(v.size()))};
+}
+
 /// Commanded lengths of `n` random points of the full config's cube.
 std::vector<Eigen::Vector3d> poses(const app::Config& c, int n, std::uint64_t seed) { return app::commanded_in_cube(c, n, seed, "test"); }
 
@@ -405,13 +414,6 @@ TEST_CASE("Synthetic protocol, the whole prior drawn: the calibrated machine's u
   // Its mean is the residual space's dimension (dof) for any distribution of the deviations with
   // that covariance (E r^T C^+ r = rank C), so it is checked against the trials' own standard
   // error (the rectangular priors make its spread differ from chi-square's).
-  const auto mean_se = [](const std::vector<double>& v) {
-    double m = 0.0, q = 0.0;
-    for (double x : v) m += x;
-    m /= static_cast<double>(v.size());
-    for (double x : v) q += (x - m) * (x - m);
-    return std::pair{m, std::sqrt(q / (v.size() - 1.0) / static_cast<double>(v.size()))};
-  };
   const auto [c_mean, c_se] = mean_se(chi2_consider);
   const auto [p_mean, p_se] = mean_se(chi2_plain);
   const auto [z_mean, z_se] = mean_se(z2);
@@ -456,13 +458,6 @@ TEST_CASE("chi2_consider: at 2 um of noise the left-out deviations show in chi2,
     plain_high += r.chi2 > r.chi2_high ? 1 : 0;
     consider_high += r.chi2_consider > r.chi2_high ? 1 : 0;
   }
-  const auto mean_se = [](const std::vector<double>& v) {
-    double m = 0.0, q = 0.0;
-    for (double x : v) m += x;
-    m /= static_cast<double>(v.size());
-    for (double x : v) q += (x - m) * (x - m);
-    return std::pair{m, std::sqrt(q / (v.size() - 1.0) / static_cast<double>(v.size()))};
-  };
   const auto [p_mean, p_se] = mean_se(plain);
   const auto [c_mean, c_se] = mean_se(consider);
   INFO("dof " << dof << ": chi2 mean " << p_mean << " (se " << p_se << "), above the bound in " << plain_high << " of " << T

@@ -182,6 +182,22 @@ const std::string kCovHeader = "id,A0,A1,A-1,x,y,z,sxx,sxy,sxz,syy,syz,szz\n";
 const std::string kNoSigma = "id,A0,A1,A-1,x,y,z\np1,710.0,711.3,711.3,2.0,0.0,785.0\n";
 constexpr const char* kTracker = "--tracker 2500,-1500,400 --tracker-range 10,0.3 --tracker-transverse 15,6";
 
+/// Simulate's tracker CSV (id,A0,A1,A-1,x,y,z,sxx..szz) without its comments and covariance
+/// columns: what a tracker's export without uncertainties looks like.
+std::string without_covariance_columns(const std::string& csv) {
+  std::string out;
+  for (std::size_t pos = 0; pos < csv.size();) {
+    const std::size_t end = csv.find('\n', pos);
+    const std::string line = csv.substr(pos, end - pos);
+    pos = end + 1;
+    if (line.rfind('#', 0) == 0) continue;
+    std::size_t cut = 0;
+    for (int commas = 0; commas < 7 && cut != std::string::npos; ++commas) cut = line.find(',', cut + 1);
+    out += line.substr(0, cut) + "\n";
+  }
+  return out;
+}
+
 TEST_CASE("A tracker: simulate draws from its model, calibrate reads the covariance columns or the model alike", "[cli][calibration]") {
   const std::string tr = std::string(" ") + kTracker;
   const Run sim = run("simulate --config " + kFull + " --truth " + truth_config() + " --poses 120 --seed 9" + tr);
@@ -190,16 +206,7 @@ TEST_CASE("A tracker: simulate draws from its model, calibrate reads the covaria
   CHECK_THAT(sim.out, Contains("tracker at (2500, -1500, 400) mm, MPE range 10 um + 0.3 um/m, transverse 15 um + 6 um/m, k = 2"));
   const auto with_columns = nlohmann::json::parse(run("calibrate " + write_temp("tr.csv", sim.out) + " --config " + kFull + " --json").out);
   // The same points without the columns, their covariance from --tracker: the same fit.
-  std::string stripped;
-  for (std::size_t pos = 0; pos < sim.out.size();) {
-    std::size_t end = sim.out.find('\n', pos);
-    std::string line = sim.out.substr(pos, end - pos);
-    pos = end + 1;
-    if (line.rfind('#', 0) == 0) continue;
-    std::size_t cut = 0;
-    for (int commas = 0; commas < 7 && cut != std::string::npos; ++commas) cut = line.find(',', cut + 1);
-    stripped += line.substr(0, cut) + "\n";
-  }
+  const std::string stripped = without_covariance_columns(sim.out);
   CHECK_THAT(stripped, Contains("id,A0,A1,A-1,x,y,z\np1,"));
   const Run model = run("calibrate " + write_temp("tr-model.csv", stripped) + " --config " + kFull + " --json" + tr);
   REQUIRE(model.code == 0);
@@ -451,16 +458,7 @@ TEST_CASE("calibrate: the tracker's station in the points' unit, and one in anot
   const Run sim = run("simulate --config " + kFull + " --truth " + truth_config() + " --poses 120 --seed 9 " + kTracker);
   REQUIRE(sim.code == 0);
   // The points without their covariance columns, in mm and in m.
-  std::string mm;
-  for (std::size_t pos = 0; pos < sim.out.size();) {
-    const std::size_t end = sim.out.find('\n', pos);
-    const std::string line = sim.out.substr(pos, end - pos);
-    pos = end + 1;
-    if (line.rfind('#', 0) == 0) continue;
-    std::size_t cut = 0;
-    for (int commas = 0; commas < 7 && cut != std::string::npos; ++commas) cut = line.find(',', cut + 1);
-    mm += line.substr(0, cut) + "\n";
-  }
+  const std::string mm = without_covariance_columns(sim.out);
   const std::string model = " --tracker-range 10,0.3 --tracker-transverse 15,6";
   const Run in_mm = run("calibrate " + write_temp("station-mm.csv", mm) + " -c " + kFull + " --json --tracker 2500,-1500,400" + model);
   REQUIRE(in_mm.code == 0);

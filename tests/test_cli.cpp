@@ -116,6 +116,12 @@ TEST_CASE("Exit 3: out of stroke, singular, no forward solution", "[cli][errors]
       CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
     }
   }
+  SECTION("fk of lengths without a pose that are out of stroke too says both, the stroke first") {
+    const Run r = run("fk 100 100 100");
+    CHECK(r.code == 3);
+    CHECK_THAT(r.err, Contains("fk: rods (100, 100, 100) mm: rod out of stroke [568, 858] mm: A0 = 100.000000 mm") &&
+                          Contains("; and no pose (singular)"));
+  }
   SECTION("unreachable with a tool offset") {
     const std::string cfg = write_temp("tool.yaml", R"(machine: {base_radius: 330, platform_radius: 140, rod_length: [568, 858], tool: [50, 0, 0]}
 inputs:

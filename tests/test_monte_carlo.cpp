@@ -398,17 +398,22 @@ TEST_CASE("Monte Carlo leaves out the machines that find no pose, while they are
   const InverseResult<double> ik = inverse_kinematics(model.geometry, Q);
   const detail::InputSampler sampler(model, o.distributions);
   const auto D = model.directions();
+  // Trials [0, n): the sum of the points found, and the trials that found none.
+  const auto recount = [&](long n, std::vector<long>& failed) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (long t = 0; t < n; ++t) {
+      TrialRng rng(o.seed, static_cast<std::uint64_t>(t));
+      const Geometry<double> g = perturbed_geometry(model.geometry, ParameterVector<double>(D * sampler.draw_inputs(rng)));
+      const ForwardResult<double> fk = forward_kinematics(g, joint_lengths_of_commanded(g, ik.commanded), ik.pose);
+      if (fk.status == Status::ok || fk.status == Status::out_of_stroke)
+        sum += fk.point;
+      else
+        failed.push_back(t);
+    }
+    return sum;
+  };
   std::vector<long> failed;
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  for (long t = 0; t < o.trials; ++t) {
-    TrialRng rng(o.seed, static_cast<std::uint64_t>(t));
-    const Geometry<double> g = perturbed_geometry(model.geometry, ParameterVector<double>(D * sampler.draw_inputs(rng)));
-    const ForwardResult<double> fk = forward_kinematics(g, joint_lengths_of_commanded(g, ik.commanded), ik.pose);
-    if (fk.status == Status::ok || fk.status == Status::out_of_stroke)
-      sum += fk.point;
-    else
-      failed.push_back(t);
-  }
+  const Eigen::Vector3d sum = recount(o.trials, failed);
   INFO(failed.size() << " of " << o.trials << " failed");
   REQUIRE(failed.size() > 100);
   REQUIRE(failed.size() < static_cast<std::size_t>(o.trials / 2));
@@ -428,18 +433,9 @@ TEST_CASE("Monte Carlo leaves out the machines that find no pose, while they are
   REQUIRE(ar.batches >= 2);
   const long drawn = ar.batches * ar.batch_size;
   CHECK(ar.trials + ar.failed_trials == drawn);
-  long recount = 0;
-  Eigen::Vector3d asum = Eigen::Vector3d::Zero();
-  for (long t = 0; t < drawn; ++t) {
-    TrialRng rng(o.seed, static_cast<std::uint64_t>(t));
-    const Geometry<double> g = perturbed_geometry(model.geometry, ParameterVector<double>(D * sampler.draw_inputs(rng)));
-    const ForwardResult<double> fk = forward_kinematics(g, joint_lengths_of_commanded(g, ik.commanded), ik.pose);
-    if (fk.status == Status::ok || fk.status == Status::out_of_stroke)
-      asum += fk.point;
-    else
-      ++recount;
-  }
-  CHECK(ar.failed_trials == recount);
+  std::vector<long> afailed;
+  const Eigen::Vector3d asum = recount(drawn, afailed);
+  CHECK(ar.failed_trials == static_cast<long>(afailed.size()));
   CHECK((ar.mean - asum / static_cast<double>(ar.trials)).norm() <= 1e-9);
   // Above the allowed share: not_converged, the counts as far as it got.
   o.max_failed_fraction = 0.5 * static_cast<double>(failed.size()) / o.trials;

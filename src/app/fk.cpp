@@ -25,6 +25,15 @@ Result fk(const Config& config, const FkOptions& o) {
     throw KinematicsError(where + format(": rod out of stroke [%g, %g] mm: ", config.model.geometry.stroke_min,
                                          config.model.geometry.stroke_max) + which);
   }
+  if (fk.status != Status::ok) {
+    // No pose: say so, and where the lengths are out of stroke too, that first (issue 51: fk of
+    // 100 mm rods said only "singular").
+    const std::array<bool, 3> in = rods_in_stroke(config.model.geometry, joint_lengths);
+    if (!(in[0] && in[1] && in[2]))
+      throw KinematicsError(where + format(": rod out of stroke [%g, %g] mm: ", config.model.geometry.stroke_min,
+                                           config.model.geometry.stroke_max) + out_of_stroke_rods(joint_lengths, in) +
+                            "; and no pose (" + std::string(to_string(fk.status)) + ")");
+  }
   require_status(fk.status, where);
   require_finite(fk.point, "end point");
 

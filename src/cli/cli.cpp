@@ -177,23 +177,33 @@ void add_tracker_options(CLI::App& sub, app::TrackerOptions& t, const std::strin
   sub.add_option("--tracker-k", t.k, "coverage factor of the tracker's MPEs")->check(in_range(app::bounds::tracker_k))->capture_default_str();
 }
 
+/// The measurements' options that calibrate and validate share (one declaration for both):
+/// the file or the two joined, the points' unit, the temperatures' reference, the instrument's or
+/// the tracker's model.
+template <class Options>
+void add_measurement_options(CLI::App& sub, Options& o) {
+  sub.add_option("measurements", o.measurements,
+                 "CSV: A0,A1,A-1 (commanded, mm), x,y,z (measured), sxx..szz, sx,sy,sz or sigma, id, T (degC); - for stdin");
+  sub.add_option("--poses", o.poses, "instead of MEAS.csv: the controller's log of commanded lengths (id,A0,A1,A-1), with --points");
+  sub.add_option("--points", o.points, "the instrument's measured points (id or Point, X,Y,Z in any case, uncertainty columns, T), joined on id");
+  sub.add_option("--points-unit", o.points_unit, "the unit of the measured points, their uncertainties and the tracker station: mm, m or in")
+      ->check(CLI::IsMember(app::members::points_units))
+      ->capture_default_str();
+  sub.add_option("--reference-temperature", o.reference_temperature,
+                 "[degC] the temperature of the config's machine: a line's column T less this drives its thermal input")
+      ->check(in_range(app::bounds::temperature))
+      ->capture_default_str();
+  sub.add_option("--instrument", o.instrument, "A,B: standard uncertainty A + B * distance [um, um/m] where the CSV gives none");
+  add_tracker_options(sub, o.tracker, "where the CSV gives no uncertainty");
+}
+
 void setup_calibrate(CLI::App& app, Action& action) {
   auto c = std::make_shared<Command<app::CalibrateOptions>>();
   app::CalibrateOptions* o = &c->options;
   CLI::App* sub = app.add_subcommand(
       "calibrate", "Identify the machine's deviations from tool-point measurements (CSV); their covariance becomes U_x");
   add_common_options(*sub, *c);
-  sub->add_option("measurements", o->measurements,
-                  "CSV: A0,A1,A-1 (commanded, mm), x,y,z (measured, mm), sxx..szz (mm^2), sx,sy,sz or sigma (mm), id; - for stdin");
-  sub->add_option("--poses", o->poses, "instead of MEAS.csv: the controller's log of commanded lengths (id,A0,A1,A-1), with --points");
-  sub->add_option("--points", o->points, "the instrument's measured points (id or Point, X,Y,Z in any case, uncertainty columns), joined on id");
-  sub->add_option("--points-unit", o->points_unit, "the unit of the measured points and their uncertainties: mm, m or in")
-      ->check(CLI::IsMember(app::members::points_units))
-      ->capture_default_str();
-  sub->add_option("--reference-temperature", o->reference_temperature,
-                  "[degC] the temperature of the config's machine: a line's column T less this drives its thermal input")
-      ->check(in_range(app::bounds::temperature))
-      ->capture_default_str();
+  add_measurement_options(*sub, *o);
   sub->add_option("--params", o->params, "auto (the identifiable subset) or deviations, comma separated (base.A.x,...,rod.C.scale)")
       ->capture_default_str();
   sub->add_flag("--prior", o->prior, "add the config's inputs as Gaussian priors (maximum a posteriori)");
@@ -201,8 +211,6 @@ void setup_calibrate(CLI::App& app, Action& action) {
   sub->add_option("--frame", o->frame, "machine (points in the fixed frame) or instrument (registration identified)")
       ->check(CLI::IsMember(app::members::frames))
       ->capture_default_str();
-  sub->add_option("--instrument", o->instrument, "A,B: standard uncertainty A + B * distance [um, um/m] where the CSV gives none");
-  add_tracker_options(*sub, o->tracker, "where the CSV gives no uncertainty");
   sub->add_option("--rank-tol", o->rank_tolerance, "relative singular value below which a direction is not identifiable")
       ->check(in_range(app::bounds::rank_tolerance))
       ->capture_default_str();
@@ -226,18 +234,7 @@ void setup_validate(CLI::App& app, Action& action) {
   CLI::App* sub = app.add_subcommand(
       "validate", "A calibration checked on measurements it was not fitted to: residuals against its stated uncertainty (docs/calibration.md)");
   sub->add_option("calibration", o->calibration, "the calibrated config (written by calibrate --out)")->required();
-  sub->add_option("measurements", o->measurements, "CSV as calibrate reads it (A0,A1,A-1, x,y,z, uncertainty columns, id, T); - for stdin");
-  sub->add_option("--poses", o->poses, "instead of MEAS.csv: the controller's log of commanded lengths (id,A0,A1,A-1), with --points");
-  sub->add_option("--points", o->points, "the instrument's measured points (id or Point, X,Y,Z, uncertainty columns), joined on id");
-  sub->add_option("--points-unit", o->points_unit, "the unit of the measured points, their uncertainties and the tracker station: mm, m or in")
-      ->check(CLI::IsMember(app::members::points_units))
-      ->capture_default_str();
-  sub->add_option("--reference-temperature", o->reference_temperature,
-                  "[degC] the temperature of the calibrated machine: a line's column T less this drives its thermal input")
-      ->check(in_range(app::bounds::temperature))
-      ->capture_default_str();
-  sub->add_option("--instrument", o->instrument, "A,B: standard uncertainty A + B * distance [um, um/m] where the CSV gives none");
-  add_tracker_options(*sub, o->tracker, "where the CSV gives no uncertainty");
+  add_measurement_options(*sub, *o);
   sub->add_option("--frame", o->frame, "machine (points in the fixed frame) or instrument (with --registration)")
       ->check(CLI::IsMember(app::members::frames))
       ->capture_default_str();

@@ -72,6 +72,10 @@ std::string num(double value, const char* fmt) {
   return s;
 }
 
+namespace {
+std::string plain_table(const Table& t);
+}  // namespace
+
 std::string table(const Table& t) {
   // A long table (a calibrated config's 465 correlations) folded under its caption, so that the
   // sections after it are not pages away.
@@ -79,8 +83,13 @@ std::string table(const Table& t) {
     Table inner = t;
     inner.caption.clear();
     return "<details><summary>" + (t.caption.empty() ? std::string("Table") : t.caption) + " (" + std::to_string(t.rows.size()) +
-           " rows)</summary>" + table(inner) + "</details>\n";
+           " rows)</summary>" + plain_table(inner) + "</details>\n";
   }
+  return plain_table(t);
+}
+
+namespace {
+std::string plain_table(const Table& t) {
   std::string s = "<table>";
   if (!t.caption.empty()) s += "<caption>" + t.caption + "</caption>";
   if (!t.head.empty()) {
@@ -96,6 +105,7 @@ std::string table(const Table& t) {
   }
   return s + "</tbody></table>\n";
 }
+}  // namespace
 
 std::string svg_heatmap(const HeatMap& m, int width, int height) {
   const double left = 52, right = 78, top = 26, bottom = 40;

@@ -292,3 +292,18 @@ def test_batch_isa_environment_caps_the_kernels_and_a_misspelt_one_stops_the_imp
                        capture_output=True, text=True, timeout=120)
     assert p.returncode != 0
     assert "ImportError: environment TRICEPT_BATCH_ISA=avx1024: not one of baseline, sse2, avx2, avx512" in p.stderr
+
+
+def test_a_string_or_a_list_of_strings_is_a_type_error_naming_the_argument(paper):
+    """Issue 51: a string where an array belongs gave pybind11's "incompatible function arguments",
+    naming neither the argument nor the shape expected."""
+    for call, name in ((lambda: paper.uncertainty("abc"), "Q"), (lambda: paper.ik("0,0,700"), "Q"),
+                       (lambda: paper.covariance(["a", "b", "c"]), "Q"), (lambda: paper.fk("700 700 700"), "rods"),
+                       (lambda: paper.sensitivity([[1, 2, "x"]]), "Q")):
+        with pytest.raises(TypeError, match=rf"^{name}: expected .* as numbers, an array of shape \(3,\) or \(N, 3\), got"):
+            call()
+    # Lists of numbers still pass, and a float64 array is not copied on the way in.
+    assert paper.ik([2.0, 0.0, 685.0]).status == tricept.Status.ok
+    Q = np.array([[2.0, 0.0, 685.0]])
+    from tricept import _points
+    assert _points(Q, "Q", "points") is Q

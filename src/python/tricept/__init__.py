@@ -103,6 +103,20 @@ def _point(Q) -> np.ndarray:
     return q
 
 
+def _points(Q, name: str, what: str):
+    """Q as float64 (the same object when it already is a float64 array: no copy), or a TypeError
+    that names the argument and the shape expected (pybind11's "incompatible function arguments"
+    names neither)."""
+    if isinstance(Q, np.ndarray) and Q.dtype == np.float64:
+        return Q
+    if isinstance(Q, (str, bytes)):
+        raise TypeError(f"{name}: expected {what} as numbers, an array of shape (3,) or (N, 3), got the string {Q!r}")
+    try:
+        return np.asarray(Q, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise TypeError(f"{name}: expected {what} as numbers, an array of shape (3,) or (N, 3), got {type(Q).__name__} ({e})") from None
+
+
 def _nan_where_failed(values, status):
     """A float copy of `values` (leading axis: the points, or none for one point) with NaN at every
     point whose status is not ok."""
@@ -214,13 +228,13 @@ class Machine:
     def ik(self, Q, threads: int = 0) -> IKResult:
         """Inverse kinematics (section 2) of points Q [mm], shape (3,) or (N, 3), fixed frame.
         Equal to the command line's `ik` to the bit."""
-        pose, rods, commanded, in_stroke, status, single = self._m._ik(Q, threads)
+        pose, rods, commanded, in_stroke, status, single = self._m._ik(_points(Q, "Q", "points X, Y, Z [mm]"), threads)
         return IKResult(pose, rods, commanded, in_stroke, Status(status) if single else status)
 
     def fk(self, rods, threads: int = 0) -> FKResult:
         """Forward kinematics (Newton, section 2) of commanded rod lengths A0, A1, A-1 [mm], shape (3,)
         or (N, 3). Equal to the command line's `fk` to the bit."""
-        point, pose, in_stroke, status, iterations, single = self._m._fk(rods, threads)
+        point, pose, in_stroke, status, iterations, single = self._m._fk(_points(rods, "rods", "rod lengths A0, A1, A-1 [mm]"), threads)
         if single:
             return FKResult(point, pose, in_stroke, Status(status), iterations)
         return FKResult(point, pose, in_stroke, status, iterations)
@@ -233,7 +247,7 @@ class Machine:
         (the full model's SIMD kernel, its derivatives written out: "autodiff"'s numbers to
         1e-12) or "autodiff" (the full model by automatic differentiation and the implicit
         function theorem, point by point: the command line's `point` to the bit)."""
-        r = self._m._uncertainty(Q, route, True, True, 1.0, threads)
+        r = self._m._uncertainty(_points(Q, "Q", "points X, Y, Z [mm]"), route, True, True, 1.0, threads)
         return _nan_where_failed(r[8], r[7]) if nan_for_failed else r[8]
 
     def covariance(self, Q, route: str = "auto", check_condition: bool = True, threads: int = 0,
@@ -244,6 +258,7 @@ class Machine:
         (closed form only) skips the condition number: faster, and no pose is refused as
         ill-conditioned. `out`: an (N, 3, 3) float64 array to write into (no new memory: faster for
         repeated calls), returned."""
+        Q = _points(Q, "Q", "points X, Y, Z [mm]")
         if not nan_for_failed:
             return self._m._covariance(Q, route, check_condition, threads, out)
         r = self._m._uncertainty(Q, route, False, check_condition, 1.0, threads)
@@ -263,7 +278,7 @@ class Machine:
         if not (0.0 < k < math.inf):
             raise ValueError(f"k: the coverage factor must be positive and finite, got {k}")
         U, u, expanded, largest, condition, rods, in_stroke, status, _, route_name, single = \
-            self._m._uncertainty(Q, route, False, check_condition, float(k), threads)
+            self._m._uncertainty(_points(Q, "Q", "points X, Y, Z [mm]"), route, False, check_condition, float(k), threads)
         if nan_for_failed:
             U, u, expanded, largest, condition = (_nan_where_failed(a, status) for a in (U, u, expanded, largest, condition))
         if single:
