@@ -17,6 +17,8 @@
 #include "support/random_machines.hpp"
 #include "tricept/analysis.hpp"
 #include "tricept/batch.hpp"
+#include "io/config.hpp"
+#include "tricept/uncertainty/input_sampler.hpp"
 #include "tricept/model/parameters.hpp"
 #include "tricept/support/simd.hpp"
 #include "tricept/support/symmetric3.hpp"
@@ -949,5 +951,46 @@ TEST_CASE("The batch kernels' instruction set: what the CPU has, and TRICEPT_BAT
     CHECK(detail::inverse_kinematics_batch_with(BatchIsa::avx512, make_geometry(CircularDesign{}), PointsSoA{x, y, z}, out.view()) ==
           Status::invalid_input);
     CHECK(out.status[0] == Status::cancelled);
+  }
+}
+
+TEST_CASE("Forward kinematics at the rounding floor: the full model's machines at a cube corner converge, batch and scalar alike",
+          "[mc][kinematics][forward]") {
+  // Issue 51: `mc --cube -c data/tricept-full.yaml` stopped on one trial of 10^5 at the corner
+  // (-77.3, -79.3, 864.3): the batch kernel's Newton steps (FMA rounding) stalled above the
+  // 7.6e-13 mm tolerance where the scalar path's did not, until max_iterations. Trials 43756 and
+  // 195155 of seed 1 were two of them; the first 50,000 of the trials mc draws there, every kernel.
+  const app::Config c = app::load_config_file(std::string(TRICEPT_DATA_DIR) + "/tricept-full.yaml");
+  const Eigen::Vector3d Q(-77.3, -79.3, 864.3);
+  const InverseResult<double> ik = inverse_kinematics(c.model.geometry, Q);
+  REQUIRE(ik.status == Status::ok);
+  const detail::InputSampler sampler(c.model, c.distributions);
+  const auto D = c.model.directions();
+  const std::size_t n = 50000;
+  std::vector<Geometry<double>> machines(n);
+  std::vector<Eigen::Vector3d> lengths(n);
+  for (std::size_t t = 0; t < n; ++t) {
+    TrialRng rng(1, t);
+    machines[t] = perturbed_geometry(c.model.geometry, ParameterVector<double>(D * sampler.draw_inputs(rng)));
+    lengths[t] = joint_lengths_of_commanded(machines[t], ik.commanded);
+  }
+  for (const detail::BatchIsa isa : {detail::BatchIsa::baseline, detail::BatchIsa::avx2, detail::BatchIsa::avx512}) {
+    if (!detail::batch_isa_available(isa)) continue;
+    INFO("kernel " << static_cast<int>(isa));
+    std::vector<Status> status(n);
+    std::array<std::vector<double>, 3> point;
+    for (auto& p : point) p.resize(n);
+    const ForwardBatchView view{status, {point[0], point[1], point[2]}, {}, {}, {}};
+    REQUIRE(detail::forward_kinematics_batch_with(isa, machines, lengths, ik.pose, view) == Status::ok);
+    long failed = 0, differ = 0;
+    for (std::size_t t = 0; t < n; ++t) {
+      failed += status[t] == Status::ok ? 0 : 1;
+      if (t % 50 == 0 || t == 43756) {  // the scalar path on a sample (and the trial that failed)
+        const ForwardResult<double> s = forward_kinematics(machines[t], lengths[t], ik.pose);
+        differ += s.status != status[t] || (s.point - Eigen::Vector3d(point[0][t], point[1][t], point[2][t])).norm() > 1e-10 ? 1 : 0;
+      }
+    }
+    CHECK(failed == 0);
+    CHECK(differ == 0);
   }
 }

@@ -97,6 +97,40 @@ TEST_CASE("mc --cube on the full model: every point's trials kept, the left-out 
   }
 }
 
+TEST_CASE("budget of sqrt(lambda_max): its magnitude is point's, its terms add up to it, at a point and at the cube's worst", "[cli][budget]") {
+  // Issue 59: the headline is sqrt(lambda_max(U_y)) but budget split only u(Qx), u(Qy), u(Qz).
+  for (const std::string& cfg : {std::string(""), " -c " + std::string(TRICEPT_DATA_DIR) + "/tricept-full.yaml"}) {
+    INFO(cfg);
+    const char* Q = cfg.empty() ? "2 0 685" : "2 0 785";
+    const auto b = nlohmann::json::parse(run(std::string("budget ") + Q + " --json" + cfg).out);
+    const auto p = nlohmann::json::parse(run(std::string("point ") + Q + " --json" + cfg).out);
+    const auto& l = b["sqrt_lambda_max"];
+    CHECK(l["output"] == "sqrt_lambda_max");
+    CHECK(l["value"].get<double>() == Approx(p["largest_standard_uncertainty"].get<double>()).epsilon(1e-12));
+    double sum = 0.0, shares = 0.0;
+    for (const auto& t : l["terms"]) {
+      sum += std::pow(t["contribution"].get<double>(), 2);
+      shares += t["share"].get<double>();
+      CHECK(t["share"].get<double>() >= 0.0);
+    }
+    CHECK(std::sqrt(sum) == Approx(l["value"].get<double>()).epsilon(1e-12));
+    CHECK(shares == Approx(1.0).epsilon(1e-12));
+    // The direction is U_y's worst: sqrt(v^T U_y v) is the value.
+    const auto& v = l["direction"];
+    double q = 0.0;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) q += v[i].get<double>() * p["covariance"][i][j].get<double>() * v[j].get<double>();
+    CHECK(std::sqrt(q) == Approx(l["value"].get<double>()).epsilon(1e-9));
+    // Over the cube: the budget at the grid's worst point, and point's value there.
+    const auto c = nlohmann::json::parse(run("budget --cube --grid 5 --json" + cfg).out);
+    const auto& w = c["worst_point"];
+    const auto at = w["point"];
+    const auto pw = nlohmann::json::parse(run("point " + at[0].dump() + " " + at[1].dump() + " " + at[2].dump() + " --json" + cfg).out);
+    CHECK(w["sqrt_lambda_max"]["value"].get<double>() == Approx(pw["largest_standard_uncertainty"].get<double>()).epsilon(1e-12));
+  }
+  CHECK_THAT(run("budget 2 0 685").out, Contains("sqrt(lambda_max(U_y)) = ") && Contains("the variance v^T U_y v by term"));
+}
+
 TEST_CASE("Exit 3: out of stroke, singular, no forward solution", "[cli][errors]") {
   SECTION("ik prints its whole result, then exits 3 for a rod out of stroke") {
     const Run r = run("ik 0 0 100 --json");

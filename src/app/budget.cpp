@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <numeric>
 
+#include <Eigen/Eigenvalues>
+
 #include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/options.hpp"
@@ -57,6 +59,59 @@ nlohmann::ordered_json direction_json(const BudgetDirection& d, const std::vecto
   for (std::size_t a = 0; a < d.inputs.size(); ++a)
     w.push_back({{"input", names[static_cast<std::size_t>(d.inputs[a])]}, {"weight", d.weights[static_cast<Eigen::Index>(a)]}});
   return {{"name", direction_name(d, names)}, {"combination", w}, {"eigenvalue", d.eigenvalue}};
+}
+
+/// The budget of sqrt(lambda_max(U_y)), the number the headline and a specification are written
+/// against: the variance along U_y's worst direction v, v^T U_y v = lambda_max, split into the
+/// non-negative terms (each a_v = v^T A against the directions of U_x).
+struct LambdaMaxBudget {
+  double lambda_max = 0.0;                       ///< [mm^2]
+  Eigen::Vector3d direction = Eigen::Vector3d::Zero();  ///< v, its largest component positive
+  Eigen::VectorXd contribution;                  ///< per direction of U_x [mm]
+};
+
+LambdaMaxBudget lambda_max_budget(const UncertaintyBudget& b, const Eigen::MatrixXd& U_x, const std::vector<BudgetDirection>& dirs) {
+  const Eigen::Matrix3d U_y = b.sensitivity * U_x * b.sensitivity.transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (U_y + U_y.transpose()));
+  LambdaMaxBudget out;
+  out.lambda_max = std::max(es.eigenvalues()[2], 0.0);
+  out.direction = es.eigenvectors().col(2);
+  Eigen::Index big = 0;
+  out.direction.cwiseAbs().maxCoeff(&big);
+  if (out.direction[big] < 0.0) out.direction = -out.direction;
+  const Eigen::RowVectorXd along = out.direction.transpose() * b.sensitivity;  // a_v
+  Eigen::Matrix<double, 3, Eigen::Dynamic> A = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, b.sensitivity.cols());
+  A.row(0) = along;
+  out.contribution = budget_direction_contributions(A, U_x, dirs).row(0).transpose();
+  return out;
+}
+
+nlohmann::ordered_json lambda_max_json(const LambdaMaxBudget& l, const std::vector<BudgetDirection>& dirs, const std::vector<std::string>& names) {
+  std::vector<std::size_t> order(dirs.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return l.contribution[static_cast<Eigen::Index>(x)] > l.contribution[static_cast<Eigen::Index>(y)]; });
+  nlohmann::ordered_json terms = nlohmann::ordered_json::array();
+  for (std::size_t m : order) {
+    const double c = l.contribution[static_cast<Eigen::Index>(m)];
+    nlohmann::ordered_json t = direction_json(dirs[m], names);
+    t["contribution"] = c;
+    t["share"] = l.lambda_max > 0.0 ? c * c / l.lambda_max : 0.0;
+    terms.push_back(t);
+  }
+  return {{"output", "sqrt_lambda_max"}, {"value", std::sqrt(l.lambda_max)}, {"direction", to_json_vector(l.direction)}, {"terms", terms}};
+}
+
+std::string lambda_max_text(const LambdaMaxBudget& l, const std::vector<BudgetDirection>& dirs, const std::vector<std::string>& names) {
+  std::string s = format("\nsqrt(lambda_max(U_y)) = %.4f um, along (%.4f, %.4f, %.4f): the variance v^T U_y v by term\n%-60s %14s %10s\n",
+                         1e3 * std::sqrt(l.lambda_max), l.direction[0], l.direction[1], l.direction[2], "term", "[um]", "share");
+  std::vector<std::size_t> order(dirs.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return l.contribution[static_cast<Eigen::Index>(x)] > l.contribution[static_cast<Eigen::Index>(y)]; });
+  for (std::size_t m : order) {
+    const double c = l.contribution[static_cast<Eigen::Index>(m)], share = l.lambda_max > 0.0 ? c * c / l.lambda_max : 0.0;
+    if (share >= 1e-4) s += format("%-60s %14.4f %9.2f%%\n", direction_name(dirs[m], names).c_str(), 1e3 * c, 100 * share);
+  }
+  return s + "(terms below 0.01 % left out; their magnitudes add up in squares to sqrt(lambda_max))\n";
 }
 
 /// Inputs of coordinate k in decreasing order of contribution (ties by input order).
@@ -121,6 +176,7 @@ Result point_budget(const Config& config, const BudgetOptions& o) {
     }
     j["budget"] = coords;
     j["terms_method"] = kTermsMethod;
+    j["sqrt_lambda_max"] = lambda_max_json(lambda_max_budget(b, config.model.U_x, dirs), dirs, names);
     j["units"] = {{"sensitivity", all_mm ? "mm/mm" : "mm per unit of the input"},
                   {"u_input", all_mm ? "mm" : "the input's unit"}, {"contribution", "mm"}, {"variance", "mm^2"}};
     result.document = j;
@@ -157,6 +213,7 @@ Result point_budget(const Config& config, const BudgetOptions& o) {
         s += format("  %-60s %14.4f %9.2f%%\n", direction_name(dirs[m], names).c_str(), 1e3 * term(k, static_cast<Eigen::Index>(m)),
                     100 * term_share(k, m));
   }
+  s += lambda_max_text(lambda_max_budget(b, config.model.U_x, dirs), dirs, names);
   result.text += (s);
   return finish(result, kExitOk);
 }
@@ -182,6 +239,8 @@ Result cube_budget(const Config& config, const BudgetOptions& o) {
   for (auto& r : lo) r.assign(static_cast<std::size_t>(m), std::numeric_limits<double>::infinity());
   for (auto& r : hi) r.assign(static_cast<std::size_t>(m), -std::numeric_limits<double>::infinity());
   for (auto& r : dominant) r.assign(static_cast<std::size_t>(m), 0);
+  Eigen::Vector3d worst_at = cube.center;
+  double worst_lambda = -1.0;
   std::array<double, 3> cov_lo, cov_hi;
   cov_lo.fill(std::numeric_limits<double>::infinity());
   cov_hi.fill(-std::numeric_limits<double>::infinity());
@@ -202,6 +261,7 @@ Result cube_budget(const Config& config, const BudgetOptions& o) {
           cov_lo[k] = std::min(cov_lo[k], b.covariance_share[k]);
           cov_hi[k] = std::max(cov_hi[k], b.covariance_share[k]);
         }
+        if (const double l = lambda_max_budget(b, config.model.U_x, dirs).lambda_max; l > worst_lambda) worst_lambda = l, worst_at = Q;
         const Eigen::Matrix<double, 3, Eigen::Dynamic> term = budget_direction_contributions(b.sensitivity, config.model.U_x, dirs);
         for (int k = 0; k < 3; ++k) {
           int best = 0;
@@ -215,6 +275,8 @@ Result cube_budget(const Config& config, const BudgetOptions& o) {
         }
       }
   const double points = static_cast<double>(n) * n * n;
+  // The budget of sqrt(lambda_max) at the grid's worst point (where the headline is).
+  const LambdaMaxBudget worst = lambda_max_budget(budget_at(config, worst_at, "budget --cube: the worst point"), config.model.U_x, dirs);
   if (o.json) {
     nlohmann::ordered_json j;
     j["command"] = "budget";
@@ -240,6 +302,7 @@ Result cube_budget(const Config& config, const BudgetOptions& o) {
     }
     j["budget"] = coords;
     j["terms_method"] = kTermsMethod;
+    j["worst_point"] = {{"point", to_json_vector(worst_at)}, {"sqrt_lambda_max", lambda_max_json(worst, dirs, names)}};
     result.document = j;
     return finish(result, kExitOk);
   }
@@ -271,6 +334,7 @@ Result cube_budget(const Config& config, const BudgetOptions& o) {
                   100 * static_cast<double>(dominant[k][i]) / points);
     s += format("%-*s %9.2f%% .. %7.2f%%\n", w, m <= 5 ? "covar." : "covariance terms", 100 * cov_lo[k], 100 * cov_hi[k]);
   }
+  s += format("\nat the grid's worst point (%g, %g, %g) mm:", worst_at[0], worst_at[1], worst_at[2]) + lambda_max_text(worst, dirs, names);
   result.text += (s);
   return finish(result, kExitOk);
 }
