@@ -227,6 +227,17 @@ TEST_CASE("A tracker: simulate draws from its model, calibrate reads the covaria
   CHECK(bad.out.empty());
 }
 
+/// A CSV line's fields (no quoting: simulate's files have none).
+std::vector<std::string> fields_of(const std::string& line) {
+  std::vector<std::string> f;
+  for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+    b = line.find(',', a);
+    if (b == std::string::npos) b = line.size();
+    f.push_back(line.substr(a, b - a));
+  }
+  return f;
+}
+
 /// The simulated measurement file `csv` split as a shop has it: the controller's log (id,A0,A1,A-1)
 /// and the instrument's export (Point,X,Y,Z in another order, in `scale` units of mm, `sigma`
 /// scaled too), the points' rows reversed.
@@ -243,12 +254,7 @@ std::pair<std::string, std::string> split_files(const std::string& csv, double s
       header = false;
       continue;
     }
-    std::vector<std::string> f;
-    for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
-      b = line.find(',', a);
-      if (b == std::string::npos) b = line.size();
-      f.push_back(line.substr(a, b - a));
-    }
+    std::vector<std::string> f = fields_of(line);
     poses += f[0] + "," + f[1] + "," + f[2] + "," + f[3] + "\n";
     char buf[256];
     std::snprintf(buf, sizeof buf, "%s,%.12g,%.12g,%.12g,%.12g\n", f[0].c_str(), std::stod(f[6]) / scale, std::stod(f[4]) / scale,
@@ -349,12 +355,7 @@ std::string mapped_rows(const std::string& csv, double (*t)(double), double scal
       out += line + "\n";
       continue;
     }
-    std::vector<std::string> f;
-    for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
-      b = line.find(',', a);
-      if (b == std::string::npos) b = line.size();
-      f.push_back(line.substr(a, b - a));
-    }
+    std::vector<std::string> f = fields_of(line);
     char buf[64];
     for (int k = 4; k < 7; ++k) {
       std::snprintf(buf, sizeof buf, "%.12g", std::stod(f[static_cast<std::size_t>(k)]) / scale);

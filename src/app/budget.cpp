@@ -10,6 +10,7 @@
 #include "app/options.hpp"
 #include "app/model.hpp"
 #include "io/output.hpp"
+#include "tricept/support/symmetric3.hpp"
 #include "tricept/uncertainty/budget.hpp"
 
 namespace tricept::app {
@@ -261,7 +262,8 @@ Result cube_budget(const Config& config, const BudgetOptions& o) {
           cov_lo[k] = std::min(cov_lo[k], b.covariance_share[k]);
           cov_hi[k] = std::max(cov_hi[k], b.covariance_share[k]);
         }
-        if (const double l = lambda_max_budget(b, config.model.U_x, dirs).lambda_max; l > worst_lambda) worst_lambda = l, worst_at = Q;
+        const Eigen::Matrix3d U_y = b.sensitivity * config.model.U_x * b.sensitivity.transpose();
+        if (const double l = largest_eigenvalue_symmetric3(U_y); l > worst_lambda) worst_lambda = l, worst_at = Q;
         const Eigen::Matrix<double, 3, Eigen::Dynamic> term = budget_direction_contributions(b.sensitivity, config.model.U_x, dirs);
         for (int k = 0; k < 3; ++k) {
           int best = 0;

@@ -145,16 +145,21 @@ nlohmann::ordered_json uncertainty_json(const PointUncertainty& p) {
 /// A unit mismatch (points in m or in read as mm, say) shows as a spread of the measured points
 /// that is not that of the poses the controller commanded (the nominal machine's forward
 /// kinematics; the spread is invariant to the instrument's registration): a ratio outside
-/// [0.5, 2] is refused, with the unit that would fit.
-void check_points_unit(const Config& config, const std::vector<ToolPointMeasurement>& ms, const std::string& unit) {
+/// [0.5, 2] is refused, with the unit that would fit. Returns how far the measured points lie
+/// from the commanded ones on average [mm] (|mean(y - P(c))|: a frame mix-up shows there), 0
+/// when no pose has a forward solution.
+double check_points_unit(const Config& config, const std::vector<ToolPointMeasurement>& ms, const std::string& unit) {
   std::vector<Eigen::Vector3d> nominal, measured;
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
   for (const ToolPointMeasurement& m : ms) {
     const ForwardResult<double> fk = forward_kinematics_commanded(config.model.geometry, m.commanded);
     if (fk.status != Status::ok && fk.status != Status::out_of_stroke) continue;  // calibrate names it
     nominal.push_back(fk.point);
     measured.push_back(m.point);
+    offset += m.point - fk.point;
   }
-  if (nominal.size() < 3) return;
+  const double mean_offset = nominal.empty() ? 0.0 : (offset / static_cast<double>(nominal.size())).norm();
+  if (nominal.size() < 3) return mean_offset;
   const auto spread = [](const std::vector<Eigen::Vector3d>& v) {
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
     for (const auto& x : v) c += x;
@@ -164,9 +169,9 @@ void check_points_unit(const Config& config, const std::vector<ToolPointMeasurem
     return std::sqrt(s / static_cast<double>(v.size()));
   };
   const double sn = spread(nominal), sm = spread(measured);
-  if (!(sn > 10.0)) return;  // poses too close together to tell (against the noise, or a few um apart)
+  if (!(sn > 10.0)) return mean_offset;  // poses too close together to tell (against the noise, or a few um apart)
   const double ratio = sm / sn;
-  if (ratio >= 0.5 && ratio <= 2.0) return;
+  if (ratio >= 0.5 && ratio <= 2.0) return mean_offset;
   const double given = points_unit_mm(unit, "calibrate");
   std::string best = unit;
   double best_err = std::abs(std::log(ratio));
@@ -198,6 +203,7 @@ struct Prepared {
   double t_low = 0.0, t_high = 0.0;  ///< the range of the temperatures [degC]
   ThermalExpansion expansion;        ///< the thermal input's coefficients as the config states them
   std::optional<TrackerModel> tracker;  ///< the tracker's model, its station in mm
+  double mean_offset_mm = 0.0;          ///< |mean(y - P(c))| over the measurements (check_points_unit)
   std::string source;                ///< the files, as the outputs name them
   bool instrument_frame() const { return options.frame == MeasurementFrame::instrument; }
 };
@@ -247,7 +253,7 @@ Prepared prepare(const Config& config, const CalibrateOptions& o) {
   if (thermal_input)
     for (const auto& [name, e] : config.expansions)
       if (name == thermal_input->name) expansion = e;
-  check_points_unit(config, measurements, o.points_unit);
+  prep.mean_offset_mm = check_points_unit(config, measurements, o.points_unit);
   prep.source = loaded.source;
   return prep;
 }
@@ -336,27 +342,13 @@ Doubts check_fit(const Config& config, const CalibrateOptions& o, const Prepared
                               "machine's base: in another unit than the points? (--tracker takes the points' unit, --points-unit %s)",
                               prep.tracker->station[0], prep.tracker->station[1], prep.tracker->station[2], o.points_unit.c_str()));
   // Points in the machine frame that sit far from where the commanded poses put them.
-  if (!prep.instrument_frame()) {
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    int n = 0;
-    for (const ToolPointMeasurement& m : prep.measurements) {
-      const ForwardResult<double> fk = forward_kinematics_commanded(config.model.geometry, m.commanded);
-      if (fk.status != Status::ok && fk.status != Status::out_of_stroke) continue;
-      mean += m.point - fk.point;
-      ++n;
-    }
-    if (n > 0 && (mean / n).norm() > 1.0)
-      d.causes.push_back(format("the measured points lie %.4g mm from the commanded poses on average: measured in the instrument's "
-                                "frame? (--frame instrument identifies its registration)",
-                                (mean / n).norm()));
-  }
+  if (!prep.instrument_frame() && prep.mean_offset_mm > 1.0)
+    d.causes.push_back(format("the measured points lie %.4g mm from the commanded poses on average: measured in the instrument's "
+                              "frame? (--frame instrument identifies its registration)",
+                              prep.mean_offset_mm));
   return d;
 }
 
-/// The first line of a forced calibration's header, or "".
-std::string forced_line(const Doubts& doubts) {
-  return doubts.any() ? "FORCED: written with --force although the fit failed its checks: " + doubts.line() + "\n" : "";
-}
 
 /// What the outputs state about a fit: the calibrated machine's uncertainties, the strong
 /// correlations, the largest residuals, the calibrated config and the uncertainty before and after.
@@ -370,7 +362,7 @@ struct Findings {
   std::vector<int> order;    ///< the measurements by decreasing normalised residual
   std::size_t shown = 0;     ///< how many of them the outputs list
   std::string calibrated_yaml;  ///< the calibrated config (a full-rank fit only)
-  std::string header;           ///< its header, without the FORCED line
+  std::optional<Config> calibrated;   ///< it, read back (as every command reads it)
   std::optional<Validation> holdout;  ///< --holdout: the check on the measurements held out
   int held_out = 0;
   std::optional<Eigen::Vector3d> centre;
@@ -378,8 +370,7 @@ struct Findings {
   RegisteredAccuracy grid_before, grid_after;  ///< over the cube's 3x3x3 grid, raw and registered
 };
 
-Findings summarise(const Config& config, const CalibrateOptions& o, const Prepared& prep, const CalibrationResult& r,
-                   const Doubts& doubts) {
+Findings summarise(const Config& config, const CalibrateOptions& o, const Prepared& prep, const CalibrationResult& r) {
   Findings f;
   const int p = static_cast<int>(r.parameters.size());
   // The calibrated machine's standard uncertainty of deviation a of `machine_parameters` (the
@@ -412,15 +403,15 @@ Findings summarise(const Config& config, const CalibrateOptions& o, const Prepar
         "Every command takes this file; ik returns, and fk takes, the commanded lengths.",
         prep.source.c_str(), r.measurements, o.frame.c_str(), config.source.c_str(), r.chi2, r.dof, r.chi2_low, r.chi2_high,
         r.chi2_passed ? "passed" : "FAILED", r.s0_squared, r.rms_residual_mm);
-    f.header = header;
-    calibrated_yaml = calibrated_config_yaml(config, r, forced_line(doubts) + header);
+    calibrated_yaml = calibrated_config_yaml(config, r, header);
+    f.calibrated = parse_config(calibrated_yaml, "calibrated config");
   }
   // Before and after: what `point` states at the cube's centre on the nominal config and on the
   // calibrated one (as written, read back).
-  if (!calibrated_yaml.empty() && config.cube) {
+  if (f.calibrated && config.cube) {
     f.centre = config.cube->center;
     f.before = uncertainty_at(config, *f.centre, "calibrate: the nominal machine at the cube's centre");
-    const Config calibrated = parse_config(calibrated_yaml, "calibrated config");
+    const Config& calibrated = *f.calibrated;
     f.after = uncertainty_at(calibrated, *f.centre, "calibrate: the calibrated machine at the cube's centre");
     f.grid_before = registered_accuracy(config, *config.cube, "calibrate: the nominal machine on the cube's grid");
     f.grid_after = registered_accuracy(calibrated, *config.cube, "calibrate: the calibrated machine on the cube's grid");
@@ -656,25 +647,25 @@ Result calibrate(const Config& config, const CalibrateOptions& o) {
     default: break;
   }
   Doubts doubts = r.status == CalibrationStatus::ok ? check_fit(config, o, prep, r) : Doubts{};
-  Findings f = summarise(config, o, prep, r, doubts);
+  Findings f = summarise(config, o, prep, r);
   f.held_out = static_cast<int>(held.size());
-  if (!held.empty() && !f.calibrated_yaml.empty()) {
+  if (!held.empty() && f.calibrated) {
     // The written calibration (read back) on the measurements it did not see, in the machine
     // frame (instrument-frame points through the fit's registration); temperatures as referred.
     std::optional<Eigen::Matrix<double, 6, 1>> registration;
     if (prep.instrument_frame()) registration = r.registration;
-    f.holdout = validate_calibration(parse_config(f.calibrated_yaml, "calibrated config"), held, prep.temperatures, 0.0, registration,
-                                     "calibrate --holdout");
-    if (f.holdout->verdict == "understated") {
+    f.holdout = validate_calibration(*f.calibrated, held, prep.temperatures, 0.0, registration, "calibrate --holdout");
+    if (f.holdout->verdict == "understated")
       doubts.reasons.push_back(format("the held-out check failed: mean d^2 = %.3f on %d points, above 3 + 2 x its standard error %.3f",
                                       f.holdout->mean_d2, f.holdout->points, f.holdout->mean_d2_se));
-      f.calibrated_yaml = calibrated_config_yaml(config, r, forced_line(doubts) + f.header);
-    }
   }
-  // A fit that fails its checks is not written (exit 3) unless forced.
+  // A fit that fails its checks is not written (exit 3) unless forced; a forced one says so in
+  // its header's first line.
   const bool refused = !o.out.empty() && !f.calibrated_yaml.empty() && doubts.any() && !o.force;
   const bool written = !o.out.empty() && !f.calibrated_yaml.empty() && !refused;
-  if (written) write_file_atomic(o.out, f.calibrated_yaml);
+  if (written)
+    write_file_atomic(o.out, (doubts.any() ? "# FORCED: written with --force although the fit failed its checks: " + doubts.line() + "\n" : "") +
+                                 f.calibrated_yaml);
   if (o.json)
     result.document = calibration_document(config, o, prep, r, f, doubts, written);
   else

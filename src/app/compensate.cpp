@@ -398,7 +398,6 @@ Result compensate(const CompensateOptions& o) {
     header_written = true;
   };
   double unit_mm = 1.0;  // the program's length unit (G20, G21), for its kept words
-  double unit_probe = 1.0;  // for split_gcode's flags alone (the unit is carried by unit_mm)
   std::string_view raw;
   while (lines.next(raw)) {
     throw_if_interrupted();
@@ -406,8 +405,9 @@ Result compensate(const CompensateOptions& o) {
     (void)pull();  // the reader past this line: its G10 seen
     for (const auto& ch = reader.offset_changes(); offset_change < ch.size() && ch[offset_change].line <= ln; ++offset_change)
       offset = Eigen::Vector3d(ch[offset_change].offset[0], ch[offset_change].offset[1], ch[offset_change].offset[2]);
-    const bool machine_line = gcode && split_gcode(raw, unit_probe).g53;
-    const Eigen::Vector3d frame = machine_line ? Eigen::Vector3d::Zero() : offset;  // machine -> the line's frame
+    // The line taken apart once: its words for the output, G53 for its points' frame.
+    const CompensatedLine g = gcode ? split_gcode(raw, unit_mm) : CompensatedLine{};
+    const Eigen::Vector3d frame = g.g53 ? Eigen::Vector3d::Zero() : offset;  // machine -> the line's frame
     // This line's points.
     std::vector<std::pair<Eigen::Vector3d, bool>> compensated;  // Q_c in the program's frame, rapid
     for (const PathPoint* p = pull(); p != nullptr && p->line == ln; p = (++next, pull())) {
@@ -447,7 +447,6 @@ Result compensate(const CompensateOptions& o) {
         continue;
       }
       header();
-      const CompensatedLine g = split_gcode(raw, unit_mm);
       if (g.g10) {
         // G54's origin as the program set it, in mm and machine coordinates (an L20's, which
         // depends on where the machine stands, made explicit: the compensated machine stands elsewhere).
