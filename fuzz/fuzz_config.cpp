@@ -25,10 +25,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const double mid = 0.5 * (g.stroke_min + g.stroke_max);
   const Eigen::Vector3d Q = c.cube ? c.cube->center : Eigen::Vector3d(0, 0, mid);
   const InverseResult<double> ik = inverse_kinematics(g, Q);
-  if (ik.status == Status::ok || ik.status == Status::out_of_stroke) {
+  if (has_pose(ik.status)) {
     if (!ik.rods.allFinite()) std::abort();
     const ForwardResult<double> fk = forward_kinematics(g, ik.rods, ik.pose);
-    if ((fk.status == Status::ok || fk.status == Status::out_of_stroke) && !fk.point.allFinite()) std::abort();
+    if ((has_pose(fk.status)) && !fk.point.allFinite()) std::abort();
     const std::optional<CircularDesign> d = app::closed_form_design(c);
     const Sensitivity A = d ? sensitivity_autodiff(*d, ik.pose, ik.rods) : Sensitivity{};
     if (d && A.status == Status::ok) {

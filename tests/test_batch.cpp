@@ -378,7 +378,7 @@ TEST_CASE("Batch inverse kinematics equals the scalar path, every status include
         worst = std::max(worst, std::abs(out.rods[i][k] - s.rods[i]) / (kEps * scale));
         CHECK(((out.in_stroke[k] >> i) & 1) == (s.in_stroke[i] ? 1 : 0));
       }
-      if (s.status != Status::ok && s.status != Status::out_of_stroke) {
+      if (!has_pose(s.status)) {
         CHECK(out.z[k] == 0.0);
         CHECK(out.rods[0][k] == 0.0);
         CHECK(out.in_stroke[k] == 0);
@@ -447,7 +447,7 @@ TEST_CASE("Batch paper-model uncertainty equals IK, sensitivity_paper and propag
       const InverseResult<double> ik = inverse_kinematics(g, points[k]);
       Status expected = ik.status;
       Sensitivity s;
-      if (ik.status == Status::ok || ik.status == Status::out_of_stroke) {
+      if (has_pose(ik.status)) {
         s = sensitivity_paper(d, ik.pose, ik.rods);
         if (!check_condition && s.status == Status::ill_conditioned) {  // the matrix without the verdict
           s.J_Q_x = paper_sensitivity_matrix(d, trig_of(ik.pose), ik.pose.z, ik.rods);
@@ -457,7 +457,7 @@ TEST_CASE("Batch paper-model uncertainty equals IK, sensitivity_paper and propag
       }
       REQUIRE(out.status[k] == expected);
       ++counts[static_cast<int>(expected)];
-      if (expected != Status::ok && expected != Status::out_of_stroke) {
+      if (!has_pose(expected)) {
         CHECK(out.u[2][k] == 0.0);
         CHECK(out.largest[k] == 0.0);
         CHECK(out.covariance[0][k] == 0.0);
@@ -676,7 +676,7 @@ TEST_CASE("Batch full-model uncertainty equals the scalar route point by point",
       ++counts[static_cast<int>(ref.status[k])];
       CHECK(out.in_stroke[k] == ref.in_stroke[k]);
       for (int i = 0; i < kRodCount; ++i) CHECK(near(out.rods[i][k], ref.rods[i][k], std::abs(ref.rods[i][k]), 8));
-      const bool ok = ref.status[k] == Status::ok || ref.status[k] == Status::out_of_stroke;
+      const bool ok = has_pose(ref.status[k]);
       if (!ok) {
         for (int e = 0; e < 6; ++e) CHECK(out.covariance[e][k] == 0.0);
         CHECK(out.largest[k] == 0.0);
@@ -798,7 +798,7 @@ TEST_CASE("Batch forward kinematics equals the scalar path machine by machine", 
       // differ by rounding (FMA) only, so the points agree far below that.
       for (int c = 0; c < 3; ++c) CHECK(std::abs(point[c][k] - s.point[c]) <= 1e-10);
       CHECK(std::abs(z[k] - s.pose.z) <= 1e-10);
-      if (s.status != Status::ok && s.status != Status::out_of_stroke) CHECK(point[0][k] == 0.0);
+      if (!has_pose(s.status)) CHECK(point[0][k] == 0.0);
     }
   }
   for (Status s : {Status::ok, Status::out_of_stroke, Status::invalid_input, Status::not_converged})

@@ -60,7 +60,7 @@ std::pair<double, double> dense_maxima(const DesignModel& m, const Cube& cube, i
     model_uncertainty_batch(m.model, P, v);
   double a = 0.0, c = 0.0;
   for (std::size_t k = 0; k < x.size(); ++k) {
-    REQUIRE((b.status[k] == Status::ok || b.status[k] == Status::out_of_stroke));
+    REQUIRE((has_pose(b.status[k])));
     a = std::max(a, b.largest[k]);
     c = std::max(c, b.u[2][k]);
   }

@@ -24,7 +24,7 @@ namespace {
 
 /// The contract of every result: finite when ok or out_of_stroke, zero otherwise.
 void check_contract(const InverseResult<double>& ik) {
-  if (ik.status == Status::ok || ik.status == Status::out_of_stroke) {
+  if (has_pose(ik.status)) {
     CHECK(ik.rods.allFinite());
     CHECK(std::isfinite(ik.pose.alpha));
     CHECK(std::isfinite(ik.pose.z));
@@ -91,16 +91,18 @@ TEST_CASE("Points on the stroke limits are inside, the origin and the y axis are
 TEST_CASE("alpha and beta near +-90 degrees", "[edge][angles]") {
   const CircularDesign d;
   const Geometry<double> g = make_geometry(d);
-  SECTION("beta = 90 deg exactly (Q on the x axis): the inverse kinematics solves it; the forward "
-          "kinematics sits on the edge of its branch") {
+  SECTION("beta = 90 deg exactly (Q on the x axis, the platform in the base plane): the edge of the branch, "
+          "refused by both kinematics") {
     const auto ik = inverse_kinematics(g, Eigen::Vector3d(700, 0, 0));
-    CHECK(ik.status == Status::out_of_stroke);
-    CHECK(ik.pose.beta == Approx(std::acos(0.0)));
+    CHECK(ik.status == Status::behind_base);
     check_contract(ik);
-    const auto fk = forward_kinematics(g, ik.rods, ik.pose);
+    // The lengths of that pose (beta = 90 deg, z = 700): the forward kinematics sits on the edge
+    // of its branch (|beta| < 90 deg) and does not take it either.
+    const Pose<double> edge{0.0, std::acos(0.0), 700.0};
+    const auto fk = forward_kinematics(g, rod_lengths(g, edge), edge);
     CHECK((fk.status == Status::not_converged || fk.status == Status::out_of_stroke));
     check_contract(fk);
-    check_contract(sensitivity_autodiff(d, ik.pose, ik.rods));
+    check_contract(sensitivity_autodiff(d, edge, rod_lengths(g, edge)));
   }
   SECTION("89.9 deg in alpha and in beta: solved both ways, finite sensitivities") {
     for (const Pose<double>& p : {Pose<double>{1.569, 0.0, 685.0}, Pose<double>{0.0, 1.569, 685.0}}) {
@@ -213,7 +215,7 @@ TEST_CASE("Garbage in: statuses, never NaN or infinity out", "[edge][property]")
   check_contract(ik);
   const Eigen::Vector3d rods(pick(700), pick(700), pick(700));
   check_contract(forward_kinematics(g, rods));
-  if (ik.status == Status::ok || ik.status == Status::out_of_stroke) {
+  if (has_pose(ik.status)) {
     check_contract(forward_kinematics(g, ik.rods, ik.pose));
     check_contract(sensitivity_autodiff(d, ik.pose, ik.rods));
     check_contract(sensitivity_paper(d, ik.pose, ik.rods));

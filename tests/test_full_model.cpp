@@ -24,7 +24,7 @@ Eigen::Vector3d perturbed_point(const Geometry<double>& g, const Eigen::Vector3d
                                 const ParameterVector<double>& theta) {
   const ForwardResult<double> fk =
       forward_kinematics(perturbed_geometry(g, theta), actual_rod_lengths<double>(rods, theta), start);
-  REQUIRE((fk.status == Status::ok || fk.status == Status::out_of_stroke));
+  REQUIRE((has_pose(fk.status)));
   return fk.point;
 }
 

@@ -199,7 +199,7 @@ TEST_CASE("inverse_kinematics_lengths is inverse_kinematics without the angles, 
       CHECK(lengths.commanded[i] == full.commanded[i]);
       CHECK(lengths.in_stroke[i] == full.in_stroke[i]);
     }
-    (full.status == Status::ok || full.status == Status::out_of_stroke ? with_pose : without) += 1;
+    (has_pose(full.status) ? with_pose : without) += 1;
   }
   CHECK(with_pose > 1000);
   CHECK(without > 20);

@@ -363,7 +363,7 @@ TEST_CASE("Monte Carlo leaves out the machines that find no pose, while they are
       TrialRng rng(o.seed, static_cast<std::uint64_t>(t));
       const Geometry<double> g = perturbed_geometry(model.geometry, ParameterVector<double>(D * sampler.draw_inputs(rng)));
       const ForwardResult<double> fk = forward_kinematics(g, joint_lengths_of_commanded(g, ik.commanded), ik.pose);
-      if (fk.status == Status::ok || fk.status == Status::out_of_stroke)
+      if (has_pose(fk.status))
         sum += fk.point;
       else
         failed.push_back(t);

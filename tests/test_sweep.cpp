@@ -24,7 +24,7 @@ namespace {
 std::array<double, kSweepFunctionCount> functions_at(const CircularDesign& d, const Eigen::Matrix<double, 5, 5>& U_x,
                                                      const Eigen::Vector3d& Q) {
   const InverseResult<double> ik = inverse_kinematics(make_geometry(d), Q);
-  REQUIRE((ik.status == Status::ok || ik.status == Status::out_of_stroke));
+  REQUIRE((has_pose(ik.status)));
   const Sensitivity s = sensitivity_autodiff(d, ik.pose, ik.rods);
   REQUIRE(s.status == Status::ok);
   const auto& A = s.J_Q_x;

@@ -261,7 +261,7 @@ TRICEPT_INLINE Status detail::model_uncertainty_scalar(const ErrorModel& model, 
     const InverseResult<double> ik = inverse_kinematics(model.geometry, Eigen::Vector3d(P.x[k], P.y[k], P.z[k]));
     Status status = ik.status;
     FullSensitivity s;
-    const bool posed = status == Status::ok || status == Status::out_of_stroke;
+    const bool posed = has_pose(status);
     if (posed) {
       s = full_sensitivity(model.geometry, ik.trig, ik.pose.z, ik.rods);
       if (s.status != Status::ok) status = s.status;

@@ -21,7 +21,7 @@ UncertaintyBudget budget_at(const Config& config, const Eigen::Vector3d& Q, cons
   const InverseResult<double> ik = inverse_kinematics(config.model.geometry, Q);
   if (ik.status == Status::out_of_stroke)
     throw KinematicsError(where + ": rod out of stroke: " + out_of_stroke_rods(ik.rods, ik.in_stroke));
-  require_status(ik.status, where);
+  require_status(ik.status, where, false, &ik.joint);
   const ModelSensitivity A = model_sensitivity(config, ik.trig, ik.pose.z, ik.rods, where);
   const UncertaintyBudget b = uncertainty_budget(A.A, config.model.U_x);
   require_finite(b.share, "budget share");

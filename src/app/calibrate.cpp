@@ -87,7 +87,7 @@ struct PointUncertainty {
 
 PointUncertainty uncertainty_at(const Config& config, const Eigen::Vector3d& Q, const std::string& where) {
   const InverseResult<double> ik = inverse_kinematics(config.model.geometry, Q);
-  if (ik.status != Status::ok && ik.status != Status::out_of_stroke)
+  if (!has_pose(ik.status))
     throw KinematicsError(where + ": no inverse kinematics (" + std::string(to_string(ik.status)) + ")");
   const ModelSensitivity s = model_sensitivity(config, ik.trig, ik.pose.z, ik.rods, where);
   PointUncertainty out;
@@ -115,7 +115,7 @@ RegisteredAccuracy registered_accuracy(const Config& config, const Cube& cube, c
   for (int i = 0; i < N; ++i) {
     const Eigen::Vector3d& Q = points[static_cast<std::size_t>(i)];
     const InverseResult<double> ik = inverse_kinematics(config.model.geometry, Q);
-    if (ik.status != Status::ok && ik.status != Status::out_of_stroke)
+    if (!has_pose(ik.status))
       throw KinematicsError(where + format(": no inverse kinematics at (%g, %g, %g) mm (%s)", Q[0], Q[1], Q[2], std::string(to_string(ik.status)).c_str()));
     J.middleRows(3 * i, 3) = model_sensitivity(config, ik.trig, ik.pose.z, ik.rods, where).A;
   }
@@ -153,7 +153,7 @@ double check_points_unit(const Config& config, const std::vector<ToolPointMeasur
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
   for (const ToolPointMeasurement& m : ms) {
     const ForwardResult<double> fk = forward_kinematics_commanded(config.model.geometry, m.commanded);
-    if (fk.status != Status::ok && fk.status != Status::out_of_stroke) continue;  // calibrate names it
+    if (!has_pose(fk.status)) continue;  // calibrate names it
     nominal.push_back(fk.point);
     measured.push_back(m.point);
     offset += m.point - fk.point;

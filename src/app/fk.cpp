@@ -34,7 +34,7 @@ Result fk(const Config& config, const FkOptions& o) {
                                            config.model.geometry.stroke_max) + out_of_stroke_rods(joint_lengths, in) +
                             "; and no pose (" + std::string(to_string(fk.status)) + ")");
   }
-  require_status(fk.status, where);
+  require_status(fk.status, where, false, &fk.joint);
   require_finite(fk.point, "end point");
 
   if (o.json) {

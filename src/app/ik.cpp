@@ -6,6 +6,7 @@
 #include "app/options.hpp"
 #include "io/output.hpp"
 #include "tricept/kinematics/inverse.hpp"
+#include "tricept/kinematics/joints.hpp"
 
 namespace tricept::app {
 
@@ -32,6 +33,19 @@ Result ik(const Config& config, const IkOptions& o) {
     if (calibrated) j["commanded"] = to_json_vector(ik.commanded);
     j["in_stroke"] = {ik.in_stroke[0], ik.in_stroke[1], ik.in_stroke[2]};
     j["stroke"] = {config.model.geometry.stroke_min, config.model.geometry.stroke_max};
+    if (g.joint_limits.any()) {
+      const std::array<double, 3> t = largest_tilts(joint_cosines(g, ik.trig, ik.pose.z, ik.rods));
+      const double deg = 180.0 / std::numbers::pi;
+      nlohmann::ordered_json tilt, limit;
+      const char* kinds[3] = {"base", "platform", "central"};
+      for (int k = 0; k < 3; ++k) {
+        tilt[kinds[k]] = t[static_cast<std::size_t>(k)] * deg;
+        if (g.joint_limits.cos_max_tilt[static_cast<std::size_t>(k)] > -2.0) limit[kinds[k]] = g.joint_limits.max_tilt[static_cast<std::size_t>(k)] * deg;
+      }
+      j["joint_tilts_deg"] = tilt;
+      j["joint_limits_deg"] = limit;
+      if (ik.joint.joint != Joint::none) j["joint_limit"] = joint_limit_message(ik.joint);
+    }
     result.document = j;
   } else {
     const double deg = 180.0 / std::numbers::pi;
@@ -45,12 +59,27 @@ Result ik(const Config& config, const IkOptions& o) {
     for (int i = 0; i < 3; ++i)
       s += format("%-5s %16.9f%s  %s\n", names[i], ik.rods[i], calibrated ? format(" %16.9f", ik.commanded[i]).c_str() : "",
                   ik.in_stroke[i] ? "in stroke" : "OUT OF STROKE");
+    if (g.joint_limits.any()) {
+      const std::array<double, 3> t = largest_tilts(joint_cosines(g, ik.trig, ik.pose.z, ik.rods));
+      const auto lim = [&](int k) {
+        return g.joint_limits.cos_max_tilt[static_cast<std::size_t>(k)] > -2.0
+                   ? format("%g deg", g.joint_limits.max_tilt[static_cast<std::size_t>(k)] * deg)
+                   : std::string("open");
+      };
+      s += format("largest joint tilts: base %.3f deg (limit %s), platform %.3f deg (limit %s), central %.3f deg (limit %s)\n",
+                  t[0] * deg, lim(0).c_str(), t[1] * deg, lim(1).c_str(), t[2] * deg, lim(2).c_str());
+    }
     result.text += (s);
   }
   if (ik.status == Status::out_of_stroke) {
     const std::string which = out_of_stroke_rods(ik.rods, ik.in_stroke);
     result.warnings.push_back(format("%s: rod out of stroke [%g, %g] mm: %s", where.c_str(),
                  config.model.geometry.stroke_min, config.model.geometry.stroke_max, which.c_str()));
+    if (ik.joint.joint != Joint::none) result.warnings.push_back(where + ": " + joint_limit_message(ik.joint));
+    return finish(result, kExitKinematics);
+  }
+  if (ik.status == Status::joint_limit) {
+    result.warnings.push_back(where + ": " + joint_limit_message(ik.joint));
     return finish(result, kExitKinematics);
   }
   return finish(result, kExitOk);

@@ -27,7 +27,7 @@ PointRun run_point(const Config& config, const std::string& name, const Eigen::V
   const InverseResult<double> ik = inverse_kinematics(config.model.geometry, Q);
   if (ik.status == Status::out_of_stroke)
     throw KinematicsError(where + ": rod out of stroke: " + out_of_stroke_rods(ik.rods, ik.in_stroke));
-  require_status(ik.status, where);
+  require_status(ik.status, where, false, &ik.joint);
   p.U_y = model_sensitivity(config, ik.trig, ik.pose.z, ik.rods, where).U_y;
   MonteCarloOptions drawn = options;
   drawn.distributions = config.distributions;

@@ -101,10 +101,10 @@ Validation validate_calibration(const Config& calibrated, const std::vector<Tool
     if (temperatures && thermal) theta = thermal->direction * (m.temperature_deviation_K - reference_temperature);
     const Geometry<double> g = perturbed_geometry(calibrated.model.geometry, theta);
     const ForwardResult<double> fk = forward_kinematics_commanded(g, m.commanded);
-    if (fk.status != Status::ok && fk.status != Status::out_of_stroke)
+    if (!has_pose(fk.status))
       throw KinematicsError(where + ": no forward solution on the calibrated machine (" + std::string(to_string(fk.status)) + ")");
     const InverseResult<double> ik = inverse_kinematics(model.model.geometry, fk.point);
-    if (ik.status != Status::ok && ik.status != Status::out_of_stroke)
+    if (!has_pose(ik.status))
       throw KinematicsError(where + ": no inverse kinematics at the predicted point (" + std::string(to_string(ik.status)) + ")");
     const ModelSensitivity s = model_sensitivity(model, ik.trig, ik.pose.z, ik.rods, where);
     // The measured point and its covariance in the machine frame.

@@ -63,7 +63,7 @@ struct Summary {
   /// Counts point `p` with its status, sqrt(lambda_max) [mm] and whether it is over the tolerance.
   void add(const PathPoint& p, Status st, double largest, bool over_tol) {
     ++points;
-    const bool has = st == Status::ok || st == Status::out_of_stroke;
+    const bool has = has_pose(st);
     if (st == Status::out_of_stroke) ++out_of_stroke;
     if (st == Status::unreachable) ++unreachable;
     if (st == Status::singular) ++singular;
@@ -117,7 +117,7 @@ struct Summary {
 /// column `over`, the summary's count and stretch).
 bool over_tolerance_at(const UncertaintyBatch& result, std::size_t i, double k, double tol_mm) {
   const Status st = result.status[i];
-  return (st == Status::ok || st == Status::out_of_stroke) && tol_mm > 0.0 && k * result.largest[i] > tol_mm;
+  return (has_pose(st)) && tol_mm > 0.0 && k * result.largest[i] > tol_mm;
 }
 
 /// `--by-line`: the points of one program line, folded as they stream (lines come in order).
@@ -128,7 +128,7 @@ struct LineRow {
 
   void add(const PathPoint& p, Status st, double largest, bool over_tol) {
     ++points;
-    const bool has = st == Status::ok || st == Status::out_of_stroke;
+    const bool has = has_pose(st);
     with_result += has;
     out_of_stroke += st == Status::out_of_stroke;
     no_pose += !has;

@@ -29,7 +29,7 @@ Result point(const Config& config, const PointOptions& o) {
     throw KinematicsError(where + format(": rod out of stroke [%g, %g] mm: ", config.model.geometry.stroke_min,
                                          config.model.geometry.stroke_max) + which);
   }
-  require_status(ik.status, where);
+  require_status(ik.status, where, false, &ik.joint);
   const ModelSensitivity A = model_sensitivity(config, ik.trig, ik.pose.z, ik.rods, where);
   const Eigen::Matrix3d& U_y = A.U_y;
   const Eigen::Vector3d u = standard_uncertainties(U_y);

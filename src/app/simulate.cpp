@@ -69,7 +69,7 @@ std::string iso9283_cycles(const Config& nominal, const Config& truth, const Sim
       const Geometry<double> g = perturbed_geometry(g_true, theta);
       const ForwardResult<double> fk =
           forward_kinematics(g, joint_lengths_of_commanded(g, commanded[static_cast<std::size_t>(k)]), start[static_cast<std::size_t>(k)]);
-      if (fk.status != Status::ok && fk.status != Status::out_of_stroke)
+      if (!has_pose(fk.status))
         throw KinematicsError(format("simulate --iso9283: the true machine has no pose at P%d, cycle %d (%s)", k + 1, j + 1,
                                      std::string(to_string(fk.status)).c_str()));
       Eigen::Vector3d x = fk.point + o.noise * rng.normal3();

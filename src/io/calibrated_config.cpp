@@ -63,6 +63,13 @@ std::string calibrated_config_yaml(const Config& nominal, const CalibrationResul
   os << "  central_joint: " << vec(g.central_joint) << "   # c in the fixed frame [mm]\n";
   os << "  rod_offset: " << vec(g.rod_offset) << "   # o_i: joint-to-joint = (1 + s_i) commanded + o_i [mm]\n";
   os << "  rod_scale: " << vec(g.rod_scale) << "   # s_i [mm/mm]\n";
+  const JointLimits& jl = nominal.model.geometry.joint_limits;
+  if (jl.any()) {
+    os << "  joint_limits:               # the nominal config's largest tilts [deg]\n";
+    const char* kinds[3] = {"base", "platform", "central"};
+    for (std::size_t k = 0; k < 3; ++k)
+      if (jl.cos_max_tilt[k] > -2.0) os << "    " << kinds[k] << ": " << format("%.15g", jl.max_tilt[k] * 180.0 / 3.14159265358979323846) << "\n";
+  }
   // The calibrated machine's U_x: the identified deviations and those left out that have prior
   // uncertainty, jointly (the consider analysis of `CalibrationResult::machine_covariance`); a
   // result without it (a library caller's own) falls back to the fit's covariance alone.

@@ -1,5 +1,6 @@
 #include "io/config.hpp"
 #include "io/yaml_checks.hpp"
+#include "io/output.hpp"
 
 #include <cerrno>
 #include <charconv>
@@ -104,7 +105,9 @@ void read_paper_inputs(const Reader& in, const YAML::Node& inputs, const std::op
     }
   }
   if (circular) {
+    const JointLimits limits = c.model.geometry.joint_limits;  // the design has none
     c.model = paper_error_model(*circular, c.U_x);
+    c.model.geometry.joint_limits = limits;
   } else {
     // The same five inputs on joints given by coordinates: R and r move them radially.
     const Geometry<double> g = c.model.geometry;
@@ -302,7 +305,7 @@ Config parse_config(std::string_view text, const std::string& source) {
     const YAML::Node m = in.child(root, "", "machine", true);
     in.require_map(m, "machine");
     in.only_keys(m, "machine.", {"base_radius", "platform_radius", "rod_length", "tool", "joint_angles", "base_joints",
-                                 "platform_joints", "central_joint", "rod_offset", "rod_scale"});
+                                 "platform_joints", "central_joint", "rod_offset", "rod_scale", "joint_limits"});
     const bool joints_given = m["base_joints"].IsDefined() || m["platform_joints"].IsDefined();
     const bool circular = !joints_given;
     CircularDesign design;
@@ -368,6 +371,27 @@ Config parse_config(std::string_view text, const std::string& source) {
       }
       geometry.stroke_min = s[0];
       geometry.stroke_max = s[1];
+    }
+    // The joints' largest tilts [deg] (open where not given: the strokes alone bound the workspace).
+    if (const YAML::Node jl = in.child(m, "machine.", "joint_limits", false); jl.IsDefined()) {
+      in.require_map(jl, "machine.joint_limits");
+      in.only_keys(jl, "machine.joint_limits.", {"base", "platform", "central"});
+      std::array<double, 3> rad{};
+      const char* kinds[3] = {"base", "platform", "central"};
+      bool any = false;
+      for (int k = 0; k < 3; ++k) {
+        rad[static_cast<std::size_t>(k)] = std::numeric_limits<double>::infinity();
+        const std::string key = std::string("machine.joint_limits.") + kinds[k];
+        if (const YAML::Node v = jl[kinds[k]]; v.IsDefined()) {
+          const double deg = in.number(v, key);
+          if (!(deg > 0.0 && deg <= 180.0))
+            in.fail(v, key, format("the largest tilt %g is in degrees, above 0 and at most 180", deg));
+          rad[static_cast<std::size_t>(k)] = deg * std::numbers::pi / 180.0;
+          any = true;
+        }
+      }
+      if (!any) in.fail(jl, "machine.joint_limits", "give at least one of base, platform, central [deg]");
+      geometry.joint_limits = JointLimits::of(rad[0], rad[1], rad[2]);
     }
     c.model.geometry = geometry;
 

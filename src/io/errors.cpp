@@ -16,12 +16,29 @@ std::string status_message(Status status) {
     case Status::not_converged: return "no forward solution (Newton's iteration did not converge on the working branch)";
     case Status::invalid_input: return "invalid input";
     case Status::cancelled: return "cancelled";
+    case Status::behind_base:
+      return "unreachable: the only pose that reaches it has the platform flipped through the base "
+             "(the central rod pointing away from the workspace, |alpha| or |beta| of 90 deg or more)";
+    case Status::joint_limit: return "a joint tilts beyond its limit (machine.joint_limits)";
   }
   return "unknown status";
 }
 
-void require_status(Status status, const std::string& what, bool allow_out_of_stroke) {
-  if (status == Status::ok || (allow_out_of_stroke && status == Status::out_of_stroke)) return;
+std::string joint_limit_message(const JointLimitHit& hit) {
+  const double deg = 180.0 / 3.14159265358979323846;
+  static const char* rods[3] = {"A", "B", "C"};
+  std::string joint = hit.joint == Joint::central ? std::string("the central joint")
+                                                  : format("%s joint %s%s", to_string(hit.joint),
+                                                           rods[hit.rod < 0 || hit.rod > 2 ? 0 : hit.rod],
+                                                           hit.joint == Joint::platform ? "'" : "");
+  return format("%s tilts %.3f deg, beyond its limit of %.3f deg (machine.joint_limits.%s)", joint.c_str(), hit.tilt * deg,
+                hit.limit * deg, to_string(hit.joint));
+}
+
+void require_status(Status status, const std::string& what, bool allow_out_of_stroke, const JointLimitHit* joint) {
+  if (status == Status::ok || (allow_out_of_stroke && has_pose(status))) return;
+  if (status == Status::joint_limit && joint != nullptr && joint->joint != Joint::none)
+    throw KinematicsError(what + ": " + joint_limit_message(*joint));
   throw KinematicsError(what + ": " + status_message(status));
 }
 

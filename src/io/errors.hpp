@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include "tricept/kinematics/joints.hpp"
 #include "tricept/kinematics/status.hpp"
 
 namespace tricept::app {
@@ -46,9 +47,15 @@ struct KinematicsError : std::runtime_error {
 /// What a failed status means, in words ("unreachable (no pose of the platform reaches it)").
 std::string status_message(Status status);
 
-/// Throws KinematicsError "what: <status_message>", unless `status` is ok (or out_of_stroke
-/// when `allow_out_of_stroke`).
-void require_status(Status status, const std::string& what, bool allow_out_of_stroke = false);
+/// A joint beyond its limit, in words: "base joint B tilts 37.210 deg, beyond its limit of
+/// 35.000 deg (machine.joint_limits.base)".
+std::string joint_limit_message(const JointLimitHit& hit);
+
+/// Throws KinematicsError "what: <status_message>", unless `status` is ok (or has a pose,
+/// out_of_stroke or joint_limit, when `allow_out_of_stroke`: the caller then says which).
+/// `joint`, when given, names the joint of a `joint_limit` status.
+void require_status(Status status, const std::string& what, bool allow_out_of_stroke = false,
+                    const JointLimitHit* joint = nullptr);
 
 /// Throws std::runtime_error when any value is not finite (a guard: the library reports
 /// failures as statuses, so this means a bug, never a silent NaN on the output).

@@ -81,8 +81,10 @@ int kinematicsInverse(const EmcPose* world, double* joints, const KINEMATICS_INV
                       KINEMATICS_FORWARD_FLAGS* /*fflags*/) {
   const Eigen::Vector3d Q(world->tran.x, world->tran.y, world->tran.z);
   const tricept::InverseResult<double> ik = tricept::inverse_kinematics(machine, Q);
-  const bool posed = ik.status == tricept::Status::ok || ik.status == tricept::Status::out_of_stroke;
-  note(ik.status, !posed);
+  // A pose beyond a joint limit (machine.joint_limits) is refused, also when a rod is out of its
+  // stroke as well (LinuxCNC's own joint limits guard the strokes, nothing of its guards the tilts).
+  const bool posed = tricept::has_pose(ik.status) && ik.joint.joint == tricept::Joint::none;
+  note(ik.joint.joint != tricept::Joint::none ? tricept::Status::joint_limit : ik.status, !posed);
   if (!posed) return -1;
   for (int i = 0; i < tricept::kRodCount; ++i) joints[i] = ik.commanded[i];
   return 0;
@@ -98,10 +100,11 @@ int kinematicsForward(const double* joints, EmcPose* world, const KINEMATICS_FOR
   const Eigen::Vector3d previous(world->tran.x, world->tran.y, world->tran.z);
   const tricept::InverseResult<double> start = tricept::inverse_kinematics(machine, previous);
   tricept::ForwardResult<double> fk;
-  if (start.status == Status::ok || start.status == Status::out_of_stroke)
+  // Where the machine is, also beyond a joint limit (the inverse kinematics refuses moves there).
+  if (tricept::has_pose(start.status))
     fk = tricept::forward_kinematics(machine, lengths, start.pose);
-  if (fk.status != Status::ok && fk.status != Status::out_of_stroke) fk = tricept::forward_kinematics(machine, lengths);
-  const bool posed = fk.status == Status::ok || fk.status == Status::out_of_stroke;
+  if (!tricept::has_pose(fk.status)) fk = tricept::forward_kinematics(machine, lengths);
+  const bool posed = tricept::has_pose(fk.status);
   if (pins) *pins->fk_iterations = static_cast<rtapi_u32>(fk.iterations);
   note(fk.status, !posed);
   if (!posed) return -1;

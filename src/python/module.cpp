@@ -269,7 +269,6 @@ py::array_t<double> new_array(const std::vector<py::ssize_t>& shape) { return ne
 /// A status array's element type: the value of tricept::Status.
 using StatusCode = std::int8_t;
 
-bool has_pose(Status s) { return s == Status::ok || s == Status::out_of_stroke; }
 
 /// A pose as alpha, beta, z at `out`, or zeros when there is none.
 void put_pose(double* out, bool posed, const Pose<double>& pose) {
@@ -589,7 +588,7 @@ PYBIND11_MODULE(_tricept, m) {
   static py::exception<app::KinematicsError> kinematics_error(m, "KinematicsError", PyExc_RuntimeError);
   g_kinematics_error = kinematics_error.ptr();
   py::list statuses;
-  for (int s = 0; s <= static_cast<int>(Status::cancelled); ++s) statuses.append(std::string(to_string(static_cast<Status>(s))));
+  for (int s = 0; s <= static_cast<int>(Status::joint_limit); ++s) statuses.append(std::string(to_string(static_cast<Status>(s))));
   m.attr("status_names") = statuses;
 
   py::class_<Machine>(m, "Machine")

@@ -68,7 +68,7 @@ std::string machine_drawing(const Geometry<double>& g, const Cube* cube) {
   // The pose at the cube's centre (or straight down the central rod at mid-stroke).
   Eigen::Vector3d Q = cube ? cube->center : Eigen::Vector3d(0, 0, 0.5 * (g.stroke_min + g.stroke_max));
   const InverseResult<double> ik = inverse_kinematics(g, Q);
-  const bool posed = ik.status == Status::ok || ik.status == Status::out_of_stroke;
+  const bool posed = has_pose(ik.status);
   const Eigen::Matrix3d R = rotation_fixed_platform(trig_of(ik.pose));
   std::array<Eigen::Vector3d, 3> platform;
   for (int i = 0; i < 3; ++i) {

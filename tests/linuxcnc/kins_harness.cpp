@@ -166,7 +166,7 @@ int main(int argc, char** argv) {
   double worst_forward = 0.0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const tricept::InverseResult<double> ref = tricept::inverse_kinematics(g, points[i]);
-    const bool posed = ref.status == tricept::Status::ok || ref.status == tricept::Status::out_of_stroke;
+    const bool posed = has_pose(ref.status);
     check(posed && rc_inverse[i] == 0, "inverse at point " + std::to_string(i));
     for (int k = 0; k < 3; ++k)
       check(joints[3 * i + k] == ref.commanded[k], "joint " + std::to_string(k) + " at point " + std::to_string(i) +

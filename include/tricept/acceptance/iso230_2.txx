@@ -93,7 +93,7 @@ TRICEPT_INLINE Iso230Prediction iso230_2_predict(const ErrorModel& fixed, const 
   const double c4 = c4_of(n);
   for (int i = 0; i < m; ++i) {
     const InverseResult<double> ik = inverse_kinematics(nominal, points[static_cast<std::size_t>(i)]);
-    if (ik.status != Status::ok && ik.status != Status::out_of_stroke) {
+    if (!has_pose(ik.status)) {
       out.status = ik.status;
       return out;
     }
@@ -133,7 +133,7 @@ TRICEPT_INLINE Iso230Prediction iso230_2_predict(const ErrorModel& fixed, const 
       const Geometry<double> g = perturbed_geometry(nominal, theta);
       const ForwardResult<double> fk =
           forward_kinematics(g, joint_lengths_of_commanded(g, commanded[static_cast<std::size_t>(i)]), start[static_cast<std::size_t>(i)]);
-      if (fk.status != Status::ok && fk.status != Status::out_of_stroke) return false;
+      if (!has_pose(fk.status)) return false;
       deviation = e.dot(fk.point - points[static_cast<std::size_t>(i)]);
       return true;
     };

@@ -115,7 +115,7 @@ TRICEPT_INLINE Iso9283Prediction iso9283_predict(const ErrorModel& fixed, const 
   // The commanded lengths of each pose, and the linear values there.
   for (int k = 0; k < kIsoPoses; ++k) {
     const InverseResult<double> ik = inverse_kinematics(nominal, P[static_cast<std::size_t>(k)]);
-    if (ik.status != Status::ok && ik.status != Status::out_of_stroke) {
+    if (!has_pose(ik.status)) {
       out.status = ik.status;
       return out;
     }
@@ -158,7 +158,7 @@ TRICEPT_INLINE Iso9283Prediction iso9283_predict(const ErrorModel& fixed, const 
         const Geometry<double> g = perturbed_geometry(nominal, theta);
         const ForwardResult<double> fk = forward_kinematics(g, joint_lengths_of_commanded(g, out.commanded_lengths[static_cast<std::size_t>(k)]),
                                                             start[static_cast<std::size_t>(k)]);
-        if (fk.status != Status::ok && fk.status != Status::out_of_stroke) {
+        if (!has_pose(fk.status)) {
           failed[static_cast<std::size_t>(m)] = 1;
           return;
         }

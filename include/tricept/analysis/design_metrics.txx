@@ -113,7 +113,7 @@ TRICEPT_INLINE DesignMetrics design_metrics(const DesignModel& m, const DesignMe
   detail::design_uncertainty(m, s, n);
   for (k = 0; k < n; ++k) {
     const Status st = s.out.status[k];
-    if (st != Status::ok && st != Status::out_of_stroke) {
+    if (!has_pose(st)) {
       out.status = st;
       out.accuracy_seconds = seconds(t1);
       return out;
@@ -134,7 +134,7 @@ TRICEPT_INLINE DesignMetrics design_metrics(const DesignModel& m, const DesignMe
       one.z[0] = Q[2];
       detail::design_uncertainty(m, one, 1);
       const Status st = one.out.status[0];
-      if (st != Status::ok && st != Status::out_of_stroke) {
+      if (!has_pose(st)) {
         failure = st;
         return std::numeric_limits<double>::infinity();
       }

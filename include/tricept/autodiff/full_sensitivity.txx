@@ -27,7 +27,7 @@ TRICEPT_INLINE FullSensitivity full_sensitivity(const Geometry<double>& nominal,
 
 TRICEPT_INLINE FullSensitivity full_sensitivity_at_point(const Geometry<double>& nominal, const Eigen::Vector3d& Q) noexcept {
   const InverseResult<double> ik = inverse_kinematics(nominal, Q);
-  if (ik.status != Status::ok && ik.status != Status::out_of_stroke) {
+  if (!has_pose(ik.status)) {
     FullSensitivity out;
     out.status = ik.status;
     return out;

@@ -49,7 +49,7 @@ TRICEPT_INLINE Sensitivity sensitivity_autodiff(const CircularDesign& design, co
 
 TRICEPT_INLINE Sensitivity sensitivity_at_point(const CircularDesign& design, const Eigen::Vector3d& Q) noexcept {
   const InverseResult<double> ik = inverse_kinematics(make_geometry(design), Q);
-  if (ik.status != Status::ok && ik.status != Status::out_of_stroke) {
+  if (!has_pose(ik.status)) {
     Sensitivity out;
     out.status = ik.status;
     return out;

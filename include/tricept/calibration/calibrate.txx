@@ -32,7 +32,7 @@ TRICEPT_INLINE PredictedPoint predict_tool_point(const Geometry<double>& nominal
   const Geometry<double> g = perturbed_geometry(nominal, theta);
   const Eigen::Vector3d L = joint_lengths_of_commanded(g, commanded);
   const ForwardResult<double> fk = forward_kinematics(g, L, start);
-  if (fk.status != Status::ok && fk.status != Status::out_of_stroke) {
+  if (!has_pose(fk.status)) {
     out.status = fk.status;
     return out;
   }
@@ -450,7 +450,7 @@ TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
     if (cancelled()) return fail(CalibrationStatus::cancelled, "cancelled");
     const ToolPointMeasurement& m = measurements[k];
     const ForwardResult<double> fk = forward_kinematics(nominal, joint_lengths_of_commanded(nominal, m.commanded));
-    if (fk.status != Status::ok && fk.status != Status::out_of_stroke)
+    if (!has_pose(fk.status))
       return fail(CalibrationStatus::no_forward_solution,
                   detail::measurement_label(m, k) + ": the commanded lengths have no forward solution on the nominal machine (" +
                       std::string(to_string(fk.status)) + ")");

@@ -110,7 +110,7 @@ TRICEPT_INLINE PlanResult plan_measurements(const Geometry<double>& nominal, con
   for (int c = 0; c < M; ++c) {
     const ForwardResult<double> fk = forward_kinematics_commanded(nominal, candidates[static_cast<std::size_t>(c)]);
     PredictedPoint p;
-    if (fk.status == Status::ok || fk.status == Status::out_of_stroke)
+    if (has_pose(fk.status))
       p = predict_tool_point(nominal, zero, candidates[static_cast<std::size_t>(c)], fk.pose);
     if (p.status != Status::ok) {
       out.message = "candidate " + std::to_string(c + 1) + ": no forward solution or a singular pose";
@@ -135,7 +135,7 @@ TRICEPT_INLINE PlanResult plan_measurements(const Geometry<double>& nominal, con
   if (o.criterion == PlanCriterion::G) {
     for (const Eigen::Vector3d& Q : o.grid) {
       const InverseResult<double> ik = inverse_kinematics(nominal, Q);
-      if (ik.status != Status::ok && ik.status != Status::out_of_stroke) continue;
+      if (!has_pose(ik.status)) continue;
       Eigen::Matrix<double, 3, kParameterCount> JQ;
       if (full_sensitivity_at_pose(nominal, ik.trig, ik.pose.z, ik.rods, JQ) != Status::ok) continue;
       Eigen::MatrixXd A(3, L);

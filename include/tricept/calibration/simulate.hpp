@@ -93,7 +93,7 @@ inline SimulationResult simulate_measurements(const Geometry<double>& nominal, c
   const bool instrument = options.frame == MeasurementFrame::instrument;
   for (std::size_t k = 0; k < commanded.size(); ++k) {
     const ForwardResult<double> fk_nominal = forward_kinematics_commanded(nominal, commanded[k]);
-    if (fk_nominal.status != Status::ok && fk_nominal.status != Status::out_of_stroke) {
+    if (!has_pose(fk_nominal.status)) {
       out.status = fk_nominal.status;
       out.message = "pose " + std::to_string(k + 1) + ": no forward solution on the nominal machine";
       return out;
@@ -101,7 +101,7 @@ inline SimulationResult simulate_measurements(const Geometry<double>& nominal, c
     const double dT = options.temperature_deviation_K.empty() ? 0.0 : options.temperature_deviation_K[k];
     const Geometry<double> at_T = dT == 0.0 ? truth : perturbed_geometry(truth, ParameterVector<double>(dT * options.thermal_direction));
     const ForwardResult<double> fk = forward_kinematics(at_T, joint_lengths_of_commanded(at_T, commanded[k]), fk_nominal.pose);
-    if (fk.status != Status::ok && fk.status != Status::out_of_stroke) {
+    if (!has_pose(fk.status)) {
       out.status = fk.status;
       out.message = "pose " + std::to_string(k + 1) + ": no forward solution on the true machine";
       return out;

@@ -28,14 +28,14 @@ TRICEPT_INLINE CompensationResult compensate_point(const Geometry<double>& contr
     out.iterations = it;
     const Eigen::Matrix<J, 3, 1> Qc_j(seed<J>(Qc[0], 0), seed<J>(Qc[1], 1), seed<J>(Qc[2], 2));
     const InverseResult<J> ik = inverse_kinematics(controller_j, Qc_j);
-    if (ik.status != Status::ok && ik.status != Status::out_of_stroke) {
+    if (!has_pose(ik.status)) {
       out.status = ik.status;
       return out;
     }
     // The machine's FK of the commanded lengths, warm-started from the last iterate's pose.
     const Eigen::Matrix<J, 3, 1> lengths = joint_lengths_of_commanded(machine_j, ik.commanded);
     const ForwardResult<J> fk = have_start ? forward_kinematics(machine_j, lengths, start) : forward_kinematics(machine_j, lengths);
-    if (fk.status != Status::ok && fk.status != Status::out_of_stroke) {
+    if (!has_pose(fk.status)) {
       out.status = fk.status;
       return out;
     }

@@ -110,9 +110,12 @@ struct InverseLanes {
   B z = B(0.0), alpha = B(0.0), beta = B(0.0);
   Eigen::Matrix<B, 3, 1> rods, commanded;
   M invalid = M(false), unreachable = M(false), singular = M(false);  ///< the failures, by the scalar path's order
+  M behind = M(false);  ///< behind_base: the platform flipped through the base
   std::array<M, kRodCount> in_stroke{M(false), M(false), M(false)};
-  /// Lanes with a pose (`ok` or `out_of_stroke`).
-  M posed() const noexcept { return !(invalid || unreachable || singular); }
+  /// Lanes with a pose whose joints are all within the geometry's limits (true where open).
+  M within_joint_limits = M(true);
+  /// Lanes with a pose (`ok`, `out_of_stroke` or `joint_limit`).
+  M posed() const noexcept { return !(invalid || unreachable || singular || behind); }
 };
 
 /// The inverse kinematics of up to Batch::size points (lanes beyond `n` are padding): exactly the
@@ -135,6 +138,7 @@ InverseLanes<Arch> inverse_lanes(const Geometry<simd::Batch<Arch>>& geometry, bo
   const B tiny = B(1e-24) * sq.norm2;
   out.singular = !out.invalid && !out.unreachable && (!(sq.norm2 > B(0.0)) || !(sq.h2 > tiny) || !(sq.d2 > tiny));
   inverse_trig(q, Q, sq, out.trig, out.z);
+  out.behind = !out.invalid && !out.unreachable && !out.singular && !(out.trig.cos_alpha > B(0.0) && out.trig.cos_beta > B(0.0));
   if (angles) {
     out.alpha = xsimd::atan2(out.trig.sin_alpha, out.trig.cos_alpha);
     out.beta = xsimd::atan2(out.trig.sin_beta, out.trig.cos_beta);
@@ -146,6 +150,21 @@ InverseLanes<Arch> inverse_lanes(const Geometry<simd::Batch<Arch>>& geometry, bo
   out.commanded = calibrated ? commanded_of_joint_lengths(geometry, out.rods) : out.rods;
   for (int i = 0; i < kRodCount; ++i)
     out.in_stroke[i] = !(out.rods[i] < geometry.stroke_min) && !(out.rods[i] > geometry.stroke_max);
+  // The joints' tilts against their limits, by cosines (`joint_cosines`: u_i . e3 >= cos(limit) A_i
+  // and so on), only for a machine that states limits.
+  if (geometry.joint_limits.any()) {
+    const JointLimits& lim = geometry.joint_limits;
+    const Eigen::Matrix<B, 3, 3> R = rotation_fixed_platform(out.trig);
+    M within(true);
+    for (int i = 0; i < kRodCount; ++i) {
+      Eigen::Matrix<B, 3, 1> v = geometry.platform_joints[i];
+      v[2] += out.z;
+      const Eigen::Matrix<B, 3, 1> u = R * v + geometry.central_joint - geometry.base_joints[i];
+      within = within && !(u[2] < B(lim.cos_max_tilt[0]) * out.rods[i]) &&
+               !(u[0] * R(0, 2) + u[1] * R(1, 2) + u[2] * R(2, 2) < B(lim.cos_max_tilt[1]) * out.rods[i]);
+    }
+    out.within_joint_limits = within && !(R(2, 2) < B(lim.cos_max_tilt[2]));
+  }
   // A failed lane's results are zero (its trig the identity's), never the garbage it computed.
   const M posed = out.posed();
   const B zero(0.0), one(1.0);
@@ -171,14 +190,17 @@ simd::Batch<Arch> status_code(Status s) noexcept {
 }
 
 /// The status of each lane as the scalar path gives it, as a batch of codes: the failures in its
-/// order (invalid input, then unreachable, then singular), else ok or out_of_stroke. Chosen by
+/// order (invalid input, then unreachable, then singular, then behind the base), else ok,
+/// out_of_stroke or joint_limit. Chosen by
 /// selects, not by a branch a lane: a toolpath's lanes mix ok and out_of_stroke, and those
 /// branches were mispredicted (8 % of the batch IK's profile).
 template <class Arch>
 simd::Batch<Arch> lane_status_codes(const InverseLanes<Arch>& lanes) noexcept {
   using B = simd::Batch<Arch>;
-  B c = xsimd::select(lanes.in_stroke[0] && lanes.in_stroke[1] && lanes.in_stroke[2], status_code<Arch>(Status::ok),
+  B c = xsimd::select(lanes.in_stroke[0] && lanes.in_stroke[1] && lanes.in_stroke[2],
+                      xsimd::select(lanes.within_joint_limits, status_code<Arch>(Status::ok), status_code<Arch>(Status::joint_limit)),
                       status_code<Arch>(Status::out_of_stroke));
+  c = xsimd::select(lanes.behind, status_code<Arch>(Status::behind_base), c);
   c = xsimd::select(lanes.singular, status_code<Arch>(Status::singular), c);
   c = xsimd::select(lanes.unreachable, status_code<Arch>(Status::unreachable), c);
   return xsimd::select(lanes.invalid, status_code<Arch>(Status::invalid_input), c);

@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>  // 3x3 inverse
 
+#include "tricept/kinematics/joints.hpp"
 #include "tricept/kinematics/rods.hpp"
 #include "tricept/kinematics/status.hpp"
 #include "tricept/model/geometry.hpp"
@@ -43,6 +44,9 @@ struct ForwardResult {
   /// End point Q in the fixed frame [mm] (eq. 1).
   Eigen::Matrix<Scalar, 3, 1> point = Eigen::Matrix<Scalar, 3, 1>::Zero();
   std::array<bool, kRodCount> in_stroke{false, false, false};
+  /// The joint farthest beyond its limit, as `InverseResult::joint` (status `joint_limit` when
+  /// every rod is in its stroke).
+  JointLimitHit joint;
   int iterations = 0;
   /// Bound on the end point's move in the last Newton step [mm].
   double last_step_mm = 0.0;
@@ -152,7 +156,9 @@ ForwardResult<Scalar> forward_kinematics(const Geometry<Scalar>& geometry,
   if (!is_finite(out.point[0]) || !is_finite(out.point[1]) || !is_finite(out.point[2])) return ForwardResult<Scalar>{};
   out.in_stroke = rods_in_stroke(geometry, lengths);
   const bool all_in = out.in_stroke[0] && out.in_stroke[1] && out.in_stroke[2];
-  out.status = all_in ? Status::ok : Status::out_of_stroke;
+  if (geometry.joint_limits.any())
+    out.joint = joint_limit_hit(geometry.joint_limits, joint_cosines(geometry, trig_of(pose), pose.z, lengths));
+  out.status = !all_in ? Status::out_of_stroke : (out.joint.joint != Joint::none ? Status::joint_limit : Status::ok);
   return out;
 }
 

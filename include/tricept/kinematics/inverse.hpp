@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include "tricept/kinematics/joints.hpp"
 #include "tricept/kinematics/rods.hpp"
 #include "tricept/kinematics/status.hpp"
 #include "tricept/model/geometry.hpp"
@@ -16,7 +17,7 @@
 namespace tricept {
 
 /// Result of the inverse kinematics. `pose`, `trig`, `rods` and `in_stroke` are valid (finite)
-/// when `status` is `ok` or `out_of_stroke`, and zero otherwise.
+/// when `status` is `ok`, `out_of_stroke` or `joint_limit` (`has_pose`), and zero otherwise.
 template <class Scalar>
 struct InverseResult {
   Status status = Status::invalid_input;
@@ -28,6 +29,10 @@ struct InverseResult {
   /// `rods` unless the geometry has a rod calibration).
   Eigen::Matrix<Scalar, 3, 1> commanded = Eigen::Matrix<Scalar, 3, 1>::Zero();
   std::array<bool, kRodCount> in_stroke{false, false, false};
+  /// The joint farthest beyond its limit (`Joint::none` when all are within, or the geometry's
+  /// limits are open). Filled whenever there is a pose; the status is `joint_limit` only when
+  /// every rod is in its stroke (`out_of_stroke` first).
+  JointLimitHit joint;
 };
 
 /// The squares of the closed-form inverse kinematics, for Q measured from the central joint:
@@ -97,6 +102,13 @@ InverseResult<Scalar> inverse_kinematics_impl(const Geometry<Scalar>& geometry,
     return out;
   }
   inverse_trig(q, Q, sq, out.trig, out.pose.z);
+  // The platform flipped through the base (beta = 180 deg for a point below it): no Tricept
+  // takes that pose, and the closed form has no other on the workspace side.
+  if (!on_workspace_side(out.trig)) {
+    out = InverseResult<Scalar>{};
+    out.status = Status::behind_base;
+    return out;
+  }
   if constexpr (Angles) {
     out.pose.alpha = atan2(out.trig.sin_alpha, out.trig.cos_alpha);
     out.pose.beta = atan2(out.trig.sin_beta, out.trig.cos_beta);
@@ -113,7 +125,9 @@ InverseResult<Scalar> inverse_kinematics_impl(const Geometry<Scalar>& geometry,
   out.commanded = calibrated ? commanded_of_joint_lengths(geometry, out.rods) : out.rods;
   out.in_stroke = rods_in_stroke(geometry, out.rods);
   const bool all_in = out.in_stroke[0] && out.in_stroke[1] && out.in_stroke[2];
-  out.status = all_in ? Status::ok : Status::out_of_stroke;
+  if (geometry.joint_limits.any())
+    out.joint = joint_limit_hit(geometry.joint_limits, joint_cosines(geometry, out.trig, out.pose.z, out.rods));
+  out.status = !all_in ? Status::out_of_stroke : (out.joint.joint != Joint::none ? Status::joint_limit : Status::ok);
   return out;
 }
 

@@ -35,7 +35,22 @@ enum class Status {
   /// A long computation (sweep, maps, Monte Carlo) saw its caller's cancel flag set and stopped;
   /// its results are incomplete and must not be used.
   cancelled,
+  /// The only pose that reaches the point has the platform on the far side of the base: the
+  /// central rod points away from the workspace (|alpha| or |beta| of 90 deg or more, cos alpha
+  /// or cos beta not positive), the platform flipped through the base. No Tricept takes it, so
+  /// the inverse kinematics refuses it as it refuses an unreachable point (zero results).
+  behind_base,
+  /// The result is valid (pose and rod lengths are finite) and every rod is within its stroke,
+  /// but a joint tilts beyond the limit the machine states (`Geometry::joint_limits`):
+  /// `InverseResult::joint` / `ForwardResult::joint` say which joint, its tilt and its limit.
+  joint_limit,
 };
+
+/// True for the statuses that come with a pose (finite pose, point and rod lengths): `ok`,
+/// `out_of_stroke` and `joint_limit`.
+constexpr bool has_pose(Status s) noexcept {
+  return s == Status::ok || s == Status::out_of_stroke || s == Status::joint_limit;
+}
 
 /// A stable lower-case name for messages and JSON.
 constexpr std::string_view to_string(Status s) noexcept {
@@ -48,6 +63,8 @@ constexpr std::string_view to_string(Status s) noexcept {
     case Status::not_converged: return "not_converged";
     case Status::invalid_input: return "invalid_input";
     case Status::cancelled: return "cancelled";
+    case Status::behind_base: return "behind_base";
+    case Status::joint_limit: return "joint_limit";
   }
   return "unknown";
 }

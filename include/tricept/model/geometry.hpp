@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <optional>
 
@@ -28,6 +29,50 @@ template <class Scalar>
 Eigen::Matrix<Scalar, 3, 1> zero_vector() {
   return Eigen::Matrix<Scalar, 3, 1>::Constant(constant<Scalar>(0.0));
 }
+
+/// The joints whose tilt a machine may limit: each driven rod's base joint (A, B, C) and
+/// platform joint (A', B', C'), and the central rod's joint at the base.
+enum class Joint : unsigned char { none = 0, base, platform, central };
+
+/// A stable lower-case name for messages and JSON ("base", "platform", "central").
+constexpr const char* to_string(Joint j) noexcept {
+  switch (j) {
+    case Joint::none: return "none";
+    case Joint::base: return "base";
+    case Joint::platform: return "platform";
+    case Joint::central: return "central";
+  }
+  return "none";
+}
+
+/// The largest tilt each kind of joint allows (the config's `machine.joint_limits`): the angle
+/// between the rod and the joint's axis, the fixed frame's z for the base joints and the central
+/// joint, the platform frame's z for the platform joints. A limit of pi or more (the default,
+/// infinity) leaves that joint open: the workspace is then bounded by the strokes alone. Plain
+/// doubles: the limits are thresholds of the model, never differentiated.
+struct JointLimits {
+  /// Largest tilt [rad] of the base joints, the platform joints and the central joint.
+  std::array<double, 3> max_tilt{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+                                 std::numeric_limits<double>::infinity()};
+  /// cos(max_tilt), -2 for an open joint: a tilt is within its limit when its cosine is at least
+  /// this (the kinematics compare cosines, no acos on the way).
+  std::array<double, 3> cos_max_tilt{-2.0, -2.0, -2.0};
+
+  /// Limits of [rad] for the base, platform and central joints (pi or more, or infinity: open).
+  static JointLimits of(double base, double platform, double central) noexcept {
+    JointLimits l;
+    l.max_tilt = {base, platform, central};
+    for (int k = 0; k < 3; ++k) l.cos_max_tilt[k] = l.max_tilt[k] < std::numbers::pi ? std::cos(l.max_tilt[k]) : -2.0;
+    return l;
+  }
+  /// The limit of joint kind `j` [rad] (infinity for `Joint::none`).
+  double limit(Joint j) const noexcept {
+    return j == Joint::none ? std::numeric_limits<double>::infinity() : max_tilt[static_cast<int>(j) - 1];
+  }
+  double cos_limit(Joint j) const noexcept { return j == Joint::none ? -2.0 : cos_max_tilt[static_cast<int>(j) - 1]; }
+  /// True when some joint kind is limited (below pi).
+  bool any() const noexcept { return cos_max_tilt[0] > -2.0 || cos_max_tilt[1] > -2.0 || cos_max_tilt[2] > -2.0; }
+};
 
 template <class Scalar>
 struct Geometry {
@@ -52,6 +97,8 @@ struct Geometry {
   /// Stroke of every driven rod, joint to joint (not commanded), [stroke_min, stroke_max] [mm].
   Scalar stroke_min = constant<Scalar>(0.0);
   Scalar stroke_max = constant<Scalar>(0.0);
+  /// The joints' tilt limits (open unless the config states them).
+  JointLimits joint_limits;
 };
 
 /// The same machine with another scalar type, every coordinate a constant of `NewScalar`
@@ -73,6 +120,7 @@ Geometry<NewScalar> geometry_cast(const Geometry<double>& g) {
   out.rod_scale = lift(g.rod_scale);
   out.stroke_min = constant<NewScalar>(g.stroke_min);
   out.stroke_max = constant<NewScalar>(g.stroke_max);
+  out.joint_limits = g.joint_limits;
   return out;
 }
 

@@ -84,6 +84,7 @@ Geometry<Scalar> perturbed_geometry(const Geometry<double>& nominal, const Param
   }
   g.stroke_min = constant<Scalar>(nominal.stroke_min);
   g.stroke_max = constant<Scalar>(nominal.stroke_max);
+  g.joint_limits = nominal.joint_limits;
   return g;
 }
 

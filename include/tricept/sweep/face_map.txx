@@ -34,7 +34,7 @@ TRICEPT_INLINE FaceGrid largest_uncertainty_on_faces(const ErrorModel& model, co
       const std::size_t k = static_cast<std::size_t>(iu * n + iv);
       grid.point[f][k] = Q;
       const FullSensitivity s = full_sensitivity_at_point(geometry, Q);
-      if (s.status != Status::ok && s.status != Status::out_of_stroke) continue;
+      if (!has_pose(s.status)) continue;
       grid.value[f][k] = largest_standard_uncertainty(propagate(s.J_Q_theta, U_theta));
       grid.valid[f][k] = 1;
     }

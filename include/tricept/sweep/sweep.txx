@@ -107,7 +107,7 @@ TRICEPT_INLINE SweepSetup prepare_sweep(const SweepModel& model, const Cube& cub
   setup.geometry = model.model.geometry;
   for (int k = 0; k < 8; ++k) {
     const Status s = inverse_kinematics(setup.geometry, cube.corner(k)).status;
-    if (s != Status::ok && s != Status::out_of_stroke) {
+    if (!has_pose(s)) {
       setup.status = s;
       return setup;
     }
@@ -268,7 +268,7 @@ class ExtremumSearch {
   double at_point(const Eigen::Vector3d& P, Pose<double>& pose) {
     return points_seen_(P, pose, [&](Pose<double>& pose_new) {
       const InverseResult<double> ik = inverse_kinematics(setup_.geometry, P);
-      if (ik.status != Status::ok && ik.status != Status::out_of_stroke) return std::numeric_limits<double>::infinity();
+      if (!has_pose(ik.status)) return std::numeric_limits<double>::infinity();
       pose_new = ik.pose;
       ++ray_.evaluations;
       evaluate_sweep_functions(model_, geometry_jet_, ik.trig, ik.pose.z, values_, f_);

@@ -154,7 +154,7 @@ TRICEPT_INLINE MonteCarloResult monte_carlo_point(const ErrorModel& model, const
   MonteCarloResult out;
   const Geometry<double>& nominal = model.geometry;
   const InverseResult<double> ik = inverse_kinematics(nominal, Q);
-  if (ik.status != Status::ok && ik.status != Status::out_of_stroke) {
+  if (!has_pose(ik.status)) {
     out.status = ik.status;
     return out;
   }
@@ -201,7 +201,7 @@ TRICEPT_INLINE MonteCarloResult monte_carlo_point(const ErrorModel& model, const
                                std::span<const Eigen::Vector3d>(lengths).first(m), ik.pose, view);
       for (std::size_t i = 0; i < m; ++i) {
         const std::size_t t = static_cast<std::size_t>(b0 - shift) + i;
-        const bool ok_t = status[i] == Status::ok || status[i] == Status::out_of_stroke;
+        const bool ok_t = has_pose(status[i]);
         good[t] = ok_t ? 1 : 0;
         for (int k = 0; k < 3; ++k) Q[k][t] = ok_t ? point[k][i] : 0.0;
       }

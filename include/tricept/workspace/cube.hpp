@@ -68,7 +68,7 @@ inline std::optional<AngleBox> ray_domain(const Geometry<double>& geometry, cons
                std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
   for (int k = 0; k < 8; ++k) {
     const InverseResult<double> ik = inverse_kinematics(geometry, cube.corner(k));
-    if (ik.status != Status::ok && ik.status != Status::out_of_stroke) return std::nullopt;
+    if (!has_pose(ik.status)) return std::nullopt;
     box.alpha_min = std::min(box.alpha_min, ik.pose.alpha);
     box.alpha_max = std::max(box.alpha_max, ik.pose.alpha);
     box.beta_min = std::min(box.beta_min, ik.pose.beta);

@@ -25,6 +25,11 @@ struct RodRanges {
   Status status = Status::invalid_input;
   std::array<double, kRodCount> min{}, max{};              ///< [mm]
   std::array<Eigen::Vector3d, kRodCount> argmin{}, argmax{};  ///< Q [mm]
+  /// For a machine with joint limits (`JointLimits::any`): the largest tilt over the cube of the
+  /// base joints, the platform joints and the central joint [rad] (the order of
+  /// `JointLimits::max_tilt`) and where; only for the limited kinds (0 for an open one).
+  std::array<double, 3> max_tilt{};
+  std::array<Eigen::Vector3d, 3> argmax_tilt{};
   long evaluations = 0;                                    ///< inverse kinematics calls
 };
 
@@ -53,6 +58,23 @@ inline double rod_stroke_margin(const Geometry<double>& geometry, const RodRange
 TRICEPT_INLINE double stroke_margin(const Geometry<double>& geometry, const RodRanges& rods, int* rod = nullptr,
                                     bool* at_max = nullptr) noexcept;
 
+/// The smallest distance of the joints' largest tilts over the cube to their limits [rad]:
+/// min over the limited kinds of max_tilt - tilt, negative when the cube leaves the joint limits;
+/// +infinity for open joints. `kind` says which (0 base, 1 platform, 2 central).
+inline double joint_margin(const Geometry<double>& geometry, const RodRanges& rods, int* kind = nullptr) noexcept {
+  double margin = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k) {
+    const std::size_t i = static_cast<std::size_t>(k);
+    if (!(geometry.joint_limits.cos_max_tilt[i] > -2.0)) continue;
+    const double m = geometry.joint_limits.max_tilt[i] - rods.max_tilt[i];
+    if (m < margin) {
+      margin = m;
+      if (kind) *kind = k;
+    }
+  }
+  return margin;
+}
+
 /// Settings of the largest-cube search.
 struct InscribedCubeOptions {
   RodRangeOptions rods;
@@ -66,7 +88,8 @@ struct InscribedCubeOptions {
   const std::atomic<bool>* cancel = nullptr;
 };
 
-/// The largest axis-aligned cube found inside the stroke-limited workspace.
+/// The largest axis-aligned cube found inside the workspace: within the strokes and, for a
+/// machine that states them, the joint limits.
 struct InscribedCube {
   /// `ok`; `unreachable` when the rods at mid-stroke have no forward solution to start from;
   /// `cancelled` when `InscribedCubeOptions::cancel` was set (the cube is then not meaningful).

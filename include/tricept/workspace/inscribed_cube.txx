@@ -11,6 +11,7 @@
 
 #include "tricept/kinematics/forward.hpp"
 #include "tricept/kinematics/inverse.hpp"
+#include "tricept/kinematics/joints.hpp"
 #include "tricept/support/compass.hpp"
 #include "tricept/workspace/inscribed_cube.hpp"
 
@@ -22,51 +23,71 @@ TRICEPT_INLINE RodRanges rod_ranges_over_cube(const Geometry<double>& geometry, 
   if (!(cube.side >= 0.0) || !cube.center.allFinite() || options.grid < 2) return out;
   const Eigen::Vector3d lo = cube.lower(), hi = cube.upper();
   Status failure = Status::ok;
-  const auto rods_at = [&](const Eigen::Vector3d& Q, Eigen::Vector3d& rods) {
+  // Objective of task t < 6: rod t / 2, minimised (t even) or maximised (t odd); of task 6 + k,
+  // for a limited joint kind k (base, platform, central), its smallest tilt cosine (the largest
+  // tilt over the cube), minimised.
+  constexpr int kTasks = 2 * kRodCount + 3;
+  const auto task_wanted = [&](int t) {
+    return t < 2 * kRodCount || geometry.joint_limits.cos_max_tilt[static_cast<std::size_t>(t - 2 * kRodCount)] > -2.0;
+  };
+  const auto task_value = [&](int t, const InverseResult<double>& ik) {
+    if (t < 2 * kRodCount) return t % 2 == 0 ? ik.rods[t / 2] : -ik.rods[t / 2];
+    const JointCosines c = joint_cosines(geometry, ik.trig, ik.pose.z, ik.rods);
+    switch (t - 2 * kRodCount) {
+      case 0: return std::min({c.base[0], c.base[1], c.base[2]});
+      case 1: return std::min({c.platform[0], c.platform[1], c.platform[2]});
+      default: return c.central;
+    }
+  };
+  InverseResult<double> last;
+  const auto pose_at = [&](const Eigen::Vector3d& Q) {
     ++out.evaluations;
-    const InverseResult<double> ik = inverse_kinematics_lengths(geometry, Q);
-    if (ik.status != Status::ok && ik.status != Status::out_of_stroke) {
-      failure = ik.status;
+    last = inverse_kinematics_lengths(geometry, Q);
+    if (!has_pose(last.status)) {
+      failure = last.status;
       return false;
     }
-    rods = ik.rods;
     return true;
   };
-  // Objective of task t: rod t / 2, minimised (t even) or maximised (t odd).
-  std::array<double, 2 * kRodCount> best;
-  std::array<Eigen::Vector3d, 2 * kRodCount> best_at, best_corner_at;
+  std::array<double, kTasks> best;
+  std::array<Eigen::Vector3d, kTasks> best_at, best_corner_at;
   best.fill(std::numeric_limits<double>::infinity());
-  std::array<double, 2 * kRodCount> corner_best;
+  std::array<double, kTasks> corner_best;
   corner_best.fill(std::numeric_limits<double>::infinity());
   const int n = options.grid;
-  Eigen::Vector3d rods;
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)
       for (int k = 0; k < n; ++k) {
         const Eigen::Vector3d Q = lo + (hi - lo).cwiseProduct(Eigen::Vector3d(i, j, k) / (n - 1));
-        if (!rods_at(Q, rods)) {
+        if (!pose_at(Q)) {
           out.status = failure;
           return out;
         }
         const bool corner = (i == 0 || i == n - 1) && (j == 0 || j == n - 1) && (k == 0 || k == n - 1);
-        for (int t = 0; t < 2 * kRodCount; ++t) {
-          const double h = t % 2 == 0 ? rods[t / 2] : -rods[t / 2];
-          if (h < best[t]) { best[t] = h; best_at[t] = Q; }
-          if (corner && h < corner_best[t]) { corner_best[t] = h; best_corner_at[t] = Q; }
+        for (int t = 0; t < kTasks; ++t) {
+          if (!task_wanted(t)) continue;
+          const double h = task_value(t, last);
+          if (h < best[static_cast<std::size_t>(t)]) { best[static_cast<std::size_t>(t)] = h; best_at[static_cast<std::size_t>(t)] = Q; }
+          if (corner && h < corner_best[static_cast<std::size_t>(t)]) {
+            corner_best[static_cast<std::size_t>(t)] = h;
+            best_corner_at[static_cast<std::size_t>(t)] = Q;
+          }
         }
       }
   // From the grid's best point and from the best corner, a compass search along the axes
   // clamped to the cube; a point without a pose ends the search with that status.
   const auto objective = [&](int t) {
     return [&, t](const Eigen::Vector3d& Q, char&) {
-      if (failure != Status::ok || !rods_at(Q, rods)) return std::numeric_limits<double>::infinity();
-      return t % 2 == 0 ? rods[t / 2] : -rods[t / 2];
+      if (failure != Status::ok || !pose_at(Q)) return std::numeric_limits<double>::infinity();
+      return task_value(t, last);
     };
   };
-  for (int t = 0; t < 2 * kRodCount; ++t) {
+  for (int t = 0; t < kTasks; ++t) {
+    if (!task_wanted(t)) continue;
+    const std::size_t ts = static_cast<std::size_t>(t);
     double task_best = std::numeric_limits<double>::infinity();
-    Eigen::Vector3d task_at = best_at[t];
-    for (const Eigen::Vector3d& start : {best_at[t], best_corner_at[t]}) {
+    Eigen::Vector3d task_at = best_at[ts];
+    for (const Eigen::Vector3d& start : {best_at[ts], best_corner_at[ts]}) {
       Eigen::Vector3d Q = start;
       char unused = 0;
       double h = objective(t)(Q, unused);
@@ -78,8 +99,11 @@ TRICEPT_INLINE RodRanges rod_ranges_over_cube(const Geometry<double>& geometry, 
       }
       if (h < task_best) { task_best = h; task_at = Q; }
     }
-    if (t % 2 == 0) { out.min[t / 2] = task_best; out.argmin[t / 2] = task_at; }
-    else { out.max[t / 2] = -task_best; out.argmax[t / 2] = task_at; }
+    if (t >= 2 * kRodCount) {
+      out.max_tilt[ts - 2 * kRodCount] = tilt_of_cosine(task_best);
+      out.argmax_tilt[ts - 2 * kRodCount] = task_at;
+    } else if (t % 2 == 0) { out.min[ts / 2] = task_best; out.argmin[ts / 2] = task_at; }
+    else { out.max[ts / 2] = -task_best; out.argmax[ts / 2] = task_at; }
   }
   out.status = Status::ok;
   return out;
@@ -121,13 +145,13 @@ TRICEPT_INLINE InscribedCube largest_inscribed_cube(const Geometry<double>& geom
       const Eigen::Vector3d Q = lo + (hi - lo).cwiseProduct(ijk / last);
       ++out.evaluations;
       const InverseResult<double> ik = inverse_kinematics_lengths(geometry, Q);
-      if (ik.status != Status::ok && ik.status != Status::out_of_stroke) return false;
+      if (!has_pose(ik.status) || ik.joint.joint != Joint::none) return false;
       for (int i = 0; i < kRodCount; ++i)
         if (!(ik.rods[i] - geometry.stroke_min >= m && geometry.stroke_max - ik.rods[i] >= m)) return false;
     }
     const RodRanges r = rod_ranges_over_cube(geometry, cube, options.rods);
     out.evaluations += r.evaluations;
-    return r.status == Status::ok && stroke_margin(geometry, r) >= m;
+    return r.status == Status::ok && stroke_margin(geometry, r) >= m && joint_margin(geometry, r) >= 0.0;
   };
   // The largest side at centre c, or -1 when it is not above `at_least` (one check decides that,
   // so most candidates of the pattern search cost a single feasibility test).

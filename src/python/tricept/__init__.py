@@ -56,6 +56,8 @@ class Status(enum.IntEnum):
     not_converged = 5    #: forward kinematics: Newton did not converge (or another assembly mode)
     invalid_input = 6    #: a number that is not finite, or a length that is not positive
     cancelled = 7        #: stopped by a cancel request
+    behind_base = 8      #: only the platform flipped through the base reaches the point: refused
+    joint_limit = 9      #: a result, but a joint tilts beyond machine.joint_limits
 
 
 assert [s.name for s in Status] == list(_tricept.status_names), "Status out of step with the C++ enum"
