@@ -21,7 +21,7 @@ target_compile_options(tricept_catch_main PRIVATE ${TRICEPT_TEST_MAIN_FLAGS})
 add_library(tricept_tests_objects OBJECT
   test_kinematics.cpp test_uncertainty.cpp test_config.cpp test_cli.cpp test_sweep.cpp test_monte_carlo.cpp
   test_edge_cases.cpp test_full_model.cpp test_certify.cpp test_calibration.cpp test_calibration_cli.cpp test_batch.cpp test_path.cpp test_design.cpp
-  test_compensation.cpp test_acceptance.cpp)
+  test_compensation.cpp test_acceptance.cpp test_joint_limits.cpp)
 target_include_directories(tricept_tests_objects PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tricept_tests_objects PRIVATE tricept_cli Catch2::Catch2)
 target_compile_definitions(tricept_tests_objects PRIVATE
@@ -49,7 +49,7 @@ if(TRICEPT_TESTS_UNITY_BUILD)
   set_source_files_properties(test_certify.cpp test_config.cpp PROPERTIES UNITY_GROUP a)
   set_source_files_properties(test_uncertainty.cpp test_full_model.cpp test_edge_cases.cpp test_batch.cpp PROPERTIES UNITY_GROUP b)
   set_source_files_properties(test_calibration.cpp test_compensation.cpp PROPERTIES UNITY_GROUP c)
-  set_source_files_properties(test_sweep.cpp test_kinematics.cpp test_calibration_cli.cpp test_path.cpp PROPERTIES UNITY_GROUP d)
+  set_source_files_properties(test_sweep.cpp test_kinematics.cpp test_calibration_cli.cpp test_path.cpp test_joint_limits.cpp PROPERTIES UNITY_GROUP d)
   set_source_files_properties(test_cli.cpp test_monte_carlo.cpp test_design.cpp test_acceptance.cpp PROPERTIES UNITY_GROUP e)
 endif()
 

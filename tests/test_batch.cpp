@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <numbers>
 #include <random>
 #include <vector>
 
@@ -48,6 +49,14 @@ std::vector<Eigen::Vector3d> mixed_points(std::mt19937_64& rng, const CircularDe
       // Singular: far along the y axis, h^2 just above q_x^2 (v^2 > 0 by a margin no rounding
       // crosses) and below 1e-24 |Q|^2 (beta undetermined).
       case 6: points.emplace_back(std::abs(d.tool[0]) * (1.0 + 1e-6) + 1e-3, u(rng) > 0.0 ? 1e16 : -1e16, 0.0); break;
+      // Behind the base: a workspace point mirrored through the base plane (the closed form's
+      // pose has |beta| > 90 deg, the platform flipped through the base).
+      case 7: {
+        Eigen::Vector3d Q = end_point(test::random_pose(rng, d), d.tool);
+        Q[2] = -Q[2];
+        points.push_back(Q);
+        break;
+      }
       default: points.push_back(end_point(test::random_pose(rng, d), d.tool)); break;
     }
   }
@@ -358,6 +367,11 @@ TEST_CASE("Batch inverse kinematics equals the scalar path, every status include
       g.rod_scale = Eigen::Vector3d(1e-4, -2e-4, 5e-5);
       g.central_joint = Eigen::Vector3d(0.3, -0.1, 0.2);
     }
+    if (trial % 4 == 1) {  // joint limits about the workspace's typical tilts: many points beyond one
+      std::uniform_real_distribution<double> deg(8.0, 30.0);
+      const double r = std::numbers::pi / 180.0;
+      g.joint_limits = JointLimits::of(deg(rng) * r, deg(rng) * r, deg(rng) * r);
+    }
     const std::vector<Eigen::Vector3d> points = mixed_points(rng, d, 103);  // not a multiple of 2 or 4
     const Soa soa(points);
     InverseBatch out;
@@ -386,7 +400,8 @@ TEST_CASE("Batch inverse kinematics equals the scalar path, every status include
     }
   }
   // Every status the inverse kinematics has occurred.
-  for (Status s : {Status::ok, Status::out_of_stroke, Status::unreachable, Status::singular, Status::invalid_input})
+  for (Status s : {Status::ok, Status::out_of_stroke, Status::unreachable, Status::singular, Status::invalid_input,
+                   Status::behind_base, Status::joint_limit})
     CHECK(counts[static_cast<int>(s)] > 10);
   INFO("largest rod difference " << worst << " ulps of 4 R");
   CHECK(worst <= 8.0);

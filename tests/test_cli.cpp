@@ -741,9 +741,12 @@ inputs:
 workspace:
   cube: {center: [0, 0, 700], side: 240}
 )");
+  // Refused before any box is certified, in the words of every command that covers the cube (the
+  // library's in_stroke flag over the certified ranges is tested in test_certify.cpp).
   const Run w = run("certify --tol 0.1 --config " + wide);
   CHECK(w.code == 3);
-  CHECK_THAT(w.err, Contains("is not certified on the cube: rod A") && Contains("certified range") && Contains("leaves it"));
+  CHECK_THAT(w.err, Contains("certify: cube centre (0, 0, 700) mm, side 240 mm: the cube leaves the workspace: rod A1 reaches "
+                             "920.477139 mm at Q = (120.000, -120.000, 820.000) mm, outside the stroke [568, 858] mm"));
   // The sweep's direct extrema lie within the certified enclosure.
   const auto s = nlohmann::json::parse(run("sweep --json --method direct --grid 16").out);
   CHECK((lower.array() <= matrix(s["methods"]["direct"]["min"]).array()).all());

@@ -222,7 +222,7 @@ Result point_budget(const Config& config, const BudgetOptions& o) {
 Result cube_budget(const Config& config, const BudgetOptions& o) {
   Result result;
   if (o.point) throw UsageError("budget: give either X Y Z or --cube, not both");
-  require_cube(config, "budget --cube");
+  require_cube_in_workspace(config, "budget --cube");
   const Cube& cube = *config.cube;
   const int n = o.grid;
   const int m = config.model.size();

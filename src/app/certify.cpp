@@ -27,7 +27,7 @@ Result certify(const Config& config, const CertifyAnalysisOptions& o) {
   Result result;
   check_bounds("--tol", o.tolerance, bounds::certify_tolerance);
   check_bounds("--threads", o.threads, bounds::threads);
-  require_cube(config, "certify");
+  require_cube_in_workspace(config, "certify");
   // The paper's five inputs on its joint angles: the closed-form eq. (20), fast. Any other
   // model: the implicit function theorem of the full model over intervals (dQ/dtheta written
   // out, `full_sensitivity_explicit` with the rotation's identities), slower per box, its

@@ -25,8 +25,7 @@ namespace tricept::app {
 
 Cube iso9283_test_cube(const Config& config, const std::string& which, const std::string& where) {
   if (which == "config") {
-    require_cube(config, where + " --cube config");
-    return *config.cube;
+    return require_cube_in_workspace(config, where + " --cube config");
   }
   InscribedCubeOptions io;
   io.cancel = interrupt_flag();

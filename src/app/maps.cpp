@@ -179,7 +179,7 @@ Result maps(const Config& config, const MapsOptions& o) {
   check_bounds("--samples", o.samples, bounds::ray_samples);
   check_bounds("--face-grid", o.face_grid, bounds::face_grid);
   check_bounds("--threads", o.threads, bounds::threads);
-  require_cube(config, "maps");
+  require_cube_in_workspace(config, "maps");
   // The paper's model: the direct maps and all 15 base matrices' (its Figures 3-10); a full
   // model: the direct maps (its base matrices would be one per nonzero of U_x).
   const SweepModel model = sweep_model(config, false);

@@ -118,7 +118,7 @@ Result mc(const Config& config, const McOptions& o) {
   std::vector<PointRun> runs;
   if (o.cube) {
     if (o.point) throw UsageError("mc: give either X Y Z or --cube, not both");
-    require_cube(config, "mc --cube");
+    require_cube_in_workspace(config, "mc --cube");
     for (const auto& [name, Q] : cube_points(*config.cube)) runs.push_back(run_point(config, name, Q, options));
   } else {
     if (!o.point) throw UsageError("mc: expected 3 numbers");

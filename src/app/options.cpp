@@ -4,12 +4,46 @@
 
 #include "io/errors.hpp"
 #include "io/output.hpp"
+#include "tricept/workspace/inscribed_cube.hpp"
 
 namespace tricept::app {
 
 const Cube& require_cube(const Config& config, const std::string& command) {
   if (!config.cube) throw ConfigError(config.source + ": workspace.cube: missing key (" + command + " needs a cube)");
   return *config.cube;
+}
+
+const Cube& require_cube_in_workspace(const Config& config, const std::string& command) {
+  const Cube& cube = require_cube(config, command);
+  const Geometry<double>& g = config.model.geometry;
+  const std::string where =
+      format("%s: cube centre (%g, %g, %g) mm, side %g mm: the cube leaves the workspace", command.c_str(), cube.center[0],
+             cube.center[1], cube.center[2], cube.side);
+  const RodRanges r = rod_ranges_over_cube(g, cube);
+  if (r.status != Status::ok)
+    throw KinematicsError(where + format(": at Q = (%.3f, %.3f, %.3f) mm, ", r.failed_at[0], r.failed_at[1], r.failed_at[2]) +
+                          status_message(r.status));
+  int rod = 0;
+  bool at_max = false;
+  if (stroke_margin(g, r, &rod, &at_max) < 0.0) {
+    const std::size_t i = static_cast<std::size_t>(rod);
+    const double length = at_max ? r.max[i] : r.min[i];
+    const Eigen::Vector3d& Q = at_max ? r.argmax[i] : r.argmin[i];
+    throw KinematicsError(where + format(": rod %s reaches %.6f mm at Q = (%.3f, %.3f, %.3f) mm, outside the stroke [%g, %g] mm",
+                                         kRodNames[rod], length, Q[0], Q[1], Q[2], g.stroke_min, g.stroke_max));
+  }
+  int kind = 0;
+  if (joint_margin(g, r, &kind) < 0.0) {
+    const std::size_t k = static_cast<std::size_t>(kind);
+    static const char* phrase[3] = {"a base joint tilts", "a platform joint tilts", "the central joint tilts"};
+    static const char* name[3] = {"base", "platform", "central"};
+    const double deg = 180.0 / 3.14159265358979323846;
+    const Eigen::Vector3d& Q = r.argmax_tilt[k];
+    throw KinematicsError(where + format(": %s %.3f deg at Q = (%.3f, %.3f, %.3f) mm, beyond its limit of %g deg "
+                                         "(machine.joint_limits.%s)",
+                                         phrase[k], r.max_tilt[k] * deg, Q[0], Q[1], Q[2], g.joint_limits.max_tilt[k] * deg, name[k]));
+  }
+  return cube;
 }
 
 std::string range_violation(const std::string& text, double value, Bounds b) {

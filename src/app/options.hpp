@@ -14,6 +14,14 @@ namespace tricept::app {
 /// The config's workspace.cube; throws ConfigError naming `command` when the config has none.
 const Cube& require_cube(const Config& config, const std::string& command);
 
+/// The config's workspace.cube, checked to lie inside the workspace before a command covers it
+/// (sweep, maps, budget --cube, mc --cube, certify, report, plan, iso9283 --cube): every point
+/// with a pose on the working branch, every rod within its stroke and every joint within its
+/// limit (`rod_ranges_over_cube`, a few milliseconds). Throws KinematicsError (exit 3), worded
+/// alike for every command: "<command>: cube centre (..) mm, side S mm: the cube leaves the
+/// workspace: <which point, rod or joint, and by how much>".
+const Cube& require_cube_in_workspace(const Config& config, const std::string& command);
+
 /// ISO 9283's test cube: `which` "largest" (the largest cube in the stroke-limited workspace,
 /// 6.2) or "config" (the config's workspace.cube); `where` names the command in errors.
 Cube iso9283_test_cube(const Config& config, const std::string& which, const std::string& where);

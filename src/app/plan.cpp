@@ -22,7 +22,7 @@ Result plan(const Config& config, const PlanAnalysisOptions& o) {
   check_bounds("--sigma", o.sigma, bounds::noise);
   check_bounds("--random-plans", o.random_plans, bounds::random_plans);
   check_member("--frame", o.frame, members::frames);
-  const Cube& cube = require_cube(config, "plan");
+  const Cube& cube = require_cube_in_workspace(config, "plan");
   PlanOptions po;
   bool known = false;
   for (int c = 0; c <= static_cast<int>(PlanCriterion::G); ++c)

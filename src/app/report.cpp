@@ -867,6 +867,9 @@ Result report(const Config& config, const ReportOptions& o) {
     if (chromium.empty())
       throw UsageError("report: --pdf needs Chromium, which is not on PATH (Debian: apt-get install chromium); nothing was written");
   }
+  // A cube the machine cannot cover is refused before anything is written, as by every command
+  // that covers it (a report on it headlined extrapolated values, issue 59).
+  if (config.cube) require_cube_in_workspace(config, "report");
   const ordered_json calibration = o.calibration.empty() ? ordered_json() : read_calibration(o.calibration);
   const int steps = 9 + (o.certify ? 1 : 0) + (o.calibration.empty() ? 0 : 1);
   int step = 0;

@@ -228,7 +228,7 @@ Result sweep(const Config& config, const SweepAnalysisOptions& o) {
   check_bounds("--samples", o.samples, bounds::ray_samples);
   check_bounds("--coverage-factor", o.coverage_factor, bounds::coverage_factor);
   check_bounds("--threads", o.threads, bounds::threads);
-  require_cube(config, "sweep");
+  require_cube_in_workspace(config, "sweep");
   const SweepRun run = compute_sweep(o, config);
   if (o.json)
     result.document = sweep_json(o, config, run);

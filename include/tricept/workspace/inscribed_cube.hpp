@@ -30,6 +30,8 @@ struct RodRanges {
   /// `JointLimits::max_tilt`) and where; only for the limited kinds (0 for an open one).
   std::array<double, 3> max_tilt{};
   std::array<Eigen::Vector3d, 3> argmax_tilt{};
+  /// Where the search met a point without a pose (status not `ok`) [mm].
+  Eigen::Vector3d failed_at = Eigen::Vector3d::Zero();
   long evaluations = 0;                                    ///< inverse kinematics calls
 };
 

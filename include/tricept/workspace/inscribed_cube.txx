@@ -45,6 +45,7 @@ TRICEPT_INLINE RodRanges rod_ranges_over_cube(const Geometry<double>& geometry, 
     last = inverse_kinematics_lengths(geometry, Q);
     if (!has_pose(last.status)) {
       failure = last.status;
+      out.failed_at = Q;
       return false;
     }
     return true;
