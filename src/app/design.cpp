@@ -417,7 +417,27 @@ Result design(const DesignOptions& o) {
 
   const nlohmann::ordered_json base_json = base_against_front(spec, base, front);
 
-  const nlohmann::ordered_json doc = front_document(spec, ev, feasible, statuses, front, checks, base_json, o.certify);
+  nlohmann::ordered_json doc = front_document(spec, ev, feasible, statuses, front, checks, base_json, o.certify);
+  // Front designs on a parameter's bound (within 0.5 % of its range): the optimum may lie beyond
+  // the range, the bound then deciding the design rather than the machine (issue 59: with the
+  // strokes alone bounding the workspace, r ran to the lower end of any range given).
+  nlohmann::ordered_json on_bounds = nlohmann::ordered_json::array();
+  for (std::size_t p = 0; p < spec.parameters.size(); ++p) {
+    const DesignParameter& par = spec.parameters[p];
+    const double tol = 0.005 * (par.upper - par.lower);
+    for (const bool upper : {false, true}) {
+      const double bound = upper ? par.upper : par.lower;
+      long n = 0;
+      for (const DesignRecord* r : front) n += std::abs(r->x[p] - bound) <= tol ? 1 : 0;
+      if (n == 0) continue;
+      on_bounds.push_back({{"parameter", par.path}, {"bound", upper ? "upper" : "lower"}, {"value", bound}, {"designs", n}});
+      result.warnings.push_back(format("design: %ld of the front's %zu designs sit on the %s bound of %s (%g, spec line %d): "
+                                       "the best designs may lie beyond the range; widen it, or state what limits the machine "
+                                       "there (machine.joint_limits for the joints' tilts)",
+                                       n, front.size(), upper ? "upper" : "lower", par.path.c_str(), bound, par.line));
+    }
+  }
+  doc["on_bounds"] = on_bounds;
   write_front_files(o.out, spec, doc, feasible, front, base, color_by);
 
   const double computed_seconds = ev.compute_seconds();

@@ -119,6 +119,9 @@ DesignRecord evaluate_design(const DesignSpec& spec, long id, const std::vector<
       r.violation = 1.0 + (*spec.min_side - m.largest.side) / *spec.min_side;
     else
       r.violation = 2.0;
+  } else if (m.status == Status::joint_limit) {
+    // The required cube leaves a joint limit: by how much [rad] (a degree adds 0.017).
+    r.violation = 1.0 + std::max(0.0, -m.joint_margin);
   } else {
     r.violation = 1e3;  // no usable pose somewhere: the worst kind of infeasible but a bad config
   }

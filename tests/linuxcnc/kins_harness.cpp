@@ -122,8 +122,9 @@ int main(int argc, char** argv) {
   // No pose: the central joint itself (within the tool's reach of its axis), a point on the y
   // axis through it (beta undetermined), a NaN, an infinity.
   const Eigen::Vector3d c = g.central_joint;
+  // And a point below the base (only the platform flipped through the base reaches it).
   std::vector<Eigen::Vector3d> unposed = {c, c + Eigen::Vector3d(0, 50, 0), Eigen::Vector3d(NAN, 0, 600),
-                                          Eigen::Vector3d(0, 0, INFINITY)};
+                                          Eigen::Vector3d(0, 0, INFINITY), c - Eigen::Vector3d(0, 0, 500)};
 
   std::vector<double> joints(3 * points.size());
   std::vector<EmcPose> back(points.size()), cold(points.size());
@@ -185,6 +186,35 @@ int main(int argc, char** argv) {
     check(rc_bad_joints[i] == -1, "forward fails for bad joints " + std::to_string(i));
     check(bad_world[i].tran.x == cube.center[0] && bad_world[i].tran.y == cube.center[1] && bad_world[i].tran.z == cube.center[2],
           "a failed forward leaves the world as it was");
+  }
+  m.exit();
+
+  // A machine with joint limits: a pose beyond one is refused by the inverse kinematics (-1,
+  // status 9), also where a rod is out of its stroke as well; the forward kinematics still says
+  // where the machine is; a pose within the limits passes.
+  const std::string limited = work + "/limited.yaml";
+  std::ofstream(limited) << "machine: {base_radius: 330, platform_radius: 140, rod_length: [568, 858],\n"
+                            "          joint_limits: {central: 20}}\n"
+                            "inputs:\n  rods: {tolerance: 0.005, distribution: rectangular}\n"
+                            "  platform_radius: {tolerance: 0.01, distribution: rectangular}\n"
+                            "  base_radius: {tolerance: 0.01, distribution: rectangular}\n";
+  check(m.load(limited) == 0, "config=" + limited + " loads: " + module_host::messages);
+  {
+    const tricept::app::Config lc = tricept::app::load_config_file(limited);
+    double j[3] = {0, 0, 0};
+    const EmcPose beyond = world_at(Eigen::Vector3d(300, 0, 650));  // the central joint at 24.8 deg
+    check(m.inverse(&beyond, j, nullptr, nullptr) == -1, "inverse refuses a pose beyond the central joint's limit");
+    const EmcPose far = world_at(Eigen::Vector3d(500, 0, 500));  // beyond it and out of stroke
+    check(m.inverse(&far, j, nullptr, nullptr) == -1, "inverse refuses a pose beyond a joint limit and out of stroke");
+    const EmcPose within = world_at(Eigen::Vector3d(100, 0, 700));
+    check(m.inverse(&within, j, nullptr, nullptr) == 0, "inverse passes a pose within the limits");
+    const tricept::InverseResult<double> ref = tricept::inverse_kinematics(lc.model.geometry, Eigen::Vector3d(300, 0, 650));
+    check(ref.status == tricept::Status::joint_limit, "the library calls (300, 0, 650) joint_limit");
+    double lengths[3] = {ref.commanded[0], ref.commanded[1], ref.commanded[2]};
+    EmcPose where = world_at(Eigen::Vector3d(0, 0, 700));
+    check(m.forward(lengths, &where, nullptr, nullptr) == 0 && std::abs(where.tran.x - 300.0) < 1e-9 &&
+              std::abs(where.tran.z - 650.0) < 1e-9,
+          "forward reports where the machine is beyond a joint limit");
   }
   m.exit();
   std::printf("tricept_kins: %zu points, %zu kinematics calls, %ld allocations, forward worst %.3g mm, %d failed checks\n",

@@ -51,12 +51,16 @@ struct DesignMetricOptions {
 struct DesignMetrics {
   /// `ok`; `unreachable` when the rods at mid-stroke have no pose (no workspace to search);
   /// `out_of_stroke` when the given cube leaves the stroke (margin < min_margin_mm) or the
-  /// largest cube was below `abandon_below_side_mm` (accuracy not judged); `singular`,
+  /// largest cube was below `abandon_below_side_mm` (accuracy not judged); `joint_limit` when
+  /// the given cube is within the strokes but leaves a joint limit; `singular`,
   /// `ill_conditioned` or `unreachable` when a point of the judged cube has no usable pose.
   Status status = Status::invalid_input;
   Cube largest;            ///< the largest inscribed cube found (side 0 when not searched)
   Cube judged;             ///< the cube the accuracy is judged on
   double margin = 0.0;     ///< the judged cube's stroke margin [mm] (rods' distance to their ends)
+  /// The given cube's joint margin [rad] (`joint_margin`: +infinity for open joints; status
+  /// `joint_limit` when negative).
+  double joint_margin = std::numeric_limits<double>::infinity();
   bool judged_accuracy = false;  ///< false: the fields below were not computed
   double largest_sd = 0.0;       ///< max over the judged cube of sqrt(lambda_max(U_y)) [mm]
   Eigen::Vector3d largest_sd_at = Eigen::Vector3d::Zero();

@@ -84,6 +84,13 @@ TRICEPT_INLINE DesignMetrics design_metrics(const DesignModel& m, const DesignMe
       return out;
     }
     out.margin = stroke_margin(g, r);
+    // The given cube within the machine's joint limits too (the largest cube keeps them already).
+    out.joint_margin = joint_margin(g, r);
+    if (out.margin >= options.inscribed.min_margin_mm && out.joint_margin < 0.0) {
+      out.status = Status::joint_limit;
+      out.cube_seconds = seconds(t0);
+      return out;
+    }
   } else {
     out.judged = out.largest;
   }
