@@ -425,3 +425,40 @@ def test_summary_top_rows_with_parameters_and_colour_by(tmp_path):
     p = run("design", spec, "--out", tmp_path / "bad", "--color-by", "machine.tool.z", ok=False)
     assert p.returncode == 2 and "--color-by: 'machine.tool.z' is not a parameter" in p.stderr
     assert not (tmp_path / "bad").exists()
+
+
+# Radii under the joints' tilt limits (issue 59): 33 designs, about 60 ms each.
+SPEC_RADII = """base: %s
+parameters:
+  machine.base_radius: [250, 420]
+  machine.platform_radius: [30, 200]
+constraints:
+  min_side: 100
+objectives: [side, sqrt_lambda_max]
+search: {screening: 32, population: 8, generations: 0, seed: 7}
+"""
+
+
+def test_joint_limits_bound_the_design_and_move_the_front_off_small_platforms(tmp_path):
+    # With the strokes alone the front crowds towards r's lower bound (tilted rods cost nothing);
+    # with the joints' limits each front design's largest cube keeps them, and the front's
+    # platforms are larger. Measured on this run: median r 71.4 mm open, 113.9 mm limited.
+    root = Path(__file__).resolve().parents[2]
+    limited = root / "examples" / "design" / "tricept-joint-limits.yaml"
+    fronts = {}
+    for name, base in (("open", "paper"), ("limited", str(limited))):
+        spec = write_spec(tmp_path, SPEC_RADII % base, name + ".yaml")
+        out = tmp_path / name
+        fronts[name] = json.loads(run("design", spec, "--out", out, "--json").stdout)
+        assert fronts[name]["front"]
+    for f in fronts["limited"]["front"]:
+        # The cube it was judged on lies within the limits: cube --check on its config passes.
+        cfg = tmp_path / "limited" / f["config"]
+        check = json.loads(run("cube", "--check", "--json", "-c", cfg).stdout)
+        assert check["status"] == "ok"
+        assert check["joint_margin_deg"] >= -1e-6
+    median = lambda v: sorted(v)[len(v) // 2]
+    r = {k: median([f["parameters"]["machine.platform_radius"] for f in d["front"]]) for k, d in fronts.items()}
+    assert r["limited"] > r["open"] + 20.0, r
+    # The front's designs on a bound are named (front.json's on_bounds, and a warning).
+    assert isinstance(fronts["limited"]["on_bounds"], list)
