@@ -866,3 +866,40 @@ TEST_CASE("budget --cube gives docs/methods.md's balance: A_0 carries 56-67 % of
   CHECK(qy[1]["dominant_fraction"].get<double>() + qy[2]["dominant_fraction"].get<double>() == Approx(1.0).epsilon(1e-15));
   CHECK(qy[1]["share_min"] == qy[2]["share_min"]);
 }
+
+TEST_CASE("sweep and certify --spec-um: a verdict on U = k sqrt(lambda_max) over the cube", "[cli][spec]") {
+  // The paper's cube: sqrt(lambda_max) at most 6.0990 um, 6.0979 um attained (certify), so
+  // U = 12.1957 um (k = 2) attained, 12.1981 um certified at --tol 1e-3.
+  const auto sj = nlohmann::json::parse(run("sweep --json --spec-um 13").out);
+  CHECK(sj["spec"]["passed"] == true);
+  const double U = sj["spec"]["U_um"].get<double>();
+  CHECK(U == Approx(12.1957).margin(1e-4));
+  CHECK(run("sweep --spec-um 13").code == 0);
+  // Just below U: FAIL, exit 3, and the verdict follows k.
+  const Run below = run(tricept::app::format("sweep --spec-um %.6f", U - 1e-3));
+  CHECK(below.code == 3);
+  CHECK_THAT(below.out, Contains("FAIL"));
+  CHECK_THAT(below.err, Contains("exceeds the specification"));
+  CHECK(run(tricept::app::format("sweep -k 1 --spec-um %.6f", U - 1e-3)).code == 0);  // U = 6.10 um at k = 1
+  const auto cj = nlohmann::json::parse(run("certify --json --spec-um 13").out);
+  CHECK(cj["spec"]["verdict"] == "pass");
+  const double bound = cj["expanded_uncertainty_um"]["bound"].get<double>();
+  const double attained = cj["expanded_uncertainty_um"]["attained"].get<double>();
+  CHECK(bound == Approx(2e3 * cj["largest_standard_uncertainty"]["bound"].get<double>()).epsilon(1e-15));
+  CHECK(attained == Approx(U).margin(1e-6));  // the sweep's worst point is the certified attained one
+  CHECK(attained <= bound);
+  // Between the attained value and the bound: undecided at a coarse tolerance (exit 3); above
+  // the attained value's reach: fail, proved.
+  const auto coarse = nlohmann::json::parse(run("certify --json --tol 0.1").out);
+  const double wide = coarse["expanded_uncertainty_um"]["bound"].get<double>();
+  REQUIRE(wide > attained + 0.1);
+  const Run undecided = run(tricept::app::format("certify --tol 0.1 --spec-um %.6f", 0.5 * (attained + wide)));
+  CHECK(undecided.code == 3);
+  CHECK_THAT(undecided.out, Contains("UNDECIDED"));
+  const Run fail = run(tricept::app::format("certify --spec-um %.6f", attained - 1e-3));
+  CHECK(fail.code == 3);
+  CHECK_THAT(fail.out, Contains("FAIL, proved"));
+  CHECK(run(tricept::app::format("certify --spec-um %.6f", bound + 1e-3)).code == 0);
+  // The base method's line says what it encloses.
+  CHECK_THAT(run("sweep").out, Contains("an enclosure of that method's eq. 24, not a bound on the machine"));
+}

@@ -140,6 +140,8 @@ Result point(const Config& config, const PointOptions& o);
 struct SweepAnalysisOptions {
   std::string method = "auto";  ///< direct, base, both, auto
   double coverage_factor = 2.0;  ///< k of the expanded uncertainty U = k sqrt(lambda_max)
+  /// > 0: the verdict U = k max sqrt(lambda_max) <= spec_um over the cube [um] (exit 3 above it)
+  double spec_um = 0.0;
   int grid = 48;
   int samples = 16;
   int threads = 0;
@@ -195,6 +197,10 @@ Result budget(const Config& config, const BudgetOptions& o);
 /// `certify`: certified bounds of U_y and sqrt(lambda_max) over the cube (interval branch and bound).
 struct CertifyAnalysisOptions {
   double tolerance = 1e-3;
+  double coverage_factor = 2.0;  ///< k of U = k sqrt(lambda_max), printed beside the bound
+  /// > 0: the proved verdict on U = k sqrt(lambda_max) <= spec_um [um]: pass when the certified
+  /// bound is within it, fail when the attained value exceeds it, else undecided (exit 3)
+  double spec_um = 0.0;
   int threads = 0;
   bool json = false;
 };

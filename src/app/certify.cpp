@@ -27,6 +27,8 @@ Result certify(const Config& config, const CertifyAnalysisOptions& o) {
   Result result;
   check_bounds("--tol", o.tolerance, bounds::certify_tolerance);
   check_bounds("--threads", o.threads, bounds::threads);
+  check_bounds("--coverage-factor", o.coverage_factor, bounds::coverage_factor);
+  check_bounds("--spec-um", o.spec_um, bounds::iso_spec);
   require_cube_in_workspace(config, "certify");
   // The paper's five inputs on its joint angles: the closed-form eq. (20), fast. Any other
   // model: the implicit function theorem of the full model over intervals (dQ/dtheta written
@@ -80,6 +82,13 @@ Result certify(const Config& config, const CertifyAnalysisOptions& o) {
   }
   bool converged = r.largest_uncertainty.converged;
   for (int e = 0; e < 6; ++e) converged = converged && r.min[static_cast<std::size_t>(e)].converged && r.max[static_cast<std::size_t>(e)].converged;
+  // U = k sqrt(lambda_max) [um]: certified at most k * bound; k * attained reached at a point.
+  const double k = o.coverage_factor;
+  const double U_bound = 1e3 * k * r.largest_uncertainty.bound, U_attained = 1e3 * k * r.largest_uncertainty.attained;
+  const char* verdict = o.spec_um <= 0.0         ? ""
+                        : U_bound <= o.spec_um    ? "pass"
+                        : U_attained > o.spec_um  ? "fail"
+                                                  : "undecided";
 
   if (o.json) {
     nlohmann::ordered_json j;
@@ -99,6 +108,9 @@ Result certify(const Config& config, const CertifyAnalysisOptions& o) {
                        {"max", bound_json(r.max[static_cast<std::size_t>(e)])}});
     j["elements"] = elems;
     j["largest_standard_uncertainty"] = bound_json(r.largest_uncertainty);
+    j["expanded_uncertainty_um"] = {{"k", k}, {"bound", U_bound}, {"attained", U_attained}};
+    if (o.spec_um > 0.0)
+      j["spec"] = {{"criterion", "U = k sqrt(lambda_max(U_y)) over the cube, proved"}, {"limit_um", o.spec_um}, {"verdict", verdict}};
     nlohmann::ordered_json rods = nlohmann::ordered_json::array();
     for (int i = 0; i < 3; ++i)
       rods.push_back({{"rod", kRodNames[i]}, {"min", bound_json(r.rod_min[static_cast<std::size_t>(i)])},
@@ -111,8 +123,7 @@ Result certify(const Config& config, const CertifyAnalysisOptions& o) {
     j["boxes_per_second"] = r.seconds > 0 ? static_cast<double>(r.boxes) / r.seconds : 0.0;
     j["units"] = {{"covariance", "mm^2"}, {"length", "mm"}, {"largest_standard_uncertainty", "mm"}};
     result.document = j;
-    return finish(result, converged ? kExitOk : kExitKinematics);
-  }
+  } else {
   std::string s = format("Certified bounds of U_y over the cube centre (%g, %g, %g) mm, side %g mm, config %s\n",
                          cube.center[0], cube.center[1], cube.center[2], cube.side, config.source.c_str());
   s += closed_form ? "Route: the paper's closed form (eq. 20).\n" : "Route: the implicit function theorem of the full model.\n";
@@ -140,9 +151,25 @@ Result certify(const Config& config, const CertifyAnalysisOptions& o) {
   s += format("\nlargest standard uncertainty sqrt(lambda_max(U_y)) over the cube: at most %.6f um (certified), "
               "%.6f um attained at (%.3f, %.3f, %.3f) mm\n",
               1e3 * lam.bound, 1e3 * lam.attained, lam.where[0], lam.where[1], lam.where[2]);
+  s += format("expanded uncertainty U = k sqrt(lambda_max) (k = %g): at most %.6f um (certified), %.6f um attained\n", k,
+              U_bound, U_attained);
+  if (o.spec_um > 0.0)
+    s += std::string(verdict) == "pass"   ? format("specification U <= %g um over the cube: PASS, proved (U <= %.6f um everywhere)\n", o.spec_um, U_bound)
+         : std::string(verdict) == "fail" ? format("specification U <= %g um over the cube: FAIL, proved (U = %.6f um at (%.3f, %.3f, %.3f) mm)\n",
+                                                   o.spec_um, U_attained, lam.where[0], lam.where[1], lam.where[2])
+                                          : format("specification U <= %g um over the cube: UNDECIDED (attained %.6f um, bound %.6f um; "
+                                                   "a smaller --tol narrows the gap)\n", o.spec_um, U_attained, U_bound);
   s += format("%ld boxes in %.2f s (%.0f boxes/s), tolerance %g of each range\n", r.boxes, r.seconds,
               r.seconds > 0 ? static_cast<double>(r.boxes) / r.seconds : 0.0, o.tolerance);
   result.text += (s);
+  }
+  if (o.spec_um > 0.0 && std::string(verdict) != "pass") {
+    result.warnings.push_back(std::string(verdict) == "fail"
+                                  ? format("certify: U = %.6f um attained exceeds the specification %g um", U_attained, o.spec_um)
+                                  : format("certify: the specification %g um lies between the attained %.6f um and the certified "
+                                           "bound %.6f um: not decided at --tol %g", o.spec_um, U_attained, U_bound, o.tolerance));
+    return finish(result, kExitKinematics);
+  }
   if (!converged) {
     result.warnings.push_back(format("certify: the box limit was reached before every gap met the tolerance"));
     return finish(result, kExitKinematics);

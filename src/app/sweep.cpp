@@ -199,8 +199,16 @@ std::string sweep_table(const SweepAnalysisOptions& o, const Config& config, con
               "(direct: attained)\n",
               1e3 * std::sqrt(top.value), 1e3 * k * std::sqrt(top.value), k, top.point[0], top.point[1], top.point[2]);
   if (run.want_base)
-    s += format("                          sqrt(lambda_max(U_y)) <= %.4f um, U <= %.4f um (base method's enclosure of eq. 24)\n",
+    s += format("                          sqrt(lambda_max(U_y)) <= %.4f um, U <= %.4f um (the paper's base method: an "
+                "enclosure of that method's eq. 24, not a bound on the machine; certify proves one)\n",
                 1e3 * std::sqrt(run.base_lambda_bound), 1e3 * k * std::sqrt(run.base_lambda_bound));
+  if (o.spec_um > 0.0) {
+    const double U = 1e3 * k * std::sqrt(top.value);
+    s += format("specification U = k sqrt(lambda_max) <= %g um over the cube: %s (U = %.4f um, %s %.4f um; the sweep's "
+                "worst case is attained, not proved: certify --spec-um proves it)\n",
+                o.spec_um, U <= o.spec_um ? "PASS" : "FAIL", U, U <= o.spec_um ? "margin" : "over by",
+                std::abs(o.spec_um - U));
+  }
   if (run.want_base) {
     s += "\nMethod base (the paper's eq. 24): per base matrix E, the extrema over the cube of A E A^T,\n"
          "combined with the weights of U_x; a conservative enclosure of U_y [mm^2]\n";
@@ -229,11 +237,22 @@ Result sweep(const Config& config, const SweepAnalysisOptions& o) {
   check_bounds("--coverage-factor", o.coverage_factor, bounds::coverage_factor);
   check_bounds("--threads", o.threads, bounds::threads);
   require_cube_in_workspace(config, "sweep");
+  check_bounds("--spec-um", o.spec_um, bounds::iso_spec);
   const SweepRun run = compute_sweep(o, config);
-  if (o.json)
+  const double U_um = 1e3 * o.coverage_factor * std::sqrt(run.result.max[static_cast<std::size_t>(run.model.lambda_offset())].value);
+  const bool failed = o.spec_um > 0.0 && !(U_um <= o.spec_um);
+  if (o.json) {
     result.document = sweep_json(o, config, run);
-  else
+    if (o.spec_um > 0.0)
+      result.document["spec"] = {{"criterion", "U = k sqrt(lambda_max(U_y)) at the cube's worst point (attained)"},
+                                 {"limit_um", o.spec_um}, {"U_um", U_um}, {"k", o.coverage_factor}, {"passed", !failed}};
+  } else {
     result.text += (sweep_table(o, config, run));
+  }
+  if (failed) {
+    result.warnings.push_back(format("sweep: U = %.4f um exceeds the specification %g um (k = %g)", U_um, o.spec_um, o.coverage_factor));
+    return finish(result, kExitKinematics);
+  }
   return finish(result, kExitOk);
 }
 

@@ -336,6 +336,12 @@ void setup_certify(CLI::App& app, Action& action) {
   sub->add_option("--tol", o->tolerance, "stop when each gap is at most this fraction of the element's range")
       ->check(in_range(app::bounds::certify_tolerance))
       ->capture_default_str();
+  sub->add_option("--coverage-factor,-k", o->coverage_factor, "coverage factor k of U = k sqrt(lambda_max), printed beside the bound")
+      ->check(in_range(app::bounds::coverage_factor))
+      ->capture_default_str();
+  sub->add_option("--spec-um", o->spec_um,
+                  "the specified U = k sqrt(lambda_max) [um]: PASS when proved within it, FAIL when exceeded (exit 3), UNDECIDED (exit 3)")
+      ->check(in_range(app::bounds::iso_spec));
   sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
       ->check(in_range(app::bounds::threads))
       ->capture_default_str();
@@ -459,6 +465,8 @@ void setup_sweep(CLI::App& app, Action& action) {
   sub->add_option("--coverage-factor,-k", o->coverage_factor, "coverage factor k of the expanded uncertainty U = k sqrt(lambda_max)")
       ->check(in_range(app::bounds::coverage_factor))
       ->capture_default_str();
+  sub->add_option("--spec-um", o->spec_um, "the specified U = k sqrt(lambda_max) [um]: PASS or FAIL (exit 3) on the cube's worst point")
+      ->check(in_range(app::bounds::iso_spec));
   sub->add_option("--samples", o->samples, "samples per ray that bracket the stationary points")
       ->check(in_range(app::bounds::ray_samples))
       ->capture_default_str();

@@ -652,7 +652,7 @@ PYBIND11_MODULE(_tricept, m) {
   py::class_<SweepAnalysisOptions>(m, "SweepOptions").def(py::init<>())
       TRICEPT_FIELD(SweepAnalysisOptions, method) TRICEPT_FIELD(SweepAnalysisOptions, grid)
       TRICEPT_FIELD(SweepAnalysisOptions, samples) TRICEPT_FIELD(SweepAnalysisOptions, threads)
-      TRICEPT_FIELD(SweepAnalysisOptions, coverage_factor);
+      TRICEPT_FIELD(SweepAnalysisOptions, coverage_factor) TRICEPT_FIELD(SweepAnalysisOptions, spec_um);
   py::class_<CubeOptions>(m, "CubeOptions").def(py::init<>())
       TRICEPT_FIELD(CubeOptions, check) TRICEPT_FIELD(CubeOptions, certify) TRICEPT_FIELD(CubeOptions, certify_tolerance)
       TRICEPT_FIELD(CubeOptions, threads);
@@ -663,7 +663,8 @@ PYBIND11_MODULE(_tricept, m) {
   py::class_<BudgetOptions>(m, "BudgetOptions").def(py::init<>())
       TRICEPT_FIELD(BudgetOptions, point) TRICEPT_FIELD(BudgetOptions, cube) TRICEPT_FIELD(BudgetOptions, grid);
   py::class_<CertifyAnalysisOptions>(m, "CertifyOptions").def(py::init<>())
-      TRICEPT_FIELD(CertifyAnalysisOptions, tolerance) TRICEPT_FIELD(CertifyAnalysisOptions, threads);
+      TRICEPT_FIELD(CertifyAnalysisOptions, tolerance) TRICEPT_FIELD(CertifyAnalysisOptions, threads)
+      TRICEPT_FIELD(CertifyAnalysisOptions, coverage_factor) TRICEPT_FIELD(CertifyAnalysisOptions, spec_um);
   py::class_<TrackerOptions>(m, "TrackerOptions").def(py::init<>())
       TRICEPT_FIELD(TrackerOptions, station) TRICEPT_FIELD(TrackerOptions, range) TRICEPT_FIELD(TrackerOptions, transverse)
       TRICEPT_FIELD(TrackerOptions, k);

@@ -24,6 +24,8 @@ PAPER_CASES = [
     ("budget", dict(Q=Q), ["budget", *Q]),
     ("budget", dict(cube=True, grid=3), ["budget", "--cube", "--grid", 3]),
     ("certify", dict(tol=0.05), ["certify", "--tol", 0.05]),
+    ("sweep", dict(grid=8, spec_um=13, coverage_factor=2), ["sweep", "--grid", 8, "--spec-um", 13]),
+    ("certify", dict(tol=0.05, spec_um=12.0, coverage_factor=1.5), ["certify", "--tol", 0.05, "--spec-um", 12.0, "-k", 1.5]),
     ("plan", dict(poses=8, candidates=150, random_plans=2), ["plan", "--poses", 8, "--candidates", 150, "--random-plans", 2]),
     # The paper's inputs in the instrument frame: 7 poses at the default 2 um know none of them
     # better than their prior (plan refuses that plan); at 0.5 um, three.

@@ -299,11 +299,15 @@ class Machine:
             o.coverage_probability = float(probability)
         return _document(self._m._point(o))
 
-    def sweep(self, method: str = "auto", grid: int = 48, samples: int = 16, threads: int = 0) -> dict:
+    def sweep(self, method: str = "auto", grid: int = 48, samples: int = 16, threads: int = 0,
+              coverage_factor: float = 2.0, spec_um: float = 0.0) -> dict:
         """`tricept-unc sweep --json`: the extrema of U_y over the config's cube along (alpha, beta)
-        rays, by the paper's base-matrix method (eq. 24, "base"), directly ("direct"), or both."""
+        rays, by the paper's base-matrix method (eq. 24, "base"), directly ("direct"), or both.
+        `spec_um > 0`: the document's `spec` holds the verdict on U = k sqrt(lambda_max) <= spec_um
+        at the cube's worst point (`passed`)."""
         return _document(self._m._sweep(_options(_tricept.SweepOptions, method=str(method), grid=int(grid),
-                                                 samples=int(samples), threads=int(threads))))
+                                                 samples=int(samples), threads=int(threads),
+                                                 coverage_factor=float(coverage_factor), spec_um=float(spec_um))))
 
     def cube(self, check: bool = False, certify: bool = False, certify_tol: float = 0.01, threads: int = 0) -> dict:
         """`tricept-unc cube --json`: the largest axis-aligned cube inside the stroke-limited workspace
@@ -339,11 +343,13 @@ class Machine:
             o.point = _point(Q)
         return _document(self._m._budget(o))
 
-    def certify(self, tol: float = 1e-3, threads: int = 0) -> dict:
+    def certify(self, tol: float = 1e-3, threads: int = 0, coverage_factor: float = 2.0, spec_um: float = 0.0) -> dict:
         """`tricept-unc certify --json`: certified bounds of U_y and sqrt(lambda_max) over the cube by
         interval branch and bound, each gap at most `tol` of its range (status "not_converged" when
-        the box limit came first)."""
-        return _document(self._m._certify(_options(_tricept.CertifyOptions, tolerance=float(tol), threads=int(threads))))
+        the box limit came first), and U = k sqrt(lambda_max) (`expanded_uncertainty_um`).
+        `spec_um > 0`: the proved verdict in `spec.verdict`: "pass", "fail" or "undecided"."""
+        return _document(self._m._certify(_options(_tricept.CertifyOptions, tolerance=float(tol), threads=int(threads),
+                                                   coverage_factor=float(coverage_factor), spec_um=float(spec_um))))
 
     def calibrate(self, measurements: Optional[str | os.PathLike] = None, params: str = "auto", prior: bool = False,
                   loss: str = "none", frame: str = "machine", instrument: Optional[str] = None,
