@@ -903,3 +903,97 @@ TEST_CASE("sweep and certify --spec-um: a verdict on U = k sqrt(lambda_max) over
   // The base method's line says what it encloses.
   CHECK_THAT(run("sweep").out, Contains("an enclosure of that method's eq. 24, not a bound on the machine"));
 }
+
+TEST_CASE("budget --tighten: the budget and worst case of the config with those tolerances, the config unchanged", "[cli][budget][tighten]") {
+  const auto field = [](const nlohmann::json& j, const char* key) { return j[key]; };
+  std::string paper = slurp(TRICEPT_DATA_DIR "/tricept-paper.yaml");
+  std::string edited = paper;
+  const auto replace = [](std::string& text, const std::string& from, const std::string& to) {
+    const auto at = text.find(from);
+    REQUIRE(at != std::string::npos);
+    text.replace(at, from.size(), to);
+  };
+  replace(edited, "rods:            {tolerance: 0.005", "rods:            {tolerance: 0.004");
+  replace(edited, "base_radius:     {tolerance: 0.010", "base_radius:     {tolerance: 0.005");
+  const std::string edited_path = write_temp("tightened.yaml", edited);
+  // At a point: the budget is the edited config's, number for number; before and after are the
+  // two configs' sqrt(lambda_max) (`point`).
+  const auto what = nlohmann::json::parse(run("budget 2 0 685 --json --tighten rods=0.004,base_radius=0.005").out);
+  const auto ref = nlohmann::json::parse(run("budget 2 0 685 --json -c " + edited_path).out);
+  CHECK(field(what, "budget") == field(ref, "budget"));
+  CHECK(what["sqrt_lambda_max"] == ref["sqrt_lambda_max"]);
+  const double before = nlohmann::json::parse(run("point 2 0 685 --json").out)["largest_standard_uncertainty"].get<double>();
+  const double after =
+      nlohmann::json::parse(run("point 2 0 685 --json -c " + edited_path).out)["largest_standard_uncertainty"].get<double>();
+  CHECK(what["what_if"]["sqrt_lambda_max"]["before"].get<double>() == Approx(before).epsilon(1e-13));
+  CHECK(what["what_if"]["sqrt_lambda_max"]["after"].get<double>() == Approx(after).epsilon(1e-13));
+  CHECK(what["what_if"]["changes"].size() == 4);  // the three rods and R
+  // Over the cube: the sweep's worst case of each config.
+  const auto cube = nlohmann::json::parse(run("budget --cube --grid 3 --json --tighten rods=0.004,base_radius=0.005").out);
+  const double sweep_after = nlohmann::json::parse(run("sweep --json --spec-um 1000 -c " + edited_path).out)["spec"]["U_um"].get<double>();
+  const double sweep_before = nlohmann::json::parse(run("sweep --json --spec-um 1000").out)["spec"]["U_um"].get<double>();
+  CHECK(2e3 * cube["what_if"]["sqrt_lambda_max"]["after"].get<double>() == Approx(sweep_after).epsilon(1e-13));
+  CHECK(2e3 * cube["what_if"]["sqrt_lambda_max"]["before"].get<double>() == Approx(sweep_before).epsilon(1e-13));
+  CHECK(field(cube, "budget") == field(nlohmann::json::parse(run("budget --cube --grid 3 --json -c " + edited_path).out), "budget"));
+  // A correlated input of the full model: its correlations kept, as an edited tolerance keeps them.
+  std::string full = slurp(TRICEPT_DATA_DIR "/tricept-full.yaml");
+  const std::string full_path = write_temp("full-copy.yaml", full);
+  std::string full_edited = full;
+  const std::string from = "{name: rod.A.scale,";
+  const auto at = full_edited.find(from);
+  REQUIRE(at != std::string::npos);
+  // Given as a standard uncertainty (1e-5): the value is its new standard uncertainty.
+  const std::string key = "standard_uncertainty: ";
+  const auto tol = full_edited.find(key, at);
+  const auto end = full_edited.find('}', tol);
+  const std::string old_tol = full_edited.substr(tol + key.size(), end - tol - key.size());
+  full_edited.replace(tol + key.size(), end - tol - key.size(), "3.0e-5");
+  const auto a = nlohmann::json::parse(run("budget 2 0 785 --json --tighten rod.A.scale=3.0e-5 -c " + full_path).out);
+  const auto b = nlohmann::json::parse(run("budget 2 0 785 --json -c " + write_temp("full-edited.yaml", full_edited)).out);
+  INFO("rod.A.scale's tolerance was " << old_tol);
+  const auto& ba = a["budget"];
+  const auto& bb = b["budget"];
+  REQUIRE(ba.size() == 3);
+  for (std::size_t k = 0; k < 3; ++k)
+    CHECK(ba[k]["standard_uncertainty"].get<double>() == Approx(bb[k]["standard_uncertainty"].get<double>()).epsilon(1e-13));
+  // The change moved something: rod.A.scale's weight is visible at 3e-5.
+  CHECK(ba[0]["standard_uncertainty"].get<double>() !=
+        nlohmann::json::parse(run("budget 2 0 785 --json -c " + full_path).out)["budget"][0]["standard_uncertainty"].get<double>());
+  CHECK(a["sqrt_lambda_max"]["value"].get<double>() == Approx(b["sqrt_lambda_max"]["value"].get<double>()).epsilon(1e-13));
+  // Errors: one line, exit 2; the config is never changed.
+  const Run unknown = run("budget 2 0 685 --tighten wrist=0.1");
+  CHECK(unknown.code == 2);
+  CHECK_THAT(unknown.err, Contains("--tighten: wrist is not an input of") && Contains("rods, platform_radius, base_radius, A0"));
+  CHECK(run("budget 2 0 685 --tighten rods=-1").code == 2);
+  CHECK(run("budget 2 0 685 --tighten rods").code == 2);
+  CHECK(run("budget 2 0 685 --tighten rods=0.004,rods=0.003").code == 2);
+}
+
+TEST_CASE("Per-rod tolerances in the paper's form: rods: {tolerance: [a, b, c]}", "[config][tighten]") {
+  std::string paper = slurp(TRICEPT_DATA_DIR "/tricept-paper.yaml");
+  const std::string from = "rods:            {tolerance: 0.005";
+  std::string same = paper, per_rod = paper;
+  same.replace(same.find(from), from.size(), "rods:            {tolerance: [0.005, 0.005, 0.005]");
+  per_rod.replace(per_rod.find(from), from.size(), "rods:            {tolerance: [0.004, 0.005, 0.006]");
+  // Three equal tolerances are the one tolerance, to the bit.
+  auto a = nlohmann::json::parse(run("point 2 0 685 --json").out);
+  auto b = nlohmann::json::parse(run("point 2 0 685 --json -c " + write_temp("same.yaml", same)).out);
+  a.erase("config");
+  b.erase("config");
+  CHECK(a == b);
+  // Each rod its own: U_x's diagonal a^2/3 per rod (rectangular).
+  const auto c = nlohmann::json::parse(run("point 2 0 685 --json -c " + write_temp("per-rod.yaml", per_rod)).out);
+  const double want[3] = {0.004, 0.005, 0.006};
+  for (int i = 0; i < 3; ++i)
+    CHECK(c["input_covariance"][i][i].get<double>() == Approx(want[i] * want[i] / 3.0).epsilon(1e-15));
+  // And --tighten names a rod on its own.
+  const auto t = nlohmann::json::parse(run("budget 2 0 685 --json --tighten A0=0.004,A-1=0.006").out);
+  const auto r = nlohmann::json::parse(run("budget 2 0 685 --json -c " + write_temp("per-rod-2.yaml", per_rod)).out);
+  CHECK(t["budget"] == r["budget"]);
+  // A list only for the rods, of three.
+  std::string bad = paper;
+  bad.replace(bad.find(from), from.size(), "rods:            {tolerance: [0.004, 0.005]");
+  const Run e = run("point 2 0 685 -c " + write_temp("bad-rods.yaml", bad));
+  CHECK(e.code == 2);
+  CHECK_THAT(e.err, Contains("inputs.rods") && Contains("expected 3 values"));
+}

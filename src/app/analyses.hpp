@@ -190,6 +190,9 @@ struct BudgetOptions {
   std::optional<Eigen::Vector3d> point;  ///< Q [mm], or none with `cube`
   bool cube = false;
   int grid = 11;
+  /// "NAME=VALUE[,...]": the budget of the config with these inputs' tolerances changed, and the
+  /// worst case before and after (at the point, or the sweep's over the cube); the config unchanged.
+  std::string tighten;
   bool json = false;
 };
 Result budget(const Config& config, const BudgetOptions& o);

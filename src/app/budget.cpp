@@ -2,6 +2,7 @@
 // point, or which input dominates where over the cube.
 #include <algorithm>
 #include <numeric>
+#include <tuple>
 
 #include <Eigen/Eigenvalues>
 
@@ -345,7 +346,45 @@ Result cube_budget(const Config& config, const BudgetOptions& o) {
 
 Result budget(const Config& config, const BudgetOptions& o) {
   check_bounds("--grid", o.grid, bounds::budget_grid);
-  return o.cube ? cube_budget(config, o) : point_budget(config, o);
+  if (o.tighten.empty()) return o.cube ? cube_budget(config, o) : point_budget(config, o);
+  // What if: the budget of the changed config, headed by the worst case before and after.
+  std::vector<std::string> changed;
+  const Config after = with_tolerances(config, parse_tolerance_changes(o.tighten, "--tighten"), &changed);
+  Result r = o.cube ? cube_budget(after, o) : point_budget(after, o);
+  if (r.exit_code != kExitOk) return r;
+  double before_u = 0.0, after_u = 0.0;
+  Eigen::Vector3d before_at = Eigen::Vector3d::Zero(), after_at = Eigen::Vector3d::Zero();
+  if (o.cube) {
+    std::tie(before_u, before_at) = sweep_worst_case(config, "budget --cube --tighten");
+    std::tie(after_u, after_at) = sweep_worst_case(after, "budget --cube --tighten");
+  } else {
+    const Eigen::Vector3d& Q = *o.point;
+    const std::string where = format("budget: point (%g, %g, %g) mm", Q[0], Q[1], Q[2]);
+    const UncertaintyBudget b = budget_at(config, Q, where);
+    before_u = std::sqrt(std::max(largest_eigenvalue_symmetric3(Eigen::Matrix3d(b.sensitivity * config.model.U_x * b.sensitivity.transpose())), 0.0));
+    after_u = std::sqrt(std::max(largest_eigenvalue_symmetric3(Eigen::Matrix3d(b.sensitivity * after.model.U_x * b.sensitivity.transpose())), 0.0));
+    before_at = after_at = Q;
+  }
+  const char* scope = o.cube ? "the worst case over the cube (sweep, direct method)" : "at the point";
+  if (o.json) {
+    nlohmann::ordered_json w;
+    w["changes"] = changed;
+    w["scope"] = o.cube ? "cube" : "point";
+    w["sqrt_lambda_max"] = {{"before", before_u}, {"after", after_u}};
+    w["at"] = {{"before", to_json_vector(before_at)}, {"after", to_json_vector(after_at)}};
+    w["units"] = "mm";
+    r.document["what_if"] = w;
+  } else {
+    std::string head = "What if (--tighten; the config itself unchanged):\n";
+    for (const std::string& line : changed) head += "  " + line + "\n";
+    head += format("  sqrt(lambda_max(U_y)) %s: %.4f -> %.4f um (%+.1f %%), U = 2 u: %.4f -> %.4f um", scope, 1e3 * before_u,
+                   1e3 * after_u, before_u > 0.0 ? 100.0 * (after_u / before_u - 1.0) : 0.0, 2e3 * before_u, 2e3 * after_u);
+    if (o.cube)
+      head += format(", at (%.3f, %.3f, %.3f) -> (%.3f, %.3f, %.3f) mm", before_at[0], before_at[1], before_at[2], after_at[0],
+                     after_at[1], after_at[2]);
+    r.text = head + "\nThe budget with the changed tolerances:\n" + r.text;
+  }
+  return r;
 }
 
 }  // namespace tricept::app

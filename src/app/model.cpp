@@ -1,5 +1,9 @@
 #include "app/model.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+
 #include "tricept/uncertainty/model_propagation.hpp"
 
 #include "io/errors.hpp"
@@ -85,6 +89,88 @@ std::vector<Eigen::Vector3d> commanded_in_cube(const Config& config, int poses, 
     out.push_back(ik.commanded);
   }
   return out;
+}
+
+std::vector<ToleranceChange> parse_tolerance_changes(const std::string& text, const std::string& flag) {
+  std::vector<ToleranceChange> out;
+  std::size_t at = 0;
+  while (at <= text.size()) {
+    const std::size_t end = std::min(text.find(',', at), text.size());
+    const std::string item = text.substr(at, end - at);
+    const std::size_t eq = item.find('=');
+    if (item.empty() || eq == std::string::npos || eq == 0)
+      throw UsageError(format("%s: '%s' is not NAME=VALUE (e.g. rods=0.004; several separated by commas)", flag.c_str(), item.c_str()));
+    ToleranceChange c;
+    c.name = item.substr(0, eq);
+    const std::string v = item.substr(eq + 1);
+    char* stop = nullptr;
+    c.value = std::strtod(v.c_str(), &stop);
+    if (v.empty() || stop != v.c_str() + v.size() || !std::isfinite(c.value) || c.value < 0.0)
+      throw UsageError(format("%s: %s: '%s' is not a non-negative number (the new tolerance, in the input's unit)", flag.c_str(),
+                              c.name.c_str(), v.c_str()));
+    for (const ToleranceChange& o : out)
+      if (o.name == c.name) throw UsageError(format("%s: %s given twice", flag.c_str(), c.name.c_str()));
+    out.push_back(c);
+    at = end + 1;
+  }
+  return out;
+}
+
+Config with_tolerances(const Config& config, const std::vector<ToleranceChange>& changes, std::vector<std::string>* described) {
+  Config c = config;
+  const std::vector<std::string> names = input_names(config);
+  const int n = config.model.size();
+  for (const ToleranceChange& change : changes) {
+    std::vector<int> which;
+    if (config.paper_form && change.name == "rods") which = {0, 1, 2};
+    else if (config.paper_form && change.name == "platform_radius") which = {3};
+    else if (config.paper_form && change.name == "base_radius") which = {4};
+    else
+      for (int j = 0; j < n; ++j)
+        if (names[static_cast<std::size_t>(j)] == change.name || config.model.inputs[static_cast<std::size_t>(j)].name == change.name)
+          which.push_back(j);
+    if (which.empty()) {
+      std::string list = config.paper_form ? "rods, platform_radius, base_radius, " : "";
+      for (int j = 0; j < n; ++j) list += (j ? ", " : "") + names[static_cast<std::size_t>(j)];
+      throw UsageError(format("--tighten: %s is not an input of %s (its inputs: %s)", change.name.c_str(), config.source.c_str(), list.c_str()));
+    }
+    for (int j : which) {
+      const std::size_t u = static_cast<std::size_t>(j);
+      if (u >= c.input_tolerances.size())
+        throw UsageError(format("--tighten: %s: %s gives a covariance, not tolerances: edit it there", change.name.c_str(), config.source.c_str()));
+      InputTolerance t = c.input_tolerances[u];
+      const double old_u = std::sqrt(std::max(c.model.U_x(j, j), 0.0));
+      const bool by_tolerance = t.tolerance > 0.0 || t.coverage_factor != 1.0 || t.distribution != Distribution::normal;
+      const double old_value = by_tolerance ? t.tolerance : t.standard_uncertainty;
+      if (by_tolerance) {
+        t.tolerance = change.value;
+        t.standard_uncertainty = standard_uncertainty(t.tolerance, t.distribution, t.coverage_factor);
+      } else {
+        t.standard_uncertainty = change.value;
+      }
+      const double new_u = t.standard_uncertainty;
+      if (old_u > 0.0) {
+        const double ratio = new_u / old_u;
+        c.model.U_x.row(j) *= ratio;
+        c.model.U_x.col(j) *= ratio;
+        c.model.U_x(j, j) = new_u * new_u;  // the config's own expression: the same doubles as an edited config's
+      } else {
+        c.model.U_x(j, j) = new_u * new_u;  // its row and column are zero (no variance, no correlation)
+      }
+      c.input_tolerances[u] = t;
+      if (u < c.distributions.size()) c.distributions[u] = InputDistribution{t.distribution, t.distribution == Distribution::normal ? new_u : t.tolerance};
+      if (described) {
+        const std::string& unit = config.model.inputs[u].unit;
+        const double to_micro = unit == "mm" ? 1e3 : 1.0;
+        described->push_back(format("%s%s: %s %g -> %g %s (u %.4g -> %.4g %s)", change.name.c_str(),
+                                    change.name == names[u] ? "" : (" -> " + names[u]).c_str(),
+                                    by_tolerance ? "tolerance" : "standard uncertainty", old_value, change.value, unit.c_str(),
+                                    to_micro * old_u, to_micro * new_u, unit == "mm" ? "um" : unit.c_str()));
+      }
+    }
+  }
+  if (c.paper_form) c.U_x = c.model.U_x;
+  return c;
 }
 
 }  // namespace tricept::app

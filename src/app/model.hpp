@@ -53,4 +53,25 @@ std::string sensitivity_unit(const Config& config, int j);
 /// reachable in stroke, ConfigError when the config has no cube.
 std::vector<Eigen::Vector3d> commanded_in_cube(const Config& config, int poses, std::uint64_t seed, const std::string& command);
 
+/// One change of a what-if (`budget --tighten NAME=VALUE`): an input's new tolerance [its unit].
+struct ToleranceChange {
+  std::string name;   ///< an input's name (A0, r, rod.A.offset, ...) or, in the paper's form, rods, platform_radius, base_radius
+  double value = 0.0; ///< the new tolerance (half-width) where the input was given by one, else its new standard uncertainty
+};
+
+/// "NAME=VALUE[,NAME=VALUE...]" as changes; throws UsageError naming `flag` and the bad item.
+std::vector<ToleranceChange> parse_tolerance_changes(const std::string& text, const std::string& flag);
+
+/// The config with the changed inputs' tolerances: each changed input's distribution kept, its
+/// standard uncertainty that of the new tolerance, its row and column of U_x rescaled (its
+/// correlations kept), Monte Carlo's sampling too. Throws UsageError for an unknown name, a
+/// value that is not a non-negative number, or an input whose tolerance the config does not state
+/// (a covariance in its place). `described`, when given, receives one line a changed input:
+/// "rods -> A0: tolerance 0.005 -> 0.004 mm (u 2.887 -> 2.309 um)".
+Config with_tolerances(const Config& config, const std::vector<ToleranceChange>& changes, std::vector<std::string>* described = nullptr);
+
+/// The sweep's worst case over the config's cube: max sqrt(lambda_max(U_y)) [mm] and where [mm]
+/// (the direct method at the default grid; the cube checked first).
+std::pair<double, Eigen::Vector3d> sweep_worst_case(const Config& config, const std::string& command);
+
 }  // namespace tricept::app

@@ -229,6 +229,15 @@ std::string sweep_table(const SweepAnalysisOptions& o, const Config& config, con
 
 }  // namespace
 
+std::pair<double, Eigen::Vector3d> sweep_worst_case(const Config& config, const std::string& command) {
+  require_cube_in_workspace(config, command);
+  SweepAnalysisOptions o;
+  o.method = "direct";
+  const SweepRun run = compute_sweep(o, config);
+  const Extremum& top = run.result.max[static_cast<std::size_t>(run.model.lambda_offset())];
+  return {std::sqrt(std::max(top.value, 0.0)), top.point};
+}
+
 Result sweep(const Config& config, const SweepAnalysisOptions& o) {
   Result result;
   check_member("--method", o.method, members::sweep_methods);

@@ -166,6 +166,9 @@ void setup_budget(CLI::App& app, Action& action) {
   sub->add_option("coordinates", c->coordinates, "X Y Z of the end point [mm] (or --cube)")->expected(3);
   sub->add_flag("--cube", o->cube, "the range of each input's share over the cube and where it dominates");
   sub->add_option("--grid", o->grid, "points per side of the grid over the cube")->check(in_range(app::bounds::budget_grid))->capture_default_str();
+  sub->add_option("--tighten", o->tighten,
+                  "NAME=VALUE[,...]: what if these inputs had these tolerances (rods=0.004,base_radius=0.005; an input's "
+                  "name; mm): the budget and the worst case before and after, the config unchanged");
   sub->callback([c, &action] { action = [c](const std::string&) { return run_budget(*c); }; });
 }
 

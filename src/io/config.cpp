@@ -38,7 +38,9 @@ InputDistribution sampling_of(const InputTolerance& t) {
   return {t.distribution, t.distribution == Distribution::normal ? t.standard_uncertainty : t.tolerance};
 }
 
-InputTolerance read_input(const Reader& in, const YAML::Node& node, const std::string& key) {
+/// One input's type-B description; `element` >= 0 reads element `element` of a list of
+/// tolerances or standard uncertainties (the paper's per-rod form `rods: {tolerance: [a, b, c]}`).
+InputTolerance read_input(const Reader& in, const YAML::Node& node, const std::string& key, int element = -1) {
   in.require_map(node, key);
   in.only_keys(node, key + ".", {"tolerance", "distribution", "coverage_factor", "standard_uncertainty"});
   InputTolerance t;
@@ -49,12 +51,14 @@ InputTolerance read_input(const Reader& in, const YAML::Node& node, const std::s
   if (u.IsDefined()) {
     if (node["distribution"].IsDefined() || node["coverage_factor"].IsDefined())
       in.fail(node, key, "'standard_uncertainty' takes no 'distribution' or 'coverage_factor'");
-    t.standard_uncertainty = in.non_negative(u, key + ".standard_uncertainty");
+    t.standard_uncertainty = element < 0 ? in.non_negative(u, key + ".standard_uncertainty")
+                                          : in.non_negative(u[element], key + ".standard_uncertainty[" + std::to_string(element) + "]");
     t.distribution = Distribution::normal;
     t.coverage_factor = 1.0;
     return t;
   }
-  t.tolerance = in.non_negative(tol, key + ".tolerance");
+  t.tolerance = element < 0 ? in.non_negative(tol, key + ".tolerance")
+                            : in.non_negative(tol[element], key + ".tolerance[" + std::to_string(element) + "]");
   const YAML::Node dist = in.child(node, key + ".", "distribution", true);
   if (!dist.IsScalar()) in.fail(dist, key + ".distribution", "wrong type: expected a name");
   const auto d = parse_distribution(dist.Scalar());
@@ -93,16 +97,26 @@ void read_paper_inputs(const Reader& in, const YAML::Node& inputs, const std::op
   for (const char* n : names) given += inputs[n].IsDefined() ? 1 : 0;
   if (given > 0 || !c.covariance_given) {
     std::array<InputTolerance, 3> t;
+    std::vector<InputTolerance> five;
     for (int k = 0; k < 3; ++k) {
       const std::string key = std::string("inputs.") + names[k];
-      t[k] = read_input(in, in.child(inputs, "inputs.", names[k], true), key);
+      const YAML::Node node = in.child(inputs, "inputs.", names[k], true);
+      // rods: one tolerance for the three, or a list of three (A0, A1, A-1).
+      const YAML::Node value = node.IsMap() ? (node["tolerance"].IsDefined() ? node["tolerance"] : node["standard_uncertainty"]) : YAML::Node();
+      if (value.IsDefined() && value.IsSequence()) {
+        if (k != 0) in.fail(value, key, "a list of tolerances only for rods (one each for A0, A1, A-1)");
+        if (value.size() != 3) in.fail(value, key, "wrong size: expected 3 values, for the rods A0, A1, A-1 [mm]");
+        for (int i = 0; i < 3; ++i) five.push_back(read_input(in, node, key, i));
+        t[k] = five[0];
+        continue;
+      }
+      t[k] = read_input(in, node, key);
+      for (int i = 0; i < (k == 0 ? 3 : 1); ++i) five.push_back(t[k]);
     }
     c.tolerances = t;
-    if (!c.covariance_given) {
-      const double u[5] = {t[0].standard_uncertainty, t[0].standard_uncertainty, t[0].standard_uncertainty,
-                           t[1].standard_uncertainty, t[2].standard_uncertainty};
-      for (int i = 0; i < 5; ++i) c.U_x(i, i) = u[i] * u[i];
-    }
+    c.input_tolerances = five;
+    if (!c.covariance_given)
+      for (int i = 0; i < 5; ++i) c.U_x(i, i) = five[static_cast<std::size_t>(i)].standard_uncertainty * five[static_cast<std::size_t>(i)].standard_uncertainty;
   }
   if (circular) {
     const JointLimits limits = c.model.geometry.joint_limits;  // the design has none
@@ -128,7 +142,7 @@ void read_paper_inputs(const Reader& in, const YAML::Node& inputs, const std::op
       x.distribution = Distribution::normal;
       x.scale = std::sqrt(std::max(c.U_x(j, j), 0.0));
     } else {
-      x = sampling_of((*c.tolerances)[static_cast<std::size_t>(j < 3 ? 0 : j - 2)]);
+      x = sampling_of(c.input_tolerances[static_cast<std::size_t>(j)]);
     }
   }
 }
@@ -273,6 +287,7 @@ void read_inputs(const Reader& in, const YAML::Node& list, const YAML::Node& roo
     tol_node.remove("temperature_range");
     const InputTolerance t = read_input(in, tol_node, key);
     distributions.push_back(sampling_of(t));
+    c.input_tolerances.push_back(t);
     u[static_cast<std::size_t>(j)] = t.standard_uncertainty;
     model.inputs.push_back(x);
   }

@@ -52,7 +52,11 @@ struct Config {
   bool paper_form = false;
   /// Paper form: type-B inputs of rods, platform_radius, base_radius; empty when a covariance is
   /// given alone.
+  /// (rods: rod A0's when the rods are given one each.)
   std::optional<std::array<InputTolerance, 3>> tolerances;
+  /// Each input's type-B description, in the order of `model.inputs` (the paper's form: A0, A1,
+  /// A-1, r, R); empty where a covariance replaces them. What `budget --tighten` rescales.
+  std::vector<InputTolerance> input_tolerances;
   bool covariance_given = false;
   /// Paper form: U_x [mm^2], order (A_0, A_1, A_-1, r, R) (eq. 22); model.U_x holds the same.
   Eigen::Matrix<double, 5, 5> U_x = Eigen::Matrix<double, 5, 5>::Zero();

@@ -661,7 +661,8 @@ PYBIND11_MODULE(_tricept, m) {
       TRICEPT_FIELD(McOptions, seed) TRICEPT_FIELD(McOptions, probability) TRICEPT_FIELD(McOptions, digits)
       TRICEPT_FIELD(McOptions, threads);
   py::class_<BudgetOptions>(m, "BudgetOptions").def(py::init<>())
-      TRICEPT_FIELD(BudgetOptions, point) TRICEPT_FIELD(BudgetOptions, cube) TRICEPT_FIELD(BudgetOptions, grid);
+      TRICEPT_FIELD(BudgetOptions, point) TRICEPT_FIELD(BudgetOptions, cube) TRICEPT_FIELD(BudgetOptions, grid)
+      TRICEPT_FIELD(BudgetOptions, tighten);
   py::class_<CertifyAnalysisOptions>(m, "CertifyOptions").def(py::init<>())
       TRICEPT_FIELD(CertifyAnalysisOptions, tolerance) TRICEPT_FIELD(CertifyAnalysisOptions, threads)
       TRICEPT_FIELD(CertifyAnalysisOptions, coverage_factor) TRICEPT_FIELD(CertifyAnalysisOptions, spec_um);

@@ -23,6 +23,7 @@ PAPER_CASES = [
     ("mc", dict(cube=True, trials=2000, probability=0.9), ["mc", "--cube", "--trials", 2000, "-p", 0.9]),
     ("budget", dict(Q=Q), ["budget", *Q]),
     ("budget", dict(cube=True, grid=3), ["budget", "--cube", "--grid", 3]),
+    ("budget", dict(Q=Q, tighten={"rods": 0.004, "R": 0.005}), ["budget", *Q, "--tighten", "rods=0.004,R=0.005"]),
     ("certify", dict(tol=0.05), ["certify", "--tol", 0.05]),
     ("sweep", dict(grid=8, spec_um=13, coverage_factor=2), ["sweep", "--grid", 8, "--spec-um", 13]),
     ("certify", dict(tol=0.05, spec_um=12.0, coverage_factor=1.5), ["certify", "--tol", 0.05, "--spec-um", 12.0, "-k", 1.5]),

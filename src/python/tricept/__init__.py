@@ -331,14 +331,19 @@ class Machine:
             o.point = _point(Q)
         return _document(self._m._mc(o))
 
-    def budget(self, Q=None, cube: bool = False, grid: int = 11) -> dict:
+    def budget(self, Q=None, cube: bool = False, grid: int = 11, tighten=None) -> dict:
         """`tricept-unc budget --json`: each input's contribution and share of u^2 at Q, or with
-        `cube=True` the range of each share over a grid^3 grid of the cube and where each dominates."""
+        `cube=True` the range of each share over a grid^3 grid of the cube and where each dominates.
+        `tighten={"rods": 0.004, ...}` (or "rods=0.004,..."): what if these inputs had these
+        tolerances [mm]: the budget of the changed machine and `what_if`, its worst case before
+        and after (at Q, or the sweep's over the cube); this Machine is unchanged."""
         if cube and Q is not None:
             raise ValueError("budget: give either Q or cube=True, not both")
         if not cube and Q is None:
             raise ValueError("budget: give Q or cube=True")
-        o = _options(_tricept.BudgetOptions, cube=bool(cube), grid=int(grid))
+        if isinstance(tighten, dict):
+            tighten = ",".join(f"{k}={float(v)!r}" for k, v in tighten.items())
+        o = _options(_tricept.BudgetOptions, cube=bool(cube), grid=int(grid), tighten=str(tighten or ""))
         if Q is not None:
             o.point = _point(Q)
         return _document(self._m._budget(o))
