@@ -10,7 +10,7 @@ parameters:
   machine.stroke: [200, 400]               # rod_length max = min + stroke [mm]
 constraints:
   min_side: 100                            # the largest cube at least 100 mm [mm]
-  max_sqrt_lambda_max: 0.012               # worst sqrt(lambda_max) over it at most 12 um [mm]
+  max_sqrt_lambda_max: 12 um               # worst sqrt(lambda_max) over it at most 12 um
   min_stroke_margin: 0.5                   # [mm]
 objectives: [side, sqrt_lambda_max, stroke]
 search: {screening: 256, population: 64, generations: 12, seed: 7}

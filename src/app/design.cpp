@@ -387,12 +387,23 @@ Result design(const DesignOptions& o) {
   std::vector<const DesignRecord*> feasible;
   const DesignRecord* base = nullptr;
   long infeasible = 0;
-  std::map<std::string, long> statuses;
+  std::map<std::string, long> statuses, rejected;
+  const DesignRecord* nearest = nullptr;  // the infeasible design of least violation
   for (const auto& [id, r] : ev.records()) {
     if (r.origin == "base") base = &r;
     ++statuses[r.status];
-    if (r.feasible()) feasible.push_back(&r);
-    else ++infeasible;
+    if (r.feasible()) {
+      feasible.push_back(&r);
+      continue;
+    }
+    ++infeasible;
+    const std::string names = violated_constraints(spec, r);
+    for (std::size_t at = 0; at <= names.size();) {
+      const std::size_t end = std::min(names.find('+', at), names.size());
+      ++rejected[names.substr(at, end - at)];
+      at = end + 1;
+    }
+    if (!nearest || r.violation < nearest->violation || (r.violation == nearest->violation && r.id < nearest->id)) nearest = &r;
   }
   std::vector<std::vector<double>> ff;
   for (const DesignRecord* r : feasible) ff.push_back(fitness(spec, *r));
@@ -418,6 +429,7 @@ Result design(const DesignOptions& o) {
   const nlohmann::ordered_json base_json = base_against_front(spec, base, front);
 
   nlohmann::ordered_json doc = front_document(spec, ev, feasible, statuses, front, checks, base_json, o.certify);
+  doc["rejected_by"] = rejected;  // designs each constraint rejected (a design may violate several)
   // Front designs on a parameter's bound (within 0.5 % of its range): the optimum may lie beyond
   // the range, the bound then deciding the design rather than the machine (issue 59: with the
   // strokes alone bounding the workspace, r ran to the lower end of any range given).
@@ -452,8 +464,27 @@ Result design(const DesignOptions& o) {
   } else {
     result.text = design_text(spec, o, ev, feasible, front, checks, base, base_json, seconds);
   }
-  if (front.empty()) throw KinematicsError(format("design: none of the %zu designs meets the constraints (statuses in %s)",
-                                                  ev.records().size(), checkpoint.c_str()));
+  if (front.empty()) {
+    std::string why;
+    for (const auto& [name, n] : rejected) why += format("%s%s %ld", why.empty() ? "" : ", ", name.c_str(), n);
+    std::string near;
+    if (nearest) {
+      const DesignMetrics& m = nearest->metrics;
+      near = format("; the nearest is design %ld (violation %.3g: %s", nearest->id, nearest->violation,
+                    violated_constraints(spec, *nearest).c_str());
+      if (spec.max_sqrt_lambda_max && m.judged_accuracy)
+        near += format(", sqrt(lambda_max) %.4g um against %.4g um", 1e3 * m.largest_sd, 1e3 * *spec.max_sqrt_lambda_max);
+      if (spec.max_u_z && m.judged_accuracy) near += format(", u_z %.4g um against %.4g um", 1e3 * m.u_z, 1e3 * *spec.max_u_z);
+      if (spec.min_side) near += format(", largest cube %.4g mm against %.4g mm", m.largest.side, *spec.min_side);
+      near += "; parameters";
+      for (std::size_t p = 0; p < spec.parameters.size(); ++p)
+        near += format(" %s = %.6g", spec.parameters[p].path.c_str(), nearest->x[p]);
+      near += ")";
+    }
+    throw KinematicsError(format("design: none of the %zu designs meets the constraints: rejected by %s%s (every design in %s, "
+                                 "its constraint column)",
+                                 ev.records().size(), why.c_str(), near.c_str(), checkpoint.c_str()));
+  }
   return finish(result, kExitOk);
 }
 

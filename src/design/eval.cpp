@@ -26,7 +26,7 @@ namespace {
 
 constexpr double kPenalty = 1e9;
 const char* const kStatuses[] = {"ok", "out_of_stroke", "unreachable", "singular", "ill_conditioned",
-                                 "invalid_config", "invalid_input", "not_converged", "cancelled"};
+                                 "invalid_config", "invalid_input", "not_converged", "cancelled", "behind_base", "joint_limit"};
 constexpr int kStatusCount = sizeof kStatuses / sizeof kStatuses[0];
 
 int status_index(const std::string& s) {
@@ -151,22 +151,38 @@ std::vector<double> fitness(const DesignSpec& spec, const DesignRecord& r) {
   return f;
 }
 
+std::string violated_constraints(const DesignSpec& spec, const DesignRecord& r) {
+  if (r.feasible()) return "";
+  const DesignMetrics& m = r.metrics;
+  if (r.status == "invalid_config") return "invalid_config";
+  if (r.status == "joint_limit") return "joint_limits";
+  if (r.status == "out_of_stroke")
+    return spec.required_cube && m.margin < spec.min_stroke_margin ? (spec.min_stroke_margin > 0.0 ? "min_stroke_margin" : "cube_in_stroke")
+                                                                   : "min_side";
+  if (r.status != "ok") return "pose";
+  std::string out;
+  const auto add = [&out](const char* name) { out += (out.empty() ? "" : "+") + std::string(name); };
+  if (spec.min_side && m.largest.side < *spec.min_side) add("min_side");
+  if (spec.max_sqrt_lambda_max && m.largest_sd > *spec.max_sqrt_lambda_max) add("max_sqrt_lambda_max");
+  if (spec.max_u_z && m.u_z > *spec.max_u_z) add("max_u_z");
+  return out.empty() ? "violation" : out;
+}
+
 std::string checkpoint_magic(const DesignSpec& spec) {
-  return "# tricept-unc design checkpoint v1 spec-sha256=" +
+  return "# tricept-unc design checkpoint v2 spec-sha256=" +
          sha256_hex(spec.text + "\n# base config\n" + spec.base_text + "\n# seed " + std::to_string(spec.seed));
 }
 
 std::string csv_header(const DesignSpec& spec, bool timings) {
   std::string h = "id,origin";
   for (const DesignParameter& p : spec.parameters) h += "," + p.path;
-  h += ",status,violation,side,center_x,center_y,center_z,margin,sqrt_lambda_max,sqrt_lambda_max_x,sqrt_lambda_max_y,"
+  h += ",status,constraint,violation,side,center_x,center_y,center_z,margin,sqrt_lambda_max,sqrt_lambda_max_x,sqrt_lambda_max_y,"
        "sqrt_lambda_max_z,u_z,u_z_x,u_z_y,u_z_z,stroke,tolerance_cost";
   if (timings) h += ",cube_seconds,accuracy_seconds";
   return h;
 }
 
 std::string csv_row(const DesignSpec& spec, const DesignRecord& r, bool timings) {
-  (void)spec;
   std::string s = std::to_string(r.id);
   // Appended cell by cell (GCC 12 warns falsely on "," + std::string chains: -Wstringop-overflow).
   const auto cell = [&s](const std::string& v) {
@@ -176,6 +192,7 @@ std::string csv_row(const DesignSpec& spec, const DesignRecord& r, bool timings)
   cell(r.origin);
   for (double v : r.x) cell(exact_number(v));
   cell(r.status);
+  cell(violated_constraints(spec, r));
   const auto values = metric_values(r);
   for (std::size_t k = 0; k < kMetricValues - (timings ? 0 : kTimingValues); ++k) cell(exact_number(values[k]));
   return s;
@@ -225,6 +242,8 @@ DesignEvaluator::DesignEvaluator(const DesignSpec& spec, std::string path, bool 
     };
     if (!std::getline(lines, line) || (++lineno, line.rfind("# tricept-unc design checkpoint", 0) != 0))
       refuse("not a checkpoint of tricept-unc design");
+    if (line.rfind("# tricept-unc design checkpoint v1 ", 0) == 0)
+      refuse("a checkpoint of an earlier tricept-unc (format v1, before the constraint column): start a new run in another --out");
     if (line != magic) refuse("the checkpoint belongs to another spec or base config (its SHA-256 differs)");
     if (!std::getline(lines, line) || (++lineno, line != header)) refuse("the column names are not this spec's");
     const std::size_t np = spec.parameters.size();
@@ -233,7 +252,7 @@ DesignEvaluator::DesignEvaluator(const DesignSpec& spec, std::string path, bool 
       std::vector<std::string_view> views;
       split_csv(line, views);
       const std::vector<std::string> cells(views.begin(), views.end());
-      const std::size_t want = 3 + np + kMetricValues;
+      const std::size_t want = 4 + np + kMetricValues;
       if (cells.size() != want) refuse(format("corrupt row: %zu fields, expected %zu", cells.size(), want));
       DesignRecord r;
       double v = 0.0;
@@ -242,7 +261,7 @@ DesignEvaluator::DesignEvaluator(const DesignSpec& spec, std::string path, bool 
       r.origin = cells[1];
       std::vector<double> vals;
       for (std::size_t k = 2; k < cells.size(); ++k) {
-        if (k == 2 + np) continue;
+        if (k == 2 + np || k == 3 + np) continue;  // the status and the constraint (derived from the numbers)
         double d = 0.0;
         if (!parse_num(cells[k], d)) refuse(format("corrupt row: field %zu is not a number: '%s'", k + 1, cells[k].c_str()));
         vals.push_back(d);

@@ -34,6 +34,11 @@ struct DesignRecord {
   bool feasible() const noexcept { return violation == 0.0; }
 };
 
+/// The constraints an infeasible design violates, by the spec's names joined by '+'
+/// ("max_sqrt_lambda_max", "min_side", "max_u_z", "min_stroke_margin", "cube_in_stroke",
+/// "joint_limits"), "pose" for a point without a usable pose, "invalid_config"; "" when feasible.
+std::string violated_constraints(const DesignSpec& spec, const DesignRecord& r);
+
 /// Judges the design at x (never throws for a bad design: its status says why).
 DesignRecord evaluate_design(const DesignSpec& spec, long id, const std::vector<double>& x);
 

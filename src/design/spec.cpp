@@ -225,17 +225,39 @@ DesignSpec parse_design_spec(std::string_view text, const std::string& source, c
   }
   if (in_range) spec.base_point = base_point;
 
-  // Constraints.
+  // Constraints. Lengths with a unit ("100 mm", "5 um") or bare in mm; an uncertainty limit bare
+  // only below 0.1 (mm: 100 um and more is no plausible limit, and "5" meant 5 mm for a user
+  // who thought in um).
+  const auto with_unit = [&](const YAML::Node& node, const std::string& key, bool uncertainty, bool may_be_zero) {
+    double v = 0.0;
+    const std::string text = node.IsScalar() ? node.Scalar() : std::string();
+    const std::size_t space = text.find_last_of(" \t");
+    const std::string unit = space == std::string::npos ? std::string() : text.substr(space + 1);
+    if (!unit.empty() && (unit == "um" || unit == "mm" || unit == "µm")) {
+      const std::string number = text.substr(0, text.find_first_of(" \t"));
+      if (read_number(number, v) != NumberStatus::ok || !std::isfinite(v))
+        in.fail(node, key, "expected a number and a unit (e.g. 5 um), got " + text);
+      v *= unit == "mm" ? 1.0 : 1e-3;
+    } else if (!unit.empty()) {
+      in.fail(node, key, "unknown unit '" + unit + "' (um or mm)");
+    } else {
+      v = in.number(node, key);
+      if (uncertainty && !(v < 0.1))
+        in.fail(node, key, format("%g without a unit is ambiguous: write it with one (%g um, or %g mm)", v, v, v));
+    }
+    if (may_be_zero ? v < 0.0 : !(v > 0.0)) in.fail(node, key, may_be_zero ? "must not be negative, got " + text : "must be positive, got " + text);
+    return v;
+  };
   const YAML::Node cons = root["constraints"];
   if (cons.IsDefined() && !cons.IsNull()) {
     in.only_keys(cons, "constraints.", {"cube", "min_side", "max_sqrt_lambda_max", "max_u_z", "min_stroke_margin"});
     if (const YAML::Node c = cons["cube"]; c.IsDefined()) spec.required_cube = read_cube(in, c, "constraints.cube");
-    if (cons["min_side"].IsDefined()) spec.min_side = in.positive(cons["min_side"], "constraints.min_side");
+    if (cons["min_side"].IsDefined()) spec.min_side = with_unit(cons["min_side"], "constraints.min_side", false, false);
     if (cons["max_sqrt_lambda_max"].IsDefined())
-      spec.max_sqrt_lambda_max = in.positive(cons["max_sqrt_lambda_max"], "constraints.max_sqrt_lambda_max");
-    if (cons["max_u_z"].IsDefined()) spec.max_u_z = in.positive(cons["max_u_z"], "constraints.max_u_z");
+      spec.max_sqrt_lambda_max = with_unit(cons["max_sqrt_lambda_max"], "constraints.max_sqrt_lambda_max", true, false);
+    if (cons["max_u_z"].IsDefined()) spec.max_u_z = with_unit(cons["max_u_z"], "constraints.max_u_z", true, false);
     if (cons["min_stroke_margin"].IsDefined()) {
-      spec.min_stroke_margin = in.non_negative(cons["min_stroke_margin"], "constraints.min_stroke_margin");
+      spec.min_stroke_margin = with_unit(cons["min_stroke_margin"], "constraints.min_stroke_margin", false, true);
     }
   }
 

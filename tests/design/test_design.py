@@ -300,8 +300,32 @@ def test_bad_specs(tmp_path, change, message):
 def test_no_feasible_design(tmp_path):
     spec = write_spec(tmp_path, SPEC_CUBE.replace("side: 158.6}", "side: 158.6}\n  max_sqrt_lambda_max: 0.0001"))
     p = run("design", spec, "--out", tmp_path / "o", ok=False)
-    assert p.returncode == 3 and "none of the 97 designs meets the constraints" in p.stderr
-    assert json.loads((tmp_path / "o" / "front.json").read_text())["front"] == []
+    assert p.returncode == 3 and "none of the 97 designs meets the constraints: rejected by " in p.stderr
+    doc = json.loads((tmp_path / "o" / "front.json").read_text())
+    assert doc["front"] == []
+    # Which constraint rejected how many (the cube leaves the stroke of some designs, the others
+    # miss 0.1 um), and the nearest design: the one of least violation in designs.csv.
+    rejected = doc["rejected_by"]
+    assert rejected.get("max_sqrt_lambda_max", 0) > 0 and sum(rejected.values()) >= 97, rejected
+    assert f"max_sqrt_lambda_max {rejected['max_sqrt_lambda_max']}" in p.stderr
+    lines = (tmp_path / "o" / "designs.csv").read_text().splitlines()
+    header = lines[1].split(",")
+    rows = [dict(zip(header, l.split(","))) for l in lines[2:]]
+    assert all(r["constraint"] for r in rows)  # every design says what rejected it
+    best = min(rows, key=lambda r: (float(r["violation"]), int(r["id"])))
+    assert f"the nearest is design {best['id']} (violation " in p.stderr
+    assert f": {best['constraint']}" in p.stderr
+    judged = [r for r in rows if r["constraint"] == "max_sqrt_lambda_max"]
+    assert judged and all(float(r["sqrt_lambda_max"]) > 0.0001 for r in judged)
+    # Units: a bare uncertainty limit of 0.1 or more is refused as ambiguous; "5 um" is 0.005 mm.
+    bare = write_spec(tmp_path, SPEC_CUBE.replace("side: 158.6}", "side: 158.6}\n  max_sqrt_lambda_max: 5"), "bare.yaml")
+    p = run("design", bare, "--out", tmp_path / "b", ok=False)
+    assert p.returncode == 2 and "5 without a unit is ambiguous: write it with one (5 um, or 5 mm)" in p.stderr
+    unit = write_spec(tmp_path, SPEC_CUBE.replace("side: 158.6}", "side: 158.6}\n  max_sqrt_lambda_max: 12 um"), "unit.yaml")
+    mm = write_spec(tmp_path, SPEC_CUBE.replace("side: 158.6}", "side: 158.6}\n  max_sqrt_lambda_max: 0.012"), "mm.yaml")
+    a = json.loads(run("design", unit, "--out", tmp_path / "u", "--json").stdout)
+    b = json.loads(run("design", mm, "--out", tmp_path / "m", "--json").stdout)
+    assert a["front"] == b["front"] and a["front"]
 
 
 def test_a_front_config_holds_the_cube_it_was_judged_on(tmp_path):
