@@ -997,3 +997,26 @@ TEST_CASE("Per-rod tolerances in the paper's form: rods: {tolerance: [a, b, c]}"
   CHECK(e.code == 2);
   CHECK_THAT(e.err, Contains("inputs.rods") && Contains("expected 3 values"));
 }
+
+TEST_CASE("mc's table: one unit (um), intervals from y, and why the GUM is not validated", "[cli][mc]") {
+  const Run text = run("mc 2 0 685 --trials 20000");
+  REQUIRE(text.code == 0);
+  CHECK_THAT(text.out, Contains("all in um; intervals from y"));
+  const auto j = nlohmann::json::parse(run("mc 2 0 685 --trials 20000 --json").out);
+  // The Qx row: its MC interval's ends are the JSON's (mm) less y, in um, to the printed digits.
+  std::istringstream lines(text.out);
+  std::string line;
+  while (std::getline(lines, line) && line.rfind("Qx ", 0) != 0) {
+  }
+  REQUIRE(line.rfind("Qx ", 0) == 0);
+  const auto open = line.find('[');
+  const double lo = std::stod(line.substr(open + 1));
+  const double hi = std::stod(line.substr(line.find(',', open) + 1));
+  const auto& v = j["validation"][0];
+  CHECK(lo == Approx(1e3 * (v["mc_interval"][0].get<double>() - 2.0)).margin(6e-5));
+  CHECK(hi == Approx(1e3 * (v["mc_interval"][1].get<double>() - 2.0)).margin(6e-5));
+  // Rectangular inputs: the output is flatter than normal, the GUM interval holds the MC one.
+  CHECK(v["passed"] == false);
+  CHECK(v["gum_interval"][0].get<double>() <= v["mc_interval"][0].get<double>());
+  CHECK_THAT(line, Contains("no: the GUM interval is the wider, conservative here"));
+}

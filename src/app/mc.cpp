@@ -88,14 +88,21 @@ std::string point_table(const PointRun& p, const MonteCarloOptions& o) {
                 "%.3g, %.3g um (x, y, z)\n",
                 1e3 * p.mc.achieved_two_s[0], 1e3 * p.mc.achieved_two_s[1], 1e3 * p.mc.achieved_two_s[2], 1e3 * p.mc.numerical_tolerance[0],
                 1e3 * p.mc.numerical_tolerance[1], 1e3 * p.mc.numerical_tolerance[2]);
-  s += format("%-4s %14s %10s %10s %27s %27s %9s %9s %8s  %s\n", "", "MC mean-y [um]", "u MC [um]", "u GUM [um]",
-              format("MC %g%% interval [mm]", 100 * o.probability).c_str(), "GUM y -+ k_p u [mm]", "d_low", "d_high",
-              "delta", "GUM validated");
+  // One unit, um: the intervals as offsets from y (the estimate above), d and delta beside them.
+  s += format("all in um; intervals from y; d_low, d_high: the distances between the two intervals' ends; delta: the "
+              "tolerance of u's %d significant digits (JCGM 101 8.1)\n", o.significant_digits);
+  s += format("%-4s %10s %10s %10s %22s %22s %8s %8s %8s  %s\n", "", "MC mean-y", "u MC", "u GUM",
+              format("MC %g%% interval", 100 * o.probability).c_str(), "GUM -+ k_p u", "d_low", "d_high", "delta",
+              "GUM validated");
   for (int k = 0; k < 3; ++k) {
     const GumValidation& g = p.validation[k];
-    s += format("%-4s %14.4f %10.4f %10.4f [%12.7f, %12.7f] [%12.7f, %12.7f] %9.2e %9.2e %8.1e  %s\n", kAxisNames[k],
-                1e3 * (p.mc.mean[k] - p.Q[k]), 1e3 * std::sqrt(p.mc.covariance(k, k)), 1e3 * g.u_gum, p.mc.low[k],
-                p.mc.high[k], g.gum_low, g.gum_high, g.d_low, g.d_high, g.delta, g.passed ? "yes" : "no");
+    const double y = p.Q[k];
+    // Not validated because the GUM interval holds the Monte Carlo one: the GUM is conservative.
+    const bool wider = !g.passed && g.gum_low <= p.mc.low[k] && g.gum_high >= p.mc.high[k];
+    s += format("%-4s %10.4f %10.4f %10.4f [%9.4f, %9.4f] [%9.4f, %9.4f] %8.4f %8.4f %8.4f  %s\n", kAxisNames[k],
+                1e3 * (p.mc.mean[k] - y), 1e3 * std::sqrt(p.mc.covariance(k, k)), 1e3 * g.u_gum, 1e3 * (p.mc.low[k] - y),
+                1e3 * (p.mc.high[k] - y), 1e3 * (g.gum_low - y), 1e3 * (g.gum_high - y), 1e3 * g.d_low, 1e3 * g.d_high,
+                1e3 * g.delta, g.passed ? "yes" : wider ? "no: the GUM interval is the wider, conservative here" : "no");
   }
   return s;
 }
