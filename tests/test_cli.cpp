@@ -1020,3 +1020,45 @@ TEST_CASE("mc's table: one unit (um), intervals from y, and why the GUM is not v
   CHECK(v["gum_interval"][0].get<double>() <= v["mc_interval"][0].get<double>());
   CHECK_THAT(line, Contains("no: the GUM interval is the wider, conservative here"));
 }
+
+TEST_CASE("maps --slice: interior slices of the cube, the faces' computation on an inner plane", "[cli][maps][slice]") {
+  const std::string out = scratch_path("maps-slice");
+  const Run r = run("maps --no-plots --grid 6 --face-grid 9 --json --slice z=764.3,x=0 --out " + out);
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j["slices"].size() == 2);
+  // The slice at the cube's top is its face z+: the same points and values, to the bit.
+  const auto rows = [](const std::string& path, bool face) {
+    std::map<std::string, std::string> m;  // "x,y,z" -> value
+    std::istringstream lines(slurp(path));
+    std::string line;
+    while (std::getline(lines, line)) {
+      if (line.empty() || line[0] == '#' || !std::isdigit(static_cast<unsigned char>(line.back()))) continue;
+      std::vector<std::string> f;
+      std::stringstream ss(line);
+      for (std::string c; std::getline(ss, c, ',');) f.push_back(c);
+      if (face && f[0] != "z+") continue;
+      if (f.size() < 6 || !std::isdigit(static_cast<unsigned char>(f.back()[0]))) continue;
+      const std::size_t at = face ? 3 : 2;
+      m[f[at] + "," + f[at + 1] + "," + f[at + 2]] = f.back();
+    }
+    return m;
+  };
+  const auto top = rows(out + "/largest_uncertainty_slice_z764.3.csv", false);
+  const auto face = rows(out + "/largest_uncertainty_faces.csv", true);
+  CHECK(top.size() == 81);
+  CHECK(top == face);
+  // An inner point: the value of `point` there.
+  const auto x0 = rows(out + "/largest_uncertainty_slice_x0.csv", false);
+  REQUIRE(x0.count("0,0,685") == 1);
+  const double at = nlohmann::json::parse(run("point 0 0 685 --json").out)["largest_standard_uncertainty"].get<double>();
+  CHECK(std::stod(x0.at("0,0,685")) == Approx(1e3 * at).epsilon(1e-12));
+  CHECK(j["slices"][1]["max"].get<double>() <= j["largest_standard_uncertainty_on_faces"]["max"].get<double>());
+  // The faces' CSV states its own grid (it said the rays' 40x40 for 41x41 points a face).
+  CHECK_THAT(slurp(out + "/largest_uncertainty_faces.csv"), Contains("9x9 points on each face"));
+  // Errors: outside the cube, not AXIS=VALUE.
+  const Run outside = run("maps --no-plots --slice z=900 --out " + scratch_path("maps-slice-bad"));
+  CHECK(outside.code == 2);
+  CHECK_THAT(outside.err, Contains("--slice z=900: outside the cube, whose z runs from 605.7 to 764.3 mm"));
+  CHECK(run("maps --no-plots --slice w=1 --out " + scratch_path("maps-slice-bad")).code == 2);
+}

@@ -156,6 +156,9 @@ struct MapsOptions {
   int grid = 40;
   int samples = 16;
   int face_grid = 41;
+  /// "z=750[,x=0,...]": interior slices of the cube, each a face_grid^2 map of sqrt(lambda_max)
+  /// (largest_uncertainty_slice_z750.csv, .png)
+  std::string slice;
   int threads = 0;
   bool no_plots = false;
   bool json = false;

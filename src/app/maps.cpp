@@ -17,6 +17,7 @@
 #include "io/interrupt.hpp"
 #include "io/process.hpp"
 #include "io/staging.hpp"
+#include "io/text.hpp"
 #include "tricept/sweep/face_map.hpp"
 #include "tricept/sweep/sweep.hpp"
 
@@ -170,6 +171,67 @@ FaceSummary write_face_map(StagingDir& out, const FaceGrid& faces, const Cube& c
   return summary;
 }
 
+/// `--slice`'s planes: (axis, value [mm]), each inside the cube.
+std::vector<std::pair<int, double>> parse_slices(const std::string& text, const Cube& cube) {
+  std::vector<std::pair<int, double>> out;
+  std::size_t at = 0;
+  while (!text.empty() && at <= text.size()) {
+    const std::size_t end = std::min(text.find(',', at), text.size());
+    const std::string item = text.substr(at, end - at);
+    const int axis = item.size() > 2 && item[1] == '=' ? (item[0] == 'x' ? 0 : item[0] == 'y' ? 1 : item[0] == 'z' ? 2 : -1) : -1;
+    double v = 0.0;
+    if (axis < 0 || read_number(item.substr(2), v) != NumberStatus::ok || !std::isfinite(v))
+      throw UsageError(format("maps: --slice '%s': expected AXIS=VALUE, AXIS x, y or z and VALUE in mm (z=750)", item.c_str()));
+    if (v < cube.lower()[axis] || v > cube.upper()[axis])
+      throw UsageError(format("maps: --slice %s: outside the cube, whose %c runs from %g to %g mm", item.c_str(), item[0],
+                              cube.lower()[axis], cube.upper()[axis]));
+    out.emplace_back(axis, v);
+    at = end + 1;
+  }
+  return out;
+}
+
+/// A slice's CSV and (with `plots`) its gnuplot commands; the slice's extremes [um].
+FaceSummary write_slice_map(StagingDir& out, const SliceGrid& slice, const Cube& cube, const std::string& where, bool plots,
+                            std::string& script, std::string& name) {
+  const char* axis[3] = {"x", "y", "z"};
+  const auto [u, v] = FaceGrid::face_axes(2 * slice.axis);
+  name = format("largest_uncertainty_slice_%s%s", axis[slice.axis], exact_number(slice.at).c_str());
+  FaceSummary summary;
+  std::string csv = format("# Largest standard uncertainty sqrt(lambda_max(U_y)) of Q on the slice %s = %g mm of the cube\n# %s; "
+                           "%dx%d points on the slice, u = %s and v = %s\nu [mm],v [mm],x [mm],y [mm],z [mm],u_max [um]\n",
+                           axis[slice.axis], slice.at, where.c_str(), slice.n, slice.n, axis[u], axis[v]);
+  long missing = 0;
+  for (std::size_t k = 0; k < slice.point.size(); ++k) {
+    if (!slice.valid[k]) {
+      ++missing;
+      continue;
+    }
+    const Eigen::Vector3d& Q = slice.point[k];
+    const double um = 1e3 * slice.value[k];
+    require_finite(Eigen::Vector2d(um, Q.sum()), "slice value");
+    if (um > summary.hi) {
+      summary.hi = um;
+      summary.at_max = Q;
+    }
+    summary.lo = std::min(summary.lo, um);
+    csv += format("%.10g,%.10g,%.10g,%.10g,%.10g,%.17g\n", Q[u], Q[v], Q[0], Q[1], Q[2], um);
+  }
+  if (missing > 0) throw KinematicsError(format("maps: --slice %s=%g: %ld points of the slice have no usable pose", axis[slice.axis], slice.at, missing));
+  out.write(name + ".csv", csv);
+  if (plots) {
+    out.path(name + ".png");
+    const double h = 0.5 * cube.side / (slice.n - 1);
+    script += format("set output '%s.png'\nset terminal pngcairo size 900,700 noenhanced font ',10'\nset cbrange [%.12g:%.12g]\n"
+                     "set cblabel 'sqrt(lambda_max(U_y)) [um]'\nset title 'Largest standard uncertainty of Q on the slice %s = %g mm of the cube'\n"
+                     "set xlabel '%s [mm]'\nset ylabel '%s [mm]'\n"
+                     "plot '%s.csv' every ::1 using 1:2:(%.12g):(%.12g):6 with boxxyerror fs solid noborder lc palette notitle\n",
+                     name.c_str(), summary.lo, summary.hi, axis[slice.axis], slice.at, axis[u], axis[v],
+                     name.c_str(), h, h);
+  }
+  return summary;
+}
+
 }  // namespace
 
 Result maps(const Config& config, const MapsOptions& o) {
@@ -180,6 +242,7 @@ Result maps(const Config& config, const MapsOptions& o) {
   check_bounds("--face-grid", o.face_grid, bounds::face_grid);
   check_bounds("--threads", o.threads, bounds::threads);
   require_cube_in_workspace(config, "maps");
+  const std::vector<std::pair<int, double>> slice_planes = parse_slices(o.slice, *config.cube);
   // The paper's model: the direct maps and all 15 base matrices' (its Figures 3-10); a full
   // model: the direct maps (its base matrices would be one per nonzero of U_x).
   const SweepModel model = sweep_model(config, false);
@@ -201,6 +264,11 @@ Result maps(const Config& config, const MapsOptions& o) {
   const FaceGrid faces =
       largest_uncertainty_on_faces(config.model, cube, o.face_grid, o.threads, interrupt_flag());
   throw_if_interrupted();
+  std::vector<SliceGrid> slices;
+  for (const auto& [axis, at] : slice_planes) {
+    slices.push_back(largest_uncertainty_on_slice(config.model, cube, axis, at, o.face_grid, o.threads, interrupt_flag()));
+    throw_if_interrupted();
+  }
 
   StagingDir out(o.out);
   const std::string where = format("cube centre (%g, %g, %g) mm, side %g mm; %dx%d rays over (alpha, beta); config %s",
@@ -212,7 +280,23 @@ Result maps(const Config& config, const MapsOptions& o) {
       "set datafile separator ','\nset palette rgbformulae 33,13,10\nset xlabel 'alpha [deg]'\n"
       "set ylabel 'beta [deg]'\nset size ratio -1\nset grid front\nset autoscale fix\n";
   write_ray_maps(out, specs, setup, grid, where, !o.no_plots, script);
-  const FaceSummary face = write_face_map(out, faces, cube, o.face_grid, where, !o.no_plots, script);
+  const std::string face_where = format("cube centre (%g, %g, %g) mm, side %g mm; %dx%d points on each face; config %s",
+                                        cube.center[0], cube.center[1], cube.center[2], cube.side, o.face_grid, o.face_grid,
+                                        config.source.c_str());
+  const FaceSummary face = write_face_map(out, faces, cube, o.face_grid, face_where, !o.no_plots, script);
+  nlohmann::ordered_json slices_json = nlohmann::ordered_json::array();
+  std::string slices_text;
+  const std::string slice_where = format("cube centre (%g, %g, %g) mm, side %g mm; config %s", cube.center[0], cube.center[1],
+                                         cube.center[2], cube.side, config.source.c_str());
+  for (const SliceGrid& sl : slices) {
+    std::string name;
+    const FaceSummary m = write_slice_map(out, sl, cube, slice_where, !o.no_plots, script, name);
+    const char* ax[3] = {"x", "y", "z"};
+    slices_json.push_back({{"axis", ax[sl.axis]}, {"at", sl.at}, {"file", name + ".csv"}, {"min", 1e-3 * m.lo}, {"max", 1e-3 * m.hi},
+                           {"max_at", to_json_vector(m.at_max)}});
+    slices_text += format("slice %s = %g mm: %.4f to %.4f um, largest at Q = (%.3f, %.3f, %.3f) mm (%s.csv%s)\n", ax[sl.axis], sl.at,
+                          m.lo, m.hi, m.at_max[0], m.at_max[1], m.at_max[2], name.c_str(), o.no_plots ? "" : ", .png");
+  }
   const double lo = face.lo, hi = face.hi;
   const Eigen::Vector3d& at_max = face.at_max;
   if (!o.no_plots) {
@@ -234,6 +318,7 @@ Result maps(const Config& config, const MapsOptions& o) {
     j["grid_rays_crossing"] = grid.hits;
     j["evaluations"] = grid.evaluations;
     j["largest_standard_uncertainty_on_faces"] = {{"min", 1e-3 * lo}, {"max", 1e-3 * hi}, {"max_at", to_json_vector(at_max)}};
+    if (!slices.empty()) j["slices"] = slices_json;
     j["files"] = files;
     result.document = j;
   } else {
@@ -242,6 +327,7 @@ Result maps(const Config& config, const MapsOptions& o) {
                         "Q = (%.3f, %.3f, %.3f) mm (largest_uncertainty_faces.csv%s)\n",
                         files.size(), o.out.c_str(), specs.size(), o.no_plots ? "" : " and PNG", grid.hits, setup.n,
                         setup.n, lo, hi, at_max[0], at_max[1], at_max[2], o.no_plots ? "" : ", .png"));
+    result.text += slices_text;
   }
   return finish(result, kExitOk);
 }

@@ -405,6 +405,9 @@ void setup_maps(CLI::App& app, Action& action) {
   sub->add_option("--face-grid", o->face_grid, "points per side of each face for the largest uncertainty")
       ->check(in_range(app::bounds::face_grid))
       ->capture_default_str();
+  sub->add_option("--slice", o->slice,
+                  "AXIS=VALUE[,...]: also the largest uncertainty on interior slices of the cube (z=750: the plane z = 750 mm; "
+                  "--face-grid points per side)");
   sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(in_range(app::bounds::threads))->capture_default_str();
   sub->add_flag("--no-plots", o->no_plots, "write the CSV files only (no gnuplot needed)");
   sub->callback([c, &action] { action = [c](const std::string&) { return run_maps(*c); }; });

@@ -43,6 +43,19 @@ struct FaceGrid {
 TRICEPT_INLINE FaceGrid largest_uncertainty_on_faces(const ErrorModel& model, const Cube& cube, int n, int threads,
                                                      const std::atomic<bool>* cancel = nullptr);
 
+/// sqrt(lambda_max(U_y)) [mm] on an n x n grid over an interior slice of the cube: the plane
+/// Q[axis] = at (axis 0, 1, 2 for x, y, z), its other two axes in increasing order the grid's
+/// (u, v), point iu * n + iv. The same per-point computation as the faces'.
+struct SliceGrid {
+  int n = 0, axis = 2;
+  double at = 0.0;  ///< [mm]
+  std::vector<Eigen::Vector3d> point;
+  std::vector<double> value;
+  std::vector<char> valid;
+};
+TRICEPT_INLINE SliceGrid largest_uncertainty_on_slice(const ErrorModel& model, const Cube& cube, int axis, double at, int n,
+                                                      int threads, const std::atomic<bool>* cancel = nullptr);
+
 /// `largest_uncertainty_on_faces` for the paper's model.
 TRICEPT_INLINE FaceGrid largest_uncertainty_on_faces(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x,
                                                      const Cube& cube, int n, int threads,

@@ -42,6 +42,37 @@ TRICEPT_INLINE FaceGrid largest_uncertainty_on_faces(const ErrorModel& model, co
   return grid;
 }
 
+TRICEPT_INLINE SliceGrid largest_uncertainty_on_slice(const ErrorModel& model, const Cube& cube, int axis, double at, int n,
+                                                      int threads, const std::atomic<bool>* cancel) {
+  SliceGrid grid;
+  grid.n = n;
+  grid.axis = axis;
+  grid.at = at;
+  grid.point.resize(static_cast<std::size_t>(n * n));
+  grid.value.assign(static_cast<std::size_t>(n * n), 0.0);
+  grid.valid.assign(static_cast<std::size_t>(n * n), 0);
+  const Eigen::Matrix<double, kParameterCount, Eigen::Dynamic> D = model.directions();
+  const Eigen::Matrix<double, kParameterCount, kParameterCount> U_theta = D * model.U_x * D.transpose();
+  const Eigen::Vector3d lo = cube.lower(), hi = cube.upper();
+  const std::array<int, 2> uv = FaceGrid::face_axes(2 * axis);
+  const int u = uv[0], v = uv[1];
+  parallel_for(n, threads, [&](int iu) {
+    for (int iv = 0; iv < n; ++iv) {
+      Eigen::Vector3d Q;
+      Q[axis] = at;
+      Q[u] = lo[u] + (hi[u] - lo[u]) * iu / (n - 1);
+      Q[v] = lo[v] + (hi[v] - lo[v]) * iv / (n - 1);
+      const std::size_t k = static_cast<std::size_t>(iu * n + iv);
+      grid.point[k] = Q;
+      const FullSensitivity s = full_sensitivity_at_point(model.geometry, Q);
+      if (!has_pose(s.status)) continue;
+      grid.value[k] = largest_standard_uncertainty(propagate(s.J_Q_theta, U_theta));
+      grid.valid[k] = 1;
+    }
+  }, cancel);
+  return grid;
+}
+
 TRICEPT_INLINE FaceGrid largest_uncertainty_on_faces(const CircularDesign& design, const Eigen::Matrix<double, 5, 5>& U_x,
                                                      const Cube& cube, int n, int threads,
                                                      const std::atomic<bool>* cancel) {
