@@ -8,7 +8,9 @@
 
 #include <catch2/catch.hpp>
 
+#include "design/spec.hpp"
 #include "io/config.hpp"
+#include "support/cli_runner.hpp"
 #include "io/errors.hpp"
 #include "io/measurements.hpp"
 #include "io/sha256.hpp"
@@ -253,7 +255,28 @@ TEST_CASE("Every config error names the file, the key and the reason", "[config]
     CHECK_THAT(error_of(with("workspace:", "extras: 1\nworkspace:")), Contains("extras") && Contains("unknown key"));
   }
   SECTION("YAML syntax") {
-    CHECK_THAT(error_of("machine: [1, 2\n"), Contains("test.yaml:") && Contains("YAML syntax error"));
+    // In plain words, at the line of the fault (issue 59: yaml-cpp's "end of map not found", a
+    // tab's "illegal block entry", a line late for an unclosed bracket).
+    CHECK_THAT(error_of("machine: [1, 2\n"), Contains("test.yaml:1: a '[' opened here is not closed: add the ']'"));
+    CHECK_THAT(error_of("machine:\n  base_radius: 330\n  rod_length: [568, 858\ninputs: x\n"),
+               Contains("test.yaml:3: a '[' opened here is not closed"));
+    CHECK_THAT(error_of("machine: {base_radius: 330,\n  platform_radius: 140\ninputs: 1\n"),
+               Contains("test.yaml:1: a '{' opened here is not closed"));
+    CHECK_THAT(error_of("machine:\n  base_radius: 330\n\tplatform_radius: 140\n"),
+               Contains("test.yaml:3: a tab in the indentation: YAML indents with spaces only"));
+    CHECK_THAT(error_of("machine:\n  base_radius: 330\n platform_radius: 140\n"),
+               Contains("test.yaml:3: indented 1 space, neither as the key above (2) nor as a key it belongs to"));
+    CHECK_THAT(error_of("machine:\n  base_radius: 330\n   platform_radius: 140\n"),
+               Contains("test.yaml:3: indented under a key that already has a value on line 2"));
+    CHECK_THAT(error_of("machine:\n  - a\n  b: 1\n"), Contains("test.yaml:3: a list item and a key at the same indentation"));
+    // The spec's reader words the same fault alike.
+    const std::string spec = tricept::test::write_temp("bad-spec.yaml", "base: paper\nparameters:\n  machine.base_radius: [280, 400\n");
+    try {
+      load_design_spec(spec);
+      FAIL("no error");
+    } catch (const ConfigError& e) {
+      CHECK_THAT(std::string(e.what()), Contains("bad-spec.yaml:3: a '[' opened here is not closed: add the ']'"));
+    }
     CHECK_THAT(error_of("just a string\n"), Contains("must be a YAML map"));
   }
   SECTION("limits: magnitude, nesting, size, not a regular file") {

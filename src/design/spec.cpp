@@ -163,7 +163,7 @@ DesignSpec parse_design_spec(std::string_view text, const std::string& source, c
   try {
     root = load_yaml(std::string(text), source);
   } catch (const YAML::Exception& e) {
-    throw ConfigError(format("%s:%d: (YAML): %s", source.c_str(), e.mark.line + 1, e.msg.c_str()));
+    throw ConfigError(yaml_error_message(e.msg, e.mark.line + 1, std::string(text), source));
   }
   if (!root.IsMap()) in.fail(root, "(top level)", "a design spec is a map of keys (docs/design.md)");
   in.only_keys(root, "", {"base", "parameters", "costs", "constraints", "objectives", "search", "evaluation"});

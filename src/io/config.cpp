@@ -306,9 +306,7 @@ Config parse_config(std::string_view text, const std::string& source) {
   try {
     root = load_yaml(std::string(text), source);
   } catch (const YAML::Exception& e) {
-    std::ostringstream os;
-    os << source << ':' << e.mark.line + 1 << ": YAML syntax error: " << e.msg;
-    throw ConfigError(os.str());
+    throw ConfigError(yaml_error_message(e.msg, e.mark.line + 1, std::string(text), source));
   }
   if (!root.IsMap()) throw ConfigError(source + ": the config must be a YAML map with keys machine, inputs, workspace");
   Config c;

@@ -266,6 +266,107 @@ class YamlEventCheck : public YAML::EventHandler {
 /// (first on line L)" for the first key that a map at any depth holds twice, and refuses a
 /// document whose aliases would expand it beyond kMaxYamlNodes nodes, both in one pass over the
 /// parser's events before any alias is expanded, and flow nesting deeper than kMaxConfigNesting
+/// "line indented A spaces, the key above B": the de-indented key's message.
+inline std::string format_indent(std::size_t a, std::size_t b) {
+  return "indented " + std::to_string(a) + " space" + (a == 1 ? "" : "s") + ", neither as the key above (" + std::to_string(b) +
+         ") nor as a key it belongs to: indent it as the other keys of its map";
+}
+
+/// yaml-cpp's syntax error in plain words, with the line where the fault is (not where the parser
+/// noticed it): "SOURCE:LINE: WHAT (HOW TO FIX)". The config's and the spec's readers word the
+/// same fault alike.
+inline std::string yaml_error_message(const std::string& msg, int parser_line, const std::string& text, const std::string& source) {
+  std::vector<std::string> lines;
+  {
+    std::string cur;
+    for (char ch : text) {
+      if (ch == '\n') {
+        lines.push_back(cur);
+        cur.clear();
+      } else {
+        cur.push_back(ch);
+      }
+    }
+    lines.push_back(cur);
+  }
+  const auto at = [&](int line, const std::string& what) { return source + ":" + std::to_string(line) + ": " + what; };
+  const auto indent_of = [](const std::string& l) {
+    std::size_t k = 0;
+    while (k < l.size() && l[k] == ' ') ++k;
+    return k;
+  };
+  const auto blank = [](const std::string& l) {
+    for (char ch : l) {
+      if (ch == '#') return true;
+      if (ch != ' ' && ch != '\t' && ch != '\r') return false;
+    }
+    return true;
+  };
+  // A tab in the indentation, wherever yaml-cpp noticed it.
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const std::string& l = lines[i];
+    const std::size_t k = indent_of(l);
+    if (k < l.size() && l[k] == '\t')
+      return at(static_cast<int>(i) + 1, "a tab in the indentation: YAML indents with spaces only (replace the tab by spaces)");
+  }
+  // An unclosed '[' or '{': the line that opened it (outside quotes and comments).
+  if (msg.find("flow not found") != std::string::npos || msg.find("end of sequence flow") != std::string::npos ||
+      msg.find("end of map flow") != std::string::npos) {
+    std::vector<std::pair<char, int>> open;
+    for (std::size_t i = 0; i < lines.size(); ++i) {
+      char quote = 0;
+      for (char ch : lines[i]) {
+        if (quote) {
+          if (ch == quote) quote = 0;
+          continue;
+        }
+        if (ch == '"' || ch == '\'') quote = ch;
+        else if (ch == '#') break;
+        else if (ch == '[' || ch == '{') open.emplace_back(ch, static_cast<int>(i) + 1);
+        else if ((ch == ']' || ch == '}') && !open.empty()) open.pop_back();
+      }
+    }
+    if (!open.empty())
+      return at(open.back().second, std::string("a '") + open.back().first + "' opened here is not closed: add the '" +
+                                        (open.back().first == '[' ? ']' : '}') + "' at the end of its list");
+  }
+  // A key indented differently from the keys above it (yaml-cpp: "end of map not found").
+  if (msg == "end of map not found" || msg == "illegal map value" || msg == "end of sequence not found") {
+    const int n = static_cast<int>(lines.size());
+    for (int i = std::min(parser_line, n) - 1; i >= 1; --i) {
+      if (blank(lines[static_cast<std::size_t>(i)])) continue;
+      int j = i - 1;
+      while (j >= 0 && blank(lines[static_cast<std::size_t>(j)])) --j;
+      if (j < 0) break;
+      const std::size_t a = indent_of(lines[static_cast<std::size_t>(i)]), b = indent_of(lines[static_cast<std::size_t>(j)]);
+      // Not deeper than the line above (a new map would be), but not a parent's level either.
+      if (a < b) {
+        bool parent = false;
+        for (int p = j; p >= 0; --p)
+          if (!blank(lines[static_cast<std::size_t>(p)]) && indent_of(lines[static_cast<std::size_t>(p)]) == a) parent = true;
+        if (!parent)
+          return at(i + 1, format_indent(a, b));
+      }
+      const auto item = [&](int l) {
+        const std::string& t = lines[static_cast<std::size_t>(l)];
+        const std::size_t k = indent_of(t);
+        return k < t.size() && t[k] == '-';
+      };
+      if (a == b && item(i) != item(j))
+        return at(i + 1, "a list item and a key at the same indentation (line " + std::to_string(j + 1) +
+                             " and this one): a map's keys and a list's items cannot be mixed");
+      if (a > b && msg == "illegal map value" && lines[static_cast<std::size_t>(j)].find(':') != std::string::npos &&
+          lines[static_cast<std::size_t>(j)].back() != ':')
+        return at(i + 1, "indented under a key that already has a value on line " + std::to_string(j + 1) +
+                             ": align it with that key, or give that key no value on its line");
+      break;
+    }
+  }
+  if (msg == "illegal map value")
+    return at(parser_line, "a ':' where no key can start (a value with ': ' in it must be quoted, or the line's indentation is off)");
+  return at(parser_line, "YAML syntax error: " + msg);
+}
+
 /// (so that loading is bounded in time and memory whatever the input). A syntax error is yaml-cpp's YAML::Exception, for the caller to word.
 inline YAML::Node load_yaml(const std::string& text, const std::string& source) {
   // yaml-cpp recurses once per nested flow collection: bound the depth before it parses.
