@@ -29,6 +29,7 @@
 #include "report/page.hpp"
 #include "io/sha256.hpp"
 #include "io/staging.hpp"
+#include "tricept/uncertainty/coverage.hpp"
 #include "tricept/kinematics/inverse.hpp"
 #include "tricept/version.hpp"
 
@@ -581,6 +582,19 @@ Section summary_section(const Config& config, const Facts& f, double tolerance_u
   if (!f.spec_verdict.empty())
     items += format("<li>%s: <b class=\"%s\" data-k=\"summary-spec\">%s</b>.</li>", f.spec_text.c_str(), f.spec_verdict.c_str(),
                     f.spec_verdict == "pass" ? "PASSED" : "FAILED");
+  // What each figure measures, side by side (issue 59: a reader compared U with the ellipsoid and
+  // AP_P one to one).
+  if (worst) {
+    const CoverageEllipsoid e = coverage_ellipsoid(Eigen::Matrix3d(Eigen::Matrix3d::Identity() * (*worst * *worst)), 0.95);
+    items += format("<li data-k=\"summary-criteria\">What the figures measure: U = k sqrt(lambda_max) = %.4f um is one-dimensional, "
+                    "k = %g standard uncertainties along the worst direction at the worst point (what PASS or FAIL above "
+                    "judges); the 95 %% coverage ellipsoid there, a three-dimensional region holding 95 %% of the positions, "
+                    "reaches <b data-k=\"summary-ellipsoid\">%.4f</b> um along that direction (sqrt(chi2_3(0.95)) = %.3f "
+                    "standard uncertainties)%s. Neither is ISO 9283's AP_P, the distance of a machine's mean position from "
+                    "the commanded one (a machine's fixed error, predicted over machines built to the config).</li>",
+                    1e3 * k * *worst, k, 1e3 * e.semi_axes[0], std::sqrt(e.chi_square),
+                    f.iso_ap_mm ? format("; AP_P is predicted up to %.4f um (below)", 1e3 * *f.iso_ap_mm).c_str() : "");
+  }
   for (const std::string& d : f.dominant) items += "<li>" + escape(d) + ".</li>";
   if (f.mc_total) {
     items += *f.mc_passed == *f.mc_total
@@ -594,10 +608,16 @@ Section summary_section(const Config& config, const Facts& f, double tolerance_u
                           *f.mc_passed == 0 ? "any" : std::to_string(*f.mc_total - *f.mc_passed).c_str(), *f.mc_total,
                           f.mc_worst_ratio, escape(f.mc_input_model).c_str());
   }
-  if (f.iso_ap_mm)
-    items += format("<li>Acceptance: ISO 9283 predicted AP_P up to <b data-k=\"summary-iso-ap\">%.4f</b> um and RP up to "
-                    "<b data-k=\"summary-iso-rp\">%.4f</b> um at the test cube's poses (section Acceptance)%s.</li>",
-                    1e3 * *f.iso_ap_mm, 1e3 * *f.iso_rp_mm, f.iso_measured.empty() ? "" : ("; " + escape(f.iso_measured)).c_str());
+  if (f.iso_ap_mm) {
+    // RP comes from the per-move inputs alone: without them it is not modelled, not zero.
+    const std::string rp = config.repeatability.inputs.empty()
+                               ? std::string("RP <b data-k=\"summary-iso-rp\">not modelled</b> (no repeatability inputs in the config: "
+                                             "docs/config.md, \"Repeatability\")")
+                               : format("RP up to <b data-k=\"summary-iso-rp\">%.4f</b> um", 1e3 * *f.iso_rp_mm);
+    items += format("<li>Acceptance: ISO 9283 predicted AP_P up to <b data-k=\"summary-iso-ap\">%.4f</b> um and %s at the test "
+                    "cube's poses (section Acceptance)%s.</li>",
+                    1e3 * *f.iso_ap_mm, rp.c_str(), f.iso_measured.empty() ? "" : ("; " + escape(f.iso_measured)).c_str());
+  }
   s.reading = worst ? format("Worst case sqrt(lambda_max(U_y)) %s %.4f um, U = %.4f um (k = %g)%s.",
                              f.certified_bound_mm ? "at most" : "found", 1e3 * *worst, 1e3 * k * *worst, k,
                              verdict.empty() ? "" : (verdict == "pass" ? ": within the tolerance" : ": over the tolerance"))
@@ -739,9 +759,11 @@ Section acceptance_section(const Config& config, const std::string& cycles, doub
     u.rows.push_back(row);
   }
   body += html::table(u);
-  s.reading = format("A machine built to the config is predicted at ISO 9283 AP_P up to %.4f um (median, worst pose) and RP up to %.4f um "
-                     "(mean, worst pose)%s.",
-                     1e3 * ap_worst, 1e3 * rp_worst, measured ? ("; " + facts.iso_measured).c_str() : "");
+  s.reading = format("A machine built to the config is predicted at ISO 9283 AP_P up to %.4f um (median, worst pose) and %s%s.",
+                     1e3 * ap_worst,
+                     config.repeatability.inputs.empty() ? "RP not modelled (no repeatability inputs in the config)"
+                                                         : format("RP up to %.4f um (mean, worst pose)", 1e3 * rp_worst).c_str(),
+                     measured ? ("; " + facts.iso_measured).c_str() : "");
   s.body = body;
   return s;
 }

@@ -48,6 +48,15 @@ def test_smoke_a_light_report_has_every_section(tmp_path):
     for s in SECTIONS:
         assert re.search(r'<section id="' + s + r'"><h2>[^<]+</h2><p class="reading">(?!Not computed)', page), s
     assert 'class="fail"' not in page and page.rstrip().endswith("</html>")
+    # The summary reconciles its figures (issue 59): U (1-D, what PASS judges) beside the 95 %
+    # ellipsoid's reach along the worst direction (3-D: sqrt(chi2_3(0.95)) = 2.7955 standard
+    # uncertainties) and AP_P; the paper's config has no per-move inputs, so RP is not modelled.
+    worst = float(value(page, "summary-worst"))
+    # Both printed to 4 decimals: worst's rounding (5e-5) times 2.8, and the reach's own 5e-5.
+    assert float(value(page, "summary-ellipsoid")) == pytest.approx(2.7954834829 * worst, abs=2e-4)
+    assert "is one-dimensional" in page and "a three-dimensional region" in page
+    assert value(page, "summary-iso-rp") == "not modelled"
+    assert "RP up to 0.0000" not in page
 
 
 def test_every_section_is_there_with_a_reading(paper_report):
