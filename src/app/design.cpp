@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <thread>
 #include <unistd.h>
 
 #include "app/analyses.hpp"
@@ -87,11 +88,32 @@ std::string front_svg(const DesignSpec& spec, const std::vector<const DesignReco
     y0 = std::min(y0, shown(*r, oy));
     y1 = std::max(y1, shown(*r, oy));
   };
-  for (const DesignRecord* r : feasible) grow(r);
+  // The axes scaled to the front and the base design, widened by half the front's range, so that
+  // the front fills the plot (far-off feasible designs squeezed it into a corner: issue 59);
+  // the feasible designs beyond are left out and counted in the title.
+  for (const DesignRecord* r : front) grow(r);
   if (base && base->feasible()) grow(base);
+  if (front.empty())
+    for (const DesignRecord* r : feasible) grow(r);
   if (!(x1 >= x0)) { x0 = 0; x1 = 1; y0 = 0; y1 = 1; }
+  {
+    const double wx = 0.5 * (x1 - x0), wy = 0.5 * (y1 - y0);
+    double fx0 = INFINITY, fx1 = -INFINITY, fy0 = INFINITY, fy1 = -INFINITY;
+    for (const DesignRecord* r : feasible) {
+      fx0 = std::min(fx0, shown(*r, ox)), fx1 = std::max(fx1, shown(*r, ox));
+      fy0 = std::min(fy0, shown(*r, oy)), fy1 = std::max(fy1, shown(*r, oy));
+    }
+    x0 = std::max(x0 - wx, std::min(x0, fx0)), x1 = std::min(x1 + wx, std::max(x1, fx1));
+    y0 = std::max(y0 - wy, std::min(y0, fy0)), y1 = std::min(y1 + wy, std::max(y1, fy1));
+  }
+  const auto inside = [&](const DesignRecord* r) {
+    const double x = shown(*r, ox), y = shown(*r, oy);
+    return x >= x0 && x <= x1 && y >= y0 && y <= y1;
+  };
+  const long beyond = std::count_if(feasible.begin(), feasible.end(), [&](const DesignRecord* r) { return !inside(r); });
   const double px = std::max(x1 - x0, 1e-12 + 1e-9 * std::abs(x1)) * 0.06, py = std::max(y1 - y0, 1e-12 + 1e-9 * std::abs(y1)) * 0.06;
   std::string title = format("Pareto front: %zu of %zu feasible designs", front.size(), feasible.size());
+  if (beyond > 0) title += format(" (%ld beyond the axes)", beyond);
   if (spec.objectives.size() == 3) title += format(" (label: %s)", objective_label(spec.objectives[2]).c_str());
   // --color-by: every point in viridis by that parameter's value over the feasible designs.
   double v0 = INFINITY, v1 = -INFINITY;
@@ -102,17 +124,17 @@ std::string front_svg(const DesignSpec& spec, const std::vector<const DesignReco
   const auto colour = [&](const DesignRecord* r, const char* plain) {
     return color_by < 0 ? std::string(plain) : html::viridis(v1 > v0 ? (r->x[cb] - v0) / (v1 - v0) : 0.5);
   };
-  html::Canvas c(x0 - px, x1 + px, y0 - py, y1 + py, 640, 460, objective_label(ox), objective_label(oy), title);
-  for (const DesignRecord* r : feasible) c.circle(shown(*r, ox), shown(*r, oy), 2.0, colour(r, "#bbbbbb").c_str());
+  // Each axis its own range (two quantities, not a drawing), the colour legend under the plot.
+  html::Canvas c(x0 - px, x1 + px, y0 - py, y1 + py, 640, 460, objective_label(ox), objective_label(oy), title, false);
+  if (color_by >= 0) c.caption(format("colour: %s from %.4g (dark) to %.4g (yellow)", spec.parameters[cb].path.c_str(), v0, v1));
+  for (const DesignRecord* r : feasible)
+    if (inside(r)) c.circle(shown(*r, ox), shown(*r, oy), 2.0, colour(r, "#bbbbbb").c_str());
   for (std::size_t k = 1; k < front.size(); ++k)
     c.line(shown(*front[k - 1], ox), shown(*front[k - 1], oy), shown(*front[k], ox), shown(*front[k], oy), "#1f5fbf", 1.0, true);
   for (const DesignRecord* r : front) {
     c.circle(shown(*r, ox), shown(*r, oy), 3.5, colour(r, "#1f5fbf").c_str(), color_by < 0 ? "none" : "#1f5fbf");
     if (spec.objectives.size() == 3) c.text(shown(*r, ox), shown(*r, oy), format(" %.4g", shown(*r, spec.objectives[2])), "start", 9);
   }
-  if (color_by >= 0)  // the legend in the upper right corner, which a front of two minimised objectives leaves empty
-    c.text(x1 + 0.8 * px, y1 + 0.2 * py, format("colour: %s from %.4g (dark) to %.4g (yellow)", spec.parameters[cb].path.c_str(), v0, v1),
-           "end", 11);
   if (base && base->feasible()) {
     c.circle(shown(*base, ox), shown(*base, oy), 6.0, "none", "#000000");
     c.text(shown(*base, ox), shown(*base, oy), "  base", "start", 11);
@@ -260,12 +282,17 @@ void write_front_files(const std::string& folder, const DesignSpec& spec, const 
 std::string design_text(const DesignSpec& spec, const DesignOptions& o, const DesignEvaluator& ev,
                         const std::vector<const DesignRecord*>& feasible, const std::vector<const DesignRecord*>& front,
                         const std::vector<Recheck>& checks, const DesignRecord* base, const nlohmann::ordered_json& base_json,
-                        double seconds) {
+                        double seconds, int ranks) {
   const double computed_seconds = ev.compute_seconds();
+  const int threads = o.threads > 0 ? o.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   std::string s = format("Design exploration of %s: %zu designs (%ld computed, %ld from the checkpoint), %zu feasible, "
-                         "front of %zu; %.1f s (%.1f designs/s)\n",
+                         "front of %zu; %.1f s (%.1f designs/s) on %s\n",
                          spec.source.c_str(), ev.records().size(), ev.computed(), ev.reused(), feasible.size(), front.size(),
-                         seconds, computed_seconds > 0 ? static_cast<double>(ev.computed()) / computed_seconds : 0.0);
+                         seconds, computed_seconds > 0 ? static_cast<double>(ev.computed()) / computed_seconds : 0.0,
+                         ranks > 1 ? format("%d MPI ranks (rank 0 the search, %d evaluating on %s each)", ranks, ranks - 1,
+                                            o.threads > 0 ? format("%d threads", o.threads).c_str() : "all their cores")
+                                         .c_str()
+                                   : format("%d thread%s", threads, threads == 1 ? "" : "s").c_str());
   // The rows: `--top` front designs spread evenly along the front (both ends), or all.
   std::vector<std::size_t> rows;
   const std::size_t F = front.size(), top = static_cast<std::size_t>(o.top);
@@ -462,7 +489,7 @@ Result design(const DesignOptions& o) {
     j["designs_per_second"] = computed_seconds > 0 ? static_cast<double>(ev.computed()) / computed_seconds : 0.0;
     result.document = j;
   } else {
-    result.text = design_text(spec, o, ev, feasible, front, checks, base, base_json, seconds);
+    result.text = design_text(spec, o, ev, feasible, front, checks, base, base_json, seconds, session ? session->size() : 1);
   }
   if (front.empty()) {
     std::string why;

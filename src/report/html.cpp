@@ -187,9 +187,10 @@ std::string svg_range_bars(const std::vector<RangeBar>& bars, const std::string&
 }
 
 Canvas::Canvas(double x0, double x1, double y0, double y1, int width, int height, std::string x_label, std::string y_label,
-               std::string title)
+               std::string title, bool to_scale)
     : x0_(x0), x1_(x1), y0_(y0), y1_(y1), width_(width), height_(height), x_label_(std::move(x_label)),
       y_label_(std::move(y_label)), title_(std::move(title)) {
+  if (!to_scale) return;
   // Equal scales on both axes (a drawing to scale): widen the narrower range.
   const double sx = (x1_ - x0_) / (width_ - 70.0), sy = (y1_ - y0_) / (height_ - 66.0);
   if (sx > sy) {
@@ -226,8 +227,9 @@ void Canvas::text(double x, double y, const std::string& t, const char* anchor, 
 
 std::string Canvas::svg() const {
   const double w = width_ - 70.0, h = height_ - 66.0;
+  const int total = height_ + (caption_.empty() ? 0 : 16);
   std::string s = "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"plot\" width=\"" + std::to_string(width_) + "\" height=\"" +
-                  std::to_string(height_) + "\" viewBox=\"0 0 " + std::to_string(width_) + " " + std::to_string(height_) +
+                  std::to_string(total) + "\" viewBox=\"0 0 " + std::to_string(width_) + " " + std::to_string(total) +
                   "\" role=\"img\"><title>" + escape(title_) + "</title>";
   s += "<text x=\"" + c(52 + w / 2) + "\" y=\"16\" text-anchor=\"middle\" class=\"t\">" + escape(title_) + "</text>";
   s += "<rect x=\"52\" y=\"26\" width=\"" + c(w) + "\" height=\"" + c(h) + "\" class=\"frame\"/>";
@@ -237,6 +239,8 @@ std::string Canvas::svg() const {
     s += "<text x=\"46\" y=\"" + c(py(t) + 4) + "\" text-anchor=\"end\">" + tick_label(t) + "</text>";
   s += "<text x=\"" + c(52 + w / 2) + "\" y=\"" + c(height_ - 6.0) + "\" text-anchor=\"middle\">" + escape(x_label_) + "</text>";
   s += "<text transform=\"translate(12," + c(26 + h / 2) + ") rotate(-90)\" text-anchor=\"middle\">" + escape(y_label_) + "</text>";
+  if (!caption_.empty())
+    s += "<text x=\"" + c(52 + w / 2) + "\" y=\"" + c(total - 4.0) + "\" text-anchor=\"middle\">" + escape(caption_) + "</text>";
   return s + body_ + "</svg>";
 }
 

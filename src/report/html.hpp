@@ -51,8 +51,12 @@ std::string viridis(double t);
 /// A polyline/markers canvas in model coordinates [x0, x1] x [y0, y1] (y up), with axes labels.
 class Canvas {
  public:
+  /// `to_scale`: equal scales on both axes (a drawing; the narrower range widened), else each axis
+  /// its own range (a chart of two quantities).
   Canvas(double x0, double x1, double y0, double y1, int width, int height, std::string x_label, std::string y_label,
-         std::string title);
+         std::string title, bool to_scale = true);
+  /// A line under the x axis's label, outside the plot (a legend), in a canvas 16 px taller.
+  void caption(const std::string& text) { caption_ = text; }
   void line(double xa, double ya, double xb, double yb, const char* colour, double width = 1.5, bool dashed = false);
   void circle(double x, double y, double r_px, const char* fill, const char* stroke = "none");
   void rect(double xa, double ya, double xb, double yb, const char* stroke, const char* fill = "none");
@@ -64,7 +68,7 @@ class Canvas {
   double py(double y) const;
   double x0_, x1_, y0_, y1_;
   int width_, height_;
-  std::string x_label_, y_label_, title_, body_;
+  std::string x_label_, y_label_, title_, body_, caption_;
 };
 
 }  // namespace tricept::app::html
