@@ -92,7 +92,7 @@ DesignRecord evaluate_design(const DesignSpec& spec, long id, const std::vector<
     r.violation = 1e6;
     return r;
   }
-  r.cost = tolerance_cost(spec, config);
+  r.cost = tolerance_cost(spec, config) + grade_cost(spec, x);
   DesignMetricOptions o;
   o.cube = spec.required_cube;
   o.grid = spec.grid;

@@ -282,14 +282,42 @@ DesignSpec parse_design_spec(std::string_view text, const std::string& source, c
   // Geometry costs: per unit of a parameter, for the objective `cost`.
   if (const YAML::Node costs = root["costs"]; costs.IsDefined() && !costs.IsNull()) {
     if (!costs.IsMap()) in.fail(costs, "costs", "wrong type: expected a map of 'parameter: cost per unit'");
+    bool per_unit = false, graded = false;
     for (const auto& kv : costs) {
       const std::string path = kv.first.IsScalar() ? kv.first.Scalar() : "";
       auto it = std::find_if(spec.parameters.begin(), spec.parameters.end(), [&](const DesignParameter& p) { return p.path == path; });
       if (it == spec.parameters.end()) in.fail(kv.first, "costs." + path, "not a parameter of this spec (a cost is per unit of a varied parameter)");
-      it->cost_per_unit = in.non_negative(kv.second, "costs." + path);
+      const std::string key = "costs." + path;
+      const bool tolerance = path.rfind("inputs", 0) == 0;
+      if (kv.second.IsMap()) {
+        // A price by grade: value -> price, interpolated; the grades cover the parameter's range.
+        for (const auto& g : kv.second) {
+          const double value = in.number(g.first, key + " (a grade's value)");
+          const double price = in.non_negative(g.second, key + "." + g.first.Scalar());
+          it->grades.emplace_back(value, price);
+        }
+        std::sort(it->grades.begin(), it->grades.end());
+        if (it->grades.size() < 2) in.fail(kv.second, key, "a price by grade needs at least two grades ({value: price, ...})");
+        for (std::size_t k = 1; k < it->grades.size(); ++k)
+          if (it->grades[k].first == it->grades[k - 1].first) in.fail(kv.second, key, "a grade given twice");
+        if (it->lower < it->grades.front().first || it->upper > it->grades.back().first)
+          in.fail(kv.second, key, format("the grades %g .. %g must cover the parameter's range [%g, %g]: no price is extrapolated",
+                                         it->grades.front().first, it->grades.back().first, it->lower, it->upper));
+        graded = true;
+      } else {
+        it->cost_per_unit = in.non_negative(kv.second, key);
+        if (tolerance && it->cost_per_unit > 0.0)
+          in.fail(kv.second, key, "a cost per unit of a tolerance makes a tighter tolerance cheaper: give its price by grade "
+                                  "({0.002: 40, 0.005: 10, 0.010: 4})");
+        per_unit = true;
+      }
     }
-    if (std::find(spec.objectives.begin(), spec.objectives.end(), Objective::cost) == spec.objectives.end())
+    const bool uses_cost = std::find(spec.objectives.begin(), spec.objectives.end(), Objective::cost) != spec.objectives.end();
+    const bool uses_tolerance = std::find(spec.objectives.begin(), spec.objectives.end(), Objective::tolerance_cost) != spec.objectives.end();
+    if (per_unit && !uses_cost)
       in.fail(costs, "costs", "given, but no objective uses them: list 'cost' (the tolerance cost plus these) in objectives");
+    if (graded && !per_unit && !uses_cost && !uses_tolerance)
+      in.fail(costs, "costs", "prices by grade given, but no objective uses them: list 'tolerance_cost' or 'cost' in objectives");
   }
 
   // Search and evaluation settings.
@@ -316,6 +344,20 @@ DesignSpec parse_design_spec(std::string_view text, const std::string& source, c
   }
   // The base design must itself make a valid config at its own values.
   if (spec.base_point) (void)design_config(spec, *spec.base_point, spec.base_source);
+  // The inputs a graded parameter sets: those whose u moves when it goes from its lower to its
+  // upper value (the others at their range's middle).
+  spec.priced_inputs.assign(spec.base_u.size(), false);
+  for (std::size_t p = 0; p < spec.parameters.size(); ++p) {
+    if (spec.parameters[p].grades.empty()) continue;
+    std::vector<double> x;
+    for (const DesignParameter& q : spec.parameters) x.push_back(0.5 * (q.lower + q.upper));
+    x[p] = spec.parameters[p].lower;
+    const std::vector<double> a = input_u(design_config(spec, x, spec.source));
+    x[p] = spec.parameters[p].upper;
+    const std::vector<double> b = input_u(design_config(spec, x, spec.source));
+    for (std::size_t i = 0; i < a.size() && i < b.size() && i < spec.priced_inputs.size(); ++i)
+      if (a[i] != b[i]) spec.priced_inputs[i] = true;
+  }
   return spec;
 }
 
@@ -365,8 +407,24 @@ Config design_config(const DesignSpec& spec, const std::vector<double>& x, const
 double tolerance_cost(const DesignSpec& spec, const Config& config) {
   const std::vector<double> u = input_u(config);
   double cost = 0.0;
-  for (std::size_t i = 0; i < u.size() && i < spec.base_u.size(); ++i)
+  for (std::size_t i = 0; i < u.size() && i < spec.base_u.size(); ++i) {
+    if (i < spec.priced_inputs.size() && spec.priced_inputs[i]) continue;  // priced by grade instead
     if (spec.base_u[i] > 0.0) cost += u[i] > 0.0 ? spec.base_u[i] / u[i] : 1e12;
+  }
+  return cost;
+}
+
+double grade_cost(const DesignSpec& spec, const std::vector<double>& x) {
+  double cost = 0.0;
+  for (std::size_t k = 0; k < spec.parameters.size() && k < x.size(); ++k) {
+    const auto& g = spec.parameters[k].grades;
+    if (g.empty()) continue;
+    const double v = std::clamp(x[k], g.front().first, g.back().first);
+    std::size_t j = 1;
+    while (j + 1 < g.size() && g[j].first < v) ++j;
+    const double t = (v - g[j - 1].first) / (g[j].first - g[j - 1].first);
+    cost += g[j - 1].second + t * (g[j].second - g[j - 1].second);
+  }
   return cost;
 }
 

@@ -32,6 +32,11 @@ struct DesignParameter {
   /// The spec's `costs` entry: the cost of one unit of the parameter (per mm for a length), in
   /// the tolerance cost's unit (each input of the base costs 1); 0 when not given.
   double cost_per_unit = 0.0;
+  /// The spec's `costs` entry as a price by grade ({0.002: 40, 0.005: 10, 0.010: 4}): the price of
+  /// the parameter's value, interpolated linearly between grades (sorted by value; they cover
+  /// [lower, upper], no price extrapolated). It replaces the default 1/u-price of the inputs this
+  /// parameter sets (`priced_inputs`) in the tolerance cost.
+  std::vector<std::pair<double, double>> grades;
   int line = 0;      ///< the spec line (messages)
 };
 
@@ -61,6 +66,9 @@ struct DesignSpec {
   std::optional<std::vector<double>> base_point;
   /// The standard uncertainties of the base config's inputs [input units] (tolerance cost).
   std::vector<double> base_u;
+  /// Per input of the base config: true when a parameter with a price by grade sets it (its
+  /// default price base_u / u is then left out of the tolerance cost).
+  std::vector<bool> priced_inputs;
 };
 
 /// Parses a spec; `source` names it in messages, `folder` resolves a relative `base`. Throws
@@ -80,6 +88,10 @@ Config design_config(const DesignSpec& spec, const std::vector<double>& x, const
 /// The tolerance cost of a config: sum over its inputs of u_base / u (the base design costs the
 /// number of its inputs; halving every tolerance doubles it).
 double tolerance_cost(const DesignSpec& spec, const Config& config);
+
+/// The price by grade of the design's values: the sum over the parameters with `grades` of the
+/// interpolated price of x_k (the tolerance cost adds it).
+double grade_cost(const DesignSpec& spec, const std::vector<double>& x);
 
 /// The geometry cost of parameter values x: sum over the parameters of cost_per_unit x_k.
 double geometry_cost(const DesignSpec& spec, const std::vector<double>& x);

@@ -486,3 +486,46 @@ def test_joint_limits_bound_the_design_and_move_the_front_off_small_platforms(tm
     assert r["limited"] > r["open"] + 20.0, r
     # The front's designs on a bound are named (front.json's on_bounds, and a warning).
     assert isinstance(fronts["limited"]["on_bounds"], list)
+
+
+SPEC_GRADES = """base: paper
+parameters:
+  machine.base_radius: [280, 400]
+  machine.platform_radius: [100, 180]
+  inputs.rods.tolerance: [0.002, 0.010]
+costs:
+  inputs.rods.tolerance: {0.002: 40, 0.005: 10, 0.010: 4}
+constraints:
+  cube: {center: [2, 0, 685], side: 158.6}
+objectives: [sqrt_lambda_max, tolerance_cost]
+search: {screening: 32, population: 16, generations: 2, seed: 1}
+"""
+
+
+def test_tolerance_prices_by_grade(tmp_path):
+    # issue 59: a price per tolerance value, interpolated between grades, replaces the rods' default
+    # 1/u price; r and R keep theirs (1 each at their base tolerance, as the paper's config has).
+    doc = json.loads(run("design", write_spec(tmp_path, SPEC_GRADES), "--out", tmp_path / "o", "--json").stdout)
+    assert doc["front"]
+    grades = [(0.002, 40.0), (0.005, 10.0), (0.010, 4.0)]
+
+    def price(t):
+        for (a, pa), (b, pb) in zip(grades, grades[1:]):
+            if a <= t <= b:
+                return pa + (t - a) / (b - a) * (pb - pa)
+        raise AssertionError(t)
+
+    for f in doc["front"]:
+        t = f["parameters"]["inputs.rods.tolerance"]
+        assert f["tolerance_cost"] == pytest.approx(price(t) + 2.0, rel=1e-12), f
+    # Tighter rods cost more along the front (the price falls with the tolerance).
+    by_tol = sorted(doc["front"], key=lambda f: f["parameters"]["inputs.rods.tolerance"])
+    assert by_tol[0]["tolerance_cost"] > by_tol[-1]["tolerance_cost"]
+    # A cost per unit of a tolerance is refused (it makes tightening cheaper); grades must cover the range.
+    bad = write_spec(tmp_path, SPEC_GRADES.replace("{0.002: 40, 0.005: 10, 0.010: 4}", "1000").replace(
+        "[sqrt_lambda_max, tolerance_cost]", "[sqrt_lambda_max, cost]"), "per-unit.yaml")
+    p = run("design", bad, "--out", tmp_path / "b1", ok=False)
+    assert p.returncode == 2 and "a cost per unit of a tolerance makes a tighter tolerance cheaper" in p.stderr
+    short = write_spec(tmp_path, SPEC_GRADES.replace("0.002: 40, ", ""), "short.yaml")
+    p = run("design", short, "--out", tmp_path / "b2", ok=False)
+    assert p.returncode == 2 and "must cover the parameter's range [0.002, 0.01]: no price is extrapolated" in p.stderr
