@@ -407,6 +407,12 @@ struct DesignOptions {
   int top = 10;
   /// A parameter of the spec (its path) that colours front.svg's points (viridis); empty: none.
   std::string color_by;
+  /// Also report.html in the folder: the front, the chosen design against the base design, the
+  /// costs and the assumptions left out.
+  bool report = false;
+  /// The front design the report compares with the base design (its id); -1: the front's knee
+  /// (nearest the ideal point, each objective scaled to the front's range).
+  long choose = -1;
   bool json = false;
 };
 Result design(const DesignOptions& o);

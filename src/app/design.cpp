@@ -18,6 +18,7 @@
 #include "io/interrupt.hpp"
 #include "io/output.hpp"
 #include "report/html.hpp"
+#include "report/page.hpp"
 #include "io/staging.hpp"
 #include "tricept/certify/certify.hpp"
 
@@ -264,11 +265,130 @@ std::string front_config_text(const DesignSpec& spec, const DesignRecord& rec) {
   return text;
 }
 
+/// The front design nearest the ideal point (each objective scaled to [0, 1] over the front).
+const DesignRecord* knee(const DesignSpec& spec, const std::vector<const DesignRecord*>& front) {
+  if (front.empty()) return nullptr;
+  const std::size_t m = spec.objectives.size();
+  std::vector<double> lo(m, INFINITY), hi(m, -INFINITY);
+  for (const DesignRecord* r : front) {
+    const std::vector<double> f = fitness(spec, *r);
+    for (std::size_t k = 0; k < m; ++k) lo[k] = std::min(lo[k], f[k]), hi[k] = std::max(hi[k], f[k]);
+  }
+  const DesignRecord* best = front.front();
+  double best_d = INFINITY;
+  for (const DesignRecord* r : front) {
+    const std::vector<double> f = fitness(spec, *r);
+    double d = 0.0;
+    for (std::size_t k = 0; k < m; ++k) {
+      const double t = hi[k] > lo[k] ? (f[k] - lo[k]) / (hi[k] - lo[k]) : 0.0;
+      d += t * t;
+    }
+    if (d < best_d) best_d = d, best = r;
+  }
+  return best;
+}
+
+/// report.html: the run, the front, the chosen design against the base design, the costs, and
+/// what the judgement leaves out.
+std::string design_report(const DesignSpec& spec, const nlohmann::ordered_json& doc, const std::vector<const DesignRecord*>& feasible,
+                          const std::vector<const DesignRecord*>& front, const DesignRecord* base, const DesignRecord* chosen,
+                          const std::string& svg, const std::string& run_line) {
+  using html::escape;
+  using html::num;
+  std::vector<html::Section> sections;
+  // 1. The run and its constraints.
+  {
+    html::Section s{"run", "1. The run", "", ""};
+    std::string rejected;
+    if (doc.contains("rejected_by"))
+      for (const auto& [name, n] : doc["rejected_by"].items()) rejected += format("%s%s %ld", rejected.empty() ? "" : ", ", name.c_str(), n.get<long>());
+    s.reading = escape(run_line);
+    s.body = "<ul>";
+    for (const DesignParameter& p : spec.parameters) s.body += format("<li>%s in [%g, %g]</li>", escape(p.path).c_str(), p.lower, p.upper);
+    if (spec.required_cube)
+      s.body += format("<li>required cube: centre (%g, %g, %g) mm, side %g mm</li>", spec.required_cube->center[0],
+                       spec.required_cube->center[1], spec.required_cube->center[2], spec.required_cube->side);
+    if (spec.min_side) s.body += format("<li>min_side %g mm</li>", *spec.min_side);
+    if (spec.max_sqrt_lambda_max) s.body += format("<li>max_sqrt_lambda_max %g um</li>", 1e3 * *spec.max_sqrt_lambda_max);
+    if (spec.max_u_z) s.body += format("<li>max_u_z %g um</li>", 1e3 * *spec.max_u_z);
+    if (spec.min_stroke_margin > 0.0) s.body += format("<li>min_stroke_margin %g mm</li>", spec.min_stroke_margin);
+    s.body += format("<li>%zu feasible designs, %zu on the front; rejected by: %s</li></ul>", feasible.size(), front.size(),
+                     rejected.empty() ? "none" : escape(rejected).c_str());
+    sections.push_back(s);
+  }
+  // 2. The front.
+  {
+    html::Section s{"front", "2. The Pareto front", format("%zu designs on the front of its objectives.", front.size()), svg};
+    html::Table t{"The front, in order of the first objective (all of them; front.csv holds the same)", {"id"}, {}};
+    for (Objective ob : spec.objectives) t.head.push_back(objective_label(ob));
+    for (const DesignParameter& p : spec.parameters) t.head.push_back(p.path);
+    for (const DesignRecord* r : front) {
+      std::vector<std::string> row = {std::to_string(r->id) + (r == chosen ? " (chosen)" : "")};
+      for (Objective ob : spec.objectives) row.push_back(num(shown(*r, ob), "%.6g"));
+      for (double x : r->x) row.push_back(num(x, "%.6g"));
+      t.rows.push_back(row);
+    }
+    s.body += html::table(t);
+    sections.push_back(s);
+  }
+  // 3. The chosen design against the base design.
+  if (chosen) {
+    html::Section s{"chosen", "3. The chosen design against the base design", "", ""};
+    const auto col = [&](const DesignRecord* r, std::vector<std::vector<std::string>>& rows) {
+      std::size_t i = 0;
+      const auto put = [&](const std::string& what, const std::string& v) {
+        if (i >= rows.size()) rows.push_back({what});
+        rows[i++].push_back(v);
+      };
+      for (std::size_t k = 0; k < spec.parameters.size(); ++k) put(spec.parameters[k].path, r ? num(r->x[k], "%.6g") : "-");
+      for (Objective ob : spec.objectives) put(objective_label(ob), r && r->feasible() ? num(shown(*r, ob), "%.6g") : "-");
+      put("worst sqrt(lambda_max) [um]", r && r->metrics.judged_accuracy ? num(1e3 * r->metrics.largest_sd, "%.4f") : "-");
+      put("largest cube side [mm]", r && r->metrics.largest.side > 0 ? num(r->metrics.largest.side, "%.3f") : "-");
+      put("tolerance cost [1]", r ? num(r->cost, "%.4f") : "-");
+      put("status", r ? (r->feasible() ? std::string("feasible") : "infeasible: " + violated_constraints(spec, *r)) : "-");
+    };
+    std::vector<std::vector<std::string>> rows;
+    col(chosen, rows);
+    col(base, rows);
+    const bool by_choice = doc.contains("chosen") && doc["chosen"]["by"] == "--choose";
+    s.reading = format("Design %ld (%s) against the base design (%s).", chosen->id,
+                       by_choice ? "chosen with --choose" : "the front's knee: nearest the ideal point, each objective scaled to the front",
+                       base ? (base->feasible() ? "feasible" : "infeasible") : "outside the parameter ranges");
+    html::Table t{"Parameters, objectives and costs", {"", format("design %ld", chosen->id), "base design"}, rows};
+    s.body = html::table(t);
+    sections.push_back(s);
+  }
+  // 4. What the judgement leaves out.
+  {
+    html::Section s{"assumptions", format("%zu. Assumptions left out", sections.size() + 1), "What a design's numbers do not include.", ""};
+    s.body = "<ul>"
+             "<li>The accuracy is the first-order (GUM) propagation of the base config's inputs at each design's nominal "
+             "geometry; Monte Carlo validates it for the chosen design only when run on its config (front-ID.yaml).</li>"
+             "<li>No deflection under load: the machine's stiffness, the cutting force and its own weight are not modelled.</li>"
+             "<li>Temperatures: only the thermal inputs the base config lists.</li>";
+    s.body += spec.base.model.geometry.joint_limits.any()
+                  ? "<li>Joint limits: the base config's, for every design (docs/config.md).</li>"
+                  : "<li>Joint limits: none stated in the base config, so the strokes alone bound each workspace; small "
+                    "platforms and steeply tilted rods are not penalised (machine.joint_limits).</li>";
+    bool graded = false;
+    for (const DesignParameter& p : spec.parameters) graded = graded || !p.grades.empty();
+    s.body += graded ? "<li>Tolerance cost: the spec's prices by grade, and 1/u for the other inputs.</li>"
+                     : "<li>Tolerance cost: 1/u per input (a proxy for a grade's price; costs: gives prices by grade).</li>";
+    s.body += "<li>Collisions between rods, and the joints' own axes, are not checked.</li></ul>";
+    sections.push_back(s);
+  }
+  return html::page("tricept design: " + spec.source,
+                    "Design exploration of " + escape(spec.source) + " (base config " + escape(spec.base_source) +
+                        "); lengths in mm, uncertainties in um.",
+                    sections);
+}
+
 /// front.csv, front.json, front.svg and a config for each front design into `folder`: all or none.
 void write_front_files(const std::string& folder, const DesignSpec& spec, const nlohmann::ordered_json& doc,
                        const std::vector<const DesignRecord*>& feasible, const std::vector<const DesignRecord*>& front,
-                       const DesignRecord* base, int color_by) {
+                       const DesignRecord* base, int color_by, const std::string& report_html) {
   StagingDir out(folder);
+  if (!report_html.empty()) out.write("report.html", report_html);
   std::string csv = csv_header(spec, false) + "\n";
   for (const DesignRecord* r : front) csv += csv_row(spec, *r, false) + "\n";
   out.write("front.csv", csv);
@@ -470,14 +590,31 @@ Result design(const DesignOptions& o) {
       for (const DesignRecord* r : front) n += std::abs(r->x[p] - bound) <= tol ? 1 : 0;
       if (n == 0) continue;
       on_bounds.push_back({{"parameter", par.path}, {"bound", upper ? "upper" : "lower"}, {"value", bound}, {"designs", n}});
+      const bool geometry = par.path.rfind("machine.", 0) == 0;
       result.warnings.push_back(format("design: %ld of the front's %zu designs sit on the %s bound of %s (%g, spec line %d): "
-                                       "the best designs may lie beyond the range; widen it, or state what limits the machine "
-                                       "there (machine.joint_limits for the joints' tilts)",
-                                       n, front.size(), upper ? "upper" : "lower", par.path.c_str(), bound, par.line));
+                                       "the best designs may lie beyond the range; widen it%s",
+                                       n, front.size(), upper ? "upper" : "lower", par.path.c_str(), bound, par.line,
+                                       geometry ? ", or state what limits the machine there (machine.joint_limits for the "
+                                                  "joints' tilts)"
+                                                : ""));
     }
   }
   doc["on_bounds"] = on_bounds;
-  write_front_files(o.out, spec, doc, feasible, front, base, color_by);
+  // The chosen design: --choose ID (a front design), else the front's knee.
+  const DesignRecord* chosen = nullptr;
+  if (o.choose >= 0) {
+    for (const DesignRecord* r : front)
+      if (r->id == o.choose) chosen = r;
+    if (!chosen) throw UsageError(format("design: --choose %ld: not a front design (front.csv lists them)", o.choose));
+    doc["chosen"] = {{"id", chosen->id}, {"by", "--choose"}};
+  } else if ((chosen = knee(spec, front)) != nullptr) {
+    doc["chosen"] = {{"id", chosen->id}, {"by", "knee"}};
+  }
+  const std::string report_html =
+      o.report ? design_report(spec, doc, feasible, front, base, chosen, front_svg(spec, feasible, front, base, color_by),
+                               format("%zu designs, %ld computed, %.1f s", ev.records().size(), ev.computed(), seconds))
+               : std::string();
+  write_front_files(o.out, spec, doc, feasible, front, base, color_by, report_html);
 
   const double computed_seconds = ev.compute_seconds();
   if (o.json) {

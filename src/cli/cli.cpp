@@ -586,6 +586,8 @@ void setup_design(CLI::App& app, Action& action) {
       ->capture_default_str();
   sub->add_flag("--resume", o->resume, "continue the run whose checkpoint is in --out (finished designs are not recomputed)");
   sub->add_option("--seed", o->seed, "overrides the spec's search.seed");
+  sub->add_flag("--report", o->report, "also report.html in the folder: the front, the chosen design against the base design, the costs, the assumptions left out");
+  sub->add_option("--choose", o->choose, "with --report: the front design (its id) compared with the base design (default: the front's knee)");
   sub->add_flag("--certify", o->certify, "re-check each front design's sqrt(lambda_max) by certified bounds (interval branch and bound)");
   sub->add_option("--certify-tol", o->certify_tolerance, "with --certify: each gap at most this fraction of its range")
       ->check(in_range(app::bounds::certify_tolerance))

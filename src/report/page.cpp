@@ -64,6 +64,16 @@ std::string page(const std::string& source, const std::vector<Section>& sections
   return page;
 }
 
+std::string page(const std::string& title, const std::string& intro_html, const std::vector<Section>& sections) {
+  std::string page = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + escape(title) + "</title><style>" +
+                     kStyle + "</style></head><body>\n<h1>" + escape(title) + "</h1><p>" + intro_html + "</p>\n<nav>";
+  for (const Section& s : sections) page += "<a href=\"#" + s.id + "\">" + escape(s.title) + "</a>";
+  page += "</nav>\n";
+  for (const Section& s : sections) page += section_html(s);
+  page += "</body></html>\n";
+  return page;
+}
+
 std::string machine_drawing(const Geometry<double>& g, const Cube* cube) {
   // The pose at the cube's centre (or straight down the central rod at mid-stroke).
   Eigen::Vector3d Q = cube ? cube->center : Eigen::Vector3d(0, 0, 0.5 * (g.stroke_min + g.stroke_max));

@@ -36,6 +36,9 @@ std::string section_html(const Section& s);
 /// the sections, the stylesheet (screen and A4 print).
 std::string page(const std::string& source, const std::vector<Section>& sections);
 
+/// A page of another kind (design's report): its own heading and opening paragraph (HTML).
+std::string page(const std::string& title, const std::string& intro_html, const std::vector<Section>& sections);
+
 /// The machine to scale at the pose of the cube's centre (or mid-stroke): top and side views.
 std::string machine_drawing(const Geometry<double>& g, const Cube* cube);
 

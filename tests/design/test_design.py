@@ -529,3 +529,26 @@ def test_tolerance_prices_by_grade(tmp_path):
     short = write_spec(tmp_path, SPEC_GRADES.replace("0.002: 40, ", ""), "short.yaml")
     p = run("design", short, "--out", tmp_path / "b2", ok=False)
     assert p.returncode == 2 and "must cover the parameter's range [0.002, 0.01]: no price is extrapolated" in p.stderr
+
+
+def test_design_report_page(tmp_path):
+    # issue 59: design --report writes report.html with the front, the chosen design (the knee, or
+    # --choose ID) against the base design, the costs and the assumptions left out.
+    spec = write_spec(tmp_path, SPEC_GRADES)
+    doc = json.loads(run("design", spec, "--out", tmp_path / "o", "--report", "--json").stdout)
+    page = (tmp_path / "o" / "report.html").read_text()
+    for title in ("1. The run", "2. The Pareto front", "3. The chosen design against the base design", "4. Assumptions left out"):
+        assert title in page, title
+    knee = doc["chosen"]["id"]
+    assert doc["chosen"]["by"] == "knee" and any(f["id"] == knee for f in doc["front"])
+    assert f"Design {knee} (the front's knee" in page and f"{knee} (chosen)" in page
+    assert page.count("<tr>") >= len(doc["front"]) and "prices by grade" in page and "<svg" in page
+    assert "No deflection under load" in page and "Joint limits: none stated" in page
+    # --choose: another front design; one that is not on the front is refused.
+    other = next(f["id"] for f in doc["front"] if f["id"] != knee)
+    run("design", spec, "--out", tmp_path / "c", "--report", "--choose", other)
+    assert f"Design {other} (chosen with --choose)" in (tmp_path / "c" / "report.html").read_text()
+    p = run("design", spec, "--out", tmp_path / "d", "--report", "--choose", 100000, ok=False)
+    assert p.returncode == 2 and "--choose 100000: not a front design" in p.stderr
+    # Without --report no page.
+    assert not (tmp_path / "d" / "report.html").exists()
