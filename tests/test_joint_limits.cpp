@@ -14,6 +14,7 @@
 #include "io/config.hpp"
 #include "support/cli_runner.hpp"
 #include "support/random_machines.hpp"
+#include "tricept/batch.hpp"
 #include "tricept/kinematics.hpp"
 #include "tricept/workspace/inscribed_cube.hpp"
 
@@ -300,4 +301,78 @@ TEST_CASE("CLI: a cube the strokes cannot cover is refused by every command that
   CHECK(r.code == 3);
   CHECK_THAT(r.err, Contains("at Q = (-500.000, -500.000, -200.000) mm, unreachable: the only pose that reaches it has the "
                              "platform flipped through the base"));
+}
+
+TEST_CASE("Joints mounted askew: the config's own axes", "[kinematics][joints]") {
+  // Axes along z given explicitly: the same verdicts and tilts as the default, to the bit.
+  Geometry<double> z_axes = paper_with_limits(25.0, 25.0, 12.0);
+  z_axes.joint_limits.custom_axes = true;
+  const Geometry<double> plain = paper_with_limits(25.0, 25.0, 12.0);
+  std::mt19937_64 rng(5903);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < 300; ++k) {
+    const Eigen::Vector3d Q(200 * u(rng), 200 * u(rng), 700 + 150 * u(rng));
+    const InverseResult<double> a = inverse_kinematics(z_axes, Q), b = inverse_kinematics(plain, Q);
+    REQUIRE(a.status == b.status);
+    CHECK(a.joint.joint == b.joint.joint);
+    CHECK(a.joint.tilt == b.joint.tilt);
+  }
+  // Rod A's base joint mounted along the rod's direction at (0, 0, 700): no tilt there, where
+  // the upright axis sees atan(190/700) = 15.2 deg.
+  Geometry<double> g = paper_with_limits(1.0, 180.0, 180.0);
+  const Eigen::Vector3d rod_a = Eigen::Vector3d(140.0 - 330.0, 0.0, 700.0).normalized();
+  const Eigen::Vector3d Q(0, 0, 700);
+  CHECK(inverse_kinematics(g, Q).status == Status::joint_limit);
+  g.joint_limits.custom_axes = true;
+  g.joint_limits.base_axis = {rod_a, rod_a, rod_a};  // B and C see it askew: 120 deg around
+  const InverseResult<double> ik = inverse_kinematics(g, Q);
+  REQUIRE(ik.status == Status::joint_limit);
+  CHECK(ik.joint.rod != 0);  // rod A is within, B or C beyond
+  const JointCosines c = joint_cosines(g, ik.trig, ik.pose.z, ik.rods);
+  CHECK(c.base[0] == Approx(1.0).epsilon(1e-14));
+  // The central joint's axis tilted 10 deg about y: the upright central rod tilts 10 deg from it.
+  Geometry<double> h = paper_with_limits(180.0, 180.0, 9.0);
+  h.joint_limits.custom_axes = true;
+  h.joint_limits.central_axis = Eigen::Vector3d(std::sin(10 * kDeg), 0.0, std::cos(10 * kDeg));
+  const InverseResult<double> tilted = inverse_kinematics(h, Q);
+  REQUIRE(tilted.status == Status::joint_limit);
+  CHECK(tilted.joint.joint == Joint::central);
+  CHECK(tilted.joint.tilt == Approx(10 * kDeg).epsilon(1e-12));
+  // The batch kernels on random askew axes: the scalar path's statuses.
+  Geometry<double> r = paper_with_limits(20.0, 20.0, 10.0);
+  r.joint_limits.custom_axes = true;
+  for (auto* axes : {&r.joint_limits.base_axis, &r.joint_limits.platform_axis})
+    for (Eigen::Vector3d& a : *axes) a = Eigen::Vector3d(0.2 * u(rng), 0.2 * u(rng), 1.0).normalized();
+  r.joint_limits.central_axis = Eigen::Vector3d(0.1 * u(rng), 0.1 * u(rng), 1.0).normalized();
+  std::vector<double> x, y, zz;
+  for (int k = 0; k < 203; ++k) {
+    x.push_back(200 * u(rng));
+    y.push_back(200 * u(rng));
+    zz.push_back(700 + 150 * u(rng));
+  }
+  InverseBatch out;
+  out.resize(x.size());
+  REQUIRE(inverse_kinematics_batch(r, PointsSoA{x, y, zz}, out.view()) == Status::ok);
+  int limited = 0;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const Status s = inverse_kinematics(r, Eigen::Vector3d(x[k], y[k], zz[k])).status;
+    CHECK(out.status[k] == s);
+    limited += s == Status::joint_limit ? 1 : 0;
+  }
+  CHECK(limited > 20);
+  // In the config: axes normalised, a zero axis refused.
+  std::string text = slurp(TRICEPT_DATA_DIR "/tricept-paper.yaml");
+  const std::string anchor = "  rod_length: [568.0, 858.0]";
+  const auto with_limits = [&](const std::string& limits) {
+    std::string t = text;
+    t.insert(t.find(anchor), "  joint_limits: " + limits + "\n");
+    return t;
+  };
+  const Config cfg = parse_config(with_limits("{central: 10, axes: {central: [0, 0, 2]}}"), "t.yaml");
+  CHECK(cfg.model.geometry.joint_limits.custom_axes);
+  CHECK(cfg.model.geometry.joint_limits.central_axis.isApprox(Eigen::Vector3d::UnitZ(), 1e-15));
+  CHECK_THROWS_WITH(parse_config(with_limits("{central: 10, axes: {central: [0, 0, 0]}}"), "t.yaml"),
+                    Contains("machine.joint_limits.axes.central") && Contains("must not be zero"));
+  CHECK_THROWS_WITH(parse_config(with_limits("{base: 10, axes: {base: [[0, 0, 1]]}}"), "t.yaml"),
+                    Contains("expected 3 axes"));
 }

@@ -69,6 +69,11 @@ std::string calibrated_config_yaml(const Config& nominal, const CalibrationResul
     const char* kinds[3] = {"base", "platform", "central"};
     for (std::size_t k = 0; k < 3; ++k)
       if (jl.cos_max_tilt[k] > -2.0) os << "    " << kinds[k] << ": " << format("%.15g", jl.max_tilt[k] * 180.0 / 3.14159265358979323846) << "\n";
+    if (jl.custom_axes) {
+      os << "    axes:\n      base: [" << vec(jl.base_axis[0]) << ", " << vec(jl.base_axis[1]) << ", " << vec(jl.base_axis[2]) << "]\n";
+      os << "      platform: [" << vec(jl.platform_axis[0]) << ", " << vec(jl.platform_axis[1]) << ", " << vec(jl.platform_axis[2]) << "]\n";
+      os << "      central: " << vec(jl.central_axis) << "\n";
+    }
   }
   // The calibrated machine's U_x: the identified deviations and those left out that have prior
   // uncertainty, jointly (the consider analysis of `CalibrationResult::machine_covariance`); a

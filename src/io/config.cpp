@@ -388,7 +388,7 @@ Config parse_config(std::string_view text, const std::string& source) {
     // The joints' largest tilts [deg] (open where not given: the strokes alone bound the workspace).
     if (const YAML::Node jl = in.child(m, "machine.", "joint_limits", false); jl.IsDefined()) {
       in.require_map(jl, "machine.joint_limits");
-      in.only_keys(jl, "machine.joint_limits.", {"base", "platform", "central"});
+      in.only_keys(jl, "machine.joint_limits.", {"base", "platform", "central", "axes"});
       std::array<double, 3> rad{};
       const char* kinds[3] = {"base", "platform", "central"};
       bool any = false;
@@ -405,6 +405,27 @@ Config parse_config(std::string_view text, const std::string& source) {
       }
       if (!any) in.fail(jl, "machine.joint_limits", "give at least one of base, platform, central [deg]");
       geometry.joint_limits = JointLimits::of(rad[0], rad[1], rad[2]);
+      // Each joint's own axis (a joint mounted askew): unit vectors, z of its frame unless given.
+      if (const YAML::Node ax = jl["axes"]; ax.IsDefined()) {
+        in.require_map(ax, "machine.joint_limits.axes");
+        in.only_keys(ax, "machine.joint_limits.axes.", {"base", "platform", "central"});
+        JointLimits& l = geometry.joint_limits;
+        const auto unit = [&](const YAML::Node& n, const std::string& key) {
+          const Eigen::Vector3d v = in.vector<3>(n, key);
+          if (!(v.norm() > 1e-9)) in.fail(n, key, "an axis must not be zero");
+          return Eigen::Vector3d(v / v.norm());
+        };
+        for (const char* kind : {"base", "platform"}) {
+          const std::string key = std::string("machine.joint_limits.axes.") + kind;
+          if (const YAML::Node list = ax[kind]; list.IsDefined()) {
+            if (!list.IsSequence() || list.size() != 3) in.fail(list, key, "wrong size: expected 3 axes [x, y, z], for rods A, B, C");
+            for (std::size_t i = 0; i < 3; ++i)
+              (kind[0] == 'b' ? l.base_axis : l.platform_axis)[i] = unit(list[i], key + "[" + std::to_string(i) + "]");
+          }
+        }
+        if (const YAML::Node c = ax["central"]; c.IsDefined()) l.central_axis = unit(c, "machine.joint_limits.axes.central");
+        l.custom_axes = true;
+      }
     }
     c.model.geometry = geometry;
 

@@ -160,10 +160,20 @@ InverseLanes<Arch> inverse_lanes(const Geometry<simd::Batch<Arch>>& geometry, bo
       Eigen::Matrix<B, 3, 1> v = geometry.platform_joints[i];
       v[2] += out.z;
       const Eigen::Matrix<B, 3, 1> u = R * v + geometry.central_joint - geometry.base_joints[i];
-      within = within && !(u[2] < B(lim.cos_max_tilt[0]) * out.rods[i]) &&
-               !(u[0] * R(0, 2) + u[1] * R(1, 2) + u[2] * R(2, 2) < B(lim.cos_max_tilt[1]) * out.rods[i]);
+      if (lim.custom_axes) {
+        const Eigen::Vector3d& a = lim.base_axis[static_cast<std::size_t>(i)];
+        const Eigen::Vector3d& p = lim.platform_axis[static_cast<std::size_t>(i)];
+        const Eigen::Matrix<B, 3, 1> Rp = R * Eigen::Matrix<B, 3, 1>(B(p[0]), B(p[1]), B(p[2]));
+        within = within && !(u[0] * B(a[0]) + u[1] * B(a[1]) + u[2] * B(a[2]) < B(lim.cos_max_tilt[0]) * out.rods[i]) &&
+                 !(u[0] * Rp[0] + u[1] * Rp[1] + u[2] * Rp[2] < B(lim.cos_max_tilt[1]) * out.rods[i]);
+      } else {
+        within = within && !(u[2] < B(lim.cos_max_tilt[0]) * out.rods[i]) &&
+                 !(u[0] * R(0, 2) + u[1] * R(1, 2) + u[2] * R(2, 2) < B(lim.cos_max_tilt[1]) * out.rods[i]);
+      }
     }
-    out.within_joint_limits = within && !(R(2, 2) < B(lim.cos_max_tilt[2]));
+    const Eigen::Vector3d& ac = lim.central_axis;
+    const B central = lim.custom_axes ? R(0, 2) * B(ac[0]) + R(1, 2) * B(ac[1]) + R(2, 2) * B(ac[2]) : R(2, 2);
+    out.within_joint_limits = within && !(central < B(lim.cos_max_tilt[2]));
   }
   // A failed lane's results are zero (its trig the identity's), never the garbage it computed.
   const M posed = out.posed();

@@ -21,7 +21,9 @@ namespace tricept {
 /// (base joint to platform joint, length A_i = |u_i| [mm]),
 ///   base joint i:     cos = u_i . e3 / A_i        (the fixed frame's z),
 ///   platform joint i: cos = u_i . R e3 / A_i      (the platform frame's z),
-///   central joint:    cos = (R e3) . e3 = cos alpha cos beta (the central rod's direction).
+///   central joint:    cos = (R e3) . e3 = cos alpha cos beta (the central rod's direction),
+/// or with the config's own axes (`JointLimits::custom_axes`) u_i . a_i / A_i, u_i . R a'_i / A_i
+/// and (R e3) . a_c.
 /// Value parts only (the limits are thresholds, not differentiated).
 struct JointCosines {
   std::array<double, kRodCount> base{1.0, 1.0, 1.0}, platform{1.0, 1.0, 1.0};
@@ -55,10 +57,16 @@ JointCosines joint_cosines(const Geometry<Scalar>& geometry, const PoseTrig<Scal
                             value_of(geometry.base_joints[i][2]));
     const Eigen::Vector3d u = R * p + c - b;
     const double A = value_of(rods[i]) > 0.0 ? value_of(rods[i]) : u.norm();
-    out.base[static_cast<std::size_t>(i)] = u[2] / A;
-    out.platform[static_cast<std::size_t>(i)] = u.dot(d) / A;
+    const std::size_t k = static_cast<std::size_t>(i);
+    if (geometry.joint_limits.custom_axes) {
+      out.base[k] = u.dot(geometry.joint_limits.base_axis[k]) / A;
+      out.platform[k] = u.dot(R * geometry.joint_limits.platform_axis[k]) / A;
+    } else {
+      out.base[k] = u[2] / A;
+      out.platform[k] = u.dot(d) / A;
+    }
   }
-  out.central = d[2];
+  out.central = geometry.joint_limits.custom_axes ? d.dot(geometry.joint_limits.central_axis) : d[2];
   return out;
 }
 

@@ -57,6 +57,13 @@ struct JointLimits {
   /// cos(max_tilt), -2 for an open joint: a tilt is within its limit when its cosine is at least
   /// this (the kinematics compare cosines, no acos on the way).
   std::array<double, 3> cos_max_tilt{-2.0, -2.0, -2.0};
+  /// The joints' axes (unit vectors) when the config gives them (`machine.joint_limits.axes`):
+  /// each base joint's in the fixed frame, each platform joint's in the platform frame, the
+  /// central joint's in the fixed frame. Without (`custom_axes` false) every axis is z of its frame.
+  bool custom_axes = false;
+  std::array<Eigen::Vector3d, 3> base_axis{Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ()};
+  std::array<Eigen::Vector3d, 3> platform_axis{Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ()};
+  Eigen::Vector3d central_axis = Eigen::Vector3d::UnitZ();
 
   /// Limits of [rad] for the base, platform and central joints (pi or more, or infinity: open).
   static JointLimits of(double base, double platform, double central) noexcept {
