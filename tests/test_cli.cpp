@@ -904,7 +904,7 @@ TEST_CASE("sweep and certify --spec-um: a verdict on U = k sqrt(lambda_max) over
   CHECK_THAT(run("sweep").out, Contains("an enclosure of that method's eq. 24, not a bound on the machine"));
 }
 
-TEST_CASE("budget --tighten: the budget and worst case of the config with those tolerances, the config unchanged", "[cli][budget][tighten]") {
+TEST_CASE("budget --tighten: the budget and worst case of the config with those tolerances and the config unchanged", "[cli][budget][tighten]") {
   const auto field = [](const nlohmann::json& j, const char* key) { return j[key]; };
   std::string paper = slurp(TRICEPT_DATA_DIR "/tricept-paper.yaml");
   std::string edited = paper;
@@ -969,7 +969,7 @@ TEST_CASE("budget --tighten: the budget and worst case of the config with those 
   CHECK(run("budget 2 0 685 --tighten rods=0.004,rods=0.003").code == 2);
 }
 
-TEST_CASE("Per-rod tolerances in the paper's form: rods: {tolerance: [a, b, c]}", "[config][tighten]") {
+TEST_CASE("Per-rod tolerances in the paper's form: a list of three tolerances for the rods", "[config][tighten]") {
   std::string paper = slurp(TRICEPT_DATA_DIR "/tricept-paper.yaml");
   const std::string from = "rods:            {tolerance: 0.005";
   std::string same = paper, per_rod = paper;
@@ -998,7 +998,7 @@ TEST_CASE("Per-rod tolerances in the paper's form: rods: {tolerance: [a, b, c]}"
   CHECK_THAT(e.err, Contains("inputs.rods") && Contains("expected 3 values"));
 }
 
-TEST_CASE("mc's table: one unit (um), intervals from y, and why the GUM is not validated", "[cli][mc]") {
+TEST_CASE("mc's table: one unit (um) with intervals from y and why the GUM is not validated", "[cli][mc]") {
   const Run text = run("mc 2 0 685 --trials 20000");
   REQUIRE(text.code == 0);
   CHECK_THAT(text.out, Contains("all in um; intervals from y"));
@@ -1021,7 +1021,7 @@ TEST_CASE("mc's table: one unit (um), intervals from y, and why the GUM is not v
   CHECK_THAT(line, Contains("no: the GUM interval is the wider, conservative here"));
 }
 
-TEST_CASE("maps --slice: interior slices of the cube, the faces' computation on an inner plane", "[cli][maps][slice]") {
+TEST_CASE("maps --slice: interior slices of the cube by the faces' computation on an inner plane", "[cli][maps][slice]") {
   const std::string out = scratch_path("maps-slice");
   const Run r = run("maps --no-plots --grid 6 --face-grid 9 --json --slice z=764.3,x=0 --out " + out);
   REQUIRE(r.code == 0);

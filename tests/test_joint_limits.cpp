@@ -128,7 +128,7 @@ TEST_CASE("Joint tilts are the angles between each rod and its joint's axis", "[
   CHECK(worst < 1e-7);
 }
 
-TEST_CASE("A joint beyond its limit: status joint_limit, naming the joint, tilt and limit", "[kinematics][joints]") {
+TEST_CASE("A joint beyond its limit: status joint_limit naming the joint and its tilt and limit", "[kinematics][joints]") {
   const Geometry<double> g = paper_with_limits(30.0, 30.0, 20.0);
   const Eigen::Vector3d Q(300, 0, 650);
   const InverseResult<double> ik = inverse_kinematics(g, Q);
@@ -206,7 +206,7 @@ TEST_CASE("The largest cube under a central-joint limit keeps every point within
   CHECK(std::isinf(joint_margin(make_geometry(CircularDesign{}), open.rods)));
 }
 
-TEST_CASE("machine.joint_limits in the config: degrees, checked", "[config][joints]") {
+TEST_CASE("machine.joint_limits in the config: degrees and checked", "[config][joints]") {
   std::string text = slurp(TRICEPT_DATA_DIR "/tricept-paper.yaml");
   const std::string anchor = "  rod_length: [568.0, 858.0]";
   REQUIRE(text.find(anchor) != std::string::npos);
