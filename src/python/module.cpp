@@ -328,9 +328,12 @@ py::tuple fk(const Machine& machine, const Points& lengths, int threads) {
         st[k] = static_cast<StatusCode>(r.status);
         it[k] = r.iterations;
         put_pose(pose_d + 3 * k, posed, r.pose);
+        // The lengths' own stroke verdicts, also where no pose was found (fk of 100 mm rods said
+        // only not_converged: issue 51): a length out of stroke says why there is none.
+        const std::array<bool, kRodCount> in = posed ? r.in_stroke : rods_in_stroke(g, joint_lengths_of_commanded(g, p[k]));
         for (int i = 0; i < 3; ++i) {
           point_d[3 * k + i] = posed ? r.point[i] : 0.0;
-          in_d[3 * k + i] = posed && r.in_stroke[static_cast<std::size_t>(i)];
+          in_d[3 * k + i] = in[static_cast<std::size_t>(i)];
         }
       }
     });

@@ -65,6 +65,11 @@ def test_failed_points_have_a_status_and_zeros(paper):
     fk = paper.fk(np.array([[700.0, 700.0, 700.0], [-1.0, 700.0, 700.0], [700.0, 700.0, 5000.0]]))
     assert fk.status[0] == S.ok and fk.status[1] == S.invalid_input and fk.status[2] != S.ok
     assert np.isfinite(fk.point).all() and (fk.point[1:] == 0).all()
+    # The lengths' stroke verdicts, also without a pose (issue 51: fk of 100 mm rods said only
+    # not_converged): the 5000 mm rod is out of its stroke, the others in.
+    assert fk.in_stroke[0].tolist() == [True, True, True] and fk.in_stroke[2].tolist() == [True, True, False]
+    short = paper.fk([100.0, 100.0, 100.0])
+    assert short.status != S.ok and short.in_stroke.tolist() == [False, False, False]
 
 
 def test_the_autodiff_route_equals_the_cli_point(paper, full):

@@ -235,7 +235,8 @@ class Machine:
 
     def fk(self, rods, threads: int = 0) -> FKResult:
         """Forward kinematics (Newton, section 2) of commanded rod lengths A0, A1, A-1 [mm], shape (3,)
-        or (N, 3). Equal to the command line's `fk` to the bit."""
+        or (N, 3). Equal to the command line's `fk` to the bit. `in_stroke` is each length's stroke
+        verdict, also where no pose was found (a length out of stroke then says why)."""
         point, pose, in_stroke, status, iterations, single = self._m._fk(_points(rods, "rods", "rod lengths A0, A1, A-1 [mm]"), threads)
         if single:
             return FKResult(point, pose, in_stroke, Status(status), iterations)
