@@ -376,3 +376,53 @@ TEST_CASE("Joints mounted askew: the config's own axes", "[kinematics][joints]")
   CHECK_THROWS_WITH(parse_config(with_limits("{base: 10, axes: {base: [[0, 0, 1]]}}"), "t.yaml"),
                     Contains("expected 3 axes"));
 }
+
+TEST_CASE("The closed form's batch kernels judge the joint limits the design carries", "[batch][joints]") {
+  // The paper's closed form builds its geometry from the design: the limits travel with it
+  // (path and Python's uncertainty on a config with limits said 0 beyond a limit before).
+  CircularDesign d;
+  d.joint_limits = JointLimits::of(30 * kDeg, 30 * kDeg, 12 * kDeg);
+  const Geometry<double> g = make_geometry(d);
+  CHECK(g.joint_limits.any());
+  REQUIRE(paper_design_of(g).has_value());
+  CHECK(paper_design_of(g)->joint_limits.cos_max_tilt == d.joint_limits.cos_max_tilt);
+  std::mt19937_64 rng(5904);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<double> x, y, z;
+  for (int k = 0; k < 301; ++k) {
+    x.push_back(250 * u(rng));
+    y.push_back(250 * u(rng));
+    z.push_back(k % 50 == 0 ? -600.0 : 700 + 120 * u(rng));
+  }
+  UncertaintyBatch out;
+  out.resize(x.size(), kPaperInputCount);
+  const Eigen::Matrix<double, 5, 5> U_x = Eigen::Matrix<double, 5, 5>::Identity() * 1e-5;
+  REQUIRE(paper_uncertainty_batch(d, U_x, PointsSoA{x, y, z}, out.view()) == Status::ok);
+  int limited = 0, behind = 0;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const Status s = inverse_kinematics(g, Eigen::Vector3d(x[k], y[k], z[k])).status;
+    INFO(k);
+    if (s == Status::ok || s == Status::out_of_stroke || s == Status::joint_limit || s == Status::behind_base) CHECK(out.status[k] == s);
+    limited += s == Status::joint_limit;
+    behind += s == Status::behind_base;
+  }
+  CHECK(limited > 30);
+  CHECK(behind == 7);
+}
+
+TEST_CASE("path counts the points beyond a joint limit and behind the base", "[cli][joints][path]") {
+  std::string text = slurp(TRICEPT_DATA_DIR "/tricept-paper.yaml");
+  const std::string anchor = "  rod_length: [568.0, 858.0]";
+  text.insert(text.find(anchor), "  joint_limits: {central: 20}\n");
+  const std::string config = write_temp("path-joints.yaml", text);
+  const std::string program = write_temp("path-joints.nc", "G21 G90\nG1 X0 Y0 Z700 F1000\nG1 X300 Y0 Z650\nG1 X0 Y0 Z-500\n");
+  const auto j = nlohmann::json::parse(run("path " + program + " --json -c " + config + " --out " + scratch_path("path-joints.csv")).out);
+  CHECK(j["points"] == 3);
+  CHECK(j["joint_limit"] == 1);  // (300, 0, 650): the central rod at 24.8 deg
+  CHECK(j["behind_base"] == 1);
+  CHECK(j["with_result"] == 2);
+  // Without limits: no joint_limit key, the flipped point still counted.
+  const auto open = nlohmann::json::parse(run("path " + program + " --json --out " + scratch_path("path-open.csv")).out);
+  CHECK_FALSE(open.contains("joint_limit"));
+  CHECK(open["behind_base"] == 1);
+}

@@ -44,7 +44,7 @@ char* put(char* p, std::string_view text) {
 /// What the run found, for the summary.
 struct Summary {
   long points = 0, with_result = 0, over = 0, out_of_stroke = 0, unreachable = 0, singular = 0, ill_conditioned = 0,
-       invalid = 0;
+       invalid = 0, joint_limit = 0, behind_base = 0;
   double worst = -1.0;  ///< the largest sqrt(lambda_max) [mm]
   long worst_line = 0;
   double worst_point[3] = {0, 0, 0};
@@ -69,6 +69,8 @@ struct Summary {
     if (st == Status::singular) ++singular;
     if (st == Status::ill_conditioned) ++ill_conditioned;
     if (st == Status::invalid_input) ++invalid;
+    if (st == Status::joint_limit) ++joint_limit;
+    if (st == Status::behind_base) ++behind_base;
     double step = 0.0;
     if (have_previous && !p.resumes)
       step = std::sqrt((p.x - previous[0]) * (p.x - previous[0]) + (p.y - previous[1]) * (p.y - previous[1]) +
@@ -256,6 +258,9 @@ nlohmann::ordered_json summary_document(const Config& config, const PathOptions&
   j["singular"] = sum.singular;
   j["ill_conditioned"] = sum.ill_conditioned;
   j["invalid"] = sum.invalid;
+  // Keys of their own only where they can occur (a config's joint limits; a point behind the base).
+  if (config.model.geometry.joint_limits.any()) j["joint_limit"] = sum.joint_limit;
+  if (sum.behind_base > 0) j["behind_base"] = sum.behind_base;
   if (sum.worst >= 0.0) {
     j["worst"] = {{"line", sum.worst_line},
                   {"point", {sum.worst_point[0], sum.worst_point[1], sum.worst_point[2]}},
@@ -271,11 +276,14 @@ nlohmann::ordered_json summary_document(const Config& config, const PathOptions&
 }
 
 /// path's summary as text (for stderr: stdout holds the rows).
-std::string summary_text(const PathOptions& o, const Summary& sum, const char* model_name) {
+std::string summary_text(const Config& config, const PathOptions& o, const Summary& sum, const char* model_name) {
   const double k = o.coverage_factor, tol_mm = o.tolerance_um * 1e-3;
-  std::string s = format("path: %ld points (%s, %s): %ld with a result, %ld out of stroke, %ld unreachable, %ld singular, %ld ill-conditioned, %ld invalid\n",
+  std::string s = format("path: %ld points (%s, %s): %ld with a result, %ld out of stroke, %ld unreachable, %ld singular, %ld ill-conditioned, %ld invalid",
                          sum.points, model_name, batch_architecture(), sum.with_result, sum.out_of_stroke, sum.unreachable,
                          sum.singular, sum.ill_conditioned, sum.invalid);
+  if (config.model.geometry.joint_limits.any()) s += format(", %ld beyond a joint limit (with a result)", sum.joint_limit);
+  if (sum.behind_base > 0) s += format(", %ld behind the base", sum.behind_base);
+  s += "\n";
   if (sum.worst >= 0.0)
     s += format("path: worst sqrt(lambda_max) %.4f um (U = %.4f um, k = %g) at line %ld (%.4f, %.4f, %.4f) mm\n", sum.worst * 1e3,
                 k * sum.worst * 1e3, k, sum.worst_line, sum.worst_point[0], sum.worst_point[1], sum.worst_point[2]);
@@ -434,7 +442,7 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
   if (o.json)
     out.document = summary_document(config, o, sum, model_name);
   else
-    out.log = summary_text(o, sum, model_name);
+    out.log = summary_text(config, o, sum, model_name);
   return finish(out, kExitOk);
 }
 

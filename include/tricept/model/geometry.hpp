@@ -155,6 +155,9 @@ struct CircularDesign {
   double stroke_max = 858.0;
   /// q in the platform frame [mm].
   Eigen::Vector3d tool = Eigen::Vector3d::Zero();
+  /// The joints' tilt limits (open by default), carried into the geometry by `make_geometry`, so
+  /// that the closed-form routes and their batch kernels judge the same workspace.
+  JointLimits joint_limits;
 };
 
 /// True when the joint angles are the paper's 0, +120, -120 deg (to 1e-12 rad); the
@@ -183,6 +186,7 @@ Geometry<Scalar> make_geometry(const CircularDesign& design, const Scalar& base_
   for (int k = 0; k < 3; ++k) g.tool[k] = Scalar(design.tool[k]);
   g.stroke_min = Scalar(design.stroke_min);
   g.stroke_max = Scalar(design.stroke_max);
+  g.joint_limits = design.joint_limits;
   return g;
 }
 
@@ -204,6 +208,7 @@ inline std::optional<CircularDesign> paper_design_of(const Geometry<double>& g) 
   d.stroke_min = g.stroke_min;
   d.stroke_max = g.stroke_max;
   d.tool = g.tool;
+  d.joint_limits = g.joint_limits;
   if (!(d.base_radius > 0.0) || !(d.platform_radius > 0.0)) return std::nullopt;
   if (!g.central_joint.isZero(0.0) || !g.rod_offset.isZero(0.0) || !g.rod_scale.isZero(0.0)) return std::nullopt;
   const Geometry<double> m = make_geometry(d);
