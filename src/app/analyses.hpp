@@ -389,6 +389,12 @@ struct ReportOptions {
   /// > 0: the acceptance verdict against AP_P <= spec_ap_um and RP <= spec_rp_um at every pose
   /// [um]: on the measured cycles when given, else on the prediction's 95th percentiles.
   double spec_ap_um = 0.0, spec_rp_um = 0.0;
+  /// "AXIS=FILE[,...]": ISO 230-2 deviations measured along the lines through the test cube's
+  /// centre (iso230-2 --evaluate's CSV), beside the prediction.
+  std::string iso230_2;
+  /// "FIGURE=UM[,...]" (E, M, R, A, B): the ISO 230-2 verdict on the measured lines, or on the
+  /// prediction's 95th percentiles where a line was not measured.
+  std::string spec_230;
   std::string invocation = "(in process)";  ///< how it was asked for (the provenance prints it)
 };
 Result report(const Config& config, const ReportOptions& o);

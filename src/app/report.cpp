@@ -111,6 +111,7 @@ struct Facts {
   std::string iso_measured;
   /// With --spec-ap/--spec-rp: the acceptance verdict ("pass"/"fail") and what it was judged on.
   std::string spec_verdict, spec_text;
+  std::string spec_230_verdict, spec_230_text;  ///< ISO 230-2's, as the two above
 };
 
 // ---- 1. The machine ----------------------------------------------------------------------
@@ -582,6 +583,9 @@ Section summary_section(const Config& config, const Facts& f, double tolerance_u
   if (!f.spec_verdict.empty())
     items += format("<li>%s: <b class=\"%s\" data-k=\"summary-spec\">%s</b>.</li>", f.spec_text.c_str(), f.spec_verdict.c_str(),
                     f.spec_verdict == "pass" ? "PASSED" : "FAILED");
+  if (!f.spec_230_verdict.empty())
+    items += format("<li>%s: <b class=\"%s\" data-k=\"summary-spec-230\">%s</b>.</li>", f.spec_230_text.c_str(),
+                    f.spec_230_verdict.c_str(), f.spec_230_verdict == "pass" ? "PASSED" : "FAILED");
   // What each figure measures, side by side (issue 59: a reader compared U with the ellipsoid and
   // AP_P one to one).
   if (worst) {
@@ -652,7 +656,43 @@ std::string iso_view(const ordered_json& d, int u, int v) {
   return canvas.svg();
 }
 
-Section acceptance_section(const Config& config, const std::string& cycles, double spec_ap_um, double spec_rp_um, Facts& facts) {
+/// "KEY=VALUE[,...]" as pairs; UsageError naming `flag` for an item that is not one.
+std::vector<std::pair<std::string, std::string>> key_values(const std::string& text, const char* flag) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (std::size_t at = 0; !text.empty() && at <= text.size();) {
+    const std::size_t end = std::min(text.find(',', at), text.size());
+    const std::string item = text.substr(at, end - at);
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
+      throw UsageError(format("report: %s '%s': expected KEY=VALUE", flag, item.c_str()));
+    out.emplace_back(item.substr(0, eq), item.substr(eq + 1));
+    at = end + 1;
+  }
+  return out;
+}
+
+/// --iso230-2's lines (axis -> file) and --spec-230's limits (figure -> um), checked.
+std::pair<std::map<std::string, std::string>, std::map<std::string, double>> parse_230(const std::string& lines_230,
+                                                                                      const std::string& spec_230) {
+  std::map<std::string, std::string> measured_230;
+  for (const auto& [axis, file] : key_values(lines_230, "--iso230-2")) {
+    if (axis != "x" && axis != "y" && axis != "z") throw UsageError("report: --iso230-2 " + axis + "=...: the axis is x, y or z");
+    measured_230[axis] = file;
+  }
+  std::map<std::string, double> spec230;
+  for (const auto& [figure, value] : key_values(spec_230, "--spec-230")) {
+    double v = 0.0;
+    if (figure != "E" && figure != "M" && figure != "R" && figure != "A" && figure != "B")
+      throw UsageError("report: --spec-230 " + figure + "=...: the figure is E, M, R, A or B (ISO 230-2)");
+    if (read_number(value, v) != NumberStatus::ok || !(v > 0.0))
+      throw UsageError("report: --spec-230 " + figure + "=" + value + ": a positive number of um");
+    spec230[figure] = v;
+  }
+  return {measured_230, spec230};
+}
+
+Section acceptance_section(const Config& config, const std::string& cycles, double spec_ap_um, double spec_rp_um,
+                           const std::string& lines_230, const std::string& spec_230, Facts& facts) {
   Section s;
   Iso9283Options io;
   io.cube = config.cube ? "config" : "largest";
@@ -740,11 +780,15 @@ Section acceptance_section(const Config& config, const std::string& cycles, doub
   if (d["per_move_inputs"].get<int>() == 0)
     body += "<p>The config has no repeatability inputs (its inputs are fixed per machine): RP is 0. A <code>repeatability</code> "
             "section says what changes from one move to the next (docs/config.md).</p>";
-  // ISO 230-2 along the three axes through the test cube's centre.
+  // ISO 230-2 along the three axes through the test cube's centre; measured lines beside them.
+  const auto [measured_230, spec230] = parse_230(lines_230, spec_230);
   html::Table u;
   u.caption = "ISO 230-2:2014 along lines through the test cube's centre, over its side (5 targets, 5 cycles each way, 1000 machines): "
               "median (95th percentile) [um]; B only the approaches' scatter (no direction-dependent input in the model)";
+  if (!measured_230.empty()) u.caption += "; measured: iso230-2 --evaluate of the deviations given";
   u.head = {"line", "E", "M", "R", "A", "B"};
+  bool pass230 = true;
+  std::string worst230;
   for (const char* axis : {"x", "y", "z"}) {
     Iso230Options o230;
     o230.axis = axis;
@@ -757,6 +801,38 @@ Section acceptance_section(const Config& config, const std::string& cycles, doub
       row.push_back(cell(std::string("iso230-") + axis + "-" + f, num(1e3 * pr[f]["median"].get<double>(), "%.4f")) + " (" +
                     num(1e3 * pr[f]["p95"].get<double>(), "%.4f") + ")");
     u.rows.push_back(row);
+    ordered_json me;
+    if (const auto it = measured_230.find(axis); it != measured_230.end()) {
+      Iso230Options m230 = o230;
+      m230.evaluate = it->second;
+      me = app::iso230_2(config, m230).document["measured"];
+      std::vector<std::string> mrow = {std::string("measured along ") + axis};
+      for (const char* f : {"E", "M", "R", "A", "B"})
+        mrow.push_back(cell(std::string("iso230-") + axis + "-" + f + "-measured", num(1e3 * me[f].get<double>(), "%.4f")));
+      u.rows.push_back(mrow);
+    }
+    for (const auto& [f, limit] : spec230) {
+      const double v = 1e3 * (me.is_null() ? pr[f]["p95"].get<double>() : me[f].get<double>());
+      if (!(v <= limit)) {
+        pass230 = false;
+        worst230 += format("%s%s along %s %.4g um (%s)", worst230.empty() ? "" : ", ", f.c_str(), axis, v,
+                           me.is_null() ? "predicted p95" : "measured");
+      }
+    }
+  }
+  if (!spec230.empty()) {
+    std::string spec;
+    for (const auto& [f, limit] : spec230) spec += format("%s%s &le; %g um", spec.empty() ? "" : ", ", f.c_str(), limit);
+    std::string on = measured_230.empty() ? "the prediction's 95th percentiles (no measured line given)" : "";
+    if (!measured_230.empty()) {
+      on = "the measured lines (";
+      bool first = true;
+      for (const auto& [axis, file] : measured_230) on += (first ? "" : ", ") + axis, first = false;
+      on += ")" + std::string(measured_230.size() < 3 ? ", the prediction's 95th percentiles along the others" : "");
+    }
+    facts.spec_230_verdict = pass230 ? "pass" : "fail";
+    facts.spec_230_text = format("ISO 230-2 acceptance against %s along x, y and z, judged on %s%s", spec.c_str(), on.c_str(),
+                                 pass230 ? "" : (": exceeded by " + worst230).c_str());
   }
   body += html::table(u);
   s.reading = format("A machine built to the config is predicted at ISO 9283 AP_P up to %.4f um (median, worst pose) and %s%s.",
@@ -892,6 +968,7 @@ Result report(const Config& config, const ReportOptions& o) {
   // A cube the machine cannot cover is refused before anything is written, as by every command
   // that covers it (a report on it headlined extrapolated values, issue 59).
   if (config.cube) require_cube_in_workspace(config, "report");
+  (void)parse_230(o.iso230_2, o.spec_230);  // bad --iso230-2 or --spec-230: refused before any work
   const ordered_json calibration = o.calibration.empty() ? ordered_json() : read_calibration(o.calibration);
   const int steps = 9 + (o.certify ? 1 : 0) + (o.calibration.empty() ? 0 : 1);
   int step = 0;
@@ -919,7 +996,7 @@ Result report(const Config& config, const ReportOptions& o) {
   add("Monte Carlo", guarded("mc", "Monte Carlo validation", [&] { return mc_section(config, o.mc_trials, facts); }));
   if (o.certify)
     add("certify", guarded("certify", "Certified bounds", [&] { return certify_section(config, o.certify_tolerance, facts); }));
-  add("acceptance", guarded("acceptance", "Acceptance: ISO 9283 and ISO 230-2", [&] { return acceptance_section(config, o.iso9283, o.spec_ap_um, o.spec_rp_um, facts); }));
+  add("acceptance", guarded("acceptance", "Acceptance: ISO 9283 and ISO 230-2", [&] { return acceptance_section(config, o.iso9283, o.spec_ap_um, o.spec_rp_um, o.iso230_2, o.spec_230, facts); }));
   if (!o.calibration.empty())
     add("calibration", guarded("calibration", "Calibration", [&] { return calibration_section(calibration); }));
   add("provenance", guarded("provenance", "Provenance", [&] { return provenance_section(config, o.invocation); }));

@@ -624,6 +624,10 @@ void setup_report(CLI::App& app, Action& action) {
       ->check(in_range(app::bounds::iso_spec));
   sub->add_option("--spec-rp", o->spec_rp_um, "the accepted RP [um]: the summary's verdict, on the measured cycles or the prediction's p95")
       ->check(in_range(app::bounds::iso_spec));
+  sub->add_option("--iso230-2", o->iso230_2,
+                  "AXIS=FILE[,...]: ISO 230-2 deviations measured along the lines through the test cube's centre (iso230-2 --evaluate's CSV)");
+  sub->add_option("--spec-230", o->spec_230,
+                  "FIGURE=UM[,...] (E, M, R, A, B): the ISO 230-2 verdict, on the measured lines or the prediction's p95");
   sub->callback([c, &action] { action = [c](const std::string& command_line) { return run_report(*c, command_line); }; });
 }
 

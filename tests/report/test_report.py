@@ -251,3 +251,39 @@ def run_page(tmp_path):
     out = tmp_path / "plain.html"
     run("report", "--out", out, "--mc-trials", 1000)
     return out.read_text()
+
+
+def test_iso230_2_measured_lines_and_their_verdict(tmp_path):
+    """Issue 51: ISO 230-2's measured lines beside the prediction, and a verdict on them
+    (--spec-230), the prediction's 95th percentiles along the lines not measured."""
+    import numpy as np
+    rng = np.random.default_rng(7)
+    m, n = 5, 5
+    sys_dev = rng.normal(0, 0.004, (m, 1))
+    up = sys_dev + 0.00075 + rng.normal(0, 0.001, (m, n))
+    down = sys_dev - 0.00075 + rng.normal(0, 0.001, (m, n))
+    rows = ["target,cycle,direction,deviation"]
+    for j in range(n):
+        rows += [f"{i + 1},{j + 1},+,{up[i, j]!r}" for i in range(m)]
+        rows += [f"{i + 1},{j + 1},-,{down[i, j]!r}" for i in reversed(range(m))]
+    dev = tmp_path / "x.csv"
+    dev.write_text("\n".join(rows) + "\n")
+    measured = cli_json("iso230-2", "--evaluate", dev)["measured"]
+    um = lambda v: f"{1e3 * v:.4f}"
+    out = tmp_path / "r.html"
+    run("report", "--out", out, "--mc-trials", 1000, "--iso230-2", f"x={dev}", "--spec-230", "A=30,R=10")
+    page = out.read_text()
+    for f in ("E", "M", "R", "A", "B"):
+        assert value(page, f"iso230-x-{f}-measured") == um(measured[f]), f
+    assert value(page, "summary-spec-230") == "PASSED"
+    # A limit just below the measured A fails, naming the line and the figure.
+    limit = round(1e3 * measured["A"] - 0.01, 4)
+    run("report", "--out", out, "--mc-trials", 1000, "--iso230-2", f"x={dev}", "--spec-230", f"A={limit}")
+    page = out.read_text()
+    assert value(page, "summary-spec-230") == "FAILED"
+    assert f"exceeded by A along x {1e3 * measured['A']:.4g} um (measured)" in page
+    # Bad options: refused before anything is written.
+    bad = tmp_path / "bad.html"
+    for args in (["--spec-230", "Q=3"], ["--iso230-2", f"w={dev}"], ["--spec-230", "A"]):
+        p = run("report", "--out", bad, *args, ok=False)
+        assert p.returncode == 2 and not bad.exists(), args
