@@ -395,6 +395,9 @@ struct ReportOptions {
   /// "FIGURE=UM[,...]" (E, M, R, A, B): the ISO 230-2 verdict on the measured lines, or on the
   /// prediction's 95th percentiles where a line was not measured.
   std::string spec_230;
+  /// Also a one-page summary for a buyer (HTML): the summary's verdicts, the machine and its
+  /// cube, and what produced them (the config's SHA-256), without the sections' detail.
+  std::string summary_page;
   std::string invocation = "(in process)";  ///< how it was asked for (the provenance prints it)
 };
 Result report(const Config& config, const ReportOptions& o);

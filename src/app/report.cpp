@@ -718,9 +718,10 @@ Section acceptance_section(const Config& config, const std::string& cycles, doub
     std::string spec;
     if (spec_ap_um > 0.0) spec += format("AP_P &le; %g um", spec_ap_um);
     if (spec_rp_um > 0.0) spec += format("%sRP &le; %g um", spec.empty() ? "" : ", ", spec_rp_um);
-    facts.spec_text = format("ISO 9283 acceptance against %s at every pose, judged on %s: worst AP_P %.4g um, RP %.4g um", spec.c_str(),
+    const bool rp_modelled = measured || !config.repeatability.inputs.empty();
+    facts.spec_text = format("ISO 9283 acceptance against %s at every pose, judged on %s: worst AP_P %.4g um, RP %s", spec.c_str(),
                              measured ? "the measured cycles" : "the prediction's 95th percentiles (no measured cycles given)", 1e3 * ap,
-                             1e3 * rp);
+                             rp_modelled ? format("%.4g um", 1e3 * rp).c_str() : "not modelled (no repeatability inputs)");
   }
   html::Table t;
   t.caption = format("ISO 9283 (%s): predicted for %d machines built to the config, each tested %d times at each pose (Monte Carlo "
@@ -1006,6 +1007,33 @@ Result report(const Config& config, const ReportOptions& o) {
 
   const std::string page = html::page(config.source, sections);
   throw_if_interrupted();
+  if (!o.summary_page.empty()) {
+    // The buyer's page: the summary's verdicts, the machine in a line, the cube, and what
+    // produced them; the whole report beside it for every number's source.
+    html::Section what{"machine", "The machine and its test", "", ""};
+    const Geometry<double>& g = config.model.geometry;
+    std::string items;
+    const auto item = [&items](const std::string& k, const std::string& v) { items += "<li>" + k + ": " + v + "</li>"; };
+    item("config", escape(config.source));
+    item("config SHA-256", "<code data-k=\"buyer-sha256\">" + sha256_hex(config.text) + "</code>");
+    item("rod strokes", format("%g to %g mm", g.stroke_min, g.stroke_max));
+    if (config.cube)
+      item("cube judged", format("centre (%g, %g, %g) mm, side %g mm", config.cube->center[0], config.cube->center[1],
+                                 config.cube->center[2], config.cube->side));
+    item("inputs", format("%d uncertain inputs (%s)", config.model.size(), escape(input_model_description(config)).c_str()));
+    item("produced by", escape(std::string("tricept-unc ") + kVersion + ", " + o.invocation));
+    item("the whole report", escape(o.out));
+    what.body = "<ul>" + items + "</ul>";
+    what.reading = "Every number above comes from the whole report, whose sections give each one's source.";
+    html::Section verdicts = sections.front();
+    verdicts.title = "Summary";
+    const std::string below = "the sections below give every number's source";
+    if (const std::size_t at = verdicts.body.find(below); at != std::string::npos)
+      verdicts.body.replace(at, below.size(), "the whole report gives every number's source");
+    const std::string one = html::page("Positioning uncertainty: summary for " + config.source,
+                                       "The verdicts of the tricept report on this machine, on one page.", {verdicts, what});
+    write_file_atomic(o.summary_page, one);
+  }
   if (o.pdf.empty()) {
     write_file_atomic(o.out, page);
     return finish(result, kExitOk);

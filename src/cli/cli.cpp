@@ -628,6 +628,8 @@ void setup_report(CLI::App& app, Action& action) {
                   "AXIS=FILE[,...]: ISO 230-2 deviations measured along the lines through the test cube's centre (iso230-2 --evaluate's CSV)");
   sub->add_option("--spec-230", o->spec_230,
                   "FIGURE=UM[,...] (E, M, R, A, B): the ISO 230-2 verdict, on the measured lines or the prediction's p95");
+  sub->add_option("--summary-page", o->summary_page,
+                  "also a one-page summary for a buyer (HTML): the verdicts, the machine, the cube, the config's SHA-256");
   sub->callback([c, &action] { action = [c](const std::string& command_line) { return run_report(*c, command_line); }; });
 }
 

@@ -701,7 +701,7 @@ PYBIND11_MODULE(_tricept, m) {
   py::class_<ReportOptions>(m, "ReportOptions").def(py::init<>())
       TRICEPT_FIELD(ReportOptions, out) TRICEPT_FIELD(ReportOptions, calibration) TRICEPT_FIELD(ReportOptions, certify)
       TRICEPT_FIELD(ReportOptions, certify_tolerance) TRICEPT_FIELD(ReportOptions, mc_trials) TRICEPT_FIELD(ReportOptions, pdf) TRICEPT_FIELD(ReportOptions, iso9283)
-      TRICEPT_FIELD(ReportOptions, tolerance_um) TRICEPT_FIELD(ReportOptions, spec_ap_um) TRICEPT_FIELD(ReportOptions, spec_rp_um) TRICEPT_FIELD(ReportOptions, iso230_2) TRICEPT_FIELD(ReportOptions, spec_230);
+      TRICEPT_FIELD(ReportOptions, tolerance_um) TRICEPT_FIELD(ReportOptions, spec_ap_um) TRICEPT_FIELD(ReportOptions, spec_rp_um) TRICEPT_FIELD(ReportOptions, iso230_2) TRICEPT_FIELD(ReportOptions, spec_230) TRICEPT_FIELD(ReportOptions, summary_page);
   py::class_<DesignOptions>(m, "DesignOptions").def(py::init<>())
       TRICEPT_FIELD(DesignOptions, spec) TRICEPT_FIELD(DesignOptions, out) TRICEPT_FIELD(DesignOptions, threads)
       TRICEPT_FIELD(DesignOptions, resume) TRICEPT_FIELD(DesignOptions, seed) TRICEPT_FIELD(DesignOptions, certify)

@@ -287,3 +287,17 @@ def test_iso230_2_measured_lines_and_their_verdict(tmp_path):
     for args in (["--spec-230", "Q=3"], ["--iso230-2", f"w={dev}"], ["--spec-230", "A"]):
         p = run("report", "--out", bad, *args, ok=False)
         assert p.returncode == 2 and not bad.exists(), args
+
+
+def test_the_buyers_one_page_summary(tmp_path):
+    """Issue 51: --summary-page writes a one-page summary beside the report: the summary's
+    verdicts to the same digits, the machine and its cube, the config's SHA-256."""
+    out, one = tmp_path / "r.html", tmp_path / "one.html"
+    run("report", "--out", out, "--summary-page", one, "--mc-trials", 1000, "--spec-ap", 20, "--tolerance", 13)
+    page, summary = out.read_text(), one.read_text()
+    for key in ("summary-worst", "summary-U", "summary-verdict", "summary-spec", "summary-ellipsoid", "summary-iso-ap"):
+        assert value(summary, key) == value(page, key), key
+    assert value(summary, "buyer-sha256") == value(page, "config-sha256")
+    assert "cube judged: centre (2, 0, 685) mm, side 158.6 mm" in summary
+    assert "RP not modelled (no repeatability inputs)" in summary
+    assert '<section id="sweep">' not in summary and '<section id="sweep">' in page
