@@ -51,6 +51,27 @@ std::array<double, 3> tilts_by_geometry(const Geometry<double>& g, const Pose<do
   return t;
 }
 
+/// data/tricept-paper.yaml with `joint_limits: LIMITS` in its machine section (the text of a config).
+std::string paper_config_with_limits(const std::string& limits) {
+  std::string text = slurp(TRICEPT_DATA_DIR "/tricept-paper.yaml");
+  const std::string anchor = "  rod_length: [568.0, 858.0]";
+  const auto at = text.find(anchor);
+  REQUIRE(at != std::string::npos);
+  text.insert(at, "  joint_limits: " + limits + "\n");
+  return text;
+}
+
+/// Every command of `commands`, each covering `config`'s cube, exits 3 with `message` in its
+/// error (the words of require_cube_in_workspace), before any work.
+void check_cube_refused(const std::vector<std::string>& commands, const std::string& config, const std::string& message) {
+  for (const std::string& command : commands) {
+    const Run r = run(command + " --config " + config);
+    INFO(command);
+    CHECK(r.code == 3);
+    CHECK_THAT(r.err, Contains(message));
+  }
+}
+
 Geometry<double> paper_with_limits(double base_deg, double platform_deg, double central_deg) {
   Geometry<double> g = make_geometry(CircularDesign{});
   g.joint_limits = JointLimits::of(base_deg * kDeg, platform_deg * kDeg, central_deg * kDeg);
@@ -207,21 +228,14 @@ TEST_CASE("The largest cube under a central-joint limit keeps every point within
 }
 
 TEST_CASE("machine.joint_limits in the config: degrees and checked", "[config][joints]") {
-  std::string text = slurp(TRICEPT_DATA_DIR "/tricept-paper.yaml");
-  const std::string anchor = "  rod_length: [568.0, 858.0]";
-  REQUIRE(text.find(anchor) != std::string::npos);
-  const auto with_limits = [&](const std::string& limits) {
-    std::string t = text;
-    t.insert(t.find(anchor), "  joint_limits: " + limits + "\n");
-    return t;
-  };
+  const auto with_limits = paper_config_with_limits;
   const Config c = parse_config(with_limits("{base: 35, central: 12.5}"), "t.yaml");
   const JointLimits& l = c.model.geometry.joint_limits;
   CHECK(l.max_tilt[0] == Approx(35.0 * kDeg).epsilon(1e-15));
   CHECK(std::isinf(l.max_tilt[1]));
   CHECK(l.max_tilt[2] == Approx(12.5 * kDeg).epsilon(1e-15));
   CHECK(l.any());
-  CHECK_FALSE(parse_config(text, "t.yaml").model.geometry.joint_limits.any());
+  CHECK_FALSE(parse_config(slurp(TRICEPT_DATA_DIR "/tricept-paper.yaml"), "t.yaml").model.geometry.joint_limits.any());
   const auto error = [&](const std::string& limits) {
     try {
       parse_config(with_limits(limits), "t.yaml");
@@ -244,10 +258,7 @@ TEST_CASE("CLI: a flipped point and a joint beyond its limit exit 3 naming why",
                                    "flipped through the base"));
   CHECK(run("budget 0 0 -500").code == 3);
   CHECK(run("point 0 0 -500").code == 3);
-  std::string text = slurp(TRICEPT_DATA_DIR "/tricept-paper.yaml");
-  const std::string anchor = "  rod_length: [568.0, 858.0]";
-  text.insert(text.find(anchor), "  joint_limits: {base: 30, platform: 30, central: 10}\n");
-  const std::string config = write_temp("joint-limits.yaml", text);
+  const std::string config = write_temp("joint-limits.yaml", paper_config_with_limits("{base: 30, platform: 30, central: 10}"));
   const Run ik = run("ik 300 0 650 --config " + config);
   CHECK(ik.code == 3);
   CHECK_THAT(ik.err, Contains("the central joint tilts 24.775 deg, beyond its limit of 10.000 deg (machine.joint_limits.central)"));
@@ -267,14 +278,11 @@ TEST_CASE("CLI: a flipped point and a joint beyond its limit exit 3 naming why",
   CHECK(cj["joint_margin_deg"].get<double>() >= -1e-9);
   CHECK(cj["cube"]["side"].get<double>() < 158.6);
   // Every command that covers the cube refuses it the same way, before any work.
-  for (const std::string& command : std::vector<std::string>{"sweep", "budget --cube", "mc --cube --trials 1000", "certify", "maps --no-plots --out " +
-                                        scratch_path("maps-joint"), "report --out " + scratch_path("joint.html")}) {
-    const Run r = run(command + " --config " + config);
-    INFO(command);
-    CHECK(r.code == 3);
-    CHECK_THAT(r.err, Contains(": cube centre (2, 0, 685) mm, side 158.6 mm: the cube leaves the workspace: the central joint "
-                               "tilts 10.620 deg at Q = (81.300, -79.300, 605.700) mm, beyond its limit of 10 deg"));
-  }
+  check_cube_refused({"sweep", "budget --cube", "mc --cube --trials 1000", "certify", "maps --no-plots --out " + scratch_path("maps-joint"),
+                      "report --out " + scratch_path("joint.html")},
+                     config,
+                     ": cube centre (2, 0, 685) mm, side 158.6 mm: the cube leaves the workspace: the central joint tilts 10.620 deg "
+                     "at Q = (81.300, -79.300, 605.700) mm, beyond its limit of 10 deg");
   CHECK_FALSE(std::filesystem::exists(scratch_path("joint.html")));
   CHECK((!std::filesystem::exists(scratch_path("maps-joint")) || std::filesystem::is_empty(scratch_path("maps-joint"))));
 }
@@ -284,14 +292,11 @@ TEST_CASE("CLI: a cube the strokes cannot cover is refused by every command that
   const std::string from = "side: 158.6";
   text.replace(text.find(from), from.size(), "side: 1000");
   const std::string config = write_temp("cube-1000.yaml", text);
-  for (const std::string& command : std::vector<std::string>{"sweep", "budget --cube", "mc --cube --trials 1000", "certify", "maps --no-plots --out " +
-                                        scratch_path("maps-1000"), "report --out " + scratch_path("r1000.html"), "iso9283 --cube config"}) {
-    const Run r = run(command + " --config " + config);
-    INFO(command);
-    CHECK(r.code == 3);
-    CHECK_THAT(r.err, Contains(": cube centre (2, 0, 685) mm, side 1000 mm: the cube leaves the workspace: rod A1 reaches "
-                               "1551.116749 mm at Q = (502.000, -500.000, 1185.000) mm, outside the stroke [568, 858] mm"));
-  }
+  check_cube_refused({"sweep", "budget --cube", "mc --cube --trials 1000", "certify", "maps --no-plots --out " + scratch_path("maps-1000"),
+                      "report --out " + scratch_path("r1000.html"), "iso9283 --cube config"},
+                     config,
+                     ": cube centre (2, 0, 685) mm, side 1000 mm: the cube leaves the workspace: rod A1 reaches 1551.116749 mm at "
+                     "Q = (502.000, -500.000, 1185.000) mm, outside the stroke [568, 858] mm");
   CHECK_FALSE(std::filesystem::exists(scratch_path("r1000.html")));
   // Below the base: the flipped corner is named.
   std::string low = slurp(TRICEPT_DATA_DIR "/tricept-paper.yaml");
@@ -361,13 +366,7 @@ TEST_CASE("Joints mounted askew: the config's own axes", "[kinematics][joints]")
   }
   CHECK(limited > 20);
   // In the config: axes normalised, a zero axis refused.
-  std::string text = slurp(TRICEPT_DATA_DIR "/tricept-paper.yaml");
-  const std::string anchor = "  rod_length: [568.0, 858.0]";
-  const auto with_limits = [&](const std::string& limits) {
-    std::string t = text;
-    t.insert(t.find(anchor), "  joint_limits: " + limits + "\n");
-    return t;
-  };
+  const auto with_limits = paper_config_with_limits;
   const Config cfg = parse_config(with_limits("{central: 10, axes: {central: [0, 0, 2]}}"), "t.yaml");
   CHECK(cfg.model.geometry.joint_limits.custom_axes);
   CHECK(cfg.model.geometry.joint_limits.central_axis.isApprox(Eigen::Vector3d::UnitZ(), 1e-15));
@@ -411,10 +410,7 @@ TEST_CASE("The closed form's batch kernels judge the joint limits the design car
 }
 
 TEST_CASE("path counts the points beyond a joint limit and behind the base", "[cli][joints][path]") {
-  std::string text = slurp(TRICEPT_DATA_DIR "/tricept-paper.yaml");
-  const std::string anchor = "  rod_length: [568.0, 858.0]";
-  text.insert(text.find(anchor), "  joint_limits: {central: 20}\n");
-  const std::string config = write_temp("path-joints.yaml", text);
+  const std::string config = write_temp("path-joints.yaml", paper_config_with_limits("{central: 20}"));
   const std::string program = write_temp("path-joints.nc", "G21 G90\nG1 X0 Y0 Z700 F1000\nG1 X300 Y0 Z650\nG1 X0 Y0 Z-500\n");
   const auto j = nlohmann::json::parse(run("path " + program + " --json -c " + config + " --out " + scratch_path("path-joints.csv")).out);
   CHECK(j["points"] == 3);

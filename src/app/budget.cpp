@@ -355,8 +355,9 @@ Result budget(const Config& config, const BudgetOptions& o) {
   double before_u = 0.0, after_u = 0.0;
   Eigen::Vector3d before_at = Eigen::Vector3d::Zero(), after_at = Eigen::Vector3d::Zero();
   if (o.cube) {
-    std::tie(before_u, before_at) = sweep_worst_case(config, "budget --cube --tighten");
-    std::tie(after_u, after_at) = sweep_worst_case(after, "budget --cube --tighten");
+    // cube_budget checked the cube: the tolerances do not move the workspace.
+    std::tie(before_u, before_at) = sweep_worst_case(config);
+    std::tie(after_u, after_at) = sweep_worst_case(after);
   } else {
     const Eigen::Vector3d& Q = *o.point;
     const std::string where = format("budget: point (%g, %g, %g) mm", Q[0], Q[1], Q[2]);

@@ -36,15 +36,13 @@ std::string rods_table(const Geometry<double>& g, const RodRanges& r) {
   return s;
 }
 
-const char* kJointKinds[3] = {"base", "platform", "central"};
-const char* kJointPhrase[3] = {"a base joint tilts", "a platform joint tilts", "the central joint tilts"};
 
 nlohmann::ordered_json joints_json(const Geometry<double>& g, const RodRanges& r) {
   nlohmann::ordered_json a = nlohmann::ordered_json::array();
-  const double deg = 180.0 / 3.14159265358979323846;
+  const double deg = kDegPerRad;
   for (std::size_t k = 0; k < 3; ++k)
     if (g.joint_limits.cos_max_tilt[k] > -2.0)
-      a.push_back({{"joint", kJointKinds[k]},
+      a.push_back({{"joint", to_string(kJointKinds[k])},
                    {"max_tilt_deg", r.max_tilt[k] * deg},
                    {"max_at", to_json_vector(r.argmax_tilt[k])},
                    {"limit_deg", g.joint_limits.max_tilt[k] * deg},
@@ -53,11 +51,11 @@ nlohmann::ordered_json joints_json(const Geometry<double>& g, const RodRanges& r
 }
 
 std::string joints_table(const Geometry<double>& g, const RodRanges& r) {
-  const double deg = 180.0 / 3.14159265358979323846;
+  const double deg = kDegPerRad;
   std::string s = format("%-8s %14s %12s %13s   %s\n", "joint", "max tilt [deg]", "limit [deg]", "margin [deg]", "where [mm]");
   for (std::size_t k = 0; k < 3; ++k)
     if (g.joint_limits.cos_max_tilt[k] > -2.0)
-      s += format("%-8s %14.6f %12.6g %13.6f   (%.3f, %.3f, %.3f)\n", kJointKinds[k], r.max_tilt[k] * deg,
+      s += format("%-8s %14.6f %12.6g %13.6f   (%.3f, %.3f, %.3f)\n", to_string(kJointKinds[k]), r.max_tilt[k] * deg,
                   g.joint_limits.max_tilt[k] * deg, (g.joint_limits.max_tilt[k] - r.max_tilt[k]) * deg, r.argmax_tilt[k][0],
                   r.argmax_tilt[k][1], r.argmax_tilt[k][2]);
   return s;
@@ -142,7 +140,7 @@ Result cube(const Config& config, const CubeOptions& o) {
     j["rods"] = rods_json(g, rods);
     if (limited) {
       j["joints"] = joints_json(g, rods);
-      j["joint_margin_deg"] = jmargin * 180.0 / 3.14159265358979323846;
+      j["joint_margin_deg"] = jmargin * kDegPerRad;
     }
     if (bound)
       j["certified"] = {{"side_upper_bound", bound->side_upper}, {"side_attained", bound->side_attained},
@@ -162,10 +160,10 @@ Result cube(const Config& config, const CubeOptions& o) {
     if (limited) s += "joint tilts over the cube (machine.joint_limits):\n" + joints_table(g, rods);
     if (margin < 0.0) s += format("OUTSIDE the workspace: a rod leaves its stroke by %.6f mm\n", -margin);
     else if (!within_joints)
-      s += format("OUTSIDE the workspace: %s %.6f deg beyond its limit\n", kJointPhrase[joint_kind],
-                  -jmargin * 180.0 / 3.14159265358979323846);
+      s += format("OUTSIDE the workspace: %s %.6f deg beyond its limit\n", joint_tilts_phrase(kJointKinds[joint_kind]),
+                  -jmargin * kDegPerRad);
     else if (limited)
-      s += format("inside the workspace: worst margin %.6f mm, joints %.6f deg\n", margin, jmargin * 180.0 / 3.14159265358979323846);
+      s += format("inside the workspace: worst margin %.6f mm, joints %.6f deg\n", margin, jmargin * kDegPerRad);
     else s += format("inside the workspace: worst margin %.6f mm\n", margin);
     if (bound)
       s += format("certified: no axis-aligned cube of a side above %.6f mm lies inside the workspace (side attained %.6f mm, "
@@ -188,8 +186,8 @@ Result cube(const Config& config, const CubeOptions& o) {
   if (!within_joints) {
     result.warnings.push_back(format("cube --check: the cube leaves the joint limits: %s up to %.6f deg, "
                                      "%.6f deg beyond machine.joint_limits.%s, at (%.3f, %.3f, %.3f) mm",
-                                     kJointPhrase[joint_kind], rods.max_tilt[static_cast<std::size_t>(joint_kind)] * 180.0 / 3.14159265358979323846,
-                                     -jmargin * 180.0 / 3.14159265358979323846, kJointKinds[joint_kind],
+                                     joint_tilts_phrase(kJointKinds[joint_kind]), rods.max_tilt[static_cast<std::size_t>(joint_kind)] * kDegPerRad,
+                                     -jmargin * kDegPerRad, to_string(kJointKinds[joint_kind]),
                                      rods.argmax_tilt[static_cast<std::size_t>(joint_kind)][0],
                                      rods.argmax_tilt[static_cast<std::size_t>(joint_kind)][1],
                                      rods.argmax_tilt[static_cast<std::size_t>(joint_kind)][2]));

@@ -35,12 +35,10 @@ Result ik(const Config& config, const IkOptions& o) {
     j["stroke"] = {config.model.geometry.stroke_min, config.model.geometry.stroke_max};
     if (g.joint_limits.any()) {
       const std::array<double, 3> t = largest_tilts(joint_cosines(g, ik.trig, ik.pose.z, ik.rods));
-      const double deg = 180.0 / std::numbers::pi;
       nlohmann::ordered_json tilt, limit;
-      const char* kinds[3] = {"base", "platform", "central"};
-      for (int k = 0; k < 3; ++k) {
-        tilt[kinds[k]] = t[static_cast<std::size_t>(k)] * deg;
-        if (g.joint_limits.cos_max_tilt[static_cast<std::size_t>(k)] > -2.0) limit[kinds[k]] = g.joint_limits.max_tilt[static_cast<std::size_t>(k)] * deg;
+      for (std::size_t k = 0; k < 3; ++k) {
+        tilt[to_string(kJointKinds[k])] = t[k] * kDegPerRad;
+        if (g.joint_limits.cos_max_tilt[k] > -2.0) limit[to_string(kJointKinds[k])] = g.joint_limits.max_tilt[k] * kDegPerRad;
       }
       j["joint_tilts_deg"] = tilt;
       j["joint_limits_deg"] = limit;

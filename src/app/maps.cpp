@@ -174,19 +174,16 @@ FaceSummary write_face_map(StagingDir& out, const FaceGrid& faces, const Cube& c
 /// `--slice`'s planes: (axis, value [mm]), each inside the cube.
 std::vector<std::pair<int, double>> parse_slices(const std::string& text, const Cube& cube) {
   std::vector<std::pair<int, double>> out;
-  std::size_t at = 0;
-  while (!text.empty() && at <= text.size()) {
-    const std::size_t end = std::min(text.find(',', at), text.size());
-    const std::string item = text.substr(at, end - at);
-    const int axis = item.size() > 2 && item[1] == '=' ? (item[0] == 'x' ? 0 : item[0] == 'y' ? 1 : item[0] == 'z' ? 2 : -1) : -1;
+  for (const auto& [key, value] : key_value_list(text, "maps: --slice", "z=750")) {
+    const int axis = key == "x" ? 0 : key == "y" ? 1 : key == "z" ? 2 : -1;
     double v = 0.0;
-    if (axis < 0 || read_number(item.substr(2), v) != NumberStatus::ok || !std::isfinite(v))
+    const std::string item = key + "=" + value;
+    if (axis < 0 || read_number(value, v) != NumberStatus::ok || !std::isfinite(v))
       throw UsageError(format("maps: --slice '%s': expected AXIS=VALUE, AXIS x, y or z and VALUE in mm (z=750)", item.c_str()));
     if (v < cube.lower()[axis] || v > cube.upper()[axis])
-      throw UsageError(format("maps: --slice %s: outside the cube, whose %c runs from %g to %g mm", item.c_str(), item[0],
+      throw UsageError(format("maps: --slice %s: outside the cube, whose %s runs from %g to %g mm", item.c_str(), key.c_str(),
                               cube.lower()[axis], cube.upper()[axis]));
     out.emplace_back(axis, v);
-    at = end + 1;
   }
   return out;
 }

@@ -93,25 +93,17 @@ std::vector<Eigen::Vector3d> commanded_in_cube(const Config& config, int poses, 
 
 std::vector<ToleranceChange> parse_tolerance_changes(const std::string& text, const std::string& flag) {
   std::vector<ToleranceChange> out;
-  std::size_t at = 0;
-  while (at <= text.size()) {
-    const std::size_t end = std::min(text.find(',', at), text.size());
-    const std::string item = text.substr(at, end - at);
-    const std::size_t eq = item.find('=');
-    if (item.empty() || eq == std::string::npos || eq == 0)
-      throw UsageError(format("%s: '%s' is not NAME=VALUE (e.g. rods=0.004; several separated by commas)", flag.c_str(), item.c_str()));
+  for (const auto& [name, v] : key_value_list(text, flag, "rods=0.004; several separated by commas")) {
     ToleranceChange c;
-    c.name = item.substr(0, eq);
-    const std::string v = item.substr(eq + 1);
+    c.name = name;
     char* stop = nullptr;
     c.value = std::strtod(v.c_str(), &stop);
-    if (v.empty() || stop != v.c_str() + v.size() || !std::isfinite(c.value) || c.value < 0.0)
+    if (stop != v.c_str() + v.size() || !std::isfinite(c.value) || c.value < 0.0)
       throw UsageError(format("%s: %s: '%s' is not a non-negative number (the new tolerance, in the input's unit)", flag.c_str(),
                               c.name.c_str(), v.c_str()));
     for (const ToleranceChange& o : out)
       if (o.name == c.name) throw UsageError(format("%s: %s given twice", flag.c_str(), c.name.c_str()));
     out.push_back(c);
-    at = end + 1;
   }
   return out;
 }

@@ -71,7 +71,8 @@ std::vector<ToleranceChange> parse_tolerance_changes(const std::string& text, co
 Config with_tolerances(const Config& config, const std::vector<ToleranceChange>& changes, std::vector<std::string>* described = nullptr);
 
 /// The sweep's worst case over the config's cube: max sqrt(lambda_max(U_y)) [mm] and where [mm]
-/// (the direct method at the default grid; the cube checked first).
-std::pair<double, Eigen::Vector3d> sweep_worst_case(const Config& config, const std::string& command);
+/// (the direct method at the default grid), for a cube the caller has checked
+/// (`require_cube_in_workspace`).
+std::pair<double, Eigen::Vector3d> sweep_worst_case(const Config& config);
 
 }  // namespace tricept::app

@@ -35,15 +35,29 @@ const Cube& require_cube_in_workspace(const Config& config, const std::string& c
   int kind = 0;
   if (joint_margin(g, r, &kind) < 0.0) {
     const std::size_t k = static_cast<std::size_t>(kind);
-    static const char* phrase[3] = {"a base joint tilts", "a platform joint tilts", "the central joint tilts"};
-    static const char* name[3] = {"base", "platform", "central"};
-    const double deg = 180.0 / 3.14159265358979323846;
+    const double deg = kDegPerRad;
     const Eigen::Vector3d& Q = r.argmax_tilt[k];
     throw KinematicsError(where + format(": %s %.3f deg at Q = (%.3f, %.3f, %.3f) mm, beyond its limit of %g deg "
                                          "(machine.joint_limits.%s)",
-                                         phrase[k], r.max_tilt[k] * deg, Q[0], Q[1], Q[2], g.joint_limits.max_tilt[k] * deg, name[k]));
+                                         joint_tilts_phrase(kJointKinds[k]), r.max_tilt[k] * deg, Q[0], Q[1], Q[2],
+                                         g.joint_limits.max_tilt[k] * deg, to_string(kJointKinds[k])));
   }
   return cube;
+}
+
+std::vector<std::pair<std::string, std::string>> key_value_list(const std::string& text, const std::string& flag,
+                                                                const char* example) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (std::size_t at = 0; !text.empty() && at <= text.size();) {
+    const std::size_t end = std::min(text.find(',', at), text.size());
+    const std::string item = text.substr(at, end - at);
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
+      throw UsageError(format("%s: '%s' is not KEY=VALUE (e.g. %s)", flag.c_str(), item.c_str(), example));
+    out.emplace_back(item.substr(0, eq), item.substr(eq + 1));
+    at = end + 1;
+  }
+  return out;
 }
 
 std::string range_violation(const std::string& text, double value, Bounds b) {

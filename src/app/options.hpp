@@ -22,6 +22,11 @@ const Cube& require_cube(const Config& config, const std::string& command);
 /// workspace: <which point, rod or joint, and by how much>".
 const Cube& require_cube_in_workspace(const Config& config, const std::string& command);
 
+/// An option's "KEY=VALUE[,KEY=VALUE...]" as (key, value) pairs in order (none for ""); throws
+/// UsageError "FLAG: 'ITEM' is not KEY=VALUE (e.g. EXAMPLE)" for an item without a key or a value.
+std::vector<std::pair<std::string, std::string>> key_value_list(const std::string& text, const std::string& flag,
+                                                                const char* example);
+
 /// ISO 9283's test cube: `which` "largest" (the largest cube in the stroke-limited workspace,
 /// 6.2) or "config" (the config's workspace.cube); `where` names the command in errors.
 Cube iso9283_test_cube(const Config& config, const std::string& which, const std::string& where);

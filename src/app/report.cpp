@@ -656,31 +656,16 @@ std::string iso_view(const ordered_json& d, int u, int v) {
   return canvas.svg();
 }
 
-/// "KEY=VALUE[,...]" as pairs; UsageError naming `flag` for an item that is not one.
-std::vector<std::pair<std::string, std::string>> key_values(const std::string& text, const char* flag) {
-  std::vector<std::pair<std::string, std::string>> out;
-  for (std::size_t at = 0; !text.empty() && at <= text.size();) {
-    const std::size_t end = std::min(text.find(',', at), text.size());
-    const std::string item = text.substr(at, end - at);
-    const std::size_t eq = item.find('=');
-    if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
-      throw UsageError(format("report: %s '%s': expected KEY=VALUE", flag, item.c_str()));
-    out.emplace_back(item.substr(0, eq), item.substr(eq + 1));
-    at = end + 1;
-  }
-  return out;
-}
-
 /// --iso230-2's lines (axis -> file) and --spec-230's limits (figure -> um), checked.
 std::pair<std::map<std::string, std::string>, std::map<std::string, double>> parse_230(const std::string& lines_230,
                                                                                       const std::string& spec_230) {
   std::map<std::string, std::string> measured_230;
-  for (const auto& [axis, file] : key_values(lines_230, "--iso230-2")) {
+  for (const auto& [axis, file] : key_value_list(lines_230, "report: --iso230-2", "x=DEV.csv")) {
     if (axis != "x" && axis != "y" && axis != "z") throw UsageError("report: --iso230-2 " + axis + "=...: the axis is x, y or z");
     measured_230[axis] = file;
   }
   std::map<std::string, double> spec230;
-  for (const auto& [figure, value] : key_values(spec_230, "--spec-230")) {
+  for (const auto& [figure, value] : key_value_list(spec_230, "report: --spec-230", "A=10,R=5")) {
     double v = 0.0;
     if (figure != "E" && figure != "M" && figure != "R" && figure != "A" && figure != "B")
       throw UsageError("report: --spec-230 " + figure + "=...: the figure is E, M, R, A or B (ISO 230-2)");

@@ -229,8 +229,7 @@ std::string sweep_table(const SweepAnalysisOptions& o, const Config& config, con
 
 }  // namespace
 
-std::pair<double, Eigen::Vector3d> sweep_worst_case(const Config& config, const std::string& command) {
-  require_cube_in_workspace(config, command);
+std::pair<double, Eigen::Vector3d> sweep_worst_case(const Config& config) {
   SweepAnalysisOptions o;
   o.method = "direct";
   const SweepRun run = compute_sweep(o, config);

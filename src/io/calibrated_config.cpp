@@ -66,9 +66,8 @@ std::string calibrated_config_yaml(const Config& nominal, const CalibrationResul
   const JointLimits& jl = nominal.model.geometry.joint_limits;
   if (jl.any()) {
     os << "  joint_limits:               # the nominal config's largest tilts [deg]\n";
-    const char* kinds[3] = {"base", "platform", "central"};
     for (std::size_t k = 0; k < 3; ++k)
-      if (jl.cos_max_tilt[k] > -2.0) os << "    " << kinds[k] << ": " << format("%.15g", jl.max_tilt[k] * 180.0 / 3.14159265358979323846) << "\n";
+      if (jl.cos_max_tilt[k] > -2.0) os << "    " << to_string(kJointKinds[k]) << ": " << format("%.15g", jl.max_tilt[k] * kDegPerRad) << "\n";
     if (jl.custom_axes) {
       os << "    axes:\n      base: [" << vec(jl.base_axis[0]) << ", " << vec(jl.base_axis[1]) << ", " << vec(jl.base_axis[2]) << "]\n";
       os << "      platform: [" << vec(jl.platform_axis[0]) << ", " << vec(jl.platform_axis[1]) << ", " << vec(jl.platform_axis[2]) << "]\n";

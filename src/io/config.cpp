@@ -390,16 +390,16 @@ Config parse_config(std::string_view text, const std::string& source) {
       in.require_map(jl, "machine.joint_limits");
       in.only_keys(jl, "machine.joint_limits.", {"base", "platform", "central", "axes"});
       std::array<double, 3> rad{};
-      const char* kinds[3] = {"base", "platform", "central"};
       bool any = false;
-      for (int k = 0; k < 3; ++k) {
-        rad[static_cast<std::size_t>(k)] = std::numeric_limits<double>::infinity();
-        const std::string key = std::string("machine.joint_limits.") + kinds[k];
-        if (const YAML::Node v = jl[kinds[k]]; v.IsDefined()) {
+      for (std::size_t k = 0; k < 3; ++k) {
+        rad[k] = std::numeric_limits<double>::infinity();
+        const char* kind = to_string(kJointKinds[k]);
+        const std::string key = std::string("machine.joint_limits.") + kind;
+        if (const YAML::Node v = jl[kind]; v.IsDefined()) {
           const double deg = in.number(v, key);
           if (!(deg > 0.0 && deg <= 180.0))
             in.fail(v, key, format("the largest tilt %g is in degrees, above 0 and at most 180", deg));
-          rad[static_cast<std::size_t>(k)] = deg * std::numbers::pi / 180.0;
+          rad[k] = deg * std::numbers::pi / 180.0;
           any = true;
         }
       }

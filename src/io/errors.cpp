@@ -24,8 +24,18 @@ std::string status_message(Status status) {
   return "unknown status";
 }
 
+const char* joint_tilts_phrase(Joint kind) {
+  switch (kind) {
+    case Joint::base: return "a base joint tilts";
+    case Joint::platform: return "a platform joint tilts";
+    case Joint::central: return "the central joint tilts";
+    case Joint::none: break;
+  }
+  return "no joint tilts";
+}
+
 std::string joint_limit_message(const JointLimitHit& hit) {
-  const double deg = 180.0 / 3.14159265358979323846;
+  const double deg = kDegPerRad;
   static const char* rods[3] = {"A", "B", "C"};
   std::string joint = hit.joint == Joint::central ? std::string("the central joint")
                                                   : format("%s joint %s%s", to_string(hit.joint),

@@ -51,6 +51,10 @@ std::string status_message(Status status);
 /// 35.000 deg (machine.joint_limits.base)".
 std::string joint_limit_message(const JointLimitHit& hit);
 
+/// "a base joint tilts", "a platform joint tilts", "the central joint tilts": the subject of a
+/// message about the largest tilt of a kind of joint over a cube.
+const char* joint_tilts_phrase(Joint kind);
+
 /// Throws KinematicsError "what: <status_message>", unless `status` is ok (or has a pose,
 /// out_of_stroke or joint_limit, when `allow_out_of_stroke`: the caller then says which).
 /// `joint`, when given, names the joint of a `joint_limit` status.

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,9 @@ namespace tricept::app {
 /// them.
 inline constexpr const char* kAxisNames[3] = {"Qx", "Qy", "Qz"};
 inline constexpr const char* kRodNames[3] = {"A0", "A1", "A-1"};
+
+/// Degrees per radian, for the angles printed in degrees.
+inline constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
 
 /// Writes the whole text to stdout and flushes; throws std::runtime_error when that fails.

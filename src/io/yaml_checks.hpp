@@ -277,18 +277,8 @@ inline std::string format_indent(std::size_t a, std::size_t b) {
 /// same fault alike.
 inline std::string yaml_error_message(const std::string& msg, int parser_line, const std::string& text, const std::string& source) {
   std::vector<std::string> lines;
-  {
-    std::string cur;
-    for (char ch : text) {
-      if (ch == '\n') {
-        lines.push_back(cur);
-        cur.clear();
-      } else {
-        cur.push_back(ch);
-      }
-    }
-    lines.push_back(cur);
-  }
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
   const auto at = [&](int line, const std::string& what) { return source + ":" + std::to_string(line) + ": " + what; };
   const auto indent_of = [](const std::string& l) {
     std::size_t k = 0;

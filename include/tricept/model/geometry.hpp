@@ -45,6 +45,9 @@ constexpr const char* to_string(Joint j) noexcept {
   return "none";
 }
 
+/// The joint kinds in the order of `JointLimits::max_tilt` (index k is Joint(k + 1)).
+inline constexpr Joint kJointKinds[3] = {Joint::base, Joint::platform, Joint::central};
+
 /// The largest tilt each kind of joint allows (the config's `machine.joint_limits`): the angle
 /// between the rod and the joint's axis, the fixed frame's z for the base joints and the central
 /// joint, the platform frame's z for the platform joints. A limit of pi or more (the default,

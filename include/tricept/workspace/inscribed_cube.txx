@@ -30,16 +30,18 @@ TRICEPT_INLINE RodRanges rod_ranges_over_cube(const Geometry<double>& geometry, 
   const auto task_wanted = [&](int t) {
     return t < 2 * kRodCount || geometry.joint_limits.cos_max_tilt[static_cast<std::size_t>(t - 2 * kRodCount)] > -2.0;
   };
-  const auto task_value = [&](int t, const InverseResult<double>& ik) {
-    if (t < 2 * kRodCount) return t % 2 == 0 ? ik.rods[t / 2] : -ik.rods[t / 2];
-    const JointCosines c = joint_cosines(geometry, ik.trig, ik.pose.z, ik.rods);
+  InverseResult<double> last;
+  JointCosines last_cosines;  // of `last`, computed once a point for a machine with joint limits
+  const bool limited = geometry.joint_limits.any();
+  const auto task_value = [&](int t) {
+    if (t < 2 * kRodCount) return t % 2 == 0 ? last.rods[t / 2] : -last.rods[t / 2];
+    const JointCosines& c = last_cosines;
     switch (t - 2 * kRodCount) {
       case 0: return std::min({c.base[0], c.base[1], c.base[2]});
       case 1: return std::min({c.platform[0], c.platform[1], c.platform[2]});
       default: return c.central;
     }
   };
-  InverseResult<double> last;
   const auto pose_at = [&](const Eigen::Vector3d& Q) {
     ++out.evaluations;
     last = inverse_kinematics_lengths(geometry, Q);
@@ -48,6 +50,7 @@ TRICEPT_INLINE RodRanges rod_ranges_over_cube(const Geometry<double>& geometry, 
       out.failed_at = Q;
       return false;
     }
+    if (limited) last_cosines = joint_cosines(geometry, last.trig, last.pose.z, last.rods);
     return true;
   };
   std::array<double, kTasks> best;
@@ -67,7 +70,7 @@ TRICEPT_INLINE RodRanges rod_ranges_over_cube(const Geometry<double>& geometry, 
         const bool corner = (i == 0 || i == n - 1) && (j == 0 || j == n - 1) && (k == 0 || k == n - 1);
         for (int t = 0; t < kTasks; ++t) {
           if (!task_wanted(t)) continue;
-          const double h = task_value(t, last);
+          const double h = task_value(t);
           if (h < best[static_cast<std::size_t>(t)]) { best[static_cast<std::size_t>(t)] = h; best_at[static_cast<std::size_t>(t)] = Q; }
           if (corner && h < corner_best[static_cast<std::size_t>(t)]) {
             corner_best[static_cast<std::size_t>(t)] = h;
@@ -80,7 +83,7 @@ TRICEPT_INLINE RodRanges rod_ranges_over_cube(const Geometry<double>& geometry, 
   const auto objective = [&](int t) {
     return [&, t](const Eigen::Vector3d& Q, char&) {
       if (failure != Status::ok || !pose_at(Q)) return std::numeric_limits<double>::infinity();
-      return task_value(t, last);
+      return task_value(t);
     };
   };
   for (int t = 0; t < kTasks; ++t) {
