@@ -544,6 +544,44 @@ TEST_CASE("The held-out check (validate): mean d^2 is 3 and its stated standard 
   CHECK(std::abs(inside - 0.95) <= 0.02);
 }
 
+TEST_CASE("simulate's tracker noise has the datasheet's spread along the beam and across it", "[calibration][statistics][tracker]") {
+  // The drawn noise itself (the measured point less the true one, the truth the nominal machine),
+  // against the datasheet's figures computed here: along the beam u its variance is
+  // s_r^2 = ((A + B d) / k)^2, across it (two directions) s_t^2 = ((C + D d) / k)^2. 2000 points:
+  // sample variance within 4 standard errors (sqrt(2 / n): 0.032 along, 0.022 across, relative).
+  // Independent of the model's covariance (a range and transverse swapped in it, or k applied
+  // twice, moves these by factors of 2 to 9 whatever the model's own formula says).
+  const app::Config config = full_config();
+  const Geometry<double>& nominal = config.model.geometry;
+  const std::vector<Eigen::Vector3d> commanded = poses(config, 2000, 47);
+  SimulationOptions so;
+  so.use_tracker = true;
+  so.tracker.station = Eigen::Vector3d(-1800.0, 2200.0, 300.0);
+  so.tracker.range_um = 10.0;
+  so.tracker.range_um_per_m = 0.3;
+  so.tracker.transverse_um = 15.0;
+  so.tracker.transverse_um_per_m = 6.0;
+  so.tracker.coverage_factor = 2.0;
+  so.seed = 4242;
+  const SimulationResult sim = simulate_measurements(nominal, nominal, commanded, so);
+  REQUIRE(sim.status == Status::ok);
+  double along = 0.0, across = 0.0;
+  const double n = static_cast<double>(commanded.size());
+  for (std::size_t k = 0; k < commanded.size(); ++k) {
+    const ForwardResult<double> fk = forward_kinematics_commanded(nominal, commanded[k]);
+    REQUIRE(fk.status == Status::ok);
+    const Eigen::Vector3d e = sim.measurements[k].point - fk.point;
+    const Eigen::Vector3d u = (fk.point - so.tracker.station).normalized();
+    const double d_m = 1e-3 * (fk.point - so.tracker.station).norm();
+    const double s_r = 1e-3 * (10.0 + 0.3 * d_m) / 2.0, s_t = 1e-3 * (15.0 + 6.0 * d_m) / 2.0;
+    const double a = u.dot(e);
+    along += a * a / (s_r * s_r) / n;
+    across += (e - a * u).squaredNorm() / (s_t * s_t) / (2.0 * n);
+  }
+  CHECK(along == Approx(1.0).margin(4.0 * std::sqrt(2.0 / n)));
+  CHECK(across == Approx(1.0).margin(4.0 * std::sqrt(1.0 / n)));
+}
+
 TEST_CASE("A laser tracker's anisotropic noise: the per-point covariance whitens it, an isotropic sigma fails", "[calibration][statistics]") {
   // A tracker about 2.9 m from the cube, a datasheet's MPEs (10 um + 0.3 um/m along the
   // beam, 15 um + 6 um/m across, k = 2): across the beam the noise is about 1.6 times that along
@@ -823,6 +861,56 @@ TEST_CASE("The instrument's registration is identified with the machine", "[cali
   bool base_left_out = false;
   for (int k : r.identifiability.not_identifiable) base_left_out = base_left_out || k < 9;
   CHECK(base_left_out);
+}
+
+TEST_CASE("The registration's stated covariance is its scatter over repeated campaigns", "[calibration][statistics][registration]") {
+  // One true machine with every deviation of the prior drawn, measured in the instrument frame
+  // (a tracker 2.7 m away, turned) by 60 campaigns that differ only in their noise (2 um). The
+  // registration (w [rad], t [mm]: the instrument's rotation vector and its origin's translation)
+  // is biased by what the machine cannot tell from a rigid motion (the base joints' common shift,
+  // fixed by this truth: the same in every campaign), so its scatter about its own mean, not its
+  // distance from the true registration, is what the stated covariance must give. Per block
+  // (rotation, translation) the mean over its 3 components of sample variance / stated variance
+  // is 1 within its sampling error (59 degrees of freedom a component: about 0.18 relative,
+  // correlated components; bounds [0.6, 1.6]). The translation of the origin is dominated by the
+  // lever arm of the rotation's uncertainty over the points' centroid (d(R c)/dw, |c| ~ 700 mm):
+  // T Cr T^T; the transposed product T^T Cr T misses it by orders of magnitude.
+  const app::Config config = full_config();
+  const Geometry<double>& nominal = config.model.geometry;
+  CalibrationOptions co;
+  co.prior_covariance = app::prior_of_config(config);
+  co.frame = MeasurementFrame::instrument;
+  SimulationOptions so;
+  so.noise_mm = 0.002;
+  so.frame = MeasurementFrame::instrument;
+  so.registration << -0.2, 0.3, 0.9, 2500.0, -800.0, 400.0;
+  TrialRng rng(3600, 1);
+  const Geometry<double> truth = perturbed_geometry(nominal, draw_truth(config, rng));
+  const std::vector<Eigen::Vector3d> commanded = poses(config, 120, 43);
+  const int trials = 60;
+  std::vector<Eigen::Matrix<double, 6, 1>> estimates;
+  Eigen::Matrix<double, 6, 1> stated = Eigen::Matrix<double, 6, 1>::Zero();
+  for (int t = 0; t < trials; ++t) {
+    so.seed = 9100 + static_cast<std::uint64_t>(t);
+    const SimulationResult sim = simulate_measurements(nominal, truth, commanded, so);
+    REQUIRE(sim.status == Status::ok);
+    const CalibrationResult r = calibrate(nominal, sim.measurements, co);
+    REQUIRE(r.status == CalibrationStatus::ok);
+    estimates.push_back(r.registration);
+    stated += r.registration_covariance.diagonal() / trials;
+  }
+  Eigen::Matrix<double, 6, 1> mean = Eigen::Matrix<double, 6, 1>::Zero();
+  for (const auto& e : estimates) mean += e / trials;
+  Eigen::Matrix<double, 6, 1> scatter = Eigen::Matrix<double, 6, 1>::Zero();
+  for (const auto& e : estimates) scatter += (e - mean).cwiseAbs2() / (trials - 1);
+  for (int block = 0; block < 2; ++block) {
+    double ratio = 0.0;
+    for (int k = 3 * block; k < 3 * block + 3; ++k) ratio += scatter[k] / stated[k] / 3.0;
+    INFO((block == 0 ? "rotation" : "translation") << ": scatter " << scatter.segment<3>(3 * block).transpose() << ", stated "
+                                                   << stated.segment<3>(3 * block).transpose());
+    CHECK(ratio > 0.6);
+    CHECK(ratio < 1.6);
+  }
 }
 
 TEST_CASE("A D-optimal plan beats random plans of the same size", "[calibration][plan]") {

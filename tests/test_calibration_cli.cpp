@@ -480,6 +480,58 @@ TEST_CASE("calibrate: the tracker's station in the points' unit, and one in anot
   CHECK_FALSE(exists(out));
 }
 
+/// Simulate's tracker CSV with its points in `scale` mm (x, y, z divided by it) and its covariance
+/// columns sxx..szz in `scale`^2 mm^2 (divided by its square), as an export in metres has them.
+std::string covariance_rows_in(const std::string& csv, double scale) {
+  std::string out;
+  bool header = true;
+  for (std::size_t pos = 0; pos < csv.size();) {
+    const std::size_t end = csv.find('\n', pos);
+    const std::string line = csv.substr(pos, end - pos);
+    pos = end + 1;
+    if (line.empty() || line[0] == '#' || header) {
+      header = header && (line.empty() || line[0] == '#');
+      out += line + "\n";
+      continue;
+    }
+    std::vector<std::string> f = fields_of(line);
+    REQUIRE(f.size() == 13);
+    char buf[64];
+    for (std::size_t k = 4; k < 13; ++k) {
+      std::snprintf(buf, sizeof buf, "%.15g", std::stod(f[k]) / (k < 7 ? scale : scale * scale));
+      f[k] = buf;
+    }
+    for (std::size_t k = 0; k < f.size(); ++k) out += (k ? "," : "") + f[k];
+    out += "\n";
+  }
+  return out;
+}
+
+TEST_CASE("calibrate --points-unit: the covariance columns in the points' unit squared give the mm file's fit", "[cli][calibration]") {
+  // A tracker's campaign with per-point covariances (anisotropic: the whitening matters), exported
+  // in metres (m, m^2) and in inches (in, in^2): the same chi-square, deviations and uncertainties
+  // as in mm. A covariance scaled by the unit once (not squared) would be 1000 (25.4) times too
+  // large, chi-square as much too small.
+  const Run sim = run("simulate --config " + kFull + " --truth " + truth_config() + " --poses 120 --seed 9 " + kTracker);
+  REQUIRE(sim.code == 0);
+  const auto mm = nlohmann::json::parse(run("calibrate " + write_temp("cov-mm.csv", sim.out) + " -c " + kFull + " --json").out);
+  for (const auto& [unit, scale] : std::vector<std::pair<std::string, double>>{{"m", 1000.0}, {"in", 25.4}}) {
+    INFO(unit);
+    const Run r = run("calibrate " + write_temp("cov-" + unit + ".csv", covariance_rows_in(sim.out, scale)) + " -c " + kFull +
+                      " --json --points-unit " + unit);
+    REQUIRE(r.code == 0);
+    const auto j = nlohmann::json::parse(r.out);
+    // 15 significant digits written: the same numbers to rounding.
+    CHECK(j["fit"]["chi2"].get<double>() == Approx(mm["fit"]["chi2"].get<double>()).epsilon(1e-9));
+    REQUIRE(j["parameters"].size() == mm["parameters"].size());
+    for (std::size_t a = 0; a < j["parameters"].size(); ++a) {
+      const auto &p = j["parameters"][a], &q = mm["parameters"][a];
+      CHECK(p["value"].get<double>() == Approx(q["value"].get<double>()).margin(1e-6 * q["standard_uncertainty"].get<double>()));
+      CHECK(p["standard_uncertainty"].get<double>() == Approx(q["standard_uncertainty"].get<double>()).epsilon(1e-9));
+    }
+  }
+}
+
 TEST_CASE("validate and calibrate --holdout: a calibration checked on measurements it was not fitted to", "[cli][calibration][validate]") {
   const Run sim = run("simulate --config " + kFull + " --truth " + truth_config() + " --poses 150 --noise 0.002 --seed 4");
   REQUIRE(sim.code == 0);

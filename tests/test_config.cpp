@@ -129,6 +129,25 @@ inputs:
     const Config t = parse_config(with("{tolerance: 0.005, distribution: rectangular}", "{tolerance: 0.006, distribution: triangular}"), "t");
     CHECK(t.U_x(1, 1) == Approx(0.006 * 0.006 / 6).epsilon(1e-14));
   }
+  SECTION("a normal tolerance is k standard uncertainties, once, in both forms of inputs") {
+    // The paper's form: the default k = 2 and k = 3 against the standard uncertainty stated.
+    const Config k2 = parse_config(with("{tolerance: 0.005, distribution: rectangular}", "{tolerance: 0.004, distribution: normal}"), "t");
+    const Config k3 = parse_config(with("{tolerance: 0.005, distribution: rectangular}",
+                                        "{tolerance: 0.006, distribution: normal, coverage_factor: 3}"), "t");
+    const Config su = parse_config(with("{tolerance: 0.005, distribution: rectangular}", "{standard_uncertainty: 0.002}"), "t");
+    CHECK(k2.U_x.isApprox(su.U_x, 1e-14));
+    CHECK(k3.U_x.isApprox(su.U_x, 1e-14));
+    CHECK(su.U_x(0, 0) == Approx(4e-6).epsilon(1e-14));
+    // The full model's list: the presetter's tool offsets are 4 um at k = 2 (data/tricept-full.yaml).
+    const Config full = load_config_file(TRICEPT_DATA_DIR "/tricept-full.yaml");
+    int tools = 0;
+    for (int j = 0; j < full.model.size(); ++j)
+      if (full.model.inputs[static_cast<std::size_t>(j)].name.rfind("tool.", 0) == 0) {
+        ++tools;
+        CHECK(full.model.U_x(j, j) == Approx(0.002 * 0.002).epsilon(1e-14));
+      }
+    CHECK(tools == 3);
+  }
   SECTION("joint angles") {
     const Config c = parse_config(with("  tool:", "  joint_angles: [0, 110, -125]\n  tool:"), "t");
     CHECK_FALSE(closed_form_design(c).has_value());  // the general routes take it

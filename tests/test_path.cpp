@@ -115,6 +115,54 @@ TEST_CASE("path: G-code arcs within the chord tolerance, G91 and G20 as document
   CHECK(std::abs(num(ri[0][3]) - 685.0) <= 1e-4);
 }
 
+TEST_CASE("path: a program in G20 (every word in inches) gives the mm program's rows, its arcs' I, J, K and R too", "[cli][path]") {
+  // In inches: a clockwise quarter about the origin by I, J; a counter-clockwise quarter by R
+  // (the short arc, about (-1, -1)); a half circle in the XZ plane by I, K. Every value is a whole
+  // multiple of 1/10 inch, so the mm program below (each times 25.4) is the same geometry exactly.
+  const std::string inch = write_temp("path-g20-arcs.nc", "G20 G90 G17\nG0 X1 Y0 Z27\nG2 X0 Y-1 I-1 J0 F30\nG3 X-1 Y0 R1\n"
+                                                          "G18 G2 X-1 Z28 I0 K0.5\n");
+  const std::string mm = write_temp("path-g21-arcs.nc", "G21 G90 G17\nG0 X25.4 Y0 Z685.8\nG2 X0 Y-25.4 I-25.4 J0 F762\n"
+                                                        "G3 X-25.4 Y0 R25.4\nG18 G2 X-25.4 Z711.2 I0 K12.7\n");
+  const Run ri = run("path " + inch + " --chord 0.001"), rm = run("path " + mm + " --chord 0.001");
+  REQUIRE(ri.code == 0);
+  REQUIRE(rm.code == 0);
+  const auto a = rows_of(ri.out), b = rows_of(rm.out);
+  REQUIRE(a.size() == b.size());
+  REQUIRE(a.size() > 100);
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    INFO("row " << k);
+    CHECK(a[k][0] == b[k][0]);
+    for (int i = 1; i <= 6; ++i) CHECK(std::abs(num(a[k][i]) - num(b[k][i])) <= 1e-4);  // 4 printed decimals
+  }
+  // The clockwise quarter (line 3) from (25.4, 0) to (0, -25.4) stays in the quadrant x >= 0,
+  // y <= 0 on the circle about the origin (counter-clockwise it would sweep the other three);
+  // the R arc (line 4) on the circle about (-25.4, -25.4) in x <= 0, y <= 0; the XZ half circle
+  // (line 5) about (x, z) = (-25.4, 698.5), G2 in G18 (from +Z towards +X) on its x >= -25.4 side.
+  int quarter = 0, by_r = 0, half = 0;
+  for (const auto& f : a) {
+    const double x = num(f[1]), y = num(f[2]), z = num(f[3]);
+    if (f[0] == "3") {
+      ++quarter;
+      CHECK(x >= -1e-4);
+      CHECK(y <= 1e-4);
+      CHECK(std::abs(std::hypot(x, y) - 25.4) <= 2e-4);
+      CHECK(z == Approx(685.8).margin(1e-4));
+    } else if (f[0] == "4") {
+      ++by_r;
+      CHECK(x <= 1e-4);
+      CHECK(y <= 1e-4);
+      CHECK(std::abs(std::hypot(x + 25.4, y + 25.4) - 25.4) <= 2e-4);
+    } else if (f[0] == "5") {
+      ++half;
+      CHECK(x >= -25.4 - 1e-4);
+      CHECK(std::abs(std::hypot(x + 25.4, z - 698.5) - 12.7) <= 2e-4);
+    }
+  }
+  CHECK(quarter > 20);
+  CHECK(by_r > 20);
+  CHECK(half > 20);
+}
+
 TEST_CASE("path --work-offset: the program's G54 origin in the machine frame, added to every point", "[cli][path]") {
   // The same moves in work coordinates (G54, origin at (2, 0, 685) in the machine frame) and in
   // machine coordinates: the same rows, uncertainties included, but for the line numbers.

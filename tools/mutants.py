@@ -94,6 +94,26 @@ MUTANTS = [
      "MAP: half the prior's information"),
     ("K7", "include/tricept/calibration/calibrate.txx", "Jw.middleRows(3 * k, 3) *= w;", "Jw.middleRows(3 * k, 3) *= w * w;",
      "[calibration]", "robust weights applied squared in the covariance"),
+    # Issue 58's audit: four mutants today's suite let through, and three kills that rested on one
+    # indirect check, each with a test that states the property it protects.
+    ("U1", "src/io/measurements.cpp", "m.covariance *= unit_mm * unit_mm;", "m.covariance *= unit_mm;",
+     "calibrate --points-unit: the covariance columns*", "covariance columns converted by the points' unit once, not squared"),
+    ("G1", "src/io/path_input.cpp", "offset[a] = value[\"IJK\"[a] - 'A'] * unit_;", "offset[a] = value[\"IJK\"[a] - 'A'];",
+     "[path]", "G20: an arc's centre offsets I, J, K not in inches"),
+    ("G2", "src/io/path_input.cpp", "arc(motion_ == 2, to", "arc(motion_ == 3, to", "[path]", "G2 and G3 swapped"),
+    ("L1", "src/linuxcnc/tricept_kins.cpp", "fk = tricept::forward_kinematics(machine, lengths, start.pose);",
+     "fk = tricept::forward_kinematics(machine, lengths);", "ctest:^linuxcnc_module$",
+     "LinuxCNC module: the forward kinematics not warm-started from the previous cycle"),
+    ("K8", "include/tricept/calibration/calibrate.txx", "T * Eigen::Matrix<double, 6, 6>(Cr) * T.transpose();",
+     "T.transpose() * Eigen::Matrix<double, 6, 6>(Cr) * T;", "The registration's stated covariance*",
+     "the registration's covariance T^T Cr T for T Cr T^T"),
+    ("T3", "include/tricept/calibration/measurement.hpp",
+     "Sigma = s_r * s_r * uu + s_t * s_t * (Eigen::Matrix3d::Identity() - uu);",
+     "Sigma = s_t * s_t * uu + s_r * s_r * (Eigen::Matrix3d::Identity() - uu);", "simulate's tracker noise*",
+     "the tracker's range and transverse terms swapped"),
+    ("T4", "include/tricept/uncertainty/type_b.hpp", "case Distribution::normal: return a / coverage_factor;",
+     "case Distribution::normal: return a / coverage_factor / coverage_factor;", "Config variants that are valid",
+     "a normal input's u divided by k twice"),
     ("X1", "include/tricept/batch.txx", "if (!out.u[i].empty()) out.u[i][k] = std::sqrt(std::max(U_y(i, i), 0.0));",
      "if (!out.u[i].empty()) out.u[i][k] = std::max(U_y(i, i), 0.0);", "[batch]", "batch kernels: u without the square root"),
 ]
@@ -137,8 +157,17 @@ def main():
                 verdict, detail = "stillborn", "does not compile"
             else:
                 try:
-                    t = run([str(build / "tests" / "tricept_tests"), spec, "--abort"], timeout=a.timeout)
-                    if t.returncode != 0:
+                    if spec.startswith("ctest:"):  # a ctest test (the LinuxCNC module's harness), built first
+                        m = run(["cmake", "--build", str(build), "-j2", "--target", "tricept_kins", "tricept_kins_harness"])
+                        t = run(["ctest", "--test-dir", str(build), "--output-on-failure", "-R", spec[6:]], timeout=a.timeout)
+                    else:
+                        m = None
+                        t = run([str(build / "tests" / "tricept_tests"), spec, "--abort"], timeout=a.timeout)
+                    if m is not None and m.returncode != 0:
+                        verdict, detail = "stillborn", "the module does not compile (or LinuxCNC is not installed)"
+                    elif spec.startswith("ctest:") and "No tests were found" in t.stdout + t.stderr:
+                        verdict, detail = "not run", "no such ctest test here (LinuxCNC not installed?)"
+                    elif t.returncode != 0:
                         failed = [l.strip() for l in t.stdout.splitlines() if l.strip().endswith("FAILED:")]
                         verdict, detail = "killed", (failed[0] if failed else f"exit {t.returncode}")
                     else:

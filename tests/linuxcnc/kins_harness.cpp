@@ -12,6 +12,7 @@
 // Usage: tricept_kins_harness MODULE.so CONFIG.yaml WORK_DIR; exit 0 when every check holds.
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdarg>
@@ -186,6 +187,42 @@ int main(int argc, char** argv) {
     check(rc_bad_joints[i] == -1, "forward fails for bad joints " + std::to_string(i));
     check(bad_world[i].tran.x == cube.center[0] && bad_world[i].tran.y == cube.center[1] && bad_world[i].tran.z == cube.center[2],
           "a failed forward leaves the world as it was");
+  }
+
+  // Servo cycles: LinuxCNC calls the forward kinematics every cycle with the previous cycle's
+  // position in `world`. Along a move at 50 mm/s sampled every 1 ms (0.05 mm a cycle) near the
+  // cube's corners, where the platform tilts most, the warm start from that position takes at most
+  // 3 Newton iterations (tricept-kins.fk-iterations: from 0.05 mm off, two steps reach the
+  // rounding floor, a third shows its step below the 1e-12 mm tolerance); the zero-tilt start
+  // (what the module would do without the warm start: the same poses, found later) takes more at
+  // every one of them.
+  {
+    const auto pin = module_host::u32_pins.find("tricept-kins.fk-iterations");
+    check(pin != module_host::u32_pins.end(), "the module makes the pin tricept-kins.fk-iterations");
+    if (pin != module_host::u32_pins.end()) {
+      const Eigen::Vector3d from = cube.center + 0.48 * cube.side * Eigen::Vector3d(-1, -1, 1);
+      const Eigen::Vector3d to = cube.center + 0.48 * cube.side * Eigen::Vector3d(1, -1, -1);
+      const int cycles = static_cast<int>((to - from).norm() / 0.05);
+      EmcPose world = world_at(from);
+      unsigned warm_worst = 0, cold_least = 1000;
+      int failed = 0;
+      for (int n = 1; n <= cycles; ++n) {
+        const EmcPose target = world_at(from + (to - from) * (static_cast<double>(n) / cycles));
+        double j[3];
+        EmcPose cold = world_at(Eigen::Vector3d(0, 0, 0));  // no pose there: the zero-tilt start
+        if (m.inverse(&target, j, nullptr, nullptr) != 0 || m.forward(j, &cold, nullptr, nullptr) != 0) ++failed;
+        cold_least = std::min(cold_least, static_cast<unsigned>(*pin->second));
+        if (m.forward(j, &world, nullptr, nullptr) != 0) ++failed;  // world: the previous cycle's position
+        warm_worst = std::max(warm_worst, static_cast<unsigned>(*pin->second));
+      }
+      check(failed == 0, "every servo cycle of the move has a pose (" + std::to_string(failed) + " failed)");
+      check(warm_worst <= 3, "a servo cycle's forward kinematics, warm from the previous cycle, takes at most 3 iterations (" +
+                                 std::to_string(warm_worst) + " over " + std::to_string(cycles) + " cycles)");
+      std::printf("tricept_kins: %d servo cycles of 0.05 mm: forward kinematics in at most %u iterations warm, at least %u cold\n",
+                  cycles, warm_worst, cold_least);
+      check(cold_least > warm_worst, "the zero-tilt start takes more iterations than the warm one at every cycle (" +
+                                         std::to_string(cold_least) + " at least)");
+    }
   }
   m.exit();
 

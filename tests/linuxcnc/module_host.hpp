@@ -9,6 +9,7 @@
 #include <cstdarg>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,9 @@ extern "C" {
 namespace module_host {
 inline std::string messages;  ///< what the module printed since the last load
 inline int components = 0;
+/// The module's output pins by name, as it made them (the latest load's): a test reads them.
+inline std::map<std::string, hal_s32_t*> s32_pins;
+inline std::map<std::string, hal_u32_t*> u32_pins;
 }  // namespace module_host
 
 extern "C" {
@@ -37,12 +41,14 @@ int hal_init(const char*) { return ++module_host::components; }
 int hal_ready(int) { return 0; }
 int hal_exit(int) { return 0; }
 void* hal_malloc(long int size) { return std::calloc(1, static_cast<size_t>(size)); }
-int hal_pin_s32_new(const char*, hal_pin_dir_t, hal_s32_t** p, int) {
+int hal_pin_s32_new(const char* name, hal_pin_dir_t, hal_s32_t** p, int) {
   *p = static_cast<hal_s32_t*>(std::calloc(1, sizeof(hal_s32_t)));
+  module_host::s32_pins[name] = *p;
   return 0;
 }
-int hal_pin_u32_new(const char*, hal_pin_dir_t, hal_u32_t** p, int) {
+int hal_pin_u32_new(const char* name, hal_pin_dir_t, hal_u32_t** p, int) {
   *p = static_cast<hal_u32_t*>(std::calloc(1, sizeof(hal_u32_t)));
+  module_host::u32_pins[name] = *p;
   return 0;
 }
 }
