@@ -13,7 +13,9 @@
 # position: the forward kinematics of the joints' feedback).
 # Exit 0 when the program ran to its end; 3 when LinuxCNC stopped it with an error (printed:
 # e.g. a move beyond a rod's stroke); 2 for bad arguments; 1 when LinuxCNC could not run.
-# Environment: TRICEPT_UNC (the command line; default build/tricept-unc, else on PATH),
+# Environment: TRICEPT_WORK_OFFSET (G54's origin X,Y,Z [mm] in the machine frame, or center: the
+# largest cube's centre; written into LinuxCNC's sim.var; default none, G54 the machine frame),
+# TRICEPT_UNC (the command line; default build/tricept-unc, else on PATH),
 # TRICEPT_KINS (the module to run; default build/linuxcnc/tricept_kins.so, else the installed
 # one). LinuxCNC loads modules only from its modules folder: the module is copied there (root).
 # As root LinuxCNC's rtapi_app needs an unprivileged uid (RTAPI_UID, default 65534) and a socket
@@ -52,7 +54,7 @@ if [ "$config" != paper ]; then
   cp "$config" "$machine" && chmod 644 "$machine"
 fi
 /usr/bin/python3 "$here/linuxcnc/make_config.py" --tricept-unc "$unc" --config "$machine" \
-  --dir "$work" --display "$here/linuxcnc/drive.py" --program "$(abs "$program")" --log "$work/run.json" --samples "$work/samples.txt"
+  ${TRICEPT_WORK_OFFSET:+--work-offset "$TRICEPT_WORK_OFFSET"} --dir "$work" --display "$here/linuxcnc/drive.py" --program "$(abs "$program")" --log "$work/run.json" --samples "$work/samples.txt"
 chmod 777 "$work"  # rtapi_app (uid RTAPI_UID) binds its socket here
 export RTAPI_UID=${RTAPI_UID:-65534} RTAPI_FIFO_PATH=$work/rtapi_fifo
 # A run's own home folder: the linuxcnc script keeps its print and debug files there on failure.

@@ -7,7 +7,9 @@ tools/linuxcnc-run.sh, which samples the servo thread every cycle (1 ms). Checks
     every sample and to `tricept-unc ik --json` on a few, within 1e-8 mm (the CSV keeps 1e-9 mm;
     the module computes the same doubles, so only the file's rounding remains);
   - the axes follow the programmed geometry (G0 and G1 lines, a G2 arc, a G3 helix, a G18 arc)
-    within 1e-7 mm on every sample of each line, and every move's end point is reached;
+    within 1e-7 mm on every sample of each line, and every move's end point is reached; the
+    program is in work coordinates (G54), its origin in the configuration's sim.var
+    (make_config.py --work-offset), and `path --work-offset` reads it to the same machine points;
   - LinuxCNC's own forward kinematics through the module (its actual position at the end, from the
     joints' feedback) is the program's last point within 1e-9 mm;
   - a program whose arc leaves the stroke between in-stroke end points is stopped by LinuxCNC's
@@ -18,6 +20,7 @@ Usage: test_linuxcnc_run.py ROOT BUILD WORK"""
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 
@@ -43,7 +46,7 @@ def check(ok, what):
         print("FAILED:", what, file=sys.stderr)
 
 
-def run(program_lines, name):
+def run(program_lines, name, work_offset=None):
     prog = os.path.join(work, name + ".ngc")
     with open(prog, "w") as f:
         f.write("\n".join(program_lines) + "\n")
@@ -51,7 +54,8 @@ def run(program_lines, name):
     for f in (out, out[:-4] + ".json"):
         if os.path.exists(f):
             os.remove(f)
-    p = subprocess.run([os.path.join(root, "tools", "linuxcnc-run.sh"), config, prog, out], env=env,
+    run_env = dict(env, TRICEPT_WORK_OFFSET=",".join("%g" % v for v in work_offset)) if work_offset else env
+    p = subprocess.run([os.path.join(root, "tools", "linuxcnc-run.sh"), config, prog, out], env=run_env,
                        capture_output=True, text=True, timeout=600)
     print(name, "exit", p.returncode, p.stdout.strip(), p.stderr.strip())
     return p, out
@@ -86,8 +90,30 @@ moves = [
     ("G18 G2 X0 Z640 I40 K0", "arc", (0, 0, 640), ((0, 0, 680), 1)),
     ("G17 G1 X0 Y0 Z680", "line", (0, 0, 680), None),
 ]
-program = ["G21 G90 G61"] + [m[0] for m in moves] + ["M2"]
-p, out = run(program, "program")
+# The program is in work coordinates: G54's origin at `work_offset` (machine frame), which the
+# configuration's sim.var gives LinuxCNC (make_config.py --work-offset); its X, Y, Z words are the
+# moves' machine points less the offset (I, J, K are relative to the start: unchanged). The axes
+# sampled are in machine coordinates: the moves' points, as `path --work-offset` reads the program.
+work_offset = (5.0, -4.0, 690.0)
+
+
+def in_work_coordinates(code):
+    return re.sub(r"([XYZ])(-?[0-9.]+)", lambda m: "%s%g" % (m.group(1), float(m.group(2)) - work_offset["XYZ".index(m.group(1))]), code)
+
+
+program = ["G21 G90 G61 G54"] + [in_work_coordinates(m[0]) for m in moves] + ["M2"]
+p, out = run(program, "program", work_offset)
+prog_path = os.path.join(work, "program.ngc")
+path_rows = subprocess.run([unc, "path", prog_path, "-c", config, "--work-offset", ",".join("%g" % v for v in work_offset)],
+                           capture_output=True, text=True)
+check(path_rows.returncode == 0, "path --work-offset reads the LinuxCNC program: " + path_rows.stderr.strip())
+if path_rows.returncode == 0:
+    rows = [r.split(",") for r in path_rows.stdout.splitlines()[1:]]
+    ends = {}
+    for r in rows:
+        ends[int(r[0])] = np.array([float(v) for v in r[1:4]])  # a line's last point: its end
+    worst_end = max(np.abs(ends[k + 2] - np.array(m[2], float)).max() for k, m in enumerate(moves))
+    check(worst_end <= 5e-5, "path --work-offset: each line ends at its machine point (worst %.3g mm)" % worst_end)
 check(p.returncode == 0, "the program runs to its end (exit %d)" % p.returncode)
 if p.returncode == 0:
     d = np.loadtxt(out, delimiter=",", skiprows=1)

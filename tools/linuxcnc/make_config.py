@@ -2,7 +2,7 @@
 """A LinuxCNC 2.9 configuration (INI + HAL) for a Tricept driven by tricept_kins.
 
 Usage: make_config.py --tricept-unc PATH --config CONFIG --dir DIR [--display SCRIPT]
-                      [--program P --log LOG.json --samples FILE]
+                      [--work-offset X,Y,Z|center] [--program P --log LOG.json --samples FILE]
 
 From the machine's config, through the command line (`cube --json`, `ik --json`):
   - joints 0-2 the commanded lengths of A0, A1, A-1; their MIN_LIMIT and MAX_LIMIT the commanded
@@ -10,11 +10,16 @@ From the machine's config, through the command line (`cube --json`, `ik --json`)
     LinuxCNC refuses a move that leaves the stroke;
   - the home: every joint at its commanded length at the centre of the largest cube inside the
     workspace (homed where it stands: HOME_SEARCH_VEL = 0, as a machine with absolute encoders);
-  - the axes' limits wide (the centre +- the longest stroke): the joints' are the machine's.
-Writes DIR/tricept.ini, DIR/tricept.hal, DIR/sim.var (empty), DIR/tool.tbl.
+  - the axes' limits wide (the centre +- the longest stroke): the joints' are the machine's;
+  - G54's origin (the work offset) in sim.var, LinuxCNC's parameter file: --work-offset X,Y,Z [mm,
+    in the machine frame], or `center` for the largest cube's centre; without it the file is
+    empty and G54 is the machine frame. `compensate` and `path` take the same origin from
+    --work-offset X,Y,Z (or from the program's G10 L2 P1).
+Writes DIR/tricept.ini, DIR/tricept.hal, DIR/sim.var, DIR/tool.tbl.
 """
 import argparse
 import json
+import math
 import os
 import subprocess
 import sys
@@ -63,6 +68,7 @@ def main():
     ap.add_argument("--config", required=True, help="the machine's config (YAML), or paper")
     ap.add_argument("--dir", required=True)
     ap.add_argument("--display", default="")
+    ap.add_argument("--work-offset", default="", help="G54's origin X,Y,Z [mm] in the machine frame, or center")
     ap.add_argument("--program", default="")
     ap.add_argument("--log", default="")
     ap.add_argument("--samples", default="", help="sample the servo thread into this file (halsampler)")
@@ -75,6 +81,16 @@ def main():
     limits = cube.get("commanded_stroke", [stroke, stroke, stroke])
     ik = run_json([a.tricept_unc, "ik", "--json"] + c_opt + ["%.17g" % v for v in centre])
     home = ik.get("commanded", ik["rods"])
+    offset = None
+    if a.work_offset == "center":
+        offset = centre
+    elif a.work_offset:
+        try:
+            offset = [float(v) for v in a.work_offset.split(",")]
+        except ValueError:
+            offset = []
+        if len(offset) != 3 or not all(math.isfinite(v) and abs(v) <= 1e6 for v in offset):
+            sys.exit("make_config: --work-offset: expected X,Y,Z [mm] (finite, within 1e6) or center, got '%s'" % a.work_offset)
     reach = stroke[1]
     lines = []
     w = lines.append
@@ -112,7 +128,9 @@ def main():
     if a.samples:
         with open(script, "w") as f:  # halcmd keeps the quotes of a loadusr argument: a script
             f.write("exec halsampler -t > '%s'\n" % os.path.abspath(a.samples))
-    open(os.path.join(a.dir, "sim.var"), "a").close()
+    with open(os.path.join(a.dir, "sim.var"), "w") as f:
+        if offset is not None:  # 5220: the coordinate system in use (1 = G54); 5221-5223: G54's X, Y, Z
+            f.write("5220\t1.000000\n" + "".join("%d\t%.6f\n" % (5221 + k, offset[k]) for k in range(3)))
     open(os.path.join(a.dir, "tool.tbl"), "a").close()
 
 
