@@ -132,7 +132,7 @@ Result cube(const Config& config, const CubeOptions& o) {
     j["stroke"] = {config.model.geometry.stroke_min, config.model.geometry.stroke_max};
     // A calibrated machine's controller commands other lengths than the joint-to-joint ones: its
     // joint limits are the commanded lengths at the stroke's ends, per rod.
-    if (!g.rod_offset.isZero(0.0) || !g.rod_scale.isZero(0.0)) {
+    if (has_rod_calibration(g)) {
       const Eigen::Vector3d lo = commanded_of_joint_lengths(g, Eigen::Vector3d(Eigen::Vector3d::Constant(g.stroke_min)));
       const Eigen::Vector3d hi = commanded_of_joint_lengths(g, Eigen::Vector3d(Eigen::Vector3d::Constant(g.stroke_max)));
       j["commanded_stroke"] = {{lo[0], hi[0]}, {lo[1], hi[1]}, {lo[2], hi[2]}};

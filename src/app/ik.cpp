@@ -20,7 +20,7 @@ Result ik(const Config& config, const IkOptions& o) {
   require_finite(ik.rods, "rod lengths");
   // A calibrated machine's controller commands other lengths than the joint-to-joint ones.
   const Geometry<double>& g = config.model.geometry;
-  const bool calibrated = !g.rod_offset.isZero(0.0) || !g.rod_scale.isZero(0.0);
+  const bool calibrated = has_rod_calibration(g);
 
   if (o.json) {
     nlohmann::ordered_json j;

@@ -47,7 +47,7 @@ Result point(const Config& config, const PointOptions& o) {
     j["point"] = to_json_vector(Q);
     j["pose"] = pose_json(ik.pose);
     j["rods"] = to_json_vector(ik.rods);
-    if (!config.model.geometry.rod_offset.isZero(0.0) || !config.model.geometry.rod_scale.isZero(0.0))
+    if (has_rod_calibration(config.model.geometry))
       j["commanded"] = to_json_vector(ik.commanded);  // a calibrated machine's controller sends these
     j["in_stroke"] = {true, true, true};
     j["inputs"] = names;

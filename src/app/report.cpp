@@ -130,7 +130,7 @@ Section machine_section(const Config& config) {
   for (int i = 0; i < 3; ++i) row(std::string("platform joint ") + kRodNames[i], g.platform_joints[static_cast<std::size_t>(i)]);
   row("tool q", g.tool);
   row("central joint", g.central_joint);
-  if (!g.rod_offset.isZero(0.0) || !g.rod_scale.isZero(0.0)) {
+  if (has_rod_calibration(g)) {
     row("rod offset [mm]", g.rod_offset);
     geo.rows.push_back({"rod scale [mm/mm]", num(g.rod_scale[0], "%.3e"), num(g.rod_scale[1], "%.3e"), num(g.rod_scale[2], "%.3e")});
   }
