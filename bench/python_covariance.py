@@ -115,6 +115,22 @@ def main():
     print(f"fresh processes: numpy alone (median of 7 calls, 3 processes) {1e3 * t_alone:.1f} ms; Machine.covariance's first call"
           f" (9 processes) median {1e3 * statistics.median(firsts):.1f} ms, {1e3 * min(firsts):.1f}-{1e3 * max(firsts):.1f}:"
           f" {t_alone / statistics.median(firsts):.1f}x numpy")
+    # A caller that keeps its results (issue 51: a call while the previous result is alive took
+    # 0.24 s against 0.03 s when it was freed): each call's result kept until the next one has
+    # run, against each freed before the next; interleaved, medians of 7.
+    kept_t, freed_t = [], []
+    for _ in range(7):
+        keep = m.uncertainty(Q)
+        t0 = time.perf_counter()
+        r = m.uncertainty(Q)
+        kept_t.append(time.perf_counter() - t0)
+        del r, keep
+        t0 = time.perf_counter()
+        r = m.uncertainty(Q)
+        freed_t.append(time.perf_counter() - t0)
+        del r
+    print(f"Machine.uncertainty of {n} points, median of 7: the previous result alive {1e3 * statistics.median(kept_t):.1f} ms,"
+          f" freed {1e3 * statistics.median(freed_t):.1f} ms ({statistics.median(kept_t) / statistics.median(freed_t):.2f}x)")
     scope = {"m": m, "q": np.array([2.0, 0.0, 685.0]), "rods": np.array([709.9, 711.3, 711.3])}
     print("one point a call (best and median of 7 x 20000 calls):")
     for stmt in ("m.ik(q)", "m.covariance(q)", "m.uncertainty(q)", "m.fk(rods)", "m.ik([2.0, 0.0, 685.0])"):
