@@ -296,6 +296,181 @@ void read_inputs(const Reader& in, const YAML::Node& list, const YAML::Node& roo
   read_correlations(in, root, u, model);
 }
 
+/// `machine.joint_limits`: the joints' largest tilts [deg] (open where not given: the strokes
+/// alone bound the workspace) and, for a joint mounted askew, its own axis.
+void read_joint_limits(const Reader& in, const YAML::Node& jl, Geometry<double>& geometry) {
+  in.require_map(jl, "machine.joint_limits");
+  in.only_keys(jl, "machine.joint_limits.", {"base", "platform", "central", "axes"});
+  std::array<double, 3> rad{};
+  bool any = false;
+  for (std::size_t k = 0; k < 3; ++k) {
+    rad[k] = std::numeric_limits<double>::infinity();
+    const char* kind = to_string(kJointKinds[k]);
+    const std::string key = std::string("machine.joint_limits.") + kind;
+    if (const YAML::Node v = jl[kind]; v.IsDefined()) {
+      const double deg = in.number(v, key);
+      if (!(deg > 0.0 && deg <= 180.0))
+        in.fail(v, key, format("the largest tilt %g is in degrees, above 0 and at most 180", deg));
+      rad[k] = deg * std::numbers::pi / 180.0;
+      any = true;
+    }
+  }
+  if (!any) in.fail(jl, "machine.joint_limits", "give at least one of base, platform, central [deg]");
+  geometry.joint_limits = JointLimits::of(rad[0], rad[1], rad[2]);
+  // Each joint's own axis (a joint mounted askew): unit vectors, z of its frame unless given.
+  if (const YAML::Node ax = jl["axes"]; ax.IsDefined()) {
+    in.require_map(ax, "machine.joint_limits.axes");
+    in.only_keys(ax, "machine.joint_limits.axes.", {"base", "platform", "central"});
+    JointLimits& l = geometry.joint_limits;
+    const auto unit = [&](const YAML::Node& n, const std::string& key) {
+      const Eigen::Vector3d v = in.vector<3>(n, key);
+      if (!(v.norm() > 1e-9)) in.fail(n, key, "an axis must not be zero");
+      return Eigen::Vector3d(v / v.norm());
+    };
+    for (const char* kind : {"base", "platform"}) {
+      const std::string key = std::string("machine.joint_limits.axes.") + kind;
+      if (const YAML::Node list = ax[kind]; list.IsDefined()) {
+        if (!list.IsSequence() || list.size() != 3) in.fail(list, key, "wrong size: expected 3 axes [x, y, z], for rods A, B, C");
+        for (std::size_t i = 0; i < 3; ++i)
+          (kind[0] == 'b' ? l.base_axis : l.platform_axis)[i] = unit(list[i], key + "[" + std::to_string(i) + "]");
+      }
+    }
+    if (const YAML::Node c = ax["central"]; c.IsDefined()) l.central_axis = unit(c, "machine.joint_limits.axes.central");
+    l.custom_axes = true;
+  }
+}
+
+/// `machine`: the geometry, from the radii and joint angles (the paper's circular design) or
+/// from the joints themselves (a general or calibrated machine), and the strokes.
+struct MachineSection {
+  Geometry<double> geometry;
+  CircularDesign design;
+  bool circular = true;  ///< given as the paper parameterises it (radii and joint angles)
+};
+
+MachineSection read_machine(const Reader& in, const YAML::Node& root) {
+  MachineSection out;
+  const YAML::Node m = in.child(root, "", "machine", true);
+  in.require_map(m, "machine");
+  in.only_keys(m, "machine.", {"base_radius", "platform_radius", "rod_length", "tool", "joint_angles", "base_joints",
+                               "platform_joints", "central_joint", "rod_offset", "rod_scale", "joint_limits"});
+  const bool joints_given = m["base_joints"].IsDefined() || m["platform_joints"].IsDefined();
+  out.circular = !joints_given;
+  CircularDesign& design = out.design;
+  const bool circular = out.circular;
+  if (joints_given) {
+    for (const char* k : {"base_radius", "platform_radius", "joint_angles"})
+      if (m[k].IsDefined())
+        in.fail(m[k], std::string("machine.") + k, "give either base_joints and platform_joints, or the radii and joint_angles");
+  } else {
+    for (const char* k : {"central_joint", "rod_offset", "rod_scale"})
+      if (m[k].IsDefined())
+        in.fail(m[k], std::string("machine.") + k, "only with the joints given as base_joints and platform_joints");
+  }
+  if (circular) {
+    design.base_radius = in.positive(in.child(m, "machine.", "base_radius", true), "machine.base_radius");
+    design.platform_radius =
+        in.positive(in.child(m, "machine.", "platform_radius", true), "machine.platform_radius");
+  }
+  const YAML::Node stroke = in.child(m, "machine.", "rod_length", true);
+  const Eigen::Vector2d s = in.vector<2>(stroke, "machine.rod_length");
+  if (!(s[0] > 0.0)) in.fail(stroke, "machine.rod_length", "stroke minimum must be positive");
+  if (!(s[0] < s[1])) in.fail(stroke, "machine.rod_length", "stroke minimum must be less than maximum");
+  design.stroke_min = s[0];
+  design.stroke_max = s[1];
+  if (const YAML::Node t = in.child(m, "machine.", "tool", false); t.IsDefined())
+    design.tool = in.vector<3>(t, "machine.tool");
+  Geometry<double>& geometry = out.geometry;
+  if (circular) {
+    if (const YAML::Node a = in.child(m, "machine.", "joint_angles", false); a.IsDefined()) {
+      const Eigen::Vector3d deg = in.vector<3>(a, "machine.joint_angles");
+      for (int i = 0; i < 3; ++i) {
+        if (std::abs(deg[i]) > 360.0) in.fail(a, "machine.joint_angles", "angles are in degrees, within +-360");
+        design.joint_angles[i] = deg[i] * std::numbers::pi / 180.0;
+      }
+      // 120 deg in degrees is exact, in radians it is rounded: keep the paper's angles bit-exact.
+      const double t = 2.0 * std::numbers::pi / 3.0;
+      for (int i = 0; i < 3; ++i) {
+        if (deg[i] == 120.0) design.joint_angles[i] = t;
+        if (deg[i] == -120.0) design.joint_angles[i] = -t;
+      }
+    }
+    geometry = make_geometry(design);
+  } else {
+    for (const char* k : {"base_joints", "platform_joints"}) {
+      const std::string key = std::string("machine.") + k;
+      const YAML::Node j = in.child(m, "machine.", k, true);
+      if (!j.IsSequence() || j.size() != 3)
+        in.fail(j, key, "wrong size: expected 3 joints [x, y, z] [mm], for rods A, B, C");
+      for (int i = 0; i < 3; ++i) {
+        const Eigen::Vector3d v = in.vector<3>(j[i], key + "[" + std::to_string(i) + "]");
+        (k[0] == 'b' ? geometry.base_joints : geometry.platform_joints)[i] = v;
+      }
+    }
+    geometry.tool = design.tool;
+    // A calibrated machine (tricept-unc calibrate): its central joint and rod calibration.
+    if (const YAML::Node v = in.child(m, "machine.", "central_joint", false); v.IsDefined())
+      geometry.central_joint = in.vector<3>(v, "machine.central_joint");
+    if (const YAML::Node v = in.child(m, "machine.", "rod_offset", false); v.IsDefined())
+      geometry.rod_offset = in.vector<3>(v, "machine.rod_offset");
+    if (const YAML::Node v = in.child(m, "machine.", "rod_scale", false); v.IsDefined()) {
+      geometry.rod_scale = in.vector<3>(v, "machine.rod_scale");
+      if (!(geometry.rod_scale.cwiseAbs().maxCoeff() < 0.01))
+        in.fail(v, "machine.rod_scale", "a scale error is dimensionless [mm/mm]: |s| must be below 0.01");
+    }
+    geometry.stroke_min = s[0];
+    geometry.stroke_max = s[1];
+  }
+  if (const YAML::Node jl = in.child(m, "machine.", "joint_limits", false); jl.IsDefined()) read_joint_limits(in, jl, geometry);
+  return out;
+}
+
+/// `repeatability`: the inputs redrawn at every move, a list as `inputs` has it but with neither
+/// thermal terms nor correlations (so its own reader: `read_inputs` takes both).
+void read_repeatability(const Reader& in, const YAML::Node& rep, Config& c) {
+  if (!rep.IsSequence() || rep.size() == 0) in.fail(rep, "repeatability", "wrong type: expected a list of named inputs");
+  c.repeatability.geometry = c.model.geometry;
+  std::vector<double> u;
+  for (std::size_t j = 0; j < rep.size(); ++j) {
+    const YAML::Node item = rep[j];
+    const std::string key = "repeatability[" + std::to_string(j) + "]";
+    in.require_map(item, key);
+    const YAML::Node name_node = in.child(item, key + ".", "name", true);
+    if (!name_node.IsScalar()) in.fail(name_node, key + ".name", "wrong type: expected a name");
+    Input x;
+    x.name = name_node.Scalar();
+    if (x.name.rfind("thermal.", 0) == 0) in.fail(name_node, key + ".name", "a temperature is not redrawn at every move");
+    for (const Input& other : c.repeatability.inputs)
+      if (other.name == x.name) in.fail(name_node, key + ".name", "duplicate input \"" + x.name + "\"");
+    read_direction(in, item, key, name_node, c.model.geometry, x, c);
+    YAML::Node tol_node = item;
+    tol_node.remove("name");
+    const InputTolerance t = read_input(in, tol_node, key);
+    c.repeatability_distributions.push_back(sampling_of(t));
+    u.push_back(t.standard_uncertainty);
+    c.repeatability.inputs.push_back(x);
+  }
+  const int n = static_cast<int>(u.size());
+  c.repeatability.U_x = Eigen::MatrixXd::Zero(n, n);
+  for (int j = 0; j < n; ++j) c.repeatability.U_x(j, j) = u[static_cast<std::size_t>(j)] * u[static_cast<std::size_t>(j)];
+}
+
+/// `calibration`: the nominal config a calibrated one was made from, and its SHA-256.
+void read_calibration_record(const Reader& in, const YAML::Node& cal, Config& c) {
+  in.require_map(cal, "calibration");
+  in.only_keys(cal, "calibration.", {"nominal", "nominal_sha256"});
+  const auto text_of = [&](const char* key) {
+    const YAML::Node n = in.child(cal, "calibration.", key, true);
+    if (!n.IsScalar() || n.Scalar().empty()) in.fail(n, std::string("calibration.") + key, "expected a text");
+    return n.Scalar();
+  };
+  c.calibration_nominal = text_of("nominal");
+  c.calibration_nominal_sha256 = text_of("nominal_sha256");
+  if (c.calibration_nominal_sha256.size() != 64 ||
+      c.calibration_nominal_sha256.find_first_not_of("0123456789abcdef") != std::string::npos)
+    in.fail(cal["nominal_sha256"], "calibration.nominal_sha256", "expected 64 lower-case hexadecimal digits");
+}
+
 }  // namespace
 
 Config parse_config(std::string_view text, const std::string& source) {
@@ -315,119 +490,10 @@ Config parse_config(std::string_view text, const std::string& source) {
   try {
     in.only_keys(root, "", {"machine", "inputs", "correlations", "workspace", "calibration", "repeatability"});
 
-    const YAML::Node m = in.child(root, "", "machine", true);
-    in.require_map(m, "machine");
-    in.only_keys(m, "machine.", {"base_radius", "platform_radius", "rod_length", "tool", "joint_angles", "base_joints",
-                                 "platform_joints", "central_joint", "rod_offset", "rod_scale", "joint_limits"});
-    const bool joints_given = m["base_joints"].IsDefined() || m["platform_joints"].IsDefined();
-    const bool circular = !joints_given;
-    CircularDesign design;
-    if (joints_given) {
-      for (const char* k : {"base_radius", "platform_radius", "joint_angles"})
-        if (m[k].IsDefined())
-          in.fail(m[k], std::string("machine.") + k, "give either base_joints and platform_joints, or the radii and joint_angles");
-    } else {
-      for (const char* k : {"central_joint", "rod_offset", "rod_scale"})
-        if (m[k].IsDefined())
-          in.fail(m[k], std::string("machine.") + k, "only with the joints given as base_joints and platform_joints");
-    }
-    if (circular) {
-      design.base_radius = in.positive(in.child(m, "machine.", "base_radius", true), "machine.base_radius");
-      design.platform_radius =
-          in.positive(in.child(m, "machine.", "platform_radius", true), "machine.platform_radius");
-    }
-    const YAML::Node stroke = in.child(m, "machine.", "rod_length", true);
-    const Eigen::Vector2d s = in.vector<2>(stroke, "machine.rod_length");
-    if (!(s[0] > 0.0)) in.fail(stroke, "machine.rod_length", "stroke minimum must be positive");
-    if (!(s[0] < s[1])) in.fail(stroke, "machine.rod_length", "stroke minimum must be less than maximum");
-    design.stroke_min = s[0];
-    design.stroke_max = s[1];
-    if (const YAML::Node t = in.child(m, "machine.", "tool", false); t.IsDefined())
-      design.tool = in.vector<3>(t, "machine.tool");
-    Geometry<double> geometry;
-    if (circular) {
-      if (const YAML::Node a = in.child(m, "machine.", "joint_angles", false); a.IsDefined()) {
-        const Eigen::Vector3d deg = in.vector<3>(a, "machine.joint_angles");
-        for (int i = 0; i < 3; ++i) {
-          if (std::abs(deg[i]) > 360.0) in.fail(a, "machine.joint_angles", "angles are in degrees, within +-360");
-          design.joint_angles[i] = deg[i] * std::numbers::pi / 180.0;
-        }
-        // 120 deg in degrees is exact, in radians it is rounded: keep the paper's angles bit-exact.
-        const double t = 2.0 * std::numbers::pi / 3.0;
-        for (int i = 0; i < 3; ++i) {
-          if (deg[i] == 120.0) design.joint_angles[i] = t;
-          if (deg[i] == -120.0) design.joint_angles[i] = -t;
-        }
-      }
-      geometry = make_geometry(design);
-    } else {
-      for (const char* k : {"base_joints", "platform_joints"}) {
-        const std::string key = std::string("machine.") + k;
-        const YAML::Node j = in.child(m, "machine.", k, true);
-        if (!j.IsSequence() || j.size() != 3)
-          in.fail(j, key, "wrong size: expected 3 joints [x, y, z] [mm], for rods A, B, C");
-        for (int i = 0; i < 3; ++i) {
-          const Eigen::Vector3d v = in.vector<3>(j[i], key + "[" + std::to_string(i) + "]");
-          (k[0] == 'b' ? geometry.base_joints : geometry.platform_joints)[i] = v;
-        }
-      }
-      geometry.tool = design.tool;
-      // A calibrated machine (tricept-unc calibrate): its central joint and rod calibration.
-      if (const YAML::Node v = in.child(m, "machine.", "central_joint", false); v.IsDefined())
-        geometry.central_joint = in.vector<3>(v, "machine.central_joint");
-      if (const YAML::Node v = in.child(m, "machine.", "rod_offset", false); v.IsDefined())
-        geometry.rod_offset = in.vector<3>(v, "machine.rod_offset");
-      if (const YAML::Node v = in.child(m, "machine.", "rod_scale", false); v.IsDefined()) {
-        geometry.rod_scale = in.vector<3>(v, "machine.rod_scale");
-        if (!(geometry.rod_scale.cwiseAbs().maxCoeff() < 0.01))
-          in.fail(v, "machine.rod_scale", "a scale error is dimensionless [mm/mm]: |s| must be below 0.01");
-      }
-      geometry.stroke_min = s[0];
-      geometry.stroke_max = s[1];
-    }
-    // The joints' largest tilts [deg] (open where not given: the strokes alone bound the workspace).
-    if (const YAML::Node jl = in.child(m, "machine.", "joint_limits", false); jl.IsDefined()) {
-      in.require_map(jl, "machine.joint_limits");
-      in.only_keys(jl, "machine.joint_limits.", {"base", "platform", "central", "axes"});
-      std::array<double, 3> rad{};
-      bool any = false;
-      for (std::size_t k = 0; k < 3; ++k) {
-        rad[k] = std::numeric_limits<double>::infinity();
-        const char* kind = to_string(kJointKinds[k]);
-        const std::string key = std::string("machine.joint_limits.") + kind;
-        if (const YAML::Node v = jl[kind]; v.IsDefined()) {
-          const double deg = in.number(v, key);
-          if (!(deg > 0.0 && deg <= 180.0))
-            in.fail(v, key, format("the largest tilt %g is in degrees, above 0 and at most 180", deg));
-          rad[k] = deg * std::numbers::pi / 180.0;
-          any = true;
-        }
-      }
-      if (!any) in.fail(jl, "machine.joint_limits", "give at least one of base, platform, central [deg]");
-      geometry.joint_limits = JointLimits::of(rad[0], rad[1], rad[2]);
-      // Each joint's own axis (a joint mounted askew): unit vectors, z of its frame unless given.
-      if (const YAML::Node ax = jl["axes"]; ax.IsDefined()) {
-        in.require_map(ax, "machine.joint_limits.axes");
-        in.only_keys(ax, "machine.joint_limits.axes.", {"base", "platform", "central"});
-        JointLimits& l = geometry.joint_limits;
-        const auto unit = [&](const YAML::Node& n, const std::string& key) {
-          const Eigen::Vector3d v = in.vector<3>(n, key);
-          if (!(v.norm() > 1e-9)) in.fail(n, key, "an axis must not be zero");
-          return Eigen::Vector3d(v / v.norm());
-        };
-        for (const char* kind : {"base", "platform"}) {
-          const std::string key = std::string("machine.joint_limits.axes.") + kind;
-          if (const YAML::Node list = ax[kind]; list.IsDefined()) {
-            if (!list.IsSequence() || list.size() != 3) in.fail(list, key, "wrong size: expected 3 axes [x, y, z], for rods A, B, C");
-            for (std::size_t i = 0; i < 3; ++i)
-              (kind[0] == 'b' ? l.base_axis : l.platform_axis)[i] = unit(list[i], key + "[" + std::to_string(i) + "]");
-          }
-        }
-        if (const YAML::Node c = ax["central"]; c.IsDefined()) l.central_axis = unit(c, "machine.joint_limits.axes.central");
-        l.custom_axes = true;
-      }
-    }
-    c.model.geometry = geometry;
+    const MachineSection machine = read_machine(in, root);
+    const bool circular = machine.circular;
+    const CircularDesign& design = machine.design;
+    c.model.geometry = machine.geometry;
 
     const YAML::Node inputs = in.child(root, "", "inputs", true);
     if (inputs.IsSequence()) {
@@ -439,48 +505,8 @@ Config parse_config(std::string_view text, const std::string& source) {
       read_paper_inputs(in, inputs, circular ? std::optional<CircularDesign>(design) : std::nullopt, c);
       c.paper_form = circular;
     }
-    if (const YAML::Node rep = in.child(root, "", "repeatability", false); rep.IsDefined()) {
-      // Inputs redrawn at every move: a list as `inputs` (no thermal terms, no correlations).
-      if (!rep.IsSequence() || rep.size() == 0) in.fail(rep, "repeatability", "wrong type: expected a list of named inputs");
-      c.repeatability.geometry = c.model.geometry;
-      std::vector<double> u;
-      for (std::size_t j = 0; j < rep.size(); ++j) {
-        const YAML::Node item = rep[j];
-        const std::string key = "repeatability[" + std::to_string(j) + "]";
-        in.require_map(item, key);
-        const YAML::Node name_node = in.child(item, key + ".", "name", true);
-        if (!name_node.IsScalar()) in.fail(name_node, key + ".name", "wrong type: expected a name");
-        Input x;
-        x.name = name_node.Scalar();
-        if (x.name.rfind("thermal.", 0) == 0) in.fail(name_node, key + ".name", "a temperature is not redrawn at every move");
-        for (const Input& other : c.repeatability.inputs)
-          if (other.name == x.name) in.fail(name_node, key + ".name", "duplicate input \"" + x.name + "\"");
-        read_direction(in, item, key, name_node, c.model.geometry, x, c);
-        YAML::Node tol_node = item;
-        tol_node.remove("name");
-        const InputTolerance t = read_input(in, tol_node, key);
-        c.repeatability_distributions.push_back(sampling_of(t));
-        u.push_back(t.standard_uncertainty);
-        c.repeatability.inputs.push_back(x);
-      }
-      const int n = static_cast<int>(u.size());
-      c.repeatability.U_x = Eigen::MatrixXd::Zero(n, n);
-      for (int j = 0; j < n; ++j) c.repeatability.U_x(j, j) = u[static_cast<std::size_t>(j)] * u[static_cast<std::size_t>(j)];
-    }
-    if (const YAML::Node cal = in.child(root, "", "calibration", false); cal.IsDefined()) {
-      in.require_map(cal, "calibration");
-      in.only_keys(cal, "calibration.", {"nominal", "nominal_sha256"});
-      const auto text_of = [&](const char* key) {
-        const YAML::Node n = in.child(cal, "calibration.", key, true);
-        if (!n.IsScalar() || n.Scalar().empty()) in.fail(n, std::string("calibration.") + key, "expected a text");
-        return n.Scalar();
-      };
-      c.calibration_nominal = text_of("nominal");
-      c.calibration_nominal_sha256 = text_of("nominal_sha256");
-      if (c.calibration_nominal_sha256.size() != 64 ||
-          c.calibration_nominal_sha256.find_first_not_of("0123456789abcdef") != std::string::npos)
-        in.fail(cal["nominal_sha256"], "calibration.nominal_sha256", "expected 64 lower-case hexadecimal digits");
-    }
+    if (const YAML::Node rep = in.child(root, "", "repeatability", false); rep.IsDefined()) read_repeatability(in, rep, c);
+    if (const YAML::Node cal = in.child(root, "", "calibration", false); cal.IsDefined()) read_calibration_record(in, cal, c);
     if (const YAML::Node ws = in.child(root, "", "workspace", false); ws.IsDefined()) {
       in.require_map(ws, "workspace");
       in.only_keys(ws, "workspace.", {"cube"});

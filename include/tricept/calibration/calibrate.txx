@@ -369,390 +369,459 @@ TRICEPT_INLINE Identifiability analyse_identifiability(const Eigen::MatrixXd& J_
   return out;
 }
 
-TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
-                                           const std::vector<ToolPointMeasurement>& measurements,
-                                           const CalibrationOptions& options) {
-  using Clock = std::chrono::steady_clock;
-  CalibrationResult out;
-  out.calibrated = nominal;
-  const int n = static_cast<int>(measurements.size());
-  out.measurements = n;
-  const auto fail = [&](CalibrationStatus s, std::string message) {
-    out.status = s;
-    out.message = std::move(message);
-    return out;
-  };
-  if (n == 0) return fail(CalibrationStatus::invalid_input, "no measurements");
-  for (std::size_t k = 0; k < measurements.size(); ++k) {
-    const ToolPointMeasurement& m = measurements[k];
-    if (!m.commanded.allFinite() || !m.point.allFinite() || !m.sigma.allFinite() || !m.covariance.allFinite() ||
-        !std::isfinite(m.temperature_deviation_K))
-      return fail(CalibrationStatus::invalid_input, detail::measurement_label(m, k) + ": a value is not a finite number");
-    if (!(m.commanded.minCoeff() > 0.0))
-      return fail(CalibrationStatus::invalid_input, detail::measurement_label(m, k) + ": a commanded rod length is not positive");
-    if (!m.has_covariance && !(m.sigma.minCoeff() > 0.0))
-      return fail(CalibrationStatus::invalid_input, detail::measurement_label(m, k) + ": a standard uncertainty is not positive");
-    Eigen::Matrix3d W;
-    if (m.has_covariance && !whitening_of(m, W))
-      return fail(CalibrationStatus::invalid_input,
-                  detail::measurement_label(m, k) + ": the point's covariance is not symmetric positive definite");
-    // A machine cannot have been measured with a rod beyond its stroke: a wrong file or column.
-    const Eigen::Vector3d L = joint_lengths_of_commanded(nominal, m.commanded);
-    const std::array<bool, kRodCount> in = rods_in_stroke(nominal, L);
-    for (int i = 0; i < kRodCount; ++i)
-      if (!in[static_cast<std::size_t>(i)]) {
-        static const char* const rods[kRodCount] = {"A0", "A1", "A-1"};
-        return fail(CalibrationStatus::invalid_input,
-                    detail::measurement_label(m, k) + ": rod " + rods[i] + " commanded to " + detail::g_format(m.commanded[i]) +
-                        " mm, outside the stroke [" + detail::g_format(nominal.stroke_min) + ", " + detail::g_format(nominal.stroke_max) +
-                        "] mm (joint to joint)");
-      }
-  }
-  const bool explicit_list = !options.parameters.empty();
-  {
-    std::set<int> seen;
-    for (int k : options.parameters) {
-      if (k < 0 || k >= kParameterCount) return fail(CalibrationStatus::invalid_input, "parameter index out of range");
-      if (!seen.insert(k).second)
-        return fail(CalibrationStatus::invalid_input, "parameter " + parameter_name(k) + " given twice");
-    }
-  }
-  if (!options.prior_covariance.allFinite())
-    return fail(CalibrationStatus::invalid_input, "the prior covariance is not finite");
-  if (!(options.rank_tolerance > 0.0 && options.rank_tolerance < 1.0))
-    return fail(CalibrationStatus::invalid_input, "the rank tolerance must be within (0, 1)");
-  if (!(options.loss_scale > 0.0) || !std::isfinite(options.loss_scale))
-    return fail(CalibrationStatus::invalid_input, "the loss scale must be positive");
-  const bool instrument = options.frame == MeasurementFrame::instrument;
-  if (!options.thermal_direction.allFinite()) return fail(CalibrationStatus::invalid_input, "the thermal direction is not finite");
-  const bool thermal = options.identify_thermal;
-  if (thermal) {
-    if (options.thermal_direction.isZero(0.0))
-      return fail(CalibrationStatus::invalid_input, "no thermal term to identify (the thermal input has no expansion)");
-    double lo = measurements.front().temperature_deviation_K, hi = lo;
-    for (const ToolPointMeasurement& m : measurements) {
-      lo = std::min(lo, m.temperature_deviation_K);
-      hi = std::max(hi, m.temperature_deviation_K);
-    }
-    if (!(hi - lo >= 0.1))
-      return fail(CalibrationStatus::invalid_input,
-                  "the temperatures span " + detail::g_format(hi - lo) +
-                      " K: at least 0.1 K is needed to tell the thermal expansion from the deviations");
-  }
-  const int nk = thermal ? 1 : 0;  // the nuisance columns: kappa, then the registration's 6
+namespace detail {
 
-  // The nominal machine's poses: Newton's start for every later evaluation, so a residual does
-  // not depend on the order Ceres evaluates in.
-  std::vector<Pose<double>> start(static_cast<std::size_t>(n));
-  std::vector<Eigen::Vector3d> Q_nominal(static_cast<std::size_t>(n));
-  const auto cancelled = [&] { return options.cancel && options.cancel->load(std::memory_order_relaxed); };
-  for (std::size_t k = 0; k < measurements.size(); ++k) {
-    if (cancelled()) return fail(CalibrationStatus::cancelled, "cancelled");
-    const ToolPointMeasurement& m = measurements[k];
-    const ForwardResult<double> fk = forward_kinematics(nominal, joint_lengths_of_commanded(nominal, m.commanded));
-    if (!has_pose(fk.status))
-      return fail(CalibrationStatus::no_forward_solution,
-                  detail::measurement_label(m, k) + ": the commanded lengths have no forward solution on the nominal machine (" +
-                      std::string(to_string(fk.status)) + ")");
-    start[k] = fk.pose;
-    Q_nominal[k] = fk.point;
+/// `calibrate`'s state and its phases, in the order `calibrate` runs them. Each phase returns
+/// false when the calibration stops there (the result's status and message set by `fail`), true
+/// to go on. Lives only in this file: Ceres' problem is a member.
+class CalibrationProblem {
+ public:
+  using Clock = std::chrono::steady_clock;
+
+  CalibrationProblem(const Geometry<double>& nominal, const std::vector<ToolPointMeasurement>& measurements,
+                     const CalibrationOptions& options)
+      : nominal_(nominal), measurements_(measurements), options_(options), n_(static_cast<int>(measurements.size())) {
+    out.calibrated = nominal;
+    out.measurements = n_;
   }
-  // The instrument's registration from the nominal points (Umeyama's closed form), solved for
-  // as (w, t') about the points' centroid.
-  Registration registration = Registration::Zero();
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  if (instrument) {
-    if (n < 3) return fail(CalibrationStatus::invalid_input, "the instrument frame needs at least 3 measurements");
-    Eigen::Matrix3Xd src(3, n), dst(3, n);
-    for (int k = 0; k < n; ++k) {
-      src.col(k) = Q_nominal[static_cast<std::size_t>(k)];
-      dst.col(k) = measurements[static_cast<std::size_t>(k)].point;
+
+  CalibrationResult out;
+
+  /// Every measurement finite, positive lengths within the stroke, positive uncertainties or a
+  /// positive definite covariance.
+  bool validate_measurements() {
+    if (n_ == 0) return fail(CalibrationStatus::invalid_input, "no measurements");
+    for (std::size_t k = 0; k < measurements_.size(); ++k) {
+      const ToolPointMeasurement& m = measurements_[k];
+      if (!m.commanded.allFinite() || !m.point.allFinite() || !m.sigma.allFinite() || !m.covariance.allFinite() ||
+          !std::isfinite(m.temperature_deviation_K))
+        return fail(CalibrationStatus::invalid_input, measurement_label(m, k) + ": a value is not a finite number");
+      if (!(m.commanded.minCoeff() > 0.0))
+        return fail(CalibrationStatus::invalid_input, measurement_label(m, k) + ": a commanded rod length is not positive");
+      if (!m.has_covariance && !(m.sigma.minCoeff() > 0.0))
+        return fail(CalibrationStatus::invalid_input, measurement_label(m, k) + ": a standard uncertainty is not positive");
+      Eigen::Matrix3d W;
+      if (m.has_covariance && !whitening_of(m, W))
+        return fail(CalibrationStatus::invalid_input,
+                    measurement_label(m, k) + ": the point's covariance is not symmetric positive definite");
+      // A machine cannot have been measured with a rod beyond its stroke: a wrong file or column.
+      const Eigen::Vector3d L = joint_lengths_of_commanded(nominal_, m.commanded);
+      const std::array<bool, kRodCount> in = rods_in_stroke(nominal_, L);
+      for (int i = 0; i < kRodCount; ++i)
+        if (!in[static_cast<std::size_t>(i)]) {
+          static const char* const rods[kRodCount] = {"A0", "A1", "A-1"};
+          return fail(CalibrationStatus::invalid_input,
+                      measurement_label(m, k) + ": rod " + rods[i] + " commanded to " + g_format(m.commanded[i]) +
+                          " mm, outside the stroke [" + g_format(nominal_.stroke_min) + ", " + g_format(nominal_.stroke_max) +
+                          "] mm (joint to joint)");
+        }
+    }
+    return true;
+  }
+
+  /// The options: the parameter list, the prior, the tolerances, the thermal term's span.
+  bool validate_options() {
+    explicit_list_ = !options_.parameters.empty();
+    std::set<int> seen;
+    for (int k : options_.parameters) {
+      if (k < 0 || k >= kParameterCount) return fail(CalibrationStatus::invalid_input, "parameter index out of range");
+      if (!seen.insert(k).second) return fail(CalibrationStatus::invalid_input, "parameter " + parameter_name(k) + " given twice");
+    }
+    if (!options_.prior_covariance.allFinite()) return fail(CalibrationStatus::invalid_input, "the prior covariance is not finite");
+    if (!(options_.rank_tolerance > 0.0 && options_.rank_tolerance < 1.0))
+      return fail(CalibrationStatus::invalid_input, "the rank tolerance must be within (0, 1)");
+    if (!(options_.loss_scale > 0.0) || !std::isfinite(options_.loss_scale))
+      return fail(CalibrationStatus::invalid_input, "the loss scale must be positive");
+    instrument_ = options_.frame == MeasurementFrame::instrument;
+    if (!options_.thermal_direction.allFinite()) return fail(CalibrationStatus::invalid_input, "the thermal direction is not finite");
+    thermal_ = options_.identify_thermal;
+    if (thermal_) {
+      if (options_.thermal_direction.isZero(0.0))
+        return fail(CalibrationStatus::invalid_input, "no thermal term to identify (the thermal input has no expansion)");
+      double lo = measurements_.front().temperature_deviation_K, hi = lo;
+      for (const ToolPointMeasurement& m : measurements_) {
+        lo = std::min(lo, m.temperature_deviation_K);
+        hi = std::max(hi, m.temperature_deviation_K);
+      }
+      if (!(hi - lo >= 0.1))
+        return fail(CalibrationStatus::invalid_input, "the temperatures span " + g_format(hi - lo) +
+                                                          " K: at least 0.1 K is needed to tell the thermal expansion from the deviations");
+    }
+    nk_ = thermal_ ? 1 : 0;  // the nuisance columns: kappa, then the registration's 6
+    return true;
+  }
+
+  /// The nominal machine's poses: Newton's start for every later evaluation, so a residual does
+  /// not depend on the order Ceres evaluates in.
+  bool nominal_poses() {
+    start_.resize(static_cast<std::size_t>(n_));
+    Q_nominal_.resize(static_cast<std::size_t>(n_));
+    for (std::size_t k = 0; k < measurements_.size(); ++k) {
+      if (cancelled()) return fail(CalibrationStatus::cancelled, "cancelled");
+      const ToolPointMeasurement& m = measurements_[k];
+      const ForwardResult<double> fk = forward_kinematics(nominal_, joint_lengths_of_commanded(nominal_, m.commanded));
+      if (!has_pose(fk.status))
+        return fail(CalibrationStatus::no_forward_solution,
+                    measurement_label(m, k) + ": the commanded lengths have no forward solution on the nominal machine (" +
+                        std::string(to_string(fk.status)) + ")");
+      start_[k] = fk.pose;
+      Q_nominal_[k] = fk.point;
+    }
+    return true;
+  }
+
+  /// The instrument's registration from the nominal points (Umeyama's closed form), solved for
+  /// as (w, t') about the points' centroid.
+  bool initial_registration() {
+    if (!instrument_) return true;
+    if (n_ < 3) return fail(CalibrationStatus::invalid_input, "the instrument frame needs at least 3 measurements");
+    Eigen::Matrix3Xd src(3, n_), dst(3, n_);
+    for (int k = 0; k < n_; ++k) {
+      src.col(k) = Q_nominal_[static_cast<std::size_t>(k)];
+      dst.col(k) = measurements_[static_cast<std::size_t>(k)].point;
     }
     const Eigen::Matrix4d T = Eigen::umeyama(src, dst, false);
     const Eigen::AngleAxisd aa(Eigen::Matrix3d(T.topLeftCorner<3, 3>()));
-    centroid = src.rowwise().mean();
-    registration.head<3>() = aa.angle() * aa.axis();
-    registration.tail<3>() = T.topLeftCorner<3, 3>() * centroid + T.topRightCorner<3, 1>();
-  }
-  // The weighted Jacobians of all measurements at theta.
-  // J: by theta; Jr: by the nuisance parameters (kappa when identified, then the registration).
-  double kappa = 0.0;
-  const auto jacobians = [&](const ParameterVector<double>& theta, Eigen::MatrixXd& J, Eigen::MatrixXd& Jr) -> bool {
-    J.resize(3 * n, kParameterCount);
-    Jr.resize(3 * n, nk + (instrument ? 6 : 0));
-    for (int k = 0; k < n; ++k) {
-      if (cancelled()) return false;
-      const detail::WeightedResidual w =
-          detail::weighted_residual(nominal, theta, registration.data(), instrument, measurements[static_cast<std::size_t>(k)],
-                                    start[static_cast<std::size_t>(k)], centroid, options.thermal_direction, kappa);
-      if (w.status != Status::ok) return false;
-      J.middleRows(3 * k, 3) = w.J_theta;
-      if (thermal) Jr.block(3 * k, 0, 3, 1) = w.J_thermal;
-      if (instrument) Jr.block(3 * k, nk, 3, 6) = w.J_registration;
-    }
+    centroid_ = src.rowwise().mean();
+    registration_.head<3>() = aa.angle() * aa.axis();
+    registration_.tail<3>() = T.topLeftCorner<3, 3>() * centroid_ + T.topRightCorner<3, 1>();
     return true;
-  };
-  std::vector<double> scale(kParameterCount);
-  for (int k = 0; k < kParameterCount; ++k) {
-    const double v = options.prior_covariance(k, k);
-    scale[static_cast<std::size_t>(k)] = v > 0.0 ? std::sqrt(v) : default_parameter_scale(k);
   }
-  Eigen::MatrixXd J, Jr;
-  if (!jacobians(ParameterVector<double>::Zero(), J, Jr))
-    return cancelled() ? fail(CalibrationStatus::cancelled, "cancelled") : fail(CalibrationStatus::no_forward_solution, "a measurement's pose is singular on the nominal machine");
-  std::vector<int> candidates, no_prior;
-  if (explicit_list) {
-    candidates = options.parameters;
-    std::sort(candidates.begin(), candidates.end());
-  } else {
-    for (int k = 0; k < kParameterCount; ++k) (options.prior_covariance(k, k) > 0.0 ? candidates : no_prior).push_back(k);
-    if (candidates.empty())
-      return fail(CalibrationStatus::invalid_input,
-                  "no deviation has prior uncertainty to choose the identifiable ones from (give --params, or inputs in the config)");
-  }
-  std::vector<double> candidate_scale;
-  for (int k : candidates) candidate_scale.push_back(scale[static_cast<std::size_t>(k)]);
-  out.identifiability = analyse_identifiability(J, Jr, candidates, candidate_scale, options.rank_tolerance,
-                                                explicit_list ? 0.0 : options.min_singular_value);
-  out.identifiability.no_prior = no_prior;
-  if (cancelled()) return fail(CalibrationStatus::cancelled, "cancelled");
-  const std::vector<int> params = explicit_list ? candidates : out.identifiability.identifiable;
-  // With the prior every combination is determined (the prior's where the data say nothing).
-  const bool rank_deficient = explicit_list && !options.use_prior && out.identifiability.rank < static_cast<int>(params.size());
-  const int p = static_cast<int>(params.size());
-  if (p == 0) {
-    const double s = out.identifiability.singular_values.size() > 0 ? out.identifiability.singular_values[0] : 0.0;
-    return fail(CalibrationStatus::rank_deficient,
-                "the measurements determine no deviation better than its prior uncertainty (largest scaled singular value " +
-                    std::to_string(s) + ", at most " + std::to_string(options.min_singular_value) + ")");
-  }
-  out.parameters = params;
-  // A rank-deficient fit determines `rank` combinations (the chi-square's degrees of freedom).
-  out.unknowns = (rank_deficient ? out.identifiability.rank : p) + (instrument ? 6 : 0) + nk;
-  if (3 * n + (options.use_prior ? p : 0) <= p + (instrument ? 6 : 0) + nk)
-    return fail(CalibrationStatus::invalid_input,
-                "too few measurements: " + std::to_string(n) + " give " + std::to_string(3 * n) + " residuals for " +
-                    std::to_string(p + (instrument ? 6 : 0) + nk) + " unknowns (at least one more residual than unknowns is needed)");
 
-  // The prior, whitened: W = L^-1 with L L^T = Sigma_sel.
-  Eigen::MatrixXd W;
-  if (options.use_prior) {
-    Eigen::MatrixXd S(p, p);
-    for (int a = 0; a < p; ++a) {
-      if (!(options.prior_covariance(params[static_cast<std::size_t>(a)], params[static_cast<std::size_t>(a)]) > 0.0))
+  /// The deviations to identify: the list given, or those the nominal machine's Jacobian
+  /// determines better than their prior (analyse_identifiability); the unknowns' count.
+  bool choose_parameters() {
+    scale_.resize(kParameterCount);
+    for (int k = 0; k < kParameterCount; ++k) {
+      const double v = options_.prior_covariance(k, k);
+      scale_[static_cast<std::size_t>(k)] = v > 0.0 ? std::sqrt(v) : default_parameter_scale(k);
+    }
+    if (!jacobians(ParameterVector<double>::Zero()))
+      return cancelled() ? fail(CalibrationStatus::cancelled, "cancelled")
+                         : fail(CalibrationStatus::no_forward_solution, "a measurement's pose is singular on the nominal machine");
+    std::vector<int> candidates, no_prior;
+    if (explicit_list_) {
+      candidates = options_.parameters;
+      std::sort(candidates.begin(), candidates.end());
+    } else {
+      for (int k = 0; k < kParameterCount; ++k) (options_.prior_covariance(k, k) > 0.0 ? candidates : no_prior).push_back(k);
+      if (candidates.empty())
         return fail(CalibrationStatus::invalid_input,
-                    "parameter " + parameter_name(params[static_cast<std::size_t>(a)]) + " has no prior uncertainty for --prior");
-      for (int b = 0; b < p; ++b)
-        S(a, b) = options.prior_covariance(params[static_cast<std::size_t>(a)], params[static_cast<std::size_t>(b)]);
+                    "no deviation has prior uncertainty to choose the identifiable ones from (give --params, or inputs in the config)");
+    }
+    std::vector<double> candidate_scale;
+    for (int k : candidates) candidate_scale.push_back(scale_[static_cast<std::size_t>(k)]);
+    out.identifiability = analyse_identifiability(J_, Jr_, candidates, candidate_scale, options_.rank_tolerance,
+                                                  explicit_list_ ? 0.0 : options_.min_singular_value);
+    out.identifiability.no_prior = no_prior;
+    if (cancelled()) return fail(CalibrationStatus::cancelled, "cancelled");
+    params_ = explicit_list_ ? candidates : out.identifiability.identifiable;
+    // With the prior every combination is determined (the prior's where the data say nothing).
+    rank_deficient_ = explicit_list_ && !options_.use_prior && out.identifiability.rank < static_cast<int>(params_.size());
+    p_ = static_cast<int>(params_.size());
+    if (p_ == 0) {
+      const double s = out.identifiability.singular_values.size() > 0 ? out.identifiability.singular_values[0] : 0.0;
+      return fail(CalibrationStatus::rank_deficient,
+                  "the measurements determine no deviation better than its prior uncertainty (largest scaled singular value " +
+                      std::to_string(s) + ", at most " + std::to_string(options_.min_singular_value) + ")");
+    }
+    out.parameters = params_;
+    // A rank-deficient fit determines `rank` combinations (the chi-square's degrees of freedom).
+    const int nuisance = (instrument_ ? 6 : 0) + nk_;
+    out.unknowns = (rank_deficient_ ? out.identifiability.rank : p_) + nuisance;
+    if (3 * n_ + (options_.use_prior ? p_ : 0) <= p_ + nuisance)
+      return fail(CalibrationStatus::invalid_input,
+                  "too few measurements: " + std::to_string(n_) + " give " + std::to_string(3 * n_) + " residuals for " +
+                      std::to_string(p_ + nuisance) + " unknowns (at least one more residual than unknowns is needed)");
+    return true;
+  }
+
+  /// The prior of the identified deviations, whitened: W = L^-1 with L L^T = Sigma_sel.
+  bool whiten_prior() {
+    if (!options_.use_prior) return true;
+    Eigen::MatrixXd S(p_, p_);
+    for (int a = 0; a < p_; ++a) {
+      if (!(options_.prior_covariance(params_[static_cast<std::size_t>(a)], params_[static_cast<std::size_t>(a)]) > 0.0))
+        return fail(CalibrationStatus::invalid_input,
+                    "parameter " + parameter_name(params_[static_cast<std::size_t>(a)]) + " has no prior uncertainty for --prior");
+      for (int b = 0; b < p_; ++b)
+        S(a, b) = options_.prior_covariance(params_[static_cast<std::size_t>(a)], params_[static_cast<std::size_t>(b)]);
     }
     const Eigen::LLT<Eigen::MatrixXd> llt(S);
     if (llt.info() != Eigen::Success)
       return fail(CalibrationStatus::invalid_input, "the prior covariance of the identified deviations is not positive definite");
-    W = llt.matrixL().solve(Eigen::MatrixXd::Identity(p, p));
+    W_ = llt.matrixL().solve(Eigen::MatrixXd::Identity(p_, p_));
+    return true;
   }
 
-  // The problem. Ceres owns the cost functions and the (shared) loss.
-  ParameterVector<double> theta = ParameterVector<double>::Zero();
-  ceres::Problem problem;
-  ceres::LossFunction* loss = nullptr;
-  if (options.loss == CalibrationLoss::huber) loss = new ceres::HuberLoss(options.loss_scale);
-  if (options.loss == CalibrationLoss::cauchy) loss = new ceres::CauchyLoss(options.loss_scale);
-  for (int k = 0; k < n; ++k)
-    problem.AddResidualBlock(new detail::ToolPointCost(&nominal, &measurements[static_cast<std::size_t>(k)],
-                                                       start[static_cast<std::size_t>(k)], instrument, centroid,
-                                                       &options.thermal_direction, options.cancel),
-                             loss, theta.data(), registration.data(), &kappa);
-  if (options.use_prior) problem.AddResidualBlock(new detail::PriorCost(W, params), nullptr, theta.data());
-  // Held at nominal: the deviations not asked for and, in a rank-deficient fit, those the pivoted
-  // QR leaves out (minimal constraints: a gauge that fixes the null-space combinations, so that
-  // Levenberg-Marquardt does not wander along them).
-  std::vector<int> fixed;
-  for (int k = 0; k < kParameterCount; ++k) {
-    const bool asked = std::binary_search(params.begin(), params.end(), k);
-    const bool left_out = rank_deficient && std::find(out.identifiability.not_identifiable.begin(),
-                                                      out.identifiability.not_identifiable.end(), k) != out.identifiability.not_identifiable.end();
-    if (!asked || left_out) fixed.push_back(k);
-  }
-  if (!fixed.empty()) problem.SetManifold(theta.data(), new ceres::SubsetManifold(kParameterCount, fixed));
-  if (!instrument) problem.SetParameterBlockConstant(registration.data());
-  if (!thermal) problem.SetParameterBlockConstant(&kappa);
-
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = options.max_iterations;
-  so.function_tolerance = 1e-10;
-  so.parameter_tolerance = 1e-10;
-  so.gradient_tolerance = 1e-14;
-  so.num_threads = 1;
-  so.logging_type = ceres::SILENT;
-  detail::CancelCallback cancel(options.cancel);
-  so.callbacks.push_back(&cancel);
-  ceres::Solver::Summary summary;
-  const auto t0 = Clock::now();
-  ceres::Solve(so, &problem, &summary);
-  out.solve_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-  out.iterations = static_cast<int>(summary.iterations.size());
-  if (cancelled()) return fail(CalibrationStatus::cancelled, "cancelled");
-  if (summary.termination_type == ceres::FAILURE || summary.termination_type == ceres::NO_CONVERGENCE ||
-      summary.termination_type == ceres::USER_FAILURE || !theta.allFinite())
-    return fail(CalibrationStatus::not_converged, "Levenberg-Marquardt: " + summary.message);
-  out.theta = theta;
-  if (instrument) {  // t = t' - R(w) centroid
-    Eigen::Vector3d y;
-    Eigen::Matrix3d R;
-    Eigen::Matrix<double, 3, 6> J;
-    detail::register_point(registration.data(), -centroid, y, R, J);
-    out.registration.head<3>() = registration.head<3>();
-    out.registration.tail<3>() = y;
-  }
-  out.calibrated = perturbed_geometry(nominal, theta);
-
-  // The fit: residuals, chi-square, variance factor.
-  const double K = options.loss_scale;
-  double chi2 = 0.0, sum_mm2 = 0.0;
-  int kept = 0;
-  std::vector<Eigen::Vector3d> residual_vectors;  // the weighted residuals, for chi2_consider
-  residual_vectors.reserve(static_cast<std::size_t>(n));
-  for (int k = 0; k < n; ++k) {
-    const detail::WeightedResidual w =
-        detail::weighted_residual(nominal, theta, registration.data(), instrument, measurements[static_cast<std::size_t>(k)],
-                                  start[static_cast<std::size_t>(k)], centroid, options.thermal_direction, kappa);
-    if (w.status != Status::ok)
-      return fail(CalibrationStatus::no_forward_solution,
-                  detail::measurement_label(measurements[static_cast<std::size_t>(k)], static_cast<std::size_t>(k)) +
-                      ": no forward solution on the calibrated machine");
-    MeasurementResidual r;
-    r.residual_mm = w.residual_mm;
-    r.normalised = w.residual.norm();
-    residual_vectors.push_back(w.residual);
-    const double s = r.normalised * r.normalised;
-    if (options.loss == CalibrationLoss::huber) r.weight = s <= K * K ? 1.0 : K / std::sqrt(s);
-    if (options.loss == CalibrationLoss::cauchy) r.weight = 1.0 / (1.0 + s / (K * K));
-    r.down_weighted = options.loss != CalibrationLoss::none && r.normalised > K;
-    if (!r.down_weighted) {
-      chi2 += s;
-      sum_mm2 += w.residual_mm.squaredNorm();
-      ++kept;
+  /// The problem (Ceres owns the cost functions and the shared loss), solved by
+  /// Levenberg-Marquardt; the identified values and the registration at the origin.
+  bool solve() {
+    ceres::LossFunction* loss = nullptr;
+    if (options_.loss == CalibrationLoss::huber) loss = new ceres::HuberLoss(options_.loss_scale);
+    if (options_.loss == CalibrationLoss::cauchy) loss = new ceres::CauchyLoss(options_.loss_scale);
+    for (int k = 0; k < n_; ++k)
+      problem_.AddResidualBlock(new ToolPointCost(&nominal_, &measurements_[static_cast<std::size_t>(k)], start_[static_cast<std::size_t>(k)],
+                                                  instrument_, centroid_, &options_.thermal_direction, options_.cancel),
+                                loss, theta_.data(), registration_.data(), &kappa_);
+    if (options_.use_prior) problem_.AddResidualBlock(new PriorCost(W_, params_), nullptr, theta_.data());
+    // Held at nominal: the deviations not asked for and, in a rank-deficient fit, those the pivoted
+    // QR leaves out (minimal constraints: a gauge that fixes the null-space combinations, so that
+    // Levenberg-Marquardt does not wander along them).
+    std::vector<int> fixed;
+    const std::vector<int>& left_out = out.identifiability.not_identifiable;
+    for (int k = 0; k < kParameterCount; ++k) {
+      const bool asked = std::binary_search(params_.begin(), params_.end(), k);
+      if (!asked || (rank_deficient_ && std::find(left_out.begin(), left_out.end(), k) != left_out.end())) fixed.push_back(k);
     }
-    out.residuals.push_back(r);
-  }
-  if (options.use_prior) {
-    Eigen::VectorXd x(p);
-    for (int j = 0; j < p; ++j) x[j] = theta[params[static_cast<std::size_t>(j)]];
-    chi2 += (W * x).squaredNorm();
-  }
-  out.residual_count = 3 * kept + (options.use_prior ? p : 0);
-  out.dof = out.residual_count - out.unknowns;
-  out.chi2 = chi2;
-  out.rms_residual_mm = kept > 0 ? std::sqrt(sum_mm2 / (3.0 * kept)) : 0.0;
-  if (out.dof >= 1) {
-    out.s0_squared = chi2 / out.dof;
-    const boost::math::chi_squared_distribution<double> dist(out.dof);
-    out.chi2_low = boost::math::quantile(dist, 0.025);
-    out.chi2_high = boost::math::quantile(dist, 0.975);
-    out.chi2_passed = chi2 >= out.chi2_low && chi2 <= out.chi2_high;
-  }
-  out.chi2_consider = chi2;  // until the consider analysis below reduces it
-  out.chi2_consider_passed = out.chi2_passed;
+    if (!fixed.empty()) problem_.SetManifold(theta_.data(), new ceres::SubsetManifold(kParameterCount, fixed));
+    if (!instrument_) problem_.SetParameterBlockConstant(registration_.data());
+    if (!thermal_) problem_.SetParameterBlockConstant(&kappa_);
 
-  // The covariance of the identified deviations (and the registration); zero rows and columns
-  // for those a rank-deficient fit held at nominal.
-  const auto t1 = Clock::now();
-  ceres::Covariance::Options co;
-  co.algorithm_type = ceres::DENSE_SVD;
-  co.null_space_rank = -1;  // a pseudo-inverse where the Jacobian is rank-deficient
-  co.num_threads = 1;
-  ceres::Covariance covariance(co);
-  std::vector<std::pair<const double*, const double*>> blocks = {{theta.data(), theta.data()}};
-  if (instrument) blocks.emplace_back(registration.data(), registration.data());
-  if (thermal) blocks.emplace_back(&kappa, &kappa);
-  if (!covariance.Compute(blocks, &problem))
-    return fail(CalibrationStatus::not_converged, "the covariance of the identified deviations could not be computed");
-  Eigen::Matrix<double, kParameterCount, kParameterCount, Eigen::RowMajor> C;
-  covariance.GetCovarianceBlock(theta.data(), theta.data(), C.data());
-  out.covariance.resize(p, p);
-  for (int a = 0; a < p; ++a)
-    for (int b = 0; b < p; ++b) out.covariance(a, b) = C(params[static_cast<std::size_t>(a)], params[static_cast<std::size_t>(b)]);
-  out.covariance = 0.5 * (out.covariance + out.covariance.transpose()).eval();
-  if (instrument) {
-    Eigen::Matrix<double, 6, 6, Eigen::RowMajor> Cr;
-    covariance.GetCovarianceBlock(registration.data(), registration.data(), Cr.data());
-    // (w, t) = (w, t' - R(w) c): d(w, t)/d(w, t') = [I 0; -d(R c)/dw I].
-    Eigen::Vector3d y;
-    Eigen::Matrix3d R;
-    Eigen::Matrix<double, 3, 6> Jc;
-    detail::register_point(registration.data(), centroid, y, R, Jc);
-    Eigen::Matrix<double, 6, 6> T = Eigen::Matrix<double, 6, 6>::Identity();
-    T.block<3, 3>(3, 0) = -Jc.leftCols<3>();
-    out.registration_covariance = T * Eigen::Matrix<double, 6, 6>(Cr) * T.transpose();
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_QR;
+    so.max_num_iterations = options_.max_iterations;
+    so.function_tolerance = 1e-10;
+    so.parameter_tolerance = 1e-10;
+    so.gradient_tolerance = 1e-14;
+    so.num_threads = 1;
+    so.logging_type = ceres::SILENT;
+    CancelCallback cancel(options_.cancel);
+    so.callbacks.push_back(&cancel);
+    ceres::Solver::Summary summary;
+    const auto t0 = Clock::now();
+    ceres::Solve(so, &problem_, &summary);
+    out.solve_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    out.iterations = static_cast<int>(summary.iterations.size());
+    if (cancelled()) return fail(CalibrationStatus::cancelled, "cancelled");
+    if (summary.termination_type == ceres::FAILURE || summary.termination_type == ceres::NO_CONVERGENCE ||
+        summary.termination_type == ceres::USER_FAILURE || !theta_.allFinite())
+      return fail(CalibrationStatus::not_converged, "Levenberg-Marquardt: " + summary.message);
+    out.theta = theta_;
+    if (instrument_) {  // t = t' - R(w) centroid
+      Eigen::Vector3d y;
+      Eigen::Matrix3d R;
+      Eigen::Matrix<double, 3, 6> J;
+      register_point(registration_.data(), -centroid_, y, R, J);
+      out.registration.head<3>() = registration_.head<3>();
+      out.registration.tail<3>() = y;
+    }
+    out.calibrated = perturbed_geometry(nominal_, theta_);
+    return true;
   }
-  out.covariance_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
 
-  // The weighted Jacobians at the solution: the calibrated machine's covariance and the conditioning.
-  if (cancelled()) return fail(CalibrationStatus::cancelled, "cancelled");
-  const bool have_jacobians = jacobians(theta, J, Jr);
-  if (cancelled()) return fail(CalibrationStatus::cancelled, "cancelled");
-  if (have_jacobians && !rank_deficient) {
+  /// The fit: residuals and robust weights, chi-square and its test, the variance factor.
+  bool fit_statistics() {
+    const double K = options_.loss_scale;
+    double chi2 = 0.0, sum_mm2 = 0.0;
+    int kept = 0;
+    residual_vectors_.reserve(static_cast<std::size_t>(n_));
+    for (int k = 0; k < n_; ++k) {
+      const WeightedResidual w = residual_at(theta_, k);
+      if (w.status != Status::ok)
+        return fail(CalibrationStatus::no_forward_solution,
+                    measurement_label(measurements_[static_cast<std::size_t>(k)], static_cast<std::size_t>(k)) +
+                        ": no forward solution on the calibrated machine");
+      MeasurementResidual r;
+      r.residual_mm = w.residual_mm;
+      r.normalised = w.residual.norm();
+      residual_vectors_.push_back(w.residual);
+      const double s = r.normalised * r.normalised;
+      if (options_.loss == CalibrationLoss::huber) r.weight = s <= K * K ? 1.0 : K / std::sqrt(s);
+      if (options_.loss == CalibrationLoss::cauchy) r.weight = 1.0 / (1.0 + s / (K * K));
+      r.down_weighted = options_.loss != CalibrationLoss::none && r.normalised > K;
+      if (!r.down_weighted) {
+        chi2 += s;
+        sum_mm2 += w.residual_mm.squaredNorm();
+        ++kept;
+      }
+      out.residuals.push_back(r);
+    }
+    if (options_.use_prior) {
+      Eigen::VectorXd x(p_);
+      for (int j = 0; j < p_; ++j) x[j] = theta_[params_[static_cast<std::size_t>(j)]];
+      chi2 += (W_ * x).squaredNorm();
+    }
+    out.residual_count = 3 * kept + (options_.use_prior ? p_ : 0);
+    out.dof = out.residual_count - out.unknowns;
+    out.chi2 = chi2;
+    out.rms_residual_mm = kept > 0 ? std::sqrt(sum_mm2 / (3.0 * kept)) : 0.0;
+    if (out.dof >= 1) {
+      out.s0_squared = chi2 / out.dof;
+      const boost::math::chi_squared_distribution<double> dist(out.dof);
+      out.chi2_low = boost::math::quantile(dist, 0.025);
+      out.chi2_high = boost::math::quantile(dist, 0.975);
+      out.chi2_passed = chi2 >= out.chi2_low && chi2 <= out.chi2_high;
+    }
+    out.chi2_consider = chi2;  // until the consider analysis reduces it
+    out.chi2_consider_passed = out.chi2_passed;
+    return true;
+  }
+
+  /// The covariance of the identified deviations (and the registration) from Ceres; zero rows
+  /// and columns for those a rank-deficient fit held at nominal.
+  bool deviation_covariance() {
+    const auto t1 = Clock::now();
+    ceres::Covariance::Options co;
+    co.algorithm_type = ceres::DENSE_SVD;
+    co.null_space_rank = -1;  // a pseudo-inverse where the Jacobian is rank-deficient
+    co.num_threads = 1;
+    ceres::Covariance covariance(co);
+    std::vector<std::pair<const double*, const double*>> blocks = {{theta_.data(), theta_.data()}};
+    if (instrument_) blocks.emplace_back(registration_.data(), registration_.data());
+    if (thermal_) blocks.emplace_back(&kappa_, &kappa_);
+    if (!covariance.Compute(blocks, &problem_))
+      return fail(CalibrationStatus::not_converged, "the covariance of the identified deviations could not be computed");
+    Eigen::Matrix<double, kParameterCount, kParameterCount, Eigen::RowMajor> C;
+    covariance.GetCovarianceBlock(theta_.data(), theta_.data(), C.data());
+    out.covariance.resize(p_, p_);
+    for (int a = 0; a < p_; ++a)
+      for (int b = 0; b < p_; ++b) out.covariance(a, b) = C(params_[static_cast<std::size_t>(a)], params_[static_cast<std::size_t>(b)]);
+    out.covariance = 0.5 * (out.covariance + out.covariance.transpose()).eval();
+    if (instrument_) {
+      Eigen::Matrix<double, 6, 6, Eigen::RowMajor> Cr;
+      covariance.GetCovarianceBlock(registration_.data(), registration_.data(), Cr.data());
+      // (w, t) = (w, t' - R(w) c): d(w, t)/d(w, t') = [I 0; -d(R c)/dw I].
+      Eigen::Vector3d y;
+      Eigen::Matrix3d R;
+      Eigen::Matrix<double, 3, 6> Jc;
+      register_point(registration_.data(), centroid_, y, R, Jc);
+      Eigen::Matrix<double, 6, 6> T = Eigen::Matrix<double, 6, 6>::Identity();
+      T.block<3, 3>(3, 0) = -Jc.leftCols<3>();
+      out.registration_covariance = T * Eigen::Matrix<double, 6, 6>(Cr) * T.transpose();
+    }
+    out.covariance_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
+    if (cancelled()) return fail(CalibrationStatus::cancelled, "cancelled");
+    have_jacobians_ = jacobians(theta_);  // the weighted Jacobians at the solution, for the two phases below
+    if (cancelled()) return fail(CalibrationStatus::cancelled, "cancelled");
+    return true;
+  }
+
+  /// The calibrated machine's covariance by the consider analysis over the deviations left at
+  /// their prior (consider_covariance), chi2_consider, the thermal term's value and variance.
+  bool machine_covariance() {
+    if (!have_jacobians_ || rank_deficient_) return true;
     // A down-weighted measurement informs the fit by its robust weight (IRLS).
-    Eigen::MatrixXd Jw = J, Jrw = Jr;
-    for (int k = 0; k < n; ++k) {
+    Eigen::MatrixXd Jw = J_, Jrw = Jr_;
+    for (int k = 0; k < n_; ++k) {
       const double w = std::sqrt(out.residuals[static_cast<std::size_t>(k)].weight);
       Jw.middleRows(3 * k, 3) *= w;
       if (Jrw.cols() > 0) Jrw.middleRows(3 * k, 3) *= w;
     }
     for (int k = 0; k < kParameterCount; ++k)
-      if (!std::binary_search(params.begin(), params.end(), k) && options.prior_covariance(k, k) > 0.0) out.considered.push_back(k);
+      if (!std::binary_search(params_.begin(), params_.end(), k) && options_.prior_covariance(k, k) > 0.0) out.considered.push_back(k);
     Eigen::MatrixXd nuisance;
     // The weighted residuals of chi^2 (the down-weighted ones left out), in Jw's rows.
-    Eigen::VectorXd r_w = Eigen::VectorXd::Zero(3 * n);
-    for (int k = 0; k < n; ++k) {
+    Eigen::VectorXd r_w = Eigen::VectorXd::Zero(3 * n_);
+    for (int k = 0; k < n_; ++k) {
       const MeasurementResidual& res = out.residuals[static_cast<std::size_t>(k)];
-      if (!res.down_weighted) r_w.segment<3>(3 * k) = residual_vectors[static_cast<std::size_t>(k)];
+      if (!res.down_weighted) r_w.segment<3>(3 * k) = residual_vectors_[static_cast<std::size_t>(k)];
     }
-    detail::ConsiderExtras extras;
+    ConsiderExtras extras;
     extras.residual = &r_w;
     extras.theta = &out.theta;
-    out.machine_covariance = detail::consider_covariance(Jw, Jrw, params, out.considered, options.prior_covariance, options.use_prior,
-                                                         scale, &nuisance, &extras);
+    out.machine_covariance = consider_covariance(Jw, Jrw, params_, out.considered, options_.prior_covariance, options_.use_prior,
+                                                 scale_, &nuisance, &extras);
     out.estimate_prior_sd = extras.estimate_prior_sd;
     out.chi2_consider = out.chi2 - extras.chi2_reduction;
     out.chi2_consider_passed = out.dof >= 1 && out.chi2_consider >= out.chi2_low && out.chi2_consider <= out.chi2_high;
-    if (thermal && nuisance.rows() > 0) {
+    if (thermal_ && nuisance.rows() > 0) {
       out.thermal_identified = true;
-      out.thermal_scale = kappa;
+      out.thermal_scale = kappa_;
       out.thermal_scale_variance = nuisance(0, 0);
     }
     if (out.machine_covariance.size() == 0)
       return fail(CalibrationStatus::not_converged, "the covariance of the calibrated machine could not be computed (singular information matrix)");
-    out.machine_parameters = params;
+    out.machine_parameters = params_;
     out.machine_parameters.insert(out.machine_parameters.end(), out.considered.begin(), out.considered.end());
+    return true;
   }
-  // Conditioning of the identified deviations at the solution.
-  if (have_jacobians) {
-    std::vector<double> s;
-    for (int k : params) s.push_back(scale[static_cast<std::size_t>(k)]);
-    const Identifiability id = analyse_identifiability(J, Jr, params, s, options.rank_tolerance);
-    const Eigen::VectorXd& sv = id.singular_values;
-    if (sv.size() > 0 && sv[sv.size() - 1] > 0.0) {
-      const double smax = sv[0], smin = sv[sv.size() - 1];
-      out.condition = smax / smin;
-      out.observability[0] = std::exp(sv.array().log().mean()) / std::sqrt(static_cast<double>(n));
-      out.observability[1] = smin / smax;
-      out.observability[2] = smin;
-      out.observability[3] = smin * smin / smax;
-    } else {
-      out.condition = std::numeric_limits<double>::infinity();
+
+  /// The conditioning of the identified deviations at the solution, then the final status.
+  bool conditioning_and_status() {
+    if (have_jacobians_) {
+      std::vector<double> s;
+      for (int k : params_) s.push_back(scale_[static_cast<std::size_t>(k)]);
+      const Identifiability id = analyse_identifiability(J_, Jr_, params_, s, options_.rank_tolerance);
+      const Eigen::VectorXd& sv = id.singular_values;
+      if (sv.size() > 0 && sv[sv.size() - 1] > 0.0) {
+        const double smax = sv[0], smin = sv[sv.size() - 1];
+        out.condition = smax / smin;
+        out.observability[0] = std::exp(sv.array().log().mean()) / std::sqrt(static_cast<double>(n_));
+        out.observability[1] = smin / smax;
+        out.observability[2] = smin;
+        out.observability[3] = smin * smin / smax;
+      } else {
+        out.condition = std::numeric_limits<double>::infinity();
+      }
     }
+    if (cancelled()) return fail(CalibrationStatus::cancelled, "cancelled");
+    if (rank_deficient_)
+      return fail(CalibrationStatus::rank_deficient, "the measurements cannot tell the parameters apart: rank " +
+                                                         std::to_string(out.identifiability.rank) + " of " + std::to_string(p_));
+    out.status = CalibrationStatus::ok;
+    return true;
   }
-  if (cancelled()) return fail(CalibrationStatus::cancelled, "cancelled");
-  if (rank_deficient) {
-    out.status = CalibrationStatus::rank_deficient;
-    out.message = "the measurements cannot tell the parameters apart: rank " + std::to_string(out.identifiability.rank) +
-                  " of " + std::to_string(p);
-    return out;
+
+ private:
+  bool fail(CalibrationStatus s, std::string message) {
+    out.status = s;
+    out.message = std::move(message);
+    return false;
   }
-  out.status = CalibrationStatus::ok;
-  return out;
+  bool cancelled() const { return options_.cancel && options_.cancel->load(std::memory_order_relaxed); }
+  WeightedResidual residual_at(const ParameterVector<double>& theta, int k) const {
+    return weighted_residual(nominal_, theta, registration_.data(), instrument_, measurements_[static_cast<std::size_t>(k)],
+                             start_[static_cast<std::size_t>(k)], centroid_, options_.thermal_direction, kappa_);
+  }
+  /// The weighted Jacobians of all measurements at theta into J_ (by theta) and Jr_ (by the
+  /// nuisance parameters: kappa when identified, then the registration); false when cancelled or
+  /// a pose is singular.
+  bool jacobians(const ParameterVector<double>& theta) {
+    J_.resize(3 * n_, kParameterCount);
+    Jr_.resize(3 * n_, nk_ + (instrument_ ? 6 : 0));
+    for (int k = 0; k < n_; ++k) {
+      if (cancelled()) return false;
+      const WeightedResidual w = residual_at(theta, k);
+      if (w.status != Status::ok) return false;
+      J_.middleRows(3 * k, 3) = w.J_theta;
+      if (thermal_) Jr_.block(3 * k, 0, 3, 1) = w.J_thermal;
+      if (instrument_) Jr_.block(3 * k, nk_, 3, 6) = w.J_registration;
+    }
+    return true;
+  }
+
+  const Geometry<double>& nominal_;
+  const std::vector<ToolPointMeasurement>& measurements_;
+  const CalibrationOptions& options_;
+  const int n_;
+  bool explicit_list_ = false, instrument_ = false, thermal_ = false, rank_deficient_ = false, have_jacobians_ = false;
+  int nk_ = 0, p_ = 0;
+  std::vector<Pose<double>> start_;
+  std::vector<Eigen::Vector3d> Q_nominal_;
+  Registration registration_ = Registration::Zero();
+  Eigen::Vector3d centroid_ = Eigen::Vector3d::Zero();
+  double kappa_ = 0.0;
+  std::vector<double> scale_;
+  std::vector<int> params_;
+  Eigen::MatrixXd J_, Jr_, W_;
+  ParameterVector<double> theta_ = ParameterVector<double>::Zero();
+  ceres::Problem problem_;
+  std::vector<Eigen::Vector3d> residual_vectors_;  ///< the weighted residuals at the solution, for chi2_consider
+};
+
+}  // namespace detail
+
+TRICEPT_INLINE CalibrationResult calibrate(const Geometry<double>& nominal,
+                                           const std::vector<ToolPointMeasurement>& measurements,
+                                           const CalibrationOptions& options) {
+  // The phases, in order; each stops the calibration with a status and a message (false), or
+  // goes on (detail::CalibrationProblem).
+  detail::CalibrationProblem c(nominal, measurements, options);
+  (void)(c.validate_measurements() && c.validate_options() && c.nominal_poses() && c.initial_registration() &&
+         c.choose_parameters() && c.whiten_prior() && c.solve() && c.fit_statistics() && c.deviation_covariance() &&
+         c.machine_covariance() && c.conditioning_and_status());
+  return std::move(c.out);
 }
 
 }  // namespace tricept
