@@ -22,7 +22,7 @@ unset(NAME)
 # (HTML, SVG), app/ (each analysis: typed options and a config to its result). The command line
 # (cli/, CLI11), the Python module (python/), the tests and the fuzzers link it.
 set(TRICEPT_IO_SOURCES io/config.cpp io/errors.cpp io/output.cpp io/sha256.cpp io/path_input.cpp io/measurements.cpp
-    io/calibrated_config.cpp io/staging.cpp io/interrupt.cpp io/text.cpp io/process.cpp io/csv.cpp)
+    io/calibrated_config.cpp io/staging.cpp io/interrupt.cpp io/text.cpp io/process.cpp io/csv.cpp io/program_rewrite.cpp)
 set(TRICEPT_DESIGN_SOURCES design/spec.cpp design/eval.cpp design/search.cpp design/mpi.cpp)
 set(TRICEPT_REPORT_SOURCES report/html.cpp report/page.cpp)
 set(TRICEPT_APP_SOURCES app/options.cpp app/model.cpp app/ik.cpp app/fk.cpp app/point.cpp app/sweep.cpp app/maps.cpp

@@ -22,6 +22,7 @@
 #include "io/interrupt.hpp"
 #include "io/output.hpp"
 #include "io/path_input.hpp"
+#include "io/program_rewrite.hpp"
 #include "io/sha256.hpp"
 #include "io/staging.hpp"
 #include "io/text.hpp"
@@ -83,91 +84,6 @@ void require_same_machine(const Geometry<double>& controller, const Geometry<dou
       machine.stroke_max != controller.stroke_max)
     throw UsageError(format("compensate: %s is a calibration of another machine than the controller's %s (its rod scales or stroke differ)",
                             cal.c_str(), ctl.c_str()));
-}
-
-/// A number for the program: fixed, 6 decimals (1 nm), no negative zero.
-std::string coordinate(double v) {
-  std::string s = format("%.6f", v);
-  if (s == "-0.000000") s = "0.000000";
-  return s;
-}
-
-/// A feed for the program: mm/min to 6 decimals, trailing zeros dropped.
-std::string feed_word(double mm_per_min) {
-  std::string s = format("%.6f", mm_per_min);
-  while (!s.empty() && s.back() == '0') s.pop_back();
-  if (!s.empty() && s.back() == '.') s.pop_back();
-  return "F" + s;
-}
-
-/// A G-code line taken apart: its words that stay (everything but the coordinates X Y Z I J K
-/// R, the motion words G0-G3 and the modes G20 G21 G90 G91, which the compensated program fixes
-/// once: absolute millimetres), its N word, and its comments. `unit_mm` is the program's length
-/// unit in mm (1, or 25.4 after G20), modal across lines: a G20 or G21 on the line sets it for
-/// the whole line (as PathReader reads its coordinates), and every kept word that carries a
-/// length follows it into millimetres: F, a feed in length units a minute (G94; G93 and G95 are
-/// refused by the reader), becomes mm/min.
-struct CompensatedLine {
-  std::string n_word, kept, comment;
-  bool g10 = false;  ///< G10 L2/L20: G54's origin set (written back as G10 L2 P1 with the origin in mm)
-  bool g53 = false;  ///< machine coordinates on this line
-};
-
-CompensatedLine split_gcode(std::string_view raw, double& unit_mm) {
-  CompensatedLine out;
-  std::string code;
-  int depth = 0;
-  for (std::size_t k = 0; k < raw.size(); ++k) {
-    const char c = raw[k];
-    if (depth == 0 && c == ';') {
-      out.comment += std::string(raw.substr(k));
-      break;
-    }
-    if (c == '(') depth = 1;
-    if (depth > 0) out.comment += c;
-    else code += c;
-    if (c == ')') depth = 0, code += ' ';
-  }
-  struct Word {
-    char letter;
-    std::string number;
-  };
-  std::vector<Word> words;
-  std::size_t k = 0;
-  while (k < code.size()) {
-    const char c = static_cast<char>(std::toupper(static_cast<unsigned char>(code[k])));
-    if (c == ' ' || c == '\t') {
-      ++k;
-      continue;
-    }
-    std::size_t e = k + 1;
-    while (e < code.size() && (std::isdigit(static_cast<unsigned char>(code[e])) || code[e] == '.' || code[e] == '-' || code[e] == '+' || code[e] == ' '))
-      ++e;
-    std::string number = code.substr(k + 1, e - k - 1);
-    number.erase(std::remove(number.begin(), number.end(), ' '), number.end());
-    words.push_back({c, std::move(number)});
-    k = e;
-  }
-  // The line's unit first: G20 X1 F40 and F40 X1 G20 are the same line.
-  for (const Word& w : words) {
-    double g = -1.0;
-    if (w.letter == 'G' && read_number(w.number, g) == NumberStatus::ok && (g == 20 || g == 21)) unit_mm = g == 20 ? 25.4 : 1.0;
-  }
-  for (const Word& w : words) {
-    const char c = w.letter;
-    double g = -1.0;
-    if (c == 'G') (void)read_number(w.number, g);
-    if (c == 'G' && g == 10) out.g10 = true;
-    if (c == 'G' && g == 53) out.g53 = true;
-    const bool dropped = std::strchr("XYZIJKRLP", c) != nullptr ||
-                         (c == 'G' && (g == 0 || g == 1 || g == 2 || g == 3 || g == 10 || g == 20 || g == 21 || g == 90 || g == 91));
-    std::string word = std::string(1, c) + w.number;
-    double f = 0.0;
-    if (c == 'F' && unit_mm != 1.0 && read_number(w.number, f) == NumberStatus::ok) word = feed_word(f * unit_mm);
-    if (c == 'N') out.n_word = word;
-    else if (!dropped) out.kept += (out.kept.empty() ? "" : " ") + word;
-  }
-  return out;
 }
 
 /// What the run found.
@@ -297,7 +213,7 @@ Result compensation_table(const CompensateOptions& o, const Config& cal, const C
       for (int i = 0; i < t.n; ++i) {
         const Eigen::Vector3d Q = cube.lower() + t.spacing() * Eigen::Vector3d(i, j, k);
         const Eigen::Vector3d& d = t.at(i, j, k);
-        csv += coordinate(Q[0]) + "," + coordinate(Q[1]) + "," + coordinate(Q[2]) + "," + format("%.9f,%.9f,%.9f\n", d[0], d[1], d[2]);
+        csv += program_coordinate(Q[0]) + "," + program_coordinate(Q[1]) + "," + program_coordinate(Q[2]) + "," + format("%.9f,%.9f,%.9f\n", d[0], d[1], d[2]);
       }
   AtomicFile file(o.table);
   file.write(csv);
@@ -322,7 +238,44 @@ Result compensation_table(const CompensateOptions& o, const Config& cal, const C
   return finish(out, kExitOk);
 }
 
+/// The commanded point Q_c that takes the calibrated machine to `Q` [mm, machine frame] under
+/// the controller's nominal kinematics, counted into `sum` with what the compensated machine
+/// still misses there; a target it cannot reach is a KinematicsError naming line `ln` and the
+/// point in the line's frame (`frame`: the origin of the line's coordinates).
+Eigen::Vector3d compensate_target(const CompensateOptions& o, const Config& cal, const Config& ctl, const Eigen::Vector3d& Q,
+                                  const Eigen::Vector3d& frame, long ln, CompensationSummary& sum) {
+  const CompensationResult c = compensate_point(ctl.model.geometry, cal.model.geometry, Q);
+  if (c.status != Status::ok) {
+    // Why, in the machine's terms: the calibrated machine's own inverse kinematics of the target.
+    const InverseResult<double> reach = inverse_kinematics(cal.model.geometry, Q);
+    std::string why = reach.status == Status::out_of_stroke
+                          ? "out of stroke: " + out_of_stroke_rods(reach.rods, reach.in_stroke) +
+                                format(" (stroke [%g, %g] mm)", cal.model.geometry.stroke_min, cal.model.geometry.stroke_max)
+                      : reach.status == Status::ok
+                          ? (c.status == Status::out_of_stroke ? "the calibrated machine reaches it only outside its stroke"
+                                                               : "the correction did not converge (" + std::string(to_string(c.status)) + ")")
+                          : "unreachable (" + std::string(to_string(reach.status)) + ")";
+    // A program written in work coordinates read as machine coordinates: its points near the origin.
+    if (o.work_offset.empty() && Q.norm() <= 0.5 * cal.model.geometry.stroke_min)
+      why += "; the program's points lie near the origin: in work coordinates? (G54 with --work-offset X,Y,Z, the origin in the machine frame)";
+    throw KinematicsError(format("compensate: %s:%ld: the target (%.4f, %.4f, %.4f) mm cannot be compensated: %s", o.program.c_str(), ln,
+                                 Q[0] - frame[0], Q[1] - frame[1], Q[2] - frame[2], why.c_str()));
+  }
+  const double d = (c.commanded_point - Q).norm();
+  ++sum.points;
+  sum.sum_sq += d * d;
+  sum.max_iterations = std::max(sum.max_iterations, c.iterations);
+  if (d > sum.largest) sum.largest = d, sum.largest_line = ln;
+  // What the compensated machine still misses there: the calibration's U_y at the target.
+  const InverseResult<double> ik = inverse_kinematics(cal.model.geometry, Q);
+  const Eigen::Matrix3d U = model_sensitivity(cal, ik.trig, ik.pose.z, ik.rods, format("compensate: line %ld", ln)).U_y;
+  const double u = std::sqrt(std::max(largest_eigenvalue_symmetric3(U), 0.0));
+  if (u > sum.worst_u) sum.worst_u = u, sum.worst_u_line = ln, sum.worst_u_at = Q - frame;
+  return c.commanded_point;
+}
+
 }  // namespace
+
 
 Result compensate(const CompensateOptions& o) {
   Result out;
@@ -381,24 +334,15 @@ Result compensate(const CompensateOptions& o) {
   const std::string cal_sha = sha256_hex(whole_file(o.calibration, "the calibration"));
   AtomicFile file(o.out);
   std::string text;
-  const auto flush = [&] {
-    file.write(text);
-    text.clear();
-  };
   CompensationSummary sum;
-  int csv_columns[3] = {-1, -1, -1};
-  bool csv_header = false, header_written = false;
-  std::vector<std::string_view> fields;
-  const auto header = [&]() {
-    if (header_written || !gcode) return;
-    text += format("(tricept-unc compensate: for the calibrated machine %s, sha256 %s)\n", o.calibration.c_str(), cal_sha.c_str());
-    text += format("(controller kinematics: %s; arcs as chords within %g mm%s)\n", ctl.source.c_str(), o.chord,
-                   o.densify > 0.0 ? format(", moves split every %g mm", o.densify).c_str() : "");
-    text += "G21 G90 (the compensated coordinates: absolute, mm)\n";
-    header_written = true;
-  };
+  ProgramRewriter rewriter(
+      gcode, format("(tricept-unc compensate: for the calibrated machine %s, sha256 %s)\n", o.calibration.c_str(), cal_sha.c_str()) +
+                 format("(controller kinematics: %s; arcs as chords within %g mm%s)\n", ctl.source.c_str(), o.chord,
+                        o.densify > 0.0 ? format(", moves split every %g mm", o.densify).c_str() : "") +
+                 "G21 G90 (the compensated coordinates: absolute, mm)\n");
   double unit_mm = 1.0;  // the program's length unit (G20, G21), for its kept words
   std::string_view raw;
+  std::vector<RewrittenPoint> compensated;  // the line's Q_c in its frame
   while (lines.next(raw)) {
     throw_if_interrupted();
     const long ln = lines.line();
@@ -406,105 +350,19 @@ Result compensate(const CompensateOptions& o) {
     for (const auto& ch = reader.offset_changes(); offset_change < ch.size() && ch[offset_change].line <= ln; ++offset_change)
       offset = Eigen::Vector3d(ch[offset_change].offset[0], ch[offset_change].offset[1], ch[offset_change].offset[2]);
     // The line taken apart once: its words for the output, G53 for its points' frame.
-    const CompensatedLine g = gcode ? split_gcode(raw, unit_mm) : CompensatedLine{};
+    const GcodeLineWords g = gcode ? split_gcode(raw, unit_mm) : GcodeLineWords{};
     const Eigen::Vector3d frame = g.g53 ? Eigen::Vector3d::Zero() : offset;  // machine -> the line's frame
-    // This line's points.
-    std::vector<std::pair<Eigen::Vector3d, bool>> compensated;  // Q_c in the program's frame, rapid
-    for (const PathPoint* p = pull(); p != nullptr && p->line == ln; p = (++next, pull())) {
-      const Eigen::Vector3d Q(p->x, p->y, p->z);  // machine frame (the offset added)
-      const CompensationResult c = compensate_point(ctl.model.geometry, cal.model.geometry, Q);
-      if (c.status != Status::ok) {
-        // Why, in the machine's terms: the calibrated machine's own inverse kinematics of the target.
-        const InverseResult<double> reach = inverse_kinematics(cal.model.geometry, Q);
-        std::string why = reach.status == Status::out_of_stroke
-                              ? "out of stroke: " + out_of_stroke_rods(reach.rods, reach.in_stroke) +
-                                    format(" (stroke [%g, %g] mm)", cal.model.geometry.stroke_min, cal.model.geometry.stroke_max)
-                          : reach.status == Status::ok
-                              ? (c.status == Status::out_of_stroke ? "the calibrated machine reaches it only outside its stroke"
-                                                                   : "the correction did not converge (" + std::string(to_string(c.status)) + ")")
-                              : "unreachable (" + std::string(to_string(reach.status)) + ")";
-        // A program written in work coordinates read as machine coordinates: its points near the origin.
-        if (o.work_offset.empty() && Q.norm() <= 0.5 * cal.model.geometry.stroke_min)
-          why += "; the program's points lie near the origin: in work coordinates? (G54 with --work-offset X,Y,Z, the origin in the machine frame)";
-        throw KinematicsError(format("compensate: %s:%ld: the target (%.4f, %.4f, %.4f) mm cannot be compensated: %s", o.program.c_str(),
-                                     ln, Q[0] - frame[0], Q[1] - frame[1], Q[2] - frame[2], why.c_str()));
-      }
-      const double d = (c.commanded_point - Q).norm();
-      ++sum.points;
-      sum.sum_sq += d * d;
-      sum.max_iterations = std::max(sum.max_iterations, c.iterations);
-      if (d > sum.largest) sum.largest = d, sum.largest_line = ln;
-      // What the compensated machine still misses there: the calibration's U_y at the target.
-      const InverseResult<double> ik = inverse_kinematics(cal.model.geometry, Q);
-      const Eigen::Matrix3d U = model_sensitivity(cal, ik.trig, ik.pose.z, ik.rods, format("compensate: line %ld", ln)).U_y;
-      const double u = std::sqrt(std::max(largest_eigenvalue_symmetric3(U), 0.0));
-      if (u > sum.worst_u) sum.worst_u = u, sum.worst_u_line = ln, sum.worst_u_at = Q - frame;
-      compensated.emplace_back(c.commanded_point - frame, p->rapid);
+    compensated.clear();
+    for (const PathPoint* p = pull(); p != nullptr && p->line == ln; p = (++next, pull()))
+      compensated.push_back({compensate_target(o, cal, ctl, Eigen::Vector3d(p->x, p->y, p->z), frame, ln, sum) - frame, p->rapid});
+    if (rewriter.append(raw, g, offset, compensated, text)) ++sum.lines;
+    if (text.size() > (1 << 20)) {
+      file.write(text);
+      text.clear();
     }
-    if (gcode) {
-      if (!raw.empty() && raw.front() == '%') {
-        text += std::string(raw) + "\n";
-        continue;
-      }
-      header();
-      if (g.g10) {
-        // G54's origin as the program set it, in mm and machine coordinates (an L20's, which
-        // depends on where the machine stands, made explicit: the compensated machine stands elsewhere).
-        std::string l = g.n_word;
-        l += (l.empty() ? "" : " ") + std::string("G10 L2 P1 X") + coordinate(offset[0]) + " Y" + coordinate(offset[1]) + " Z" + coordinate(offset[2]);
-        if (!g.kept.empty()) l += " " + g.kept;
-        if (!g.comment.empty()) l += " " + g.comment;
-        text += l + "\n";
-        continue;
-      }
-      if (compensated.empty()) {
-        std::string l = g.n_word;
-        if (!g.kept.empty()) l += (l.empty() ? "" : " ") + g.kept;
-        if (!g.comment.empty()) l += (l.empty() ? "" : " ") + g.comment;
-        if (!l.empty() || raw.empty()) text += l + "\n";
-      } else {
-        ++sum.lines;
-        for (std::size_t k = 0; k < compensated.size(); ++k) {
-          const auto& [q, rapid] = compensated[k];
-          std::string l = k == 0 ? g.n_word : "";
-          l += (l.empty() ? "" : " ") + std::string(rapid ? "G0" : "G1") + " X" + coordinate(q[0]) + " Y" + coordinate(q[1]) + " Z" +
-               coordinate(q[2]);
-          if (k == 0 && !g.kept.empty()) l += " " + g.kept;
-          if (k == 0 && !g.comment.empty()) l += " " + g.comment;
-          text += l + "\n";
-        }
-      }
-    } else {
-      // CSV: the same rows, x, y, z replaced.
-      split_csv(raw, fields);
-      if (!csv_header && !trim_field(raw).empty()) {
-        for (std::size_t k = 0; k < fields.size(); ++k) {
-          const std::string name = lower_case(std::string(trim_field(fields[k])));
-          if (name == "x" || name == "y" || name == "z") csv_columns[name[0] - 'x'] = static_cast<int>(k);
-        }
-        csv_header = true;
-        text += std::string(raw) + "\n";
-        continue;
-      }
-      if (compensated.empty()) {
-        text += std::string(raw) + "\n";
-        continue;
-      }
-      ++sum.lines;
-      std::string row;
-      for (std::size_t k = 0; k < fields.size(); ++k) {
-        if (k) row += ',';
-        int axis = -1;
-        for (int a = 0; a < 3; ++a)
-          if (csv_columns[a] == static_cast<int>(k)) axis = a;
-        row += axis >= 0 ? coordinate(compensated.front().first[axis]) : std::string(fields[k]);
-      }
-      text += row + "\n";
-    }
-    if (text.size() > (1 << 20)) flush();
   }
   if (sum.points == 0) throw UsageError("compensate: " + o.program + ": no points to compensate");
-  flush();
+  file.write(text);
   file.commit();
 
   const double k = o.coverage_factor, rms = std::sqrt(sum.sum_sq / static_cast<double>(sum.points));
