@@ -139,6 +139,9 @@ endif()
 if(TRICEPT_SCRIPT_PYTHON)
   add_test(NAME architecture_layers COMMAND ${TRICEPT_SCRIPT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.py
            ${PROJECT_SOURCE_DIR})
+  # No function over 120 lines but those still listed to split, none of which may grow (issue 52).
+  add_test(NAME architecture_function_length COMMAND ${TRICEPT_SCRIPT_PYTHON}
+           ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_function_length.py ${PROJECT_SOURCE_DIR})
   # The double IK and FK compiled once (extern template in compiled mode): one object of the
   # library defines each, none above it.
   if(TARGET tricept_app AND TARGET tricept_cli)
