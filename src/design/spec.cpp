@@ -140,38 +140,8 @@ std::vector<double> input_u(const Config& c) {
   return u;
 }
 
-}  // namespace
-
-const char* objective_name(Objective o) {
-  switch (o) {
-    case Objective::side: return "side";
-    case Objective::sqrt_lambda_max: return "sqrt_lambda_max";
-    case Objective::u_z: return "u_z";
-    case Objective::stroke: return "stroke";
-    case Objective::tolerance_cost: return "tolerance_cost";
-    case Objective::cost: return "cost";
-  }
-  return "?";
-}
-bool objective_maximised(Objective o) { return o == Objective::side; }
-const char* objective_unit(Objective o) { return o == Objective::tolerance_cost || o == Objective::cost ? "1" : "mm"; }
-
-DesignSpec parse_design_spec(std::string_view text, const std::string& source, const std::string& folder) {
-  if (text.size() > kMaxSpecBytes) throw ConfigError(source + ": the spec is larger than 1 MiB");
-  const Reader in(source);
-  YAML::Node root;
-  try {
-    root = load_yaml(std::string(text), source);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(yaml_error_message(e.msg, e.mark.line + 1, std::string(text), source));
-  }
-  if (!root.IsMap()) in.fail(root, "(top level)", "a design spec is a map of keys (docs/design.md)");
-  in.only_keys(root, "", {"base", "parameters", "costs", "constraints", "objectives", "search", "evaluation"});
-  DesignSpec spec;
-  spec.source = source;
-  spec.text = std::string(text);
-
-  // The base config.
+/// `base`: the config the designs vary (a file relative to the spec, or `paper`), read and parsed.
+void read_base(const Reader& in, const YAML::Node& root, const std::string& folder, DesignSpec& spec) {
   const YAML::Node base = root["base"];
   if (!base.IsDefined() || !base.IsScalar()) in.fail(root, "base", "missing: a config file (relative to the spec) or 'paper'");
   if (base.Scalar() == "paper") {
@@ -194,9 +164,12 @@ DesignSpec parse_design_spec(std::string_view text, const std::string& source, c
   }
   spec.base = parse_config(spec.base_text, spec.base_source);
   spec.base_u = input_u(spec.base);
-  const YAML::Node base_root = YAML::Load(spec.base_text);
+}
 
-  // Parameters.
+/// `parameters`: each varied path of the base config and its range; the base design's point when
+/// it lies within every range.
+void read_parameters(const Reader& in, const YAML::Node& root, DesignSpec& spec) {
+  const YAML::Node base_root = YAML::Load(spec.base_text);
   const YAML::Node params = root["parameters"];
   if (!params.IsDefined() || !params.IsMap() || params.size() == 0)
     in.fail(params.IsDefined() ? params : root, "parameters", "missing or empty: a map of 'path: [lower, upper]'");
@@ -224,44 +197,50 @@ DesignSpec parse_design_spec(std::string_view text, const std::string& source, c
     spec.parameters.push_back(p);
   }
   if (in_range) spec.base_point = base_point;
+}
 
-  // Constraints. Lengths with a unit ("100 mm", "5 um") or bare in mm; an uncertainty limit bare
-  // only below 0.1 (mm: 100 um and more is no plausible limit, and "5" meant 5 mm for a user
-  // who thought in um).
-  const auto with_unit = [&](const YAML::Node& node, const std::string& key, bool uncertainty, bool may_be_zero) {
-    double v = 0.0;
-    const std::string text = node.IsScalar() ? node.Scalar() : std::string();
-    const std::size_t space = text.find_last_of(" \t");
-    const std::string unit = space == std::string::npos ? std::string() : text.substr(space + 1);
-    if (!unit.empty() && (unit == "um" || unit == "mm" || unit == "µm")) {
-      const std::string number = text.substr(0, text.find_first_of(" \t"));
-      if (read_number(number, v) != NumberStatus::ok || !std::isfinite(v))
-        in.fail(node, key, "expected a number and a unit (e.g. 5 um), got " + text);
-      v *= unit == "mm" ? 1.0 : 1e-3;
-    } else if (!unit.empty()) {
-      in.fail(node, key, "unknown unit '" + unit + "' (um or mm)");
-    } else {
-      v = in.number(node, key);
-      if (uncertainty && !(v < 0.1))
-        in.fail(node, key, format("%g without a unit is ambiguous: write it with one (%g um, or %g mm)", v, v, v));
-    }
-    if (may_be_zero ? v < 0.0 : !(v > 0.0)) in.fail(node, key, may_be_zero ? "must not be negative, got " + text : "must be positive, got " + text);
-    return v;
-  };
+/// A constraint's length [mm]: Lengths with a unit ("100 mm", "5 um") or bare in mm; an uncertainty limit bare
+/// only below 0.1 (mm: 100 um and more is no plausible limit, and "5" meant 5 mm for a user
+/// who thought in um).
+double spec_length(const Reader& in, const YAML::Node& node, const std::string& key, bool uncertainty, bool may_be_zero) {
+  double v = 0.0;
+  const std::string text = node.IsScalar() ? node.Scalar() : std::string();
+  const std::size_t space = text.find_last_of(" \t");
+  const std::string unit = space == std::string::npos ? std::string() : text.substr(space + 1);
+  if (!unit.empty() && (unit == "um" || unit == "mm" || unit == "µm")) {
+    const std::string number = text.substr(0, text.find_first_of(" \t"));
+    if (read_number(number, v) != NumberStatus::ok || !std::isfinite(v))
+      in.fail(node, key, "expected a number and a unit (e.g. 5 um), got " + text);
+    v *= unit == "mm" ? 1.0 : 1e-3;
+  } else if (!unit.empty()) {
+    in.fail(node, key, "unknown unit '" + unit + "' (um or mm)");
+  } else {
+    v = in.number(node, key);
+    if (uncertainty && !(v < 0.1))
+      in.fail(node, key, format("%g without a unit is ambiguous: write it with one (%g um, or %g mm)", v, v, v));
+  }
+  if (may_be_zero ? v < 0.0 : !(v > 0.0)) in.fail(node, key, may_be_zero ? "must not be negative, got " + text : "must be positive, got " + text);
+  return v;
+}
+
+/// `constraints`: the cube a design must hold, and its limits.
+void read_constraints(const Reader& in, const YAML::Node& root, DesignSpec& spec) {
   const YAML::Node cons = root["constraints"];
   if (cons.IsDefined() && !cons.IsNull()) {
     in.only_keys(cons, "constraints.", {"cube", "min_side", "max_sqrt_lambda_max", "max_u_z", "min_stroke_margin"});
     if (const YAML::Node c = cons["cube"]; c.IsDefined()) spec.required_cube = read_cube(in, c, "constraints.cube");
-    if (cons["min_side"].IsDefined()) spec.min_side = with_unit(cons["min_side"], "constraints.min_side", false, false);
+    if (cons["min_side"].IsDefined()) spec.min_side = spec_length(in, cons["min_side"], "constraints.min_side", false, false);
     if (cons["max_sqrt_lambda_max"].IsDefined())
-      spec.max_sqrt_lambda_max = with_unit(cons["max_sqrt_lambda_max"], "constraints.max_sqrt_lambda_max", true, false);
-    if (cons["max_u_z"].IsDefined()) spec.max_u_z = with_unit(cons["max_u_z"], "constraints.max_u_z", true, false);
+      spec.max_sqrt_lambda_max = spec_length(in, cons["max_sqrt_lambda_max"], "constraints.max_sqrt_lambda_max", true, false);
+    if (cons["max_u_z"].IsDefined()) spec.max_u_z = spec_length(in, cons["max_u_z"], "constraints.max_u_z", true, false);
     if (cons["min_stroke_margin"].IsDefined()) {
-      spec.min_stroke_margin = with_unit(cons["min_stroke_margin"], "constraints.min_stroke_margin", false, true);
+      spec.min_stroke_margin = spec_length(in, cons["min_stroke_margin"], "constraints.min_stroke_margin", false, true);
     }
   }
+}
 
-  // Objectives.
+/// `objectives`: 2 or 3 of the objectives, each once.
+void read_objectives(const Reader& in, const YAML::Node& root, DesignSpec& spec) {
   const YAML::Node objs = root["objectives"];
   if (!objs.IsDefined() || !objs.IsSequence() || objs.size() < 2 || objs.size() > 3)
     in.fail(objs.IsDefined() ? objs : root, "objectives",
@@ -278,8 +257,10 @@ DesignSpec parse_design_spec(std::string_view text, const std::string& source, c
       if (e == *ob) in.fail(o, "objectives", "'" + name + "' given twice");
     spec.objectives.push_back(*ob);
   }
+}
 
-  // Geometry costs: per unit of a parameter, for the objective `cost`.
+/// `costs`: per unit of a parameter (the objective `cost`), or a price by grade (a tolerance's).
+void read_costs(const Reader& in, const YAML::Node& root, DesignSpec& spec) {
   if (const YAML::Node costs = root["costs"]; costs.IsDefined() && !costs.IsNull()) {
     if (!costs.IsMap()) in.fail(costs, "costs", "wrong type: expected a map of 'parameter: cost per unit'");
     bool per_unit = false, graded = false;
@@ -319,8 +300,10 @@ DesignSpec parse_design_spec(std::string_view text, const std::string& source, c
     if (graded && !per_unit && !uses_cost && !uses_tolerance)
       in.fail(costs, "costs", "prices by grade given, but no objective uses them: list 'tolerance_cost' or 'cost' in objectives");
   }
+}
 
-  // Search and evaluation settings.
+/// `search` and `evaluation`: the screening, NSGA-II's settings and the grid.
+void read_search(const Reader& in, const YAML::Node& root, DesignSpec& spec) {
   if (const YAML::Node s = root["search"]; s.IsDefined() && !s.IsNull()) {
     in.only_keys(s, "search.", {"screening", "sampling", "population", "generations", "seed"});
     if (s["screening"].IsDefined()) spec.screening = in.integer(s["screening"], "search.screening", 1, 1000000);
@@ -342,10 +325,13 @@ DesignSpec parse_design_spec(std::string_view text, const std::string& source, c
     in.only_keys(e, "evaluation.", {"grid"});
     if (e["grid"].IsDefined()) spec.grid = static_cast<int>(in.integer(e["grid"], "evaluation.grid", 2, 65));
   }
+}
+
+/// The base design checked at its own values, and the inputs a graded parameter sets: those whose
+/// u moves when it goes from its lower to its upper value (the others at their range's middle).
+void find_priced_inputs(DesignSpec& spec) {
   // The base design must itself make a valid config at its own values.
   if (spec.base_point) (void)design_config(spec, *spec.base_point, spec.base_source);
-  // The inputs a graded parameter sets: those whose u moves when it goes from its lower to its
-  // upper value (the others at their range's middle).
   spec.priced_inputs.assign(spec.base_u.size(), false);
   for (std::size_t p = 0; p < spec.parameters.size(); ++p) {
     if (spec.parameters[p].grades.empty()) continue;
@@ -358,6 +344,46 @@ DesignSpec parse_design_spec(std::string_view text, const std::string& source, c
     for (std::size_t i = 0; i < a.size() && i < b.size() && i < spec.priced_inputs.size(); ++i)
       if (a[i] != b[i]) spec.priced_inputs[i] = true;
   }
+}
+
+}  // namespace
+
+const char* objective_name(Objective o) {
+  switch (o) {
+    case Objective::side: return "side";
+    case Objective::sqrt_lambda_max: return "sqrt_lambda_max";
+    case Objective::u_z: return "u_z";
+    case Objective::stroke: return "stroke";
+    case Objective::tolerance_cost: return "tolerance_cost";
+    case Objective::cost: return "cost";
+  }
+  return "?";
+}
+bool objective_maximised(Objective o) { return o == Objective::side; }
+const char* objective_unit(Objective o) { return o == Objective::tolerance_cost || o == Objective::cost ? "1" : "mm"; }
+
+DesignSpec parse_design_spec(std::string_view text, const std::string& source, const std::string& folder) {
+  if (text.size() > kMaxSpecBytes) throw ConfigError(source + ": the spec is larger than 1 MiB");
+  const Reader in(source);
+  YAML::Node root;
+  try {
+    root = load_yaml(std::string(text), source);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(yaml_error_message(e.msg, e.mark.line + 1, std::string(text), source));
+  }
+  if (!root.IsMap()) in.fail(root, "(top level)", "a design spec is a map of keys (docs/design.md)");
+  in.only_keys(root, "", {"base", "parameters", "costs", "constraints", "objectives", "search", "evaluation"});
+  DesignSpec spec;
+  spec.source = source;
+  spec.text = std::string(text);
+
+  read_base(in, root, folder, spec);
+  read_parameters(in, root, spec);
+  read_constraints(in, root, spec);
+  read_objectives(in, root, spec);
+  read_costs(in, root, spec);
+  read_search(in, root, spec);
+  find_priced_inputs(spec);
   return spec;
 }
 
