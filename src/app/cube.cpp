@@ -61,36 +61,41 @@ std::string joints_table(const Geometry<double>& g, const RodRanges& r) {
   return s;
 }
 
-}  // namespace
-
-Result cube(const Config& config, const CubeOptions& o) {
-  Result result;
-  if (o.check && o.certify) throw UsageError("--check excludes --certify");
-  check_bounds("--certify-tol", o.certify_tolerance, bounds::cube_certify_tolerance);
-  check_bounds("--threads", o.threads, bounds::threads);
-  const Geometry<double> g = config.model.geometry;
+/// What `cube` found: the cube (the largest, or the config's with --check), the rods' ranges and
+/// the joints' tilts over it, its margins, and the certified bound with --certify.
+struct CubeSummary {
   Cube cube;
   RodRanges rods;
-  double margin = 0.0;
+  double margin = 0.0;  ///< the worst rod's stroke margin [mm] (negative: outside)
+  std::optional<CubeBound> bound;
+  bool limited = false;  ///< the machine has joint limits
+  int joint_kind = 0;    ///< the joint kind of the worst tilt margin
+  double joint_margin = 0.0;  ///< [rad]
+  bool within_joints = true;
+  bool inside() const { return margin >= 0.0 && within_joints; }
+};
+
+CubeSummary compute_cube(const Config& config, const CubeOptions& o) {
+  const Geometry<double>& g = config.model.geometry;
+  CubeSummary s;
   if (o.check) {
     require_cube(config, "cube --check");
-    cube = *config.cube;
-    rods = rod_ranges_over_cube(g, cube);
-    require_status(rods.status, format("cube --check: a point of the cube centre (%g, %g, %g) mm, side %g mm",
-                                       cube.center[0], cube.center[1], cube.center[2], cube.side));
-    margin = stroke_margin(g, rods);
+    s.cube = *config.cube;
+    s.rods = rod_ranges_over_cube(g, s.cube);
+    require_status(s.rods.status, format("cube --check: a point of the cube centre (%g, %g, %g) mm, side %g mm", s.cube.center[0],
+                                         s.cube.center[1], s.cube.center[2], s.cube.side));
+    s.margin = stroke_margin(g, s.rods);
   } else {
     InscribedCubeOptions io;
     io.cancel = interrupt_flag();
     const InscribedCube r = largest_inscribed_cube(g, io);
     throw_if_interrupted();
     require_status(r.status, "cube: the rods at mid-stroke");
-    cube = r.cube;
-    rods = r.rods;
-    margin = r.margin;
+    s.cube = r.cube;
+    s.rods = r.rods;
+    s.margin = r.margin;
   }
   // --certify: the proof may meet a larger cube than the search's; it is then the one reported.
-  std::optional<CubeBound> bound;
   if (o.certify) {
     CubeBoundOptions bo;
     bo.tolerance_mm = o.certify_tolerance;
@@ -101,96 +106,111 @@ Result cube(const Config& config, const CubeOptions& o) {
       bo.progress = [&bar](long boxes, double lo, double hi) {
         bar.show(format("%ld centre boxes, side in [%.6f, %.6f] mm", boxes, lo, hi));
       };
-    bound = bound_largest_cube(g, cube, bo);
+    s.bound = bound_largest_cube(g, s.cube, bo);
     bar.finish();
     throw_if_interrupted();
     // The proof knows the strokes alone: its bound holds under joint limits too (they only
     // shrink the workspace), a larger cube it met only where that cube keeps the limits.
-    if (bound->side_attained > cube.side) {
-      const RodRanges r = rod_ranges_over_cube(g, bound->attained);
+    if (s.bound->side_attained > s.cube.side) {
+      const RodRanges r = rod_ranges_over_cube(g, s.bound->attained);
       if (r.status == Status::ok && joint_margin(g, r) >= 0.0) {
-        cube = bound->attained;
-        rods = r;
-        margin = stroke_margin(g, rods);
+        s.cube = s.bound->attained;
+        s.rods = r;
+        s.margin = stroke_margin(g, s.rods);
       }
     }
   }
-  const bool limited = g.joint_limits.any();
-  int joint_kind = 0;
-  const double jmargin = joint_margin(g, rods, &joint_kind);
-  const bool within_joints = !limited || jmargin >= 0.0;
-  const bool inside = margin >= 0.0 && within_joints;
-  if (o.json) {
-    nlohmann::ordered_json j;
-    j["command"] = "cube";
-    j["config"] = config.source;
-    j["status"] = margin < 0.0 ? "out_of_stroke" : within_joints ? "ok" : "joint_limit";
-    j["mode"] = o.check ? "check" : "largest";
-    j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}};
-    j["inside_workspace"] = inside;
-    j["margin"] = margin;
-    j["stroke"] = {config.model.geometry.stroke_min, config.model.geometry.stroke_max};
-    // A calibrated machine's controller commands other lengths than the joint-to-joint ones: its
-    // joint limits are the commanded lengths at the stroke's ends, per rod.
-    if (has_rod_calibration(g)) {
-      const Eigen::Vector3d lo = commanded_of_joint_lengths(g, Eigen::Vector3d(Eigen::Vector3d::Constant(g.stroke_min)));
-      const Eigen::Vector3d hi = commanded_of_joint_lengths(g, Eigen::Vector3d(Eigen::Vector3d::Constant(g.stroke_max)));
-      j["commanded_stroke"] = {{lo[0], hi[0]}, {lo[1], hi[1]}, {lo[2], hi[2]}};
-    }
-    j["rods"] = rods_json(g, rods);
-    if (limited) {
-      j["joints"] = joints_json(g, rods);
-      j["joint_margin_deg"] = jmargin * kDegPerRad;
-    }
-    if (bound)
-      j["certified"] = {{"side_upper_bound", bound->side_upper}, {"side_attained", bound->side_attained},
-                        {"gap", bound->side_upper - bound->side_attained}, {"tolerance", o.certify_tolerance},
-                        {"converged", bound->converged}, {"boxes", bound->boxes}, {"sides_tried", bound->attempts},
-                        {"seconds", bound->seconds}};
-    result.document = j;
-  } else {
-    std::string s = o.check ? format("The config's cube, centre (%g, %g, %g) mm, side %g mm, config %s\n", cube.center[0],
-                                     cube.center[1], cube.center[2], cube.side, config.source.c_str())
-                            : format("The largest axis-aligned cube found inside the %s workspace "
-                                     "(stroke [%g, %g] mm), config %s\ncentre (%.6f, %.6f, %.6f) mm, side %.6f mm\n",
-                                     limited ? "stroke- and joint-limited" : "stroke-limited",
-                                     config.model.geometry.stroke_min, config.model.geometry.stroke_max, config.source.c_str(),
-                                     cube.center[0], cube.center[1], cube.center[2], cube.side);
-    s += "rod lengths over the cube:\n" + rods_table(g, rods);
-    if (limited) s += "joint tilts over the cube (machine.joint_limits):\n" + joints_table(g, rods);
-    if (margin < 0.0) s += format("OUTSIDE the workspace: a rod leaves its stroke by %.6f mm\n", -margin);
-    else if (!within_joints)
-      s += format("OUTSIDE the workspace: %s %.6f deg beyond its limit\n", joint_tilts_phrase(kJointKinds[joint_kind]),
-                  -jmargin * kDegPerRad);
-    else if (limited)
-      s += format("inside the workspace: worst margin %.6f mm, joints %.6f deg\n", margin, jmargin * kDegPerRad);
-    else s += format("inside the workspace: worst margin %.6f mm\n", margin);
-    if (bound)
-      s += format("certified: no axis-aligned cube of a side above %.6f mm lies inside the workspace (side attained %.6f mm, "
-                  "gap %.6f mm; %ld centre boxes, %d sides tried, %.2f s)%s\n",
-                  bound->side_upper, bound->side_attained, bound->side_upper - bound->side_attained, bound->boxes, bound->attempts,
-                  bound->seconds, bound->converged ? "" : " NOT CONVERGED");
-    if (bound && limited)
-      s += "  (the proof bounds the stroke-limited workspace; the joint limits only shrink it, so the bound holds, "
-           "but the gap is to the cube found within the joint limits)\n";
-    result.text += (s);
+  s.limited = g.joint_limits.any();
+  s.joint_margin = joint_margin(g, s.rods, &s.joint_kind);
+  s.within_joints = !s.limited || s.joint_margin >= 0.0;
+  return s;
+}
+
+nlohmann::ordered_json cube_json(const Config& config, const CubeOptions& o, const CubeSummary& s) {
+  const Geometry<double>& g = config.model.geometry;
+  nlohmann::ordered_json j;
+  j["command"] = "cube";
+  j["config"] = config.source;
+  j["status"] = s.margin < 0.0 ? "out_of_stroke" : s.within_joints ? "ok" : "joint_limit";
+  j["mode"] = o.check ? "check" : "largest";
+  j["cube"] = {{"center", to_json_vector(s.cube.center)}, {"side", s.cube.side}};
+  j["inside_workspace"] = s.inside();
+  j["margin"] = s.margin;
+  j["stroke"] = {g.stroke_min, g.stroke_max};
+  // A calibrated machine's controller commands other lengths than the joint-to-joint ones: its
+  // joint limits are the commanded lengths at the stroke's ends, per rod.
+  if (has_rod_calibration(g)) {
+    const Eigen::Vector3d lo = commanded_of_joint_lengths(g, Eigen::Vector3d(Eigen::Vector3d::Constant(g.stroke_min)));
+    const Eigen::Vector3d hi = commanded_of_joint_lengths(g, Eigen::Vector3d(Eigen::Vector3d::Constant(g.stroke_max)));
+    j["commanded_stroke"] = {{lo[0], hi[0]}, {lo[1], hi[1]}, {lo[2], hi[2]}};
   }
-  if (bound && !bound->converged) {
+  j["rods"] = rods_json(g, s.rods);
+  if (s.limited) {
+    j["joints"] = joints_json(g, s.rods);
+    j["joint_margin_deg"] = s.joint_margin * kDegPerRad;
+  }
+  if (s.bound)
+    j["certified"] = {{"side_upper_bound", s.bound->side_upper}, {"side_attained", s.bound->side_attained},
+                      {"gap", s.bound->side_upper - s.bound->side_attained}, {"tolerance", o.certify_tolerance},
+                      {"converged", s.bound->converged}, {"boxes", s.bound->boxes}, {"sides_tried", s.bound->attempts},
+                      {"seconds", s.bound->seconds}};
+  return j;
+}
+
+std::string cube_text(const Config& config, const CubeOptions& o, const CubeSummary& s) {
+  const Geometry<double>& g = config.model.geometry;
+  const Cube& cube = s.cube;
+  std::string t = o.check ? format("The config's cube, centre (%g, %g, %g) mm, side %g mm, config %s\n", cube.center[0],
+                                   cube.center[1], cube.center[2], cube.side, config.source.c_str())
+                          : format("The largest axis-aligned cube found inside the %s workspace "
+                                   "(stroke [%g, %g] mm), config %s\ncentre (%.6f, %.6f, %.6f) mm, side %.6f mm\n",
+                                   s.limited ? "stroke- and joint-limited" : "stroke-limited", g.stroke_min, g.stroke_max,
+                                   config.source.c_str(), cube.center[0], cube.center[1], cube.center[2], cube.side);
+  t += "rod lengths over the cube:\n" + rods_table(g, s.rods);
+  if (s.limited) t += "joint tilts over the cube (machine.joint_limits):\n" + joints_table(g, s.rods);
+  if (s.margin < 0.0) t += format("OUTSIDE the workspace: a rod leaves its stroke by %.6f mm\n", -s.margin);
+  else if (!s.within_joints)
+    t += format("OUTSIDE the workspace: %s %.6f deg beyond its limit\n", joint_tilts_phrase(kJointKinds[s.joint_kind]),
+                -s.joint_margin * kDegPerRad);
+  else if (s.limited)
+    t += format("inside the workspace: worst margin %.6f mm, joints %.6f deg\n", s.margin, s.joint_margin * kDegPerRad);
+  else t += format("inside the workspace: worst margin %.6f mm\n", s.margin);
+  if (s.bound)
+    t += format("certified: no axis-aligned cube of a side above %.6f mm lies inside the workspace (side attained %.6f mm, "
+                "gap %.6f mm; %ld centre boxes, %d sides tried, %.2f s)%s\n",
+                s.bound->side_upper, s.bound->side_attained, s.bound->side_upper - s.bound->side_attained, s.bound->boxes,
+                s.bound->attempts, s.bound->seconds, s.bound->converged ? "" : " NOT CONVERGED");
+  if (s.bound && s.limited)
+    t += "  (the proof bounds the stroke-limited workspace; the joint limits only shrink it, so the bound holds, "
+         "but the gap is to the cube found within the joint limits)\n";
+  return t;
+}
+
+}  // namespace
+
+Result cube(const Config& config, const CubeOptions& o) {
+  Result result;
+  if (o.check && o.certify) throw UsageError("--check excludes --certify");
+  check_bounds("--certify-tol", o.certify_tolerance, bounds::cube_certify_tolerance);
+  check_bounds("--threads", o.threads, bounds::threads);
+  const CubeSummary s = compute_cube(config, o);
+  if (o.json) result.document = cube_json(config, o, s);
+  else result.text += cube_text(config, o, s);
+  if (s.bound && !s.bound->converged) {
     result.warnings.push_back(format("cube --certify: the box limit was reached before the gap met --certify-tol"));
     return finish(result, kExitKinematics);
   }
-  if (margin < 0.0) {
-    result.warnings.push_back(format("cube --check: the cube leaves the workspace by %.6f mm", -margin));
+  if (s.margin < 0.0) {
+    result.warnings.push_back(format("cube --check: the cube leaves the workspace by %.6f mm", -s.margin));
     return finish(result, kExitKinematics);
   }
-  if (!within_joints) {
+  if (!s.within_joints) {
+    const std::size_t k = static_cast<std::size_t>(s.joint_kind);
     result.warnings.push_back(format("cube --check: the cube leaves the joint limits: %s up to %.6f deg, "
                                      "%.6f deg beyond machine.joint_limits.%s, at (%.3f, %.3f, %.3f) mm",
-                                     joint_tilts_phrase(kJointKinds[joint_kind]), rods.max_tilt[static_cast<std::size_t>(joint_kind)] * kDegPerRad,
-                                     -jmargin * kDegPerRad, to_string(kJointKinds[joint_kind]),
-                                     rods.argmax_tilt[static_cast<std::size_t>(joint_kind)][0],
-                                     rods.argmax_tilt[static_cast<std::size_t>(joint_kind)][1],
-                                     rods.argmax_tilt[static_cast<std::size_t>(joint_kind)][2]));
+                                     joint_tilts_phrase(kJointKinds[s.joint_kind]), s.rods.max_tilt[k] * kDegPerRad,
+                                     -s.joint_margin * kDegPerRad, to_string(kJointKinds[s.joint_kind]), s.rods.argmax_tilt[k][0],
+                                     s.rods.argmax_tilt[k][1], s.rods.argmax_tilt[k][2]));
     return finish(result, kExitKinematics);
   }
   return finish(result, kExitOk);

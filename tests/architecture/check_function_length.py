@@ -26,7 +26,6 @@ PENDING = {
     ("src/app/plan.cpp", "plan"): 136,
     ("src/app/path.cpp", "path"): 136,
     ("src/python/module.cpp", "PYBIND11_MODULE"): 135,
-    ("src/app/cube.cpp", "cube"): 132,
     ("include/tricept/analysis/design_metrics.txx", "design_metrics"): 130,
     ("src/app/budget.cpp", "cube_budget"): 121,
     ("include/tricept/calibration/plan.txx", "plan_measurements"): 152,
