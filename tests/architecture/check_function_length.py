@@ -22,7 +22,6 @@ PENDING = {
     ("src/app/design.cpp", "design"): 197,
     ("src/app/iso9283.cpp", "iso9283"): 174,
     ("src/io/path_input.cpp", "PathReader::gcode_line"): 164,
-    ("src/app/plan.cpp", "plan"): 136,
     ("src/app/path.cpp", "path"): 136,
     ("src/python/module.cpp", "PYBIND11_MODULE"): 135,
     ("include/tricept/analysis/design_metrics.txx", "design_metrics"): 130,
