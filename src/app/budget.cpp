@@ -220,30 +220,35 @@ Result point_budget(const Config& config, const BudgetOptions& o) {
   return finish(result, kExitOk);
 }
 
-Result cube_budget(const Config& config, const BudgetOptions& o) {
-  Result result;
-  if (o.point) throw UsageError("budget: give either X Y Z or --cube, not both");
-  require_cube_in_workspace(config, "budget --cube");
-  const Cube& cube = *config.cube;
-  const int n = o.grid;
-  const int m = config.model.size();
-  const std::vector<std::string> names = input_names(config);
-  const std::vector<BudgetDirection> dirs = budget_directions(config.model.U_x);
-  const bool groups = has_groups(dirs);
-  const int T = static_cast<int>(dirs.size());
-  std::array<std::vector<double>, 3> tlo, thi;  // the terms' shares over the cube
+/// The budget over the cube's n^3 grid: per coordinate, each input's share of u^2 (lowest,
+/// highest, and at how many points it dominates), the same of the non-negative terms (the
+/// directions of budget_directions), the covariance terms' share, and the grid's worst point.
+struct CubeBalance {
+  std::array<std::vector<double>, 3> lo, hi;
+  std::array<std::vector<long>, 3> dominant;
+  std::array<std::vector<double>, 3> tlo, thi;  ///< the terms' shares
   std::array<std::vector<long>, 3> tdominant;
+  std::array<double, 3> cov_lo, cov_hi;
+  Eigen::Vector3d worst_at;
+  double worst_lambda = -1.0;  ///< lambda_max(U_y) there [mm^2]
+};
+
+CubeBalance cube_balance(const Config& config, int n, const std::vector<BudgetDirection>& dirs) {
+  const int T = static_cast<int>(dirs.size()), m = config.model.size();
+  const Cube& cube = *config.cube;
+  CubeBalance s;
+  auto &lo = s.lo, &hi = s.hi, &tlo = s.tlo, &thi = s.thi;
+  auto &dominant = s.dominant, &tdominant = s.tdominant;
+  auto &cov_lo = s.cov_lo, &cov_hi = s.cov_hi;
+  Eigen::Vector3d& worst_at = s.worst_at;
+  double& worst_lambda = s.worst_lambda;
   for (auto& r : tlo) r.assign(static_cast<std::size_t>(T), std::numeric_limits<double>::infinity());
   for (auto& r : thi) r.assign(static_cast<std::size_t>(T), -std::numeric_limits<double>::infinity());
   for (auto& r : tdominant) r.assign(static_cast<std::size_t>(T), 0);
-  std::array<std::vector<double>, 3> lo, hi;
-  std::array<std::vector<long>, 3> dominant;
   for (auto& r : lo) r.assign(static_cast<std::size_t>(m), std::numeric_limits<double>::infinity());
   for (auto& r : hi) r.assign(static_cast<std::size_t>(m), -std::numeric_limits<double>::infinity());
   for (auto& r : dominant) r.assign(static_cast<std::size_t>(m), 0);
-  Eigen::Vector3d worst_at = cube.center;
-  double worst_lambda = -1.0;
-  std::array<double, 3> cov_lo, cov_hi;
+  worst_at = cube.center;
   cov_lo.fill(std::numeric_limits<double>::infinity());
   cov_hi.fill(-std::numeric_limits<double>::infinity());
   for (int a = 0; a < n; ++a)
@@ -277,6 +282,25 @@ Result cube_budget(const Config& config, const BudgetOptions& o) {
           ++tdominant[k][static_cast<std::size_t>(best)];
         }
       }
+  return s;
+}
+
+Result cube_budget(const Config& config, const BudgetOptions& o) {
+  Result result;
+  if (o.point) throw UsageError("budget: give either X Y Z or --cube, not both");
+  require_cube_in_workspace(config, "budget --cube");
+  const Cube& cube = *config.cube;
+  const int n = o.grid;
+  const int m = config.model.size();
+  const std::vector<std::string> names = input_names(config);
+  const std::vector<BudgetDirection> dirs = budget_directions(config.model.U_x);
+  const bool groups = has_groups(dirs);
+  const CubeBalance balance = cube_balance(config, n, dirs);
+  const auto &lo = balance.lo, &hi = balance.hi, &tlo = balance.tlo, &thi = balance.thi;
+  const auto &dominant = balance.dominant, &tdominant = balance.tdominant;
+  const auto &cov_lo = balance.cov_lo, &cov_hi = balance.cov_hi;
+  const Eigen::Vector3d& worst_at = balance.worst_at;
+  const int T = static_cast<int>(dirs.size());
   const double points = static_cast<double>(n) * n * n;
   // The budget of sqrt(lambda_max) at the grid's worst point (where the headline is).
   const LambdaMaxBudget worst = lambda_max_budget(budget_at(config, worst_at, "budget --cube: the worst point"), config.model.U_x, dirs);

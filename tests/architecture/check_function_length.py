@@ -25,7 +25,6 @@ PENDING = {
     ("src/app/path.cpp", "path"): 136,
     ("src/python/module.cpp", "PYBIND11_MODULE"): 135,
     ("include/tricept/analysis/design_metrics.txx", "design_metrics"): 130,
-    ("src/app/budget.cpp", "cube_budget"): 121,
     ("include/tricept/calibration/plan.txx", "plan_measurements"): 152,
     ("src/app/report.cpp", "acceptance_section"): 153,
 }
