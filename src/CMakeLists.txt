@@ -43,9 +43,8 @@ target_link_libraries(tricept_app PUBLIC tricept_io)
 target_compile_options(tricept_app PRIVATE -Wall -Wextra -Werror=format ${TRICEPT_COVERAGE_FLAGS})
 
 # io/, app/ and cli/ at -O2 where a release build is at -O3: they build documents, text and
-# tables, and -O3's larger inlining and unrolling there cost compile time (app/'s largest unity
-# unit 46.5 -> 41.0 s, compiled one after the other) for no measurable run time (path over 10^6
-# points with a CSV out 0.41 vs 0.42 s: docs/benchmarks.md, "Build times"). In a Release build
+# tables, and -O3's larger inlining and unrolling there cost compile time for no measurable run
+# time (the measurements: docs/benchmarks.md, "Build times"). In a Release build
 # the flag comes after the release flags, so it wins whatever they are (the sanitizer stage of
 # .ci/run sets -O1; -O0 there compiled in half the time, but these files run Eigen code of their
 # own, and the suite under the sanitizers took 390 s instead of 75). "" leaves the release flags
@@ -92,14 +91,14 @@ else()
 endif()
 # The big headers that nearly every file of the CLI parses, precompiled once, by io/ (the
 # smaller target): REUSE_FROM makes the reusing target wait for the owner, and with app/ as the
-# owner io/ waited for all of app/ and compiled last, alone on one core (the first quick-start
-# build's last 21.6 s, 2026-12-18).
+# owner io/ waited for all of app/ and compiled last, alone on one core (docs/benchmarks.md,
+# "Build times").
 target_precompile_headers(tricept_io PRIVATE <nlohmann/json.hpp> <Eigen/Core> <string> <vector>)
 target_precompile_headers(tricept_app REUSE_FROM tricept_io)
 # One translation unit for every 8 files of the CLI core: fewer copies of the JSON, YAML and Eigen
-# templates to compile (a fresh build of the core, 2 cores: 157 s -> 89 s wall, 256 s -> 137 s of
-# compiler CPU). On by default; OFF recompiles only the file changed (about 10 s instead of a
-# group's 25-35 s) when working on one command.
+# templates to compile (docs/benchmarks.md, "Build times": about half the wall time and CPU of the
+# core). On by default; OFF recompiles only the file changed instead of its group of eight when
+# working on one command.
 option(TRICEPT_CLI_UNITY_BUILD "Compile the CLI core as a unity build" ON)
 if(TRICEPT_CLI_UNITY_BUILD)
   set_target_properties(tricept_app tricept_io PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)

@@ -74,8 +74,8 @@ void inverse_trig(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scal
 namespace detail {
 
 /// The inverse kinematics below; without `Angles`, pose.alpha and pose.beta stay 0 (their two
-/// atan2 calls were about 40 % of its time in `cube --certify`'s profile) and everything else
-/// is the same, to the bit.
+/// atan2 calls are much of its time where only the rods are wanted: docs/benchmarks.md) and
+/// everything else is the same, to the bit.
 template <bool Angles, class Scalar>
 InverseResult<Scalar> inverse_kinematics_impl(const Geometry<Scalar>& geometry,
                                               const Eigen::Matrix<Scalar, 3, 1>& Q_fixed) noexcept {
