@@ -1,9 +1,14 @@
 #pragma once
 /// \file
 /// The application layer: each analysis of tricept as a function from its typed options and a
-/// config to its result (one file each, src/app/NAME.cpp). No command-line types, no global or
-/// thread-local state: the command line (src/cli), the Python module (src/python) and the report
-/// (app/report.cpp) are three fronts that build these options and call these functions.
+/// config to its result (one file each, src/app/NAME.cpp). No command-line types, and one piece
+/// of global state only: the interrupt flag (io/interrupt.hpp) that the long analyses poll. A
+/// signal is delivered to the process, and its handler can do no more than set a static atomic,
+/// so SIGINT stops every analysis running in the process at once; an analysis that should stop
+/// alone (one Python thread of two: issue 58) needs a cancellation token of its own in its
+/// options, which the library's options (`cancel`) already take and these do not yet (issue 52).
+/// The command line (src/cli), the Python module (src/python) and the report (app/report.cpp)
+/// are three fronts that build these options and call these functions.
 ///
 /// Every analysis checks its own options (`check_bounds`, `check_member`: the words the command
 /// line's validators print too, from the same bounds), so a caller that skips the command line
