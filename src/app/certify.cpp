@@ -196,17 +196,14 @@ Result certify(const Config& config, const CertifyAnalysisOptions& o) {
   const CertifySummary s = compute_certify(config, o);
   if (o.json) result.document = certify_json(config, o, s);
   else result.text += certify_text(config, o, s);
-  const double U_bound = s.U_bound, U_attained = s.U_attained;
-  const char* verdict = s.verdict;
-  const bool converged = s.converged;
-  if (o.spec_um > 0.0 && std::string(verdict) != "pass") {
-    result.warnings.push_back(std::string(verdict) == "fail"
-                                  ? format("certify: U = %.6f um attained exceeds the specification %g um", U_attained, o.spec_um)
+  if (o.spec_um > 0.0 && std::string(s.verdict) != "pass") {
+    result.warnings.push_back(std::string(s.verdict) == "fail"
+                                  ? format("certify: U = %.6f um attained exceeds the specification %g um", s.U_attained, o.spec_um)
                                   : format("certify: the specification %g um lies between the attained %.6f um and the certified "
-                                           "bound %.6f um: not decided at --tol %g", o.spec_um, U_attained, U_bound, o.tolerance));
+                                           "bound %.6f um: not decided at --tol %g", o.spec_um, s.U_attained, s.U_bound, o.tolerance));
     return finish(result, kExitKinematics);
   }
-  if (!converged) {
+  if (!s.converged) {
     result.warnings.push_back(format("certify: the box limit was reached before every gap met the tolerance"));
     return finish(result, kExitKinematics);
   }
