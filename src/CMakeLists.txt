@@ -25,7 +25,7 @@ set(TRICEPT_IO_SOURCES io/config.cpp io/errors.cpp io/output.cpp io/sha256.cpp i
     io/calibrated_config.cpp io/staging.cpp io/interrupt.cpp io/text.cpp io/process.cpp io/csv.cpp io/program_rewrite.cpp)
 set(TRICEPT_DESIGN_SOURCES design/spec.cpp design/eval.cpp design/search.cpp design/mpi.cpp)
 set(TRICEPT_REPORT_SOURCES report/html.cpp report/page.cpp)
-set(TRICEPT_APP_SOURCES app/options.cpp app/model.cpp app/ik.cpp app/fk.cpp app/point.cpp app/sweep.cpp app/maps.cpp
+set(TRICEPT_APP_SOURCES app/options.cpp app/option_text.cpp app/model.cpp app/ik.cpp app/fk.cpp app/point.cpp app/sweep.cpp app/maps.cpp
     app/cube.cpp app/mc.cpp app/budget.cpp app/certify.cpp app/calibrate.cpp app/validate.cpp app/measurement_input.cpp app/simulate.cpp app/plan.cpp app/path.cpp app/compensate.cpp app/iso9283.cpp app/iso230_2.cpp
     app/report.cpp app/design.cpp)
 # io/ is a library of its own, position-independent, so that the LinuxCNC kinematics module

@@ -142,6 +142,8 @@ if(TRICEPT_SCRIPT_PYTHON)
   # No function over 120 lines but those still listed to split, none of which may grow (issue 52).
   add_test(NAME architecture_function_length COMMAND ${TRICEPT_SCRIPT_PYTHON}
            ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_function_length.py ${PROJECT_SOURCE_DIR})
+  add_test(NAME architecture_typed_options COMMAND ${TRICEPT_SCRIPT_PYTHON}
+           ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_typed_options.py ${PROJECT_SOURCE_DIR})
   # The double IK and FK compiled once (extern template in compiled mode): one object of the
   # library defines each, none above it.
   if(TARGET tricept_app AND TARGET tricept_cli)

@@ -223,7 +223,7 @@ TEST_CASE("A tracker: simulate draws from its model, calibrate reads the covaria
   // simulate's own bad input for the tracker: one line, exit 2.
   const Run bad = run("simulate --config " + kFull + " --truth " + kFull + " --poses 3 --tracker 1,2 --tracker-range 10,0.3 --tracker-transverse 15,6");
   CHECK(bad.code == 2);
-  CHECK_THAT(bad.err, Contains("simulate: --tracker: expected the station X,Y,Z [mm], got '1,2'"));
+  CHECK_THAT(bad.err, Contains("simulate: --tracker: expected X,Y,Z [mm], got '1,2'"));
   CHECK(bad.out.empty());
 }
 
@@ -640,7 +640,7 @@ TEST_CASE("calibrate: bad input is one line, the documented exit code, no output
        "calibrate: --tracker needs --tracker-range A,B [um, um/m]"},
       {"--tracker-range without --tracker", header + good, "--tracker-range 10,0.3", 2, "need --tracker X,Y,Z (the station)"},
       {"a station of two numbers", kNoSigma, "--tracker 2500,-1500 --tracker-range 10,0.3 --tracker-transverse 15,6", 2,
-       "calibrate: --tracker: expected the station X,Y,Z [mm], got '2500,-1500'"},
+       "calibrate: --tracker: expected X,Y,Z [mm], got '2500,-1500'"},
       {"a negative MPE slope", kNoSigma, "--tracker 2500,-1500,400 --tracker-range 10,-0.3 --tracker-transverse 15,6", 2,
        "calibrate: --tracker-range: A must be positive and B not negative"},
       {"a point at the station", kNoSigma, "--tracker 2,0,785 --tracker-range 10,0.3 --tracker-transverse 15,6", 2,

@@ -184,7 +184,7 @@ TEST_CASE("path --work-offset: the program's G54 origin in the machine frame, ad
   CHECK(rows_of(c.out)[0][1] == "32.0000");
   const Run bad = run("path " + work + " --work-offset 2,0");
   CHECK(bad.code == 2);
-  CHECK_THAT(bad.err, Contains("path: --work-offset: expected 3 numbers"));
+  CHECK_THAT(bad.err, Contains("path: --work-offset: expected X,Y,Z [mm], got '2,0'"));
   const Run json = run("path " + work + " --work-offset 2,0,685 --json -o " + scratch_path("path-g54-rows.csv"));
   REQUIRE(json.code == 0);
   CHECK(nlohmann::json::parse(json.out)["work_offset"] == "2,0,685");

@@ -28,6 +28,7 @@
 #include "io/config.hpp"
 #include "io/errors.hpp"
 #include "io/measurements.hpp"
+#include "app/option_text.hpp"
 
 namespace tricept::app {
 
@@ -224,11 +225,11 @@ struct CalibrateOptions {
   bool prior = false;
   std::string loss = "none";
   std::string out;
-  std::string frame = "machine";
-  std::string instrument;  ///< "A,B": a + b * distance [um, um/m]
+  MeasurementFrame frame = MeasurementFrame::machine;  ///< the measured points' frame
+  std::optional<InstrumentModel> instrument;  ///< a + b * distance [um, um/m] where the file gives no uncertainty
   TrackerOptions tracker;
   std::string poses, points;       ///< separate files joined on their ids (instead of `measurements`)
-  std::string points_unit = "mm";  ///< the points' unit: mm, m or in
+  LengthUnit points_unit = LengthUnit::mm;  ///< the points', their uncertainties' and the tracker station's unit
   double reference_temperature = 20.0;  ///< [degC]: a line's T less this is its dT
   double rank_tolerance = 1e-6;
   double min_singular_value = 1.0;
@@ -250,11 +251,11 @@ struct ValidateOptions {
   std::string calibration;
   std::string measurements;
   std::string poses, points;
-  std::string points_unit = "mm";
-  std::string instrument;
+  LengthUnit points_unit = LengthUnit::mm;
+  std::optional<InstrumentModel> instrument;
   TrackerOptions tracker;
-  std::string frame = "machine";
-  std::string registration;  ///< "wx,wy,wz,tx,ty,tz" [rad, mm] with frame instrument
+  MeasurementFrame frame = MeasurementFrame::machine;
+  std::optional<Registration> registration;  ///< with frame instrument: the instrument's pose, known
   double reference_temperature = 20.0;
   bool json = false;
 };
@@ -269,10 +270,10 @@ struct SimulateOptions {
   double noise = 0.002;  ///< [mm]: the project's one default instrument noise (plan's --sigma too)
   double outliers = 0.0;
   std::uint64_t seed = 1;
-  std::string frame = "machine";
-  std::string registration;  ///< "wx,wy,wz,tx,ty,tz" [rad, mm]
+  MeasurementFrame frame = MeasurementFrame::machine;
+  std::optional<Registration> registration;  ///< with frame instrument: the instrument's pose (none: zero)
   TrackerOptions tracker;
-  std::string temperature_range;        ///< "T1,T2" [degC]: each pose's temperature uniform in it
+  std::optional<Eigen::Vector2d> temperature_range;  ///< T1, T2 [degC]: each pose's temperature uniform in it
   double reference_temperature = 20.0;  ///< [degC]
   /// ISO 9283 cycles instead of calibration poses: the test poses P1-P5 of the nominal config's
   /// test cube (`iso_cube`, `iso_plane`, as `iso9283`), visited `iso_cycles` times.
@@ -292,7 +293,7 @@ struct PlanAnalysisOptions {
   double sigma = 0.002;  ///< [mm]: as simulate's --noise
   std::uint64_t seed = 1;
   int random_plans = 20;
-  std::string frame = "machine";  ///< machine, or instrument (the registration in the information matrix)
+  MeasurementFrame frame = MeasurementFrame::machine;  ///< instrument: the registration in the information matrix
   std::string out;
   bool json = false;
 };
@@ -306,9 +307,9 @@ struct PathOptions {
   double tolerance_um = 0.0;    ///< > 0: flag points whose expanded U exceeds it [um]
   double densify = 0.0;         ///< > 0: points at most this far apart along each segment [mm]
   double chord = 0.01;          ///< arcs' chord tolerance [mm]
-  /// "X,Y,Z": the program's origin (G54's work offset) in the machine's fixed frame [mm], added
-  /// to every point; empty: none (G-code that selects G54 is then refused).
-  std::string work_offset;
+  /// The program's origin (G54's work offset) in the machine's fixed frame [mm], added to every
+  /// point; none: G-code that selects G54 is refused.
+  std::optional<Eigen::Vector3d> work_offset;
   double coverage_factor = 2.0; ///< k of U = k sqrt(lambda_max)
   /// G-code: the points of rapid moves (G0) are not judged; a rapid's end point is, when a feed
   /// move starts from it (it is where the cut begins).
@@ -333,7 +334,7 @@ struct CompensateOptions {
   std::string format = "auto";  ///< csv, gcode, or auto (by the extension)
   double chord = 0.001;         ///< arcs as chords within this [mm]
   double densify = 0.0;         ///< > 0 (G-code): moves split at most this far apart [mm]
-  std::string work_offset;      ///< "X,Y,Z": G54's origin in the machine frame [mm]
+  std::optional<Eigen::Vector3d> work_offset;  ///< G54's origin in the machine frame [mm]
   double coverage_factor = 2.0; ///< k of the remaining U = k sqrt(lambda_max)
   /// Instead of a program: a volumetric compensation table over the calibration's cube, written
   /// to this CSV (x, y, z and the corrections dx, dy, dz on a regular grid).
@@ -355,9 +356,9 @@ struct Iso9283Options {
   std::uint64_t seed = 1;
   int threads = 0;
   std::string evaluate;          ///< a CSV of measured cycles (pose,cycle,x,y,z; optionally cx,cy,cz commanded): evaluate it
-  std::string unit = "mm";       ///< the measured cycles' length unit: mm, m or in
-  std::string frame = "machine"; ///< the measured points' frame: machine, or instrument (then `registration`)
-  std::string registration;      ///< "wx,wy,wz,tx,ty,tz" [rad, mm]: y = R(w) Q + t, known from elsewhere (e.g. the calibration)
+  LengthUnit unit = LengthUnit::mm;  ///< the measured cycles' length unit
+  MeasurementFrame frame = MeasurementFrame::machine;  ///< the measured points' frame (instrument: then `registration`)
+  std::optional<Registration> registration;  ///< y = R(w) Q + t, known from elsewhere (e.g. the calibration)
   int bootstrap = 2000;          ///< resamples of the cycles for the measured figures' 95 % intervals
   double spec_ap_um = 0.0, spec_rp_um = 0.0;  ///< > 0: the acceptance verdict against them [um]
   bool json = false;
@@ -368,7 +369,7 @@ Result iso9283(const Config& config, const Iso9283Options& o);
 /// predicted for machines built to the config, or evaluated from measured deviations.
 struct Iso230Options {
   std::string axis = "x";          ///< x, y or z: the line's direction
-  std::string through;             ///< "X,Y,Z" [mm]: a point of the line (default: the test cube's centre)
+  std::optional<Eigen::Vector3d> through;  ///< a point of the line [mm] (none: the test cube's centre)
   std::string cube = "largest";    ///< the test cube (as iso9283's): the line's default point and length
   double length = 0.0;             ///< measured travel [mm], centred on the point; 0: the cube's side
   int targets = 5;                 ///< m targets, evenly spaced over the travel

@@ -148,7 +148,7 @@ nlohmann::ordered_json uncertainty_json(const PointUncertainty& p) {
 /// [0.5, 2] is refused, with the unit that would fit. Returns how far the measured points lie
 /// from the commanded ones on average [mm] (|mean(y - P(c))|: a frame mix-up shows there), 0
 /// when no pose has a forward solution.
-double check_points_unit(const Config& config, const std::vector<ToolPointMeasurement>& ms, const std::string& unit) {
+double check_points_unit(const Config& config, const std::vector<ToolPointMeasurement>& ms, LengthUnit unit) {
   std::vector<Eigen::Vector3d> nominal, measured;
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
   for (const ToolPointMeasurement& m : ms) {
@@ -172,11 +172,11 @@ double check_points_unit(const Config& config, const std::vector<ToolPointMeasur
   if (!(sn > 10.0)) return mean_offset;  // poses too close together to tell (against the noise, or a few um apart)
   const double ratio = sm / sn;
   if (ratio >= 0.5 && ratio <= 2.0) return mean_offset;
-  const double given = points_unit_mm(unit, "calibrate");
-  std::string best = unit;
+  const double given = length_unit_mm(unit);
+  LengthUnit best = unit;
   double best_err = std::abs(std::log(ratio));
-  for (const char* u : {"mm", "m", "in"}) {
-    const double e = std::abs(std::log(ratio * points_unit_mm(u, "calibrate") / given));
+  for (LengthUnit u : kLengthUnits) {
+    const double e = std::abs(std::log(ratio * length_unit_mm(u) / given));
     if (e < best_err) {
       best_err = e;
       best = u;
@@ -184,8 +184,8 @@ double check_points_unit(const Config& config, const std::vector<ToolPointMeasur
   }
   throw UsageError(format("calibrate: the measured points spread over %.4g mm (read in %s), the commanded poses over %.4g mm: "
                           "a unit mismatch? (ratio %.4g%s)",
-                          sm, unit.c_str(), sn, ratio,
-                          best != unit ? (std::string("; --points-unit ") + best + " would fit").c_str() : ""));
+                          sm, name_of(unit), sn, ratio,
+                          best != unit ? (std::string("; --points-unit ") + name_of(best) + " would fit").c_str() : ""));
 }
 
 MeasurementFiles measurement_files(const CalibrateOptions& o) {
@@ -215,9 +215,7 @@ Prepared prepare(const Config& config, const CalibrateOptions& o) {
   std::string thermal_name;
   options.parameters = parse_params(o.params, thermal_name);
   parse_loss(o.loss, options);
-  if (o.frame != "machine" && o.frame != "instrument")
-    throw UsageError("calibrate: --frame: expected machine or instrument, got '" + o.frame + "'");
-  options.frame = o.frame == "instrument" ? MeasurementFrame::instrument : MeasurementFrame::machine;
+  options.frame = o.frame;
   options.prior_covariance = prior_of_config(config);
   options.use_prior = o.prior;
   options.rank_tolerance = o.rank_tolerance;
@@ -340,7 +338,7 @@ Doubts check_fit(const Config& config, const CalibrateOptions& o, const Prepared
   if (prep.tracker && prep.tracker->station.cwiseAbs().maxCoeff() < 20.0)
     d.causes.push_back(format("the tracker station (%.4g, %.4g, %.4g) mm lies within 20 mm of the fixed frame's origin, inside the "
                               "machine's base: in another unit than the points? (--tracker takes the points' unit, --points-unit %s)",
-                              prep.tracker->station[0], prep.tracker->station[1], prep.tracker->station[2], o.points_unit.c_str()));
+                              prep.tracker->station[0], prep.tracker->station[1], prep.tracker->station[2], name_of(o.points_unit)));
   // Points in the machine frame that sit far from where the commanded poses put them.
   if (!prep.instrument_frame() && prep.mean_offset_mm > 1.0)
     d.causes.push_back(format("the measured points lie %.4g mm from the commanded poses on average: measured in the instrument's "
@@ -401,7 +399,7 @@ Findings summarise(const Config& config, const CalibrateOptions& o, const Prepar
         "nominal config: %s\n"
         "fit: chi2 = %.6g for %d degrees of freedom (95 %% bounds [%.6g, %.6g]: %s), s0^2 = %.6g, RMS residual %.6g mm\n"
         "Every command takes this file; ik returns, and fk takes, the commanded lengths.",
-        prep.source.c_str(), r.measurements, o.frame.c_str(), config.source.c_str(), r.chi2, r.dof, r.chi2_low, r.chi2_high,
+        prep.source.c_str(), r.measurements, name_of(o.frame), config.source.c_str(), r.chi2, r.dof, r.chi2_low, r.chi2_high,
         r.chi2_passed ? "passed" : "FAILED", r.s0_squared, r.rms_residual_mm);
     calibrated_yaml = calibrated_config_yaml(config, r, header);
     f.calibrated = parse_config(calibrated_yaml, "calibrated config");
@@ -429,13 +427,13 @@ nlohmann::ordered_json calibration_document(const Config& config, const Calibrat
   if (prep.separate) {
     j["poses_file"] = o.poses;
     j["points_file"] = o.points;
-    j["points_unit"] = o.points_unit;
+    j["points_unit"] = name_of(o.points_unit);
   } else {
     j["measurements_file"] = o.measurements;
   }
   j["status"] = to_string(r.status);
   if (r.status != CalibrationStatus::ok) j["message"] = r.message;
-  j["frame"] = o.frame;
+  j["frame"] = name_of(o.frame);
   j["prior"] = o.prior;
   j["loss"] = o.loss;
   nlohmann::ordered_json params = nlohmann::ordered_json::array();
@@ -531,7 +529,7 @@ std::string calibration_text(const Config& config, const CalibrateOptions& o, co
                              const Findings& f, const Doubts& doubts, bool written) {
   const int p = static_cast<int>(r.parameters.size());
   std::string s = format("Calibration from %s: %d measurements, %s frame, config %s\n", prep.source.c_str(), r.measurements,
-                         o.frame.c_str(), config.source.c_str());
+                         name_of(o.frame), config.source.c_str());
   s += format("status: %s%s%s\n", to_string(r.status), r.message.empty() ? "" : ": ", r.message.c_str());
   if (p > 0)
     s += format("fit: chi2 = %.6g for %d degrees of freedom (95 %% bounds [%.6g, %.6g]): %s;  s0^2 = %.6g;  RMS residual %.3g um\n",
@@ -619,7 +617,6 @@ std::string calibration_text(const Config& config, const CalibrateOptions& o, co
 
 Result calibrate(const Config& config, const CalibrateOptions& o) {
   Result result;
-  check_member("--points-unit", o.points_unit, members::points_units);
   check_bounds("--reference-temperature", o.reference_temperature, bounds::temperature);
   check_bounds("--tracker-k", o.tracker.k, bounds::tracker_k);
   check_bounds("--rank-tol", o.rank_tolerance, bounds::rank_tolerance);

@@ -256,7 +256,7 @@ Eigen::Vector3d compensate_target(const CompensateOptions& o, const Config& cal,
                                                                : "the correction did not converge (" + std::string(to_string(c.status)) + ")")
                           : "unreachable (" + std::string(to_string(reach.status)) + ")";
     // A program written in work coordinates read as machine coordinates: its points near the origin.
-    if (o.work_offset.empty() && Q.norm() <= 0.5 * cal.model.geometry.stroke_min)
+    if (!o.work_offset && Q.norm() <= 0.5 * cal.model.geometry.stroke_min)
       why += "; the program's points lie near the origin: in work coordinates? (G54 with --work-offset X,Y,Z, the origin in the machine frame)";
     throw KinematicsError(format("compensate: %s:%ld: the target (%.4f, %.4f, %.4f) mm cannot be compensated: %s", o.program.c_str(), ln,
                                  Q[0] - frame[0], Q[1] - frame[1], Q[2] - frame[2], why.c_str()));
@@ -304,7 +304,7 @@ Result compensate(const CompensateOptions& o) {
   ro.densify = o.densify;
   ro.chord_tolerance = o.chord;
   ro.prefix = "compensate: ";
-  if (!o.work_offset.empty()) set_work_offset(ro, o.work_offset, "compensate");
+  if (o.work_offset) set_work_offset(ro, *o.work_offset, "compensate");
   Eigen::Vector3d offset(ro.work_offset[0], ro.work_offset[1], ro.work_offset[2]);  // G54's origin in effect (G10 moves it)
   std::size_t offset_change = 0;
 

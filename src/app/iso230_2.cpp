@@ -141,17 +141,15 @@ Result iso230_2(const Config& config, const Iso230Options& o) {
   e[axis] = 1.0;
   Eigen::Vector3d through;
   double length = o.length;
-  if (o.through.empty() || length == 0.0) {
+  if (!o.through || length == 0.0) {
     const Cube cube = iso9283_test_cube(config, o.cube, "iso230-2");
     through = cube.center;
     if (length == 0.0) length = cube.side;
     j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}, {"from", o.cube}};
   }
-  if (!o.through.empty()) {
-    const std::vector<std::string> parts = split_list(o.through);
-    if (parts.size() != 3) throw UsageError("iso230-2: --through: expected X,Y,Z [mm], got '" + o.through + "'");
-    const auto v = parse_numbers<3>(parts, {"X", "Y", "Z"}, "iso230-2 --through");
-    through = Eigen::Vector3d(v[0], v[1], v[2]);
+  if (o.through) {
+    check_finite_value(*o.through, "iso230-2", "--through");
+    through = *o.through;
   }
   std::vector<Eigen::Vector3d> points;
   for (int i = 0; i < o.targets; ++i) points.push_back(through + (-0.5 * length + length * i / (o.targets - 1.0)) * e);

@@ -120,10 +120,10 @@ void require_cycles_of_test(const Config& config, const Iso9283Options& o, const
   for (std::size_t k = 1; k < kIsoPoses; ++k)
     if ((mean[k] - P[k]).norm() / allowed[k] > (mean[worst] - P[worst]).norm() / allowed[worst]) worst = k;
   std::string cause;
-  const double given = points_unit_mm(o.unit, "iso9283");
-  for (const char* u : {"mm", "m", "in"})
-    if (cause.empty() && u != o.unit && fits(P, points_unit_mm(u, "iso9283") / given))
-      cause = std::string("the cycles in ") + u + "? (--unit " + u + ")";
+  const double given = length_unit_mm(o.unit);
+  for (LengthUnit u : kLengthUnits)
+    if (cause.empty() && u != o.unit && fits(P, length_unit_mm(u) / given))
+      cause = std::string("the cycles in ") + name_of(u) + "? (--unit " + name_of(u) + ")";
   if (cause.empty() && !m.commanded) {
     for (const std::string which : {"largest", "config"}) {
       if (which == "config" && !config.cube) continue;
@@ -139,7 +139,7 @@ void require_cycles_of_test(const Config& config, const Iso9283Options& o, const
     for (std::size_t a = 0; a < kIsoPoses; ++a)
       for (std::size_t b = a + 1; b < kIsoPoses; ++b)
         rigid = rigid && std::abs((mean[a] - mean[b]).norm() - (P[a] - P[b]).norm()) <= allowed[a] + allowed[b];
-    cause = rigid && o.frame == "machine" ? "measured in the instrument's frame? (--frame instrument --registration wx,wy,wz,tx,ty,tz)"
+    cause = rigid && o.frame == MeasurementFrame::machine ? "measured in the instrument's frame? (--frame instrument --registration wx,wy,wz,tx,ty,tz)"
                                           : "not this test's poses? (give the commanded points as columns cx,cy,cz)";
   }
   throw UsageError(format("iso9283: %s: pose %s's cycles lie on average %.4g mm from its commanded point (%.3f, %.3f, %.3f) mm, beyond the "
@@ -183,20 +183,20 @@ Result iso9283(const Config& config, const Iso9283Options& o) {
   check_bounds("--bootstrap", o.bootstrap, bounds::iso_bootstrap);
   check_bounds("--spec-ap", o.spec_ap_um, bounds::iso_spec);
   check_bounds("--spec-rp", o.spec_rp_um, bounds::iso_spec);
-  check_member("--frame", o.frame, members::frames);
-  if (o.frame == "instrument" && o.registration.empty())
+  const bool instrument = o.frame == MeasurementFrame::instrument;
+  if (instrument && !o.registration)
     throw UsageError("iso9283: --frame instrument needs --registration wx,wy,wz,tx,ty,tz (the instrument's pose, known from elsewhere, "
                      "e.g. calibrate --frame instrument: a registration fitted to the test's own poses would take the rigid part of AP "
                      "into itself)");
-  if (!o.registration.empty() && o.frame != "instrument") throw UsageError("iso9283: --registration needs --frame instrument");
-  if ((o.frame != "machine" || !o.registration.empty()) && o.evaluate.empty())
+  if (o.registration && !instrument) throw UsageError("iso9283: --registration needs --frame instrument");
+  if (o.registration) check_finite_value(*o.registration, "iso9283", "--registration");
+  if ((instrument || o.registration) && o.evaluate.empty())
     throw UsageError("iso9283: --frame and --registration describe measured cycles: give them with --evaluate MEAS.csv");
   if (o.evaluate.empty() && (o.spec_ap_um > 0.0 || o.spec_rp_um > 0.0))
     throw UsageError("iso9283: --spec-ap and --spec-rp judge measurements: give them with --evaluate MEAS.csv");
-  check_member("--unit", o.unit, members::points_units);
-  if (o.unit != "mm" && o.evaluate.empty()) throw UsageError("iso9283: --unit is the measured cycles' unit: give it with --evaluate MEAS.csv");
+  if (o.unit != LengthUnit::mm && o.evaluate.empty()) throw UsageError("iso9283: --unit is the measured cycles' unit: give it with --evaluate MEAS.csv");
   std::optional<Iso9283Cycles> measured;
-  if (!o.evaluate.empty()) measured = iso9283_cycles_from_csv(read_csv_file(o.evaluate, {"pose"}), points_unit_mm(o.unit, "iso9283"));
+  if (!o.evaluate.empty()) measured = iso9283_cycles_from_csv(read_csv_file(o.evaluate, {"pose"}), length_unit_mm(o.unit));
   const Cube cube = iso9283_test_cube(config, o.cube, "iso9283");
   // The test's poses: the file's commanded points where it gives them, else the cube's plane.
   const bool own_poses = measured && measured->commanded;
@@ -208,9 +208,9 @@ Result iso9283(const Config& config, const Iso9283Options& o) {
   po.threads = o.threads;
   po.cancel = interrupt_flag();
   if (measured) {
-    if (o.frame == "instrument") {
+    if (instrument) {
       // Into the machine frame by the known registration: Q = R(w)^T (y - t).
-      const Eigen::Matrix<double, 6, 1> r = parse_registration(o.registration, "iso9283 --registration");
+      const Registration& r = *o.registration;
       const Eigen::Matrix3d R = rotation_of_vector(r.head<3>());
       for (auto& pose : measured->at)
         for (auto& [cycle, y] : pose) y = R.transpose() * (y - r.tail<3>());
@@ -235,13 +235,13 @@ Result iso9283(const Config& config, const Iso9283Options& o) {
   j["standard"] = "ISO 9283:1998, 7.2 (AP), 7.3 (RP), 7.5 (AD, RD between P2 and P4); position only";
   j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}, {"from", o.cube}};
   if (own_poses) j["poses_from"] = "the measurements' commanded points (cx, cy, cz)";
-  if (measured) j["measurements_unit"] = o.unit;
+  if (measured) j["measurements_unit"] = name_of(o.unit);
   j["plane"] = o.plane;
   j["cycles"] = po.cycles;
   j["machines"] = o.machines;
   j["seed"] = o.seed;
   j["per_move_inputs"] = config.repeatability.size();
-  if (o.frame == "instrument") j["frame"] = {{"measured_in", "instrument"}, {"registration", o.registration}};
+  if (instrument) j["frame"] = {{"measured_in", "instrument"}, {"registration", text_of(*o.registration)}};
   std::string s = own_poses ? format("ISO 9283 test of %s at the measurements' commanded points (cx, cy, cz); %d cycles\n", config.source.c_str(), po.cycles)
                             : format("ISO 9283 test of %s: cube centre (%.3f, %.3f, %.3f) mm, side %.3f mm (%s), plane %d; %d cycles\n",
                                      config.source.c_str(), cube.center[0], cube.center[1], cube.center[2], cube.side, o.cube.c_str(), o.plane, po.cycles);

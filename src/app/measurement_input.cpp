@@ -19,20 +19,16 @@ namespace tricept::app {
 
 LoadedMeasurements load_measurements(const MeasurementFiles& f, const std::string& command) {
   LoadedMeasurements out;
-  std::optional<InstrumentModel> instrument;
-  if (!f.instrument.empty()) {
-    const std::vector<std::string> parts = split_list(f.instrument);
-    if (parts.size() != 2) throw UsageError(command + ": --instrument: expected A,B (um and um/m), got '" + f.instrument + "'");
-    const auto ab = parse_numbers<2>(parts, {"A", "B"}, command + " --instrument");
-    if (!(ab[0] > 0.0) || ab[1] < 0.0) throw UsageError(command + ": --instrument: A must be positive and B not negative");
-    instrument = InstrumentModel{ab[0], ab[1]};
-  }
+  const std::optional<InstrumentModel>& instrument = f.instrument;
+  if (instrument && (!(instrument->a_um > 0.0) || !(instrument->b_um_per_m >= 0.0) || !std::isfinite(instrument->a_um) ||
+                     !std::isfinite(instrument->b_um_per_m)))
+    throw UsageError(command + ": --instrument: A must be positive and B not negative");
   const bool separate = out.separate = !f.poses.empty() || !f.points.empty();
   if (separate == !f.measurements.empty())
     throw UsageError(command + ": give the measurements as one file MEAS.csv or as --poses POSES.csv --points POINTS.csv");
   if (separate && (f.poses.empty() || f.points.empty()))
     throw UsageError(command + ": " + (f.poses.empty() ? "--points needs --poses POSES.csv" : "--poses needs --points POINTS.csv"));
-  const double unit_mm = points_unit_mm(f.points_unit, command);
+  const double unit_mm = length_unit_mm(f.points_unit);
   // The station in the points' unit, as the instrument's software gives both.
   out.tracker = tracker_from_options(f.tracker, command);
   if (out.tracker) out.tracker->station *= unit_mm;

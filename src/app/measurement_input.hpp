@@ -22,8 +22,8 @@ namespace tricept::app {
 struct MeasurementFiles {
   std::string measurements;        ///< one CSV, or "-" for stdin
   std::string poses, points;       ///< or two, joined on their ids
-  std::string points_unit = "mm";  ///< the points', their uncertainties' and the tracker station's unit
-  std::string instrument;          ///< "A,B": a + b * distance [um, um/m]
+  LengthUnit points_unit = LengthUnit::mm;    ///< the points', their uncertainties' and the tracker station's unit
+  std::optional<InstrumentModel> instrument;  ///< a + b * distance [um, um/m]
   TrackerOptions tracker;
 };
 

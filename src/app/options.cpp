@@ -96,13 +96,9 @@ void check_finite(const Eigen::Vector3d& v, const std::string& command, const st
     if (!std::isfinite(v[i])) throw UsageError(command + ": " + names[static_cast<std::size_t>(i)] + " '" + exact_number(v[i]) + "' is not a finite number");
 }
 
-Eigen::Matrix<double, 6, 1> parse_registration(const std::string& text, const std::string& where) {
-  const std::vector<std::string> parts = split_list(text);
-  if (parts.size() != 6) throw UsageError(where + ": expected wx,wy,wz,tx,ty,tz (6 numbers), got '" + text + "'");
-  const auto v = parse_numbers<6>(parts, {"wx", "wy", "wz", "tx", "ty", "tz"}, where);
-  Eigen::Matrix<double, 6, 1> r;
-  for (int k = 0; k < 6; ++k) r[k] = v[static_cast<std::size_t>(k)];
-  return r;
+void check_finite_value(const Eigen::Ref<const Eigen::VectorXd>& v, const std::string& command, const char* flag) {
+  if (!v.allFinite())
+    throw UsageError(command + ": " + flag + ": " + text_of_numbers(v.data(), static_cast<int>(v.size())) + " is not finite");
 }
 
 }  // namespace tricept::app

@@ -27,13 +27,12 @@ const Cube& require_cube_in_workspace(const Config& config, const std::string& c
 std::vector<std::pair<std::string, std::string>> key_value_list(const std::string& text, const std::string& flag,
                                                                 const char* example);
 
+/// Throws UsageError "COMMAND: FLAG: TEXT is not finite" for a typed option value with a NaN or
+/// an infinity (a front that reads text cannot give one; Python and C++ callers can).
+void check_finite_value(const Eigen::Ref<const Eigen::VectorXd>& v, const std::string& command, const char* flag);
+
 /// ISO 9283's test cube: `which` "largest" (the largest cube in the stroke-limited workspace,
 /// 6.2) or "config" (the config's workspace.cube); `where` names the command in errors.
 Cube iso9283_test_cube(const Config& config, const std::string& which, const std::string& where);
-
-/// An instrument's registration "wx,wy,wz,tx,ty,tz" [rad, mm] (y = R(w) Q + t, w a rotation
-/// vector: what `calibrate --frame instrument --json` prints as `registration`); UsageError
-/// naming `where` otherwise.
-Eigen::Matrix<double, 6, 1> parse_registration(const std::string& text, const std::string& where);
 
 }  // namespace tricept::app

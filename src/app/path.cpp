@@ -249,7 +249,7 @@ nlohmann::ordered_json summary_document(const Config& config, const PathOptions&
   j["batch_architecture"] = batch_architecture();
   j["coverage_factor"] = k;
   j["tolerance_um"] = o.tolerance_um;
-  if (!o.work_offset.empty()) j["work_offset"] = o.work_offset;
+  if (o.work_offset) j["work_offset"] = text_of(*o.work_offset);
   j["points"] = sum.points;
   j["with_result"] = sum.with_result;
   j["over_tolerance"] = sum.over;
@@ -324,7 +324,7 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
     throw UsageError("path: --skip-rapids: a CSV path has no rapid moves (G0); it applies to G-code");
   ro.densify = o.densify;
   ro.chord_tolerance = o.chord;
-  if (!o.work_offset.empty()) set_work_offset(ro, o.work_offset, "path");
+  if (o.work_offset) set_work_offset(ro, *o.work_offset, "path");
   if (o.json && (o.out.empty() || o.out == "-"))
     throw UsageError("path: --json prints the summary on stdout: give the rows a file with --out");
   std::FILE* in = o.input == "-" ? stdin : std::fopen(o.input.c_str(), "rb");

@@ -38,7 +38,7 @@ PlanDeviations plan_deviations(const Config& config, const PlanAnalysisOptions& 
   // instrument frame what the registration cannot explain), columns scaled by the config's prior
   // standard uncertainties.
   PlanDeviations d;
-  const bool instrument = o.frame == "instrument";
+  const bool instrument = o.frame == MeasurementFrame::instrument;
   const auto prior = prior_of_config(config);
   Eigen::MatrixXd& J = d.J;
   Eigen::MatrixXd& Jr = d.Jr;
@@ -112,14 +112,13 @@ Result plan(const Config& config, const PlanAnalysisOptions& o) {
   check_bounds("--candidates", o.candidates, bounds::plan_candidates);
   check_bounds("--sigma", o.sigma, bounds::noise);
   check_bounds("--random-plans", o.random_plans, bounds::random_plans);
-  check_member("--frame", o.frame, members::frames);
   const Cube& cube = require_cube_in_workspace(config, "plan");
   PlanOptions po;
   po.criterion = plan_criterion(o.criterion);
   if (o.poses > o.candidates) throw UsageError(format("plan: --poses %d exceeds --candidates %d", o.poses, o.candidates));
   const std::vector<Eigen::Vector3d> candidates = commanded_in_cube(config, o.candidates, o.seed, "plan");
   PlanDeviations d = plan_deviations(config, o, candidates);
-  const bool instrument = o.frame == "instrument";
+  const bool instrument = o.frame == MeasurementFrame::instrument;
   po.poses = o.poses;
   po.instrument = instrument;
   po.parameters = d.parameters;
@@ -156,7 +155,7 @@ Result plan(const Config& config, const PlanAnalysisOptions& o) {
     j["poses"] = o.poses;
     j["candidates"] = o.candidates;
     j["criterion"] = o.criterion;
-    j["frame"] = o.frame;
+    j["frame"] = name_of(o.frame);
     j["value"] = r.criterion;
     j["random"] = {{"plans", rnd.size()}, {"median", median}, {"best", best_random}};
     nlohmann::ordered_json ps = nlohmann::ordered_json::array();

@@ -30,14 +30,12 @@ std::string iso9283_cycles(const Config& nominal, const Config& truth, const Sim
   check_bounds("--plane", o.iso_plane, bounds::iso_plane);
   if (o.iso_cube != "largest" && o.iso_cube != "config")
     throw UsageError("simulate: --cube: expected largest or config, got '" + o.iso_cube + "'");
-  if (o.poses > 0 || !o.plan.empty() || o.outliers > 0.0 || !o.temperature_range.empty() || tracker_from_options(o.tracker, "simulate"))
+  if (o.poses > 0 || !o.plan.empty() || o.outliers > 0.0 || o.temperature_range || tracker_from_options(o.tracker, "simulate"))
     throw UsageError("simulate --iso9283: the test's poses only (no --poses, --plan, --outliers, --tracker, --temperature-range)");
-  if (o.frame != "machine" && o.frame != "instrument")
-    throw UsageError("simulate: --frame: expected machine or instrument, got '" + o.frame + "'");
-  if (!o.registration.empty() && o.frame != "instrument") throw UsageError("simulate: --registration needs --frame instrument");
-  const bool instrument = o.frame == "instrument";
-  const Eigen::Matrix<double, 6, 1> registration =
-      o.registration.empty() ? Eigen::Matrix<double, 6, 1>(Eigen::Matrix<double, 6, 1>::Zero()) : parse_registration(o.registration, "simulate --registration");
+  const bool instrument = o.frame == MeasurementFrame::instrument;
+  if (o.registration && !instrument) throw UsageError("simulate: --registration needs --frame instrument");
+  if (o.registration) check_finite_value(*o.registration, "simulate", "--registration");
+  const Registration registration = o.registration.value_or(Registration::Zero());
   const Eigen::Matrix3d R = rotation_of_vector(registration.head<3>());
   const Cube cube = iso9283_test_cube(nominal, o.iso_cube, "simulate --iso9283");
   const std::array<Eigen::Vector3d, kIsoPoses> P = iso9283_poses(cube, o.iso_plane);
@@ -59,7 +57,7 @@ std::string iso9283_cycles(const Config& nominal, const Config& truth, const Sim
                             "%.6f mm, side %.6f mm), plane %d, %d cycles, noise %g mm, seed %llu, %s frame%s\n",
                             o.truth.c_str(), per_move.size(), nominal.source.c_str(), o.iso_cube.c_str(), cube.center[0], cube.center[1],
                             cube.center[2], cube.side, o.iso_plane, o.iso_cycles, o.noise, static_cast<unsigned long long>(o.seed),
-                            o.frame.c_str(), instrument ? (" (registration " + o.registration + ")").c_str() : "");
+                            name_of(o.frame), instrument ? (" (registration " + text_of(registration) + ")").c_str() : "");
   text += "pose,cycle,x,y,z\n";
   for (int j = 0; j < o.iso_cycles; ++j)
     for (int k = 0; k < kIsoPoses; ++k) {
@@ -101,16 +99,15 @@ Result simulate(const Config& nominal, const SimulateOptions& o) {
   check_bounds("--reference-temperature", o.reference_temperature, bounds::temperature);
   const Config truth = load_config_file(o.truth);
   if ((o.poses > 0) == !o.plan.empty()) throw UsageError("simulate: give exactly one of --poses N and --plan FILE");
-  if (o.frame != "machine" && o.frame != "instrument")
-    throw UsageError("simulate: --frame: expected machine or instrument, got '" + o.frame + "'");
   SimulationOptions so;
   so.noise_mm = o.noise;
   so.outlier_fraction = o.outliers;
   so.seed = o.seed;
-  so.frame = o.frame == "instrument" ? MeasurementFrame::instrument : MeasurementFrame::machine;
-  if (!o.registration.empty()) {
+  so.frame = o.frame;
+  if (o.registration) {
     if (so.frame != MeasurementFrame::instrument) throw UsageError("simulate: --registration needs --frame instrument");
-    so.registration = parse_registration(o.registration, "simulate --registration");
+    check_finite_value(*o.registration, "simulate", "--registration");
+    so.registration = *o.registration;
   }
   if (const std::optional<TrackerModel> tracker = tracker_from_options(o.tracker, "simulate")) {
     so.use_tracker = true;
@@ -121,12 +118,10 @@ Result simulate(const Config& nominal, const SimulateOptions& o) {
   // Temperatures: each pose's uniform in the range (its own stream), the truth's thermal input
   // (its direction per K on the truth's geometry) moving the true machine.
   std::vector<double> temperature;
-  if (!o.temperature_range.empty()) {
-    const std::vector<std::string> parts = split_list(o.temperature_range);
-    if (parts.size() != 2) throw UsageError("simulate: --temperature-range: expected T1,T2 [degC], got '" + o.temperature_range + "'");
-    const auto t = parse_numbers<2>(parts, {"T1", "T2"}, "simulate --temperature-range");
-    if (!(t[0] <= t[1]) || t[0] < -273.15 || t[1] > 1000.0)
-      throw UsageError("simulate: --temperature-range: expected T1 <= T2 within [-273.15, 1000] degC, got '" + o.temperature_range + "'");
+  if (o.temperature_range) {
+    const Eigen::Vector2d t = *o.temperature_range;
+    if (!(t[0] <= t[1]) || !(t[0] >= -273.15) || !(t[1] <= 1000.0))
+      throw UsageError("simulate: --temperature-range: expected T1 <= T2 within [-273.15, 1000] degC, got '" + text_of(t) + "'");
     int count = 0;
     for (const Input& x : truth.model.inputs)
       if (x.unit == "K") {
@@ -150,10 +145,10 @@ Result simulate(const Config& nominal, const SimulateOptions& o) {
                    so.tracker.station[1], so.tracker.station[2], so.tracker.range_um, so.tracker.range_um_per_m,
                    so.tracker.transverse_um, so.tracker.transverse_um_per_m, so.tracker.coverage_factor);
   if (!temperature.empty())
-    noise += format(", temperatures %s degC (reference %g degC)", o.temperature_range.c_str(), o.reference_temperature);
+    noise += format(", temperatures %s degC (reference %g degC)", text_of(*o.temperature_range).c_str(), o.reference_temperature);
   std::string text = format("# tricept-unc simulate: truth %s, nominal %s, %zu poses, %s, outliers %g, seed %llu, %s frame\n",
                             o.truth.c_str(), nominal.source.c_str(), commanded.size(), noise.c_str(), o.outliers,
-                            static_cast<unsigned long long>(o.seed), o.frame.c_str());
+                            static_cast<unsigned long long>(o.seed), name_of(o.frame));
   text += so.use_tracker ? "id,A0,A1,A-1,x,y,z,sxx,sxy,sxz,syy,syz,szz" : "id,A0,A1,A-1,x,y,z,sigma";
   text += temperature.empty() ? "\n" : ",T\n";
   for (std::size_t k = 0; k < sim.measurements.size(); ++k) {

@@ -11,32 +11,31 @@ namespace tricept::app {
 
 Result validate(const ValidateOptions& o) {
   Result result;
-  check_member("--points-unit", o.points_unit, members::points_units);
-  check_member("--frame", o.frame, members::frames);
   check_bounds("--reference-temperature", o.reference_temperature, bounds::temperature);
   check_bounds("--tracker-k", o.tracker.k, bounds::tracker_k);
   if (o.calibration.empty()) throw UsageError("validate: give the calibrated config CAL.yaml (written by calibrate --out) and the measurements");
-  if (o.frame == "instrument" && o.registration.empty())
+  const bool instrument = o.frame == MeasurementFrame::instrument;
+  if (instrument && !o.registration)
     throw UsageError("validate: --frame instrument needs --registration wx,wy,wz,tx,ty,tz (the instrument's pose, e.g. from calibrate "
                      "--frame instrument --json: a registration fitted to the checked points would take part of their error into itself)");
-  if (!o.registration.empty() && o.frame != "instrument") throw UsageError("validate: --registration needs --frame instrument");
+  if (o.registration && !instrument) throw UsageError("validate: --registration needs --frame instrument");
+  if (o.registration) check_finite_value(*o.registration, "validate", "--registration");
   const Config cal = load_config_file(o.calibration);
   const LoadedMeasurements loaded = load_measurements({o.measurements, o.poses, o.points, o.points_unit, o.instrument, o.tracker}, "validate");
-  std::optional<Eigen::Matrix<double, 6, 1>> registration;
-  if (!o.registration.empty()) registration = parse_registration(o.registration, "validate --registration");
+  const std::optional<Eigen::Matrix<double, 6, 1>> registration = o.registration;
   const Validation v = validate_calibration(cal, loaded.measurements, loaded.temperatures, o.reference_temperature, registration, "validate");
   if (o.json) {
     nlohmann::ordered_json j;
     j["command"] = "validate";
     j["calibration"] = o.calibration;
     j["measurements"] = loaded.source;
-    j["frame"] = o.frame;
-    if (registration) j["registration"] = o.registration;
+    j["frame"] = name_of(o.frame);
+    if (registration) j["registration"] = text_of(*registration);
     j["temperatures"] = loaded.temperatures;
     j["validation"] = validation_json(v);
     result.document = j;
   } else {
-    result.text = format("Validation of %s on %s (%s frame%s)\n", o.calibration.c_str(), loaded.source.c_str(), o.frame.c_str(),
+    result.text = format("Validation of %s on %s (%s frame%s)\n", o.calibration.c_str(), loaded.source.c_str(), name_of(o.frame),
                          loaded.temperatures ? ", each point at its temperature" : "") +
                   validation_text(v);
   }

@@ -75,6 +75,54 @@ void apply_number_rule(CLI::App& app) {
     }
 }
 
+/// An option whose typed value (app/option_text.hpp) the command line reads from its text:
+/// `convert` makes the member's value of the text, or throws UsageError in the option's words
+/// ("COMMAND: FLAG: expected X,Y,Z [mm], got 'TEXT'"), which run_cli prints as a usage error.
+template <class T, class Convert>
+CLI::Option* add_typed_option(CLI::App& sub, const std::string& flags, T& member, const std::string& help, Convert convert) {
+  return sub.add_option_function<std::string>(flags, [&member, convert](const std::string& text) { member = convert(text); }, help);
+}
+
+/// A point "X,Y,Z" [mm] into an optional vector.
+CLI::Option* add_point_option(CLI::App& sub, const std::string& flag, std::optional<Eigen::Vector3d>& member, const std::string& help) {
+  const std::string command = sub.get_name();
+  return add_typed_option(sub, flag, member, help, [command, flag](const std::string& text) {
+    return std::optional<Eigen::Vector3d>(app::numbers_from_text<3>(text, {"X", "Y", "Z"}, "mm", command, flag.c_str()));
+  });
+}
+
+/// An instrument's registration "wx,wy,wz,tx,ty,tz" [rad, mm].
+CLI::Option* add_registration_option(CLI::App& sub, std::optional<app::Registration>& member, const std::string& help) {
+  const std::string command = sub.get_name();
+  return add_typed_option(sub, "--registration", member, help, [command](const std::string& text) {
+    return std::optional<app::Registration>(
+        app::numbers_from_text<6>(text, {"wx", "wy", "wz", "tx", "ty", "tz"}, "rad, mm", command, "--registration"));
+  });
+}
+
+/// A pair "A,B" of `unit` into an optional 2-vector.
+CLI::Option* add_pair_option(CLI::App& sub, const std::string& flag, std::optional<Eigen::Vector2d>& member,
+                             std::array<const char*, 2> names, const char* unit, const std::string& help) {
+  const std::string command = sub.get_name();
+  return add_typed_option(sub, flag, member, help, [command, flag, names, unit](const std::string& text) {
+    return std::optional<Eigen::Vector2d>(app::numbers_from_text<2>(text, names, unit, command, flag.c_str()));
+  });
+}
+
+/// --frame machine|instrument.
+CLI::Option* add_frame_option(CLI::App& sub, MeasurementFrame& member, const std::string& help) {
+  return add_typed_option(sub, "--frame", member, help, [](const std::string& text) { return app::frame_from_text(text, "--frame"); })
+      ->check(CLI::IsMember(app::members::frames))
+      ->default_str(app::name_of(member));
+}
+
+/// A length unit mm|m|in.
+CLI::Option* add_unit_option(CLI::App& sub, const std::string& flag, app::LengthUnit& member, const std::string& help) {
+  return add_typed_option(sub, flag, member, help, [flag](const std::string& text) { return app::length_unit_from_text(text, flag.c_str()); })
+      ->check(CLI::IsMember(app::members::points_units))
+      ->default_str(app::name_of(member));
+}
+
 /// The action chosen on the command line, run after parsing with the command line as typed.
 using Action = std::function<int(const std::string& command_line)>;
 
@@ -174,9 +222,10 @@ void setup_budget(CLI::App& app, Action& action) {
 
 /// --tracker, --tracker-range, --tracker-transverse, --tracker-k (docs/calibration.md).
 void add_tracker_options(CLI::App& sub, app::TrackerOptions& t, const std::string& use) {
-  sub.add_option("--tracker", t.station, "X,Y,Z: a laser tracker's station [mm] in the measuring frame (" + use + ")");
-  sub.add_option("--tracker-range", t.range, "A,B: the tracker's MPE along the beam A + B * distance [um, um/m]");
-  sub.add_option("--tracker-transverse", t.transverse, "C,D: the tracker's MPE across the beam C + D * distance [um, um/m]");
+  add_point_option(sub, "--tracker", t.station, "X,Y,Z: a laser tracker's station [mm] in the measuring frame (" + use + ")");
+  add_pair_option(sub, "--tracker-range", t.range, {"A", "B"}, "um, um/m", "A,B: the tracker's MPE along the beam A + B * distance [um, um/m]");
+  add_pair_option(sub, "--tracker-transverse", t.transverse, {"C", "D"}, "um, um/m",
+                  "C,D: the tracker's MPE across the beam C + D * distance [um, um/m]");
   sub.add_option("--tracker-k", t.k, "coverage factor of the tracker's MPEs")->check(in_range(app::bounds::tracker_k))->capture_default_str();
 }
 
@@ -189,14 +238,17 @@ void add_measurement_options(CLI::App& sub, Options& o) {
                  "CSV: A0,A1,A-1 (commanded, mm), x,y,z (measured), sxx..szz, sx,sy,sz or sigma, id, T (degC); - for stdin");
   sub.add_option("--poses", o.poses, "instead of MEAS.csv: the controller's log of commanded lengths (id,A0,A1,A-1), with --points");
   sub.add_option("--points", o.points, "the instrument's measured points (id or Point, X,Y,Z in any case, uncertainty columns, T), joined on id");
-  sub.add_option("--points-unit", o.points_unit, "the unit of the measured points, their uncertainties and the tracker station: mm, m or in")
-      ->check(CLI::IsMember(app::members::points_units))
-      ->capture_default_str();
+  add_unit_option(sub, "--points-unit", o.points_unit, "the unit of the measured points, their uncertainties and the tracker station: mm, m or in");
   sub.add_option("--reference-temperature", o.reference_temperature,
                  "[degC] the temperature of the config's machine: a line's column T less this drives its thermal input")
       ->check(in_range(app::bounds::temperature))
       ->capture_default_str();
-  sub.add_option("--instrument", o.instrument, "A,B: standard uncertainty A + B * distance [um, um/m] where the CSV gives none");
+  const std::string command = sub.get_name();
+  add_typed_option(sub, "--instrument", o.instrument, "A,B: standard uncertainty A + B * distance [um, um/m] where the CSV gives none",
+                   [command](const std::string& text) {
+                     const Eigen::Vector2d v = app::numbers_from_text<2>(text, {"A", "B"}, "um, um/m", command, "--instrument");
+                     return std::optional<InstrumentModel>(InstrumentModel{v[0], v[1]});
+                   });
   add_tracker_options(sub, o.tracker, "where the CSV gives no uncertainty");
 }
 
@@ -211,9 +263,7 @@ void setup_calibrate(CLI::App& app, Action& action) {
       ->capture_default_str();
   sub->add_flag("--prior", o->prior, "add the config's inputs as Gaussian priors (maximum a posteriori)");
   sub->add_option("--loss", o->loss, "none, huber:K or cauchy:K (K in units of the normalised residual)")->capture_default_str();
-  sub->add_option("--frame", o->frame, "machine (points in the fixed frame) or instrument (registration identified)")
-      ->check(CLI::IsMember(app::members::frames))
-      ->capture_default_str();
+  add_frame_option(*sub, o->frame, "machine (points in the fixed frame) or instrument (registration identified)");
   sub->add_option("--rank-tol", o->rank_tolerance, "relative singular value below which a direction is not identifiable")
       ->check(in_range(app::bounds::rank_tolerance))
       ->capture_default_str();
@@ -238,10 +288,8 @@ void setup_validate(CLI::App& app, Action& action) {
       "validate", "A calibration checked on measurements it was not fitted to: residuals against its stated uncertainty (docs/calibration.md)");
   sub->add_option("calibration", o->calibration, "the calibrated config (written by calibrate --out)")->required();
   add_measurement_options(*sub, *o);
-  sub->add_option("--frame", o->frame, "machine (points in the fixed frame) or instrument (with --registration)")
-      ->check(CLI::IsMember(app::members::frames))
-      ->capture_default_str();
-  sub->add_option("--registration", o->registration,
+  add_frame_option(*sub, o->frame, "machine (points in the fixed frame) or instrument (with --registration)");
+  add_registration_option(*sub, o->registration,
                   "with --frame instrument: wx,wy,wz,tx,ty,tz [rad, mm], the instrument's pose y = R(w) Q + t (e.g. from calibrate --frame instrument --json)");
   sub->add_flag("--json", o->json, "print one JSON object instead of a summary");
   sub->callback([c, &action] { action = [c](const std::string&) { return run_validate(*c); }; });
@@ -263,10 +311,10 @@ void setup_simulate(CLI::App& app, Action& action) {
       ->check(in_range(app::bounds::outliers))
       ->capture_default_str();
   sub->add_option("--seed", o->seed, "random seed")->capture_default_str();
-  sub->add_option("--frame", o->frame, "machine or instrument")->check(CLI::IsMember(app::members::frames))->capture_default_str();
-  sub->add_option("--registration", o->registration, "wx,wy,wz,tx,ty,tz: the instrument's pose [rad, mm]: y = R(w) Q + t");
+  add_frame_option(*sub, o->frame, "machine or instrument");
+  add_registration_option(*sub, o->registration, "wx,wy,wz,tx,ty,tz: the instrument's pose [rad, mm]: y = R(w) Q + t");
   add_tracker_options(*sub, o->tracker, "noise drawn from it instead of --noise; the CSV gets sxx..szz");
-  sub->add_option("--temperature-range", o->temperature_range,
+  add_pair_option(*sub, "--temperature-range", o->temperature_range, {"T1", "T2"}, "degC",
                   "T1,T2 [degC]: each pose at a temperature uniform in it, the truth's thermal input applied; the CSV gets T");
   sub->add_option("--reference-temperature", o->reference_temperature, "[degC] the temperature of the truth's geometry")
       ->check(in_range(app::bounds::temperature))
@@ -299,7 +347,7 @@ void setup_path(CLI::App& app, Action& action) {
   sub->add_option("--chord", o->chord, "arcs (G2, G3) as chords within this distance of the arc [mm]")
       ->check(in_range(app::bounds::chord))
       ->capture_default_str();
-  sub->add_option("--work-offset", o->work_offset,
+  add_point_option(*sub, "--work-offset", o->work_offset,
                   "X,Y,Z: the program's origin (G54) in the machine's fixed frame [mm], added to every point; G-code with G54 needs it");
   sub->add_option("--k", o->coverage_factor, "coverage factor k of U")->check(in_range(app::bounds::path_k))->capture_default_str();
   sub->add_flag("--skip-rapids", o->skip_rapids,
@@ -323,9 +371,7 @@ void setup_plan(CLI::App& app, Action& action) {
   sub->add_option("--sigma", o->sigma, "standard uncertainty of a measured coordinate [mm]")->check(in_range(app::bounds::noise))->capture_default_str();
   sub->add_option("--seed", o->seed, "random seed of the candidates and the random plans")->capture_default_str();
   sub->add_option("--random-plans", o->random_plans, "random plans of the same size to compare with")->check(in_range(app::bounds::random_plans))->capture_default_str();
-  sub->add_option("--frame", o->frame, "machine, or instrument (the registration's 6 parameters identified with the deviations)")
-      ->check(CLI::IsMember(app::members::frames))
-      ->capture_default_str();
+  add_frame_option(*sub, o->frame, "machine, or instrument (the registration's 6 parameters identified with the deviations)");
   sub->add_option("--out,-o", o->out, "write the chosen poses as CSV (id,x,y,z,A0,A1,A-1), atomically");
   sub->callback([c, &action] { action = [c](const std::string&) { return run_plan(*c); }; });
 }
@@ -504,7 +550,7 @@ void setup_compensate(CLI::App& app, Action& action) {
       ->check(in_range(app::bounds::chord))
       ->capture_default_str();
   sub->add_option("--densify", o->densify, "G-code: split every move into pieces at most this long [mm]")->check(in_range(app::bounds::densify));
-  sub->add_option("--work-offset", o->work_offset, "X,Y,Z: the program's origin (G54) in the machine's fixed frame [mm]");
+  add_point_option(*sub, "--work-offset", o->work_offset, "X,Y,Z: the program's origin (G54) in the machine's fixed frame [mm]");
   sub->add_option("--coverage-factor,-k", o->coverage_factor, "k of the remaining expanded uncertainty")
       ->check(in_range(app::bounds::coverage_factor))
       ->capture_default_str();
@@ -532,13 +578,9 @@ void setup_iso9283(CLI::App& app, Action& action) {
       ->check(in_range(app::bounds::threads));
   sub->add_option("--evaluate", o->evaluate,
                   "a CSV of measured cycles (pose,cycle,x,y,z; optionally the commanded cx,cy,cz, then the test's poses): its figures beside the prediction");
-  sub->add_option("--unit", o->unit, "with --evaluate: the measured cycles' unit, mm, m or in")
-      ->check(CLI::IsMember(app::members::points_units))
-      ->capture_default_str();
-  sub->add_option("--frame", o->frame, "with --evaluate: the measured points' frame, machine or instrument")
-      ->check(CLI::IsMember(app::members::frames))
-      ->capture_default_str();
-  sub->add_option("--registration", o->registration,
+  add_unit_option(*sub, "--unit", o->unit, "with --evaluate: the measured cycles' unit, mm, m or in");
+  add_frame_option(*sub, o->frame, "with --evaluate: the measured points' frame, machine or instrument");
+  add_registration_option(*sub, o->registration,
                   "with --frame instrument: wx,wy,wz,tx,ty,tz [rad, mm], the instrument's pose y = R(w) Q + t (e.g. from calibrate --frame instrument)");
   sub->add_option("--bootstrap", o->bootstrap, "resamples of the cycles for the measured figures' 95 % intervals")
       ->check(in_range(app::bounds::iso_bootstrap))
@@ -556,7 +598,7 @@ void setup_iso230_2(CLI::App& app, Action& action) {
                   "config, or evaluated from measured deviations (docs/acceptance.md)");
   add_common_options(*sub, *c);
   sub->add_option("--axis", o->axis, "the line's direction: x, y or z")->check(CLI::IsMember(app::members::iso230_axes))->capture_default_str();
-  sub->add_option("--through", o->through, "X,Y,Z [mm]: a point of the line (default: the test cube's centre)");
+  add_point_option(*sub, "--through", o->through, "X,Y,Z [mm]: a point of the line (default: the test cube's centre)");
   sub->add_option("--cube", o->cube, "the test cube for the default point and travel: largest or config")
       ->check(CLI::IsMember(app::members::iso_cubes))
       ->capture_default_str();
@@ -673,6 +715,9 @@ int run_cli(int argc, const char* const* argv, bool run_actions) {
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
     std::fprintf(stderr, "tricept-unc: usage error: %s (see --help)\n", e.what());
+    return kExitUsage;
+  } catch (const UsageError& e) {  // an option's text that is not its typed value (add_typed_option)
+    std::fprintf(stderr, "tricept-unc: usage error: %s\n", e.what());
     return kExitUsage;
   }
   if (!run_actions) return kExitOk;

@@ -180,27 +180,24 @@ CsvTable read_csv_file(const std::string& path, const std::vector<std::string>& 
 }
 
 std::optional<TrackerModel> tracker_from_options(const TrackerOptions& o, const std::string& command) {
-  if (o.station.empty()) {
-    if (!o.range.empty() || !o.transverse.empty())
+  if (!o.station) {
+    if (o.range || o.transverse)
       throw UsageError(command + ": --tracker-range and --tracker-transverse need --tracker X,Y,Z (the station)");
     return std::nullopt;
   }
-  const auto pair = [&](const std::string& text, const char* option, const char* a, const char* b) {
-    if (text.empty()) throw UsageError(command + ": --tracker needs " + option + " " + a + "," + b + " [um, um/m]");
-    const std::vector<std::string> parts = split_list(text);
-    if (parts.size() != 2) throw UsageError(command + ": " + option + ": expected " + a + "," + b + " [um, um/m], got '" + text + "'");
-    const auto v = parse_numbers<2>(parts, {a, b}, command + " " + option);
-    if (!(v[0] > 0.0) || v[1] < 0.0 || v[0] > 1e6 || v[1] > 1e6)
-      throw UsageError(command + ": " + option + ": " + a + " must be positive and " + b + " not negative (at most 1e6), got '" + text + "'");
-    return v;
+  const auto pair = [&](const std::optional<Eigen::Vector2d>& v, const char* option, const char* a, const char* b) {
+    if (!v) throw UsageError(command + ": --tracker needs " + option + " " + a + "," + b + " [um, um/m]");
+    const Eigen::Vector2d x = *v;
+    if (!(x[0] > 0.0) || !(x[1] >= 0.0) || !(x[0] <= 1e6) || !(x[1] <= 1e6))
+      throw UsageError(command + ": " + option + ": " + a + " must be positive and " + b + " not negative (at most 1e6), got '" +
+                       exact_number(x[0]) + "," + exact_number(x[1]) + "'");
+    return x;
   };
-  const std::vector<std::string> parts = split_list(o.station);
-  if (parts.size() != 3) throw UsageError(command + ": --tracker: expected the station X,Y,Z [mm], got '" + o.station + "'");
-  const auto s = parse_numbers<3>(parts, {"X", "Y", "Z"}, command + " --tracker");
+  if (!o.station->allFinite()) throw UsageError(command + ": --tracker: the station X,Y,Z is not finite");
   TrackerModel m;
-  m.station = Eigen::Vector3d(s[0], s[1], s[2]);
-  const auto r = pair(o.range, "--tracker-range", "A", "B");
-  const auto tr = pair(o.transverse, "--tracker-transverse", "C", "D");
+  m.station = *o.station;
+  const Eigen::Vector2d r = pair(o.range, "--tracker-range", "A", "B");
+  const Eigen::Vector2d tr = pair(o.transverse, "--tracker-transverse", "C", "D");
   m.range_um = r[0];
   m.range_um_per_m = r[1];
   m.transverse_um = tr[0];
@@ -296,11 +293,13 @@ int temperature_column(const CsvTable& t) {
   return c >= 0 ? c : t.column("t");
 }
 
-double points_unit_mm(const std::string& unit, const std::string& command) {
-  if (unit == "mm") return 1.0;
-  if (unit == "m") return 1000.0;
-  if (unit == "in") return 25.4;
-  throw UsageError(command + ": --points-unit: expected mm, m or in, got '" + unit + "'");
+double length_unit_mm(LengthUnit unit) {
+  switch (unit) {
+    case LengthUnit::m: return 1000.0;
+    case LengthUnit::in: return 25.4;
+    case LengthUnit::mm: break;
+  }
+  return 1.0;
 }
 
 namespace {

@@ -4,6 +4,7 @@
 /// the columns (any order), one record a line, `#` lines comments, CRLF accepted. Every error is
 /// one line naming the file, the line and the column (UsageError: exit 2).
 
+#include <array>
 #include <deque>
 #include <optional>
 #include <string>
@@ -75,17 +76,17 @@ struct InstrumentModel {
   double a_um = 0.0, b_um_per_m = 0.0;
 };
 
-/// A laser tracker's model as text (`--tracker X,Y,Z --tracker-range A,B --tracker-transverse C,D
-/// --tracker-k K`), for calibrate and simulate.
+/// A laser tracker's model as the options give it (`--tracker X,Y,Z --tracker-range A,B
+/// --tracker-transverse C,D --tracker-k K`), for calibrate, validate and simulate.
 struct TrackerOptions {
-  std::string station;     ///< "X,Y,Z" [mm] in the measuring frame; empty: no tracker
-  std::string range;       ///< "A,B": MPE of the range A + B d [um, um/m]
-  std::string transverse;  ///< "C,D": MPE across the beam C + D d [um, um/m]
-  double k = 2.0;          ///< the MPEs' coverage factor
+  std::optional<Eigen::Vector3d> station;     ///< [the points' unit] in the measuring frame; none: no tracker
+  std::optional<Eigen::Vector2d> range;       ///< A, B: MPE of the range A + B d [um, um/m]
+  std::optional<Eigen::Vector2d> transverse;  ///< C, D: MPE across the beam C + D d [um, um/m]
+  double k = 2.0;                             ///< the MPEs' coverage factor
 };
 
 /// The tracker model of the --tracker options, or none when --tracker is not
-/// given; throws UsageError ("COMMAND: --tracker-range: ...") for a malformed or missing part.
+/// given; throws UsageError ("COMMAND: --tracker-range: ...") for a missing or unphysical part.
 std::optional<TrackerModel> tracker_from_options(const TrackerOptions& o, const std::string& command);
 
 /// Measurements from a table with columns A0,A1,A-1 (commanded lengths [mm]) and x,y,z (measured
@@ -103,8 +104,12 @@ std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const
 /// reference temperature.
 int temperature_column(const CsvTable& t);
 
-/// The length of `--points-unit` mm, m or in, in mm; UsageError for another.
-double points_unit_mm(const std::string& unit, const std::string& command);
+/// The length unit of measured points (`--points-unit`, iso9283's `--unit`).
+enum class LengthUnit { mm, m, in };
+/// Every unit, in the order of members::points_units.
+inline constexpr std::array<LengthUnit, 3> kLengthUnits{LengthUnit::mm, LengthUnit::m, LengthUnit::in};
+/// The unit's length in mm: 1, 1000, 25.4.
+double length_unit_mm(LengthUnit unit);
 
 /// Measurements from two files as a shop has them, joined on their ids: the controller's log of
 /// commanded lengths (columns id, A0, A1, A-1) and the instrument's export of measured points

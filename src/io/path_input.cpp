@@ -28,12 +28,11 @@ PathFormat path_format(const std::string& format, const std::string& file, const
   throw UsageError(command + ": cannot tell the format of '" + file + "' from its name: give --format csv or --format gcode");
 }
 
-void set_work_offset(PathReaderOptions& o, const std::string& text, const std::string& command) {
-  const std::array<double, 3> w = parse_numbers<3>(split_list(text), {"X", "Y", "Z"}, command + ": --work-offset");
+void set_work_offset(PathReaderOptions& o, const Eigen::Vector3d& offset, const std::string& command) {
   for (int k = 0; k < 3; ++k) {
-    if (std::abs(w[static_cast<std::size_t>(k)]) > 1e6)
+    if (!(std::abs(offset[k]) <= 1e6))
       throw UsageError(command + ": --work-offset: |" + std::string(1, "XYZ"[k]) + "| must be at most 1e6 mm");
-    o.work_offset[k] = w[static_cast<std::size_t>(k)];
+    o.work_offset[k] = offset[k];
   }
   o.has_work_offset = true;
 }

@@ -13,6 +13,8 @@
 #include <string_view>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "io/csv.hpp"
 
 namespace tricept::app {
@@ -49,8 +51,8 @@ struct PathReaderOptions {
 /// .nc .NC .gcode .ngc .tap .cnc). Throws UsageError "COMMAND: ..." when it cannot tell.
 PathFormat path_format(const std::string& format, const std::string& file, const std::string& command);
 
-/// `--work-offset X,Y,Z` [mm] into `o` (at most 1e6 mm each). Throws UsageError "COMMAND: --work-offset: ...".
-void set_work_offset(PathReaderOptions& o, const std::string& text, const std::string& command);
+/// The work offset (`--work-offset`) [mm] into `o` (at most 1e6 mm each, finite). Throws UsageError "COMMAND: --work-offset: ...".
+void set_work_offset(PathReaderOptions& o, const Eigen::Vector3d& offset, const std::string& command);
 
 /// Reads a path from a FILE (not owned) in chunks.
 class PathReader {

@@ -23,7 +23,6 @@ PENDING = {
     ("src/app/iso9283.cpp", "iso9283"): 174,
     ("src/io/path_input.cpp", "PathReader::gcode_line"): 164,
     ("src/app/path.cpp", "path"): 136,
-    ("src/python/module.cpp", "PYBIND11_MODULE"): 135,
     ("include/tricept/analysis/design_metrics.txx", "design_metrics"): 130,
     ("include/tricept/calibration/plan.txx", "plan_measurements"): 152,
     ("src/app/report.cpp", "acceptance_section"): 153,

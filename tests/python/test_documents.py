@@ -107,10 +107,19 @@ def test_calibration_with_a_tracker_equals_the_cli(full, tmp_path):
     # Without its covariance columns: the model stands in for them.
     rows = [",".join(l.split(",")[:7]) for l in sim.splitlines() if not l.startswith("#")]
     meas.write_text("\n".join(rows) + "\n")
-    doc = full.calibrate(meas, tracker="2500,-1500,400", tracker_range="10,0.3", tracker_transverse="15,6")
+    # The tracker as numbers (the options' typed values), and as the command line's text.
+    doc = full.calibrate(meas, tracker=(2500, -1500, 400), tracker_range=np.array([10, 0.3]), tracker_transverse=[15, 6])
     cli = run_cli("calibrate", meas, "--config", FULL, *tracker)
     assert doc["status"] == "ok" and doc["fit"]["chi2_passed"]
     assert_same_document(doc, cli, skip=("seconds",))
+    text = full.calibrate(meas, tracker="2500,-1500,400", tracker_range="10,0.3", tracker_transverse="15,6")
+    assert_same_document(text, doc, skip=("seconds",))
+    with pytest.raises(TypeError, match=r"^tracker: expected the station X, Y, Z \[mm\], 3 numbers, got 2$"):
+        full.calibrate(meas, tracker=(2500, -1500), tracker_range=(10, 0.3), tracker_transverse=(15, 6))
+    with pytest.raises(ValueError, match=r"^calibrate: --tracker: the station X,Y,Z is not finite$"):
+        full.calibrate(meas, tracker=(2500, np.nan, 400), tracker_range=(10, 0.3), tracker_transverse=(15, 6))
+    with pytest.raises(ValueError, match=r"--tracker-range: A must be positive and B not negative \(at most 1e6\), got '10,nan'"):
+        full.calibrate(meas, tracker=(2500, -1500, 400), tracker_range=(10, np.nan), tracker_transverse=(15, 6))
     with pytest.raises(ValueError, match=r"--tracker needs --tracker-range A,B"):
         full.calibrate(meas, tracker="2500,-1500,400", tracker_transverse="15,6")
 
@@ -181,7 +190,7 @@ def test_every_option_is_checked_without_the_command_line(paper):
         (lambda: paper.cube(certify=True, certify_tol=1e-9), r"^--certify-tol: Value 1e-09 not in range \[1e-06, 1000\]$",
          ["cube", "--certify", "--certify-tol", 1e-9]),
         (lambda: paper.plan(poses=0), r"^--poses: Value 0 not in range \[1, 1e\+05\]$", ["plan", "--poses", 0]),
-        (lambda: paper.plan(poses=5, frame="tracker"), r"^--frame: tracker not in \{machine,instrument\}$",
+        (lambda: paper.plan(poses=5, frame="tracker"), r"^frame: tracker not in \{machine,instrument\}$",
          ["plan", "--poses", 5, "--frame", "tracker"]),
         (lambda: paper.point([np.nan, 0, 700]), r"^point: X 'nan' is not a finite number$", None),
         (lambda: paper.point(Q, k=-1), r"^--coverage-factor: Value -1 not in range \[0.1, 10\]$",

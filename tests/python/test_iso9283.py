@@ -8,7 +8,8 @@ import subprocess
 import numpy as np
 import pytest
 
-from conftest import CLI, run_cli
+import tricept
+from conftest import CLI, assert_same_document, run_cli
 
 POSES = ["P1", "P2", "P3", "P4", "P5"]
 
@@ -204,6 +205,14 @@ def test_cycles_in_the_instrument_frame(tmp_path):
     for extra, message in ((["--frame", "instrument"], "needs --registration"), (["--registration", reg], "needs --frame instrument")):
         p = subprocess.run([CLI, "iso9283", "-c", str(full), "--evaluate", str(instrument), *extra], capture_output=True, text=True)
         assert p.returncode == 2 and p.stderr.count("\n") == 1 and message in p.stderr, p.stderr
+    # Python gives the registration as numbers: the same figures; a NaN in it is refused.
+    m = tricept.Machine.from_yaml(full)
+    py = m.iso9283(machines=20, evaluate=instrument, frame="instrument", registration=(0.01, -0.02, 0.3, 150, -20, 5))
+    assert_same_document(py, b, skip=("seconds",))
+    with pytest.raises(ValueError, match=r"^iso9283: --registration: 0.01,nan,0.3,150,-20,5 is not finite$"):
+        m.iso9283(machines=20, evaluate=instrument, frame="instrument", registration=(0.01, np.nan, 0.3, 150, -20, 5))
+    with pytest.raises(TypeError, match=r"^registration: expected wx, wy, wz \[rad\], tx, ty, tz \[mm\], 6 numbers, got 3$"):
+        m.iso9283(machines=20, evaluate=instrument, frame="instrument", registration=(0.01, 0.3, 150))
 
 
 def _rows(path):

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 from typing import Any, Optional, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import _tricept
 
@@ -117,6 +118,33 @@ def _points(Q, name: str, what: str):
         return np.asarray(Q, dtype=np.float64)
     except (TypeError, ValueError) as e:
         raise TypeError(f"{name}: expected {what} as numbers, an array of shape (3,) or (N, 3), got {type(Q).__name__} ({e})") from None
+
+
+def _numbers(value, n: int, name: str, what: str):
+    """An option's n numbers (a tuple, list or array; "a,b,c" text is read too), or None for None:
+    what the options' typed fields take (app/option_text.hpp). A TypeError names the argument."""
+    if value is None:
+        return None
+    if isinstance(value, (str, bytes)):
+        value = value.decode() if isinstance(value, bytes) else value
+        try:
+            value = [float(v) for v in value.split(",")]
+        except ValueError:
+            raise TypeError(f"{name}: expected {what}, {n} numbers, got {value!r}") from None
+    try:
+        v = np.asarray(value, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}: expected {what}, {n} numbers, got {type(value).__name__}") from None
+    if v.shape != (n,):
+        raise TypeError(f"{name}: expected {what}, {n} numbers, got {v.size}")
+    return v
+
+
+def _tracker(tracker, tracker_range, tracker_transverse, tracker_k):
+    return _options(_tricept.TrackerOptions, station=_numbers(tracker, 3, "tracker", "the station X, Y, Z [mm]"),
+                    range=_numbers(tracker_range, 2, "tracker_range", "the MPE A, B [um, um/m]"),
+                    transverse=_numbers(tracker_transverse, 2, "tracker_transverse", "the MPE C, D [um, um/m]"),
+                    k=float(tracker_k))
 
 
 def _nan_where_failed(values, status):
@@ -358,9 +386,9 @@ class Machine:
                                                    coverage_factor=float(coverage_factor), spec_um=float(spec_um))))
 
     def calibrate(self, measurements: Optional[str | os.PathLike] = None, params: str = "auto", prior: bool = False,
-                  loss: str = "none", frame: str = "machine", instrument: Optional[str] = None,
-                  out: Optional[str | os.PathLike] = None, tracker: Optional[str] = None,
-                  tracker_range: Optional[str] = None, tracker_transverse: Optional[str] = None,
+                  loss: str = "none", frame: str = "machine", instrument: Optional[ArrayLike] = None,
+                  out: Optional[str | os.PathLike] = None, tracker: Optional[ArrayLike] = None,
+                  tracker_range: Optional[ArrayLike] = None, tracker_transverse: Optional[ArrayLike] = None,
                   tracker_k: float = 2.0, poses: Optional[str | os.PathLike] = None,
                   points: Optional[str | os.PathLike] = None, points_unit: str = "mm",
                   reference_temperature: float = 20.0, rank_tol: float = 1e-6, min_sv: float = 1.0,
@@ -368,17 +396,16 @@ class Machine:
         """`tricept-unc calibrate MEAS.csv --json`: identify the machine's deviations from tool-point
         measurements (CSV: A0,A1,A-1,x,y,z and sxx..szz, sx,sy,sz or sigma, id; docs/calibration.md),
         or from the controller's `poses` and the instrument's `points` joined on their ids.
-        `tracker="X,Y,Z"` with `tracker_range="A,B"` and `tracker_transverse="C,D"` (MPEs, um and
+        `tracker=(X, Y, Z)` with `tracker_range=(A, B)` and `tracker_transverse=(C, D)` (MPEs, um and
         um/m) is a laser tracker's model for a file without uncertainty columns. With `out`, the
         calibrated config is written (atomically); load it with `Machine.from_yaml(out)`. A fit
         that fails its checks (the document's `checks`: chi-square, a deviation beyond 5 prior
         standard uncertainties, temperatures outside the config's range) is not written: ValueError
         with the reason, unless `force`."""
-        t = _options(_tricept.TrackerOptions, station=tracker or "", range=tracker_range or "",
-                     transverse=tracker_transverse or "", k=float(tracker_k))
+        t = _tracker(tracker, tracker_range, tracker_transverse, tracker_k)
         o = _options(_tricept.CalibrateOptions, measurements=os.fspath(measurements) if measurements is not None else "",
                      params=str(params), prior=bool(prior), loss=str(loss), frame=str(frame),
-                     instrument=instrument or "", out=os.fspath(out) if out is not None else "", tracker=t,
+                     instrument=_numbers(instrument, 2, "instrument", "A, B [um, um/m]"), out=os.fspath(out) if out is not None else "", tracker=t,
                      poses=os.fspath(poses) if poses is not None else "",
                      points=os.fspath(points) if points is not None else "", points_unit=str(points_unit),
                      reference_temperature=float(reference_temperature), rank_tolerance=float(rank_tol),
@@ -400,21 +427,22 @@ class Machine:
     def iso9283(self, cube: str = "largest", plane: int = 1, cycles: int = 30, machines: int = 1000, seed: int = 1,
                 threads: int = 0, evaluate: Optional[str | os.PathLike] = None, bootstrap: int = 2000,
                 spec_ap_um: float = 0.0, spec_rp_um: float = 0.0, frame: str = "machine",
-                registration: Optional[str] = None, unit: str = "mm") -> dict:
+                registration: Optional[ArrayLike] = None, unit: str = "mm") -> dict:
         """`tricept-unc iso9283 --json` (docs/acceptance.md): ISO 9283 pose accuracy AP and
         repeatability RP at the test cube's five poses (and AD, RD between two of them), predicted
         for `machines` machines built to the config, each tested `cycles` times; with `evaluate`
         (a CSV of measured cycles, pose,cycle,x,y,z), the measured figures beside the prediction,
         with bootstrap 95 % intervals, and the verdict against `spec_ap_um`, `spec_rp_um` when
         given (in the document: a failed verdict is not an exception); `frame="instrument"` with
-        `registration` "wx,wy,wz,tx,ty,tz" for cycles measured in an instrument's frame; `unit`
+        `registration` (wx, wy, wz, tx, ty, tz) [rad, mm] for cycles measured in an instrument's frame; `unit`
         the cycles' unit (mm, m or in). The file's commanded points (columns cx, cy, cz) are the
         test's poses where it gives them; cycles that miss their poses by more than 100 times the
         predicted AP are refused (ValueError, with the likely cause)."""
         o = _options(_tricept.Iso9283Options, cube=str(cube), plane=int(plane), cycles=int(cycles), machines=int(machines),
                      seed=int(seed), threads=int(threads), evaluate=os.fspath(evaluate) if evaluate is not None else "",
                      bootstrap=int(bootstrap), spec_ap_um=float(spec_ap_um), spec_rp_um=float(spec_rp_um), frame=str(frame),
-                     registration=registration or "", unit=str(unit))
+                     registration=_numbers(registration, 6, "registration", "wx, wy, wz [rad], tx, ty, tz [mm]"),
+                     unit=str(unit))
         return _document(self._m._iso9283(o))
 
     def iso230_2(self, axis: str = "x", through=None, cube: str = "largest", length: float = 0.0, targets: int = 5,
@@ -428,7 +456,7 @@ class Machine:
         o = _options(_tricept.Iso230Options, axis=str(axis), cube=str(cube), length=float(length), targets=int(targets),
                      cycles=int(cycles), machines=int(machines), seed=int(seed), threads=int(threads),
                      evaluate=os.fspath(evaluate) if evaluate is not None else "",
-                     through=",".join(repr(float(v)) for v in through) if through is not None else "")
+                     through=_numbers(through, 3, "through", "a point X, Y, Z [mm]"))
         return _document(self._m._iso230_2(o))
 
     def report(self, out: str | os.PathLike, calibration: Optional[str | os.PathLike] = None, certify: bool = False,
@@ -468,7 +496,7 @@ def design(spec: str | os.PathLike, out: str | os.PathLike, threads: int = 0, re
 def compensate(calibration: str | os.PathLike, program: Optional[str | os.PathLike] = None,
                out: Optional[str | os.PathLike] = None, controller: Optional[str | os.PathLike] = None,
                table: Optional[str | os.PathLike] = None, step: float = 0.0, max_error_um: float = 0.0,
-               chord: float = 0.001, densify: float = 0.0, work_offset: Optional[str] = None, k: float = 2.0,
+               chord: float = 0.001, densify: float = 0.0, work_offset: Optional[ArrayLike] = None, k: float = 2.0,
                threads: int = 0) -> dict:
     """`tricept-unc compensate PROGRAM --calibration CAL --out OUT --json` (docs/controller.md): the
     program corrected for the calibrated machine whose controller keeps its nominal kinematics;
@@ -477,7 +505,7 @@ def compensate(calibration: str | os.PathLike, program: Optional[str | os.PathLi
     path = lambda p: os.fspath(p) if p is not None else ""
     o = _options(_tricept.CompensateOptions, calibration=path(calibration), program=path(program), out=path(out),
                  controller=path(controller), table=path(table), step=float(step), max_error_um=float(max_error_um),
-                 chord=float(chord), densify=float(densify), work_offset=work_offset or "", coverage_factor=float(k),
+                 chord=float(chord), densify=float(densify), work_offset=_numbers(work_offset, 3, "work_offset", "G54's origin X, Y, Z [mm]"), coverage_factor=float(k),
                  threads=int(threads))
     code, document, warnings = _tricept._compensate(o)
     if code != 0:
@@ -487,20 +515,20 @@ def compensate(calibration: str | os.PathLike, program: Optional[str | os.PathLi
 
 def validate(calibration: str | os.PathLike, measurements: Optional[str | os.PathLike] = None,
              poses: Optional[str | os.PathLike] = None, points: Optional[str | os.PathLike] = None, points_unit: str = "mm",
-             instrument: Optional[str] = None, tracker: Optional[str] = None, tracker_range: Optional[str] = None,
-             tracker_transverse: Optional[str] = None, tracker_k: float = 2.0, frame: str = "machine",
-             registration: Optional[str] = None, reference_temperature: float = 20.0) -> dict:
+             instrument: Optional[ArrayLike] = None, tracker: Optional[ArrayLike] = None, tracker_range: Optional[ArrayLike] = None,
+             tracker_transverse: Optional[ArrayLike] = None, tracker_k: float = 2.0, frame: str = "machine",
+             registration: Optional[ArrayLike] = None, reference_temperature: float = 20.0) -> dict:
     """`tricept-unc validate CAL.yaml MEAS.csv --json` (docs/calibration.md): the calibrated config
     checked on measurements it was not fitted to (the same files and options as `calibrate`). The
     document's `validation` has the mean squared Mahalanobis distance (expected 3) with its
     standard error, the share inside the 95 % ellipsoid and the verdict; an understated
     uncertainty is in the verdict, not an exception."""
     path = lambda p: os.fspath(p) if p is not None else ""
-    t = _options(_tricept.TrackerOptions, station=tracker or "", range=tracker_range or "",
-                 transverse=tracker_transverse or "", k=float(tracker_k))
+    t = _tracker(tracker, tracker_range, tracker_transverse, tracker_k)
     o = _options(_tricept.ValidateOptions, calibration=path(calibration), measurements=path(measurements), poses=path(poses),
-                 points=path(points), points_unit=str(points_unit), instrument=instrument or "", tracker=t, frame=str(frame),
-                 registration=registration or "", reference_temperature=float(reference_temperature))
+                 points=path(points), points_unit=str(points_unit),
+                 instrument=_numbers(instrument, 2, "instrument", "A, B [um, um/m]"), tracker=t, frame=str(frame),
+                 registration=_numbers(registration, 6, "registration", "wx, wy, wz [rad], tx, ty, tz [mm]"), reference_temperature=float(reference_temperature))
     code, document, warnings = _tricept._validate(o)
     if code not in (0, 3):
         raise KeyboardInterrupt if code >= 128 else RuntimeError(f"validate: exit code {code}")

@@ -98,16 +98,16 @@ class Machine:
     def iso9283(self, cube: str = ..., plane: int = ..., cycles: int = ..., machines: int = ..., seed: int = ...,
                 threads: int = ..., evaluate: Optional[PathLike] = ..., bootstrap: int = ...,
                 spec_ap_um: float = ..., spec_rp_um: float = ..., frame: str = ...,
-                registration: Optional[str] = ..., unit: str = ...) -> dict[str, Any]: ...
+                registration: Optional[ArrayLike] = ..., unit: str = ...) -> dict[str, Any]: ...
     def calibrate(self, measurements: PathLike, params: str = ..., prior: bool = ..., loss: str = ...,
-                  frame: str = ..., instrument: Optional[str] = ..., out: Optional[PathLike] = ...,
-                  tracker: Optional[str] = ..., tracker_range: Optional[str] = ..., tracker_transverse: Optional[str] = ...,
+                  frame: str = ..., instrument: Optional[ArrayLike] = ..., out: Optional[PathLike] = ...,
+                  tracker: Optional[ArrayLike] = ..., tracker_range: Optional[ArrayLike] = ..., tracker_transverse: Optional[ArrayLike] = ...,
                   tracker_k: float = ..., poses: Optional[PathLike] = ..., points: Optional[PathLike] = ...,
                   points_unit: str = ..., reference_temperature: float = ..., rank_tol: float = ...,
                   min_sv: float = ..., force: bool = ..., holdout: float = ...) -> dict[str, Any]: ...
 
 def validate(calibration: PathLike, measurements: Optional[PathLike] = ..., poses: Optional[PathLike] = ...,
-             points: Optional[PathLike] = ..., points_unit: str = ..., instrument: Optional[str] = ...,
-             tracker: Optional[str] = ..., tracker_range: Optional[str] = ..., tracker_transverse: Optional[str] = ...,
-             tracker_k: float = ..., frame: str = ..., registration: Optional[str] = ...,
+             points: Optional[PathLike] = ..., points_unit: str = ..., instrument: Optional[ArrayLike] = ...,
+             tracker: Optional[ArrayLike] = ..., tracker_range: Optional[ArrayLike] = ..., tracker_transverse: Optional[ArrayLike] = ...,
+             tracker_k: float = ..., frame: str = ..., registration: Optional[ArrayLike] = ...,
              reference_temperature: float = ...) -> dict[str, Any]: ...

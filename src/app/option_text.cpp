@@ -1,0 +1,61 @@
+// The text forms of the typed option values (app/option_text.hpp).
+#include "app/option_text.hpp"
+
+#include "app/analyses.hpp"
+#include "io/errors.hpp"
+#include "io/output.hpp"
+#include "io/text.hpp"
+
+namespace tricept::app {
+
+template <int N>
+Eigen::Matrix<double, N, 1> numbers_from_text(const std::string& text, const std::array<const char*, N>& names,
+                                              const char* unit, const std::string& command, const char* flag) {
+  const std::vector<std::string> parts = split_list(text);
+  if (parts.size() != static_cast<std::size_t>(N)) {
+    std::string list;
+    for (const char* n : names) list += (list.empty() ? "" : ",") + std::string(n);
+    throw UsageError(command + ": " + flag + ": expected " + list + " [" + unit + "], got '" + text + "'");
+  }
+  const auto v = parse_numbers<static_cast<std::size_t>(N)>(parts, names, command + " " + flag);
+  Eigen::Matrix<double, N, 1> out;
+  for (int k = 0; k < N; ++k) out[k] = v[static_cast<std::size_t>(k)];
+  return out;
+}
+template Eigen::Matrix<double, 2, 1> numbers_from_text<2>(const std::string&, const std::array<const char*, 2>&, const char*,
+                                                           const std::string&, const char*);
+template Eigen::Matrix<double, 3, 1> numbers_from_text<3>(const std::string&, const std::array<const char*, 3>&, const char*,
+                                                           const std::string&, const char*);
+template Eigen::Matrix<double, 6, 1> numbers_from_text<6>(const std::string&, const std::array<const char*, 6>&, const char*,
+                                                           const std::string&, const char*);
+
+std::string text_of_numbers(const double* values, int n) {
+  std::string s;
+  for (int k = 0; k < n; ++k) s += (k ? "," : "") + exact_number(values[k]);
+  return s;
+}
+
+const char* name_of(MeasurementFrame f) { return f == MeasurementFrame::instrument ? "instrument" : "machine"; }
+
+MeasurementFrame frame_from_text(const std::string& text, const char* flag) {
+  check_member(flag, text, members::frames);
+  return text == "instrument" ? MeasurementFrame::instrument : MeasurementFrame::machine;
+}
+
+const char* name_of(LengthUnit u) {
+  switch (u) {
+    case LengthUnit::m: return "m";
+    case LengthUnit::in: return "in";
+    case LengthUnit::mm: break;
+  }
+  return "mm";
+}
+
+LengthUnit length_unit_from_text(const std::string& text, const char* flag) {
+  check_member(flag, text, members::points_units);
+  for (LengthUnit u : kLengthUnits)
+    if (text == name_of(u)) return u;
+  return LengthUnit::mm;
+}
+
+}  // namespace tricept::app

@@ -1,0 +1,59 @@
+#!/usr/bin/env python3
+"""The analyses take typed options (issue 52): no option struct of app/analyses.hpp, nor the
+tracker's (io/measurements.hpp), holds as text what has a type: a frame, a length unit, a point,
+a registration, a pair of numbers. A text field whose comment shows a comma-separated form
+("X,Y,Z", "A,B", "T1,T2", "wx,...") or whose name is one of those values fails, unless it is
+listed below as still to type (the list may only shrink). A check of the analyses' code: none
+of src/app/*.cpp calls split_list or parse_numbers on an option (`o.NAME`).
+
+  check_typed_options.py REPO"""
+import re
+import sys
+from pathlib import Path
+
+TYPED_NAMES = {"frame", "unit", "points_unit", "registration", "work_offset", "through", "station", "range", "transverse",
+               "instrument", "temperature_range", "point"}
+# KEY=VALUE lists still read in the analyses, with the config they are checked against.
+STILL_TEXT = {("BudgetOptions", "tighten"), ("MapsOptions", "slice"), ("ReportOptions", "iso230_2"), ("ReportOptions", "spec_230")}
+
+
+def option_fields(text):
+    """(struct, member, type, comment) of every member of every struct."""
+    for m in re.finditer(r"^struct (\w+) \{(.*?)^\};", text, re.S | re.M):
+        comment = ""
+        for line in m.group(2).splitlines():
+            s = line.strip()
+            if s.startswith("///"):
+                comment += s
+                continue
+            f = re.match(r"([\w:<>, ]+?)\s+(\w+)(?:\s*=[^;]*)?;\s*(?:///<(.*))?$", s)
+            if f:
+                yield m.group(1), f.group(2), f.group(1), comment + (f.group(3) or "")
+            comment = ""
+
+
+def main(repo):
+    repo = Path(repo)
+    failures, seen = [], 0
+    for header in ("src/app/analyses.hpp", "src/io/measurements.hpp", "src/app/measurement_input.hpp"):
+        for struct, member, type_, comment in option_fields((repo / header).read_text()):
+            if not struct.endswith(("Options", "Files")):
+                continue
+            seen += 1
+            if type_ != "std::string" or (struct, member) in STILL_TEXT:
+                continue
+            listed = re.search(r'"[^"\s]*\w,\w[^"]*"', comment)
+            if member in TYPED_NAMES or listed:
+                failures.append(f"{header}: {struct}::{member} is text ({listed.group(0) if listed else member}): give it its type")
+    for cpp in sorted((repo / "src/app").glob("*.cpp")):
+        for n, line in enumerate(cpp.read_text().splitlines(), 1):
+            if re.search(r"\b(split_list|parse_numbers<\d>)\(\s*(split_list\()?o\.\w+", line):
+                failures.append(f"{cpp.relative_to(repo)}:{n}: an analysis parses its option's text: {line.strip()}")
+    for f in failures:
+        print(f)
+    print(f"typed options: {seen} fields of the option structs, {len(STILL_TEXT)} lists still text, {len(failures)} breaches")
+    return 1 if failures or seen < 100 else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1]))
