@@ -15,6 +15,7 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include "cli/commands.hpp"
 #include "support/cli_runner.hpp"
 #include "support/eigen_matchers.hpp"
 #include "io/output.hpp"
@@ -1061,4 +1062,35 @@ TEST_CASE("maps --slice: interior slices of the cube by the faces' computation o
   CHECK(outside.code == 2);
   CHECK_THAT(outside.err, Contains("--slice z=900: outside the cube, whose z runs from 605.7 to 764.3 mm"));
   CHECK(run("maps --no-plots --slice w=1 --out " + scratch_path("maps-slice-bad")).code == 2);
+}
+
+// The option tables of docs/options.md come from the options' declarations (app/option_fields.hpp),
+// as the command line and the Python attributes do: the file in the repository is what they make.
+TEST_CASE("docs/options.md is what the field lists make") {
+  const std::string doc = tricept::cli::options_markdown();
+  const std::string path = std::string(TRICEPT_DATA_DIR) + "/../docs/options.md";
+  {
+    std::ofstream out("options.md");  // the generated file, to copy over docs/options.md
+    out << doc;
+  }
+  INFO("regenerate: cp " << std::filesystem::absolute("options.md").string() << " docs/options.md");
+  std::ifstream in(path);
+  REQUIRE(in);
+  std::stringstream file;
+  file << in.rdbuf();
+  CHECK(file.str() == doc);
+  // Each command a section, each field a row: a field list that lost one shows here too.
+  std::size_t sections = 0, rows = 0;
+  std::istringstream lines(doc);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("## `", 0) == 0) ++sections;
+    if (line.rfind("| `", 0) == 0) ++rows;
+  }
+  CHECK(sections == 19);
+  CHECK(rows >= 160);
+  // A flag of every kind is in its command's table, with its default and its values.
+  CHECK_THAT(doc, Contains("| `--grid` | `grid` | 48 | [2, 400] | rays per side of the (alpha, beta) grid |"));
+  CHECK_THAT(doc, Contains("| `--frame` | `frame` | machine | machine, instrument |"));
+  CHECK_THAT(doc, Contains("| `--tracker-range` | `tracker.range` |  | A,B [um, um/m] |"));
+  CHECK_THAT(doc, Contains("| `--work-offset` | `work_offset` |  | X,Y,Z [mm] |"));
 }

@@ -10,6 +10,7 @@
 #include "io/errors.hpp"
 #include "io/interrupt.hpp"
 #include "app/analyses.hpp"
+#include "app/option_fields.hpp"
 #include "app/options.hpp"
 #include "io/output.hpp"
 #include "io/text.hpp"
@@ -202,502 +203,258 @@ int run_validate(Command<app::ValidateOptions>& c) { return print(app::validate(
 int run_iso9283(Command<app::Iso9283Options>& c) { return print(app::iso9283(load(c.config_path), c.options)); }
 int run_iso230_2(Command<app::Iso230Options>& c) { return print(app::iso230_2(load(c.config_path), c.options)); }
 
-// One function per subcommand: its options bound to its struct (commands.hpp), its run function
-// chosen as the action.
+// The subcommands: each one's options bound from its field list (app/option_fields.hpp), its
+// run function chosen as the action.
 
-void setup_budget(CLI::App& app, Action& action) {
-  auto c = std::make_shared<Command<app::BudgetOptions>>();
-  app::BudgetOptions* o = &c->options;
-  CLI::App* sub = app.add_subcommand(
-      "budget", "Uncertainty budget at a point (contributions and shares of each input), or over the cube");
-  add_common_options(*sub, *c);
-  sub->add_option("coordinates", c->coordinates, "X Y Z of the end point [mm] (or --cube)")->expected(3);
-  sub->add_flag("--cube", o->cube, "the range of each input's share over the cube and where it dominates");
-  sub->add_option("--grid", o->grid, "points per side of the grid over the cube")->check(in_range(app::bounds::budget_grid))->capture_default_str();
-  sub->add_option("--tighten", o->tighten,
-                  "NAME=VALUE[,...]: what if these inputs had these tolerances (rods=0.004,base_radius=0.005; an input's "
-                  "name; mm): the budget and the worst case before and after, the config unchanged");
-  sub->callback([c, &action] { action = [c](const std::string&) { return run_budget(*c); }; });
+/// An option bound to a field: the flag, the help, and the traits' checks (bounds, choices,
+/// required, the default shown) on a value CLI11 reads itself.
+template <class F, class T>
+CLI::Option* finish_option(CLI::Option* opt, const F& f, const T&) {
+  if (f.traits.bounds) opt->check(in_range(*f.traits.bounds));
+  if (f.traits.choices && std::is_same_v<T, std::string>) opt->check(CLI::IsMember(*f.traits.choices));
+  if (f.traits.show_default) {
+    if constexpr (std::is_same_v<T, MeasurementFrame> || std::is_same_v<T, app::LengthUnit>) {
+    } else {
+      opt->capture_default_str();
+    }
+  }
+  if (f.traits.required) opt->required();
+  return opt;
 }
 
-/// --tracker, --tracker-range, --tracker-transverse, --tracker-k (docs/calibration.md).
-void add_tracker_options(CLI::App& sub, app::TrackerOptions& t, const std::string& use) {
-  add_point_option(sub, "--tracker", t.station, "X,Y,Z: a laser tracker's station [mm] in the measuring frame (" + use + ")");
-  add_pair_option(sub, "--tracker-range", t.range, {"A", "B"}, "um, um/m", "A,B: the tracker's MPE along the beam A + B * distance [um, um/m]");
-  add_pair_option(sub, "--tracker-transverse", t.transverse, {"C", "D"}, "um, um/m",
-                  "C,D: the tracker's MPE across the beam C + D * distance [um, um/m]");
-  sub.add_option("--tracker-k", t.k, "coverage factor of the tracker's MPEs")->check(in_range(app::bounds::tracker_k))->capture_default_str();
+/// A field of `T`: a flag for a bool, a typed value read from its text (app/option_text.hpp),
+/// CLI11's own reading for a number or a text; the tracker's four options for its struct.
+template <class F, class T>
+CLI::Option* bind_field(CLI::App& sub, T& member, const F& f) {
+  const std::string flag = f.flag;
+  if constexpr (std::is_same_v<T, bool>) {
+    return finish_option(sub.add_flag(flag, member, f.help), f, member);
+  } else if constexpr (std::is_same_v<T, MeasurementFrame>) {
+    return finish_option(add_frame_option(sub, member, f.help), f, member);
+  } else if constexpr (std::is_same_v<T, app::LengthUnit>) {
+    return finish_option(add_unit_option(sub, flag, member, f.help), f, member);
+  } else if constexpr (std::is_same_v<T, std::optional<Eigen::Vector3d>>) {
+    return finish_option(add_point_option(sub, flag, member, f.help), f, member);
+  } else if constexpr (std::is_same_v<T, std::optional<Eigen::Vector2d>>) {
+    return finish_option(add_pair_option(sub, flag, member, f.traits.parts, f.traits.unit, f.help), f, member);
+  } else if constexpr (std::is_same_v<T, std::optional<app::Registration>>) {
+    return finish_option(add_registration_option(sub, member, f.help), f, member);
+  } else if constexpr (std::is_same_v<T, std::optional<InstrumentModel>>) {
+    const std::string command = sub.get_name();
+    return finish_option(add_typed_option(sub, flag, member, f.help,
+                                          [command, flag, parts = f.traits.parts, unit = f.traits.unit](const std::string& text) {
+                                            const Eigen::Vector2d v = app::numbers_from_text<2>(text, parts, unit, command, flag.c_str());
+                                            return std::optional<InstrumentModel>(InstrumentModel{v[0], v[1]});
+                                          }),
+                         f, member);
+  } else if constexpr (std::is_same_v<T, app::TrackerOptions>) {
+    // The tracker's own fields; its station's help says what the tracker is for here.
+    app::for_each_field<app::TrackerOptions>([&](const auto& t) {
+      const std::string help = std::string(t.help) + (std::string(t.name) == "station" ? std::string(" (") + f.help + ")" : "");
+      auto tf = t;
+      tf.help = help.c_str();
+      bind_field(sub, member.*(t.member), tf);
+    });
+    return nullptr;
+  } else {
+    return finish_option(sub.add_option(flag, member, f.help), f, member);
+  }
 }
 
-/// The measurements' options that calibrate and validate share (one declaration for both):
-/// the file or the two joined, the points' unit, the temperatures' reference, the instrument's or
-/// the tracker's model.
-template <class Options>
-void add_measurement_options(CLI::App& sub, Options& o) {
-  sub.add_option("measurements", o.measurements,
-                 "CSV: A0,A1,A-1 (commanded, mm), x,y,z (measured), sxx..szz, sx,sy,sz or sigma, id, T (degC); - for stdin");
-  sub.add_option("--poses", o.poses, "instead of MEAS.csv: the controller's log of commanded lengths (id,A0,A1,A-1), with --points");
-  sub.add_option("--points", o.points, "the instrument's measured points (id or Point, X,Y,Z in any case, uncertainty columns, T), joined on id");
-  add_unit_option(sub, "--points-unit", o.points_unit, "the unit of the measured points, their uncertainties and the tracker station: mm, m or in");
-  sub.add_option("--reference-temperature", o.reference_temperature,
-                 "[degC] the temperature of the config's machine: a line's column T less this drives its thermal input")
-      ->check(in_range(app::bounds::temperature))
-      ->capture_default_str();
-  const std::string command = sub.get_name();
-  add_typed_option(sub, "--instrument", o.instrument, "A,B: standard uncertainty A + B * distance [um, um/m] where the CSV gives none",
-                   [command](const std::string& text) {
-                     const Eigen::Vector2d v = app::numbers_from_text<2>(text, {"A", "B"}, "um, um/m", command, "--instrument");
-                     return std::optional<InstrumentModel>(InstrumentModel{v[0], v[1]});
-                   });
-  add_tracker_options(sub, o.tracker, "where the CSV gives no uncertainty");
+/// Binds every field of `O` to `sub`, and the exclusions between them.
+template <class O>
+void bind_fields(CLI::App& sub, O& o) {
+  std::vector<std::pair<std::string, CLI::Option*>> bound;
+  std::vector<std::pair<CLI::Option*, std::string>> excludes;
+  app::for_each_field<O>([&](const auto& f) {
+    CLI::Option* opt = bind_field(sub, o.*(f.member), f);
+    bound.emplace_back(f.name, opt);
+    if (f.traits.excludes) excludes.emplace_back(opt, f.traits.excludes);
+  });
+  for (const auto& [opt, other] : excludes)
+    for (const auto& [name, target] : bound)
+      if (name == other) opt->excludes(target);
 }
 
-void setup_calibrate(CLI::App& app, Action& action) {
-  auto c = std::make_shared<Command<app::CalibrateOptions>>();
-  app::CalibrateOptions* o = &c->options;
-  CLI::App* sub = app.add_subcommand(
-      "calibrate", "Identify the machine's deviations from tool-point measurements (CSV); their covariance becomes U_x");
-  add_common_options(*sub, *c);
-  add_measurement_options(*sub, *o);
-  sub->add_option("--params", o->params, "auto (the identifiable subset) or deviations, comma separated (base.A.x,...,rod.C.scale)")
-      ->capture_default_str();
-  sub->add_flag("--prior", o->prior, "add the config's inputs as Gaussian priors (maximum a posteriori)");
-  sub->add_option("--loss", o->loss, "none, huber:K or cauchy:K (K in units of the normalised residual)")->capture_default_str();
-  add_frame_option(*sub, o->frame, "machine (points in the fixed frame) or instrument (registration identified)");
-  sub->add_option("--rank-tol", o->rank_tolerance, "relative singular value below which a direction is not identifiable")
-      ->check(in_range(app::bounds::rank_tolerance))
-      ->capture_default_str();
-  sub->add_option("--min-sv", o->min_singular_value,
-                  "auto: keep the combinations the measurements know to better than 1/S of their prior (scaled singular value > S)")
-      ->check(in_range(app::bounds::min_singular_value))
-      ->capture_default_str();
-  sub->add_option("--holdout", o->holdout,
-                  "hold out this share of the measurements (evenly spread), fit the rest and check the calibration on them (as validate)")
-      ->check(in_range(app::bounds::holdout));
-  sub->add_option("--out,-o", o->out,
-                  "write the calibrated machine as a config (atomically; not for a rank-deficient fit, nor one that fails its checks: exit 3)");
-  sub->add_flag("--force", o->force,
-                "write --out even when the fit fails its checks (chi-square, a deviation beyond 5 prior u, temperatures out of range); its header says so");
-  sub->callback([c, &action] { action = [c](const std::string&) { return run_calibrate(*c); }; });
+/// What a subcommand has besides its fields.
+struct CommandSpec {
+  bool config = false;                ///< --config/-c and --json (the table's default help)
+  const char* json_help = nullptr;    ///< without `config`: its own --json, with this help
+  const char* positional = nullptr;   ///< the three numbers X Y Z (or A0 A1 A-1) as typed
+  const char* positional_help = nullptr;
+  bool positional_required = false;
+};
+
+// ---- docs/options.md: the option tables, from the same field lists ----
+
+/// A field's default as the table shows it: a number in its shortest exact form, a frame or a
+/// unit by name, "" for none (an empty text, an unset optional value, a flag off).
+template <class T>
+std::string default_text(const T& v) {
+  if constexpr (std::is_same_v<T, bool>) {
+    return v ? "on" : "";
+  } else if constexpr (std::is_same_v<T, MeasurementFrame> || std::is_same_v<T, app::LengthUnit>) {
+    return app::name_of(v);
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    return v;
+  } else if constexpr (std::is_arithmetic_v<T>) {
+    return app::exact_number(static_cast<double>(v));
+  } else {
+    return "";  // an optional value, unset by default
+  }
 }
 
-void setup_validate(CLI::App& app, Action& action) {
-  auto c = std::make_shared<Command<app::ValidateOptions>>();
-  app::ValidateOptions* o = &c->options;
-  CLI::App* sub = app.add_subcommand(
-      "validate", "A calibration checked on measurements it was not fitted to: residuals against its stated uncertainty (docs/calibration.md)");
-  sub->add_option("calibration", o->calibration, "the calibrated config (written by calibrate --out)")->required();
-  add_measurement_options(*sub, *o);
-  add_frame_option(*sub, o->frame, "machine (points in the fixed frame) or instrument (with --registration)");
-  add_registration_option(*sub, o->registration,
-                  "with --frame instrument: wx,wy,wz,tx,ty,tz [rad, mm], the instrument's pose y = R(w) Q + t (e.g. from calibrate --frame instrument --json)");
-  sub->add_flag("--json", o->json, "print one JSON object instead of a summary");
-  sub->callback([c, &action] { action = [c](const std::string&) { return run_validate(*c); }; });
+/// What a field's value may be: its bounds, its choices, the numbers of a typed value.
+template <class F>
+std::string values_text(const F& f) {
+  using T = typename F::Type;
+  if (f.traits.bounds) return "[" + app::exact_number(f.traits.bounds->lo) + ", " + app::exact_number(f.traits.bounds->hi) + "]";
+  if (f.traits.choices) {
+    std::string s;
+    for (const std::string& c : *f.traits.choices) s += (s.empty() ? "" : ", ") + c;
+    return s;
+  }
+  if constexpr (std::is_same_v<T, bool>) return "flag";
+  if constexpr (std::is_same_v<T, std::optional<Eigen::Vector3d>>) return "X,Y,Z [mm]";
+  if constexpr (std::is_same_v<T, std::optional<app::Registration>>) return "wx,wy,wz,tx,ty,tz [rad, mm]";
+  if constexpr (std::is_same_v<T, std::optional<Eigen::Vector2d>> || std::is_same_v<T, std::optional<InstrumentModel>>)
+    return std::string(f.traits.parts[0]) + "," + f.traits.parts[1] + " [" + f.traits.unit + "]";
+  if constexpr (std::is_integral_v<T>) return "integer";
+  if constexpr (std::is_arithmetic_v<T>) return "number";
+  return "text";
 }
 
-void setup_simulate(CLI::App& app, Action& action) {
-  auto c = std::make_shared<Command<app::SimulateOptions>>();
-  app::SimulateOptions* o = &c->options;
-  CLI::App* sub = app.add_subcommand(
-      "simulate", "Synthetic measurements (CSV) of a true machine at commanded lengths from the nominal config's cube or a plan");
-  add_common_options(*sub, *c);
-  sub->add_option("--truth", o->truth, "config of the true machine (e.g. a calibrated config)")->required();
-  sub->add_option("--poses", o->poses, "random poses in the nominal config's cube")->check(in_range(app::bounds::simulate_poses));
-  sub->add_option("--plan", o->plan, "CSV with columns A0,A1,A-1 (e.g. from tricept-unc plan)");
-  sub->add_option("--noise", o->noise, "standard uncertainty of each measured coordinate [mm]")
-      ->check(in_range(app::bounds::noise))
-      ->capture_default_str();
-  sub->add_option("--outliers", o->outliers, "fraction of measurements with a gross error of 50 noise")
-      ->check(in_range(app::bounds::outliers))
-      ->capture_default_str();
-  sub->add_option("--seed", o->seed, "random seed")->capture_default_str();
-  add_frame_option(*sub, o->frame, "machine or instrument");
-  add_registration_option(*sub, o->registration, "wx,wy,wz,tx,ty,tz: the instrument's pose [rad, mm]: y = R(w) Q + t");
-  add_tracker_options(*sub, o->tracker, "noise drawn from it instead of --noise; the CSV gets sxx..szz");
-  add_pair_option(*sub, "--temperature-range", o->temperature_range, {"T1", "T2"}, "degC",
-                  "T1,T2 [degC]: each pose at a temperature uniform in it, the truth's thermal input applied; the CSV gets T");
-  sub->add_option("--reference-temperature", o->reference_temperature, "[degC] the temperature of the truth's geometry")
-      ->check(in_range(app::bounds::temperature))
-      ->capture_default_str();
-  sub->add_flag("--iso9283", o->iso9283, "ISO 9283 cycles (pose,cycle,x,y,z) at the test poses instead of calibration poses (docs/acceptance.md)");
-  sub->add_option("--cycles", o->iso_cycles, "with --iso9283: cycles (ISO 9283: 30)")->check(in_range(app::bounds::iso_cycles))->capture_default_str();
-  sub->add_option("--cube", o->iso_cube, "with --iso9283: the test cube, largest or config (as iso9283's)")
-      ->check(CLI::IsMember(app::members::iso_cubes))
-      ->capture_default_str();
-  sub->add_option("--plane", o->iso_plane, "with --iso9283: the measuring plane, 1-6 (as iso9283's)")
-      ->check(in_range(app::bounds::iso_plane))
-      ->capture_default_str();
-  sub->add_option("--out,-o", o->out, "output CSV (default: stdout)");
-  sub->callback([c, &action] { action = [c](const std::string&) { return run_simulate(*c); }; });
+/// A Markdown table cell: `|` escaped.
+std::string cell(const std::string& text) {
+  std::string s;
+  for (char ch : text) s += ch == '|' ? std::string("\\|") : std::string(1, ch);
+  return s;
 }
 
-void setup_path(CLI::App& app, Action& action) {
-  auto c = std::make_shared<Command<app::PathOptions>>();
-  app::PathOptions* o = &c->options;
-  CLI::App* sub = app.add_subcommand(
-      "path", "The uncertainty at every point of a toolpath (CSV x,y,z or G-code), streamed: one CSV row a point");
-  add_common_options(*sub, *c);
-  sub->add_option("input", o->input, "the path: a CSV with a header naming x, y, z [mm], or G-code; - for stdin")->required();
-  sub->add_option("--format", o->format, "csv, gcode, or auto (by the extension: .csv; .nc .gcode .ngc .tap .cnc)")
-      ->check(CLI::IsMember(app::members::path_formats))
-      ->capture_default_str();
-  sub->add_option("--tolerance", o->tolerance_um, "flag points whose expanded U = k sqrt(lambda_max) exceeds it [um]")
-      ->check(in_range(app::bounds::path_tolerance));
-  sub->add_option("--densify", o->densify, "sample every segment at most this far apart [mm]")->check(in_range(app::bounds::densify));
-  sub->add_option("--chord", o->chord, "arcs (G2, G3) as chords within this distance of the arc [mm]")
-      ->check(in_range(app::bounds::chord))
-      ->capture_default_str();
-  add_point_option(*sub, "--work-offset", o->work_offset,
-                  "X,Y,Z: the program's origin (G54) in the machine's fixed frame [mm], added to every point; G-code with G54 needs it");
-  sub->add_option("--k", o->coverage_factor, "coverage factor k of U")->check(in_range(app::bounds::path_k))->capture_default_str();
-  sub->add_flag("--skip-rapids", o->skip_rapids,
-                "G-code: do not judge rapid moves (G0); a rapid's end point is judged when a feed move starts there");
-  sub->add_flag("--by-line", o->by_line, "one row a program line (its points' worst U, counts) instead of one a point");
-  sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(in_range(app::bounds::threads));
-  sub->add_option("--out,-o", o->out, "output CSV, written atomically (default: stdout)");
-  sub->callback([c, &action] { action = [c](const std::string&) { return run_path(*c); }; });
+/// The rows of `O`'s fields (the tracker's four in its place).
+template <class O>
+void option_rows(std::string& doc, const O& defaults, const std::string& prefix = "") {
+  app::for_each_field<O>([&](const auto& f) {
+    using T = typename std::decay_t<decltype(f)>::Type;
+    if constexpr (std::is_same_v<T, app::TrackerOptions>) {
+      option_rows(doc, defaults.*(f.member), std::string(f.name) + ".");
+    } else {
+      const std::string flag = f.flag;
+      const std::string shown = flag[0] == '-' ? "`" + flag + "`" : "`" + flag + "` (positional)";
+      doc += "| " + shown + " | `" + prefix + f.name + "` | " + cell(default_text(defaults.*(f.member))) + " | " + cell(values_text(f)) + " | " +
+             cell(f.help) + (f.traits.required ? " (required)" : "") + " |\n";
+    }
+  });
 }
 
-void setup_plan(CLI::App& app, Action& action) {
-  auto c = std::make_shared<Command<app::PlanAnalysisOptions>>();
-  app::PlanAnalysisOptions* o = &c->options;
-  CLI::App* sub = app.add_subcommand("plan", "Choose the poses to measure for a calibration (greedy, then DETMAX exchanges)");
-  add_common_options(*sub, *c);
-  sub->add_option("--poses", o->poses, "poses to choose")->check(in_range(app::bounds::plan_poses))->required();
-  sub->add_option("--candidates", o->candidates, "random candidate poses in the cube")->check(in_range(app::bounds::plan_candidates))->capture_default_str();
-  sub->add_option("--criterion", o->criterion, "D, A, E, O1, O2, O3, O4 or G")
-      ->check(CLI::IsMember(app::members::plan_criteria))
-      ->capture_default_str();
-  sub->add_option("--sigma", o->sigma, "standard uncertainty of a measured coordinate [mm]")->check(in_range(app::bounds::noise))->capture_default_str();
-  sub->add_option("--seed", o->seed, "random seed of the candidates and the random plans")->capture_default_str();
-  sub->add_option("--random-plans", o->random_plans, "random plans of the same size to compare with")->check(in_range(app::bounds::random_plans))->capture_default_str();
-  add_frame_option(*sub, o->frame, "machine, or instrument (the registration's 6 parameters identified with the deviations)");
-  sub->add_option("--out,-o", o->out, "write the chosen poses as CSV (id,x,y,z,A0,A1,A-1), atomically");
-  sub->callback([c, &action] { action = [c](const std::string&) { return run_plan(*c); }; });
+/// A subcommand of `O`'s options: `run` is its action once parsed. With `doc`, its section of
+/// docs/options.md is appended there.
+template <class O, class Run>
+void add_command(CLI::App& app, Action& action, const char* name, const char* description, const CommandSpec& spec, Run run,
+                 std::string* doc) {
+  if (doc) {
+    *doc += std::string("\n## `") + name + "`\n\n" + description + ".\n\n";
+    if (std::tuple_size_v<decltype(app::option_fields<O>())> == 0) {
+      *doc += "No options but the common ones.\n";
+    } else {
+      *doc += "| option | Python | default | values | what it does |\n| --- | --- | --- | --- | --- |\n";
+      option_rows(*doc, O{});
+    }
+  }
+  auto c = std::make_shared<Command<O>>();
+  CLI::App* sub = app.add_subcommand(name, description);
+  if (spec.config) add_common_options(*sub, *c);
+  if (spec.positional) {
+    CLI::Option* p = sub->add_option(spec.positional, c->coordinates, spec.positional_help)->expected(3);
+    if (spec.positional_required) p->required();
+  }
+  bind_fields(*sub, c->options);
+  if constexpr (requires { c->options.json; })
+    if (spec.json_help) sub->add_flag("--json", c->options.json, spec.json_help);
+  sub->callback([c, &action, run] { action = [c, run](const std::string& command_line) { return run(*c, command_line); }; });
 }
 
-void setup_certify(CLI::App& app, Action& action) {
-  auto c = std::make_shared<Command<app::CertifyAnalysisOptions>>();
-  app::CertifyAnalysisOptions* o = &c->options;
-  CLI::App* sub = app.add_subcommand(
-      "certify", "Certified bounds of every element of U_y and of sqrt(lambda_max) over the config's cube (interval branch and bound)");
-  add_common_options(*sub, *c);
-  sub->add_option("--tol", o->tolerance, "stop when each gap is at most this fraction of the element's range")
-      ->check(in_range(app::bounds::certify_tolerance))
-      ->capture_default_str();
-  sub->add_option("--coverage-factor,-k", o->coverage_factor, "coverage factor k of U = k sqrt(lambda_max), printed beside the bound")
-      ->check(in_range(app::bounds::coverage_factor))
-      ->capture_default_str();
-  sub->add_option("--spec-um", o->spec_um,
-                  "the specified U = k sqrt(lambda_max) [um]: PASS when proved within it, FAIL when exceeded (exit 3), UNDECIDED (exit 3)")
-      ->check(in_range(app::bounds::iso_spec));
-  sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
-      ->check(in_range(app::bounds::threads))
-      ->capture_default_str();
-  sub->callback([c, &action] { action = [c](const std::string&) { return run_certify(*c); }; });
-}
-
-void setup_cube(CLI::App& app, Action& action) {
-  auto c = std::make_shared<Command<app::CubeOptions>>();
-  app::CubeOptions* o = &c->options;
-  CLI::App* sub = app.add_subcommand(
-      "cube", "The largest axis-aligned cube inside the stroke-limited workspace, with the rod lengths over it");
-  add_common_options(*sub, *c);
-  CLI::Option* check = sub->add_flag("--check", o->check,
-                "instead, check the config's workspace.cube: rod lengths over it and the worst margin (exit 3 if outside)");
-  sub->add_flag("--certify", o->certify,
-                "also prove an upper bound on the largest cube's side: no larger axis-aligned cube lies inside the workspace")
-      ->excludes(check);
-  sub->add_option("--certify-tol", o->certify_tolerance, "with --certify: the bound at most this above the side attained [mm]")
-      ->check(in_range(app::bounds::cube_certify_tolerance))
-      ->capture_default_str();
-  sub->add_option("--threads", o->threads, "with --certify: worker threads (0: all cores); results are identical for any count")
-      ->check(in_range(app::bounds::threads))
-      ->capture_default_str();
-  sub->callback([c, &action] { action = [c](const std::string&) { return run_cube(*c); }; });
-}
-
-void setup_fk(CLI::App& app, Action& action) {
-  auto c = std::make_shared<Command<app::FkOptions>>();
-  CLI::App* sub = app.add_subcommand("fk", "Forward kinematics: rod lengths A0 A1 A-1 -> pose and end point Q");
-  add_common_options(*sub, *c);
-  sub->add_option("rods", c->coordinates, "A0 A1 A-1, the commanded rod lengths [mm] (joint to joint unless the config has a rod calibration)")->expected(3)->required();
-  sub->callback([c, &action] { action = [c](const std::string&) { return run_fk(*c); }; });
-}
-
-void setup_ik(CLI::App& app, Action& action) {
-  auto c = std::make_shared<Command<app::IkOptions>>();
-  CLI::App* sub = app.add_subcommand("ik", "Inverse kinematics: end point Q -> pose (alpha, beta, z) and rod lengths");
-  add_common_options(*sub, *c);
-  sub->add_option("coordinates", c->coordinates, "X Y Z of the end point in the fixed frame [mm]")
-      ->expected(3)
-      ->required();
-  sub->callback([c, &action] { action = [c](const std::string&) { return run_ik(*c); }; });
-}
-
-void setup_maps(CLI::App& app, Action& action) {
-  auto c = std::make_shared<Command<app::MapsOptions>>();
-  app::MapsOptions* o = &c->options;
-  CLI::App* sub = app.add_subcommand(
-      "maps", "Influence maps over (alpha, beta) (the paper's Figures 3-10) as CSV and PNG, and the largest "
-              "standard uncertainty on the cube's faces");
-  add_common_options(*sub, *c);
-  sub->add_option("--out,-o", o->out, "output folder (created if needed); files appear complete or not at all")
-      ->required();
-  sub->add_option("--grid", o->grid, "rays per side of the (alpha, beta) grid (memory: about 3 KB a ray)")->check(in_range(app::bounds::rays))->capture_default_str();
-  sub->add_option("--samples", o->samples, "samples per ray that bracket the stationary points")
-      ->check(in_range(app::bounds::ray_samples))
-      ->capture_default_str();
-  sub->add_option("--face-grid", o->face_grid, "points per side of each face for the largest uncertainty")
-      ->check(in_range(app::bounds::face_grid))
-      ->capture_default_str();
-  sub->add_option("--slice", o->slice,
-                  "AXIS=VALUE[,...]: also the largest uncertainty on interior slices of the cube (z=750: the plane z = 750 mm; "
-                  "--face-grid points per side)");
-  sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(in_range(app::bounds::threads))->capture_default_str();
-  sub->add_flag("--no-plots", o->no_plots, "write the CSV files only (no gnuplot needed)");
-  sub->callback([c, &action] { action = [c](const std::string&) { return run_maps(*c); }; });
-}
-
-void setup_mc(CLI::App& app, Action& action) {
-  auto c = std::make_shared<Command<app::McOptions>>();
-  app::McOptions* o = &c->options;
-  CLI::App* sub = app.add_subcommand(
-      "mc", "Monte Carlo (JCGM 101) at a point or over the cube, and the validation of the GUM result");
-  add_common_options(*sub, *c);
-  sub->add_option("coordinates", c->coordinates, "X Y Z of the end point [mm] (or --cube)")->expected(3);
-  sub->add_flag("--cube", o->cube, "the cube's 8 corners, 6 face centres and centre instead of one point");
-  sub->add_option("--trials", o->trials, "fixed number of trials (default: adaptive, JCGM 101 7.9)")
-      ->check(in_range(app::bounds::mc_trials));
-  sub->add_option("--seed", o->seed, "random seed; the same seed gives the same output for any --threads")
-      ->capture_default_str();
-  sub->add_option("--probability,-p", o->probability, "coverage probability")
-      ->check(in_range(app::bounds::probability))
-      ->capture_default_str();
-  sub->add_option("--digits", o->digits, "significant digits of u for the numerical tolerance")
-      ->check(in_range(app::bounds::mc_digits))
-      ->capture_default_str();
-  sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->check(in_range(app::bounds::threads))->capture_default_str();
-  sub->callback([c, &action] { action = [c](const std::string&) { return run_mc(*c); }; });
-}
-
-void setup_point(CLI::App& app, Action& action) {
-  auto c = std::make_shared<Command<app::PointOptions>>();
-  app::PointOptions* o = &c->options;
-  CLI::App* sub = app.add_subcommand(
-      "point", "Uncertainty at an end point: sensitivity A, U_y = A U_x A^T, standard and expanded uncertainties");
-  add_common_options(*sub, *c);
-  sub->add_option("coordinates", c->coordinates, "X Y Z of the end point in the fixed frame [mm]")
-      ->expected(3)
-      ->required();
-  CLI::Option* k = sub->add_option("--coverage-factor,-k", o->coverage_factor, "coverage factor k of the expanded uncertainty")
-                       ->check(in_range(app::bounds::coverage_factor))
-                       ->capture_default_str();
-  sub->add_option("--coverage-probability,-p", o->coverage_probability,
-                  "coverage probability p of the expanded uncertainty: k = k_p of the normal distribution")
-      ->check(in_range(app::bounds::probability))
-      ->excludes(k);
-  sub->add_option("--ellipsoid-probability", o->ellipsoid_probability, "coverage probability of the ellipsoid")
-      ->check(in_range(app::bounds::probability))
-      ->capture_default_str();
-  sub->callback([c, &action] { action = [c](const std::string&) { return run_point(*c); }; });
-}
-
-void setup_sweep(CLI::App& app, Action& action) {
-  auto c = std::make_shared<Command<app::SweepAnalysisOptions>>();
-  app::SweepAnalysisOptions* o = &c->options;
-  CLI::App* sub = app.add_subcommand(
-      "sweep", "Extrema of U_y over the config's cube (rays of fixed alpha, beta; the paper's eq. 24 and the true range)");
-  add_common_options(*sub, *c);
-  sub->add_option("--method", o->method,
-                  "direct, base (the paper's), both, or auto (both for the paper's five inputs, else direct)")
-      ->check(CLI::IsMember(app::members::sweep_methods))
-      ->capture_default_str();
-  sub->add_option("--grid", o->grid, "rays per side of the (alpha, beta) grid")->check(in_range(app::bounds::rays))->capture_default_str();
-  sub->add_option("--coverage-factor,-k", o->coverage_factor, "coverage factor k of the expanded uncertainty U = k sqrt(lambda_max)")
-      ->check(in_range(app::bounds::coverage_factor))
-      ->capture_default_str();
-  sub->add_option("--spec-um", o->spec_um, "the specified U = k sqrt(lambda_max) [um]: PASS or FAIL (exit 3) on the cube's worst point")
-      ->check(in_range(app::bounds::iso_spec));
-  sub->add_option("--samples", o->samples, "samples per ray that bracket the stationary points")
-      ->check(in_range(app::bounds::ray_samples))
-      ->capture_default_str();
-  sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
-      ->check(in_range(app::bounds::threads))
-      ->capture_default_str();
-  sub->callback([c, &action] { action = [c](const std::string&) { return run_sweep(*c); }; });
-}
-
-void setup_compensate(CLI::App& app, Action& action) {
-  auto c = std::make_shared<Command<app::CompensateOptions>>();
-  app::CompensateOptions* o = &c->options;
-  CLI::App* sub = app.add_subcommand(
-      "compensate", "A program (G-code or CSV of points) corrected for a calibrated machine whose controller keeps its nominal "
-                    "kinematics (docs/controller.md)");
-  sub->add_option("program", o->program, "the program: G-code, or a CSV with a header naming x, y, z [mm] (not with --table)");
-  sub->add_option("--calibration", o->calibration, "the calibrated config (written by calibrate --out)")->required();
-  sub->add_option("--controller", o->controller, "the config of the kinematics the controller runs (default: the nominal config the calibration records)");
-  sub->add_option("--out,-o", o->out, "the compensated program, written atomically");
-  sub->add_option("--table", o->table, "instead of a program: a volumetric compensation table over the calibration's cube (CSV)");
-  sub->add_option("--step", o->step, "--table: the grid spacing [mm]")->check(in_range(app::bounds::table_step));
-  sub->add_option("--max-error", o->max_error_um, "--table: choose the spacing so that trilinear interpolation errs at most this [um]")
-      ->check(in_range(app::bounds::table_error));
-  sub->add_option("--threads", o->threads, "worker threads for --table (0: all cores)")->check(in_range(app::bounds::threads));
-  sub->add_option("--format", o->format, "csv, gcode, or auto (by the extension)")
-      ->check(CLI::IsMember(app::members::path_formats))
-      ->capture_default_str();
-  sub->add_option("--chord", o->chord, "arcs (G2, G3) as straight moves within this distance of the arc [mm]")
-      ->check(in_range(app::bounds::chord))
-      ->capture_default_str();
-  sub->add_option("--densify", o->densify, "G-code: split every move into pieces at most this long [mm]")->check(in_range(app::bounds::densify));
-  add_point_option(*sub, "--work-offset", o->work_offset, "X,Y,Z: the program's origin (G54) in the machine's fixed frame [mm]");
-  sub->add_option("--coverage-factor,-k", o->coverage_factor, "k of the remaining expanded uncertainty")
-      ->check(in_range(app::bounds::coverage_factor))
-      ->capture_default_str();
-  sub->add_flag("--json", o->json, "print one JSON object instead of a summary");
-  sub->callback([c, &action] { action = [c](const std::string&) { return run_compensate(*c); }; });
-}
-
-void setup_iso9283(CLI::App& app, Action& action) {
-  auto c = std::make_shared<Command<app::Iso9283Options>>();
-  app::Iso9283Options* o = &c->options;
-  CLI::App* sub = app.add_subcommand(
-      "iso9283", "ISO 9283 pose accuracy AP and repeatability RP at the test cube's five poses: predicted for machines built to the "
-                 "config, or evaluated from measured cycles (docs/acceptance.md)");
-  add_common_options(*sub, *c);
-  sub->add_option("--cube", o->cube, "the test cube: largest (ISO 9283 6.2) or config (its workspace.cube)")
-      ->check(CLI::IsMember(app::members::iso_cubes))
-      ->capture_default_str();
-  sub->add_option("--plane", o->plane, "the measuring plane: 1-6, the cube's diagonal planes (docs/acceptance.md)")
-      ->check(in_range(app::bounds::iso_plane))
-      ->capture_default_str();
-  sub->add_option("--cycles", o->cycles, "cycles of the predicted test (ISO 9283: 30)")->check(in_range(app::bounds::iso_cycles))->capture_default_str();
-  sub->add_option("--machines", o->machines, "machines of the prediction (Monte Carlo)")->check(in_range(app::bounds::iso_machines))->capture_default_str();
-  sub->add_option("--seed", o->seed, "random seed")->capture_default_str();
-  sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
-      ->check(in_range(app::bounds::threads));
-  sub->add_option("--evaluate", o->evaluate,
-                  "a CSV of measured cycles (pose,cycle,x,y,z; optionally the commanded cx,cy,cz, then the test's poses): its figures beside the prediction");
-  add_unit_option(*sub, "--unit", o->unit, "with --evaluate: the measured cycles' unit, mm, m or in");
-  add_frame_option(*sub, o->frame, "with --evaluate: the measured points' frame, machine or instrument");
-  add_registration_option(*sub, o->registration,
-                  "with --frame instrument: wx,wy,wz,tx,ty,tz [rad, mm], the instrument's pose y = R(w) Q + t (e.g. from calibrate --frame instrument)");
-  sub->add_option("--bootstrap", o->bootstrap, "resamples of the cycles for the measured figures' 95 % intervals")
-      ->check(in_range(app::bounds::iso_bootstrap))
-      ->capture_default_str();
-  sub->add_option("--spec-ap", o->spec_ap_um, "with --evaluate: the accepted AP_P [um] (exit 3 when a pose exceeds it)")->check(in_range(app::bounds::iso_spec));
-  sub->add_option("--spec-rp", o->spec_rp_um, "with --evaluate: the accepted RP [um] (exit 3 when a pose exceeds it)")->check(in_range(app::bounds::iso_spec));
-  sub->callback([c, &action] { action = [c](const std::string&) { return run_iso9283(*c); }; });
-}
-
-void setup_iso230_2(CLI::App& app, Action& action) {
-  auto c = std::make_shared<Command<app::Iso230Options>>();
-  app::Iso230Options* o = &c->options;
-  CLI::App* sub = app.add_subcommand(
-      "iso230-2", "ISO 230-2 positioning accuracy and repeatability along a line (E, M, R, A, B): predicted for machines built to the "
-                  "config, or evaluated from measured deviations (docs/acceptance.md)");
-  add_common_options(*sub, *c);
-  sub->add_option("--axis", o->axis, "the line's direction: x, y or z")->check(CLI::IsMember(app::members::iso230_axes))->capture_default_str();
-  add_point_option(*sub, "--through", o->through, "X,Y,Z [mm]: a point of the line (default: the test cube's centre)");
-  sub->add_option("--cube", o->cube, "the test cube for the default point and travel: largest or config")
-      ->check(CLI::IsMember(app::members::iso_cubes))
-      ->capture_default_str();
-  sub->add_option("--length", o->length, "the measured travel [mm], centred on the point (default: the test cube's side)")
-      ->check(in_range(app::bounds::iso230_length));
-  sub->add_option("--targets", o->targets, "targets, evenly spaced over the travel")->check(in_range(app::bounds::iso230_targets))->capture_default_str();
-  sub->add_option("--cycles", o->cycles, "approaches of each target in each direction (ISO 230-2: 5)")->check(in_range(app::bounds::iso_cycles))->capture_default_str();
-  sub->add_option("--machines", o->machines, "machines of the prediction (Monte Carlo)")->check(in_range(app::bounds::iso_machines))->capture_default_str();
-  sub->add_option("--seed", o->seed, "random seed")->capture_default_str();
-  sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
-      ->check(in_range(app::bounds::threads));
-  sub->add_option("--evaluate", o->evaluate, "a CSV of measured deviations (target,cycle,direction,deviation [mm]): its figures");
-  sub->callback([c, &action] { action = [c](const std::string&) { return run_iso230_2(*c); }; });
-}
-
-void setup_design(CLI::App& app, Action& action) {
-  auto c = std::make_shared<Command<app::DesignOptions>>();
-  app::DesignOptions* o = &c->options;
-  CLI::App* sub = app.add_subcommand(
-      "design", "The best machines for a workspace and an accuracy: screening (a space-filling sample: Sobol or Latin hypercube), then NSGA-II over the spec's parameter ranges, "
-                "the Pareto front with a config for each of its designs (docs/design.md)");
-  sub->add_option("spec", o->spec, "the design spec (YAML: base config, parameters, constraints, objectives, search)")->required();
-  sub->add_option("--out,-o", o->out, "output folder: designs.csv (the checkpoint), front.csv, front.json, front.svg, front-ID.yaml")
-      ->required();
-  sub->add_option("--threads", o->threads, "worker threads (0: all cores); results are identical for any count")
-      ->check(in_range(app::bounds::threads))
-      ->capture_default_str();
-  sub->add_flag("--resume", o->resume, "continue the run whose checkpoint is in --out (finished designs are not recomputed)");
-  sub->add_option("--seed", o->seed, "overrides the spec's search.seed");
-  sub->add_flag("--report", o->report, "also report.html in the folder: the front, the chosen design against the base design, the costs, the assumptions left out");
-  sub->add_option("--choose", o->choose, "with --report: the front design (its id) compared with the base design (default: the front's knee)");
-  sub->add_flag("--certify", o->certify, "re-check each front design's sqrt(lambda_max) by certified bounds (interval branch and bound)");
-  sub->add_option("--certify-tol", o->certify_tolerance, "with --certify: each gap at most this fraction of its range")
-      ->check(in_range(app::bounds::certify_tolerance))
-      ->capture_default_str();
-  sub->add_option("--top", o->top, "the summary shows this many front designs, spread evenly along the front (0: all)")
-      ->check(in_range(app::bounds::design_top))
-      ->capture_default_str();
-  sub->add_option("--color-by", o->color_by, "a parameter of the spec (its path) that colours front.svg's points");
-  sub->add_flag("--json", o->json, "print one JSON object (front.json's, with timings) instead of a table");
-  sub->callback([c, &action] { action = [c](const std::string&) { return run_design(*c); }; });
-}
-
-void setup_report(CLI::App& app, Action& action) {
-  auto c = std::make_shared<Command<app::ReportOptions>>();
-  app::ReportOptions* o = &c->options;
-  CLI::App* sub = app.add_subcommand(
-      "report", "One self-contained HTML page of the whole analysis (machine, points, workspace, sweep, maps, budget, Monte Carlo, "
-                "certified bounds, calibration, provenance)");
-  add_common_options(*sub, *c);
-  sub->add_option("--out,-o", o->out, "the HTML file, written atomically")->required();
-  sub->add_option("--calibration", o->calibration, "a calibration result (tricept-unc calibrate --json) to report on");
-  sub->add_flag("--certify", o->certify, "add the certified bounds of U_y over the cube (interval branch and bound)");
-  sub->add_option("--certify-tol", o->certify_tolerance, "with --certify: each gap at most this fraction of its range")
-      ->check(in_range(app::bounds::certify_tolerance))
-      ->capture_default_str();
-  sub->add_option("--tolerance", o->tolerance_um, "the summary judges U = 2 sqrt(lambda_max) over the cube against it [um]")
-      ->check(in_range(app::bounds::path_tolerance));
-  sub->add_option("--mc-trials", o->mc_trials, "Monte Carlo trials a point (the cube's 15 points)")
-      ->check(in_range(app::bounds::report_mc_trials))
-      ->capture_default_str();
-  sub->add_option("--pdf", o->pdf, "also print the page to this PDF with headless Chromium (A4)");
-  sub->add_option("--iso9283", o->iso9283, "measured ISO 9283 cycles (pose,cycle,x,y,z [mm]): the acceptance section puts their figures beside the prediction");
-  sub->add_option("--spec-ap", o->spec_ap_um, "the accepted AP_P [um]: the summary's verdict, on the measured cycles or the prediction's p95")
-      ->check(in_range(app::bounds::iso_spec));
-  sub->add_option("--spec-rp", o->spec_rp_um, "the accepted RP [um]: the summary's verdict, on the measured cycles or the prediction's p95")
-      ->check(in_range(app::bounds::iso_spec));
-  sub->add_option("--iso230-2", o->iso230_2,
-                  "AXIS=FILE[,...]: ISO 230-2 deviations measured along the lines through the test cube's centre (iso230-2 --evaluate's CSV)");
-  sub->add_option("--spec-230", o->spec_230,
-                  "FIGURE=UM[,...] (E, M, R, A, B): the ISO 230-2 verdict, on the measured lines or the prediction's p95");
-  sub->add_option("--summary-page", o->summary_page,
-                  "also a one-page summary for a buyer (HTML): the verdicts, the machine, the cube, the config's SHA-256");
-  sub->callback([c, &action] { action = [c](const std::string& command_line) { return run_report(*c, command_line); }; });
-}
-
-/// Every subcommand of tricept-unc, bound to `action` once parsed.
-void setup_app(CLI::App& app, Action& action) {
+/// Every subcommand of tricept-unc, bound to `action` once parsed (and, with `doc`, the option
+/// tables of docs/options.md).
+void setup_app(CLI::App& app, Action& action, std::string* doc = nullptr) {
   app.set_version_flag("--version", std::string("tricept-unc ") + tricept::kVersion);
   app.require_subcommand(1);
-  setup_ik(app, action);
-  setup_fk(app, action);
-  setup_point(app, action);
-  setup_sweep(app, action);
-  setup_maps(app, action);
-  setup_cube(app, action);
-  setup_mc(app, action);
-  setup_budget(app, action);
-  setup_certify(app, action);
-  setup_calibrate(app, action);
-  setup_validate(app, action);
-  setup_simulate(app, action);
-  setup_path(app, action);
-  setup_plan(app, action);
-  setup_report(app, action);
-  setup_design(app, action);
-  setup_compensate(app, action);
-  setup_iso9283(app, action);
-  setup_iso230_2(app, action);
+  add_command<app::IkOptions>(app, action, "ik",
+                  "Inverse kinematics: end point Q -> pose (alpha, beta, z) and rod lengths",
+                  {.config = true, .positional = "coordinates", .positional_help = "X Y Z of the end point in the fixed frame [mm]", .positional_required = true},
+                  [](Command<app::IkOptions>& c, const std::string&) { return run_ik(c); }, doc);
+  add_command<app::FkOptions>(app, action, "fk",
+                  "Forward kinematics: rod lengths A0 A1 A-1 -> pose and end point Q",
+                  {.config = true, .positional = "rods", .positional_help = "A0 A1 A-1, the commanded rod lengths [mm] (joint to joint unless the config has a rod calibration)", .positional_required = true},
+                  [](Command<app::FkOptions>& c, const std::string&) { return run_fk(c); }, doc);
+  add_command<app::PointOptions>(app, action, "point",
+                  "Uncertainty at an end point: sensitivity A, U_y = A U_x A^T, standard and expanded uncertainties",
+                  {.config = true, .positional = "coordinates", .positional_help = "X Y Z of the end point in the fixed frame [mm]", .positional_required = true},
+                  [](Command<app::PointOptions>& c, const std::string&) { return run_point(c); }, doc);
+  add_command<app::SweepAnalysisOptions>(app, action, "sweep",
+                  "Extrema of U_y over the config's cube (rays of fixed alpha, beta; the paper's eq. 24 and the true range)",
+                  {.config = true},
+                  [](Command<app::SweepAnalysisOptions>& c, const std::string&) { return run_sweep(c); }, doc);
+  add_command<app::MapsOptions>(app, action, "maps",
+                  "Influence maps over (alpha, beta) (the paper's Figures 3-10) as CSV and PNG, and the largest standard uncertainty on the cube's faces",
+                  {.config = true},
+                  [](Command<app::MapsOptions>& c, const std::string&) { return run_maps(c); }, doc);
+  add_command<app::CubeOptions>(app, action, "cube",
+                  "The largest axis-aligned cube inside the stroke-limited workspace, with the rod lengths over it",
+                  {.config = true},
+                  [](Command<app::CubeOptions>& c, const std::string&) { return run_cube(c); }, doc);
+  add_command<app::McOptions>(app, action, "mc",
+                  "Monte Carlo (JCGM 101) at a point or over the cube, and the validation of the GUM result",
+                  {.config = true, .positional = "coordinates", .positional_help = "X Y Z of the end point [mm] (or --cube)", .positional_required = false},
+                  [](Command<app::McOptions>& c, const std::string&) { return run_mc(c); }, doc);
+  add_command<app::BudgetOptions>(app, action, "budget",
+                  "Uncertainty budget at a point (contributions and shares of each input), or over the cube",
+                  {.config = true, .positional = "coordinates", .positional_help = "X Y Z of the end point [mm] (or --cube)", .positional_required = false},
+                  [](Command<app::BudgetOptions>& c, const std::string&) { return run_budget(c); }, doc);
+  add_command<app::CertifyAnalysisOptions>(app, action, "certify",
+                  "Certified bounds of every element of U_y and of sqrt(lambda_max) over the config's cube (interval branch and bound)",
+                  {.config = true},
+                  [](Command<app::CertifyAnalysisOptions>& c, const std::string&) { return run_certify(c); }, doc);
+  add_command<app::CalibrateOptions>(app, action, "calibrate",
+                  "Identify the machine's deviations from tool-point measurements (CSV); their covariance becomes U_x",
+                  {.config = true},
+                  [](Command<app::CalibrateOptions>& c, const std::string&) { return run_calibrate(c); }, doc);
+  add_command<app::ValidateOptions>(app, action, "validate",
+                  "A calibration checked on measurements it was not fitted to: residuals against its stated uncertainty (docs/calibration.md)",
+                  {.json_help = "print one JSON object instead of a summary"},
+                  [](Command<app::ValidateOptions>& c, const std::string&) { return run_validate(c); }, doc);
+  add_command<app::SimulateOptions>(app, action, "simulate",
+                  "Synthetic measurements (CSV) of a true machine at commanded lengths from the nominal config's cube or a plan",
+                  {.config = true},
+                  [](Command<app::SimulateOptions>& c, const std::string&) { return run_simulate(c); }, doc);
+  add_command<app::PathOptions>(app, action, "path",
+                  "The uncertainty at every point of a toolpath (CSV x,y,z or G-code), streamed: one CSV row a point",
+                  {.config = true},
+                  [](Command<app::PathOptions>& c, const std::string&) { return run_path(c); }, doc);
+  add_command<app::PlanAnalysisOptions>(app, action, "plan",
+                  "Choose the poses to measure for a calibration (greedy, then DETMAX exchanges)",
+                  {.config = true},
+                  [](Command<app::PlanAnalysisOptions>& c, const std::string&) { return run_plan(c); }, doc);
+  add_command<app::ReportOptions>(app, action, "report",
+                  "One self-contained HTML page of the whole analysis (machine, points, workspace, sweep, maps, budget, Monte Carlo, certified bounds, calibration, provenance)",
+                  {.config = true},
+                  [](Command<app::ReportOptions>& c, const std::string& command_line) { return run_report(c, command_line); }, doc);
+  add_command<app::DesignOptions>(app, action, "design",
+                  "The best machines for a workspace and an accuracy: screening (a space-filling sample: Sobol or Latin hypercube), then NSGA-II over the spec's parameter ranges, the Pareto front with a config for each of its designs (docs/design.md)",
+                  {.json_help = "print one JSON object (front.json's, with timings) instead of a table"},
+                  [](Command<app::DesignOptions>& c, const std::string&) { return run_design(c); }, doc);
+  add_command<app::CompensateOptions>(app, action, "compensate",
+                  "A program (G-code or CSV of points) corrected for a calibrated machine whose controller keeps its nominal kinematics (docs/controller.md)",
+                  {.json_help = "print one JSON object instead of a summary"},
+                  [](Command<app::CompensateOptions>& c, const std::string&) { return run_compensate(c); }, doc);
+  add_command<app::Iso9283Options>(app, action, "iso9283",
+                  "ISO 9283 pose accuracy AP and repeatability RP at the test cube's five poses: predicted for machines built to the config, or evaluated from measured cycles (docs/acceptance.md)",
+                  {.config = true},
+                  [](Command<app::Iso9283Options>& c, const std::string&) { return run_iso9283(c); }, doc);
+  add_command<app::Iso230Options>(app, action, "iso230-2",
+                  "ISO 230-2 positioning accuracy and repeatability along a line (E, M, R, A, B): predicted for machines built to the config, or evaluated from measured deviations (docs/acceptance.md)",
+                  {.config = true},
+                  [](Command<app::Iso230Options>& c, const std::string&) { return run_iso230_2(c); }, doc);
   apply_number_rule(app);
 }
 
@@ -705,6 +462,22 @@ const char* const kAppDescription =
     "tricept-unc: kinematics and positioning uncertainty (GUM) of Tricept-type parallel kinematic machines";
 
 }  // namespace
+
+std::string options_markdown() {
+  CLI::App app{kAppDescription};
+  Action action;
+  std::string doc =
+      "# The options of every command\n\n"
+      "Generated from the options' declarations (src/app/option_fields.hpp), which the command line and the Python "
+      "module are built from too; the test `docs/options.md is what the field lists make` fails when this file differs "
+      "(regenerate: `build/tests/tricept_tests \"docs/options.md*\"` writes `build/tests/options.md`). Every command that "
+      "reads a config takes `--config/-c FILE` (default: the paper's machine) and `--json`; the `Python` column is the "
+      "attribute of the options class (`tricept._tricept.SweepOptions().grid`), which the package's keyword arguments "
+      "set. [cli.md](cli.md) says what each command prints; a default left empty is none (an empty text, a flag off, a "
+      "value not given).\n";
+  setup_app(app, action, &doc);
+  return doc;
+}
 
 int run_cli(int argc, const char* const* argv, bool run_actions) {
   CLI::App app{kAppDescription};

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "app/analyses.hpp"
+#include "app/option_fields.hpp"
 #include "io/config.hpp"
 #include "io/errors.hpp"
 #include "io/interrupt.hpp"
@@ -586,98 +587,77 @@ Machine load(const std::function<Config()>& fn) {
   return call_released([&] { return std::optional<Machine>(machine_of(fn())); }, false).value();
 }
 
-/// The analyses' options (app/analyses.hpp), field by field: the package sets them from its
-/// keyword arguments.
+/// One field of an options class (app/option_fields.hpp) as a Python attribute, its help as its
+/// docstring: a frame and a length unit by their names ("machine", "mm"; a wrong name is a
+/// ValueError naming the attribute), an instrument model as (A, B) [um, um/m] or None, the rest
+/// as pybind11 converts them (a point or a pair from any sequence of numbers, None for none).
+template <class C, class F>
+void bind_python_field(C& c, const F& f) {
+  using O = typename F::Options;
+  using T = typename F::Type;
+  const auto member = f.member;
+  const std::string name = f.name;
+  if constexpr (std::is_same_v<T, MeasurementFrame>) {
+    c.def_property(
+        f.name, [member](const O& o) { return std::string(app::name_of(o.*member)); },
+        [member, name](O& o, const std::string& v) { o.*member = value_or_raise([&] { return app::frame_from_text(v, name.c_str()); }); },
+        f.help);
+  } else if constexpr (std::is_same_v<T, app::LengthUnit>) {
+    c.def_property(
+        f.name, [member](const O& o) { return std::string(app::name_of(o.*member)); },
+        [member, name](O& o, const std::string& v) { o.*member = value_or_raise([&] { return app::length_unit_from_text(v, name.c_str()); }); },
+        f.help);
+  } else if constexpr (std::is_same_v<T, std::optional<app::InstrumentModel>>) {
+    c.def_property(
+        f.name,
+        [member](const O& o) -> py::object {
+          if (!(o.*member)) return py::none();
+          return py::make_tuple((o.*member)->a_um, (o.*member)->b_um_per_m);
+        },
+        [member](O& o, const std::optional<Eigen::Vector2d>& v) {
+          o.*member = v ? std::optional<app::InstrumentModel>(app::InstrumentModel{(*v)[0], (*v)[1]}) : std::nullopt;
+        },
+        f.help);
+  } else {
+    c.def_readwrite(f.name, f.member, f.help);
+  }
+}
+
+/// `O` as the Python class `name`: its fields (app/option_fields.hpp), and `_fields`, their names
+/// and command-line flags in order (what the package's keyword arguments map to).
+template <class O>
+py::class_<O> bind_options_class(py::module_& m, const char* name) {
+  py::class_<O> c(m, name);
+  c.def(py::init<>());
+  py::list fields;
+  app::for_each_field<O>([&](const auto& f) {
+    bind_python_field(c, f);
+    fields.append(py::make_tuple(f.name, f.flag));
+  });
+  c.attr("_fields") = fields;
+  return c;
+}
+
+/// The analyses' options (app/analyses.hpp): each class from its field list; the package sets
+/// them from its keyword arguments. The point of point, mc and budget is the command line's
+/// positional X Y Z, not a field.
 void bind_options(py::module_& m) {
-#define TRICEPT_FIELD(T, f) .def_readwrite(#f, &T::f)
-  // Typed values that Python gives by name: a frame ("machine", "instrument") and a length unit
-  // ("mm", "m", "in") as their names, an instrument model as (A, B) [um, um/m] or None.
-#define TRICEPT_FRAME(T)                                                                              \
-  .def_property(                                                                                      \
-      "frame", [](const T& o) { return std::string(app::name_of(o.frame)); },                          \
-      [](T& o, const std::string& v) { o.frame = value_or_raise([&] { return app::frame_from_text(v, "frame"); }); })
-#define TRICEPT_UNIT(T, f)                                                                           \
-  .def_property(                                                                                      \
-      #f, [](const T& o) { return std::string(app::name_of(o.f)); },                                  \
-      [](T& o, const std::string& v) { o.f = value_or_raise([&] { return app::length_unit_from_text(v, #f); }); })
-#define TRICEPT_INSTRUMENT(T)                                                                        \
-  .def_property(                                                                                      \
-      "instrument",                                                                                   \
-      [](const T& o) -> py::object {                                                                  \
-        if (!o.instrument) return py::none();                                                         \
-        return py::make_tuple(o.instrument->a_um, o.instrument->b_um_per_m);                           \
-      },                                                                                              \
-      [](T& o, const std::optional<Eigen::Vector2d>& v) {                                             \
-        o.instrument = v ? std::optional<InstrumentModel>(InstrumentModel{(*v)[0], (*v)[1]}) : std::nullopt; \
-      })
   using namespace tricept::app;
-  py::class_<PointOptions>(m, "PointOptions").def(py::init<>())
-      TRICEPT_FIELD(PointOptions, point) TRICEPT_FIELD(PointOptions, coverage_factor)
-      TRICEPT_FIELD(PointOptions, coverage_probability) TRICEPT_FIELD(PointOptions, ellipsoid_probability);
-  py::class_<SweepAnalysisOptions>(m, "SweepOptions").def(py::init<>())
-      TRICEPT_FIELD(SweepAnalysisOptions, method) TRICEPT_FIELD(SweepAnalysisOptions, grid)
-      TRICEPT_FIELD(SweepAnalysisOptions, samples) TRICEPT_FIELD(SweepAnalysisOptions, threads)
-      TRICEPT_FIELD(SweepAnalysisOptions, coverage_factor) TRICEPT_FIELD(SweepAnalysisOptions, spec_um);
-  py::class_<CubeOptions>(m, "CubeOptions").def(py::init<>())
-      TRICEPT_FIELD(CubeOptions, check) TRICEPT_FIELD(CubeOptions, certify) TRICEPT_FIELD(CubeOptions, certify_tolerance)
-      TRICEPT_FIELD(CubeOptions, threads);
-  py::class_<McOptions>(m, "McOptions").def(py::init<>())
-      TRICEPT_FIELD(McOptions, point) TRICEPT_FIELD(McOptions, cube) TRICEPT_FIELD(McOptions, trials)
-      TRICEPT_FIELD(McOptions, seed) TRICEPT_FIELD(McOptions, probability) TRICEPT_FIELD(McOptions, digits)
-      TRICEPT_FIELD(McOptions, threads);
-  py::class_<BudgetOptions>(m, "BudgetOptions").def(py::init<>())
-      TRICEPT_FIELD(BudgetOptions, point) TRICEPT_FIELD(BudgetOptions, cube) TRICEPT_FIELD(BudgetOptions, grid)
-      TRICEPT_FIELD(BudgetOptions, tighten);
-  py::class_<CertifyAnalysisOptions>(m, "CertifyOptions").def(py::init<>())
-      TRICEPT_FIELD(CertifyAnalysisOptions, tolerance) TRICEPT_FIELD(CertifyAnalysisOptions, threads)
-      TRICEPT_FIELD(CertifyAnalysisOptions, coverage_factor) TRICEPT_FIELD(CertifyAnalysisOptions, spec_um);
-  py::class_<TrackerOptions>(m, "TrackerOptions").def(py::init<>())
-      TRICEPT_FIELD(TrackerOptions, station) TRICEPT_FIELD(TrackerOptions, range) TRICEPT_FIELD(TrackerOptions, transverse)
-      TRICEPT_FIELD(TrackerOptions, k);
-  py::class_<CalibrateOptions>(m, "CalibrateOptions").def(py::init<>())
-      TRICEPT_FIELD(CalibrateOptions, measurements) TRICEPT_FIELD(CalibrateOptions, params) TRICEPT_FIELD(CalibrateOptions, prior)
-      TRICEPT_FIELD(CalibrateOptions, loss) TRICEPT_FIELD(CalibrateOptions, out) TRICEPT_FRAME(CalibrateOptions)
-      TRICEPT_INSTRUMENT(CalibrateOptions) TRICEPT_FIELD(CalibrateOptions, tracker) TRICEPT_FIELD(CalibrateOptions, poses)
-      TRICEPT_FIELD(CalibrateOptions, points) TRICEPT_UNIT(CalibrateOptions, points_unit)
-      TRICEPT_FIELD(CalibrateOptions, reference_temperature) TRICEPT_FIELD(CalibrateOptions, rank_tolerance)
-      TRICEPT_FIELD(CalibrateOptions, min_singular_value) TRICEPT_FIELD(CalibrateOptions, force) TRICEPT_FIELD(CalibrateOptions, holdout);
-  py::class_<ValidateOptions>(m, "ValidateOptions").def(py::init<>())
-      TRICEPT_FIELD(ValidateOptions, calibration) TRICEPT_FIELD(ValidateOptions, measurements) TRICEPT_FIELD(ValidateOptions, poses)
-      TRICEPT_FIELD(ValidateOptions, points) TRICEPT_UNIT(ValidateOptions, points_unit) TRICEPT_INSTRUMENT(ValidateOptions)
-      TRICEPT_FIELD(ValidateOptions, tracker) TRICEPT_FRAME(ValidateOptions) TRICEPT_FIELD(ValidateOptions, registration)
-      TRICEPT_FIELD(ValidateOptions, reference_temperature);
-  py::class_<PlanAnalysisOptions>(m, "PlanOptions").def(py::init<>())
-      TRICEPT_FIELD(PlanAnalysisOptions, poses) TRICEPT_FIELD(PlanAnalysisOptions, candidates)
-      TRICEPT_FIELD(PlanAnalysisOptions, criterion) TRICEPT_FIELD(PlanAnalysisOptions, sigma) TRICEPT_FIELD(PlanAnalysisOptions, seed)
-      TRICEPT_FIELD(PlanAnalysisOptions, random_plans) TRICEPT_FRAME(PlanAnalysisOptions) TRICEPT_FIELD(PlanAnalysisOptions, out);
-  py::class_<Iso9283Options>(m, "Iso9283Options").def(py::init<>())
-      TRICEPT_FIELD(Iso9283Options, cube) TRICEPT_FIELD(Iso9283Options, plane) TRICEPT_FIELD(Iso9283Options, cycles)
-      TRICEPT_FIELD(Iso9283Options, machines) TRICEPT_FIELD(Iso9283Options, seed) TRICEPT_FIELD(Iso9283Options, threads)
-      TRICEPT_FIELD(Iso9283Options, evaluate) TRICEPT_FRAME(Iso9283Options) TRICEPT_FIELD(Iso9283Options, registration) TRICEPT_FIELD(Iso9283Options, bootstrap) TRICEPT_FIELD(Iso9283Options, spec_ap_um)
-      TRICEPT_FIELD(Iso9283Options, spec_rp_um) TRICEPT_UNIT(Iso9283Options, unit);
-  py::class_<Iso230Options>(m, "Iso230Options").def(py::init<>())
-      TRICEPT_FIELD(Iso230Options, axis) TRICEPT_FIELD(Iso230Options, through) TRICEPT_FIELD(Iso230Options, cube)
-      TRICEPT_FIELD(Iso230Options, length) TRICEPT_FIELD(Iso230Options, targets) TRICEPT_FIELD(Iso230Options, cycles)
-      TRICEPT_FIELD(Iso230Options, machines) TRICEPT_FIELD(Iso230Options, seed) TRICEPT_FIELD(Iso230Options, threads)
-      TRICEPT_FIELD(Iso230Options, evaluate);
-  py::class_<ReportOptions>(m, "ReportOptions").def(py::init<>())
-      TRICEPT_FIELD(ReportOptions, out) TRICEPT_FIELD(ReportOptions, calibration) TRICEPT_FIELD(ReportOptions, certify)
-      TRICEPT_FIELD(ReportOptions, certify_tolerance) TRICEPT_FIELD(ReportOptions, mc_trials) TRICEPT_FIELD(ReportOptions, pdf) TRICEPT_FIELD(ReportOptions, iso9283)
-      TRICEPT_FIELD(ReportOptions, tolerance_um) TRICEPT_FIELD(ReportOptions, spec_ap_um) TRICEPT_FIELD(ReportOptions, spec_rp_um) TRICEPT_FIELD(ReportOptions, iso230_2) TRICEPT_FIELD(ReportOptions, spec_230) TRICEPT_FIELD(ReportOptions, summary_page);
-  py::class_<DesignOptions>(m, "DesignOptions").def(py::init<>())
-      TRICEPT_FIELD(DesignOptions, spec) TRICEPT_FIELD(DesignOptions, out) TRICEPT_FIELD(DesignOptions, threads)
-      TRICEPT_FIELD(DesignOptions, resume) TRICEPT_FIELD(DesignOptions, seed) TRICEPT_FIELD(DesignOptions, certify)
-      TRICEPT_FIELD(DesignOptions, certify_tolerance) TRICEPT_FIELD(DesignOptions, top) TRICEPT_FIELD(DesignOptions, color_by);
-  py::class_<CompensateOptions>(m, "CompensateOptions").def(py::init<>())
-      TRICEPT_FIELD(CompensateOptions, program) TRICEPT_FIELD(CompensateOptions, calibration)
-      TRICEPT_FIELD(CompensateOptions, controller) TRICEPT_FIELD(CompensateOptions, out) TRICEPT_FIELD(CompensateOptions, format)
-      TRICEPT_FIELD(CompensateOptions, chord) TRICEPT_FIELD(CompensateOptions, densify) TRICEPT_FIELD(CompensateOptions, work_offset)
-      TRICEPT_FIELD(CompensateOptions, coverage_factor) TRICEPT_FIELD(CompensateOptions, table) TRICEPT_FIELD(CompensateOptions, step)
-      TRICEPT_FIELD(CompensateOptions, max_error_um) TRICEPT_FIELD(CompensateOptions, threads);
-#undef TRICEPT_FIELD
-#undef TRICEPT_FRAME
-#undef TRICEPT_UNIT
-#undef TRICEPT_INSTRUMENT
+  bind_options_class<PointOptions>(m, "PointOptions").def_readwrite("point", &PointOptions::point);
+  bind_options_class<SweepAnalysisOptions>(m, "SweepOptions");
+  bind_options_class<CubeOptions>(m, "CubeOptions");
+  bind_options_class<McOptions>(m, "McOptions").def_readwrite("point", &McOptions::point);
+  bind_options_class<BudgetOptions>(m, "BudgetOptions").def_readwrite("point", &BudgetOptions::point);
+  bind_options_class<CertifyAnalysisOptions>(m, "CertifyOptions");
+  bind_options_class<TrackerOptions>(m, "TrackerOptions");
+  bind_options_class<CalibrateOptions>(m, "CalibrateOptions");
+  bind_options_class<ValidateOptions>(m, "ValidateOptions");
+  bind_options_class<PlanAnalysisOptions>(m, "PlanOptions");
+  bind_options_class<Iso9283Options>(m, "Iso9283Options");
+  bind_options_class<Iso230Options>(m, "Iso230Options");
+  bind_options_class<ReportOptions>(m, "ReportOptions");
+  bind_options_class<DesignOptions>(m, "DesignOptions");
+  bind_options_class<CompensateOptions>(m, "CompensateOptions");
 }
 
 }  // namespace

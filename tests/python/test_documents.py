@@ -259,3 +259,54 @@ def test_compensate_through_the_application_layer(tmp_path):
     assert table["nodes_per_side"] == 5 and table["interpolation_error_mm"] > 0.0
     with pytest.raises(ValueError, match="--table needs --step MM or --max-error UM"):
         tricept.compensate(cal, table=tmp_path / "t.csv")
+
+
+def test_every_option_is_a_keyword_argument(paper, tmp_path):
+    # Each analysis' options class has its fields from app/option_fields.hpp; a method takes each
+    # by an argument of its own or by its field name through **options, so an option declared in
+    # C++ needs no edit here. A name that is no field, or one set by the method's own argument, is
+    # a TypeError.
+    assert [f[0] for f in tricept._tricept.SweepOptions._fields] == ["method", "grid", "coverage_factor", "spec_um", "samples", "threads"]
+    assert ("tracker", "--tracker") in tricept._tricept.CalibrateOptions._fields
+    a = paper.sweep(grid=6, samples=4, threads=1)
+    b = paper.sweep(**{"grid": 6}, samples=4, threads=1)
+    assert_same_document(a, b, skip=("seconds",))
+    with pytest.raises(TypeError, match=r"unexpected keyword argument 'gird'"):
+        paper.sweep(gird=6)
+    with pytest.raises(TypeError, match=r"'tolerance' is set by the method's own argument"):
+        paper.certify(tolerance=0.1)
+    # The summary page has no argument of its own in report(): its field name reaches it.
+    page, summary = tmp_path / "r.html", tmp_path / "summary.html"
+    paper.report(page, mc_trials=1000, summary_page=summary)
+    assert summary.read_text().startswith("<!DOCTYPE html>")
+
+
+def test_the_type_stub_matches_the_package():
+    # __init__.pyi (what editors and type checkers read) names the parameters the package takes,
+    # in order, of every analysis: a stub left behind by a new option fails here.
+    import ast
+    import inspect
+    from pathlib import Path
+    stub = ast.parse((Path(__file__).resolve().parents[2] / "src/python/tricept/__init__.pyi").read_text())
+    stubs = {}
+    for node in stub.body:
+        if isinstance(node, ast.FunctionDef):
+            stubs[node.name] = node
+        if isinstance(node, ast.ClassDef) and node.name == "Machine":
+            stubs.update({f"Machine.{f.name}": f for f in node.body if isinstance(f, ast.FunctionDef)})
+    checked = 0
+    for name in ["point", "sweep", "cube", "mc", "budget", "certify", "calibrate", "plan", "iso9283", "iso230_2", "report",
+                 "ik", "fk", "sensitivity", "covariance", "uncertainty"]:
+        for qualified, fn in ((f"Machine.{name}", getattr(tricept.Machine, name)),):
+            want = [(p.name, p.kind == p.VAR_KEYWORD) for p in inspect.signature(fn).parameters.values()]
+            node = stubs[qualified]
+            got = [(a.arg, False) for a in node.args.args] + ([(node.args.kwarg.arg, True)] if node.args.kwarg else [])
+            assert got == want, qualified
+            checked += 1
+    for name in ["design", "compensate", "validate"]:
+        want = [(p.name, p.kind == p.VAR_KEYWORD) for p in inspect.signature(getattr(tricept, name)).parameters.values()]
+        node = stubs[name]
+        got = [(a.arg, False) for a in node.args.args] + ([(node.args.kwarg.arg, True)] if node.args.kwarg else [])
+        assert got == want, name
+        checked += 1
+    assert checked == 19

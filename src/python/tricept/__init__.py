@@ -158,13 +158,23 @@ def _nan_where_failed(values, status):
     return v
 
 
-def _options(cls, **fields):
+def _options(cls, _extra=None, **fields):
     """The application layer's options (app/analyses.hpp) from keyword arguments: each field by
-    its C++ name, so a misspelt one fails here (AttributeError) and a value of the wrong type
+    its C++ name (the class's `_fields`, from app/option_fields.hpp). `_extra` holds the keyword
+    arguments a method takes as `**options`: any field of the class by its name, so that an
+    option declared in C++ is usable from Python without an edit here. A name that is no field,
+    or one the method sets from an argument of its own, is a TypeError; a value of the wrong type
     fails with pybind11's TypeError."""
     o = cls()
     for name, value in fields.items():
         setattr(o, name, value)
+    names = {f[0] for f in cls._fields}
+    for name, value in (_extra or {}).items():
+        if name not in names:
+            raise TypeError(f"unexpected keyword argument {name!r} (the options: {', '.join(sorted(names))})")
+        if name in fields:
+            raise TypeError(f"{name!r} is set by the method's own argument")
+        setattr(o, name, os.fspath(value) if isinstance(value, os.PathLike) else value)
     return o
 
 
@@ -318,35 +328,35 @@ class Machine:
         return UncertaintyResult(U, u, expanded, largest, float(k), condition, rods, in_stroke, status, route_name)
 
     # -- the analyses: the application layer's documents (the command line's --json) --------------
-    def point(self, Q, k: float = 2.0, probability: Optional[float] = None,
-              ellipsoid_probability: float = 0.95) -> dict:
+    def point(self, Q: ArrayLike, k: float = 2.0, probability: Optional[float] = None,
+              ellipsoid_probability: float = 0.95, **options) -> dict:
         """`tricept-unc point X Y Z --json`: A, U_y, u, U = k u (or k for a coverage `probability`),
         the coverage ellipsoid."""
-        o = _options(_tricept.PointOptions, point=_point(Q), coverage_factor=float(k),
+        o = _options(_tricept.PointOptions, options, point=_point(Q), coverage_factor=float(k),
                      ellipsoid_probability=float(ellipsoid_probability))
         if probability is not None:
             o.coverage_probability = float(probability)
         return _document(self._m._point(o))
 
     def sweep(self, method: str = "auto", grid: int = 48, samples: int = 16, threads: int = 0,
-              coverage_factor: float = 2.0, spec_um: float = 0.0) -> dict:
+              coverage_factor: float = 2.0, spec_um: float = 0.0, **options) -> dict:
         """`tricept-unc sweep --json`: the extrema of U_y over the config's cube along (alpha, beta)
         rays, by the paper's base-matrix method (eq. 24, "base"), directly ("direct"), or both.
         `spec_um > 0`: the document's `spec` holds the verdict on U = k sqrt(lambda_max) <= spec_um
         at the cube's worst point (`passed`)."""
-        return _document(self._m._sweep(_options(_tricept.SweepOptions, method=str(method), grid=int(grid),
+        return _document(self._m._sweep(_options(_tricept.SweepOptions, options, method=str(method), grid=int(grid),
                                                  samples=int(samples), threads=int(threads),
                                                  coverage_factor=float(coverage_factor), spec_um=float(spec_um))))
 
-    def cube(self, check: bool = False, certify: bool = False, certify_tol: float = 0.01, threads: int = 0) -> dict:
+    def cube(self, check: bool = False, certify: bool = False, certify_tol: float = 0.01, threads: int = 0, **options) -> dict:
         """`tricept-unc cube --json`: the largest axis-aligned cube inside the stroke-limited workspace
         (with `certify`, a proven upper bound on its side), or with `check`, whether the config's
         cube lies inside it (then status "out_of_stroke" when not)."""
-        return _document(self._m._cube(_options(_tricept.CubeOptions, check=bool(check), certify=bool(certify),
+        return _document(self._m._cube(_options(_tricept.CubeOptions, options, check=bool(check), certify=bool(certify),
                                                 certify_tolerance=float(certify_tol), threads=int(threads))))
 
-    def mc(self, Q=None, trials: int = 0, seed: int = 1, probability: float = 0.95, digits: int = 2,
-           threads: int = 0, cube: bool = False) -> dict:
+    def mc(self, Q: Optional[ArrayLike] = None, trials: int = 0, seed: int = 1, probability: float = 0.95, digits: int = 2,
+           threads: int = 0, cube: bool = False, **options) -> dict:
         """`tricept-unc mc --json`: Monte Carlo (JCGM 101) through the exact forward kinematics at Q, or
         at the cube's corners, face centres and centre (`cube=True`), and the validation of the GUM
         result. `trials=0`: adaptive (JCGM 101 7.9). The same seed gives the same result for any threads."""
@@ -354,13 +364,13 @@ class Machine:
             raise ValueError("mc: give either Q or cube=True, not both")
         if not cube and Q is None:
             raise ValueError("mc: give Q or cube=True")
-        o = _options(_tricept.McOptions, cube=bool(cube), trials=int(trials), seed=int(seed),
+        o = _options(_tricept.McOptions, options, cube=bool(cube), trials=int(trials), seed=int(seed),
                      probability=float(probability), digits=int(digits), threads=int(threads))
         if Q is not None:
             o.point = _point(Q)
         return _document(self._m._mc(o))
 
-    def budget(self, Q=None, cube: bool = False, grid: int = 11, tighten=None) -> dict:
+    def budget(self, Q: Optional[ArrayLike] = None, cube: bool = False, grid: int = 11, tighten: Optional[str] = None, **options) -> dict:
         """`tricept-unc budget --json`: each input's contribution and share of u^2 at Q, or with
         `cube=True` the range of each share over a grid^3 grid of the cube and where each dominates.
         `tighten={"rods": 0.004, ...}` (or "rods=0.004,..."): what if these inputs had these
@@ -372,17 +382,17 @@ class Machine:
             raise ValueError("budget: give Q or cube=True")
         if isinstance(tighten, dict):
             tighten = ",".join(f"{k}={float(v)!r}" for k, v in tighten.items())
-        o = _options(_tricept.BudgetOptions, cube=bool(cube), grid=int(grid), tighten=str(tighten or ""))
+        o = _options(_tricept.BudgetOptions, options, cube=bool(cube), grid=int(grid), tighten=str(tighten or ""))
         if Q is not None:
             o.point = _point(Q)
         return _document(self._m._budget(o))
 
-    def certify(self, tol: float = 1e-3, threads: int = 0, coverage_factor: float = 2.0, spec_um: float = 0.0) -> dict:
+    def certify(self, tol: float = 1e-3, threads: int = 0, coverage_factor: float = 2.0, spec_um: float = 0.0, **options) -> dict:
         """`tricept-unc certify --json`: certified bounds of U_y and sqrt(lambda_max) over the cube by
         interval branch and bound, each gap at most `tol` of its range (status "not_converged" when
         the box limit came first), and U = k sqrt(lambda_max) (`expanded_uncertainty_um`).
         `spec_um > 0`: the proved verdict in `spec.verdict`: "pass", "fail" or "undecided"."""
-        return _document(self._m._certify(_options(_tricept.CertifyOptions, tolerance=float(tol), threads=int(threads),
+        return _document(self._m._certify(_options(_tricept.CertifyOptions, options, tolerance=float(tol), threads=int(threads),
                                                    coverage_factor=float(coverage_factor), spec_um=float(spec_um))))
 
     def calibrate(self, measurements: Optional[str | os.PathLike] = None, params: str = "auto", prior: bool = False,
@@ -392,7 +402,7 @@ class Machine:
                   tracker_k: float = 2.0, poses: Optional[str | os.PathLike] = None,
                   points: Optional[str | os.PathLike] = None, points_unit: str = "mm",
                   reference_temperature: float = 20.0, rank_tol: float = 1e-6, min_sv: float = 1.0,
-                  force: bool = False, holdout: float = 0.0) -> dict:
+                  force: bool = False, holdout: float = 0.0, **options) -> dict:
         """`tricept-unc calibrate MEAS.csv --json`: identify the machine's deviations from tool-point
         measurements (CSV: A0,A1,A-1,x,y,z and sxx..szz, sx,sy,sz or sigma, id; docs/calibration.md),
         or from the controller's `poses` and the instrument's `points` joined on their ids.
@@ -403,7 +413,7 @@ class Machine:
         standard uncertainties, temperatures outside the config's range) is not written: ValueError
         with the reason, unless `force`."""
         t = _tracker(tracker, tracker_range, tracker_transverse, tracker_k)
-        o = _options(_tricept.CalibrateOptions, measurements=os.fspath(measurements) if measurements is not None else "",
+        o = _options(_tricept.CalibrateOptions, options, measurements=os.fspath(measurements) if measurements is not None else "",
                      params=str(params), prior=bool(prior), loss=str(loss), frame=str(frame),
                      instrument=_numbers(instrument, 2, "instrument", "A, B [um, um/m]"), out=os.fspath(out) if out is not None else "", tracker=t,
                      poses=os.fspath(poses) if poses is not None else "",
@@ -416,10 +426,10 @@ class Machine:
         return document
 
     def plan(self, poses: int, candidates: int = 2000, criterion: str = "D", sigma: float = 0.002, seed: int = 1,
-             random_plans: int = 20, frame: str = "machine", out: Optional[str | os.PathLike] = None) -> dict:
+             random_plans: int = 20, frame: str = "machine", out: Optional[str | os.PathLike] = None, **options) -> dict:
         """`tricept-unc plan --json`: the `poses` to measure for a calibration, chosen from random
         `candidates` in the cube by an optimal-design `criterion`, against `random_plans` random ones."""
-        return _document(self._m._plan(_options(_tricept.PlanOptions, poses=int(poses), candidates=int(candidates),
+        return _document(self._m._plan(_options(_tricept.PlanOptions, options, poses=int(poses), candidates=int(candidates),
                                                 criterion=str(criterion), sigma=float(sigma), seed=int(seed),
                                                 random_plans=int(random_plans), frame=str(frame),
                                                 out=os.fspath(out) if out is not None else "")))
@@ -427,7 +437,7 @@ class Machine:
     def iso9283(self, cube: str = "largest", plane: int = 1, cycles: int = 30, machines: int = 1000, seed: int = 1,
                 threads: int = 0, evaluate: Optional[str | os.PathLike] = None, bootstrap: int = 2000,
                 spec_ap_um: float = 0.0, spec_rp_um: float = 0.0, frame: str = "machine",
-                registration: Optional[ArrayLike] = None, unit: str = "mm") -> dict:
+                registration: Optional[ArrayLike] = None, unit: str = "mm", **options) -> dict:
         """`tricept-unc iso9283 --json` (docs/acceptance.md): ISO 9283 pose accuracy AP and
         repeatability RP at the test cube's five poses (and AD, RD between two of them), predicted
         for `machines` machines built to the config, each tested `cycles` times; with `evaluate`
@@ -438,22 +448,22 @@ class Machine:
         the cycles' unit (mm, m or in). The file's commanded points (columns cx, cy, cz) are the
         test's poses where it gives them; cycles that miss their poses by more than 100 times the
         predicted AP are refused (ValueError, with the likely cause)."""
-        o = _options(_tricept.Iso9283Options, cube=str(cube), plane=int(plane), cycles=int(cycles), machines=int(machines),
+        o = _options(_tricept.Iso9283Options, options, cube=str(cube), plane=int(plane), cycles=int(cycles), machines=int(machines),
                      seed=int(seed), threads=int(threads), evaluate=os.fspath(evaluate) if evaluate is not None else "",
                      bootstrap=int(bootstrap), spec_ap_um=float(spec_ap_um), spec_rp_um=float(spec_rp_um), frame=str(frame),
                      registration=_numbers(registration, 6, "registration", "wx, wy, wz [rad], tx, ty, tz [mm]"),
                      unit=str(unit))
         return _document(self._m._iso9283(o))
 
-    def iso230_2(self, axis: str = "x", through=None, cube: str = "largest", length: float = 0.0, targets: int = 5,
+    def iso230_2(self, axis: str = "x", through: Optional[ArrayLike] = None, cube: str = "largest", length: float = 0.0, targets: int = 5,
                  cycles: int = 5, machines: int = 1000, seed: int = 1, threads: int = 0,
-                 evaluate: Optional[str | os.PathLike] = None) -> dict:
+                 evaluate: Optional[str | os.PathLike] = None, **options) -> dict:
         """`tricept-unc iso230-2 --json` (docs/acceptance.md): ISO 230-2 positioning accuracy and
         repeatability (E, M, R, A, B) along a line parallel to `axis` through `through` (X, Y, Z mm;
         default the test cube's centre) over `length` mm (default the cube's side), predicted for
         `machines` machines; with `evaluate` (a CSV target,cycle,direction,deviation [mm]) the
         measured test's figures."""
-        o = _options(_tricept.Iso230Options, axis=str(axis), cube=str(cube), length=float(length), targets=int(targets),
+        o = _options(_tricept.Iso230Options, options, axis=str(axis), cube=str(cube), length=float(length), targets=int(targets),
                      cycles=int(cycles), machines=int(machines), seed=int(seed), threads=int(threads),
                      evaluate=os.fspath(evaluate) if evaluate is not None else "",
                      through=_numbers(through, 3, "through", "a point X, Y, Z [mm]"))
@@ -462,13 +472,13 @@ class Machine:
     def report(self, out: str | os.PathLike, calibration: Optional[str | os.PathLike] = None, certify: bool = False,
                certify_tol: float = 1e-3, mc_trials: int = 100000, pdf: Optional[str | os.PathLike] = None,
                tolerance_um: float = 0.0, iso9283: Optional[str | os.PathLike] = None, spec_ap_um: float = 0.0,
-               spec_rp_um: float = 0.0) -> str:
+               spec_rp_um: float = 0.0, **options) -> str:
         """`tricept-unc report --out OUT.html`: one self-contained HTML page of the whole analysis
         (with a `calibrate --json` document to report on, certified bounds, a PDF by headless
         Chromium; `tolerance_um` > 0: the summary judges U = 2 sqrt(lambda_max) against it; `iso9283`:
         measured ISO 9283 cycles beside the acceptance section's prediction).
         Returns the page's path."""
-        o = _options(_tricept.ReportOptions, out=os.fspath(out), certify=bool(certify),
+        o = _options(_tricept.ReportOptions, options, out=os.fspath(out), certify=bool(certify),
                      certify_tolerance=float(certify_tol), mc_trials=int(mc_trials), tolerance_um=float(tolerance_um),
                      calibration=os.fspath(calibration) if calibration is not None else "",
                      pdf=os.fspath(pdf) if pdf is not None else "",
@@ -479,11 +489,11 @@ class Machine:
 
 
 def design(spec: str | os.PathLike, out: str | os.PathLike, threads: int = 0, resume: bool = False,
-           seed: Optional[int] = None, certify: bool = False, certify_tol: float = 1e-3) -> dict:
+           seed: Optional[int] = None, certify: bool = False, certify_tol: float = 1e-3, **options) -> dict:
     """`tricept-unc design SPEC --out OUT --json`: the best machines for a workspace and an accuracy
     (docs/design.md): screening, NSGA-II, the Pareto front (front.csv, front.json, front.svg and a
     config for each front design in `out`). Returns front.json's document."""
-    o = _options(_tricept.DesignOptions, spec=os.fspath(spec), out=os.fspath(out), threads=int(threads),
+    o = _options(_tricept.DesignOptions, options, spec=os.fspath(spec), out=os.fspath(out), threads=int(threads),
                  resume=bool(resume), certify=bool(certify), certify_tolerance=float(certify_tol))
     if seed is not None:
         o.seed = int(seed)
@@ -497,13 +507,13 @@ def compensate(calibration: str | os.PathLike, program: Optional[str | os.PathLi
                out: Optional[str | os.PathLike] = None, controller: Optional[str | os.PathLike] = None,
                table: Optional[str | os.PathLike] = None, step: float = 0.0, max_error_um: float = 0.0,
                chord: float = 0.001, densify: float = 0.0, work_offset: Optional[ArrayLike] = None, k: float = 2.0,
-               threads: int = 0) -> dict:
+               threads: int = 0, **options) -> dict:
     """`tricept-unc compensate PROGRAM --calibration CAL --out OUT --json` (docs/controller.md): the
     program corrected for the calibrated machine whose controller keeps its nominal kinematics;
     or, with `table`, a volumetric compensation table (`step` mm or `max_error_um`). Returns the
     summary document; a refused input raises the command's error (ValueError, KinematicsError)."""
     path = lambda p: os.fspath(p) if p is not None else ""
-    o = _options(_tricept.CompensateOptions, calibration=path(calibration), program=path(program), out=path(out),
+    o = _options(_tricept.CompensateOptions, options, calibration=path(calibration), program=path(program), out=path(out),
                  controller=path(controller), table=path(table), step=float(step), max_error_um=float(max_error_um),
                  chord=float(chord), densify=float(densify), work_offset=_numbers(work_offset, 3, "work_offset", "G54's origin X, Y, Z [mm]"), coverage_factor=float(k),
                  threads=int(threads))
@@ -517,7 +527,7 @@ def validate(calibration: str | os.PathLike, measurements: Optional[str | os.Pat
              poses: Optional[str | os.PathLike] = None, points: Optional[str | os.PathLike] = None, points_unit: str = "mm",
              instrument: Optional[ArrayLike] = None, tracker: Optional[ArrayLike] = None, tracker_range: Optional[ArrayLike] = None,
              tracker_transverse: Optional[ArrayLike] = None, tracker_k: float = 2.0, frame: str = "machine",
-             registration: Optional[ArrayLike] = None, reference_temperature: float = 20.0) -> dict:
+             registration: Optional[ArrayLike] = None, reference_temperature: float = 20.0, **options) -> dict:
     """`tricept-unc validate CAL.yaml MEAS.csv --json` (docs/calibration.md): the calibrated config
     checked on measurements it was not fitted to (the same files and options as `calibrate`). The
     document's `validation` has the mean squared Mahalanobis distance (expected 3) with its
@@ -525,7 +535,7 @@ def validate(calibration: str | os.PathLike, measurements: Optional[str | os.Pat
     uncertainty is in the verdict, not an exception."""
     path = lambda p: os.fspath(p) if p is not None else ""
     t = _tracker(tracker, tracker_range, tracker_transverse, tracker_k)
-    o = _options(_tricept.ValidateOptions, calibration=path(calibration), measurements=path(measurements), poses=path(poses),
+    o = _options(_tricept.ValidateOptions, options, calibration=path(calibration), measurements=path(measurements), poses=path(poses),
                  points=path(points), points_unit=str(points_unit),
                  instrument=_numbers(instrument, 2, "instrument", "A, B [um, um/m]"), tracker=t, frame=str(frame),
                  registration=_numbers(registration, 6, "registration", "wx, wy, wz [rad], tx, ty, tz [mm]"), reference_temperature=float(reference_temperature))
