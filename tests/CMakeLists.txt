@@ -142,8 +142,9 @@ if(TRICEPT_SCRIPT_PYTHON)
   # No function over 120 lines but those still listed to split, none of which may grow (issue 52).
   add_test(NAME architecture_function_length COMMAND ${TRICEPT_SCRIPT_PYTHON}
            ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_function_length.py ${PROJECT_SOURCE_DIR})
-  add_test(NAME architecture_typed_options COMMAND ${TRICEPT_SCRIPT_PYTHON}
-           ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_typed_options.py ${PROJECT_SOURCE_DIR})
+  # Typed options, no scratch folders in the analyses and the report (issue 52).
+  add_test(NAME architecture_app_rules COMMAND ${TRICEPT_SCRIPT_PYTHON}
+           ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_app_rules.py ${PROJECT_SOURCE_DIR})
   # The double IK and FK compiled once (extern template in compiled mode): one object of the
   # library defines each, none above it.
   if(TARGET tricept_app AND TARGET tricept_cli)

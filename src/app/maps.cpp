@@ -9,6 +9,8 @@
 #include <fstream>
 #include <numbers>
 
+#include "app/maps.hpp"
+
 #include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/options.hpp"
@@ -231,41 +233,76 @@ FaceSummary write_slice_map(StagingDir& out, const SliceGrid& slice, const Cube&
 
 }  // namespace
 
-Result maps(const Config& config, const MapsOptions& o) {
-  Result result;
-  if (o.out.empty()) throw UsageError("maps: --out FOLDER is required");
+MapsComputation maps_prepare(const Config& config, const MapsOptions& o) {
   check_bounds("--grid", o.grid, bounds::rays);
   check_bounds("--samples", o.samples, bounds::ray_samples);
   check_bounds("--face-grid", o.face_grid, bounds::face_grid);
   check_bounds("--threads", o.threads, bounds::threads);
   require_cube_in_workspace(config, "maps");
-  const std::vector<std::pair<int, double>> slice_planes = parse_slices(o.slice, *config.cube);
+  MapsComputation c;
+  c.slice_planes = parse_slices(o.slice, *config.cube);
   // The paper's model: the direct maps and all 15 base matrices' (its Figures 3-10); a full
   // model: the direct maps (its base matrices would be one per nonzero of U_x).
-  const SweepModel model = sweep_model(config, false);
+  c.model = sweep_model(config, false);
+  return c;
+}
+
+void maps_compute(const Config& config, const MapsOptions& o, MapsComputation& c) {
+  const Cube& cube = *config.cube;
+  ProgressBar bar("maps");
+  const SweepOptions options = sweep_options(o.grid, o.samples, o.threads, bar);
+  c.setup = prepare_sweep(c.model, cube, options);
+  require_status(c.setup.status, format("maps: cube centre (%g, %g, %g) mm, side %g mm: a corner", cube.center[0],
+                                        cube.center[1], cube.center[2], cube.side));
+  c.grid = ray_grid(c.setup, c.model, cube, options, true);
+  bar.finish();
+  throw_if_interrupted();
+  c.faces = largest_uncertainty_on_faces(config.model, cube, o.face_grid, o.threads, interrupt_flag());
+  throw_if_interrupted();
+  for (const auto& [axis, at] : c.slice_planes) {
+    c.slices.push_back(largest_uncertainty_on_slice(config.model, cube, axis, at, o.face_grid, o.threads, interrupt_flag()));
+    throw_if_interrupted();
+  }
+}
+
+std::vector<RayMapPoint> ray_map_max(const MapsComputation& c, int function) {
+  const double deg = 180.0 / std::numbers::pi;
+  const SweepSetup& setup = c.setup;
+  std::vector<RayMapPoint> out;
+  for (int i = 0; i < setup.n; ++i)
+    for (int j = 0; j < setup.n; ++j) {
+      const RayGrid::Ray& r = c.grid.rays[static_cast<std::size_t>(i * setup.n + j)];
+      if (r.hit) out.push_back({setup.alpha(i) * deg, setup.beta(j) * deg, r.hi[static_cast<std::size_t>(function)]});
+    }
+  return out;
+}
+
+int base_map_function(const MapsComputation& c, const std::string& input, int element) {
+  if (!c.model.closed_form) return -1;
+  for (int b = 0; b < 15; ++b) {
+    const auto [i, j] = kBaseMatrices[static_cast<std::size_t>(b)];
+    if (i == j && input == kInput[i]) return kBaseOffset + 6 * b + element;
+  }
+  return -1;
+}
+
+Result maps(const Config& config, const MapsOptions& o) {
+  Result result;
+  if (o.out.empty()) throw UsageError("maps: --out FOLDER is required");
+  MapsComputation c = maps_prepare(config, o);
   std::string gnuplot;
   if (!o.no_plots) {
     gnuplot = find_on_path("gnuplot");
     if (gnuplot.empty())
       throw UsageError("maps: gnuplot not found on PATH (Debian: apt-get install gnuplot-nox), or pass --no-plots");
   }
+  maps_compute(config, o, c);
   const Cube& cube = *config.cube;
-  ProgressBar bar("maps");
-  const SweepOptions options = sweep_options(o.grid, o.samples, o.threads, bar);
-  const SweepSetup setup = prepare_sweep(model, cube, options);
-  require_status(setup.status, format("maps: cube centre (%g, %g, %g) mm, side %g mm: a corner", cube.center[0],
-                                      cube.center[1], cube.center[2], cube.side));
-  const RayGrid grid = ray_grid(setup, model, cube, options, true);
-  bar.finish();
-  throw_if_interrupted();
-  const FaceGrid faces =
-      largest_uncertainty_on_faces(config.model, cube, o.face_grid, o.threads, interrupt_flag());
-  throw_if_interrupted();
-  std::vector<SliceGrid> slices;
-  for (const auto& [axis, at] : slice_planes) {
-    slices.push_back(largest_uncertainty_on_slice(config.model, cube, axis, at, o.face_grid, o.threads, interrupt_flag()));
-    throw_if_interrupted();
-  }
+  const SweepModel& model = c.model;
+  const SweepSetup& setup = c.setup;
+  const RayGrid& grid = c.grid;
+  const FaceGrid& faces = c.faces;
+  const std::vector<SliceGrid>& slices = c.slices;
 
   StagingDir out(o.out);
   const std::string where = format("cube centre (%g, %g, %g) mm, side %g mm; %dx%d rays over (alpha, beta); config %s",

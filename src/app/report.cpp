@@ -19,6 +19,7 @@
 #include <sstream>
 
 #include "app/analyses.hpp"
+#include "app/maps.hpp"
 #include "io/config.hpp"
 #include "io/errors.hpp"
 #include "io/interrupt.hpp"
@@ -314,44 +315,42 @@ std::size_t dominant_input(const ordered_json& rows) {
 
 // ---- 5. Maps ---------------------------------------------------------------------------------
 
+/// A number as the maps' CSV files print it (%.10g): the report lays out what `maps` writes.
+double as_printed(double v) { return std::strtod(format("%.10g", v).c_str(), nullptr); }
+
 Section maps_section(const Config& config, const ordered_json& budget, Facts& facts) {
   require_cube(config, "report");
-  // The maps command into a scratch folder beside nothing of the user's ($TMPDIR, else /tmp),
-  // removed at the end, also when the report is interrupted or fails.
-  std::error_code tmp_ec;
-  fs::path tmp = fs::temp_directory_path(tmp_ec);
-  if (tmp_ec) tmp = "/tmp";
-  std::string pattern = (tmp / "tricept-report-XXXXXX").string();
-  if (mkdtemp(pattern.data()) == nullptr)
-    throw OutputError("report: cannot create a scratch folder in '" + tmp.string() + "': " + std::strerror(errno));
-  const fs::path dir = fs::path(pattern) / "maps";
-  struct Remove {
-    fs::path p;
-    ~Remove() {
-      std::error_code ec;
-      fs::remove_all(p, ec);
-    }
-  } remove{pattern};
+  // The maps command's computation, in memory (app/maps.hpp): the same numbers its files hold.
   MapsOptions mo;
-  mo.out = dir.string();
   mo.no_plots = true;
   mo.face_grid = 25;
   mo.grid = 32;
-  mo.json = true;
-  const ordered_json d = app::maps(config, mo).document;
+  MapsComputation maps = maps_prepare(config, mo);
+  maps_compute(config, mo, maps);
   Section s;
-  const ordered_json& faces = d["largest_standard_uncertainty_on_faces"];
-  facts.faces_max_mm = faces["max"].get<double>();
-  facts.faces_max_at = Eigen::Vector3d(faces["max_at"][0].get<double>(), faces["max_at"][1].get<double>(), faces["max_at"][2].get<double>());
-  s.reading = format("On the cube's faces sqrt(lambda_max(U_y)) ranges from %.4f to %.4f um, largest at Q = %s mm.",
-                     1e3 * faces["min"].get<double>(), 1e3 * faces["max"].get<double>(), point_text(faces["max_at"]).c_str());
   std::map<std::string, std::vector<std::array<double, 3>>> by_face;
-  const CsvTable face_table = read_csv_file((dir / "largest_uncertainty_faces.csv").string(), {"face"});
-  for (std::size_t r = 0; r < face_table.size(); ++r)
-    by_face[face_table.text(r, 0)].push_back({face_table.number(r, 1), face_table.number(r, 2), face_table.number(r, 6)});
+  const char* const face_names[6] = {"x-", "x+", "y-", "y+", "z-", "z+"};
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  Eigen::Vector3d at_max = Eigen::Vector3d::Zero();
+  for (int f = 0; f < 6; ++f) {
+    const auto [u, v] = FaceGrid::face_axes(f);
+    for (std::size_t k = 0; k < maps.faces.point[f].size(); ++k) {
+      if (!maps.faces.valid[f][k]) continue;
+      const Eigen::Vector3d& Q = maps.faces.point[f][k];
+      const double um = 1e3 * maps.faces.value[f][k];
+      require_finite(Eigen::Vector2d(um, Q.sum()), "face value");
+      if (um > hi) hi = um, at_max = Q;
+      lo = std::min(lo, um);
+      by_face[face_names[f]].push_back({as_printed(Q[u]), as_printed(Q[v]), um});
+    }
+  }
+  facts.faces_max_mm = 1e-3 * hi;
+  facts.faces_max_at = at_max;
+  s.reading = format("On the cube's faces sqrt(lambda_max(U_y)) ranges from %.4f to %.4f um, largest at Q = %s mm.", lo, hi,
+                     point_text(to_json_vector(at_max)).c_str());
   const char* axis = "xyz";
   std::string figs;
-  for (const char* face : {"x-", "x+", "y-", "y+", "z-", "z+"}) {
+  for (const char* face : face_names) {
     html::HeatMap m = grid_map(by_face[face]);
     const int k = face[0] - 'x';
     const int a = k == 0 ? 1 : 0, b = k == 2 ? 1 : 2;
@@ -368,34 +367,29 @@ Section maps_section(const Config& config, const ordered_json& budget, Facts& fa
   // each ray, all inputs together.
   std::string infl;
   bool by_input = false;
+  constexpr int kDiagonalElement[3] = {0, 3, 5};  // U_y[k,k] in kUyElements' order
   for (int k = 0; k < 3; ++k) {
-    const std::string element = std::string(kAxisNames[k]) + kAxisNames[k];
     std::vector<std::array<double, 3>> pts;
     std::string title;
     if (budget.contains("budget")) {
       const ordered_json& rows = budget["budget"][k]["inputs"];
       const std::string name = rows[dominant_input(rows)]["input"].get<std::string>();
-      std::string file_name = name;
-      for (std::size_t p = file_name.find("A-1"); p != std::string::npos; p = file_name.find("A-1")) file_name.replace(p, 3, "Am1");
-      const fs::path f = dir / ("base_" + file_name + "-" + file_name + "_" + element + "_max.csv");
+      const int function = base_map_function(maps, name, kDiagonalElement[k]);
       int index = -1;
       for (int i = 0; i < config.model.size(); ++i)
         if (config.model.inputs[static_cast<std::size_t>(i)].name == name) index = i;
-      if (fs::exists(f) && index >= 0) {
+      if (function >= 0 && index >= 0) {
         // A base matrix's map is A E A^T for a unit E (mm^2/mm^2): times the input's variance, its
         // contribution to the variance [mm^2].
-        const CsvTable t = read_csv_file(f.string());
-        for (std::size_t r = 0; r < t.size(); ++r)
-          pts.push_back({t.number(r, 0), t.number(r, 1), t.number(r, 2) * config.model.U_x(index, index)});
+        for (const RayMapPoint& p : ray_map_max(maps, function))
+          pts.push_back({as_printed(p.alpha_deg), as_printed(p.beta_deg), p.value * config.model.U_x(index, index)});
         title = "u(" + std::string(kAxisNames[k]) + ")^2 from " + name + ", max over each ray";
         by_input = true;
       }
     }
     if (pts.empty()) {
-      const fs::path f = dir / ("direct_" + element + "_max.csv");
-      if (!fs::exists(f)) continue;
-      const CsvTable t = read_csv_file(f.string());
-      for (std::size_t r = 0; r < t.size(); ++r) pts.push_back({t.number(r, 0), t.number(r, 1), t.number(r, 2)});
+      for (const RayMapPoint& p : ray_map_max(maps, kDirectOffset + kDiagonalElement[k]))
+        pts.push_back({as_printed(p.alpha_deg), as_printed(p.beta_deg), p.value});
       title = "u(" + std::string(kAxisNames[k]) + ")^2, max over each ray";
     }
     html::HeatMap m = grid_map(pts);

@@ -1,12 +1,19 @@
 #!/usr/bin/env python3
-"""The analyses take typed options (issue 52): no option struct of app/analyses.hpp, nor the
+"""Two rules of the application layer (issue 52).
+
+No scratch folders: no analysis (src/app) and no report section (src/report) makes a temporary
+folder (mkdtemp, temp_directory_path) to pass results through files; the report lays out typed
+results in memory (app/maps.hpp's MapsComputation for the maps). io/staging.cpp's staging folder,
+where an output is made before it is renamed into place, is the output's, not a scratch space.
+
+The analyses take typed options: no option struct of app/analyses.hpp, nor the
 tracker's (io/measurements.hpp), holds as text what has a type: a frame, a length unit, a point,
 a registration, a pair of numbers. A text field whose comment shows a comma-separated form
 ("X,Y,Z", "A,B", "T1,T2", "wx,...") or whose name is one of those values fails, unless it is
 listed below as still to type (the list may only shrink). A check of the analyses' code: none
 of src/app/*.cpp calls split_list or parse_numbers on an option (`o.NAME`).
 
-  check_typed_options.py REPO"""
+  check_app_rules.py REPO"""
 import re
 import sys
 from pathlib import Path
@@ -49,6 +56,11 @@ def main(repo):
         for n, line in enumerate(cpp.read_text().splitlines(), 1):
             if re.search(r"\b(split_list|parse_numbers<\d>)\(\s*(split_list\()?o\.\w+", line):
                 failures.append(f"{cpp.relative_to(repo)}:{n}: an analysis parses its option's text: {line.strip()}")
+    for folder in ("src/app", "src/report"):
+        for cpp in sorted((repo / folder).glob("*.[ch]pp")):
+            for n, line in enumerate(cpp.read_text().splitlines(), 1):
+                if re.search(r"\b(mkdtemp|mkstemp|temp_directory_path|tmpnam|tmpfile)\b", line):
+                    failures.append(f"{cpp.relative_to(repo)}:{n}: a scratch file or folder: {line.strip()}")
     for f in failures:
         print(f)
     print(f"typed options: {seen} fields of the option structs, {len(STILL_TEXT)} lists still text, {len(failures)} breaches")

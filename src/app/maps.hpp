@@ -1,0 +1,44 @@
+#pragma once
+/// \file
+/// `maps` as a computation apart from its files: what the command writes as CSV and PNG (the
+/// per-ray extremes of every sweep function, the largest standard uncertainty on the cube's faces
+/// and slices) held in memory, so that the report lays out the same numbers without a folder.
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "app/analyses.hpp"
+#include "tricept/sweep/face_map.hpp"
+#include "tricept/sweep/sweep.hpp"
+
+namespace tricept::app {
+
+/// The maps of a config's cube, before anything is written.
+struct MapsComputation {
+  SweepModel model;      ///< the paper's five inputs: the direct maps and the 15 base matrices'; else the direct maps
+  SweepSetup setup;      ///< the (alpha, beta) grid
+  RayGrid grid;          ///< each ray's extremes of every function
+  FaceGrid faces;        ///< sqrt(lambda_max(U_y)) [mm] on the six faces, face_grid^2 points each
+  std::vector<std::pair<int, double>> slice_planes;  ///< --slice: (axis, value [mm])
+  std::vector<SliceGrid> slices;                     ///< one a plane
+};
+
+/// The options checked, the cube checked to lie in the workspace, the slices read, the model
+/// chosen (exit 2 or 3 before any computing, as `maps`).
+MapsComputation maps_prepare(const Config& config, const MapsOptions& o);
+/// The sweep over the rays, the faces and the slices (a progress bar "maps"; SIGINT stops it).
+void maps_compute(const Config& config, const MapsOptions& o, MapsComputation& c);
+
+/// One ray's point of a map: alpha, beta [deg] and the function's extreme along the ray.
+struct RayMapPoint {
+  double alpha_deg, beta_deg, value;
+};
+/// The per-ray maximum of sweep function `function` (kDirectOffset + element, or kBaseOffset +
+/// 6 b + element), over the rays that cross the cube, in the grid's order.
+std::vector<RayMapPoint> ray_map_max(const MapsComputation& c, int function);
+/// The function of the base matrix (input, input) for element `element` (0..5 as kUyElements),
+/// or -1 where the model has no base matrices or `input` is not one of the paper's five.
+int base_map_function(const MapsComputation& c, const std::string& input, int element);
+
+}  // namespace tricept::app
