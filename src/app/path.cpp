@@ -325,8 +325,6 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
   ro.densify = o.densify;
   ro.chord_tolerance = o.chord;
   if (o.work_offset) set_work_offset(ro, *o.work_offset, "path");
-  if (o.json && (o.out.empty() || o.out == "-"))
-    throw UsageError("path: --json prints the summary on stdout: give the rows a file with --out");
   std::FILE* in = o.input == "-" ? stdin : std::fopen(o.input.c_str(), "rb");
   if (in == nullptr) throw UsageError("path: cannot read '" + o.input + "': " + std::strerror(errno));
   const std::unique_ptr<std::FILE, int (*)(std::FILE*)> closer(in == stdin ? nullptr : in, std::fclose);

@@ -191,6 +191,9 @@ int run_calibrate(Command<app::CalibrateOptions>& c) { return print(app::calibra
 int run_simulate(Command<app::SimulateOptions>& c) { return print(app::simulate(load(c.config_path), c.options)); }
 int run_plan(Command<app::PlanAnalysisOptions>& c) { return print(app::plan(load(c.config_path), c.options)); }
 int run_path(Command<app::PathOptions>& c) {
+  // The rows and the summary would both go to stdout (the analysis streams the rows to a sink).
+  if (c.options.json && (c.options.out.empty() || c.options.out == "-"))
+    throw UsageError("path: --json prints the summary on stdout: give the rows a file with --out");
   return print(app::path(load(c.config_path), c.options, [](const std::string& rows) { app::write_stdout(rows); }));
 }
 int run_report(Command<app::ReportOptions>& c, const std::string& command_line) {

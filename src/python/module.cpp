@@ -658,6 +658,9 @@ void bind_options(py::module_& m) {
   bind_options_class<ReportOptions>(m, "ReportOptions");
   bind_options_class<DesignOptions>(m, "DesignOptions");
   bind_options_class<CompensateOptions>(m, "CompensateOptions");
+  bind_options_class<MapsOptions>(m, "MapsOptions");
+  bind_options_class<SimulateOptions>(m, "SimulateOptions");
+  bind_options_class<PathOptions>(m, "PathOptions");
 }
 
 }  // namespace
@@ -720,6 +723,24 @@ PYBIND11_MODULE(_tricept, m) {
       .def("_plan", [](const Machine& x, const app::PlanAnalysisOptions& o) { return analysis(o, [&](const auto& p) { return app::plan(*x.config, p); }); })
       .def("_iso9283", [](const Machine& x, const app::Iso9283Options& o) { return analysis(o, [&](const auto& p) { return app::iso9283(*x.config, p); }); })
       .def("_iso230_2", [](const Machine& x, const app::Iso230Options& o) { return analysis(o, [&](const auto& p) { return app::iso230_2(*x.config, p); }); })
+      .def("_maps", [](const Machine& x, const app::MapsOptions& o) { return analysis(o, [&](const auto& p) { return app::maps(*x.config, p); }); })
+      .def("_simulate",
+           [](const Machine& x, const app::SimulateOptions& o) {
+             // Its CSV: the result's text when `out` is empty (the command line's stdout).
+             const app::Result r = call_released([&] { return app::simulate(*x.config, o); });
+             return py::make_tuple(r.exit_code, r.text, r.warnings);
+           })
+      .def("_path",
+           [](const Machine& x, const app::PathOptions& o) {
+             // The rows (CSV text) gathered here when `out` is empty, as the command line streams them to stdout.
+             std::string rows;
+             const app::Result r = call_released([&] {
+               app::PathOptions p = o;
+               p.json = true;
+               return app::path(*x.config, p, [&rows](const std::string& text) { rows += text; });
+             });
+             return py::make_tuple(r.exit_code, to_python(r.document), r.warnings, py::bytes(rows));
+           })
       .def("_report", [](const Machine& x, app::ReportOptions o) {
         o.invocation = "Python: tricept.Machine(" + x.config->source + ").report(out=" + o.out + ")";
         app::Result r = call_released([&] { return app::report(*x.config, o); });

@@ -1,4 +1,5 @@
 """The analyses through the module equal the command line's JSON documents to the bit."""
+import os
 import subprocess
 
 import numpy as np
@@ -295,7 +296,8 @@ def test_the_type_stub_matches_the_package():
         if isinstance(node, ast.ClassDef) and node.name == "Machine":
             stubs.update({f"Machine.{f.name}": f for f in node.body if isinstance(f, ast.FunctionDef)})
     checked = 0
-    for name in ["point", "sweep", "cube", "mc", "budget", "certify", "calibrate", "plan", "iso9283", "iso230_2", "report",
+    for name in ["point", "sweep", "cube", "mc", "budget", "certify", "calibrate", "plan", "iso9283", "iso230_2", "maps",
+                 "simulate", "path", "report",
                  "ik", "fk", "sensitivity", "covariance", "uncertainty"]:
         for qualified, fn in ((f"Machine.{name}", getattr(tricept.Machine, name)),):
             want = [(p.name, p.kind == p.VAR_KEYWORD) for p in inspect.signature(fn).parameters.values()]
@@ -309,4 +311,44 @@ def test_the_type_stub_matches_the_package():
         got = [(a.arg, False) for a in node.args.args] + ([(node.args.kwarg.arg, True)] if node.args.kwarg else [])
         assert got == want, name
         checked += 1
-    assert checked == 19
+    assert checked == 22
+
+
+def test_path_simulate_and_maps_equal_the_cli(paper, tmp_path):
+    # The three analyses Python lacked: the same numbers as the command line's, to the bit.
+    program = tmp_path / "p.nc"
+    program.write_text("G21 G90\nG0 X0 Y0 Z690\nG1 X20 Y10 Z695 F300\nG2 X30 Y20 I10 J0\nG1 Z700\n")
+    r = paper.path(program, densify=2.0)
+    rows_csv = tmp_path / "rows.csv"
+    cli = run_cli("path", program, "--densify", 2, "-o", rows_csv)
+    assert_same_document(r.summary, cli)
+    lines = [l.split(",") for l in rows_csv.read_text().splitlines() if not l.startswith("#")]
+    assert list(r.rows.dtype.names) == lines[0] and len(r.rows) == len(lines) - 1 == cli["points"]
+    for row, want in zip(r.rows, lines[1:]):
+        for name, text in zip(lines[0], want):
+            assert (str(row[name]) == text) if r.rows.dtype[name].kind == "U" else (float(row[name]) == float(text)), (name, text)
+    assert r.rows.dtype["line"].kind == "i" and r.rows.dtype["u_max_um"].kind == "f"
+    written = paper.path(program, by_line=True, out=tmp_path / "lines.csv")
+    assert written.rows is None and (tmp_path / "lines.csv").read_text().count("\n") == 4 + 1
+
+    truth = DATA / "tricept-full-deviated.yaml"
+    text = paper.simulate(truth, poses=5, seed=3, noise=0.001)
+    p = subprocess.run([CLI, "simulate", "--truth", str(truth), "--poses", "5", "--seed", "3", "--noise", "0.001"],
+                       capture_output=True, text=True, check=True)
+    assert text == p.stdout
+    assert paper.simulate(truth, poses=5, seed=3, noise=0.001, out=tmp_path / "s.csv") == str(tmp_path / "s.csv")
+    assert (tmp_path / "s.csv").read_text() == p.stdout
+
+    d = paper.maps(tmp_path / "py", grid=6, samples=4, face_grid=5, plots=False)
+    c = run_cli("maps", "--out", tmp_path / "cli", "--grid", 6, "--samples", 4, "--face-grid", 5, "--no-plots")
+    assert_same_document(d, c, skip=("out", "files"))
+    assert [os.path.basename(f) for f in d["files"]] == [os.path.basename(f) for f in c["files"]]
+    for f in d["files"]:
+        assert open(f).read() == open(tmp_path / "cli" / os.path.basename(f)).read(), f
+
+
+def test_the_cli_warnings_are_python_warnings(paper):
+    # What the command line prints as "tricept-unc: ..." beside a result is a TriceptWarning.
+    with pytest.warns(tricept.TriceptWarning, match=r"^sweep: U = \d+\.\d+ um exceeds the specification 1 um \(k = 2\)$"):
+        doc = paper.sweep(grid=6, samples=4, threads=1, spec_um=1)
+    assert doc["spec"]["passed"] is False

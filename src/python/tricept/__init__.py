@@ -26,9 +26,11 @@ the command line's messages.
 from __future__ import annotations
 
 import enum
+import io
 import json
 import math
 import os
+import warnings as _warnings
 from dataclasses import dataclass
 from typing import Any, Optional, Sequence
 
@@ -37,14 +39,21 @@ from numpy.typing import ArrayLike
 
 from . import _tricept
 
-__all__ = ["Machine", "design", "compensate", "validate", "Status", "KinematicsError", "IKResult", "FKResult", "UncertaintyResult",
-           "__version__", "batch_architecture"]
+__all__ = ["Machine", "design", "compensate", "validate", "Status", "KinematicsError", "TriceptWarning", "IKResult", "FKResult",
+           "UncertaintyResult", "PathResult", "__version__", "batch_architecture"]
 
 __version__: str = _tricept.__version__
 #: The instruction set of the batch kernels on this CPU ("fma3+avx2", "sse2", ...).
 batch_architecture: str = _tricept.batch_architecture
 KinematicsError = _tricept.KinematicsError
 KinematicsError.__doc__ = "The machine cannot do what was asked: unreachable, out of stroke, singular, no forward solution."
+
+
+class TriceptWarning(UserWarning):
+    """What the command line prints on stderr as "tricept-unc: ..." beside a result: a check that
+    failed without stopping the analysis (a calibration's chi-square, a toolpath's long moves, an
+    understated uncertainty). `warnings.simplefilter("error", tricept.TriceptWarning)` makes them
+    exceptions."""
 
 
 class Status(enum.IntEnum):
@@ -178,8 +187,14 @@ def _options(cls, _extra=None, **fields):
     return o
 
 
+def _warn(messages, stacklevel: int = 3):
+    for m in messages:
+        _warnings.warn(m, TriceptWarning, stacklevel=stacklevel)
+
+
 def _document(result) -> dict:
     code, document, warnings = result
+    _warn(warnings, stacklevel=4)
     return document
 
 
@@ -189,6 +204,17 @@ def _json_default(x):
     if isinstance(x, np.generic):
         return x.item()
     raise TypeError(f"{type(x).__name__} is not a config value")
+
+
+@dataclass
+class PathResult:
+    """`Machine.path`'s result: the command line's summary document, and the rows (a numpy
+    structured array of its CSV columns) when they were not written to a file."""
+    summary: dict
+    rows: Optional[np.ndarray]
+
+    def to_dict(self) -> dict:
+        return {"summary": self.summary, "rows": None if self.rows is None else {n: self.rows[n] for n in self.rows.dtype.names}}
 
 
 class Machine:
@@ -423,6 +449,7 @@ class Machine:
         code, document, warnings = self._m._calibrate(o)
         if code == 3 and out is not None:  # refused: the fit failed its checks (the last warning says which)
             raise ValueError(warnings[-1])
+        _warn(warnings)
         return document
 
     def plan(self, poses: int, candidates: int = 2000, criterion: str = "D", sigma: float = 0.002, seed: int = 1,
@@ -468,6 +495,70 @@ class Machine:
                      evaluate=os.fspath(evaluate) if evaluate is not None else "",
                      through=_numbers(through, 3, "through", "a point X, Y, Z [mm]"))
         return _document(self._m._iso230_2(o))
+
+    def maps(self, out: str | os.PathLike, grid: int = 40, samples: int = 16, face_grid: int = 41,
+             slice: Optional[str] = None, threads: int = 0, plots: bool = True, **options) -> dict:
+        """`tricept-unc maps --out OUT --json`: the paper's influence maps (its Figures 3-10) and the
+        largest standard uncertainty on the cube's faces (and `slice`s, "z=750,x=0") as CSV files
+        (and PNG plots with gnuplot, unless `plots=False`) in the folder `out`, which appears
+        whole or not at all. Returns the document (the files it wrote in `files`)."""
+        return _document(self._m._maps(_options(_tricept.MapsOptions, options, out=os.fspath(out), grid=int(grid),
+                                                samples=int(samples), face_grid=int(face_grid), slice=str(slice or ""),
+                                                threads=int(threads), no_plots=not plots)))
+
+    def simulate(self, truth: str | os.PathLike, poses: int = 0, plan: Optional[str | os.PathLike] = None,
+                 noise: float = 0.002, seed: int = 1, frame: str = "machine", registration: Optional[ArrayLike] = None,
+                 tracker: Optional[ArrayLike] = None, tracker_range: Optional[ArrayLike] = None,
+                 tracker_transverse: Optional[ArrayLike] = None, tracker_k: float = 2.0,
+                 temperature_range: Optional[ArrayLike] = None, out: Optional[str | os.PathLike] = None, **options) -> str:
+        """`tricept-unc simulate --truth TRUTH`: synthetic measurements of the true machine `truth`
+        (a config) at `poses` random poses of this machine's cube, or at the commanded lengths of a
+        `plan` (CSV), as the measurement CSV that `calibrate` reads; with `out`, written there
+        (atomically) and its path returned, else returned as text. `iso9283=True` (with
+        `iso_cycles`, `iso_cube`, `iso_plane`) gives ISO 9283 cycles instead."""
+        o = _options(_tricept.SimulateOptions, options, truth=os.fspath(truth), poses=int(poses),
+                     plan=os.fspath(plan) if plan is not None else "", noise=float(noise), seed=int(seed), frame=str(frame),
+                     registration=_numbers(registration, 6, "registration", "wx, wy, wz [rad], tx, ty, tz [mm]"),
+                     tracker=_tracker(tracker, tracker_range, tracker_transverse, tracker_k),
+                     temperature_range=_numbers(temperature_range, 2, "temperature_range", "T1, T2 [degC]"),
+                     out=os.fspath(out) if out is not None else "")
+        code, text, warnings = self._m._simulate(o)
+        _warn(warnings)
+        return os.fspath(out) if out is not None else text
+
+    def path(self, input: str | os.PathLike, format: str = "auto", tolerance_um: float = 0.0, densify: float = 0.0,
+             chord: float = 0.01, work_offset: Optional[ArrayLike] = None, k: float = 2.0, skip_rapids: bool = False,
+             by_line: bool = False, threads: int = 0, out: Optional[str | os.PathLike] = None, **options) -> PathResult:
+        """`tricept-unc path INPUT --json`: the uncertainty at every point of a toolpath (a CSV with
+        x, y, z [mm], or G-code) or, `by_line`, of every program line. The rows go to `out` (a CSV,
+        atomically) when given, else they are returned as a numpy structured array with the
+        command line's columns (`result.rows["u_max_um"]`); the summary is `result.summary`, the
+        command line's document. For points as arrays, `Machine.uncertainty` is the batch call."""
+        o = _options(_tricept.PathOptions, options, input=os.fspath(input), format=str(format), tolerance_um=float(tolerance_um),
+                     densify=float(densify), chord=float(chord),
+                     work_offset=_numbers(work_offset, 3, "work_offset", "G54's origin X, Y, Z [mm]"), coverage_factor=float(k),
+                     skip_rapids=bool(skip_rapids), by_line=bool(by_line), threads=int(threads),
+                     out=os.fspath(out) if out is not None else "")
+        code, document, warnings, rows = self._m._path(o)
+        _warn(warnings)
+        table = None
+        if out is None:
+            text = rows.decode()
+            lines = [l for l in text.splitlines() if l and not l.startswith("#")]
+            names = lines[0].split(",") if lines else []
+            columns = list(zip(*(l.split(",") for l in lines[1:]))) if len(lines) > 1 else [() for _ in names]
+            arrays = []
+            for c in columns:  # whole numbers (line, flags) as int64, numbers as float64, words (status) as text
+                for dtype in (np.int64, np.float64, str):
+                    try:
+                        arrays.append(np.asarray(c, dtype=dtype))
+                        break
+                    except ValueError:
+                        continue
+            table = np.empty(len(lines) - 1 if lines else 0, dtype=[(n, a.dtype) for n, a in zip(names, arrays)])
+            for n, a in zip(names, arrays):
+                table[n] = a
+        return PathResult(summary=document, rows=table)
 
     def report(self, out: str | os.PathLike, calibration: Optional[str | os.PathLike] = None, certify: bool = False,
                certify_tol: float = 1e-3, mc_trials: int = 100000, pdf: Optional[str | os.PathLike] = None,
@@ -542,4 +633,5 @@ def validate(calibration: str | os.PathLike, measurements: Optional[str | os.Pat
     code, document, warnings = _tricept._validate(o)
     if code not in (0, 3):
         raise KeyboardInterrupt if code >= 128 else RuntimeError(f"validate: exit code {code}")
+    _warn(warnings)
     return document

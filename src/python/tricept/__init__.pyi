@@ -11,6 +11,7 @@ __version__: str
 batch_architecture: str
 
 class KinematicsError(RuntimeError): ...
+class TriceptWarning(UserWarning): ...
 
 class Status(enum.IntEnum):
     ok = 0
@@ -53,6 +54,12 @@ class UncertaintyResult:
     in_stroke: np.ndarray
     status: Any
     route: str
+
+@dataclass
+class PathResult:
+    summary: dict[str, Any]
+    rows: Optional[np.ndarray]
+    def to_dict(self) -> dict[str, Any]: ...
 
 class Machine:
     @staticmethod
@@ -114,6 +121,18 @@ class Machine:
     def iso230_2(self, axis: str = ..., through: Optional[ArrayLike] = ..., cube: str = ..., length: float = ...,
                  targets: int = ..., cycles: int = ..., machines: int = ..., seed: int = ..., threads: int = ...,
                  evaluate: Optional[PathLike] = ..., **options: Any) -> dict[str, Any]: ...
+    def maps(self, out: PathLike, grid: int = ..., samples: int = ..., face_grid: int = ...,
+             slice: Optional[str] = ..., threads: int = ..., plots: bool = ..., **options: Any) -> dict[str, Any]: ...
+    def simulate(self, truth: PathLike, poses: int = ..., plan: Optional[PathLike] = ..., noise: float = ...,
+                 seed: int = ..., frame: str = ..., registration: Optional[ArrayLike] = ...,
+                 tracker: Optional[ArrayLike] = ..., tracker_range: Optional[ArrayLike] = ...,
+                 tracker_transverse: Optional[ArrayLike] = ..., tracker_k: float = ...,
+                 temperature_range: Optional[ArrayLike] = ..., out: Optional[PathLike] = ...,
+                 **options: Any) -> str: ...
+    def path(self, input: PathLike, format: str = ..., tolerance_um: float = ..., densify: float = ...,
+             chord: float = ..., work_offset: Optional[ArrayLike] = ..., k: float = ..., skip_rapids: bool = ...,
+             by_line: bool = ..., threads: int = ..., out: Optional[PathLike] = ...,
+             **options: Any) -> PathResult: ...
     def report(self, out: PathLike, calibration: Optional[PathLike] = ..., certify: bool = ...,
                certify_tol: float = ..., mc_trials: int = ..., pdf: Optional[PathLike] = ...,
                tolerance_um: float = ..., iso9283: Optional[PathLike] = ..., spec_ap_um: float = ...,
