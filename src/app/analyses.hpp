@@ -230,6 +230,9 @@ struct CalibrateOptions {
   TrackerOptions tracker;
   std::string poses, points;       ///< separate files joined on their ids (instead of `measurements`)
   LengthUnit points_unit = LengthUnit::mm;  ///< the points', their uncertainties' and the tracker station's unit
+  /// Instead of files: the measurements as a table of numbers with a file's columns (Python's
+  /// arrays); not an option of the command line.
+  std::optional<CsvTable> table;
   double reference_temperature = 20.0;  ///< [degC]: a line's T less this is its dT
   double rank_tolerance = 1e-6;
   double min_singular_value = 1.0;
@@ -252,6 +255,7 @@ struct ValidateOptions {
   std::string measurements;
   std::string poses, points;
   LengthUnit points_unit = LengthUnit::mm;
+  std::optional<CsvTable> table;  ///< as calibrate's
   std::optional<InstrumentModel> instrument;
   TrackerOptions tracker;
   MeasurementFrame frame = MeasurementFrame::machine;

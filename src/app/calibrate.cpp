@@ -189,7 +189,7 @@ double check_points_unit(const Config& config, const std::vector<ToolPointMeasur
 }
 
 MeasurementFiles measurement_files(const CalibrateOptions& o) {
-  return {o.measurements, o.poses, o.points, o.points_unit, o.instrument, o.tracker};
+  return {o.measurements, o.poses, o.points, o.points_unit, o.instrument, o.table, o.tracker};
 }
 
 /// What calibrate reads and decides before the fit: the library's options, the measurements (one
@@ -428,6 +428,8 @@ nlohmann::ordered_json calibration_document(const Config& config, const Calibrat
     j["poses_file"] = o.poses;
     j["points_file"] = o.points;
     j["points_unit"] = name_of(o.points_unit);
+  } else if (o.table) {
+    j["measurements_from"] = "arrays";  // Python's (CalibrateOptions::table)
   } else {
     j["measurements_file"] = o.measurements;
   }

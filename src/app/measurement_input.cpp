@@ -23,6 +23,17 @@ LoadedMeasurements load_measurements(const MeasurementFiles& f, const std::strin
   if (instrument && (!(instrument->a_um > 0.0) || !(instrument->b_um_per_m >= 0.0) || !std::isfinite(instrument->a_um) ||
                      !std::isfinite(instrument->b_um_per_m)))
     throw UsageError(command + ": --instrument: A must be positive and B not negative");
+  if (f.table) {
+    if (!f.measurements.empty() || !f.poses.empty() || !f.points.empty())
+      throw UsageError(command + ": give the measurements as arrays or as files, not both");
+    const double unit_mm = length_unit_mm(f.points_unit);
+    out.tracker = tracker_from_options(f.tracker, command);
+    if (out.tracker) out.tracker->station *= unit_mm;
+    out.temperatures = temperature_column(*f.table) >= 0;
+    out.measurements = measurements_from_csv(*f.table, instrument, out.tracker, unit_mm);
+    out.source = f.table->source;
+    return out;
+  }
   const bool separate = out.separate = !f.poses.empty() || !f.points.empty();
   if (separate == !f.measurements.empty())
     throw UsageError(command + ": give the measurements as one file MEAS.csv or as --poses POSES.csv --points POINTS.csv");

@@ -24,6 +24,9 @@ struct MeasurementFiles {
   std::string poses, points;       ///< or two, joined on their ids
   LengthUnit points_unit = LengthUnit::mm;    ///< the points', their uncertainties' and the tracker station's unit
   std::optional<InstrumentModel> instrument;  ///< a + b * distance [um, um/m]
+  /// Instead of files: the measurements as a table of numbers with a file's columns (Python's
+  /// arrays: A0, A1, A-1, x, y, z, and sxx..szz, sx, sy, sz or sigma, and T).
+  std::optional<CsvTable> table;
   TrackerOptions tracker;
 };
 

@@ -21,7 +21,7 @@ Result validate(const ValidateOptions& o) {
   if (o.registration && !instrument) throw UsageError("validate: --registration needs --frame instrument");
   if (o.registration) check_finite_value(*o.registration, "validate", "--registration");
   const Config cal = load_config_file(o.calibration);
-  const LoadedMeasurements loaded = load_measurements({o.measurements, o.poses, o.points, o.points_unit, o.instrument, o.tracker}, "validate");
+  const LoadedMeasurements loaded = load_measurements({o.measurements, o.poses, o.points, o.points_unit, o.instrument, o.table, o.tracker}, "validate");
   const std::optional<Eigen::Matrix<double, 6, 1>> registration = o.registration;
   const Validation v = validate_calibration(cal, loaded.measurements, loaded.temperatures, o.reference_temperature, registration, "validate");
   if (o.json) {

@@ -105,6 +105,20 @@ void CsvTable::add_record(const std::vector<std::string_view>& fields, int line)
   lines.push_back(line);
 }
 
+void CsvTable::add_numbers(const double* values, int line) {
+  for (std::size_t c = 0; c < header.size(); ++c) {
+    const double v = values[c];
+    if (!(std::abs(v) <= 1e9)) {
+      others_.emplace_back(values_.size(), std::isnan(v) ? std::string("nan") : std::isinf(v) ? std::string(v > 0 ? "inf" : "-inf")
+                                                                                                   : exact_number(v));
+      values_.push_back(std::numeric_limits<double>::quiet_NaN());
+    } else {
+      values_.push_back(v);
+    }
+  }
+  lines.push_back(line);
+}
+
 void CsvTable::add_record_from(const std::vector<std::pair<const CsvTable*, std::pair<std::size_t, int>>>& fields, int line) {
   for (std::size_t k = 0; k < fields.size(); ++k) {
     const CsvTable& t = *fields[k].first;

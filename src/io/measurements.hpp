@@ -50,6 +50,10 @@ struct CsvTable {
   void set_header(std::vector<std::string> names, const std::vector<std::string>& text_columns = {});
   /// Appends a record read from `line` (one field per column, padding already stripped).
   void add_record(const std::vector<std::string_view>& fields, int line);
+  /// Appends a record of numbers (one per column, no text column): a table built from arrays
+  /// (Python's) rather than read. A value that is not finite, or beyond 1e9 in magnitude, is
+  /// kept as its text, so that `number` refuses it as it refuses a file's field.
+  void add_numbers(const double* values, int line);
   /// Appends a record of fields copied from other tables: field k is column `from[k].second`
   /// of row `from[k].first`'s table, `tables[k]`.
   void add_record_from(const std::vector<std::pair<const CsvTable*, std::pair<std::size_t, int>>>& fields, int line);

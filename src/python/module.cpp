@@ -638,6 +638,23 @@ py::class_<O> bind_options_class(py::module_& m, const char* name) {
   return c;
 }
 
+/// `_set_table(names, values)` of calibrate's and validate's options: the measurements as a table
+/// of numbers (rows of `values`, columns named as a measurement file's), instead of files.
+template <class O>
+void bind_measurement_table(py::class_<O>& c) {
+  c.def("_set_table", [](O& o, const std::vector<std::string>& names,
+                         const py::array_t<double, py::array::c_style | py::array::forcecast>& values) {
+    if (values.ndim() != 2 || values.shape(1) != static_cast<py::ssize_t>(names.size()))
+      throw py::value_error("measurements: expected a table of " + std::to_string(names.size()) + " columns");
+    app::CsvTable t;
+    t.source = "arrays";
+    t.set_header(names);
+    // Each row named by its index in the arrays (numpy's, from 0): "arrays:2: column x: ...".
+    for (py::ssize_t r = 0; r < values.shape(0); ++r) t.add_numbers(values.data(r, 0), static_cast<int>(r));
+    o.table = std::move(t);
+  });
+}
+
 /// The analyses' options (app/analyses.hpp): each class from its field list; the package sets
 /// them from its keyword arguments. The point of point, mc and budget is the command line's
 /// positional X Y Z, not a field.
@@ -650,8 +667,10 @@ void bind_options(py::module_& m) {
   bind_options_class<BudgetOptions>(m, "BudgetOptions").def_readwrite("point", &BudgetOptions::point);
   bind_options_class<CertifyAnalysisOptions>(m, "CertifyOptions");
   bind_options_class<TrackerOptions>(m, "TrackerOptions");
-  bind_options_class<CalibrateOptions>(m, "CalibrateOptions");
-  bind_options_class<ValidateOptions>(m, "ValidateOptions");
+  auto calibrate = bind_options_class<CalibrateOptions>(m, "CalibrateOptions");
+  bind_measurement_table(calibrate);
+  auto validate = bind_options_class<ValidateOptions>(m, "ValidateOptions");
+  bind_measurement_table(validate);
   bind_options_class<PlanAnalysisOptions>(m, "PlanOptions");
   bind_options_class<Iso9283Options>(m, "Iso9283Options");
   bind_options_class<Iso230Options>(m, "Iso230Options");

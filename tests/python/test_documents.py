@@ -352,3 +352,39 @@ def test_the_cli_warnings_are_python_warnings(paper):
     with pytest.warns(tricept.TriceptWarning, match=r"^sweep: U = \d+\.\d+ um exceeds the specification 1 um \(k = 2\)$"):
         doc = paper.sweep(grid=6, samples=4, threads=1, spec_um=1)
     assert doc["spec"]["passed"] is False
+
+
+def test_calibration_from_arrays_equals_the_file(full, tmp_path):
+    # The measurements as numpy arrays (no file): the same fit as from the file's columns, with a
+    # covariance per point (a tracker's) and a temperature per point; the file's ids aside.
+    truth = DATA / "tricept-full-deviated.yaml"
+    text = full.simulate(truth, poses=40, seed=5, tracker=(2500, -1500, 400), tracker_range=(10, 0.3),
+                         tracker_transverse=(15, 6), temperature_range=(19, 23))
+    rows = [l.split(",") for l in text.splitlines() if not l.startswith("#")]
+    header, data = rows[0], np.array([[float(v) for v in r[1:]] for r in rows[1:]])
+    col = {n: data[:, k - 1] for k, n in enumerate(header) if k > 0}
+    meas = tmp_path / "meas.csv"
+    meas.write_text("\n".join(",".join(r[1:]) for r in rows) + "\n")  # without the ids: rows are named by number alike
+    a = full.calibrate(meas)
+    cov = np.empty((len(data), 3, 3))
+    for (i, j), n in zip([(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)], ["sxx", "sxy", "sxz", "syy", "syz", "szz"]):
+        cov[:, i, j] = cov[:, j, i] = col[n]
+    b = full.calibrate(commanded=np.column_stack([col["A0"], col["A1"], col["A-1"]]),
+                       measured=np.column_stack([col["x"], col["y"], col["z"]]), covariance=cov, temperature=col["T"])
+    assert b.pop("measurements_from") == "arrays" and a.pop("measurements_file") == str(meas)
+    # The file's rows are named by their line (the header is line 1), the arrays' by their index.
+    assert [int(r["id"]) for r in a["largest_residuals"]] == [int(r["id"]) + 2 for r in b["largest_residuals"]]
+    assert [r["line"] for r in a["largest_residuals"]] == [r["line"] + 2 for r in b["largest_residuals"]]
+    assert_same_document(b, a, skip=("seconds", "id", "line"))
+    assert a["fit"]["chi2_passed"] and 19 <= b["thermal"]["temperature_range_C"][0] < b["thermal"]["temperature_range_C"][1] <= 23
+    # One sigma for every point, and a point that is not a number.
+    c = full.calibrate(commanded=data[:, 0:3], measured=data[:, 3:6], sigma=0.002)
+    assert c["status"] == "ok" and c["measurements_from"] == "arrays"
+    bad = data[:, 3:6].copy()
+    bad[2, 0] = np.nan
+    with pytest.raises(ValueError, match=r'^arrays:2: column x: not a finite number: "nan"$'):
+        full.calibrate(commanded=data[:, 0:3], measured=bad, sigma=0.002)
+    with pytest.raises(TypeError, match=r"^measured: expected the points x, y, z as an array of shape \(40, 3\)"):
+        full.calibrate(commanded=data[:, 0:3], measured=data[:5, 3:6], sigma=0.002)
+    with pytest.raises(ValueError, match=r"^calibrate: give the measurements as arrays or as files, not both$"):
+        full.calibrate(meas, commanded=data[:, 0:3], measured=data[:, 3:6], sigma=0.002)

@@ -156,6 +156,56 @@ def _tracker(tracker, tracker_range, tracker_transverse, tracker_k):
                     k=float(tracker_k))
 
 
+def _measurement_table(commanded, measured, sigma, covariance, temperature):
+    """The measurements as arrays, as a measurement file's columns (names, an (N, C) array):
+    `commanded` (N, 3) A0, A1, A-1 and `measured` (N, 3) x, y, z [the points' unit]; `covariance`
+    (N, 3, 3) or `sigma` (N, 3), (N,) or one number [the points' unit], or neither (the instrument's
+    or the tracker's model then); `temperature` (N,) [degC] or None."""
+    c = np.asarray(commanded, dtype=np.float64)
+    y = np.asarray(measured, dtype=np.float64)
+    if c.ndim != 2 or c.shape[1] != 3:
+        raise TypeError(f"commanded: expected the rod lengths A0, A1, A-1 as an array of shape (N, 3), got shape {c.shape}")
+    if y.shape != c.shape:
+        raise TypeError(f"measured: expected the points x, y, z as an array of shape {c.shape} (as commanded), got shape {y.shape}")
+    n = len(c)
+    names, columns = ["A0", "A1", "A-1", "x", "y", "z"], [c, y]
+    if covariance is not None and sigma is not None:
+        raise TypeError("give sigma or covariance, not both")
+    if covariance is not None:
+        s = np.asarray(covariance, dtype=np.float64)
+        if s.shape != (n, 3, 3):
+            raise TypeError(f"covariance: expected an array of shape ({n}, 3, 3), got shape {s.shape}")
+        names += ["sxx", "sxy", "sxz", "syy", "syz", "szz"]
+        columns.append(s[:, [0, 0, 0, 1, 1, 2], [0, 1, 2, 1, 2, 2]])
+    elif sigma is not None:
+        s = np.asarray(sigma, dtype=np.float64)
+        if s.ndim == 0 or s.shape == (n,):
+            names.append("sigma")
+            columns.append(np.broadcast_to(s, (n,)).reshape(n, 1))
+        elif s.shape == (n, 3):
+            names += ["sx", "sy", "sz"]
+            columns.append(s)
+        else:
+            raise TypeError(f"sigma: expected one number or an array of shape ({n},) or ({n}, 3), got shape {s.shape}")
+    if temperature is not None:
+        t = np.asarray(temperature, dtype=np.float64)
+        if t.shape != (n,):
+            raise TypeError(f"temperature: expected an array of shape ({n},) [degC], got shape {t.shape}")
+        names.append("T")
+        columns.append(t.reshape(n, 1))
+    return names, np.ascontiguousarray(np.hstack(columns))
+
+
+def _set_measurements(o, commanded, measured, sigma, covariance, temperature):
+    if commanded is None and measured is None:
+        if sigma is not None or covariance is not None or temperature is not None:
+            raise TypeError("sigma, covariance and temperature go with commanded= and measured=")
+        return
+    if commanded is None or measured is None:
+        raise TypeError("give both commanded= and measured= (arrays of shape (N, 3))")
+    o._set_table(*_measurement_table(commanded, measured, sigma, covariance, temperature))
+
+
 def _nan_where_failed(values, status):
     """A float copy of `values` (leading axis: the points, or none for one point) with NaN at every
     point whose status is not ok."""
@@ -428,10 +478,15 @@ class Machine:
                   tracker_k: float = 2.0, poses: Optional[str | os.PathLike] = None,
                   points: Optional[str | os.PathLike] = None, points_unit: str = "mm",
                   reference_temperature: float = 20.0, rank_tol: float = 1e-6, min_sv: float = 1.0,
-                  force: bool = False, holdout: float = 0.0, **options) -> dict:
+                  force: bool = False, holdout: float = 0.0, commanded: Optional[ArrayLike] = None,
+                  measured: Optional[ArrayLike] = None, sigma: Optional[ArrayLike] = None,
+                  covariance: Optional[ArrayLike] = None, temperature: Optional[ArrayLike] = None, **options) -> dict:
         """`tricept-unc calibrate MEAS.csv --json`: identify the machine's deviations from tool-point
         measurements (CSV: A0,A1,A-1,x,y,z and sxx..szz, sx,sy,sz or sigma, id; docs/calibration.md),
-        or from the controller's `poses` and the instrument's `points` joined on their ids.
+        or from the controller's `poses` and the instrument's `points` joined on their ids, or
+        from arrays: `commanded` (N, 3) rod lengths and `measured` (N, 3) points, with `sigma`
+        ((N, 3), (N,) or one number) or `covariance` (N, 3, 3) in the points' unit, and
+        `temperature` (N,) [degC].
         `tracker=(X, Y, Z)` with `tracker_range=(A, B)` and `tracker_transverse=(C, D)` (MPEs, um and
         um/m) is a laser tracker's model for a file without uncertainty columns. With `out`, the
         calibrated config is written (atomically); load it with `Machine.from_yaml(out)`. A fit
@@ -446,6 +501,7 @@ class Machine:
                      points=os.fspath(points) if points is not None else "", points_unit=str(points_unit),
                      reference_temperature=float(reference_temperature), rank_tolerance=float(rank_tol),
                      min_singular_value=float(min_sv), force=bool(force), holdout=float(holdout))
+        _set_measurements(o, commanded, measured, sigma, covariance, temperature)
         code, document, warnings = self._m._calibrate(o)
         if code == 3 and out is not None:  # refused: the fit failed its checks (the last warning says which)
             raise ValueError(warnings[-1])
@@ -618,9 +674,11 @@ def validate(calibration: str | os.PathLike, measurements: Optional[str | os.Pat
              poses: Optional[str | os.PathLike] = None, points: Optional[str | os.PathLike] = None, points_unit: str = "mm",
              instrument: Optional[ArrayLike] = None, tracker: Optional[ArrayLike] = None, tracker_range: Optional[ArrayLike] = None,
              tracker_transverse: Optional[ArrayLike] = None, tracker_k: float = 2.0, frame: str = "machine",
-             registration: Optional[ArrayLike] = None, reference_temperature: float = 20.0, **options) -> dict:
+             registration: Optional[ArrayLike] = None, reference_temperature: float = 20.0,
+             commanded: Optional[ArrayLike] = None, measured: Optional[ArrayLike] = None, sigma: Optional[ArrayLike] = None,
+             covariance: Optional[ArrayLike] = None, temperature: Optional[ArrayLike] = None, **options) -> dict:
     """`tricept-unc validate CAL.yaml MEAS.csv --json` (docs/calibration.md): the calibrated config
-    checked on measurements it was not fitted to (the same files and options as `calibrate`). The
+    checked on measurements it was not fitted to (the same files, arrays and options as `calibrate`). The
     document's `validation` has the mean squared Mahalanobis distance (expected 3) with its
     standard error, the share inside the 95 % ellipsoid and the verdict; an understated
     uncertainty is in the verdict, not an exception."""
@@ -630,6 +688,7 @@ def validate(calibration: str | os.PathLike, measurements: Optional[str | os.Pat
                  points=path(points), points_unit=str(points_unit),
                  instrument=_numbers(instrument, 2, "instrument", "A, B [um, um/m]"), tracker=t, frame=str(frame),
                  registration=_numbers(registration, 6, "registration", "wx, wy, wz [rad], tx, ty, tz [mm]"), reference_temperature=float(reference_temperature))
+    _set_measurements(o, commanded, measured, sigma, covariance, temperature)
     code, document, warnings = _tricept._validate(o)
     if code not in (0, 3):
         raise KeyboardInterrupt if code >= 128 else RuntimeError(f"validate: exit code {code}")

@@ -110,7 +110,9 @@ class Machine:
                   tracker_transverse: Optional[ArrayLike] = ..., tracker_k: float = ...,
                   poses: Optional[PathLike] = ..., points: Optional[PathLike] = ..., points_unit: str = ...,
                   reference_temperature: float = ..., rank_tol: float = ..., min_sv: float = ..., force: bool = ...,
-                  holdout: float = ..., **options: Any) -> dict[str, Any]: ...
+                  holdout: float = ..., commanded: Optional[ArrayLike] = ..., measured: Optional[ArrayLike] = ...,
+                  sigma: Optional[ArrayLike] = ..., covariance: Optional[ArrayLike] = ...,
+                  temperature: Optional[ArrayLike] = ..., **options: Any) -> dict[str, Any]: ...
     def plan(self, poses: int, candidates: int = ..., criterion: str = ..., sigma: float = ..., seed: int = ...,
              random_plans: int = ..., frame: str = ..., out: Optional[PathLike] = ...,
              **options: Any) -> dict[str, Any]: ...
@@ -150,4 +152,6 @@ def validate(calibration: PathLike, measurements: Optional[PathLike] = ..., pose
              tracker: Optional[ArrayLike] = ..., tracker_range: Optional[ArrayLike] = ...,
              tracker_transverse: Optional[ArrayLike] = ..., tracker_k: float = ..., frame: str = ...,
              registration: Optional[ArrayLike] = ..., reference_temperature: float = ...,
-             **options: Any) -> dict[str, Any]: ...
+             commanded: Optional[ArrayLike] = ..., measured: Optional[ArrayLike] = ...,
+             sigma: Optional[ArrayLike] = ..., covariance: Optional[ArrayLike] = ...,
+             temperature: Optional[ArrayLike] = ..., **options: Any) -> dict[str, Any]: ...
