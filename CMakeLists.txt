@@ -15,6 +15,8 @@ option(TRICEPT_BUILD_BENCH "Build the benchmarks (Google Benchmark)" ON)
 option(TRICEPT_BUILD_FUZZERS "Build the libFuzzer targets (clang)" OFF)
 option(TRICEPT_BUILD_COMPILED "Build tricept::compiled, the heavy analyses compiled once (docs/library.md)" ON)
 option(TRICEPT_USE_CCACHE "Use ccache as the compiler launcher when it is installed" ON)
+# The build-tuning knobs (flags per group of files, unity builds), apart from the options above.
+include(cmake/TriceptBuildTuning.cmake)
 
 # ccache when it is there (never required); an explicit launcher wins.
 if(TRICEPT_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
@@ -82,17 +84,8 @@ if(TRICEPT_BUILD_COMPILED OR TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT
   target_compile_definitions(tricept_compiled PUBLIC TRICEPT_COMPILED)
   target_link_libraries(tricept_compiled PUBLIC tricept)
   target_compile_options(tricept_compiled PRIVATE -Wall -Wextra)
-  # Extra flags for the files where the sweep's, the certification's and the calibration's Jet,
-  # interval and Ceres code runs (the sanitizer stage of .ci/run lightens the instrumentation
-  # there only: docs/reliability.md, "Sanitizers").
-  set(TRICEPT_HOT_FLAGS "" CACHE STRING "Extra compile flags for the sweep's, the certification's and the calibration's files of src/lib")
-  # Extra flags for every file of this library (the sanitizer stage keeps it at -O2 while the
-  # CLI, the tests and the fuzzers build at -O1: docs/reliability.md, "Sanitizers").
-  set(TRICEPT_COMPILED_FLAGS "" CACHE STRING "Extra compile flags for tricept::compiled's files")
+  # TRICEPT_HOT_FLAGS, TRICEPT_COMPILED_FLAGS, TRICEPT_COVERAGE_FLAGS: cmake/TriceptBuildTuning.cmake.
   target_compile_options(tricept_compiled PRIVATE ${TRICEPT_COMPILED_FLAGS})
-  # Coverage instrumentation for the fuzzers (e.g. -fsanitize=fuzzer-no-link): only the code the
-  # fuzz targets run (this library, the CLI core, fuzz/) gets it; the test binaries do not.
-  set(TRICEPT_COVERAGE_FLAGS "" CACHE STRING "Compile flags for the code the fuzz targets exercise")
   target_compile_options(tricept_compiled PRIVATE ${TRICEPT_COVERAGE_FLAGS})
   if(TRICEPT_HOT_FLAGS)
     set_source_files_properties(src/lib/sweep.cpp src/lib/certify.cpp src/lib/calibration.cpp src/lib/calibration_plan.cpp
@@ -108,7 +101,6 @@ if(TRICEPT_BUILD_COMPILED OR TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT
   # files of their own (their definitions' switch, their AVX2 flags). Off where TRICEPT_HOT_FLAGS
   # lightens the sanitizers file by file, and with -DTRICEPT_LIBRARY_UNITY_BUILD=OFF (a change to one
   # .txx then recompiles its file only).
-  option(TRICEPT_LIBRARY_UNITY_BUILD "Compile tricept::compiled's files in three unity groups" ON)
   if(TRICEPT_LIBRARY_UNITY_BUILD AND NOT TRICEPT_HOT_FLAGS)
     set_target_properties(tricept_compiled PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
     set_source_files_properties(src/lib/calibration.cpp src/lib/calibration_plan.cpp src/lib/acceptance.cpp

@@ -49,7 +49,7 @@ target_compile_options(tricept_app PRIVATE -Wall -Wextra -Werror=format ${TRICEP
 # .ci/run sets -O1; -O0 there compiled in half the time, but these files run Eigen code of their
 # own, and the suite under the sanitizers took 390 s instead of 75). "" leaves the release flags
 # alone.
-set(TRICEPT_APP_OPTIMIZATION "-O2" CACHE STRING "Optimization flag for io/, app/ and cli/ in a Release build (\"\": the release flags)")
+# TRICEPT_APP_OPTIMIZATION: cmake/TriceptBuildTuning.cmake.
 if(TRICEPT_APP_OPTIMIZATION)
   set(TRICEPT_APP_OPTIMIZATION_FLAGS "$<$<CONFIG:Release>:${TRICEPT_APP_OPTIMIZATION}>")
 endif()
@@ -99,7 +99,7 @@ target_precompile_headers(tricept_app REUSE_FROM tricept_io)
 # templates to compile (docs/benchmarks.md, "Build times": about half the wall time and CPU of the
 # core). On by default; OFF recompiles only the file changed instead of its group of eight when
 # working on one command.
-option(TRICEPT_CLI_UNITY_BUILD "Compile the CLI core as a unity build" ON)
+# TRICEPT_CLI_UNITY_BUILD: cmake/TriceptBuildTuning.cmake.
 if(TRICEPT_CLI_UNITY_BUILD)
   set_target_properties(tricept_app tricept_io PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
 endif()

@@ -5,7 +5,7 @@ include(Catch)
 # reporters), whose speed does not matter, and the largest file to compile (Catch2's single
 # header): at -O1 (24 s -> under 10 s with g++); the sanitizer stage compiles it without the
 # sanitizers too (46 s under them with clang).
-set(TRICEPT_TEST_MAIN_FLAGS "-O1" CACHE STRING "Compile flags of the Catch2 main (tests/main.cpp)")
+# TRICEPT_TEST_MAIN_FLAGS: cmake/TriceptBuildTuning.cmake.
 add_library(tricept_catch_main OBJECT main.cpp)
 target_link_libraries(tricept_catch_main PUBLIC Catch2::Catch2)
 target_compile_options(tricept_catch_main PRIVATE ${TRICEPT_TEST_MAIN_FLAGS})
@@ -28,7 +28,7 @@ target_compile_definitions(tricept_tests_objects PRIVATE
   TRICEPT_DATA_DIR="${PROJECT_SOURCE_DIR}/data" TRICEPT_CLI="$<TARGET_FILE:tricept-unc>"
   # Which wide batch kernels the library was built with (the ISA test compares them with the CPU's).
   TRICEPT_TEST_AVX2=$<BOOL:${TRICEPT_SIMD_DISPATCH}> TRICEPT_TEST_AVX512=$<BOOL:${TRICEPT_SIMD_AVX512}>)
-set(TRICEPT_TESTS_FLAGS "-O1" CACHE STRING "Compile flags of the suite's own files (tests/*.cpp)")
+# TRICEPT_TESTS_FLAGS: cmake/TriceptBuildTuning.cmake.
 target_compile_options(tricept_tests_objects PRIVATE -Wall -Wextra ${TRICEPT_TESTS_FLAGS})
 add_executable(tricept_tests $<TARGET_OBJECTS:tricept_tests_objects>)
 target_link_libraries(tricept_tests PRIVATE tricept_cli tricept_catch_main Catch2::Catch2)
@@ -43,7 +43,7 @@ catch_discover_tests(tricept_tests EXTRA_ARGS -w NoTests)
 # Five units of about equal compile time (measured per unit with g++ -O1 and clang under the
 # sanitizers: certify, calibration, cli and uncertainty are the heaviest files), so that no unit
 # ends the build alone.
-option(TRICEPT_TESTS_UNITY_BUILD "Compile the suite as a unity build" ON)
+# TRICEPT_TESTS_UNITY_BUILD: cmake/TriceptBuildTuning.cmake.
 if(TRICEPT_TESTS_UNITY_BUILD)
   set_target_properties(tricept_tests_objects PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
   set_source_files_properties(test_certify.cpp test_config.cpp PROPERTIES UNITY_GROUP a)
@@ -142,6 +142,9 @@ if(TRICEPT_SCRIPT_PYTHON)
   # No function over 120 lines but those still listed to split, none of which may grow (issue 52).
   add_test(NAME architecture_function_length COMMAND ${TRICEPT_SCRIPT_PYTHON}
            ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_function_length.py ${PROJECT_SOURCE_DIR})
+  # A user's build options documented, the tuning knobs in one file (issue 52).
+  add_test(NAME architecture_cmake_options COMMAND ${TRICEPT_SCRIPT_PYTHON}
+           ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_cmake_options.py ${PROJECT_SOURCE_DIR})
   # Typed options, no scratch folders in the analyses and the report (issue 52).
   add_test(NAME architecture_app_rules COMMAND ${TRICEPT_SCRIPT_PYTHON}
            ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_app_rules.py ${PROJECT_SOURCE_DIR})
