@@ -1,12 +1,12 @@
 #pragma once
 /// \file
 /// The application layer: each analysis of tricept as a function from its typed options and a
-/// config to its result (one file each, src/app/NAME.cpp). No command-line types, and one piece
-/// of global state only: the interrupt flag (io/interrupt.hpp) that the long analyses poll. A
-/// signal is delivered to the process, and its handler can do no more than set a static atomic,
-/// so SIGINT stops every analysis running in the process at once; an analysis that should stop
-/// alone (one Python thread of two: issue 58) needs a cancellation token of its own in its
-/// options, which the library's options (`cancel`) already take and these do not yet (issue 52).
+/// config to its result (one file each, src/app/NAME.cpp). No command-line types and no global
+/// state: each long analysis polls its own cancellation token, its options' `cancel`. Left null,
+/// it is the process's interrupt flag (io/interrupt.hpp), which SIGINT and SIGTERM set: a signal
+/// is delivered to the process, and its handler can do no more than set a static atomic, so the
+/// command line stops there. The Python module gives every call a token of its own (SIGINT sets
+/// the main thread's call's; a tricept.Cancel sets another's), so one analysis stops alone.
 /// The command line (src/cli), the Python module (src/python) and the report (app/report.cpp)
 /// are three fronts that build these options and call these functions.
 ///
@@ -15,6 +15,7 @@
 /// gets the same refusals.
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -152,6 +153,9 @@ struct SweepAnalysisOptions {
   int samples = 16;
   int threads = 0;
   bool json = false;
+  /// Stops the analysis when set (Interrupted, "cancelled"); nullptr: the process's interrupt
+  /// flag, which SIGINT and SIGTERM set (the command line's). Another thread may set it.
+  const std::atomic<bool>* cancel = nullptr;
 };
 Result sweep(const Config& config, const SweepAnalysisOptions& o);
 
@@ -168,6 +172,9 @@ struct MapsOptions {
   int threads = 0;
   bool no_plots = false;
   bool json = false;
+  /// Stops the analysis when set (Interrupted, "cancelled"); nullptr: the process's interrupt
+  /// flag, which SIGINT and SIGTERM set (the command line's). Another thread may set it.
+  const std::atomic<bool>* cancel = nullptr;
 };
 Result maps(const Config& config, const MapsOptions& o);
 
@@ -178,6 +185,9 @@ struct CubeOptions {
   double certify_tolerance = 0.01;  ///< [mm]: the bound at most this above the side attained
   int threads = 0;
   bool json = false;
+  /// Stops the analysis when set (Interrupted, "cancelled"); nullptr: the process's interrupt
+  /// flag, which SIGINT and SIGTERM set (the command line's). Another thread may set it.
+  const std::atomic<bool>* cancel = nullptr;
 };
 Result cube(const Config& config, const CubeOptions& o);
 
@@ -191,6 +201,9 @@ struct McOptions {
   int digits = 2;
   int threads = 0;
   bool json = false;
+  /// Stops the analysis when set (Interrupted, "cancelled"); nullptr: the process's interrupt
+  /// flag, which SIGINT and SIGTERM set (the command line's). Another thread may set it.
+  const std::atomic<bool>* cancel = nullptr;
 };
 Result mc(const Config& config, const McOptions& o);
 
@@ -215,6 +228,9 @@ struct CertifyAnalysisOptions {
   double spec_um = 0.0;
   int threads = 0;
   bool json = false;
+  /// Stops the analysis when set (Interrupted, "cancelled"); nullptr: the process's interrupt
+  /// flag, which SIGINT and SIGTERM set (the command line's). Another thread may set it.
+  const std::atomic<bool>* cancel = nullptr;
 };
 Result certify(const Config& config, const CertifyAnalysisOptions& o);
 
@@ -244,6 +260,9 @@ struct CalibrateOptions {
   /// them (`validate`'s check); an understated uncertainty there is a failed check.
   double holdout = 0.0;
   bool json = false;
+  /// Stops the analysis when set (Interrupted, "cancelled"); nullptr: the process's interrupt
+  /// flag, which SIGINT and SIGTERM set (the command line's). Another thread may set it.
+  const std::atomic<bool>* cancel = nullptr;
 };
 Result calibrate(const Config& config, const CalibrateOptions& o);
 
@@ -323,6 +342,9 @@ struct PathOptions {
   std::string out;              ///< the CSV; empty or "-": `rows`
   int threads = 0;
   bool json = false;
+  /// Stops the analysis when set (Interrupted, "cancelled"); nullptr: the process's interrupt
+  /// flag, which SIGINT and SIGTERM set (the command line's). Another thread may set it.
+  const std::atomic<bool>* cancel = nullptr;
 };
 /// Receives streamed output (path's rows, simulate's CSV) as it is made.
 using Sink = std::function<void(const std::string&)>;
@@ -347,6 +369,9 @@ struct CompensateOptions {
   double max_error_um = 0.0;    ///< > 0: the step is chosen so that trilinear interpolation errs at most this [um]
   int threads = 0;
   bool json = false;
+  /// Stops the analysis when set (Interrupted, "cancelled"); nullptr: the process's interrupt
+  /// flag, which SIGINT and SIGTERM set (the command line's). Another thread may set it.
+  const std::atomic<bool>* cancel = nullptr;
 };
 Result compensate(const CompensateOptions& o);
 
@@ -366,6 +391,9 @@ struct Iso9283Options {
   int bootstrap = 2000;          ///< resamples of the cycles for the measured figures' 95 % intervals
   double spec_ap_um = 0.0, spec_rp_um = 0.0;  ///< > 0: the acceptance verdict against them [um]
   bool json = false;
+  /// Stops the analysis when set (Interrupted, "cancelled"); nullptr: the process's interrupt
+  /// flag, which SIGINT and SIGTERM set (the command line's). Another thread may set it.
+  const std::atomic<bool>* cancel = nullptr;
 };
 Result iso9283(const Config& config, const Iso9283Options& o);
 
@@ -383,6 +411,9 @@ struct Iso230Options {
   int threads = 0;
   std::string evaluate;            ///< a CSV of measured deviations: target,cycle,direction,deviation [mm]
   bool json = false;
+  /// Stops the analysis when set (Interrupted, "cancelled"); nullptr: the process's interrupt
+  /// flag, which SIGINT and SIGTERM set (the command line's). Another thread may set it.
+  const std::atomic<bool>* cancel = nullptr;
 };
 Result iso230_2(const Config& config, const Iso230Options& o);
 
@@ -409,6 +440,9 @@ struct ReportOptions {
   /// cube, and what produced them (the config's SHA-256), without the sections' detail.
   std::string summary_page;
   std::string invocation = "(in process)";  ///< how it was asked for (the provenance prints it)
+  /// Stops the analysis when set (Interrupted, "cancelled"); nullptr: the process's interrupt
+  /// flag, which SIGINT and SIGTERM set (the command line's). Another thread may set it.
+  const std::atomic<bool>* cancel = nullptr;
 };
 Result report(const Config& config, const ReportOptions& o);
 
@@ -433,6 +467,9 @@ struct DesignOptions {
   /// (nearest the ideal point, each objective scaled to the front's range).
   long choose = -1;
   bool json = false;
+  /// Stops the analysis when set (Interrupted, "cancelled"); nullptr: the process's interrupt
+  /// flag, which SIGINT and SIGTERM set (the command line's). Another thread may set it.
+  const std::atomic<bool>* cancel = nullptr;
 };
 Result design(const DesignOptions& o);
 

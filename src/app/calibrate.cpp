@@ -220,7 +220,7 @@ Prepared prepare(const Config& config, const CalibrateOptions& o) {
   options.use_prior = o.prior;
   options.rank_tolerance = o.rank_tolerance;
   options.min_singular_value = o.min_singular_value;
-  options.cancel = interrupt_flag();
+  options.cancel = cancel_flag(o.cancel);
   LoadedMeasurements loaded = load_measurements(measurement_files(o), "calibrate");
   measurements = std::move(loaded.measurements);
   prep.separate = loaded.separate;
@@ -637,12 +637,12 @@ Result calibrate(const Config& config, const CalibrateOptions& o) {
     prep.measurements = std::move(fit);
   }
   const CalibrationResult r = calibrate(config.model.geometry, prep.measurements, prep.options);
-  throw_if_interrupted();
+  throw_if_cancelled(o.cancel);
   switch (r.status) {
     case CalibrationStatus::invalid_input: throw UsageError("calibrate: " + r.message);
     case CalibrationStatus::no_forward_solution: throw KinematicsError("calibrate: " + r.message);
     case CalibrationStatus::not_converged: throw KinematicsError("calibrate: " + r.message);
-    case CalibrationStatus::cancelled: throw_if_interrupted(); throw KinematicsError("calibrate: cancelled");
+    case CalibrationStatus::cancelled: throw_if_cancelled(o.cancel); throw KinematicsError("calibrate: cancelled");
     default: break;
   }
   Doubts doubts = r.status == CalibrationStatus::ok ? check_fit(config, o, prep, r) : Doubts{};

@@ -45,7 +45,7 @@ CertifySummary compute_certify(const Config& config, const CertifyAnalysisOption
   CertifyOptions options;
   options.tolerance = o.tolerance;
   options.threads = o.threads;
-  options.cancel = interrupt_flag();
+  options.cancel = cancel_flag(o.cancel);
   // Progress on a terminal: boxes so far and the largest gap still open, against the target.
   ProgressBar bar("certify:");
   if (bar.active())
@@ -55,7 +55,7 @@ CertifySummary compute_certify(const Config& config, const CertifyAnalysisOption
   out.r = closed_form ? certify_cube(*closed_form, config.U_x, cube, options) : certify_cube(config.model, cube, options);
   const CertifyResult& r = out.r;
   bar.finish();
-  throw_if_interrupted();
+  throw_if_cancelled(o.cancel);
   const std::string where = format("certify: cube centre (%g, %g, %g) mm, side %g mm", cube.center[0], cube.center[1],
                                    cube.center[2], cube.side);
   if (r.status == Status::singular) {

@@ -125,9 +125,10 @@ struct Table {
 };
 
 /// The corrections at the points of an m^3 grid over the cube (x fastest), on threads; throws
-/// KinematicsError at a point the calibrated machine cannot reach within its stroke.
+/// KinematicsError at a point the calibrated machine cannot reach within its stroke; `cancel`
+/// stops it (the analysis' token).
 std::vector<Eigen::Vector3d> corrections_on_grid(const Geometry<double>& controller, const Geometry<double>& machine, const Cube& cube,
-                                                 int m, int threads) {
+                                                 int m, int threads, const std::atomic<bool>* cancel) {
   std::vector<Eigen::Vector3d> d(static_cast<std::size_t>(m) * m * m);
   std::vector<Status> status(d.size(), Status::ok);
   const double h = cube.side / (m - 1);
@@ -140,8 +141,8 @@ std::vector<Eigen::Vector3d> corrections_on_grid(const Geometry<double>& control
       status[at] = c.status;
       d[at] = c.commanded_point - Q;
     }
-  }, interrupt_flag());
-  throw_if_interrupted();
+  }, cancel_flag(cancel));
+  throw_if_cancelled(cancel);
   for (std::size_t at = 0; at < d.size(); ++at)
     if (status[at] != Status::ok) {
       const int i = static_cast<int>(at % m), j = static_cast<int>(at / m % m), k = static_cast<int>(at / m / m);
@@ -156,9 +157,9 @@ std::vector<Eigen::Vector3d> corrections_on_grid(const Geometry<double>& control
 /// The table of n^3 nodes and its interpolation error: the largest |interpolated - exact| over
 /// the points of the grid twice as fine that are not nodes (cell, face and edge centres) [mm].
 std::pair<Table, double> table_with_error(const Geometry<double>& controller, const Geometry<double>& machine, const Cube& cube, int n,
-                                          int threads) {
+                                          int threads, const std::atomic<bool>* cancel) {
   const int m = 2 * n - 1;
-  const std::vector<Eigen::Vector3d> fine = corrections_on_grid(controller, machine, cube, m, threads);
+  const std::vector<Eigen::Vector3d> fine = corrections_on_grid(controller, machine, cube, m, threads, cancel);
   Table t;
   t.n = n;
   t.cube = cube;
@@ -188,11 +189,11 @@ Result compensation_table(const CompensateOptions& o, const Config& cal, const C
   if (o.step > 0.0) {
     const double cells = std::ceil(cube.side / o.step - 1e-9);
     if (cells > 256) throw UsageError(format("compensate: --step %g mm: more than 256 cells along the cube's side %g mm", o.step, cube.side));
-    best = table_with_error(ctl.model.geometry, cal.model.geometry, cube, static_cast<int>(std::max(1.0, cells)) + 1, threads);
+    best = table_with_error(ctl.model.geometry, cal.model.geometry, cube, static_cast<int>(std::max(1.0, cells)) + 1, threads, o.cancel);
   } else {
     // Halve the spacing until trilinear interpolation is within the stated error.
     for (int n = 3;; n = 2 * n - 1) {
-      best = table_with_error(ctl.model.geometry, cal.model.geometry, cube, n, threads);
+      best = table_with_error(ctl.model.geometry, cal.model.geometry, cube, n, threads, o.cancel);
       if (1e3 * best.second <= o.max_error_um) break;
       if (n > 129)
         throw UsageError(format("compensate: --max-error %g um: not reached with 256 cells a side (%.4g um at a spacing of %g mm)",
@@ -344,7 +345,7 @@ Result compensate(const CompensateOptions& o) {
   std::string_view raw;
   std::vector<RewrittenPoint> compensated;  // the line's Q_c in its frame
   while (lines.next(raw)) {
-    throw_if_interrupted();
+    throw_if_cancelled(o.cancel);
     const long ln = lines.line();
     (void)pull();  // the reader past this line: its G10 seen
     for (const auto& ch = reader.offset_changes(); offset_change < ch.size() && ch[offset_change].line <= ln; ++offset_change)

@@ -87,9 +87,9 @@ CubeSummary compute_cube(const Config& config, const CubeOptions& o) {
     s.margin = stroke_margin(g, s.rods);
   } else {
     InscribedCubeOptions io;
-    io.cancel = interrupt_flag();
+    io.cancel = cancel_flag(o.cancel);
     const InscribedCube r = largest_inscribed_cube(g, io);
-    throw_if_interrupted();
+    throw_if_cancelled(o.cancel);
     require_status(r.status, "cube: the rods at mid-stroke");
     s.cube = r.cube;
     s.rods = r.rods;
@@ -100,7 +100,7 @@ CubeSummary compute_cube(const Config& config, const CubeOptions& o) {
     CubeBoundOptions bo;
     bo.tolerance_mm = o.certify_tolerance;
     bo.threads = o.threads;
-    bo.cancel = interrupt_flag();
+    bo.cancel = cancel_flag(o.cancel);
     ProgressBar bar("cube --certify:");
     if (bar.active())
       bo.progress = [&bar](long boxes, double lo, double hi) {
@@ -108,7 +108,7 @@ CubeSummary compute_cube(const Config& config, const CubeOptions& o) {
       };
     s.bound = bound_largest_cube(g, s.cube, bo);
     bar.finish();
-    throw_if_interrupted();
+    throw_if_cancelled(o.cancel);
     // The proof knows the strokes alone: its bound holds under joint limits too (they only
     // shrink the workspace), a larger cube it met only where that cube keeps the limits.
     if (s.bound->side_attained > s.cube.side) {

@@ -33,18 +33,18 @@ struct Recheck {
   double seconds = 0.0;
 };
 
-Recheck recheck(const DesignSpec& spec, const DesignRecord& r, double tolerance) {
+Recheck recheck(const DesignSpec& spec, const DesignRecord& r, double tolerance, const std::atomic<bool>* cancel) {
   Recheck out;
   const Config c = design_config(spec, r.x, format("design %ld", r.id));
   const Cube cube = spec.required_cube ? *spec.required_cube : r.metrics.largest;
   CertifyOptions o;
   o.tolerance = tolerance;
-  o.cancel = interrupt_flag();
+  o.cancel = cancel_flag(cancel);
   const std::optional<CircularDesign> closed = closed_form_design(c);
   // The full model's enclosures are loose (issue 18): a box budget keeps a re-check bounded.
   if (!closed) o.max_boxes = 400'000;
   const CertifyResult cr = closed ? certify_cube(*closed, c.U_x, cube, o) : certify_cube(c.model, cube, o);
-  throw_if_interrupted();
+  throw_if_cancelled(cancel);
   out.boxes = cr.boxes;
   out.seconds = cr.seconds;
   if (cr.status != Status::ok) {
@@ -452,6 +452,145 @@ std::string design_text(const DesignSpec& spec, const DesignOptions& o, const De
   return s;
 }
 
+/// The search: the base design, the screening, then NSGA-II's generations, each batch through
+/// `ev` (checkpointed); `stage` names the one running (the progress line).
+void search_designs(const DesignSpec& spec, DesignEvaluator& ev, std::string& stage) {
+  std::vector<std::vector<double>> xs, f;
+  const auto add = [&](const std::vector<DesignRecord>& rs) {
+    for (const DesignRecord& r : rs) {
+      xs.push_back(r.x);
+      f.push_back(fitness(spec, r));
+    }
+  };
+  if (spec.base_point) {
+    stage = "design: base";
+    add(ev.evaluate({*spec.base_point}, "base"));
+  }
+  stage = "design: screening";
+  add(ev.evaluate(screening_designs(spec, spec.screening, spec.seed), "screening"));
+  nsga2_search(spec, xs, f, spec.seed, [&](const std::vector<std::vector<double>>& batch, int g) {
+    stage = format("design: generation %d/%d", g, spec.generations);
+    std::vector<std::vector<double>> out;
+    for (const DesignRecord& r : ev.evaluate(batch, format("generation-%d", g))) out.push_back(fitness(spec, r));
+    return out;
+  });
+}
+
+/// --color-by's parameter (its index in the spec), or -1 without it; UsageError for a name that
+/// is no parameter.
+int color_by_index(const DesignSpec& spec, const DesignOptions& o) {
+  int color_by = -1;
+  if (!o.color_by.empty()) {
+    std::string names;
+    for (std::size_t k = 0; k < spec.parameters.size(); ++k) {
+      if (spec.parameters[k].path == o.color_by) color_by = static_cast<int>(k);
+      names += (k ? ", " : "") + spec.parameters[k].path;
+    }
+    if (color_by < 0)
+      throw UsageError(format("design: --color-by: '%s' is not a parameter of %s (its parameters: %s)", o.color_by.c_str(),
+                              spec.source.c_str(), names.c_str()));
+  }
+  return color_by;
+}
+
+/// The records sorted out: the feasible ones, their Pareto front (in order of the first
+/// objective, then id), the base design, the statuses, what each constraint rejected, and the
+/// infeasible design of least violation.
+struct FrontOfRecords {
+  std::vector<const DesignRecord*> feasible, front;
+  const DesignRecord* base = nullptr;
+  std::map<std::string, long> statuses, rejected;
+  const DesignRecord* nearest = nullptr;
+};
+
+FrontOfRecords front_of_records(const DesignSpec& spec, const DesignEvaluator& ev) {
+  FrontOfRecords out;
+  std::vector<const DesignRecord*>& feasible = out.feasible;
+  const DesignRecord*& base = out.base;
+  std::map<std::string, long>& statuses = out.statuses;
+  std::map<std::string, long>& rejected = out.rejected;
+  const DesignRecord*& nearest = out.nearest;
+  // The front over every feasible design, in order of the first objective (then id).
+  long infeasible = 0;
+  for (const auto& [id, r] : ev.records()) {
+    if (r.origin == "base") base = &r;
+    ++statuses[r.status];
+    if (r.feasible()) {
+      feasible.push_back(&r);
+      continue;
+    }
+    ++infeasible;
+    const std::string names = violated_constraints(spec, r);
+    for (std::size_t at = 0; at <= names.size();) {
+      const std::size_t end = std::min(names.find('+', at), names.size());
+      ++rejected[names.substr(at, end - at)];
+      at = end + 1;
+    }
+    if (!nearest || r.violation < nearest->violation || (r.violation == nearest->violation && r.id < nearest->id)) nearest = &r;
+  }
+  std::vector<std::vector<double>> ff;
+  for (const DesignRecord* r : feasible) ff.push_back(fitness(spec, *r));
+  std::vector<const DesignRecord*>& front = out.front;
+  for (std::size_t k : pareto_front(ff)) front.push_back(feasible[k]);
+  std::sort(front.begin(), front.end(), [&](const DesignRecord* a, const DesignRecord* b) {
+    const double fa = fitness(spec, *a)[0], fb = fitness(spec, *b)[0];
+    return fa < fb || (fa == fb && a->id < b->id);
+  });
+  return out;
+}
+
+/// Front designs on a parameter's bound, with a warning each.
+nlohmann::ordered_json front_on_bounds(const DesignSpec& spec, const std::vector<const DesignRecord*>& front,
+                                       std::vector<std::string>& warnings) {
+  // Front designs on a parameter's bound (within 0.5 % of its range): the optimum may lie beyond
+  // the range, the bound then deciding the design rather than the machine (issue 59: with the
+  // strokes alone bounding the workspace, r ran to the lower end of any range given).
+  nlohmann::ordered_json on_bounds = nlohmann::ordered_json::array();
+  for (std::size_t p = 0; p < spec.parameters.size(); ++p) {
+    const DesignParameter& par = spec.parameters[p];
+    const double tol = 0.005 * (par.upper - par.lower);
+    for (const bool upper : {false, true}) {
+      const double bound = upper ? par.upper : par.lower;
+      long n = 0;
+      for (const DesignRecord* r : front) n += std::abs(r->x[p] - bound) <= tol ? 1 : 0;
+      if (n == 0) continue;
+      on_bounds.push_back({{"parameter", par.path}, {"bound", upper ? "upper" : "lower"}, {"value", bound}, {"designs", n}});
+      const bool geometry = par.path.rfind("machine.", 0) == 0;
+      warnings.push_back(format("design: %ld of the front's %zu designs sit on the %s bound of %s (%g, spec line %d): "
+                                       "the best designs may lie beyond the range; widen it%s",
+                                       n, front.size(), upper ? "upper" : "lower", par.path.c_str(), bound, par.line,
+                                       geometry ? ", or state what limits the machine there (machine.joint_limits for the "
+                                                  "joints' tilts)"
+                                                : ""));
+    }
+  }
+  return on_bounds;
+}
+
+/// Why no design is on the front: what each constraint rejected, and the nearest design.
+std::string no_design_message(const DesignSpec& spec, const DesignEvaluator& ev, const FrontOfRecords& fr, const std::string& checkpoint) {
+  const std::map<std::string, long>& rejected = fr.rejected;
+  const DesignRecord* nearest = fr.nearest;
+  std::string why;
+  for (const auto& [name, n] : rejected) why += format("%s%s %ld", why.empty() ? "" : ", ", name.c_str(), n);
+  std::string near;
+  if (nearest) {
+    const DesignMetrics& m = nearest->metrics;
+    near = format("; the nearest is design %ld (violation %.3g: %s", nearest->id, nearest->violation,
+                  violated_constraints(spec, *nearest).c_str());
+    if (spec.max_sqrt_lambda_max && m.judged_accuracy)
+      near += format(", sqrt(lambda_max) %.4g um against %.4g um", 1e3 * m.largest_sd, 1e3 * *spec.max_sqrt_lambda_max);
+    if (spec.max_u_z && m.judged_accuracy) near += format(", u_z %.4g um against %.4g um", 1e3 * m.u_z, 1e3 * *spec.max_u_z);
+    if (spec.min_side) near += format(", largest cube %.4g mm against %.4g mm", m.largest.side, *spec.min_side);
+    near += "; parameters";
+    for (std::size_t p = 0; p < spec.parameters.size(); ++p)
+      near += format(" %s = %.6g", spec.parameters[p].path.c_str(), nearest->x[p]);
+    near += ")";
+  }
+  return format("design: none of the %zu designs meets the constraints: rejected by %s%s (every design in %s, its constraint column)",
+                ev.records().size(), why.c_str(), near.c_str(), checkpoint.c_str());
+}
+
 }  // namespace
 
 Result design(const DesignOptions& o) {
@@ -474,17 +613,7 @@ Result design(const DesignOptions& o) {
   }
   if (o.seed) spec.seed = *o.seed;
   if (worker) return finish(result, session->serve(spec, o.threads));
-  int color_by = -1;
-  if (!o.color_by.empty()) {
-    std::string names;
-    for (std::size_t k = 0; k < spec.parameters.size(); ++k) {
-      if (spec.parameters[k].path == o.color_by) color_by = static_cast<int>(k);
-      names += (k ? ", " : "") + spec.parameters[k].path;
-    }
-    if (color_by < 0)
-      throw UsageError(format("design: --color-by: '%s' is not a parameter of %s (its parameters: %s)", o.color_by.c_str(),
-                              spec.source.c_str(), names.c_str()));
-  }
+  const int color_by = color_by_index(spec, o);
   if (spec.generations > 0) require_nsga2();  // before any design is computed or the checkpoint made
 
   namespace fs = std::filesystem;
@@ -495,6 +624,7 @@ Result design(const DesignOptions& o) {
   const std::string checkpoint = (fs::path(o.out) / "designs.csv").string();
   const auto t0 = std::chrono::steady_clock::now();
   DesignEvaluator ev(spec, checkpoint, o.resume, o.threads, session ? session->remote(spec) : DesignEvaluator::Remote{});
+  ev.cancel = o.cancel;
   const bool tty = isatty(2) == 1;
   std::string stage;
   ev.progress = [&](long done, long total) {
@@ -503,25 +633,7 @@ Result design(const DesignOptions& o) {
                    done == total ? "\n" : "");
   };
   try {
-    std::vector<std::vector<double>> xs, f;
-    const auto add = [&](const std::vector<DesignRecord>& rs) {
-      for (const DesignRecord& r : rs) {
-        xs.push_back(r.x);
-        f.push_back(fitness(spec, r));
-      }
-    };
-    if (spec.base_point) {
-      stage = "design: base";
-      add(ev.evaluate({*spec.base_point}, "base"));
-    }
-    stage = "design: screening";
-    add(ev.evaluate(screening_designs(spec, spec.screening, spec.seed), "screening"));
-    nsga2_search(spec, xs, f, spec.seed, [&](const std::vector<std::vector<double>>& batch, int g) {
-      stage = format("design: generation %d/%d", g, spec.generations);
-      std::vector<std::vector<double>> out;
-      for (const DesignRecord& r : ev.evaluate(batch, format("generation-%d", g))) out.push_back(fitness(spec, r));
-      return out;
-    });
+    search_designs(spec, ev, stage);
   } catch (const Interrupted& e) {
     result.log = format("\ntricept-unc: design: %s after %ld designs: %s holds them; --resume continues the run (no front "
                         "was written)\n", e.what(), ev.computed() + ev.reused(), checkpoint.c_str());
@@ -530,41 +642,15 @@ Result design(const DesignOptions& o) {
   if (session) session->stop_workers();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  // The front over every feasible design, in order of the first objective (then id).
-  std::vector<const DesignRecord*> feasible;
-  const DesignRecord* base = nullptr;
-  long infeasible = 0;
-  std::map<std::string, long> statuses, rejected;
-  const DesignRecord* nearest = nullptr;  // the infeasible design of least violation
-  for (const auto& [id, r] : ev.records()) {
-    if (r.origin == "base") base = &r;
-    ++statuses[r.status];
-    if (r.feasible()) {
-      feasible.push_back(&r);
-      continue;
-    }
-    ++infeasible;
-    const std::string names = violated_constraints(spec, r);
-    for (std::size_t at = 0; at <= names.size();) {
-      const std::size_t end = std::min(names.find('+', at), names.size());
-      ++rejected[names.substr(at, end - at)];
-      at = end + 1;
-    }
-    if (!nearest || r.violation < nearest->violation || (r.violation == nearest->violation && r.id < nearest->id)) nearest = &r;
-  }
-  std::vector<std::vector<double>> ff;
-  for (const DesignRecord* r : feasible) ff.push_back(fitness(spec, *r));
-  std::vector<const DesignRecord*> front;
-  for (std::size_t k : pareto_front(ff)) front.push_back(feasible[k]);
-  std::sort(front.begin(), front.end(), [&](const DesignRecord* a, const DesignRecord* b) {
-    const double fa = fitness(spec, *a)[0], fb = fitness(spec, *b)[0];
-    return fa < fb || (fa == fb && a->id < b->id);
-  });
+  const FrontOfRecords fr = front_of_records(spec, ev);
+  const std::vector<const DesignRecord*>& feasible = fr.feasible;
+  const std::vector<const DesignRecord*>& front = fr.front;
+  const DesignRecord* base = fr.base;
   std::vector<Recheck> checks;
   try {
     for (std::size_t k = 0; o.certify && k < front.size(); ++k) {
       if (tty) std::fprintf(stderr, "\rdesign: certify %zu/%zu   ", k + 1, front.size());
-      checks.push_back(recheck(spec, *front[k], o.certify_tolerance));
+      checks.push_back(recheck(spec, *front[k], o.certify_tolerance, o.cancel));
     }
   } catch (const Interrupted& e) {
     result.log = format("\ntricept-unc: design: %s while certifying the front: %s holds every design; --resume "
@@ -575,30 +661,9 @@ Result design(const DesignOptions& o) {
 
   const nlohmann::ordered_json base_json = base_against_front(spec, base, front);
 
-  nlohmann::ordered_json doc = front_document(spec, ev, feasible, statuses, front, checks, base_json, o.certify);
-  doc["rejected_by"] = rejected;  // designs each constraint rejected (a design may violate several)
-  // Front designs on a parameter's bound (within 0.5 % of its range): the optimum may lie beyond
-  // the range, the bound then deciding the design rather than the machine (issue 59: with the
-  // strokes alone bounding the workspace, r ran to the lower end of any range given).
-  nlohmann::ordered_json on_bounds = nlohmann::ordered_json::array();
-  for (std::size_t p = 0; p < spec.parameters.size(); ++p) {
-    const DesignParameter& par = spec.parameters[p];
-    const double tol = 0.005 * (par.upper - par.lower);
-    for (const bool upper : {false, true}) {
-      const double bound = upper ? par.upper : par.lower;
-      long n = 0;
-      for (const DesignRecord* r : front) n += std::abs(r->x[p] - bound) <= tol ? 1 : 0;
-      if (n == 0) continue;
-      on_bounds.push_back({{"parameter", par.path}, {"bound", upper ? "upper" : "lower"}, {"value", bound}, {"designs", n}});
-      const bool geometry = par.path.rfind("machine.", 0) == 0;
-      result.warnings.push_back(format("design: %ld of the front's %zu designs sit on the %s bound of %s (%g, spec line %d): "
-                                       "the best designs may lie beyond the range; widen it%s",
-                                       n, front.size(), upper ? "upper" : "lower", par.path.c_str(), bound, par.line,
-                                       geometry ? ", or state what limits the machine there (machine.joint_limits for the "
-                                                  "joints' tilts)"
-                                                : ""));
-    }
-  }
+  nlohmann::ordered_json doc = front_document(spec, ev, feasible, fr.statuses, front, checks, base_json, o.certify);
+  doc["rejected_by"] = fr.rejected;  // designs each constraint rejected (a design may violate several)
+  const nlohmann::ordered_json on_bounds = front_on_bounds(spec, front, result.warnings);
   doc["on_bounds"] = on_bounds;
   // The chosen design: --choose ID (a front design), else the front's knee.
   const DesignRecord* chosen = nullptr;
@@ -628,27 +693,7 @@ Result design(const DesignOptions& o) {
   } else {
     result.text = design_text(spec, o, ev, feasible, front, checks, base, base_json, seconds, session ? session->size() : 1);
   }
-  if (front.empty()) {
-    std::string why;
-    for (const auto& [name, n] : rejected) why += format("%s%s %ld", why.empty() ? "" : ", ", name.c_str(), n);
-    std::string near;
-    if (nearest) {
-      const DesignMetrics& m = nearest->metrics;
-      near = format("; the nearest is design %ld (violation %.3g: %s", nearest->id, nearest->violation,
-                    violated_constraints(spec, *nearest).c_str());
-      if (spec.max_sqrt_lambda_max && m.judged_accuracy)
-        near += format(", sqrt(lambda_max) %.4g um against %.4g um", 1e3 * m.largest_sd, 1e3 * *spec.max_sqrt_lambda_max);
-      if (spec.max_u_z && m.judged_accuracy) near += format(", u_z %.4g um against %.4g um", 1e3 * m.u_z, 1e3 * *spec.max_u_z);
-      if (spec.min_side) near += format(", largest cube %.4g mm against %.4g mm", m.largest.side, *spec.min_side);
-      near += "; parameters";
-      for (std::size_t p = 0; p < spec.parameters.size(); ++p)
-        near += format(" %s = %.6g", spec.parameters[p].path.c_str(), nearest->x[p]);
-      near += ")";
-    }
-    throw KinematicsError(format("design: none of the %zu designs meets the constraints: rejected by %s%s (every design in %s, "
-                                 "its constraint column)",
-                                 ev.records().size(), why.c_str(), near.c_str(), checkpoint.c_str()));
-  }
+  if (front.empty()) throw KinematicsError(no_design_message(spec, ev, fr, checkpoint));
   return finish(result, kExitOk);
 }
 

@@ -142,7 +142,7 @@ Result iso230_2(const Config& config, const Iso230Options& o) {
   Eigen::Vector3d through;
   double length = o.length;
   if (!o.through || length == 0.0) {
-    const Cube cube = iso9283_test_cube(config, o.cube, "iso230-2");
+    const Cube cube = iso9283_test_cube(config, o.cube, "iso230-2", o.cancel);
     through = cube.center;
     if (length == 0.0) length = cube.side;
     j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}, {"from", o.cube}};
@@ -158,10 +158,10 @@ Result iso230_2(const Config& config, const Iso230Options& o) {
   po.machines = o.machines;
   po.seed = o.seed;
   po.threads = o.threads;
-  po.cancel = interrupt_flag();
+  po.cancel = cancel_flag(o.cancel);
   const Iso230Prediction pred = iso230_2_predict(config.model, config.distributions, config.repeatability, config.repeatability_distributions,
                                                  points, e, po);
-  throw_if_interrupted();
+  throw_if_cancelled(o.cancel);
   if (pred.status != Status::not_converged) require_status(pred.status, "iso230-2: a target of the line");
   if (pred.failed > 0)
     throw KinematicsError(format("iso230-2: the forward kinematics failed for %ld of %d machines at a target", pred.failed, o.machines));

@@ -23,14 +23,14 @@
 
 namespace tricept::app {
 
-Cube iso9283_test_cube(const Config& config, const std::string& which, const std::string& where) {
+Cube iso9283_test_cube(const Config& config, const std::string& which, const std::string& where, const std::atomic<bool>* cancel) {
   if (which == "config") {
     return require_cube_in_workspace(config, where + " --cube config");
   }
   InscribedCubeOptions io;
-  io.cancel = interrupt_flag();
+  io.cancel = cancel_flag(cancel);
   const InscribedCube r = largest_inscribed_cube(config.model.geometry, io);
-  throw_if_interrupted();
+  throw_if_cancelled(cancel);
   require_status(r.status, where + ": the largest cube (the rods at mid-stroke)");
   return r.cube;
 }
@@ -197,7 +197,7 @@ Result iso9283(const Config& config, const Iso9283Options& o) {
   if (o.unit != LengthUnit::mm && o.evaluate.empty()) throw UsageError("iso9283: --unit is the measured cycles' unit: give it with --evaluate MEAS.csv");
   std::optional<Iso9283Cycles> measured;
   if (!o.evaluate.empty()) measured = iso9283_cycles_from_csv(read_csv_file(o.evaluate, {"pose"}), length_unit_mm(o.unit));
-  const Cube cube = iso9283_test_cube(config, o.cube, "iso9283");
+  const Cube cube = iso9283_test_cube(config, o.cube, "iso9283", o.cancel);
   // The test's poses: the file's commanded points where it gives them, else the cube's plane.
   const bool own_poses = measured && measured->commanded;
   const std::array<Eigen::Vector3d, kIsoPoses> P = own_poses ? *measured->commanded : iso9283_poses(cube, o.plane);
@@ -206,7 +206,7 @@ Result iso9283(const Config& config, const Iso9283Options& o) {
   po.machines = o.machines;
   po.seed = o.seed;
   po.threads = o.threads;
-  po.cancel = interrupt_flag();
+  po.cancel = cancel_flag(o.cancel);
   if (measured) {
     if (instrument) {
       // Into the machine frame by the known registration: Q = R(w)^T (y - t).
@@ -219,7 +219,7 @@ Result iso9283(const Config& config, const Iso9283Options& o) {
   }
   const Iso9283Prediction pred = iso9283_predict(config.model, config.distributions, config.repeatability,
                                                  config.repeatability_distributions, P, po);
-  throw_if_interrupted();
+  throw_if_cancelled(o.cancel);
   if (pred.status != Status::not_converged) require_status(pred.status, "iso9283: a test pose");
   if (pred.failed > 0)
     throw KinematicsError(format("iso9283: the forward kinematics failed for %ld of %d machines at a test pose", pred.failed, o.machines));

@@ -250,18 +250,18 @@ MapsComputation maps_prepare(const Config& config, const MapsOptions& o) {
 void maps_compute(const Config& config, const MapsOptions& o, MapsComputation& c) {
   const Cube& cube = *config.cube;
   ProgressBar bar("maps");
-  const SweepOptions options = sweep_options(o.grid, o.samples, o.threads, bar);
+  const SweepOptions options = sweep_options(o.grid, o.samples, o.threads, bar, o.cancel);
   c.setup = prepare_sweep(c.model, cube, options);
   require_status(c.setup.status, format("maps: cube centre (%g, %g, %g) mm, side %g mm: a corner", cube.center[0],
                                         cube.center[1], cube.center[2], cube.side));
   c.grid = ray_grid(c.setup, c.model, cube, options, true);
   bar.finish();
-  throw_if_interrupted();
-  c.faces = largest_uncertainty_on_faces(config.model, cube, o.face_grid, o.threads, interrupt_flag());
-  throw_if_interrupted();
+  throw_if_cancelled(o.cancel);
+  c.faces = largest_uncertainty_on_faces(config.model, cube, o.face_grid, o.threads, cancel_flag(o.cancel));
+  throw_if_cancelled(o.cancel);
   for (const auto& [axis, at] : c.slice_planes) {
-    c.slices.push_back(largest_uncertainty_on_slice(config.model, cube, axis, at, o.face_grid, o.threads, interrupt_flag()));
-    throw_if_interrupted();
+    c.slices.push_back(largest_uncertainty_on_slice(config.model, cube, axis, at, o.face_grid, o.threads, cancel_flag(o.cancel)));
+    throw_if_cancelled(o.cancel);
   }
 }
 

@@ -32,7 +32,7 @@ PointRun run_point(const Config& config, const std::string& name, const Eigen::V
   MonteCarloOptions drawn = options;
   drawn.distributions = config.distributions;
   p.mc = monte_carlo_point(config.model, Q, drawn);
-  throw_if_interrupted();
+  throw_if_cancelled(options.cancel);
   if (p.mc.status == Status::not_converged)
     throw KinematicsError(where + format(": the forward kinematics found no pose for %ld of %ld drawn machines, more than the %g %% "
                                          "left out at most (machines built to the config that cannot reach the point)",
@@ -121,7 +121,7 @@ Result mc(const Config& config, const McOptions& o) {
   options.probability = o.probability;
   options.significant_digits = o.digits;
   options.threads = o.threads;
-  options.cancel = interrupt_flag();
+  options.cancel = cancel_flag(o.cancel);
   std::vector<PointRun> runs;
   if (o.cube) {
     if (o.point) throw UsageError("mc: give either X Y Z or --cube, not both");

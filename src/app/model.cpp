@@ -55,13 +55,13 @@ SweepModel sweep_model(const Config& config, bool base_matrices) {
   return general_sweep_model(config.model, base_matrices);
 }
 
-SweepOptions sweep_options(int grid, int samples, int threads, ProgressBar& bar) {
+SweepOptions sweep_options(int grid, int samples, int threads, ProgressBar& bar, const std::atomic<bool>* cancel) {
   SweepOptions options;
   options.grid = grid;
   options.samples = samples;
   options.threads = threads;
   options.progress = bar.callback();
-  options.cancel = interrupt_flag();
+  options.cancel = cancel_flag(cancel);
   return options;
 }
 

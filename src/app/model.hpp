@@ -39,8 +39,8 @@ SweepModel sweep_model(const Config& config, bool base_matrices);
 class ProgressBar;
 
 /// The options of a sweep over the config's cube from the command line's, reporting to `bar`
-/// and stopping on SIGINT or SIGTERM.
-SweepOptions sweep_options(int grid, int samples, int threads, ProgressBar& bar);
+/// and stopping when the flag `cancel` names is set (io/interrupt.hpp cancel_flag: nullptr is SIGINT, SIGTERM).
+SweepOptions sweep_options(int grid, int samples, int threads, ProgressBar& bar, const std::atomic<bool>* cancel);
 
 /// The names of a config's inputs, in the order of U_x.
 std::vector<std::string> input_names(const Config& config);

@@ -32,7 +32,9 @@ std::vector<std::pair<std::string, std::string>> key_value_list(const std::strin
 void check_finite_value(const Eigen::Ref<const Eigen::VectorXd>& v, const std::string& command, const char* flag);
 
 /// ISO 9283's test cube: `which` "largest" (the largest cube in the stroke-limited workspace,
-/// 6.2) or "config" (the config's workspace.cube); `where` names the command in errors.
-Cube iso9283_test_cube(const Config& config, const std::string& which, const std::string& where);
+/// 6.2) or "config" (the config's workspace.cube); `where` names the command in errors; `cancel`
+/// stops the search (io/interrupt.hpp's cancel_flag).
+Cube iso9283_test_cube(const Config& config, const std::string& which, const std::string& where,
+                       const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace tricept::app

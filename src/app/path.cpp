@@ -365,7 +365,7 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
   std::optional<PathPoint> pending_rapid;  // --skip-rapids: a rapid's end point, kept if a feed move starts there
   LineRow line_row;                        // --by-line: the line being folded
   while (more) {
-    throw_if_interrupted();
+    throw_if_cancelled(o.cancel);
     std::future<bool> reading = std::async(std::launch::async, [&] { return reader.next(next_chunk.points, kChunk); });
     if (o.skip_rapids) skip_rapids(chunk, pending_rapid, sum.skipped_rapids);
     const std::size_t n = chunk.size();
@@ -402,7 +402,7 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
         model_uncertainty_batch(config.model, P, v);
       if (!o.by_line) append_rows(text[static_cast<std::size_t>(part)], chunk, result, a, b, k, tol_mm, extra_columns);
     });
-    throw_if_interrupted();
+    throw_if_cancelled(o.cancel);
     if (!header) {
       std::string h = o.by_line ? "line,points,with_result,out_of_stroke,no_pose,over,u_max_um,U_um,x,y,z"
                                 : "line,x,y,z,A0,A1,A-1,in_stroke,status,u_x_um,u_y_um,u_z_um,u_max_um,U_um,over,interpolated";

@@ -249,9 +249,10 @@ bool is_papers_config(const Config& config) {
          d->stroke_min == p->stroke_min && d->stroke_max == p->stroke_max && d->tool == p->tool;
 }
 
-Section sweep_section(const Config& config) {
+Section sweep_section(const Config& config, const std::atomic<bool>* cancel) {
   require_cube(config, "report");
   SweepAnalysisOptions so;
+  so.cancel = cancel;
   so.json = true;
   const ordered_json d = app::sweep(config, so).document;
   Section s;
@@ -318,10 +319,11 @@ std::size_t dominant_input(const ordered_json& rows) {
 /// A number as the maps' CSV files print it (%.10g): the report lays out what `maps` writes.
 double as_printed(double v) { return std::strtod(format("%.10g", v).c_str(), nullptr); }
 
-Section maps_section(const Config& config, const ordered_json& budget, Facts& facts) {
+Section maps_section(const Config& config, const ordered_json& budget, Facts& facts, const std::atomic<bool>* cancel) {
   require_cube(config, "report");
   // The maps command's computation, in memory (app/maps.hpp): the same numbers its files hold.
   MapsOptions mo;
+  mo.cancel = cancel;
   mo.no_plots = true;
   mo.face_grid = 25;
   mo.grid = 32;
@@ -459,9 +461,10 @@ Section budget_section(const Config& config, const ordered_json& d, Facts& facts
 
 // ---- 7. Monte Carlo --------------------------------------------------------------------------
 
-Section mc_section(const Config& config, long trials, Facts& facts) {
+Section mc_section(const Config& config, long trials, Facts& facts, const std::atomic<bool>* cancel) {
   require_cube(config, "report");
   McOptions mo;
+  mo.cancel = cancel;
   mo.cube = true;
   mo.trials = trials;
   mo.json = true;
@@ -512,9 +515,10 @@ Section mc_section(const Config& config, long trials, Facts& facts) {
 
 // ---- 8. Certified bounds ---------------------------------------------------------------------------
 
-Section certify_section(const Config& config, double tolerance, Facts& facts) {
+Section certify_section(const Config& config, double tolerance, Facts& facts, const std::atomic<bool>* cancel) {
   require_cube(config, "report");
   CertifyAnalysisOptions co;
+  co.cancel = cancel;
   co.tolerance = tolerance;
   co.json = true;
   const ordered_json d = app::certify(config, co).document;
@@ -670,38 +674,32 @@ std::pair<std::map<std::string, std::string>, std::map<std::string, double>> par
   return {measured_230, spec230};
 }
 
-Section acceptance_section(const Config& config, const std::string& cycles, double spec_ap_um, double spec_rp_um,
-                           const std::string& lines_230, const std::string& spec_230, Facts& facts) {
-  Section s;
-  Iso9283Options io;
-  io.cube = config.cube ? "config" : "largest";
-  io.json = true;
-  io.evaluate = cycles;
-  const bool measured = !cycles.empty();
-  if (measured) io.spec_ap_um = spec_ap_um, io.spec_rp_um = spec_rp_um;
-  const Result r9283 = app::iso9283(config, io);
-  const ordered_json& d = r9283.document;
-  if (spec_ap_um > 0.0 || spec_rp_um > 0.0) {
-    // The verdict: on the measured cycles (ISO 9283's own figures), else on the prediction's 95th
-    // percentiles at every pose (what a machine built to the config meets with 95 % probability a pose).
-    bool pass = true;
-    double ap = 0.0, rp = 0.0;
-    for (const ordered_json& p : d["poses"]) {
-      const double a = measured ? p["measured"]["AP"]["P"].get<double>() : p["predicted"]["AP"]["P"]["p95"].get<double>();
-      const double r = measured ? p["measured"]["RP"]["value"].get<double>() : p["predicted"]["RP"]["p95"].get<double>();
-      ap = std::max(ap, a), rp = std::max(rp, r);
-      if (spec_ap_um > 0.0) pass = pass && 1e3 * a <= spec_ap_um;
-      if (spec_rp_um > 0.0) pass = pass && 1e3 * r <= spec_rp_um;
-    }
-    facts.spec_verdict = pass ? "pass" : "fail";
-    std::string spec;
-    if (spec_ap_um > 0.0) spec += format("AP_P &le; %g um", spec_ap_um);
-    if (spec_rp_um > 0.0) spec += format("%sRP &le; %g um", spec.empty() ? "" : ", ", spec_rp_um);
-    const bool rp_modelled = measured || !config.repeatability.inputs.empty();
-    facts.spec_text = format("ISO 9283 acceptance against %s at every pose, judged on %s: worst AP_P %.4g um, RP %s", spec.c_str(),
-                             measured ? "the measured cycles" : "the prediction's 95th percentiles (no measured cycles given)", 1e3 * ap,
-                             rp_modelled ? format("%.4g um", 1e3 * rp).c_str() : "not modelled (no repeatability inputs)");
+/// The ISO 9283 verdict against AP_P <= spec_ap_um and RP <= spec_rp_um at every pose, into
+/// `facts`: on the measured cycles (ISO 9283's own figures), else on the prediction's 95th
+/// percentiles (what a machine built to the config meets with 95 % probability a pose).
+void iso9283_verdict(const Config& config, const ordered_json& d, bool measured, double spec_ap_um, double spec_rp_um, Facts& facts) {
+  bool pass = true;
+  double ap = 0.0, rp = 0.0;
+  for (const ordered_json& p : d["poses"]) {
+    const double a = measured ? p["measured"]["AP"]["P"].get<double>() : p["predicted"]["AP"]["P"]["p95"].get<double>();
+    const double r = measured ? p["measured"]["RP"]["value"].get<double>() : p["predicted"]["RP"]["p95"].get<double>();
+    ap = std::max(ap, a), rp = std::max(rp, r);
+    if (spec_ap_um > 0.0) pass = pass && 1e3 * a <= spec_ap_um;
+    if (spec_rp_um > 0.0) pass = pass && 1e3 * r <= spec_rp_um;
   }
+  facts.spec_verdict = pass ? "pass" : "fail";
+  std::string spec;
+  if (spec_ap_um > 0.0) spec += format("AP_P &le; %g um", spec_ap_um);
+  if (spec_rp_um > 0.0) spec += format("%sRP &le; %g um", spec.empty() ? "" : ", ", spec_rp_um);
+  const bool rp_modelled = measured || !config.repeatability.inputs.empty();
+  facts.spec_text = format("ISO 9283 acceptance against %s at every pose, judged on %s: worst AP_P %.4g um, RP %s", spec.c_str(),
+                           measured ? "the measured cycles" : "the prediction's 95th percentiles (no measured cycles given)", 1e3 * ap,
+                           rp_modelled ? format("%.4g um", 1e3 * rp).c_str() : "not modelled (no repeatability inputs)");
+}
+
+/// The ISO 9283 table: each pose's predicted AP_P and RP (and the measured ones beside them);
+/// the worst predicted medians into `facts`.
+html::Table iso9283_table(const ordered_json& d, bool measured, Facts& facts) {
   html::Table t;
   t.caption = format("ISO 9283 (%s): predicted for %d machines built to the config, each tested %d times at each pose (Monte Carlo "
                      "through the exact forward kinematics; the linear GUM value in parentheses) [um]%s",
@@ -735,32 +733,30 @@ Section acceptance_section(const Config& config, const std::string& cycles, doub
   }
   facts.iso_ap_mm = ap_worst;
   facts.iso_rp_mm = rp_worst;
-  if (measured) {
-    // Which poses, and by how much: the measured AP_P against the predicted p95, RP against its range.
-    std::string off;
-    for (const auto& p : d["poses"]) {
-      const ordered_json& m = p["measured"];
-      const ordered_json& pr = p["predicted"];
-      if (!m["within_prediction"]["AP"].get<bool>())
-        off += format("%s%s AP_P %.4g um above the predicted 95th percentile %.4g um", off.empty() ? "" : "; ", p["name"].get<std::string>().c_str(),
-                      1e3 * m["AP"]["P"].get<double>(), 1e3 * pr["AP"]["P"]["p95"].get<double>());
-      if (!m["within_prediction"]["RP"].get<bool>())
-        off += format("%s%s RP %.4g um outside the predicted [%.4g, %.4g] um", off.empty() ? "" : "; ", p["name"].get<std::string>().c_str(),
-                      1e3 * m["RP"]["value"].get<double>(), 1e3 * pr["RP"]["low"].get<double>(), 1e3 * pr["RP"]["high"].get<double>());
-    }
-    facts.iso_measured = off.empty() ? "the measured cycles agree with the prediction at every pose"
-                                     : "the measured cycles leave the prediction at: " + off;
+  return t;
+}
+
+/// Which poses the measured cycles leave the prediction at, and by how much: the measured AP_P
+/// against the predicted p95, RP against its range.
+std::string iso9283_agreement(const ordered_json& d) {
+  std::string off;
+  for (const auto& p : d["poses"]) {
+    const ordered_json& m = p["measured"];
+    const ordered_json& pr = p["predicted"];
+    if (!m["within_prediction"]["AP"].get<bool>())
+      off += format("%s%s AP_P %.4g um above the predicted 95th percentile %.4g um", off.empty() ? "" : "; ", p["name"].get<std::string>().c_str(),
+                    1e3 * m["AP"]["P"].get<double>(), 1e3 * pr["AP"]["P"]["p95"].get<double>());
+    if (!m["within_prediction"]["RP"].get<bool>())
+      off += format("%s%s RP %.4g um outside the predicted [%.4g, %.4g] um", off.empty() ? "" : "; ", p["name"].get<std::string>().c_str(),
+                    1e3 * m["RP"]["value"].get<double>(), 1e3 * pr["RP"]["low"].get<double>(), 1e3 * pr["RP"]["high"].get<double>());
   }
-  std::string body = "<p>The test cube: centre " + point_text(d["cube"]["center"]) + " mm, side " +
-                     num(d["cube"]["side"].get<double>(), "%.3f") + " mm (" + escape(d["cube"]["from"].get<std::string>()) +
-                     "), measuring plane " + std::to_string(d["plane"].get<int>()) +
-                     " (docs/acceptance.md); P1 its centre, P2-P5 on the plane's diagonals at 10 % from its corners.</p>";
-  body += "<div class=\"plots\">" + iso_view(d, 0, 1) + iso_view(d, 0, 2) + iso_view(d, 1, 2) + "</div>";
-  body += html::table(t);
-  if (d["per_move_inputs"].get<int>() == 0)
-    body += "<p>The config has no repeatability inputs (its inputs are fixed per machine): RP is 0. A <code>repeatability</code> "
-            "section says what changes from one move to the next (docs/config.md).</p>";
-  // ISO 230-2 along the three axes through the test cube's centre; measured lines beside them.
+  return off.empty() ? "the measured cycles agree with the prediction at every pose" : "the measured cycles leave the prediction at: " + off;
+}
+
+/// ISO 230-2 along the three axes through the test cube (`cube`: "config" or "largest"), the
+/// measured lines beside them, and the verdict against `spec_230` into `facts`: the table.
+html::Table iso230_table(const Config& config, const std::string& cube, const std::string& lines_230, const std::string& spec_230,
+                         Facts& facts, const std::atomic<bool>* cancel) {
   const auto [measured_230, spec230] = parse_230(lines_230, spec_230);
   html::Table u;
   u.caption = "ISO 230-2:2014 along lines through the test cube's centre, over its side (5 targets, 5 cycles each way, 1000 machines): "
@@ -771,8 +767,9 @@ Section acceptance_section(const Config& config, const std::string& cycles, doub
   std::string worst230;
   for (const char* axis : {"x", "y", "z"}) {
     Iso230Options o230;
+    o230.cancel = cancel;
     o230.axis = axis;
-    o230.cube = io.cube;
+    o230.cube = cube;
     o230.json = true;
     const ordered_json e = app::iso230_2(config, o230).document;
     const ordered_json& pr = e["predicted"];
@@ -814,11 +811,38 @@ Section acceptance_section(const Config& config, const std::string& cycles, doub
     facts.spec_230_text = format("ISO 230-2 acceptance against %s along x, y and z, judged on %s%s", spec.c_str(), on.c_str(),
                                  pass230 ? "" : (": exceeded by " + worst230).c_str());
   }
-  body += html::table(u);
+  return u;
+}
+
+Section acceptance_section(const Config& config, const std::string& cycles, double spec_ap_um, double spec_rp_um,
+                           const std::string& lines_230, const std::string& spec_230, Facts& facts, const std::atomic<bool>* cancel) {
+  Section s;
+  Iso9283Options io;
+  io.cancel = cancel;
+  io.cube = config.cube ? "config" : "largest";
+  io.json = true;
+  io.evaluate = cycles;
+  const bool measured = !cycles.empty();
+  if (measured) io.spec_ap_um = spec_ap_um, io.spec_rp_um = spec_rp_um;
+  const Result r9283 = app::iso9283(config, io);
+  const ordered_json& d = r9283.document;
+  if (spec_ap_um > 0.0 || spec_rp_um > 0.0) iso9283_verdict(config, d, measured, spec_ap_um, spec_rp_um, facts);
+  const html::Table t = iso9283_table(d, measured, facts);
+  if (measured) facts.iso_measured = iso9283_agreement(d);
+  std::string body = "<p>The test cube: centre " + point_text(d["cube"]["center"]) + " mm, side " +
+                     num(d["cube"]["side"].get<double>(), "%.3f") + " mm (" + escape(d["cube"]["from"].get<std::string>()) +
+                     "), measuring plane " + std::to_string(d["plane"].get<int>()) +
+                     " (docs/acceptance.md); P1 its centre, P2-P5 on the plane's diagonals at 10 % from its corners.</p>";
+  body += "<div class=\"plots\">" + iso_view(d, 0, 1) + iso_view(d, 0, 2) + iso_view(d, 1, 2) + "</div>";
+  body += html::table(t);
+  if (d["per_move_inputs"].get<int>() == 0)
+    body += "<p>The config has no repeatability inputs (its inputs are fixed per machine): RP is 0. A <code>repeatability</code> "
+            "section says what changes from one move to the next (docs/config.md).</p>";
+  body += html::table(iso230_table(config, io.cube, lines_230, spec_230, facts, cancel));
   s.reading = format("A machine built to the config is predicted at ISO 9283 AP_P up to %.4f um (median, worst pose) and %s%s.",
-                     1e3 * ap_worst,
+                     1e3 * *facts.iso_ap_mm,
                      config.repeatability.inputs.empty() ? "RP not modelled (no repeatability inputs in the config)"
-                                                         : format("RP up to %.4f um (mean, worst pose)", 1e3 * rp_worst).c_str(),
+                                                         : format("RP up to %.4f um (mean, worst pose)", 1e3 * *facts.iso_rp_mm).c_str(),
                      measured ? ("; " + facts.iso_measured).c_str() : "");
   s.body = body;
   return s;
@@ -954,7 +978,7 @@ Result report(const Config& config, const ReportOptions& o) {
   int step = 0;
   std::vector<Section> sections;
   const auto add = [&](const char* what, Section s) {
-    throw_if_interrupted();
+    throw_if_cancelled(o.cancel);
     progress(++step, steps, what);
     sections.push_back(std::move(s));
   };
@@ -962,21 +986,21 @@ Result report(const Config& config, const ReportOptions& o) {
   add("the machine", guarded("machine", "The machine and its inputs", [&] { return machine_section(config); }));
   add("points", guarded("points", "The uncertainty at the cube's centre and corners", [&] { return points_section(config); }));
   add("workspace", guarded("workspace", "The workspace", [&] { return workspace_section(config); }));
-  add("sweep", guarded("sweep", "The sweep: the extremes of U_y over the cube", [&] { return sweep_section(config); }));
+  add("sweep", guarded("sweep", "The sweep: the extremes of U_y over the cube", [&] { return sweep_section(config, o.cancel); }));
   ordered_json budget;
   try {
     if (config.cube) budget = budget_document(config);
   } catch (const KinematicsError&) {
   }
-  add("maps", guarded("maps", "Maps", [&] { return maps_section(config, budget, facts); }));
+  add("maps", guarded("maps", "Maps", [&] { return maps_section(config, budget, facts, o.cancel); }));
   add("budget", guarded("budget", "The budget over the cube", [&] {
         if (budget.is_null()) return budget_section(config, budget_document(config), facts);
         return budget_section(config, budget, facts);
       }));
-  add("Monte Carlo", guarded("mc", "Monte Carlo validation", [&] { return mc_section(config, o.mc_trials, facts); }));
+  add("Monte Carlo", guarded("mc", "Monte Carlo validation", [&] { return mc_section(config, o.mc_trials, facts, o.cancel); }));
   if (o.certify)
-    add("certify", guarded("certify", "Certified bounds", [&] { return certify_section(config, o.certify_tolerance, facts); }));
-  add("acceptance", guarded("acceptance", "Acceptance: ISO 9283 and ISO 230-2", [&] { return acceptance_section(config, o.iso9283, o.spec_ap_um, o.spec_rp_um, o.iso230_2, o.spec_230, facts); }));
+    add("certify", guarded("certify", "Certified bounds", [&] { return certify_section(config, o.certify_tolerance, facts, o.cancel); }));
+  add("acceptance", guarded("acceptance", "Acceptance: ISO 9283 and ISO 230-2", [&] { return acceptance_section(config, o.iso9283, o.spec_ap_um, o.spec_rp_um, o.iso230_2, o.spec_230, facts, o.cancel); }));
   if (!o.calibration.empty())
     add("calibration", guarded("calibration", "Calibration", [&] { return calibration_section(calibration); }));
   add("provenance", guarded("provenance", "Provenance", [&] { return provenance_section(config, o.invocation); }));
@@ -985,7 +1009,7 @@ Result report(const Config& config, const ReportOptions& o) {
   sections.insert(sections.begin(), guarded("summary", "Summary", [&] { return summary_section(config, facts, o.tolerance_um); }));
 
   const std::string page = html::page(config.source, sections);
-  throw_if_interrupted();
+  throw_if_cancelled(o.cancel);
   if (!o.summary_page.empty()) {
     // The buyer's page: the summary's verdicts, the machine in a line, the cube, and what
     // produced them; the whole report beside it for every number's source.

@@ -68,11 +68,11 @@ SweepRun compute_sweep(const SweepAnalysisOptions& o, const Config& config) {
   run.want_base = method != "direct";
   run.model = sweep_model(config, run.want_base);
   ProgressBar bar("sweep");
-  const SweepOptions options = sweep_options(o.grid, o.samples, o.threads, bar);
+  const SweepOptions options = sweep_options(o.grid, o.samples, o.threads, bar, o.cancel);
   const Cube& cube = *config.cube;
   run.result = sweep_cube(run.model, cube, options);
   bar.finish();
-  throw_if_interrupted();
+  throw_if_cancelled(o.cancel);
   const SweepResult& r = run.result;
   const std::string where = format("sweep: cube centre (%g, %g, %g) mm, side %g mm", cube.center[0], cube.center[1],
                                    cube.center[2], cube.side);

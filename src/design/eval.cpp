@@ -356,10 +356,10 @@ std::vector<DesignRecord> DesignEvaluator::evaluate(const std::vector<std::vecto
   } else {
     parallel_for(static_cast<int>(todo.size()), threads_,
                  [&](int t) { done(evaluate_design(spec_, todo[static_cast<std::size_t>(t)].first, todo[static_cast<std::size_t>(t)].second)); },
-                 interrupt_flag());
+                 cancel_flag(cancel));
   }
   compute_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  throw_if_interrupted();
+  throw_if_cancelled(cancel);
   if (finished != total) throw std::runtime_error("design: a batch ended with designs missing");
   for (DesignRecord& r : out) {
     r.geometry_cost = geometry_cost(spec_, r.x);  // from x, wherever the record came from (thread, rank, checkpoint)

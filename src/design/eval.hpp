@@ -5,6 +5,7 @@
 /// ranks) and appends each finished design to the checkpoint as it finishes.
 
 #include <cstdio>
+#include <atomic>
 #include <functional>
 #include <map>
 #include <mutex>
@@ -76,8 +77,8 @@ class DesignEvaluator {
   DesignEvaluator(const DesignEvaluator&) = delete;
   DesignEvaluator& operator=(const DesignEvaluator&) = delete;
 
-  /// The records of designs xs, in order; throws Interrupted on SIGINT/SIGTERM (finished
-  /// designs are in the checkpoint).
+  /// The records of designs xs, in order; throws Interrupted on SIGINT/SIGTERM or `cancel`
+  /// (finished designs are in the checkpoint).
   std::vector<DesignRecord> evaluate(const std::vector<std::vector<double>>& xs, const std::string& origin);
   /// Every record of this run so far, by id.
   const std::map<long, DesignRecord>& records() const { return records_; }
@@ -87,6 +88,9 @@ class DesignEvaluator {
   double compute_seconds() const { return compute_seconds_; }
   /// Calls fn(done, total) after each finished design of a batch.
   std::function<void(long, long)> progress;
+  /// The flag `evaluate` polls (io/interrupt.hpp cancel_flag): nullptr, the process's interrupt
+  /// flag; else the analysis' own token (DesignOptions::cancel).
+  const std::atomic<bool>* cancel = nullptr;
 
  private:
   void append(const DesignRecord& r);

@@ -19,7 +19,8 @@ extern "C" void on_signal(int sig) {
 }  // namespace
 
 Interrupted::Interrupted(int sig)
-    : std::runtime_error(std::string("interrupted by ") + (sig == SIGTERM ? "SIGTERM" : "SIGINT")), signal(sig) {}
+    : std::runtime_error(sig == 0 ? std::string("cancelled") : std::string("interrupted by ") + (sig == SIGTERM ? "SIGTERM" : "SIGINT")),
+      signal(sig) {}
 
 void install_interrupt_handlers() {
   struct sigaction sa {};
@@ -44,6 +45,13 @@ void clear_interrupt() {
 
 void throw_if_interrupted() {
   if (g_interrupted.load()) throw Interrupted(g_signal == 0 ? SIGINT : static_cast<int>(g_signal));
+}
+
+const std::atomic<bool>* cancel_flag(const std::atomic<bool>* token) { return token != nullptr ? token : &g_interrupted; }
+
+void throw_if_cancelled(const std::atomic<bool>* token) {
+  if (token == nullptr || token == &g_interrupted) return throw_if_interrupted();
+  if (token->load()) throw Interrupted(0);
 }
 
 }  // namespace tricept::app

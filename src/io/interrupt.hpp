@@ -30,4 +30,12 @@ void clear_interrupt();
 /// Throws Interrupted when a signal has arrived.
 void throw_if_interrupted();
 
+/// The flag an analysis polls: its own cancellation token (an analysis' options' `cancel`), or,
+/// for nullptr, the process's interrupt flag (the command line's: SIGINT and SIGTERM set it).
+const std::atomic<bool>* cancel_flag(const std::atomic<bool>* token);
+
+/// Throws Interrupted when the flag that `cancel_flag(token)` names is set: with the signal that
+/// set the process's flag, or with signal 0 ("cancelled") for a token set by its owner.
+void throw_if_cancelled(const std::atomic<bool>* token);
+
 }  // namespace tricept::app

@@ -51,7 +51,30 @@ constexpr std::size_t kChunk = 2048;
 
 // ---- SIGINT during a long call -----------------------------------------------------------
 
-extern "C" void on_sigint(int sig) { app::raise_interrupt_flag(sig); }
+/// While a call of Python's main thread runs: the flag SIGINT sets, the call's cancellation token
+/// (an analysis polls its own), or null (the array functions poll the process's interrupt flag).
+std::atomic<std::atomic<bool>*> g_sigint_target{nullptr};
+/// Whether SIGINT came during the call (KeyboardInterrupt), rather than its token's owner
+/// (tricept.Cancelled).
+std::atomic<bool> g_sigint_arrived{false};
+static_assert(std::atomic<std::atomic<bool>*>::is_always_lock_free, "set from a signal handler");
+
+extern "C" void on_sigint(int sig) {
+  g_sigint_arrived.store(true);
+  if (std::atomic<bool>* token = g_sigint_target.load())
+    token->store(true);
+  else
+    app::raise_interrupt_flag(sig);
+}
+
+/// tricept.Cancelled (set at import): a call stopped by its tricept.Cancel.
+PyObject* g_cancelled = nullptr;
+
+/// tricept.Cancel: a cancellation token. An analysis given it (`cancel=`) stops soon after
+/// `set()` (from any thread) with tricept.Cancelled; other calls run on.
+struct CancelToken {
+  std::atomic<bool> flag{false};
+};
 
 /// While alive (on Python's main thread only, where signal handlers belong): SIGINT sets the
 /// flag the library's loops poll instead of running Python's handler, which cannot run while
@@ -61,17 +84,22 @@ unsigned long g_main_thread = 0;
 
 class SigintScope {
  public:
-  explicit SigintScope(bool wanted) {
-    app::clear_interrupt();
+  /// `token`: the call's own flag, which SIGINT then sets (not the process's).
+  explicit SigintScope(bool wanted, std::atomic<bool>* token = nullptr) {
+    if (token == nullptr) app::clear_interrupt();
     active_ = wanted && PyThread_get_thread_ident() == g_main_thread;
     if (!active_) return;
+    g_sigint_arrived.store(false);
+    g_sigint_target.store(token);
     struct sigaction sa {};
     sa.sa_handler = on_sigint;
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, &previous_);
   }
   ~SigintScope() {
-    if (active_) sigaction(SIGINT, &previous_, nullptr);
+    if (!active_) return;
+    sigaction(SIGINT, &previous_, nullptr);
+    g_sigint_target.store(nullptr);
   }
   SigintScope(const SigintScope&) = delete;
   SigintScope& operator=(const SigintScope&) = delete;
@@ -86,8 +114,8 @@ class SigintScope {
 /// ValueError for a bad input (the command line's usage and config errors),
 /// tricept.KinematicsError for what the machine cannot do.
 template <class Fn>
-auto call_released(Fn&& fn, bool long_call = true) {
-  SigintScope sigint(long_call);
+auto call_released(Fn&& fn, bool long_call = true, std::atomic<bool>* token = nullptr) {
+  SigintScope sigint(long_call, token);
   std::string message;
   enum { none, value, kinematics, interrupted, output, runtime } kind = none;
   decltype(fn()) result{};
@@ -111,7 +139,11 @@ auto call_released(Fn&& fn, bool long_call = true) {
       kind = runtime, message = e.what();
     }
   }
-  app::clear_interrupt();
+  if (token == nullptr) app::clear_interrupt();
+  if (kind == interrupted && token != nullptr && !g_sigint_arrived.load()) {
+    PyErr_SetString(g_cancelled, "cancelled");
+    throw py::error_already_set();
+  }
   switch (kind) {
     case none: break;
     case value: throw py::value_error(message);
@@ -201,13 +233,28 @@ auto value_or_raise(Fn&& fn) -> decltype(fn()) {
   }
 }
 
+/// The call's cancellation token (app/analyses.hpp, `cancel`): the caller's tricept.Cancel, or
+/// `own`, so that SIGINT stops this call and no other; null for an analysis without one.
+template <class Options>
+std::atomic<bool>* attach_token(Options& options, std::atomic<bool>& own) {
+  if constexpr (requires { options.cancel; }) {
+    if (options.cancel == nullptr) options.cancel = &own;
+    // The caller's flag is a CancelToken's (the `cancel` property's setter), not const.
+    return const_cast<std::atomic<bool>*>(options.cancel);
+  } else {
+    return nullptr;
+  }
+}
+
 /// An analysis of the application layer (app/analyses.hpp) on `machine`'s config with `options`
 /// (built by the package from keyword arguments): the same checks, messages and document as the
 /// command line's --json. Returns (exit code, document, warnings); a failure throws (call_released).
 template <class Options, class Fn>
 py::tuple analysis(Options options, Fn&& fn) {
   options.json = true;
-  const app::Result r = call_released([&] { return fn(options); });
+  std::atomic<bool> own{false};
+  std::atomic<bool>* token = attach_token(options, own);
+  const app::Result r = call_released([&] { return fn(options); }, true, token);
   return py::make_tuple(r.exit_code, to_python(r.document), r.warnings);
 }
 
@@ -634,6 +681,14 @@ py::class_<O> bind_options_class(py::module_& m, const char* name) {
     bind_python_field(c, f);
     fields.append(py::make_tuple(f.name, f.flag));
   });
+  if constexpr (requires(O o) { o.cancel; }) {
+    // A tricept.Cancel (kept alive with the options) or None.
+    c.def_property(
+        "cancel", [](const O& o) { return o.cancel != nullptr; },
+        py::cpp_function([](O& o, CancelToken* t) { o.cancel = t ? &t->flag : nullptr; }, py::keep_alive<1, 2>()),
+        "a tricept.Cancel that stops the analysis when set (tricept.Cancelled)");
+    fields.append(py::make_tuple("cancel", ""));
+  }
   c.attr("_fields") = fields;
   return c;
 }
@@ -695,6 +750,14 @@ PYBIND11_MODULE(_tricept, m) {
   m.attr("batch_architecture") = batch_architecture();
   g_main_thread = py::module_::import("threading").attr("main_thread")().attr("ident").cast<unsigned long>();
   static py::exception<app::KinematicsError> kinematics_error(m, "KinematicsError", PyExc_RuntimeError);
+  static py::exception<app::Interrupted> cancelled(m, "Cancelled", PyExc_RuntimeError);
+  g_cancelled = cancelled.ptr();
+  py::class_<CancelToken>(m, "Cancel", "A cancellation token: give it to an analysis (cancel=token); set() stops that analysis soon after "
+                                       "(tricept.Cancelled), from any thread.")
+      .def(py::init<>())
+      .def("set", [](CancelToken& t) { t.flag.store(true); }, "stop the analyses that hold this token")
+      .def("clear", [](CancelToken& t) { t.flag.store(false); }, "make the token usable again")
+      .def_property_readonly("is_set", [](const CancelToken& t) { return t.flag.load(); });
   g_kinematics_error = kinematics_error.ptr();
   py::list statuses;
   for (int s = 0; s <= static_cast<int>(Status::joint_limit); ++s) statuses.append(std::string(to_string(static_cast<Status>(s))));
@@ -753,16 +816,19 @@ PYBIND11_MODULE(_tricept, m) {
            [](const Machine& x, const app::PathOptions& o) {
              // The rows (CSV text) gathered here when `out` is empty, as the command line streams them to stdout.
              std::string rows;
-             const app::Result r = call_released([&] {
-               app::PathOptions p = o;
-               p.json = true;
-               return app::path(*x.config, p, [&rows](const std::string& text) { rows += text; });
-             });
+             app::PathOptions p = o;
+             p.json = true;
+             std::atomic<bool> own{false};
+             std::atomic<bool>* token = attach_token(p, own);
+             const app::Result r = call_released(
+                 [&] { return app::path(*x.config, p, [&rows](const std::string& text) { rows += text; }); }, true, token);
              return py::make_tuple(r.exit_code, to_python(r.document), r.warnings, py::bytes(rows));
            })
       .def("_report", [](const Machine& x, app::ReportOptions o) {
         o.invocation = "Python: tricept.Machine(" + x.config->source + ").report(out=" + o.out + ")";
-        app::Result r = call_released([&] { return app::report(*x.config, o); });
+        std::atomic<bool> own{false};
+        std::atomic<bool>* token = attach_token(o, own);
+        app::Result r = call_released([&] { return app::report(*x.config, o); }, true, token);
         return py::make_tuple(r.exit_code, py::none(), r.warnings);
       });
   m.def("_design", [](const app::DesignOptions& o) { return analysis(o, [](const auto& p) { return app::design(p); }); });

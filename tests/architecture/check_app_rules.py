@@ -1,5 +1,9 @@
 #!/usr/bin/env python3
-"""Two rules of the application layer (issue 52).
+"""Three rules of the application layer (issue 52).
+
+Cancellation: each long analysis polls its options' token (`cancel`, through io/interrupt.hpp's
+cancel_flag and throw_if_cancelled; nullptr stands for the process's interrupt flag), so that one
+analysis can be stopped alone; none calls interrupt_flag() or throw_if_interrupted() itself.
 
 No scratch folders: no analysis (src/app) and no report section (src/report) makes a temporary
 folder (mkdtemp, temp_directory_path) to pass results through files; the report lays out typed
@@ -61,6 +65,12 @@ def main(repo):
             for n, line in enumerate(cpp.read_text().splitlines(), 1):
                 if re.search(r"\b(mkdtemp|mkstemp|temp_directory_path|tmpnam|tmpfile)\b", line):
                     failures.append(f"{cpp.relative_to(repo)}:{n}: a scratch file or folder: {line.strip()}")
+    # The analyses poll their own cancellation token (options' `cancel`: cancel_flag,
+    # throw_if_cancelled), never the process's flag directly.
+    for cpp in sorted((repo / "src/app").glob("*.cpp")):
+        for n, line in enumerate(cpp.read_text().splitlines(), 1):
+            if re.search(r"\b(interrupt_flag|throw_if_interrupted)\(\)", line):
+                failures.append(f"{cpp.relative_to(repo)}:{n}: the process's interrupt flag polled directly: {line.strip()}")
     for f in failures:
         print(f)
     print(f"typed options: {seen} fields of the option structs, {len(STILL_TEXT)} lists still text, {len(failures)} breaches")

@@ -19,13 +19,11 @@ LIMIT = 120
 # Still to split (issue 52: typed results with their rendering apart shrink most of these):
 # (file, the function's name as it appears in its first line) -> its length on 2026-12-24.
 PENDING = {
-    ("src/app/design.cpp", "design"): 197,
     ("src/app/iso9283.cpp", "iso9283"): 174,
     ("src/io/path_input.cpp", "PathReader::gcode_line"): 164,
     ("src/app/path.cpp", "path"): 136,
     ("include/tricept/analysis/design_metrics.txx", "design_metrics"): 130,
     ("include/tricept/calibration/plan.txx", "plan_measurements"): 152,
-    ("src/app/report.cpp", "acceptance_section"): 153,
 }
 HEAD = re.compile(r"^( {0,2})(?![ /#}*])\S")
 NAME = re.compile(r"([A-Za-z_][A-Za-z0-9_:]*)\s*\(")

@@ -267,7 +267,8 @@ def test_every_option_is_a_keyword_argument(paper, tmp_path):
     # by an argument of its own or by its field name through **options, so an option declared in
     # C++ needs no edit here. A name that is no field, or one set by the method's own argument, is
     # a TypeError.
-    assert [f[0] for f in tricept._tricept.SweepOptions._fields] == ["method", "grid", "coverage_factor", "spec_um", "samples", "threads"]
+    assert [f[0] for f in tricept._tricept.SweepOptions._fields] == ["method", "grid", "coverage_factor", "spec_um", "samples", "threads",
+                                                                     "cancel"]
     assert ("tracker", "--tracker") in tricept._tricept.CalibrateOptions._fields
     a = paper.sweep(grid=6, samples=4, threads=1)
     b = paper.sweep(**{"grid": 6}, samples=4, threads=1)
@@ -378,7 +379,8 @@ def test_calibration_from_arrays_equals_the_file(full, tmp_path):
     assert_same_document(b, a, skip=("seconds", "id", "line"))
     assert a["fit"]["chi2_passed"] and 19 <= b["thermal"]["temperature_range_C"][0] < b["thermal"]["temperature_range_C"][1] <= 23
     # One sigma for every point, and a point that is not a number.
-    c = full.calibrate(commanded=data[:, 0:3], measured=data[:, 3:6], sigma=0.002)
+    with pytest.warns(tricept.TriceptWarning, match="chi-square test failed"):  # the tracker's noise is not 2 um
+        c = full.calibrate(commanded=data[:, 0:3], measured=data[:, 3:6], sigma=0.002)
     assert c["status"] == "ok" and c["measurements_from"] == "arrays"
     bad = data[:, 3:6].copy()
     bad[2, 0] = np.nan
@@ -388,3 +390,41 @@ def test_calibration_from_arrays_equals_the_file(full, tmp_path):
         full.calibrate(commanded=data[:, 0:3], measured=data[:5, 3:6], sigma=0.002)
     with pytest.raises(ValueError, match=r"^calibrate: give the measurements as arrays or as files, not both$"):
         full.calibrate(meas, commanded=data[:, 0:3], measured=data[:, 3:6], sigma=0.002)
+
+
+def test_a_cancel_token_stops_its_analysis_and_no_other(full):
+    # Two analyses on two threads (the GIL released in each): the token of one is set from this
+    # thread; that one stops soon with tricept.Cancelled, the other finishes with its result, the
+    # same as alone. Before, one process-wide flag stopped both.
+    import threading
+    import time
+    token = tricept.Cancel()
+    assert not token.is_set
+    out = {}
+
+    def cancelled():
+        t0 = time.monotonic()
+        try:
+            full.sweep(grid=200, samples=64, threads=1, cancel=token)  # about 5 s alone
+            out["cancelled"] = "finished"
+        except tricept.Cancelled as e:
+            out["cancelled"] = ("Cancelled", str(e), time.monotonic() - t0)
+
+    def untouched():
+        out["untouched"] = full.sweep(grid=12, samples=8, threads=1)
+
+    a, b = threading.Thread(target=cancelled), threading.Thread(target=untouched)
+    a.start()
+    b.start()
+    time.sleep(0.3)
+    token.set()
+    a.join(20)
+    b.join(60)
+    assert out["cancelled"][:2] == ("Cancelled", "cancelled"), out["cancelled"]
+    assert out["cancelled"][2] < 2.0, out["cancelled"]  # stopped within about 1.7 s of the set
+    assert_same_document(out["untouched"], full.sweep(grid=12, samples=8, threads=1), skip=("seconds",))
+    # A token set before the call stops it at once; cleared, it runs.
+    with pytest.raises(tricept.Cancelled):
+        full.mc([2, 0, 685], trials=100000, cancel=token)
+    token.clear()
+    assert full.mc([2, 0, 685], trials=1000, cancel=token)["trials"] == 1000

@@ -39,13 +39,20 @@ from numpy.typing import ArrayLike
 
 from . import _tricept
 
-__all__ = ["Machine", "design", "compensate", "validate", "Status", "KinematicsError", "TriceptWarning", "IKResult", "FKResult",
+__all__ = ["Machine", "design", "compensate", "validate", "Status", "KinematicsError", "TriceptWarning", "Cancel", "Cancelled",
+           "IKResult", "FKResult",
            "UncertaintyResult", "PathResult", "__version__", "batch_architecture"]
 
 __version__: str = _tricept.__version__
 #: The instruction set of the batch kernels on this CPU ("fma3+avx2", "sse2", ...).
 batch_architecture: str = _tricept.batch_architecture
 KinematicsError = _tricept.KinematicsError
+#: A cancellation token: `t = tricept.Cancel()`; `m.sweep(cancel=t)` on one thread, `t.set()` on
+#: another stops that analysis soon after with `tricept.Cancelled` (Ctrl-C stops only the call of
+#: Python's main thread, with KeyboardInterrupt).
+Cancel = _tricept.Cancel
+Cancelled = _tricept.Cancelled
+Cancelled.__doc__ = "An analysis stopped by its tricept.Cancel."
 KinematicsError.__doc__ = "The machine cannot do what was asked: unreachable, out of stroke, singular, no forward solution."
 
 
