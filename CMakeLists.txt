@@ -111,7 +111,7 @@ if(TRICEPT_BUILD_COMPILED OR TRICEPT_BUILD_CLI OR TRICEPT_BUILD_TESTS OR TRICEPT
                                 src/lib/coverage.cpp src/lib/kinematics.cpp PROPERTIES UNITY_GROUP propagation)
   endif()
   # The batch kernels for AVX2 + FMA and for AVX-512F, each in its own file, chosen at run time:
-  # the widest the CPU has (tricept/batch.txx, `detail::batch_isa`).
+  # the widest the CPU has (tricept/batch_entry_points.txx, `detail::batch_isa`).
   include(CheckCXXCompilerFlag)
   include(CMakeDependentOption)
   check_cxx_compiler_flag("-mavx2 -mfma" TRICEPT_COMPILER_HAS_AVX2)

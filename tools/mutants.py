@@ -114,7 +114,7 @@ MUTANTS = [
     ("T4", "include/tricept/uncertainty/type_b.hpp", "case Distribution::normal: return a / coverage_factor;",
      "case Distribution::normal: return a / coverage_factor / coverage_factor;", "Config variants that are valid",
      "a normal input's u divided by k twice"),
-    ("X1", "include/tricept/batch.txx", "if (!out.u[i].empty()) out.u[i][k] = std::sqrt(std::max(U_y(i, i), 0.0));",
+    ("X1", "include/tricept/batch_entry_points.txx", "if (!out.u[i].empty()) out.u[i][k] = std::sqrt(std::max(U_y(i, i), 0.0));",
      "if (!out.u[i].empty()) out.u[i][k] = std::max(U_y(i, i), 0.0);", "[batch]", "batch kernels: u without the square root"),
 ]
 

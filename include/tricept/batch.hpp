@@ -12,4 +12,4 @@
 /// AVX-512 and AVX2 give the same bits. Header-only, they use the instruction set the including
 /// file is compiled for (`-mavx2 -mfma`, `-mavx512f` or `-march=native` for a wide one).
 
-#include "tricept/batch.txx"
+#include "tricept/batch_entry_points.txx"

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// The batch kernels' explicit instantiations for one architecture (TRICEPT_BATCH_KERNELS):
-/// `extern` in src/lib/batch.cpp (through tricept/batch.txx), definitions in the wide files
+/// `extern` in src/lib/batch.cpp (through tricept/batch_entry_points.txx), definitions in the wide files
 /// src/lib/batch_avx2.cpp (-mavx2 -mfma) and batch_avx512.cpp (-mavx512f as well), which include
 /// only this header and the kernels' own. The wide files are reached only through batch.cpp,
 /// which the linker therefore takes first: an inline function on plain doubles that they share
@@ -11,8 +11,8 @@
 
 #include <Eigen/Core>
 
-#include "tricept/kinematics/batch.hpp"
-#include "tricept/uncertainty/batch.hpp"
+#include "tricept/kinematics/batch_kinematics.hpp"
+#include "tricept/uncertainty/batch_uncertainty.hpp"
 #include "tricept/uncertainty/full_batch.hpp"
 
 namespace tricept::detail {

@@ -21,10 +21,10 @@
 
 #include <Eigen/Core>
 
-#include "tricept/kinematics/batch.hpp"
+#include "tricept/kinematics/batch_kinematics.hpp"
 #include "tricept/model/geometry.hpp"
 #include "tricept/model/parameters.hpp"
-#include "tricept/uncertainty/batch.hpp"
+#include "tricept/uncertainty/batch_uncertainty.hpp"
 #include "tricept/uncertainty/full_sensitivity_explicit.hpp"
 #include "tricept/uncertainty/propagation_factor.hpp"
 #include "tricept/uncertainty/sensitivity.hpp"

@@ -10,12 +10,12 @@
 #include <Eigen/Core>
 
 #include "tricept/autodiff/full_sensitivity.hpp"
-#include "tricept/kinematics/batch.hpp"
+#include "tricept/kinematics/batch_kinematics.hpp"
 #include "tricept/kinematics/inverse.hpp"
 #include "tricept/model/error_model.hpp"
 #include "tricept/support/batch_isa.hpp"
 #include "tricept/support/compiled.hpp"
-#include "tricept/uncertainty/batch.hpp"
+#include "tricept/uncertainty/batch_uncertainty.hpp"
 #include "tricept/uncertainty/batch_kernels.hpp"
 #include "tricept/uncertainty/full_batch.hpp"
 #include "tricept/uncertainty/propagation_factor.hpp"

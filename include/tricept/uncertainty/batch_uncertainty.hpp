@@ -21,7 +21,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
-#include "tricept/kinematics/batch.hpp"
+#include "tricept/kinematics/batch_kinematics.hpp"
 #include "tricept/model/geometry.hpp"
 #include "tricept/support/symmetric3.hpp"
 #include "tricept/uncertainty/propagation.hpp"
