@@ -166,9 +166,9 @@ struct MapsOptions {
   int grid = 40;
   int samples = 16;
   int face_grid = 41;
-  /// "z=750[,x=0,...]": interior slices of the cube, each a face_grid^2 map of sqrt(lambda_max)
-  /// (largest_uncertainty_slice_z750.csv, .png)
-  std::string slice;
+  /// Interior slices of the cube, (axis x, y or z, its value [mm]) each: a face_grid^2 map of
+  /// sqrt(lambda_max) each (largest_uncertainty_slice_z750.csv, .png)
+  NamedNumbers slice;
   int threads = 0;
   bool no_plots = false;
   bool json = false;
@@ -212,9 +212,10 @@ struct BudgetOptions {
   std::optional<Eigen::Vector3d> point;  ///< Q [mm], or none with `cube`
   bool cube = false;
   int grid = 11;
-  /// "NAME=VALUE[,...]": the budget of the config with these inputs' tolerances changed, and the
-  /// worst case before and after (at the point, or the sweep's over the cube); the config unchanged.
-  std::string tighten;
+  /// (input, its new tolerance in its unit): the budget of the config with these inputs'
+  /// tolerances changed, and the worst case before and after (at the point, or the sweep's over
+  /// the cube); the config unchanged.
+  NamedNumbers tighten;
   bool json = false;
 };
 Result budget(const Config& config, const BudgetOptions& o);
@@ -430,12 +431,12 @@ struct ReportOptions {
   /// > 0: the acceptance verdict against AP_P <= spec_ap_um and RP <= spec_rp_um at every pose
   /// [um]: on the measured cycles when given, else on the prediction's 95th percentiles.
   double spec_ap_um = 0.0, spec_rp_um = 0.0;
-  /// "AXIS=FILE[,...]": ISO 230-2 deviations measured along the lines through the test cube's
-  /// centre (iso230-2 --evaluate's CSV), beside the prediction.
-  std::string iso230_2;
-  /// "FIGURE=UM[,...]" (E, M, R, A, B): the ISO 230-2 verdict on the measured lines, or on the
-  /// prediction's 95th percentiles where a line was not measured.
-  std::string spec_230;
+  /// (axis x, y or z, a file): ISO 230-2 deviations measured along the lines through the test
+  /// cube's centre (iso230-2 --evaluate's CSV), beside the prediction.
+  NamedTexts iso230_2;
+  /// (figure E, M, R, A or B, its limit [um]): the ISO 230-2 verdict on the measured lines, or on
+  /// the prediction's 95th percentiles where a line was not measured.
+  NamedNumbers spec_230;
   /// Also a one-page summary for a buyer (HTML): the summary's verdicts, the machine and its
   /// cube, and what produced them (the config's SHA-256), without the sections' detail.
   std::string summary_page;

@@ -373,7 +373,7 @@ Result budget(const Config& config, const BudgetOptions& o) {
   if (o.tighten.empty()) return o.cube ? cube_budget(config, o) : point_budget(config, o);
   // What if: the budget of the changed config, headed by the worst case before and after.
   std::vector<std::string> changed;
-  const Config after = with_tolerances(config, parse_tolerance_changes(o.tighten, "--tighten"), &changed);
+  const Config after = with_tolerances(config, tolerance_changes(o.tighten, "--tighten"), &changed);
   Result r = o.cube ? cube_budget(after, o) : point_budget(after, o);
   if (r.exit_code != kExitOk) return r;
   double before_u = 0.0, after_u = 0.0;

@@ -174,16 +174,16 @@ FaceSummary write_face_map(StagingDir& out, const FaceGrid& faces, const Cube& c
 }
 
 /// `--slice`'s planes: (axis, value [mm]), each inside the cube.
-std::vector<std::pair<int, double>> parse_slices(const std::string& text, const Cube& cube) {
+std::vector<std::pair<int, double>> slice_planes(const NamedNumbers& slices, const Cube& cube) {
   std::vector<std::pair<int, double>> out;
-  for (const auto& [key, value] : key_value_list(text, "maps: --slice", "z=750")) {
+  for (const auto& item : slices) {
+    const std::string& key = item.first;
+    const double v = item.second;
     const int axis = key == "x" ? 0 : key == "y" ? 1 : key == "z" ? 2 : -1;
-    double v = 0.0;
-    const std::string item = key + "=" + value;
-    if (axis < 0 || read_number(value, v) != NumberStatus::ok || !std::isfinite(v))
-      throw UsageError(format("maps: --slice '%s': expected AXIS=VALUE, AXIS x, y or z and VALUE in mm (z=750)", item.c_str()));
+    if (axis < 0 || !std::isfinite(v))
+      throw UsageError(format("maps: --slice '%s': expected AXIS=VALUE, AXIS x, y or z and VALUE in mm (z=750)", text_of(item).c_str()));
     if (v < cube.lower()[axis] || v > cube.upper()[axis])
-      throw UsageError(format("maps: --slice %s: outside the cube, whose %s runs from %g to %g mm", item.c_str(), key.c_str(),
+      throw UsageError(format("maps: --slice %s: outside the cube, whose %s runs from %g to %g mm", text_of(item).c_str(), key.c_str(),
                               cube.lower()[axis], cube.upper()[axis]));
     out.emplace_back(axis, v);
   }
@@ -240,7 +240,7 @@ MapsComputation maps_prepare(const Config& config, const MapsOptions& o) {
   check_bounds("--threads", o.threads, bounds::threads);
   require_cube_in_workspace(config, "maps");
   MapsComputation c;
-  c.slice_planes = parse_slices(o.slice, *config.cube);
+  c.slice_planes = slice_planes(o.slice, *config.cube);
   // The paper's model: the direct maps and all 15 base matrices' (its Figures 3-10); a full
   // model: the direct maps (its base matrices would be one per nonzero of U_x).
   c.model = sweep_model(config, false);

@@ -91,19 +91,15 @@ std::vector<Eigen::Vector3d> commanded_in_cube(const Config& config, int poses, 
   return out;
 }
 
-std::vector<ToleranceChange> parse_tolerance_changes(const std::string& text, const std::string& flag) {
+std::vector<ToleranceChange> tolerance_changes(const NamedNumbers& items, const std::string& flag) {
   std::vector<ToleranceChange> out;
-  for (const auto& [name, v] : key_value_list(text, flag, "rods=0.004; several separated by commas")) {
-    ToleranceChange c;
-    c.name = name;
-    char* stop = nullptr;
-    c.value = std::strtod(v.c_str(), &stop);
-    if (stop != v.c_str() + v.size() || !std::isfinite(c.value) || c.value < 0.0)
+  for (const auto& [name, value] : items) {
+    if (!std::isfinite(value) || value < 0.0)
       throw UsageError(format("%s: %s: '%s' is not a non-negative number (the new tolerance, in the input's unit)", flag.c_str(),
-                              c.name.c_str(), v.c_str()));
+                              name.c_str(), exact_number(value).c_str()));
     for (const ToleranceChange& o : out)
-      if (o.name == c.name) throw UsageError(format("%s: %s given twice", flag.c_str(), c.name.c_str()));
-    out.push_back(c);
+      if (o.name == name) throw UsageError(format("%s: %s given twice", flag.c_str(), name.c_str()));
+    out.push_back({name, value});
   }
   return out;
 }

@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include "app/option_text.hpp"
 #include "io/config.hpp"
 #include "tricept/model/pose.hpp"
 #include "tricept/sweep/functions.hpp"
@@ -59,8 +60,9 @@ struct ToleranceChange {
   double value = 0.0; ///< the new tolerance (half-width) where the input was given by one, else its new standard uncertainty
 };
 
-/// "NAME=VALUE[,NAME=VALUE...]" as changes; throws UsageError naming `flag` and the bad item.
-std::vector<ToleranceChange> parse_tolerance_changes(const std::string& text, const std::string& flag);
+/// (name, value) pairs as changes; throws UsageError naming `flag` and the item for a value that
+/// is not a non-negative number, or a name given twice.
+std::vector<ToleranceChange> tolerance_changes(const NamedNumbers& items, const std::string& flag);
 
 /// The config with the changed inputs' tolerances: each changed input's distribution kept, its
 /// standard uncertainty that of the new tolerance, its row and column of U_x rescaled (its

@@ -30,6 +30,7 @@ struct FieldTraits {
   bool show_default = false;                          ///< the command line's help shows the default
   bool required = false;                              ///< the command line requires it
   const char* excludes = nullptr;                     ///< another field's name the command line refuses beside it
+  const char* example = nullptr;                      ///< a KEY=VALUE list's example, for its message ("z=750")
 };
 
 /// One option: `member` of `O`, of type `T`.
@@ -125,7 +126,7 @@ inline auto fields_of(const MapsOptions*) {
       field("face_grid", &O::face_grid, "--face-grid",
             "points per side of each face for the largest uncertainty", {.bounds = &bounds::face_grid, .show_default = true}),
       field("slice", &O::slice, "--slice",
-            "AXIS=VALUE[,...]: also the largest uncertainty on interior slices of the cube (z=750: the plane z = 750 mm; --face-grid points per side)"),
+            "AXIS=VALUE[,...]: also the largest uncertainty on interior slices of the cube (z=750: the plane z = 750 mm; --face-grid points per side)", {.example = "z=750"}),
       field("threads", &O::threads, "--threads",
             "worker threads (0: all cores)", {.bounds = &bounds::threads, .show_default = true}),
       field("no_plots", &O::no_plots, "--no-plots",
@@ -167,7 +168,7 @@ inline auto fields_of(const BudgetOptions*) {
       field("grid", &O::grid, "--grid",
             "points per side of the grid over the cube", {.bounds = &bounds::budget_grid, .show_default = true}),
       field("tighten", &O::tighten, "--tighten",
-            "NAME=VALUE[,...]: what if these inputs had these tolerances (rods=0.004,base_radius=0.005; an input's name; mm): the budget and the worst case before and after, the config unchanged"));
+            "NAME=VALUE[,...]: what if these inputs had these tolerances (rods=0.004,base_radius=0.005; an input's name; mm): the budget and the worst case before and after, the config unchanged", {.example = "rods=0.004; several separated by commas"}));
 }
 
 inline auto fields_of(const CertifyAnalysisOptions*) {
@@ -320,9 +321,9 @@ inline auto fields_of(const ReportOptions*) {
       field("spec_rp_um", &O::spec_rp_um, "--spec-rp",
             "the accepted RP [um]: the summary's verdict, on the measured cycles or the prediction's p95", {.bounds = &bounds::iso_spec}),
       field("iso230_2", &O::iso230_2, "--iso230-2",
-            "AXIS=FILE[,...]: ISO 230-2 deviations measured along the lines through the test cube's centre (iso230-2 --evaluate's CSV)"),
+            "AXIS=FILE[,...]: ISO 230-2 deviations measured along the lines through the test cube's centre (iso230-2 --evaluate's CSV)", {.example = "x=DEV.csv"}),
       field("spec_230", &O::spec_230, "--spec-230",
-            "FIGURE=UM[,...] (E, M, R, A, B): the ISO 230-2 verdict, on the measured lines or the prediction's p95"),
+            "FIGURE=UM[,...] (E, M, R, A, B): the ISO 230-2 verdict, on the measured lines or the prediction's p95", {.example = "A=10,R=5"}),
       field("summary_page", &O::summary_page, "--summary-page",
             "also a one-page summary for a buyer (HTML): the verdicts, the machine, the cube, the config's SHA-256"));
 }

@@ -2,6 +2,7 @@
 #include "app/option_text.hpp"
 
 #include "app/analyses.hpp"
+#include "app/options.hpp"
 #include "io/errors.hpp"
 #include "io/output.hpp"
 #include "io/text.hpp"
@@ -34,6 +35,24 @@ std::string text_of_numbers(const double* values, int n) {
   for (int k = 0; k < n; ++k) s += (k ? "," : "") + exact_number(values[k]);
   return s;
 }
+
+NamedTexts named_texts_from_text(const std::string& text, const std::string& command, const char* flag, const char* example) {
+  return key_value_list(text, command + ": " + flag, example);
+}
+
+NamedNumbers named_numbers_from_text(const std::string& text, const std::string& command, const char* flag, const char* example) {
+  NamedNumbers out;
+  for (const auto& [key, value] : named_texts_from_text(text, command, flag, example)) {
+    double v = 0.0;
+    const NumberStatus st = read_number(value, v);
+    if (st != NumberStatus::ok)
+      throw UsageError(command + ": " + flag + ": " + key + ": '" + value + "' is " + number_problem(st));
+    out.emplace_back(key, v);
+  }
+  return out;
+}
+
+std::string text_of(const std::pair<std::string, double>& item) { return item.first + "=" + exact_number(item.second); }
 
 const char* name_of(MeasurementFrame f) { return f == MeasurementFrame::instrument ? "instrument" : "machine"; }
 

@@ -39,6 +39,18 @@ std::string text_of(const Eigen::MatrixBase<Derived>& v) {
   return text_of_numbers(x.data(), static_cast<int>(x.size()));
 }
 
+/// An option's list "KEY=VALUE[,KEY=VALUE...]" as (key, value) pairs in order: values numbers
+/// (budget's --tighten, maps' --slice, report's --spec-230), or texts (report's --iso230-2 files).
+/// The analysis checks the keys (an input's name, an axis, a figure) and the values' range.
+using NamedNumbers = std::vector<std::pair<std::string, double>>;
+using NamedTexts = std::vector<std::pair<std::string, std::string>>;
+/// UsageError "COMMAND: FLAG: 'ITEM' is not KEY=VALUE (e.g. EXAMPLE)", or for a value that is not
+/// a number "COMMAND: FLAG: KEY: 'V' is not a number" (app::read_number's rule).
+NamedNumbers named_numbers_from_text(const std::string& text, const std::string& command, const char* flag, const char* example);
+NamedTexts named_texts_from_text(const std::string& text, const std::string& command, const char* flag, const char* example);
+/// "KEY=V" with the value in its shortest exact form: a pair as a message names it.
+std::string text_of(const std::pair<std::string, double>& item);
+
 /// A frame's name, "machine" or "instrument" (members::frames), and back; UsageError "FLAG:
 /// TEXT not in {machine,instrument}" for another text.
 const char* name_of(MeasurementFrame f);

@@ -655,21 +655,21 @@ std::string iso_view(const ordered_json& d, int u, int v) {
 }
 
 /// --iso230-2's lines (axis -> file) and --spec-230's limits (figure -> um), checked.
-std::pair<std::map<std::string, std::string>, std::map<std::string, double>> parse_230(const std::string& lines_230,
-                                                                                      const std::string& spec_230) {
+std::pair<std::map<std::string, std::string>, std::map<std::string, double>> parse_230(const NamedTexts& lines_230,
+                                                                                      const NamedNumbers& spec_230) {
   std::map<std::string, std::string> measured_230;
-  for (const auto& [axis, file] : key_value_list(lines_230, "report: --iso230-2", "x=DEV.csv")) {
+  for (const auto& [axis, file] : lines_230) {
     if (axis != "x" && axis != "y" && axis != "z") throw UsageError("report: --iso230-2 " + axis + "=...: the axis is x, y or z");
     measured_230[axis] = file;
   }
   std::map<std::string, double> spec230;
-  for (const auto& [figure, value] : key_value_list(spec_230, "report: --spec-230", "A=10,R=5")) {
-    double v = 0.0;
+  for (const auto& item : spec_230) {
+    const std::string& figure = item.first;
     if (figure != "E" && figure != "M" && figure != "R" && figure != "A" && figure != "B")
       throw UsageError("report: --spec-230 " + figure + "=...: the figure is E, M, R, A or B (ISO 230-2)");
-    if (read_number(value, v) != NumberStatus::ok || !(v > 0.0))
-      throw UsageError("report: --spec-230 " + figure + "=" + value + ": a positive number of um");
-    spec230[figure] = v;
+    if (!(item.second > 0.0) || !std::isfinite(item.second))
+      throw UsageError("report: --spec-230 " + text_of(item) + ": a positive number of um");
+    spec230[figure] = item.second;
   }
   return {measured_230, spec230};
 }
@@ -755,7 +755,7 @@ std::string iso9283_agreement(const ordered_json& d) {
 
 /// ISO 230-2 along the three axes through the test cube (`cube`: "config" or "largest"), the
 /// measured lines beside them, and the verdict against `spec_230` into `facts`: the table.
-html::Table iso230_table(const Config& config, const std::string& cube, const std::string& lines_230, const std::string& spec_230,
+html::Table iso230_table(const Config& config, const std::string& cube, const NamedTexts& lines_230, const NamedNumbers& spec_230,
                          Facts& facts, const std::atomic<bool>* cancel) {
   const auto [measured_230, spec230] = parse_230(lines_230, spec_230);
   html::Table u;
@@ -815,7 +815,7 @@ html::Table iso230_table(const Config& config, const std::string& cube, const st
 }
 
 Section acceptance_section(const Config& config, const std::string& cycles, double spec_ap_um, double spec_rp_um,
-                           const std::string& lines_230, const std::string& spec_230, Facts& facts, const std::atomic<bool>* cancel) {
+                           const NamedTexts& lines_230, const NamedNumbers& spec_230, Facts& facts, const std::atomic<bool>* cancel) {
   Section s;
   Iso9283Options io;
   io.cancel = cancel;

@@ -250,6 +250,20 @@ CLI::Option* bind_field(CLI::App& sub, T& member, const F& f) {
                                             return std::optional<InstrumentModel>(InstrumentModel{v[0], v[1]});
                                           }),
                          f, member);
+  } else if constexpr (std::is_same_v<T, app::NamedNumbers>) {
+    const std::string command = sub.get_name();
+    return finish_option(add_typed_option(sub, flag, member, f.help,
+                                          [command, flag, example = f.traits.example](const std::string& text) {
+                                            return app::named_numbers_from_text(text, command, flag.c_str(), example);
+                                          }),
+                         f, member);
+  } else if constexpr (std::is_same_v<T, app::NamedTexts>) {
+    const std::string command = sub.get_name();
+    return finish_option(add_typed_option(sub, flag, member, f.help,
+                                          [command, flag, example = f.traits.example](const std::string& text) {
+                                            return app::named_texts_from_text(text, command, flag.c_str(), example);
+                                          }),
+                         f, member);
   } else if constexpr (std::is_same_v<T, app::TrackerOptions>) {
     // The tracker's own fields; its station's help says what the tracker is for here.
     app::for_each_field<app::TrackerOptions>([&](const auto& t) {
@@ -322,6 +336,8 @@ std::string values_text(const F& f) {
   if constexpr (std::is_same_v<T, std::optional<app::Registration>>) return "wx,wy,wz,tx,ty,tz [rad, mm]";
   if constexpr (std::is_same_v<T, std::optional<Eigen::Vector2d>> || std::is_same_v<T, std::optional<InstrumentModel>>)
     return std::string(f.traits.parts[0]) + "," + f.traits.parts[1] + " [" + f.traits.unit + "]";
+  if constexpr (std::is_same_v<T, app::NamedNumbers>) return "KEY=NUMBER[,...]";
+  if constexpr (std::is_same_v<T, app::NamedTexts>) return "KEY=TEXT[,...]";
   if constexpr (std::is_integral_v<T>) return "integer";
   if constexpr (std::is_arithmetic_v<T>) return "number";
   return "text";

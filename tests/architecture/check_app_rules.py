@@ -24,8 +24,8 @@ from pathlib import Path
 
 TYPED_NAMES = {"frame", "unit", "points_unit", "registration", "work_offset", "through", "station", "range", "transverse",
                "instrument", "temperature_range", "point"}
-# KEY=VALUE lists still read in the analyses, with the config they are checked against.
-STILL_TEXT = {("BudgetOptions", "tighten"), ("MapsOptions", "slice"), ("ReportOptions", "iso230_2"), ("ReportOptions", "spec_230")}
+# Text fields still to type (may only shrink).
+STILL_TEXT = set()  # (struct, member): none since 2026-12-24
 
 
 def option_fields(text):

@@ -156,6 +156,27 @@ def _numbers(value, n: int, name: str, what: str):
     return v
 
 
+def _named_numbers(value, name: str):
+    """An option's KEY=VALUE list as (key, number) pairs: a dict ({"rods": 0.004}), pairs, or the
+    command line's text ("rods=0.004,r=0.01"); None for none."""
+    if value is None:
+        return []
+    if isinstance(value, str):
+        items = []
+        for item in filter(None, value.split(",")):
+            key, eq, v = item.partition("=")
+            if not eq or not key or not v:
+                raise TypeError(f"{name}: {item!r} is not KEY=VALUE")
+            items.append((key, v))
+        value = items
+    elif isinstance(value, dict):
+        value = list(value.items())
+    try:
+        return [(str(k), float(v)) for k, v in value]
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}: expected a dict of numbers, or pairs (name, number), got {value!r}") from None
+
+
 def _tracker(tracker, tracker_range, tracker_transverse, tracker_k):
     return _options(_tricept.TrackerOptions, station=_numbers(tracker, 3, "tracker", "the station X, Y, Z [mm]"),
                     range=_numbers(tracker_range, 2, "tracker_range", "the MPE A, B [um, um/m]"),
@@ -453,7 +474,7 @@ class Machine:
             o.point = _point(Q)
         return _document(self._m._mc(o))
 
-    def budget(self, Q: Optional[ArrayLike] = None, cube: bool = False, grid: int = 11, tighten: Optional[str] = None, **options) -> dict:
+    def budget(self, Q: Optional[ArrayLike] = None, cube: bool = False, grid: int = 11, tighten: Optional[dict | str] = None, **options) -> dict:
         """`tricept-unc budget --json`: each input's contribution and share of u^2 at Q, or with
         `cube=True` the range of each share over a grid^3 grid of the cube and where each dominates.
         `tighten={"rods": 0.004, ...}` (or "rods=0.004,..."): what if these inputs had these
@@ -465,7 +486,7 @@ class Machine:
             raise ValueError("budget: give Q or cube=True")
         if isinstance(tighten, dict):
             tighten = ",".join(f"{k}={float(v)!r}" for k, v in tighten.items())
-        o = _options(_tricept.BudgetOptions, options, cube=bool(cube), grid=int(grid), tighten=str(tighten or ""))
+        o = _options(_tricept.BudgetOptions, options, cube=bool(cube), grid=int(grid), tighten=_named_numbers(tighten, "tighten"))
         if Q is not None:
             o.point = _point(Q)
         return _document(self._m._budget(o))
@@ -560,13 +581,13 @@ class Machine:
         return _document(self._m._iso230_2(o))
 
     def maps(self, out: str | os.PathLike, grid: int = 40, samples: int = 16, face_grid: int = 41,
-             slice: Optional[str] = None, threads: int = 0, plots: bool = True, **options) -> dict:
+             slice: Optional[dict | str] = None, threads: int = 0, plots: bool = True, **options) -> dict:
         """`tricept-unc maps --out OUT --json`: the paper's influence maps (its Figures 3-10) and the
         largest standard uncertainty on the cube's faces (and `slice`s, "z=750,x=0") as CSV files
         (and PNG plots with gnuplot, unless `plots=False`) in the folder `out`, which appears
         whole or not at all. Returns the document (the files it wrote in `files`)."""
         return _document(self._m._maps(_options(_tricept.MapsOptions, options, out=os.fspath(out), grid=int(grid),
-                                                samples=int(samples), face_grid=int(face_grid), slice=str(slice or ""),
+                                                samples=int(samples), face_grid=int(face_grid), slice=_named_numbers(slice, "slice"),
                                                 threads=int(threads), no_plots=not plots)))
 
     def simulate(self, truth: str | os.PathLike, poses: int = 0, plan: Optional[str | os.PathLike] = None,
