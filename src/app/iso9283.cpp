@@ -171,10 +171,8 @@ double quantile_of(std::vector<double> v, double p) {
   return detail::sorted_quantile(v, p);
 }
 
-}  // namespace
-
-Result iso9283(const Config& config, const Iso9283Options& o) {
-  Result out;
+/// iso9283's options checked: the bounds, the frame and its registration, what needs measured cycles.
+void check_iso9283_options(const Iso9283Options& o) {
   check_member("--cube", o.cube, members::iso_cubes);
   check_bounds("--plane", o.plane, bounds::iso_plane);
   check_bounds("--cycles", o.cycles, bounds::iso_cycles);
@@ -195,6 +193,74 @@ Result iso9283(const Config& config, const Iso9283Options& o) {
   if (o.evaluate.empty() && (o.spec_ap_um > 0.0 || o.spec_rp_um > 0.0))
     throw UsageError("iso9283: --spec-ap and --spec-rp judge measurements: give them with --evaluate MEAS.csv");
   if (o.unit != LengthUnit::mm && o.evaluate.empty()) throw UsageError("iso9283: --unit is the measured cycles' unit: give it with --evaluate MEAS.csv");
+}
+
+/// Measured points in an instrument's frame into the machine's by the known registration:
+/// Q = R(w)^T (y - t).
+void into_machine_frame(Iso9283Cycles& measured, const Registration& r) {
+  const Eigen::Matrix3d R = rotation_of_vector(r.head<3>());
+  for (auto& pose : measured.at)
+    for (auto& [cycle, y] : pose) y = R.transpose() * (y - r.tail<3>());
+}
+
+/// The figures of the measured cycles, with their 95 % bootstrap intervals over whole cycles (a
+/// cycle visits every pose; `o.bootstrap` resamples, seeded).
+struct MeasuredFigures {
+  AllFigures figures;
+  std::array<std::array<double, 2>, kIsoPoses> ap_ci{}, rp_ci{};
+  std::array<double, 2> ad_ci{}, rd_ci{};
+};
+
+MeasuredFigures measured_figures(const Iso9283Cycles& measured, const std::array<Eigen::Vector3d, kIsoPoses>& P, const Iso9283Options& o) {
+  MeasuredFigures out;
+  std::array<std::vector<Eigen::Vector3d>, kIsoPoses> x;
+  for (int k = 0; k < kIsoPoses; ++k)
+    for (const auto& [c, p] : measured.at[static_cast<std::size_t>(k)]) x[static_cast<std::size_t>(k)].push_back(p);
+  const std::size_t n = x[0].size();
+  std::vector<std::size_t> all(n);
+  for (std::size_t c = 0; c < n; ++c) all[c] = c;
+  out.figures = figures_of(x, P, all);
+  std::array<std::vector<double>, kIsoPoses> ap, rp;
+  std::vector<double> ad, rd;
+  for (int b = 0; b < o.bootstrap; ++b) {
+    TrialRng rng(o.seed ^ 0x9283, static_cast<std::uint64_t>(b));
+    std::vector<std::size_t> which(n);
+    for (std::size_t& w : which) w = static_cast<std::size_t>(rng.below(n));
+    const AllFigures f = figures_of(x, P, which);
+    for (int k = 0; k < kIsoPoses; ++k) {
+      ap[static_cast<std::size_t>(k)].push_back(f.pose[static_cast<std::size_t>(k)].AP_P);
+      rp[static_cast<std::size_t>(k)].push_back(f.pose[static_cast<std::size_t>(k)].RP);
+    }
+    ad.push_back(f.distance.AD);
+    rd.push_back(f.distance.RD);
+  }
+  for (int k = 0; k < kIsoPoses; ++k) {
+    out.ap_ci[static_cast<std::size_t>(k)] = {quantile_of(ap[static_cast<std::size_t>(k)], 0.025), quantile_of(ap[static_cast<std::size_t>(k)], 0.975)};
+    out.rp_ci[static_cast<std::size_t>(k)] = {quantile_of(rp[static_cast<std::size_t>(k)], 0.025), quantile_of(rp[static_cast<std::size_t>(k)], 0.975)};
+  }
+  out.ad_ci = {quantile_of(ad, 0.025), quantile_of(ad, 0.975)};
+  out.rd_ci = {quantile_of(rd, 0.025), quantile_of(rd, 0.975)};
+  return out;
+}
+
+/// The text's head: the test, the cube or the poses, the prediction's table header.
+std::string prediction_header(const Config& config, const Iso9283Options& o, const Cube& cube, bool own_poses, int cycles) {
+  std::string s = own_poses ? format("ISO 9283 test of %s at the measurements' commanded points (cx, cy, cz); %d cycles\n", config.source.c_str(), cycles)
+                            : format("ISO 9283 test of %s: cube centre (%.3f, %.3f, %.3f) mm, side %.3f mm (%s), plane %d; %d cycles\n",
+                                     config.source.c_str(), cube.center[0], cube.center[1], cube.center[2], cube.side, o.cube.c_str(), o.plane, cycles);
+  if (config.repeatability.size() == 0)
+    s += "no repeatability inputs in the config (its inputs are fixed per machine): RP is 0 (docs/config.md, \"repeatability\")\n";
+  s += format("predicted for %d machines built to the config (Monte Carlo through the exact FK; linear GUM values beside) [um]:\n", o.machines);
+  s += format("%-4s %28s %20s %22s %36s\n", "pose", "commanded [mm]", "AP_P median (p95)", "AP_P mean (linear)", "RP mean [2.5, 97.5 %] (linear)");
+  return s;
+}
+
+}  // namespace
+
+Result iso9283(const Config& config, const Iso9283Options& o) {
+  Result out;
+  check_iso9283_options(o);
+  const bool instrument = o.frame == MeasurementFrame::instrument;
   std::optional<Iso9283Cycles> measured;
   if (!o.evaluate.empty()) measured = iso9283_cycles_from_csv(read_csv_file(o.evaluate, {"pose"}), length_unit_mm(o.unit));
   const Cube cube = iso9283_test_cube(config, o.cube, "iso9283", o.cancel);
@@ -202,21 +268,12 @@ Result iso9283(const Config& config, const Iso9283Options& o) {
   const bool own_poses = measured && measured->commanded;
   const std::array<Eigen::Vector3d, kIsoPoses> P = own_poses ? *measured->commanded : iso9283_poses(cube, o.plane);
   Iso9283PredictionOptions po;
-  po.cycles = o.cycles;
+  po.cycles = measured ? static_cast<int>(measured->at[0].size()) : o.cycles;  // predicted for the test as it was run
   po.machines = o.machines;
   po.seed = o.seed;
   po.threads = o.threads;
   po.cancel = cancel_flag(o.cancel);
-  if (measured) {
-    if (instrument) {
-      // Into the machine frame by the known registration: Q = R(w)^T (y - t).
-      const Registration& r = *o.registration;
-      const Eigen::Matrix3d R = rotation_of_vector(r.head<3>());
-      for (auto& pose : measured->at)
-        for (auto& [cycle, y] : pose) y = R.transpose() * (y - r.tail<3>());
-    }
-    po.cycles = static_cast<int>(measured->at[0].size());  // predicted for the test as it was run
-  }
+  if (measured && instrument) into_machine_frame(*measured, *o.registration);
   const Iso9283Prediction pred = iso9283_predict(config.model, config.distributions, config.repeatability,
                                                  config.repeatability_distributions, P, po);
   throw_if_cancelled(o.cancel);
@@ -242,47 +299,14 @@ Result iso9283(const Config& config, const Iso9283Options& o) {
   j["seed"] = o.seed;
   j["per_move_inputs"] = config.repeatability.size();
   if (instrument) j["frame"] = {{"measured_in", "instrument"}, {"registration", text_of(*o.registration)}};
-  std::string s = own_poses ? format("ISO 9283 test of %s at the measurements' commanded points (cx, cy, cz); %d cycles\n", config.source.c_str(), po.cycles)
-                            : format("ISO 9283 test of %s: cube centre (%.3f, %.3f, %.3f) mm, side %.3f mm (%s), plane %d; %d cycles\n",
-                                     config.source.c_str(), cube.center[0], cube.center[1], cube.center[2], cube.side, o.cube.c_str(), o.plane, po.cycles);
-  if (config.repeatability.size() == 0)
-    s += "no repeatability inputs in the config (its inputs are fixed per machine): RP is 0 (docs/config.md, \"repeatability\")\n";
-  s += format("predicted for %d machines built to the config (Monte Carlo through the exact FK; linear GUM values beside) [um]:\n", o.machines);
-  s += format("%-4s %28s %20s %22s %36s\n", "pose", "commanded [mm]", "AP_P median (p95)", "AP_P mean (linear)", "RP mean [2.5, 97.5 %] (linear)");
+  std::string s = prediction_header(config, o, cube, own_poses, po.cycles);
   nlohmann::ordered_json poses = nlohmann::ordered_json::array();
-  std::optional<AllFigures> meas;
-  std::array<std::array<double, 2>, kIsoPoses> ap_ci{}, rp_ci{};
-  std::array<double, 2> ad_ci{}, rd_ci{};
-  if (measured) {
-    std::array<std::vector<Eigen::Vector3d>, kIsoPoses> x;
-    for (int k = 0; k < kIsoPoses; ++k)
-      for (const auto& [c, p] : measured->at[static_cast<std::size_t>(k)]) x[static_cast<std::size_t>(k)].push_back(p);
-    const std::size_t n = x[0].size();
-    std::vector<std::size_t> all(n);
-    for (std::size_t c = 0; c < n; ++c) all[c] = c;
-    meas = figures_of(x, P, all);
-    // Bootstrap over whole cycles (a cycle visits every pose), seeded.
-    std::array<std::vector<double>, kIsoPoses> ap, rp;
-    std::vector<double> ad, rd;
-    for (int b = 0; b < o.bootstrap; ++b) {
-      TrialRng rng(o.seed ^ 0x9283, static_cast<std::uint64_t>(b));
-      std::vector<std::size_t> which(n);
-      for (std::size_t& w : which) w = static_cast<std::size_t>(rng.below(n));
-      const AllFigures f = figures_of(x, P, which);
-      for (int k = 0; k < kIsoPoses; ++k) {
-        ap[static_cast<std::size_t>(k)].push_back(f.pose[static_cast<std::size_t>(k)].AP_P);
-        rp[static_cast<std::size_t>(k)].push_back(f.pose[static_cast<std::size_t>(k)].RP);
-      }
-      ad.push_back(f.distance.AD);
-      rd.push_back(f.distance.RD);
-    }
-    for (int k = 0; k < kIsoPoses; ++k) {
-      ap_ci[static_cast<std::size_t>(k)] = {quantile_of(ap[static_cast<std::size_t>(k)], 0.025), quantile_of(ap[static_cast<std::size_t>(k)], 0.975)};
-      rp_ci[static_cast<std::size_t>(k)] = {quantile_of(rp[static_cast<std::size_t>(k)], 0.025), quantile_of(rp[static_cast<std::size_t>(k)], 0.975)};
-    }
-    ad_ci = {quantile_of(ad, 0.025), quantile_of(ad, 0.975)};
-    rd_ci = {quantile_of(rd, 0.025), quantile_of(rd, 0.975)};
-  }
+  std::optional<MeasuredFigures> mf;
+  if (measured) mf = measured_figures(*measured, P, o);
+  const std::optional<AllFigures> meas = mf ? std::optional<AllFigures>(mf->figures) : std::nullopt;
+  const std::array<std::array<double, 2>, kIsoPoses> ap_ci = mf ? mf->ap_ci : std::array<std::array<double, 2>, kIsoPoses>{};
+  const std::array<std::array<double, 2>, kIsoPoses> rp_ci = mf ? mf->rp_ci : std::array<std::array<double, 2>, kIsoPoses>{};
+  const std::array<double, 2> ad_ci = mf ? mf->ad_ci : std::array<double, 2>{}, rd_ci = mf ? mf->rd_ci : std::array<double, 2>{};
   bool pass = true, consistent = true;
   for (int k = 0; k < kIsoPoses; ++k) {
     const std::size_t i = static_cast<std::size_t>(k);

@@ -19,7 +19,6 @@ LIMIT = 120
 # Still to split (issue 52: typed results with their rendering apart shrink most of these):
 # (file, the function's name as it appears in its first line) -> its length on 2026-12-24.
 PENDING = {
-    ("src/app/iso9283.cpp", "iso9283"): 174,
     ("src/io/path_input.cpp", "PathReader::gcode_line"): 164,
     ("src/app/path.cpp", "path"): 136,
     ("include/tricept/analysis/design_metrics.txx", "design_metrics"): 130,
