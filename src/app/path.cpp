@@ -307,10 +307,9 @@ std::string summary_text(const Config& config, const PathOptions& o, const Summa
   return s;
 }
 
-}  // namespace
 
-Result path(const Config& config, const PathOptions& o, const Sink& rows) {
-  Result out;
+/// path's options checked, and what the reader makes of them (the format, densify, chords, G54).
+PathReaderOptions path_reader_options(const PathOptions& o) {
   check_member("--format", o.format, members::path_formats);
   check_bounds("--tolerance", o.tolerance_um, bounds::path_tolerance);
   check_bounds("--densify", o.densify, bounds::densify);
@@ -325,6 +324,27 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
   ro.densify = o.densify;
   ro.chord_tolerance = o.chord;
   if (o.work_offset) set_work_offset(ro, *o.work_offset, "path");
+  return ro;
+}
+
+/// The arrays of `result` that path's rows show, points [a, a + m): the status, the rods, the
+/// in-stroke bits, u and sqrt(lambda_max); no covariance, condition number or sensitivities (the
+/// kernels skip what a view leaves empty).
+UncertaintyBatchView row_view(UncertaintyBatch& result, std::size_t a, std::size_t m) {
+  UncertaintyBatchView v;
+  v.status = std::span<Status>(result.status).subspan(a, m);
+  for (int i = 0; i < kRodCount; ++i) v.rods[i] = std::span<double>(result.rods[i]).subspan(a, m);
+  v.in_stroke = std::span<std::uint8_t>(result.in_stroke).subspan(a, m);
+  for (int i = 0; i < 3; ++i) v.u[i] = std::span<double>(result.u[i]).subspan(a, m);
+  v.largest = std::span<double>(result.largest).subspan(a, m);
+  return v;
+}
+
+}  // namespace
+
+Result path(const Config& config, const PathOptions& o, const Sink& rows) {
+  Result out;
+  const PathReaderOptions ro = path_reader_options(o);
   std::FILE* in = o.input == "-" ? stdin : std::fopen(o.input.c_str(), "rb");
   if (in == nullptr) throw UsageError("path: cannot read '" + o.input + "': " + std::strerror(errno));
   const std::unique_ptr<std::FILE, int (*)(std::FILE*)> closer(in == stdin ? nullptr : in, std::fclose);
@@ -390,12 +410,7 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
       const std::size_t m = b - a;
       const PointsSoA P{std::span<const double>(x).subspan(a, m), std::span<const double>(y).subspan(a, m),
                         std::span<const double>(z).subspan(a, m)};
-      UncertaintyBatchView v;
-      v.status = std::span<Status>(result.status).subspan(a, m);
-      for (int i = 0; i < kRodCount; ++i) v.rods[i] = std::span<double>(result.rods[i]).subspan(a, m);
-      v.in_stroke = std::span<std::uint8_t>(result.in_stroke).subspan(a, m);
-      for (int i = 0; i < 3; ++i) v.u[i] = std::span<double>(result.u[i]).subspan(a, m);
-      v.largest = std::span<double>(result.largest).subspan(a, m);
+      const UncertaintyBatchView v = row_view(result, a, m);
       if (paper)
         paper_uncertainty_batch(*paper, config.U_x, P, v);
       else

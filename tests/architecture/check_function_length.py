@@ -20,7 +20,6 @@ LIMIT = 120
 # (file, the function's name as it appears in its first line) -> its length on 2026-12-24.
 PENDING = {
     ("src/io/path_input.cpp", "PathReader::gcode_line"): 164,
-    ("src/app/path.cpp", "path"): 136,
     ("include/tricept/analysis/design_metrics.txx", "design_metrics"): 130,
     ("include/tricept/calibration/plan.txx", "plan_measurements"): 152,
 }
