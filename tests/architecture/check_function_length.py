@@ -21,7 +21,6 @@ LIMIT = 120
 PENDING = {
     ("src/io/path_input.cpp", "PathReader::gcode_line"): 164,
     ("include/tricept/analysis/design_metrics.txx", "design_metrics"): 130,
-    ("include/tricept/calibration/plan.txx", "plan_measurements"): 152,
 }
 HEAD = re.compile(r"^( {0,2})(?![ /#}*])\S")
 NAME = re.compile(r"([A-Za-z_][A-Za-z0-9_:]*)\s*\(")

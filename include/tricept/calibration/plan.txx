@@ -75,36 +75,27 @@ inline double plan_reported(double score, PlanCriterion c) {
   return c == PlanCriterion::A || c == PlanCriterion::G ? -score : score;
 }
 
-}  // namespace detail
-
-TRICEPT_INLINE PlanResult plan_measurements(const Geometry<double>& nominal, const std::vector<Eigen::Vector3d>& candidates,
-                                            const PlanOptions& o) {
-  const auto t0 = std::chrono::steady_clock::now();
-  PlanResult out;
-  const int M = static_cast<int>(candidates.size()), N = o.poses, L = static_cast<int>(o.parameters.size());
-  if (L == 0 || static_cast<int>(o.scales.size()) != L) {
-    out.message = "no parameters to plan for";
-    return out;
-  }
-  if (N < 1 || N > M) {
-    out.message = "cannot choose " + std::to_string(N) + " poses from " + std::to_string(M) + " candidates";
-    return out;
-  }
+/// Why `plan_measurements` cannot choose (an empty text when it can): no parameters, more poses
+/// than candidates, fewer residuals than unknowns, G without a grid.
+inline std::string plan_refusal(int M, int N, int L, const PlanOptions& o) {
+  if (L == 0 || static_cast<int>(o.scales.size()) != L) return "no parameters to plan for";
+  if (N < 1 || N > M) return "cannot choose " + std::to_string(N) + " poses from " + std::to_string(M) + " candidates";
   const int unknowns = L + (o.instrument ? 6 : 0);
-  if (3 * N < unknowns) {
-    out.message = std::to_string(N) + " poses give " + std::to_string(3 * N) + " residuals for " + std::to_string(unknowns) +
-                  (o.instrument ? " parameters (the registration's 6 included)" : " parameters") + ": choose at least " +
-                  std::to_string((unknowns + 2) / 3);
-    return out;
-  }
-  if (o.criterion == PlanCriterion::G && o.grid.empty()) {
-    out.message = "criterion G needs a grid of points (a cube)";
-    return out;
-  }
-  // The scaled Jacobian of each candidate (3 x L, and the registration's 3 x 6 after them in
-  // the instrument frame: y = R(w) (Q - centroid) + t' at w = 0, dy/dw = -[Q - centroid]x).
-  const int R = o.instrument ? 6 : 0;
-  std::vector<Eigen::MatrixXd> J(static_cast<std::size_t>(M));
+  if (3 * N < unknowns)
+    return std::to_string(N) + " poses give " + std::to_string(3 * N) + " residuals for " + std::to_string(unknowns) +
+           (o.instrument ? " parameters (the registration's 6 included)" : " parameters") + ": choose at least " +
+           std::to_string((unknowns + 2) / 3);
+  if (o.criterion == PlanCriterion::G && o.grid.empty()) return "criterion G needs a grid of points (a cube)";
+  return {};
+}
+
+/// The scaled Jacobian of each candidate into `J` (3 x L, and the registration's 3 x 6 after them
+/// in the instrument frame: y = R(w) (Q - centroid) + t' at w = 0, dy/dw = -[Q - centroid]x).
+/// Returns an empty text, or why a candidate has none.
+inline std::string candidate_jacobians(const Geometry<double>& nominal, const std::vector<Eigen::Vector3d>& candidates,
+                                       const PlanOptions& o, std::vector<Eigen::MatrixXd>& J) {
+  const int M = static_cast<int>(candidates.size()), L = static_cast<int>(o.parameters.size()), R = o.instrument ? 6 : 0;
+  J.assign(static_cast<std::size_t>(M), Eigen::MatrixXd());
   std::vector<Eigen::Vector3d> Q_nominal(static_cast<std::size_t>(M));
   const ParameterVector<double> zero = ParameterVector<double>::Zero();
   for (int c = 0; c < M; ++c) {
@@ -112,10 +103,7 @@ TRICEPT_INLINE PlanResult plan_measurements(const Geometry<double>& nominal, con
     PredictedPoint p;
     if (has_pose(fk.status))
       p = predict_tool_point(nominal, zero, candidates[static_cast<std::size_t>(c)], fk.pose);
-    if (p.status != Status::ok) {
-      out.message = "candidate " + std::to_string(c + 1) + ": no forward solution or a singular pose";
-      return out;
-    }
+    if (p.status != Status::ok) return "candidate " + std::to_string(c + 1) + ": no forward solution or a singular pose";
     Eigen::MatrixXd Jc = Eigen::MatrixXd::Zero(3, L + R);
     for (int j = 0; j < L; ++j)
       Jc.col(j) = p.J_Q_theta.col(o.parameters[static_cast<std::size_t>(j)]) * (o.scales[static_cast<std::size_t>(j)] / o.sigma_mm);
@@ -129,36 +117,35 @@ TRICEPT_INLINE PlanResult plan_measurements(const Geometry<double>& nominal, con
     for (int c = 0; c < M; ++c)
       J[static_cast<std::size_t>(c)].rightCols(6) = registration_jacobian_at_identity(Q_nominal[static_cast<std::size_t>(c)] - centroid) / o.sigma_mm;
   }
+  return {};
+}
 
-  // G: dQ/dx at the grid points (mm per scaled unit).
+/// G: dQ/dx at the grid points with a pose (mm per scaled unit).
+inline std::vector<Eigen::MatrixXd> grid_sensitivities(const Geometry<double>& nominal, const PlanOptions& o) {
+  const int L = static_cast<int>(o.parameters.size());
   std::vector<Eigen::MatrixXd> grid_A;
-  if (o.criterion == PlanCriterion::G) {
-    for (const Eigen::Vector3d& Q : o.grid) {
-      const InverseResult<double> ik = inverse_kinematics(nominal, Q);
-      if (!has_pose(ik.status)) continue;
-      Eigen::Matrix<double, 3, kParameterCount> JQ;
-      if (full_sensitivity_at_pose(nominal, ik.trig, ik.pose.z, ik.rods, JQ) != Status::ok) continue;
-      Eigen::MatrixXd A(3, L);
-      for (int j = 0; j < L; ++j) A.col(j) = JQ.col(o.parameters[static_cast<std::size_t>(j)]) * o.scales[static_cast<std::size_t>(j)];
-      grid_A.push_back(A);
-    }
+  for (const Eigen::Vector3d& Q : o.grid) {
+    const InverseResult<double> ik = inverse_kinematics(nominal, Q);
+    if (!has_pose(ik.status)) continue;
+    Eigen::Matrix<double, 3, kParameterCount> JQ;
+    if (full_sensitivity_at_pose(nominal, ik.trig, ik.pose.z, ik.rods, JQ) != Status::ok) continue;
+    Eigen::MatrixXd A(3, L);
+    for (int j = 0; j < L; ++j) A.col(j) = JQ.col(o.parameters[static_cast<std::size_t>(j)]) * o.scales[static_cast<std::size_t>(j)];
+    grid_A.push_back(A);
   }
-  // Every criterion is of the deviations' information, the registration eliminated.
-  const auto score_of = [&](const Eigen::MatrixXd& Mfull, int m) {
-    return detail::plan_score(detail::reduced_information(Mfull, R), m, o, grid_A);
-  };
-  const auto information = [&](const std::vector<int>& set) {
-    Eigen::MatrixXd I = Eigen::MatrixXd::Zero(L + R, L + R);
-    for (int c : set) I.noalias() += J[static_cast<std::size_t>(c)].transpose() * J[static_cast<std::size_t>(c)];
-    return I;
-  };
-  // Greedy D-optimal start: each step adds the candidate of the largest log det(I + J M^-1 J^T),
-  // from M = eps I (a ridge that only breaks ties while M is singular).
-  std::vector<char> in(static_cast<std::size_t>(M), 0);
+  return grid_A;
+}
+
+/// The greedy D-optimal start: N candidates, each step the one of the largest
+/// log det(I + J M^-1 J^T), from M = eps I (a ridge that only breaks ties while M is singular);
+/// `in` marks them.
+inline std::vector<int> greedy_plan(const std::vector<Eigen::MatrixXd>& J, int N, std::vector<char>& in) {
+  const int M = static_cast<int>(J.size());
+  const Eigen::Index P = J.empty() ? 0 : J[0].cols();
   std::vector<int> chosen;
-  Eigen::MatrixXd Minfo = 1e-9 * Eigen::MatrixXd::Identity(L + R, L + R);
+  Eigen::MatrixXd Minfo = 1e-9 * Eigen::MatrixXd::Identity(P, P);
   for (int step = 0; step < N; ++step) {
-    const Eigen::MatrixXd Minv = Minfo.llt().solve(Eigen::MatrixXd::Identity(L + R, L + R));
+    const Eigen::MatrixXd Minv = Minfo.llt().solve(Eigen::MatrixXd::Identity(P, P));
     double best = -std::numeric_limits<double>::infinity();
     int arg = -1;
     for (int c = 0; c < M; ++c) {
@@ -175,6 +162,35 @@ TRICEPT_INLINE PlanResult plan_measurements(const Geometry<double>& nominal, con
     chosen.push_back(arg);
     Minfo.noalias() += J[static_cast<std::size_t>(arg)].transpose() * J[static_cast<std::size_t>(arg)];
   }
+  return chosen;
+}
+
+}  // namespace detail
+
+TRICEPT_INLINE PlanResult plan_measurements(const Geometry<double>& nominal, const std::vector<Eigen::Vector3d>& candidates,
+                                            const PlanOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  PlanResult out;
+  const int M = static_cast<int>(candidates.size()), N = o.poses, L = static_cast<int>(o.parameters.size());
+  out.message = detail::plan_refusal(M, N, L, o);
+  if (!out.message.empty()) return out;
+  const int R = o.instrument ? 6 : 0;
+  std::vector<Eigen::MatrixXd> J;
+  out.message = detail::candidate_jacobians(nominal, candidates, o, J);
+  if (!out.message.empty()) return out;
+  const std::vector<Eigen::MatrixXd> grid_A = o.criterion == PlanCriterion::G ? detail::grid_sensitivities(nominal, o)
+                                                                              : std::vector<Eigen::MatrixXd>();
+  // Every criterion is of the deviations' information, the registration eliminated.
+  const auto score_of = [&](const Eigen::MatrixXd& Mfull, int m) {
+    return detail::plan_score(detail::reduced_information(Mfull, R), m, o, grid_A);
+  };
+  const auto information = [&](const std::vector<int>& set) {
+    Eigen::MatrixXd I = Eigen::MatrixXd::Zero(L + R, L + R);
+    for (int c : set) I.noalias() += J[static_cast<std::size_t>(c)].transpose() * J[static_cast<std::size_t>(c)];
+    return I;
+  };
+  std::vector<char> in(static_cast<std::size_t>(M), 0);
+  std::vector<int> chosen = detail::greedy_plan(J, N, in);
   // DETMAX exchanges on the criterion asked for.
   double score = score_of(information(chosen), N);
   for (int ex = 0; ex < o.max_exchanges; ++ex) {
