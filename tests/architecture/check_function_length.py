@@ -20,7 +20,6 @@ LIMIT = 120
 # (file, the function's name as it appears in its first line) -> its length on 2026-12-24.
 PENDING = {
     ("src/io/path_input.cpp", "PathReader::gcode_line"): 164,
-    ("include/tricept/analysis/design_metrics.txx", "design_metrics"): 130,
 }
 HEAD = re.compile(r"^( {0,2})(?![ /#}*])\S")
 NAME = re.compile(r"([A-Za-z_][A-Za-z0-9_:]*)\s*\(")

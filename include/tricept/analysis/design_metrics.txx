@@ -51,26 +51,20 @@ inline void design_uncertainty(const DesignModel& m, DesignScratch& s, std::size
     model_uncertainty_batch(m.model, P, v);
 }
 
-}  // namespace detail
-
-TRICEPT_INLINE DesignMetrics design_metrics(const DesignModel& m, const DesignMetricOptions& options) {
+/// The design's cube: the largest inscribed (with `largest_cube`) and the one judged (the given
+/// cube, checked within the strokes and the joint limits, else the largest); false, with
+/// `out.status`, where the design fails there. `out.cube_seconds` is its time.
+inline bool design_cube(const DesignModel& m, const DesignMetricOptions& options, DesignMetrics& out) {
   using clock = std::chrono::steady_clock;
   const auto seconds = [](clock::time_point a) { return std::chrono::duration<double>(clock::now() - a).count(); };
-  DesignMetrics out;
   const Geometry<double>& g = m.model.geometry;
-  out.stroke = g.stroke_max - g.stroke_min;
-  if ((m.closed_form && (!has_paper_joint_angles(m.design) || m.model.size() != kPaperInputCount)) ||
-      options.grid < 2 || options.starts < 1) {
-    out.status = Status::invalid_input;
-    return out;
-  }
   const auto t0 = clock::now();
   if (options.largest_cube) {
     const InscribedCube c = largest_inscribed_cube(g, options.inscribed);
     if (c.status != Status::ok) {
       out.status = c.status;
       out.cube_seconds = seconds(t0);
-      return out;
+      return false;
     }
     out.largest = c.cube;
     out.margin = c.margin;
@@ -81,7 +75,7 @@ TRICEPT_INLINE DesignMetrics design_metrics(const DesignModel& m, const DesignMe
     if (r.status != Status::ok) {
       out.status = r.status;
       out.cube_seconds = seconds(t0);
-      return out;
+      return false;
     }
     out.margin = stroke_margin(g, r);
     // The given cube within the machine's joint limits too (the largest cube keeps them already).
@@ -89,7 +83,7 @@ TRICEPT_INLINE DesignMetrics design_metrics(const DesignModel& m, const DesignMe
     if (out.margin >= options.inscribed.min_margin_mm && out.joint_margin < 0.0) {
       out.status = Status::joint_limit;
       out.cube_seconds = seconds(t0);
-      return out;
+      return false;
     }
   } else {
     out.judged = out.largest;
@@ -98,10 +92,16 @@ TRICEPT_INLINE DesignMetrics design_metrics(const DesignModel& m, const DesignMe
   if (out.margin < options.inscribed.min_margin_mm ||
       (options.largest_cube && out.largest.side < options.abandon_below_side_mm) || !(out.judged.side > 0.0)) {
     out.status = Status::out_of_stroke;
-    return out;
+    return false;
   }
+  return true;
+}
 
-  // The accuracy: a grid, then compass searches from its best points of each quantity.
+/// The accuracy over the judged cube: a grid, then compass searches from its best points of
+/// sqrt(lambda_max) and of u(Q_z); false, with `out.status`, where a point has no pose.
+inline bool design_accuracy(const DesignModel& m, const DesignMetricOptions& options, DesignMetrics& out) {
+  using clock = std::chrono::steady_clock;
+  const auto seconds = [](clock::time_point a) { return std::chrono::duration<double>(clock::now() - a).count(); };
   const auto t1 = clock::now();
   const int G = options.grid;
   const std::size_t n = static_cast<std::size_t>(G) * G * G;
@@ -123,7 +123,7 @@ TRICEPT_INLINE DesignMetrics design_metrics(const DesignModel& m, const DesignMe
     if (!has_pose(st)) {
       out.status = st;
       out.accuracy_seconds = seconds(t1);
-      return out;
+      return false;
     }
   }
   // Quantity 0: sqrt(lambda_max); 1: u(Q_z). The best `starts` grid points of each.
@@ -166,7 +166,7 @@ TRICEPT_INLINE DesignMetrics design_metrics(const DesignModel& m, const DesignMe
       if (failure != Status::ok) {
         out.status = failure;
         out.accuracy_seconds = seconds(t1);
-        return out;
+        return false;
       }
       if (-h > best[q]) {
         best[q] = -h;
@@ -180,6 +180,21 @@ TRICEPT_INLINE DesignMetrics design_metrics(const DesignModel& m, const DesignMe
   out.u_z_at = best_at[1];
   out.judged_accuracy = true;
   out.accuracy_seconds = seconds(t1);
+  return true;
+}
+
+}  // namespace detail
+
+TRICEPT_INLINE DesignMetrics design_metrics(const DesignModel& m, const DesignMetricOptions& options) {
+  DesignMetrics out;
+  const Geometry<double>& g = m.model.geometry;
+  out.stroke = g.stroke_max - g.stroke_min;
+  if ((m.closed_form && (!has_paper_joint_angles(m.design) || m.model.size() != kPaperInputCount)) ||
+      options.grid < 2 || options.starts < 1) {
+    out.status = Status::invalid_input;
+    return out;
+  }
+  if (!detail::design_cube(m, options, out) || !detail::design_accuracy(m, options, out)) return out;
   out.status = Status::ok;
   return out;
 }
