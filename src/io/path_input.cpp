@@ -189,7 +189,7 @@ void PathReader::csv_line(std::string_view line) {
   move_to(to, false, std::move(extra));
 }
 
-void PathReader::gcode_line(std::string_view raw) {
+std::string PathReader::gcode_without_comments(std::string_view raw) const {
   // Comments: ( ... ) anywhere, ; to the end of the line.
   std::string line;
   int depth = 0;
@@ -210,11 +210,48 @@ void PathReader::gcode_line(std::string_view raw) {
     if (depth == 0) line += c;
   }
   if (depth > 0) fail("comment not closed on its line");
-  if (!line.empty() && line[0] == '%') return;  // program start/end marker
-  double value[26];
-  bool given[26] = {};
-  int motion = motion_;
-  bool g10 = false, g53 = false;
+  return line;
+}
+
+void PathReader::gcode_g_word(double g, const std::string& number, long column, GcodeWords& w) {
+  if (g == 0 || g == 1 || g == 2 || g == 3) {
+    w.motion = static_cast<int>(g);
+  } else if (g == 17 || g == 18 || g == 19) {
+    plane_ = static_cast<int>(g);
+  } else if (g == 20) {
+    unit_ = 25.4;
+  } else if (g == 21) {
+    unit_ = 1.0;
+  } else if (g == 90) {
+    absolute_ = true;
+  } else if (g == 91) {
+    absolute_ = false;
+  } else if (g == 10) {
+    w.g10 = true;  // G10 L2 / L20 P0|P1: G54's origin (below, with the line's words)
+  } else if (g == 53) {
+    w.g53 = true;  // this line's coordinates in the machine frame (non-modal)
+  } else if (g == 54) {
+    // The first work offset: its origin comes from --work-offset, without which the program
+    // would be read as machine coordinates.
+    if (!options_.has_work_offset)
+      fail("G54 selects a work offset: give its origin in the machine frame with --work-offset X,Y,Z [mm] "
+           "(--work-offset 0,0,0 if the program is in machine coordinates)",
+           column);
+  } else if (g == 55 || g == 56 || g == 57 || g == 58 || g == 59 || g == 92) {
+    fail("G" + number + ": only the work offset G54 is supported (its origin from --work-offset X,Y,Z or G10 L2 P1); " +
+             (g == 92 ? std::string("G92's coordinate shift is not") : "split the program at each change of work offset"),
+         column);
+  } else if (g == 94 || g == 40 || g == 49 || g == 80 || g == 64 || g == 61) {
+    // feed-rate mode and cancels: no effect on the path's geometry
+  } else {
+    fail("unsupported G-code G" + number + " (supported: G0-G3, G10 L2/L20 P1, G17-G21, G53, G54, G90, G91; G40, G49, G61, G64, G80, G94 ignored)",
+         column);
+  }
+}
+
+PathReader::GcodeWords PathReader::gcode_words(const std::string& line) {
+  GcodeWords w;
+  w.motion = motion_;
   std::size_t k = 0;
   while (k < line.size()) {
     const char c = static_cast<char>(std::toupper(static_cast<unsigned char>(line[k])));
@@ -234,80 +271,74 @@ void PathReader::gcode_line(std::string_view raw) {
       fail(std::string("word ") + c + ": '" + number + "' is " + (st == NumberStatus::empty ? "not a number" : number_problem(st)), column);
     k = e;
     if (c == 'G') {
-      const double g = v;
-      if (g == 0 || g == 1 || g == 2 || g == 3) {
-        motion = static_cast<int>(g);
-      } else if (g == 17 || g == 18 || g == 19) {
-        plane_ = static_cast<int>(g);
-      } else if (g == 20) {
-        unit_ = 25.4;
-      } else if (g == 21) {
-        unit_ = 1.0;
-      } else if (g == 90) {
-        absolute_ = true;
-      } else if (g == 91) {
-        absolute_ = false;
-      } else if (g == 10) {
-        g10 = true;  // G10 L2 / L20 P0|P1: G54's origin (below, with the line's words)
-      } else if (g == 53) {
-        g53 = true;  // this line's coordinates in the machine frame (non-modal)
-      } else if (g == 54) {
-        // The first work offset: its origin comes from --work-offset, without which the program
-        // would be read as machine coordinates.
-        if (!options_.has_work_offset)
-          fail("G54 selects a work offset: give its origin in the machine frame with --work-offset X,Y,Z [mm] "
-               "(--work-offset 0,0,0 if the program is in machine coordinates)",
-               column);
-      } else if (g == 55 || g == 56 || g == 57 || g == 58 || g == 59 || g == 92) {
-        fail("G" + number + ": only the work offset G54 is supported (its origin from --work-offset X,Y,Z or G10 L2 P1); " +
-                 (g == 92 ? std::string("G92's coordinate shift is not") : "split the program at each change of work offset"),
-             column);
-      } else if (g == 94 || g == 40 || g == 49 || g == 80 || g == 64 || g == 61) {
-        // feed-rate mode and cancels: no effect on the path's geometry
-      } else {
-        fail("unsupported G-code G" + number + " (supported: G0-G3, G10 L2/L20 P1, G17-G21, G53, G54, G90, G91; G40, G49, G61, G64, G80, G94 ignored)",
-             column);
-      }
+      gcode_g_word(v, number, column, w);
       continue;
     }
     if (c == 'N' || c == 'F' || c == 'S' || c == 'M' || c == 'T' || c == 'O') continue;  // no effect on the geometry
     if (c == 'X' || c == 'Y' || c == 'Z' || c == 'I' || c == 'J' || c == 'K' || c == 'R' || c == 'L' || c == 'P') {
-      if (given[c - 'A']) fail(std::string("word ") + c + " twice on one line", column);
-      given[c - 'A'] = true;
-      value[c - 'A'] = v;
+      if (w.given[c - 'A']) fail(std::string("word ") + c + " twice on one line", column);
+      w.given[c - 'A'] = true;
+      w.value[c - 'A'] = v;
       continue;
     }
     fail(std::string("unsupported word ") + c + number + " (supported: G, X, Y, Z, I, J, K, R, L and P with G10; N, F, S, M, T ignored)", column);
   }
-  if ((given['L' - 'A'] || given['P' - 'A']) && !g10) fail(std::string("word ") + (given['L' - 'A'] ? "L" : "P") + " without G10");
-  if (g10) {
-    // G10 L2 P1 X Y Z: G54's origin in the machine frame; L20: so that the current position has
-    // these work coordinates. The axes not given keep theirs; the machine does not move, so the
-    // programmed position is its work coordinates in the new origin.
-    if (g53 || motion != motion_) fail("G10 with a motion word or G53 on the same line");
-    const double l = given['L' - 'A'] ? value['L' - 'A'] : -1.0, pn = given['P' - 'A'] ? value['P' - 'A'] : -1.0;
-    if (l != 2 && l != 20) fail("G10: only L2 and L20 (G54's origin) are supported");
-    if (pn != 0 && pn != 1) fail("G10: only P1 (G54) or P0 (the current system, G54) is supported");
-    for (char w : {'I', 'J', 'K', 'R'})
-      if (given[w - 'A']) fail(std::string("G10: word ") + w + " (rotation and other axes) is not supported");
-    if (l == 20 && !have_position_) fail("G10 L20 before any move: the current position is unknown");
-    double offset[3];
-    for (int a = 0; a < 3; ++a) {
-      offset[a] = options_.work_offset[a];
-      if (!given["XYZ"[a] - 'A']) continue;
-      const double v = value["XYZ"[a] - 'A'] * unit_;
-      offset[a] = l == 2 ? v : position_[a] + options_.work_offset[a] - v;
-      if (!std::isfinite(offset[a]) || std::abs(offset[a]) > 1e6) fail("G10: a work offset beyond 1e6 mm");
-    }
-    for (int a = 0; a < 3; ++a) {
-      if (have_position_) position_[a] += options_.work_offset[a] - offset[a];
-      options_.work_offset[a] = offset[a];
-    }
-    options_.has_work_offset = true;
-    offset_changes_.push_back({reader_.line(), {offset[0], offset[1], offset[2]}});
-    return;
+  return w;
+}
+
+void PathReader::gcode_g10(const GcodeWords& w) {
+  // G10 L2 P1 X Y Z: G54's origin in the machine frame; L20: so that the current position has
+  // these work coordinates. The axes not given keep theirs; the machine does not move, so the
+  // programmed position is its work coordinates in the new origin.
+  const double* value = w.value;
+  const bool* given = w.given;
+  if (w.g53 || w.motion != motion_) fail("G10 with a motion word or G53 on the same line");
+  const double l = given['L' - 'A'] ? value['L' - 'A'] : -1.0, pn = given['P' - 'A'] ? value['P' - 'A'] : -1.0;
+  if (l != 2 && l != 20) fail("G10: only L2 and L20 (G54's origin) are supported");
+  if (pn != 0 && pn != 1) fail("G10: only P1 (G54) or P0 (the current system, G54) is supported");
+  for (char c : {'I', 'J', 'K', 'R'})
+    if (given[c - 'A']) fail(std::string("G10: word ") + c + " (rotation and other axes) is not supported");
+  if (l == 20 && !have_position_) fail("G10 L20 before any move: the current position is unknown");
+  double offset[3];
+  for (int a = 0; a < 3; ++a) {
+    offset[a] = options_.work_offset[a];
+    if (!given["XYZ"[a] - 'A']) continue;
+    const double v = value["XYZ"[a] - 'A'] * unit_;
+    offset[a] = l == 2 ? v : position_[a] + options_.work_offset[a] - v;
+    if (!std::isfinite(offset[a]) || std::abs(offset[a]) > 1e6) fail("G10: a work offset beyond 1e6 mm");
   }
-  motion_ = motion;
+  for (int a = 0; a < 3; ++a) {
+    if (have_position_) position_[a] += options_.work_offset[a] - offset[a];
+    options_.work_offset[a] = offset[a];
+  }
+  options_.has_work_offset = true;
+  offset_changes_.push_back({reader_.line(), {offset[0], offset[1], offset[2]}});
+}
+
+void PathReader::gcode_g53_move(const GcodeWords& w) {
+  // Machine coordinates on this line only: absolute, a straight move.
+  if (motion_ >= 2) fail("G53 with an arc (G2, G3): only G0 and G1");
+  if (!absolute_) fail("G53 in incremental mode (G91): machine coordinates are absolute");
+  double machine[3];
+  for (int a = 0; a < 3; ++a) {
+    const bool g = w.given["XYZ"[a] - 'A'];
+    if (!have_position_ && !g) fail("the first move must give X, Y and Z: the start position is unknown");
+    machine[a] = g ? w.value["XYZ"[a] - 'A'] * unit_ : position_[a] + options_.work_offset[a];
+  }
+  move_to(machine, false, "", motion_ == 0, true);
+  for (int a = 0; a < 3; ++a) position_[a] = machine[a] - options_.work_offset[a];
+  have_position_ = true;
+}
+
+void PathReader::gcode_line(std::string_view raw) {
+  const std::string line = gcode_without_comments(raw);
+  if (!line.empty() && line[0] == '%') return;  // program start/end marker
+  const GcodeWords w = gcode_words(line);
+  const double* value = w.value;
+  const bool* given = w.given;
+  if ((given['L' - 'A'] || given['P' - 'A']) && !w.g10) fail(std::string("word ") + (given['L' - 'A'] ? "L" : "P") + " without G10");
+  if (w.g10) return gcode_g10(w);
+  motion_ = w.motion;
   const bool axes = given['X' - 'A'] || given['Y' - 'A'] || given['Z' - 'A'];
   const bool arc_words = given['I' - 'A'] || given['J' - 'A'] || given['K' - 'A'] || given['R' - 'A'];
   if (!axes && !arc_words) return;
@@ -321,21 +352,7 @@ void PathReader::gcode_line(std::string_view raw) {
     const double v = g ? value["XYZ"[a] - 'A'] * unit_ : 0.0;
     to[a] = g ? (absolute_ ? v : position_[a] + v) : position_[a];
   }
-  if (g53) {
-    // Machine coordinates on this line only: absolute, a straight move.
-    if (motion_ >= 2) fail("G53 with an arc (G2, G3): only G0 and G1");
-    if (!absolute_) fail("G53 in incremental mode (G91): machine coordinates are absolute");
-    double machine[3];
-    for (int a = 0; a < 3; ++a) {
-      const bool g = given["XYZ"[a] - 'A'];
-      if (!have_position_ && !g) fail("the first move must give X, Y and Z: the start position is unknown");
-      machine[a] = g ? value["XYZ"[a] - 'A'] * unit_ : position_[a] + options_.work_offset[a];
-    }
-    move_to(machine, false, "", motion_ == 0, true);
-    for (int a = 0; a < 3; ++a) position_[a] = machine[a] - options_.work_offset[a];
-    have_position_ = true;
-    return;
-  }
+  if (w.g53) return gcode_g53_move(w);
   if (motion_ >= 2) {
     double offset[3] = {0.0, 0.0, 0.0};
     bool has_offset = false;

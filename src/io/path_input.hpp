@@ -75,6 +75,19 @@ class PathReader {
  private:
   void csv_line(std::string_view line);
   void gcode_line(std::string_view line);
+  /// A G-code line's words, as read: the axis, arc and G10 words' values, the motion mode it
+  /// leaves, whether it has G10 or G53.
+  struct GcodeWords {
+    double value[26];
+    bool given[26] = {};
+    int motion = -1;
+    bool g10 = false, g53 = false;
+  };
+  std::string gcode_without_comments(std::string_view raw) const;
+  GcodeWords gcode_words(const std::string& line);
+  void gcode_g_word(double g, const std::string& number, long column, GcodeWords& w);
+  void gcode_g10(const GcodeWords& w);
+  void gcode_g53_move(const GcodeWords& w);
   /// Queues a move to `to` (programmed by the current line; `interpolated` for an arc's chords),
   /// in the program's frame (the work offset added), or in the machine's with `machine` (G53).
   void move_to(const double to[3], bool interpolated, std::string extra, bool rapid = false, bool machine = false);

@@ -16,11 +16,9 @@ from pathlib import Path
 
 root = Path(sys.argv[1] if len(sys.argv) > 1 else Path(__file__).resolve().parents[2])
 LIMIT = 120
-# Still to split (issue 52: typed results with their rendering apart shrink most of these):
-# (file, the function's name as it appears in its first line) -> its length on 2026-12-24.
-PENDING = {
-    ("src/io/path_input.cpp", "PathReader::gcode_line"): 164,
-}
+# Still to split: (file, the function's name as it appears in its first line) -> its length.
+# Empty since 2026-12-24 (issue 52 split the last fifteen); a function over the limit fails.
+PENDING = {}
 HEAD = re.compile(r"^( {0,2})(?![ /#}*])\S")
 NAME = re.compile(r"([A-Za-z_][A-Za-z0-9_:]*)\s*\(")
 KEYWORDS = {"if", "for", "while", "switch", "catch", "return", "sizeof", "decltype", "static_assert"}
