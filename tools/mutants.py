@@ -63,8 +63,8 @@ MUTANTS = [
      "std::abs(A(k, i)) * U_x(i, i) / b.variance[k]", "[budget]", "a share with |c| for c^2"),
     ("I1", "include/tricept/certify/interval.hpp", "{ return Interval(down(lo), up(hi)); }", "{ return Interval(lo, hi); }",
      "[interval]", "no outward rounding"),
-    ("I2", "include/tricept/certify/interval.hpp", "return x - (std::abs(x) * 0x1p-52 + std::numeric_limits<double>::denorm_min());",
-     "return x - std::numeric_limits<double>::denorm_min();", "[interval]", "rounding down by the smallest subnormal only"),
+    ("I2", "include/tricept/certify/interval.hpp", "return x - (std::abs(x) * 0x1p-52 + kStepFloor);",
+     "return x - kStepFloor;", "[interval]", "rounding down by the fixed floor only (no relative step)"),
     ("I3", "include/tricept/certify/interval.hpp", "const double l = a.lo_ > 0.0 ? down(std::sqrt(a.lo_)) : 0.0;",
      "const double l = a.lo_ > 0.0 ? std::sqrt(a.lo_) : 0.0;", "[interval]", "sqrt's lower end not rounded down"),
     ("I4", "include/tricept/certify/interval.hpp",
@@ -114,6 +114,12 @@ MUTANTS = [
     ("T4", "include/tricept/uncertainty/type_b.hpp", "case Distribution::normal: return a / coverage_factor;",
      "case Distribution::normal: return a / coverage_factor / coverage_factor;", "Config variants that are valid",
      "a normal input's u divided by k twice"),
+    ("O1", "src/app/option_text.cpp", "if (parts.size() != static_cast<std::size_t>(N)) {", "if (parts.size() > static_cast<std::size_t>(N)) {",
+     "path --work-offset*,A tracker: simulate draws*", "a typed option's text with too few numbers let through to the number parser"),
+    ("O2", "src/app/option_text.cpp", "return text == \"instrument\" ? MeasurementFrame::instrument : MeasurementFrame::machine;",
+     "return MeasurementFrame::machine;", "[calibration]", "--frame instrument read as machine"),
+    ("Z1", "src/io/interrupt.cpp", "if (token->load()) throw Interrupted(0);", "if (false && token->load()) throw Interrupted(0);",
+     "ctest:python_test_documents", "an analysis' own cancellation token not polled"),
     ("X1", "include/tricept/batch_entry_points.txx", "if (!out.u[i].empty()) out.u[i][k] = std::sqrt(std::max(U_y(i, i), 0.0));",
      "if (!out.u[i].empty()) out.u[i][k] = std::max(U_y(i, i), 0.0);", "[batch]", "batch kernels: u without the square root"),
 ]
@@ -157,14 +163,14 @@ def main():
                 verdict, detail = "stillborn", "does not compile"
             else:
                 try:
-                    if spec.startswith("ctest:"):  # a ctest test (the LinuxCNC module's harness), built first
-                        m = run(["cmake", "--build", str(build), "-j2", "--target", "tricept_kins", "tricept_kins_harness"])
+                    if spec.startswith("ctest:"):  # a ctest test (the LinuxCNC module's harness, the Python module's), all built first
+                        m = run(["cmake", "--build", str(build), "-j2"])
                         t = run(["ctest", "--test-dir", str(build), "--output-on-failure", "-R", spec[6:]], timeout=a.timeout)
                     else:
                         m = None
                         t = run([str(build / "tests" / "tricept_tests"), spec, "--abort"], timeout=a.timeout)
                     if m is not None and m.returncode != 0:
-                        verdict, detail = "stillborn", "the module does not compile (or LinuxCNC is not installed)"
+                        verdict, detail = "stillborn", "a module does not compile (or LinuxCNC is not installed)"
                     elif spec.startswith("ctest:") and "No tests were found" in t.stdout + t.stderr:
                         verdict, detail = "not run", "no such ctest test here (LinuxCNC not installed?)"
                     elif t.returncode != 0:
