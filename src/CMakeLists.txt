@@ -60,6 +60,10 @@ target_compile_options(tricept_app PRIVATE ${TRICEPT_APP_OPTIMIZATION_FLAGS})
 add_library(tricept_cli STATIC cli/cli.cpp)
 target_link_libraries(tricept_cli PUBLIC tricept_app CLI11::CLI11)
 target_compile_options(tricept_cli PRIVATE -Wall -Wextra -Werror=format ${TRICEPT_COVERAGE_FLAGS} ${TRICEPT_APP_OPTIMIZATION_FLAGS})
+# cli.cpp at -O0: it binds the options from their field lists (app/option_fields.hpp) and parses
+# argv once; the analyses it calls are compiled elsewhere. Its back end's work on the bindings
+# (about 170 fields) took most of its compile time at -O2 (docs/benchmarks.md, "Build times").
+set_source_files_properties(cli/cli.cpp PROPERTIES COMPILE_OPTIONS "-O0")
 # design: NSGA-II with pagmo 2 in a module loaded when `design` runs (libpagmo's start-up costs
 # about 60 ms, which every command would pay if tricept-unc linked it): beside tricept-unc in the
 # build tree, in LIBDIR/tricept when installed. MPI (optional) in design_mpi.cpp only.

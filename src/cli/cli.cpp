@@ -2,6 +2,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <functional>
+#include <type_traits>
 
 #include <CLI/CLI.hpp>
 
@@ -79,8 +81,9 @@ void apply_number_rule(CLI::App& app) {
 /// An option whose typed value (app/option_text.hpp) the command line reads from its text:
 /// `convert` makes the member's value of the text, or throws UsageError in the option's words
 /// ("COMMAND: FLAG: expected X,Y,Z [mm], got 'TEXT'"), which run_cli prints as a usage error.
-template <class T, class Convert>
-CLI::Option* add_typed_option(CLI::App& sub, const std::string& flags, T& member, const std::string& help, Convert convert) {
+template <class T>
+CLI::Option* add_typed_option(CLI::App& sub, const std::string& flags, T& member, const std::string& help,
+                              std::type_identity_t<std::function<T(const std::string&)>> convert) {
   return sub.add_option_function<std::string>(flags, [&member, convert](const std::string& text) { member = convert(text); }, help);
 }
 
@@ -209,72 +212,73 @@ int run_iso230_2(Command<app::Iso230Options>& c) { return print(app::iso230_2(lo
 // The subcommands: each one's options bound from its field list (app/option_fields.hpp), its
 // run function chosen as the action.
 
-/// An option bound to a field: the flag, the help, and the traits' checks (bounds, choices,
-/// required, the default shown) on a value CLI11 reads itself.
-template <class F, class T>
-CLI::Option* finish_option(CLI::Option* opt, const F& f, const T&) {
-  if (f.traits.bounds) opt->check(in_range(*f.traits.bounds));
-  if (f.traits.choices && std::is_same_v<T, std::string>) opt->check(CLI::IsMember(*f.traits.choices));
-  if (f.traits.show_default) {
-    if constexpr (std::is_same_v<T, MeasurementFrame> || std::is_same_v<T, app::LengthUnit>) {
-    } else {
-      opt->capture_default_str();
-    }
-  }
-  if (f.traits.required) opt->required();
+/// A field as the binder needs it, whatever its struct: one type for all of them, so that the
+/// binding below is compiled once a member type, not once a field (cli.cpp's compile time).
+struct FieldInfo {
+  std::string flag;
+  std::string help;
+  const app::FieldTraits* traits;
+};
+
+/// The traits' checks (bounds, choices, required, the default shown) on an option.
+CLI::Option* finish_option(CLI::Option* opt, const app::FieldTraits& t, bool text, bool typed) {
+  if (t.bounds) opt->check(in_range(*t.bounds));
+  if (t.choices && text) opt->check(CLI::IsMember(*t.choices));
+  if (t.show_default && !typed) opt->capture_default_str();
+  if (t.required) opt->required();
   return opt;
 }
 
-/// A field of `T`: a flag for a bool, a typed value read from its text (app/option_text.hpp),
-/// CLI11's own reading for a number or a text; the tracker's four options for its struct.
-template <class F, class T>
-CLI::Option* bind_field(CLI::App& sub, T& member, const F& f) {
+/// An option whose typed value is read from its text by `convert` (app/option_text.hpp).
+template <class T>
+CLI::Option* typed_option(CLI::App& sub, T& member, const FieldInfo& f, std::type_identity_t<std::function<T(const std::string&)>> convert) {
+  return finish_option(add_typed_option(sub, f.flag, member, f.help, std::move(convert)), *f.traits, false, true);
+}
+
+template <class T>
+CLI::Option* bind_member(CLI::App& sub, T& member, const FieldInfo& f);
+
+/// A member of type `T`: a flag for a bool, a typed value read from its text, CLI11's own
+/// reading for a number or a text; the tracker's four options for its struct.
+template <class T>
+CLI::Option* bind_member(CLI::App& sub, T& member, const FieldInfo& f) {
+  const app::FieldTraits& t = *f.traits;
+  const std::string command = sub.get_name();
   const std::string flag = f.flag;
   if constexpr (std::is_same_v<T, bool>) {
-    return finish_option(sub.add_flag(flag, member, f.help), f, member);
+    return finish_option(sub.add_flag(flag, member, f.help), t, false, false);
   } else if constexpr (std::is_same_v<T, MeasurementFrame>) {
-    return finish_option(add_frame_option(sub, member, f.help), f, member);
+    return finish_option(add_frame_option(sub, member, f.help), t, false, true);
   } else if constexpr (std::is_same_v<T, app::LengthUnit>) {
-    return finish_option(add_unit_option(sub, flag, member, f.help), f, member);
+    return finish_option(add_unit_option(sub, flag, member, f.help), t, false, true);
   } else if constexpr (std::is_same_v<T, std::optional<Eigen::Vector3d>>) {
-    return finish_option(add_point_option(sub, flag, member, f.help), f, member);
+    return finish_option(add_point_option(sub, flag, member, f.help), t, false, true);
   } else if constexpr (std::is_same_v<T, std::optional<Eigen::Vector2d>>) {
-    return finish_option(add_pair_option(sub, flag, member, f.traits.parts, f.traits.unit, f.help), f, member);
+    return finish_option(add_pair_option(sub, flag, member, t.parts, t.unit, f.help), t, false, true);
   } else if constexpr (std::is_same_v<T, std::optional<app::Registration>>) {
-    return finish_option(add_registration_option(sub, member, f.help), f, member);
+    return finish_option(add_registration_option(sub, member, f.help), t, false, true);
   } else if constexpr (std::is_same_v<T, std::optional<InstrumentModel>>) {
-    const std::string command = sub.get_name();
-    return finish_option(add_typed_option(sub, flag, member, f.help,
-                                          [command, flag, parts = f.traits.parts, unit = f.traits.unit](const std::string& text) {
-                                            const Eigen::Vector2d v = app::numbers_from_text<2>(text, parts, unit, command, flag.c_str());
-                                            return std::optional<InstrumentModel>(InstrumentModel{v[0], v[1]});
-                                          }),
-                         f, member);
+    return typed_option<T>(sub, member, f, [command, flag, parts = t.parts, unit = t.unit](const std::string& text) {
+      const Eigen::Vector2d v = app::numbers_from_text<2>(text, parts, unit, command, flag.c_str());
+      return std::optional<InstrumentModel>(InstrumentModel{v[0], v[1]});
+    });
   } else if constexpr (std::is_same_v<T, app::NamedNumbers>) {
-    const std::string command = sub.get_name();
-    return finish_option(add_typed_option(sub, flag, member, f.help,
-                                          [command, flag, example = f.traits.example](const std::string& text) {
-                                            return app::named_numbers_from_text(text, command, flag.c_str(), example);
-                                          }),
-                         f, member);
+    return typed_option<T>(sub, member, f, [command, flag, example = t.example](const std::string& text) {
+      return app::named_numbers_from_text(text, command, flag.c_str(), example);
+    });
   } else if constexpr (std::is_same_v<T, app::NamedTexts>) {
-    const std::string command = sub.get_name();
-    return finish_option(add_typed_option(sub, flag, member, f.help,
-                                          [command, flag, example = f.traits.example](const std::string& text) {
-                                            return app::named_texts_from_text(text, command, flag.c_str(), example);
-                                          }),
-                         f, member);
+    return typed_option<T>(sub, member, f, [command, flag, example = t.example](const std::string& text) {
+      return app::named_texts_from_text(text, command, flag.c_str(), example);
+    });
   } else if constexpr (std::is_same_v<T, app::TrackerOptions>) {
     // The tracker's own fields; its station's help says what the tracker is for here.
-    app::for_each_field<app::TrackerOptions>([&](const auto& t) {
-      const std::string help = std::string(t.help) + (std::string(t.name) == "station" ? std::string(" (") + f.help + ")" : "");
-      auto tf = t;
-      tf.help = help.c_str();
-      bind_field(sub, member.*(t.member), tf);
+    app::for_each_field<app::TrackerOptions>([&](const auto& tf) {
+      const std::string help = std::string(tf.help) + (std::string(tf.name) == "station" ? " (" + f.help + ")" : std::string());
+      bind_member(sub, member.*(tf.member), FieldInfo{tf.flag, help, &tf.traits});
     });
     return nullptr;
   } else {
-    return finish_option(sub.add_option(flag, member, f.help), f, member);
+    return finish_option(sub.add_option(flag, member, f.help), t, std::is_same_v<T, std::string>, false);
   }
 }
 
@@ -284,7 +288,7 @@ void bind_fields(CLI::App& sub, O& o) {
   std::vector<std::pair<std::string, CLI::Option*>> bound;
   std::vector<std::pair<CLI::Option*, std::string>> excludes;
   app::for_each_field<O>([&](const auto& f) {
-    CLI::Option* opt = bind_field(sub, o.*(f.member), f);
+    CLI::Option* opt = bind_member(sub, o.*(f.member), FieldInfo{f.flag, f.help, &f.traits});
     bound.emplace_back(f.name, opt);
     if (f.traits.excludes) excludes.emplace_back(opt, f.traits.excludes);
   });
@@ -322,20 +326,20 @@ std::string default_text(const T& v) {
 }
 
 /// What a field's value may be: its bounds, its choices, the numbers of a typed value.
-template <class F>
-std::string values_text(const F& f) {
-  using T = typename F::Type;
-  if (f.traits.bounds) return "[" + app::exact_number(f.traits.bounds->lo) + ", " + app::exact_number(f.traits.bounds->hi) + "]";
-  if (f.traits.choices) {
+template <class T>
+std::string values_text(const app::FieldTraits& traits) {
+  const app::FieldTraits* const f = &traits;
+  if (f->bounds) return "[" + app::exact_number(f->bounds->lo) + ", " + app::exact_number(f->bounds->hi) + "]";
+  if (f->choices) {
     std::string s;
-    for (const std::string& c : *f.traits.choices) s += (s.empty() ? "" : ", ") + c;
+    for (const std::string& c : *f->choices) s += (s.empty() ? "" : ", ") + c;
     return s;
   }
   if constexpr (std::is_same_v<T, bool>) return "flag";
   if constexpr (std::is_same_v<T, std::optional<Eigen::Vector3d>>) return "X,Y,Z [mm]";
   if constexpr (std::is_same_v<T, std::optional<app::Registration>>) return "wx,wy,wz,tx,ty,tz [rad, mm]";
   if constexpr (std::is_same_v<T, std::optional<Eigen::Vector2d>> || std::is_same_v<T, std::optional<InstrumentModel>>)
-    return std::string(f.traits.parts[0]) + "," + f.traits.parts[1] + " [" + f.traits.unit + "]";
+    return std::string(f->parts[0]) + "," + f->parts[1] + " [" + f->unit + "]";
   if constexpr (std::is_same_v<T, app::NamedNumbers>) return "KEY=NUMBER[,...]";
   if constexpr (std::is_same_v<T, app::NamedTexts>) return "KEY=TEXT[,...]";
   if constexpr (std::is_integral_v<T>) return "integer";
@@ -360,7 +364,7 @@ void option_rows(std::string& doc, const O& defaults, const std::string& prefix 
     } else {
       const std::string flag = f.flag;
       const std::string shown = flag[0] == '-' ? "`" + flag + "`" : "`" + flag + "` (positional)";
-      doc += "| " + shown + " | `" + prefix + f.name + "` | " + cell(default_text(defaults.*(f.member))) + " | " + cell(values_text(f)) + " | " +
+      doc += "| " + shown + " | `" + prefix + f.name + "` | " + cell(default_text(defaults.*(f.member))) + " | " + cell(values_text<typename std::decay_t<decltype(f)>::Type>(f.traits)) + " | " +
              cell(f.help) + (f.traits.required ? " (required)" : "") + " |\n";
     }
   });
