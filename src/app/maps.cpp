@@ -119,20 +119,12 @@ void write_ray_maps(StagingDir& out, const std::vector<MapSpec>& specs, const Sw
 
 }
 
-/// The extremes of the largest standard uncertainty on the faces [um], and where the largest is.
-struct FaceSummary {
-  double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
-  Eigen::Vector3d at_max = Eigen::Vector3d::Zero();
-};
-
 /// The largest standard uncertainty on the faces: its CSV file and (with `plots`) its gnuplot
 /// commands appended to `script`.
 FaceSummary write_face_map(StagingDir& out, const FaceGrid& faces, const Cube& cube, int face_grid, const std::string& where,
                            bool plots, std::string& script) {
-  FaceSummary summary;
-  double& lo = summary.lo;
-  double& hi = summary.hi;
-  Eigen::Vector3d& at_max = summary.at_max;
+  const FaceSummary summary = face_extremes(faces);
+  const double lo = summary.lo, hi = summary.hi;
   std::string csv = "# Largest standard uncertainty sqrt(lambda_max(U_y)) of Q on the cube's faces\n# " + where +
                     "; face x- is x = min, u and v are the face's other two axes in the order x, y, z\n"
                     "face,u [mm],v [mm],x [mm],y [mm],z [mm],u_max [um]\n";
@@ -142,12 +134,6 @@ FaceSummary write_face_map(StagingDir& out, const FaceGrid& faces, const Cube& c
       if (!faces.valid[f][k]) continue;
       const Eigen::Vector3d& Q = faces.point[f][k];
       const double um = 1e3 * faces.value[f][k];
-      require_finite(Eigen::Vector2d(um, Q.sum()), "face value");
-      if (um > hi) {
-        hi = um;
-        at_max = Q;
-      }
-      lo = std::min(lo, um);
       csv += format("%s,%.10g,%.10g,%.10g,%.10g,%.10g,%.17g\n", kFaceName[f], Q[u], Q[v], Q[0], Q[1], Q[2], um);
     }
   }
@@ -232,6 +218,23 @@ FaceSummary write_slice_map(StagingDir& out, const SliceGrid& slice, const Cube&
 }
 
 }  // namespace
+
+FaceSummary face_extremes(const FaceGrid& faces) {
+  FaceSummary s;
+  for (int f = 0; f < 6; ++f)
+    for (std::size_t k = 0; k < faces.point[f].size(); ++k) {
+      if (!faces.valid[f][k]) continue;
+      const Eigen::Vector3d& Q = faces.point[f][k];
+      const double um = 1e3 * faces.value[f][k];
+      require_finite(Eigen::Vector2d(um, Q.sum()), "face value");
+      if (um > s.hi) {
+        s.hi = um;
+        s.at_max = Q;
+      }
+      s.lo = std::min(s.lo, um);
+    }
+  return s;
+}
 
 MapsComputation maps_prepare(const Config& config, const MapsOptions& o) {
   check_bounds("--grid", o.grid, bounds::rays);

@@ -4,6 +4,7 @@
 /// per-ray extremes of every sweep function, the largest standard uncertainty on the cube's faces
 /// and slices) held in memory, so that the report lays out the same numbers without a folder.
 
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -29,6 +30,16 @@ struct MapsComputation {
 MapsComputation maps_prepare(const Config& config, const MapsOptions& o);
 /// The sweep over the rays, the faces and the slices (a progress bar "maps"; SIGINT stops it).
 void maps_compute(const Config& config, const MapsOptions& o, MapsComputation& c);
+
+/// The extremes of the largest standard uncertainty on the faces (or a slice) [um], and where
+/// the largest is.
+struct FaceSummary {
+  double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
+  Eigen::Vector3d at_max = Eigen::Vector3d::Zero();
+};
+/// The faces' extremes over their valid points, in the faces' order (the first of equal largest);
+/// a value that is not finite is an internal error.
+FaceSummary face_extremes(const FaceGrid& faces);
 
 /// One ray's point of a map: alpha, beta [deg] and the function's extreme along the ray.
 struct RayMapPoint {

@@ -332,24 +332,18 @@ Section maps_section(const Config& config, const ordered_json& budget, Facts& fa
   Section s;
   std::map<std::string, std::vector<std::array<double, 3>>> by_face;
   const char* const face_names[6] = {"x-", "x+", "y-", "y+", "z-", "z+"};
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  Eigen::Vector3d at_max = Eigen::Vector3d::Zero();
+  const FaceSummary extremes = face_extremes(maps.faces);
   for (int f = 0; f < 6; ++f) {
     const auto [u, v] = FaceGrid::face_axes(f);
-    for (std::size_t k = 0; k < maps.faces.point[f].size(); ++k) {
-      if (!maps.faces.valid[f][k]) continue;
-      const Eigen::Vector3d& Q = maps.faces.point[f][k];
-      const double um = 1e3 * maps.faces.value[f][k];
-      require_finite(Eigen::Vector2d(um, Q.sum()), "face value");
-      if (um > hi) hi = um, at_max = Q;
-      lo = std::min(lo, um);
-      by_face[face_names[f]].push_back({as_printed(Q[u]), as_printed(Q[v]), um});
-    }
+    for (std::size_t k = 0; k < maps.faces.point[f].size(); ++k)
+      if (maps.faces.valid[f][k])
+        by_face[face_names[f]].push_back(
+            {as_printed(maps.faces.point[f][k][u]), as_printed(maps.faces.point[f][k][v]), 1e3 * maps.faces.value[f][k]});
   }
-  facts.faces_max_mm = 1e-3 * hi;
-  facts.faces_max_at = at_max;
-  s.reading = format("On the cube's faces sqrt(lambda_max(U_y)) ranges from %.4f to %.4f um, largest at Q = %s mm.", lo, hi,
-                     point_text(to_json_vector(at_max)).c_str());
+  facts.faces_max_mm = 1e-3 * extremes.hi;
+  facts.faces_max_at = extremes.at_max;
+  s.reading = format("On the cube's faces sqrt(lambda_max(U_y)) ranges from %.4f to %.4f um, largest at Q = %s mm.", extremes.lo,
+                     extremes.hi, point_text(to_json_vector(extremes.at_max)).c_str());
   const char* axis = "xyz";
   std::string figs;
   for (const char* face : face_names) {

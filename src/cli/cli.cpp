@@ -235,9 +235,6 @@ CLI::Option* typed_option(CLI::App& sub, T& member, const FieldInfo& f, std::typ
   return finish_option(add_typed_option(sub, f.flag, member, f.help, std::move(convert)), *f.traits, false, true);
 }
 
-template <class T>
-CLI::Option* bind_member(CLI::App& sub, T& member, const FieldInfo& f);
-
 /// A member of type `T`: a flag for a bool, a typed value read from its text, CLI11's own
 /// reading for a number or a text; the tracker's four options for its struct.
 template <class T>
