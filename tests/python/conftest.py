@@ -3,6 +3,7 @@ the command line it must agree with (TRICEPT_CLI) and the configs (TRICEPT_DATA)
 import json
 import os
 import subprocess
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -25,9 +26,16 @@ def run_cli(*args, check_codes=(0,)):
 
 def assert_same_document(python, cli, path="", skip=()):
     """The module's document equals the command line's: the same keys in the same order and every
-    number equal to the bit (numpy arrays against the JSON's nested lists)."""
+    number equal to the bit (numpy arrays against the JSON's nested lists). A result (tricept.Result)
+    and its records are compared as the mappings they are, and through their attributes too."""
+    if isinstance(cli, Mapping) and not isinstance(cli, dict):
+        cli = cli.to_dict()  # two of the module's results
     if isinstance(cli, dict):
-        assert isinstance(python, dict), path
+        assert isinstance(python, Mapping), path
+        if isinstance(python, tricept.Result) or type(python).__name__ == "_Record":
+            for k in cli:
+                if k.isidentifier() and k not in skip:
+                    assert_same_document(getattr(python, k), cli[k], f"{path}.{k}", skip)
         assert list(python) == list(cli), f"{path}: keys {list(python)} != {list(cli)}"
         for k in cli:
             if k in skip:

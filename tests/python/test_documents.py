@@ -1,4 +1,6 @@
 """The analyses through the module equal the command line's JSON documents to the bit."""
+import json
+import re
 import os
 import subprocess
 
@@ -85,7 +87,7 @@ def test_calibration_checks_holdout_and_validate_equal_the_cli(full, tmp_path):
         subprocess.run([CLI, "simulate", "--config", FULL, "--truth", str(t), "--poses", "60", "--seed", seed, "--out", str(f)],
                        check=True, capture_output=True)
     out = tmp_path / "cal.yaml"
-    with pytest.raises(ValueError, match=r"^calibrate: not written to .*beyond 5 standard deviations.*--force writes it anyway$"):
+    with pytest.raises(ValueError, match=r"^calibrate: not written to .*beyond 5 standard deviations.*force=True writes it anyway$"):
         full.calibrate(meas, out=out)
     assert not out.exists()
     doc = full.calibrate(meas, out=out, force=True)
@@ -98,6 +100,14 @@ def test_calibration_checks_holdout_and_validate_equal_the_cli(full, tmp_path):
     v = tricept.validate(out, meas)
     assert v["validation"]["verdict"] == "understated"
     assert_same_document(v, run_cli("validate", out, meas, check_codes=(3,)), skip=("calibration",))
+    # The verdicts as attributes: the command line's exit code 3 is FAILED.
+    assert (v.exit_code, v.passed, v.verdict) == (3, False, "FAILED")
+    held = tricept.validate(out, good)
+    assert (held.exit_code, held.passed, held.verdict) == (0, True, "passed") and held.validation.verdict == "holds"
+    with pytest.warns(tricept.TriceptWarning, match="chi-square"):
+        failed = full.calibrate(meas)  # not written anywhere: a result (exit code 0, as the command line's), FAILED
+    assert (failed.exit_code, failed.passed, failed.verdict, failed.checks.passed) == (0, False, "FAILED", False)
+    assert (doc.exit_code, doc.verdict, doc.checks.passed) == (0, "passed", True)
 
 
 def test_calibration_with_a_tracker_equals_the_cli(full, tmp_path):
@@ -117,20 +127,20 @@ def test_calibration_with_a_tracker_equals_the_cli(full, tmp_path):
     assert_same_document(text, doc, skip=("seconds",))
     with pytest.raises(TypeError, match=r"^tracker: expected the station X, Y, Z \[mm\], 3 numbers, got 2$"):
         full.calibrate(meas, tracker=(2500, -1500), tracker_range=(10, 0.3), tracker_transverse=(15, 6))
-    with pytest.raises(ValueError, match=r"^calibrate: --tracker: the station X,Y,Z is not finite$"):
+    with pytest.raises(ValueError, match=r"^calibrate: tracker: the station X,Y,Z is not finite$"):
         full.calibrate(meas, tracker=(2500, np.nan, 400), tracker_range=(10, 0.3), tracker_transverse=(15, 6))
-    with pytest.raises(ValueError, match=r"--tracker-range: A must be positive and B not negative \(at most 1e6\), got '10,nan'"):
+    with pytest.raises(ValueError, match=r"tracker_range: A must be positive and B not negative \(at most 1e6\), got '10,nan'"):
         full.calibrate(meas, tracker=(2500, -1500, 400), tracker_range=(10, np.nan), tracker_transverse=(15, 6))
-    with pytest.raises(ValueError, match=r"--tracker needs --tracker-range A,B"):
+    with pytest.raises(ValueError, match=r"tracker needs tracker_range"):
         full.calibrate(meas, tracker="2500,-1500,400", tracker_transverse="15,6")
 
 
 def test_a_failed_analysis_raises_the_cli_message(paper, full):
     with pytest.raises(tricept.KinematicsError, match=r"^point: \(0, 0, 2000\) mm: rod out of stroke"):
         paper.point([0, 0, 2000])
-    with pytest.raises(ValueError, match=r"^--grid: Value 1000 not in range \[2, 400\]$"):
+    with pytest.raises(ValueError, match=r"^grid: Value 1000 not in range \[2, 400\]$"):
         paper.sweep(grid=1000)
-    with pytest.raises(ValueError, match=r"^--tol: "):
+    with pytest.raises(ValueError, match=r"^tol: "):
         paper.certify(tol=-1)
     with pytest.raises(ValueError, match=r"^/nonexistent/meas.csv: cannot open the file$"):
         full.calibrate("/nonexistent/meas.csv")
@@ -198,7 +208,11 @@ def test_every_option_is_checked_without_the_command_line(paper):
          ["point", "--coverage-factor", -1, "--", *Q]),
     ]
     for call, message, args in cases:
-        with pytest.raises(ValueError, match=message):
+        # Python's message names the method's argument where the command line's names its flag
+        # (the flag's name, or the argument of another name: -k for k, --certify-tol for certify_tol).
+        flag = re.match(r"\^(--[a-z-]+):", message)
+        python_name = {"--coverage-factor": "k", "--certify-tol": "certify_tol"}.get(flag[1], flag[1][2:].replace("-", "_")) if flag else None
+        with pytest.raises(ValueError, match=message if flag is None else "^" + python_name + message[len(flag[0]) - 1:]):
             call()
         if args is not None:
             p = subprocess.run([CLI, *map(str, args)], capture_output=True, text=True)
@@ -219,7 +233,7 @@ def test_report_through_the_application_layer(paper, tmp_path):
     clean = lambda t: re.sub(r"<tr><td>(date|command)</td><td>.*?</td></tr>", "", t)
     assert clean(html) == clean(cli_page.read_text())
     assert "Python: tricept.Machine(" in html
-    with pytest.raises(ValueError, match=r"^--mc-trials: Value 20000000 not in range"):
+    with pytest.raises(ValueError, match=r"^mc_trials: Value 20000000 not in range"):
         paper.report(tmp_path / "x.html", mc_trials=20_000_000)
     assert not (tmp_path / "x.html").exists()
 
@@ -258,7 +272,7 @@ def test_compensate_through_the_application_layer(tmp_path):
     assert strip(tmp_path / "py.nc") == strip(tmp_path / "cli.nc")
     table = tricept.compensate(cal, table=tmp_path / "t.csv", step=40.0)
     assert table["nodes_per_side"] == 5 and table["interpolation_error_mm"] > 0.0
-    with pytest.raises(ValueError, match="--table needs --step MM or --max-error UM"):
+    with pytest.raises(ValueError, match="table needs step or max_error_um"):
         tricept.compensate(cal, table=tmp_path / "t.csv")
 
 
@@ -305,14 +319,23 @@ def test_the_type_stub_matches_the_package():
             node = stubs[qualified]
             got = [(a.arg, False) for a in node.args.args] + ([(node.args.kwarg.arg, True)] if node.args.kwarg else [])
             assert got == want, qualified
+            assert ast.unparse(node.returns) == inspect.signature(fn).return_annotation, qualified  # the result's class
             checked += 1
     for name in ["design", "compensate", "validate"]:
-        want = [(p.name, p.kind == p.VAR_KEYWORD) for p in inspect.signature(getattr(tricept, name)).parameters.values()]
+        fn = getattr(tricept, name)
+        want = [(p.name, p.kind == p.VAR_KEYWORD) for p in inspect.signature(fn).parameters.values()]
         node = stubs[name]
         got = [(a.arg, False) for a in node.args.args] + ([(node.args.kwarg.arg, True)] if node.args.kwarg else [])
         assert got == want, name
+        assert ast.unparse(node.returns) == inspect.signature(fn).return_annotation, name
         checked += 1
     assert checked == 22
+    # Every class the package exports is in the stub, with the same bases.
+    classes = {node.name: [ast.unparse(b) for b in node.bases] for node in stub.body if isinstance(node, ast.ClassDef)}
+    for name in tricept.__all__:
+        value = getattr(tricept, name)
+        if isinstance(value, type) and issubclass(value, tricept.Result):
+            assert classes.get(name) == [value.__bases__[0].__name__], name
 
 
 def test_path_simulate_and_maps_equal_the_cli(paper, tmp_path):
@@ -355,6 +378,53 @@ def test_the_cli_warnings_are_python_warnings(paper):
     assert doc["spec"]["passed"] is False
 
 
+def test_results_have_attributes_verdicts_and_plain_dicts(paper):
+    # An analysis' result: its document's fields as attributes (nested objects too), the same
+    # values as by key; to_dict() the plain document (json.dumps-able); the verdict where the
+    # analysis judged, None where it did not.
+    r = paper.point([2, 0, 685])
+    assert isinstance(r, tricept.PointResult) and isinstance(r, tricept.Result)
+    assert r.covariance is not None and np.array_equal(r.covariance, r["covariance"]) and r.covariance.shape == (3, 3)
+    assert np.array_equal(r.standard_uncertainty, np.sqrt(np.diag(r.covariance)))
+    assert r.coverage_ellipsoid.probability == 0.95 and r.coverage_ellipsoid.axes[0].semi_axis > 0
+    assert (r.exit_code, r.passed, r.verdict, r.warnings) == (0, None, None, ())
+    d = r.to_dict()
+    assert type(d) is dict and type(d["coverage_ellipsoid"]) is dict and type(d["coverage_ellipsoid"]["axes"][0]) is dict
+    json.loads(json.dumps(d, default=lambda a: a.tolist()))
+    d["covariance"][0, 0] = -1.0  # a copy: the result is unchanged
+    assert r.covariance[0, 0] > 0
+    with pytest.raises(AttributeError, match=r"PointResult has no field 'covarince' \(its fields: command, "):
+        r.covarince
+    with pytest.raises(AttributeError, match="read-only"):
+        r.covariance = None
+    assert "largest_standard_uncertainty" in dir(r)
+    with pytest.warns(tricept.TriceptWarning):
+        failed = paper.sweep(grid=6, samples=4, threads=1, spec_um=1)
+    assert (failed.exit_code, failed.passed, failed.verdict, failed.spec.passed) == (3, False, "FAILED", False)
+    assert len(failed.warnings) == 1 and failed.warnings[0].startswith("sweep: U = ")
+    ok = paper.sweep(grid=6, samples=4, threads=1, spec_um=100)
+    assert (ok.exit_code, ok.passed, ok.verdict, ok.spec.passed) == (0, True, "passed", True)
+    assert paper.sweep(grid=6, samples=4, threads=1).passed is None
+    assert paper.cube(check=True).verdict == "passed" and paper.cube().passed is None
+
+
+def test_messages_name_the_python_arguments(paper, tmp_path):
+    # The command line's flags become the method's arguments (and a flag with its metavariable, the
+    # argument alone; a switch, name=True), in refusals and in warnings; a flag of no option stays.
+    cases = [(lambda: paper.point([2, 0, 685], k=20), r"^k: Value 20 not in range \[0.1, 10\]$"),
+             (lambda: paper.point([2, 0, 685], probability=2), r"^probability: Value 2 not in range"),
+             (lambda: paper.maps(tmp_path / "m", grid=1), r"^grid: Value 1 not in range"),
+             (lambda: paper.mc(cube=True, trials=1, seed=1), r"^trials: Value 1 not in range"),
+             (lambda: paper.calibrate(str(tmp_path / "x.csv"), rank_tol=-1), r"^rank_tol: ")]
+    for call, message in cases:
+        with pytest.raises(ValueError, match=message):
+            call()
+    assert tricept._python_message("a: --force writes it; --grid N; --nonsense", tricept._tricept.CalibrateOptions) == \
+        "a: force=True writes it; --grid N; --nonsense"
+    assert tricept._python_message("--tracker needs --tracker-range A,B", tricept._tricept.CalibrateOptions) == \
+        "tracker needs tracker_range"
+
+
 def test_calibration_from_arrays_equals_the_file(full, tmp_path):
     # The measurements as numpy arrays (no file): the same fit as from the file's columns, with a
     # covariance per point (a tracker's) and a temperature per point; the file's ids aside.
@@ -372,6 +442,7 @@ def test_calibration_from_arrays_equals_the_file(full, tmp_path):
         cov[:, i, j] = cov[:, j, i] = col[n]
     b = full.calibrate(commanded=np.column_stack([col["A0"], col["A1"], col["A-1"]]),
                        measured=np.column_stack([col["x"], col["y"], col["z"]]), covariance=cov, temperature=col["T"])
+    a, b = a.to_dict(), b.to_dict()
     assert b.pop("measurements_from") == "arrays" and a.pop("measurements_file") == str(meas)
     # The file's rows are named by their line (the header is line 1), the arrays' by their index.
     assert [int(r["id"]) for r in a["largest_residuals"]] == [int(r["id"]) + 2 for r in b["largest_residuals"]]

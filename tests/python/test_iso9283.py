@@ -209,7 +209,7 @@ def test_cycles_in_the_instrument_frame(tmp_path):
     m = tricept.Machine.from_yaml(full)
     py = m.iso9283(machines=20, evaluate=instrument, frame="instrument", registration=(0.01, -0.02, 0.3, 150, -20, 5))
     assert_same_document(py, b, skip=("seconds",))
-    with pytest.raises(ValueError, match=r"^iso9283: --registration: 0.01,nan,0.3,150,-20,5 is not finite$"):
+    with pytest.raises(ValueError, match=r"^iso9283: registration: 0.01,nan,0.3,150,-20,5 is not finite$"):
         m.iso9283(machines=20, evaluate=instrument, frame="instrument", registration=(0.01, np.nan, 0.3, 150, -20, 5))
     with pytest.raises(TypeError, match=r"^registration: expected wx, wy, wz \[rad\], tx, ty, tz \[mm\], 6 numbers, got 3$"):
         m.iso9283(machines=20, evaluate=instrument, frame="instrument", registration=(0.01, 0.3, 150))

@@ -6,7 +6,7 @@ The same C++ library as the command line ``tricept-unc``, over numpy arrays::
     m = tricept.Machine.paper()                  # the paper's machine (data/tricept-paper.yaml)
     r = m.uncertainty(np.array([[2, 0, 685], [0, 50, 700]]), k=2)
     r.expanded_uncertainty                       # (2, 3), mm: U = k u of Qx, Qy, Qz
-    m.sweep()["methods"]["direct"]["max"]        # the CLI's `sweep --json`, as a dict
+    m.sweep().methods.direct.max                 # the CLI's `sweep --json`, as attributes
 
 Frames and units are the command line's (docs/cli.md): points Q [mm] in the fixed frame, the pose
 (alpha, beta [rad], z [mm]), rod lengths [mm], covariances [mm^2]. Points are one array of shape
@@ -16,21 +16,26 @@ extrapolated values and the status out_of_stroke; `nan_for_failed=True` gives Na
 The array functions (`ik`, `fk`, `sensitivity`, `covariance`, `uncertainty`) run on every core
 without the GIL; the analyses (`point`, `sweep`, `cube`, `mc`, `budget`, `certify`,
 `calibrate`, `plan`, `report`, and the module's `design`) call the application layer that the
-command line calls (no command line in between) and return its JSON document as a dict (numbers as
-float, arrays of numbers as numpy arrays; the same keys and, to the bit, the same values). Ctrl-C
+command line calls (no command line in between) and return its result (a `Result`: the JSON
+document's fields as attributes and as a mapping, numbers as float, arrays of numbers as numpy
+arrays; the same keys and, to the bit, the same values; the exit code and the verdict). Ctrl-C
 stops a long call with KeyboardInterrupt. Bad input raises ValueError, and what the machine cannot
 do (an unreachable point, a cube that leaves the workspace) raises `KinematicsError`, both with
-the command line's messages.
+the command line's messages, naming the method's arguments where those name a flag.
 """
 
 from __future__ import annotations
 
+import contextvars
 import enum
+import functools
 import io
 import json
 import math
 import os
+import re
 import warnings as _warnings
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Optional, Sequence
 
@@ -40,7 +45,9 @@ from numpy.typing import ArrayLike
 from . import _tricept
 
 __all__ = ["Machine", "design", "compensate", "validate", "Status", "KinematicsError", "TriceptWarning", "Cancel", "Cancelled",
-           "IKResult", "FKResult",
+           "IKResult", "FKResult", "Result", "PointResult", "SweepResult", "CubeResult", "McResult", "BudgetResult",
+           "CertifyResult", "CalibrationResult", "PlanResult", "Iso9283Result", "Iso230Result", "MapsResult", "DesignResult",
+           "CompensationResult", "ValidationResult",
            "UncertaintyResult", "PathResult", "__version__", "batch_architecture"]
 
 __version__: str = _tricept.__version__
@@ -266,14 +273,239 @@ def _options(cls, _extra=None, **fields):
 
 
 def _warn(messages, stacklevel: int = 3):
+    naming = _naming.get()
     for m in messages:
-        _warnings.warn(m, TriceptWarning, stacklevel=stacklevel)
+        _warnings.warn(m if naming is None else _python_message(m, *naming), TriceptWarning, stacklevel=stacklevel + 1)
 
 
-def _document(result) -> dict:
+# -- the analyses' results ---------------------------------------------------------------------
+# Each analysis returns its typed result (app/NAME.hpp) as the command line's --json renders it:
+# one declaration of the fields (C++'s to_json), read here as attributes. `r.covariance` and
+# `r["covariance"]` are the same value; nested objects are records with attributes too.
+
+def _wrap(value):
+    if isinstance(value, dict):
+        return _Record(value)
+    if isinstance(value, list):
+        return [_wrap(v) for v in value]
+    return value
+
+
+def _plain(value):
+    if isinstance(value, _Record):
+        return {k: _plain(v) for k, v in value._d.items()}
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return value.copy()
+    return value
+
+
+class _Record(Mapping):
+    """A JSON object of a result: its keys as attributes (and as a read-only mapping)."""
+    __slots__ = ("_d",)
+
+    def __init__(self, d: dict):
+        object.__setattr__(self, "_d", d)
+
+    def __getattr__(self, name: str):
+        try:
+            return _wrap(self._d[name])
+        except KeyError:
+            raise AttributeError(f"{type(self).__name__} has no field {name!r} (its fields: {', '.join(self._d)})") from None
+
+    def __setattr__(self, name, value):
+        raise AttributeError(f"{type(self).__name__} is read-only")
+
+    def __getitem__(self, key):
+        return _wrap(self._d[key])
+
+    def __iter__(self):
+        return iter(self._d)
+
+    def __len__(self) -> int:
+        return len(self._d)
+
+    def __dir__(self):
+        return sorted(set(super().__dir__()) | {k for k in self._d if k.isidentifier()})
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({', '.join(self._d)})"
+
+    def to_dict(self) -> dict:
+        """The fields as plain dicts and lists (numpy arrays copied): json.dumps-able with a
+        default for arrays, the command line's --json document."""
+        return _plain(self)
+
+
+class Result(_Record):
+    """An analysis' result: the fields of its document (the command line's --json) as attributes,
+    and what the command line would have exited with.
+
+    `exit_code`: the command line's (docs/cli.md, "Exit codes"): 0, or 3 for a failed judgement
+    that the command line reports by its code (a specification exceeded, an understated
+    uncertainty, a fit refused for `out`). `passed`: the analysis' verdict where it judged
+    something (False whenever the exit code is 3; a calibration that fails its checks is False
+    whether written or not), None where it did not; `verdict`: "passed", "FAILED" or None.
+    `warnings`: what the command line prints on stderr (also issued as TriceptWarning)."""
+    __slots__ = ("exit_code", "warnings")
+
+    def __init__(self, document: dict, exit_code: int = 0, warnings: Sequence[str] = ()):
+        super().__init__(document)
+        object.__setattr__(self, "exit_code", int(exit_code))
+        object.__setattr__(self, "warnings", tuple(warnings))
+
+    def _judgement(self) -> Optional[bool]:
+        """The analysis' own verdict in its document, None where it judged nothing."""
+        return None
+
+    @property
+    def passed(self) -> Optional[bool]:
+        return False if self.exit_code == 3 else self._judgement()
+
+    @property
+    def verdict(self) -> Optional[str]:
+        p = self.passed
+        return None if p is None else "passed" if p else "FAILED"
+
+    def __repr__(self) -> str:
+        v = self.verdict
+        return f"{type(self).__name__}({', '.join(self._d)}{'' if v is None else '; ' + v})"
+
+
+class PointResult(Result):
+    """`Machine.point`: `pose`, `rods`, `sensitivity` (A, eq. 20), `input_covariance` (U_x),
+    `covariance` (U_y, eq. 21) [mm^2], `standard_uncertainty`, `expanded_uncertainty` [mm],
+    `coverage_factor`, `largest_standard_uncertainty` [mm], `coverage_ellipsoid`."""
+
+
+class SweepResult(Result):
+    """`Machine.sweep`: `methods` (each: `max`, `min`, the extreme points and rays of U_y, eq. 24),
+    `worst`, and with `spec_um` the `spec` judged (`passed`)."""
+
+    def _judgement(self) -> Optional[bool]:
+        return self._d["spec"]["passed"] if "spec" in self._d else None
+
+
+class CubeResult(Result):
+    """`Machine.cube`: the largest inscribed cube (`cube`: `center`, `side`), or with `check` the
+    config's cube judged against the workspace (`inside_workspace`, `margin` [mm])."""
+
+    def _judgement(self) -> Optional[bool]:
+        return self._d["inside_workspace"] if self._d.get("mode") == "check" else None
+
+
+class McResult(Result):
+    """`Machine.mc`: Monte Carlo (JCGM 101): `mean`, `covariance`, `coverage_interval`,
+    `validation` of the GUM result per coordinate (or `points`, with `cube=True`)."""
+
+
+class BudgetResult(Result):
+    """`Machine.budget`: each input's share of the variance of Qx, Qy, Qz (`rows`), at a point or
+    over the cube."""
+
+
+class CertifyResult(Result):
+    """`Machine.certify`: proved bounds of U_y over the cube; with `spec_um`, `spec.verdict`
+    (pass, fail or undecided: `passed` is None when undecided)."""
+
+    def _judgement(self) -> Optional[bool]:
+        return {"pass": True, "fail": False}.get(self._d.get("spec", {}).get("verdict"))
+
+
+class CalibrationResult(Result):
+    """`Machine.calibrate`: the identified `parameters` with their covariance, the fit's statistics
+    (`fit`: chi-square, s0^2, RMS residual), the `checks` (`passed`: FAILED when a check fails,
+    written or not), and with `holdout` the held-out validation."""
+
+    def _judgement(self) -> Optional[bool]:
+        return self._d["checks"]["passed"] if "checks" in self._d else None
+
+
+class PlanResult(Result):
+    """`Machine.plan`: the chosen poses and their design criterion against random plans."""
+
+
+class Iso9283Result(Result):
+    """`Machine.iso9283`: predicted (and measured) AP, RP, AD, RD at the test poses; with
+    `spec_ap_um`/`spec_rp_um` and measured cycles, the `acceptance` judged."""
+
+    def _judgement(self) -> Optional[bool]:
+        return self._d["acceptance"]["passed"] if "acceptance" in self._d else None
+
+
+class Iso230Result(Result):
+    """`Machine.iso230_2`: predicted (and measured) E, M, R, A, B along the test line."""
+
+
+class MapsResult(Result):
+    """`Machine.maps`: the files written (`files`) and the faces' extremes."""
+
+
+class DesignResult(Result):
+    """`tricept.design`: the Pareto front (front.json's document)."""
+
+
+class CompensationResult(Result):
+    """`tricept.compensate`: the corrected program's or the table's summary."""
+
+
+class ValidationResult(Result):
+    """`tricept.validate`: `validation` (mean squared Mahalanobis distance against 3, its standard
+    error, the share inside the 95 % ellipsoid, `verdict`: holds, conservative or understated;
+    `passed` is False when understated)."""
+
+    def _judgement(self) -> Optional[bool]:
+        return self._d["validation"]["verdict"] != "understated" if "validation" in self._d else None
+
+
+def _result(cls, result, stacklevel: int = 4):
     code, document, warnings = result
-    _warn(warnings, stacklevel=4)
-    return document
+    _warn(warnings, stacklevel=stacklevel)
+    return cls(document, code, warnings)
+
+
+# The flags of a composite option that the field lists do not name (its parts' own flags).
+_COMPOSITE_FLAGS = {"--tracker-range": "tracker_range", "--tracker-transverse": "tracker_transverse", "--tracker-k": "tracker_k"}
+
+
+def _python_message(message: str, cls, renamed=None) -> str:
+    """The analysis' message with the command line's flags (`--grid`) as the Python arguments
+    that set them (`grid`; `renamed` maps a field to the argument of another name: {"coverage_factor": "k"})."""
+    names = dict(_COMPOSITE_FLAGS)
+    defaults = cls()
+    booleans = {f for f, _ in cls._fields if isinstance(getattr(defaults, f, None), bool)}
+    for field, flags in cls._fields:
+        for flag in flags.split(","):
+            if flag.startswith("--"):
+                name = (renamed or {}).get(field, field)
+                names[flag] = f"{name}=True" if field in booleans and name == field else name
+    # A flag with its metavariable ("--step MM", "--tracker-range A,B"): the argument's name alone.
+    return re.sub(r"(?<![\w-])(--[a-z][a-z0-9-]*)( [A-Z][A-Z0-9_]*(,[A-Z][A-Z0-9_]*)*\b)?",
+                  lambda m: names[m.group(1)] if m.group(1) in names else m.group(0), message)
+
+
+_naming = contextvars.ContextVar("_naming", default=None)
+
+
+def _analysis(options_class, **renamed):
+    """A method that runs an analysis with `options_class`: its ValueErrors and warnings name the
+    method's arguments, not the command line's flags (_python_message; `renamed`: the fields the
+    method sets from an argument of another name, field="argument")."""
+    def decorate(fn):
+        @functools.wraps(fn)
+        def run(*args, **kwargs):
+            token = _naming.set((options_class, renamed))
+            try:
+                return fn(*args, **kwargs)
+            except ValueError as e:
+                raise ValueError(_python_message(str(e), options_class, renamed)) from None
+            finally:
+                _naming.reset(token)
+        return run
+    return decorate
 
 
 def _json_default(x):
@@ -432,35 +664,39 @@ class Machine:
         return UncertaintyResult(U, u, expanded, largest, float(k), condition, rods, in_stroke, status, route_name)
 
     # -- the analyses: the application layer's documents (the command line's --json) --------------
+    @_analysis(_tricept.PointOptions, coverage_factor="k", coverage_probability="probability")
     def point(self, Q: ArrayLike, k: float = 2.0, probability: Optional[float] = None,
-              ellipsoid_probability: float = 0.95, **options) -> dict:
+              ellipsoid_probability: float = 0.95, **options) -> PointResult:
         """`tricept-unc point X Y Z --json`: A, U_y, u, U = k u (or k for a coverage `probability`),
         the coverage ellipsoid."""
         o = _options(_tricept.PointOptions, options, point=_point(Q), coverage_factor=float(k),
                      ellipsoid_probability=float(ellipsoid_probability))
         if probability is not None:
             o.coverage_probability = float(probability)
-        return _document(self._m._point(o))
+        return _result(PointResult, self._m._point(o))
 
+    @_analysis(_tricept.SweepOptions)
     def sweep(self, method: str = "auto", grid: int = 48, samples: int = 16, threads: int = 0,
-              coverage_factor: float = 2.0, spec_um: float = 0.0, **options) -> dict:
+              coverage_factor: float = 2.0, spec_um: float = 0.0, **options) -> SweepResult:
         """`tricept-unc sweep --json`: the extrema of U_y over the config's cube along (alpha, beta)
         rays, by the paper's base-matrix method (eq. 24, "base"), directly ("direct"), or both.
         `spec_um > 0`: the document's `spec` holds the verdict on U = k sqrt(lambda_max) <= spec_um
         at the cube's worst point (`passed`)."""
-        return _document(self._m._sweep(_options(_tricept.SweepOptions, options, method=str(method), grid=int(grid),
+        return _result(SweepResult, self._m._sweep(_options(_tricept.SweepOptions, options, method=str(method), grid=int(grid),
                                                  samples=int(samples), threads=int(threads),
                                                  coverage_factor=float(coverage_factor), spec_um=float(spec_um))))
 
-    def cube(self, check: bool = False, certify: bool = False, certify_tol: float = 0.01, threads: int = 0, **options) -> dict:
+    @_analysis(_tricept.CubeOptions, certify_tolerance="certify_tol")
+    def cube(self, check: bool = False, certify: bool = False, certify_tol: float = 0.01, threads: int = 0, **options) -> CubeResult:
         """`tricept-unc cube --json`: the largest axis-aligned cube inside the stroke-limited workspace
         (with `certify`, a proven upper bound on its side), or with `check`, whether the config's
         cube lies inside it (then status "out_of_stroke" when not)."""
-        return _document(self._m._cube(_options(_tricept.CubeOptions, options, check=bool(check), certify=bool(certify),
+        return _result(CubeResult, self._m._cube(_options(_tricept.CubeOptions, options, check=bool(check), certify=bool(certify),
                                                 certify_tolerance=float(certify_tol), threads=int(threads))))
 
+    @_analysis(_tricept.McOptions)
     def mc(self, Q: Optional[ArrayLike] = None, trials: int = 0, seed: int = 1, probability: float = 0.95, digits: int = 2,
-           threads: int = 0, cube: bool = False, **options) -> dict:
+           threads: int = 0, cube: bool = False, **options) -> McResult:
         """`tricept-unc mc --json`: Monte Carlo (JCGM 101) through the exact forward kinematics at Q, or
         at the cube's corners, face centres and centre (`cube=True`), and the validation of the GUM
         result. `trials=0`: adaptive (JCGM 101 7.9). The same seed gives the same result for any threads."""
@@ -472,9 +708,10 @@ class Machine:
                      probability=float(probability), digits=int(digits), threads=int(threads))
         if Q is not None:
             o.point = _point(Q)
-        return _document(self._m._mc(o))
+        return _result(McResult, self._m._mc(o))
 
-    def budget(self, Q: Optional[ArrayLike] = None, cube: bool = False, grid: int = 11, tighten: Optional[dict | str] = None, **options) -> dict:
+    @_analysis(_tricept.BudgetOptions)
+    def budget(self, Q: Optional[ArrayLike] = None, cube: bool = False, grid: int = 11, tighten: Optional[dict | str] = None, **options) -> BudgetResult:
         """`tricept-unc budget --json`: each input's contribution and share of u^2 at Q, or with
         `cube=True` the range of each share over a grid^3 grid of the cube and where each dominates.
         `tighten={"rods": 0.004, ...}` (or "rods=0.004,..."): what if these inputs had these
@@ -489,16 +726,18 @@ class Machine:
         o = _options(_tricept.BudgetOptions, options, cube=bool(cube), grid=int(grid), tighten=_named_numbers(tighten, "tighten"))
         if Q is not None:
             o.point = _point(Q)
-        return _document(self._m._budget(o))
+        return _result(BudgetResult, self._m._budget(o))
 
-    def certify(self, tol: float = 1e-3, threads: int = 0, coverage_factor: float = 2.0, spec_um: float = 0.0, **options) -> dict:
+    @_analysis(_tricept.CertifyOptions, tolerance="tol")
+    def certify(self, tol: float = 1e-3, threads: int = 0, coverage_factor: float = 2.0, spec_um: float = 0.0, **options) -> CertifyResult:
         """`tricept-unc certify --json`: certified bounds of U_y and sqrt(lambda_max) over the cube by
         interval branch and bound, each gap at most `tol` of its range (status "not_converged" when
         the box limit came first), and U = k sqrt(lambda_max) (`expanded_uncertainty_um`).
         `spec_um > 0`: the proved verdict in `spec.verdict`: "pass", "fail" or "undecided"."""
-        return _document(self._m._certify(_options(_tricept.CertifyOptions, options, tolerance=float(tol), threads=int(threads),
+        return _result(CertifyResult, self._m._certify(_options(_tricept.CertifyOptions, options, tolerance=float(tol), threads=int(threads),
                                                    coverage_factor=float(coverage_factor), spec_um=float(spec_um))))
 
+    @_analysis(_tricept.CalibrateOptions, rank_tolerance="rank_tol", min_singular_value="min_sv")
     def calibrate(self, measurements: Optional[str | os.PathLike] = None, params: str = "auto", prior: bool = False,
                   loss: str = "none", frame: str = "machine", instrument: Optional[ArrayLike] = None,
                   out: Optional[str | os.PathLike] = None, tracker: Optional[ArrayLike] = None,
@@ -508,7 +747,7 @@ class Machine:
                   reference_temperature: float = 20.0, rank_tol: float = 1e-6, min_sv: float = 1.0,
                   force: bool = False, holdout: float = 0.0, commanded: Optional[ArrayLike] = None,
                   measured: Optional[ArrayLike] = None, sigma: Optional[ArrayLike] = None,
-                  covariance: Optional[ArrayLike] = None, temperature: Optional[ArrayLike] = None, **options) -> dict:
+                  covariance: Optional[ArrayLike] = None, temperature: Optional[ArrayLike] = None, **options) -> CalibrationResult:
         """`tricept-unc calibrate MEAS.csv --json`: identify the machine's deviations from tool-point
         measurements (CSV: A0,A1,A-1,x,y,z and sxx..szz, sx,sy,sz or sigma, id; docs/calibration.md),
         or from the controller's `poses` and the instrument's `points` joined on their ids, or
@@ -533,22 +772,23 @@ class Machine:
         code, document, warnings = self._m._calibrate(o)
         if code == 3 and out is not None:  # refused: the fit failed its checks (the last warning says which)
             raise ValueError(warnings[-1])
-        _warn(warnings)
-        return document
+        return _result(CalibrationResult, (code, document, warnings))
 
+    @_analysis(_tricept.PlanOptions)
     def plan(self, poses: int, candidates: int = 2000, criterion: str = "D", sigma: float = 0.002, seed: int = 1,
-             random_plans: int = 20, frame: str = "machine", out: Optional[str | os.PathLike] = None, **options) -> dict:
+             random_plans: int = 20, frame: str = "machine", out: Optional[str | os.PathLike] = None, **options) -> PlanResult:
         """`tricept-unc plan --json`: the `poses` to measure for a calibration, chosen from random
         `candidates` in the cube by an optimal-design `criterion`, against `random_plans` random ones."""
-        return _document(self._m._plan(_options(_tricept.PlanOptions, options, poses=int(poses), candidates=int(candidates),
+        return _result(PlanResult, self._m._plan(_options(_tricept.PlanOptions, options, poses=int(poses), candidates=int(candidates),
                                                 criterion=str(criterion), sigma=float(sigma), seed=int(seed),
                                                 random_plans=int(random_plans), frame=str(frame),
                                                 out=os.fspath(out) if out is not None else "")))
 
+    @_analysis(_tricept.Iso9283Options)
     def iso9283(self, cube: str = "largest", plane: int = 1, cycles: int = 30, machines: int = 1000, seed: int = 1,
                 threads: int = 0, evaluate: Optional[str | os.PathLike] = None, bootstrap: int = 2000,
                 spec_ap_um: float = 0.0, spec_rp_um: float = 0.0, frame: str = "machine",
-                registration: Optional[ArrayLike] = None, unit: str = "mm", **options) -> dict:
+                registration: Optional[ArrayLike] = None, unit: str = "mm", **options) -> Iso9283Result:
         """`tricept-unc iso9283 --json` (docs/acceptance.md): ISO 9283 pose accuracy AP and
         repeatability RP at the test cube's five poses (and AD, RD between two of them), predicted
         for `machines` machines built to the config, each tested `cycles` times; with `evaluate`
@@ -564,11 +804,12 @@ class Machine:
                      bootstrap=int(bootstrap), spec_ap_um=float(spec_ap_um), spec_rp_um=float(spec_rp_um), frame=str(frame),
                      registration=_numbers(registration, 6, "registration", "wx, wy, wz [rad], tx, ty, tz [mm]"),
                      unit=str(unit))
-        return _document(self._m._iso9283(o))
+        return _result(Iso9283Result, self._m._iso9283(o))
 
+    @_analysis(_tricept.Iso230Options)
     def iso230_2(self, axis: str = "x", through: Optional[ArrayLike] = None, cube: str = "largest", length: float = 0.0, targets: int = 5,
                  cycles: int = 5, machines: int = 1000, seed: int = 1, threads: int = 0,
-                 evaluate: Optional[str | os.PathLike] = None, **options) -> dict:
+                 evaluate: Optional[str | os.PathLike] = None, **options) -> Iso230Result:
         """`tricept-unc iso230-2 --json` (docs/acceptance.md): ISO 230-2 positioning accuracy and
         repeatability (E, M, R, A, B) along a line parallel to `axis` through `through` (X, Y, Z mm;
         default the test cube's centre) over `length` mm (default the cube's side), predicted for
@@ -578,18 +819,20 @@ class Machine:
                      cycles=int(cycles), machines=int(machines), seed=int(seed), threads=int(threads),
                      evaluate=os.fspath(evaluate) if evaluate is not None else "",
                      through=_numbers(through, 3, "through", "a point X, Y, Z [mm]"))
-        return _document(self._m._iso230_2(o))
+        return _result(Iso230Result, self._m._iso230_2(o))
 
+    @_analysis(_tricept.MapsOptions, no_plots="plots=False")
     def maps(self, out: str | os.PathLike, grid: int = 40, samples: int = 16, face_grid: int = 41,
-             slice: Optional[dict | str] = None, threads: int = 0, plots: bool = True, **options) -> dict:
+             slice: Optional[dict | str] = None, threads: int = 0, plots: bool = True, **options) -> MapsResult:
         """`tricept-unc maps --out OUT --json`: the paper's influence maps (its Figures 3-10) and the
         largest standard uncertainty on the cube's faces (and `slice`s, "z=750,x=0") as CSV files
         (and PNG plots with gnuplot, unless `plots=False`) in the folder `out`, which appears
         whole or not at all. Returns the document (the files it wrote in `files`)."""
-        return _document(self._m._maps(_options(_tricept.MapsOptions, options, out=os.fspath(out), grid=int(grid),
+        return _result(MapsResult, self._m._maps(_options(_tricept.MapsOptions, options, out=os.fspath(out), grid=int(grid),
                                                 samples=int(samples), face_grid=int(face_grid), slice=_named_numbers(slice, "slice"),
                                                 threads=int(threads), no_plots=not plots)))
 
+    @_analysis(_tricept.SimulateOptions)
     def simulate(self, truth: str | os.PathLike, poses: int = 0, plan: Optional[str | os.PathLike] = None,
                  noise: float = 0.002, seed: int = 1, frame: str = "machine", registration: Optional[ArrayLike] = None,
                  tracker: Optional[ArrayLike] = None, tracker_range: Optional[ArrayLike] = None,
@@ -610,6 +853,7 @@ class Machine:
         _warn(warnings)
         return os.fspath(out) if out is not None else text
 
+    @_analysis(_tricept.PathOptions, coverage_factor="k")
     def path(self, input: str | os.PathLike, format: str = "auto", tolerance_um: float = 0.0, densify: float = 0.0,
              chord: float = 0.01, work_offset: Optional[ArrayLike] = None, k: float = 2.0, skip_rapids: bool = False,
              by_line: bool = False, threads: int = 0, out: Optional[str | os.PathLike] = None, **options) -> PathResult:
@@ -644,6 +888,7 @@ class Machine:
                 table[n] = a
         return PathResult(summary=document, rows=table)
 
+    @_analysis(_tricept.ReportOptions, certify_tolerance="certify_tol")
     def report(self, out: str | os.PathLike, calibration: Optional[str | os.PathLike] = None, certify: bool = False,
                certify_tol: float = 1e-3, mc_trials: int = 100000, pdf: Optional[str | os.PathLike] = None,
                tolerance_um: float = 0.0, iso9283: Optional[str | os.PathLike] = None, spec_ap_um: float = 0.0,
@@ -663,8 +908,9 @@ class Machine:
         return os.fspath(out)
 
 
+@_analysis(_tricept.DesignOptions, certify_tolerance="certify_tol")
 def design(spec: str | os.PathLike, out: str | os.PathLike, threads: int = 0, resume: bool = False,
-           seed: Optional[int] = None, certify: bool = False, certify_tol: float = 1e-3, **options) -> dict:
+           seed: Optional[int] = None, certify: bool = False, certify_tol: float = 1e-3, **options) -> DesignResult:
     """`tricept-unc design SPEC --out OUT --json`: the best machines for a workspace and an accuracy
     (docs/design.md): screening, NSGA-II, the Pareto front (front.csv, front.json, front.svg and a
     config for each front design in `out`). Returns front.json's document."""
@@ -675,14 +921,15 @@ def design(spec: str | os.PathLike, out: str | os.PathLike, threads: int = 0, re
     code, document, warnings = _tricept._design(o)
     if code != 0:
         raise KeyboardInterrupt if code >= 128 else RuntimeError(f"design: exit code {code}")
-    return document
+    return _result(DesignResult, (code, document, warnings))
 
 
+@_analysis(_tricept.CompensateOptions, coverage_factor="k")
 def compensate(calibration: str | os.PathLike, program: Optional[str | os.PathLike] = None,
                out: Optional[str | os.PathLike] = None, controller: Optional[str | os.PathLike] = None,
                table: Optional[str | os.PathLike] = None, step: float = 0.0, max_error_um: float = 0.0,
                chord: float = 0.001, densify: float = 0.0, work_offset: Optional[ArrayLike] = None, k: float = 2.0,
-               threads: int = 0, **options) -> dict:
+               threads: int = 0, **options) -> CompensationResult:
     """`tricept-unc compensate PROGRAM --calibration CAL --out OUT --json` (docs/controller.md): the
     program corrected for the calibrated machine whose controller keeps its nominal kinematics;
     or, with `table`, a volumetric compensation table (`step` mm or `max_error_um`). Returns the
@@ -695,16 +942,17 @@ def compensate(calibration: str | os.PathLike, program: Optional[str | os.PathLi
     code, document, warnings = _tricept._compensate(o)
     if code != 0:
         raise KeyboardInterrupt if code >= 128 else RuntimeError(f"compensate: exit code {code}")
-    return document
+    return _result(CompensationResult, (code, document, warnings))
 
 
+@_analysis(_tricept.ValidateOptions)
 def validate(calibration: str | os.PathLike, measurements: Optional[str | os.PathLike] = None,
              poses: Optional[str | os.PathLike] = None, points: Optional[str | os.PathLike] = None, points_unit: str = "mm",
              instrument: Optional[ArrayLike] = None, tracker: Optional[ArrayLike] = None, tracker_range: Optional[ArrayLike] = None,
              tracker_transverse: Optional[ArrayLike] = None, tracker_k: float = 2.0, frame: str = "machine",
              registration: Optional[ArrayLike] = None, reference_temperature: float = 20.0,
              commanded: Optional[ArrayLike] = None, measured: Optional[ArrayLike] = None, sigma: Optional[ArrayLike] = None,
-             covariance: Optional[ArrayLike] = None, temperature: Optional[ArrayLike] = None, **options) -> dict:
+             covariance: Optional[ArrayLike] = None, temperature: Optional[ArrayLike] = None, **options) -> ValidationResult:
     """`tricept-unc validate CAL.yaml MEAS.csv --json` (docs/calibration.md): the calibrated config
     checked on measurements it was not fitted to (the same files, arrays and options as `calibrate`). The
     document's `validation` has the mean squared Mahalanobis distance (expected 3) with its
@@ -720,5 +968,4 @@ def validate(calibration: str | os.PathLike, measurements: Optional[str | os.Pat
     code, document, warnings = _tricept._validate(o)
     if code not in (0, 3):
         raise KeyboardInterrupt if code >= 128 else RuntimeError(f"validate: exit code {code}")
-    _warn(warnings)
-    return document
+    return _result(ValidationResult, (code, document, warnings))

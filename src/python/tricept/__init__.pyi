@@ -2,7 +2,8 @@
 import enum
 import os
 from dataclasses import dataclass
-from typing import Any, Optional, Sequence, Union
+from collections.abc import Mapping
+from typing import Any, Iterator, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -30,6 +31,8 @@ class Status(enum.IntEnum):
     not_converged = 5
     invalid_input = 6
     cancelled = 7
+    behind_base = 8
+    joint_limit = 9
 
 ArrayLike = npt.ArrayLike
 PathLike = Union[str, os.PathLike]
@@ -62,6 +65,71 @@ class UncertaintyResult:
     in_stroke: np.ndarray
     status: Any
     route: str
+
+class _Record(Mapping[str, Any]):
+    def __getattr__(self, name: str) -> Any: ...
+    def __getitem__(self, key: str) -> Any: ...
+    def __iter__(self) -> Iterator[str]: ...
+    def __len__(self) -> int: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
+class Result(_Record):
+    exit_code: int
+    warnings: tuple[str, ...]
+    def __init__(self, document: dict, exit_code: int = ..., warnings: Sequence[str] = ...) -> None: ...
+    @property
+    def passed(self) -> Optional[bool]: ...
+    @property
+    def verdict(self) -> Optional[str]: ...
+    command: str
+    config: str
+    status: str
+
+class PointResult(Result):
+    pose: Any
+    rods: np.ndarray
+    sensitivity: np.ndarray
+    input_covariance: np.ndarray
+    covariance: np.ndarray
+    standard_uncertainty: np.ndarray
+    expanded_uncertainty: np.ndarray
+    coverage_factor: float
+    largest_standard_uncertainty: float
+    coverage_ellipsoid: Any
+
+class SweepResult(Result):
+    methods: Any
+    largest_standard_uncertainty: Any
+
+class CubeResult(Result):
+    cube: Any
+
+class McResult(Result):
+    trials: int
+    mean: np.ndarray
+    covariance: np.ndarray
+    validation: list
+
+class BudgetResult(Result): ...
+
+class CertifyResult(Result): ...
+
+class CalibrationResult(Result):
+    parameters: list
+    covariance: np.ndarray
+    fit: Any
+    checks: Any
+
+class PlanResult(Result): ...
+class Iso9283Result(Result): ...
+class Iso230Result(Result): ...
+class MapsResult(Result):
+    files: list
+class DesignResult(Result): ...
+class CompensationResult(Result): ...
+
+class ValidationResult(Result):
+    validation: Any
 
 @dataclass
 class PathResult:
@@ -101,17 +169,17 @@ class Machine:
     def uncertainty(self, Q: ArrayLike, k: float = ..., route: str = ..., check_condition: bool = ...,
                     threads: int = ..., nan_for_failed: bool = ...) -> UncertaintyResult: ...
     def point(self, Q: ArrayLike, k: float = ..., probability: Optional[float] = ...,
-              ellipsoid_probability: float = ..., **options: Any) -> dict[str, Any]: ...
+              ellipsoid_probability: float = ..., **options: Any) -> PointResult: ...
     def sweep(self, method: str = ..., grid: int = ..., samples: int = ..., threads: int = ...,
-              coverage_factor: float = ..., spec_um: float = ..., **options: Any) -> dict[str, Any]: ...
+              coverage_factor: float = ..., spec_um: float = ..., **options: Any) -> SweepResult: ...
     def cube(self, check: bool = ..., certify: bool = ..., certify_tol: float = ..., threads: int = ...,
-             **options: Any) -> dict[str, Any]: ...
+             **options: Any) -> CubeResult: ...
     def mc(self, Q: Optional[ArrayLike] = ..., trials: int = ..., seed: int = ..., probability: float = ...,
-           digits: int = ..., threads: int = ..., cube: bool = ..., **options: Any) -> dict[str, Any]: ...
+           digits: int = ..., threads: int = ..., cube: bool = ..., **options: Any) -> McResult: ...
     def budget(self, Q: Optional[ArrayLike] = ..., cube: bool = ..., grid: int = ..., tighten: Optional[str] = ...,
-               **options: Any) -> dict[str, Any]: ...
+               **options: Any) -> BudgetResult: ...
     def certify(self, tol: float = ..., threads: int = ..., coverage_factor: float = ..., spec_um: float = ...,
-                **options: Any) -> dict[str, Any]: ...
+                **options: Any) -> CertifyResult: ...
     def calibrate(self, measurements: Optional[PathLike] = ..., params: str = ..., prior: bool = ..., loss: str = ...,
                   frame: str = ..., instrument: Optional[ArrayLike] = ..., out: Optional[PathLike] = ...,
                   tracker: Optional[ArrayLike] = ..., tracker_range: Optional[ArrayLike] = ...,
@@ -120,19 +188,19 @@ class Machine:
                   reference_temperature: float = ..., rank_tol: float = ..., min_sv: float = ..., force: bool = ...,
                   holdout: float = ..., commanded: Optional[ArrayLike] = ..., measured: Optional[ArrayLike] = ...,
                   sigma: Optional[ArrayLike] = ..., covariance: Optional[ArrayLike] = ...,
-                  temperature: Optional[ArrayLike] = ..., **options: Any) -> dict[str, Any]: ...
+                  temperature: Optional[ArrayLike] = ..., **options: Any) -> CalibrationResult: ...
     def plan(self, poses: int, candidates: int = ..., criterion: str = ..., sigma: float = ..., seed: int = ...,
              random_plans: int = ..., frame: str = ..., out: Optional[PathLike] = ...,
-             **options: Any) -> dict[str, Any]: ...
+             **options: Any) -> PlanResult: ...
     def iso9283(self, cube: str = ..., plane: int = ..., cycles: int = ..., machines: int = ..., seed: int = ...,
                 threads: int = ..., evaluate: Optional[PathLike] = ..., bootstrap: int = ..., spec_ap_um: float = ...,
                 spec_rp_um: float = ..., frame: str = ..., registration: Optional[ArrayLike] = ..., unit: str = ...,
-                **options: Any) -> dict[str, Any]: ...
+                **options: Any) -> Iso9283Result: ...
     def iso230_2(self, axis: str = ..., through: Optional[ArrayLike] = ..., cube: str = ..., length: float = ...,
                  targets: int = ..., cycles: int = ..., machines: int = ..., seed: int = ..., threads: int = ...,
-                 evaluate: Optional[PathLike] = ..., **options: Any) -> dict[str, Any]: ...
+                 evaluate: Optional[PathLike] = ..., **options: Any) -> Iso230Result: ...
     def maps(self, out: PathLike, grid: int = ..., samples: int = ..., face_grid: int = ...,
-             slice: Optional[str] = ..., threads: int = ..., plots: bool = ..., **options: Any) -> dict[str, Any]: ...
+             slice: Optional[str] = ..., threads: int = ..., plots: bool = ..., **options: Any) -> MapsResult: ...
     def simulate(self, truth: PathLike, poses: int = ..., plan: Optional[PathLike] = ..., noise: float = ...,
                  seed: int = ..., frame: str = ..., registration: Optional[ArrayLike] = ...,
                  tracker: Optional[ArrayLike] = ..., tracker_range: Optional[ArrayLike] = ...,
@@ -149,12 +217,12 @@ class Machine:
                spec_rp_um: float = ..., **options: Any) -> str: ...
 
 def design(spec: PathLike, out: PathLike, threads: int = ..., resume: bool = ..., seed: Optional[int] = ...,
-           certify: bool = ..., certify_tol: float = ..., **options: Any) -> dict[str, Any]: ...
+           certify: bool = ..., certify_tol: float = ..., **options: Any) -> DesignResult: ...
 def compensate(calibration: PathLike, program: Optional[PathLike] = ..., out: Optional[PathLike] = ...,
                controller: Optional[PathLike] = ..., table: Optional[PathLike] = ..., step: float = ...,
                max_error_um: float = ..., chord: float = ..., densify: float = ...,
                work_offset: Optional[ArrayLike] = ..., k: float = ..., threads: int = ...,
-               **options: Any) -> dict[str, Any]: ...
+               **options: Any) -> CompensationResult: ...
 def validate(calibration: PathLike, measurements: Optional[PathLike] = ..., poses: Optional[PathLike] = ...,
              points: Optional[PathLike] = ..., points_unit: str = ..., instrument: Optional[ArrayLike] = ...,
              tracker: Optional[ArrayLike] = ..., tracker_range: Optional[ArrayLike] = ...,
@@ -162,4 +230,4 @@ def validate(calibration: PathLike, measurements: Optional[PathLike] = ..., pose
              registration: Optional[ArrayLike] = ..., reference_temperature: float = ...,
              commanded: Optional[ArrayLike] = ..., measured: Optional[ArrayLike] = ...,
              sigma: Optional[ArrayLike] = ..., covariance: Optional[ArrayLike] = ...,
-             temperature: Optional[ArrayLike] = ..., **options: Any) -> dict[str, Any]: ...
+             temperature: Optional[ArrayLike] = ..., **options: Any) -> ValidationResult: ...
