@@ -31,5 +31,8 @@ option(TRICEPT_CLI_UNITY_BUILD "Compile the CLI core as a unity build" ON)
 set(TRICEPT_TEST_MAIN_FLAGS "-O1" CACHE STRING "Compile flags of the Catch2 main (tests/main.cpp)")
 # The suite's own files at -O1: they hold assertions and drive the library's compiled code.
 set(TRICEPT_TESTS_FLAGS "-O1" CACHE STRING "Compile flags of the suite's own files (tests/*.cpp)")
+# The suite's objects of another build folder of this source, linked instead of compiled
+# (.ci/run's sanitizer build links the first stage's: tests/CMakeLists.txt says why that is sound).
+set(TRICEPT_TESTS_OBJECTS_FROM "" CACHE PATH "Another build folder of this source whose suite objects tricept_tests links instead of compiling its own (.ci/run's sanitizer build)")
 # Five units of about equal compile time; OFF: one file changed recompiles that file alone.
 option(TRICEPT_TESTS_UNITY_BUILD "Compile the suite as a unity build" ON)

@@ -18,6 +18,9 @@ target_compile_options(tricept_catch_main PRIVATE ${TRICEPT_TEST_MAIN_FLAGS})
 # The suite's files in an object library that waits for nothing (CMAKE_OPTIMIZE_DEPENDENCIES: not
 # for the libraries it links, nor for tricept-unc, which only the tests' run needs), so that it
 # compiles beside the library; the executable links it once all are built.
+# TRICEPT_CLI: tricept-unc's path from the test binary's folder, resolved at run time
+# (tests/support/cli_runner.hpp: cli_path), so that no object names one build's folder.
+file(RELATIVE_PATH tricept_cli_from_tests "${CMAKE_CURRENT_BINARY_DIR}" "${PROJECT_BINARY_DIR}/tricept-unc")
 add_library(tricept_tests_objects OBJECT
   test_kinematics.cpp test_uncertainty.cpp test_config.cpp test_cli.cpp test_sweep.cpp test_monte_carlo.cpp
   test_edge_cases.cpp test_full_model.cpp test_certify.cpp test_calibration.cpp test_calibration_cli.cpp test_batch.cpp test_path.cpp test_design.cpp
@@ -25,12 +28,33 @@ add_library(tricept_tests_objects OBJECT
 target_include_directories(tricept_tests_objects PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tricept_tests_objects PRIVATE tricept_cli Catch2::Catch2)
 target_compile_definitions(tricept_tests_objects PRIVATE
-  TRICEPT_DATA_DIR="${PROJECT_SOURCE_DIR}/data" TRICEPT_CLI="$<TARGET_FILE:tricept-unc>"
+  TRICEPT_DATA_DIR="${PROJECT_SOURCE_DIR}/data" TRICEPT_CLI="${tricept_cli_from_tests}"
   # Which wide batch kernels the library was built with (the ISA test compares them with the CPU's).
   TRICEPT_TEST_AVX2=$<BOOL:${TRICEPT_SIMD_DISPATCH}> TRICEPT_TEST_AVX512=$<BOOL:${TRICEPT_SIMD_AVX512}>)
 # TRICEPT_TESTS_FLAGS: cmake/TriceptBuildTuning.cmake.
 target_compile_options(tricept_tests_objects PRIVATE -Wall -Wextra ${TRICEPT_TESTS_FLAGS})
-add_executable(tricept_tests $<TARGET_OBJECTS:tricept_tests_objects>)
+# TRICEPT_TESTS_OBJECTS_FROM (cmake/TriceptBuildTuning.cmake): the suite's objects of another
+# build of this source tree, linked here instead of compiled again: .ci/run's sanitizer build
+# links the first stage's (the same sources, definitions and -O1, and no sanitizer in either:
+# the instrumented code is the library's, the command line's and the application layer's, which
+# this build compiles; the first stage's have NDEBUG, which changes no layout here). It saves
+# the suite's compile, a third of that build's CPU time (docs/benchmarks.md, "Build times").
+if(TRICEPT_TESTS_OBJECTS_FROM)
+  if(NOT TRICEPT_TESTS_UNITY_BUILD)
+    message(FATAL_ERROR "TRICEPT_TESTS_OBJECTS_FROM needs TRICEPT_TESTS_UNITY_BUILD (the objects' names are the unity groups')")
+  endif()
+  set(tricept_tests_prebuilt "")
+  foreach(group a b c d e)
+    list(APPEND tricept_tests_prebuilt
+         "${TRICEPT_TESTS_OBJECTS_FROM}/tests/CMakeFiles/tricept_tests_objects.dir/Unity/unity_${group}_cxx.cxx.o")
+  endforeach()
+  set_source_files_properties(${tricept_tests_prebuilt} PROPERTIES EXTERNAL_OBJECT TRUE GENERATED TRUE)
+  set(tricept_tests_object_files ${tricept_tests_prebuilt})
+  set_target_properties(tricept_tests_objects PROPERTIES EXCLUDE_FROM_ALL TRUE)
+else()
+  set(tricept_tests_object_files $<TARGET_OBJECTS:tricept_tests_objects>)
+endif()
+add_executable(tricept_tests ${tricept_tests_object_files})
 target_link_libraries(tricept_tests PRIVATE tricept_cli tricept_catch_main Catch2::Catch2)
 add_dependencies(tricept_tests tricept-unc)
 # -w NoTests: a ctest name that matches no test case fails (a ';' in a name once split it in two,
@@ -154,7 +178,7 @@ if(TRICEPT_SCRIPT_PYTHON)
     add_test(NAME single_kinematics_instantiation COMMAND ${TRICEPT_SCRIPT_PYTHON}
              ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_instantiations.py ${CMAKE_NM}
              "$<TARGET_OBJECTS:tricept_compiled>"
-             "$<TARGET_OBJECTS:tricept_app>;$<TARGET_OBJECTS:tricept_io>;$<TARGET_OBJECTS:tricept_cli>;$<TARGET_OBJECTS:tricept_tests_objects>")
+             "$<TARGET_OBJECTS:tricept_app>;$<TARGET_OBJECTS:tricept_io>;$<TARGET_OBJECTS:tricept_cli>;${tricept_tests_object_files}")
   endif()
   # Durable output: each file synced before its rename, its folder after (needs strace).
   find_program(TRICEPT_STRACE strace)

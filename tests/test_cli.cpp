@@ -295,7 +295,7 @@ TEST_CASE("maps: CSV and PNG files, complete or not at all", "[cli][maps]") {
     CHECK(std::string(magic + 1, 3) == "PNG");
   }
   SECTION("without gnuplot: exit 2 before anything is written") {
-    const std::string cmd = std::string("env PATH=/nonexistent ") + TRICEPT_CLI + " maps --grid 6 --out " + dir +
+    const std::string cmd = "env PATH=/nonexistent " + cli_path() + " maps --grid 6 --out " + dir +
                             "/sub >/dev/null 2>&1";
     const int status = std::system(cmd.c_str());
     CHECK(WEXITSTATUS(status) == 2);
@@ -443,7 +443,7 @@ namespace {
 /// the exit code and the seconds from the signal to the exit (whole run less the delay).
 std::pair<int, double> run_and_signal(const std::string& args, const char* signal, double delay_s) {
   const std::string base = scratch_path("signal");
-  const std::string script = "( " + std::string(TRICEPT_CLI) + " " + args + " >/dev/null 2>/dev/null & pid=$!; sleep " +
+  const std::string script = "( " + cli_path() + " " + args + " >/dev/null 2>/dev/null & pid=$!; sleep " +
                              std::to_string(delay_s) + "; kill -" + signal + " $pid; wait $pid; echo $? >" + base + ".rc )";
   const auto t0 = std::chrono::steady_clock::now();
   std::system(("bash -c '" + script + "'").c_str());
@@ -557,7 +557,7 @@ namespace {
 Run run_bash(const std::string& script) {
   static int counter = 0;
   const std::string base = scratch_path("bash") + std::to_string(counter++);
-  std::ofstream(base + ".sh") << "T=" << TRICEPT_CLI << "\n" << script << "\n";
+  std::ofstream(base + ".sh") << "T=" << cli_path() << "\n" << script << "\n";
   const int status = std::system(("bash " + base + ".sh >" + base + ".out 2>" + base + ".err </dev/null").c_str());
   Run r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

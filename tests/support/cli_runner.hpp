@@ -62,11 +62,28 @@ inline std::string slurp(const std::string& path) {
   return s.str();
 }
 
+/// The tricept-unc of this test binary's build: TRICEPT_CLI is its path relative to the binary's
+/// folder (tests/CMakeLists.txt), found at run time through /proc/self/exe. So the objects of the
+/// suite do not name one build: the sanitizer stage of .ci/run links the first stage's, and they
+/// run the instrumented tricept-unc beside them.
+inline const std::string& cli_path() {
+  static const std::string path = [] {
+    std::error_code ec;
+    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (ec) {
+      std::fprintf(stderr, "tricept tests: /proc/self/exe: %s\n", ec.message().c_str());
+      std::abort();
+    }
+    return (exe.parent_path() / TRICEPT_CLI).lexically_normal().string();
+  }();
+  return path;
+}
+
 /// Runs tricept-unc with `args` (shell words) and captures exit code, stdout and stderr.
 inline Run run(const std::string& args) {
   static int counter = 0;
   const std::string base = scratch_path("run-" + std::to_string(counter++));
-  const std::string cmd = std::string(TRICEPT_CLI) + " " + args + " >" + base + ".out 2>" + base + ".err </dev/null";
+  const std::string cmd = cli_path() + " " + args + " >" + base + ".out 2>" + base + ".err </dev/null";
   const int status = std::system(cmd.c_str());
   Run r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
