@@ -6,6 +6,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "app/budget.hpp"
 #include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/options.hpp"
@@ -63,15 +64,6 @@ nlohmann::ordered_json direction_json(const BudgetDirection& d, const std::vecto
   return {{"name", direction_name(d, names)}, {"combination", w}, {"eigenvalue", d.eigenvalue}};
 }
 
-/// The budget of sqrt(lambda_max(U_y)), the number the headline and a specification are written
-/// against: the variance along U_y's worst direction v, v^T U_y v = lambda_max, split into the
-/// non-negative terms (each a_v = v^T A against the directions of U_x).
-struct LambdaMaxBudget {
-  double lambda_max = 0.0;                       ///< [mm^2]
-  Eigen::Vector3d direction = Eigen::Vector3d::Zero();  ///< v, its largest component positive
-  Eigen::VectorXd contribution;                  ///< per direction of U_x [mm]
-};
-
 LambdaMaxBudget lambda_max_budget(const UncertaintyBudget& b, const Eigen::MatrixXd& U_x, const std::vector<BudgetDirection>& dirs) {
   const Eigen::Matrix3d U_y = b.sensitivity * U_x * b.sensitivity.transpose();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (U_y + U_y.transpose()));
@@ -124,114 +116,121 @@ std::vector<int> sorted_inputs(const UncertaintyBudget& b, int k) {
   return order;
 }
 
-Result point_budget(const Config& config, const BudgetOptions& o) {
-  Result result;
+/// The terms of coordinate k, largest first.
+std::vector<std::size_t> sorted_terms(const PointBudget& p, int k) {
+  std::vector<std::size_t> order(static_cast<std::size_t>(p.terms.cols()));
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+    return p.terms(k, static_cast<Eigen::Index>(x)) > p.terms(k, static_cast<Eigen::Index>(y));
+  });
+  return order;
+}
+
+/// Term m's share of the variance of coordinate k.
+double term_share(const PointBudget& p, int k, std::size_t m) {
+  const double t = p.terms(k, static_cast<Eigen::Index>(m));
+  return p.budget.variance[k] > 0.0 ? t * t / p.budget.variance[k] : 0.0;
+}
+
+bool all_mm(const BudgetSummary& s) {
+  bool mm = true;
+  for (const std::string& u : s.units) mm = mm && u == "mm";
+  return mm;
+}
+
+PointBudget point_budget(const Config& config, const BudgetOptions& o, const std::vector<BudgetDirection>& dirs) {
   if (!o.point) throw UsageError("budget: expected 3 numbers");
   check_finite(*o.point, "budget", {"X", "Y", "Z"});
   const Eigen::Vector3d& Q = *o.point;
-  const UncertaintyBudget b = budget_at(config, Q, format("budget: point (%g, %g, %g) mm", Q[0], Q[1], Q[2]));
-  const std::vector<std::string> names = input_names(config);
-  const std::vector<BudgetDirection> dirs = budget_directions(config.model.U_x);
+  PointBudget p;
+  p.point = Q;
+  p.budget = budget_at(config, Q, format("budget: point (%g, %g, %g) mm", Q[0], Q[1], Q[2]));
+  p.terms = budget_direction_contributions(p.budget.sensitivity, config.model.U_x, dirs);
+  p.lambda_max = lambda_max_budget(p.budget, config.model.U_x, dirs);
+  return p;
+}
+
+nlohmann::ordered_json point_budget_json(const BudgetSummary& s, const PointBudget& p) {
+  const UncertaintyBudget& b = p.budget;
+  const std::vector<std::string>& names = s.inputs;
+  const std::vector<BudgetDirection>& dirs = s.directions;
+  const bool mm = all_mm(s);
+  nlohmann::ordered_json j;
+  j["command"] = "budget";
+  j["config"] = s.config_source;
+  j["status"] = "ok";
+  j["point"] = to_json_vector(p.point);
+  nlohmann::ordered_json coords = nlohmann::ordered_json::array();
+  for (int k = 0; k < 3; ++k) {
+    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+    for (int i : sorted_inputs(b, k))
+      rows.push_back({{"input", names[static_cast<std::size_t>(i)]}, {"unit", s.units[static_cast<std::size_t>(i)]},
+                      {"sensitivity", b.sensitivity(k, i)}, {"u_input", b.input_uncertainty[i]}, {"contribution", b.contribution(k, i)},
+                      {"share", b.share(k, i)}});
+    nlohmann::ordered_json terms = nlohmann::ordered_json::array();
+    for (std::size_t m : sorted_terms(p, k)) {
+      nlohmann::ordered_json t = direction_json(dirs[m], names);
+      t["contribution"] = p.terms(k, static_cast<Eigen::Index>(m));
+      t["share"] = term_share(p, k, m);
+      terms.push_back(t);
+    }
+    coords.push_back({{"coordinate", kAxisNames[k]}, {"variance", b.variance[k]}, {"standard_uncertainty", std::sqrt(b.variance[k])},
+                      {"inputs", rows}, {"covariance_share", b.covariance_share[k]}, {"terms", terms}});
+  }
+  j["budget"] = coords;
+  j["terms_method"] = kTermsMethod;
+  j["sqrt_lambda_max"] = lambda_max_json(p.lambda_max, dirs, names);
+  j["units"] = {{"sensitivity", mm ? "mm/mm" : "mm per unit of the input"},
+                {"u_input", mm ? "mm" : "the input's unit"}, {"contribution", "mm"}, {"variance", "mm^2"}};
+  return j;
+}
+
+std::string point_budget_text(const BudgetSummary& s, const PointBudget& p) {
+  const UncertaintyBudget& b = p.budget;
+  const std::vector<std::string>& names = s.inputs;
+  const std::vector<BudgetDirection>& dirs = s.directions;
   const bool groups = has_groups(dirs);
-  const Eigen::Matrix<double, 3, Eigen::Dynamic> term = budget_direction_contributions(b.sensitivity, config.model.U_x, dirs);
-  const auto term_share = [&](int k, std::size_t m) {
-    return b.variance[k] > 0.0 ? term(k, static_cast<Eigen::Index>(m)) * term(k, static_cast<Eigen::Index>(m)) / b.variance[k] : 0.0;
-  };
-  // Terms of coordinate k, largest first.
-  const auto sorted_terms = [&](int k) {
-    std::vector<std::size_t> order(dirs.size());
-    std::iota(order.begin(), order.end(), std::size_t{0});
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
-      return term(k, static_cast<Eigen::Index>(x)) > term(k, static_cast<Eigen::Index>(y));
-    });
-    return order;
-  };
   std::vector<bool> grouped(names.size(), false);
   for (const BudgetDirection& d : dirs)
     if (d.inputs.size() > 1)
       for (int i : d.inputs) grouped[static_cast<std::size_t>(i)] = true;
   const auto name = [&](int i) { return names[static_cast<std::size_t>(i)]; };
-  const auto unit = [&](int i) { return config.model.inputs[static_cast<std::size_t>(i)].unit; };
-  bool all_mm = true;
-  for (const Input& x : config.model.inputs) all_mm = all_mm && x.unit == "mm";
-  if (o.json) {
-    nlohmann::ordered_json j;
-    j["command"] = "budget";
-    j["config"] = config.source;
-    j["status"] = "ok";
-    j["point"] = to_json_vector(Q);
-    nlohmann::ordered_json coords = nlohmann::ordered_json::array();
-    for (int k = 0; k < 3; ++k) {
-      nlohmann::ordered_json rows = nlohmann::ordered_json::array();
-      for (int i : sorted_inputs(b, k))
-        rows.push_back({{"input", name(i)}, {"unit", unit(i)}, {"sensitivity", b.sensitivity(k, i)},
-                        {"u_input", b.input_uncertainty[i]}, {"contribution", b.contribution(k, i)}, {"share", b.share(k, i)}});
-      nlohmann::ordered_json terms = nlohmann::ordered_json::array();
-      for (std::size_t m : sorted_terms(k)) {
-        nlohmann::ordered_json t = direction_json(dirs[m], names);
-        t["contribution"] = term(k, static_cast<Eigen::Index>(m));
-        t["share"] = term_share(k, m);
-        terms.push_back(t);
-      }
-      coords.push_back({{"coordinate", kAxisNames[k]}, {"variance", b.variance[k]}, {"standard_uncertainty", std::sqrt(b.variance[k])},
-                        {"inputs", rows}, {"covariance_share", b.covariance_share[k]}, {"terms", terms}});
-    }
-    j["budget"] = coords;
-    j["terms_method"] = kTermsMethod;
-    j["sqrt_lambda_max"] = lambda_max_json(lambda_max_budget(b, config.model.U_x, dirs), dirs, names);
-    j["units"] = {{"sensitivity", all_mm ? "mm/mm" : "mm per unit of the input"},
-                  {"u_input", all_mm ? "mm" : "the input's unit"}, {"contribution", "mm"}, {"variance", "mm^2"}};
-    result.document = j;
-    return finish(result, kExitOk);
-  }
-  std::string s = format("Uncertainty budget at Q = (%g, %g, %g) mm, config %s\n", Q[0], Q[1], Q[2], config.source.c_str());
+  const auto unit = [&](int i) { return s.units[static_cast<std::size_t>(i)]; };
+  const Eigen::Vector3d& Q = p.point;
+  std::string t = format("Uncertainty budget at Q = (%g, %g, %g) mm, config %s\n", Q[0], Q[1], Q[2], s.config_source.c_str());
   for (int k = 0; k < 3; ++k) {
-    if (all_mm) {
-      s += format("\n%s: u = %.4f um\n%-6s %14s %12s %18s %10s\n", kAxisNames[k], 1e3 * std::sqrt(b.variance[k]), "input",
+    if (all_mm(s)) {
+      t += format("\n%s: u = %.4f um\n%-6s %14s %12s %18s %10s\n", kAxisNames[k], 1e3 * std::sqrt(b.variance[k]), "input",
                   "c [mm/mm]", "u(x) [um]", "|c| u(x) [um]", "share");
       for (int i : sorted_inputs(b, k))
-        s += format("%-6s %14.6e %12.4f %18.4f %9.2f%%\n", name(i).c_str(), b.sensitivity(k, i) + 0.0,
+        t += format("%-6s %14.6e %12.4f %18.4f %9.2f%%\n", name(i).c_str(), b.sensitivity(k, i) + 0.0,
                     1e3 * b.input_uncertainty[i], 1e3 * b.contribution(k, i), 100 * b.share(k, i));
-      s += format("%-6s %14s %12s %18s %9.2f%%\n", "covar.", "", "", "", 100 * b.covariance_share[k]);
+      t += format("%-6s %14s %12s %18s %9.2f%%\n", "covar.", "", "", "", 100 * b.covariance_share[k]);
       continue;
     }
     // The full model: units differ per input (mm, 1, K).
-    s += format("\n%s: u = %.4f um\n%-22s %5s %14s %14s %14s %10s\n", kAxisNames[k], 1e3 * std::sqrt(b.variance[k]), "input",
+    t += format("\n%s: u = %.4f um\n%-22s %5s %14s %14s %14s %10s\n", kAxisNames[k], 1e3 * std::sqrt(b.variance[k]), "input",
                 "unit", "c [mm/unit]", "u(x) [unit]", "|c| u(x) [um]", "share");
     for (int i : sorted_inputs(b, k)) {
       // A correlated input's own c^2 u^2 is no share of the variance: its group's terms below are.
       const std::string share = groups && grouped[static_cast<std::size_t>(i)] ? "(group)" : format("%.2f%%", 100 * b.share(k, i));
-      s += format("%-22s %5s %14.6e %14.6e %14.4f %10s\n", name(i).c_str(), unit(i).c_str(), b.sensitivity(k, i) + 0.0,
+      t += format("%-22s %5s %14.6e %14.6e %14.4f %10s\n", name(i).c_str(), unit(i).c_str(), b.sensitivity(k, i) + 0.0,
                   b.input_uncertainty[i], 1e3 * b.contribution(k, i), share.c_str());
     }
     if (!groups) {
-      s += format("%-22s %5s %14s %14s %14s %9.2f%%\n", "covariance terms", "", "", "", "", 100 * b.covariance_share[k]);
+      t += format("%-22s %5s %14s %14s %14s %9.2f%%\n", "covariance terms", "", "", "", "", 100 * b.covariance_share[k]);
       continue;
     }
-    s += "the correlated groups' terms (principal directions, in units of each input's u; with the inputs alone above they add up "
+    t += "the correlated groups' terms (principal directions, in units of each input's u; with the inputs alone above they add up "
          "to 100 %; the raw per-input terms in --json):\n";
-    for (std::size_t m : sorted_terms(k))
-      if (dirs[m].inputs.size() > 1 && term_share(k, m) >= 1e-4)
-        s += format("  %-60s %14.4f %9.2f%%\n", direction_name(dirs[m], names).c_str(), 1e3 * term(k, static_cast<Eigen::Index>(m)),
-                    100 * term_share(k, m));
+    for (std::size_t m : sorted_terms(p, k))
+      if (dirs[m].inputs.size() > 1 && term_share(p, k, m) >= 1e-4)
+        t += format("  %-60s %14.4f %9.2f%%\n", direction_name(dirs[m], names).c_str(), 1e3 * p.terms(k, static_cast<Eigen::Index>(m)),
+                    100 * term_share(p, k, m));
   }
-  s += lambda_max_text(lambda_max_budget(b, config.model.U_x, dirs), dirs, names);
-  result.text += (s);
-  return finish(result, kExitOk);
+  t += lambda_max_text(p.lambda_max, dirs, names);
+  return t;
 }
-
-/// The budget over the cube's n^3 grid: per coordinate, each input's share of u^2 (lowest,
-/// highest, and at how many points it dominates), the same of the non-negative terms (the
-/// directions of budget_directions), the covariance terms' share, and the grid's worst point.
-struct CubeBalance {
-  std::array<std::vector<double>, 3> lo, hi;
-  std::array<std::vector<long>, 3> dominant;
-  std::array<std::vector<double>, 3> tlo, thi;  ///< the terms' shares
-  std::array<std::vector<long>, 3> tdominant;
-  std::array<double, 3> cov_lo, cov_hi;
-  Eigen::Vector3d worst_at;
-  double worst_lambda = -1.0;  ///< lambda_max(U_y) there [mm^2]
-};
 
 CubeBalance cube_balance(const Config& config, int n, const std::vector<BudgetDirection>& dirs) {
   const int T = static_cast<int>(dirs.size()), m = config.model.size();
@@ -285,59 +284,71 @@ CubeBalance cube_balance(const Config& config, int n, const std::vector<BudgetDi
   return s;
 }
 
-Result cube_budget(const Config& config, const BudgetOptions& o) {
-  Result result;
+CubeBudget cube_budget(const Config& config, const BudgetOptions& o, const std::vector<BudgetDirection>& dirs) {
   if (o.point) throw UsageError("budget: give either X Y Z or --cube, not both");
   require_cube_in_workspace(config, "budget --cube");
-  const Cube& cube = *config.cube;
-  const int n = o.grid;
-  const int m = config.model.size();
-  const std::vector<std::string> names = input_names(config);
-  const std::vector<BudgetDirection> dirs = budget_directions(config.model.U_x);
-  const bool groups = has_groups(dirs);
-  const CubeBalance balance = cube_balance(config, n, dirs);
+  CubeBudget c;
+  c.cube = *config.cube;
+  c.grid = o.grid;
+  c.balance = cube_balance(config, c.grid, dirs);
+  // The budget of sqrt(lambda_max) at the grid's worst point (where the headline is).
+  c.worst = lambda_max_budget(budget_at(config, c.balance.worst_at, "budget --cube: the worst point"), config.model.U_x, dirs);
+  return c;
+}
+
+nlohmann::ordered_json cube_budget_json(const BudgetSummary& s, const CubeBudget& c) {
+  const std::vector<std::string>& names = s.inputs;
+  const std::vector<BudgetDirection>& dirs = s.directions;
+  const CubeBalance& balance = c.balance;
   const auto &lo = balance.lo, &hi = balance.hi, &tlo = balance.tlo, &thi = balance.thi;
   const auto &dominant = balance.dominant, &tdominant = balance.tdominant;
-  const auto &cov_lo = balance.cov_lo, &cov_hi = balance.cov_hi;
-  const Eigen::Vector3d& worst_at = balance.worst_at;
   const int T = static_cast<int>(dirs.size());
-  const double points = static_cast<double>(n) * n * n;
-  // The budget of sqrt(lambda_max) at the grid's worst point (where the headline is).
-  const LambdaMaxBudget worst = lambda_max_budget(budget_at(config, worst_at, "budget --cube: the worst point"), config.model.U_x, dirs);
-  if (o.json) {
-    nlohmann::ordered_json j;
-    j["command"] = "budget";
-    j["config"] = config.source;
-    j["status"] = "ok";
-    j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}};
-    j["grid"] = n;
-    nlohmann::ordered_json coords = nlohmann::ordered_json::array();
-    for (int k = 0; k < 3; ++k) {
-      nlohmann::ordered_json rows = nlohmann::ordered_json::array();
-      for (std::size_t i = 0; i < names.size(); ++i)
-        rows.push_back({{"input", names[i]}, {"share_min", lo[k][i]}, {"share_max", hi[k][i]},
-                        {"dominant_fraction", static_cast<double>(dominant[k][i]) / points}});
-      nlohmann::ordered_json terms = nlohmann::ordered_json::array();
-      for (int t = 0; t < T; ++t) {
-        nlohmann::ordered_json r = direction_json(dirs[static_cast<std::size_t>(t)], names);
-        r["share_min"] = tlo[k][static_cast<std::size_t>(t)];
-        r["share_max"] = thi[k][static_cast<std::size_t>(t)];
-        r["dominant_fraction"] = static_cast<double>(tdominant[k][static_cast<std::size_t>(t)]) / points;
-        terms.push_back(r);
-      }
-      coords.push_back({{"coordinate", kAxisNames[k]}, {"inputs", rows}, {"covariance_share", {cov_lo[k], cov_hi[k]}}, {"terms", terms}});
+  const double points = static_cast<double>(c.grid) * c.grid * c.grid;
+  nlohmann::ordered_json j;
+  j["command"] = "budget";
+  j["config"] = s.config_source;
+  j["status"] = "ok";
+  j["cube"] = {{"center", to_json_vector(c.cube.center)}, {"side", c.cube.side}};
+  j["grid"] = c.grid;
+  nlohmann::ordered_json coords = nlohmann::ordered_json::array();
+  for (int k = 0; k < 3; ++k) {
+    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+    for (std::size_t i = 0; i < names.size(); ++i)
+      rows.push_back({{"input", names[i]}, {"share_min", lo[k][i]}, {"share_max", hi[k][i]},
+                      {"dominant_fraction", static_cast<double>(dominant[k][i]) / points}});
+    nlohmann::ordered_json terms = nlohmann::ordered_json::array();
+    for (int t = 0; t < T; ++t) {
+      nlohmann::ordered_json r = direction_json(dirs[static_cast<std::size_t>(t)], names);
+      r["share_min"] = tlo[k][static_cast<std::size_t>(t)];
+      r["share_max"] = thi[k][static_cast<std::size_t>(t)];
+      r["dominant_fraction"] = static_cast<double>(tdominant[k][static_cast<std::size_t>(t)]) / points;
+      terms.push_back(r);
     }
-    j["budget"] = coords;
-    j["terms_method"] = kTermsMethod;
-    j["worst_point"] = {{"point", to_json_vector(worst_at)}, {"sqrt_lambda_max", lambda_max_json(worst, dirs, names)}};
-    result.document = j;
-    return finish(result, kExitOk);
+    coords.push_back({{"coordinate", kAxisNames[k]}, {"inputs", rows}, {"covariance_share", {balance.cov_lo[k], balance.cov_hi[k]}},
+                      {"terms", terms}});
   }
-  std::string s = format("Uncertainty balance over the cube centre (%g, %g, %g) mm, side %g mm (a %d^3 grid), config %s\n",
-                         cube.center[0], cube.center[1], cube.center[2], cube.side, n, config.source.c_str());
+  j["budget"] = coords;
+  j["terms_method"] = kTermsMethod;
+  j["worst_point"] = {{"point", to_json_vector(balance.worst_at)}, {"sqrt_lambda_max", lambda_max_json(c.worst, dirs, names)}};
+  return j;
+}
+
+std::string cube_budget_text(const BudgetSummary& s, const CubeBudget& c) {
+  const std::vector<std::string>& names = s.inputs;
+  const std::vector<BudgetDirection>& dirs = s.directions;
+  const bool groups = has_groups(dirs);
+  const CubeBalance& balance = c.balance;
+  const auto &lo = balance.lo, &hi = balance.hi, &tlo = balance.tlo, &thi = balance.thi;
+  const auto &dominant = balance.dominant, &tdominant = balance.tdominant;
+  const Eigen::Vector3d& worst_at = balance.worst_at;
+  const Cube& cube = c.cube;
+  const int n = c.grid, m = static_cast<int>(names.size()), T = static_cast<int>(dirs.size());
+  const double points = static_cast<double>(n) * n * n;
+  std::string t = format("Uncertainty balance over the cube centre (%g, %g, %g) mm, side %g mm (a %d^3 grid), config %s\n",
+                         cube.center[0], cube.center[1], cube.center[2], cube.side, n, s.config_source.c_str());
   for (int k = 0; k < 3; ++k) {
     const int w = m <= 5 ? 6 : 22;
-    s += format("\n%s: share of each input in u^2(%s) over the cube, and where it dominates\n%-*s %22s %20s\n", kAxisNames[k],
+    t += format("\n%s: share of each input in u^2(%s) over the cube, and where it dominates\n%-*s %22s %20s\n", kAxisNames[k],
                 kAxisNames[k], w, "input", "share min .. max", "dominant at");
     // Largest first (by the maximum share), so the inputs that matter lead the list.
     std::vector<std::size_t> order(names.size());
@@ -348,68 +359,101 @@ Result cube_budget(const Config& config, const BudgetOptions& o) {
       std::vector<std::size_t> tord(static_cast<std::size_t>(T));
       std::iota(tord.begin(), tord.end(), std::size_t{0});
       std::stable_sort(tord.begin(), tord.end(), [&](std::size_t x, std::size_t y) { return thi[k][x] > thi[k][y]; });
-      for (std::size_t t : tord)
-        if (thi[k][t] >= 1e-4)
-          s += format("%-*s %9.2f%% .. %7.2f%% %19.1f%%\n", std::max(w, 60), direction_name(dirs[t], names).c_str(), 100 * tlo[k][t],
-                      100 * thi[k][t], 100 * static_cast<double>(tdominant[k][t]) / points);
-      s += "(correlated inputs by their groups' principal directions, in units of each input's u: every term's share is "
+      for (std::size_t d : tord)
+        if (thi[k][d] >= 1e-4)
+          t += format("%-*s %9.2f%% .. %7.2f%% %19.1f%%\n", std::max(w, 60), direction_name(dirs[d], names).c_str(), 100 * tlo[k][d],
+                      100 * thi[k][d], 100 * static_cast<double>(tdominant[k][d]) / points);
+      t += "(correlated inputs by their groups' principal directions, in units of each input's u: every term's share is "
            "non-negative and they add up to 100 % at each point; terms below 0.01 % left out; the per-input terms in --json)\n";
       continue;
     }
     for (std::size_t i : order)
-      s += format("%-*s %9.2f%% .. %7.2f%% %19.1f%%\n", w, names[i].c_str(), 100 * lo[k][i], 100 * hi[k][i],
+      t += format("%-*s %9.2f%% .. %7.2f%% %19.1f%%\n", w, names[i].c_str(), 100 * lo[k][i], 100 * hi[k][i],
                   100 * static_cast<double>(dominant[k][i]) / points);
-    s += format("%-*s %9.2f%% .. %7.2f%%\n", w, m <= 5 ? "covar." : "covariance terms", 100 * cov_lo[k], 100 * cov_hi[k]);
+    t += format("%-*s %9.2f%% .. %7.2f%%\n", w, m <= 5 ? "covar." : "covariance terms", 100 * balance.cov_lo[k], 100 * balance.cov_hi[k]);
   }
-  s += format("\nat the grid's worst point (%g, %g, %g) mm:", worst_at[0], worst_at[1], worst_at[2]) + lambda_max_text(worst, dirs, names);
-  result.text += (s);
-  return finish(result, kExitOk);
+  t += format("\nat the grid's worst point (%g, %g, %g) mm:", worst_at[0], worst_at[1], worst_at[2]) + lambda_max_text(c.worst, dirs, names);
+  return t;
+}
+
+/// The budget (at the point or over the cube) of `config`, without what-if.
+BudgetSummary budget_of(const Config& config, const BudgetOptions& o) {
+  BudgetSummary s;
+  s.config_source = config.source;
+  s.inputs = input_names(config);
+  for (const Input& x : config.model.inputs) s.units.push_back(x.unit);
+  s.directions = budget_directions(config.model.U_x);
+  if (o.cube)
+    s.over_cube = cube_budget(config, o, s.directions);
+  else
+    s.at_point = point_budget(config, o, s.directions);
+  return s;
 }
 
 }  // namespace
 
-Result budget(const Config& config, const BudgetOptions& o) {
+BudgetSummary compute(const Config& config, const BudgetOptions& o) {
   check_bounds("--grid", o.grid, bounds::budget_grid);
-  if (o.tighten.empty()) return o.cube ? cube_budget(config, o) : point_budget(config, o);
+  if (o.tighten.empty()) return budget_of(config, o);
   // What if: the budget of the changed config, headed by the worst case before and after.
-  std::vector<std::string> changed;
-  const Config after = with_tolerances(config, tolerance_changes(o.tighten, "--tighten"), &changed);
-  Result r = o.cube ? cube_budget(after, o) : point_budget(after, o);
-  if (r.exit_code != kExitOk) return r;
-  double before_u = 0.0, after_u = 0.0;
-  Eigen::Vector3d before_at = Eigen::Vector3d::Zero(), after_at = Eigen::Vector3d::Zero();
+  WhatIf w;
+  const Config after = with_tolerances(config, tolerance_changes(o.tighten, "--tighten"), &w.changes);
+  BudgetSummary s = budget_of(after, o);
   if (o.cube) {
-    // cube_budget checked the cube: the tolerances do not move the workspace.
-    std::tie(before_u, before_at) = sweep_worst_case(config);
-    std::tie(after_u, after_at) = sweep_worst_case(after);
+    // The budget checked the cube: the tolerances do not move the workspace.
+    std::tie(w.before, w.before_at) = sweep_worst_case(config);
+    std::tie(w.after, w.after_at) = sweep_worst_case(after);
   } else {
     const Eigen::Vector3d& Q = *o.point;
     const std::string where = format("budget: point (%g, %g, %g) mm", Q[0], Q[1], Q[2]);
     const UncertaintyBudget b = budget_at(config, Q, where);
-    before_u = std::sqrt(std::max(largest_eigenvalue_symmetric3(Eigen::Matrix3d(b.sensitivity * config.model.U_x * b.sensitivity.transpose())), 0.0));
-    after_u = std::sqrt(std::max(largest_eigenvalue_symmetric3(Eigen::Matrix3d(b.sensitivity * after.model.U_x * b.sensitivity.transpose())), 0.0));
-    before_at = after_at = Q;
+    w.before = std::sqrt(std::max(largest_eigenvalue_symmetric3(Eigen::Matrix3d(b.sensitivity * config.model.U_x * b.sensitivity.transpose())), 0.0));
+    w.after = std::sqrt(std::max(largest_eigenvalue_symmetric3(Eigen::Matrix3d(b.sensitivity * after.model.U_x * b.sensitivity.transpose())), 0.0));
+    w.before_at = w.after_at = Q;
   }
-  const char* scope = o.cube ? "the worst case over the cube (sweep, direct method)" : "at the point";
-  if (o.json) {
-    nlohmann::ordered_json w;
-    w["changes"] = changed;
-    w["scope"] = o.cube ? "cube" : "point";
-    w["sqrt_lambda_max"] = {{"before", before_u}, {"after", after_u}};
-    w["at"] = {{"before", to_json_vector(before_at)}, {"after", to_json_vector(after_at)}};
-    w["units"] = "mm";
-    r.document["what_if"] = w;
-  } else {
-    std::string head = "What if (--tighten; the config itself unchanged):\n";
-    for (const std::string& line : changed) head += "  " + line + "\n";
-    head += format("  sqrt(lambda_max(U_y)) %s: %.4f -> %.4f um (%+.1f %%), U = 2 u: %.4f -> %.4f um", scope, 1e3 * before_u,
-                   1e3 * after_u, before_u > 0.0 ? 100.0 * (after_u / before_u - 1.0) : 0.0, 2e3 * before_u, 2e3 * after_u);
-    if (o.cube)
-      head += format(", at (%.3f, %.3f, %.3f) -> (%.3f, %.3f, %.3f) mm", before_at[0], before_at[1], before_at[2], after_at[0],
-                     after_at[1], after_at[2]);
-    r.text = head + "\nThe budget with the changed tolerances:\n" + r.text;
+  s.what_if = std::move(w);
+  return s;
+}
+
+nlohmann::ordered_json to_json(const BudgetSummary& s) {
+  nlohmann::ordered_json j = s.over_cube ? cube_budget_json(s, *s.over_cube) : point_budget_json(s, *s.at_point);
+  if (s.what_if) {
+    const WhatIf& w = *s.what_if;
+    nlohmann::ordered_json d;
+    d["changes"] = w.changes;
+    d["scope"] = s.over_cube ? "cube" : "point";
+    d["sqrt_lambda_max"] = {{"before", w.before}, {"after", w.after}};
+    d["at"] = {{"before", to_json_vector(w.before_at)}, {"after", to_json_vector(w.after_at)}};
+    d["units"] = "mm";
+    j["what_if"] = d;
   }
-  return r;
+  return j;
+}
+
+std::string to_text(const BudgetSummary& s) {
+  std::string t = s.over_cube ? cube_budget_text(s, *s.over_cube) : point_budget_text(s, *s.at_point);
+  if (!s.what_if) return t;
+  const WhatIf& w = *s.what_if;
+  const bool cube = s.over_cube.has_value();
+  const char* scope = cube ? "the worst case over the cube (sweep, direct method)" : "at the point";
+  std::string head = "What if (--tighten; the config itself unchanged):\n";
+  for (const std::string& line : w.changes) head += "  " + line + "\n";
+  head += format("  sqrt(lambda_max(U_y)) %s: %.4f -> %.4f um (%+.1f %%), U = 2 u: %.4f -> %.4f um", scope, 1e3 * w.before,
+                 1e3 * w.after, w.before > 0.0 ? 100.0 * (w.after / w.before - 1.0) : 0.0, 2e3 * w.before, 2e3 * w.after);
+  if (cube)
+    head += format(", at (%.3f, %.3f, %.3f) -> (%.3f, %.3f, %.3f) mm", w.before_at[0], w.before_at[1], w.before_at[2], w.after_at[0],
+                   w.after_at[1], w.after_at[2]);
+  return head + "\nThe budget with the changed tolerances:\n" + t;
+}
+
+Result budget(const Config& config, const BudgetOptions& o) {
+  const BudgetSummary s = compute(config, o);
+  Result result;
+  if (o.json)
+    result.document = to_json(s);
+  else
+    result.text = to_text(s);
+  return result;
 }
 
 }  // namespace tricept::app

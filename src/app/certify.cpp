@@ -2,6 +2,7 @@
 // bound, with the premises (reach, no singular pose, rods in stroke) proved on the whole cube.
 #include <chrono>
 
+#include "app/certify.hpp"
 #include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/options.hpp"
@@ -21,24 +22,19 @@ nlohmann::ordered_json bound_json(const CertifiedBound& b) {
           {"boxes", b.boxes}, {"converged", b.converged}};
 }
 
-/// What `certify` found: the certified bounds (CertifyResult), the route, the bounds and attained
-/// values of U_y as matrices, whether every bound converged, U = k sqrt(lambda_max) [um] bounded
-/// and attained, and the verdict against --spec-um ("" without one).
-struct CertifySummary {
-  CertifyResult r;
-  bool closed_form = false;  ///< the paper's eq. (20), else the full model's implicit function theorem
-  Eigen::Matrix3d lower, upper, attained_min, attained_max;  ///< [mm^2]
-  bool converged = false;
-  double U_bound = 0.0, U_attained = 0.0;  ///< [um]
-  const char* verdict = "";                ///< pass, fail, undecided, or "" without --spec-um
-};
-
 CertifySummary compute_certify(const Config& config, const CertifyAnalysisOptions& o) {
   // The paper's five inputs on its joint angles: the closed-form eq. (20), fast. Any other
   // model: the implicit function theorem of the full model over intervals (dQ/dtheta written
   // out, `full_sensitivity_explicit` with the rotation's identities), slower per box, its
   // enclosures within about 1.5 times the closed form's (docs/methods.md, "Certified bounds").
   CertifySummary out;
+  out.config_source = config.source;
+  out.cube = *config.cube;
+  out.tolerance = o.tolerance;
+  out.coverage_factor = o.coverage_factor;
+  out.spec_um = o.spec_um;
+  out.stroke_min = config.model.geometry.stroke_min;
+  out.stroke_max = config.model.geometry.stroke_max;
   const std::optional<CircularDesign> closed_form = closed_form_design(config);
   out.closed_form = closed_form.has_value();
   const Cube& cube = *config.cube;
@@ -98,18 +94,20 @@ CertifySummary compute_certify(const Config& config, const CertifyAnalysisOption
   return out;
 }
 
-nlohmann::ordered_json certify_json(const Config& config, const CertifyAnalysisOptions& o, const CertifySummary& s) {
+}  // namespace
+
+nlohmann::ordered_json to_json(const CertifySummary& s) {
   const CertifyResult& r = s.r;
-  const Cube& cube = *config.cube;
+  const Cube& cube = s.cube;
   const bool closed_form = s.closed_form;
-  const double k = o.coverage_factor, U_bound = s.U_bound, U_attained = s.U_attained;
+  const double k = s.coverage_factor, U_bound = s.U_bound, U_attained = s.U_attained;
   const char* verdict = s.verdict;
   nlohmann::ordered_json j;
   j["command"] = "certify";
-  j["config"] = config.source;
+  j["config"] = s.config_source;
   j["status"] = s.converged ? "ok" : "not_converged";
   j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}};
-  j["tolerance"] = o.tolerance;
+  j["tolerance"] = s.tolerance;
   j["route"] = closed_form ? "closed form (eq. 20)" : "implicit function theorem of the full model";
   j["lower"] = to_json(s.lower);
   j["upper"] = to_json(s.upper);
@@ -122,14 +120,14 @@ nlohmann::ordered_json certify_json(const Config& config, const CertifyAnalysisO
   j["elements"] = elems;
   j["largest_standard_uncertainty"] = bound_json(r.largest_uncertainty);
   j["expanded_uncertainty_um"] = {{"k", k}, {"bound", U_bound}, {"attained", U_attained}};
-  if (o.spec_um > 0.0)
-    j["spec"] = {{"criterion", "U = k sqrt(lambda_max(U_y)) over the cube, proved"}, {"limit_um", o.spec_um}, {"verdict", verdict}};
+  if (s.spec_um > 0.0)
+    j["spec"] = {{"criterion", "U = k sqrt(lambda_max(U_y)) over the cube, proved"}, {"limit_um", s.spec_um}, {"verdict", verdict}};
   nlohmann::ordered_json rods = nlohmann::ordered_json::array();
   for (int i = 0; i < 3; ++i)
     rods.push_back({{"rod", kRodNames[i]}, {"min", bound_json(r.rod_min[static_cast<std::size_t>(i)])},
                     {"max", bound_json(r.rod_max[static_cast<std::size_t>(i)])}});
   j["premises"] = {{"inverse_kinematics_defined", true}, {"no_singular_pose", true}, {"rods_in_stroke", r.in_stroke},
-                   {"stroke", {config.model.geometry.stroke_min, config.model.geometry.stroke_max}},
+                   {"stroke", {s.stroke_min, s.stroke_max}},
                    {"rods", rods}, {"boxes", r.premises.boxes}};
   j["boxes"] = r.boxes;
   j["seconds"] = r.seconds;
@@ -138,22 +136,21 @@ nlohmann::ordered_json certify_json(const Config& config, const CertifyAnalysisO
   return j;
 }
 
-std::string certify_text(const Config& config, const CertifyAnalysisOptions& o, const CertifySummary& s) {
+std::string to_text(const CertifySummary& s) {
   const CertifyResult& r = s.r;
-  const Cube& cube = *config.cube;
+  const Cube& cube = s.cube;
   const bool closed_form = s.closed_form;
-  const double k = o.coverage_factor, U_bound = s.U_bound, U_attained = s.U_attained;
+  const double k = s.coverage_factor, U_bound = s.U_bound, U_attained = s.U_attained;
   const char* verdict = s.verdict;
   std::string t = format("Certified bounds of U_y over the cube centre (%g, %g, %g) mm, side %g mm, config %s\n",
-                         cube.center[0], cube.center[1], cube.center[2], cube.side, config.source.c_str());
+                         cube.center[0], cube.center[1], cube.center[2], cube.side, s.config_source.c_str());
   t += closed_form ? "Route: the paper's closed form (eq. 20).\n" : "Route: the implicit function theorem of the full model.\n";
   t += "Interval branch and bound (outward-rounded intervals; natural, mean-value and second-order Taylor forms by\n"
        "autodiff over intervals);\n"
        "no point of the cube lies beyond a certified bound, and the attained value is reached at the point given.\n";
   t += closed_form ? "premises certified on the whole cube: inverse kinematics defined, det W_3x3 and det F nonzero "
                    : "premises certified on the whole cube: inverse kinematics defined, det J_f_pose nonzero ";
-  t += format("(%ld boxes); rods in the stroke [%g, %g] mm:", r.premises.boxes, config.model.geometry.stroke_min,
-              config.model.geometry.stroke_max);
+  t += format("(%ld boxes); rods in the stroke [%g, %g] mm:", r.premises.boxes, s.stroke_min, s.stroke_max);
   for (int i = 0; i < 3; ++i)
     t += format("  %s [%.3f, %.3f]", kRodNames[i], r.rod_min[static_cast<std::size_t>(i)].bound, r.rod_max[static_cast<std::size_t>(i)].bound);
   t += "\n\n";
@@ -173,29 +170,31 @@ std::string certify_text(const Config& config, const CertifyAnalysisOptions& o, 
               1e3 * lam.bound, 1e3 * lam.attained, lam.where[0], lam.where[1], lam.where[2]);
   t += format("expanded uncertainty U = k sqrt(lambda_max) (k = %g): at most %.6f um (certified), %.6f um attained\n", k,
               U_bound, U_attained);
-  if (o.spec_um > 0.0)
-    t += std::string(verdict) == "pass"   ? format("specification U <= %g um over the cube: PASS, proved (U <= %.6f um everywhere)\n", o.spec_um, U_bound)
+  if (s.spec_um > 0.0)
+    t += std::string(verdict) == "pass"   ? format("specification U <= %g um over the cube: PASS, proved (U <= %.6f um everywhere)\n", s.spec_um, U_bound)
          : std::string(verdict) == "fail" ? format("specification U <= %g um over the cube: FAIL, proved (U = %.6f um at (%.3f, %.3f, %.3f) mm)\n",
-                                                   o.spec_um, U_attained, lam.where[0], lam.where[1], lam.where[2])
+                                                   s.spec_um, U_attained, lam.where[0], lam.where[1], lam.where[2])
                                           : format("specification U <= %g um over the cube: UNDECIDED (attained %.6f um, bound %.6f um; "
-                                                   "a smaller --tol narrows the gap)\n", o.spec_um, U_attained, U_bound);
+                                                   "a smaller --tol narrows the gap)\n", s.spec_um, U_attained, U_bound);
   t += format("%ld boxes in %.2f s (%.0f boxes/s), tolerance %g of each range\n", r.boxes, r.seconds,
-              r.seconds > 0 ? static_cast<double>(r.boxes) / r.seconds : 0.0, o.tolerance);
+              r.seconds > 0 ? static_cast<double>(r.boxes) / r.seconds : 0.0, s.tolerance);
   return t;
 }
 
-}  // namespace
-
-Result certify(const Config& config, const CertifyAnalysisOptions& o) {
-  Result result;
+CertifySummary compute(const Config& config, const CertifyAnalysisOptions& o) {
   check_bounds("--tol", o.tolerance, bounds::certify_tolerance);
   check_bounds("--threads", o.threads, bounds::threads);
   check_bounds("--coverage-factor", o.coverage_factor, bounds::coverage_factor);
   check_bounds("--spec-um", o.spec_um, bounds::iso_spec);
   require_cube_in_workspace(config, "certify");
-  const CertifySummary s = compute_certify(config, o);
-  if (o.json) result.document = certify_json(config, o, s);
-  else result.text += certify_text(config, o, s);
+  return compute_certify(config, o);
+}
+
+Result certify(const Config& config, const CertifyAnalysisOptions& o) {
+  Result result;
+  const CertifySummary s = compute(config, o);
+  if (o.json) result.document = to_json(s);
+  else result.text += to_text(s);
   if (o.spec_um > 0.0 && std::string(s.verdict) != "pass") {
     result.warnings.push_back(std::string(s.verdict) == "fail"
                                   ? format("certify: U = %.6f um attained exceeds the specification %g um", s.U_attained, o.spec_um)

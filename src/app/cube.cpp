@@ -3,6 +3,7 @@
 // largest cube's side.
 #include <optional>
 
+#include "app/cube.hpp"
 #include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/options.hpp"
@@ -61,23 +62,13 @@ std::string joints_table(const Geometry<double>& g, const RodRanges& r) {
   return s;
 }
 
-/// What `cube` found: the cube (the largest, or the config's with --check), the rods' ranges and
-/// the joints' tilts over it, its margins, and the certified bound with --certify.
-struct CubeSummary {
-  Cube cube;
-  RodRanges rods;
-  double margin = 0.0;  ///< the worst rod's stroke margin [mm] (negative: outside)
-  std::optional<CubeBound> bound;
-  bool limited = false;  ///< the machine has joint limits
-  int joint_kind = 0;    ///< the joint kind of the worst tilt margin
-  double joint_margin = 0.0;  ///< [rad]
-  bool within_joints = true;
-  bool inside() const { return margin >= 0.0 && within_joints; }
-};
-
 CubeSummary compute_cube(const Config& config, const CubeOptions& o) {
   const Geometry<double>& g = config.model.geometry;
   CubeSummary s;
+  s.config_source = config.source;
+  s.check = o.check;
+  s.certify_tolerance = o.certify_tolerance;
+  s.geometry = g;
   if (o.check) {
     require_cube(config, "cube --check");
     s.cube = *config.cube;
@@ -126,13 +117,15 @@ CubeSummary compute_cube(const Config& config, const CubeOptions& o) {
   return s;
 }
 
-nlohmann::ordered_json cube_json(const Config& config, const CubeOptions& o, const CubeSummary& s) {
-  const Geometry<double>& g = config.model.geometry;
+}  // namespace
+
+nlohmann::ordered_json to_json(const CubeSummary& s) {
+  const Geometry<double>& g = s.geometry;
   nlohmann::ordered_json j;
   j["command"] = "cube";
-  j["config"] = config.source;
+  j["config"] = s.config_source;
   j["status"] = s.margin < 0.0 ? "out_of_stroke" : s.within_joints ? "ok" : "joint_limit";
-  j["mode"] = o.check ? "check" : "largest";
+  j["mode"] = s.check ? "check" : "largest";
   j["cube"] = {{"center", to_json_vector(s.cube.center)}, {"side", s.cube.side}};
   j["inside_workspace"] = s.inside();
   j["margin"] = s.margin;
@@ -151,21 +144,21 @@ nlohmann::ordered_json cube_json(const Config& config, const CubeOptions& o, con
   }
   if (s.bound)
     j["certified"] = {{"side_upper_bound", s.bound->side_upper}, {"side_attained", s.bound->side_attained},
-                      {"gap", s.bound->side_upper - s.bound->side_attained}, {"tolerance", o.certify_tolerance},
+                      {"gap", s.bound->side_upper - s.bound->side_attained}, {"tolerance", s.certify_tolerance},
                       {"converged", s.bound->converged}, {"boxes", s.bound->boxes}, {"sides_tried", s.bound->attempts},
                       {"seconds", s.bound->seconds}};
   return j;
 }
 
-std::string cube_text(const Config& config, const CubeOptions& o, const CubeSummary& s) {
-  const Geometry<double>& g = config.model.geometry;
+std::string to_text(const CubeSummary& s) {
+  const Geometry<double>& g = s.geometry;
   const Cube& cube = s.cube;
-  std::string t = o.check ? format("The config's cube, centre (%g, %g, %g) mm, side %g mm, config %s\n", cube.center[0],
-                                   cube.center[1], cube.center[2], cube.side, config.source.c_str())
+  std::string t = s.check ? format("The config's cube, centre (%g, %g, %g) mm, side %g mm, config %s\n", cube.center[0],
+                                   cube.center[1], cube.center[2], cube.side, s.config_source.c_str())
                           : format("The largest axis-aligned cube found inside the %s workspace "
                                    "(stroke [%g, %g] mm), config %s\ncentre (%.6f, %.6f, %.6f) mm, side %.6f mm\n",
                                    s.limited ? "stroke- and joint-limited" : "stroke-limited", g.stroke_min, g.stroke_max,
-                                   config.source.c_str(), cube.center[0], cube.center[1], cube.center[2], cube.side);
+                                   s.config_source.c_str(), cube.center[0], cube.center[1], cube.center[2], cube.side);
   t += "rod lengths over the cube:\n" + rods_table(g, s.rods);
   if (s.limited) t += "joint tilts over the cube (machine.joint_limits):\n" + joints_table(g, s.rods);
   if (s.margin < 0.0) t += format("OUTSIDE the workspace: a rod leaves its stroke by %.6f mm\n", -s.margin);
@@ -186,16 +179,18 @@ std::string cube_text(const Config& config, const CubeOptions& o, const CubeSumm
   return t;
 }
 
-}  // namespace
-
-Result cube(const Config& config, const CubeOptions& o) {
-  Result result;
+CubeSummary compute(const Config& config, const CubeOptions& o) {
   if (o.check && o.certify) throw UsageError("--check excludes --certify");
   check_bounds("--certify-tol", o.certify_tolerance, bounds::cube_certify_tolerance);
   check_bounds("--threads", o.threads, bounds::threads);
-  const CubeSummary s = compute_cube(config, o);
-  if (o.json) result.document = cube_json(config, o, s);
-  else result.text += cube_text(config, o, s);
+  return compute_cube(config, o);
+}
+
+Result cube(const Config& config, const CubeOptions& o) {
+  Result result;
+  const CubeSummary s = compute(config, o);
+  if (o.json) result.document = to_json(s);
+  else result.text += to_text(s);
   if (s.bound && !s.bound->converged) {
     result.warnings.push_back(format("cube --certify: the box limit was reached before the gap met --certify-tol"));
     return finish(result, kExitKinematics);

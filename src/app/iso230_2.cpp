@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/iso230_2.hpp"
 #include "app/analyses.hpp"
 #include "app/acceptance_input.hpp"
 #include "app/options.hpp"
@@ -92,8 +93,7 @@ Iso230Measured iso230_deviations_from_csv(const CsvTable& t) {
 }
 
 
-Result iso230_2(const Config& config, const Iso230Options& o) {
-  Result out;
+Iso230Summary compute(const Config& config, const Iso230Options& o) {
   check_member("--axis", o.axis, members::iso230_axes);
   check_member("--cube", o.cube, members::iso_cubes);
   check_bounds("--targets", o.targets, bounds::iso230_targets);
@@ -101,114 +101,144 @@ Result iso230_2(const Config& config, const Iso230Options& o) {
   check_bounds("--machines", o.machines, bounds::iso_machines);
   check_bounds("--threads", o.threads, bounds::threads);
   check_bounds("--length", o.length, bounds::iso230_length);
-  nlohmann::ordered_json j;
-  j["command"] = "iso230-2";
-  j["config"] = config.source;
-  j["standard"] = kIso230Standard;
-  std::string s;
+  Iso230Summary out;
+  out.config_source = config.source;
   if (!o.evaluate.empty()) {
-    const Iso230Measured m = iso230_deviations_from_csv(read_csv_file(o.evaluate, {"direction"}));
-    const Iso230Deviations& d = m.d;
-    const Iso230Figures f = iso230_2_figures(d);
-    require_status(f.status, "iso230-2 --evaluate " + m.source);
-    j["evaluated"] = m.source;
-    j["targets"] = d.targets;
-    j["cycles"] = d.cycles;
-    j["measured"] = figures_json(f);
-    j["units"] = {{"length", "mm"}};
-    s += format("ISO 230-2 evaluation of %s: %d targets, %d cycles in each direction (%s) [um]:\n", m.source.c_str(), d.targets, d.cycles,
-                kIso230Standard);
-    s += format("%-6s %12s %12s %12s %10s %10s %10s %10s\n", "target", "mean up", "mean down", "B_i", "s up", "s down", "R_i up", "R_i");
-    for (int i = 0; i < d.targets; ++i) {
-      const Iso230Target& t = f.at[static_cast<std::size_t>(i)];
-      // Significant digits, not decimals: a test of nm-level deviations keeps its digits (issue 51).
-      s += format("%-6d %12.5g %12.5g %12.5g %10.5g %10.5g %10.5g %10.5g\n", i + 1, 1e3 * t.mean_up, 1e3 * t.mean_down, 1e3 * t.B, 1e3 * t.s_up,
-                  1e3 * t.s_down, 1e3 * t.R_up, 1e3 * t.R);
-    }
-    s += format("E up %.5g, E down %.5g, E %.5g, M %.5g, R up %.5g, R down %.5g, R %.5g, B %.5g, B mean %.5g, A up %.5g, A down %.5g, A %.5g um\n",
-                1e3 * f.E_up, 1e3 * f.E_down, 1e3 * f.E, 1e3 * f.M, 1e3 * f.R_up, 1e3 * f.R_down, 1e3 * f.R, 1e3 * f.B, 1e3 * f.B_mean,
-                1e3 * f.A_up, 1e3 * f.A_down, 1e3 * f.A);
-    if (o.json)
-      out.document = j;
-    else
-      out.text = s;
-    return finish(out, kExitOk);
+    Iso230Evaluation ev;
+    ev.measured = iso230_deviations_from_csv(read_csv_file(o.evaluate, {"direction"}));
+    ev.figures = iso230_2_figures(ev.measured.d);
+    require_status(ev.figures.status, "iso230-2 --evaluate " + ev.measured.source);
+    out.evaluated = std::move(ev);
+    return out;
   }
-
   // The line: through the point (default the test cube's centre), along the axis, over the travel.
+  Iso230PredictionSummary p;
+  p.axis = o.axis;
   const int axis = o.axis == "x" ? 0 : o.axis == "y" ? 1 : 2;
-  Eigen::Vector3d e = Eigen::Vector3d::Zero();
-  e[axis] = 1.0;
-  Eigen::Vector3d through;
-  double length = o.length;
-  if (!o.through || length == 0.0) {
-    const Cube cube = iso9283_test_cube(config, o.cube, "iso230-2", o.cancel);
-    through = cube.center;
-    if (length == 0.0) length = cube.side;
-    j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}, {"from", o.cube}};
+  p.direction[axis] = 1.0;
+  p.length = o.length;
+  if (!o.through || p.length == 0.0) {
+    p.cube = iso9283_test_cube(config, o.cube, "iso230-2", o.cancel);
+    p.cube_from = o.cube;
+    p.through = p.cube->center;
+    if (p.length == 0.0) p.length = p.cube->side;
   }
   if (o.through) {
     check_finite_value(*o.through, "iso230-2", "--through");
-    through = *o.through;
+    p.through = *o.through;
   }
-  std::vector<Eigen::Vector3d> points;
-  for (int i = 0; i < o.targets; ++i) points.push_back(through + (-0.5 * length + length * i / (o.targets - 1.0)) * e);
+  for (int i = 0; i < o.targets; ++i) p.targets.push_back(p.through + (-0.5 * p.length + p.length * i / (o.targets - 1.0)) * p.direction);
+  p.cycles = o.cycles;
+  p.machines = o.machines;
+  p.seed = o.seed;
+  p.per_move_inputs = static_cast<long>(config.repeatability.size());
   Iso230PredictionOptions po;
   po.cycles = o.cycles;
   po.machines = o.machines;
   po.seed = o.seed;
   po.threads = o.threads;
   po.cancel = cancel_flag(o.cancel);
-  const Iso230Prediction pred = iso230_2_predict(config.model, config.distributions, config.repeatability, config.repeatability_distributions,
-                                                 points, e, po);
+  p.prediction = iso230_2_predict(config.model, config.distributions, config.repeatability, config.repeatability_distributions,
+                                  p.targets, p.direction, po);
   throw_if_cancelled(o.cancel);
+  const Iso230Prediction& pred = p.prediction;
   if (pred.status != Status::not_converged) require_status(pred.status, "iso230-2: a target of the line");
   if (pred.failed > 0)
     throw KinematicsError(format("iso230-2: the forward kinematics failed for %ld of %d machines at a target", pred.failed, o.machines));
-  j["axis"] = o.axis;
-  j["direction"] = to_json_vector(e);
-  j["through"] = to_json_vector(through);
-  j["length"] = length;
-  j["cycles"] = o.cycles;
-  j["machines"] = o.machines;
-  j["seed"] = o.seed;
-  j["per_move_inputs"] = config.repeatability.size();
+  out.predicted = std::move(p);
+  return out;
+}
+
+nlohmann::ordered_json to_json(const Iso230Summary& s) {
+  nlohmann::ordered_json j;
+  j["command"] = "iso230-2";
+  j["config"] = s.config_source;
+  j["standard"] = kIso230Standard;
+  if (s.evaluated) {
+    const Iso230Deviations& d = s.evaluated->measured.d;
+    j["evaluated"] = s.evaluated->measured.source;
+    j["targets"] = d.targets;
+    j["cycles"] = d.cycles;
+    j["measured"] = figures_json(s.evaluated->figures);
+    j["units"] = {{"length", "mm"}};
+    return j;
+  }
+  const Iso230PredictionSummary& p = *s.predicted;
+  const Iso230Prediction& pred = p.prediction;
+  if (p.cube) j["cube"] = {{"center", to_json_vector(p.cube->center)}, {"side", p.cube->side}, {"from", p.cube_from}};
+  j["axis"] = p.axis;
+  j["direction"] = to_json_vector(p.direction);
+  j["through"] = to_json_vector(p.through);
+  j["length"] = p.length;
+  j["cycles"] = p.cycles;
+  j["machines"] = p.machines;
+  j["seed"] = p.seed;
+  j["per_move_inputs"] = static_cast<std::size_t>(p.per_move_inputs);
   j["direction_dependent_inputs"] = false;
   j["reversal_note"] = "the model has no direction-dependent input (backlash, reversal error): B and B_mean carry only the "
                        "approaches' scatter, their systematic part is 0";
   nlohmann::ordered_json targets = nlohmann::ordered_json::array();
-  for (int i = 0; i < o.targets; ++i)
-    targets.push_back({{"target", i + 1}, {"position", to_json_vector(points[static_cast<std::size_t>(i)])},
-                       {"R_up_mean", pred.R_up_mean[static_cast<std::size_t>(i)]},
-                       {"R_linear", pred.R_linear[static_cast<std::size_t>(i)]},
-                       {"R_linear_expected", pred.R_linear_expected[static_cast<std::size_t>(i)]}});
+  for (std::size_t i = 0; i < p.targets.size(); ++i)
+    targets.push_back({{"target", i + 1}, {"position", to_json_vector(p.targets[i])}, {"R_up_mean", pred.R_up_mean[i]},
+                       {"R_linear", pred.R_linear[i]}, {"R_linear_expected", pred.R_linear_expected[i]}});
   j["targets"] = targets;
   j["predicted"] = {{"E_up", iso230_spread(pred.E_up)}, {"E_down", iso230_spread(pred.E_down)}, {"E", iso230_spread(pred.E)}, {"M", iso230_spread(pred.M)},
                     {"R_up", iso230_spread(pred.R_up)}, {"R_down", iso230_spread(pred.R_down)}, {"R", iso230_spread(pred.R)}, {"B", iso230_spread(pred.B)},
                     {"B_mean", iso230_spread(pred.B_mean)}, {"A_up", iso230_spread(pred.A_up)}, {"A_down", iso230_spread(pred.A_down)}, {"A", iso230_spread(pred.A)}};
   j["units"] = {{"length", "mm"}};
-  s += format("ISO 230-2 test of %s along %s through (%.3f, %.3f, %.3f) mm: %d targets over %.3f mm, %d cycles each way (%s)\n",
-              config.source.c_str(), o.axis.c_str(), through[0], through[1], through[2], o.targets, length, o.cycles, kIso230Standard);
-  if (config.repeatability.size() == 0)
-    s += "no repeatability inputs in the config (its inputs are fixed per machine): R is 0 (docs/config.md, \"repeatability\")\n";
-  s += "the model has no direction-dependent input (backlash, reversal): B is only the approaches' scatter\n";
-  s += format("predicted for %d machines built to the config (Monte Carlo through the exact FK) [um]:\n", o.machines);
-  s += format("%-8s %10s %10s %12s %12s\n", "figure", "median", "p95", "mean", "[2.5, 97.5 %]");
+  return j;
+}
+
+std::string to_text(const Iso230Summary& s) {
+  std::string t;
+  if (s.evaluated) {
+    const Iso230Measured& m = s.evaluated->measured;
+    const Iso230Deviations& d = m.d;
+    const Iso230Figures& f = s.evaluated->figures;
+    t += format("ISO 230-2 evaluation of %s: %d targets, %d cycles in each direction (%s) [um]:\n", m.source.c_str(), d.targets, d.cycles,
+                kIso230Standard);
+    t += format("%-6s %12s %12s %12s %10s %10s %10s %10s\n", "target", "mean up", "mean down", "B_i", "s up", "s down", "R_i up", "R_i");
+    for (int i = 0; i < d.targets; ++i) {
+      const Iso230Target& a = f.at[static_cast<std::size_t>(i)];
+      // Significant digits, not decimals: a test of nm-level deviations keeps its digits (issue 51).
+      t += format("%-6d %12.5g %12.5g %12.5g %10.5g %10.5g %10.5g %10.5g\n", i + 1, 1e3 * a.mean_up, 1e3 * a.mean_down, 1e3 * a.B, 1e3 * a.s_up,
+                  1e3 * a.s_down, 1e3 * a.R_up, 1e3 * a.R);
+    }
+    t += format("E up %.5g, E down %.5g, E %.5g, M %.5g, R up %.5g, R down %.5g, R %.5g, B %.5g, B mean %.5g, A up %.5g, A down %.5g, A %.5g um\n",
+                1e3 * f.E_up, 1e3 * f.E_down, 1e3 * f.E, 1e3 * f.M, 1e3 * f.R_up, 1e3 * f.R_down, 1e3 * f.R, 1e3 * f.B, 1e3 * f.B_mean,
+                1e3 * f.A_up, 1e3 * f.A_down, 1e3 * f.A);
+    return t;
+  }
+  const Iso230PredictionSummary& p = *s.predicted;
+  const Iso230Prediction& pred = p.prediction;
+  const int n = static_cast<int>(p.targets.size());
+  t += format("ISO 230-2 test of %s along %s through (%.3f, %.3f, %.3f) mm: %d targets over %.3f mm, %d cycles each way (%s)\n",
+              s.config_source.c_str(), p.axis.c_str(), p.through[0], p.through[1], p.through[2], n, p.length, p.cycles, kIso230Standard);
+  if (p.per_move_inputs == 0)
+    t += "no repeatability inputs in the config (its inputs are fixed per machine): R is 0 (docs/config.md, \"repeatability\")\n";
+  t += "the model has no direction-dependent input (backlash, reversal): B is only the approaches' scatter\n";
+  t += format("predicted for %d machines built to the config (Monte Carlo through the exact FK) [um]:\n", p.machines);
+  t += format("%-8s %10s %10s %12s %12s\n", "figure", "median", "p95", "mean", "[2.5, 97.5 %]");
   const std::pair<const char*, const IsoSpread*> rows[] = {{"E up", &pred.E_up}, {"E down", &pred.E_down}, {"E", &pred.E}, {"M", &pred.M},
                                                            {"R up", &pred.R_up}, {"R down", &pred.R_down}, {"R", &pred.R}, {"B", &pred.B},
                                                            {"B mean", &pred.B_mean}, {"A up", &pred.A_up}, {"A down", &pred.A_down}, {"A", &pred.A}};
   for (const auto& [name, sp] : rows)
-    s += format("%-8s %10.4f %10.4f %12.4f   [%.4f, %.4f]\n", name, 1e3 * sp->median, 1e3 * sp->p95, 1e3 * sp->mean, 1e3 * sp->low, 1e3 * sp->high);
-  s += "per target: R_i up, mean over machines (linear 4 sigma; 4 c4(n) sigma, its expectation for n cycles) [um]:\n";
-  for (int i = 0; i < o.targets; ++i)
-    s += format("  %2d (%8.3f, %8.3f, %8.3f) mm   %.4f (%.4f; %.4f)\n", i + 1, points[static_cast<std::size_t>(i)][0],
-                points[static_cast<std::size_t>(i)][1], points[static_cast<std::size_t>(i)][2], 1e3 * pred.R_up_mean[static_cast<std::size_t>(i)],
-                1e3 * pred.R_linear[static_cast<std::size_t>(i)], 1e3 * pred.R_linear_expected[static_cast<std::size_t>(i)]);
+    t += format("%-8s %10.4f %10.4f %12.4f   [%.4f, %.4f]\n", name, 1e3 * sp->median, 1e3 * sp->p95, 1e3 * sp->mean, 1e3 * sp->low, 1e3 * sp->high);
+  t += "per target: R_i up, mean over machines (linear 4 sigma; 4 c4(n) sigma, its expectation for n cycles) [um]:\n";
+  for (std::size_t i = 0; i < p.targets.size(); ++i)
+    t += format("  %2d (%8.3f, %8.3f, %8.3f) mm   %.4f (%.4f; %.4f)\n", static_cast<int>(i) + 1, p.targets[i][0], p.targets[i][1],
+                p.targets[i][2], 1e3 * pred.R_up_mean[i], 1e3 * pred.R_linear[i], 1e3 * pred.R_linear_expected[i]);
+  return t;
+}
+
+Result iso230_2(const Config& config, const Iso230Options& o) {
+  const Iso230Summary s = compute(config, o);
+  Result out;
   if (o.json)
-    out.document = j;
+    out.document = to_json(s);
   else
-    out.text = s;
-  return finish(out, kExitOk);
+    out.text = to_text(s);
+  return out;
 }
 
 }  // namespace tricept::app

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/iso9283.hpp"
 #include "app/analyses.hpp"
 #include "app/acceptance_input.hpp"
 #include "app/options.hpp"
@@ -149,14 +150,9 @@ void require_cycles_of_test(const Config& config, const Iso9283Options& o, const
 }
 
 /// The figures of cycles `which` (indices into the cycles, with repeats for a bootstrap resample).
-struct AllFigures {
-  std::array<IsoPoseFigures, kIsoPoses> pose;
-  IsoDistanceFigures distance;
-};
-
-AllFigures figures_of(const std::array<std::vector<Eigen::Vector3d>, kIsoPoses>& x, const std::array<Eigen::Vector3d, kIsoPoses>& P,
+Iso9283AllFigures figures_of(const std::array<std::vector<Eigen::Vector3d>, kIsoPoses>& x, const std::array<Eigen::Vector3d, kIsoPoses>& P,
                       const std::vector<std::size_t>& which) {
-  AllFigures f;
+  Iso9283AllFigures f;
   std::array<std::vector<Eigen::Vector3d>, kIsoPoses> s;
   for (int k = 0; k < kIsoPoses; ++k) {
     for (std::size_t j : which) s[static_cast<std::size_t>(k)].push_back(x[static_cast<std::size_t>(k)][j]);
@@ -203,16 +199,11 @@ void into_machine_frame(Iso9283Cycles& measured, const Registration& r) {
     for (auto& [cycle, y] : pose) y = R.transpose() * (y - r.tail<3>());
 }
 
-/// The figures of the measured cycles, with their 95 % bootstrap intervals over whole cycles (a
-/// cycle visits every pose; `o.bootstrap` resamples, seeded).
-struct MeasuredFigures {
-  AllFigures figures;
-  std::array<std::array<double, 2>, kIsoPoses> ap_ci{}, rp_ci{};
-  std::array<double, 2> ad_ci{}, rd_ci{};
-};
-
-MeasuredFigures measured_figures(const Iso9283Cycles& measured, const std::array<Eigen::Vector3d, kIsoPoses>& P, const Iso9283Options& o) {
-  MeasuredFigures out;
+/// The figures of the measured cycles, with their 95 % bootstrap intervals over whole cycles
+/// (`o.bootstrap` resamples, seeded).
+Iso9283MeasuredFigures measured_figures(const Iso9283Cycles& measured, const std::array<Eigen::Vector3d, kIsoPoses>& P,
+                                        const Iso9283Options& o) {
+  Iso9283MeasuredFigures out;
   std::array<std::vector<Eigen::Vector3d>, kIsoPoses> x;
   for (int k = 0; k < kIsoPoses; ++k)
     for (const auto& [c, p] : measured.at[static_cast<std::size_t>(k)]) x[static_cast<std::size_t>(k)].push_back(p);
@@ -226,7 +217,7 @@ MeasuredFigures measured_figures(const Iso9283Cycles& measured, const std::array
     TrialRng rng(o.seed ^ 0x9283, static_cast<std::uint64_t>(b));
     std::vector<std::size_t> which(n);
     for (std::size_t& w : which) w = static_cast<std::size_t>(rng.below(n));
-    const AllFigures f = figures_of(x, P, which);
+    const Iso9283AllFigures f = figures_of(x, P, which);
     for (int k = 0; k < kIsoPoses; ++k) {
       ap[static_cast<std::size_t>(k)].push_back(f.pose[static_cast<std::size_t>(k)].AP_P);
       rp[static_cast<std::size_t>(k)].push_back(f.pose[static_cast<std::size_t>(k)].RP);
@@ -243,39 +234,48 @@ MeasuredFigures measured_figures(const Iso9283Cycles& measured, const std::array
   return out;
 }
 
-/// The text's head: the test, the cube or the poses, the prediction's table header.
-std::string prediction_header(const Config& config, const Iso9283Options& o, const Cube& cube, bool own_poses, int cycles) {
-  std::string s = own_poses ? format("ISO 9283 test of %s at the measurements' commanded points (cx, cy, cz); %d cycles\n", config.source.c_str(), cycles)
-                            : format("ISO 9283 test of %s: cube centre (%.3f, %.3f, %.3f) mm, side %.3f mm (%s), plane %d; %d cycles\n",
-                                     config.source.c_str(), cube.center[0], cube.center[1], cube.center[2], cube.side, o.cube.c_str(), o.plane, cycles);
-  if (config.repeatability.size() == 0)
-    s += "no repeatability inputs in the config (its inputs are fixed per machine): RP is 0 (docs/config.md, \"repeatability\")\n";
-  s += format("predicted for %d machines built to the config (Monte Carlo through the exact FK; linear GUM values beside) [um]:\n", o.machines);
-  s += format("%-4s %28s %20s %22s %36s\n", "pose", "commanded [mm]", "AP_P median (p95)", "AP_P mean (linear)", "RP mean [2.5, 97.5 %] (linear)");
-  return s;
-}
-
 }  // namespace
 
-Result iso9283(const Config& config, const Iso9283Options& o) {
-  Result out;
+bool Iso9283Summary::passed() const {
+  bool pass = true;
+  if (!measured) return pass;
+  for (std::size_t i = 0; i < kIsoPoses; ++i) {
+    const IsoPoseFigures& f = measured->figures.pose[i];
+    if (spec_ap_um > 0.0) pass = pass && 1e3 * f.AP_P <= spec_ap_um;
+    if (spec_rp_um > 0.0) pass = pass && 1e3 * f.RP <= spec_rp_um;
+  }
+  return pass;
+}
+
+Iso9283Summary compute(const Config& config, const Iso9283Options& o) {
   check_iso9283_options(o);
   const bool instrument = o.frame == MeasurementFrame::instrument;
   std::optional<Iso9283Cycles> measured;
   if (!o.evaluate.empty()) measured = iso9283_cycles_from_csv(read_csv_file(o.evaluate, {"pose"}), length_unit_mm(o.unit));
-  const Cube cube = iso9283_test_cube(config, o.cube, "iso9283", o.cancel);
+  Iso9283Summary s;
+  s.config_source = config.source;
+  s.cube = iso9283_test_cube(config, o.cube, "iso9283", o.cancel);
+  s.cube_from = o.cube;
+  s.plane = o.plane;
   // The test's poses: the file's commanded points where it gives them, else the cube's plane.
-  const bool own_poses = measured && measured->commanded;
-  const std::array<Eigen::Vector3d, kIsoPoses> P = own_poses ? *measured->commanded : iso9283_poses(cube, o.plane);
+  s.own_poses = measured && measured->commanded;
+  s.poses = s.own_poses ? *measured->commanded : iso9283_poses(s.cube, o.plane);
+  const std::array<Eigen::Vector3d, kIsoPoses>& P = s.poses;
   Iso9283PredictionOptions po;
   po.cycles = measured ? static_cast<int>(measured->at[0].size()) : o.cycles;  // predicted for the test as it was run
   po.machines = o.machines;
   po.seed = o.seed;
   po.threads = o.threads;
   po.cancel = cancel_flag(o.cancel);
+  s.cycles = po.cycles;
+  s.machines = o.machines;
+  s.seed = o.seed;
+  s.bootstrap = o.bootstrap;
+  s.per_move_inputs = config.repeatability.size();
+  if (instrument) s.registration = *o.registration;
   if (measured && instrument) into_machine_frame(*measured, *o.registration);
-  const Iso9283Prediction pred = iso9283_predict(config.model, config.distributions, config.repeatability,
-                                                 config.repeatability_distributions, P, po);
+  s.prediction = iso9283_predict(config.model, config.distributions, config.repeatability, config.repeatability_distributions, P, po);
+  const Iso9283Prediction& pred = s.prediction;
   throw_if_cancelled(o.cancel);
   if (pred.status != Status::not_converged) require_status(pred.status, "iso9283: a test pose");
   if (pred.failed > 0)
@@ -284,35 +284,37 @@ Result iso9283(const Config& config, const Iso9283Options& o) {
     std::array<double, kIsoPoses> allowed;
     for (std::size_t k = 0; k < kIsoPoses; ++k) allowed[k] = std::max(100.0 * pred.AP_P[k].p95, 0.1);
     require_cycles_of_test(config, o, *measured, P, allowed);
+    s.unit = o.unit;
+    s.measurements = measured->source;
+    s.measured_cycles = measured->at[0].size();
+    s.measured = measured_figures(*measured, P, o);
+    s.spec_ap_um = o.spec_ap_um;
+    s.spec_rp_um = o.spec_rp_um;
   }
+  return s;
+}
 
+nlohmann::ordered_json to_json(const Iso9283Summary& s) {
+  const Iso9283Prediction& pred = s.prediction;
+  const std::array<Eigen::Vector3d, kIsoPoses>& P = s.poses;
   nlohmann::ordered_json j;
   j["command"] = "iso9283";
-  j["config"] = config.source;
+  j["config"] = s.config_source;
   j["standard"] = "ISO 9283:1998, 7.2 (AP), 7.3 (RP), 7.5 (AD, RD between P2 and P4); position only";
-  j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}, {"from", o.cube}};
-  if (own_poses) j["poses_from"] = "the measurements' commanded points (cx, cy, cz)";
-  if (measured) j["measurements_unit"] = name_of(o.unit);
-  j["plane"] = o.plane;
-  j["cycles"] = po.cycles;
-  j["machines"] = o.machines;
-  j["seed"] = o.seed;
-  j["per_move_inputs"] = config.repeatability.size();
-  if (instrument) j["frame"] = {{"measured_in", "instrument"}, {"registration", text_of(*o.registration)}};
-  std::string s = prediction_header(config, o, cube, own_poses, po.cycles);
+  j["cube"] = {{"center", to_json_vector(s.cube.center)}, {"side", s.cube.side}, {"from", s.cube_from}};
+  if (s.own_poses) j["poses_from"] = "the measurements' commanded points (cx, cy, cz)";
+  if (s.unit) j["measurements_unit"] = name_of(*s.unit);
+  j["plane"] = s.plane;
+  j["cycles"] = s.cycles;
+  j["machines"] = s.machines;
+  j["seed"] = s.seed;
+  j["per_move_inputs"] = s.per_move_inputs;
+  if (s.registration) j["frame"] = {{"measured_in", "instrument"}, {"registration", text_of(*s.registration)}};
   nlohmann::ordered_json poses = nlohmann::ordered_json::array();
-  std::optional<MeasuredFigures> mf;
-  if (measured) mf = measured_figures(*measured, P, o);
-  const std::optional<AllFigures> meas = mf ? std::optional<AllFigures>(mf->figures) : std::nullopt;
-  const std::array<std::array<double, 2>, kIsoPoses> ap_ci = mf ? mf->ap_ci : std::array<std::array<double, 2>, kIsoPoses>{};
-  const std::array<std::array<double, 2>, kIsoPoses> rp_ci = mf ? mf->rp_ci : std::array<std::array<double, 2>, kIsoPoses>{};
-  const std::array<double, 2> ad_ci = mf ? mf->ad_ci : std::array<double, 2>{}, rd_ci = mf ? mf->rd_ci : std::array<double, 2>{};
-  bool pass = true, consistent = true;
-  for (int k = 0; k < kIsoPoses; ++k) {
-    const std::size_t i = static_cast<std::size_t>(k);
+  for (std::size_t i = 0; i < kIsoPoses; ++i) {
     const IsoSpread &ap = pred.AP_P[i], &rp = pred.RP[i];
     nlohmann::ordered_json pj;
-    pj["name"] = kPoseNames[k];
+    pj["name"] = kPoseNames[i];
     pj["commanded"] = to_json_vector(P[i]);
     pj["commanded_lengths"] = to_json_vector(pred.commanded_lengths[i]);
     nlohmann::ordered_json predicted;
@@ -324,52 +326,76 @@ Result iso9283(const Config& config, const Iso9283Options& o) {
     predicted["RP"] = spread_json(rp);
     predicted["RP"]["linear"] = pred.RP_linear[i];
     pj["predicted"] = predicted;
-    s += format("%-4s (%8.3f, %8.3f, %8.3f) %9.4f (%8.4f) %11.4f (%8.4f) %9.4f [%.4f, %.4f] (%.4f)\n", kPoseNames[k], P[i][0], P[i][1],
-                P[i][2], 1e3 * ap.median, 1e3 * ap.p95, 1e3 * ap.mean, 1e3 * pred.AP_P_linear[i], 1e3 * rp.mean, 1e3 * rp.low, 1e3 * rp.high,
-                1e3 * pred.RP_linear[i]);
-    if (meas) {
-      const IsoPoseFigures& f = meas->pose[i];
-      const bool ap_in = f.AP_P <= ap.p95, rp_in = f.RP >= rp.low && f.RP <= rp.high;
-      consistent = consistent && ap_in && rp_in;
-      pj["measured"] = {{"AP", {{"x", f.AP[0]}, {"y", f.AP[1]}, {"z", f.AP[2]}, {"P", f.AP_P}, {"P_ci95", ap_ci[i]}}},
-                        {"RP", {{"value", f.RP}, {"ci95", rp_ci[i]}, {"l_bar", f.l_bar}, {"S_l", f.S_l}}},
-                        {"within_prediction", {{"AP", ap_in}, {"RP", rp_in}}}};
-      if (o.spec_ap_um > 0.0) pass = pass && 1e3 * f.AP_P <= o.spec_ap_um;
-      if (o.spec_rp_um > 0.0) pass = pass && 1e3 * f.RP <= o.spec_rp_um;
+    if (s.measured) {
+      const IsoPoseFigures& f = s.measured->figures.pose[i];
+      pj["measured"] = {{"AP", {{"x", f.AP[0]}, {"y", f.AP[1]}, {"z", f.AP[2]}, {"P", f.AP_P}, {"P_ci95", s.measured->ap_ci[i]}}},
+                        {"RP", {{"value", f.RP}, {"ci95", s.measured->rp_ci[i]}, {"l_bar", f.l_bar}, {"S_l", f.S_l}}},
+                        {"within_prediction", {{"AP", s.ap_within(i)}, {"RP", s.rp_within(i)}}}};
     }
     poses.push_back(pj);
   }
-  s += format("distance P2-P4 (%.3f mm): AD median %.4f um [%.4f, %.4f], RD mean %.4f um [%.4f, %.4f]\n", (P[1] - P[3]).norm(),
-              1e3 * pred.AD.median, 1e3 * pred.AD.low, 1e3 * pred.AD.high, 1e3 * pred.RD.mean, 1e3 * pred.RD.low, 1e3 * pred.RD.high);
   j["poses"] = poses;
   j["distance"] = {{"poses", {"P2", "P4"}}, {"D_c", (P[1] - P[3]).norm()}, {"predicted", {{"AD", spread_json(pred.AD)}, {"RD", spread_json(pred.RD)}}}};
-  if (meas) {
-    s += format("\nmeasured (%s, %zu cycles; 95 %% bootstrap intervals over the cycles, %d resamples) [um]:\n", measured->source.c_str(),
-                measured->at[0].size(), o.bootstrap);
-    s += format("%-4s %28s %28s %s\n", "pose", "AP_P [95 %]", "RP [95 %]", "within the prediction (AP <= p95, RP in its 95 % range)");
-    for (int k = 0; k < kIsoPoses; ++k) {
-      const std::size_t i = static_cast<std::size_t>(k);
-      const IsoPoseFigures& f = meas->pose[i];
-      s += format("%-4s %10.4f [%7.4f, %7.4f] %10.4f [%7.4f, %7.4f] %s\n", kPoseNames[k], 1e3 * f.AP_P, 1e3 * ap_ci[i][0], 1e3 * ap_ci[i][1],
-                  1e3 * f.RP, 1e3 * rp_ci[i][0], 1e3 * rp_ci[i][1],
-                  poses[i]["measured"]["within_prediction"]["AP"].get<bool>() && poses[i]["measured"]["within_prediction"]["RP"].get<bool>() ? "yes" : "no");
-    }
-    s += format("distance P2-P4: AD %.4f um [%.4f, %.4f], RD %.4f um [%.4f, %.4f]\n", 1e3 * meas->distance.AD, 1e3 * ad_ci[0], 1e3 * ad_ci[1],
-                1e3 * meas->distance.RD, 1e3 * rd_ci[0], 1e3 * rd_ci[1]);
-    j["distance"]["measured"] = {{"AD", meas->distance.AD}, {"AD_ci95", ad_ci}, {"RD", meas->distance.RD}, {"RD_ci95", rd_ci}};
-    j["measurements"] = measured->source;
+  if (s.measured) {
+    const Iso9283MeasuredFigures& m = *s.measured;
+    bool consistent = true;
+    for (std::size_t i = 0; i < kIsoPoses; ++i) consistent = consistent && s.ap_within(i) && s.rp_within(i);
+    j["distance"]["measured"] = {{"AD", m.figures.distance.AD}, {"AD_ci95", m.ad_ci}, {"RD", m.figures.distance.RD}, {"RD_ci95", m.rd_ci}};
+    j["measurements"] = s.measurements;
     j["consistent_with_prediction"] = consistent;
-    if (o.spec_ap_um > 0.0 || o.spec_rp_um > 0.0) {
-      j["acceptance"] = {{"spec_ap_um", o.spec_ap_um}, {"spec_rp_um", o.spec_rp_um}, {"passed", pass}};
-      s += format("acceptance against AP <= %g um, RP <= %g um at every pose: %s\n", o.spec_ap_um, o.spec_rp_um, pass ? "PASSED" : "FAILED");
-    }
+    if (s.spec_ap_um > 0.0 || s.spec_rp_um > 0.0)
+      j["acceptance"] = {{"spec_ap_um", s.spec_ap_um}, {"spec_rp_um", s.spec_rp_um}, {"passed", s.passed()}};
   }
   j["units"] = {{"length", "mm"}};
+  return j;
+}
+
+std::string to_text(const Iso9283Summary& s) {
+  const Iso9283Prediction& pred = s.prediction;
+  const std::array<Eigen::Vector3d, kIsoPoses>& P = s.poses;
+  // The head: the test, the cube or the poses, the prediction's table header.
+  std::string t = s.own_poses ? format("ISO 9283 test of %s at the measurements' commanded points (cx, cy, cz); %d cycles\n",
+                                       s.config_source.c_str(), s.cycles)
+                              : format("ISO 9283 test of %s: cube centre (%.3f, %.3f, %.3f) mm, side %.3f mm (%s), plane %d; %d cycles\n",
+                                       s.config_source.c_str(), s.cube.center[0], s.cube.center[1], s.cube.center[2], s.cube.side,
+                                       s.cube_from.c_str(), s.plane, s.cycles);
+  if (s.per_move_inputs == 0)
+    t += "no repeatability inputs in the config (its inputs are fixed per machine): RP is 0 (docs/config.md, \"repeatability\")\n";
+  t += format("predicted for %d machines built to the config (Monte Carlo through the exact FK; linear GUM values beside) [um]:\n", s.machines);
+  t += format("%-4s %28s %20s %22s %36s\n", "pose", "commanded [mm]", "AP_P median (p95)", "AP_P mean (linear)", "RP mean [2.5, 97.5 %] (linear)");
+  for (std::size_t i = 0; i < kIsoPoses; ++i) {
+    const IsoSpread &ap = pred.AP_P[i], &rp = pred.RP[i];
+    t += format("%-4s (%8.3f, %8.3f, %8.3f) %9.4f (%8.4f) %11.4f (%8.4f) %9.4f [%.4f, %.4f] (%.4f)\n", kPoseNames[i], P[i][0], P[i][1],
+                P[i][2], 1e3 * ap.median, 1e3 * ap.p95, 1e3 * ap.mean, 1e3 * pred.AP_P_linear[i], 1e3 * rp.mean, 1e3 * rp.low, 1e3 * rp.high,
+                1e3 * pred.RP_linear[i]);
+  }
+  t += format("distance P2-P4 (%.3f mm): AD median %.4f um [%.4f, %.4f], RD mean %.4f um [%.4f, %.4f]\n", (P[1] - P[3]).norm(),
+              1e3 * pred.AD.median, 1e3 * pred.AD.low, 1e3 * pred.AD.high, 1e3 * pred.RD.mean, 1e3 * pred.RD.low, 1e3 * pred.RD.high);
+  if (!s.measured) return t;
+  const Iso9283MeasuredFigures& m = *s.measured;
+  t += format("\nmeasured (%s, %zu cycles; 95 %% bootstrap intervals over the cycles, %d resamples) [um]:\n", s.measurements.c_str(),
+              s.measured_cycles, s.bootstrap);
+  t += format("%-4s %28s %28s %s\n", "pose", "AP_P [95 %]", "RP [95 %]", "within the prediction (AP <= p95, RP in its 95 % range)");
+  for (std::size_t i = 0; i < kIsoPoses; ++i) {
+    const IsoPoseFigures& f = m.figures.pose[i];
+    t += format("%-4s %10.4f [%7.4f, %7.4f] %10.4f [%7.4f, %7.4f] %s\n", kPoseNames[i], 1e3 * f.AP_P, 1e3 * m.ap_ci[i][0], 1e3 * m.ap_ci[i][1],
+                1e3 * f.RP, 1e3 * m.rp_ci[i][0], 1e3 * m.rp_ci[i][1], s.ap_within(i) && s.rp_within(i) ? "yes" : "no");
+  }
+  t += format("distance P2-P4: AD %.4f um [%.4f, %.4f], RD %.4f um [%.4f, %.4f]\n", 1e3 * m.figures.distance.AD, 1e3 * m.ad_ci[0],
+              1e3 * m.ad_ci[1], 1e3 * m.figures.distance.RD, 1e3 * m.rd_ci[0], 1e3 * m.rd_ci[1]);
+  if (s.spec_ap_um > 0.0 || s.spec_rp_um > 0.0)
+    t += format("acceptance against AP <= %g um, RP <= %g um at every pose: %s\n", s.spec_ap_um, s.spec_rp_um, s.passed() ? "PASSED" : "FAILED");
+  return t;
+}
+
+Result iso9283(const Config& config, const Iso9283Options& o) {
+  const Iso9283Summary s = compute(config, o);
+  Result out;
   if (o.json)
-    out.document = j;
+    out.document = to_json(s);
   else
-    out.text = s;
-  return finish(out, pass ? kExitOk : kExitKinematics);
+    out.text = to_text(s);
+  return finish(out, s.passed() ? kExitOk : kExitKinematics);
 }
 
 }  // namespace tricept::app

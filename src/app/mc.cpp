@@ -1,5 +1,6 @@
 // tricept-unc mc X Y Z | mc --cube: Monte Carlo (JCGM 101) through the exact forward kinematics,
 // and the validation of the GUM result against it.
+#include "app/mc.hpp"
 #include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/options.hpp"
@@ -13,16 +14,8 @@ namespace tricept::app {
 namespace {
 
 
-struct PointRun {
-  std::string name;
-  Eigen::Vector3d Q;
-  MonteCarloResult mc;
-  Eigen::Matrix3d U_y;
-  std::array<GumValidation, 3> validation;
-};
-
-PointRun run_point(const Config& config, const std::string& name, const Eigen::Vector3d& Q, const MonteCarloOptions& options) {
-  PointRun p{name, Q, {}, Eigen::Matrix3d::Zero(), {}};
+McPoint run_point(const Config& config, const std::string& name, const Eigen::Vector3d& Q, const MonteCarloOptions& options) {
+  McPoint p{name, Q, {}, Eigen::Matrix3d::Zero(), {}};
   const std::string where = format("mc: point (%g, %g, %g) mm", Q[0], Q[1], Q[2]);
   const InverseResult<double> ik = inverse_kinematics(config.model.geometry, Q);
   if (ik.status == Status::out_of_stroke)
@@ -43,7 +36,7 @@ PointRun run_point(const Config& config, const std::string& name, const Eigen::V
   return p;
 }
 
-nlohmann::ordered_json point_json(const PointRun& p, const MonteCarloOptions& o) {
+nlohmann::ordered_json point_json(const McPoint& p, const MonteCarloOptions& o) {
   nlohmann::ordered_json j;
   if (!p.name.empty()) j["name"] = p.name;
   j["point"] = to_json_vector(p.Q);
@@ -72,7 +65,7 @@ nlohmann::ordered_json point_json(const PointRun& p, const MonteCarloOptions& o)
   return j;
 }
 
-std::string point_table(const PointRun& p, const MonteCarloOptions& o) {
+std::string point_table(const McPoint& p, const MonteCarloOptions& o) {
   std::string s = format("%s Q = (%g, %g, %g) mm: %ld trials%s\n", p.name.empty() ? "At" : p.name.c_str(), p.Q[0],
                          p.Q[1], p.Q[2], p.mc.trials,
                          o.trials == 0 ? format(" (adaptive, %d batches of %ld%s)", p.mc.batches, p.mc.batch_size,
@@ -109,57 +102,72 @@ std::string point_table(const PointRun& p, const MonteCarloOptions& o) {
 
 }  // namespace
 
-Result mc(const Config& config, const McOptions& o) {
-  Result result;
+McSummary compute(const Config& config, const McOptions& o) {
   if (o.trials != 0) check_bounds("--trials", static_cast<double>(o.trials), bounds::mc_trials);
   check_bounds("--probability", o.probability, bounds::probability);
   check_bounds("--digits", o.digits, bounds::mc_digits);
   check_bounds("--threads", o.threads, bounds::threads);
-  MonteCarloOptions options;
+  McSummary s;
+  s.config_source = config.source;
+  s.input_model = input_model_description(config);
+  s.cube = o.cube;
+  MonteCarloOptions& options = s.options;
   options.seed = o.seed;
   options.trials = o.trials;
   options.probability = o.probability;
   options.significant_digits = o.digits;
   options.threads = o.threads;
   options.cancel = cancel_flag(o.cancel);
-  std::vector<PointRun> runs;
   if (o.cube) {
     if (o.point) throw UsageError("mc: give either X Y Z or --cube, not both");
     require_cube_in_workspace(config, "mc --cube");
-    for (const auto& [name, Q] : cube_points(*config.cube)) runs.push_back(run_point(config, name, Q, options));
+    for (const auto& [name, Q] : cube_points(*config.cube)) s.points.push_back(run_point(config, name, Q, options));
   } else {
     if (!o.point) throw UsageError("mc: expected 3 numbers");
     check_finite(*o.point, "mc", {"X", "Y", "Z"});
-    runs.push_back(run_point(config, "", *o.point, options));
+    s.points.push_back(run_point(config, "", *o.point, options));
   }
-  if (o.json) {
-    nlohmann::ordered_json j;
-    j["command"] = "mc";
-    j["config"] = config.source;
-    j["status"] = "ok";
-    j["method"] = "JCGM 101 Monte Carlo through the exact forward kinematics; GUM validation per JCGM 101 section 8";
-    j["seed"] = o.seed;
-    j["input_model"] = input_model_description(config);
-    if (o.cube) {
-      nlohmann::ordered_json a = nlohmann::ordered_json::array();
-      for (const PointRun& p : runs) a.push_back(point_json(p, options));
-      j["points"] = a;
-    } else {
-      const nlohmann::ordered_json point = point_json(runs[0], options);
-      for (const auto& [k, v] : point.items()) j[k] = v;
-    }
-    j["units"] = {{"length", "mm"}, {"covariance", "mm^2"}};
-    result.document = j;
-    return finish(result, kExitOk);
+  options.cancel = nullptr;  // the run's token, not the result's
+  return s;
+}
+
+nlohmann::ordered_json to_json(const McSummary& s) {
+  nlohmann::ordered_json j;
+  j["command"] = "mc";
+  j["config"] = s.config_source;
+  j["status"] = "ok";
+  j["method"] = "JCGM 101 Monte Carlo through the exact forward kinematics; GUM validation per JCGM 101 section 8";
+  j["seed"] = s.options.seed;
+  j["input_model"] = s.input_model;
+  if (s.cube) {
+    nlohmann::ordered_json a = nlohmann::ordered_json::array();
+    for (const McPoint& p : s.points) a.push_back(point_json(p, s.options));
+    j["points"] = a;
+  } else {
+    const nlohmann::ordered_json point = point_json(s.points[0], s.options);
+    for (const auto& [k, v] : point.items()) j[k] = v;
   }
-  std::string s = format("Monte Carlo (JCGM 101) through the exact forward kinematics, seed %llu, inputs: %s, config %s\n"
+  j["units"] = {{"length", "mm"}, {"covariance", "mm^2"}};
+  return j;
+}
+
+std::string to_text(const McSummary& s) {
+  std::string t = format("Monte Carlo (JCGM 101) through the exact forward kinematics, seed %llu, inputs: %s, config %s\n"
                          "validation of the GUM interval per JCGM 101 section 8 with %d significant digits of u\n\n",
-                         static_cast<unsigned long long>(o.seed),
-                         input_model_description(config).c_str(),
-                         config.source.c_str(), o.digits);
-  for (const PointRun& p : runs) s += point_table(p, options) + "\n";
-  result.text += (s);
-  return finish(result, kExitOk);
+                         static_cast<unsigned long long>(s.options.seed), s.input_model.c_str(), s.config_source.c_str(),
+                         s.options.significant_digits);
+  for (const McPoint& p : s.points) t += point_table(p, s.options) + "\n";
+  return t;
+}
+
+Result mc(const Config& config, const McOptions& o) {
+  const McSummary s = compute(config, o);
+  Result result;
+  if (o.json)
+    result.document = to_json(s);
+  else
+    result.text = to_text(s);
+  return result;
 }
 
 }  // namespace tricept::app

@@ -2,6 +2,7 @@
 #include <algorithm>
 
 #include "io/calibrated_config.hpp"
+#include "app/plan.hpp"
 #include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/model.hpp"
@@ -106,8 +107,7 @@ PlanResult planned(const Config& config, const std::vector<Eigen::Vector3d>& can
 
 }  // namespace
 
-Result plan(const Config& config, const PlanAnalysisOptions& o) {
-  Result result;
+PlanSummary compute(const Config& config, const PlanAnalysisOptions& o) {
   check_bounds("--poses", o.poses, bounds::plan_poses);
   check_bounds("--candidates", o.candidates, bounds::plan_candidates);
   check_bounds("--sigma", o.sigma, bounds::noise);
@@ -134,50 +134,75 @@ Result plan(const Config& config, const PlanAnalysisOptions& o) {
   const PlanResult r = planned(config, candidates, po, d);
   std::vector<double> rnd = r.random_criteria;
   std::sort(rnd.begin(), rnd.end());
-  const bool minimise = po.criterion == PlanCriterion::A || po.criterion == PlanCriterion::G;
-  const double median = rnd.empty() ? 0.0 : rnd[rnd.size() / 2];
-  const double best_random = rnd.empty() ? 0.0 : (minimise ? rnd.front() : rnd.back());
-
-  std::string csv = format("# tricept-unc plan: %d of %d candidates in the cube, criterion %s = %.6g (random plans: median %.6g, best %.6g)\n",
-                           o.poses, o.candidates, o.criterion.c_str(), r.criterion, median, best_random);
-  csv += "id,x,y,z,A0,A1,A-1\n";
+  PlanSummary s;
+  s.config_source = config.source;
+  s.poses = o.poses;
+  s.candidates = o.candidates;
+  s.criterion = o.criterion;
+  s.minimise = po.criterion == PlanCriterion::A || po.criterion == PlanCriterion::G;
+  s.frame = o.frame;
+  s.sigma = o.sigma;
+  for (int k : d.parameters) s.parameters.push_back(parameter_name(k));
+  s.value = r.criterion;
+  s.random_plans = rnd.size();
+  s.random_median = rnd.empty() ? 0.0 : rnd[rnd.size() / 2];
+  s.random_best = rnd.empty() ? 0.0 : (s.minimise ? rnd.front() : rnd.back());
+  s.exchanges = r.exchanges;
+  s.seconds = r.seconds;
+  s.chosen = r.chosen;
+  s.out = o.out;
+  s.csv = format("# tricept-unc plan: %d of %d candidates in the cube, criterion %s = %.6g (random plans: median %.6g, best %.6g)\n",
+                 o.poses, o.candidates, o.criterion.c_str(), r.criterion, s.random_median, s.random_best);
+  s.csv += "id,x,y,z,A0,A1,A-1\n";
   for (std::size_t i = 0; i < r.chosen.size(); ++i) {
     const Eigen::Vector3d& c = candidates[static_cast<std::size_t>(r.chosen[i])];
     const ForwardResult<double> fk = forward_kinematics_commanded(config.model.geometry, c);
-    csv += format("p%zu,%.9f,%.9f,%.9f,%.12f,%.12f,%.12f\n", i + 1, fk.point[0], fk.point[1], fk.point[2], c[0], c[1], c[2]);
+    s.csv += format("p%zu,%.9f,%.9f,%.9f,%.12f,%.12f,%.12f\n", i + 1, fk.point[0], fk.point[1], fk.point[2], c[0], c[1], c[2]);
   }
-  if (!o.out.empty()) write_file_atomic(o.out, csv);
+  return s;
+}
 
-  if (o.json) {
-    nlohmann::ordered_json j;
-    j["command"] = "plan";
-    j["config"] = config.source;
-    j["poses"] = o.poses;
-    j["candidates"] = o.candidates;
-    j["criterion"] = o.criterion;
-    j["frame"] = name_of(o.frame);
-    j["value"] = r.criterion;
-    j["random"] = {{"plans", rnd.size()}, {"median", median}, {"best", best_random}};
-    nlohmann::ordered_json ps = nlohmann::ordered_json::array();
-    for (int k : d.parameters) ps.push_back(parameter_name(k));
-    j["parameters"] = ps;
-    j["exchanges"] = r.exchanges;
-    j["seconds"] = r.seconds;
-    j["chosen"] = r.chosen;
-    if (!o.out.empty()) j["out"] = o.out;
-    result.document = j;
-  } else {
-    std::string s = format("Measurement plan: %d of %d candidate poses in the cube, config %s\n", o.poses, o.candidates, config.source.c_str());
-    s += format("planned for %zu deviations: those calibrate --params auto identifies from %d poses of sigma %g mm (known better "
-                "than their prior)%s; criterion %s%s\n",
-                d.parameters.size(), o.poses, o.sigma, instrument ? " (instrument frame: the registration identified with them)" : "",
-                o.criterion.c_str(), minimise ? " (smaller is better)" : " (larger is better)");
-    s += format("plan: %.6g   random plans of %d poses (%zu): median %.6g, best %.6g\n", r.criterion, o.poses, rnd.size(), median, best_random);
-    s += format("%d exchanges, %.3f s\n", r.exchanges, r.seconds);
-    if (o.out.empty()) s += csv; else s += "poses written to " + o.out + "\n";
-    result.text += (s);
-  }
-  return finish(result, kExitOk);
+nlohmann::ordered_json to_json(const PlanSummary& s) {
+  nlohmann::ordered_json j;
+  j["command"] = "plan";
+  j["config"] = s.config_source;
+  j["poses"] = s.poses;
+  j["candidates"] = s.candidates;
+  j["criterion"] = s.criterion;
+  j["frame"] = name_of(s.frame);
+  j["value"] = s.value;
+  j["random"] = {{"plans", s.random_plans}, {"median", s.random_median}, {"best", s.random_best}};
+  j["parameters"] = s.parameters;
+  j["exchanges"] = s.exchanges;
+  j["seconds"] = s.seconds;
+  j["chosen"] = s.chosen;
+  if (!s.out.empty()) j["out"] = s.out;
+  return j;
+}
+
+std::string to_text(const PlanSummary& s) {
+  const bool instrument = s.frame == MeasurementFrame::instrument;
+  std::string t = format("Measurement plan: %d of %d candidate poses in the cube, config %s\n", s.poses, s.candidates, s.config_source.c_str());
+  t += format("planned for %zu deviations: those calibrate --params auto identifies from %d poses of sigma %g mm (known better "
+              "than their prior)%s; criterion %s%s\n",
+              s.parameters.size(), s.poses, s.sigma, instrument ? " (instrument frame: the registration identified with them)" : "",
+              s.criterion.c_str(), s.minimise ? " (smaller is better)" : " (larger is better)");
+  t += format("plan: %.6g   random plans of %d poses (%zu): median %.6g, best %.6g\n", s.value, s.poses, s.random_plans, s.random_median,
+              s.random_best);
+  t += format("%d exchanges, %.3f s\n", s.exchanges, s.seconds);
+  if (s.out.empty()) t += s.csv; else t += "poses written to " + s.out + "\n";
+  return t;
+}
+
+Result plan(const Config& config, const PlanAnalysisOptions& o) {
+  const PlanSummary s = compute(config, o);
+  if (!s.out.empty()) write_file_atomic(s.out, s.csv);
+  Result result;
+  if (o.json)
+    result.document = to_json(s);
+  else
+    result.text = to_text(s);
+  return result;
 }
 
 }  // namespace tricept::app

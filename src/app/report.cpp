@@ -19,7 +19,11 @@
 #include <sstream>
 
 #include "app/analyses.hpp"
+#include "app/certify.hpp"
 #include "app/maps.hpp"
+#include "app/mc.hpp"
+#include "app/point.hpp"
+#include "app/sweep.hpp"
 #include "io/config.hpp"
 #include "io/errors.hpp"
 #include "io/interrupt.hpp"
@@ -54,12 +58,12 @@ using html::grid_map;
 const char* const kElements[6] = {"Qx,Qx", "Qx,Qy", "Qx,Qz", "Qy,Qy", "Qy,Qz", "Qz,Qz"};
 const int kElementRow[6] = {0, 0, 0, 1, 1, 2}, kElementCol[6] = {0, 1, 2, 1, 2, 2};
 
-/// The analyses' documents (app/analyses.hpp), each with the options the report shows.
-ordered_json point_document(const Config& config, const Eigen::Vector3d& Q) {
+/// The analyses' results, each with the options the report shows: typed (app/point.hpp, app/mc.hpp)
+/// where the analysis has one, else its document.
+PointSummary point_summary(const Config& config, const Eigen::Vector3d& Q) {
   PointOptions o;
   o.point = Q;
-  o.json = true;
-  return app::point(config, o).document;
+  return compute(config, o);
 }
 ordered_json cube_document(const Config& config, bool check) {
   CubeOptions o;
@@ -181,31 +185,30 @@ Section points_section(const Config& config) {
   std::string centre_covariance;
   for (std::size_t p = 0; p < points.size(); ++p) {
     const auto& [name, Q] = points[p];
-    ordered_json d;
+    std::optional<PointSummary> d;
     try {
-      d = point_document(config, Q);
+      d = point_summary(config, Q);
     } catch (const KinematicsError& e) {
       t.rows.push_back({escape(name), escape(format("(%.3f, %.3f, %.3f)", Q[0], Q[1], Q[2])), "<span class=\"fail\">" + escape(e.what()) + "</span>"});
       continue;
     }
     const std::string key = "point-" + std::to_string(p);
-    const auto& u = d["standard_uncertainty"];
-    const auto& U = d["expanded_uncertainty"];
-    const auto& axes = d["coverage_ellipsoid"]["axes"];
-    const double lam = d["largest_standard_uncertainty"].get<double>();
+    const Eigen::Vector3d& u = d->standard_uncertainty;
+    const Eigen::Vector3d U = d->coverage_factor * u;
+    const std::array<double, 3>& axes = d->ellipsoid.semi_axes;
+    const double lam = d->ellipsoid.largest_standard_uncertainty;
     if (lam > worst) worst = lam, worst_name = name;
     if (p == 0) {
-      html::Table U{"U<sub>y</sub> at the centre [mm<sup>2</sup>] (eq. 21)", {"", "Qx", "Qy", "Qz"}, {}};
+      html::Table U_y{"U<sub>y</sub> at the centre [mm<sup>2</sup>] (eq. 21)", {"", "Qx", "Qy", "Qz"}, {}};
       for (int i = 0; i < 3; ++i)
-        U.rows.push_back({kAxisNames[i], cell(format("point-0-U%d0", i), e4(d["covariance"][i][0])),
-                          cell(format("point-0-U%d1", i), e4(d["covariance"][i][1])),
-                          cell(format("point-0-U%d2", i), e4(d["covariance"][i][2]))});
-      centre_covariance = html::table(U);
+        U_y.rows.push_back({kAxisNames[i], cell(format("point-0-U%d0", i), e4(d->covariance(i, 0))),
+                            cell(format("point-0-U%d1", i), e4(d->covariance(i, 1))),
+                            cell(format("point-0-U%d2", i), e4(d->covariance(i, 2)))});
+      centre_covariance = html::table(U_y);
     }
-    t.rows.push_back({escape(name), point_text(d["point"]), cell(key + "-u0", um(u[0])), cell(key + "-u1", um(u[1])),
+    t.rows.push_back({escape(name), point_text(to_json_vector(d->point)), cell(key + "-u0", um(u[0])), cell(key + "-u1", um(u[1])),
                       cell(key + "-u2", um(u[2])), um(U[0]), um(U[1]), um(U[2]), cell(key + "-lam", um(lam)),
-                      um(axes[0]["semi_axis"]) + ", " + um(axes[1]["semi_axis"]) + ", " + um(axes[2]["semi_axis"]),
-                      num(d["condition_number"].get<double>(), "%.3g")});
+                      um(axes[0]) + ", " + um(axes[1]) + ", " + um(axes[2]), num(d->condition_number, "%.3g")});
   }
   s.reading = worst > 0.0 ? format("Of these nine points the %s is positioned least precisely: sqrt(lambda_max) = %.4f um.",
                                    worst_name.c_str(), 1e3 * worst)
@@ -253,11 +256,10 @@ Section sweep_section(const Config& config, const std::atomic<bool>* cancel) {
   require_cube(config, "report");
   SweepAnalysisOptions so;
   so.cancel = cancel;
-  so.json = true;
-  const ordered_json d = app::sweep(config, so).document;
+  const SweepSummary d = compute(config, so);
+  const SweepResult& r = d.result;
   Section s;
-  const ordered_json& methods = d["methods"];
-  const bool base = methods.contains("base"), direct = methods.contains("direct");
+  const bool base = d.want_base, direct = d.want_direct;
   // The paper's printed eq. (24) (tests/test_sweep.cpp checks the base method against it).
   const double paper_lo[6] = {0.0000185, -7.0896e-6, -7.3262e-6, 0.0000185, -7.3394e-6, 0.0000038};
   const double paper_hi[6] = {0.0000368, 7.0896e-6, 7.2188e-6, 0.0000370, 7.3394e-6, 0.0000138};
@@ -273,15 +275,14 @@ Section sweep_section(const Config& config, const std::atomic<bool>* cancel) {
     std::vector<std::string> row = {kElements[e]};
     const int k = kElementRow[e], l = kElementCol[e];
     if (direct) {
-      const ordered_json& m = methods["direct"];
-      row.push_back(cell(format("sweep-direct-min-%d%d", k, l), e4(m["min"][k][l])));
-      row.push_back(cell(format("sweep-direct-max-%d%d", k, l), e4(m["max"][k][l])));
-      row.push_back(point_text(m["extrema"][e]["min"]["point"]));
-      row.push_back(point_text(m["extrema"][e]["max"]["point"]));
+      row.push_back(cell(format("sweep-direct-min-%d%d", k, l), e4(d.direct_lo(k, l))));
+      row.push_back(cell(format("sweep-direct-max-%d%d", k, l), e4(d.direct_hi(k, l))));
+      row.push_back(point_text(to_json_vector(r.min[static_cast<std::size_t>(kDirectOffset + e)].point)));
+      row.push_back(point_text(to_json_vector(r.max[static_cast<std::size_t>(kDirectOffset + e)].point)));
     }
     if (base) {
-      row.push_back(cell(format("sweep-base-min-%d%d", k, l), e4(methods["base"]["min"][k][l])));
-      row.push_back(cell(format("sweep-base-max-%d%d", k, l), e4(methods["base"]["max"][k][l])));
+      row.push_back(cell(format("sweep-base-min-%d%d", k, l), e4(d.base_lo(k, l))));
+      row.push_back(cell(format("sweep-base-max-%d%d", k, l), e4(d.base_hi(k, l))));
     }
     if (paper) {
       row.push_back(e4(paper_lo[e]));
@@ -289,16 +290,14 @@ Section sweep_section(const Config& config, const std::atomic<bool>* cancel) {
     }
     t.rows.push_back(row);
   }
-  const ordered_json& m = methods[direct ? "direct" : "base"]["standard_uncertainty"];
+  const Eigen::Matrix3d &lo = direct ? d.direct_lo : d.base_lo, &hi = direct ? d.direct_hi : d.base_hi;
+  const auto u = [](double variance) { return 1e3 * std::sqrt(std::max(variance, 0.0)); };  // [um]
   s.reading = format("Over the cube u(Qx) lies in [%.4f, %.4f] um, u(Qy) in [%.4f, %.4f] um and u(Qz) in [%.4f, %.4f] um (%s method).",
-                     1e3 * m["min"][0].get<double>(), 1e3 * m["max"][0].get<double>(), 1e3 * m["min"][1].get<double>(),
-                     1e3 * m["max"][1].get<double>(), 1e3 * m["min"][2].get<double>(), 1e3 * m["max"][2].get<double>(),
-                     direct ? "direct" : "base");
+                     u(lo(0, 0)), u(hi(0, 0)), u(lo(1, 1)), u(hi(1, 1)), u(lo(2, 2)), u(hi(2, 2)), direct ? "direct" : "base");
   s.body = html::table(t) + format("<p>%ld rays of a %dx%d grid over (alpha, beta) cross the cube; %ld ray analyses, %ld evaluations "
                                    "(%s).%s</p>",
-                                   d["grid_rays_crossing"].get<long>(), d["grid"].get<int>(), d["grid"].get<int>(),
-                                   d["ray_analyses"].get<long>(), d["evaluations"].get<long>(),
-                                   escape(d["route"].get<std::string>()).c_str(),
+                                   r.grid_rays, d.grid, d.grid, r.rays, r.evaluations,
+                                   d.model.closed_form ? "closed form (eq. 20)" : "autodiff of the full model",
                                    paper ? " The paper prints its eq. (24) to two or three significant digits on the diagonal "
                                            "and five off it; the base method reproduces every printed value."
                                          : "");
@@ -461,8 +460,7 @@ Section mc_section(const Config& config, long trials, Facts& facts, const std::a
   mo.cancel = cancel;
   mo.cube = true;
   mo.trials = trials;
-  mo.json = true;
-  const ordered_json d = app::mc(config, mo).document;
+  const McSummary d = compute(config, mo);
   Section s;
   html::Table t{format("Monte Carlo (JCGM 101, %ld trials a point, seed 1) through the exact forward kinematics against the GUM "
                        "result: standard uncertainties [um] and the validation of the GUM's 95 %% interval (JCGM 101 section 8)",
@@ -471,34 +469,34 @@ Section mc_section(const Config& config, long trials, Facts& facts, const std::a
   int passed = 0, total = 0;
   double worst_ratio = 0.0;
   std::string left_out;  // points where drawn machines found no pose (left out of their trials)
-  for (const auto& p : d["points"]) {
-    if (const long n = p["failed_trials"]["count"].get<long>(); n > 0)
-      left_out += format("%s%s: %ld of %ld", left_out.empty() ? "" : "; ", p["name"].get<std::string>().c_str(), n, n + p["trials"].get<long>());
+  for (const McPoint& p : d.points) {
+    if (const long n = p.mc.failed_trials; n > 0)
+      left_out += format("%s%s: %ld of %ld", left_out.empty() ? "" : "; ", p.name.c_str(), n, n + p.mc.trials);
     std::string mc, gum, ratio, ok;
     bool all = true;
     for (int k = 0; k < 3; ++k) {
-      const auto& v = p["validation"][k];
-      mc += (k ? ", " : "") + um(p["standard_uncertainty"][k]);
-      gum += (k ? ", " : "") + um(v["u_gum"]);
-      const double r = std::max(v["d_low"].get<double>(), v["d_high"].get<double>()) / v["delta"].get<double>();
+      const GumValidation& v = p.validation[static_cast<std::size_t>(k)];
+      mc += (k ? ", " : "") + um(std::sqrt(p.mc.covariance(k, k)));
+      gum += (k ? ", " : "") + um(v.u_gum);
+      const double r = std::max(v.d_low, v.d_high) / v.delta;
       worst_ratio = std::max(worst_ratio, r);
       ratio += (k ? ", " : "") + num(r, "%.2f");
-      all = all && v["passed"].get<bool>();
+      all = all && v.passed;
     }
     passed += all ? 1 : 0;
     ++total;
-    t.rows.push_back({escape(p["name"].get<std::string>()), mc, gum, ratio, all ? "yes" : "<b>no</b>"});
+    t.rows.push_back({escape(p.name), mc, gum, ratio, all ? "yes" : "<b>no</b>"});
   }
   facts.mc_passed = passed;
   facts.mc_total = total;
   facts.mc_worst_ratio = worst_ratio;
-  facts.mc_input_model = d["input_model"].get<std::string>();
+  facts.mc_input_model = d.input_model;
   s.reading = passed == total
                   ? format("The GUM result is validated at all %d points (every coordinate within the numerical tolerance).", total)
                   : format("The GUM result is validated at %d of the %d points: its 95 %% interval ends differ from Monte Carlo's by "
                            "up to %.1f times the numerical tolerance.",
                            passed, total, worst_ratio);
-  s.body = html::table(t) + "<p>Inputs drawn as: " + escape(d["input_model"].get<std::string>()) +
+  s.body = html::table(t) + "<p>Inputs drawn as: " + escape(d.input_model) +
            ". A ratio above 1 means the GUM interval's end differs from Monte Carlo's by more than the tolerance delta "
            "(for rectangular inputs the GUM's normal interval is wider than the true one: JCGM 101's own example).</p>";
   if (!left_out.empty())
@@ -514,27 +512,26 @@ Section certify_section(const Config& config, double tolerance, Facts& facts, co
   CertifyAnalysisOptions co;
   co.cancel = cancel;
   co.tolerance = tolerance;
-  co.json = true;
-  const ordered_json d = app::certify(config, co).document;
+  const CertifySummary d = compute(config, co);
+  const CertifyResult& r = d.r;
   Section s;
   html::Table t{"Certified bounds of U_y [mm<sup>2</sup>] over the whole cube (interval branch and bound): no point of the cube lies "
                 "beyond a bound; the attained value is reached at the point given",
                 {"element", "certified min", "attained min", "gap / range", "certified max", "attained max", "gap / range"}, {}};
-  for (const auto& e : d["elements"]) {
-    const double range = e["max"]["attained"].get<double>() - e["min"]["attained"].get<double>();
-    const auto gap = [&](const ordered_json& b) { return num(range > 0 ? b["gap"].get<double>() / range : 0.0, "%.1e"); };
-    t.rows.push_back({escape(e["element"].get<std::string>()), e4(e["min"]["bound"]), e4(e["min"]["attained"]), gap(e["min"]),
-                      e4(e["max"]["bound"]), e4(e["max"]["attained"]), gap(e["max"])});
+  for (std::size_t e = 0; e < 6; ++e) {
+    const CertifiedBound &lo = r.min[e], &hi = r.max[e];
+    const double range = hi.attained - lo.attained;
+    const auto gap = [&](const CertifiedBound& b) { return num(range > 0 ? b.gap / range : 0.0, "%.1e"); };
+    t.rows.push_back({escape(kElements[e]), e4(lo.bound), e4(lo.attained), gap(lo), e4(hi.bound), e4(hi.attained), gap(hi)});
   }
-  const ordered_json& lam = d["largest_standard_uncertainty"];
-  facts.certified_bound_mm = lam["bound"].get<double>();
-  facts.certified_attained_mm = lam["attained"].get<double>();
-  facts.certified_at = Eigen::Vector3d(lam["at"][0].get<double>(), lam["at"][1].get<double>(), lam["at"][2].get<double>());
-  s.reading = format("Certified: sqrt(lambda_max(U_y)) <= %.4f um everywhere in the cube (%.4f um attained), %s.",
-                     1e3 * lam["bound"].get<double>(), 1e3 * lam["attained"].get<double>(),
-                     d["status"] == "ok" ? "every gap within the tolerance" : "NOT every gap within the tolerance");
-  s.body = html::table(t) + format("<p>%ld boxes, tolerance %g of each range, route: %s.</p>", d["boxes"].get<long>(), tolerance,
-                                   escape(d["route"].get<std::string>()).c_str());
+  const CertifiedBound& lam = r.largest_uncertainty;
+  facts.certified_bound_mm = lam.bound;
+  facts.certified_attained_mm = lam.attained;
+  facts.certified_at = lam.where;
+  s.reading = format("Certified: sqrt(lambda_max(U_y)) <= %.4f um everywhere in the cube (%.4f um attained), %s.", 1e3 * lam.bound,
+                     1e3 * lam.attained, d.converged ? "every gap within the tolerance" : "NOT every gap within the tolerance");
+  s.body = html::table(t) + format("<p>%ld boxes, tolerance %g of each range, route: %s.</p>", r.boxes, tolerance,
+                                   d.closed_form ? "closed form (eq. 20)" : "implicit function theorem of the full model");
   return s;
 }
 

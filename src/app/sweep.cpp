@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "app/sweep.hpp"
 #include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/options.hpp"
@@ -41,26 +42,20 @@ std::string bounds_table(const Eigen::Matrix3d& lo, const Eigen::Matrix3d& hi) {
   return s + "\n";
 }
 
-/// Everything the sweep found, for either output.
-struct SweepRun {
-  bool want_direct = false, want_base = false;
-  SweepModel model;
-  SweepResult result;
-  Eigen::Matrix3d base_lo, base_hi, direct_lo, direct_hi;
-  double margin = 0.0;  ///< the cube's stroke margin [mm]
-  int worst_rod = 0;
-  bool worst_is_max = false;
-  /// Upper bound on lambda_max(U_y) [mm^2] over the cube from the base method's enclosure of
-  /// U_y (`enclosure_largest_eigenvalue`); set with the base method.
-  double base_lambda_bound = 0.0;
-  const Extremum& worst() const { return (worst_is_max ? result.max : result.min)[model.rod_offset() + worst_rod]; }
-};
-
 /// The sweep of the config's cube, the stroke check of the whole cube (the extreme rod lengths
 /// over it), and the bounds of both methods. Throws KinematicsError for a cube that leaves the
 /// workspace.
-SweepRun compute_sweep(const SweepAnalysisOptions& o, const Config& config) {
-  SweepRun run;
+SweepSummary compute_sweep(const SweepAnalysisOptions& o, const Config& config) {
+  SweepSummary run;
+  run.config_source = config.source;
+  run.cube = *config.cube;
+  run.grid = o.grid;
+  run.samples = o.samples;
+  run.coverage_factor = o.coverage_factor;
+  run.spec_um = o.spec_um;
+  run.inputs = input_names(config);
+  run.stroke_min = config.model.geometry.stroke_min;
+  run.stroke_max = config.model.geometry.stroke_max;
   // auto: both methods for the paper's five inputs; the direct one alone for a full model, whose
   // base matrices (one per nonzero of U_x) multiply the work.
   const std::string method = o.method != "auto" ? o.method : config.paper_form ? "both" : "direct";
@@ -84,7 +79,7 @@ SweepRun compute_sweep(const SweepAnalysisOptions& o, const Config& config) {
   }
   run.margin = stroke_margin(config.model.geometry, rods, &run.worst_rod, &run.worst_is_max);
   if (run.margin < 0.0) {
-    const Extremum& worst = run.worst();
+    const Extremum& worst = run.worst_rod_extremum();
     throw KinematicsError(where + format(": the cube leaves the workspace: rod %s reaches %.6f mm at Q = (%.3f, %.3f, %.3f) mm, "
                                          "outside the stroke [%g, %g] mm",
                                          kInputNames[run.worst_rod], worst.value, worst.point[0], worst.point[1],
@@ -93,6 +88,7 @@ SweepRun compute_sweep(const SweepAnalysisOptions& o, const Config& config) {
   if (run.want_base) {
     base_method_bounds(r, run.model, run.base_lo, run.base_hi);
     run.base_lambda_bound = enclosure_largest_eigenvalue(run.base_lo, run.base_hi);
+    for (const auto& [p, q] : run.model.base) run.base_weights.push_back(config.model.U_x(p, q));
   }
   direct_method_bounds(r, run.direct_lo, run.direct_hi);
   for (const Extremum& e : r.min) require_finite(Eigen::Vector3d(e.value, e.point[0], e.pose.z), "sweep extremum");
@@ -113,20 +109,24 @@ nlohmann::ordered_json bounds_json(const Eigen::Matrix3d& lo, const Eigen::Matri
   return m;
 }
 
-nlohmann::ordered_json sweep_json(const SweepAnalysisOptions& o, const Config& config, const SweepRun& run) {
+}  // namespace
+
+double SweepSummary::expanded_um() const { return 1e3 * coverage_factor * std::sqrt(worst_case().value); }
+
+nlohmann::ordered_json to_json(const SweepSummary& run) {
   const SweepResult& r = run.result;
   const int rod = run.model.rod_offset();
-  const Cube& cube = *config.cube;
-  const std::vector<std::string> names = input_names(config);
+  const Cube& cube = run.cube;
+  const std::vector<std::string>& names = run.inputs;
   nlohmann::ordered_json j;
   j["command"] = "sweep";
-  j["config"] = config.source;
+  j["config"] = run.config_source;
   j["status"] = "ok";
   j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}};
-  j["grid"] = o.grid;
+  j["grid"] = run.grid;
   j["route"] = run.model.closed_form ? "closed form (eq. 20)" : "autodiff of the full model";
   j["inputs"] = names;
-  j["samples_per_ray"] = o.samples;
+  j["samples_per_ray"] = run.samples;
   j["domain"] = {{"alpha", {r.domain.alpha_min, r.domain.alpha_max}}, {"beta", {r.domain.beta_min, r.domain.beta_max}}};
   j["grid_rays_crossing"] = r.grid_rays;
   j["ray_analyses"] = r.rays;
@@ -135,16 +135,17 @@ nlohmann::ordered_json sweep_json(const SweepAnalysisOptions& o, const Config& c
   for (int i = 0; i < 3; ++i)
     rods.push_back({{"rod", kInputNames[i]}, {"min", extremum_json(r.min[rod + i])}, {"max", extremum_json(r.max[rod + i])}});
   j["rods"] = rods;
-  j["stroke"] = {config.model.geometry.stroke_min, config.model.geometry.stroke_max};
-  j["worst_rod_margin"] = {{"margin", run.margin}, {"rod", kInputNames[run.worst_rod]}, {"at", extremum_json(run.worst())}};
-  const Extremum& top = r.max[static_cast<std::size_t>(run.model.lambda_offset())];
-  nlohmann::ordered_json largest = {{"coverage_factor", o.coverage_factor},
+  j["stroke"] = {run.stroke_min, run.stroke_max};
+  j["worst_rod_margin"] = {{"margin", run.margin}, {"rod", kInputNames[run.worst_rod]}, {"at", extremum_json(run.worst_rod_extremum())}};
+  const Extremum& top = run.worst_case();
+  const double coverage = run.coverage_factor;
+  nlohmann::ordered_json largest = {{"coverage_factor", coverage},
                                     {"direct", {{"sqrt_lambda_max", std::sqrt(top.value)},
-                                                {"expanded", o.coverage_factor * std::sqrt(top.value)},
+                                                {"expanded", coverage * std::sqrt(top.value)},
                                                 {"at", extremum_json(top)}}}};
   if (run.want_base)
     largest["base_bound"] = {{"sqrt_lambda_max", std::sqrt(run.base_lambda_bound)},
-                             {"expanded", o.coverage_factor * std::sqrt(run.base_lambda_bound)}};
+                             {"expanded", coverage * std::sqrt(run.base_lambda_bound)}};
   j["largest_standard_uncertainty"] = largest;
   nlohmann::ordered_json methods;
   if (run.want_direct) {
@@ -166,35 +167,38 @@ nlohmann::ordered_json sweep_json(const SweepAnalysisOptions& o, const Config& c
         elems.push_back({{"element", kElementNames[e]}, {"min", extremum_json(r.min[kBaseOffset + 6 * k + e])},
                          {"max", extremum_json(r.max[kBaseOffset + 6 * k + e])}});
       bases.push_back({{"base", names[static_cast<std::size_t>(p)] + "," + names[static_cast<std::size_t>(q)]},
-                       {"weight", config.model.U_x(p, q)}, {"extrema", elems}});
+                       {"weight", run.base_weights[static_cast<std::size_t>(k)]}, {"extrema", elems}});
     }
     b["base_matrices"] = bases;
     methods["base"] = b;
   }
   j["methods"] = methods;
   j["units"] = {{"length", "mm"}, {"angle", "rad"}, {"covariance", "mm^2"}, {"standard_uncertainty", "mm"}};
+  if (run.spec_um > 0.0)
+    j["spec"] = {{"criterion", "U = k sqrt(lambda_max(U_y)) at the cube's worst point (attained)"},
+                 {"limit_um", run.spec_um}, {"U_um", run.expanded_um()}, {"k", coverage}, {"passed", run.passed()}};
   return j;
 }
 
-std::string sweep_table(const SweepAnalysisOptions& o, const Config& config, const SweepRun& run) {
+std::string to_text(const SweepSummary& run) {
   const SweepResult& r = run.result;
   const int rod = run.model.rod_offset();
-  const Cube& cube = *config.cube;
-  const Extremum& worst = run.worst();
+  const Cube& cube = run.cube;
+  const Extremum& worst = run.worst_rod_extremum();
   std::string s = format("Workspace sweep of U_y over the cube centre (%g, %g, %g) mm, side %g mm, config %s\n",
-                         cube.center[0], cube.center[1], cube.center[2], cube.side, config.source.c_str());
+                         cube.center[0], cube.center[1], cube.center[2], cube.side, run.config_source.c_str());
   const double deg = 180.0 / std::numbers::pi;
   s += format("rays: %dx%d grid over alpha [%.3f, %.3f] deg, beta [%.3f, %.3f] deg (%ld cross the cube), "
               "%ld ray analyses, %ld evaluations of A and dA/dz\n",
-              o.grid, o.grid, r.domain.alpha_min * deg, r.domain.alpha_max * deg, r.domain.beta_min * deg,
+              run.grid, run.grid, r.domain.alpha_min * deg, r.domain.alpha_max * deg, r.domain.beta_min * deg,
               r.domain.beta_max * deg, r.grid_rays, r.rays, r.evaluations);
   s += "rod lengths over the cube [mm]:";
   for (int i = 0; i < 3; ++i) s += format("  %s [%.3f, %.3f]", kInputNames[i], r.min[rod + i].value, r.max[rod + i].value);
   s += format("\nthe whole cube is within the stroke [%g, %g] mm; worst margin %.3f mm (rod %s at Q = (%.3f, %.3f, %.3f) mm)\n",
-              config.model.geometry.stroke_min, config.model.geometry.stroke_max, run.margin, kInputNames[run.worst_rod],
+              run.stroke_min, run.stroke_max, run.margin, kInputNames[run.worst_rod],
               worst.point[0], worst.point[1], worst.point[2]);
-  const Extremum& top = r.max[static_cast<std::size_t>(run.model.lambda_offset())];
-  const double k = o.coverage_factor;
+  const Extremum& top = run.worst_case();
+  const double k = run.coverage_factor;
   s += format("worst case over the cube: sqrt(lambda_max(U_y)) = %.4f um, U = %.4f um (k = %g), at Q = (%.3f, %.3f, %.3f) mm "
               "(direct: attained)\n",
               1e3 * std::sqrt(top.value), 1e3 * k * std::sqrt(top.value), k, top.point[0], top.point[1], top.point[2]);
@@ -202,12 +206,12 @@ std::string sweep_table(const SweepAnalysisOptions& o, const Config& config, con
     s += format("                          sqrt(lambda_max(U_y)) <= %.4f um, U <= %.4f um (the paper's base method: an "
                 "enclosure of that method's eq. 24, not a bound on the machine; certify proves one)\n",
                 1e3 * std::sqrt(run.base_lambda_bound), 1e3 * k * std::sqrt(run.base_lambda_bound));
-  if (o.spec_um > 0.0) {
+  if (run.spec_um > 0.0) {
     const double U = 1e3 * k * std::sqrt(top.value);
     s += format("specification U = k sqrt(lambda_max) <= %g um over the cube: %s (U = %.4f um, %s %.4f um; the sweep's "
                 "worst case is attained, not proved: certify --spec-um proves it)\n",
-                o.spec_um, U <= o.spec_um ? "PASS" : "FAIL", U, U <= o.spec_um ? "margin" : "over by",
-                std::abs(o.spec_um - U));
+                run.spec_um, U <= run.spec_um ? "PASS" : "FAIL", U, U <= run.spec_um ? "margin" : "over by",
+                std::abs(run.spec_um - U));
   }
   if (run.want_base) {
     s += "\nMethod base (the paper's eq. 24): per base matrix E, the extrema over the cube of A E A^T,\n"
@@ -227,18 +231,15 @@ std::string sweep_table(const SweepAnalysisOptions& o, const Config& config, con
   return s;
 }
 
-}  // namespace
-
 std::pair<double, Eigen::Vector3d> sweep_worst_case(const Config& config) {
   SweepAnalysisOptions o;
   o.method = "direct";
-  const SweepRun run = compute_sweep(o, config);
-  const Extremum& top = run.result.max[static_cast<std::size_t>(run.model.lambda_offset())];
+  const SweepSummary run = compute_sweep(o, config);
+  const Extremum& top = run.worst_case();
   return {std::sqrt(std::max(top.value, 0.0)), top.point};
 }
 
-Result sweep(const Config& config, const SweepAnalysisOptions& o) {
-  Result result;
+SweepSummary compute(const Config& config, const SweepAnalysisOptions& o) {
   check_member("--method", o.method, members::sweep_methods);
   check_bounds("--grid", o.grid, bounds::rays);
   check_bounds("--samples", o.samples, bounds::ray_samples);
@@ -246,19 +247,19 @@ Result sweep(const Config& config, const SweepAnalysisOptions& o) {
   check_bounds("--threads", o.threads, bounds::threads);
   require_cube_in_workspace(config, "sweep");
   check_bounds("--spec-um", o.spec_um, bounds::iso_spec);
-  const SweepRun run = compute_sweep(o, config);
-  const double U_um = 1e3 * o.coverage_factor * std::sqrt(run.result.max[static_cast<std::size_t>(run.model.lambda_offset())].value);
-  const bool failed = o.spec_um > 0.0 && !(U_um <= o.spec_um);
-  if (o.json) {
-    result.document = sweep_json(o, config, run);
-    if (o.spec_um > 0.0)
-      result.document["spec"] = {{"criterion", "U = k sqrt(lambda_max(U_y)) at the cube's worst point (attained)"},
-                                 {"limit_um", o.spec_um}, {"U_um", U_um}, {"k", o.coverage_factor}, {"passed", !failed}};
-  } else {
-    result.text += (sweep_table(o, config, run));
-  }
-  if (failed) {
-    result.warnings.push_back(format("sweep: U = %.4f um exceeds the specification %g um (k = %g)", U_um, o.spec_um, o.coverage_factor));
+  return compute_sweep(o, config);
+}
+
+Result sweep(const Config& config, const SweepAnalysisOptions& o) {
+  const SweepSummary s = compute(config, o);
+  Result result;
+  if (o.json)
+    result.document = to_json(s);
+  else
+    result.text = to_text(s);
+  if (!s.passed()) {
+    result.warnings.push_back(format("sweep: U = %.4f um exceeds the specification %g um (k = %g)", s.expanded_um(), s.spec_um,
+                                     s.coverage_factor));
     return finish(result, kExitKinematics);
   }
   return finish(result, kExitOk);

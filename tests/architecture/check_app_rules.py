@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Three rules of the application layer (issue 52).
+"""Four rules of the application layer (issue 52).
 
 Cancellation: each long analysis polls its options' token (`cancel`, through io/interrupt.hpp's
 cancel_flag and throw_if_cancelled; nullptr stands for the process's interrupt flag), so that one
@@ -17,6 +17,12 @@ a registration, a pair of numbers. A text field whose comment shows a comma-sepa
 listed below as still to type (the list may only shrink). A check of the analyses' code: none
 of src/app/*.cpp calls split_list or parse_numbers on an option (`o.NAME`).
 
+Typed results: each analysis `Result NAME(...)` of app/analyses.hpp (the command line's and
+Python's entry) has its header app/NAME.hpp with a typed summary, `compute(...)` returning it
+and `to_json`, `to_text` of it apart, and its .cpp's NAME() is only compute, rendering and the
+exit code (at most 25 lines: no computing, no document built there), unless listed below as
+still to type (the list may only shrink).
+
   check_app_rules.py REPO"""
 import re
 import sys
@@ -26,6 +32,41 @@ TYPED_NAMES = {"frame", "unit", "points_unit", "registration", "work_offset", "t
                "instrument", "temperature_range", "point"}
 # Text fields still to type (may only shrink).
 STILL_TEXT = set()  # (struct, member): none since 2026-12-24
+# Analyses whose result is still the command line's Result alone (may only shrink). ik and fk
+# are batch commands whose result is their table of points (a Python array call returns them typed).
+UNTYPED_RESULTS = {"ik", "fk", "maps", "calibrate", "simulate", "path", "compensate", "report", "design"}
+
+
+def typed_results(repo):
+    """The breaches of the typed-results rule, and how many analyses keep it."""
+    failures, typed = [], 0
+    analyses = re.findall(r"^Result (\w+)\(", (repo / "src/app/analyses.hpp").read_text(), re.M)
+    for name in analyses:
+        if name in UNTYPED_RESULTS:
+            continue
+        header, cpp = repo / f"src/app/{name}.hpp", repo / f"src/app/{name}.cpp"
+        if not header.exists():
+            failures.append(f"src/app/{name}.hpp: missing: {name}'s typed summary, compute, to_json and to_text")
+            continue
+        h = header.read_text()
+        summary = re.search(r"^(\w+Summary) compute\(const [^)]*\);", h, re.M)
+        if not summary:
+            failures.append(f"src/app/{name}.hpp: no `XxxSummary compute(...)`")
+            continue
+        for fn in ("to_json", "to_text"):
+            if not re.search(rf"\b{fn}\(const {summary.group(1)}& \w+\);", h):
+                failures.append(f"src/app/{name}.hpp: no {fn}(const {summary.group(1)}&)")
+        body = re.search(rf"^Result {name}\([^{{]*\{{\n(.*?)^\}}", cpp.read_text(), re.S | re.M)
+        if not body:
+            failures.append(f"src/app/{name}.cpp: no Result {name}(...)")
+            continue
+        lines = body.group(1).splitlines()
+        if len(lines) > 25 or "compute(" not in body.group(1) or re.search(r'\w\["\w+"\] =', body.group(1)):
+            failures.append(f"src/app/{name}.cpp: {name}() is more than compute, to_json/to_text and the exit code "
+                            f"({len(lines)} lines)")
+            continue
+        typed += 1
+    return failures, typed, len(analyses)
 
 
 def option_fields(text):
@@ -71,10 +112,13 @@ def main(repo):
         for n, line in enumerate(cpp.read_text().splitlines(), 1):
             if re.search(r"\b(interrupt_flag|throw_if_interrupted)\(\)", line):
                 failures.append(f"{cpp.relative_to(repo)}:{n}: the process's interrupt flag polled directly: {line.strip()}")
+    result_failures, typed, analyses = typed_results(repo)
+    failures += result_failures
     for f in failures:
         print(f)
-    print(f"typed options: {seen} fields of the option structs, {len(STILL_TEXT)} lists still text, {len(failures)} breaches")
-    return 1 if failures or seen < 100 else 0
+    print(f"typed options: {seen} fields of the option structs, {len(STILL_TEXT)} lists still text; typed results: {typed} of "
+          f"{analyses} analyses, {len(UNTYPED_RESULTS)} still untyped; {len(failures)} breaches")
+    return 1 if failures or seen < 100 or typed < 10 else 0
 
 
 if __name__ == "__main__":

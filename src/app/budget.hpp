@@ -1,0 +1,83 @@
+#pragma once
+/// \file
+/// `budget` as a typed result: the uncertainty budget ("uncertainty balance", eq. 21 term by
+/// term) at a point, or which input dominates where over the cube's grid, and with --tighten the
+/// worst case before and after the changed tolerances; what the command line renders.
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "app/analyses.hpp"
+#include "tricept/uncertainty/budget.hpp"
+#include "tricept/workspace/cube.hpp"
+
+namespace tricept::app {
+
+/// The budget of sqrt(lambda_max(U_y)), the number the headline and a specification are written
+/// against: the variance along U_y's worst direction v, v^T U_y v = lambda_max, split into the
+/// non-negative terms (each a_v = v^T A against the directions of U_x).
+struct LambdaMaxBudget {
+  double lambda_max = 0.0;                       ///< [mm^2]
+  Eigen::Vector3d direction = Eigen::Vector3d::Zero();  ///< v, its largest component positive
+  Eigen::VectorXd contribution;                  ///< per direction of U_x [mm]
+};
+
+/// The budget at one point.
+struct PointBudget {
+  Eigen::Vector3d point;                         ///< Q [mm]
+  UncertaintyBudget budget;                      ///< per input: c, u(x), |c| u(x), share; per coordinate: u^2
+  Eigen::Matrix<double, 3, Eigen::Dynamic> terms;  ///< per direction of U_x: its contribution [mm]
+  LambdaMaxBudget lambda_max;
+};
+
+/// The budget over the cube's n^3 grid: per coordinate, each input's share of u^2 (lowest,
+/// highest, and at how many points it dominates), the same of the non-negative terms (the
+/// directions of budget_directions), the covariance terms' share, and the grid's worst point.
+struct CubeBalance {
+  std::array<std::vector<double>, 3> lo, hi;
+  std::array<std::vector<long>, 3> dominant;
+  std::array<std::vector<double>, 3> tlo, thi;  ///< the terms' shares
+  std::array<std::vector<long>, 3> tdominant;
+  std::array<double, 3> cov_lo, cov_hi;
+  Eigen::Vector3d worst_at;
+  double worst_lambda = -1.0;  ///< lambda_max(U_y) there [mm^2]
+};
+
+/// The budget over the cube.
+struct CubeBudget {
+  Cube cube;
+  int grid = 0;                                  ///< n points an edge
+  CubeBalance balance;
+  LambdaMaxBudget worst;                         ///< at balance.worst_at
+};
+
+/// --tighten: the worst case before and after (at the point, or the sweep's over the cube).
+struct WhatIf {
+  std::vector<std::string> changes;              ///< one line a changed input
+  double before = 0.0, after = 0.0;              ///< sqrt(lambda_max(U_y)) [mm]
+  Eigen::Vector3d before_at = Eigen::Vector3d::Zero(), after_at = Eigen::Vector3d::Zero();
+};
+
+/// The whole result: at_point or over_cube.
+struct BudgetSummary {
+  std::string config_source;                     ///< the config's name (the changed one's with --tighten)
+  std::vector<std::string> inputs;               ///< x's names
+  std::vector<std::string> units;                ///< x's units ("mm", "1", "K", ...)
+  std::vector<BudgetDirection> directions;       ///< of U_x (budget_directions)
+  std::optional<PointBudget> at_point;
+  std::optional<CubeBudget> over_cube;
+  std::optional<WhatIf> what_if;
+};
+
+/// The options checked, then the budget (exit 3 where a point has no pose, or the cube leaves
+/// the workspace).
+BudgetSummary compute(const Config& config, const BudgetOptions& o);
+nlohmann::ordered_json to_json(const BudgetSummary& s);
+std::string to_text(const BudgetSummary& s);
+
+}  // namespace tricept::app

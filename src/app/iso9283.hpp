@@ -1,0 +1,73 @@
+#pragma once
+/// \file
+/// `iso9283` as a typed result: ISO 9283 pose accuracy AP and repeatability RP at the test
+/// cube's five poses (and AD, RD between two of them) predicted for machines built to the
+/// config, with measured cycles beside it (bootstrap intervals) and the acceptance verdict;
+/// what the command line renders and the report lays out.
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "app/acceptance_input.hpp"
+#include "app/analyses.hpp"
+#include "tricept/acceptance/iso9283.hpp"
+#include "tricept/workspace/cube.hpp"
+
+namespace tricept::app {
+
+/// The figures of a set of cycles.
+struct Iso9283AllFigures {
+  std::array<IsoPoseFigures, kIsoPoses> pose;
+  IsoDistanceFigures distance;
+};
+
+/// The figures of the measured cycles, with their 95 % bootstrap intervals over whole cycles (a
+/// cycle visits every pose; resampled, seeded).
+struct Iso9283MeasuredFigures {
+  Iso9283AllFigures figures;
+  std::array<std::array<double, 2>, kIsoPoses> ap_ci{}, rp_ci{};
+  std::array<double, 2> ad_ci{}, rd_ci{};
+};
+
+struct Iso9283Summary {
+  std::string config_source;
+  Cube cube;                       ///< the test cube [mm]
+  std::string cube_from;           ///< --cube: largest, config
+  int plane = 1;
+  bool own_poses = false;          ///< the poses are the measurements' commanded points
+  int cycles = 0, machines = 0;    ///< cycles as predicted (the measured test's count with measurements)
+  std::uint64_t seed = 1;
+  int bootstrap = 0;
+  std::size_t per_move_inputs = 0; ///< the config's repeatability inputs
+  std::optional<Registration> registration;  ///< the instrument's pose, for cycles measured in its frame
+  std::array<Eigen::Vector3d, kIsoPoses> poses;  ///< P1..P5, commanded [mm]
+  Iso9283Prediction prediction;
+  /// With measured cycles:
+  std::optional<LengthUnit> unit;  ///< the file's length unit
+  std::string measurements;        ///< the file
+  std::size_t measured_cycles = 0;
+  std::optional<Iso9283MeasuredFigures> measured;
+  double spec_ap_um = 0.0, spec_rp_um = 0.0;  ///< [um], 0: none
+
+  /// Measured pose k within the prediction: AP_P at most its p95, RP in its 95 % range.
+  bool ap_within(std::size_t k) const { return measured->figures.pose[k].AP_P <= prediction.AP_P[k].p95; }
+  bool rp_within(std::size_t k) const {
+    const double rp = measured->figures.pose[k].RP;
+    return rp >= prediction.RP[k].low && rp <= prediction.RP[k].high;
+  }
+  /// The acceptance verdict: every measured pose within the given specifications (true without).
+  bool passed() const;
+};
+
+/// The options checked, the cycles read (with --evaluate), the test cube and its poses, the
+/// prediction (SIGINT or the token stops it), the measured figures.
+Iso9283Summary compute(const Config& config, const Iso9283Options& o);
+nlohmann::ordered_json to_json(const Iso9283Summary& s);
+std::string to_text(const Iso9283Summary& s);
+
+}  // namespace tricept::app
