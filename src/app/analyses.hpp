@@ -7,7 +7,7 @@
 /// is delivered to the process, and its handler can do no more than set a static atomic, so the
 /// command line stops there. The Python module gives every call a token of its own (SIGINT sets
 /// the main thread's call's; a tricept.Cancel sets another's), so one analysis stops alone.
-/// The command line (src/cli), the Python module (src/python) and the report (app/report.cpp)
+/// The command line (src/cli), the Python module (src/python) and the report (src/report)
 /// are three fronts that build these options and call these functions.
 ///
 /// Every analysis checks its own options (`check_bounds`, `check_member`: the words the command
@@ -445,7 +445,7 @@ struct ReportOptions {
   /// flag, which SIGINT and SIGTERM set (the command line's). Another thread may set it.
   const std::atomic<bool>* cancel = nullptr;
 };
-Result report(const Config& config, const ReportOptions& o);
+// report(const Config&, const ReportOptions&): report/report.hpp (a front over this layer).
 
 /// `design`: the best machines for a workspace and an accuracy (the machine comes from the spec).
 struct DesignOptions {

@@ -17,8 +17,8 @@
 #include "io/errors.hpp"
 #include "io/interrupt.hpp"
 #include "io/output.hpp"
-#include "report/html.hpp"
-#include "report/page.hpp"
+#include "render/html.hpp"
+#include "render/page.hpp"
 #include "io/staging.hpp"
 #include "tricept/certify/certify.hpp"
 

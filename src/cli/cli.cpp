@@ -12,6 +12,7 @@
 #include "io/errors.hpp"
 #include "io/interrupt.hpp"
 #include "app/analyses.hpp"
+#include "report/report.hpp"
 #include "app/option_fields.hpp"
 #include "app/options.hpp"
 #include "io/output.hpp"

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "app/analyses.hpp"
+#include "report/report.hpp"
 #include "app/option_fields.hpp"
 #include "io/config.hpp"
 #include "io/errors.hpp"

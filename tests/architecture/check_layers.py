@@ -15,10 +15,11 @@ src = root / "src"
 MAY_INCLUDE = {
     "io": {"io"},
     "design": {"design", "io"},
-    "report": {"report", "io"},
-    "app": {"app", "io", "design", "report"},
-    "cli": {"cli", "app", "io"},
-    "python": {"python", "app", "io"},
+    "render": {"render", "io"},
+    "app": {"app", "io", "design", "render"},
+    "report": {"report", "app", "io", "render"},
+    "cli": {"cli", "app", "io", "report"},
+    "python": {"python", "app", "io", "report"},
 }
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 breaches = []

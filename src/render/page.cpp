@@ -1,4 +1,4 @@
-#include "report/page.hpp"
+#include "render/page.hpp"
 
 #include <unistd.h>
 

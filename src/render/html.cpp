@@ -1,4 +1,4 @@
-#include "report/html.hpp"
+#include "render/html.hpp"
 
 #include <algorithm>
 #include <array>

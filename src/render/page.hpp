@@ -2,7 +2,7 @@
 /// \file
 /// The report's page (`tricept-unc report`): its sections, the number cells the tests find, the
 /// machine's drawing, the tables and heat maps of documents, the page itself and its PDF. HTML
-/// from data: the numbers come from the analyses' documents (app/report.cpp gathers them).
+/// from data: the numbers come from the analyses' results (the sections of src/report gather them).
 
 #include <array>
 #include <string>
@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "report/html.hpp"
+#include "render/html.hpp"
 #include "tricept/model/geometry.hpp"
 #include "tricept/workspace/cube.hpp"
 
