@@ -5,6 +5,7 @@
 
 #include "io/calibrated_config.hpp"
 #include "app/measurement_input.hpp"
+#include "app/calibrate.hpp"
 #include "app/analyses.hpp"
 #include "tricept/support/symmetric3.hpp"
 #include "tricept/uncertainty/registration.hpp"
@@ -78,34 +79,20 @@ nlohmann::ordered_json names_json(const std::vector<int>& ks) {
   return j;
 }
 
-/// What `point` states at one point of a config: the standard uncertainties of Qx, Qy, Qz and
-/// sqrt(lambda_max(U_y)) [mm].
-struct PointUncertainty {
-  Eigen::Vector3d u = Eigen::Vector3d::Zero();
-  double largest = 0.0;
-};
 
-PointUncertainty uncertainty_at(const Config& config, const Eigen::Vector3d& Q, const std::string& where) {
+CalibrationPointUncertainty uncertainty_at(const Config& config, const Eigen::Vector3d& Q, const std::string& where) {
   const InverseResult<double> ik = inverse_kinematics(config.model.geometry, Q);
   if (!has_pose(ik.status))
     throw KinematicsError(where + ": no inverse kinematics (" + std::string(to_string(ik.status)) + ")");
   const ModelSensitivity s = model_sensitivity(config, ik.trig, ik.pose.z, ik.rods, where);
-  PointUncertainty out;
+  CalibrationPointUncertainty out;
   out.u = standard_uncertainties<3>(s.U_y);
   out.largest = coverage_ellipsoid(s.U_y, 0.95).largest_standard_uncertainty;
   return out;
 }
 
-/// Over a 3x3x3 grid of the cube: the largest sqrt(lambda_max) of a point's error [mm], as the
-/// config states it (`raw`) and after the least-squares rigid registration over the grid
-/// (`registered`: an instrument registered to the machine by a best fit sees only that), and
-/// where the registered one is largest.
-struct RegisteredAccuracy {
-  double raw = 0.0, registered = 0.0;
-  Eigen::Vector3d at = Eigen::Vector3d::Zero();
-};
 
-RegisteredAccuracy registered_accuracy(const Config& config, const Cube& cube, const std::string& where) {
+CalibrationGridAccuracy registered_accuracy(const Config& config, const Cube& cube, const std::string& where) {
   std::vector<Eigen::Vector3d> points;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
@@ -121,7 +108,7 @@ RegisteredAccuracy registered_accuracy(const Config& config, const Cube& cube, c
   }
   const Eigen::MatrixXd C = J * config.model.U_x * J.transpose();
   const Eigen::MatrixXd R = registered_covariance(points, C);
-  RegisteredAccuracy out;
+  CalibrationGridAccuracy out;
   for (int i = 0; i < N; ++i) {
     out.raw = std::max(out.raw, std::sqrt(std::max(largest_eigenvalue_symmetric3(Eigen::Matrix3d(C.block<3, 3>(3 * i, 3 * i))), 0.0)));
     const double reg = std::sqrt(std::max(largest_eigenvalue_symmetric3(Eigen::Matrix3d(R.block<3, 3>(3 * i, 3 * i))), 0.0));
@@ -133,12 +120,12 @@ RegisteredAccuracy registered_accuracy(const Config& config, const Cube& cube, c
   return out;
 }
 
-nlohmann::ordered_json registered_json(const RegisteredAccuracy& a) {
+nlohmann::ordered_json registered_json(const CalibrationGridAccuracy& a) {
   return {{"largest_standard_uncertainty_mm", a.raw}, {"registered_largest_standard_uncertainty_mm", a.registered},
           {"registered_largest_at_mm", to_json_vector(a.at)}};
 }
 
-nlohmann::ordered_json uncertainty_json(const PointUncertainty& p) {
+nlohmann::ordered_json uncertainty_json(const CalibrationPointUncertainty& p) {
   return {{"standard_uncertainty_mm", to_json_vector(p.u)}, {"largest_standard_uncertainty_mm", p.largest}};
 }
 
@@ -192,24 +179,9 @@ MeasurementFiles measurement_files(const CalibrateOptions& o) {
   return {o.measurements, o.poses, o.points, o.points_unit, o.instrument, o.table, o.tracker};
 }
 
-/// What calibrate reads and decides before the fit: the library's options, the measurements (one
-/// file, or poses and points joined), the temperatures and the thermal input they drive.
-struct Prepared {
-  CalibrationOptions options;
-  std::vector<ToolPointMeasurement> measurements;
-  bool separate = false;      ///< poses and points in two files
-  bool temperatures = false;  ///< a temperature a line (column T)
-  const Input* thermal_input = nullptr;  ///< the config's input the temperatures drive
-  double t_low = 0.0, t_high = 0.0;  ///< the range of the temperatures [degC]
-  ThermalExpansion expansion;        ///< the thermal input's coefficients as the config states them
-  std::optional<TrackerModel> tracker;  ///< the tracker's model, its station in mm
-  double mean_offset_mm = 0.0;          ///< |mean(y - P(c))| over the measurements (check_points_unit)
-  std::string source;                ///< the files, as the outputs name them
-  bool instrument_frame() const { return options.frame == MeasurementFrame::instrument; }
-};
 
-Prepared prepare(const Config& config, const CalibrateOptions& o) {
-  Prepared prep;
+CalibrationInput prepare(const Config& config, const CalibrateOptions& o) {
+  CalibrationInput prep;
   CalibrationOptions& options = prep.options;
   std::vector<ToolPointMeasurement>& measurements = prep.measurements;
   std::string thermal_name;
@@ -263,20 +235,6 @@ Prepared prepare(const Config& config, const CalibrateOptions& o) {
 /// far out has a probability of 6e-7.
 constexpr double kPlausiblePriorMultiple = 5.0;
 
-/// What stands against writing a fit as the machine's calibration (`calibrate --out`): each
-/// failed check in a phrase, and the likely causes where the data point to one.
-struct Doubts {
-  std::vector<std::string> reasons;
-  std::vector<std::string> causes;
-  bool any() const { return !reasons.empty(); }
-  static std::string joined(const std::vector<std::string>& v) {
-    std::string s;
-    for (const std::string& x : v) s += (s.empty() ? "" : "; ") + x;
-    return s;
-  }
-  /// "R1; R2 (likely cause: C1; C2)".
-  std::string line() const { return joined(reasons) + (causes.empty() ? "" : " (likely cause: " + joined(causes) + ")"); }
-};
 
 /// The checks a fit must pass to be written as the machine's calibration: its chi-square test with
 /// the left-out deviations' prior (chi2_consider, at most its upper bound), every identified
@@ -285,8 +243,8 @@ struct Doubts {
 /// `temperature_range` (kDefaultTemperatureRange where none is stated); then the likely causes:
 /// temperatures in degF or K, a tracker station in another unit than the points, points in the
 /// instrument's frame read as the machine's.
-Doubts check_fit(const Config& config, const CalibrateOptions& o, const Prepared& prep, const CalibrationResult& r) {
-  Doubts d;
+CalibrationDoubts check_fit(const Config& config, const CalibrateOptions& o, const CalibrationInput& prep, const CalibrationResult& r) {
+  CalibrationDoubts d;
   // The residuals against the noise and the left-out deviations at their prior (chi2_consider:
   // what the calibrated machine's stated uncertainty assumes), above the upper bound: the model
   // or the stated uncertainties do not explain the data. Below the lower one the stated noise is
@@ -348,35 +306,14 @@ Doubts check_fit(const Config& config, const CalibrateOptions& o, const Prepared
 }
 
 
-/// What the outputs state about a fit: the calibrated machine's uncertainties, the strong
-/// correlations, the largest residuals, the calibrated config and the uncertainty before and after.
-struct Findings {
-  std::function<double(int)> machine_u;  ///< the calibrated machine's u of deviation a of machine_parameters
-  struct Pair {
-    int a, b;
-    double rho;
-  };
-  std::vector<Pair> strong;  ///< correlations of the identified deviations above 0.9 in magnitude
-  std::vector<int> order;    ///< the measurements by decreasing normalised residual
-  std::size_t shown = 0;     ///< how many of them the outputs list
-  std::string calibrated_yaml;  ///< the calibrated config (a full-rank fit only)
-  std::optional<Config> calibrated;   ///< it, read back (as every command reads it)
-  std::optional<Validation> holdout;  ///< --holdout: the check on the measurements held out
-  int held_out = 0;
-  std::optional<Eigen::Vector3d> centre;
-  PointUncertainty before, after;  ///< `point` at the cube's centre, nominal and calibrated
-  RegisteredAccuracy grid_before, grid_after;  ///< over the cube's 3x3x3 grid, raw and registered
-};
 
-Findings summarise(const Config& config, const CalibrateOptions& o, const Prepared& prep, const CalibrationResult& r) {
-  Findings f;
+CalibrationFindings summarise(const Config& config, const CalibrateOptions& o, const CalibrationInput& prep, const CalibrationResult& r) {
+  CalibrationFindings f;
   const int p = static_cast<int>(r.parameters.size());
   // The calibrated machine's standard uncertainty of deviation a of `machine_parameters` (the
   // fit's alone when there is none: a rank-deficient fit).
-  f.machine_u = [&r](int a) {
-    const Eigen::MatrixXd& C = r.machine_covariance.size() > 0 ? r.machine_covariance : r.covariance;
-    return a < C.rows() ? std::sqrt(std::max(C(a, a), 0.0)) : 0.0;
-  };
+  const Eigen::MatrixXd& C = r.machine_covariance.size() > 0 ? r.machine_covariance : r.covariance;
+  for (Eigen::Index a = 0; a < C.rows(); ++a) f.machine_sd.push_back(std::sqrt(std::max(C(a, a), 0.0)));
   // Correlations of the identified deviations above 0.9 in magnitude.
   for (int a = 0; a < p; ++a)
     for (int b = a + 1; b < p; ++b) {
@@ -418,12 +355,12 @@ Findings summarise(const Config& config, const CalibrateOptions& o, const Prepar
 }
 
 /// calibrate's document (--json).
-nlohmann::ordered_json calibration_document(const Config& config, const CalibrateOptions& o, const Prepared& prep,
-                                            const CalibrationResult& r, const Findings& f, const Doubts& doubts, bool written) {
+nlohmann::ordered_json calibration_document(const std::string& config_source, const CalibrateOptions& o, const CalibrationInput& prep,
+                                            const CalibrationResult& r, const CalibrationFindings& f, const CalibrationDoubts& doubts, bool written) {
   const int p = static_cast<int>(r.parameters.size());
   nlohmann::ordered_json j;
   j["command"] = "calibrate";
-  j["config"] = config.source;
+  j["config"] = config_source;
   if (prep.separate) {
     j["poses_file"] = o.poses;
     j["points_file"] = o.points;
@@ -475,7 +412,7 @@ nlohmann::ordered_json calibration_document(const Config& config, const Calibrat
                                        {"before", registered_json(f.grid_before)},
                                        {"after", registered_json(f.grid_after)}};
   nlohmann::ordered_json cor = nlohmann::ordered_json::array();
-  for (const Findings::Pair& s : f.strong) cor.push_back({{"a", parameter_name(s.a)}, {"b", parameter_name(s.b)}, {"correlation", s.rho}});
+  for (const CalibrationFindings::Pair& s : f.strong) cor.push_back({{"a", parameter_name(s.a)}, {"b", parameter_name(s.b)}, {"correlation", s.rho}});
   j["correlations_above_0_9"] = cor;
   if (prep.instrument_frame()) {
     j["registration"] = {{"rotation_vector_rad", to_json_vector(r.registration.head<3>())},
@@ -527,11 +464,11 @@ nlohmann::ordered_json calibration_document(const Config& config, const Calibrat
 }
 
 /// calibrate's table.
-std::string calibration_text(const Config& config, const CalibrateOptions& o, const Prepared& prep, const CalibrationResult& r,
-                             const Findings& f, const Doubts& doubts, bool written) {
+std::string calibration_text(const std::string& config_source, const CalibrateOptions& o, const CalibrationInput& prep, const CalibrationResult& r,
+                             const CalibrationFindings& f, const CalibrationDoubts& doubts, bool written) {
   const int p = static_cast<int>(r.parameters.size());
   std::string s = format("Calibration from %s: %d measurements, %s frame, config %s\n", prep.source.c_str(), r.measurements,
-                         name_of(o.frame), config.source.c_str());
+                         name_of(o.frame), config_source.c_str());
   s += format("status: %s%s%s\n", to_string(r.status), r.message.empty() ? "" : ": ", r.message.c_str());
   if (p > 0)
     s += format("fit: chi2 = %.6g for %d degrees of freedom (95 %% bounds [%.6g, %.6g]): %s;  s0^2 = %.6g;  RMS residual %.3g um\n",
@@ -595,7 +532,7 @@ std::string calibration_text(const Config& config, const CalibrateOptions& o, co
       s += format(" %+.3f %s", d.components[c].second, calibration_parameter_name(d.components[c].first).c_str());
     s += "\n";
   }
-  for (const Findings::Pair& q : f.strong) s += format("correlation %+.4f: %s, %s\n", q.rho, parameter_name(q.a).c_str(), parameter_name(q.b).c_str());
+  for (const CalibrationFindings::Pair& q : f.strong) s += format("correlation %+.4f: %s, %s\n", q.rho, parameter_name(q.a).c_str(), parameter_name(q.b).c_str());
   if (!r.residuals.empty()) s += "largest residuals:";
   for (std::size_t i = 0; i < f.shown; ++i)
     s += format(" %s %.2f", prep.measurements[static_cast<std::size_t>(f.order[i])].id.c_str(), r.residuals[static_cast<std::size_t>(f.order[i])].normalised);
@@ -615,16 +552,45 @@ std::string calibration_text(const Config& config, const CalibrateOptions& o, co
   return s;
 }
 
+/// What the command line says of a fit beside its result: the refusal, the failed checks, a
+/// rank-deficient fit; and the exit code.
+Result calibrate_verdict(const CalibrateSummary& s, Result& result) {
+  const CalibrationResult& r = s.fit;
+  const CalibrationDoubts& doubts = s.doubts;
+  const CalibrateOptions& o = s.options;
+  const bool refused = s.refused, written = s.written;
+  if (refused) {
+    result.warnings.push_back("calibrate: not written to " + o.out + ": " + doubts.line() + "; --force writes it anyway");
+    return finish(result, kExitKinematics);
+  }
+  if (!r.chi2_passed && r.status == CalibrationStatus::ok)
+    result.warnings.push_back(format("calibrate: the chi-square test failed (chi2 = %.6g, 95 %% bounds [%.6g, %.6g]): the model or the stated uncertainties do not fit the data%s",
+                 r.chi2, r.chi2_low, r.chi2_high,
+                 r.chi2_consider_passed ? format("; with the left-out deviations' prior (chi2 = %.6g) they do, as the calibrated machine's uncertainty assumes", r.chi2_consider).c_str() : ""));
+  if (doubts.any()) {
+    CalibrationDoubts rest = doubts;  // the other checks: the chi-square test has its line above
+    if (r.chi2_consider > r.chi2_high) rest.reasons.erase(rest.reasons.begin());
+    if (rest.any()) result.warnings.push_back("calibrate: " + rest.line());
+    else if (!rest.causes.empty()) result.warnings.push_back("calibrate: likely cause of the failed chi-square test: " + CalibrationDoubts::joined(rest.causes));
+    if (written) result.warnings.push_back("calibrate: " + o.out + " written with --force although the fit failed its checks");
+  }
+  if (r.status == CalibrationStatus::rank_deficient) {
+    result.warnings.push_back(format("calibrate: %s%s", r.message.c_str(),
+                 o.out.empty() ? "" : "; no calibrated config written"));
+    return finish(result, kExitCalibration);
+  }
+  return finish(result, kExitOk);
+}
+
 }  // namespace
 
-Result calibrate(const Config& config, const CalibrateOptions& o) {
-  Result result;
+CalibrateSummary compute(const Config& config, const CalibrateOptions& o) {
   check_bounds("--reference-temperature", o.reference_temperature, bounds::temperature);
   check_bounds("--tracker-k", o.tracker.k, bounds::tracker_k);
   check_bounds("--rank-tol", o.rank_tolerance, bounds::rank_tolerance);
   check_bounds("--min-sv", o.min_singular_value, bounds::min_singular_value);
   check_bounds("--holdout", o.holdout, bounds::holdout);
-  Prepared prep = prepare(config, o);
+  CalibrationInput prep = prepare(config, o);
   std::vector<ToolPointMeasurement> held;
   if (o.holdout > 0.0) {
     std::vector<ToolPointMeasurement> fit;
@@ -645,8 +611,8 @@ Result calibrate(const Config& config, const CalibrateOptions& o) {
     case CalibrationStatus::cancelled: throw_if_cancelled(o.cancel); throw KinematicsError("calibrate: cancelled");
     default: break;
   }
-  Doubts doubts = r.status == CalibrationStatus::ok ? check_fit(config, o, prep, r) : Doubts{};
-  Findings f = summarise(config, o, prep, r);
+  CalibrationDoubts doubts = r.status == CalibrationStatus::ok ? check_fit(config, o, prep, r) : CalibrationDoubts{};
+  CalibrationFindings f = summarise(config, o, prep, r);
   f.held_out = static_cast<int>(held.size());
   if (!held.empty() && f.calibrated) {
     // The written calibration (read back) on the measurements it did not see, in the machine
@@ -660,36 +626,41 @@ Result calibrate(const Config& config, const CalibrateOptions& o) {
   }
   // A fit that fails its checks is not written (exit 3) unless forced; a forced one says so in
   // its header's first line.
-  const bool refused = !o.out.empty() && !f.calibrated_yaml.empty() && doubts.any() && !o.force;
-  const bool written = !o.out.empty() && !f.calibrated_yaml.empty() && !refused;
-  if (written)
-    write_file_atomic(o.out, (doubts.any() ? "# FORCED: written with --force although the fit failed its checks: " + doubts.line() + "\n" : "") +
-                                 f.calibrated_yaml);
+  CalibrateSummary s;
+  s.config_source = config.source;
+  s.options = o;
+  s.options.cancel = nullptr;
+  s.refused = !o.out.empty() && !f.calibrated_yaml.empty() && doubts.any() && !o.force;
+  s.written = !o.out.empty() && !f.calibrated_yaml.empty() && !s.refused;
+  s.input = std::move(prep);
+  s.fit = r;
+  s.doubts = std::move(doubts);
+  s.findings = std::move(f);
+  return s;
+}
+
+std::string CalibrateSummary::out_text() const {
+  return (doubts.any() ? "# FORCED: written with --force although the fit failed its checks: " + doubts.line() + "\n" : "") +
+         findings.calibrated_yaml;
+}
+
+nlohmann::ordered_json to_json(const CalibrateSummary& s) {
+  return calibration_document(s.config_source, s.options, s.input, s.fit, s.findings, s.doubts, s.written);
+}
+
+std::string to_text(const CalibrateSummary& s) {
+  return calibration_text(s.config_source, s.options, s.input, s.fit, s.findings, s.doubts, s.written);
+}
+
+Result calibrate(const Config& config, const CalibrateOptions& o) {
+  const CalibrateSummary s = compute(config, o);
+  if (s.written) write_file_atomic(o.out, s.out_text());
+  Result result;
   if (o.json)
-    result.document = calibration_document(config, o, prep, r, f, doubts, written);
+    result.document = to_json(s);
   else
-    result.text = calibration_text(config, o, prep, r, f, doubts, written);
-  if (refused) {
-    result.warnings.push_back("calibrate: not written to " + o.out + ": " + doubts.line() + "; --force writes it anyway");
-    return finish(result, kExitKinematics);
-  }
-  if (!r.chi2_passed && r.status == CalibrationStatus::ok)
-    result.warnings.push_back(format("calibrate: the chi-square test failed (chi2 = %.6g, 95 %% bounds [%.6g, %.6g]): the model or the stated uncertainties do not fit the data%s",
-                 r.chi2, r.chi2_low, r.chi2_high,
-                 r.chi2_consider_passed ? format("; with the left-out deviations' prior (chi2 = %.6g) they do, as the calibrated machine's uncertainty assumes", r.chi2_consider).c_str() : ""));
-  if (doubts.any()) {
-    Doubts rest = doubts;  // the other checks: the chi-square test has its line above
-    if (r.chi2_consider > r.chi2_high) rest.reasons.erase(rest.reasons.begin());
-    if (rest.any()) result.warnings.push_back("calibrate: " + rest.line());
-    else if (!rest.causes.empty()) result.warnings.push_back("calibrate: likely cause of the failed chi-square test: " + Doubts::joined(rest.causes));
-    if (written) result.warnings.push_back("calibrate: " + o.out + " written with --force although the fit failed its checks");
-  }
-  if (r.status == CalibrationStatus::rank_deficient) {
-    result.warnings.push_back(format("calibrate: %s%s", r.message.c_str(),
-                 o.out.empty() ? "" : "; no calibrated config written"));
-    return finish(result, kExitCalibration);
-  }
-  return finish(result, kExitOk);
+    result.text = to_text(s);
+  return calibrate_verdict(s, result);
 }
 
 }  // namespace tricept::app
