@@ -121,9 +121,8 @@ void write_ray_maps(StagingDir& out, const std::vector<MapSpec>& specs, const Sw
 
 /// The largest standard uncertainty on the faces: its CSV file and (with `plots`) its gnuplot
 /// commands appended to `script`.
-FaceSummary write_face_map(StagingDir& out, const FaceGrid& faces, const Cube& cube, int face_grid, const std::string& where,
-                           bool plots, std::string& script) {
-  const FaceSummary summary = face_extremes(faces);
+void write_face_map(StagingDir& out, const FaceGrid& faces, const FaceSummary& summary, const Cube& cube, int face_grid,
+                    const std::string& where, bool plots, std::string& script) {
   const double lo = summary.lo, hi = summary.hi;
   std::string csv = "# Largest standard uncertainty sqrt(lambda_max(U_y)) of Q on the cube's faces\n# " + where +
                     "; face x- is x = min, u and v are the face's other two axes in the order x, y, z\n"
@@ -156,7 +155,6 @@ FaceSummary write_face_map(StagingDir& out, const FaceGrid& faces, const Cube& c
     }
     script += "unset multiplot\n";
   }
-  return summary;
 }
 
 /// `--slice`'s planes: (axis, value [mm]), each inside the cube.
@@ -176,16 +174,16 @@ std::vector<std::pair<int, double>> slice_planes(const NamedNumbers& slices, con
   return out;
 }
 
-/// A slice's CSV and (with `plots`) its gnuplot commands; the slice's extremes [um].
-FaceSummary write_slice_map(StagingDir& out, const SliceGrid& slice, const Cube& cube, const std::string& where, bool plots,
-                            std::string& script, std::string& name) {
+/// A slice's file name without its extension.
+std::string slice_name(const SliceGrid& slice) {
   const char* axis[3] = {"x", "y", "z"};
-  const auto [u, v] = FaceGrid::face_axes(2 * slice.axis);
-  name = format("largest_uncertainty_slice_%s%s", axis[slice.axis], exact_number(slice.at).c_str());
+  return format("largest_uncertainty_slice_%s%s", axis[slice.axis], exact_number(slice.at).c_str());
+}
+
+/// A slice's extremes [um]; exit 3 where a point of it has no usable pose.
+FaceSummary slice_extremes(const SliceGrid& slice) {
+  const char* axis[3] = {"x", "y", "z"};
   FaceSummary summary;
-  std::string csv = format("# Largest standard uncertainty sqrt(lambda_max(U_y)) of Q on the slice %s = %g mm of the cube\n# %s; "
-                           "%dx%d points on the slice, u = %s and v = %s\nu [mm],v [mm],x [mm],y [mm],z [mm],u_max [um]\n",
-                           axis[slice.axis], slice.at, where.c_str(), slice.n, slice.n, axis[u], axis[v]);
   long missing = 0;
   for (std::size_t k = 0; k < slice.point.size(); ++k) {
     if (!slice.valid[k]) {
@@ -200,9 +198,23 @@ FaceSummary write_slice_map(StagingDir& out, const SliceGrid& slice, const Cube&
       summary.at_max = Q;
     }
     summary.lo = std::min(summary.lo, um);
-    csv += format("%.10g,%.10g,%.10g,%.10g,%.10g,%.17g\n", Q[u], Q[v], Q[0], Q[1], Q[2], um);
   }
   if (missing > 0) throw KinematicsError(format("maps: --slice %s=%g: %ld points of the slice have no usable pose", axis[slice.axis], slice.at, missing));
+  return summary;
+}
+
+/// A slice's CSV and (with `plots`) its gnuplot commands.
+void write_slice_map(StagingDir& out, const SliceGrid& slice, const FaceSummary& summary, const std::string& name, const Cube& cube,
+                     const std::string& where, bool plots, std::string& script) {
+  const char* axis[3] = {"x", "y", "z"};
+  const auto [u, v] = FaceGrid::face_axes(2 * slice.axis);
+  std::string csv = format("# Largest standard uncertainty sqrt(lambda_max(U_y)) of Q on the slice %s = %g mm of the cube\n# %s; "
+                           "%dx%d points on the slice, u = %s and v = %s\nu [mm],v [mm],x [mm],y [mm],z [mm],u_max [um]\n",
+                           axis[slice.axis], slice.at, where.c_str(), slice.n, slice.n, axis[u], axis[v]);
+  for (std::size_t k = 0; k < slice.point.size(); ++k) {
+    const Eigen::Vector3d& Q = slice.point[k];
+    csv += format("%.10g,%.10g,%.10g,%.10g,%.10g,%.17g\n", Q[u], Q[v], Q[0], Q[1], Q[2], 1e3 * slice.value[k]);
+  }
   out.write(name + ".csv", csv);
   if (plots) {
     out.path(name + ".png");
@@ -214,7 +226,6 @@ FaceSummary write_slice_map(StagingDir& out, const SliceGrid& slice, const Cube&
                      name.c_str(), summary.lo, summary.hi, axis[slice.axis], slice.at, axis[u], axis[v],
                      name.c_str(), h, h);
   }
-  return summary;
 }
 
 }  // namespace
@@ -289,84 +300,112 @@ int base_map_function(const MapsComputation& c, const std::string& input, int el
   return -1;
 }
 
-Result maps(const Config& config, const MapsOptions& o) {
-  Result result;
+MapsSummary compute(const Config& config, const MapsOptions& o) {
   if (o.out.empty()) throw UsageError("maps: --out FOLDER is required");
-  MapsComputation c = maps_prepare(config, o);
-  std::string gnuplot;
-  if (!o.no_plots) {
-    gnuplot = find_on_path("gnuplot");
-    if (gnuplot.empty())
+  MapsSummary s;
+  s.maps = maps_prepare(config, o);
+  s.plots = !o.no_plots;
+  if (s.plots) {
+    s.gnuplot = find_on_path("gnuplot");
+    if (s.gnuplot.empty())
       throw UsageError("maps: gnuplot not found on PATH (Debian: apt-get install gnuplot-nox), or pass --no-plots");
   }
-  maps_compute(config, o, c);
-  const Cube& cube = *config.cube;
-  const SweepModel& model = c.model;
-  const SweepSetup& setup = c.setup;
-  const RayGrid& grid = c.grid;
-  const FaceGrid& faces = c.faces;
-  const std::vector<SliceGrid>& slices = c.slices;
+  maps_compute(config, o, s.maps);
+  s.config_source = config.source;
+  s.cube = *config.cube;
+  s.out = o.out;
+  s.face_grid = o.face_grid;
+  s.map_count = map_specs(s.maps.model).size();
+  s.faces = face_extremes(s.maps.faces);
+  for (const SliceGrid& sl : s.maps.slices) {
+    s.slice_extremes.push_back(slice_extremes(sl));
+    s.slice_names.push_back(slice_name(sl));
+  }
+  return s;
+}
 
-  StagingDir out(o.out);
+void write_maps(MapsSummary& s) {
+  const Cube& cube = s.cube;
+  const SweepSetup& setup = s.maps.setup;
+  StagingDir out(s.out);
   const std::string where = format("cube centre (%g, %g, %g) mm, side %g mm; %dx%d rays over (alpha, beta); config %s",
                                    cube.center[0], cube.center[1], cube.center[2], cube.side, setup.n, setup.n,
-                                   config.source.c_str());
-  const std::vector<MapSpec> specs = map_specs(model);
+                                   s.config_source.c_str());
   std::string script =
       "set terminal pngcairo size 900,700 noenhanced font ',10'\n"
       "set datafile separator ','\nset palette rgbformulae 33,13,10\nset xlabel 'alpha [deg]'\n"
       "set ylabel 'beta [deg]'\nset size ratio -1\nset grid front\nset autoscale fix\n";
-  write_ray_maps(out, specs, setup, grid, where, !o.no_plots, script);
+  write_ray_maps(out, map_specs(s.maps.model), setup, s.maps.grid, where, s.plots, script);
   const std::string face_where = format("cube centre (%g, %g, %g) mm, side %g mm; %dx%d points on each face; config %s",
-                                        cube.center[0], cube.center[1], cube.center[2], cube.side, o.face_grid, o.face_grid,
-                                        config.source.c_str());
-  const FaceSummary face = write_face_map(out, faces, cube, o.face_grid, face_where, !o.no_plots, script);
-  nlohmann::ordered_json slices_json = nlohmann::ordered_json::array();
-  std::string slices_text;
+                                        cube.center[0], cube.center[1], cube.center[2], cube.side, s.face_grid, s.face_grid,
+                                        s.config_source.c_str());
+  write_face_map(out, s.maps.faces, s.faces, cube, s.face_grid, face_where, s.plots, script);
   const std::string slice_where = format("cube centre (%g, %g, %g) mm, side %g mm; config %s", cube.center[0], cube.center[1],
-                                         cube.center[2], cube.side, config.source.c_str());
-  for (const SliceGrid& sl : slices) {
-    std::string name;
-    const FaceSummary m = write_slice_map(out, sl, cube, slice_where, !o.no_plots, script, name);
-    const char* ax[3] = {"x", "y", "z"};
-    slices_json.push_back({{"axis", ax[sl.axis]}, {"at", sl.at}, {"file", name + ".csv"}, {"min", 1e-3 * m.lo}, {"max", 1e-3 * m.hi},
-                           {"max_at", to_json_vector(m.at_max)}});
-    slices_text += format("slice %s = %g mm: %.4f to %.4f um, largest at Q = (%.3f, %.3f, %.3f) mm (%s.csv%s)\n", ax[sl.axis], sl.at,
-                          m.lo, m.hi, m.at_max[0], m.at_max[1], m.at_max[2], name.c_str(), o.no_plots ? "" : ", .png");
-  }
-  const double lo = face.lo, hi = face.hi;
-  const Eigen::Vector3d& at_max = face.at_max;
-  if (!o.no_plots) {
+                                         cube.center[2], cube.side, s.config_source.c_str());
+  for (std::size_t k = 0; k < s.maps.slices.size(); ++k)
+    write_slice_map(out, s.maps.slices[k], s.slice_extremes[k], s.slice_names[k], cube, slice_where, s.plots, script);
+  if (s.plots) {
     std::ofstream gp(out.folder() + "/maps.gp");  // gnuplot's script: staged, not committed
     gp << script;
     gp.close();
-    if (!gp) throw OutputError("cannot write into the output folder '" + o.out + "' (disk full?)");
-    run_gnuplot(gnuplot, out.folder(), "maps.gp");
+    if (!gp) throw OutputError("cannot write into the output folder '" + s.out + "' (disk full?)");
+    run_gnuplot(s.gnuplot, out.folder(), "maps.gp");
   }
-  const std::vector<std::string> files = out.commit();
+  s.files = out.commit();
+}
 
-  if (o.json) {
-    nlohmann::ordered_json j;
-    j["command"] = "maps";
-    j["config"] = config.source;
-    j["status"] = "ok";
-    j["out"] = o.out;
-    j["grid"] = setup.n;
-    j["grid_rays_crossing"] = grid.hits;
-    j["evaluations"] = grid.evaluations;
-    j["largest_standard_uncertainty_on_faces"] = {{"min", 1e-3 * lo}, {"max", 1e-3 * hi}, {"max_at", to_json_vector(at_max)}};
-    if (!slices.empty()) j["slices"] = slices_json;
-    j["files"] = files;
-    result.document = j;
-  } else {
-    result.text += (format("Wrote %zu files into %s: %zu maps of the per-ray min and max (CSV%s) over %ld rays of a %dx%d grid,\n"
-                        "and the largest standard uncertainty on the cube's faces: %.4f to %.4f um, largest at "
-                        "Q = (%.3f, %.3f, %.3f) mm (largest_uncertainty_faces.csv%s)\n",
-                        files.size(), o.out.c_str(), specs.size(), o.no_plots ? "" : " and PNG", grid.hits, setup.n,
-                        setup.n, lo, hi, at_max[0], at_max[1], at_max[2], o.no_plots ? "" : ", .png"));
-    result.text += slices_text;
+nlohmann::ordered_json to_json(const MapsSummary& s) {
+  const char* ax[3] = {"x", "y", "z"};
+  nlohmann::ordered_json j;
+  j["command"] = "maps";
+  j["config"] = s.config_source;
+  j["status"] = "ok";
+  j["out"] = s.out;
+  j["grid"] = s.maps.setup.n;
+  j["grid_rays_crossing"] = s.maps.grid.hits;
+  j["evaluations"] = s.maps.grid.evaluations;
+  j["largest_standard_uncertainty_on_faces"] = {{"min", 1e-3 * s.faces.lo}, {"max", 1e-3 * s.faces.hi}, {"max_at", to_json_vector(s.faces.at_max)}};
+  if (!s.maps.slices.empty()) {
+    nlohmann::ordered_json slices = nlohmann::ordered_json::array();
+    for (std::size_t k = 0; k < s.maps.slices.size(); ++k) {
+      const SliceGrid& sl = s.maps.slices[k];
+      const FaceSummary& m = s.slice_extremes[k];
+      slices.push_back({{"axis", ax[sl.axis]}, {"at", sl.at}, {"file", s.slice_names[k] + ".csv"}, {"min", 1e-3 * m.lo}, {"max", 1e-3 * m.hi},
+                        {"max_at", to_json_vector(m.at_max)}});
+    }
+    j["slices"] = slices;
   }
-  return finish(result, kExitOk);
+  j["files"] = s.files;
+  return j;
+}
+
+std::string to_text(const MapsSummary& s) {
+  const char* ax[3] = {"x", "y", "z"};
+  const SweepSetup& setup = s.maps.setup;
+  const Eigen::Vector3d& at_max = s.faces.at_max;
+  std::string t = format("Wrote %zu files into %s: %zu maps of the per-ray min and max (CSV%s) over %ld rays of a %dx%d grid,\n"
+                         "and the largest standard uncertainty on the cube's faces: %.4f to %.4f um, largest at "
+                         "Q = (%.3f, %.3f, %.3f) mm (largest_uncertainty_faces.csv%s)\n",
+                         s.files.size(), s.out.c_str(), s.map_count, s.plots ? " and PNG" : "", s.maps.grid.hits, setup.n, setup.n,
+                         s.faces.lo, s.faces.hi, at_max[0], at_max[1], at_max[2], s.plots ? ", .png" : "");
+  for (std::size_t k = 0; k < s.maps.slices.size(); ++k) {
+    const SliceGrid& sl = s.maps.slices[k];
+    const FaceSummary& m = s.slice_extremes[k];
+    t += format("slice %s = %g mm: %.4f to %.4f um, largest at Q = (%.3f, %.3f, %.3f) mm (%s.csv%s)\n", ax[sl.axis], sl.at, m.lo, m.hi,
+                m.at_max[0], m.at_max[1], m.at_max[2], s.slice_names[k].c_str(), s.plots ? ", .png" : "");
+  }
+  return t;
+}
+
+Result maps(const Config& config, const MapsOptions& o) {
+  MapsSummary s = compute(config, o);
+  write_maps(s);
+  Result result;
+  if (o.json)
+    result.document = to_json(s);
+  else
+    result.text = to_text(s);
+  return result;
 }
 
 }  // namespace tricept::app

@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "app/analyses.hpp"
 #include "tricept/sweep/face_map.hpp"
 #include "tricept/sweep/sweep.hpp"
@@ -51,5 +53,31 @@ std::vector<RayMapPoint> ray_map_max(const MapsComputation& c, int function);
 /// The function of the base matrix (input, input) for element `element` (0..5 as kUyElements),
 /// or -1 where the model has no base matrices or `input` is not one of the paper's five.
 int base_map_function(const MapsComputation& c, const std::string& input, int element);
+
+/// `maps` as a typed result: the computation and what the files show of it, and, once written
+/// (write_maps), the files.
+struct MapsSummary {
+  std::string config_source;
+  Cube cube;                               ///< [mm]
+  std::string out;                         ///< the folder
+  bool plots = true;                       ///< PNG files too (gnuplot)
+  std::string gnuplot;                     ///< its path, with plots
+  int face_grid = 0;                       ///< points an edge of each face and slice
+  MapsComputation maps;
+  std::size_t map_count = 0;               ///< per-ray maps (CSV files of the per-ray min and max)
+  FaceSummary faces;                       ///< the faces' extremes [um]
+  std::vector<FaceSummary> slice_extremes; ///< each slice's [um]
+  std::vector<std::string> slice_names;    ///< each slice's file name without its extension
+  std::vector<std::string> files;          ///< the folder's files, as write_maps committed them
+};
+
+/// The options checked (--out required; gnuplot on PATH unless --no-plots), the cube checked,
+/// the computation (SIGINT or the token stops it); a slice with a point without a usable pose is
+/// refused (exit 3). Nothing written.
+MapsSummary compute(const Config& config, const MapsOptions& o);
+/// The CSV files (and the PNG plots by gnuplot) into s.out, staged and committed whole; s.files.
+void write_maps(MapsSummary& s);
+nlohmann::ordered_json to_json(const MapsSummary& s);
+std::string to_text(const MapsSummary& s);
 
 }  // namespace tricept::app
