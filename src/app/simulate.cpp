@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <optional>
 
+#include "app/simulate.hpp"
 #include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/model.hpp"
@@ -25,7 +26,7 @@ namespace {
 /// poses, cycle by cycle (P1 to P5 in each), its per-move inputs (the truth's `repeatability`
 /// section) drawn at every move, the instrument's noise added to each coordinate. One random
 /// stream a move (seeded, in the test's order).
-std::string iso9283_cycles(const Config& nominal, const Config& truth, const SimulateOptions& o) {
+SimulateSummary iso9283_cycles(const Config& nominal, const Config& truth, const SimulateOptions& o) {
   check_bounds("--cycles", o.iso_cycles, bounds::iso_cycles);
   check_bounds("--plane", o.iso_plane, bounds::iso_plane);
   if (o.iso_cube != "largest" && o.iso_cube != "config")
@@ -53,12 +54,13 @@ std::string iso9283_cycles(const Config& nominal, const Config& truth, const Sim
     commanded[static_cast<std::size_t>(k)] = ik.commanded;
     start[static_cast<std::size_t>(k)] = ik.pose;
   }
-  std::string text = format("# tricept-unc simulate --iso9283: truth %s (%d per-move inputs), nominal %s, cube %s (centre %.6f, %.6f, "
+  SimulateSummary out;
+  out.iso9283 = true;
+  out.comment = format("# tricept-unc simulate --iso9283: truth %s (%d per-move inputs), nominal %s, cube %s (centre %.6f, %.6f, "
                             "%.6f mm, side %.6f mm), plane %d, %d cycles, noise %g mm, seed %llu, %s frame%s\n",
                             o.truth.c_str(), per_move.size(), nominal.source.c_str(), o.iso_cube.c_str(), cube.center[0], cube.center[1],
                             cube.center[2], cube.side, o.iso_plane, o.iso_cycles, o.noise, static_cast<unsigned long long>(o.seed),
                             name_of(o.frame), instrument ? (" (registration " + text_of(registration) + ")").c_str() : "");
-  text += "pose,cycle,x,y,z\n";
   for (int j = 0; j < o.iso_cycles; ++j)
     for (int k = 0; k < kIsoPoses; ++k) {
       TrialRng rng(o.seed, static_cast<std::uint64_t>(j) * kIsoPoses + static_cast<std::uint64_t>(k));
@@ -72,25 +74,19 @@ std::string iso9283_cycles(const Config& nominal, const Config& truth, const Sim
                                      std::string(to_string(fk.status)).c_str()));
       Eigen::Vector3d x = fk.point + o.noise * rng.normal3();
       if (instrument) x = R * x + registration.tail<3>();
-      text += format("P%d,%d,%.9f,%.9f,%.9f\n", k + 1, j + 1, x[0], x[1], x[2]);
+      out.cycles.push_back({k + 1, j + 1, x});
     }
-  return text;
+  return out;
 }
 
 }  // namespace
 
-Result simulate(const Config& nominal, const SimulateOptions& o) {
-  Result result;
+SimulateSummary compute(const Config& nominal, const SimulateOptions& o) {
   if (o.truth.empty()) throw UsageError("simulate: --truth CONFIG is required");
   if (o.iso9283) {
     check_bounds("--noise", o.noise, bounds::noise);
     const Config truth = load_config_file(o.truth);
-    const std::string text = iso9283_cycles(nominal, truth, o);
-    if (o.out.empty() || o.out == "-")
-      result.text += text;
-    else
-      write_file_atomic(o.out, text);
-    return finish(result, kExitOk);
+    return iso9283_cycles(nominal, truth, o);
   }
   if (o.poses != 0) check_bounds("--poses", o.poses, bounds::simulate_poses);
   check_bounds("--noise", o.noise, bounds::noise);
@@ -146,28 +142,48 @@ Result simulate(const Config& nominal, const SimulateOptions& o) {
                    so.tracker.transverse_um, so.tracker.transverse_um_per_m, so.tracker.coverage_factor);
   if (!temperature.empty())
     noise += format(", temperatures %s degC (reference %g degC)", text_of(*o.temperature_range).c_str(), o.reference_temperature);
-  std::string text = format("# tricept-unc simulate: truth %s, nominal %s, %zu poses, %s, outliers %g, seed %llu, %s frame\n",
+  SimulateSummary s;
+  s.comment = format("# tricept-unc simulate: truth %s, nominal %s, %zu poses, %s, outliers %g, seed %llu, %s frame\n",
                             o.truth.c_str(), nominal.source.c_str(), commanded.size(), noise.c_str(), o.outliers,
                             static_cast<unsigned long long>(o.seed), name_of(o.frame));
-  text += so.use_tracker ? "id,A0,A1,A-1,x,y,z,sxx,sxy,sxz,syy,syz,szz" : "id,A0,A1,A-1,x,y,z,sigma";
-  text += temperature.empty() ? "\n" : ",T\n";
-  for (std::size_t k = 0; k < sim.measurements.size(); ++k) {
-    const ToolPointMeasurement& m = sim.measurements[k];
+  s.tracker = so.use_tracker;
+  s.measurements = sim.measurements;
+  s.temperature = std::move(temperature);
+  return s;
+}
+
+std::string to_text(const SimulateSummary& s) {
+  std::string text = s.comment;
+  if (s.iso9283) {
+    text += "pose,cycle,x,y,z\n";
+    for (const SimulatedCycle& c : s.cycles) text += format("P%d,%d,%.9f,%.9f,%.9f\n", c.pose, c.cycle, c.point[0], c.point[1], c.point[2]);
+    return text;
+  }
+  text += s.tracker ? "id,A0,A1,A-1,x,y,z,sxx,sxy,sxz,syy,syz,szz" : "id,A0,A1,A-1,x,y,z,sigma";
+  text += s.temperature.empty() ? "\n" : ",T\n";
+  for (std::size_t k = 0; k < s.measurements.size(); ++k) {
+    const ToolPointMeasurement& m = s.measurements[k];
     text += format("%s,%.12f,%.12f,%.12f,%.9f,%.9f,%.9f", m.id.c_str(), m.commanded[0], m.commanded[1], m.commanded[2], m.point[0],
                    m.point[1], m.point[2]);
-    if (so.use_tracker) {
+    if (s.tracker) {
       const Eigen::Matrix3d& C = m.covariance;
       text += format(",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g", C(0, 0), C(0, 1), C(0, 2), C(1, 1), C(1, 2), C(2, 2));
     } else {
       text += format(",%.9g", m.sigma[0]);
     }
-    text += temperature.empty() ? "\n" : format(",%.6f\n", temperature[k]);
+    text += s.temperature.empty() ? "\n" : format(",%.6f\n", s.temperature[k]);
   }
+  return text;
+}
+
+Result simulate(const Config& nominal, const SimulateOptions& o) {
+  const std::string text = to_text(compute(nominal, o));
+  Result result;
   if (o.out.empty() || o.out == "-")
-    result.text += (text);
+    result.text = text;
   else
     write_file_atomic(o.out, text);
-  return finish(result, kExitOk);
+  return result;
 }
 
 }  // namespace tricept::app

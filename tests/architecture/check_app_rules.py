@@ -34,13 +34,20 @@ TYPED_NAMES = {"frame", "unit", "points_unit", "registration", "work_offset", "t
 STILL_TEXT = set()  # (struct, member): none since 2026-12-24
 # Analyses whose result is still the command line's Result alone (may only shrink). ik and fk
 # are batch commands whose result is their table of points (a Python array call returns them typed).
-UNTYPED_RESULTS = {"ik", "fk", "simulate", "path", "compensate", "design"}
+UNTYPED_RESULTS = {"ik", "fk", "path", "compensate", "design"}
 
 
 def typed_results(repo):
     """The breaches of the typed-results rule, and how many analyses keep it."""
     failures, typed = [], 0
-    analyses = re.findall(r"^Result (\w+)\(", (repo / "src/app/analyses.hpp").read_text(), re.M)
+    text = (repo / "src/app/analyses.hpp").read_text()
+    analyses = re.findall(r"^Result (\w+)\(", text, re.M)
+    # The analyses whose options have no --json (simulate: its CSV is its rendering) need no to_json.
+    without_json = set()
+    for name, options in re.findall(r"^Result (\w+)\([^)]*?const (\w+)& o", text, re.M):
+        struct = re.search(rf"^struct {options} \{{(.*?)^\}};", text, re.S | re.M)
+        if struct and not re.search(r"\bbool json\b", struct.group(1)):
+            without_json.add(name)
     for name in analyses:
         if name in UNTYPED_RESULTS:
             continue
@@ -53,7 +60,7 @@ def typed_results(repo):
         if not summary:
             failures.append(f"src/app/{name}.hpp: no `XxxSummary compute(...)`")
             continue
-        for fn in ("to_json", "to_text"):
+        for fn in ("to_text",) if name in without_json else ("to_json", "to_text"):
             if not re.search(rf"\b{fn}\(const {summary.group(1)}& \w+\);", h):
                 failures.append(f"src/app/{name}.hpp: no {fn}(const {summary.group(1)}&)")
         body = re.search(rf"^Result {name}\([^{{]*\{{\n(.*?)^\}}", cpp.read_text(), re.S | re.M)
