@@ -11,6 +11,7 @@
 #include <string_view>
 #include <nlohmann/json.hpp>
 
+#include "app/path.hpp"
 #include "app/analyses.hpp"
 #include "io/config.hpp"
 #include "io/errors.hpp"
@@ -29,11 +30,6 @@ namespace {
 
 constexpr std::size_t kChunk = 1 << 15;  // points per chunk: about 15 MB of state whatever the file
 
-/// Without --densify, a move longer than this is judged at its end points only, and the summary
-/// says so [mm]. On the paper's machine sqrt(lambda_max) changes by up to about 0.02 um/mm over
-/// the cube (4.5-6.1 um over 80 mm from the centre), so a 10 mm move can hide ~0.2 um between
-/// its ends; a curved variation more.
-constexpr double kLongMoveMm = 10.0;
 
 /// Writes the characters of `text` at p and returns the end.
 char* put(char* p, std::string_view text) {
@@ -42,78 +38,6 @@ char* put(char* p, std::string_view text) {
 }
 
 /// What the run found, for the summary.
-struct Summary {
-  long points = 0, with_result = 0, over = 0, out_of_stroke = 0, unreachable = 0, singular = 0, ill_conditioned = 0,
-       invalid = 0, joint_limit = 0, behind_base = 0;
-  double worst = -1.0;  ///< the largest sqrt(lambda_max) [mm]
-  long worst_line = 0;
-  double worst_point[3] = {0, 0, 0};
-  // The longest run of consecutive points over the tolerance.
-  long run_length = 0, run_first = 0;
-  double run_mm = 0.0;
-  long best_length = 0, best_first = 0, best_last = 0;
-  double best_mm = 0.0;
-  bool have_previous = false;
-  double previous[3] = {0, 0, 0};
-  // Moves longer than kLongMoveMm between judged points (checked without --densify).
-  long long_moves = 0, long_rapids = 0, longest_line = 0;
-  double longest_mm = 0.0;
-  long skipped_rapids = 0;  ///< --skip-rapids: rapid points not judged
-
-  /// Counts point `p` with its status, sqrt(lambda_max) [mm] and whether it is over the tolerance.
-  void add(const PathPoint& p, Status st, double largest, bool over_tol) {
-    ++points;
-    const bool has = has_pose(st);
-    if (st == Status::out_of_stroke) ++out_of_stroke;
-    if (st == Status::unreachable) ++unreachable;
-    if (st == Status::singular) ++singular;
-    if (st == Status::ill_conditioned) ++ill_conditioned;
-    if (st == Status::invalid_input) ++invalid;
-    if (st == Status::joint_limit) ++joint_limit;
-    if (st == Status::behind_base) ++behind_base;
-    double step = 0.0;
-    if (have_previous && !p.resumes)
-      step = std::sqrt((p.x - previous[0]) * (p.x - previous[0]) + (p.y - previous[1]) * (p.y - previous[1]) +
-                       (p.z - previous[2]) * (p.z - previous[2]));
-    if (p.resumes) run_length = 0;  // the stretch does not run across skipped rapids
-    if (step > kLongMoveMm) {
-      ++long_moves;
-      long_rapids += p.rapid;
-      if (step > longest_mm) {
-        longest_mm = step;
-        longest_line = p.line;
-      }
-    }
-    previous[0] = p.x, previous[1] = p.y, previous[2] = p.z;
-    have_previous = true;
-    if (has) {
-      ++with_result;
-      if (largest > worst) {
-        worst = largest;
-        worst_line = p.line;
-        worst_point[0] = p.x, worst_point[1] = p.y, worst_point[2] = p.z;
-      }
-    }
-    if (over_tol) {
-      ++over;
-      if (run_length == 0) {
-        run_first = p.line;
-        run_mm = 0.0;
-      } else {
-        run_mm += step;
-      }
-      ++run_length;
-      if (run_length > best_length) {
-        best_length = run_length;
-        best_first = run_first;
-        best_last = p.line;
-        best_mm = run_mm;
-      }
-    } else {
-      run_length = 0;
-    }
-  }
-};
 
 /// Point i has a result whose expanded U = k sqrt(lambda_max) exceeds the tolerance [mm] (the
 /// column `over`, the summary's count and stretch).
@@ -239,11 +163,16 @@ void append_rows(std::string& s, const std::vector<PathPoint>& chunk, const Unce
 }
 
 /// path's summary as a document (--json; the rows went to --out).
-nlohmann::ordered_json summary_document(const Config& config, const PathOptions& o, const Summary& sum, const char* model_name) {
+}  // namespace
+
+nlohmann::ordered_json to_json(const PathSummary& summary) {
+  const PathOptions& o = summary.options;
+  const PathCounts& sum = summary.counts;
+  const char* model_name = summary.model_name;
   const double k = o.coverage_factor;
   nlohmann::ordered_json j;
   j["command"] = "path";
-  j["config"] = config.source;
+  j["config"] = summary.config_source;
   j["input"] = o.input;
   j["model"] = model_name;
   j["batch_architecture"] = batch_architecture();
@@ -259,7 +188,7 @@ nlohmann::ordered_json summary_document(const Config& config, const PathOptions&
   j["ill_conditioned"] = sum.ill_conditioned;
   j["invalid"] = sum.invalid;
   // Keys of their own only where they can occur (a config's joint limits; a point behind the base).
-  if (config.model.geometry.joint_limits.any()) j["joint_limit"] = sum.joint_limit;
+  if (summary.joint_limits) j["joint_limit"] = sum.joint_limit;
   if (sum.behind_base > 0) j["behind_base"] = sum.behind_base;
   if (sum.worst >= 0.0) {
     j["worst"] = {{"line", sum.worst_line},
@@ -276,12 +205,15 @@ nlohmann::ordered_json summary_document(const Config& config, const PathOptions&
 }
 
 /// path's summary as text (for stderr: stdout holds the rows).
-std::string summary_text(const Config& config, const PathOptions& o, const Summary& sum, const char* model_name) {
+std::string to_text(const PathSummary& summary) {
+  const PathOptions& o = summary.options;
+  const PathCounts& sum = summary.counts;
+  const char* model_name = summary.model_name;
   const double k = o.coverage_factor, tol_mm = o.tolerance_um * 1e-3;
   std::string s = format("path: %ld points (%s, %s): %ld with a result, %ld out of stroke, %ld unreachable, %ld singular, %ld ill-conditioned, %ld invalid",
                          sum.points, model_name, batch_architecture(), sum.with_result, sum.out_of_stroke, sum.unreachable,
                          sum.singular, sum.ill_conditioned, sum.invalid);
-  if (config.model.geometry.joint_limits.any()) s += format(", %ld beyond a joint limit (with a result)", sum.joint_limit);
+  if (summary.joint_limits) s += format(", %ld beyond a joint limit (with a result)", sum.joint_limit);
   if (sum.behind_base > 0) s += format(", %ld behind the base", sum.behind_base);
   s += "\n";
   if (sum.worst >= 0.0)
@@ -309,6 +241,8 @@ std::string summary_text(const Config& config, const PathOptions& o, const Summa
 
 
 /// path's options checked, and what the reader makes of them (the format, densify, chords, G54).
+namespace {
+
 PathReaderOptions path_reader_options(const PathOptions& o) {
   check_member("--format", o.format, members::path_formats);
   check_bounds("--tolerance", o.tolerance_um, bounds::path_tolerance);
@@ -342,8 +276,7 @@ UncertaintyBatchView row_view(UncertaintyBatch& result, std::size_t a, std::size
 
 }  // namespace
 
-Result path(const Config& config, const PathOptions& o, const Sink& rows) {
-  Result out;
+PathSummary compute(const Config& config, const PathOptions& o, const Sink& rows) {
   const PathReaderOptions ro = path_reader_options(o);
   std::FILE* in = o.input == "-" ? stdin : std::fopen(o.input.c_str(), "rb");
   if (in == nullptr) throw UsageError("path: cannot read '" + o.input + "': " + std::strerror(errno));
@@ -377,7 +310,8 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
   std::string lines;
   UncertaintyBatch result;
   const auto over_tolerance = [&](std::size_t i) { return over_tolerance_at(result, i, k, tol_mm); };
-  Summary sum;
+  PathSummary summary;
+  PathCounts& sum = summary.counts;
   bool header = false;
   // A pipeline of two stages: the next chunk is read and parsed (one thread) while this one is
   // computed, formatted and written.
@@ -451,12 +385,22 @@ Result path(const Config& config, const PathOptions& o, const Sink& rows) {
   if (!header) throw UsageError("path: " + (o.input == "-" ? std::string("<stdin>") : o.input) + ": no points (an empty file, or a header only)");
   if (file) file->commit();
 
-  const char* model_name = paper ? "the paper's closed form (eq. 20)" : "the full model (SIMD)";
+  summary.config_source = config.source;
+  summary.options = o;
+  summary.options.cancel = nullptr;
+  summary.model_name = paper ? "the paper's closed form (eq. 20)" : "the full model (SIMD)";
+  summary.joint_limits = config.model.geometry.joint_limits.any();
+  return summary;
+}
+
+Result path(const Config& config, const PathOptions& o, const Sink& rows) {
+  const PathSummary s = compute(config, o, rows);
+  Result out;
   if (o.json)
-    out.document = summary_document(config, o, sum, model_name);
+    out.document = to_json(s);
   else
-    out.log = summary_text(config, o, sum, model_name);
-  return finish(out, kExitOk);
+    out.log = to_text(s);
+  return out;
 }
 
 }  // namespace tricept::app
