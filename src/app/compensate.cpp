@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/compensate.hpp"
 #include "app/analyses.hpp"
 #include "app/model.hpp"
 #include "app/options.hpp"
@@ -86,16 +87,6 @@ void require_same_machine(const Geometry<double>& controller, const Geometry<dou
                             cal.c_str(), ctl.c_str()));
 }
 
-/// What the run found.
-struct CompensationSummary {
-  long points = 0, lines = 0;
-  double largest = 0.0, sum_sq = 0.0;  ///< |Q_c - Q| [mm]
-  long largest_line = 0;
-  double worst_u = 0.0;  ///< the largest sqrt(lambda_max) of the calibrated machine at a target [mm]
-  long worst_u_line = 0;
-  Eigen::Vector3d worst_u_at = Eigen::Vector3d::Zero();
-  int max_iterations = 0;
-};
 
 /// A volumetric compensation table: the corrections Q_c - Q at the nodes of an n^3 grid over
 /// the cube, x fastest, then y, then z.
@@ -178,8 +169,7 @@ std::pair<Table, double> table_with_error(const Geometry<double>& controller, co
   return {std::move(t), worst};
 }
 
-Result compensation_table(const CompensateOptions& o, const Config& cal, const Config& ctl) {
-  Result out;
+CompensateSummary compensation_table(const CompensateOptions& o, const Config& cal, const Config& ctl) {
   if (!cal.cube) throw UsageError("compensate: --table: " + o.calibration + " has no workspace.cube (the table's extent)");
   if (!(o.step > 0.0) && !(o.max_error_um > 0.0)) throw UsageError("compensate: --table needs --step MM or --max-error UM");
   if (o.step > 0.0 && o.max_error_um > 0.0) throw UsageError("compensate: give --step or --max-error, not both");
@@ -219,24 +209,17 @@ Result compensation_table(const CompensateOptions& o, const Config& cal, const C
   AtomicFile file(o.table);
   file.write(csv);
   file.commit();
-  if (o.json) {
-    nlohmann::ordered_json j;
-    j["command"] = "compensate";
-    j["table"] = o.table;
-    j["calibration"] = o.calibration;
-    j["controller"] = ctl.source;
-    j["nodes_per_side"] = t.n;
-    j["spacing_mm"] = t.spacing();
-    j["interpolation_error_mm"] = best.second;
-    j["largest_correction_mm"] = largest;
-    out.document = j;
-  } else {
-    out.text = format("compensate: a %dx%dx%d table (spacing %.4f mm) over the cube of %s written to %s; largest correction %.4f um; "
-                      "trilinear interpolation errs at most %.6f um (checked at the %d points of the grid twice as fine between the nodes)\n",
-                      t.n, t.n, t.n, t.spacing(), o.calibration.c_str(), o.table.c_str(), 1e3 * largest, 1e3 * best.second,
-                      (2 * t.n - 1) * (2 * t.n - 1) * (2 * t.n - 1) - t.n * t.n * t.n);
-  }
-  return finish(out, kExitOk);
+  CompensateSummary out;
+  out.calibration = o.calibration;
+  out.controller = ctl.source;
+  out.coverage_factor = o.coverage_factor;
+  out.table = true;
+  out.table_file = o.table;
+  out.nodes_per_side = t.n;
+  out.spacing_mm = t.spacing();
+  out.interpolation_error_mm = best.second;
+  out.largest_correction_mm = largest;
+  return out;
 }
 
 /// The commanded point Q_c that takes the calibrated machine to `Q` [mm, machine frame] under
@@ -244,7 +227,7 @@ Result compensation_table(const CompensateOptions& o, const Config& cal, const C
 /// still misses there; a target it cannot reach is a KinematicsError naming line `ln` and the
 /// point in the line's frame (`frame`: the origin of the line's coordinates).
 Eigen::Vector3d compensate_target(const CompensateOptions& o, const Config& cal, const Config& ctl, const Eigen::Vector3d& Q,
-                                  const Eigen::Vector3d& frame, long ln, CompensationSummary& sum) {
+                                  const Eigen::Vector3d& frame, long ln, CompensationCounts& sum) {
   const CompensationResult c = compensate_point(ctl.model.geometry, cal.model.geometry, Q);
   if (c.status != Status::ok) {
     // Why, in the machine's terms: the calibrated machine's own inverse kinematics of the target.
@@ -277,9 +260,7 @@ Eigen::Vector3d compensate_target(const CompensateOptions& o, const Config& cal,
 
 }  // namespace
 
-
-Result compensate(const CompensateOptions& o) {
-  Result out;
+CompensateSummary compute(const CompensateOptions& o) {
   check_member("--format", o.format, members::path_formats);
   check_bounds("--chord", o.chord, bounds::chord);
   check_bounds("--densify", o.densify, bounds::densify);
@@ -335,7 +316,7 @@ Result compensate(const CompensateOptions& o) {
   const std::string cal_sha = sha256_hex(whole_file(o.calibration, "the calibration"));
   AtomicFile file(o.out);
   std::string text;
-  CompensationSummary sum;
+  CompensationCounts sum;
   ProgramRewriter rewriter(
       gcode, format("(tricept-unc compensate: for the calibrated machine %s, sha256 %s)\n", o.calibration.c_str(), cal_sha.c_str()) +
                  format("(controller kinematics: %s; arcs as chords within %g mm%s)\n", ctl.source.c_str(), o.chord,
@@ -366,36 +347,77 @@ Result compensate(const CompensateOptions& o) {
   file.write(text);
   file.commit();
 
-  const double k = o.coverage_factor, rms = std::sqrt(sum.sum_sq / static_cast<double>(sum.points));
-  if (o.json) {
-    nlohmann::ordered_json j;
-    j["command"] = "compensate";
-    j["program"] = o.program;
-    j["calibration"] = o.calibration;
-    j["calibration_sha256"] = cal_sha;
-    j["controller"] = ctl.source;
-    j["out"] = o.out;
-    j["points"] = sum.points;
-    j["lines"] = sum.lines;
-    j["correction_mm"] = {{"largest", sum.largest}, {"largest_line", sum.largest_line}, {"rms", rms}};
-    j["newton_iterations_max"] = sum.max_iterations;
-    j["remaining"] = {{"coverage_factor", k},
-                      {"sqrt_lambda_max_mm", sum.worst_u},
-                      {"expanded_mm", k * sum.worst_u},
-                      {"line", sum.worst_u_line},
-                      {"at", to_json_vector(sum.worst_u_at)}};
-    out.document = j;
-  } else {
-    out.text = format("compensate: %ld points on %ld lines of %s corrected for %s (controller: %s), written to %s\n", sum.points,
-                      sum.lines, o.program.c_str(), o.calibration.c_str(), ctl.source.c_str(), o.out.c_str());
-    out.text += format("correction |Q_c - Q|: largest %.4f um (line %ld), RMS %.4f um; Newton converged to 1e-9 mm in at most %d iterations\n",
-                       1e3 * sum.largest, sum.largest_line, 1e3 * rms, sum.max_iterations);
-    out.text += format("what the compensated machine still misses (the calibration's uncertainty): at most sqrt(lambda_max(U_y)) = %.4f um, "
-                       "U = %.4f um (k = %g), at line %ld (%.4f, %.4f, %.4f) mm\n",
-                       1e3 * sum.worst_u, 1e3 * k * sum.worst_u, k, sum.worst_u_line, sum.worst_u_at[0], sum.worst_u_at[1],
-                       sum.worst_u_at[2]);
+  CompensateSummary out;
+  out.calibration = o.calibration;
+  out.calibration_sha256 = cal_sha;
+  out.controller = ctl.source;
+  out.coverage_factor = o.coverage_factor;
+  out.program = o.program;
+  out.out = o.out;
+  out.counts = sum;
+  return out;
+}
+
+nlohmann::ordered_json to_json(const CompensateSummary& s) {
+  nlohmann::ordered_json j;
+  j["command"] = "compensate";
+  if (s.table) {
+    j["table"] = s.table_file;
+    j["calibration"] = s.calibration;
+    j["controller"] = s.controller;
+    j["nodes_per_side"] = s.nodes_per_side;
+    j["spacing_mm"] = s.spacing_mm;
+    j["interpolation_error_mm"] = s.interpolation_error_mm;
+    j["largest_correction_mm"] = s.largest_correction_mm;
+    return j;
   }
-  return finish(out, kExitOk);
+  const CompensationCounts& sum = s.counts;
+  const double k = s.coverage_factor;
+  j["program"] = s.program;
+  j["calibration"] = s.calibration;
+  j["calibration_sha256"] = s.calibration_sha256;
+  j["controller"] = s.controller;
+  j["out"] = s.out;
+  j["points"] = sum.points;
+  j["lines"] = sum.lines;
+  j["correction_mm"] = {{"largest", sum.largest}, {"largest_line", sum.largest_line}, {"rms", s.rms()}};
+  j["newton_iterations_max"] = sum.max_iterations;
+  j["remaining"] = {{"coverage_factor", k},
+                    {"sqrt_lambda_max_mm", sum.worst_u},
+                    {"expanded_mm", k * sum.worst_u},
+                    {"line", sum.worst_u_line},
+                    {"at", to_json_vector(sum.worst_u_at)}};
+  return j;
+}
+
+std::string to_text(const CompensateSummary& s) {
+  if (s.table) {
+    const int n = s.nodes_per_side;
+    return format("compensate: a %dx%dx%d table (spacing %.4f mm) over the cube of %s written to %s; largest correction %.4f um; "
+                  "trilinear interpolation errs at most %.6f um (checked at the %d points of the grid twice as fine between the nodes)\n",
+                  n, n, n, s.spacing_mm, s.calibration.c_str(), s.table_file.c_str(), 1e3 * s.largest_correction_mm,
+                  1e3 * s.interpolation_error_mm, (2 * n - 1) * (2 * n - 1) * (2 * n - 1) - n * n * n);
+  }
+  const CompensationCounts& sum = s.counts;
+  const double k = s.coverage_factor;
+  std::string t = format("compensate: %ld points on %ld lines of %s corrected for %s (controller: %s), written to %s\n", sum.points,
+                         sum.lines, s.program.c_str(), s.calibration.c_str(), s.controller.c_str(), s.out.c_str());
+  t += format("correction |Q_c - Q|: largest %.4f um (line %ld), RMS %.4f um; Newton converged to 1e-9 mm in at most %d iterations\n",
+              1e3 * sum.largest, sum.largest_line, 1e3 * s.rms(), sum.max_iterations);
+  t += format("what the compensated machine still misses (the calibration's uncertainty): at most sqrt(lambda_max(U_y)) = %.4f um, "
+              "U = %.4f um (k = %g), at line %ld (%.4f, %.4f, %.4f) mm\n",
+              1e3 * sum.worst_u, 1e3 * k * sum.worst_u, k, sum.worst_u_line, sum.worst_u_at[0], sum.worst_u_at[1], sum.worst_u_at[2]);
+  return t;
+}
+
+Result compensate(const CompensateOptions& o) {
+  const CompensateSummary s = compute(o);
+  Result out;
+  if (o.json)
+    out.document = to_json(s);
+  else
+    out.text = to_text(s);
+  return out;
 }
 
 }  // namespace tricept::app

@@ -34,7 +34,7 @@ TYPED_NAMES = {"frame", "unit", "points_unit", "registration", "work_offset", "t
 STILL_TEXT = set()  # (struct, member): none since 2026-12-24
 # Analyses whose result is still the command line's Result alone (may only shrink). ik and fk
 # are batch commands whose result is their table of points (a Python array call returns them typed).
-UNTYPED_RESULTS = {"ik", "fk", "compensate", "design"}
+UNTYPED_RESULTS = {"ik", "fk", "design"}
 
 
 def typed_results(repo):
