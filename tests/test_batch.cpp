@@ -729,6 +729,51 @@ TEST_CASE("Batch full-model uncertainty equals the scalar route point by point",
   }
 }
 
+TEST_CASE("A view's subview: the kernels over pieces of a batch give the whole batch's bits", "[batch][full]") {
+  // path cuts a chunk into pieces, one a thread, each computed into subview(a, m) of one batch:
+  // the pieces' results must be the whole's, column by column, the sensitivity's 3 x n a point
+  // in place (an offset in points, not in doubles, would shift it), and a column left empty stays
+  // empty (the kernels skip it).
+  std::mt19937_64 rng(2412);
+  CircularDesign d;
+  const ErrorModel model = calibrated_model(rng, d, true);
+  const std::vector<Eigen::Vector3d> points = mixed_points(rng, d, 37);
+  const Soa soa(points);
+  const std::size_t n = points.size(), inputs = static_cast<std::size_t>(model.size());
+  UncertaintyBatch whole, pieces;
+  whole.resize(n, model.size());
+  pieces.resize(n, model.size());
+  REQUIRE(model_uncertainty_batch(model, soa.view(), whole.view()) == Status::ok);
+  UncertaintyBatchView all = pieces.view();
+  const std::size_t cuts[] = {0, 5, 6, 20, n};
+  for (std::size_t c = 0; c + 1 < std::size(cuts); ++c) {
+    const std::size_t a = cuts[c], m = cuts[c + 1] - cuts[c];
+    const PointsSoA P{soa.view().x.subspan(a, m), soa.view().y.subspan(a, m), soa.view().z.subspan(a, m)};
+    const UncertaintyBatchView v = all.subview(a, m);
+    REQUIRE(v.status.size() == m);
+    REQUIRE(v.sensitivity.size() == 3 * inputs * m);
+    REQUIRE(v.sensitivity.data() == pieces.sensitivity.data() + 3 * inputs * a);
+    REQUIRE(model_uncertainty_batch(model, P, v) == Status::ok);
+  }
+  CHECK(pieces.status == whole.status);
+  CHECK(pieces.in_stroke == whole.in_stroke);
+  for (int i = 0; i < kRodCount; ++i) CHECK(pieces.rods[i] == whole.rods[i]);
+  for (int e = 0; e < 6; ++e) CHECK(pieces.covariance[e] == whole.covariance[e]);
+  for (int i = 0; i < 3; ++i) CHECK(pieces.u[i] == whole.u[i]);
+  CHECK(pieces.largest == whole.largest);
+  CHECK(pieces.condition == whole.condition);
+  CHECK(pieces.sensitivity == whole.sensitivity);
+  // An empty column stays empty in a subview.
+  UncertaintyBatchView some = whole.view();
+  some.covariance = {};
+  some.sensitivity = {};
+  const UncertaintyBatchView sub = some.subview(3, 4);
+  CHECK(sub.covariance[0].empty());
+  CHECK(sub.sensitivity.empty());
+  CHECK(sub.largest.data() == whole.largest.data() + 3);
+  CHECK(sub.largest.size() == 4);
+}
+
 TEST_CASE("Batch entry points refuse inconsistent arrays and other joint angles", "[batch][errors]") {
   const CircularDesign d;
   std::vector<double> x(5, 0.0), y(5, 0.0), z(4, 700.0);

@@ -261,19 +261,6 @@ PathReaderOptions path_reader_options(const PathOptions& o) {
   return ro;
 }
 
-/// The arrays of `result` that path's rows show, points [a, a + m): the status, the rods, the
-/// in-stroke bits, u and sqrt(lambda_max); no covariance, condition number or sensitivities (the
-/// kernels skip what a view leaves empty).
-UncertaintyBatchView row_view(UncertaintyBatch& result, std::size_t a, std::size_t m) {
-  UncertaintyBatchView v;
-  v.status = std::span<Status>(result.status).subspan(a, m);
-  for (int i = 0; i < kRodCount; ++i) v.rods[i] = std::span<double>(result.rods[i]).subspan(a, m);
-  v.in_stroke = std::span<std::uint8_t>(result.in_stroke).subspan(a, m);
-  for (int i = 0; i < 3; ++i) v.u[i] = std::span<double>(result.u[i]).subspan(a, m);
-  v.largest = std::span<double>(result.largest).subspan(a, m);
-  return v;
-}
-
 }  // namespace
 
 PathSummary compute(const Config& config, const PathOptions& o, const Sink& rows) {
@@ -332,6 +319,10 @@ PathSummary compute(const Config& config, const PathOptions& o, const Sink& rows
       z[i] = chunk[i].z;
     }
     result.resize(n, 0);  // no sensitivities: the rows do not show A (5.5 MB to zero and fault in)
+    // The columns the rows show: neither U_y, nor kappa, nor A (the kernels skip an empty column).
+    UncertaintyBatchView rows_view = result.view();
+    rows_view.covariance = {};
+    rows_view.condition = {};
     // The chunk in `parts` pieces, one task each; every piece formats its own rows.
     const int parts = std::max(1, std::min<int>(threads * 4, static_cast<int>((n + 1023) / 1024)));
     text.resize(static_cast<std::size_t>(parts));
@@ -344,7 +335,7 @@ PathSummary compute(const Config& config, const PathOptions& o, const Sink& rows
       const std::size_t m = b - a;
       const PointsSoA P{std::span<const double>(x).subspan(a, m), std::span<const double>(y).subspan(a, m),
                         std::span<const double>(z).subspan(a, m)};
-      const UncertaintyBatchView v = row_view(result, a, m);
+      const UncertaintyBatchView v = rows_view.subview(a, m);
       if (paper)
         paper_uncertainty_batch(*paper, config.U_x, P, v);
       else

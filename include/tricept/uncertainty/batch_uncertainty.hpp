@@ -46,6 +46,25 @@ struct UncertaintyBatchView {
   std::span<double> largest;                      ///< sqrt(lambda_max(U_y)) [mm]
   std::span<double> condition;                    ///< kappa of dQ/d(rods) (with `check_condition`)
   std::span<double> sensitivity;                  ///< A = dQ/dx, 3 x n_inputs per point [mm/unit]
+
+  /// The points [offset, offset + n) of this view (of status.size() points): every column it has,
+  /// an empty one left empty (the kernels skip a column not asked for), the sensitivity's 3 x
+  /// n_inputs a point. For a chunk cut into pieces, one a thread (path's rows).
+  UncertaintyBatchView subview(std::size_t offset, std::size_t n) const noexcept {
+    const auto part = [&](auto column, std::size_t per_point) {
+      return column.empty() ? column : column.subspan(offset * per_point, n * per_point);
+    };
+    UncertaintyBatchView v;
+    v.status = part(status, 1);
+    for (int i = 0; i < kRodCount; ++i) v.rods[i] = part(rods[i], 1);
+    v.in_stroke = part(in_stroke, 1);
+    for (int e = 0; e < 6; ++e) v.covariance[e] = part(covariance[e], 1);
+    for (int i = 0; i < 3; ++i) v.u[i] = part(u[i], 1);
+    v.largest = part(largest, 1);
+    v.condition = part(condition, 1);
+    v.sensitivity = part(sensitivity, status.empty() ? 0 : sensitivity.size() / status.size());
+    return v;
+  }
 };
 
 /// Options of the batch uncertainty kernels.
