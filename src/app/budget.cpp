@@ -30,20 +30,6 @@ UncertaintyBudget budget_at(const Config& config, const Eigen::Vector3d& Q, cons
   return b;
 }
 
-/// A direction's name: the input's, or its largest weights with their inputs.
-std::string direction_name(const BudgetDirection& d, const std::vector<std::string>& names) {
-  if (d.inputs.size() == 1) return names[static_cast<std::size_t>(d.inputs[0])];
-  std::vector<std::size_t> order(d.inputs.size());
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return std::abs(d.weights[static_cast<Eigen::Index>(a)]) > std::abs(d.weights[static_cast<Eigen::Index>(b)]);
-  });
-  std::string s;
-  for (std::size_t i = 0; i < std::min<std::size_t>(3, order.size()); ++i)
-    s += format("%s%+.2f %s", i ? " " : "", d.weights[static_cast<Eigen::Index>(order[i])], names[static_cast<std::size_t>(d.inputs[order[i]])].c_str());
-  if (order.size() > 3) s += format(" ... (%zu inputs)", order.size());
-  return s;
-}
 
 /// Whether some inputs are correlated (a direction combines several).
 bool has_groups(const std::vector<BudgetDirection>& dirs) {
@@ -391,6 +377,20 @@ BudgetSummary budget_of(const Config& config, const BudgetOptions& o) {
 }
 
 }  // namespace
+
+std::string direction_name(const BudgetDirection& d, const std::vector<std::string>& names) {
+  if (d.inputs.size() == 1) return names[static_cast<std::size_t>(d.inputs[0])];
+  std::vector<std::size_t> order(d.inputs.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return std::abs(d.weights[static_cast<Eigen::Index>(a)]) > std::abs(d.weights[static_cast<Eigen::Index>(b)]);
+  });
+  std::string s;
+  for (std::size_t i = 0; i < std::min<std::size_t>(3, order.size()); ++i)
+    s += format("%s%+.2f %s", i ? " " : "", d.weights[static_cast<Eigen::Index>(order[i])], names[static_cast<std::size_t>(d.inputs[order[i]])].c_str());
+  if (order.size() > 3) s += format(" ... (%zu inputs)", order.size());
+  return s;
+}
 
 BudgetSummary compute(const Config& config, const BudgetOptions& o) {
   check_bounds("--grid", o.grid, bounds::budget_grid);

@@ -74,6 +74,9 @@ struct BudgetSummary {
   std::optional<WhatIf> what_if;
 };
 
+/// A direction's name: the input's, or its largest weights with their inputs ("+0.71 r -0.71 R").
+std::string direction_name(const BudgetDirection& d, const std::vector<std::string>& names);
+
 /// The options checked, then the budget (exit 3 where a point has no pose, or the cube leaves
 /// the workspace).
 BudgetSummary compute(const Config& config, const BudgetOptions& o);

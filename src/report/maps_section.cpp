@@ -12,7 +12,7 @@ namespace tricept::app::report_sections {
 /// A number as the maps' CSV files print it (%.10g): the report lays out what `maps` writes.
 double as_printed(double v) { return std::strtod(format("%.10g", v).c_str(), nullptr); }
 
-Section maps_section(const Config& config, const ordered_json& budget, Facts& facts, const std::atomic<bool>* cancel) {
+Section maps_section(const Config& config, const BudgetSummary* budget, Facts& facts, const std::atomic<bool>* cancel) {
   require_cube(config, "report");
   // The maps command's computation, in memory (app/maps.hpp): the same numbers its files hold.
   MapsOptions mo;
@@ -60,9 +60,8 @@ Section maps_section(const Config& config, const ordered_json& budget, Facts& fa
   for (int k = 0; k < 3; ++k) {
     std::vector<std::array<double, 3>> pts;
     std::string title;
-    if (budget.contains("budget")) {
-      const ordered_json& rows = budget["budget"][k]["inputs"];
-      const std::string name = rows[dominant_input(rows)]["input"].get<std::string>();
+    if (budget != nullptr) {
+      const std::string name = budget->inputs[dominant_entry(budget->over_cube->balance.dominant[k])];
       const int function = base_map_function(maps, name, kDiagonalElement[k]);
       int index = -1;
       for (int i = 0; i < config.model.size(); ++i)

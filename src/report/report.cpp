@@ -63,15 +63,15 @@ Result report(const Config& config, const ReportOptions& o) {
   add("points", guarded("points", "The uncertainty at the cube's centre and corners", [&] { return points_section(config); }));
   add("workspace", guarded("workspace", "The workspace", [&] { return workspace_section(config); }));
   add("sweep", guarded("sweep", "The sweep: the extremes of U_y over the cube", [&] { return sweep_section(config, o.cancel); }));
-  ordered_json budget;
+  std::optional<BudgetSummary> budget;
   try {
-    if (config.cube) budget = budget_document(config);
+    if (config.cube) budget = budget_summary(config);
   } catch (const KinematicsError&) {
   }
-  add("maps", guarded("maps", "Maps", [&] { return maps_section(config, budget, facts, o.cancel); }));
+  add("maps", guarded("maps", "Maps", [&] { return maps_section(config, budget ? &*budget : nullptr, facts, o.cancel); }));
   add("budget", guarded("budget", "The budget over the cube", [&] {
-        if (budget.is_null()) return budget_section(config, budget_document(config), facts);
-        return budget_section(config, budget, facts);
+        if (!budget) return budget_section(config, budget_summary(config), facts);
+        return budget_section(config, *budget, facts);
       }));
   add("Monte Carlo", guarded("mc", "Monte Carlo validation", [&] { return mc_section(config, o.mc_trials, facts, o.cancel); }));
   if (o.certify)

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/analyses.hpp"
+#include "app/budget.hpp"
 #include "io/errors.hpp"
 #include "render/html.hpp"
 #include "render/page.hpp"
@@ -85,9 +86,9 @@ Section machine_section(const Config& config);
 Section points_section(const Config& config);
 Section workspace_section(const Config& config);
 Section sweep_section(const Config& config, const std::atomic<bool>* cancel);
-/// `budget`: the `budget --cube` document (null when the budget could not be made).
-Section maps_section(const Config& config, const ordered_json& budget, Facts& facts, const std::atomic<bool>* cancel);
-Section budget_section(const Config& config, const ordered_json& d, Facts& facts);
+/// `budget`: the budget over the cube (null when it could not be made).
+Section maps_section(const Config& config, const BudgetSummary* budget, Facts& facts, const std::atomic<bool>* cancel);
+Section budget_section(const Config& config, const BudgetSummary& d, Facts& facts);
 Section mc_section(const Config& config, long trials, Facts& facts, const std::atomic<bool>* cancel);
 Section certify_section(const Config& config, double tolerance, Facts& facts, const std::atomic<bool>* cancel);
 /// The conclusion first, from what the other sections gathered in `f`.
@@ -97,11 +98,11 @@ Section acceptance_section(const Config& config, const std::string& cycles, doub
 Section calibration_section(const ordered_json& d);
 Section provenance_section(const Config& config, const std::string& invocation);
 
-/// `budget --cube`'s document, as budget_section and maps_section lay it out.
-ordered_json budget_document(const Config& config);
-/// The input that dominates a coordinate's variance at the most points of the cube (the first of
-/// equals), from the rows of a `budget --cube` document's coordinate.
-std::size_t dominant_input(const ordered_json& rows);
+/// `budget --cube` (BudgetSummary::over_cube set), as budget_section and maps_section lay it out.
+BudgetSummary budget_summary(const Config& config);
+/// The entry that dominates coordinate k's variance at the most points of the cube (the first of
+/// equals), from a count a point of each entry (CubeBalance::dominant, tdominant).
+std::size_t dominant_entry(const std::vector<long>& counts);
 /// --iso230-2's lines (axis -> file) and --spec-230's limits (figure -> um), checked.
 std::pair<std::map<std::string, std::string>, std::map<std::string, double>> parse_230(const NamedTexts& lines_230,
                                                                                       const NamedNumbers& spec_230);
