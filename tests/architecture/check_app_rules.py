@@ -33,7 +33,10 @@ TYPED_NAMES = {"frame", "unit", "points_unit", "registration", "work_offset", "t
 # Text fields still to type (may only shrink).
 STILL_TEXT = set()  # (struct, member): none since 2026-12-24
 # Analyses whose result is still the command line's Result alone (may only shrink). ik and fk
-# are batch commands whose result is their table of points (a Python array call returns them typed).
+# are batch commands whose result is their table of points (a Python array call returns them typed);
+# design is a resumable search (a checkpoint, MPI ranks) whose result is a folder and whose
+# document is front.json's, its phases apart already (search_designs, front_of_records,
+# front_document, design_text): a summary would own the evaluator's records.
 UNTYPED_RESULTS = {"ik", "fk", "design"}
 
 
