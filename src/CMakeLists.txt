@@ -103,13 +103,14 @@ endif()
 # "Build times").
 target_precompile_headers(tricept_io PRIVATE <nlohmann/json.hpp> <Eigen/Core> <string> <vector>)
 target_precompile_headers(tricept_app REUSE_FROM tricept_io)
-# One translation unit for every 8 files of the CLI core: fewer copies of the JSON, YAML and Eigen
-# templates to compile (docs/benchmarks.md, "Build times": about half the wall time and CPU of the
-# core). On by default; OFF recompiles only the file changed instead of its group of eight when
-# working on one command.
+# One translation unit for every 11 files of the CLI core: fewer copies of the JSON, YAML and
+# Eigen templates to compile (docs/benchmarks.md, "Build times": about half the wall time and CPU
+# of the core; 11 rather than 8 since the report's sections and the typed results made 43 files:
+# tricept_app 60 s and 107 CPU-s from clean instead of 78 s and 132; 14 saved nothing more). On by
+# default; OFF recompiles only the file changed instead of its group when working on one command.
 # TRICEPT_CLI_UNITY_BUILD: cmake/TriceptBuildTuning.cmake.
 if(TRICEPT_CLI_UNITY_BUILD)
-  set_target_properties(tricept_app tricept_io PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  set_target_properties(tricept_app tricept_io PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 11)
 endif()
 
 if(TRICEPT_BUILD_CLI)
