@@ -48,6 +48,18 @@ inline Result finish(Result& r, int exit_code) {
   return std::move(r);
 }
 
+/// A typed result as the command line prints it: its document with --json, else its table
+/// (`to_json`, `to_text` of the analysis' summary, app/NAME.hpp).
+template <class Summary>
+Result rendered(const Summary& s, bool json) {
+  Result r;
+  if (json)
+    r.document = to_json(s);
+  else
+    r.text = to_text(s);
+  return r;
+}
+
 /// An option's closed range [lo, hi].
 struct Bounds {
   double lo, hi;

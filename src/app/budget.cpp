@@ -448,11 +448,7 @@ std::string to_text(const BudgetSummary& s) {
 
 Result budget(const Config& config, const BudgetOptions& o) {
   const BudgetSummary s = compute(config, o);
-  Result result;
-  if (o.json)
-    result.document = to_json(s);
-  else
-    result.text = to_text(s);
+  Result result = rendered(s, o.json);
   return result;
 }
 

@@ -655,11 +655,7 @@ std::string to_text(const CalibrateSummary& s) {
 Result calibrate(const Config& config, const CalibrateOptions& o) {
   const CalibrateSummary s = compute(config, o);
   if (s.written) write_file_atomic(o.out, s.out_text());
-  Result result;
-  if (o.json)
-    result.document = to_json(s);
-  else
-    result.text = to_text(s);
+  Result result = rendered(s, o.json);
   return calibrate_verdict(s, result);
 }
 

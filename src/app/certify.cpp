@@ -191,10 +191,8 @@ CertifySummary compute(const Config& config, const CertifyAnalysisOptions& o) {
 }
 
 Result certify(const Config& config, const CertifyAnalysisOptions& o) {
-  Result result;
   const CertifySummary s = compute(config, o);
-  if (o.json) result.document = to_json(s);
-  else result.text += to_text(s);
+  Result result = rendered(s, o.json);
   if (o.spec_um > 0.0 && std::string(s.verdict) != "pass") {
     result.warnings.push_back(std::string(s.verdict) == "fail"
                                   ? format("certify: U = %.6f um attained exceeds the specification %g um", s.U_attained, o.spec_um)

@@ -412,11 +412,7 @@ std::string to_text(const CompensateSummary& s) {
 
 Result compensate(const CompensateOptions& o) {
   const CompensateSummary s = compute(o);
-  Result out;
-  if (o.json)
-    out.document = to_json(s);
-  else
-    out.text = to_text(s);
+  Result out = rendered(s, o.json);
   return out;
 }
 

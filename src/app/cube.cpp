@@ -187,10 +187,8 @@ CubeSummary compute(const Config& config, const CubeOptions& o) {
 }
 
 Result cube(const Config& config, const CubeOptions& o) {
-  Result result;
   const CubeSummary s = compute(config, o);
-  if (o.json) result.document = to_json(s);
-  else result.text += to_text(s);
+  Result result = rendered(s, o.json);
   if (s.bound && !s.bound->converged) {
     result.warnings.push_back(format("cube --certify: the box limit was reached before the gap met --certify-tol"));
     return finish(result, kExitKinematics);

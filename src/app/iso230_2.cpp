@@ -233,11 +233,7 @@ std::string to_text(const Iso230Summary& s) {
 
 Result iso230_2(const Config& config, const Iso230Options& o) {
   const Iso230Summary s = compute(config, o);
-  Result out;
-  if (o.json)
-    out.document = to_json(s);
-  else
-    out.text = to_text(s);
+  Result out = rendered(s, o.json);
   return out;
 }
 

@@ -390,11 +390,7 @@ std::string to_text(const Iso9283Summary& s) {
 
 Result iso9283(const Config& config, const Iso9283Options& o) {
   const Iso9283Summary s = compute(config, o);
-  Result out;
-  if (o.json)
-    out.document = to_json(s);
-  else
-    out.text = to_text(s);
+  Result out = rendered(s, o.json);
   return finish(out, s.passed() ? kExitOk : kExitKinematics);
 }
 

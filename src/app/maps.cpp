@@ -400,11 +400,7 @@ std::string to_text(const MapsSummary& s) {
 Result maps(const Config& config, const MapsOptions& o) {
   MapsSummary s = compute(config, o);
   write_maps(s);
-  Result result;
-  if (o.json)
-    result.document = to_json(s);
-  else
-    result.text = to_text(s);
+  Result result = rendered(s, o.json);
   return result;
 }
 

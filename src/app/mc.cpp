@@ -162,11 +162,7 @@ std::string to_text(const McSummary& s) {
 
 Result mc(const Config& config, const McOptions& o) {
   const McSummary s = compute(config, o);
-  Result result;
-  if (o.json)
-    result.document = to_json(s);
-  else
-    result.text = to_text(s);
+  Result result = rendered(s, o.json);
   return result;
 }
 

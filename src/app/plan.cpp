@@ -197,11 +197,7 @@ std::string to_text(const PlanSummary& s) {
 Result plan(const Config& config, const PlanAnalysisOptions& o) {
   const PlanSummary s = compute(config, o);
   if (!s.out.empty()) write_file_atomic(s.out, s.csv);
-  Result result;
-  if (o.json)
-    result.document = to_json(s);
-  else
-    result.text = to_text(s);
+  Result result = rendered(s, o.json);
   return result;
 }
 

@@ -127,11 +127,7 @@ std::string to_text(const PointSummary& s) {
 
 Result point(const Config& config, const PointOptions& o) {
   const PointSummary s = compute(config, o);
-  Result result;
-  if (o.json)
-    result.document = to_json(s);
-  else
-    result.text = to_text(s);
+  Result result = rendered(s, o.json);
   return result;
 }
 

@@ -252,11 +252,7 @@ SweepSummary compute(const Config& config, const SweepAnalysisOptions& o) {
 
 Result sweep(const Config& config, const SweepAnalysisOptions& o) {
   const SweepSummary s = compute(config, o);
-  Result result;
-  if (o.json)
-    result.document = to_json(s);
-  else
-    result.text = to_text(s);
+  Result result = rendered(s, o.json);
   if (!s.passed()) {
     result.warnings.push_back(format("sweep: U = %.4f um exceeds the specification %g um (k = %g)", s.expanded_um(), s.spec_um,
                                      s.coverage_factor));

@@ -52,11 +52,7 @@ std::string to_text(const ValidateSummary& s) {
 
 Result validate(const ValidateOptions& o) {
   const ValidateSummary s = compute(o);
-  Result result;
-  if (o.json)
-    result.document = to_json(s);
-  else
-    result.text = to_text(s);
+  Result result = rendered(s, o.json);
   const Validation& v = s.validation;
   if (!s.passed())
     result.warnings.push_back(format("validate: the calibration's stated uncertainty does not hold on these points: mean d^2 = %.3f, above "

@@ -44,7 +44,7 @@ def typed_results(repo):
     """The breaches of the typed-results rule, and how many analyses keep it."""
     failures, typed = [], 0
     text = (repo / "src/app/analyses.hpp").read_text()
-    analyses = re.findall(r"^Result (\w+)\(", text, re.M)
+    analyses = re.findall(r"^Result (\w+)\([^;{]*\);", text, re.M)  # the declarations (not a helper defined there)
     # The analyses whose options have no --json (simulate: its CSV is its rendering) need no to_json.
     without_json = set()
     for name, options in re.findall(r"^Result (\w+)\([^)]*?const (\w+)& o", text, re.M):

@@ -66,7 +66,7 @@ if cli_files != ["cli.cpp", "commands.hpp", "main.cpp"]:
 
 # Each analysis of the application layer in a file of its own, declared in app/analyses.hpp.
 analyses = (src / "app" / "analyses.hpp").read_text()
-for name in re.findall(r"^Result (\w+)\(", analyses, re.M):
+for name in re.findall(r"^Result (\w+)\([^;{]*\);", analyses, re.M):
     if not (src / "app" / f"{name}.cpp").exists():
         breaches.append(f"src/app/analyses.hpp: {name}: no src/app/{name}.cpp")
 
