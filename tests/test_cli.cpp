@@ -1086,11 +1086,55 @@ TEST_CASE("docs/options.md is what the field lists make") {
     if (line.rfind("## `", 0) == 0) ++sections;
     if (line.rfind("| `", 0) == 0) ++rows;
   }
-  CHECK(sections == 19);
+  CHECK(sections == 20);
   CHECK(rows >= 160);
   // A flag of every kind is in its command's table, with its default and its values.
   CHECK_THAT(doc, Contains("| `--grid` | `grid` | 48 | [2, 400] | rays per side of the (alpha, beta) grid |"));
   CHECK_THAT(doc, Contains("| `--frame` | `frame` | machine | machine, instrument |"));
   CHECK_THAT(doc, Contains("| `--tracker-range` | `tracker.range` |  | A,B [um, um/m] |"));
   CHECK_THAT(doc, Contains("| `--work-offset` | `work_offset` |  | X,Y,Z [mm] |"));
+}
+
+TEST_CASE("stiffness: the document of the issue's machine, the cube's extrema, and each refusal's exit code", "[cli][stiffness]") {
+  const std::string config = std::string(TRICEPT_DATA_DIR) + "/tricept-stiffness.yaml";
+  const Run r = run("stiffness 2 0 685 --json --config " + config);
+  REQUIRE(r.code == 0);
+  CHECK(r.err.empty());
+  const auto j = nlohmann::json::parse(r.out);
+  // The reference at the cube's centre: 27.641, 27.692, 263.184 N/um; 94.523, 94.454 N/um.
+  CHECK(j["translational_stiffness"]["min"]["value"].get<double>() == Approx(27.641).margin(5e-4));
+  CHECK(j["translational_stiffness"]["mid"]["value"].get<double>() == Approx(27.692).margin(5e-4));
+  CHECK(j["translational_stiffness"]["max"]["value"].get<double>() == Approx(263.184).margin(5e-4));
+  CHECK(j["rod_stiffness"][0].get<double>() == Approx(94.523).margin(5e-4));
+  // 1 kN along +x and 150 kg at (0, 0, -200): the reference's (36.1105, 0, -0.0858) + (0.0899,
+  // 0, -5.5914) um, to the linearisation's order (7e-4 um, docs/stiffness.md).
+  CHECK(j["deflection"][0].get<double>() * 1e3 == Approx(36.1105 + 0.0899).margin(1e-3));
+  CHECK(j["deflection"][2].get<double>() * 1e3 == Approx(-0.0858 - 5.5914).margin(1e-3));
+  CHECK(j["inputs"].size() == 7);  // 3 drives, the force's 3 components, the mass
+  CHECK(j["stiffness_tool"].size() == 6);
+  const Run text = run("stiffness 2 0 685 --config " + config);
+  REQUIRE(text.code == 0);
+  CHECK_THAT(text.out, Contains("min      27.641"));
+  const Run cube = run("stiffness --cube --json --config " + config);
+  REQUIRE(cube.code == 0);
+  const auto c = nlohmann::json::parse(cube.out);
+  // The weakest point: a corner of the cube at the largest z, the reference's 19.765 N/um.
+  CHECK(c["min_translational_stiffness"]["value"].get<double>() == Approx(19.765).margin(5e-4));
+  CHECK(c["min_translational_stiffness"]["converged"].get<bool>());
+  CHECK(c["largest_deflection"]["value"].get<double>() > j["deflection_norm"].get<double>());
+  // Refusals: no stiffness section (2), neither or both of a point and --cube (2), a point out
+  // of stroke (3), a bad section (2): one line each, nothing on stdout.
+  for (const auto& [args, code] : std::vector<std::pair<std::string, int>>{
+           {"stiffness 2 0 685", 2}, {"stiffness --config " + config, 2}, {"stiffness 2 0 685 --cube --config " + config, 2},
+           {"stiffness 0 0 2000 --config " + config, 3}, {"stiffness --cube --grid 1 --config " + config, 2}}) {
+    const Run bad = run(args);
+    INFO(args << ": " << bad.err);
+    CHECK(bad.code == code);
+    CHECK(bad.out.empty());
+    CHECK(std::count(bad.err.begin(), bad.err.end(), '\n') == 1);
+  }
+  const std::string broken = write_temp("stiffness_broken.yaml", slurp(config) + "  moment: [1, 2]\n");
+  const Run bad = run("stiffness 2 0 685 --config " + broken);
+  CHECK(bad.code == 2);
+  CHECK_THAT(bad.err, Contains("loads.moment: wrong type: expected a list of 3 numbers"));
 }

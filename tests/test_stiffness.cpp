@@ -5,6 +5,13 @@
 
 #include <random>
 
+#include <ceres/jet.h>
+#include <Eigen/Dense>
+
+#include "app/point.hpp"
+#include "app/stiffness.hpp"
+#include "io/config.hpp"
+#include "tricept/stiffness/loads.hpp"
 #include "tricept/stiffness/stiffness.hpp"
 
 using namespace tricept;
@@ -35,6 +42,114 @@ Geometry<double> reference_machine(const Eigen::Vector3d& tool) {
   d.stroke_min = 0.0;  // the table's points with no stroke in the way
   d.stroke_max = 1e9;
   return make_geometry(d);
+}
+
+/// The potential energy of the springs and loads at the platform's pose (P0n + u, exp([theta]) Rn)
+/// [N mm], an implementation of the model's words apart from the library's linear algebra: each
+/// rod a spring 1/2 k (l - l0)^2 of its unloaded length l0; the central rod's bending and torsion
+/// 1/2 k phi^2 of the rotation vector phi of M(d)^T R, M(d) the universal joint's orientation of
+/// the chord d = (P0 - c)/|P0 - c| (alpha = asin d_y, beta = atan2(d_x, d_z), O_y(beta) O_x(alpha)
+/// as printed under eq. 1); the loads' work subtracted (a force F at the point it moves with).
+struct Potential {
+  Geometry<double> g;
+  StiffnessParameters s;
+  Loads loads;
+  Eigen::Vector3d P0n;
+  Eigen::Matrix3d Rn;
+
+  template <class T>
+  T operator()(const Eigen::Matrix<T, 6, 1>& x) const {
+    using V3 = Eigen::Matrix<T, 3, 1>;
+    using M3 = Eigen::Matrix<T, 3, 3>;
+    M3 W;
+    W << T(0), -x[5], x[4], x[5], T(0), -x[3], -x[4], x[3], T(0);
+    // exp(W) by its series to the 10th power: |theta| < 1e-3 here, the remainder below 1e-33.
+    M3 E = M3::Identity(), term = M3::Identity();
+    for (int n = 1; n <= 10; ++n) {
+      term = (term * W / T(n)).eval();
+      E += term;
+    }
+    const M3 R = E * Rn.cast<T>();
+    const V3 P0 = P0n.cast<T>() + x.template head<3>();
+    T V(0);
+    for (int i = 0; i < 3; ++i) {
+      const auto ii = static_cast<std::size_t>(i);
+      const double l0 = (P0n + Rn * g.platform_joints[ii] - g.base_joints[ii]).norm();
+      const double k = 1.0 / (1.0 / s.drive[ii] + l0 / (s.rod_E[ii] * s.rod_A[ii]));
+      const V3 d = P0 + R * g.platform_joints[ii].cast<T>() - g.base_joints[ii].cast<T>();
+      const T stretch = sqrt(d.squaredNorm()) - T(l0);
+      V += T(0.5 * k) * stretch * stretch;
+    }
+    const double L0 = (P0n - g.central_joint).norm();
+    const V3 chord = (P0 - g.central_joint.cast<T>()) / sqrt((P0 - g.central_joint.cast<T>()).squaredNorm());
+    const T alpha = asin(chord[1]), beta = atan2(chord[0], chord[2]);
+    M3 Ox, Oy;
+    Ox << T(1), T(0), T(0), T(0), cos(alpha), sin(alpha), T(0), -sin(alpha), cos(alpha);
+    Oy << cos(beta), T(0), sin(beta), T(0), T(1), T(0), -sin(beta), T(0), cos(beta);
+    const M3 S = (Oy * Ox).transpose() * R;
+    V3 phi(S(2, 1) - S(1, 2), S(0, 2) - S(2, 0), S(1, 0) - S(0, 1));
+    phi *= T(0.5);                              // sin(angle) axis
+    phi *= T(1) + phi.squaredNorm() / T(6);     // asin's series: the angle to 1e-15 relative here
+    const double kb = 3.0 * s.central_E * s.central_I / L0, kt = s.central_G * s.central_J / L0;
+    V += T(0.5 * kb) * (phi[0] * phi[0] + phi[1] * phi[1]) + T(0.5 * kt) * phi[2] * phi[2];
+    V -= loads.force.cast<T>().dot(P0 + R * g.tool.cast<T>());
+    for (const PointMass& m : loads.masses) V -= (m.mass * loads.gravity).cast<T>().dot(P0 + R * m.at.cast<T>());
+    return V;
+  }
+
+  Eigen::Matrix<double, 6, 1> gradient(const Eigen::Matrix<double, 6, 1>& x) const {
+    using J = ceres::Jet<double, 6>;
+    Eigen::Matrix<J, 6, 1> xj;
+    for (int i = 0; i < 6; ++i) xj[i] = J(x[i], i);
+    return (*this)(xj).v;
+  }
+
+  /// The equilibrium: Newton's method on the exact gradient, its Hessian by central differences
+  /// of it (exact to the rounding: the gradient is nearly linear over 1e-6).
+  Eigen::Matrix<double, 6, 1> equilibrium() const {
+    Eigen::Matrix<double, 6, 1> x = Eigen::Matrix<double, 6, 1>::Zero();
+    for (int it = 0; it < 20; ++it) {
+      Eigen::Matrix<double, 6, 6> H;
+      for (int j = 0; j < 6; ++j) {
+        const double h = j < 3 ? 1e-6 : 1e-8;
+        Eigen::Matrix<double, 6, 1> a = x, b = x;
+        a[j] += h, b[j] -= h;
+        H.col(j) = (gradient(a) - gradient(b)) / (2 * h);
+      }
+      const Eigen::Matrix<double, 6, 1> step = -(0.5 * (H + H.transpose())).ldlt().solve(gradient(x));
+      x += step;
+      if (step.head<3>().norm() < 1e-16 && step.tail<3>().norm() < 1e-19) break;
+    }
+    return x;
+  }
+
+  /// The tool point's displacement at the equilibrium [mm].
+  Eigen::Vector3d tool_displacement() const {
+    const Eigen::Matrix<double, 6, 1> x = equilibrium();
+    const Eigen::Vector3d theta = x.tail<3>();
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(theta.norm(), theta.norm() > 0 ? theta.normalized() : Eigen::Vector3d::UnitZ()) * Rn;
+    return x.head<3>() + R * g.tool - Rn * g.tool;
+  }
+};
+
+Potential potential_at(const Geometry<double>& g, const StiffnessParameters& s, const PoseStiffness& p, const Loads& loads) {
+  return {g, s, loads, p.P0, p.R};
+}
+
+/// A machine as a real one is: every joint off its nominal place by up to 2 mm, the tool off the
+/// rod's axis, the springs each their own.
+Geometry<double> deviated_machine(std::mt19937_64& rng, StiffnessParameters& s) {
+  std::uniform_real_distribution<double> dev(-2, 2), t(-60, 60), spread(0.8, 1.2);
+  Geometry<double> g = reference_machine(Eigen::Vector3d(t(rng), t(rng), t(rng) + 80));
+  for (int i = 0; i < 3; ++i) {
+    const auto ii = static_cast<std::size_t>(i);
+    g.base_joints[ii] += Eigen::Vector3d(dev(rng), dev(rng), dev(rng));
+    g.platform_joints[ii] += Eigen::Vector3d(dev(rng), dev(rng), dev(rng));
+    s.drive[ii] *= spread(rng), s.rod_E[ii] *= spread(rng), s.rod_A[ii] *= spread(rng);
+  }
+  g.central_joint += Eigen::Vector3d(dev(rng), dev(rng), dev(rng));
+  s.central_E *= spread(rng), s.central_G *= spread(rng), s.central_I *= spread(rng), s.central_J *= spread(rng);
+  return g;
 }
 
 }  // namespace
@@ -94,4 +209,262 @@ TEST_CASE("Stiffness: symmetric and positive definite, the rigid limit, and the 
     const Eigen::Vector3d dQ = xi.head<3>() + xi.tail<3>().cross(r);
     CHECK((dQ - p.compliance.col(0)).norm() <= 1e-12 * p.compliance.norm());
   }
+}
+
+TEST_CASE("Stiffness against the nonlinear equilibrium of an energy implemented apart, on deviated machines", "[stiffness]") {
+  // Compliance: a force of 1 N moves the tool point by C F to the equilibrium's nonlinearity,
+  // |d| / r relative (3e-7 mm / 140 mm: 2e-9) and the gradient's rounding (1e-8 N of the rods'
+  // 1e5 N/mm times 1e-13 mm: 1e-8 relative): 1e-6 is the issue's bound, with room.
+  // Loads of 1 kN and 150 kg: the linear deflection meets the equilibrium to |d|^2 / r.
+  std::mt19937_64 rng(5300 + GENERATE(range(0, 6)));
+  std::uniform_real_distribution<double> x(-70, 70), z(620, 760);
+  StiffnessParameters s;
+  const Geometry<double> g = deviated_machine(rng, s);
+  const Eigen::Vector3d Q(x(rng), x(rng), z(rng));
+  INFO("Q (" << Q.transpose() << "), tool (" << g.tool.transpose() << ")");
+  const PoseStiffness p = pose_stiffness(g, s, Q);
+  REQUIRE(p.status == Status::ok);
+  Eigen::Matrix3d C;
+  for (int j = 0; j < 3; ++j) {
+    Loads unit;
+    unit.force = Eigen::Vector3d::Unit(j);
+    C.col(j) = potential_at(g, s, p, unit).tool_displacement();
+  }
+  INFO("C (nonlinear)\n" << C << "\nC (library)\n" << p.compliance);
+  CHECK((C - p.compliance).cwiseAbs().maxCoeff() <= 1e-6 * p.compliance.cwiseAbs().maxCoeff());
+  Loads loads;
+  loads.gravity = Eigen::Vector3d(0, 0, -9.81);
+  loads.masses = {{150, {0, 0, -200}}, {20, {30, -10, 50}}};
+  loads.force = Eigen::Vector3d(700, -400, -500);
+  const Eigen::Vector3d linear = deflection(p, load_wrench(p, g.tool, loads)).tool;
+  const Eigen::Vector3d nonlinear = potential_at(g, s, p, loads).tool_displacement();
+  INFO("linear (" << 1e3 * linear.transpose() << ") um, nonlinear (" << 1e3 * nonlinear.transpose() << ") um");
+  CHECK((linear - nonlinear).norm() <= linear.squaredNorm() / 140.0);
+  CHECK((linear - nonlinear).norm() >= 1e-3 * linear.squaredNorm() / 140.0);  // the check above is not void: they differ
+}
+
+TEST_CASE("Stiffness: the deflection's derivatives by the springs and the loads against central differences", "[stiffness]") {
+  // d dQ/dp of tricept/stiffness/loads.hpp against (dQ(p + h) - dQ(p - h)) / 2h of the whole
+  // chain (the pose's springs rebuilt): relative step 1e-4, truncation 1e-8 relative.
+  std::mt19937_64 rng(5310 + GENERATE(range(0, 3)));
+  StiffnessParameters s;
+  const Geometry<double> g = deviated_machine(rng, s);
+  const Eigen::Vector3d Q(20, -35, 710);
+  Loads loads;
+  loads.gravity = Eigen::Vector3d(0.3, 0, -9.81);
+  loads.masses = {{150, {0, 0, -200}}, {12, {40, 0, 30}}};
+  loads.force = Eigen::Vector3d(900, 300, -400);
+  loads.moment = Eigen::Vector3d(2e4, -1e4, 5e4);
+  const PoseStiffness p = pose_stiffness(g, s, Q);
+  REQUIRE(p.status == Status::ok);
+  const Deflection d = deflection(p, load_wrench(p, g.tool, loads));
+  const auto dQ = [&](const StiffnessParameters& t, const Loads& l) {
+    const PoseStiffness q = pose_stiffness(g, t, Q);
+    return deflection(q, load_wrench(q, g.tool, l)).tool;
+  };
+  const Eigen::Matrix<double, 3, kSpringParameterCount> S = deflection_spring_sensitivity(s, p, d);
+  const auto values = spring_parameters(s);
+  for (int j = 0; j < kSpringParameterCount; ++j) {
+    INFO(kSpringParameterNames[static_cast<std::size_t>(j)]);
+    const double h = 1e-4 * values[static_cast<std::size_t>(j)];
+    StiffnessParameters a = s, b = s;
+    double* pa[] = {&a.drive[0], &a.drive[1], &a.drive[2], &a.rod_E[0], &a.rod_E[1], &a.rod_E[2], &a.rod_A[0], &a.rod_A[1],
+                    &a.rod_A[2], &a.central_E, &a.central_G, &a.central_I, &a.central_J};
+    double* pb[] = {&b.drive[0], &b.drive[1], &b.drive[2], &b.rod_E[0], &b.rod_E[1], &b.rod_E[2], &b.rod_A[0], &b.rod_A[1],
+                    &b.rod_A[2], &b.central_E, &b.central_G, &b.central_I, &b.central_J};
+    *pa[j] += h, *pb[j] -= h;
+    const Eigen::Vector3d fd = (dQ(a, loads) - dQ(b, loads)) / (2 * h);
+    CHECK((S.col(j) - fd).norm() <= 1e-6 * fd.norm() + 1e-18);
+    CHECK(fd.norm() > 0.0);
+  }
+  const Eigen::Matrix<double, 3, Eigen::Dynamic> SL = deflection_load_sensitivity(p, loads);
+  REQUIRE(SL.cols() == 8);
+  for (int j = 0; j < 8; ++j) {
+    INFO("load " << j);
+    Loads a = loads, b = loads;
+    const double h = j < 3 ? 1.0 : j < 6 ? 100.0 : 0.5;
+    if (j < 3) a.force[j] += h, b.force[j] -= h;
+    else if (j < 6) a.moment[j - 3] += h, b.moment[j - 3] -= h;
+    else a.masses[static_cast<std::size_t>(j - 6)].mass += h, b.masses[static_cast<std::size_t>(j - 6)].mass -= h;
+    const Eigen::Vector3d fd = (dQ(s, a) - dQ(s, b)) / (2 * h);
+    CHECK((SL.col(j) - fd).norm() <= 1e-9 * fd.norm());
+  }
+  // What the springs carry balances the loads: sum_i J_i^T f_i + J_c^T m = w (f tension
+  // positive), and the weight alone compresses every rod (the central rod slides: it carries none).
+  Eigen::Matrix<double, 6, 1> carried = p.J_central_xi.transpose() * d.central_moment;
+  for (int i = 0; i < 3; ++i) carried += p.J_rod_xi[static_cast<std::size_t>(i)].transpose() * d.rod_force[i];
+  const Eigen::Matrix<double, 6, 1> w = load_wrench(p, g.tool, loads);
+  CHECK((carried - w).norm() <= 1e-9 * w.norm());
+  Loads weight;
+  weight.gravity = Eigen::Vector3d(0, 0, -9.81);
+  weight.masses = {{150, {0, 0, -200}}};
+  const Deflection sag = deflection(p, load_wrench(p, g.tool, weight));
+  CHECK(sag.rod_force.maxCoeff() < 0.0);
+  // Along the central rod's chord the rods alone carry the force (the guide lets it slide).
+  const Eigen::Vector3d chord = (p.P0 - g.central_joint).normalized();
+  Eigen::Vector3d along = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 3; ++i) along += sag.rod_force[i] * p.rod_direction[i];
+  CHECK(along.dot(chord) == Approx(-150 * 9.81 * chord[2]).epsilon(1e-9));
+}
+
+TEST_CASE("Stiffness: the translational stiffness is C's inverse, its directions unit and ordered", "[stiffness]") {
+  const PoseStiffness p = pose_stiffness(reference_machine(Eigen::Vector3d(0, 0, 100)), StiffnessParameters{}, Eigen::Vector3d(30, 40, 720));
+  REQUIRE(p.status == Status::ok);
+  const TranslationalStiffness t = translational_stiffness(p.compliance);
+  CHECK(t.values[0] <= t.values[1]);
+  CHECK(t.values[1] <= t.values[2]);
+  const Eigen::Matrix3d K = p.compliance.inverse();
+  for (int j = 0; j < 3; ++j) {
+    const Eigen::Vector3d v = t.directions.col(j);
+    CHECK(v.norm() == Approx(1.0).epsilon(1e-12));
+    CHECK((K * v - t.values[j] * v).norm() <= 1e-9 * t.values[2]);
+    CHECK(v.cwiseAbs().maxCoeff() == Approx(v.maxCoeff()));  // its largest component positive
+  }
+}
+
+// ---- The config's sections and the `stiffness` analysis (src/io/stiffness_config.cpp, src/app/stiffness.cpp)
+
+namespace {
+
+/// The paper's machine with the issue's springs and loads (the tolerances as given).
+std::string stiffness_config(const std::string& stiffness, const std::string& loads) {
+  return std::string(app::paper_config_text()) + "stiffness:\n" + stiffness + (loads.empty() ? "" : "loads:\n" + loads);
+}
+
+const std::string kSprings =
+    "  rods: {drive: {value: 150.0, tolerance: 7.5, distribution: rectangular}, E: 210000, A: 864.0}\n"
+    "  central: {E: 210000, G: 81000, I: {value: 2.7e7, standard_uncertainty: 8.1e5}, J: 5.4e7}\n";
+const std::string kLoads =
+    "  gravity: [0, 0, -9.81]\n"
+    "  masses: [{mass: {value: 150, standard_uncertainty: 5}, at: [0, 0, -200]}]\n"
+    "  force: {value: [1000, 0, -300], standard_uncertainty: 50}\n";
+
+}  // namespace
+
+TEST_CASE("Stiffness config: the sections read, their units and inputs, and each refusal in one line", "[stiffness][config]") {
+  const app::Config c = app::parse_config(stiffness_config(kSprings, kLoads), "t.yaml");
+  REQUIRE(c.stiffness);
+  CHECK(c.stiffness->springs.drive[1] == 150e3);  // N/um -> N/mm
+  CHECK(c.stiffness->springs.central_I == 2.7e7);
+  REQUIRE(c.stiffness->loads);
+  CHECK(c.stiffness->loads->masses.size() == 1);
+  CHECK(c.stiffness->loads->force == Eigen::Vector3d(1000, 0, -300));
+  std::vector<std::string> names;
+  for (const auto& x : c.stiffness->inputs) names.push_back(x.name);
+  CHECK(names == std::vector<std::string>{"stiffness.rods.A0.drive", "stiffness.rods.A1.drive", "stiffness.rods.A-1.drive",
+                                          "stiffness.central.I", "loads.force.x", "loads.force.y", "loads.force.z",
+                                          "loads.masses[0].mass"});
+  CHECK(c.stiffness->inputs[0].tolerance.standard_uncertainty == Approx(7.5e3 / std::sqrt(3.0)).epsilon(1e-14));
+  // The list form: each rod its own.
+  const app::Config l = app::parse_config(
+      stiffness_config("  rods: [{drive: 150, E: 210000, A: 864}, {drive: 120, E: 210000, A: 864}, {drive: 150, E: 70000, A: 900}]\n"
+                       "  central: {E: 210000, G: 81000, I: 2.7e7, J: 5.4e7}\n", ""), "t.yaml");
+  CHECK(l.stiffness->springs.drive[1] == 120e3);
+  CHECK(l.stiffness->springs.rod_E[2] == 70000);
+  CHECK(l.stiffness->springs.rod_A[2] == 900);
+  CHECK_FALSE(l.stiffness->loads);
+  const auto refused = [](const std::string& text, const std::string& words) {
+    INFO(text);
+    try {
+      app::parse_config(text, "t.yaml");
+      FAIL("accepted");
+    } catch (const app::ConfigError& e) {
+      const std::string what = e.what();
+      CHECK(what.find(words) != std::string::npos);
+      CHECK(what.find('\n') == std::string::npos);
+    }
+  };
+  const std::string central = "  central: {E: 210000, G: 81000, I: 2.7e7, J: 5.4e7}\n";
+  refused(stiffness_config("  rods: {drive: 0, E: 210000, A: 864}\n" + central, ""), "stiffness.rods.drive: must be positive, got 0");
+  refused(stiffness_config("  rods: {drive: 150, E: -2, A: 864}\n" + central, ""), "stiffness.rods.E: must be positive");
+  refused(stiffness_config("  rods: {drive: 150, E: 210000, A: 864}\n", ""), "stiffness.central: missing key");
+  refused(stiffness_config("  rods: {drive: 150, E: 210000, A: 864, L: 3}\n" + central, ""), "stiffness.rods.L: unknown key");
+  refused(stiffness_config("  rods: [{drive: 150, E: 210000, A: 864}]\n" + central, ""), "one map for all three rods or a list of three");
+  refused(stiffness_config(kSprings, "  gravity: [0, 0, -9.81]\n  masses: [{mass: 150}]\n"), "loads.masses[0].at: missing key");
+  refused(stiffness_config(kSprings, "  masses: [{mass: 150, at: [0, 0, 0]}]\n"), "loads.gravity: missing key: masses need gravity");
+  refused(stiffness_config(kSprings, "  gravity: [0, 0, -9.81]\n  masses: [{mass: -1, at: [0, 0, 0]}]\n"), "must be positive");
+  refused(stiffness_config("  rods: {drive: {value: 150, tolerance: 150, distribution: rectangular}, E: 210000, A: 864}\n" + central, ""),
+          "stiffness.rods.drive.tolerance: 150 is not below the value");
+  refused(std::string(app::paper_config_text()) + "loads:\n  force: [0, 0, -1000]\n", "loads: a load needs the machine's springs");
+}
+
+TEST_CASE("Stiffness analysis: the deflection's GUM uncertainty against a Monte Carlo of the springs and loads", "[stiffness]") {
+  // Each uncertain input drawn from its distribution (the drives rectangular, I and the loads
+  // normal), the deflection recomputed by the library: its standard deviations against the
+  // GUM's. 40000 draws: a standard deviation's relative standard error 1/sqrt(2N) = 0.35%; the
+  // deflection's nonlinearity in 1/k adds (u/k)^2 (0.1%); 2% is 5 of those.
+  const app::Config c = app::parse_config(stiffness_config(kSprings, kLoads), "t.yaml");
+  const Eigen::Vector3d Q(40, -30, 720);
+  const app::StiffnessAtPoint a = app::stiffness_at(c, Q);
+  REQUIRE(a.loaded);
+  std::mt19937_64 rng(531);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> uniform(-1, 1);
+  const int N = 40000;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d M2 = Eigen::Matrix3d::Zero();
+  for (int n = 0; n < N; ++n) {
+    StiffnessParameters s = c.stiffness->springs;
+    Loads l = *c.stiffness->loads;
+    for (int i = 0; i < 3; ++i) s.drive[static_cast<std::size_t>(i)] = 150e3 + 7.5e3 * uniform(rng);
+    s.central_I = 2.7e7 + 8.1e5 * normal(rng);
+    for (int i = 0; i < 3; ++i) l.force[i] += 50 * normal(rng);
+    l.masses[0].mass = 150 + 5 * normal(rng);
+    const PoseStiffness p = pose_stiffness(c.model.geometry, s, Q);
+    const Eigen::Vector3d d = deflection(p, load_wrench(p, c.model.geometry.tool, l)).tool;
+    const Eigen::Vector3d delta = d - mean;
+    mean += delta / (n + 1);
+    M2 += delta * (d - mean).transpose();
+  }
+  const Eigen::Matrix3d cov = M2 / (N - 1);
+  for (int i = 0; i < 3; ++i) {
+    INFO("axis " << i << ": MC " << std::sqrt(cov(i, i)) << " mm, GUM " << a.deflection_standard_uncertainty[i]);
+    CHECK(std::sqrt(cov(i, i)) == Approx(a.deflection_standard_uncertainty[i]).epsilon(0.02));
+  }
+  CHECK((mean - a.deflection).norm() <= 0.02 * a.deflection_standard_uncertainty.norm());
+  double shares = 0.0;
+  for (const auto& x : a.inputs) shares += x.share;
+  CHECK(shares == Approx(1.0).epsilon(1e-12));
+}
+
+TEST_CASE("Stiffness analysis over the cube: converged extrema no grid beats, the same for any thread count", "[stiffness]") {
+  const app::Config c = app::parse_config(stiffness_config(kSprings, kLoads), "t.yaml");
+  app::StiffnessOptions o;
+  o.cube = true;
+  o.grid = 5;  // a coarse start: the polish has to find the extremum
+  o.threads = 2;
+  const app::StiffnessSummary s = app::compute(c, o);
+  REQUIRE(s.weakest);
+  REQUIRE(s.largest_deflection);
+  CHECK(s.weakest->converged);
+  CHECK(s.weakest->value <= s.weakest->grid_value);
+  o.threads = 1;
+  const app::StiffnessSummary one = app::compute(c, o);
+  CHECK(one.weakest->at.point == s.weakest->at.point);
+  CHECK(one.largest_deflection->value == s.largest_deflection->value);
+  // No point of a 21^3 grid of the cube is weaker, none deflects more (the extremum found to
+  // the search's 1e-4 mm, which moves the stiffness by parts in 1e7).
+  const Cube& cube = *c.cube;
+  double weakest = 1e300, largest = 0.0;
+  for (int i = 0; i <= 20; ++i)
+    for (int j = 0; j <= 20; ++j)
+      for (int k = 0; k <= 20; ++k) {
+        const Eigen::Vector3d Q = cube.lower() + cube.side * Eigen::Vector3d(i, j, k) / 20.0;
+        const PoseStiffness p = pose_stiffness(c.model.geometry, c.stiffness->springs, Q);
+        REQUIRE(p.status == Status::ok);
+        weakest = std::min(weakest, translational_stiffness(p.compliance).min());
+        largest = std::max(largest, deflection(p, load_wrench(p, c.model.geometry.tool, *c.stiffness->loads)).tool.norm());
+      }
+  CHECK(s.weakest->value <= weakest * (1 + 1e-7));
+  CHECK(s.largest_deflection->value >= largest * (1 - 1e-7));
+  CHECK(s.weakest->at.translational.min() == Approx(s.weakest->value).epsilon(1e-14));
+  CHECK(s.largest_deflection->at.deflection.norm() == Approx(s.largest_deflection->value).epsilon(1e-14));
+}
+
+TEST_CASE("Stiffness sections change nothing else: the point's document is the rigid machine's", "[stiffness]") {
+  const app::Config rigid = app::parse_config(app::paper_config_text(), "t.yaml");
+  const app::Config loaded = app::parse_config(stiffness_config(kSprings, kLoads), "t.yaml");
+  app::PointOptions o;
+  o.point = Eigen::Vector3d(40, -30, 720);
+  CHECK(app::to_json(app::compute(rigid, o)).dump() == app::to_json(app::compute(loaded, o)).dump());
 }

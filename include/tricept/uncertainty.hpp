@@ -18,6 +18,7 @@
 #include "tricept/uncertainty/coverage.hpp"
 #include "tricept/uncertainty/budget.hpp"
 #include "tricept/uncertainty/random.hpp"
+#include "tricept/stiffness/loads.hpp"
 #include "tricept/stiffness/stiffness.hpp"
 #include "tricept/autodiff/sensitivity.hpp"
 #include "tricept/autodiff/full_sensitivity.hpp"

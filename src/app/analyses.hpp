@@ -105,6 +105,7 @@ inline constexpr Bounds plan_poses{1, 100000};
 inline constexpr Bounds plan_candidates{1, 1000000};
 inline constexpr Bounds random_plans{0, 100000};
 inline constexpr Bounds report_mc_trials{1000, 10000000};
+inline constexpr Bounds stiffness_grid{2, 101};  ///< stiffness --cube: points per side before the polish
 }  // namespace bounds
 
 /// "Value TEXT not in range [LO, HI]" (the bounds in their shortest exact form), or "" inside.
@@ -231,6 +232,22 @@ struct BudgetOptions {
   bool json = false;
 };
 Result budget(const Config& config, const BudgetOptions& o);
+
+/// `stiffness`: the stiffness of the machine at a point (the 6x6 at the tool point, the
+/// translational compliance and stiffness), the deflection under the config's loads and its
+/// uncertainty from the springs' and loads' tolerances; or over the cube, the smallest
+/// translational stiffness and the largest deflection, each a converged extremum (docs/stiffness.md).
+struct StiffnessOptions {
+  std::optional<Eigen::Vector3d> point;  ///< Q [mm], or none with `cube`
+  bool cube = false;
+  int grid = 9;  ///< cube: points per side of the grid the polish starts from
+  int threads = 0;
+  bool json = false;
+  /// Stops the analysis when set (Interrupted, "cancelled"); nullptr: the process's interrupt
+  /// flag, which SIGINT and SIGTERM set (the command line's). Another thread may set it.
+  const std::atomic<bool>* cancel = nullptr;
+};
+Result stiffness(const Config& config, const StiffnessOptions& o);
 
 /// `certify`: certified bounds of U_y and sqrt(lambda_max) over the cube (interval branch and bound).
 struct CertifyAnalysisOptions {

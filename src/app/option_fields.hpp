@@ -171,6 +171,16 @@ inline auto fields_of(const BudgetOptions*) {
             "NAME=VALUE[,...]: what if these inputs had these tolerances (rods=0.004,base_radius=0.005; an input's name; mm): the budget and the worst case before and after, the config unchanged", {.example = "rods=0.004; several separated by commas"}));
 }
 
+inline auto fields_of(const StiffnessOptions*) {
+  using O = StiffnessOptions;
+  return std::make_tuple(field("cube", &O::cube, "--cube",
+            "over the config's cube: the smallest translational stiffness and the largest deflection under the loads, each a converged extremum, and where"),
+      field("grid", &O::grid, "--grid",
+            "with --cube: points per side of the grid the polish starts from", {.bounds = &bounds::stiffness_grid, .show_default = true}),
+      field("threads", &O::threads, "--threads",
+            "worker threads (0: all cores); results are identical for any count", {.bounds = &bounds::threads, .show_default = true}));
+}
+
 inline auto fields_of(const CertifyAnalysisOptions*) {
   using O = CertifyAnalysisOptions;
   return std::make_tuple(field("tolerance", &O::tolerance, "--tol",

@@ -187,6 +187,11 @@ int run_mc(Command<app::McOptions>& c) {
   if (!c.coordinates.empty() || !c.options.cube) c.options.point = point_of(c.coordinates, {"X", "Y", "Z"}, "mc");
   return print(app::mc(config, c.options));
 }
+int run_stiffness(Command<app::StiffnessOptions>& c) {
+  const Config config = load(c.config_path);
+  if (!c.coordinates.empty() || !c.options.cube) c.options.point = point_of(c.coordinates, {"X", "Y", "Z"}, "stiffness");
+  return print(app::stiffness(config, c.options));
+}
 int run_sweep(Command<app::SweepAnalysisOptions>& c) { return print(app::sweep(load(c.config_path), c.options)); }
 int run_maps(Command<app::MapsOptions>& c) { return print(app::maps(load(c.config_path), c.options)); }
 int run_cube(Command<app::CubeOptions>& c) { return print(app::cube(load(c.config_path), c.options)); }
@@ -432,6 +437,10 @@ void setup_app(CLI::App& app, Action& action, std::string* doc = nullptr) {
                   "Uncertainty budget at a point (contributions and shares of each input), or over the cube",
                   {.config = true, .positional = "coordinates", .positional_help = "X Y Z of the end point [mm] (or --cube)", .positional_required = false},
                   [](Command<app::BudgetOptions>& c, const std::string&) { return run_budget(c); }, doc);
+  add_command<app::StiffnessOptions>(app, action, "stiffness",
+                  "Stiffness at a point (the tool point's 6x6, compliance, smallest and largest translational stiffness), the deflection under the config's loads and its uncertainty; or over the cube (docs/stiffness.md)",
+                  {.config = true, .positional = "coordinates", .positional_help = "X Y Z of the end point [mm] (or --cube)", .positional_required = false},
+                  [](Command<app::StiffnessOptions>& c, const std::string&) { return run_stiffness(c); }, doc);
   add_command<app::CertifyAnalysisOptions>(app, action, "certify",
                   "Certified bounds of every element of U_y and of sqrt(lambda_max) over the config's cube (interval branch and bound)",
                   {.config = true},

@@ -38,9 +38,9 @@ InputDistribution sampling_of(const InputTolerance& t) {
   return {t.distribution, t.distribution == Distribution::normal ? t.standard_uncertainty : t.tolerance};
 }
 
-/// One input's type-B description; `element` >= 0 reads element `element` of a list of
-/// tolerances or standard uncertainties (the paper's per-rod form `rods: {tolerance: [a, b, c]}`).
-InputTolerance read_input(const Reader& in, const YAML::Node& node, const std::string& key, int element = -1) {
+}  // namespace
+
+InputTolerance read_input(const Reader& in, const YAML::Node& node, const std::string& key, int element) {
   in.require_map(node, key);
   in.only_keys(node, key + ".", {"tolerance", "distribution", "coverage_factor", "standard_uncertainty"});
   InputTolerance t;
@@ -73,6 +73,8 @@ InputTolerance read_input(const Reader& in, const YAML::Node& node, const std::s
   t.standard_uncertainty = standard_uncertainty(t.tolerance, t.distribution, t.coverage_factor);
   return t;
 }
+
+namespace {
 
 
 /// The paper's form of `inputs`: rods, platform_radius, base_radius, or a 5x5 covariance.
@@ -488,7 +490,7 @@ Config parse_config(std::string_view text, const std::string& source) {
   c.text = std::string(text);
   c.source = source;
   try {
-    in.only_keys(root, "", {"machine", "inputs", "correlations", "workspace", "calibration", "repeatability"});
+    in.only_keys(root, "", {"machine", "inputs", "correlations", "workspace", "calibration", "repeatability", "stiffness", "loads"});
 
     const MachineSection machine = read_machine(in, root);
     const bool circular = machine.circular;
@@ -507,6 +509,7 @@ Config parse_config(std::string_view text, const std::string& source) {
     }
     if (const YAML::Node rep = in.child(root, "", "repeatability", false); rep.IsDefined()) read_repeatability(in, rep, c);
     if (const YAML::Node cal = in.child(root, "", "calibration", false); cal.IsDefined()) read_calibration_record(in, cal, c);
+    read_stiffness_sections(in, root, c);
     if (const YAML::Node ws = in.child(root, "", "workspace", false); ws.IsDefined()) {
       in.require_map(ws, "workspace");
       in.only_keys(ws, "workspace.", {"cube"});

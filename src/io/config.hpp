@@ -14,6 +14,8 @@
 
 #include "tricept/model/error_model.hpp"
 #include "tricept/model/geometry.hpp"
+#include "tricept/stiffness/loads.hpp"
+#include "tricept/stiffness/stiffness.hpp"
 #include "tricept/uncertainty/type_b.hpp"
 #include "tricept/workspace/cube.hpp"
 
@@ -36,6 +38,23 @@ struct InputTolerance {
   Distribution distribution = Distribution::rectangular;
   double coverage_factor = 2.0;        ///< k, normal distribution only
   double standard_uncertainty = 0.0;   ///< u [mm]
+};
+
+/// An uncertain value of the `stiffness` or `loads` section (docs/config.md, "Stiffness and
+/// loads"): its name, its value and its type-B description, in the unit the library takes (N/mm,
+/// N/mm^2, mm^2, mm^4; N, N mm, kg).
+struct StiffnessInput {
+  std::string name;  ///< "stiffness.rods.A0.drive", ..., "loads.force.x", "loads.masses[0].mass"
+  double value = 0.0;
+  InputTolerance tolerance;  ///< in the library's unit
+};
+
+/// The `stiffness` and `loads` sections: the springs of tricept/stiffness (their values), the
+/// loads, and the inputs among them that carry an uncertainty.
+struct StiffnessSection {
+  StiffnessParameters springs;
+  std::optional<Loads> loads;  ///< the `loads` section, when given
+  std::vector<StiffnessInput> inputs;  ///< those given a tolerance or a standard uncertainty, in the config's order
 };
 
 /// A loaded configuration.
@@ -61,6 +80,8 @@ struct Config {
   /// Paper form: U_x [mm^2], order (A_0, A_1, A_-1, r, R) (eq. 22); model.U_x holds the same.
   Eigen::Matrix<double, 5, 5> U_x = Eigen::Matrix<double, 5, 5>::Zero();
   std::optional<Cube> cube;
+  /// The `stiffness` section and its `loads` (none: the machine is rigid, as in the paper).
+  std::optional<StiffnessSection> stiffness;
   /// The `repeatability` section: inputs redrawn at every move (encoder resolution, drive noise,
   /// small backlash), as opposed to `model`'s inputs, which are fixed for a machine. Same
   /// geometry as `model`; U_x diagonal; empty (no inputs) when the section is absent.

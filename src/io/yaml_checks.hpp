@@ -130,6 +130,14 @@ class Reader {
 
 /// A cube `{center: [x, y, z], side: s}` [mm] at `key`: the config's `workspace.cube` and the
 /// design spec's `constraints.cube`. A missing `center` or `side` is "missing key".
+/// One input's type-B description (a map: tolerance with distribution and, for a normal one,
+/// coverage_factor; or standard_uncertainty); `element` >= 0 reads element `element` of a list of
+/// tolerances or standard uncertainties (the paper's per-rod form `rods: {tolerance: [a, b, c]}`).
+InputTolerance read_input(const Reader& in, const YAML::Node& node, const std::string& key, int element = -1);
+
+/// The `stiffness` and `loads` sections of `root` into c.stiffness (io/stiffness_config.cpp).
+void read_stiffness_sections(const Reader& in, const YAML::Node& root, Config& c);
+
 inline Cube read_cube(const Reader& in, const YAML::Node& node, const std::string& key) {
   in.only_keys(node, key + ".", {"center", "side"});
   Cube cube;

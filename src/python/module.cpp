@@ -25,6 +25,7 @@
 #include "tricept/batch.hpp"
 #include "tricept/kinematics/forward.hpp"
 #include "tricept/kinematics/inverse.hpp"
+#include "tricept/stiffness/loads.hpp"
 #include "tricept/support/parallel.hpp"
 #include "tricept/version.hpp"
 
@@ -365,6 +366,55 @@ py::tuple ik(const Machine& machine, const Points& Q, int threads) {
   // The GIL released (and SIGINT polled: long calls only) for more than one point.
   p.n > 1 ? call_released(work, p.n > kChunk) : work();
   return py::make_tuple(pose, rods, commanded, in_stroke, status.result(true), p.single);
+}
+
+/// The stiffness at points Q (tricept/stiffness, issue 53): (compliance [mm/N], translational
+/// stiffness [N/um] ascending, its directions, rod stiffness [N/um], deflection [mm] and rod
+/// forces [N] under the config's loads (None without loads), status, single). A point without a
+/// usable stiffness (no pose, a singular one) has zeros and its status.
+py::tuple stiffness(const Machine& machine, const Points& Q, int threads) {
+  if (!machine.config->stiffness)
+    throw std::invalid_argument("stiffness: the config " + machine.config->source +
+                                " has no stiffness section (docs/config.md, \"Stiffness and loads\")");
+  const PointsIn p = points_in(Q, "stiffness");
+  const app::StiffnessSection& section = *machine.config->stiffness;
+  const bool loaded = section.loads.has_value();
+  py::array_t<double> compliance = new_array(dims(p, {3, 3})), values = new_array(dims(p, {3})),
+                      directions = new_array(dims(p, {3, 3})), rods = new_array(dims(p, {3}));
+  py::array_t<double> deflection_a = new_array(dims(p, {loaded ? 3 : 0})), force = new_array(dims(p, {loaded ? 3 : 0}));
+  PerPoint<StatusCode> status(p);
+  double *c_d = compliance.mutable_data(), *v_d = values.mutable_data(), *dir_d = directions.mutable_data(), *r_d = rods.mutable_data();
+  double *d_d = deflection_a.mutable_data(), *f_d = force.mutable_data();
+  StatusCode* st = status.data;
+  const Geometry<double>& g = machine.config->model.geometry;
+  const auto work = [&] {
+    for_chunks(p.n, threads, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t k = begin; k < end; ++k) {
+        const PoseStiffness ps = pose_stiffness(g, section.springs, p[k]);
+        const bool ok = ps.status == Status::ok || ps.status == Status::out_of_stroke;
+        st[k] = static_cast<StatusCode>(ps.status);
+        const TranslationalStiffness t = translational_stiffness(ps.compliance);
+        for (int i = 0; i < 3; ++i) {
+          v_d[3 * k + i] = ok ? 1e-3 * t.values[i] : 0.0;
+          r_d[3 * k + i] = ok ? 1e-3 * ps.rod_stiffness[i] : 0.0;
+          for (int j = 0; j < 3; ++j) {
+            c_d[9 * k + 3 * i + j] = ok ? ps.compliance(i, j) : 0.0;
+            dir_d[9 * k + 3 * i + j] = ok ? t.directions(i, j) : 0.0;  // column j: values[j]'s direction
+          }
+        }
+        if (!loaded) continue;
+        const Deflection d = deflection(ps, load_wrench(ps, g.tool, *section.loads));
+        for (int i = 0; i < 3; ++i) {
+          d_d[3 * k + i] = ok ? d.tool[i] : 0.0;
+          f_d[3 * k + i] = ok ? d.rod_force[i] : 0.0;
+        }
+      }
+    });
+    return 0;
+  };
+  p.n > 1 ? call_released(work, p.n > kChunk) : work();
+  return py::make_tuple(compliance, values, directions, rods, loaded ? py::object(deflection_a) : py::object(py::none()),
+                        loaded ? py::object(force) : py::object(py::none()), status.result(true), p.single);
 }
 
 /// (point, pose, in_stroke, status, iterations, single).
@@ -721,6 +771,7 @@ void bind_options(py::module_& m) {
   bind_options_class<CubeOptions>(m, "CubeOptions");
   bind_options_class<McOptions>(m, "McOptions").def_readwrite("point", &McOptions::point);
   bind_options_class<BudgetOptions>(m, "BudgetOptions").def_readwrite("point", &BudgetOptions::point);
+  bind_options_class<StiffnessOptions>(m, "StiffnessOptions").def_readwrite("point", &StiffnessOptions::point);
   bind_options_class<CertifyAnalysisOptions>(m, "CertifyOptions");
   bind_options_class<TrackerOptions>(m, "TrackerOptions");
   auto calibrate = bind_options_class<CalibrateOptions>(m, "CalibrateOptions");
@@ -792,6 +843,8 @@ PYBIND11_MODULE(_tricept, m) {
       })
       .def("_ik", &ik, py::arg("Q"), py::arg("threads"))
       .def("_fk", &fk, py::arg("rods"), py::arg("threads"))
+      .def("_stiffness", &stiffness, py::arg("Q"), py::arg("threads"))
+      .def("_stiffness_analysis", [](const Machine& x, const app::StiffnessOptions& o) { return analysis(o, [&](const auto& p) { return app::stiffness(*x.config, p); }); })
       .def("_uncertainty", &uncertainty, py::arg("Q"), py::arg("route"), py::arg("sensitivity"), py::arg("check_condition"),
            py::arg("k"), py::arg("threads"))
       .def("_covariance", &covariance, py::arg("Q"), py::arg("route"), py::arg("check_condition"), py::arg("threads"),

@@ -312,8 +312,8 @@ def test_the_type_stub_matches_the_package():
             stubs.update({f"Machine.{f.name}": f for f in node.body if isinstance(f, ast.FunctionDef)})
     checked = 0
     for name in ["point", "sweep", "cube", "mc", "budget", "certify", "calibrate", "plan", "iso9283", "iso230_2", "maps",
-                 "simulate", "path", "report",
-                 "ik", "fk", "sensitivity", "covariance", "uncertainty"]:
+                 "simulate", "path", "report", "stiffness_analysis",
+                 "ik", "fk", "sensitivity", "covariance", "uncertainty", "stiffness"]:
         for qualified, fn in ((f"Machine.{name}", getattr(tricept.Machine, name)),):
             want = [(p.name, p.kind == p.VAR_KEYWORD) for p in inspect.signature(fn).parameters.values()]
             node = stubs[qualified]
@@ -329,7 +329,7 @@ def test_the_type_stub_matches_the_package():
         assert got == want, name
         assert ast.unparse(node.returns) == inspect.signature(fn).return_annotation, name
         checked += 1
-    assert checked == 22
+    assert checked == 24
     # Every class the package exports is in the stub, with the same bases.
     classes = {node.name: [ast.unparse(b) for b in node.bases] for node in stub.body if isinstance(node, ast.ClassDef)}
     for name in tricept.__all__:

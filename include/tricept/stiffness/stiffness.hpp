@@ -51,10 +51,17 @@ struct PoseStiffness {
   Status status = Status::invalid_input;
   Eigen::Matrix<double, 6, 6> K_xi = Eigen::Matrix<double, 6, 6>::Zero();  ///< of the platform, xi = (dP0, dtheta)
   Eigen::Matrix<double, 3, 6> G_tool_xi = Eigen::Matrix<double, 3, 6>::Zero();  ///< dQ = G xi
+  Eigen::Matrix<double, 6, 6> compliance_xi = Eigen::Matrix<double, 6, 6>::Zero();  ///< K^-1 of the platform
   Eigen::Matrix3d compliance = Eigen::Matrix3d::Zero();  ///< C = G K^-1 G^T at the tool point [mm/N]
   Eigen::Vector3d rod_stiffness = Eigen::Vector3d::Zero();  ///< k_i [N/mm]
+  Eigen::Vector3d rod_length = Eigen::Vector3d::Zero();     ///< l_i, joint to joint at the pose [mm]
   std::array<Eigen::Matrix<double, 1, 6>, kRodCount> J_rod_xi{};  ///< d l_i / d xi
   Eigen::Vector3d rod_direction[kRodCount];  ///< a_i, base to platform joint
+  /// d phi / d xi: the platform's rotation relative to its chord's (bending x, y; torsion z), in
+  /// the platform's axes [rad per mm, rad per rad]
+  Eigen::Matrix<double, 3, 6> J_central_xi = Eigen::Matrix<double, 3, 6>::Zero();
+  Eigen::Vector3d central_stiffness = Eigen::Vector3d::Zero();  ///< (k_b, k_b, k_t) [N mm/rad]
+  double central_length = 0.0;  ///< L = |P0 - c| [mm]
   Eigen::Vector3d P0 = Eigen::Vector3d::Zero();  ///< the platform frame's origin [mm]
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
 };
@@ -91,6 +98,7 @@ inline PoseStiffness pose_stiffness(const Geometry<double>& g, const StiffnessPa
     J << a.transpose(), r_i.cross(a).transpose();  // a . (dtheta x r) = dtheta . (r x a)
     K += k * J.transpose() * J;
     out.rod_stiffness[i] = k;
+    out.rod_length[i] = l;
     out.J_rod_xi[static_cast<std::size_t>(i)] = J;
     out.rod_direction[i] = a;
   }
@@ -117,6 +125,9 @@ inline PoseStiffness pose_stiffness(const Geometry<double>& g, const StiffnessPa
   const double kb = 3.0 * s.central_E * s.central_I / L, kt = s.central_G * s.central_J / L;
   const Eigen::Vector3d kc(kb, kb, kt);
   K += Jc.transpose() * kc.asDiagonal() * Jc;
+  out.J_central_xi = Jc;
+  out.central_stiffness = kc;
+  out.central_length = L;
   out.K_xi = 0.5 * (K + K.transpose());
   const Eigen::Vector3d r = R * g.tool;
   out.G_tool_xi << Eigen::Matrix3d::Identity(), -cross(r);
@@ -125,7 +136,9 @@ inline PoseStiffness pose_stiffness(const Geometry<double>& g, const StiffnessPa
     out.status = Status::singular;
     return out;
   }
-  out.compliance = out.G_tool_xi * f.solve(out.G_tool_xi.transpose());
+  out.compliance_xi = f.solve(Eigen::Matrix<double, 6, 6>::Identity());
+  out.compliance_xi = 0.5 * (out.compliance_xi + out.compliance_xi.transpose());
+  out.compliance = out.G_tool_xi * out.compliance_xi * out.G_tool_xi.transpose();
   out.status = ik.status;
   return out;
 }

@@ -48,7 +48,7 @@ __all__ = ["Machine", "design", "compensate", "validate", "Status", "KinematicsE
            "IKResult", "FKResult", "Result", "PointResult", "SweepResult", "CubeResult", "McResult", "BudgetResult",
            "CertifyResult", "CalibrationResult", "PlanResult", "Iso9283Result", "Iso230Result", "MapsResult", "DesignResult",
            "CompensationResult", "ValidationResult",
-           "UncertaintyResult", "PathResult", "__version__", "batch_architecture"]
+           "UncertaintyResult", "PathResult", "StiffnessArrays", "StiffnessResult", "__version__", "batch_architecture"]
 
 __version__: str = _tricept.__version__
 #: The instruction set of the batch kernels on this CPU ("fma3+avx2", "sse2", ...).
@@ -120,6 +120,20 @@ class UncertaintyResult:
     in_stroke: np.ndarray                 #: (N, 3) bool
     status: Any                           #: (N,) int8 array of Status values (a Status for one point)
     route: str                            #: "closed form (eq. 20)", "full model (SIMD)" or "autodiff of the full model"
+
+
+@dataclass(slots=True)
+class StiffnessArrays:
+    """The stiffness of the machine at N points (docs/stiffness.md): the virtual-joint springs of
+    the config's `stiffness` section, linear at each commanded pose. Zeros where a point has no
+    pose or a singular stiffness (`status`); an out-of-stroke point keeps its values."""
+    compliance: np.ndarray               #: (N, 3, 3): C [mm/N], a force at the tool point, the platform free to turn
+    translational_stiffness: np.ndarray  #: (N, 3): C^-1's eigenvalues [N/um], ascending: [:, 0] the smallest
+    directions: np.ndarray               #: (N, 3, 3): column j the direction of translational_stiffness[:, j] (unit, fixed frame)
+    rod_stiffness: np.ndarray            #: (N, 3): each rod's drive in series with its tube [N/um]
+    deflection: Optional[np.ndarray]     #: (N, 3): the tool point's deflection under the config's loads [mm]; None without loads
+    rod_force: Optional[np.ndarray]      #: (N, 3): the rods' forces under the loads [N], tension positive; None without loads
+    status: Any                          #: (N,) int8 array of Status values (a Status for one point)
 
 
 def _point(Q) -> np.ndarray:
@@ -400,6 +414,12 @@ class CubeResult(Result):
 class McResult(Result):
     """`Machine.mc`: Monte Carlo (JCGM 101): `mean`, `covariance`, `coverage_interval`,
     `validation` of the GUM result per coordinate (or `points`, with `cube=True`)."""
+
+
+class StiffnessResult(Result):
+    """`Machine.stiffness_analysis`: the stiffness at a point (`stiffness_tool`, `compliance`,
+    `translational_stiffness`, `deflection` under the loads and `deflection_standard_uncertainty`,
+    `inputs`), or over the cube (`min_translational_stiffness`, `largest_deflection`)."""
 
 
 class BudgetResult(Result):
@@ -727,6 +747,31 @@ class Machine:
         if Q is not None:
             o.point = _point(Q)
         return _result(BudgetResult, self._m._budget(o))
+
+    def stiffness(self, Q, threads: int = 0) -> StiffnessArrays:
+        """The stiffness at points Q [mm], shape (3,) or (N, 3): the tool point's compliance, the
+        smallest and largest translational stiffness and their directions, the rods' stiffness,
+        and under the config's loads the deflection and the rods' forces (docs/stiffness.md).
+        The same numbers as `stiffness X Y Z --json` of the command line, to the bit."""
+        c, values, directions, rods, deflection, force, status, single = \
+            self._m._stiffness(_points(Q, "Q", "points X, Y, Z [mm]"), threads)
+        return StiffnessArrays(c, values, directions, rods, deflection, force, Status(status) if single else status)
+
+    @_analysis(_tricept.StiffnessOptions)
+    def stiffness_analysis(self, Q: Optional[ArrayLike] = None, cube: bool = False, grid: int = 9, threads: int = 0,
+                           **options) -> StiffnessResult:
+        """`tricept-unc stiffness --json`: at Q, the 6x6 stiffness at the tool point, the compliance,
+        the translational stiffness, and under the config's loads the deflection with its standard
+        uncertainty from the springs' and loads' tolerances and each one's share; with `cube=True`,
+        the smallest translational stiffness and the largest deflection over the config's cube."""
+        if cube and Q is not None:
+            raise ValueError("stiffness_analysis: give either Q or cube=True, not both")
+        if not cube and Q is None:
+            raise ValueError("stiffness_analysis: give Q or cube=True")
+        o = _options(_tricept.StiffnessOptions, options, cube=bool(cube), grid=int(grid), threads=int(threads))
+        if Q is not None:
+            o.point = _point(Q)
+        return _result(StiffnessResult, self._m._stiffness_analysis(o))
 
     @_analysis(_tricept.CertifyOptions, tolerance="tol")
     def certify(self, tol: float = 1e-3, threads: int = 0, coverage_factor: float = 2.0, spec_um: float = 0.0, **options) -> CertifyResult:

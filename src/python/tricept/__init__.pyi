@@ -110,6 +110,18 @@ class McResult(Result):
     covariance: np.ndarray
     validation: list
 
+@dataclass(slots=True)
+class StiffnessArrays:
+    compliance: np.ndarray
+    translational_stiffness: np.ndarray
+    directions: np.ndarray
+    rod_stiffness: np.ndarray
+    deflection: Optional[np.ndarray]
+    rod_force: Optional[np.ndarray]
+    status: Any
+
+class StiffnessResult(Result): ...
+
 class BudgetResult(Result): ...
 
 class CertifyResult(Result): ...
@@ -178,6 +190,9 @@ class Machine:
            digits: int = ..., threads: int = ..., cube: bool = ..., **options: Any) -> McResult: ...
     def budget(self, Q: Optional[ArrayLike] = ..., cube: bool = ..., grid: int = ..., tighten: Optional[str] = ...,
                **options: Any) -> BudgetResult: ...
+    def stiffness(self, Q: ArrayLike, threads: int = ...) -> StiffnessArrays: ...
+    def stiffness_analysis(self, Q: Optional[ArrayLike] = ..., cube: bool = ..., grid: int = ..., threads: int = ...,
+                           **options: Any) -> StiffnessResult: ...
     def certify(self, tol: float = ..., threads: int = ..., coverage_factor: float = ..., spec_um: float = ...,
                 **options: Any) -> CertifyResult: ...
     def calibrate(self, measurements: Optional[PathLike] = ..., params: str = ..., prior: bool = ..., loss: str = ...,

@@ -1,0 +1,347 @@
+// tricept-unc stiffness X Y Z | --cube: the machine's stiffness and its deflection under the
+// config's loads (issue 53, docs/stiffness.md).
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "app/stiffness.hpp"
+#include "app/analyses.hpp"
+#include "app/options.hpp"
+#include "io/errors.hpp"
+#include "io/interrupt.hpp"
+#include "io/output.hpp"
+#include "tricept/kinematics/inverse.hpp"
+#include "tricept/support/compass.hpp"
+#include "tricept/support/parallel.hpp"
+
+namespace tricept::app {
+namespace {
+
+std::string where_of(const Eigen::Vector3d& Q) { return format("stiffness: (%g, %g, %g) mm", Q[0], Q[1], Q[2]); }
+
+/// An input's unit in the config, and the factor from it to the library's (a drive's N/um is
+/// 1000 N/mm).
+std::pair<const char*, double> unit_of(const std::string& name) {
+  const auto ends = [&](const char* tail) {
+    const std::string t(tail);
+    return name.size() >= t.size() && name.compare(name.size() - t.size(), t.size(), t) == 0;
+  };
+  if (ends(".drive")) return {"N/um", 1e3};
+  if (ends(".E") || ends(".G")) return {"N/mm^2", 1.0};
+  if (ends(".A")) return {"mm^2", 1.0};
+  if (ends(".I") || ends(".J")) return {"mm^4", 1.0};
+  if (name.rfind("loads.force.", 0) == 0) return {"N", 1.0};
+  if (name.rfind("loads.moment.", 0) == 0) return {"N mm", 1.0};
+  return {"kg", 1.0};  // loads.masses[j].mass
+}
+
+/// d(deflection)/d(input) [mm per the library's unit] of one uncertain input.
+Eigen::Vector3d input_sensitivity(const std::string& name, const Loads& loads,
+                                  const Eigen::Matrix<double, 3, kSpringParameterCount>& springs,
+                                  const Eigen::Matrix<double, 3, Eigen::Dynamic>& load) {
+  for (int j = 0; j < kSpringParameterCount; ++j)
+    if (name == kSpringParameterNames[static_cast<std::size_t>(j)]) return springs.col(j);
+  for (int i = 0; i < 3; ++i) {
+    if (name == std::string("loads.force.") + "xyz"[i]) return load.col(i);
+    if (name == std::string("loads.moment.") + "xyz"[i]) return load.col(3 + i);
+  }
+  for (std::size_t j = 0; j < loads.masses.size(); ++j)
+    if (name == "loads.masses[" + std::to_string(j) + "].mass") return load.col(6 + static_cast<Eigen::Index>(j));
+  throw std::logic_error("stiffness: no sensitivity for input " + name);
+}
+
+/// The GUM's propagation of the inputs' standard uncertainties into the deflection's covariance,
+/// and each input's share of its trace.
+void propagate(const Config& config, const PoseStiffness& k, const Deflection& d, StiffnessAtPoint& out) {
+  const StiffnessSection& section = *config.stiffness;
+  const Loads& loads = *section.loads;
+  const Eigen::Matrix<double, 3, kSpringParameterCount> S_springs = deflection_spring_sensitivity(section.springs, k, d);
+  const Eigen::Matrix<double, 3, Eigen::Dynamic> S_loads = deflection_load_sensitivity(k, loads);
+  double total = 0.0;
+  for (const StiffnessInput& x : section.inputs) {
+    const auto [unit, scale] = unit_of(x.name);
+    StiffnessInputShare share;
+    share.name = x.name;
+    share.unit = unit;
+    share.value = x.value / scale;
+    share.standard_uncertainty = x.tolerance.standard_uncertainty / scale;
+    share.sensitivity = scale * input_sensitivity(x.name, loads, S_springs, S_loads);
+    const Eigen::Vector3d c_u = share.sensitivity * share.standard_uncertainty;
+    out.deflection_covariance += c_u * c_u.transpose();
+    share.share = c_u.squaredNorm();
+    total += share.share;
+    out.inputs.push_back(share);
+  }
+  for (StiffnessInputShare& x : out.inputs) x.share = total > 0.0 ? x.share / total : 0.0;
+  out.deflection_standard_uncertainty = out.deflection_covariance.diagonal().cwiseSqrt();
+}
+
+/// The stiffness at Q with its status (no exception: the search's objective).
+PoseStiffness pose_of(const Config& config, const Eigen::Vector3d& Q) {
+  return pose_stiffness(config.model.geometry, config.stiffness->springs, Q);
+}
+
+bool usable(const PoseStiffness& k) { return k.status == Status::ok; }
+
+/// The largest |deflection| under the config's loads at Q [mm] (0 where the pose is not usable).
+double deflection_norm(const Config& config, const PoseStiffness& k) {
+  return deflection(k, load_wrench(k, config.model.geometry.tool, *config.stiffness->loads)).tool.norm();
+}
+
+/// A search over the cube: the grid's values (parallel, the grid's index order), then a compass
+/// search from each of its three best points; the best of these. `objective(k)` is minimised.
+template <class Objective>
+StiffnessExtremum search_cube(const Config& config, const StiffnessOptions& o, Objective&& objective) {
+  const Cube& cube = *config.cube;
+  const int n = o.grid, total = n * n * n;
+  const Eigen::Vector3d lo = cube.lower(), hi = cube.upper();
+  const auto grid_point = [&](int index) {
+    const int i = index % n, j = (index / n) % n, l = index / (n * n);
+    const Eigen::Vector3d t(i, j, l);
+    return Eigen::Vector3d(lo + (hi - lo).cwiseProduct(t / (n - 1)));
+  };
+  std::vector<double> value(static_cast<std::size_t>(total));
+  std::vector<Status> status(static_cast<std::size_t>(total));
+  parallel_for(
+      total, o.threads,
+      [&](int index) {
+        const PoseStiffness k = pose_of(config, grid_point(index));
+        status[static_cast<std::size_t>(index)] = k.status;
+        value[static_cast<std::size_t>(index)] = usable(k) ? objective(k) : 0.0;
+      },
+      cancel_flag(o.cancel));
+  throw_if_cancelled(o.cancel);
+  for (int index = 0; index < total; ++index)
+    if (status[static_cast<std::size_t>(index)] != Status::ok)
+      require_status(status[static_cast<std::size_t>(index)],
+                     format("stiffness --cube: the cube's point (%g, %g, %g) mm", grid_point(index)[0], grid_point(index)[1], grid_point(index)[2]));
+  std::vector<int> order(static_cast<std::size_t>(total));
+  for (int i = 0; i < total; ++i) order[static_cast<std::size_t>(i)] = i;
+  const int starts = std::min(3, total);
+  std::partial_sort(order.begin(), order.begin() + starts, order.end(), [&](int a, int b) {
+    return value[static_cast<std::size_t>(a)] < value[static_cast<std::size_t>(b)] ||
+           (value[static_cast<std::size_t>(a)] == value[static_cast<std::size_t>(b)] && a < b);
+  });
+  struct Polished {
+    Eigen::Vector3d x;
+    double h = 0.0;
+    bool converged = false;
+    long evaluations = 0;
+  };
+  std::vector<Polished> polished(static_cast<std::size_t>(starts));
+  const double tolerance = 1e-4;  // [mm]: the stiffness moves by parts in 1e8 over it
+  parallel_for(
+      starts, o.threads,
+      [&](int s) {
+        Polished& p = polished[static_cast<std::size_t>(s)];
+        p.x = grid_point(order[static_cast<std::size_t>(s)]);
+        p.h = value[static_cast<std::size_t>(order[static_cast<std::size_t>(s)])];
+        Eigen::Vector3d step = Eigen::Vector3d::Constant(cube.side / (n - 1));
+        int payload = 0;
+        const auto f = [&](const Eigen::Vector3d& x, int&) {
+          ++p.evaluations;
+          const PoseStiffness k = pose_of(config, x);
+          return usable(k) ? objective(k) : std::numeric_limits<double>::infinity();
+        };
+        constexpr int kMaxIterations = 10000;
+        compass_search<3>(p.x, p.h, payload, step, tolerance, kMaxIterations, f, ClampToBox{lo, hi},
+                          [&] { return !cancelled(cancel_flag(o.cancel)); });
+        // Each iteration evaluates 6 candidates: fewer than the cap's means every step fell to the
+        // tolerance (a cancelled search throws below).
+        p.converged = p.evaluations < 6L * kMaxIterations;
+      },
+      cancel_flag(o.cancel));
+  throw_if_cancelled(o.cancel);
+  std::size_t best = 0;
+  long evaluations = total;
+  for (std::size_t s = 0; s < polished.size(); ++s) {
+    evaluations += polished[s].evaluations;
+    if (polished[s].h < polished[best].h) best = s;
+  }
+  StiffnessExtremum e;
+  e.at = stiffness_at(config, polished[best].x);
+  e.value = polished[best].h;
+  e.grid_value = value[static_cast<std::size_t>(order[0])];
+  e.converged = polished[best].converged;
+  e.tolerance = tolerance;
+  e.evaluations = evaluations;
+  return e;
+}
+
+}  // namespace
+
+StiffnessAtPoint stiffness_at(const Config& config, const Eigen::Vector3d& Q, bool uncertainty) {
+  const std::string where = where_of(Q);
+  const InverseResult<double> ik = inverse_kinematics(config.model.geometry, Q);
+  if (ik.status == Status::out_of_stroke)
+    throw KinematicsError(where + format(": rod out of stroke [%g, %g] mm: ", config.model.geometry.stroke_min,
+                                         config.model.geometry.stroke_max) + out_of_stroke_rods(ik.rods, ik.in_stroke));
+  require_status(ik.status, where, false, &ik.joint);
+  const PoseStiffness k = pose_of(config, Q);
+  if (k.status == Status::singular)
+    throw KinematicsError(where + ": the springs leave the platform free (a singular stiffness: the central rod horizontal or too short)");
+  require_status(k.status, where);
+  StiffnessAtPoint out;
+  out.point = Q;
+  out.pose = ik.pose;
+  out.rods = ik.rods;
+  // xi = T (dQ, dtheta) with dP0 = dQ + (R q) x dtheta: K at the tool point is T^T K T.
+  Eigen::Matrix<double, 6, 6> T = Eigen::Matrix<double, 6, 6>::Identity();
+  T.topRightCorner<3, 3>() = -k.G_tool_xi.rightCols<3>();
+  out.K_tool = T.transpose() * k.K_xi * T;
+  out.compliance = k.compliance;
+  out.translational = translational_stiffness(k.compliance);
+  out.rod_stiffness = k.rod_stiffness;
+  out.central_stiffness = k.central_stiffness;
+  if (!config.stiffness->loads) return out;
+  out.loaded = true;
+  out.wrench = load_wrench(k, config.model.geometry.tool, *config.stiffness->loads);
+  const Deflection d = deflection(k, out.wrench);
+  out.deflection = d.tool;
+  out.rod_force = d.rod_force;
+  out.central_moment = d.central_moment;
+  if (uncertainty) propagate(config, k, d, out);
+  return out;
+}
+
+StiffnessSummary compute(const Config& config, const StiffnessOptions& o) {
+  if (!config.stiffness)
+    throw UsageError("stiffness: the config " + config.source + " has no stiffness section (docs/config.md, \"Stiffness and loads\")");
+  if (o.cube == o.point.has_value()) throw UsageError("stiffness: give either X Y Z or --cube");
+  StiffnessSummary s;
+  s.config_source = config.source;
+  if (o.point) {
+    check_finite(*o.point, "stiffness", {"X", "Y", "Z"});
+    s.at_point = stiffness_at(config, *o.point);
+    return s;
+  }
+  check_bounds("--grid", o.grid, bounds::stiffness_grid);
+  check_bounds("--threads", o.threads, bounds::threads);
+  if (!config.cube) throw UsageError("stiffness --cube: the config " + config.source + " has no workspace.cube");
+  s.cube = config.cube;
+  s.grid = o.grid;
+  s.weakest = search_cube(config, o, [](const PoseStiffness& k) { return translational_stiffness(k.compliance).min(); });
+  if (config.stiffness->loads)
+    s.largest_deflection = search_cube(config, o, [&](const PoseStiffness& k) { return -deflection_norm(config, k); });
+  if (s.largest_deflection) s.largest_deflection->value = -s.largest_deflection->value, s.largest_deflection->grid_value *= -1.0;
+  return s;
+}
+
+namespace {
+
+nlohmann::ordered_json directions_json(const TranslationalStiffness& t, int j) {
+  return {{"value", 1e-3 * t.values[j]}, {"direction", to_json_vector(t.directions.col(j))}};
+}
+
+nlohmann::ordered_json at_point_json(const StiffnessAtPoint& a) {
+  nlohmann::ordered_json j;
+  j["point"] = to_json_vector(a.point);
+  j["pose"] = pose_json(a.pose);
+  j["rods"] = to_json_vector(a.rods);
+  j["stiffness_tool"] = to_json(Eigen::MatrixXd(a.K_tool));
+  j["compliance"] = to_json(Eigen::MatrixXd(a.compliance));
+  j["translational_stiffness"] = {{"min", directions_json(a.translational, 0)}, {"mid", directions_json(a.translational, 1)},
+                                  {"max", directions_json(a.translational, 2)}};
+  j["rod_stiffness"] = to_json_vector(1e-3 * a.rod_stiffness);
+  j["central_stiffness"] = {{"bending", a.central_stiffness[0]}, {"torsion", a.central_stiffness[2]}};
+  if (!a.loaded) return j;
+  j["wrench"] = to_json_vector(a.wrench);
+  j["deflection"] = to_json_vector(a.deflection);
+  j["deflection_norm"] = a.deflection.norm();
+  j["deflection_covariance"] = to_json(Eigen::MatrixXd(a.deflection_covariance));
+  j["deflection_standard_uncertainty"] = to_json_vector(a.deflection_standard_uncertainty);
+  j["rod_force"] = to_json_vector(a.rod_force);
+  j["central_moment"] = to_json_vector(a.central_moment);
+  nlohmann::ordered_json inputs = nlohmann::ordered_json::array();
+  for (const StiffnessInputShare& x : a.inputs)
+    inputs.push_back({{"name", x.name}, {"unit", x.unit}, {"value", x.value}, {"standard_uncertainty", x.standard_uncertainty},
+                      {"sensitivity", to_json_vector(x.sensitivity)}, {"share", x.share}});
+  j["inputs"] = inputs;
+  return j;
+}
+
+nlohmann::ordered_json extremum_json(const StiffnessExtremum& e, double scale) {
+  return {{"value", scale * e.value}, {"at", to_json_vector(e.at.point)}, {"grid_value", scale * e.grid_value},
+          {"converged", e.converged}, {"tolerance", e.tolerance}, {"evaluations", e.evaluations}, {"there", at_point_json(e.at)}};
+}
+
+std::string at_point_text(const StiffnessAtPoint& a) {
+  const double deg = 180.0 / std::numbers::pi;
+  std::string t = format("pose: alpha = %.6f deg, beta = %.6f deg, z = %.6f mm; rods A0 = %.6f, A1 = %.6f, A-1 = %.6f mm\n",
+                         a.pose.alpha * deg, a.pose.beta * deg, a.pose.z, a.rods[0], a.rods[1], a.rods[2]);
+  t += format("rod stiffness [N/um]: A0 %.3f, A1 %.3f, A-1 %.3f; central rod: bending %.4g, torsion %.4g N mm/rad\n",
+              1e-3 * a.rod_stiffness[0], 1e-3 * a.rod_stiffness[1], 1e-3 * a.rod_stiffness[2], a.central_stiffness[0],
+              a.central_stiffness[2]);
+  t += "translational stiffness at the tool point (the platform free to turn) [N/um] and directions:\n";
+  const char* names[3] = {"min", "mid", "max"};
+  for (int j = 0; j < 3; ++j)
+    t += format("  %-4s %10.3f  along (%9.6f, %9.6f, %9.6f)\n", names[j], 1e-3 * a.translational.values[j],
+                a.translational.directions(0, j) + 0.0, a.translational.directions(1, j) + 0.0, a.translational.directions(2, j) + 0.0);
+  t += "compliance C [um/N]:\n" + matrix_table(1e3 * a.compliance, {"x", "y", "z"}, {"Fx", "Fy", "Fz"}, "%13.6e");
+  if (!a.loaded) return t + "no loads in the config: no deflection\n";
+  t += format("\ndeflection under the config's loads [um]: (%.4f, %.4f, %.4f), |d| = %.4f um\n", 1e3 * a.deflection[0],
+              1e3 * a.deflection[1], 1e3 * a.deflection[2], 1e3 * a.deflection.norm());
+  t += format("its standard uncertainty [um]: (%.4f, %.4f, %.4f), from %zu uncertain springs and loads\n",
+              1e3 * a.deflection_standard_uncertainty[0], 1e3 * a.deflection_standard_uncertainty[1],
+              1e3 * a.deflection_standard_uncertainty[2], a.inputs.size());
+  t += format("rod forces [N] (tension positive): A0 %.2f, A1 %.2f, A-1 %.2f\n", a.rod_force[0], a.rod_force[1], a.rod_force[2]);
+  if (!a.inputs.empty()) {
+    t += format("%-28s %8s %14s %14s %9s\n", "input", "unit", "value", "u", "share");
+    for (const StiffnessInputShare& x : a.inputs)
+      t += format("%-28s %8s %14.6g %14.6g %8.2f%%\n", x.name.c_str(), x.unit.c_str(), x.value, x.standard_uncertainty, 100 * x.share);
+  }
+  return t;
+}
+
+}  // namespace
+
+nlohmann::ordered_json to_json(const StiffnessSummary& s) {
+  nlohmann::ordered_json j;
+  j["command"] = "stiffness";
+  j["config"] = s.config_source;
+  j["status"] = "ok";
+  if (s.at_point) {
+    const nlohmann::ordered_json at = at_point_json(*s.at_point);  // kept: items() refers into it
+    for (const auto& [key, value] : at.items()) j[key] = value;
+  } else {
+    j["cube"] = {{"center", to_json_vector(s.cube->center)}, {"side", s.cube->side}};
+    j["grid"] = s.grid;
+    j["min_translational_stiffness"] = extremum_json(*s.weakest, 1e-3);
+    if (s.largest_deflection) j["largest_deflection"] = extremum_json(*s.largest_deflection, 1.0);
+  }
+  j["units"] = {{"length", "mm"}, {"angle", "rad"}, {"translational_stiffness", "N/um"}, {"rod_stiffness", "N/um"},
+                {"compliance", "mm/N"}, {"stiffness_tool", "N/mm, N/rad, N mm/rad (dQ, dtheta)"}, {"central_stiffness", "N mm/rad"},
+                {"force", "N"}, {"moment", "N mm"}, {"deflection", "mm"}};
+  return j;
+}
+
+std::string to_text(const StiffnessSummary& s) {
+  if (s.at_point) {
+    const Eigen::Vector3d& Q = s.at_point->point;
+    return format("Stiffness at Q = (%g, %g, %g) mm, config %s\n", Q[0], Q[1], Q[2], s.config_source.c_str()) + at_point_text(*s.at_point);
+  }
+  std::string t = format("Stiffness over the cube centred at (%g, %g, %g) mm, side %g mm, config %s\n", s.cube->center[0],
+                         s.cube->center[1], s.cube->center[2], s.cube->side, s.config_source.c_str());
+  const StiffnessExtremum& w = *s.weakest;
+  t += format("smallest translational stiffness %.4f N/um at (%.4f, %.4f, %.4f) mm (the %d^3 grid's %.4f; %s to %g mm, %ld evaluations)\n",
+              1e-3 * w.value, w.at.point[0], w.at.point[1], w.at.point[2], s.grid, 1e-3 * w.grid_value,
+              w.converged ? "converged" : "NOT converged", w.tolerance, w.evaluations);
+  t += at_point_text(w.at);
+  if (s.largest_deflection) {
+    const StiffnessExtremum& d = *s.largest_deflection;
+    t += format("\nlargest deflection under the loads %.4f um at (%.4f, %.4f, %.4f) mm (the grid's %.4f; %s to %g mm, %ld evaluations)\n",
+                1e3 * d.value, d.at.point[0], d.at.point[1], d.at.point[2], 1e3 * d.grid_value,
+                d.converged ? "converged" : "NOT converged", d.tolerance, d.evaluations);
+    t += at_point_text(d.at);
+  }
+  return t;
+}
+
+Result stiffness(const Config& config, const StiffnessOptions& o) {
+  const StiffnessSummary s = compute(config, o);
+  return rendered(s, o.json);
+}
+
+}  // namespace tricept::app

@@ -1,0 +1,82 @@
+#pragma once
+/// \file
+/// `stiffness` as a typed result (issue 53, docs/stiffness.md): the stiffness of the machine at a
+/// point and its deflection under the config's loads with the uncertainty of the springs' and
+/// loads' tolerances (GUM, linear: the exact derivatives of tricept/stiffness/loads.hpp), or over
+/// the config's cube the smallest translational stiffness and the largest deflection.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "app/analyses.hpp"
+#include "tricept/model/pose.hpp"
+#include "tricept/stiffness/loads.hpp"
+#include "tricept/workspace/cube.hpp"
+
+namespace tricept::app {
+
+/// One uncertain spring or load, in the config's unit (a drive's N/um, E's N/mm^2, a force's N, a
+/// mass's kg, ...), and what it contributes to the deflection's uncertainty.
+struct StiffnessInputShare {
+  std::string name;  ///< "stiffness.rods.A0.drive", "loads.force.x", "loads.masses[0].mass", ...
+  std::string unit;
+  double value = 0.0, standard_uncertainty = 0.0;
+  Eigen::Vector3d sensitivity = Eigen::Vector3d::Zero();  ///< d(deflection)/d(input) [mm per unit]
+  double share = 0.0;  ///< its part of trace(U_d): (|c| u)^2 / sum over the inputs
+};
+
+/// The stiffness at one point, and the deflection there under the config's loads.
+struct StiffnessAtPoint {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< Q [mm], fixed frame
+  Pose<double> pose;
+  Eigen::Vector3d rods = Eigen::Vector3d::Zero();   ///< joint-to-joint lengths [mm]
+  /// The Cartesian stiffness at the tool point: the generalized force on (dQ [mm], dtheta [rad]),
+  /// [N/mm, N/rad; N, N mm/rad], fixed frame.
+  Eigen::Matrix<double, 6, 6> K_tool = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix3d compliance = Eigen::Matrix3d::Zero();  ///< C [mm/N]: a force at the tool point, the platform free to turn
+  TranslationalStiffness translational;                  ///< C^-1's eigenvalues [N/mm] and directions
+  Eigen::Vector3d rod_stiffness = Eigen::Vector3d::Zero();      ///< k_i [N/mm]
+  Eigen::Vector3d central_stiffness = Eigen::Vector3d::Zero();  ///< k_b, k_b, k_t [N mm/rad]
+  bool loaded = false;  ///< the config has loads: the rest is theirs
+  Eigen::Matrix<double, 6, 1> wrench = Eigen::Matrix<double, 6, 1>::Zero();  ///< on the platform (F [N], M about P0 [N mm])
+  Eigen::Vector3d deflection = Eigen::Vector3d::Zero();  ///< dQ [mm]
+  Eigen::Vector3d rod_force = Eigen::Vector3d::Zero();   ///< [N], tension positive
+  Eigen::Vector3d central_moment = Eigen::Vector3d::Zero();  ///< bending x, y, torsion z [N mm], platform axes
+  Eigen::Matrix3d deflection_covariance = Eigen::Matrix3d::Zero();  ///< from the inputs' tolerances [mm^2]
+  Eigen::Vector3d deflection_standard_uncertainty = Eigen::Vector3d::Zero();  ///< sqrt(diag) [mm]
+  std::vector<StiffnessInputShare> inputs;
+};
+
+/// An extremum over the cube: where, its value, and how it was found (a grid, then a compass
+/// search from its best points until every step is at most `tolerance`).
+struct StiffnessExtremum {
+  StiffnessAtPoint at;
+  double value = 0.0;       ///< the smallest translational stiffness [N/mm], or the largest |deflection| [mm]
+  double grid_value = 0.0;  ///< the same on the grid alone
+  bool converged = false;
+  double tolerance = 0.0;   ///< [mm]
+  long evaluations = 0;
+};
+
+struct StiffnessSummary {
+  std::string config_source;
+  std::optional<StiffnessAtPoint> at_point;   ///< a point was asked for
+  std::optional<Cube> cube;                   ///< --cube: the config's
+  int grid = 0;
+  std::optional<StiffnessExtremum> weakest;   ///< --cube: the smallest translational stiffness
+  std::optional<StiffnessExtremum> largest_deflection;  ///< --cube with loads
+};
+
+/// The options checked, the inverse kinematics (exit 3 out of stroke, unreachable, singular),
+/// the stiffness and deflection at o.point, or the search over the config's cube.
+StiffnessSummary compute(const Config& config, const StiffnessOptions& o);
+/// The stiffness at Q of the config's springs and loads (its uncertainty when `uncertainty`).
+StiffnessAtPoint stiffness_at(const Config& config, const Eigen::Vector3d& Q, bool uncertainty = true);
+nlohmann::ordered_json to_json(const StiffnessSummary& s);
+std::string to_text(const StiffnessSummary& s);
+
+}  // namespace tricept::app
