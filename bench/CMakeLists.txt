@@ -21,3 +21,7 @@ if(TARGET tricept_kins)
   set_target_properties(tricept_bench_linuxcnc PROPERTIES ENABLE_EXPORTS ON)
   add_dependencies(tricept_bench_linuxcnc tricept_kins)
 endif()
+# The stiffness: the library per point and the application's `stiffness --cube` (tricept_app).
+add_executable(tricept_bench_stiffness bench_stiffness.cpp)
+target_link_libraries(tricept_bench_stiffness PRIVATE tricept_app benchmark::benchmark Threads::Threads)
+target_compile_definitions(tricept_bench_stiffness PRIVATE TRICEPT_STIFFNESS_CONFIG="${PROJECT_SOURCE_DIR}/data/tricept-stiffness.yaml")
