@@ -14,8 +14,7 @@
 
 #include "tricept/model/error_model.hpp"
 #include "tricept/model/geometry.hpp"
-#include "tricept/stiffness/loads.hpp"
-#include "tricept/stiffness/stiffness.hpp"
+#include "tricept/stiffness/parameters.hpp"
 #include "tricept/uncertainty/type_b.hpp"
 #include "tricept/workspace/cube.hpp"
 

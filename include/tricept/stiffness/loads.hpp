@@ -20,23 +20,10 @@
 #include <Eigen/Eigenvalues>
 
 #include "tricept/kinematics/status.hpp"
+#include "tricept/stiffness/parameters.hpp"
 #include "tricept/stiffness/stiffness.hpp"
 
 namespace tricept {
-
-/// A point mass on the platform.
-struct PointMass {
-  double mass = 0.0;                            ///< [kg]
-  Eigen::Vector3d at = Eigen::Vector3d::Zero();  ///< in the platform frame, from its origin P0 [mm]
-};
-
-/// The loads on the platform.
-struct Loads {
-  Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  ///< [m/s^2], fixed frame
-  std::vector<PointMass> masses;                      ///< under `gravity`
-  Eigen::Vector3d force = Eigen::Vector3d::Zero();    ///< at the tool point [N], fixed frame
-  Eigen::Vector3d moment = Eigen::Vector3d::Zero();   ///< on the platform [N mm], fixed frame
-};
 
 /// The generalized force (F, M about P0) of the loads on the platform at a pose [N, N mm].
 inline Eigen::Matrix<double, 6, 1> load_wrench(const PoseStiffness& k, const Eigen::Vector3d& tool, const Loads& loads) noexcept {

@@ -34,17 +34,9 @@
 #include "tricept/kinematics/status.hpp"
 #include "tricept/model/geometry.hpp"
 #include "tricept/model/pose.hpp"
+#include "tricept/stiffness/parameters.hpp"
 
 namespace tricept {
-
-/// The springs [N/mm, N/mm^2, mm^2, mm^4].
-struct StiffnessParameters {
-  std::array<double, kRodCount> drive{150e3, 150e3, 150e3};  ///< k_drive of each rod: screw, nut, bearings, motor [N/mm]
-  std::array<double, kRodCount> rod_E{210000, 210000, 210000};  ///< the tubes' Young's modulus [N/mm^2]
-  std::array<double, kRodCount> rod_A{864, 864, 864};       ///< the tubes' cross-section [mm^2]
-  double central_E = 210000, central_G = 81000;              ///< [N/mm^2]
-  double central_I = 2.7e7, central_J = 5.4e7;               ///< second moment of area, torsion constant [mm^4]
-};
 
 /// The stiffness at one pose.
 struct PoseStiffness {
