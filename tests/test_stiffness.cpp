@@ -461,10 +461,25 @@ TEST_CASE("Stiffness analysis over the cube: converged extrema no grid beats, th
   CHECK(s.largest_deflection->at.deflection.norm() == Approx(s.largest_deflection->value).epsilon(1e-14));
 }
 
-TEST_CASE("Stiffness sections change nothing else: the point's document is the rigid machine's", "[stiffness]") {
+TEST_CASE("Stiffness in point: springs alone change nothing, loads add the deflection beside U_y and its uncertainty to it", "[stiffness]") {
   const app::Config rigid = app::parse_config(app::paper_config_text(), "t.yaml");
+  const app::Config springs = app::parse_config(stiffness_config(kSprings, ""), "t.yaml");
   const app::Config loaded = app::parse_config(stiffness_config(kSprings, kLoads), "t.yaml");
   app::PointOptions o;
   o.point = Eigen::Vector3d(40, -30, 720);
-  CHECK(app::to_json(app::compute(rigid, o)).dump() == app::to_json(app::compute(loaded, o)).dump());
+  const app::PointSummary r = app::compute(rigid, o);
+  CHECK(app::to_json(r).dump() == app::to_json(app::compute(springs, o)).dump());
+  const app::PointSummary l = app::compute(loaded, o);
+  REQUIRE(l.under_load);
+  auto doc = app::to_json(l);
+  REQUIRE(doc.contains("under_load"));
+  doc.erase("under_load");
+  CHECK(doc.dump() == app::to_json(r).dump());  // U_y itself is the geometric one
+  const app::StiffnessAtPoint a = app::stiffness_at(loaded, o.point);
+  CHECK(l.under_load->deflection == a.deflection);
+  CHECK((l.under_load->covariance - (r.covariance + a.deflection_covariance)).norm() <= 1e-15 * l.under_load->covariance.norm());
+  for (int i = 0; i < 3; ++i)
+    CHECK(l.under_load->standard_uncertainty[i] ==
+          Approx(std::sqrt(r.covariance(i, i) + a.deflection_covariance(i, i))).epsilon(1e-14));
+  CHECK(l.under_load->largest_standard_uncertainty > r.ellipsoid.largest_standard_uncertainty);
 }

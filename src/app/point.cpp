@@ -2,6 +2,7 @@
 #include <numbers>
 
 #include "app/point.hpp"
+#include "app/stiffness.hpp"
 #include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/options.hpp"
@@ -44,6 +45,16 @@ PointSummary compute(const Config& config, const PointOptions& o) {
   s.coverage_probability = o.coverage_probability > 0.0 ? o.coverage_probability : 0.0;
   s.coverage_factor = o.coverage_probability > 0.0 ? normal_coverage_factor(o.coverage_probability) : o.coverage_factor;
   s.ellipsoid = coverage_ellipsoid(A.U_y, o.ellipsoid_probability);
+  if (config.stiffness && config.stiffness->loads) {
+    const StiffnessAtPoint a = stiffness_at(config, Q);
+    PointUnderLoad l;
+    l.deflection = a.deflection;
+    l.deflection_covariance = a.deflection_covariance;
+    l.covariance = A.U_y + a.deflection_covariance;
+    l.standard_uncertainty = standard_uncertainties(l.covariance);
+    l.largest_standard_uncertainty = coverage_ellipsoid(l.covariance, o.ellipsoid_probability).largest_standard_uncertainty;
+    s.under_load = l;
+  }
   return s;
 }
 
@@ -74,6 +85,15 @@ nlohmann::ordered_json to_json(const PointSummary& s) {
   for (int i = 0; i < 3; ++i)
     axes.push_back({{"semi_axis", ellipsoid.semi_axes[i]}, {"direction", to_json_vector(ellipsoid.directions.col(i))}});
   j["coverage_ellipsoid"] = {{"probability", ellipsoid.probability}, {"chi_square_3", ellipsoid.chi_square}, {"axes", axes}};
+  if (const auto& l = s.under_load) {
+    j["under_load"] = {{"deflection", to_json_vector(l->deflection)},
+                       {"deflection_covariance", to_json(Eigen::MatrixXd(l->deflection_covariance))},
+                       {"covariance", to_json(Eigen::MatrixXd(l->covariance))},
+                       {"standard_uncertainty", to_json_vector(l->standard_uncertainty)},
+                       {"expanded_uncertainty", to_json_vector(k * l->standard_uncertainty)},
+                       {"largest_standard_uncertainty", l->largest_standard_uncertainty},
+                       {"compensated", false}};
+  }
   bool all_mm = true;
   for (const std::string& x : s.sensitivity_units) all_mm = all_mm && x == "mm/mm";
   j["units"] = {{"length", "mm"}, {"angle", "rad"}, {"sensitivity", all_mm ? "mm/mm" : "per input: sensitivity_units"},
@@ -122,6 +142,14 @@ std::string to_text(const PointSummary& s) {
   for (int i = 0; i < 3; ++i)
     t += format("  %10.4f  along (%9.6f, %9.6f, %9.6f)\n", 1e3 * ellipsoid.semi_axes[i], ellipsoid.directions(0, i) + 0.0,
                 ellipsoid.directions(1, i) + 0.0, ellipsoid.directions(2, i) + 0.0);
+  if (const auto& l = s.under_load) {
+    t += format("\nunder the config's loads (docs/stiffness.md): deflection (%.4f, %.4f, %.4f) um, a systematic error not compensated here\n",
+                1e3 * l->deflection[0], 1e3 * l->deflection[1], 1e3 * l->deflection[2]);
+    t += format("with its uncertainty in U_y: standard u (%.4f, %.4f, %.4f) um, expanded U = %g u (%.4f, %.4f, %.4f) um, sqrt(lambda_max) %.4f um\n",
+                1e3 * l->standard_uncertainty[0], 1e3 * l->standard_uncertainty[1], 1e3 * l->standard_uncertainty[2], k,
+                1e3 * k * l->standard_uncertainty[0], 1e3 * k * l->standard_uncertainty[1], 1e3 * k * l->standard_uncertainty[2],
+                1e3 * l->largest_standard_uncertainty);
+  }
   return t;
 }
 

@@ -16,6 +16,17 @@
 
 namespace tricept::app {
 
+/// The point under the config's loads (its `stiffness` and `loads` sections, docs/stiffness.md):
+/// the deflection, a systematic error that nothing here compensates, reported beside U_y; its
+/// uncertainty (from the springs' and loads' tolerances) joins U_y.
+struct PointUnderLoad {
+  Eigen::Vector3d deflection = Eigen::Vector3d::Zero();             ///< dQ [mm]
+  Eigen::Matrix3d deflection_covariance = Eigen::Matrix3d::Zero();  ///< U_d [mm^2]
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();             ///< U_y + U_d [mm^2]
+  Eigen::Vector3d standard_uncertainty = Eigen::Vector3d::Zero();   ///< sqrt(diag(U_y + U_d)) [mm]
+  double largest_standard_uncertainty = 0.0;                        ///< sqrt(lambda_max(U_y + U_d)) [mm]
+};
+
 /// The uncertainty at one point (Ceres' `Summary`: everything the renderings show).
 struct PointSummary {
   std::string config_source;              ///< the config's name (a file, or the built-in paper's)
@@ -33,6 +44,7 @@ struct PointSummary {
   double coverage_factor = 2.0;           ///< k: given, or from coverage_probability
   double coverage_probability = 0.0;      ///< p for k (a normal's), 0 when k was given
   CoverageEllipsoid ellipsoid;            ///< at the options' ellipsoid probability
+  std::optional<PointUnderLoad> under_load;  ///< the config has loads
 };
 
 /// The options checked, the inverse kinematics (exit 3 out of stroke, unreachable, ...) and the
