@@ -50,7 +50,7 @@ Result report(const Config& config, const ReportOptions& o) {
   if (config.cube) require_cube_in_workspace(config, "report");
   (void)parse_230(o.iso230_2, o.spec_230);  // bad --iso230-2 or --spec-230: refused before any work
   const ordered_json calibration = o.calibration.empty() ? ordered_json() : read_calibration(o.calibration);
-  const int steps = 9 + (o.certify ? 1 : 0) + (o.calibration.empty() ? 0 : 1);
+  const int steps = 9 + (o.certify ? 1 : 0) + (o.calibration.empty() ? 0 : 1) + (config.stiffness ? 1 : 0);
   int step = 0;
   std::vector<Section> sections;
   const auto add = [&](const char* what, Section s) {
@@ -76,6 +76,8 @@ Result report(const Config& config, const ReportOptions& o) {
   add("Monte Carlo", guarded("mc", "Monte Carlo validation", [&] { return mc_section(config, o.mc_trials, facts, o.cancel); }));
   if (o.certify)
     add("certify", guarded("certify", "Certified bounds", [&] { return certify_section(config, o.certify_tolerance, facts, o.cancel); }));
+  if (config.stiffness)
+    add("stiffness", guarded("stiffness", "Stiffness under load", [&] { return stiffness_section(config, facts, o.cancel); }));
   add("acceptance", guarded("acceptance", "Acceptance: ISO 9283 and ISO 230-2", [&] { return acceptance_section(config, o.iso9283, o.spec_ap_um, o.spec_rp_um, o.iso230_2, o.spec_230, facts, o.cancel); }));
   if (!o.calibration.empty())
     add("calibration", guarded("calibration", "Calibration", [&] { return calibration_section(calibration); }));

@@ -60,6 +60,10 @@ struct Facts {
   /// With --spec-ap/--spec-rp: the acceptance verdict ("pass"/"fail") and what it was judged on.
   std::string spec_verdict, spec_text;
   std::string spec_230_verdict, spec_230_text;  ///< ISO 230-2's, as the two above
+  /// With a stiffness section: the smallest translational stiffness over the cube [N/mm] and, with
+  /// loads, the largest deflection [mm], and where.
+  std::optional<double> stiffness_min, deflection_max;
+  std::optional<Eigen::Vector3d> stiffness_min_at, deflection_max_at;
 };
 
 /// A section made by `fn`, or, where its analysis refuses the config (a point it cannot reach, a
@@ -96,6 +100,8 @@ Section summary_section(const Config& config, const Facts& f, double tolerance_u
 Section acceptance_section(const Config& config, const std::string& cycles, double spec_ap_um, double spec_rp_um,
                            const NamedTexts& lines_230, const NamedNumbers& spec_230, Facts& facts, const std::atomic<bool>* cancel);
 Section calibration_section(const ordered_json& d);
+/// With the config's `stiffness` section (and its loads).
+Section stiffness_section(const Config& config, Facts& facts, const std::atomic<bool>* cancel);
 Section provenance_section(const Config& config, const std::string& invocation);
 
 /// `budget --cube` (BudgetSummary::over_cube set), as budget_section and maps_section lay it out.

@@ -59,6 +59,16 @@ Section summary_section(const Config& config, const Facts& f, double tolerance_u
                     f.iso_ap_mm ? format("; AP_P is predicted up to %.4f um (below)", 1e3 * *f.iso_ap_mm).c_str() : "");
   }
   for (const std::string& d : f.dominant) items += "<li>" + escape(d) + ".</li>";
+  if (f.stiffness_min) {
+    items += format("<li>Stiffness: the smallest translational stiffness over the cube is <b data-k=\"summary-stiffness\">%.3f</b> N/um "
+                    "at (%.3f, %.3f, %.3f) mm",
+                    1e-3 * *f.stiffness_min, (*f.stiffness_min_at)[0], (*f.stiffness_min_at)[1], (*f.stiffness_min_at)[2]);
+    if (f.deflection_max)
+      items += format("; under the config's loads the tool point moves by up to <b data-k=\"summary-deflection\">%.3f</b> um "
+                      "(at (%.3f, %.3f, %.3f) mm), a systematic error beside the uncertainty above",
+                      1e3 * *f.deflection_max, (*f.deflection_max_at)[0], (*f.deflection_max_at)[1], (*f.deflection_max_at)[2]);
+    items += ".</li>";
+  }
   if (f.mc_total) {
     items += *f.mc_passed == *f.mc_total
                  ? format("<li>Monte Carlo (JCGM 101) confirms the GUM's 95 %% intervals at all %d points checked: their ends agree "

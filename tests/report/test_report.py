@@ -59,6 +59,25 @@ def test_smoke_a_light_report_has_every_section(tmp_path):
     assert "RP up to 0.0000" not in page
 
 
+def test_the_stiffness_section_with_a_stiffness_config_only(tmp_path, paper_report):
+    # Only a config with springs has it; its numbers are `stiffness --cube --json`'s to the
+    # printed digits, and the summary repeats them.
+    assert 'id="stiffness"' not in paper_report[1]
+    config = DATA / "tricept-stiffness.yaml"
+    out = tmp_path / "stiffness.html"
+    run("report", "--out", out, "--mc-trials", 1000, "--config", config)
+    page = out.read_text()
+    assert re.search(r'<section id="stiffness"><h2>[^<]+</h2><p class="reading">(?!Not computed)', page)
+    doc = cli_json("stiffness", "--cube", "--config", config)
+    weakest, largest = doc["min_translational_stiffness"], doc["largest_deflection"]
+    for key in ("stiffness-min", "summary-stiffness"):
+        assert value(page, key) == f"{weakest['value']:.3f}"
+    for key in ("deflection-max", "summary-deflection"):
+        assert value(page, key) == f"{1e3 * largest['value']:.3f}"
+    assert "stiffness.rods.A0.drive" in page  # the uncertainty's sources
+    assert 'class="fail"' not in page
+
+
 def test_every_section_is_there_with_a_reading(paper_report):
     _, page = paper_report
     for s in SECTIONS + ["certify"]:
