@@ -140,7 +140,7 @@ MUTANTS = [
     ("F6", "src/io/stiffness_config.cpp", 'uncertain_value(in, node["drive"], key + ".drive", name + "drive", 1e3, true, out);',
      'uncertain_value(in, node["drive"], key + ".drive", name + "drive", 1.0, true, out);', "[stiffness]",
      "stiffness config: a drive's N/um read as N/mm"),
-    ("F7", "src/app/stiffness.cpp", "constexpr int kMaxIterations = 10000;", "constexpr int kMaxIterations = 1;", "[stiffness]",
+    ("F7", "include/tricept/stiffness/extremum.hpp", "constexpr int kMaxIterations = 10000;", "constexpr int kMaxIterations = 1;", "[stiffness]",
      "stiffness --cube: the grid's best point reported, the polish cut short"),
     ("F8", "include/tricept/stiffness/loads.hpp",
      "d.rod_force[i] = k.rod_stiffness[i] * (k.J_rod_xi[static_cast<std::size_t>(i)] * d.xi)(0);",

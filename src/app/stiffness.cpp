@@ -13,8 +13,7 @@
 #include "io/interrupt.hpp"
 #include "io/output.hpp"
 #include "tricept/kinematics/inverse.hpp"
-#include "tricept/support/compass.hpp"
-#include "tricept/support/parallel.hpp"
+#include "tricept/stiffness/extremum.hpp"
 
 namespace tricept::app {
 namespace {
@@ -83,90 +82,29 @@ PoseStiffness pose_of(const Config& config, const Eigen::Vector3d& Q) {
   return pose_stiffness(config.model.geometry, config.stiffness->springs, Q);
 }
 
-bool usable(const PoseStiffness& k) { return k.status == Status::ok; }
-
 /// The largest |deflection| under the config's loads at Q [mm] (0 where the pose is not usable).
 double deflection_norm(const Config& config, const PoseStiffness& k) {
   return deflection(k, load_wrench(k, config.model.geometry.tool, *config.stiffness->loads)).tool.norm();
 }
 
-/// A search over the cube: the grid's values (parallel, the grid's index order), then a compass
-/// search from each of its three best points; the best of these. `objective(k)` is minimised.
+/// A search over the cube (tricept/stiffness/extremum.hpp): `objective(k)` is minimised. A grid
+/// point without a usable stiffness is refused (exit 3, as the other cube analyses do).
 template <class Objective>
 StiffnessExtremum search_cube(const Config& config, const StiffnessOptions& o, Objective&& objective) {
   const Cube& cube = *config.cube;
-  const int n = o.grid, total = n * n * n;
-  const Eigen::Vector3d lo = cube.lower(), hi = cube.upper();
-  const auto grid_point = [&](int index) {
-    const int i = index % n, j = (index / n) % n, l = index / (n * n);
-    const Eigen::Vector3d t(i, j, l);
-    return Eigen::Vector3d(lo + (hi - lo).cwiseProduct(t / (n - 1)));
-  };
-  std::vector<double> value(static_cast<std::size_t>(total));
-  std::vector<Status> status(static_cast<std::size_t>(total));
-  parallel_for(
-      total, o.threads,
-      [&](int index) {
-        const PoseStiffness k = pose_of(config, grid_point(index));
-        status[static_cast<std::size_t>(index)] = k.status;
-        value[static_cast<std::size_t>(index)] = usable(k) ? objective(k) : 0.0;
-      },
-      cancel_flag(o.cancel));
+  constexpr double kTolerance = 1e-4;  // [mm]: the stiffness moves by parts in 1e8 over it
+  const StiffnessSearch r = minimise_stiffness_over_box(config.model.geometry, config.stiffness->springs, cube.lower(), cube.upper(),
+                                                        o.grid, o.threads, objective, kTolerance, cancel_flag(o.cancel));
   throw_if_cancelled(o.cancel);
-  for (int index = 0; index < total; ++index)
-    if (status[static_cast<std::size_t>(index)] != Status::ok)
-      require_status(status[static_cast<std::size_t>(index)],
-                     format("stiffness --cube: the cube's point (%g, %g, %g) mm", grid_point(index)[0], grid_point(index)[1], grid_point(index)[2]));
-  std::vector<int> order(static_cast<std::size_t>(total));
-  for (int i = 0; i < total; ++i) order[static_cast<std::size_t>(i)] = i;
-  const int starts = std::min(3, total);
-  std::partial_sort(order.begin(), order.begin() + starts, order.end(), [&](int a, int b) {
-    return value[static_cast<std::size_t>(a)] < value[static_cast<std::size_t>(b)] ||
-           (value[static_cast<std::size_t>(a)] == value[static_cast<std::size_t>(b)] && a < b);
-  });
-  struct Polished {
-    Eigen::Vector3d x;
-    double h = 0.0;
-    bool converged = false;
-    long evaluations = 0;
-  };
-  std::vector<Polished> polished(static_cast<std::size_t>(starts));
-  const double tolerance = 1e-4;  // [mm]: the stiffness moves by parts in 1e8 over it
-  parallel_for(
-      starts, o.threads,
-      [&](int s) {
-        Polished& p = polished[static_cast<std::size_t>(s)];
-        p.x = grid_point(order[static_cast<std::size_t>(s)]);
-        p.h = value[static_cast<std::size_t>(order[static_cast<std::size_t>(s)])];
-        Eigen::Vector3d step = Eigen::Vector3d::Constant(cube.side / (n - 1));
-        int payload = 0;
-        const auto f = [&](const Eigen::Vector3d& x, int&) {
-          ++p.evaluations;
-          const PoseStiffness k = pose_of(config, x);
-          return usable(k) ? objective(k) : std::numeric_limits<double>::infinity();
-        };
-        constexpr int kMaxIterations = 10000;
-        compass_search<3>(p.x, p.h, payload, step, tolerance, kMaxIterations, f, ClampToBox{lo, hi},
-                          [&] { return !cancelled(cancel_flag(o.cancel)); });
-        // Each iteration evaluates 6 candidates: fewer than the cap's means every step fell to the
-        // tolerance (a cancelled search throws below).
-        p.converged = p.evaluations < 6L * kMaxIterations;
-      },
-      cancel_flag(o.cancel));
-  throw_if_cancelled(o.cancel);
-  std::size_t best = 0;
-  long evaluations = total;
-  for (std::size_t s = 0; s < polished.size(); ++s) {
-    evaluations += polished[s].evaluations;
-    if (polished[s].h < polished[best].h) best = s;
-  }
+  if (r.status != Status::ok)
+    require_status(r.status, format("stiffness --cube: the cube's point (%g, %g, %g) mm", r.failed_at[0], r.failed_at[1], r.failed_at[2]));
   StiffnessExtremum e;
-  e.at = stiffness_at(config, polished[best].x);
-  e.value = polished[best].h;
-  e.grid_value = value[static_cast<std::size_t>(order[0])];
-  e.converged = polished[best].converged;
-  e.tolerance = tolerance;
-  e.evaluations = evaluations;
+  e.at = stiffness_at(config, r.at);
+  e.value = r.value;
+  e.grid_value = r.grid_value;
+  e.converged = r.converged;
+  e.tolerance = kTolerance;
+  e.evaluations = r.evaluations;
   return e;
 }
 
