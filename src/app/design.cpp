@@ -67,6 +67,7 @@ std::string objective_label(Objective o) {
     case Objective::stroke: return "stroke [mm]";
     case Objective::tolerance_cost: return "tolerance cost [1]";
     case Objective::cost: return "cost [1]";
+    case Objective::min_stiffness: return "smallest translational stiffness [N/um]";
   }
   return "";
 }
@@ -169,6 +170,7 @@ nlohmann::ordered_json record_json(const DesignSpec& spec, const DesignRecord& r
   j["tolerance_cost"] = r.cost;
   if (std::any_of(spec.parameters.begin(), spec.parameters.end(), [](const DesignParameter& d) { return d.cost_per_unit > 0.0; }))
     j["geometry_cost"] = r.geometry_cost;
+  if (spec.needs_stiffness()) j["min_stiffness"] = {{"value", r.min_stiffness}, {"at", to_json_vector(r.min_stiffness_at)}};
   return j;
 }
 
@@ -216,6 +218,7 @@ nlohmann::ordered_json front_document(const DesignSpec& spec, const DesignEvalua
   if (spec.min_side) cons["min_side"] = *spec.min_side;
   if (spec.max_sqrt_lambda_max) cons["max_sqrt_lambda_max"] = *spec.max_sqrt_lambda_max;
   if (spec.max_u_z) cons["max_u_z"] = *spec.max_u_z;
+  if (spec.min_stiffness) cons["min_stiffness"] = *spec.min_stiffness;
   cons["min_stroke_margin"] = spec.min_stroke_margin;
   doc["constraints"] = cons;
   doc["search"] = {{"screening", spec.screening}, {"sampling", spec.sampling}, {"population", spec.population},
@@ -311,6 +314,7 @@ std::string design_report(const DesignSpec& spec, const nlohmann::ordered_json& 
     if (spec.min_side) s.body += format("<li>min_side %g mm</li>", *spec.min_side);
     if (spec.max_sqrt_lambda_max) s.body += format("<li>max_sqrt_lambda_max %g um</li>", 1e3 * *spec.max_sqrt_lambda_max);
     if (spec.max_u_z) s.body += format("<li>max_u_z %g um</li>", 1e3 * *spec.max_u_z);
+    if (spec.min_stiffness) s.body += format("<li>min_stiffness %g N/um</li>", *spec.min_stiffness);
     if (spec.min_stroke_margin > 0.0) s.body += format("<li>min_stroke_margin %g mm</li>", spec.min_stroke_margin);
     s.body += format("<li>%zu feasible designs, %zu on the front; rejected by: %s</li></ul>", feasible.size(), front.size(),
                      rejected.empty() ? "none" : escape(rejected).c_str());
@@ -582,6 +586,8 @@ std::string no_design_message(const DesignSpec& spec, const DesignEvaluator& ev,
       near += format(", sqrt(lambda_max) %.4g um against %.4g um", 1e3 * m.largest_sd, 1e3 * *spec.max_sqrt_lambda_max);
     if (spec.max_u_z && m.judged_accuracy) near += format(", u_z %.4g um against %.4g um", 1e3 * m.u_z, 1e3 * *spec.max_u_z);
     if (spec.min_side) near += format(", largest cube %.4g mm against %.4g mm", m.largest.side, *spec.min_side);
+    if (spec.min_stiffness && m.judged_accuracy)
+      near += format(", smallest stiffness %.4g N/um against %.4g N/um", nearest->min_stiffness, *spec.min_stiffness);
     near += "; parameters";
     for (std::size_t p = 0; p < spec.parameters.size(); ++p)
       near += format(" %s = %.6g", spec.parameters[p].path.c_str(), nearest->x[p]);

@@ -19,6 +19,8 @@
 #include "io/output.hpp"
 #include "io/sha256.hpp"
 #include "io/text.hpp"
+#include "tricept/stiffness/extremum.hpp"
+#include "tricept/stiffness/loads.hpp"
 #include "tricept/support/parallel.hpp"
 
 namespace tricept::app {
@@ -39,15 +41,17 @@ bool parse_num(const std::string& s, double& v) { return read_number(s, v) == Nu
 
 /// A record's numbers in one order, shared by the checkpoint's columns (after the status) and the
 /// MPI messages (after the id and status): violation, the largest cube (side, centre), the
-/// margin, sqrt_lambda_max and where, u_z and where, stroke, tolerance cost, and the two timings.
-constexpr std::size_t kMetricValues = 18;
+/// margin, sqrt_lambda_max and where, u_z and where, stroke, tolerance cost, the smallest
+/// stiffness and where, and the two timings.
+constexpr std::size_t kMetricValues = 22;
 constexpr std::size_t kTimingValues = 2;
 
 std::array<double, kMetricValues> metric_values(const DesignRecord& r) {
   const DesignMetrics& m = r.metrics;
   return {r.violation, m.largest.side, m.largest.center[0], m.largest.center[1], m.largest.center[2], m.margin,
           m.largest_sd, m.largest_sd_at[0], m.largest_sd_at[1], m.largest_sd_at[2], m.u_z, m.u_z_at[0],
-          m.u_z_at[1], m.u_z_at[2], m.stroke, r.cost, m.cube_seconds, m.accuracy_seconds};
+          m.u_z_at[1], m.u_z_at[2], m.stroke, r.cost, r.min_stiffness, r.min_stiffness_at[0], r.min_stiffness_at[1],
+          r.min_stiffness_at[2], m.cube_seconds, m.accuracy_seconds};
 }
 
 void set_metric_values(DesignRecord& r, const double* v) {
@@ -62,8 +66,10 @@ void set_metric_values(DesignRecord& r, const double* v) {
   m.u_z_at = Eigen::Vector3d(v[11], v[12], v[13]);
   m.stroke = v[14];
   r.cost = v[15];
-  m.cube_seconds = v[16];
-  m.accuracy_seconds = v[17];
+  r.min_stiffness = v[16];
+  r.min_stiffness_at = Eigen::Vector3d(v[17], v[18], v[19]);
+  m.cube_seconds = v[20];
+  m.accuracy_seconds = v[21];
   m.judged_accuracy = r.status == "ok";
 }
 
@@ -104,11 +110,27 @@ DesignRecord evaluate_design(const DesignSpec& spec, long id, const std::vector<
   r.metrics = design_metrics(design_model(config), o);
   const DesignMetrics& m = r.metrics;
   r.status = std::string(to_string(m.status));
+  if (m.status == Status::ok && spec.needs_stiffness()) {
+    // The smallest translational stiffness over the judged cube (tricept/stiffness/extremum.hpp,
+    // as stiffness --cube finds it, on the spec's grid); a pose without a usable stiffness is
+    // the design's status.
+    const StiffnessSearch k = minimise_stiffness_over_box(
+        config.model.geometry, config.stiffness->springs, m.judged.lower(), m.judged.upper(), spec.grid, 1,
+        [](const PoseStiffness& p) { return translational_stiffness(p.compliance).min(); });
+    if (k.status != Status::ok) {
+      r.metrics.status = k.status;
+      r.status = std::string(to_string(k.status));
+    } else {
+      r.min_stiffness = 1e-3 * k.value;  // N/um
+      r.min_stiffness_at = k.at;
+    }
+  }
   if (m.status == Status::ok) {
     double v = 0.0;
     if (spec.min_side) v += std::max(0.0, (*spec.min_side - m.largest.side) / *spec.min_side);
     if (spec.max_sqrt_lambda_max) v += std::max(0.0, (m.largest_sd - *spec.max_sqrt_lambda_max) / *spec.max_sqrt_lambda_max);
     if (spec.max_u_z) v += std::max(0.0, (m.u_z - *spec.max_u_z) / *spec.max_u_z);
+    if (spec.min_stiffness) v += std::max(0.0, (*spec.min_stiffness - r.min_stiffness) / *spec.min_stiffness);
     r.violation = v;
   } else if (m.status == Status::out_of_stroke) {
     // The required cube leaves the stroke (by how much, relative to its side), or the largest
@@ -136,6 +158,7 @@ double objective_value(const DesignRecord& r, Objective o) {
     case Objective::stroke: return r.metrics.stroke;
     case Objective::tolerance_cost: return r.cost;
     case Objective::cost: return r.cost + r.geometry_cost;
+    case Objective::min_stiffness: return r.min_stiffness;
   }
   return 0.0;
 }
@@ -165,11 +188,12 @@ std::string violated_constraints(const DesignSpec& spec, const DesignRecord& r) 
   if (spec.min_side && m.largest.side < *spec.min_side) add("min_side");
   if (spec.max_sqrt_lambda_max && m.largest_sd > *spec.max_sqrt_lambda_max) add("max_sqrt_lambda_max");
   if (spec.max_u_z && m.u_z > *spec.max_u_z) add("max_u_z");
+  if (spec.min_stiffness && r.min_stiffness < *spec.min_stiffness) add("min_stiffness");
   return out.empty() ? "violation" : out;
 }
 
 std::string checkpoint_magic(const DesignSpec& spec) {
-  return "# tricept-unc design checkpoint v2 spec-sha256=" +
+  return "# tricept-unc design checkpoint v3 spec-sha256=" +
          sha256_hex(spec.text + "\n# base config\n" + spec.base_text + "\n# seed " + std::to_string(spec.seed));
 }
 
@@ -177,7 +201,7 @@ std::string csv_header(const DesignSpec& spec, bool timings) {
   std::string h = "id,origin";
   for (const DesignParameter& p : spec.parameters) h += "," + p.path;
   h += ",status,constraint,violation,side,center_x,center_y,center_z,margin,sqrt_lambda_max,sqrt_lambda_max_x,sqrt_lambda_max_y,"
-       "sqrt_lambda_max_z,u_z,u_z_x,u_z_y,u_z_z,stroke,tolerance_cost";
+       "sqrt_lambda_max_z,u_z,u_z_x,u_z_y,u_z_z,stroke,tolerance_cost,min_stiffness,min_stiffness_x,min_stiffness_y,min_stiffness_z";
   if (timings) h += ",cube_seconds,accuracy_seconds";
   return h;
 }

@@ -32,11 +32,15 @@ struct DesignRecord {
   DesignMetrics metrics;
   double cost = 0.0;            ///< tolerance cost
   double geometry_cost = 0.0;   ///< the spec's costs of the parameter values (`geometry_cost`; not in the checkpoint)
+  /// The smallest translational stiffness at the tool point over the judged cube [N/um] and
+  /// where, when the spec needs it (min_stiffness; 0 otherwise, and for a design not judged).
+  double min_stiffness = 0.0;
+  Eigen::Vector3d min_stiffness_at = Eigen::Vector3d::Zero();
   bool feasible() const noexcept { return violation == 0.0; }
 };
 
 /// The constraints an infeasible design violates, by the spec's names joined by '+'
-/// ("max_sqrt_lambda_max", "min_side", "max_u_z", "min_stroke_margin", "cube_in_stroke",
+/// ("max_sqrt_lambda_max", "min_side", "max_u_z", "min_stiffness", "min_stroke_margin", "cube_in_stroke",
 /// "joint_limits"), "pose" for a point without a usable pose, "invalid_config"; "" when feasible.
 std::string violated_constraints(const DesignSpec& spec, const DesignRecord& r);
 

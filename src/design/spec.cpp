@@ -227,7 +227,8 @@ double spec_length(const Reader& in, const YAML::Node& node, const std::string& 
 void read_constraints(const Reader& in, const YAML::Node& root, DesignSpec& spec) {
   const YAML::Node cons = root["constraints"];
   if (cons.IsDefined() && !cons.IsNull()) {
-    in.only_keys(cons, "constraints.", {"cube", "min_side", "max_sqrt_lambda_max", "max_u_z", "min_stroke_margin"});
+    in.only_keys(cons, "constraints.", {"cube", "min_side", "max_sqrt_lambda_max", "max_u_z", "min_stroke_margin", "min_stiffness"});
+    if (cons["min_stiffness"].IsDefined()) spec.min_stiffness = in.positive(cons["min_stiffness"], "constraints.min_stiffness");
     if (const YAML::Node c = cons["cube"]; c.IsDefined()) spec.required_cube = read_cube(in, c, "constraints.cube");
     if (cons["min_side"].IsDefined()) spec.min_side = spec_length(in, cons["min_side"], "constraints.min_side", false, false);
     if (cons["max_sqrt_lambda_max"].IsDefined())
@@ -244,15 +245,15 @@ void read_objectives(const Reader& in, const YAML::Node& root, DesignSpec& spec)
   const YAML::Node objs = root["objectives"];
   if (!objs.IsDefined() || !objs.IsSequence() || objs.size() < 2 || objs.size() > 3)
     in.fail(objs.IsDefined() ? objs : root, "objectives",
-            "expected a list of 2 or 3 of: side, sqrt_lambda_max, u_z, stroke, tolerance_cost, cost");
+            "expected a list of 2 or 3 of: side, sqrt_lambda_max, u_z, stroke, tolerance_cost, cost, min_stiffness");
   for (const auto& o : objs) {
     const std::string name = o.IsScalar() ? o.Scalar() : "";
     std::optional<Objective> ob;
     for (Objective c : {Objective::side, Objective::sqrt_lambda_max, Objective::u_z, Objective::stroke, Objective::tolerance_cost,
-                        Objective::cost})
+                        Objective::cost, Objective::min_stiffness})
       if (name == objective_name(c)) ob = c;
     if (!ob)
-      in.fail(o, "objectives", "unknown objective '" + name + "' (expected side, sqrt_lambda_max, u_z, stroke, tolerance_cost or cost)");
+      in.fail(o, "objectives", "unknown objective '" + name + "' (expected side, sqrt_lambda_max, u_z, stroke, tolerance_cost, cost or min_stiffness)");
     for (Objective e : spec.objectives)
       if (e == *ob) in.fail(o, "objectives", "'" + name + "' given twice");
     spec.objectives.push_back(*ob);
@@ -356,11 +357,19 @@ const char* objective_name(Objective o) {
     case Objective::stroke: return "stroke";
     case Objective::tolerance_cost: return "tolerance_cost";
     case Objective::cost: return "cost";
+    case Objective::min_stiffness: return "min_stiffness";
   }
   return "?";
 }
-bool objective_maximised(Objective o) { return o == Objective::side; }
-const char* objective_unit(Objective o) { return o == Objective::tolerance_cost || o == Objective::cost ? "1" : "mm"; }
+bool objective_maximised(Objective o) { return o == Objective::side || o == Objective::min_stiffness; }
+const char* objective_unit(Objective o) {
+  if (o == Objective::min_stiffness) return "N/um";
+  return o == Objective::tolerance_cost || o == Objective::cost ? "1" : "mm";
+}
+
+bool DesignSpec::needs_stiffness() const {
+  return min_stiffness.has_value() || std::find(objectives.begin(), objectives.end(), Objective::min_stiffness) != objectives.end();
+}
 
 DesignSpec parse_design_spec(std::string_view text, const std::string& source, const std::string& folder) {
   if (text.size() > kMaxSpecBytes) throw ConfigError(source + ": the spec is larger than 1 MiB");
@@ -381,6 +390,9 @@ DesignSpec parse_design_spec(std::string_view text, const std::string& source, c
   read_parameters(in, root, spec);
   read_constraints(in, root, spec);
   read_objectives(in, root, spec);
+  if (spec.needs_stiffness() && !spec.base.stiffness)
+    in.fail(root["constraints"]["min_stiffness"].IsDefined() ? root["constraints"]["min_stiffness"] : root["objectives"], "min_stiffness",
+            "needs the base config's springs: add a stiffness section to it (docs/config.md, \"Stiffness and loads\")");
   read_costs(in, root, spec);
   read_search(in, root, spec);
   find_priced_inputs(spec);

@@ -17,12 +17,14 @@ namespace tricept::app {
 /// What a design is judged by. Each is minimised by the search (`side` as its negative).
 /// `cost` is the tolerance cost plus the spec's geometry costs (`costs`: per unit of a
 /// parameter), so that a larger machine is not free.
-enum class Objective { side, sqrt_lambda_max, u_z, stroke, tolerance_cost, cost };
+/// `min_stiffness` is the smallest translational stiffness at the tool point over the judged cube
+/// [N/um] (the base config's `stiffness` section, docs/stiffness.md), larger better.
+enum class Objective { side, sqrt_lambda_max, u_z, stroke, tolerance_cost, cost, min_stiffness };
 
 /// The spec's name of an objective ("side", ...), and whether larger is better.
 const char* objective_name(Objective o);
 bool objective_maximised(Objective o);
-/// Its unit in the outputs: "mm" or "1".
+/// Its unit in the outputs: "mm", "1" or "N/um".
 const char* objective_unit(Objective o);
 
 /// One varied parameter: a numeric value of the base config, by its dotted path.
@@ -54,6 +56,7 @@ struct DesignSpec {
   std::optional<double> max_sqrt_lambda_max;  ///< worst sqrt(lambda_max) over the judged cube <= [mm]
   std::optional<double> max_u_z;           ///< worst u(Q_z) over the judged cube <= [mm]
   double min_stroke_margin = 0.0;          ///< every rod keeps this margin to its ends [mm]
+  std::optional<double> min_stiffness;     ///< the smallest translational stiffness over the judged cube >= [N/um]
   std::vector<Objective> objectives;       ///< 2 or 3, distinct
   // Search.
   long screening = 64;        ///< quasi-random designs before the optimiser
@@ -69,6 +72,8 @@ struct DesignSpec {
   /// Per input of the base config: true when a parameter with a price by grade sets it (its
   /// default price base_u / u is then left out of the tolerance cost).
   std::vector<bool> priced_inputs;
+  /// The objectives or the constraints need the stiffness (min_stiffness).
+  bool needs_stiffness() const;
 };
 
 /// Parses a spec; `source` names it in messages, `folder` resolves a relative `base`. Throws

@@ -552,3 +552,34 @@ def test_design_report_page(tmp_path):
     assert p.returncode == 2 and "--choose 100000: not a front design" in p.stderr
     # Without --report no page.
     assert not (tmp_path / "d" / "report.html").exists()
+
+
+def test_min_stiffness_objective_and_constraint(tmp_path):
+    # examples/design/stiffness-vs-cost.yaml, smaller: each front design's smallest stiffness is
+    # what `stiffness --cube` finds on its config (the cube it was judged on), to the bit; a design
+    # below the constraint is marked so; a base config without springs refuses the spec.
+    repo = Path(__file__).resolve().parents[2]
+    spec = (repo / "examples/design/stiffness-vs-cost.yaml").read_text()
+    spec = spec.replace("../../data/tricept-stiffness.yaml", str(repo / "data/tricept-stiffness.yaml"))
+    spec = spec.replace("screening: 32, sampling: sobol, population: 16, generations: 4", "screening: 16, sampling: sobol, population: 8, generations: 2")
+    path = write_spec(tmp_path, spec)
+    doc = json.loads(run("design", path, "--out", tmp_path / "o", "--json").stdout)
+    assert [o["name"] for o in doc["objectives"]] == ["min_stiffness", "cost"]
+    assert doc["objectives"][0]["sense"] == "max" and doc["objectives"][0]["unit"] == "N/um"
+    assert doc["constraints"]["min_stiffness"] == 18.0
+    assert len(doc["front"]) >= 3
+    for f in doc["front"][:3]:
+        k = json.loads(run("stiffness", "--cube", "--config", tmp_path / "o" / f["config"], "--json").stdout)
+        assert f["min_stiffness"]["value"] == k["min_translational_stiffness"]["value"] >= 18.0
+        assert f["objectives"]["min_stiffness"] == f["min_stiffness"]["value"]
+        assert f["min_stiffness"]["at"] == k["min_translational_stiffness"]["at"]
+    lines = (tmp_path / "o" / "designs.csv").read_text().splitlines()
+    header = lines[1].split(",")
+    rows = [dict(zip(header, l.split(","))) for l in lines[2:]]
+    weak = [r for r in rows if r["status"] == "ok" and float(r["min_stiffness"]) < 18.0]
+    assert weak and all("min_stiffness" in r["constraint"] for r in weak)
+    assert all(float(r["min_stiffness"]) >= 18.0 for r in rows if r["constraint"] == "")
+    paper = write_spec(tmp_path, spec.replace("base: " + str(repo / "data/tricept-stiffness.yaml"), "base: paper"), "paper.yaml")
+    p = run("design", paper, "--out", tmp_path / "p", ok=False)
+    assert p.returncode == 2 and "min_stiffness: needs the base config's springs" in p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1 and not (tmp_path / "p").exists()
