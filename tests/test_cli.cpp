@@ -18,8 +18,11 @@
 #include "cli/commands.hpp"
 #include "support/cli_runner.hpp"
 #include "support/eigen_matchers.hpp"
+#include "io/config.hpp"
 #include "io/output.hpp"
 #include "tricept/analysis.hpp"
+#include "tricept/compensation/compensate.hpp"
+#include "tricept/stiffness/loads.hpp"
 
 using Catch::Matchers::Contains;
 using tricept::test::IsNear;
@@ -1137,4 +1140,44 @@ TEST_CASE("stiffness: the document of the issue's machine, the cube's extrema, a
   const Run bad = run("stiffness 2 0 685 --config " + broken);
   CHECK(bad.code == 2);
   CHECK_THAT(bad.err, Contains("loads.moment: wrong type: expected a list of 3 numbers"));
+}
+
+TEST_CASE("compensate --deflection: the sag corrected too, the points the library's, refused without loads", "[cli][stiffness][compensation]") {
+  const std::string nominal = std::string(TRICEPT_DATA_DIR) + "/tricept-stiffness.yaml";
+  std::string truth = slurp(nominal);
+  truth.replace(truth.find("base_radius: 330.0 "), 19, "base_radius: 330.02");  // a machine 20 um off its base radius
+  const std::string machine = write_temp("sag_machine.yaml", truth);
+  const std::string program = write_temp("sag_program.csv", "x,y,z\n2,0,685\n40,-30,720\n-60,50,650\n");
+  const std::string out = scratch_path("sag_out.csv");
+  const Run r = run("compensate " + program + " --calibration " + machine + " --controller " + nominal + " --out " + out +
+                    " --deflection --json");
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j.contains("deflection"));
+  CHECK(j["deflection"]["compensated"].get<bool>());
+  const tricept::app::Config ctl = tricept::app::load_config_file(nominal), cal = tricept::app::load_config_file(machine);
+  std::istringstream rows(slurp(out));
+  std::string line;
+  std::getline(rows, line);  // x,y,z
+  const Eigen::Vector3d targets[3] = {{2, 0, 685}, {40, -30, 720}, {-60, 50, 650}};
+  double largest = 0.0;
+  for (const Eigen::Vector3d& Q : targets) {
+    REQUIRE(std::getline(rows, line));
+    Eigen::Vector3d got;
+    REQUIRE(std::sscanf(line.c_str(), "%lf,%lf,%lf", &got[0], &got[1], &got[2]) == 3);
+    const tricept::SagAim aim = tricept::sag_compensated_target(cal.model.geometry, ctl.stiffness->springs, *ctl.stiffness->loads, Q);
+    const tricept::CompensationResult c = tricept::compensate_point(ctl.model.geometry, cal.model.geometry, aim.aim);
+    CHECK((got - c.commanded_point).cwiseAbs().maxCoeff() <= 5e-7);  // printed to 1e-6 mm
+    largest = std::max(largest, aim.deflection.norm());
+  }
+  CHECK(j["deflection"]["largest_mm"].get<double>() == Approx(largest).epsilon(1e-12));
+  // Without --deflection the same program is corrected for the geometry alone: the sag's 36-43 um less.
+  const Run plain = run("compensate " + program + " --calibration " + machine + " --controller " + nominal + " --out " + out + " --json");
+  REQUIRE(plain.code == 0);
+  CHECK_FALSE(nlohmann::json::parse(plain.out).contains("deflection"));
+  const Run refused = run("compensate " + program + " --calibration " + machine + " --controller " + std::string(TRICEPT_DATA_DIR) +
+                          "/tricept-paper.yaml --out " + scratch_path("sag_none.csv") + " --deflection");
+  CHECK(refused.code == 2);
+  CHECK_THAT(refused.err, Contains("--deflection needs the springs and the loads"));
+  CHECK_FALSE(std::filesystem::exists(scratch_path("sag_none.csv")));
 }

@@ -8,9 +8,12 @@
 #include <ceres/jet.h>
 #include <Eigen/Dense>
 
+#include "app/compensate.hpp"
 #include "app/point.hpp"
 #include "app/stiffness.hpp"
 #include "io/config.hpp"
+#include "tricept/compensation/compensate.hpp"
+#include "tricept/kinematics/forward.hpp"
 #include "tricept/stiffness/loads.hpp"
 #include "tricept/stiffness/stiffness.hpp"
 
@@ -482,4 +485,48 @@ TEST_CASE("Stiffness in point: springs alone change nothing, loads add the defle
     CHECK(l.under_load->standard_uncertainty[i] ==
           Approx(std::sqrt(r.covariance(i, i) + a.deflection_covariance(i, i))).epsilon(1e-14));
   CHECK(l.under_load->largest_standard_uncertainty > r.ellipsoid.largest_standard_uncertainty);
+}
+
+TEST_CASE("Sag compensation: a program run through the controller's IK into the loaded, deviated machine lands on its targets", "[stiffness][compensation]") {
+  // The controller holds the nominal geometry; the machine is deviated (every joint off by up to
+  // 2 mm, its own springs) and loaded (1 kN at the tool, 150 kg). Each target's commanded point
+  // is the sag's aim (sag_compensated_target) compensated geometrically (compensate_point). The
+  // landing is simulated apart: the controller's IK of it, the machine's FK of those lengths,
+  // then the machine deflected there by the nonlinear equilibrium of the energy above (not the
+  // library's linear solution). Landed within the linearisation's order |d|^2 / r (1.8e-5 mm for
+  // 50 um over r = 140 mm; measured 1.0-1.5e-6 mm) plus the compensation's 1e-9 mm. Without the
+  // sag the machine misses by the deflection, to the same order.
+  std::mt19937_64 rng(5320);
+  StiffnessParameters s;
+  const Geometry<double> machine = deviated_machine(rng, s);
+  Geometry<double> controller = reference_machine(machine.tool);
+  controller.stroke_min = machine.stroke_min, controller.stroke_max = machine.stroke_max;
+  Loads loads;
+  loads.gravity = Eigen::Vector3d(0, 0, -9.81);
+  loads.masses = {{150, {0, 0, -200}}};
+  loads.force = Eigen::Vector3d(1000, -300, -200);
+  const auto landed = [&](const Eigen::Vector3d& commanded_point) {
+    const InverseResult<double> ik = inverse_kinematics(controller, commanded_point);
+    const ForwardResult<double> fk = forward_kinematics_commanded(machine, ik.commanded);
+    REQUIRE(fk.status == Status::ok);
+    const PoseStiffness p = pose_stiffness(machine, s, fk.point);
+    REQUIRE(p.status == Status::ok);
+    return Eigen::Vector3d(fk.point + potential_at(machine, s, p, loads).tool_displacement());
+  };
+  std::uniform_real_distribution<double> x(-70, 70), z(630, 750);
+  for (int trial = 0; trial < 5; ++trial) {
+    const Eigen::Vector3d Q(x(rng), x(rng), z(rng));
+    INFO("Q (" << Q.transpose() << ")");
+    const SagAim aim = sag_compensated_target(machine, s, loads, Q);
+    REQUIRE(aim.status == Status::ok);
+    CHECK(aim.iterations <= 5);
+    const CompensationResult c = compensate_point(controller, machine, aim.aim);
+    REQUIRE(c.status == Status::ok);
+    CHECK((landed(c.commanded_point) - Q).norm() <= aim.deflection.squaredNorm() / 140.0 + 1e-9);
+    const CompensationResult geometric = compensate_point(controller, machine, Q);
+    REQUIRE(geometric.status == Status::ok);
+    const Eigen::Vector3d missed = landed(geometric.commanded_point) - Q;
+    CHECK((missed - aim.deflection).norm() <= aim.deflection.squaredNorm() / 140.0 + 1e-9);
+    CHECK(aim.deflection.norm() > 0.01);  // the loads matter here: tens of um
+  }
 }

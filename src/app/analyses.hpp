@@ -392,6 +392,9 @@ struct CompensateOptions {
   double densify = 0.0;         ///< > 0 (G-code): moves split at most this far apart [mm]
   std::optional<Eigen::Vector3d> work_offset;  ///< G54's origin in the machine frame [mm]
   double coverage_factor = 2.0; ///< k of the remaining U = k sqrt(lambda_max)
+  /// Also the sag: each target aimed at so that the calibrated machine, deflected there under the
+  /// controller config's loads (its stiffness and loads sections), lands on it (docs/stiffness.md).
+  bool deflection = false;
   /// Instead of a program: a volumetric compensation table over the calibration's cube, written
   /// to this CSV (x, y, z and the corrections dx, dy, dz on a regular grid).
   std::string table;

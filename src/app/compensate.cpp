@@ -14,6 +14,8 @@
 #include <nlohmann/json.hpp>
 
 #include "app/compensate.hpp"
+#include "app/stiffness.hpp"
+#include "tricept/stiffness/loads.hpp"
 #include "app/analyses.hpp"
 #include "app/model.hpp"
 #include "app/options.hpp"
@@ -115,25 +117,45 @@ struct Table {
   }
 };
 
+/// The springs and loads of --deflection (the controller config's), or none.
+using Sag = const StiffnessSection*;
+
+/// The point the geometric compensation aims at for target Q: Q itself, or with --deflection the
+/// point whose deflected landing is Q (sag_compensated_target), its |d| in `sag_mm`.
+Status aim_of(const Geometry<double>& machine, Sag sag, const Eigen::Vector3d& Q, Eigen::Vector3d& aim, double& sag_mm) {
+  aim = Q;
+  sag_mm = 0.0;
+  if (sag == nullptr) return Status::ok;
+  const SagAim a = sag_compensated_target(machine, sag->springs, *sag->loads, Q);
+  aim = a.aim;
+  sag_mm = a.deflection.norm();
+  return a.status;
+}
+
 /// The corrections at the points of an m^3 grid over the cube (x fastest), on threads; throws
 /// KinematicsError at a point the calibrated machine cannot reach within its stroke; `cancel`
 /// stops it (the analysis' token).
 std::vector<Eigen::Vector3d> corrections_on_grid(const Geometry<double>& controller, const Geometry<double>& machine, const Cube& cube,
-                                                 int m, int threads, const std::atomic<bool>* cancel) {
+                                                 int m, int threads, const std::atomic<bool>* cancel, Sag sag, double* largest_sag) {
   std::vector<Eigen::Vector3d> d(static_cast<std::size_t>(m) * m * m);
   std::vector<Status> status(d.size(), Status::ok);
+  std::vector<double> sags(d.size(), 0.0);
   const double h = cube.side / (m - 1);
   parallel_for(m * m, threads, [&](int jk) {
     const int j = jk % m, k = jk / m;
     for (int i = 0; i < m; ++i) {
       const std::size_t at = static_cast<std::size_t>((k * m + j) * m + i);
       const Eigen::Vector3d Q = cube.lower() + h * Eigen::Vector3d(i, j, k);
-      const CompensationResult c = compensate_point(controller, machine, Q);
+      Eigen::Vector3d aim;
+      status[at] = aim_of(machine, sag, Q, aim, sags[at]);
+      if (status[at] != Status::ok) continue;
+      const CompensationResult c = compensate_point(controller, machine, aim);
       status[at] = c.status;
       d[at] = c.commanded_point - Q;
     }
   }, cancel_flag(cancel));
   throw_if_cancelled(cancel);
+  if (largest_sag) *largest_sag = std::max(*largest_sag, *std::max_element(sags.begin(), sags.end()));
   for (std::size_t at = 0; at < d.size(); ++at)
     if (status[at] != Status::ok) {
       const int i = static_cast<int>(at % m), j = static_cast<int>(at / m % m), k = static_cast<int>(at / m / m);
@@ -148,9 +170,9 @@ std::vector<Eigen::Vector3d> corrections_on_grid(const Geometry<double>& control
 /// The table of n^3 nodes and its interpolation error: the largest |interpolated - exact| over
 /// the points of the grid twice as fine that are not nodes (cell, face and edge centres) [mm].
 std::pair<Table, double> table_with_error(const Geometry<double>& controller, const Geometry<double>& machine, const Cube& cube, int n,
-                                          int threads, const std::atomic<bool>* cancel) {
+                                          int threads, const std::atomic<bool>* cancel, Sag sag, double* largest_sag) {
   const int m = 2 * n - 1;
-  const std::vector<Eigen::Vector3d> fine = corrections_on_grid(controller, machine, cube, m, threads, cancel);
+  const std::vector<Eigen::Vector3d> fine = corrections_on_grid(controller, machine, cube, m, threads, cancel, sag, largest_sag);
   Table t;
   t.n = n;
   t.cube = cube;
@@ -169,21 +191,24 @@ std::pair<Table, double> table_with_error(const Geometry<double>& controller, co
   return {std::move(t), worst};
 }
 
-CompensateSummary compensation_table(const CompensateOptions& o, const Config& cal, const Config& ctl) {
+CompensateSummary compensation_table(const CompensateOptions& o, const Config& cal, const Config& ctl, Sag sag) {
   if (!cal.cube) throw UsageError("compensate: --table: " + o.calibration + " has no workspace.cube (the table's extent)");
   if (!(o.step > 0.0) && !(o.max_error_um > 0.0)) throw UsageError("compensate: --table needs --step MM or --max-error UM");
   if (o.step > 0.0 && o.max_error_um > 0.0) throw UsageError("compensate: give --step or --max-error, not both");
   const Cube& cube = *cal.cube;
   const int threads = resolve_threads(o.threads);
   std::pair<Table, double> best;
+  double largest_sag = 0.0;
   if (o.step > 0.0) {
     const double cells = std::ceil(cube.side / o.step - 1e-9);
     if (cells > 256) throw UsageError(format("compensate: --step %g mm: more than 256 cells along the cube's side %g mm", o.step, cube.side));
-    best = table_with_error(ctl.model.geometry, cal.model.geometry, cube, static_cast<int>(std::max(1.0, cells)) + 1, threads, o.cancel);
+    best = table_with_error(ctl.model.geometry, cal.model.geometry, cube, static_cast<int>(std::max(1.0, cells)) + 1, threads, o.cancel,
+                            sag, &largest_sag);
   } else {
     // Halve the spacing until trilinear interpolation is within the stated error.
     for (int n = 3;; n = 2 * n - 1) {
-      best = table_with_error(ctl.model.geometry, cal.model.geometry, cube, n, threads, o.cancel);
+      largest_sag = 0.0;
+      best = table_with_error(ctl.model.geometry, cal.model.geometry, cube, n, threads, o.cancel, sag, &largest_sag);
       if (1e3 * best.second <= o.max_error_um) break;
       if (n > 129)
         throw UsageError(format("compensate: --max-error %g um: not reached with 256 cells a side (%.4g um at a spacing of %g mm)",
@@ -219,6 +244,8 @@ CompensateSummary compensation_table(const CompensateOptions& o, const Config& c
   out.spacing_mm = t.spacing();
   out.interpolation_error_mm = best.second;
   out.largest_correction_mm = largest;
+  out.deflection = sag != nullptr;
+  out.largest_sag_mm = largest_sag;
   return out;
 }
 
@@ -227,8 +254,15 @@ CompensateSummary compensation_table(const CompensateOptions& o, const Config& c
 /// still misses there; a target it cannot reach is a KinematicsError naming line `ln` and the
 /// point in the line's frame (`frame`: the origin of the line's coordinates).
 Eigen::Vector3d compensate_target(const CompensateOptions& o, const Config& cal, const Config& ctl, const Eigen::Vector3d& Q,
-                                  const Eigen::Vector3d& frame, long ln, CompensationCounts& sum) {
-  const CompensationResult c = compensate_point(ctl.model.geometry, cal.model.geometry, Q);
+                                  const Eigen::Vector3d& frame, long ln, CompensationCounts& sum, Sag sag) {
+  Eigen::Vector3d aim;
+  double sag_mm = 0.0;
+  const Status aimed = aim_of(cal.model.geometry, sag, Q, aim, sag_mm);
+  const CompensationResult c = aimed == Status::ok ? compensate_point(ctl.model.geometry, cal.model.geometry, aim) : CompensationResult{};
+  if (sag_mm > sum.largest_sag) sum.largest_sag = sag_mm, sum.largest_sag_line = ln;
+  if (aimed != Status::ok)
+    throw KinematicsError(format("compensate: %s:%ld: the target (%.4f, %.4f, %.4f) mm: its sag cannot be compensated (%s)", o.program.c_str(),
+                                 ln, Q[0] - frame[0], Q[1] - frame[1], Q[2] - frame[2], std::string(to_string(aimed)).c_str()));
   if (c.status != Status::ok) {
     // Why, in the machine's terms: the calibrated machine's own inverse kinematics of the target.
     const InverseResult<double> reach = inverse_kinematics(cal.model.geometry, Q);
@@ -252,7 +286,9 @@ Eigen::Vector3d compensate_target(const CompensateOptions& o, const Config& cal,
   if (d > sum.largest) sum.largest = d, sum.largest_line = ln;
   // What the compensated machine still misses there: the calibration's U_y at the target.
   const InverseResult<double> ik = inverse_kinematics(cal.model.geometry, Q);
-  const Eigen::Matrix3d U = model_sensitivity(cal, ik.trig, ik.pose.z, ik.rods, format("compensate: line %ld", ln)).U_y;
+  Eigen::Matrix3d U = model_sensitivity(cal, ik.trig, ik.pose.z, ik.rods, format("compensate: line %ld", ln)).U_y;
+  // With the sag corrected, what remains of it is its uncertainty (the springs' and loads' tolerances).
+  if (sag != nullptr) U += deflection_covariance(*sag, cal.model.geometry, aim);
   const double u = std::sqrt(std::max(largest_eigenvalue_symmetric3(U), 0.0));
   if (u > sum.worst_u) sum.worst_u = u, sum.worst_u_line = ln, sum.worst_u_at = Q - frame;
   return c.commanded_point;
@@ -277,7 +313,14 @@ CompensateSummary compute(const CompensateOptions& o) {
   const Config cal = load_config_file(o.calibration);
   const Config ctl = controller_config(o, cal);
   require_same_machine(ctl.model.geometry, cal.model.geometry, o.calibration, ctl.source);
-  if (!o.table.empty()) return compensation_table(o, cal, ctl);
+  Sag sag = nullptr;
+  if (o.deflection) {
+    if (!ctl.stiffness || !ctl.stiffness->loads)
+      throw UsageError("compensate: --deflection needs the springs and the loads: " + ctl.source +
+                       " (the controller's config) has no stiffness and loads sections (docs/config.md, \"Stiffness and loads\")");
+    sag = &*ctl.stiffness;
+  }
+  if (!o.table.empty()) return compensation_table(o, cal, ctl, sag);
 
   PathReaderOptions ro;
   ro.format = path_format(o.format, o.program, "compensate");
@@ -336,7 +379,7 @@ CompensateSummary compute(const CompensateOptions& o) {
     const Eigen::Vector3d frame = g.g53 ? Eigen::Vector3d::Zero() : offset;  // machine -> the line's frame
     compensated.clear();
     for (const PathPoint* p = pull(); p != nullptr && p->line == ln; p = (++next, pull()))
-      compensated.push_back({compensate_target(o, cal, ctl, Eigen::Vector3d(p->x, p->y, p->z), frame, ln, sum) - frame, p->rapid});
+      compensated.push_back({compensate_target(o, cal, ctl, Eigen::Vector3d(p->x, p->y, p->z), frame, ln, sum, sag) - frame, p->rapid});
     if (rewriter.append(raw, g, offset, compensated, text)) ++sum.lines;
     if (text.size() > (1 << 20)) {
       file.write(text);
@@ -352,6 +395,7 @@ CompensateSummary compute(const CompensateOptions& o) {
   out.calibration_sha256 = cal_sha;
   out.controller = ctl.source;
   out.coverage_factor = o.coverage_factor;
+  out.deflection = sag != nullptr;
   out.program = o.program;
   out.out = o.out;
   out.counts = sum;
@@ -369,6 +413,7 @@ nlohmann::ordered_json to_json(const CompensateSummary& s) {
     j["spacing_mm"] = s.spacing_mm;
     j["interpolation_error_mm"] = s.interpolation_error_mm;
     j["largest_correction_mm"] = s.largest_correction_mm;
+    if (s.deflection) j["deflection"] = {{"compensated", true}, {"largest_mm", s.largest_sag_mm}};
     return j;
   }
   const CompensationCounts& sum = s.counts;
@@ -382,6 +427,7 @@ nlohmann::ordered_json to_json(const CompensateSummary& s) {
   j["lines"] = sum.lines;
   j["correction_mm"] = {{"largest", sum.largest}, {"largest_line", sum.largest_line}, {"rms", s.rms()}};
   j["newton_iterations_max"] = sum.max_iterations;
+  if (s.deflection) j["deflection"] = {{"compensated", true}, {"largest_mm", sum.largest_sag}, {"largest_line", sum.largest_sag_line}};
   j["remaining"] = {{"coverage_factor", k},
                     {"sqrt_lambda_max_mm", sum.worst_u},
                     {"expanded_mm", k * sum.worst_u},
@@ -396,7 +442,10 @@ std::string to_text(const CompensateSummary& s) {
     return format("compensate: a %dx%dx%d table (spacing %.4f mm) over the cube of %s written to %s; largest correction %.4f um; "
                   "trilinear interpolation errs at most %.6f um (checked at the %d points of the grid twice as fine between the nodes)\n",
                   n, n, n, s.spacing_mm, s.calibration.c_str(), s.table_file.c_str(), 1e3 * s.largest_correction_mm,
-                  1e3 * s.interpolation_error_mm, (2 * n - 1) * (2 * n - 1) * (2 * n - 1) - n * n * n);
+                  1e3 * s.interpolation_error_mm, (2 * n - 1) * (2 * n - 1) * (2 * n - 1) - n * n * n) +
+           (s.deflection ? format("with the sag under the controller config's loads: at most %.4f um of it in the corrections\n",
+                                  1e3 * s.largest_sag_mm)
+                         : std::string());
   }
   const CompensationCounts& sum = s.counts;
   const double k = s.coverage_factor;
@@ -404,6 +453,10 @@ std::string to_text(const CompensateSummary& s) {
                          sum.lines, s.program.c_str(), s.calibration.c_str(), s.controller.c_str(), s.out.c_str());
   t += format("correction |Q_c - Q|: largest %.4f um (line %ld), RMS %.4f um; Newton converged to 1e-9 mm in at most %d iterations\n",
               1e3 * sum.largest, sum.largest_line, 1e3 * s.rms(), sum.max_iterations);
+  if (s.deflection)
+    t += format("with the sag under the controller config's loads (--deflection): its largest %.4f um (line %ld) in the corrections, "
+                "its uncertainty in what remains\n",
+                1e3 * sum.largest_sag, sum.largest_sag_line);
   t += format("what the compensated machine still misses (the calibration's uncertainty): at most sqrt(lambda_max(U_y)) = %.4f um, "
               "U = %.4f um (k = %g), at line %ld (%.4f, %.4f, %.4f) mm\n",
               1e3 * sum.worst_u, 1e3 * k * sum.worst_u, k, sum.worst_u_line, sum.worst_u_at[0], sum.worst_u_at[1], sum.worst_u_at[2]);

@@ -24,6 +24,8 @@ struct CompensationCounts {
   long worst_u_line = 0;
   Eigen::Vector3d worst_u_at = Eigen::Vector3d::Zero();
   int max_iterations = 0;
+  double largest_sag = 0.0;  ///< --deflection: the largest |d| corrected [mm]
+  long largest_sag_line = 0;
 };
 
 struct CompensateSummary {
@@ -31,6 +33,7 @@ struct CompensateSummary {
   std::string calibration_sha256;   ///< its SHA-256 (a program's header names it)
   std::string controller;           ///< the controller's nominal config
   double coverage_factor = 2.0;
+  bool deflection = false;          ///< --deflection: the sag corrected too
   // A program:
   std::string program, out;
   CompensationCounts counts;
@@ -39,6 +42,7 @@ struct CompensateSummary {
   std::string table_file;
   int nodes_per_side = 0;
   double spacing_mm = 0.0, interpolation_error_mm = 0.0, largest_correction_mm = 0.0;
+  double largest_sag_mm = 0.0;  ///< --table --deflection: the largest |d| on the table's grid [mm]
   /// The corrections' RMS [mm].
   double rms() const { return std::sqrt(counts.sum_sq / static_cast<double>(counts.points)); }
 };

@@ -390,6 +390,8 @@ inline auto fields_of(const CompensateOptions*) {
             "G-code: split every move into pieces at most this long [mm]", {.bounds = &bounds::densify}),
       field("work_offset", &O::work_offset, "--work-offset",
             "X,Y,Z: the program's origin (G54) in the machine's fixed frame [mm]"),
+      field("deflection", &O::deflection, "--deflection",
+            "also correct the sag: the tool point's deflection under the controller config's loads (its stiffness and loads sections, docs/stiffness.md)"),
       field("coverage_factor", &O::coverage_factor, "--coverage-factor,-k",
             "k of the remaining expanded uncertainty", {.bounds = &bounds::coverage_factor, .show_default = true}));
 }

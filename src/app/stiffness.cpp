@@ -53,8 +53,7 @@ Eigen::Vector3d input_sensitivity(const std::string& name, const Loads& loads,
 
 /// The GUM's propagation of the inputs' standard uncertainties into the deflection's covariance,
 /// and each input's share of its trace.
-void propagate(const Config& config, const PoseStiffness& k, const Deflection& d, StiffnessAtPoint& out) {
-  const StiffnessSection& section = *config.stiffness;
+void propagate(const StiffnessSection& section, const PoseStiffness& k, const Deflection& d, StiffnessAtPoint& out) {
   const Loads& loads = *section.loads;
   const Eigen::Matrix<double, 3, kSpringParameterCount> S_springs = deflection_spring_sensitivity(section.springs, k, d);
   const Eigen::Matrix<double, 3, Eigen::Dynamic> S_loads = deflection_load_sensitivity(k, loads);
@@ -140,8 +139,16 @@ StiffnessAtPoint stiffness_at(const Config& config, const Eigen::Vector3d& Q, bo
   out.deflection = d.tool;
   out.rod_force = d.rod_force;
   out.central_moment = d.central_moment;
-  if (uncertainty) propagate(config, k, d, out);
+  if (uncertainty) propagate(*config.stiffness, k, d, out);
   return out;
+}
+
+Eigen::Matrix3d deflection_covariance(const StiffnessSection& section, const Geometry<double>& machine, const Eigen::Vector3d& Q) {
+  const PoseStiffness k = pose_stiffness(machine, section.springs, Q);
+  if (k.status != Status::ok && k.status != Status::out_of_stroke) return Eigen::Matrix3d::Zero();
+  StiffnessAtPoint a;
+  propagate(section, k, deflection(k, load_wrench(k, machine.tool, *section.loads)), a);
+  return a.deflection_covariance;
 }
 
 StiffnessSummary compute(const Config& config, const StiffnessOptions& o) {

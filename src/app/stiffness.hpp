@@ -76,6 +76,9 @@ struct StiffnessSummary {
 StiffnessSummary compute(const Config& config, const StiffnessOptions& o);
 /// The stiffness at Q of the config's springs and loads (its uncertainty when `uncertainty`).
 StiffnessAtPoint stiffness_at(const Config& config, const Eigen::Vector3d& Q, bool uncertainty = true);
+/// The covariance [mm^2] of the deflection at Q of `machine` under the section's loads from its
+/// springs' and loads' tolerances (StiffnessAtPoint::deflection_covariance); zero without a pose.
+Eigen::Matrix3d deflection_covariance(const StiffnessSection& section, const Geometry<double>& machine, const Eigen::Vector3d& Q);
 nlohmann::ordered_json to_json(const StiffnessSummary& s);
 std::string to_text(const StiffnessSummary& s);
 

@@ -140,3 +140,44 @@ inline Eigen::Matrix<double, 3, Eigen::Dynamic> deflection_load_sensitivity(cons
 }
 
 }  // namespace tricept
+
+namespace tricept {
+
+/// The point to aim at so that the machine, deflected under the loads there, lands on the target.
+struct SagAim {
+  Status status = Status::invalid_input;  ///< ok; else the stiffness's status at an iterate
+  Eigen::Vector3d aim = Eigen::Vector3d::Zero();         ///< [mm]: aim + d(aim) = Q
+  Eigen::Vector3d deflection = Eigen::Vector3d::Zero();  ///< d(aim) [mm]
+  int iterations = 0;
+};
+
+/// The sag compensation of a target Q [mm] (what a controller's sag compensation does): the
+/// fixed point aim = Q - d(aim), d the tool point's deflection under `loads` at the pose that
+/// reaches `aim` on `machine`. Each iteration shrinks the error by |dd/dQ| (about 1e-4 for a
+/// deflection of tens of um over lever arms of 100 mm), so a few reach `tolerance`.
+/// Allocation-free, never throws.
+inline SagAim sag_compensated_target(const Geometry<double>& machine, const StiffnessParameters& springs, const Loads& loads,
+                                     const Eigen::Vector3d& Q, double tolerance = 1e-12, int max_iterations = 20) noexcept {
+  SagAim out;
+  out.aim = Q;
+  for (out.iterations = 1; out.iterations <= max_iterations; ++out.iterations) {
+    const PoseStiffness k = pose_stiffness(machine, springs, out.aim);
+    if (k.status != Status::ok && k.status != Status::out_of_stroke) {
+      out.status = k.status;
+      return out;
+    }
+    out.deflection = deflection(k, load_wrench(k, machine.tool, loads)).tool;
+    const Eigen::Vector3d next = Q - out.deflection;
+    const double step = (next - out.aim).norm();
+    out.aim = next;
+    if (step <= tolerance) {
+      out.status = Status::ok;
+      return out;
+    }
+  }
+  out.status = Status::not_converged;
+  out.iterations = max_iterations;
+  return out;
+}
+
+}  // namespace tricept
