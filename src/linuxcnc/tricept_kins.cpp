@@ -14,6 +14,15 @@
 /// load, with its one-line reason in LinuxCNC's log. After that nothing allocates, throws or
 /// does I/O: the kinematics are the library's `noexcept` double paths on an immutable geometry.
 ///
+/// The sag (docs/stiffness.md): a config with `stiffness` and `loads` sections makes the module
+/// compensate the tool point's deflection under the loads. The inverse kinematics aims at the
+/// point whose deflected landing is the target (`sag_compensated_target`); the forward
+/// kinematics adds the deflection at the pose the joints give, so that forward(inverse(Q)) = Q.
+/// Pins: tricept-kins.sag-enable (in, bit, 1 at load: 0 turns the compensation off; switch it at
+/// rest, as the position steps by the sag), tricept-kins.payload-mass (in, float, kg: a mass at
+/// the tool point beside the config's, 0 at load), tricept-kins.sag-x/-y/-z (out, float, mm: the
+/// last inverse kinematics' deflection corrected). Without the sections, no sag and no such pins.
+///
 /// Failure is reported as LinuxCNC expects it, never as a wrong pose: -1 from kinematicsInverse
 /// when no pose reaches the point (unreachable, singular), -1 from kinematicsForward when Newton's
 /// iteration finds no pose of the K = S = 1 branch; LinuxCNC then stops the motion with its
@@ -36,18 +45,27 @@ extern "C" {
 
 #include "io/config.hpp"
 #include "tricept/kinematics.hpp"
+#include "tricept/stiffness/loads.hpp"
 
 namespace {
 
 /// The machine: written once by rtapi_app_main, read-only afterwards.
 tricept::Geometry<double> machine;
 int comp_id = -1;
+/// Its springs and loads (the config's stiffness and loads sections), when it has them.
+bool has_sag = false;
+tricept::StiffnessParameters springs;
+tricept::Loads loads;
 
 /// HAL pins for the integrator (in hal_malloc'ed memory, as HAL requires).
 struct Pins {
   hal_s32_t* status;         ///< the last call's tricept::Status (0 = ok, 1 = out_of_stroke, ...)
   hal_u32_t* fk_iterations;  ///< Newton iterations of the last forward kinematics
   hal_u32_t* failures;       ///< calls that returned -1, since the module loaded
+  // With the sag (a config with stiffness and loads):
+  hal_bit_t* sag_enable;     ///< in: compensate the sag (1 at load)
+  hal_float_t* payload;      ///< in: a mass at the tool point [kg] beside the config's
+  hal_float_t* sag[3];       ///< out: the last inverse kinematics' deflection [mm]
 };
 Pins* pins = nullptr;
 
@@ -77,9 +95,35 @@ KINEMATICS_TYPE kinematicsType() { return KINEMATICS_BOTH; }
 KINS_NOT_SWITCHABLE
 #pragma GCC diagnostic pop
 
+namespace {
+
+/// The sag's pins say to compensate it.
+bool sag_on() noexcept { return has_sag && pins && *pins->sag_enable; }
+
+/// The payload pin's mass at the tool point.
+tricept::PointMass payload() noexcept {
+  tricept::PointMass m;
+  m.mass = pins ? static_cast<double>(*pins->payload) : 0.0;
+  m.at = machine.tool;
+  return m;
+}
+
+}  // namespace
+
 int kinematicsInverse(const EmcPose* world, double* joints, const KINEMATICS_INVERSE_FLAGS* /*iflags*/,
                       KINEMATICS_FORWARD_FLAGS* /*fflags*/) {
-  const Eigen::Vector3d Q(world->tran.x, world->tran.y, world->tran.z);
+  Eigen::Vector3d Q(world->tran.x, world->tran.y, world->tran.z);
+  if (sag_on()) {
+    // Aim where the deflected machine lands on Q; a target whose aim has no usable stiffness
+    // (no pose, singular) is refused as one without a pose.
+    const tricept::SagAim aim = tricept::sag_compensated_target(machine, springs, loads, Q, 1e-12, 20, payload());
+    if (aim.status != tricept::Status::ok) {
+      note(aim.status, true);
+      return -1;
+    }
+    Q = aim.aim;
+    for (int i = 0; i < 3; ++i) *pins->sag[i] = aim.deflection[i];
+  }
   const tricept::InverseResult<double> ik = tricept::inverse_kinematics(machine, Q);
   // A pose beyond a joint limit (machine.joint_limits) is refused, also when a rod is out of its
   // stroke as well (LinuxCNC's own joint limits guard the strokes, nothing of its guards the tilts).
@@ -108,9 +152,20 @@ int kinematicsForward(const double* joints, EmcPose* world, const KINEMATICS_FOR
   if (pins) *pins->fk_iterations = static_cast<rtapi_u32>(fk.iterations);
   note(fk.status, !posed);
   if (!posed) return -1;
-  world->tran.x = fk.point[0];
-  world->tran.y = fk.point[1];
-  world->tran.z = fk.point[2];
+  Eigen::Vector3d landed = fk.point;
+  if (sag_on()) {
+    // Where the loaded machine is: the pose's deflection added.
+    const tricept::PoseStiffness k = tricept::pose_stiffness(machine, springs, fk.point);
+    if (k.status == tricept::Status::ok || k.status == tricept::Status::out_of_stroke) {
+      Eigen::Matrix<double, 6, 1> w = tricept::load_wrench(k, machine.tool, loads);
+      const tricept::PointMass m = payload();
+      if (m.mass != 0.0) w += tricept::platform_wrench(k.R * m.at, m.mass * loads.gravity);
+      landed += tricept::deflection(k, w).tool;
+    }
+  }
+  world->tran.x = landed[0];
+  world->tran.y = landed[1];
+  world->tran.z = landed[2];
   world->a = world->b = world->c = 0.0;
   world->u = world->v = world->w = 0.0;
   return 0;
@@ -140,6 +195,8 @@ int load_machine() {
   try {
     const tricept::app::Config c = name == "paper" ? tricept::app::paper_config() : tricept::app::load_config_file(name);
     machine = c.model.geometry;
+    has_sag = c.stiffness && c.stiffness->loads;
+    if (has_sag) springs = c.stiffness->springs, loads = *c.stiffness->loads;
   } catch (const std::exception& e) {
     rtapi_print_msg(RTAPI_MSG_ERR, "tricept_kins: config=%s: %s\n", name.c_str(), e.what());
     return -EINVAL;
@@ -153,8 +210,8 @@ int load_machine() {
                     name.c_str(), std::string(tricept::to_string(fk.status)).c_str());
     return -EINVAL;
   }
-  rtapi_print_msg(RTAPI_MSG_INFO, "tricept_kins: machine from %s, stroke [%.6f, %.6f] mm joint to joint\n", name.c_str(),
-                  machine.stroke_min, machine.stroke_max);
+  rtapi_print_msg(RTAPI_MSG_INFO, "tricept_kins: machine from %s, stroke [%.6f, %.6f] mm joint to joint%s\n", name.c_str(),
+                  machine.stroke_min, machine.stroke_max, has_sag ? "; the sag under its loads compensated (tricept-kins.sag-enable)" : "");
   return 0;
 }
 
@@ -164,6 +221,12 @@ int make_pins() {
   int rc = hal_pin_s32_new("tricept-kins.status", HAL_OUT, &pins->status, comp_id);
   if (rc == 0) rc = hal_pin_u32_new("tricept-kins.fk-iterations", HAL_OUT, &pins->fk_iterations, comp_id);
   if (rc == 0) rc = hal_pin_u32_new("tricept-kins.failures", HAL_OUT, &pins->failures, comp_id);
+  if (rc == 0 && has_sag) {
+    rc = hal_pin_bit_new("tricept-kins.sag-enable", HAL_IN, &pins->sag_enable, comp_id);
+    if (rc == 0) rc = hal_pin_float_new("tricept-kins.payload-mass", HAL_IN, &pins->payload, comp_id);
+    const char* names[3] = {"tricept-kins.sag-x", "tricept-kins.sag-y", "tricept-kins.sag-z"};
+    for (int i = 0; i < 3 && rc == 0; ++i) rc = hal_pin_float_new(names[i], HAL_OUT, &pins->sag[i], comp_id);
+  }
   if (rc != 0) {
     pins = nullptr;
     return rc;
@@ -171,6 +234,11 @@ int make_pins() {
   *pins->status = 0;
   *pins->fk_iterations = 0;
   *pins->failures = 0;
+  if (has_sag) {
+    *pins->sag_enable = 1;
+    *pins->payload = 0.0;
+    for (hal_float_t* p : pins->sag) *p = 0.0;
+  }
   return 0;
 }
 

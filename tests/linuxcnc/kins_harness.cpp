@@ -6,6 +6,10 @@
 //    same config bit for bit (joints = commanded lengths of A0, A1, A-1), kinematicsForward
 //    returns to the point within 1e-9 mm from a warm and from a far start, and failures are -1
 //    with the world left as it was;
+//  - with a config of springs and loads (data/tricept-stiffness.yaml, beside CONFIG), the sag:
+//    kinematicsInverse commands the library's IK of sag_compensated_target's aim bit for bit,
+//    kinematicsForward returns to the target within 1e-9 mm, the sag pins say what was corrected,
+//    sag-enable 0 gives the plain kinematics, a payload mass moves the aim as the library does;
 //  - the kinematics allocate nothing: malloc and its relatives are replaced here (the module's
 //    calls reach them too) and count while the kinematics run; a deliberate allocation under the
 //    same counter shows that the count sees one.
@@ -27,8 +31,11 @@
 
 #include "linuxcnc/module_host.hpp"
 
+#include <filesystem>
+
 #include "io/config.hpp"
 #include "tricept/kinematics.hpp"
+#include "tricept/stiffness/loads.hpp"
 
 // ---- the allocation counter: glibc's allocator behind a count --------------------------------
 extern "C" void* __libc_malloc(size_t);
@@ -222,6 +229,77 @@ int main(int argc, char** argv) {
                   cycles, warm_worst, cold_least);
       check(cold_least > warm_worst, "the zero-tilt start takes more iterations than the warm one at every cycle (" +
                                          std::to_string(cold_least) + " at least)");
+    }
+  }
+  m.exit();
+
+  // The sag: the config with springs and loads beside CONFIG.
+  const std::string stiff = (std::filesystem::path(config_path).parent_path() / "tricept-stiffness.yaml").string();
+  check(m.load(stiff) == 0, "config=" + stiff + " loads: " + module_host::messages);
+  check(module_host::messages.find("the sag under its loads compensated") != std::string::npos, "the log says the sag is compensated");
+  {
+    const tricept::app::Config sc = tricept::app::load_config_file(stiff);
+    const tricept::Geometry<double>& sg = sc.model.geometry;
+    const auto enable = module_host::bit_pins.find("tricept-kins.sag-enable");
+    const auto payload = module_host::float_pins.find("tricept-kins.payload-mass");
+    const auto sag_x = module_host::float_pins.find("tricept-kins.sag-x");
+    const bool pins_made = enable != module_host::bit_pins.end() && payload != module_host::float_pins.end() &&
+                           sag_x != module_host::float_pins.end();
+    check(pins_made, "the module makes the sag's pins");
+    if (pins_made) {
+      check(*enable->second == 1 && *payload->second == 0.0, "the sag is on at load, no payload");
+      const tricept::Cube sq = *sc.cube;
+      std::vector<Eigen::Vector3d> targets;
+      for (int i = 0; i < 200; ++i) targets.push_back(sq.center + sq.side * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+      std::vector<double> j(3 * targets.size()), j_payload(3 * targets.size()), j_off(3 * targets.size());
+      std::vector<EmcPose> landed(targets.size());
+      std::vector<double> sag_pin(targets.size());
+      int rc_sum = 0;
+      allocations = 0;
+      counting = true;
+      for (std::size_t i = 0; i < targets.size(); ++i) {
+        const EmcPose w = world_at(targets[i]);
+        rc_sum += std::abs(m.inverse(&w, &j[3 * i], nullptr, nullptr));
+        sag_pin[i] = *sag_x->second;
+        landed[i] = world_at(targets[i == 0 ? 0 : i - 1]);
+        rc_sum += std::abs(m.forward(&j[3 * i], &landed[i], nullptr, nullptr));
+        *payload->second = 20.0;
+        rc_sum += std::abs(m.inverse(&w, &j_payload[3 * i], nullptr, nullptr));
+        *payload->second = 0.0;
+        *enable->second = 0;
+        rc_sum += std::abs(m.inverse(&w, &j_off[3 * i], nullptr, nullptr));
+        *enable->second = 1;
+      }
+      counting = false;
+      check(allocations.load() == 0, "no allocation in the sag's kinematics (" + std::to_string(allocations.load()) + " seen)");
+      check(rc_sum == 0, "every sag call has a pose");
+      double worst = 0.0, smallest_sag = 1e9;
+      bool bitwise = true, off_plain = true, payload_library = true;
+      tricept::PointMass twenty;
+      twenty.mass = 20.0;
+      twenty.at = sg.tool;
+      for (std::size_t i = 0; i < targets.size(); ++i) {
+        const tricept::SagAim a = tricept::sag_compensated_target(sg, sc.stiffness->springs, *sc.stiffness->loads, targets[i]);
+        const tricept::SagAim ap =
+            tricept::sag_compensated_target(sg, sc.stiffness->springs, *sc.stiffness->loads, targets[i], 1e-12, 20, twenty);
+        const tricept::InverseResult<double> ik = tricept::inverse_kinematics(sg, a.aim), ikp = tricept::inverse_kinematics(sg, ap.aim),
+                                             plain = tricept::inverse_kinematics(sg, targets[i]);
+        for (int k = 0; k < 3; ++k) {
+          bitwise = bitwise && j[3 * i + k] == ik.commanded[k];
+          payload_library = payload_library && j_payload[3 * i + k] == ikp.commanded[k] && j_payload[3 * i + k] != j[3 * i + k];
+          off_plain = off_plain && j_off[3 * i + k] == plain.commanded[k];
+        }
+        bitwise = bitwise && sag_pin[i] == a.deflection[0];
+        worst = std::max(worst, (Eigen::Vector3d(landed[i].tran.x, landed[i].tran.y, landed[i].tran.z) - targets[i]).norm());
+        smallest_sag = std::min(smallest_sag, a.deflection.norm());
+      }
+      check(bitwise, "with the sag, the joints are the library's IK of the sag's aim, bit for bit, and sag-x its deflection");
+      check(payload_library, "a payload of 20 kg moves the joints as the library's aim with it");
+      check(off_plain, "sag-enable 0: the plain kinematics");
+      check(worst <= 1e-9, "forward(inverse(Q)) = Q with the sag, within 1e-9 mm (worst " + std::to_string(worst) + " mm)");
+      check(smallest_sag > 0.02, "the sag corrected is tens of um (smallest " + std::to_string(smallest_sag) + " mm)");
+      std::printf("tricept_kins: the sag over %zu targets: corrected %.1f um at least, forward back within %.3g mm\n", targets.size(),
+                  1e3 * smallest_sag, worst);
     }
   }
   m.exit();

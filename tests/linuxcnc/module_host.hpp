@@ -26,6 +26,8 @@ inline int components = 0;
 /// The module's output pins by name, as it made them (the latest load's): a test reads them.
 inline std::map<std::string, hal_s32_t*> s32_pins;
 inline std::map<std::string, hal_u32_t*> u32_pins;
+inline std::map<std::string, hal_bit_t*> bit_pins;
+inline std::map<std::string, hal_float_t*> float_pins;
 }  // namespace module_host
 
 extern "C" {
@@ -44,6 +46,16 @@ void* hal_malloc(long int size) { return std::calloc(1, static_cast<size_t>(size
 int hal_pin_s32_new(const char* name, hal_pin_dir_t, hal_s32_t** p, int) {
   *p = static_cast<hal_s32_t*>(std::calloc(1, sizeof(hal_s32_t)));
   module_host::s32_pins[name] = *p;
+  return 0;
+}
+int hal_pin_bit_new(const char* name, hal_pin_dir_t, hal_bit_t** p, int) {
+  *p = static_cast<hal_bit_t*>(std::calloc(1, sizeof(hal_bit_t)));
+  module_host::bit_pins[name] = *p;
+  return 0;
+}
+int hal_pin_float_new(const char* name, hal_pin_dir_t, hal_float_t** p, int) {
+  *p = static_cast<hal_float_t*>(std::calloc(1, sizeof(hal_float_t)));
+  module_host::float_pins[name] = *p;
   return 0;
 }
 int hal_pin_u32_new(const char* name, hal_pin_dir_t, hal_u32_t** p, int) {

@@ -156,8 +156,11 @@ struct SagAim {
 /// reaches `aim` on `machine`. Each iteration shrinks the error by |dd/dQ| (about 1e-4 for a
 /// deflection of tens of um over lever arms of 100 mm), so a few reach `tolerance`.
 /// Allocation-free, never throws.
+/// `payload`: a mass beside the loads' (a tool or a workpiece the controller is told of at run
+/// time: the LinuxCNC module's pin), under the same gravity; none by default.
 inline SagAim sag_compensated_target(const Geometry<double>& machine, const StiffnessParameters& springs, const Loads& loads,
-                                     const Eigen::Vector3d& Q, double tolerance = 1e-12, int max_iterations = 20) noexcept {
+                                     const Eigen::Vector3d& Q, double tolerance = 1e-12, int max_iterations = 20,
+                                     const PointMass& payload = PointMass{}) noexcept {
   SagAim out;
   out.aim = Q;
   for (out.iterations = 1; out.iterations <= max_iterations; ++out.iterations) {
@@ -166,7 +169,9 @@ inline SagAim sag_compensated_target(const Geometry<double>& machine, const Stif
       out.status = k.status;
       return out;
     }
-    out.deflection = deflection(k, load_wrench(k, machine.tool, loads)).tool;
+    Eigen::Matrix<double, 6, 1> w = load_wrench(k, machine.tool, loads);
+    if (payload.mass != 0.0) w += platform_wrench(k.R * payload.at, payload.mass * loads.gravity);
+    out.deflection = deflection(k, w).tool;
     const Eigen::Vector3d next = Q - out.deflection;
     const double step = (next - out.aim).norm();
     out.aim = next;
