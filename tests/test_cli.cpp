@@ -1181,3 +1181,35 @@ TEST_CASE("compensate --deflection: the sag corrected too, the points the librar
   CHECK_THAT(refused.err, Contains("--deflection needs the springs and the loads"));
   CHECK_FALSE(std::filesystem::exists(scratch_path("sag_none.csv")));
 }
+
+TEST_CASE("A calibrated config keeps the nominal's springs and loads: stiffness and the sag's compensation on the calibrated machine", "[cli][stiffness][calibration]") {
+  const std::string nominal = std::string(TRICEPT_DATA_DIR) + "/tricept-stiffness.yaml";
+  std::string truth = slurp(nominal);
+  truth.replace(truth.find("base_radius: 330.0 "), 19, "base_radius: 330.02");
+  const std::string truth_path = write_temp("keep_truth.yaml", truth);
+  const std::string meas = scratch_path("keep_meas.csv"), cal = scratch_path("keep_cal.yaml");
+  REQUIRE(run("simulate --config " + nominal + " --truth " + truth_path + " --poses 40 --seed 3 --out " + meas).code == 0);
+  REQUIRE(run("calibrate " + meas + " --config " + nominal + " --out " + cal).code == 0);
+  const tricept::app::Config n = tricept::app::load_config_file(nominal), c = tricept::app::load_config_file(cal);
+  REQUIRE(c.stiffness);
+  REQUIRE(c.stiffness->loads);
+  CHECK(c.stiffness->springs.drive == n.stiffness->springs.drive);
+  CHECK(c.stiffness->springs.central_J == n.stiffness->springs.central_J);
+  CHECK(c.stiffness->loads->force == n.stiffness->loads->force);
+  CHECK(c.stiffness->loads->masses[0].at == n.stiffness->loads->masses[0].at);
+  REQUIRE(c.stiffness->inputs.size() == n.stiffness->inputs.size());
+  for (std::size_t i = 0; i < c.stiffness->inputs.size(); ++i) {
+    CHECK(c.stiffness->inputs[i].name == n.stiffness->inputs[i].name);
+    CHECK(c.stiffness->inputs[i].tolerance.standard_uncertainty == n.stiffness->inputs[i].tolerance.standard_uncertainty);
+  }
+  // The calibrated machine's stiffness: its own geometry, the nominal's springs.
+  const Run s = run("stiffness 2 0 685 --json --config " + cal);
+  REQUIRE(s.code == 0);
+  const auto j = nlohmann::json::parse(s.out);
+  CHECK(j["translational_stiffness"]["min"]["value"].get<double>() == Approx(27.641).margin(0.01));
+  // compensate --deflection with the recorded nominal as the controller's config.
+  const std::string program = write_temp("keep_program.csv", "x,y,z\n2,0,685\n");
+  const Run comp = run("compensate " + program + " --calibration " + cal + " --out " + scratch_path("keep_out.csv") + " --deflection --json");
+  REQUIRE(comp.code == 0);
+  CHECK(nlohmann::json::parse(comp.out)["deflection"]["largest_mm"].get<double>() > 0.03);
+}

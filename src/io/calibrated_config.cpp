@@ -1,5 +1,7 @@
 #include "io/calibrated_config.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <filesystem>
 
 #include "io/sha256.hpp"
@@ -149,6 +151,17 @@ std::string calibrated_config_yaml(const Config& nominal, const CalibrationResul
   }
   if (nominal.cube)
     os << "workspace:\n  cube: {center: " << vec(nominal.cube->center) << ", side: " << num(nominal.cube->side) << "}\n";
+  // The nominal's springs and loads as written (the calibration identifies the geometry, not
+  // them), so that the calibrated machine keeps its stiffness, its sag compensation included.
+  if (nominal.stiffness) {
+    const YAML::Node root = YAML::Load(nominal.text);
+    for (const char* key : {"stiffness", "loads"}) {
+      if (!root[key]) continue;
+      YAML::Emitter e;
+      e << YAML::BeginMap << YAML::Key << key << YAML::Value << root[key] << YAML::EndMap;
+      os << "# The nominal config's " << key << " section, as given (not calibrated).\n" << e.c_str() << "\n";
+    }
+  }
   return os.str();
 }
 
