@@ -10,6 +10,7 @@
 
 #include "app/compensate.hpp"
 #include "app/point.hpp"
+#include "app/sweep.hpp"
 #include "app/stiffness.hpp"
 #include "io/config.hpp"
 #include "tricept/compensation/compensate.hpp"
@@ -529,4 +530,22 @@ TEST_CASE("Sag compensation: a program run through the controller's IK into the 
     CHECK((missed - aim.deflection).norm() <= aim.deflection.squaredNorm() / 140.0 + 1e-9);
     CHECK(aim.deflection.norm() > 0.01);  // the loads matter here: tens of um
   }
+}
+
+TEST_CASE("Stiffness in sweep: the largest deflection beside U_y, stiffness --cube's, the rest the rigid machine's", "[stiffness]") {
+  const app::Config rigid = app::parse_config(app::paper_config_text(), "t.yaml");
+  const app::Config loaded = app::parse_config(stiffness_config(kSprings, kLoads), "t.yaml");
+  app::SweepAnalysisOptions o;
+  o.grid = 8;
+  o.samples = 8;
+  auto doc = app::to_json(app::compute(loaded, o));
+  REQUIRE(doc.contains("under_load"));
+  app::StiffnessOptions so;
+  so.cube = true;
+  const app::StiffnessSummary k = app::compute(loaded, so);
+  CHECK(doc["under_load"]["largest_deflection"]["value"].get<double>() == k.largest_deflection->value);
+  CHECK(doc["under_load"]["largest_deflection"]["at"][1].get<double>() == k.largest_deflection->at.point[1]);
+  CHECK_FALSE(doc["under_load"]["compensated"].get<bool>());
+  doc.erase("under_load");
+  CHECK(doc.dump() == app::to_json(app::compute(rigid, o)).dump());
 }

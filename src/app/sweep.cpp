@@ -177,6 +177,12 @@ nlohmann::ordered_json to_json(const SweepSummary& run) {
   if (run.spec_um > 0.0)
     j["spec"] = {{"criterion", "U = k sqrt(lambda_max(U_y)) at the cube's worst point (attained)"},
                  {"limit_um", run.spec_um}, {"U_um", run.expanded_um()}, {"k", coverage}, {"passed", run.passed()}};
+  if (const auto& d = run.largest_deflection)
+    j["under_load"] = {{"largest_deflection", {{"value", d->value}, {"at", to_json_vector(d->at.point)},
+                                               {"deflection", to_json_vector(d->at.deflection)},
+                                               {"deflection_standard_uncertainty", to_json_vector(d->at.deflection_standard_uncertainty)},
+                                               {"converged", d->converged}}},
+                       {"compensated", false}};
   return j;
 }
 
@@ -213,6 +219,12 @@ std::string to_text(const SweepSummary& run) {
                 run.spec_um, U <= run.spec_um ? "PASS" : "FAIL", U, U <= run.spec_um ? "margin" : "over by",
                 std::abs(run.spec_um - U));
   }
+  if (const auto& d = run.largest_deflection) {
+    const Eigen::Vector3d& u = d->at.deflection_standard_uncertainty;
+    s += format("under the config's loads the tool point deflects by up to %.4f um at Q = (%.3f, %.3f, %.3f) mm (u = %.4f, %.4f, "
+                "%.4f um): a systematic error beside U_y, not in it and not compensated (stiffness --cube; compensate --deflection)\n",
+                1e3 * d->value, d->at.point[0], d->at.point[1], d->at.point[2], 1e3 * u[0], 1e3 * u[1], 1e3 * u[2]);
+  }
   if (run.want_base) {
     s += "\nMethod base (the paper's eq. 24): per base matrix E, the extrema over the cube of A E A^T,\n"
          "combined with the weights of U_x; a conservative enclosure of U_y [mm^2]\n";
@@ -247,7 +259,15 @@ SweepSummary compute(const Config& config, const SweepAnalysisOptions& o) {
   check_bounds("--threads", o.threads, bounds::threads);
   require_cube_in_workspace(config, "sweep");
   check_bounds("--spec-um", o.spec_um, bounds::iso_spec);
-  return compute_sweep(o, config);
+  SweepSummary s = compute_sweep(o, config);
+  if (config.stiffness && config.stiffness->loads) {
+    StiffnessOptions so;
+    so.cube = true;
+    so.threads = o.threads;
+    so.cancel = o.cancel;
+    s.largest_deflection = compute(config, so).largest_deflection;
+  }
+  return s;
 }
 
 Result sweep(const Config& config, const SweepAnalysisOptions& o) {

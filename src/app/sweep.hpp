@@ -4,6 +4,7 @@
 /// (alpha, beta), by the paper's base-matrix method (eq. 24) and directly, with the stroke check
 /// of the whole cube; what the command line renders as its --json document or its table.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/analyses.hpp"
+#include "app/stiffness.hpp"
 #include "tricept/sweep/sweep.hpp"
 #include "tricept/workspace/cube.hpp"
 
@@ -36,6 +38,9 @@ struct SweepSummary {
   /// Upper bound on lambda_max(U_y) [mm^2] over the cube from the base method's enclosure of
   /// U_y (`enclosure_largest_eigenvalue`); set with the base method.
   double base_lambda_bound = 0.0;
+  /// With the config's loads: the largest deflection over the cube (stiffness --cube's search),
+  /// a systematic error beside U_y, not in it and not compensated.
+  std::optional<StiffnessExtremum> largest_deflection;
 
   /// The rod length nearest its stroke's end over the cube.
   const Extremum& worst_rod_extremum() const { return (worst_is_max ? result.max : result.min)[model.rod_offset() + worst_rod]; }
