@@ -9,6 +9,7 @@
 #include <Eigen/Dense>
 
 #include "app/compensate.hpp"
+#include "app/budget.hpp"
 #include "app/point.hpp"
 #include "app/sweep.hpp"
 #include "app/stiffness.hpp"
@@ -546,6 +547,29 @@ TEST_CASE("Stiffness in sweep: the largest deflection beside U_y, stiffness --cu
   CHECK(doc["under_load"]["largest_deflection"]["value"].get<double>() == k.largest_deflection->value);
   CHECK(doc["under_load"]["largest_deflection"]["at"][1].get<double>() == k.largest_deflection->at.point[1]);
   CHECK_FALSE(doc["under_load"]["compensated"].get<bool>());
+  doc.erase("under_load");
+  CHECK(doc.dump() == app::to_json(app::compute(rigid, o)).dump());
+}
+
+TEST_CASE("Stiffness in budget: the springs' and loads' shares of U_y + U_d, point's numbers, the rest the rigid machine's", "[stiffness]") {
+  const app::Config rigid = app::parse_config(app::paper_config_text(), "t.yaml");
+  const app::Config loaded = app::parse_config(stiffness_config(kSprings, kLoads), "t.yaml");
+  app::BudgetOptions o;
+  o.point = Eigen::Vector3d(40, -30, 720);
+  const app::BudgetSummary b = app::compute(loaded, o);
+  REQUIRE(b.under_load);
+  app::PointOptions po;
+  po.point = *o.point;
+  const app::PointSummary p = app::compute(loaded, po);
+  for (int k = 0; k < 3; ++k) {
+    CHECK(b.under_load->variance[k] == Approx(p.under_load->covariance(k, k)).epsilon(1e-14));
+    double total = b.under_load->geometric_share[k];
+    for (const Eigen::Vector3d& share : b.under_load->shares) total += share[k];
+    CHECK(total == Approx(1.0).epsilon(1e-12));  // independent inputs: the shares add up
+  }
+  CHECK(b.under_load->inputs.size() == 8);
+  auto doc = app::to_json(b);
+  REQUIRE(doc.contains("under_load"));
   doc.erase("under_load");
   CHECK(doc.dump() == app::to_json(app::compute(rigid, o)).dump());
 }

@@ -373,6 +373,17 @@ BudgetSummary budget_of(const Config& config, const BudgetOptions& o) {
     s.over_cube = cube_budget(config, o, s.directions);
   else
     s.at_point = point_budget(config, o, s.directions);
+  if (s.at_point && config.stiffness && config.stiffness->loads) {
+    const StiffnessAtPoint a = stiffness_at(config, s.at_point->point);
+    BudgetUnderLoad l;
+    l.variance = s.at_point->budget.variance + a.deflection_covariance.diagonal();
+    l.geometric_share = s.at_point->budget.variance.cwiseQuotient(l.variance);
+    l.deflection = a.deflection;
+    l.inputs = a.inputs;
+    for (const StiffnessInputShare& x : a.inputs)
+      l.shares.push_back((x.sensitivity * x.standard_uncertainty).cwiseAbs2().cwiseQuotient(l.variance));
+    s.under_load = std::move(l);
+  }
   return s;
 }
 
@@ -427,11 +438,36 @@ nlohmann::ordered_json to_json(const BudgetSummary& s) {
     d["units"] = "mm";
     j["what_if"] = d;
   }
+  if (const auto& l = s.under_load) {
+    nlohmann::ordered_json inputs = nlohmann::ordered_json::array();
+    for (std::size_t i = 0; i < l->inputs.size(); ++i) {
+      const StiffnessInputShare& x = l->inputs[i];
+      inputs.push_back({{"input", x.name}, {"unit", x.unit}, {"u_input", x.standard_uncertainty},
+                        {"sensitivity", to_json_vector(x.sensitivity)},
+                        {"contribution", to_json_vector((x.sensitivity * x.standard_uncertainty).cwiseAbs())},
+                        {"share", to_json_vector(l->shares[i])}});
+    }
+    j["under_load"] = {{"variance", to_json_vector(l->variance)}, {"standard_uncertainty", to_json_vector(l->variance.cwiseSqrt())},
+                       {"geometric_share", to_json_vector(l->geometric_share)}, {"inputs", inputs},
+                       {"deflection", to_json_vector(l->deflection)}, {"compensated", false}};
+  }
   return j;
 }
 
 std::string to_text(const BudgetSummary& s) {
   std::string t = s.over_cube ? cube_budget_text(s, *s.over_cube) : point_budget_text(s, *s.at_point);
+  if (const auto& l = s.under_load) {
+    const Eigen::Vector3d u = l->variance.cwiseSqrt();
+    t += format("\nUnder the config's loads (docs/stiffness.md): u of U_y + U_d = (%.4f, %.4f, %.4f) um, beside a deflection of "
+                "(%.4f, %.4f, %.4f) um (systematic, not compensated)\n",
+                1e3 * u[0], 1e3 * u[1], 1e3 * u[2], 1e3 * l->deflection[0], 1e3 * l->deflection[1], 1e3 * l->deflection[2]);
+    t += format("%-28s %8s %12s %9s %9s %9s\n", "share of u^2", "unit", "u(x)", "Qx", "Qy", "Qz");
+    t += format("%-28s %8s %12s %8.2f%% %8.2f%% %8.2f%%\n", "the geometric inputs", "", "", 100 * l->geometric_share[0],
+                100 * l->geometric_share[1], 100 * l->geometric_share[2]);
+    for (std::size_t i = 0; i < l->inputs.size(); ++i)
+      t += format("%-28s %8s %12.6g %8.2f%% %8.2f%% %8.2f%%\n", l->inputs[i].name.c_str(), l->inputs[i].unit.c_str(),
+                  l->inputs[i].standard_uncertainty, 100 * l->shares[i][0], 100 * l->shares[i][1], 100 * l->shares[i][2]);
+  }
   if (!s.what_if) return t;
   const WhatIf& w = *s.what_if;
   const bool cube = s.over_cube.has_value();

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/analyses.hpp"
+#include "app/stiffness.hpp"
 #include "tricept/uncertainty/budget.hpp"
 #include "tricept/workspace/cube.hpp"
 
@@ -63,6 +64,16 @@ struct WhatIf {
   Eigen::Vector3d before_at = Eigen::Vector3d::Zero(), after_at = Eigen::Vector3d::Zero();
 };
 
+/// At a point of a config with loads (docs/stiffness.md): the variance of U_y + U_d per
+/// coordinate, the geometric inputs' share of it together, and each spring's and load's.
+struct BudgetUnderLoad {
+  Eigen::Vector3d variance = Eigen::Vector3d::Zero();          ///< diag(U_y + U_d) [mm^2]
+  Eigen::Vector3d geometric_share = Eigen::Vector3d::Zero();   ///< diag(U_y) / that
+  Eigen::Vector3d deflection = Eigen::Vector3d::Zero();        ///< the systematic error beside it [mm]
+  std::vector<StiffnessInputShare> inputs;                      ///< name, unit, value, u, sensitivity
+  std::vector<Eigen::Vector3d> shares;                          ///< per input: (c_k u)^2 / variance_k
+};
+
 /// The whole result: at_point or over_cube.
 struct BudgetSummary {
   std::string config_source;                     ///< the config's name (the changed one's with --tighten)
@@ -72,6 +83,7 @@ struct BudgetSummary {
   std::optional<PointBudget> at_point;
   std::optional<CubeBudget> over_cube;
   std::optional<WhatIf> what_if;
+  std::optional<BudgetUnderLoad> under_load;      ///< at a point, with the config's loads
 };
 
 /// A direction's name: the input's, or its largest weights with their inputs ("+0.71 r -0.71 R").
