@@ -245,7 +245,7 @@ CompensateSummary compensation_table(const CompensateOptions& o, const Config& c
   out.interpolation_error_mm = best.second;
   out.largest_correction_mm = largest;
   out.deflection = sag != nullptr;
-  out.largest_sag_mm = largest_sag;
+  out.counts.largest_sag = largest_sag;  // on the table's grid
   return out;
 }
 
@@ -413,7 +413,7 @@ nlohmann::ordered_json to_json(const CompensateSummary& s) {
     j["spacing_mm"] = s.spacing_mm;
     j["interpolation_error_mm"] = s.interpolation_error_mm;
     j["largest_correction_mm"] = s.largest_correction_mm;
-    if (s.deflection) j["deflection"] = {{"compensated", true}, {"largest_mm", s.largest_sag_mm}};
+    if (s.deflection) j["deflection"] = {{"compensated", true}, {"largest_mm", s.counts.largest_sag}};
     return j;
   }
   const CompensationCounts& sum = s.counts;
@@ -444,7 +444,7 @@ std::string to_text(const CompensateSummary& s) {
                   n, n, n, s.spacing_mm, s.calibration.c_str(), s.table_file.c_str(), 1e3 * s.largest_correction_mm,
                   1e3 * s.interpolation_error_mm, (2 * n - 1) * (2 * n - 1) * (2 * n - 1) - n * n * n) +
            (s.deflection ? format("with the sag under the controller config's loads: at most %.4f um of it in the corrections\n",
-                                  1e3 * s.largest_sag_mm)
+                                  1e3 * s.counts.largest_sag)
                          : std::string());
   }
   const CompensationCounts& sum = s.counts;

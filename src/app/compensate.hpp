@@ -24,7 +24,7 @@ struct CompensationCounts {
   long worst_u_line = 0;
   Eigen::Vector3d worst_u_at = Eigen::Vector3d::Zero();
   int max_iterations = 0;
-  double largest_sag = 0.0;  ///< --deflection: the largest |d| corrected [mm]
+  double largest_sag = 0.0;  ///< --deflection: the largest |d| corrected [mm] (--table: on its grid)
   long largest_sag_line = 0;
 };
 
@@ -42,7 +42,6 @@ struct CompensateSummary {
   std::string table_file;
   int nodes_per_side = 0;
   double spacing_mm = 0.0, interpolation_error_mm = 0.0, largest_correction_mm = 0.0;
-  double largest_sag_mm = 0.0;  ///< --table --deflection: the largest |d| on the table's grid [mm]
   /// The corrections' RMS [mm].
   double rms() const { return std::sqrt(counts.sum_sq / static_cast<double>(counts.points)); }
 };

@@ -20,22 +20,6 @@ namespace {
 
 std::string where_of(const Eigen::Vector3d& Q) { return format("stiffness: (%g, %g, %g) mm", Q[0], Q[1], Q[2]); }
 
-/// An input's unit in the config, and the factor from it to the library's (a drive's N/um is
-/// 1000 N/mm).
-std::pair<const char*, double> unit_of(const std::string& name) {
-  const auto ends = [&](const char* tail) {
-    const std::string t(tail);
-    return name.size() >= t.size() && name.compare(name.size() - t.size(), t.size(), t) == 0;
-  };
-  if (ends(".drive")) return {"N/um", 1e3};
-  if (ends(".E") || ends(".G")) return {"N/mm^2", 1.0};
-  if (ends(".A")) return {"mm^2", 1.0};
-  if (ends(".I") || ends(".J")) return {"mm^4", 1.0};
-  if (name.rfind("loads.force.", 0) == 0) return {"N", 1.0};
-  if (name.rfind("loads.moment.", 0) == 0) return {"N mm", 1.0};
-  return {"kg", 1.0};  // loads.masses[j].mass
-}
-
 /// d(deflection)/d(input) [mm per the library's unit] of one uncertain input.
 Eigen::Vector3d input_sensitivity(const std::string& name, const Loads& loads,
                                   const Eigen::Matrix<double, 3, kSpringParameterCount>& springs,
@@ -59,13 +43,12 @@ void propagate(const StiffnessSection& section, const PoseStiffness& k, const De
   const Eigen::Matrix<double, 3, Eigen::Dynamic> S_loads = deflection_load_sensitivity(k, loads);
   double total = 0.0;
   for (const StiffnessInput& x : section.inputs) {
-    const auto [unit, scale] = unit_of(x.name);
     StiffnessInputShare share;
     share.name = x.name;
-    share.unit = unit;
-    share.value = x.value / scale;
-    share.standard_uncertainty = x.tolerance.standard_uncertainty / scale;
-    share.sensitivity = scale * input_sensitivity(x.name, loads, S_springs, S_loads);
+    share.unit = x.unit;
+    share.value = x.value / x.scale;
+    share.standard_uncertainty = x.tolerance.standard_uncertainty / x.scale;
+    share.sensitivity = x.scale * input_sensitivity(x.name, loads, S_springs, S_loads);
     const Eigen::Vector3d c_u = share.sensitivity * share.standard_uncertainty;
     out.deflection_covariance += c_u * c_u.transpose();
     share.share = c_u.squaredNorm();
@@ -81,15 +64,11 @@ PoseStiffness pose_of(const Config& config, const Eigen::Vector3d& Q) {
   return pose_stiffness(config.model.geometry, config.stiffness->springs, Q);
 }
 
-/// The largest |deflection| under the config's loads at Q [mm] (0 where the pose is not usable).
-double deflection_norm(const Config& config, const PoseStiffness& k) {
-  return deflection(k, load_wrench(k, config.model.geometry.tool, *config.stiffness->loads)).tool.norm();
-}
-
-/// A search over the cube (tricept/stiffness/extremum.hpp): `objective(k)` is minimised. A grid
-/// point without a usable stiffness is refused (exit 3, as the other cube analyses do).
+/// A search over the cube (tricept/stiffness/extremum.hpp): `objective(k)` is minimised, or with
+/// `negated` it is minus the quantity reported (whose largest is sought). A grid point without a
+/// usable stiffness is refused (exit 3, as the other cube analyses do).
 template <class Objective>
-StiffnessExtremum search_cube(const Config& config, const StiffnessOptions& o, Objective&& objective) {
+StiffnessExtremum search_cube(const Config& config, const StiffnessOptions& o, Objective&& objective, bool negated = false) {
   const Cube& cube = *config.cube;
   constexpr double kTolerance = 1e-4;  // [mm]: the stiffness moves by parts in 1e8 over it
   const StiffnessSearch r = minimise_stiffness_over_box(config.model.geometry, config.stiffness->springs, cube.lower(), cube.upper(),
@@ -99,8 +78,8 @@ StiffnessExtremum search_cube(const Config& config, const StiffnessOptions& o, O
     require_status(r.status, format("stiffness --cube: the cube's point (%g, %g, %g) mm", r.failed_at[0], r.failed_at[1], r.failed_at[2]));
   StiffnessExtremum e;
   e.at = stiffness_at(config, r.at);
-  e.value = r.value;
-  e.grid_value = r.grid_value;
+  e.value = negated ? -r.value : r.value;
+  e.grid_value = negated ? -r.grid_value : r.grid_value;
   e.converged = r.converged;
   e.tolerance = kTolerance;
   e.evaluations = r.evaluations;
@@ -168,10 +147,14 @@ StiffnessSummary compute(const Config& config, const StiffnessOptions& o) {
   s.cube = config.cube;
   s.grid = o.grid;
   s.weakest = search_cube(config, o, [](const PoseStiffness& k) { return translational_stiffness(k.compliance).min(); });
-  if (config.stiffness->loads)
-    s.largest_deflection = search_cube(config, o, [&](const PoseStiffness& k) { return -deflection_norm(config, k); });
-  if (s.largest_deflection) s.largest_deflection->value = -s.largest_deflection->value, s.largest_deflection->grid_value *= -1.0;
+  if (config.stiffness->loads) s.largest_deflection = largest_deflection_over_cube(config, o);
   return s;
+}
+
+StiffnessExtremum largest_deflection_over_cube(const Config& config, const StiffnessOptions& o) {
+  const Loads& loads = *config.stiffness->loads;
+  const Eigen::Vector3d& tool = config.model.geometry.tool;
+  return search_cube(config, o, [&](const PoseStiffness& k) { return -deflection(k, load_wrench(k, tool, loads)).tool.norm(); }, true);
 }
 
 namespace {

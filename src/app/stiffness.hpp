@@ -74,6 +74,9 @@ struct StiffnessSummary {
 /// The options checked, the inverse kinematics (exit 3 out of stroke, unreachable, singular),
 /// the stiffness and deflection at o.point, or the search over the config's cube.
 StiffnessSummary compute(const Config& config, const StiffnessOptions& o);
+/// The largest deflection under the config's loads over its cube (as `stiffness --cube` finds it,
+/// o's grid, threads and token); the config has a stiffness section with loads and a cube.
+StiffnessExtremum largest_deflection_over_cube(const Config& config, const StiffnessOptions& o);
 /// The stiffness at Q of the config's springs and loads (its uncertainty when `uncertainty`).
 StiffnessAtPoint stiffness_at(const Config& config, const Eigen::Vector3d& Q, bool uncertainty = true);
 /// The covariance [mm^2] of the deflection at Q of `machine` under the section's loads from its

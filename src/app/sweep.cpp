@@ -265,7 +265,7 @@ SweepSummary compute(const Config& config, const SweepAnalysisOptions& o) {
     so.cube = true;
     so.threads = o.threads;
     so.cancel = o.cancel;
-    s.largest_deflection = compute(config, so).largest_deflection;
+    s.largest_deflection = largest_deflection_over_cube(config, so);
   }
   return s;
 }

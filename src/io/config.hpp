@@ -46,6 +46,8 @@ struct StiffnessInput {
   std::string name;  ///< "stiffness.rods.A0.drive", ..., "loads.force.x", "loads.masses[0].mass"
   double value = 0.0;
   InputTolerance tolerance;  ///< in the library's unit
+  std::string unit;          ///< the config's ("N/um", "N/mm^2", "mm^2", "mm^4", "N", "N mm", "kg")
+  double scale = 1.0;        ///< the config's unit in the library's (a drive's N/um: 1000 N/mm)
 };
 
 /// The `stiffness` and `loads` sections: the springs of tricept/stiffness (their values), the

@@ -11,25 +11,24 @@ namespace tricept::app {
 namespace {
 
 /// A value that may carry an uncertainty: a number, or a map {value, tolerance + distribution
-/// (+ coverage_factor) | standard_uncertainty}. `scale` converts the config's unit into the
-/// library's (N/um -> N/mm: 1000); `positive` refuses zero and negative values. An uncertain value
-/// becomes one input named `name` (its tolerance scaled alike).
-double uncertain_value(const Reader& in, const YAML::Node& node, const std::string& key, const std::string& name, double scale,
-                       bool positive, StiffnessSection& out) {
+/// (+ coverage_factor) | standard_uncertainty}, positive. `unit` is the config's, `scale` converts
+/// it into the library's (N/um -> N/mm: 1000). An uncertain value becomes one input named `name`
+/// (its tolerance scaled alike).
+double uncertain_value(const Reader& in, const YAML::Node& node, const std::string& key, const std::string& name, const char* unit,
+                       double scale, StiffnessSection& out) {
   if (!node.IsDefined() || node.IsNull()) in.fail(node, key, "missing key");
-  if (node.IsScalar()) return scale * (positive ? in.positive(node, key) : in.non_negative(node, key));
+  if (node.IsScalar()) return scale * in.positive(node, key);
   if (!node.IsMap()) in.fail(node, key, "wrong type: expected a number or a map {value, tolerance, distribution}");
-  const double v = scale * (positive ? in.positive(in.child(node, key + ".", "value", true), key + ".value")
-                                     : in.non_negative(in.child(node, key + ".", "value", true), key + ".value"));
+  const double v = scale * in.positive(in.child(node, key + ".", "value", true), key + ".value");
   YAML::Node tol = YAML::Clone(node);
   tol.remove("value");
-  StiffnessInput x{name, v, read_input(in, tol, key)};
+  StiffnessInput x{name, v, read_input(in, tol, key), unit, scale};
   // A spring or a mass must stay positive over its distribution: a bounded one's half-width
   // below the value, a normal one's three standard uncertainties (its draws beyond 3u are 0.27%).
-  if (positive && x.tolerance.distribution != Distribution::normal && !(x.tolerance.tolerance < v / scale))
+  if (x.tolerance.distribution != Distribution::normal && !(x.tolerance.tolerance < v / scale))
     in.fail(tol["tolerance"], key + ".tolerance",
             format("%g is not below the value %g: the value could reach zero", x.tolerance.tolerance, v / scale));
-  if (positive && x.tolerance.distribution == Distribution::normal && !(3.0 * x.tolerance.standard_uncertainty < v / scale))
+  if (x.tolerance.distribution == Distribution::normal && !(3.0 * x.tolerance.standard_uncertainty < v / scale))
     in.fail(tol["standard_uncertainty"].IsDefined() ? tol["standard_uncertainty"] : tol["tolerance"], key,
             format("three standard uncertainties (%g) are not below the value %g: the value could reach zero",
                    3.0 * x.tolerance.standard_uncertainty, v / scale));
@@ -42,7 +41,7 @@ double uncertain_value(const Reader& in, const YAML::Node& node, const std::stri
 /// A vector of three components: a list, or a map {value: [x, y, z], tolerance...} whose
 /// uncertainty is each component's, drawn independently (inputs NAME.x, NAME.y, NAME.z).
 Eigen::Vector3d uncertain_vector(const Reader& in, const YAML::Node& node, const std::string& key, const std::string& name,
-                                 StiffnessSection& out) {
+                                 const char* unit, StiffnessSection& out) {
   if (node.IsSequence()) return in.vector<3>(node, key);
   if (!node.IsMap()) in.fail(node, key, "wrong type: expected a list of 3 numbers or a map {value: [x, y, z], standard_uncertainty}");
   const Eigen::Vector3d v = in.vector<3>(in.child(node, key + ".", "value", true), key + ".value");
@@ -50,7 +49,7 @@ Eigen::Vector3d uncertain_vector(const Reader& in, const YAML::Node& node, const
   tol.remove("value");
   const InputTolerance t = read_input(in, tol, key);
   if (t.standard_uncertainty > 0.0)
-    for (int i = 0; i < 3; ++i) out.inputs.push_back({name + "." + "xyz"[i], v[i], t});
+    for (int i = 0; i < 3; ++i) out.inputs.push_back({name + "." + "xyz"[i], v[i], t, unit, 1.0});
   return v;
 }
 
@@ -59,9 +58,9 @@ void read_rod(const Reader& in, const YAML::Node& node, const std::string& key, 
   static const char* const kRod[3] = {"A0", "A1", "A-1"};
   const std::string name = std::string("stiffness.rods.") + kRod[rod] + ".";
   const auto r = static_cast<std::size_t>(rod);
-  out.springs.drive[r] = uncertain_value(in, node["drive"], key + ".drive", name + "drive", 1e3, true, out);  // N/um -> N/mm
-  out.springs.rod_E[r] = uncertain_value(in, node["E"], key + ".E", name + "E", 1.0, true, out);
-  out.springs.rod_A[r] = uncertain_value(in, node["A"], key + ".A", name + "A", 1.0, true, out);
+  out.springs.drive[r] = uncertain_value(in, node["drive"], key + ".drive", name + "drive", "N/um", 1e3, out);  // -> N/mm
+  out.springs.rod_E[r] = uncertain_value(in, node["E"], key + ".E", name + "E", "N/mm^2", 1.0, out);
+  out.springs.rod_A[r] = uncertain_value(in, node["A"], key + ".A", name + "A", "mm^2", 1.0, out);
 }
 
 void read_springs(const Reader& in, const YAML::Node& st, StiffnessSection& out) {
@@ -76,25 +75,25 @@ void read_springs(const Reader& in, const YAML::Node& st, StiffnessSection& out)
   }
   const YAML::Node c = in.child(st, "stiffness.", "central", true);
   in.only_keys(c, "stiffness.central.", {"E", "G", "I", "J"});
-  out.springs.central_E = uncertain_value(in, c["E"], "stiffness.central.E", "stiffness.central.E", 1.0, true, out);
-  out.springs.central_G = uncertain_value(in, c["G"], "stiffness.central.G", "stiffness.central.G", 1.0, true, out);
-  out.springs.central_I = uncertain_value(in, c["I"], "stiffness.central.I", "stiffness.central.I", 1.0, true, out);
-  out.springs.central_J = uncertain_value(in, c["J"], "stiffness.central.J", "stiffness.central.J", 1.0, true, out);
+  out.springs.central_E = uncertain_value(in, c["E"], "stiffness.central.E", "stiffness.central.E", "N/mm^2", 1.0, out);
+  out.springs.central_G = uncertain_value(in, c["G"], "stiffness.central.G", "stiffness.central.G", "N/mm^2", 1.0, out);
+  out.springs.central_I = uncertain_value(in, c["I"], "stiffness.central.I", "stiffness.central.I", "mm^4", 1.0, out);
+  out.springs.central_J = uncertain_value(in, c["J"], "stiffness.central.J", "stiffness.central.J", "mm^4", 1.0, out);
 }
 
 Loads read_loads(const Reader& in, const YAML::Node& node, StiffnessSection& out) {
   in.only_keys(node, "loads.", {"gravity", "masses", "force", "moment"});
   Loads loads;
   if (const YAML::Node g = node["gravity"]; g.IsDefined()) loads.gravity = in.vector<3>(g, "loads.gravity");
-  if (const YAML::Node f = node["force"]; f.IsDefined()) loads.force = uncertain_vector(in, f, "loads.force", "loads.force", out);
-  if (const YAML::Node m = node["moment"]; m.IsDefined()) loads.moment = uncertain_vector(in, m, "loads.moment", "loads.moment", out);
+  if (const YAML::Node f = node["force"]; f.IsDefined()) loads.force = uncertain_vector(in, f, "loads.force", "loads.force", "N", out);
+  if (const YAML::Node m = node["moment"]; m.IsDefined()) loads.moment = uncertain_vector(in, m, "loads.moment", "loads.moment", "N mm", out);
   if (const YAML::Node ms = node["masses"]; ms.IsDefined()) {
     if (!ms.IsSequence()) in.fail(ms, "loads.masses", "wrong type: expected a list of {mass, at}");
     for (std::size_t j = 0; j < ms.size(); ++j) {
       const std::string key = "loads.masses[" + std::to_string(j) + "]";
       in.only_keys(ms[j], key + ".", {"mass", "at"});
       PointMass pm;
-      pm.mass = uncertain_value(in, ms[j]["mass"], key + ".mass", key + ".mass", 1.0, true, out);
+      pm.mass = uncertain_value(in, ms[j]["mass"], key + ".mass", key + ".mass", "kg", 1.0, out);
       pm.at = in.vector<3>(in.child(ms[j], key + ".", "at", true), key + ".at");
       loads.masses.push_back(pm);
     }

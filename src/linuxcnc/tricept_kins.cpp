@@ -157,10 +157,7 @@ int kinematicsForward(const double* joints, EmcPose* world, const KINEMATICS_FOR
     // Where the loaded machine is: the pose's deflection added.
     const tricept::PoseStiffness k = tricept::pose_stiffness(machine, springs, fk.point);
     if (k.status == tricept::Status::ok || k.status == tricept::Status::out_of_stroke) {
-      Eigen::Matrix<double, 6, 1> w = tricept::load_wrench(k, machine.tool, loads);
-      const tricept::PointMass m = payload();
-      if (m.mass != 0.0) w += tricept::platform_wrench(k.R * m.at, m.mass * loads.gravity);
-      landed += tricept::deflection(k, w).tool;
+      landed += tricept::deflection(k, tricept::load_wrench(k, machine.tool, loads, payload())).tool;
     }
   }
   world->tran.x = landed[0];

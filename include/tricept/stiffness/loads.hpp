@@ -25,11 +25,15 @@
 
 namespace tricept {
 
-/// The generalized force (F, M about P0) of the loads on the platform at a pose [N, N mm].
-inline Eigen::Matrix<double, 6, 1> load_wrench(const PoseStiffness& k, const Eigen::Vector3d& tool, const Loads& loads) noexcept {
+/// The generalized force (F, M about P0) of the loads on the platform at a pose [N, N mm];
+/// `payload`: a mass beside the loads' under the same gravity (a tool or a workpiece a controller
+/// is told of at run time: the LinuxCNC module's pin), none by default.
+inline Eigen::Matrix<double, 6, 1> load_wrench(const PoseStiffness& k, const Eigen::Vector3d& tool, const Loads& loads,
+                                               const PointMass& payload = PointMass{}) noexcept {
   Eigen::Matrix<double, 6, 1> w = platform_wrench(k.R * tool, loads.force);
   w.tail<3>() += loads.moment;
   for (const PointMass& m : loads.masses) w += platform_wrench(k.R * m.at, m.mass * loads.gravity);
+  if (payload.mass != 0.0) w += platform_wrench(k.R * payload.at, payload.mass * loads.gravity);
   return w;
 }
 
@@ -156,8 +160,7 @@ struct SagAim {
 /// reaches `aim` on `machine`. Each iteration shrinks the error by |dd/dQ| (about 1e-4 for a
 /// deflection of tens of um over lever arms of 100 mm), so a few reach `tolerance`.
 /// Allocation-free, never throws.
-/// `payload`: a mass beside the loads' (a tool or a workpiece the controller is told of at run
-/// time: the LinuxCNC module's pin), under the same gravity; none by default.
+/// `payload`: as load_wrench's.
 inline SagAim sag_compensated_target(const Geometry<double>& machine, const StiffnessParameters& springs, const Loads& loads,
                                      const Eigen::Vector3d& Q, double tolerance = 1e-12, int max_iterations = 20,
                                      const PointMass& payload = PointMass{}) noexcept {
@@ -169,9 +172,7 @@ inline SagAim sag_compensated_target(const Geometry<double>& machine, const Stif
       out.status = k.status;
       return out;
     }
-    Eigen::Matrix<double, 6, 1> w = load_wrench(k, machine.tool, loads);
-    if (payload.mass != 0.0) w += platform_wrench(k.R * payload.at, payload.mass * loads.gravity);
-    out.deflection = deflection(k, w).tool;
+    out.deflection = deflection(k, load_wrench(k, machine.tool, loads, payload)).tool;
     const Eigen::Vector3d next = Q - out.deflection;
     const double step = (next - out.aim).norm();
     out.aim = next;
