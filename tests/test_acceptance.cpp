@@ -97,6 +97,33 @@ TEST_CASE("E|N(0, C)|: the chi distribution's mean for an isotropic C, Monte Car
   CHECK(expected_norm_of_gaussian(C) == Approx(sum / N).epsilon(1.5e-3));
 }
 
+TEST_CASE("E|N(m, C)|: |m| without spread, the noncentral chi's closed form for an isotropic C, Monte Carlo for an anisotropic one", "[iso9283]") {
+  // C = 0: the mean's length, in any direction.
+  for (const Eigen::Vector3d& m : {Eigen::Vector3d(0.036, 0, -0.0057), Eigen::Vector3d(-1, 2, 3), Eigen::Vector3d(0, 0, 1e-6)})
+    CHECK(expected_norm_of_gaussian(Eigen::Matrix3d::Zero(), m) == Approx(m.norm()).epsilon(1e-12));
+  // Isotropic sigma^2 I, |m| = mu: E|y| = sigma sqrt(2 / pi) exp(-mu^2 / (2 sigma^2)) + (mu + sigma^2 / mu) erf(mu / (sigma sqrt 2)),
+  // from mu / sigma = 0.01 (nearly the centred 2 sqrt(2 / pi) sigma) to 30 (nearly mu).
+  for (const double ratio : {0.01, 0.3, 1.0, 2.5, 30.0}) {
+    const double sigma = 0.004, mu = ratio * sigma;
+    const Eigen::Vector3d m = mu * Eigen::Vector3d(2, -1, 2) / 3.0;
+    const double want = sigma * std::sqrt(2.0 / std::numbers::pi) * std::exp(-0.5 * ratio * ratio) + (mu + sigma * sigma / mu) * std::erf(ratio / std::sqrt(2.0));
+    CHECK(expected_norm_of_gaussian(sigma * sigma * Eigen::Matrix3d::Identity(), m) == Approx(want).epsilon(1e-11));
+  }
+  // Anisotropic and correlated, the mean neither along an axis nor an eigenvector, comparable to
+  // the spread: 2e6 draws (relative standard error about 3e-4).
+  Eigen::Matrix3d L;
+  L << 2.0, 0.0, 0.0, 0.7, 0.5, 0.0, -0.3, 0.2, 0.1;
+  const Eigen::Vector3d m(0.9, -1.7, 0.4);
+  std::mt19937_64 rng(9284);
+  std::normal_distribution<double> n;
+  double sum = 0.0;
+  const int N = 2000000;
+  for (int t = 0; t < N; ++t) sum += (m + L * Eigen::Vector3d(n(rng), n(rng), n(rng))).norm();
+  const double got = expected_norm_of_gaussian(L * L.transpose(), m);
+  CHECK(got == Approx(sum / N).epsilon(1.5e-3));
+  CHECK(std::abs(got - expected_norm_of_gaussian(L * L.transpose())) > 0.2);  // the mean matters here
+}
+
 namespace {
 
 app::Config repeatability_config() {

@@ -3,17 +3,30 @@
 // equilibrium (the minimum of the potential energy over the platform's six coordinates).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <random>
+#include <sstream>
 
 #include <ceres/jet.h>
 #include <Eigen/Dense>
 
 #include "app/compensate.hpp"
+#include "app/iso230_2.hpp"
+#include "app/iso9283.hpp"
 #include "app/budget.hpp"
+#include "app/maps.hpp"
+#include "app/mc.hpp"
+#include "app/path.hpp"
 #include "app/point.hpp"
 #include "app/sweep.hpp"
 #include "app/stiffness.hpp"
 #include "io/config.hpp"
+#include "io/output.hpp"
+#include "tricept/acceptance/iso230_2.hpp"
+#include "tricept/acceptance/iso9283.hpp"
 #include "tricept/compensation/compensate.hpp"
 #include "tricept/kinematics/forward.hpp"
 #include "tricept/stiffness/loads.hpp"
@@ -489,6 +502,175 @@ TEST_CASE("Stiffness in point: springs alone change nothing, loads add the defle
   CHECK(l.under_load->largest_standard_uncertainty > r.ellipsoid.largest_standard_uncertainty);
 }
 
+TEST_CASE("Stiffness in mc: each trial deflected under its drawn springs and loads, against a Monte Carlo of the deflection apart", "[stiffness][mc]") {
+  // The same seed draws the same geometric errors with and without the loads (the springs and
+  // loads are drawn after them from each trial's stream), so the loaded run's mean minus the
+  // rigid run's is the mean deflection, and its covariance minus the rigid one the deflection's
+  // covariance plus twice a sample cross-covariance of independent draws. The reference: the
+  // deflection alone, drawn here with another generator on the nominal machine.
+  const app::Config rigid = app::parse_config(app::paper_config_text(), "t.yaml");
+  const app::Config springs = app::parse_config(stiffness_config(kSprings, ""), "t.yaml");
+  const app::Config loaded = app::parse_config(stiffness_config(kSprings, kLoads), "t.yaml");
+  const Eigen::Vector3d Q(40, -30, 720);
+  app::McOptions o;
+  o.point = Q;
+  o.trials = 100000;
+  o.seed = 77;
+  o.threads = 2;
+  const app::McSummary r = app::compute(rigid, o);
+  CHECK(app::to_json(app::compute(springs, o)).dump() == app::to_json(r).dump());  // springs alone: the rigid run
+  const app::McSummary l = app::compute(loaded, o);
+  REQUIRE(l.points.size() == 1);
+  const app::McPoint& pl = l.points[0];
+  const app::McPoint& pr = r.points[0];
+  REQUIRE(pl.under_load);
+  CHECK(pl.under_load->inputs == 8);  // the three drives, I, the force's x, y, z, the mass
+  const app::StiffnessAtPoint a = app::stiffness_at(loaded, Q);
+  CHECK(pl.mc.estimate == Q + a.deflection);
+  CHECK(pl.U_y == pr.U_y + a.deflection_covariance);
+  CHECK(pl.under_load->geometric_covariance == pr.U_y);
+  CHECK(pl.mc.trials == pr.mc.trials);
+
+  std::mt19937_64 rng(907);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> uniform(-1, 1);
+  const int N_ref = 200000;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d M2 = Eigen::Matrix3d::Zero();
+  for (int n = 0; n < N_ref; ++n) {
+    StiffnessParameters s = loaded.stiffness->springs;
+    Loads ld = *loaded.stiffness->loads;
+    for (int i = 0; i < 3; ++i) s.drive[static_cast<std::size_t>(i)] = 150e3 + 7.5e3 * uniform(rng);
+    s.central_I = 2.7e7 + 8.1e5 * normal(rng);
+    for (int i = 0; i < 3; ++i) ld.force[i] += 50 * normal(rng);
+    ld.masses[0].mass = 150 + 5 * normal(rng);
+    const PoseStiffness k = pose_stiffness(loaded.model.geometry, s, Q);
+    const Eigen::Vector3d d = deflection(k, load_wrench(k, loaded.model.geometry.tool, ld)).tool;
+    const Eigen::Vector3d delta = d - mean;
+    mean += delta / (n + 1);
+    M2 += delta * (d - mean).transpose();
+  }
+  const Eigen::Matrix3d U_d = M2 / (N_ref - 1);
+  const double N = static_cast<double>(pl.mc.trials);
+  const Eigen::Vector3d mean_shift = pl.mc.mean - pr.mc.mean;
+  const Eigen::Matrix3d cov_shift = pl.mc.covariance - pr.mc.covariance;
+  for (int i = 0; i < 3; ++i) {
+    // Standard errors: of the two means, u_d / sqrt(N); of the covariances' difference, the
+    // cross term 2 sqrt(U_y U_d / N) and each variance's sqrt(2 / N) U_d. Five of them.
+    const double se_mean = std::sqrt(U_d(i, i) / N + U_d(i, i) / N_ref);
+    const double se_cov = 2.0 * std::sqrt(pr.mc.covariance(i, i) * U_d(i, i) / N) + U_d(i, i) * (std::sqrt(2.0 / N) + std::sqrt(2.0 / N_ref));
+    INFO("axis " << i << ": mean shift " << mean_shift[i] << " mm against " << mean[i] << ", variance shift " << cov_shift(i, i)
+                 << " mm^2 against " << U_d(i, i) << " (GUM " << a.deflection_covariance(i, i) << ")");
+    CHECK(std::abs(mean_shift[i] - mean[i]) <= 5.0 * se_mean);
+    CHECK(std::abs(cov_shift(i, i) - U_d(i, i)) <= 5.0 * se_cov);
+  }
+  // The deflection is tens of um: the shift is no geometric artefact.
+  CHECK(mean.norm() > 0.03);
+}
+
+namespace {
+
+/// The rows of a path CSV, split at commas (the header first).
+std::vector<std::vector<std::string>> csv_rows(const std::string& csv) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(csv);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    std::string cell;
+    while (std::getline(ls, cell, ',')) f.push_back(cell);
+    if (!line.empty() && line.back() == ',') f.emplace_back();
+    rows.push_back(f);
+  }
+  return rows;
+}
+
+std::string run_path(const app::Config& c, const std::string& file, bool by_line, app::PathSummary* summary = nullptr) {
+  app::PathOptions o;
+  o.input = file;
+  o.by_line = by_line;
+  o.tolerance_um = 11.5;
+  o.threads = 2;
+  std::string out;
+  const app::PathSummary s = app::compute(c, o, [&](const std::string& t) { out += t; });
+  if (summary) *summary = s;
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("Stiffness in path: each point's deflection and U_y + U_d as stiffness and point give them, the rigid columns unchanged", "[stiffness][path]") {
+  const app::Config springs = app::parse_config(stiffness_config(kSprings, ""), "t.yaml");
+  const app::Config loaded = app::parse_config(stiffness_config(kSprings, kLoads), "t.yaml");
+  // Points over the cube, a line of three, and one out of stroke (a result, still deflected).
+  std::mt19937_64 rng(4242);
+  std::uniform_real_distribution<double> u(-79.3, 79.3);
+  std::string gcode = "G21 G90 G94 F1000\n";
+  for (int i = 0; i < 40; ++i) gcode += format("G1 X%.4f Y%.4f Z%.4f\n", 2 + u(rng), u(rng), 685 + u(rng));
+  gcode += "G1 X0 Y0 Z1100\n";
+  const std::string file = (std::filesystem::temp_directory_path() / "tricept-stiffness-path.ngc").string();
+  std::ofstream(file) << gcode;
+  app::PathSummary summary;
+  const auto rigid = csv_rows(run_path(springs, file, false));
+  const auto rows = csv_rows(run_path(loaded, file, false, &summary));
+  REQUIRE(rows.size() == rigid.size());
+  REQUIRE(rows.size() == 42);
+  CHECK(rows[0].size() == 22);
+  CHECK(rows[0][16] == "d_x_um");
+  CHECK(rows[0][21] == "U_load_um");
+  REQUIRE(summary.under_load);
+  double largest = 0.0, worst = 0.0;
+  long over = 0;
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    INFO("row " << r);
+    REQUIRE(rows[r].size() == 22);
+    CHECK(std::vector<std::string>(rows[r].begin(), rows[r].begin() + 16) == rigid[r]);  // the rigid machine's columns
+    const Eigen::Vector3d Q(std::stod(rows[r][1]), std::stod(rows[r][2]), std::stod(rows[r][3]));
+    const bool in_stroke = rows[r][8] == "ok";
+    CHECK(in_stroke == (r < rows.size() - 1));
+    // point and stiffness refuse a point out of stroke; the library's deflection has it.
+    const DeflectionUnderLoad d = deflection_under_load(app::uncertain_load(*loaded.stiffness), loaded.model.geometry, Q);
+    REQUIRE(has_pose(d.status));
+    for (int i = 0; i < 3; ++i) CHECK(std::abs(std::stod(rows[r][16 + i]) - 1e3 * d.deflection[i]) <= 5e-5);  // 4 decimals [um]
+    CHECK(std::abs(std::stod(rows[r][19]) - 1e3 * d.deflection.norm()) <= 5e-5);
+    if (in_stroke) {
+      const app::StiffnessAtPoint a = app::stiffness_at(loaded, Q);
+      CHECK((a.deflection - d.deflection).norm() == 0.0);
+      CHECK((a.deflection_covariance - d.covariance).norm() <= 1e-15 * a.deflection_covariance.norm());
+      app::PointOptions po;
+      po.point = Q;
+      const app::PointSummary p = app::compute(loaded, po);
+      REQUIRE(p.under_load);
+      CHECK(std::abs(std::stod(rows[r][20]) - 1e3 * p.under_load->largest_standard_uncertainty) <= 5e-5);
+      CHECK(std::abs(std::stod(rows[r][21]) - 2e3 * p.under_load->largest_standard_uncertainty) <= 1e-4);
+    }
+    largest = std::max(largest, std::stod(rows[r][19]));
+    worst = std::max(worst, std::stod(rows[r][20]));
+    over += std::stod(rows[r][21]) > 11.5;
+  }
+  CHECK(std::abs(1e3 * summary.under_load->largest_deflection - largest) <= 5e-5);
+  CHECK(summary.under_load->largest_deflection_line == 42);  // the last point (line 42): the longest rod, the softest
+  CHECK(std::abs(1e3 * summary.under_load->worst - worst) <= 5e-5);
+  CHECK(summary.under_load->over == over);
+  CHECK(over > summary.counts.over);  // the deflection's uncertainty counts
+  CHECK(summary.under_load->no_stiffness == 0);
+  // --by-line: each line's largest |d| and U under load, its single point's.
+  const auto lines = csv_rows(run_path(loaded, file, true));
+  REQUIRE(lines.size() == rows.size());
+  CHECK(lines[0].back() == "U_load_um");
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    CHECK(lines[r][11] == rows[r][19]);
+    CHECK(lines[r][12] == rows[r][21]);
+  }
+  // A rigid config's path: no such columns, no under_load.
+  app::PathSummary rigid_summary;
+  const auto plain = csv_rows(run_path(springs, file, false, &rigid_summary));
+  CHECK(plain[0].size() == 16);
+  CHECK_FALSE(rigid_summary.under_load);
+  std::remove(file.c_str());
+}
+
 TEST_CASE("Sag compensation: a program run through the controller's IK into the loaded, deviated machine lands on its targets", "[stiffness][compensation]") {
   // The controller holds the nominal geometry; the machine is deviated (every joint off by up to
   // 2 mm, its own springs) and loaded (1 kN at the tool, 150 kg). Each target's commanded point
@@ -572,4 +754,230 @@ TEST_CASE("Stiffness in budget: the springs' and loads' shares of U_y + U_d, poi
   REQUIRE(doc.contains("under_load"));
   doc.erase("under_load");
   CHECK(doc.dump() == app::to_json(app::compute(rigid, o)).dump());
+}
+
+// ---- Acceptance under load (iso9283, iso230-2) --------------------------------------------
+
+TEST_CASE("Stiffness in ISO 9283: each machine deflected under its drawn springs and loads, AP's linear value E|N(d, C + U_d)| its Monte Carlo",
+          "[stiffness][iso9283]") {
+  // Without per-move inputs every cycle of a machine is the same point and the springs and loads
+  // are drawn after the geometric inputs: a machine's AP under load is its rigid AP plus its own
+  // deflection. So the machines' mean AP moves by the mean deflection (the nominal one, to its
+  // variation's second order) and each component's variance by the deflection's (plus twice a
+  // sample cross-covariance of independent draws); and the mean |AP| is E|N(d, C + U_d)|, which a
+  // dropped mean (E|N(0, C)|, 2 um less under gravity) or a dropped deflection misses. The
+  // linear value assumes normal errors (on rectangular inputs the Monte Carlo's mean |AP| is 1-2 %
+  // above it, docs/acceptance.md), so here every input is normal.
+  std::string text = stiffness_config(kSprings, kLoads);
+  for (std::size_t at; (at = text.find("distribution: rectangular")) != std::string::npos;)
+    text.replace(at, std::string("distribution: rectangular").size(), "distribution: normal, coverage_factor: 2");
+  const app::Config loaded = app::parse_config(text, "t.yaml");
+  const auto P = iso9283_poses(Cube{Eigen::Vector3d(2, 0, 685), 158.6}, 1);
+  const ErrorModel none{loaded.model.geometry, {}, Eigen::MatrixXd(0, 0)};
+  Iso9283PredictionOptions o;
+  o.machines = 20000;
+  o.cycles = 2;
+  o.threads = 2;
+  o.seed = 9283;
+  const Iso9283Prediction r = iso9283_predict(loaded.model, loaded.distributions, none, {}, P, o);
+  REQUIRE(r.status == Status::ok);
+  for (const app::LoadSelection which : {app::LoadSelection::gravity, app::LoadSelection::all}) {
+    const UncertainLoad load = app::uncertain_load(*loaded.stiffness, which);
+    o.load = &load;
+    const Iso9283Prediction l = iso9283_predict(loaded.model, loaded.distributions, none, {}, P, o);
+    REQUIRE(l.status == Status::ok);
+    CHECK(l.failed == 0);
+    const double M = o.machines;
+    for (std::size_t k = 0; k < kIsoPoses; ++k) {
+      const DeflectionUnderLoad d = deflection_under_load(load, loaded.model.geometry, P[k]);
+      REQUIRE(d.status == Status::ok);
+      CHECK(l.deflection[k] == d.deflection);
+      const IsoSpread& ap = l.AP_P[k];
+      const double se_ap = (ap.high - ap.low) / 3.92 / std::sqrt(M);
+      INFO((which == app::LoadSelection::all ? "all" : "gravity") << ", pose " << k + 1 << ": d (" << 1e3 * d.deflection.transpose()
+                                                                 << ") um; mean |AP| " << ap.mean << " (se " << se_ap << "), linear "
+                                                                 << l.AP_P_linear[k] << ", rigid " << r.AP_P_linear[k]);
+      // The linearisation's own share: 2e-3 of the value, as for RP (the geometric FK's
+      // curvature over the machines' spread).
+      CHECK(std::abs(ap.mean - l.AP_P_linear[k]) <= 4.0 * se_ap + 2e-3 * ap.mean);
+      CHECK(std::abs(l.AP_P_linear[k] - r.AP_P_linear[k]) >= 10.0 * (4.0 * se_ap + 2e-3 * ap.mean));  // the load is seen
+      for (int i = 0; i < 3; ++i) {
+        const double U = d.covariance(i, i), C = r.AP_sd[k][i] * r.AP_sd[k][i];
+        // The mean deflection of the drawn machines against the nominal one: its standard error,
+        // and 1e-3 of it for the compliance's curvature in the springs (E[1/k] = (1 + u_rel^2) / k,
+        // u_rel = 2.9 % for the drives).
+        const double shift = l.AP_mean[k][i] - r.AP_mean[k][i];
+        CHECK(std::abs(shift - d.deflection[i]) <= 5.0 * std::sqrt(U / M) + 1e-3 * std::abs(d.deflection[i]) + 1e-9);
+        const double var_shift = l.AP_sd[k][i] * l.AP_sd[k][i] - C;
+        CHECK(std::abs(var_shift - U) <= 5.0 * (2.0 * std::sqrt(C * U / M) + U * std::sqrt(2.0 / M)) + 1e-12);
+      }
+    }
+  }
+  // The deflections themselves against the issue's independent nonlinear references at P1 (2, 0,
+  // 685), to the linearisation's order |d|^2 / r (r = 140 mm) plus the table's 5e-5 um: gravity
+  // alone is the 150 kg column; all loads add the 1 kN across and 0.3 of the 1 kN down.
+  const Eigen::Vector3d mass(0.0899, 0, -5.5914), across(36.1105, 0, -0.0858), down(0.0851, 0, -3.7999);
+  const auto order = [](const Eigen::Vector3d& um) { return 1e3 * (1e-3 * um).squaredNorm() / 140.0 + 5e-5; };
+  const UncertainLoad gravity = app::uncertain_load(*loaded.stiffness, app::LoadSelection::gravity);
+  const UncertainLoad all = app::uncertain_load(*loaded.stiffness, app::LoadSelection::all);
+  CHECK((1e3 * deflection_under_load(gravity, loaded.model.geometry, P[0]).deflection - mass).cwiseAbs().maxCoeff() <= order(mass));
+  CHECK((1e3 * deflection_under_load(all, loaded.model.geometry, P[0]).deflection - (mass + across + 0.3 * down)).cwiseAbs().maxCoeff() <=
+        order(mass) + order(across) + 0.3 * order(down));
+}
+
+TEST_CASE("Stiffness in ISO 230-2: the approaches' points deflected, E, M and A the deflection's along the line", "[stiffness][iso230]") {
+  // A machine without geometric errors under springs and loads without tolerances: every
+  // machine and every approach the same, each target's deviation e . d(P_i), so the figures are
+  // those of these deviations (iso230_2_figures, hand-checked apart), R = B = 0.
+  const app::Config loaded = app::parse_config(stiffness_config(kSprings, kLoads), "t.yaml");
+  const ErrorModel none{loaded.model.geometry, {}, Eigen::MatrixXd(0, 0)};
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 6; ++i) points.push_back(Eigen::Vector3d(2 - 75 + 30 * i, 20, 700));
+  for (const Eigen::Vector3d& e : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 0, 1)}) {
+    UncertainLoad load = app::uncertain_load(*loaded.stiffness, app::LoadSelection::all);
+    load.inputs.clear();
+    Iso230PredictionOptions o;
+    o.machines = 3;
+    o.cycles = 3;
+    o.load = &load;
+    const Iso230Prediction p = iso230_2_predict(none, {}, none, {}, points, e, o);
+    REQUIRE(p.status == Status::ok);
+    Iso230Deviations dev;
+    dev.targets = static_cast<int>(points.size());
+    dev.cycles = o.cycles;
+    for (const Eigen::Vector3d& P : points) {
+      const DeflectionUnderLoad d = deflection_under_load(load, loaded.model.geometry, P);
+      REQUIRE(d.status == Status::ok);
+      for (int j = 0; j < o.cycles; ++j) {
+        dev.up.push_back(e.dot(d.deflection));
+        dev.down.push_back(e.dot(d.deflection));
+      }
+    }
+    const Iso230Figures f = iso230_2_figures(dev);
+    REQUIRE(f.status == Status::ok);
+    INFO("e (" << e.transpose() << "): E " << 1e3 * f.E << " um, M " << 1e3 * f.M << " um; predicted " << 1e3 * p.E.mean << ", " << 1e3 * p.M.mean);
+    // The FK's residual at the nominal IK's lengths: 1e-12 mm.
+    CHECK(std::abs(p.E.mean - f.E) <= 1e-11);
+    CHECK(std::abs(p.M.mean - f.M) <= 1e-11);
+    CHECK(std::abs(p.A.mean - f.A) <= 1e-11);
+    CHECK(p.E.high == p.E.low);  // every machine the same
+    CHECK(p.R.high == 0.0);
+    CHECK(f.E > 1e-3);  // um of deflection change along the line
+  }
+}
+
+TEST_CASE("Stiffness in iso9283 and iso230-2: gravity by default, --loads all and none, the rigid document without loads", "[stiffness][iso9283][iso230]") {
+  const app::Config rigid = app::parse_config(app::paper_config_text(), "t.yaml");
+  const app::Config loaded = app::parse_config(stiffness_config(kSprings, kLoads), "t.yaml");
+  app::Iso9283Options o;
+  o.machines = 200;
+  o.cycles = 5;
+  o.threads = 2;
+  const auto rigid_doc = app::to_json(app::compute(rigid, o)).dump();
+  CHECK(app::to_json(app::compute(app::parse_config(stiffness_config(kSprings, ""), "t.yaml"), o)).dump() == rigid_doc);  // springs alone
+  const app::Iso9283Summary g = app::compute(loaded, o);  // the default: gravity
+  CHECK(g.loads == "gravity");
+  const UncertainLoad gravity = app::uncertain_load(*loaded.stiffness, app::LoadSelection::gravity);
+  for (std::size_t k = 0; k < kIsoPoses; ++k)
+    CHECK(g.prediction.deflection[k] == deflection_under_load(gravity, loaded.model.geometry, g.poses[k]).deflection);
+  auto doc = app::to_json(g);
+  REQUIRE(doc.contains("under_load"));
+  CHECK(doc["under_load"]["deflection"][0][2].get<double>() == g.prediction.deflection[0][2]);
+  CHECK(doc.dump() != rigid_doc);
+  o.loads = "all";
+  const app::Iso9283Summary a = app::compute(loaded, o);
+  CHECK(a.loads == "all");
+  CHECK(a.prediction.deflection[0][0] > 0.03);  // the 1 kN across
+  CHECK(std::abs(g.prediction.deflection[0][0]) < 1e-3);
+  o.loads = "none";
+  CHECK(app::to_json(app::compute(loaded, o)).dump() == rigid_doc);
+  o.loads = "sideways";
+  CHECK_THROWS_WITH(app::compute(loaded, o), Catch::Contains("--loads") && Catch::Contains("sideways"));
+
+  app::Iso230Options i;
+  i.machines = 100;
+  i.threads = 2;
+  const auto rigid_230 = app::to_json(app::compute(rigid, i)).dump();
+  auto doc_230 = app::to_json(app::compute(loaded, i));
+  REQUIRE(doc_230.contains("under_load"));
+  CHECK(doc_230["under_load"]["loads"] == "gravity");
+  CHECK(doc_230.dump() != rigid_230);
+  i.loads = "none";
+  CHECK(app::to_json(app::compute(loaded, i)).dump() == rigid_230);
+}
+
+TEST_CASE("Stiffness in maps: the faces' smallest stiffness and deflection at the faces' points, stiffness's at each, none below the cube's",
+          "[stiffness][maps]") {
+  const app::Config rigid = app::parse_config(app::paper_config_text(), "t.yaml");
+  const app::Config loaded = app::parse_config(stiffness_config(kSprings, kLoads), "t.yaml");
+  const std::string dir = (std::filesystem::temp_directory_path() / "tricept-stiffness-maps").string();
+  std::filesystem::remove_all(dir);
+  app::MapsOptions o;
+  o.out = dir;
+  o.no_plots = true;
+  o.face_grid = 9;
+  o.grid = 8;
+  o.samples = 8;
+  o.threads = 2;
+  app::MapsSummary s = app::compute(loaded, o);
+  REQUIRE(s.maps.stiffness);
+  REQUIRE(s.stiffness);
+  const app::StiffnessFaces& f = *s.maps.stiffness;
+  CHECK(f.loaded);
+  // Every point the uncertainty map's, each value what `stiffness` gives there.
+  long valid = 0;
+  for (int face = 0; face < 6; ++face)
+    for (std::size_t k = 0; k < f.point[face].size(); ++k) {
+      REQUIRE(f.point[face][k] == s.maps.faces.point[face][k]);
+      CHECK(f.valid[face][k] == s.maps.faces.valid[face][k]);
+      if (!f.valid[face][k]) continue;
+      ++valid;
+      const app::StiffnessAtPoint a = app::stiffness_at(loaded, f.point[face][k], false);
+      CHECK(f.min_stiffness[face][k] == a.translational.min());
+      CHECK(f.deflection[face][k] == a.deflection);
+    }
+  CHECK(valid == 6 * 81);
+  // The cube's converged extrema bound the faces' (the faces are in the cube); the faces reach
+  // the cube's weakest point, which lies on a face (a grid of 9 x 9 comes within 1 %).
+  app::StiffnessOptions so;
+  so.cube = true;
+  const app::StiffnessSummary c = app::compute(loaded, so);
+  CHECK(s.stiffness->k_lo >= 1e-3 * c.weakest->value * (1 - 1e-12));
+  CHECK(s.stiffness->k_lo <= 1.01e-3 * c.weakest->value);
+  CHECK(s.stiffness->d_hi <= 1e3 * c.largest_deflection->value * (1 + 1e-12));
+  CHECK(s.stiffness->d_hi >= 0.99e3 * c.largest_deflection->value);
+  // The file: a row a valid point, the values to 17 digits.
+  app::write_maps(s);
+  std::ifstream in(dir + "/stiffness_faces.csv");
+  std::string line;
+  std::vector<std::string> rows;
+  while (std::getline(in, line))
+    if (!line.empty() && line[0] != '#') rows.push_back(line);
+  REQUIRE(rows.size() == static_cast<std::size_t>(valid + 1));
+  CHECK(rows[0] == "face,u [mm],v [mm],x [mm],y [mm],z [mm],k_min [N/um],d_x [um],d_y [um],d_z [um],|d| [um]");
+  const std::vector<std::vector<std::string>> cells = csv_rows(rows[1] + "\n");
+  REQUIRE(cells[0].size() == 11);
+  CHECK(cells[0][0] == "x-");
+  CHECK(std::stod(cells[0][6]) == 1e-3 * f.min_stiffness[0][0]);
+  CHECK(std::stod(cells[0][10]) == (1e3 * f.deflection[0][0]).norm());
+  auto doc = app::to_json(s);
+  REQUIRE(doc.contains("stiffness_on_faces"));
+  CHECK(doc["stiffness_on_faces"]["min_translational_stiffness"]["min"].get<double>() == s.stiffness->k_lo);
+  // The rest is the rigid machine's: the same document and files but these.
+  std::filesystem::remove_all(dir);
+  app::MapsSummary r = app::compute(rigid, o);
+  CHECK_FALSE(r.maps.stiffness);
+  app::write_maps(r);
+  CHECK_FALSE(std::filesystem::exists(dir + "/stiffness_faces.csv"));
+  auto rigid_doc = app::to_json(r);
+  CHECK_FALSE(rigid_doc.contains("stiffness_on_faces"));
+  std::vector<std::string> files = doc["files"].get<std::vector<std::string>>();
+  files.erase(std::remove_if(files.begin(), files.end(), [](const std::string& x) { return x.find("stiffness_faces") != std::string::npos; }),
+              files.end());
+  CHECK(files == rigid_doc["files"].get<std::vector<std::string>>());
+  doc.erase("stiffness_on_faces");
+  doc.erase("files");
+  rigid_doc.erase("files");
+  CHECK(doc.dump() == rigid_doc.dump());
+  std::filesystem::remove_all(dir);
 }

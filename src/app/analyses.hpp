@@ -128,6 +128,7 @@ inline const std::vector<std::string> points_units{"mm", "m", "in"};
 inline const std::vector<std::string> path_formats{"auto", "csv", "gcode"};
 inline const std::vector<std::string> iso_cubes{"largest", "config"};
 inline const std::vector<std::string> iso230_axes{"x", "y", "z"};
+inline const std::vector<std::string> iso_loads{"gravity", "all", "none"};
 inline const std::vector<std::string> plan_criteria{"D", "A", "E", "O1", "O2", "O3", "O4", "G"};
 inline const std::vector<std::string> sweep_methods{"direct", "base", "both", "auto"};
 }  // namespace members
@@ -423,6 +424,10 @@ struct Iso9283Options {
   std::optional<Registration> registration;  ///< y = R(w) Q + t, known from elsewhere (e.g. the calibration)
   int bootstrap = 2000;          ///< resamples of the cycles for the measured figures' 95 % intervals
   double spec_ap_um = 0.0, spec_rp_um = 0.0;  ///< > 0: the acceptance verdict against them [um]
+  /// Which of the config's loads the predicted test is under (docs/stiffness.md): gravity (the
+  /// masses: the machine's weight and the test's payload; nothing cuts in an acceptance test),
+  /// all (the tool's force and moment too), none (the rigid machine). Without loads: the rigid one.
+  std::string loads = "gravity";
   bool json = false;
   /// Stops the analysis when set (Interrupted, "cancelled"); nullptr: the process's interrupt
   /// flag, which SIGINT and SIGTERM set (the command line's). Another thread may set it.
@@ -443,6 +448,7 @@ struct Iso230Options {
   std::uint64_t seed = 1;
   int threads = 0;
   std::string evaluate;            ///< a CSV of measured deviations: target,cycle,direction,deviation [mm]
+  std::string loads = "gravity";   ///< the predicted test's loads, as iso9283's
   bool json = false;
   /// Stops the analysis when set (Interrupted, "cancelled"); nullptr: the process's interrupt
   /// flag, which SIGINT and SIGTERM set (the command line's). Another thread may set it.

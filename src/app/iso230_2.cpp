@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/stiffness.hpp"
 #include "app/iso230_2.hpp"
 #include "app/analyses.hpp"
 #include "app/acceptance_input.hpp"
@@ -138,13 +139,17 @@ Iso230Summary compute(const Config& config, const Iso230Options& o) {
   po.seed = o.seed;
   po.threads = o.threads;
   po.cancel = cancel_flag(o.cancel);
+  const std::optional<UncertainLoad> load = acceptance_load(config, o.loads);
+  po.load = load ? &*load : nullptr;
+  if (load) p.loads = o.loads;
   p.prediction = iso230_2_predict(config.model, config.distributions, config.repeatability, config.repeatability_distributions,
                                   p.targets, p.direction, po);
   throw_if_cancelled(o.cancel);
   const Iso230Prediction& pred = p.prediction;
   if (pred.status != Status::not_converged) require_status(pred.status, "iso230-2: a target of the line");
   if (pred.failed > 0)
-    throw KinematicsError(format("iso230-2: the forward kinematics failed for %ld of %d machines at a target", pred.failed, o.machines));
+    throw KinematicsError(format("iso230-2: the forward kinematics%s failed for %ld of %d machines at a target",
+                                 load ? " or the stiffness (a spring or mass drawn not positive, or singular)" : "", pred.failed, o.machines));
   out.predicted = std::move(p);
   return out;
 }
@@ -174,6 +179,11 @@ nlohmann::ordered_json to_json(const Iso230Summary& s) {
   j["machines"] = p.machines;
   j["seed"] = p.seed;
   j["per_move_inputs"] = static_cast<std::size_t>(p.per_move_inputs);
+  if (!p.loads.empty())
+    j["under_load"] = {{"loads", p.loads},
+                       {"model", format("the approaches' points deflected under the config's %s (each machine's springs and loads drawn "
+                                        "once): the deflection along the axis moves E and M; --loads none for the rigid machine",
+                                        p.loads == "all" ? "loads (the tool's force and moment too)" : "masses under gravity (no tool force: nothing cuts in the test)")}};
   j["direction_dependent_inputs"] = false;
   j["reversal_note"] = "the model has no direction-dependent input (backlash, reversal error): B and B_mean carry only the "
                        "approaches' scatter, their systematic part is 0";
@@ -217,6 +227,9 @@ std::string to_text(const Iso230Summary& s) {
   if (p.per_move_inputs == 0)
     t += "no repeatability inputs in the config (its inputs are fixed per machine): R is 0 (docs/config.md, \"repeatability\")\n";
   t += "the model has no direction-dependent input (backlash, reversal): B is only the approaches' scatter\n";
+  if (!p.loads.empty())
+    t += format("under the config's %s (docs/stiffness.md; --loads none: the rigid machine)\n",
+                p.loads == "all" ? "loads, the tool's force and moment too" : "masses under gravity, no tool force");
   t += format("predicted for %d machines built to the config (Monte Carlo through the exact FK) [um]:\n", p.machines);
   t += format("%-8s %10s %10s %12s %12s\n", "figure", "median", "p95", "mean", "[2.5, 97.5 %]");
   const std::pair<const char*, const IsoSpread*> rows[] = {{"E up", &pred.E_up}, {"E down", &pred.E_down}, {"E", &pred.E}, {"M", &pred.M},

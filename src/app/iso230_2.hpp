@@ -37,6 +37,7 @@ struct Iso230PredictionSummary {
   long per_move_inputs = 0;       ///< the config's repeatability inputs
   std::vector<Eigen::Vector3d> targets;  ///< [mm]
   Iso230Prediction prediction;
+  std::string loads;              ///< the predicted test's loads: "gravity", "all", or "" (rigid)
 };
 
 struct Iso230Summary {

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/stiffness.hpp"
 #include "app/iso9283.hpp"
 #include "app/analyses.hpp"
 #include "app/acceptance_input.hpp"
@@ -267,6 +268,9 @@ Iso9283Summary compute(const Config& config, const Iso9283Options& o) {
   po.seed = o.seed;
   po.threads = o.threads;
   po.cancel = cancel_flag(o.cancel);
+  const std::optional<UncertainLoad> load = acceptance_load(config, o.loads);
+  po.load = load ? &*load : nullptr;
+  if (load) s.loads = o.loads;
   s.cycles = po.cycles;
   s.machines = o.machines;
   s.seed = o.seed;
@@ -279,7 +283,8 @@ Iso9283Summary compute(const Config& config, const Iso9283Options& o) {
   throw_if_cancelled(o.cancel);
   if (pred.status != Status::not_converged) require_status(pred.status, "iso9283: a test pose");
   if (pred.failed > 0)
-    throw KinematicsError(format("iso9283: the forward kinematics failed for %ld of %d machines at a test pose", pred.failed, o.machines));
+    throw KinematicsError(format("iso9283: the forward kinematics%s failed for %ld of %d machines at a test pose",
+                                 load ? " or the stiffness (a spring or mass drawn not positive, or singular)" : "", pred.failed, o.machines));
   if (measured) {
     std::array<double, kIsoPoses> allowed;
     for (std::size_t k = 0; k < kIsoPoses; ++k) allowed[k] = std::max(100.0 * pred.AP_P[k].p95, 0.1);
@@ -310,6 +315,13 @@ nlohmann::ordered_json to_json(const Iso9283Summary& s) {
   j["seed"] = s.seed;
   j["per_move_inputs"] = s.per_move_inputs;
   if (s.registration) j["frame"] = {{"measured_in", "instrument"}, {"registration", text_of(*s.registration)}};
+  if (!s.loads.empty()) {
+    nlohmann::ordered_json d = nlohmann::ordered_json::array();
+    for (std::size_t i = 0; i < kIsoPoses; ++i) d.push_back(to_json_vector(pred.deflection[i]));
+    j["under_load"] = {{"loads", s.loads},
+                       {"model", format("the prediction's attained points deflected under the config's %s (each machine's springs and loads drawn once): a systematic error of each pose, in AP and AD; --loads none for the rigid machine", s.loads == "all" ? "loads (the tool's force and moment too)" : "masses under gravity (no tool force: nothing cuts in the test)")},
+                       {"deflection", d}};
+  }
   nlohmann::ordered_json poses = nlohmann::ordered_json::array();
   for (std::size_t i = 0; i < kIsoPoses; ++i) {
     const IsoSpread &ap = pred.AP_P[i], &rp = pred.RP[i];
@@ -361,6 +373,10 @@ std::string to_text(const Iso9283Summary& s) {
                                        s.cube_from.c_str(), s.plane, s.cycles);
   if (s.per_move_inputs == 0)
     t += "no repeatability inputs in the config (its inputs are fixed per machine): RP is 0 (docs/config.md, \"repeatability\")\n";
+  if (!s.loads.empty())
+    t += format("under the config's %s (docs/stiffness.md; --loads none: the rigid machine): the nominal deflection at P1 (%.4f, %.4f, %.4f) um\n",
+                s.loads == "all" ? "loads, the tool's force and moment too" : "masses under gravity, no tool force", 1e3 * pred.deflection[0][0],
+                1e3 * pred.deflection[0][1], 1e3 * pred.deflection[0][2]);
   t += format("predicted for %d machines built to the config (Monte Carlo through the exact FK; linear GUM values beside) [um]:\n", s.machines);
   t += format("%-4s %28s %20s %22s %36s\n", "pose", "commanded [mm]", "AP_P median (p95)", "AP_P mean (linear)", "RP mean [2.5, 97.5 %] (linear)");
   for (std::size_t i = 0; i < kIsoPoses; ++i) {

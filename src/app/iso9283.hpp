@@ -47,6 +47,7 @@ struct Iso9283Summary {
   std::optional<Registration> registration;  ///< the instrument's pose, for cycles measured in its frame
   std::array<Eigen::Vector3d, kIsoPoses> poses;  ///< P1..P5, commanded [mm]
   Iso9283Prediction prediction;
+  std::string loads;               ///< the predicted test's loads: "gravity", "all", or "" (rigid: none, or --loads none)
   /// With measured cycles:
   std::optional<LengthUnit> unit;  ///< the file's length unit
   std::string measurements;        ///< the file

@@ -119,6 +119,31 @@ void write_ray_maps(StagingDir& out, const std::vector<MapSpec>& specs, const Sw
 
 }
 
+/// A page of six face maps: `csv`'s column `column` over each face's (u, v), into `png`.png.
+struct FacePlot {
+  std::string csv, png, label, title;
+  int column;
+};
+void face_multiplot(StagingDir& out, const FacePlot& p, double lo, double hi, const Cube& cube, int face_grid, const std::string& where,
+                    std::string& script) {
+  out.path(p.png + ".png");
+  const double h = 0.5 * cube.side / (face_grid - 1);
+  script += format("set output '%s.png'\nset terminal pngcairo size 1500,1000 noenhanced font ',10'\n"
+                   "unset title\nset cbrange [%.12g:%.12g]\nset cblabel '%s'\n"
+                   "set multiplot layout 2,3 title '%s (%s)'\n",
+                   p.png.c_str(), lo, hi, p.label.c_str(), p.title.c_str(), gp(where).c_str());
+  const char* axis[3] = {"x", "y", "z"};
+  for (int f = 0; f < 6; ++f) {
+    const auto [u, v] = FaceGrid::face_axes(f);
+    script += format("set title 'face %s (%s = %g mm)'\nset xlabel '%s [mm]'\nset ylabel '%s [mm]'\n", kFaceName[f],
+                     axis[f / 2], f % 2 ? cube.upper()[f / 2] : cube.lower()[f / 2], axis[u], axis[v]);
+    script += format("plot '%s.csv' every ::1 using (strcol(1) eq '%s' ? $2 : NaN):3:(%.12g):(%.12g):%d "
+                     "with boxxyerror fs solid noborder lc palette notitle\n",
+                     p.csv.c_str(), kFaceName[f], h, h, p.column);
+  }
+  script += "unset multiplot\n";
+}
+
 /// The largest standard uncertainty on the faces: its CSV file and (with `plots`) its gnuplot
 /// commands appended to `script`.
 void write_face_map(StagingDir& out, const FaceGrid& faces, const FaceSummary& summary, const Cube& cube, int face_grid,
@@ -137,24 +162,42 @@ void write_face_map(StagingDir& out, const FaceGrid& faces, const FaceSummary& s
     }
   }
   out.write("largest_uncertainty_faces.csv", csv);
-  if (plots) {
-    out.path("largest_uncertainty_faces.png");
-    const double h = 0.5 * cube.side / (face_grid - 1);
-    script += format("set output 'largest_uncertainty_faces.png'\nset terminal pngcairo size 1500,1000 noenhanced font ',10'\n"
-                     "unset title\nset cbrange [%.12g:%.12g]\nset cblabel 'sqrt(lambda_max(U_y)) [um]'\n"
-                     "set multiplot layout 2,3 title 'Largest standard uncertainty of Q on the faces of the cube (%s)'\n",
-                     lo, hi, gp(where).c_str());
-    const char* axis[3] = {"x", "y", "z"};
-    for (int f = 0; f < 6; ++f) {
-      const auto [u, v] = FaceGrid::face_axes(f);
-      script += format("set title 'face %s (%s = %g mm)'\nset xlabel '%s [mm]'\nset ylabel '%s [mm]'\n", kFaceName[f],
-                       axis[f / 2], f % 2 ? cube.upper()[f / 2] : cube.lower()[f / 2], axis[u], axis[v]);
-      script += format("plot 'largest_uncertainty_faces.csv' every ::1 using (strcol(1) eq '%s' ? $2 : NaN):3:(%.12g):(%.12g):7 "
-                       "with boxxyerror fs solid noborder lc palette notitle\n",
-                       kFaceName[f], h, h);
+  if (plots)
+    face_multiplot(out, {"largest_uncertainty_faces", "largest_uncertainty_faces", "sqrt(lambda_max(U_y)) [um]",
+                         "Largest standard uncertainty of Q on the faces of the cube", 7},
+                   lo, hi, cube, face_grid, where, script);
+}
+
+/// The stiffness on the faces: one CSV (the smallest translational stiffness, and with loads the
+/// deflection) and (with `plots`) a page of six faces for each.
+void write_stiffness_face_maps(StagingDir& out, const StiffnessFaces& faces, const MapsSummary::StiffnessExtremes& e, const Cube& cube,
+                               int face_grid, const std::string& where, bool plots, std::string& script) {
+  std::string csv = "# The smallest translational stiffness at the tool point (the platform free to turn) on the cube's faces" +
+                    std::string(faces.loaded ? ", and the deflection under the config's loads" : "") + "\n# " + where +
+                    "; face x- is x = min, u and v are the face's other two axes in the order x, y, z\n"
+                    "face,u [mm],v [mm],x [mm],y [mm],z [mm],k_min [N/um]" +
+                    std::string(faces.loaded ? ",d_x [um],d_y [um],d_z [um],|d| [um]" : "") + "\n";
+  for (int f = 0; f < 6; ++f) {
+    const auto [u, v] = FaceGrid::face_axes(f);
+    for (std::size_t k = 0; k < faces.point[f].size(); ++k) {
+      if (!faces.valid[f][k]) continue;
+      const Eigen::Vector3d& Q = faces.point[f][k];
+      csv += format("%s,%.10g,%.10g,%.10g,%.10g,%.10g,%.17g", kFaceName[f], Q[u], Q[v], Q[0], Q[1], Q[2], 1e-3 * faces.min_stiffness[f][k]);
+      if (faces.loaded) {
+        const Eigen::Vector3d d = 1e3 * faces.deflection[f][k];
+        csv += format(",%.17g,%.17g,%.17g,%.17g", d[0], d[1], d[2], d.norm());
+      }
+      csv += "\n";
     }
-    script += "unset multiplot\n";
   }
+  out.write("stiffness_faces.csv", csv);
+  if (!plots) return;
+  face_multiplot(out, {"stiffness_faces", "min_stiffness_faces", "k_min [N/um]",
+                       "Smallest translational stiffness at the tool point on the faces of the cube", 7},
+                 e.k_lo, e.k_hi, cube, face_grid, where, script);
+  if (faces.loaded)
+    face_multiplot(out, {"stiffness_faces", "deflection_faces", "|d| [um]", "Deflection of the tool point under the loads on the faces of the cube", 11},
+                   e.d_lo, e.d_hi, cube, face_grid, where, script);
 }
 
 /// `--slice`'s planes: (axis, value [mm]), each inside the cube.
@@ -228,6 +271,25 @@ void write_slice_map(StagingDir& out, const SliceGrid& slice, const FaceSummary&
   }
 }
 
+/// The stiffness maps' extremes over their valid points (N/um, um), the first of equal ones.
+MapsSummary::StiffnessExtremes stiffness_extremes(const StiffnessFaces& faces) {
+  MapsSummary::StiffnessExtremes e;
+  e.k_lo = e.d_lo = std::numeric_limits<double>::infinity();
+  e.k_hi = e.d_hi = -std::numeric_limits<double>::infinity();
+  for (int f = 0; f < 6; ++f)
+    for (std::size_t k = 0; k < faces.point[f].size(); ++k) {
+      if (!faces.valid[f][k]) continue;
+      const double km = 1e-3 * faces.min_stiffness[f][k], d = 1e3 * faces.deflection[f][k].norm();
+      require_finite(Eigen::Vector2d(km, d), "stiffness on a face");
+      if (km < e.k_lo) e.k_lo = km, e.k_at_min = faces.point[f][k];
+      e.k_hi = std::max(e.k_hi, km);
+      if (d > e.d_hi) e.d_hi = d, e.d_at_max = faces.point[f][k];
+      e.d_lo = std::min(e.d_lo, d);
+    }
+  if (!std::isfinite(e.k_lo)) throw KinematicsError("maps: no point of the cube's faces has a stiffness (no pose, or the springs singular)");
+  return e;
+}
+
 }  // namespace
 
 FaceSummary face_extremes(const FaceGrid& faces) {
@@ -277,6 +339,10 @@ void maps_compute(const Config& config, const MapsOptions& o, MapsComputation& c
     c.slices.push_back(largest_uncertainty_on_slice(config.model, cube, axis, at, o.face_grid, o.threads, cancel_flag(o.cancel)));
     throw_if_cancelled(o.cancel);
   }
+  if (config.stiffness) {
+    c.stiffness = stiffness_on_faces(config, cube, o.face_grid, o.threads, cancel_flag(o.cancel));
+    throw_if_cancelled(o.cancel);
+  }
 }
 
 std::vector<RayMapPoint> ray_map_max(const MapsComputation& c, int function) {
@@ -321,6 +387,7 @@ MapsSummary compute(const Config& config, const MapsOptions& o) {
     s.slice_extremes.push_back(slice_extremes(sl));
     s.slice_names.push_back(slice_name(sl));
   }
+  if (s.maps.stiffness) s.stiffness = stiffness_extremes(*s.maps.stiffness);
   return s;
 }
 
@@ -344,6 +411,7 @@ void write_maps(MapsSummary& s) {
                                          cube.center[2], cube.side, s.config_source.c_str());
   for (std::size_t k = 0; k < s.maps.slices.size(); ++k)
     write_slice_map(out, s.maps.slices[k], s.slice_extremes[k], s.slice_names[k], cube, slice_where, s.plots, script);
+  if (s.maps.stiffness) write_stiffness_face_maps(out, *s.maps.stiffness, *s.stiffness, cube, s.face_grid, face_where, s.plots, script);
   if (s.plots) {
     std::ofstream gp(out.folder() + "/maps.gp");  // gnuplot's script: staged, not committed
     gp << script;
@@ -375,6 +443,13 @@ nlohmann::ordered_json to_json(const MapsSummary& s) {
     }
     j["slices"] = slices;
   }
+  if (s.stiffness) {
+    const MapsSummary::StiffnessExtremes& e = *s.stiffness;
+    j["stiffness_on_faces"] = {{"file", "stiffness_faces.csv"},
+                               {"min_translational_stiffness", {{"min", e.k_lo}, {"max", e.k_hi}, {"min_at", to_json_vector(e.k_at_min)}, {"unit", "N/um"}}}};
+    if (s.maps.stiffness->loaded)
+      j["stiffness_on_faces"]["deflection"] = {{"min", 1e-3 * e.d_lo}, {"max", 1e-3 * e.d_hi}, {"max_at", to_json_vector(e.d_at_max)}};
+  }
   j["files"] = s.files;
   return j;
 }
@@ -393,6 +468,15 @@ std::string to_text(const MapsSummary& s) {
     const FaceSummary& m = s.slice_extremes[k];
     t += format("slice %s = %g mm: %.4f to %.4f um, largest at Q = (%.3f, %.3f, %.3f) mm (%s.csv%s)\n", ax[sl.axis], sl.at, m.lo, m.hi,
                 m.at_max[0], m.at_max[1], m.at_max[2], s.slice_names[k].c_str(), s.plots ? ", .png" : "");
+  }
+  if (s.stiffness) {
+    const MapsSummary::StiffnessExtremes& e = *s.stiffness;
+    t += format("the smallest translational stiffness on the faces: %.3f to %.3f N/um, smallest at Q = (%.3f, %.3f, %.3f) mm "
+                "(stiffness_faces.csv%s)\n",
+                e.k_lo, e.k_hi, e.k_at_min[0], e.k_at_min[1], e.k_at_min[2], s.plots ? ", min_stiffness_faces.png" : "");
+    if (s.maps.stiffness->loaded)
+      t += format("the deflection under the config's loads on the faces: %.3f to %.3f um, largest at Q = (%.3f, %.3f, %.3f) mm%s\n", e.d_lo,
+                  e.d_hi, e.d_at_max[0], e.d_at_max[1], e.d_at_max[2], s.plots ? " (deflection_faces.png)" : "");
   }
   return t;
 }

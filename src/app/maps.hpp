@@ -5,6 +5,7 @@
 /// and slices) held in memory, so that the report lays out the same numbers without a folder.
 
 #include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -12,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/analyses.hpp"
+#include "app/stiffness.hpp"
 #include "tricept/sweep/face_map.hpp"
 #include "tricept/sweep/sweep.hpp"
 
@@ -25,6 +27,9 @@ struct MapsComputation {
   FaceGrid faces;        ///< sqrt(lambda_max(U_y)) [mm] on the six faces, face_grid^2 points each
   std::vector<std::pair<int, double>> slice_planes;  ///< --slice: (axis, value [mm])
   std::vector<SliceGrid> slices;                     ///< one a plane
+  /// With the config's `stiffness` section: the smallest translational stiffness and, with its
+  /// loads, the deflection on the faces, at the faces' points (docs/stiffness.md).
+  std::optional<StiffnessFaces> stiffness;
 };
 
 /// The options checked, the cube checked to lie in the workspace, the slices read, the model
@@ -68,6 +73,13 @@ struct MapsSummary {
   FaceSummary faces;                       ///< the faces' extremes [um]
   std::vector<FaceSummary> slice_extremes; ///< each slice's [um]
   std::vector<std::string> slice_names;    ///< each slice's file name without its extension
+  /// With a stiffness section: the smallest translational stiffness on the faces [N/um] (lo the
+  /// smallest, at_min where; hi the largest), and with loads |deflection| [um] (at_max where).
+  struct StiffnessExtremes {
+    double k_lo = 0, k_hi = 0, d_lo = 0, d_hi = 0;
+    Eigen::Vector3d k_at_min = Eigen::Vector3d::Zero(), d_at_max = Eigen::Vector3d::Zero();
+  };
+  std::optional<StiffnessExtremes> stiffness;
   std::vector<std::string> files;          ///< the folder's files, as write_maps committed them
 };
 

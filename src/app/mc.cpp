@@ -1,6 +1,7 @@
 // tricept-unc mc X Y Z | mc --cube: Monte Carlo (JCGM 101) through the exact forward kinematics,
 // and the validation of the GUM result against it.
 #include "app/mc.hpp"
+#include "app/stiffness.hpp"
 #include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/options.hpp"
@@ -15,7 +16,7 @@ namespace {
 
 
 McPoint run_point(const Config& config, const std::string& name, const Eigen::Vector3d& Q, const MonteCarloOptions& options) {
-  McPoint p{name, Q, {}, Eigen::Matrix3d::Zero(), {}};
+  McPoint p{name, Q, {}, Eigen::Matrix3d::Zero(), {}, std::nullopt};
   const std::string where = format("mc: point (%g, %g, %g) mm", Q[0], Q[1], Q[2]);
   const InverseResult<double> ik = inverse_kinematics(config.model.geometry, Q);
   if (ik.status == Status::out_of_stroke)
@@ -24,12 +25,22 @@ McPoint run_point(const Config& config, const std::string& name, const Eigen::Ve
   p.U_y = model_sensitivity(config, ik.trig, ik.pose.z, ik.rods, where).U_y;
   MonteCarloOptions drawn = options;
   drawn.distributions = config.distributions;
+  const std::optional<UncertainLoad> load =
+      config.stiffness && config.stiffness->loads ? std::optional(uncertain_load(*config.stiffness)) : std::nullopt;
+  if (load) {
+    const StiffnessAtPoint a = stiffness_at(config, Q);
+    p.under_load = McUnderLoad{a.deflection, a.deflection_covariance, p.U_y, static_cast<int>(load->inputs.size())};
+    p.U_y += a.deflection_covariance;
+    drawn.load = &*load;
+  }
   p.mc = monte_carlo_point(config.model, Q, drawn);
   throw_if_cancelled(options.cancel);
   if (p.mc.status == Status::not_converged)
-    throw KinematicsError(where + format(": the forward kinematics found no pose for %ld of %ld drawn machines, more than the %g %% "
-                                         "left out at most (machines built to the config that cannot reach the point)",
-                                         p.mc.failed_trials, p.mc.trials + p.mc.failed_trials, 100.0 * options.max_failed_fraction));
+    throw KinematicsError(where + format(": %s for %ld of %ld drawn machines, more than the %g %% left out at most (machines built "
+                                         "to the config that cannot reach the point%s)",
+                                         load ? "the forward kinematics or the stiffness found no end point" : "the forward kinematics found no pose",
+                                         p.mc.failed_trials, p.mc.trials + p.mc.failed_trials, 100.0 * options.max_failed_fraction,
+                                         load ? ", or whose drawn springs or masses are not positive or leave the platform free" : ""));
   require_status(p.mc.status, where);
   require_finite(p.mc.covariance, "Monte Carlo covariance");
   p.validation = validate_gum(p.mc, p.U_y, options);
@@ -54,6 +65,14 @@ nlohmann::ordered_json point_json(const McPoint& p, const MonteCarloOptions& o) 
   j["standard_uncertainty"] = to_json_vector(p.mc.covariance.diagonal().cwiseSqrt());
   j["coverage_interval"] = {{"probability", o.probability}, {"low", p.mc.low}, {"high", p.mc.high}};
   j["gum_covariance"] = to_json(p.U_y);
+  if (const auto& l = p.under_load)
+    j["under_load"] = {{"estimate", to_json_vector(p.mc.estimate)},
+                       {"deflection", to_json_vector(l->deflection)},
+                       {"deflection_covariance", to_json(Eigen::MatrixXd(l->deflection_covariance))},
+                       {"geometric_gum_covariance", to_json(Eigen::MatrixXd(l->geometric_covariance))},
+                       {"stiffness_inputs", l->inputs},
+                       {"model", "each trial: its drawn machine's forward kinematics plus that machine's deflection there under its "
+                                 "drawn springs and loads; gum_covariance is U_y + U_d, the estimate Q + the nominal deflection"}};
   nlohmann::ordered_json v = nlohmann::ordered_json::array();
   for (int k = 0; k < 3; ++k) {
     const GumValidation& g = p.validation[k];
@@ -75,7 +94,13 @@ std::string point_table(const McPoint& p, const MonteCarloOptions& o) {
     s += format("%ld of the %ld machines drawn found no pose at this point (their forward kinematics failed: first trial %ld): left out, "
                 "as at most %g %% of them may be\n",
                 p.mc.failed_trials, p.mc.trials + p.mc.failed_trials, p.mc.failed_trial_indices.front(), 100.0 * o.max_failed_fraction);
-  s += format("estimate y = (%.6f, %.6f, %.6f) mm (the nominal Q: the model's value; MC mean - y below)\n", p.Q[0], p.Q[1], p.Q[2]);
+  if (const auto& l = p.under_load)
+    s += format("estimate y = (%.6f, %.6f, %.6f) mm (Q under the config's loads: deflection (%.4f, %.4f, %.4f) um; every trial "
+                "deflected with its drawn machine, %d springs and loads drawn; u GUM from U_y + U_d; MC mean - y below)\n",
+                p.mc.estimate[0], p.mc.estimate[1], p.mc.estimate[2], 1e3 * l->deflection[0], 1e3 * l->deflection[1],
+                1e3 * l->deflection[2], l->inputs);
+  else
+    s += format("estimate y = (%.6f, %.6f, %.6f) mm (the nominal Q: the model's value; MC mean - y below)\n", p.Q[0], p.Q[1], p.Q[2]);
   if (o.trials == 0)
     s += format("stopped (JCGM 101 7.9.4) with 2 s of the batch averages at most %.3g, %.3g, %.3g um against the tolerance delta %.3g, "
                 "%.3g, %.3g um (x, y, z)\n",
@@ -89,7 +114,7 @@ std::string point_table(const McPoint& p, const MonteCarloOptions& o) {
               "GUM validated");
   for (int k = 0; k < 3; ++k) {
     const GumValidation& g = p.validation[k];
-    const double y = p.Q[k];
+    const double y = p.mc.estimate[k];
     // Not validated because the GUM interval holds the Monte Carlo one: the GUM is conservative.
     const bool wider = !g.passed && g.gum_low <= p.mc.low[k] && g.gum_high >= p.mc.high[k];
     s += format("%-4s %10.4f %10.4f %10.4f [%9.4f, %9.4f] [%9.4f, %9.4f] %8.4f %8.4f %8.4f  %s\n", kAxisNames[k],

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,13 +18,24 @@
 
 namespace tricept::app {
 
+/// A point's run under the config's loads (docs/stiffness.md): each trial's end point is its drawn
+/// machine's plus that machine's deflection under its drawn springs and loads; the estimate y is
+/// Q plus the nominal deflection, the GUM's covariance U_y + U_d.
+struct McUnderLoad {
+  Eigen::Vector3d deflection = Eigen::Vector3d::Zero();             ///< d at Q, the nominal machine [mm]
+  Eigen::Matrix3d deflection_covariance = Eigen::Matrix3d::Zero();  ///< U_d [mm^2]
+  Eigen::Matrix3d geometric_covariance = Eigen::Matrix3d::Zero();   ///< U_y of the geometric inputs [mm^2]
+  int inputs = 0;                                                   ///< the uncertain springs and loads drawn
+};
+
 /// One point's Monte Carlo run.
 struct McPoint {
   std::string name;                        ///< the cube's point ("centre", "corner +x+y+z", ...), "" for X Y Z
   Eigen::Vector3d Q;                       ///< [mm], fixed frame
   MonteCarloResult mc;                     ///< the draws' mean, covariance, interval, trials
-  Eigen::Matrix3d U_y;                     ///< the GUM's covariance there [mm^2] (eq. 21)
+  Eigen::Matrix3d U_y;                     ///< the GUM's covariance there [mm^2] (eq. 21); under load U_y + U_d
   std::array<GumValidation, 3> validation; ///< per coordinate x, y, z
+  std::optional<McUnderLoad> under_load;   ///< the config has loads
 };
 
 /// The whole run.

@@ -423,7 +423,10 @@ inline auto fields_of(const Iso9283Options*) {
       field("spec_ap_um", &O::spec_ap_um, "--spec-ap",
             "with --evaluate: the accepted AP_P [um] (exit 3 when a pose exceeds it)", {.bounds = &bounds::iso_spec}),
       field("spec_rp_um", &O::spec_rp_um, "--spec-rp",
-            "with --evaluate: the accepted RP [um] (exit 3 when a pose exceeds it)", {.bounds = &bounds::iso_spec}));
+            "with --evaluate: the accepted RP [um] (exit 3 when a pose exceeds it)", {.bounds = &bounds::iso_spec}),
+      field("loads", &O::loads, "--loads",
+            "the predicted test under the config's loads: gravity (its masses: nothing cuts in the test), all (the tool's force and moment too) or none",
+            {.choices = &members::iso_loads, .show_default = true}));
 }
 
 inline auto fields_of(const Iso230Options*) {
@@ -447,7 +450,10 @@ inline auto fields_of(const Iso230Options*) {
       field("threads", &O::threads, "--threads",
             "worker threads (0: all cores); results are identical for any count", {.bounds = &bounds::threads}),
       field("evaluate", &O::evaluate, "--evaluate",
-            "a CSV of measured deviations (target,cycle,direction,deviation [mm]): its figures"));
+            "a CSV of measured deviations (target,cycle,direction,deviation [mm]): its figures"),
+      field("loads", &O::loads, "--loads",
+            "the predicted test under the config's loads: gravity (its masses: nothing cuts in the test), all (the tool's force and moment too) or none",
+            {.choices = &members::iso_loads, .show_default = true}));
 }
 
 /// The fields of `O` (a std::tuple of Field<O, ...>).

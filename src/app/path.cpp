@@ -9,10 +9,12 @@
 #include <memory>
 #include <optional>
 #include <string_view>
+#include <Eigen/Eigenvalues>
 #include <nlohmann/json.hpp>
 
 #include "app/path.hpp"
 #include "app/analyses.hpp"
+#include "app/stiffness.hpp"
 #include "io/config.hpp"
 #include "io/errors.hpp"
 #include "io/interrupt.hpp"
@@ -22,6 +24,7 @@
 #include "io/path_input.hpp"
 #include "io/staging.hpp"
 #include "tricept/batch.hpp"
+#include "tricept/uncertainty/propagation.hpp"
 #include "tricept/support/parallel.hpp"
 
 namespace tricept::app {
@@ -46,11 +49,45 @@ bool over_tolerance_at(const UncertaintyBatch& result, std::size_t i, double k, 
   return (has_pose(st)) && tol_mm > 0.0 && k * result.largest[i] > tol_mm;
 }
 
+/// A point under the config's loads: its deflection and sqrt(lambda_max(U_y + U_d)).
+struct LoadAt {
+  bool ok = false;  ///< a result and a stiffness there
+  Eigen::Vector3d deflection = Eigen::Vector3d::Zero();  ///< [mm]
+  double largest = 0.0;                                  ///< [mm]
+};
+
+/// Point i of the chunk under the loads (U_y from the batch's covariance columns).
+LoadAt load_at(const Config& config, const UncertainLoad& load, const UncertaintyBatch& result, const PathPoint& p, std::size_t i) {
+  LoadAt out;
+  if (!has_pose(result.status[i])) return out;
+  const DeflectionUnderLoad d = deflection_under_load(load, config.model.geometry, Eigen::Vector3d(p.x, p.y, p.z));
+  if (d.status != Status::ok && d.status != Status::out_of_stroke) return out;
+  Eigen::Matrix3d U = d.covariance;
+  for (int e = 0; e < 6; ++e) {
+    const auto [r, c] = kUyElements[static_cast<std::size_t>(e)];
+    U(r, c) += result.covariance[static_cast<std::size_t>(e)][i];
+    if (r != c) U(c, r) += result.covariance[static_cast<std::size_t>(e)][i];
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(U, Eigen::EigenvaluesOnly);
+  out.ok = true;
+  out.deflection = d.deflection;
+  out.largest = std::sqrt(std::max(eig.eigenvalues()[2], 0.0));
+  return out;
+}
+
 /// `--by-line`: the points of one program line, folded as they stream (lines come in order).
 struct LineRow {
   long line = 0, points = 0, with_result = 0, out_of_stroke = 0, no_pose = 0, over = 0;
   double worst = -1.0;  ///< the largest sqrt(lambda_max) of the line's points with a result [mm]
   double at[3] = {0, 0, 0};
+  double deflection = -1.0, load_worst = -1.0;  ///< under load: the largest |d| and sqrt(lambda_max(U_y + U_d)) [mm]
+
+  void add_load(const LoadAt& l) {
+    if (!l.ok) return;
+    deflection = std::max(deflection, l.deflection.norm());
+    load_worst = std::max(load_worst, l.largest);
+  }
 
   void add(const PathPoint& p, Status st, double largest, bool over_tol) {
     ++points;
@@ -65,8 +102,9 @@ struct LineRow {
     }
   }
   /// The row: `line,points,with_result,out_of_stroke,no_pose,over,u_max_um,U_um,x,y,z` (the
-  /// worst point's; the last five empty when no point of the line has a result).
-  void append(std::string& s, double k) const {
+  /// worst point's; the last five empty when no point of the line has a result), under load then
+  /// `d_max_um,U_load_um` (empty without a stiffness).
+  void append(std::string& s, double k, bool loaded) const {
     char row[512];
     char* w = std::to_chars(row, row + 24, line).ptr;
     for (long v : {points, with_result, out_of_stroke, no_pose, over}) {
@@ -80,6 +118,16 @@ struct LineRow {
       }
     } else {
       w = put(w, ",,,,,");
+    }
+    if (loaded) {
+      if (load_worst >= 0.0) {
+        for (double v : {deflection * 1e3, k * load_worst * 1e3}) {
+          *w++ = ',';
+          w = fixed4(w, v);
+        }
+      } else {
+        w = put(w, ",,");
+      }
     }
     *w++ = '\n';
     s.append(row, static_cast<std::size_t>(w - row));
@@ -115,8 +163,10 @@ void skip_rapids(std::vector<PathPoint>& chunk, std::optional<PathPoint>& pendin
 
 /// The CSV rows of points a..b of a chunk, appended to `s` (the columns of the header that
 /// `path` writes, and each point's pass-through columns when the input has any: `extra`).
+/// Under load (`load` not null), each row's `d_x_um,d_y_um,d_z_um,d_um,u_max_load_um,U_load_um`
+/// follow `interpolated` (empty where the point has no stiffness).
 void append_rows(std::string& s, const std::vector<PathPoint>& chunk, const UncertaintyBatch& result, std::size_t a, std::size_t b,
-                 double k, double tol_mm, bool extra) {
+                 double k, double tol_mm, bool extra, const std::vector<LoadAt>* load) {
   const std::size_t m = b - a;
   s.reserve(m * 110);
   // Each row's fixed part in a buffer large enough for 12 numbers of 400 characters, then
@@ -150,6 +200,18 @@ void append_rows(std::string& s, const std::vector<PathPoint>& chunk, const Unce
     w = fixed4(w, k * result.largest[i] * 1e3);
     w = put(w, over_tolerance_at(result, i, k, tol_mm) ? ",1," : ",0,");
     *w++ = p.interpolated ? '1' : '0';
+    if (load) {
+      const LoadAt& l = (*load)[i];
+      if (l.ok) {
+        for (double v : {l.deflection[0] * 1e3, l.deflection[1] * 1e3, l.deflection[2] * 1e3, l.deflection.norm() * 1e3,
+                         l.largest * 1e3, k * l.largest * 1e3}) {
+          *w++ = ',';
+          w = fixed4(w, v);
+        }
+      } else {
+        w = put(w, ",,,,,,");
+      }
+    }
     if (extra) {
       *w++ = ',';
       s.append(row, static_cast<std::size_t>(w - row));
@@ -159,6 +221,32 @@ void append_rows(std::string& s, const std::vector<PathPoint>& chunk, const Unce
       *w++ = '\n';
       s.append(row, static_cast<std::size_t>(w - row));
     }
+  }
+}
+
+/// The chunk's points into the summary in input order, and --by-line's rows of the lines it
+/// completes into `lines` (`line_row` the line still open). `load`: the points under load, or empty.
+void fold_chunk(const std::vector<PathPoint>& chunk, const UncertaintyBatch& result, const std::vector<LoadAt>& load,
+                const PathOptions& o, double k, double tol_mm, PathSummary& summary, LineRow& line_row, std::string& lines) {
+  PathCounts& sum = summary.counts;
+  const bool loaded = summary.under_load.has_value();
+  for (std::size_t i = 0; i < chunk.size(); ++i) {
+    const bool over_i = over_tolerance_at(result, i, k, tol_mm);
+    sum.add(chunk[i], result.status[i], result.largest[i], over_i);
+    if (loaded) {
+      if (load[i].ok)
+        summary.under_load->add(chunk[i], load[i].deflection.norm(), load[i].largest, tol_mm > 0.0 && k * load[i].largest > tol_mm);
+      else if (has_pose(result.status[i]))
+        ++summary.under_load->no_stiffness;
+    }
+    if (!o.by_line) continue;
+    if (line_row.points > 0 && chunk[i].line != line_row.line) {
+      line_row.append(lines, k, loaded);
+      line_row = LineRow{};
+    }
+    line_row.line = chunk[i].line;
+    line_row.add(chunk[i], result.status[i], result.largest[i], over_i);
+    if (loaded) line_row.add_load(load[i]);
   }
 }
 
@@ -201,6 +289,19 @@ nlohmann::ordered_json to_json(const PathSummary& summary) {
   if (o.skip_rapids) j["skipped_rapid_points"] = sum.skipped_rapids;
   if (o.densify <= 0.0 && sum.long_moves > 0)
     j["long_moves"] = {{"threshold_mm", kLongMoveMm}, {"count", sum.long_moves}, {"rapid", sum.long_rapids}, {"longest_mm", sum.longest_mm}, {"longest_line", sum.longest_line}};
+  if (const auto& l = summary.under_load) {
+    nlohmann::ordered_json u = {{"model", "each point's deflection under the config's loads, a systematic error beside U_y (not "
+                                          "compensated), and k sqrt(lambda_max(U_y + U_d)); over_tolerance and worst stay U_y's"}};
+    if (l->largest_deflection >= 0.0)
+      u["largest_deflection"] = {{"um", l->largest_deflection * 1e3}, {"line", l->largest_deflection_line},
+                                 {"point", {l->largest_deflection_point[0], l->largest_deflection_point[1], l->largest_deflection_point[2]}}};
+    if (l->worst >= 0.0)
+      u["worst"] = {{"line", l->worst_line}, {"point", {l->worst_point[0], l->worst_point[1], l->worst_point[2]}},
+                    {"u_max_um", l->worst * 1e3}, {"U_um", k * l->worst * 1e3}};
+    u["over_tolerance"] = l->over;
+    u["no_stiffness"] = l->no_stiffness;
+    j["under_load"] = u;
+  }
   return j;
 }
 
@@ -235,6 +336,15 @@ std::string to_text(const PathSummary& summary) {
                 "give --densify MM to judge the points between\n",
                 sum.long_moves, sum.long_moves == 1 ? "move" : "moves", kLongMoveMm, sum.long_moves == 1 ? "is" : "are",
                 sum.long_moves == 1 ? "its" : "their", sum.longest_mm, sum.longest_line, rapids.c_str());
+  }
+  if (const auto& l = summary.under_load) {
+    if (l->largest_deflection >= 0.0)
+      s += format("path: under the config's loads: largest deflection %.4f um at line %ld (%.4f, %.4f, %.4f) mm, not compensated; "
+                  "worst sqrt(lambda_max(U_y + U_d)) %.4f um (U = %.4f um) at line %ld\n",
+                  l->largest_deflection * 1e3, l->largest_deflection_line, l->largest_deflection_point[0],
+                  l->largest_deflection_point[1], l->largest_deflection_point[2], l->worst * 1e3, k * l->worst * 1e3, l->worst_line);
+    if (tol_mm > 0.0) s += format("path: under load %ld points over the tolerance U > %g um\n", l->over, o.tolerance_um);
+    if (l->no_stiffness > 0) s += format("path: %ld points with a result have no stiffness (the springs leave the platform free)\n", l->no_stiffness);
   }
   return s;
 }
@@ -296,9 +406,12 @@ PathSummary compute(const Config& config, const PathOptions& o, const Sink& rows
   std::vector<std::string> text;
   std::string lines;
   UncertaintyBatch result;
-  const auto over_tolerance = [&](std::size_t i) { return over_tolerance_at(result, i, k, tol_mm); };
   PathSummary summary;
   PathCounts& sum = summary.counts;
+  const bool loaded = config.stiffness && config.stiffness->loads;
+  if (loaded) summary.under_load.emplace();
+  std::vector<LoadAt> load;  // under load: the chunk's points
+  const UncertainLoad springs_and_loads = loaded ? uncertain_load(*config.stiffness) : UncertainLoad{};
   bool header = false;
   // A pipeline of two stages: the next chunk is read and parsed (one thread) while this one is
   // computed, formatted and written.
@@ -321,8 +434,9 @@ PathSummary compute(const Config& config, const PathOptions& o, const Sink& rows
     result.resize(n, 0);  // no sensitivities: the rows do not show A (5.5 MB to zero and fault in)
     // The columns the rows show: neither U_y, nor kappa, nor A (the kernels skip an empty column).
     UncertaintyBatchView rows_view = result.view();
-    rows_view.covariance = {};
+    if (!loaded) rows_view.covariance = {};  // under load U_y joins U_d
     rows_view.condition = {};
+    load.resize(loaded ? n : 0);
     // The chunk in `parts` pieces, one task each; every piece formats its own rows.
     const int parts = std::max(1, std::min<int>(threads * 4, static_cast<int>((n + 1023) / 1024)));
     text.resize(static_cast<std::size_t>(parts));
@@ -340,12 +454,16 @@ PathSummary compute(const Config& config, const PathOptions& o, const Sink& rows
         paper_uncertainty_batch(*paper, config.U_x, P, v);
       else
         model_uncertainty_batch(config.model, P, v);
-      if (!o.by_line) append_rows(text[static_cast<std::size_t>(part)], chunk, result, a, b, k, tol_mm, extra_columns);
+      if (loaded)
+        for (std::size_t i = a; i < b; ++i) load[i] = load_at(config, springs_and_loads, result, chunk[i], i);
+      if (!o.by_line)
+        append_rows(text[static_cast<std::size_t>(part)], chunk, result, a, b, k, tol_mm, extra_columns, loaded ? &load : nullptr);
     });
     throw_if_cancelled(o.cancel);
     if (!header) {
       std::string h = o.by_line ? "line,points,with_result,out_of_stroke,no_pose,over,u_max_um,U_um,x,y,z"
                                 : "line,x,y,z,A0,A1,A-1,in_stroke,status,u_x_um,u_y_um,u_z_um,u_max_um,U_um,over,interpolated";
+      if (loaded) h += o.by_line ? ",d_max_um,U_load_um" : ",d_x_um,d_y_um,d_z_um,d_um,u_max_load_um,U_load_um";
       if (!o.by_line && !reader.extra_header().empty()) h += "," + reader.extra_header();
       emit(h + "\n");
       header = true;
@@ -353,24 +471,14 @@ PathSummary compute(const Config& config, const PathOptions& o, const Sink& rows
     for (const std::string& row : text) emit(row);
     // The summary (and --by-line's rows), in input order.
     lines.clear();
-    for (std::size_t i = 0; i < n; ++i) {
-      const bool over_i = over_tolerance(i);
-      sum.add(chunk[i], result.status[i], result.largest[i], over_i);
-      if (!o.by_line) continue;
-      if (line_row.points > 0 && chunk[i].line != line_row.line) {
-        line_row.append(lines, k);
-        line_row = LineRow{};
-      }
-      line_row.line = chunk[i].line;
-      line_row.add(chunk[i], result.status[i], result.largest[i], over_i);
-    }
+    fold_chunk(chunk, result, load, o, k, tol_mm, summary, line_row, lines);
     if (!lines.empty()) emit(lines);
     more = reading.get();
     std::swap(chunk, next_chunk.points);
   }
   if (line_row.points > 0) {
     std::string last;
-    line_row.append(last, k);
+    line_row.append(last, k, loaded);
     emit(last);
   }
   if (!header) throw UsageError("path: " + (o.input == "-" ? std::string("<stdin>") : o.input) + ": no points (an empty file, or a header only)");

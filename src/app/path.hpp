@@ -6,6 +6,7 @@
 /// point, the longest stretch over the tolerance, the long moves); what the command line renders
 /// on stderr, or as its --json document.
 
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -95,12 +96,40 @@ struct PathCounts {
   }
 };
 
+/// The path under the config's loads (docs/stiffness.md): each point's deflection, a systematic
+/// error beside U_y, and the uncertainty of U_y + U_d; the columns `over` and u_max stay U_y's.
+struct PathUnderLoad {
+  double largest_deflection = -1.0;  ///< the largest |d| [mm]
+  long largest_deflection_line = 0;
+  double largest_deflection_point[3] = {0, 0, 0};
+  double worst = -1.0;               ///< the largest sqrt(lambda_max(U_y + U_d)) [mm]
+  long worst_line = 0;
+  double worst_point[3] = {0, 0, 0};
+  long over = 0;                     ///< points whose k sqrt(lambda_max(U_y + U_d)) exceeds the tolerance
+  long no_stiffness = 0;             ///< points with a result but no stiffness there (singular springs)
+
+  void add(const PathPoint& p, double deflection, double largest, bool over_tol) {
+    if (deflection > largest_deflection) {
+      largest_deflection = deflection;
+      largest_deflection_line = p.line;
+      largest_deflection_point[0] = p.x, largest_deflection_point[1] = p.y, largest_deflection_point[2] = p.z;
+    }
+    if (largest > worst) {
+      worst = largest;
+      worst_line = p.line;
+      worst_point[0] = p.x, worst_point[1] = p.y, worst_point[2] = p.z;
+    }
+    over += over_tol;
+  }
+};
+
 struct PathSummary {
   std::string config_source;
   PathOptions options;              ///< as given (its token cleared): what the renderings name
   const char* model_name = "";      ///< the closed form or the full model's SIMD kernel
   bool joint_limits = false;        ///< the machine has joint limits (their count is shown)
   PathCounts counts;
+  std::optional<PathUnderLoad> under_load;  ///< the config has loads
 };
 
 /// The options checked, the input read chunk by chunk (one thread reads the next while this one

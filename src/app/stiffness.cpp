@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 
 #include "app/stiffness.hpp"
 #include "app/analyses.hpp"
@@ -14,33 +15,21 @@
 #include "io/output.hpp"
 #include "tricept/kinematics/inverse.hpp"
 #include "tricept/stiffness/extremum.hpp"
+#include "tricept/support/parallel.hpp"
+#include "tricept/sweep/face_map.hpp"
 
 namespace tricept::app {
 namespace {
 
 std::string where_of(const Eigen::Vector3d& Q) { return format("stiffness: (%g, %g, %g) mm", Q[0], Q[1], Q[2]); }
 
-/// d(deflection)/d(input) [mm per the library's unit] of one uncertain input.
-Eigen::Vector3d input_sensitivity(const std::string& name, const Loads& loads,
-                                  const Eigen::Matrix<double, 3, kSpringParameterCount>& springs,
-                                  const Eigen::Matrix<double, 3, Eigen::Dynamic>& load) {
-  for (int j = 0; j < kSpringParameterCount; ++j)
-    if (name == kSpringParameterNames[static_cast<std::size_t>(j)]) return springs.col(j);
-  for (int i = 0; i < 3; ++i) {
-    if (name == std::string("loads.force.") + "xyz"[i]) return load.col(i);
-    if (name == std::string("loads.moment.") + "xyz"[i]) return load.col(3 + i);
-  }
-  for (std::size_t j = 0; j < loads.masses.size(); ++j)
-    if (name == "loads.masses[" + std::to_string(j) + "].mass") return load.col(6 + static_cast<Eigen::Index>(j));
-  throw std::logic_error("stiffness: no sensitivity for input " + name);
-}
-
-/// The GUM's propagation of the inputs' standard uncertainties into the deflection's covariance,
-/// and each input's share of its trace.
-void propagate(const StiffnessSection& section, const PoseStiffness& k, const Deflection& d, StiffnessAtPoint& out) {
+/// The GUM's propagation of the inputs' standard uncertainties into the deflection's covariance
+/// at Q of `machine` (the library's deflection_under_load), and each input's sensitivity and
+/// share of its trace.
+void propagate(const StiffnessSection& section, const Geometry<double>& machine, const Eigen::Vector3d& Q, const PoseStiffness& k,
+               const Deflection& d, StiffnessAtPoint& out) {
   const Loads& loads = *section.loads;
-  const Eigen::Matrix<double, 3, kSpringParameterCount> S_springs = deflection_spring_sensitivity(section.springs, k, d);
-  const Eigen::Matrix<double, 3, Eigen::Dynamic> S_loads = deflection_load_sensitivity(k, loads);
+  const Eigen::Matrix<double, 3, Eigen::Dynamic> S = deflection_input_sensitivity(section.springs, k, d, loads);
   double total = 0.0;
   for (const StiffnessInput& x : section.inputs) {
     StiffnessInputShare share;
@@ -48,14 +37,15 @@ void propagate(const StiffnessSection& section, const PoseStiffness& k, const De
     share.unit = x.unit;
     share.value = x.value / x.scale;
     share.standard_uncertainty = x.tolerance.standard_uncertainty / x.scale;
-    share.sensitivity = x.scale * input_sensitivity(x.name, loads, S_springs, S_loads);
-    const Eigen::Vector3d c_u = share.sensitivity * share.standard_uncertainty;
-    out.deflection_covariance += c_u * c_u.transpose();
-    share.share = c_u.squaredNorm();
+    const int index = x.index;
+    if (index < 0) throw std::logic_error("stiffness: no sensitivity for input " + x.name);
+    share.sensitivity = x.scale * S.col(index);
+    share.share = (S.col(index) * x.tolerance.standard_uncertainty).squaredNorm();
     total += share.share;
     out.inputs.push_back(share);
   }
   for (StiffnessInputShare& x : out.inputs) x.share = total > 0.0 ? x.share / total : 0.0;
+  out.deflection_covariance = deflection_under_load(uncertain_load(section), machine, Q).covariance;
   out.deflection_standard_uncertainty = out.deflection_covariance.diagonal().cwiseSqrt();
 }
 
@@ -118,16 +108,65 @@ StiffnessAtPoint stiffness_at(const Config& config, const Eigen::Vector3d& Q, bo
   out.deflection = d.tool;
   out.rod_force = d.rod_force;
   out.central_moment = d.central_moment;
-  if (uncertainty) propagate(*config.stiffness, k, d, out);
+  if (uncertainty) propagate(*config.stiffness, config.model.geometry, Q, k, d, out);
+  return out;
+}
+
+UncertainLoad uncertain_load(const StiffnessSection& section, LoadSelection which) {
+  UncertainLoad load{section.springs, section.loads.value_or(Loads{}), {}};
+  if (which == LoadSelection::gravity) load.loads.force.setZero(), load.loads.moment.setZero();
+  for (const StiffnessInput& x : section.inputs) {
+    if (x.index < 0) throw std::logic_error("stiffness: no entry for the input " + x.name);
+    const bool force_or_moment = x.index >= kSpringParameterCount && x.index < kSpringParameterCount + 6;
+    if (which == LoadSelection::gravity && force_or_moment) continue;
+    load.inputs.push_back({x.index, x.tolerance.standard_uncertainty, sampling_of(x.tolerance)});
+  }
+  return load;
+}
+
+std::optional<UncertainLoad> acceptance_load(const Config& config, const std::string& which) {
+  check_member("--loads", which, members::iso_loads);
+  if (which == "none" || !config.stiffness || !config.stiffness->loads) return std::nullopt;
+  if (which == "gravity" && (config.stiffness->loads->masses.empty() || config.stiffness->loads->gravity.isZero(0.0))) return std::nullopt;
+  return uncertain_load(*config.stiffness, which == "gravity" ? LoadSelection::gravity : LoadSelection::all);
+}
+
+StiffnessFaces stiffness_on_faces(const Config& config, const Cube& cube, int n, int threads, const std::atomic<bool>* cancel) {
+  if (!config.stiffness) throw std::logic_error("stiffness_on_faces: a config without a stiffness section");
+  StiffnessFaces out;
+  out.n = n;
+  out.loaded = config.stiffness->loads.has_value();
+  const std::size_t count = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
+  for (int f = 0; f < 6; ++f) {
+    out.point[f].resize(count);
+    out.min_stiffness[f].assign(count, 0.0);
+    out.deflection[f].assign(count, Eigen::Vector3d::Zero());
+    out.valid[f].assign(count, 0);
+  }
+  const Eigen::Vector3d lo = cube.lower(), hi = cube.upper();
+  parallel_for(6 * n, threads, [&](int row) {
+    const int f = row / n, iu = row % n;
+    const auto [u, v] = FaceGrid::face_axes(f);
+    for (int iv = 0; iv < n; ++iv) {
+      // The points exactly as largest_uncertainty_on_faces places them.
+      Eigen::Vector3d Q;
+      Q[f / 2] = f % 2 == 0 ? lo[f / 2] : hi[f / 2];
+      Q[u] = lo[u] + (hi[u] - lo[u]) * iu / (n - 1);
+      Q[v] = lo[v] + (hi[v] - lo[v]) * iv / (n - 1);
+      const std::size_t k = static_cast<std::size_t>(iu * n + iv);
+      out.point[f][k] = Q;
+      const PoseStiffness p = pose_of(config, Q);
+      if (!has_pose(p.status)) continue;
+      out.min_stiffness[f][k] = translational_stiffness(p.compliance).min();
+      if (out.loaded) out.deflection[f][k] = deflection(p, load_wrench(p, config.model.geometry.tool, *config.stiffness->loads)).tool;
+      out.valid[f][k] = 1;
+    }
+  }, cancel);
   return out;
 }
 
 Eigen::Matrix3d deflection_covariance(const StiffnessSection& section, const Geometry<double>& machine, const Eigen::Vector3d& Q) {
-  const PoseStiffness k = pose_stiffness(machine, section.springs, Q);
-  if (k.status != Status::ok && k.status != Status::out_of_stroke) return Eigen::Matrix3d::Zero();
-  StiffnessAtPoint a;
-  propagate(section, k, deflection(k, load_wrench(k, machine.tool, *section.loads)), a);
-  return a.deflection_covariance;
+  return deflection_under_load(uncertain_load(section), machine, Q).covariance;
 }
 
 StiffnessSummary compute(const Config& config, const StiffnessOptions& o) {

@@ -5,6 +5,8 @@
 /// loads' tolerances (GUM, linear: the exact derivatives of tricept/stiffness/loads.hpp), or over
 /// the config's cube the smallest translational stiffness and the largest deflection.
 
+#include <array>
+#include <atomic>
 #include <optional>
 #include <string>
 #include <vector>
@@ -15,6 +17,7 @@
 #include "app/analyses.hpp"
 #include "tricept/model/pose.hpp"
 #include "tricept/stiffness/loads.hpp"
+#include "tricept/stiffness/uncertain_load.hpp"
 #include "tricept/workspace/cube.hpp"
 
 namespace tricept::app {
@@ -79,9 +82,36 @@ StiffnessSummary compute(const Config& config, const StiffnessOptions& o);
 StiffnessExtremum largest_deflection_over_cube(const Config& config, const StiffnessOptions& o);
 /// The stiffness at Q of the config's springs and loads (its uncertainty when `uncertainty`).
 StiffnessAtPoint stiffness_at(const Config& config, const Eigen::Vector3d& Q, bool uncertainty = true);
+/// Which of the config's loads an analysis takes: all of them, or the masses under gravity alone
+/// (the machine's own weight and its payload, without the tool's force and moment: what acts in
+/// an acceptance test, where nothing cuts).
+enum class LoadSelection { all, gravity };
+/// The section's springs and loads, and its uncertain entries, as the library propagates and
+/// draws them (tricept/stiffness/uncertain_load.hpp); `gravity` drops the force and the moment
+/// and their inputs. Without loads: the springs alone, no load.
+UncertainLoad uncertain_load(const StiffnessSection& section, LoadSelection which = LoadSelection::all);
+/// An acceptance test's loads (iso9283's and iso230-2's --loads: gravity, all or none): none for
+/// `none`, for a config without loads, or for `gravity` when the config has no masses.
+std::optional<UncertainLoad> acceptance_load(const Config& config, const std::string& which);
 /// The covariance [mm^2] of the deflection at Q of `machine` under the section's loads from its
 /// springs' and loads' tolerances (StiffnessAtPoint::deflection_covariance); zero without a pose.
 Eigen::Matrix3d deflection_covariance(const StiffnessSection& section, const Geometry<double>& machine, const Eigen::Vector3d& Q);
+
+/// The stiffness on the cube's faces (`maps`, the report): an n x n grid a face, laid out as
+/// FaceGrid's (tricept/sweep/face_map.hpp: face f has axis f / 2 at its lower (f even) or upper
+/// value, point iu * n + iv over its other two axes, corners included), the same points.
+struct StiffnessFaces {
+  int n = 0;
+  bool loaded = false;  ///< the config has loads: `deflection` is theirs (else zero)
+  std::array<std::vector<Eigen::Vector3d>, 6> point;          ///< Q [mm]
+  std::array<std::vector<double>, 6> min_stiffness;           ///< the smallest translational stiffness [N/mm]
+  std::array<std::vector<Eigen::Vector3d>, 6> deflection;     ///< dQ under the config's loads [mm]
+  std::array<std::vector<char>, 6> valid;                     ///< a pose and a stiffness there
+};
+/// The config's springs (and loads) at every point of the faces' grid; `cancel` stops it early,
+/// leaving the grid incomplete (the caller checks).
+StiffnessFaces stiffness_on_faces(const Config& config, const Cube& cube, int n, int threads, const std::atomic<bool>* cancel);
+
 nlohmann::ordered_json to_json(const StiffnessSummary& s);
 std::string to_text(const StiffnessSummary& s);
 

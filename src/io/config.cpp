@@ -32,13 +32,11 @@ void check_psd(const Reader& in, const YAML::Node& node, const std::string& key,
   }
 }
 
-/// How Monte Carlo draws an input of this type-B description: its distribution, scaled by the
-/// half-width (the standard uncertainty for a normal one).
+}  // namespace
+
 InputDistribution sampling_of(const InputTolerance& t) {
   return {t.distribution, t.distribution == Distribution::normal ? t.standard_uncertainty : t.tolerance};
 }
-
-}  // namespace
 
 InputTolerance read_input(const Reader& in, const YAML::Node& node, const std::string& key, int element) {
   in.require_map(node, key);

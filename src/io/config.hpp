@@ -39,6 +39,10 @@ struct InputTolerance {
   double standard_uncertainty = 0.0;   ///< u [mm]
 };
 
+/// How Monte Carlo draws an input of this type-B description: its distribution, scaled by the
+/// half-width (the standard uncertainty for a normal one).
+InputDistribution sampling_of(const InputTolerance& t);
+
 /// An uncertain value of the `stiffness` or `loads` section (docs/config.md, "Stiffness and
 /// loads"): its name, its value and its type-B description, in the unit the library takes (N/mm,
 /// N/mm^2, mm^2, mm^4; N, N mm, kg).
@@ -48,6 +52,7 @@ struct StiffnessInput {
   InputTolerance tolerance;  ///< in the library's unit
   std::string unit;          ///< the config's ("N/um", "N/mm^2", "mm^2", "mm^4", "N", "N mm", "kg")
   double scale = 1.0;        ///< the config's unit in the library's (a drive's N/um: 1000 N/mm)
+  int index = -1;            ///< its entry in the stiffness inputs' list (stiffness_input_index, tricept/stiffness/loads.hpp)
 };
 
 /// The `stiffness` and `loads` sections: the springs of tricept/stiffness (their values), the

@@ -115,6 +115,7 @@ void read_stiffness_sections(const Reader& in, const YAML::Node& root, Config& c
   StiffnessSection s;
   read_springs(in, st, s);
   if (loads.IsDefined()) s.loads = read_loads(in, loads, s);
+  for (StiffnessInput& x : s.inputs) x.index = stiffness_input_index(x.name, s.loads ? *s.loads : Loads{});
   c.stiffness = std::move(s);
 }
 

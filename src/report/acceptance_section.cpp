@@ -218,6 +218,11 @@ Section acceptance_section(const Config& config, const std::string& cycles, doub
   if (d["per_move_inputs"].get<int>() == 0)
     body += "<p>The config has no repeatability inputs (its inputs are fixed per machine): RP is 0. A <code>repeatability</code> "
             "section says what changes from one move to the next (docs/config.md).</p>";
+  if (d.contains("under_load"))
+    body += "<p>Predicted under the config's masses under gravity (no tool force: nothing cuts in the test), each machine with its "
+            "springs and loads drawn once: the sag is a systematic error of each pose, in AP and AD (docs/stiffness.md). The nominal "
+            "deflection at P1: (" + um(d["under_load"]["deflection"][0][0].get<double>()) + ", " +
+            um(d["under_load"]["deflection"][0][1].get<double>()) + ", " + um(d["under_load"]["deflection"][0][2].get<double>()) + ") um.</p>";
   body += html::table(iso230_table(config, io.cube, lines_230, spec_230, facts, cancel));
   s.reading = format("A machine built to the config is predicted at ISO 9283 AP_P up to %.4f um (median, worst pose) and %s%s.",
                      1e3 * *facts.iso_ap_mm,

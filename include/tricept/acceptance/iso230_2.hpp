@@ -32,6 +32,7 @@
 #include "tricept/acceptance/iso9283.hpp"  // IsoSpread
 #include "tricept/kinematics/status.hpp"
 #include "tricept/model/error_model.hpp"
+#include "tricept/stiffness/uncertain_load.hpp"
 #include "tricept/support/compiled.hpp"
 #include "tricept/uncertainty/type_b.hpp"
 
@@ -66,6 +67,10 @@ struct Iso230PredictionOptions {
   std::uint64_t seed = 1;
   int threads = 0;
   const std::atomic<bool>* cancel = nullptr;
+  /// When set, the test under load (issue 53): each machine draws its springs and loads once,
+  /// after its inputs, and every approach's point is deflected under them (as
+  /// Iso9283PredictionOptions::load).
+  const UncertainLoad* load = nullptr;
 };
 
 struct Iso230Prediction {

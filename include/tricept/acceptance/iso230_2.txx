@@ -86,8 +86,10 @@ TRICEPT_INLINE Iso230Prediction iso230_2_predict(const ErrorModel& fixed, const 
   const Geometry<double>& nominal = fixed.geometry;
   const int m = static_cast<int>(points.size()), n = options.cycles;
   if (m < 2 || n < 2 || options.machines < 1 || !(std::abs(e.norm() - 1.0) < 1e-12) ||
-      static_cast<int>(fixed_distributions.size()) != fixed.size() || static_cast<int>(move_distributions.size()) != per_move.size())
+      static_cast<int>(fixed_distributions.size()) != fixed.size() || static_cast<int>(move_distributions.size()) != per_move.size() ||
+      (options.load && !options.load->valid()))
     return out;
+  const UncertainLoad* const load = options.load;
   std::vector<Eigen::Vector3d> commanded(static_cast<std::size_t>(m));
   std::vector<Pose<double>> start(static_cast<std::size_t>(m));
   const double c4 = c4_of(n);
@@ -122,6 +124,12 @@ TRICEPT_INLINE Iso230Prediction iso230_2_predict(const ErrorModel& fixed, const 
     TrialRng rng(options.seed, static_cast<std::uint64_t>(machine));
     const ParameterVector<double> theta_machine = fixed.size() > 0 ? ParameterVector<double>(D * fixed_sampler.draw_inputs(rng))
                                                                     : ParameterVector<double>(ParameterVector<double>::Zero());
+    StiffnessParameters springs;  // under load: the machine's, drawn after its inputs
+    Loads loads;
+    if (load && !draw_load(*load, rng, springs, loads)) {
+      failed[static_cast<std::size_t>(machine)] = 1;
+      return;
+    }
     Iso230Deviations d;
     d.targets = m;
     d.cycles = n;
@@ -133,8 +141,9 @@ TRICEPT_INLINE Iso230Prediction iso230_2_predict(const ErrorModel& fixed, const 
       const Geometry<double> g = perturbed_geometry(nominal, theta);
       const ForwardResult<double> fk =
           forward_kinematics(g, joint_lengths_of_commanded(g, commanded[static_cast<std::size_t>(i)]), start[static_cast<std::size_t>(i)]);
-      if (!has_pose(fk.status)) return false;
-      deviation = e.dot(fk.point - points[static_cast<std::size_t>(i)]);
+      Eigen::Vector3d q = fk.point;
+      if (!has_pose(fk.status) || (load && !add_deflection(g, springs, loads, q))) return false;
+      deviation = e.dot(q - points[static_cast<std::size_t>(i)]);
       return true;
     };
     // The standard test cycle: up through the targets, then down, n times.

@@ -20,6 +20,7 @@
 
 #include "tricept/kinematics/status.hpp"
 #include "tricept/model/error_model.hpp"
+#include "tricept/stiffness/uncertain_load.hpp"
 #include "tricept/support/compiled.hpp"
 #include "tricept/uncertainty/type_b.hpp"
 #include "tricept/workspace/cube.hpp"
@@ -81,6 +82,12 @@ struct Iso9283PredictionOptions {
   int threads = 0;
   int distance_a = 1, distance_b = 3;  ///< the poses of AD, RD (indices into P: P2 and P4)
   const std::atomic<bool>* cancel = nullptr;
+  /// When set, the test under load (issue 53, docs/stiffness.md): each machine draws its springs
+  /// and loads once, after its inputs (draw_load; a spring or mass drawn not positive fails the
+  /// machine), and every attained point is deflected under them (add_deflection). The linear AP
+  /// is then E|N(d, C_fixed + U_d + C_move / n)|, d and U_d the nominal deflection and its
+  /// covariance at the pose.
+  const UncertainLoad* load = nullptr;
 };
 
 namespace detail {
@@ -107,7 +114,15 @@ struct Iso9283Prediction {
   std::array<IsoSpread, kIsoPoses> AP_P, RP;
   std::array<Eigen::Vector3d, kIsoPoses> AP_mean, AP_sd;  ///< the components' mean and standard deviation over machines
   IsoSpread AD, RD;
-  /// Linear (GUM) values: the expected |AP| of N(0, C_fixed + C_move / n), and RP = E[l] + 3 sd(l)
+  /// Under load: the nominal deflection at each pose [mm] (zero without; Eigen leaves a
+  /// default-constructed vector unset, hence the initialiser).
+  std::array<Eigen::Vector3d, kIsoPoses> deflection = [] {
+    std::array<Eigen::Vector3d, kIsoPoses> zero;
+    for (Eigen::Vector3d& v : zero) v.setZero();
+    return zero;
+  }();
+  /// Linear (GUM) values: the expected |AP| of N(0, C_fixed + C_move / n) (under load
+  /// N(d, C_fixed + U_d + C_move / n)), and RP = E[l] + 3 sd(l)
   /// of l = |N(0, C_move (n - 1) / n)| (n -> infinity: the sample mean's and S_l's biases aside).
   std::array<double, kIsoPoses> AP_P_linear{}, RP_linear{};
   long failed = 0;
@@ -125,7 +140,9 @@ TRICEPT_INLINE Iso9283Prediction iso9283_predict(const ErrorModel& fixed, const 
 /// E sqrt(Q) = 1/(2 sqrt(pi)) int_0^inf (1 - E exp(-t Q)) t^(-3/2) dt with
 /// E exp(-t Q) = prod_i (1 + 2 lambda_i t)^(-1/2), as one integral over u = sqrt(t) (the
 /// trapezoidal rule in log u), to about 1e-15 relative.
-TRICEPT_INLINE double expected_norm_of_gaussian(const Eigen::Matrix3d& C);
+/// With a mean m, y ~ N(m, C): the same integral with E exp(-t Q) = prod_i (1 + 2 lambda_i t)^(-1/2)
+/// exp(-t m_i^2 / (1 + 2 lambda_i t)), m_i the mean's components along C's eigenvectors.
+TRICEPT_INLINE double expected_norm_of_gaussian(const Eigen::Matrix3d& C, const Eigen::Vector3d& mean = Eigen::Vector3d::Zero());
 
 }  // namespace tricept
 

@@ -58,23 +58,31 @@ TRICEPT_INLINE IsoDistanceFigures iso9283_distance_figures(const std::vector<Eig
   return f;
 }
 
-TRICEPT_INLINE double expected_norm_of_gaussian(const Eigen::Matrix3d& C) {
-  const Eigen::Vector3d lambda = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(0.5 * (C + C.transpose())).eigenvalues().cwiseMax(0.0);
-  const double scale = lambda.maxCoeff();
+TRICEPT_INLINE double expected_norm_of_gaussian(const Eigen::Matrix3d& C, const Eigen::Vector3d& mean) {
+  const bool centred = mean.isZero(0.0);  // the eigenvectors only for a mean
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(0.5 * (C + C.transpose()),
+                                                           centred ? Eigen::EigenvaluesOnly : Eigen::ComputeEigenvectors);
+  const Eigen::Vector3d lambda = eig.eigenvalues().cwiseMax(0.0);
+  // The mean in C's eigenbasis, squared: y = V (m' + sqrt(Lambda) z).
+  const Eigen::Vector3d m2 = centred ? Eigen::Vector3d::Zero() : Eigen::Vector3d((eig.eigenvectors().transpose() * mean).cwiseAbs2());
+  const double scale = std::max(lambda.maxCoeff(), m2.maxCoeff());
   if (!(scale > 0.0)) return 0.0;
-  const Eigen::Vector3d mu = lambda / scale;  // E|y| scales as sqrt(scale)
-  // g(u) = 2 (1 - prod (1 + 2 mu_i u^2)^(-1/2)) / u^2, finite at 0 (2 sum mu), ~ 2 / u^2 at infinity.
+  const Eigen::Vector3d mu = lambda / scale, nu = m2 / scale;  // E|y| scales as sqrt(scale)
+  // g(u) = 2 (1 - E exp(-u^2 |y|^2)) / u^2 with E exp(-t |y|^2) = prod (1 + 2 mu_i t)^(-1/2)
+  // exp(-t nu_i / (1 + 2 mu_i t)); finite at 0 (2 sum (mu + nu)), ~ 2 / u^2 at infinity.
   const auto g = [&](double u) {
     const double u2 = u * u;
-    if (u2 < 1e-300) return 2.0 * mu.sum();
+    if (u2 < 1e-300) return 2.0 * (mu.sum() + nu.sum());
     double log_p = 0.0;
-    for (int i = 0; i < 3; ++i) log_p -= 0.5 * std::log1p(2.0 * mu[i] * u2);
+    for (int i = 0; i < 3; ++i) log_p -= 0.5 * std::log1p(2.0 * mu[i] * u2) + u2 * nu[i] / (1.0 + 2.0 * mu[i] * u2);
     return -2.0 * std::expm1(log_p) / u2;
   };
   // u = e^x: the trapezoidal rule on the real line, exponentially convergent for an integrand
-  // analytic in the strip |Im x| < pi/2 (g's branch points sit at Im x = pi/2) that decays like
-  // e^(-|x|) at both ends: step 0.1 errs by about exp(-2 pi (pi/2) / 0.1) = 1e-43, and the tails
-  // beyond |x| = 40 hold 2 e^-40 of an integral of order 1 (mu is scaled to a largest of 1).
+  // analytic in a strip about the real axis that decays like e^(-|x|) at both ends: without a
+  // mean g's branch points sit at Im x = pi/2, step 0.1 errs by about exp(-2 pi (pi/2) / 0.1) =
+  // 1e-43; a mean's factor exp(-t nu / (1 + 2 mu t)) is analytic there too, and for |Im x| < pi/4
+  // bounded by 1 (Re t >= 0), so the error stays below exp(-2 pi (pi/4) / 0.1) = 1e-21. The tails
+  // beyond |x| = 40 hold 2 e^-40 of an integral of order 1 (mu, nu scaled to a largest of 1).
   constexpr double kStep = 0.1, kEnd = 40.0;
   double integral = 0.0;
   for (double x = -kEnd; x <= kEnd + 0.5 * kStep; x += kStep) {
@@ -100,6 +108,41 @@ inline IsoSpread spread_of(std::vector<double> v) {
   return s;
 }
 
+/// The nominal inverse kinematics of each pose (the commanded lengths, the forward kinematics'
+/// start), under load its deflection, and the linear values there (`ok`, or the first pose's
+/// failing status).
+TRICEPT_INLINE Status iso9283_linear_values(const ErrorModel& fixed, const ErrorModel& per_move, const std::array<Eigen::Vector3d, kIsoPoses>& P,
+                                            int n, const UncertainLoad* load, std::array<Pose<double>, kIsoPoses>& start,
+                                            Iso9283Prediction& out) {
+  for (int k = 0; k < kIsoPoses; ++k) {
+    const InverseResult<double> ik = inverse_kinematics(fixed.geometry, P[static_cast<std::size_t>(k)]);
+    if (!has_pose(ik.status)) return ik.status;
+    out.commanded_lengths[static_cast<std::size_t>(k)] = ik.commanded;
+    start[static_cast<std::size_t>(k)] = ik.pose;
+    const FullSensitivity s = full_sensitivity(fixed.geometry, ik.trig, ik.pose.z, ik.rods);
+    if (s.status != Status::ok) return s.status;
+    const Eigen::Matrix3d C_fixed = fixed.size() > 0 ? Eigen::Matrix3d(s.J_Q_theta * fixed.directions() * fixed.U_x *
+                                                                       (s.J_Q_theta * fixed.directions()).transpose())
+                                                     : Eigen::Matrix3d::Zero();
+    const Eigen::Matrix3d C_move = per_move.size() > 0 ? Eigen::Matrix3d(s.J_Q_theta * per_move.directions() * per_move.U_x *
+                                                                         (s.J_Q_theta * per_move.directions()).transpose())
+                                                       : Eigen::Matrix3d::Zero();
+    Eigen::Matrix3d U_d = Eigen::Matrix3d::Zero();
+    if (load) {
+      const DeflectionUnderLoad d = deflection_under_load(*load, fixed.geometry, P[static_cast<std::size_t>(k)]);
+      if (d.status != Status::ok && d.status != Status::out_of_stroke) return d.status;
+      out.deflection[static_cast<std::size_t>(k)] = d.deflection;
+      U_d = d.covariance;
+    }
+    out.AP_P_linear[static_cast<std::size_t>(k)] =
+        expected_norm_of_gaussian(C_fixed + U_d + C_move / n, out.deflection[static_cast<std::size_t>(k)]);
+    const Eigen::Matrix3d C_l = C_move * (n - 1.0) / n;
+    const double El = expected_norm_of_gaussian(C_l);
+    out.RP_linear[static_cast<std::size_t>(k)] = El + 3.0 * std::sqrt(std::max(C_l.trace() - El * El, 0.0));
+  }
+  return Status::ok;
+}
+
 }  // namespace detail
 
 TRICEPT_INLINE Iso9283Prediction iso9283_predict(const ErrorModel& fixed, const std::vector<InputDistribution>& fixed_distributions,
@@ -108,34 +151,14 @@ TRICEPT_INLINE Iso9283Prediction iso9283_predict(const ErrorModel& fixed, const 
   Iso9283Prediction out;
   const Geometry<double>& nominal = fixed.geometry;
   if (options.cycles < 2 || options.machines < 1 || static_cast<int>(fixed_distributions.size()) != fixed.size() ||
-      static_cast<int>(move_distributions.size()) != per_move.size())
+      static_cast<int>(move_distributions.size()) != per_move.size() || (options.load && !options.load->valid()))
     return out;
+  const UncertainLoad* const load = options.load;
   std::array<Pose<double>, kIsoPoses> start;
   const int n = options.cycles;
-  // The commanded lengths of each pose, and the linear values there.
-  for (int k = 0; k < kIsoPoses; ++k) {
-    const InverseResult<double> ik = inverse_kinematics(nominal, P[static_cast<std::size_t>(k)]);
-    if (!has_pose(ik.status)) {
-      out.status = ik.status;
-      return out;
-    }
-    out.commanded_lengths[static_cast<std::size_t>(k)] = ik.commanded;
-    start[static_cast<std::size_t>(k)] = ik.pose;
-    const FullSensitivity s = full_sensitivity(nominal, ik.trig, ik.pose.z, ik.rods);
-    if (s.status != Status::ok) {
-      out.status = s.status;
-      return out;
-    }
-    const Eigen::Matrix3d C_fixed = fixed.size() > 0 ? Eigen::Matrix3d(s.J_Q_theta * fixed.directions() * fixed.U_x *
-                                                                       (s.J_Q_theta * fixed.directions()).transpose())
-                                                     : Eigen::Matrix3d::Zero();
-    const Eigen::Matrix3d C_move = per_move.size() > 0 ? Eigen::Matrix3d(s.J_Q_theta * per_move.directions() * per_move.U_x *
-                                                                         (s.J_Q_theta * per_move.directions()).transpose())
-                                                       : Eigen::Matrix3d::Zero();
-    out.AP_P_linear[static_cast<std::size_t>(k)] = expected_norm_of_gaussian(C_fixed + C_move / n);
-    const Eigen::Matrix3d C_l = C_move * (n - 1.0) / n;
-    const double El = expected_norm_of_gaussian(C_l);
-    out.RP_linear[static_cast<std::size_t>(k)] = El + 3.0 * std::sqrt(std::max(C_l.trace() - El * El, 0.0));
+  if (const Status linear = detail::iso9283_linear_values(fixed, per_move, P, n, load, start, out); linear != Status::ok) {
+    out.status = linear;
+    return out;
   }
   const detail::InputSampler fixed_sampler(fixed, fixed_distributions), move_sampler(per_move, move_distributions);
   const auto D = fixed.directions();
@@ -150,6 +173,12 @@ TRICEPT_INLINE Iso9283Prediction iso9283_predict(const ErrorModel& fixed, const 
     TrialRng rng(options.seed, static_cast<std::uint64_t>(m));
     const ParameterVector<double> theta_machine = fixed.size() > 0 ? ParameterVector<double>(D * fixed_sampler.draw_inputs(rng))
                                                                     : ParameterVector<double>(ParameterVector<double>::Zero());
+    StiffnessParameters springs;  // under load: the machine's, drawn after its inputs
+    Loads loads;
+    if (load && !draw_load(*load, rng, springs, loads)) {
+      failed[static_cast<std::size_t>(m)] = 1;
+      return;
+    }
     std::array<std::vector<Eigen::Vector3d>, kIsoPoses> x;
     for (int j = 0; j < n; ++j)
       for (int k = 0; k < kIsoPoses; ++k) {
@@ -158,11 +187,12 @@ TRICEPT_INLINE Iso9283Prediction iso9283_predict(const ErrorModel& fixed, const 
         const Geometry<double> g = perturbed_geometry(nominal, theta);
         const ForwardResult<double> fk = forward_kinematics(g, joint_lengths_of_commanded(g, out.commanded_lengths[static_cast<std::size_t>(k)]),
                                                             start[static_cast<std::size_t>(k)]);
-        if (!has_pose(fk.status)) {
+        Eigen::Vector3d q = fk.point;
+        if (!has_pose(fk.status) || (load && !add_deflection(g, springs, loads, q))) {
           failed[static_cast<std::size_t>(m)] = 1;
           return;
         }
-        x[static_cast<std::size_t>(k)].push_back(fk.point);
+        x[static_cast<std::size_t>(k)].push_back(q);
       }
     for (int k = 0; k < kIsoPoses; ++k)
       figures[static_cast<std::size_t>(m)][static_cast<std::size_t>(k)] = iso9283_pose_figures(x[static_cast<std::size_t>(k)], P[static_cast<std::size_t>(k)]);

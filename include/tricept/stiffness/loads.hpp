@@ -85,17 +85,6 @@ inline TranslationalStiffness translational_stiffness(const Eigen::Matrix3d& com
   return t;
 }
 
-/// The springs' parameters in the order of their sensitivities' columns: each rod's drive
-/// stiffness [N/mm], its tube's E [N/mm^2] and A [mm^2] (rods A0, A1, A-1), then the central
-/// rod's E, G [N/mm^2], I, J [mm^4].
-inline constexpr int kSpringParameterCount = 3 * kRodCount + 4;
-inline constexpr std::array<const char*, kSpringParameterCount> kSpringParameterNames = {
-    "stiffness.rods.A0.drive", "stiffness.rods.A1.drive", "stiffness.rods.A-1.drive",
-    "stiffness.rods.A0.E",     "stiffness.rods.A1.E",     "stiffness.rods.A-1.E",
-    "stiffness.rods.A0.A",     "stiffness.rods.A1.A",     "stiffness.rods.A-1.A",
-    "stiffness.central.E",     "stiffness.central.G",     "stiffness.central.I",
-    "stiffness.central.J"};
-
 /// The parameters of s in kSpringParameterNames' order.
 inline std::array<double, kSpringParameterCount> spring_parameters(const StiffnessParameters& s) noexcept {
   return {s.drive[0], s.drive[1], s.drive[2], s.rod_E[0], s.rod_E[1], s.rod_E[2], s.rod_A[0], s.rod_A[1], s.rod_A[2],
@@ -140,6 +129,16 @@ inline Eigen::Matrix<double, 3, Eigen::Dynamic> deflection_load_sensitivity(cons
   S.middleCols<3>(3) = GKinv.rightCols<3>();
   for (std::size_t j = 0; j < loads.masses.size(); ++j)
     S.col(6 + static_cast<Eigen::Index>(j)) = GKinv * platform_wrench(k.R * loads.masses[j].at, loads.gravity);
+  return S;
+}
+
+/// d dQ / d(entry) for every entry of the stiffness inputs' list (stiffness_input_count columns,
+/// its order): the springs' columns, then the loads'.
+inline Eigen::Matrix<double, 3, Eigen::Dynamic> deflection_input_sensitivity(const StiffnessParameters& s, const PoseStiffness& k,
+                                                                             const Deflection& d, const Loads& loads) {
+  Eigen::Matrix<double, 3, Eigen::Dynamic> S(3, stiffness_input_count(loads));
+  S.leftCols<kSpringParameterCount>() = deflection_spring_sensitivity(s, k, d);
+  S.rightCols(S.cols() - kSpringParameterCount) = deflection_load_sensitivity(k, loads);
   return S;
 }
 

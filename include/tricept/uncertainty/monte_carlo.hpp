@@ -9,13 +9,13 @@
 #include <cmath>
 #include <cstdint>
 #include <vector>
-#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
 #include "tricept/kinematics/status.hpp"
 #include "tricept/model/error_model.hpp"
+#include "tricept/stiffness/uncertain_load.hpp"
 #include "tricept/support/compiled.hpp"
 #include "tricept/uncertainty/coverage.hpp"
 #include "tricept/uncertainty/type_b.hpp"
@@ -41,6 +41,13 @@ struct MonteCarloOptions {
   /// `Status::not_converged`.
   double max_failed_fraction = 1e-3;
   const std::atomic<bool>* cancel = nullptr;  ///< when set, stop soon with Status::cancelled
+  /// When set, the end points are taken under load (issue 53, docs/stiffness.md): each trial's
+  /// is its drawn machine's forward kinematics plus that machine's deflection there under the
+  /// trial's springs and loads (draw_load, after the geometric inputs from the same random
+  /// stream: the geometric draws are the rigid run's). A drawn spring or mass at or below zero,
+  /// or a stiffness left singular, fails its trial (`max_failed_fraction`). The estimate is Q
+  /// plus the nominal machine's deflection at Q. An input outside the list: `Status::invalid_input`.
+  const UncertainLoad* load = nullptr;
 };
 
 /// The numerical tolerance of a standard uncertainty u expressed with n_dig significant digits:
@@ -65,7 +72,7 @@ struct MonteCarloResult {
   /// Adaptive: per coordinate, JCGM 101 7.9's numerical tolerance delta of the last check and the
   /// largest 2 s of its four batch averages (mean, u, interval ends) then [mm]; zero for fixed trials.
   std::array<double, 3> numerical_tolerance{}, achieved_two_s{};
-  Eigen::Vector3d estimate = Eigen::Vector3d::Zero();   ///< the nominal Q [mm]
+  Eigen::Vector3d estimate = Eigen::Vector3d::Zero();   ///< the nominal Q [mm]; under load Q + its deflection
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();       ///< average of the trials' Q [mm]
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero(); ///< [mm^2]
   std::array<double, 3> low{}, high{};  ///< probabilistically symmetric coverage interval [mm] (JCGM 101 7.7)
@@ -79,7 +86,8 @@ struct MonteCarloResult {
 /// N(0, U_x) restricted to them (JCGM 101 6.4.8), from the eigendecomposition V Lambda V^T (a
 /// positive semi-definite block allowed); every other input independently from its own
 /// distribution (`Input::distribution`, `Input::scale`). The results are the same for any thread
-/// count (each trial has its own random stream, reductions are in order).
+/// count (each trial has its own random stream, reductions are in order). With
+/// `options.load`, each trial's end point is then deflected under its drawn springs and loads.
 TRICEPT_INLINE MonteCarloResult monte_carlo_point(const ErrorModel& model, const Eigen::Vector3d& Q,
                                                   const MonteCarloOptions& options = {});
 

@@ -50,6 +50,58 @@ struct UninitialisedAllocator : std::allocator<T> {
 using TrialValues = std::vector<double, UninitialisedAllocator<double>>;
 using TrialFlags = std::vector<char, UninitialisedAllocator<char>>;
 
+/// Trials [t0, t1) of a run at the nominal pose `ik`: each its own random stream, theta = D x of
+/// `sampler`'s draws (exact: every input acts linearly on theta), the perturbed machine; then
+/// their exact forward kinematics from the nominal pose all at once (`forward_kinematics_batch`:
+/// SIMD lanes, each lane's result its scalar run's); under `options.load` each end point then
+/// deflected. Trial t is stored at t - shift (the failed trials before it compacted out).
+inline void run_trials(const Geometry<double>& nominal, const InverseResult<double>& ik,
+                       const Eigen::Matrix<double, kParameterCount, Eigen::Dynamic>& D, const InputSampler& sampler,
+                       const MonteCarloOptions& options, long t0, long t1, long shift, TrialFlags& good, std::array<TrialValues, 3>& Q) {
+  const UncertainLoad* const load = options.load;
+  constexpr std::size_t kBlock = 256;  // machines a call: in cache
+  thread_local std::vector<Geometry<double>> machines;
+  thread_local std::vector<Eigen::Vector3d> lengths;
+  thread_local std::vector<Status> status;
+  thread_local std::array<std::vector<double>, 3> point;
+  thread_local std::vector<StiffnessParameters> springs;  // under load: each trial's
+  thread_local std::vector<Loads> loads;
+  thread_local std::vector<char> load_ok;
+  machines.resize(kBlock);
+  lengths.resize(kBlock);
+  status.resize(kBlock);
+  for (auto& p : point) p.resize(kBlock);
+  if (load) {
+    springs.resize(kBlock);
+    loads.resize(kBlock);
+    load_ok.resize(kBlock);
+  }
+  for (long b0 = t0; b0 < t1; b0 += static_cast<long>(kBlock)) {
+    const std::size_t m = static_cast<std::size_t>(std::min<long>(t1 - b0, static_cast<long>(kBlock)));
+    for (std::size_t i = 0; i < m; ++i) {
+      TrialRng rng(options.seed, static_cast<std::uint64_t>(b0) + i);
+      const ParameterVector<double> theta = D * sampler.draw_inputs(rng);
+      machines[i] = perturbed_geometry(nominal, theta);
+      lengths[i] = joint_lengths_of_commanded(machines[i], ik.commanded);
+      if (load) load_ok[i] = draw_load(*load, rng, springs[i], loads[i]) ? 1 : 0;
+    }
+    const ForwardBatchView view{std::span<Status>(status).first(m),
+                                {std::span<double>(point[0]).first(m), std::span<double>(point[1]).first(m),
+                                 std::span<double>(point[2]).first(m)},
+                                {}, {}, {}};
+    forward_kinematics_batch(std::span<const Geometry<double>>(machines).first(m),
+                             std::span<const Eigen::Vector3d>(lengths).first(m), ik.pose, view);
+    for (std::size_t i = 0; i < m; ++i) {
+      const std::size_t t = static_cast<std::size_t>(b0 - shift) + i;
+      bool ok_t = has_pose(status[i]);
+      Eigen::Vector3d q(point[0][i], point[1][i], point[2][i]);
+      if (ok_t && load) ok_t = load_ok[i] && add_deflection(machines[i], springs[i], loads[i], q);
+      good[t] = ok_t ? 1 : 0;
+      for (int k = 0; k < 3; ++k) Q[k][t] = ok_t ? q[k] : 0.0;
+    }
+  }
+}
+
 /// Mean, standard deviation and coverage interval of one coordinate over trials [begin, end).
 struct Summary {
   double mean, u, low, high;
@@ -164,6 +216,18 @@ TRICEPT_INLINE MonteCarloResult monte_carlo_point(const ErrorModel& model, const
     out.status = Status::invalid_input;
     return out;
   }
+  const UncertainLoad* const load = options.load;
+  if (load) {
+    if (!load->valid()) {
+      out.status = Status::invalid_input;
+      return out;
+    }
+    // The estimate: the nominal machine's end point under the nominal loads.
+    if (!add_deflection(nominal, load->springs, load->loads, out.estimate)) {
+      out.status = Status::singular;
+      return out;
+    }
+  }
   std::vector<InputDistribution> distributions = options.distributions;
   if (distributions.empty()) {  // normal, of the standard deviations of U_x
     distributions.resize(static_cast<std::size_t>(n));
@@ -171,41 +235,8 @@ TRICEPT_INLINE MonteCarloResult monte_carlo_point(const ErrorModel& model, const
   }
   const detail::InputSampler sampler(model, std::move(distributions));
   const Eigen::Matrix<double, kParameterCount, Eigen::Dynamic> D = model.directions();
-  // Trials [t0, t1): each its own random stream, theta = D x (exact: every input acts linearly
-  // on theta), the perturbed machine; then their exact forward kinematics from the nominal pose
-  // all at once (`forward_kinematics_batch`: SIMD lanes, each lane's result its scalar run's).
-  // Trial t is stored at t - shift (the failed trials before it compacted out).
   const auto trials = [&](long t0, long t1, long shift, detail::TrialFlags& good, std::array<detail::TrialValues, 3>& Q) {
-    constexpr std::size_t kBlock = 256;  // machines a call: in cache
-    thread_local std::vector<Geometry<double>> machines;
-    thread_local std::vector<Eigen::Vector3d> lengths;
-    thread_local std::vector<Status> status;
-    thread_local std::array<std::vector<double>, 3> point;
-    machines.resize(kBlock);
-    lengths.resize(kBlock);
-    status.resize(kBlock);
-    for (auto& p : point) p.resize(kBlock);
-    for (long b0 = t0; b0 < t1; b0 += static_cast<long>(kBlock)) {
-      const std::size_t m = static_cast<std::size_t>(std::min<long>(t1 - b0, static_cast<long>(kBlock)));
-      for (std::size_t i = 0; i < m; ++i) {
-        TrialRng rng(options.seed, static_cast<std::uint64_t>(b0) + i);
-        const ParameterVector<double> theta = D * sampler.draw_inputs(rng);
-        machines[i] = perturbed_geometry(nominal, theta);
-        lengths[i] = joint_lengths_of_commanded(machines[i], ik.commanded);
-      }
-      const ForwardBatchView view{std::span<Status>(status).first(m),
-                                  {std::span<double>(point[0]).first(m), std::span<double>(point[1]).first(m),
-                                   std::span<double>(point[2]).first(m)},
-                                  {}, {}, {}};
-      forward_kinematics_batch(std::span<const Geometry<double>>(machines).first(m),
-                               std::span<const Eigen::Vector3d>(lengths).first(m), ik.pose, view);
-      for (std::size_t i = 0; i < m; ++i) {
-        const std::size_t t = static_cast<std::size_t>(b0 - shift) + i;
-        const bool ok_t = has_pose(status[i]);
-        good[t] = ok_t ? 1 : 0;
-        for (int k = 0; k < 3; ++k) Q[k][t] = ok_t ? point[k][i] : 0.0;
-      }
-    }
+    detail::run_trials(nominal, ik, D, sampler, options, t0, t1, shift, good, Q);
   };
   const long batch = options.trials > 0 ? options.trials
                                         : std::max<long>(static_cast<long>(std::ceil(100.0 / (1.0 - options.probability))), 10000);
