@@ -981,3 +981,116 @@ TEST_CASE("Stiffness in maps: the faces' smallest stiffness and deflection at th
   CHECK(doc.dump() == rigid_doc.dump());
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("Stiffness in sweep: the worst U_y + U_d over the cube, point's there, no grid point above it, the verdict judged on it",
+          "[stiffness]") {
+  const app::Config loaded = app::parse_config(stiffness_config(kSprings, kLoads), "t.yaml");
+  app::SweepAnalysisOptions o;
+  o.grid = 8;
+  o.samples = 8;
+  o.threads = 2;
+  const app::SweepSummary s = app::compute(loaded, o);
+  REQUIRE(s.worst_under_load);
+  const StiffnessExtremum& w = *s.worst_under_load;
+  CHECK(w.converged);
+  // The value is point's under_load covariance's at that point (the full model's route against
+  // point's sensitivity: to rounding).
+  app::PointOptions po;
+  po.point = w.at.point;
+  const app::PointSummary p = app::compute(loaded, po);
+  REQUIRE(p.under_load);
+  const double at_point = std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(p.under_load->covariance).eigenvalues().maxCoeff());
+  CHECK(w.value == Approx(at_point).epsilon(1e-10));
+  // U_d adds: above the rigid worst case; and no point of an 11^3 grid exceeds it.
+  CHECK(w.value > std::sqrt(s.worst_case().value));
+  const Cube& cube = *loaded.cube;
+  double grid_max = 0.0;
+  for (int i = 0; i <= 10; ++i)
+    for (int j = 0; j <= 10; ++j)
+      for (int k = 0; k <= 10; ++k) {
+        po.point = cube.lower() + (cube.upper() - cube.lower()).cwiseProduct(Eigen::Vector3d(i, j, k) / 10.0);
+        const app::PointSummary q = app::compute(loaded, po);
+        grid_max = std::max(grid_max, std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(q.under_load->covariance).eigenvalues().maxCoeff()));
+      }
+  INFO("worst under load " << 1e3 * w.value << " um, 11^3 grid's " << 1e3 * grid_max << " um, rigid " << 1e3 * std::sqrt(s.worst_case().value));
+  CHECK(grid_max <= w.value * (1 + 1e-9));
+  CHECK(grid_max >= 0.98 * w.value);
+  // The verdict: a specification between the rigid U and U under load fails only under load.
+  o.spec_um = 0.5 * (s.expanded_um() + s.expanded_under_load_um());
+  const app::SweepSummary v = app::compute(loaded, o);
+  CHECK_FALSE(v.passed());
+  const auto doc = app::to_json(v);
+  CHECK_FALSE(doc["spec"]["passed"].get<bool>());
+  CHECK_FALSE(doc["under_load"]["worst"]["passed"].get<bool>());
+  CHECK(doc["under_load"]["worst"]["U_um"].get<double>() == s.expanded_under_load_um());
+  const app::Config rigid = app::parse_config(app::paper_config_text(), "t.yaml");
+  CHECK(app::compute(rigid, o).passed());
+}
+
+TEST_CASE("Stiffness in budget --cube: each input's share of U_y + U_d over the grid, point's budget at every grid point",
+          "[stiffness]") {
+  // The grid's ranges and counts against budget at each of its 27 points (whose under_load
+  // shares add up to 1 and whose variances are point's, the test above): geometric input i's
+  // share of U_y + U_d is its share of U_y times U_y's part of the whole.
+  const app::Config rigid = app::parse_config(app::paper_config_text(), "t.yaml");
+  const app::Config loaded = app::parse_config(stiffness_config(kSprings, kLoads), "t.yaml");
+  app::BudgetOptions o;
+  o.cube = true;
+  o.grid = 3;
+  const app::BudgetSummary b = app::compute(loaded, o);
+  REQUIRE(b.cube_under_load);
+  const app::CubeBudgetUnderLoad& c = *b.cube_under_load;
+  const int m = loaded.model.size();
+  REQUIRE(c.inputs.size() == static_cast<std::size_t>(m) + 8);
+  const Cube& cube = *loaded.cube;
+  std::array<std::vector<double>, 3> lo, hi;
+  std::array<std::vector<long>, 3> dominant;
+  for (int k = 0; k < 3; ++k) {
+    lo[k].assign(c.inputs.size(), 1e300);
+    hi[k].assign(c.inputs.size(), -1e300);
+    dominant[k].assign(c.inputs.size(), 0);
+  }
+  double worst = 0.0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int l = 0; l < 3; ++l) {
+        app::BudgetOptions po;
+        po.point = cube.lower() + cube.side * Eigen::Vector3d(i, j, l) / 2.0;
+        const app::BudgetSummary p = app::compute(loaded, po);
+        REQUIRE(p.under_load);
+        for (int k = 0; k < 3; ++k) {
+          std::vector<double> share;
+          for (int x = 0; x < m; ++x) share.push_back(p.at_point->budget.share(k, x) * p.under_load->geometric_share[k]);
+          for (const Eigen::Vector3d& s : p.under_load->shares) share.push_back(s[k]);
+          double total = 0.0;
+          for (double s : share) total += s;
+          CHECK(total == Approx(1.0).epsilon(1e-12));  // independent inputs
+          std::size_t best = 0;
+          for (std::size_t x = 0; x < share.size(); ++x) {
+            lo[k][x] = std::min(lo[k][x], share[x]);
+            hi[k][x] = std::max(hi[k][x], share[x]);
+            if (share[x] > share[best]) best = x;
+          }
+          ++dominant[k][best];
+        }
+        app::PointOptions pp;
+        pp.point = *po.point;
+        const Eigen::Matrix3d U = app::compute(loaded, pp).under_load->covariance;
+        worst = std::max(worst, std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(U).eigenvalues().maxCoeff()));
+      }
+  for (int k = 0; k < 3; ++k)
+    for (std::size_t x = 0; x < c.inputs.size(); ++x) {
+      INFO("coordinate " << k << ", " << c.inputs[x]);
+      CHECK(c.lo[k][x] == Approx(lo[k][x]).epsilon(1e-12).margin(1e-15));
+      CHECK(c.hi[k][x] == Approx(hi[k][x]).epsilon(1e-12).margin(1e-15));
+      CHECK(c.dominant[k][x] == dominant[k][x]);
+    }
+  CHECK(c.worst == Approx(worst).epsilon(1e-12));
+  CHECK(c.inputs[static_cast<std::size_t>(m)] == "stiffness.rods.A0.drive");
+  // The force's share of u^2(Qx) is seen (50 N of 1 kN across), and the rest of the document is
+  // the rigid machine's.
+  auto doc = app::to_json(b);
+  REQUIRE(doc.contains("under_load"));
+  doc.erase("under_load");
+  CHECK(doc.dump() == app::to_json(app::compute(rigid, o)).dump());
+}

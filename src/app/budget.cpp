@@ -1,6 +1,7 @@
 // tricept-unc budget X Y Z | budget --cube: the uncertainty budget ("uncertainty balance") at a
 // point, or which input dominates where over the cube.
 #include <algorithm>
+#include <limits>
 #include <numeric>
 #include <tuple>
 
@@ -362,6 +363,51 @@ std::string cube_budget_text(const BudgetSummary& s, const CubeBudget& c) {
   return t;
 }
 
+/// budget --cube under the config's loads: the shares of U_y + U_d over the same grid.
+CubeBudgetUnderLoad cube_budget_under_load(const Config& config, int n) {
+  const Cube& cube = *config.cube;
+  const int m = config.model.size();
+  CubeBudgetUnderLoad c;
+  c.inputs = input_names(config);
+  for (const Input& x : config.model.inputs) c.units.push_back(x.unit);
+  bool named = false;
+  for (int a = 0; a < n; ++a)
+    for (int b2 = 0; b2 < n; ++b2)
+      for (int cc = 0; cc < n; ++cc) {
+        const Eigen::Vector3d Q = cube.lower() + cube.side * Eigen::Vector3d(a, b2, cc) / (n - 1);
+        const UncertaintyBudget b = budget_at(config, Q, format("budget --cube: point (%g, %g, %g) mm", Q[0], Q[1], Q[2]));
+        const StiffnessAtPoint l = stiffness_at(config, Q);
+        if (!named) {
+          for (const StiffnessInputShare& x : l.inputs) c.inputs.push_back(x.name), c.units.push_back(x.unit);
+          for (int k = 0; k < 3; ++k) {
+            c.lo[k].assign(c.inputs.size(), std::numeric_limits<double>::infinity());
+            c.hi[k].assign(c.inputs.size(), -std::numeric_limits<double>::infinity());
+            c.dominant[k].assign(c.inputs.size(), 0);
+          }
+          named = true;
+        }
+        const Eigen::Vector3d total = b.variance + l.deflection_covariance.diagonal();
+        for (int k = 0; k < 3; ++k) {
+          std::size_t best = 0;
+          std::vector<double> share(c.inputs.size());
+          for (int i = 0; i < m; ++i) share[static_cast<std::size_t>(i)] = b.share(k, i) * b.variance[k] / total[k];
+          for (std::size_t j = 0; j < l.inputs.size(); ++j) {
+            const double cu = l.inputs[j].sensitivity[k] * l.inputs[j].standard_uncertainty;
+            share[static_cast<std::size_t>(m) + j] = cu * cu / total[k];
+          }
+          for (std::size_t i = 0; i < share.size(); ++i) {
+            c.lo[k][i] = std::min(c.lo[k][i], share[i]);
+            c.hi[k][i] = std::max(c.hi[k][i], share[i]);
+            if (share[i] > share[best]) best = i;
+          }
+          ++c.dominant[k][best];
+        }
+        const Eigen::Matrix3d U = b.sensitivity * config.model.U_x * b.sensitivity.transpose() + l.deflection_covariance;
+        if (const double u = std::sqrt(std::max(largest_eigenvalue_symmetric3(U), 0.0)); u > c.worst) c.worst = u, c.worst_at = Q;
+      }
+  return c;
+}
+
 /// The budget (at the point or over the cube) of `config`, without what-if.
 BudgetSummary budget_of(const Config& config, const BudgetOptions& o) {
   BudgetSummary s;
@@ -369,9 +415,10 @@ BudgetSummary budget_of(const Config& config, const BudgetOptions& o) {
   s.inputs = input_names(config);
   for (const Input& x : config.model.inputs) s.units.push_back(x.unit);
   s.directions = budget_directions(config.model.U_x);
-  if (o.cube)
+  if (o.cube) {
     s.over_cube = cube_budget(config, o, s.directions);
-  else
+    if (config.stiffness && config.stiffness->loads) s.cube_under_load = cube_budget_under_load(config, o.grid);
+  } else
     s.at_point = point_budget(config, o, s.directions);
   if (s.at_point && config.stiffness && config.stiffness->loads) {
     const StiffnessAtPoint a = stiffness_at(config, s.at_point->point);
@@ -451,6 +498,21 @@ nlohmann::ordered_json to_json(const BudgetSummary& s) {
                        {"geometric_share", to_json_vector(l->geometric_share)}, {"inputs", inputs},
                        {"deflection", to_json_vector(l->deflection)}, {"compensated", false}};
   }
+  if (const auto& c = s.cube_under_load) {
+    const double points = static_cast<double>(s.over_cube->grid) * s.over_cube->grid * s.over_cube->grid;
+    nlohmann::ordered_json coords = nlohmann::ordered_json::array();
+    for (int k = 0; k < 3; ++k) {
+      nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+      for (std::size_t i = 0; i < c->inputs.size(); ++i)
+        rows.push_back({{"input", c->inputs[i]}, {"unit", c->units[i]}, {"share_min", c->lo[k][i]}, {"share_max", c->hi[k][i]},
+                        {"dominant_fraction", static_cast<double>(c->dominant[k][i]) / points}});
+      coords.push_back({{"coordinate", kAxisNames[k]}, {"inputs", rows}});
+    }
+    j["under_load"] = {{"budget", coords},
+                       {"worst_point", {{"point", to_json_vector(c->worst_at)}, {"largest_standard_uncertainty", c->worst}}},
+                       {"model", "shares of the variance of U_y + U_d: the geometric inputs', then each spring's and load's "
+                                 "(docs/stiffness.md); the deflection itself is a systematic error beside it"}};
+  }
   return j;
 }
 
@@ -467,6 +529,17 @@ std::string to_text(const BudgetSummary& s) {
     for (std::size_t i = 0; i < l->inputs.size(); ++i)
       t += format("%-28s %8s %12.6g %8.2f%% %8.2f%% %8.2f%%\n", l->inputs[i].name.c_str(), l->inputs[i].unit.c_str(),
                   l->inputs[i].standard_uncertainty, 100 * l->shares[i][0], 100 * l->shares[i][1], 100 * l->shares[i][2]);
+  }
+  if (const auto& c = s.cube_under_load) {
+    t += format("\nUnder the config's loads (docs/stiffness.md), shares of the variance of U_y + U_d over the grid; the grid's worst "
+                "sqrt(lambda_max(U_y + U_d)) %.4f um at (%g, %g, %g) mm\n",
+                1e3 * c->worst, c->worst_at[0], c->worst_at[1], c->worst_at[2]);
+    for (int k = 0; k < 3; ++k) {
+      t += format("%s: %-28s %8s %20s %10s\n", kAxisNames[k], "input", "unit", "share [min, max]", "dominant");
+      for (std::size_t i = 0; i < c->inputs.size(); ++i)
+        t += format("   %-28s %8s   [%6.2f%%, %6.2f%%] %10ld\n", c->inputs[i].c_str(), c->units[i].c_str(), 100 * c->lo[k][i],
+                    100 * c->hi[k][i], c->dominant[k][i]);
+    }
   }
   if (!s.what_if) return t;
   const WhatIf& w = *s.what_if;

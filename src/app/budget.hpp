@@ -74,6 +74,19 @@ struct BudgetUnderLoad {
   std::vector<Eigen::Vector3d> shares;                          ///< per input: (c_k u)^2 / variance_k
 };
 
+/// Over the cube's grid, with the config's loads (docs/stiffness.md): per coordinate, every
+/// input's share of the variance of U_y + U_d, the geometric ones (their share of U_y times
+/// U_y's part of the whole) and then each spring's and load's; its lowest and highest over the
+/// grid and at how many points it is the largest. The grid's worst sqrt(lambda_max(U_y + U_d)).
+struct CubeBudgetUnderLoad {
+  std::vector<std::string> inputs;               ///< the geometric inputs' names, then the stiffness inputs'
+  std::vector<std::string> units;
+  std::array<std::vector<double>, 3> lo, hi;
+  std::array<std::vector<long>, 3> dominant;
+  Eigen::Vector3d worst_at = Eigen::Vector3d::Zero();
+  double worst = 0.0;                            ///< sqrt(lambda_max(U_y + U_d)) there [mm]
+};
+
 /// The whole result: at_point or over_cube.
 struct BudgetSummary {
   std::string config_source;                     ///< the config's name (the changed one's with --tighten)
@@ -84,6 +97,7 @@ struct BudgetSummary {
   std::optional<CubeBudget> over_cube;
   std::optional<WhatIf> what_if;
   std::optional<BudgetUnderLoad> under_load;      ///< at a point, with the config's loads
+  std::optional<CubeBudgetUnderLoad> cube_under_load;  ///< over the cube, with the config's loads
 };
 
 /// A direction's name: the input's, or its largest weights with their inputs ("+0.71 r -0.71 R").

@@ -13,7 +13,9 @@
 #include "io/errors.hpp"
 #include "io/interrupt.hpp"
 #include "io/output.hpp"
+#include "tricept/autodiff/full_sensitivity.hpp"
 #include "tricept/kinematics/inverse.hpp"
+#include "tricept/uncertainty/propagation.hpp"
 #include "tricept/stiffness/extremum.hpp"
 #include "tricept/support/parallel.hpp"
 #include "tricept/sweep/face_map.hpp"
@@ -194,6 +196,22 @@ StiffnessExtremum largest_deflection_over_cube(const Config& config, const Stiff
   const Loads& loads = *config.stiffness->loads;
   const Eigen::Vector3d& tool = config.model.geometry.tool;
   return search_cube(config, o, [&](const PoseStiffness& k) { return -deflection(k, load_wrench(k, tool, loads)).tool.norm(); }, true);
+}
+
+StiffnessExtremum largest_uncertainty_under_load_over_cube(const Config& config, const StiffnessOptions& o) {
+  const UncertainLoad load = uncertain_load(*config.stiffness);
+  const ErrorModel& model = config.model;
+  const Eigen::Matrix<double, kParameterCount, Eigen::Dynamic> D = model.directions();
+  const Eigen::Matrix<double, kParameterCount, kParameterCount> U_theta = D * model.U_x * D.transpose();
+  return search_cube(
+      config, o,
+      [&](const PoseStiffness&, const Eigen::Vector3d& Q) {
+        const FullSensitivity s = full_sensitivity_at_point(model.geometry, Q);
+        const DeflectionUnderLoad d = deflection_under_load(load, model.geometry, Q);
+        if (!has_pose(s.status) || d.status != Status::ok) return std::numeric_limits<double>::infinity();
+        return -largest_standard_uncertainty(Eigen::Matrix3d(tricept::propagate(s.J_Q_theta, U_theta) + d.covariance));
+      },
+      true);
 }
 
 namespace {

@@ -80,6 +80,11 @@ StiffnessSummary compute(const Config& config, const StiffnessOptions& o);
 /// The largest deflection under the config's loads over its cube (as `stiffness --cube` finds it,
 /// o's grid, threads and token); the config has a stiffness section with loads and a cube.
 StiffnessExtremum largest_deflection_over_cube(const Config& config, const StiffnessOptions& o);
+/// The largest sqrt(lambda_max(U_y + U_d)) [mm] over the config's cube (`value`), U_y the
+/// geometric inputs' covariance (the full model's route, as the faces' map) and U_d the
+/// deflection's from the springs' and loads' tolerances (point's under_load covariance); the
+/// config's loads. The same search as stiffness --cube's.
+StiffnessExtremum largest_uncertainty_under_load_over_cube(const Config& config, const StiffnessOptions& o);
 /// The stiffness at Q of the config's springs and loads (its uncertainty when `uncertainty`).
 StiffnessAtPoint stiffness_at(const Config& config, const Eigen::Vector3d& Q, bool uncertainty = true);
 /// Which of the config's loads an analysis takes: all of them, or the masses under gravity alone

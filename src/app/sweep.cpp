@@ -175,7 +175,9 @@ nlohmann::ordered_json to_json(const SweepSummary& run) {
   j["methods"] = methods;
   j["units"] = {{"length", "mm"}, {"angle", "rad"}, {"covariance", "mm^2"}, {"standard_uncertainty", "mm"}};
   if (run.spec_um > 0.0)
-    j["spec"] = {{"criterion", "U = k sqrt(lambda_max(U_y)) at the cube's worst point (attained)"},
+    j["spec"] = {{"criterion", run.worst_under_load ? "U = k sqrt(lambda_max(U_y)) at the cube's worst point (attained), and under the "
+                                                      "config's loads U of U_y + U_d at its worst (under_load.worst)"
+                                                    : "U = k sqrt(lambda_max(U_y)) at the cube's worst point (attained)"},
                  {"limit_um", run.spec_um}, {"U_um", run.expanded_um()}, {"k", coverage}, {"passed", run.passed()}};
   if (const auto& d = run.largest_deflection)
     j["under_load"] = {{"largest_deflection", {{"value", d->value}, {"at", to_json_vector(d->at.point)},
@@ -183,6 +185,11 @@ nlohmann::ordered_json to_json(const SweepSummary& run) {
                                                {"deflection_standard_uncertainty", to_json_vector(d->at.deflection_standard_uncertainty)},
                                                {"converged", d->converged}}},
                        {"compensated", false}};
+  if (const auto& w = run.worst_under_load) {
+    j["under_load"]["worst"] = {{"largest_standard_uncertainty", w->value}, {"U_um", run.expanded_under_load_um()}, {"k", coverage},
+                                {"at", to_json_vector(w->at.point)}, {"converged", w->converged}};
+    if (run.spec_um > 0.0) j["under_load"]["worst"]["passed"] = run.expanded_under_load_um() <= run.spec_um;
+  }
   return j;
 }
 
@@ -225,6 +232,13 @@ std::string to_text(const SweepSummary& run) {
                 "%.4f um): a systematic error beside U_y, not in it and not compensated (stiffness --cube; compensate --deflection)\n",
                 1e3 * d->value, d->at.point[0], d->at.point[1], d->at.point[2], 1e3 * u[0], 1e3 * u[1], 1e3 * u[2]);
   }
+  if (const auto& w = run.worst_under_load) {
+    s += format("worst case under the loads: sqrt(lambda_max(U_y + U_d)) = %.4f um, U = %.4f um (k = %g), at Q = (%.3f, %.3f, %.3f) mm "
+                "(U_d from the springs' and loads' tolerances)",
+                1e3 * w->value, run.expanded_under_load_um(), k, w->at.point[0], w->at.point[1], w->at.point[2]);
+    if (run.spec_um > 0.0) s += format(": %s against %g um", run.expanded_under_load_um() <= run.spec_um ? "PASS" : "FAIL", run.spec_um);
+    s += "\n";
+  }
   if (run.want_base) {
     s += "\nMethod base (the paper's eq. 24): per base matrix E, the extrema over the cube of A E A^T,\n"
          "combined with the weights of U_x; a conservative enclosure of U_y [mm^2]\n";
@@ -266,6 +280,7 @@ SweepSummary compute(const Config& config, const SweepAnalysisOptions& o) {
     so.threads = o.threads;
     so.cancel = o.cancel;
     s.largest_deflection = largest_deflection_over_cube(config, so);
+    s.worst_under_load = largest_uncertainty_under_load_over_cube(config, so);
   }
   return s;
 }
@@ -274,8 +289,10 @@ Result sweep(const Config& config, const SweepAnalysisOptions& o) {
   const SweepSummary s = compute(config, o);
   Result result = rendered(s, o.json);
   if (!s.passed()) {
-    result.warnings.push_back(format("sweep: U = %.4f um exceeds the specification %g um (k = %g)", s.expanded_um(), s.spec_um,
-                                     s.coverage_factor));
+    result.warnings.push_back(format("sweep: U = %.4f um%s exceeds the specification %g um (k = %g)",
+                                     std::max(s.expanded_um(), s.expanded_under_load_um()),
+                                     s.expanded_under_load_um() > s.expanded_um() ? " (under the config's loads, U_y + U_d)" : "",
+                                     s.spec_um, s.coverage_factor));
     return finish(result, kExitKinematics);
   }
   return finish(result, kExitOk);

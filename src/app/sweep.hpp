@@ -41,6 +41,9 @@ struct SweepSummary {
   /// With the config's loads: the largest deflection over the cube (stiffness --cube's search),
   /// a systematic error beside U_y, not in it and not compensated.
   std::optional<StiffnessExtremum> largest_deflection;
+  /// With the config's loads: the largest sqrt(lambda_max(U_y + U_d)) over the cube [mm] and where
+  /// (the deflection's uncertainty joins U_y; the deflection itself stays beside it).
+  std::optional<StiffnessExtremum> worst_under_load;
 
   /// The rod length nearest its stroke's end over the cube.
   const Extremum& worst_rod_extremum() const { return (worst_is_max ? result.max : result.min)[model.rod_offset() + worst_rod]; }
@@ -48,8 +51,11 @@ struct SweepSummary {
   const Extremum& worst_case() const { return result.max[static_cast<std::size_t>(model.lambda_offset())]; }
   /// U = k sqrt(lambda_max) at the worst case [um].
   double expanded_um() const;
-  /// The specification's verdict: U <= spec_um (true without a specification).
-  bool passed() const { return !(spec_um > 0.0) || expanded_um() <= spec_um; }
+  /// Under load: U = k sqrt(lambda_max(U_y + U_d)) at its worst point [um] (0 without loads).
+  double expanded_under_load_um() const { return worst_under_load ? 1e3 * coverage_factor * worst_under_load->value : 0.0; }
+  /// The specification's verdict: U <= spec_um, and under the config's loads U of U_y + U_d too
+  /// (true without a specification).
+  bool passed() const { return !(spec_um > 0.0) || (expanded_um() <= spec_um && expanded_under_load_um() <= spec_um); }
 };
 
 /// The options checked, the cube checked to lie in the workspace, then the sweep (a progress bar

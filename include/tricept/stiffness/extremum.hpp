@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <atomic>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -34,14 +35,20 @@ struct StiffnessSearch {
   long evaluations = 0;     ///< of the stiffness, grid and searches
 };
 
-/// Minimises objective(PoseStiffness) over the box [lo, hi] (each objective call gets a usable
-/// stiffness: status ok). `cancel`: no new grid point or search step once set (the caller checks).
+/// Minimises objective(PoseStiffness) (or objective(PoseStiffness, Q), Q the end point [mm]) over
+/// the box [lo, hi] (each objective call gets a usable stiffness: status ok). `cancel`: no new grid point or search step once set (the caller checks).
 template <class Objective>
 StiffnessSearch minimise_stiffness_over_box(const Geometry<double>& g, const StiffnessParameters& springs,
                                             const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int grid, int threads,
                                             Objective&& objective, double tolerance = 1e-4,
                                             const std::atomic<bool>* cancel = nullptr) {
   StiffnessSearch out;
+  const auto value_of = [&](const PoseStiffness& k, const Eigen::Vector3d& Q) {
+    if constexpr (std::is_invocable_v<Objective&, const PoseStiffness&, const Eigen::Vector3d&>)
+      return objective(k, Q);
+    else
+      return objective(k);
+  };
   const int n = std::max(grid, 2), total = n * n * n;
   const auto grid_point = [&](int index) {
     const Eigen::Vector3d t(index % n, (index / n) % n, index / (n * n));
@@ -52,9 +59,10 @@ StiffnessSearch minimise_stiffness_over_box(const Geometry<double>& g, const Sti
   parallel_for(
       total, threads,
       [&](int index) {
-        const PoseStiffness k = pose_stiffness(g, springs, grid_point(index));
+        const Eigen::Vector3d Q = grid_point(index);
+        const PoseStiffness k = pose_stiffness(g, springs, Q);
         status[static_cast<std::size_t>(index)] = k.status;
-        value[static_cast<std::size_t>(index)] = k.status == Status::ok ? objective(k) : 0.0;
+        value[static_cast<std::size_t>(index)] = k.status == Status::ok ? value_of(k, Q) : 0.0;
       },
       cancel);
   for (int index = 0; index < total; ++index)
@@ -88,7 +96,7 @@ StiffnessSearch minimise_stiffness_over_box(const Geometry<double>& g, const Sti
         const auto f = [&](const Eigen::Vector3d& x, int&) {
           ++p.evaluations;
           const PoseStiffness k = pose_stiffness(g, springs, x);
-          return k.status == Status::ok ? objective(k) : std::numeric_limits<double>::infinity();
+          return k.status == Status::ok ? value_of(k, x) : std::numeric_limits<double>::infinity();
         };
         constexpr int kMaxIterations = 10000;
         compass_search<3>(p.x, p.h, payload, Eigen::Vector3d((hi - lo) / (n - 1)), tolerance, kMaxIterations, f,
