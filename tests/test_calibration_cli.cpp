@@ -433,7 +433,7 @@ TEST_CASE("calibrate --out: a fit that fails its checks is not written (exit 3, 
     // A range that holds them: written, and the calibrated config keeps it.
     const std::string wide = write_temp("checks-wide.yaml", replaced(slurp(kFull), kExpansion, kExpansion + "\n    temperature_range: [15, 30]"));
     REQUIRE(run("calibrate " + good + " -c " + wide + " -o " + out).code == 0);
-    CHECK_THAT(slurp(out), Contains(", temperature_range: [15, 30]}"));
+    CHECK_THAT(slurp(out), Contains(", temperature_range: [15, 30], reference_temperature: 20}"));
     const tricept::app::Config back = tricept::app::load_config_file(out);
     CHECK(tricept::app::temperature_range_of(back, "thermal.shop") == std::array<double, 2>{15.0, 30.0});
   }

@@ -136,6 +136,9 @@ inline const std::vector<std::string> sweep_methods{"direct", "base", "both", "a
 /// `ik`: the pose and rod lengths of an end point.
 struct IkOptions {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< Q [mm], fixed frame
+  /// --temperature: "T" [degC] for every thermal input, or "NAME=T,..." (app/temperature.hpp):
+  /// the machine at the measured temperature, its sensor's uncertainty in place of the range.
+  std::string temperature;
   bool json = false;
 };
 Result ik(const Config& config, const IkOptions& o);
@@ -143,6 +146,9 @@ Result ik(const Config& config, const IkOptions& o);
 /// `fk`: the pose and end point of commanded rod lengths.
 struct FkOptions {
   Eigen::Vector3d rods = Eigen::Vector3d::Zero();  ///< A0, A1, A-1 [mm], commanded
+  /// --temperature: "T" [degC] for every thermal input, or "NAME=T,..." (app/temperature.hpp):
+  /// the machine at the measured temperature, its sensor's uncertainty in place of the range.
+  std::string temperature;
   bool json = false;
 };
 Result fk(const Config& config, const FkOptions& o);
@@ -150,6 +156,9 @@ Result fk(const Config& config, const FkOptions& o);
 /// `point`: sensitivity A, U_y = A U_x A^T (eqs. 20-22), u, U = k u, the coverage ellipsoid.
 struct PointOptions {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< Q [mm]
+  /// --temperature: "T" [degC] for every thermal input, or "NAME=T,..." (app/temperature.hpp):
+  /// the machine at the measured temperature, its sensor's uncertainty in place of the range.
+  std::string temperature;
   double coverage_factor = 2.0;
   double coverage_probability = 0.0;  ///< 0: use coverage_factor; else k = k_p of the normal
   double ellipsoid_probability = 0.95;
@@ -160,6 +169,9 @@ Result point(const Config& config, const PointOptions& o);
 /// `sweep`: the extrema of U_y over the cube along rays of fixed (alpha, beta) (eq. 24).
 struct SweepAnalysisOptions {
   std::string method = "auto";  ///< direct, base, both, auto
+  /// --temperature: "T" [degC] for every thermal input, or "NAME=T,..." (app/temperature.hpp):
+  /// the machine at the measured temperature, its sensor's uncertainty in place of the range.
+  std::string temperature;
   double coverage_factor = 2.0;  ///< k of the expanded uncertainty U = k sqrt(lambda_max)
   /// > 0: the verdict U = k max sqrt(lambda_max) <= spec_um over the cube [um] (exit 3 above it)
   double spec_um = 0.0;

@@ -338,7 +338,10 @@ CalibrationFindings summarise(const Config& config, const CalibrateOptions& o, c
         "Every command takes this file; ik returns, and fk takes, the commanded lengths.",
         prep.source.c_str(), r.measurements, name_of(o.frame), config.source.c_str(), r.chi2, r.dof, r.chi2_low, r.chi2_high,
         r.chi2_passed ? "passed" : "FAILED", r.s0_squared, r.rms_residual_mm);
-    calibrated_yaml = calibrated_config_yaml(config, r, header);
+    // The calibrated geometry is the machine's at --reference-temperature: its thermal inputs say so.
+    Config nominal = config;
+    for (ThermalSensor& t : nominal.thermal_sensors) t.reference_temperature = o.reference_temperature;
+    calibrated_yaml = calibrated_config_yaml(nominal, r, header);
     f.calibrated = parse_config(calibrated_yaml, "calibrated config");
   }
   // Before and after: what `point` states at the cube's centre on the nominal config and on the

@@ -2,6 +2,7 @@
 #include <numbers>
 
 #include "app/analyses.hpp"
+#include "app/temperature.hpp"
 #include "io/errors.hpp"
 #include "app/options.hpp"
 #include "io/output.hpp"
@@ -9,8 +10,10 @@
 
 namespace tricept::app {
 
-Result fk(const Config& config, const FkOptions& o) {
+Result fk(const Config& given, const FkOptions& o) {
   Result result;
+  const AtTemperature hot = at_temperature(given, o.temperature, "fk");
+  const Config& config = hot.config;
   check_finite(o.rods, "fk", {"A0", "A1", "A-1"});
   const Eigen::Vector3d& a = o.rods;
   for (int i = 0; i < 3; ++i)
@@ -43,6 +46,7 @@ Result fk(const Config& config, const FkOptions& o) {
     j["config"] = config.source;
     j["status"] = std::string(to_string(fk.status));
     j["rods"] = to_json_vector(rods);
+    if (!hot.readings.empty()) j["temperature"] = temperature_json(hot.readings);
     j["pose"] = pose_json(fk.pose);
     j["point"] = to_json_vector(fk.point);
     j["iterations"] = fk.iterations;
@@ -51,6 +55,7 @@ Result fk(const Config& config, const FkOptions& o) {
     const double deg = 180.0 / std::numbers::pi;
     std::string s = format("Forward kinematics, A0 = %g, A1 = %g, A-1 = %g mm, config %s\n", rods[0], rods[1],
                            rods[2], config.source.c_str());
+    s += temperature_text(hot.readings);
     s += format("pose: alpha = %.9f deg (%.12f rad), beta = %.9f deg (%.12f rad), z = %.9f mm\n",
                 fk.pose.alpha * deg, fk.pose.alpha, fk.pose.beta * deg, fk.pose.beta, fk.pose.z);
     s += format("end point Q = (%.9f, %.9f, %.9f) mm  (Newton: %d iterations)\n", fk.point[0], fk.point[1],

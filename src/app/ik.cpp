@@ -2,6 +2,7 @@
 #include <numbers>
 
 #include "app/analyses.hpp"
+#include "app/temperature.hpp"
 #include "io/errors.hpp"
 #include "app/options.hpp"
 #include "io/output.hpp"
@@ -10,8 +11,10 @@
 
 namespace tricept::app {
 
-Result ik(const Config& config, const IkOptions& o) {
+Result ik(const Config& given, const IkOptions& o) {
   Result result;
+  const AtTemperature hot = at_temperature(given, o.temperature, "ik");
+  const Config& config = hot.config;
   check_finite(o.point, "ik", {"X", "Y", "Z"});
   const Eigen::Vector3d& Q = o.point;
   const InverseResult<double> ik = inverse_kinematics(config.model.geometry, Q);
@@ -28,6 +31,7 @@ Result ik(const Config& config, const IkOptions& o) {
     j["config"] = config.source;
     j["status"] = std::string(to_string(ik.status));
     j["point"] = to_json_vector(Q);
+    if (!hot.readings.empty()) j["temperature"] = temperature_json(hot.readings);
     j["pose"] = pose_json(ik.pose);
     j["rods"] = to_json_vector(ik.rods);
     if (calibrated) j["commanded"] = to_json_vector(ik.commanded);
@@ -49,6 +53,7 @@ Result ik(const Config& config, const IkOptions& o) {
     const double deg = 180.0 / std::numbers::pi;
     std::string s = format("Inverse kinematics, Q = (%g, %g, %g) mm, config %s\n", Q[0], Q[1], Q[2],
                            config.source.c_str());
+    s += temperature_text(hot.readings);
     s += format("pose: alpha = %.9f deg (%.12f rad), beta = %.9f deg (%.12f rad), z = %.9f mm\n",
                 ik.pose.alpha * deg, ik.pose.alpha, ik.pose.beta * deg, ik.pose.beta, ik.pose.z);
     s += format("%-5s %16s%s  stroke [%g, %g] mm\n", "rod", "length [mm]", calibrated ? "   commanded [mm]" : "",

@@ -85,9 +85,17 @@ auto measurement_fields() {
 
 // Each analysis' options, in the order of its command line's help.
 
-inline auto fields_of(const IkOptions*) { return std::make_tuple(); }  // its point: the positional X Y Z
+inline auto fields_of(const IkOptions*) {  // its point: the positional X Y Z
+  using O = IkOptions;
+  return std::make_tuple(field("temperature", &O::temperature, "--temperature",
+            "the measured temperature [degC]: T for every thermal input, or NAME=T,... (the config's thermal inputs at it, their sensor_uncertainty in place of their tolerance)"));
+}
 
-inline auto fields_of(const FkOptions*) { return std::make_tuple(); }  // its rods: the positional A0 A1 A-1
+inline auto fields_of(const FkOptions*) {  // its rods: the positional A0 A1 A-1
+  using O = FkOptions;
+  return std::make_tuple(field("temperature", &O::temperature, "--temperature",
+            "the measured temperature [degC]: T for every thermal input, or NAME=T,... (the config's thermal inputs at it, their sensor_uncertainty in place of their tolerance)"));
+}
 
 inline auto fields_of(const PointOptions*) {
   using O = PointOptions;
@@ -96,7 +104,9 @@ inline auto fields_of(const PointOptions*) {
       field("coverage_probability", &O::coverage_probability, "--coverage-probability,-p",
             "coverage probability p of the expanded uncertainty: k = k_p of the normal distribution", {.bounds = &bounds::probability, .excludes = "coverage_factor"}),
       field("ellipsoid_probability", &O::ellipsoid_probability, "--ellipsoid-probability",
-            "coverage probability of the ellipsoid", {.bounds = &bounds::probability, .show_default = true}));
+            "coverage probability of the ellipsoid", {.bounds = &bounds::probability, .show_default = true}),
+      field("temperature", &O::temperature, "--temperature",
+            "the measured temperature [degC]: T for every thermal input, or NAME=T,... (the config's thermal inputs at it, their sensor_uncertainty in place of their tolerance)"));
 }
 
 inline auto fields_of(const SweepAnalysisOptions*) {
@@ -112,7 +122,9 @@ inline auto fields_of(const SweepAnalysisOptions*) {
       field("samples", &O::samples, "--samples",
             "samples per ray that bracket the stationary points", {.bounds = &bounds::ray_samples, .show_default = true}),
       field("threads", &O::threads, "--threads",
-            "worker threads (0: all cores); results are identical for any count", {.bounds = &bounds::threads, .show_default = true}));
+            "worker threads (0: all cores); results are identical for any count", {.bounds = &bounds::threads, .show_default = true}),
+      field("temperature", &O::temperature, "--temperature",
+            "the measured temperature [degC]: T for every thermal input, or NAME=T,... (the config's thermal inputs at it, their sensor_uncertainty in place of their tolerance)"));
 }
 
 inline auto fields_of(const MapsOptions*) {

@@ -2,6 +2,7 @@
 #include <numbers>
 
 #include "app/point.hpp"
+#include "app/temperature.hpp"
 #include "app/stiffness.hpp"
 #include "app/analyses.hpp"
 #include "io/errors.hpp"
@@ -14,8 +15,10 @@
 
 namespace tricept::app {
 
-PointSummary compute(const Config& config, const PointOptions& o) {
+PointSummary compute(const Config& given, const PointOptions& o) {
   check_finite(o.point, "point", {"X", "Y", "Z"});
+  const AtTemperature hot = at_temperature(given, o.temperature, "point");
+  const Config& config = hot.config;
   check_bounds("--coverage-factor", o.coverage_factor, bounds::coverage_factor);
   if (o.coverage_probability != 0.0) check_bounds("--coverage-probability", o.coverage_probability, bounds::probability);
   check_bounds("--ellipsoid-probability", o.ellipsoid_probability, bounds::probability);
@@ -31,6 +34,7 @@ PointSummary compute(const Config& config, const PointOptions& o) {
   const ModelSensitivity A = model_sensitivity(config, ik.trig, ik.pose.z, ik.rods, where);
   PointSummary s;
   s.config_source = config.source;
+  s.temperatures = hot.readings;
   s.point = Q;
   s.pose = ik.pose;
   s.rods = ik.rods;
@@ -66,6 +70,7 @@ nlohmann::ordered_json to_json(const PointSummary& s) {
   j["config"] = s.config_source;
   j["status"] = "ok";
   j["point"] = to_json_vector(s.point);
+  if (!s.temperatures.empty()) j["temperature"] = temperature_json(s.temperatures);
   j["pose"] = pose_json(s.pose);
   j["rods"] = to_json_vector(s.rods);
   if (s.commanded) j["commanded"] = to_json_vector(*s.commanded);
@@ -109,6 +114,7 @@ std::string to_text(const PointSummary& s) {
   const int n = static_cast<int>(s.inputs.size());
   const double deg = 180.0 / std::numbers::pi;
   std::string t = format("Positioning uncertainty at Q = (%g, %g, %g) mm, config %s\n", Q[0], Q[1], Q[2], s.config_source.c_str());
+  t += temperature_text(s.temperatures);
   t += format("pose: alpha = %.6f deg, beta = %.6f deg, z = %.6f mm; rods A0 = %.6f, A1 = %.6f, A-1 = %.6f mm\n",
               s.pose.alpha * deg, s.pose.beta * deg, s.pose.z, s.rods[0], s.rods[1], s.rods[2]);
   if (n <= 5) {

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/analyses.hpp"
+#include "app/temperature.hpp"
 #include "tricept/model/pose.hpp"
 #include "tricept/uncertainty/coverage.hpp"
 
@@ -45,6 +46,7 @@ struct PointSummary {
   double coverage_probability = 0.0;      ///< p for k (a normal's), 0 when k was given
   CoverageEllipsoid ellipsoid;            ///< at the options' ellipsoid probability
   std::optional<PointUnderLoad> under_load;  ///< the config has loads
+  std::vector<TemperatureReading> temperatures;  ///< --temperature: the machine's as measured
 };
 
 /// The options checked, the inverse kinematics (exit 3 out of stroke, unreachable, ...) and the

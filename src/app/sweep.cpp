@@ -123,6 +123,7 @@ nlohmann::ordered_json to_json(const SweepSummary& run) {
   j["config"] = run.config_source;
   j["status"] = "ok";
   j["cube"] = {{"center", to_json_vector(cube.center)}, {"side", cube.side}};
+  if (!run.temperatures.empty()) j["temperature"] = temperature_json(run.temperatures);
   j["grid"] = run.grid;
   j["route"] = run.model.closed_form ? "closed form (eq. 20)" : "autodiff of the full model";
   j["inputs"] = names;
@@ -200,6 +201,7 @@ std::string to_text(const SweepSummary& run) {
   const Extremum& worst = run.worst_rod_extremum();
   std::string s = format("Workspace sweep of U_y over the cube centre (%g, %g, %g) mm, side %g mm, config %s\n",
                          cube.center[0], cube.center[1], cube.center[2], cube.side, run.config_source.c_str());
+  s += temperature_text(run.temperatures);
   const double deg = 180.0 / std::numbers::pi;
   s += format("rays: %dx%d grid over alpha [%.3f, %.3f] deg, beta [%.3f, %.3f] deg (%ld cross the cube), "
               "%ld ray analyses, %ld evaluations of A and dA/dz\n",
@@ -265,8 +267,10 @@ std::pair<double, Eigen::Vector3d> sweep_worst_case(const Config& config) {
   return {std::sqrt(std::max(top.value, 0.0)), top.point};
 }
 
-SweepSummary compute(const Config& config, const SweepAnalysisOptions& o) {
+SweepSummary compute(const Config& given, const SweepAnalysisOptions& o) {
   check_member("--method", o.method, members::sweep_methods);
+  const AtTemperature hot = at_temperature(given, o.temperature, "sweep");
+  const Config& config = hot.config;
   check_bounds("--grid", o.grid, bounds::rays);
   check_bounds("--samples", o.samples, bounds::ray_samples);
   check_bounds("--coverage-factor", o.coverage_factor, bounds::coverage_factor);
@@ -274,6 +278,7 @@ SweepSummary compute(const Config& config, const SweepAnalysisOptions& o) {
   require_cube_in_workspace(config, "sweep");
   check_bounds("--spec-um", o.spec_um, bounds::iso_spec);
   SweepSummary s = compute_sweep(o, config);
+  s.temperatures = hot.readings;
   if (config.stiffness && config.stiffness->loads) {
     StiffnessOptions so;
     so.cube = true;

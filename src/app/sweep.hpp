@@ -13,6 +13,7 @@
 
 #include "app/analyses.hpp"
 #include "app/stiffness.hpp"
+#include "app/temperature.hpp"
 #include "tricept/sweep/sweep.hpp"
 #include "tricept/workspace/cube.hpp"
 
@@ -44,6 +45,7 @@ struct SweepSummary {
   /// With the config's loads: the largest sqrt(lambda_max(U_y + U_d)) over the cube [mm] and where
   /// (the deflection's uncertainty joins U_y; the deflection itself stays beside it).
   std::optional<StiffnessExtremum> worst_under_load;
+  std::vector<TemperatureReading> temperatures;  ///< --temperature: the machine's as measured
 
   /// The rod length nearest its stroke's end over the cube.
   const Extremum& worst_rod_extremum() const { return (worst_is_max ? result.max : result.min)[model.rod_offset() + worst_rod]; }

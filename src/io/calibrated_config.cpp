@@ -120,6 +120,11 @@ std::string calibrated_config_yaml(const Config& nominal, const CalibrationResul
       }
     for (const auto& [name, range] : nominal.temperature_ranges)
       if (name == x.name) os << ", temperature_range: [" << num(range[0]) << ", " << num(range[1]) << "]";
+    for (const ThermalSensor& t : nominal.thermal_sensors)
+      if (t.name == x.name) {
+        os << ", reference_temperature: " << num(t.reference_temperature);
+        if (t.sensor_uncertainty) os << ", sensor_uncertainty: " << num(*t.sensor_uncertainty);
+      }
     os << "}\n";
   }
   // Correlations: the identified block, and the kept inputs correlated among themselves.

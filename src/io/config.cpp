@@ -157,7 +157,20 @@ void read_direction(const Reader& in, const YAML::Node& item, const std::string&
   if (thermal) {
     if (name.size() == 8) in.fail(name_node, key + ".name", "a thermal input needs a name after \"thermal.\"");
     in.only_keys(item, key + ".", {"name", "tolerance", "distribution", "coverage_factor", "standard_uncertainty", "expansion",
-                                   "temperature_range"});
+                                   "temperature_range", "reference_temperature", "sensor_uncertainty"});
+    ThermalSensor sensor;
+    sensor.name = name;
+    if (const YAML::Node t = in.child(item, key + ".", "reference_temperature", false); t.IsDefined()) {
+      sensor.reference_temperature = in.number(t, key + ".reference_temperature");
+      if (!(sensor.reference_temperature >= -273.15 && sensor.reference_temperature <= 1000.0))
+        in.fail(t, key + ".reference_temperature", "in degC: expected a temperature between -273.15 and 1000");
+    }
+    if (const YAML::Node t = in.child(item, key + ".", "sensor_uncertainty", false); t.IsDefined()) {
+      const double u = in.number(t, key + ".sensor_uncertainty");
+      if (!(u > 0.0 && u <= 100.0)) in.fail(t, key + ".sensor_uncertainty", "a standard uncertainty in K: expected above 0 and at most 100");
+      sensor.sensor_uncertainty = u;
+    }
+    c.thermal_sensors.push_back(sensor);
     if (const YAML::Node t = in.child(item, key + ".", "temperature_range", false); t.IsDefined()) {
       const Eigen::Vector2d range = in.vector<2>(t, key + ".temperature_range");
       if (!(range[0] < range[1])) in.fail(t, key + ".temperature_range", "the lower temperature must be below the upper one");
@@ -285,6 +298,8 @@ void read_inputs(const Reader& in, const YAML::Node& list, const YAML::Node& roo
     tol_node.remove("name");
     tol_node.remove("expansion");
     tol_node.remove("temperature_range");
+    tol_node.remove("reference_temperature");
+    tol_node.remove("sensor_uncertainty");
     const InputTolerance t = read_input(in, tol_node, key);
     distributions.push_back(sampling_of(t));
     c.input_tolerances.push_back(t);

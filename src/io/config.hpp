@@ -63,6 +63,15 @@ struct StiffnessSection {
   std::vector<StiffnessInput> inputs;  ///< those given a tolerance or a standard uncertainty, in the config's order
 };
 
+/// A thermal input's reading at run time (`--temperature`, docs/config.md): the temperature at
+/// which the config's geometry holds and, when the config gives it, the sensor's standard
+/// uncertainty, which replaces the input's tolerance once the temperature is measured.
+struct ThermalSensor {
+  std::string name;                          ///< the input's, "thermal.shop"
+  double reference_temperature = 20.0;       ///< [degC]: dT = T - it (ISO 1: 20 degC)
+  std::optional<double> sensor_uncertainty;  ///< [K], a standard uncertainty
+};
+
 /// A loaded configuration.
 struct Config {
   std::string source;  ///< file name, or "<built-in: data/tricept-paper.yaml>"
@@ -103,6 +112,8 @@ struct Config {
   /// (`temperature_range: [T1, T2]`), by input name; `calibrate` refuses to write a calibration
   /// from temperatures outside it (`temperature_range_of`).
   std::vector<std::pair<std::string, std::array<double, 2>>> temperature_ranges;
+  /// Each thermal input's reference temperature and sensor, in the order of `model.inputs`.
+  std::vector<ThermalSensor> thermal_sensors;
 };
 
 /// The workshop temperatures assumed where a thermal input states none [degC].

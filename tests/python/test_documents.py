@@ -282,7 +282,7 @@ def test_every_option_is_a_keyword_argument(paper, tmp_path):
     # C++ needs no edit here. A name that is no field, or one set by the method's own argument, is
     # a TypeError.
     assert [f[0] for f in tricept._tricept.SweepOptions._fields] == ["method", "grid", "coverage_factor", "spec_um", "samples", "threads",
-                                                                     "cancel"]
+                                                                     "temperature", "cancel"]
     assert ("tracker", "--tracker") in tricept._tricept.CalibrateOptions._fields
     a = paper.sweep(grid=6, samples=4, threads=1)
     b = paper.sweep(**{"grid": 6}, samples=4, threads=1)

@@ -1,0 +1,171 @@
+// --temperature (app/temperature.hpp, issue 54): the machine at a measured temperature against
+// independent references: a uniform expansion is a similarity of the reference machine (the hot
+// machine's commanded lengths at Q are the reference machine's joint lengths at Q / (1 + alpha
+// dT)); expansions apart, the geometry of a config scaled by hand; the sensor's uncertainty in
+// place of the shop's range; each refusal in one line.
+#include <cmath>
+#include <string>
+
+#include <catch2/catch.hpp>
+
+#include "app/analyses.hpp"
+#include "app/point.hpp"
+#include "app/sweep.hpp"
+#include "app/temperature.hpp"
+#include "io/config.hpp"
+#include "io/errors.hpp"
+#include "io/output.hpp"
+#include "tricept/kinematics/inverse.hpp"
+
+using namespace tricept;
+using app::format;
+
+namespace {
+
+/// The paper's joints as coordinates, a 100 mm tool, a thermal input and the radii's tolerances.
+std::string thermal_config(double a_rods, double a_base, double a_platform, double a_tool, const std::string& extra = "") {
+  return "machine:\n"
+         "  base_joints: [[330, 0, 0], [-165, 285.788383248865, 0], [-165, -285.788383248865, 0]]\n"
+         "  platform_joints: [[140, 0, 0], [-70, 121.243556529821, 0], [-70, -121.243556529821, 0]]\n"
+         "  rod_length: [568, 858]\n"
+         "  tool: [0, 0, 100]\n"
+         "inputs:\n"
+         "  - {name: base.radius, tolerance: 0.01, distribution: rectangular}\n"
+         "  - {name: platform.radius, tolerance: 0.01, distribution: rectangular}\n"
+         "  - name: thermal.shop\n"
+         "    tolerance: 1.0\n"
+         "    distribution: rectangular\n" +
+         format("    expansion: {rods: %.17g, base: %.17g, platform: %.17g, tool: %.17g}\n", a_rods, a_base, a_platform, a_tool) +
+         "    sensor_uncertainty: 0.05\n" + extra;
+}
+
+Eigen::Vector3d vector_of(const nlohmann::ordered_json& j) { return Eigen::Vector3d(j[0].get<double>(), j[1].get<double>(), j[2].get<double>()); }
+
+}  // namespace
+
+TEST_CASE("Temperature at run time: a uniform expansion is a similarity, the commanded lengths the reference machine's at Q / (1 + alpha dT)",
+          "[temperature]") {
+  const double alpha = 11.5e-6;
+  const app::Config c = app::parse_config(thermal_config(alpha, alpha, alpha, alpha), "t.yaml");
+  const Eigen::Vector3d Q = GENERATE(Eigen::Vector3d(2, 0, 785), Eigen::Vector3d(60, -50, 850), Eigen::Vector3d(-70, 60, 720));
+  const double T = GENERATE(12.0, 26.5, 38.0);
+  app::IkOptions o;
+  o.point = Q;
+  o.temperature = format("%.17g", T);
+  o.json = true;
+  const app::Result r = app::ik(c, o);
+  REQUIRE(r.exit_code == 0);
+  const double s = 1.0 + alpha * (T - 20.0);
+  const InverseResult<double> reference = inverse_kinematics(c.model.geometry, Eigen::Vector3d(Q / s));
+  REQUIRE(reference.status == Status::ok);
+  INFO("Q (" << Q.transpose() << "), T " << T);
+  // The IK's own residual: 1e-12 mm; the scale's rounding another 1e-12.
+  CHECK((vector_of(r.document["commanded"]) - reference.rods).cwiseAbs().maxCoeff() <= 1e-9);
+  CHECK((vector_of(r.document["rods"]) - s * reference.rods).cwiseAbs().maxCoeff() <= 1e-9);
+  CHECK(std::abs(r.document["pose"]["z"].get<double>() - s * reference.pose.z) <= 1e-9);
+  CHECK(std::abs(r.document["pose"]["beta"].get<double>() - reference.pose.beta) <= 1e-12);
+  // The shift is no rounding: micrometres.
+  CHECK((vector_of(r.document["rods"]) - inverse_kinematics(c.model.geometry, Q).rods).cwiseAbs().maxCoeff() > 1e-3);
+  CHECK(r.document["temperature"][0]["dT_K"].get<double>() == T - 20.0);
+}
+
+TEST_CASE("Temperature at run time: expansions apart, the machine is a config scaled by hand, U_y holds the sensor's uncertainty", "[temperature]") {
+  const double ar = 11.5e-6, ab = 12e-6, ap = 23e-6, at = 11.5e-6, T = 26.0, dT = T - 20.0;
+  const app::Config c = app::parse_config(thermal_config(ar, ab, ap, at), "t.yaml");
+  // The same machine written out at 26 degC: every joint, the tool and the rods' lead scaled by
+  // their own (1 + alpha dT), the thermal input known to its sensor's 0.05 K.
+  const double sb = 1 + ab * dT, sp = 1 + ap * dT, st = 1 + at * dT;
+  const std::string hand =
+      "machine:\n" +
+      format("  base_joints: [[%.17g, 0, 0], [%.17g, %.17g, 0], [%.17g, %.17g, 0]]\n", 330 * sb, -165 * sb, 285.788383248865 * sb,
+             -165 * sb, -285.788383248865 * sb) +
+      format("  platform_joints: [[%.17g, 0, 0], [%.17g, %.17g, 0], [%.17g, %.17g, 0]]\n", 140 * sp, -70 * sp, 121.243556529821 * sp,
+             -70 * sp, -121.243556529821 * sp) +
+      "  rod_length: [568, 858]\n" + format("  tool: [0, 0, %.17g]\n", 100 * st) +
+      format("  rod_scale: [%.17g, %.17g, %.17g]\n", ar * dT, ar * dT, ar * dT) +
+      "inputs:\n"
+      "  - {name: base.radius, tolerance: 0.01, distribution: rectangular}\n"
+      "  - {name: platform.radius, tolerance: 0.01, distribution: rectangular}\n"
+      "  - name: thermal.shop\n"
+      "    standard_uncertainty: 0.05\n" +
+      format("    expansion: {rods: %.17g, base: %.17g, platform: %.17g, tool: %.17g}\n", ar, ab, ap, at);
+  const app::Config h = app::parse_config(hand, "hand.yaml");
+  for (const Eigen::Vector3d& Q : {Eigen::Vector3d(2, 0, 785), Eigen::Vector3d(60, -50, 850)}) {
+    app::PointOptions o;
+    o.point = Q;
+    o.temperature = "26";
+    const app::PointSummary hot = app::compute(c, o);
+    o.temperature.clear();
+    const app::PointSummary ref = app::compute(h, o);
+    const app::PointSummary shop = app::compute(c, o);
+    REQUIRE(hot.commanded);
+    REQUIRE(ref.commanded);
+    CHECK((*hot.commanded - *ref.commanded).cwiseAbs().maxCoeff() <= 1e-9);
+    CHECK((hot.rods - ref.rods).cwiseAbs().maxCoeff() <= 1e-9);
+    CHECK(hot.input_covariance(2, 2) == Approx(0.05 * 0.05).epsilon(1e-15));
+    // The inputs' directions stay the reference machine's (first order in alpha dT): the
+    // thermal column differs by 2 alpha_max dT = 2.8e-4 of it at most.
+    const double tol = 2.0 * ap * dT * ref.covariance.norm();
+    CHECK((hot.covariance - ref.covariance).norm() <= tol);
+    // The shop's +-1 K (u = 0.577 K) against the sensor's 0.05 K.
+    CHECK(hot.ellipsoid.largest_standard_uncertainty < shop.ellipsoid.largest_standard_uncertainty);
+    CHECK(hot.temperatures.size() == 1);
+  }
+  // sweep at the temperature: the same statement over the cube.
+  app::SweepAnalysisOptions so;
+  so.grid = 6;
+  so.samples = 6;
+  const app::Config cube_config = app::parse_config(thermal_config(ar, ab, ap, at, "workspace: {cube: {center: [2, 0, 785], side: 120}}\n"), "t.yaml");
+  const app::SweepSummary rigid = app::compute(cube_config, so);
+  so.temperature = "thermal.shop=26";
+  const app::SweepSummary warm = app::compute(cube_config, so);
+  CHECK(warm.worst_case().value < rigid.worst_case().value);
+  CHECK(app::to_json(warm)["temperature"][0]["temperature_C"].get<double>() == 26.0);
+}
+
+TEST_CASE("Temperature at run time: each refusal in one line", "[temperature]") {
+  const app::Config c = app::parse_config(thermal_config(11.5e-6, 11.5e-6, 23e-6, 11.5e-6), "t.yaml");
+  const auto refused = [&](const app::Config& config, const std::string& text) {
+    try {
+      (void)app::at_temperature(config, text, "point");
+    } catch (const app::UsageError& e) {
+      const std::string m = e.what();
+      CHECK(m.find('\n') == std::string::npos);
+      CHECK(m.rfind("point: --temperature: ", 0) == 0);
+      return m;
+    }
+    FAIL("accepted: " << text);
+    return std::string();
+  };
+  CHECK_THAT(refused(c, "warm"), Catch::Contains("'warm'"));
+  CHECK_THAT(refused(c, "nan"), Catch::Contains("'nan'"));
+  CHECK_THAT(refused(c, "45"), Catch::Contains("outside its temperature_range [10, 40]"));
+  CHECK_THAT(refused(c, "rods=22"), Catch::Contains("no thermal input \"thermal.rods\"") && Catch::Contains("thermal.shop"));
+  CHECK_THAT(refused(c, "shop=22,thermal.shop=23"), Catch::Contains("given twice"));
+  CHECK_THAT(refused(app::parse_config(app::paper_config_text(), "p.yaml"), "22"), Catch::Contains("no thermal input"));
+  std::string text = thermal_config(11.5e-6, 11.5e-6, 23e-6, 11.5e-6);
+  text.replace(text.find("    sensor_uncertainty: 0.05\n"), std::string("    sensor_uncertainty: 0.05\n").size(), "");
+  CHECK_THAT(refused(app::parse_config(text, "t.yaml"), "22"), Catch::Contains("no sensor_uncertainty"));
+  CHECK_THAT(refused(app::parse_config(thermal_config(11.5e-6, 11.5e-6, 23e-6, 11.5e-6,
+                                                      "correlations:\n  - {inputs: [base.radius, thermal.shop], coefficient: 0.3}\n"),
+                                       "t.yaml"),
+                     "22"),
+             Catch::Contains("correlated"));
+  // The config's own range and reference: 30 degC is refused in [15, 25]; a reference of 22 degC
+  // leaves the machine unmoved at 22.
+  const app::Config ranged = app::parse_config(
+      thermal_config(11.5e-6, 11.5e-6, 23e-6, 11.5e-6, "").replace(
+          thermal_config(11.5e-6, 11.5e-6, 23e-6, 11.5e-6, "").find("    sensor_uncertainty"), 0,
+          "    temperature_range: [15, 25]\n    reference_temperature: 22\n"),
+      "t.yaml");
+  CHECK_THAT(refused(ranged, "30"), Catch::Contains("[15, 25]"));
+  const app::AtTemperature at22 = app::at_temperature(ranged, "22", "point");
+  CHECK(at22.config.model.geometry.base_joints[0][0] == ranged.model.geometry.base_joints[0][0]);
+  CHECK(at22.readings[0].reference == 22.0);
+  // No --temperature: the config as it is.
+  CHECK(app::at_temperature(c, "", "point").readings.empty());
+  // The config's keys checked: a sensor uncertainty that is not positive.
+  std::string bad = thermal_config(11.5e-6, 11.5e-6, 23e-6, 11.5e-6);
+  bad.replace(bad.find("0.05"), 4, "-1");
+  CHECK_THROWS_WITH(app::parse_config(bad, "t.yaml"), Catch::Contains("sensor_uncertainty"));
+}
