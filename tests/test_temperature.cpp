@@ -4,17 +4,22 @@
 // dT)); expansions apart, the geometry of a config scaled by hand; the sensor's uncertainty in
 // place of the shop's range; each refusal in one line.
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <catch2/catch.hpp>
 
 #include "app/analyses.hpp"
+#include "app/compensate.hpp"
 #include "app/point.hpp"
 #include "app/sweep.hpp"
 #include "app/temperature.hpp"
 #include "io/config.hpp"
 #include "io/errors.hpp"
 #include "io/output.hpp"
+#include "tricept/kinematics/forward.hpp"
 #include "tricept/kinematics/inverse.hpp"
 
 using namespace tricept;
@@ -168,4 +173,75 @@ TEST_CASE("Temperature at run time: each refusal in one line", "[temperature]") 
   std::string bad = thermal_config(11.5e-6, 11.5e-6, 23e-6, 11.5e-6);
   bad.replace(bad.find("0.05"), 4, "-1");
   CHECK_THROWS_WITH(app::parse_config(bad, "t.yaml"), Catch::Contains("sensor_uncertainty"));
+}
+
+TEST_CASE("Temperature at run time: a program compensated at T lands on its targets on the machine at T, written out by hand",
+          "[temperature][compensation]") {
+  // The controller: the reference machine. The calibration: the same machine with rod zero
+  // offsets. At 28 degC the calibrated machine is the config written out by hand (joints, tool
+  // and lead scaled by their own 1 + alpha dT, the offsets kept); the controller's IK of each
+  // compensated point, run through that machine's FK, lands on the target.
+  const double ar = 11.5e-6, ab = 12e-6, ap = 23e-6, at = 11.5e-6, dT = 8.0;
+  const std::string dir = (std::filesystem::temp_directory_path() / "tricept-temperature-compensate").string();
+  std::filesystem::create_directories(dir);
+  const auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir + "/" + name) << text;
+    return dir + "/" + name;
+  };
+  const std::string offsets = "  rod_offset: [0.01, -0.005, 0.003]\n";
+  std::string cal_text = thermal_config(ar, ab, ap, at);
+  cal_text.insert(cal_text.find("inputs:"), offsets);
+  const std::string ctl = write("ctl.yaml", thermal_config(ar, ab, ap, at)), cal = write("cal.yaml", cal_text);
+  const double sb = 1 + ab * dT, sp = 1 + ap * dT, st = 1 + at * dT;
+  const app::Config hand = app::parse_config(
+      "machine:\n" +
+          format("  base_joints: [[%.17g, 0, 0], [%.17g, %.17g, 0], [%.17g, %.17g, 0]]\n", 330 * sb, -165 * sb, 285.788383248865 * sb,
+                 -165 * sb, -285.788383248865 * sb) +
+          format("  platform_joints: [[%.17g, 0, 0], [%.17g, %.17g, 0], [%.17g, %.17g, 0]]\n", 140 * sp, -70 * sp,
+                 121.243556529821 * sp, -70 * sp, -121.243556529821 * sp) +
+          "  rod_length: [568, 858]\n" + format("  tool: [0, 0, %.17g]\n", 100 * st) +
+          format("  rod_scale: [%.17g, %.17g, %.17g]\n", ar * dT, ar * dT, ar * dT) + offsets +
+          "inputs:\n  - {name: base.radius, tolerance: 0.01, distribution: rectangular}\n",
+      "hand.yaml");
+  std::string csv = "x,y,z\n";
+  std::vector<Eigen::Vector3d> targets;
+  for (int k = 0; k < 8; ++k) {
+    targets.emplace_back(-40.0 + 11.0 * k, 25.0 - 7.0 * k, 760.0 + 9.0 * k);
+    csv += format("%.6f,%.6f,%.6f\n", targets.back()[0], targets.back()[1], targets.back()[2]);
+  }
+  const std::string program = write("prog.csv", csv);
+  app::CompensateOptions o;
+  o.program = program;
+  o.calibration = cal;
+  o.controller = ctl;
+  o.out = dir + "/prog-28.csv";
+  o.temperature = "28";
+  const app::CompensateSummary s = app::compute(o);
+  REQUIRE(s.temperatures.size() == 1);
+  o.out = dir + "/prog-20.csv";
+  o.temperature.clear();
+  (void)app::compute(o);
+  const app::Config controller = app::load_config_file(ctl);
+  const auto landed = [&](const std::string& file) {
+    std::ifstream in(file);
+    std::string line;
+    std::getline(in, line);
+    double worst = 0.0;
+    for (const Eigen::Vector3d& Q : targets) {
+      REQUIRE(std::getline(in, line));
+      Eigen::Vector3d Qc;
+      REQUIRE(std::sscanf(line.c_str(), "%lf,%lf,%lf", &Qc[0], &Qc[1], &Qc[2]) == 3);
+      const InverseResult<double> ik = inverse_kinematics(controller.model.geometry, Qc);
+      REQUIRE(ik.status == Status::ok);
+      const ForwardResult<double> fk = forward_kinematics_commanded(hand.model.geometry, ik.commanded);
+      REQUIRE(fk.status == Status::ok);
+      worst = std::max(worst, (fk.point - Q).norm());
+    }
+    return worst;
+  };
+  const double at_28 = landed(dir + "/prog-28.csv"), at_20 = landed(dir + "/prog-20.csv");
+  INFO("compensated at 28 degC: lands within " << at_28 << " mm; compensated at the reference: " << at_20 << " mm");
+  CHECK(at_28 <= 1.5e-6);  // the written 6 decimals
+  CHECK(at_20 > 0.03);     // the expansion: 8 K x 11.5e-6 x ~700 mm
+  std::filesystem::remove_all(dir);
 }

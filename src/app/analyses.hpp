@@ -369,6 +369,8 @@ Result plan(const Config& config, const PlanAnalysisOptions& o);
 /// `rows` when `out` is empty or "-"; the summary is the result (JSON) or its log (text).
 struct PathOptions {
   std::string input;            ///< a file, or "-" for stdin
+  /// --temperature, as point's: U along the path with the temperature measured.
+  std::string temperature;
   std::string format = "auto";  ///< csv, gcode, or auto (by the file's extension)
   double tolerance_um = 0.0;    ///< > 0: flag points whose expanded U exceeds it [um]
   double densify = 0.0;         ///< > 0: points at most this far apart along each segment [mm]
@@ -408,6 +410,9 @@ struct CompensateOptions {
   /// Also the sag: each target aimed at so that the calibrated machine, deflected there under the
   /// controller config's loads (its stiffness and loads sections), lands on it (docs/stiffness.md).
   bool deflection = false;
+  /// --temperature, as point's: the calibrated machine at the measured temperature (its
+  /// thermal inputs' expansion), which the compensation then corrects for.
+  std::string temperature;
   /// Instead of a program: a volumetric compensation table over the calibration's cube, written
   /// to this CSV (x, y, z and the corrections dx, dy, dz on a regular grid).
   std::string table;

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/compensate.hpp"
+#include "app/temperature.hpp"
 #include "app/stiffness.hpp"
 #include "tricept/stiffness/loads.hpp"
 #include "app/analyses.hpp"
@@ -191,7 +192,8 @@ std::pair<Table, double> table_with_error(const Geometry<double>& controller, co
   return {std::move(t), worst};
 }
 
-CompensateSummary compensation_table(const CompensateOptions& o, const Config& cal, const Config& ctl, Sag sag) {
+CompensateSummary compensation_table(const CompensateOptions& o, const Config& cal, const Config& ctl, Sag sag,
+                                     const std::vector<TemperatureReading>& temperatures) {
   if (!cal.cube) throw UsageError("compensate: --table: " + o.calibration + " has no workspace.cube (the table's extent)");
   if (!(o.step > 0.0) && !(o.max_error_um > 0.0)) throw UsageError("compensate: --table needs --step MM or --max-error UM");
   if (o.step > 0.0 && o.max_error_um > 0.0) throw UsageError("compensate: give --step or --max-error, not both");
@@ -218,8 +220,9 @@ CompensateSummary compensation_table(const CompensateOptions& o, const Config& c
   const Table& t = best.first;
   double largest = 0.0;
   for (const Eigen::Vector3d& d : t.d) largest = std::max(largest, d.norm());
-  std::string csv = format("# tricept-unc compensate --table: corrections for the calibrated machine %s (sha256 %s), controller %s\n",
-                           o.calibration.c_str(), sha256_hex(whole_file(o.calibration, "the calibration")).c_str(), ctl.source.c_str());
+  std::string csv = format("# tricept-unc compensate --table: corrections for the calibrated machine %s (sha256 %s), controller %s%s\n",
+                           o.calibration.c_str(), sha256_hex(whole_file(o.calibration, "the calibration")).c_str(), ctl.source.c_str(),
+                           temperature_note(temperatures).c_str());
   csv += format("# a %dx%dx%d grid over the cube centre (%.6f, %.6f, %.6f) mm, side %.6f mm: spacing %.6f mm, x fastest, then y, then z\n",
                 t.n, t.n, t.n, cube.center[0], cube.center[1], cube.center[2], cube.side, t.spacing());
   csv += format("# command the point Q + (dx, dy, dz) for the target Q; trilinear interpolation errs at most %.6f um (checked on the grid "
@@ -243,6 +246,7 @@ CompensateSummary compensation_table(const CompensateOptions& o, const Config& c
   out.nodes_per_side = t.n;
   out.spacing_mm = t.spacing();
   out.interpolation_error_mm = best.second;
+  out.temperatures = temperatures;
   out.largest_correction_mm = largest;
   out.deflection = sag != nullptr;
   out.counts.largest_sag = largest_sag;  // on the table's grid
@@ -310,9 +314,11 @@ CompensateSummary compute(const CompensateOptions& o) {
     if (o.program.empty() || o.program == "-") throw UsageError("compensate: give the program as a file (G-code or CSV), or --table FILE");
     if (o.out.empty()) throw UsageError("compensate: --out FILE is required (the compensated program)");
   }
-  const Config cal = load_config_file(o.calibration);
-  const Config ctl = controller_config(o, cal);
-  require_same_machine(ctl.model.geometry, cal.model.geometry, o.calibration, ctl.source);
+  const Config reference = load_config_file(o.calibration);
+  const Config ctl = controller_config(o, reference);
+  require_same_machine(ctl.model.geometry, reference.model.geometry, o.calibration, ctl.source);
+  const AtTemperature hot = at_temperature(reference, o.temperature, "compensate");  // the machine as it is now
+  const Config& cal = hot.config;
   Sag sag = nullptr;
   if (o.deflection) {
     if (!ctl.stiffness || !ctl.stiffness->loads)
@@ -320,7 +326,7 @@ CompensateSummary compute(const CompensateOptions& o) {
                        " (the controller's config) has no stiffness and loads sections (docs/config.md, \"Stiffness and loads\")");
     sag = &*ctl.stiffness;
   }
-  if (!o.table.empty()) return compensation_table(o, cal, ctl, sag);
+  if (!o.table.empty()) return compensation_table(o, cal, ctl, sag, hot.readings);
 
   PathReaderOptions ro;
   ro.format = path_format(o.format, o.program, "compensate");
@@ -361,7 +367,8 @@ CompensateSummary compute(const CompensateOptions& o) {
   std::string text;
   CompensationCounts sum;
   ProgramRewriter rewriter(
-      gcode, format("(tricept-unc compensate: for the calibrated machine %s, sha256 %s)\n", o.calibration.c_str(), cal_sha.c_str()) +
+      gcode, format("(tricept-unc compensate: for the calibrated machine %s, sha256 %s%s)\n", o.calibration.c_str(), cal_sha.c_str(),
+                    temperature_note(hot.readings).c_str()) +
                  format("(controller kinematics: %s; arcs as chords within %g mm%s)\n", ctl.source.c_str(), o.chord,
                         o.densify > 0.0 ? format(", moves split every %g mm", o.densify).c_str() : "") +
                  "G21 G90 (the compensated coordinates: absolute, mm)\n");
@@ -399,6 +406,7 @@ CompensateSummary compute(const CompensateOptions& o) {
   out.program = o.program;
   out.out = o.out;
   out.counts = sum;
+  out.temperatures = hot.readings;
   return out;
 }
 
@@ -409,6 +417,7 @@ nlohmann::ordered_json to_json(const CompensateSummary& s) {
     j["table"] = s.table_file;
     j["calibration"] = s.calibration;
     j["controller"] = s.controller;
+    if (!s.temperatures.empty()) j["temperature"] = temperature_json(s.temperatures);
     j["nodes_per_side"] = s.nodes_per_side;
     j["spacing_mm"] = s.spacing_mm;
     j["interpolation_error_mm"] = s.interpolation_error_mm;
@@ -422,6 +431,7 @@ nlohmann::ordered_json to_json(const CompensateSummary& s) {
   j["calibration"] = s.calibration;
   j["calibration_sha256"] = s.calibration_sha256;
   j["controller"] = s.controller;
+  if (!s.temperatures.empty()) j["temperature"] = temperature_json(s.temperatures);
   j["out"] = s.out;
   j["points"] = sum.points;
   j["lines"] = sum.lines;

@@ -7,11 +7,13 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 #include "app/analyses.hpp"
+#include "app/temperature.hpp"
 
 namespace tricept::app {
 
@@ -34,6 +36,7 @@ struct CompensateSummary {
   std::string controller;           ///< the controller's nominal config
   double coverage_factor = 2.0;
   bool deflection = false;          ///< --deflection: the sag corrected too
+  std::vector<TemperatureReading> temperatures;  ///< --temperature: the calibrated machine's as measured
   // A program:
   std::string program, out;
   CompensationCounts counts;

@@ -297,7 +297,9 @@ inline auto fields_of(const PathOptions*) {
       field("threads", &O::threads, "--threads",
             "worker threads (0: all cores)", {.bounds = &bounds::threads}),
       field("out", &O::out, "--out,-o",
-            "output CSV, written atomically (default: stdout)"));
+            "output CSV, written atomically (default: stdout)"),
+      field("temperature", &O::temperature, "--temperature",
+            "the measured temperature [degC]: T for every thermal input, or NAME=T,... (the config's thermal inputs at it, their sensor_uncertainty in place of their tolerance)"));
 }
 
 inline auto fields_of(const PlanAnalysisOptions*) {
@@ -404,6 +406,8 @@ inline auto fields_of(const CompensateOptions*) {
             "X,Y,Z: the program's origin (G54) in the machine's fixed frame [mm]"),
       field("deflection", &O::deflection, "--deflection",
             "also correct the sag: the tool point's deflection under the controller config's loads (its stiffness and loads sections, docs/stiffness.md)"),
+      field("temperature", &O::temperature, "--temperature",
+            "the measured temperature [degC]: T for every thermal input of the calibration, or NAME=T,... (the calibrated machine at it, its expansion corrected)"),
       field("coverage_factor", &O::coverage_factor, "--coverage-factor,-k",
             "k of the remaining expanded uncertainty", {.bounds = &bounds::coverage_factor, .show_default = true}));
 }

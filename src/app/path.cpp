@@ -16,6 +16,7 @@
 #include "app/analyses.hpp"
 #include "app/stiffness.hpp"
 #include "io/config.hpp"
+#include "app/temperature.hpp"
 #include "io/errors.hpp"
 #include "io/interrupt.hpp"
 #include "app/options.hpp"
@@ -261,6 +262,7 @@ nlohmann::ordered_json to_json(const PathSummary& summary) {
   nlohmann::ordered_json j;
   j["command"] = "path";
   j["config"] = summary.config_source;
+  if (!summary.temperatures.empty()) j["temperature"] = temperature_json(summary.temperatures);
   j["input"] = o.input;
   j["model"] = model_name;
   j["batch_architecture"] = batch_architecture();
@@ -317,6 +319,7 @@ std::string to_text(const PathSummary& summary) {
   if (summary.joint_limits) s += format(", %ld beyond a joint limit (with a result)", sum.joint_limit);
   if (sum.behind_base > 0) s += format(", %ld behind the base", sum.behind_base);
   s += "\n";
+  if (!summary.temperatures.empty()) s += "path: " + temperature_text(summary.temperatures);
   if (sum.worst >= 0.0)
     s += format("path: worst sqrt(lambda_max) %.4f um (U = %.4f um, k = %g) at line %ld (%.4f, %.4f, %.4f) mm\n", sum.worst * 1e3,
                 k * sum.worst * 1e3, k, sum.worst_line, sum.worst_point[0], sum.worst_point[1], sum.worst_point[2]);
@@ -373,7 +376,10 @@ PathReaderOptions path_reader_options(const PathOptions& o) {
 
 }  // namespace
 
-PathSummary compute(const Config& config, const PathOptions& o, const Sink& rows) {
+namespace {
+
+/// The path on `config` as it is (compute applies --temperature first).
+PathSummary compute_as_given(const Config& config, const PathOptions& o, const Sink& rows) {
   const PathReaderOptions ro = path_reader_options(o);
   std::FILE* in = o.input == "-" ? stdin : std::fopen(o.input.c_str(), "rb");
   if (in == nullptr) throw UsageError("path: cannot read '" + o.input + "': " + std::strerror(errno));
@@ -489,6 +495,15 @@ PathSummary compute(const Config& config, const PathOptions& o, const Sink& rows
   summary.options.cancel = nullptr;
   summary.model_name = paper ? "the paper's closed form (eq. 20)" : "the full model (SIMD)";
   summary.joint_limits = config.model.geometry.joint_limits.any();
+  return summary;
+}
+
+}  // namespace
+
+PathSummary compute(const Config& config, const PathOptions& o, const Sink& rows) {
+  const AtTemperature hot = at_temperature(config, o.temperature, "path");
+  PathSummary summary = compute_as_given(hot.config, o, rows);
+  summary.temperatures = hot.readings;
   return summary;
 }
 

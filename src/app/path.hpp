@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/analyses.hpp"
+#include "app/temperature.hpp"
 #include "io/path_input.hpp"
 
 namespace tricept::app {
@@ -130,6 +131,7 @@ struct PathSummary {
   bool joint_limits = false;        ///< the machine has joint limits (their count is shown)
   PathCounts counts;
   std::optional<PathUnderLoad> under_load;  ///< the config has loads
+  std::vector<TemperatureReading> temperatures;  ///< --temperature: the machine's as measured
 };
 
 /// The options checked, the input read chunk by chunk (one thread reads the next while this one

@@ -109,4 +109,11 @@ std::string temperature_text(const std::vector<TemperatureReading>& readings) {
   return s + "\n";
 }
 
+std::string temperature_note(const std::vector<TemperatureReading>& readings) {
+  std::string s;
+  for (const TemperatureReading& r : readings)
+    s += format("%s %s %g degC (sensor u %g K)", s.empty() ? "; at" : ",", r.input.c_str(), r.temperature, r.sensor_uncertainty);
+  return s;
+}
+
 }  // namespace tricept::app

@@ -41,5 +41,8 @@ AtTemperature at_temperature(const Config& config, const std::string& text, cons
 /// as one line of text ("" without readings).
 nlohmann::ordered_json temperature_json(const std::vector<TemperatureReading>& readings);
 std::string temperature_text(const std::vector<TemperatureReading>& readings);
+/// The readings in words for a file's header: "; at thermal.shop 21.3 degC (sensor u 0.1 K)"
+/// ("" without readings).
+std::string temperature_note(const std::vector<TemperatureReading>& readings);
 
 }  // namespace tricept::app
