@@ -3,12 +3,17 @@
 // RP's Monte Carlo against the linear value, RP = 0 exactly without per-move inputs; ISO 230-2
 // (tricept/acceptance/iso230_2.hpp): the figures on hand-computed deviations, R_i against 4 c4 sigma.
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <random>
 
 #include <catch2/catch.hpp>
 
+#include "app/iso9283.hpp"
 #include "io/config.hpp"
+#include "io/output.hpp"
+#include "tricept/uncertainty/random.hpp"
 #include "tricept/acceptance.hpp"
 
 using namespace tricept;
@@ -276,4 +281,124 @@ TEST_CASE("ISO 230-2 prediction: R_i against 4 c4 sigma, R = B = 0 without per-m
   CHECK(a.R.mean == b.R.mean);
   CHECK(a.E.p95 == b.E.p95);
   CHECK(a.A.low == b.A.low);
+}
+
+// ---- ISO 14253-1 decisions (iso9283 --instrument-uncertainty, --decision) -----------------
+
+TEST_CASE("ISO 14253-1 decisions: the guard bands' edges, and the simple acceptance", "[iso9283][decision]") {
+  using app::Decision;
+  CHECK(app::decide(9.0, 1.0, 10.0, true) == Decision::conformance);     // at spec - U: proven
+  CHECK(app::decide(std::nextafter(9.0, 10.0), 1.0, 10.0, true) == Decision::neither);
+  CHECK(app::decide(11.0, 1.0, 10.0, true) == Decision::neither);        // at spec + U: not yet proven
+  CHECK(app::decide(std::nextafter(11.0, 12.0), 1.0, 10.0, true) == Decision::nonconformance);
+  CHECK(app::decide(10.0, 0.0, 10.0, true) == Decision::conformance);    // U = 0: the specification itself
+  CHECK(app::decide(10.0, 1.0, 10.0, false) == Decision::conformance);   // simple: U not considered
+  CHECK(app::decide(std::nextafter(10.0, 11.0), 1.0, 10.0, false) == Decision::nonconformance);
+}
+
+namespace {
+
+/// ISO 9283 cycles at the paper cube's poses: each pose's points offset by `d` [mm], plus the
+/// instrument's noise of standard deviation `noise` [mm] a coordinate (seeded), as a CSV file.
+std::string cycles_file(const std::string& name, const Eigen::Vector3d& d, double noise, std::uint64_t seed, int cycles = 30) {
+  const auto P = iso9283_poses(Cube{Eigen::Vector3d(2, 0, 685), 158.6}, 1);
+  TrialRng rng(seed, 0);
+  std::string csv = "pose,cycle,x,y,z\n";
+  for (int j = 0; j < cycles; ++j)
+    for (int k = 0; k < kIsoPoses; ++k) {
+      Eigen::Vector3d x = P[static_cast<std::size_t>(k)] + d;
+      for (int a = 0; a < 3; ++a) x[a] += noise * rng.normal();
+      csv += app::format("P%d,%d,%.12f,%.12f,%.12f\n", k + 1, j, x[0], x[1], x[2]);
+    }
+  const std::string path = (std::filesystem::temp_directory_path() / name).string();
+  std::ofstream(path) << csv;
+  return path;
+}
+
+app::Iso9283Summary evaluated(const std::string& file, double u_um, double spec_ap_um, const std::string& rule = "guard") {
+  app::Iso9283Options o;
+  o.cube = "config";
+  o.machines = 20;
+  o.bootstrap = 100;
+  o.evaluate = file;
+  o.instrument_uncertainty_um = u_um;
+  o.spec_ap_um = spec_ap_um;
+  o.decision = rule;
+  return app::compute(app::parse_config(app::paper_config_text(), "p.yaml"), o);
+}
+
+}  // namespace
+
+TEST_CASE("ISO 14253-1 decisions: U of AP_P from the instrument is 2 u / sqrt(n), RP's scales with u", "[iso9283][decision]") {
+  // Noise-free cycles 20.6 um off every pose: AP_P = |mean - P| moves by the mean's noise along d,
+  // u / sqrt(n) (its curvature across d adds u^2 / (n |d|), 0.2 % here). The Monte Carlo's
+  // standard deviation is known to 1.6 % (2000 draws): 6 % is 3.7 of it. RP of points without
+  // spread is the noise's own, so it scales with u exactly (the same draws).
+  const std::string file = cycles_file("tricept-iso14253-exact.csv", Eigen::Vector3d(0.015, -0.010, 0.008), 0.0, 1);
+  const app::Iso9283Summary a = evaluated(file, 1.0, 0.0), b = evaluated(file, 2.0, 0.0);
+  REQUIRE(a.measured);
+  for (std::size_t k = 0; k < kIsoPoses; ++k) {
+    CHECK(a.measured->ap_U[k] == Approx(2e-3 / std::sqrt(30.0)).epsilon(0.06));
+    CHECK(b.measured->rp_U[k] == Approx(2.0 * a.measured->rp_U[k]).epsilon(1e-9));
+    CHECK(a.measured->rp_U[k] > 1e-4);
+  }
+  const auto doc = app::to_json(a);
+  CHECK(doc["poses"][0]["measured"]["AP"]["P_U"].get<double>() == a.measured->ap_U[0]);
+  CHECK(doc["instrument"]["coverage_factor"].get<double>() == 2.0);
+}
+
+TEST_CASE("ISO 14253-1 decisions: a machine exactly at its specification is proven conforming at most as often as U allows",
+          "[iso9283][decision][statistics]") {
+  // The true AP_P at every pose equals the specification; each campaign measures it with 1 um of
+  // noise a coordinate and decides with U from that noise. Under the guard bands conformance is
+  // proven when the measured AP_P <= spec - U, i.e. the mean's error along d below -2 u / sqrt(n):
+  // 2.3 % a pose, and the five poses must all be: far rarer. Non-conformance is proven when one
+  // pose's error exceeds +2 u / sqrt(n): 1 - 0.977^5 = 11 % of the campaigns (binomial: 6.8 of 60,
+  // sd 2.4). The simple acceptance accepts such a machine about half the time a pose.
+  const Eigen::Vector3d d(0.012, -0.009, 0.006);
+  const double spec_um = 1e3 * d.norm();
+  int proven = 0, neither = 0, rejected = 0, simple_pose_accepts = 0, poses = 0;
+  for (int c = 0; c < 60; ++c) {
+    const std::string file = cycles_file("tricept-iso14253-campaign.csv", d, 0.001, 100 + static_cast<std::uint64_t>(c));
+    const app::Iso9283Summary g = evaluated(file, 1.0, spec_um), s = evaluated(file, 1.0, spec_um, "simple");
+    proven += g.decision() == app::Decision::conformance;
+    neither += g.decision() == app::Decision::neither;
+    rejected += g.decision() == app::Decision::nonconformance;
+    for (std::size_t k = 0; k < kIsoPoses; ++k, ++poses) simple_pose_accepts += s.ap_decision(k) == app::Decision::conformance;
+  }
+  INFO("guard: " << proven << " proven, " << neither << " neither, " << rejected << " rejected of 60; simple: " << simple_pose_accepts
+                   << " of " << poses << " poses accepted");
+  CHECK(proven == 0);
+  CHECK(neither + rejected == 60);
+  CHECK(rejected <= 16);
+  CHECK(simple_pose_accepts >= 110);  // about 150 of 300
+  CHECK(simple_pose_accepts <= 190);
+}
+
+TEST_CASE("iso9283: the decision's exit codes and refusals", "[iso9283][decision]") {
+  const std::string file = cycles_file("tricept-iso14253-exit.csv", Eigen::Vector3d(0.015, -0.010, 0.008), 0.0, 1);
+  const app::Config paper = app::parse_config(app::paper_config_text(), "p.yaml");
+  app::Iso9283Options o;
+  o.cube = "config";
+  o.machines = 20;
+  o.bootstrap = 100;
+  o.evaluate = file;
+  o.instrument_uncertainty_um = 1.0;  // U(AP_P) = 0.365 um about AP_P = 19.66 um
+  o.spec_ap_um = 21.0;
+  CHECK(app::iso9283(paper, o).exit_code == 0);
+  o.spec_ap_um = 19.5;
+  CHECK(app::iso9283(paper, o).exit_code == 4);  // within U: neither proven
+  o.decision = "simple";
+  CHECK(app::iso9283(paper, o).exit_code == 3);
+  o.decision = "guard";
+  o.spec_ap_um = 19.0;
+  const app::Result r = app::iso9283(paper, o);
+  CHECK(r.exit_code == 3);
+  CHECK_THAT(r.text, Catch::Contains("FAILED (non-conformance proven)") && Catch::Contains("ISO 14253-1:2017"));
+  o.decision = "loose";
+  CHECK_THROWS_WITH(app::iso9283(paper, o), Catch::Contains("--decision"));
+  o.decision = "guard";
+  o.evaluate.clear();
+  o.spec_ap_um = 0.0;
+  CHECK_THROWS_WITH(app::iso9283(paper, o), Catch::Contains("--instrument-uncertainty"));
 }

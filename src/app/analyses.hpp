@@ -84,6 +84,7 @@ inline constexpr Bounds iso_cycles{2, 100000};
 inline constexpr Bounds iso_machines{1, 10000000};
 inline constexpr Bounds iso_bootstrap{100, 1000000};
 inline constexpr Bounds iso_spec{0.0, 1e9};
+inline constexpr Bounds instrument_um{0.0, 1e6};
 inline constexpr Bounds iso230_targets{2, 10000};
 inline constexpr Bounds iso230_length{0.0, 1e6};   ///< 0: the test cube's side
 inline constexpr Bounds table_error{1e-6, 1e6};
@@ -129,6 +130,7 @@ inline const std::vector<std::string> path_formats{"auto", "csv", "gcode"};
 inline const std::vector<std::string> iso_cubes{"largest", "config"};
 inline const std::vector<std::string> iso230_axes{"x", "y", "z"};
 inline const std::vector<std::string> iso_loads{"gravity", "all", "none"};
+inline const std::vector<std::string> iso_decisions{"guard", "simple"};
 inline const std::vector<std::string> plan_criteria{"D", "A", "E", "O1", "O2", "O3", "O4", "G"};
 inline const std::vector<std::string> sweep_methods{"direct", "base", "both", "auto"};
 }  // namespace members
@@ -441,6 +443,13 @@ struct Iso9283Options {
   std::optional<Registration> registration;  ///< y = R(w) Q + t, known from elsewhere (e.g. the calibration)
   int bootstrap = 2000;          ///< resamples of the cycles for the measured figures' 95 % intervals
   double spec_ap_um = 0.0, spec_rp_um = 0.0;  ///< > 0: the acceptance verdict against them [um]
+  /// The instrument's standard uncertainty of a measured coordinate [um]: each measured figure's
+  /// expanded uncertainty U (k = 2) by Monte Carlo over it, and the decision's guard bands.
+  double instrument_uncertainty_um = 0.0;
+  /// The decision rule: guard (ISO 14253-1:2017's default: conformance proven at most spec - U,
+  /// non-conformance proven beyond spec + U, else neither) or simple (the figure against the
+  /// specification alone, U not considered: a simple acceptance the parties agreed).
+  std::string decision = "guard";
   /// Which of the config's loads the predicted test is under (docs/stiffness.md): gravity (the
   /// masses: the machine's weight and the test's payload; nothing cuts in an acceptance test),
   /// all (the tool's force and moment too), none (the rigid machine). Without loads: the rigid one.

@@ -178,6 +178,10 @@ void check_iso9283_options(const Iso9283Options& o) {
   check_bounds("--bootstrap", o.bootstrap, bounds::iso_bootstrap);
   check_bounds("--spec-ap", o.spec_ap_um, bounds::iso_spec);
   check_bounds("--spec-rp", o.spec_rp_um, bounds::iso_spec);
+  check_bounds("--instrument-uncertainty", o.instrument_uncertainty_um, bounds::instrument_um);
+  check_member("--decision", o.decision, members::iso_decisions);
+  if (o.instrument_uncertainty_um > 0.0 && o.evaluate.empty())
+    throw UsageError("iso9283: --instrument-uncertainty is the measured cycles' instrument: give it with --evaluate MEAS.csv");
   const bool instrument = o.frame == MeasurementFrame::instrument;
   if (instrument && !o.registration)
     throw UsageError("iso9283: --frame instrument needs --registration wx,wy,wz,tx,ty,tz (the instrument's pose, known from elsewhere, "
@@ -198,6 +202,37 @@ void into_machine_frame(Iso9283Cycles& measured, const Registration& r) {
   const Eigen::Matrix3d R = rotation_of_vector(r.head<3>());
   for (auto& pose : measured.at)
     for (auto& [cycle, y] : pose) y = R.transpose() * (y - r.tail<3>());
+}
+
+/// Each measured figure's expanded uncertainty from the instrument (k = 2): its standard deviation
+/// over copies of the measured points, every coordinate moved by N(0, u^2) [u in mm] (seeded).
+void instrument_uncertainties(const std::array<std::vector<Eigen::Vector3d>, kIsoPoses>& x, const std::array<Eigen::Vector3d, kIsoPoses>& P,
+                              double u, std::uint64_t seed, Iso9283MeasuredFigures& out) {
+  constexpr int kDraws = 2000;  // the standard deviation to 1.6 % (1 / sqrt(2 (N - 1)))
+  const std::size_t n = x[0].size();
+  std::vector<std::size_t> all(n);
+  for (std::size_t c = 0; c < n; ++c) all[c] = c;
+  std::array<double, kIsoPoses> ap1{}, ap2{}, rp1{}, rp2{};
+  double ad1 = 0, ad2 = 0, rd1 = 0, rd2 = 0;
+  for (int d = 0; d < kDraws; ++d) {
+    TrialRng rng(seed ^ 0x14253, static_cast<std::uint64_t>(d));
+    std::array<std::vector<Eigen::Vector3d>, kIsoPoses> y = x;
+    for (auto& pose : y)
+      for (Eigen::Vector3d& p : pose)
+        for (int a = 0; a < 3; ++a) p[a] += u * rng.normal();
+    const Iso9283AllFigures f = figures_of(y, P, all);
+    for (std::size_t k = 0; k < kIsoPoses; ++k) {
+      ap1[k] += f.pose[k].AP_P, ap2[k] += f.pose[k].AP_P * f.pose[k].AP_P;
+      rp1[k] += f.pose[k].RP, rp2[k] += f.pose[k].RP * f.pose[k].RP;
+    }
+    ad1 += f.distance.AD, ad2 += f.distance.AD * f.distance.AD;
+    rd1 += f.distance.RD, rd2 += f.distance.RD * f.distance.RD;
+  }
+  const auto U = [&](double s1, double s2) { return 2.0 * std::sqrt(std::max(0.0, (s2 - s1 * s1 / kDraws) / (kDraws - 1))); };
+  for (std::size_t k = 0; k < kIsoPoses; ++k) out.ap_U[k] = U(ap1[k], ap2[k]), out.rp_U[k] = U(rp1[k], rp2[k]);
+  out.ad_U = U(ad1, ad2);
+  out.rd_U = U(rd1, rd2);
+  out.instrument_draws = kDraws;
 }
 
 /// The figures of the measured cycles, with their 95 % bootstrap intervals over whole cycles
@@ -232,20 +267,45 @@ Iso9283MeasuredFigures measured_figures(const Iso9283Cycles& measured, const std
   }
   out.ad_ci = {quantile_of(ad, 0.025), quantile_of(ad, 0.975)};
   out.rd_ci = {quantile_of(rd, 0.025), quantile_of(rd, 0.975)};
+  if (o.instrument_uncertainty_um > 0.0) instrument_uncertainties(x, P, 1e-3 * o.instrument_uncertainty_um, o.seed, out);
   return out;
 }
 
 }  // namespace
 
-bool Iso9283Summary::passed() const {
-  bool pass = true;
-  if (!measured) return pass;
-  for (std::size_t i = 0; i < kIsoPoses; ++i) {
-    const IsoPoseFigures& f = measured->figures.pose[i];
-    if (spec_ap_um > 0.0) pass = pass && 1e3 * f.AP_P <= spec_ap_um;
-    if (spec_rp_um > 0.0) pass = pass && 1e3 * f.RP <= spec_rp_um;
+Decision decide(double value, double U, double spec, bool guard) {
+  if (!guard) return value <= spec ? Decision::conformance : Decision::nonconformance;
+  if (value <= spec - U) return Decision::conformance;
+  return value > spec + U ? Decision::nonconformance : Decision::neither;
+}
+
+const char* to_string(Decision d) {
+  switch (d) {
+    case Decision::conformance: return "conformance proven";
+    case Decision::nonconformance: return "non-conformance proven";
+    case Decision::neither: break;
   }
-  return pass;
+  return "neither proven";
+}
+
+Decision Iso9283Summary::ap_decision(std::size_t k) const {
+  if (!measured || !(spec_ap_um > 0.0)) return Decision::conformance;
+  return decide(1e3 * measured->figures.pose[k].AP_P, 1e3 * measured->ap_U[k], spec_ap_um, guard);
+}
+
+Decision Iso9283Summary::rp_decision(std::size_t k) const {
+  if (!measured || !(spec_rp_um > 0.0)) return Decision::conformance;
+  return decide(1e3 * measured->figures.pose[k].RP, 1e3 * measured->rp_U[k], spec_rp_um, guard);
+}
+
+Decision Iso9283Summary::decision() const {
+  bool all = true;
+  for (std::size_t k = 0; k < kIsoPoses; ++k)
+    for (const Decision d : {ap_decision(k), rp_decision(k)}) {
+      if (d == Decision::nonconformance) return d;
+      all = all && d == Decision::conformance;
+    }
+  return all ? Decision::conformance : Decision::neither;
 }
 
 Iso9283Summary compute(const Config& config, const Iso9283Options& o) {
@@ -295,9 +355,23 @@ Iso9283Summary compute(const Config& config, const Iso9283Options& o) {
     s.measured = measured_figures(*measured, P, o);
     s.spec_ap_um = o.spec_ap_um;
     s.spec_rp_um = o.spec_rp_um;
+    s.instrument_uncertainty_um = o.instrument_uncertainty_um;
+    s.guard = o.decision == "guard";
   }
   return s;
 }
+
+namespace {
+
+/// The decision rule in words.
+std::string rule_of(const Iso9283Summary& s) {
+  if (!s.guard) return "simple acceptance (agreed by the parties): the figures against the specifications, the instrument's U not considered";
+  return s.instrument_uncertainty_um > 0.0
+             ? "ISO 14253-1:2017 decision rule: guard bands of the figures' expanded uncertainty U (k = 2)"
+             : "ISO 14253-1:2017 decision rule with U = 0 (no --instrument-uncertainty: the instrument taken as exact)";
+}
+
+}  // namespace
 
 nlohmann::ordered_json to_json(const Iso9283Summary& s) {
   const Iso9283Prediction& pred = s.prediction;
@@ -343,6 +417,12 @@ nlohmann::ordered_json to_json(const Iso9283Summary& s) {
       pj["measured"] = {{"AP", {{"x", f.AP[0]}, {"y", f.AP[1]}, {"z", f.AP[2]}, {"P", f.AP_P}, {"P_ci95", s.measured->ap_ci[i]}}},
                         {"RP", {{"value", f.RP}, {"ci95", s.measured->rp_ci[i]}, {"l_bar", f.l_bar}, {"S_l", f.S_l}}},
                         {"within_prediction", {{"AP", s.ap_within(i)}, {"RP", s.rp_within(i)}}}};
+      if (s.instrument_uncertainty_um > 0.0) {
+        pj["measured"]["AP"]["P_U"] = s.measured->ap_U[i];
+        pj["measured"]["RP"]["U"] = s.measured->rp_U[i];
+      }
+      if (s.spec_ap_um > 0.0 || s.spec_rp_um > 0.0)
+        pj["measured"]["decision"] = {{"AP", to_string(s.ap_decision(i))}, {"RP", to_string(s.rp_decision(i))}};
     }
     poses.push_back(pj);
   }
@@ -355,8 +435,13 @@ nlohmann::ordered_json to_json(const Iso9283Summary& s) {
     j["distance"]["measured"] = {{"AD", m.figures.distance.AD}, {"AD_ci95", m.ad_ci}, {"RD", m.figures.distance.RD}, {"RD_ci95", m.rd_ci}};
     j["measurements"] = s.measurements;
     j["consistent_with_prediction"] = consistent;
+    if (s.instrument_uncertainty_um > 0.0)
+      j["instrument"] = {{"standard_uncertainty_um", s.instrument_uncertainty_um}, {"coverage_factor", 2.0},
+                         {"method", format("Monte Carlo over the instrument's noise: %d copies of the measured points, each coordinate moved by "
+                                           "N(0, u^2); U = 2 sd of each figure", m.instrument_draws)}};
     if (s.spec_ap_um > 0.0 || s.spec_rp_um > 0.0)
-      j["acceptance"] = {{"spec_ap_um", s.spec_ap_um}, {"spec_rp_um", s.spec_rp_um}, {"passed", s.passed()}};
+      j["acceptance"] = {{"spec_ap_um", s.spec_ap_um}, {"spec_rp_um", s.spec_rp_um}, {"rule", rule_of(s)},
+                         {"decision", to_string(s.decision())}, {"passed", s.passed()}};
   }
   j["units"] = {{"length", "mm"}};
   return j;
@@ -399,15 +484,29 @@ std::string to_text(const Iso9283Summary& s) {
   }
   t += format("distance P2-P4: AD %.4f um [%.4f, %.4f], RD %.4f um [%.4f, %.4f]\n", 1e3 * m.figures.distance.AD, 1e3 * m.ad_ci[0],
               1e3 * m.ad_ci[1], 1e3 * m.figures.distance.RD, 1e3 * m.rd_ci[0], 1e3 * m.rd_ci[1]);
-  if (s.spec_ap_um > 0.0 || s.spec_rp_um > 0.0)
-    t += format("acceptance against AP <= %g um, RP <= %g um at every pose: %s\n", s.spec_ap_um, s.spec_rp_um, s.passed() ? "PASSED" : "FAILED");
+  if (s.instrument_uncertainty_um > 0.0) {
+    t += format("expanded uncertainty from the instrument (u = %g um a coordinate, k = 2, Monte Carlo over %d copies) [um]:", s.instrument_uncertainty_um,
+                m.instrument_draws);
+    for (std::size_t i = 0; i < kIsoPoses; ++i) t += format(" %s AP %.4f RP %.4f;", kPoseNames[i], 1e3 * m.ap_U[i], 1e3 * m.rp_U[i]);
+    t += format(" AD %.4f RD %.4f\n", 1e3 * m.ad_U, 1e3 * m.rd_U);
+  }
+  if (s.spec_ap_um > 0.0 || s.spec_rp_um > 0.0) {
+    t += format("acceptance against AP <= %g um, RP <= %g um at every pose (%s): %s\n", s.spec_ap_um, s.spec_rp_um, rule_of(s).c_str(),
+                s.decision() == Decision::conformance ? (s.guard ? "PASSED (conformance proven)" : "PASSED")
+                : s.decision() == Decision::nonconformance ? (s.guard ? "FAILED (non-conformance proven)" : "FAILED")
+                                                           : "NEITHER PROVEN (within U of a specification)");
+    for (std::size_t i = 0; i < kIsoPoses; ++i)
+      if (s.ap_decision(i) != Decision::conformance || s.rp_decision(i) != Decision::conformance)
+        t += format("  %s: AP %s, RP %s\n", kPoseNames[i], to_string(s.ap_decision(i)), to_string(s.rp_decision(i)));
+  }
   return t;
 }
 
 Result iso9283(const Config& config, const Iso9283Options& o) {
   const Iso9283Summary s = compute(config, o);
   Result out = rendered(s, o.json);
-  return finish(out, s.passed() ? kExitOk : kExitKinematics);
+  const Decision d = s.decision();
+  return finish(out, d == Decision::conformance ? kExitOk : d == Decision::nonconformance ? kExitKinematics : kExitCalibration);
 }
 
 }  // namespace tricept::app

@@ -32,7 +32,21 @@ struct Iso9283MeasuredFigures {
   Iso9283AllFigures figures;
   std::array<std::array<double, 2>, kIsoPoses> ap_ci{}, rp_ci{};
   std::array<double, 2> ad_ci{}, rd_ci{};
+  /// With the instrument's uncertainty: each figure's expanded uncertainty U = 2 u [mm], u the
+  /// standard deviation of the figure over `instrument_draws` copies of the measured points, each
+  /// coordinate moved by a draw of N(0, u_instrument^2) (JCGM 101's propagation); 0 without.
+  std::array<double, kIsoPoses> ap_U{}, rp_U{};
+  double ad_U = 0.0, rd_U = 0.0;
+  int instrument_draws = 0;
 };
+
+/// ISO 14253-1:2017's decision on a figure against its upper specification limit.
+enum class Decision { conformance, nonconformance, neither };
+/// `guard`: conformance proven when value <= spec - U, non-conformance proven when value > spec + U,
+/// neither in between (the default rule, guard bands of width U); else the simple acceptance:
+/// conformance when value <= spec, non-conformance above it, U not considered.
+Decision decide(double value, double U, double spec, bool guard);
+const char* to_string(Decision d);
 
 struct Iso9283Summary {
   std::string config_source;
@@ -54,6 +68,8 @@ struct Iso9283Summary {
   std::size_t measured_cycles = 0;
   std::optional<Iso9283MeasuredFigures> measured;
   double spec_ap_um = 0.0, spec_rp_um = 0.0;  ///< [um], 0: none
+  double instrument_uncertainty_um = 0.0;     ///< a measured coordinate's standard uncertainty [um]
+  bool guard = true;                          ///< ISO 14253-1's guard bands (else the simple acceptance)
 
   /// Measured pose k within the prediction: AP_P at most its p95, RP in its 95 % range.
   bool ap_within(std::size_t k) const { return measured->figures.pose[k].AP_P <= prediction.AP_P[k].p95; }
@@ -61,8 +77,14 @@ struct Iso9283Summary {
     const double rp = measured->figures.pose[k].RP;
     return rp >= prediction.RP[k].low && rp <= prediction.RP[k].high;
   }
-  /// The acceptance verdict: every measured pose within the given specifications (true without).
-  bool passed() const;
+  /// Pose k's decisions on AP_P and RP (conformance where no specification is given).
+  Decision ap_decision(std::size_t k) const;
+  Decision rp_decision(std::size_t k) const;
+  /// The verdict over every pose and figure: non-conformance proven when one is, conformance
+  /// proven when all are, else neither (conformance without measurements or specifications).
+  Decision decision() const;
+  /// Conformance proven (true without).
+  bool passed() const { return decision() == Decision::conformance; }
 };
 
 /// The options checked, the cycles read (with --evaluate), the test cube and its poses, the

@@ -440,6 +440,12 @@ inline auto fields_of(const Iso9283Options*) {
             "with --evaluate: the accepted AP_P [um] (exit 3 when a pose exceeds it)", {.bounds = &bounds::iso_spec}),
       field("spec_rp_um", &O::spec_rp_um, "--spec-rp",
             "with --evaluate: the accepted RP [um] (exit 3 when a pose exceeds it)", {.bounds = &bounds::iso_spec}),
+      field("instrument_uncertainty_um", &O::instrument_uncertainty_um, "--instrument-uncertainty",
+            "with --evaluate: the instrument's standard uncertainty of a measured coordinate [um]; each figure's U (k = 2) by Monte Carlo over it",
+            {.bounds = &bounds::instrument_um}),
+      field("decision", &O::decision, "--decision",
+            "with --spec-ap/--spec-rp: guard (ISO 14253-1:2017: conformance proven at most spec - U, non-conformance beyond spec + U, else neither, exit 4) or simple (the figure against the spec alone)",
+            {.choices = &members::iso_decisions, .show_default = true}),
       field("loads", &O::loads, "--loads",
             "the predicted test under the config's loads: gravity (its masses: nothing cuts in the test), all (the tool's force and moment too) or none",
             {.choices = &members::iso_loads, .show_default = true}));
