@@ -10,6 +10,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "app/iso230_2.hpp"
 #include "app/iso9283.hpp"
 #include "io/config.hpp"
 #include "io/output.hpp"
@@ -401,4 +402,47 @@ TEST_CASE("iso9283: the decision's exit codes and refusals", "[iso9283][decision
   o.evaluate.clear();
   o.spec_ap_um = 0.0;
   CHECK_THROWS_WITH(app::iso9283(paper, o), Catch::Contains("--instrument-uncertainty"));
+}
+
+TEST_CASE("ISO 14253-1 decisions in iso230-2: U of E and M from the instrument, the decision and its exit codes", "[iso230][decision]") {
+  // Noise-free deviations 0, 10, ..., 40 um up and 3 um less down, 5 cycles: E = 43 um, the
+  // largest up-mean (target 5) less the smallest down-mean (target 1), each mean's noise u /
+  // sqrt(n), so U(E) = 2 sqrt(2) u / sqrt(n); M's means average both directions, U(M) = 2 u /
+  // sqrt(n). The extremes are 3 um (6.7 of their noise) from the runners-up: no switching. The
+  // Monte Carlo's standard deviation is known to 1.6 %: 6 % is 3.7 of it.
+  std::string csv = "target,cycle,direction,deviation\n";
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j)
+      csv += app::format("%d,%d,+,%.6f\n%d,%d,-,%.6f\n", i + 1, j, 0.010 * i, i + 1, j, 0.010 * i - 0.003);
+  const std::string file = (std::filesystem::temp_directory_path() / "tricept-iso230-decision.csv").string();
+  std::ofstream(file) << csv;
+  const app::Config paper = app::parse_config(app::paper_config_text(), "p.yaml");
+  app::Iso230Options o;
+  o.evaluate = file;
+  o.instrument_uncertainty_um = 1.0;
+  o.spec_e_um = 45.0;
+  const app::Iso230Summary s = app::compute(paper, o);
+  REQUIRE(s.evaluated);
+  const app::Iso230Evaluation& e = *s.evaluated;
+  CHECK(e.value[1] == Approx(0.043).epsilon(1e-12));
+  CHECK(e.U[1] == Approx(2e-3 * std::sqrt(2.0) / std::sqrt(5.0)).epsilon(0.06));
+  CHECK(e.U[2] == Approx(2e-3 / std::sqrt(5.0)).epsilon(0.06));
+  // E = 43 um, U = 1.26 um: 45 proves conformance, 43.5 neither, 41 non-conformance.
+  CHECK(app::iso230_2(paper, o).exit_code == 0);
+  o.spec_e_um = 43.5;
+  CHECK(app::iso230_2(paper, o).exit_code == 4);
+  o.decision = "simple";
+  CHECK(app::iso230_2(paper, o).exit_code == 0);
+  o.decision = "guard";
+  o.spec_e_um = 41.0;
+  const app::Result r = app::iso230_2(paper, o);
+  CHECK(r.exit_code == 3);
+  CHECK_THAT(r.text, Catch::Contains("E 43 <= 41 um: non-conformance proven") && Catch::Contains("FAILED"));
+  o.json = true;
+  const auto doc = app::iso230_2(paper, o).document;
+  CHECK(doc["acceptance"]["figures"][0]["figure"] == "E");
+  CHECK(doc["instrument"]["U"]["M"].get<double>() == e.U[2]);
+  // Judging needs a measured test.
+  o.evaluate.clear();
+  CHECK_THROWS_WITH(app::compute(paper, o), Catch::Contains("--evaluate"));
 }

@@ -475,6 +475,11 @@ struct Iso230Options {
   int threads = 0;
   std::string evaluate;            ///< a CSV of measured deviations: target,cycle,direction,deviation [mm]
   std::string loads = "gravity";   ///< the predicted test's loads, as iso9283's
+  /// With --evaluate: the accepted A, E, M, R, B [um] (0: not judged), the instrument's standard
+  /// uncertainty of a deviation [um] and the decision rule, as iso9283's.
+  double spec_a_um = 0.0, spec_e_um = 0.0, spec_m_um = 0.0, spec_r_um = 0.0, spec_b_um = 0.0;
+  double instrument_uncertainty_um = 0.0;
+  std::string decision = "guard";
   bool json = false;
   /// Stops the analysis when set (Interrupted, "cancelled"); nullptr: the process's interrupt
   /// flag, which SIGINT and SIGTERM set (the command line's). Another thread may set it.

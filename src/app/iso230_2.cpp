@@ -10,6 +10,7 @@
 
 #include "app/stiffness.hpp"
 #include "app/iso230_2.hpp"
+#include "tricept/uncertainty/random.hpp"
 #include "app/analyses.hpp"
 #include "app/acceptance_input.hpp"
 #include "app/options.hpp"
@@ -94,6 +95,52 @@ Iso230Measured iso230_deviations_from_csv(const CsvTable& t) {
 }
 
 
+namespace {
+
+/// --evaluate: the figures of the measured deviations, their instrument's U and the decisions.
+Iso230Evaluation evaluation(const Iso230Options& o) {
+  check_member("--decision", o.decision, members::iso_decisions);
+  for (const auto& [flag, v] : {std::pair{"--spec-a", o.spec_a_um}, {"--spec-e", o.spec_e_um}, {"--spec-m", o.spec_m_um},
+                                {"--spec-r", o.spec_r_um}, {"--spec-b", o.spec_b_um}})
+    check_bounds(flag, v, bounds::iso_spec);
+  check_bounds("--instrument-uncertainty", o.instrument_uncertainty_um, bounds::instrument_um);
+  Iso230Evaluation ev;
+  ev.measured = iso230_deviations_from_csv(read_csv_file(o.evaluate, {"direction"}));
+  ev.figures = iso230_2_figures(ev.measured.d);
+  require_status(ev.figures.status, "iso230-2 --evaluate " + ev.measured.source);
+  const auto values = [](const Iso230Figures& f) { return std::array<double, 5>{f.A, f.E, f.M, f.R, f.B}; };
+  ev.value = values(ev.figures);
+  ev.spec_um = {o.spec_a_um, o.spec_e_um, o.spec_m_um, o.spec_r_um, o.spec_b_um};
+  ev.guard = o.decision == "guard";
+  ev.instrument_uncertainty_um = o.instrument_uncertainty_um;
+  if (o.instrument_uncertainty_um > 0.0) {
+    // JCGM 101 over the instrument's noise: copies of the deviations, each moved by N(0, u^2).
+    constexpr int kDraws = 2000;
+    const double u = 1e-3 * o.instrument_uncertainty_um;
+    std::array<double, 5> s1{}, s2{};
+    for (int draw = 0; draw < kDraws; ++draw) {
+      TrialRng rng(o.seed ^ 0x2302, static_cast<std::uint64_t>(draw));
+      Iso230Deviations d = ev.measured.d;
+      for (double& x : d.up) x += u * rng.normal();
+      for (double& x : d.down) x += u * rng.normal();
+      const std::array<double, 5> v = values(iso230_2_figures(d));
+      for (std::size_t i = 0; i < v.size(); ++i) s1[i] += v[i], s2[i] += v[i] * v[i];
+    }
+    for (std::size_t i = 0; i < ev.U.size(); ++i) ev.U[i] = 2.0 * std::sqrt(std::max(0.0, (s2[i] - s1[i] * s1[i] / kDraws) / (kDraws - 1)));
+    ev.instrument_draws = kDraws;
+  }
+  return ev;
+}
+
+/// The decision rule in words.
+std::string rule_of(const Iso230Evaluation& e) {
+  if (!e.guard) return "simple acceptance (agreed by the parties): the figures against the specifications, the instrument's U not considered";
+  return e.instrument_uncertainty_um > 0.0 ? "ISO 14253-1:2017 decision rule: guard bands of the figures' expanded uncertainty U (k = 2)"
+                                           : "ISO 14253-1:2017 decision rule with U = 0 (no --instrument-uncertainty: the instrument taken as exact)";
+}
+
+}  // namespace
+
 Iso230Summary compute(const Config& config, const Iso230Options& o) {
   check_member("--axis", o.axis, members::iso230_axes);
   check_member("--cube", o.cube, members::iso_cubes);
@@ -105,13 +152,11 @@ Iso230Summary compute(const Config& config, const Iso230Options& o) {
   Iso230Summary out;
   out.config_source = config.source;
   if (!o.evaluate.empty()) {
-    Iso230Evaluation ev;
-    ev.measured = iso230_deviations_from_csv(read_csv_file(o.evaluate, {"direction"}));
-    ev.figures = iso230_2_figures(ev.measured.d);
-    require_status(ev.figures.status, "iso230-2 --evaluate " + ev.measured.source);
-    out.evaluated = std::move(ev);
+    out.evaluated = evaluation(o);
     return out;
   }
+  if (o.spec_a_um > 0.0 || o.spec_e_um > 0.0 || o.spec_m_um > 0.0 || o.spec_r_um > 0.0 || o.spec_b_um > 0.0 || o.instrument_uncertainty_um > 0.0)
+    throw UsageError("iso230-2: --spec-a/-e/-m/-r/-b and --instrument-uncertainty judge a measured test: give them with --evaluate DEV.csv");
   // The line: through the point (default the test cube's centre), along the axis, over the travel.
   Iso230PredictionSummary p;
   p.axis = o.axis;
@@ -165,6 +210,23 @@ nlohmann::ordered_json to_json(const Iso230Summary& s) {
     j["targets"] = d.targets;
     j["cycles"] = d.cycles;
     j["measured"] = figures_json(s.evaluated->figures);
+    const Iso230Evaluation& e = *s.evaluated;
+    if (e.instrument_uncertainty_um > 0.0) {
+      nlohmann::ordered_json U;
+      for (std::size_t i = 0; i < e.U.size(); ++i) U[e.kFigures[i]] = e.U[i];
+      j["instrument"] = {{"standard_uncertainty_um", e.instrument_uncertainty_um}, {"coverage_factor", 2.0}, {"U", U},
+                         {"method", format("Monte Carlo over the instrument's noise: %d copies of the deviations, each moved by N(0, u^2); "
+                                           "U = 2 sd of each figure", e.instrument_draws)}};
+    }
+    if (e.judged()) {
+      nlohmann::ordered_json figures = nlohmann::ordered_json::array();
+      for (std::size_t i = 0; i < e.value.size(); ++i)
+        if (e.spec_um[i] > 0.0)
+          figures.push_back({{"figure", e.kFigures[i]}, {"value", e.value[i]}, {"U", e.U[i]}, {"spec_um", e.spec_um[i]},
+                             {"decision", to_string(e.decision_of(i))}});
+      j["acceptance"] = {{"rule", rule_of(e)}, {"figures", figures}, {"decision", to_string(e.decision())},
+                         {"passed", e.decision() == Decision::conformance}};
+    }
     j["units"] = {{"length", "mm"}};
     return j;
   }
@@ -217,6 +279,20 @@ std::string to_text(const Iso230Summary& s) {
     t += format("E up %.5g, E down %.5g, E %.5g, M %.5g, R up %.5g, R down %.5g, R %.5g, B %.5g, B mean %.5g, A up %.5g, A down %.5g, A %.5g um\n",
                 1e3 * f.E_up, 1e3 * f.E_down, 1e3 * f.E, 1e3 * f.M, 1e3 * f.R_up, 1e3 * f.R_down, 1e3 * f.R, 1e3 * f.B, 1e3 * f.B_mean,
                 1e3 * f.A_up, 1e3 * f.A_down, 1e3 * f.A);
+    const Iso230Evaluation& e = *s.evaluated;
+    if (e.instrument_uncertainty_um > 0.0) {
+      t += format("expanded uncertainty from the instrument (u = %g um a deviation, k = 2, Monte Carlo over %d copies) [um]:",
+                  e.instrument_uncertainty_um, e.instrument_draws);
+      for (std::size_t i = 0; i < e.U.size(); ++i) t += format(" %s %.5g", e.kFigures[i], 1e3 * e.U[i]);
+      t += "\n";
+    }
+    if (e.judged()) {
+      t += format("acceptance (%s):", rule_of(e).c_str());
+      for (std::size_t i = 0; i < e.value.size(); ++i)
+        if (e.spec_um[i] > 0.0) t += format(" %s %.5g <= %g um: %s;", e.kFigures[i], 1e3 * e.value[i], e.spec_um[i], to_string(e.decision_of(i)));
+      const Decision d = e.decision();
+      t += format(" %s\n", d == Decision::conformance ? "PASSED" : d == Decision::nonconformance ? "FAILED" : "NEITHER PROVEN");
+    }
     return t;
   }
   const Iso230PredictionSummary& p = *s.predicted;
@@ -247,7 +323,9 @@ std::string to_text(const Iso230Summary& s) {
 Result iso230_2(const Config& config, const Iso230Options& o) {
   const Iso230Summary s = compute(config, o);
   Result out = rendered(s, o.json);
-  return out;
+  if (!s.evaluated || !s.evaluated->judged()) return out;
+  const Decision d = s.evaluated->decision();
+  return finish(out, d == Decision::conformance ? kExitOk : d == Decision::nonconformance ? kExitKinematics : kExitCalibration);
 }
 
 }  // namespace tricept::app

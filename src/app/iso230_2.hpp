@@ -4,6 +4,7 @@
 /// line parallel to an axis (E, M, R, A, B), predicted for machines built to the config, or
 /// evaluated from a measured test's deviations; what the command line renders.
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -13,6 +14,7 @@
 
 #include "app/acceptance_input.hpp"
 #include "app/analyses.hpp"
+#include "app/decision.hpp"
 #include "tricept/acceptance/iso230_2.hpp"
 #include "tricept/workspace/cube.hpp"
 
@@ -22,6 +24,24 @@ namespace tricept::app {
 struct Iso230Evaluation {
   Iso230Measured measured;        ///< the deviations as read, and their file
   Iso230Figures figures;
+  /// The judged figures, in this order, their values [mm], specifications [um] (0: not judged)
+  /// and, with the instrument's uncertainty, their expanded uncertainty U = 2 u [mm] (u the
+  /// standard deviation over `instrument_draws` copies of the deviations, each moved by N(0, u^2)).
+  static constexpr std::array<const char*, 5> kFigures = {"A", "E", "M", "R", "B"};
+  std::array<double, 5> value{}, spec_um{}, U{};
+  double instrument_uncertainty_um = 0.0;
+  int instrument_draws = 0;
+  bool guard = true;
+  bool judged() const { return spec_um[0] > 0 || spec_um[1] > 0 || spec_um[2] > 0 || spec_um[3] > 0 || spec_um[4] > 0; }
+  /// Figure i's decision (conformance where it is not judged), and all of them together.
+  Decision decision_of(std::size_t i) const {
+    return spec_um[i] > 0.0 ? decide(1e3 * value[i], 1e3 * U[i], spec_um[i], guard) : Decision::conformance;
+  }
+  Decision decision() const {
+    Decision d = Decision::conformance;
+    for (std::size_t i = 0; i < kFigures.size(); ++i) d = combined(d, decision_of(i));
+    return d;
+  }
 };
 
 /// The prediction for machines built to the config.

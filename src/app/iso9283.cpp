@@ -273,21 +273,6 @@ Iso9283MeasuredFigures measured_figures(const Iso9283Cycles& measured, const std
 
 }  // namespace
 
-Decision decide(double value, double U, double spec, bool guard) {
-  if (!guard) return value <= spec ? Decision::conformance : Decision::nonconformance;
-  if (value <= spec - U) return Decision::conformance;
-  return value > spec + U ? Decision::nonconformance : Decision::neither;
-}
-
-const char* to_string(Decision d) {
-  switch (d) {
-    case Decision::conformance: return "conformance proven";
-    case Decision::nonconformance: return "non-conformance proven";
-    case Decision::neither: break;
-  }
-  return "neither proven";
-}
-
 Decision Iso9283Summary::ap_decision(std::size_t k) const {
   if (!measured || !(spec_ap_um > 0.0)) return Decision::conformance;
   return decide(1e3 * measured->figures.pose[k].AP_P, 1e3 * measured->ap_U[k], spec_ap_um, guard);
@@ -299,13 +284,9 @@ Decision Iso9283Summary::rp_decision(std::size_t k) const {
 }
 
 Decision Iso9283Summary::decision() const {
-  bool all = true;
-  for (std::size_t k = 0; k < kIsoPoses; ++k)
-    for (const Decision d : {ap_decision(k), rp_decision(k)}) {
-      if (d == Decision::nonconformance) return d;
-      all = all && d == Decision::conformance;
-    }
-  return all ? Decision::conformance : Decision::neither;
+  Decision d = Decision::conformance;
+  for (std::size_t k = 0; k < kIsoPoses; ++k) d = combined(d, combined(ap_decision(k), rp_decision(k)));
+  return d;
 }
 
 Iso9283Summary compute(const Config& config, const Iso9283Options& o) {

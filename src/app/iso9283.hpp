@@ -15,6 +15,7 @@
 
 #include "app/acceptance_input.hpp"
 #include "app/analyses.hpp"
+#include "app/decision.hpp"
 #include "tricept/acceptance/iso9283.hpp"
 #include "tricept/workspace/cube.hpp"
 
@@ -40,13 +41,7 @@ struct Iso9283MeasuredFigures {
   int instrument_draws = 0;
 };
 
-/// ISO 14253-1:2017's decision on a figure against its upper specification limit.
-enum class Decision { conformance, nonconformance, neither };
-/// `guard`: conformance proven when value <= spec - U, non-conformance proven when value > spec + U,
-/// neither in between (the default rule, guard bands of width U); else the simple acceptance:
-/// conformance when value <= spec, non-conformance above it, U not considered.
-Decision decide(double value, double U, double spec, bool guard);
-const char* to_string(Decision d);
+
 
 struct Iso9283Summary {
   std::string config_source;

@@ -1,0 +1,34 @@
+#pragma once
+/// \file
+/// ISO 14253-1:2017's decision on a measured figure against its upper specification limit, for
+/// the acceptance tests (iso9283, iso230-2; docs/acceptance.md, "Decisions").
+
+namespace tricept::app {
+
+enum class Decision { conformance, nonconformance, neither };
+
+/// `guard`: conformance proven when value <= spec - U, non-conformance proven when value > spec + U,
+/// neither in between (the default rule, guard bands of width U); else the simple acceptance:
+/// conformance when value <= spec, non-conformance above it, U not considered.
+inline Decision decide(double value, double U, double spec, bool guard) {
+  if (!guard) return value <= spec ? Decision::conformance : Decision::nonconformance;
+  if (value <= spec - U) return Decision::conformance;
+  return value > spec + U ? Decision::nonconformance : Decision::neither;
+}
+
+inline const char* to_string(Decision d) {
+  switch (d) {
+    case Decision::conformance: return "conformance proven";
+    case Decision::nonconformance: return "non-conformance proven";
+    case Decision::neither: break;
+  }
+  return "neither proven";
+}
+
+/// Several decisions as one: non-conformance proven when one is, conformance when all are, else neither.
+inline Decision combined(Decision a, Decision b) {
+  if (a == Decision::nonconformance || b == Decision::nonconformance) return Decision::nonconformance;
+  return a == Decision::conformance && b == Decision::conformance ? Decision::conformance : Decision::neither;
+}
+
+}  // namespace tricept::app
