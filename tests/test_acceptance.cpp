@@ -10,6 +10,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "support/cli_runner.hpp"
 #include "app/iso230_2.hpp"
 #include "app/iso9283.hpp"
 #include "io/config.hpp"
@@ -311,7 +312,7 @@ std::string cycles_file(const std::string& name, const Eigen::Vector3d& d, doubl
       for (int a = 0; a < 3; ++a) x[a] += noise * rng.normal();
       csv += app::format("P%d,%d,%.12f,%.12f,%.12f\n", k + 1, j, x[0], x[1], x[2]);
     }
-  const std::string path = (std::filesystem::temp_directory_path() / name).string();
+  const std::string path = test::scratch_path(name);
   std::ofstream(path) << csv;
   return path;
 }
@@ -414,7 +415,7 @@ TEST_CASE("ISO 14253-1 decisions in iso230-2: U of E and M from the instrument, 
   for (int i = 0; i < 5; ++i)
     for (int j = 0; j < 5; ++j)
       csv += app::format("%d,%d,+,%.6f\n%d,%d,-,%.6f\n", i + 1, j, 0.010 * i, i + 1, j, 0.010 * i - 0.003);
-  const std::string file = (std::filesystem::temp_directory_path() / "tricept-iso230-decision.csv").string();
+  const std::string file = test::scratch_path("tricept-iso230-decision.csv");
   std::ofstream(file) << csv;
   const app::Config paper = app::parse_config(app::paper_config_text(), "p.yaml");
   app::Iso230Options o;

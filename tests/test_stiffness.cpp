@@ -13,6 +13,7 @@
 #include <ceres/jet.h>
 #include <Eigen/Dense>
 
+#include "support/cli_runner.hpp"
 #include "app/compensate.hpp"
 #include "app/iso230_2.hpp"
 #include "app/iso9283.hpp"
@@ -609,7 +610,7 @@ TEST_CASE("Stiffness in path: each point's deflection and U_y + U_d as stiffness
   std::string gcode = "G21 G90 G94 F1000\n";
   for (int i = 0; i < 40; ++i) gcode += format("G1 X%.4f Y%.4f Z%.4f\n", 2 + u(rng), u(rng), 685 + u(rng));
   gcode += "G1 X0 Y0 Z1100\n";
-  const std::string file = (std::filesystem::temp_directory_path() / "tricept-stiffness-path.ngc").string();
+  const std::string file = test::scratch_path("tricept-stiffness-path.ngc");
   std::ofstream(file) << gcode;
   app::PathSummary summary;
   const auto rigid = csv_rows(run_path(springs, file, false));
@@ -910,7 +911,7 @@ TEST_CASE("Stiffness in maps: the faces' smallest stiffness and deflection at th
           "[stiffness][maps]") {
   const app::Config rigid = app::parse_config(app::paper_config_text(), "t.yaml");
   const app::Config loaded = app::parse_config(stiffness_config(kSprings, kLoads), "t.yaml");
-  const std::string dir = (std::filesystem::temp_directory_path() / "tricept-stiffness-maps").string();
+  const std::string dir = test::scratch_path("tricept-stiffness-maps");
   std::filesystem::remove_all(dir);
   app::MapsOptions o;
   o.out = dir;

@@ -11,6 +11,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "support/cli_runner.hpp"
 #include "app/analyses.hpp"
 #include "app/compensate.hpp"
 #include "app/point.hpp"
@@ -182,7 +183,7 @@ TEST_CASE("Temperature at run time: a program compensated at T lands on its targ
   // and lead scaled by their own 1 + alpha dT, the offsets kept); the controller's IK of each
   // compensated point, run through that machine's FK, lands on the target.
   const double ar = 11.5e-6, ab = 12e-6, ap = 23e-6, at = 11.5e-6, dT = 8.0;
-  const std::string dir = (std::filesystem::temp_directory_path() / "tricept-temperature-compensate").string();
+  const std::string dir = test::scratch_path("tricept-temperature-compensate");
   std::filesystem::create_directories(dir);
   const auto write = [&](const std::string& name, const std::string& text) {
     std::ofstream(dir + "/" + name) << text;

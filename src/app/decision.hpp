@@ -25,6 +25,13 @@ inline const char* to_string(Decision d) {
   return "neither proven";
 }
 
+/// The rule in words, for the documents: `guard` with or without the instrument's U.
+inline const char* rule_text(bool guard, bool instrument) {
+  if (!guard) return "simple acceptance (agreed by the parties): the figures against the specifications, the instrument's U not considered";
+  return instrument ? "ISO 14253-1:2017 decision rule: guard bands of the figures' expanded uncertainty U (k = 2)"
+                    : "ISO 14253-1:2017 decision rule with U = 0 (no --instrument-uncertainty: the instrument taken as exact)";
+}
+
 /// Several decisions as one: non-conformance proven when one is, conformance when all are, else neither.
 inline Decision combined(Decision a, Decision b) {
   if (a == Decision::nonconformance || b == Decision::nonconformance) return Decision::nonconformance;

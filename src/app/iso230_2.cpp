@@ -133,11 +133,7 @@ Iso230Evaluation evaluation(const Iso230Options& o) {
 }
 
 /// The decision rule in words.
-std::string rule_of(const Iso230Evaluation& e) {
-  if (!e.guard) return "simple acceptance (agreed by the parties): the figures against the specifications, the instrument's U not considered";
-  return e.instrument_uncertainty_um > 0.0 ? "ISO 14253-1:2017 decision rule: guard bands of the figures' expanded uncertainty U (k = 2)"
-                                           : "ISO 14253-1:2017 decision rule with U = 0 (no --instrument-uncertainty: the instrument taken as exact)";
-}
+std::string rule_of(const Iso230Evaluation& e) { return rule_text(e.guard, e.instrument_uncertainty_um > 0.0); }
 
 }  // namespace
 

@@ -345,12 +345,7 @@ Iso9283Summary compute(const Config& config, const Iso9283Options& o) {
 namespace {
 
 /// The decision rule in words.
-std::string rule_of(const Iso9283Summary& s) {
-  if (!s.guard) return "simple acceptance (agreed by the parties): the figures against the specifications, the instrument's U not considered";
-  return s.instrument_uncertainty_um > 0.0
-             ? "ISO 14253-1:2017 decision rule: guard bands of the figures' expanded uncertainty U (k = 2)"
-             : "ISO 14253-1:2017 decision rule with U = 0 (no --instrument-uncertainty: the instrument taken as exact)";
-}
+std::string rule_of(const Iso9283Summary& s) { return rule_text(s.guard, s.instrument_uncertainty_um > 0.0); }
 
 }  // namespace
 
