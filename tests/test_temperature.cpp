@@ -13,7 +13,9 @@
 
 #include "support/cli_runner.hpp"
 #include "app/analyses.hpp"
+#include "app/budget.hpp"
 #include "app/compensate.hpp"
+#include "app/mc.hpp"
 #include "app/point.hpp"
 #include "app/sweep.hpp"
 #include "app/temperature.hpp"
@@ -245,4 +247,36 @@ TEST_CASE("Temperature at run time: a program compensated at T lands on its targ
   CHECK(at_28 <= 1.5e-6);  // the written 6 decimals
   CHECK(at_20 > 0.03);     // the expansion: 8 K x 11.5e-6 x ~700 mm
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("Temperature at run time: mc's GUM and budget's variances at T are point's at T, and the Monte Carlo agrees", "[temperature]") {
+  const app::Config c = app::parse_config(thermal_config(11.5e-6, 12e-6, 23e-6, 11.5e-6), "t.yaml");
+  const Eigen::Vector3d Q(40, -30, 800);
+  app::PointOptions po;
+  po.point = Q;
+  po.temperature = "27";
+  const app::PointSummary p = app::compute(c, po);
+  app::McOptions mo;
+  mo.point = Q;
+  mo.trials = 200000;
+  mo.threads = 2;
+  mo.temperature = "27";
+  const app::McSummary m = app::compute(c, mo);
+  REQUIRE(m.points.size() == 1);
+  CHECK(m.temperatures.size() == 1);
+  CHECK((m.points[0].U_y - p.covariance).norm() <= 1e-15 * p.covariance.norm());
+  // The estimate is Q itself and the sample covariance U_y's within its standard error (2e5
+  // trials: sqrt(2 / N) = 0.3 % of each variance; 5 of them), the inputs drawn as at 27 degC.
+  for (int i = 0; i < 3; ++i) CHECK(m.points[0].mc.covariance(i, i) == Approx(p.covariance(i, i)).epsilon(5 * std::sqrt(2.0 / 2e5)));
+  app::BudgetOptions bo;
+  bo.point = Q;
+  bo.temperature = "27";
+  const app::BudgetSummary b = app::compute(c, bo);
+  REQUIRE(b.at_point);
+  for (int i = 0; i < 3; ++i) CHECK(b.at_point->budget.variance[i] == Approx(p.covariance(i, i)).epsilon(1e-12));
+  CHECK(b.temperatures.size() == 1);
+  // Against the shop's range the thermal input's share falls.
+  bo.temperature.clear();
+  const app::BudgetSummary shop = app::compute(c, bo);
+  CHECK(b.at_point->budget.share(2, 2) < shop.at_point->budget.share(2, 2));
 }

@@ -222,6 +222,8 @@ Result cube(const Config& config, const CubeOptions& o);
 /// `mc`: Monte Carlo (JCGM 101) at a point or over the cube, and the GUM's validation.
 struct McOptions {
   std::optional<Eigen::Vector3d> point;  ///< Q [mm], or none with `cube`
+  /// --temperature, as point's.
+  std::string temperature;
   bool cube = false;
   long trials = 0;  ///< 0: adaptive (JCGM 101 7.9)
   std::uint64_t seed = 1;
@@ -238,6 +240,8 @@ Result mc(const Config& config, const McOptions& o);
 /// `budget`: each input's contribution to u^2 at a point, or its share's range over the cube.
 struct BudgetOptions {
   std::optional<Eigen::Vector3d> point;  ///< Q [mm], or none with `cube`
+  /// --temperature, as point's.
+  std::string temperature;
   bool cube = false;
   int grid = 11;
   /// (input, its new tolerance in its unit): the budget of the config with these inputs'

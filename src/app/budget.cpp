@@ -8,6 +8,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "app/budget.hpp"
+#include "app/temperature.hpp"
 #include "app/analyses.hpp"
 #include "io/errors.hpp"
 #include "app/options.hpp"
@@ -450,13 +451,20 @@ std::string direction_name(const BudgetDirection& d, const std::vector<std::stri
   return s;
 }
 
-BudgetSummary compute(const Config& config, const BudgetOptions& o) {
+BudgetSummary compute(const Config& given, const BudgetOptions& o) {
   check_bounds("--grid", o.grid, bounds::budget_grid);
-  if (o.tighten.empty()) return budget_of(config, o);
+  const AtTemperature hot = at_temperature(given, o.temperature, "budget");
+  const Config& config = hot.config;
+  if (o.tighten.empty()) {
+    BudgetSummary s = budget_of(config, o);
+    s.temperatures = hot.readings;
+    return s;
+  }
   // What if: the budget of the changed config, headed by the worst case before and after.
   WhatIf w;
   const Config after = with_tolerances(config, tolerance_changes(o.tighten, "--tighten"), &w.changes);
   BudgetSummary s = budget_of(after, o);
+  s.temperatures = hot.readings;
   if (o.cube) {
     // The budget checked the cube: the tolerances do not move the workspace.
     std::tie(w.before, w.before_at) = sweep_worst_case(config);
@@ -475,6 +483,7 @@ BudgetSummary compute(const Config& config, const BudgetOptions& o) {
 
 nlohmann::ordered_json to_json(const BudgetSummary& s) {
   nlohmann::ordered_json j = s.over_cube ? cube_budget_json(s, *s.over_cube) : point_budget_json(s, *s.at_point);
+  if (!s.temperatures.empty()) j["temperature"] = temperature_json(s.temperatures);
   if (s.what_if) {
     const WhatIf& w = *s.what_if;
     nlohmann::ordered_json d;
@@ -517,7 +526,7 @@ nlohmann::ordered_json to_json(const BudgetSummary& s) {
 }
 
 std::string to_text(const BudgetSummary& s) {
-  std::string t = s.over_cube ? cube_budget_text(s, *s.over_cube) : point_budget_text(s, *s.at_point);
+  std::string t = temperature_text(s.temperatures) + (s.over_cube ? cube_budget_text(s, *s.over_cube) : point_budget_text(s, *s.at_point));
   if (const auto& l = s.under_load) {
     const Eigen::Vector3d u = l->variance.cwiseSqrt();
     t += format("\nUnder the config's loads (docs/stiffness.md): u of U_y + U_d = (%.4f, %.4f, %.4f) um, beside a deflection of "

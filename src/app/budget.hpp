@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/analyses.hpp"
+#include "app/temperature.hpp"
 #include "app/stiffness.hpp"
 #include "tricept/uncertainty/budget.hpp"
 #include "tricept/workspace/cube.hpp"
@@ -98,6 +99,7 @@ struct BudgetSummary {
   std::optional<WhatIf> what_if;
   std::optional<BudgetUnderLoad> under_load;      ///< at a point, with the config's loads
   std::optional<CubeBudgetUnderLoad> cube_under_load;  ///< over the cube, with the config's loads
+  std::vector<TemperatureReading> temperatures;   ///< --temperature: the machine's as measured
 };
 
 /// A direction's name: the input's, or its largest weights with their inputs ("+0.71 r -0.71 R").

@@ -1,6 +1,7 @@
 // tricept-unc mc X Y Z | mc --cube: Monte Carlo (JCGM 101) through the exact forward kinematics,
 // and the validation of the GUM result against it.
 #include "app/mc.hpp"
+#include "app/temperature.hpp"
 #include "app/stiffness.hpp"
 #include "app/analyses.hpp"
 #include "io/errors.hpp"
@@ -127,13 +128,16 @@ std::string point_table(const McPoint& p, const MonteCarloOptions& o) {
 
 }  // namespace
 
-McSummary compute(const Config& config, const McOptions& o) {
+McSummary compute(const Config& given, const McOptions& o) {
   if (o.trials != 0) check_bounds("--trials", static_cast<double>(o.trials), bounds::mc_trials);
+  const AtTemperature hot = at_temperature(given, o.temperature, "mc");
+  const Config& config = hot.config;
   check_bounds("--probability", o.probability, bounds::probability);
   check_bounds("--digits", o.digits, bounds::mc_digits);
   check_bounds("--threads", o.threads, bounds::threads);
   McSummary s;
   s.config_source = config.source;
+  s.temperatures = hot.readings;
   s.input_model = input_model_description(config);
   s.cube = o.cube;
   MonteCarloOptions& options = s.options;
@@ -160,6 +164,7 @@ nlohmann::ordered_json to_json(const McSummary& s) {
   nlohmann::ordered_json j;
   j["command"] = "mc";
   j["config"] = s.config_source;
+  if (!s.temperatures.empty()) j["temperature"] = temperature_json(s.temperatures);
   j["status"] = "ok";
   j["method"] = "JCGM 101 Monte Carlo through the exact forward kinematics; GUM validation per JCGM 101 section 8";
   j["seed"] = s.options.seed;
@@ -181,6 +186,7 @@ std::string to_text(const McSummary& s) {
                          "validation of the GUM interval per JCGM 101 section 8 with %d significant digits of u\n\n",
                          static_cast<unsigned long long>(s.options.seed), s.input_model.c_str(), s.config_source.c_str(),
                          s.options.significant_digits);
+  t += temperature_text(s.temperatures);
   for (const McPoint& p : s.points) t += point_table(p, s.options) + "\n";
   return t;
 }

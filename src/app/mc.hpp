@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/analyses.hpp"
+#include "app/temperature.hpp"
 #include "tricept/uncertainty/monte_carlo.hpp"
 
 namespace tricept::app {
@@ -42,6 +43,7 @@ struct McPoint {
 struct McSummary {
   std::string config_source;
   std::string input_model;                 ///< how the inputs are drawn (input_model_description)
+  std::vector<TemperatureReading> temperatures;  ///< --temperature: the machine's as measured
   bool cube = false;                       ///< at the cube's points (--cube) rather than at one point
   MonteCarloOptions options;               ///< as run: seed, trials (0: adaptive), probability, digits
   std::vector<McPoint> points;             ///< one, or the cube's

@@ -170,7 +170,9 @@ inline auto fields_of(const McOptions*) {
       field("digits", &O::digits, "--digits",
             "significant digits of u for the numerical tolerance", {.bounds = &bounds::mc_digits, .show_default = true}),
       field("threads", &O::threads, "--threads",
-            "worker threads (0: all cores)", {.bounds = &bounds::threads, .show_default = true}));
+            "worker threads (0: all cores)", {.bounds = &bounds::threads, .show_default = true}),
+      field("temperature", &O::temperature, "--temperature",
+            "the measured temperature [degC]: T for every thermal input, or NAME=T,... (the config's thermal inputs at it, their sensor_uncertainty in place of their tolerance)"));
 }
 
 inline auto fields_of(const BudgetOptions*) {
@@ -180,7 +182,9 @@ inline auto fields_of(const BudgetOptions*) {
       field("grid", &O::grid, "--grid",
             "points per side of the grid over the cube", {.bounds = &bounds::budget_grid, .show_default = true}),
       field("tighten", &O::tighten, "--tighten",
-            "NAME=VALUE[,...]: what if these inputs had these tolerances (rods=0.004,base_radius=0.005; an input's name; mm): the budget and the worst case before and after, the config unchanged", {.example = "rods=0.004; several separated by commas"}));
+            "NAME=VALUE[,...]: what if these inputs had these tolerances (rods=0.004,base_radius=0.005; an input's name; mm): the budget and the worst case before and after, the config unchanged", {.example = "rods=0.004; several separated by commas"}),
+      field("temperature", &O::temperature, "--temperature",
+            "the measured temperature [degC]: T for every thermal input, or NAME=T,... (the config's thermal inputs at it, their sensor_uncertainty in place of their tolerance)"));
 }
 
 inline auto fields_of(const StiffnessOptions*) {
