@@ -407,19 +407,16 @@ TEST_CASE("Stiffness config: the sections read, their units and inputs, and each
   refused(std::string(app::paper_config_text()) + "loads:\n  force: [0, 0, -1000]\n", "loads: a load needs the machine's springs");
 }
 
-TEST_CASE("Stiffness analysis: the deflection's GUM uncertainty against a Monte Carlo of the springs and loads", "[stiffness]") {
-  // Each uncertain input drawn from its distribution (the drives rectangular, I and the loads
-  // normal), the deflection recomputed by the library: its standard deviations against the
-  // GUM's. 40000 draws: a standard deviation's relative standard error 1/sqrt(2N) = 0.35%; the
-  // deflection's nonlinearity in 1/k adds (u/k)^2 (0.1%); 2% is 5 of those.
-  const app::Config c = app::parse_config(stiffness_config(kSprings, kLoads), "t.yaml");
-  const Eigen::Vector3d Q(40, -30, 720);
-  const app::StiffnessAtPoint a = app::stiffness_at(c, Q);
-  REQUIRE(a.loaded);
-  std::mt19937_64 rng(531);
+namespace {
+
+/// The deflection at Q of `c`'s springs and loads (kSprings, kLoads) with their tolerances drawn
+/// apart from the library's sampler (the drives rectangular, I and the loads normal), N times:
+/// its mean and sample covariance [mm, mm^2].
+std::pair<Eigen::Vector3d, Eigen::Matrix3d> reference_deflection_draws(const app::Config& c, const Eigen::Vector3d& Q, int N,
+                                                                        std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
   std::normal_distribution<double> normal;
   std::uniform_real_distribution<double> uniform(-1, 1);
-  const int N = 40000;
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   Eigen::Matrix3d M2 = Eigen::Matrix3d::Zero();
   for (int n = 0; n < N; ++n) {
@@ -435,7 +432,21 @@ TEST_CASE("Stiffness analysis: the deflection's GUM uncertainty against a Monte 
     mean += delta / (n + 1);
     M2 += delta * (d - mean).transpose();
   }
-  const Eigen::Matrix3d cov = M2 / (N - 1);
+  return {mean, M2 / (N - 1)};
+}
+
+}  // namespace
+
+TEST_CASE("Stiffness analysis: the deflection's GUM uncertainty against a Monte Carlo of the springs and loads", "[stiffness]") {
+  // Each uncertain input drawn from its distribution (the drives rectangular, I and the loads
+  // normal), the deflection recomputed by the library: its standard deviations against the
+  // GUM's. 40000 draws: a standard deviation's relative standard error 1/sqrt(2N) = 0.35%; the
+  // deflection's nonlinearity in 1/k adds (u/k)^2 (0.1%); 2% is 5 of those.
+  const app::Config c = app::parse_config(stiffness_config(kSprings, kLoads), "t.yaml");
+  const Eigen::Vector3d Q(40, -30, 720);
+  const app::StiffnessAtPoint a = app::stiffness_at(c, Q);
+  REQUIRE(a.loaded);
+  const auto [mean, cov] = reference_deflection_draws(c, Q, 40000, 531);
   for (int i = 0; i < 3; ++i) {
     INFO("axis " << i << ": MC " << std::sqrt(cov(i, i)) << " mm, GUM " << a.deflection_standard_uncertainty[i]);
     CHECK(std::sqrt(cov(i, i)) == Approx(a.deflection_standard_uncertainty[i]).epsilon(0.02));
@@ -532,26 +543,8 @@ TEST_CASE("Stiffness in mc: each trial deflected under its drawn springs and loa
   CHECK(pl.under_load->geometric_covariance == pr.U_y);
   CHECK(pl.mc.trials == pr.mc.trials);
 
-  std::mt19937_64 rng(907);
-  std::normal_distribution<double> normal;
-  std::uniform_real_distribution<double> uniform(-1, 1);
   const int N_ref = 200000;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d M2 = Eigen::Matrix3d::Zero();
-  for (int n = 0; n < N_ref; ++n) {
-    StiffnessParameters s = loaded.stiffness->springs;
-    Loads ld = *loaded.stiffness->loads;
-    for (int i = 0; i < 3; ++i) s.drive[static_cast<std::size_t>(i)] = 150e3 + 7.5e3 * uniform(rng);
-    s.central_I = 2.7e7 + 8.1e5 * normal(rng);
-    for (int i = 0; i < 3; ++i) ld.force[i] += 50 * normal(rng);
-    ld.masses[0].mass = 150 + 5 * normal(rng);
-    const PoseStiffness k = pose_stiffness(loaded.model.geometry, s, Q);
-    const Eigen::Vector3d d = deflection(k, load_wrench(k, loaded.model.geometry.tool, ld)).tool;
-    const Eigen::Vector3d delta = d - mean;
-    mean += delta / (n + 1);
-    M2 += delta * (d - mean).transpose();
-  }
-  const Eigen::Matrix3d U_d = M2 / (N_ref - 1);
+  const auto [mean, U_d] = reference_deflection_draws(loaded, Q, N_ref, 907);
   const double N = static_cast<double>(pl.mc.trials);
   const Eigen::Vector3d mean_shift = pl.mc.mean - pr.mc.mean;
   const Eigen::Matrix3d cov_shift = pl.mc.covariance - pr.mc.covariance;

@@ -3,6 +3,8 @@
 /// ISO 14253-1:2017's decision on a measured figure against its upper specification limit, for
 /// the acceptance tests (iso9283, iso230-2; docs/acceptance.md, "Decisions").
 
+#include "io/errors.hpp"
+
 namespace tricept::app {
 
 enum class Decision { conformance, nonconformance, neither };
@@ -36,6 +38,12 @@ inline const char* rule_text(bool guard, bool instrument) {
 inline Decision combined(Decision a, Decision b) {
   if (a == Decision::nonconformance || b == Decision::nonconformance) return Decision::nonconformance;
   return a == Decision::conformance && b == Decision::conformance ? Decision::conformance : Decision::neither;
+}
+
+/// The command line's exit code of a verdict: 0 conformance proven, 3 non-conformance proven,
+/// 4 neither (docs/cli.md, "Exit codes").
+inline int exit_code_of(Decision d) {
+  return d == Decision::conformance ? kExitOk : d == Decision::nonconformance ? kExitKinematics : kExitCalibration;
 }
 
 }  // namespace tricept::app

@@ -320,8 +320,7 @@ Result iso230_2(const Config& config, const Iso230Options& o) {
   const Iso230Summary s = compute(config, o);
   Result out = rendered(s, o.json);
   if (!s.evaluated || !s.evaluated->judged()) return out;
-  const Decision d = s.evaluated->decision();
-  return finish(out, d == Decision::conformance ? kExitOk : d == Decision::nonconformance ? kExitKinematics : kExitCalibration);
+  return finish(out, exit_code_of(s.evaluated->decision()));
 }
 
 }  // namespace tricept::app

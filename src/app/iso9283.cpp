@@ -481,8 +481,7 @@ std::string to_text(const Iso9283Summary& s) {
 Result iso9283(const Config& config, const Iso9283Options& o) {
   const Iso9283Summary s = compute(config, o);
   Result out = rendered(s, o.json);
-  const Decision d = s.decision();
-  return finish(out, d == Decision::conformance ? kExitOk : d == Decision::nonconformance ? kExitKinematics : kExitCalibration);
+  return finish(out, exit_code_of(s.decision()));
 }
 
 }  // namespace tricept::app

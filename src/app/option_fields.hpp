@@ -50,6 +50,13 @@ constexpr Field<O, T> field(const char* name, T O::*member, const char* flag, co
   return {name, member, flag, help, traits};
 }
 
+/// --temperature, one declaration for every analysis that takes it (app/temperature.hpp).
+template <class O>
+constexpr auto temperature_field() {
+  return field("temperature", &O::temperature, "--temperature",
+               "the measured temperature [degC]: T for every thermal input, or NAME=T,... (the config's thermal inputs at it, their sensor_uncertainty in place of their tolerance)");
+}
+
 /// The tracker's options (--tracker X,Y,Z --tracker-range A,B --tracker-transverse C,D --tracker-k K).
 inline auto fields_of(const TrackerOptions*) {
   using O = TrackerOptions;
@@ -87,14 +94,12 @@ auto measurement_fields() {
 
 inline auto fields_of(const IkOptions*) {  // its point: the positional X Y Z
   using O = IkOptions;
-  return std::make_tuple(field("temperature", &O::temperature, "--temperature",
-            "the measured temperature [degC]: T for every thermal input, or NAME=T,... (the config's thermal inputs at it, their sensor_uncertainty in place of their tolerance)"));
+  return std::make_tuple(temperature_field<O>());
 }
 
 inline auto fields_of(const FkOptions*) {  // its rods: the positional A0 A1 A-1
   using O = FkOptions;
-  return std::make_tuple(field("temperature", &O::temperature, "--temperature",
-            "the measured temperature [degC]: T for every thermal input, or NAME=T,... (the config's thermal inputs at it, their sensor_uncertainty in place of their tolerance)"));
+  return std::make_tuple(temperature_field<O>());
 }
 
 inline auto fields_of(const PointOptions*) {
@@ -105,8 +110,7 @@ inline auto fields_of(const PointOptions*) {
             "coverage probability p of the expanded uncertainty: k = k_p of the normal distribution", {.bounds = &bounds::probability, .excludes = "coverage_factor"}),
       field("ellipsoid_probability", &O::ellipsoid_probability, "--ellipsoid-probability",
             "coverage probability of the ellipsoid", {.bounds = &bounds::probability, .show_default = true}),
-      field("temperature", &O::temperature, "--temperature",
-            "the measured temperature [degC]: T for every thermal input, or NAME=T,... (the config's thermal inputs at it, their sensor_uncertainty in place of their tolerance)"));
+      temperature_field<O>());
 }
 
 inline auto fields_of(const SweepAnalysisOptions*) {
@@ -123,8 +127,7 @@ inline auto fields_of(const SweepAnalysisOptions*) {
             "samples per ray that bracket the stationary points", {.bounds = &bounds::ray_samples, .show_default = true}),
       field("threads", &O::threads, "--threads",
             "worker threads (0: all cores); results are identical for any count", {.bounds = &bounds::threads, .show_default = true}),
-      field("temperature", &O::temperature, "--temperature",
-            "the measured temperature [degC]: T for every thermal input, or NAME=T,... (the config's thermal inputs at it, their sensor_uncertainty in place of their tolerance)"));
+      temperature_field<O>());
 }
 
 inline auto fields_of(const MapsOptions*) {
@@ -171,8 +174,7 @@ inline auto fields_of(const McOptions*) {
             "significant digits of u for the numerical tolerance", {.bounds = &bounds::mc_digits, .show_default = true}),
       field("threads", &O::threads, "--threads",
             "worker threads (0: all cores)", {.bounds = &bounds::threads, .show_default = true}),
-      field("temperature", &O::temperature, "--temperature",
-            "the measured temperature [degC]: T for every thermal input, or NAME=T,... (the config's thermal inputs at it, their sensor_uncertainty in place of their tolerance)"));
+      temperature_field<O>());
 }
 
 inline auto fields_of(const BudgetOptions*) {
@@ -183,8 +185,7 @@ inline auto fields_of(const BudgetOptions*) {
             "points per side of the grid over the cube", {.bounds = &bounds::budget_grid, .show_default = true}),
       field("tighten", &O::tighten, "--tighten",
             "NAME=VALUE[,...]: what if these inputs had these tolerances (rods=0.004,base_radius=0.005; an input's name; mm): the budget and the worst case before and after, the config unchanged", {.example = "rods=0.004; several separated by commas"}),
-      field("temperature", &O::temperature, "--temperature",
-            "the measured temperature [degC]: T for every thermal input, or NAME=T,... (the config's thermal inputs at it, their sensor_uncertainty in place of their tolerance)"));
+      temperature_field<O>());
 }
 
 inline auto fields_of(const StiffnessOptions*) {
@@ -302,8 +303,7 @@ inline auto fields_of(const PathOptions*) {
             "worker threads (0: all cores)", {.bounds = &bounds::threads}),
       field("out", &O::out, "--out,-o",
             "output CSV, written atomically (default: stdout)"),
-      field("temperature", &O::temperature, "--temperature",
-            "the measured temperature [degC]: T for every thermal input, or NAME=T,... (the config's thermal inputs at it, their sensor_uncertainty in place of their tolerance)"));
+      temperature_field<O>());
 }
 
 inline auto fields_of(const PlanAnalysisOptions*) {
