@@ -64,6 +64,31 @@ void BM_ModuleInverse(benchmark::State& state) {
 }
 BENCHMARK(BM_ModuleInverse);
 
+/// With the tool-length and temperature pins set (unchanged between calls: the machine is not
+/// rebuilt), and with the temperature changing on every call (rebuilt every time, the worst case).
+void inverse_with_pins(benchmark::State& state, bool changing) {
+  Fixture& f = fixture();
+  hal_float_t* tool = module_host::float_pins.at("tricept-kins.tool-length");
+  hal_float_t* temperature = module_host::float_pins.at("tricept-kins.temperature");
+  *tool = -1.0;
+  *temperature = 21.0;
+  std::size_t i = 0;
+  double j[3];
+  for (auto _ : state) {
+    if (changing) *temperature = (i & 1) ? 21.0 : 21.5;
+    benchmark::DoNotOptimize(f.module.inverse(&f.points[i], j, nullptr, nullptr));
+    benchmark::DoNotOptimize(j);
+    i = (i + 1) & 1023;
+  }
+  *tool = 0.0;
+  *temperature = 20.0;
+  state.SetItemsProcessed(state.iterations());
+}
+void BM_ModuleInverseToolTemperature(benchmark::State& state) { inverse_with_pins(state, false); }
+void BM_ModuleInverseTemperatureChanging(benchmark::State& state) { inverse_with_pins(state, true); }
+BENCHMARK(BM_ModuleInverseToolTemperature);
+BENCHMARK(BM_ModuleInverseTemperatureChanging);
+
 void forward_from(benchmark::State& state, const std::vector<EmcPose>& start) {
   Fixture& f = fixture();
   std::size_t i = 0;

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# tools/linuxcnc-run.sh CONFIG.yaml PROGRAM.ngc OUT.csv: LinuxCNC 2.9 itself, headless, runs
+# tools/linuxcnc-run.sh [--setp PIN=VALUE]... [--tool-table FILE] CONFIG.yaml PROGRAM.ngc OUT.csv:
+# LinuxCNC 2.9 itself, headless, runs
 # PROGRAM on the simulated Tricept of CONFIG (a tricept config, or `paper`) with the kinematics
 # module tricept_kins, and OUT gets what the servo thread computed in every cycle (1 ms) of the
 # program's run, sampled in the thread itself (HAL's sampler and halsampler):
@@ -8,9 +9,13 @@
 #     (joint.N.coarse-pos-cmd: the commanded lengths of A0 A1 A-1 [mm]),
 #   fj0 fj1 fj2: the joints' feedback (joint.N.pos-fb: the command after the joints'
 #     interpolation, a few cycles later: the simulated drives follow it exactly),
-#   line: the program's line that motion executes (motion.program-line; 0 outside the program).
+#   line: the program's line that motion executes (motion.program-line; 0 outside the program),
+#   tool_z: the tool offset along Z in force [mm] (motion.tooloffset.z: G43's, 0 after G49).
 # OUT's name with .json: the outcome and LinuxCNC's status at the end (its commanded and actual
 # position: the forward kinematics of the joints' feedback).
+# --setp PIN=VALUE (repeatable) sets a tricept-kins pin when HAL loads, before homing (e.g.
+# tricept-kins.temperature=26); --tool-table FILE is LinuxCNC's tool table for the run (T1 M6
+# G43 H1 then lengthens the tool along its axis: docs/controller.md).
 # Exit 0 when the program ran to its end; 3 when LinuxCNC stopped it with an error (printed:
 # e.g. a move beyond a rod's stroke); 2 for bad arguments; 1 when LinuxCNC could not run.
 # Environment: TRICEPT_WORK_OFFSET (G54's origin X,Y,Z [mm] in the machine frame, or center: the
@@ -23,7 +28,17 @@
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/.." && pwd)
-usage() { echo "usage: $0 CONFIG.yaml|paper PROGRAM.ngc OUT.csv" >&2; exit 2; }
+usage() { echo "usage: $0 [--setp PIN=VALUE]... [--tool-table FILE] CONFIG.yaml|paper PROGRAM.ngc OUT.csv" >&2; exit 2; }
+extra=()
+while [ $# -gt 0 ]; do
+  case $1 in
+    --setp) [ $# -ge 2 ] || usage; extra+=(--setp "$2"); shift 2 ;;
+    --tool-table) [ $# -ge 2 ] || usage; [ -r "$2" ] || { echo "linuxcnc-run: --tool-table: $2: cannot read it" >&2; exit 2; }
+                  extra+=(--tool-table "$2"); shift 2 ;;
+    --*) echo "linuxcnc-run: $1: unknown option" >&2; usage ;;
+    *) break ;;
+  esac
+done
 [ $# -eq 3 ] || usage
 config=$1 program=$2 out=$3
 [ "$config" = paper ] || [ -r "$config" ] || { echo "linuxcnc-run: $config: cannot read the config" >&2; exit 2; }
@@ -54,7 +69,7 @@ if [ "$config" != paper ]; then
   cp "$config" "$machine" && chmod 644 "$machine"
 fi
 /usr/bin/python3 "$here/linuxcnc/make_config.py" --tricept-unc "$unc" --config "$machine" \
-  ${TRICEPT_WORK_OFFSET:+--work-offset "$TRICEPT_WORK_OFFSET"} --dir "$work" --display "$here/linuxcnc/drive.py" --program "$(abs "$program")" --log "$work/run.json" --samples "$work/samples.txt"
+  ${TRICEPT_WORK_OFFSET:+--work-offset "$TRICEPT_WORK_OFFSET"} ${extra[@]+"${extra[@]}"} --dir "$work" --display "$here/linuxcnc/drive.py" --program "$(abs "$program")" --log "$work/run.json" --samples "$work/samples.txt"
 chmod 777 "$work"  # rtapi_app (uid RTAPI_UID) binds its socket here
 export RTAPI_UID=${RTAPI_UID:-65534} RTAPI_FIFO_PATH=$work/rtapi_fifo
 # A run's own home folder: the linuxcnc script keeps its print and debug files there on failure.
@@ -65,18 +80,18 @@ if [ ! -f "$work/run.json" ]; then
   for f in "$work/linuxcnc_print.txt" "$work/linuxcnc_debug.txt"; do [ -f "$f" ] && tail -n 20 "$f" >&2; done
   exit 1
 fi
-# halsampler's lines "N x y z j0 j1 j2 fj0 fj1 fj2 [um] LINE", one per servo cycle (1 ms), into
-# the CSV [mm], to 1e-9 mm.
+# halsampler's lines "N x y z j0 j1 j2 fj0 fj1 fj2 [um] LINE TOOL_Z [mm]", one per servo cycle
+# (1 ms), into the CSV [mm], to 1e-9 mm.
 /usr/bin/python3 - "$work/samples.txt" "$out.part" <<'PY'
 import sys
 rows = [l.split() for l in open(sys.argv[1]) if l.strip()]
 with open(sys.argv[2], "w") as f:
-    f.write("t,x,y,z,j0,j1,j2,fj0,fj1,fj2,line\n")
+    f.write("t,x,y,z,j0,j1,j2,fj0,fj1,fj2,line,tool_z\n")
     n0 = int(rows[0][0]) if rows else 0
     for r in rows:
-        if len(r) != 11:
+        if len(r) != 12:
             sys.exit("linuxcnc-run: a sample line of %d fields" % len(r))
-        f.write("%.3f," % ((int(r[0]) - n0) * 1e-3) + ",".join("%.9f" % (float(v) * 1e-3) for v in r[1:10]) + "," + r[10] + "\n")
+        f.write("%.3f," % ((int(r[0]) - n0) * 1e-3) + ",".join("%.9f" % (float(v) * 1e-3) for v in r[1:10]) + "," + r[10] + "," + r[11] + "\n")
 PY
 mv "$out.part" "$out"
 cp "$work/run.json" "${out%.csv}.json"

@@ -10,6 +10,16 @@
 //    kinematicsInverse commands the library's IK of sag_compensated_target's aim bit for bit,
 //    kinematicsForward returns to the target within 1e-9 mm, the sag pins say what was corrected,
 //    sag-enable 0 gives the plain kinematics, a payload mass moves the aim as the library does;
+//  - the tool-length pin (LinuxCNC's Z offset o): the joints are the library's IK of the tip
+//    (world - o e_z) with the tool lengthened by -o along its axis, bit for bit; the tip that the
+//    pose of the plain machine's FK reaches with the lengthened tool (its rotation applied to the
+//    lever, an independent route) is the programmed point within 1e-9 mm, at every tilt of the cube;
+//  - the temperature pin: the joints are the library's IK of the machine at T (the thermal
+//    input's direction times dT) bit for bit and differ from the reference's;
+//  - bad pin values (NaN, infinity, out of range) refuse both directions (-1, status
+//    invalid_input, counted on failures), and the module recovers when the pin is valid again;
+//  - joint mode: kinematicsSwitch(1) makes both directions the identity, (2) is refused, (0)
+//    brings the Tricept back;
 //  - the kinematics allocate nothing: malloc and its relatives are replaced here (the module's
 //    calls reach them too) and count while the kinematics run; a deliberate allocation under the
 //    same counter shows that the count sees one.
@@ -92,7 +102,7 @@ int main(int argc, char** argv) {
   if (!m.ok) return 1;
   check(std::strcmp(m.config_type, "s") == 0, "config is a string parameter");
   check(m.type() == KINEMATICS_BOTH, "kinematicsType is KINEMATICS_BOTH");
-  check(m.switchable() == 0, "not switchable");
+  check(m.switchable() == 1, "switchable (joint mode)");
   // Only LinuxCNC's names are exported: not the library's or yaml-cpp's.
   check(dlsym(m.handle, "_ZN7tricept3app16load_config_fileERKNSt7__cxx1112basic_stringIcSt11char_traitsIcESaIcEEE") == nullptr,
         "the config reader is not exported");
@@ -330,6 +340,160 @@ int main(int argc, char** argv) {
     check(m.forward(lengths, &where, nullptr, nullptr) == 0 && std::abs(where.tran.x - 300.0) < 1e-9 &&
               std::abs(where.tran.z - 650.0) < 1e-9,
           "forward reports where the machine is beyond a joint limit");
+  }
+  m.exit();
+
+  // The tool length, the temperature, bad pin values and joint mode, on CONFIG.
+  check(m.load(config_path) == 0, "config=" + config_path + " loads again: " + module_host::messages);
+  {
+    const auto tool_pin = module_host::float_pins.find("tricept-kins.tool-length");
+    const auto temp_pin = module_host::float_pins.find("tricept-kins.temperature");
+    const auto status_pin = module_host::s32_pins.find("tricept-kins.status");
+    const auto failures_pin = module_host::u32_pins.find("tricept-kins.failures");
+    const bool made = tool_pin != module_host::float_pins.end() && temp_pin != module_host::float_pins.end() &&
+                      status_pin != module_host::s32_pins.end() && failures_pin != module_host::u32_pins.end();
+    check(made, "the module makes tricept-kins.tool-length and tricept-kins.temperature (CONFIG has one thermal input)");
+    check(config.thermal_sensors.size() == 1, "CONFIG has one thermal input");
+    if (made && config.thermal_sensors.size() == 1) {
+      check(*tool_pin->second == 0.0 && *temp_pin->second == config.thermal_sensors[0].reference_temperature,
+            "at load: no tool offset, the reference temperature");
+      // A tool 60 mm longer than the config's: LinuxCNC's Z offset -60 (the machine's z points to the work).
+      const double o = -60.0, L = -o;
+      const tricept::Geometry<double> longer = tricept::with_tool_length(g, L, tricept::tool_axis(g));
+      std::vector<Eigen::Vector3d> tips;
+      for (int i = 0; i < 300; ++i) tips.push_back(cube.center + Eigen::Vector3d(0, 0, L) + cube.side * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+      std::vector<double> jt(3 * tips.size());
+      std::vector<EmcPose> wt(tips.size());
+      int rc_sum = 0;
+      *tool_pin->second = o;
+      allocations = 0;
+      counting = true;
+      for (std::size_t i = 0; i < tips.size(); ++i) {
+        const EmcPose w = world_at(tips[i] + Eigen::Vector3d(0, 0, o));
+        rc_sum += std::abs(m.inverse(&w, &jt[3 * i], nullptr, nullptr));
+        wt[i] = world_at(tips[i == 0 ? 0 : i - 1] + Eigen::Vector3d(0, 0, o));
+        rc_sum += std::abs(m.forward(&jt[3 * i], &wt[i], nullptr, nullptr));
+      }
+      counting = false;
+      check(allocations.load() == 0, "no allocation with the tool-length pin (" + std::to_string(allocations.load()) + " seen)");
+      check(rc_sum == 0, "every call with the tool length has a pose");
+      bool bitwise = true;
+      double worst_tip = 0.0, worst_back = 0.0, worst_plain = 0.0, largest_tilt = 0.0;
+      for (std::size_t i = 0; i < tips.size(); ++i) {
+        const tricept::InverseResult<double> ik = tricept::inverse_kinematics(longer, tips[i]);
+        for (int k = 0; k < 3; ++k) bitwise = bitwise && jt[3 * i + k] == ik.commanded[k];
+        // Independent: the plain machine's pose at these joints, its rotation applied to the lever.
+        const Eigen::Vector3d commanded(jt[3 * i], jt[3 * i + 1], jt[3 * i + 2]);
+        const tricept::ForwardResult<double> plain = tricept::forward_kinematics_commanded(g, commanded);
+        const Eigen::Matrix3d R = tricept::rotation_fixed_platform(tricept::trig_of(plain.pose));
+        worst_tip = std::max(worst_tip, (plain.point + R * (L * tricept::tool_axis(g)) - tips[i]).norm());
+        worst_back = std::max(worst_back, (Eigen::Vector3d(wt[i].tran.x, wt[i].tran.y, wt[i].tran.z - o) - tips[i]).norm());
+        // LinuxCNC's plain rule: the config's tool point at the tip less L along z, the lever rotated.
+        const Eigen::Vector3d nose(tips[i] - Eigen::Vector3d(0, 0, L));
+        const tricept::InverseResult<double> z_only = tricept::inverse_kinematics(g, nose);
+        const Eigen::Matrix3d Rz = tricept::rotation_fixed_platform(tricept::trig_of(z_only.pose));
+        worst_plain = std::max(worst_plain, (nose + Rz * (L * tricept::tool_axis(g)) - tips[i]).norm());
+        largest_tilt = std::max(largest_tilt, std::acos(std::min(1.0, (R * tricept::tool_axis(g))[2])));
+      }
+      check(bitwise, "with a tool offset, the joints are the library's IK of the tip with the lengthened tool, bit for bit");
+      check(worst_tip <= 1e-9, "the lengthened tool's tip is the programmed point within 1e-9 mm (worst " + std::to_string(worst_tip) + ")");
+      check(worst_back <= 1e-9, "forward(inverse) returns LinuxCNC's world with the tool offset within 1e-9 mm (worst " +
+                                    std::to_string(worst_back) + ")");
+      check(worst_plain > 1.0, "LinuxCNC's plain Z offset misses the tip by more than 1 mm at the cube's tilts");
+      std::printf("tricept_kins: a tool 60 mm longer, %zu tips tilted up to %.2f deg: tip within %.3g mm, forward back within %.3g mm; "
+                  "the plain Z offset misses by up to %.3f mm\n",
+                  tips.size(), largest_tilt * 180.0 / M_PI, worst_tip, worst_back, worst_plain);
+      *tool_pin->second = 0.0;
+
+      // The temperature: 27 degC, 7 K above the reference.
+      const tricept::app::ThermalSensor& sensor = config.thermal_sensors[0];
+      std::size_t j = 0;
+      while (config.model.inputs[j].name != sensor.name) ++j;
+      const tricept::Geometry<double> warm =
+          tricept::perturbed_geometry(g, tricept::ParameterVector<double>(config.model.inputs[j].direction * (27.0 - sensor.reference_temperature)));
+      bool warm_bitwise = true, moved = true;
+      double warm_back = 0.0;
+      *temp_pin->second = 27.0;
+      int warm_rc = 0;
+      std::vector<double> jw(3 * 100);
+      std::vector<EmcPose> ww(100);
+      allocations = 0;
+      counting = true;
+      for (int i = 0; i < 100; ++i) {
+        const EmcPose w = world_at(points[static_cast<std::size_t>(i)]);
+        warm_rc += std::abs(m.inverse(&w, &jw[3 * i], nullptr, nullptr));
+        ww[i] = world_at(points[static_cast<std::size_t>(i)]);
+        warm_rc += std::abs(m.forward(&jw[3 * i], &ww[i], nullptr, nullptr));
+      }
+      counting = false;
+      check(allocations.load() == 0, "no allocation with the temperature pin (" + std::to_string(allocations.load()) + " seen)");
+      check(warm_rc == 0, "every call at 27 degC has a pose");
+      for (int i = 0; i < 100; ++i) {
+        const tricept::InverseResult<double> ik = tricept::inverse_kinematics(warm, points[static_cast<std::size_t>(i)]);
+        const tricept::InverseResult<double> cold_ik = tricept::inverse_kinematics(g, points[static_cast<std::size_t>(i)]);
+        for (int k = 0; k < 3; ++k) {
+          warm_bitwise = warm_bitwise && jw[3 * i + k] == ik.commanded[k];
+          moved = moved && std::abs(jw[3 * i + k] - cold_ik.commanded[k]) > 1e-3;
+        }
+        warm_back = std::max(warm_back, (Eigen::Vector3d(ww[i].tran.x, ww[i].tran.y, ww[i].tran.z) - points[static_cast<std::size_t>(i)]).norm());
+      }
+      check(warm_bitwise, "at 27 degC the joints are the library's IK of the machine at 27 degC, bit for bit");
+      check(moved, "7 K move every joint by more than 1 um");
+      check(warm_back <= 1e-9, "at 27 degC forward(inverse(Q)) = Q within 1e-9 mm");
+
+      // Bad pin values: every pose refused, counted, status invalid_input; then valid again.
+      struct BadPin {
+        hal_float_t* pin;
+        double value;
+        const char* what;
+      };
+      const double lo = tricept::app::temperature_range_of(config, sensor.name)[0];
+      const BadPin bad_pins[] = {{temp_pin->second, NAN, "temperature NaN"},
+                                 {temp_pin->second, INFINITY, "temperature infinity"},
+                                 {temp_pin->second, lo - 0.5, "temperature below its range"},
+                                 {tool_pin->second, NAN, "tool length NaN"},
+                                 {tool_pin->second, -INFINITY, "tool length -infinity"},
+                                 {tool_pin->second, 2000.0, "tool length 2000 mm"}};
+      for (const BadPin& b : bad_pins) {
+        const double keep = *b.pin;
+        *b.pin = b.value;
+        const unsigned before = *failures_pin->second;
+        double jb[3] = {-1, -1, -1};
+        const EmcPose w = world_at(cube.center);
+        EmcPose wb = world_at(cube.center);
+        const double good[3] = {jw[0], jw[1], jw[2]};
+        const int ri = m.inverse(&w, jb, nullptr, nullptr);
+        const int status_after_inverse = *status_pin->second;
+        const int rf = m.forward(good, &wb, nullptr, nullptr);
+        check(ri == -1 && rf == -1, std::string(b.what) + ": both directions refuse");
+        check(status_after_inverse == static_cast<int>(tricept::Status::invalid_input) && *status_pin->second == status_after_inverse,
+              std::string(b.what) + ": status invalid_input");
+        check(*failures_pin->second == before + 2, std::string(b.what) + ": two failures counted");
+        check(jb[0] == -1 && wb.tran.x == cube.center[0], std::string(b.what) + ": joints and world left as they were");
+        *b.pin = keep;
+        check(m.inverse(&w, jb, nullptr, nullptr) == 0, std::string(b.what) + " then valid again: a pose");
+      }
+      *temp_pin->second = sensor.reference_temperature;
+
+      // Joint mode.
+      const double some[3] = {700.0, 710.0, 720.0};
+      EmcPose wj = world_at(cube.center);
+      double jj[3] = {0, 0, 0};
+      check(m.kswitch(1) == 0, "kinematicsSwitch(1) is accepted");
+      check(m.forward(some, &wj, nullptr, nullptr) == 0 && wj.tran.x == 700.0 && wj.tran.y == 710.0 && wj.tran.z == 720.0,
+            "joint mode: forward is the identity");
+      const EmcPose far_away = world_at(g.central_joint);  // no Tricept pose there: the joints still are the axes
+      check(m.inverse(&far_away, jj, nullptr, nullptr) == 0 && jj[0] == g.central_joint[0] && jj[1] == g.central_joint[1] &&
+                jj[2] == g.central_joint[2],
+            "joint mode: inverse is the identity");
+      check(m.kswitch(2) == -1 && m.inverse(&far_away, jj, nullptr, nullptr) == 0, "kinematicsSwitch(2) is refused, joint mode kept");
+      check(m.kswitch(0) == 0, "kinematicsSwitch(0) is accepted");
+      const EmcPose centre = world_at(cube.center);
+      const tricept::InverseResult<double> ref = tricept::inverse_kinematics(g, cube.center);
+      check(m.inverse(&centre, jj, nullptr, nullptr) == 0 && jj[0] == ref.commanded[0] && jj[2] == ref.commanded[2],
+            "back to type 0: the Tricept's inverse kinematics");
+      check(m.inverse(&far_away, jj, nullptr, nullptr) == -1, "back to type 0: a point with no pose is refused again");
+    }
   }
   m.exit();
   std::printf("tricept_kins: %zu points, %zu kinematics calls, %ld allocations, forward worst %.3g mm, %d failed checks\n",

@@ -88,6 +88,7 @@ struct Module {
   Inverse inverse = nullptr;
   KINEMATICS_TYPE (*type)() = nullptr;
   int (*switchable)() = nullptr;
+  int (*kswitch)(int) = nullptr;
   bool ok = false;
 
   explicit Module(const std::string& path) {
@@ -104,7 +105,8 @@ struct Module {
     inverse = symbol<Inverse>(handle, "kinematicsInverse");
     type = symbol<KINEMATICS_TYPE (*)()>(handle, "kinematicsType");
     switchable = symbol<int (*)()>(handle, "kinematicsSwitchable");
-    ok = address && type_of_config && main && exit && forward && inverse && type && switchable;
+    kswitch = symbol<int (*)(int)>(handle, "kinematicsSwitch");
+    ok = address && type_of_config && main && exit && forward && inverse && type && switchable && kswitch;
     if (ok) {
       config = static_cast<char**>(*address);
       config_type = *type_of_config;
@@ -116,7 +118,7 @@ struct Module {
   int load(const std::string& value) {
     static std::vector<std::string> keep;  // the module keeps the pointer, as rtapi_app's strings live on
     keep.push_back(value);
-    *config = keep.back().data();
+    *config = &keep.back()[0];
     messages.clear();
     return main();
   }

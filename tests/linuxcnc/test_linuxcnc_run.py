@@ -14,6 +14,15 @@ tools/linuxcnc-run.sh, which samples the servo thread every cycle (1 ms). Checks
     joints' feedback) is the program's last point within 1e-9 mm;
   - a program whose arc leaves the stroke between in-stroke end points is stopped by LinuxCNC's
     soft limit on a joint (exit 3, its message), before the arc's end;
+  - with a tool table (--tool-table) and T1 M6 G43 H1, LinuxCNC's tool offset o along Z reaches the
+    module (motion.tooloffset.z): on every sample with the offset, the joints are the inverse
+    kinematics of the tip (the axes less o e_z) with the tool lengthened by -o along its axis
+    (Machine.ik of the config with that tool), within 1e-8 mm, and the tips follow the programmed
+    lines and reach their end points, tilted; after G49 the plain kinematics again;
+  - joint mode: M68 E3 Q1, M66 E0 L0 switch to identity kinematics (the axes are the joints, a
+    G91 X3 moves rod A0 alone by 3 mm), Q0 back to the Tricept's for the next Cartesian move;
+  - --setp tricept-kins.temperature=26: the joints are `tricept-unc ik --temperature 26`'s within
+    1e-8 mm, every sample moved by more than 1 um from the reference temperature's;
   - rtapi_app refuses to load the module with a config that does not exist, or that its
     unprivileged uid may not read, with the reason in its message.
 Usage: test_linuxcnc_run.py ROOT BUILD WORK"""
@@ -46,7 +55,7 @@ def check(ok, what):
         print("FAILED:", what, file=sys.stderr)
 
 
-def run(program_lines, name, work_offset=None):
+def run(program_lines, name, work_offset=None, options=(), machine_config=None):
     prog = os.path.join(work, name + ".ngc")
     with open(prog, "w") as f:
         f.write("\n".join(program_lines) + "\n")
@@ -55,7 +64,7 @@ def run(program_lines, name, work_offset=None):
         if os.path.exists(f):
             os.remove(f)
     run_env = dict(env, TRICEPT_WORK_OFFSET=",".join("%g" % v for v in work_offset)) if work_offset else env
-    p = subprocess.run([os.path.join(root, "tools", "linuxcnc-run.sh"), config, prog, out], env=run_env,
+    p = subprocess.run([os.path.join(root, "tools", "linuxcnc-run.sh"), *options, machine_config or config, prog, out], env=run_env,
                        capture_output=True, text=True, timeout=600)
     print(name, "exit", p.returncode, p.stdout.strip(), p.stderr.strip())
     return p, out
@@ -175,6 +184,89 @@ if os.path.exists(out):
     d = np.loadtxt(out, delimiter=",", skiprows=1)
     check_kinematics(d, "beyond")
     check(np.linalg.norm(d[:, 1:4] - np.array([-60, 0, 700]), axis=1).min() > 1.0, "the arc's end is not reached")
+
+
+# --- a tool table, G43 along the tilted tool's axis, joint mode --------------------------------
+tools = os.path.join(work, "tools.tbl")
+with open(tools, "w") as f:
+    f.write("T1 P1 Z-40.000000 D10 ;40 mm longer than the config's tool\nT2 P2 Z-80.000000 D6 ;80 mm\n")
+text = open(config).read()
+q = np.array([0.003, -0.002, 100.004])
+check("  tool: [0.003, -0.002, 100.004]\n" in text, "the deviated config's tool is the one this test lengthens")
+longer = q + 40.0 * q / np.linalg.norm(q)
+longer_yaml = os.path.join(work, "longer-tool.yaml")
+with open(longer_yaml, "w") as f:
+    f.write(text.replace("  tool: [0.003, -0.002, 100.004]\n", "  tool: [%.17g, %.17g, %.17g]\n" % tuple(longer)))
+longer_machine = tricept.Machine.from_yaml(longer_yaml)
+# At zero tilt (the point c + q + z e3), where G43 changes nothing but the rounding; tips in the
+# cube moved 40 mm along z, tilted; back to zero tilt for G49; then joint mode.
+tips = [(60, 40, 845), (-60, -50, 800), (0.009, -0.006, 825)]
+tool_program = ["G21 G90 G61", "G0 X0.009 Y-0.006 Z785", "T1 M6", "G43 H1"] + \
+    ["G1 X%g Y%g Z%g F1500" % t for t in tips] + \
+    ["G49", "G0 X0.009 Y-0.006 Z785", "M68 E3 Q1", "M66 E0 L0", "G91 G1 X3 F300", "G90", "M68 E3 Q0", "M66 E0 L0",
+     "G1 X20 Y10 Z790 F1500", "M2"]
+p, out = run(tool_program, "tool", options=("--tool-table", tools))
+check(p.returncode == 0, "the tool program runs to its end (exit %d)" % p.returncode)
+if p.returncode == 0:
+    d = np.loadtxt(out, delimiter=",", skiprows=1)
+    line, tool_z = d[:, 10].astype(int), d[:, 11]
+    # Motion writes motion.tooloffset.z after its kinematics of the cycle: the module applies the
+    # offset the sampler saw one cycle before (a change takes effect one servo cycle later, at rest).
+    applied = np.concatenate([[0.0], tool_z[:-1]])
+    with_tool = applied == -40.0
+    check(with_tool.sum() > 1000 and set(np.unique(tool_z)) <= {0.0, -40.0}, "motion.tooloffset.z is -40 during G43 H1, else 0")
+    tip = d[with_tool, 1:4] + np.array([0.0, 0.0, 40.0])
+    ik = longer_machine.ik(tip)
+    err = np.abs(ik.commanded - d[with_tool, 4:7]).max()
+    print("tool: %d cycles with G43 H1: joints against the lengthened tool's IK of the tip: worst %.3g mm" % (with_tool.sum(), err))
+    check(err <= 1e-8, "G43: the joints are the IK of the tip with the tool lengthened along its axis (worst %.3g mm)" % err)
+    plain = machine.ik(d[with_tool, 1:4])
+    check(np.abs(plain.commanded - d[with_tool, 4:7]).max() > 1.0, "G43: not the plain machine's joints of LinuxCNC's position")
+    corners = [np.array([0.009, -0.006, 825.0])] + [np.array(t, float) for t in tips]
+
+    def off_line(k, pts):
+        a, b = corners[k], corners[k + 1]
+        u = (b - a) / np.linalg.norm(b - a)
+        rel = pts - a
+        return np.linalg.norm(rel - np.outer(rel @ u, u), axis=1)
+
+    for k, t in enumerate(tips):
+        pts = d[(line == 5 + k) & with_tool, 1:4] + np.array([0.0, 0.0, 40.0])
+        # a sample carries its line's number or, within a cycle of its ends, a neighbour's
+        off = np.min([off_line(j, pts) for j in range(max(0, k - 1), min(len(tips), k + 2))], axis=0).max() if len(pts) else np.inf
+        reach = np.linalg.norm(d[with_tool, 1:4] + np.array([0.0, 0.0, 40.0]) - corners[k + 1], axis=1).min()
+        check(off <= 1e-7 and reach <= 1e-9, "G43 line to %s: the tip on the line (worst %.3g mm), the end reached (%.3g mm)" % (t, off, reach))
+    joint_mode = d[line == 12]
+    check(len(joint_mode) > 100 and np.abs(joint_mode[:, 1:4] - joint_mode[:, 4:7]).max() == 0.0,
+          "joint mode: the axes are the joints on every sample of G91 X3")
+    if len(joint_mode):
+        moved = joint_mode[-1, 4:7] - joint_mode[0, 4:7]
+        check(abs(moved[0] - 3.0) < 0.01 and np.abs(moved[1:]).max() == 0.0, "joint mode: rod A0 alone moves, by 3 mm (%s)" % moved)
+    back = d[line == 16]
+    check(len(back) > 100, "after joint mode, the Cartesian move runs")
+    if len(back):
+        check_kinematics(back, "after joint mode")
+        check(np.linalg.norm(d[:, 1:4] - np.array([20.0, 10.0, 790.0]), axis=1).min() <= 1e-9, "after joint mode: the Cartesian end point reached")
+    print("tool: G43 along the tool's axis; joint mode for %d cycles; %d Cartesian cycles after" % (len(joint_mode), len(back)))
+
+# --- the temperature pin set before homing -----------------------------------------------------
+warm = os.path.join(work, "warm.yaml")
+with open(warm, "w") as f:
+    f.write(text.replace("    distribution: rectangular\n    expansion:", "    distribution: rectangular\n    sensor_uncertainty: 0.1\n    expansion:", 1))
+p, out = run(["G21 G90 G61", "G1 X30 Y-20 Z800 F3000", "G1 X-40 Y30 Z760", "M2"], "warm",
+             options=("--setp", "tricept-kins.temperature=26"), machine_config=warm)
+check(p.returncode == 0, "the program at 26 degC runs to its end (exit %d)" % p.returncode)
+if p.returncode == 0:
+    d = np.loadtxt(out, delimiter=",", skiprows=1)
+    worst = 0.0
+    for row in d[np.linspace(0, len(d) - 1, 6).astype(int)]:
+        j = json.loads(subprocess.run([unc, "ik", "--json", "-c", warm, "--temperature", "26"] + ["%.9f" % v for v in row[1:4]],
+                                      capture_output=True, text=True).stdout)
+        worst = max(worst, max(abs(a - b) for a, b in zip(j["commanded"], row[4:7])))
+    print("warm: %d cycles at 26 degC: joints against tricept-unc ik --temperature 26: worst %.3g mm" % (len(d), worst))
+    check(worst <= 1e-8, "26 degC: the joints are ik --temperature 26's (worst %.3g mm)" % worst)
+    cold = machine.ik(d[:, 1:4])
+    check(np.abs(cold.commanded - d[:, 4:7]).min() > 1e-3, "26 degC: every joint moved by more than 1 um from 20 degC's")
 
 # --- rtapi_app refuses a config it cannot read, saying why -------------------------------------
 # rtapi_app runs as an unprivileged uid: its socket in a folder that uid can reach (/tmp), and a

@@ -2,7 +2,8 @@
 """A LinuxCNC 2.9 configuration (INI + HAL) for a Tricept driven by tricept_kins.
 
 Usage: make_config.py --tricept-unc PATH --config CONFIG --dir DIR [--display SCRIPT]
-                      [--work-offset X,Y,Z|center] [--program P --log LOG.json --samples FILE]
+                      [--work-offset X,Y,Z|center] [--tool-table FILE] [--setp PIN=VALUE ...]
+                      [--program P --log LOG.json --samples FILE]
 
 From the machine's config, through the command line (`cube --json`, `ik --json`):
   - joints 0-2 the commanded lengths of A0, A1, A-1; their MIN_LIMIT and MAX_LIMIT the commanded
@@ -14,7 +15,14 @@ From the machine's config, through the command line (`cube --json`, `ik --json`)
   - G54's origin (the work offset) in sim.var, LinuxCNC's parameter file: --work-offset X,Y,Z [mm,
     in the machine frame], or `center` for the largest cube's centre; without it the file is
     empty and G54 is the machine frame. `compensate` and `path` take the same origin from
-    --work-offset X,Y,Z (or from the program's G10 L2 P1).
+    --work-offset X,Y,Z (or from the program's G10 L2 P1);
+  - the tool table: --tool-table FILE (LinuxCNC's format, copied as DIR/tool.tbl), else empty;
+    motion.tooloffset.z drives tricept-kins.tool-length, so that G43 lengthens the tool along its
+    axis (docs/controller.md; a longer tool has Z = -L, the machine's z pointing to the work);
+  - joint mode: motion.analog-out-03 drives motion.switchkins-type (M68 E3 Q1, then M66 E0 L0 to
+    synchronise: the axes are the joints; Q0 back to the Tricept's kinematics);
+  - --setp PIN=VALUE (repeatable): a tricept-kins pin set when HAL loads, before the machine is
+    homed (e.g. tricept-kins.temperature=21.5).
 Writes DIR/tricept.ini, DIR/tricept.hal, DIR/sim.var, DIR/tool.tbl.
 """
 import argparse
@@ -35,20 +43,26 @@ net j2 joint.2.motor-pos-cmd => joint.2.motor-pos-fb
 net estop-loop iocontrol.0.user-enable-out => iocontrol.0.emc-enable-in
 net tool-prep-loop iocontrol.0.tool-prepare => iocontrol.0.tool-prepared
 net tool-change-loop iocontrol.0.tool-change => iocontrol.0.tool-changed
+# G43's offset along Z to the module, which applies it along the tool's axis.
+net tool-offset-z motion.tooloffset.z => tricept-kins.tool-length
+# Joint mode: M68 E3 Q1 (then M66 E0 L0) switches to identity kinematics, Q0 back.
+net kinstype-select motion.analog-out-03 => motion.switchkins-type
 """
 
 # Every servo cycle, after motion: the axes' commanded position, the joints' commands from the
 # inverse kinematics of that very position (coarse-pos-cmd: before the joints' interpolation,
 # which delays pos-cmd by a few cycles) and the joints' feedback, each in um (x 1000: halsampler
 # prints 6 decimals, so the file keeps 1e-9 mm). The display script enables it for the
-# program's run only. Last, the program's line that motion executes (motion.program-line).
+# program's run only. Then the program's line that motion executes (motion.program-line), and
+# last the tool offset along Z in force (motion.tooloffset.z [mm]).
 SAMPLER = """loadrt scale count=9
-loadrt sampler depth=65536 cfg=fffffffffs
+loadrt sampler depth=65536 cfg=fffffffffsf
 """ + "".join("addf scale.%d servo-thread\nsetp scale.%d.gain 1000\nnet s%d-in %s => scale.%d.in\n"
               "net s%d-out scale.%d.out => sampler.0.pin.%d\n" % (k, k, k, pin, k, k, k, k)
               for k, pin in enumerate(["axis.x.pos-cmd", "axis.y.pos-cmd", "axis.z.pos-cmd",
                                        "joint.0.coarse-pos-cmd", "joint.1.coarse-pos-cmd", "joint.2.coarse-pos-cmd",
                                        "joint.0.pos-fb", "joint.1.pos-fb", "joint.2.pos-fb"])) + """net line motion.program-line => sampler.0.pin.9
+net tool-offset-z => sampler.0.pin.10
 addf sampler.0 servo-thread
 setp sampler.0.enable 0
 loadusr sh %s
@@ -69,6 +83,8 @@ def main():
     ap.add_argument("--dir", required=True)
     ap.add_argument("--display", default="")
     ap.add_argument("--work-offset", default="", help="G54's origin X,Y,Z [mm] in the machine frame, or center")
+    ap.add_argument("--tool-table", default="", help="LinuxCNC's tool table to copy as tool.tbl")
+    ap.add_argument("--setp", action="append", default=[], help="PIN=VALUE: a module pin set when HAL loads")
     ap.add_argument("--program", default="")
     ap.add_argument("--log", default="")
     ap.add_argument("--samples", default="", help="sample the servo thread into this file (halsampler)")
@@ -91,6 +107,22 @@ def main():
             offset = []
         if len(offset) != 3 or not all(math.isfinite(v) and abs(v) <= 1e6 for v in offset):
             sys.exit("make_config: --work-offset: expected X,Y,Z [mm] (finite, within 1e6) or center, got '%s'" % a.work_offset)
+    setp = []
+    for item in a.setp:
+        pin, eq, value = item.partition("=")
+        try:
+            ok = eq and pin.startswith("tricept-kins.") and " " not in pin and math.isfinite(float(value))
+        except ValueError:
+            ok = False
+        if not ok:
+            sys.exit("make_config: --setp: expected tricept-kins.PIN=VALUE (a finite number), got '%s'" % item)
+        setp.append((pin, value))
+    tools = ""
+    if a.tool_table:
+        try:
+            tools = open(a.tool_table).read()
+        except OSError as e:
+            sys.exit("make_config: --tool-table: %s: %s" % (a.tool_table, e.strerror))
     reach = stroke[1]
     lines = []
     w = lines.append
@@ -122,6 +154,8 @@ def main():
         f.write("\n".join(lines))
     with open(os.path.join(a.dir, "tricept.hal"), "w") as f:
         f.write(HAL)
+        for pin, value in setp:
+            f.write("setp %s %s\n" % (pin, value))
         if a.samples:
             script = os.path.join(os.path.abspath(a.dir), "sampler.sh")
             f.write(SAMPLER % script)
@@ -131,7 +165,8 @@ def main():
     with open(os.path.join(a.dir, "sim.var"), "w") as f:
         if offset is not None:  # 5220: the coordinate system in use (1 = G54); 5221-5223: G54's X, Y, Z
             f.write("5220\t1.000000\n" + "".join("%d\t%.6f\n" % (5221 + k, offset[k]) for k in range(3)))
-    open(os.path.join(a.dir, "tool.tbl"), "a").close()
+    with open(os.path.join(a.dir, "tool.tbl"), "w") as f:
+        f.write(tools)
 
 
 if __name__ == "__main__":

@@ -134,6 +134,22 @@ Geometry<NewScalar> geometry_cast(const Geometry<double>& g) {
   return out;
 }
 
+/// The tool's axis in the platform frame: the unit vector along q, or the platform's z (e3) when
+/// q = 0. A tool of another length (a tool table's, LinuxCNC's G43) lengthens q along it.
+inline Eigen::Vector3d tool_axis(const Geometry<double>& g) noexcept {
+  const double n = g.tool.norm();
+  return n > 0.0 ? Eigen::Vector3d(g.tool / n) : Eigen::Vector3d::UnitZ();
+}
+
+/// The machine with its tool lengthened by `length` [mm] along `axis` (unit, platform frame;
+/// `tool_axis` of the config's machine): q + length axis. A negative length shortens it. The
+/// tool-length rule of the LinuxCNC module and of `path`/`compensate` with a tool table
+/// (docs/controller.md, "Tool length along the tool axis").
+inline Geometry<double> with_tool_length(Geometry<double> g, double length, const Eigen::Vector3d& axis) noexcept {
+  g.tool += length * axis;
+  return g;
+}
+
 /// True when the machine has a rod calibration: some rod's commanded length differs from its
 /// joint-to-joint length (a nonzero zero offset or scale error).
 inline bool has_rod_calibration(const Geometry<double>& g) noexcept {
