@@ -23,7 +23,7 @@ unset(NAME)
 # report's sections, a front over app/). The command line (cli/, CLI11), the Python module
 # (python/), the tests and the fuzzers link it.
 set(TRICEPT_IO_SOURCES io/config.cpp io/errors.cpp io/output.cpp io/sha256.cpp io/path_input.cpp io/measurements.cpp
-    io/calibrated_config.cpp io/staging.cpp io/interrupt.cpp io/text.cpp io/process.cpp io/csv.cpp io/program_rewrite.cpp
+    io/calibrated_config.cpp io/staging.cpp io/interrupt.cpp io/text.cpp io/process.cpp io/csv.cpp io/program_rewrite.cpp io/tool_table.cpp
     io/stiffness_config.cpp)
 set(TRICEPT_DESIGN_SOURCES design/spec.cpp design/eval.cpp design/search.cpp design/mpi.cpp)
 set(TRICEPT_RENDER_SOURCES render/html.cpp render/page.cpp)
@@ -33,7 +33,7 @@ set(TRICEPT_REPORT_SOURCES report/report.cpp report/machine_section.cpp report/p
     report/stiffness_section.cpp)
 set(TRICEPT_APP_SOURCES app/options.cpp app/option_text.cpp app/model.cpp app/ik.cpp app/fk.cpp app/point.cpp app/sweep.cpp app/maps.cpp
     app/cube.cpp app/mc.cpp app/budget.cpp app/certify.cpp app/calibrate.cpp app/validate.cpp app/measurement_input.cpp app/simulate.cpp app/plan.cpp app/path.cpp app/compensate.cpp app/iso9283.cpp app/iso230_2.cpp app/iso230_4.cpp app/stiffness.cpp
-    app/temperature.cpp     app/design.cpp)
+    app/temperature.cpp app/tool_length.cpp app/design.cpp)
 # io/ is a library of its own, position-independent, so that the LinuxCNC kinematics module
 # (src/linuxcnc) reads a config with it without the analyses above it.
 add_library(tricept_io STATIC ${TRICEPT_IO_SOURCES})

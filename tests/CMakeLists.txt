@@ -24,7 +24,8 @@ file(RELATIVE_PATH tricept_cli_from_tests "${CMAKE_CURRENT_BINARY_DIR}" "${PROJE
 add_library(tricept_tests_objects OBJECT
   test_kinematics.cpp test_uncertainty.cpp test_config.cpp test_cli.cpp test_sweep.cpp test_monte_carlo.cpp
   test_edge_cases.cpp test_full_model.cpp test_certify.cpp test_calibration.cpp test_calibration_cli.cpp test_batch.cpp test_path.cpp test_design.cpp
-  test_compensation.cpp test_acceptance.cpp test_joint_limits.cpp test_stiffness.cpp test_temperature.cpp test_iso230_4.cpp)
+  test_compensation.cpp test_acceptance.cpp test_joint_limits.cpp test_stiffness.cpp test_temperature.cpp test_iso230_4.cpp
+  test_tool_length.cpp)
 target_include_directories(tricept_tests_objects PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tricept_tests_objects PRIVATE tricept_cli Catch2::Catch2)
 target_compile_definitions(tricept_tests_objects PRIVATE

@@ -408,6 +408,9 @@ struct PathOptions {
   /// The program's origin (G54's work offset) in the machine's fixed frame [mm], added to every
   /// point; none: G-code that selects G54 is refused.
   std::optional<Eigen::Vector3d> work_offset;
+  /// LinuxCNC's tool table (mm), for G43 Hn / G49: each point judged with the tool in force, the
+  /// machine's tool vector lengthened along its axis (io/tool_table.hpp); empty: G43 refused.
+  std::string tool_table;
   double coverage_factor = 2.0; ///< k of U = k sqrt(lambda_max)
   /// G-code: the points of rapid moves (G0) are not judged; a rapid's end point is, when a feed
   /// move starts from it (it is where the cut begins).
@@ -436,6 +439,9 @@ struct CompensateOptions {
   double chord = 0.001;         ///< arcs as chords within this [mm]
   double densify = 0.0;         ///< > 0 (G-code): moves split at most this far apart [mm]
   std::optional<Eigen::Vector3d> work_offset;  ///< G54's origin in the machine frame [mm]
+  /// LinuxCNC's tool table (mm), for G43 Hn / G49: each target corrected for the tool in force,
+  /// both machines' tool lengthened along its axis (the module's rule); the G43 words are kept.
+  std::string tool_table;
   double coverage_factor = 2.0; ///< k of the remaining U = k sqrt(lambda_max)
   /// Also the sag: each target aimed at so that the calibrated machine, deflected there under the
   /// controller config's loads (its stiffness and loads sections), lands on it (docs/stiffness.md).

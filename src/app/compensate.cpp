@@ -15,6 +15,7 @@
 
 #include "app/compensate.hpp"
 #include "app/temperature.hpp"
+#include "app/tool_length.hpp"
 #include "app/stiffness.hpp"
 #include "tricept/stiffness/loads.hpp"
 #include "app/analyses.hpp"
@@ -309,6 +310,7 @@ CompensateSummary compute(const CompensateOptions& o) {
   if (o.calibration.empty()) throw UsageError("compensate: --calibration CAL.yaml is required (a config written by calibrate --out)");
   if (!o.table.empty()) {
     if (!o.program.empty() || !o.out.empty()) throw UsageError("compensate: --table writes a table instead of a program: give no program and no --out");
+    if (!o.tool_table.empty()) throw UsageError("compensate: --tool-table is for a program's G43; a table is made for the calibration's own tool");
   } else {
     if (o.step > 0.0 || o.max_error_um > 0.0) throw UsageError("compensate: --step and --max-error are for --table");
     if (o.program.empty() || o.program == "-") throw UsageError("compensate: give the program as a file (G-code or CSV), or --table FILE");
@@ -336,6 +338,11 @@ CompensateSummary compute(const CompensateOptions& o) {
   ro.chord_tolerance = o.chord;
   ro.prefix = "compensate: ";
   if (o.work_offset) set_work_offset(ro, *o.work_offset, "compensate");
+  const std::unique_ptr<ToolTable> tools = tool_table_of(o.tool_table, "compensate");
+  if (tools && !gcode) throw UsageError("compensate: --tool-table: a CSV program has no G43; it applies to G-code");
+  ro.tool_table = tools.get();
+  // Both machines with the tool in force at each point (G43's, the module's rule).
+  ToolConfigs cal_tools(cal, reference, o.temperature, "compensate"), ctl_tools(ctl, ctl, "", "compensate");
   Eigen::Vector3d offset(ro.work_offset[0], ro.work_offset[1], ro.work_offset[2]);  // G54's origin in effect (G10 moves it)
   std::size_t offset_change = 0;
 
@@ -386,7 +393,9 @@ CompensateSummary compute(const CompensateOptions& o) {
     const Eigen::Vector3d frame = g.g53 ? Eigen::Vector3d::Zero() : offset;  // machine -> the line's frame
     compensated.clear();
     for (const PathPoint* p = pull(); p != nullptr && p->line == ln; p = (++next, pull()))
-      compensated.push_back({compensate_target(o, cal, ctl, Eigen::Vector3d(p->x, p->y, p->z), frame, ln, sum, sag) - frame, p->rapid});
+      compensated.push_back({compensate_target(o, cal_tools.at(p->tool_length), ctl_tools.at(p->tool_length), Eigen::Vector3d(p->x, p->y, p->z),
+                                               frame, ln, sum, sag) - frame,
+                             p->rapid});
     if (rewriter.append(raw, g, offset, compensated, text)) ++sum.lines;
     if (text.size() > (1 << 20)) {
       file.write(text);

@@ -57,6 +57,13 @@ constexpr auto temperature_field() {
                "the measured temperature [degC]: T for every thermal input, or NAME=T,... (the config's thermal inputs at it, their sensor_uncertainty in place of their tolerance)");
 }
 
+/// --tool-table (path, compensate): declared once.
+template <class O>
+constexpr auto tool_table_field() {
+  return field("tool_table", &O::tool_table, "--tool-table",
+               "LinuxCNC's tool table [mm] for G43 Hn / G49: the tool in force lengthens the tool vector along its axis (Z = -L; docs/controller.md)");
+}
+
 /// An acceptance test's --loads (iso9283, iso230-2, iso230-4): declared once.
 template <class O>
 constexpr auto acceptance_loads_field() {
@@ -325,6 +332,7 @@ inline auto fields_of(const PathOptions*) {
             "arcs (G2, G3) as chords within this distance of the arc [mm]", {.bounds = &bounds::chord, .show_default = true}),
       field("work_offset", &O::work_offset, "--work-offset",
             "X,Y,Z: the program's origin (G54) in the machine's fixed frame [mm], added to every point; G-code with G54 needs it"),
+      tool_table_field<O>(),
       field("coverage_factor", &O::coverage_factor, "--k",
             "coverage factor k of U", {.bounds = &bounds::path_k, .show_default = true}),
       field("skip_rapids", &O::skip_rapids, "--skip-rapids",
@@ -450,6 +458,7 @@ inline auto fields_of(const CompensateOptions*) {
             "G-code: split every move into pieces at most this long [mm]", {.bounds = &bounds::densify}),
       field("work_offset", &O::work_offset, "--work-offset",
             "X,Y,Z: the program's origin (G54) in the machine's fixed frame [mm]"),
+      tool_table_field<O>(),
       field("deflection", &O::deflection, "--deflection",
             "also correct the sag: the tool point's deflection under the controller config's loads (its stiffness and loads sections, docs/stiffness.md)"),
       field("temperature", &O::temperature, "--temperature",

@@ -1,6 +1,7 @@
 // tricept-unc path: the uncertainty at every point of a toolpath (CSV of points or G-code),
 // streamed in chunks through the batch kernels, several threads a chunk, rows in input order.
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -17,6 +18,7 @@
 #include "app/stiffness.hpp"
 #include "io/config.hpp"
 #include "app/temperature.hpp"
+#include "app/tool_length.hpp"
 #include "io/errors.hpp"
 #include "io/interrupt.hpp"
 #include "app/options.hpp"
@@ -269,6 +271,13 @@ nlohmann::ordered_json to_json(const PathSummary& summary) {
   j["coverage_factor"] = k;
   j["tolerance_um"] = o.tolerance_um;
   if (o.work_offset) j["work_offset"] = text_of(*o.work_offset);
+  if (!o.tool_table.empty()) {
+    nlohmann::ordered_json t = nlohmann::ordered_json::array();
+    for (const auto& [L, n] : summary.tool_lengths) t.push_back({{"length_mm", L}, {"points", n}});
+    j["tool_table"] = {{"file", o.tool_table},
+                       {"rule", "G43's tool lengthens the tool vector along its axis by L = -Z (docs/controller.md)"},
+                       {"tools", t}};
+  }
   j["points"] = sum.points;
   j["with_result"] = sum.with_result;
   j["over_tolerance"] = sum.over;
@@ -320,6 +329,13 @@ std::string to_text(const PathSummary& summary) {
   if (sum.behind_base > 0) s += format(", %ld behind the base", sum.behind_base);
   s += "\n";
   if (!summary.temperatures.empty()) s += "path: " + temperature_text(summary.temperatures);
+  if (!o.tool_table.empty()) {
+    s += "path: tools from " + o.tool_table + " (G43 lengthens the tool along its axis by L = -Z):";
+    if (summary.tool_lengths.empty()) s += " none in force";
+    for (const auto& [L, n] : summary.tool_lengths) s += format(" L %g mm on %ld points;", L, n);
+    if (s.back() == ';') s.pop_back();
+    s += "\n";
+  }
   if (sum.worst >= 0.0)
     s += format("path: worst sqrt(lambda_max) %.4f um (U = %.4f um, k = %g) at line %ld (%.4f, %.4f, %.4f) mm\n", sum.worst * 1e3,
                 k * sum.worst * 1e3, k, sum.worst_line, sum.worst_point[0], sum.worst_point[1], sum.worst_point[2]);
@@ -378,9 +394,50 @@ PathReaderOptions path_reader_options(const PathOptions& o) {
 
 namespace {
 
-/// The path on `config` as it is (compute applies --temperature first).
-PathSummary compute_as_given(const Config& config, const PathOptions& o, const Sink& rows) {
-  const PathReaderOptions ro = path_reader_options(o);
+/// The rows' header line: a point's or a line's (--by-line), the load's columns, a CSV's own.
+std::string header_of(const PathOptions& o, bool loaded, const std::string& extra) {
+  std::string h = o.by_line ? "line,points,with_result,out_of_stroke,no_pose,over,u_max_um,U_um,x,y,z"
+                            : "line,x,y,z,A0,A1,A-1,in_stroke,status,u_x_um,u_y_um,u_z_um,u_max_um,U_um,over,interpolated";
+  if (loaded) h += o.by_line ? ",d_max_um,U_load_um" : ",d_x_um,d_y_um,d_z_um,d_um,u_max_load_um,U_load_um";
+  if (!o.by_line && !extra.empty()) h += "," + extra;
+  return h + "\n";
+}
+
+/// Each point's machine (`point_config`): the config's, or with G43's tool (made once a length,
+/// here: the pieces only read them); the lengths in force counted into `lengths`.
+void machines_of(const std::vector<PathPoint>& chunk, ToolConfigs& tooled, std::vector<std::pair<double, long>>& lengths,
+                 std::vector<const Config*>& point_config) {
+  point_config.resize(chunk.size());
+  for (std::size_t i = 0; i < chunk.size(); ++i) {
+    const double L = chunk[i].tool_length;
+    point_config[i] = &tooled.at(L);
+    if (L == 0.0) continue;
+    auto it = std::find_if(lengths.begin(), lengths.end(), [&](const auto& t) { return t.first == L; });
+    if (it == lengths.end()) it = lengths.insert(it, {L, 0});
+    ++it->second;
+  }
+}
+
+/// U at points [r, r + m) of the chunk's coordinates on one machine (`c`, its closed form when it has one).
+void uncertainty_of_run(const Config& c, const std::optional<CircularDesign>& closed, std::array<const std::vector<double>*, 3> xyz,
+                        std::size_t r, std::size_t m, const UncertaintyBatchView& rows_view) {
+  const PointsSoA P{std::span<const double>(*xyz[0]).subspan(r, m), std::span<const double>(*xyz[1]).subspan(r, m),
+                    std::span<const double>(*xyz[2]).subspan(r, m)};
+  const UncertaintyBatchView v = rows_view.subview(r, m);
+  if (closed)
+    paper_uncertainty_batch(*closed, c.U_x, P, v);
+  else
+    model_uncertainty_batch(c.model, P, v);
+}
+
+/// The path on `config` as it is (compute applies --temperature first to `reference`, and to
+/// each tool's config of it).
+PathSummary compute_as_given(const Config& config, const Config& reference, const PathOptions& o, const Sink& rows) {
+  PathReaderOptions ro = path_reader_options(o);
+  const std::unique_ptr<ToolTable> tools = tool_table_of(o.tool_table, "path");
+  if (tools && ro.format != PathFormat::gcode) throw UsageError("path: --tool-table: a CSV path has no G43; it applies to G-code");
+  ro.tool_table = tools.get();
+  ToolConfigs tooled(config, reference, o.temperature, "path");
   std::FILE* in = o.input == "-" ? stdin : std::fopen(o.input.c_str(), "rb");
   if (in == nullptr) throw UsageError("path: cannot read '" + o.input + "': " + std::strerror(errno));
   const std::unique_ptr<std::FILE, int (*)(std::FILE*)> closer(in == stdin ? nullptr : in, std::fclose);
@@ -417,6 +474,7 @@ PathSummary compute_as_given(const Config& config, const PathOptions& o, const S
   const bool loaded = config.stiffness && config.stiffness->loads;
   if (loaded) summary.under_load.emplace();
   std::vector<LoadAt> load;  // under load: the chunk's points
+  std::vector<const Config*> point_config;  // each point's machine (its tool)
   const UncertainLoad springs_and_loads = loaded ? uncertain_load(*config.stiffness) : UncertainLoad{};
   bool header = false;
   // A pipeline of two stages: the next chunk is read and parsed (one thread) while this one is
@@ -443,6 +501,7 @@ PathSummary compute_as_given(const Config& config, const PathOptions& o, const S
     if (!loaded) rows_view.covariance = {};  // under load U_y joins U_d
     rows_view.condition = {};
     load.resize(loaded ? n : 0);
+    machines_of(chunk, tooled, summary.tool_lengths, point_config);
     // The chunk in `parts` pieces, one task each; every piece formats its own rows.
     const int parts = std::max(1, std::min<int>(threads * 4, static_cast<int>((n + 1023) / 1024)));
     text.resize(static_cast<std::size_t>(parts));
@@ -452,26 +511,21 @@ PathSummary compute_as_given(const Config& config, const PathOptions& o, const S
     parallel_for(parts, threads, [&](int part) {
       const std::size_t a = n * static_cast<std::size_t>(part) / static_cast<std::size_t>(parts);
       const std::size_t b = n * static_cast<std::size_t>(part + 1) / static_cast<std::size_t>(parts);
-      const std::size_t m = b - a;
-      const PointsSoA P{std::span<const double>(x).subspan(a, m), std::span<const double>(y).subspan(a, m),
-                        std::span<const double>(z).subspan(a, m)};
-      const UncertaintyBatchView v = rows_view.subview(a, m);
-      if (paper)
-        paper_uncertainty_batch(*paper, config.U_x, P, v);
-      else
-        model_uncertainty_batch(config.model, P, v);
-      if (loaded)
-        for (std::size_t i = a; i < b; ++i) load[i] = load_at(config, springs_and_loads, result, chunk[i], i);
+      for (std::size_t r = a; r < b;) {  // runs of one machine (one tool)
+        std::size_t e = r + 1;
+        while (e < b && point_config[e] == point_config[r]) ++e;
+        const Config& c = *point_config[r];
+        uncertainty_of_run(c, &c == &config ? paper : closed_form_design(c), {&x, &y, &z}, r, e - r, rows_view);
+        if (loaded)
+          for (std::size_t i = r; i < e; ++i) load[i] = load_at(c, springs_and_loads, result, chunk[i], i);
+        r = e;
+      }
       if (!o.by_line)
         append_rows(text[static_cast<std::size_t>(part)], chunk, result, a, b, k, tol_mm, extra_columns, loaded ? &load : nullptr);
     });
     throw_if_cancelled(o.cancel);
     if (!header) {
-      std::string h = o.by_line ? "line,points,with_result,out_of_stroke,no_pose,over,u_max_um,U_um,x,y,z"
-                                : "line,x,y,z,A0,A1,A-1,in_stroke,status,u_x_um,u_y_um,u_z_um,u_max_um,U_um,over,interpolated";
-      if (loaded) h += o.by_line ? ",d_max_um,U_load_um" : ",d_x_um,d_y_um,d_z_um,d_um,u_max_load_um,U_load_um";
-      if (!o.by_line && !reader.extra_header().empty()) h += "," + reader.extra_header();
-      emit(h + "\n");
+      emit(header_of(o, loaded, reader.extra_header()));
       header = true;
     }
     for (const std::string& row : text) emit(row);
@@ -502,7 +556,7 @@ PathSummary compute_as_given(const Config& config, const PathOptions& o, const S
 
 PathSummary compute(const Config& config, const PathOptions& o, const Sink& rows) {
   const AtTemperature hot = at_temperature(config, o.temperature, "path");
-  PathSummary summary = compute_as_given(hot.config, o, rows);
+  PathSummary summary = compute_as_given(hot.config, config, o, rows);
   summary.temperatures = hot.readings;
   return summary;
 }

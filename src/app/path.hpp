@@ -132,6 +132,9 @@ struct PathSummary {
   PathCounts counts;
   std::optional<PathUnderLoad> under_load;  ///< the config has loads
   std::vector<TemperatureReading> temperatures;  ///< --temperature: the machine's as measured
+  /// --tool-table: the tool lengths L [mm] the program's G43 put in force, in order of first use,
+  /// and each one's points.
+  std::vector<std::pair<double, long>> tool_lengths;
 };
 
 /// The options checked, the input read chunk by chunk (one thread reads the next while this one

@@ -61,7 +61,9 @@ void PathReader::move_to(const double to[3], bool interpolated, std::string extr
     p.line = reader_.line();
     p.interpolated = interpolated;
     p.rapid = rapid;
+    p.tool_length = -tool_offset_;
     if (!extra.empty()) p.extra = std::move(extra);
+    restart_ = false;
     return;  // last_ is read only when densifying
 
   }
@@ -71,6 +73,12 @@ void PathReader::move_to(const double to[3], bool interpolated, std::string extr
   t.interpolated = interpolated;
   t.rapid = rapid;
   t.extra = std::move(extra);
+  t.tool_length = -tool_offset_;
+  if (restart_ && have_position_) {
+    t.restart = true;
+    for (int k = 0; k < 3; ++k) t.start[k] = position_[k] + options_.work_offset[k];
+  }
+  restart_ = false;
   queue_.push_back(std::move(t));
 }
 
@@ -95,6 +103,7 @@ bool PathReader::next(std::vector<PathPoint>& out, std::size_t max_points) {
       p.line = segment_.line;
       p.interpolated = end ? segment_.interpolated : true;
       p.rapid = segment_.rapid;
+      p.tool_length = segment_.tool_length;
       if (end) p.extra = segment_.extra;
       out.push_back(std::move(p));
       continue;
@@ -107,6 +116,7 @@ bool PathReader::next(std::vector<PathPoint>& out, std::size_t max_points) {
         p.line = t.line;
         p.interpolated = t.interpolated;
         p.rapid = t.rapid;
+        p.tool_length = t.tool_length;
         p.extra = std::move(t.extra);
         for (int k = 0; k < 3; ++k) last_[k] = t.to[k];
         have_last_ = true;
@@ -122,6 +132,14 @@ bool PathReader::next(std::vector<PathPoint>& out, std::size_t max_points) {
         const double dx = segment_.to[0] - last_[0], dy = segment_.to[1] - last_[1], dz = segment_.to[2] - last_[2];
         const double length = std::sqrt(dx * dx + dy * dy + dz * dz);
         const double n = std::ceil(length / options_.densify);
+        if (n > 1e9) fail("--densify " + std::to_string(options_.densify) + " would put more than 1e9 points on one segment");
+        steps_ = std::max(1L, static_cast<long>(n));
+      }
+      if (segment_.restart) {  // a tool offset changed: from the tool point where the machine stands
+        for (int k = 0; k < 3; ++k) last_[k] = segment_.start[k];
+        have_last_ = true;
+        const double dx = segment_.to[0] - last_[0], dy = segment_.to[1] - last_[1], dz = segment_.to[2] - last_[2];
+        const double n = std::ceil(std::sqrt(dx * dx + dy * dy + dz * dz) / options_.densify);
         if (n > 1e9) fail("--densify " + std::to_string(options_.densify) + " would put more than 1e9 points on one segment");
         steps_ = std::max(1L, static_cast<long>(n));
       }
@@ -241,10 +259,16 @@ void PathReader::gcode_g_word(double g, const std::string& number, long column, 
     fail("G" + number + ": only the work offset G54 is supported (its origin from --work-offset X,Y,Z or G10 L2 P1); " +
              (g == 92 ? std::string("G92's coordinate shift is not") : "split the program at each change of work offset"),
          column);
-  } else if (g == 94 || g == 40 || g == 49 || g == 80 || g == 64 || g == 61) {
+  } else if (g == 43) {
+    w.g43 = true;  // the tool length offset of H's tool (or the loaded one), from --tool-table
+  } else if (g == 49) {
+    w.g49 = true;
+  } else if (g == 94 || g == 40 || g == 80 || g == 64 || g == 61) {
     // feed-rate mode and cancels: no effect on the path's geometry
   } else {
-    fail("unsupported G-code G" + number + " (supported: G0-G3, G10 L2/L20 P1, G17-G21, G53, G54, G90, G91; G40, G49, G61, G64, G80, G94 ignored)",
+    fail("unsupported G-code G" + number +
+             " (supported: G0-G3, G10 L2/L20 P1, G17-G21, G43 Hn and G49 with --tool-table, G53, G54, G90, G91; G40, G61, G64, G80, "
+             "G94 ignored)",
          column);
   }
 }
@@ -274,14 +298,22 @@ PathReader::GcodeWords PathReader::gcode_words(const std::string& line) {
       gcode_g_word(v, number, column, w);
       continue;
     }
-    if (c == 'N' || c == 'F' || c == 'S' || c == 'M' || c == 'T' || c == 'O') continue;  // no effect on the geometry
+    if (c == 'T' || c == 'H') {
+      if (!(v >= 0 && v <= 99999 && v == std::floor(v))) fail(std::string(1, c) + number + ": a tool number is a whole number from 0 to 99999", column);
+      int& n = c == 'T' ? w.t : w.h;
+      if (n >= 0) fail(std::string("word ") + c + " twice on one line", column);
+      n = static_cast<int>(v);
+      continue;
+    }
+    if (c == 'M' && v == 6) w.m6 = true;
+    if (c == 'N' || c == 'F' || c == 'S' || c == 'M' || c == 'O') continue;  // no effect on the geometry
     if (c == 'X' || c == 'Y' || c == 'Z' || c == 'I' || c == 'J' || c == 'K' || c == 'R' || c == 'L' || c == 'P') {
       if (w.given[c - 'A']) fail(std::string("word ") + c + " twice on one line", column);
       w.given[c - 'A'] = true;
       w.value[c - 'A'] = v;
       continue;
     }
-    fail(std::string("unsupported word ") + c + number + " (supported: G, X, Y, Z, I, J, K, R, L and P with G10; N, F, S, M, T ignored)", column);
+    fail(std::string("unsupported word ") + c + number + " (supported: G, X, Y, Z, I, J, K, R, L and P with G10, T, M6, H with G43; N, F, S, other M ignored)", column);
   }
   return w;
 }
@@ -319,15 +351,45 @@ void PathReader::gcode_g53_move(const GcodeWords& w) {
   // Machine coordinates on this line only: absolute, a straight move.
   if (motion_ >= 2) fail("G53 with an arc (G2, G3): only G0 and G1");
   if (!absolute_) fail("G53 in incremental mode (G91): machine coordinates are absolute");
+  // The point: the machine coordinates less the tool offset in force (G53's coordinates are the
+  // controlled point's, which LinuxCNC offsets by G43 from the tool's).
   double machine[3];
   for (int a = 0; a < 3; ++a) {
     const bool g = w.given["XYZ"[a] - 'A'];
     if (!have_position_ && !g) fail("the first move must give X, Y and Z: the start position is unknown");
-    machine[a] = g ? w.value["XYZ"[a] - 'A'] * unit_ : position_[a] + options_.work_offset[a];
+    machine[a] = g ? w.value["XYZ"[a] - 'A'] * unit_ - (a == 2 ? tool_offset_ : 0.0) : position_[a] + options_.work_offset[a];
   }
   move_to(machine, false, "", motion_ == 0, true);
   for (int a = 0; a < 3; ++a) position_[a] = machine[a] - options_.work_offset[a];
   have_position_ = true;
+}
+
+void PathReader::gcode_tool(const GcodeWords& w) {
+  // As LinuxCNC orders a line: T selects, M6 loads, then G43 or G49, then the motion.
+  if (w.t >= 0) tool_selected_ = w.t;
+  if (w.m6) tool_loaded_ = tool_selected_;
+  if (w.h >= 0 && !w.g43) fail("H" + std::to_string(w.h) + " without G43");
+  if (w.g43 && w.g49) fail("G43 and G49 on one line");
+  if (!w.g43 && !w.g49) return;
+  double offset = 0.0;
+  if (w.g43) {
+    const int n = w.h >= 0 ? w.h : tool_loaded_;
+    if (options_.tool_table == nullptr)
+      fail("G43: the tool's length comes from LinuxCNC's tool table: give it with --tool-table FILE (mm; docs/controller.md)");
+    if (n != 0) {
+      const auto it = options_.tool_table->z_offset.find(n);
+      if (it == options_.tool_table->z_offset.end())
+        fail("G43" + std::string(w.h >= 0 ? " H" + std::to_string(n) : " (the loaded tool T" + std::to_string(n) + ")") + ": tool " +
+             std::to_string(n) + " is not in the tool table " + options_.tool_table->source);
+      offset = it->second;
+    }
+  }
+  if (offset == tool_offset_) return;
+  // The machine stands still; its tool point, what the program's coordinates now say, moves by
+  // the change along LinuxCNC's Z (machine = program + offset).
+  if (have_position_) position_[2] -= offset - tool_offset_;
+  tool_offset_ = offset;
+  restart_ = true;
 }
 
 void PathReader::gcode_line(std::string_view raw) {
@@ -338,6 +400,7 @@ void PathReader::gcode_line(std::string_view raw) {
   const bool* given = w.given;
   if ((given['L' - 'A'] || given['P' - 'A']) && !w.g10) fail(std::string("word ") + (given['L' - 'A'] ? "L" : "P") + " without G10");
   if (w.g10) return gcode_g10(w);
+  gcode_tool(w);
   motion_ = w.motion;
   const bool axes = given['X' - 'A'] || given['Y' - 'A'] || given['Z' - 'A'];
   const bool arc_words = given['I' - 'A'] || given['J' - 'A'] || given['K' - 'A'] || given['R' - 'A'];

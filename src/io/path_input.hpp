@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 
 #include "io/csv.hpp"
+#include "io/tool_table.hpp"
 
 namespace tricept::app {
 
@@ -29,6 +30,9 @@ struct PathPoint {
   /// into it (the summary's long-move check and worst stretch start again there).
   bool resumes = false;
   std::string extra;          ///< CSV: the row's other fields, comma-separated, as written
+  /// G-code with a tool table: the tool length L [mm] in force (G43 Hn: L = -Z of tool n, 0 after
+  /// G49), by which the machine's tool vector is lengthened along its axis for this point.
+  double tool_length = 0.0;
 };
 
 enum class PathFormat { csv, gcode };
@@ -45,6 +49,8 @@ struct PathReaderOptions {
   /// would be read as machine coordinates, at the wrong place without a word).
   bool has_work_offset = false;
   std::string prefix = "path: ";  ///< before the file's name in messages (the command that reads it)
+  /// `--tool-table`: the tools G43 Hn takes its offsets from (not owned; none: G43 is refused).
+  const ToolTable* tool_table = nullptr;
 };
 
 /// The format of `file` for `--format` (csv, gcode, or auto: by the extension, .csv or .CSV;
@@ -82,12 +88,16 @@ class PathReader {
     bool given[26] = {};
     int motion = -1;
     bool g10 = false, g53 = false;
+    int t = -1, h = -1;  ///< the T (tool select) and H (G43's tool) words' numbers, -1 without
+    bool m6 = false, g43 = false, g49 = false;
   };
   std::string gcode_without_comments(std::string_view raw) const;
   GcodeWords gcode_words(const std::string& line);
   void gcode_g_word(double g, const std::string& number, long column, GcodeWords& w);
   void gcode_g10(const GcodeWords& w);
   void gcode_g53_move(const GcodeWords& w);
+  /// T, M6, G43 Hn and G49: the tool length in force from this line on.
+  void gcode_tool(const GcodeWords& w);
   /// Queues a move to `to` (programmed by the current line; `interpolated` for an arc's chords),
   /// in the program's frame (the work offset added), or in the machine's with `machine` (G53).
   void move_to(const double to[3], bool interpolated, std::string extra, bool rapid = false, bool machine = false);
@@ -111,6 +121,11 @@ class PathReader {
   bool absolute_ = true;
   double unit_ = 1.0;  ///< mm per program unit (25.4 after G20)
   int plane_ = 17;
+  int tool_selected_ = 0, tool_loaded_ = 0;  ///< T's and M6's tool (0: none)
+  double tool_offset_ = 0.0;                 ///< G43's Z offset in force [mm] (0 after G49)
+  /// After a change of the tool offset: the next segment starts at the new tool point (the machine
+  /// stands still, its tip moved by the offset's change), not at the last point given out.
+  bool restart_ = false;
   // The programmed position (G-code) and the last point given out (densifying).
   bool have_position_ = false;
   double position_[3] = {0.0, 0.0, 0.0};
@@ -123,6 +138,9 @@ class PathReader {
     bool interpolated;
     bool rapid;
     std::string extra;
+    double tool_length = 0.0;
+    bool restart = false;       ///< densifying: start at `start`, not at the last point
+    double start[3] = {0.0, 0.0, 0.0};
   };
   std::deque<Target> queue_;
   Target segment_{};

@@ -36,7 +36,8 @@
 /// the tip with the tool lengthened by -o along the tool's axis (`tricept::tool_axis`: along q,
 /// the platform's z for q = 0), which at zero tilt is LinuxCNC's plain offset: the machine's z
 /// points from the base towards the work, so a longer tool has o = -L, as touch-off gives it.
-/// The forward kinematics adds o e_z to the tip again.
+/// The forward kinematics adds o e_z to the tip again. With a temperature, the longer tool
+/// expands as the config's tool does (the machine of a config written with the longer tool).
 ///
 /// A temperature that is not finite or lies outside its input's temperature_range, or a tool length
 /// that is not finite or beyond +-1000 mm, refuses every pose (-1, status invalid_input, counted on
@@ -71,6 +72,7 @@ extern "C" {
 
 #include "io/config.hpp"
 #include "tricept/kinematics.hpp"
+#include "tricept/model/error_model.hpp"
 #include "tricept/stiffness/loads.hpp"
 
 namespace {
@@ -89,8 +91,8 @@ int kins_type = 0;
 /// The config's thermal inputs, as the module applies them.
 constexpr int kMaxThermal = 8;
 struct ThermalInput {
-  tricept::ParameterVector<double> direction = tricept::ParameterVector<double>::Zero();  ///< per K
-  double reference = 20.0;                                                             ///< [degC]
+  tricept::ThermalExpansion expansion;  ///< its coefficients [1/K]: the direction of the machine with the tool in force
+  double reference = 20.0;              ///< [degC]
   double low = 0.0, high = 0.0;  ///< temperature_range [degC]
 };
 ThermalInput thermal[kMaxThermal];
@@ -158,13 +160,17 @@ bool update_machine() noexcept {
   if (!changed) return true;  // also false for NaN: a NaN pin is checked below on every call
   const double o = *pins->tool_length;
   if (!(std::abs(o) <= kMaxToolLength)) return false;
-  tricept::ParameterVector<double> theta = tricept::ParameterVector<double>::Zero();
   for (int k = 0; k < thermal_count; ++k) {
     const double T = *pins->temperature[k];
     if (!(T >= thermal[k].low && T <= thermal[k].high)) return false;
-    theta += thermal[k].direction * (T - thermal[k].reference);
   }
-  machine = tricept::with_tool_length(thermal_count ? tricept::perturbed_geometry(nominal, theta) : nominal, -o, axis_of_tool);
+  // The tool lengthened first, then every length expanded, the longer tool's too (the config's
+  // rule for a config written with that tool; `ik --temperature` for o = 0).
+  const tricept::Geometry<double> tooled = tricept::with_tool_length(nominal, -o, axis_of_tool);
+  tricept::ParameterVector<double> theta = tricept::ParameterVector<double>::Zero();
+  for (int k = 0; k < thermal_count; ++k)
+    theta += tricept::thermal_direction(tooled, thermal[k].expansion) * (*pins->temperature[k] - thermal[k].reference);
+  machine = thermal_count ? tricept::perturbed_geometry(tooled, theta) : tooled;
   for (int k = 0; k < thermal_count; ++k) applied_temperature[k] = *pins->temperature[k];
   applied_tool_length = o;
   return true;
@@ -302,9 +308,9 @@ int load_machine() {
     for (int k = 0; k < thermal_count; ++k) {
       const tricept::app::ThermalSensor& sensor = c.thermal_sensors[static_cast<std::size_t>(k)];
       bool found = false;
-      for (const tricept::Input& input : c.model.inputs)
-        if (input.name == sensor.name) thermal[k].direction = input.direction, found = true;
-      if (!found) throw std::runtime_error("thermal input " + sensor.name + " is not among the config's inputs");
+      for (const auto& [input, expansion] : c.expansions)
+        if (input == sensor.name) thermal[k].expansion = expansion, found = true;
+      if (!found) throw std::runtime_error("thermal input " + sensor.name + " has no expansion coefficients");
       thermal[k].reference = sensor.reference_temperature;
       const std::array<double, 2> range = tricept::app::temperature_range_of(c, sensor.name);
       thermal[k].low = range[0];

@@ -15,7 +15,8 @@
 //    pose of the plain machine's FK reaches with the lengthened tool (its rotation applied to the
 //    lever, an independent route) is the programmed point within 1e-9 mm, at every tilt of the cube;
 //  - the temperature pin: the joints are the library's IK of the machine at T (the thermal
-//    input's direction times dT) bit for bit and differ from the reference's;
+//    input's direction times dT) bit for bit and differ from the reference's; with a tool offset
+//    too, of the longer tool's machine expanded to T;
 //  - bad pin values (NaN, infinity, out of range) refuse both directions (-1, status
 //    invalid_input, counted on failures), and the module recovers when the pin is valid again;
 //  - joint mode: kinematicsSwitch(1) makes both directions the identity, (2) is refused, (0)
@@ -45,6 +46,7 @@
 
 #include "io/config.hpp"
 #include "tricept/kinematics.hpp"
+#include "tricept/model/error_model.hpp"
 #include "tricept/stiffness/loads.hpp"
 
 // ---- the allocation counter: glibc's allocator behind a count --------------------------------
@@ -438,6 +440,27 @@ int main(int argc, char** argv) {
         warm_back = std::max(warm_back, (Eigen::Vector3d(ww[i].tran.x, ww[i].tran.y, ww[i].tran.z) - points[static_cast<std::size_t>(i)]).norm());
       }
       check(warm_bitwise, "at 27 degC the joints are the library's IK of the machine at 27 degC, bit for bit");
+      // Both: the tool lengthened first, then every length expanded, the longer tool's too.
+      {
+        *tool_pin->second = o;
+        const tricept::Geometry<double> tooled = tricept::with_tool_length(g, L, tricept::tool_axis(g));
+        tricept::ThermalExpansion a;
+        for (const auto& [name, e] : config.expansions)
+          if (name == sensor.name) a = e;
+        const tricept::Geometry<double> both =
+            tricept::perturbed_geometry(tooled, tricept::ParameterVector<double>(tricept::thermal_direction(tooled, a) * (27.0 - sensor.reference_temperature)));
+        bool both_bitwise = true;
+        for (int i = 0; i < 50; ++i) {
+          const Eigen::Vector3d tip = tips[static_cast<std::size_t>(i)];
+          const EmcPose w = world_at(tip + Eigen::Vector3d(0, 0, o));
+          double jb[3];
+          both_bitwise = both_bitwise && m.inverse(&w, jb, nullptr, nullptr) == 0;
+          const tricept::InverseResult<double> ik = tricept::inverse_kinematics(both, tip);
+          for (int k = 0; k < 3; ++k) both_bitwise = both_bitwise && jb[k] == ik.commanded[k];
+        }
+        check(both_bitwise, "a tool offset at 27 degC: the library's IK of the longer tool's machine expanded to 27 degC, bit for bit");
+        *tool_pin->second = 0.0;
+      }
       check(moved, "7 K move every joint by more than 1 um");
       check(warm_back <= 1e-9, "at 27 degC forward(inverse(Q)) = Q within 1e-9 mm");
 
