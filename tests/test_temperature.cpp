@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <random>
+#include <sstream>
 #include <string>
 
 #include <catch2/catch.hpp>
@@ -25,6 +27,7 @@
 #include "io/config.hpp"
 #include "io/errors.hpp"
 #include "io/output.hpp"
+#include "tricept/compensation/compensate.hpp"
 #include "tricept/kinematics/forward.hpp"
 #include "tricept/kinematics/inverse.hpp"
 
@@ -337,4 +340,111 @@ TEST_CASE("Temperature at run time: the acceptance tests predicted at T are the 
   CHECK(std::abs(b_hot.predicted->prediction.G_b.median - b_ref.predicted->prediction.G_b.median) <= 3e-4 * b_ref.predicted->prediction.G_b.median);
   CHECK(std::abs(b_hot.predicted->prediction.F_max.median - b_ref.predicted->prediction.F_max.median) <=
         3e-4 * std::abs(b_ref.predicted->prediction.F_max.median) + 1e-9);
+}
+
+TEST_CASE("Temperature at run time: a table per temperature, interpolated linearly in T, gives the exact correction at T within its printed error",
+          "[temperature][compensation][table]") {
+  // The controller: the reference machine; the calibration: rod offsets. Tables at 18, 22 and 26
+  // degC: each block is --temperature T's table to the byte; read as a controller would
+  // (trilinear in space, linear in T), at random points and temperatures, they give the exact
+  // correction of the machine at that T within the printed error; a single table at 22 degC is
+  // off by the expansion.
+  const double ar = 11.5e-6, ab = 12e-6, ap = 23e-6, at = 11.5e-6;
+  const std::string dir = test::scratch_path("tricept-temperature-tables");
+  std::filesystem::create_directories(dir);
+  const auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir + "/" + name) << text;
+    return dir + "/" + name;
+  };
+  const std::string cube = "workspace:\n  cube: {center: [0, 0, 785], side: 150}\n";
+  std::string cal_text = thermal_config(ar, ab, ap, at, cube);
+  cal_text.insert(cal_text.find("inputs:"), "  rod_offset: [0.01, -0.005, 0.003]\n");
+  const std::string ctl = write("ctl.yaml", thermal_config(ar, ab, ap, at, cube)), cal = write("cal.yaml", cal_text);
+  const std::string tables = dir + "/tables.csv";
+  const test::Run r = test::run("compensate --calibration " + cal + " --controller " + ctl + " --table " + tables +
+                                " --temperatures 18,22,26 --step 50 --json");
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const auto doc = nlohmann::json::parse(r.out);
+  const double printed = doc["interpolation_error_mm"].get<double>();
+  CHECK(doc["temperatures_C"].size() == 3);
+  CHECK(printed == std::max(doc["spatial_interpolation_error_mm"].get<double>(), doc["temperature_interpolation_error_mm"].get<double>()));
+  const int n = doc["nodes_per_side"].get<int>();
+  REQUIRE(n == 4);
+  // Each temperature's block is --temperature T's table, row for row.
+  std::vector<std::string> rows;
+  {
+    std::istringstream in(test::slurp(tables));
+    for (std::string line; std::getline(in, line);)
+      if (!line.empty() && line[0] != '#' && line[0] != 'T') rows.push_back(line);
+  }
+  REQUIRE(rows.size() == 3u * n * n * n);
+  const double temps[3] = {18, 22, 26};
+  for (int b = 0; b < 3; ++b) {
+    const std::string one = dir + "/one.csv";
+    REQUIRE(test::run("compensate --calibration " + cal + " --controller " + ctl + " --table " + one + " --temperature " +
+                      format("%g", temps[b]) + " --step 50").code == 0);
+    std::istringstream in(test::slurp(one));
+    std::size_t k = static_cast<std::size_t>(b) * n * n * n;
+    int same = 0;
+    for (std::string line; std::getline(in, line);)
+      if (!line.empty() && line[0] != '#' && line[0] != 'x') same += rows[k++] == format("%g,", temps[b]) + line;
+    CHECK(same == n * n * n);
+  }
+  // Read as a controller would: T, x, y, z, dx, dy, dz; T slowest, then z, y, x.
+  std::vector<Eigen::Vector3d> d;
+  for (const std::string& line : rows) {
+    double v[7];
+    REQUIRE(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6]) == 7);
+    d.emplace_back(v[4], v[5], v[6]);
+  }
+  const app::Config calibrated = app::load_config_file(cal), controller = app::load_config_file(ctl);
+  const Eigen::Vector3d lower(-75, -75, 710);
+  const double h = 50.0;
+  const auto table_at = [&](int b, const Eigen::Vector3d& Q) {
+    const Eigen::Vector3d s = (Q - lower) / h;
+    int c[3];
+    double f[3];
+    for (int a = 0; a < 3; ++a) {
+      c[a] = std::min(n - 2, static_cast<int>(std::floor(s[a])));
+      f[a] = s[a] - c[a];
+    }
+    Eigen::Vector3d out = Eigen::Vector3d::Zero();
+    for (int corner = 0; corner < 8; ++corner) {
+      const int di = corner & 1, dj = (corner >> 1) & 1, dk = (corner >> 2) & 1;
+      out += (di ? f[0] : 1 - f[0]) * (dj ? f[1] : 1 - f[1]) * (dk ? f[2] : 1 - f[2]) *
+             d[static_cast<std::size_t>(b * n * n * n + ((c[2] + dk) * n + c[1] + dj) * n + c[0] + di)];
+    }
+    return out;
+  };
+  std::mt19937_64 rng(54);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  double worst = 0.0, single = 0.0;
+  for (int t = 0; t < 300; ++t) {
+    const Eigen::Vector3d Q = lower + 150.0 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const double T = 18.0 + 8.0 * u(rng);
+    const int b = T < 22.0 ? 0 : 1;
+    const double w = (T - temps[b]) / 4.0;
+    const Eigen::Vector3d interpolated = (1 - w) * table_at(b, Q) + w * table_at(b + 1, Q);
+    const Geometry<double> hot = app::at_temperature(calibrated, format("%.17g", T), "test").config.model.geometry;
+    const CompensationResult exact = compensate_point(controller.model.geometry, hot, Q);
+    REQUIRE(exact.status == Status::ok);
+    worst = std::max(worst, (interpolated - (exact.commanded_point - Q)).norm());
+    single = std::max(single, (table_at(1, Q) - (exact.commanded_point - Q)).norm());
+  }
+  INFO("printed " << printed << " mm; at random points and temperatures " << worst << " mm; the 22 degC table alone " << single << " mm");
+  CHECK(worst <= printed + 2e-9);  // the 9 decimals
+  CHECK(single > 100.0 * printed);  // the temperature matters: 4 K of expansion
+  // Refused: one temperature, not increasing, with --temperature, without --table, out of range.
+  const std::string base = "compensate --calibration " + cal + " --controller " + ctl + " --table " + dir + "/x.csv --step 50";
+  for (const std::string& bad : {std::string(" --temperatures 22"), std::string(" --temperatures 22,20"),
+                                 std::string(" --temperatures 18,22 --temperature 20"), std::string(" --temperatures 18,45")}) {
+    const test::Run b = test::run(base + bad);
+    INFO(bad << ": " << b.err);
+    CHECK(b.code == 2);
+    CHECK(std::count(b.err.begin(), b.err.end(), '\n') == 1);
+  }
+  CHECK(test::run("compensate " + write("p.csv", "x,y,z\n0,0,785\n") + " --calibration " + cal + " --controller " + ctl + " -o " + dir +
+                  "/p-out.csv --temperatures 18,22").code == 2);
+  std::filesystem::remove_all(dir);
 }

@@ -454,6 +454,9 @@ struct CompensateOptions {
   std::string table;
   double step = 0.0;            ///< the table's grid spacing [mm] (at most; the cube's side divides evenly)
   double max_error_um = 0.0;    ///< > 0: the step is chosen so that trilinear interpolation errs at most this [um]
+  /// --table: one table a temperature [degC], increasing, interpolated linearly in T between
+  /// them (the calibrated machine at each, as --temperature T); empty: one table.
+  std::vector<double> temperatures;
   int threads = 0;
   bool json = false;
   /// Stops the analysis when set (Interrupted, "cancelled"); nullptr: the process's interrupt

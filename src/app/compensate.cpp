@@ -193,6 +193,112 @@ std::pair<Table, double> table_with_error(const Geometry<double>& controller, co
   return {std::move(t), worst};
 }
 
+/// The table's rows `x,y,z,dx,dy,dz` (each after `lead`, e.g. "T,"), x fastest.
+void append_rows(std::string& csv, const Table& t, const std::string& lead) {
+  for (int k = 0; k < t.n; ++k)
+    for (int j = 0; j < t.n; ++j)
+      for (int i = 0; i < t.n; ++i) {
+        const Eigen::Vector3d Q = t.cube.lower() + t.spacing() * Eigen::Vector3d(i, j, k);
+        const Eigen::Vector3d& d = t.at(i, j, k);
+        csv += lead + program_coordinate(Q[0]) + "," + program_coordinate(Q[1]) + "," + program_coordinate(Q[2]) + "," +
+               format("%.9f,%.9f,%.9f\n", d[0], d[1], d[2]);
+      }
+}
+
+/// --temperatures: at least two, increasing.
+const std::vector<double>& table_temperatures_of(const std::vector<double>& T) {
+  for (std::size_t i = 1; i < T.size(); ++i)
+    if (!(T[i] > T[i - 1])) throw UsageError(format("compensate: --temperatures: %g after %g: the temperatures must increase", T[i], T[i - 1]));
+  if (T.size() < 2) throw UsageError("compensate: --temperatures: give two temperatures or more (T1,T2,... degC): one is --temperature");
+  return T;
+}
+
+/// --table with --temperatures: one table a temperature on one grid (the finest any of them
+/// needs), and the error of linear interpolation in T, checked at each interval's middle on the
+/// grid twice as fine (the exact corrections of the machine at the middle temperature against
+/// the two tables interpolated).
+CompensateSummary compensation_tables_over_temperature(const CompensateOptions& o, const Config& reference, const Config& ctl, Sag sag) {
+  if (!reference.cube) throw UsageError("compensate: --table: " + o.calibration + " has no workspace.cube (the table's extent)");
+  if (!(o.step > 0.0) && !(o.max_error_um > 0.0)) throw UsageError("compensate: --table needs --step MM or --max-error UM");
+  if (o.step > 0.0 && o.max_error_um > 0.0) throw UsageError("compensate: give --step or --max-error, not both");
+  const std::vector<double>& T = table_temperatures_of(o.temperatures);
+  const auto machine_at = [&](double t) { return at_temperature(reference, format("%.17g", t), "compensate").config.model.geometry; };
+  std::vector<Geometry<double>> machines;
+  for (double t : T) machines.push_back(machine_at(t));
+  const Cube& cube = *reference.cube;
+  const int threads = resolve_threads(o.threads);
+  double largest_sag = 0.0;
+  const auto tables_of = [&](int n, double& worst) {
+    std::vector<Table> tables;
+    worst = 0.0;
+    for (const Geometry<double>& g : machines) {
+      std::pair<Table, double> t = table_with_error(ctl.model.geometry, g, cube, n, threads, o.cancel, sag, &largest_sag);
+      worst = std::max(worst, t.second);
+      tables.push_back(std::move(t.first));
+    }
+    return tables;
+  };
+  double spatial = 0.0;
+  std::vector<Table> tables;
+  if (o.step > 0.0) {
+    const double cells = std::ceil(cube.side / o.step - 1e-9);
+    if (cells > 256) throw UsageError(format("compensate: --step %g mm: more than 256 cells along the cube's side %g mm", o.step, cube.side));
+    tables = tables_of(static_cast<int>(std::max(1.0, cells)) + 1, spatial);
+  } else {
+    for (int n = 3;; n = 2 * n - 1) {
+      tables = tables_of(n, spatial);
+      if (1e3 * spatial <= o.max_error_um) break;
+      if (n > 129)
+        throw UsageError(format("compensate: --max-error %g um: not reached with 256 cells a side (%.4g um at a spacing of %g mm)",
+                                o.max_error_um, 1e3 * spatial, cube.side / (n - 1)));
+    }
+  }
+  const int n = tables.front().n, m = 2 * n - 1;
+  double in_T = 0.0;
+  for (std::size_t i = 0; i + 1 < T.size(); ++i) {
+    const std::vector<Eigen::Vector3d> exact =
+        corrections_on_grid(ctl.model.geometry, machine_at(0.5 * (T[i] + T[i + 1])), cube, m, threads, o.cancel, sag, nullptr);
+    const double h = cube.side / (m - 1);
+    for (int k = 0; k < m; ++k)
+      for (int j = 0; j < m; ++j)
+        for (int a = 0; a < m; ++a) {
+          const Eigen::Vector3d Q = cube.lower() + h * Eigen::Vector3d(a, j, k);
+          const Eigen::Vector3d d = 0.5 * (tables[i].interpolate(Q) + tables[i + 1].interpolate(Q));
+          in_T = std::max(in_T, (d - exact[static_cast<std::size_t>((k * m + j) * m + a)]).norm());
+        }
+  }
+  double largest = 0.0;
+  for (const Table& t : tables)
+    for (const Eigen::Vector3d& d : t.d) largest = std::max(largest, d.norm());
+  std::string csv = format("# tricept-unc compensate --table --temperatures: corrections for the calibrated machine %s (sha256 %s), controller %s\n",
+                           o.calibration.c_str(), sha256_hex(whole_file(o.calibration, "the calibration")).c_str(), ctl.source.c_str());
+  csv += format("# one %dx%dx%d grid a temperature over the cube centre (%.6f, %.6f, %.6f) mm, side %.6f mm: spacing %.6f mm, x fastest, "
+                "then y, then z, then T [degC]\n", n, n, n, cube.center[0], cube.center[1], cube.center[2], cube.side, tables.front().spacing());
+  csv += format("# command the point Q + (dx, dy, dz) for the target Q at temperature T: trilinear in x, y, z and linear in T between the "
+                "tables; errs at most %.6f um at the tables' temperatures and %.6f um between them (checked at each interval's middle on "
+                "the grid twice as fine)\nT,x,y,z,dx,dy,dz\n", 1e3 * spatial, 1e3 * in_T);
+  for (std::size_t i = 0; i < T.size(); ++i) append_rows(csv, tables[i], format("%.6g,", T[i]));
+  AtomicFile file(o.table);
+  file.write(csv);
+  file.commit();
+  CompensateSummary out;
+  out.calibration = o.calibration;
+  out.controller = ctl.source;
+  out.coverage_factor = o.coverage_factor;
+  out.table = true;
+  out.table_file = o.table;
+  out.nodes_per_side = n;
+  out.spacing_mm = tables.front().spacing();
+  out.table_temperatures = T;
+  out.spatial_error_mm = spatial;
+  out.temperature_error_mm = in_T;
+  out.interpolation_error_mm = std::max(spatial, in_T);
+  out.largest_correction_mm = largest;
+  out.deflection = sag != nullptr;
+  out.counts.largest_sag = largest_sag;
+  return out;
+}
+
 CompensateSummary compensation_table(const CompensateOptions& o, const Config& cal, const Config& ctl, Sag sag,
                                      const std::vector<TemperatureReading>& temperatures) {
   if (!cal.cube) throw UsageError("compensate: --table: " + o.calibration + " has no workspace.cube (the table's extent)");
@@ -228,13 +334,7 @@ CompensateSummary compensation_table(const CompensateOptions& o, const Config& c
                 t.n, t.n, t.n, cube.center[0], cube.center[1], cube.center[2], cube.side, t.spacing());
   csv += format("# command the point Q + (dx, dy, dz) for the target Q; trilinear interpolation errs at most %.6f um (checked on the grid "
                 "twice as fine)\nx,y,z,dx,dy,dz\n", 1e3 * best.second);
-  for (int k = 0; k < t.n; ++k)
-    for (int j = 0; j < t.n; ++j)
-      for (int i = 0; i < t.n; ++i) {
-        const Eigen::Vector3d Q = cube.lower() + t.spacing() * Eigen::Vector3d(i, j, k);
-        const Eigen::Vector3d& d = t.at(i, j, k);
-        csv += program_coordinate(Q[0]) + "," + program_coordinate(Q[1]) + "," + program_coordinate(Q[2]) + "," + format("%.9f,%.9f,%.9f\n", d[0], d[1], d[2]);
-      }
+  append_rows(csv, t, "");
   AtomicFile file(o.table);
   file.write(csv);
   file.commit();
@@ -301,7 +401,10 @@ Eigen::Vector3d compensate_target(const CompensateOptions& o, const Config& cal,
 
 }  // namespace
 
-CompensateSummary compute(const CompensateOptions& o) {
+namespace {
+
+/// The options' bounds and combinations (a program or a table, and what goes with each).
+void check_compensate_options(const CompensateOptions& o) {
   check_member("--format", o.format, members::path_formats);
   check_bounds("--chord", o.chord, bounds::chord);
   check_bounds("--densify", o.densify, bounds::densify);
@@ -311,11 +414,20 @@ CompensateSummary compute(const CompensateOptions& o) {
   if (!o.table.empty()) {
     if (!o.program.empty() || !o.out.empty()) throw UsageError("compensate: --table writes a table instead of a program: give no program and no --out");
     if (!o.tool_table.empty()) throw UsageError("compensate: --tool-table is for a program's G43; a table is made for the calibration's own tool");
+    if (!o.temperatures.empty() && !o.temperature.empty())
+      throw UsageError("compensate: --temperatures makes one table a temperature; --temperature one table at one: give one of them");
   } else {
-    if (o.step > 0.0 || o.max_error_um > 0.0) throw UsageError("compensate: --step and --max-error are for --table");
+    if (o.step > 0.0 || o.max_error_um > 0.0 || !o.temperatures.empty())
+      throw UsageError("compensate: --step, --max-error and --temperatures are for --table");
     if (o.program.empty() || o.program == "-") throw UsageError("compensate: give the program as a file (G-code or CSV), or --table FILE");
     if (o.out.empty()) throw UsageError("compensate: --out FILE is required (the compensated program)");
   }
+}
+
+}  // namespace
+
+CompensateSummary compute(const CompensateOptions& o) {
+  check_compensate_options(o);
   const Config reference = load_config_file(o.calibration);
   const Config ctl = controller_config(o, reference);
   require_same_machine(ctl.model.geometry, reference.model.geometry, o.calibration, ctl.source);
@@ -328,7 +440,9 @@ CompensateSummary compute(const CompensateOptions& o) {
                        " (the controller's config) has no stiffness and loads sections (docs/config.md, \"Stiffness and loads\")");
     sag = &*ctl.stiffness;
   }
-  if (!o.table.empty()) return compensation_table(o, cal, ctl, sag, hot.readings);
+  if (!o.table.empty())
+    return o.temperatures.empty() ? compensation_table(o, cal, ctl, sag, hot.readings)
+                                  : compensation_tables_over_temperature(o, reference, ctl, sag);
 
   PathReaderOptions ro;
   ro.format = path_format(o.format, o.program, "compensate");
@@ -430,6 +544,11 @@ nlohmann::ordered_json to_json(const CompensateSummary& s) {
     j["nodes_per_side"] = s.nodes_per_side;
     j["spacing_mm"] = s.spacing_mm;
     j["interpolation_error_mm"] = s.interpolation_error_mm;
+    if (!s.table_temperatures.empty()) {
+      j["temperatures_C"] = s.table_temperatures;
+      j["spatial_interpolation_error_mm"] = s.spatial_error_mm;
+      j["temperature_interpolation_error_mm"] = s.temperature_error_mm;
+    }
     j["largest_correction_mm"] = s.largest_correction_mm;
     if (s.deflection) j["deflection"] = {{"compensated", true}, {"largest_mm", s.counts.largest_sag}};
     return j;
@@ -456,6 +575,19 @@ nlohmann::ordered_json to_json(const CompensateSummary& s) {
 }
 
 std::string to_text(const CompensateSummary& s) {
+  if (s.table && !s.table_temperatures.empty()) {
+    const int n = s.nodes_per_side;
+    std::string temps;
+    for (double t : s.table_temperatures) temps += (temps.empty() ? "" : ", ") + format("%g", t);
+    return format("compensate: %zu tables of %dx%dx%d (spacing %.4f mm) at %s degC over the cube of %s written to %s; largest correction "
+                  "%.4f um\ninterpolation errs at most %.6f um at those temperatures (trilinear, on the grid twice as fine) and %.6f um "
+                  "between them (linear in T, at each interval's middle)\n",
+                  s.table_temperatures.size(), n, n, n, s.spacing_mm, temps.c_str(), s.calibration.c_str(), s.table_file.c_str(),
+                  1e3 * s.largest_correction_mm, 1e3 * s.spatial_error_mm, 1e3 * s.temperature_error_mm) +
+           (s.deflection ? format("with the sag under the controller config's loads: at most %.4f um of it in the corrections\n",
+                                  1e3 * s.counts.largest_sag)
+                         : std::string());
+  }
   if (s.table) {
     const int n = s.nodes_per_side;
     return format("compensate: a %dx%dx%d table (spacing %.4f mm) over the cube of %s written to %s; largest correction %.4f um; "

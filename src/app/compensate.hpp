@@ -45,6 +45,11 @@ struct CompensateSummary {
   std::string table_file;
   int nodes_per_side = 0;
   double spacing_mm = 0.0, interpolation_error_mm = 0.0, largest_correction_mm = 0.0;
+  /// --temperatures: the tables' temperatures [degC], the spatial interpolation's error at them
+  /// (interpolation_error_mm is then the larger of it and the next) and linear interpolation's in
+  /// T at each interval's middle, on the grid twice as fine [mm].
+  std::vector<double> table_temperatures;
+  double spatial_error_mm = 0.0, temperature_error_mm = 0.0;
   /// The corrections' RMS [mm].
   double rms() const { return std::sqrt(counts.sum_sq / static_cast<double>(counts.points)); }
 };

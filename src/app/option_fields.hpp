@@ -448,6 +448,8 @@ inline auto fields_of(const CompensateOptions*) {
             "--table: the grid spacing [mm]", {.bounds = &bounds::table_step}),
       field("max_error_um", &O::max_error_um, "--max-error",
             "--table: choose the spacing so that trilinear interpolation errs at most this [um]", {.bounds = &bounds::table_error}),
+      field("temperatures", &O::temperatures, "--temperatures",
+            "--table: temperatures [degC], increasing: one table each, interpolated linearly in T between them (its error printed)", {.unit = "degC"}),
       field("threads", &O::threads, "--threads",
             "worker threads for --table (0: all cores)", {.bounds = &bounds::threads}),
       field("format", &O::format, "--format",

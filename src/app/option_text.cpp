@@ -40,6 +40,18 @@ NamedTexts named_texts_from_text(const std::string& text, const std::string& com
   return key_value_list(text, command + ": " + flag, example);
 }
 
+NumberList number_list_from_text(const std::string& text, const std::string& command, const char* flag) {
+  NumberList out;
+  for (const std::string& item : split_list(text)) {
+    double v = 0.0;
+    if (const NumberStatus st = read_number(item, v); st != NumberStatus::ok)
+      throw UsageError(command + ": " + flag + ": '" + item + "' is " + number_problem(st));
+    out.push_back(v);
+  }
+  if (out.empty()) throw UsageError(command + ": " + flag + ": expected numbers N1,N2,..., got '" + text + "'");
+  return out;
+}
+
 NamedNumbers named_numbers_from_text(const std::string& text, const std::string& command, const char* flag, const char* example) {
   NamedNumbers out;
   for (const auto& [key, value] : named_texts_from_text(text, command, flag, example)) {

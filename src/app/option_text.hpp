@@ -39,6 +39,11 @@ std::string text_of(const Eigen::MatrixBase<Derived>& v) {
   return text_of_numbers(x.data(), static_cast<int>(x.size()));
 }
 
+/// An option's list of numbers "N1,N2,..." (compensate's --temperatures), each finite; UsageError
+/// "COMMAND: FLAG: 'ITEM' is not a number" (app::read_number's words), or for an empty list.
+using NumberList = std::vector<double>;
+NumberList number_list_from_text(const std::string& text, const std::string& command, const char* flag);
+
 /// An option's list "KEY=VALUE[,KEY=VALUE...]" as (key, value) pairs in order: values numbers
 /// (budget's --tighten, maps' --slice, report's --spec-230), or texts (report's --iso230-2 files).
 /// The analysis checks the keys (an input's name, an axis, a figure) and the values' range.

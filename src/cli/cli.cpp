@@ -266,6 +266,10 @@ CLI::Option* bind_member(CLI::App& sub, T& member, const FieldInfo& f) {
       const Eigen::Vector2d v = app::numbers_from_text<2>(text, parts, unit, command, flag.c_str());
       return std::optional<InstrumentModel>(InstrumentModel{v[0], v[1]});
     });
+  } else if constexpr (std::is_same_v<T, app::NumberList>) {
+    return typed_option<T>(sub, member, f, [command, flag](const std::string& text) {
+      return app::number_list_from_text(text, command, flag.c_str());
+    });
   } else if constexpr (std::is_same_v<T, app::NamedNumbers>) {
     return typed_option<T>(sub, member, f, [command, flag, example = t.example](const std::string& text) {
       return app::named_numbers_from_text(text, command, flag.c_str(), example);
@@ -344,6 +348,7 @@ std::string values_text(const app::FieldTraits& traits) {
   if constexpr (std::is_same_v<T, std::optional<app::Registration>>) return "wx,wy,wz,tx,ty,tz [rad, mm]";
   if constexpr (std::is_same_v<T, std::optional<Eigen::Vector2d>> || std::is_same_v<T, std::optional<InstrumentModel>>)
     return std::string(f->parts[0]) + "," + f->parts[1] + " [" + f->unit + "]";
+  if constexpr (std::is_same_v<T, app::NumberList>) return std::string("N1,N2,... [") + (f->unit ? f->unit : "") + "]";
   if constexpr (std::is_same_v<T, app::NamedNumbers>) return "KEY=NUMBER[,...]";
   if constexpr (std::is_same_v<T, app::NamedTexts>) return "KEY=TEXT[,...]";
   if constexpr (std::is_integral_v<T>) return "integer";
