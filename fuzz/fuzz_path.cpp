@@ -1,11 +1,15 @@
 // libFuzzer target: the toolpath readers of `tricept-unc path` (CSV and G-code; the first byte
 // picks the format, the second the densifying), then the batch uncertainty of what they accept.
+// With bit 1 of the first byte, the input is a tool table (LinuxCNC's format, --tool-table), a
+// NUL, then a G-code program that may use it (T, M6, G43 Hn, G49).
 // Any crash, hang, leak, sanitizer report, exception other than UsageError, a non-finite point
-// out of the reader, or a NaN out of the batch kernel is a finding.
+// out of the reader, a tool length that is not one of the table's -Z (or 0), or a NaN out of the
+// batch kernel is a finding.
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <vector>
 
 #include "io/errors.hpp"
@@ -22,7 +26,30 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   options.densify = (data[1] & 1) ? 0.5 + (data[1] >> 1) : 0.0;
   options.chord_tolerance = 0.05;
   options.max_line = 4096;
-  std::FILE* f = fmemopen(const_cast<std::uint8_t*>(data + 2), size - 2, "rb");
+  const std::uint8_t* program = data + 2;
+  std::size_t length = size - 2;
+  app::ToolTable tools;
+  if (data[0] & 2) {
+    options.format = app::PathFormat::gcode;
+    const std::uint8_t* nul = static_cast<const std::uint8_t*>(std::memchr(program, 0, length));
+    if (nul == nullptr) return 0;
+    std::FILE* t = fmemopen(const_cast<std::uint8_t*>(program), static_cast<std::size_t>(nul - program), "rb");
+    if (t == nullptr) return 0;
+    try {
+      tools = app::read_tool_table(t, "fuzz.tbl", "fuzz: ");
+    } catch (const app::UsageError&) {
+      std::fclose(t);
+      return 0;
+    }
+    std::fclose(t);
+    for (const auto& [n, z] : tools.z_offset)
+      if (n < 0 || n > 99999 || !(std::abs(z) <= 1000.0)) std::abort();
+    options.tool_table = &tools;
+    length -= static_cast<std::size_t>(nul - program) + 1;
+    program = nul + 1;
+  }
+  if (length == 0) return 0;
+  std::FILE* f = fmemopen(const_cast<std::uint8_t*>(program), length, "rb");
   if (f == nullptr) return 0;
   const CircularDesign design;
   const Eigen::Matrix<double, 5, 5> U_x = paper_input_covariance();
@@ -34,6 +61,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       std::vector<double> x, y, z;
       for (const app::PathPoint& p : chunk) {
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) std::abort();
+        if (p.tool_length != 0.0) {  // G43's: the table's -Z of some tool
+          bool found = false;
+          for (const auto& [n, z] : tools.z_offset) found = found || p.tool_length == -z;
+          if (!found) std::abort();
+        }
         x.push_back(p.x);
         y.push_back(p.y);
         z.push_back(p.z);

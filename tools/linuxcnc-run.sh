@@ -14,7 +14,9 @@
 # OUT's name with .json: the outcome and LinuxCNC's status at the end (its commanded and actual
 # position: the forward kinematics of the joints' feedback).
 # --setp PIN=VALUE (repeatable) sets a tricept-kins pin when HAL loads, before homing (e.g.
-# tricept-kins.temperature=26); --tool-table FILE is LinuxCNC's tool table for the run (T1 M6
+# tricept-kins.temperature=26); --setp-at SECONDS:PIN=VALUE sets one that long after the program
+# started (run.json's "set_at"; "pins": the module's pins at the end); --tool-table FILE is
+# LinuxCNC's tool table for the run (T1 M6
 # G43 H1 then lengthens the tool along its axis: docs/controller.md).
 # Exit 0 when the program ran to its end; 3 when LinuxCNC stopped it with an error (printed:
 # e.g. a move beyond a rod's stroke); 2 for bad arguments; 1 when LinuxCNC could not run.
@@ -28,11 +30,12 @@
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/.." && pwd)
-usage() { echo "usage: $0 [--setp PIN=VALUE]... [--tool-table FILE] CONFIG.yaml|paper PROGRAM.ngc OUT.csv" >&2; exit 2; }
+usage() { echo "usage: $0 [--setp PIN=VALUE]... [--setp-at SECONDS:PIN=VALUE]... [--tool-table FILE] CONFIG.yaml|paper PROGRAM.ngc OUT.csv" >&2; exit 2; }
 extra=()
 while [ $# -gt 0 ]; do
   case $1 in
     --setp) [ $# -ge 2 ] || usage; extra+=(--setp "$2"); shift 2 ;;
+    --setp-at) [ $# -ge 2 ] || usage; extra+=(--setp-at "$2"); shift 2 ;;
     --tool-table) [ $# -ge 2 ] || usage; [ -r "$2" ] || { echo "linuxcnc-run: --tool-table: $2: cannot read it" >&2; exit 2; }
                   extra+=(--tool-table "$2"); shift 2 ;;
     --*) echo "linuxcnc-run: $1: unknown option" >&2; usage ;;

@@ -18,6 +18,10 @@ ToolTable read_tool_table(const std::string& path, const std::string& prefix) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (f == nullptr) throw UsageError(prefix + "--tool-table: cannot read '" + path + "': " + std::strerror(errno));
   const std::unique_ptr<std::FILE, int (*)(std::FILE*)> closer(f, std::fclose);
+  return read_tool_table(f, path, prefix);
+}
+
+ToolTable read_tool_table(std::FILE* f, const std::string& path, const std::string& prefix) {
   LineReader lines(f, path, 4096, prefix + "--tool-table ", 1 << 24);
   ToolTable table;
   table.source = path;

@@ -8,6 +8,7 @@
 /// moves by L along the tool's axis (docs/controller.md, "Tool length along the tool axis": the
 /// rule of the LinuxCNC module too).
 
+#include <cstdio>
 #include <map>
 #include <string>
 
@@ -23,5 +24,7 @@ struct ToolTable {
 /// word that is not a number, an unknown letter, an offset on another axis than Z that is not
 /// zero (the module applies the length only), an offset that is not finite or beyond 1000 mm.
 ToolTable read_tool_table(const std::string& path, const std::string& prefix);
+/// The same from an open FILE (not owned), named `name` in messages (the fuzzer's entry).
+ToolTable read_tool_table(std::FILE* file, const std::string& name, const std::string& prefix);
 
 }  // namespace tricept::app

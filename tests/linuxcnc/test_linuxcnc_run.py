@@ -23,6 +23,10 @@ tools/linuxcnc-run.sh, which samples the servo thread every cycle (1 ms). Checks
     G91 X3 moves rod A0 alone by 3 mm), Q0 back to the Tricept's for the next Cartesian move;
   - --setp tricept-kins.temperature=26: the joints are `tricept-unc ik --temperature 26`'s within
     1e-8 mm, every sample moved by more than 1 um from the reference temperature's;
+  - a temperature out of its input's range set while the machine moves (--setp-at): LinuxCNC stops
+    with "kinematicsInverse failed", the module's status is invalid_input and its failures counted,
+    and no sample commands a pose of another machine: each is the IK of the axes at 20 degC or
+    holds the joints before it;
   - rtapi_app refuses to load the module with a config that does not exist, or that its
     unprivileged uid may not read, with the reason in its message.
 Usage: test_linuxcnc_run.py ROOT BUILD WORK"""
@@ -267,6 +271,24 @@ if p.returncode == 0:
     check(worst <= 1e-8, "26 degC: the joints are ik --temperature 26's (worst %.3g mm)" % worst)
     cold = machine.ik(d[:, 1:4])
     check(np.abs(cold.commanded - d[:, 4:7]).min() > 1e-3, "26 degC: every joint moved by more than 1 um from 20 degC's")
+
+
+# --- a temperature pin out of its range while the machine moves --------------------------------
+p, out = run(["G21 G90 G61", "G1 X40 Y-30 Z800 F1200", "G1 X-40 Y30 Z760", "M2"], "bad-pin",
+             options=("--setp-at", "1.0:tricept-kins.temperature=100"), machine_config=warm)
+check(p.returncode == 3 and "kinematicsInverse failed" in p.stderr, "a temperature of 100 degC stops LinuxCNC (exit %d): %s" % (p.returncode, p.stderr.strip()))
+if os.path.exists(out):
+    d = np.loadtxt(out, delimiter=",", skiprows=1)
+    status = json.load(open(out[:-4] + ".json"))
+    pins = status.get("pins", {})
+    check(pins.get("tricept-kins.status") == "6" and int(pins.get("tricept-kins.failures", "0")) > 0,
+          "the module's status is 6 (invalid input) and its failures counted: %s" % pins)
+    ik = machine.ik(d[:, 1:4])
+    own = np.abs(ik.commanded - d[:, 4:7]).max(axis=1) <= 1e-8
+    held = np.concatenate([[False], np.abs(d[1:, 4:7] - d[:-1, 4:7]).max(axis=1) == 0.0])
+    check((own | held).all(), "every sample's joints are the IK of its axes at 20 degC or the joints held (%d of %d not)" % ((~(own | held)).sum(), len(d)))
+    check(np.linalg.norm(d[:, 1:4] - np.array([-40.0, 30.0, 760.0]), axis=1).min() > 1.0, "the program's end is not reached")
+    print("bad-pin: stopped after %d cycles; %s failures counted" % (len(d), pins.get("tricept-kins.failures")))
 
 # --- rtapi_app refuses a config it cannot read, saying why -------------------------------------
 # rtapi_app runs as an unprivileged uid: its socket in a folder that uid can reach (/tmp), and a

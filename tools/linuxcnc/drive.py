@@ -2,7 +2,10 @@
 """The display of a headless LinuxCNC run (tools/linuxcnc-run.sh): reset the estop, machine on,
 home, run [TRICEPT] PROGRAM in AUTO to its end with the servo thread's sampler enabled (HAL,
 [TRICEPT] SAMPLES = 1), then write [TRICEPT] LOG (JSON): "outcome" ("ok", or "error: " and
-LinuxCNC's messages) and the status at the end (commanded and actual positions, the joints).
+LinuxCNC's messages), the status at the end (commanded and actual positions, the joints) and the
+module's pins ("pins": tricept-kins.* by name). [TRICEPT] SETP_AT = "SECONDS PIN=VALUE" (lines
+of the INI, repeatable): the pin set that long after the program started (a sensor's reading
+that changes while the machine moves).
 LinuxCNC runs this as `drive.py -ini FILE` and stops when it returns."""
 import json
 import os
@@ -19,6 +22,11 @@ def main():
     ini_path = sys.argv[sys.argv.index("-ini") + 1]
     ini = linuxcnc.ini(ini_path)
     program, log = (ini.find("TRICEPT", k) for k in ("PROGRAM", "LOG"))
+    scheduled = []
+    for item in ini.findall("TRICEPT", "SETP_AT") or []:
+        seconds, assignment = item.split(None, 1)
+        pin, value = assignment.split("=", 1)
+        scheduled.append([float(seconds), pin, value])
     s, c, e = linuxcnc.stat(), linuxcnc.command(), linuxcnc.error_channel()
     errors = []
 
@@ -77,6 +85,11 @@ def main():
     while time.monotonic() - t0 < TIMEOUT:
         s.poll()
         drain()
+        for item in scheduled:
+            if item[0] is not None and time.monotonic() - t0 >= item[0]:
+                subprocess.run(["halcmd", "setp", item[1], item[2]], check=True)
+                state.setdefault("set_at", []).append({"pin": item[1], "value": item[2], "seconds": time.monotonic() - t0})
+                item[0] = None
         if s.interp_state != linuxcnc.INTERP_IDLE:
             started = True
         elif started or time.monotonic() - t0 > 2.0:
@@ -94,6 +107,8 @@ def main():
     state["position"] = list(s.position[:3])
     state["actual_position"] = list(s.actual_position[:3])
     state["joint_actual_position"] = list(s.joint_actual_position[:3])
+    shown = subprocess.run(["halcmd", "-s", "show", "pin", "tricept-kins."], capture_output=True, text=True).stdout
+    state["pins"] = {f[4]: f[3] for f in (line.split() for line in shown.splitlines()) if len(f) >= 5}
     return finish("error: " + "; ".join(errors) if errors else "ok")
 
 

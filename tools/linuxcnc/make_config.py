@@ -22,7 +22,8 @@ From the machine's config, through the command line (`cube --json`, `ik --json`)
   - joint mode: motion.analog-out-03 drives motion.switchkins-type (M68 E3 Q1, then M66 E0 L0 to
     synchronise: the axes are the joints; Q0 back to the Tricept's kinematics);
   - --setp PIN=VALUE (repeatable): a tricept-kins pin set when HAL loads, before the machine is
-    homed (e.g. tricept-kins.temperature=21.5).
+    homed (e.g. tricept-kins.temperature=21.5); --setp-at SECONDS:PIN=VALUE: set by the display
+    script that long after the program started (drive.py; [TRICEPT] SETP_AT).
 Writes DIR/tricept.ini, DIR/tricept.hal, DIR/sim.var, DIR/tool.tbl.
 """
 import argparse
@@ -85,6 +86,7 @@ def main():
     ap.add_argument("--work-offset", default="", help="G54's origin X,Y,Z [mm] in the machine frame, or center")
     ap.add_argument("--tool-table", default="", help="LinuxCNC's tool table to copy as tool.tbl")
     ap.add_argument("--setp", action="append", default=[], help="PIN=VALUE: a module pin set when HAL loads")
+    ap.add_argument("--setp-at", action="append", default=[], help="SECONDS:PIN=VALUE: set by the display that long after the program starts")
     ap.add_argument("--program", default="")
     ap.add_argument("--log", default="")
     ap.add_argument("--samples", default="", help="sample the servo thread into this file (halsampler)")
@@ -107,16 +109,27 @@ def main():
             offset = []
         if len(offset) != 3 or not all(math.isfinite(v) and abs(v) <= 1e6 for v in offset):
             sys.exit("make_config: --work-offset: expected X,Y,Z [mm] (finite, within 1e6) or center, got '%s'" % a.work_offset)
-    setp = []
-    for item in a.setp:
+    def assignment(item, flag):
         pin, eq, value = item.partition("=")
         try:
             ok = eq and pin.startswith("tricept-kins.") and " " not in pin and math.isfinite(float(value))
         except ValueError:
             ok = False
         if not ok:
-            sys.exit("make_config: --setp: expected tricept-kins.PIN=VALUE (a finite number), got '%s'" % item)
-        setp.append((pin, value))
+            sys.exit("make_config: %s: expected tricept-kins.PIN=VALUE (a finite number), got '%s'" % (flag, item))
+        return pin, value
+
+    setp = [assignment(item, "--setp") for item in a.setp]
+    setp_at = []
+    for item in a.setp_at:
+        seconds, colon, rest = item.partition(":")
+        try:
+            ok = colon and math.isfinite(float(seconds)) and float(seconds) >= 0
+        except ValueError:
+            ok = False
+        if not ok:
+            sys.exit("make_config: --setp-at: expected SECONDS:tricept-kins.PIN=VALUE, got '%s'" % item)
+        setp_at.append((float(seconds), "%s=%s" % assignment(rest, "--setp-at")))
     tools = ""
     if a.tool_table:
         try:
@@ -148,7 +161,8 @@ def main():
           "HOME_LATCH_VEL = 0\nHOME_SEQUENCE = 0\n" % (i, ["A0", "A1", "A-1"][i], limits[i][0], limits[i][1], home[i], home[i]))
     if a.program or a.log:
         w("[TRICEPT]\n# read by the display script tools/linuxcnc/drive.py\nPROGRAM = %s\nLOG = %s\nSAMPLES = %d\n"
-          % (os.path.abspath(a.program), os.path.abspath(a.log), 1 if a.samples else 0))
+          % (os.path.abspath(a.program), os.path.abspath(a.log), 1 if a.samples else 0)
+          + "".join("SETP_AT = %g %s\n" % (t, rest) for t, rest in setp_at))
     os.makedirs(a.dir, exist_ok=True)
     with open(os.path.join(a.dir, "tricept.ini"), "w") as f:
         f.write("\n".join(lines))
