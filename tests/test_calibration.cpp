@@ -519,7 +519,7 @@ TEST_CASE("The held-out check (validate): mean d^2 is 3 and its stated standard 
     REQUIRE(r.status == CalibrationStatus::ok);
     const app::Config cal = app::parse_config(app::calibrated_config_yaml(config, r, "test"), "calibrated");
     // At the reference temperature, known (dT = 0 a line): the thermal input is no part of the check.
-    for (ToolPointMeasurement& m : check.measurements) m.temperature_deviation_K = 0.0;
+    for (ToolPointMeasurement& m : check.measurements) m.temperature_deviation_K = {};
     const app::Validation v = app::validate_calibration(cal, check.measurements, true, 0.0, std::nullopt, "test");
     REQUIRE(v.points == 100);
     means.push_back(v.mean_d2);
@@ -664,11 +664,11 @@ TEST_CASE("Thermal expansion identified from per-line temperatures: a known coef
   const double kappa_true = 0.25;
   CalibrationOptions co;
   co.prior_covariance = app::prior_of_config(config);
-  co.thermal_direction = d_thermal;
-  co.identify_thermal = true;
+  co.thermal_direction[0] = d_thermal;
+  co.identify_thermal[0] = true;
   SimulationOptions so;
   so.noise_mm = 0.002;
-  so.thermal_direction = (1.0 + kappa_true) * d_thermal;
+  so.thermal_direction[0] = (1.0 + kappa_true) * d_thermal;
   const int T = 500;  // measured: mean z^2 1.090, largest |z| 3.33, the chi-square test passed in 474
   double z2_sum = 0.0, worst = 0.0;
   int fixed_pass = 0, ignored_pass = 0, pass = 0;
@@ -676,15 +676,15 @@ TEST_CASE("Thermal expansion identified from per-line temperatures: a known coef
     TrialRng rng(5100, static_cast<std::uint64_t>(t));
     const ParameterVector<double> truth = draw_truth(config, rng);
     so.temperature_deviation_K.clear();
-    for (std::size_t k = 0; k < commanded.size(); ++k) so.temperature_deviation_K.push_back(-3.0 + 8.0 * rng.uniform());
+    for (std::size_t k = 0; k < commanded.size(); ++k) so.temperature_deviation_K.push_back({-3.0 + 8.0 * rng.uniform(), 0.0, 0.0, 0.0});
     so.seed = 9000 + static_cast<std::uint64_t>(t);
     const SimulationResult sim = simulate_measurements(nominal, perturbed_geometry(nominal, truth), commanded, so);
     REQUIRE(sim.status == Status::ok);
     const CalibrationResult r = calibrate(nominal, sim.measurements, co);
     REQUIRE(r.status == CalibrationStatus::ok);
-    REQUIRE(r.thermal_identified);
-    REQUIRE(r.thermal_scale_variance > 0.0);
-    const double z = (r.thermal_scale - kappa_true) / std::sqrt(r.thermal_scale_variance);
+    REQUIRE(r.thermal_identified[0]);
+    REQUIRE(r.thermal_scale_variance[0] > 0.0);
+    const double z = (r.thermal_scale[0] - kappa_true) / std::sqrt(r.thermal_scale_variance[0]);
     z2_sum += z * z;
     worst = std::max(worst, std::abs(z));
     pass += r.chi2_passed ? 1 : 0;
@@ -692,12 +692,12 @@ TEST_CASE("Thermal expansion identified from per-line temperatures: a known coef
     // 0), and the temperatures ignored: the unmodelled expansion (up to 0.25 x 5 K x 11.5e-6/K x
     // 785 mm = 11 um) fails the chi-square test.
     CalibrationOptions fixed = co;
-    fixed.identify_thermal = false;
+    fixed.identify_thermal[0] = false;
     const CalibrationResult rf = calibrate(nominal, sim.measurements, fixed);
     REQUIRE(rf.status == CalibrationStatus::ok);
     fixed_pass += rf.chi2_passed ? 1 : 0;
     CalibrationOptions ignored = fixed;
-    ignored.thermal_direction.setZero();
+    ignored.thermal_direction[0].setZero();
     const CalibrationResult ri = calibrate(nominal, sim.measurements, ignored);
     REQUIRE(ri.status == CalibrationStatus::ok);
     ignored_pass += ri.chi2_passed ? 1 : 0;

@@ -700,7 +700,7 @@ TEST_CASE("calibrate: bad input is one line, the documented exit code, no output
         {"a temperature below absolute zero", hdrT + "p1,710.0,711.3,711.3,2.0,0.0,785.0,0.002,-300\n", "",
          ":2: column T: a temperature in degC within [-273.15, 1000], got -300"},
         {"thermal.shop without temperatures", header + good, "--params auto,thermal.shop",
-         "'thermal.shop': identifying a thermal term needs a temperature a line (column T, degC)"},
+         "'thermal.shop': identifying a thermal term needs a temperature a line (column T, degC; or T_NAME an element)"},
         {"another thermal input's name", hdrT + good.substr(0, good.size() - 1) + ",21\n", "--params auto,thermal.spindle",
          "'thermal.spindle': the config's thermal input is thermal.shop"},
         {"a deviation after auto", header + good, "--params auto,base.A.x", "after auto only a thermal term (thermal.NAME) may follow"},

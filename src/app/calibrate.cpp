@@ -26,9 +26,9 @@ namespace tricept::app {
 namespace {
 
 /// --params: "auto" (empty list) or names of deviations, comma separated; a thermal input's name
-/// (`thermal.shop`) identifies its expansion's relative error, also after `auto`
-/// (`auto,thermal.shop`). `thermal` gets that name.
-std::vector<int> parse_params(const std::string& text, std::string& thermal) {
+/// (`thermal.shop`, or one an element: `thermal.rods`, ...) identifies its expansion's relative
+/// error, also after `auto` (`auto,thermal.shop`). `thermal` gets those names.
+std::vector<int> parse_params(const std::string& text, std::vector<std::string>& thermal) {
   std::vector<int> out;
   if (text == "auto") return out;
   bool is_auto = false;
@@ -38,8 +38,9 @@ std::vector<int> parse_params(const std::string& text, std::string& thermal) {
       continue;
     }
     if (name.rfind("thermal.", 0) == 0) {
-      if (!thermal.empty()) throw UsageError("calibrate: --params: one thermal term can be identified, got '" + thermal + "' and '" + name + "'");
-      thermal = name;
+      if (std::find(thermal.begin(), thermal.end(), name) != thermal.end())
+        throw UsageError("calibrate: --params: '" + name + "' given twice");
+      thermal.push_back(name);
       continue;
     }
     if (is_auto) throw UsageError("calibrate: --params: after auto only a thermal term (thermal.NAME) may follow, got '" + name + "'");
@@ -54,7 +55,8 @@ std::vector<int> parse_params(const std::string& text, std::string& thermal) {
       throw UsageError("calibrate: --params: '" + name + "' given twice");
     out.push_back(found);
   }
-  if (!is_auto && out.empty()) throw UsageError("calibrate: --params: a thermal term alone: add the deviations, or auto (auto," + thermal + ")");
+  if (!is_auto && out.empty())
+    throw UsageError("calibrate: --params: a thermal term alone: add the deviations, or auto (auto," + thermal.front() + ")");
   return out;
 }
 
@@ -184,8 +186,8 @@ CalibrationInput prepare(const Config& config, const CalibrateOptions& o) {
   CalibrationInput prep;
   CalibrationOptions& options = prep.options;
   std::vector<ToolPointMeasurement>& measurements = prep.measurements;
-  std::string thermal_name;
-  options.parameters = parse_params(o.params, thermal_name);
+  std::vector<std::string> thermal_names;
+  options.parameters = parse_params(o.params, thermal_names);
   parse_loss(o.loss, options);
   options.frame = o.frame;
   options.prior_covariance = prior_of_config(config);
@@ -194,35 +196,43 @@ CalibrationInput prepare(const Config& config, const CalibrateOptions& o) {
   options.min_singular_value = o.min_singular_value;
   options.cancel = cancel_flag(o.cancel);
   LoadedMeasurements loaded = load_measurements(measurement_files(o), "calibrate");
-  measurements = std::move(loaded.measurements);
   prep.separate = loaded.separate;
   prep.tracker = loaded.tracker;
   bool& temperatures = prep.temperatures = loaded.temperatures;
-  // Per-line temperatures drive the config's thermal input: the measurements are referred to the
-  // reference temperature, and with thermal.NAME in --params its expansion is identified.
-  if (!thermal_name.empty() && !temperatures)
-    throw UsageError("calibrate: --params: '" + thermal_name + "': identifying a thermal term needs a temperature a line (column T, degC)");
-  const Input*& thermal_input = prep.thermal_input;
-  thermal_input = thermal_input_of(config, temperatures, "calibrate");
-  if (temperatures) {
-    if (!thermal_name.empty() && thermal_name != thermal_input->name)
-      throw UsageError("calibrate: --params: '" + thermal_name + "': the config's thermal input is " + thermal_input->name);
-    options.thermal_direction = thermal_input->direction;
-    options.identify_thermal = !thermal_name.empty();
-    for (ToolPointMeasurement& m : measurements) m.temperature_deviation_K -= o.reference_temperature;
+  // Per-line temperatures drive the config's thermal inputs (one, column T; or one an element,
+  // columns T_NAME): the measurements are referred to the reference temperature, and with
+  // thermal.NAME in --params that input's expansion is identified.
+  if (!thermal_names.empty() && !temperatures)
+    throw UsageError("calibrate: --params: '" + thermal_names.front() +
+                     "': identifying a thermal term needs a temperature a line (column T, degC; or T_NAME an element)");
+  const std::vector<const Input*> inputs = thermal_terms_of(config, loaded, "calibrate");  // reorders the temperatures
+  measurements = std::move(loaded.measurements);
+  for (const std::string& name : thermal_names) {
+    std::size_t k = 0;
+    while (k < inputs.size() && inputs[k]->name != name) ++k;
+    if (k == inputs.size())
+      throw UsageError("calibrate: --params: '" + name + "': the config's thermal input" + (inputs.size() == 1 ? " is " + inputs[0]->name : "s measured are " + [&] {
+                         std::string s;
+                         for (const Input* x : inputs) s += (s.empty() ? "" : ", ") + x->name;
+                         return s;
+                       }()));
+    options.identify_thermal[k] = true;
   }
-  double& t_low = prep.t_low;
-  double& t_high = prep.t_high;
-  for (std::size_t k = 0; k < measurements.size(); ++k) {
-    const double T = measurements[k].temperature_deviation_K + o.reference_temperature;
-    t_low = k == 0 ? T : std::min(t_low, T);
-    t_high = k == 0 ? T : std::max(t_high, T);
-  }
-  // The thermal input's expansion coefficients after the calibration ((1 + kappa) times the config's).
-  ThermalExpansion& expansion = prep.expansion;
-  if (thermal_input)
+  for (std::size_t k = 0; k < inputs.size(); ++k) {
+    options.thermal_direction[k] = inputs[k]->direction;
+    CalibrationInput::ThermalTerm t;
+    t.input = inputs[k];
+    t.column = loaded.temperature_names.size() == 1 && loaded.temperature_names[0].empty() ? std::string("T") : "T_" + inputs[k]->name.substr(8);
     for (const auto& [name, e] : config.expansions)
-      if (name == thermal_input->name) expansion = e;
+      if (name == inputs[k]->name) t.expansion = e;  // after the calibration: (1 + kappa_k) times these
+    for (std::size_t i = 0; i < measurements.size(); ++i) {
+      const double T = measurements[i].temperature_deviation_K[k];
+      t.t_low = i == 0 ? T : std::min(t.t_low, T);
+      t.t_high = i == 0 ? T : std::max(t.t_high, T);
+      measurements[i].temperature_deviation_K[k] -= o.reference_temperature;
+    }
+    prep.terms.push_back(t);
+  }
   prep.mean_offset_mm = check_points_unit(config, measurements, o.points_unit);
   prep.source = loaded.source;
   return prep;
@@ -273,22 +283,23 @@ CalibrationDoubts check_fit(const Config& config, const CalibrateOptions& o, con
     if (far.size() > 3) s += format(", and %zu more", far.size() - 3);
     d.reasons.push_back(s);
   }
-  if (prep.temperatures) {
+  for (const CalibrationInput::ThermalTerm& t : prep.terms) {
     bool stated = false;
-    const std::array<double, 2> range = temperature_range_of(config, prep.thermal_input->name, &stated);
-    if (prep.t_low < range[0] || prep.t_high > range[1]) {
-      d.reasons.push_back(format("the temperatures %.4g to %.4g degC leave the range %.4g to %.4g degC %s", prep.t_low, prep.t_high,
-                                 range[0], range[1],
-                                 stated ? ("that the config states for " + prep.thermal_input->name).c_str()
-                                        : ("assumed where the config states none (" + prep.thermal_input->name + "'s temperature_range)").c_str()));
+    const std::string& name = t.input->name;
+    const std::array<double, 2> range = temperature_range_of(config, name, &stated);
+    if (t.t_low < range[0] || t.t_high > range[1]) {
+      d.reasons.push_back(format("the temperatures %s%.4g to %.4g degC leave the range %.4g to %.4g degC %s",
+                                 prep.terms.size() > 1 ? (t.column + " ").c_str() : "", t.t_low, t.t_high, range[0], range[1],
+                                 stated ? ("that the config states for " + name).c_str()
+                                        : ("assumed where the config states none (" + name + "'s temperature_range)").c_str()));
       const auto inside = [&](double a, double b) { return a >= range[0] && b <= range[1]; };
-      const double f0 = (prep.t_low - 32.0) / 1.8, f1 = (prep.t_high - 32.0) / 1.8;
+      const double f0 = (t.t_low - 32.0) / 1.8, f1 = (t.t_high - 32.0) / 1.8;
       if (inside(f0, f1))
-        d.causes.push_back(format("temperatures in degF: column T is in degC (%.4g to %.4g degF are %.4g to %.4g degC)", prep.t_low,
-                                  prep.t_high, f0, f1));
-      else if (inside(prep.t_low - 273.15, prep.t_high - 273.15))
-        d.causes.push_back(format("temperatures in kelvin: column T is in degC (%.4g to %.4g K are %.4g to %.4g degC)", prep.t_low,
-                                  prep.t_high, prep.t_low - 273.15, prep.t_high - 273.15));
+        d.causes.push_back(format("temperatures in degF: column %s is in degC (%.4g to %.4g degF are %.4g to %.4g degC)", t.column.c_str(),
+                                  t.t_low, t.t_high, f0, f1));
+      else if (inside(t.t_low - 273.15, t.t_high - 273.15))
+        d.causes.push_back(format("temperatures in kelvin: column %s is in degC (%.4g to %.4g K are %.4g to %.4g degC)", t.column.c_str(),
+                                  t.t_low, t.t_high, t.t_low - 273.15, t.t_high - 273.15));
     }
   }
   if (!d.any()) return d;
@@ -394,15 +405,22 @@ nlohmann::ordered_json calibration_document(const std::string& config_source, co
   }
   j["considered"] = considered;
   if (prep.temperatures) {
-    nlohmann::ordered_json th = {{"input", prep.thermal_input->name}, {"reference_temperature_C", o.reference_temperature},
-                                 {"temperature_range_C", {prep.t_low, prep.t_high}}, {"identified", r.thermal_identified}};
-    if (r.thermal_identified) {
-      const ThermalExpansion e = prep.expansion.scaled(1.0 + r.thermal_scale);
-      th["scale"] = r.thermal_scale;
-      th["standard_uncertainty"] = std::sqrt(std::max(r.thermal_scale_variance, 0.0));
-      th["expansion_calibrated"] = {{"rods", e.rods}, {"base", e.base}, {"platform", e.platform}, {"tool", e.tool}};
+    // One object for the single sensor (column T), one a term in an array for several.
+    nlohmann::ordered_json all = nlohmann::ordered_json::array();
+    for (std::size_t k = 0; k < prep.terms.size(); ++k) {
+      const CalibrationInput::ThermalTerm& t = prep.terms[k];
+      nlohmann::ordered_json th = {{"input", t.input->name}, {"reference_temperature_C", o.reference_temperature},
+                                   {"temperature_range_C", {t.t_low, t.t_high}}, {"identified", r.thermal_identified[k]}};
+      if (prep.terms.size() > 1) th["column"] = t.column;
+      if (r.thermal_identified[k]) {
+        const ThermalExpansion e = t.expansion.scaled(1.0 + r.thermal_scale[k]);
+        th["scale"] = r.thermal_scale[k];
+        th["standard_uncertainty"] = std::sqrt(std::max(r.thermal_scale_variance[k], 0.0));
+        th["expansion_calibrated"] = {{"rods", e.rods}, {"base", e.base}, {"platform", e.platform}, {"tool", e.tool}};
+      }
+      all.push_back(th);
     }
-    j["thermal"] = th;
+    j["thermal"] = all.size() == 1 ? all[0] : all;
   }
   j["covariance"] = to_json(r.covariance);
   if (r.machine_covariance.size() > 0)
@@ -487,13 +505,17 @@ std::string calibration_text(const std::string& config_source, const CalibrateOp
     s += format("%-22s %16.6e %14.3e %14.3e %5s\n", parameter_name(k).c_str(), r.theta[k], f.machine_u(a),
                 std::sqrt(std::max(r.covariance(a, a), 0.0)), unit_of(k).c_str());
   }
-  if (prep.temperatures)
-    s += format("temperatures %.4g to %.4g degC, referred to %.4g degC through %s%s\n", prep.t_low, prep.t_high, o.reference_temperature,
-                prep.thermal_input->name.c_str(), r.thermal_identified ? "" : " (its expansion as the config states it)");
-  if (r.thermal_identified)
-    s += format("%-22s %16.6e %14.3e %14s %5s  (the expansion: (1 + kappa) times the config's; rods %.4g/K)\n",
-                (prep.thermal_input->name + " kappa").c_str(), r.thermal_scale, std::sqrt(std::max(r.thermal_scale_variance, 0.0)), "", "1",
-                prep.expansion.scaled(1.0 + r.thermal_scale).rods);
+  for (std::size_t k = 0; k < prep.terms.size(); ++k) {
+    const CalibrationInput::ThermalTerm& t = prep.terms[k];
+    s += format("temperatures %s%.4g to %.4g degC, referred to %.4g degC through %s%s\n", prep.terms.size() > 1 ? (t.column + " ").c_str() : "",
+                t.t_low, t.t_high, o.reference_temperature, t.input->name.c_str(),
+                r.thermal_identified[k] ? "" : " (its expansion as the config states it)");
+  }
+  for (std::size_t k = 0; k < prep.terms.size(); ++k)
+    if (r.thermal_identified[k])
+      s += format("%-22s %16.6e %14.3e %14s %5s  (the expansion: (1 + kappa) times the config's; rods %.4g/K)\n",
+                  (prep.terms[k].input->name + " kappa").c_str(), r.thermal_scale[k], std::sqrt(std::max(r.thermal_scale_variance[k], 0.0)), "",
+                  "1", prep.terms[k].expansion.scaled(1.0 + r.thermal_scale[k]).rods);
   if (!r.considered.empty())
     s += format("u: the calibrated machine's, with the %zu deviations left out (held at nominal, their prior considered); "
                 "u (fit alone): if they were zero\n", r.considered.size());

@@ -43,10 +43,15 @@ struct CalibrationInput {
   CalibrationOptions options;
   std::vector<ToolPointMeasurement> measurements;
   bool separate = false;      ///< poses and points in two files
-  bool temperatures = false;  ///< a temperature a line (column T)
-  const Input* thermal_input = nullptr;  ///< the config's input the temperatures drive (into the config computed from)
-  double t_low = 0.0, t_high = 0.0;  ///< the range of the temperatures [degC]
-  ThermalExpansion expansion;        ///< the thermal input's coefficients as the config states them
+  bool temperatures = false;  ///< a temperature a line (column T, or T_NAME an element)
+  /// A thermal term the temperatures drive (term k: the options' thermal_direction[k]).
+  struct ThermalTerm {
+    const Input* input = nullptr;  ///< the config's thermal input (into the config computed from)
+    double t_low = 0.0, t_high = 0.0;  ///< the range of its temperatures [degC]
+    ThermalExpansion expansion;        ///< its coefficients as the config states them
+    std::string column;                ///< its temperatures' column: "T", or "T_NAME"
+  };
+  std::vector<ThermalTerm> terms;
   std::optional<TrackerModel> tracker;  ///< the tracker's model, its station in mm
   double mean_offset_mm = 0.0;          ///< |mean(y - P(c))| over the measurements (check_points_unit)
   std::string source;                ///< the files, as the outputs name them

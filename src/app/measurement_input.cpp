@@ -29,7 +29,8 @@ LoadedMeasurements load_measurements(const MeasurementFiles& f, const std::strin
     const double unit_mm = length_unit_mm(f.points_unit);
     out.tracker = tracker_from_options(f.tracker, command);
     if (out.tracker) out.tracker->station *= unit_mm;
-    out.temperatures = temperature_column(*f.table) >= 0;
+    for (const auto& [name, column] : temperature_columns(*f.table)) out.temperature_names.push_back(name);
+    out.temperatures = !out.temperature_names.empty();
     out.measurements = measurements_from_csv(*f.table, instrument, out.tracker, unit_mm);
     out.source = f.table->source;
     return out;
@@ -45,11 +46,13 @@ LoadedMeasurements load_measurements(const MeasurementFiles& f, const std::strin
   if (out.tracker) out.tracker->station *= unit_mm;
   if (separate) {
     const CsvTable points = read_csv_file(f.points);
-    out.temperatures = temperature_column(points) >= 0;
+    for (const auto& [name, column] : temperature_columns(points)) out.temperature_names.push_back(name);
+    out.temperatures = !out.temperature_names.empty();
     out.measurements = measurements_from_files(read_csv_file(f.poses), points, instrument, out.tracker, unit_mm);
   } else {
     const CsvTable table = read_csv_file(f.measurements);
-    out.temperatures = temperature_column(table) >= 0;
+    for (const auto& [name, column] : temperature_columns(table)) out.temperature_names.push_back(name);
+    out.temperatures = !out.temperature_names.empty();
     out.measurements = measurements_from_csv(table, instrument, out.tracker, unit_mm);
   }
   out.source = separate ? f.poses + " and " + f.points : f.measurements;
@@ -71,10 +74,58 @@ const Input* thermal_input_of(const Config& config, bool temperatures, const std
   return found;
 }
 
+std::vector<const Input*> thermal_terms_of(const Config& config, LoadedMeasurements& loaded, const std::string& command) {
+  std::vector<const Input*> terms;
+  if (!loaded.temperatures) return terms;
+  const auto input_named = [&](const std::string& name) -> const Input* {
+    for (const Input& x : config.model.inputs)
+      if (x.name == name && x.unit == "K") return &x;
+    return nullptr;
+  };
+  const std::vector<std::string>& names = loaded.temperature_names;
+  if (names.size() == 1 && names[0].empty()) {  // the single sensor's T
+    const Input* one = thermal_input_of(config, true, command);
+    terms.push_back(one);
+    return terms;  // term 0 as read
+  }
+  if (config.thermal_sensors.empty())
+    throw UsageError(command + ": the measurements have temperature columns T_NAME but the config has no thermal input (thermal.NAME with its expansion coefficients)");
+  std::vector<int> term_of_column;
+  for (const std::string& name : names) {
+    const int k = thermal_term_of(config, "thermal." + name);
+    if (k < 0 || k >= kMaxThermalTerms) {
+      std::string have;
+      for (const ThermalSensor& t : config.thermal_sensors) have += (have.empty() ? "" : ", ") + t.name;
+      throw UsageError(command + ": column T_" + name + ": the config has no thermal input thermal." + name + " (it has " + have + ")");
+    }
+    term_of_column.push_back(k);
+  }
+  for (std::size_t k = 0; k < config.thermal_sensors.size(); ++k) {
+    if (std::find(term_of_column.begin(), term_of_column.end(), static_cast<int>(k)) == term_of_column.end())
+      throw UsageError(command + ": the config's " + config.thermal_sensors[k].name + " has no temperature column (T_" +
+                       config.thermal_sensors[k].name.substr(8) + "): each element's temperature a line, or the config without it");
+    terms.push_back(input_named(config.thermal_sensors[k].name));
+    if (terms.back() == nullptr) throw UsageError(command + ": " + config.thermal_sensors[k].name + " is not a thermal input");
+  }
+  for (ToolPointMeasurement& m : loaded.measurements) {
+    std::array<double, kMaxThermalTerms> by_term{};
+    for (std::size_t j = 0; j < term_of_column.size(); ++j) by_term[static_cast<std::size_t>(term_of_column[j])] = m.temperature_deviation_K[j];
+    m.temperature_deviation_K = by_term;
+  }
+  return terms;
+}
+
 Validation validate_calibration(const Config& calibrated, const std::vector<ToolPointMeasurement>& measurements, bool temperatures,
                                 double reference_temperature, const std::optional<Eigen::Matrix<double, 6, 1>>& registration,
                                 const std::string& command) {
-  const Input* thermal = thermal_input_of(calibrated, temperatures, command);
+  // The thermal terms in the measurements' order (thermal_terms_of): term k the k-th thermal input.
+  std::vector<const Input*> thermal;
+  if (temperatures) {
+    if (calibrated.thermal_sensors.empty()) (void)thermal_input_of(calibrated, true, command);  // its message
+    for (const ThermalSensor& t : calibrated.thermal_sensors)
+      for (const Input& x : calibrated.model.inputs)
+        if (x.name == t.name) thermal.push_back(&x);
+  }
   // Where each line's temperature is known, the thermal input's uncertainty (the shop's
   // temperature) is not part of the point's: its effect is in the prediction.
   Config model = calibrated;
@@ -105,7 +156,8 @@ Validation validate_calibration(const Config& calibrated, const std::vector<Tool
   for (const ToolPointMeasurement& m : measurements) {
     const std::string where = format("%s: %s (line %d)", command.c_str(), m.id.c_str(), m.line);
     ParameterVector<double> theta = ParameterVector<double>::Zero();
-    if (temperatures && thermal) theta = thermal->direction * (m.temperature_deviation_K - reference_temperature);
+    for (std::size_t k = 0; k < thermal.size() && k < static_cast<std::size_t>(kMaxThermalTerms); ++k)
+      theta += thermal[k]->direction * (m.temperature_deviation_K[k] - reference_temperature);
     const Geometry<double> g = perturbed_geometry(calibrated.model.geometry, theta);
     const ForwardResult<double> fk = forward_kinematics_commanded(g, m.commanded);
     if (!has_pose(fk.status))

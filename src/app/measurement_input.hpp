@@ -33,7 +33,10 @@ struct MeasurementFiles {
 struct LoadedMeasurements {
   std::vector<ToolPointMeasurement> measurements;
   bool separate = false;                ///< poses and points in two files
-  bool temperatures = false;            ///< a temperature a line (column T) [degC, as read]
+  bool temperatures = false;            ///< a temperature a line (column T, or T_NAME per element) [degC, as read]
+  /// The temperature columns' names, in the order of `temperature_deviation_K` as read: {""} for
+  /// the single column T, else each T_NAME's NAME (`temperature_columns`).
+  std::vector<std::string> temperature_names;
   std::optional<TrackerModel> tracker;  ///< its station in mm
   std::string source;                   ///< the files, as the outputs name them
 };
@@ -44,6 +47,14 @@ LoadedMeasurements load_measurements(const MeasurementFiles& f, const std::strin
 /// The config's one thermal input (unit K), or none; UsageError "COMMAND: ..." where there are
 /// several and `temperatures` asks for one.
 const Input* thermal_input_of(const Config& config, bool temperatures, const std::string& command);
+
+/// The thermal terms the measurements' temperatures drive, term k the config's thermal input
+/// `thermal_sensors[k]` (`thermal_term_of`): with the single column T the config's one thermal
+/// input; with T_NAME columns each thermal.NAME, every one of the config's with its column. The
+/// measurements' `temperature_deviation_K` reordered so that index k is term k's. Empty without
+/// temperatures. UsageError "COMMAND: ...": a column no thermal input has, a thermal input without
+/// its column, T with several thermal inputs, temperatures and no thermal input.
+std::vector<const Input*> thermal_terms_of(const Config& config, LoadedMeasurements& loaded, const std::string& command);
 
 /// A held-out check of a calibrated config on measurements it was not fitted to, machine frame
 /// (instrument-frame points taken into it first): each point's residual d = y - P(c), the

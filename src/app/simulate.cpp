@@ -198,24 +198,34 @@ SimulateSummary compute(const Config& nominal, const SimulateOptions& o) {
   const std::vector<Eigen::Vector3d> commanded =
       o.plan.empty() ? commanded_in_cube(nominal, o.poses, o.seed, "simulate") : commanded_from_csv(read_csv_file(o.plan));
   // Temperatures: each pose's uniform in the range (its own stream), the truth's thermal input
-  // (its direction per K on the truth's geometry) moving the true machine.
-  std::vector<double> temperature;
+  // (its direction per K on the truth's geometry) moving the true machine; with several thermal
+  // inputs (one an element), each element's drawn on a stream of its own, a column T_NAME each.
+  std::vector<std::array<double, kMaxThermalTerms>> temperature;
+  std::vector<std::string> columns;
   if (o.temperature_range) {
     const Eigen::Vector2d t = *o.temperature_range;
     if (!(t[0] <= t[1]) || !(t[0] >= -273.15) || !(t[1] <= 1000.0))
       throw UsageError("simulate: --temperature-range: expected T1 <= T2 within [-273.15, 1000] degC, got '" + text_of(t) + "'");
-    int count = 0;
-    for (const Input& x : truth.model.inputs)
-      if (x.unit == "K") {
-        so.thermal_direction = x.direction;
-        ++count;
-      }
-    if (count != 1)
-      throw UsageError(format("simulate: --temperature-range: the truth's config needs exactly one thermal input (thermal.NAME with its expansion), it has %d", count));
+    std::vector<const Input*> inputs;
+    for (const ThermalSensor& sensor : truth.thermal_sensors)
+      for (const Input& x : truth.model.inputs)
+        if (x.name == sensor.name && x.unit == "K") inputs.push_back(&x);
+    if (inputs.empty() || inputs.size() > static_cast<std::size_t>(kMaxThermalTerms))
+      throw UsageError(format("simulate: --temperature-range: the truth's config needs one thermal input (thermal.NAME with its expansion), or "
+                              "one an element (at most %d), it has %zu", kMaxThermalTerms, inputs.size()));
+    for (std::size_t j = 0; j < inputs.size(); ++j) {
+      so.thermal_direction[j] = inputs[j]->direction;
+      columns.push_back(inputs.size() == 1 ? std::string("T") : "T_" + inputs[j]->name.substr(8));
+    }
     for (std::size_t k = 0; k < commanded.size(); ++k) {
-      TrialRng rng(o.seed ^ 0x7E3BULL, static_cast<std::uint64_t>(k));
-      temperature.push_back(t[0] + (t[1] - t[0]) * rng.uniform());
-      so.temperature_deviation_K.push_back(temperature.back() - o.reference_temperature);
+      std::array<double, kMaxThermalTerms> T{}, dT{};
+      for (std::size_t j = 0; j < inputs.size(); ++j) {
+        TrialRng rng(o.seed ^ (0x7E3BULL + 0x10000ULL * j), static_cast<std::uint64_t>(k));
+        T[j] = t[0] + (t[1] - t[0]) * rng.uniform();
+        dT[j] = T[j] - o.reference_temperature;
+      }
+      temperature.push_back(T);
+      so.temperature_deviation_K.push_back(dT);
     }
   }
   const SimulationResult sim = simulate_measurements(nominal.model.geometry, truth.model.geometry, commanded, so);
@@ -235,6 +245,7 @@ SimulateSummary compute(const Config& nominal, const SimulateOptions& o) {
   s.tracker = so.use_tracker;
   s.measurements = sim.measurements;
   s.temperature = std::move(temperature);
+  s.temperature_columns = std::move(columns);
   return s;
 }
 
@@ -261,7 +272,8 @@ std::string to_text(const SimulateSummary& s) {
     return text;
   }
   text += s.tracker ? "id,A0,A1,A-1,x,y,z,sxx,sxy,sxz,syy,syz,szz" : "id,A0,A1,A-1,x,y,z,sigma";
-  text += s.temperature.empty() ? "\n" : ",T\n";
+  for (const std::string& c : s.temperature_columns) text += "," + c;
+  text += "\n";
   for (std::size_t k = 0; k < s.measurements.size(); ++k) {
     const ToolPointMeasurement& m = s.measurements[k];
     text += format("%s,%.12f,%.12f,%.12f,%.9f,%.9f,%.9f", m.id.c_str(), m.commanded[0], m.commanded[1], m.commanded[2], m.point[0],
@@ -272,7 +284,8 @@ std::string to_text(const SimulateSummary& s) {
     } else {
       text += format(",%.9g", m.sigma[0]);
     }
-    text += s.temperature.empty() ? "\n" : format(",%.6f\n", s.temperature[k]);
+    for (std::size_t j = 0; j < s.temperature_columns.size(); ++j) text += format(",%.6f", s.temperature[k][j]);
+    text += "\n";
   }
   return text;
 }

@@ -5,6 +5,7 @@
 /// lengths, or ISO 9283 cycles at the test poses; what the command line writes as the CSV that
 /// `calibrate` (or `iso9283 --evaluate`) reads. It has no --json: the CSV is its rendering.
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -35,7 +36,9 @@ struct SimulateSummary {
   std::vector<SimulatedCycle> cycles;
   bool tracker = false;                     ///< each point with its covariance (a laser tracker's), else sigma
   std::vector<ToolPointMeasurement> measurements;
-  std::vector<double> temperature;          ///< [degC] a measurement, or none
+  /// [degC] a measurement, one a thermal input of the truth (its term's order), or none
+  std::vector<std::array<double, kMaxThermalTerms>> temperature;
+  std::vector<std::string> temperature_columns;  ///< "T" for one thermal input, else "T_NAME" each
   bool line = false;                        ///< an ISO 230-2 test (`approaches`) instead
   std::vector<SimulatedApproach> approaches;
   bool ballbar = false;                     ///< an ISO 230-4 circular test (`ccw`, `cw`) instead

@@ -21,7 +21,8 @@ ValidateSummary compute(const ValidateOptions& o) {
   if (o.registration && !instrument) throw UsageError("validate: --registration needs --frame instrument");
   if (o.registration) check_finite_value(*o.registration, "validate", "--registration");
   const Config cal = load_config_file(o.calibration);
-  const LoadedMeasurements loaded = load_measurements({o.measurements, o.poses, o.points, o.points_unit, o.instrument, o.table, o.tracker}, "validate");
+  LoadedMeasurements loaded = load_measurements({o.measurements, o.poses, o.points, o.points_unit, o.instrument, o.table, o.tracker}, "validate");
+  (void)thermal_terms_of(cal, loaded, "validate");  // the temperatures in the calibration's terms' order
   ValidateSummary s;
   s.calibration = o.calibration;
   s.measurements = loaded.source;

@@ -114,7 +114,9 @@ std::string calibrated_config_yaml(const Config& nominal, const CalibrationResul
     // An identified thermal term: the expansion (1 + kappa) times the config's.
     for (const auto& [name, nominal_e] : nominal.expansions)
       if (name == x.name) {
-        const ThermalExpansion e = nominal_e.scaled(r.thermal_identified ? 1.0 + r.thermal_scale : 1.0);
+        const int t = thermal_term_of(nominal, name);
+        const bool identified = t >= 0 && t < kMaxThermalTerms && r.thermal_identified[static_cast<std::size_t>(t)];
+        const ThermalExpansion e = nominal_e.scaled(identified ? 1.0 + r.thermal_scale[static_cast<std::size_t>(t)] : 1.0);
         os << ", expansion: {rods: " << num(e.rods) << ", base: " << num(e.base) << ", platform: " << num(e.platform)
            << ", tool: " << num(e.tool) << "}";
       }

@@ -130,6 +130,14 @@ inline std::array<double, 2> temperature_range_of(const Config& config, const st
   return kDefaultTemperatureRange;
 }
 
+/// Thermal input `name`'s term in a calibration (its index in `thermal_sensors`: term k of
+/// `CalibrationOptions::thermal_direction`), -1 for no thermal input of that name.
+inline int thermal_term_of(const Config& config, const std::string& name) {
+  for (std::size_t k = 0; k < config.thermal_sensors.size(); ++k)
+    if (config.thermal_sensors[k].name == name) return static_cast<int>(k);
+  return -1;
+}
+
 /// The paper's machine and inputs, when the closed-form routes (eqs. 7-20) apply: the paper's form
 /// (its five inputs) on a geometry with the paper's joint layout (`paper_design_of`).
 inline std::optional<CircularDesign> closed_form_design(const Config& config) {

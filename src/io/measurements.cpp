@@ -225,7 +225,7 @@ std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const
   const int a0 = t.require("A0"), a1 = t.require("A1"), am1 = t.require("A-1");
   const int x = t.require("x"), y = t.require("y"), z = t.require("z");
   const int sx = t.column("sx"), sy = t.column("sy"), sz = t.column("sz"), sigma = t.column("sigma"), id = t.column("id");
-  const int temp = temperature_column(t);
+  const std::vector<std::pair<std::string, int>> temps = temperature_columns(t);
   static const char* const kCov[6] = {"sxx", "sxy", "sxz", "syy", "syz", "szz"};
   int cov[6];
   int cov_given = 0;
@@ -250,7 +250,7 @@ std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const
   if (full) numeric.insert(numeric.end(), cov, cov + 6);
   if (per_axis) numeric.insert(numeric.end(), {sx, sy, sz});
   if (sigma >= 0) numeric.push_back(sigma);
-  if (temp >= 0) numeric.push_back(temp);
+  for (const auto& [name, temp] : temps) numeric.push_back(temp);
   for (std::size_t r = 0; r < t.size(); ++r)
     for (int c : numeric) (void)t.number(r, c);
   std::vector<ToolPointMeasurement> out;
@@ -289,11 +289,12 @@ std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const
       if (!(m.sigma[k] > 0.0))
         throw UsageError(where + ": column " + (per_axis ? t.header[static_cast<std::size_t>(k == 0 ? sx : k == 1 ? sy : sz)] : std::string(sigma >= 0 ? "sigma" : "(instrument model)")) +
                          ": a standard uncertainty must be positive");
-    if (temp >= 0) {
-      m.temperature_deviation_K = t.number(r, temp);
-      if (m.temperature_deviation_K < -273.15 || m.temperature_deviation_K > 1000.0)
+    for (std::size_t j = 0; j < temps.size(); ++j) {
+      const int temp = temps[j].second;
+      const double T = m.temperature_deviation_K[j] = t.number(r, temp);
+      if (T < -273.15 || T > 1000.0)
         throw UsageError(where + ": column " + t.header[static_cast<std::size_t>(temp)] + ": a temperature in degC within [-273.15, 1000], got " +
-                         format("%.17g", m.temperature_deviation_K));
+                         format("%.17g", T));
     }
     m.id = id >= 0 ? t.text(r, id) : std::to_string(t.lines[r]);
     m.line = t.lines[r];
@@ -303,8 +304,29 @@ std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const
 }
 
 int temperature_column(const CsvTable& t) {
-  const int c = t.column("T");
-  return c >= 0 ? c : t.column("t");
+  const std::vector<std::pair<std::string, int>> c = temperature_columns(t);
+  return c.empty() ? -1 : c.front().second;
+}
+
+std::vector<std::pair<std::string, int>> temperature_columns(const CsvTable& t) {
+  std::vector<std::pair<std::string, int>> out;
+  const int single = t.column("T") >= 0 ? t.column("T") : t.column("t");
+  for (std::size_t c = 0; c < t.header.size(); ++c) {
+    const std::string& h = t.header[c];
+    if (h.size() > 2 && (h[0] == 'T' || h[0] == 't') && h[1] == '_') out.emplace_back(h.substr(2), static_cast<int>(c));
+  }
+  if (single >= 0 && !out.empty())
+    throw UsageError(t.source + ": columns " + t.header[static_cast<std::size_t>(single)] + " and " +
+                     t.header[static_cast<std::size_t>(out.front().second)] +
+                     ": give one temperature a line (T) or one an element (T_NAME for the config's thermal.NAME), not both");
+  if (out.size() > static_cast<std::size_t>(kMaxThermalTerms))
+    throw UsageError(format("%s: %zu temperature columns T_NAME: at most %d (one an element: rods, base, platform, tool)", t.source.c_str(),
+                            out.size(), kMaxThermalTerms));
+  for (std::size_t a = 0; a < out.size(); ++a)
+    for (std::size_t b = 0; b < a; ++b)
+      if (out[a].first == out[b].first) throw UsageError(t.source + ": column T_" + out[a].first + " twice");
+  if (single >= 0) out.emplace_back("", single);
+  return out;
 }
 
 double length_unit_mm(LengthUnit unit) {

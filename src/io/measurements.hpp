@@ -107,6 +107,11 @@ std::vector<ToolPointMeasurement> measurements_from_csv(const CsvTable& t, const
 /// stores its values [degC] as read in `temperature_deviation_K`: the caller subtracts the
 /// reference temperature.
 int temperature_column(const CsvTable& t);
+/// The table's temperature columns: ("", T) for the single sensor's `T` (or `t`), or one
+/// ("NAME", column) a `T_NAME` column in the header's order (the config's thermal.NAME, one an
+/// element), stored in `temperature_deviation_K[j]` for the j-th. UsageError: both forms, more
+/// than kMaxThermalTerms, a name twice.
+std::vector<std::pair<std::string, int>> temperature_columns(const CsvTable& t);
 
 /// The length unit of measured points (`--points-unit`, iso9283's `--unit`).
 enum class LengthUnit { mm, m, in, um };

@@ -107,14 +107,15 @@ struct CalibrationOptions {
   /// (estimating the others would amplify the noise beyond the deviations themselves).
   double min_singular_value = 1.0;
   int max_iterations = 500;
-  /// The machine's thermal term (a config's thermal input, `thermal_direction`) [per K]: at a
-  /// measurement of temperature deviation dT the machine's deviations are
-  /// theta + (1 + kappa) dT d_thermal. Always applied (the measurements are referred to the
-  /// reference temperature); with `identify_thermal`, kappa, the relative error of the thermal
-  /// input's expansion coefficients, is identified with the deviations (its covariance with the
-  /// registration's and the consider analysis', `thermal_scale_variance`).
-  ParameterVector<double> thermal_direction = ParameterVector<double>::Zero();
-  bool identify_thermal = false;
+  /// The machine's thermal terms (a config's thermal inputs, one an element with its own sensor;
+  /// `thermal_direction[k]` [per K], zero for no term k): at a measurement of temperature
+  /// deviations dT_k (`temperature_deviation_K[k]`) the machine's deviations are
+  /// theta + sum_k (1 + kappa_k) dT_k d_k. Always applied (the measurements are referred to the
+  /// reference temperature); with `identify_thermal[k]`, kappa_k, the relative error of term k's
+  /// expansion coefficients, is identified with the deviations (its covariance with the
+  /// registration's and the consider analysis', `thermal_scale_variance[k]`).
+  std::array<ParameterVector<double>, kMaxThermalTerms> thermal_direction = zero_thermal_directions();
+  std::array<bool, kMaxThermalTerms> identify_thermal{};
   /// Set by another thread to stop (the result is then `cancelled`).
   const std::atomic<bool>* cancel = nullptr;
 };
@@ -179,11 +180,11 @@ struct CalibrationResult {
   std::vector<int> machine_parameters;
   std::vector<int> considered;  ///< left out of the fit, with prior uncertainty; ascending
   Eigen::MatrixXd machine_covariance;
-  /// With `identify_thermal`: kappa, the identified relative error of the thermal expansion
-  /// (the machine expands by (1 + kappa) times the config's coefficients), and its variance
-  /// (consider analysis, the left-out deviations included).
-  bool thermal_identified = false;
-  double thermal_scale = 0.0, thermal_scale_variance = 0.0;
+  /// For each term with `identify_thermal[k]`: kappa_k, the identified relative error of its
+  /// thermal expansion (the element expands by (1 + kappa_k) times the config's coefficients),
+  /// and its variance (consider analysis, the left-out deviations included).
+  std::array<bool, kMaxThermalTerms> thermal_identified{};
+  std::array<double, kMaxThermalTerms> thermal_scale{}, thermal_scale_variance{};
   /// The registration (instrument frame) and its covariance; zero in the machine frame.
   Registration registration = Registration::Zero();
   Eigen::Matrix<double, 6, 6> registration_covariance = Eigen::Matrix<double, 6, 6>::Zero();

@@ -78,18 +78,22 @@ struct WeightedResidual {
   Eigen::Vector3d residual_mm = Eigen::Vector3d::Zero();
   Eigen::Matrix<double, 3, kParameterCount> J_theta = Eigen::Matrix<double, 3, kParameterCount>::Zero();
   Eigen::Matrix<double, 3, 6> J_registration = Eigen::Matrix<double, 3, 6>::Zero();
-  Eigen::Vector3d J_thermal = Eigen::Vector3d::Zero();  ///< by kappa, the thermal expansion's relative error
+  /// By kappa_k, term k's thermal expansion's relative error (a column a term).
+  Eigen::Matrix<double, 3, kMaxThermalTerms> J_thermal = Eigen::Matrix<double, 3, kMaxThermalTerms>::Zero();
 };
 
 /// `registration` is (w, t') about `centroid`: y = R(w) (Q - centroid) + t' (the rotation about
 /// the middle of the measured points, so that w and t' are nearly uncorrelated; t = t' - R(w) centroid).
-/// The machine's deviations at the measurement are theta + (1 + kappa) dT d_thermal.
+/// The machine's deviations at the measurement are theta + sum_k (1 + kappa_k) dT_k d_k.
 inline WeightedResidual weighted_residual(const Geometry<double>& nominal, const ParameterVector<double>& theta,
                                           const double* registration, bool instrument, const ToolPointMeasurement& m,
                                           const Pose<double>& start, const Eigen::Vector3d& centroid,
-                                          const ParameterVector<double>& d_thermal, double kappa) noexcept {
+                                          const std::array<ParameterVector<double>, kMaxThermalTerms>& d_thermal,
+                                          const double* kappa) noexcept {
   WeightedResidual out;
-  const ParameterVector<double> theta_at_T = theta + ((1.0 + kappa) * m.temperature_deviation_K) * d_thermal;
+  ParameterVector<double> theta_at_T = theta;
+  for (int k = 0; k < kMaxThermalTerms; ++k)
+    if (m.temperature_deviation_K[k] != 0.0) theta_at_T += ((1.0 + kappa[k]) * m.temperature_deviation_K[k]) * d_thermal[k];
   const PredictedPoint p = predict_tool_point(nominal, theta_at_T, m.commanded, start);
   out.status = p.status;
   if (p.status != Status::ok) return out;
@@ -105,16 +109,17 @@ inline WeightedResidual weighted_residual(const Geometry<double>& nominal, const
   out.residual = W * out.residual_mm;
   out.J_theta = W * (R * p.J_Q_theta);
   out.J_registration = (W * out.J_registration).eval();
-  out.J_thermal = out.J_theta * (m.temperature_deviation_K * d_thermal);
+  for (int k = 0; k < kMaxThermalTerms; ++k) out.J_thermal.col(k) = out.J_theta * (m.temperature_deviation_K[k] * d_thermal[k]);
   return out;
 }
 
 /// Ceres' view of one measurement: 3 residuals over theta (31), the registration (6) and the
-/// thermal expansion's relative error kappa (1).
-class ToolPointCost final : public ceres::SizedCostFunction<3, kParameterCount, 6, 1> {
+/// thermal terms' expansions' relative errors kappa_k (kMaxThermalTerms).
+class ToolPointCost final : public ceres::SizedCostFunction<3, kParameterCount, 6, kMaxThermalTerms> {
  public:
   ToolPointCost(const Geometry<double>* nominal, const ToolPointMeasurement* m, Pose<double> start, bool instrument,
-                Eigen::Vector3d centroid, const ParameterVector<double>* d_thermal, const std::atomic<bool>* cancel)
+                Eigen::Vector3d centroid, const std::array<ParameterVector<double>, kMaxThermalTerms>* d_thermal,
+                const std::atomic<bool>* cancel)
       : nominal_(nominal), m_(m), start_(start), instrument_(instrument), centroid_(centroid), d_thermal_(d_thermal), cancel_(cancel) {}
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
@@ -123,7 +128,7 @@ class ToolPointCost final : public ceres::SizedCostFunction<3, kParameterCount, 
     if (cancel_ && cancel_->load(std::memory_order_relaxed)) return false;
     const Eigen::Map<const ParameterVector<double>> theta(parameters[0]);
     const WeightedResidual w =
-        weighted_residual(*nominal_, theta, parameters[1], instrument_, *m_, start_, centroid_, *d_thermal_, parameters[2][0]);
+        weighted_residual(*nominal_, theta, parameters[1], instrument_, *m_, start_, centroid_, *d_thermal_, parameters[2]);
     if (w.status != Status::ok) return false;  // Ceres shrinks the step
     for (int k = 0; k < 3; ++k) residuals[k] = w.residual[k];
     if (jacobians && jacobians[0]) {
@@ -134,8 +139,10 @@ class ToolPointCost final : public ceres::SizedCostFunction<3, kParameterCount, 
       Eigen::Map<Eigen::Matrix<double, 3, 6, Eigen::RowMajor>> J_registration(jacobians[1]);
       J_registration = w.J_registration;
     }
-    if (jacobians && jacobians[2])
-      for (int k = 0; k < 3; ++k) jacobians[2][k] = w.J_thermal[k];
+    if (jacobians && jacobians[2]) {
+      Eigen::Map<Eigen::Matrix<double, 3, kMaxThermalTerms, Eigen::RowMajor>> J_kappa(jacobians[2]);
+      J_kappa = w.J_thermal;
+    }
     return true;
   }
 
@@ -145,7 +152,7 @@ class ToolPointCost final : public ceres::SizedCostFunction<3, kParameterCount, 
   Pose<double> start_;
   bool instrument_;
   Eigen::Vector3d centroid_;
-  const ParameterVector<double>* d_thermal_;
+  const std::array<ParameterVector<double>, kMaxThermalTerms>* d_thermal_;
   const std::atomic<bool>* cancel_;
 };
 
@@ -394,7 +401,7 @@ class CalibrationProblem {
     for (std::size_t k = 0; k < measurements_.size(); ++k) {
       const ToolPointMeasurement& m = measurements_[k];
       if (!m.commanded.allFinite() || !m.point.allFinite() || !m.sigma.allFinite() || !m.covariance.allFinite() ||
-          !std::isfinite(m.temperature_deviation_K))
+          !std::all_of(m.temperature_deviation_K.begin(), m.temperature_deviation_K.end(), [](double t) { return std::isfinite(t); }))
         return fail(CalibrationStatus::invalid_input, measurement_label(m, k) + ": a value is not a finite number");
       if (!(m.commanded.minCoeff() > 0.0))
         return fail(CalibrationStatus::invalid_input, measurement_label(m, k) + ": a commanded rod length is not positive");
@@ -433,21 +440,26 @@ class CalibrationProblem {
     if (!(options_.loss_scale > 0.0) || !std::isfinite(options_.loss_scale))
       return fail(CalibrationStatus::invalid_input, "the loss scale must be positive");
     instrument_ = options_.frame == MeasurementFrame::instrument;
-    if (!options_.thermal_direction.allFinite()) return fail(CalibrationStatus::invalid_input, "the thermal direction is not finite");
-    thermal_ = options_.identify_thermal;
-    if (thermal_) {
-      if (options_.thermal_direction.isZero(0.0))
+    thermal_terms_.clear();  // the nuisance columns: each identified kappa_k, then the registration's 6
+    for (int t = 0; t < kMaxThermalTerms; ++t) {
+      const std::string term = t == 0 ? std::string("the thermal term") : "thermal term " + std::to_string(t);
+      if (!options_.thermal_direction[t].allFinite()) return fail(CalibrationStatus::invalid_input, term + "'s direction is not finite");
+      if (!options_.identify_thermal[t]) continue;
+      if (options_.thermal_direction[t].isZero(0.0))
         return fail(CalibrationStatus::invalid_input, "no thermal term to identify (the thermal input has no expansion)");
-      double lo = measurements_.front().temperature_deviation_K, hi = lo;
+      double lo = measurements_.front().temperature_deviation_K[t], hi = lo;
       for (const ToolPointMeasurement& m : measurements_) {
-        lo = std::min(lo, m.temperature_deviation_K);
-        hi = std::max(hi, m.temperature_deviation_K);
+        lo = std::min(lo, m.temperature_deviation_K[t]);
+        hi = std::max(hi, m.temperature_deviation_K[t]);
       }
       if (!(hi - lo >= 0.1))
-        return fail(CalibrationStatus::invalid_input, "the temperatures span " + g_format(hi - lo) +
+        return fail(CalibrationStatus::invalid_input, (t == 0 ? std::string("the temperatures span ") : term + ": its temperatures span ") +
+                                                          g_format(hi - lo) +
                                                           " K: at least 0.1 K is needed to tell the thermal expansion from the deviations");
+      thermal_terms_.push_back(t);
     }
-    nk_ = thermal_ ? 1 : 0;  // the nuisance columns: kappa, then the registration's 6
+    thermal_ = !thermal_terms_.empty();
+    nk_ = static_cast<int>(thermal_terms_.size());
     return true;
   }
 
@@ -563,7 +575,7 @@ class CalibrationProblem {
     for (int k = 0; k < n_; ++k)
       problem_.AddResidualBlock(new ToolPointCost(&nominal_, &measurements_[static_cast<std::size_t>(k)], start_[static_cast<std::size_t>(k)],
                                                   instrument_, centroid_, &options_.thermal_direction, options_.cancel),
-                                loss, theta_.data(), registration_.data(), &kappa_);
+                                loss, theta_.data(), registration_.data(), kappa_.data());
     if (options_.use_prior) problem_.AddResidualBlock(new PriorCost(W_, params_), nullptr, theta_.data());
     // Held at nominal: the deviations not asked for and, in a rank-deficient fit, those the pivoted
     // QR leaves out (minimal constraints: a gauge that fixes the null-space combinations, so that
@@ -576,7 +588,14 @@ class CalibrationProblem {
     }
     if (!fixed.empty()) problem_.SetManifold(theta_.data(), new ceres::SubsetManifold(kParameterCount, fixed));
     if (!instrument_) problem_.SetParameterBlockConstant(registration_.data());
-    if (!thermal_) problem_.SetParameterBlockConstant(&kappa_);
+    if (!thermal_) {
+      problem_.SetParameterBlockConstant(kappa_.data());
+    } else if (nk_ < kMaxThermalTerms) {  // the terms not identified held at kappa_k = 0
+      std::vector<int> held;
+      for (int t = 0; t < kMaxThermalTerms; ++t)
+        if (std::find(thermal_terms_.begin(), thermal_terms_.end(), t) == thermal_terms_.end()) held.push_back(t);
+      problem_.SetManifold(kappa_.data(), new ceres::SubsetManifold(kMaxThermalTerms, held));
+    }
 
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_QR;
@@ -669,7 +688,7 @@ class CalibrationProblem {
     ceres::Covariance covariance(co);
     std::vector<std::pair<const double*, const double*>> blocks = {{theta_.data(), theta_.data()}};
     if (instrument_) blocks.emplace_back(registration_.data(), registration_.data());
-    if (thermal_) blocks.emplace_back(&kappa_, &kappa_);
+    if (thermal_) blocks.emplace_back(kappa_.data(), kappa_.data());
     if (!covariance.Compute(blocks, &problem_))
       return fail(CalibrationStatus::not_converged, "the covariance of the identified deviations could not be computed");
     Eigen::Matrix<double, kParameterCount, kParameterCount, Eigen::RowMajor> C;
@@ -725,11 +744,13 @@ class CalibrationProblem {
     out.estimate_prior_sd = extras.estimate_prior_sd;
     out.chi2_consider = out.chi2 - extras.chi2_reduction;
     out.chi2_consider_passed = out.dof >= 1 && out.chi2_consider >= out.chi2_low && out.chi2_consider <= out.chi2_high;
-    if (thermal_ && nuisance.rows() > 0) {
-      out.thermal_identified = true;
-      out.thermal_scale = kappa_;
-      out.thermal_scale_variance = nuisance(0, 0);
-    }
+    if (thermal_ && nuisance.rows() >= nk_)
+      for (int j = 0; j < nk_; ++j) {
+        const int t = thermal_terms_[static_cast<std::size_t>(j)];
+        out.thermal_identified[t] = true;
+        out.thermal_scale[t] = kappa_[t];
+        out.thermal_scale_variance[t] = nuisance(j, j);
+      }
     if (out.machine_covariance.size() == 0)
       return fail(CalibrationStatus::not_converged, "the covariance of the calibrated machine could not be computed (singular information matrix)");
     out.machine_parameters = params_;
@@ -772,7 +793,7 @@ class CalibrationProblem {
   bool cancelled() const { return options_.cancel && options_.cancel->load(std::memory_order_relaxed); }
   WeightedResidual residual_at(const ParameterVector<double>& theta, int k) const {
     return weighted_residual(nominal_, theta, registration_.data(), instrument_, measurements_[static_cast<std::size_t>(k)],
-                             start_[static_cast<std::size_t>(k)], centroid_, options_.thermal_direction, kappa_);
+                             start_[static_cast<std::size_t>(k)], centroid_, options_.thermal_direction, kappa_.data());
   }
   /// The weighted Jacobians of all measurements at theta into J_ (by theta) and Jr_ (by the
   /// nuisance parameters: kappa when identified, then the registration); false when cancelled or
@@ -785,7 +806,7 @@ class CalibrationProblem {
       const WeightedResidual w = residual_at(theta, k);
       if (w.status != Status::ok) return false;
       J_.middleRows(3 * k, 3) = w.J_theta;
-      if (thermal_) Jr_.block(3 * k, 0, 3, 1) = w.J_thermal;
+      for (int j = 0; j < nk_; ++j) Jr_.block(3 * k, j, 3, 1) = w.J_thermal.col(thermal_terms_[static_cast<std::size_t>(j)]);
       if (instrument_) Jr_.block(3 * k, nk_, 3, 6) = w.J_registration;
     }
     return true;
@@ -801,7 +822,8 @@ class CalibrationProblem {
   std::vector<Eigen::Vector3d> Q_nominal_;
   Registration registration_ = Registration::Zero();
   Eigen::Vector3d centroid_ = Eigen::Vector3d::Zero();
-  double kappa_ = 0.0;
+  std::array<double, kMaxThermalTerms> kappa_{};
+  std::vector<int> thermal_terms_;  ///< the identified terms, in the nuisance columns' order
   std::vector<double> scale_;
   std::vector<int> params_;
   Eigen::MatrixXd J_, Jr_, W_;

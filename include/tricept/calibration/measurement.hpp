@@ -8,14 +8,29 @@
 /// instrument's own frame (then related to the machine's by a rigid registration).
 
 #include <algorithm>
+#include <array>
 #include <string>
 
 #include <Eigen/Cholesky>
+
 #include <Eigen/Core>
+
+#include "tricept/model/parameters.hpp"
 
 namespace tricept {
 
 /// One measurement.
+/// The most thermal terms a calibration models: one a sensed element (rods, base, platform,
+/// tool), each with its own temperature and expansion.
+inline constexpr int kMaxThermalTerms = 4;
+
+/// The thermal terms' directions [per K] of no term at all (every one zero).
+inline std::array<ParameterVector<double>, kMaxThermalTerms> zero_thermal_directions() noexcept {
+  std::array<ParameterVector<double>, kMaxThermalTerms> d;
+  for (ParameterVector<double>& v : d) v.setZero();
+  return d;
+}
+
 struct ToolPointMeasurement {
   /// c: the rod lengths the controller commanded, A_0, A_1, A_-1 [mm].
   Eigen::Vector3d commanded = Eigen::Vector3d::Zero();
@@ -28,10 +43,11 @@ struct ToolPointMeasurement {
   /// its Cholesky factor, r = L^-1 (P(Q) - y) with L L^T = covariance.
   bool has_covariance = false;
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-  /// The temperature deviation dT of the machine from its reference temperature at this
-  /// measurement [K] (the CSV's `T` column less `--reference-temperature`): the machine's thermal
-  /// term moves it by dT times its direction (`CalibrationOptions::thermal_direction`).
-  double temperature_deviation_K = 0.0;
+  /// The temperature deviation dT_k of each thermal term k of the machine from its reference
+  /// temperature at this measurement [K] (the CSV's `T` column, or one `T_NAME` column per
+  /// element, less `--reference-temperature`): term k moves the machine by dT_k times its
+  /// direction (`CalibrationOptions::thermal_direction[k]`). Term 0 is the single sensor's.
+  std::array<double, kMaxThermalTerms> temperature_deviation_K{};
   /// A name for messages (the CSV's `id` column, or the line number).
   std::string id;
   /// The source line, for messages (0 when not read from a file).

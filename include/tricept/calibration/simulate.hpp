@@ -38,11 +38,12 @@ struct SimulationOptions {
   /// noise^2 I), and each measurement carries that covariance.
   bool use_tracker = false;
   TrackerModel tracker;
-  /// Temperature deviations of the poses from the reference [K] (empty: all 0, or one a pose):
-  /// the true machine at pose k is the truth perturbed by dT_k times `thermal_direction` (the
-  /// truth's own thermal term, per K), and measurement k carries dT_k.
-  std::vector<double> temperature_deviation_K;
-  ParameterVector<double> thermal_direction = ParameterVector<double>::Zero();
+  /// Temperature deviations of the poses from the reference [K] (empty: all 0, or one a pose),
+  /// one a thermal term: the true machine at pose i is the truth perturbed by sum_k dT_ik times
+  /// `thermal_direction[k]` (the truth's own thermal terms, per K; zero: no term k), and
+  /// measurement i carries them.
+  std::vector<std::array<double, kMaxThermalTerms>> temperature_deviation_K;
+  std::array<ParameterVector<double>, kMaxThermalTerms> thermal_direction = zero_thermal_directions();
 };
 
 /// Result of `simulate_measurements`.
@@ -98,8 +99,13 @@ inline SimulationResult simulate_measurements(const Geometry<double>& nominal, c
       out.message = "pose " + std::to_string(k + 1) + ": no forward solution on the nominal machine";
       return out;
     }
-    const double dT = options.temperature_deviation_K.empty() ? 0.0 : options.temperature_deviation_K[k];
-    const Geometry<double> at_T = dT == 0.0 ? truth : perturbed_geometry(truth, ParameterVector<double>(dT * options.thermal_direction));
+    std::array<double, kMaxThermalTerms> dT{};
+    if (!options.temperature_deviation_K.empty()) dT = options.temperature_deviation_K[k];
+    ParameterVector<double> thermal = ParameterVector<double>::Zero();
+    bool warm = false;
+    for (int t = 0; t < kMaxThermalTerms; ++t)
+      if (dT[t] != 0.0) thermal += dT[t] * options.thermal_direction[t], warm = true;
+    const Geometry<double> at_T = warm ? perturbed_geometry(truth, thermal) : truth;
     const ForwardResult<double> fk = forward_kinematics(at_T, joint_lengths_of_commanded(at_T, commanded[k]), fk_nominal.pose);
     if (!has_pose(fk.status)) {
       out.status = fk.status;
