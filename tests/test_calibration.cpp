@@ -4,6 +4,8 @@
 // controls, the instrument registration and the measurement plan.
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+#include <fstream>
 #include <random>
 
 #include <Eigen/SVD>
@@ -710,6 +712,94 @@ TEST_CASE("Thermal expansion identified from per-line temperatures: a known coef
   CHECK(pass >= 0.92 * T);  // 95 % +- 3 standard errors (1 % each)
   CHECK(fixed_pass == 0);
   CHECK(ignored_pass == 0);
+}
+
+namespace {
+
+/// The full config with one thermal input an element instead of the shop's one, each with its
+/// sensor: the rods (and their lead), the base (its joints and the central joint), the platform
+/// (its joints and the tool).
+app::Config elements_config() {
+  std::ifstream in(std::string(TRICEPT_DATA_DIR) + "/tricept-full.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const std::string shop = "    expansion: {rods: 11.5e-6, base: 11.5e-6, platform: 23.0e-6, tool: 11.5e-6}   # [1/K]\n";
+  const std::size_t at = text.find(shop);
+  REQUIRE(at != std::string::npos);
+  const std::size_t begin = text.rfind("  - name: thermal.shop", at);
+  REQUIRE(begin != std::string::npos);
+  text.replace(begin, at + shop.size() - begin,
+               "  - {name: thermal.rods, tolerance: 1.0, distribution: rectangular, expansion: {rods: 11.5e-6}}\n"
+               "  - {name: thermal.base, tolerance: 1.0, distribution: rectangular, expansion: {base: 11.5e-6}}\n"
+               "  - {name: thermal.platform, tolerance: 1.0, distribution: rectangular, expansion: {platform: 23.0e-6, tool: 11.5e-6}}\n");
+  return app::parse_config(text, "elements.yaml");
+}
+
+}  // namespace
+
+TEST_CASE("Thermal expansion an element: each element's kappa recovered from its own temperatures, within its stated uncertainty",
+          "[calibration][statistics][temperature]") {
+  // Three thermal inputs (rods, base, platform), each element's temperature drawn on its own
+  // over 10 K, the true machine expanding by (1 + kappa_k) times the config's coefficients with
+  // kappa = (0.2, -0.15, 0.1); every deviation of the prior drawn, 150 measurements of 2 um. The
+  // rods' and the base's kappa identified (the platform's expansion applied as the config states
+  // it, a known error of 0.1 of it: 0.1 x 5 K x 23e-6/K x 140 mm = 1.6 um at most, below the noise).
+  const app::Config config = elements_config();
+  REQUIRE(config.thermal_sensors.size() == 3);
+  const Geometry<double>& nominal = config.model.geometry;
+  std::array<ParameterVector<double>, kMaxThermalTerms> d = zero_thermal_directions();
+  for (std::size_t k = 0; k < 3; ++k)
+    for (const Input& x : config.model.inputs)
+      if (x.name == config.thermal_sensors[k].name) d[k] = x.direction;
+  const double kappa_true[3] = {0.2, -0.15, 0.1};
+  const std::vector<Eigen::Vector3d> commanded = poses(config, 150, 61);
+  CalibrationOptions co;
+  co.prior_covariance = app::prior_of_config(config);
+  co.thermal_direction = d;
+  co.identify_thermal = {true, true, false, false};
+  SimulationOptions so;
+  so.noise_mm = 0.002;
+  for (int k = 0; k < 3; ++k) so.thermal_direction[static_cast<std::size_t>(k)] = (1.0 + kappa_true[k]) * d[static_cast<std::size_t>(k)];
+  const int T = 200;
+  double z2[2] = {0.0, 0.0}, worst = 0.0;
+  int pass = 0, one_kappa_pass = 0;
+  for (int t = 0; t < T; ++t) {
+    TrialRng rng(5400, static_cast<std::uint64_t>(t));
+    const ParameterVector<double> truth = draw_truth(config, rng);
+    so.temperature_deviation_K.clear();
+    for (std::size_t i = 0; i < commanded.size(); ++i)
+      so.temperature_deviation_K.push_back({-5.0 + 10.0 * rng.uniform(), -5.0 + 10.0 * rng.uniform(), -5.0 + 10.0 * rng.uniform(), 0.0});
+    so.seed = 9400 + static_cast<std::uint64_t>(t);
+    const SimulationResult sim = simulate_measurements(nominal, perturbed_geometry(nominal, truth), commanded, so);
+    REQUIRE(sim.status == Status::ok);
+    const CalibrationResult r = calibrate(nominal, sim.measurements, co);
+    REQUIRE(r.status == CalibrationStatus::ok);
+    for (int k = 0; k < 2; ++k) {
+      REQUIRE(r.thermal_identified[static_cast<std::size_t>(k)]);
+      const double z = (r.thermal_scale[static_cast<std::size_t>(k)] - kappa_true[k]) /
+                       std::sqrt(r.thermal_scale_variance[static_cast<std::size_t>(k)]);
+      z2[k] += z * z;
+      worst = std::max(worst, std::abs(z));
+    }
+    CHECK_FALSE(r.thermal_identified[2]);
+    pass += r.chi2_passed ? 1 : 0;
+    // Negative control: the base's kappa alone identified, the rods' held at 0: their 20 % error
+    // (up to 0.2 x 5 K x 11.5e-6/K x 760 mm = 8.7 um a rod) fails the chi-square test.
+    if (t < 40) {
+      CalibrationOptions one = co;
+      one.identify_thermal[0] = false;
+      const CalibrationResult r1 = calibrate(nominal, sim.measurements, one);
+      REQUIRE(r1.status == CalibrationStatus::ok);
+      one_kappa_pass += r1.chi2_passed ? 1 : 0;
+    }
+  }
+  INFO("mean z^2: rods " << z2[0] / T << ", base " << z2[1] / T << "; largest |z| " << worst << "; chi-square passed " << pass << " of " << T
+                         << "; with the rods' kappa held " << one_kappa_pass << " of 40");
+  for (int k = 0; k < 2; ++k) CHECK(std::abs(z2[k] / T - 1.0) <= 3.0 * std::sqrt(2.0 / T));
+  CHECK(worst <= 4.5);
+  CHECK(pass >= 0.88 * T);
+  CHECK(one_kappa_pass <= 2);
 }
 
 TEST_CASE("Negative controls: rank deficiency, an unmodelled error, mis-scaled sigma, outliers", "[calibration]") {

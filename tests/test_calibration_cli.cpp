@@ -17,6 +17,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
+#include "io/output.hpp"
 #include "io/config.hpp"
 #include "support/cli_runner.hpp"
 #include "tricept/autodiff/full_sensitivity.hpp"
@@ -1156,4 +1157,165 @@ TEST_CASE("compensate --table: the table interpolated at random points gives the
   // Bad combinations: one line, exit 2.
   CHECK(run("compensate --calibration " + cal + " --table " + table).code == 2);
   CHECK(run("compensate --calibration " + cal + " --table " + table + " --step 10 --max-error 1").code == 2);
+}
+
+TEST_CASE("calibrate with one temperature column an element: T_NAME columns, each kappa, the calibrated config's expansions, validate",
+          "[cli][calibration][temperature]") {
+  // The full config and the deviated truth with three thermal inputs (rods, base, platform) in
+  // place of the shop's one; the truth's rods expand 20 % more, its base 15 % less. simulate
+  // writes T_rods, T_base, T_platform; calibrate identifies the two kappas; the calibrated config
+  // carries each input's expansion; validate on a second campaign with its own columns passes.
+  const auto elements = [](const std::string& file, double rods, double base) {
+    std::string text = slurp(file);
+    const std::string shop = "    expansion: {rods: 11.5e-6, base: 11.5e-6, platform: 23.0e-6, tool: 11.5e-6}   # [1/K]\n";
+    const std::size_t at = text.find(shop), begin = text.rfind("  - name: thermal.shop", at);
+    REQUIRE((at != std::string::npos && begin != std::string::npos));
+    text.replace(begin, at + shop.size() - begin,
+                 "  - {name: thermal.rods, tolerance: 1.0, distribution: rectangular, expansion: {rods: " + tricept::app::format("%.17g", rods) +
+                     "}, sensor_uncertainty: 0.05}\n"
+                     "  - {name: thermal.base, tolerance: 1.0, distribution: rectangular, expansion: {base: " +
+                     tricept::app::format("%.17g", base) + "}, sensor_uncertainty: 0.05}\n"
+                     "  - {name: thermal.platform, tolerance: 1.0, distribution: rectangular, expansion: {platform: 23.0e-6, tool: 11.5e-6}, "
+                     "sensor_uncertainty: 0.05}\n");
+    return text;
+  };
+  const std::string nominal = write_temp("elements.yaml", elements(kFull, 11.5e-6, 11.5e-6));
+  const std::string truth = write_temp("elements-truth.yaml", elements(std::string(TRICEPT_DATA_DIR) + "/tricept-full-deviated.yaml",
+                                                                       1.2 * 11.5e-6, 0.85 * 11.5e-6));
+  const std::string meas = scratch_path("elements-meas.csv"), check = scratch_path("elements-check.csv"), cal = scratch_path("elements-cal.yaml");
+  for (const std::string& f : {meas, check, cal}) std::filesystem::remove(f);
+  REQUIRE(run("simulate -c " + nominal + " --truth " + truth + " --poses 200 --noise 0.002 --temperature-range 15,25 --seed 5 --out " + meas).code == 0);
+  REQUIRE(run("simulate -c " + nominal + " --truth " + truth + " --poses 100 --noise 0.002 --temperature-range 15,25 --seed 6 --out " + check).code == 0);
+  const std::string header = slurp(meas).substr(slurp(meas).find("\nid,") + 1, 80);
+  CHECK(header.rfind("id,A0,A1,A-1,x,y,z,sigma,T_rods,T_base,T_platform\n", 0) == 0);
+  // Each element's temperatures drawn on their own: the columns differ on every row.
+  {
+    std::istringstream in(slurp(meas));
+    int rows = 0, apart = 0;
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty() || line[0] == '#' || line[0] == 'i') continue;
+      std::vector<std::string> f;
+      std::stringstream ls(line);
+      for (std::string cell; std::getline(ls, cell, ',');) f.push_back(cell);
+      REQUIRE(f.size() == 11);
+      ++rows;
+      apart += f[8] != f[9] && f[9] != f[10] && f[8] != f[10];
+    }
+    CHECK(rows == 200);
+    CHECK(apart == rows);
+  }
+  const Run c = run("calibrate " + meas + " -c " + nominal + " --params auto,thermal.rods,thermal.base --json --out " + cal);
+  INFO(c.err);
+  REQUIRE(c.code == 0);
+  const auto j = nlohmann::json::parse(c.out);
+  REQUIRE(j["thermal"].is_array());
+  REQUIRE(j["thermal"].size() == 3);
+  const double truth_kappa[2] = {0.2, -0.15};
+  for (int k = 0; k < 2; ++k) {
+    const auto& t = j["thermal"][static_cast<std::size_t>(k)];
+    CHECK(t["input"] == (k == 0 ? "thermal.rods" : "thermal.base"));
+    CHECK(t["column"] == (k == 0 ? "T_rods" : "T_base"));
+    REQUIRE(t["identified"] == true);
+    const double z = (t["scale"].get<double>() - truth_kappa[k]) / t["standard_uncertainty"].get<double>();
+    INFO(t["input"] << ": kappa " << t["scale"] << " +- " << t["standard_uncertainty"] << ", z = " << z);
+    CHECK(std::abs(z) <= 3.5);
+  }
+  CHECK(j["thermal"][2]["identified"] == false);
+  // The columns in another order than the config's inputs: the same fit.
+  {
+    std::istringstream in(slurp(meas));
+    std::string swapped;
+    for (std::string line; std::getline(in, line);) {
+      if (!line.empty() && line[0] != '#') {
+        std::vector<std::string> f;
+        std::stringstream ls(line);
+        for (std::string cell; std::getline(ls, cell, ',');) f.push_back(cell);
+        std::swap(f[8], f[10]);  // T_platform, T_base, T_rods
+        line.clear();
+        for (std::size_t k = 0; k < f.size(); ++k) line += (k ? "," : "") + f[k];
+      }
+      swapped += line + "\n";
+    }
+    const Run c2 = run("calibrate " + write_temp("elements-swapped.csv", swapped) + " -c " + nominal + " --params auto,thermal.rods,thermal.base --json");
+    REQUIRE(c2.code == 0);
+    const auto j2 = nlohmann::json::parse(c2.out);
+    CHECK(j2["thermal"][0]["scale"] == j["thermal"][0]["scale"]);
+    CHECK(j2["thermal"][1]["scale"] == j["thermal"][1]["scale"]);
+    CHECK(j2["thermal"][0]["column"] == "T_rods");
+  }
+  // The calibrated config: each input's expansion, (1 + kappa) times the nominal's.
+  const tricept::app::Config calibrated = tricept::app::load_config_file(cal);
+  REQUIRE(calibrated.expansions.size() == 3);
+  CHECK(calibrated.expansions[0].second.rods == Approx(11.5e-6 * (1.0 + j["thermal"][0]["scale"].get<double>())).epsilon(1e-12));
+  CHECK(calibrated.expansions[1].second.base == Approx(11.5e-6 * (1.0 + j["thermal"][1]["scale"].get<double>())).epsilon(1e-12));
+  CHECK(calibrated.expansions[2].second.platform == 23.0e-6);
+  const Run v = run("validate " + cal + " " + check + " --json");
+  INFO(v.err);
+  REQUIRE(v.code == 0);
+  const auto vj = nlohmann::json::parse(v.out);
+  INFO(v.out.substr(0, 600));
+  const auto& val = vj["validation"];
+  CHECK(std::abs(val["mean_d2"].get<double>() - 3.0) <= 3.0 * val["mean_d2_standard_error"].get<double>());
+  CHECK(val["verdict"] == "holds");
+  // --temperature NAME=T for each element at run time reads the same inputs.
+  CHECK(run("point 2 0 785 -c " + cal + " --temperature rods=22,base=21,platform=20.5").code == 0);
+
+  SECTION("an element whose expansion moves the tool point too little: its kappa reported as not determined") {
+    // An invar base (1e-7/K): 10 K move its joints by 0.3 um at most, below the 2 um noise.
+    const auto invar = [](std::string t) {
+      const std::string from = "expansion: {base: ", to = "expansion: {base: 1e-07}";
+      const std::size_t at = t.find(from);
+      t.replace(at, t.find('}', at) + 1 - at, to);
+      return t;
+    };
+    const std::string n2 = write_temp("elements-invar.yaml", invar(slurp(nominal))), t2 = write_temp("elements-invar-truth.yaml", invar(slurp(truth)));
+    const std::string m2 = scratch_path("elements-invar.csv");
+    std::filesystem::remove(m2);
+    REQUIRE(run("simulate -c " + n2 + " --truth " + t2 + " --poses 200 --noise 0.002 --temperature-range 15,25 --seed 5 --out " + m2).code == 0);
+    const Run r = run("calibrate " + m2 + " -c " + n2 + " --params auto,thermal.rods,thermal.base --json");
+    REQUIRE(r.code == 0);
+    const auto jj = nlohmann::json::parse(r.out);
+    CHECK(jj["thermal"][0]["determined"] == true);
+    CHECK(jj["thermal"][1]["determined"] == false);
+    CHECK(jj["thermal"][1]["standard_uncertainty"].get<double>() > 1.0);
+    const Run text = run("calibrate " + m2 + " -c " + n2 + " --params auto,thermal.rods,thermal.base");
+    CHECK(text.out.find("warning: thermal.base's kappa is not determined by these data") != std::string::npos);
+    CHECK(text.out.find("warning: thermal.rods's kappa") == std::string::npos);
+  }
+
+  SECTION("refusals: one line each") {
+    const std::string rows = slurp(meas);
+    const auto variant = [&](const std::string& name, const std::string& from, const std::string& to) {
+      std::string t = rows;
+      const std::size_t at = t.find(from);
+      REQUIRE(at != std::string::npos);
+      t.replace(at, from.size(), to);
+      return write_temp(name, t);
+    };
+    struct Bad {
+      std::string args, expect;
+    };
+    const Bad bad[] = {
+        {variant("el-unknown.csv", ",T_base,", ",T_frame,"), "column T_frame: the config has no thermal input thermal.frame"},
+        {variant("el-missing.csv", ",T_rods,T_base,T_platform\n", ",T_rods,T_base,other\n"), "thermal.platform has no temperature column (T_platform)"},
+        {variant("el-both.csv", ",T_platform\n", ",T\n"), "give one temperature a line (T) or one an element"},
+        {variant("el-twice.csv", ",T_base,", ",T_rods,"), "column 'T_rods' given twice"},
+    };
+    for (const Bad& b : bad) {
+      const Run r = run("calibrate " + b.args + " -c " + nominal);
+      INFO(b.args << ": " << r.err);
+      CHECK(r.code == 2);
+      CHECK(r.err.find(b.expect) != std::string::npos);
+      CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    }
+    // One column T against three thermal inputs; a thermal input in --params that no column measures.
+    const std::string single = write_temp("el-single.csv", "id,A0,A1,A-1,x,y,z,sigma,T\n1,700,700,700,0,0,700,0.002,20\n");
+    const Run one = run("calibrate " + single + " -c " + nominal);
+    CHECK(one.code == 2);
+    CHECK(one.err.find("one temperature a line (column T) but the config has 3 thermal inputs") != std::string::npos);
+    const Run params = run("calibrate " + meas + " -c " + nominal + " --params auto,thermal.shop");
+    CHECK(params.code == 2);
+    CHECK(params.err.find("'thermal.shop': the config's thermal inputs measured are thermal.rods, thermal.base, thermal.platform") !=
+          std::string::npos);
+  }
 }

@@ -218,6 +218,20 @@ MUTANTS = [
      "compensate: the calibrated machine without the tool in force"),
     ('W13', 'tools/linuxcnc/make_config.py', 'net tool-offset-z motion.tooloffset.z => tricept-kins.tool-length',
      'net tool-offset-z motion.tooloffset.z', "ctest:^linuxcnc_run$", "LinuxCNC: G43's offset not connected to the module"),
+    ('W14', 'include/tricept/calibration/calibrate.txx', 'theta_at_T += ((1.0 + kappa[k]) * m.temperature_deviation_K[k]) * d_thermal[k];',
+     'theta_at_T += ((1.0 + kappa[0]) * m.temperature_deviation_K[k]) * d_thermal[k];', '[calibration]',
+     "calibration: every thermal term expanded by the first term's kappa"),
+    ('W15', 'include/tricept/calibration/calibrate.txx', 'out.J_theta * (m.temperature_deviation_K[k] * d_thermal[k]);',
+     'out.J_theta * (m.temperature_deviation_K[k] * d_thermal[0]);', '[calibration]', "calibration: each kappa's Jacobian along the first term's direction"),
+    ('W16', 'src/app/measurement_input.cpp', 'by_term[static_cast<std::size_t>(term_of_column[j])] = m.temperature_deviation_K[j];',
+     'by_term[j] = m.temperature_deviation_K[j];', '[temperature]', "calibrate: T_NAME columns taken in the file's order, not the config's"),
+    ('W17', 'src/app/simulate.cpp', 'TrialRng rng(o.seed ^ (0x7E3BULL + 0x10000ULL * j), static_cast<std::uint64_t>(k));',
+     'TrialRng rng(o.seed ^ 0x7E3BULL, static_cast<std::uint64_t>(k));', '[temperature]', "simulate: every element at the same drawn temperature"),
+    ('W18', 'src/io/calibrated_config.cpp', 'nominal_e.scaled(identified ? 1.0 + r.thermal_scale[static_cast<std::size_t>(t)] : 1.0)',
+     'nominal_e.scaled(identified ? 1.0 + r.thermal_scale[0] : 1.0)', '[temperature]', "the calibrated config: every element's expansion scaled by the first kappa"),
+    ('W19', 'src/app/measurement_input.cpp', 'theta += thermal[k]->direction * (m.temperature_deviation_K[k] - reference_temperature);',
+     'theta += thermal[k]->direction * (m.temperature_deviation_K[0] - reference_temperature);', '[temperature]',
+     "validate: every element at the first column's temperature"),
 ]
 
 

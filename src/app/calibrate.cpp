@@ -245,6 +245,10 @@ CalibrationInput prepare(const Config& config, const CalibrateOptions& o) {
 /// far out has a probability of 6e-7.
 constexpr double kPlausiblePriorMultiple = 5.0;
 
+/// An identified kappa whose standard uncertainty exceeds this is not determined by the data (its
+/// element's expansion known to less than half): reported so (warning; JSON `determined`).
+constexpr double kKappaDetermined = 0.5;
+
 
 /// The checks a fit must pass to be written as the machine's calibration: its chi-square test with
 /// the left-out deviations' prior (chi2_consider, at most its upper bound), every identified
@@ -416,6 +420,7 @@ nlohmann::ordered_json calibration_document(const std::string& config_source, co
         const ThermalExpansion e = t.expansion.scaled(1.0 + r.thermal_scale[k]);
         th["scale"] = r.thermal_scale[k];
         th["standard_uncertainty"] = std::sqrt(std::max(r.thermal_scale_variance[k], 0.0));
+        if (prep.terms.size() > 1) th["determined"] = std::sqrt(std::max(r.thermal_scale_variance[k], 0.0)) <= kKappaDetermined;
         th["expansion_calibrated"] = {{"rods", e.rods}, {"base", e.base}, {"platform", e.platform}, {"tool", e.tool}};
       }
       all.push_back(th);
@@ -511,11 +516,21 @@ std::string calibration_text(const std::string& config_source, const CalibrateOp
                 t.t_low, t.t_high, o.reference_temperature, t.input->name.c_str(),
                 r.thermal_identified[k] ? "" : " (its expansion as the config states it)");
   }
-  for (std::size_t k = 0; k < prep.terms.size(); ++k)
-    if (r.thermal_identified[k])
-      s += format("%-22s %16.6e %14.3e %14s %5s  (the expansion: (1 + kappa) times the config's; rods %.4g/K)\n",
-                  (prep.terms[k].input->name + " kappa").c_str(), r.thermal_scale[k], std::sqrt(std::max(r.thermal_scale_variance[k], 0.0)), "",
-                  "1", prep.terms[k].expansion.scaled(1.0 + r.thermal_scale[k]).rods);
+  for (std::size_t k = 0; k < prep.terms.size(); ++k) {
+    if (!r.thermal_identified[k]) continue;
+    const ThermalExpansion e = prep.terms[k].expansion.scaled(1.0 + r.thermal_scale[k]);
+    std::string coefficients;  // the single sensor's: its rods'; an element's: its own parts'
+    if (prep.terms.size() == 1) coefficients = format("rods %.4g/K", e.rods);
+    for (const auto& [part, value] : {std::pair{"rods", e.rods}, {"base", e.base}, {"platform", e.platform}, {"tool", e.tool}})
+      if (prep.terms.size() > 1 && value != 0.0) coefficients += format("%s%s %.4g/K", coefficients.empty() ? "" : ", ", part, value);
+    const double u = std::sqrt(std::max(r.thermal_scale_variance[k], 0.0));
+    s += format("%-22s %16.6e %14.3e %14s %5s  (the expansion: (1 + kappa) times the config's; %s)\n",
+                (prep.terms[k].input->name + " kappa").c_str(), r.thermal_scale[k], u, "", "1", coefficients.c_str());
+    if (!(u <= kKappaDetermined))
+      s += format("warning: %s's kappa is not determined by these data (u = %.3g: its expansion known to less than half); its "
+                  "temperatures spread too little, or its element moves the tool point too little beside the noise: hold it (leave it "
+                  "out of --params)\n", prep.terms[k].input->name.c_str(), u);
+  }
   if (!r.considered.empty())
     s += format("u: the calibrated machine's, with the %zu deviations left out (held at nominal, their prior considered); "
                 "u (fit alone): if they were zero\n", r.considered.size());

@@ -463,6 +463,42 @@ def test_calibration_from_arrays_equals_the_file(full, tmp_path):
         full.calibrate(meas, commanded=data[:, 0:3], measured=data[:, 3:6], sigma=0.002)
 
 
+def test_calibration_with_one_temperature_an_element_from_arrays(tmp_path):
+    # A config with one thermal input an element: simulate's T_rods, T_base, T_platform columns;
+    # Machine.calibrate with temperature={"rods": ..., "base": ..., "platform": ...} fits as the
+    # file does, each identified kappa in the thermal array.
+    shop = "    expansion: {rods: 11.5e-6, base: 11.5e-6, platform: 23.0e-6, tool: 11.5e-6}   # [1/K]\n"
+    elements = ("  - {name: thermal.rods, tolerance: 1.0, distribution: rectangular, expansion: {rods: 11.5e-6}}\n"
+                "  - {name: thermal.base, tolerance: 1.0, distribution: rectangular, expansion: {base: 11.5e-6}}\n"
+                "  - {name: thermal.platform, tolerance: 1.0, distribution: rectangular, expansion: {platform: 23.0e-6, tool: 11.5e-6}}\n")
+
+    def with_elements(name):
+        text = (DATA / name).read_text()
+        begin = text.rindex("  - name: thermal.shop", 0, text.index(shop))
+        out = tmp_path / name
+        out.write_text(text[:begin] + elements + text[text.index(shop) + len(shop):])
+        return out
+
+    machine = tricept.Machine.from_yaml(with_elements("tricept-full.yaml"))
+    sim = machine.simulate(with_elements("tricept-full-deviated.yaml"), poses=80, seed=7, temperature_range=(16, 24))
+    rows = [l.split(",") for l in sim.splitlines() if not l.startswith("#")]
+    header, data = rows[0], np.array([[float(v) for v in r[1:]] for r in rows[1:]])
+    assert header[-3:] == ["T_rods", "T_base", "T_platform"]
+    col = {n: data[:, k - 1] for k, n in enumerate(header) if k > 0}
+    meas = tmp_path / "meas.csv"
+    meas.write_text("\n".join(",".join(r[1:]) for r in rows) + "\n")
+    a = machine.calibrate(meas, params="auto,thermal.rods").to_dict()
+    b = machine.calibrate(commanded=np.column_stack([col["A0"], col["A1"], col["A-1"]]),
+                          measured=np.column_stack([col["x"], col["y"], col["z"]]), sigma=col["sigma"], params="auto,thermal.rods",
+                          temperature={"rods": col["T_rods"], "base": col["T_base"], "platform": col["T_platform"]}).to_dict()
+    assert [t["input"] for t in b["thermal"]] == ["thermal.rods", "thermal.base", "thermal.platform"]
+    assert b["thermal"][0]["identified"] and not b["thermal"][1]["identified"]
+    assert b["thermal"][0]["scale"] == a["thermal"][0]["scale"]
+    with pytest.raises(TypeError, match=r"^temperature\['base'\]: expected an array of shape \(80,\)"):
+        machine.calibrate(commanded=data[:, 0:3], measured=data[:, 3:6], sigma=0.002,
+                          temperature={"rods": col["T_rods"], "base": col["T_base"][:3]})
+
+
 def test_a_cancel_token_stops_its_analysis_and_no_other(full):
     # Two analyses on two threads (the GIL released in each): the token of one is set from this
     # thread; that one stops soon with tricept.Cancelled, the other finishes with its result, the

@@ -209,7 +209,9 @@ def _measurement_table(commanded, measured, sigma, covariance, temperature):
     """The measurements as arrays, as a measurement file's columns (names, an (N, C) array):
     `commanded` (N, 3) A0, A1, A-1 and `measured` (N, 3) x, y, z [the points' unit]; `covariance`
     (N, 3, 3) or `sigma` (N, 3), (N,) or one number [the points' unit], or neither (the instrument's
-    or the tracker's model then); `temperature` (N,) [degC] or None."""
+    or the tracker's model then); `temperature` (N,) [degC], a dict of them one an element
+    ({"rods": ..., "base": ...}: the config's thermal.rods, thermal.base; columns T_rods, T_base),
+    or None."""
     c = np.asarray(commanded, dtype=np.float64)
     y = np.asarray(measured, dtype=np.float64)
     if c.ndim != 2 or c.shape[1] != 3:
@@ -236,7 +238,16 @@ def _measurement_table(commanded, measured, sigma, covariance, temperature):
             columns.append(s)
         else:
             raise TypeError(f"sigma: expected one number or an array of shape ({n},) or ({n}, 3), got shape {s.shape}")
-    if temperature is not None:
+    if isinstance(temperature, dict):
+        if not temperature:
+            raise TypeError("temperature: an empty dict (give one array a thermal input: {'rods': ..., 'base': ...})")
+        for element, values in temperature.items():
+            t = np.asarray(values, dtype=np.float64)
+            if t.shape != (n,):
+                raise TypeError(f"temperature[{element!r}]: expected an array of shape ({n},) [degC], got shape {t.shape}")
+            names.append("T_" + str(element).removeprefix("thermal."))
+            columns.append(t.reshape(n, 1))
+    elif temperature is not None:
         t = np.asarray(temperature, dtype=np.float64)
         if t.shape != (n,):
             raise TypeError(f"temperature: expected an array of shape ({n},) [degC], got shape {t.shape}")
