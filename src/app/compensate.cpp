@@ -213,47 +213,75 @@ const std::vector<double>& table_temperatures_of(const std::vector<double>& T) {
   return T;
 }
 
+/// --table's request checked against the calibration `cal`: its cube, --step or --max-error.
+const Cube& table_cube(const CompensateOptions& o, const Config& cal) {
+  if (!cal.cube) throw UsageError("compensate: --table: " + o.calibration + " has no workspace.cube (the table's extent)");
+  if (!(o.step > 0.0) && !(o.max_error_um > 0.0)) throw UsageError("compensate: --table needs --step MM or --max-error UM");
+  if (o.step > 0.0 && o.max_error_um > 0.0) throw UsageError("compensate: give --step or --max-error, not both");
+  return *cal.cube;
+}
+
+/// The tables' nodes a side: --step's, or --max-error's (the spacing halved from half the side
+/// until `make(n)`, which builds the tables of n nodes a side and returns their largest
+/// interpolation error [mm], is within it); `make` was last called with the returned n.
+template <class Make>
+int table_nodes(const CompensateOptions& o, const Cube& cube, Make make) {
+  if (o.step > 0.0) {
+    const double cells = std::ceil(cube.side / o.step - 1e-9);
+    if (cells > 256) throw UsageError(format("compensate: --step %g mm: more than 256 cells along the cube's side %g mm", o.step, cube.side));
+    const int n = static_cast<int>(std::max(1.0, cells)) + 1;
+    (void)make(n);
+    return n;
+  }
+  for (int n = 3;; n = 2 * n - 1) {
+    const double error = make(n);
+    if (1e3 * error <= o.max_error_um) return n;
+    if (n > 129)
+      throw UsageError(format("compensate: --max-error %g um: not reached with 256 cells a side (%.4g um at a spacing of %g mm)",
+                              o.max_error_um, 1e3 * error, cube.side / (n - 1)));
+  }
+}
+
+/// A table's summary: what every --table run reports (the caller adds its errors and temperatures).
+CompensateSummary table_summary(const CompensateOptions& o, const Config& ctl, const Table& t, double largest, Sag sag, double largest_sag) {
+  CompensateSummary out;
+  out.calibration = o.calibration;
+  out.controller = ctl.source;
+  out.coverage_factor = o.coverage_factor;
+  out.table = true;
+  out.table_file = o.table;
+  out.nodes_per_side = t.n;
+  out.spacing_mm = t.spacing();
+  out.largest_correction_mm = largest;
+  out.deflection = sag != nullptr;
+  out.counts.largest_sag = largest_sag;  // on the table's grid
+  return out;
+}
+
 /// --table with --temperatures: one table a temperature on one grid (the finest any of them
 /// needs), and the error of linear interpolation in T, checked at each interval's middle on the
 /// grid twice as fine (the exact corrections of the machine at the middle temperature against
 /// the two tables interpolated).
 CompensateSummary compensation_tables_over_temperature(const CompensateOptions& o, const Config& reference, const Config& ctl, Sag sag) {
-  if (!reference.cube) throw UsageError("compensate: --table: " + o.calibration + " has no workspace.cube (the table's extent)");
-  if (!(o.step > 0.0) && !(o.max_error_um > 0.0)) throw UsageError("compensate: --table needs --step MM or --max-error UM");
-  if (o.step > 0.0 && o.max_error_um > 0.0) throw UsageError("compensate: give --step or --max-error, not both");
+  const Cube& cube = table_cube(o, reference);
   const std::vector<double>& T = table_temperatures_of(o.temperatures);
   const auto machine_at = [&](double t) { return at_temperature(reference, format("%.17g", t), "compensate").config.model.geometry; };
   std::vector<Geometry<double>> machines;
   for (double t : T) machines.push_back(machine_at(t));
-  const Cube& cube = *reference.cube;
   const int threads = resolve_threads(o.threads);
-  double largest_sag = 0.0;
-  const auto tables_of = [&](int n, double& worst) {
-    std::vector<Table> tables;
-    worst = 0.0;
+  double largest_sag = 0.0, spatial = 0.0;
+  std::vector<Table> tables;
+  const int n = table_nodes(o, cube, [&](int nodes) {
+    tables.clear();
+    spatial = largest_sag = 0.0;
     for (const Geometry<double>& g : machines) {
-      std::pair<Table, double> t = table_with_error(ctl.model.geometry, g, cube, n, threads, o.cancel, sag, &largest_sag);
-      worst = std::max(worst, t.second);
+      std::pair<Table, double> t = table_with_error(ctl.model.geometry, g, cube, nodes, threads, o.cancel, sag, &largest_sag);
+      spatial = std::max(spatial, t.second);
       tables.push_back(std::move(t.first));
     }
-    return tables;
-  };
-  double spatial = 0.0;
-  std::vector<Table> tables;
-  if (o.step > 0.0) {
-    const double cells = std::ceil(cube.side / o.step - 1e-9);
-    if (cells > 256) throw UsageError(format("compensate: --step %g mm: more than 256 cells along the cube's side %g mm", o.step, cube.side));
-    tables = tables_of(static_cast<int>(std::max(1.0, cells)) + 1, spatial);
-  } else {
-    for (int n = 3;; n = 2 * n - 1) {
-      tables = tables_of(n, spatial);
-      if (1e3 * spatial <= o.max_error_um) break;
-      if (n > 129)
-        throw UsageError(format("compensate: --max-error %g um: not reached with 256 cells a side (%.4g um at a spacing of %g mm)",
-                                o.max_error_um, 1e3 * spatial, cube.side / (n - 1)));
-    }
-  }
-  const int n = tables.front().n, m = 2 * n - 1;
+    return spatial;
+  });
+  const int m = 2 * n - 1;
   double in_T = 0.0;
   for (std::size_t i = 0; i + 1 < T.size(); ++i) {
     const std::vector<Eigen::Vector3d> exact =
@@ -281,49 +309,25 @@ CompensateSummary compensation_tables_over_temperature(const CompensateOptions& 
   AtomicFile file(o.table);
   file.write(csv);
   file.commit();
-  CompensateSummary out;
-  out.calibration = o.calibration;
-  out.controller = ctl.source;
-  out.coverage_factor = o.coverage_factor;
-  out.table = true;
-  out.table_file = o.table;
-  out.nodes_per_side = n;
-  out.spacing_mm = tables.front().spacing();
+  CompensateSummary out = table_summary(o, ctl, tables.front(), largest, sag, largest_sag);
   out.table_temperatures = T;
   out.spatial_error_mm = spatial;
   out.temperature_error_mm = in_T;
   out.interpolation_error_mm = std::max(spatial, in_T);
-  out.largest_correction_mm = largest;
-  out.deflection = sag != nullptr;
-  out.counts.largest_sag = largest_sag;
   return out;
 }
 
 CompensateSummary compensation_table(const CompensateOptions& o, const Config& cal, const Config& ctl, Sag sag,
                                      const std::vector<TemperatureReading>& temperatures) {
-  if (!cal.cube) throw UsageError("compensate: --table: " + o.calibration + " has no workspace.cube (the table's extent)");
-  if (!(o.step > 0.0) && !(o.max_error_um > 0.0)) throw UsageError("compensate: --table needs --step MM or --max-error UM");
-  if (o.step > 0.0 && o.max_error_um > 0.0) throw UsageError("compensate: give --step or --max-error, not both");
-  const Cube& cube = *cal.cube;
+  const Cube& cube = table_cube(o, cal);
   const int threads = resolve_threads(o.threads);
   std::pair<Table, double> best;
   double largest_sag = 0.0;
-  if (o.step > 0.0) {
-    const double cells = std::ceil(cube.side / o.step - 1e-9);
-    if (cells > 256) throw UsageError(format("compensate: --step %g mm: more than 256 cells along the cube's side %g mm", o.step, cube.side));
-    best = table_with_error(ctl.model.geometry, cal.model.geometry, cube, static_cast<int>(std::max(1.0, cells)) + 1, threads, o.cancel,
-                            sag, &largest_sag);
-  } else {
-    // Halve the spacing until trilinear interpolation is within the stated error.
-    for (int n = 3;; n = 2 * n - 1) {
-      largest_sag = 0.0;
-      best = table_with_error(ctl.model.geometry, cal.model.geometry, cube, n, threads, o.cancel, sag, &largest_sag);
-      if (1e3 * best.second <= o.max_error_um) break;
-      if (n > 129)
-        throw UsageError(format("compensate: --max-error %g um: not reached with 256 cells a side (%.4g um at a spacing of %g mm)",
-                                o.max_error_um, 1e3 * best.second, cube.side / (n - 1)));
-    }
-  }
+  (void)table_nodes(o, cube, [&](int n) {
+    largest_sag = 0.0;
+    best = table_with_error(ctl.model.geometry, cal.model.geometry, cube, n, threads, o.cancel, sag, &largest_sag);
+    return best.second;
+  });
   const Table& t = best.first;
   double largest = 0.0;
   for (const Eigen::Vector3d& d : t.d) largest = std::max(largest, d.norm());
@@ -338,19 +342,9 @@ CompensateSummary compensation_table(const CompensateOptions& o, const Config& c
   AtomicFile file(o.table);
   file.write(csv);
   file.commit();
-  CompensateSummary out;
-  out.calibration = o.calibration;
-  out.controller = ctl.source;
-  out.coverage_factor = o.coverage_factor;
-  out.table = true;
-  out.table_file = o.table;
-  out.nodes_per_side = t.n;
-  out.spacing_mm = t.spacing();
+  CompensateSummary out = table_summary(o, ctl, t, largest, sag, largest_sag);
   out.interpolation_error_mm = best.second;
   out.temperatures = temperatures;
-  out.largest_correction_mm = largest;
-  out.deflection = sag != nullptr;
-  out.counts.largest_sag = largest_sag;  // on the table's grid
   return out;
 }
 
