@@ -4,6 +4,7 @@
 // (sxx..szz, sx,sy,sz, sigma). Any crash, hang,
 // leak, sanitizer report, exception other than UsageError, or an accepted measurement with a
 // non-finite number or a non-positive uncertainty is a finding.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -49,7 +50,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
   try {
     for (const ToolPointMeasurement& m : app::measurements_from_csv(table, instrument, tracker)) {
-      if (!m.commanded.allFinite() || !m.point.allFinite() || !m.sigma.allFinite() || !std::isfinite(m.temperature_deviation_K)) std::abort();
+      if (!m.commanded.allFinite() || !m.point.allFinite() || !m.sigma.allFinite() || !std::all_of(m.temperature_deviation_K.begin(), m.temperature_deviation_K.end(), [](double t) { return std::isfinite(t); }))
+        std::abort();
       if (!(m.sigma.minCoeff() > 0.0)) std::abort();
       // An accepted covariance (the columns or the tracker's) whitens: finite, and W Sigma W^T = I.
       Eigen::Matrix3d W;
