@@ -74,14 +74,17 @@ const Input* thermal_input_of(const Config& config, bool temperatures, const std
   return found;
 }
 
+std::vector<const Input*> thermal_inputs_of(const Config& config) {
+  std::vector<const Input*> out;
+  for (const ThermalSensor& t : config.thermal_sensors)
+    for (const Input& x : config.model.inputs)
+      if (x.name == t.name && x.unit == "K") out.push_back(&x);
+  return out;
+}
+
 std::vector<const Input*> thermal_terms_of(const Config& config, LoadedMeasurements& loaded, const std::string& command) {
   std::vector<const Input*> terms;
   if (!loaded.temperatures) return terms;
-  const auto input_named = [&](const std::string& name) -> const Input* {
-    for (const Input& x : config.model.inputs)
-      if (x.name == name && x.unit == "K") return &x;
-    return nullptr;
-  };
   const std::vector<std::string>& names = loaded.temperature_names;
   if (names.size() == 1 && names[0].empty()) {  // the single sensor's T
     const Input* one = thermal_input_of(config, true, command);
@@ -100,13 +103,11 @@ std::vector<const Input*> thermal_terms_of(const Config& config, LoadedMeasureme
     }
     term_of_column.push_back(k);
   }
-  for (std::size_t k = 0; k < config.thermal_sensors.size(); ++k) {
+  for (std::size_t k = 0; k < config.thermal_sensors.size(); ++k)
     if (std::find(term_of_column.begin(), term_of_column.end(), static_cast<int>(k)) == term_of_column.end())
       throw UsageError(command + ": the config's " + config.thermal_sensors[k].name + " has no temperature column (T_" +
                        config.thermal_sensors[k].name.substr(8) + "): each element's temperature a line, or the config without it");
-    terms.push_back(input_named(config.thermal_sensors[k].name));
-    if (terms.back() == nullptr) throw UsageError(command + ": " + config.thermal_sensors[k].name + " is not a thermal input");
-  }
+  terms = thermal_inputs_of(config);  // a sensor is a thermal input's: one each, in order
   for (ToolPointMeasurement& m : loaded.measurements) {
     std::array<double, kMaxThermalTerms> by_term{};
     for (std::size_t j = 0; j < term_of_column.size(); ++j) by_term[static_cast<std::size_t>(term_of_column[j])] = m.temperature_deviation_K[j];
@@ -122,9 +123,7 @@ Validation validate_calibration(const Config& calibrated, const std::vector<Tool
   std::vector<const Input*> thermal;
   if (temperatures) {
     if (calibrated.thermal_sensors.empty()) (void)thermal_input_of(calibrated, true, command);  // its message
-    for (const ThermalSensor& t : calibrated.thermal_sensors)
-      for (const Input& x : calibrated.model.inputs)
-        if (x.name == t.name) thermal.push_back(&x);
+    thermal = thermal_inputs_of(calibrated);
   }
   // Where each line's temperature is known, the thermal input's uncertainty (the shop's
   // temperature) is not part of the point's: its effect is in the prediction.

@@ -48,6 +48,10 @@ LoadedMeasurements load_measurements(const MeasurementFiles& f, const std::strin
 /// several and `temperatures` asks for one.
 const Input* thermal_input_of(const Config& config, bool temperatures, const std::string& command);
 
+/// The config's thermal inputs (unit K) in the order of `thermal_sensors`: term k of a calibration
+/// and of `simulate`'s draws is the k-th.
+std::vector<const Input*> thermal_inputs_of(const Config& config);
+
 /// The thermal terms the measurements' temperatures drive, term k the config's thermal input
 /// `thermal_sensors[k]` (`thermal_term_of`): with the single column T the config's one thermal
 /// input; with T_NAME columns each thermal.NAME, every one of the config's with its column. The

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "app/simulate.hpp"
+#include "app/measurement_input.hpp"
 #include "app/iso230_2.hpp"
 #include "app/iso230_4.hpp"
 #include "app/analyses.hpp"
@@ -206,10 +207,7 @@ SimulateSummary compute(const Config& nominal, const SimulateOptions& o) {
     const Eigen::Vector2d t = *o.temperature_range;
     if (!(t[0] <= t[1]) || !(t[0] >= -273.15) || !(t[1] <= 1000.0))
       throw UsageError("simulate: --temperature-range: expected T1 <= T2 within [-273.15, 1000] degC, got '" + text_of(t) + "'");
-    std::vector<const Input*> inputs;
-    for (const ThermalSensor& sensor : truth.thermal_sensors)
-      for (const Input& x : truth.model.inputs)
-        if (x.name == sensor.name && x.unit == "K") inputs.push_back(&x);
+    const std::vector<const Input*> inputs = thermal_inputs_of(truth);
     if (inputs.empty() || inputs.size() > static_cast<std::size_t>(kMaxThermalTerms))
       throw UsageError(format("simulate: --temperature-range: the truth's config needs one thermal input (thermal.NAME with its expansion), or "
                               "one an element (at most %d), it has %zu", kMaxThermalTerms, inputs.size()));
