@@ -24,7 +24,7 @@ unset(NAME)
 # (python/), the tests and the fuzzers link it.
 set(TRICEPT_IO_SOURCES io/config.cpp io/errors.cpp io/output.cpp io/sha256.cpp io/path_input.cpp io/measurements.cpp
     io/calibrated_config.cpp io/staging.cpp io/interrupt.cpp io/text.cpp io/process.cpp io/csv.cpp io/program_rewrite.cpp io/tool_table.cpp
-    io/stiffness_config.cpp)
+    io/stiffness_config.cpp io/history_db.cpp)
 set(TRICEPT_DESIGN_SOURCES design/spec.cpp design/eval.cpp design/search.cpp design/mpi.cpp)
 set(TRICEPT_RENDER_SOURCES render/html.cpp render/page.cpp)
 set(TRICEPT_REPORT_SOURCES report/report.cpp report/machine_section.cpp report/points_section.cpp report/workspace_section.cpp
@@ -33,13 +33,24 @@ set(TRICEPT_REPORT_SOURCES report/report.cpp report/machine_section.cpp report/p
     report/stiffness_section.cpp)
 set(TRICEPT_APP_SOURCES app/options.cpp app/option_text.cpp app/model.cpp app/ik.cpp app/fk.cpp app/point.cpp app/sweep.cpp app/maps.cpp
     app/cube.cpp app/mc.cpp app/budget.cpp app/certify.cpp app/calibrate.cpp app/validate.cpp app/measurement_input.cpp app/simulate.cpp app/plan.cpp app/path.cpp app/compensate.cpp app/iso9283.cpp app/iso230_2.cpp app/iso230_4.cpp app/stiffness.cpp
-    app/temperature.cpp app/tool_length.cpp app/design.cpp)
+    app/temperature.cpp app/tool_length.cpp app/design.cpp app/history.cpp app/history_trend.cpp app/history_render.cpp)
 # io/ is a library of its own, position-independent, so that the LinuxCNC kinematics module
 # (src/linuxcnc) reads a config with it without the analyses above it.
 add_library(tricept_io STATIC ${TRICEPT_IO_SOURCES})
 target_include_directories(tricept_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${TRICEPT_EMBED_DIR})
 target_link_libraries(tricept_io PUBLIC tricept::compiled yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_options(tricept_io PRIVATE -Wall -Wextra -Werror=format ${TRICEPT_COVERAGE_FLAGS})
+# The history database: SQLite always, PostgreSQL (libpq) where it is installed (docs/history.md).
+find_package(SQLite3 REQUIRED)
+target_link_libraries(tricept_io PRIVATE SQLite::SQLite3)
+find_package(PostgreSQL QUIET)
+if(PostgreSQL_FOUND)
+  target_link_libraries(tricept_io PRIVATE PostgreSQL::PostgreSQL)
+  target_compile_definitions(tricept_io PRIVATE TRICEPT_WITH_POSTGRESQL=1)
+  message(STATUS "history: SQLite and PostgreSQL ${PostgreSQL_VERSION_STRING}")
+else()
+  message(STATUS "history: SQLite only (libpq-dev not found)")
+endif()
 add_library(tricept_app STATIC ${TRICEPT_DESIGN_SOURCES} ${TRICEPT_RENDER_SOURCES} ${TRICEPT_APP_SOURCES} ${TRICEPT_REPORT_SOURCES})
 # Both position-independent (they share one precompiled header; the Python module links them too).
 set_target_properties(tricept_io tricept_app PROPERTIES POSITION_INDEPENDENT_CODE ON)

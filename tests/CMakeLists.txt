@@ -25,7 +25,7 @@ add_library(tricept_tests_objects OBJECT
   test_kinematics.cpp test_uncertainty.cpp test_config.cpp test_cli.cpp test_sweep.cpp test_monte_carlo.cpp
   test_edge_cases.cpp test_full_model.cpp test_certify.cpp test_calibration.cpp test_calibration_cli.cpp test_batch.cpp test_path.cpp test_design.cpp
   test_compensation.cpp test_acceptance.cpp test_joint_limits.cpp test_stiffness.cpp test_temperature.cpp test_iso230_4.cpp
-  test_tool_length.cpp)
+  test_tool_length.cpp test_history.cpp)
 target_include_directories(tricept_tests_objects PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tricept_tests_objects PRIVATE tricept_cli Catch2::Catch2)
 target_compile_definitions(tricept_tests_objects PRIVATE
@@ -71,7 +71,7 @@ catch_discover_tests(tricept_tests EXTRA_ARGS -w NoTests)
 # TRICEPT_TESTS_UNITY_BUILD: cmake/TriceptBuildTuning.cmake.
 if(TRICEPT_TESTS_UNITY_BUILD)
   set_target_properties(tricept_tests_objects PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
-  set_source_files_properties(test_certify.cpp test_config.cpp test_stiffness.cpp PROPERTIES UNITY_GROUP a)
+  set_source_files_properties(test_certify.cpp test_config.cpp test_stiffness.cpp test_history.cpp PROPERTIES UNITY_GROUP a)
   set_source_files_properties(test_uncertainty.cpp test_full_model.cpp test_edge_cases.cpp test_batch.cpp PROPERTIES UNITY_GROUP b)
   set_source_files_properties(test_calibration.cpp test_compensation.cpp PROPERTIES UNITY_GROUP c)
   set_source_files_properties(test_sweep.cpp test_kinematics.cpp test_calibration_cli.cpp test_path.cpp test_joint_limits.cpp PROPERTIES UNITY_GROUP d)

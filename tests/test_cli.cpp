@@ -1089,7 +1089,7 @@ TEST_CASE("docs/options.md is what the field lists make") {
     if (line.rfind("## `", 0) == 0) ++sections;
     if (line.rfind("| `", 0) == 0) ++rows;
   }
-  CHECK(sections == 21);
+  CHECK(sections == 27);  // 21 commands and history's 6
   CHECK(rows >= 160);
   // A flag of every kind is in its command's table, with its default and its values.
   CHECK_THAT(doc, Contains("| `--grid` | `grid` | 48 | [2, 400] | rays per side of the (alpha, beta) grid |"));

@@ -111,6 +111,9 @@ inline constexpr Bounds plan_candidates{1, 1000000};
 inline constexpr Bounds random_plans{0, 100000};
 inline constexpr Bounds report_mc_trials{1000, 10000000};
 inline constexpr Bounds stiffness_grid{2, 101};  ///< stiffness --cube: points per side before the polish
+inline constexpr Bounds history_record{1, 9e15};
+inline constexpr Bounds history_alpha{1e-9, 0.5};  ///< history trend --alpha: the tests' significance level
+inline constexpr Bounds history_spec{1e-6, 1e9};   ///< history trend --spec-um [um]
 }  // namespace bounds
 
 /// "Value TEXT not in range [LO, HI]" (the bounds in their shortest exact form), or "" inside.
@@ -138,6 +141,7 @@ inline const std::vector<std::string> iso_decisions{"guard", "simple"};
 inline const std::vector<std::string> circle_planes{"xy", "yz", "zx"};
 inline const std::vector<std::string> plan_criteria{"D", "A", "E", "O1", "O2", "O3", "O4", "G"};
 inline const std::vector<std::string> sweep_methods{"direct", "base", "both", "auto"};
+inline const std::vector<std::string> history_formats{"csv", "json"};
 }  // namespace members
 
 /// `ik`: the pose and rod lengths of an end point.
@@ -627,5 +631,27 @@ struct DesignOptions {
   const std::atomic<bool>* cancel = nullptr;
 };
 Result design(const DesignOptions& o);
+
+/// `history`: the machine's calibrations and acceptance tests kept in a database over time
+/// (docs/history.md). One analysis, its subcommand the `action`.
+enum class HistoryAction { add, list, show, remove, export_records, trend };
+struct HistoryOptions {
+  HistoryAction action = HistoryAction::list;
+  std::string file;     ///< add: a calibrated config, or validate's, iso9283's, iso230-2's or iso230-4's --json
+  std::string machine;  ///< add, export, trend: the machine's ID; list: only its records
+  std::string date;     ///< add: YYYY-MM-DD[THH:MM] (UTC) the measurement was made; empty: now
+  /// The database: a SQLite file or a postgresql:// URI; empty: $TRICEPT_HISTORY, else
+  /// tricept-history.sqlite in the current folder.
+  std::string db;
+  long long record = 0;       ///< show, remove: the record's number
+  std::string format = "csv";  ///< export: csv or json
+  bool removed = false;       ///< list, export: the removed records too
+  double alpha = 0.01;        ///< trend: the significance level of the change tests
+  /// trend: a bound on sqrt(lambda_max(U_y)) over the cube [um]: the predicted date the machine
+  /// leaves it (`next_calibration`); 0: none.
+  double spec_um = 0.0;
+  bool json = false;
+};
+Result history(const HistoryOptions& o);
 
 }  // namespace tricept::app

@@ -583,6 +583,23 @@ inline auto fields_of(const Iso230_4Options*) {
       temperature_field<O>());
 }
 
+inline auto fields_of(const HistoryOptions*) {
+  using O = HistoryOptions;
+  return std::make_tuple(field("file", &O::file, "file",
+            "a calibrated config (calibrate --out), or the --json of validate, iso9283 --evaluate, iso230-2 --evaluate or iso230-4 --evaluate", {.required = true}),
+      field("record", &O::record, "record", "the record's number (history list)", {.bounds = &bounds::history_record, .required = true}),
+      field("machine", &O::machine, "--machine", "the machine's ID (add: required)"),
+      field("date", &O::date, "--date", "when it was measured, YYYY-MM-DD[THH:MM] (UTC; default: now)"),
+      field("db", &O::db, "--db",
+            "the database: a SQLite file, or postgresql://... (default: $TRICEPT_HISTORY, else tricept-history.sqlite here)"),
+      field("format", &O::format, "--format", "csv or json", {.choices = &members::history_formats, .show_default = true}),
+      field("removed", &O::removed, "--removed", "the removed records too"),
+      field("alpha", &O::alpha, "--alpha", "the significance level of the change tests", {.bounds = &bounds::history_alpha, .show_default = true}),
+      field("spec_um", &O::spec_um, "--spec-um",
+            "a bound on sqrt(lambda_max(U_y)) over the cube [um]: the predicted date the machine leaves it, with its 95 % interval",
+            {.bounds = &bounds::history_spec}));
+}
+
 /// The fields of `O` (a std::tuple of Field<O, ...>).
 template <class O>
 auto option_fields() {

@@ -290,12 +290,18 @@ CLI::Option* bind_member(CLI::App& sub, T& member, const FieldInfo& f) {
   }
 }
 
-/// Binds every field of `O` to `sub`, and the exclusions between them.
+/// True when `name` is among `only` (a null list: every field).
+bool selected(const std::vector<std::string>* only, const char* name) {
+  return !only || std::find(only->begin(), only->end(), name) != only->end();
+}
+
+/// Binds every field of `O` (or those in `only`) to `sub`, and the exclusions between them.
 template <class O>
-void bind_fields(CLI::App& sub, O& o) {
+void bind_fields(CLI::App& sub, O& o, const std::vector<std::string>* only = nullptr) {
   std::vector<std::pair<std::string, CLI::Option*>> bound;
   std::vector<std::pair<CLI::Option*, std::string>> excludes;
   app::for_each_field<O>([&](const auto& f) {
+    if (!selected(only, f.name)) return;
     CLI::Option* opt = bind_member(sub, o.*(f.member), FieldInfo{f.flag, f.help, &f.traits});
     bound.emplace_back(f.name, opt);
     if (f.traits.excludes) excludes.emplace_back(opt, f.traits.excludes);
@@ -312,6 +318,8 @@ struct CommandSpec {
   const char* positional = nullptr;   ///< the three numbers X Y Z (or A0 A1 A-1) as typed
   const char* positional_help = nullptr;
   bool positional_required = false;
+  const std::vector<std::string>* fields = nullptr;  ///< only these of the options' fields (history's subcommands); null: all
+  const char* doc_name = nullptr;                    ///< docs/options.md's heading ("history add"); null: the name
 };
 
 // ---- docs/options.md: the option tables, from the same field lists ----
@@ -365,8 +373,9 @@ std::string cell(const std::string& text) {
 
 /// The rows of `O`'s fields (the tracker's four in its place).
 template <class O>
-void option_rows(std::string& doc, const O& defaults, const std::string& prefix = "") {
+void option_rows(std::string& doc, const O& defaults, const std::string& prefix = "", const std::vector<std::string>* only = nullptr) {
   app::for_each_field<O>([&](const auto& f) {
+    if (!selected(only, f.name)) return;
     using T = typename std::decay_t<decltype(f)>::Type;
     if constexpr (std::is_same_v<T, app::TrackerOptions>) {
       option_rows(doc, defaults.*(f.member), std::string(f.name) + ".");
@@ -385,12 +394,12 @@ template <class O, class Run>
 void add_command(CLI::App& app, Action& action, const char* name, const char* description, const CommandSpec& spec, Run run,
                  std::string* doc) {
   if (doc) {
-    *doc += std::string("\n## `") + name + "`\n\n" + description + ".\n\n";
-    if (std::tuple_size_v<decltype(app::option_fields<O>())> == 0) {
+    *doc += std::string("\n## `") + (spec.doc_name ? spec.doc_name : name) + "`\n\n" + description + ".\n\n";
+    if (std::tuple_size_v<decltype(app::option_fields<O>())> == 0 || (spec.fields && spec.fields->empty())) {
       *doc += "No options but the common ones.\n";
     } else {
       *doc += "| option | Python | default | values | what it does |\n| --- | --- | --- | --- | --- |\n";
-      option_rows(*doc, O{});
+      option_rows(*doc, O{}, "", spec.fields);
     }
   }
   auto c = std::make_shared<Command<O>>();
@@ -400,10 +409,45 @@ void add_command(CLI::App& app, Action& action, const char* name, const char* de
     CLI::Option* p = sub->add_option(spec.positional, c->coordinates, spec.positional_help)->expected(3);
     if (spec.positional_required) p->required();
   }
-  bind_fields(*sub, c->options);
+  bind_fields(*sub, c->options, spec.fields);
   if constexpr (requires { c->options.json; })
     if (spec.json_help) sub->add_flag("--json", c->options.json, spec.json_help);
   sub->callback([c, &action, run] { action = [c, run](const std::string& command_line) { return run(*c, command_line); }; });
+}
+
+/// `history` and its subcommands, each with its share of HistoryOptions' fields.
+void add_history_commands(CLI::App& app, Action& action, std::string* doc) {
+  CLI::App* history = app.add_subcommand("history", "The machine's history: calibrations and acceptance tests kept in a database (SQLite or PostgreSQL), "
+                                                    "the changes between calibrations judged with their uncertainty, drift rates, the next calibration's date (docs/history.md)");
+  history->require_subcommand(1);
+  using H = app::HistoryOptions;
+  using A = app::HistoryAction;
+  struct Sub {
+    const char* name;
+    const char* doc_name;
+    const char* description;
+    A action;
+    std::vector<std::string> fields;
+  };
+  static const std::vector<Sub> subs = {
+      {"add", "history add", "Store a record: a calibrated config, or an evaluated test's --json; the same file twice is refused", A::add, {"file", "machine", "date", "db"}},
+      {"list", "history list", "The records, in date order", A::list, {"machine", "db", "removed"}},
+      {"show", "history show", "One record, whole", A::show, {"record", "db"}},
+      {"remove", "history remove", "Mark a record removed (kept in the database, left out of trends)", A::remove, {"record", "db"}},
+      {"export", "history export", "A machine's records as CSV (one row a deviation or figure) or JSON", A::export_records, {"machine", "db", "format", "removed"}},
+      {"trend", "history trend", "A machine's deviations over time, the changes between consecutive calibrations (chi-square against the "
+                                 "difference's covariance), drift rates, and with --spec-um the date it leaves the spec", A::trend, {"machine", "db", "alpha", "spec_um"}},
+  };
+  for (const Sub& sub : subs) {
+    const A a = sub.action;
+    add_command<H>(*history, action, sub.name, sub.description,
+                   {.json_help = a == A::export_records ? nullptr : "print one JSON object instead of a table", .fields = &sub.fields, .doc_name = sub.doc_name},
+                   [a](Command<H>& c, const std::string&) {
+                     c.options.action = a;
+                     return print(app::history(c.options));
+                   },
+                   doc);
+  }
 }
 
 /// Every subcommand of tricept-unc, bound to `action` once parsed (and, with `doc`, the option
@@ -495,6 +539,7 @@ void setup_app(CLI::App& app, Action& action, std::string* doc = nullptr) {
                   "ISO 230-4 circular test (double ballbar: G, G(b), H, F): predicted for machines built to the config, or evaluated from a measured test (docs/acceptance.md)",
                   {.config = true},
                   [](Command<app::Iso230_4Options>& c, const std::string&) { return run_iso230_4(c); }, doc);
+  add_history_commands(app, action, doc);
   apply_number_rule(app);
 }
 

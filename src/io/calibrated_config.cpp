@@ -28,6 +28,41 @@ std::string list_name(const std::string& name) {
   return name;
 }
 
+/// Which nominal config the controller holds (compensate's default controller model): "paper"
+/// for the built-in one, else its absolute path, quoted for YAML.
+std::string nominal_reference(const Config& nominal) {
+  const bool built_in = nominal.source.rfind("<built-in", 0) == 0;
+  const std::string where = built_in ? std::string("paper") : std::filesystem::absolute(nominal.source).lexically_normal().string();
+  std::string quoted = "\"";
+  for (char ch : where) {
+    if (ch == '"' || ch == '\\') quoted += '\\';
+    quoted += ch;
+  }
+  return quoted + "\"";
+}
+
+/// The fit as the history compares it (docs/history.md): the identified deviations, their values
+/// and their covariance from the fit alone, those considered, and the fit's statistics.
+void write_fit(std::ostream& os, const CalibrationResult& r) {
+  const auto names = [&](const std::vector<int>& ks) {
+    std::string t = "[";
+    for (std::size_t a = 0; a < ks.size(); ++a) t += (a ? ", " : "") + parameter_name(ks[a]);
+    return t + "]";
+  };
+  os << "  # The fit, as `history` compares two calibrations: the identified deviations, their values theta [mm, mm/mm]\n"
+     << "  # (folded into `machine` above), their covariance from the fit alone, and those left out (considered).\n";
+  os << "  identified: " << names(r.parameters) << "\n  values: [";
+  for (std::size_t a = 0; a < r.parameters.size(); ++a) os << (a ? ", " : "") << num(r.theta[r.parameters[a]]);
+  os << "]\n  fit_covariance:\n";
+  for (Eigen::Index i = 0; i < r.covariance.rows(); ++i) {
+    os << "    - [";
+    for (Eigen::Index j = 0; j < r.covariance.cols(); ++j) os << (j ? ", " : "") << num(r.covariance(i, j));
+    os << "]\n";
+  }
+  os << "  considered: " << names(r.considered) << "\n  measurements: " << r.measurements << "\n  chi2: " << num(r.chi2)
+     << "\n  dof: " << r.dof << "\n";
+}
+
 }  // namespace
 
 Eigen::Matrix<double, kParameterCount, kParameterCount> prior_of_config(const Config& config) {
@@ -84,17 +119,9 @@ std::string calibrated_config_yaml(const Config& nominal, const CalibrationResul
   const Eigen::MatrixXd& C = joint ? r.machine_covariance : r.covariance;
   const int p = static_cast<int>(listed.size());
   const int identified = static_cast<int>(r.parameters.size());
-  // Which nominal config the controller holds (compensate's default controller model).
-  const bool built_in = nominal.source.rfind("<built-in", 0) == 0;
-  std::string where = built_in ? std::string("paper") : std::filesystem::absolute(nominal.source).lexically_normal().string();
-  std::string quoted = "\"";
-  for (char ch : where) {
-    if (ch == '"' || ch == '\\') quoted += '\\';
-    quoted += ch;
-  }
-  quoted += "\"";
-  os << "calibration:   # the nominal config it was calibrated from, and its SHA-256 then\n  nominal: " << quoted
+  os << "calibration:   # the nominal config it was calibrated from, and its SHA-256 then\n  nominal: " << nominal_reference(nominal)
      << "\n  nominal_sha256: " << sha256_hex(nominal.text) << "\n";
+  write_fit(os, r);
   os << "inputs:\n  # The identified deviations: standard uncertainties of the calibrated machine (consider analysis).\n";
   for (int a = 0; a < p; ++a) {
     if (a == identified) os << "  # Left out of the fit, held at nominal: their prior, and its effect on the identified values.\n";

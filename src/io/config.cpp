@@ -2,6 +2,7 @@
 #include "io/yaml_checks.hpp"
 #include "io/output.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cstring>
@@ -470,10 +471,60 @@ void read_repeatability(const Reader& in, const YAML::Node& rep, Config& c) {
   for (int j = 0; j < n; ++j) c.repeatability.U_x(j, j) = u[static_cast<std::size_t>(j)] * u[static_cast<std::size_t>(j)];
 }
 
+/// A list of deviation names (parameter_name), none twice.
+std::vector<std::string> deviation_names(const Reader& in, const YAML::Node& n, const std::string& key) {
+  if (!n.IsSequence()) in.fail(n, key, "expected a list of deviation names");
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string name = n[i].IsScalar() ? n[i].Scalar() : "";
+    bool known = false;
+    for (int k = 0; k < kParameterCount; ++k) known = known || parameter_name(k) == name;
+    if (!known) in.fail(n[i], key + "[" + std::to_string(i) + "]", "'" + name + "' is not a deviation (docs/config.md)");
+    if (std::find(names.begin(), names.end(), name) != names.end()) in.fail(n[i], key, "'" + name + "' twice");
+    names.push_back(name);
+  }
+  return names;
+}
+
+/// `calibration`'s fit: the identified deviations, their values and covariance from the fit
+/// alone, those considered, and the fit's statistics.
+CalibrationFit read_calibration_fit(const Reader& in, const YAML::Node& cal) {
+  CalibrationFit f;
+  f.identified = deviation_names(in, cal["identified"], "calibration.identified");
+  const int p = static_cast<int>(f.identified.size());
+  const YAML::Node values = in.child(cal, "calibration.", "values", true);
+  if (!values.IsSequence() || static_cast<int>(values.size()) != p)
+    in.fail(values, "calibration.values", "expected " + std::to_string(p) + " numbers, one an identified deviation");
+  f.values.resize(p);
+  for (int i = 0; i < p; ++i) f.values[i] = in.number(values[static_cast<std::size_t>(i)], "calibration.values");
+  const YAML::Node cov = in.child(cal, "calibration.", "fit_covariance", true);
+  if (!cov.IsSequence() || static_cast<int>(cov.size()) != p)
+    in.fail(cov, "calibration.fit_covariance", "expected " + std::to_string(p) + " rows");
+  f.fit_covariance.resize(p, p);
+  for (int i = 0; i < p; ++i) {
+    const YAML::Node row = cov[static_cast<std::size_t>(i)];
+    if (!row.IsSequence() || static_cast<int>(row.size()) != p)
+      in.fail(row, "calibration.fit_covariance", "expected rows of " + std::to_string(p) + " numbers");
+    for (int j = 0; j < p; ++j) f.fit_covariance(i, j) = in.number(row[static_cast<std::size_t>(j)], "calibration.fit_covariance");
+  }
+  for (int i = 0; i < p; ++i)
+    for (int j = 0; j < i; ++j)
+      if (std::abs(f.fit_covariance(i, j) - f.fit_covariance(j, i)) > 1e-12 * std::sqrt(std::abs(f.fit_covariance(i, i) * f.fit_covariance(j, j))) + 1e-300)
+        in.fail(cov, "calibration.fit_covariance", "not symmetric (rows " + std::to_string(j) + " and " + std::to_string(i) + ")");
+  if (const YAML::Node n = cal["considered"]; n.IsDefined()) f.considered = deviation_names(in, n, "calibration.considered");
+  for (const std::string& name : f.considered)
+    if (std::find(f.identified.begin(), f.identified.end(), name) != f.identified.end())
+      in.fail(cal["considered"], "calibration.considered", "'" + name + "' is identified too");
+  if (const YAML::Node n = cal["measurements"]; n.IsDefined()) f.measurements = static_cast<int>(in.integer(n, "calibration.measurements", 0, 1000000000));
+  if (const YAML::Node n = cal["chi2"]; n.IsDefined()) f.chi2 = in.number(n, "calibration.chi2");
+  if (const YAML::Node n = cal["dof"]; n.IsDefined()) f.dof = static_cast<int>(in.integer(n, "calibration.dof", -1000000000, 1000000000));
+  return f;
+}
+
 /// `calibration`: the nominal config a calibrated one was made from, and its SHA-256.
 void read_calibration_record(const Reader& in, const YAML::Node& cal, Config& c) {
   in.require_map(cal, "calibration");
-  in.only_keys(cal, "calibration.", {"nominal", "nominal_sha256"});
+  in.only_keys(cal, "calibration.", {"nominal", "nominal_sha256", "identified", "values", "fit_covariance", "considered", "measurements", "chi2", "dof"});
   const auto text_of = [&](const char* key) {
     const YAML::Node n = in.child(cal, "calibration.", key, true);
     if (!n.IsScalar() || n.Scalar().empty()) in.fail(n, std::string("calibration.") + key, "expected a text");
@@ -484,6 +535,7 @@ void read_calibration_record(const Reader& in, const YAML::Node& cal, Config& c)
   if (c.calibration_nominal_sha256.size() != 64 ||
       c.calibration_nominal_sha256.find_first_not_of("0123456789abcdef") != std::string::npos)
     in.fail(cal["nominal_sha256"], "calibration.nominal_sha256", "expected 64 lower-case hexadecimal digits");
+  if (cal["identified"].IsDefined()) c.calibration_fit = read_calibration_fit(in, cal);
 }
 
 }  // namespace

@@ -72,6 +72,19 @@ struct ThermalSensor {
   std::optional<double> sensor_uncertainty;  ///< [K], a standard uncertainty
 };
 
+/// A calibrated config's fit (`calibration:` identified, values, fit_covariance, considered,
+/// measurements, chi2, dof; written by `calibrate` since the history's first version): what
+/// `history` compares between two calibrations (docs/history.md).
+struct CalibrationFit {
+  std::vector<std::string> identified;  ///< the identified deviations' names (parameter_name)
+  Eigen::VectorXd values;               ///< theta of each [mm or mm/mm]: folded into `machine`
+  Eigen::MatrixXd fit_covariance;       ///< their covariance from the fit alone (the noise)
+  std::vector<std::string> considered;  ///< left out of the fit, with prior uncertainty
+  int measurements = 0;
+  double chi2 = 0.0;
+  int dof = 0;
+};
+
 /// A loaded configuration.
 struct Config {
   std::string source;  ///< file name, or "<built-in: data/tricept-paper.yaml>"
@@ -106,6 +119,7 @@ struct Config {
   /// was calibrated from ("paper" for the built-in, else an absolute path) and that file's
   /// SHA-256 then; empty for other configs. `compensate` takes it as the controller's model.
   std::string calibration_nominal, calibration_nominal_sha256;
+  std::optional<CalibrationFit> calibration_fit;  ///< absent in a calibrated config of an older tricept-unc
   /// The expansion coefficients of each thermal input (list form), by input name.
   std::vector<std::pair<std::string, ThermalExpansion>> expansions;
   /// The temperatures [degC] each thermal input states that the machine is measured and used at
