@@ -29,3 +29,8 @@ target_compile_definitions(tricept_bench_stiffness PRIVATE TRICEPT_STIFFNESS_CON
 add_executable(tricept_bench_acceptance bench_acceptance.cpp)
 target_link_libraries(tricept_bench_acceptance PRIVATE tricept_app benchmark::benchmark Threads::Threads)
 target_compile_definitions(tricept_bench_acceptance PRIVATE TRICEPT_REPEATABILITY_CONFIG="${PROJECT_SOURCE_DIR}/examples/iso9283/tricept-repeatability.yaml")
+# The machine's history: a record added, the trend of 1,000 calibrations.
+add_executable(tricept_bench_history bench_history.cpp)
+target_link_libraries(tricept_bench_history PRIVATE tricept_app benchmark::benchmark Threads::Threads)
+target_compile_definitions(tricept_bench_history PRIVATE TRICEPT_FULL_CONFIG="${PROJECT_SOURCE_DIR}/data/tricept-full.yaml"
+                           TRICEPT_DEVIATED_CONFIG="${PROJECT_SOURCE_DIR}/data/tricept-full-deviated.yaml")

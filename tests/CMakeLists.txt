@@ -193,6 +193,15 @@ if(TRICEPT_SCRIPT_PYTHON)
     add_test(NAME readme_examples COMMAND ${TRICEPT_SCRIPT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/readme/check_readme.py
              ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:tricept-unc> ${CMAKE_CURRENT_BINARY_DIR}/readme)
   endif()
+  # The history database under concurrency and faults, SQLite and a PostgreSQL server of its
+  # own (skipped, exit 77, where the server is not installed).
+  if(TARGET tricept-unc)
+    foreach(backend sqlite postgresql)
+      add_test(NAME history_database_${backend} COMMAND ${TRICEPT_SCRIPT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/history/check_database.py
+               $<TARGET_FILE:tricept-unc> ${CMAKE_CURRENT_BINARY_DIR}/history-${backend} ${backend} ${PROJECT_SOURCE_DIR}/data)
+      set_tests_properties(history_database_${backend} PROPERTIES SKIP_RETURN_CODE 77)
+    endforeach()
+  endif()
   # The documentation's links stay inside the repository.
   add_test(NAME doc_links COMMAND ${TRICEPT_SCRIPT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_doc_links.py
            ${PROJECT_SOURCE_DIR})

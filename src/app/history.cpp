@@ -91,7 +91,6 @@ void calibration_record(const std::string& path, const std::string& text, Histor
   p["measurements"] = f.measurements;
   p["chi2"] = f.chi2;
   p["dof"] = f.dof;
-  p["config"] = text;
   r.payload = p.dump();
   for (std::size_t i = 0; i < f.identified.size(); ++i)
     r.deviations.push_back({f.identified[i], "identified", f.values[static_cast<Eigen::Index>(i)],
@@ -143,6 +142,7 @@ HistoryRecord record_of_file(const std::string& path, const std::string& machine
   r.tool_version = kVersion;
   const std::string text = file_bytes(path);
   r.sha256 = sha256_hex(text);
+  r.content = text;
   const std::size_t first = text.find_first_not_of(" \t\r\n");
   if (first != std::string::npos && text[first] == '{') {
     nlohmann::json j;
@@ -162,29 +162,34 @@ HistoryRecord record_of_file(const std::string& path, const std::string& machine
   return r;
 }
 
+namespace {
+
+CalibrationEntry entry_of(const HistoryRecord& r, const nlohmann::json& p) {
+  CalibrationEntry e;
+  e.id = r.id;
+  e.date = r.date;
+  e.days = days_of_date(r.date, "record " + std::to_string(r.id));
+  e.identified = p["identified"].get<std::vector<std::string>>();
+  e.considered = p["considered"].get<std::vector<std::string>>();
+  const auto matrix = [](const nlohmann::json& m) {
+    Eigen::MatrixXd M(static_cast<Eigen::Index>(m.size()), m.empty() ? 0 : static_cast<Eigen::Index>(m[0].size()));
+    for (std::size_t i = 0; i < m.size(); ++i)
+      for (std::size_t j = 0; j < m[i].size(); ++j) M(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = m[i][j].get<double>();
+    return M;
+  };
+  const std::vector<double> v = p["values"].get<std::vector<double>>();
+  e.values = Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+  e.fit_covariance = matrix(p["fit_covariance"]);
+  e.machine_covariance = matrix(p["machine_covariance"]);
+  return e;
+}
+
+}  // namespace
+
 std::vector<CalibrationEntry> calibrations_of(const std::vector<HistoryRecord>& records) {
   std::vector<CalibrationEntry> out;
-  for (const HistoryRecord& r : records) {
-    if (r.kind != "calibration" || r.removed) continue;
-    const nlohmann::json p = nlohmann::json::parse(r.payload);
-    CalibrationEntry e;
-    e.id = r.id;
-    e.date = r.date;
-    e.days = days_of_date(r.date, "record " + std::to_string(r.id));
-    e.identified = p["identified"].get<std::vector<std::string>>();
-    e.considered = p["considered"].get<std::vector<std::string>>();
-    const auto matrix = [](const nlohmann::json& m) {
-      Eigen::MatrixXd M(static_cast<Eigen::Index>(m.size()), m.empty() ? 0 : static_cast<Eigen::Index>(m[0].size()));
-      for (std::size_t i = 0; i < m.size(); ++i)
-        for (std::size_t j = 0; j < m[i].size(); ++j) M(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = m[i][j].get<double>();
-      return M;
-    };
-    const std::vector<double> v = p["values"].get<std::vector<double>>();
-    e.values = Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
-    e.fit_covariance = matrix(p["fit_covariance"]);
-    e.machine_covariance = matrix(p["machine_covariance"]);
-    out.push_back(std::move(e));
-  }
+  for (const HistoryRecord& r : records)
+    if (r.kind == "calibration" && !r.removed) out.push_back(entry_of(r, nlohmann::json::parse(r.payload)));
   return out;
 }
 
@@ -192,29 +197,15 @@ HistoryTrend trend_of(const std::string& machine, const std::vector<HistoryRecor
   HistoryTrend t;
   t.machine = machine;
   t.alpha = alpha;
-  t.calibrations = calibrations_of(records);
-  for (std::size_t i = 1; i < t.calibrations.size(); ++i) t.changes.push_back(change_between(t.calibrations[i - 1], t.calibrations[i], alpha));
-  t.drift = drift_fit(t.calibrations);
-  if (spec_um > 0.0) {
-    if (t.calibrations.empty()) {
-      t.next = NextCalibration{};
-      t.next->spec_um = spec_um;
-      t.next->reason = "no calibration";
-    } else {
-      const HistoryRecord* last = nullptr;
-      for (const HistoryRecord& r : records)
-        if (r.id == t.calibrations.back().id) last = &r;
-      const nlohmann::json p = nlohmann::json::parse(last->payload);
-      const Config latest = parse_config(p["config"].get<std::string>(), "record " + std::to_string(last->id));
-      t.next = next_calibration(latest, t.drift, spec_um);
-    }
-  }
-  // Each figure of the other records (and the calibrations' fit), in date order.
+  // Each payload read once: the calibrations, and each figure of every record in date order.
+  const HistoryRecord* last = nullptr;
   for (const HistoryRecord& r : records) {
     if (r.removed) continue;
     const nlohmann::json p = nlohmann::json::parse(r.payload);
     std::vector<HistoryRecord::Figure> figs;
     if (r.kind == "calibration") {
+      t.calibrations.push_back(entry_of(r, p));
+      last = &r;
       figs.push_back({"chi2", p["chi2"].get<double>(), ""});
       if (p["dof"].get<int>() > 0) figs.push_back({"s0_squared", p["chi2"].get<double>() / p["dof"].get<int>(), ""});
     } else {
@@ -224,6 +215,19 @@ HistoryTrend trend_of(const std::string& machine, const std::vector<HistoryRecor
       auto it = std::find_if(t.figures.begin(), t.figures.end(), [&](const FigureSeries& s) { return s.kind == r.kind && s.name == f.name; });
       if (it == t.figures.end()) it = t.figures.insert(t.figures.end(), FigureSeries{r.kind, f.name, {}});
       it->points.push_back({r.id, r.date, f.value, f.text});
+    }
+  }
+  for (std::size_t i = 1; i < t.calibrations.size(); ++i) t.changes.push_back(change_between(t.calibrations[i - 1], t.calibrations[i], alpha));
+  t.drift = drift_fit(t.calibrations);
+  if (spec_um > 0.0) {
+    if (!last) {
+      t.next = NextCalibration{};
+      t.next->spec_um = spec_um;
+      t.next->reason = "no calibration";
+    } else {
+      // The latest calibrated config, as it was added.
+      const Config latest = parse_config(last->content, "record " + std::to_string(last->id));
+      t.next = next_calibration(latest, t.drift, spec_um);
     }
   }
   return t;

@@ -22,9 +22,7 @@ ordered_json history_record_json(const HistoryRecord& r, bool with_payload) {
   j["added"] = r.added;
   j["removed"] = r.removed ? ordered_json(*r.removed) : ordered_json(nullptr);
   if (with_payload && !r.payload.empty()) {
-    ordered_json p = ordered_json::parse(r.payload);
-    if (p.contains("config")) p.erase("config");  // the calibrated config itself: history show prints its fit
-    j["payload"] = p;
+    j["payload"] = ordered_json::parse(r.payload);  // the file itself (content) left out: history show prints what was read of it
   }
   return j;
 }

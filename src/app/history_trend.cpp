@@ -81,13 +81,18 @@ CommonGround common_ground(const std::vector<const CalibrationEntry*>& es) {
   const Eigen::Index q = static_cast<Eigen::Index>(g.C.size());
   g.P = Eigen::MatrixXd::Zero(q, q);
   Eigen::MatrixXi set = Eigen::MatrixXi::Zero(q, q);
+  const std::vector<std::string>* previous = nullptr;
   for (const CalibrationEntry* e : es) {
+    if (previous && *previous == e->considered) continue;  // the same deviations: their entries are set
+    previous = &e->considered;
+    const std::size_t qe = e->considered.size();
+    std::vector<Eigen::Index> at(qe);
+    for (std::size_t a = 0; a < qe; ++a) at[a] = index_of(g.C, e->considered[a]);
     const Eigen::MatrixXd Pe = e->prior();
-    for (std::size_t a = 0; a < e->considered.size(); ++a)
-      for (std::size_t b = 0; b < e->considered.size(); ++b) {
-        const Eigen::Index i = index_of(g.C, e->considered[a]), j = index_of(g.C, e->considered[b]);
-        if (!set(i, j)) g.P(i, j) = Pe(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
-        set(i, j) = 1;
+    for (std::size_t a = 0; a < qe; ++a)
+      for (std::size_t b = 0; b < qe; ++b) {
+        if (!set(at[a], at[b])) g.P(at[a], at[b]) = Pe(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
+        set(at[a], at[b]) = 1;
       }
   }
   return g;
@@ -103,13 +108,14 @@ struct View {
 View view_of(const CalibrationEntry& e, const CommonGround& g) {
   const Eigen::Index p = static_cast<Eigen::Index>(g.I.size()), q = static_cast<Eigen::Index>(g.C.size());
   View w{Eigen::VectorXd(p), Eigen::MatrixXd(p, p), Eigen::MatrixXd::Zero(p, q)};
-  std::vector<Eigen::Index> at;
+  std::vector<Eigen::Index> at, column;
   for (const std::string& n : g.I) at.push_back(index_of(e.identified, n));
+  for (const std::string& n : e.considered) column.push_back(index_of(g.C, n));
   const Eigen::MatrixXd K = e.K();
   for (Eigen::Index i = 0; i < p; ++i) {
     w.v[i] = e.values[at[static_cast<std::size_t>(i)]];
     for (Eigen::Index j = 0; j < p; ++j) w.F(i, j) = e.fit_covariance(at[static_cast<std::size_t>(i)], at[static_cast<std::size_t>(j)]);
-    for (std::size_t c = 0; c < e.considered.size(); ++c) w.K(i, index_of(g.C, e.considered[c])) = K(at[static_cast<std::size_t>(i)], static_cast<Eigen::Index>(c));
+    for (std::size_t c = 0; c < column.size(); ++c) w.K(i, column[c]) = K(at[static_cast<std::size_t>(i)], static_cast<Eigen::Index>(c));
   }
   return w;
 }

@@ -224,7 +224,8 @@ std::vector<std::string> migration(int to, const Connection& c) {
     return {"CREATE TABLE tricept_schema (version INTEGER NOT NULL)",
             std::string("CREATE TABLE records (") + c.id_column() +
                 ", machine TEXT NOT NULL, date TEXT NOT NULL, kind TEXT NOT NULL, source TEXT NOT NULL,"
-                " sha256 TEXT NOT NULL UNIQUE, tool_version TEXT NOT NULL, added TEXT NOT NULL, removed TEXT, payload TEXT NOT NULL)",
+                " sha256 TEXT NOT NULL UNIQUE, tool_version TEXT NOT NULL, added TEXT NOT NULL, removed TEXT, payload TEXT NOT NULL,"
+                " content TEXT NOT NULL)",
             "CREATE INDEX records_by_machine ON records (machine, date)",
             "CREATE TABLE deviations (record_id BIGINT NOT NULL REFERENCES records (id), name TEXT NOT NULL, role TEXT NOT NULL,"
             " value DOUBLE PRECISION, standard_uncertainty DOUBLE PRECISION NOT NULL, PRIMARY KEY (record_id, name))",
@@ -246,18 +247,21 @@ void pause_for_the_kill_test() {
 
 const char* const kColumns = "id, machine, date, kind, source, sha256, tool_version, added, removed";
 
-HistoryRecord record_of(const Row& r) {
+HistoryRecord record_of(Row&& r) {
   HistoryRecord h;
-  h.id = std::stoll(r[0].value_or("0"));
-  h.machine = r[1].value_or("");
-  h.date = r[2].value_or("");
-  h.kind = r[3].value_or("");
-  h.source = r[4].value_or("");
-  h.sha256 = r[5].value_or("");
-  h.tool_version = r[6].value_or("");
-  h.added = r[7].value_or("");
-  h.removed = r[8];
-  if (r.size() > 9) h.payload = r[9].value_or("");
+  const auto take = [&](std::size_t k) { return k < r.size() && r[k] ? std::move(*r[k]) : std::string(); };
+  const std::string id = take(0);
+  h.id = id.empty() ? 0 : std::stoll(id);
+  h.machine = take(1);
+  h.date = take(2);
+  h.kind = take(3);
+  h.source = take(4);
+  h.sha256 = take(5);
+  h.tool_version = take(6);
+  h.added = take(7);
+  h.removed = std::move(r[8]);
+  h.payload = take(9);
+  h.content = take(10);
   return h;
 }
 
@@ -273,9 +277,9 @@ class SqlHistoryDb final : public HistoryDb {
         throw UsageError(name_ + ": " + r.source + " is stored already, as record " + same[0][0].value_or("?") +
                          (same[0][1] ? " (removed)" : "") + " (the same SHA-256)");
       const std::vector<Row> id = c_->run(
-          "INSERT INTO records (machine, date, kind, source, sha256, tool_version, added, removed, payload)"
-          " VALUES ($1, $2, $3, $4, $5, $6, $7, NULL, $8) RETURNING id",
-          {r.machine, r.date, r.kind, r.source, r.sha256, r.tool_version, utc_now(), r.payload});
+          "INSERT INTO records (machine, date, kind, source, sha256, tool_version, added, removed, payload, content)"
+          " VALUES ($1, $2, $3, $4, $5, $6, $7, NULL, $8, $9) RETURNING id",
+          {r.machine, r.date, r.kind, r.source, r.sha256, r.tool_version, utc_now(), r.payload, r.content});
       const long long n = std::stoll(id.at(0).at(0).value_or("0"));
       pause_for_the_kill_test();
       for (const HistoryRecord::Deviation& d : r.deviations)
@@ -290,7 +294,7 @@ class SqlHistoryDb final : public HistoryDb {
 
   std::vector<HistoryRecord> list(const std::string& machine, bool with_removed, bool with_payload) override {
     ensure_readable();
-    std::string sql = std::string("SELECT ") + kColumns + (with_payload ? ", payload" : "") + " FROM records WHERE 1 = 1";
+    std::string sql = std::string("SELECT ") + kColumns + (with_payload ? ", payload, content" : "") + " FROM records WHERE 1 = 1";
     std::vector<Param> params;
     if (!machine.empty()) {
       sql += " AND machine = $1";
@@ -299,15 +303,15 @@ class SqlHistoryDb final : public HistoryDb {
     if (!with_removed) sql += " AND removed IS NULL";
     sql += " ORDER BY date, id";
     std::vector<HistoryRecord> out;
-    for (const Row& r : c_->run(sql, params)) out.push_back(record_of(r));
+    for (Row& r : c_->run(sql, params)) out.push_back(record_of(std::move(r)));
     return out;
   }
 
   HistoryRecord get(long long id) override {
     ensure_readable();
-    const std::vector<Row> rows = c_->run(std::string("SELECT ") + kColumns + ", payload FROM records WHERE id = $1", {id});
+    std::vector<Row> rows = c_->run(std::string("SELECT ") + kColumns + ", payload, content FROM records WHERE id = $1", {id});
     if (rows.empty()) throw UsageError(name_ + ": no record " + std::to_string(id));
-    return record_of(rows[0]);
+    return record_of(std::move(rows[0]));
   }
 
   void remove(long long id) override {

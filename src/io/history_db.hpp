@@ -23,7 +23,8 @@ struct HistoryRecord {
   std::string tool_version;  ///< tricept-unc's version that added it
   std::string added;         ///< when added (UTC)
   std::optional<std::string> removed;  ///< when removed (UTC): kept, not lost
-  std::string payload;       ///< JSON (app/history.cpp `payload_of`)
+  std::string payload;       ///< JSON: what the trend reads (app/history.cpp)
+  std::string content;       ///< the file as added, whole (a calibrated config: the trend's spec reads it)
   /// For the tables: each deviation's (name, role "identified" or "considered", value or none,
   /// standard uncertainty), each figure's (name, number or none, text).
   struct Deviation {
@@ -58,7 +59,7 @@ class HistoryDb {
   /// Adds a record (its id set from the database); refuses a file whose SHA-256 is stored.
   virtual long long add(const HistoryRecord& r) = 0;
   /// The records of `machine` (all machines when empty) in date order, the removed ones with
-  /// `with_removed`; `payload` is left empty unless `with_payload`.
+  /// `with_removed`; `payload` and `content` are left empty unless `with_payload`.
   virtual std::vector<HistoryRecord> list(const std::string& machine, bool with_removed, bool with_payload) = 0;
   /// One record, whole; refuses an unknown id.
   virtual HistoryRecord get(long long id) = 0;
