@@ -134,7 +134,7 @@ if(TRICEPT_BUILD_PYTHON)
   else()
     set(TRICEPT_PYTHON_ENV PYTHONPATH=${PROJECT_BINARY_DIR}/python TRICEPT_CLI=$<TARGET_FILE:tricept-unc>
                            TRICEPT_DATA=${PROJECT_SOURCE_DIR}/data MPLBACKEND=Agg PYTHONDONTWRITEBYTECODE=1)
-    foreach(file test_arrays test_documents test_example test_iso9283 test_iso230_2 test_iso230_4 test_stiffness)
+    foreach(file test_arrays test_documents test_example test_iso9283 test_iso230_2 test_iso230_4 test_stiffness test_history)
       add_test(NAME python_${file}
                COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/${file}.py)
       set_tests_properties(python_${file} PROPERTIES ENVIRONMENT "${TRICEPT_PYTHON_ENV}" COST 500)

@@ -268,8 +268,10 @@ HistorySummary compute(const HistoryOptions& o) {
 Result history(const HistoryOptions& o) {
   const HistorySummary s = compute(o);
   Result r;
-  if (s.action == HistoryAction::export_records)
-    r.text = s.format == "json" ? to_json(s).dump(2) + "\n" : export_csv(s.records);
+  if (s.action == HistoryAction::export_records && s.format == "csv")
+    r.text = export_csv(s.records);
+  else if (s.action == HistoryAction::export_records && !o.json)
+    r.text = to_json(s).dump(2) + "\n";
   else
     r = rendered(s, o.json);
   if (s.created) r.warnings.push_back("history: made " + s.db + " (the history database)");

@@ -787,6 +787,7 @@ void bind_options(py::module_& m) {
   bind_options_class<CompensateOptions>(m, "CompensateOptions");
   bind_options_class<MapsOptions>(m, "MapsOptions");
   bind_options_class<SimulateOptions>(m, "SimulateOptions");
+  bind_options_class<HistoryOptions>(m, "HistoryOptions");
   bind_options_class<PathOptions>(m, "PathOptions");
 }
 
@@ -890,6 +891,16 @@ PYBIND11_MODULE(_tricept, m) {
   m.def("_design", [](const app::DesignOptions& o) { return analysis(o, [](const auto& p) { return app::design(p); }); });
   m.def("_compensate", [](const app::CompensateOptions& o) { return analysis(o, [](const auto& p) { return app::compensate(p); }); });
   m.def("_validate", [](const app::ValidateOptions& o) { return analysis(o, [](const auto& p) { return app::validate(p); }); });
+  // history's subcommand by name (tricept.History's methods).
+  m.def("_history", [](app::HistoryOptions o, const std::string& action) {
+    static const std::vector<std::pair<std::string, app::HistoryAction>> actions = {
+        {"add", app::HistoryAction::add}, {"list", app::HistoryAction::list}, {"show", app::HistoryAction::show},
+        {"remove", app::HistoryAction::remove}, {"export", app::HistoryAction::export_records}, {"trend", app::HistoryAction::trend}};
+    for (const auto& [name, a] : actions)
+      if (name == action) o.action = a;
+    o.format = "json";
+    return analysis(o, [](const auto& p) { return app::history(p); });
+  });
 
   tricept::python::bind_options(m);
 }

@@ -48,7 +48,7 @@ __all__ = ["Machine", "design", "compensate", "validate", "Status", "KinematicsE
            "IKResult", "FKResult", "Result", "PointResult", "SweepResult", "CubeResult", "McResult", "BudgetResult",
            "CertifyResult", "CalibrationResult", "PlanResult", "Iso9283Result", "Iso230Result", "Iso230_4Result", "MapsResult", "DesignResult",
            "CompensationResult", "ValidationResult",
-           "UncertaintyResult", "PathResult", "StiffnessArrays", "StiffnessResult", "__version__", "batch_architecture"]
+           "UncertaintyResult", "PathResult", "StiffnessArrays", "StiffnessResult", "History", "HistoryTrend", "__version__", "batch_architecture"]
 
 __version__: str = _tricept.__version__
 #: The instruction set of the batch kernels on this CPU ("fma3+avx2", "sse2", ...).
@@ -1049,3 +1049,96 @@ def validate(calibration: str | os.PathLike, measurements: Optional[str | os.Pat
     if code not in (0, 3):
         raise KeyboardInterrupt if code >= 128 else RuntimeError(f"validate: exit code {code}")
     return _result(ValidationResult, (code, document, warnings))
+
+
+@dataclass
+class HistoryTrend:
+    """`History.trend`'s result (docs/history.md): the command line's `trend` document as arrays.
+
+    - `dates`: the calibrations' dates (numpy datetime64[m]), `records` their numbers;
+    - `deviations[name]`: a dict of arrays `dates`, `value`, `standard_uncertainty_fit`
+      (the fit alone) and `standard_uncertainty` (the calibrated machine's) over the calibrations
+      that identified it;
+    - `changes`: one dict a consecutive pair (`from`, `to`, `chi2`, `dof`, `p_value`,
+      `significant`, `deviations` largest |z| first);
+    - `rates`, `rate_uncertainties`: the drift rates [unit/year] by deviation name (empty when
+      not computed, `drift["reason"]` says why); `drift` the whole drift document;
+    - `next_calibration`: the date the machine leaves `spec_um` with its 95 % interval, or None.
+    """
+    document: dict
+    dates: np.ndarray
+    records: np.ndarray
+    deviations: dict
+    changes: list
+    rates: dict
+    rate_uncertainties: dict
+    drift: dict
+    next_calibration: Optional[dict]
+
+    def to_dict(self) -> dict:
+        return self.document
+
+
+class History:
+    """A machine's calibrations and evaluated tests kept over time in a database (`tricept-unc
+    history`, docs/history.md): a SQLite file, or a PostgreSQL `postgresql://` URI; None: the
+    command line's default ($TRICEPT_HISTORY, else tricept-history.sqlite in the current folder).
+    Every method is one transaction, as the command line's; a refused input raises ValueError."""
+
+    def __init__(self, db: Optional[str | os.PathLike] = None):
+        self.db = os.fspath(db) if db is not None else ""
+
+    def _call(self, action: str, **fields) -> dict:
+        o = _options(_tricept.HistoryOptions, db=self.db, **fields)
+        token = _naming.set((_tricept.HistoryOptions, {}))
+        try:
+            code, document, warnings = _tricept._history(o, action)
+        except ValueError as e:
+            raise ValueError(_python_message(str(e), _tricept.HistoryOptions)) from None
+        finally:
+            _naming.reset(token)
+        _warn(warnings, stacklevel=3)
+        if code != 0:
+            raise KeyboardInterrupt if code >= 128 else RuntimeError(f"history {action}: exit code {code}")
+        return document
+
+    def add(self, file: str | os.PathLike, machine: str, date: Optional[str] = None) -> int:
+        """Stores a calibrated config (`calibrate(out=...)`) or an evaluated test's document
+        (a file of validate's, iso9283's, iso230-2's or iso230-4's JSON); returns its record
+        number. `date`: YYYY-MM-DD[THH:MM] (UTC) the measurement was made; None: now."""
+        doc = self._call("add", file=os.fspath(file), machine=str(machine), date=str(date or ""))
+        return int(doc["record"]["id"])
+
+    def records(self, machine: Optional[str] = None, removed: bool = False, payload: bool = False) -> list:
+        """The records (dicts: id, machine, date, kind, source, sha256, tool_version, added,
+        removed), in date order; with `payload` (and a `machine`) each one's payload too."""
+        if payload:
+            if not machine:
+                raise ValueError("records(payload=True): give machine")
+            return self._call("export", machine=str(machine), removed=bool(removed))["records"]
+        return self._call("list", machine=str(machine or ""), removed=bool(removed))["records"]
+
+    def show(self, record: int) -> dict:
+        """One record, with its payload."""
+        return self._call("show", record=int(record))["record"]
+
+    def remove(self, record: int) -> None:
+        """Marks a record removed: kept in the database, left out of trends."""
+        self._call("remove", record=int(record))
+
+    def trend(self, machine: str, alpha: float = 0.01, spec_um: Optional[float] = None) -> HistoryTrend:
+        """The machine's trend: its deviations over time, the change tests between consecutive
+        calibrations (significance level `alpha`), the drift rates, and with `spec_um` (a bound
+        on sqrt(lambda_max(U_y)) over the cube [um]) the next calibration's date."""
+        doc = self._call("trend", machine=str(machine), alpha=float(alpha), spec_um=float(spec_um or 0.0))
+        t = doc["trend"]
+        devs = {}
+        for name, points in t["deviations"].items():
+            devs[name] = {"dates": np.array([p["date"] for p in points], dtype="datetime64[m]"),
+                          **{k: np.array([p[k] for p in points], dtype=float) for k in ("value", "standard_uncertainty_fit", "standard_uncertainty")}}
+        d = t["drift"]
+        rates = {r["name"]: r["rate_per_year"] for r in d.get("rates", [])}
+        us = {r["name"]: r["standard_uncertainty"] for r in d.get("rates", [])}
+        return HistoryTrend(doc, np.array([c["date"] for c in t["calibrations"]], dtype="datetime64[m]"),
+                            np.array([c["record"] for c in t["calibrations"]], dtype=np.int64), devs, t["changes"], rates, us, d,
+                            t.get("next_calibration"))
