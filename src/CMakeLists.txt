@@ -30,7 +30,7 @@ set(TRICEPT_RENDER_SOURCES render/html.cpp render/page.cpp)
 set(TRICEPT_REPORT_SOURCES report/report.cpp report/machine_section.cpp report/points_section.cpp report/workspace_section.cpp
     report/sweep_section.cpp report/maps_section.cpp report/budget_section.cpp report/mc_section.cpp report/certify_section.cpp
     report/summary_section.cpp report/acceptance_section.cpp report/calibration_section.cpp report/provenance_section.cpp
-    report/stiffness_section.cpp)
+    report/stiffness_section.cpp report/history_section.cpp)
 set(TRICEPT_APP_SOURCES app/options.cpp app/option_text.cpp app/model.cpp app/ik.cpp app/fk.cpp app/point.cpp app/sweep.cpp app/maps.cpp
     app/cube.cpp app/mc.cpp app/budget.cpp app/certify.cpp app/calibrate.cpp app/validate.cpp app/measurement_input.cpp app/simulate.cpp app/plan.cpp app/path.cpp app/compensate.cpp app/iso9283.cpp app/iso230_2.cpp app/iso230_4.cpp app/stiffness.cpp
     app/temperature.cpp app/tool_length.cpp app/design.cpp app/history.cpp app/history_trend.cpp app/history_render.cpp)

@@ -336,12 +336,31 @@ TEST_CASE("history through the command line: add, list, show, remove, export, tr
     const std::string lead = j["changes"][2]["deviations"][0]["name"];
     CHECK((lead == "base.A.z" || lead == "rod.A.scale"));
     CHECK(t.err.find("changed between records 3 and 4") != std::string::npos);
-    CHECK(j["drift"]["computed"].get<bool>());
-    CHECK(j["next_calibration"]["computed"].get<bool>());
+    // A step, not a drift: the four do not lie on lines, and one calibration since the step is too few.
+    CHECK_FALSE(j["drift"]["computed"].get<bool>());
+    CHECK(j["drift"]["since_record"] == 4);
+    CHECK(j["drift"]["reason"].get<std::string>().find("since the change between records 3 and 4") != std::string::npos);
+    CHECK_FALSE(j["next_calibration"]["computed"].get<bool>());
     CHECK(j["deviations"]["base.A.z"].size() == 4);
     bool iso_figure = false;
     for (const auto& f : j["figures"]) iso_figure = iso_figure || (f["kind"] == "iso9283" && f["points"].size() == 1);
     CHECK(iso_figure);
+  }
+  SECTION("report --history: the trend's section, its plots") {
+    const std::string page = test::scratch_path("history-report.html");
+    const Run r = test::run("report -c " + data + "/tricept-full.yaml --mc-trials 1000 --out " + page + " --history " + db + " --machine M1");
+    INFO(r.err);
+    REQUIRE(r.code == 0);
+    const std::string html = test::slurp(page);
+    CHECK(html.find("4 calibrations of machine M1 from 2026-01-01T00:00 to 2026-04-01T00:00") != std::string::npos);
+    CHECK(html.find("1 of the 3 changes between consecutive calibrations significant") != std::string::npos);
+    CHECK(html.find("<span class=\"fail\">changed</span>") != std::string::npos);
+    // The moved deviation's plot: its title in the SVG.
+    const std::string lead = nlohmann::json::parse(test::run("history trend --machine M1 --json --db " + db).out)["trend"]["changes"][2]["deviations"][0]["name"];
+    CHECK(html.find("<title>" + lead + "</title>") != std::string::npos);
+    const Run no_machine = test::run("report -c " + data + "/tricept-full.yaml --out " + page + " --history " + db);
+    CHECK(no_machine.code == 2);
+    CHECK(no_machine.err.find("give --machine") != std::string::npos);
   }
   SECTION("list, show, remove (kept), export") {
     const Run l = test::run("history list --db " + db);
@@ -356,6 +375,9 @@ TEST_CASE("history through the command line: add, list, show, remove, export, tr
     CHECK(shown["payload"]["identified"].size() >= 10);
     const nlohmann::json t = nlohmann::json::parse(test::run("history trend --machine M1 --json --db " + db).out)["trend"];
     CHECK(t["changes"].size() == 2);  // record 4 left out
+    CHECK(t["drift"]["computed"].get<bool>());
+    CHECK(t["drift"]["since_record"].is_null());
+    CHECK(t["drift"]["records"].size() == 3);
     CHECK(test::run("history list --db " + db).out.find("(removed") == std::string::npos);
     CHECK(test::run("history list --removed --db " + db).out.find("(removed") != std::string::npos);
     const Run csv = test::run("history export --machine M1 --db " + db);

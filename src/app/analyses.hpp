@@ -598,6 +598,10 @@ struct ReportOptions {
   /// Also a one-page summary for a buyer (HTML): the summary's verdicts, the machine and its
   /// cube, and what produced them (the config's SHA-256), without the sections' detail.
   std::string summary_page;
+  /// The history database (a SQLite file or a postgresql:// URI) and the machine whose trend to
+  /// report (docs/history.md); the next calibration's date against --tolerance / 2 on
+  /// sqrt(lambda_max) when --tolerance is given.
+  std::string history, machine;
   std::string invocation = "(in process)";  ///< how it was asked for (the provenance prints it)
   /// Stops the analysis when set (Interrupted, "cancelled"); nullptr: the process's interrupt
   /// flag, which SIGINT and SIGTERM set (the command line's). Another thread may set it.

@@ -218,7 +218,20 @@ HistoryTrend trend_of(const std::string& machine, const std::vector<HistoryRecor
     }
   }
   for (std::size_t i = 1; i < t.calibrations.size(); ++i) t.changes.push_back(change_between(t.calibrations[i - 1], t.calibrations[i], alpha));
+  // The drift over all calibrations where a straight line explains them (a steady drift shows as
+  // changes too); else since the last change: a step (a re-homing error, a replaced encoder) is
+  // not a drift.
   t.drift = drift_fit(t.calibrations);
+  std::size_t since = 0;
+  for (std::size_t i = 0; i < t.changes.size(); ++i)
+    if (t.changes[i].significant) since = i + 1;
+  if (t.drift.computed && t.drift.p_value >= alpha) since = 0;
+  if (since > 0) {
+    t.drift = drift_fit(std::vector<CalibrationEntry>(t.calibrations.begin() + static_cast<std::ptrdiff_t>(since), t.calibrations.end()));
+    t.drift_since = t.calibrations[since].id;
+    if (!t.drift.computed)
+      t.drift.reason += format(" since the change between records %lld and %lld", t.calibrations[since - 1].id, t.calibrations[since].id);
+  }
   if (spec_um > 0.0) {
     if (!last) {
       t.next = NextCalibration{};

@@ -41,7 +41,10 @@ struct HistoryTrend {
   double alpha = 0.01;
   std::vector<CalibrationEntry> calibrations;  ///< in date order
   std::vector<ChangeTest> changes;             ///< between consecutive calibrations
+  /// The drift over the calibrations since the last significant change (from record
+  /// `drift_since`; 0: all of them): a step is not a drift.
   DriftFit drift;
+  long long drift_since = 0;
   std::optional<NextCalibration> next;
   std::vector<FigureSeries> figures;
 };

@@ -84,6 +84,7 @@ ordered_json trend_json(const HistoryTrend& t) {
   j["changes"] = ch;
   ordered_json d;
   d["computed"] = t.drift.computed;
+  d["since_record"] = t.drift_since ? ordered_json(t.drift_since) : ordered_json(nullptr);
   if (!t.drift.computed) {
     d["reason"] = t.drift.reason;
   } else {
@@ -159,8 +160,9 @@ std::string trend_text(const HistoryTrend& t) {
   if (!t.drift.computed) {
     s += "drift rates: not computed: " + t.drift.reason + "\n";
   } else {
-    s += format("drift rates over %zu calibrations (GLS; lines' chi2 %.4g for %d dof, p = %.3g) [unit/year]:\n", t.drift.records.size(),
-                t.drift.chi2, t.drift.dof, t.drift.p_value);
+    s += format("drift rates over %zu calibrations%s (GLS; lines' chi2 %.4g for %d dof, p = %.3g%s) [unit/year]:\n", t.drift.records.size(),
+                t.drift_since ? format(" since record %lld", t.drift_since).c_str() : "", t.drift.chi2, t.drift.dof, t.drift.p_value,
+                t.drift.p_value < t.alpha ? ": not a straight line, the next date below is doubtful" : "");
     for (std::size_t i = 0; i < t.drift.names.size(); ++i) {
       const auto k = static_cast<Eigen::Index>(i);
       const double u = std::sqrt(std::max(t.drift.rate_covariance(k, k), 0.0));

@@ -403,7 +403,10 @@ inline auto fields_of(const ReportOptions*) {
       field("ballbar_radius", &O::ballbar_radius, "--ballbar-radius",
             "the measured circular test's R [mm] (default: half the test cube's side, the predicted circle's)", {.bounds = &bounds::iso230_4_radius}),
       field("summary_page", &O::summary_page, "--summary-page",
-            "also a one-page summary for a buyer (HTML): the verdicts, the machine, the cube, the config's SHA-256"));
+            "also a one-page summary for a buyer (HTML): the verdicts, the machine, the cube, the config's SHA-256"),
+      field("history", &O::history, "--history",
+            "a history database (SQLite file or postgresql://...): the machine's trend (its changes, drift and, with --tolerance, the next calibration's date)"),
+      field("machine", &O::machine, "--machine", "with --history: the machine's ID"));
 }
 
 inline auto fields_of(const DesignOptions*) {

@@ -56,7 +56,14 @@ Result report(const Config& config, const ReportOptions& o) {
   check_member("--decision", o.decision, members::iso_decisions);
   if (!o.iso230_4.empty()) (void)ballbar_from_csv(read_csv_file(o.iso230_4, {"direction"}), LengthUnit::um);  // a bad file: likewise
   const ordered_json calibration = o.calibration.empty() ? ordered_json() : read_calibration(o.calibration);
-  const int steps = 9 + (o.certify ? 1 : 0) + (o.calibration.empty() ? 0 : 1) + (config.stiffness ? 1 : 0);
+  // The history read before any work: a database that does not read is refused first. Its spec:
+  // --tolerance's U = 2 sqrt(lambda_max), as the summary judges it.
+  std::optional<HistoryTrend> trend;
+  if (!o.history.empty()) {
+    if (o.machine.empty()) throw UsageError("report: --history: give --machine ID, the machine whose history to report");
+    trend = trend_of(o.machine, HistoryDb::open(o.history, false)->list(o.machine, false, true), 0.01, o.tolerance_um / 2.0);
+  }
+  const int steps = 9 + (o.certify ? 1 : 0) + (o.calibration.empty() ? 0 : 1) + (config.stiffness ? 1 : 0) + (trend ? 1 : 0);
   int step = 0;
   std::vector<Section> sections;
   const auto add = [&](const char* what, Section s) {
@@ -87,6 +94,8 @@ Result report(const Config& config, const ReportOptions& o) {
   add("acceptance", guarded("acceptance", "Acceptance: ISO 9283, ISO 230-2 and ISO 230-4", [&] { return acceptance_section(config, o.iso9283, o.spec_ap_um, o.spec_rp_um, o.instrument_uncertainty_um, o.decision, o.iso230_2, o.spec_230, o.iso230_4, o.ballbar_radius, facts, o.cancel); }));
   if (!o.calibration.empty())
     add("calibration", guarded("calibration", "Calibration", [&] { return calibration_section(calibration); }));
+  if (trend)
+    add("history", guarded("history", "The machine's history", [&] { return history_section(*trend, o.history, o.tolerance_um / 2.0); }));
   add("provenance", guarded("provenance", "Provenance", [&] { return provenance_section(config, o.invocation); }));
   // Numbered as they stand (no gap where a section is left out), the summary first.
   for (std::size_t i = 0; i < sections.size(); ++i) sections[i].title = std::to_string(i + 1) + ". " + sections[i].title;

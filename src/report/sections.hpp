@@ -19,6 +19,7 @@
 
 #include "app/analyses.hpp"
 #include "app/budget.hpp"
+#include "app/history.hpp"
 #include "io/errors.hpp"
 #include "render/html.hpp"
 #include "render/page.hpp"
@@ -102,6 +103,8 @@ Section acceptance_section(const Config& config, const std::string& cycles, doub
                            double instrument_uncertainty_um, const std::string& decision, const NamedTexts& lines_230, const NamedNumbers& spec_230, const std::string& ballbar, double ballbar_radius,
                            Facts& facts, const std::atomic<bool>* cancel);
 Section calibration_section(const ordered_json& d);
+/// The machine's history (`--history DB --machine ID`): its trend laid out (docs/history.md).
+Section history_section(const HistoryTrend& t, const std::string& db, double spec_um);
 /// With the config's `stiffness` section (and its loads).
 Section stiffness_section(const Config& config, Facts& facts, const std::atomic<bool>* cancel);
 Section provenance_section(const Config& config, const std::string& invocation);
