@@ -182,7 +182,7 @@ TEST_CASE("history: the drift rates of a linearly drifting machine are within th
   const int T = 40;
   std::vector<double> z;
   double chi2_sum = 0.0, dof_sum = 0.0;
-  int drift_seen = 0;
+  int drift_seen = 0, date_covered = 0;
   for (int t = 0; t < T; ++t) {
     TrialRng rng(5702, static_cast<std::uint64_t>(t));
     const ParameterVector<double> truth = drawn_truth(config, rng);
@@ -196,6 +196,20 @@ TEST_CASE("history: the drift rates of a linearly drifting machine are within th
     }
     const app::DriftFit f = app::drift_fit(cal);
     REQUIRE(f.computed);
+    // The next calibration for a spec at twice today's figure: the date with the true rates (no
+    // uncertainty) inside the 95 % interval of the date with the fitted ones.
+    const app::Config latest = app::load_config_file(test::scratch_path("campaign-" + std::to_string(30000 + 10 * t + 4) + ".yaml"));
+    app::DriftFit truth_drift = f;
+    truth_drift.rate.setZero();
+    truth_drift.rate_covariance.setZero();
+    for (std::size_t i = 0; i < f.names.size(); ++i)
+      truth_drift.rate[static_cast<Eigen::Index>(i)] = f.names[i] == "base.B.z" ? rate_z : f.names[i] == "rod.C.scale" ? rate_s : 0.0;
+    const double spec_um = 2.0 * app::next_calibration(latest, f, 1.0).figure_now_um;
+    const app::NextCalibration fitted = app::next_calibration(latest, f, spec_um), true_date = app::next_calibration(latest, truth_drift, spec_um);
+    REQUIRE(fitted.computed);
+    REQUIRE(true_date.computed);
+    if (!true_date.date.empty() && !fitted.low.empty() && true_date.date >= fitted.low && (fitted.high.empty() || true_date.date <= fitted.high))
+      ++date_covered;
     CHECK(f.last_days == Approx(app::days_of_date("2026-05-07", "test")));
     chi2_sum += f.chi2;
     dof_sum += f.dof;
@@ -211,7 +225,8 @@ TEST_CASE("history: the drift rates of a linearly drifting machine are within th
   for (double x : z) m += x / static_cast<double>(z.size());
   for (double x : z) q += (x - m) * (x - m) / static_cast<double>(z.size() - 1);
   INFO("rates' z: mean " << m << ", sd " << std::sqrt(q) << " over " << z.size() << "; lines' chi2 " << chi2_sum << " for " << dof_sum
-                         << " dof; base.B.z's drift beyond 3 u in " << drift_seen << " of " << T);
+                         << " dof; base.B.z's drift beyond 3 u in " << drift_seen << " of " << T << "; the true date inside the 95 % interval in "
+                         << date_covered << " of " << T);
   // Over ~480 z (12 a trial, correlated within one): the mean's standard error is about 0.05 to
   // 0.15; the sd within 20 %.
   CHECK(std::abs(m) < 0.3);
@@ -219,6 +234,8 @@ TEST_CASE("history: the drift rates of a linearly drifting machine are within th
   CHECK(std::sqrt(q) < 1.2);
   CHECK(chi2_sum / dof_sum == Approx(1.0).margin(0.15));
   CHECK(drift_seen >= T / 2);
+  // 95 % intervals: 38 of 40 expected; at least 34 (binomial: below 34 has probability 0.3 %).
+  CHECK(date_covered >= 34);
 }
 
 TEST_CASE("history: the next calibration's date is where an independent figure reaches the spec", "[history]") {

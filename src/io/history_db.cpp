@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <thread>
 #include <cstdio>
 #include <ctime>
@@ -114,7 +115,9 @@ class SqliteConnection final : public Connection {
 
  private:
   [[noreturn]] void fail(int rc) {
-    const std::string why = sqlite3_errmsg(db_);
+    // The system's reason beside SQLite's ("disk I/O error (No space left on device)").
+    const int e = sqlite3_system_errno(db_);
+    const std::string why = std::string(sqlite3_errmsg(db_)) + (e != 0 && (rc & 0xff) != SQLITE_CONSTRAINT ? std::string(" (") + std::strerror(e) + ")" : "");
     unique_violation = rc == SQLITE_CONSTRAINT_UNIQUE || rc == SQLITE_CONSTRAINT_PRIMARYKEY;
     const int primary = rc & 0xff;
     if (primary == SQLITE_NOTADB || primary == SQLITE_CORRUPT)

@@ -122,6 +122,38 @@ try:
     shown = json.loads(run("history", "show", new_id, "--json", "--db", db).stdout)["record"] if again.returncode == 0 else {}
     check(shown.get("kind") == "calibration" and len(shown.get("payload", {}).get("identified", [])) > 0, "the record is whole")
 
+    # Bound parameters, never SQL text: a machine ID of quotes and SQL is stored as it is.
+    evil = "M'); DROP TABLE records; --"
+    r = run("history", "add", files[0].replace("validate-0", "validate-0"), "--machine", evil, "--db", db)
+    check(r.returncode == 2 and "stored already" in r.stderr, "the same file under another machine: refused")
+    odd = os.path.join(work, "odd.json")
+    with open(odd, "w") as f:
+        json.dump({"command": "validate", "validation": {"mean_d2": 2.5}}, f)
+    r = run("history", "add", odd, "--machine", evil, "--date", "2026-02-02", "--db", db)
+    listed = json.loads(run("history", "list", "--machine", evil, "--json", "--db", db).stdout)["records"]
+    check(r.returncode == 0 and len(listed) == 1 and listed[0]["machine"] == evil and sql("SELECT count(*) FROM records") == "102",
+          "a machine ID of SQL is stored as it is, the table intact")
+
+    if backend == "sqlite":
+        # A full disk (the file size limit, SIGXFSZ ignored: writes fail with EFBIG): exit 5 in
+        # one line, the transaction rolled back, and the add succeeds once there is room.
+        import resource
+        big = os.path.join(work, "big.json")
+        with open(big, "w") as f:
+            json.dump({"command": "validate", "validation": {"mean_d2": 3.0}, "padding": "x" * 2_000_000}, f)
+        size = os.path.getsize(db) + os.path.getsize(db + "-wal") if os.path.exists(db + "-wal") else os.path.getsize(db)
+
+        def limit():
+            signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+            resource.setrlimit(resource.RLIMIT_FSIZE, (size + 65536, size + 65536))
+
+        p = subprocess.run([cli, "history", "add", big, "--machine", "M", "--date", "2026-02-03", "--db", db], capture_output=True, text=True,
+                           preexec_fn=limit)
+        check(p.returncode == 5 and p.stderr.count("\n") == 1, f"a full disk: exit 5 in one line ({p.returncode}: {p.stderr.strip()})")
+        check(sql("SELECT count(*) FROM records") == "102" and sql("PRAGMA integrity_check") == "ok", "and nothing written")
+        r = run("history", "add", big, "--machine", "M", "--date", "2026-02-03", "--db", db)
+        check(r.returncode == 0 and sql("SELECT count(*) FROM records") == "103", "room again: the add succeeds")
+
     # A newer schema: refused, left as it is.
     count = sql("SELECT count(*) FROM records")
     sql("UPDATE tricept_schema SET version = 99")
