@@ -131,6 +131,11 @@ std::string history_database(const HistoryOptions& o) {
 
 HistoryRecord record_of_file(const std::string& path, const std::string& machine, const std::string& date) {
   if (machine.empty()) throw UsageError("history add: give --machine ID, the machine the record is of");
+  return record_of_text(file_bytes(path), path, machine, date);
+}
+
+HistoryRecord record_of_text(const std::string& text, const std::string& path, const std::string& machine, const std::string& date) {
+  if (machine.empty()) throw UsageError("history add: give --machine ID, the machine the record is of");
   if (machine.size() > 200 || machine.find_first_of("\n\r\t") != std::string::npos)
     throw UsageError("history add: --machine: at most 200 characters, on one line");
   HistoryRecord r;
@@ -140,7 +145,6 @@ HistoryRecord record_of_file(const std::string& path, const std::string& machine
   if (r.date.size() == 10) r.date += "T00:00";
   r.source = path;
   r.tool_version = kVersion;
-  const std::string text = file_bytes(path);
   r.sha256 = sha256_hex(text);
   r.content = text;
   const std::size_t first = text.find_first_not_of(" \t\r\n");

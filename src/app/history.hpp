@@ -23,6 +23,8 @@ std::string history_database(const HistoryOptions& o);
 /// Throws UsageError (ConfigError for a calibrated config that does not read) for a file of an
 /// unknown kind, naming what it expected.
 HistoryRecord record_of_file(const std::string& path, const std::string& machine, const std::string& date);
+/// The same from the file's bytes (`path` names it in messages).
+HistoryRecord record_of_text(const std::string& text, const std::string& path, const std::string& machine, const std::string& date);
 
 /// One figure of the records over time (validate's, the acceptance tests', a calibration's fit).
 struct FigureSeries {
