@@ -359,6 +359,11 @@ TEST_CASE("history through the command line: add, list, show, remove, export, tr
     CHECK(j["drift"]["reason"].get<std::string>().find("since the change between records 3 and 4") != std::string::npos);
     CHECK_FALSE(j["next_calibration"]["computed"].get<bool>());
     CHECK(j["deviations"]["base.A.z"].size() == 4);
+    const nlohmann::json na =
+        nlohmann::json::parse(test::run("history trend --machine M1 --json --db " + db + " --spec-ap-um 100").out)["trend"]["next_acceptance"];
+    CHECK_FALSE(na["computed"].get<bool>());
+    CHECK(na["evaluations"] == 1);
+    CHECK(na["reason"] == "fewer than two evaluations on different dates");
     bool iso_figure = false;
     for (const auto& f : j["figures"]) iso_figure = iso_figure || (f["kind"] == "iso9283" && f["points"].size() == 1);
     CHECK(iso_figure);
@@ -431,5 +436,49 @@ TEST_CASE("history through the command line: add, list, show, remove, export, tr
     refused("history list --db " + bad, "not a history database");
     CHECK(test::slurp(bad) == garbage);
     CHECK(test::slurp(db) == before);
+  }
+}
+
+TEST_CASE("history: the date an acceptance figure reaches its spec, by weighted least squares over the tests", "[history][statistics]") {
+  SECTION("exact values on a line: the date where the line meets the spec") {
+    std::vector<app::FigurePoint> pts;
+    for (int k = 0; k < 4; ++k) pts.push_back({20000.0 + 100.0 * k, 0.030 + 0.010 * (100.0 * k - 300.0) / 365.25, 0.001});
+    const app::FigureCrossing c = app::figure_crossing(pts, 0.050, "AP_P");
+    REQUIRE(c.computed);
+    CHECK(c.current == Approx(0.030).margin(1e-12));
+    CHECK(c.rate == Approx(0.010).epsilon(1e-10));
+    CHECK(c.birge == 1.0);  // no scatter beyond the uncertainties
+    CHECK(c.date == app::date_of_days(20300.0 + 2.0 * 365.25));
+    CHECK(c.low <= c.date);
+    CHECK(c.date <= c.high);
+    CHECK_FALSE(c.outside_now);
+    CHECK(app::figure_crossing(pts, 0.020, "AP_P").outside_now);  // the last value is beyond it
+    std::vector<app::FigurePoint> falling = pts;
+    for (app::FigurePoint& p : falling) p.value = 0.060 - p.value;
+    CHECK(app::figure_crossing(falling, 0.050, "AP_P").date.empty());  // not rising: no date
+    CHECK_FALSE(app::figure_crossing({pts[0]}, 0.05, "AP_P").computed);
+  }
+  SECTION("noisy tests: the true date inside the 95 % interval about 95 % of the time") {
+    // Six tests over a year, each with u = 2 um, of a machine whose AP_P grows by 10 um/year
+    // from 30 um; spec 50 um (two years after the last test).
+    std::mt19937_64 rng(5704);
+    std::normal_distribution<double> z;
+    const int T = 400;
+    int covered = 0;
+    for (int t = 0; t < T; ++t) {
+      std::vector<app::FigurePoint> pts;
+      for (int k = 0; k < 6; ++k) {
+        const double years = (73.0 * k - 365.0) / 365.25;
+        pts.push_back({20000.0 + 73.0 * k, 0.030 + 0.010 * years + 0.002 * z(rng), 0.002});
+      }
+      const app::FigureCrossing c = app::figure_crossing(pts, 0.050, "AP_P");
+      REQUIRE(c.computed);
+      const std::string truth = app::date_of_days(20365.0 + 365.25 * (0.050 - 0.030) / 0.010);
+      if (!c.low.empty() && truth >= c.low && (c.high.empty() || truth <= c.high)) ++covered;
+    }
+    INFO("covered " << covered << " of " << T);
+    // 95 % expected (the Birge ratio, at least 1, only widens it): 380; binomial sd 4.4.
+    CHECK(covered >= 366);
+    CHECK(covered <= 396);
   }
 }

@@ -654,6 +654,9 @@ struct HistoryOptions {
   /// trend: a bound on sqrt(lambda_max(U_y)) over the cube [um]: the predicted date the machine
   /// leaves it (`next_calibration`); 0: none.
   double spec_um = 0.0;
+  /// trend: an ISO 9283 AP_P specification [um]: the date the evaluated tests' largest AP_P
+  /// (of the poses) reaches it, by weighted least squares over them (`next_acceptance`); 0: none.
+  double spec_ap_um = 0.0;
   bool json = false;
 };
 Result history(const HistoryOptions& o);

@@ -42,21 +42,6 @@ std::string now_minutes() {
   return b;
 }
 
-/// Every number, flag and verdict of a result's document outside its arrays, by its path
-/// ("distance.measured.AD"): the figures of a validate or acceptance record.
-void flatten(const nlohmann::json& j, const std::string& path, std::vector<HistoryRecord::Figure>& out) {
-  if (j.is_object()) {
-    for (auto it = j.begin(); it != j.end(); ++it) flatten(it.value(), path.empty() ? it.key() : path + "." + it.key(), out);
-  } else if (j.is_number()) {
-    out.push_back({path, j.get<double>(), ""});
-  } else if (j.is_boolean()) {
-    out.push_back({path, std::nullopt, j.get<bool>() ? "true" : "false"});
-  } else if (j.is_string()) {
-    const std::string leaf = path.substr(path.rfind('.') == std::string::npos ? 0 : path.rfind('.') + 1);
-    if (leaf == "verdict" || leaf == "decision" || leaf == "status") out.push_back({path, std::nullopt, j.get<std::string>()});
-  }
-}
-
 /// A calibrated config's record: its fit, its machine covariance over the identified and the
 /// considered deviations, the config itself (for the trend's specification).
 void calibration_record(const std::string& path, const std::string& text, HistoryRecord& r) {
@@ -122,6 +107,24 @@ void document_record(const std::string& path, const nlohmann::json& j, HistoryRe
 }
 
 }  // namespace
+
+void flatten(const nlohmann::json& j, const std::string& path, std::vector<HistoryRecord::Figure>& out) {
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it) flatten(it.value(), path.empty() ? it.key() : path + "." + it.key(), out);
+  } else if (j.is_array()) {
+    // A list of named results (iso9283's poses, P1-P5): each by its name; other lists (points,
+    // intervals) are not figures.
+    for (const auto& e : j)
+      if (e.is_object() && e.contains("name") && e["name"].is_string()) flatten(e, path + "." + e["name"].get<std::string>(), out);
+  } else if (j.is_number()) {
+    out.push_back({path, j.get<double>(), ""});
+  } else if (j.is_boolean()) {
+    out.push_back({path, std::nullopt, j.get<bool>() ? "true" : "false"});
+  } else if (j.is_string()) {
+    const std::string leaf = path.substr(path.rfind('.') == std::string::npos ? 0 : path.rfind('.') + 1);
+    if (leaf == "verdict" || leaf == "decision" || leaf == "status") out.push_back({path, std::nullopt, j.get<std::string>()});
+  }
+}
 
 std::string history_database(const HistoryOptions& o) {
   if (!o.db.empty()) return o.db;
@@ -197,12 +200,35 @@ std::vector<CalibrationEntry> calibrations_of(const std::vector<HistoryRecord>& 
   return out;
 }
 
-HistoryTrend trend_of(const std::string& machine, const std::vector<HistoryRecord>& records, double alpha, double spec_um) {
+namespace {
+
+/// An evaluated ISO 9283 test's largest AP_P over its poses [mm] and its standard uncertainty
+/// (its 95 % interval's half-width / 1.96), or none for a document without them.
+std::optional<FigurePoint> largest_ap(const nlohmann::json& d, double days) {
+  if (!d.contains("poses") || !d["poses"].is_array()) return std::nullopt;
+  std::optional<FigurePoint> best;
+  for (const auto& pose : d["poses"]) {
+    if (!pose.contains("measured") || !pose["measured"].contains("AP")) continue;
+    const auto& ap = pose["measured"]["AP"];
+    if (!ap.contains("P") || !ap["P"].is_number()) continue;
+    const double v = ap["P"].get<double>();
+    double u = 0.0;
+    if (ap.contains("P_ci95") && ap["P_ci95"].is_array() && ap["P_ci95"].size() == 2)
+      u = (ap["P_ci95"][1].get<double>() - ap["P_ci95"][0].get<double>()) / (2.0 * 1.959963984540054);
+    if (!best || v > best->value) best = FigurePoint{days, v, u};
+  }
+  return best;
+}
+
+}  // namespace
+
+HistoryTrend trend_of(const std::string& machine, const std::vector<HistoryRecord>& records, double alpha, double spec_um, double spec_ap_um) {
   HistoryTrend t;
   t.machine = machine;
   t.alpha = alpha;
   // Each payload read once: the calibrations, and each figure of every record in date order.
   const HistoryRecord* last = nullptr;
+  std::vector<FigurePoint> ap_points;
   for (const HistoryRecord& r : records) {
     if (r.removed) continue;
     const nlohmann::json p = nlohmann::json::parse(r.payload);
@@ -214,6 +240,8 @@ HistoryTrend trend_of(const std::string& machine, const std::vector<HistoryRecor
       if (p["dof"].get<int>() > 0) figs.push_back({"s0_squared", p["chi2"].get<double>() / p["dof"].get<int>(), ""});
     } else {
       flatten(p["document"], "", figs);
+      if (r.kind == "iso9283")
+        if (const auto ap = largest_ap(p["document"], days_of_date(r.date, "record " + std::to_string(r.id)))) ap_points.push_back(*ap);
     }
     for (const HistoryRecord::Figure& f : figs) {
       auto it = std::find_if(t.figures.begin(), t.figures.end(), [&](const FigureSeries& s) { return s.kind == r.kind && s.name == f.name; });
@@ -247,6 +275,7 @@ HistoryTrend trend_of(const std::string& machine, const std::vector<HistoryRecor
       t.next = next_calibration(latest, t.drift, spec_um);
     }
   }
+  if (spec_ap_um > 0.0) t.next_acceptance = figure_crossing(ap_points, spec_ap_um * 1e-3, "iso9283 AP_P, the largest of the poses [mm]");
   return t;
 }
 
@@ -258,6 +287,7 @@ HistorySummary compute(const HistoryOptions& o) {
   check_member("--format", o.format, members::history_formats);
   check_bounds("--alpha", o.alpha, bounds::history_alpha);
   if (o.spec_um != 0.0) check_bounds("--spec-um", o.spec_um, bounds::history_spec);
+  if (o.spec_ap_um != 0.0) check_bounds("--spec-ap-um", o.spec_ap_um, bounds::history_spec);
   if ((o.action == HistoryAction::export_records || o.action == HistoryAction::trend) && o.machine.empty())
     throw UsageError("history: give --machine ID");
   if (o.action == HistoryAction::add) {
@@ -276,7 +306,7 @@ HistorySummary compute(const HistoryOptions& o) {
       s.record = db->get(o.record);
       break;
     case HistoryAction::export_records: s.records = db->list(o.machine, o.removed, true); break;
-    case HistoryAction::trend: s.trend = trend_of(o.machine, db->list(o.machine, false, true), o.alpha, o.spec_um); break;
+    case HistoryAction::trend: s.trend = trend_of(o.machine, db->list(o.machine, false, true), o.alpha, o.spec_um, o.spec_ap_um); break;
     case HistoryAction::add: break;
   }
   return s;

@@ -26,6 +26,11 @@ HistoryRecord record_of_file(const std::string& path, const std::string& machine
 /// The same from the file's bytes (`path` names it in messages).
 HistoryRecord record_of_text(const std::string& text, const std::string& path, const std::string& machine, const std::string& date);
 
+/// Every number, flag and verdict of a result's document by its path ("distance.measured.AD";
+/// a list of named results by their names, "poses.P1.measured.AP.P"; other lists left out): the
+/// figures of a validate or acceptance record, appended to `out`.
+void flatten(const nlohmann::json& j, const std::string& path, std::vector<HistoryRecord::Figure>& out);
+
 /// One figure of the records over time (validate's, the acceptance tests', a calibration's fit).
 struct FigureSeries {
   std::string kind, name;
@@ -48,6 +53,7 @@ struct HistoryTrend {
   DriftFit drift;
   long long drift_since = 0;
   std::optional<NextCalibration> next;
+  std::optional<FigureCrossing> next_acceptance;  ///< with --spec-ap-um
   std::vector<FigureSeries> figures;
 };
 
@@ -70,6 +76,7 @@ std::string export_csv(const std::vector<HistoryRecord>& records);
 /// The calibrations among `records` (payload read), in their order.
 std::vector<CalibrationEntry> calibrations_of(const std::vector<HistoryRecord>& records);
 /// The trend of a machine's records (not removed, date order).
-HistoryTrend trend_of(const std::string& machine, const std::vector<HistoryRecord>& records, double alpha, double spec_um);
+/// `spec_ap_um` > 0: the date the evaluated ISO 9283 tests' largest AP_P reaches it (`next_acceptance`).
+HistoryTrend trend_of(const std::string& machine, const std::vector<HistoryRecord>& records, double alpha, double spec_um, double spec_ap_um = 0.0);
 
 }  // namespace tricept::app

@@ -1,8 +1,6 @@
 // history's rendering: JSON, text, export's CSV (docs/history.md).
 #include "app/history.hpp"
 
-#include <functional>
-
 #include "io/output.hpp"
 
 namespace tricept::app {
@@ -122,6 +120,29 @@ ordered_json trend_json(const HistoryTrend& t) {
     }
     j["next_calibration"] = x;
   }
+  if (t.next_acceptance) {
+    const FigureCrossing& c = *t.next_acceptance;
+    ordered_json x;
+    x["figure"] = c.figure;
+    x["computed"] = c.computed;
+    x["spec"] = c.spec;
+    x["evaluations"] = c.evaluations;
+    if (!c.computed) {
+      x["reason"] = c.reason;
+    } else {
+      x["current"] = c.current;
+      x["current_standard_uncertainty"] = c.current_u;
+      x["rate_per_year"] = c.rate;
+      x["rate_standard_uncertainty"] = c.rate_u;
+      x["birge_ratio"] = c.birge;
+      x["outside_now"] = c.outside_now;
+      x["date"] = c.date.empty() ? ordered_json(nullptr) : ordered_json(c.date);
+      x["low"] = c.low.empty() ? ordered_json(nullptr) : ordered_json(c.low);
+      x["high"] = c.high.empty() ? ordered_json(nullptr) : ordered_json(c.high);
+      x["horizon_years"] = c.horizon_years;
+    }
+    j["next_acceptance"] = x;
+  }
   ordered_json figs = ordered_json::array();
   for (const FigureSeries& f : t.figures) {
     ordered_json pts = ordered_json::array();
@@ -180,6 +201,17 @@ std::string trend_text(const HistoryTrend& t) {
                   n.figure_now_um, n.date.empty() ? "beyond 100 years" : n.date.c_str(), n.low.empty() ? "beyond" : n.low.c_str(),
                   n.high.empty() ? "beyond 100 years" : n.high.c_str());
   }
+  if (t.next_acceptance) {
+    const FigureCrossing& c = *t.next_acceptance;
+    if (!c.computed)
+      s += "next acceptance failure (" + c.figure + "): not computed: " + c.reason + "\n";
+    else if (c.outside_now)
+      s += format("next acceptance failure (%s): now: %.4g um at the last test, beyond the spec %g um\n", c.figure.c_str(), 1e3 * c.current, 1e3 * c.spec);
+    else
+      s += format("next acceptance failure (%s over %d tests, %+.3g um/year, u %.3g): %s (95 %%: %s to %s), spec %g um\n", c.figure.c_str(),
+                  c.evaluations, 1e3 * c.rate, 1e3 * c.rate_u, c.date.empty() ? "not within 100 years" : c.date.c_str(),
+                  c.low.empty() ? "beyond" : c.low.c_str(), c.high.empty() ? "beyond 100 years" : c.high.c_str(), 1e3 * c.spec);
+  }
   return s;
 }
 
@@ -206,15 +238,10 @@ std::string export_csv(const std::vector<HistoryRecord>& records) {
       s += head + "figure,dof,,," + std::to_string(p["dof"].get<int>()) + ",,\n";
     } else {
       // The figures as stored, from the document.
-      std::function<void(const nlohmann::json&, const std::string&)> walk = [&](const nlohmann::json& j, const std::string& path) {
-        if (j.is_object())
-          for (auto it = j.begin(); it != j.end(); ++it) walk(it.value(), path.empty() ? it.key() : path + "." + it.key());
-        else if (j.is_number())
-          s += head + "figure," + csv_cell(path) + ",," + exact_number(j.get<double>()) + ",,\n";
-        else if (j.is_boolean())
-          s += head + "figure," + csv_cell(path) + ",,,," + (j.get<bool>() ? "true" : "false") + "\n";
-      };
-      walk(p["document"], "");
+      std::vector<HistoryRecord::Figure> figs;
+      flatten(p["document"], "", figs);
+      for (const HistoryRecord::Figure& f : figs)
+        s += head + "figure," + csv_cell(f.name) + ",," + (f.value ? exact_number(*f.value) : "") + ",," + csv_cell(f.text) + "\n";
     }
   }
   return s;

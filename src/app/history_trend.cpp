@@ -393,4 +393,76 @@ NextCalibration next_calibration(const Config& latest, const DriftFit& drift, do
   return n;
 }
 
+FigureCrossing figure_crossing(const std::vector<FigurePoint>& points, double spec, const std::string& figure) {
+  FigureCrossing c;
+  c.figure = figure;
+  c.spec = spec;
+  c.evaluations = static_cast<int>(points.size());
+  bool spread = false;
+  for (const FigurePoint& p : points) spread = spread || p.days != points.back().days;
+  if (points.size() < 2 || !spread) {
+    c.reason = "fewer than two evaluations on different dates";
+    return c;
+  }
+  const double last = points.back().days;
+  Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d g = Eigen::Vector2d::Zero();
+  double top = 0.0;
+  for (const FigurePoint& p : points) top = std::max(top, p.u);
+  for (const FigurePoint& p : points) {
+    const double tau = (p.days - last) / kDaysPerYear;
+    const double w = 1.0 / std::pow(std::max(p.u, 1e-9 * std::max(top, 1e-300)), 2);
+    const Eigen::Vector2d x(1.0, tau);
+    A += w * x * x.transpose();
+    g += w * p.value * x;
+  }
+  const Eigen::LDLT<Eigen::Matrix2d> f(A);
+  if (f.info() != Eigen::Success || !f.isPositive()) {
+    c.reason = "the fit's normal equations are singular";
+    return c;
+  }
+  const Eigen::Vector2d beta = f.solve(g);
+  double chi2 = 0.0;
+  for (const FigurePoint& p : points) {
+    const double r = p.value - beta[0] - beta[1] * (p.days - last) / kDaysPerYear;
+    chi2 += r * r / std::pow(std::max(p.u, 1e-9 * std::max(top, 1e-300)), 2);
+  }
+  const int dof = static_cast<int>(points.size()) - 2;
+  c.birge = dof > 0 ? std::max(1.0, std::sqrt(chi2 / dof)) : 1.0;
+  const Eigen::Matrix2d cov = c.birge * c.birge * f.solve(Eigen::Matrix2d::Identity());
+  c.computed = true;
+  c.current = beta[0];
+  c.rate = beta[1];
+  c.current_u = std::sqrt(std::max(cov(0, 0), 0.0));
+  c.rate_u = std::sqrt(std::max(cov(1, 1), 0.0));
+  if (c.current >= spec) {
+    c.outside_now = true;
+    c.date = c.low = c.high = date_of_days(last);
+    return c;
+  }
+  const auto when = [&](double a, double b) {  // years after t_last; infinity: not within the horizon
+    if (a >= spec) return 0.0;
+    if (!(b > 0.0)) return std::numeric_limits<double>::infinity();
+    const double t = (spec - a) / b;
+    return t <= c.horizon_years ? t : std::numeric_limits<double>::infinity();
+  };
+  const double t = when(c.current, c.rate);
+  if (std::isfinite(t)) c.date = date_of_days(last + t * kDaysPerYear);
+  const Eigen::LLT<Eigen::Matrix2d> L(cov);
+  std::mt19937_64 rng(20261226);
+  std::normal_distribution<double> z;
+  constexpr int kDraws = 2000;
+  std::vector<double> ts(kDraws);
+  for (int k = 0; k < kDraws; ++k) {
+    const Eigen::Vector2d e(z(rng), z(rng));
+    const Eigen::Vector2d d = beta + (L.info() == Eigen::Success ? Eigen::Vector2d(L.matrixL() * e) : Eigen::Vector2d::Zero());
+    ts[static_cast<std::size_t>(k)] = when(d[0], d[1]);
+  }
+  std::sort(ts.begin(), ts.end());
+  const double lo = ts[static_cast<std::size_t>(0.025 * kDraws)], hi = ts[static_cast<std::size_t>(0.975 * kDraws) - 1];
+  if (std::isfinite(lo)) c.low = date_of_days(last + lo * kDaysPerYear);
+  if (std::isfinite(hi)) c.high = date_of_days(last + hi * kDaysPerYear);
+  return c;
+}
+
 }  // namespace tricept::app

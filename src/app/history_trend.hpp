@@ -98,4 +98,27 @@ struct NextCalibration {
 };
 NextCalibration next_calibration(const Config& latest, const DriftFit& drift, double spec_um);
 
+/// When a measured figure reaches its specification, by weighted least squares over its
+/// evaluations: value_i = a + b (t_i - t_last) with weights 1/u_i^2, the covariance of (a, b)
+/// scaled by the Birge ratio chi2/dof where the values scatter more than their uncertainties
+/// (machines vary between tests). The date a + b tau = spec, and its 95 % interval over
+/// (a, b) ~ N(fit, covariance) (Monte Carlo, 2000 draws, a fixed seed).
+struct FigureCrossing {
+  bool computed = false;
+  std::string reason;
+  std::string figure;  ///< what was fitted ("iso9283 AP_P, the largest of the poses")
+  double spec = 0.0;   ///< in the figure's unit
+  int evaluations = 0;
+  double current = 0.0, current_u = 0.0;  ///< a and its standard uncertainty, at t_last
+  double rate = 0.0, rate_u = 0.0;        ///< b a year, and its standard uncertainty
+  double birge = 1.0;                     ///< sqrt(chi2 / dof), at least 1
+  bool outside_now = false;
+  std::string date, low, high;  ///< YYYY-MM-DD; "" where beyond the horizon (or never: not rising)
+  double horizon_years = 100.0;
+};
+struct FigurePoint {
+  double days, value, u;
+};
+FigureCrossing figure_crossing(const std::vector<FigurePoint>& points, double spec, const std::string& figure);
+
 }  // namespace tricept::app

@@ -600,6 +600,9 @@ inline auto fields_of(const HistoryOptions*) {
       field("alpha", &O::alpha, "--alpha", "the significance level of the change tests", {.bounds = &bounds::history_alpha, .show_default = true}),
       field("spec_um", &O::spec_um, "--spec-um",
             "a bound on sqrt(lambda_max(U_y)) over the cube [um]: the predicted date the machine leaves it, with its 95 % interval",
+            {.bounds = &bounds::history_spec}),
+      field("spec_ap_um", &O::spec_ap_um, "--spec-ap-um",
+            "an ISO 9283 AP_P specification [um]: the date the evaluated tests' largest AP_P reaches it (weighted least squares over them), with its 95 % interval",
             {.bounds = &bounds::history_spec}));
 }
 

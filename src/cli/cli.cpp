@@ -436,7 +436,7 @@ void add_history_commands(CLI::App& app, Action& action, std::string* doc) {
       {"remove", "history remove", "Mark a record removed (kept in the database, left out of trends)", A::remove, {"record", "db"}},
       {"export", "history export", "A machine's records as CSV (one row a deviation or figure) or JSON", A::export_records, {"machine", "db", "format", "removed"}},
       {"trend", "history trend", "A machine's deviations over time, the changes between consecutive calibrations (chi-square against the "
-                                 "difference's covariance), drift rates, and with --spec-um the date it leaves the spec", A::trend, {"machine", "db", "alpha", "spec_um"}},
+                                 "difference's covariance), drift rates, and with --spec-um the date it leaves the spec", A::trend, {"machine", "db", "alpha", "spec_um", "spec_ap_um"}},
   };
   for (const Sub& sub : subs) {
     const A a = sub.action;

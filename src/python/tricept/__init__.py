@@ -1063,7 +1063,8 @@ class HistoryTrend:
       `significant`, `deviations` largest |z| first);
     - `rates`, `rate_uncertainties`: the drift rates [unit/year] by deviation name (empty when
       not computed, `drift["reason"]` says why); `drift` the whole drift document;
-    - `next_calibration`: the date the machine leaves `spec_um` with its 95 % interval, or None.
+    - `next_calibration`: the date the machine leaves `spec_um` with its 95 % interval, or None;
+      `next_acceptance`: the date the ISO 9283 tests' AP_P reaches `spec_ap_um`, or None.
     """
     document: dict
     dates: np.ndarray
@@ -1074,6 +1075,7 @@ class HistoryTrend:
     rate_uncertainties: dict
     drift: dict
     next_calibration: Optional[dict]
+    next_acceptance: Optional[dict]
 
     def to_dict(self) -> dict:
         return self.document
@@ -1126,11 +1128,13 @@ class History:
         """Marks a record removed: kept in the database, left out of trends."""
         self._call("remove", record=int(record))
 
-    def trend(self, machine: str, alpha: float = 0.01, spec_um: Optional[float] = None) -> HistoryTrend:
+    def trend(self, machine: str, alpha: float = 0.01, spec_um: Optional[float] = None, spec_ap_um: Optional[float] = None) -> HistoryTrend:
         """The machine's trend: its deviations over time, the change tests between consecutive
         calibrations (significance level `alpha`), the drift rates, and with `spec_um` (a bound
-        on sqrt(lambda_max(U_y)) over the cube [um]) the next calibration's date."""
-        doc = self._call("trend", machine=str(machine), alpha=float(alpha), spec_um=float(spec_um or 0.0))
+        on sqrt(lambda_max(U_y)) over the cube [um]) the next calibration's date; with
+        `spec_ap_um` (an ISO 9283 AP_P spec [um]) the date the evaluated tests reach it
+        (`next_acceptance`)."""
+        doc = self._call("trend", machine=str(machine), alpha=float(alpha), spec_um=float(spec_um or 0.0), spec_ap_um=float(spec_ap_um or 0.0))
         t = doc["trend"]
         devs = {}
         for name, points in t["deviations"].items():
@@ -1141,4 +1145,4 @@ class History:
         us = {r["name"]: r["standard_uncertainty"] for r in d.get("rates", [])}
         return HistoryTrend(doc, np.array([c["date"] for c in t["calibrations"]], dtype="datetime64[m]"),
                             np.array([c["record"] for c in t["calibrations"]], dtype=np.int64), devs, t["changes"], rates, us, d,
-                            t.get("next_calibration"))
+                            t.get("next_calibration"), t.get("next_acceptance"))
