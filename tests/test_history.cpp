@@ -426,6 +426,8 @@ TEST_CASE("history through the command line: add, list, show, remove, export, tr
     refused("history add " + test::write_temp("h-cal.json", cal_json.out) + " --machine M1 --db " + db, "calibrate's --json");
     const Run predicted = test::run("iso9283 -c " + data + "/tricept-full.yaml --machines 200 --json");
     refused("history add " + test::write_temp("h-pred.json", predicted.out) + " --machine M1 --db " + db, "prediction, not a measured test");
+    refused("history add " + test::write_temp("h1-copy.yaml", test::slurp(test::scratch_path("h1.yaml"))) + " --machine M2 --db " + db,
+            "stored already, as record 1");  // the same bytes under another name and machine
     refused("history show 99 --db " + db, "no record 99");
     refused("history trend --db " + db, "--machine");
     refused("history list --db " + test::scratch_path("none.sqlite"), "no such file");
@@ -481,4 +483,32 @@ TEST_CASE("history: the date an acceptance figure reaches its spec, by weighted 
     CHECK(covered >= 366);
     CHECK(covered <= 396);
   }
+}
+
+TEST_CASE("history: a steady drift is fitted over all calibrations, though each step between them is a significant change", "[history][statistics]") {
+  // base.B.z drifts by 600 um/year (50 um a month): each consecutive pair is a significant
+  // change, yet a straight line explains the five, so the drift is not cut at the last change.
+  const app::Config config = history_config();
+  TrialRng rng(5705, 0);
+  const ParameterVector<double> truth = drawn_truth(config, rng);
+  std::vector<app::HistoryRecord> records;
+  for (int k = 0; k < 5; ++k) {
+    ParameterVector<double> now = truth;
+    now[parameter::base_joint(1, 2)] += 0.600 * (30.0 * k) / 365.25;
+    const std::string date = app::date_of_days(20400.0 + 30.0 * k);
+    (void)campaign(config, now, 200, 50000 + static_cast<std::uint64_t>(k), k + 1, date);
+    app::HistoryRecord r = app::record_of_file(test::scratch_path("campaign-" + std::to_string(50000 + k) + ".yaml"), "M", date);
+    r.id = k + 1;
+    records.push_back(std::move(r));
+  }
+  const app::HistoryTrend t = app::trend_of("M", records, 0.01, 0.0);
+  REQUIRE(t.changes.size() == 4);
+  for (const app::ChangeTest& c : t.changes) CHECK(c.significant);
+  REQUIRE(t.drift.computed);
+  CHECK(t.drift_since == 0);
+  CHECK(t.drift.records.size() == 5);
+  CHECK(t.drift.p_value >= 0.01);
+  const auto k = static_cast<Eigen::Index>(std::find(t.drift.names.begin(), t.drift.names.end(), "base.B.z") - t.drift.names.begin());
+  REQUIRE(k < static_cast<Eigen::Index>(t.drift.names.size()));
+  CHECK(std::abs(t.drift.rate[k] - 0.600) < 3.0 * std::sqrt(t.drift.rate_covariance(k, k)));
 }
