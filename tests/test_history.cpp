@@ -104,7 +104,7 @@ TEST_CASE("history: the change test's p-values are uniform on an unchanged machi
   const app::Config config = history_config();
   const int T = 150;
   std::vector<double> p, p_naive;
-  int moved_seen = 0, moved_led_by_rod_a = 0;
+  int moved_seen = 0, moved_led_by_rod_a = 0, any_flagged = 0;
   double moved_p_max = 0.0;
   for (int t = 0; t < T; ++t) {
     TrialRng rng(5700, static_cast<std::uint64_t>(t));
@@ -112,6 +112,7 @@ TEST_CASE("history: the change test's p-values are uniform on an unchanged machi
     const app::CalibrationEntry a = campaign(config, truth, 120, 10000 + 3 * static_cast<std::uint64_t>(t), 1, "2026-01-01");
     const app::CalibrationEntry b = campaign(config, truth, 120, 10001 + 3 * static_cast<std::uint64_t>(t), 2, "2026-02-01");
     const app::ChangeTest c = app::change_between(a, b, 0.01);
+    any_flagged += std::any_of(c.deviations.begin(), c.deviations.end(), [](const app::DeviationChange& x) { return x.significant; }) ? 1 : 0;
     INFO("identified " << a.identified.size() << " and " << b.identified.size() << ", considered " << a.considered.size() << " and " << b.considered.size());
     REQUIRE(c.comparable);
     CHECK(c.dof == static_cast<int>(c.deviations.size()));
@@ -142,6 +143,11 @@ TEST_CASE("history: the change test's p-values are uniform on an unchanged machi
   CHECK(mean_machine > 0.6);
   CHECK(moved_seen == 30);
   CHECK(moved_led_by_rod_a == 30);
+  // Each deviation's own flag at alpha / p (Bonferroni): on the unchanged machine at most about
+  // alpha = 1 % of the pairs have any deviation flagged (1.5 of 150 expected; 12 tests at alpha
+  // each would flag about 10 %).
+  INFO("pairs with a deviation flagged: " << any_flagged << " of " << T);
+  CHECK(any_flagged <= 5);
 }
 
 TEST_CASE("history: where the considered deviations' prior is wide, the two fits' different K count", "[history][statistics]") {
@@ -482,6 +488,32 @@ TEST_CASE("history: the date an acceptance figure reaches its spec, by weighted 
     // 95 % expected (the Birge ratio, at least 1, only widens it): 380; binomial sd 4.4.
     CHECK(covered >= 366);
     CHECK(covered <= 396);
+  }
+  SECTION("tests that scatter three times their stated uncertainty: the Birge ratio keeps the interval's coverage") {
+    // The machine varies between tests by 6 um while each test states u = 2 um: the interval
+    // from the stated u alone would be a third as wide and cover far less than 95 %.
+    std::mt19937_64 rng(5706);
+    std::normal_distribution<double> z;
+    const int T = 400;
+    int covered = 0;
+    double birge = 0.0;
+    for (int t = 0; t < T; ++t) {
+      std::vector<app::FigurePoint> pts;
+      for (int k = 0; k < 8; ++k) {
+        const double years = (52.0 * k - 364.0) / 365.25;
+        pts.push_back({20000.0 + 52.0 * k, 0.030 + 0.010 * years + 0.006 * z(rng), 0.002});
+      }
+      const app::FigureCrossing c = app::figure_crossing(pts, 0.050, "AP_P");
+      REQUIRE(c.computed);
+      birge += c.birge / T;
+      const std::string truth = app::date_of_days(20364.0 + 365.25 * (0.050 - 0.030) / 0.010);
+      if (!c.low.empty() && truth >= c.low && (c.high.empty() || truth <= c.high)) ++covered;
+    }
+    INFO("covered " << covered << " of " << T << ", mean Birge ratio " << birge);
+    CHECK(birge == Approx(3.0).epsilon(0.15));
+    // With 6 degrees of freedom the scaled interval is a little narrow (a t quantile would widen
+    // it): 367 of 400 measured (92 %).
+    CHECK(covered >= 340);
   }
 }
 
