@@ -282,7 +282,8 @@ HistoryTrend trend_of(const std::string& machine, const std::vector<HistoryRecor
 HistorySummary compute(const HistoryOptions& o) {
   HistorySummary s;
   s.action = o.action;
-  s.db = history_database(o);
+  const std::string where = history_database(o);
+  s.db = redacted_database(where);  // what is shown: never a password
   s.format = o.format;
   check_member("--format", o.format, members::history_formats);
   check_bounds("--alpha", o.alpha, bounds::history_alpha);
@@ -292,12 +293,12 @@ HistorySummary compute(const HistoryOptions& o) {
     throw UsageError("history: give --machine ID");
   if (o.action == HistoryAction::add) {
     HistoryRecord r = record_of_file(o.file, o.machine, o.date);  // before the database: a bad file touches nothing
-    const auto db = HistoryDb::open(s.db, true, &s.created);
+    const auto db = HistoryDb::open(where, true, &s.created);
     r.id = db->add(r);
     s.record = db->get(r.id);
     return s;
   }
-  const auto db = HistoryDb::open(s.db, false);
+  const auto db = HistoryDb::open(where, false);
   switch (o.action) {
     case HistoryAction::list: s.records = db->list(o.machine, o.removed, false); break;
     case HistoryAction::show: s.record = db->get(o.record); break;

@@ -59,7 +59,7 @@ struct HistoryTrend {
 
 struct HistorySummary {
   HistoryAction action = HistoryAction::list;
-  std::string db;
+  std::string db;  ///< as shown: a PostgreSQL URI's password as *** (redacted_database)
   bool created = false;                  ///< add: the database was made
   std::vector<HistoryRecord> records;    ///< list, export
   std::optional<HistoryRecord> record;   ///< add (as stored), show, remove

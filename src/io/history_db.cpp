@@ -134,7 +134,7 @@ class SqliteConnection final : public Connection {
 #if TRICEPT_WITH_POSTGRESQL
 class PgConnection final : public Connection {
  public:
-  explicit PgConnection(const std::string& uri) : name_("history database " + without_password(uri)) {
+  explicit PgConnection(const std::string& uri) : name_("history database " + redacted_database(uri)) {
     conn_ = PQconnectdb(uri.c_str());
     if (!conn_ || PQstatus(conn_) != CONNECTION_OK) {
       std::string why = conn_ ? PQerrorMessage(conn_) : "out of memory";
@@ -199,14 +199,6 @@ class PgConnection final : public Connection {
   const char* id_column() const override { return "id BIGSERIAL PRIMARY KEY"; }
 
  private:
-  static std::string without_password(const std::string& uri) {
-    const std::size_t scheme = uri.find("://");
-    const std::size_t at = uri.find('@');
-    if (scheme == std::string::npos || at == std::string::npos) return uri;
-    const std::size_t colon = uri.find(':', scheme + 3);
-    if (colon == std::string::npos || colon > at) return uri;
-    return uri.substr(0, colon) + ":***" + uri.substr(at);
-  }
   std::string name_;
   PGconn* conn_ = nullptr;
 };
@@ -384,6 +376,25 @@ class SqlHistoryDb final : public HistoryDb {
 
 }  // namespace
 
+std::string redacted_database(const std::string& where) {
+  if (!is_postgresql_uri(where)) return where;
+  std::string s = where;
+  // user:password@host
+  const std::size_t scheme = s.find("://") + 3;
+  const std::size_t at = s.find('@', scheme);
+  const std::size_t slash = s.find('/', scheme);
+  if (at != std::string::npos && (slash == std::string::npos || at < slash)) {
+    const std::size_t colon = s.find(':', scheme);
+    if (colon != std::string::npos && colon < at) s.replace(colon + 1, at - colon - 1, "***");
+  }
+  // ...?password=...&...
+  for (std::size_t k = s.find("password="); k != std::string::npos; k = s.find("password=", k + 12)) {
+    const std::size_t from = k + 9, to = s.find('&', from);
+    s.replace(from, (to == std::string::npos ? s.size() : to) - from, "***");
+  }
+  return s;
+}
+
 bool is_postgresql_uri(const std::string& where) {
   return where.rfind("postgresql://", 0) == 0 || where.rfind("postgres://", 0) == 0;
 }
@@ -394,9 +405,7 @@ std::unique_ptr<HistoryDb> HistoryDb::open(const std::string& where, bool create
   if (is_postgresql_uri(where)) {
 #if TRICEPT_WITH_POSTGRESQL
     auto c = std::make_unique<PgConnection>(where);
-    std::string name = "history database " + where.substr(0, where.find('@') == std::string::npos ? where.size() : where.find("://") + 3) +
-                       (where.find('@') == std::string::npos ? "" : "..." + where.substr(where.find('@')));
-    return std::make_unique<SqlHistoryDb>(std::move(c), std::move(name));
+    return std::make_unique<SqlHistoryDb>(std::move(c), "history database " + redacted_database(where));
 #else
     throw UsageError("history: " + where + ": this tricept-unc was built without PostgreSQL (libpq-dev; TRICEPT_WITH_POSTGRESQL)");
 #endif

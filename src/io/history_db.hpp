@@ -76,5 +76,8 @@ class HistoryDb {
 
 /// True for a PostgreSQL connection URI.
 bool is_postgresql_uri(const std::string& where);
+/// The database as messages, documents and the report name it: a PostgreSQL URI with its
+/// password (user:PASSWORD@, password=...) as ***; a file's name as it is.
+std::string redacted_database(const std::string& where);
 
 }  // namespace tricept::app

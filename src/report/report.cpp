@@ -32,6 +32,17 @@ void progress(int k, int n, const char* what) {
 
 using namespace report_sections;
 
+/// The command line as the provenance prints it: a PostgreSQL URI's password (`--history
+/// postgresql://user:PASSWORD@...`) as ***.
+std::string without_passwords(std::string text) {
+  for (std::size_t k = text.find("postgres"); k != std::string::npos; k = text.find("postgres", k + 1)) {
+    const std::size_t end = std::min(text.find_first_of(" \t'\"", k), text.size());
+    const std::string uri = redacted_database(text.substr(k, end - k));
+    text.replace(k, end - k, uri);
+  }
+  return text;
+}
+
 Result report(const Config& config, const ReportOptions& o) {
   Result result;
   if (o.out.empty()) throw UsageError("report: --out REPORT.html is required");
@@ -95,8 +106,8 @@ Result report(const Config& config, const ReportOptions& o) {
   if (!o.calibration.empty())
     add("calibration", guarded("calibration", "Calibration", [&] { return calibration_section(calibration); }));
   if (trend)
-    add("history", guarded("history", "The machine's history", [&] { return history_section(*trend, o.history, o.tolerance_um / 2.0); }));
-  add("provenance", guarded("provenance", "Provenance", [&] { return provenance_section(config, o.invocation); }));
+    add("history", guarded("history", "The machine's history", [&] { return history_section(*trend, redacted_database(o.history), o.tolerance_um / 2.0); }));
+  add("provenance", guarded("provenance", "Provenance", [&] { return provenance_section(config, without_passwords(o.invocation)); }));
   // Numbered as they stand (no gap where a section is left out), the summary first.
   for (std::size_t i = 0; i < sections.size(); ++i) sections[i].title = std::to_string(i + 1) + ". " + sections[i].title;
   sections.insert(sections.begin(), guarded("summary", "Summary", [&] { return summary_section(config, facts, o.tolerance_um); }));
@@ -117,7 +128,7 @@ Result report(const Config& config, const ReportOptions& o) {
       item("cube judged", format("centre (%g, %g, %g) mm, side %g mm", config.cube->center[0], config.cube->center[1],
                                  config.cube->center[2], config.cube->side));
     item("inputs", format("%d uncertain inputs (%s)", config.model.size(), escape(input_model_description(config)).c_str()));
-    item("produced by", escape(std::string("tricept-unc ") + kVersion + ", " + o.invocation));
+    item("produced by", escape(std::string("tricept-unc ") + kVersion + ", " + without_passwords(o.invocation)));
     item("the whole report", escape(o.out));
     what.body = "<ul>" + items + "</ul>";
     what.reading = "Every number above comes from the whole report, whose sections give each one's source.";

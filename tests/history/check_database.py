@@ -49,18 +49,30 @@ if backend == "postgresql":
         print("skipped: no PostgreSQL server (Debian: apt-get install postgresql)")
         sys.exit(77)
     bindir = os.path.dirname(bins[-1])
-    data, sock = os.path.join(work, "pgdata"), os.path.join(work, "pgsock")
+    # The cluster in a folder of its own under the system's temporary folder: the build folder's
+    # parents may be closed to the postgres user (a clone in a 0700 mktemp folder), and a Unix
+    # socket's path must be short.
+    import tempfile
+    pgroot = tempfile.mkdtemp(prefix="tricept-pg-")
+    data, sock = os.path.join(pgroot, "data"), os.path.join(pgroot, "sock")
     os.makedirs(sock)
     as_user = []
     if os.geteuid() == 0:  # initdb refuses root: the cluster is the postgres user's
         as_user = ["runuser", "-u", "postgres", "--"]
-        shutil.chown(work, "postgres")
-        shutil.chown(sock, "postgres")
+        for d in (pgroot, sock):
+            shutil.chown(d, "postgres")
     port = str(40000 + os.getpid() % 20000)
-    subprocess.run(as_user + [os.path.join(bindir, "initdb"), "-D", data, "-U", "postgres", "--auth=trust", "-E", "UTF8"],
-                   check=True, capture_output=True)
-    subprocess.run(as_user + [os.path.join(bindir, "pg_ctl"), "-D", data, "-w", "-l", os.path.join(work, "pg.log"), "-o",
-                              f"-k {sock} -p {port} -c listen_addresses=''", "start"], check=True, capture_output=True)
+
+    def step(args):
+        p = subprocess.run(as_user + args, capture_output=True, text=True)
+        if p.returncode != 0:
+            print(f"FAIL {' '.join(args[:1])}: exit {p.returncode}: {p.stdout.strip()} {p.stderr.strip()}")
+            shutil.rmtree(pgroot, ignore_errors=True)
+            sys.exit(1)
+
+    step([os.path.join(bindir, "initdb"), "-D", data, "-U", "postgres", "--auth=trust", "-E", "UTF8"])
+    step([os.path.join(bindir, "pg_ctl"), "-D", data, "-w", "-l", os.path.join(pgroot, "pg.log"), "-o",
+          f"-k {sock} -p {port} -c listen_addresses=''", "start"])
     server = (as_user, bindir, data)
     db = f"postgresql://postgres@/postgres?host={sock}&port={port}"
 else:
@@ -154,6 +166,24 @@ try:
         r = run("history", "add", big, "--machine", "M", "--date", "2026-02-03", "--db", db)
         check(r.returncode == 0 and sql("SELECT count(*) FROM records") == "103", "room again: the add succeeds")
 
+    if backend == "postgresql":
+        # A password in the URI (the throwaway server trusts local connections and ignores it) is
+        # never printed: not in a document, a message, a table or the report.
+        secret = "s3cret-Pw"
+        with_pw = db.replace("postgresql://postgres@", f"postgresql://postgres:{secret}@") + f"&password={secret}"
+        outs = []
+        for args in (["history", "add", os.path.join(work, "odd.json"), "--machine", "P", "--db", with_pw],
+                     ["history", "list", "--json", "--db", with_pw], ["history", "trend", "--machine", "M", "--json", "--db", with_pw],
+                     ["history", "show", "999999", "--db", with_pw], ["history", "list", "--db", with_pw.replace(port, "1")]):
+            r = run(*args)
+            outs.append(r.stdout + r.stderr)
+        page = os.path.join(work, "report.html")
+        r = run("report", "--mc-trials", "1000", "--out", page, "--history", with_pw, "--machine", "M")
+        outs.append(r.stdout + r.stderr + (open(page).read() if r.returncode == 0 else ""))
+        check(r.returncode == 0, f"report --history on PostgreSQL ({r.stderr.strip()[:200]})")
+        check(all(secret not in o for o in outs), "the URI's password never printed (documents, messages, the report)")
+        check("***" in outs[1], "the database named with its password as ***")
+
     # A newer schema: refused, left as it is.
     count = sql("SELECT count(*) FROM records")
     sql("UPDATE tricept_schema SET version = 99")
@@ -167,6 +197,7 @@ finally:
     if server:
         as_user, bindir, data = server
         subprocess.run(as_user + [os.path.join(bindir, "pg_ctl"), "-D", data, "-m", "immediate", "stop"], capture_output=True)
+        shutil.rmtree(pgroot, ignore_errors=True)
 
 print(f"check_database ({backend}): {len(failures)} failures")
 sys.exit(1 if failures else 0)
