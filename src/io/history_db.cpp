@@ -60,11 +60,17 @@ class SqliteConnection final : public Connection {
     if (created) *created = !existed;
     sqlite3_busy_timeout(db_, 30000);  // another process's transaction: wait for it (30 s)
     sqlite3_extended_result_codes(db_, 1);
-    run("PRAGMA foreign_keys = ON", {});
-    // WAL: readers never block the writer, a killed writer leaves the last committed state.
-    const std::vector<Row> mode = run("PRAGMA journal_mode = WAL", {});
-    if (mode.empty() || !mode[0][0] || *mode[0][0] != "wal") throw OutputError(name_ + ": cannot use a write-ahead log");
-    run("PRAGMA synchronous = FULL", {});
+    try {
+      run("PRAGMA foreign_keys = ON", {});
+      // WAL: readers never block the writer, a killed writer leaves the last committed state.
+      const std::vector<Row> mode = run("PRAGMA journal_mode = WAL", {});
+      if (mode.empty() || !mode[0][0] || *mode[0][0] != "wal") throw OutputError(name_ + ": cannot use a write-ahead log");
+      run("PRAGMA synchronous = FULL", {});
+    } catch (...) {  // a file that is not a database: the handle closed (no destructor runs here)
+      sqlite3_close(db_);
+      db_ = nullptr;
+      throw;
+    }
   }
   ~SqliteConnection() override { sqlite3_close(db_); }
 
@@ -145,7 +151,13 @@ class PgConnection final : public Connection {
       conn_ = nullptr;
       throw OutputError(name_ + ": cannot connect: " + why);
     }
-    run("SET client_min_messages = warning", {});
+    try {
+      run("SET client_min_messages = warning", {});
+    } catch (...) {
+      PQfinish(conn_);
+      conn_ = nullptr;
+      throw;
+    }
   }
   ~PgConnection() override { PQfinish(conn_); }
 
